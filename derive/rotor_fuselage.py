@@ -1,0 +1,201 @@
+"""The rotor on a fuselage that pitches and rolls on its landing gear.
+
+Energies (nondimensional, spec sections 3-4):
+
+- ``N`` blades at azimuths ``psi_k = tau + 2 pi k/N``, each deflected in one lag
+  mode ``v_k = phi(xi) z_k`` with foreshortening; kinetic energy written in
+  full (``blade.kinetic_energy_density``) with the hub moved in the rotor
+  plane by the fuselage: ``h = xi_h (theta_y, -theta_x)`` (pitch moves the hub
+  forward, roll sideways; the rotor plane does not tilt). Bending
+  ``alpha/2 int phi''^2 z_k^2``.
+- Fuselage about its c.g.: ``1/2 (I_x - N xi_h^2) theta_x'^2 + 1/2 (I_y - N xi_h^2) theta_y'^2``
+  (``I_x``, ``I_y`` are the totals with the blades carried bodily by the hub),
+  landing gear ``1/2 K_x theta_x^2 + 1/2 K_y theta_y^2``, dissipation
+  ``1/2 C_x theta_x'^2 + 1/2 C_y theta_y'^2``.
+- Elastomer on ``Delta_k = Psi1 z_k``: the linear equivalent elements,
+  energy ``1/2 khat Delta_k^2`` and dissipation ``1/2 cstar Delta_k'^2`` with
+  ``cstar = C_eq/(m Omega L)``.
+
+Lagrange's equations, one per coordinate ``q``::
+
+    EOM = d/dtau dT/dq' - dT/dq + dV/dq + dR/dq' = 0
+
+The mode is mass-normalised (``int phi^2 = 1``) and is the first rotating
+mode, so its Rayleigh quotient gives ``omega1^2 = alpha int phi''^2 +
+1/2 int (1 - xi^2) phi'^2 - int phi^2 + khat Psi1^2``; both facts are
+substituted so that the equations read in ``omega1``.
+"""
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import sympy as sp
+
+from . import blade
+from .blade import alpha, khat, tau, xi
+from .modal import ModalIntegrals, mode_deflection, phi
+
+xi_h, I_x, I_y, K_x, K_y, C_x, C_y = sp.symbols("xi_h I_x I_y K_x K_y C_x C_y", positive=True)
+Psi1, Phi1 = sp.symbols("Psi1 Phi1", real=True)
+cstar, omega1 = sp.symbols("cstar omega1", positive=True)
+
+theta_x, theta_y = sp.Function("theta_x")(tau), sp.Function("theta_y")(tau)
+
+
+def azimuth(k, N):
+    """``psi_k = tau + 2 pi k/N`` of blade ``k = 0 .. N-1``."""
+    return tau + 2 * sp.pi * sp.Integer(k) / N
+
+
+def hub_position():
+    """Hub displacement in the rotor plane, fixed axes: ``xi_h (theta_y, -theta_x)``."""
+    return (xi_h * theta_y, -xi_h * theta_x)
+
+
+def lag_coordinates(N):
+    """``z_k(tau)``, the modal lag coordinate of each blade."""
+    return [sp.Function(f"z_{k}")(tau) for k in range(N)]
+
+
+def lagrange_equations(T, V, R, coordinates):
+    """``d/dtau dT/dq' - dT/dq + dV/dq + dR/dq'`` for each coordinate ``q``."""
+    equations = []
+    for q in coordinates:
+        q_t = q.diff(tau)
+        eom = T.diff(q_t).diff(tau) - T.diff(q) + V.diff(q) + R.diff(q_t)
+        equations.append(sp.expand(eom))
+    return equations
+
+
+@dataclass(frozen=True)
+class RotatingFrameEquations:
+    """Equations ``EOM_i = 0`` of the blades (rotating frame) and the fuselage.
+
+    ``coordinates`` are ``(z_0 .. z_{N-1}, theta_y, theta_x)``; ``modal`` is the
+    registry of the modal integrals that appear; ``integrals`` names the ones
+    substituted by the mode's normalisation and Rayleigh quotient.
+    """
+
+    N: int
+    coordinates: tuple
+    equations: tuple
+    modal: ModalIntegrals
+
+
+@lru_cache(maxsize=None)
+def rotating_frame_equations(N):
+    """Lagrange's equations of the ``N``-blade rotor on the fuselage, linear elastomer."""
+    if N < 3:
+        raise ValueError(f"the number of blades N must be at least 3, got {N}")
+    modal = ModalIntegrals()
+    hub = hub_position()
+    z = lag_coordinates(N)
+    T = (I_x - N * xi_h**2) / 2 * theta_x.diff(tau) ** 2 + (I_y - N * xi_h**2) / 2 * theta_y.diff(tau) ** 2
+    V = K_x / 2 * theta_x**2 + K_y / 2 * theta_y**2
+    R = C_x / 2 * theta_x.diff(tau) ** 2 + C_y / 2 * theta_y.diff(tau) ** 2
+    for k, z_k in enumerate(z):
+        v, u = mode_deflection(z_k)
+        T += modal.integrate(blade.kinetic_energy_density(v, u, azimuth(k, N), hub))
+        V += modal.integrate(blade.bending_energy_density(v))
+        delta = Psi1 * z_k
+        V += blade.elastomer_spring_energy(delta, order=1)
+        R += cstar / 2 * delta.diff(tau) ** 2
+    coordinates = (*z, theta_y, theta_x)
+    equations = lagrange_equations(T, V, R, coordinates)
+    equations = [sp.expand(e.subs(mode_substitutions(modal))) for e in equations]
+    return RotatingFrameEquations(N, coordinates, tuple(equations), modal)
+
+
+def mode_substitutions(modal):
+    """Mass normalisation and the Rayleigh quotient of the first rotating mode."""
+    mass = modal.symbol(phi**2)
+    bending = modal.symbol(phi.diff(xi, 2) ** 2)
+    centrifugal = modal.symbol(sp.expand((1 - xi**2) / 2 * phi.diff(xi) ** 2))
+    return {
+        bending: (omega1**2 - khat * Psi1**2 - centrifugal + mass) / alpha,
+        modal.symbol(phi): Phi1,
+        mass: 1,
+    }
+
+
+def linearize(expr, coordinates):
+    """First-order part of ``expr`` in the coordinates and their derivatives."""
+    eps = sp.Symbol("epsilon")
+    scaled = expr.subs({q: eps * q for q in coordinates}).doit()
+    return sp.expand(sp.expand(scaled).coeff(eps, 1))
+
+
+def multiblade_coordinates(N):
+    """Fixed-frame coordinates ``z_0, z_c1, z_s1, .., z_d`` and the blade motions they make.
+
+    ``z_k = z_0 + sum_m (z_cm cos(m psi_k) + z_sm sin(m psi_k)) [+ z_d (-1)^k]``
+    for ``m = 1 .. (N-1)//2``; the differential ``z_d`` exists for even ``N``.
+    """
+    names = ["z_0"]
+    for m in range(1, (N - 1) // 2 + 1):
+        names += [f"z_c{m}", f"z_s{m}"]
+    if N % 2 == 0:
+        names.append("z_d")
+    fixed = {name: sp.Function(name)(tau) for name in names}
+    motions = []
+    for k in range(N):
+        psi = azimuth(k, N)
+        z_k = fixed["z_0"]
+        for m in range(1, (N - 1) // 2 + 1):
+            z_k += fixed[f"z_c{m}"] * sp.cos(m * psi) + fixed[f"z_s{m}"] * sp.sin(m * psi)
+        if N % 2 == 0:
+            z_k += fixed["z_d"] * (-1) ** k
+        motions.append(z_k)
+    return fixed, motions
+
+
+def _constant_in_azimuth(expr):
+    """Reduce a trigonometric polynomial in ``tau`` that must be constant, and check it is."""
+    c, s = sp.symbols("c s")
+    reduced = sp.expand(sp.expand_trig(sp.expand(expr)).subs({sp.cos(tau): c, sp.sin(tau): s}))
+    reduced = sp.expand(sp.rem(reduced, s**2 + c**2 - 1, s))
+    if reduced.has(c, s):
+        raise ValueError(f"multiblade projection left a periodic coefficient: {reduced}")
+    return sp.nsimplify(reduced, rational=False) if reduced.has(sp.Float) else sp.simplify(reduced)
+
+
+@lru_cache(maxsize=None)
+def multiblade_equations(N):
+    """Linear equations in ``X = (z_c, z_s, theta_y, theta_x)``: ``M X'' + C X' + K X = 0``.
+
+    The rotating-frame equations are linearised, ``z_k`` replaced by its
+    multiblade expansion, and the blade equations projected with
+    ``(2/N) sum_k cos(psi_k) EOM_k`` and ``(2/N) sum_k sin(psi_k) EOM_k``.
+    Returns ``(M, C, K, others)`` where ``others`` are the coefficients of the
+    collective, differential and higher cyclic coordinates in these four
+    equations (all zero: they decouple).
+    """
+    rotating = rotating_frame_equations(N)
+    linear = [linearize(e, rotating.coordinates) for e in rotating.equations]
+    fixed, motions = multiblade_coordinates(N)
+    blade_motion = dict(zip(rotating.coordinates[:N], motions))
+    linear = [sp.expand(e.subs(blade_motion).doit()) for e in linear]
+    psi = [azimuth(k, N) for k in range(N)]
+    projected = [
+        sp.Rational(2, N) * sum(sp.cos(p) * e for p, e in zip(psi, linear[:N])),
+        sp.Rational(2, N) * sum(sp.sin(p) * e for p, e in zip(psi, linear[:N])),
+        linear[N],
+        linear[N + 1],
+    ]
+    X = [fixed["z_c1"], fixed["z_s1"], theta_y, theta_x]
+    M, C, K = (sp.zeros(4, 4) for _ in range(3))
+    for i, e in enumerate(projected):
+        e = sp.expand(e)
+        for j, x in enumerate(X):
+            M[i, j] = _constant_in_azimuth(e.coeff(x.diff(tau, 2)))
+            C[i, j] = _constant_in_azimuth(e.coeff(x.diff(tau)))
+            K[i, j] = _constant_in_azimuth(e.subs({x.diff(tau, 2): 0, x.diff(tau): 0}).coeff(x))
+    others = []
+    for name, x in fixed.items():
+        if x in X:
+            continue
+        for e in projected:
+            for order in (2, 1):
+                others.append(_constant_in_azimuth(sp.expand(e).coeff(x.diff(tau, order))))
+            others.append(_constant_in_azimuth(sp.expand(e).subs({x.diff(tau, 2): 0, x.diff(tau): 0}).coeff(x)))
+    return M, C, K, others
