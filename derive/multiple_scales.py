@@ -1,7 +1,7 @@
 """Frequency-amplitude relation of the single-mode lag oscillator by multiple scales.
 
 The first rotating lag mode with the elastomer spring projected on it (spec section 2),
-nondimensional time ``tau = Omega t``:
+nondimensional time ``tau = Omega t`` (written ``t`` below, primes are ``d/dt``):
 
     z'' + w^2 z - eps a3 z^3 + eps^2 a5 z^5 - eps^3 a7 z^7 = 0,
 
@@ -87,10 +87,9 @@ def _time_derivative(series, rates):
             for m in range(_EPS_ORDER + 1)]
 
 
-def _multiply(a, b):
-    """Cauchy product of two ``eps`` series, truncated at ``eps^3``."""
-    return [sp.expand(sum(a[k] * b[m - k] for k in range(m + 1)))
-            for m in range(_EPS_ORDER + 1)]
+def _multiply(a, b, top):
+    """Cauchy product of two ``eps`` series, truncated at ``eps^top``."""
+    return [sp.expand(sum(a[k] * b[m - k] for k in range(m + 1))) for m in range(top + 1)]
 
 
 def _residual(z, rates):
@@ -100,7 +99,9 @@ def _residual(z, rates):
     out = _time_derivative(_time_derivative(z, rates), rates)
     z_power = [1] + [0] * _EPS_ORDER
     for power in range(1, max(spring) + 1):
-        z_power = _multiply(z_power, z)
+        # z^power is only needed to the eps order left by the spring terms still to come
+        top = _EPS_ORDER - min(k for p, (k, _) in spring.items() if p >= power)
+        z_power = _multiply(z_power, z, top)
         if power in spring:
             k, coeff = spring[power]
             for m in range(k, _EPS_ORDER + 1):
@@ -118,7 +119,8 @@ def _expansion():
         rates[n] = (_RATE, _RATE_BAR)
         # D0^2 z_n + w^2 z_n + R_n = 0 with R_n the eps^n residual of the known z0..z_{n-1}
         harmonics = _harmonics(_residual(z, rates)[n])
-        rate = sp.expand(sp.solve(harmonics.pop(1), _RATE)[0])  # no secular E^1 term
+        secular = harmonics.pop(1)  # coefficient of E: must vanish
+        rate = sp.expand(sp.solve(secular, _RATE, simplify=False)[0])
         rates[n] = (rate, _conjugate(rate))
         known = {_RATE: rates[n][0], _RATE_BAR: rates[n][1]}
         z[n] = sp.expand(sum(-c.xreplace(known) / (w**2 * (1 - m**2)) * _E**m
@@ -184,12 +186,13 @@ def _frequency_peak_amplitude():
 
 
 def _compose(outer, inner, x, degree):
-    """``outer(A = inner(x))`` by Horner's rule, dropping terms above ``x^degree``."""
-    result = sp.S.Zero
+    """``outer(A = inner(x))`` by Horner's rule, modulo ``x^(degree + 1)``."""
+    domain = sp.QQ.frac_field(*_SYMBOLS[:4])
+    inner, modulus = sp.Poly(inner, x, domain=domain), sp.Poly(x ** (degree + 1), x, domain=domain)
+    result = sp.Poly(0, x, domain=domain)
     for coeff in sp.Poly(outer, _SYMBOLS.A).all_coeffs():
-        result = sp.Add(*(t for t in sp.Add.make_args(sp.expand(result * inner))
-                          if sp.degree(t, x) <= degree)) + coeff
-    return sp.expand(result)
+        result = (result * inner + sp.Poly(coeff, x, domain=domain)).rem(modulus)
+    return sp.expand(result.as_expr())
 
 
 def published_frequency_amplitude():

@@ -1,0 +1,124 @@
+"""Exact frequency by quadrature against direct time integration of the oscillator."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from groundres.runtime.oscillator import OddPolynomialOscillator
+
+W, A3 = 0.7, 0.049
+# Spring in the proportions of the elastomer fit (K1 K5/K3^2 = 0.544, K1^2 K7/K3^3 = 0.0998)
+# with the elastomer giving half the modal stiffness.
+A5, A7 = 0.544 * A3**2 / (0.5 * W**2), 0.0998 * A3**3 / (0.5**2 * W**4)
+
+OSCILLATORS = {
+    "softening cubic": OddPolynomialOscillator(W, A3),
+    "hardening cubic": OddPolynomialOscillator(W, -A3),
+    "7th order": OddPolynomialOscillator(W, A3, A5, A7),
+}
+
+
+def _peak(osc, fraction):
+    """A peak at ``fraction`` of the well edge (or of 5 when the well is unbounded)."""
+    edge = osc.well_edge()
+    return fraction * (edge if np.isfinite(edge) else 5.0)
+
+
+def _integrate(osc, peak, periods):
+    """Orbit from rest at ``peak`` (DOP853, rtol 1e-11) with its downward zero crossings.
+
+    The span is sized from the quadrature period, with 10 % to spare.
+    """
+    def crossing(t, y):
+        return y[0]
+    crossing.direction = -1
+    span = 1.1 * periods * 2 * np.pi / float(osc.frequency(peak))
+    return solve_ivp(lambda t, y: [y[1], -osc.restoring_force(y[0])], (0, span), [peak, 0.0],
+                     method="DOP853", rtol=1e-11, atol=1e-14 * peak, events=crossing,
+                     dense_output=True)
+
+
+@pytest.mark.parametrize("name", OSCILLATORS)
+@pytest.mark.parametrize("fraction", [0.1, 0.5, 0.9])
+def test_quadrature_frequency_matches_time_integration(name, fraction):
+    osc = OSCILLATORS[name]
+    peak = _peak(osc, fraction)
+    crossings = _integrate(osc, peak, periods=4).t_events[0]
+    omega_ivp = 2 * np.pi * (len(crossings) - 1) / (crossings[-1] - crossings[0])
+    assert len(crossings) == 5  # at (k + 1/4) T, k = 0..4
+    assert osc.frequency(peak) == pytest.approx(omega_ivp, rel=1e-8)
+
+
+@pytest.mark.parametrize("name", OSCILLATORS)
+@pytest.mark.parametrize("fraction", [0.1, 0.9])
+def test_first_harmonic_matches_fourier_coefficient_of_integrated_orbit(name, fraction):
+    osc = OSCILLATORS[name]
+    peak = _peak(osc, fraction)
+    period = 2 * np.pi / float(osc.frequency(peak))
+    n = 512  # uniform samples over one period: the rectangle rule is spectral here
+    phase = 2 * np.pi * np.arange(n) / n
+    z = _integrate(osc, peak, periods=1).sol(phase / (2 * np.pi) * period)[0]
+    a1_ivp = 2 / n * np.sum(z * np.cos(phase))
+    assert osc.first_harmonic_amplitude(peak) == pytest.approx(a1_ivp, rel=1e-8)
+
+
+def test_softening_first_harmonic_exceeds_peak_and_hardening_falls_short():
+    peak = np.array([0.5, 1.0, 2.0])
+    assert np.all(OSCILLATORS["softening cubic"].first_harmonic_amplitude(peak) > peak)
+    assert np.all(OSCILLATORS["hardening cubic"].first_harmonic_amplitude(peak) < peak)
+
+
+@pytest.mark.parametrize("name", OSCILLATORS)
+def test_peak_for_first_harmonic_inverts_first_harmonic_amplitude(name):
+    osc = OSCILLATORS[name]
+    amplitude = np.array([[0.05, 0.5], [1.0, 2.0]])
+    peak = osc.peak_for_first_harmonic(amplitude)
+    assert peak.shape == amplitude.shape
+    np.testing.assert_allclose(osc.first_harmonic_amplitude(peak), amplitude, rtol=1e-14)
+    np.testing.assert_allclose(osc.frequency_at_first_harmonic(amplitude), osc.frequency(peak),
+                               rtol=1e-15)
+
+
+def test_linear_oscillator_is_isochronous_and_harmonic():
+    osc = OddPolynomialOscillator(W)
+    peak = np.array([0.1, 10.0])
+    np.testing.assert_array_equal(osc.frequency_shift(peak), 0.0)
+    np.testing.assert_allclose(osc.first_harmonic_amplitude(peak), peak, rtol=1e-14)
+    assert osc.well_edge() == np.inf
+
+
+def test_well_edge_is_where_the_restoring_force_vanishes():
+    osc = OSCILLATORS["7th order"]
+    edge = osc.well_edge()
+    assert osc.restoring_force(edge) == pytest.approx(0.0, abs=1e-12)
+    assert np.all(osc.restoring_force(np.linspace(1e-3, edge, 200)[:-1]) > 0)
+
+
+@pytest.mark.parametrize("value", [0.0, -1.0, np.nan])
+def test_non_positive_amplitudes_are_rejected(value):
+    osc = OSCILLATORS["7th order"]
+    with pytest.raises(ValueError, match="peak must be positive"):
+        osc.frequency([1.0, value])
+    with pytest.raises(ValueError, match="amplitude must be positive"):
+        osc.peak_for_first_harmonic([1.0, value])
+    with pytest.raises(ValueError, match="w must be positive"):
+        OddPolynomialOscillator(value)
+
+
+def test_orbits_beyond_the_well_are_rejected():
+    osc = OSCILLATORS["softening cubic"]
+    edge = osc.well_edge()
+    for method in (osc.frequency, osc.first_harmonic_amplitude):
+        with pytest.raises(ValueError, match=r"peak = .* is not confined.*V'\(z\) must stay"):
+            method([1.0, 1.01 * edge])
+    with pytest.raises(ValueError, match="amplitude 10.0 is not the first harmonic"):
+        osc.peak_for_first_harmonic(10.0)
+
+
+def test_runtime_module_does_not_import_sympy():
+    code = ("import sys, groundres.runtime.oscillator; "
+            "sys.exit('sympy' in sys.modules)")
+    assert subprocess.run([sys.executable, "-c", code]).returncode == 0
