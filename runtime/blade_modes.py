@@ -83,9 +83,8 @@ def rotating_modes(alpha, khat, xi1, xi2, n):
     if not 1 <= n <= n_max:
         raise ValidationError(f"modes must satisfy 1 <= modes <= {n_max} (the functions in generated/), got {n}")
     M, K, Phi, Psi = evaluate_mapped(_ritz_on_first(n), alpha, khat, xi1, xi2)
-    if n == 1:
-        M, K = M[..., None, None], K[..., None, None]
-        Phi, Psi = Phi[..., None], Psi[..., None]
+    if n == 1:  # 1 x 1 outputs come back as vectors of one entry
+        M, K = M[..., None], K[..., None]
     # K a = w^2 M a  ->  (L^-1 K L^-T) y = w^2 y with M = L L^T, a = L^-T y.
     chol = np.linalg.cholesky(M)
     left = np.linalg.solve(chol, K)

@@ -25,13 +25,16 @@ quarter-wave symmetry and integration by parts, with ``tau(theta) = int_0^theta 
 
     A1 = (4 Zmax / pi) int_0^{pi/2} cos(pi tau(theta) / (2 tau(pi/2))) cos(theta) dtheta.
 
-The orbit is confined, and all of this holds, while ``V'(z) = f(z) > 0`` on ``(0, Zmax]``.
+The orbit is confined, and all of this holds, while ``V'(z) = f(z) > 0`` on ``(0, Zmax]``;
+bad amplitudes raise ``ValidationError`` (a ``ValueError``) naming the parameter.
 """
 
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import brentq
+
+from .errors import ValidationError
 
 # Gauss-Legendre nodes on [0, pi/2]; the integrands are analytic there, and 64 nodes reach
 # machine precision well inside the confining well.
@@ -57,7 +60,7 @@ class OddPolynomialOscillator:
 
     def __post_init__(self):
         if not self.w > 0:
-            raise ValueError(f"w must be positive, got {self.w!r}")
+            raise ValidationError(f"w must be positive, got {self.w!r}")
 
     @property
     def _coefficients(self):
@@ -79,10 +82,10 @@ class OddPolynomialOscillator:
         """Validated peak amplitudes as a float array."""
         peak = np.asarray(peak, dtype=float)
         if not np.all(peak > 0):
-            raise ValueError(f"peak must be positive, got {peak}")
+            raise ValidationError(f"peak must be positive, got {peak}")
         edge = self.well_edge()
         if np.any(peak >= edge):
-            raise ValueError(
+            raise ValidationError(
                 f"peak = {peak.max()} is not confined: the energy well ends at "
                 f"z = {edge} where V'(z) = f(z) = 0, and V'(z) must stay positive on (0, Zmax]")
         return peak
@@ -130,7 +133,7 @@ class OddPolynomialOscillator:
         """
         amplitude = np.asarray(amplitude, dtype=float)
         if not np.all(amplitude > 0):
-            raise ValueError(f"amplitude must be positive, got {amplitude}")
+            raise ValidationError(f"amplitude must be positive, got {amplitude}")
         limit = (1 - _EDGE_MARGIN) * self.well_edge()
         peaks = []
         for a in amplitude.ravel():
@@ -140,7 +143,7 @@ class OddPolynomialOscillator:
             while low < high < limit and excess(high) < 0:
                 high = min(2 * high, limit)
             if not (low < high and excess(high) >= 0):
-                raise ValueError(
+                raise ValidationError(
                     f"amplitude {a} is not the first harmonic of any confined orbit: the "
                     f"energy well ends at z = {self.well_edge()}, where V'(z) = f(z) = 0")
             peaks.append(brentq(excess, low, high, xtol=1e-16 * a, rtol=4 * np.finfo(float).eps))

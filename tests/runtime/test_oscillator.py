@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from groundres.runtime.errors import ValidationError
 from groundres.runtime.oscillator import OddPolynomialOscillator
 
 W, A3 = 0.7, 0.049
@@ -100,11 +101,11 @@ def test_well_edge_is_where_the_restoring_force_vanishes():
 @pytest.mark.parametrize("value", [0.0, -1.0, np.nan])
 def test_non_positive_amplitudes_are_rejected(value):
     osc = OSCILLATORS["7th order"]
-    with pytest.raises(ValueError, match="peak must be positive"):
+    with pytest.raises(ValidationError, match="peak must be positive"):
         osc.frequency([1.0, value])
-    with pytest.raises(ValueError, match="amplitude must be positive"):
+    with pytest.raises(ValidationError, match="amplitude must be positive"):
         osc.peak_for_first_harmonic([1.0, value])
-    with pytest.raises(ValueError, match="w must be positive"):
+    with pytest.raises(ValidationError, match="w must be positive"):
         OddPolynomialOscillator(value)
 
 
@@ -112,9 +113,9 @@ def test_orbits_beyond_the_well_are_rejected():
     osc = OSCILLATORS["softening cubic"]
     edge = osc.well_edge()
     for method in (osc.frequency, osc.first_harmonic_amplitude):
-        with pytest.raises(ValueError, match=r"peak = .* is not confined.*V'\(z\) must stay"):
+        with pytest.raises(ValidationError, match=r"peak = .* is not confined.*V'\(z\) must stay"):
             method([1.0, 1.01 * edge])
-    with pytest.raises(ValueError, match="amplitude 10.0 is not the first harmonic"):
+    with pytest.raises(ValidationError, match="amplitude 10.0 is not the first harmonic"):
         osc.peak_for_first_harmonic(10.0)
 
 
