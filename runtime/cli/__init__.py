@@ -45,7 +45,10 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
 def main(argv=None):
     """Run the command line; returns the exit code."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as done:  # --help, or a usage error already reported in one line
+        return done.code
     warnings.showwarning = _show_warning
     try:
         return args.run(args) or 0
