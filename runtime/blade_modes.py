@@ -38,13 +38,30 @@ class RotatingModes:
     Phi: np.ndarray
 
 
+#: Most points per call of a mapped function. Building a map costs time in
+#: proportion to its size, so maps are built once per function and size (the
+#: power of two that fits the points, at most this) and reused for every chunk.
+CHUNK = 2048
+
+_MAPS = {}
+
+
+def _chunk_map(f, size):
+    """``f`` mapped over ``size`` points on all cores, built once per function name and size."""
+    key = (f.name(), size)
+    if key not in _MAPS:
+        _MAPS[key] = f.map(size, "thread", os.cpu_count() or 1)
+    return _MAPS[key]
+
+
 def evaluate_mapped(f, *inputs):
     """Evaluate a generated function (or its name) at many points at once.
 
     An input of ``r > 1`` entries is an array of shape ``P_i + (r,)``, a
-    scalar input of shape ``P_i``; the ``P_i`` broadcast to a common ``P``, the
-    function is mapped over the ``prod(P)`` points, and each output comes back
-    with shape ``P + (rows,)`` or ``P + (rows, cols)``.
+    scalar input of shape ``P_i``; the ``P_i`` broadcast to a common ``P``.
+    Each output comes back with shape ``P + (rows,)`` or ``P + (rows, cols)``.
+    The points go through maps of ``f`` of at most ``CHUNK`` points whose
+    inputs and outputs are NumPy buffers (no copies through ``casadi.DM``).
     """
     f = generated.load(f) if isinstance(f, str) else f
     arrays = [np.asarray(x, dtype=float) for x in inputs]
@@ -52,16 +69,26 @@ def evaluate_mapped(f, *inputs):
     leads = [a.shape[:-1] if r > 1 else a.shape for a, r in zip(arrays, sizes)]
     shape = np.broadcast_shapes(*leads)
     count = int(np.prod(shape))
-    columns = [np.broadcast_to(a, shape + ((r,) if r > 1 else ())).reshape(count, r).T for a, r in zip(arrays, sizes)]
-    outputs = f.map(count, "thread", os.cpu_count() or 1)(*columns)
-    outputs = outputs if isinstance(outputs, tuple) else (outputs,)
-    result = []
-    for i, out in enumerate(outputs):
+    chunk = min(CHUNK, 1 << (count - 1).bit_length())
+    padded = -(-count // chunk) * chunk
+    columns = []
+    for a, r in zip(arrays, sizes):
+        flat = np.broadcast_to(a, shape + ((r,) if r > 1 else ())).reshape(count, r)
+        columns.append(np.ascontiguousarray(np.concatenate([flat, np.repeat(flat[-1:], padded - count, axis=0)])))
+    results = [np.empty((padded, f.size2_out(i), f.size1_out(i))) for i in range(f.n_out())]
+    buffer, evaluate = _chunk_map(f, chunk).buffer()
+    for start in range(0, padded, chunk):
+        for i, column in enumerate(columns):
+            buffer.set_arg(i, memoryview(column[start : start + chunk]))
+        for i, result in enumerate(results):
+            buffer.set_res(i, memoryview(result[start : start + chunk]))
+        evaluate()
+    out = []
+    for i, result in enumerate(results):
         rows, cols = f.size_out(i)
-        block = np.asarray(out).reshape(rows, count, cols)
-        block = np.moveaxis(block, 1, 0)
-        result.append(block.reshape(shape + ((rows, cols) if cols > 1 else (rows,))))
-    return result
+        block = np.swapaxes(result[:count], -1, -2)  # column-major (cols, rows) -> (rows, cols)
+        out.append(block.reshape(shape + ((rows, cols) if cols > 1 else (rows,))))
+    return out
 
 
 @lru_cache(maxsize=None)

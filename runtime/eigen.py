@@ -148,27 +148,22 @@ def _content_scores(lam, vec, mass_diagonal):
     content = mass_diagonal[..., :, None] * np.abs(vec) ** 2
     content = content / content.sum(axis=-2, keepdims=True)
     lag = content[..., 0, :] + content[..., 1, :]
-    scores = []
-    for l_r, l_p, b_y, b_x in _PERMUTATIONS:
-        faster = np.abs(lam[..., l_p].imag) > np.abs(lam[..., l_r].imag)
-        scores.append(lag[..., l_r] + lag[..., l_p] + content[..., 2, b_y] + content[..., 3, b_x] + 0.5 * faster)
-    return np.stack(scores, axis=-1)
-
-
-def _mac(u, v):
-    """Modal assurance criterion ``|u^H v|^2 / (|u|^2 |v|^2)`` over the last axis."""
-    num = np.abs(np.sum(np.conj(u) * v, axis=-1)) ** 2
-    return num / (np.sum(np.abs(u) ** 2, axis=-1) * np.sum(np.abs(v) ** 2, axis=-1))
+    l_r, l_p, b_y, b_x = _PERMUTATIONS.T
+    faster = np.abs(lam[..., l_p].imag) > np.abs(lam[..., l_r].imag)
+    return lag[..., l_r] + lag[..., l_p] + content[..., 2, :][..., b_y] + content[..., 3, :][..., b_x] + 0.5 * faster
 
 
 def _continuity_costs(previous_vec, predicted_lam, lam, vec):
-    """``sum (1 - MAC(previous, new)) + |lam_predicted - lam_new|/|lam_predicted|`` per assignment."""
-    scale = np.maximum(np.abs(predicted_lam), 1e-6)
-    costs = []
-    for perm in _PERMUTATIONS:
-        mac = _mac(np.moveaxis(previous_vec, -1, -2), np.moveaxis(vec[..., :, perm], -1, -2))
-        costs.append(np.sum(1 - mac + np.abs(predicted_lam - lam[..., perm]) / scale, axis=-1))
-    return np.stack(costs, axis=-1)
+    """``sum (1 - MAC(previous, new)) + |lam_predicted - lam_new|/|lam_predicted|`` per assignment.
+
+    ``MAC(u, v) = |u^H v|^2 / (|u|^2 |v|^2)``; the pairwise costs of old mode
+    ``m`` becoming new mode ``k`` are summed along each of the 24 assignments.
+    """
+    overlap = np.abs(np.einsum("...im,...ik->...mk", np.conj(previous_vec), vec)) ** 2
+    norms = np.sum(np.abs(previous_vec) ** 2, axis=-2)[..., :, None] * np.sum(np.abs(vec) ** 2, axis=-2)[..., None, :]
+    scale = np.maximum(np.abs(predicted_lam), 1e-6)[..., :, None]
+    pair = 1 - overlap / norms + np.abs(predicted_lam[..., :, None] - lam[..., None, :]) / scale
+    return pair[..., np.arange(4), _PERMUTATIONS].sum(axis=-1)
 
 
 def track_modes(lam, vec, mass_diagonal):
