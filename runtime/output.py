@@ -8,6 +8,12 @@ from pathlib import Path
 from .errors import ValidationError
 
 
+def _umask():
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def check_writable(path, option):
     """Fail before any computation when ``path`` cannot be written; ``option`` names the flag."""
     path = Path(path)
@@ -31,6 +37,7 @@ def atomic_path(path):
     os.close(fd)
     try:
         yield tmp
+        os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):

@@ -1,0 +1,203 @@
+"""``groundres report``: every study of the default rotor, as one HTML page.
+
+Each study is a function ``study(model, grids, folder) -> Section`` that
+computes its tables, writes its CSVs and figure into ``folder`` and returns
+what the page shows: a title, the figure, a caption naming every parameter
+that made it, a small table of key numbers, and the CSV files behind it.
+``run_report`` runs them in order with a progress line per study and writes
+``index.html`` (figures embedded, so the page is self-contained; PNG and CSV
+files sit beside it).
+"""
+
+import base64
+import html
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import figures
+from .eigen import eigen_sweep
+from .output import atomic_path, write_csv
+from .studies import configuration_sweeps, location_study
+
+ELASTOMER_LAW = ("K1", "K3", "K5", "K7", "F", "h1")
+
+
+@dataclass(frozen=True)
+class Grids:
+    """Resolution of the studies: ``full`` or ``quick`` (coarser grids, same studies)."""
+
+    rpm: np.ndarray
+    location_xi1: np.ndarray
+    location_xi2: np.ndarray
+    location_rpm: np.ndarray
+
+    @classmethod
+    def make(cls, quick):
+        step = 10.0 if quick else 2.0
+        return cls(
+            rpm=np.arange(50.0, 700.0 + step / 2, step),
+            location_xi1=np.round(np.arange(0.01, 0.1 + 1e-9, 0.02 if quick else 0.01), 10),
+            location_xi2=np.round(np.arange(0.15, 0.35 + 1e-9, 0.02 if quick else 0.01), 10),
+            location_rpm=np.arange(250.0, 700.0 + 2.5, 10.0 if quick else 5.0),
+        )
+
+
+@dataclass
+class Section:
+    """What the page shows of one study."""
+
+    title: str
+    figure: str
+    caption: str
+    numbers: list = field(default_factory=list)  # rows of (quantity, value)
+    csv: list = field(default_factory=list)
+
+
+def _caption(model, what, skip=()):
+    return f"{what} Model: {model.describe(skip=skip)}."
+
+
+def baseline_study(model, grids, folder):
+    frame = eigen_sweep(model, grids.rpm)
+    write_csv(frame, folder / "eigen_baseline.csv")
+    figures.frequency_and_damping(frame, folder / "eigen_baseline.png")
+    numbers = []
+    for mode in ("body_roll", "body_pitch"):
+        rows = frame[frame["mode"] == mode]
+        worst = rows.loc[rows["sigma_per_s"].idxmax()]
+        numbers.append((f"largest sigma of {mode} (1/s)", f"{worst['sigma_per_s']:.3f} at {worst['rpm']:g} rpm"))
+        strong = rows[rows["sigma_per_s"] > 0.1]["rpm"]
+        if len(strong):
+            numbers.append((f"{mode} sigma > 0.1 1/s", f"{strong.min():g} to {strong.max():g} rpm"))
+    return Section(
+        "Frequency and damping versus rotor speed",
+        "eigen_baseline.png",
+        _caption(model, f"Linear eigenanalysis, rpm {grids.rpm[0]:g} to {grids.rpm[-1]:g}; shaded: some mode has sigma > 0.", ELASTOMER_LAW),
+        numbers,
+        ["eigen_baseline.csv"],
+    )
+
+
+def _comparison(model, grids, folder, name, title, variants, what):
+    frame = configuration_sweeps(model, grids.rpm, variants)
+    write_csv(frame, folder / f"{name}.csv")
+    figures.damping_comparison(frame, folder / f"{name}.png")
+    numbers = []
+    for label, group in frame.groupby("configuration", sort=False):
+        roll = group[group["mode"] == "body_roll"]
+        worst = roll.loc[roll["sigma_per_s"].idxmax()]
+        numbers.append((f"max roll sigma, {label}", f"{worst['sigma_per_s']:.3f} 1/s at {worst['rpm']:g} rpm"))
+    varied = tuple(sorted({key for changes in variants.values() for key in changes}))
+    return Section(title, f"{name}.png", _caption(model, what, ELASTOMER_LAW + varied), numbers, [f"{name}.csv"])
+
+
+def amplitude_study(model, grids, folder):
+    amplitudes_mm = (0.5, 1.0, 1.5, 2.0)
+    variants = {f"D = {d:g} mm": {"amplitude": d * 1e-3 / model.length} for d in amplitudes_mm}
+    return _comparison(
+        model, grids, folder, "eigen_amplitude", "Effect of the elastomer amplitude", variants,
+        "Roll (solid colours) and pitch decay rates for elastomer amplitudes D = X L of "
+        f"{', '.join(f'{d:g}' for d in amplitudes_mm)} mm; the amplitude field of the model below is replaced.",
+    )
+
+
+def station_study(model, grids, folder):
+    variants = {f"xi1 = {x:g}": {"xi1": x} for x in (0.05, 0.1, 0.15) if x < model.xi2}
+    variants.update({f"xi2 = {x:g}": {"xi2": x} for x in (0.2, 0.25, 0.3) if x > model.xi1})
+    return _comparison(
+        model, grids, folder, "eigen_stations", "Effect of the elastomer stations xi1 and xi2", variants,
+        f"xi1 varied at xi2 = {model.xi2:g}, then xi2 varied at xi1 = {model.xi1:g}.",
+    )
+
+
+def support_damping_study(model, grids, folder):
+    variants = {}
+    for zr, zp in ((0.0, 0.0), (0.082, 0.0529)):
+        for xi1, xi2 in ((model.xi1, model.xi2), (0.05, 0.3)):
+            variants[f"zeta {zr:g}/{zp:g}, xi {xi1:g}-{xi2:g}"] = {"zeta_roll": zr, "zeta_pitch": zp, "xi1": xi1, "xi2": xi2}
+    return _comparison(
+        model, grids, folder, "eigen_support_damping", "Support damping and elastomer location", variants,
+        "Landing-gear damping ratios roll/pitch 0/0 and 0.082/0.0529, at two elastomer locations.",
+    )
+
+
+def location_surface_study(model, grids, folder):
+    frame = location_study(model, grids.location_xi1, grids.location_xi2, grids.location_rpm)
+    write_csv(frame, folder / "locations.csv")
+    figures.location_map(frame, folder / "locations.png")
+    best = frame.loc[frame["max_sigma_roll_per_s"].idxmin()]
+    worst = frame.loc[frame["max_sigma_roll_per_s"].idxmax()]
+    return Section(
+        "Elastomer location: worst roll and pitch sigma over the speed range",
+        "locations.png",
+        _caption(
+            model,
+            f"For each (xi1, xi2), the largest sigma over {grids.location_rpm[0]:g} to {grids.location_rpm[-1]:g} rpm; "
+            "black line: sigma = 0.",
+            ("xi1", "xi2") + ELASTOMER_LAW,
+        ),
+        [
+            ("least unstable location", f"xi1 = {best['xi1']:g}, xi2 = {best['xi2']:g}: {best['max_sigma_roll_per_s']:.3f} 1/s"),
+            ("most unstable location", f"xi1 = {worst['xi1']:g}, xi2 = {worst['xi2']:g}: {worst['max_sigma_roll_per_s']:.3f} 1/s"),
+        ],
+        ["locations.csv"],
+    )
+
+
+#: The studies of the report, in page order.
+STUDIES = (
+    baseline_study,
+    amplitude_study,
+    station_study,
+    location_surface_study,
+    support_damping_study,
+)
+
+
+def _embedded(path):
+    data = base64.b64encode(Path(path).read_bytes()).decode()
+    return f'<img src="data:image/png;base64,{data}" alt="{html.escape(Path(path).name)}">'
+
+
+def render(sections, model, quick, folder):
+    parts = [
+        "<!DOCTYPE html><html><head><meta charset='utf-8'><title>groundres report</title>",
+        "<style>body{font-family:sans-serif;max-width:1000px;margin:auto;padding:1em}img{max-width:100%}"
+        "table{border-collapse:collapse}td{border:1px solid #ccc;padding:2px 8px}.caption{color:#333}</style>",
+        "</head><body><h1>groundres: ground resonance of the bearingless rotor</h1>",
+        f"<p>{'Quick (coarse grids)' if quick else 'Full'} report. Model: {html.escape(model.describe())}.</p>",
+    ]
+    for section in sections:
+        parts.append(f"<h2>{html.escape(section.title)}</h2>")
+        parts.append(_embedded(folder / section.figure))
+        parts.append(f"<p class='caption'>{html.escape(section.caption)}</p>")
+        if section.numbers:
+            rows = "".join(f"<tr><td>{html.escape(k)}</td><td>{html.escape(v)}</td></tr>" for k, v in section.numbers)
+            parts.append(f"<table>{rows}</table>")
+        links = ", ".join(f"<a href='{html.escape(c)}'>{html.escape(c)}</a>" for c in section.csv)
+        parts.append(f"<p>Data: {links}</p>")
+    parts.append("</body></html>")
+    return "\n".join(parts)
+
+
+def run_report(model, out_dir, quick=False, studies=STUDIES, progress=sys.stderr):
+    """Run ``studies`` on ``model`` into ``out_dir``; returns the path of ``index.html``."""
+    folder = Path(out_dir)
+    folder.mkdir(parents=True, exist_ok=True)
+    grids = Grids.make(quick)
+    sections = []
+    for i, study in enumerate(studies, 1):
+        name = study.__name__.removesuffix("_study").replace("_", " ")
+        print(f"[{i}/{len(studies)}] {name} ...", file=progress, flush=True)
+        start = time.perf_counter()
+        section = study(model, grids, folder)
+        sections.append(section)
+        print(f"[{i}/{len(studies)}] {name} done in {time.perf_counter() - start:.1f} s", file=progress, flush=True)
+    index = folder / "index.html"
+    with atomic_path(index) as tmp:
+        Path(tmp).write_text(render(sections, model, quick, folder))
+    return index
