@@ -88,3 +88,15 @@ def location_map(frame, path, title=""):
     if title:
         fig.suptitle(title, fontsize=9)
     _save(fig, path)
+
+
+def convergence(frame, path, title=""):
+    """Peak sigma versus the number of Rayleigh-Ritz functions."""
+    fig, ax = plt.subplots(figsize=(5.5, 3.5))
+    ax.plot(frame["modes"], frame["max_sigma_per_s"], "o-", color="tab:red")
+    ax.set_xlabel("comparison functions n")
+    ax.set_ylabel(r"peak roll $\sigma$ (1/s)")
+    ax.grid(alpha=0.3)
+    if title:
+        ax.set_title(title, fontsize=9)
+    _save(fig, path)

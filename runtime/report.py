@@ -21,7 +21,7 @@ import numpy as np
 from . import figures
 from .eigen import eigen_sweep
 from .output import atomic_path, write_csv
-from .studies import configuration_sweeps, location_study
+from .studies import configuration_sweeps, convergence_in_modes, location_study
 
 ELASTOMER_LAW = ("K1", "K3", "K5", "K7", "F", "h1")
 
@@ -34,6 +34,7 @@ class Grids:
     location_xi1: np.ndarray
     location_xi2: np.ndarray
     location_rpm: np.ndarray
+    peak_rpm: np.ndarray
 
     @classmethod
     def make(cls, quick):
@@ -43,6 +44,7 @@ class Grids:
             location_xi1=np.round(np.arange(0.01, 0.1 + 1e-9, 0.02 if quick else 0.01), 10),
             location_xi2=np.round(np.arange(0.15, 0.35 + 1e-9, 0.02 if quick else 0.01), 10),
             location_rpm=np.arange(250.0, 700.0 + 2.5, 10.0 if quick else 5.0),
+            peak_rpm=np.arange(440.0, 620.0 + 0.25, 2.0 if quick else 0.5),
         )
 
 
@@ -148,6 +150,22 @@ def location_surface_study(model, grids, folder):
     )
 
 
+def convergence_study(model, grids, folder):
+    rpm = grids.peak_rpm
+    frame = convergence_in_modes(model, rpm)
+    write_csv(frame, folder / "convergence_modes.csv")
+    figures.convergence(frame, folder / "convergence_modes.png")
+    numbers = [(f"n = {int(r.modes)}", f"{r.max_sigma_per_s:.4f} 1/s at {r.rpm_at_max:g} rpm") for r in frame.itertuples()]
+    return Section(
+        "Convergence in the number of comparison functions",
+        "convergence_modes.png",
+        _caption(model, f"Peak roll sigma over {rpm[0]:g} to {rpm[-1]:g} rpm (step {rpm[1] - rpm[0]:g}) for n Rayleigh-Ritz functions.",
+                 ("modes",) + ELASTOMER_LAW),
+        numbers,
+        ["convergence_modes.csv"],
+    )
+
+
 #: The studies of the report, in page order.
 STUDIES = (
     baseline_study,
@@ -155,6 +173,7 @@ STUDIES = (
     station_study,
     location_surface_study,
     support_damping_study,
+    convergence_study,
 )
 
 

@@ -69,3 +69,20 @@ def unstable_ranges(frame, mode):
     if start is not None:
         ranges.append((start, rpm[-1]))
     return ranges
+
+
+def convergence_in_modes(model, rpm, modes=(4, 6, 8, 10, 12), mode="body_roll"):
+    """Peak ``sigma`` of ``mode`` over ``rpm`` for each number of comparison functions.
+
+    Returns a DataFrame ``modes, max_sigma_per_s, rpm_at_max, change_from_previous``
+    (the last is relative, empty for the first row).
+    """
+    rows = []
+    for n in modes:
+        sweep = eigen_sweep(model.replace(modes=n), rpm)
+        rows_n = sweep[sweep["mode"] == mode]
+        worst = rows_n.loc[rows_n["sigma_per_s"].idxmax()]
+        rows.append({"modes": n, "max_sigma_per_s": worst["sigma_per_s"], "rpm_at_max": worst["rpm"]})
+    frame = pd.DataFrame(rows)
+    frame["change_from_previous"] = frame["max_sigma_per_s"].pct_change()
+    return frame
