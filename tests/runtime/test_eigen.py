@@ -53,7 +53,7 @@ def test_eigenvalue_equals_decay_rate_of_time_response(rpm, zeta, label):
     mode_lam = lam[0, eigen.MODE_LABELS.index(label)]
     system = eigen.linear_system(model, np.array([rpm]))
     measured = _growth_rate_of_time_response(system, 0, mode_lam)
-    assert measured == pytest.approx(mode_lam.real * Omega[0], rel=2e-3, abs=1e-4)
+    assert measured == pytest.approx(mode_lam.real * Omega[0], rel=1e-4)
 
 
 def test_labels_follow_the_physics_without_swaps(baseline):

@@ -1,0 +1,24 @@
+site_name: groundres
+site_description: Ground resonance of a bearingless rotor with a nonlinear elastomeric lag damper
+docs_dir: docs
+theme: readthedocs
+strict: true
+hooks:
+  - docs/hooks/cli_reference.py
+nav:
+  - Getting started: index.md
+  - Command line: cli.md
+  - Python API: api.md
+  - Theory:
+      - Derivation chain: theory/derivation.md
+      - Multiple scales: theory/multiple_scales.md
+      - Departures from the published description: theory/departures.md
+  - Studies:
+      - Linear eigenanalysis: eigen.md
+  - Re-deriving after a model change: rederive.md
+  - Validation: validation.md
+  - Benchmarks: benchmarks.md
+markdown_extensions:
+  - tables
+  - toc:
+      permalink: true
