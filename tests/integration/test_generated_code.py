@@ -1,0 +1,95 @@
+"""SymPy expression, serialized CasADi function and compiled C agree at random points.
+
+The SymPy side is derived afresh in this process (derive/); the CasADi and C
+sides are what generated/ holds, loaded through the runtime.
+"""
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from groundres.derive import blade, elastomer, emit
+from groundres.derive import rotor_fuselage as rf
+from groundres.runtime import generated
+
+RNG = np.random.default_rng(20261213)
+ELASTOMER = np.array([2.6739e6, 1.3152e12, 3.5195e17, 3.17625e22, 4.7973e2, 4.5691e5])
+
+#: Domains of the inputs that need one; every other input is drawn from U(0.1, 0.9).
+DOMAINS = {
+    "X": lambda n: RNG.uniform(1e-4, 3e-3, (n, 1)),
+    "x": lambda n: RNG.uniform(-3e-3, 3e-3, (n, 1)),
+    "xdot": lambda n: RNG.uniform(-0.2, 0.2, (n, 1)),
+    "omega": lambda n: RNG.uniform(10, 40, (n, 1)),
+    "params": lambda n: ELASTOMER * RNG.uniform(0.5, 1.5, (n, 6)),
+    "xi": lambda n: RNG.uniform(0, 1, (n, 1)),
+    "khat": lambda n: RNG.uniform(0, 80, (n, 1)),
+}
+
+
+def random_inputs(f, n=25):
+    points = []
+    draws = []
+    for i, name in enumerate(f.name_in()):
+        size = f.size1_in(i) * f.size2_in(i)
+        draws.append(DOMAINS[name](n) if name in DOMAINS and size == DOMAINS[name](1).size else RNG.uniform(0.1, 0.9, (n, size)))
+    shapes = [f.size_in(i) for i in range(f.n_in())]
+    for k in range(n):
+        points.append([np.reshape(d[k], shape, order="F") for d, shape in zip(draws, shapes)])
+    return points
+
+
+def close(a, b, rtol=1e-12):
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    scale = max(np.nanmax(np.abs(a)), 1e-300) if np.any(np.isfinite(a)) else 1.0
+    return np.array_equal(np.isnan(a), np.isnan(b)) and np.nanmax(np.abs(a - b), initial=0.0) <= rtol * scale
+
+
+@pytest.mark.parametrize("name", sorted(generated.manifest()["functions"]))
+def test_compiled_c_equals_serialized_casadi(name):
+    serialized = generated.load(name, "casadi")
+    compiled = generated.load(name, "c")
+    for point in random_inputs(serialized, n=10):
+        for a, b in zip(serialized.call(point), compiled.call(point)):
+            assert close(a.full(), b.full()), name
+
+
+def _sympy_cases():
+    ritz = blade.ritz_matrices(emit.DEFAULT_SETTINGS["n_max"])
+    basis = blade.cantilever_functions(emit.DEFAULT_SETTINGS["n_max"])
+    M, C, K, _ = rf.multiblade_equations(generated.settings()["blades"])
+    linear_inputs = [rf.omega1, rf.Psi1, rf.Phi1, rf.cstar, rf.xi_h, rf.I_x, rf.I_y, rf.K_x, rf.K_y, rf.C_x, rf.C_y]
+    params = list(elastomer.symbols_in_order())
+    cases = {
+        "blade_ritz": ([blade.alpha, blade.khat, blade.xi1, blade.xi2], [ritz[k] for k in ("M", "K", "Phi", "Psi")]),
+        "cantilever_basis": ([blade.xi], [sp.Matrix([phi.diff(blade.xi, k) for phi in basis]) for k in range(3)]),
+        "rotor_fuselage_linear": (linear_inputs, [M, C, K]),
+        "elastomer_force": ([elastomer.x, elastomer.xdot, elastomer.omega, params], [elastomer.force()]),
+    }
+    for variant in elastomer.VARIANTS:
+        cases[f"elastomer_describing_{variant}"] = ([elastomer.X, params], list(elastomer.describing_functions(variant)))
+    return cases
+
+
+@pytest.fixture(scope="module")
+def sympy_cases():
+    return _sympy_cases()
+
+
+@pytest.mark.parametrize(
+    "name",
+    ["blade_ritz", "cantilever_basis", "rotor_fuselage_linear", "elastomer_force",
+     "elastomer_describing_exact", "elastomer_describing_published"],
+)
+def test_sympy_expression_equals_generated_functions(name, sympy_cases):
+    symbols, outputs = sympy_cases[name]
+    evaluate = sp.lambdify(symbols, outputs, modules="mpmath")
+    serialized = generated.load(name, "casadi")
+    compiled = generated.load(name, "c")
+    for point in random_inputs(serialized, n=8):
+        args = [list(p.ravel()) if isinstance(s, list) else float(p.ravel()[0]) for s, p in zip(symbols, point)]
+        expected = [np.array(sp.Matrix(o).evalf(30) if isinstance(o, sp.MatrixBase) else o, dtype=float)
+                    for o in evaluate(*args)]
+        for backend in (serialized, compiled):
+            for e, got in zip(expected, backend.call(point)):
+                assert close(np.reshape(e, got.shape), got.full()), name
