@@ -71,7 +71,8 @@ def linear_system(model, rpm, xi1=None, xi2=None, amplitude=None):
     if generated.settings()["blades"] != model.blades:
         raise ValidationError(
             f"blades must equal the {generated.settings()['blades']} blades generated/ was derived for, "
-            f"got {model.blades}; run `groundres derive --blades {model.blades}`"
+            f"got {model.blades}: set blades = {generated.settings()['blades']} in the model file, "
+            f"or run `groundres derive --blades {model.blades}`"
         )
     xi1 = model.xi1 if xi1 is None else xi1
     xi2 = model.xi2 if xi2 is None else xi2
