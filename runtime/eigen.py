@@ -33,6 +33,9 @@ from .errors import ValidationError
 
 MODE_LABELS = ("lag_regressive", "lag_progressive", "body_pitch", "body_roll")
 
+#: Rotor speeds (rpm) the analyses accept: the blade stiffness alpha grows as 1/rpm^2.
+RPM_RANGE = (1.0, 10000.0)
+
 #: Elastomer amplitude (m) up to which the polynomial was fitted to bench data.
 CALIBRATED_AMPLITUDE_M = 2e-3
 
@@ -78,8 +81,9 @@ def linear_system(model, rpm, xi1=None, xi2=None, amplitude=None):
     xi2 = model.xi2 if xi2 is None else xi2
     amplitude = model.amplitude if amplitude is None else amplitude
     rpm, xi1, xi2, amplitude = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (rpm, xi1, xi2, amplitude)))
-    if np.any(rpm <= 0):
-        raise ValidationError(f"rpm must be > 0, got {rpm.min():g}")
+    if not np.all((RPM_RANGE[0] <= rpm) & (rpm <= RPM_RANGE[1])):
+        bad = rpm[~((RPM_RANGE[0] <= rpm) & (rpm <= RPM_RANGE[1]))][0]
+        raise ValidationError(f"rpm must satisfy {RPM_RANGE[0]:g} <= rpm <= {RPM_RANGE[1]:g}, got {bad:g}")
     if not np.all((0 < xi1) & (xi1 < xi2) & (xi2 < 1)):
         raise ValidationError("xi1 and xi2 must satisfy 0 < xi1 < xi2 < 1 at every point")
     if np.any(amplitude <= 0):

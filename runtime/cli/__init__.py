@@ -15,7 +15,7 @@ from importlib.metadata import entry_points
 from ..errors import GroundresError, ValidationError
 
 #: Modules of this package that define commands, in the order of ``--help``.
-COMMAND_MODULES = ("eigen", "report")
+COMMAND_MODULES = ("eigen", "report", "timedomain", "lag")
 
 
 class Parser(argparse.ArgumentParser):
@@ -61,7 +61,3 @@ def main(argv=None):
     except KeyboardInterrupt:
         print(f"groundres {args.command}: interrupted", file=sys.stderr)
         return 130
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -49,7 +49,7 @@ def test_locations_contract(tmp_path, capsys):
         (["eigen", "--modes", "40"], "modes must satisfy 1 <= modes <= 16"),
         (["eigen", "--amplitude", "-1"], "amplitude must be > 0"),
         (["eigen", "--elastomer", "soft"], "invalid choice"),
-        (["eigen", "--rpm=-50:100:10"], "rpm must be > 0"),
+        (["eigen", "--rpm=-50:100:10"], "rpm must satisfy 1 <= rpm <= 10000"),
     ],
 )
 def test_bad_input_gives_one_line_and_exit_code_2(args, words, tmp_path, capsys):

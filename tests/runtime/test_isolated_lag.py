@@ -1,0 +1,144 @@
+"""Isolated lag frequency against amplitude: perturbation vs exact vs time integration, and the CLI."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from groundres.runtime import isolated_lag as il
+from groundres.runtime.blade_modes import evaluate_mapped, rotating_modes
+from groundres.runtime.cli import main
+from groundres.runtime.parameters import Model
+
+MODEL = Model()
+
+
+@pytest.fixture(scope="module")
+def blade():
+    return il.isolated_blade(MODEL)
+
+
+def test_nondimensional_parameters_at_nominal_speed(blade):
+    m, L, Omega = MODEL.mass_per_length, MODEL.length, 32.8
+    assert blade.Omega == pytest.approx(Omega, rel=1e-12)
+    assert blade.alpha == pytest.approx(0.0301, rel=1e-12)
+    assert blade.khat == pytest.approx(MODEL.K1 / (m * Omega**2 * L), rel=1e-12)
+    assert blade.alpha3 == pytest.approx(MODEL.K3 * L / (m * Omega**2), rel=1e-12)
+    assert blade.alpha5 == pytest.approx(MODEL.K5 * L**3 / (m * Omega**2), rel=1e-12)
+    assert blade.alpha7 == pytest.approx(MODEL.K7 * L**5 / (m * Omega**2), rel=1e-12)
+
+
+def test_single_mode_coefficients_are_projections(blade):
+    osc = il.single_mode(blade, 1, 7)
+    psi = blade.Psi[0]
+    assert (osc.w, osc.a3, osc.a5, osc.a7) == pytest.approx(
+        (blade.omega[0], blade.alpha3 * psi**4, blade.alpha5 * psi**6, blade.alpha7 * psi**8), rel=1e-13)
+    assert il.single_mode(blade, 1, 3).a5 == 0 and il.single_mode(blade, 1, 5).a7 == 0
+
+
+def test_tip_is_mass_normalised_mode_at_xi_1(blade):
+    one = il.isolated_blade(MODEL.replace(modes=1))
+    assert abs(one.tip[0]) == pytest.approx(2.0, rel=1e-12)  # the first cantilever function
+    # phi_1(1) by the generated basis and the Ritz vector, independently assembled
+    modes = rotating_modes(blade.alpha, blade.khat, MODEL.xi1, MODEL.xi2, MODEL.modes)
+    (phi,) = evaluate_mapped("cantilever_basis", 1.0)[:1]
+    assert blade.tip == pytest.approx(phi[: MODEL.modes] @ modes.vectors, rel=1e-14)
+
+
+def test_perturbation_against_exact(blade):
+    """Multiple scales is exact to O(A^8): error slope 8 at small A, 7e-6 relative at v_tip = 0.01."""
+    osc = il.single_mode(blade, 1, 7)
+    tip = np.array([0.002, 0.005, 0.01, 0.02])
+    A = tip / abs(blade.tip[0])
+    exact, confined = il.exact_frequency(osc, A)
+    assert confined.all()
+    relative = np.abs(il.perturbation_frequency(osc, A) - exact) / exact
+    assert relative == pytest.approx([1.8e-11, 2.74e-8, 6.96e-6, 1.60e-3], rel=0.05)
+    small = np.array([0.0005, 0.001])
+    e_small, _ = il.exact_frequency(osc, small)
+    slope = np.diff(np.log(np.abs(il.perturbation_frequency(osc, small) - e_small))) / np.log(2)
+    assert slope == pytest.approx(8.0, abs=0.05)
+
+
+def test_one_mode_time_integration_equals_exact(blade):
+    osc = il.single_mode(blade, 1, 7)
+    for A in (0.002, 0.008, 0.014):
+        run = il.free_vibration(blade, float(osc.peak_for_first_harmonic(A)), modes=1)
+        assert run.success
+        assert run.modal_amplitude == pytest.approx(A, rel=1e-8)
+        assert run.frequency == pytest.approx(float(osc.frequency_at_first_harmonic(A)), rel=1e-10)
+
+
+def test_n_mode_time_integration_against_single_mode_and_coupling(blade):
+    """8 modes soften more than the single mode; the harmonic-balance coupling explains it at small A."""
+    osc = il.single_mode(blade, 1, 7)
+    for A, explained in ((0.001, 2e-3), (0.002, 2e-3)):
+        run = il.free_vibration(blade, float(osc.peak_for_first_harmonic(A)), modes=8, periods=12)
+        assert run.success
+        single = float(osc.frequency_at_first_harmonic(run.modal_amplitude))
+        coupling = float(il.coupling_shift(blade, run.modal_amplitude, 8))
+        assert run.frequency < single and coupling < 0
+        assert abs(run.frequency - single - coupling) < explained * abs(coupling)
+        assert abs(run.frequency - single) / single < 3e-4
+
+
+def test_time_integrated_frequency_reports_escape(blade):
+    omega, measured, reasons = il.time_integrated_frequency(blade, np.array([0.0, 0.004, 0.012]), modes=8, periods=8)
+    assert omega[0] == blade.omega[0] and np.isfinite(omega[1]) and np.isnan(omega[2])
+    assert measured[1] == pytest.approx(0.004, rel=2e-3)
+    assert reasons and "static equilibrium" in reasons[0]
+
+
+def test_frequency_amplitude_frame_marks_unconfined_rows(blade):
+    frame = il.frequency_amplitude(MODEL, np.array([0.0, 0.01, 0.03, 0.05]), mode=1, order=7)
+    assert list(frame.columns) == ["tip_amplitude", "modal_amplitude", "omega_linear_per_rev",
+                                   "omega_perturbation_per_rev", "omega_exact_per_rev"]
+    assert frame["modal_amplitude"].to_numpy() == pytest.approx(frame["tip_amplitude"] / abs(blade.tip[0]))
+    assert frame["omega_exact_per_rev"].iloc[0] == frame["omega_linear_per_rev"].iloc[0]
+    assert np.isfinite(frame["omega_exact_per_rev"].iloc[1:3]).all() and np.isnan(frame["omega_exact_per_rev"].iloc[3])
+    notes = " ".join(frame.attrs["warnings"])
+    assert "omega_exact_per_rev is empty for 1 rows" in notes and "beyond 2 mm" in notes
+    assert frame.attrs["tip_at_calibrated_limit"] == pytest.approx(2e-3 / (MODEL.length * abs(blade.Psi[0])) * abs(blade.tip[0]))
+
+
+def test_mode_2_uses_its_own_projection(blade):
+    frame = il.frequency_amplitude(MODEL, np.array([0.02]), mode=2, order=3)
+    psi = blade.Psi[1]
+    A = 0.02 / abs(blade.tip[1])
+    w = blade.omega[1]
+    leading = w - 3 * blade.alpha3 * psi**4 * A**2 / (8 * w)
+    assert frame["omega_perturbation_per_rev"].iloc[0] == pytest.approx(leading, abs=1e-8)  # the A^4 term is 5e-9
+    assert frame["omega_exact_per_rev"].iloc[0] == pytest.approx(frame["omega_perturbation_per_rev"].iloc[0], rel=1e-9)
+
+
+def test_cli_frequency_amplitude(tmp_path, capsys):
+    out = tmp_path / "fa.csv"
+    code = main(["frequency-amplitude", "--tip-amplitude", "0:0.05:0.025", "--order", "5", "--out", str(out), "--plot", str(tmp_path / "fa.png")])
+    assert code == 0
+    frame = pd.read_csv(out)
+    assert list(frame.columns) == ["tip_amplitude", "modal_amplitude", "omega_linear_per_rev",
+                                   "omega_perturbation_per_rev", "omega_exact_per_rev"]
+    assert len(frame) == 3 and frame["omega_exact_per_rev"].notna().all()  # 5th order: hardening, always confined
+    assert "beyond 2 mm" in capsys.readouterr().err
+
+
+def test_cli_frequency_amplitude_empty_exact_is_blank_not_nan(tmp_path, capsys):
+    out = tmp_path / "fa.csv"
+    assert main(["frequency-amplitude", "--tip-amplitude", "0.05", "--out", str(out)]) == 0
+    line = out.read_text().splitlines()[1]
+    assert line.endswith(",") and "nan" not in line.lower()
+    assert "omega_exact_per_rev is empty" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["--mode", "0"], "--mode"),
+    (["--mode", "9"], "--mode"),
+    (["--order", "4"], "--order"),
+    (["--tip-amplitude", "-0.01"], "--tip-amplitude"),
+    (["--rpm", "-5"], "--rpm"),
+    (["--integrate", "9"], "--integrate"),
+])
+def test_cli_frequency_amplitude_bad_input_exits_2(tmp_path, capsys, argv, needle):
+    with pytest.raises(SystemExit) as exit_info:
+        raise SystemExit(main(["frequency-amplitude", *argv, "--out", str(tmp_path / "x.csv")]))
+    assert exit_info.value.code == 2
+    assert needle in capsys.readouterr().err
