@@ -14,6 +14,8 @@ nav:
       - Multiple scales: theory/multiple_scales.md
       - Departures from the published description: theory/departures.md
   - Studies:
+      - The elastomer alone: elastomer.md
+      - Isolated lag, frequency versus amplitude: isolated_lag.md
       - Linear eigenanalysis: eigen.md
   - Re-deriving after a model change: rederive.md
   - Validation: validation.md

@@ -33,13 +33,10 @@ from scipy.optimize import brentq
 
 from .blade_modes import evaluate_mapped, rotating_modes
 from .errors import ValidationError
+from .parameters import ELASTOMER_VARIANTS
 
 #: Elastomer amplitude (m) up to which the polynomial was fitted to bench data.
 CALIBRATED_AMPLITUDE_M = 2e-3
-
-#: The two harmonic-balance coefficients of ``K7 X^6`` in ``K'``: derived and printed.
-C7 = {"exact": 35 / 64, "published": 1 / 2}
-
 
 def describing_functions(model, amplitude_m, variant=None):
     """``(K', K'')`` in N/m at the amplitudes ``amplitude_m`` (m, array), generated functions.
@@ -47,8 +44,8 @@ def describing_functions(model, amplitude_m, variant=None):
     ``variant`` is ``"exact"`` or ``"published"`` (default: ``model.elastomer``).
     """
     variant = variant or model.elastomer
-    if variant not in C7:
-        raise ValidationError(f"elastomer variant must be one of {', '.join(C7)}, got {variant!r}")
+    if variant not in ELASTOMER_VARIANTS:
+        raise ValidationError(f"elastomer variant must be one of {', '.join(ELASTOMER_VARIANTS)}, got {variant!r}")
     amplitude_m = np.asarray(amplitude_m, dtype=float)
     if np.any(amplitude_m <= 0):
         raise ValidationError(f"amplitude must be > 0 m, got {amplitude_m.min():g}")
