@@ -105,9 +105,10 @@ class Model:
     def to_dict(self):
         return dataclasses.asdict(self)
 
-    def describe(self, skip=()):
-        """One line ``name=value`` per parameter, for captions."""
-        return ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in self.to_dict().items() if k not in skip)
+    def describe(self, skip=(), only=None):
+        """``name=value`` of every parameter (or of ``only``) but those in ``skip``, for captions."""
+        items = [(k, v) for k, v in self.to_dict().items() if k not in skip and (only is None or k in only)]
+        return ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in items)
 
     def save(self, path):
         """Write the parameters to a TOML file."""

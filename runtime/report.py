@@ -18,12 +18,15 @@ from pathlib import Path
 
 import numpy as np
 
-from . import figures
+from . import elastomer, figures, isolated_lag, lag_figures
 from .eigen import eigen_sweep
 from .output import atomic_path, write_csv
 from .studies import configuration_sweeps, convergence_in_modes, location_study
 
 ELASTOMER_LAW = ("K1", "K3", "K5", "K7", "F", "h1")
+#: Parameters of the fuselage and the linear elastomer's amplitude: not used by the isolated blade.
+NOT_ISOLATED_BLADE = ("blades", "amplitude", "elastomer", "I_x", "I_y", "xi_h", "roll_frequency_hz",
+                      "pitch_frequency_hz", "zeta_roll", "zeta_pitch")
 
 
 @dataclass(frozen=True)
@@ -35,6 +38,8 @@ class Grids:
     location_xi2: np.ndarray
     location_rpm: np.ndarray
     peak_rpm: np.ndarray
+    amplitude_mm: np.ndarray
+    tip_amplitude: np.ndarray
 
     @classmethod
     def make(cls, quick):
@@ -45,6 +50,8 @@ class Grids:
             location_xi2=np.round(np.arange(0.15, 0.35 + 1e-9, 0.02 if quick else 0.01), 10),
             location_rpm=np.arange(250.0, 700.0 + 2.5, 10.0 if quick else 5.0),
             peak_rpm=np.arange(440.0, 620.0 + 0.25, 2.0 if quick else 0.5),
+            amplitude_mm=np.round(np.arange(0.05, 3.0 + 1e-9, 0.1 if quick else 0.05), 10),
+            tip_amplitude=np.round(np.arange(0.0, 0.04 + 1e-9, 0.004 if quick else 0.001), 10),
         )
 
 
@@ -63,6 +70,93 @@ def _caption(model, what, skip=()):
     return f"{what} Model: {model.describe(skip=skip)}."
 
 
+def elastomer_study(model, grids, folder):
+    frames = {variant: elastomer.describing_table(model, grids.amplitude_mm, variant) for variant in ("exact", "published")}
+    for variant, frame in frames.items():
+        write_csv(frame, folder / f"elastomer_{variant}.csv")
+    onset = elastomer.negative_stiffness_onset(model)
+    lag_figures.describing_functions(frames, folder / "elastomer.png", onset_mm=onset * 1e3)
+    exact = frames["exact"].set_index("amplitude_mm")
+    numbers = [("static stiffness f(x)/x turns negative at", f"{onset * 1e3:.3f} mm")]
+    for mm in (1.0, 2.0):
+        row = exact.loc[exact.index[np.argmin(np.abs(exact.index - mm))]]
+        numbers.append((f"K', K'', loss factor at {row.name:g} mm (exact)",
+                        f"{row['k_in_phase_n_per_m']:.4g} N/m, {row['k_quadrature_n_per_m']:.4g} N/m, {row['loss_factor']:.3f}"))
+    return Section(
+        "The elastomer: describing functions and loss factor",
+        "elastomer.png",
+        f"K'(X), K''(X) and K''/K' of the law of spec section 1 for x = X cos(omega t), both K7 coefficients "
+        f"(exact 35/64, published 1/2). Elastomer: {model.describe(only=ELASTOMER_LAW)}.",
+        numbers,
+        ["elastomer_exact.csv", "elastomer_published.csv"],
+    )
+
+
+def hysteresis_study(model, grids, folder):
+    omega = elastomer.working_frequency(model)
+    loops = [elastomer.hysteresis_loop(model, X, omega) for X in (1.5e-3, 2e-3)]
+    write_csv(elastomer.loops_frame(loops), folder / "hysteresis.csv")
+    lag_figures.hysteresis(loops, folder / "hysteresis.png")
+    numbers = [
+        (f"{loop.amplitude_m * 1e3:g} mm: K' loop / closed form - 1, K'' loop / closed form - 1",
+         f"{loop.k_in_phase / loop.k_in_phase_closed - 1:.1e}, {loop.k_quadrature / loop.k_quadrature_closed - 1:.1e}")
+        for loop in loops
+    ]
+    return Section(
+        "Hysteresis loops at 1.5 and 2 mm",
+        "hysteresis.png",
+        _caption(model, f"Force against deflection over one cycle, the law driven in time at omega = {omega:.4g} rad/s "
+                 "(first rotating lag frequency at the nominal speed, elastomer stiffness K1); K', K'' recovered by Fourier analysis.",
+                 NOT_ISOLATED_BLADE),
+        numbers,
+        ["hysteresis.csv"],
+    )
+
+
+def frequency_amplitude_study(model, grids, folder):
+    frames, limits = {}, {}
+    for mode in (1, 2):
+        frames[mode] = isolated_lag.frequency_amplitude(model, grids.tip_amplitude, mode=mode, order=7)
+        limits[mode] = frames[mode].attrs["tip_at_calibrated_limit"]
+        write_csv(frames[mode], folder / f"frequency_amplitude_mode{mode}.csv")
+    lag_figures.two_modes(frames, folder / "frequency_amplitude.png", tips_at_2mm=limits)
+    numbers = []
+    for mode, frame in frames.items():
+        confined = frame.dropna(subset=["omega_exact_per_rev"])
+        last = confined.iloc[-1]
+        numbers.append((f"mode {mode}: linear, and exact at tip amplitude {last['tip_amplitude']:g} (per rev)",
+                        f"{frame['omega_linear_per_rev'].iloc[0]:.5f}, {last['omega_exact_per_rev']:.5f}"))
+        numbers.append((f"mode {mode}: tip amplitude at 2 mm elastomer deflection", f"{limits[mode]:.4f}"))
+    return Section(
+        "Lag frequency versus amplitude: modes 1 and 2",
+        "frequency_amplitude.png",
+        _caption(model, f"Isolated blade at {isolated_lag.nominal_rpm(model):.1f} rpm, elastomer spring to 7th order "
+                 "projected on each mode; multiple scales against the exact frequency (energy integral). "
+                 "Beyond the marked tip amplitude the elastomer leaves its 2 mm calibrated range.", NOT_ISOLATED_BLADE),
+        numbers,
+        [f"frequency_amplitude_mode{m}.csv" for m in frames],
+    )
+
+
+def spring_order_study(model, grids, folder):
+    by_order = {order: isolated_lag.frequency_amplitude(model, grids.tip_amplitude, mode=1, order=order) for order in (3, 5, 7)}
+    for order, frame in by_order.items():
+        write_csv(frame, folder / f"frequency_amplitude_order{order}.csv")
+    limit = by_order[7].attrs["tip_at_calibrated_limit"]
+    lag_figures.truncations(by_order, folder / "spring_order.png", tip_at_2mm=limit)
+    numbers = []
+    for order, frame in by_order.items():
+        confined = frame.dropna(subset=["omega_exact_per_rev"])
+        numbers.append((f"spring to x^{order}: exact frequency confined up to tip amplitude", f"{confined['tip_amplitude'].max():g}"))
+    return Section(
+        "Effect of the spring order on the lag frequency",
+        "spring_order.png",
+        _caption(model, "Lag mode 1 with the elastomer spring truncated at 3rd, 5th and 7th order.", NOT_ISOLATED_BLADE),
+        numbers,
+        [f"frequency_amplitude_order{o}.csv" for o in by_order],
+    )
+
+
 def baseline_study(model, grids, folder):
     frame = eigen_sweep(model, grids.rpm)
     write_csv(frame, folder / "eigen_baseline.csv")
@@ -78,7 +172,7 @@ def baseline_study(model, grids, folder):
     return Section(
         "Frequency and damping versus rotor speed",
         "eigen_baseline.png",
-        _caption(model, f"Linear eigenanalysis, rpm {grids.rpm[0]:g} to {grids.rpm[-1]:g}; shaded: some mode has sigma > 0.", ELASTOMER_LAW),
+        _caption(model, f"Linear eigenanalysis, rpm {grids.rpm[0]:g} to {grids.rpm[-1]:g}; shaded: some mode has sigma > 0."),
         numbers,
         ["eigen_baseline.csv"],
     )
@@ -94,7 +188,7 @@ def _comparison(model, grids, folder, name, title, variants, what):
         worst = roll.loc[roll["sigma_per_s"].idxmax()]
         numbers.append((f"max roll sigma, {label}", f"{worst['sigma_per_s']:.3f} 1/s at {worst['rpm']:g} rpm"))
     varied = tuple(sorted({key for changes in variants.values() for key in changes}))
-    return Section(title, f"{name}.png", _caption(model, what, ELASTOMER_LAW + varied), numbers, [f"{name}.csv"])
+    return Section(title, f"{name}.png", _caption(model, what, varied), numbers, [f"{name}.csv"])
 
 
 def amplitude_study(model, grids, folder):
@@ -140,7 +234,7 @@ def location_surface_study(model, grids, folder):
             model,
             f"For each (xi1, xi2), the largest sigma over {grids.location_rpm[0]:g} to {grids.location_rpm[-1]:g} rpm; "
             "black line: sigma = 0.",
-            ("xi1", "xi2") + ELASTOMER_LAW,
+            ("xi1", "xi2"),
         ),
         [
             ("least unstable location", f"xi1 = {best['xi1']:g}, xi2 = {best['xi2']:g}: {best['max_sigma_roll_per_s']:.3f} 1/s"),
@@ -160,7 +254,7 @@ def convergence_study(model, grids, folder):
         "Convergence in the number of comparison functions",
         "convergence_modes.png",
         _caption(model, f"Peak roll sigma over {rpm[0]:g} to {rpm[-1]:g} rpm (step {rpm[1] - rpm[0]:g}) for n Rayleigh-Ritz functions.",
-                 ("modes",) + ELASTOMER_LAW),
+                 ("modes",)),
         numbers,
         ["convergence_modes.csv"],
     )
@@ -168,6 +262,10 @@ def convergence_study(model, grids, folder):
 
 #: The studies of the report, in page order.
 STUDIES = (
+    elastomer_study,
+    hysteresis_study,
+    frequency_amplitude_study,
+    spring_order_study,
     baseline_study,
     amplitude_study,
     station_study,

@@ -19,5 +19,12 @@ def test_report_is_deterministic_and_reflects_the_model(tmp_path):
     assert page.count("<h2>") == len(report.STUDIES)
     assert "data:image/png;base64," in page and "http" not in page.replace("http-equiv", "")
     assert second.exists()
-    changed = _run(Model(zeta_roll=0.03), tmp_path / "c").read_text()
-    assert changed.count("zeta_roll=0.03") >= len(report.STUDIES) - 1  # the support-damping study varies it, and says so
+    changed = _run(Model(zeta_roll=0.03, K3=1.2e12), tmp_path / "c").read_text()
+    titles = [s.split("</h2>")[0] for s in changed.split("<h2>")[1:]]
+    captions = dict(zip(titles, (c.split("</p>")[0] for c in changed.split("<p class='caption'>")[1:])))
+    assert len(captions) == len(report.STUDIES)
+    # every caption names the changed parameters it depends on, and no others
+    assert all("K3=1.2e+12" in c for c in captions.values())
+    assert "zeta_roll=0.03" in captions["Frequency and damping versus rotor speed"]
+    isolated = captions["Lag frequency versus amplitude: modes 1 and 2"]
+    assert "zeta_roll" not in isolated and "I_x" not in isolated
