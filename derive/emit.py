@@ -19,7 +19,8 @@ from pathlib import Path
 import casadi as ca
 import sympy as sp
 
-from . import blade, elastomer, rotor_fuselage
+from . import blade, elastomer, isolated_lag, nonlinear, rotor_fuselage
+from ..runtime.generated import hash_sources
 from .to_casadi import function
 
 DERIVE_DIR = Path(__file__).resolve().parent
@@ -32,11 +33,7 @@ DEFAULT_SETTINGS = {"blades": 4, "n_max": blade.N_MAX}
 
 def source_hash():
     """SHA-256 over the derivation sources (``derive/*.py``), in name order."""
-    digest = hashlib.sha256()
-    for path in sorted(DERIVE_DIR.glob("*.py")):
-        digest.update(path.name.encode())
-        digest.update(path.read_bytes())
-    return digest.hexdigest()
+    return hash_sources(DERIVE_DIR)
 
 
 def _column(symbols):
@@ -97,6 +94,8 @@ def functions(settings):
             "Linear multiblade equations M X'' + C X' + K X = 0, X = (z_c, z_s, theta_y, theta_x), of the rotor/fuselage.",
         )
     )
+    out.extend(isolated_lag.functions(settings))
+    out.extend(nonlinear.functions(settings))
     return out
 
 

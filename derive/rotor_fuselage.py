@@ -12,13 +12,22 @@ Energies (nondimensional, spec sections 3-4):
   (``I_x``, ``I_y`` are the totals with the blades carried bodily by the hub),
   landing gear ``1/2 K_x theta_x^2 + 1/2 K_y theta_y^2``, dissipation
   ``1/2 C_x theta_x'^2 + 1/2 C_y theta_y'^2``.
-- Elastomer on ``Delta_k = Psi1 z_k``: the linear equivalent elements,
-  energy ``1/2 khat Delta_k^2`` and dissipation ``1/2 cstar Delta_k'^2`` with
-  ``cstar = C_eq/(m Omega L)``.
+- Elastomer on ``Delta_k = Psi1 z_k``, selectable (``ELASTOMERS``):
+  ``"linear"``, the equivalent elements, energy ``1/2 khat Delta_k^2`` and
+  dissipation ``1/2 cstar Delta_k'^2`` with ``cstar = C_eq/(m Omega L)``;
+  ``"nonlinear"``, the full law of spec section 1 on ``D_k = L Delta_k``:
+  spring energy ``blade.elastomer_spring_energy(Delta_k, order)``, the
+  hysteretic element as dissipation ``1/2 hhat Delta_k'^2`` with
+  ``hhat = (h1/omega)/(m Omega L)``, and the Coulomb element as the generalized
+  force ``Q_k = -fhat tanh(Delta_k'/epshat) dDelta_k/dq``,
+  ``fhat = F/(m Omega^2 L^2)``: ``sgn(Ddot)`` regularised as ``tanh(Ddot/eps)``,
+  ``epshat = eps/(L Omega)`` (``Ddot/eps = Delta'/epshat``).
+- ``kinematics="linear"`` linearises everything but the elastomer (the
+  elastomer nonlinearity alone); ``"nonlinear"`` keeps the full Lagrange result.
 
 Lagrange's equations, one per coordinate ``q``::
 
-    EOM = d/dtau dT/dq' - dT/dq + dV/dq + dR/dq' = 0
+    EOM = d/dtau dT/dq' - dT/dq + dV/dq + dR/dq' - Q_q = 0
 
 The mode is mass-normalised (``int phi^2 = 1``) and is the first rotating
 mode, so its Rayleigh quotient gives ``omega1^2 = alpha int phi''^2 +
@@ -38,6 +47,11 @@ from .modal import ModalIntegrals, mode_deflection, phi
 xi_h, I_x, I_y, K_x, K_y, C_x, C_y = sp.symbols("xi_h I_x I_y K_x K_y C_x C_y", positive=True)
 Psi1, Phi1 = sp.symbols("Psi1 Phi1", real=True)
 cstar, omega1 = sp.symbols("cstar omega1", positive=True)
+fhat, hhat, epshat = sp.symbols("fhat hhat epshat", positive=True)
+
+#: Elastomer laws and kinematics of ``rotating_frame_equations``.
+ELASTOMERS = ("linear", "nonlinear")
+KINEMATICS = ("nonlinear", "linear")
 
 theta_x, theta_y = sp.Function("theta_x")(tau), sp.Function("theta_y")(tau)
 
@@ -80,30 +94,69 @@ class RotatingFrameEquations:
     coordinates: tuple
     equations: tuple
     modal: ModalIntegrals
+    elastomer: str = "linear"
+    kinematics: str = "nonlinear"
+    #: ``(T, V)`` before the mode substitutions: kinetic and potential energy
+    #: (the elastomer spring included), for energy integrals.
+    energies: tuple = ()
+
+
+def elastomer_terms(delta, elastomer="linear", order=7):
+    """Energy ``V``, dissipation ``R`` and force ``Q`` along ``Delta`` of one elastomer.
+
+    ``delta`` is the deformation ``Delta(tau)``; see the module docstring for
+    the two laws. ``Q`` is the non-conservative force that is not derived from
+    ``R`` (the Coulomb element), to be applied through ``dDelta/dq``.
+    """
+    rate = delta.diff(tau)
+    if elastomer == "linear":
+        return blade.elastomer_spring_energy(delta, order=1), cstar / 2 * rate**2, sp.Integer(0)
+    if elastomer == "nonlinear":
+        return blade.elastomer_spring_energy(delta, order), hhat / 2 * rate**2, -fhat * sp.tanh(rate / epshat)
+    raise ValueError(f"elastomer must be one of {ELASTOMERS}, got {elastomer!r}")
 
 
 @lru_cache(maxsize=None)
-def rotating_frame_equations(N):
-    """Lagrange's equations of the ``N``-blade rotor on the fuselage, linear elastomer."""
+def rotating_frame_equations(N, elastomer="linear", kinematics="nonlinear", order=7):
+    """Lagrange's equations of the ``N``-blade rotor on the fuselage.
+
+    ``elastomer`` (``"linear"`` or ``"nonlinear"``), ``kinematics``
+    (``"nonlinear"`` or ``"linear"``) and the spring ``order`` (3, 5 or 7, the
+    nonlinear law only) as in the module docstring. The elastomer's terms are
+    added after the kinematic ones are (optionally) linearised.
+    """
     if N < 3:
         raise ValueError(f"the number of blades N must be at least 3, got {N}")
+    if elastomer not in ELASTOMERS:
+        raise ValueError(f"elastomer must be one of {ELASTOMERS}, got {elastomer!r}")
+    if kinematics not in KINEMATICS:
+        raise ValueError(f"kinematics must be one of {KINEMATICS}, got {kinematics!r}")
+    if order not in (3, 5, 7):
+        raise ValueError(f"order must be 3, 5 or 7, got {order!r}")
     modal = ModalIntegrals()
     hub = hub_position()
     z = lag_coordinates(N)
     T = (I_x - N * xi_h**2) / 2 * theta_x.diff(tau) ** 2 + (I_y - N * xi_h**2) / 2 * theta_y.diff(tau) ** 2
     V = K_x / 2 * theta_x**2 + K_y / 2 * theta_y**2
     R = C_x / 2 * theta_x.diff(tau) ** 2 + C_y / 2 * theta_y.diff(tau) ** 2
+    V_e, R_e, forces = sp.Integer(0), sp.Integer(0), []
     for k, z_k in enumerate(z):
         v, u = mode_deflection(z_k)
         T += modal.integrate(blade.kinetic_energy_density(v, u, azimuth(k, N), hub))
         V += modal.integrate(blade.bending_energy_density(v))
         delta = Psi1 * z_k
-        V += blade.elastomer_spring_energy(delta, order=1)
-        R += cstar / 2 * delta.diff(tau) ** 2
+        energy, dissipation, force = elastomer_terms(delta, elastomer, order)
+        V_e += energy
+        R_e += dissipation
+        forces.append((force, delta))
     coordinates = (*z, theta_y, theta_x)
     equations = lagrange_equations(T, V, R, coordinates)
+    if kinematics == "linear":
+        equations = [linearize(e, coordinates) for e in equations]
+    for i, (e, q) in enumerate(zip(lagrange_equations(sp.Integer(0), V_e, R_e, coordinates), coordinates)):
+        equations[i] = equations[i] + e - sum(f * delta.diff(q) for f, delta in forces)
     equations = [sp.expand(e.subs(mode_substitutions(modal))) for e in equations]
-    return RotatingFrameEquations(N, coordinates, tuple(equations), modal)
+    return RotatingFrameEquations(N, coordinates, tuple(equations), modal, elastomer, kinematics, (T, V + V_e))
 
 
 def mode_substitutions(modal):
@@ -119,10 +172,14 @@ def mode_substitutions(modal):
 
 
 def linearize(expr, coordinates):
-    """First-order part of ``expr`` in the coordinates and their derivatives."""
+    """First-order part of ``expr`` in the coordinates and their derivatives.
+
+    ``d/deps expr(eps q)`` at ``eps = 0``: the coefficient of ``eps`` for a
+    polynomial, and the tangent of a smooth law such as ``tanh``.
+    """
     eps = sp.Symbol("epsilon")
     scaled = expr.subs({q: eps * q for q in coordinates}).doit()
-    return sp.expand(sp.expand(scaled).coeff(eps, 1))
+    return sp.expand(sp.expand(scaled).diff(eps).subs(eps, 0))
 
 
 def multiblade_coordinates(N):
@@ -170,7 +227,12 @@ def multiblade_equations(N):
     collective, differential and higher cyclic coordinates in these four
     equations (all zero: they decouple).
     """
-    rotating = rotating_frame_equations(N)
+    return multiblade_projection(rotating_frame_equations(N))
+
+
+def multiblade_projection(rotating):
+    """``multiblade_equations`` of any ``RotatingFrameEquations`` (linearised first)."""
+    N = rotating.N
     linear = [linearize(e, rotating.coordinates) for e in rotating.equations]
     fixed, motions = multiblade_coordinates(N)
     blade_motion = dict(zip(rotating.coordinates[:N], motions))

@@ -31,15 +31,104 @@ extern "C" {
 /* Add prefix to internal symbols */
 #define casadi_f0 CASADI_PREFIX(f0)
 #define casadi_f1 CASADI_PREFIX(f1)
+#define casadi_f10 CASADI_PREFIX(f10)
+#define casadi_f11 CASADI_PREFIX(f11)
+#define casadi_f12 CASADI_PREFIX(f12)
+#define casadi_f13 CASADI_PREFIX(f13)
+#define casadi_f14 CASADI_PREFIX(f14)
+#define casadi_f15 CASADI_PREFIX(f15)
+#define casadi_f16 CASADI_PREFIX(f16)
+#define casadi_f17 CASADI_PREFIX(f17)
+#define casadi_f18 CASADI_PREFIX(f18)
+#define casadi_f19 CASADI_PREFIX(f19)
 #define casadi_f2 CASADI_PREFIX(f2)
+#define casadi_f20 CASADI_PREFIX(f20)
+#define casadi_f21 CASADI_PREFIX(f21)
+#define casadi_f22 CASADI_PREFIX(f22)
+#define casadi_f23 CASADI_PREFIX(f23)
+#define casadi_f24 CASADI_PREFIX(f24)
+#define casadi_f25 CASADI_PREFIX(f25)
+#define casadi_f26 CASADI_PREFIX(f26)
+#define casadi_f27 CASADI_PREFIX(f27)
+#define casadi_f28 CASADI_PREFIX(f28)
+#define casadi_f29 CASADI_PREFIX(f29)
 #define casadi_f3 CASADI_PREFIX(f3)
+#define casadi_f30 CASADI_PREFIX(f30)
+#define casadi_f31 CASADI_PREFIX(f31)
+#define casadi_f32 CASADI_PREFIX(f32)
+#define casadi_f33 CASADI_PREFIX(f33)
+#define casadi_f34 CASADI_PREFIX(f34)
+#define casadi_f35 CASADI_PREFIX(f35)
+#define casadi_f36 CASADI_PREFIX(f36)
+#define casadi_f37 CASADI_PREFIX(f37)
+#define casadi_f38 CASADI_PREFIX(f38)
+#define casadi_f39 CASADI_PREFIX(f39)
 #define casadi_f4 CASADI_PREFIX(f4)
+#define casadi_f40 CASADI_PREFIX(f40)
+#define casadi_f41 CASADI_PREFIX(f41)
+#define casadi_f42 CASADI_PREFIX(f42)
+#define casadi_f43 CASADI_PREFIX(f43)
+#define casadi_f44 CASADI_PREFIX(f44)
+#define casadi_f45 CASADI_PREFIX(f45)
+#define casadi_f46 CASADI_PREFIX(f46)
+#define casadi_f47 CASADI_PREFIX(f47)
+#define casadi_f48 CASADI_PREFIX(f48)
+#define casadi_f49 CASADI_PREFIX(f49)
 #define casadi_f5 CASADI_PREFIX(f5)
+#define casadi_f50 CASADI_PREFIX(f50)
+#define casadi_f51 CASADI_PREFIX(f51)
+#define casadi_f52 CASADI_PREFIX(f52)
+#define casadi_f53 CASADI_PREFIX(f53)
+#define casadi_f54 CASADI_PREFIX(f54)
+#define casadi_f55 CASADI_PREFIX(f55)
+#define casadi_f6 CASADI_PREFIX(f6)
+#define casadi_f7 CASADI_PREFIX(f7)
+#define casadi_f8 CASADI_PREFIX(f8)
+#define casadi_f9 CASADI_PREFIX(f9)
 #define casadi_s0 CASADI_PREFIX(s0)
 #define casadi_s1 CASADI_PREFIX(s1)
+#define casadi_s10 CASADI_PREFIX(s10)
+#define casadi_s11 CASADI_PREFIX(s11)
+#define casadi_s12 CASADI_PREFIX(s12)
+#define casadi_s13 CASADI_PREFIX(s13)
+#define casadi_s14 CASADI_PREFIX(s14)
+#define casadi_s15 CASADI_PREFIX(s15)
+#define casadi_s16 CASADI_PREFIX(s16)
+#define casadi_s17 CASADI_PREFIX(s17)
+#define casadi_s18 CASADI_PREFIX(s18)
+#define casadi_s19 CASADI_PREFIX(s19)
 #define casadi_s2 CASADI_PREFIX(s2)
+#define casadi_s20 CASADI_PREFIX(s20)
+#define casadi_s21 CASADI_PREFIX(s21)
+#define casadi_s22 CASADI_PREFIX(s22)
+#define casadi_s23 CASADI_PREFIX(s23)
+#define casadi_s24 CASADI_PREFIX(s24)
+#define casadi_s25 CASADI_PREFIX(s25)
+#define casadi_s26 CASADI_PREFIX(s26)
+#define casadi_s27 CASADI_PREFIX(s27)
+#define casadi_s28 CASADI_PREFIX(s28)
+#define casadi_s29 CASADI_PREFIX(s29)
 #define casadi_s3 CASADI_PREFIX(s3)
+#define casadi_s30 CASADI_PREFIX(s30)
+#define casadi_s31 CASADI_PREFIX(s31)
+#define casadi_s32 CASADI_PREFIX(s32)
+#define casadi_s33 CASADI_PREFIX(s33)
+#define casadi_s34 CASADI_PREFIX(s34)
+#define casadi_s35 CASADI_PREFIX(s35)
+#define casadi_s36 CASADI_PREFIX(s36)
+#define casadi_s37 CASADI_PREFIX(s37)
+#define casadi_s38 CASADI_PREFIX(s38)
+#define casadi_s39 CASADI_PREFIX(s39)
 #define casadi_s4 CASADI_PREFIX(s4)
+#define casadi_s40 CASADI_PREFIX(s40)
+#define casadi_s41 CASADI_PREFIX(s41)
+#define casadi_s42 CASADI_PREFIX(s42)
+#define casadi_s43 CASADI_PREFIX(s43)
+#define casadi_s5 CASADI_PREFIX(s5)
+#define casadi_s6 CASADI_PREFIX(s6)
+#define casadi_s7 CASADI_PREFIX(s7)
+#define casadi_s8 CASADI_PREFIX(s8)
+#define casadi_s9 CASADI_PREFIX(s9)
 #define casadi_sign CASADI_PREFIX(sign)
 #define casadi_sq CASADI_PREFIX(sq)
 
@@ -76,6 +165,167 @@ static const casadi_int casadi_s1[3] = {6, 1, 1};
 static const casadi_int casadi_s2[3] = {16, 16, 1};
 static const casadi_int casadi_s3[3] = {16, 1, 1};
 static const casadi_int casadi_s4[3] = {4, 4, 1};
+static const casadi_int casadi_s5[3] = {2, 1, 1};
+static const casadi_int casadi_s6[3] = {3, 1, 1};
+static const casadi_int casadi_s7[3] = {4, 1, 1};
+static const casadi_int casadi_s8[3] = {5, 1, 1};
+static const casadi_int casadi_s9[3] = {7, 1, 1};
+static const casadi_int casadi_s10[3] = {8, 1, 1};
+static const casadi_int casadi_s11[3] = {25, 1, 1};
+static const casadi_int casadi_s12[3] = {6, 6, 1};
+static const casadi_int casadi_s13[9] = 
+  {6, 6, 0, 0, 0, 0, 0, 0,
+  0};
+static const casadi_int casadi_s14[20] = 
+  {36, 1, 0, 16, 4, 5, 10, 11,
+  16, 17, 22, 23, 24, 25, 26, 27,
+  30, 31, 32, 33};
+static const casadi_int casadi_s15[29] = 
+  {36, 6, 0, 5, 10, 15, 20, 20,
+  20, 0, 4, 5, 24, 30, 7, 10,
+  11, 25, 31, 14, 16, 17, 26, 32,
+  21, 22, 23, 27, 33};
+static const casadi_int casadi_s16[82] = 
+  {36, 25, 0, 0, 0, 16, 32, 33,
+  34, 34, 34, 34, 34, 34, 34, 34,
+  34, 34, 34, 34, 34, 38, 38, 38,
+  38, 38, 54, 54, 4, 5, 10, 11,
+  16, 17, 22, 23, 24, 25, 26, 27,
+  30, 31, 32, 33, 4, 5, 10, 11,
+  16, 17, 22, 23, 24, 25, 26, 27,
+  30, 31, 32, 33, 35, 28, 0, 7,
+  14, 21, 4, 5, 10, 11, 16, 17,
+  22, 23, 24, 25, 26, 27, 30, 31,
+  32, 33};
+static const casadi_int casadi_s17[4] = {6, 1, 0, 0};
+static const casadi_int casadi_s18[6] = {6, 1, 0, 2, 4, 5};
+static const casadi_int casadi_s19[23] = 
+  {6, 6, 0, 3, 6, 9, 12, 13,
+  14, 0, 4, 5, 1, 4, 5, 2,
+  4, 5, 3, 4, 5, 4, 5};
+static const casadi_int casadi_s20[54] = 
+  {6, 25, 0, 4, 8, 10, 12, 12,
+  12, 13, 14, 15, 16, 20, 20, 20,
+  20, 20, 20, 20, 20, 24, 24, 24,
+  24, 24, 26, 26, 0, 1, 2, 3,
+  0, 1, 2, 3, 4, 5, 4, 5,
+  5, 4, 5, 4, 0, 1, 2, 3,
+  0, 1, 2, 3, 4, 5};
+static const casadi_int casadi_s21[3] = {12, 1, 1};
+static const casadi_int casadi_s22[3] = {0, 1, 1};
+static const casadi_int casadi_s23[4] = {12, 1, 0, 0};
+static const casadi_int casadi_s24[21] = 
+  {12, 12, 0, 0, 0, 0, 0, 0,
+  0, 1, 2, 3, 4, 5, 6, 0,
+  1, 2, 3, 4, 5};
+static const casadi_int casadi_s25[15] = 
+  {12, 6, 0, 1, 2, 3, 4, 5,
+  6, 6, 7, 8, 9, 10, 11};
+static const casadi_int casadi_s26[28] = 
+  {12, 25, 0, 0, 0, 0, 0, 0,
+  0, 0, 0, 0, 0, 0, 0, 0,
+  0, 0, 0, 0, 0, 0, 0, 0,
+  0, 0, 0, 0};
+static const casadi_int casadi_s27[3] = {12, 0, 1};
+static const casadi_int casadi_s28[43] = 
+  {6, 12, 0, 3, 6, 9, 12, 13,
+  14, 17, 20, 23, 26, 27, 28, 0,
+  4, 5, 1, 4, 5, 2, 4, 5,
+  3, 4, 5, 4, 5, 0, 4, 5,
+  1, 4, 5, 2, 4, 5, 3, 4,
+  5, 4, 5};
+static const casadi_int casadi_s29[31] = 
+  {6, 6, 0, 3, 6, 9, 12, 17,
+  22, 0, 4, 5, 1, 4, 5, 2,
+  4, 5, 3, 4, 5, 0, 1, 2,
+  3, 4, 0, 1, 2, 3, 5};
+static const casadi_int casadi_s30[68] = 
+  {6, 25, 0, 4, 8, 14, 20, 21,
+  22, 23, 24, 25, 26, 30, 30, 30,
+  30, 30, 30, 30, 30, 34, 34, 34,
+  34, 34, 40, 40, 0, 1, 2, 3,
+  0, 1, 2, 3, 0, 1, 2, 3,
+  4, 5, 0, 1, 2, 3, 4, 5,
+  5, 4, 5, 4, 5, 4, 0, 1,
+  2, 3, 0, 1, 2, 3, 0, 1,
+  2, 3, 4, 5};
+static const casadi_int casadi_s31[3] = {6, 0, 1};
+static const casadi_int casadi_s32[3] = {0, 12, 1};
+static const casadi_int casadi_s33[3] = {0, 6, 1};
+static const casadi_int casadi_s34[3] = {0, 25, 1};
+static const casadi_int casadi_s35[3] = {0, 0, 1};
+static const casadi_int casadi_s36[9] = 
+  {36, 6, 0, 0, 0, 0, 0, 0,
+  0};
+static const casadi_int casadi_s37[62] = 
+  {36, 25, 0, 0, 0, 16, 32, 33,
+  34, 34, 34, 34, 34, 34, 34, 34,
+  34, 34, 34, 34, 34, 34, 34, 34,
+  34, 34, 34, 34, 4, 5, 10, 11,
+  16, 17, 22, 23, 24, 25, 26, 27,
+  30, 31, 32, 33, 4, 5, 10, 11,
+  16, 17, 22, 23, 24, 25, 26, 27,
+  30, 31, 32, 33, 35, 28};
+static const casadi_int casadi_s38[48] = 
+  {6, 25, 0, 4, 8, 10, 12, 12,
+  12, 13, 14, 15, 16, 20, 20, 20,
+  20, 20, 20, 20, 20, 20, 20, 20,
+  20, 20, 20, 20, 0, 1, 2, 3,
+  0, 1, 2, 3, 4, 5, 4, 5,
+  5, 4, 5, 4, 0, 1, 2, 3};
+static const casadi_int casadi_s39[58] = 
+  {6, 25, 0, 4, 8, 14, 20, 21,
+  22, 23, 24, 25, 26, 30, 30, 30,
+  30, 30, 30, 30, 30, 30, 30, 30,
+  30, 30, 30, 30, 0, 1, 2, 3,
+  0, 1, 2, 3, 0, 1, 2, 3,
+  4, 5, 0, 1, 2, 3, 4, 5,
+  5, 4, 5, 4, 5, 4, 0, 1,
+  2, 3};
+static const casadi_int casadi_s40[74] = 
+  {6, 25, 0, 4, 8, 10, 12, 12,
+  12, 13, 14, 15, 16, 16, 20, 24,
+  28, 32, 36, 40, 40, 44, 44, 44,
+  44, 44, 46, 46, 0, 1, 2, 3,
+  0, 1, 2, 3, 4, 5, 4, 5,
+  5, 4, 5, 4, 0, 1, 2, 3,
+  0, 1, 2, 3, 0, 1, 2, 3,
+  0, 1, 2, 3, 0, 1, 2, 3,
+  0, 1, 2, 3, 0, 1, 2, 3,
+  4, 5};
+static const casadi_int casadi_s41[88] = 
+  {6, 25, 0, 4, 8, 14, 20, 21,
+  22, 23, 24, 25, 26, 26, 30, 34,
+  38, 42, 46, 50, 50, 54, 54, 54,
+  54, 54, 60, 60, 0, 1, 2, 3,
+  0, 1, 2, 3, 0, 1, 2, 3,
+  4, 5, 0, 1, 2, 3, 4, 5,
+  5, 4, 5, 4, 5, 4, 0, 1,
+  2, 3, 0, 1, 2, 3, 0, 1,
+  2, 3, 0, 1, 2, 3, 0, 1,
+  2, 3, 0, 1, 2, 3, 0, 1,
+  2, 3, 0, 1, 2, 3, 4, 5};
+static const casadi_int casadi_s42[68] = 
+  {6, 25, 0, 4, 8, 10, 12, 12,
+  12, 13, 14, 15, 16, 16, 20, 24,
+  28, 32, 36, 40, 40, 40, 40, 40,
+  40, 40, 40, 40, 0, 1, 2, 3,
+  0, 1, 2, 3, 4, 5, 4, 5,
+  5, 4, 5, 4, 0, 1, 2, 3,
+  0, 1, 2, 3, 0, 1, 2, 3,
+  0, 1, 2, 3, 0, 1, 2, 3,
+  0, 1, 2, 3};
+static const casadi_int casadi_s43[78] = 
+  {6, 25, 0, 4, 8, 14, 20, 21,
+  22, 23, 24, 25, 26, 26, 30, 34,
+  38, 42, 46, 50, 50, 50, 50, 50,
+  50, 50, 50, 50, 0, 1, 2, 3,
+  0, 1, 2, 3, 0, 1, 2, 3,
+  4, 5, 0, 1, 2, 3, 4, 5,
+  5, 4, 5, 4, 5, 4, 0, 1,
+  2, 3, 0, 1, 2, 3, 0, 1,
+  2, 3, 0, 1, 2, 3, 0, 1,
+  2, 3, 0, 1, 2, 3};
 
 /* elastomer_describing_exact:(X,params[6])->(k_in,k_quad) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
@@ -3818,6 +4068,15162 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_work(casadi_int *sz_arg, casadi_i
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 11*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 3*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* isolated_lag_modal_1:(omega,Psi,alpha3,alpha5,alpha7,z,zdot)->(zddot) */
+static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4;
+  a0=arg[5]? arg[5][0] : 0;
+  a1=arg[2]? arg[2][0] : 0;
+  a2=arg[1]? arg[1][0] : 0;
+  a3=casadi_sq(a2);
+  a3=casadi_sq(a3);
+  a1=(a1*a3);
+  a3=casadi_sq(a0);
+  a1=(a1*a3);
+  a3=arg[0]? arg[0][0] : 0;
+  a3=casadi_sq(a3);
+  a1=(a1-a3);
+  a3=arg[4]? arg[4][0] : 0;
+  a4=casadi_sq(a2);
+  a4=casadi_sq(a4);
+  a4=casadi_sq(a4);
+  a3=(a3*a4);
+  a4=casadi_sq(a0);
+  a4=(a0*a4);
+  a4=casadi_sq(a4);
+  a3=(a3*a4);
+  a1=(a1+a3);
+  a3=arg[3]? arg[3][0] : 0;
+  a4=casadi_sq(a2);
+  a2=(a2*a4);
+  a2=casadi_sq(a2);
+  a3=(a3*a2);
+  a2=casadi_sq(a0);
+  a2=casadi_sq(a2);
+  a3=(a3*a2);
+  a1=(a1-a3);
+  a0=(a0*a1);
+  if (res[0]!=0) res[0][0]=a0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_modal_1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f6(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_modal_1_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_modal_1_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_modal_1_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_modal_1_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_modal_1_n_in(void) { return 7;}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_modal_1_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real isolated_lag_modal_1_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_modal_1_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "omega";
+    case 1: return "Psi";
+    case 2: return "alpha3";
+    case 3: return "alpha5";
+    case 4: return "alpha7";
+    case 5: return "z";
+    case 6: return "zdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_modal_1_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "zddot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_1_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_1_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_modal_1_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 7;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_modal_1_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 7*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* isolated_lag_modal_2:(omega[2],Psi[2],alpha3,alpha5,alpha7,z[2],zdot[2])->(zddot[2]) */
+static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8, a9;
+  a0=arg[2]? arg[2][0] : 0;
+  a1=arg[1]? arg[1][0] : 0;
+  a2=arg[5]? arg[5][0] : 0;
+  a3=(a1*a2);
+  a4=arg[1]? arg[1][1] : 0;
+  a5=arg[5]? arg[5][1] : 0;
+  a6=(a4*a5);
+  a3=(a3+a6);
+  a6=casadi_sq(a3);
+  a6=(a3*a6);
+  a0=(a0*a6);
+  a6=(a0*a1);
+  a7=arg[4]? arg[4][0] : 0;
+  a8=casadi_sq(a3);
+  a8=(a3*a8);
+  a8=casadi_sq(a8);
+  a8=(a3*a8);
+  a7=(a7*a8);
+  a8=(a7*a1);
+  a6=(a6+a8);
+  a8=arg[3]? arg[3][0] : 0;
+  a9=casadi_sq(a3);
+  a9=casadi_sq(a9);
+  a3=(a3*a9);
+  a8=(a8*a3);
+  a1=(a8*a1);
+  a6=(a6-a1);
+  a1=arg[0]? arg[0][0] : 0;
+  a1=casadi_sq(a1);
+  a2=(a2*a1);
+  a6=(a6-a2);
+  if (res[0]!=0) res[0][0]=a6;
+  a0=(a0*a4);
+  a7=(a7*a4);
+  a0=(a0+a7);
+  a8=(a8*a4);
+  a0=(a0-a8);
+  a8=arg[0]? arg[0][1] : 0;
+  a8=casadi_sq(a8);
+  a5=(a5*a8);
+  a0=(a0-a5);
+  if (res[0]!=0) res[0][1]=a0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_modal_2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f7(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_modal_2_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_modal_2_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_modal_2_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_modal_2_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_modal_2_n_in(void) { return 7;}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_modal_2_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real isolated_lag_modal_2_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_modal_2_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "omega";
+    case 1: return "Psi";
+    case 2: return "alpha3";
+    case 3: return "alpha5";
+    case 4: return "alpha7";
+    case 5: return "z";
+    case 6: return "zdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_modal_2_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "zddot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_2_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s5;
+    case 1: return casadi_s5;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s5;
+    case 6: return casadi_s5;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_2_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s5;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_modal_2_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 7;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_modal_2_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 7*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* isolated_lag_modal_3:(omega[3],Psi[3],alpha3,alpha5,alpha7,z[3],zdot[3])->(zddot[3]) */
+static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  a00=arg[2]? arg[2][0] : 0;
+  a01=arg[1]? arg[1][0] : 0;
+  a02=arg[5]? arg[5][0] : 0;
+  a03=(a01*a02);
+  a04=arg[1]? arg[1][1] : 0;
+  a05=arg[5]? arg[5][1] : 0;
+  a06=(a04*a05);
+  a03=(a03+a06);
+  a06=arg[1]? arg[1][2] : 0;
+  a07=arg[5]? arg[5][2] : 0;
+  a08=(a06*a07);
+  a03=(a03+a08);
+  a08=casadi_sq(a03);
+  a08=(a03*a08);
+  a00=(a00*a08);
+  a08=(a00*a01);
+  a09=arg[4]? arg[4][0] : 0;
+  a10=casadi_sq(a03);
+  a10=(a03*a10);
+  a10=casadi_sq(a10);
+  a10=(a03*a10);
+  a09=(a09*a10);
+  a10=(a09*a01);
+  a08=(a08+a10);
+  a10=arg[3]? arg[3][0] : 0;
+  a11=casadi_sq(a03);
+  a11=casadi_sq(a11);
+  a03=(a03*a11);
+  a10=(a10*a03);
+  a01=(a10*a01);
+  a08=(a08-a01);
+  a01=arg[0]? arg[0][0] : 0;
+  a01=casadi_sq(a01);
+  a02=(a02*a01);
+  a08=(a08-a02);
+  if (res[0]!=0) res[0][0]=a08;
+  a08=(a00*a04);
+  a02=(a09*a04);
+  a08=(a08+a02);
+  a04=(a10*a04);
+  a08=(a08-a04);
+  a04=arg[0]? arg[0][1] : 0;
+  a04=casadi_sq(a04);
+  a05=(a05*a04);
+  a08=(a08-a05);
+  if (res[0]!=0) res[0][1]=a08;
+  a00=(a00*a06);
+  a09=(a09*a06);
+  a00=(a00+a09);
+  a10=(a10*a06);
+  a00=(a00-a10);
+  a10=arg[0]? arg[0][2] : 0;
+  a10=casadi_sq(a10);
+  a07=(a07*a10);
+  a00=(a00-a07);
+  if (res[0]!=0) res[0][2]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_modal_3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f8(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_modal_3_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_modal_3_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_modal_3_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_modal_3_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_modal_3_n_in(void) { return 7;}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_modal_3_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real isolated_lag_modal_3_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_modal_3_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "omega";
+    case 1: return "Psi";
+    case 2: return "alpha3";
+    case 3: return "alpha5";
+    case 4: return "alpha7";
+    case 5: return "z";
+    case 6: return "zdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_modal_3_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "zddot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_3_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s6;
+    case 6: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_3_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_modal_3_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 7;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_modal_3_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 7*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* isolated_lag_modal_4:(omega[4],Psi[4],alpha3,alpha5,alpha7,z[4],zdot[4])->(zddot[4]) */
+static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13;
+  a00=arg[2]? arg[2][0] : 0;
+  a01=arg[1]? arg[1][0] : 0;
+  a02=arg[5]? arg[5][0] : 0;
+  a03=(a01*a02);
+  a04=arg[1]? arg[1][1] : 0;
+  a05=arg[5]? arg[5][1] : 0;
+  a06=(a04*a05);
+  a03=(a03+a06);
+  a06=arg[1]? arg[1][2] : 0;
+  a07=arg[5]? arg[5][2] : 0;
+  a08=(a06*a07);
+  a03=(a03+a08);
+  a08=arg[1]? arg[1][3] : 0;
+  a09=arg[5]? arg[5][3] : 0;
+  a10=(a08*a09);
+  a03=(a03+a10);
+  a10=casadi_sq(a03);
+  a10=(a03*a10);
+  a00=(a00*a10);
+  a10=(a00*a01);
+  a11=arg[4]? arg[4][0] : 0;
+  a12=casadi_sq(a03);
+  a12=(a03*a12);
+  a12=casadi_sq(a12);
+  a12=(a03*a12);
+  a11=(a11*a12);
+  a12=(a11*a01);
+  a10=(a10+a12);
+  a12=arg[3]? arg[3][0] : 0;
+  a13=casadi_sq(a03);
+  a13=casadi_sq(a13);
+  a03=(a03*a13);
+  a12=(a12*a03);
+  a01=(a12*a01);
+  a10=(a10-a01);
+  a01=arg[0]? arg[0][0] : 0;
+  a01=casadi_sq(a01);
+  a02=(a02*a01);
+  a10=(a10-a02);
+  if (res[0]!=0) res[0][0]=a10;
+  a10=(a00*a04);
+  a02=(a11*a04);
+  a10=(a10+a02);
+  a04=(a12*a04);
+  a10=(a10-a04);
+  a04=arg[0]? arg[0][1] : 0;
+  a04=casadi_sq(a04);
+  a05=(a05*a04);
+  a10=(a10-a05);
+  if (res[0]!=0) res[0][1]=a10;
+  a10=(a00*a06);
+  a05=(a11*a06);
+  a10=(a10+a05);
+  a06=(a12*a06);
+  a10=(a10-a06);
+  a06=arg[0]? arg[0][2] : 0;
+  a06=casadi_sq(a06);
+  a07=(a07*a06);
+  a10=(a10-a07);
+  if (res[0]!=0) res[0][2]=a10;
+  a00=(a00*a08);
+  a11=(a11*a08);
+  a00=(a00+a11);
+  a12=(a12*a08);
+  a00=(a00-a12);
+  a12=arg[0]? arg[0][3] : 0;
+  a12=casadi_sq(a12);
+  a09=(a09*a12);
+  a00=(a00-a09);
+  if (res[0]!=0) res[0][3]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_modal_4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f9(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_modal_4_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_modal_4_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_modal_4_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_modal_4_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_modal_4_n_in(void) { return 7;}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_modal_4_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real isolated_lag_modal_4_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_modal_4_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "omega";
+    case 1: return "Psi";
+    case 2: return "alpha3";
+    case 3: return "alpha5";
+    case 4: return "alpha7";
+    case 5: return "z";
+    case 6: return "zdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_modal_4_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "zddot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_4_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s7;
+    case 1: return casadi_s7;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s7;
+    case 6: return casadi_s7;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_4_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s7;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_modal_4_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 7;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_modal_4_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 7*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* isolated_lag_modal_5:(omega[5],Psi[5],alpha3,alpha5,alpha7,z[5],zdot[5])->(zddot[5]) */
+static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15;
+  a00=arg[2]? arg[2][0] : 0;
+  a01=arg[1]? arg[1][0] : 0;
+  a02=arg[5]? arg[5][0] : 0;
+  a03=(a01*a02);
+  a04=arg[1]? arg[1][1] : 0;
+  a05=arg[5]? arg[5][1] : 0;
+  a06=(a04*a05);
+  a03=(a03+a06);
+  a06=arg[1]? arg[1][2] : 0;
+  a07=arg[5]? arg[5][2] : 0;
+  a08=(a06*a07);
+  a03=(a03+a08);
+  a08=arg[1]? arg[1][3] : 0;
+  a09=arg[5]? arg[5][3] : 0;
+  a10=(a08*a09);
+  a03=(a03+a10);
+  a10=arg[1]? arg[1][4] : 0;
+  a11=arg[5]? arg[5][4] : 0;
+  a12=(a10*a11);
+  a03=(a03+a12);
+  a12=casadi_sq(a03);
+  a12=(a03*a12);
+  a00=(a00*a12);
+  a12=(a00*a01);
+  a13=arg[4]? arg[4][0] : 0;
+  a14=casadi_sq(a03);
+  a14=(a03*a14);
+  a14=casadi_sq(a14);
+  a14=(a03*a14);
+  a13=(a13*a14);
+  a14=(a13*a01);
+  a12=(a12+a14);
+  a14=arg[3]? arg[3][0] : 0;
+  a15=casadi_sq(a03);
+  a15=casadi_sq(a15);
+  a03=(a03*a15);
+  a14=(a14*a03);
+  a01=(a14*a01);
+  a12=(a12-a01);
+  a01=arg[0]? arg[0][0] : 0;
+  a01=casadi_sq(a01);
+  a02=(a02*a01);
+  a12=(a12-a02);
+  if (res[0]!=0) res[0][0]=a12;
+  a12=(a00*a04);
+  a02=(a13*a04);
+  a12=(a12+a02);
+  a04=(a14*a04);
+  a12=(a12-a04);
+  a04=arg[0]? arg[0][1] : 0;
+  a04=casadi_sq(a04);
+  a05=(a05*a04);
+  a12=(a12-a05);
+  if (res[0]!=0) res[0][1]=a12;
+  a12=(a00*a06);
+  a05=(a13*a06);
+  a12=(a12+a05);
+  a06=(a14*a06);
+  a12=(a12-a06);
+  a06=arg[0]? arg[0][2] : 0;
+  a06=casadi_sq(a06);
+  a07=(a07*a06);
+  a12=(a12-a07);
+  if (res[0]!=0) res[0][2]=a12;
+  a12=(a00*a08);
+  a07=(a13*a08);
+  a12=(a12+a07);
+  a08=(a14*a08);
+  a12=(a12-a08);
+  a08=arg[0]? arg[0][3] : 0;
+  a08=casadi_sq(a08);
+  a09=(a09*a08);
+  a12=(a12-a09);
+  if (res[0]!=0) res[0][3]=a12;
+  a00=(a00*a10);
+  a13=(a13*a10);
+  a00=(a00+a13);
+  a14=(a14*a10);
+  a00=(a00-a14);
+  a14=arg[0]? arg[0][4] : 0;
+  a14=casadi_sq(a14);
+  a11=(a11*a14);
+  a00=(a00-a11);
+  if (res[0]!=0) res[0][4]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_modal_5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f10(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_modal_5_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_modal_5_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_modal_5_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_modal_5_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_modal_5_n_in(void) { return 7;}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_modal_5_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real isolated_lag_modal_5_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_modal_5_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "omega";
+    case 1: return "Psi";
+    case 2: return "alpha3";
+    case 3: return "alpha5";
+    case 4: return "alpha7";
+    case 5: return "z";
+    case 6: return "zdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_modal_5_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "zddot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_5_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s8;
+    case 1: return casadi_s8;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s8;
+    case 6: return casadi_s8;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_5_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s8;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_modal_5_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 7;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_modal_5_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 7*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* isolated_lag_modal_6:(omega[6],Psi[6],alpha3,alpha5,alpha7,z[6],zdot[6])->(zddot[6]) */
+static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17;
+  a00=arg[2]? arg[2][0] : 0;
+  a01=arg[1]? arg[1][0] : 0;
+  a02=arg[5]? arg[5][0] : 0;
+  a03=(a01*a02);
+  a04=arg[1]? arg[1][1] : 0;
+  a05=arg[5]? arg[5][1] : 0;
+  a06=(a04*a05);
+  a03=(a03+a06);
+  a06=arg[1]? arg[1][2] : 0;
+  a07=arg[5]? arg[5][2] : 0;
+  a08=(a06*a07);
+  a03=(a03+a08);
+  a08=arg[1]? arg[1][3] : 0;
+  a09=arg[5]? arg[5][3] : 0;
+  a10=(a08*a09);
+  a03=(a03+a10);
+  a10=arg[1]? arg[1][4] : 0;
+  a11=arg[5]? arg[5][4] : 0;
+  a12=(a10*a11);
+  a03=(a03+a12);
+  a12=arg[1]? arg[1][5] : 0;
+  a13=arg[5]? arg[5][5] : 0;
+  a14=(a12*a13);
+  a03=(a03+a14);
+  a14=casadi_sq(a03);
+  a14=(a03*a14);
+  a00=(a00*a14);
+  a14=(a00*a01);
+  a15=arg[4]? arg[4][0] : 0;
+  a16=casadi_sq(a03);
+  a16=(a03*a16);
+  a16=casadi_sq(a16);
+  a16=(a03*a16);
+  a15=(a15*a16);
+  a16=(a15*a01);
+  a14=(a14+a16);
+  a16=arg[3]? arg[3][0] : 0;
+  a17=casadi_sq(a03);
+  a17=casadi_sq(a17);
+  a03=(a03*a17);
+  a16=(a16*a03);
+  a01=(a16*a01);
+  a14=(a14-a01);
+  a01=arg[0]? arg[0][0] : 0;
+  a01=casadi_sq(a01);
+  a02=(a02*a01);
+  a14=(a14-a02);
+  if (res[0]!=0) res[0][0]=a14;
+  a14=(a00*a04);
+  a02=(a15*a04);
+  a14=(a14+a02);
+  a04=(a16*a04);
+  a14=(a14-a04);
+  a04=arg[0]? arg[0][1] : 0;
+  a04=casadi_sq(a04);
+  a05=(a05*a04);
+  a14=(a14-a05);
+  if (res[0]!=0) res[0][1]=a14;
+  a14=(a00*a06);
+  a05=(a15*a06);
+  a14=(a14+a05);
+  a06=(a16*a06);
+  a14=(a14-a06);
+  a06=arg[0]? arg[0][2] : 0;
+  a06=casadi_sq(a06);
+  a07=(a07*a06);
+  a14=(a14-a07);
+  if (res[0]!=0) res[0][2]=a14;
+  a14=(a00*a08);
+  a07=(a15*a08);
+  a14=(a14+a07);
+  a08=(a16*a08);
+  a14=(a14-a08);
+  a08=arg[0]? arg[0][3] : 0;
+  a08=casadi_sq(a08);
+  a09=(a09*a08);
+  a14=(a14-a09);
+  if (res[0]!=0) res[0][3]=a14;
+  a14=(a00*a10);
+  a09=(a15*a10);
+  a14=(a14+a09);
+  a10=(a16*a10);
+  a14=(a14-a10);
+  a10=arg[0]? arg[0][4] : 0;
+  a10=casadi_sq(a10);
+  a11=(a11*a10);
+  a14=(a14-a11);
+  if (res[0]!=0) res[0][4]=a14;
+  a00=(a00*a12);
+  a15=(a15*a12);
+  a00=(a00+a15);
+  a16=(a16*a12);
+  a00=(a00-a16);
+  a16=arg[0]? arg[0][5] : 0;
+  a16=casadi_sq(a16);
+  a13=(a13*a16);
+  a00=(a00-a13);
+  if (res[0]!=0) res[0][5]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_modal_6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f11(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_modal_6_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_modal_6_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_modal_6_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_modal_6_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_modal_6_n_in(void) { return 7;}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_modal_6_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real isolated_lag_modal_6_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_modal_6_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "omega";
+    case 1: return "Psi";
+    case 2: return "alpha3";
+    case 3: return "alpha5";
+    case 4: return "alpha7";
+    case 5: return "z";
+    case 6: return "zdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_modal_6_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "zddot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_6_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s1;
+    case 1: return casadi_s1;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s1;
+    case 6: return casadi_s1;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_6_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s1;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_modal_6_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 7;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_modal_6_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 7*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* isolated_lag_modal_7:(omega[7],Psi[7],alpha3,alpha5,alpha7,z[7],zdot[7])->(zddot[7]) */
+static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19;
+  a00=arg[2]? arg[2][0] : 0;
+  a01=arg[1]? arg[1][0] : 0;
+  a02=arg[5]? arg[5][0] : 0;
+  a03=(a01*a02);
+  a04=arg[1]? arg[1][1] : 0;
+  a05=arg[5]? arg[5][1] : 0;
+  a06=(a04*a05);
+  a03=(a03+a06);
+  a06=arg[1]? arg[1][2] : 0;
+  a07=arg[5]? arg[5][2] : 0;
+  a08=(a06*a07);
+  a03=(a03+a08);
+  a08=arg[1]? arg[1][3] : 0;
+  a09=arg[5]? arg[5][3] : 0;
+  a10=(a08*a09);
+  a03=(a03+a10);
+  a10=arg[1]? arg[1][4] : 0;
+  a11=arg[5]? arg[5][4] : 0;
+  a12=(a10*a11);
+  a03=(a03+a12);
+  a12=arg[1]? arg[1][5] : 0;
+  a13=arg[5]? arg[5][5] : 0;
+  a14=(a12*a13);
+  a03=(a03+a14);
+  a14=arg[1]? arg[1][6] : 0;
+  a15=arg[5]? arg[5][6] : 0;
+  a16=(a14*a15);
+  a03=(a03+a16);
+  a16=casadi_sq(a03);
+  a16=(a03*a16);
+  a00=(a00*a16);
+  a16=(a00*a01);
+  a17=arg[4]? arg[4][0] : 0;
+  a18=casadi_sq(a03);
+  a18=(a03*a18);
+  a18=casadi_sq(a18);
+  a18=(a03*a18);
+  a17=(a17*a18);
+  a18=(a17*a01);
+  a16=(a16+a18);
+  a18=arg[3]? arg[3][0] : 0;
+  a19=casadi_sq(a03);
+  a19=casadi_sq(a19);
+  a03=(a03*a19);
+  a18=(a18*a03);
+  a01=(a18*a01);
+  a16=(a16-a01);
+  a01=arg[0]? arg[0][0] : 0;
+  a01=casadi_sq(a01);
+  a02=(a02*a01);
+  a16=(a16-a02);
+  if (res[0]!=0) res[0][0]=a16;
+  a16=(a00*a04);
+  a02=(a17*a04);
+  a16=(a16+a02);
+  a04=(a18*a04);
+  a16=(a16-a04);
+  a04=arg[0]? arg[0][1] : 0;
+  a04=casadi_sq(a04);
+  a05=(a05*a04);
+  a16=(a16-a05);
+  if (res[0]!=0) res[0][1]=a16;
+  a16=(a00*a06);
+  a05=(a17*a06);
+  a16=(a16+a05);
+  a06=(a18*a06);
+  a16=(a16-a06);
+  a06=arg[0]? arg[0][2] : 0;
+  a06=casadi_sq(a06);
+  a07=(a07*a06);
+  a16=(a16-a07);
+  if (res[0]!=0) res[0][2]=a16;
+  a16=(a00*a08);
+  a07=(a17*a08);
+  a16=(a16+a07);
+  a08=(a18*a08);
+  a16=(a16-a08);
+  a08=arg[0]? arg[0][3] : 0;
+  a08=casadi_sq(a08);
+  a09=(a09*a08);
+  a16=(a16-a09);
+  if (res[0]!=0) res[0][3]=a16;
+  a16=(a00*a10);
+  a09=(a17*a10);
+  a16=(a16+a09);
+  a10=(a18*a10);
+  a16=(a16-a10);
+  a10=arg[0]? arg[0][4] : 0;
+  a10=casadi_sq(a10);
+  a11=(a11*a10);
+  a16=(a16-a11);
+  if (res[0]!=0) res[0][4]=a16;
+  a16=(a00*a12);
+  a11=(a17*a12);
+  a16=(a16+a11);
+  a12=(a18*a12);
+  a16=(a16-a12);
+  a12=arg[0]? arg[0][5] : 0;
+  a12=casadi_sq(a12);
+  a13=(a13*a12);
+  a16=(a16-a13);
+  if (res[0]!=0) res[0][5]=a16;
+  a00=(a00*a14);
+  a17=(a17*a14);
+  a00=(a00+a17);
+  a18=(a18*a14);
+  a00=(a00-a18);
+  a18=arg[0]? arg[0][6] : 0;
+  a18=casadi_sq(a18);
+  a15=(a15*a18);
+  a00=(a00-a15);
+  if (res[0]!=0) res[0][6]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_modal_7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f12(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_modal_7_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_modal_7_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_modal_7_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_modal_7_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_modal_7_n_in(void) { return 7;}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_modal_7_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real isolated_lag_modal_7_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_modal_7_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "omega";
+    case 1: return "Psi";
+    case 2: return "alpha3";
+    case 3: return "alpha5";
+    case 4: return "alpha7";
+    case 5: return "z";
+    case 6: return "zdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_modal_7_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "zddot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_7_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s9;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s9;
+    case 6: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_7_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_modal_7_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 7;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_modal_7_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 7*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* isolated_lag_modal_8:(omega[8],Psi[8],alpha3,alpha5,alpha7,z[8],zdot[8])->(zddot[8]) */
+static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21;
+  a00=arg[2]? arg[2][0] : 0;
+  a01=arg[1]? arg[1][0] : 0;
+  a02=arg[5]? arg[5][0] : 0;
+  a03=(a01*a02);
+  a04=arg[1]? arg[1][1] : 0;
+  a05=arg[5]? arg[5][1] : 0;
+  a06=(a04*a05);
+  a03=(a03+a06);
+  a06=arg[1]? arg[1][2] : 0;
+  a07=arg[5]? arg[5][2] : 0;
+  a08=(a06*a07);
+  a03=(a03+a08);
+  a08=arg[1]? arg[1][3] : 0;
+  a09=arg[5]? arg[5][3] : 0;
+  a10=(a08*a09);
+  a03=(a03+a10);
+  a10=arg[1]? arg[1][4] : 0;
+  a11=arg[5]? arg[5][4] : 0;
+  a12=(a10*a11);
+  a03=(a03+a12);
+  a12=arg[1]? arg[1][5] : 0;
+  a13=arg[5]? arg[5][5] : 0;
+  a14=(a12*a13);
+  a03=(a03+a14);
+  a14=arg[1]? arg[1][6] : 0;
+  a15=arg[5]? arg[5][6] : 0;
+  a16=(a14*a15);
+  a03=(a03+a16);
+  a16=arg[1]? arg[1][7] : 0;
+  a17=arg[5]? arg[5][7] : 0;
+  a18=(a16*a17);
+  a03=(a03+a18);
+  a18=casadi_sq(a03);
+  a18=(a03*a18);
+  a00=(a00*a18);
+  a18=(a00*a01);
+  a19=arg[4]? arg[4][0] : 0;
+  a20=casadi_sq(a03);
+  a20=(a03*a20);
+  a20=casadi_sq(a20);
+  a20=(a03*a20);
+  a19=(a19*a20);
+  a20=(a19*a01);
+  a18=(a18+a20);
+  a20=arg[3]? arg[3][0] : 0;
+  a21=casadi_sq(a03);
+  a21=casadi_sq(a21);
+  a03=(a03*a21);
+  a20=(a20*a03);
+  a01=(a20*a01);
+  a18=(a18-a01);
+  a01=arg[0]? arg[0][0] : 0;
+  a01=casadi_sq(a01);
+  a02=(a02*a01);
+  a18=(a18-a02);
+  if (res[0]!=0) res[0][0]=a18;
+  a18=(a00*a04);
+  a02=(a19*a04);
+  a18=(a18+a02);
+  a04=(a20*a04);
+  a18=(a18-a04);
+  a04=arg[0]? arg[0][1] : 0;
+  a04=casadi_sq(a04);
+  a05=(a05*a04);
+  a18=(a18-a05);
+  if (res[0]!=0) res[0][1]=a18;
+  a18=(a00*a06);
+  a05=(a19*a06);
+  a18=(a18+a05);
+  a06=(a20*a06);
+  a18=(a18-a06);
+  a06=arg[0]? arg[0][2] : 0;
+  a06=casadi_sq(a06);
+  a07=(a07*a06);
+  a18=(a18-a07);
+  if (res[0]!=0) res[0][2]=a18;
+  a18=(a00*a08);
+  a07=(a19*a08);
+  a18=(a18+a07);
+  a08=(a20*a08);
+  a18=(a18-a08);
+  a08=arg[0]? arg[0][3] : 0;
+  a08=casadi_sq(a08);
+  a09=(a09*a08);
+  a18=(a18-a09);
+  if (res[0]!=0) res[0][3]=a18;
+  a18=(a00*a10);
+  a09=(a19*a10);
+  a18=(a18+a09);
+  a10=(a20*a10);
+  a18=(a18-a10);
+  a10=arg[0]? arg[0][4] : 0;
+  a10=casadi_sq(a10);
+  a11=(a11*a10);
+  a18=(a18-a11);
+  if (res[0]!=0) res[0][4]=a18;
+  a18=(a00*a12);
+  a11=(a19*a12);
+  a18=(a18+a11);
+  a12=(a20*a12);
+  a18=(a18-a12);
+  a12=arg[0]? arg[0][5] : 0;
+  a12=casadi_sq(a12);
+  a13=(a13*a12);
+  a18=(a18-a13);
+  if (res[0]!=0) res[0][5]=a18;
+  a18=(a00*a14);
+  a13=(a19*a14);
+  a18=(a18+a13);
+  a14=(a20*a14);
+  a18=(a18-a14);
+  a14=arg[0]? arg[0][6] : 0;
+  a14=casadi_sq(a14);
+  a15=(a15*a14);
+  a18=(a18-a15);
+  if (res[0]!=0) res[0][6]=a18;
+  a00=(a00*a16);
+  a19=(a19*a16);
+  a00=(a00+a19);
+  a20=(a20*a16);
+  a00=(a00-a20);
+  a20=arg[0]? arg[0][7] : 0;
+  a20=casadi_sq(a20);
+  a17=(a17*a20);
+  a00=(a00-a17);
+  if (res[0]!=0) res[0][7]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_modal_8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f13(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_modal_8_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_modal_8_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_modal_8_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_modal_8_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_modal_8_n_in(void) { return 7;}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_modal_8_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real isolated_lag_modal_8_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_modal_8_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "omega";
+    case 1: return "Psi";
+    case 2: return "alpha3";
+    case 3: return "alpha5";
+    case 4: return "alpha7";
+    case 5: return "z";
+    case 6: return "zdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_modal_8_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "zddot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_8_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s10;
+    case 1: return casadi_s10;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s10;
+    case 6: return casadi_s10;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_8_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s10;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_modal_8_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 7;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_modal_8_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 7*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* isolated_lag_coupling_2:(omega[2],Psi[2],alpha3,A)->(d_omega) */
+static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4;
+  a0=1.8750000000000000e-01;
+  a1=arg[1]? arg[1][0] : 0;
+  a2=casadi_sq(a1);
+  a1=(a1*a2);
+  a1=casadi_sq(a1);
+  a0=(a0*a1);
+  a1=arg[1]? arg[1][1] : 0;
+  a1=casadi_sq(a1);
+  a0=(a0*a1);
+  a1=arg[0]? arg[0][0] : 0;
+  a0=(a0/a1);
+  a2=arg[3]? arg[3][0] : 0;
+  a2=casadi_sq(a2);
+  a2=casadi_sq(a2);
+  a0=(a0*a2);
+  a2=arg[2]? arg[2][0] : 0;
+  a2=casadi_sq(a2);
+  a0=(a0*a2);
+  a2=3.;
+  a2=(a2*a1);
+  a3=arg[0]? arg[0][1] : 0;
+  a4=(a2-a3);
+  a0=(a0/a4);
+  a4=(a1-a3);
+  a0=(a0/a4);
+  a2=(a2+a3);
+  a0=(a0/a2);
+  a2=(a1+a3);
+  a0=(a0/a2);
+  a2=-5.;
+  a3=casadi_sq(a3);
+  a2=(a2*a3);
+  a3=41.;
+  a1=casadi_sq(a1);
+  a3=(a3*a1);
+  a2=(a2+a3);
+  a0=(a0*a2);
+  if (res[0]!=0) res[0][0]=a0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_coupling_2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f14(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_coupling_2_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_coupling_2_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_coupling_2_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_coupling_2_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_coupling_2_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_coupling_2_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real isolated_lag_coupling_2_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_coupling_2_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "omega";
+    case 1: return "Psi";
+    case 2: return "alpha3";
+    case 3: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_coupling_2_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "d_omega";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_coupling_2_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s5;
+    case 1: return casadi_s5;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_coupling_2_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_coupling_2_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_coupling_2_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* isolated_lag_coupling_3:(omega[3],Psi[3],alpha3,A)->(d_omega) */
+static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
+  a0=1.8750000000000000e-01;
+  a1=arg[1]? arg[1][0] : 0;
+  a2=casadi_sq(a1);
+  a1=(a1*a2);
+  a1=casadi_sq(a1);
+  a0=(a0*a1);
+  a1=arg[0]? arg[0][0] : 0;
+  a0=(a0/a1);
+  a2=arg[3]? arg[3][0] : 0;
+  a2=casadi_sq(a2);
+  a2=casadi_sq(a2);
+  a0=(a0*a2);
+  a2=arg[2]? arg[2][0] : 0;
+  a2=casadi_sq(a2);
+  a0=(a0*a2);
+  a2=arg[1]? arg[1][1] : 0;
+  a2=casadi_sq(a2);
+  a3=3.;
+  a3=(a3*a1);
+  a4=arg[0]? arg[0][1] : 0;
+  a5=(a3-a4);
+  a2=(a2/a5);
+  a5=(a1-a4);
+  a2=(a2/a5);
+  a5=(a3+a4);
+  a2=(a2/a5);
+  a5=(a1+a4);
+  a2=(a2/a5);
+  a5=41.;
+  a6=casadi_sq(a1);
+  a5=(a5*a6);
+  a6=-5.;
+  a4=casadi_sq(a4);
+  a4=(a6*a4);
+  a4=(a5+a4);
+  a2=(a2*a4);
+  a4=arg[1]? arg[1][2] : 0;
+  a4=casadi_sq(a4);
+  a7=arg[0]? arg[0][2] : 0;
+  a8=(a3-a7);
+  a4=(a4/a8);
+  a3=(a3+a7);
+  a4=(a4/a3);
+  a3=(a1-a7);
+  a4=(a4/a3);
+  a1=(a1+a7);
+  a4=(a4/a1);
+  a7=casadi_sq(a7);
+  a6=(a6*a7);
+  a5=(a5+a6);
+  a4=(a4*a5);
+  a2=(a2+a4);
+  a0=(a0*a2);
+  if (res[0]!=0) res[0][0]=a0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_coupling_3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f15(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_coupling_3_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_coupling_3_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_coupling_3_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_coupling_3_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_coupling_3_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_coupling_3_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real isolated_lag_coupling_3_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_coupling_3_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "omega";
+    case 1: return "Psi";
+    case 2: return "alpha3";
+    case 3: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_coupling_3_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "d_omega";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_coupling_3_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_coupling_3_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_coupling_3_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_coupling_3_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* isolated_lag_coupling_4:(omega[4],Psi[4],alpha3,A)->(d_omega) */
+static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
+  a0=1.8750000000000000e-01;
+  a1=arg[1]? arg[1][0] : 0;
+  a2=casadi_sq(a1);
+  a1=(a1*a2);
+  a1=casadi_sq(a1);
+  a0=(a0*a1);
+  a1=arg[0]? arg[0][0] : 0;
+  a0=(a0/a1);
+  a2=arg[3]? arg[3][0] : 0;
+  a2=casadi_sq(a2);
+  a2=casadi_sq(a2);
+  a0=(a0*a2);
+  a2=arg[2]? arg[2][0] : 0;
+  a2=casadi_sq(a2);
+  a0=(a0*a2);
+  a2=arg[1]? arg[1][1] : 0;
+  a2=casadi_sq(a2);
+  a3=3.;
+  a3=(a3*a1);
+  a4=arg[0]? arg[0][1] : 0;
+  a5=(a3-a4);
+  a2=(a2/a5);
+  a5=(a1-a4);
+  a2=(a2/a5);
+  a5=(a3+a4);
+  a2=(a2/a5);
+  a5=(a1+a4);
+  a2=(a2/a5);
+  a5=41.;
+  a6=casadi_sq(a1);
+  a5=(a5*a6);
+  a6=-5.;
+  a4=casadi_sq(a4);
+  a4=(a6*a4);
+  a4=(a5+a4);
+  a2=(a2*a4);
+  a4=arg[1]? arg[1][2] : 0;
+  a4=casadi_sq(a4);
+  a7=arg[0]? arg[0][2] : 0;
+  a8=(a3-a7);
+  a4=(a4/a8);
+  a8=(a3+a7);
+  a4=(a4/a8);
+  a8=(a1-a7);
+  a4=(a4/a8);
+  a8=(a1+a7);
+  a4=(a4/a8);
+  a7=casadi_sq(a7);
+  a7=(a6*a7);
+  a7=(a5+a7);
+  a4=(a4*a7);
+  a2=(a2+a4);
+  a4=arg[1]? arg[1][3] : 0;
+  a4=casadi_sq(a4);
+  a7=arg[0]? arg[0][3] : 0;
+  a8=(a3-a7);
+  a4=(a4/a8);
+  a3=(a3+a7);
+  a4=(a4/a3);
+  a3=(a1-a7);
+  a4=(a4/a3);
+  a1=(a1+a7);
+  a4=(a4/a1);
+  a7=casadi_sq(a7);
+  a6=(a6*a7);
+  a5=(a5+a6);
+  a4=(a4*a5);
+  a2=(a2+a4);
+  a0=(a0*a2);
+  if (res[0]!=0) res[0][0]=a0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_coupling_4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f16(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_coupling_4_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_coupling_4_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_coupling_4_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_coupling_4_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_coupling_4_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_coupling_4_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real isolated_lag_coupling_4_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_coupling_4_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "omega";
+    case 1: return "Psi";
+    case 2: return "alpha3";
+    case 3: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_coupling_4_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "d_omega";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_coupling_4_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s7;
+    case 1: return casadi_s7;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_coupling_4_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_coupling_4_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_coupling_4_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* isolated_lag_coupling_5:(omega[5],Psi[5],alpha3,A)->(d_omega) */
+static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
+  a0=1.8750000000000000e-01;
+  a1=arg[1]? arg[1][0] : 0;
+  a2=casadi_sq(a1);
+  a1=(a1*a2);
+  a1=casadi_sq(a1);
+  a0=(a0*a1);
+  a1=arg[0]? arg[0][0] : 0;
+  a0=(a0/a1);
+  a2=arg[3]? arg[3][0] : 0;
+  a2=casadi_sq(a2);
+  a2=casadi_sq(a2);
+  a0=(a0*a2);
+  a2=arg[2]? arg[2][0] : 0;
+  a2=casadi_sq(a2);
+  a0=(a0*a2);
+  a2=arg[1]? arg[1][1] : 0;
+  a2=casadi_sq(a2);
+  a3=3.;
+  a3=(a3*a1);
+  a4=arg[0]? arg[0][1] : 0;
+  a5=(a3-a4);
+  a2=(a2/a5);
+  a5=(a1-a4);
+  a2=(a2/a5);
+  a5=(a3+a4);
+  a2=(a2/a5);
+  a5=(a1+a4);
+  a2=(a2/a5);
+  a5=41.;
+  a6=casadi_sq(a1);
+  a5=(a5*a6);
+  a6=-5.;
+  a4=casadi_sq(a4);
+  a4=(a6*a4);
+  a4=(a5+a4);
+  a2=(a2*a4);
+  a4=arg[1]? arg[1][2] : 0;
+  a4=casadi_sq(a4);
+  a7=arg[0]? arg[0][2] : 0;
+  a8=(a3-a7);
+  a4=(a4/a8);
+  a8=(a3+a7);
+  a4=(a4/a8);
+  a8=(a1-a7);
+  a4=(a4/a8);
+  a8=(a1+a7);
+  a4=(a4/a8);
+  a7=casadi_sq(a7);
+  a7=(a6*a7);
+  a7=(a5+a7);
+  a4=(a4*a7);
+  a2=(a2+a4);
+  a4=arg[1]? arg[1][3] : 0;
+  a4=casadi_sq(a4);
+  a7=arg[0]? arg[0][3] : 0;
+  a8=(a3-a7);
+  a4=(a4/a8);
+  a8=(a3+a7);
+  a4=(a4/a8);
+  a8=(a1-a7);
+  a4=(a4/a8);
+  a8=(a1+a7);
+  a4=(a4/a8);
+  a7=casadi_sq(a7);
+  a7=(a6*a7);
+  a7=(a5+a7);
+  a4=(a4*a7);
+  a2=(a2+a4);
+  a4=arg[1]? arg[1][4] : 0;
+  a4=casadi_sq(a4);
+  a7=arg[0]? arg[0][4] : 0;
+  a8=(a3-a7);
+  a4=(a4/a8);
+  a3=(a3+a7);
+  a4=(a4/a3);
+  a3=(a1-a7);
+  a4=(a4/a3);
+  a1=(a1+a7);
+  a4=(a4/a1);
+  a7=casadi_sq(a7);
+  a6=(a6*a7);
+  a5=(a5+a6);
+  a4=(a4*a5);
+  a2=(a2+a4);
+  a0=(a0*a2);
+  if (res[0]!=0) res[0][0]=a0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_coupling_5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f17(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_coupling_5_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_coupling_5_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_coupling_5_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_coupling_5_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_coupling_5_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_coupling_5_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real isolated_lag_coupling_5_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_coupling_5_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "omega";
+    case 1: return "Psi";
+    case 2: return "alpha3";
+    case 3: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_coupling_5_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "d_omega";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_coupling_5_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s8;
+    case 1: return casadi_s8;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_coupling_5_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_coupling_5_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_coupling_5_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* isolated_lag_coupling_6:(omega[6],Psi[6],alpha3,A)->(d_omega) */
+static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
+  a0=1.8750000000000000e-01;
+  a1=arg[1]? arg[1][0] : 0;
+  a2=casadi_sq(a1);
+  a1=(a1*a2);
+  a1=casadi_sq(a1);
+  a0=(a0*a1);
+  a1=arg[0]? arg[0][0] : 0;
+  a0=(a0/a1);
+  a2=arg[3]? arg[3][0] : 0;
+  a2=casadi_sq(a2);
+  a2=casadi_sq(a2);
+  a0=(a0*a2);
+  a2=arg[2]? arg[2][0] : 0;
+  a2=casadi_sq(a2);
+  a0=(a0*a2);
+  a2=arg[1]? arg[1][1] : 0;
+  a2=casadi_sq(a2);
+  a3=3.;
+  a3=(a3*a1);
+  a4=arg[0]? arg[0][1] : 0;
+  a5=(a3-a4);
+  a2=(a2/a5);
+  a5=(a1-a4);
+  a2=(a2/a5);
+  a5=(a3+a4);
+  a2=(a2/a5);
+  a5=(a1+a4);
+  a2=(a2/a5);
+  a5=41.;
+  a6=casadi_sq(a1);
+  a5=(a5*a6);
+  a6=-5.;
+  a4=casadi_sq(a4);
+  a4=(a6*a4);
+  a4=(a5+a4);
+  a2=(a2*a4);
+  a4=arg[1]? arg[1][2] : 0;
+  a4=casadi_sq(a4);
+  a7=arg[0]? arg[0][2] : 0;
+  a8=(a3-a7);
+  a4=(a4/a8);
+  a8=(a3+a7);
+  a4=(a4/a8);
+  a8=(a1-a7);
+  a4=(a4/a8);
+  a8=(a1+a7);
+  a4=(a4/a8);
+  a7=casadi_sq(a7);
+  a7=(a6*a7);
+  a7=(a5+a7);
+  a4=(a4*a7);
+  a2=(a2+a4);
+  a4=arg[1]? arg[1][3] : 0;
+  a4=casadi_sq(a4);
+  a7=arg[0]? arg[0][3] : 0;
+  a8=(a3-a7);
+  a4=(a4/a8);
+  a8=(a3+a7);
+  a4=(a4/a8);
+  a8=(a1-a7);
+  a4=(a4/a8);
+  a8=(a1+a7);
+  a4=(a4/a8);
+  a7=casadi_sq(a7);
+  a7=(a6*a7);
+  a7=(a5+a7);
+  a4=(a4*a7);
+  a2=(a2+a4);
+  a4=arg[1]? arg[1][4] : 0;
+  a4=casadi_sq(a4);
+  a7=arg[0]? arg[0][4] : 0;
+  a8=(a3-a7);
+  a4=(a4/a8);
+  a8=(a3+a7);
+  a4=(a4/a8);
+  a8=(a1-a7);
+  a4=(a4/a8);
+  a8=(a1+a7);
+  a4=(a4/a8);
+  a7=casadi_sq(a7);
+  a7=(a6*a7);
+  a7=(a5+a7);
+  a4=(a4*a7);
+  a2=(a2+a4);
+  a4=arg[1]? arg[1][5] : 0;
+  a4=casadi_sq(a4);
+  a7=arg[0]? arg[0][5] : 0;
+  a8=(a3-a7);
+  a4=(a4/a8);
+  a3=(a3+a7);
+  a4=(a4/a3);
+  a3=(a1-a7);
+  a4=(a4/a3);
+  a1=(a1+a7);
+  a4=(a4/a1);
+  a7=casadi_sq(a7);
+  a6=(a6*a7);
+  a5=(a5+a6);
+  a4=(a4*a5);
+  a2=(a2+a4);
+  a0=(a0*a2);
+  if (res[0]!=0) res[0][0]=a0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_coupling_6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f18(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_coupling_6_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_coupling_6_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_coupling_6_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_coupling_6_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_coupling_6_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_coupling_6_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real isolated_lag_coupling_6_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_coupling_6_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "omega";
+    case 1: return "Psi";
+    case 2: return "alpha3";
+    case 3: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_coupling_6_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "d_omega";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_coupling_6_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s1;
+    case 1: return casadi_s1;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_coupling_6_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_coupling_6_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_coupling_6_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* isolated_lag_coupling_7:(omega[7],Psi[7],alpha3,A)->(d_omega) */
+static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
+  a0=1.8750000000000000e-01;
+  a1=arg[1]? arg[1][0] : 0;
+  a2=casadi_sq(a1);
+  a1=(a1*a2);
+  a1=casadi_sq(a1);
+  a0=(a0*a1);
+  a1=arg[0]? arg[0][0] : 0;
+  a0=(a0/a1);
+  a2=arg[3]? arg[3][0] : 0;
+  a2=casadi_sq(a2);
+  a2=casadi_sq(a2);
+  a0=(a0*a2);
+  a2=arg[2]? arg[2][0] : 0;
+  a2=casadi_sq(a2);
+  a0=(a0*a2);
+  a2=arg[1]? arg[1][1] : 0;
+  a2=casadi_sq(a2);
+  a3=3.;
+  a3=(a3*a1);
+  a4=arg[0]? arg[0][1] : 0;
+  a5=(a3-a4);
+  a2=(a2/a5);
+  a5=(a1-a4);
+  a2=(a2/a5);
+  a5=(a3+a4);
+  a2=(a2/a5);
+  a5=(a1+a4);
+  a2=(a2/a5);
+  a5=41.;
+  a6=casadi_sq(a1);
+  a5=(a5*a6);
+  a6=-5.;
+  a4=casadi_sq(a4);
+  a4=(a6*a4);
+  a4=(a5+a4);
+  a2=(a2*a4);
+  a4=arg[1]? arg[1][2] : 0;
+  a4=casadi_sq(a4);
+  a7=arg[0]? arg[0][2] : 0;
+  a8=(a3-a7);
+  a4=(a4/a8);
+  a8=(a3+a7);
+  a4=(a4/a8);
+  a8=(a1-a7);
+  a4=(a4/a8);
+  a8=(a1+a7);
+  a4=(a4/a8);
+  a7=casadi_sq(a7);
+  a7=(a6*a7);
+  a7=(a5+a7);
+  a4=(a4*a7);
+  a2=(a2+a4);
+  a4=arg[1]? arg[1][3] : 0;
+  a4=casadi_sq(a4);
+  a7=arg[0]? arg[0][3] : 0;
+  a8=(a3-a7);
+  a4=(a4/a8);
+  a8=(a3+a7);
+  a4=(a4/a8);
+  a8=(a1-a7);
+  a4=(a4/a8);
+  a8=(a1+a7);
+  a4=(a4/a8);
+  a7=casadi_sq(a7);
+  a7=(a6*a7);
+  a7=(a5+a7);
+  a4=(a4*a7);
+  a2=(a2+a4);
+  a4=arg[1]? arg[1][4] : 0;
+  a4=casadi_sq(a4);
+  a7=arg[0]? arg[0][4] : 0;
+  a8=(a3-a7);
+  a4=(a4/a8);
+  a8=(a3+a7);
+  a4=(a4/a8);
+  a8=(a1-a7);
+  a4=(a4/a8);
+  a8=(a1+a7);
+  a4=(a4/a8);
+  a7=casadi_sq(a7);
+  a7=(a6*a7);
+  a7=(a5+a7);
+  a4=(a4*a7);
+  a2=(a2+a4);
+  a4=arg[1]? arg[1][5] : 0;
+  a4=casadi_sq(a4);
+  a7=arg[0]? arg[0][5] : 0;
+  a8=(a3-a7);
+  a4=(a4/a8);
+  a8=(a3+a7);
+  a4=(a4/a8);
+  a8=(a1-a7);
+  a4=(a4/a8);
+  a8=(a1+a7);
+  a4=(a4/a8);
+  a7=casadi_sq(a7);
+  a7=(a6*a7);
+  a7=(a5+a7);
+  a4=(a4*a7);
+  a2=(a2+a4);
+  a4=arg[1]? arg[1][6] : 0;
+  a4=casadi_sq(a4);
+  a7=arg[0]? arg[0][6] : 0;
+  a8=(a3-a7);
+  a4=(a4/a8);
+  a3=(a3+a7);
+  a4=(a4/a3);
+  a3=(a1-a7);
+  a4=(a4/a3);
+  a1=(a1+a7);
+  a4=(a4/a1);
+  a7=casadi_sq(a7);
+  a6=(a6*a7);
+  a5=(a5+a6);
+  a4=(a4*a5);
+  a2=(a2+a4);
+  a0=(a0*a2);
+  if (res[0]!=0) res[0][0]=a0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_coupling_7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f19(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_coupling_7_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_coupling_7_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_coupling_7_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_coupling_7_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_coupling_7_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_coupling_7_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real isolated_lag_coupling_7_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_coupling_7_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "omega";
+    case 1: return "Psi";
+    case 2: return "alpha3";
+    case 3: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_coupling_7_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "d_omega";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_coupling_7_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s9;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_coupling_7_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_coupling_7_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_coupling_7_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* isolated_lag_coupling_8:(omega[8],Psi[8],alpha3,A)->(d_omega) */
+static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
+  a0=1.8750000000000000e-01;
+  a1=arg[1]? arg[1][0] : 0;
+  a2=casadi_sq(a1);
+  a1=(a1*a2);
+  a1=casadi_sq(a1);
+  a0=(a0*a1);
+  a1=arg[0]? arg[0][0] : 0;
+  a0=(a0/a1);
+  a2=arg[3]? arg[3][0] : 0;
+  a2=casadi_sq(a2);
+  a2=casadi_sq(a2);
+  a0=(a0*a2);
+  a2=arg[2]? arg[2][0] : 0;
+  a2=casadi_sq(a2);
+  a0=(a0*a2);
+  a2=arg[1]? arg[1][1] : 0;
+  a2=casadi_sq(a2);
+  a3=3.;
+  a3=(a3*a1);
+  a4=arg[0]? arg[0][1] : 0;
+  a5=(a3-a4);
+  a2=(a2/a5);
+  a5=(a1-a4);
+  a2=(a2/a5);
+  a5=(a3+a4);
+  a2=(a2/a5);
+  a5=(a1+a4);
+  a2=(a2/a5);
+  a5=41.;
+  a6=casadi_sq(a1);
+  a5=(a5*a6);
+  a6=-5.;
+  a4=casadi_sq(a4);
+  a4=(a6*a4);
+  a4=(a5+a4);
+  a2=(a2*a4);
+  a4=arg[1]? arg[1][2] : 0;
+  a4=casadi_sq(a4);
+  a7=arg[0]? arg[0][2] : 0;
+  a8=(a3-a7);
+  a4=(a4/a8);
+  a8=(a3+a7);
+  a4=(a4/a8);
+  a8=(a1-a7);
+  a4=(a4/a8);
+  a8=(a1+a7);
+  a4=(a4/a8);
+  a7=casadi_sq(a7);
+  a7=(a6*a7);
+  a7=(a5+a7);
+  a4=(a4*a7);
+  a2=(a2+a4);
+  a4=arg[1]? arg[1][3] : 0;
+  a4=casadi_sq(a4);
+  a7=arg[0]? arg[0][3] : 0;
+  a8=(a3-a7);
+  a4=(a4/a8);
+  a8=(a3+a7);
+  a4=(a4/a8);
+  a8=(a1-a7);
+  a4=(a4/a8);
+  a8=(a1+a7);
+  a4=(a4/a8);
+  a7=casadi_sq(a7);
+  a7=(a6*a7);
+  a7=(a5+a7);
+  a4=(a4*a7);
+  a2=(a2+a4);
+  a4=arg[1]? arg[1][4] : 0;
+  a4=casadi_sq(a4);
+  a7=arg[0]? arg[0][4] : 0;
+  a8=(a3-a7);
+  a4=(a4/a8);
+  a8=(a3+a7);
+  a4=(a4/a8);
+  a8=(a1-a7);
+  a4=(a4/a8);
+  a8=(a1+a7);
+  a4=(a4/a8);
+  a7=casadi_sq(a7);
+  a7=(a6*a7);
+  a7=(a5+a7);
+  a4=(a4*a7);
+  a2=(a2+a4);
+  a4=arg[1]? arg[1][5] : 0;
+  a4=casadi_sq(a4);
+  a7=arg[0]? arg[0][5] : 0;
+  a8=(a3-a7);
+  a4=(a4/a8);
+  a8=(a3+a7);
+  a4=(a4/a8);
+  a8=(a1-a7);
+  a4=(a4/a8);
+  a8=(a1+a7);
+  a4=(a4/a8);
+  a7=casadi_sq(a7);
+  a7=(a6*a7);
+  a7=(a5+a7);
+  a4=(a4*a7);
+  a2=(a2+a4);
+  a4=arg[1]? arg[1][6] : 0;
+  a4=casadi_sq(a4);
+  a7=arg[0]? arg[0][6] : 0;
+  a8=(a3-a7);
+  a4=(a4/a8);
+  a8=(a3+a7);
+  a4=(a4/a8);
+  a8=(a1-a7);
+  a4=(a4/a8);
+  a8=(a1+a7);
+  a4=(a4/a8);
+  a7=casadi_sq(a7);
+  a7=(a6*a7);
+  a7=(a5+a7);
+  a4=(a4*a7);
+  a2=(a2+a4);
+  a4=arg[1]? arg[1][7] : 0;
+  a4=casadi_sq(a4);
+  a7=arg[0]? arg[0][7] : 0;
+  a8=(a3-a7);
+  a4=(a4/a8);
+  a3=(a3+a7);
+  a4=(a4/a3);
+  a3=(a1-a7);
+  a4=(a4/a3);
+  a1=(a1+a7);
+  a4=(a4/a1);
+  a7=casadi_sq(a7);
+  a6=(a6*a7);
+  a5=(a5+a6);
+  a4=(a4*a5);
+  a2=(a2+a4);
+  a0=(a0*a2);
+  if (res[0]!=0) res[0][0]=a0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_coupling_8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f20(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_coupling_8_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_coupling_8_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_coupling_8_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_coupling_8_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_coupling_8_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_coupling_8_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real isolated_lag_coupling_8_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_coupling_8_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "omega";
+    case 1: return "Psi";
+    case 2: return "alpha3";
+    case 3: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_coupling_8_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "d_omega";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_coupling_8_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s10;
+    case 1: return casadi_s10;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_coupling_8_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_coupling_8_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_coupling_8_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* isolated_lag_single_mode:(Psi1,alpha3,alpha5,alpha7)->(a3,a5,a7) */
+static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2;
+  a0=arg[1]? arg[1][0] : 0;
+  a1=arg[0]? arg[0][0] : 0;
+  a2=casadi_sq(a1);
+  a2=casadi_sq(a2);
+  a0=(a0*a2);
+  if (res[0]!=0) res[0][0]=a0;
+  a0=arg[2]? arg[2][0] : 0;
+  a2=casadi_sq(a1);
+  a2=(a1*a2);
+  a2=casadi_sq(a2);
+  a0=(a0*a2);
+  if (res[1]!=0) res[1][0]=a0;
+  a0=arg[3]? arg[3][0] : 0;
+  a1=casadi_sq(a1);
+  a1=casadi_sq(a1);
+  a1=casadi_sq(a1);
+  a0=(a0*a1);
+  if (res[2]!=0) res[2][0]=a0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_single_mode(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f21(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_single_mode_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_single_mode_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_single_mode_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_single_mode_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_single_mode_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_single_mode_n_out(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_real isolated_lag_single_mode_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_single_mode_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "Psi1";
+    case 1: return "alpha3";
+    case 2: return "alpha5";
+    case 3: return "alpha7";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_single_mode_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "a3";
+    case 1: return "a5";
+    case 2: return "a7";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_single_mode_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_single_mode_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_single_mode_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 3;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_single_mode_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 3*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* isolated_lag_frequency_amplitude_3:(w,a3,a5,a7,A)->(omega) */
+static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4, a5;
+  a0=arg[0]? arg[0][0] : 0;
+  a1=-1.5014648437500000e-02;
+  a2=arg[4]? arg[4][0] : 0;
+  a3=casadi_sq(a2);
+  a3=(a2*a3);
+  a3=casadi_sq(a3);
+  a1=(a1*a3);
+  a3=arg[1]? arg[1][0] : 0;
+  a4=casadi_sq(a3);
+  a4=(a3*a4);
+  a1=(a1*a4);
+  a4=casadi_sq(a0);
+  a4=casadi_sq(a4);
+  a4=(a0*a4);
+  a1=(a1/a4);
+  a1=(a0+a1);
+  a4=-5.8593750000000000e-02;
+  a5=casadi_sq(a2);
+  a5=casadi_sq(a5);
+  a4=(a4*a5);
+  a5=casadi_sq(a3);
+  a4=(a4*a5);
+  a5=casadi_sq(a0);
+  a5=(a0*a5);
+  a4=(a4/a5);
+  a1=(a1+a4);
+  a4=-3.7500000000000000e-01;
+  a4=(a4*a3);
+  a2=casadi_sq(a2);
+  a4=(a4*a2);
+  a4=(a4/a0);
+  a1=(a1+a4);
+  if (res[0]!=0) res[0][0]=a1;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f22(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_3_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_frequency_amplitude_3_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_frequency_amplitude_3_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_frequency_amplitude_3_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_frequency_amplitude_3_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_frequency_amplitude_3_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real isolated_lag_frequency_amplitude_3_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_frequency_amplitude_3_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "w";
+    case 1: return "a3";
+    case 2: return "a5";
+    case 3: return "a7";
+    case 4: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_frequency_amplitude_3_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "omega";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_frequency_amplitude_3_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_frequency_amplitude_3_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_3_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_3_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* isolated_lag_frequency_amplitude_5:(w,a3,a5,a7,A)->(omega) */
+static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
+  a0=arg[0]? arg[0][0] : 0;
+  a1=-1.5014648437500000e-02;
+  a2=arg[4]? arg[4][0] : 0;
+  a3=casadi_sq(a2);
+  a3=(a2*a3);
+  a3=casadi_sq(a3);
+  a1=(a1*a3);
+  a4=arg[1]? arg[1][0] : 0;
+  a5=casadi_sq(a4);
+  a5=(a4*a5);
+  a1=(a1*a5);
+  a5=casadi_sq(a0);
+  a5=casadi_sq(a5);
+  a5=(a0*a5);
+  a1=(a1/a5);
+  a1=(a0+a1);
+  a5=-5.8593750000000000e-02;
+  a6=casadi_sq(a2);
+  a6=casadi_sq(a6);
+  a5=(a5*a6);
+  a7=casadi_sq(a0);
+  a7=(a0*a7);
+  a5=(a5/a7);
+  a8=casadi_sq(a4);
+  a5=(a5*a8);
+  a1=(a1+a5);
+  a5=-3.7500000000000000e-01;
+  a5=(a5/a0);
+  a5=(a5*a4);
+  a2=casadi_sq(a2);
+  a5=(a5*a2);
+  a1=(a1+a5);
+  a5=3.1250000000000000e-01;
+  a5=(a5/a0);
+  a5=(a5*a6);
+  a6=arg[2]? arg[2][0] : 0;
+  a5=(a5*a6);
+  a1=(a1+a5);
+  a5=7.8125000000000000e-02;
+  a5=(a5*a3);
+  a5=(a5/a7);
+  a5=(a5*a4);
+  a5=(a5*a6);
+  a1=(a1+a5);
+  if (res[0]!=0) res[0][0]=a1;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f23(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_5_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_frequency_amplitude_5_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_frequency_amplitude_5_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_frequency_amplitude_5_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_frequency_amplitude_5_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_frequency_amplitude_5_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real isolated_lag_frequency_amplitude_5_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_frequency_amplitude_5_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "w";
+    case 1: return "a3";
+    case 2: return "a5";
+    case 3: return "a7";
+    case 4: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_frequency_amplitude_5_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "omega";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_frequency_amplitude_5_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_frequency_amplitude_5_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_5_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_5_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* isolated_lag_frequency_amplitude_7:(w,a3,a5,a7,A)->(omega) */
+static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
+  a0=arg[0]? arg[0][0] : 0;
+  a1=-1.5014648437500000e-02;
+  a2=arg[4]? arg[4][0] : 0;
+  a3=casadi_sq(a2);
+  a3=(a2*a3);
+  a3=casadi_sq(a3);
+  a1=(a1*a3);
+  a4=arg[1]? arg[1][0] : 0;
+  a5=casadi_sq(a4);
+  a5=(a4*a5);
+  a1=(a1*a5);
+  a5=casadi_sq(a0);
+  a5=casadi_sq(a5);
+  a5=(a0*a5);
+  a1=(a1/a5);
+  a1=(a0+a1);
+  a5=-2.7343750000000000e-01;
+  a5=(a5/a0);
+  a5=(a5*a3);
+  a6=arg[3]? arg[3][0] : 0;
+  a5=(a5*a6);
+  a1=(a1+a5);
+  a5=-5.8593750000000000e-02;
+  a6=casadi_sq(a2);
+  a6=casadi_sq(a6);
+  a5=(a5*a6);
+  a7=casadi_sq(a0);
+  a7=(a0*a7);
+  a5=(a5/a7);
+  a8=casadi_sq(a4);
+  a5=(a5*a8);
+  a1=(a1+a5);
+  a5=-3.7500000000000000e-01;
+  a5=(a5/a0);
+  a5=(a5*a4);
+  a2=casadi_sq(a2);
+  a5=(a5*a2);
+  a1=(a1+a5);
+  a5=3.1250000000000000e-01;
+  a5=(a5/a0);
+  a5=(a5*a6);
+  a6=arg[2]? arg[2][0] : 0;
+  a5=(a5*a6);
+  a1=(a1+a5);
+  a5=7.8125000000000000e-02;
+  a5=(a5*a3);
+  a5=(a5/a7);
+  a5=(a5*a4);
+  a5=(a5*a6);
+  a1=(a1+a5);
+  if (res[0]!=0) res[0][0]=a1;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f24(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_7_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_frequency_amplitude_7_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_frequency_amplitude_7_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_frequency_amplitude_7_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_frequency_amplitude_7_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_frequency_amplitude_7_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real isolated_lag_frequency_amplitude_7_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_frequency_amplitude_7_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "w";
+    case 1: return "a3";
+    case 2: return "a5";
+    case 3: return "a7";
+    case 4: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_frequency_amplitude_7_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "omega";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_frequency_amplitude_7_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_frequency_amplitude_7_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_7_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_7_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* isolated_lag_frequency_amplitude_published:(w,a3,a5,a7,A)->(omega) */
+static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
+  a0=arg[0]? arg[0][0] : 0;
+  a1=-1.3549804687500000e-02;
+  a2=arg[4]? arg[4][0] : 0;
+  a3=casadi_sq(a2);
+  a3=(a2*a3);
+  a3=casadi_sq(a3);
+  a1=(a1*a3);
+  a4=arg[1]? arg[1][0] : 0;
+  a5=casadi_sq(a4);
+  a5=(a4*a5);
+  a1=(a1*a5);
+  a5=casadi_sq(a0);
+  a5=casadi_sq(a5);
+  a5=(a0*a5);
+  a1=(a1/a5);
+  a1=(a0+a1);
+  a5=-2.7343750000000000e-01;
+  a5=(a5/a0);
+  a5=(a5*a3);
+  a6=arg[3]? arg[3][0] : 0;
+  a5=(a5*a6);
+  a1=(a1+a5);
+  a5=-5.8593750000000000e-02;
+  a6=casadi_sq(a2);
+  a6=casadi_sq(a6);
+  a5=(a5*a6);
+  a7=casadi_sq(a0);
+  a7=(a0*a7);
+  a5=(a5/a7);
+  a8=casadi_sq(a4);
+  a5=(a5*a8);
+  a1=(a1+a5);
+  a5=-3.7500000000000000e-01;
+  a5=(a5/a0);
+  a5=(a5*a4);
+  a2=casadi_sq(a2);
+  a5=(a5*a2);
+  a1=(a1+a5);
+  a5=3.1250000000000000e-01;
+  a5=(a5/a0);
+  a5=(a5*a6);
+  a6=arg[2]? arg[2][0] : 0;
+  a5=(a5*a6);
+  a1=(a1+a5);
+  a5=7.8125000000000000e-02;
+  a5=(a5*a3);
+  a5=(a5/a7);
+  a5=(a5*a4);
+  a5=(a5*a6);
+  a1=(a1+a5);
+  if (res[0]!=0) res[0][0]=a1;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_published(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f25(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_published_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_frequency_amplitude_published_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_frequency_amplitude_published_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void isolated_lag_frequency_amplitude_published_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_frequency_amplitude_published_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int isolated_lag_frequency_amplitude_published_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real isolated_lag_frequency_amplitude_published_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_frequency_amplitude_published_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "w";
+    case 1: return "a3";
+    case 2: return "a5";
+    case 3: return "a7";
+    case 4: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* isolated_lag_frequency_amplitude_published_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "omega";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_frequency_amplitude_published_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_frequency_amplitude_published_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_published_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_published_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* modal_integrands:(xi,phi,dphi,ddphi,S)->(J[8]) */
+static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4, a5, a6;
+  a0=arg[1]? arg[1][0] : 0;
+  a1=casadi_sq(a0);
+  if (res[0]!=0) res[0][0]=a1;
+  a1=arg[4]? arg[4][0] : 0;
+  a2=casadi_sq(a1);
+  if (res[0]!=0) res[0][1]=a2;
+  a2=arg[0]? arg[0][0] : 0;
+  a3=(a0*a2);
+  if (res[0]!=0) res[0][2]=a3;
+  a3=5.0000000000000000e-01;
+  a4=arg[2]? arg[2][0] : 0;
+  a4=casadi_sq(a4);
+  a3=(a3*a4);
+  a5=1.;
+  a6=casadi_sq(a2);
+  a6=(a5-a6);
+  a3=(a3*a6);
+  if (res[0]!=0) res[0][3]=a3;
+  a1=(a1*a0);
+  if (res[0]!=0) res[0][4]=a1;
+  if (res[0]!=0) res[0][5]=a0;
+  a5=(a5-a2);
+  a4=(a4*a5);
+  if (res[0]!=0) res[0][6]=a4;
+  a4=arg[3]? arg[3][0] : 0;
+  a4=casadi_sq(a4);
+  if (res[0]!=0) res[0][7]=a4;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int modal_integrands(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f26(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int modal_integrands_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void modal_integrands_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void modal_integrands_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void modal_integrands_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int modal_integrands_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int modal_integrands_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real modal_integrands_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* modal_integrands_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "xi";
+    case 1: return "phi";
+    case 2: return "dphi";
+    case 3: return "ddphi";
+    case 4: return "S";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* modal_integrands_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "J";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* modal_integrands_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* modal_integrands_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s10;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int modal_integrands_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int modal_integrands_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rotor_fuselage_time_parameters:(omega1,Psi1,Phi1,xi_h,I_x,I_y,K_x,K_y,C_x,C_y,cstar,alpha3,alpha5,alpha7,fhat,hhat,epshat,J[8])->(p[25]) */
+static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0;
+  a0=arg[0]? arg[0][0] : 0;
+  if (res[0]!=0) res[0][0]=a0;
+  a0=arg[1]? arg[1][0] : 0;
+  if (res[0]!=0) res[0][1]=a0;
+  a0=arg[2]? arg[2][0] : 0;
+  if (res[0]!=0) res[0][2]=a0;
+  a0=arg[3]? arg[3][0] : 0;
+  if (res[0]!=0) res[0][3]=a0;
+  a0=arg[4]? arg[4][0] : 0;
+  if (res[0]!=0) res[0][4]=a0;
+  a0=arg[5]? arg[5][0] : 0;
+  if (res[0]!=0) res[0][5]=a0;
+  a0=arg[6]? arg[6][0] : 0;
+  if (res[0]!=0) res[0][6]=a0;
+  a0=arg[7]? arg[7][0] : 0;
+  if (res[0]!=0) res[0][7]=a0;
+  a0=arg[8]? arg[8][0] : 0;
+  if (res[0]!=0) res[0][8]=a0;
+  a0=arg[9]? arg[9][0] : 0;
+  if (res[0]!=0) res[0][9]=a0;
+  a0=arg[10]? arg[10][0] : 0;
+  if (res[0]!=0) res[0][10]=a0;
+  a0=arg[11]? arg[11][0] : 0;
+  if (res[0]!=0) res[0][11]=a0;
+  a0=arg[12]? arg[12][0] : 0;
+  if (res[0]!=0) res[0][12]=a0;
+  a0=arg[13]? arg[13][0] : 0;
+  if (res[0]!=0) res[0][13]=a0;
+  a0=arg[14]? arg[14][0] : 0;
+  if (res[0]!=0) res[0][14]=a0;
+  a0=arg[15]? arg[15][0] : 0;
+  if (res[0]!=0) res[0][15]=a0;
+  a0=arg[16]? arg[16][0] : 0;
+  if (res[0]!=0) res[0][16]=a0;
+  a0=arg[17]? arg[17][0] : 0;
+  if (res[0]!=0) res[0][17]=a0;
+  a0=arg[17]? arg[17][1] : 0;
+  if (res[0]!=0) res[0][18]=a0;
+  a0=arg[17]? arg[17][2] : 0;
+  if (res[0]!=0) res[0][19]=a0;
+  a0=arg[17]? arg[17][3] : 0;
+  if (res[0]!=0) res[0][20]=a0;
+  a0=arg[17]? arg[17][4] : 0;
+  if (res[0]!=0) res[0][21]=a0;
+  a0=arg[17]? arg[17][5] : 0;
+  if (res[0]!=0) res[0][22]=a0;
+  a0=arg[17]? arg[17][6] : 0;
+  if (res[0]!=0) res[0][23]=a0;
+  a0=arg[17]? arg[17][7] : 0;
+  if (res[0]!=0) res[0][24]=a0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_time_parameters(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f27(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_time_parameters_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_time_parameters_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_time_parameters_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_time_parameters_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_time_parameters_n_in(void) { return 18;}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_time_parameters_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rotor_fuselage_time_parameters_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_time_parameters_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "omega1";
+    case 1: return "Psi1";
+    case 2: return "Phi1";
+    case 3: return "xi_h";
+    case 4: return "I_x";
+    case 5: return "I_y";
+    case 6: return "K_x";
+    case 7: return "K_y";
+    case 8: return "C_x";
+    case 9: return "C_y";
+    case 10: return "cstar";
+    case 11: return "alpha3";
+    case 12: return "alpha5";
+    case 13: return "alpha7";
+    case 14: return "fhat";
+    case 15: return "hhat";
+    case 16: return "epshat";
+    case 17: return "J";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_time_parameters_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_time_parameters_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    case 8: return casadi_s0;
+    case 9: return casadi_s0;
+    case 10: return casadi_s0;
+    case 11: return casadi_s0;
+    case 12: return casadi_s0;
+    case 13: return casadi_s0;
+    case 14: return casadi_s0;
+    case 15: return casadi_s0;
+    case 16: return casadi_s0;
+    case 17: return casadi_s10;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_time_parameters_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s11;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_time_parameters_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 18;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_time_parameters_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 18*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass:(tau,q[6],p[25])->(M[6x6]) */
+static int casadi_f28(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16;
+  a00=1.;
+  a01=arg[2]? arg[2][18] : 0;
+  a02=arg[1]? arg[1][0] : 0;
+  a03=casadi_sq(a02);
+  a03=(a01*a03);
+  a03=(a00+a03);
+  if (res[0]!=0) res[0][0]=a03;
+  a03=0.;
+  if (res[0]!=0) res[0][1]=a03;
+  if (res[0]!=0) res[0][2]=a03;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[2]? arg[2][3] : 0;
+  a05=arg[0]? arg[0][0] : 0;
+  a06=sin(a05);
+  a07=arg[2]? arg[2][2] : 0;
+  a08=(a06*a07);
+  a05=cos(a05);
+  a09=arg[2]? arg[2][23] : 0;
+  a02=(a09*a02);
+  a10=(a05*a02);
+  a10=(a08+a10);
+  a10=(a04*a10);
+  a10=(-a10);
+  if (res[0]!=0) res[0][4]=a10;
+  a02=(a06*a02);
+  a07=(a05*a07);
+  a02=(a02-a07);
+  a02=(a04*a02);
+  if (res[0]!=0) res[0][5]=a02;
+  if (res[0]!=0) res[0][6]=a03;
+  a11=arg[1]? arg[1][1] : 0;
+  a12=casadi_sq(a11);
+  a12=(a01*a12);
+  a12=(a00+a12);
+  if (res[0]!=0) res[0][7]=a12;
+  if (res[0]!=0) res[0][8]=a03;
+  if (res[0]!=0) res[0][9]=a03;
+  a11=(a09*a11);
+  a12=(a06*a11);
+  a12=(a12-a07);
+  a12=(a04*a12);
+  if (res[0]!=0) res[0][10]=a12;
+  a11=(a05*a11);
+  a11=(a08+a11);
+  a11=(a04*a11);
+  if (res[0]!=0) res[0][11]=a11;
+  if (res[0]!=0) res[0][12]=a03;
+  if (res[0]!=0) res[0][13]=a03;
+  a13=arg[1]? arg[1][2] : 0;
+  a14=casadi_sq(a13);
+  a14=(a01*a14);
+  a14=(a00+a14);
+  if (res[0]!=0) res[0][14]=a14;
+  if (res[0]!=0) res[0][15]=a03;
+  a13=(a09*a13);
+  a14=(a13*a05);
+  a14=(a08+a14);
+  a14=(a04*a14);
+  if (res[0]!=0) res[0][16]=a14;
+  a13=(a06*a13);
+  a13=(a07-a13);
+  a13=(a04*a13);
+  if (res[0]!=0) res[0][17]=a13;
+  if (res[0]!=0) res[0][18]=a03;
+  if (res[0]!=0) res[0][19]=a03;
+  if (res[0]!=0) res[0][20]=a03;
+  a15=arg[1]? arg[1][3] : 0;
+  a16=casadi_sq(a15);
+  a01=(a01*a16);
+  a00=(a00+a01);
+  if (res[0]!=0) res[0][21]=a00;
+  a09=(a09*a15);
+  a06=(a06*a09);
+  a07=(a07-a06);
+  a07=(a04*a07);
+  if (res[0]!=0) res[0][22]=a07;
+  a09=(a09*a05);
+  a08=(a08+a09);
+  a04=(a04*a08);
+  a04=(-a04);
+  if (res[0]!=0) res[0][23]=a04;
+  if (res[0]!=0) res[0][24]=a10;
+  if (res[0]!=0) res[0][25]=a12;
+  if (res[0]!=0) res[0][26]=a14;
+  if (res[0]!=0) res[0][27]=a07;
+  a07=arg[2]? arg[2][5] : 0;
+  if (res[0]!=0) res[0][28]=a07;
+  if (res[0]!=0) res[0][29]=a03;
+  if (res[0]!=0) res[0][30]=a02;
+  if (res[0]!=0) res[0][31]=a11;
+  if (res[0]!=0) res[0][32]=a13;
+  if (res[0]!=0) res[0][33]=a04;
+  if (res[0]!=0) res[0][34]=a03;
+  a03=arg[2]? arg[2][4] : 0;
+  if (res[0]!=0) res[0][35]=a03;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f28(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s11;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s12;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass:(tau,q[6],p[25],out_M[6x6,0nz])->(jac_M_tau[36x1,16nz],jac_M_q[36x6,20nz],jac_M_p[36x25,54nz]) */
+static int casadi_f29(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21;
+  a00=arg[2]? arg[2][3] : 0;
+  a01=arg[2]? arg[2][2] : 0;
+  a02=arg[0]? arg[0][0] : 0;
+  a03=cos(a02);
+  a04=(a01*a03);
+  a05=arg[2]? arg[2][23] : 0;
+  a06=arg[1]? arg[1][0] : 0;
+  a07=(a05*a06);
+  a08=sin(a02);
+  a09=(a07*a08);
+  a09=(a04-a09);
+  a09=(a00*a09);
+  a09=(-a09);
+  if (res[0]!=0) res[0][0]=a09;
+  a10=(a07*a03);
+  a11=(a01*a08);
+  a10=(a10+a11);
+  a10=(a00*a10);
+  if (res[0]!=0) res[0][1]=a10;
+  a12=arg[1]? arg[1][1] : 0;
+  a13=(a05*a12);
+  a14=(a13*a03);
+  a14=(a14+a11);
+  a14=(a00*a14);
+  if (res[0]!=0) res[0][2]=a14;
+  a15=(a13*a08);
+  a15=(a04-a15);
+  a15=(a00*a15);
+  if (res[0]!=0) res[0][3]=a15;
+  a16=arg[1]? arg[1][2] : 0;
+  a17=(a05*a16);
+  a18=(a17*a08);
+  a18=(a04-a18);
+  a18=(a00*a18);
+  if (res[0]!=0) res[0][4]=a18;
+  a19=(a17*a03);
+  a19=(a11+a19);
+  a19=(a00*a19);
+  a19=(-a19);
+  if (res[0]!=0) res[0][5]=a19;
+  a20=arg[1]? arg[1][3] : 0;
+  a21=(a05*a20);
+  a03=(a21*a03);
+  a11=(a11+a03);
+  a11=(a00*a11);
+  a11=(-a11);
+  if (res[0]!=0) res[0][6]=a11;
+  a08=(a21*a08);
+  a04=(a04-a08);
+  a04=(a00*a04);
+  a04=(-a04);
+  if (res[0]!=0) res[0][7]=a04;
+  if (res[0]!=0) res[0][8]=a09;
+  if (res[0]!=0) res[0][9]=a14;
+  if (res[0]!=0) res[0][10]=a18;
+  if (res[0]!=0) res[0][11]=a11;
+  if (res[0]!=0) res[0][12]=a10;
+  if (res[0]!=0) res[0][13]=a15;
+  if (res[0]!=0) res[0][14]=a19;
+  if (res[0]!=0) res[0][15]=a04;
+  a04=arg[2]? arg[2][18] : 0;
+  a19=(2.*a06);
+  a19=(a04*a19);
+  if (res[1]!=0) res[1][0]=a19;
+  a19=cos(a02);
+  a15=(a19*a05);
+  a15=(a00*a15);
+  a15=(-a15);
+  if (res[1]!=0) res[1][1]=a15;
+  a02=sin(a02);
+  a10=(a02*a05);
+  a10=(a00*a10);
+  if (res[1]!=0) res[1][2]=a10;
+  if (res[1]!=0) res[1][3]=a15;
+  if (res[1]!=0) res[1][4]=a10;
+  a10=(2.*a12);
+  a10=(a04*a10);
+  if (res[1]!=0) res[1][5]=a10;
+  a10=(a02*a05);
+  a10=(a00*a10);
+  if (res[1]!=0) res[1][6]=a10;
+  a15=(a19*a05);
+  a15=(a00*a15);
+  if (res[1]!=0) res[1][7]=a15;
+  if (res[1]!=0) res[1][8]=a10;
+  if (res[1]!=0) res[1][9]=a15;
+  a15=(2.*a16);
+  a15=(a04*a15);
+  if (res[1]!=0) res[1][10]=a15;
+  a15=(a19*a05);
+  a15=(a00*a15);
+  if (res[1]!=0) res[1][11]=a15;
+  a10=(a02*a05);
+  a10=(a00*a10);
+  a10=(-a10);
+  if (res[1]!=0) res[1][12]=a10;
+  if (res[1]!=0) res[1][13]=a15;
+  if (res[1]!=0) res[1][14]=a10;
+  a10=(2.*a20);
+  a04=(a04*a10);
+  if (res[1]!=0) res[1][15]=a04;
+  a04=(a02*a05);
+  a04=(a00*a04);
+  a04=(-a04);
+  if (res[1]!=0) res[1][16]=a04;
+  a05=(a19*a05);
+  a05=(a00*a05);
+  a05=(-a05);
+  if (res[1]!=0) res[1][17]=a05;
+  if (res[1]!=0) res[1][18]=a04;
+  if (res[1]!=0) res[1][19]=a05;
+  a05=(a00*a02);
+  a05=(-a05);
+  if (res[2]!=0) res[2][0]=a05;
+  a04=(a00*a19);
+  a04=(-a04);
+  if (res[2]!=0) res[2][1]=a04;
+  a10=(a00*a19);
+  a10=(-a10);
+  if (res[2]!=0) res[2][2]=a10;
+  a15=(a00*a02);
+  if (res[2]!=0) res[2][3]=a15;
+  a11=(a00*a02);
+  if (res[2]!=0) res[2][4]=a11;
+  a18=(a00*a19);
+  if (res[2]!=0) res[2][5]=a18;
+  a14=(a00*a19);
+  if (res[2]!=0) res[2][6]=a14;
+  a09=(a00*a02);
+  a09=(-a09);
+  if (res[2]!=0) res[2][7]=a09;
+  if (res[2]!=0) res[2][8]=a05;
+  if (res[2]!=0) res[2][9]=a10;
+  if (res[2]!=0) res[2][10]=a11;
+  if (res[2]!=0) res[2][11]=a14;
+  if (res[2]!=0) res[2][12]=a04;
+  if (res[2]!=0) res[2][13]=a15;
+  if (res[2]!=0) res[2][14]=a18;
+  if (res[2]!=0) res[2][15]=a09;
+  a09=(a02*a01);
+  a18=(a19*a07);
+  a18=(a09+a18);
+  a18=(-a18);
+  if (res[2]!=0) res[2][16]=a18;
+  a07=(a02*a07);
+  a01=(a19*a01);
+  a07=(a07-a01);
+  if (res[2]!=0) res[2][17]=a07;
+  a15=(a02*a13);
+  a15=(a15-a01);
+  if (res[2]!=0) res[2][18]=a15;
+  a13=(a19*a13);
+  a13=(a09+a13);
+  if (res[2]!=0) res[2][19]=a13;
+  a04=(a17*a19);
+  a04=(a09+a04);
+  if (res[2]!=0) res[2][20]=a04;
+  a17=(a02*a17);
+  a17=(a01-a17);
+  if (res[2]!=0) res[2][21]=a17;
+  a14=(a02*a21);
+  a01=(a01-a14);
+  if (res[2]!=0) res[2][22]=a01;
+  a21=(a21*a19);
+  a09=(a09+a21);
+  a09=(-a09);
+  if (res[2]!=0) res[2][23]=a09;
+  if (res[2]!=0) res[2][24]=a18;
+  if (res[2]!=0) res[2][25]=a15;
+  if (res[2]!=0) res[2][26]=a04;
+  if (res[2]!=0) res[2][27]=a01;
+  if (res[2]!=0) res[2][28]=a07;
+  if (res[2]!=0) res[2][29]=a13;
+  if (res[2]!=0) res[2][30]=a17;
+  if (res[2]!=0) res[2][31]=a09;
+  a09=1.;
+  if (res[2]!=0) res[2][32]=a09;
+  if (res[2]!=0) res[2][33]=a09;
+  a09=casadi_sq(a06);
+  if (res[2]!=0) res[2][34]=a09;
+  a09=casadi_sq(a12);
+  if (res[2]!=0) res[2][35]=a09;
+  a09=casadi_sq(a16);
+  if (res[2]!=0) res[2][36]=a09;
+  a09=casadi_sq(a20);
+  if (res[2]!=0) res[2][37]=a09;
+  a09=(a19*a06);
+  a09=(a00*a09);
+  a09=(-a09);
+  if (res[2]!=0) res[2][38]=a09;
+  a06=(a02*a06);
+  a06=(a00*a06);
+  if (res[2]!=0) res[2][39]=a06;
+  a17=(a02*a12);
+  a17=(a00*a17);
+  if (res[2]!=0) res[2][40]=a17;
+  a12=(a19*a12);
+  a12=(a00*a12);
+  if (res[2]!=0) res[2][41]=a12;
+  a13=(a19*a16);
+  a13=(a00*a13);
+  if (res[2]!=0) res[2][42]=a13;
+  a16=(a02*a16);
+  a16=(a00*a16);
+  a16=(-a16);
+  if (res[2]!=0) res[2][43]=a16;
+  a02=(a02*a20);
+  a02=(a00*a02);
+  a02=(-a02);
+  if (res[2]!=0) res[2][44]=a02;
+  a19=(a19*a20);
+  a00=(a00*a19);
+  a00=(-a00);
+  if (res[2]!=0) res[2][45]=a00;
+  if (res[2]!=0) res[2][46]=a09;
+  if (res[2]!=0) res[2][47]=a17;
+  if (res[2]!=0) res[2][48]=a13;
+  if (res[2]!=0) res[2][49]=a02;
+  if (res[2]!=0) res[2][50]=a06;
+  if (res[2]!=0) res[2][51]=a12;
+  if (res[2]!=0) res[2][52]=a16;
+  if (res[2]!=0) res[2][53]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f29(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_n_out(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_real jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "p";
+    case 3: return "out_M";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "jac_M_tau";
+    case 1: return "jac_M_q";
+    case 2: return "jac_M_p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s11;
+    case 3: return casadi_s13;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s14;
+    case 1: return casadi_s15;
+    case 2: return casadi_s16;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 3;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 3*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing:(tau,q[6],qd[6],p[25])->(F[6]) */
+static int casadi_f30(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34;
+  a00=5.0000000000000000e-01;
+  a01=arg[3]? arg[3][18] : 0;
+  a02=(a00*a01);
+  a03=arg[1]? arg[1][0] : 0;
+  a04=casadi_sq(a03);
+  a04=(a03*a04);
+  a02=(a02*a04);
+  a04=arg[3]? arg[3][0] : 0;
+  a04=casadi_sq(a04);
+  a05=(a04*a03);
+  a02=(a02-a05);
+  a05=arg[3]? arg[3][10] : 0;
+  a06=arg[3]? arg[3][1] : 0;
+  a06=casadi_sq(a06);
+  a05=(a05*a06);
+  a06=arg[2]? arg[2][0] : 0;
+  a07=(a05*a06);
+  a02=(a02-a07);
+  a07=casadi_sq(a06);
+  a08=(a07*a01);
+  a08=(a08*a03);
+  a02=(a02-a08);
+  if (res[0]!=0) res[0][0]=a02;
+  a02=(a00*a01);
+  a08=arg[1]? arg[1][1] : 0;
+  a09=casadi_sq(a08);
+  a09=(a08*a09);
+  a02=(a02*a09);
+  a09=(a04*a08);
+  a02=(a02-a09);
+  a09=arg[2]? arg[2][1] : 0;
+  a10=(a05*a09);
+  a02=(a02-a10);
+  a10=casadi_sq(a09);
+  a11=(a10*a01);
+  a11=(a11*a08);
+  a02=(a02-a11);
+  if (res[0]!=0) res[0][1]=a02;
+  a02=(a00*a01);
+  a11=arg[1]? arg[1][2] : 0;
+  a12=casadi_sq(a11);
+  a12=(a11*a12);
+  a02=(a02*a12);
+  a12=(a04*a11);
+  a02=(a02-a12);
+  a12=arg[2]? arg[2][2] : 0;
+  a13=(a05*a12);
+  a02=(a02-a13);
+  a13=casadi_sq(a12);
+  a14=(a13*a01);
+  a14=(a14*a11);
+  a02=(a02-a14);
+  if (res[0]!=0) res[0][2]=a02;
+  a02=(a00*a01);
+  a14=arg[1]? arg[1][3] : 0;
+  a15=casadi_sq(a14);
+  a15=(a14*a15);
+  a02=(a02*a15);
+  a04=(a04*a14);
+  a02=(a02-a04);
+  a04=arg[2]? arg[2][3] : 0;
+  a05=(a05*a04);
+  a02=(a02-a05);
+  a05=casadi_sq(a04);
+  a01=(a05*a01);
+  a01=(a01*a14);
+  a02=(a02-a01);
+  if (res[0]!=0) res[0][3]=a02;
+  a02=arg[0]? arg[0][0] : 0;
+  a01=cos(a02);
+  a15=(a07*a01);
+  a16=arg[3]? arg[3][23] : 0;
+  a15=(a15*a16);
+  a17=arg[3]? arg[3][3] : 0;
+  a15=(a15*a17);
+  a18=arg[3]? arg[3][2] : 0;
+  a19=(a18*a17);
+  a20=(a19*a01);
+  a21=(a20*a08);
+  a02=sin(a02);
+  a19=(a02*a19);
+  a22=(2.*a19);
+  a23=(a22*a09);
+  a21=(a21+a23);
+  a23=(2.*a20);
+  a24=(a23*a12);
+  a21=(a21+a24);
+  a24=(a16*a17);
+  a25=(a24*a02);
+  a26=(a25*a10);
+  a21=(a21+a26);
+  a24=(a24*a01);
+  a26=(a24*a13);
+  a21=(a21+a26);
+  a26=(2.*a25);
+  a27=(a03*a06);
+  a28=(a26*a27);
+  a21=(a21+a28);
+  a28=casadi_sq(a03);
+  a29=(a00*a24);
+  a30=(a28*a29);
+  a21=(a21+a30);
+  a30=casadi_sq(a14);
+  a31=(a00*a25);
+  a32=(a30*a31);
+  a21=(a21+a32);
+  a32=(a19*a03);
+  a21=(a21+a32);
+  a32=arg[1]? arg[1][4] : 0;
+  a33=arg[3]? arg[3][7] : 0;
+  a32=(a32*a33);
+  a21=(a21+a32);
+  a32=arg[2]? arg[2][4] : 0;
+  a33=arg[3]? arg[3][9] : 0;
+  a32=(a32*a33);
+  a21=(a21+a32);
+  a32=(2.*a24);
+  a33=(a32*a08);
+  a33=(a33*a09);
+  a21=(a21+a33);
+  a15=(a15-a21);
+  a21=(a05*a02);
+  a21=(a21*a16);
+  a21=(a21*a17);
+  a15=(a15+a21);
+  a21=(a02*a18);
+  a21=(a21*a11);
+  a21=(a21*a17);
+  a15=(a15+a21);
+  a21=(a01*a18);
+  a21=(a21*a14);
+  a21=(a21*a17);
+  a15=(a15+a21);
+  a21=casadi_sq(a08);
+  a33=(a00*a21);
+  a33=(a33*a02);
+  a33=(a33*a16);
+  a33=(a33*a17);
+  a15=(a15+a33);
+  a33=casadi_sq(a11);
+  a34=(a00*a33);
+  a34=(a34*a01);
+  a34=(a34*a16);
+  a34=(a34*a17);
+  a15=(a15+a34);
+  a34=(2.*a02);
+  a34=(a34*a18);
+  a34=(a34*a04);
+  a34=(a34*a17);
+  a15=(a15+a34);
+  a34=(2.*a01);
+  a34=(a34*a18);
+  a34=(a34*a06);
+  a34=(a34*a17);
+  a15=(a15+a34);
+  a34=(2.*a02);
+  a34=(a34*a16);
+  a34=(a34*a11);
+  a34=(a34*a12);
+  a34=(a34*a17);
+  a15=(a15+a34);
+  a34=(2.*a01);
+  a34=(a34*a16);
+  a34=(a34*a14);
+  a34=(a34*a04);
+  a34=(a34*a17);
+  a15=(a15+a34);
+  if (res[0]!=0) res[0][4]=a15;
+  a13=(a13*a02);
+  a13=(a13*a16);
+  a13=(a13*a17);
+  a07=(a07*a25);
+  a20=(a20*a03);
+  a07=(a07+a20);
+  a22=(a22*a06);
+  a07=(a07+a22);
+  a23=(a23*a09);
+  a07=(a07+a23);
+  a24=(a24*a10);
+  a07=(a07+a24);
+  a27=(a27*a32);
+  a07=(a07+a27);
+  a29=(a29*a30);
+  a07=(a07+a29);
+  a33=(a33*a31);
+  a07=(a07+a33);
+  a19=(a19*a14);
+  a07=(a07+a19);
+  a19=arg[1]? arg[1][5] : 0;
+  a33=arg[3]? arg[3][6] : 0;
+  a19=(a19*a33);
+  a07=(a07+a19);
+  a19=arg[2]? arg[2][5] : 0;
+  a33=arg[3]? arg[3][8] : 0;
+  a19=(a19*a33);
+  a07=(a07+a19);
+  a26=(a26*a14);
+  a26=(a26*a04);
+  a07=(a07+a26);
+  a13=(a13-a07);
+  a05=(a05*a01);
+  a05=(a05*a16);
+  a05=(a05*a17);
+  a13=(a13+a05);
+  a05=(a02*a18);
+  a05=(a05*a08);
+  a05=(a05*a17);
+  a13=(a13+a05);
+  a05=(a01*a18);
+  a05=(a05*a11);
+  a05=(a05*a17);
+  a13=(a13+a05);
+  a28=(a00*a28);
+  a28=(a28*a02);
+  a28=(a28*a16);
+  a28=(a28*a17);
+  a13=(a13+a28);
+  a00=(a00*a21);
+  a00=(a00*a01);
+  a00=(a00*a16);
+  a00=(a00*a17);
+  a13=(a13+a00);
+  a00=(2.*a02);
+  a00=(a00*a18);
+  a00=(a00*a12);
+  a00=(a00*a17);
+  a13=(a13+a00);
+  a00=(2.*a01);
+  a00=(a00*a18);
+  a00=(a00*a04);
+  a00=(a00*a17);
+  a13=(a13+a00);
+  a02=(2.*a02);
+  a02=(a02*a16);
+  a02=(a02*a08);
+  a02=(a02*a09);
+  a02=(a02*a17);
+  a13=(a13+a02);
+  a01=(2.*a01);
+  a01=(a01*a16);
+  a01=(a01*a11);
+  a01=(a01*a12);
+  a01=(a01*a17);
+  a13=(a13+a01);
+  if (res[0]!=0) res[0][5]=a13;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f30(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "qd";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "F";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s11;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s1;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing:(tau,q[6],qd[6],p[25],out_F[6x1,0nz])->(jac_F_tau[6x1,2nz],jac_F_q[6x6,14nz],jac_F_qd[6x6,14nz],jac_F_p[6x25,26nz]) */
+static int casadi_f31(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61, a62, a63, a64, a65, a66, a67, a68, a69, a70, a71;
+  casadi_real a72, a73, a74, a75, a76, a77, a78;
+  a00=arg[0]? arg[0][0] : 0;
+  a01=cos(a00);
+  a02=arg[3]? arg[3][23] : 0;
+  a03=arg[1]? arg[1][2] : 0;
+  a04=arg[2]? arg[2][2] : 0;
+  a05=arg[3]? arg[3][3] : 0;
+  a06=(a04*a05);
+  a07=(a03*a06);
+  a08=(a02*a07);
+  a08=(2.*a08);
+  a09=arg[3]? arg[3][2] : 0;
+  a10=arg[2]? arg[2][3] : 0;
+  a11=(a10*a05);
+  a12=(a09*a11);
+  a12=(2.*a12);
+  a08=(a08+a12);
+  a12=5.0000000000000000e-01;
+  a13=arg[1]? arg[1][1] : 0;
+  a14=casadi_sq(a13);
+  a15=(a12*a14);
+  a16=(a02*a05);
+  a17=(a15*a16);
+  a08=(a08+a17);
+  a17=(a03*a05);
+  a18=(a09*a17);
+  a08=(a08+a18);
+  a18=casadi_sq(a10);
+  a19=(a02*a05);
+  a20=(a18*a19);
+  a08=(a08+a20);
+  a20=(a02*a05);
+  a21=arg[1]? arg[1][0] : 0;
+  a22=arg[2]? arg[2][0] : 0;
+  a23=(a21*a22);
+  a24=(-a23);
+  a24=(2.*a24);
+  a25=arg[1]? arg[1][3] : 0;
+  a26=casadi_sq(a25);
+  a27=(a12*a26);
+  a24=(a24-a27);
+  a27=arg[2]? arg[2][1] : 0;
+  a28=casadi_sq(a27);
+  a24=(a24-a28);
+  a29=(a20*a24);
+  a08=(a08+a29);
+  a29=(a09*a05);
+  a30=(-a27);
+  a30=(2.*a30);
+  a30=(a30-a21);
+  a31=(a29*a30);
+  a08=(a08+a31);
+  a08=(a01*a08);
+  a31=sin(a00);
+  a32=(a10*a05);
+  a33=(a25*a32);
+  a34=(a02*a33);
+  a34=(2.*a34);
+  a35=(a22*a05);
+  a36=(a09*a35);
+  a36=(2.*a36);
+  a34=(a34+a36);
+  a36=casadi_sq(a03);
+  a37=(a12*a36);
+  a38=(a02*a05);
+  a39=(a37*a38);
+  a34=(a34+a39);
+  a39=(a25*a05);
+  a40=(a09*a39);
+  a34=(a34+a40);
+  a40=(a13*a27);
+  a40=(-a40);
+  a40=(2.*a40);
+  a41=casadi_sq(a21);
+  a42=(a12*a41);
+  a40=(a40-a42);
+  a42=casadi_sq(a04);
+  a40=(a40-a42);
+  a43=(a20*a40);
+  a34=(a34+a43);
+  a43=(-a04);
+  a43=(2.*a43);
+  a43=(a43-a13);
+  a44=(a29*a43);
+  a34=(a34+a44);
+  a44=casadi_sq(a22);
+  a45=(a02*a05);
+  a46=(a44*a45);
+  a34=(a34+a46);
+  a34=(a31*a34);
+  a08=(a08-a34);
+  if (res[0]!=0) res[0][0]=a08;
+  a08=(a27*a05);
+  a34=(a13*a08);
+  a46=(a02*a34);
+  a46=(2.*a46);
+  a47=(a04*a05);
+  a48=(a09*a47);
+  a48=(2.*a48);
+  a46=(a46+a48);
+  a41=(a12*a41);
+  a48=(a02*a05);
+  a49=(a41*a48);
+  a46=(a46+a49);
+  a49=(a13*a05);
+  a50=(a09*a49);
+  a46=(a46+a50);
+  a50=(a02*a05);
+  a51=(a42*a50);
+  a46=(a46+a51);
+  a51=(a25*a10);
+  a51=(-a51);
+  a51=(2.*a51);
+  a36=(a12*a36);
+  a36=(a44+a36);
+  a51=(a51-a36);
+  a36=(a20*a51);
+  a46=(a46+a36);
+  a36=(-a22);
+  a36=(2.*a36);
+  a36=(a36-a25);
+  a52=(a29*a36);
+  a46=(a46+a52);
+  a01=(a01*a46);
+  a46=(a04*a05);
+  a52=(a03*a46);
+  a53=(a02*a52);
+  a53=(2.*a53);
+  a54=(a10*a05);
+  a55=(a09*a54);
+  a55=(2.*a55);
+  a53=(a53+a55);
+  a14=(a12*a14);
+  a55=(a02*a05);
+  a56=(a14*a55);
+  a53=(a53+a56);
+  a56=(a03*a05);
+  a57=(a09*a56);
+  a53=(a53+a57);
+  a57=(a02*a05);
+  a58=(a18*a57);
+  a53=(a53+a58);
+  a23=(-a23);
+  a23=(2.*a23);
+  a23=(a23-a28);
+  a26=(a12*a26);
+  a23=(a23-a26);
+  a26=(a20*a23);
+  a53=(a53+a26);
+  a26=(-a27);
+  a26=(2.*a26);
+  a26=(a26-a21);
+  a58=(a29*a26);
+  a53=(a53+a58);
+  a31=(a31*a53);
+  a01=(a01-a31);
+  if (res[0]!=0) res[0][1]=a01;
+  a01=casadi_sq(a21);
+  a31=arg[3]? arg[3][18] : 0;
+  a53=(a12*a31);
+  a58=(a01*a53);
+  a59=(a44*a31);
+  a60=arg[3]? arg[3][0] : 0;
+  a61=casadi_sq(a60);
+  a59=(a59+a61);
+  a58=(a58-a59);
+  a59=(2.*a21);
+  a53=(a21*a53);
+  a59=(a59*a53);
+  a58=(a58+a59);
+  if (res[1]!=0) res[1][0]=a58;
+  a58=sin(a00);
+  a59=(a58*a29);
+  a53=(2.*a21);
+  a00=cos(a00);
+  a62=(a20*a00);
+  a63=(a12*a62);
+  a64=(a53*a63);
+  a64=(a59+a64);
+  a20=(a20*a58);
+  a65=(2.*a20);
+  a66=(a22*a65);
+  a64=(a64+a66);
+  a64=(-a64);
+  if (res[1]!=0) res[1][1]=a64;
+  a48=(a58*a48);
+  a48=(a12*a48);
+  a53=(a53*a48);
+  a29=(a29*a00);
+  a53=(a53-a29);
+  a48=(2.*a62);
+  a64=(a22*a48);
+  a53=(a53-a64);
+  if (res[1]!=0) res[1][2]=a53;
+  a53=casadi_sq(a13);
+  a64=(a12*a31);
+  a66=(a53*a64);
+  a67=(a28*a31);
+  a67=(a67+a61);
+  a66=(a66-a67);
+  a67=(2.*a13);
+  a64=(a13*a64);
+  a67=(a67*a64);
+  a66=(a66+a67);
+  if (res[1]!=0) res[1][3]=a66;
+  a66=(2.*a13);
+  a16=(a58*a16);
+  a16=(a12*a16);
+  a16=(a66*a16);
+  a67=(a48*a27);
+  a16=(a16-a67);
+  a16=(a16-a29);
+  if (res[1]!=0) res[1][4]=a16;
+  a16=(2.*a58);
+  a67=(a16*a02);
+  a08=(a67*a08);
+  a64=(a58*a09);
+  a68=(a64*a05);
+  a08=(a08+a68);
+  a55=(a00*a55);
+  a55=(a12*a55);
+  a66=(a66*a55);
+  a08=(a08+a66);
+  if (res[1]!=0) res[1][5]=a08;
+  a08=casadi_sq(a03);
+  a66=(a12*a31);
+  a55=(a08*a66);
+  a68=(a42*a31);
+  a68=(a68+a61);
+  a55=(a55-a68);
+  a68=(2.*a03);
+  a66=(a03*a66);
+  a68=(a68*a66);
+  a55=(a55+a68);
+  if (res[1]!=0) res[1][6]=a55;
+  a55=(2.*a58);
+  a68=(a55*a02);
+  a06=(a68*a06);
+  a66=(2.*a03);
+  a38=(a00*a38);
+  a38=(a12*a38);
+  a38=(a66*a38);
+  a06=(a06+a38);
+  a38=(a58*a09);
+  a69=(a38*a05);
+  a06=(a06+a69);
+  if (res[1]!=0) res[1][7]=a06;
+  a06=(2.*a00);
+  a69=(a06*a02);
+  a46=(a69*a46);
+  a70=(a00*a09);
+  a71=(a70*a05);
+  a46=(a46+a71);
+  a71=(a12*a20);
+  a66=(a66*a71);
+  a46=(a46-a66);
+  if (res[1]!=0) res[1][8]=a46;
+  a46=casadi_sq(a25);
+  a66=(a12*a31);
+  a72=(a46*a66);
+  a73=(a18*a31);
+  a73=(a73+a61);
+  a72=(a72-a73);
+  a73=(2.*a25);
+  a66=(a25*a66);
+  a73=(a73*a66);
+  a72=(a72+a73);
+  if (res[1]!=0) res[1][9]=a72;
+  a72=(2.*a00);
+  a73=(a72*a02);
+  a32=(a73*a32);
+  a66=(a00*a09);
+  a61=(a66*a05);
+  a32=(a32+a61);
+  a61=(2.*a25);
+  a71=(a61*a71);
+  a32=(a32-a71);
+  if (res[1]!=0) res[1][10]=a32;
+  a32=(a65*a10);
+  a32=(a32+a59);
+  a61=(a61*a63);
+  a32=(a32+a61);
+  a32=(-a32);
+  if (res[1]!=0) res[1][11]=a32;
+  a32=arg[3]? arg[3][7] : 0;
+  a32=(-a32);
+  if (res[1]!=0) res[1][12]=a32;
+  a32=arg[3]? arg[3][6] : 0;
+  a32=(-a32);
+  if (res[1]!=0) res[1][13]=a32;
+  a32=(2.*a22);
+  a61=(a31*a21);
+  a61=(a32*a61);
+  a63=arg[3]? arg[3][10] : 0;
+  a71=arg[3]? arg[3][1] : 0;
+  a74=casadi_sq(a71);
+  a75=(a63*a74);
+  a61=(a61+a75);
+  a61=(-a61);
+  if (res[2]!=0) res[2][0]=a61;
+  a61=(2.*a00);
+  a76=(a61*a09);
+  a77=(a76*a05);
+  a78=(a21*a65);
+  a77=(a77-a78);
+  a45=(a00*a45);
+  a45=(a32*a45);
+  a77=(a77+a45);
+  if (res[2]!=0) res[2][1]=a77;
+  a59=(2.*a59);
+  a77=(a21*a48);
+  a77=(a59+a77);
+  a32=(a32*a20);
+  a77=(a77+a32);
+  a77=(-a77);
+  if (res[2]!=0) res[2][2]=a77;
+  a77=(2.*a27);
+  a32=(a31*a13);
+  a32=(a77*a32);
+  a32=(a32+a75);
+  a32=(-a32);
+  if (res[2]!=0) res[2][3]=a32;
+  a48=(a48*a13);
+  a48=(a48+a59);
+  a20=(a77*a20);
+  a48=(a48+a20);
+  a48=(-a48);
+  if (res[2]!=0) res[2][4]=a48;
+  a67=(a67*a13);
+  a48=(a67*a05);
+  a29=(2.*a29);
+  a48=(a48-a29);
+  a77=(a77*a62);
+  a48=(a48-a77);
+  if (res[2]!=0) res[2][5]=a48;
+  a48=(2.*a04);
+  a77=(a31*a03);
+  a77=(a48*a77);
+  a77=(a77+a75);
+  a77=(-a77);
+  if (res[2]!=0) res[2][6]=a77;
+  a68=(a68*a03);
+  a77=(a68*a05);
+  a77=(a77-a29);
+  a62=(a48*a62);
+  a77=(a77-a62);
+  if (res[2]!=0) res[2][7]=a77;
+  a69=(a69*a03);
+  a77=(a69*a05);
+  a62=(2.*a58);
+  a29=(a62*a09);
+  a20=(a29*a05);
+  a77=(a77+a20);
+  a50=(a58*a50);
+  a48=(a48*a50);
+  a77=(a77+a48);
+  if (res[2]!=0) res[2][8]=a77;
+  a77=(2.*a10);
+  a31=(a31*a25);
+  a31=(a77*a31);
+  a31=(a31+a75);
+  a31=(-a31);
+  if (res[2]!=0) res[2][9]=a31;
+  a73=(a73*a25);
+  a31=(a73*a05);
+  a75=(2.*a58);
+  a48=(a75*a09);
+  a50=(a48*a05);
+  a31=(a31+a50);
+  a19=(a58*a19);
+  a19=(a77*a19);
+  a31=(a31+a19);
+  if (res[2]!=0) res[2][10]=a31;
+  a31=(2.*a00);
+  a19=(a31*a09);
+  a50=(a19*a05);
+  a65=(a65*a25);
+  a50=(a50-a65);
+  a57=(a00*a57);
+  a77=(a77*a57);
+  a50=(a50+a77);
+  if (res[2]!=0) res[2][11]=a50;
+  a50=arg[3]? arg[3][9] : 0;
+  a50=(-a50);
+  if (res[2]!=0) res[2][12]=a50;
+  a50=arg[3]? arg[3][8] : 0;
+  a50=(-a50);
+  if (res[2]!=0) res[2][13]=a50;
+  a60=(2.*a60);
+  a50=(a60*a21);
+  a50=(-a50);
+  if (res[3]!=0) res[3][0]=a50;
+  a50=(a60*a13);
+  a50=(-a50);
+  if (res[3]!=0) res[3][1]=a50;
+  a50=(a60*a03);
+  a50=(-a50);
+  if (res[3]!=0) res[3][2]=a50;
+  a60=(a60*a25);
+  a60=(-a60);
+  if (res[3]!=0) res[3][3]=a60;
+  a71=(2.*a71);
+  a60=(a63*a22);
+  a60=(a71*a60);
+  a60=(-a60);
+  if (res[3]!=0) res[3][4]=a60;
+  a60=(a63*a27);
+  a60=(a71*a60);
+  a60=(-a60);
+  if (res[3]!=0) res[3][5]=a60;
+  a60=(a63*a04);
+  a60=(a71*a60);
+  a60=(-a60);
+  if (res[3]!=0) res[3][6]=a60;
+  a63=(a63*a10);
+  a71=(a71*a63);
+  a71=(-a71);
+  if (res[3]!=0) res[3][7]=a71;
+  a61=(a61*a35);
+  a75=(a75*a11);
+  a61=(a61+a75);
+  a39=(a00*a39);
+  a61=(a61+a39);
+  a17=(a58*a17);
+  a61=(a61+a17);
+  a30=(a58*a30);
+  a43=(a00*a43);
+  a30=(a30+a43);
+  a43=(a05*a30);
+  a61=(a61+a43);
+  if (res[3]!=0) res[3][8]=a61;
+  a31=(a31*a54);
+  a62=(a62*a47);
+  a31=(a31+a62);
+  a56=(a00*a56);
+  a31=(a31+a56);
+  a49=(a58*a49);
+  a31=(a31+a49);
+  a36=(a58*a36);
+  a26=(a00*a26);
+  a36=(a36+a26);
+  a26=(a05*a36);
+  a31=(a31+a26);
+  if (res[3]!=0) res[3][9]=a31;
+  a73=(a73*a10);
+  a68=(a68*a04);
+  a73=(a73+a68);
+  a76=(a76*a22);
+  a73=(a73+a76);
+  a48=(a48*a10);
+  a73=(a73+a48);
+  a37=(a37*a00);
+  a48=(a37*a02);
+  a73=(a73+a48);
+  a15=(a15*a58);
+  a48=(a15*a02);
+  a73=(a73+a48);
+  a66=(a66*a25);
+  a73=(a73+a66);
+  a38=(a38*a03);
+  a73=(a73+a38);
+  a38=(a18*a58);
+  a66=(a38*a02);
+  a73=(a73+a66);
+  a40=(a00*a40);
+  a24=(a58*a24);
+  a40=(a40+a24);
+  a24=(a02*a40);
+  a73=(a73+a24);
+  a30=(a09*a30);
+  a73=(a73+a30);
+  a30=(a44*a00);
+  a24=(a30*a02);
+  a73=(a73+a24);
+  if (res[3]!=0) res[3][10]=a73;
+  a69=(a69*a04);
+  a67=(a67*a27);
+  a69=(a69+a67);
+  a19=(a19*a10);
+  a69=(a69+a19);
+  a29=(a29*a04);
+  a69=(a69+a29);
+  a14=(a14*a00);
+  a29=(a14*a02);
+  a69=(a69+a29);
+  a41=(a41*a58);
+  a29=(a41*a02);
+  a69=(a69+a29);
+  a70=(a70*a03);
+  a69=(a69+a70);
+  a64=(a64*a13);
+  a69=(a69+a64);
+  a64=(a18*a00);
+  a70=(a64*a02);
+  a69=(a69+a70);
+  a70=(a42*a58);
+  a29=(a70*a02);
+  a69=(a69+a29);
+  a00=(a00*a23);
+  a58=(a58*a51);
+  a00=(a00+a58);
+  a02=(a02*a00);
+  a69=(a69+a02);
+  a09=(a09*a36);
+  a69=(a69+a09);
+  if (res[3]!=0) res[3][11]=a69;
+  a69=arg[1]? arg[1][5] : 0;
+  a69=(-a69);
+  if (res[3]!=0) res[3][12]=a69;
+  a69=arg[1]? arg[1][4] : 0;
+  a69=(-a69);
+  if (res[3]!=0) res[3][13]=a69;
+  a69=arg[2]? arg[2][5] : 0;
+  a69=(-a69);
+  if (res[3]!=0) res[3][14]=a69;
+  a69=arg[2]? arg[2][4] : 0;
+  a69=(-a69);
+  if (res[3]!=0) res[3][15]=a69;
+  a22=(a74*a22);
+  a22=(-a22);
+  if (res[3]!=0) res[3][16]=a22;
+  a27=(a74*a27);
+  a27=(-a27);
+  if (res[3]!=0) res[3][17]=a27;
+  a04=(a74*a04);
+  a04=(-a04);
+  if (res[3]!=0) res[3][18]=a04;
+  a74=(a74*a10);
+  a74=(-a74);
+  if (res[3]!=0) res[3][19]=a74;
+  a01=(a21*a01);
+  a01=(a12*a01);
+  a44=(a44*a21);
+  a01=(a01-a44);
+  if (res[3]!=0) res[3][20]=a01;
+  a53=(a13*a53);
+  a53=(a12*a53);
+  a28=(a28*a13);
+  a53=(a53-a28);
+  if (res[3]!=0) res[3][21]=a53;
+  a08=(a03*a08);
+  a08=(a12*a08);
+  a42=(a42*a03);
+  a08=(a08-a42);
+  if (res[3]!=0) res[3][22]=a08;
+  a46=(a25*a46);
+  a12=(a12*a46);
+  a18=(a18*a25);
+  a12=(a12-a18);
+  if (res[3]!=0) res[3][23]=a12;
+  a72=(a72*a33);
+  a55=(a55*a07);
+  a72=(a72+a55);
+  a37=(a37*a05);
+  a72=(a72+a37);
+  a15=(a15*a05);
+  a72=(a72+a15);
+  a38=(a38*a05);
+  a72=(a72+a38);
+  a40=(a05*a40);
+  a72=(a72+a40);
+  a30=(a30*a05);
+  a72=(a72+a30);
+  if (res[3]!=0) res[3][24]=a72;
+  a06=(a06*a52);
+  a16=(a16*a34);
+  a06=(a06+a16);
+  a14=(a14*a05);
+  a06=(a06+a14);
+  a41=(a41*a05);
+  a06=(a06+a41);
+  a64=(a64*a05);
+  a06=(a06+a64);
+  a70=(a70*a05);
+  a06=(a06+a70);
+  a05=(a05*a00);
+  a06=(a06+a05);
+  if (res[3]!=0) res[3][25]=a06;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f31(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_n_out(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_real jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "qd";
+    case 3: return "p";
+    case 4: return "out_F";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "jac_F_tau";
+    case 1: return "jac_F_q";
+    case 2: return "jac_F_qd";
+    case 3: return "jac_F_p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s11;
+    case 4: return casadi_s17;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s18;
+    case 1: return casadi_s19;
+    case 2: return casadi_s19;
+    case 3: return casadi_s20;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 4;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 4*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae:(t,x[12],z[6],p[25],u[0])->(ode[12],alg[6],quad[0],zero[0]) */
+static int casadi_f32(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45;
+  a00=arg[1]? arg[1][6] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][7] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][8] : 0;
+  if (res[0]!=0) res[0][2]=a02;
+  a03=arg[1]? arg[1][9] : 0;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[1]? arg[1][10] : 0;
+  if (res[0]!=0) res[0][4]=a04;
+  a05=arg[1]? arg[1][11] : 0;
+  if (res[0]!=0) res[0][5]=a05;
+  a06=arg[2]? arg[2][0] : 0;
+  if (res[0]!=0) res[0][6]=a06;
+  a07=arg[2]? arg[2][1] : 0;
+  if (res[0]!=0) res[0][7]=a07;
+  a08=arg[2]? arg[2][2] : 0;
+  if (res[0]!=0) res[0][8]=a08;
+  a09=arg[2]? arg[2][3] : 0;
+  if (res[0]!=0) res[0][9]=a09;
+  a10=arg[2]? arg[2][4] : 0;
+  if (res[0]!=0) res[0][10]=a10;
+  a11=arg[2]? arg[2][5] : 0;
+  if (res[0]!=0) res[0][11]=a11;
+  a12=1.;
+  a13=arg[3]? arg[3][18] : 0;
+  a14=arg[1]? arg[1][0] : 0;
+  a15=casadi_sq(a14);
+  a15=(a13*a15);
+  a15=(a12+a15);
+  a15=(a15*a06);
+  a16=arg[3]? arg[3][3] : 0;
+  a17=arg[0]? arg[0][0] : 0;
+  a18=sin(a17);
+  a19=arg[3]? arg[3][2] : 0;
+  a20=(a18*a19);
+  a21=cos(a17);
+  a22=arg[3]? arg[3][23] : 0;
+  a23=(a22*a14);
+  a24=(a21*a23);
+  a24=(a20+a24);
+  a24=(a16*a24);
+  a25=(a24*a10);
+  a15=(a15-a25);
+  a23=(a18*a23);
+  a25=(a21*a19);
+  a23=(a23-a25);
+  a23=(a16*a23);
+  a26=(a23*a11);
+  a15=(a15+a26);
+  a26=5.0000000000000000e-01;
+  a27=(a26*a13);
+  a28=casadi_sq(a14);
+  a28=(a14*a28);
+  a27=(a27*a28);
+  a28=arg[3]? arg[3][0] : 0;
+  a28=casadi_sq(a28);
+  a29=(a28*a14);
+  a27=(a27-a29);
+  a29=arg[3]? arg[3][10] : 0;
+  a30=arg[3]? arg[3][1] : 0;
+  a30=casadi_sq(a30);
+  a29=(a29*a30);
+  a30=(a29*a00);
+  a27=(a27-a30);
+  a30=casadi_sq(a00);
+  a31=(a30*a13);
+  a31=(a31*a14);
+  a27=(a27-a31);
+  a15=(a15-a27);
+  if (res[1]!=0) res[1][0]=a15;
+  a15=arg[1]? arg[1][1] : 0;
+  a27=casadi_sq(a15);
+  a27=(a13*a27);
+  a27=(a12+a27);
+  a27=(a27*a07);
+  a31=(a22*a15);
+  a32=(a18*a31);
+  a32=(a32-a25);
+  a32=(a16*a32);
+  a33=(a32*a10);
+  a27=(a27+a33);
+  a31=(a21*a31);
+  a31=(a20+a31);
+  a31=(a16*a31);
+  a33=(a31*a11);
+  a27=(a27+a33);
+  a33=(a26*a13);
+  a34=casadi_sq(a15);
+  a34=(a15*a34);
+  a33=(a33*a34);
+  a34=(a28*a15);
+  a33=(a33-a34);
+  a34=(a29*a01);
+  a33=(a33-a34);
+  a34=casadi_sq(a01);
+  a35=(a34*a13);
+  a35=(a35*a15);
+  a33=(a33-a35);
+  a27=(a27-a33);
+  if (res[1]!=0) res[1][1]=a27;
+  a27=arg[1]? arg[1][2] : 0;
+  a33=casadi_sq(a27);
+  a33=(a13*a33);
+  a33=(a12+a33);
+  a33=(a33*a08);
+  a35=(a22*a27);
+  a36=(a35*a21);
+  a36=(a20+a36);
+  a36=(a16*a36);
+  a37=(a36*a10);
+  a33=(a33+a37);
+  a35=(a18*a35);
+  a35=(a25-a35);
+  a35=(a16*a35);
+  a37=(a35*a11);
+  a33=(a33+a37);
+  a37=(a26*a13);
+  a38=casadi_sq(a27);
+  a38=(a27*a38);
+  a37=(a37*a38);
+  a38=(a28*a27);
+  a37=(a37-a38);
+  a38=(a29*a02);
+  a37=(a37-a38);
+  a38=casadi_sq(a02);
+  a39=(a38*a13);
+  a39=(a39*a27);
+  a37=(a37-a39);
+  a33=(a33-a37);
+  if (res[1]!=0) res[1][2]=a33;
+  a33=arg[1]? arg[1][3] : 0;
+  a37=casadi_sq(a33);
+  a37=(a13*a37);
+  a12=(a12+a37);
+  a12=(a12*a09);
+  a37=(a22*a33);
+  a18=(a18*a37);
+  a25=(a25-a18);
+  a25=(a16*a25);
+  a18=(a25*a10);
+  a12=(a12+a18);
+  a37=(a37*a21);
+  a20=(a20+a37);
+  a20=(a16*a20);
+  a37=(a20*a11);
+  a12=(a12-a37);
+  a37=(a26*a13);
+  a21=casadi_sq(a33);
+  a21=(a33*a21);
+  a37=(a37*a21);
+  a28=(a28*a33);
+  a37=(a37-a28);
+  a29=(a29*a03);
+  a37=(a37-a29);
+  a29=casadi_sq(a03);
+  a13=(a29*a13);
+  a13=(a13*a33);
+  a37=(a37-a13);
+  a12=(a12-a37);
+  if (res[1]!=0) res[1][3]=a12;
+  a32=(a32*a07);
+  a24=(a24*a06);
+  a32=(a32-a24);
+  a36=(a36*a08);
+  a32=(a32+a36);
+  a25=(a25*a09);
+  a32=(a32+a25);
+  a25=arg[3]? arg[3][5] : 0;
+  a25=(a25*a10);
+  a32=(a32+a25);
+  a25=cos(a17);
+  a10=(a30*a25);
+  a10=(a10*a22);
+  a10=(a10*a16);
+  a36=(a19*a16);
+  a24=(a36*a25);
+  a12=(a24*a15);
+  a17=sin(a17);
+  a36=(a17*a36);
+  a37=(2.*a36);
+  a13=(a37*a01);
+  a12=(a12+a13);
+  a13=(2.*a24);
+  a28=(a13*a02);
+  a12=(a12+a28);
+  a28=(a22*a16);
+  a21=(a28*a17);
+  a18=(a21*a34);
+  a12=(a12+a18);
+  a28=(a28*a25);
+  a18=(a28*a38);
+  a12=(a12+a18);
+  a18=(2.*a21);
+  a39=(a14*a00);
+  a40=(a18*a39);
+  a12=(a12+a40);
+  a40=casadi_sq(a14);
+  a41=(a26*a28);
+  a42=(a40*a41);
+  a12=(a12+a42);
+  a42=casadi_sq(a33);
+  a43=(a26*a21);
+  a44=(a42*a43);
+  a12=(a12+a44);
+  a44=(a36*a14);
+  a12=(a12+a44);
+  a44=arg[1]? arg[1][4] : 0;
+  a45=arg[3]? arg[3][7] : 0;
+  a44=(a44*a45);
+  a12=(a12+a44);
+  a44=arg[3]? arg[3][9] : 0;
+  a04=(a04*a44);
+  a12=(a12+a04);
+  a04=(2.*a28);
+  a44=(a04*a15);
+  a44=(a44*a01);
+  a12=(a12+a44);
+  a10=(a10-a12);
+  a12=(a29*a17);
+  a12=(a12*a22);
+  a12=(a12*a16);
+  a10=(a10+a12);
+  a12=(a17*a19);
+  a12=(a12*a27);
+  a12=(a12*a16);
+  a10=(a10+a12);
+  a12=(a25*a19);
+  a12=(a12*a33);
+  a12=(a12*a16);
+  a10=(a10+a12);
+  a12=casadi_sq(a15);
+  a44=(a26*a12);
+  a44=(a44*a17);
+  a44=(a44*a22);
+  a44=(a44*a16);
+  a10=(a10+a44);
+  a44=casadi_sq(a27);
+  a45=(a26*a44);
+  a45=(a45*a25);
+  a45=(a45*a22);
+  a45=(a45*a16);
+  a10=(a10+a45);
+  a45=(2.*a17);
+  a45=(a45*a19);
+  a45=(a45*a03);
+  a45=(a45*a16);
+  a10=(a10+a45);
+  a45=(2.*a25);
+  a45=(a45*a19);
+  a45=(a45*a00);
+  a45=(a45*a16);
+  a10=(a10+a45);
+  a45=(2.*a17);
+  a45=(a45*a22);
+  a45=(a45*a27);
+  a45=(a45*a02);
+  a45=(a45*a16);
+  a10=(a10+a45);
+  a45=(2.*a25);
+  a45=(a45*a22);
+  a45=(a45*a33);
+  a45=(a45*a03);
+  a45=(a45*a16);
+  a10=(a10+a45);
+  a32=(a32-a10);
+  if (res[1]!=0) res[1][4]=a32;
+  a23=(a23*a06);
+  a31=(a31*a07);
+  a23=(a23+a31);
+  a35=(a35*a08);
+  a23=(a23+a35);
+  a20=(a20*a09);
+  a23=(a23-a20);
+  a20=arg[3]? arg[3][4] : 0;
+  a20=(a20*a11);
+  a23=(a23+a20);
+  a38=(a38*a17);
+  a38=(a38*a22);
+  a38=(a38*a16);
+  a30=(a30*a21);
+  a24=(a24*a14);
+  a30=(a30+a24);
+  a37=(a37*a00);
+  a30=(a30+a37);
+  a13=(a13*a01);
+  a30=(a30+a13);
+  a28=(a28*a34);
+  a30=(a30+a28);
+  a39=(a39*a04);
+  a30=(a30+a39);
+  a41=(a41*a42);
+  a30=(a30+a41);
+  a44=(a44*a43);
+  a30=(a30+a44);
+  a36=(a36*a33);
+  a30=(a30+a36);
+  a36=arg[1]? arg[1][5] : 0;
+  a44=arg[3]? arg[3][6] : 0;
+  a36=(a36*a44);
+  a30=(a30+a36);
+  a36=arg[3]? arg[3][8] : 0;
+  a05=(a05*a36);
+  a30=(a30+a05);
+  a18=(a18*a33);
+  a18=(a18*a03);
+  a30=(a30+a18);
+  a38=(a38-a30);
+  a29=(a29*a25);
+  a29=(a29*a22);
+  a29=(a29*a16);
+  a38=(a38+a29);
+  a29=(a17*a19);
+  a29=(a29*a15);
+  a29=(a29*a16);
+  a38=(a38+a29);
+  a29=(a25*a19);
+  a29=(a29*a27);
+  a29=(a29*a16);
+  a38=(a38+a29);
+  a40=(a26*a40);
+  a40=(a40*a17);
+  a40=(a40*a22);
+  a40=(a40*a16);
+  a38=(a38+a40);
+  a26=(a26*a12);
+  a26=(a26*a25);
+  a26=(a26*a22);
+  a26=(a26*a16);
+  a38=(a38+a26);
+  a26=(2.*a17);
+  a26=(a26*a19);
+  a26=(a26*a02);
+  a26=(a26*a16);
+  a38=(a38+a26);
+  a26=(2.*a25);
+  a26=(a26*a19);
+  a26=(a26*a03);
+  a26=(a26*a16);
+  a38=(a38+a26);
+  a17=(2.*a17);
+  a17=(a17*a22);
+  a17=(a17*a15);
+  a17=(a17*a01);
+  a17=(a17*a16);
+  a38=(a38+a17);
+  a25=(2.*a25);
+  a25=(a25*a22);
+  a25=(a25*a27);
+  a25=(a25*a02);
+  a25=(a25*a16);
+  a38=(a38+a25);
+  a23=(a23-a38);
+  if (res[1]!=0) res[1][5]=a23;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f32(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_n_out(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_real rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "z";
+    case 3: return "p";
+    case 4: return "u";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "ode";
+    case 1: return "alg";
+    case 2: return "quad";
+    case 3: return "zero";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s21;
+    case 2: return casadi_s1;
+    case 3: return casadi_s11;
+    case 4: return casadi_s22;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s21;
+    case 1: return casadi_s1;
+    case 2: return casadi_s22;
+    case 3: return casadi_s22;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 4;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 4*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae:(t,x[12],z[6],p[25],u[0],out_ode[12x1,0nz],out_alg[6x1,0nz],out_quad[0],out_zero[0])->(jac_ode_t[12x1,0nz],jac_ode_x[12x12,6nz],jac_ode_z[12x6,6nz],jac_ode_p[12x25,0nz],jac_ode_u[12x0],jac_alg_t[6],jac_alg_x[6x12,28nz],jac_alg_z[6x6,22nz],jac_alg_p[6x25,40nz],jac_alg_u[6x0],jac_quad_t[0],jac_quad_x[0x12],jac_quad_z[0x6],jac_quad_p[0x25],jac_quad_u[],jac_zero_t[0],jac_zero_x[0x12],jac_zero_z[0x6],jac_zero_p[0x25],jac_zero_u[]) */
+static int casadi_f33(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
+  casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
+  casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
+  casadi_real a036, a037, a038, a039, a040, a041, a042, a043, a044, a045, a046, a047;
+  casadi_real a048, a049, a050, a051, a052, a053, a054, a055, a056, a057, a058, a059;
+  casadi_real a060, a061, a062, a063, a064, a065, a066, a067, a068, a069, a070, a071;
+  casadi_real a072, a073, a074, a075, a076, a077, a078, a079, a080, a081, a082, a083;
+  casadi_real a084, a085, a086, a087, a088, a089, a090, a091, a092, a093, a094, a095;
+  casadi_real a096, a097, a098, a099, a100, a101, a102, a103, a104, a105, a106, a107;
+  casadi_real a108, a109, a110, a111, a112, a113, a114, a115, a116, a117, a118, a119;
+  casadi_real a120, a121, a122;
+  a000=1.;
+  if (res[1]!=0) res[1][0]=a000;
+  if (res[1]!=0) res[1][1]=a000;
+  if (res[1]!=0) res[1][2]=a000;
+  if (res[1]!=0) res[1][3]=a000;
+  if (res[1]!=0) res[1][4]=a000;
+  if (res[1]!=0) res[1][5]=a000;
+  if (res[2]!=0) res[2][0]=a000;
+  if (res[2]!=0) res[2][1]=a000;
+  if (res[2]!=0) res[2][2]=a000;
+  if (res[2]!=0) res[2][3]=a000;
+  if (res[2]!=0) res[2][4]=a000;
+  if (res[2]!=0) res[2][5]=a000;
+  a001=arg[0]? arg[0][0] : 0;
+  a002=sin(a001);
+  a003=arg[3]? arg[3][2] : 0;
+  a004=arg[3]? arg[3][3] : 0;
+  a005=arg[2]? arg[2][5] : 0;
+  a006=(a004*a005);
+  a007=(a003*a006);
+  a008=arg[3]? arg[3][23] : 0;
+  a009=arg[1]? arg[1][0] : 0;
+  a010=(a008*a009);
+  a011=arg[2]? arg[2][4] : 0;
+  a012=(a004*a011);
+  a013=(a010*a012);
+  a007=(a007+a013);
+  a007=(a002*a007);
+  a013=cos(a001);
+  a014=(a010*a006);
+  a015=(a003*a012);
+  a014=(a014-a015);
+  a014=(a013*a014);
+  a007=(a007+a014);
+  if (res[5]!=0) res[5][0]=a007;
+  a007=arg[1]? arg[1][1] : 0;
+  a014=(a008*a007);
+  a015=(a004*a011);
+  a016=(a014*a015);
+  a017=(a004*a005);
+  a018=(a003*a017);
+  a016=(a016+a018);
+  a016=(a013*a016);
+  a018=(a014*a017);
+  a019=(a003*a015);
+  a018=(a018-a019);
+  a018=(a002*a018);
+  a016=(a016-a018);
+  if (res[5]!=0) res[5][1]=a016;
+  a016=(a004*a011);
+  a018=(a003*a016);
+  a019=arg[1]? arg[1][2] : 0;
+  a020=(a008*a019);
+  a021=(a004*a005);
+  a022=(a020*a021);
+  a018=(a018-a022);
+  a018=(a013*a018);
+  a022=(a020*a016);
+  a023=(a003*a021);
+  a022=(a022+a023);
+  a022=(a002*a022);
+  a018=(a018-a022);
+  if (res[5]!=0) res[5][2]=a018;
+  a018=(a004*a011);
+  a022=(a003*a018);
+  a023=arg[1]? arg[1][3] : 0;
+  a024=(a008*a023);
+  a025=(a004*a005);
+  a026=(a024*a025);
+  a022=(a022-a026);
+  a022=(a002*a022);
+  a026=(a024*a018);
+  a027=(a003*a025);
+  a026=(a026+a027);
+  a026=(a013*a026);
+  a022=(a022+a026);
+  a022=(-a022);
+  if (res[5]!=0) res[5][3]=a022;
+  a022=cos(a001);
+  a026=arg[1]? arg[1][8] : 0;
+  a027=(a026*a004);
+  a028=(a019*a027);
+  a029=(a008*a028);
+  a029=(-a029);
+  a029=(2.*a029);
+  a030=arg[1]? arg[1][9] : 0;
+  a031=(a030*a004);
+  a032=(a003*a031);
+  a032=(-a032);
+  a032=(2.*a032);
+  a029=(a029+a032);
+  a032=5.0000000000000000e-01;
+  a033=casadi_sq(a007);
+  a034=(a032*a033);
+  a035=(a008*a004);
+  a036=(a034*a035);
+  a029=(a029-a036);
+  a036=(a019*a004);
+  a037=(a003*a036);
+  a029=(a029-a037);
+  a037=casadi_sq(a030);
+  a038=(a008*a004);
+  a039=(a037*a038);
+  a029=(a029-a039);
+  a039=(a008*a004);
+  a040=casadi_sq(a023);
+  a041=(a032*a040);
+  a042=arg[1]? arg[1][6] : 0;
+  a043=(a009*a042);
+  a044=(2.*a043);
+  a041=(a041+a044);
+  a044=arg[1]? arg[1][7] : 0;
+  a045=casadi_sq(a044);
+  a041=(a041+a045);
+  a046=(a039*a041);
+  a029=(a029+a046);
+  a046=(a003*a004);
+  a047=(2.*a044);
+  a047=(a009+a047);
+  a048=(a046*a047);
+  a029=(a029+a048);
+  a029=(a022*a029);
+  a048=sin(a001);
+  a049=(a030*a004);
+  a050=(a023*a049);
+  a051=(a008*a050);
+  a051=(-a051);
+  a051=(2.*a051);
+  a052=(a042*a004);
+  a053=(a003*a052);
+  a053=(-a053);
+  a053=(2.*a053);
+  a051=(a051+a053);
+  a053=casadi_sq(a019);
+  a054=(a032*a053);
+  a055=(a008*a004);
+  a056=(a054*a055);
+  a051=(a051-a056);
+  a056=(a023*a004);
+  a057=(a003*a056);
+  a051=(a051-a057);
+  a057=(a007*a044);
+  a057=(2.*a057);
+  a058=casadi_sq(a009);
+  a059=(a032*a058);
+  a057=(a057+a059);
+  a059=casadi_sq(a026);
+  a057=(a057+a059);
+  a060=(a039*a057);
+  a051=(a051+a060);
+  a060=(2.*a026);
+  a060=(a060+a007);
+  a061=(a046*a060);
+  a051=(a051+a061);
+  a061=casadi_sq(a042);
+  a062=(a008*a004);
+  a063=(a061*a062);
+  a051=(a051-a063);
+  a051=(a048*a051);
+  a029=(a029-a051);
+  a051=arg[2]? arg[2][2] : 0;
+  a063=(a004*a051);
+  a064=(a020*a063);
+  a065=arg[2]? arg[2][3] : 0;
+  a066=(a004*a065);
+  a067=arg[2]? arg[2][1] : 0;
+  a068=(a004*a067);
+  a069=(a066-a068);
+  a070=(a003*a069);
+  a064=(a064+a070);
+  a070=arg[2]? arg[2][0] : 0;
+  a071=(a004*a070);
+  a072=(a010*a071);
+  a064=(a064-a072);
+  a064=(a002*a064);
+  a029=(a029-a064);
+  a064=(a014*a068);
+  a072=(a024*a066);
+  a064=(a064-a072);
+  a072=(a063-a071);
+  a073=(a003*a072);
+  a064=(a064+a073);
+  a064=(a013*a064);
+  a029=(a029+a064);
+  if (res[5]!=0) res[5][4]=a029;
+  a029=(a044*a004);
+  a064=(a007*a029);
+  a073=(a008*a064);
+  a073=(-a073);
+  a073=(2.*a073);
+  a074=(a026*a004);
+  a075=(a003*a074);
+  a075=(-a075);
+  a075=(2.*a075);
+  a073=(a073+a075);
+  a058=(a032*a058);
+  a075=(a008*a004);
+  a076=(a058*a075);
+  a073=(a073-a076);
+  a076=(a007*a004);
+  a077=(a003*a076);
+  a073=(a073-a077);
+  a077=(a008*a004);
+  a078=(a059*a077);
+  a073=(a073-a078);
+  a053=(a032*a053);
+  a053=(a061+a053);
+  a078=(a023*a030);
+  a078=(2.*a078);
+  a053=(a053+a078);
+  a078=(a039*a053);
+  a073=(a073+a078);
+  a078=(2.*a042);
+  a078=(a023+a078);
+  a079=(a046*a078);
+  a073=(a073+a079);
+  a022=(a022*a073);
+  a073=(a026*a004);
+  a079=(a019*a073);
+  a080=(a008*a079);
+  a080=(-a080);
+  a080=(2.*a080);
+  a081=(a030*a004);
+  a082=(a003*a081);
+  a082=(-a082);
+  a082=(2.*a082);
+  a080=(a080+a082);
+  a033=(a032*a033);
+  a082=(a008*a004);
+  a083=(a033*a082);
+  a080=(a080-a083);
+  a083=(a019*a004);
+  a084=(a003*a083);
+  a080=(a080-a084);
+  a084=(a008*a004);
+  a085=(a037*a084);
+  a080=(a080-a085);
+  a043=(2.*a043);
+  a043=(a045+a043);
+  a040=(a032*a040);
+  a043=(a043+a040);
+  a040=(a039*a043);
+  a080=(a080+a040);
+  a040=(2.*a044);
+  a040=(a009+a040);
+  a085=(a046*a040);
+  a080=(a080+a085);
+  a048=(a048*a080);
+  a022=(a022-a048);
+  a048=(a004*a067);
+  a080=(a014*a048);
+  a085=(a004*a065);
+  a086=(a024*a085);
+  a080=(a080-a086);
+  a086=(a004*a051);
+  a087=(a004*a070);
+  a088=(a086-a087);
+  a089=(a003*a088);
+  a080=(a080+a089);
+  a002=(a002*a080);
+  a022=(a022-a002);
+  a002=(a010*a087);
+  a080=(a020*a086);
+  a002=(a002-a080);
+  a080=(a048-a085);
+  a089=(a003*a080);
+  a002=(a002+a089);
+  a013=(a013*a002);
+  a022=(a022+a013);
+  if (res[5]!=0) res[5][5]=a022;
+  a022=arg[3]? arg[3][18] : 0;
+  a013=(a061*a022);
+  a002=arg[3]? arg[3][0] : 0;
+  a089=casadi_sq(a002);
+  a013=(a013+a089);
+  a090=casadi_sq(a009);
+  a091=(a032*a022);
+  a092=(a090*a091);
+  a013=(a013-a092);
+  a092=(2.*a009);
+  a091=(a009*a091);
+  a092=(a092*a091);
+  a013=(a013-a092);
+  a092=sin(a001);
+  a091=(a092*a006);
+  a093=cos(a001);
+  a094=(a093*a012);
+  a091=(a091-a094);
+  a094=(a008*a091);
+  a013=(a013+a094);
+  a094=(2.*a009);
+  a095=(a022*a070);
+  a094=(a094*a095);
+  a013=(a013+a094);
+  if (res[6]!=0) res[6][0]=a013;
+  a013=sin(a001);
+  a094=(a013*a046);
+  a095=(2.*a009);
+  a001=cos(a001);
+  a096=(a039*a001);
+  a097=(a032*a096);
+  a098=(a095*a097);
+  a098=(a094+a098);
+  a039=(a039*a013);
+  a099=(2.*a039);
+  a100=(a042*a099);
+  a098=(a098+a100);
+  a071=(a093*a071);
+  a100=(a008*a071);
+  a098=(a098-a100);
+  if (res[6]!=0) res[6][1]=a098;
+  a046=(a046*a001);
+  a075=(a013*a075);
+  a075=(a032*a075);
+  a095=(a095*a075);
+  a095=(a046-a095);
+  a075=(2.*a096);
+  a098=(a042*a075);
+  a095=(a095+a098);
+  a087=(a092*a087);
+  a098=(a008*a087);
+  a095=(a095+a098);
+  if (res[6]!=0) res[6][2]=a095;
+  a095=(a045*a022);
+  a095=(a095+a089);
+  a098=casadi_sq(a007);
+  a100=(a032*a022);
+  a101=(a098*a100);
+  a095=(a095-a101);
+  a101=(2.*a007);
+  a100=(a007*a100);
+  a101=(a101*a100);
+  a095=(a095-a101);
+  a101=(a093*a017);
+  a100=(a092*a015);
+  a101=(a101+a100);
+  a100=(a008*a101);
+  a095=(a095+a100);
+  a100=(2.*a007);
+  a102=(a022*a067);
+  a100=(a100*a102);
+  a095=(a095+a100);
+  if (res[6]!=0) res[6][3]=a095;
+  a095=(a075*a044);
+  a100=(2.*a007);
+  a035=(a013*a035);
+  a035=(a032*a035);
+  a035=(a100*a035);
+  a095=(a095-a035);
+  a095=(a095+a046);
+  a068=(a092*a068);
+  a035=(a008*a068);
+  a095=(a095+a035);
+  if (res[6]!=0) res[6][4]=a095;
+  a048=(a093*a048);
+  a095=(a008*a048);
+  a035=(2.*a013);
+  a102=(a035*a008);
+  a029=(a102*a029);
+  a103=(a013*a003);
+  a104=(a103*a004);
+  a029=(a029+a104);
+  a082=(a001*a082);
+  a082=(a032*a082);
+  a100=(a100*a082);
+  a029=(a029+a100);
+  a095=(a095-a029);
+  if (res[6]!=0) res[6][5]=a095;
+  a095=(a059*a022);
+  a095=(a095+a089);
+  a029=casadi_sq(a019);
+  a100=(a032*a022);
+  a082=(a029*a100);
+  a095=(a095-a082);
+  a082=(2.*a019);
+  a100=(a019*a100);
+  a082=(a082*a100);
+  a095=(a095-a082);
+  a082=(a093*a016);
+  a100=(a092*a021);
+  a082=(a082-a100);
+  a100=(a008*a082);
+  a095=(a095+a100);
+  a100=(2.*a019);
+  a104=(a022*a051);
+  a100=(a100*a104);
+  a095=(a095+a100);
+  if (res[6]!=0) res[6][6]=a095;
+  a063=(a093*a063);
+  a095=(a008*a063);
+  a100=(2.*a013);
+  a104=(a100*a008);
+  a027=(a104*a027);
+  a105=(2.*a019);
+  a055=(a001*a055);
+  a055=(a032*a055);
+  a055=(a105*a055);
+  a027=(a027+a055);
+  a055=(a013*a003);
+  a106=(a055*a004);
+  a027=(a027+a106);
+  a095=(a095-a027);
+  if (res[6]!=0) res[6][7]=a095;
+  a095=(a032*a039);
+  a105=(a105*a095);
+  a027=(2.*a001);
+  a106=(a027*a008);
+  a073=(a106*a073);
+  a107=(a001*a003);
+  a108=(a107*a004);
+  a073=(a073+a108);
+  a105=(a105-a073);
+  a086=(a092*a086);
+  a073=(a008*a086);
+  a105=(a105-a073);
+  if (res[6]!=0) res[6][8]=a105;
+  a105=(a037*a022);
+  a105=(a105+a089);
+  a089=casadi_sq(a023);
+  a073=(a032*a022);
+  a108=(a089*a073);
+  a105=(a105-a108);
+  a108=(2.*a023);
+  a073=(a023*a073);
+  a108=(a108*a073);
+  a105=(a105-a108);
+  a108=(a093*a025);
+  a073=(a092*a018);
+  a108=(a108+a073);
+  a073=(a008*a108);
+  a105=(a105-a073);
+  a073=(2.*a023);
+  a109=(a022*a065);
+  a073=(a073*a109);
+  a105=(a105+a073);
+  if (res[6]!=0) res[6][9]=a105;
+  a105=(2.*a023);
+  a095=(a105*a095);
+  a073=(2.*a001);
+  a109=(a073*a008);
+  a049=(a109*a049);
+  a110=(a001*a003);
+  a111=(a110*a004);
+  a049=(a049+a111);
+  a095=(a095-a049);
+  a066=(a092*a066);
+  a049=(a008*a066);
+  a095=(a095-a049);
+  if (res[6]!=0) res[6][10]=a095;
+  a095=(a099*a030);
+  a095=(a095+a094);
+  a105=(a105*a097);
+  a095=(a095+a105);
+  a085=(a093*a085);
+  a105=(a008*a085);
+  a095=(a095-a105);
+  if (res[6]!=0) res[6][11]=a095;
+  a095=arg[3]? arg[3][7] : 0;
+  if (res[6]!=0) res[6][12]=a095;
+  a095=arg[3]? arg[3][6] : 0;
+  if (res[6]!=0) res[6][13]=a095;
+  a095=(2.*a042);
+  a105=(a022*a009);
+  a105=(a095*a105);
+  a097=arg[3]? arg[3][10] : 0;
+  a049=arg[3]? arg[3][1] : 0;
+  a111=casadi_sq(a049);
+  a112=(a097*a111);
+  a105=(a105+a112);
+  if (res[6]!=0) res[6][14]=a105;
+  a105=(a009*a099);
+  a113=(2.*a001);
+  a114=(a113*a003);
+  a115=(a114*a004);
+  a105=(a105-a115);
+  a062=(a001*a062);
+  a062=(a095*a062);
+  a105=(a105-a062);
+  if (res[6]!=0) res[6][15]=a105;
+  a094=(2.*a094);
+  a105=(a009*a075);
+  a105=(a094+a105);
+  a095=(a095*a039);
+  a105=(a105+a095);
+  if (res[6]!=0) res[6][16]=a105;
+  a105=(2.*a044);
+  a095=(a022*a007);
+  a095=(a105*a095);
+  a095=(a095+a112);
+  if (res[6]!=0) res[6][17]=a095;
+  a075=(a075*a007);
+  a075=(a075+a094);
+  a039=(a105*a039);
+  a075=(a075+a039);
+  if (res[6]!=0) res[6][18]=a075;
+  a046=(2.*a046);
+  a102=(a102*a007);
+  a075=(a102*a004);
+  a075=(a046-a075);
+  a105=(a105*a096);
+  a075=(a075+a105);
+  if (res[6]!=0) res[6][19]=a075;
+  a075=(2.*a026);
+  a105=(a022*a019);
+  a105=(a075*a105);
+  a105=(a105+a112);
+  if (res[6]!=0) res[6][20]=a105;
+  a104=(a104*a019);
+  a105=(a104*a004);
+  a046=(a046-a105);
+  a096=(a075*a096);
+  a046=(a046+a096);
+  if (res[6]!=0) res[6][21]=a046;
+  a106=(a106*a019);
+  a046=(a106*a004);
+  a096=(2.*a013);
+  a105=(a096*a003);
+  a039=(a105*a004);
+  a046=(a046+a039);
+  a077=(a013*a077);
+  a075=(a075*a077);
+  a046=(a046+a075);
+  a046=(-a046);
+  if (res[6]!=0) res[6][22]=a046;
+  a046=(2.*a030);
+  a075=(a022*a023);
+  a075=(a046*a075);
+  a075=(a075+a112);
+  if (res[6]!=0) res[6][23]=a075;
+  a109=(a109*a023);
+  a075=(a109*a004);
+  a112=(2.*a013);
+  a077=(a112*a003);
+  a039=(a077*a004);
+  a075=(a075+a039);
+  a038=(a013*a038);
+  a038=(a046*a038);
+  a075=(a075+a038);
+  a075=(-a075);
+  if (res[6]!=0) res[6][24]=a075;
+  a099=(a099*a023);
+  a075=(2.*a001);
+  a038=(a075*a003);
+  a039=(a038*a004);
+  a099=(a099-a039);
+  a084=(a001*a084);
+  a046=(a046*a084);
+  a099=(a099-a046);
+  if (res[6]!=0) res[6][25]=a099;
+  a099=arg[3]? arg[3][9] : 0;
+  if (res[6]!=0) res[6][26]=a099;
+  a099=arg[3]? arg[3][8] : 0;
+  if (res[6]!=0) res[6][27]=a099;
+  a099=casadi_sq(a009);
+  a046=(a022*a099);
+  a046=(a000+a046);
+  if (res[7]!=0) res[7][0]=a046;
+  a046=(a092*a003);
+  a084=(a093*a010);
+  a084=(a046+a084);
+  a039=(a004*a084);
+  a094=(-a039);
+  if (res[7]!=0) res[7][1]=a094;
+  a010=(a092*a010);
+  a094=(a093*a003);
+  a010=(a010-a094);
+  a095=(a004*a010);
+  if (res[7]!=0) res[7][2]=a095;
+  a062=casadi_sq(a007);
+  a115=(a022*a062);
+  a115=(a000+a115);
+  if (res[7]!=0) res[7][3]=a115;
+  a115=(a092*a014);
+  a115=(a115-a094);
+  a116=(a004*a115);
+  if (res[7]!=0) res[7][4]=a116;
+  a014=(a093*a014);
+  a014=(a046+a014);
+  a117=(a004*a014);
+  if (res[7]!=0) res[7][5]=a117;
+  a118=casadi_sq(a019);
+  a119=(a022*a118);
+  a119=(a000+a119);
+  if (res[7]!=0) res[7][6]=a119;
+  a119=(a020*a093);
+  a119=(a046+a119);
+  a120=(a004*a119);
+  if (res[7]!=0) res[7][7]=a120;
+  a020=(a092*a020);
+  a020=(a094-a020);
+  a121=(a004*a020);
+  if (res[7]!=0) res[7][8]=a121;
+  a122=casadi_sq(a023);
+  a022=(a022*a122);
+  a000=(a000+a022);
+  if (res[7]!=0) res[7][9]=a000;
+  a000=(a092*a024);
+  a094=(a094-a000);
+  a000=(a004*a094);
+  if (res[7]!=0) res[7][10]=a000;
+  a024=(a024*a093);
+  a046=(a046+a024);
+  a024=(a004*a046);
+  a022=(-a024);
+  if (res[7]!=0) res[7][11]=a022;
+  a039=(-a039);
+  if (res[7]!=0) res[7][12]=a039;
+  if (res[7]!=0) res[7][13]=a116;
+  if (res[7]!=0) res[7][14]=a120;
+  if (res[7]!=0) res[7][15]=a000;
+  a000=arg[3]? arg[3][5] : 0;
+  if (res[7]!=0) res[7][16]=a000;
+  if (res[7]!=0) res[7][17]=a095;
+  if (res[7]!=0) res[7][18]=a117;
+  if (res[7]!=0) res[7][19]=a121;
+  a024=(-a024);
+  if (res[7]!=0) res[7][20]=a024;
+  a024=arg[3]? arg[3][4] : 0;
+  if (res[7]!=0) res[7][21]=a024;
+  a002=(2.*a002);
+  a024=(a002*a009);
+  if (res[8]!=0) res[8][0]=a024;
+  a024=(a002*a007);
+  if (res[8]!=0) res[8][1]=a024;
+  a024=(a002*a019);
+  if (res[8]!=0) res[8][2]=a024;
+  a002=(a002*a023);
+  if (res[8]!=0) res[8][3]=a002;
+  a049=(2.*a049);
+  a002=(a097*a042);
+  a002=(a049*a002);
+  if (res[8]!=0) res[8][4]=a002;
+  a002=(a097*a044);
+  a002=(a049*a002);
+  if (res[8]!=0) res[8][5]=a002;
+  a002=(a097*a026);
+  a002=(a049*a002);
+  if (res[8]!=0) res[8][6]=a002;
+  a097=(a097*a030);
+  a049=(a049*a097);
+  if (res[8]!=0) res[8][7]=a049;
+  a006=(a093*a006);
+  a012=(a092*a012);
+  a006=(a006+a012);
+  a006=(-a006);
+  if (res[8]!=0) res[8][8]=a006;
+  a017=(a092*a017);
+  a015=(a093*a015);
+  a017=(a017-a015);
+  if (res[8]!=0) res[8][9]=a017;
+  a021=(a093*a021);
+  a016=(a092*a016);
+  a021=(a021+a016);
+  if (res[8]!=0) res[8][10]=a021;
+  a018=(a093*a018);
+  a025=(a092*a025);
+  a018=(a018-a025);
+  if (res[8]!=0) res[8][11]=a018;
+  a047=(a013*a047);
+  a060=(a001*a060);
+  a047=(a047+a060);
+  a060=(a004*a047);
+  a113=(a113*a052);
+  a112=(a112*a031);
+  a113=(a113+a112);
+  a056=(a001*a056);
+  a113=(a113+a056);
+  a036=(a013*a036);
+  a113=(a113+a036);
+  a060=(a060-a113);
+  a069=(a093*a069);
+  a060=(a060+a069);
+  a072=(a092*a072);
+  a060=(a060+a072);
+  if (res[8]!=0) res[8][12]=a060;
+  a078=(a013*a078);
+  a040=(a001*a040);
+  a078=(a078+a040);
+  a040=(a004*a078);
+  a075=(a075*a081);
+  a096=(a096*a074);
+  a075=(a075+a096);
+  a083=(a001*a083);
+  a075=(a075+a083);
+  a076=(a013*a076);
+  a075=(a075+a076);
+  a040=(a040-a075);
+  a093=(a093*a088);
+  a040=(a040+a093);
+  a092=(a092*a080);
+  a040=(a040+a092);
+  if (res[8]!=0) res[8][13]=a040;
+  a040=(a010*a005);
+  a092=(a084*a011);
+  a040=(a040-a092);
+  if (res[8]!=0) res[8][14]=a040;
+  a040=(a014*a005);
+  a092=(a115*a011);
+  a040=(a040+a092);
+  if (res[8]!=0) res[8][15]=a040;
+  a040=(a020*a005);
+  a092=(a119*a011);
+  a040=(a040+a092);
+  if (res[8]!=0) res[8][16]=a040;
+  a040=(a094*a011);
+  a092=(a046*a005);
+  a040=(a040-a092);
+  if (res[8]!=0) res[8][17]=a040;
+  a057=(a001*a057);
+  a041=(a013*a041);
+  a057=(a057+a041);
+  a041=(a008*a057);
+  a109=(a109*a030);
+  a104=(a104*a026);
+  a109=(a109+a104);
+  a114=(a114*a042);
+  a109=(a109+a114);
+  a077=(a077*a030);
+  a109=(a109+a077);
+  a054=(a054*a001);
+  a077=(a054*a008);
+  a109=(a109+a077);
+  a034=(a034*a013);
+  a077=(a034*a008);
+  a109=(a109+a077);
+  a110=(a110*a023);
+  a109=(a109+a110);
+  a055=(a055*a019);
+  a109=(a109+a055);
+  a055=(a037*a013);
+  a110=(a055*a008);
+  a109=(a109+a110);
+  a041=(a041-a109);
+  a047=(a003*a047);
+  a041=(a041+a047);
+  a047=(a061*a001);
+  a109=(a047*a008);
+  a041=(a041-a109);
+  a094=(a094*a065);
+  a041=(a041+a094);
+  a119=(a119*a051);
+  a041=(a041+a119);
+  a115=(a115*a067);
+  a041=(a041+a115);
+  a084=(a084*a070);
+  a041=(a041-a084);
+  if (res[8]!=0) res[8][18]=a041;
+  a043=(a001*a043);
+  a053=(a013*a053);
+  a043=(a043+a053);
+  a053=(a008*a043);
+  a106=(a106*a026);
+  a102=(a102*a044);
+  a106=(a106+a102);
+  a038=(a038*a030);
+  a106=(a106+a038);
+  a105=(a105*a026);
+  a106=(a106+a105);
+  a033=(a033*a001);
+  a105=(a033*a008);
+  a106=(a106+a105);
+  a058=(a058*a013);
+  a105=(a058*a008);
+  a106=(a106+a105);
+  a107=(a107*a019);
+  a106=(a106+a107);
+  a103=(a103*a007);
+  a106=(a106+a103);
+  a001=(a037*a001);
+  a103=(a001*a008);
+  a106=(a106+a103);
+  a013=(a059*a013);
+  a008=(a013*a008);
+  a106=(a106+a008);
+  a053=(a053-a106);
+  a003=(a003*a078);
+  a053=(a053+a003);
+  a046=(a046*a065);
+  a053=(a053-a046);
+  a020=(a020*a051);
+  a053=(a053+a020);
+  a014=(a014*a067);
+  a053=(a053+a014);
+  a010=(a010*a070);
+  a053=(a053+a010);
+  if (res[8]!=0) res[8][19]=a053;
+  if (res[8]!=0) res[8][20]=a005;
+  if (res[8]!=0) res[8][21]=a011;
+  a011=arg[1]? arg[1][5] : 0;
+  if (res[8]!=0) res[8][22]=a011;
+  a011=arg[1]? arg[1][4] : 0;
+  if (res[8]!=0) res[8][23]=a011;
+  a011=arg[1]? arg[1][11] : 0;
+  if (res[8]!=0) res[8][24]=a011;
+  a011=arg[1]? arg[1][10] : 0;
+  if (res[8]!=0) res[8][25]=a011;
+  a042=(a111*a042);
+  if (res[8]!=0) res[8][26]=a042;
+  a044=(a111*a044);
+  if (res[8]!=0) res[8][27]=a044;
+  a026=(a111*a026);
+  if (res[8]!=0) res[8][28]=a026;
+  a111=(a111*a030);
+  if (res[8]!=0) res[8][29]=a111;
+  a061=(a061*a009);
+  a090=(a009*a090);
+  a090=(a032*a090);
+  a061=(a061-a090);
+  a099=(a099*a070);
+  a061=(a061+a099);
+  if (res[8]!=0) res[8][30]=a061;
+  a045=(a045*a007);
+  a098=(a007*a098);
+  a098=(a032*a098);
+  a045=(a045-a098);
+  a062=(a062*a067);
+  a045=(a045+a062);
+  if (res[8]!=0) res[8][31]=a045;
+  a059=(a059*a019);
+  a029=(a019*a029);
+  a029=(a032*a029);
+  a059=(a059-a029);
+  a118=(a118*a051);
+  a059=(a059+a118);
+  if (res[8]!=0) res[8][32]=a059;
+  a037=(a037*a023);
+  a089=(a023*a089);
+  a032=(a032*a089);
+  a037=(a037-a032);
+  a122=(a122*a065);
+  a037=(a037+a122);
+  if (res[8]!=0) res[8][33]=a037;
+  a091=(a009*a091);
+  if (res[8]!=0) res[8][34]=a091;
+  a101=(a007*a101);
+  if (res[8]!=0) res[8][35]=a101;
+  a082=(a019*a082);
+  if (res[8]!=0) res[8][36]=a082;
+  a108=(a023*a108);
+  a108=(-a108);
+  if (res[8]!=0) res[8][37]=a108;
+  a057=(a004*a057);
+  a073=(a073*a050);
+  a100=(a100*a028);
+  a073=(a073+a100);
+  a054=(a054*a004);
+  a073=(a073+a054);
+  a034=(a034*a004);
+  a073=(a073+a034);
+  a055=(a055*a004);
+  a073=(a073+a055);
+  a057=(a057-a073);
+  a047=(a047*a004);
+  a057=(a057-a047);
+  a066=(a023*a066);
+  a057=(a057-a066);
+  a063=(a019*a063);
+  a057=(a057+a063);
+  a068=(a007*a068);
+  a057=(a057+a068);
+  a071=(a009*a071);
+  a057=(a057-a071);
+  if (res[8]!=0) res[8][38]=a057;
+  a043=(a004*a043);
+  a027=(a027*a079);
+  a035=(a035*a064);
+  a027=(a027+a035);
+  a033=(a033*a004);
+  a027=(a027+a033);
+  a058=(a058*a004);
+  a027=(a027+a058);
+  a001=(a001*a004);
+  a027=(a027+a001);
+  a013=(a013*a004);
+  a027=(a027+a013);
+  a043=(a043-a027);
+  a023=(a023*a085);
+  a043=(a043-a023);
+  a019=(a019*a086);
+  a043=(a043-a019);
+  a007=(a007*a048);
+  a043=(a043+a007);
+  a009=(a009*a087);
+  a043=(a043+a009);
+  if (res[8]!=0) res[8][39]=a043;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f33(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_n_in(void) { return 9;}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_n_out(void) { return 20;}
+
+CASADI_SYMBOL_EXPORT casadi_real jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "z";
+    case 3: return "p";
+    case 4: return "u";
+    case 5: return "out_ode";
+    case 6: return "out_alg";
+    case 7: return "out_quad";
+    case 8: return "out_zero";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "jac_ode_t";
+    case 1: return "jac_ode_x";
+    case 2: return "jac_ode_z";
+    case 3: return "jac_ode_p";
+    case 4: return "jac_ode_u";
+    case 5: return "jac_alg_t";
+    case 6: return "jac_alg_x";
+    case 7: return "jac_alg_z";
+    case 8: return "jac_alg_p";
+    case 9: return "jac_alg_u";
+    case 10: return "jac_quad_t";
+    case 11: return "jac_quad_x";
+    case 12: return "jac_quad_z";
+    case 13: return "jac_quad_p";
+    case 14: return "jac_quad_u";
+    case 15: return "jac_zero_t";
+    case 16: return "jac_zero_x";
+    case 17: return "jac_zero_z";
+    case 18: return "jac_zero_p";
+    case 19: return "jac_zero_u";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s21;
+    case 2: return casadi_s1;
+    case 3: return casadi_s11;
+    case 4: return casadi_s22;
+    case 5: return casadi_s23;
+    case 6: return casadi_s17;
+    case 7: return casadi_s22;
+    case 8: return casadi_s22;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s23;
+    case 1: return casadi_s24;
+    case 2: return casadi_s25;
+    case 3: return casadi_s26;
+    case 4: return casadi_s27;
+    case 5: return casadi_s1;
+    case 6: return casadi_s28;
+    case 7: return casadi_s29;
+    case 8: return casadi_s30;
+    case 9: return casadi_s31;
+    case 10: return casadi_s22;
+    case 11: return casadi_s32;
+    case 12: return casadi_s33;
+    case 13: return casadi_s34;
+    case 14: return casadi_s35;
+    case 15: return casadi_s22;
+    case 16: return casadi_s32;
+    case 17: return casadi_s33;
+    case 18: return casadi_s34;
+    case 19: return casadi_s35;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 9;
+  if (sz_res) *sz_res = 20;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 9*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 20*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rotor_fuselage_linear_elastomer_nonlinear_kinematics_energy:(tau,q[6],qd[6],p[25])->(h) */
+static int casadi_f34(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30;
+  a00=-6.6666666666666663e-01;
+  a01=5.0000000000000000e-01;
+  a02=arg[2]? arg[2][0] : 0;
+  a03=casadi_sq(a02);
+  a03=(a01*a03);
+  a00=(a00+a03);
+  a04=arg[2]? arg[2][1] : 0;
+  a05=casadi_sq(a04);
+  a05=(a01*a05);
+  a00=(a00+a05);
+  a06=arg[2]? arg[2][2] : 0;
+  a07=casadi_sq(a06);
+  a07=(a01*a07);
+  a00=(a00+a07);
+  a08=arg[2]? arg[2][3] : 0;
+  a09=casadi_sq(a08);
+  a09=(a01*a09);
+  a00=(a00+a09);
+  a10=arg[0]? arg[0][0] : 0;
+  a11=cos(a10);
+  a12=arg[3]? arg[3][2] : 0;
+  a13=arg[3]? arg[3][3] : 0;
+  a12=(a12*a13);
+  a14=(a11*a12);
+  a15=arg[2]? arg[2][5] : 0;
+  a16=(a06*a15);
+  a17=(a14*a16);
+  a00=(a00+a17);
+  a17=arg[2]? arg[2][4] : 0;
+  a18=(a14*a17);
+  a19=(a18*a08);
+  a00=(a00+a19);
+  a19=arg[1]? arg[1][0] : 0;
+  a20=casadi_sq(a19);
+  a21=arg[3]? arg[3][0] : 0;
+  a21=casadi_sq(a21);
+  a21=(a01*a21);
+  a22=(a20*a21);
+  a00=(a00+a22);
+  a22=arg[1]? arg[1][1] : 0;
+  a23=casadi_sq(a22);
+  a24=(a21*a23);
+  a00=(a00+a24);
+  a24=arg[1]? arg[1][2] : 0;
+  a25=casadi_sq(a24);
+  a26=(a21*a25);
+  a00=(a00+a26);
+  a26=arg[1]? arg[1][3] : 0;
+  a27=casadi_sq(a26);
+  a21=(a21*a27);
+  a00=(a00+a21);
+  a10=sin(a10);
+  a12=(a10*a12);
+  a21=(a04*a15);
+  a28=(a12*a21);
+  a00=(a00+a28);
+  a28=(a12*a17);
+  a29=(a28*a06);
+  a00=(a00+a29);
+  a29=arg[3]? arg[3][4] : 0;
+  a29=(a01*a29);
+  a30=casadi_sq(a15);
+  a29=(a29*a30);
+  a00=(a00+a29);
+  a29=arg[3]? arg[3][5] : 0;
+  a29=(a01*a29);
+  a30=casadi_sq(a17);
+  a29=(a29*a30);
+  a00=(a00+a29);
+  a29=arg[3]? arg[3][6] : 0;
+  a29=(a01*a29);
+  a30=arg[1]? arg[1][5] : 0;
+  a30=casadi_sq(a30);
+  a29=(a29*a30);
+  a00=(a00+a29);
+  a29=arg[3]? arg[3][7] : 0;
+  a01=(a01*a29);
+  a29=arg[1]? arg[1][4] : 0;
+  a29=casadi_sq(a29);
+  a01=(a01*a29);
+  a00=(a00+a01);
+  a01=(a02*a15);
+  a14=(a14*a01);
+  a00=(a00-a14);
+  a18=(a18*a04);
+  a00=(a00-a18);
+  a15=(a08*a15);
+  a12=(a15*a12);
+  a00=(a00-a12);
+  a12=1.2500000000000000e-01;
+  a18=arg[3]? arg[3][18] : 0;
+  a12=(a12*a18);
+  a14=casadi_sq(a19);
+  a14=casadi_sq(a14);
+  a14=(a12*a14);
+  a00=(a00-a14);
+  a14=casadi_sq(a22);
+  a14=casadi_sq(a14);
+  a14=(a12*a14);
+  a00=(a00-a14);
+  a14=casadi_sq(a24);
+  a14=casadi_sq(a14);
+  a14=(a12*a14);
+  a00=(a00-a14);
+  a14=casadi_sq(a26);
+  a14=casadi_sq(a14);
+  a12=(a12*a14);
+  a00=(a00-a12);
+  a28=(a28*a02);
+  a00=(a00-a28);
+  a03=(a03*a20);
+  a03=(a03*a18);
+  a00=(a00+a03);
+  a05=(a05*a23);
+  a05=(a05*a18);
+  a00=(a00+a05);
+  a25=(a25*a07);
+  a25=(a25*a18);
+  a00=(a00+a25);
+  a27=(a27*a09);
+  a27=(a27*a18);
+  a00=(a00+a27);
+  a27=arg[3]? arg[3][23] : 0;
+  a27=(a27*a13);
+  a10=(a27*a10);
+  a01=(a01*a10);
+  a01=(a01*a19);
+  a00=(a00+a01);
+  a01=(a10*a17);
+  a13=(a01*a22);
+  a13=(a13*a04);
+  a00=(a00+a13);
+  a11=(a11*a27);
+  a21=(a11*a21);
+  a21=(a21*a22);
+  a00=(a00+a21);
+  a17=(a11*a17);
+  a21=(a17*a24);
+  a21=(a21*a06);
+  a00=(a00+a21);
+  a16=(a16*a10);
+  a16=(a16*a24);
+  a00=(a00-a16);
+  a15=(a15*a11);
+  a15=(a15*a26);
+  a00=(a00-a15);
+  a01=(a01*a26);
+  a01=(a01*a08);
+  a00=(a00-a01);
+  a17=(a17*a19);
+  a17=(a17*a02);
+  a00=(a00-a17);
+  if (res[0]!=0) res[0][0]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f34(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_energy_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_linear_elastomer_nonlinear_kinematics_energy_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_linear_elastomer_nonlinear_kinematics_energy_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_linear_elastomer_nonlinear_kinematics_energy_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_linear_elastomer_nonlinear_kinematics_energy_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_linear_elastomer_nonlinear_kinematics_energy_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rotor_fuselage_linear_elastomer_nonlinear_kinematics_energy_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_linear_elastomer_nonlinear_kinematics_energy_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "qd";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_linear_elastomer_nonlinear_kinematics_energy_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "h";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_nonlinear_kinematics_energy_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s11;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_nonlinear_kinematics_energy_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_energy_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_energy_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rotor_fuselage_linear_elastomer_linear_kinematics_mass:(tau,q[6],p[25])->(M[6x6]) */
+static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4, a5;
+  a0=1.;
+  if (res[0]!=0) res[0][0]=a0;
+  a1=0.;
+  if (res[0]!=0) res[0][1]=a1;
+  if (res[0]!=0) res[0][2]=a1;
+  if (res[0]!=0) res[0][3]=a1;
+  a2=arg[2]? arg[2][2] : 0;
+  a3=arg[2]? arg[2][3] : 0;
+  a2=(a2*a3);
+  a3=arg[0]? arg[0][0] : 0;
+  a4=sin(a3);
+  a4=(a2*a4);
+  a5=(-a4);
+  if (res[0]!=0) res[0][4]=a5;
+  a3=cos(a3);
+  a2=(a2*a3);
+  a3=(-a2);
+  if (res[0]!=0) res[0][5]=a3;
+  if (res[0]!=0) res[0][6]=a1;
+  if (res[0]!=0) res[0][7]=a0;
+  if (res[0]!=0) res[0][8]=a1;
+  if (res[0]!=0) res[0][9]=a1;
+  if (res[0]!=0) res[0][10]=a3;
+  if (res[0]!=0) res[0][11]=a4;
+  if (res[0]!=0) res[0][12]=a1;
+  if (res[0]!=0) res[0][13]=a1;
+  if (res[0]!=0) res[0][14]=a0;
+  if (res[0]!=0) res[0][15]=a1;
+  if (res[0]!=0) res[0][16]=a4;
+  if (res[0]!=0) res[0][17]=a2;
+  if (res[0]!=0) res[0][18]=a1;
+  if (res[0]!=0) res[0][19]=a1;
+  if (res[0]!=0) res[0][20]=a1;
+  if (res[0]!=0) res[0][21]=a0;
+  if (res[0]!=0) res[0][22]=a2;
+  if (res[0]!=0) res[0][23]=a5;
+  if (res[0]!=0) res[0][24]=a5;
+  if (res[0]!=0) res[0][25]=a3;
+  if (res[0]!=0) res[0][26]=a4;
+  if (res[0]!=0) res[0][27]=a2;
+  a0=arg[2]? arg[2][5] : 0;
+  if (res[0]!=0) res[0][28]=a0;
+  if (res[0]!=0) res[0][29]=a1;
+  if (res[0]!=0) res[0][30]=a3;
+  if (res[0]!=0) res[0][31]=a4;
+  if (res[0]!=0) res[0][32]=a2;
+  if (res[0]!=0) res[0][33]=a5;
+  if (res[0]!=0) res[0][34]=a1;
+  a1=arg[2]? arg[2][4] : 0;
+  if (res[0]!=0) res[0][35]=a1;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f35(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_mass_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_linear_elastomer_linear_kinematics_mass_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_linear_elastomer_linear_kinematics_mass_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_linear_elastomer_linear_kinematics_mass_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_linear_elastomer_linear_kinematics_mass_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_linear_elastomer_linear_kinematics_mass_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rotor_fuselage_linear_elastomer_linear_kinematics_mass_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_linear_elastomer_linear_kinematics_mass_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_linear_elastomer_linear_kinematics_mass_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_linear_kinematics_mass_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s11;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_linear_kinematics_mass_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s12;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_mass_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_mass_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* jac_rotor_fuselage_linear_elastomer_linear_kinematics_mass:(tau,q[6],p[25],out_M[6x6,0nz])->(jac_M_tau[36x1,16nz],jac_M_q[36x6,0nz],jac_M_p[36x25,34nz]) */
+static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4, a5, a6;
+  a0=arg[2]? arg[2][2] : 0;
+  a1=arg[2]? arg[2][3] : 0;
+  a2=(a0*a1);
+  a3=arg[0]? arg[0][0] : 0;
+  a4=cos(a3);
+  a4=(a2*a4);
+  a5=(-a4);
+  if (res[0]!=0) res[0][0]=a5;
+  a6=sin(a3);
+  a2=(a2*a6);
+  if (res[0]!=0) res[0][1]=a2;
+  if (res[0]!=0) res[0][2]=a2;
+  if (res[0]!=0) res[0][3]=a4;
+  if (res[0]!=0) res[0][4]=a4;
+  a6=(-a2);
+  if (res[0]!=0) res[0][5]=a6;
+  if (res[0]!=0) res[0][6]=a6;
+  if (res[0]!=0) res[0][7]=a5;
+  if (res[0]!=0) res[0][8]=a5;
+  if (res[0]!=0) res[0][9]=a2;
+  if (res[0]!=0) res[0][10]=a4;
+  if (res[0]!=0) res[0][11]=a6;
+  if (res[0]!=0) res[0][12]=a2;
+  if (res[0]!=0) res[0][13]=a4;
+  if (res[0]!=0) res[0][14]=a6;
+  if (res[0]!=0) res[0][15]=a5;
+  a5=sin(a3);
+  a6=(a5*a1);
+  a4=(-a6);
+  if (res[2]!=0) res[2][0]=a4;
+  a3=cos(a3);
+  a1=(a3*a1);
+  a2=(-a1);
+  if (res[2]!=0) res[2][1]=a2;
+  if (res[2]!=0) res[2][2]=a2;
+  if (res[2]!=0) res[2][3]=a6;
+  if (res[2]!=0) res[2][4]=a6;
+  if (res[2]!=0) res[2][5]=a1;
+  if (res[2]!=0) res[2][6]=a1;
+  if (res[2]!=0) res[2][7]=a4;
+  if (res[2]!=0) res[2][8]=a4;
+  if (res[2]!=0) res[2][9]=a2;
+  if (res[2]!=0) res[2][10]=a6;
+  if (res[2]!=0) res[2][11]=a1;
+  if (res[2]!=0) res[2][12]=a2;
+  if (res[2]!=0) res[2][13]=a6;
+  if (res[2]!=0) res[2][14]=a1;
+  if (res[2]!=0) res[2][15]=a4;
+  a5=(a5*a0);
+  a4=(-a5);
+  if (res[2]!=0) res[2][16]=a4;
+  a3=(a3*a0);
+  a0=(-a3);
+  if (res[2]!=0) res[2][17]=a0;
+  if (res[2]!=0) res[2][18]=a0;
+  if (res[2]!=0) res[2][19]=a5;
+  if (res[2]!=0) res[2][20]=a5;
+  if (res[2]!=0) res[2][21]=a3;
+  if (res[2]!=0) res[2][22]=a3;
+  if (res[2]!=0) res[2][23]=a4;
+  if (res[2]!=0) res[2][24]=a4;
+  if (res[2]!=0) res[2][25]=a0;
+  if (res[2]!=0) res[2][26]=a5;
+  if (res[2]!=0) res[2][27]=a3;
+  if (res[2]!=0) res[2][28]=a0;
+  if (res[2]!=0) res[2][29]=a5;
+  if (res[2]!=0) res[2][30]=a3;
+  if (res[2]!=0) res[2][31]=a4;
+  a4=1.;
+  if (res[2]!=0) res[2][32]=a4;
+  if (res[2]!=0) res[2][33]=a4;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f36(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_mass_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_linear_elastomer_linear_kinematics_mass_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_linear_elastomer_linear_kinematics_mass_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_linear_elastomer_linear_kinematics_mass_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_linear_elastomer_linear_kinematics_mass_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_linear_elastomer_linear_kinematics_mass_n_out(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_real jac_rotor_fuselage_linear_elastomer_linear_kinematics_mass_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_linear_elastomer_linear_kinematics_mass_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "p";
+    case 3: return "out_M";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_linear_elastomer_linear_kinematics_mass_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "jac_M_tau";
+    case 1: return "jac_M_q";
+    case 2: return "jac_M_p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_linear_kinematics_mass_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s11;
+    case 3: return casadi_s13;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_linear_kinematics_mass_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s14;
+    case 1: return casadi_s36;
+    case 2: return casadi_s37;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_mass_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 3;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_mass_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 3*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rotor_fuselage_linear_elastomer_linear_kinematics_forcing:(tau,q[6],qd[6],p[25])->(F[6]) */
+static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19;
+  a00=arg[3]? arg[3][0] : 0;
+  a00=casadi_sq(a00);
+  a01=arg[1]? arg[1][0] : 0;
+  a02=(a00*a01);
+  a03=arg[3]? arg[3][10] : 0;
+  a04=arg[3]? arg[3][1] : 0;
+  a04=casadi_sq(a04);
+  a03=(a03*a04);
+  a04=arg[2]? arg[2][0] : 0;
+  a05=(a03*a04);
+  a02=(a02+a05);
+  a02=(-a02);
+  if (res[0]!=0) res[0][0]=a02;
+  a02=arg[1]? arg[1][1] : 0;
+  a05=(a00*a02);
+  a06=arg[2]? arg[2][1] : 0;
+  a07=(a03*a06);
+  a05=(a05+a07);
+  a05=(-a05);
+  if (res[0]!=0) res[0][1]=a05;
+  a05=arg[1]? arg[1][2] : 0;
+  a07=(a00*a05);
+  a08=arg[2]? arg[2][2] : 0;
+  a09=(a03*a08);
+  a07=(a07+a09);
+  a07=(-a07);
+  if (res[0]!=0) res[0][2]=a07;
+  a07=arg[1]? arg[1][3] : 0;
+  a00=(a00*a07);
+  a09=arg[2]? arg[2][3] : 0;
+  a03=(a03*a09);
+  a00=(a00+a03);
+  a00=(-a00);
+  if (res[0]!=0) res[0][3]=a00;
+  a00=arg[0]? arg[0][0] : 0;
+  a03=sin(a00);
+  a10=arg[3]? arg[3][2] : 0;
+  a11=(a03*a10);
+  a11=(a11*a05);
+  a12=arg[3]? arg[3][3] : 0;
+  a11=(a11*a12);
+  a13=(a10*a12);
+  a14=(a03*a13);
+  a15=(a14*a01);
+  a00=cos(a00);
+  a13=(a13*a00);
+  a16=(a13*a02);
+  a15=(a15+a16);
+  a16=(2.*a14);
+  a17=(a16*a06);
+  a15=(a15+a17);
+  a17=(2.*a13);
+  a18=(a17*a08);
+  a15=(a15+a18);
+  a18=arg[1]? arg[1][4] : 0;
+  a19=arg[3]? arg[3][7] : 0;
+  a18=(a18*a19);
+  a15=(a15+a18);
+  a18=arg[2]? arg[2][4] : 0;
+  a19=arg[3]? arg[3][9] : 0;
+  a18=(a18*a19);
+  a15=(a15+a18);
+  a11=(a11-a15);
+  a15=(a00*a10);
+  a15=(a15*a07);
+  a15=(a15*a12);
+  a11=(a11+a15);
+  a15=(2.*a03);
+  a15=(a15*a10);
+  a15=(a15*a09);
+  a15=(a15*a12);
+  a11=(a11+a15);
+  a15=(2.*a00);
+  a15=(a15*a10);
+  a15=(a15*a04);
+  a15=(a15*a12);
+  a11=(a11+a15);
+  if (res[0]!=0) res[0][4]=a11;
+  a11=(a03*a10);
+  a11=(a11*a02);
+  a11=(a11*a12);
+  a14=(a14*a07);
+  a13=(a13*a01);
+  a14=(a14+a13);
+  a16=(a16*a04);
+  a14=(a14+a16);
+  a17=(a17*a06);
+  a14=(a14+a17);
+  a17=arg[1]? arg[1][5] : 0;
+  a06=arg[3]? arg[3][6] : 0;
+  a17=(a17*a06);
+  a14=(a14+a17);
+  a17=arg[2]? arg[2][5] : 0;
+  a06=arg[3]? arg[3][8] : 0;
+  a17=(a17*a06);
+  a14=(a14+a17);
+  a11=(a11-a14);
+  a14=(a00*a10);
+  a14=(a14*a05);
+  a14=(a14*a12);
+  a11=(a11+a14);
+  a03=(2.*a03);
+  a03=(a03*a10);
+  a03=(a03*a08);
+  a03=(a03*a12);
+  a11=(a11+a03);
+  a00=(2.*a00);
+  a00=(a00*a10);
+  a00=(a00*a09);
+  a00=(a00*a12);
+  a11=(a11+a00);
+  if (res[0]!=0) res[0][5]=a11;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f37(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_forcing_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_linear_elastomer_linear_kinematics_forcing_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_linear_elastomer_linear_kinematics_forcing_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_linear_elastomer_linear_kinematics_forcing_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_linear_elastomer_linear_kinematics_forcing_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_linear_elastomer_linear_kinematics_forcing_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rotor_fuselage_linear_elastomer_linear_kinematics_forcing_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_linear_elastomer_linear_kinematics_forcing_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "qd";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_linear_elastomer_linear_kinematics_forcing_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "F";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_linear_kinematics_forcing_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s11;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_linear_kinematics_forcing_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s1;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_forcing_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_forcing_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* jac_rotor_fuselage_linear_elastomer_linear_kinematics_forcing:(tau,q[6],qd[6],p[25],out_F[6x1,0nz])->(jac_F_tau[6x1,2nz],jac_F_q[6x6,14nz],jac_F_qd[6x6,14nz],jac_F_p[6x25,20nz]) */
+static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40;
+  a00=arg[0]? arg[0][0] : 0;
+  a01=cos(a00);
+  a02=arg[3]? arg[3][2] : 0;
+  a03=arg[2]? arg[2][3] : 0;
+  a04=arg[3]? arg[3][3] : 0;
+  a05=(a03*a04);
+  a06=(a02*a05);
+  a06=(2.*a06);
+  a07=(a02*a04);
+  a08=arg[2]? arg[2][1] : 0;
+  a09=(-a08);
+  a09=(2.*a09);
+  a10=arg[1]? arg[1][0] : 0;
+  a09=(a09-a10);
+  a11=(a07*a09);
+  a06=(a06+a11);
+  a11=arg[1]? arg[1][2] : 0;
+  a12=(a11*a04);
+  a13=(a02*a12);
+  a06=(a06+a13);
+  a06=(a01*a06);
+  a13=sin(a00);
+  a14=arg[2]? arg[2][0] : 0;
+  a15=(a14*a04);
+  a16=(a02*a15);
+  a16=(2.*a16);
+  a17=arg[1]? arg[1][3] : 0;
+  a18=(a17*a04);
+  a19=(a02*a18);
+  a16=(a16+a19);
+  a19=arg[2]? arg[2][2] : 0;
+  a20=(-a19);
+  a20=(2.*a20);
+  a21=arg[1]? arg[1][1] : 0;
+  a20=(a20-a21);
+  a22=(a07*a20);
+  a16=(a16+a22);
+  a16=(a13*a16);
+  a06=(a06-a16);
+  if (res[0]!=0) res[0][0]=a06;
+  a06=(a19*a04);
+  a16=(a02*a06);
+  a16=(2.*a16);
+  a22=(a21*a04);
+  a23=(a02*a22);
+  a16=(a16+a23);
+  a23=(-a14);
+  a23=(2.*a23);
+  a23=(a23-a17);
+  a24=(a07*a23);
+  a16=(a16+a24);
+  a01=(a01*a16);
+  a16=(a03*a04);
+  a24=(a02*a16);
+  a24=(2.*a24);
+  a25=(a11*a04);
+  a26=(a02*a25);
+  a24=(a24+a26);
+  a26=(-a08);
+  a26=(2.*a26);
+  a26=(a26-a10);
+  a27=(a07*a26);
+  a24=(a24+a27);
+  a13=(a13*a24);
+  a01=(a01-a13);
+  if (res[0]!=0) res[0][1]=a01;
+  a01=arg[3]? arg[3][0] : 0;
+  a13=casadi_sq(a01);
+  a24=(-a13);
+  if (res[1]!=0) res[1][0]=a24;
+  a24=sin(a00);
+  a27=(a24*a07);
+  a28=(-a27);
+  if (res[1]!=0) res[1][1]=a28;
+  a00=cos(a00);
+  a07=(a07*a00);
+  a28=(-a07);
+  if (res[1]!=0) res[1][2]=a28;
+  a28=(-a13);
+  if (res[1]!=0) res[1][3]=a28;
+  a28=(-a07);
+  if (res[1]!=0) res[1][4]=a28;
+  a28=(a24*a02);
+  a29=(a28*a04);
+  if (res[1]!=0) res[1][5]=a29;
+  a29=(-a13);
+  if (res[1]!=0) res[1][6]=a29;
+  a29=(a24*a02);
+  a30=(a29*a04);
+  if (res[1]!=0) res[1][7]=a30;
+  a30=(a00*a02);
+  a31=(a30*a04);
+  if (res[1]!=0) res[1][8]=a31;
+  a13=(-a13);
+  if (res[1]!=0) res[1][9]=a13;
+  a13=(a00*a02);
+  a31=(a13*a04);
+  if (res[1]!=0) res[1][10]=a31;
+  a31=(-a27);
+  if (res[1]!=0) res[1][11]=a31;
+  a31=arg[3]? arg[3][7] : 0;
+  a31=(-a31);
+  if (res[1]!=0) res[1][12]=a31;
+  a31=arg[3]? arg[3][6] : 0;
+  a31=(-a31);
+  if (res[1]!=0) res[1][13]=a31;
+  a31=arg[3]? arg[3][10] : 0;
+  a32=arg[3]? arg[3][1] : 0;
+  a33=casadi_sq(a32);
+  a34=(a31*a33);
+  a35=(-a34);
+  if (res[2]!=0) res[2][0]=a35;
+  a35=(2.*a00);
+  a36=(a35*a02);
+  a37=(a36*a04);
+  if (res[2]!=0) res[2][1]=a37;
+  a27=(2.*a27);
+  a37=(-a27);
+  if (res[2]!=0) res[2][2]=a37;
+  a37=(-a34);
+  if (res[2]!=0) res[2][3]=a37;
+  a27=(-a27);
+  if (res[2]!=0) res[2][4]=a27;
+  a07=(2.*a07);
+  a27=(-a07);
+  if (res[2]!=0) res[2][5]=a27;
+  a27=(-a34);
+  if (res[2]!=0) res[2][6]=a27;
+  a07=(-a07);
+  if (res[2]!=0) res[2][7]=a07;
+  a07=(2.*a24);
+  a27=(a07*a02);
+  a37=(a27*a04);
+  if (res[2]!=0) res[2][8]=a37;
+  a34=(-a34);
+  if (res[2]!=0) res[2][9]=a34;
+  a34=(2.*a24);
+  a37=(a34*a02);
+  a38=(a37*a04);
+  if (res[2]!=0) res[2][10]=a38;
+  a38=(2.*a00);
+  a39=(a38*a02);
+  a40=(a39*a04);
+  if (res[2]!=0) res[2][11]=a40;
+  a40=arg[3]? arg[3][9] : 0;
+  a40=(-a40);
+  if (res[2]!=0) res[2][12]=a40;
+  a40=arg[3]? arg[3][8] : 0;
+  a40=(-a40);
+  if (res[2]!=0) res[2][13]=a40;
+  a01=(2.*a01);
+  a10=(a01*a10);
+  a10=(-a10);
+  if (res[3]!=0) res[3][0]=a10;
+  a10=(a01*a21);
+  a10=(-a10);
+  if (res[3]!=0) res[3][1]=a10;
+  a10=(a01*a11);
+  a10=(-a10);
+  if (res[3]!=0) res[3][2]=a10;
+  a01=(a01*a17);
+  a01=(-a01);
+  if (res[3]!=0) res[3][3]=a01;
+  a32=(2.*a32);
+  a01=(a31*a14);
+  a01=(a32*a01);
+  a01=(-a01);
+  if (res[3]!=0) res[3][4]=a01;
+  a01=(a31*a08);
+  a01=(a32*a01);
+  a01=(-a01);
+  if (res[3]!=0) res[3][5]=a01;
+  a01=(a31*a19);
+  a01=(a32*a01);
+  a01=(-a01);
+  if (res[3]!=0) res[3][6]=a01;
+  a31=(a31*a03);
+  a32=(a32*a31);
+  a32=(-a32);
+  if (res[3]!=0) res[3][7]=a32;
+  a35=(a35*a15);
+  a34=(a34*a05);
+  a35=(a35+a34);
+  a18=(a00*a18);
+  a35=(a35+a18);
+  a20=(a00*a20);
+  a09=(a24*a09);
+  a20=(a20+a09);
+  a09=(a04*a20);
+  a35=(a35+a09);
+  a12=(a24*a12);
+  a35=(a35+a12);
+  if (res[3]!=0) res[3][8]=a35;
+  a38=(a38*a16);
+  a07=(a07*a06);
+  a38=(a38+a07);
+  a25=(a00*a25);
+  a38=(a38+a25);
+  a22=(a24*a22);
+  a38=(a38+a22);
+  a00=(a00*a26);
+  a24=(a24*a23);
+  a00=(a00+a24);
+  a04=(a04*a00);
+  a38=(a38+a04);
+  if (res[3]!=0) res[3][9]=a38;
+  a36=(a36*a14);
+  a37=(a37*a03);
+  a36=(a36+a37);
+  a13=(a13*a17);
+  a36=(a36+a13);
+  a20=(a02*a20);
+  a36=(a36+a20);
+  a29=(a29*a11);
+  a36=(a36+a29);
+  if (res[3]!=0) res[3][10]=a36;
+  a39=(a39*a03);
+  a27=(a27*a19);
+  a39=(a39+a27);
+  a30=(a30*a11);
+  a39=(a39+a30);
+  a28=(a28*a21);
+  a39=(a39+a28);
+  a02=(a02*a00);
+  a39=(a39+a02);
+  if (res[3]!=0) res[3][11]=a39;
+  a39=arg[1]? arg[1][5] : 0;
+  a39=(-a39);
+  if (res[3]!=0) res[3][12]=a39;
+  a39=arg[1]? arg[1][4] : 0;
+  a39=(-a39);
+  if (res[3]!=0) res[3][13]=a39;
+  a39=arg[2]? arg[2][5] : 0;
+  a39=(-a39);
+  if (res[3]!=0) res[3][14]=a39;
+  a39=arg[2]? arg[2][4] : 0;
+  a39=(-a39);
+  if (res[3]!=0) res[3][15]=a39;
+  a14=(a33*a14);
+  a14=(-a14);
+  if (res[3]!=0) res[3][16]=a14;
+  a08=(a33*a08);
+  a08=(-a08);
+  if (res[3]!=0) res[3][17]=a08;
+  a19=(a33*a19);
+  a19=(-a19);
+  if (res[3]!=0) res[3][18]=a19;
+  a33=(a33*a03);
+  a33=(-a33);
+  if (res[3]!=0) res[3][19]=a33;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f38(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_forcing_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_linear_elastomer_linear_kinematics_forcing_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_linear_elastomer_linear_kinematics_forcing_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_linear_elastomer_linear_kinematics_forcing_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_linear_elastomer_linear_kinematics_forcing_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_linear_elastomer_linear_kinematics_forcing_n_out(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_real jac_rotor_fuselage_linear_elastomer_linear_kinematics_forcing_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_linear_elastomer_linear_kinematics_forcing_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "qd";
+    case 3: return "p";
+    case 4: return "out_F";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_linear_elastomer_linear_kinematics_forcing_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "jac_F_tau";
+    case 1: return "jac_F_q";
+    case 2: return "jac_F_qd";
+    case 3: return "jac_F_p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_linear_kinematics_forcing_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s11;
+    case 4: return casadi_s17;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_linear_kinematics_forcing_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s18;
+    case 1: return casadi_s19;
+    case 2: return casadi_s19;
+    case 3: return casadi_s38;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_forcing_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 4;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_forcing_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 4*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rotor_fuselage_linear_elastomer_linear_kinematics_dae:(t,x[12],z[6],p[25],u[0])->(ode[12],alg[6],quad[0],zero[0]) */
+static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29;
+  a00=arg[1]? arg[1][6] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][7] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][8] : 0;
+  if (res[0]!=0) res[0][2]=a02;
+  a03=arg[1]? arg[1][9] : 0;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[1]? arg[1][10] : 0;
+  if (res[0]!=0) res[0][4]=a04;
+  a05=arg[1]? arg[1][11] : 0;
+  if (res[0]!=0) res[0][5]=a05;
+  a06=arg[2]? arg[2][0] : 0;
+  if (res[0]!=0) res[0][6]=a06;
+  a07=arg[2]? arg[2][1] : 0;
+  if (res[0]!=0) res[0][7]=a07;
+  a08=arg[2]? arg[2][2] : 0;
+  if (res[0]!=0) res[0][8]=a08;
+  a09=arg[2]? arg[2][3] : 0;
+  if (res[0]!=0) res[0][9]=a09;
+  a10=arg[2]? arg[2][4] : 0;
+  if (res[0]!=0) res[0][10]=a10;
+  a11=arg[2]? arg[2][5] : 0;
+  if (res[0]!=0) res[0][11]=a11;
+  a12=arg[3]? arg[3][2] : 0;
+  a13=arg[3]? arg[3][3] : 0;
+  a14=(a12*a13);
+  a15=arg[0]? arg[0][0] : 0;
+  a16=sin(a15);
+  a16=(a14*a16);
+  a17=(a16*a10);
+  a17=(a06-a17);
+  a18=cos(a15);
+  a14=(a14*a18);
+  a18=(a14*a11);
+  a17=(a17-a18);
+  a18=arg[3]? arg[3][0] : 0;
+  a18=casadi_sq(a18);
+  a19=arg[1]? arg[1][0] : 0;
+  a20=(a18*a19);
+  a21=arg[3]? arg[3][10] : 0;
+  a22=arg[3]? arg[3][1] : 0;
+  a22=casadi_sq(a22);
+  a21=(a21*a22);
+  a22=(a21*a00);
+  a20=(a20+a22);
+  a17=(a17+a20);
+  if (res[1]!=0) res[1][0]=a17;
+  a17=(a14*a10);
+  a17=(a07-a17);
+  a20=(a16*a11);
+  a17=(a17+a20);
+  a20=arg[1]? arg[1][1] : 0;
+  a22=(a18*a20);
+  a23=(a21*a01);
+  a22=(a22+a23);
+  a17=(a17+a22);
+  if (res[1]!=0) res[1][1]=a17;
+  a17=(a16*a10);
+  a17=(a08+a17);
+  a22=(a14*a11);
+  a17=(a17+a22);
+  a22=arg[1]? arg[1][2] : 0;
+  a23=(a18*a22);
+  a24=(a21*a02);
+  a23=(a23+a24);
+  a17=(a17+a23);
+  if (res[1]!=0) res[1][2]=a17;
+  a17=(a14*a10);
+  a17=(a09+a17);
+  a23=(a16*a11);
+  a17=(a17-a23);
+  a23=arg[1]? arg[1][3] : 0;
+  a18=(a18*a23);
+  a21=(a21*a03);
+  a18=(a18+a21);
+  a17=(a17+a18);
+  if (res[1]!=0) res[1][3]=a17;
+  a17=(a16*a08);
+  a18=(a16*a06);
+  a21=(a14*a07);
+  a18=(a18+a21);
+  a17=(a17-a18);
+  a18=(a14*a09);
+  a17=(a17+a18);
+  a18=arg[3]? arg[3][5] : 0;
+  a18=(a18*a10);
+  a17=(a17+a18);
+  a18=sin(a15);
+  a10=(a18*a12);
+  a10=(a10*a22);
+  a10=(a10*a13);
+  a21=(a12*a13);
+  a24=(a18*a21);
+  a25=(a24*a19);
+  a15=cos(a15);
+  a21=(a21*a15);
+  a26=(a21*a20);
+  a25=(a25+a26);
+  a26=(2.*a24);
+  a27=(a26*a01);
+  a25=(a25+a27);
+  a27=(2.*a21);
+  a28=(a27*a02);
+  a25=(a25+a28);
+  a28=arg[1]? arg[1][4] : 0;
+  a29=arg[3]? arg[3][7] : 0;
+  a28=(a28*a29);
+  a25=(a25+a28);
+  a28=arg[3]? arg[3][9] : 0;
+  a04=(a04*a28);
+  a25=(a25+a04);
+  a10=(a10-a25);
+  a25=(a15*a12);
+  a25=(a25*a23);
+  a25=(a25*a13);
+  a10=(a10+a25);
+  a25=(2.*a18);
+  a25=(a25*a12);
+  a25=(a25*a03);
+  a25=(a25*a13);
+  a10=(a10+a25);
+  a25=(2.*a15);
+  a25=(a25*a12);
+  a25=(a25*a00);
+  a25=(a25*a13);
+  a10=(a10+a25);
+  a17=(a17-a10);
+  if (res[1]!=0) res[1][4]=a17;
+  a07=(a16*a07);
+  a06=(a14*a06);
+  a07=(a07-a06);
+  a14=(a14*a08);
+  a07=(a07+a14);
+  a16=(a16*a09);
+  a07=(a07-a16);
+  a16=arg[3]? arg[3][4] : 0;
+  a16=(a16*a11);
+  a07=(a07+a16);
+  a16=(a18*a12);
+  a16=(a16*a20);
+  a16=(a16*a13);
+  a24=(a24*a23);
+  a21=(a21*a19);
+  a24=(a24+a21);
+  a26=(a26*a00);
+  a24=(a24+a26);
+  a27=(a27*a01);
+  a24=(a24+a27);
+  a27=arg[1]? arg[1][5] : 0;
+  a01=arg[3]? arg[3][6] : 0;
+  a27=(a27*a01);
+  a24=(a24+a27);
+  a27=arg[3]? arg[3][8] : 0;
+  a05=(a05*a27);
+  a24=(a24+a05);
+  a16=(a16-a24);
+  a24=(a15*a12);
+  a24=(a24*a22);
+  a24=(a24*a13);
+  a16=(a16+a24);
+  a18=(2.*a18);
+  a18=(a18*a12);
+  a18=(a18*a02);
+  a18=(a18*a13);
+  a16=(a16+a18);
+  a15=(2.*a15);
+  a15=(a15*a12);
+  a15=(a15*a03);
+  a15=(a15*a13);
+  a16=(a16+a15);
+  a07=(a07-a16);
+  if (res[1]!=0) res[1][5]=a07;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f39(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_dae_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_linear_elastomer_linear_kinematics_dae_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_linear_elastomer_linear_kinematics_dae_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_linear_elastomer_linear_kinematics_dae_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_linear_elastomer_linear_kinematics_dae_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_linear_elastomer_linear_kinematics_dae_n_out(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_real rotor_fuselage_linear_elastomer_linear_kinematics_dae_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_linear_elastomer_linear_kinematics_dae_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "z";
+    case 3: return "p";
+    case 4: return "u";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_linear_elastomer_linear_kinematics_dae_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "ode";
+    case 1: return "alg";
+    case 2: return "quad";
+    case 3: return "zero";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_linear_kinematics_dae_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s21;
+    case 2: return casadi_s1;
+    case 3: return casadi_s11;
+    case 4: return casadi_s22;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_linear_kinematics_dae_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s21;
+    case 1: return casadi_s1;
+    case 2: return casadi_s22;
+    case 3: return casadi_s22;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_dae_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 4;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_dae_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 4*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* jac_rotor_fuselage_linear_elastomer_linear_kinematics_dae:(t,x[12],z[6],p[25],u[0],out_ode[12x1,0nz],out_alg[6x1,0nz],out_quad[0],out_zero[0])->(jac_ode_t[12x1,0nz],jac_ode_x[12x12,6nz],jac_ode_z[12x6,6nz],jac_ode_p[12x25,0nz],jac_ode_u[12x0],jac_alg_t[6],jac_alg_x[6x12,28nz],jac_alg_z[6x6,22nz],jac_alg_p[6x25,30nz],jac_alg_u[6x0],jac_quad_t[0],jac_quad_x[0x12],jac_quad_z[0x6],jac_quad_p[0x25],jac_quad_u[],jac_zero_t[0],jac_zero_x[0x12],jac_zero_z[0x6],jac_zero_p[0x25],jac_zero_u[]) */
+static int casadi_f40(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51;
+  a00=1.;
+  if (res[1]!=0) res[1][0]=a00;
+  if (res[1]!=0) res[1][1]=a00;
+  if (res[1]!=0) res[1][2]=a00;
+  if (res[1]!=0) res[1][3]=a00;
+  if (res[1]!=0) res[1][4]=a00;
+  if (res[1]!=0) res[1][5]=a00;
+  if (res[2]!=0) res[2][0]=a00;
+  if (res[2]!=0) res[2][1]=a00;
+  if (res[2]!=0) res[2][2]=a00;
+  if (res[2]!=0) res[2][3]=a00;
+  if (res[2]!=0) res[2][4]=a00;
+  if (res[2]!=0) res[2][5]=a00;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=sin(a01);
+  a03=arg[3]? arg[3][2] : 0;
+  a04=arg[3]? arg[3][3] : 0;
+  a05=(a03*a04);
+  a06=arg[2]? arg[2][5] : 0;
+  a07=(a05*a06);
+  a07=(a02*a07);
+  a08=cos(a01);
+  a09=arg[2]? arg[2][4] : 0;
+  a10=(a05*a09);
+  a10=(a08*a10);
+  a07=(a07-a10);
+  if (res[5]!=0) res[5][0]=a07;
+  a07=(a05*a09);
+  a07=(a02*a07);
+  a10=(a05*a06);
+  a10=(a08*a10);
+  a07=(a07+a10);
+  if (res[5]!=0) res[5][1]=a07;
+  a07=(a05*a09);
+  a07=(a08*a07);
+  a10=(a05*a06);
+  a10=(a02*a10);
+  a07=(a07-a10);
+  if (res[5]!=0) res[5][2]=a07;
+  a07=(a05*a09);
+  a07=(a02*a07);
+  a10=(a05*a06);
+  a10=(a08*a10);
+  a07=(a07+a10);
+  a07=(-a07);
+  if (res[5]!=0) res[5][3]=a07;
+  a07=cos(a01);
+  a10=arg[1]? arg[1][9] : 0;
+  a11=(a10*a04);
+  a12=(a03*a11);
+  a12=(-a12);
+  a12=(2.*a12);
+  a13=(a03*a04);
+  a14=arg[1]? arg[1][7] : 0;
+  a15=(2.*a14);
+  a16=arg[1]? arg[1][0] : 0;
+  a15=(a15+a16);
+  a17=(a13*a15);
+  a12=(a12+a17);
+  a17=arg[1]? arg[1][2] : 0;
+  a18=(a17*a04);
+  a19=(a03*a18);
+  a12=(a12-a19);
+  a12=(a07*a12);
+  a19=sin(a01);
+  a20=arg[1]? arg[1][6] : 0;
+  a21=(a20*a04);
+  a22=(a03*a21);
+  a22=(-a22);
+  a22=(2.*a22);
+  a23=arg[1]? arg[1][3] : 0;
+  a24=(a23*a04);
+  a25=(a03*a24);
+  a22=(a22-a25);
+  a25=arg[1]? arg[1][8] : 0;
+  a26=(2.*a25);
+  a27=arg[1]? arg[1][1] : 0;
+  a26=(a26+a27);
+  a28=(a13*a26);
+  a22=(a22+a28);
+  a22=(a19*a22);
+  a12=(a12-a22);
+  a22=arg[2]? arg[2][3] : 0;
+  a28=arg[2]? arg[2][1] : 0;
+  a29=(a22-a28);
+  a30=(a05*a29);
+  a30=(a02*a30);
+  a12=(a12-a30);
+  a30=arg[2]? arg[2][2] : 0;
+  a31=arg[2]? arg[2][0] : 0;
+  a32=(a30-a31);
+  a33=(a05*a32);
+  a33=(a08*a33);
+  a12=(a12+a33);
+  if (res[5]!=0) res[5][4]=a12;
+  a12=(a25*a04);
+  a33=(a03*a12);
+  a33=(-a33);
+  a33=(2.*a33);
+  a34=(a27*a04);
+  a35=(a03*a34);
+  a33=(a33-a35);
+  a35=(2.*a20);
+  a35=(a23+a35);
+  a36=(a13*a35);
+  a33=(a33+a36);
+  a07=(a07*a33);
+  a33=(a10*a04);
+  a36=(a03*a33);
+  a36=(-a36);
+  a36=(2.*a36);
+  a37=(a17*a04);
+  a38=(a03*a37);
+  a36=(a36-a38);
+  a38=(2.*a14);
+  a38=(a16+a38);
+  a39=(a13*a38);
+  a36=(a36+a39);
+  a19=(a19*a36);
+  a07=(a07-a19);
+  a30=(a30-a31);
+  a31=(a05*a30);
+  a02=(a02*a31);
+  a07=(a07-a02);
+  a28=(a28-a22);
+  a22=(a05*a28);
+  a08=(a08*a22);
+  a07=(a07+a08);
+  if (res[5]!=0) res[5][5]=a07;
+  a07=arg[3]? arg[3][0] : 0;
+  a08=casadi_sq(a07);
+  if (res[6]!=0) res[6][0]=a08;
+  a22=sin(a01);
+  a02=(a22*a13);
+  if (res[6]!=0) res[6][1]=a02;
+  a31=cos(a01);
+  a13=(a13*a31);
+  if (res[6]!=0) res[6][2]=a13;
+  if (res[6]!=0) res[6][3]=a08;
+  if (res[6]!=0) res[6][4]=a13;
+  a19=(a22*a03);
+  a36=(a19*a04);
+  a36=(-a36);
+  if (res[6]!=0) res[6][5]=a36;
+  if (res[6]!=0) res[6][6]=a08;
+  a36=(a22*a03);
+  a39=(a36*a04);
+  a39=(-a39);
+  if (res[6]!=0) res[6][7]=a39;
+  a39=(a31*a03);
+  a40=(a39*a04);
+  a40=(-a40);
+  if (res[6]!=0) res[6][8]=a40;
+  if (res[6]!=0) res[6][9]=a08;
+  a08=(a31*a03);
+  a40=(a08*a04);
+  a40=(-a40);
+  if (res[6]!=0) res[6][10]=a40;
+  if (res[6]!=0) res[6][11]=a02;
+  a40=arg[3]? arg[3][7] : 0;
+  if (res[6]!=0) res[6][12]=a40;
+  a40=arg[3]? arg[3][6] : 0;
+  if (res[6]!=0) res[6][13]=a40;
+  a40=arg[3]? arg[3][10] : 0;
+  a41=arg[3]? arg[3][1] : 0;
+  a42=casadi_sq(a41);
+  a43=(a40*a42);
+  if (res[6]!=0) res[6][14]=a43;
+  a44=(2.*a31);
+  a45=(a44*a03);
+  a46=(a45*a04);
+  a46=(-a46);
+  if (res[6]!=0) res[6][15]=a46;
+  a02=(2.*a02);
+  if (res[6]!=0) res[6][16]=a02;
+  if (res[6]!=0) res[6][17]=a43;
+  if (res[6]!=0) res[6][18]=a02;
+  a13=(2.*a13);
+  if (res[6]!=0) res[6][19]=a13;
+  if (res[6]!=0) res[6][20]=a43;
+  if (res[6]!=0) res[6][21]=a13;
+  a13=(2.*a22);
+  a02=(a13*a03);
+  a46=(a02*a04);
+  a46=(-a46);
+  if (res[6]!=0) res[6][22]=a46;
+  if (res[6]!=0) res[6][23]=a43;
+  a43=(2.*a22);
+  a46=(a43*a03);
+  a47=(a46*a04);
+  a47=(-a47);
+  if (res[6]!=0) res[6][24]=a47;
+  a47=(2.*a31);
+  a48=(a47*a03);
+  a49=(a48*a04);
+  a49=(-a49);
+  if (res[6]!=0) res[6][25]=a49;
+  a49=arg[3]? arg[3][9] : 0;
+  if (res[6]!=0) res[6][26]=a49;
+  a49=arg[3]? arg[3][8] : 0;
+  if (res[6]!=0) res[6][27]=a49;
+  if (res[7]!=0) res[7][0]=a00;
+  a49=sin(a01);
+  a50=(a05*a49);
+  a51=(-a50);
+  if (res[7]!=0) res[7][1]=a51;
+  a01=cos(a01);
+  a05=(a05*a01);
+  a51=(-a05);
+  if (res[7]!=0) res[7][2]=a51;
+  if (res[7]!=0) res[7][3]=a00;
+  a51=(-a05);
+  if (res[7]!=0) res[7][4]=a51;
+  if (res[7]!=0) res[7][5]=a50;
+  if (res[7]!=0) res[7][6]=a00;
+  if (res[7]!=0) res[7][7]=a50;
+  if (res[7]!=0) res[7][8]=a05;
+  if (res[7]!=0) res[7][9]=a00;
+  if (res[7]!=0) res[7][10]=a05;
+  a00=(-a50);
+  if (res[7]!=0) res[7][11]=a00;
+  a00=(-a50);
+  if (res[7]!=0) res[7][12]=a00;
+  a00=(-a05);
+  if (res[7]!=0) res[7][13]=a00;
+  if (res[7]!=0) res[7][14]=a50;
+  if (res[7]!=0) res[7][15]=a05;
+  a00=arg[3]? arg[3][5] : 0;
+  if (res[7]!=0) res[7][16]=a00;
+  a00=(-a05);
+  if (res[7]!=0) res[7][17]=a00;
+  if (res[7]!=0) res[7][18]=a50;
+  if (res[7]!=0) res[7][19]=a05;
+  a50=(-a50);
+  if (res[7]!=0) res[7][20]=a50;
+  a50=arg[3]? arg[3][4] : 0;
+  if (res[7]!=0) res[7][21]=a50;
+  a07=(2.*a07);
+  a16=(a07*a16);
+  if (res[8]!=0) res[8][0]=a16;
+  a16=(a07*a27);
+  if (res[8]!=0) res[8][1]=a16;
+  a16=(a07*a17);
+  if (res[8]!=0) res[8][2]=a16;
+  a07=(a07*a23);
+  if (res[8]!=0) res[8][3]=a07;
+  a41=(2.*a41);
+  a07=(a40*a20);
+  a07=(a41*a07);
+  if (res[8]!=0) res[8][4]=a07;
+  a07=(a40*a14);
+  a07=(a41*a07);
+  if (res[8]!=0) res[8][5]=a07;
+  a07=(a40*a25);
+  a07=(a41*a07);
+  if (res[8]!=0) res[8][6]=a07;
+  a40=(a40*a10);
+  a41=(a41*a40);
+  if (res[8]!=0) res[8][7]=a41;
+  a41=(a01*a06);
+  a40=(a49*a09);
+  a41=(a41+a40);
+  a40=(a04*a41);
+  a40=(-a40);
+  if (res[8]!=0) res[8][8]=a40;
+  a40=(a49*a06);
+  a07=(a01*a09);
+  a40=(a40-a07);
+  a07=(a04*a40);
+  if (res[8]!=0) res[8][9]=a07;
+  a07=(a01*a06);
+  a16=(a49*a09);
+  a07=(a07+a16);
+  a16=(a04*a07);
+  if (res[8]!=0) res[8][10]=a16;
+  a16=(a01*a09);
+  a50=(a49*a06);
+  a16=(a16-a50);
+  a50=(a04*a16);
+  if (res[8]!=0) res[8][11]=a50;
+  a26=(a31*a26);
+  a15=(a22*a15);
+  a26=(a26+a15);
+  a15=(a04*a26);
+  a44=(a44*a21);
+  a43=(a43*a11);
+  a44=(a44+a43);
+  a24=(a31*a24);
+  a44=(a44+a24);
+  a15=(a15-a44);
+  a18=(a22*a18);
+  a15=(a15-a18);
+  a29=(a01*a29);
+  a32=(a49*a32);
+  a29=(a29+a32);
+  a32=(a04*a29);
+  a15=(a15+a32);
+  if (res[8]!=0) res[8][12]=a15;
+  a38=(a31*a38);
+  a35=(a22*a35);
+  a38=(a38+a35);
+  a35=(a04*a38);
+  a47=(a47*a33);
+  a13=(a13*a12);
+  a47=(a47+a13);
+  a31=(a31*a37);
+  a47=(a47+a31);
+  a22=(a22*a34);
+  a47=(a47+a22);
+  a35=(a35-a47);
+  a01=(a01*a30);
+  a49=(a49*a28);
+  a01=(a01+a49);
+  a04=(a04*a01);
+  a35=(a35+a04);
+  if (res[8]!=0) res[8][13]=a35;
+  a41=(a03*a41);
+  a41=(-a41);
+  if (res[8]!=0) res[8][14]=a41;
+  a40=(a03*a40);
+  if (res[8]!=0) res[8][15]=a40;
+  a07=(a03*a07);
+  if (res[8]!=0) res[8][16]=a07;
+  a16=(a03*a16);
+  if (res[8]!=0) res[8][17]=a16;
+  a26=(a03*a26);
+  a45=(a45*a20);
+  a46=(a46*a10);
+  a45=(a45+a46);
+  a08=(a08*a23);
+  a45=(a45+a08);
+  a26=(a26-a45);
+  a36=(a36*a17);
+  a26=(a26-a36);
+  a29=(a03*a29);
+  a26=(a26+a29);
+  if (res[8]!=0) res[8][18]=a26;
+  a38=(a03*a38);
+  a48=(a48*a10);
+  a02=(a02*a25);
+  a48=(a48+a02);
+  a39=(a39*a17);
+  a48=(a48+a39);
+  a19=(a19*a27);
+  a48=(a48+a19);
+  a38=(a38-a48);
+  a03=(a03*a01);
+  a38=(a38+a03);
+  if (res[8]!=0) res[8][19]=a38;
+  if (res[8]!=0) res[8][20]=a06;
+  if (res[8]!=0) res[8][21]=a09;
+  a09=arg[1]? arg[1][5] : 0;
+  if (res[8]!=0) res[8][22]=a09;
+  a09=arg[1]? arg[1][4] : 0;
+  if (res[8]!=0) res[8][23]=a09;
+  a09=arg[1]? arg[1][11] : 0;
+  if (res[8]!=0) res[8][24]=a09;
+  a09=arg[1]? arg[1][10] : 0;
+  if (res[8]!=0) res[8][25]=a09;
+  a20=(a42*a20);
+  if (res[8]!=0) res[8][26]=a20;
+  a14=(a42*a14);
+  if (res[8]!=0) res[8][27]=a14;
+  a25=(a42*a25);
+  if (res[8]!=0) res[8][28]=a25;
+  a42=(a42*a10);
+  if (res[8]!=0) res[8][29]=a42;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f40(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_dae_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_linear_elastomer_linear_kinematics_dae_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_linear_elastomer_linear_kinematics_dae_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_linear_elastomer_linear_kinematics_dae_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_linear_elastomer_linear_kinematics_dae_n_in(void) { return 9;}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_linear_elastomer_linear_kinematics_dae_n_out(void) { return 20;}
+
+CASADI_SYMBOL_EXPORT casadi_real jac_rotor_fuselage_linear_elastomer_linear_kinematics_dae_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_linear_elastomer_linear_kinematics_dae_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "z";
+    case 3: return "p";
+    case 4: return "u";
+    case 5: return "out_ode";
+    case 6: return "out_alg";
+    case 7: return "out_quad";
+    case 8: return "out_zero";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_linear_elastomer_linear_kinematics_dae_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "jac_ode_t";
+    case 1: return "jac_ode_x";
+    case 2: return "jac_ode_z";
+    case 3: return "jac_ode_p";
+    case 4: return "jac_ode_u";
+    case 5: return "jac_alg_t";
+    case 6: return "jac_alg_x";
+    case 7: return "jac_alg_z";
+    case 8: return "jac_alg_p";
+    case 9: return "jac_alg_u";
+    case 10: return "jac_quad_t";
+    case 11: return "jac_quad_x";
+    case 12: return "jac_quad_z";
+    case 13: return "jac_quad_p";
+    case 14: return "jac_quad_u";
+    case 15: return "jac_zero_t";
+    case 16: return "jac_zero_x";
+    case 17: return "jac_zero_z";
+    case 18: return "jac_zero_p";
+    case 19: return "jac_zero_u";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_linear_kinematics_dae_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s21;
+    case 2: return casadi_s1;
+    case 3: return casadi_s11;
+    case 4: return casadi_s22;
+    case 5: return casadi_s23;
+    case 6: return casadi_s17;
+    case 7: return casadi_s22;
+    case 8: return casadi_s22;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_linear_kinematics_dae_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s23;
+    case 1: return casadi_s24;
+    case 2: return casadi_s25;
+    case 3: return casadi_s26;
+    case 4: return casadi_s27;
+    case 5: return casadi_s1;
+    case 6: return casadi_s28;
+    case 7: return casadi_s29;
+    case 8: return casadi_s39;
+    case 9: return casadi_s31;
+    case 10: return casadi_s22;
+    case 11: return casadi_s32;
+    case 12: return casadi_s33;
+    case 13: return casadi_s34;
+    case 14: return casadi_s35;
+    case 15: return casadi_s22;
+    case 16: return casadi_s32;
+    case 17: return casadi_s33;
+    case 18: return casadi_s34;
+    case 19: return casadi_s35;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_dae_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 9;
+  if (sz_res) *sz_res = 20;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_dae_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 9*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 20*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rotor_fuselage_linear_elastomer_linear_kinematics_energy:(tau,q[6],qd[6],p[25])->(h) */
+static int casadi_f41(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12;
+  a00=-6.6666666666666663e-01;
+  a01=5.0000000000000000e-01;
+  a02=arg[2]? arg[2][0] : 0;
+  a03=casadi_sq(a02);
+  a03=(a01*a03);
+  a00=(a00+a03);
+  a03=arg[2]? arg[2][1] : 0;
+  a04=casadi_sq(a03);
+  a04=(a01*a04);
+  a00=(a00+a04);
+  a04=arg[2]? arg[2][2] : 0;
+  a05=casadi_sq(a04);
+  a05=(a01*a05);
+  a00=(a00+a05);
+  a05=arg[2]? arg[2][3] : 0;
+  a06=casadi_sq(a05);
+  a06=(a01*a06);
+  a00=(a00+a06);
+  a06=arg[3]? arg[3][2] : 0;
+  a07=arg[3]? arg[3][3] : 0;
+  a06=(a06*a07);
+  a07=arg[0]? arg[0][0] : 0;
+  a08=sin(a07);
+  a08=(a06*a08);
+  a09=arg[2]? arg[2][5] : 0;
+  a10=(a08*a09);
+  a11=(a10*a03);
+  a00=(a00+a11);
+  a11=arg[2]? arg[2][4] : 0;
+  a08=(a08*a11);
+  a12=(a08*a04);
+  a00=(a00+a12);
+  a07=cos(a07);
+  a06=(a06*a07);
+  a07=(a06*a09);
+  a04=(a07*a04);
+  a00=(a00+a04);
+  a06=(a06*a11);
+  a04=(a06*a05);
+  a00=(a00+a04);
+  a04=arg[3]? arg[3][0] : 0;
+  a04=casadi_sq(a04);
+  a04=(a01*a04);
+  a12=arg[1]? arg[1][0] : 0;
+  a12=casadi_sq(a12);
+  a12=(a04*a12);
+  a00=(a00+a12);
+  a12=arg[1]? arg[1][1] : 0;
+  a12=casadi_sq(a12);
+  a12=(a04*a12);
+  a00=(a00+a12);
+  a12=arg[1]? arg[1][2] : 0;
+  a12=casadi_sq(a12);
+  a12=(a04*a12);
+  a00=(a00+a12);
+  a12=arg[1]? arg[1][3] : 0;
+  a12=casadi_sq(a12);
+  a04=(a04*a12);
+  a00=(a00+a04);
+  a04=arg[3]? arg[3][4] : 0;
+  a04=(a01*a04);
+  a09=casadi_sq(a09);
+  a04=(a04*a09);
+  a00=(a00+a04);
+  a04=arg[3]? arg[3][5] : 0;
+  a04=(a01*a04);
+  a11=casadi_sq(a11);
+  a04=(a04*a11);
+  a00=(a00+a04);
+  a04=arg[3]? arg[3][6] : 0;
+  a04=(a01*a04);
+  a11=arg[1]? arg[1][5] : 0;
+  a11=casadi_sq(a11);
+  a04=(a04*a11);
+  a00=(a00+a04);
+  a04=arg[3]? arg[3][7] : 0;
+  a01=(a01*a04);
+  a04=arg[1]? arg[1][4] : 0;
+  a04=casadi_sq(a04);
+  a01=(a01*a04);
+  a00=(a00+a01);
+  a10=(a10*a05);
+  a00=(a00-a10);
+  a08=(a08*a02);
+  a00=(a00-a08);
+  a07=(a07*a02);
+  a00=(a00-a07);
+  a06=(a06*a03);
+  a00=(a00-a06);
+  if (res[0]!=0) res[0][0]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f41(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_energy_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_linear_elastomer_linear_kinematics_energy_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_linear_elastomer_linear_kinematics_energy_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_linear_elastomer_linear_kinematics_energy_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_linear_elastomer_linear_kinematics_energy_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_linear_elastomer_linear_kinematics_energy_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rotor_fuselage_linear_elastomer_linear_kinematics_energy_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_linear_elastomer_linear_kinematics_energy_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "qd";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_linear_elastomer_linear_kinematics_energy_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "h";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_linear_kinematics_energy_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s11;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_linear_kinematics_energy_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_energy_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_energy_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass:(tau,q[6],p[25])->(M[6x6]) */
+static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16;
+  a00=1.;
+  a01=arg[2]? arg[2][18] : 0;
+  a02=arg[1]? arg[1][0] : 0;
+  a03=casadi_sq(a02);
+  a03=(a01*a03);
+  a03=(a00+a03);
+  if (res[0]!=0) res[0][0]=a03;
+  a03=0.;
+  if (res[0]!=0) res[0][1]=a03;
+  if (res[0]!=0) res[0][2]=a03;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[2]? arg[2][3] : 0;
+  a05=arg[0]? arg[0][0] : 0;
+  a06=sin(a05);
+  a07=arg[2]? arg[2][2] : 0;
+  a08=(a06*a07);
+  a05=cos(a05);
+  a09=arg[2]? arg[2][23] : 0;
+  a02=(a09*a02);
+  a10=(a05*a02);
+  a10=(a08+a10);
+  a10=(a04*a10);
+  a10=(-a10);
+  if (res[0]!=0) res[0][4]=a10;
+  a02=(a06*a02);
+  a07=(a05*a07);
+  a02=(a02-a07);
+  a02=(a04*a02);
+  if (res[0]!=0) res[0][5]=a02;
+  if (res[0]!=0) res[0][6]=a03;
+  a11=arg[1]? arg[1][1] : 0;
+  a12=casadi_sq(a11);
+  a12=(a01*a12);
+  a12=(a00+a12);
+  if (res[0]!=0) res[0][7]=a12;
+  if (res[0]!=0) res[0][8]=a03;
+  if (res[0]!=0) res[0][9]=a03;
+  a11=(a09*a11);
+  a12=(a06*a11);
+  a12=(a12-a07);
+  a12=(a04*a12);
+  if (res[0]!=0) res[0][10]=a12;
+  a11=(a05*a11);
+  a11=(a08+a11);
+  a11=(a04*a11);
+  if (res[0]!=0) res[0][11]=a11;
+  if (res[0]!=0) res[0][12]=a03;
+  if (res[0]!=0) res[0][13]=a03;
+  a13=arg[1]? arg[1][2] : 0;
+  a14=casadi_sq(a13);
+  a14=(a01*a14);
+  a14=(a00+a14);
+  if (res[0]!=0) res[0][14]=a14;
+  if (res[0]!=0) res[0][15]=a03;
+  a13=(a09*a13);
+  a14=(a13*a05);
+  a14=(a08+a14);
+  a14=(a04*a14);
+  if (res[0]!=0) res[0][16]=a14;
+  a13=(a06*a13);
+  a13=(a07-a13);
+  a13=(a04*a13);
+  if (res[0]!=0) res[0][17]=a13;
+  if (res[0]!=0) res[0][18]=a03;
+  if (res[0]!=0) res[0][19]=a03;
+  if (res[0]!=0) res[0][20]=a03;
+  a15=arg[1]? arg[1][3] : 0;
+  a16=casadi_sq(a15);
+  a01=(a01*a16);
+  a00=(a00+a01);
+  if (res[0]!=0) res[0][21]=a00;
+  a09=(a09*a15);
+  a06=(a06*a09);
+  a07=(a07-a06);
+  a07=(a04*a07);
+  if (res[0]!=0) res[0][22]=a07;
+  a09=(a09*a05);
+  a08=(a08+a09);
+  a04=(a04*a08);
+  a04=(-a04);
+  if (res[0]!=0) res[0][23]=a04;
+  if (res[0]!=0) res[0][24]=a10;
+  if (res[0]!=0) res[0][25]=a12;
+  if (res[0]!=0) res[0][26]=a14;
+  if (res[0]!=0) res[0][27]=a07;
+  a07=arg[2]? arg[2][5] : 0;
+  if (res[0]!=0) res[0][28]=a07;
+  if (res[0]!=0) res[0][29]=a03;
+  if (res[0]!=0) res[0][30]=a02;
+  if (res[0]!=0) res[0][31]=a11;
+  if (res[0]!=0) res[0][32]=a13;
+  if (res[0]!=0) res[0][33]=a04;
+  if (res[0]!=0) res[0][34]=a03;
+  a03=arg[2]? arg[2][4] : 0;
+  if (res[0]!=0) res[0][35]=a03;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f42(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s11;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s12;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass:(tau,q[6],p[25],out_M[6x6,0nz])->(jac_M_tau[36x1,16nz],jac_M_q[36x6,20nz],jac_M_p[36x25,54nz]) */
+static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21;
+  a00=arg[2]? arg[2][3] : 0;
+  a01=arg[2]? arg[2][2] : 0;
+  a02=arg[0]? arg[0][0] : 0;
+  a03=cos(a02);
+  a04=(a01*a03);
+  a05=arg[2]? arg[2][23] : 0;
+  a06=arg[1]? arg[1][0] : 0;
+  a07=(a05*a06);
+  a08=sin(a02);
+  a09=(a07*a08);
+  a09=(a04-a09);
+  a09=(a00*a09);
+  a09=(-a09);
+  if (res[0]!=0) res[0][0]=a09;
+  a10=(a07*a03);
+  a11=(a01*a08);
+  a10=(a10+a11);
+  a10=(a00*a10);
+  if (res[0]!=0) res[0][1]=a10;
+  a12=arg[1]? arg[1][1] : 0;
+  a13=(a05*a12);
+  a14=(a13*a03);
+  a14=(a14+a11);
+  a14=(a00*a14);
+  if (res[0]!=0) res[0][2]=a14;
+  a15=(a13*a08);
+  a15=(a04-a15);
+  a15=(a00*a15);
+  if (res[0]!=0) res[0][3]=a15;
+  a16=arg[1]? arg[1][2] : 0;
+  a17=(a05*a16);
+  a18=(a17*a08);
+  a18=(a04-a18);
+  a18=(a00*a18);
+  if (res[0]!=0) res[0][4]=a18;
+  a19=(a17*a03);
+  a19=(a11+a19);
+  a19=(a00*a19);
+  a19=(-a19);
+  if (res[0]!=0) res[0][5]=a19;
+  a20=arg[1]? arg[1][3] : 0;
+  a21=(a05*a20);
+  a03=(a21*a03);
+  a11=(a11+a03);
+  a11=(a00*a11);
+  a11=(-a11);
+  if (res[0]!=0) res[0][6]=a11;
+  a08=(a21*a08);
+  a04=(a04-a08);
+  a04=(a00*a04);
+  a04=(-a04);
+  if (res[0]!=0) res[0][7]=a04;
+  if (res[0]!=0) res[0][8]=a09;
+  if (res[0]!=0) res[0][9]=a14;
+  if (res[0]!=0) res[0][10]=a18;
+  if (res[0]!=0) res[0][11]=a11;
+  if (res[0]!=0) res[0][12]=a10;
+  if (res[0]!=0) res[0][13]=a15;
+  if (res[0]!=0) res[0][14]=a19;
+  if (res[0]!=0) res[0][15]=a04;
+  a04=arg[2]? arg[2][18] : 0;
+  a19=(2.*a06);
+  a19=(a04*a19);
+  if (res[1]!=0) res[1][0]=a19;
+  a19=cos(a02);
+  a15=(a19*a05);
+  a15=(a00*a15);
+  a15=(-a15);
+  if (res[1]!=0) res[1][1]=a15;
+  a02=sin(a02);
+  a10=(a02*a05);
+  a10=(a00*a10);
+  if (res[1]!=0) res[1][2]=a10;
+  if (res[1]!=0) res[1][3]=a15;
+  if (res[1]!=0) res[1][4]=a10;
+  a10=(2.*a12);
+  a10=(a04*a10);
+  if (res[1]!=0) res[1][5]=a10;
+  a10=(a02*a05);
+  a10=(a00*a10);
+  if (res[1]!=0) res[1][6]=a10;
+  a15=(a19*a05);
+  a15=(a00*a15);
+  if (res[1]!=0) res[1][7]=a15;
+  if (res[1]!=0) res[1][8]=a10;
+  if (res[1]!=0) res[1][9]=a15;
+  a15=(2.*a16);
+  a15=(a04*a15);
+  if (res[1]!=0) res[1][10]=a15;
+  a15=(a19*a05);
+  a15=(a00*a15);
+  if (res[1]!=0) res[1][11]=a15;
+  a10=(a02*a05);
+  a10=(a00*a10);
+  a10=(-a10);
+  if (res[1]!=0) res[1][12]=a10;
+  if (res[1]!=0) res[1][13]=a15;
+  if (res[1]!=0) res[1][14]=a10;
+  a10=(2.*a20);
+  a04=(a04*a10);
+  if (res[1]!=0) res[1][15]=a04;
+  a04=(a02*a05);
+  a04=(a00*a04);
+  a04=(-a04);
+  if (res[1]!=0) res[1][16]=a04;
+  a05=(a19*a05);
+  a05=(a00*a05);
+  a05=(-a05);
+  if (res[1]!=0) res[1][17]=a05;
+  if (res[1]!=0) res[1][18]=a04;
+  if (res[1]!=0) res[1][19]=a05;
+  a05=(a00*a02);
+  a05=(-a05);
+  if (res[2]!=0) res[2][0]=a05;
+  a04=(a00*a19);
+  a04=(-a04);
+  if (res[2]!=0) res[2][1]=a04;
+  a10=(a00*a19);
+  a10=(-a10);
+  if (res[2]!=0) res[2][2]=a10;
+  a15=(a00*a02);
+  if (res[2]!=0) res[2][3]=a15;
+  a11=(a00*a02);
+  if (res[2]!=0) res[2][4]=a11;
+  a18=(a00*a19);
+  if (res[2]!=0) res[2][5]=a18;
+  a14=(a00*a19);
+  if (res[2]!=0) res[2][6]=a14;
+  a09=(a00*a02);
+  a09=(-a09);
+  if (res[2]!=0) res[2][7]=a09;
+  if (res[2]!=0) res[2][8]=a05;
+  if (res[2]!=0) res[2][9]=a10;
+  if (res[2]!=0) res[2][10]=a11;
+  if (res[2]!=0) res[2][11]=a14;
+  if (res[2]!=0) res[2][12]=a04;
+  if (res[2]!=0) res[2][13]=a15;
+  if (res[2]!=0) res[2][14]=a18;
+  if (res[2]!=0) res[2][15]=a09;
+  a09=(a02*a01);
+  a18=(a19*a07);
+  a18=(a09+a18);
+  a18=(-a18);
+  if (res[2]!=0) res[2][16]=a18;
+  a07=(a02*a07);
+  a01=(a19*a01);
+  a07=(a07-a01);
+  if (res[2]!=0) res[2][17]=a07;
+  a15=(a02*a13);
+  a15=(a15-a01);
+  if (res[2]!=0) res[2][18]=a15;
+  a13=(a19*a13);
+  a13=(a09+a13);
+  if (res[2]!=0) res[2][19]=a13;
+  a04=(a17*a19);
+  a04=(a09+a04);
+  if (res[2]!=0) res[2][20]=a04;
+  a17=(a02*a17);
+  a17=(a01-a17);
+  if (res[2]!=0) res[2][21]=a17;
+  a14=(a02*a21);
+  a01=(a01-a14);
+  if (res[2]!=0) res[2][22]=a01;
+  a21=(a21*a19);
+  a09=(a09+a21);
+  a09=(-a09);
+  if (res[2]!=0) res[2][23]=a09;
+  if (res[2]!=0) res[2][24]=a18;
+  if (res[2]!=0) res[2][25]=a15;
+  if (res[2]!=0) res[2][26]=a04;
+  if (res[2]!=0) res[2][27]=a01;
+  if (res[2]!=0) res[2][28]=a07;
+  if (res[2]!=0) res[2][29]=a13;
+  if (res[2]!=0) res[2][30]=a17;
+  if (res[2]!=0) res[2][31]=a09;
+  a09=1.;
+  if (res[2]!=0) res[2][32]=a09;
+  if (res[2]!=0) res[2][33]=a09;
+  a09=casadi_sq(a06);
+  if (res[2]!=0) res[2][34]=a09;
+  a09=casadi_sq(a12);
+  if (res[2]!=0) res[2][35]=a09;
+  a09=casadi_sq(a16);
+  if (res[2]!=0) res[2][36]=a09;
+  a09=casadi_sq(a20);
+  if (res[2]!=0) res[2][37]=a09;
+  a09=(a19*a06);
+  a09=(a00*a09);
+  a09=(-a09);
+  if (res[2]!=0) res[2][38]=a09;
+  a06=(a02*a06);
+  a06=(a00*a06);
+  if (res[2]!=0) res[2][39]=a06;
+  a17=(a02*a12);
+  a17=(a00*a17);
+  if (res[2]!=0) res[2][40]=a17;
+  a12=(a19*a12);
+  a12=(a00*a12);
+  if (res[2]!=0) res[2][41]=a12;
+  a13=(a19*a16);
+  a13=(a00*a13);
+  if (res[2]!=0) res[2][42]=a13;
+  a16=(a02*a16);
+  a16=(a00*a16);
+  a16=(-a16);
+  if (res[2]!=0) res[2][43]=a16;
+  a02=(a02*a20);
+  a02=(a00*a02);
+  a02=(-a02);
+  if (res[2]!=0) res[2][44]=a02;
+  a19=(a19*a20);
+  a00=(a00*a19);
+  a00=(-a00);
+  if (res[2]!=0) res[2][45]=a00;
+  if (res[2]!=0) res[2][46]=a09;
+  if (res[2]!=0) res[2][47]=a17;
+  if (res[2]!=0) res[2][48]=a13;
+  if (res[2]!=0) res[2][49]=a02;
+  if (res[2]!=0) res[2][50]=a06;
+  if (res[2]!=0) res[2][51]=a12;
+  if (res[2]!=0) res[2][52]=a16;
+  if (res[2]!=0) res[2][53]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f43(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_n_out(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_real jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "p";
+    case 3: return "out_M";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "jac_M_tau";
+    case 1: return "jac_M_q";
+    case 2: return "jac_M_p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s11;
+    case 3: return casadi_s13;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s14;
+    case 1: return casadi_s15;
+    case 2: return casadi_s16;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 3;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 3*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing:(tau,q[6],qd[6],p[25])->(F[6]) */
+static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34;
+  a00=5.0000000000000000e-01;
+  a01=arg[1]? arg[1][0] : 0;
+  a02=casadi_sq(a01);
+  a02=(a01*a02);
+  a03=(a00*a02);
+  a04=arg[3]? arg[3][18] : 0;
+  a03=(a03*a04);
+  a05=arg[3]? arg[3][0] : 0;
+  a05=casadi_sq(a05);
+  a06=(a05*a01);
+  a03=(a03-a06);
+  a06=arg[3]? arg[3][15] : 0;
+  a07=arg[3]? arg[3][1] : 0;
+  a08=casadi_sq(a07);
+  a06=(a06*a08);
+  a08=arg[2]? arg[2][0] : 0;
+  a09=(a06*a08);
+  a03=(a03-a09);
+  a09=arg[3]? arg[3][12] : 0;
+  a10=casadi_sq(a07);
+  a10=(a07*a10);
+  a10=casadi_sq(a10);
+  a09=(a09*a10);
+  a10=casadi_sq(a01);
+  a10=casadi_sq(a10);
+  a10=(a01*a10);
+  a10=(a09*a10);
+  a03=(a03-a10);
+  a10=arg[3]? arg[3][14] : 0;
+  a10=(a07*a10);
+  a11=arg[3]? arg[3][16] : 0;
+  a11=(a07/a11);
+  a12=(a11*a08);
+  a12=tanh(a12);
+  a12=(a10*a12);
+  a03=(a03-a12);
+  a12=casadi_sq(a07);
+  a12=casadi_sq(a12);
+  a02=(a02*a12);
+  a13=arg[3]? arg[3][11] : 0;
+  a02=(a02*a13);
+  a03=(a03+a02);
+  a07=casadi_sq(a07);
+  a07=casadi_sq(a07);
+  a07=casadi_sq(a07);
+  a02=arg[3]? arg[3][13] : 0;
+  a14=(a07*a02);
+  a15=casadi_sq(a01);
+  a15=(a01*a15);
+  a15=casadi_sq(a15);
+  a15=(a01*a15);
+  a14=(a14*a15);
+  a03=(a03+a14);
+  a14=casadi_sq(a08);
+  a15=(a14*a04);
+  a15=(a15*a01);
+  a03=(a03-a15);
+  if (res[0]!=0) res[0][0]=a03;
+  a03=arg[1]? arg[1][1] : 0;
+  a15=casadi_sq(a03);
+  a15=(a03*a15);
+  a16=(a00*a15);
+  a16=(a16*a04);
+  a17=(a05*a03);
+  a16=(a16-a17);
+  a17=arg[2]? arg[2][1] : 0;
+  a18=(a06*a17);
+  a16=(a16-a18);
+  a18=casadi_sq(a03);
+  a18=casadi_sq(a18);
+  a18=(a03*a18);
+  a18=(a09*a18);
+  a16=(a16-a18);
+  a18=(a11*a17);
+  a18=tanh(a18);
+  a18=(a10*a18);
+  a16=(a16-a18);
+  a15=(a12*a15);
+  a15=(a15*a13);
+  a16=(a16+a15);
+  a15=(a07*a02);
+  a18=casadi_sq(a03);
+  a18=(a03*a18);
+  a18=casadi_sq(a18);
+  a18=(a03*a18);
+  a15=(a15*a18);
+  a16=(a16+a15);
+  a15=casadi_sq(a17);
+  a18=(a15*a04);
+  a18=(a18*a03);
+  a16=(a16-a18);
+  if (res[0]!=0) res[0][1]=a16;
+  a16=arg[1]? arg[1][2] : 0;
+  a18=casadi_sq(a16);
+  a18=(a16*a18);
+  a19=(a00*a18);
+  a19=(a19*a04);
+  a20=(a05*a16);
+  a19=(a19-a20);
+  a20=arg[2]? arg[2][2] : 0;
+  a21=(a06*a20);
+  a19=(a19-a21);
+  a21=casadi_sq(a16);
+  a21=casadi_sq(a21);
+  a21=(a16*a21);
+  a21=(a09*a21);
+  a19=(a19-a21);
+  a21=(a11*a20);
+  a21=tanh(a21);
+  a21=(a10*a21);
+  a19=(a19-a21);
+  a18=(a18*a12);
+  a18=(a18*a13);
+  a19=(a19+a18);
+  a18=(a07*a02);
+  a21=casadi_sq(a16);
+  a21=(a16*a21);
+  a21=casadi_sq(a21);
+  a21=(a16*a21);
+  a18=(a18*a21);
+  a19=(a19+a18);
+  a18=casadi_sq(a20);
+  a21=(a18*a04);
+  a21=(a21*a16);
+  a19=(a19-a21);
+  if (res[0]!=0) res[0][2]=a19;
+  a19=arg[1]? arg[1][3] : 0;
+  a21=casadi_sq(a19);
+  a21=(a19*a21);
+  a22=(a00*a21);
+  a22=(a22*a04);
+  a05=(a05*a19);
+  a22=(a22-a05);
+  a05=arg[2]? arg[2][3] : 0;
+  a06=(a06*a05);
+  a22=(a22-a06);
+  a06=casadi_sq(a19);
+  a06=casadi_sq(a06);
+  a06=(a19*a06);
+  a09=(a09*a06);
+  a22=(a22-a09);
+  a11=(a11*a05);
+  a11=tanh(a11);
+  a10=(a10*a11);
+  a22=(a22-a10);
+  a21=(a21*a12);
+  a21=(a21*a13);
+  a22=(a22+a21);
+  a07=(a07*a02);
+  a02=casadi_sq(a19);
+  a02=(a19*a02);
+  a02=casadi_sq(a02);
+  a02=(a19*a02);
+  a07=(a07*a02);
+  a22=(a22+a07);
+  a07=casadi_sq(a05);
+  a04=(a07*a04);
+  a04=(a04*a19);
+  a22=(a22-a04);
+  if (res[0]!=0) res[0][3]=a22;
+  a22=arg[0]? arg[0][0] : 0;
+  a04=sin(a22);
+  a02=(a07*a04);
+  a21=arg[3]? arg[3][23] : 0;
+  a02=(a02*a21);
+  a13=arg[3]? arg[3][3] : 0;
+  a02=(a02*a13);
+  a12=(a21*a13);
+  a10=(a04*a12);
+  a11=(a15*a10);
+  a22=cos(a22);
+  a12=(a22*a12);
+  a09=(a18*a12);
+  a11=(a11+a09);
+  a09=arg[3]? arg[3][2] : 0;
+  a06=(a09*a13);
+  a23=(a04*a06);
+  a24=(a23*a01);
+  a11=(a11+a24);
+  a06=(a06*a22);
+  a24=(a06*a03);
+  a11=(a11+a24);
+  a24=(2.*a23);
+  a25=(a24*a17);
+  a11=(a11+a25);
+  a25=(2.*a06);
+  a26=(a25*a20);
+  a11=(a11+a26);
+  a26=(2.*a10);
+  a27=(a01*a08);
+  a28=(a26*a27);
+  a11=(a11+a28);
+  a28=casadi_sq(a01);
+  a29=(a00*a12);
+  a30=(a28*a29);
+  a11=(a11+a30);
+  a30=casadi_sq(a19);
+  a31=(a00*a10);
+  a32=(a30*a31);
+  a11=(a11+a32);
+  a32=arg[1]? arg[1][4] : 0;
+  a33=arg[3]? arg[3][7] : 0;
+  a32=(a32*a33);
+  a11=(a11+a32);
+  a32=arg[2]? arg[2][4] : 0;
+  a33=arg[3]? arg[3][9] : 0;
+  a32=(a32*a33);
+  a11=(a11+a32);
+  a32=(2.*a12);
+  a33=(a32*a03);
+  a33=(a33*a17);
+  a11=(a11+a33);
+  a02=(a02-a11);
+  a11=(a04*a09);
+  a11=(a11*a16);
+  a11=(a11*a13);
+  a02=(a02+a11);
+  a11=(a22*a14);
+  a11=(a11*a21);
+  a11=(a11*a13);
+  a02=(a02+a11);
+  a11=(a22*a09);
+  a11=(a11*a19);
+  a11=(a11*a13);
+  a02=(a02+a11);
+  a11=(a00*a04);
+  a33=casadi_sq(a03);
+  a11=(a11*a33);
+  a11=(a11*a21);
+  a11=(a11*a13);
+  a02=(a02+a11);
+  a11=(a00*a22);
+  a34=casadi_sq(a16);
+  a11=(a11*a34);
+  a11=(a11*a21);
+  a11=(a11*a13);
+  a02=(a02+a11);
+  a11=(2.*a04);
+  a11=(a11*a09);
+  a11=(a11*a05);
+  a11=(a11*a13);
+  a02=(a02+a11);
+  a11=(2.*a22);
+  a11=(a11*a09);
+  a11=(a11*a08);
+  a11=(a11*a13);
+  a02=(a02+a11);
+  a11=(2.*a04);
+  a11=(a11*a21);
+  a11=(a11*a16);
+  a11=(a11*a20);
+  a11=(a11*a13);
+  a02=(a02+a11);
+  a11=(2.*a22);
+  a11=(a11*a21);
+  a11=(a11*a19);
+  a11=(a11*a05);
+  a11=(a11*a13);
+  a02=(a02+a11);
+  if (res[0]!=0) res[0][4]=a02;
+  a18=(a18*a04);
+  a18=(a18*a21);
+  a18=(a18*a13);
+  a15=(a15*a12);
+  a23=(a23*a19);
+  a15=(a15+a23);
+  a06=(a06*a01);
+  a15=(a15+a06);
+  a14=(a14*a10);
+  a15=(a15+a14);
+  a24=(a24*a08);
+  a15=(a15+a24);
+  a25=(a25*a17);
+  a15=(a15+a25);
+  a27=(a27*a32);
+  a15=(a15+a27);
+  a29=(a29*a30);
+  a15=(a15+a29);
+  a34=(a34*a31);
+  a15=(a15+a34);
+  a34=arg[1]? arg[1][5] : 0;
+  a31=arg[3]? arg[3][6] : 0;
+  a34=(a34*a31);
+  a15=(a15+a34);
+  a34=arg[2]? arg[2][5] : 0;
+  a31=arg[3]? arg[3][8] : 0;
+  a34=(a34*a31);
+  a15=(a15+a34);
+  a26=(a26*a19);
+  a26=(a26*a05);
+  a15=(a15+a26);
+  a18=(a18-a15);
+  a07=(a07*a22);
+  a07=(a07*a21);
+  a07=(a07*a13);
+  a18=(a18+a07);
+  a07=(a04*a09);
+  a07=(a07*a03);
+  a07=(a07*a13);
+  a18=(a18+a07);
+  a07=(a22*a09);
+  a07=(a07*a16);
+  a07=(a07*a13);
+  a18=(a18+a07);
+  a07=(a00*a04);
+  a07=(a07*a28);
+  a07=(a07*a21);
+  a07=(a07*a13);
+  a18=(a18+a07);
+  a00=(a00*a22);
+  a00=(a00*a33);
+  a00=(a00*a21);
+  a00=(a00*a13);
+  a18=(a18+a00);
+  a00=(2.*a04);
+  a00=(a00*a09);
+  a00=(a00*a20);
+  a00=(a00*a13);
+  a18=(a18+a00);
+  a00=(2.*a22);
+  a00=(a00*a09);
+  a00=(a00*a05);
+  a00=(a00*a13);
+  a18=(a18+a00);
+  a04=(2.*a04);
+  a04=(a04*a21);
+  a04=(a04*a03);
+  a04=(a04*a17);
+  a04=(a04*a13);
+  a18=(a18+a04);
+  a22=(2.*a22);
+  a22=(a22*a21);
+  a22=(a22*a16);
+  a22=(a22*a20);
+  a22=(a22*a13);
+  a18=(a18+a22);
+  if (res[0]!=0) res[0][5]=a18;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f44(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "qd";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "F";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s11;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s1;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing:(tau,q[6],qd[6],p[25],out_F[6x1,0nz])->(jac_F_tau[6x1,2nz],jac_F_q[6x6,14nz],jac_F_qd[6x6,14nz],jac_F_p[6x25,46nz]) */
+static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
+  casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
+  casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
+  casadi_real a036, a037, a038, a039, a040, a041, a042, a043, a044, a045, a046, a047;
+  casadi_real a048, a049, a050, a051, a052, a053, a054, a055, a056, a057, a058, a059;
+  casadi_real a060, a061, a062, a063, a064, a065, a066, a067, a068, a069, a070, a071;
+  casadi_real a072, a073, a074, a075, a076, a077, a078, a079, a080, a081, a082, a083;
+  casadi_real a084, a085, a086, a087, a088, a089, a090, a091, a092, a093, a094, a095;
+  casadi_real a096, a097, a098, a099, a100, a101, a102, a103, a104, a105, a106, a107;
+  casadi_real a108;
+  a000=arg[0]? arg[0][0] : 0;
+  a001=cos(a000);
+  a002=arg[3]? arg[3][23] : 0;
+  a003=arg[1]? arg[1][2] : 0;
+  a004=arg[2]? arg[2][2] : 0;
+  a005=arg[3]? arg[3][3] : 0;
+  a006=(a004*a005);
+  a007=(a003*a006);
+  a008=(a002*a007);
+  a008=(2.*a008);
+  a009=arg[3]? arg[3][2] : 0;
+  a010=arg[2]? arg[2][3] : 0;
+  a011=(a010*a005);
+  a012=(a009*a011);
+  a012=(2.*a012);
+  a008=(a008+a012);
+  a012=5.0000000000000000e-01;
+  a013=arg[1]? arg[1][1] : 0;
+  a014=casadi_sq(a013);
+  a015=(a002*a005);
+  a016=(a014*a015);
+  a016=(a012*a016);
+  a008=(a008+a016);
+  a016=(a003*a005);
+  a017=(a009*a016);
+  a008=(a008+a017);
+  a017=(a009*a005);
+  a018=arg[2]? arg[2][1] : 0;
+  a019=(-a018);
+  a019=(2.*a019);
+  a020=arg[1]? arg[1][0] : 0;
+  a019=(a019-a020);
+  a021=(a017*a019);
+  a008=(a008+a021);
+  a021=(a002*a005);
+  a022=arg[2]? arg[2][0] : 0;
+  a023=(a020*a022);
+  a024=(-a023);
+  a024=(2.*a024);
+  a025=arg[1]? arg[1][3] : 0;
+  a026=casadi_sq(a025);
+  a027=(a012*a026);
+  a024=(a024-a027);
+  a027=casadi_sq(a018);
+  a024=(a024-a027);
+  a028=(a021*a024);
+  a008=(a008+a028);
+  a028=casadi_sq(a010);
+  a029=(a002*a005);
+  a030=(a028*a029);
+  a008=(a008+a030);
+  a008=(a001*a008);
+  a030=sin(a000);
+  a031=(a010*a005);
+  a032=(a025*a031);
+  a033=(a002*a032);
+  a033=(2.*a033);
+  a034=(a022*a005);
+  a035=(a009*a034);
+  a035=(2.*a035);
+  a033=(a033+a035);
+  a035=casadi_sq(a003);
+  a036=(a002*a005);
+  a037=(a035*a036);
+  a037=(a012*a037);
+  a033=(a033+a037);
+  a037=(a025*a005);
+  a038=(a009*a037);
+  a033=(a033+a038);
+  a038=casadi_sq(a022);
+  a039=(a002*a005);
+  a040=(a038*a039);
+  a033=(a033+a040);
+  a040=(-a004);
+  a040=(2.*a040);
+  a040=(a040-a013);
+  a041=(a017*a040);
+  a033=(a033+a041);
+  a041=(a013*a018);
+  a041=(-a041);
+  a041=(2.*a041);
+  a042=casadi_sq(a020);
+  a043=(a012*a042);
+  a041=(a041-a043);
+  a043=casadi_sq(a004);
+  a041=(a041-a043);
+  a044=(a021*a041);
+  a033=(a033+a044);
+  a033=(a030*a033);
+  a008=(a008-a033);
+  if (res[0]!=0) res[0][0]=a008;
+  a008=(a018*a005);
+  a033=(a013*a008);
+  a044=(a002*a033);
+  a044=(2.*a044);
+  a045=(a004*a005);
+  a046=(a009*a045);
+  a046=(2.*a046);
+  a044=(a044+a046);
+  a046=(a002*a005);
+  a047=(a042*a046);
+  a047=(a012*a047);
+  a044=(a044+a047);
+  a047=(a013*a005);
+  a048=(a009*a047);
+  a044=(a044+a048);
+  a048=(a002*a005);
+  a049=(a043*a048);
+  a044=(a044+a049);
+  a049=(-a022);
+  a049=(2.*a049);
+  a049=(a049-a025);
+  a050=(a017*a049);
+  a044=(a044+a050);
+  a050=(a025*a010);
+  a050=(-a050);
+  a050=(2.*a050);
+  a051=(a012*a035);
+  a051=(a038+a051);
+  a050=(a050-a051);
+  a051=(a021*a050);
+  a044=(a044+a051);
+  a001=(a001*a044);
+  a044=(a004*a005);
+  a051=(a003*a044);
+  a052=(a002*a051);
+  a052=(2.*a052);
+  a053=(a010*a005);
+  a054=(a009*a053);
+  a054=(2.*a054);
+  a052=(a052+a054);
+  a054=(a002*a005);
+  a055=(a014*a054);
+  a055=(a012*a055);
+  a052=(a052+a055);
+  a055=(a003*a005);
+  a056=(a009*a055);
+  a052=(a052+a056);
+  a056=(a002*a005);
+  a057=(a028*a056);
+  a052=(a052+a057);
+  a057=(-a018);
+  a057=(2.*a057);
+  a057=(a057-a020);
+  a058=(a017*a057);
+  a052=(a052+a058);
+  a023=(-a023);
+  a023=(2.*a023);
+  a023=(a023-a027);
+  a026=(a012*a026);
+  a023=(a023-a026);
+  a026=(a021*a023);
+  a052=(a052+a026);
+  a030=(a030*a052);
+  a001=(a001-a030);
+  if (res[0]!=0) res[0][1]=a001;
+  a001=casadi_sq(a020);
+  a030=(a020*a001);
+  a052=casadi_sq(a030);
+  a026=arg[3]? arg[3][1] : 0;
+  a058=casadi_sq(a026);
+  a059=casadi_sq(a058);
+  a060=casadi_sq(a059);
+  a061=arg[3]? arg[3][13] : 0;
+  a062=(a060*a061);
+  a063=(a052*a062);
+  a064=arg[3]? arg[3][18] : 0;
+  a065=(a038*a064);
+  a063=(a063-a065);
+  a030=(2.*a030);
+  a062=(a020*a062);
+  a030=(a030*a062);
+  a001=(a001*a030);
+  a063=(a063+a001);
+  a001=(2.*a020);
+  a030=(a020*a030);
+  a001=(a001*a030);
+  a063=(a063+a001);
+  a001=casadi_sq(a020);
+  a030=casadi_sq(a001);
+  a062=arg[3]? arg[3][12] : 0;
+  a065=casadi_sq(a026);
+  a066=(a026*a065);
+  a067=casadi_sq(a066);
+  a068=(a062*a067);
+  a069=(a030*a068);
+  a063=(a063-a069);
+  a069=(2.*a020);
+  a001=(2.*a001);
+  a070=(a020*a068);
+  a001=(a001*a070);
+  a069=(a069*a001);
+  a063=(a063-a069);
+  a069=arg[3]? arg[3][0] : 0;
+  a001=casadi_sq(a069);
+  a063=(a063-a001);
+  a070=casadi_sq(a020);
+  a071=casadi_sq(a026);
+  a072=casadi_sq(a071);
+  a073=arg[3]? arg[3][11] : 0;
+  a074=(a072*a073);
+  a075=(a012*a064);
+  a074=(a074+a075);
+  a075=(a070*a074);
+  a063=(a063+a075);
+  a075=(2.*a020);
+  a074=(a020*a074);
+  a075=(a075*a074);
+  a063=(a063+a075);
+  if (res[1]!=0) res[1][0]=a063;
+  a063=(2.*a020);
+  a075=cos(a000);
+  a074=(a075*a021);
+  a076=(a012*a074);
+  a077=(a063*a076);
+  a000=sin(a000);
+  a021=(a000*a021);
+  a078=(2.*a021);
+  a079=(a022*a078);
+  a077=(a077+a079);
+  a079=(a000*a017);
+  a077=(a077+a079);
+  a077=(-a077);
+  if (res[1]!=0) res[1][1]=a077;
+  a077=(a012*a000);
+  a046=(a077*a046);
+  a063=(a063*a046);
+  a017=(a017*a075);
+  a063=(a063-a017);
+  a046=(2.*a074);
+  a080=(a022*a046);
+  a063=(a063-a080);
+  if (res[1]!=0) res[1][2]=a063;
+  a063=casadi_sq(a013);
+  a080=(a013*a063);
+  a081=casadi_sq(a080);
+  a082=(a060*a061);
+  a083=(a081*a082);
+  a084=(a027*a064);
+  a083=(a083-a084);
+  a080=(2.*a080);
+  a082=(a013*a082);
+  a080=(a080*a082);
+  a063=(a063*a080);
+  a083=(a083+a063);
+  a063=(2.*a013);
+  a080=(a013*a080);
+  a063=(a063*a080);
+  a083=(a083+a063);
+  a063=casadi_sq(a013);
+  a080=casadi_sq(a063);
+  a082=(a080*a068);
+  a083=(a083-a082);
+  a082=(2.*a013);
+  a063=(2.*a063);
+  a084=(a013*a068);
+  a063=(a063*a084);
+  a082=(a082*a063);
+  a083=(a083-a082);
+  a083=(a083-a001);
+  a082=casadi_sq(a013);
+  a063=(a072*a073);
+  a084=(a012*a064);
+  a063=(a063+a084);
+  a084=(a082*a063);
+  a083=(a083+a084);
+  a084=(2.*a013);
+  a063=(a013*a063);
+  a084=(a084*a063);
+  a083=(a083+a084);
+  if (res[1]!=0) res[1][3]=a083;
+  a083=(2.*a013);
+  a084=(a012*a000);
+  a015=(a084*a015);
+  a015=(a083*a015);
+  a063=(a046*a018);
+  a015=(a015-a063);
+  a015=(a015-a017);
+  if (res[1]!=0) res[1][4]=a015;
+  a015=(2.*a000);
+  a063=(a015*a002);
+  a008=(a063*a008);
+  a085=(a000*a009);
+  a086=(a085*a005);
+  a008=(a008+a086);
+  a086=(a012*a075);
+  a054=(a086*a054);
+  a083=(a083*a054);
+  a008=(a008+a083);
+  if (res[1]!=0) res[1][5]=a008;
+  a008=casadi_sq(a003);
+  a083=(a003*a008);
+  a054=casadi_sq(a083);
+  a087=(a060*a061);
+  a088=(a054*a087);
+  a089=(a043*a064);
+  a088=(a088-a089);
+  a083=(2.*a083);
+  a087=(a003*a087);
+  a083=(a083*a087);
+  a008=(a008*a083);
+  a088=(a088+a008);
+  a008=(2.*a003);
+  a083=(a003*a083);
+  a008=(a008*a083);
+  a088=(a088+a008);
+  a008=casadi_sq(a003);
+  a083=casadi_sq(a008);
+  a087=(a083*a068);
+  a088=(a088-a087);
+  a087=(2.*a003);
+  a008=(2.*a008);
+  a089=(a003*a068);
+  a008=(a008*a089);
+  a087=(a087*a008);
+  a088=(a088-a087);
+  a088=(a088-a001);
+  a087=casadi_sq(a003);
+  a008=(a072*a073);
+  a089=(a012*a064);
+  a008=(a008+a089);
+  a089=(a087*a008);
+  a088=(a088+a089);
+  a089=(2.*a003);
+  a008=(a003*a008);
+  a089=(a089*a008);
+  a088=(a088+a089);
+  if (res[1]!=0) res[1][6]=a088;
+  a088=(2.*a000);
+  a089=(a088*a002);
+  a006=(a089*a006);
+  a008=(2.*a003);
+  a090=(a012*a075);
+  a036=(a090*a036);
+  a036=(a008*a036);
+  a006=(a006+a036);
+  a036=(a000*a009);
+  a091=(a036*a005);
+  a006=(a006+a091);
+  if (res[1]!=0) res[1][7]=a006;
+  a006=(2.*a075);
+  a091=(a006*a002);
+  a044=(a091*a044);
+  a092=(a075*a009);
+  a093=(a092*a005);
+  a044=(a044+a093);
+  a093=(a012*a021);
+  a008=(a008*a093);
+  a044=(a044-a008);
+  if (res[1]!=0) res[1][8]=a044;
+  a044=casadi_sq(a025);
+  a008=(a025*a044);
+  a094=casadi_sq(a008);
+  a095=(a060*a061);
+  a096=(a094*a095);
+  a097=(a028*a064);
+  a096=(a096-a097);
+  a008=(2.*a008);
+  a095=(a025*a095);
+  a008=(a008*a095);
+  a044=(a044*a008);
+  a096=(a096+a044);
+  a044=(2.*a025);
+  a008=(a025*a008);
+  a044=(a044*a008);
+  a096=(a096+a044);
+  a044=casadi_sq(a025);
+  a008=casadi_sq(a044);
+  a095=(a008*a068);
+  a096=(a096-a095);
+  a095=(2.*a025);
+  a044=(2.*a044);
+  a068=(a025*a068);
+  a044=(a044*a068);
+  a095=(a095*a044);
+  a096=(a096-a095);
+  a096=(a096-a001);
+  a001=casadi_sq(a025);
+  a095=(a072*a073);
+  a044=(a012*a064);
+  a095=(a095+a044);
+  a044=(a001*a095);
+  a096=(a096+a044);
+  a044=(2.*a025);
+  a095=(a025*a095);
+  a044=(a044*a095);
+  a096=(a096+a044);
+  if (res[1]!=0) res[1][9]=a096;
+  a096=(2.*a075);
+  a044=(a096*a002);
+  a031=(a044*a031);
+  a095=(a075*a009);
+  a068=(a095*a005);
+  a031=(a031+a068);
+  a068=(2.*a025);
+  a093=(a068*a093);
+  a031=(a031-a093);
+  if (res[1]!=0) res[1][10]=a031;
+  a031=(a078*a010);
+  a031=(a031+a079);
+  a068=(a068*a076);
+  a031=(a031+a068);
+  a031=(-a031);
+  if (res[1]!=0) res[1][11]=a031;
+  a031=arg[3]? arg[3][7] : 0;
+  a031=(-a031);
+  if (res[1]!=0) res[1][12]=a031;
+  a031=arg[3]? arg[3][6] : 0;
+  a031=(-a031);
+  if (res[1]!=0) res[1][13]=a031;
+  a031=(2.*a022);
+  a068=(a064*a020);
+  a068=(a031*a068);
+  a076=arg[3]? arg[3][16] : 0;
+  a093=(a026/a076);
+  a097=1.;
+  a098=(a093*a022);
+  a098=tanh(a098);
+  a099=casadi_sq(a098);
+  a099=(a097-a099);
+  a100=arg[3]? arg[3][14] : 0;
+  a101=(a026*a100);
+  a099=(a099*a101);
+  a102=(a093*a099);
+  a068=(a068+a102);
+  a102=arg[3]? arg[3][15] : 0;
+  a103=casadi_sq(a026);
+  a104=(a102*a103);
+  a068=(a068+a104);
+  a068=(-a068);
+  if (res[2]!=0) res[2][0]=a068;
+  a068=(2.*a075);
+  a105=(a068*a009);
+  a106=(a105*a005);
+  a107=(a020*a078);
+  a106=(a106-a107);
+  a039=(a075*a039);
+  a039=(a031*a039);
+  a106=(a106+a039);
+  if (res[2]!=0) res[2][1]=a106;
+  a079=(2.*a079);
+  a106=(a020*a046);
+  a106=(a079+a106);
+  a031=(a031*a021);
+  a106=(a106+a031);
+  a106=(-a106);
+  if (res[2]!=0) res[2][2]=a106;
+  a106=(2.*a018);
+  a031=(a064*a013);
+  a031=(a106*a031);
+  a039=(a093*a018);
+  a039=tanh(a039);
+  a107=casadi_sq(a039);
+  a107=(a097-a107);
+  a107=(a107*a101);
+  a108=(a093*a107);
+  a031=(a031+a108);
+  a031=(a031+a104);
+  a031=(-a031);
+  if (res[2]!=0) res[2][3]=a031;
+  a046=(a046*a013);
+  a046=(a046+a079);
+  a021=(a106*a021);
+  a046=(a046+a021);
+  a046=(-a046);
+  if (res[2]!=0) res[2][4]=a046;
+  a063=(a063*a013);
+  a046=(a063*a005);
+  a017=(2.*a017);
+  a046=(a046-a017);
+  a106=(a106*a074);
+  a046=(a046-a106);
+  if (res[2]!=0) res[2][5]=a046;
+  a046=(2.*a004);
+  a106=(a064*a003);
+  a106=(a046*a106);
+  a021=(a093*a004);
+  a021=tanh(a021);
+  a079=casadi_sq(a021);
+  a079=(a097-a079);
+  a079=(a079*a101);
+  a031=(a093*a079);
+  a106=(a106+a031);
+  a106=(a106+a104);
+  a106=(-a106);
+  if (res[2]!=0) res[2][6]=a106;
+  a089=(a089*a003);
+  a106=(a089*a005);
+  a106=(a106-a017);
+  a074=(a046*a074);
+  a106=(a106-a074);
+  if (res[2]!=0) res[2][7]=a106;
+  a091=(a091*a003);
+  a106=(a091*a005);
+  a074=(2.*a000);
+  a017=(a074*a009);
+  a031=(a017*a005);
+  a106=(a106+a031);
+  a048=(a000*a048);
+  a046=(a046*a048);
+  a106=(a106+a046);
+  if (res[2]!=0) res[2][8]=a106;
+  a106=(2.*a010);
+  a064=(a064*a025);
+  a064=(a106*a064);
+  a046=(a093*a010);
+  a046=tanh(a046);
+  a048=casadi_sq(a046);
+  a097=(a097-a048);
+  a097=(a097*a101);
+  a101=(a093*a097);
+  a064=(a064+a101);
+  a064=(a064+a104);
+  a064=(-a064);
+  if (res[2]!=0) res[2][9]=a064;
+  a044=(a044*a025);
+  a064=(a044*a005);
+  a104=(2.*a000);
+  a101=(a104*a009);
+  a048=(a101*a005);
+  a064=(a064+a048);
+  a029=(a000*a029);
+  a029=(a106*a029);
+  a064=(a064+a029);
+  if (res[2]!=0) res[2][10]=a064;
+  a064=(2.*a075);
+  a029=(a064*a009);
+  a048=(a029*a005);
+  a078=(a078*a025);
+  a048=(a048-a078);
+  a056=(a075*a056);
+  a106=(a106*a056);
+  a048=(a048+a106);
+  if (res[2]!=0) res[2][11]=a048;
+  a048=arg[3]? arg[3][9] : 0;
+  a048=(-a048);
+  if (res[2]!=0) res[2][12]=a048;
+  a048=arg[3]? arg[3][8] : 0;
+  a048=(-a048);
+  if (res[2]!=0) res[2][13]=a048;
+  a069=(2.*a069);
+  a048=(a069*a020);
+  a048=(-a048);
+  if (res[3]!=0) res[3][0]=a048;
+  a048=(a069*a013);
+  a048=(-a048);
+  if (res[3]!=0) res[3][1]=a048;
+  a048=(a069*a003);
+  a048=(-a048);
+  if (res[3]!=0) res[3][2]=a048;
+  a069=(a069*a025);
+  a069=(-a069);
+  if (res[3]!=0) res[3][3]=a069;
+  a069=(2.*a026);
+  a058=(2.*a058);
+  a059=(2.*a059);
+  a052=(a020*a052);
+  a048=(a061*a052);
+  a048=(a059*a048);
+  a048=(a058*a048);
+  a048=(a069*a048);
+  a106=(2.*a026);
+  a071=(2.*a071);
+  a070=(a020*a070);
+  a056=(a070*a073);
+  a056=(a071*a056);
+  a056=(a106*a056);
+  a048=(a048+a056);
+  a099=(a022*a099);
+  a056=(a099/a076);
+  a048=(a048-a056);
+  a056=(a100*a098);
+  a048=(a048-a056);
+  a066=(2.*a066);
+  a030=(a020*a030);
+  a056=(a062*a030);
+  a056=(a066*a056);
+  a078=(a065*a056);
+  a048=(a048-a078);
+  a078=(2.*a026);
+  a056=(a026*a056);
+  a056=(a078*a056);
+  a048=(a048-a056);
+  a056=(2.*a026);
+  a031=(a102*a022);
+  a031=(a056*a031);
+  a048=(a048-a031);
+  if (res[3]!=0) res[3][4]=a048;
+  a081=(a013*a081);
+  a048=(a061*a081);
+  a048=(a059*a048);
+  a048=(a058*a048);
+  a048=(a069*a048);
+  a082=(a013*a082);
+  a031=(a082*a073);
+  a031=(a071*a031);
+  a031=(a106*a031);
+  a048=(a048+a031);
+  a107=(a018*a107);
+  a031=(a107/a076);
+  a048=(a048-a031);
+  a031=(a100*a039);
+  a048=(a048-a031);
+  a080=(a013*a080);
+  a031=(a062*a080);
+  a031=(a066*a031);
+  a108=(a065*a031);
+  a048=(a048-a108);
+  a031=(a026*a031);
+  a031=(a078*a031);
+  a048=(a048-a031);
+  a031=(a102*a018);
+  a031=(a056*a031);
+  a048=(a048-a031);
+  if (res[3]!=0) res[3][5]=a048;
+  a054=(a003*a054);
+  a048=(a061*a054);
+  a048=(a059*a048);
+  a048=(a058*a048);
+  a048=(a069*a048);
+  a087=(a003*a087);
+  a031=(a087*a073);
+  a031=(a071*a031);
+  a031=(a106*a031);
+  a048=(a048+a031);
+  a079=(a004*a079);
+  a031=(a079/a076);
+  a048=(a048-a031);
+  a031=(a100*a021);
+  a048=(a048-a031);
+  a083=(a003*a083);
+  a031=(a062*a083);
+  a031=(a066*a031);
+  a108=(a065*a031);
+  a048=(a048-a108);
+  a031=(a026*a031);
+  a031=(a078*a031);
+  a048=(a048-a031);
+  a031=(a102*a004);
+  a031=(a056*a031);
+  a048=(a048-a031);
+  if (res[3]!=0) res[3][6]=a048;
+  a094=(a025*a094);
+  a061=(a061*a094);
+  a059=(a059*a061);
+  a058=(a058*a059);
+  a069=(a069*a058);
+  a001=(a025*a001);
+  a073=(a001*a073);
+  a071=(a071*a073);
+  a106=(a106*a071);
+  a069=(a069+a106);
+  a097=(a010*a097);
+  a106=(a097/a076);
+  a069=(a069-a106);
+  a100=(a100*a046);
+  a069=(a069-a100);
+  a008=(a025*a008);
+  a062=(a062*a008);
+  a066=(a066*a062);
+  a065=(a065*a066);
+  a069=(a069-a065);
+  a066=(a026*a066);
+  a078=(a078*a066);
+  a069=(a069-a078);
+  a102=(a102*a010);
+  a056=(a056*a102);
+  a069=(a069-a056);
+  if (res[3]!=0) res[3][7]=a069;
+  a068=(a068*a034);
+  a104=(a104*a011);
+  a068=(a068+a104);
+  a037=(a075*a037);
+  a068=(a068+a037);
+  a016=(a000*a016);
+  a068=(a068+a016);
+  a040=(a075*a040);
+  a019=(a000*a019);
+  a040=(a040+a019);
+  a019=(a005*a040);
+  a068=(a068+a019);
+  if (res[3]!=0) res[3][8]=a068;
+  a064=(a064*a053);
+  a074=(a074*a045);
+  a064=(a064+a074);
+  a055=(a075*a055);
+  a064=(a064+a055);
+  a047=(a000*a047);
+  a064=(a064+a047);
+  a057=(a075*a057);
+  a049=(a000*a049);
+  a057=(a057+a049);
+  a049=(a005*a057);
+  a064=(a064+a049);
+  if (res[3]!=0) res[3][9]=a064;
+  a044=(a044*a010);
+  a089=(a089*a004);
+  a044=(a044+a089);
+  a105=(a105*a022);
+  a044=(a044+a105);
+  a101=(a101*a010);
+  a044=(a044+a101);
+  a090=(a090*a035);
+  a035=(a090*a002);
+  a044=(a044+a035);
+  a084=(a084*a014);
+  a035=(a084*a002);
+  a044=(a044+a035);
+  a095=(a095*a025);
+  a044=(a044+a095);
+  a095=(a075*a038);
+  a035=(a095*a002);
+  a044=(a044+a035);
+  a036=(a036*a003);
+  a044=(a044+a036);
+  a040=(a009*a040);
+  a044=(a044+a040);
+  a041=(a075*a041);
+  a024=(a000*a024);
+  a041=(a041+a024);
+  a024=(a002*a041);
+  a044=(a044+a024);
+  a024=(a028*a000);
+  a040=(a024*a002);
+  a044=(a044+a040);
+  if (res[3]!=0) res[3][10]=a044;
+  a091=(a091*a004);
+  a063=(a063*a018);
+  a091=(a091+a063);
+  a029=(a029*a010);
+  a091=(a091+a029);
+  a017=(a017*a004);
+  a091=(a091+a017);
+  a086=(a086*a014);
+  a014=(a086*a002);
+  a091=(a091+a014);
+  a077=(a077*a042);
+  a042=(a077*a002);
+  a091=(a091+a042);
+  a092=(a092*a003);
+  a091=(a091+a092);
+  a085=(a085*a013);
+  a091=(a091+a085);
+  a085=(a028*a075);
+  a092=(a085*a002);
+  a091=(a091+a092);
+  a092=(a043*a000);
+  a042=(a092*a002);
+  a091=(a091+a042);
+  a009=(a009*a057);
+  a091=(a091+a009);
+  a075=(a075*a023);
+  a000=(a000*a050);
+  a075=(a075+a000);
+  a002=(a002*a075);
+  a091=(a091+a002);
+  if (res[3]!=0) res[3][11]=a091;
+  a091=arg[1]? arg[1][5] : 0;
+  a091=(-a091);
+  if (res[3]!=0) res[3][12]=a091;
+  a091=arg[1]? arg[1][4] : 0;
+  a091=(-a091);
+  if (res[3]!=0) res[3][13]=a091;
+  a091=arg[2]? arg[2][5] : 0;
+  a091=(-a091);
+  if (res[3]!=0) res[3][14]=a091;
+  a091=arg[2]? arg[2][4] : 0;
+  a091=(-a091);
+  if (res[3]!=0) res[3][15]=a091;
+  a091=(a070*a072);
+  if (res[3]!=0) res[3][16]=a091;
+  a091=(a072*a082);
+  if (res[3]!=0) res[3][17]=a091;
+  a091=(a087*a072);
+  if (res[3]!=0) res[3][18]=a091;
+  a072=(a001*a072);
+  if (res[3]!=0) res[3][19]=a072;
+  a030=(a067*a030);
+  a030=(-a030);
+  if (res[3]!=0) res[3][20]=a030;
+  a080=(a067*a080);
+  a080=(-a080);
+  if (res[3]!=0) res[3][21]=a080;
+  a083=(a067*a083);
+  a083=(-a083);
+  if (res[3]!=0) res[3][22]=a083;
+  a067=(a067*a008);
+  a067=(-a067);
+  if (res[3]!=0) res[3][23]=a067;
+  a052=(a060*a052);
+  if (res[3]!=0) res[3][24]=a052;
+  a081=(a060*a081);
+  if (res[3]!=0) res[3][25]=a081;
+  a054=(a060*a054);
+  if (res[3]!=0) res[3][26]=a054;
+  a060=(a060*a094);
+  if (res[3]!=0) res[3][27]=a060;
+  a098=(a026*a098);
+  a098=(-a098);
+  if (res[3]!=0) res[3][28]=a098;
+  a039=(a026*a039);
+  a039=(-a039);
+  if (res[3]!=0) res[3][29]=a039;
+  a021=(a026*a021);
+  a021=(-a021);
+  if (res[3]!=0) res[3][30]=a021;
+  a026=(a026*a046);
+  a026=(-a026);
+  if (res[3]!=0) res[3][31]=a026;
+  a022=(a103*a022);
+  a022=(-a022);
+  if (res[3]!=0) res[3][32]=a022;
+  a018=(a103*a018);
+  a018=(-a018);
+  if (res[3]!=0) res[3][33]=a018;
+  a004=(a103*a004);
+  a004=(-a004);
+  if (res[3]!=0) res[3][34]=a004;
+  a103=(a103*a010);
+  a103=(-a103);
+  if (res[3]!=0) res[3][35]=a103;
+  a093=(a093/a076);
+  a099=(a093*a099);
+  if (res[3]!=0) res[3][36]=a099;
+  a107=(a093*a107);
+  if (res[3]!=0) res[3][37]=a107;
+  a079=(a093*a079);
+  if (res[3]!=0) res[3][38]=a079;
+  a093=(a093*a097);
+  if (res[3]!=0) res[3][39]=a093;
+  a070=(a012*a070);
+  a038=(a038*a020);
+  a070=(a070-a038);
+  if (res[3]!=0) res[3][40]=a070;
+  a082=(a012*a082);
+  a027=(a027*a013);
+  a082=(a082-a027);
+  if (res[3]!=0) res[3][41]=a082;
+  a087=(a012*a087);
+  a043=(a043*a003);
+  a087=(a087-a043);
+  if (res[3]!=0) res[3][42]=a087;
+  a012=(a012*a001);
+  a028=(a028*a025);
+  a012=(a012-a028);
+  if (res[3]!=0) res[3][43]=a012;
+  a096=(a096*a032);
+  a088=(a088*a007);
+  a096=(a096+a088);
+  a090=(a090*a005);
+  a096=(a096+a090);
+  a084=(a084*a005);
+  a096=(a096+a084);
+  a095=(a095*a005);
+  a096=(a096+a095);
+  a041=(a005*a041);
+  a096=(a096+a041);
+  a024=(a024*a005);
+  a096=(a096+a024);
+  if (res[3]!=0) res[3][44]=a096;
+  a006=(a006*a051);
+  a015=(a015*a033);
+  a006=(a006+a015);
+  a086=(a086*a005);
+  a006=(a006+a086);
+  a077=(a077*a005);
+  a006=(a006+a077);
+  a085=(a085*a005);
+  a006=(a006+a085);
+  a092=(a092*a005);
+  a006=(a006+a092);
+  a005=(a005*a075);
+  a006=(a006+a005);
+  if (res[3]!=0) res[3][45]=a006;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f45(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_n_out(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_real jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "qd";
+    case 3: return "p";
+    case 4: return "out_F";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "jac_F_tau";
+    case 1: return "jac_F_q";
+    case 2: return "jac_F_qd";
+    case 3: return "jac_F_p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s11;
+    case 4: return casadi_s17;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s18;
+    case 1: return casadi_s19;
+    case 2: return casadi_s19;
+    case 3: return casadi_s40;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 4;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 4*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae:(t,x[12],z[6],p[25],u[0])->(ode[12],alg[6],quad[0],zero[0]) */
+static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46;
+  a00=arg[1]? arg[1][6] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][7] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][8] : 0;
+  if (res[0]!=0) res[0][2]=a02;
+  a03=arg[1]? arg[1][9] : 0;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[1]? arg[1][10] : 0;
+  if (res[0]!=0) res[0][4]=a04;
+  a05=arg[1]? arg[1][11] : 0;
+  if (res[0]!=0) res[0][5]=a05;
+  a06=arg[2]? arg[2][0] : 0;
+  if (res[0]!=0) res[0][6]=a06;
+  a07=arg[2]? arg[2][1] : 0;
+  if (res[0]!=0) res[0][7]=a07;
+  a08=arg[2]? arg[2][2] : 0;
+  if (res[0]!=0) res[0][8]=a08;
+  a09=arg[2]? arg[2][3] : 0;
+  if (res[0]!=0) res[0][9]=a09;
+  a10=arg[2]? arg[2][4] : 0;
+  if (res[0]!=0) res[0][10]=a10;
+  a11=arg[2]? arg[2][5] : 0;
+  if (res[0]!=0) res[0][11]=a11;
+  a12=1.;
+  a13=arg[3]? arg[3][18] : 0;
+  a14=arg[1]? arg[1][0] : 0;
+  a15=casadi_sq(a14);
+  a15=(a13*a15);
+  a15=(a12+a15);
+  a15=(a15*a06);
+  a16=arg[3]? arg[3][3] : 0;
+  a17=arg[0]? arg[0][0] : 0;
+  a18=sin(a17);
+  a19=arg[3]? arg[3][2] : 0;
+  a20=(a18*a19);
+  a21=cos(a17);
+  a22=arg[3]? arg[3][23] : 0;
+  a23=(a22*a14);
+  a24=(a21*a23);
+  a24=(a20+a24);
+  a24=(a16*a24);
+  a25=(a24*a10);
+  a15=(a15-a25);
+  a23=(a18*a23);
+  a25=(a21*a19);
+  a23=(a23-a25);
+  a23=(a16*a23);
+  a26=(a23*a11);
+  a15=(a15+a26);
+  a26=5.0000000000000000e-01;
+  a27=casadi_sq(a14);
+  a27=(a14*a27);
+  a28=(a26*a27);
+  a28=(a28*a13);
+  a29=arg[3]? arg[3][0] : 0;
+  a29=casadi_sq(a29);
+  a30=(a29*a14);
+  a28=(a28-a30);
+  a30=arg[3]? arg[3][15] : 0;
+  a31=arg[3]? arg[3][1] : 0;
+  a32=casadi_sq(a31);
+  a30=(a30*a32);
+  a32=(a30*a00);
+  a28=(a28-a32);
+  a32=arg[3]? arg[3][12] : 0;
+  a33=casadi_sq(a31);
+  a33=(a31*a33);
+  a33=casadi_sq(a33);
+  a32=(a32*a33);
+  a33=casadi_sq(a14);
+  a33=casadi_sq(a33);
+  a33=(a14*a33);
+  a33=(a32*a33);
+  a28=(a28-a33);
+  a33=arg[3]? arg[3][14] : 0;
+  a33=(a31*a33);
+  a34=arg[3]? arg[3][16] : 0;
+  a34=(a31/a34);
+  a35=(a34*a00);
+  a35=tanh(a35);
+  a35=(a33*a35);
+  a28=(a28-a35);
+  a35=casadi_sq(a31);
+  a35=casadi_sq(a35);
+  a27=(a27*a35);
+  a36=arg[3]? arg[3][11] : 0;
+  a27=(a27*a36);
+  a28=(a28+a27);
+  a31=casadi_sq(a31);
+  a31=casadi_sq(a31);
+  a31=casadi_sq(a31);
+  a27=arg[3]? arg[3][13] : 0;
+  a37=(a31*a27);
+  a38=casadi_sq(a14);
+  a38=(a14*a38);
+  a38=casadi_sq(a38);
+  a38=(a14*a38);
+  a37=(a37*a38);
+  a28=(a28+a37);
+  a37=casadi_sq(a00);
+  a38=(a37*a13);
+  a38=(a38*a14);
+  a28=(a28-a38);
+  a15=(a15-a28);
+  if (res[1]!=0) res[1][0]=a15;
+  a15=arg[1]? arg[1][1] : 0;
+  a28=casadi_sq(a15);
+  a28=(a13*a28);
+  a28=(a12+a28);
+  a28=(a28*a07);
+  a38=(a22*a15);
+  a39=(a18*a38);
+  a39=(a39-a25);
+  a39=(a16*a39);
+  a40=(a39*a10);
+  a28=(a28+a40);
+  a38=(a21*a38);
+  a38=(a20+a38);
+  a38=(a16*a38);
+  a40=(a38*a11);
+  a28=(a28+a40);
+  a40=casadi_sq(a15);
+  a40=(a15*a40);
+  a41=(a26*a40);
+  a41=(a41*a13);
+  a42=(a29*a15);
+  a41=(a41-a42);
+  a42=(a30*a01);
+  a41=(a41-a42);
+  a42=casadi_sq(a15);
+  a42=casadi_sq(a42);
+  a42=(a15*a42);
+  a42=(a32*a42);
+  a41=(a41-a42);
+  a42=(a34*a01);
+  a42=tanh(a42);
+  a42=(a33*a42);
+  a41=(a41-a42);
+  a40=(a35*a40);
+  a40=(a40*a36);
+  a41=(a41+a40);
+  a40=(a31*a27);
+  a42=casadi_sq(a15);
+  a42=(a15*a42);
+  a42=casadi_sq(a42);
+  a42=(a15*a42);
+  a40=(a40*a42);
+  a41=(a41+a40);
+  a40=casadi_sq(a01);
+  a42=(a40*a13);
+  a42=(a42*a15);
+  a41=(a41-a42);
+  a28=(a28-a41);
+  if (res[1]!=0) res[1][1]=a28;
+  a28=arg[1]? arg[1][2] : 0;
+  a41=casadi_sq(a28);
+  a41=(a13*a41);
+  a41=(a12+a41);
+  a41=(a41*a08);
+  a42=(a22*a28);
+  a43=(a42*a21);
+  a43=(a20+a43);
+  a43=(a16*a43);
+  a44=(a43*a10);
+  a41=(a41+a44);
+  a42=(a18*a42);
+  a42=(a25-a42);
+  a42=(a16*a42);
+  a44=(a42*a11);
+  a41=(a41+a44);
+  a44=casadi_sq(a28);
+  a44=(a28*a44);
+  a45=(a26*a44);
+  a45=(a45*a13);
+  a46=(a29*a28);
+  a45=(a45-a46);
+  a46=(a30*a02);
+  a45=(a45-a46);
+  a46=casadi_sq(a28);
+  a46=casadi_sq(a46);
+  a46=(a28*a46);
+  a46=(a32*a46);
+  a45=(a45-a46);
+  a46=(a34*a02);
+  a46=tanh(a46);
+  a46=(a33*a46);
+  a45=(a45-a46);
+  a44=(a44*a35);
+  a44=(a44*a36);
+  a45=(a45+a44);
+  a44=(a31*a27);
+  a46=casadi_sq(a28);
+  a46=(a28*a46);
+  a46=casadi_sq(a46);
+  a46=(a28*a46);
+  a44=(a44*a46);
+  a45=(a45+a44);
+  a44=casadi_sq(a02);
+  a46=(a44*a13);
+  a46=(a46*a28);
+  a45=(a45-a46);
+  a41=(a41-a45);
+  if (res[1]!=0) res[1][2]=a41;
+  a41=arg[1]? arg[1][3] : 0;
+  a45=casadi_sq(a41);
+  a45=(a13*a45);
+  a12=(a12+a45);
+  a12=(a12*a09);
+  a45=(a22*a41);
+  a18=(a18*a45);
+  a25=(a25-a18);
+  a25=(a16*a25);
+  a18=(a25*a10);
+  a12=(a12+a18);
+  a45=(a45*a21);
+  a20=(a20+a45);
+  a20=(a16*a20);
+  a45=(a20*a11);
+  a12=(a12-a45);
+  a45=casadi_sq(a41);
+  a45=(a41*a45);
+  a21=(a26*a45);
+  a21=(a21*a13);
+  a29=(a29*a41);
+  a21=(a21-a29);
+  a30=(a30*a03);
+  a21=(a21-a30);
+  a30=casadi_sq(a41);
+  a30=casadi_sq(a30);
+  a30=(a41*a30);
+  a32=(a32*a30);
+  a21=(a21-a32);
+  a34=(a34*a03);
+  a34=tanh(a34);
+  a33=(a33*a34);
+  a21=(a21-a33);
+  a45=(a45*a35);
+  a45=(a45*a36);
+  a21=(a21+a45);
+  a31=(a31*a27);
+  a27=casadi_sq(a41);
+  a27=(a41*a27);
+  a27=casadi_sq(a27);
+  a27=(a41*a27);
+  a31=(a31*a27);
+  a21=(a21+a31);
+  a31=casadi_sq(a03);
+  a13=(a31*a13);
+  a13=(a13*a41);
+  a21=(a21-a13);
+  a12=(a12-a21);
+  if (res[1]!=0) res[1][3]=a12;
+  a39=(a39*a07);
+  a24=(a24*a06);
+  a39=(a39-a24);
+  a43=(a43*a08);
+  a39=(a39+a43);
+  a25=(a25*a09);
+  a39=(a39+a25);
+  a25=arg[3]? arg[3][5] : 0;
+  a25=(a25*a10);
+  a39=(a39+a25);
+  a25=sin(a17);
+  a10=(a31*a25);
+  a10=(a10*a22);
+  a10=(a10*a16);
+  a43=(a22*a16);
+  a24=(a25*a43);
+  a12=(a40*a24);
+  a17=cos(a17);
+  a43=(a17*a43);
+  a21=(a44*a43);
+  a12=(a12+a21);
+  a21=(a19*a16);
+  a13=(a25*a21);
+  a27=(a13*a14);
+  a12=(a12+a27);
+  a21=(a21*a17);
+  a27=(a21*a15);
+  a12=(a12+a27);
+  a27=(2.*a13);
+  a45=(a27*a01);
+  a12=(a12+a45);
+  a45=(2.*a21);
+  a36=(a45*a02);
+  a12=(a12+a36);
+  a36=(2.*a24);
+  a35=(a14*a00);
+  a33=(a36*a35);
+  a12=(a12+a33);
+  a33=casadi_sq(a14);
+  a34=(a26*a43);
+  a32=(a33*a34);
+  a12=(a12+a32);
+  a32=casadi_sq(a41);
+  a30=(a26*a24);
+  a29=(a32*a30);
+  a12=(a12+a29);
+  a29=arg[1]? arg[1][4] : 0;
+  a18=arg[3]? arg[3][7] : 0;
+  a29=(a29*a18);
+  a12=(a12+a29);
+  a29=arg[3]? arg[3][9] : 0;
+  a04=(a04*a29);
+  a12=(a12+a04);
+  a04=(2.*a43);
+  a29=(a04*a15);
+  a29=(a29*a01);
+  a12=(a12+a29);
+  a10=(a10-a12);
+  a12=(a25*a19);
+  a12=(a12*a28);
+  a12=(a12*a16);
+  a10=(a10+a12);
+  a12=(a17*a37);
+  a12=(a12*a22);
+  a12=(a12*a16);
+  a10=(a10+a12);
+  a12=(a17*a19);
+  a12=(a12*a41);
+  a12=(a12*a16);
+  a10=(a10+a12);
+  a12=(a26*a25);
+  a29=casadi_sq(a15);
+  a12=(a12*a29);
+  a12=(a12*a22);
+  a12=(a12*a16);
+  a10=(a10+a12);
+  a12=(a26*a17);
+  a18=casadi_sq(a28);
+  a12=(a12*a18);
+  a12=(a12*a22);
+  a12=(a12*a16);
+  a10=(a10+a12);
+  a12=(2.*a25);
+  a12=(a12*a19);
+  a12=(a12*a03);
+  a12=(a12*a16);
+  a10=(a10+a12);
+  a12=(2.*a17);
+  a12=(a12*a19);
+  a12=(a12*a00);
+  a12=(a12*a16);
+  a10=(a10+a12);
+  a12=(2.*a25);
+  a12=(a12*a22);
+  a12=(a12*a28);
+  a12=(a12*a02);
+  a12=(a12*a16);
+  a10=(a10+a12);
+  a12=(2.*a17);
+  a12=(a12*a22);
+  a12=(a12*a41);
+  a12=(a12*a03);
+  a12=(a12*a16);
+  a10=(a10+a12);
+  a39=(a39-a10);
+  if (res[1]!=0) res[1][4]=a39;
+  a23=(a23*a06);
+  a38=(a38*a07);
+  a23=(a23+a38);
+  a42=(a42*a08);
+  a23=(a23+a42);
+  a20=(a20*a09);
+  a23=(a23-a20);
+  a20=arg[3]? arg[3][4] : 0;
+  a20=(a20*a11);
+  a23=(a23+a20);
+  a44=(a44*a25);
+  a44=(a44*a22);
+  a44=(a44*a16);
+  a40=(a40*a43);
+  a13=(a13*a41);
+  a40=(a40+a13);
+  a21=(a21*a14);
+  a40=(a40+a21);
+  a37=(a37*a24);
+  a40=(a40+a37);
+  a27=(a27*a00);
+  a40=(a40+a27);
+  a45=(a45*a01);
+  a40=(a40+a45);
+  a35=(a35*a04);
+  a40=(a40+a35);
+  a34=(a34*a32);
+  a40=(a40+a34);
+  a18=(a18*a30);
+  a40=(a40+a18);
+  a18=arg[1]? arg[1][5] : 0;
+  a30=arg[3]? arg[3][6] : 0;
+  a18=(a18*a30);
+  a40=(a40+a18);
+  a18=arg[3]? arg[3][8] : 0;
+  a05=(a05*a18);
+  a40=(a40+a05);
+  a36=(a36*a41);
+  a36=(a36*a03);
+  a40=(a40+a36);
+  a44=(a44-a40);
+  a31=(a31*a17);
+  a31=(a31*a22);
+  a31=(a31*a16);
+  a44=(a44+a31);
+  a31=(a25*a19);
+  a31=(a31*a15);
+  a31=(a31*a16);
+  a44=(a44+a31);
+  a31=(a17*a19);
+  a31=(a31*a28);
+  a31=(a31*a16);
+  a44=(a44+a31);
+  a31=(a26*a25);
+  a31=(a31*a33);
+  a31=(a31*a22);
+  a31=(a31*a16);
+  a44=(a44+a31);
+  a26=(a26*a17);
+  a26=(a26*a29);
+  a26=(a26*a22);
+  a26=(a26*a16);
+  a44=(a44+a26);
+  a26=(2.*a25);
+  a26=(a26*a19);
+  a26=(a26*a02);
+  a26=(a26*a16);
+  a44=(a44+a26);
+  a26=(2.*a17);
+  a26=(a26*a19);
+  a26=(a26*a03);
+  a26=(a26*a16);
+  a44=(a44+a26);
+  a25=(2.*a25);
+  a25=(a25*a22);
+  a25=(a25*a15);
+  a25=(a25*a01);
+  a25=(a25*a16);
+  a44=(a44+a25);
+  a17=(2.*a17);
+  a17=(a17*a22);
+  a17=(a17*a28);
+  a17=(a17*a02);
+  a17=(a17*a16);
+  a44=(a44+a17);
+  a23=(a23-a44);
+  if (res[1]!=0) res[1][5]=a23;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f46(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_n_out(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_real rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "z";
+    case 3: return "p";
+    case 4: return "u";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "ode";
+    case 1: return "alg";
+    case 2: return "quad";
+    case 3: return "zero";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s21;
+    case 2: return casadi_s1;
+    case 3: return casadi_s11;
+    case 4: return casadi_s22;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s21;
+    case 1: return casadi_s1;
+    case 2: return casadi_s22;
+    case 3: return casadi_s22;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 4;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 4*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae:(t,x[12],z[6],p[25],u[0],out_ode[12x1,0nz],out_alg[6x1,0nz],out_quad[0],out_zero[0])->(jac_ode_t[12x1,0nz],jac_ode_x[12x12,6nz],jac_ode_z[12x6,6nz],jac_ode_p[12x25,0nz],jac_ode_u[12x0],jac_alg_t[6],jac_alg_x[6x12,28nz],jac_alg_z[6x6,22nz],jac_alg_p[6x25,60nz],jac_alg_u[6x0],jac_quad_t[0],jac_quad_x[0x12],jac_quad_z[0x6],jac_quad_p[0x25],jac_quad_u[],jac_zero_t[0],jac_zero_x[0x12],jac_zero_z[0x6],jac_zero_p[0x25],jac_zero_u[]) */
+static int casadi_f47(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
+  casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
+  casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
+  casadi_real a036, a037, a038, a039, a040, a041, a042, a043, a044, a045, a046, a047;
+  casadi_real a048, a049, a050, a051, a052, a053, a054, a055, a056, a057, a058, a059;
+  casadi_real a060, a061, a062, a063, a064, a065, a066, a067, a068, a069, a070, a071;
+  casadi_real a072, a073, a074, a075, a076, a077, a078, a079, a080, a081, a082, a083;
+  casadi_real a084, a085, a086, a087, a088, a089, a090, a091, a092, a093, a094, a095;
+  casadi_real a096, a097, a098, a099, a100, a101, a102, a103, a104, a105, a106, a107;
+  casadi_real a108, a109, a110, a111, a112, a113, a114, a115, a116, a117, a118, a119;
+  casadi_real a120, a121, a122, a123, a124, a125, a126, a127, a128, a129, a130, a131;
+  casadi_real a132, a133, a134, a135, a136, a137, a138, a139, a140, a141, a142, a143;
+  casadi_real a144, a145, a146, a147, a148, a149, a150, a151, a152, a153, a154, a155;
+  a000=1.;
+  if (res[1]!=0) res[1][0]=a000;
+  if (res[1]!=0) res[1][1]=a000;
+  if (res[1]!=0) res[1][2]=a000;
+  if (res[1]!=0) res[1][3]=a000;
+  if (res[1]!=0) res[1][4]=a000;
+  if (res[1]!=0) res[1][5]=a000;
+  if (res[2]!=0) res[2][0]=a000;
+  if (res[2]!=0) res[2][1]=a000;
+  if (res[2]!=0) res[2][2]=a000;
+  if (res[2]!=0) res[2][3]=a000;
+  if (res[2]!=0) res[2][4]=a000;
+  if (res[2]!=0) res[2][5]=a000;
+  a001=arg[0]? arg[0][0] : 0;
+  a002=sin(a001);
+  a003=arg[3]? arg[3][2] : 0;
+  a004=arg[3]? arg[3][3] : 0;
+  a005=arg[2]? arg[2][5] : 0;
+  a006=(a004*a005);
+  a007=(a003*a006);
+  a008=arg[3]? arg[3][23] : 0;
+  a009=arg[1]? arg[1][0] : 0;
+  a010=(a008*a009);
+  a011=arg[2]? arg[2][4] : 0;
+  a012=(a004*a011);
+  a013=(a010*a012);
+  a007=(a007+a013);
+  a007=(a002*a007);
+  a013=cos(a001);
+  a014=(a010*a006);
+  a015=(a003*a012);
+  a014=(a014-a015);
+  a014=(a013*a014);
+  a007=(a007+a014);
+  if (res[5]!=0) res[5][0]=a007;
+  a007=arg[1]? arg[1][1] : 0;
+  a014=(a008*a007);
+  a015=(a004*a011);
+  a016=(a014*a015);
+  a017=(a004*a005);
+  a018=(a003*a017);
+  a016=(a016+a018);
+  a016=(a013*a016);
+  a018=(a014*a017);
+  a019=(a003*a015);
+  a018=(a018-a019);
+  a018=(a002*a018);
+  a016=(a016-a018);
+  if (res[5]!=0) res[5][1]=a016;
+  a016=(a004*a011);
+  a018=(a003*a016);
+  a019=arg[1]? arg[1][2] : 0;
+  a020=(a008*a019);
+  a021=(a004*a005);
+  a022=(a020*a021);
+  a018=(a018-a022);
+  a018=(a013*a018);
+  a022=(a020*a016);
+  a023=(a003*a021);
+  a022=(a022+a023);
+  a022=(a002*a022);
+  a018=(a018-a022);
+  if (res[5]!=0) res[5][2]=a018;
+  a018=(a004*a011);
+  a022=(a003*a018);
+  a023=arg[1]? arg[1][3] : 0;
+  a024=(a008*a023);
+  a025=(a004*a005);
+  a026=(a024*a025);
+  a022=(a022-a026);
+  a022=(a002*a022);
+  a026=(a024*a018);
+  a027=(a003*a025);
+  a026=(a026+a027);
+  a026=(a013*a026);
+  a022=(a022+a026);
+  a022=(-a022);
+  if (res[5]!=0) res[5][3]=a022;
+  a022=cos(a001);
+  a026=arg[1]? arg[1][8] : 0;
+  a027=(a026*a004);
+  a028=(a019*a027);
+  a029=(a008*a028);
+  a029=(-a029);
+  a029=(2.*a029);
+  a030=arg[1]? arg[1][9] : 0;
+  a031=(a030*a004);
+  a032=(a003*a031);
+  a032=(-a032);
+  a032=(2.*a032);
+  a029=(a029+a032);
+  a032=5.0000000000000000e-01;
+  a033=casadi_sq(a007);
+  a034=(a008*a004);
+  a035=(a033*a034);
+  a035=(a032*a035);
+  a029=(a029-a035);
+  a035=(a019*a004);
+  a036=(a003*a035);
+  a029=(a029-a036);
+  a036=(a003*a004);
+  a037=arg[1]? arg[1][7] : 0;
+  a038=(2.*a037);
+  a038=(a038+a009);
+  a039=(a036*a038);
+  a029=(a029+a039);
+  a039=(a008*a004);
+  a040=casadi_sq(a023);
+  a041=(a032*a040);
+  a042=arg[1]? arg[1][6] : 0;
+  a043=(a009*a042);
+  a044=(2.*a043);
+  a041=(a041+a044);
+  a044=casadi_sq(a037);
+  a041=(a041+a044);
+  a045=(a039*a041);
+  a029=(a029+a045);
+  a045=casadi_sq(a030);
+  a046=(a008*a004);
+  a047=(a045*a046);
+  a029=(a029-a047);
+  a029=(a022*a029);
+  a047=sin(a001);
+  a048=(a030*a004);
+  a049=(a023*a048);
+  a050=(a008*a049);
+  a050=(-a050);
+  a050=(2.*a050);
+  a051=(a042*a004);
+  a052=(a003*a051);
+  a052=(-a052);
+  a052=(2.*a052);
+  a050=(a050+a052);
+  a052=casadi_sq(a019);
+  a053=(a008*a004);
+  a054=(a052*a053);
+  a054=(a032*a054);
+  a050=(a050-a054);
+  a054=(a023*a004);
+  a055=(a003*a054);
+  a050=(a050-a055);
+  a055=casadi_sq(a042);
+  a056=(a008*a004);
+  a057=(a055*a056);
+  a050=(a050-a057);
+  a057=(2.*a026);
+  a057=(a057+a007);
+  a058=(a036*a057);
+  a050=(a050+a058);
+  a058=(a007*a037);
+  a058=(2.*a058);
+  a059=casadi_sq(a009);
+  a060=(a032*a059);
+  a058=(a058+a060);
+  a060=casadi_sq(a026);
+  a058=(a058+a060);
+  a061=(a039*a058);
+  a050=(a050+a061);
+  a050=(a047*a050);
+  a029=(a029-a050);
+  a050=arg[2]? arg[2][2] : 0;
+  a061=(a004*a050);
+  a062=(a020*a061);
+  a063=arg[2]? arg[2][3] : 0;
+  a064=(a004*a063);
+  a065=arg[2]? arg[2][1] : 0;
+  a066=(a004*a065);
+  a067=(a064-a066);
+  a068=(a003*a067);
+  a062=(a062+a068);
+  a068=arg[2]? arg[2][0] : 0;
+  a069=(a004*a068);
+  a070=(a010*a069);
+  a062=(a062-a070);
+  a062=(a002*a062);
+  a029=(a029-a062);
+  a062=(a014*a066);
+  a070=(a024*a064);
+  a062=(a062-a070);
+  a070=(a061-a069);
+  a071=(a003*a070);
+  a062=(a062+a071);
+  a062=(a013*a062);
+  a029=(a029+a062);
+  if (res[5]!=0) res[5][4]=a029;
+  a029=(a037*a004);
+  a062=(a007*a029);
+  a071=(a008*a062);
+  a071=(-a071);
+  a071=(2.*a071);
+  a072=(a026*a004);
+  a073=(a003*a072);
+  a073=(-a073);
+  a073=(2.*a073);
+  a071=(a071+a073);
+  a073=(a008*a004);
+  a074=(a059*a073);
+  a074=(a032*a074);
+  a071=(a071-a074);
+  a074=(a007*a004);
+  a075=(a003*a074);
+  a071=(a071-a075);
+  a075=(a008*a004);
+  a076=(a060*a075);
+  a071=(a071-a076);
+  a076=(2.*a042);
+  a076=(a023+a076);
+  a077=(a036*a076);
+  a071=(a071+a077);
+  a077=(a032*a052);
+  a077=(a055+a077);
+  a078=(a023*a030);
+  a078=(2.*a078);
+  a077=(a077+a078);
+  a078=(a039*a077);
+  a071=(a071+a078);
+  a022=(a022*a071);
+  a071=(a026*a004);
+  a078=(a019*a071);
+  a079=(a008*a078);
+  a079=(-a079);
+  a079=(2.*a079);
+  a080=(a030*a004);
+  a081=(a003*a080);
+  a081=(-a081);
+  a081=(2.*a081);
+  a079=(a079+a081);
+  a081=(a008*a004);
+  a082=(a033*a081);
+  a082=(a032*a082);
+  a079=(a079-a082);
+  a082=(a019*a004);
+  a083=(a003*a082);
+  a079=(a079-a083);
+  a083=(a008*a004);
+  a084=(a045*a083);
+  a079=(a079-a084);
+  a084=(2.*a037);
+  a084=(a009+a084);
+  a085=(a036*a084);
+  a079=(a079+a085);
+  a043=(2.*a043);
+  a043=(a044+a043);
+  a040=(a032*a040);
+  a043=(a043+a040);
+  a040=(a039*a043);
+  a079=(a079+a040);
+  a047=(a047*a079);
+  a022=(a022-a047);
+  a047=(a004*a065);
+  a079=(a014*a047);
+  a040=(a004*a063);
+  a085=(a024*a040);
+  a079=(a079-a085);
+  a085=(a004*a050);
+  a086=(a004*a068);
+  a087=(a085-a086);
+  a088=(a003*a087);
+  a079=(a079+a088);
+  a002=(a002*a079);
+  a022=(a022-a002);
+  a002=(a010*a086);
+  a079=(a020*a085);
+  a002=(a002-a079);
+  a079=(a047-a040);
+  a088=(a003*a079);
+  a002=(a002+a088);
+  a013=(a013*a002);
+  a022=(a022+a013);
+  if (res[5]!=0) res[5][5]=a022;
+  a022=arg[3]? arg[3][18] : 0;
+  a013=(a055*a022);
+  a002=casadi_sq(a009);
+  a088=(a009*a002);
+  a089=casadi_sq(a088);
+  a090=arg[3]? arg[3][1] : 0;
+  a091=casadi_sq(a090);
+  a092=casadi_sq(a091);
+  a093=casadi_sq(a092);
+  a094=arg[3]? arg[3][13] : 0;
+  a095=(a093*a094);
+  a096=(a089*a095);
+  a013=(a013-a096);
+  a088=(2.*a088);
+  a095=(a009*a095);
+  a088=(a088*a095);
+  a002=(a002*a088);
+  a013=(a013-a002);
+  a002=(2.*a009);
+  a088=(a009*a088);
+  a002=(a002*a088);
+  a013=(a013-a002);
+  a002=casadi_sq(a009);
+  a088=casadi_sq(a002);
+  a095=arg[3]? arg[3][12] : 0;
+  a096=casadi_sq(a090);
+  a097=(a090*a096);
+  a098=casadi_sq(a097);
+  a099=(a095*a098);
+  a100=(a088*a099);
+  a013=(a013+a100);
+  a100=(2.*a009);
+  a002=(2.*a002);
+  a101=(a009*a099);
+  a002=(a002*a101);
+  a100=(a100*a002);
+  a013=(a013+a100);
+  a100=arg[3]? arg[3][0] : 0;
+  a002=casadi_sq(a100);
+  a013=(a013+a002);
+  a101=casadi_sq(a009);
+  a102=casadi_sq(a090);
+  a103=casadi_sq(a102);
+  a104=arg[3]? arg[3][11] : 0;
+  a105=(a103*a104);
+  a106=(a032*a022);
+  a105=(a105+a106);
+  a106=(a101*a105);
+  a013=(a013-a106);
+  a106=(2.*a009);
+  a105=(a009*a105);
+  a106=(a106*a105);
+  a013=(a013-a106);
+  a106=sin(a001);
+  a105=(a106*a006);
+  a107=cos(a001);
+  a108=(a107*a012);
+  a105=(a105-a108);
+  a108=(a008*a105);
+  a013=(a013+a108);
+  a108=(2.*a009);
+  a109=(a022*a068);
+  a108=(a108*a109);
+  a013=(a013+a108);
+  if (res[6]!=0) res[6][0]=a013;
+  a013=(2.*a009);
+  a108=cos(a001);
+  a109=(a108*a039);
+  a110=(a032*a109);
+  a111=(a013*a110);
+  a001=sin(a001);
+  a039=(a001*a039);
+  a112=(2.*a039);
+  a113=(a042*a112);
+  a111=(a111+a113);
+  a113=(a001*a036);
+  a111=(a111+a113);
+  a069=(a107*a069);
+  a114=(a008*a069);
+  a111=(a111-a114);
+  if (res[6]!=0) res[6][1]=a111;
+  a036=(a036*a108);
+  a111=(a032*a001);
+  a073=(a111*a073);
+  a013=(a013*a073);
+  a013=(a036-a013);
+  a073=(2.*a109);
+  a114=(a042*a073);
+  a013=(a013+a114);
+  a086=(a106*a086);
+  a114=(a008*a086);
+  a013=(a013+a114);
+  if (res[6]!=0) res[6][2]=a013;
+  a013=(a044*a022);
+  a114=casadi_sq(a007);
+  a115=(a007*a114);
+  a116=casadi_sq(a115);
+  a117=(a093*a094);
+  a118=(a116*a117);
+  a013=(a013-a118);
+  a115=(2.*a115);
+  a117=(a007*a117);
+  a115=(a115*a117);
+  a114=(a114*a115);
+  a013=(a013-a114);
+  a114=(2.*a007);
+  a115=(a007*a115);
+  a114=(a114*a115);
+  a013=(a013-a114);
+  a114=casadi_sq(a007);
+  a115=casadi_sq(a114);
+  a117=(a115*a099);
+  a013=(a013+a117);
+  a117=(2.*a007);
+  a114=(2.*a114);
+  a118=(a007*a099);
+  a114=(a114*a118);
+  a117=(a117*a114);
+  a013=(a013+a117);
+  a013=(a013+a002);
+  a117=casadi_sq(a007);
+  a114=(a103*a104);
+  a118=(a032*a022);
+  a114=(a114+a118);
+  a118=(a117*a114);
+  a013=(a013-a118);
+  a118=(2.*a007);
+  a114=(a007*a114);
+  a118=(a118*a114);
+  a013=(a013-a118);
+  a118=(a107*a017);
+  a114=(a106*a015);
+  a118=(a118+a114);
+  a114=(a008*a118);
+  a013=(a013+a114);
+  a114=(2.*a007);
+  a119=(a022*a065);
+  a114=(a114*a119);
+  a013=(a013+a114);
+  if (res[6]!=0) res[6][3]=a013;
+  a013=(a073*a037);
+  a114=(2.*a007);
+  a119=(a032*a001);
+  a034=(a119*a034);
+  a034=(a114*a034);
+  a013=(a013-a034);
+  a013=(a013+a036);
+  a066=(a106*a066);
+  a034=(a008*a066);
+  a013=(a013+a034);
+  if (res[6]!=0) res[6][4]=a013;
+  a047=(a107*a047);
+  a013=(a008*a047);
+  a034=(2.*a001);
+  a120=(a034*a008);
+  a029=(a120*a029);
+  a121=(a001*a003);
+  a122=(a121*a004);
+  a029=(a029+a122);
+  a122=(a032*a108);
+  a081=(a122*a081);
+  a114=(a114*a081);
+  a029=(a029+a114);
+  a013=(a013-a029);
+  if (res[6]!=0) res[6][5]=a013;
+  a013=(a060*a022);
+  a029=casadi_sq(a019);
+  a114=(a019*a029);
+  a081=casadi_sq(a114);
+  a123=(a093*a094);
+  a124=(a081*a123);
+  a013=(a013-a124);
+  a114=(2.*a114);
+  a123=(a019*a123);
+  a114=(a114*a123);
+  a029=(a029*a114);
+  a013=(a013-a029);
+  a029=(2.*a019);
+  a114=(a019*a114);
+  a029=(a029*a114);
+  a013=(a013-a029);
+  a029=casadi_sq(a019);
+  a114=casadi_sq(a029);
+  a123=(a114*a099);
+  a013=(a013+a123);
+  a123=(2.*a019);
+  a029=(2.*a029);
+  a124=(a019*a099);
+  a029=(a029*a124);
+  a123=(a123*a029);
+  a013=(a013+a123);
+  a013=(a013+a002);
+  a123=casadi_sq(a019);
+  a029=(a103*a104);
+  a124=(a032*a022);
+  a029=(a029+a124);
+  a124=(a123*a029);
+  a013=(a013-a124);
+  a124=(2.*a019);
+  a029=(a019*a029);
+  a124=(a124*a029);
+  a013=(a013-a124);
+  a124=(a107*a016);
+  a029=(a106*a021);
+  a124=(a124-a029);
+  a029=(a008*a124);
+  a013=(a013+a029);
+  a029=(2.*a019);
+  a125=(a022*a050);
+  a029=(a029*a125);
+  a013=(a013+a029);
+  if (res[6]!=0) res[6][6]=a013;
+  a061=(a107*a061);
+  a013=(a008*a061);
+  a029=(2.*a001);
+  a125=(a029*a008);
+  a027=(a125*a027);
+  a126=(2.*a019);
+  a127=(a032*a108);
+  a053=(a127*a053);
+  a053=(a126*a053);
+  a027=(a027+a053);
+  a053=(a001*a003);
+  a128=(a053*a004);
+  a027=(a027+a128);
+  a013=(a013-a027);
+  if (res[6]!=0) res[6][7]=a013;
+  a013=(a032*a039);
+  a126=(a126*a013);
+  a027=(2.*a108);
+  a128=(a027*a008);
+  a071=(a128*a071);
+  a129=(a108*a003);
+  a130=(a129*a004);
+  a071=(a071+a130);
+  a126=(a126-a071);
+  a085=(a106*a085);
+  a071=(a008*a085);
+  a126=(a126-a071);
+  if (res[6]!=0) res[6][8]=a126;
+  a126=(a045*a022);
+  a071=casadi_sq(a023);
+  a130=(a023*a071);
+  a131=casadi_sq(a130);
+  a132=(a093*a094);
+  a133=(a131*a132);
+  a126=(a126-a133);
+  a130=(2.*a130);
+  a132=(a023*a132);
+  a130=(a130*a132);
+  a071=(a071*a130);
+  a126=(a126-a071);
+  a071=(2.*a023);
+  a130=(a023*a130);
+  a071=(a071*a130);
+  a126=(a126-a071);
+  a071=casadi_sq(a023);
+  a130=casadi_sq(a071);
+  a132=(a130*a099);
+  a126=(a126+a132);
+  a132=(2.*a023);
+  a071=(2.*a071);
+  a099=(a023*a099);
+  a071=(a071*a099);
+  a132=(a132*a071);
+  a126=(a126+a132);
+  a126=(a126+a002);
+  a002=casadi_sq(a023);
+  a132=(a103*a104);
+  a071=(a032*a022);
+  a132=(a132+a071);
+  a071=(a002*a132);
+  a126=(a126-a071);
+  a071=(2.*a023);
+  a132=(a023*a132);
+  a071=(a071*a132);
+  a126=(a126-a071);
+  a071=(a107*a025);
+  a132=(a106*a018);
+  a071=(a071+a132);
+  a132=(a008*a071);
+  a126=(a126-a132);
+  a132=(2.*a023);
+  a099=(a022*a063);
+  a132=(a132*a099);
+  a126=(a126+a132);
+  if (res[6]!=0) res[6][9]=a126;
+  a126=(2.*a023);
+  a013=(a126*a013);
+  a132=(2.*a108);
+  a099=(a132*a008);
+  a048=(a099*a048);
+  a133=(a108*a003);
+  a134=(a133*a004);
+  a048=(a048+a134);
+  a013=(a013-a048);
+  a064=(a106*a064);
+  a048=(a008*a064);
+  a013=(a013-a048);
+  if (res[6]!=0) res[6][10]=a013;
+  a013=(a112*a030);
+  a013=(a013+a113);
+  a126=(a126*a110);
+  a013=(a013+a126);
+  a040=(a107*a040);
+  a126=(a008*a040);
+  a013=(a013-a126);
+  if (res[6]!=0) res[6][11]=a013;
+  a013=arg[3]? arg[3][7] : 0;
+  if (res[6]!=0) res[6][12]=a013;
+  a013=arg[3]? arg[3][6] : 0;
+  if (res[6]!=0) res[6][13]=a013;
+  a013=(2.*a042);
+  a126=(a022*a009);
+  a126=(a013*a126);
+  a110=arg[3]? arg[3][16] : 0;
+  a048=(a090/a110);
+  a134=(a048*a042);
+  a134=tanh(a134);
+  a135=casadi_sq(a134);
+  a135=(a000-a135);
+  a136=arg[3]? arg[3][14] : 0;
+  a137=(a090*a136);
+  a135=(a135*a137);
+  a138=(a048*a135);
+  a126=(a126+a138);
+  a138=arg[3]? arg[3][15] : 0;
+  a139=casadi_sq(a090);
+  a140=(a138*a139);
+  a126=(a126+a140);
+  if (res[6]!=0) res[6][14]=a126;
+  a126=(a009*a112);
+  a141=(2.*a108);
+  a142=(a141*a003);
+  a143=(a142*a004);
+  a126=(a126-a143);
+  a056=(a108*a056);
+  a056=(a013*a056);
+  a126=(a126-a056);
+  if (res[6]!=0) res[6][15]=a126;
+  a113=(2.*a113);
+  a126=(a009*a073);
+  a126=(a113+a126);
+  a013=(a013*a039);
+  a126=(a126+a013);
+  if (res[6]!=0) res[6][16]=a126;
+  a126=(2.*a037);
+  a013=(a022*a007);
+  a013=(a126*a013);
+  a056=(a048*a037);
+  a056=tanh(a056);
+  a143=casadi_sq(a056);
+  a143=(a000-a143);
+  a143=(a143*a137);
+  a144=(a048*a143);
+  a013=(a013+a144);
+  a013=(a013+a140);
+  if (res[6]!=0) res[6][17]=a013;
+  a073=(a073*a007);
+  a073=(a073+a113);
+  a039=(a126*a039);
+  a073=(a073+a039);
+  if (res[6]!=0) res[6][18]=a073;
+  a036=(2.*a036);
+  a120=(a120*a007);
+  a073=(a120*a004);
+  a073=(a036-a073);
+  a126=(a126*a109);
+  a073=(a073+a126);
+  if (res[6]!=0) res[6][19]=a073;
+  a073=(2.*a026);
+  a126=(a022*a019);
+  a126=(a073*a126);
+  a039=(a048*a026);
+  a039=tanh(a039);
+  a113=casadi_sq(a039);
+  a113=(a000-a113);
+  a113=(a113*a137);
+  a013=(a048*a113);
+  a126=(a126+a013);
+  a126=(a126+a140);
+  if (res[6]!=0) res[6][20]=a126;
+  a125=(a125*a019);
+  a126=(a125*a004);
+  a036=(a036-a126);
+  a109=(a073*a109);
+  a036=(a036+a109);
+  if (res[6]!=0) res[6][21]=a036;
+  a128=(a128*a019);
+  a036=(a128*a004);
+  a109=(2.*a001);
+  a126=(a109*a003);
+  a013=(a126*a004);
+  a036=(a036+a013);
+  a075=(a001*a075);
+  a073=(a073*a075);
+  a036=(a036+a073);
+  a036=(-a036);
+  if (res[6]!=0) res[6][22]=a036;
+  a036=(2.*a030);
+  a073=(a022*a023);
+  a073=(a036*a073);
+  a075=(a048*a030);
+  a075=tanh(a075);
+  a013=casadi_sq(a075);
+  a013=(a000-a013);
+  a013=(a013*a137);
+  a137=(a048*a013);
+  a073=(a073+a137);
+  a073=(a073+a140);
+  if (res[6]!=0) res[6][23]=a073;
+  a099=(a099*a023);
+  a073=(a099*a004);
+  a140=(2.*a001);
+  a137=(a140*a003);
+  a144=(a137*a004);
+  a073=(a073+a144);
+  a046=(a001*a046);
+  a046=(a036*a046);
+  a073=(a073+a046);
+  a073=(-a073);
+  if (res[6]!=0) res[6][24]=a073;
+  a112=(a112*a023);
+  a073=(2.*a108);
+  a046=(a073*a003);
+  a144=(a046*a004);
+  a112=(a112-a144);
+  a083=(a108*a083);
+  a036=(a036*a083);
+  a112=(a112-a036);
+  if (res[6]!=0) res[6][25]=a112;
+  a112=arg[3]? arg[3][9] : 0;
+  if (res[6]!=0) res[6][26]=a112;
+  a112=arg[3]? arg[3][8] : 0;
+  if (res[6]!=0) res[6][27]=a112;
+  a112=casadi_sq(a009);
+  a036=(a022*a112);
+  a036=(a000+a036);
+  if (res[7]!=0) res[7][0]=a036;
+  a036=(a106*a003);
+  a083=(a107*a010);
+  a083=(a036+a083);
+  a144=(a004*a083);
+  a145=(-a144);
+  if (res[7]!=0) res[7][1]=a145;
+  a010=(a106*a010);
+  a145=(a107*a003);
+  a010=(a010-a145);
+  a146=(a004*a010);
+  if (res[7]!=0) res[7][2]=a146;
+  a147=casadi_sq(a007);
+  a148=(a022*a147);
+  a148=(a000+a148);
+  if (res[7]!=0) res[7][3]=a148;
+  a148=(a106*a014);
+  a148=(a148-a145);
+  a149=(a004*a148);
+  if (res[7]!=0) res[7][4]=a149;
+  a014=(a107*a014);
+  a014=(a036+a014);
+  a150=(a004*a014);
+  if (res[7]!=0) res[7][5]=a150;
+  a151=casadi_sq(a019);
+  a152=(a022*a151);
+  a152=(a000+a152);
+  if (res[7]!=0) res[7][6]=a152;
+  a152=(a020*a107);
+  a152=(a036+a152);
+  a153=(a004*a152);
+  if (res[7]!=0) res[7][7]=a153;
+  a020=(a106*a020);
+  a020=(a145-a020);
+  a154=(a004*a020);
+  if (res[7]!=0) res[7][8]=a154;
+  a155=casadi_sq(a023);
+  a022=(a022*a155);
+  a000=(a000+a022);
+  if (res[7]!=0) res[7][9]=a000;
+  a000=(a106*a024);
+  a145=(a145-a000);
+  a000=(a004*a145);
+  if (res[7]!=0) res[7][10]=a000;
+  a024=(a024*a107);
+  a036=(a036+a024);
+  a024=(a004*a036);
+  a022=(-a024);
+  if (res[7]!=0) res[7][11]=a022;
+  a144=(-a144);
+  if (res[7]!=0) res[7][12]=a144;
+  if (res[7]!=0) res[7][13]=a149;
+  if (res[7]!=0) res[7][14]=a153;
+  if (res[7]!=0) res[7][15]=a000;
+  a000=arg[3]? arg[3][5] : 0;
+  if (res[7]!=0) res[7][16]=a000;
+  if (res[7]!=0) res[7][17]=a146;
+  if (res[7]!=0) res[7][18]=a150;
+  if (res[7]!=0) res[7][19]=a154;
+  a024=(-a024);
+  if (res[7]!=0) res[7][20]=a024;
+  a024=arg[3]? arg[3][4] : 0;
+  if (res[7]!=0) res[7][21]=a024;
+  a100=(2.*a100);
+  a024=(a100*a009);
+  if (res[8]!=0) res[8][0]=a024;
+  a024=(a100*a007);
+  if (res[8]!=0) res[8][1]=a024;
+  a024=(a100*a019);
+  if (res[8]!=0) res[8][2]=a024;
+  a100=(a100*a023);
+  if (res[8]!=0) res[8][3]=a100;
+  a135=(a042*a135);
+  a100=(a135/a110);
+  a024=(2.*a090);
+  a091=(2.*a091);
+  a092=(2.*a092);
+  a089=(a009*a089);
+  a154=(a094*a089);
+  a154=(a092*a154);
+  a154=(a091*a154);
+  a154=(a024*a154);
+  a150=(2.*a090);
+  a102=(2.*a102);
+  a101=(a009*a101);
+  a146=(a101*a104);
+  a146=(a102*a146);
+  a146=(a150*a146);
+  a154=(a154+a146);
+  a100=(a100-a154);
+  a154=(a136*a134);
+  a100=(a100+a154);
+  a097=(2.*a097);
+  a088=(a009*a088);
+  a154=(a095*a088);
+  a154=(a097*a154);
+  a146=(a096*a154);
+  a100=(a100+a146);
+  a146=(2.*a090);
+  a154=(a090*a154);
+  a154=(a146*a154);
+  a100=(a100+a154);
+  a154=(2.*a090);
+  a000=(a138*a042);
+  a000=(a154*a000);
+  a100=(a100+a000);
+  if (res[8]!=0) res[8][4]=a100;
+  a143=(a037*a143);
+  a100=(a143/a110);
+  a116=(a007*a116);
+  a000=(a094*a116);
+  a000=(a092*a000);
+  a000=(a091*a000);
+  a000=(a024*a000);
+  a117=(a007*a117);
+  a153=(a117*a104);
+  a153=(a102*a153);
+  a153=(a150*a153);
+  a000=(a000+a153);
+  a100=(a100-a000);
+  a000=(a136*a056);
+  a100=(a100+a000);
+  a115=(a007*a115);
+  a000=(a095*a115);
+  a000=(a097*a000);
+  a153=(a096*a000);
+  a100=(a100+a153);
+  a000=(a090*a000);
+  a000=(a146*a000);
+  a100=(a100+a000);
+  a000=(a138*a037);
+  a000=(a154*a000);
+  a100=(a100+a000);
+  if (res[8]!=0) res[8][5]=a100;
+  a113=(a026*a113);
+  a100=(a113/a110);
+  a081=(a019*a081);
+  a000=(a094*a081);
+  a000=(a092*a000);
+  a000=(a091*a000);
+  a000=(a024*a000);
+  a123=(a019*a123);
+  a153=(a123*a104);
+  a153=(a102*a153);
+  a153=(a150*a153);
+  a000=(a000+a153);
+  a100=(a100-a000);
+  a000=(a136*a039);
+  a100=(a100+a000);
+  a114=(a019*a114);
+  a000=(a095*a114);
+  a000=(a097*a000);
+  a153=(a096*a000);
+  a100=(a100+a153);
+  a000=(a090*a000);
+  a000=(a146*a000);
+  a100=(a100+a000);
+  a000=(a138*a026);
+  a000=(a154*a000);
+  a100=(a100+a000);
+  if (res[8]!=0) res[8][6]=a100;
+  a013=(a030*a013);
+  a100=(a013/a110);
+  a131=(a023*a131);
+  a094=(a094*a131);
+  a092=(a092*a094);
+  a091=(a091*a092);
+  a024=(a024*a091);
+  a002=(a023*a002);
+  a104=(a002*a104);
+  a102=(a102*a104);
+  a150=(a150*a102);
+  a024=(a024+a150);
+  a100=(a100-a024);
+  a136=(a136*a075);
+  a100=(a100+a136);
+  a130=(a023*a130);
+  a095=(a095*a130);
+  a097=(a097*a095);
+  a096=(a096*a097);
+  a100=(a100+a096);
+  a097=(a090*a097);
+  a146=(a146*a097);
+  a100=(a100+a146);
+  a138=(a138*a030);
+  a154=(a154*a138);
+  a100=(a100+a154);
+  if (res[8]!=0) res[8][7]=a100;
+  a006=(a107*a006);
+  a012=(a106*a012);
+  a006=(a006+a012);
+  a006=(-a006);
+  if (res[8]!=0) res[8][8]=a006;
+  a017=(a106*a017);
+  a015=(a107*a015);
+  a017=(a017-a015);
+  if (res[8]!=0) res[8][9]=a017;
+  a021=(a107*a021);
+  a016=(a106*a016);
+  a021=(a021+a016);
+  if (res[8]!=0) res[8][10]=a021;
+  a018=(a107*a018);
+  a025=(a106*a025);
+  a018=(a018-a025);
+  if (res[8]!=0) res[8][11]=a018;
+  a057=(a108*a057);
+  a038=(a001*a038);
+  a057=(a057+a038);
+  a038=(a004*a057);
+  a141=(a141*a051);
+  a140=(a140*a031);
+  a141=(a141+a140);
+  a054=(a108*a054);
+  a141=(a141+a054);
+  a035=(a001*a035);
+  a141=(a141+a035);
+  a038=(a038-a141);
+  a067=(a107*a067);
+  a038=(a038+a067);
+  a070=(a106*a070);
+  a038=(a038+a070);
+  if (res[8]!=0) res[8][12]=a038;
+  a084=(a108*a084);
+  a076=(a001*a076);
+  a084=(a084+a076);
+  a076=(a004*a084);
+  a073=(a073*a080);
+  a109=(a109*a072);
+  a073=(a073+a109);
+  a082=(a108*a082);
+  a073=(a073+a082);
+  a074=(a001*a074);
+  a073=(a073+a074);
+  a076=(a076-a073);
+  a107=(a107*a087);
+  a076=(a076+a107);
+  a106=(a106*a079);
+  a076=(a076+a106);
+  if (res[8]!=0) res[8][13]=a076;
+  a076=(a010*a005);
+  a106=(a083*a011);
+  a076=(a076-a106);
+  if (res[8]!=0) res[8][14]=a076;
+  a076=(a014*a005);
+  a106=(a148*a011);
+  a076=(a076+a106);
+  if (res[8]!=0) res[8][15]=a076;
+  a076=(a020*a005);
+  a106=(a152*a011);
+  a076=(a076+a106);
+  if (res[8]!=0) res[8][16]=a076;
+  a076=(a145*a011);
+  a106=(a036*a005);
+  a076=(a076-a106);
+  if (res[8]!=0) res[8][17]=a076;
+  a057=(a003*a057);
+  a099=(a099*a030);
+  a125=(a125*a026);
+  a099=(a099+a125);
+  a142=(a142*a042);
+  a099=(a099+a142);
+  a137=(a137*a030);
+  a099=(a099+a137);
+  a127=(a127*a052);
+  a052=(a127*a008);
+  a099=(a099+a052);
+  a119=(a119*a033);
+  a052=(a119*a008);
+  a099=(a099+a052);
+  a133=(a133*a023);
+  a099=(a099+a133);
+  a133=(a108*a055);
+  a052=(a133*a008);
+  a099=(a099+a052);
+  a053=(a053*a019);
+  a099=(a099+a053);
+  a057=(a057-a099);
+  a058=(a108*a058);
+  a041=(a001*a041);
+  a058=(a058+a041);
+  a041=(a008*a058);
+  a057=(a057+a041);
+  a041=(a045*a001);
+  a099=(a041*a008);
+  a057=(a057-a099);
+  a145=(a145*a063);
+  a057=(a057+a145);
+  a152=(a152*a050);
+  a057=(a057+a152);
+  a148=(a148*a065);
+  a057=(a057+a148);
+  a083=(a083*a068);
+  a057=(a057-a083);
+  if (res[8]!=0) res[8][18]=a057;
+  a003=(a003*a084);
+  a128=(a128*a026);
+  a120=(a120*a037);
+  a128=(a128+a120);
+  a046=(a046*a030);
+  a128=(a128+a046);
+  a126=(a126*a026);
+  a128=(a128+a126);
+  a122=(a122*a033);
+  a033=(a122*a008);
+  a128=(a128+a033);
+  a111=(a111*a059);
+  a059=(a111*a008);
+  a128=(a128+a059);
+  a129=(a129*a019);
+  a128=(a128+a129);
+  a121=(a121*a007);
+  a128=(a128+a121);
+  a121=(a045*a108);
+  a129=(a121*a008);
+  a128=(a128+a129);
+  a129=(a060*a001);
+  a059=(a129*a008);
+  a128=(a128+a059);
+  a003=(a003-a128);
+  a108=(a108*a043);
+  a001=(a001*a077);
+  a108=(a108+a001);
+  a008=(a008*a108);
+  a003=(a003+a008);
+  a036=(a036*a063);
+  a003=(a003-a036);
+  a020=(a020*a050);
+  a003=(a003+a020);
+  a014=(a014*a065);
+  a003=(a003+a014);
+  a010=(a010*a068);
+  a003=(a003+a010);
+  if (res[8]!=0) res[8][19]=a003;
+  if (res[8]!=0) res[8][20]=a005;
+  if (res[8]!=0) res[8][21]=a011;
+  a011=arg[1]? arg[1][5] : 0;
+  if (res[8]!=0) res[8][22]=a011;
+  a011=arg[1]? arg[1][4] : 0;
+  if (res[8]!=0) res[8][23]=a011;
+  a011=arg[1]? arg[1][11] : 0;
+  if (res[8]!=0) res[8][24]=a011;
+  a011=arg[1]? arg[1][10] : 0;
+  if (res[8]!=0) res[8][25]=a011;
+  a011=(a101*a103);
+  a011=(-a011);
+  if (res[8]!=0) res[8][26]=a011;
+  a011=(a103*a117);
+  a011=(-a011);
+  if (res[8]!=0) res[8][27]=a011;
+  a011=(a123*a103);
+  a011=(-a011);
+  if (res[8]!=0) res[8][28]=a011;
+  a103=(a002*a103);
+  a103=(-a103);
+  if (res[8]!=0) res[8][29]=a103;
+  a088=(a098*a088);
+  if (res[8]!=0) res[8][30]=a088;
+  a115=(a098*a115);
+  if (res[8]!=0) res[8][31]=a115;
+  a114=(a098*a114);
+  if (res[8]!=0) res[8][32]=a114;
+  a098=(a098*a130);
+  if (res[8]!=0) res[8][33]=a098;
+  a089=(a093*a089);
+  a089=(-a089);
+  if (res[8]!=0) res[8][34]=a089;
+  a116=(a093*a116);
+  a116=(-a116);
+  if (res[8]!=0) res[8][35]=a116;
+  a081=(a093*a081);
+  a081=(-a081);
+  if (res[8]!=0) res[8][36]=a081;
+  a093=(a093*a131);
+  a093=(-a093);
+  if (res[8]!=0) res[8][37]=a093;
+  a134=(a090*a134);
+  if (res[8]!=0) res[8][38]=a134;
+  a056=(a090*a056);
+  if (res[8]!=0) res[8][39]=a056;
+  a039=(a090*a039);
+  if (res[8]!=0) res[8][40]=a039;
+  a090=(a090*a075);
+  if (res[8]!=0) res[8][41]=a090;
+  a042=(a139*a042);
+  if (res[8]!=0) res[8][42]=a042;
+  a037=(a139*a037);
+  if (res[8]!=0) res[8][43]=a037;
+  a026=(a139*a026);
+  if (res[8]!=0) res[8][44]=a026;
+  a139=(a139*a030);
+  if (res[8]!=0) res[8][45]=a139;
+  a048=(a048/a110);
+  a135=(a048*a135);
+  a135=(-a135);
+  if (res[8]!=0) res[8][46]=a135;
+  a143=(a048*a143);
+  a143=(-a143);
+  if (res[8]!=0) res[8][47]=a143;
+  a113=(a048*a113);
+  a113=(-a113);
+  if (res[8]!=0) res[8][48]=a113;
+  a048=(a048*a013);
+  a048=(-a048);
+  if (res[8]!=0) res[8][49]=a048;
+  a055=(a055*a009);
+  a101=(a032*a101);
+  a055=(a055-a101);
+  a112=(a112*a068);
+  a055=(a055+a112);
+  if (res[8]!=0) res[8][50]=a055;
+  a044=(a044*a007);
+  a117=(a032*a117);
+  a044=(a044-a117);
+  a147=(a147*a065);
+  a044=(a044+a147);
+  if (res[8]!=0) res[8][51]=a044;
+  a060=(a060*a019);
+  a123=(a032*a123);
+  a060=(a060-a123);
+  a151=(a151*a050);
+  a060=(a060+a151);
+  if (res[8]!=0) res[8][52]=a060;
+  a045=(a045*a023);
+  a032=(a032*a002);
+  a045=(a045-a032);
+  a155=(a155*a063);
+  a045=(a045+a155);
+  if (res[8]!=0) res[8][53]=a045;
+  a105=(a009*a105);
+  if (res[8]!=0) res[8][54]=a105;
+  a118=(a007*a118);
+  if (res[8]!=0) res[8][55]=a118;
+  a124=(a019*a124);
+  if (res[8]!=0) res[8][56]=a124;
+  a071=(a023*a071);
+  a071=(-a071);
+  if (res[8]!=0) res[8][57]=a071;
+  a058=(a004*a058);
+  a132=(a132*a049);
+  a029=(a029*a028);
+  a132=(a132+a029);
+  a127=(a127*a004);
+  a132=(a132+a127);
+  a119=(a119*a004);
+  a132=(a132+a119);
+  a133=(a133*a004);
+  a132=(a132+a133);
+  a058=(a058-a132);
+  a041=(a041*a004);
+  a058=(a058-a041);
+  a064=(a023*a064);
+  a058=(a058-a064);
+  a061=(a019*a061);
+  a058=(a058+a061);
+  a066=(a007*a066);
+  a058=(a058+a066);
+  a069=(a009*a069);
+  a058=(a058-a069);
+  if (res[8]!=0) res[8][58]=a058;
+  a108=(a004*a108);
+  a027=(a027*a078);
+  a034=(a034*a062);
+  a027=(a027+a034);
+  a122=(a122*a004);
+  a027=(a027+a122);
+  a111=(a111*a004);
+  a027=(a027+a111);
+  a121=(a121*a004);
+  a027=(a027+a121);
+  a129=(a129*a004);
+  a027=(a027+a129);
+  a108=(a108-a027);
+  a023=(a023*a040);
+  a108=(a108-a023);
+  a019=(a019*a085);
+  a108=(a108-a019);
+  a007=(a007*a047);
+  a108=(a108+a007);
+  a009=(a009*a086);
+  a108=(a108+a009);
+  if (res[8]!=0) res[8][59]=a108;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f47(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_n_in(void) { return 9;}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_n_out(void) { return 20;}
+
+CASADI_SYMBOL_EXPORT casadi_real jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "z";
+    case 3: return "p";
+    case 4: return "u";
+    case 5: return "out_ode";
+    case 6: return "out_alg";
+    case 7: return "out_quad";
+    case 8: return "out_zero";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "jac_ode_t";
+    case 1: return "jac_ode_x";
+    case 2: return "jac_ode_z";
+    case 3: return "jac_ode_p";
+    case 4: return "jac_ode_u";
+    case 5: return "jac_alg_t";
+    case 6: return "jac_alg_x";
+    case 7: return "jac_alg_z";
+    case 8: return "jac_alg_p";
+    case 9: return "jac_alg_u";
+    case 10: return "jac_quad_t";
+    case 11: return "jac_quad_x";
+    case 12: return "jac_quad_z";
+    case 13: return "jac_quad_p";
+    case 14: return "jac_quad_u";
+    case 15: return "jac_zero_t";
+    case 16: return "jac_zero_x";
+    case 17: return "jac_zero_z";
+    case 18: return "jac_zero_p";
+    case 19: return "jac_zero_u";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s21;
+    case 2: return casadi_s1;
+    case 3: return casadi_s11;
+    case 4: return casadi_s22;
+    case 5: return casadi_s23;
+    case 6: return casadi_s17;
+    case 7: return casadi_s22;
+    case 8: return casadi_s22;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s23;
+    case 1: return casadi_s24;
+    case 2: return casadi_s25;
+    case 3: return casadi_s26;
+    case 4: return casadi_s27;
+    case 5: return casadi_s1;
+    case 6: return casadi_s28;
+    case 7: return casadi_s29;
+    case 8: return casadi_s41;
+    case 9: return casadi_s31;
+    case 10: return casadi_s22;
+    case 11: return casadi_s32;
+    case 12: return casadi_s33;
+    case 13: return casadi_s34;
+    case 14: return casadi_s35;
+    case 15: return casadi_s22;
+    case 16: return casadi_s32;
+    case 17: return casadi_s33;
+    case 18: return casadi_s34;
+    case 19: return casadi_s35;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 9;
+  if (sz_res) *sz_res = 20;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 9*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 20*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_energy:(tau,q[6],qd[6],p[25])->(h) */
+static int casadi_f48(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31;
+  a00=-6.6666666666666663e-01;
+  a01=5.0000000000000000e-01;
+  a02=arg[2]? arg[2][0] : 0;
+  a03=casadi_sq(a02);
+  a03=(a01*a03);
+  a00=(a00+a03);
+  a04=arg[2]? arg[2][1] : 0;
+  a05=casadi_sq(a04);
+  a05=(a01*a05);
+  a00=(a00+a05);
+  a06=arg[2]? arg[2][2] : 0;
+  a07=casadi_sq(a06);
+  a07=(a01*a07);
+  a00=(a00+a07);
+  a08=arg[2]? arg[2][3] : 0;
+  a09=casadi_sq(a08);
+  a09=(a01*a09);
+  a00=(a00+a09);
+  a10=arg[3]? arg[3][2] : 0;
+  a11=arg[3]? arg[3][3] : 0;
+  a10=(a10*a11);
+  a12=arg[0]? arg[0][0] : 0;
+  a13=sin(a12);
+  a14=(a10*a13);
+  a15=arg[2]? arg[2][5] : 0;
+  a16=(a04*a15);
+  a17=(a14*a16);
+  a00=(a00+a17);
+  a17=arg[2]? arg[2][4] : 0;
+  a18=(a14*a17);
+  a19=(a18*a06);
+  a00=(a00+a19);
+  a12=cos(a12);
+  a10=(a10*a12);
+  a19=(a06*a15);
+  a20=(a10*a19);
+  a00=(a00+a20);
+  a20=(a10*a17);
+  a21=(a20*a08);
+  a00=(a00+a21);
+  a21=arg[1]? arg[1][0] : 0;
+  a22=casadi_sq(a21);
+  a23=arg[3]? arg[3][0] : 0;
+  a23=casadi_sq(a23);
+  a23=(a01*a23);
+  a24=(a22*a23);
+  a00=(a00+a24);
+  a24=arg[1]? arg[1][1] : 0;
+  a25=casadi_sq(a24);
+  a26=(a23*a25);
+  a00=(a00+a26);
+  a26=arg[1]? arg[1][2] : 0;
+  a27=casadi_sq(a26);
+  a28=(a23*a27);
+  a00=(a00+a28);
+  a28=arg[1]? arg[1][3] : 0;
+  a29=casadi_sq(a28);
+  a23=(a23*a29);
+  a00=(a00+a23);
+  a23=1.6666666666666666e-01;
+  a30=arg[3]? arg[3][12] : 0;
+  a23=(a23*a30);
+  a30=arg[3]? arg[3][1] : 0;
+  a31=casadi_sq(a30);
+  a31=(a30*a31);
+  a31=casadi_sq(a31);
+  a23=(a23*a31);
+  a31=casadi_sq(a21);
+  a31=(a21*a31);
+  a31=casadi_sq(a31);
+  a31=(a23*a31);
+  a00=(a00+a31);
+  a31=casadi_sq(a24);
+  a31=(a24*a31);
+  a31=casadi_sq(a31);
+  a31=(a23*a31);
+  a00=(a00+a31);
+  a31=casadi_sq(a26);
+  a31=(a26*a31);
+  a31=casadi_sq(a31);
+  a31=(a23*a31);
+  a00=(a00+a31);
+  a31=casadi_sq(a28);
+  a31=(a28*a31);
+  a31=casadi_sq(a31);
+  a23=(a23*a31);
+  a00=(a00+a23);
+  a23=arg[3]? arg[3][4] : 0;
+  a23=(a01*a23);
+  a31=casadi_sq(a15);
+  a23=(a23*a31);
+  a00=(a00+a23);
+  a23=arg[3]? arg[3][5] : 0;
+  a23=(a01*a23);
+  a31=casadi_sq(a17);
+  a23=(a23*a31);
+  a00=(a00+a23);
+  a23=arg[3]? arg[3][6] : 0;
+  a23=(a01*a23);
+  a31=arg[1]? arg[1][5] : 0;
+  a31=casadi_sq(a31);
+  a23=(a23*a31);
+  a00=(a00+a23);
+  a23=arg[3]? arg[3][7] : 0;
+  a01=(a01*a23);
+  a23=arg[1]? arg[1][4] : 0;
+  a23=casadi_sq(a23);
+  a01=(a01*a23);
+  a00=(a00+a01);
+  a01=(a08*a15);
+  a14=(a14*a01);
+  a00=(a00-a14);
+  a18=(a18*a02);
+  a00=(a00-a18);
+  a15=(a02*a15);
+  a10=(a10*a15);
+  a00=(a00-a10);
+  a20=(a20*a04);
+  a00=(a00-a20);
+  a20=2.5000000000000000e-01;
+  a10=arg[3]? arg[3][11] : 0;
+  a20=(a20*a10);
+  a10=casadi_sq(a30);
+  a10=casadi_sq(a10);
+  a20=(a20*a10);
+  a10=casadi_sq(a21);
+  a10=casadi_sq(a10);
+  a18=(a20*a10);
+  a00=(a00-a18);
+  a18=casadi_sq(a24);
+  a18=casadi_sq(a18);
+  a14=(a20*a18);
+  a00=(a00-a14);
+  a14=casadi_sq(a26);
+  a14=casadi_sq(a14);
+  a23=(a20*a14);
+  a00=(a00-a23);
+  a23=casadi_sq(a28);
+  a23=casadi_sq(a23);
+  a20=(a20*a23);
+  a00=(a00-a20);
+  a20=1.2500000000000000e-01;
+  a31=arg[3]? arg[3][13] : 0;
+  a31=(a20*a31);
+  a30=casadi_sq(a30);
+  a30=casadi_sq(a30);
+  a30=casadi_sq(a30);
+  a31=(a31*a30);
+  a30=casadi_sq(a21);
+  a30=casadi_sq(a30);
+  a30=casadi_sq(a30);
+  a30=(a31*a30);
+  a00=(a00-a30);
+  a30=casadi_sq(a24);
+  a30=casadi_sq(a30);
+  a30=casadi_sq(a30);
+  a30=(a31*a30);
+  a00=(a00-a30);
+  a30=casadi_sq(a26);
+  a30=casadi_sq(a30);
+  a30=casadi_sq(a30);
+  a30=(a31*a30);
+  a00=(a00-a30);
+  a30=casadi_sq(a28);
+  a30=casadi_sq(a30);
+  a30=casadi_sq(a30);
+  a31=(a31*a30);
+  a00=(a00-a31);
+  a31=arg[3]? arg[3][18] : 0;
+  a20=(a20*a31);
+  a10=(a10*a20);
+  a00=(a00-a10);
+  a18=(a20*a18);
+  a00=(a00-a18);
+  a14=(a20*a14);
+  a00=(a00-a14);
+  a20=(a20*a23);
+  a00=(a00-a20);
+  a03=(a03*a22);
+  a03=(a03*a31);
+  a00=(a00+a03);
+  a05=(a05*a25);
+  a05=(a05*a31);
+  a00=(a00+a05);
+  a05=arg[3]? arg[3][23] : 0;
+  a05=(a05*a11);
+  a12=(a12*a05);
+  a16=(a16*a12);
+  a16=(a16*a24);
+  a00=(a00+a16);
+  a07=(a07*a27);
+  a07=(a07*a31);
+  a00=(a00+a07);
+  a29=(a29*a09);
+  a29=(a29*a31);
+  a00=(a00+a29);
+  a05=(a05*a13);
+  a15=(a15*a05);
+  a15=(a15*a21);
+  a00=(a00+a15);
+  a15=(a05*a17);
+  a24=(a15*a24);
+  a24=(a24*a04);
+  a00=(a00+a24);
+  a17=(a12*a17);
+  a24=(a17*a26);
+  a24=(a24*a06);
+  a00=(a00+a24);
+  a19=(a19*a05);
+  a19=(a19*a26);
+  a00=(a00-a19);
+  a01=(a01*a12);
+  a01=(a01*a28);
+  a00=(a00-a01);
+  a15=(a15*a28);
+  a15=(a15*a08);
+  a00=(a00-a15);
+  a17=(a17*a21);
+  a17=(a17*a02);
+  a00=(a00-a17);
+  if (res[0]!=0) res[0][0]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f48(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_energy_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_energy_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_energy_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_energy_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_energy_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_energy_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_energy_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_energy_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "qd";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_energy_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "h";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_energy_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s11;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_energy_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_energy_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_energy_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass:(tau,q[6],p[25])->(M[6x6]) */
+static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4, a5;
+  a0=1.;
+  if (res[0]!=0) res[0][0]=a0;
+  a1=0.;
+  if (res[0]!=0) res[0][1]=a1;
+  if (res[0]!=0) res[0][2]=a1;
+  if (res[0]!=0) res[0][3]=a1;
+  a2=arg[2]? arg[2][2] : 0;
+  a3=arg[2]? arg[2][3] : 0;
+  a2=(a2*a3);
+  a3=arg[0]? arg[0][0] : 0;
+  a4=sin(a3);
+  a4=(a2*a4);
+  a5=(-a4);
+  if (res[0]!=0) res[0][4]=a5;
+  a3=cos(a3);
+  a2=(a2*a3);
+  a3=(-a2);
+  if (res[0]!=0) res[0][5]=a3;
+  if (res[0]!=0) res[0][6]=a1;
+  if (res[0]!=0) res[0][7]=a0;
+  if (res[0]!=0) res[0][8]=a1;
+  if (res[0]!=0) res[0][9]=a1;
+  if (res[0]!=0) res[0][10]=a3;
+  if (res[0]!=0) res[0][11]=a4;
+  if (res[0]!=0) res[0][12]=a1;
+  if (res[0]!=0) res[0][13]=a1;
+  if (res[0]!=0) res[0][14]=a0;
+  if (res[0]!=0) res[0][15]=a1;
+  if (res[0]!=0) res[0][16]=a4;
+  if (res[0]!=0) res[0][17]=a2;
+  if (res[0]!=0) res[0][18]=a1;
+  if (res[0]!=0) res[0][19]=a1;
+  if (res[0]!=0) res[0][20]=a1;
+  if (res[0]!=0) res[0][21]=a0;
+  if (res[0]!=0) res[0][22]=a2;
+  if (res[0]!=0) res[0][23]=a5;
+  if (res[0]!=0) res[0][24]=a5;
+  if (res[0]!=0) res[0][25]=a3;
+  if (res[0]!=0) res[0][26]=a4;
+  if (res[0]!=0) res[0][27]=a2;
+  a0=arg[2]? arg[2][5] : 0;
+  if (res[0]!=0) res[0][28]=a0;
+  if (res[0]!=0) res[0][29]=a1;
+  if (res[0]!=0) res[0][30]=a3;
+  if (res[0]!=0) res[0][31]=a4;
+  if (res[0]!=0) res[0][32]=a2;
+  if (res[0]!=0) res[0][33]=a5;
+  if (res[0]!=0) res[0][34]=a1;
+  a1=arg[2]? arg[2][4] : 0;
+  if (res[0]!=0) res[0][35]=a1;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f49(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s11;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s12;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass:(tau,q[6],p[25],out_M[6x6,0nz])->(jac_M_tau[36x1,16nz],jac_M_q[36x6,0nz],jac_M_p[36x25,34nz]) */
+static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4, a5, a6;
+  a0=arg[2]? arg[2][2] : 0;
+  a1=arg[2]? arg[2][3] : 0;
+  a2=(a0*a1);
+  a3=arg[0]? arg[0][0] : 0;
+  a4=cos(a3);
+  a4=(a2*a4);
+  a5=(-a4);
+  if (res[0]!=0) res[0][0]=a5;
+  a6=sin(a3);
+  a2=(a2*a6);
+  if (res[0]!=0) res[0][1]=a2;
+  if (res[0]!=0) res[0][2]=a2;
+  if (res[0]!=0) res[0][3]=a4;
+  if (res[0]!=0) res[0][4]=a4;
+  a6=(-a2);
+  if (res[0]!=0) res[0][5]=a6;
+  if (res[0]!=0) res[0][6]=a6;
+  if (res[0]!=0) res[0][7]=a5;
+  if (res[0]!=0) res[0][8]=a5;
+  if (res[0]!=0) res[0][9]=a2;
+  if (res[0]!=0) res[0][10]=a4;
+  if (res[0]!=0) res[0][11]=a6;
+  if (res[0]!=0) res[0][12]=a2;
+  if (res[0]!=0) res[0][13]=a4;
+  if (res[0]!=0) res[0][14]=a6;
+  if (res[0]!=0) res[0][15]=a5;
+  a5=sin(a3);
+  a6=(a5*a1);
+  a4=(-a6);
+  if (res[2]!=0) res[2][0]=a4;
+  a3=cos(a3);
+  a1=(a3*a1);
+  a2=(-a1);
+  if (res[2]!=0) res[2][1]=a2;
+  if (res[2]!=0) res[2][2]=a2;
+  if (res[2]!=0) res[2][3]=a6;
+  if (res[2]!=0) res[2][4]=a6;
+  if (res[2]!=0) res[2][5]=a1;
+  if (res[2]!=0) res[2][6]=a1;
+  if (res[2]!=0) res[2][7]=a4;
+  if (res[2]!=0) res[2][8]=a4;
+  if (res[2]!=0) res[2][9]=a2;
+  if (res[2]!=0) res[2][10]=a6;
+  if (res[2]!=0) res[2][11]=a1;
+  if (res[2]!=0) res[2][12]=a2;
+  if (res[2]!=0) res[2][13]=a6;
+  if (res[2]!=0) res[2][14]=a1;
+  if (res[2]!=0) res[2][15]=a4;
+  a5=(a5*a0);
+  a4=(-a5);
+  if (res[2]!=0) res[2][16]=a4;
+  a3=(a3*a0);
+  a0=(-a3);
+  if (res[2]!=0) res[2][17]=a0;
+  if (res[2]!=0) res[2][18]=a0;
+  if (res[2]!=0) res[2][19]=a5;
+  if (res[2]!=0) res[2][20]=a5;
+  if (res[2]!=0) res[2][21]=a3;
+  if (res[2]!=0) res[2][22]=a3;
+  if (res[2]!=0) res[2][23]=a4;
+  if (res[2]!=0) res[2][24]=a4;
+  if (res[2]!=0) res[2][25]=a0;
+  if (res[2]!=0) res[2][26]=a5;
+  if (res[2]!=0) res[2][27]=a3;
+  if (res[2]!=0) res[2][28]=a0;
+  if (res[2]!=0) res[2][29]=a5;
+  if (res[2]!=0) res[2][30]=a3;
+  if (res[2]!=0) res[2][31]=a4;
+  a4=1.;
+  if (res[2]!=0) res[2][32]=a4;
+  if (res[2]!=0) res[2][33]=a4;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f50(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_n_out(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_real jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "p";
+    case 3: return "out_M";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "jac_M_tau";
+    case 1: return "jac_M_q";
+    case 2: return "jac_M_p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s11;
+    case 3: return casadi_s13;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s14;
+    case 1: return casadi_s36;
+    case 2: return casadi_s37;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 3;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 3*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing:(tau,q[6],qd[6],p[25])->(F[6]) */
+static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19;
+  a00=arg[3]? arg[3][1] : 0;
+  a01=casadi_sq(a00);
+  a01=casadi_sq(a01);
+  a02=arg[3]? arg[3][11] : 0;
+  a03=(a01*a02);
+  a04=arg[1]? arg[1][0] : 0;
+  a05=casadi_sq(a04);
+  a05=(a04*a05);
+  a03=(a03*a05);
+  a05=arg[3]? arg[3][0] : 0;
+  a05=casadi_sq(a05);
+  a06=(a05*a04);
+  a07=arg[3]? arg[3][15] : 0;
+  a08=casadi_sq(a00);
+  a07=(a07*a08);
+  a08=arg[2]? arg[2][0] : 0;
+  a09=(a07*a08);
+  a06=(a06+a09);
+  a09=arg[3]? arg[3][12] : 0;
+  a10=casadi_sq(a00);
+  a10=(a00*a10);
+  a10=casadi_sq(a10);
+  a09=(a09*a10);
+  a10=casadi_sq(a04);
+  a10=casadi_sq(a10);
+  a10=(a04*a10);
+  a10=(a09*a10);
+  a06=(a06+a10);
+  a10=arg[3]? arg[3][14] : 0;
+  a10=(a00*a10);
+  a11=arg[3]? arg[3][16] : 0;
+  a11=(a00/a11);
+  a12=(a11*a08);
+  a12=tanh(a12);
+  a12=(a10*a12);
+  a06=(a06+a12);
+  a03=(a03-a06);
+  a00=casadi_sq(a00);
+  a00=casadi_sq(a00);
+  a00=casadi_sq(a00);
+  a06=arg[3]? arg[3][13] : 0;
+  a12=(a00*a06);
+  a13=casadi_sq(a04);
+  a13=(a04*a13);
+  a13=casadi_sq(a13);
+  a13=(a04*a13);
+  a12=(a12*a13);
+  a03=(a03+a12);
+  if (res[0]!=0) res[0][0]=a03;
+  a03=(a01*a02);
+  a12=arg[1]? arg[1][1] : 0;
+  a13=casadi_sq(a12);
+  a13=(a12*a13);
+  a03=(a03*a13);
+  a13=(a05*a12);
+  a14=arg[2]? arg[2][1] : 0;
+  a15=(a07*a14);
+  a13=(a13+a15);
+  a15=casadi_sq(a12);
+  a15=casadi_sq(a15);
+  a15=(a12*a15);
+  a15=(a09*a15);
+  a13=(a13+a15);
+  a15=(a11*a14);
+  a15=tanh(a15);
+  a15=(a10*a15);
+  a13=(a13+a15);
+  a03=(a03-a13);
+  a13=(a00*a06);
+  a15=casadi_sq(a12);
+  a15=(a12*a15);
+  a15=casadi_sq(a15);
+  a15=(a12*a15);
+  a13=(a13*a15);
+  a03=(a03+a13);
+  if (res[0]!=0) res[0][1]=a03;
+  a03=(a01*a02);
+  a13=arg[1]? arg[1][2] : 0;
+  a15=casadi_sq(a13);
+  a15=(a13*a15);
+  a03=(a03*a15);
+  a15=(a05*a13);
+  a16=arg[2]? arg[2][2] : 0;
+  a17=(a07*a16);
+  a15=(a15+a17);
+  a17=casadi_sq(a13);
+  a17=casadi_sq(a17);
+  a17=(a13*a17);
+  a17=(a09*a17);
+  a15=(a15+a17);
+  a17=(a11*a16);
+  a17=tanh(a17);
+  a17=(a10*a17);
+  a15=(a15+a17);
+  a03=(a03-a15);
+  a15=(a00*a06);
+  a17=casadi_sq(a13);
+  a17=(a13*a17);
+  a17=casadi_sq(a17);
+  a17=(a13*a17);
+  a15=(a15*a17);
+  a03=(a03+a15);
+  if (res[0]!=0) res[0][2]=a03;
+  a01=(a01*a02);
+  a02=arg[1]? arg[1][3] : 0;
+  a03=casadi_sq(a02);
+  a03=(a02*a03);
+  a01=(a01*a03);
+  a05=(a05*a02);
+  a03=arg[2]? arg[2][3] : 0;
+  a07=(a07*a03);
+  a05=(a05+a07);
+  a07=casadi_sq(a02);
+  a07=casadi_sq(a07);
+  a07=(a02*a07);
+  a09=(a09*a07);
+  a05=(a05+a09);
+  a11=(a11*a03);
+  a11=tanh(a11);
+  a10=(a10*a11);
+  a05=(a05+a10);
+  a01=(a01-a05);
+  a00=(a00*a06);
+  a06=casadi_sq(a02);
+  a06=(a02*a06);
+  a06=casadi_sq(a06);
+  a06=(a02*a06);
+  a00=(a00*a06);
+  a01=(a01+a00);
+  if (res[0]!=0) res[0][3]=a01;
+  a01=arg[0]? arg[0][0] : 0;
+  a00=cos(a01);
+  a06=arg[3]? arg[3][2] : 0;
+  a05=(a00*a06);
+  a05=(a05*a02);
+  a10=arg[3]? arg[3][3] : 0;
+  a05=(a05*a10);
+  a11=(a06*a10);
+  a09=(a00*a11);
+  a07=(a09*a12);
+  a01=sin(a01);
+  a11=(a01*a11);
+  a15=(2.*a11);
+  a17=(a15*a14);
+  a07=(a07+a17);
+  a17=(2.*a09);
+  a18=(a17*a16);
+  a07=(a07+a18);
+  a18=(a11*a04);
+  a07=(a07+a18);
+  a18=arg[1]? arg[1][4] : 0;
+  a19=arg[3]? arg[3][7] : 0;
+  a18=(a18*a19);
+  a07=(a07+a18);
+  a18=arg[2]? arg[2][4] : 0;
+  a19=arg[3]? arg[3][9] : 0;
+  a18=(a18*a19);
+  a07=(a07+a18);
+  a05=(a05-a07);
+  a07=(a01*a06);
+  a07=(a07*a13);
+  a07=(a07*a10);
+  a05=(a05+a07);
+  a07=(2.*a00);
+  a07=(a07*a06);
+  a07=(a07*a08);
+  a07=(a07*a10);
+  a05=(a05+a07);
+  a07=(2.*a01);
+  a07=(a07*a06);
+  a07=(a07*a03);
+  a07=(a07*a10);
+  a05=(a05+a07);
+  if (res[0]!=0) res[0][4]=a05;
+  a05=(a00*a06);
+  a05=(a05*a13);
+  a05=(a05*a10);
+  a09=(a09*a04);
+  a15=(a15*a08);
+  a09=(a09+a15);
+  a17=(a17*a14);
+  a09=(a09+a17);
+  a11=(a11*a02);
+  a09=(a09+a11);
+  a11=arg[1]? arg[1][5] : 0;
+  a02=arg[3]? arg[3][6] : 0;
+  a11=(a11*a02);
+  a09=(a09+a11);
+  a11=arg[2]? arg[2][5] : 0;
+  a02=arg[3]? arg[3][8] : 0;
+  a11=(a11*a02);
+  a09=(a09+a11);
+  a05=(a05-a09);
+  a09=(a01*a06);
+  a09=(a09*a12);
+  a09=(a09*a10);
+  a05=(a05+a09);
+  a00=(2.*a00);
+  a00=(a00*a06);
+  a00=(a00*a03);
+  a00=(a00*a10);
+  a05=(a05+a00);
+  a01=(2.*a01);
+  a01=(a01*a06);
+  a01=(a01*a16);
+  a01=(a01*a10);
+  a05=(a05+a01);
+  if (res[0]!=0) res[0][5]=a05;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f51(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "qd";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "F";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s11;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s1;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing:(tau,q[6],qd[6],p[25],out_F[6x1,0nz])->(jac_F_tau[6x1,2nz],jac_F_q[6x6,14nz],jac_F_qd[6x6,14nz],jac_F_p[6x25,40nz]) */
+static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61, a62, a63, a64, a65, a66, a67, a68, a69, a70, a71;
+  casadi_real a72, a73, a74, a75, a76, a77, a78;
+  a00=arg[0]? arg[0][0] : 0;
+  a01=cos(a00);
+  a02=arg[3]? arg[3][2] : 0;
+  a03=arg[2]? arg[2][3] : 0;
+  a04=arg[3]? arg[3][3] : 0;
+  a05=(a03*a04);
+  a06=(a02*a05);
+  a06=(2.*a06);
+  a07=arg[1]? arg[1][2] : 0;
+  a08=(a07*a04);
+  a09=(a02*a08);
+  a06=(a06+a09);
+  a09=(a02*a04);
+  a10=arg[2]? arg[2][1] : 0;
+  a11=(-a10);
+  a11=(2.*a11);
+  a12=arg[1]? arg[1][0] : 0;
+  a11=(a11-a12);
+  a13=(a09*a11);
+  a06=(a06+a13);
+  a06=(a01*a06);
+  a13=sin(a00);
+  a14=arg[2]? arg[2][0] : 0;
+  a15=(a14*a04);
+  a16=(a02*a15);
+  a16=(2.*a16);
+  a17=arg[2]? arg[2][2] : 0;
+  a18=(-a17);
+  a18=(2.*a18);
+  a19=arg[1]? arg[1][1] : 0;
+  a18=(a18-a19);
+  a20=(a09*a18);
+  a16=(a16+a20);
+  a20=arg[1]? arg[1][3] : 0;
+  a21=(a20*a04);
+  a22=(a02*a21);
+  a16=(a16+a22);
+  a16=(a13*a16);
+  a06=(a06-a16);
+  if (res[0]!=0) res[0][0]=a06;
+  a06=(a17*a04);
+  a16=(a02*a06);
+  a16=(2.*a16);
+  a22=(a19*a04);
+  a23=(a02*a22);
+  a16=(a16+a23);
+  a23=(-a14);
+  a23=(2.*a23);
+  a23=(a23-a20);
+  a24=(a09*a23);
+  a16=(a16+a24);
+  a01=(a01*a16);
+  a16=(a03*a04);
+  a24=(a02*a16);
+  a24=(2.*a24);
+  a25=(a07*a04);
+  a26=(a02*a25);
+  a24=(a24+a26);
+  a26=(-a10);
+  a26=(2.*a26);
+  a26=(a26-a12);
+  a27=(a09*a26);
+  a24=(a24+a27);
+  a13=(a13*a24);
+  a01=(a01-a13);
+  if (res[0]!=0) res[0][1]=a01;
+  a01=casadi_sq(a12);
+  a13=(a12*a01);
+  a24=casadi_sq(a13);
+  a27=arg[3]? arg[3][1] : 0;
+  a28=casadi_sq(a27);
+  a29=casadi_sq(a28);
+  a30=casadi_sq(a29);
+  a31=arg[3]? arg[3][13] : 0;
+  a32=(a30*a31);
+  a33=(a24*a32);
+  a13=(2.*a13);
+  a32=(a12*a32);
+  a13=(a13*a32);
+  a01=(a01*a13);
+  a33=(a33+a01);
+  a01=(2.*a12);
+  a13=(a12*a13);
+  a01=(a01*a13);
+  a33=(a33+a01);
+  a01=casadi_sq(a12);
+  a13=casadi_sq(a01);
+  a32=arg[3]? arg[3][12] : 0;
+  a34=casadi_sq(a27);
+  a35=(a27*a34);
+  a36=casadi_sq(a35);
+  a37=(a32*a36);
+  a38=(a13*a37);
+  a33=(a33-a38);
+  a38=(2.*a12);
+  a01=(2.*a01);
+  a39=(a12*a37);
+  a01=(a01*a39);
+  a38=(a38*a01);
+  a33=(a33-a38);
+  a38=arg[3]? arg[3][0] : 0;
+  a01=casadi_sq(a38);
+  a33=(a33-a01);
+  a39=casadi_sq(a12);
+  a40=casadi_sq(a27);
+  a41=casadi_sq(a40);
+  a42=arg[3]? arg[3][11] : 0;
+  a43=(a41*a42);
+  a44=(a39*a43);
+  a33=(a33+a44);
+  a44=(2.*a12);
+  a43=(a12*a43);
+  a44=(a44*a43);
+  a33=(a33+a44);
+  if (res[1]!=0) res[1][0]=a33;
+  a33=sin(a00);
+  a44=(a33*a09);
+  a43=(-a44);
+  if (res[1]!=0) res[1][1]=a43;
+  a00=cos(a00);
+  a09=(a00*a09);
+  a43=(-a09);
+  if (res[1]!=0) res[1][2]=a43;
+  a43=casadi_sq(a19);
+  a45=(a19*a43);
+  a46=casadi_sq(a45);
+  a47=(a30*a31);
+  a48=(a46*a47);
+  a45=(2.*a45);
+  a47=(a19*a47);
+  a45=(a45*a47);
+  a43=(a43*a45);
+  a48=(a48+a43);
+  a43=(2.*a19);
+  a45=(a19*a45);
+  a43=(a43*a45);
+  a48=(a48+a43);
+  a43=casadi_sq(a19);
+  a45=casadi_sq(a43);
+  a47=(a45*a37);
+  a48=(a48-a47);
+  a47=(2.*a19);
+  a43=(2.*a43);
+  a49=(a19*a37);
+  a43=(a43*a49);
+  a47=(a47*a43);
+  a48=(a48-a47);
+  a48=(a48-a01);
+  a47=casadi_sq(a19);
+  a43=(a41*a42);
+  a49=(a47*a43);
+  a48=(a48+a49);
+  a49=(2.*a19);
+  a43=(a19*a43);
+  a49=(a49*a43);
+  a48=(a48+a49);
+  if (res[1]!=0) res[1][3]=a48;
+  a48=(-a09);
+  if (res[1]!=0) res[1][4]=a48;
+  a48=(a33*a02);
+  a49=(a48*a04);
+  if (res[1]!=0) res[1][5]=a49;
+  a49=casadi_sq(a07);
+  a43=(a07*a49);
+  a50=casadi_sq(a43);
+  a51=(a30*a31);
+  a52=(a50*a51);
+  a43=(2.*a43);
+  a51=(a07*a51);
+  a43=(a43*a51);
+  a49=(a49*a43);
+  a52=(a52+a49);
+  a49=(2.*a07);
+  a43=(a07*a43);
+  a49=(a49*a43);
+  a52=(a52+a49);
+  a49=casadi_sq(a07);
+  a43=casadi_sq(a49);
+  a51=(a43*a37);
+  a52=(a52-a51);
+  a51=(2.*a07);
+  a49=(2.*a49);
+  a53=(a07*a37);
+  a49=(a49*a53);
+  a51=(a51*a49);
+  a52=(a52-a51);
+  a52=(a52-a01);
+  a51=casadi_sq(a07);
+  a49=(a41*a42);
+  a53=(a51*a49);
+  a52=(a52+a53);
+  a53=(2.*a07);
+  a49=(a07*a49);
+  a53=(a53*a49);
+  a52=(a52+a53);
+  if (res[1]!=0) res[1][6]=a52;
+  a52=(a33*a02);
+  a53=(a52*a04);
+  if (res[1]!=0) res[1][7]=a53;
+  a53=(a00*a02);
+  a49=(a53*a04);
+  if (res[1]!=0) res[1][8]=a49;
+  a49=casadi_sq(a20);
+  a54=(a20*a49);
+  a55=casadi_sq(a54);
+  a56=(a30*a31);
+  a57=(a55*a56);
+  a54=(2.*a54);
+  a56=(a20*a56);
+  a54=(a54*a56);
+  a49=(a49*a54);
+  a57=(a57+a49);
+  a49=(2.*a20);
+  a54=(a20*a54);
+  a49=(a49*a54);
+  a57=(a57+a49);
+  a49=casadi_sq(a20);
+  a54=casadi_sq(a49);
+  a56=(a54*a37);
+  a57=(a57-a56);
+  a56=(2.*a20);
+  a49=(2.*a49);
+  a37=(a20*a37);
+  a49=(a49*a37);
+  a56=(a56*a49);
+  a57=(a57-a56);
+  a57=(a57-a01);
+  a01=casadi_sq(a20);
+  a56=(a41*a42);
+  a49=(a01*a56);
+  a57=(a57+a49);
+  a49=(2.*a20);
+  a56=(a20*a56);
+  a49=(a49*a56);
+  a57=(a57+a49);
+  if (res[1]!=0) res[1][9]=a57;
+  a57=(a00*a02);
+  a49=(a57*a04);
+  if (res[1]!=0) res[1][10]=a49;
+  a49=(-a44);
+  if (res[1]!=0) res[1][11]=a49;
+  a49=arg[3]? arg[3][7] : 0;
+  a49=(-a49);
+  if (res[1]!=0) res[1][12]=a49;
+  a49=arg[3]? arg[3][6] : 0;
+  a49=(-a49);
+  if (res[1]!=0) res[1][13]=a49;
+  a49=arg[3]? arg[3][16] : 0;
+  a56=(a27/a49);
+  a37=1.;
+  a58=(a56*a14);
+  a58=tanh(a58);
+  a59=casadi_sq(a58);
+  a59=(a37-a59);
+  a60=arg[3]? arg[3][14] : 0;
+  a61=(a27*a60);
+  a59=(a59*a61);
+  a62=(a56*a59);
+  a63=arg[3]? arg[3][15] : 0;
+  a64=casadi_sq(a27);
+  a65=(a63*a64);
+  a62=(a62+a65);
+  a62=(-a62);
+  if (res[2]!=0) res[2][0]=a62;
+  a62=(2.*a00);
+  a66=(a62*a02);
+  a67=(a66*a04);
+  if (res[2]!=0) res[2][1]=a67;
+  a44=(2.*a44);
+  a67=(-a44);
+  if (res[2]!=0) res[2][2]=a67;
+  a67=(a56*a10);
+  a67=tanh(a67);
+  a68=casadi_sq(a67);
+  a68=(a37-a68);
+  a68=(a68*a61);
+  a69=(a56*a68);
+  a69=(a69+a65);
+  a69=(-a69);
+  if (res[2]!=0) res[2][3]=a69;
+  a44=(-a44);
+  if (res[2]!=0) res[2][4]=a44;
+  a09=(2.*a09);
+  a44=(-a09);
+  if (res[2]!=0) res[2][5]=a44;
+  a44=(a56*a17);
+  a44=tanh(a44);
+  a69=casadi_sq(a44);
+  a69=(a37-a69);
+  a69=(a69*a61);
+  a70=(a56*a69);
+  a70=(a70+a65);
+  a70=(-a70);
+  if (res[2]!=0) res[2][6]=a70;
+  a09=(-a09);
+  if (res[2]!=0) res[2][7]=a09;
+  a09=(2.*a33);
+  a70=(a09*a02);
+  a71=(a70*a04);
+  if (res[2]!=0) res[2][8]=a71;
+  a71=(a56*a03);
+  a71=tanh(a71);
+  a72=casadi_sq(a71);
+  a37=(a37-a72);
+  a37=(a37*a61);
+  a61=(a56*a37);
+  a61=(a61+a65);
+  a61=(-a61);
+  if (res[2]!=0) res[2][9]=a61;
+  a61=(2.*a33);
+  a65=(a61*a02);
+  a72=(a65*a04);
+  if (res[2]!=0) res[2][10]=a72;
+  a72=(2.*a00);
+  a73=(a72*a02);
+  a74=(a73*a04);
+  if (res[2]!=0) res[2][11]=a74;
+  a74=arg[3]? arg[3][9] : 0;
+  a74=(-a74);
+  if (res[2]!=0) res[2][12]=a74;
+  a74=arg[3]? arg[3][8] : 0;
+  a74=(-a74);
+  if (res[2]!=0) res[2][13]=a74;
+  a38=(2.*a38);
+  a74=(a38*a12);
+  a74=(-a74);
+  if (res[3]!=0) res[3][0]=a74;
+  a74=(a38*a19);
+  a74=(-a74);
+  if (res[3]!=0) res[3][1]=a74;
+  a74=(a38*a07);
+  a74=(-a74);
+  if (res[3]!=0) res[3][2]=a74;
+  a38=(a38*a20);
+  a38=(-a38);
+  if (res[3]!=0) res[3][3]=a38;
+  a38=(2.*a27);
+  a28=(2.*a28);
+  a29=(2.*a29);
+  a24=(a12*a24);
+  a74=(a31*a24);
+  a74=(a29*a74);
+  a74=(a28*a74);
+  a74=(a38*a74);
+  a59=(a14*a59);
+  a75=(a59/a49);
+  a74=(a74-a75);
+  a75=(a60*a58);
+  a74=(a74-a75);
+  a35=(2.*a35);
+  a13=(a12*a13);
+  a75=(a32*a13);
+  a75=(a35*a75);
+  a76=(a34*a75);
+  a74=(a74-a76);
+  a76=(2.*a27);
+  a75=(a27*a75);
+  a75=(a76*a75);
+  a74=(a74-a75);
+  a75=(2.*a27);
+  a77=(a63*a14);
+  a77=(a75*a77);
+  a74=(a74-a77);
+  a77=(2.*a27);
+  a40=(2.*a40);
+  a12=(a12*a39);
+  a39=(a42*a12);
+  a39=(a40*a39);
+  a39=(a77*a39);
+  a74=(a74+a39);
+  if (res[3]!=0) res[3][4]=a74;
+  a46=(a19*a46);
+  a74=(a31*a46);
+  a74=(a29*a74);
+  a74=(a28*a74);
+  a74=(a38*a74);
+  a68=(a10*a68);
+  a39=(a68/a49);
+  a74=(a74-a39);
+  a39=(a60*a67);
+  a74=(a74-a39);
+  a45=(a19*a45);
+  a39=(a32*a45);
+  a39=(a35*a39);
+  a78=(a34*a39);
+  a74=(a74-a78);
+  a39=(a27*a39);
+  a39=(a76*a39);
+  a74=(a74-a39);
+  a39=(a63*a10);
+  a39=(a75*a39);
+  a74=(a74-a39);
+  a47=(a19*a47);
+  a39=(a42*a47);
+  a39=(a40*a39);
+  a39=(a77*a39);
+  a74=(a74+a39);
+  if (res[3]!=0) res[3][5]=a74;
+  a50=(a07*a50);
+  a74=(a31*a50);
+  a74=(a29*a74);
+  a74=(a28*a74);
+  a74=(a38*a74);
+  a69=(a17*a69);
+  a39=(a69/a49);
+  a74=(a74-a39);
+  a39=(a60*a44);
+  a74=(a74-a39);
+  a43=(a07*a43);
+  a39=(a32*a43);
+  a39=(a35*a39);
+  a78=(a34*a39);
+  a74=(a74-a78);
+  a39=(a27*a39);
+  a39=(a76*a39);
+  a74=(a74-a39);
+  a39=(a63*a17);
+  a39=(a75*a39);
+  a74=(a74-a39);
+  a51=(a07*a51);
+  a39=(a42*a51);
+  a39=(a40*a39);
+  a39=(a77*a39);
+  a74=(a74+a39);
+  if (res[3]!=0) res[3][6]=a74;
+  a55=(a20*a55);
+  a31=(a31*a55);
+  a29=(a29*a31);
+  a28=(a28*a29);
+  a38=(a38*a28);
+  a37=(a03*a37);
+  a28=(a37/a49);
+  a38=(a38-a28);
+  a60=(a60*a71);
+  a38=(a38-a60);
+  a54=(a20*a54);
+  a32=(a32*a54);
+  a35=(a35*a32);
+  a34=(a34*a35);
+  a38=(a38-a34);
+  a35=(a27*a35);
+  a76=(a76*a35);
+  a38=(a38-a76);
+  a63=(a63*a03);
+  a75=(a75*a63);
+  a38=(a38-a75);
+  a01=(a20*a01);
+  a42=(a42*a01);
+  a40=(a40*a42);
+  a77=(a77*a40);
+  a38=(a38+a77);
+  if (res[3]!=0) res[3][7]=a38;
+  a61=(a61*a05);
+  a62=(a62*a15);
+  a61=(a61+a62);
+  a08=(a33*a08);
+  a61=(a61+a08);
+  a11=(a33*a11);
+  a18=(a00*a18);
+  a11=(a11+a18);
+  a18=(a04*a11);
+  a61=(a61+a18);
+  a21=(a00*a21);
+  a61=(a61+a21);
+  if (res[3]!=0) res[3][8]=a61;
+  a09=(a09*a06);
+  a72=(a72*a16);
+  a09=(a09+a72);
+  a22=(a33*a22);
+  a09=(a09+a22);
+  a25=(a00*a25);
+  a09=(a09+a25);
+  a33=(a33*a23);
+  a00=(a00*a26);
+  a33=(a33+a00);
+  a04=(a04*a33);
+  a09=(a09+a04);
+  if (res[3]!=0) res[3][9]=a09;
+  a65=(a65*a03);
+  a66=(a66*a14);
+  a65=(a65+a66);
+  a52=(a52*a07);
+  a65=(a65+a52);
+  a11=(a02*a11);
+  a65=(a65+a11);
+  a57=(a57*a20);
+  a65=(a65+a57);
+  if (res[3]!=0) res[3][10]=a65;
+  a70=(a70*a17);
+  a73=(a73*a03);
+  a70=(a70+a73);
+  a48=(a48*a19);
+  a70=(a70+a48);
+  a53=(a53*a07);
+  a70=(a70+a53);
+  a02=(a02*a33);
+  a70=(a70+a02);
+  if (res[3]!=0) res[3][11]=a70;
+  a70=arg[1]? arg[1][5] : 0;
+  a70=(-a70);
+  if (res[3]!=0) res[3][12]=a70;
+  a70=arg[1]? arg[1][4] : 0;
+  a70=(-a70);
+  if (res[3]!=0) res[3][13]=a70;
+  a70=arg[2]? arg[2][5] : 0;
+  a70=(-a70);
+  if (res[3]!=0) res[3][14]=a70;
+  a70=arg[2]? arg[2][4] : 0;
+  a70=(-a70);
+  if (res[3]!=0) res[3][15]=a70;
+  a12=(a41*a12);
+  if (res[3]!=0) res[3][16]=a12;
+  a47=(a41*a47);
+  if (res[3]!=0) res[3][17]=a47;
+  a51=(a41*a51);
+  if (res[3]!=0) res[3][18]=a51;
+  a41=(a41*a01);
+  if (res[3]!=0) res[3][19]=a41;
+  a13=(a36*a13);
+  a13=(-a13);
+  if (res[3]!=0) res[3][20]=a13;
+  a45=(a36*a45);
+  a45=(-a45);
+  if (res[3]!=0) res[3][21]=a45;
+  a43=(a36*a43);
+  a43=(-a43);
+  if (res[3]!=0) res[3][22]=a43;
+  a36=(a36*a54);
+  a36=(-a36);
+  if (res[3]!=0) res[3][23]=a36;
+  a24=(a30*a24);
+  if (res[3]!=0) res[3][24]=a24;
+  a46=(a30*a46);
+  if (res[3]!=0) res[3][25]=a46;
+  a50=(a30*a50);
+  if (res[3]!=0) res[3][26]=a50;
+  a30=(a30*a55);
+  if (res[3]!=0) res[3][27]=a30;
+  a58=(a27*a58);
+  a58=(-a58);
+  if (res[3]!=0) res[3][28]=a58;
+  a67=(a27*a67);
+  a67=(-a67);
+  if (res[3]!=0) res[3][29]=a67;
+  a44=(a27*a44);
+  a44=(-a44);
+  if (res[3]!=0) res[3][30]=a44;
+  a27=(a27*a71);
+  a27=(-a27);
+  if (res[3]!=0) res[3][31]=a27;
+  a14=(a64*a14);
+  a14=(-a14);
+  if (res[3]!=0) res[3][32]=a14;
+  a10=(a64*a10);
+  a10=(-a10);
+  if (res[3]!=0) res[3][33]=a10;
+  a17=(a64*a17);
+  a17=(-a17);
+  if (res[3]!=0) res[3][34]=a17;
+  a64=(a64*a03);
+  a64=(-a64);
+  if (res[3]!=0) res[3][35]=a64;
+  a56=(a56/a49);
+  a59=(a56*a59);
+  if (res[3]!=0) res[3][36]=a59;
+  a68=(a56*a68);
+  if (res[3]!=0) res[3][37]=a68;
+  a69=(a56*a69);
+  if (res[3]!=0) res[3][38]=a69;
+  a56=(a56*a37);
+  if (res[3]!=0) res[3][39]=a56;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f52(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_n_out(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_real jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "qd";
+    case 3: return "p";
+    case 4: return "out_F";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "jac_F_tau";
+    case 1: return "jac_F_q";
+    case 2: return "jac_F_qd";
+    case 3: return "jac_F_p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s11;
+    case 4: return casadi_s17;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s18;
+    case 1: return casadi_s19;
+    case 2: return casadi_s19;
+    case 3: return casadi_s42;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 4;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 4*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae:(t,x[12],z[6],p[25],u[0])->(ode[12],alg[6],quad[0],zero[0]) */
+static int casadi_f53(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32;
+  a00=arg[1]? arg[1][6] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][7] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][8] : 0;
+  if (res[0]!=0) res[0][2]=a02;
+  a03=arg[1]? arg[1][9] : 0;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[1]? arg[1][10] : 0;
+  if (res[0]!=0) res[0][4]=a04;
+  a05=arg[1]? arg[1][11] : 0;
+  if (res[0]!=0) res[0][5]=a05;
+  a06=arg[2]? arg[2][0] : 0;
+  if (res[0]!=0) res[0][6]=a06;
+  a07=arg[2]? arg[2][1] : 0;
+  if (res[0]!=0) res[0][7]=a07;
+  a08=arg[2]? arg[2][2] : 0;
+  if (res[0]!=0) res[0][8]=a08;
+  a09=arg[2]? arg[2][3] : 0;
+  if (res[0]!=0) res[0][9]=a09;
+  a10=arg[2]? arg[2][4] : 0;
+  if (res[0]!=0) res[0][10]=a10;
+  a11=arg[2]? arg[2][5] : 0;
+  if (res[0]!=0) res[0][11]=a11;
+  a12=arg[3]? arg[3][2] : 0;
+  a13=arg[3]? arg[3][3] : 0;
+  a14=(a12*a13);
+  a15=arg[0]? arg[0][0] : 0;
+  a16=sin(a15);
+  a16=(a14*a16);
+  a17=(a16*a10);
+  a17=(a06-a17);
+  a18=cos(a15);
+  a14=(a14*a18);
+  a18=(a14*a11);
+  a17=(a17-a18);
+  a18=arg[3]? arg[3][1] : 0;
+  a19=casadi_sq(a18);
+  a19=casadi_sq(a19);
+  a20=arg[3]? arg[3][11] : 0;
+  a21=(a19*a20);
+  a22=arg[1]? arg[1][0] : 0;
+  a23=casadi_sq(a22);
+  a23=(a22*a23);
+  a21=(a21*a23);
+  a23=arg[3]? arg[3][0] : 0;
+  a23=casadi_sq(a23);
+  a24=(a23*a22);
+  a25=arg[3]? arg[3][15] : 0;
+  a26=casadi_sq(a18);
+  a25=(a25*a26);
+  a26=(a25*a00);
+  a24=(a24+a26);
+  a26=arg[3]? arg[3][12] : 0;
+  a27=casadi_sq(a18);
+  a27=(a18*a27);
+  a27=casadi_sq(a27);
+  a26=(a26*a27);
+  a27=casadi_sq(a22);
+  a27=casadi_sq(a27);
+  a27=(a22*a27);
+  a27=(a26*a27);
+  a24=(a24+a27);
+  a27=arg[3]? arg[3][14] : 0;
+  a27=(a18*a27);
+  a28=arg[3]? arg[3][16] : 0;
+  a28=(a18/a28);
+  a29=(a28*a00);
+  a29=tanh(a29);
+  a29=(a27*a29);
+  a24=(a24+a29);
+  a21=(a21-a24);
+  a18=casadi_sq(a18);
+  a18=casadi_sq(a18);
+  a18=casadi_sq(a18);
+  a24=arg[3]? arg[3][13] : 0;
+  a29=(a18*a24);
+  a30=casadi_sq(a22);
+  a30=(a22*a30);
+  a30=casadi_sq(a30);
+  a30=(a22*a30);
+  a29=(a29*a30);
+  a21=(a21+a29);
+  a17=(a17-a21);
+  if (res[1]!=0) res[1][0]=a17;
+  a17=(a14*a10);
+  a17=(a07-a17);
+  a21=(a16*a11);
+  a17=(a17+a21);
+  a21=(a19*a20);
+  a29=arg[1]? arg[1][1] : 0;
+  a30=casadi_sq(a29);
+  a30=(a29*a30);
+  a21=(a21*a30);
+  a30=(a23*a29);
+  a31=(a25*a01);
+  a30=(a30+a31);
+  a31=casadi_sq(a29);
+  a31=casadi_sq(a31);
+  a31=(a29*a31);
+  a31=(a26*a31);
+  a30=(a30+a31);
+  a31=(a28*a01);
+  a31=tanh(a31);
+  a31=(a27*a31);
+  a30=(a30+a31);
+  a21=(a21-a30);
+  a30=(a18*a24);
+  a31=casadi_sq(a29);
+  a31=(a29*a31);
+  a31=casadi_sq(a31);
+  a31=(a29*a31);
+  a30=(a30*a31);
+  a21=(a21+a30);
+  a17=(a17-a21);
+  if (res[1]!=0) res[1][1]=a17;
+  a17=(a16*a10);
+  a17=(a08+a17);
+  a21=(a14*a11);
+  a17=(a17+a21);
+  a21=(a19*a20);
+  a30=arg[1]? arg[1][2] : 0;
+  a31=casadi_sq(a30);
+  a31=(a30*a31);
+  a21=(a21*a31);
+  a31=(a23*a30);
+  a32=(a25*a02);
+  a31=(a31+a32);
+  a32=casadi_sq(a30);
+  a32=casadi_sq(a32);
+  a32=(a30*a32);
+  a32=(a26*a32);
+  a31=(a31+a32);
+  a32=(a28*a02);
+  a32=tanh(a32);
+  a32=(a27*a32);
+  a31=(a31+a32);
+  a21=(a21-a31);
+  a31=(a18*a24);
+  a32=casadi_sq(a30);
+  a32=(a30*a32);
+  a32=casadi_sq(a32);
+  a32=(a30*a32);
+  a31=(a31*a32);
+  a21=(a21+a31);
+  a17=(a17-a21);
+  if (res[1]!=0) res[1][2]=a17;
+  a17=(a14*a10);
+  a17=(a09+a17);
+  a21=(a16*a11);
+  a17=(a17-a21);
+  a19=(a19*a20);
+  a20=arg[1]? arg[1][3] : 0;
+  a21=casadi_sq(a20);
+  a21=(a20*a21);
+  a19=(a19*a21);
+  a23=(a23*a20);
+  a25=(a25*a03);
+  a23=(a23+a25);
+  a25=casadi_sq(a20);
+  a25=casadi_sq(a25);
+  a25=(a20*a25);
+  a26=(a26*a25);
+  a23=(a23+a26);
+  a28=(a28*a03);
+  a28=tanh(a28);
+  a27=(a27*a28);
+  a23=(a23+a27);
+  a19=(a19-a23);
+  a18=(a18*a24);
+  a24=casadi_sq(a20);
+  a24=(a20*a24);
+  a24=casadi_sq(a24);
+  a24=(a20*a24);
+  a18=(a18*a24);
+  a19=(a19+a18);
+  a17=(a17-a19);
+  if (res[1]!=0) res[1][3]=a17;
+  a17=(a16*a08);
+  a19=(a16*a06);
+  a18=(a14*a07);
+  a19=(a19+a18);
+  a17=(a17-a19);
+  a19=(a14*a09);
+  a17=(a17+a19);
+  a19=arg[3]? arg[3][5] : 0;
+  a19=(a19*a10);
+  a17=(a17+a19);
+  a19=cos(a15);
+  a10=(a19*a12);
+  a10=(a10*a20);
+  a10=(a10*a13);
+  a18=(a12*a13);
+  a24=(a19*a18);
+  a23=(a24*a29);
+  a15=sin(a15);
+  a18=(a15*a18);
+  a27=(2.*a18);
+  a28=(a27*a01);
+  a23=(a23+a28);
+  a28=(2.*a24);
+  a26=(a28*a02);
+  a23=(a23+a26);
+  a26=(a18*a22);
+  a23=(a23+a26);
+  a26=arg[1]? arg[1][4] : 0;
+  a25=arg[3]? arg[3][7] : 0;
+  a26=(a26*a25);
+  a23=(a23+a26);
+  a26=arg[3]? arg[3][9] : 0;
+  a04=(a04*a26);
+  a23=(a23+a04);
+  a10=(a10-a23);
+  a23=(a15*a12);
+  a23=(a23*a30);
+  a23=(a23*a13);
+  a10=(a10+a23);
+  a23=(2.*a19);
+  a23=(a23*a12);
+  a23=(a23*a00);
+  a23=(a23*a13);
+  a10=(a10+a23);
+  a23=(2.*a15);
+  a23=(a23*a12);
+  a23=(a23*a03);
+  a23=(a23*a13);
+  a10=(a10+a23);
+  a17=(a17-a10);
+  if (res[1]!=0) res[1][4]=a17;
+  a07=(a16*a07);
+  a06=(a14*a06);
+  a07=(a07-a06);
+  a14=(a14*a08);
+  a07=(a07+a14);
+  a16=(a16*a09);
+  a07=(a07-a16);
+  a16=arg[3]? arg[3][4] : 0;
+  a16=(a16*a11);
+  a07=(a07+a16);
+  a16=(a19*a12);
+  a16=(a16*a30);
+  a16=(a16*a13);
+  a24=(a24*a22);
+  a27=(a27*a00);
+  a24=(a24+a27);
+  a28=(a28*a01);
+  a24=(a24+a28);
+  a18=(a18*a20);
+  a24=(a24+a18);
+  a18=arg[1]? arg[1][5] : 0;
+  a20=arg[3]? arg[3][6] : 0;
+  a18=(a18*a20);
+  a24=(a24+a18);
+  a18=arg[3]? arg[3][8] : 0;
+  a05=(a05*a18);
+  a24=(a24+a05);
+  a16=(a16-a24);
+  a24=(a15*a12);
+  a24=(a24*a29);
+  a24=(a24*a13);
+  a16=(a16+a24);
+  a19=(2.*a19);
+  a19=(a19*a12);
+  a19=(a19*a03);
+  a19=(a19*a13);
+  a16=(a16+a19);
+  a15=(2.*a15);
+  a15=(a15*a12);
+  a15=(a15*a02);
+  a15=(a15*a13);
+  a16=(a16+a15);
+  a07=(a07-a16);
+  if (res[1]!=0) res[1][5]=a07;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f53(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_n_out(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_real rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "z";
+    case 3: return "p";
+    case 4: return "u";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "ode";
+    case 1: return "alg";
+    case 2: return "quad";
+    case 3: return "zero";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s21;
+    case 2: return casadi_s1;
+    case 3: return casadi_s11;
+    case 4: return casadi_s22;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s21;
+    case 1: return casadi_s1;
+    case 2: return casadi_s22;
+    case 3: return casadi_s22;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 4;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 4*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae:(t,x[12],z[6],p[25],u[0],out_ode[12x1,0nz],out_alg[6x1,0nz],out_quad[0],out_zero[0])->(jac_ode_t[12x1,0nz],jac_ode_x[12x12,6nz],jac_ode_z[12x6,6nz],jac_ode_p[12x25,0nz],jac_ode_u[12x0],jac_alg_t[6],jac_alg_x[6x12,28nz],jac_alg_z[6x6,22nz],jac_alg_p[6x25,50nz],jac_alg_u[6x0],jac_quad_t[0],jac_quad_x[0x12],jac_quad_z[0x6],jac_quad_p[0x25],jac_quad_u[],jac_zero_t[0],jac_zero_x[0x12],jac_zero_z[0x6],jac_zero_p[0x25],jac_zero_u[]) */
+static int casadi_f54(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61, a62, a63, a64, a65, a66, a67, a68, a69, a70, a71;
+  casadi_real a72, a73, a74, a75, a76, a77, a78, a79, a80, a81, a82, a83;
+  casadi_real a84, a85, a86;
+  a00=1.;
+  if (res[1]!=0) res[1][0]=a00;
+  if (res[1]!=0) res[1][1]=a00;
+  if (res[1]!=0) res[1][2]=a00;
+  if (res[1]!=0) res[1][3]=a00;
+  if (res[1]!=0) res[1][4]=a00;
+  if (res[1]!=0) res[1][5]=a00;
+  if (res[2]!=0) res[2][0]=a00;
+  if (res[2]!=0) res[2][1]=a00;
+  if (res[2]!=0) res[2][2]=a00;
+  if (res[2]!=0) res[2][3]=a00;
+  if (res[2]!=0) res[2][4]=a00;
+  if (res[2]!=0) res[2][5]=a00;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=sin(a01);
+  a03=arg[3]? arg[3][2] : 0;
+  a04=arg[3]? arg[3][3] : 0;
+  a05=(a03*a04);
+  a06=arg[2]? arg[2][5] : 0;
+  a07=(a05*a06);
+  a07=(a02*a07);
+  a08=cos(a01);
+  a09=arg[2]? arg[2][4] : 0;
+  a10=(a05*a09);
+  a10=(a08*a10);
+  a07=(a07-a10);
+  if (res[5]!=0) res[5][0]=a07;
+  a07=(a05*a09);
+  a07=(a02*a07);
+  a10=(a05*a06);
+  a10=(a08*a10);
+  a07=(a07+a10);
+  if (res[5]!=0) res[5][1]=a07;
+  a07=(a05*a09);
+  a07=(a08*a07);
+  a10=(a05*a06);
+  a10=(a02*a10);
+  a07=(a07-a10);
+  if (res[5]!=0) res[5][2]=a07;
+  a07=(a05*a09);
+  a07=(a02*a07);
+  a10=(a05*a06);
+  a10=(a08*a10);
+  a07=(a07+a10);
+  a07=(-a07);
+  if (res[5]!=0) res[5][3]=a07;
+  a07=cos(a01);
+  a10=arg[1]? arg[1][9] : 0;
+  a11=(a10*a04);
+  a12=(a03*a11);
+  a12=(-a12);
+  a12=(2.*a12);
+  a13=arg[1]? arg[1][2] : 0;
+  a14=(a13*a04);
+  a15=(a03*a14);
+  a12=(a12-a15);
+  a15=(a03*a04);
+  a16=arg[1]? arg[1][0] : 0;
+  a17=arg[1]? arg[1][7] : 0;
+  a18=(2.*a17);
+  a18=(a16+a18);
+  a19=(a15*a18);
+  a12=(a12+a19);
+  a12=(a07*a12);
+  a19=sin(a01);
+  a20=arg[1]? arg[1][6] : 0;
+  a21=(a20*a04);
+  a22=(a03*a21);
+  a22=(-a22);
+  a22=(2.*a22);
+  a23=arg[1]? arg[1][8] : 0;
+  a24=(2.*a23);
+  a25=arg[1]? arg[1][1] : 0;
+  a24=(a24+a25);
+  a26=(a15*a24);
+  a22=(a22+a26);
+  a26=arg[1]? arg[1][3] : 0;
+  a27=(a26*a04);
+  a28=(a03*a27);
+  a22=(a22-a28);
+  a22=(a19*a22);
+  a12=(a12-a22);
+  a22=arg[2]? arg[2][3] : 0;
+  a28=arg[2]? arg[2][1] : 0;
+  a29=(a22-a28);
+  a30=(a05*a29);
+  a30=(a02*a30);
+  a12=(a12-a30);
+  a30=arg[2]? arg[2][2] : 0;
+  a31=arg[2]? arg[2][0] : 0;
+  a32=(a30-a31);
+  a33=(a05*a32);
+  a33=(a08*a33);
+  a12=(a12+a33);
+  if (res[5]!=0) res[5][4]=a12;
+  a12=(a23*a04);
+  a33=(a03*a12);
+  a33=(-a33);
+  a33=(2.*a33);
+  a34=(a25*a04);
+  a35=(a03*a34);
+  a33=(a33-a35);
+  a35=(2.*a20);
+  a35=(a26+a35);
+  a36=(a15*a35);
+  a33=(a33+a36);
+  a07=(a07*a33);
+  a33=(a10*a04);
+  a36=(a03*a33);
+  a36=(-a36);
+  a36=(2.*a36);
+  a37=(a13*a04);
+  a38=(a03*a37);
+  a36=(a36-a38);
+  a38=(2.*a17);
+  a38=(a16+a38);
+  a39=(a15*a38);
+  a36=(a36+a39);
+  a19=(a19*a36);
+  a07=(a07-a19);
+  a30=(a30-a31);
+  a31=(a05*a30);
+  a02=(a02*a31);
+  a07=(a07-a02);
+  a28=(a28-a22);
+  a22=(a05*a28);
+  a08=(a08*a22);
+  a07=(a07+a08);
+  if (res[5]!=0) res[5][5]=a07;
+  a07=casadi_sq(a16);
+  a08=casadi_sq(a07);
+  a22=arg[3]? arg[3][12] : 0;
+  a02=arg[3]? arg[3][1] : 0;
+  a31=casadi_sq(a02);
+  a19=(a02*a31);
+  a36=casadi_sq(a19);
+  a39=(a22*a36);
+  a40=(a08*a39);
+  a41=casadi_sq(a16);
+  a42=(a16*a41);
+  a43=casadi_sq(a42);
+  a44=casadi_sq(a02);
+  a45=casadi_sq(a44);
+  a46=casadi_sq(a45);
+  a47=arg[3]? arg[3][13] : 0;
+  a48=(a46*a47);
+  a49=(a43*a48);
+  a42=(2.*a42);
+  a48=(a16*a48);
+  a42=(a42*a48);
+  a41=(a41*a42);
+  a49=(a49+a41);
+  a41=(2.*a16);
+  a42=(a16*a42);
+  a41=(a41*a42);
+  a49=(a49+a41);
+  a40=(a40-a49);
+  a49=(2.*a16);
+  a07=(2.*a07);
+  a41=(a16*a39);
+  a07=(a07*a41);
+  a49=(a49*a07);
+  a40=(a40+a49);
+  a49=arg[3]? arg[3][0] : 0;
+  a07=casadi_sq(a49);
+  a40=(a40+a07);
+  a41=casadi_sq(a16);
+  a42=casadi_sq(a02);
+  a48=casadi_sq(a42);
+  a50=arg[3]? arg[3][11] : 0;
+  a51=(a48*a50);
+  a52=(a41*a51);
+  a40=(a40-a52);
+  a52=(2.*a16);
+  a51=(a16*a51);
+  a52=(a52*a51);
+  a40=(a40-a52);
+  if (res[6]!=0) res[6][0]=a40;
+  a40=sin(a01);
+  a52=(a40*a15);
+  if (res[6]!=0) res[6][1]=a52;
+  a51=cos(a01);
+  a15=(a51*a15);
+  if (res[6]!=0) res[6][2]=a15;
+  a53=casadi_sq(a25);
+  a54=casadi_sq(a53);
+  a55=(a54*a39);
+  a56=casadi_sq(a25);
+  a57=(a25*a56);
+  a58=casadi_sq(a57);
+  a59=(a46*a47);
+  a60=(a58*a59);
+  a57=(2.*a57);
+  a59=(a25*a59);
+  a57=(a57*a59);
+  a56=(a56*a57);
+  a60=(a60+a56);
+  a56=(2.*a25);
+  a57=(a25*a57);
+  a56=(a56*a57);
+  a60=(a60+a56);
+  a55=(a55-a60);
+  a60=(2.*a25);
+  a53=(2.*a53);
+  a56=(a25*a39);
+  a53=(a53*a56);
+  a60=(a60*a53);
+  a55=(a55+a60);
+  a55=(a55+a07);
+  a60=casadi_sq(a25);
+  a53=(a48*a50);
+  a56=(a60*a53);
+  a55=(a55-a56);
+  a56=(2.*a25);
+  a53=(a25*a53);
+  a56=(a56*a53);
+  a55=(a55-a56);
+  if (res[6]!=0) res[6][3]=a55;
+  if (res[6]!=0) res[6][4]=a15;
+  a55=(a40*a03);
+  a56=(a55*a04);
+  a56=(-a56);
+  if (res[6]!=0) res[6][5]=a56;
+  a56=casadi_sq(a13);
+  a53=casadi_sq(a56);
+  a57=(a53*a39);
+  a59=casadi_sq(a13);
+  a61=(a13*a59);
+  a62=casadi_sq(a61);
+  a63=(a46*a47);
+  a64=(a62*a63);
+  a61=(2.*a61);
+  a63=(a13*a63);
+  a61=(a61*a63);
+  a59=(a59*a61);
+  a64=(a64+a59);
+  a59=(2.*a13);
+  a61=(a13*a61);
+  a59=(a59*a61);
+  a64=(a64+a59);
+  a57=(a57-a64);
+  a64=(2.*a13);
+  a56=(2.*a56);
+  a59=(a13*a39);
+  a56=(a56*a59);
+  a64=(a64*a56);
+  a57=(a57+a64);
+  a57=(a57+a07);
+  a64=casadi_sq(a13);
+  a56=(a48*a50);
+  a59=(a64*a56);
+  a57=(a57-a59);
+  a59=(2.*a13);
+  a56=(a13*a56);
+  a59=(a59*a56);
+  a57=(a57-a59);
+  if (res[6]!=0) res[6][6]=a57;
+  a57=(a40*a03);
+  a59=(a57*a04);
+  a59=(-a59);
+  if (res[6]!=0) res[6][7]=a59;
+  a59=(a51*a03);
+  a56=(a59*a04);
+  a56=(-a56);
+  if (res[6]!=0) res[6][8]=a56;
+  a56=casadi_sq(a26);
+  a61=casadi_sq(a56);
+  a63=(a61*a39);
+  a65=casadi_sq(a26);
+  a66=(a26*a65);
+  a67=casadi_sq(a66);
+  a68=(a46*a47);
+  a69=(a67*a68);
+  a66=(2.*a66);
+  a68=(a26*a68);
+  a66=(a66*a68);
+  a65=(a65*a66);
+  a69=(a69+a65);
+  a65=(2.*a26);
+  a66=(a26*a66);
+  a65=(a65*a66);
+  a69=(a69+a65);
+  a63=(a63-a69);
+  a69=(2.*a26);
+  a56=(2.*a56);
+  a39=(a26*a39);
+  a56=(a56*a39);
+  a69=(a69*a56);
+  a63=(a63+a69);
+  a63=(a63+a07);
+  a07=casadi_sq(a26);
+  a69=(a48*a50);
+  a56=(a07*a69);
+  a63=(a63-a56);
+  a56=(2.*a26);
+  a69=(a26*a69);
+  a56=(a56*a69);
+  a63=(a63-a56);
+  if (res[6]!=0) res[6][9]=a63;
+  a63=(a51*a03);
+  a56=(a63*a04);
+  a56=(-a56);
+  if (res[6]!=0) res[6][10]=a56;
+  if (res[6]!=0) res[6][11]=a52;
+  a56=arg[3]? arg[3][7] : 0;
+  if (res[6]!=0) res[6][12]=a56;
+  a56=arg[3]? arg[3][6] : 0;
+  if (res[6]!=0) res[6][13]=a56;
+  a56=arg[3]? arg[3][16] : 0;
+  a69=(a02/a56);
+  a39=(a69*a20);
+  a39=tanh(a39);
+  a65=casadi_sq(a39);
+  a65=(a00-a65);
+  a66=arg[3]? arg[3][14] : 0;
+  a68=(a02*a66);
+  a65=(a65*a68);
+  a70=(a69*a65);
+  a71=arg[3]? arg[3][15] : 0;
+  a72=casadi_sq(a02);
+  a73=(a71*a72);
+  a70=(a70+a73);
+  if (res[6]!=0) res[6][14]=a70;
+  a70=(2.*a51);
+  a74=(a70*a03);
+  a75=(a74*a04);
+  a75=(-a75);
+  if (res[6]!=0) res[6][15]=a75;
+  a52=(2.*a52);
+  if (res[6]!=0) res[6][16]=a52;
+  a75=(a69*a17);
+  a75=tanh(a75);
+  a76=casadi_sq(a75);
+  a76=(a00-a76);
+  a76=(a76*a68);
+  a77=(a69*a76);
+  a77=(a77+a73);
+  if (res[6]!=0) res[6][17]=a77;
+  if (res[6]!=0) res[6][18]=a52;
+  a15=(2.*a15);
+  if (res[6]!=0) res[6][19]=a15;
+  a52=(a69*a23);
+  a52=tanh(a52);
+  a77=casadi_sq(a52);
+  a77=(a00-a77);
+  a77=(a77*a68);
+  a78=(a69*a77);
+  a78=(a78+a73);
+  if (res[6]!=0) res[6][20]=a78;
+  if (res[6]!=0) res[6][21]=a15;
+  a15=(2.*a40);
+  a78=(a15*a03);
+  a79=(a78*a04);
+  a79=(-a79);
+  if (res[6]!=0) res[6][22]=a79;
+  a79=(a69*a10);
+  a79=tanh(a79);
+  a80=casadi_sq(a79);
+  a80=(a00-a80);
+  a80=(a80*a68);
+  a68=(a69*a80);
+  a68=(a68+a73);
+  if (res[6]!=0) res[6][23]=a68;
+  a68=(2.*a40);
+  a73=(a68*a03);
+  a81=(a73*a04);
+  a81=(-a81);
+  if (res[6]!=0) res[6][24]=a81;
+  a81=(2.*a51);
+  a82=(a81*a03);
+  a83=(a82*a04);
+  a83=(-a83);
+  if (res[6]!=0) res[6][25]=a83;
+  a83=arg[3]? arg[3][9] : 0;
+  if (res[6]!=0) res[6][26]=a83;
+  a83=arg[3]? arg[3][8] : 0;
+  if (res[6]!=0) res[6][27]=a83;
+  if (res[7]!=0) res[7][0]=a00;
+  a83=sin(a01);
+  a84=(a05*a83);
+  a85=(-a84);
+  if (res[7]!=0) res[7][1]=a85;
+  a01=cos(a01);
+  a05=(a05*a01);
+  a85=(-a05);
+  if (res[7]!=0) res[7][2]=a85;
+  if (res[7]!=0) res[7][3]=a00;
+  a85=(-a05);
+  if (res[7]!=0) res[7][4]=a85;
+  if (res[7]!=0) res[7][5]=a84;
+  if (res[7]!=0) res[7][6]=a00;
+  if (res[7]!=0) res[7][7]=a84;
+  if (res[7]!=0) res[7][8]=a05;
+  if (res[7]!=0) res[7][9]=a00;
+  if (res[7]!=0) res[7][10]=a05;
+  a00=(-a84);
+  if (res[7]!=0) res[7][11]=a00;
+  a00=(-a84);
+  if (res[7]!=0) res[7][12]=a00;
+  a00=(-a05);
+  if (res[7]!=0) res[7][13]=a00;
+  if (res[7]!=0) res[7][14]=a84;
+  if (res[7]!=0) res[7][15]=a05;
+  a00=arg[3]? arg[3][5] : 0;
+  if (res[7]!=0) res[7][16]=a00;
+  a00=(-a05);
+  if (res[7]!=0) res[7][17]=a00;
+  if (res[7]!=0) res[7][18]=a84;
+  if (res[7]!=0) res[7][19]=a05;
+  a84=(-a84);
+  if (res[7]!=0) res[7][20]=a84;
+  a84=arg[3]? arg[3][4] : 0;
+  if (res[7]!=0) res[7][21]=a84;
+  a49=(2.*a49);
+  a84=(a49*a16);
+  if (res[8]!=0) res[8][0]=a84;
+  a84=(a49*a25);
+  if (res[8]!=0) res[8][1]=a84;
+  a84=(a49*a13);
+  if (res[8]!=0) res[8][2]=a84;
+  a49=(a49*a26);
+  if (res[8]!=0) res[8][3]=a49;
+  a65=(a20*a65);
+  a49=(a65/a56);
+  a84=(2.*a02);
+  a44=(2.*a44);
+  a45=(2.*a45);
+  a43=(a16*a43);
+  a05=(a47*a43);
+  a05=(a45*a05);
+  a05=(a44*a05);
+  a05=(a84*a05);
+  a49=(a49-a05);
+  a05=(a66*a39);
+  a49=(a49+a05);
+  a19=(2.*a19);
+  a08=(a16*a08);
+  a05=(a22*a08);
+  a05=(a19*a05);
+  a00=(a31*a05);
+  a49=(a49+a00);
+  a00=(2.*a02);
+  a05=(a02*a05);
+  a05=(a00*a05);
+  a49=(a49+a05);
+  a05=(2.*a02);
+  a85=(a71*a20);
+  a85=(a05*a85);
+  a49=(a49+a85);
+  a85=(2.*a02);
+  a42=(2.*a42);
+  a16=(a16*a41);
+  a41=(a50*a16);
+  a41=(a42*a41);
+  a41=(a85*a41);
+  a49=(a49-a41);
+  if (res[8]!=0) res[8][4]=a49;
+  a76=(a17*a76);
+  a49=(a76/a56);
+  a58=(a25*a58);
+  a41=(a47*a58);
+  a41=(a45*a41);
+  a41=(a44*a41);
+  a41=(a84*a41);
+  a49=(a49-a41);
+  a41=(a66*a75);
+  a49=(a49+a41);
+  a54=(a25*a54);
+  a41=(a22*a54);
+  a41=(a19*a41);
+  a86=(a31*a41);
+  a49=(a49+a86);
+  a41=(a02*a41);
+  a41=(a00*a41);
+  a49=(a49+a41);
+  a41=(a71*a17);
+  a41=(a05*a41);
+  a49=(a49+a41);
+  a60=(a25*a60);
+  a41=(a50*a60);
+  a41=(a42*a41);
+  a41=(a85*a41);
+  a49=(a49-a41);
+  if (res[8]!=0) res[8][5]=a49;
+  a77=(a23*a77);
+  a49=(a77/a56);
+  a62=(a13*a62);
+  a41=(a47*a62);
+  a41=(a45*a41);
+  a41=(a44*a41);
+  a41=(a84*a41);
+  a49=(a49-a41);
+  a41=(a66*a52);
+  a49=(a49+a41);
+  a53=(a13*a53);
+  a41=(a22*a53);
+  a41=(a19*a41);
+  a86=(a31*a41);
+  a49=(a49+a86);
+  a41=(a02*a41);
+  a41=(a00*a41);
+  a49=(a49+a41);
+  a41=(a71*a23);
+  a41=(a05*a41);
+  a49=(a49+a41);
+  a64=(a13*a64);
+  a41=(a50*a64);
+  a41=(a42*a41);
+  a41=(a85*a41);
+  a49=(a49-a41);
+  if (res[8]!=0) res[8][6]=a49;
+  a80=(a10*a80);
+  a49=(a80/a56);
+  a67=(a26*a67);
+  a47=(a47*a67);
+  a45=(a45*a47);
+  a44=(a44*a45);
+  a84=(a84*a44);
+  a49=(a49-a84);
+  a66=(a66*a79);
+  a49=(a49+a66);
+  a61=(a26*a61);
+  a22=(a22*a61);
+  a19=(a19*a22);
+  a31=(a31*a19);
+  a49=(a49+a31);
+  a19=(a02*a19);
+  a00=(a00*a19);
+  a49=(a49+a00);
+  a71=(a71*a10);
+  a05=(a05*a71);
+  a49=(a49+a05);
+  a07=(a26*a07);
+  a50=(a50*a07);
+  a42=(a42*a50);
+  a85=(a85*a42);
+  a49=(a49-a85);
+  if (res[8]!=0) res[8][7]=a49;
+  a49=(a01*a06);
+  a85=(a83*a09);
+  a49=(a49+a85);
+  a85=(a04*a49);
+  a85=(-a85);
+  if (res[8]!=0) res[8][8]=a85;
+  a85=(a83*a06);
+  a42=(a01*a09);
+  a85=(a85-a42);
+  a42=(a04*a85);
+  if (res[8]!=0) res[8][9]=a42;
+  a42=(a01*a06);
+  a50=(a83*a09);
+  a42=(a42+a50);
+  a50=(a04*a42);
+  if (res[8]!=0) res[8][10]=a50;
+  a50=(a01*a09);
+  a05=(a83*a06);
+  a50=(a50-a05);
+  a05=(a04*a50);
+  if (res[8]!=0) res[8][11]=a05;
+  a18=(a40*a18);
+  a24=(a51*a24);
+  a18=(a18+a24);
+  a24=(a04*a18);
+  a68=(a68*a11);
+  a70=(a70*a21);
+  a68=(a68+a70);
+  a14=(a40*a14);
+  a68=(a68+a14);
+  a24=(a24-a68);
+  a27=(a51*a27);
+  a24=(a24-a27);
+  a29=(a01*a29);
+  a32=(a83*a32);
+  a29=(a29+a32);
+  a32=(a04*a29);
+  a24=(a24+a32);
+  if (res[8]!=0) res[8][12]=a24;
+  a35=(a40*a35);
+  a38=(a51*a38);
+  a35=(a35+a38);
+  a38=(a04*a35);
+  a15=(a15*a12);
+  a81=(a81*a33);
+  a15=(a15+a81);
+  a40=(a40*a34);
+  a15=(a15+a40);
+  a51=(a51*a37);
+  a15=(a15+a51);
+  a38=(a38-a15);
+  a01=(a01*a30);
+  a83=(a83*a28);
+  a01=(a01+a83);
+  a04=(a04*a01);
+  a38=(a38+a04);
+  if (res[8]!=0) res[8][13]=a38;
+  a49=(a03*a49);
+  a49=(-a49);
+  if (res[8]!=0) res[8][14]=a49;
+  a85=(a03*a85);
+  if (res[8]!=0) res[8][15]=a85;
+  a42=(a03*a42);
+  if (res[8]!=0) res[8][16]=a42;
+  a50=(a03*a50);
+  if (res[8]!=0) res[8][17]=a50;
+  a18=(a03*a18);
+  a73=(a73*a10);
+  a74=(a74*a20);
+  a73=(a73+a74);
+  a57=(a57*a13);
+  a73=(a73+a57);
+  a18=(a18-a73);
+  a63=(a63*a26);
+  a18=(a18-a63);
+  a29=(a03*a29);
+  a18=(a18+a29);
+  if (res[8]!=0) res[8][18]=a18;
+  a35=(a03*a35);
+  a78=(a78*a23);
+  a82=(a82*a10);
+  a78=(a78+a82);
+  a55=(a55*a25);
+  a78=(a78+a55);
+  a59=(a59*a13);
+  a78=(a78+a59);
+  a35=(a35-a78);
+  a03=(a03*a01);
+  a35=(a35+a03);
+  if (res[8]!=0) res[8][19]=a35;
+  if (res[8]!=0) res[8][20]=a06;
+  if (res[8]!=0) res[8][21]=a09;
+  a09=arg[1]? arg[1][5] : 0;
+  if (res[8]!=0) res[8][22]=a09;
+  a09=arg[1]? arg[1][4] : 0;
+  if (res[8]!=0) res[8][23]=a09;
+  a09=arg[1]? arg[1][11] : 0;
+  if (res[8]!=0) res[8][24]=a09;
+  a09=arg[1]? arg[1][10] : 0;
+  if (res[8]!=0) res[8][25]=a09;
+  a16=(a48*a16);
+  a16=(-a16);
+  if (res[8]!=0) res[8][26]=a16;
+  a60=(a48*a60);
+  a60=(-a60);
+  if (res[8]!=0) res[8][27]=a60;
+  a64=(a48*a64);
+  a64=(-a64);
+  if (res[8]!=0) res[8][28]=a64;
+  a48=(a48*a07);
+  a48=(-a48);
+  if (res[8]!=0) res[8][29]=a48;
+  a08=(a36*a08);
+  if (res[8]!=0) res[8][30]=a08;
+  a54=(a36*a54);
+  if (res[8]!=0) res[8][31]=a54;
+  a53=(a36*a53);
+  if (res[8]!=0) res[8][32]=a53;
+  a36=(a36*a61);
+  if (res[8]!=0) res[8][33]=a36;
+  a43=(a46*a43);
+  a43=(-a43);
+  if (res[8]!=0) res[8][34]=a43;
+  a58=(a46*a58);
+  a58=(-a58);
+  if (res[8]!=0) res[8][35]=a58;
+  a62=(a46*a62);
+  a62=(-a62);
+  if (res[8]!=0) res[8][36]=a62;
+  a46=(a46*a67);
+  a46=(-a46);
+  if (res[8]!=0) res[8][37]=a46;
+  a39=(a02*a39);
+  if (res[8]!=0) res[8][38]=a39;
+  a75=(a02*a75);
+  if (res[8]!=0) res[8][39]=a75;
+  a52=(a02*a52);
+  if (res[8]!=0) res[8][40]=a52;
+  a02=(a02*a79);
+  if (res[8]!=0) res[8][41]=a02;
+  a20=(a72*a20);
+  if (res[8]!=0) res[8][42]=a20;
+  a17=(a72*a17);
+  if (res[8]!=0) res[8][43]=a17;
+  a23=(a72*a23);
+  if (res[8]!=0) res[8][44]=a23;
+  a72=(a72*a10);
+  if (res[8]!=0) res[8][45]=a72;
+  a69=(a69/a56);
+  a65=(a69*a65);
+  a65=(-a65);
+  if (res[8]!=0) res[8][46]=a65;
+  a76=(a69*a76);
+  a76=(-a76);
+  if (res[8]!=0) res[8][47]=a76;
+  a77=(a69*a77);
+  a77=(-a77);
+  if (res[8]!=0) res[8][48]=a77;
+  a69=(a69*a80);
+  a69=(-a69);
+  if (res[8]!=0) res[8][49]=a69;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f54(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_n_in(void) { return 9;}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_n_out(void) { return 20;}
+
+CASADI_SYMBOL_EXPORT casadi_real jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "z";
+    case 3: return "p";
+    case 4: return "u";
+    case 5: return "out_ode";
+    case 6: return "out_alg";
+    case 7: return "out_quad";
+    case 8: return "out_zero";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "jac_ode_t";
+    case 1: return "jac_ode_x";
+    case 2: return "jac_ode_z";
+    case 3: return "jac_ode_p";
+    case 4: return "jac_ode_u";
+    case 5: return "jac_alg_t";
+    case 6: return "jac_alg_x";
+    case 7: return "jac_alg_z";
+    case 8: return "jac_alg_p";
+    case 9: return "jac_alg_u";
+    case 10: return "jac_quad_t";
+    case 11: return "jac_quad_x";
+    case 12: return "jac_quad_z";
+    case 13: return "jac_quad_p";
+    case 14: return "jac_quad_u";
+    case 15: return "jac_zero_t";
+    case 16: return "jac_zero_x";
+    case 17: return "jac_zero_z";
+    case 18: return "jac_zero_p";
+    case 19: return "jac_zero_u";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s21;
+    case 2: return casadi_s1;
+    case 3: return casadi_s11;
+    case 4: return casadi_s22;
+    case 5: return casadi_s23;
+    case 6: return casadi_s17;
+    case 7: return casadi_s22;
+    case 8: return casadi_s22;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s23;
+    case 1: return casadi_s24;
+    case 2: return casadi_s25;
+    case 3: return casadi_s26;
+    case 4: return casadi_s27;
+    case 5: return casadi_s1;
+    case 6: return casadi_s28;
+    case 7: return casadi_s29;
+    case 8: return casadi_s43;
+    case 9: return casadi_s31;
+    case 10: return casadi_s22;
+    case 11: return casadi_s32;
+    case 12: return casadi_s33;
+    case 13: return casadi_s34;
+    case 14: return casadi_s35;
+    case 15: return casadi_s22;
+    case 16: return casadi_s32;
+    case 17: return casadi_s33;
+    case 18: return casadi_s34;
+    case 19: return casadi_s35;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 9;
+  if (sz_res) *sz_res = 20;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 9*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 20*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rotor_fuselage_nonlinear_elastomer_linear_kinematics_energy:(tau,q[6],qd[6],p[25])->(h) */
+static int casadi_f55(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17;
+  a00=-6.6666666666666663e-01;
+  a01=5.0000000000000000e-01;
+  a02=arg[2]? arg[2][0] : 0;
+  a03=casadi_sq(a02);
+  a03=(a01*a03);
+  a00=(a00+a03);
+  a03=arg[2]? arg[2][1] : 0;
+  a04=casadi_sq(a03);
+  a04=(a01*a04);
+  a00=(a00+a04);
+  a04=arg[2]? arg[2][2] : 0;
+  a05=casadi_sq(a04);
+  a05=(a01*a05);
+  a00=(a00+a05);
+  a05=arg[2]? arg[2][3] : 0;
+  a06=casadi_sq(a05);
+  a06=(a01*a06);
+  a00=(a00+a06);
+  a06=arg[3]? arg[3][2] : 0;
+  a07=arg[3]? arg[3][3] : 0;
+  a06=(a06*a07);
+  a07=arg[0]? arg[0][0] : 0;
+  a08=sin(a07);
+  a08=(a06*a08);
+  a09=arg[2]? arg[2][5] : 0;
+  a10=(a08*a09);
+  a11=(a10*a03);
+  a00=(a00+a11);
+  a11=arg[2]? arg[2][4] : 0;
+  a08=(a08*a11);
+  a12=(a08*a04);
+  a00=(a00+a12);
+  a07=cos(a07);
+  a06=(a06*a07);
+  a07=(a06*a09);
+  a04=(a07*a04);
+  a00=(a00+a04);
+  a06=(a06*a11);
+  a04=(a06*a05);
+  a00=(a00+a04);
+  a04=arg[3]? arg[3][0] : 0;
+  a04=casadi_sq(a04);
+  a04=(a01*a04);
+  a12=arg[1]? arg[1][0] : 0;
+  a13=casadi_sq(a12);
+  a13=(a04*a13);
+  a00=(a00+a13);
+  a13=arg[1]? arg[1][1] : 0;
+  a14=casadi_sq(a13);
+  a14=(a04*a14);
+  a00=(a00+a14);
+  a14=arg[1]? arg[1][2] : 0;
+  a15=casadi_sq(a14);
+  a15=(a04*a15);
+  a00=(a00+a15);
+  a15=arg[1]? arg[1][3] : 0;
+  a16=casadi_sq(a15);
+  a04=(a04*a16);
+  a00=(a00+a04);
+  a04=1.6666666666666666e-01;
+  a16=arg[3]? arg[3][12] : 0;
+  a04=(a04*a16);
+  a16=arg[3]? arg[3][1] : 0;
+  a17=casadi_sq(a16);
+  a17=(a16*a17);
+  a17=casadi_sq(a17);
+  a04=(a04*a17);
+  a17=casadi_sq(a12);
+  a17=(a12*a17);
+  a17=casadi_sq(a17);
+  a17=(a04*a17);
+  a00=(a00+a17);
+  a17=casadi_sq(a13);
+  a17=(a13*a17);
+  a17=casadi_sq(a17);
+  a17=(a04*a17);
+  a00=(a00+a17);
+  a17=casadi_sq(a14);
+  a17=(a14*a17);
+  a17=casadi_sq(a17);
+  a17=(a04*a17);
+  a00=(a00+a17);
+  a17=casadi_sq(a15);
+  a17=(a15*a17);
+  a17=casadi_sq(a17);
+  a04=(a04*a17);
+  a00=(a00+a04);
+  a04=arg[3]? arg[3][4] : 0;
+  a04=(a01*a04);
+  a09=casadi_sq(a09);
+  a04=(a04*a09);
+  a00=(a00+a04);
+  a04=arg[3]? arg[3][5] : 0;
+  a04=(a01*a04);
+  a11=casadi_sq(a11);
+  a04=(a04*a11);
+  a00=(a00+a04);
+  a04=arg[3]? arg[3][6] : 0;
+  a04=(a01*a04);
+  a11=arg[1]? arg[1][5] : 0;
+  a11=casadi_sq(a11);
+  a04=(a04*a11);
+  a00=(a00+a04);
+  a04=arg[3]? arg[3][7] : 0;
+  a01=(a01*a04);
+  a04=arg[1]? arg[1][4] : 0;
+  a04=casadi_sq(a04);
+  a01=(a01*a04);
+  a00=(a00+a01);
+  a01=1.2500000000000000e-01;
+  a04=arg[3]? arg[3][13] : 0;
+  a01=(a01*a04);
+  a04=casadi_sq(a16);
+  a04=casadi_sq(a04);
+  a04=casadi_sq(a04);
+  a01=(a01*a04);
+  a04=casadi_sq(a12);
+  a04=casadi_sq(a04);
+  a04=casadi_sq(a04);
+  a04=(a01*a04);
+  a00=(a00-a04);
+  a04=casadi_sq(a13);
+  a04=casadi_sq(a04);
+  a04=casadi_sq(a04);
+  a04=(a01*a04);
+  a00=(a00-a04);
+  a04=casadi_sq(a14);
+  a04=casadi_sq(a04);
+  a04=casadi_sq(a04);
+  a04=(a01*a04);
+  a00=(a00-a04);
+  a04=casadi_sq(a15);
+  a04=casadi_sq(a04);
+  a04=casadi_sq(a04);
+  a01=(a01*a04);
+  a00=(a00-a01);
+  a10=(a10*a05);
+  a00=(a00-a10);
+  a08=(a08*a02);
+  a00=(a00-a08);
+  a07=(a07*a02);
+  a00=(a00-a07);
+  a06=(a06*a03);
+  a00=(a00-a06);
+  a06=2.5000000000000000e-01;
+  a03=arg[3]? arg[3][11] : 0;
+  a06=(a06*a03);
+  a16=casadi_sq(a16);
+  a16=casadi_sq(a16);
+  a06=(a06*a16);
+  a12=casadi_sq(a12);
+  a12=casadi_sq(a12);
+  a12=(a06*a12);
+  a00=(a00-a12);
+  a13=casadi_sq(a13);
+  a13=casadi_sq(a13);
+  a13=(a06*a13);
+  a00=(a00-a13);
+  a14=casadi_sq(a14);
+  a14=casadi_sq(a14);
+  a14=(a06*a14);
+  a00=(a00-a14);
+  a15=casadi_sq(a15);
+  a15=casadi_sq(a15);
+  a06=(a06*a15);
+  a00=(a00-a06);
+  if (res[0]!=0) res[0][0]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f55(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_energy_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_elastomer_linear_kinematics_energy_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_elastomer_linear_kinematics_energy_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_elastomer_linear_kinematics_energy_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_nonlinear_elastomer_linear_kinematics_energy_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_nonlinear_elastomer_linear_kinematics_energy_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rotor_fuselage_nonlinear_elastomer_linear_kinematics_energy_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_elastomer_linear_kinematics_energy_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "qd";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_elastomer_linear_kinematics_energy_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "h";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_linear_kinematics_energy_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s11;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_linear_kinematics_energy_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_energy_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_energy_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
   if (sz_w) *sz_w = 0*sizeof(casadi_real);
   return 0;

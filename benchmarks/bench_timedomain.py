@@ -1,0 +1,167 @@
+"""Benchmark of the time domain: generated code + IDAS against SciPy on a lambdified right-hand side.
+
+The same simulations (same equations, same tolerances, 100 revolutions):
+
+(a) ``groundres.runtime.timedomain.simulate``: the generated C functions,
+    CasADi's IDAS on the implicit DAE (and CVODES on the explicit form);
+(b) ``scipy.integrate.solve_ivp`` on ``x' = (Y', M^-1 F)`` with ``M`` and
+    ``F`` the SymPy expressions of ``derive/nonlinear.py`` turned into NumPy
+    functions by ``sympy.lambdify`` (one ``numpy.linalg.solve`` per call).
+
+The answers are checked equal (states within ``ANSWER_TOLERANCE`` of each
+other relative to their largest value, same verdict) before any time is
+reported. Times are medians over ``--repeat`` runs; the ratio is (b)/(a).
+Also measured: the median 100-revolution run over a grid of map cells, and
+(``--map``) a full 46 x 100 stability map on ``--jobs`` cores.
+
+Reproduce (from the repository root)::
+
+    /work/venv/bin/python benchmarks/bench_timedomain.py --map --jobs 2
+
+This script may import SymPy and the derivation; the runtime it measures never does.
+"""
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+import warnings
+
+import numpy as np
+import sympy as sp
+from scipy.integrate import solve_ivp
+
+from groundres.derive import nonlinear
+from groundres.runtime import generated
+from groundres.runtime import timedomain as td
+from groundres.runtime.parameters import Model
+from groundres.runtime.verdict import judge
+
+MODEL = Model(zeta_roll=0.082, zeta_pitch=0.0529)
+#: Cases of the comparison with SciPy: runs that stay bounded (SciPy has no
+#: divergence handling), stable and self-sustained, 100 revolutions each.
+CASES = [(300.0, 5.0), (450.0, 2.0), (650.0, 3.0), (700.0, 5.0)]
+#: Cells of the per-run timing: the kind of mix a stability map contains.
+MAP_CELLS = [(r, a) for r in (300.0, 400.0, 450.0, 500.0, 550.0, 600.0, 650.0, 700.0) for a in (0.3, 1.0, 3.0, 10.0)]
+RTOL, ATOL = td.DEFAULT_RTOL, td.DEFAULT_ATOL
+ANSWER_TOLERANCE = 1e-3
+
+
+def lambdified_rhs(system):
+    """``f(tau, x)`` from ``sympy.lambdify`` of the derived ``M`` and ``F`` (the same equations as generated/)."""
+    N = system.blades
+    n = N + 2
+    M, F, _ = nonlinear.mass_and_forcing(N, system.elastomer, system.kinematics)
+    q, qd, _ = nonlinear.state_symbols(N)
+    parameters = list(nonlinear.PARAMETERS) + list(nonlinear.modal_integral_symbols(N))
+    tau = sp.Symbol("tau", real=True)
+    args = [tau, *q, *qd, *parameters]
+    mass = sp.lambdify(args, M, "numpy", cse=True)
+    forcing = sp.lambdify(args, F, "numpy", cse=True)
+    p = list(system.p)
+
+    def f(t, x):
+        values = [t, *x, *p]
+        return np.concatenate([x[n:], np.linalg.solve(mass(*values), np.ravel(forcing(*values)))])
+
+    return f
+
+
+def median_time(fn, repeat):
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times), out
+
+
+def compare_with_scipy(repeat, methods):
+    """Rows ``(rpm, roll0, verdict, t_idas, t_cvodes, {method: (t_scipy, error, nfev)})``; answers checked equal."""
+    rows = []
+    for rpm, roll0 in CASES:
+        td.simulate(MODEL, rpm, roll0)  # warm: load functions, build integrators
+        td.simulate(MODEL, rpm, roll0, solver="cvodes")
+        t_idas, ours = median_time(lambda: td.simulate(MODEL, rpm, roll0), repeat)
+        t_cvodes, theirs_cv = median_time(lambda: td.simulate(MODEL, rpm, roll0, solver="cvodes"), repeat)
+        assert ours.status == 0, (rpm, roll0, ours.message)
+        error_cv = np.abs(theirs_cv.state - ours.state).max() / np.abs(ours.state).max()
+        assert error_cv < ANSWER_TOLERANCE and theirs_cv.verdict.verdict == ours.verdict.verdict, (rpm, roll0, error_cv)
+        rhs = lambdified_rhs(ours.system)
+        system, N = ours.system, ours.system.blades
+        scipy = {}
+        for method in methods:
+            t_scipy, sol = median_time(
+                lambda: solve_ivp(rhs, (0.0, ours.tau[-1]), ours.state[0], method=method, t_eval=ours.tau, rtol=RTOL, atol=ATOL),
+                max(1, repeat // 5),
+            )
+            assert sol.success, (rpm, roll0, method, sol.message)
+            error = np.abs(sol.y.T - ours.state).max() / np.abs(ours.state).max()
+            assert error < ANSWER_TOLERANCE, (rpm, roll0, method, error)
+            theirs = judge(sol.t / system.Omega, sol.y[N + 1], system.deflection_m(sol.y[:N].T), 0, "",
+                           td.negative_stiffness_onset_m(MODEL), 2 * np.pi / system.Omega, atol=ATOL)
+            assert theirs.verdict == ours.verdict.verdict, (rpm, roll0, method, theirs, ours.verdict)
+            scipy[method] = (t_scipy, error, sol.nfev)
+        rows.append((rpm, roll0, ours.verdict.verdict, t_idas, t_cvodes, scipy))
+    return rows
+
+
+def map_cell_times(repeat):
+    for cell in MAP_CELLS:
+        td.simulate(MODEL, *cell)
+    medians = []
+    for cell in MAP_CELLS:
+        medians.append(median_time(lambda: td.simulate(MODEL, *cell), repeat)[0])
+    return medians
+
+
+def full_map(jobs):
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, "map.csv")
+        command = [os.path.join(os.path.dirname(sys.executable), "groundres"), "stability-map", "--rpm", "250:700:10",
+                   "--roll0-deg", "0.1:10:0.1", "--jobs", str(jobs), "--no-progress", "--out", out]
+        start = time.perf_counter()
+        done = subprocess.run(command, capture_output=True, text=True)
+        elapsed = time.perf_counter() - start
+        if done.returncode != 0:
+            raise RuntimeError(done.stderr)
+        return elapsed, done.stdout.strip()
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--repeat", type=int, default=11, help="runs per timing (median)")
+    parser.add_argument("--methods", default="RK45,LSODA,BDF", help="solve_ivp methods of (b), comma-separated (default RK45,LSODA,BDF)")
+    parser.add_argument("--map", action="store_true", help="also time the full 46 x 100 stability map")
+    parser.add_argument("--jobs", type=int, default=2, help="cores for the map (default 2)")
+    args = parser.parse_args()
+    warnings.simplefilter("ignore")
+    print(f"backend {generated.backend()}, rtol {RTOL:g}, atol {ATOL:g}, 100 revs per run, cores {os.cpu_count()}")
+    methods = args.methods.split(",")
+    print(f"\n(a) generated + IDAS (and CVODES) vs (b) solve_ivp on a lambdified rhs; medians of {args.repeat} (b: of {max(1, args.repeat // 5)})")
+    print("rpm  roll0  verdict      IDAS ms  CVODES ms  " + "  ".join(f"{m:>7s} ms  ratio  rel.diff" for m in methods))
+    ratios = {m: [] for m in methods}
+    for rpm, roll0, verdict, a, cv, scipy in compare_with_scipy(args.repeat, methods):
+        cells = []
+        for m in methods:
+            b, error, _ = scipy[m]
+            ratios[m].append(b / a)
+            cells.append(f"{b * 1e3:10.0f} {b / a:6.0f} {error:9.1e}")
+        print(f"{rpm:4.0f} {roll0:5.1f}  {verdict:11s} {a * 1e3:8.1f} {cv * 1e3:10.1f}  " + "  ".join(cells))
+    for m in methods:
+        print(f"median ratio (b: {m})/(a: IDAS): {statistics.median(ratios[m]):.0f}x")
+    medians = map_cell_times(args.repeat)
+    print(f"\n100-rev runs over {len(MAP_CELLS)} map cells (rpm 300-700 x roll0 0.3-10 deg): "
+          f"median {statistics.median(medians) * 1e3:.1f} ms, mean {np.mean(medians) * 1e3:.1f} ms, "
+          f"max {max(medians) * 1e3:.1f} ms")
+    if args.map:
+        elapsed, summary = full_map(args.jobs)
+        print(f"\nstability map 46 x 100 (250:700:10 rpm x 0.1:10:0.1 deg, 100 revs) on {args.jobs} cores: {elapsed:.1f} s")
+        print(f"  {summary}")
+
+
+if __name__ == "__main__":
+    main()

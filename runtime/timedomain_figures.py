@@ -1,0 +1,170 @@
+"""Figures of the time-domain studies: time histories, the stability map, linear vs nonlinear elastomer.
+
+Every figure makes the elastomer's range visible: the calibrated 2 mm and the
+onset of negative stiffness of the polynomial as dashed lines on deflection
+axes, and, on the map, the cells whose runs went past them.
+"""
+
+import textwrap
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .eigen import CALIBRATED_AMPLITUDE_M  # noqa: E402
+from .output import atomic_path  # noqa: E402
+
+VERDICT_STYLE = {
+    "stable": ("tab:green", "o", "stable"),
+    "limit_cycle": ("tab:orange", "s", "limit cycle"),
+    "unstable": ("tab:red", "^", "unstable"),
+    "solver_failed": ("tab:gray", "X", "solver failed"),
+}
+BLADE_COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan")
+
+
+def _save(fig, path):
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=130, bbox_inches="tight", format=str(path).rsplit(".", 1)[-1])
+    plt.close(fig)
+
+
+def _range_lines(ax, onset_mm):
+    """Dashed lines at +-2 mm (calibrated) and +-onset of negative stiffness."""
+    cal = CALIBRATED_AMPLITUDE_M * 1e3
+    for sign in (1, -1):
+        ax.axhline(sign * cal, color="0.4", ls="--", lw=0.8, label="calibrated range (2 mm)" if sign > 0 else None)
+        if np.isfinite(onset_mm):
+            ax.axhline(sign * onset_mm, color="tab:red", ls="--", lw=0.8,
+                       label=f"negative stiffness from {onset_mm:.3g} mm" if sign > 0 else None)
+
+
+def _verdict_line(result):
+    v = result.verdict
+    flags = []
+    if v.left_calibrated_range:
+        flags.append("LEFT the calibrated range")
+    if v.negative_stiffness_reached:
+        flags.append("REACHED negative stiffness")
+    rate = "n/a" if not np.isfinite(v.growth_rate_per_s) else f"{v.growth_rate_per_s:+.3g} 1/s"
+    return (f"{v.verdict}, growth rate {rate}, max deflection {v.max_elastomer_deflection_mm:.3g} mm"
+            + (" - " + ", ".join(flags) if flags else ""))
+
+
+def time_histories(result, path, onset_mm=np.inf, title=""):
+    """Two panels over time (s): every blade's elastomer deflection (mm), and fuselage pitch and roll (deg)."""
+    fig, (ax_b, ax_f) = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
+    t = result.t
+    for k in range(result.system.blades):
+        ax_b.plot(t, result.deflection_mm[:, k], lw=0.8, color=BLADE_COLORS[k % len(BLADE_COLORS)], label=f"blade {k + 1}")
+    _range_lines(ax_b, onset_mm)
+    ax_b.set_ylabel("elastomer deflection $D_k$ (mm)")
+    ax_b.legend(fontsize=7, ncol=3, loc="upper right")
+    ax_f.plot(t, result.roll_deg, color="tab:red", lw=0.9, label=r"roll $\theta_x$")
+    ax_f.plot(t, result.pitch_deg, color="tab:orange", lw=0.9, label=r"pitch $\theta_y$")
+    ax_f.set_ylabel("fuselage angle (deg)")
+    ax_f.set_xlabel("time (s)")
+    ax_f.legend(fontsize=8, loc="upper right")
+    for ax in (ax_b, ax_f):
+        ax.grid(alpha=0.3)
+    header = f"{result.system.rpm:g} rpm, {result.system.elastomer} elastomer, {result.system.kinematics} kinematics: {_verdict_line(result)}"
+    ax_b.set_title(textwrap.fill(header, 110) + (f"\n{textwrap.fill(title, 130)}" if title else ""), fontsize=7)
+    _save(fig, path)
+
+
+def elastomer_comparison(nonlinear, linear, path, onset_mm=np.inf, title=""):
+    """The same case with the nonlinear law and the linear equivalent: roll (deg) and blade 1's deflection (mm)."""
+    fig, (ax_f, ax_b) = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
+    for result, style, name in ((nonlinear, "-", "nonlinear law"), (linear, "--", "linear K_eq, C_eq")):
+        ax_f.plot(result.t, result.roll_deg, style, lw=0.9, label=f"{name}: {result.verdict.verdict}")
+        ax_b.plot(result.t, result.deflection_mm[:, 0], style, lw=0.9, label=name)
+    _range_lines(ax_b, onset_mm)
+    ax_f.set_ylabel(r"roll $\theta_x$ (deg)")
+    ax_b.set_ylabel("blade 1 deflection (mm)")
+    ax_b.set_xlabel("time (s)")
+    for ax in (ax_f, ax_b):
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="upper right")
+    ax_f.set_title(
+        f"{nonlinear.system.rpm:g} rpm, roll0 {nonlinear.settings.get('roll0_deg', float('nan')):g} deg\n"
+        f"nonlinear: {_verdict_line(nonlinear)}\nlinear: {_verdict_line(linear)}" + (f"\n{title}" if title else ""),
+        fontsize=7,
+    )
+    _save(fig, path)
+
+
+def _regular_grid(frame):
+    """``(rpm, roll0, index)`` if the cells fill a rectangular grid, else ``None``."""
+    rpm, roll0 = np.unique(frame["rpm"]), np.unique(frame["roll0_deg"])
+    if len(frame) != rpm.size * roll0.size or rpm.size < 2 or roll0.size < 2:
+        return None
+    return rpm, roll0, frame.set_index(["roll0_deg", "rpm"]).sort_index()
+
+
+def _edges(values):
+    mid = (values[1:] + values[:-1]) / 2
+    return np.concatenate([[values[0] - (mid[0] - values[0])], mid, [values[-1] + (values[-1] - mid[-1])]])
+
+
+def stability_map(frame, path, unstable_ranges=None, boundary=None, title=""):
+    """Verdict of each ``(rpm, roll0_deg)`` cell, with the eigenanalysis's unstable speeds as dashed lines.
+
+    ``unstable_ranges``: ``{label: [(rpm_start, rpm_end), ...]}`` (from
+    ``studies.unstable_ranges`` of an ``eigen_sweep``); ``boundary``: a
+    DataFrame with ``rpm, boundary_roll0_deg`` drawn as a line. On a full grid
+    the cells are coloured by verdict and the regions whose runs left the
+    calibrated 2 mm, or reached negative stiffness, are outlined; otherwise
+    (bisection runs) each run is a marker, with a dot or a cross for the flags.
+    """
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+
+    fig, ax = plt.subplots(figsize=(8.5, 5.5))
+    order = list(VERDICT_STYLE)
+    handles = []
+    grid = _regular_grid(frame)
+    if grid is not None:
+        rpm, roll0, cells = grid
+        codes = np.array([order.index(v) for v in cells["verdict"]]).reshape(roll0.size, rpm.size)
+        cmap = ListedColormap([VERDICT_STYLE[v][0] for v in order])
+        ax.pcolormesh(_edges(rpm), _edges(roll0), codes, cmap=cmap, vmin=-0.5, vmax=len(order) - 0.5, alpha=0.75)
+        for v in order:
+            count = int((cells["verdict"] == v).sum())
+            if count:
+                handles.append(Patch(color=VERDICT_STYLE[v][0], alpha=0.75, label=f"{VERDICT_STYLE[v][2]} ({count})"))
+        for column, style, label in (("left_calibrated_range", "k:", "runs beyond the calibrated 2 mm"),
+                                     ("negative_stiffness_reached", "k-", "runs into negative stiffness")):
+            field = cells[column].astype(float).to_numpy().reshape(roll0.size, rpm.size)
+            if 0 < field.sum() < field.size:
+                ax.contour(rpm, roll0, field, levels=[0.5], colors="k", linestyles=style[1:], linewidths=1.0)
+            if field.sum():
+                handles.append(plt.Line2D([], [], color="k", ls=style[1:], label=f"{label} ({int(field.sum())}) beyond this line"))
+    else:
+        for verdict, (color, marker, label) in VERDICT_STYLE.items():
+            rows = frame[frame["verdict"] == verdict]
+            if len(rows):
+                handles.append(ax.scatter(rows["rpm"], rows["roll0_deg"], s=16, color=color, marker=marker, label=f"{label} ({len(rows)})", lw=0))
+        left = frame[frame["left_calibrated_range"].astype(bool) & ~frame["negative_stiffness_reached"].astype(bool)]
+        neg = frame[frame["negative_stiffness_reached"].astype(bool)]
+        if len(left):
+            handles.append(ax.scatter(left["rpm"], left["roll0_deg"], s=4, color="k", marker=".", label="left the calibrated 2 mm"))
+        if len(neg):
+            handles.append(ax.scatter(neg["rpm"], neg["roll0_deg"], s=12, color="k", marker="x", lw=0.6, label="reached negative stiffness"))
+    styles = ["--", "-.", ":"]
+    for i, (mode, ranges) in enumerate((unstable_ranges or {}).items()):
+        for start, end in ranges:
+            for edge in (start, end):
+                ax.axvline(edge, color="tab:blue", ls=styles[i % len(styles)], lw=1.4)
+            handles.append(plt.Line2D([], [], color="tab:blue", ls=styles[i % len(styles)],
+                                      label=f"eigenanalysis: {mode} unstable {start:g}-{end:g} rpm"))
+    if boundary is not None and len(boundary):
+        handles += ax.plot(boundary["rpm"], boundary["boundary_roll0_deg"], "k-o", ms=3, lw=1.2, label="boundary (bisection)")
+    ax.set_xlabel("rotor speed (rpm)")
+    ax.set_ylabel(r"initial roll $\theta_x(0)$ (deg)")
+    ax.grid(alpha=0.3)
+    ax.legend(handles=handles, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, framealpha=0.9)
+    if title:
+        ax.set_title(textwrap.fill(title, 120), fontsize=7)
+    _save(fig, path)

@@ -1,0 +1,164 @@
+"""The verdict of one time-domain run: stable, unstable, limit cycle or solver failure.
+
+Criterion (also in ``docs/timedomain.md``), on the fuselage roll ``theta_x(t)``
+sampled uniformly:
+
+1. **Peaks.** The local maxima of ``|theta_x|`` (refined by a parabola through
+   the three samples around each), minus small wiggles: a peak lower than
+   half of both its neighbours is dropped. Only peaks above the *floor*
+   count: ``max(DECAY_FLOOR * max|theta_x|, FLOOR_ATOL_FACTOR * atol)``.
+2. **Growth rate.** ``sigma`` (1/s) is the least-squares slope of
+   ``log(peak)`` against time over the peaks in the fit window: the last
+   ``fit_revs`` revolutions of the record (default ``FIT_FRACTION`` of the
+   record, at least ``MIN_FIT_REVS``). If the response has fallen below the
+   floor before the end, the window ends at the last peak above it.
+3. **Verdict**, in this order:
+
+   - ``solver_failed``: the solver failed (status -1) before the elastomer
+     reached the negative-stiffness region; if it had reached it, the failure
+     is the blow-up of the polynomial spring and the verdict is ``unstable``;
+   - ``unstable``: the run passed a divergence bound (status 1), or the
+     envelope grows by more than ``ENVELOPE_TOLERANCE`` (10 %) across the fit
+     window, ``sigma T_fit > log(1.1)``;
+   - ``stable``: the response fell below the floor, or the envelope decays by
+     more than 10 % across the window, ``sigma T_fit < -log(1.1)``;
+   - ``limit_cycle``: otherwise (the envelope holds within 10 % over the
+     window, above the floor).
+
+Every verdict also carries the largest elastomer deflection over the run and
+two flags: ``left_calibrated_range`` (beyond ``CALIBRATED_AMPLITUDE_M``,
+about 2 mm, the range the polynomial was fitted to) and
+``negative_stiffness_reached`` (at or beyond the deflection where the law's
+static force ``f(x, 0)`` changes sign, computed from the generated law).
+"""
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from .eigen import CALIBRATED_AMPLITUDE_M
+
+VERDICTS = ("stable", "unstable", "limit_cycle", "solver_failed")
+
+#: Relative change of the envelope across the fit window below which it is a limit cycle.
+ENVELOPE_TOLERANCE = 0.1
+#: Peaks below this fraction of the largest roll do not count (decayed).
+DECAY_FLOOR = 1e-3
+#: ... nor peaks below this multiple of the integrator's absolute tolerance.
+FLOOR_ATOL_FACTOR = 100.0
+#: Default fit window: this fraction of the record, at least ``MIN_FIT_REVS`` revolutions.
+FIT_FRACTION = 0.3
+MIN_FIT_REVS = 5.0
+#: Fewest peaks for a fitted rate.
+MIN_PEAKS = 3
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """``verdict`` (one of ``VERDICTS``), ``growth_rate_per_s`` (NaN if too few peaks), the elastomer flags, ``reason``."""
+
+    verdict: str
+    growth_rate_per_s: float
+    max_elastomer_deflection_mm: float
+    left_calibrated_range: bool
+    negative_stiffness_reached: bool
+    reason: str
+    peaks: int = 0
+
+    def to_dict(self):
+        return {k: (bool(v) if isinstance(v, np.bool_) else v) for k, v in asdict(self).items()}
+
+
+def peaks(t, signal):
+    """Times and values of the local maxima of ``|signal|``, parabola-refined, wiggles dropped."""
+    a = np.abs(np.asarray(signal, dtype=float))
+    t = np.asarray(t, dtype=float)
+    if a.size < 3:
+        return np.zeros(0), np.zeros(0)
+    i = np.flatnonzero((a[1:-1] > a[:-2]) & (a[1:-1] >= a[2:])) + 1
+    y0, y1, y2 = a[i - 1], a[i], a[i + 1]
+    curvature = y0 - 2 * y1 + y2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        shift = np.where(curvature < 0, 0.5 * (y0 - y2) / curvature, 0.0)
+    shift = np.clip(shift, -0.5, 0.5)
+    values = y1 - 0.25 * (y0 - y2) * shift
+    dt = t[1] - t[0]
+    times = t[i] + shift * dt
+    if values.size >= 3:
+        left = np.r_[np.inf, values[:-1]]
+        right = np.r_[values[1:], np.inf]
+        keep = ~((values < 0.5 * left) & (values < 0.5 * right))
+        times, values = times[keep], values[keep]
+    return times, values
+
+
+def floor(signal, atol):
+    """The level below which a response counts as decayed."""
+    reference = np.max(np.abs(signal)) if np.size(signal) else 0.0
+    return max(DECAY_FLOOR * reference, FLOOR_ATOL_FACTOR * atol)
+
+
+def decayed(signal, window, atol):
+    """``True`` when the last ``window`` samples of ``signal`` are all below :func:`floor`."""
+    signal = np.asarray(signal)
+    return signal.size > window and np.max(np.abs(signal[-window:])) < floor(signal, atol)
+
+
+def growth_rate(t, signal, window_s, atol):
+    """``(sigma, n_peaks, decayed, window_s)``: growth rate (1/s) of the envelope of ``signal``; see the module docstring."""
+    times, values = peaks(t, signal)
+    level = floor(signal, atol)
+    above = values > level
+    has_decayed = bool(values.size == 0 or not above[-1] or np.max(np.abs(signal[-3:])) < level)
+    times, values = times[above], values[above]
+    if times.size == 0:
+        return np.nan, 0, True, window_s
+    end = times[-1] if has_decayed else t[-1]
+    chosen = times >= end - window_s
+    times, values = times[chosen], values[chosen]
+    if times.size < MIN_PEAKS:
+        return np.nan, int(times.size), has_decayed, window_s
+    sigma = np.polyfit(times, np.log(values), 1)[0]
+    return float(sigma), int(times.size), has_decayed, window_s
+
+
+def judge(t_s, roll_rad, deflection_m, status, message, negative_stiffness_onset_m, revolution_s, fit_revs=None, atol=1e-8):
+    """The :class:`Verdict` of a run's samples; see the module docstring.
+
+    ``t_s`` sample times (s), ``roll_rad`` roll angle, ``deflection_m``
+    elastomer deflections ``(n_t, N)`` (m), ``status``/``message`` of the
+    integration (0 end, 1 divergence bound, 2 decayed early, -1 failure),
+    ``revolution_s`` one revolution (s), ``fit_revs`` the fit window in
+    revolutions, ``atol`` the integrator's absolute tolerance on the angle.
+    """
+    t_s = np.asarray(t_s, dtype=float)
+    deflection = np.abs(np.asarray(deflection_m, dtype=float))
+    finite = deflection[np.isfinite(deflection)]
+    largest = float(finite.max()) if finite.size else 0.0
+    left = largest > CALIBRATED_AMPLITUDE_M
+    negative = bool(np.isfinite(negative_stiffness_onset_m) and largest >= negative_stiffness_onset_m)
+    record_revs = (t_s[-1] - t_s[0]) / revolution_s if t_s.size > 1 else 0.0
+    revs = fit_revs if fit_revs is not None else max(MIN_FIT_REVS, FIT_FRACTION * record_revs)
+    window_s = revs * revolution_s
+    finite_rows = np.isfinite(roll_rad)
+    sigma, count, has_decayed, _ = (
+        growth_rate(t_s[finite_rows], np.asarray(roll_rad)[finite_rows], window_s, atol) if t_s.size > 3 else (np.nan, 0, False, 0)
+    )
+    flags = (largest * 1e3, left, negative)
+    if status == -1:
+        if negative:
+            return Verdict("unstable", sigma, *flags, f"blow-up after the elastomer entered negative stiffness ({message})", count)
+        return Verdict("solver_failed", sigma, *flags, message, count)
+    if status == 1:
+        return Verdict("unstable", sigma, *flags, message, count)
+    if has_decayed:
+        return Verdict("stable", sigma, *flags, "the roll response decayed below the floor", count)
+    if not np.isfinite(sigma):
+        return Verdict("limit_cycle" if count else "stable", sigma, *flags, "too few roll peaks in the fit window to fit a rate", count)
+    change = sigma * window_s
+    limit = np.log1p(ENVELOPE_TOLERANCE)
+    if change > limit:
+        return Verdict("unstable", sigma, *flags, f"roll envelope grows by {np.expm1(change):.1%} over the last {revs:g} revs", count)
+    if change < -limit:
+        return Verdict("stable", sigma, *flags, f"roll envelope decays by {-np.expm1(change):.1%} over the last {revs:g} revs", count)
+    return Verdict("limit_cycle", sigma, *flags, f"roll envelope holds within {ENVELOPE_TOLERANCE:.0%} over the last {revs:g} revs", count)

@@ -1,0 +1,66 @@
+"""The verdict criterion on signals whose envelope is known in closed form."""
+
+import numpy as np
+import pytest
+
+from groundres.runtime import verdict as vd
+
+REV = 0.13  # s, about 460 rpm
+T = np.arange(0, 100 * REV, REV / 32)
+
+
+def judge(roll, deflection=None, status=0, onset=2.6e-3, **kw):
+    deflection = np.full((T.size, 4), 1e-4) if deflection is None else deflection
+    return vd.judge(T, roll, deflection, status, "msg", onset, REV, **kw)
+
+
+@pytest.mark.parametrize("sigma", [-0.8, -0.05, 0.3, 1.2])
+def test_growth_rate_of_a_damped_sinusoid_is_exact(sigma):
+    roll = 0.01 * np.exp(sigma * T) * np.cos(2 * np.pi * 3.7 * T + 0.3)
+    v = judge(roll)
+    assert v.growth_rate_per_s == pytest.approx(sigma, rel=1e-3, abs=1e-4)
+
+
+def test_the_three_verdicts_and_their_thresholds():
+    window = vd.FIT_FRACTION * 100 * REV
+    limit = np.log1p(vd.ENVELOPE_TOLERANCE) / window
+    carrier = np.cos(2 * np.pi * 3.7 * T)
+    assert judge(0.01 * np.exp(1.5 * limit * T) * carrier).verdict == "unstable"
+    assert judge(0.01 * np.exp(-1.5 * limit * T) * carrier).verdict == "stable"
+    assert judge(0.01 * np.exp(0.5 * limit * T) * carrier).verdict == "limit_cycle"
+    assert judge(0.01 * np.exp(-0.5 * limit * T) * carrier).verdict == "limit_cycle"
+
+
+def test_a_response_below_the_floor_is_stable_and_its_rate_comes_before_the_floor():
+    roll = 0.01 * np.exp(-3.0 * T) * np.cos(2 * np.pi * 3.7 * T)  # 1e-17 at the end: numerical noise level
+    roll = roll + 1e-14 * np.sin(2 * np.pi * 11 * T)
+    v = judge(roll)
+    assert v.verdict == "stable" and v.growth_rate_per_s == pytest.approx(-3.0, rel=1e-2)
+
+
+def test_beating_of_two_modes_does_not_spoil_the_rate():
+    roll = 0.01 * np.exp(0.2 * T) * (np.cos(2 * np.pi * 3.7 * T) + 0.3 * np.cos(2 * np.pi * 4.9 * T))
+    assert judge(roll).growth_rate_per_s == pytest.approx(0.2, rel=0.1)
+
+
+def test_status_decides_before_the_envelope():
+    roll = 0.01 * np.exp(-1.0 * T) * np.cos(2 * np.pi * 3.7 * T)
+    assert judge(roll, status=1).verdict == "unstable"
+    assert judge(roll, status=-1).verdict == "solver_failed"
+    big = np.full((T.size, 4), 1e-4)
+    big[-1, 2] = 3e-3  # past the onset of negative stiffness before the failure: a blow-up
+    v = judge(roll, deflection=big, status=-1)
+    assert v.verdict == "unstable" and v.negative_stiffness_reached and v.left_calibrated_range
+    assert v.max_elastomer_deflection_mm == pytest.approx(3.0)
+
+
+def test_elastomer_flags():
+    roll = 0.01 * np.cos(2 * np.pi * 3.7 * T)
+    d = np.full((T.size, 4), 1e-3)
+    v = judge(roll, deflection=d)
+    assert not v.left_calibrated_range and not v.negative_stiffness_reached
+    d[10, 1] = -2.1e-3
+    v = judge(roll, deflection=d)
+    assert v.left_calibrated_range and not v.negative_stiffness_reached
+    assert set(v.to_dict()) >= {"verdict", "growth_rate_per_s", "max_elastomer_deflection_mm", "left_calibrated_range",
+                                "negative_stiffness_reached"}
