@@ -29,25 +29,14 @@ import pandas as pd
 
 from . import generated
 from .blade_modes import evaluate_mapped, rotating_modes
+from .elastomer import equivalent_elastomer, range_warnings
 from .errors import ValidationError
+from .operating_point import blade_alpha, damping_ratio_of_viscous, landing_gear, rpm_to_rad_s, stiffness_ratio
 
 MODE_LABELS = ("lag_regressive", "lag_progressive", "body_pitch", "body_roll")
 
 #: Rotor speeds (rpm) the analyses accept: the blade stiffness alpha grows as 1/rpm^2.
 RPM_RANGE = (1.0, 10000.0)
-
-#: Elastomer amplitude (m) up to which the polynomial was fitted to bench data.
-CALIBRATED_AMPLITUDE_M = 2e-3
-
-
-def rpm_to_rad_s(rpm):
-    return np.asarray(rpm, dtype=float) * 2 * np.pi / 60
-
-
-def describing_functions(model, amplitude_m):
-    """``(K', K'')`` in N/m at dimensional amplitudes ``amplitude_m`` (m)."""
-    k_in, k_quad = evaluate_mapped(f"elastomer_describing_{model.elastomer}", amplitude_m, model.elastomer_params)
-    return k_in[..., 0], k_quad[..., 0]
 
 
 @dataclass(frozen=True)
@@ -71,12 +60,7 @@ def linear_system(model, rpm, xi1=None, xi2=None, amplitude=None):
     ``rpm`` rotor speed; ``xi1``, ``xi2``, ``amplitude`` (nondimensional
     ``X = D/L``) default to the model's and may be arrays.
     """
-    if generated.settings()["blades"] != model.blades:
-        raise ValidationError(
-            f"blades must equal the {generated.settings()['blades']} blades generated/ was derived for, "
-            f"got {model.blades}: set blades = {generated.settings()['blades']} in the model file, "
-            f"or run `groundres derive --blades {model.blades}`"
-        )
+    generated.check_blades(model)
     xi1 = model.xi1 if xi1 is None else xi1
     xi2 = model.xi2 if xi2 is None else xi2
     amplitude = model.amplitude if amplitude is None else amplitude
@@ -88,26 +72,14 @@ def linear_system(model, rpm, xi1=None, xi2=None, amplitude=None):
         raise ValidationError("xi1 and xi2 must satisfy 0 < xi1 < xi2 < 1 at every point")
     if np.any(amplitude <= 0):
         raise ValidationError(f"amplitude must be > 0, got {amplitude.min():g}")
-    m, L = model.mass_per_length, model.length
     Omega = rpm_to_rad_s(rpm)
-    alpha = model.alpha_nominal * (model.omega_nominal_rad_s / Omega) ** 2
-    k_eq, k_quad = describing_functions(model, amplitude * L)
-    if np.any(k_eq <= 0):
-        worst = amplitude[k_eq <= 0].min()
-        raise ValidationError(
-            f"amplitude X = {worst:g} (D = {worst * L * 1e3:.3g} mm) gives K'(X) <= 0: the elastomer "
-            "polynomial has no positive equivalent stiffness there; use a smaller amplitude"
-        )
-    modes = rotating_modes(alpha, k_eq / (m * Omega**2 * L), xi1, xi2, model.modes)
+    k_eq, k_quad = equivalent_elastomer(model, amplitude)
+    modes = rotating_modes(blade_alpha(model, Omega), stiffness_ratio(model, k_eq, Omega), xi1, xi2, model.modes)
     omega1, Psi1, Phi1 = modes.omega[..., 0], modes.Psi[..., 0], modes.Phi[..., 0]
-    cstar = k_quad / (omega1 * Omega) / (m * Omega * L)
-    w_x = 2 * np.pi * model.roll_frequency_hz / Omega
-    w_y = 2 * np.pi * model.pitch_frequency_hz / Omega
+    cstar = damping_ratio_of_viscous(model, k_quad / (omega1 * Omega), Omega)
     M, C, K = evaluate_mapped(
         "rotor_fuselage_linear",
-        omega1, Psi1, Phi1, cstar, model.xi_h, model.I_x, model.I_y,
-        model.I_x * w_x**2, model.I_y * w_y**2,
-        2 * model.zeta_roll * w_x * model.I_x, 2 * model.zeta_pitch * w_y * model.I_y,
+        omega1, Psi1, Phi1, cstar, model.xi_h, model.I_x, model.I_y, *landing_gear(model, Omega),
     )
     return LinearSystem(Omega, M, C, K, omega1, Psi1, Phi1, cstar, k_eq)
 
@@ -235,17 +207,5 @@ def eigen_sweep(model, rpm):
             "sigma_per_s": (lam.real * Omega[:, None]).ravel(),
         }
     )
-    frame.attrs["warnings"] = amplitude_warnings(model)
+    frame.attrs["warnings"] = range_warnings(model, model.amplitude * model.length, what="elastomer amplitudes D = X L")
     return frame
-
-
-def amplitude_warnings(model, amplitude=None):
-    """Notes on an elastomer amplitude outside the bench-calibrated range."""
-    amplitude = model.amplitude if amplitude is None else amplitude
-    d = np.max(amplitude) * model.length
-    if d > CALIBRATED_AMPLITUDE_M:
-        return [
-            f"elastomer amplitude D = X L = {d * 1e3:.3g} mm exceeds the ~{CALIBRATED_AMPLITUDE_M * 1e3:g} mm "
-            "to which the polynomial was fitted: the result extrapolates the elastomer law"
-        ]
-    return []

@@ -33,6 +33,7 @@ from scipy.optimize import brentq
 
 from .blade_modes import evaluate_mapped, rotating_modes
 from .errors import ValidationError
+from .operating_point import blade_alpha, rpm_to_rad_s, stiffness_ratio
 from .parameters import ELASTOMER_VARIANTS
 
 #: Elastomer amplitude (m) up to which the polynomial was fitted to bench data.
@@ -51,6 +52,23 @@ def describing_functions(model, amplitude_m, variant=None):
         raise ValidationError(f"amplitude must be > 0 m, got {amplitude_m.min():g}")
     k_in, k_quad = evaluate_mapped(f"elastomer_describing_{variant}", amplitude_m, model.elastomer_params)
     return k_in[..., 0], k_quad[..., 0]
+
+
+def equivalent_elastomer(model, amplitude=None):
+    """``(K_eq, K'')`` in N/m of the linear elastomer at the nondimensional amplitude ``X = D/L``.
+
+    ``K_eq = K'(X L)``; raises ``ValidationError`` where ``K' <= 0`` (no positive
+    equivalent stiffness: the polynomial's negative-stiffness region).
+    """
+    amplitude = np.asarray(model.amplitude if amplitude is None else amplitude, dtype=float)
+    k_eq, k_quad = describing_functions(model, amplitude * model.length)
+    if np.any(k_eq <= 0):
+        worst = np.min(amplitude[k_eq <= 0]) if amplitude.ndim else float(amplitude)
+        raise ValidationError(
+            f"amplitude X = {worst:g} (D = {worst * model.length * 1e3:.3g} mm) gives K'(X) <= 0: the elastomer "
+            "polynomial has no positive equivalent stiffness there; use a smaller amplitude"
+        )
+    return k_eq, k_quad
 
 
 def force(model, x, xdot, omega_rad_s):
@@ -95,10 +113,8 @@ def working_frequency(model, rpm=None):
     ``rpm`` defaults to the nominal speed ``model.omega_nominal_rad_s``; the blade has the
     elastomer's small-amplitude stiffness ``K1`` (``khat = K1/(m Omega^2 L)``).
     """
-    Omega = model.omega_nominal_rad_s if rpm is None else rpm * 2 * np.pi / 60
-    alpha = model.alpha_nominal * (model.omega_nominal_rad_s / Omega) ** 2
-    khat = model.K1 / (model.mass_per_length * Omega**2 * model.length)
-    modes = rotating_modes(alpha, khat, model.xi1, model.xi2, model.modes)
+    Omega = model.omega_nominal_rad_s if rpm is None else rpm_to_rad_s(rpm)
+    modes = rotating_modes(blade_alpha(model, Omega), stiffness_ratio(model, model.K1, Omega), model.xi1, model.xi2, model.modes)
     return float(modes.omega[0] * Omega)
 
 

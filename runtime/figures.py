@@ -1,4 +1,9 @@
-"""Matplotlib figures of the studies; the file suffix (``.png``, ``.svg``) picks the format."""
+"""Matplotlib figures of the linear studies, and ``save_figure`` for every figure module.
+
+The file suffix (``.png``, ``.svg``, ``.pdf``) picks the format; figures are
+written atomically. Importing this module selects the non-interactive Agg
+backend.
+"""
 
 import matplotlib
 
@@ -17,7 +22,8 @@ MODE_STYLE = {
 }
 
 
-def _save(fig, path):
+def save_figure(fig, path):
+    """Write ``fig`` to ``path`` atomically, in the format of its suffix, and close it."""
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=130, bbox_inches="tight", format=str(path).rsplit(".", 1)[-1])
     plt.close(fig)
@@ -49,7 +55,7 @@ def frequency_and_damping(frame, path, title=""):
     ax_f.legend(loc="upper left", fontsize=8)
     if title:
         ax_f.set_title(title, fontsize=9)
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def damping_comparison(frame, path, modes=("body_roll", "body_pitch"), title=""):
@@ -68,7 +74,7 @@ def damping_comparison(frame, path, modes=("body_roll", "body_pitch"), title="")
     ax.legend(fontsize=7)
     if title:
         ax.set_title(title, fontsize=9)
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def location_map(frame, path, title=""):
@@ -87,7 +93,7 @@ def location_map(frame, path, title=""):
     axes[0].set_ylabel(r"torque-tube attachment $\xi_2$")
     if title:
         fig.suptitle(title, fontsize=9)
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def convergence(frame, path, title=""):
@@ -99,4 +105,4 @@ def convergence(frame, path, title=""):
     ax.grid(alpha=0.3)
     if title:
         ax.set_title(title, fontsize=9)
-    _save(fig, path)
+    save_figure(fig, path)

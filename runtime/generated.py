@@ -28,7 +28,7 @@ from pathlib import Path
 
 import casadi as ca
 
-from .errors import GeneratedCodeError
+from .errors import GeneratedCodeError, ValidationError
 
 BACKENDS = ("c", "casadi")
 
@@ -85,6 +85,16 @@ def _derivation_source_hash():
 def settings():
     """Derivation settings recorded in the manifest (``blades``, ``n_max``)."""
     return manifest()["settings"]
+
+
+def check_blades(model):
+    """Raise ``ValidationError`` unless ``model.blades`` is the blade count generated/ was derived for."""
+    derived = settings()["blades"]
+    if model.blades != derived:
+        raise ValidationError(
+            f"blades must equal the {derived} blades generated/ was derived for, got {model.blades}: "
+            f"set blades = {derived} in the model file, or run `groundres derive --blades {model.blades}`"
+        )
 
 
 def _cache_dir():

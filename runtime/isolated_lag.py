@@ -41,6 +41,7 @@ from . import generated
 from .blade_modes import evaluate_mapped, rotating_modes
 from .elastomer import CALIBRATED_AMPLITUDE_M, negative_stiffness_onset
 from .errors import ValidationError
+from .operating_point import blade_alpha, rpm_to_rad_s, spring_coefficients, stiffness_ratio
 from .oscillator import OddPolynomialOscillator
 
 #: Spring truncations (highest power of the force).
@@ -100,23 +101,21 @@ def isolated_blade(model, rpm=None):
     rpm = nominal_rpm(model) if rpm is None else float(rpm)
     if not rpm > 0:
         raise ValidationError(f"--rpm must be > 0, got {rpm:g}")
-    m, L = model.mass_per_length, model.length
-    Omega = rpm * 2 * np.pi / 60
-    scale = m * Omega**2
-    alpha = model.alpha_nominal * (model.omega_nominal_rad_s / Omega) ** 2
-    khat = model.K1 / (scale * L)
+    Omega = float(rpm_to_rad_s(rpm))
+    alpha, khat = float(blade_alpha(model, Omega)), float(stiffness_ratio(model, model.K1, Omega))
+    alpha3, alpha5, alpha7 = (float(a) for a in spring_coefficients(model, Omega))
     modes = rotating_modes(alpha, khat, model.xi1, model.xi2, model.modes)
     (phi_at_tip,) = evaluate_mapped("cantilever_basis", 1.0)[:1]
     tip = phi_at_tip[: model.modes] @ modes.vectors
     return IsolatedBlade(
         rpm=rpm,
         Omega=Omega,
-        length=L,
+        length=model.length,
         alpha=alpha,
         khat=khat,
-        alpha3=model.K3 * L / scale,
-        alpha5=model.K5 * L**3 / scale,
-        alpha7=model.K7 * L**5 / scale,
+        alpha3=alpha3,
+        alpha5=alpha5,
+        alpha7=alpha7,
         omega=modes.omega,
         Psi=modes.Psi,
         tip=tip,

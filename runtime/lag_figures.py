@@ -1,21 +1,12 @@
 """Figures of the isolated lag dynamics and of the elastomer alone; the suffix picks the format."""
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from .elastomer import CALIBRATED_AMPLITUDE_M  # noqa: E402
-from .output import atomic_path  # noqa: E402
+from .elastomer import CALIBRATED_AMPLITUDE_M
+from .figures import save_figure
 
 ORDER_STYLE = {3: ":", 5: "--", 7: "-"}
-
-
-def _save(fig, path):
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=130, bbox_inches="tight", format=str(path).rsplit(".", 1)[-1])
-    plt.close(fig)
 
 
 def _calibrated_tip(ax, tip_at_2mm, label=True):
@@ -49,7 +40,7 @@ def frequency_amplitude(frame, path, tip_at_2mm=None, title="", integrated=None)
     ax.legend(fontsize=7)
     if title:
         ax.set_title(title, fontsize=9)
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def two_modes(frames, path, tips_at_2mm=None, title=""):
@@ -74,7 +65,7 @@ def two_modes(frames, path, tips_at_2mm=None, title=""):
     axes[0][0].set_ylabel(r"$\omega / \omega_{linear}$")
     if title:
         fig.suptitle(title, fontsize=9)
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def truncations(frames, path, tip_at_2mm=None, title=""):
@@ -96,7 +87,7 @@ def truncations(frames, path, tip_at_2mm=None, title=""):
     ax.legend(fontsize=7)
     if title:
         ax.set_title(title, fontsize=9)
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def describing_functions(frames, path, onset_mm=None, title=""):
@@ -128,7 +119,7 @@ def describing_functions(frames, path, onset_mm=None, title=""):
     axes[2].set_xlabel("amplitude X (mm)")
     if title:
         axes[0].set_title(title, fontsize=9)
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def hysteresis(loops, path, title=""):
@@ -150,4 +141,4 @@ def hysteresis(loops, path, title=""):
     ax.legend(fontsize=7, title="solid: law driven in time; dotted: first harmonic", title_fontsize=7)
     if title:
         ax.set_title(title, fontsize=9)
-    _save(fig, path)
+    save_figure(fig, path)

@@ -18,12 +18,16 @@ from pathlib import Path
 
 import numpy as np
 
-from . import elastomer, figures, isolated_lag, lag_figures
+from . import elastomer, figures, isolated_lag, lag_figures, timedomain_figures
 from .eigen import eigen_sweep
+from .stability_map import stability_map
+from .timedomain import negative_stiffness_onset_m, simulate
 from .output import atomic_path, write_csv
-from .studies import configuration_sweeps, convergence_in_modes, location_study
+from .studies import configuration_sweeps, convergence_in_modes, location_study, unstable_ranges
 
 ELASTOMER_LAW = ("K1", "K3", "K5", "K7", "F", "h1")
+#: Support damping of the time-domain studies (spec section 4).
+TIME_DOMAIN_DAMPING = {"zeta_roll": 0.082, "zeta_pitch": 0.0529}
 #: Parameters of the fuselage and the linear elastomer's amplitude: not used by the isolated blade.
 NOT_ISOLATED_BLADE = ("blades", "amplitude", "elastomer", "I_x", "I_y", "xi_h", "roll_frequency_hz",
                       "pitch_frequency_hz", "zeta_roll", "zeta_pitch")
@@ -40,6 +44,8 @@ class Grids:
     peak_rpm: np.ndarray
     amplitude_mm: np.ndarray
     tip_amplitude: np.ndarray
+    map_rpm: np.ndarray
+    map_roll0_deg: np.ndarray
 
     @classmethod
     def make(cls, quick):
@@ -52,6 +58,8 @@ class Grids:
             peak_rpm=np.arange(440.0, 620.0 + 0.25, 2.0 if quick else 0.5),
             amplitude_mm=np.round(np.arange(0.05, 3.0 + 1e-9, 0.1 if quick else 0.05), 10),
             tip_amplitude=np.round(np.arange(0.0, 0.04 + 1e-9, 0.004 if quick else 0.001), 10),
+            map_rpm=np.arange(250.0, 700.0 + 1e-9, 25.0 if quick else 10.0),
+            map_roll0_deg=np.round(np.arange(0.5, 10.0 + 1e-9, 0.5), 10) if quick else np.round(np.arange(0.1, 10.0 + 1e-9, 0.1), 10),
         )
 
 
@@ -64,6 +72,11 @@ class Section:
     caption: str
     numbers: list = field(default_factory=list)  # rows of (quantity, value)
     csv: list = field(default_factory=list)
+
+
+def _number(value, spec):
+    """``value`` formatted, or why it has none (the page shows no NaN)."""
+    return f"{value:{spec}}" if np.isfinite(value) else "none: the orbit is not confined by the potential well"
 
 
 def _caption(model, what, skip=()):
@@ -122,10 +135,9 @@ def frequency_amplitude_study(model, grids, folder):
     lag_figures.two_modes(frames, folder / "frequency_amplitude.png", tips_at_2mm=limits)
     numbers = []
     for mode, frame in frames.items():
-        confined = frame.dropna(subset=["omega_exact_per_rev"])
-        last = confined.iloc[-1]
-        numbers.append((f"mode {mode}: linear, and exact at tip amplitude {last['tip_amplitude']:g} (per rev)",
-                        f"{frame['omega_linear_per_rev'].iloc[0]:.5f}, {last['omega_exact_per_rev']:.5f}"))
+        at = frame.iloc[np.argmin(np.abs(frame["tip_amplitude"] - limits[mode]))]
+        numbers.append((f"mode {mode}: linear, and exact at tip amplitude {at['tip_amplitude']:g} (per rev)",
+                        f"{frame['omega_linear_per_rev'].iloc[0]:.5f}, {_number(at['omega_exact_per_rev'], '.5f')}"))
         numbers.append((f"mode {mode}: tip amplitude at 2 mm elastomer deflection", f"{limits[mode]:.4f}"))
     return Section(
         "Lag frequency versus amplitude: modes 1 and 2",
@@ -146,8 +158,9 @@ def spring_order_study(model, grids, folder):
     lag_figures.truncations(by_order, folder / "spring_order.png", tip_at_2mm=limit)
     numbers = []
     for order, frame in by_order.items():
-        confined = frame.dropna(subset=["omega_exact_per_rev"])
-        numbers.append((f"spring to x^{order}: exact frequency confined up to tip amplitude", f"{confined['tip_amplitude'].max():g}"))
+        at = frame.iloc[np.argmin(np.abs(frame["tip_amplitude"] - limit))]
+        numbers.append((f"spring to x^{order}: exact frequency at tip amplitude {at['tip_amplitude']:g} (2 mm), per rev",
+                        _number(at["omega_exact_per_rev"], ".5f")))
     return Section(
         "Effect of the spring order on the lag frequency",
         "spring_order.png",
@@ -260,6 +273,65 @@ def convergence_study(model, grids, folder):
     )
 
 
+def _time_response_study(roll0_deg):
+    def study(model, grids, folder):
+        damped = model.replace(**TIME_DOMAIN_DAMPING)
+        runs = {law: simulate(damped, 450.0, roll0_deg, elastomer=law) for law in ("nonlinear", "linear")}
+        name = f"time_450rpm_{roll0_deg:g}deg".replace(".", "p")
+        for law, run in runs.items():
+            write_csv(run.to_frame(), folder / f"{name}_{law}.csv")
+        onset_mm = negative_stiffness_onset_m(model) * 1e3
+        timedomain_figures.elastomer_comparison(runs["nonlinear"], runs["linear"], folder / f"{name}.png", onset_mm=onset_mm)
+        numbers = []
+        for law, run in runs.items():
+            v = run.verdict
+            flags = [w for w, on in (("left the 2 mm calibrated range", v.left_calibrated_range),
+                                     ("reached negative stiffness", v.negative_stiffness_reached)) if on]
+            growth = f"growth rate {v.growth_rate_per_s:.3g} 1/s" if np.isfinite(v.growth_rate_per_s) else v.reason
+            numbers.append((f"{law} elastomer", f"{v.verdict}, {growth}, largest deflection "
+                            f"{v.max_elastomer_deflection_mm:.3g} mm" + (f" ({', '.join(flags)})" if flags else "")))
+        return Section(
+            f"Time response at 450 rpm after a {roll0_deg:g} degree roll disturbance",
+            f"{name}.png",
+            _caption(damped, f"Nonlinear equations of the {model.blades} blades and the fuselage (IDAS), 100 revolutions, "
+                     f"initial roll {roll0_deg:g} deg, everything else at rest; the nonlinear elastomer law against its "
+                     f"linear equivalent at X = {model.amplitude:g}. Dashed: the 2 mm calibrated range and the onset of "
+                     "negative stiffness of the polynomial; the support damping is that of spec section 4."),
+            numbers,
+            [f"{name}_{law}.csv" for law in runs],
+        )
+
+    study.__name__ = f"time_response_{roll0_deg:g}deg_study"
+    return study
+
+
+def stability_map_study(model, grids, folder):
+    damped = model.replace(**TIME_DOMAIN_DAMPING)
+    frame = stability_map(damped, grids.map_rpm, grids.map_roll0_deg, progress=False)
+    write_csv(frame, folder / "stability_map.csv")
+    sweep = eigen_sweep(damped, grids.map_rpm)
+    ranges = {mode: r for mode in sweep["mode"].unique() if (r := unstable_ranges(sweep, mode))}
+    timedomain_figures.stability_map(frame, folder / "stability_map.png", unstable_ranges=ranges)
+    counts = frame["verdict"].value_counts()
+    numbers = [(f"runs {verdict}", f"{counts.get(verdict, 0)} of {len(frame)}")
+               for verdict in ("stable", "limit_cycle", "unstable", "solver_failed")]
+    unstable = frame[frame["verdict"] == "unstable"]
+    if len(unstable):
+        smallest = unstable.loc[unstable["roll0_deg"].idxmin()]
+        numbers.append(("smallest disturbance that diverges", f"{smallest['roll0_deg']:g} deg at {smallest['rpm']:g} rpm"))
+    numbers.append(("eigenanalysis unstable speeds (same damping)",
+                    "; ".join(f"{m}: " + ", ".join(f"{a:g}-{b:g} rpm" for a, b in r) for m, r in ranges.items()) or "none"))
+    return Section(
+        "Stability map over rotor speed and initial roll disturbance",
+        "stability_map.png",
+        _caption(damped, f"Verdict of the nonlinear time response, {len(grids.map_rpm)} speeds x "
+                 f"{len(grids.map_roll0_deg)} disturbances; dashed lines: the speed range where the linear eigenanalysis "
+                 "(elastomer at the reference amplitude) is unstable."),
+        numbers,
+        ["stability_map.csv"],
+    )
+
+
 #: The studies of the report, in page order.
 STUDIES = (
     elastomer_study,
@@ -272,6 +344,10 @@ STUDIES = (
     location_surface_study,
     support_damping_study,
     convergence_study,
+    _time_response_study(0.8),
+    _time_response_study(4.0),
+    _time_response_study(10.0),
+    stability_map_study,
 )
 
 

@@ -60,8 +60,16 @@ import pandas as pd
 
 from . import generated
 from .blade_modes import evaluate_mapped, rotating_modes
-from .eigen import describing_functions, rpm_to_rad_s
-from .elastomer import negative_stiffness_onset
+from .elastomer import equivalent_elastomer, negative_stiffness_onset
+from .operating_point import (
+    blade_alpha,
+    coulomb_ratio,
+    damping_ratio_of_viscous,
+    landing_gear,
+    rpm_to_rad_s,
+    spring_coefficients,
+    stiffness_ratio,
+)
 from .errors import ValidationError
 from .parameters import Model
 from .verdict import Verdict, decayed, judge
@@ -202,51 +210,35 @@ def time_domain_system(model, rpm, elastomer="nonlinear", kinematics="nonlinear"
     _check_choice("elastomer", elastomer, ELASTOMERS)
     _check_choice("kinematics", kinematics, KINEMATICS)
     _check_choice("spring_order", spring_order, SPRING_ORDERS)
-    if generated.settings()["blades"] != model.blades:
-        raise ValidationError(
-            f"blades must equal the {generated.settings()['blades']} blades generated/ was derived for, "
-            f"got {model.blades}; run `groundres derive --blades {model.blades}`"
-        )
+    generated.check_blades(model)
     rpm = float(rpm)
     if not (np.isfinite(rpm) and rpm > 0):
         raise ValidationError(f"rpm must be a finite number > 0, got {rpm:g}")
     if not (np.isfinite(eps_m_s) and eps_m_s > 0):
         raise ValidationError(f"eps_m_s (the Coulomb regularisation width) must be > 0 m/s, got {eps_m_s:g}")
-    m, L = model.mass_per_length, model.length
+    L = model.length
     Omega = float(rpm_to_rad_s(rpm))
-    alpha = model.alpha_nominal * (model.omega_nominal_rad_s / Omega) ** 2
     if elastomer == "nonlinear":
         k_mode, k_quad = model.K1, 0.0
     else:
-        k_eq, k_quad = (float(v) for v in describing_functions(model, model.amplitude * L))
-        if k_eq <= 0:
-            raise ValidationError(
-                f"amplitude X = {model.amplitude:g} (D = {model.amplitude * L * 1e3:.3g} mm) gives K'(X) <= 0: "
-                "the linear elastomer has no positive equivalent stiffness there; use a smaller amplitude"
-            )
-        k_mode = k_eq
-    modes = rotating_modes(alpha, k_mode / (m * Omega**2 * L), model.xi1, model.xi2, model.modes)
+        k_mode, k_quad = (float(v) for v in equivalent_elastomer(model))
+    modes = rotating_modes(blade_alpha(model, Omega), stiffness_ratio(model, k_mode, Omega), model.xi1, model.xi2, model.modes)
     omega1, Psi1, Phi1 = float(modes.omega[0]), float(modes.Psi[0]), float(modes.Phi[0])
     vector = modes.vectors[:, 0]
     J = modal_integrals(vector)
     omega_e = omega1 * Omega
-    w_x = 2 * np.pi * model.roll_frequency_hz / Omega
-    w_y = 2 * np.pi * model.pitch_frequency_hz / Omega
-    spring = {"alpha3": model.K3 * L / (m * Omega**2), "alpha5": model.K5 * L**3 / (m * Omega**2), "alpha7": model.K7 * L**5 / (m * Omega**2)}
-    for order, name in ((5, "alpha5"), (7, "alpha7")):
-        if order > spring_order:
-            spring[name] = 0.0
+    K_x, K_y, C_x, C_y = (float(v) for v in landing_gear(model, Omega))
+    spring = dict(zip(("alpha3", "alpha5", "alpha7"), (float(a) for a in spring_coefficients(model, Omega, spring_order))))
     nonlinear = elastomer == "nonlinear"
     values = {
         "omega1": omega1, "Psi1": Psi1, "Phi1": Phi1, "xi_h": model.xi_h, "I_x": model.I_x, "I_y": model.I_y,
-        "K_x": model.I_x * w_x**2, "K_y": model.I_y * w_y**2,
-        "C_x": 2 * model.zeta_roll * w_x * model.I_x, "C_y": 2 * model.zeta_pitch * w_y * model.I_y,
-        "cstar": 0.0 if nonlinear else k_quad / omega_e / (m * Omega * L),
+        "K_x": K_x, "K_y": K_y, "C_x": C_x, "C_y": C_y,
+        "cstar": 0.0 if nonlinear else float(damping_ratio_of_viscous(model, k_quad / omega_e, Omega)),
         "alpha3": spring["alpha3"] if nonlinear else 0.0,
         "alpha5": spring["alpha5"] if nonlinear else 0.0,
         "alpha7": spring["alpha7"] if nonlinear else 0.0,
-        "fhat": model.F / (m * Omega**2 * L**2) if nonlinear else 0.0,
-        "hhat": model.h1 / omega_e / (m * Omega * L) if nonlinear else 0.0,
+        "fhat": float(coulomb_ratio(model, Omega)) if nonlinear else 0.0,
+        "hhat": float(damping_ratio_of_viscous(model, model.h1 / omega_e, Omega)) if nonlinear else 0.0,
         # epshat only divides inside tanh, which is multiplied by fhat = 0 for the linear law
         "epshat": eps_m_s / (L * Omega) if nonlinear else 1.0,
     }

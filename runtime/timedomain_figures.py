@@ -7,14 +7,11 @@ axes, and, on the map, the cells whose runs went past them.
 
 import textwrap
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from .eigen import CALIBRATED_AMPLITUDE_M  # noqa: E402
-from .output import atomic_path  # noqa: E402
+from .elastomer import CALIBRATED_AMPLITUDE_M
+from .figures import save_figure
 
 VERDICT_STYLE = {
     "stable": ("tab:green", "o", "stable"),
@@ -23,12 +20,6 @@ VERDICT_STYLE = {
     "solver_failed": ("tab:gray", "X", "solver failed"),
 }
 BLADE_COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan")
-
-
-def _save(fig, path):
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=130, bbox_inches="tight", format=str(path).rsplit(".", 1)[-1])
-    plt.close(fig)
 
 
 def _range_lines(ax, onset_mm):
@@ -71,7 +62,7 @@ def time_histories(result, path, onset_mm=np.inf, title=""):
         ax.grid(alpha=0.3)
     header = f"{result.system.rpm:g} rpm, {result.system.elastomer} elastomer, {result.system.kinematics} kinematics: {_verdict_line(result)}"
     ax_b.set_title(textwrap.fill(header, 110) + (f"\n{textwrap.fill(title, 130)}" if title else ""), fontsize=7)
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def elastomer_comparison(nonlinear, linear, path, onset_mm=np.inf, title=""):
@@ -92,7 +83,7 @@ def elastomer_comparison(nonlinear, linear, path, onset_mm=np.inf, title=""):
         f"nonlinear: {_verdict_line(nonlinear)}\nlinear: {_verdict_line(linear)}" + (f"\n{title}" if title else ""),
         fontsize=7,
     )
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def _regular_grid(frame):
@@ -167,4 +158,4 @@ def stability_map(frame, path, unstable_ranges=None, boundary=None, title=""):
     ax.legend(handles=handles, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, framealpha=0.9)
     if title:
         ax.set_title(textwrap.fill(title, 120), fontsize=7)
-    _save(fig, path)
+    save_figure(fig, path)

@@ -36,7 +36,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from .eigen import CALIBRATED_AMPLITUDE_M
+from .elastomer import CALIBRATED_AMPLITUDE_M
 
 VERDICTS = ("stable", "unstable", "limit_cycle", "solver_failed")
 

@@ -96,7 +96,7 @@ def test_amplitude_outside_the_elastomer_law_is_refused():
 
 def test_large_amplitude_is_flagged_as_extrapolation():
     frame = eigen.eigen_sweep(Model(amplitude=0.00035), [400.0])
-    assert any("extrapolates" in w for w in frame.attrs["warnings"])
+    assert any("the range the elastomer polynomial was fitted to" in w for w in frame.attrs["warnings"])
     assert eigen.eigen_sweep(Model(), [400.0]).attrs["warnings"] == []
 
 

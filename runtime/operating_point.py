@@ -1,0 +1,65 @@
+"""The model's nondimensional groups at a rotor speed (spec sections 1-3).
+
+Energies are over ``m Omega^2 L^3``, time over ``1/Omega``. At rotor speed
+``Omega`` (rad/s):
+
+- blade stiffness ``alpha = EI/(m Omega^2 L^4) = alpha_nominal (Omega_nominal/Omega)^2``
+  (``EI`` is a property of the blade);
+- elastomer ``khat = K/(m Omega^2 L)``, ``alpha3 = K3 L/(m Omega^2)``,
+  ``alpha5 = K5 L^3/(m Omega^2)``, ``alpha7 = K7 L^5/(m Omega^2)``,
+  Coulomb ``fhat = F/(m Omega^2 L^2)``, a viscous ``C`` as ``C/(m Omega L)``;
+- landing gear ``omega_x = 2 pi f_roll/Omega`` per rev, ``K_x = I_x omega_x^2``,
+  ``C_x = 2 zeta_x omega_x I_x`` (likewise in pitch).
+
+All functions take arrays of ``Omega`` as well as numbers.
+"""
+
+import numpy as np
+
+
+def rpm_to_rad_s(rpm):
+    """Rotor speed in rad/s from rpm."""
+    return np.asarray(rpm, dtype=float) * 2 * np.pi / 60
+
+
+def blade_alpha(model, Omega):
+    """``alpha = alpha_nominal (Omega_nominal/Omega)^2``."""
+    return model.alpha_nominal * (model.omega_nominal_rad_s / np.asarray(Omega, dtype=float)) ** 2
+
+
+def stiffness_ratio(model, stiffness_n_per_m, Omega):
+    """``khat = K/(m Omega^2 L)`` of an elastomer stiffness ``K`` (N/m)."""
+    return stiffness_n_per_m / (model.mass_per_length * np.asarray(Omega, dtype=float) ** 2 * model.length)
+
+
+def damping_ratio_of_viscous(model, damping_n_s_per_m, Omega):
+    """``C* = C/(m Omega L)`` of a viscous coefficient ``C`` (N s/m)."""
+    return damping_n_s_per_m / (model.mass_per_length * np.asarray(Omega, dtype=float) * model.length)
+
+
+def spring_coefficients(model, Omega, order=7):
+    """``(alpha3, alpha5, alpha7)`` of the elastomer polynomial, truncated at the power ``order``."""
+    scale = model.mass_per_length * np.asarray(Omega, dtype=float) ** 2
+    L = model.length
+    alpha3 = model.K3 * L / scale
+    alpha5 = model.K5 * L**3 / scale if order >= 5 else 0.0 * scale
+    alpha7 = model.K7 * L**5 / scale if order >= 7 else 0.0 * scale
+    return alpha3, alpha5, alpha7
+
+
+def coulomb_ratio(model, Omega):
+    """``fhat = F/(m Omega^2 L^2)``."""
+    return model.F / (model.mass_per_length * np.asarray(Omega, dtype=float) ** 2 * model.length**2)
+
+
+def landing_gear(model, Omega):
+    """``(K_x, K_y, C_x, C_y)`` of the landing gear, nondimensional."""
+    Omega = np.asarray(Omega, dtype=float)
+    w_x = 2 * np.pi * model.roll_frequency_hz / Omega
+    w_y = 2 * np.pi * model.pitch_frequency_hz / Omega
+    return (
+        model.I_x * w_x**2,
+        model.I_y * w_y**2,
+        2 * model.zeta_roll * w_x * model.I_x,
+        2 * model.zeta_pitch * w_y * model.I_y,
+    )
