@@ -17,6 +17,7 @@ nav:
       - The elastomer alone: elastomer.md
       - Isolated lag, frequency versus amplitude: isolated_lag.md
       - Linear eigenanalysis: eigen.md
+      - Nonlinear time domain and stability map: timedomain.md
   - Re-deriving after a model change: rederive.md
   - Validation: validation.md
   - Benchmarks: benchmarks.md

@@ -16,7 +16,7 @@ Also measured: the median 100-revolution run over a grid of map cells, and
 
 Reproduce (from the repository root)::
 
-    /work/venv/bin/python benchmarks/bench_timedomain.py --map --jobs 2
+    python benchmarks/bench_timedomain.py --map --jobs 2
 
 This script may import SymPy and the derivation; the runtime it measures never does.
 """
