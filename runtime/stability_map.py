@@ -257,7 +257,8 @@ class _Table:
         if self.path is None:
             return
         values = [row[c] for c in COLUMNS]
-        text = [f"{v:.10g}" if isinstance(v, (float, np.floating)) else str(v) for v in values]
+        # an undefined number (a rate not fitted) is an empty cell, as pandas writes it
+        text = [("" if np.isnan(v) else f"{v:.10g}") if isinstance(v, (float, np.floating)) else str(v) for v in values]
         with open(self.path, "a", newline="") as fh:
             csv.writer(fh).writerow(text)
             fh.flush()

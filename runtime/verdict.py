@@ -149,8 +149,8 @@ def judge(t_s, roll_rad, deflection_m, status, message, negative_stiffness_onset
         if negative:
             return Verdict("unstable", sigma, *flags, f"blow-up after the elastomer entered negative stiffness ({message})", count)
         return Verdict("solver_failed", sigma, *flags, message, count)
-    if status == 1:
-        return Verdict("unstable", sigma, *flags, message, count)
+    if status == 1:  # ended at a bound: no window of roll peaks describes the runaway
+        return Verdict("unstable", np.nan, *flags, f"{message}; no growth rate is fitted to a run stopped at a bound", count)
     if has_decayed:
         return Verdict("stable", sigma, *flags, "the roll response decayed below the floor", count)
     if not np.isfinite(sigma):
