@@ -31,13 +31,16 @@ from . import generated
 from .blade_modes import evaluate_mapped, rotating_modes
 from .elastomer import equivalent_elastomer, range_warnings
 from .errors import ValidationError
-from .operating_point import blade_alpha, damping_ratio_of_viscous, landing_gear, rpm_to_rad_s, stiffness_ratio
+from .operating_point import (
+    blade_alpha,
+    check_rpm,
+    damping_ratio_of_viscous,
+    landing_gear,
+    rpm_to_rad_s,
+    stiffness_ratio,
+)
 
 MODE_LABELS = ("lag_regressive", "lag_progressive", "body_pitch", "body_roll")
-
-#: Rotor speeds (rpm) the analyses accept: the blade stiffness alpha grows as 1/rpm^2.
-RPM_RANGE = (1.0, 10000.0)
-
 
 @dataclass(frozen=True)
 class LinearSystem:
@@ -65,9 +68,7 @@ def linear_system(model, rpm, xi1=None, xi2=None, amplitude=None):
     xi2 = model.xi2 if xi2 is None else xi2
     amplitude = model.amplitude if amplitude is None else amplitude
     rpm, xi1, xi2, amplitude = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (rpm, xi1, xi2, amplitude)))
-    if not np.all((RPM_RANGE[0] <= rpm) & (rpm <= RPM_RANGE[1])):
-        bad = rpm[~((RPM_RANGE[0] <= rpm) & (rpm <= RPM_RANGE[1]))][0]
-        raise ValidationError(f"rpm must satisfy {RPM_RANGE[0]:g} <= rpm <= {RPM_RANGE[1]:g}, got {bad:g}")
+    check_rpm(rpm)
     if not np.all((0 < xi1) & (xi1 < xi2) & (xi2 < 1)):
         raise ValidationError("xi1 and xi2 must satisfy 0 < xi1 < xi2 < 1 at every point")
     if np.any(amplitude <= 0):

@@ -41,7 +41,7 @@ from . import generated
 from .blade_modes import evaluate_mapped, rotating_modes
 from .elastomer import CALIBRATED_AMPLITUDE_M, negative_stiffness_onset
 from .errors import ValidationError
-from .operating_point import blade_alpha, rpm_to_rad_s, spring_coefficients, stiffness_ratio
+from .operating_point import blade_alpha, check_rpm, rpm_to_rad_s, spring_coefficients, stiffness_ratio
 from .oscillator import OddPolynomialOscillator
 
 #: Spring truncations (highest power of the force).
@@ -98,9 +98,7 @@ def _check_order(order):
 
 def isolated_blade(model, rpm=None):
     """:class:`IsolatedBlade` of ``model`` at ``rpm`` (default: the nominal speed)."""
-    rpm = nominal_rpm(model) if rpm is None else float(rpm)
-    if not rpm > 0:
-        raise ValidationError(f"--rpm must be > 0, got {rpm:g}")
+    rpm = nominal_rpm(model) if rpm is None else float(check_rpm(rpm, "--rpm"))
     Omega = float(rpm_to_rad_s(rpm))
     alpha, khat = float(blade_alpha(model, Omega)), float(stiffness_ratio(model, model.K1, Omega))
     alpha3, alpha5, alpha7 = (float(a) for a in spring_coefficients(model, Omega))

@@ -16,6 +16,21 @@ All functions take arrays of ``Omega`` as well as numbers.
 
 import numpy as np
 
+from .errors import ValidationError
+
+#: Rotor speeds (rpm) the analyses accept: the blade stiffness alpha grows as 1/rpm^2.
+RPM_RANGE = (1.0, 10000.0)
+
+
+def check_rpm(rpm, name="rpm"):
+    """``rpm`` as a float array, or ``ValidationError`` (naming ``name``) unless every speed is in ``RPM_RANGE``."""
+    rpm = np.asarray(rpm, dtype=float)
+    inside = (RPM_RANGE[0] <= rpm) & (rpm <= RPM_RANGE[1])  # False for NaN
+    if not np.all(inside):
+        bad = rpm[~inside].ravel()[0] if rpm.ndim else float(rpm)
+        raise ValidationError(f"{name} must satisfy {RPM_RANGE[0]:g} <= rpm <= {RPM_RANGE[1]:g}, got {bad:g}")
+    return rpm
+
 
 def rpm_to_rad_s(rpm):
     """Rotor speed in rad/s from rpm."""

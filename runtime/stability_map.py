@@ -44,6 +44,7 @@ import pandas as pd
 
 from . import generated
 from .errors import ValidationError
+from .operating_point import check_rpm
 from .timedomain import DEFAULT_EPS_M_S, ELASTOMERS, KINEMATICS, function_name, simulate, time_domain_system
 from .verdict import VERDICTS
 
@@ -276,8 +277,9 @@ def _check(model, rpm, roll0_deg, options):
     """Inputs checked once, at the door: ``ValidationError`` naming what is wrong."""
     rpm = np.atleast_1d(np.asarray(rpm, dtype=float))
     roll0_deg = np.atleast_1d(np.asarray(roll0_deg, dtype=float))
-    if rpm.ndim != 1 or rpm.size == 0 or not np.all(np.isfinite(rpm)) or np.any(rpm <= 0):
-        raise ValidationError("rpm must be one or more finite speeds > 0")
+    if rpm.ndim != 1 or rpm.size == 0:
+        raise ValidationError("rpm must be one or more speeds")
+    check_rpm(rpm)
     if roll0_deg.ndim != 1 or roll0_deg.size == 0 or not np.all(np.isfinite(roll0_deg)):
         raise ValidationError("roll0_deg must be one or more finite angles")
     unknown = set(options) - {

@@ -63,6 +63,7 @@ from .blade_modes import evaluate_mapped, rotating_modes
 from .elastomer import equivalent_elastomer, negative_stiffness_onset
 from .operating_point import (
     blade_alpha,
+    check_rpm,
     coulomb_ratio,
     damping_ratio_of_viscous,
     landing_gear,
@@ -211,9 +212,7 @@ def time_domain_system(model, rpm, elastomer="nonlinear", kinematics="nonlinear"
     _check_choice("kinematics", kinematics, KINEMATICS)
     _check_choice("spring_order", spring_order, SPRING_ORDERS)
     generated.check_blades(model)
-    rpm = float(rpm)
-    if not (np.isfinite(rpm) and rpm > 0):
-        raise ValidationError(f"rpm must be a finite number > 0, got {rpm:g}")
+    rpm = float(check_rpm(rpm))
     if not (np.isfinite(eps_m_s) and eps_m_s > 0):
         raise ValidationError(f"eps_m_s (the Coulomb regularisation width) must be > 0 m/s, got {eps_m_s:g}")
     L = model.length
