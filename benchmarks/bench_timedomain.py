@@ -11,12 +11,16 @@ The same simulations (same equations, same tolerances, 100 revolutions):
 The answers are checked equal (states within ``ANSWER_TOLERANCE`` of each
 other relative to their largest value, same verdict) before any time is
 reported. Times are medians over ``--repeat`` runs; the ratio is (b)/(a).
-Also measured: the median 100-revolution run over a grid of map cells, and
-(``--map``) a full 46 x 100 stability map on ``--jobs`` cores.
+Also measured: the median 100-revolution run over a grid of map cells; the
+first run on a machine (an empty cache: the C library and the integrators are
+compiled) against a later one; (``--precision``) error against a tight
+reference and time of IDAS and RK45 over a range of tolerances (the same
+tolerance does not give the same accuracy); (``--map``) a full 46 x 100
+stability map on ``--jobs`` cores.
 
 Reproduce (from the repository root)::
 
-    python benchmarks/bench_timedomain.py --map --jobs 2
+    python benchmarks/bench_timedomain.py --precision --map --jobs 2
 
 This script may import SymPy and the derivation; the runtime it measures never does.
 """
@@ -118,6 +122,38 @@ def map_cell_times(repeat):
     return medians
 
 
+def precision(repeat, tolerances=(1e-5, 1e-6, 1e-7, 1e-8)):
+    """Rows ``(rpm, roll0, tol, idas_error, t_idas, rk45_error, t_rk45)``: errors against ``rtol = 1e-11``, relative to the largest state."""
+    rows = []
+    for rpm, roll0 in CASES:
+        reference = td.simulate(MODEL, rpm, roll0, rtol=1e-11, atol=1e-13)
+        scale = np.abs(reference.state).max()
+        rhs = lambdified_rhs(reference.system)
+        for tol in tolerances:
+            td.simulate(MODEL, rpm, roll0, rtol=tol, atol=tol * 1e-2)
+            t_idas, ours = median_time(lambda: td.simulate(MODEL, rpm, roll0, rtol=tol, atol=tol * 1e-2), repeat)
+            t_rk45, sol = median_time(
+                lambda: solve_ivp(rhs, (0.0, reference.tau[-1]), reference.state[0], method="RK45", t_eval=reference.tau,
+                                  rtol=tol, atol=tol * 1e-2),
+                1,
+            )
+            rows.append((rpm, roll0, tol, np.abs(ours.state - reference.state).max() / scale, t_idas,
+                         np.abs(sol.y.T - reference.state).max() / scale, t_rk45))
+    return rows
+
+
+def first_run():
+    """Wall times (s) of one 100-revolution run in a new process: with an empty cache, then again."""
+    script = "from groundres.runtime.timedomain import simulate; from groundres.runtime.parameters import Model; simulate(Model(), 450, 2.0)"
+    times = []
+    with tempfile.TemporaryDirectory() as cache:
+        for _ in range(2):
+            start = time.perf_counter()
+            subprocess.run([sys.executable, "-c", script], check=True, env={**os.environ, "GROUNDRES_CACHE": cache})
+            times.append(time.perf_counter() - start)
+    return times
+
+
 def full_map(jobs):
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "map.csv")
@@ -135,6 +171,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--repeat", type=int, default=11, help="runs per timing (median)")
     parser.add_argument("--methods", default="RK45,LSODA,BDF", help="solve_ivp methods of (b), comma-separated (default RK45,LSODA,BDF)")
+    parser.add_argument("--precision", action="store_true", help="also measure error and time of IDAS and RK45 against tolerance")
     parser.add_argument("--map", action="store_true", help="also time the full 46 x 100 stability map")
     parser.add_argument("--jobs", type=int, default=2, help="cores for the map (default 2)")
     args = parser.parse_args()
@@ -157,6 +194,13 @@ def main():
     print(f"\n100-rev runs over {len(MAP_CELLS)} map cells (rpm 300-700 x roll0 0.3-10 deg): "
           f"median {statistics.median(medians) * 1e3:.1f} ms, mean {np.mean(medians) * 1e3:.1f} ms, "
           f"max {max(medians) * 1e3:.1f} ms")
+    cold, warm = first_run()
+    print(f"\none run in a new process (450 rpm, 2 deg, 100 revs): {cold:.1f} s with an empty cache (compiling), {warm:.1f} s after")
+    if args.precision:
+        print("\nerror against rtol 1e-11 (max over the run, relative to the largest state) and time; atol = rtol/100")
+        print("rpm  roll0    tol   IDAS err  IDAS ms   RK45 err  RK45 ms")
+        for rpm, roll0, tol, e_idas, t_idas, e_rk45, t_rk45 in precision(max(1, args.repeat // 2)):
+            print(f"{rpm:4.0f} {roll0:5.1f} {tol:6.0e} {e_idas:10.1e} {t_idas * 1e3:8.1f} {e_rk45:10.1e} {t_rk45 * 1e3:8.0f}")
     if args.map:
         elapsed, summary = full_map(args.jobs)
         print(f"\nstability map 46 x 100 (250:700:10 rpm x 0.1:10:0.1 deg, 100 revs) on {args.jobs} cores: {elapsed:.1f} s")

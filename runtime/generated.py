@@ -97,31 +97,33 @@ def check_blades(model):
         )
 
 
-def _cache_dir():
+def cache_dir():
+    """The cache folder of this generated/: ``$GROUNDRES_CACHE`` (default ``~/.cache/groundres``) / hash of the manifest's files."""
     root = os.environ.get("GROUNDRES_CACHE") or Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "groundres"
     key = hashlib.sha256(json.dumps(manifest()["files"], sort_keys=True).encode()).hexdigest()[:16]
     return Path(root) / key
 
 
-def _compiler():
+def compiler():
+    """The C compiler: ``$CC``, else ``cc`` or ``gcc`` on the path; ``None`` if there is none."""
     return os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
 
 
 @lru_cache(maxsize=None)
 def compiled_library():
     """Path of the compiled shared library, building it on first use; ``None`` if impossible."""
-    target = _cache_dir() / "groundres_generated.so"
+    target = cache_dir() / "groundres_generated.so"
     if target.exists():
         return target
-    compiler = _compiler()
-    if compiler is None:
+    compiler_path = compiler()
+    if compiler_path is None:
         warnings.warn("no C compiler found: using the serialized CasADi functions", stacklevel=2)
         return None
     target.parent.mkdir(parents=True, exist_ok=True)
     source = generated_dir() / manifest()["c_source"]
     with tempfile.TemporaryDirectory(dir=target.parent) as tmp:
         partial = Path(tmp) / target.name
-        command = [compiler, "-O2", "-shared", "-fPIC", "-o", str(partial), str(source), "-lm"]
+        command = [compiler_path, "-O2", "-shared", "-fPIC", "-o", str(partial), str(source), "-lm"]
         result = subprocess.run(command, capture_output=True, text=True)
         if result.returncode != 0:
             warnings.warn(

@@ -30,14 +30,13 @@ Three frequencies of the single-mode oscillator
   harmonic from its Fourier coefficient over the whole periods between them.
 """
 
-from collections import OrderedDict
 from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
 import pandas as pd
 
-from . import generated
+from . import generated, integrators
 from .blade_modes import evaluate_mapped, rotating_modes
 from .elastomer import CALIBRATED_AMPLITUDE_M, negative_stiffness_onset
 from .errors import ValidationError
@@ -202,33 +201,30 @@ class FreeVibration:
     periods: int
 
 
-_INTEGRATORS = OrderedDict()
-_INTEGRATOR_CACHE_SIZE = 8
-
-
 def _integrator(n, grid, reltol):
-    """A CVODES integrator of the ``n``-mode equations on ``grid`` (small LRU cache).
+    """A CVODES integrator of the ``n``-mode equations on ``grid`` (cached by ``integrators.get``).
 
     State ``[z, zdot]``, parameters ``[omega (n), Psi (n), alpha3, alpha5, alpha7]``. The
     right-hand side is the serialized (``casadi`` backend) ``isolated_lag_modal_<n>``,
     called on SX so that CVODES gets its exact Jacobian by automatic differentiation.
     """
-    key = (n, grid.size, float(grid[-1]), reltol)
-    if key in _INTEGRATORS:
-        _INTEGRATORS.move_to_end(key)
-        return _INTEGRATORS[key]
-    rhs = generated.load(f"isolated_lag_modal_{n}", "casadi")
-    x = ca.SX.sym("x", 2 * n)
-    p = ca.SX.sym("p", 2 * n + 3)
-    zddot = rhs(p[:n], p[n : 2 * n], p[2 * n], p[2 * n + 1], p[2 * n + 2], x[:n], x[n:])
+
+    def oracle():
+        rhs = generated.load(f"isolated_lag_modal_{n}", "casadi")
+        x = ca.SX.sym("x", 2 * n)
+        p = ca.SX.sym("p", 2 * n + 3)
+        zddot = rhs(p[:n], p[n : 2 * n], p[2 * n], p[2 * n + 1], p[2 * n + 2], x[:n], x[n:])
+        none = ca.SX(0, 1)
+        return ca.Function(
+            "ode", [ca.SX.sym("t"), x, none, p, none], [ca.vertcat(x[n:], zddot), none, none, none], ca.dyn_in(), ca.dyn_out()
+        )
+
     # max_num_steps bounds the steps between two output times (about 12 are needed): an orbit
     # that leaves the well blows up in finite time and fails fast instead of grinding on.
     options = {"reltol": reltol, "abstol": reltol * 1e-4, "linear_multistep_method": "adams", "max_num_steps": 5000,
                "disable_internal_warnings": True}
-    integrator = ca.integrator(f"isolated_lag_{n}", "cvodes", {"x": x, "p": p, "ode": ca.vertcat(x[n:], zddot)}, 0.0, grid, options)
-    _INTEGRATORS[key] = integrator
-    while len(_INTEGRATORS) > _INTEGRATOR_CACHE_SIZE:
-        _INTEGRATORS.popitem(last=False)
+    key = ("isolated_lag", n, grid.size, float(grid[-1]), reltol)
+    integrator, _ = integrators.get(key, f"isolated_lag_{n}", "cvodes", oracle, grid, options, compiled=False)
     return integrator
 
 

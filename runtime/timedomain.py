@@ -21,16 +21,21 @@ One run (:func:`simulate`):
 3. integration in chunks of whole revolutions (the equations are
    ``2 pi``-periodic in ``tau``, so every chunk starts at ``tau = 0``) by a
    CasADi ``integrator``: IDAS on the implicit DAE (accelerations as
-   algebraic variables, ``calc_ic`` off since ``Y''(0)`` is consistent,
-   algebraic variables out of the error test) or CVODES on the explicit
+   algebraic variables, passed consistent; ``calc_ic`` gives IDAS the
+   consistent ``x'``; algebraic variables out of the error test) or CVODES on the explicit
    ``x' = (Y', M^-1 F)``. After each chunk the samples are checked against
    the divergence bounds; the run stops at the first sample past them. A
    solver failure in a chunk is retried one revolution at a time to keep
    every good sample; what remains becomes ``status = -1`` with the solver's
    message. Nothing raises mid-run except bad input.
 
-Integrators are built once per (function, backend, solver, grid, tolerances)
-and kept in a small bounded cache (``_INTEGRATORS``), not on the model.
+Integrators come from :func:`groundres.runtime.integrators.get`: kept in
+memory, and with the ``"c"`` backend compiled once per machine by CasADi from
+the serialized generated functions. The run's regular chunks (power-of-two
+revolutions from a whole revolution) use compiled integrators; the rare other
+pieces (a last part of a revolution, the retries after a failure) use
+interpreted ones, so that the compiled set stays small. The ``"casadi"``
+backend interprets everything.
 
 Elastomer laws (``elastomer=``): ``"nonlinear"``, the full law of spec
 section 1 on each ``D_k``, with ``sgn(Ddot)`` regularised as
@@ -50,7 +55,6 @@ import re
 import sys
 import tempfile
 import threading
-from collections import OrderedDict
 from dataclasses import dataclass, field
 from functools import lru_cache
 
@@ -58,7 +62,7 @@ import casadi as ca
 import numpy as np
 import pandas as pd
 
-from . import generated
+from . import generated, integrators
 from .blade_modes import evaluate_mapped, rotating_modes
 from .elastomer import equivalent_elastomer, negative_stiffness_onset
 from .operating_point import (
@@ -106,9 +110,6 @@ MAX_STEPS_PER_SAMPLE = 500
 
 #: Gauss-Legendre points of the modal integrals (outer and nested for ``S``).
 QUADRATURE_POINTS = 96
-
-#: Most integrators kept (each holds its SUNDIALS memory).
-INTEGRATOR_CACHE_SIZE = 32
 
 STATUS_MESSAGES = {
     0: "the integration reached the end of the run",
@@ -251,80 +252,59 @@ def time_domain_system(model, rpm, elastomer="nonlinear", kinematics="nonlinear"
 
 # --------------------------------------------------------------------------- integrators
 
-_INTEGRATORS = OrderedDict()
-_INTEGRATORS_LOCK = threading.Lock()
 
+def _oracle(elastomer, kinematics, solver, fuselage, offset):
+    """The DAE (IDAS) or ODE (CVODES) in CasADi's ``(t, x, z, p, u)`` form, from the serialized generated functions.
 
-def _wrap(functions, n, N, solver, fuselage, offset):
-    """The DAE (IDAS) or ODE (CVODES) in CasADi's ``(t, x, z, p, u)`` form, from generated functions.
-
-    IDAS with the fuselage free gets the generated residual itself (its
-    Jacobian is in the same library). Otherwise an MX function calls the
-    generated ones: fuselage locked (``theta'' = 0`` replaces the fuselage
-    equations), the explicit ``M^-1 F`` for CVODES (a numeric linear solve),
-    or ``offset``: ``p`` gains a last entry ``tau0`` and the equations are
-    evaluated at ``t + tau0``, for pieces that do not start on a whole
-    revolution.
+    IDAS: ``ode = (Y', z)``, ``alg = M z - F`` (the generated residual); with
+    the fuselage locked ``theta'' = 0`` replaces the fuselage equations.
+    CVODES: ``x' = (Y', M^-1 F)``, ``M^-1 F`` a numeric QR solve (CasADi's
+    ``qr`` linear solver). ``offset``: ``p`` gains a last entry ``tau0`` and
+    the equations are evaluated at ``t + tau0``, for pieces that do not start
+    on a whole revolution.
     """
-    dae, mass, forcing = functions
-    if solver == "idas" and fuselage == "free" and not offset:
-        return dae
+    N = generated.settings()["blades"]
+    n = N + 2
+    dae, mass, forcing = (generated.load(function_name(elastomer, kinematics, part), "casadi") for part in ("dae", "mass", "forcing"))
     size_p = dae.size1_in(3)
-    t, x, P = ca.MX.sym("t"), ca.MX.sym("x", 2 * n), ca.MX.sym("p", size_p + (1 if offset else 0))
+    X = ca.SX if solver == "idas" else ca.MX
+    t, x, P = X.sym("t"), X.sym("x", 2 * n), X.sym("p", size_p + (1 if offset else 0))
     p, tau = (P[:size_p], t + P[size_p]) if offset else (P, t)
     q, qd = x[:n], x[n:]
-    none = ca.MX(0, 1)
+    none = X(0, 1)
     if solver == "idas":
-        z = ca.MX.sym("z", n)
+        z = X.sym("z", n)
         ode, alg, _, _ = dae(tau, x, z, p, none)
         if fuselage == "locked":
             alg = ca.vertcat(alg[:N], z[N:])
-        return ca.Function("dae_wrapped", [t, x, z, P, none], [ode, alg, none, none], ca.dyn_in(), ca.dyn_out())
+        return ca.Function("dae", [t, x, z, P, none], [ode, alg, none, none], ca.dyn_in(), ca.dyn_out())
     M, F = mass(tau, q, p), forcing(tau, q, qd, p)
     if fuselage == "locked":
-        acc = ca.vertcat(ca.solve(M[:N, :N], F[:N]), ca.MX.zeros(n - N))
+        acc = ca.vertcat(ca.solve(M[:N, :N], F[:N], "qr"), X.zeros(n - N))
     else:
-        acc = ca.solve(M, F)
+        acc = ca.solve(M, F, "qr")
     return ca.Function("ode", [t, x, none, P, none], [ca.vertcat(qd, acc), none, none, none], ca.dyn_in(), ca.dyn_out())
 
 
-def _integrator(elastomer, kinematics, backend, solver, fuselage, samples, points_per_rev, rtol, atol, max_num_steps, offset=False):
-    """A cached CasADi integrator over ``samples`` output points, ``2 pi/points_per_rev`` apart, from ``t = 0``.
+def _integrator(elastomer, kinematics, compiled, solver, fuselage, samples, points_per_rev, rtol, atol, max_num_steps, offset=False):
+    """``(integrator, lock)`` over ``samples`` output points ``2 pi/points_per_rev`` apart from ``t = 0`` (``integrators.get``).
 
-    With ``offset`` its parameter vector ends with ``tau0`` (see ``_wrap``).
-    Returns ``(integrator, lock)``; the lock serialises calls from threads.
+    With ``offset`` its parameter vector ends with ``tau0`` (see ``_oracle``);
+    ``compiled`` picks CasADi's compiled or interpreted evaluation.
     """
-    key = (elastomer, kinematics, backend, solver, fuselage, samples, points_per_rev, rtol, atol, max_num_steps, offset)
-    with _INTEGRATORS_LOCK:
-        if key in _INTEGRATORS:
-            _INTEGRATORS.move_to_end(key)
-            return _INTEGRATORS[key]
-    N = generated.settings()["blades"]
-    n = N + 2
-    functions = [generated.load(function_name(elastomer, kinematics, part), backend) for part in ("dae", "mass", "forcing")]
-    oracle = _wrap(functions, n, N, solver, fuselage, offset)
     grid = 2 * np.pi * np.arange(1, samples + 1) / points_per_rev
     options = {"abstol": atol, "reltol": rtol, "max_num_steps": max_num_steps}
     if solver == "idas":
-        # The accelerations are consistent at every start (computed, then
-        # carried over): no IDACalcIC; keeping them out of the error test saves
-        # most of the steps at the Coulomb element's steep tanh. IDAS's own
-        # first step (1e-3 of the first output interval) fails the error test
-        # at tight tolerances; a small fixed one costs nothing.
-        options.update({"calc_ic": False, "suppress_algebraic": True, "step0": 1e-5})
-    integrator = ca.integrator(f"{solver}_{samples}", solver, oracle, 0.0, grid, options)
-    entry = (integrator, threading.Lock())
-    with _INTEGRATORS_LOCK:
-        _INTEGRATORS[key] = entry
-        while len(_INTEGRATORS) > INTEGRATOR_CACHE_SIZE:
-            _INTEGRATORS.popitem(last=False)
-    return entry
-
-
-def clear_integrators():
-    """Empty the integrator cache."""
-    with _INTEGRATORS_LOCK:
-        _INTEGRATORS.clear()
+        # CasADi starts IDAS with x' = 0, which is not (Y', Y''): IDACalcIC
+        # computes x' (and refines z from the consistent accelerations passed
+        # in) up to the first output time; without it the first steps fail the
+        # error test below about rtol = 1e-10. Keeping the accelerations out of
+        # the error test saves most of the steps at the Coulomb element's tanh.
+        options.update({"calc_ic": True, "first_time": float(grid[0]), "suppress_algebraic": True})
+    key = (elastomer, kinematics, solver, fuselage, samples, points_per_rev, rtol, atol, max_num_steps, offset)
+    return integrators.get(
+        key, f"{solver}_{samples}", solver, lambda: _oracle(elastomer, kinematics, solver, fuselage, offset), grid, options, compiled
+    )
 
 
 # --------------------------------------------------------------------------- result
@@ -494,18 +474,32 @@ def escape_deflection_m(system, backend=None, search_m=0.05):
 
 
 def _chunks(total, points_per_rev, chunk_revs):
-    """Sample counts of the integrator calls: 1, 2, 4, ... revolutions up to ``chunk_revs``, then ``chunk_revs``.
+    """Sample counts of the integrator calls: 1, 2, 4, ... revolutions up to ``chunk_revs``, then the rest.
 
-    Short first chunks find an early blow-up (large disturbances) cheaply;
-    long later ones keep the restarts few.
+    Every whole-revolution count is a power of two no larger than
+    ``chunk_revs`` (the longest such is repeated, then the remainder is taken
+    in its binary digits, largest first), so that a few compiled integrators
+    serve every run; a last part of a revolution, if any, ends the list. Short
+    first chunks find an early blow-up (large disturbances) cheaply; long later
+    ones keep the restarts few.
     """
-    counts, done, revs = [], 0, 1
-    while done < total:
-        count = min(revs * points_per_rev, total - done)
-        counts.append(count)
-        done += count
-        revs = min(2 * revs, chunk_revs)
-    return counts
+    longest = 1 << (int(chunk_revs).bit_length() - 1)
+    whole, part = divmod(total, points_per_rev)
+    revs, first = [], 1
+    while whole and first < longest and first <= whole:
+        revs.append(first)
+        whole -= first
+        first *= 2
+    revs += [longest] * (whole // longest)
+    whole %= longest
+    revs += [1 << bit for bit in reversed(range(longest.bit_length())) if whole >> bit & 1]
+    return [r * points_per_rev for r in revs] + ([part] if part else [])
+
+
+def _regular(start, count, points_per_rev):
+    """Whether a piece is one of :func:`_chunks`' shapes (whole start, power-of-two revolutions): these are compiled."""
+    revs, part = divmod(count, points_per_rev)
+    return start % points_per_rev == 0 and part == 0 and revs & (revs - 1) == 0
 
 
 def simulate(
@@ -541,8 +535,9 @@ def simulate(
     ``"linear"``, ``kinematics`` ``"nonlinear"`` or ``"linear"``. Optional:
     ``lag0``, ``lag_rate0`` initial ``z_k`` and ``dz_k/dtau`` of the ``N``
     blades; ``eps_m_s`` Coulomb width (m/s); ``spring_order`` 3, 5 or 7;
-    ``solver`` ``"idas"`` (default) or ``"cvodes"``; ``backend`` ``"c"`` or
-    ``"casadi"`` (default as ``generated.backend()``); ``fuselage``
+    ``solver`` ``"idas"`` (default) or ``"cvodes"``; ``backend`` ``"c"``
+    (compiled integrators and C library) or ``"casadi"`` (interpreted; default
+    as ``generated.backend()``); ``fuselage``
     ``"free"`` or ``"locked"`` (``theta_x = theta_y = 0`` held);
     ``points_per_rev`` samples per revolution; ``chunk_revs`` longest
     integrator call between divergence checks (revolutions); ``rtol``,
@@ -581,8 +576,9 @@ def simulate(
     def run(start, count, x, z):
         """Integrate ``count`` samples from sample ``start`` at ``(x, z)``: samples ``(count, 2n)``, last accelerations, steps."""
         whole = start % points_per_rev == 0  # the equations are 2 pi-periodic: restart at tau = 0
+        compiled = settings["backend"] == "c" and _regular(start, count, points_per_rev)
         integrator, lock = _integrator(
-            elastomer, kinematics, backend, solver, fuselage, count, points_per_rev, rtol, atol, max_num_steps, offset=not whole
+            elastomer, kinematics, compiled, solver, fuselage, count, points_per_rev, rtol, atol, max_num_steps, offset=not whole
         )
         xs = np.empty((count, 2 * n))
         zs = np.empty((count, z.size))

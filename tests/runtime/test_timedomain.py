@@ -2,7 +2,7 @@
 
 Each test compares two routes that could disagree: IDAS on the implicit DAE
 against SciPy's Radau on the explicit ``M^-1 F`` of the same generated
-functions; the compiled C library against the serialized CasADi functions;
+functions; compiled and interpreted integrators and IDAS on the emitted C library;
 the generated Jacobi integral against the trajectory; two widths of the
 Coulomb regularisation; the quadrature's modal integrals against the
 Rayleigh-Ritz mode's normalisation.
@@ -11,11 +11,12 @@ Rayleigh-Ritz mode's normalisation.
 import json
 import warnings
 
+import casadi as ca
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from groundres.runtime import eigen, timedomain as td
+from groundres.runtime import eigen, generated, integrators, timedomain as td
 from groundres.runtime.blade_modes import rotating_modes
 from groundres.runtime.cli import main
 from groundres.runtime.errors import ValidationError
@@ -38,17 +39,33 @@ def test_idas_matches_radau_on_the_same_generated_equations():
     assert _relative(result.state, reference.y.T) < 1e-6
 
 
+def test_tight_tolerances_start_without_failing():
+    # CasADi starts IDAS with x' = 0; without IDACalcIC the first step fails at rtol 1e-11 here
+    result = td.simulate(MODEL, 300, 5.0, revs=1, rtol=1e-11, atol=1e-13)
+    assert result.status == 0, result.message
+
+
 def test_cvodes_on_the_explicit_form_matches_idas():
     idas = td.simulate(MODEL, 550, 1.0, revs=5, **TIGHT)
     cvodes = td.simulate(MODEL, 550, 1.0, revs=5, solver="cvodes", **TIGHT)
     assert _relative(cvodes.state, idas.state) < 1e-6
 
 
-def test_compiled_c_and_serialized_casadi_functions_give_the_same_trajectories():
-    c = td.simulate(MODEL, 600, 1.0, revs=5, backend="c")
-    serialized = td.simulate(MODEL, 600, 1.0, revs=5, backend="casadi")
-    assert c.status == serialized.status == 0
-    assert _relative(c.state, serialized.state) < 1e-9
+def test_compiled_interpreted_and_emitted_c_routes_give_the_same_trajectories():
+    compiled = td.simulate(MODEL, 600, 1.0, revs=5, backend="c", **TIGHT)
+    interpreted = td.simulate(MODEL, 600, 1.0, revs=5, backend="casadi", **TIGHT)
+    assert compiled.status == interpreted.status == 0
+    assert _relative(compiled.state, interpreted.state) < 1e-9
+    # IDAS on the residual and Jacobian of the C library written by `groundres derive`, in one call
+    system = compiled.system
+    emitted = ca.integrator(
+        "emitted", "idas", generated.load(td.function_name("nonlinear", "nonlinear", "dae"), "c"), 0.0, compiled.tau[1:],
+        {"reltol": TIGHT["rtol"], "abstol": TIGHT["atol"], "calc_ic": True, "first_time": compiled.tau[1], "suppress_algebraic": True},
+    )
+    x0 = compiled.state[0]
+    z0 = td.initial_accelerations(system, x0[:6], x0[6:], backend="c")
+    states = np.asarray(emitted(x0=x0, z0=z0, p=system.p)["xf"]).T
+    assert _relative(states, compiled.state[1:]) < 1e-7
 
 
 @pytest.mark.parametrize("kinematics", ["nonlinear", "linear"])
@@ -186,11 +203,11 @@ def test_bad_input_is_refused_at_the_door(kwargs, match):
 
 
 def test_integrator_cache_is_bounded():
-    td.clear_integrators()
-    for ppr in range(4, 4 + td.INTEGRATOR_CACHE_SIZE + 5):
-        td._integrator("linear", "linear", None, "idas", "free", 2, ppr, 1e-6, 1e-8, 100)
-    assert len(td._INTEGRATORS) == td.INTEGRATOR_CACHE_SIZE
-    td.clear_integrators()
+    integrators.clear()
+    for ppr in range(4, 4 + integrators.CACHE_SIZE + 5):
+        td._integrator("linear", "linear", False, "idas", "free", 2, ppr, 1e-6, 1e-8, 100)
+    assert integrators.cached() == integrators.CACHE_SIZE
+    integrators.clear()
 
 
 def _cli(capsys, *args):

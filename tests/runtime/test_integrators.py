@@ -1,0 +1,74 @@
+"""Integrators compiled once per machine: equal to the interpreted ones, reused by later processes, optional.
+
+The test problem is the oscillator ``x'' + 4 x = 0`` from rest at ``x = 1``
+(``x = cos 2t``), small enough that every route compiles in a second.
+"""
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from groundres.runtime import generated, integrators
+
+#: Defines ``solve(compiled)``; run here and in a second process.
+PROBLEM = """
+import casadi as ca
+import numpy as np
+from groundres.runtime import integrators
+
+GRID = np.linspace(0.1, 2.0, 20)
+
+
+def oscillator():
+    t, x, p, none = ca.SX.sym("t"), ca.SX.sym("x", 2), ca.SX.sym("p"), ca.SX(0, 1)
+    return ca.Function("ode", [t, x, none, p, none], [ca.vertcat(x[1], -p * x[0]), none, none, none], ca.dyn_in(), ca.dyn_out())
+
+
+def solve(compiled):
+    integrator, _ = integrators.get("oscillator", "oscillator", "cvodes", oscillator, GRID, {"reltol": 1e-10, "abstol": 1e-12}, compiled)
+    return integrator, np.asarray(integrator(x0=[1.0, 0.0], p=4.0)["xf"])[0]
+"""
+exec(PROBLEM)
+
+
+@pytest.fixture
+def cache(tmp_path, monkeypatch):
+    """An empty cache folder; yields the folder of the compiled integrators."""
+    monkeypatch.setenv("GROUNDRES_CACHE", str(tmp_path))
+    integrators.clear()
+    yield generated.cache_dir() / "integrators"
+    integrators.clear()
+
+
+def test_compiled_equals_interpreted_and_the_exact_solution(cache):
+    compiled, x = solve(True)
+    assert compiled.get_function("daeF").class_name() == "External"  # the generated C, loaded
+    assert np.abs(x - np.cos(2 * GRID)).max() < 1e-8
+    integrators.clear()
+    interpreted, y = solve(False)
+    assert interpreted.get_function("daeF").class_name() == "SXFunction"
+    assert np.abs(x - y).max() < 1e-12
+    assert len(list(cache.glob("*.casadi"))) == 1
+
+
+def test_a_later_process_loads_the_compiled_integrator_without_compiling(cache):
+    solve(True)
+    # a compiler that always fails: the second process must not need it
+    script = PROBLEM + "\nintegrator, x = solve(True)\nprint(integrator.get_function('daeF').class_name(), abs(x[-1] - np.cos(4.0)) < 1e-8)"
+    done = subprocess.run([sys.executable, "-W", "error", "-c", script], capture_output=True, text=True,
+                          env={**os.environ, "CC": "/bin/false"})
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["External", "True"]
+    assert len([path for path in cache.iterdir() if path.is_dir()]) == 1  # one compilation, kept
+
+
+def test_without_a_working_compiler_the_integrator_is_interpreted_with_a_warning(cache, monkeypatch):
+    monkeypatch.setenv("CC", "/bin/false")
+    with pytest.warns(UserWarning, match="compiling the integrator oscillator failed"):
+        integrator, x = solve(True)
+    assert integrator.get_function("daeF").class_name() == "SXFunction"
+    assert np.abs(x - np.cos(2 * GRID)).max() < 1e-8
+    assert not list(cache.iterdir())  # nothing half-built is left
