@@ -599,12 +599,15 @@ def simulate(
                 steps = _steps(buffer)
         return xs, (zs[-1] if z.size else z), steps
 
+    bound_z = bound_m / abs(system.deflection_m(1.0))  # the deflection bound on |z_k|
+
     def first_past_bounds(xs):
-        bad = ~np.all(np.isfinite(xs), axis=1)
-        bad |= np.max(np.abs(system.deflection_m(xs[:, :N])), axis=1) > bound_m
-        bad |= np.max(np.abs(xs[:, N:n]), axis=1) > bound_rad
-        hits = np.flatnonzero(bad)
-        return hits[0] if hits.size else None
+        """Index of the first sample past a bound or not finite; ``None`` if none (one pass over ``xs`` then)."""
+        lag, angles = np.abs(xs[:, :N]), np.abs(xs[:, N:n])
+        if lag.max() <= bound_z and angles.max() <= bound_rad and np.isfinite(xs).all():
+            return None
+        bad = ~np.isfinite(xs).all(axis=1) | (lag.max(axis=1) > bound_z) | (angles.max(axis=1) > bound_rad)
+        return int(np.flatnonzero(bad)[0])
 
     x = np.concatenate([q, qd])
     z = initial_accelerations(system, q, qd, backend, fuselage=fuselage) if solver == "idas" else np.zeros(0)
@@ -679,6 +682,7 @@ def _escape(system, backend):
 #: writes there directly) and put it in the run's message instead.
 CAPTURE_SOLVER_OUTPUT = True
 _STDERR_LOCK = threading.RLock()
+_SINK = None  # (pid, file) receiving file descriptor 2 during a solve, emptied before each
 
 
 @contextlib.contextmanager
@@ -689,10 +693,16 @@ def _solver_output():
     ``sys.stderr`` (and C code may write to file descriptor 2): both are
     redirected for the duration of the call.
     """
+    global _SINK
     if not CAPTURE_SOLVER_OUTPUT:
         yield lambda: ""
         return
-    with _STDERR_LOCK, tempfile.TemporaryFile(mode="w+b") as sink:
+    with _STDERR_LOCK:
+        if _SINK is None or _SINK[0] != os.getpid():  # one per process (a forked child makes its own)
+            _SINK = (os.getpid(), tempfile.TemporaryFile(mode="w+b"))
+        sink = _SINK[1]
+        sink.seek(0)
+        sink.truncate()
         python_stream, sys.stderr = sys.stderr, io.StringIO()
         try:
             python_stream.flush()
