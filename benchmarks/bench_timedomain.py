@@ -199,8 +199,24 @@ def main():
     if args.precision:
         print("\nerror against rtol 1e-11 (max over the run, relative to the largest state) and time; atol = rtol/100")
         print("rpm  roll0    tol   IDAS err  IDAS ms   RK45 err  RK45 ms")
-        for rpm, roll0, tol, e_idas, t_idas, e_rk45, t_rk45 in precision(max(1, args.repeat // 2)):
+        rows = precision(max(1, args.repeat // 2))
+        for rpm, roll0, tol, e_idas, t_idas, e_rk45, t_rk45 in rows:
             print(f"{rpm:4.0f} {roll0:5.1f} {tol:6.0e} {e_idas:10.1e} {t_idas * 1e3:8.1f} {e_rk45:10.1e} {t_rk45 * 1e3:8.0f}")
+        print("equal accuracy: the fastest RK45 run at least as accurate as IDAS at the default tolerances")
+        equal = []
+        for rpm, roll0 in CASES:
+            case = [row for row in rows if row[:2] == (rpm, roll0)]
+            e_default, t_default = next((row[3], row[4]) for row in case if row[2] == RTOL)
+            matching = [row for row in case if row[5] <= e_default]
+            if matching:
+                _, _, tol, _, _, e_rk45, t_rk45 = min(matching, key=lambda row: row[6])
+                equal.append(t_rk45 / t_default)
+                print(f"  {rpm:.0f} rpm {roll0:g} deg: IDAS {e_default:.1e} in {t_default * 1e3:.1f} ms, RK45 at rtol {tol:g} "
+                      f"{e_rk45:.1e} in {t_rk45 * 1e3:.0f} ms: {equal[-1]:.0f}x")
+            else:
+                print(f"  {rpm:.0f} rpm {roll0:g} deg: no RK45 run as accurate as IDAS's {e_default:.1e}")
+        if equal:
+            print(f"median ratio at equal accuracy (RK45/IDAS): {statistics.median(equal):.0f}x")
     if args.map:
         elapsed, summary = full_map(args.jobs)
         print(f"\nstability map 46 x 100 (250:700:10 rpm x 0.1:10:0.1 deg, 100 revs) on {args.jobs} cores: {elapsed:.1f} s")

@@ -8,16 +8,11 @@ import os
 import subprocess
 import sys
 
+import casadi as ca
 import numpy as np
 import pytest
 
 from groundres.runtime import generated, integrators
-
-#: Defines ``solve(compiled)``; run here and in a second process.
-PROBLEM = """
-import casadi as ca
-import numpy as np
-from groundres.runtime import integrators
 
 GRID = np.linspace(0.1, 2.0, 20)
 
@@ -28,10 +23,20 @@ def oscillator():
 
 
 def solve(compiled):
+    """``(integrator, x(GRID))`` of the oscillator from ``integrators.get``."""
     integrator, _ = integrators.get("oscillator", "oscillator", "cvodes", oscillator, GRID, {"reltol": 1e-10, "abstol": 1e-12}, compiled)
     return integrator, np.asarray(integrator(x0=[1.0, 0.0], p=4.0)["xf"])[0]
+
+
+#: A second process: this file's ``solve(True)``.
+SECOND_PROCESS = f"""
+import importlib.util
+spec = importlib.util.spec_from_file_location("problem", {__file__!r})
+problem = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(problem)
+integrator, x = problem.solve(True)
+print(integrator.get_function("daeF").class_name(), abs(x[-1] - problem.np.cos(4.0)) < 1e-8)
 """
-exec(PROBLEM)
 
 
 @pytest.fixture
@@ -57,8 +62,7 @@ def test_compiled_equals_interpreted_and_the_exact_solution(cache):
 def test_a_later_process_loads_the_compiled_integrator_without_compiling(cache):
     solve(True)
     # a compiler that always fails: the second process must not need it
-    script = PROBLEM + "\nintegrator, x = solve(True)\nprint(integrator.get_function('daeF').class_name(), abs(x[-1] - np.cos(4.0)) < 1e-8)"
-    done = subprocess.run([sys.executable, "-W", "error", "-c", script], capture_output=True, text=True,
+    done = subprocess.run([sys.executable, "-W", "error", "-c", SECOND_PROCESS], capture_output=True, text=True,
                           env={**os.environ, "CC": "/bin/false"})
     assert done.returncode == 0, done.stderr
     assert done.stdout.split() == ["External", "True"]
