@@ -24,6 +24,8 @@ from groundres.runtime.parameters import Model
 
 MODEL = Model(zeta_roll=0.082, zeta_pitch=0.0529)
 TIGHT = {"rtol": 1e-10, "atol": 1e-12}
+#: For the energy: at rtol 1e-10 the integration error alone wanders up to ~8e-9.
+TIGHTER = {"rtol": 1e-11, "atol": 1e-13}
 
 
 def _relative(a, b):
@@ -73,7 +75,7 @@ def test_blade_energy_is_constant_with_the_fuselage_locked_and_no_damping(kinema
     undamped = Model(F=0.0, h1=0.0, zeta_roll=0.0, zeta_pitch=0.0)
     result = td.simulate(
         undamped, 450, 0.0, revs=5, kinematics=kinematics, fuselage="locked",
-        lag0=[0.012, -0.006, 0.003, 0.0], lag_rate0=[0.0, 0.004, 0.0, -0.01], **TIGHT,
+        lag0=[0.012, -0.006, 0.003, 0.0], lag_rate0=[0.0, 0.004, 0.0, -0.01], **TIGHTER,
     )
     assert result.status == 0
     assert result.verdict.max_elastomer_deflection_mm > 2.0  # well into the nonlinear spring
