@@ -110,11 +110,15 @@ def _compiled(dae, call):
     if compiler is None:
         warnings.warn("no C compiler found: the integrator is interpreted", stacklevel=3)
         return None
-    folder.mkdir(parents=True, exist_ok=True)
-    build = Path(tempfile.mkdtemp(prefix=target.stem + "-", dir=folder))
-    dae.save(str(build / _ORACLE))
-    (build / _CALL).write_text(json.dumps({**call, "compiler": compiler}))
     try:
+        folder.mkdir(parents=True, exist_ok=True)
+        build = Path(tempfile.mkdtemp(prefix=target.stem + "-", dir=folder))
+    except OSError as err:
+        warnings.warn(f"cannot write the cache {folder} ({err}): the integrator is interpreted", stacklevel=3)
+        return None
+    try:
+        dae.save(str(build / _ORACLE))
+        (build / _CALL).write_text(json.dumps({**call, "compiler": compiler}))
         # the child finds groundres where this process did
         path = os.pathsep.join(str(Path(entry).resolve()) for entry in sys.path if entry)
         done = subprocess.run(
@@ -122,7 +126,7 @@ def _compiled(dae, call):
             capture_output=True, text=True, timeout=COMPILE_TIMEOUT_S,
         )
         failed = done.stderr if done.returncode != 0 else None
-    except (OSError, subprocess.TimeoutExpired) as err:
+    except (OSError, RuntimeError, subprocess.TimeoutExpired) as err:
         failed = str(err)
     if failed is None and (build / _OUTPUT).exists():
         os.replace(build / _OUTPUT, target)
