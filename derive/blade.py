@@ -24,6 +24,7 @@ import mpmath
 import numpy as np
 import sympy as sp
 
+from ..runtime.contract import RITZ_FUNCTIONS_MAX
 from . import elastomer
 
 xi, s, tau = sp.symbols("xi s tau", real=True)
@@ -31,9 +32,8 @@ alpha, khat = sp.symbols("alpha khat", positive=True)
 xi1, xi2 = sp.symbols("xi1 xi2", positive=True)
 alpha3, alpha5, alpha7 = sp.symbols("alpha3 alpha5 alpha7", positive=True)
 
-#: Highest number of comparison functions emitted; a study with ``n`` uses the
-#: leading ``n x n`` blocks (Rayleigh-Ritz on a subset of the same basis).
-N_MAX = 16
+#: Highest number of comparison functions emitted (``contract.RITZ_FUNCTIONS_MAX``).
+N_MAX = RITZ_FUNCTIONS_MAX
 
 #: Gauss-Legendre points for the integrals of products of comparison functions.
 QUADRATURE_POINTS = 240

@@ -23,11 +23,8 @@ from functools import lru_cache
 
 import sympy as sp
 
-#: Names of the elastomer parameters, in the order of the generated functions.
-PARAMETERS = ("K1", "K3", "K5", "K7", "F", "h1")
-
-#: Variants of the in-phase describing function, selectable by name.
-VARIANTS = ("exact", "published")
+from ..runtime.contract import DESCRIBING_VARIANTS as VARIANTS
+from ..runtime.contract import ELASTOMER_PARAMETERS as PARAMETERS
 
 K1, K3, K5, K7, F, h1 = sp.symbols(PARAMETERS, positive=True)
 x, xdot = sp.symbols("x xdot", real=True)

@@ -20,7 +20,7 @@ import casadi as ca
 import sympy as sp
 
 from . import blade, elastomer, isolated_lag, nonlinear, rotor_fuselage
-from ..runtime.generated import hash_sources
+from ..runtime import contract
 from .to_casadi import function
 
 DERIVE_DIR = Path(__file__).resolve().parent
@@ -32,8 +32,8 @@ DEFAULT_SETTINGS = {"blades": 4, "n_max": blade.N_MAX}
 
 
 def source_hash():
-    """SHA-256 over the derivation sources (``derive/*.py``), in name order."""
-    return hash_sources(DERIVE_DIR)
+    """SHA-256 over the derivation sources (``derive/*.py`` and ``runtime/contract.py``)."""
+    return contract.source_hash(DERIVE_DIR)
 
 
 def _column(symbols):
@@ -49,14 +49,14 @@ def functions(settings):
         k_in, k_quad = elastomer.describing_functions(variant)
         out.append(
             (
-                function(f"elastomer_describing_{variant}", [("X", X), ("params", params)], [("k_in", [k_in]), ("k_quad", [k_quad])]),
+                function(contract.describing_function(variant), [("X", X), ("params", params)], [("k_in", [k_in]), ("k_quad", [k_quad])]),
                 f"Describing functions K'(X), K''(X) in N/m of the elastomer ({variant} harmonic balance) at amplitude X in m; params = {elastomer.PARAMETERS}.",
             )
         )
     out.append(
         (
             function(
-                "elastomer_force",
+                contract.ELASTOMER_FORCE,
                 [("x", [elastomer.x]), ("xdot", [elastomer.xdot]), ("omega", [elastomer.omega]), ("params", params)],
                 [("f", [elastomer.force()])],
             ),
@@ -67,7 +67,7 @@ def functions(settings):
     out.append(
         (
             function(
-                "blade_ritz",
+                contract.BLADE_RITZ,
                 [("alpha", [blade.alpha]), ("khat", [blade.khat]), ("xi1", [blade.xi1]), ("xi2", [blade.xi2])],
                 [(name, ritz[name]) for name in ("M", "K", "Phi", "Psi")],
             ),
@@ -78,7 +78,7 @@ def functions(settings):
     out.append(
         (
             function(
-                "cantilever_basis",
+                contract.CANTILEVER_BASIS,
                 [("xi", [blade.xi])],
                 [(f"d{k}phi", [phi.diff(blade.xi, k) for phi in basis]) for k in range(3)],
             ),
@@ -90,7 +90,7 @@ def functions(settings):
     inputs = [rf.omega1, rf.Psi1, rf.Phi1, rf.cstar, rf.xi_h, rf.I_x, rf.I_y, rf.K_x, rf.K_y, rf.C_x, rf.C_y]
     out.append(
         (
-            function("rotor_fuselage_linear", [(str(s), [s]) for s in inputs], [("M", M), ("C", C), ("K", K)]),
+            function(contract.LINEAR_MULTIBLADE, [(str(s), [s]) for s in inputs], [("M", M), ("C", C), ("K", K)]),
             "Linear multiblade equations M X'' + C X' + K X = 0, X = (z_c, z_s, theta_y, theta_x), of the rotor/fuselage.",
         )
     )
@@ -141,6 +141,7 @@ def emit(out_dir=GENERATED_DIR, settings=None):
             },
             "c_source": C_SOURCE,
             "functions": entries,
+            "modal_integrals": [str(j) for j in nonlinear.modal_integral_symbols(settings["blades"])],
             "files": {name: _sha256(tmp / name) for name in files},
         }
         (tmp / "manifest.json").write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")

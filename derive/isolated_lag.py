@@ -37,15 +37,16 @@ from functools import lru_cache
 import sympy as sp
 from sympy.physics.mechanics import LagrangesMethod, dynamicsymbols
 
+from ..runtime import contract
 from . import blade, multiple_scales
 from .to_casadi import function
 
 #: Largest number of modes for which the modal equations are emitted
 #: (``isolated_lag_modal_1`` .. ``isolated_lag_modal_8``: as many as the default Ritz basis of ``Model.modes``).
-N_MODES_MAX = 8
+N_MODES_MAX = contract.ISOLATED_LAG_MODES_MAX
 
 #: Spring truncations (highest power of the force) of the frequency-amplitude relation.
-ORDERS = (3, 5, 7)
+ORDERS = contract.SPRING_ORDERS
 
 _tau = dynamicsymbols._t  # the time of sympy.physics.mechanics, here tau = Omega t
 
@@ -187,7 +188,7 @@ def functions(settings):
         out.append(
             (
                 function(
-                    f"isolated_lag_modal_{n}",
+                    contract.isolated_lag_modal(n),
                     [("omega", omega), ("Psi", Psi), *alphas, ("z", z), ("zdot", zdot)],
                     [("zddot", zddot)],
                 ),
@@ -201,7 +202,7 @@ def functions(settings):
         omega, Psi, _, _ = modal_symbols(n)
         out.append(
             (
-                function(f"isolated_lag_coupling_{n}", [("omega", omega), ("Psi", Psi), alphas[0], ("A", [A])], [("d_omega", [shift])]),
+                function(contract.isolated_lag_coupling(n), [("omega", omega), ("Psi", Psi), alphas[0], ("A", [A])], [("d_omega", [shift])]),
                 f"Leading shift (per rev, O(alpha3^2 A^4)) of mode 1's frequency by its coupling to modes 2..{n} "
                 "through the cubic spring, harmonic balance; A is mode 1's first-harmonic amplitude.",
             )
@@ -211,7 +212,7 @@ def functions(settings):
     out.append(
         (
             function(
-                "isolated_lag_single_mode",
+                contract.ISOLATED_LAG_SINGLE_MODE,
                 [("Psi1", [Psi1]), *alphas],
                 [(name, [c]) for name, c in zip(("a3", "a5", "a7"), coefficients)],
             ),
@@ -223,14 +224,14 @@ def functions(settings):
     for order in ORDERS:
         out.append(
             (
-                function(f"isolated_lag_frequency_amplitude_{order}", inputs, [("omega", [multiple_scales.frequency_amplitude(order)])]),
+                function(contract.frequency_amplitude(order), inputs, [("omega", [multiple_scales.frequency_amplitude(order)])]),
                 f"Lag frequency omega_N(A) per rev by multiple scales (third order in eps, spring truncated at z^{order}); "
                 "A is the first-harmonic amplitude of the modal coordinate.",
             )
         )
     out.append(
         (
-            function("isolated_lag_frequency_amplitude_published", inputs, [("omega", [multiple_scales.published_frequency_amplitude()])]),
+            function(contract.frequency_amplitude("published"), inputs, [("omega", [multiple_scales.published_frequency_amplitude()])]),
             "The published omega_N(A) (typed in; differs from the derivation in the a3^3 A^6 coefficient).",
         )
     )

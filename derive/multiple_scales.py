@@ -32,11 +32,13 @@ from functools import lru_cache
 
 import sympy as sp
 
+from ..runtime.contract import SPRING_ORDERS
+
 OscillatorSymbols = namedtuple("OscillatorSymbols", "w a3 a5 a7 A")
 
 _SYMBOLS = OscillatorSymbols(*sp.symbols("w a3 a5 a7 A", positive=True))
 _EPS_ORDER = 3
-_SPRING_ORDERS = (3, 5, 7)
+_SPRING_ORDERS = SPRING_ORDERS
 
 # Complex amplitude, its conjugate, E = exp(i w T0), the unknown rate D_n B and its conjugate.
 _B, _BBAR, _E, _RATE, _RATE_BAR = sp.symbols("B Bbar E F Fbar")

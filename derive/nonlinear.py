@@ -47,6 +47,7 @@ from functools import lru_cache
 import casadi as ca
 import sympy as sp
 
+from ..runtime import contract
 from . import blade
 from . import rotor_fuselage as rf
 from .blade import tau, xi
@@ -56,18 +57,20 @@ from .to_casadi import function
 #: (elastomer, kinematics) pairs that are emitted.
 VARIANTS = tuple((e, k) for e in rf.ELASTOMERS for k in rf.KINEMATICS)
 
-#: Named scalar parameters of the time-domain functions, in the order of ``p``.
-#: Linear elastomer: ``cstar``; nonlinear: ``alpha3, alpha5, alpha7, fhat,
-#: hhat, epshat``; the others are shared (section 3 symbols).
-PARAMETERS = (
-    rf.omega1, rf.Psi1, rf.Phi1, rf.xi_h, rf.I_x, rf.I_y, rf.K_x, rf.K_y, rf.C_x, rf.C_y,
-    rf.cstar, blade.alpha3, blade.alpha5, blade.alpha7, rf.fhat, rf.hhat, rf.epshat,
-)
+_SYMBOLS = {
+    str(s): s
+    for s in (rf.omega1, rf.Psi1, rf.Phi1, rf.xi_h, rf.I_x, rf.I_y, rf.K_x, rf.K_y, rf.C_x, rf.C_y,
+              rf.cstar, blade.alpha3, blade.alpha5, blade.alpha7, rf.fhat, rf.hhat, rf.epshat)
+}
 
+#: Named scalar parameters of the time-domain functions, in the order of ``p``
+#: (``contract.TIME_PARAMETERS``). Linear elastomer: ``cstar``; nonlinear:
+#: ``alpha3, alpha5, alpha7, fhat, hhat, epshat``; the others are shared
+#: (section 3 symbols).
+PARAMETERS = tuple(_SYMBOLS[name] for name in contract.TIME_PARAMETERS)
 
-def function_name(elastomer, kinematics, part):
-    """Name of an emitted function, e.g. ``rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae``."""
-    return f"rotor_fuselage_{elastomer}_elastomer_{kinematics}_kinematics_{part}"
+#: Name of an emitted function, e.g. ``rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae``.
+function_name = contract.time_function
 
 
 def state_symbols(N):
@@ -139,7 +142,7 @@ def modal_integrand_function(N):
     rule = {phi.diff(xi, 2): slots[2], phi.diff(xi): slots[1], phi: slots[0], S: slots[3]}
     integrands = [registry[j].subs(rule) for j in modal_integral_symbols(N)]
     return function(
-        "modal_integrands",
+        contract.MODAL_INTEGRANDS,
         [("xi", [xi]), ("phi", [slots[0]]), ("dphi", [slots[1]]), ("ddphi", [slots[2]]), ("S", [slots[3]])],
         [("J", sp.Matrix(integrands))],
     )
@@ -185,7 +188,7 @@ def functions(settings):
         ),
         (
             function(
-                "rotor_fuselage_time_parameters",
+                contract.TIME_PARAMETER_PACKER,
                 [(str(s), [s]) for s in PARAMETERS] + [("J", sp.Matrix(list(J)))],
                 [("p", _parameter_vector(N))],
             ),
@@ -200,10 +203,10 @@ def functions(settings):
         "energy": "Jacobi integral h = sum q' dL/dq' - L (constant with the fuselage locked and no damping)",
     }
     for elastomer, kinematics in VARIANTS:
-        mass, forcing, dae, energy = variant_functions(N, elastomer, kinematics)
+        parts = dict(zip(contract.TIME_PARTS, variant_functions(N, elastomer, kinematics)))
         what = f"{elastomer} elastomer, {kinematics} kinematics; Y = (z_0..z_{N - 1}, theta_y, theta_x), tau = Omega t"
-        for part, f in (("mass", mass), ("forcing", forcing), ("dae", dae), ("energy", energy)):
+        for part, f in parts.items():
             out.append((f, f"Time domain, {what}: {docs[part]}."))
-            if part != "energy":
+            if part in contract.TIME_PARTS_WITH_JACOBIAN:
                 out.append((f.jacobian(), f"Jacobian of {f.name()} (for IDAS/CVODES with the compiled library)."))
     return out

@@ -40,6 +40,7 @@ from functools import lru_cache
 
 import sympy as sp
 
+from ..runtime.contract import KINEMATICS, LAWS
 from . import blade
 from .blade import alpha, khat, tau, xi
 from .modal import ModalIntegrals, mode_deflection, phi
@@ -49,9 +50,8 @@ Psi1, Phi1 = sp.symbols("Psi1 Phi1", real=True)
 cstar, omega1 = sp.symbols("cstar omega1", positive=True)
 fhat, hhat, epshat = sp.symbols("fhat hhat epshat", positive=True)
 
-#: Elastomer laws and kinematics of ``rotating_frame_equations``.
-ELASTOMERS = ("linear", "nonlinear")
-KINEMATICS = ("nonlinear", "linear")
+#: Elastomer laws and kinematics of ``rotating_frame_equations`` (``contract.LAWS``, ``contract.KINEMATICS``).
+ELASTOMERS = LAWS
 
 theta_x, theta_y = sp.Function("theta_x")(tau), sp.Function("theta_y")(tau)
 

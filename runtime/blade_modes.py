@@ -18,7 +18,7 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
-from . import generated
+from . import contract, generated
 from .errors import ValidationError
 
 
@@ -94,7 +94,7 @@ def evaluate_mapped(f, *inputs):
 @lru_cache(maxsize=None)
 def _ritz_on_first(n):
     """``blade_ritz`` restricted to the first ``n`` comparison functions (leading blocks)."""
-    ritz = generated.load("blade_ritz")
+    ritz = generated.load(contract.BLADE_RITZ)
     args = [ca.MX.sym(name) for name in ritz.name_in()]
     M, K, Phi, Psi = ritz(*args)
     return ca.Function(f"blade_ritz_{n}", args, [M[:n, :n], K[:n, :n], Phi[:n], Psi[:n]], ritz.name_in(), ritz.name_out())

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from . import generated
+from . import contract, generated
 from .blade_modes import evaluate_mapped, rotating_modes
 from .elastomer import equivalent_elastomer, range_warnings
 from .errors import ValidationError
@@ -79,7 +79,7 @@ def linear_system(model, rpm, xi1=None, xi2=None, amplitude=None):
     omega1, Psi1, Phi1 = modes.omega[..., 0], modes.Psi[..., 0], modes.Phi[..., 0]
     cstar = damping_ratio_of_viscous(model, k_quad / (omega1 * Omega), Omega)
     M, C, K = evaluate_mapped(
-        "rotor_fuselage_linear",
+        contract.LINEAR_MULTIBLADE,
         omega1, Psi1, Phi1, cstar, model.xi_h, model.I_x, model.I_y, *landing_gear(model, Omega),
     )
     return LinearSystem(Omega, M, C, K, omega1, Psi1, Phi1, cstar, k_eq)

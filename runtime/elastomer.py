@@ -31,6 +31,7 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import brentq
 
+from . import contract
 from .blade_modes import evaluate_mapped, rotating_modes
 from .errors import ValidationError
 from .operating_point import blade_alpha, rpm_to_rad_s, stiffness_ratio
@@ -50,7 +51,7 @@ def describing_functions(model, amplitude_m, variant=None):
     amplitude_m = np.asarray(amplitude_m, dtype=float)
     if np.any(amplitude_m <= 0):
         raise ValidationError(f"amplitude must be > 0 m, got {amplitude_m.min():g}")
-    k_in, k_quad = evaluate_mapped(f"elastomer_describing_{variant}", amplitude_m, model.elastomer_params)
+    k_in, k_quad = evaluate_mapped(contract.describing_function(variant), amplitude_m, model.elastomer_params)
     return k_in[..., 0], k_quad[..., 0]
 
 
@@ -73,7 +74,7 @@ def equivalent_elastomer(model, amplitude=None):
 
 def force(model, x, xdot, omega_rad_s):
     """The law ``f(x, xdot)`` in N (generated ``elastomer_force``, exact ``sgn``); arrays broadcast."""
-    (f,) = evaluate_mapped("elastomer_force", x, xdot, omega_rad_s, model.elastomer_params)
+    (f,) = evaluate_mapped(contract.ELASTOMER_FORCE, x, xdot, omega_rad_s, model.elastomer_params)
     return f[..., 0]
 
 

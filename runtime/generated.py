@@ -28,6 +28,7 @@ from pathlib import Path
 
 import casadi as ca
 
+from . import contract
 from .errors import GeneratedCodeError, ValidationError
 
 BACKENDS = ("c", "casadi")
@@ -61,25 +62,12 @@ def manifest():
     return data
 
 
-def hash_sources(folder):
-    """SHA-256 over the ``*.py`` files of ``folder`` (names and bytes, in name order).
-
-    ``derive`` records this hash of its own folder in the manifest; the
-    runtime recomputes it to notice a derivation changed since.
-    """
-    digest = hashlib.sha256()
-    for path in sorted(Path(folder).glob("*.py")):
-        digest.update(path.name.encode())
-        digest.update(path.read_bytes())
-    return digest.hexdigest()
-
-
 def _derivation_source_hash():
     """The hash ``derive`` would write, computed from its files without importing it."""
     spec = find_spec("groundres.derive")
     if spec is None or not spec.submodule_search_locations:
         return None
-    return hash_sources(list(spec.submodule_search_locations)[0])
+    return contract.source_hash(list(spec.submodule_search_locations)[0])
 
 
 def settings():

@@ -36,7 +36,7 @@ import casadi as ca
 import numpy as np
 import pandas as pd
 
-from . import generated, integrators
+from . import contract, generated, integrators
 from .blade_modes import evaluate_mapped, rotating_modes
 from .elastomer import CALIBRATED_AMPLITUDE_M, negative_stiffness_onset
 from .errors import ValidationError
@@ -44,17 +44,17 @@ from .operating_point import blade_alpha, check_rpm, rpm_to_rad_s, spring_coeffi
 from .oscillator import OddPolynomialOscillator
 
 #: Spring truncations (highest power of the force).
-ORDERS = (3, 5, 7)
+ORDERS = contract.SPRING_ORDERS
 
 #: Default number of modes of the time integration (at most :func:`max_modes`).
-N_MODES_MAX = 8
+N_MODES_MAX = contract.ISOLATED_LAG_MODES_MAX
 
 
 def max_modes():
     """Most modes ``n`` with emitted nonlinear modal equations ``isolated_lag_modal_<n>``."""
     names = generated.manifest()["functions"]
     n = 0
-    while f"isolated_lag_modal_{n + 1}" in names:
+    while contract.isolated_lag_modal(n + 1) in names:
         n += 1
     return n
 
@@ -102,7 +102,7 @@ def isolated_blade(model, rpm=None):
     alpha, khat = float(blade_alpha(model, Omega)), float(stiffness_ratio(model, model.K1, Omega))
     alpha3, alpha5, alpha7 = (float(a) for a in spring_coefficients(model, Omega))
     modes = rotating_modes(alpha, khat, model.xi1, model.xi2, model.modes)
-    (phi_at_tip,) = evaluate_mapped("cantilever_basis", 1.0)[:1]
+    (phi_at_tip,) = evaluate_mapped(contract.CANTILEVER_BASIS, 1.0)[:1]
     tip = phi_at_tip[: model.modes] @ modes.vectors
     return IsolatedBlade(
         rpm=rpm,
@@ -127,7 +127,7 @@ def _check_mode(blade, mode):
 def single_mode(blade, mode=1, order=7):
     """The conservative single-mode oscillator of mode ``mode`` (1-based), spring to ``order``."""
     _check_mode(blade, mode)
-    a3, a5, a7 = (float(c) for c in generated.load("isolated_lag_single_mode")(blade.Psi[mode - 1], *blade.spring(order)))
+    a3, a5, a7 = (float(c) for c in generated.load(contract.ISOLATED_LAG_SINGLE_MODE)(blade.Psi[mode - 1], *blade.spring(order)))
     return OddPolynomialOscillator(float(blade.omega[mode - 1]), a3, a5, a7)
 
 
@@ -135,7 +135,7 @@ def perturbation_frequency(oscillator, amplitude, order=7):
     """Multiple-scales ``omega_N(A)`` per rev (generated) at first-harmonic amplitudes ``amplitude``."""
     _check_order(order)
     o = oscillator
-    (omega,) = evaluate_mapped(f"isolated_lag_frequency_amplitude_{order}", o.w, o.a3, o.a5, o.a7, amplitude)
+    (omega,) = evaluate_mapped(contract.frequency_amplitude(order), o.w, o.a3, o.a5, o.a7, amplitude)
     return omega[..., 0]
 
 
@@ -173,7 +173,7 @@ def coupling_shift(blade, amplitude, modes, mode=1):
     if not 2 <= modes <= min(max_modes(), len(blade.omega)) or not 1 <= mode <= modes:
         raise ValidationError(f"coupling needs 2 <= modes <= {min(max_modes(), len(blade.omega))} and 1 <= mode <= modes, got {modes}, {mode}")
     order = [mode - 1] + [j for j in range(modes) if j != mode - 1]
-    (shift,) = evaluate_mapped(f"isolated_lag_coupling_{modes}", blade.omega[order], blade.Psi[order], blade.alpha3, amplitude)
+    (shift,) = evaluate_mapped(contract.isolated_lag_coupling(modes), blade.omega[order], blade.Psi[order], blade.alpha3, amplitude)
     return shift[..., 0]
 
 
@@ -210,7 +210,7 @@ def _integrator(n, grid, reltol):
     """
 
     def oracle():
-        rhs = generated.load(f"isolated_lag_modal_{n}", "casadi")
+        rhs = generated.load(contract.isolated_lag_modal(n), "casadi")
         x = ca.SX.sym("x", 2 * n)
         p = ca.SX.sym("p", 2 * n + 3)
         zddot = rhs(p[:n], p[n : 2 * n], p[2 * n], p[2 * n + 1], p[2 * n + 2], x[:n], x[n:])
@@ -262,7 +262,7 @@ def _condensed_start(blade, peak, modes, mode, order):
     x0[mode - 1] = peak
     if modes == 1:
         return x0
-    rhs = generated.load(f"isolated_lag_modal_{modes}", "casadi")
+    rhs = generated.load(contract.isolated_lag_modal(modes), "casadi")
     others = [j for j in range(modes) if j != mode - 1]
     free = ca.SX.sym("free", modes - 1)
     fixed = ca.SX.sym("fixed")

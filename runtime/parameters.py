@@ -13,9 +13,8 @@ from dataclasses import dataclass, field, fields
 
 import tomli_w
 
+from .contract import DESCRIBING_VARIANTS as ELASTOMER_VARIANTS
 from .errors import ValidationError
-
-ELASTOMER_VARIANTS = ("exact", "published")
 
 
 def _positive(name, value):

@@ -42,7 +42,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import generated
+from . import contract, generated
 from .errors import ValidationError
 from .operating_point import check_rpm
 from .timedomain import DEFAULT_EPS_M_S, ELASTOMERS, KINEMATICS, function_name, simulate, time_domain_system
@@ -91,7 +91,7 @@ def _warm(backend=None):
         for kinematics in KINEMATICS:
             for part in ("dae", "mass", "forcing"):
                 generated.load(function_name(elastomer, kinematics, part), backend)
-    for name in ("rotor_fuselage_time_parameters", "modal_integrands", "cantilever_basis", "blade_ritz"):
+    for name in (contract.TIME_PARAMETER_PACKER, contract.MODAL_INTEGRANDS, contract.CANTILEVER_BASIS, contract.BLADE_RITZ):
         generated.load(name, backend)
 
 

@@ -62,7 +62,7 @@ import casadi as ca
 import numpy as np
 import pandas as pd
 
-from . import generated, integrators
+from . import contract, generated, integrators
 from .blade_modes import evaluate_mapped, rotating_modes
 from .elastomer import equivalent_elastomer, negative_stiffness_onset
 from .operating_point import (
@@ -79,11 +79,11 @@ from .errors import ValidationError
 from .parameters import Model
 from .verdict import Verdict, decayed, judge
 
-ELASTOMERS = ("nonlinear", "linear")
-KINEMATICS = ("nonlinear", "linear")
+ELASTOMERS = contract.LAWS
+KINEMATICS = contract.KINEMATICS
 SOLVERS = ("idas", "cvodes")
 FUSELAGE = ("free", "locked")
-SPRING_ORDERS = (3, 5, 7)
+SPRING_ORDERS = contract.SPRING_ORDERS
 
 #: Width of the Coulomb regularisation ``tanh(Ddot/eps)``, m/s: 0.2 % of the
 #: elastomer's peak rate at 1 mm and the blade's lag frequency (~0.028 m/s).
@@ -119,9 +119,8 @@ STATUS_MESSAGES = {
 }
 
 
-def function_name(elastomer, kinematics, part):
-    """Name of a generated time-domain function (see ``derive/nonlinear.py``)."""
-    return f"rotor_fuselage_{elastomer}_elastomer_{kinematics}_kinematics_{part}"
+#: Name of a generated time-domain function (see ``derive/nonlinear.py``).
+function_name = contract.time_function
 
 
 # --------------------------------------------------------------------------- operating point
@@ -132,9 +131,9 @@ def _quadrature():
     """Nodes, weights and the cantilever basis ``phi_j, phi_j', phi_j''`` at them (outer), and ``phi_j'`` at the nested nodes."""
     x, w = np.polynomial.legendre.leggauss(QUADRATURE_POINTS)
     x, w = (x + 1) / 2, w / 2
-    d0, d1, d2 = evaluate_mapped("cantilever_basis", x)
+    d0, d1, d2 = evaluate_mapped(contract.CANTILEVER_BASIS, x)
     # S(xi) = int_0^xi phi'^2 = xi int_0^1 phi'(xi u)^2 du: nodes xi_i * x_k.
-    _, inner, _ = evaluate_mapped("cantilever_basis", x[:, None] * x[None, :])
+    _, inner, _ = evaluate_mapped(contract.CANTILEVER_BASIS, x[:, None] * x[None, :])
     return x, w, d0, d1, d2, inner
 
 
@@ -151,7 +150,7 @@ def modal_integrals(vector):
     n = a.size
     phi, dphi, ddphi = d0[:, :n] @ a, d1[:, :n] @ a, d2[:, :n] @ a
     S = x * ((inner[..., :n] @ a) ** 2 @ w)
-    (integrands,) = evaluate_mapped("modal_integrands", x, phi, dphi, ddphi, S)
+    (integrands,) = evaluate_mapped(contract.MODAL_INTEGRANDS, x, phi, dphi, ddphi, S)
     return w @ integrands
 
 
@@ -242,7 +241,7 @@ def time_domain_system(model, rpm, elastomer="nonlinear", kinematics="nonlinear"
         # epshat only divides inside tanh, which is multiplied by fhat = 0 for the linear law
         "epshat": eps_m_s / (L * Omega) if nonlinear else 1.0,
     }
-    pack = generated.load("rotor_fuselage_time_parameters")
+    pack = generated.load(contract.TIME_PARAMETER_PACKER)
     p = np.asarray(pack(**values, J=J)["p"], dtype=float).ravel()
     return TimeDomainSystem(
         rpm, Omega, elastomer, kinematics, float(eps_m_s), spring_order, omega1, Psi1, Phi1, vector, J,

@@ -1,6 +1,7 @@
 """The report: every section present, captions carry the model, CSVs are reproducible."""
 
 import io
+import re
 
 from groundres.runtime import report
 from groundres.runtime.parameters import Model
@@ -17,7 +18,9 @@ def test_report_is_deterministic_and_reflects_the_model(tmp_path):
     assert csvs and all((tmp_path / "a" / n).read_bytes() == (tmp_path / "b" / n).read_bytes() for n in csvs)
     page = first.read_text()
     assert page.count("<h2>") == len(report.STUDIES)
-    assert "data:image/png;base64," in page and "http" not in page.replace("http-equiv", "")
+    assert "data:image/png;base64," in page
+    # self-contained: nothing is fetched (base64 figure data may spell "http" by chance, so look at links only)
+    assert not re.search(r"""(src|href)\s*=\s*["']?(https?:|//)""", page)
     assert second.exists()
     changed = _run(Model(zeta_roll=0.03, K3=1.2e12), tmp_path / "c").read_text()
     titles = [s.split("</h2>")[0] for s in changed.split("<h2>")[1:]]

@@ -127,8 +127,7 @@ def test_modal_integrals_reproduce_the_ritz_mode_normalisation():
 def _modal_names():
     from groundres.runtime import generated
 
-    doc = generated.manifest()["functions"]["modal_integrands"]["doc"]
-    return doc.split("J = (", 1)[1].rsplit(").", 1)[0].split(", ")
+    return generated.manifest()["modal_integrals"]
 
 
 def test_linear_elastomer_uses_the_eigenanalysis_operating_point():
