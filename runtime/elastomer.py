@@ -43,9 +43,9 @@ CALIBRATED_AMPLITUDE_M = 2e-3
 def describing_functions(model, amplitude_m, variant=None):
     """``(K', K'')`` in N/m at the amplitudes ``amplitude_m`` (m, array), generated functions.
 
-    ``variant`` is ``"exact"`` or ``"published"`` (default: ``model.elastomer``).
+    ``variant`` is ``"exact"`` or ``"published"`` (default: ``model.describing``).
     """
-    variant = variant or model.elastomer
+    variant = variant or model.describing
     if variant not in ELASTOMER_VARIANTS:
         raise ValidationError(f"elastomer variant must be one of {', '.join(ELASTOMER_VARIANTS)}, got {variant!r}")
     amplitude_m = np.asarray(amplitude_m, dtype=float)
@@ -155,7 +155,7 @@ def describing_table(model, amplitude_mm, variant=None):
     if np.any(k_in <= 0):
         first = amplitude_mm[k_in <= 0].min()
         notes.append(
-            f"K'(X) <= 0 from {first:g} mm on ({variant or model.elastomer} variant; it crosses zero at "
+            f"K'(X) <= 0 from {first:g} mm on ({variant or model.describing} variant; it crosses zero at "
             f"{in_phase_zero(model, variant) * 1e3:.4g} mm): the loss factor there is not a damping measure"
             + ("; rows with K' = 0 have an empty loss factor" if np.any(k_in == 0) else "")
         )
@@ -228,7 +228,7 @@ def hysteresis_loop(model, amplitude_m, omega_rad_s, samples=4096, variant=None)
     return HysteresisLoop(
         amplitude_m=float(amplitude_m),
         omega_rad_s=float(omega_rad_s),
-        variant=variant or model.elastomer,
+        variant=variant or model.describing,
         time_s=t,
         deflection_m=x,
         rate_m_s=xdot,

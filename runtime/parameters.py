@@ -9,6 +9,7 @@ Dimensional inputs carry their units in the name (``_hz``, ``_rad_s``);
 import dataclasses
 import math
 import tomllib
+import warnings
 from dataclasses import dataclass, field, fields
 
 import tomli_w
@@ -42,7 +43,7 @@ class Model:
     xi1: float = field(default=0.1, metadata={"unit": "-", "help": "elastomer station x/L"})
     xi2: float = field(default=0.25, metadata={"unit": "-", "help": "torque-tube attachment x/L"})
     amplitude: float = field(default=0.00015, metadata={"unit": "-", "help": "elastomer amplitude X = D/L", "check": _positive})
-    elastomer: str = field(default="exact", metadata={"unit": "-", "help": "K' harmonic balance: exact or published"})
+    describing: str = field(default="exact", metadata={"unit": "-", "help": "describing-function variant of K': exact (harmonic balance) or published"})
     K1: float = field(default=2.6739e6, metadata={"unit": "N/m", "check": _positive})
     K3: float = field(default=1.3152e12, metadata={"unit": "N/m^3", "check": _non_negative})
     K5: float = field(default=3.5195e17, metadata={"unit": "N/m^5", "check": _non_negative})
@@ -79,8 +80,8 @@ class Model:
             raise ValidationError(f"blades must be >= 3, got {self.blades}")
         if self.modes < 1:
             raise ValidationError(f"modes must be >= 1, got {self.modes}")
-        if self.elastomer not in ELASTOMER_VARIANTS:
-            raise ValidationError(f"elastomer must be one of {', '.join(ELASTOMER_VARIANTS)}, got {self.elastomer!r}")
+        if self.describing not in ELASTOMER_VARIANTS:
+            raise ValidationError(f"describing must be one of {', '.join(ELASTOMER_VARIANTS)}, got {self.describing!r}", "describing")
         for name in ("zeta_roll", "zeta_pitch"):
             if not 0 <= getattr(self, name) < 1:
                 raise ValidationError(f"{name} must satisfy 0 <= {name} < 1, got {getattr(self, name)}")
@@ -124,11 +125,32 @@ class Model:
             raise ValidationError(f"cannot read config file {path}: {err.strerror}") from err
         except tomllib.TOMLDecodeError as err:
             raise ValidationError(f"config file {path} is not valid TOML: {err}") from err
+        if "elastomer" in data:  # the describing-function variant's name before it was "describing"
+            if "describing" in data:
+                raise ValidationError(f"config file {path}: give the describing-function variant once, as describing (elastomer is its old name)")
+            warnings.warn(f"config file {path}: the key elastomer is deprecated, write describing = {data['elastomer']!r}", DeprecationWarning, stacklevel=2)
+            data["describing"] = data.pop("elastomer")
         known = {f.name for f in fields(cls)}
         unknown = sorted(set(data) - known)
         if unknown:
             raise ValidationError(f"config file {path}: unknown key(s) {', '.join(unknown)}; allowed: {', '.join(sorted(known))}")
         return cls(**{**data, **overrides})
+
+
+#: Landing-gear damping ratios of the time-domain studies (spec section 4).
+TIME_DOMAIN_DAMPING = {"zeta_roll": 0.082, "zeta_pitch": 0.0529}
+
+
+def time_domain_model(**changes):
+    """The default model of the time-domain studies: the spec's baseline with the landing-gear damping of spec section 4.
+
+    ``Model(zeta_roll=0.082, zeta_pitch=0.0529)``, then ``changes``. The
+    linear studies' default is ``Model()`` (no support damping, the published
+    baseline); the time-domain studies (``simulate``, the stability map, their
+    commands and report sections) start from this one. A model passed by the
+    user is always used as given.
+    """
+    return Model(**{**TIME_DOMAIN_DAMPING, **changes})
 
 
 def help_text(name):

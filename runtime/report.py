@@ -29,7 +29,7 @@ ELASTOMER_LAW = ("K1", "K3", "K5", "K7", "F", "h1")
 #: Support damping of the time-domain studies (spec section 4).
 TIME_DOMAIN_DAMPING = {"zeta_roll": 0.082, "zeta_pitch": 0.0529}
 #: Parameters of the fuselage and the linear elastomer's amplitude: not used by the isolated blade.
-NOT_ISOLATED_BLADE = ("blades", "amplitude", "elastomer", "I_x", "I_y", "xi_h", "roll_frequency_hz",
+NOT_ISOLATED_BLADE = ("blades", "amplitude", "describing", "I_x", "I_y", "xi_h", "roll_frequency_hz",
                       "pitch_frequency_hz", "zeta_roll", "zeta_pitch")
 
 

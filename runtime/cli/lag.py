@@ -128,7 +128,7 @@ def run_hysteresis(args):
     omega = args.frequency_rad_s if args.frequency_rad_s is not None else working_frequency(model)
     _warn("hysteresis", range_warnings(model, amplitude_m))
     loops = [hysteresis_loop(model, a, omega, args.samples) for a in amplitude_m]
-    print(f"omega = {omega:.6g} rad/s, {args.samples} samples per cycle, closed forms: {model.elastomer} variant")
+    print(f"omega = {omega:.6g} rad/s, {args.samples} samples per cycle, closed forms: {model.describing} variant")
     print("amplitude_mm  K'_loop_N/m  K'_closed_N/m  rel_err  K''_loop_N/m  K''_closed_N/m  rel_err  energy_J_per_cycle")
     for loop in loops:
         print(

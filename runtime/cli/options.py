@@ -61,12 +61,12 @@ def add_model_options(parser, include=tuple(MODEL_OPTIONS), elastomer_choices=("
         kind = int if field == "modes" else float
         parser.add_argument(flag, dest=field, type=kind, default=None, help=help_text(field))
     if elastomer_choices:
-        parser.add_argument("--elastomer", choices=elastomer_choices, default=None, help="describing-function variant (default exact)")
+        parser.add_argument("--elastomer", dest="describing", choices=elastomer_choices, default=None, help="describing-function variant (default exact)")
 
 
 def model_from_args(args):
     """The Model of ``--config`` (or the defaults) with the command-line overrides."""
-    overrides = {field: getattr(args, field) for field in set(MODEL_OPTIONS.values()) | {"elastomer"} if getattr(args, field, None) is not None}
+    overrides = {field: getattr(args, field) for field in set(MODEL_OPTIONS.values()) | {"describing"} if getattr(args, field, None) is not None}
     if getattr(args, "config", None):
         return Model.load(args.config, **overrides)
     return Model(**overrides)

@@ -57,7 +57,7 @@ def _add_common(parser):
     parser.add_argument("--rtol", type=_number("--rtol", positive=True), default=DEFAULT_RTOL, help=f"relative tolerance (default {DEFAULT_RTOL:g})")
     parser.add_argument("--atol", type=_number("--atol", positive=True), default=DEFAULT_ATOL,
                         help=f"absolute tolerance on the nondimensional states (default {DEFAULT_ATOL:g})")
-    parser.add_argument("--describing", dest="elastomer", choices=("exact", "published"), default=None,
+    parser.add_argument("--describing", dest="describing", choices=("exact", "published"), default=None,
                         help="describing-function variant for the linear law's K_eq (default exact)")
     add_model_options(parser, elastomer_choices=None)
     for action in parser._actions:

@@ -35,7 +35,7 @@ def models(valid):
             special = st.sampled_from([float("nan"), float("inf"), -float("inf")])
             fields[name] = st.one_of(st.floats(*outside), special)
     fields["modes"] = st.integers(1, 16) if valid else st.integers(-2, 20)
-    fields["elastomer"] = st.sampled_from(["exact", "published"] + ([] if valid else ["other"]))
+    fields["describing"] = st.sampled_from(["exact", "published"] + ([] if valid else ["other"]))
     return st.fixed_dictionaries({}, optional=fields)
 
 
