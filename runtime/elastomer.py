@@ -23,9 +23,16 @@ by the discrete Fourier sums of the two integrals above (:func:`fourier_stiffnes
 instants avoid ``xdot = 0``, where ``sgn`` jumps, and are symmetric about it, so the
 Coulomb element adds nothing to the in-phase sum; its quadrature sum is the midpoint rule
 of ``|sin|`` on each half cycle, with relative error ``(2 pi/N)^2/24``.
+
+Units: the functions' dimensional parameters carry the unit in their names
+(``amplitude_m``, ``amplitude_mm``, ``frequency_rad_s``); allowed ranges are
+``parameters.INPUT_RANGES``. Amplitudes beyond the calibrated 2 mm give a
+``GroundresWarning`` (``warnings.warn``; the tables also list them in
+``attrs["warnings"]``).
 """
 
 from dataclasses import dataclass
+from numbers import Integral
 
 import numpy as np
 import pandas as pd
@@ -33,58 +40,118 @@ from scipy.optimize import brentq
 
 from . import contract
 from .blade_modes import evaluate_mapped, rotating_modes
-from .errors import ValidationError
-from .operating_point import blade_alpha, rpm_to_rad_s, stiffness_ratio
-from .parameters import ELASTOMER_VARIANTS
+from .errors import ValidationError, warn
+from .operating_point import blade_alpha, check_rpm, rpm_to_rad_s, stiffness_ratio
+from .parameters import INPUT_RANGES, Model
 
 #: Elastomer amplitude (m) up to which the polynomial was fitted to bench data.
 CALIBRATED_AMPLITUDE_M = 2e-3
 
-def describing_functions(model, amplitude_m, variant=None):
-    """``(K', K'')`` in N/m at the amplitudes ``amplitude_m`` (m, array), generated functions.
 
-    ``variant`` is ``"exact"`` or ``"published"`` (default: ``model.describing``).
-    """
-    variant = variant or model.describing
-    if variant not in ELASTOMER_VARIANTS:
-        raise ValidationError(f"elastomer variant must be one of {', '.join(ELASTOMER_VARIANTS)}, got {variant!r}")
-    amplitude_m = np.asarray(amplitude_m, dtype=float)
-    if np.any(amplitude_m <= 0):
-        raise ValidationError(f"amplitude must be > 0 m, got {amplitude_m.min():g}")
+def _check_variant(variant):
+    if variant not in contract.DESCRIBING_VARIANTS:
+        raise ValidationError(f"variant must be one of {', '.join(contract.DESCRIBING_VARIANTS)}, got {variant!r}", "variant")
+    return variant
+
+
+def _describing(model, amplitude_m, variant):
+    """:func:`describing_functions` without the checks."""
     k_in, k_quad = evaluate_mapped(contract.describing_function(variant), amplitude_m, model.elastomer_params)
     return k_in[..., 0], k_quad[..., 0]
 
 
-def equivalent_elastomer(model, amplitude=None):
-    """``(K_eq, K'')`` in N/m of the linear elastomer at the nondimensional amplitude ``X = D/L``.
+def describing_functions(model: Model, amplitude_m, variant: str | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """In-phase and quadrature stiffness ``K'(X)``, ``K''(X)`` (generated functions).
 
-    ``K_eq = K'(X L)``; raises ``ValidationError`` where ``K' <= 0`` (no positive
-    equivalent stiffness: the polynomial's negative-stiffness region).
+    Parameters
+    ----------
+    model : Model
+        Supplies ``K1 .. K7, F, h1`` and the default variant ``model.describing``.
+    amplitude_m : float or array_like
+        Amplitudes ``X`` of ``x = X cos(omega t)`` in m, any shape;
+        ``1e-9 <= X <= 0.1`` (``INPUT_RANGES["amplitude_m"]``).
+    variant : {"exact", "published"}, optional
+        ``c7 = 35/64`` (harmonic balance) or the published ``1/2``.
+
+    Returns
+    -------
+    k_in_phase, k_quadrature : numpy.ndarray
+        ``K'`` and ``K''`` in N/m, of the shape of ``amplitude_m``.
+    """
+    amplitude_m = INPUT_RANGES["amplitude_m"].check("amplitude_m", amplitude_m)
+    return _describing(model, amplitude_m, _check_variant(variant or model.describing))
+
+
+def equivalent_elastomer(model: Model, amplitude=None) -> tuple[np.ndarray, np.ndarray]:
+    """Stiffnesses of the equivalent linear elastomer at the nondimensional amplitude ``X = D/L``.
+
+    Parameters
+    ----------
+    model : Model
+    amplitude : float or array_like, optional
+        Nondimensional ``X = D/L`` (default ``model.amplitude``); the dimensional
+        ``D = X L`` must lie in ``INPUT_RANGES["amplitude_m"]``.
+
+    Returns
+    -------
+    k_eq, k_quadrature : numpy.ndarray
+        ``K_eq = K'(X L)`` and ``K''(X L)`` in N/m.
+
+    Raises
+    ------
+    ValidationError
+        Where ``K' <= 0`` (no positive equivalent stiffness: the polynomial's
+        negative-stiffness region) or ``D`` is outside its range.
     """
     amplitude = np.asarray(model.amplitude if amplitude is None else amplitude, dtype=float)
-    k_eq, k_quad = describing_functions(model, amplitude * model.length)
+    deflection = amplitude * model.length
+    if not np.all(INPUT_RANGES["amplitude_m"].contains(deflection)):
+        worst = deflection[~INPUT_RANGES["amplitude_m"].contains(deflection)].flat[0] if deflection.ndim else float(deflection)
+        raise ValidationError(
+            f"amplitude X = {worst / model.length:g} gives the elastomer amplitude D = X L = {worst:g} m "
+            f"(length {model.length:g} m), outside {INPUT_RANGES['amplitude_m'].describe('D')}", "amplitude"
+        )
+    k_eq, k_quad = _describing(model, deflection, _check_variant(model.describing))
     if np.any(k_eq <= 0):
         worst = np.min(amplitude[k_eq <= 0]) if amplitude.ndim else float(amplitude)
         raise ValidationError(
             f"amplitude X = {worst:g} (D = {worst * model.length * 1e3:.3g} mm) gives K'(X) <= 0: the elastomer "
-            "polynomial has no positive equivalent stiffness there; use a smaller amplitude"
+            "polynomial has no positive equivalent stiffness there; use a smaller amplitude", "amplitude"
         )
     return k_eq, k_quad
 
 
-def force(model, x, xdot, omega_rad_s):
-    """The law ``f(x, xdot)`` in N (generated ``elastomer_force``, exact ``sgn``); arrays broadcast."""
-    (f,) = evaluate_mapped(contract.ELASTOMER_FORCE, x, xdot, omega_rad_s, model.elastomer_params)
+def force(model: Model, deflection_m, rate_m_s, frequency_rad_s) -> np.ndarray:
+    """The law ``f(x, xdot)`` in N (generated ``elastomer_force``, exact ``sgn``).
+
+    Parameters
+    ----------
+    model : Model
+    deflection_m, rate_m_s : float or array_like
+        Deflection ``x`` (m) and rate ``xdot`` (m/s); arrays broadcast.
+    frequency_rad_s : float or array_like
+        The hysteretic element's ``omega`` (rad/s).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``f`` in N, of the broadcast shape.
+    """
+    (f,) = evaluate_mapped(contract.ELASTOMER_FORCE, deflection_m, rate_m_s, frequency_rad_s, model.elastomer_params)
     return f[..., 0]
 
 
-def negative_stiffness_onset(model, search_m=0.02):
+def negative_stiffness_onset(model: Model, search_m: float = 0.02) -> float:
     """Smallest deflection ``x > 0`` (m) where the static force ``f(x, 0)`` changes sign.
 
     Beyond it the secant stiffness ``f(x)/x`` is negative: the polynomial extrapolates into
     negative stiffness. Found by scanning the generated law at ``xdot = 0`` (where ``sgn``
     and the hysteretic term vanish) on 1 um steps up to ``search_m`` and ``brentq``.
-    Returns ``inf`` if there is none.
+
+    Returns
+    -------
+    float
+        The onset in m, ``inf`` if there is none below ``search_m``.
     """
     x = np.arange(1, int(search_m * 1e6) + 1) * 1e-6
     f = force(model, x, 0.0, 1.0)
@@ -97,30 +164,41 @@ def negative_stiffness_onset(model, search_m=0.02):
     return brentq(lambda s: float(force(model, s, 0.0, 1.0)), x[k - 1], x[k], xtol=1e-15, rtol=1e-14)
 
 
-def in_phase_zero(model, variant=None, search_m=0.02):
+def in_phase_zero(model: Model, variant: str | None = None, search_m: float = 0.02) -> float:
     """Smallest amplitude ``X`` (m) where ``K'(X)`` changes sign (``inf`` if none below ``search_m``)."""
+    variant = _check_variant(variant or model.describing)
     X = np.arange(1, int(search_m * 1e6) + 1) * 1e-6
-    k_in, _ = describing_functions(model, X, variant)
+    k_in, _ = _describing(model, X, variant)
     change = np.flatnonzero(k_in <= 0)
     if change.size == 0:
         return np.inf
     k = max(change[0], 1)
-    return brentq(lambda s: float(describing_functions(model, s, variant)[0]), X[k - 1], X[k], xtol=1e-15, rtol=1e-14)
+    return brentq(lambda s: float(_describing(model, s, variant)[0]), X[k - 1], X[k], xtol=1e-15, rtol=1e-14)
 
 
-def working_frequency(model, rpm=None):
+def working_frequency(model: Model, rpm: float | None = None) -> float:
     """``omega_e = omega_1 Omega`` (rad/s): first rotating lag frequency of the blade with ``K1``.
 
-    ``rpm`` defaults to the nominal speed ``model.omega_nominal_rad_s``; the blade has the
-    elastomer's small-amplitude stiffness ``K1`` (``khat = K1/(m Omega^2 L)``).
+    Parameters
+    ----------
+    model : Model
+    rpm : float, optional
+        Rotor speed (rpm), default the nominal ``model.omega_nominal_rad_s``. The
+        blade has the elastomer's small-amplitude stiffness ``K1``
+        (``khat = K1/(m Omega^2 L)``).
+
+    Returns
+    -------
+    float
+        ``omega_e`` in rad/s.
     """
-    Omega = model.omega_nominal_rad_s if rpm is None else rpm_to_rad_s(rpm)
+    Omega = model.omega_nominal_rad_s if rpm is None else float(rpm_to_rad_s(check_rpm(rpm)))
     modes = rotating_modes(blade_alpha(model, Omega), stiffness_ratio(model, model.K1, Omega), model.xi1, model.xi2, model.modes)
     return float(modes.omega[0] * Omega)
 
 
-def range_warnings(model, amplitude_m, what="amplitudes"):
-    """Warnings for amplitudes beyond the calibrated 2 mm and the negative-stiffness onset."""
+def range_warnings(model: Model, amplitude_m, what: str = "amplitudes") -> list[str]:
+    """Notes for amplitudes (m) beyond the calibrated 2 mm, with the negative-stiffness onset."""
     amplitude_m = np.asarray(amplitude_m, dtype=float)
     notes = []
     beyond = amplitude_m > CALIBRATED_AMPLITUDE_M * (1 + 1e-12)
@@ -134,18 +212,37 @@ def range_warnings(model, amplitude_m, what="amplitudes"):
     return notes
 
 
-def describing_table(model, amplitude_mm, variant=None):
-    """``K'``, ``K''`` and the loss factor ``K''/K'`` at the amplitudes ``amplitude_mm`` (mm).
+def _amplitudes_mm(amplitude_mm):
+    """A 1-D float array of allowed amplitudes in mm (a scalar is one amplitude)."""
+    amplitude_mm = np.atleast_1d(INPUT_RANGES["amplitude_mm"].check("amplitude_mm", amplitude_mm))
+    if amplitude_mm.ndim != 1 or amplitude_mm.size == 0:
+        raise ValidationError(f"amplitude_mm must be a number or a 1-D array of them, got shape {amplitude_mm.shape}", "amplitude_mm")
+    return amplitude_mm
 
-    Returns a DataFrame with columns ``amplitude_mm, k_in_phase_n_per_m,
-    k_quadrature_n_per_m, loss_factor``; ``attrs["warnings"]`` lists amplitudes beyond the
-    calibrated range and any where ``K' <= 0`` (the loss factor is then negative or
-    unbounded and has no meaning as a damping measure).
+
+def describing_table(model: Model, amplitude_mm, variant: str | None = None) -> pd.DataFrame:
+    """``K'``, ``K''`` and the loss factor ``K''/K'`` at a list of amplitudes.
+
+    Parameters
+    ----------
+    model : Model
+    amplitude_mm : float or 1-D array_like
+        Amplitudes ``X`` in mm, ``1e-6 <= X <= 100`` (``INPUT_RANGES["amplitude_mm"]``).
+    variant : {"exact", "published"}, optional
+        Default ``model.describing``.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``amplitude_mm, k_in_phase_n_per_m, k_quadrature_n_per_m,
+        loss_factor``. ``attrs["warnings"]`` lists amplitudes beyond the
+        calibrated range and any where ``K' <= 0`` (the loss factor is then
+        negative or unbounded and is no damping measure; empty where ``K' = 0``);
+        each is also issued as a ``GroundresWarning``.
     """
-    amplitude_mm = np.asarray(amplitude_mm, dtype=float)
-    if amplitude_mm.ndim != 1 or amplitude_mm.size == 0 or np.any(amplitude_mm <= 0):
-        raise ValidationError("--amplitude-mm must be positive amplitudes in mm, e.g. 0.05:3:0.05")
-    k_in, k_quad = describing_functions(model, amplitude_mm * 1e-3, variant)
+    amplitude_mm = _amplitudes_mm(amplitude_mm)
+    variant = _check_variant(variant or model.describing)
+    k_in, k_quad = _describing(model, amplitude_mm * 1e-3, variant)
     with np.errstate(divide="ignore"):
         loss = np.where(k_in != 0, k_quad / np.where(k_in != 0, k_in, 1.0), np.nan)
     frame = pd.DataFrame(
@@ -155,20 +252,22 @@ def describing_table(model, amplitude_mm, variant=None):
     if np.any(k_in <= 0):
         first = amplitude_mm[k_in <= 0].min()
         notes.append(
-            f"K'(X) <= 0 from {first:g} mm on ({variant or model.describing} variant; it crosses zero at "
+            f"K'(X) <= 0 from {first:g} mm on ({variant} variant; it crosses zero at "
             f"{in_phase_zero(model, variant) * 1e3:.4g} mm): the loss factor there is not a damping measure"
             + ("; rows with K' = 0 have an empty loss factor" if np.any(k_in == 0) else "")
         )
     frame.attrs["warnings"] = notes
+    warn(notes)
     return frame
 
 
-def fourier_stiffness(theta, force_n, amplitude_m):
+def fourier_stiffness(theta, force_n, amplitude_m) -> tuple[np.ndarray, np.ndarray]:
     """``(K', K'')`` (N/m) from samples of ``f`` at phases ``theta`` uniform over one cycle.
 
     Discrete forms of ``K' = 1/(pi X) int f cos(theta)`` and
     ``K'' = -1/(pi X) int f sin(theta)``: ``(2/(N X)) sum f_k cos(theta_k)`` and
-    ``-(2/(N X)) sum f_k sin(theta_k)``.
+    ``-(2/(N X)) sum f_k sin(theta_k)``, over the last axis of ``theta`` and
+    ``force_n`` (N); ``amplitude_m`` is ``X`` in m.
     """
     theta = np.asarray(theta, dtype=float)
     force_n = np.asarray(force_n, dtype=float)
@@ -190,7 +289,7 @@ class HysteresisLoop:
     """
 
     amplitude_m: float
-    omega_rad_s: float
+    frequency_rad_s: float
     variant: str
     time_s: np.ndarray
     deflection_m: np.ndarray
@@ -202,33 +301,44 @@ class HysteresisLoop:
     k_quadrature_closed: float
     dissipated_j: float
 
+    def _relative(self, loop, closed):
+        # over the closed form itself, or over |K' + i K''| where that is 0 (F = h1 = 0 has K'' = 0)
+        scale = abs(closed) or np.hypot(self.k_in_phase_closed, self.k_quadrature_closed)
+        return (loop - closed) / scale if scale else loop - closed
 
-def hysteresis_loop(model, amplitude_m, omega_rad_s, samples=4096, variant=None):
-    """Drive the generated ``elastomer_force`` through one cycle; see the module docstring.
+    @property
+    def in_phase_error(self) -> float:
+        """``(K'_loop - K'_closed) / |K'_closed|`` (over ``|K' + i K''|`` where ``K'_closed = 0``)."""
+        return self._relative(self.k_in_phase, self.k_in_phase_closed)
 
-    ``amplitude_m`` X (m), ``omega_rad_s`` drive frequency (rad/s, also the hysteretic
-    element's ``omega``), ``samples`` N per cycle (even, >= 16). ``variant`` only picks the
-    closed-form ``K'`` compared with (the law itself has no variant).
-    """
-    if not amplitude_m > 0:
-        raise ValidationError(f"amplitude must be > 0 m, got {amplitude_m}")
-    if not omega_rad_s > 0:
-        raise ValidationError(f"frequency must be > 0 rad/s, got {omega_rad_s}")
-    if samples < 16 or samples % 2:
-        raise ValidationError(f"samples must be an even integer >= 16, got {samples}")
-    period = 2 * np.pi / omega_rad_s
+    @property
+    def quadrature_error(self) -> float:
+        """``(K''_loop - K''_closed) / |K''_closed|`` (over ``|K' + i K''|`` where ``K''_closed = 0``)."""
+        return self._relative(self.k_quadrature, self.k_quadrature_closed)
+
+
+def _check_samples(samples):
+    if not isinstance(samples, Integral) or isinstance(samples, bool) or samples % 2:
+        raise ValidationError(f"samples must be an even integer, got {samples!r}", "samples")
+    INPUT_RANGES["samples"].check("samples", samples)
+    return int(samples)
+
+
+def _loop(model, amplitude_m, frequency_rad_s, samples, variant):
+    """:func:`hysteresis_loop` without the checks."""
+    period = 2 * np.pi / frequency_rad_s
     t = (np.arange(samples) + 0.5) * period / samples
-    theta = omega_rad_s * t
+    theta = frequency_rad_s * t
     x = amplitude_m * np.cos(theta)
-    xdot = -amplitude_m * omega_rad_s * np.sin(theta)
-    f = force(model, x, xdot, omega_rad_s)
+    xdot = -amplitude_m * frequency_rad_s * np.sin(theta)
+    f = force(model, x, xdot, frequency_rad_s)
     k_in, k_quad = fourier_stiffness(theta, f, amplitude_m)
-    closed_in, closed_quad = describing_functions(model, amplitude_m, variant)
+    closed_in, closed_quad = _describing(model, amplitude_m, variant)
     dissipated = np.sum(f * xdot) * period / samples  # oint f dx = int f xdot dt
     return HysteresisLoop(
         amplitude_m=float(amplitude_m),
-        omega_rad_s=float(omega_rad_s),
-        variant=variant or model.describing,
+        frequency_rad_s=float(frequency_rad_s),
+        variant=variant,
         time_s=t,
         deflection_m=x,
         rate_m_s=xdot,
@@ -241,8 +351,73 @@ def hysteresis_loop(model, amplitude_m, omega_rad_s, samples=4096, variant=None)
     )
 
 
-def loops_frame(loops):
-    """The samples of several loops as one DataFrame (the ``hysteresis --out`` CSV).
+def _scalar(name, value):
+    if np.ndim(value) != 0:
+        raise ValidationError(f"{name} must be one number (one loop), got an array of shape {np.shape(value)}; "
+                              "hysteresis_loops takes several amplitudes", name)
+    return value
+
+
+def hysteresis_loop(model: Model, amplitude_m: float, frequency_rad_s: float, samples: int = 4096,
+                    variant: str | None = None) -> HysteresisLoop:
+    """Drive the generated ``elastomer_force`` through one cycle; see the module docstring.
+
+    Parameters
+    ----------
+    model : Model
+    amplitude_m : float
+        One amplitude ``X`` in m, ``1e-9 <= X <= 0.1`` (1.5 mm is ``1.5e-3``).
+    frequency_rad_s : float
+        Drive frequency ``omega`` in rad/s, also the hysteretic element's ``omega``;
+        ``1e-3 <= omega <= 1e6``. The loop in the ``(x, f)`` plane does not depend on it.
+    samples : int, optional
+        ``N`` per cycle, even, ``16 <= N <= 1048576``.
+    variant : {"exact", "published"}, optional
+        Only picks the closed-form ``K'`` compared with (the law itself has no variant).
+
+    Returns
+    -------
+    HysteresisLoop
+    """
+    amplitude_m = INPUT_RANGES["amplitude_m"].check("amplitude_m", _scalar("amplitude_m", amplitude_m))
+    frequency_rad_s = INPUT_RANGES["frequency_rad_s"].check("frequency_rad_s", _scalar("frequency_rad_s", frequency_rad_s))
+    samples = _check_samples(samples)
+    return _loop(model, amplitude_m, frequency_rad_s, samples, _check_variant(variant or model.describing))
+
+
+def hysteresis_loops(model: Model, amplitude_mm, frequency_rad_s: float | None = None, samples: int = 4096,
+                     variant: str | None = None) -> list[HysteresisLoop]:
+    """:func:`hysteresis_loop` at several amplitudes given in mm (the ``hysteresis`` command).
+
+    Parameters
+    ----------
+    model : Model
+    amplitude_mm : float or 1-D array_like
+        Amplitudes ``X`` in mm, ``1e-6 <= X <= 100``; those beyond the calibrated
+        2 mm give a ``GroundresWarning``.
+    frequency_rad_s : float, optional
+        Drive frequency (rad/s), default :func:`working_frequency` of ``model``.
+    samples : int, optional
+        Samples per cycle, even, ``16 <= N <= 1048576``.
+    variant : {"exact", "published"}, optional
+
+    Returns
+    -------
+    list of HysteresisLoop
+        One per amplitude, in order.
+    """
+    amplitude_mm = _amplitudes_mm(amplitude_mm)
+    if frequency_rad_s is None:
+        frequency_rad_s = working_frequency(model)
+    frequency_rad_s = INPUT_RANGES["frequency_rad_s"].check("frequency_rad_s", _scalar("frequency_rad_s", frequency_rad_s))
+    samples = _check_samples(samples)
+    variant = _check_variant(variant or model.describing)
+    warn(range_warnings(model, amplitude_mm * 1e-3))
+    return [_loop(model, a, frequency_rad_s, samples, variant) for a in amplitude_mm * 1e-3]
+
+
+def loops_frame(loops) -> pd.DataFrame:
+    """The samples of several :class:`HysteresisLoop` as one DataFrame (the ``hysteresis --out`` CSV).
 
     Columns ``amplitude_mm, time_s, phase_rad, deflection_mm, rate_mm_s, force_n``.
     """
@@ -251,7 +426,7 @@ def loops_frame(loops):
             {
                 "amplitude_mm": loop.amplitude_m * 1e3,
                 "time_s": loop.time_s,
-                "phase_rad": loop.omega_rad_s * loop.time_s,
+                "phase_rad": loop.frequency_rad_s * loop.time_s,
                 "deflection_mm": loop.deflection_m * 1e3,
                 "rate_mm_s": loop.rate_m_s * 1e3,
                 "force_n": loop.force_n,
@@ -262,15 +437,15 @@ def loops_frame(loops):
     return pd.concat(frames, ignore_index=True)
 
 
-def c7_difference_table(model, amplitude_mm=(0.5, 1.0, 1.5, 2.0, 2.5)):
+def c7_difference_table(model: Model, amplitude_mm=(0.5, 1.0, 1.5, 2.0, 2.5)) -> pd.DataFrame:
     """``K'`` of both variants and their difference ``(35/64 - 1/2) K7 X^6`` at ``amplitude_mm``.
 
     Columns ``amplitude_mm, k_exact_n_per_m, k_published_n_per_m, difference_n_per_m,
     relative_difference`` (difference over the exact ``K'``).
     """
-    X = np.asarray(amplitude_mm, dtype=float) * 1e-3
-    exact, _ = describing_functions(model, X, "exact")
-    published, _ = describing_functions(model, X, "published")
+    X = _amplitudes_mm(amplitude_mm) * 1e-3
+    exact, _ = _describing(model, X, "exact")
+    published, _ = _describing(model, X, "published")
     return pd.DataFrame(
         {
             "amplitude_mm": X * 1e3,

@@ -28,9 +28,24 @@ Three frequencies of the single-mode oscillator
   from rest with mode ``i`` at the peak whose single-mode orbit has first harmonic ``A``;
   the frequency comes from the downward zero crossings of ``z_i`` and the measured first
   harmonic from its Fourier coefficient over the whole periods between them.
+
+Where the perturbation series is used beyond its reach, :func:`frequency_amplitude`
+leaves it empty (NaN) and says why: the expansion is
+``omega = w + omega_1 + omega_2 + omega_3`` with ``omega_n`` of order ``eps^n``
+(:func:`perturbation_terms`), and it is taken as asymptotic only while its last retained
+correction is smaller than the one before it, ``|omega_3| <= |omega_2|``, and the
+frequency is positive.
+
+Scalars and arrays: ``rpm``, ``mode``, ``order``, ``integrate`` and ``peak`` are scalars;
+amplitudes (``tip_amplitude``, ``amplitude``) are 1-D arrays (a scalar is one row).
+``tip_amplitude`` is nondimensional (tip deflection over ``L``), ``A`` the nondimensional
+modal amplitude; frequencies are per rev. Warnings are ``GroundresWarning``s
+(``warnings.warn``), also listed in the result's ``attrs["warnings"]``.
 """
 
 from dataclasses import dataclass
+from functools import lru_cache
+from numbers import Integral
 
 import casadi as ca
 import numpy as np
@@ -39,9 +54,10 @@ import pandas as pd
 from . import contract, generated, integrators
 from .blade_modes import evaluate_mapped, rotating_modes
 from .elastomer import CALIBRATED_AMPLITUDE_M, negative_stiffness_onset
-from .errors import ValidationError
+from .errors import ValidationError, warn
 from .operating_point import blade_alpha, check_rpm, rpm_to_rad_s, spring_coefficients, stiffness_ratio
 from .oscillator import OddPolynomialOscillator
+from .parameters import INPUT_RANGES, Model
 
 #: Spring truncations (highest power of the force).
 ORDERS = contract.SPRING_ORDERS
@@ -49,8 +65,11 @@ ORDERS = contract.SPRING_ORDERS
 #: Default number of modes of the time integration (at most :func:`max_modes`).
 N_MODES_MAX = contract.ISOLATED_LAG_MODES_MAX
 
+#: Order in ``eps`` of the multiple-scales expansion (``derive/multiple_scales.py``).
+PERTURBATION_ORDER = 3
 
-def max_modes():
+
+def max_modes() -> int:
     """Most modes ``n`` with emitted nonlinear modal equations ``isolated_lag_modal_<n>``."""
     names = generated.manifest()["functions"]
     n = 0
@@ -59,7 +78,7 @@ def max_modes():
     return n
 
 
-def nominal_rpm(model):
+def nominal_rpm(model: Model) -> float:
     """The nominal rotor speed ``omega_nominal_rad_s`` in rpm (32.8 rad/s = 313.2 rpm)."""
     return model.omega_nominal_rad_s * 60 / (2 * np.pi)
 
@@ -90,14 +109,36 @@ class IsolatedBlade:
         return (self.alpha3, self.alpha5 if order >= 5 else 0.0, self.alpha7 if order >= 7 else 0.0)
 
 
+def _check_integer(name, value, low, high, note=""):
+    """``value`` as an int if it is an integer with ``low <= value <= high``, else ``ValidationError``."""
+    if not isinstance(value, Integral) or isinstance(value, bool) or not low <= value <= high:
+        raise ValidationError(f"{name} must be an integer with {low} <= {name} <= {high}{note}, got {value!r}", name)
+    return int(value)
+
+
 def _check_order(order):
-    if order not in ORDERS:
-        raise ValidationError(f"--order must be one of {', '.join(map(str, ORDERS))}, got {order}")
+    if not isinstance(order, Integral) or order not in ORDERS:
+        raise ValidationError(f"order must be one of {', '.join(map(str, ORDERS))}, got {order!r}", "order")
+    return int(order)
 
 
-def isolated_blade(model, rpm=None):
-    """:class:`IsolatedBlade` of ``model`` at ``rpm`` (default: the nominal speed)."""
-    rpm = nominal_rpm(model) if rpm is None else float(check_rpm(rpm, "--rpm"))
+def isolated_blade(model: Model, rpm: float | None = None) -> IsolatedBlade:
+    """The nondimensional isolated blade of ``model`` at one rotor speed.
+
+    Parameters
+    ----------
+    model : Model
+    rpm : float, optional
+        Rotor speed (rpm), one number within ``operating_point.RPM_RANGE``;
+        default the nominal ``model.omega_nominal_rad_s``.
+
+    Returns
+    -------
+    IsolatedBlade
+    """
+    if rpm is not None and np.ndim(rpm) != 0:
+        raise ValidationError(f"rpm must be one rotor speed, got an array of shape {np.shape(rpm)}", "rpm")
+    rpm = nominal_rpm(model) if rpm is None else float(check_rpm(rpm, "rpm"))
     Omega = float(rpm_to_rad_s(rpm))
     alpha, khat = float(blade_alpha(model, Omega)), float(stiffness_ratio(model, model.K1, Omega))
     alpha3, alpha5, alpha7 = (float(a) for a in spring_coefficients(model, Omega))
@@ -120,26 +161,84 @@ def isolated_blade(model, rpm=None):
 
 
 def _check_mode(blade, mode):
-    if not 1 <= mode <= len(blade.omega):
-        raise ValidationError(f"--mode must satisfy 1 <= mode <= {len(blade.omega)} (the Ritz modes, --modes), got {mode}")
+    return _check_integer("mode", mode, 1, len(blade.omega), " (the Ritz modes, modes)")
 
 
-def single_mode(blade, mode=1, order=7):
-    """The conservative single-mode oscillator of mode ``mode`` (1-based), spring to ``order``."""
-    _check_mode(blade, mode)
+def single_mode(blade: IsolatedBlade, mode: int = 1, order: int = 7) -> OddPolynomialOscillator:
+    """The conservative single-mode oscillator of mode ``mode`` (1-based), spring to ``order`` (3, 5 or 7)."""
+    mode = _check_mode(blade, mode)
     a3, a5, a7 = (float(c) for c in generated.load(contract.ISOLATED_LAG_SINGLE_MODE)(blade.Psi[mode - 1], *blade.spring(order)))
     return OddPolynomialOscillator(float(blade.omega[mode - 1]), a3, a5, a7)
 
 
-def perturbation_frequency(oscillator, amplitude, order=7):
-    """Multiple-scales ``omega_N(A)`` per rev (generated) at first-harmonic amplitudes ``amplitude``."""
-    _check_order(order)
+def perturbation_frequency(oscillator: OddPolynomialOscillator, amplitude, order: int = 7) -> np.ndarray:
+    """Multiple-scales ``omega_N(A)`` per rev (generated), the whole series wherever it is asymptotic or not.
+
+    Parameters
+    ----------
+    oscillator : OddPolynomialOscillator
+    amplitude : float or array_like
+        First-harmonic amplitudes ``A`` of the modal coordinate (nondimensional).
+    order : {3, 5, 7}
+        Spring truncation.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``w + omega_1 + omega_2 + omega_3`` per rev, of the shape of ``amplitude``.
+    """
     o = oscillator
-    (omega,) = evaluate_mapped(contract.frequency_amplitude(order), o.w, o.a3, o.a5, o.a7, amplitude)
+    (omega,) = evaluate_mapped(contract.frequency_amplitude(_check_order(order)), o.w, o.a3, o.a5, o.a7, amplitude)
     return omega[..., 0]
 
 
-def exact_frequency(oscillator, amplitude):
+@lru_cache(maxsize=None)
+def _perturbation_terms_function(order):
+    """``(w, a3, a5, a7, A) -> (omega_1, omega_2, omega_3)`` from the generated ``omega_N(A)``.
+
+    The expansion's bookkeeping is ``a3 ~ eps``, ``a5 ~ eps^2``, ``a7 ~ eps^3``, so
+    ``g(eps) = omega_N(w, eps a3, eps^2 a5, eps^3 a7, A)`` is the series with its orders
+    separated: a polynomial of degree 3 in ``eps`` whose coefficients are the corrections,
+    ``omega_n = g^(n)(0)/n!``. CasADi differentiates the serialized function exactly (no
+    differencing), and the degree is checked.
+    """
+    generated_omega = generated.load(contract.frequency_amplitude(order), "casadi")
+    w, a3, a5, a7, A, eps = (ca.SX.sym(name) for name in ("w", "a3", "a5", "a7", "A", "eps"))
+    derivative = generated_omega(w, eps * a3, eps**2 * a5, eps**3 * a7, A)
+    terms = []
+    for n in range(1, PERTURBATION_ORDER + 2):
+        derivative = ca.jacobian(derivative, eps) / n
+        terms.append(ca.substitute(derivative, eps, 0))
+    if not ca.simplify(terms.pop()).is_zero():
+        raise ArithmeticError(f"{generated_omega.name()} is not a polynomial of degree {PERTURBATION_ORDER} in eps")
+    return ca.Function(f"{generated_omega.name()}_terms", [w, a3, a5, a7, A], [ca.vertcat(*terms)])
+
+
+def perturbation_terms(oscillator: OddPolynomialOscillator, amplitude, order: int = 7) -> np.ndarray:
+    """The corrections ``omega_1, omega_2, omega_3`` (per rev) of the multiple-scales series, by order in ``eps``.
+
+    ``perturbation_frequency = w + omega_1 + omega_2 + omega_3``; ``omega_n`` is the
+    ``A^(2n)`` part (``omega_1 = -3 a3 A^2/(8 w)``, see ``docs/theory/multiple_scales.md``).
+
+    Parameters
+    ----------
+    oscillator : OddPolynomialOscillator
+    amplitude : float or array_like
+        First-harmonic amplitudes ``A`` (nondimensional).
+    order : {3, 5, 7}
+        Spring truncation.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape ``amplitude.shape + (3,)``: ``[..., n - 1]`` is ``omega_n``.
+    """
+    o = oscillator
+    (terms,) = evaluate_mapped(_perturbation_terms_function(_check_order(order)), o.w, o.a3, o.a5, o.a7, amplitude)
+    return terms
+
+
+def exact_frequency(oscillator: OddPolynomialOscillator, amplitude) -> tuple[np.ndarray, np.ndarray]:
     """Exact frequency per rev at first-harmonic amplitudes ``amplitude`` (1-D array).
 
     ``NaN`` where no confined orbit has that first harmonic (outside the potential well);
@@ -160,7 +259,7 @@ def exact_frequency(oscillator, amplitude):
     return omega, confined
 
 
-def coupling_shift(blade, amplitude, modes, mode=1):
+def coupling_shift(blade: IsolatedBlade, amplitude, modes: int, mode: int = 1) -> np.ndarray:
     """Leading frequency shift (per rev) of mode ``mode`` by its coupling to the other ``modes - 1``.
 
     Generated ``isolated_lag_coupling_<modes>`` (harmonic balance, ``O(alpha3^2 A^4)``, see
@@ -171,7 +270,8 @@ def coupling_shift(blade, amplitude, modes, mode=1):
     if modes == 1:
         return np.zeros_like(np.asarray(amplitude, dtype=float))
     if not 2 <= modes <= min(max_modes(), len(blade.omega)) or not 1 <= mode <= modes:
-        raise ValidationError(f"coupling needs 2 <= modes <= {min(max_modes(), len(blade.omega))} and 1 <= mode <= modes, got {modes}, {mode}")
+        raise ValidationError(f"coupling needs 2 <= modes <= {min(max_modes(), len(blade.omega))} and 1 <= mode <= modes, "
+                              f"got modes={modes}, mode={mode}", ("modes", "mode"))
     order = [mode - 1] + [j for j in range(modes) if j != mode - 1]
     (shift,) = evaluate_mapped(contract.isolated_lag_coupling(modes), blade.omega[order], blade.Psi[order], blade.alpha3, amplitude)
     return shift[..., 0]
@@ -280,7 +380,8 @@ def _condensed_start(blade, peak, modes, mode, order):
     return x0
 
 
-def free_vibration(blade, peak, modes=N_MODES_MAX, mode=1, order=7, periods=20, points_per_period=200, reltol=1e-11, start="condensed"):
+def free_vibration(blade: IsolatedBlade, peak: float, modes: int = N_MODES_MAX, mode: int = 1, order: int = 7, periods: int = 20,
+                   points_per_period: int = 200, reltol: float = 1e-11, start: str = "condensed") -> FreeVibration:
     """Integrate the ``modes``-mode equations released from rest with ``z_mode(0) = peak``.
 
     ``start="condensed"`` (default) puts every other mode at its static equilibrium under
@@ -291,17 +392,13 @@ def free_vibration(blade, peak, modes=N_MODES_MAX, mode=1, order=7, periods=20, 
     ``abstol = 1e-4 reltol``) over ``periods`` periods of the linear mode, output every
     ``1/points_per_period`` of one. See :class:`FreeVibration`.
     """
-    available = min(max_modes(), len(blade.omega))
-    if not 1 <= modes <= available:
-        raise ValidationError(
-            f"--integrate must satisfy 1 <= modes <= {available} (emitted modal equations and --modes), got {modes}"
-        )
-    if not 1 <= mode <= modes:
-        raise ValidationError(f"the started mode {mode} must be one of the {modes} integrated modes")
-    if not peak > 0:
-        raise ValidationError(f"peak must be > 0, got {peak}")
+    modes = _check_integer("modes", modes, 1, min(max_modes(), len(blade.omega)), " (emitted modal equations and the Ritz modes)")
+    mode = _check_integer("mode", mode, 1, modes, " (the integrated modes)")
+    order = _check_order(order)
+    if np.ndim(peak) != 0 or not peak > 0:
+        raise ValidationError(f"peak must be one number > 0, got {peak!r}", "peak")
     if start not in ("condensed", "mode"):
-        raise ValidationError(f"start must be 'condensed' or 'mode', got {start!r}")
+        raise ValidationError(f"start must be 'condensed' or 'mode', got {start!r}", "start")
     period = 2 * np.pi / blade.omega[mode - 1]
     grid = np.linspace(0.0, periods * period * 1.05, int(periods * 1.05 * points_per_period) + 1)
     empty = dict(frequency=np.nan, modal_amplitude=np.nan, periods=0)
@@ -333,7 +430,8 @@ def free_vibration(blade, peak, modes=N_MODES_MAX, mode=1, order=7, periods=20, 
     return FreeVibration(True, "ok", mode, modes, peak, grid, z, zdot, float(frequency), float(abs(coefficient)), whole)
 
 
-def time_integrated_frequency(blade, amplitude, modes=N_MODES_MAX, mode=1, order=7, periods=20):
+def time_integrated_frequency(blade: IsolatedBlade, amplitude, modes: int = N_MODES_MAX, mode: int = 1, order: int = 7,
+                              periods: int = 20) -> tuple[np.ndarray, np.ndarray, list[str]]:
     """Frequency and measured first harmonic of free vibrations started at ``amplitude`` (1-D array).
 
     Each run starts at the peak of the single-mode orbit with first harmonic ``A``
@@ -362,36 +460,92 @@ def time_integrated_frequency(blade, amplitude, modes=N_MODES_MAX, mode=1, order
     return omega, measured, notes
 
 
-def frequency_amplitude(model, tip_amplitude, mode=1, order=7, rpm=None, integrate=0):
-    """Frequency of lag mode ``mode`` against tip amplitude ``v_tip`` (nondimensional, tip deflection / L).
+def _screen_perturbation(tip_amplitude, omega, terms):
+    """Where the perturbation value is not to be used: ``(empty mask, notes)``.
 
-    Returns a DataFrame with columns ``tip_amplitude, modal_amplitude (A = v_tip/|phi_i(1)|),
-    omega_linear_per_rev, omega_perturbation_per_rev, omega_exact_per_rev`` and, with
-    ``integrate = n > 0``, ``omega_time_integration_per_rev, modal_amplitude_time_integration``
-    (free vibration of the ``n``-mode equations, see :func:`time_integrated_frequency`).
-    ``attrs``: ``warnings`` (rows with no exact value because the orbit is not confined by
-    the potential well, rows beyond the elastomer's calibrated 2 mm), ``tip_per_modal_amplitude``
-    (``|phi_i(1)|``), ``tip_at_calibrated_limit`` (the ``v_tip`` whose first-harmonic elastomer
-    deflection ``L |Psi_i| A`` is 2 mm) and, with ``integrate``, ``integrated_modes``.
+    Empty where the series is not asymptotic (its last retained correction larger than
+    the one before it, ``|omega_3| > |omega_2|``) or its frequency is not positive.
     """
-    tip_amplitude = np.asarray(tip_amplitude, dtype=float)
-    if tip_amplitude.ndim != 1 or tip_amplitude.size == 0 or np.any(tip_amplitude < 0):
-        raise ValidationError("--tip-amplitude must be amplitudes >= 0 (nondimensional tip deflection / L), e.g. 0:0.06:0.002")
+    notes = []
+    diverging = np.abs(terms[:, -1]) > np.abs(terms[:, -2])
+    if np.any(diverging):
+        k = np.flatnonzero(diverging)[0]
+        notes.append(
+            f"omega_perturbation_per_rev is empty for {int(diverging.sum())} rows (tip amplitude >= "
+            f"{tip_amplitude[diverging].min():g}): the multiple-scales series is not asymptotic there, its last "
+            f"retained correction (order eps^{PERTURBATION_ORDER}, {terms[k, -1]:.3g}/rev at tip amplitude "
+            f"{tip_amplitude[k]:g}) exceeds the one before it ({terms[k, -2]:.3g}/rev)"
+        )
+    negative = ~(omega > 0)
+    if np.any(negative):
+        notes.append(
+            f"omega_perturbation_per_rev is empty for {int(negative.sum())} rows (tip amplitude >= "
+            f"{tip_amplitude[negative].min():g}): the multiple-scales series gives a frequency <= 0 there"
+        )
+    return diverging | negative, notes
+
+
+def frequency_amplitude(model: Model, tip_amplitude, mode: int = 1, order: int = 7, rpm: float | None = None,
+                        integrate: int = 0) -> pd.DataFrame:
+    """Frequency of one lag mode of the isolated blade against its tip amplitude, three ways.
+
+    Parameters
+    ----------
+    model : Model
+    tip_amplitude : float or 1-D array_like
+        Nondimensional tip amplitudes ``v_tip`` (first harmonic of the tip deflection
+        over ``L``): 0 (the linear frequency) or ``1e-8 <= v_tip <= 1``
+        (``INPUT_RANGES["tip_amplitude"]``).
+    mode : int, optional
+        Lag mode, ``1 <= mode <= model.modes``.
+    order : {3, 5, 7}, optional
+        Spring truncation: the highest power of the elastomer force.
+    rpm : float, optional
+        Rotor speed (rpm), default the nominal speed.
+    integrate : int, optional
+        ``n > 0`` also integrates the ``n``-mode equations in time
+        (:func:`time_integrated_frequency`), ``mode <= n <= min(8, model.modes)``; 0 = off.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``tip_amplitude, modal_amplitude (A = v_tip/|phi_i(1)|),
+        omega_linear_per_rev, omega_perturbation_per_rev, omega_exact_per_rev`` and,
+        with ``integrate``, ``omega_time_integration_per_rev,
+        modal_amplitude_time_integration``. Frequencies are per rev in the rotating
+        frame. Empty (NaN) values: the perturbation where its series is not asymptotic
+        or not positive (:func:`_screen_perturbation`), the exact value where no
+        confined orbit has that first harmonic, the time integration where the orbit
+        escapes. ``attrs``: ``warnings`` (why rows are empty, amplitudes beyond the
+        elastomer's calibrated 2 mm; each also issued as a ``GroundresWarning``),
+        ``tip_per_modal_amplitude`` (``|phi_i(1)|``), ``tip_at_calibrated_limit`` (the
+        ``v_tip`` whose first-harmonic elastomer deflection ``L |Psi_i| A`` is 2 mm)
+        and, with ``integrate``, ``integrated_modes``.
+    """
+    tip_amplitude = np.atleast_1d(INPUT_RANGES["tip_amplitude"].check("tip_amplitude", tip_amplitude))
+    if tip_amplitude.ndim != 1:
+        raise ValidationError(f"tip_amplitude must be a number or a 1-D array of them, got shape {tip_amplitude.shape}", "tip_amplitude")
+    order = _check_order(order)
     blade = isolated_blade(model, rpm)
+    mode = _check_mode(blade, mode)
+    integrate = _check_integer("integrate", integrate, 0, min(max_modes(), len(blade.omega)), " (0 = off; the modes integrated)")
+    if integrate and mode > integrate:
+        raise ValidationError(f"integrate must include mode: integrate = {integrate} < mode = {mode}", ("integrate", "mode"))
     oscillator = single_mode(blade, mode, order)
     tip = abs(float(blade.tip[mode - 1]))
     A = tip_amplitude / tip
+    perturbation = perturbation_frequency(oscillator, A, order)
+    empty, notes = _screen_perturbation(tip_amplitude, perturbation, perturbation_terms(oscillator, A, order))
     frame = pd.DataFrame(
         {
             "tip_amplitude": tip_amplitude,
             "modal_amplitude": A,
             "omega_linear_per_rev": np.full(A.shape, oscillator.w),
-            "omega_perturbation_per_rev": perturbation_frequency(oscillator, A, order),
+            "omega_perturbation_per_rev": np.where(empty, np.nan, perturbation),
         }
     )
     exact, confined = exact_frequency(oscillator, A)
     frame["omega_exact_per_rev"] = exact
-    notes = []
     if not np.all(confined):
         edge = oscillator.well_edge()
         notes.append(
@@ -424,4 +578,5 @@ def frequency_amplitude(model, tip_amplitude, mode=1, order=7, rpm=None, integra
     frame.attrs["warnings"] = notes
     frame.attrs["tip_per_modal_amplitude"] = tip
     frame.attrs["tip_at_calibrated_limit"] = CALIBRATED_AMPLITUDE_M / (blade.length * abs(blade.Psi[mode - 1])) * tip
+    warn(notes)
     return frame

@@ -49,8 +49,15 @@ _EDGE_MARGIN = 1e-6
 class OddPolynomialOscillator:
     """``z'' + w^2 z - a3 z^3 + a5 z^5 - a7 z^7 = 0`` (nondimensional, per rev).
 
-    ``w`` is the linear frequency (``omega_1``), ``a3, a5, a7`` the projected spring
-    coefficients (``alpha_n Psi1^(n+1)``). Amplitudes are values of ``z``.
+    Parameters
+    ----------
+    w : float
+        Linear frequency per rev (``omega_1``), > 0.
+    a3, a5, a7 : float, optional
+        Projected spring coefficients (``alpha_n Psi1^(n+1)``), default 0.
+
+    Amplitudes (``peak``, ``amplitude``) are values of ``z``, nondimensional; the
+    methods take a number or an array of any shape and return that shape.
     """
 
     w: float
@@ -60,19 +67,19 @@ class OddPolynomialOscillator:
 
     def __post_init__(self):
         if not self.w > 0:
-            raise ValidationError(f"w must be positive, got {self.w!r}")
+            raise ValidationError(f"w must be positive, got {self.w!r}", "w")
 
     @property
     def _coefficients(self):
         """``c_k`` of ``f(z) = sum_k c_k z^(2k-1)``, k = 1..4."""
         return np.array([self.w**2, -self.a3, self.a5, -self.a7])
 
-    def restoring_force(self, z):
-        """``f(z) = w^2 z - a3 z^3 + a5 z^5 - a7 z^7``."""
+    def restoring_force(self, z) -> np.ndarray:
+        """``f(z) = w^2 z - a3 z^3 + a5 z^5 - a7 z^7`` at ``z`` (number or array)."""
         z = np.asarray(z, dtype=float)
         return sum(c * z ** (2 * k - 1) for k, c in enumerate(self._coefficients, start=1))
 
-    def well_edge(self):
+    def well_edge(self) -> float:
         """Smallest ``z > 0`` with ``f(z) = 0`` (``inf`` if none); ``Zmax`` must stay below it."""
         roots = np.roots(self._coefficients[::-1])  # f(z)/z as a polynomial in u = z^2
         real = roots.real[(np.abs(roots.imag) <= 1e-12 * np.abs(roots)) & (roots.real > 0)]
@@ -82,12 +89,12 @@ class OddPolynomialOscillator:
         """Validated peak amplitudes as a float array."""
         peak = np.asarray(peak, dtype=float)
         if not np.all(peak > 0):
-            raise ValidationError(f"peak must be positive, got {peak}")
+            raise ValidationError(f"peak must be positive, got {peak}", "peak")
         edge = self.well_edge()
         if np.any(peak >= edge):
             raise ValidationError(
                 f"peak = {peak.max()} is not confined: the energy well ends at "
-                f"z = {edge} where V'(z) = f(z) = 0, and V'(z) must stay positive on (0, Zmax]")
+                f"z = {edge} where V'(z) = f(z) = 0, and V'(z) must stay positive on (0, Zmax]", "peak")
         return peak
 
     def _integrand(self, peak, theta):
@@ -100,19 +107,30 @@ class OddPolynomialOscillator:
             delta = delta + c * peak ** (2 * k - 2) / k * partial / self.w**2
         return delta, 1 / (self.w * np.sqrt(1 + delta))
 
-    def frequency_shift(self, peak):
-        """``omega - w`` (per rev) of the orbit with peak ``Zmax = peak``, to full precision."""
+    def frequency_shift(self, peak) -> np.ndarray:
+        """``omega - w`` (per rev) of the orbit with peak ``Zmax = peak``, to full precision.
+
+        Parameters
+        ----------
+        peak : float or array_like
+            Peaks ``Zmax > 0`` below :meth:`well_edge`.
+
+        Returns
+        -------
+        numpy.ndarray
+            The shift per rev, of the shape of ``peak``.
+        """
         peak = self._peaks(peak)
         delta, _ = self._integrand(peak.ravel(), _THETA)
         m = 2 / np.pi * (np.expm1(-0.5 * np.log1p(delta)) @ _WEIGHT)
         return (-self.w * m / (1 + m)).reshape(peak.shape)
 
-    def frequency(self, peak):
-        """Exact frequency ``omega = 2 pi / T`` (per rev) of the orbit with peak ``peak``."""
+    def frequency(self, peak) -> np.ndarray:
+        """Exact frequency ``omega = 2 pi / T`` (per rev) of the orbit with peak ``peak`` (as :meth:`frequency_shift`)."""
         return self.w + self.frequency_shift(peak)
 
-    def first_harmonic_amplitude(self, peak):
-        """First Fourier cosine coefficient ``A1`` of the orbit with peak ``peak``."""
+    def first_harmonic_amplitude(self, peak) -> np.ndarray:
+        """First Fourier cosine coefficient ``A1`` of the orbit with peak ``peak`` (as :meth:`frequency_shift`)."""
         peak = self._peaks(peak)
         flat = peak.ravel()
         _, g = self._integrand(flat, _THETA)
@@ -124,16 +142,27 @@ class OddPolynomialOscillator:
         phase = np.cos(np.pi * tau / (2 * quarter[:, None]))
         return (4 * flat / np.pi * ((phase * np.cos(_THETA)) @ _WEIGHT)).reshape(peak.shape)
 
-    def peak_for_first_harmonic(self, amplitude):
+    def peak_for_first_harmonic(self, amplitude) -> np.ndarray:
         """Peak ``Zmax`` whose orbit has first-harmonic amplitude ``amplitude`` (brentq).
 
         The bracket starts at ``pi A / 4`` (``A1 <= 4 Zmax / pi`` for any orbit bounded by
         ``Zmax``) and ``2 A``, and the upper end is doubled, short of the well edge, until it
         brackets the root.
+
+        Parameters
+        ----------
+        amplitude : float or array_like
+            First-harmonic amplitudes ``A > 0``.
+
+        Returns
+        -------
+        numpy.ndarray
+            The peaks, of the shape of ``amplitude``; ``ValidationError`` where no
+            confined orbit has that first harmonic.
         """
         amplitude = np.asarray(amplitude, dtype=float)
         if not np.all(amplitude > 0):
-            raise ValidationError(f"amplitude must be positive, got {amplitude}")
+            raise ValidationError(f"amplitude must be positive, got {amplitude}", "amplitude")
         limit = (1 - _EDGE_MARGIN) * self.well_edge()
         peaks = []
         for a in amplitude.ravel():
@@ -145,10 +174,10 @@ class OddPolynomialOscillator:
             if not (low < high and excess(high) >= 0):
                 raise ValidationError(
                     f"amplitude {a} is not the first harmonic of any confined orbit: the "
-                    f"energy well ends at z = {self.well_edge()}, where V'(z) = f(z) = 0")
+                    f"energy well ends at z = {self.well_edge()}, where V'(z) = f(z) = 0", "amplitude")
             peaks.append(brentq(excess, low, high, xtol=1e-16 * a, rtol=4 * np.finfo(float).eps))
         return np.array(peaks).reshape(amplitude.shape)
 
-    def frequency_at_first_harmonic(self, amplitude):
-        """Exact frequency (per rev) of the orbit whose first harmonic is ``amplitude``."""
+    def frequency_at_first_harmonic(self, amplitude) -> np.ndarray:
+        """Exact frequency (per rev) of the orbit whose first harmonic is ``amplitude`` (as :meth:`peak_for_first_harmonic`)."""
         return self.frequency(self.peak_for_first_harmonic(amplitude))

@@ -1,128 +1,208 @@
-"""The model's parameters: the spec's defaults, their ranges, TOML files.
+"""The model's parameters: the spec's defaults, the allowed range of every physical input, TOML files.
 
-Dimensional inputs carry their units in the name (``_hz``, ``_rad_s``);
-``amplitude`` is the elastomer's nondimensional deformation amplitude
-``X = D/L`` (the baseline ``X = 0.00015`` is ``D = X L = 0.99 mm``); ``I_x``,
-``I_y`` are the fuselage's totals about the c.g. over ``m L^3``.
+Dimensional inputs carry their units in the name (``_hz``, ``_rad_s``, ``_m``,
+``_mm``); ``amplitude`` is the elastomer's nondimensional deformation
+amplitude ``X = D/L`` (the baseline ``X = 0.00015`` is ``D = X L = 0.99 mm``);
+``I_x``, ``I_y`` are the fuselage's totals about the c.g. over ``m L^3``.
+
+Every physical input has an allowed :class:`Range`: the ``Model`` fields in
+their metadata, the other inputs of the analysis functions in
+:data:`INPUT_RANGES`. The ranges are generous (they hold the spec's values
+with orders of magnitude to spare) and keep every computation finite; a value
+outside gets a :class:`~groundres.runtime.errors.ValidationError` naming the
+parameter and its range. ``--help`` and ``docs/guarantees.md`` print them
+from here. This module imports nothing heavy: the command line reads it to
+build ``--help``.
 """
 
 import dataclasses
 import math
+import numbers
 import tomllib
 import warnings
 from dataclasses import dataclass, field, fields
 
 import tomli_w
 
-from .contract import DESCRIBING_VARIANTS as ELASTOMER_VARIANTS
+from .contract import DESCRIBING_VARIANTS, RITZ_FUNCTIONS_MAX
 from .errors import ValidationError
 
 
-def _positive(name, value):
-    if not value > 0:
-        return f"{name} must be > 0, got {value}"
+def _number(value):
+    """``value`` for a message: integers as integers, floats in ``%g``."""
+    value = float(value)
+    return str(int(value)) if value.is_integer() and abs(value) < 1e7 else f"{value:g}"
 
 
-def _non_negative(name, value):
-    if not value >= 0:
-        return f"{name} must be >= 0, got {value}"
+@dataclass(frozen=True)
+class Range:
+    """Allowed values of a physical input: ``low <= x <= high`` (``<`` at an open end), in ``unit``.
+
+    ``zero`` also allows ``x = 0`` below ``low`` (an amplitude whose linear
+    limit is exact while tiny nonzero values are not resolved).
+    """
+
+    low: float
+    high: float
+    unit: str = "-"
+    open_low: bool = False
+    open_high: bool = False
+    zero: bool = False
+
+    def condition(self, name: str) -> str:
+        """The range as a condition on ``name``, e.g. ``1e-09 <= amplitude_m <= 0.1``."""
+        text = (f"{_number(self.low)} {'<' if self.open_low else '<='} {name} "
+                f"{'<' if self.open_high else '<='} {_number(self.high)}")
+        return f"{name} = 0 or {text}" if self.zero else text
+
+    def describe(self, name: str) -> str:
+        """:meth:`condition` with the unit, e.g. ``1e-09 <= amplitude_m <= 0.1 m``."""
+        return self.condition(name) + ("" if self.unit == "-" else f" {self.unit}")
+
+    def contains(self, value):
+        """Whether ``value`` (a number or a NumPy array) is allowed; ``False`` for NaN."""
+        above = value > self.low if self.open_low else value >= self.low
+        below = value < self.high if self.open_high else value <= self.high
+        inside = above & below
+        return inside | (value == 0) if self.zero else inside
+
+    def check(self, name: str, value):
+        """``value`` as a float (or float array) if every entry is allowed, else ``ValidationError`` naming ``name``."""
+        if isinstance(value, numbers.Real) and not isinstance(value, bool):
+            value = float(value)
+            if self.contains(value):
+                return value
+            bad = value
+        else:
+            import numpy as np  # arrays only reach here from the analysis functions, which import NumPy anyway
+
+            try:
+                if isinstance(value, (bool, str, bytes)):
+                    raise TypeError
+                value = np.asarray(value, dtype=float)
+            except (TypeError, ValueError):
+                raise ValidationError(f"{name} must be a number or an array of numbers, got {value!r}", name) from None
+            inside = self.contains(value)
+            if np.all(inside):
+                return value
+            bad = value[~inside].flat[0]
+        raise ValidationError(f"{name} must satisfy {self.describe(name)}, got {_number(bad) if math.isfinite(bad) else bad}", name)
+
+
+def _field(default, unit, help, allowed=None):
+    return field(default=default, metadata={"unit": unit, "help": help, "range": allowed})
 
 
 @dataclass(frozen=True)
 class Model:
-    """A bearingless rotor on a fuselage. Defaults: spec sections 1-3, baseline."""
+    """A bearingless rotor on a fuselage. Defaults: spec sections 1-3, baseline.
+
+    Frozen and validated on construction: every field is checked against its
+    range (``Model.ranges()``), and the joint conditions ``xi1 < xi2`` and
+    ``I > N xi_h^2`` are checked too. Fields take Python or NumPy scalars
+    (``numpy.int64(6)``, ``numpy.float32(0.1)``), stored as ``int``/``float``;
+    an integer is accepted for a float field, not the other way round.
+    """
 
     # Blade (spec section 2)
-    mass_per_length: float = field(default=9.7, metadata={"unit": "kg/m", "check": _positive})
-    length: float = field(default=6.6, metadata={"unit": "m", "check": _positive})
-    alpha_nominal: float = field(default=0.0301, metadata={"unit": "-", "help": "EI/(m Omega^2 L^4) at omega_nominal", "check": _positive})
-    omega_nominal_rad_s: float = field(default=32.8, metadata={"unit": "rad/s", "check": _positive})
-    blades: int = field(default=4, metadata={"unit": "-", "help": "number of blades (must match generated/)"})
-    modes: int = field(default=8, metadata={"unit": "-", "help": "comparison functions in Rayleigh-Ritz"})
+    mass_per_length: float = _field(9.7, "kg/m", "blade mass per length m", Range(0.1, 1000.0, "kg/m"))
+    length: float = _field(6.6, "m", "blade length L", Range(0.1, 200.0, "m"))
+    alpha_nominal: float = _field(0.0301, "-", "blade stiffness EI/(m Omega^2 L^4) at omega_nominal_rad_s", Range(1e-5, 100.0))
+    omega_nominal_rad_s: float = _field(32.8, "rad/s", "nominal rotor speed Omega0", Range(0.1, 1000.0, "rad/s"))
+    blades: int = _field(4, "-", "number of blades N (must match generated/)", Range(3, 100))
+    modes: int = _field(8, "-", "comparison functions in Rayleigh-Ritz", Range(1, RITZ_FUNCTIONS_MAX))
     # Torque tube and elastomer (spec sections 1-2)
-    xi1: float = field(default=0.1, metadata={"unit": "-", "help": "elastomer station x/L"})
-    xi2: float = field(default=0.25, metadata={"unit": "-", "help": "torque-tube attachment x/L"})
-    amplitude: float = field(default=0.00015, metadata={"unit": "-", "help": "elastomer amplitude X = D/L", "check": _positive})
-    describing: str = field(default="exact", metadata={"unit": "-", "help": "describing-function variant of K': exact (harmonic balance) or published"})
-    K1: float = field(default=2.6739e6, metadata={"unit": "N/m", "check": _positive})
-    K3: float = field(default=1.3152e12, metadata={"unit": "N/m^3", "check": _non_negative})
-    K5: float = field(default=3.5195e17, metadata={"unit": "N/m^5", "check": _non_negative})
-    K7: float = field(default=3.17625e22, metadata={"unit": "N/m^7", "check": _non_negative})
-    F: float = field(default=4.7973e2, metadata={"unit": "N", "check": _non_negative})
-    h1: float = field(default=4.5691e5, metadata={"unit": "N/m", "check": _non_negative})
+    xi1: float = _field(0.1, "-", "elastomer station x/L", Range(0.0, 1.0, open_low=True, open_high=True))
+    xi2: float = _field(0.25, "-", "torque-tube attachment x/L", Range(0.0, 1.0, open_low=True, open_high=True))
+    amplitude: float = _field(0.00015, "-", "elastomer amplitude X = D/L, nondimensional (D in m is X times length)", Range(1e-10, 0.01))
+    describing: str = _field("exact", "-", "describing-function variant of K': exact (harmonic balance) or published")
+    K1: float = _field(2.6739e6, "N/m", "elastomer linear stiffness", Range(100.0, 1e10, "N/m"))
+    K3: float = _field(1.3152e12, "N/m^3", "elastomer cubic softening", Range(0.0, 1e16, "N/m^3"))
+    K5: float = _field(3.5195e17, "N/m^5", "elastomer 5th-order hardening", Range(0.0, 1e22, "N/m^5"))
+    K7: float = _field(3.17625e22, "N/m^7", "elastomer 7th-order softening", Range(0.0, 1e28, "N/m^7"))
+    F: float = _field(4.7973e2, "N", "elastomer Coulomb force", Range(0.0, 1e5, "N"))
+    h1: float = _field(4.5691e5, "N/m", "elastomer hysteretic stiffness", Range(0.0, 1e9, "N/m"))
     # Fuselage and landing gear (spec section 3)
-    I_x: float = field(default=1.0511, metadata={"unit": "-", "help": "roll inertia about c.g. / (m L^3)", "check": _positive})
-    I_y: float = field(default=3.1023, metadata={"unit": "-", "help": "pitch inertia about c.g. / (m L^3)", "check": _positive})
-    xi_h: float = field(default=0.2, metadata={"unit": "-", "help": "hub height above c.g. / L", "check": _non_negative})
-    roll_frequency_hz: float = field(default=4.0, metadata={"unit": "Hz", "check": _positive})
-    pitch_frequency_hz: float = field(default=2.0, metadata={"unit": "Hz", "check": _positive})
-    zeta_roll: float = field(default=0.0, metadata={"unit": "-", "help": "landing-gear damping ratio in roll"})
-    zeta_pitch: float = field(default=0.0, metadata={"unit": "-", "help": "landing-gear damping ratio in pitch"})
+    I_x: float = _field(1.0511, "-", "roll inertia about c.g. / (m L^3), blades included", Range(1e-3, 1000.0))
+    I_y: float = _field(3.1023, "-", "pitch inertia about c.g. / (m L^3), blades included", Range(1e-3, 1000.0))
+    xi_h: float = _field(0.2, "-", "hub height above c.g. / L", Range(0.0, 5.0))
+    roll_frequency_hz: float = _field(4.0, "Hz", "landing-gear roll frequency", Range(0.01, 100.0, "Hz"))
+    pitch_frequency_hz: float = _field(2.0, "Hz", "landing-gear pitch frequency", Range(0.01, 100.0, "Hz"))
+    zeta_roll: float = _field(0.0, "-", "landing-gear damping ratio in roll", Range(0.0, 1.0, open_high=True))
+    zeta_pitch: float = _field(0.0, "-", "landing-gear damping ratio in pitch", Range(0.0, 1.0, open_high=True))
 
     def __post_init__(self):
         for f in fields(self):
-            value = getattr(self, f.name)
-            expected = int if f.type in (int, "int") else str if f.type in (str, "str") else float
-            if expected is float and isinstance(value, int) and not isinstance(value, bool):
-                object.__setattr__(self, f.name, float(value))
-                value = float(value)
-            if not isinstance(value, expected) or isinstance(value, bool):
-                raise ValidationError(f"{f.name} must be of type {expected.__name__}, got {value!r}")
-            if expected is float and not math.isfinite(value):
-                raise ValidationError(f"{f.name} must be a finite number, got {value}")
-            check = f.metadata.get("check")
-            message = check and check(f.name, value)
-            if message:
-                raise ValidationError(message)
-        if not 0 < self.xi1 < self.xi2 < 1:
-            raise ValidationError(f"xi1 and xi2 must satisfy 0 < xi1 < xi2 < 1, got xi1={self.xi1}, xi2={self.xi2}")
-        if self.blades < 3:
-            raise ValidationError(f"blades must be >= 3, got {self.blades}")
-        if self.modes < 1:
-            raise ValidationError(f"modes must be >= 1, got {self.modes}")
-        if self.describing not in ELASTOMER_VARIANTS:
-            raise ValidationError(f"describing must be one of {', '.join(ELASTOMER_VARIANTS)}, got {self.describing!r}", "describing")
-        for name in ("zeta_roll", "zeta_pitch"):
-            if not 0 <= getattr(self, name) < 1:
-                raise ValidationError(f"{name} must satisfy 0 <= {name} < 1, got {getattr(self, name)}")
+            value = _coerce(f, getattr(self, f.name))
+            object.__setattr__(self, f.name, value)
+            allowed = f.metadata["range"]
+            if allowed is not None:
+                allowed.check(f.name, value)
+        if not self.xi1 < self.xi2:
+            raise ValidationError(f"xi1 and xi2 must satisfy 0 < xi1 < xi2 < 1, got xi1={self.xi1}, xi2={self.xi2}", ("xi1", "xi2"))
+        if self.describing not in DESCRIBING_VARIANTS:
+            raise ValidationError(f"describing must be one of {', '.join(DESCRIBING_VARIANTS)}, got {self.describing!r}", "describing")
         for name, inertia in (("I_x", self.I_x), ("I_y", self.I_y)):
             own = inertia - self.blades * self.xi_h**2
             if own <= 0:
                 raise ValidationError(
                     f"{name} must exceed the blades' share N xi_h^2 = {self.blades * self.xi_h**2:g} "
-                    f"(it is the total about the c.g.), got {inertia}"
+                    f"(it is the total about the c.g.), got {inertia}", name
                 )
 
-    def replace(self, **changes):
-        """A copy with ``changes``, validated."""
+    @classmethod
+    def ranges(cls) -> dict:
+        """``{field: Range}`` of every numeric field."""
+        return {f.name: f.metadata["range"] for f in fields(cls) if f.metadata["range"] is not None}
+
+    def replace(self, **changes) -> "Model":
+        """A copy with ``changes`` (field names and values), validated."""
         return dataclasses.replace(self, **changes)
 
     @property
-    def elastomer_params(self):
+    def elastomer_params(self) -> tuple:
         """``(K1, K3, K5, K7, F, h1)``, the order of the generated elastomer functions."""
         return (self.K1, self.K3, self.K5, self.K7, self.F, self.h1)
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
+        """``{field: value}`` of every field."""
         return dataclasses.asdict(self)
 
-    def describe(self, skip=(), only=None):
+    def describe(self, skip=(), only=None) -> str:
         """``name=value`` of every parameter (or of ``only``) but those in ``skip``, for captions."""
         items = [(k, v) for k, v in self.to_dict().items() if k not in skip and (only is None or k in only)]
         return ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in items)
 
-    def save(self, path):
-        """Write the parameters to a TOML file."""
+    def save(self, path) -> None:
+        """Write the parameters to the TOML file ``path``."""
         with open(path, "wb") as fh:
             tomli_w.dump(self.to_dict(), fh)
 
     @classmethod
-    def load(cls, path, **overrides):
-        """Read a TOML file of parameters (any subset of the fields); unknown keys are errors."""
+    def load(cls, path, **overrides) -> "Model":
+        """Read a TOML file of parameters.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            UTF-8 TOML file with any subset of the fields; unknown keys are errors.
+            The key ``elastomer`` is the deprecated name of ``describing``.
+        **overrides
+            Field values that replace the file's.
+
+        Returns
+        -------
+        Model
+            Validated; a file that cannot be read, is not UTF-8 TOML or holds bad
+            values raises ``ValidationError`` naming the file or the field.
+        """
         try:
             with open(path, "rb") as fh:
                 data = tomllib.load(fh)
         except OSError as err:
             raise ValidationError(f"cannot read config file {path}: {err.strerror}") from err
+        except UnicodeDecodeError as err:
+            raise ValidationError(f"config file {path} is not UTF-8 text (TOML files are UTF-8): byte {err.start} is {err.object[err.start:err.start + 1]!r}") from err
         except tomllib.TOMLDecodeError as err:
             raise ValidationError(f"config file {path} is not valid TOML: {err}") from err
         if "elastomer" in data:  # the describing-function variant's name before it was "describing"
@@ -137,26 +217,81 @@ class Model:
         return cls(**{**data, **overrides})
 
 
+def _coerce(f, value):
+    """``value`` of field ``f`` as its type: NumPy scalars become ``int``/``float``; wrong types raise."""
+    kind = {"int": int, "float": float, "str": str}.get(f.type, f.type)
+    if kind is int and isinstance(value, numbers.Integral) and not isinstance(value, bool):
+        return int(value)
+    if kind is float and isinstance(value, numbers.Real) and not isinstance(value, bool):
+        value = float(value)
+        if not math.isfinite(value):
+            raise ValidationError(f"{f.name} must be a finite number, got {value}", f.name)
+        return value
+    if kind is str and isinstance(value, str):
+        return value
+    raise ValidationError(f"{f.name} must be of type {kind.__name__}, got {value!r}", f.name)
+
+
+def _parameters_section(cls):
+    """A numpydoc ``Parameters`` section listing every field with its unit, range and default."""
+    lines = ["", "    Parameters", "    ----------"]
+    for f in fields(cls):
+        kind = f.type.__name__ if isinstance(f.type, type) else f.type
+        lines.append(f"    {f.name} : {kind}, default {f.default!r}")
+        allowed = f.metadata["range"].describe(f.name) if f.metadata["range"] else f"one of {', '.join(DESCRIBING_VARIANTS)}"
+        lines.append(f"        {f.metadata['help']}; {allowed}.")
+    return "\n".join(lines) + "\n"
+
+
+# The fields' documentation is their metadata: the docstring's Parameters section is written from it.
+Model.__doc__ += _parameters_section(Model)
+
+
+#: Allowed ranges of the physical inputs of the analysis functions that are
+#: not ``Model`` fields, by Python parameter name (the command line's flags
+#: carry the same names).
+INPUT_RANGES = {
+    # elastomer amplitude X (first harmonic of its deflection): 1 nm .. 100 mm (the polynomial is fitted to 2 mm)
+    "amplitude_m": Range(1e-9, 0.1, "m"),
+    "amplitude_mm": Range(1e-6, 100.0, "mm"),
+    # drive frequency of a hysteresis loop (and the hysteretic element's omega)
+    "frequency_rad_s": Range(1e-3, 1e6, "rad/s"),
+    # samples per cycle of a hysteresis loop (also even)
+    "samples": Range(16, 1 << 20),
+    # first harmonic of the isolated blade's tip deflection over L
+    "tip_amplitude": Range(1e-8, 1.0, zero=True),
+}
+
+
 #: Landing-gear damping ratios of the time-domain studies (spec section 4).
 TIME_DOMAIN_DAMPING = {"zeta_roll": 0.082, "zeta_pitch": 0.0529}
 
 
-def time_domain_model(**changes):
+def time_domain_model(**changes) -> Model:
     """The default model of the time-domain studies: the spec's baseline with the landing-gear damping of spec section 4.
 
-    ``Model(zeta_roll=0.082, zeta_pitch=0.0529)``, then ``changes``. The
-    linear studies' default is ``Model()`` (no support damping, the published
-    baseline); the time-domain studies (``simulate``, the stability map, their
-    commands and report sections) start from this one. A model passed by the
-    user is always used as given.
+    The linear studies' default is ``Model()`` (no support damping, the
+    published baseline); the time-domain studies (``simulate``, the stability
+    map, their commands and report sections) start from this one. A model
+    passed by the user is always used as given.
+
+    Parameters
+    ----------
+    **changes
+        ``Model`` fields to set, applied after the damping (so
+        ``time_domain_model(zeta_roll=0.0)`` has no roll damping).
+
+    Returns
+    -------
+    Model
+        ``Model(zeta_roll=0.082, zeta_pitch=0.0529, **changes)``.
     """
     return Model(**{**TIME_DOMAIN_DAMPING, **changes})
 
 
-def help_text(name):
-    """``help [unit], default value`` of a parameter, for the CLI."""
+def help_text(name: str) -> str:
+    """``help [unit]; allowed range (default value)`` of a ``Model`` field, for ``--help``."""
     f = {f.name: f for f in fields(Model)}[name]
-    bits = [f.metadata.get("help", name)]
-    if f.metadata.get("unit", "-") != "-":
-        bits.append(f"[{f.metadata['unit']}]")
-    return " ".join(bits) + f" (default {f.default})"
+    unit = "" if f.metadata["unit"] == "-" else f" [{f.metadata['unit']}]"
+    allowed = f"; {f.metadata['range'].condition(name)}" if f.metadata["range"] else ""
+    return f"{f.metadata['help']}{unit}{allowed} (default {f.default})"

@@ -6,6 +6,7 @@ import pytest
 
 from groundres.runtime import elastomer
 from groundres.runtime.cli import main
+from groundres.runtime.errors import GroundresWarning, ValidationError
 from groundres.runtime.parameters import Model
 
 MODEL = Model()
@@ -44,11 +45,13 @@ def test_published_differs_by_the_c7_term_exactly():
 
 
 def test_c7_difference_table():
+    """Against the spec's closed form, typed in here: K' = K1 - 3/4 K3 X^2 + 5/8 K5 X^4 - 35/64 K7 X^6."""
     table = elastomer.c7_difference_table(MODEL)
     X = table["amplitude_mm"].to_numpy() * 1e-3
-    assert table["difference_n_per_m"].to_numpy() == pytest.approx(3 / 64 * MODEL.K7 * X**6, rel=1e-9)
-    assert table["relative_difference"].iloc[1] == pytest.approx(7.88e-4, rel=1e-3)  # 1 mm
-    assert table["relative_difference"].iloc[4] == pytest.approx(0.4223, rel=1e-3)  # 2.5 mm
+    m = MODEL
+    exact = m.K1 - 3 / 4 * m.K3 * X**2 + 5 / 8 * m.K5 * X**4 - 35 / 64 * m.K7 * X**6
+    assert table["difference_n_per_m"].to_numpy() == pytest.approx(3 / 64 * m.K7 * X**6, rel=1e-9)
+    assert table["relative_difference"].to_numpy() == pytest.approx(3 / 64 * m.K7 * X**6 / exact, rel=1e-9)
 
 
 @pytest.mark.parametrize("amplitude_mm", [1.5, 2.0])
@@ -57,6 +60,7 @@ def test_loop_recovers_describing_functions(amplitude_mm):
     samples = 4096
     loop = elastomer.hysteresis_loop(MODEL, X, elastomer.working_frequency(MODEL), samples=samples)
     assert loop.k_in_phase == pytest.approx(loop.k_in_phase_closed, rel=1e-13)
+    assert loop.quadrature_error == pytest.approx(loop.k_quadrature / loop.k_quadrature_closed - 1, rel=1e-12)
     # The Coulomb part 4F/(pi X) comes from a midpoint rule of |sin|: factor (h/2)/sin(h/2).
     h = 2 * np.pi / samples
     coulomb = 4 * MODEL.F / (np.pi * X)
@@ -89,7 +93,9 @@ def test_negative_stiffness_onset_near_2_6_mm():
 
 
 def test_table_warns_beyond_calibration_and_negative_k_in_phase():
-    table = elastomer.describing_table(MODEL, np.array([1.0, 2.0, 2.5, 2.9]))
+    with pytest.warns(GroundresWarning) as record:
+        table = elastomer.describing_table(MODEL, np.array([1.0, 2.0, 2.5, 2.9]))
+    assert [str(w.message) for w in record] == table.attrs["warnings"]
     notes = " ".join(table.attrs["warnings"])
     assert "exceed 2 mm" in notes and "2.611 mm" in notes
     assert "K'(X) <= 0 from 2.9 mm" in notes
@@ -133,3 +139,37 @@ def test_cli_hysteresis_prints_recovery(tmp_path, capsys):
     frame = pd.read_csv(out)
     assert sorted(frame["amplitude_mm"].unique()) == [1.5, 2.0]
     assert len(frame) == 2048
+
+
+@pytest.mark.parametrize("call, words", [
+    (lambda: elastomer.hysteresis_loop(MODEL, 1.5, OMEGA), "amplitude_m must satisfy 1e-09 <= amplitude_m <= 0.1 m, got 1.5"),
+    (lambda: elastomer.hysteresis_loop(MODEL, np.array([1e-3, 2e-3]), OMEGA), "amplitude_m must be one number (one loop)"),
+    (lambda: elastomer.hysteresis_loop(MODEL, 1e-3, np.inf), "frequency_rad_s must satisfy 0.001 <= frequency_rad_s <= 1000000 rad/s"),
+    (lambda: elastomer.hysteresis_loop(MODEL, 1e-3, OMEGA, samples=4096.0), "samples must be an even integer"),
+    (lambda: elastomer.hysteresis_loop(MODEL, 1e-3, OMEGA, samples=1 << 22), "samples must satisfy 16 <= samples <= 1048576"),
+    (lambda: elastomer.describing_functions(MODEL, [1e-3, 1e-320]), "amplitude_m must satisfy"),
+    (lambda: elastomer.describing_functions(MODEL, 1e-3, "soft"), "variant must be one of exact, published"),
+    (lambda: elastomer.describing_table(MODEL, [1e308]), "amplitude_mm must satisfy 1e-06 <= amplitude_mm <= 100 mm"),
+    (lambda: elastomer.describing_table(MODEL, "large"), "amplitude_mm must be a number or an array of numbers"),
+    (lambda: elastomer.hysteresis_loops(MODEL, [1.5], 1e308), "frequency_rad_s must satisfy"),
+])
+def test_python_inputs_are_checked_with_python_names_and_units(call, words):
+    with pytest.raises(ValidationError) as err:
+        call()
+    assert words in str(err.value) and "--" not in str(err.value)
+
+
+def test_loops_in_mm_are_the_loops_in_m():
+    loops = elastomer.hysteresis_loops(MODEL, [1.5, 2.0], OMEGA, samples=512)
+    for loop, X in zip(loops, (1.5e-3, 2e-3)):
+        single = elastomer.hysteresis_loop(MODEL, X, OMEGA, samples=512)
+        assert loop.force_n == pytest.approx(single.force_n, rel=1e-15) and loop.amplitude_m == X
+    assert elastomer.hysteresis_loops(MODEL, 1.0, samples=16)[0].frequency_rad_s == elastomer.working_frequency(MODEL)
+
+
+def test_loop_without_friction_or_hysteresis_has_a_finite_error():
+    """F = h1 = 0: K'' = 0 in closed form; the quadrature error is then measured against |K' + i K''|."""
+    elastic = MODEL.replace(F=0.0, h1=0.0)
+    loop = elastomer.hysteresis_loop(elastic, 1.5e-3, OMEGA, samples=512)
+    assert loop.k_quadrature_closed == 0.0 and abs(loop.k_quadrature) < 1e-9
+    assert abs(loop.quadrature_error) < 1e-15 and abs(loop.in_phase_error) < 1e-13

@@ -7,6 +7,7 @@ import pytest
 from groundres.runtime import isolated_lag as il
 from groundres.runtime.blade_modes import evaluate_mapped, rotating_modes
 from groundres.runtime.cli import main
+from groundres.runtime.errors import GroundresWarning, ValidationError
 from groundres.runtime.parameters import Model
 
 MODEL = Model()
@@ -45,18 +46,82 @@ def test_tip_is_mass_normalised_mode_at_xi_1(blade):
 
 
 def test_perturbation_against_exact(blade):
-    """Multiple scales is exact to O(A^8): error slope 8 at small A, 7e-6 relative at v_tip = 0.01."""
+    """The generated multiple-scales series against the energy-integral quadrature (two independent routes).
+
+    A complete three-term expansion errs as ``A^8`` (fitted slope at small ``A``), and an
+    asymptotic series errs by less than its last retained correction.
+    """
     osc = il.single_mode(blade, 1, 7)
-    tip = np.array([0.002, 0.005, 0.01, 0.02])
-    A = tip / abs(blade.tip[0])
+    A = np.array([0.002, 0.005, 0.01, 0.02]) / abs(blade.tip[0])
     exact, confined = il.exact_frequency(osc, A)
     assert confined.all()
-    relative = np.abs(il.perturbation_frequency(osc, A) - exact) / exact
-    assert relative == pytest.approx([1.8e-11, 2.74e-8, 6.96e-6, 1.60e-3], rel=0.05)
+    error = np.abs(il.perturbation_frequency(osc, A) - exact)
+    assert np.all(error < np.abs(il.perturbation_terms(osc, A)[:, -1]))
+    assert np.all(np.diff(error) > 0)
     small = np.array([0.0005, 0.001])
     e_small, _ = il.exact_frequency(osc, small)
     slope = np.diff(np.log(np.abs(il.perturbation_frequency(osc, small) - e_small))) / np.log(2)
     assert slope == pytest.approx(8.0, abs=0.05)
+
+
+def test_perturbation_terms_are_the_orders_of_the_series(blade):
+    """``omega_n`` is the ``A^(2n)`` part; ``omega_1`` is the textbook ``-3 a3 A^2/(8 w)``; they sum to the series."""
+    osc = il.single_mode(blade, 1, 7)
+    A = np.array([0.001, 0.004, 0.012])
+    terms = il.perturbation_terms(osc, A)
+    assert terms[:, 0] == pytest.approx(-3 * osc.a3 * A**2 / (8 * osc.w), rel=1e-13)
+    assert il.perturbation_terms(osc, 2 * A) == pytest.approx(terms * [4, 16, 64], rel=1e-12)
+    assert osc.w + terms.sum(axis=1) == pytest.approx(il.perturbation_frequency(osc, A), rel=1e-15)
+    cubic = il.single_mode(blade, 1, 3)  # the cubic alone: omega_2 = -15 a3^2 A^4/(256 w^3)
+    assert il.perturbation_terms(cubic, A, 3)[:, 1] == pytest.approx(-15 * cubic.a3**2 * A**4 / (256 * cubic.w**3), rel=1e-12)
+
+
+def test_perturbation_is_empty_where_its_series_is_not_asymptotic():
+    """On the command's default grid no negative frequency survives; each empty row has its reason."""
+    tips = np.arange(0, 0.0601, 0.002)
+    with pytest.warns(GroundresWarning) as record:
+        frame = il.frequency_amplitude(MODEL, tips)
+    blade = il.isolated_blade(MODEL)
+    osc = il.single_mode(blade, 1, 7)
+    A = frame["modal_amplitude"].to_numpy()
+    raw = il.perturbation_frequency(osc, A)
+    terms = il.perturbation_terms(osc, A)
+    assert np.any(raw < 0)  # what the series gives out there
+    expected_empty = (np.abs(terms[:, 2]) > np.abs(terms[:, 1])) | (raw <= 0)
+    kept = frame["omega_perturbation_per_rev"].to_numpy()
+    assert np.array_equal(np.isnan(kept), expected_empty) and np.all(kept[~expected_empty] > 0)
+    assert expected_empty[tips >= 0.042].all() and not expected_empty[tips <= 0.03].any()
+    # where kept and the exact frequency exists, it errs by less than its last retained correction
+    both = ~expected_empty & frame["omega_exact_per_rev"].notna().to_numpy()
+    assert np.all(np.abs(kept - frame["omega_exact_per_rev"])[both] <= np.abs(terms[both, 2]))
+    messages = [str(w.message) for w in record]
+    assert messages == frame.attrs["warnings"]
+    assert any("not asymptotic" in m for m in messages) and any("frequency <= 0" in m for m in messages)
+
+
+@pytest.mark.parametrize("kwargs, words", [
+    ({"tip_amplitude": [-0.01]}, "tip_amplitude must satisfy tip_amplitude = 0 or 1e-08 <= tip_amplitude <= 1, got -0.01"),
+    ({"tip_amplitude": [1e308]}, "tip_amplitude must satisfy"),
+    ({"tip_amplitude": [1e-320]}, "tip_amplitude must satisfy"),
+    ({"tip_amplitude": [[0.01]]}, "tip_amplitude must be a number or a 1-D array"),
+    ({"mode": 0}, "mode must be an integer with 1 <= mode <= 8"),
+    ({"mode": 2.0}, "mode must be an integer"),
+    ({"order": 4}, "order must be one of 3, 5, 7"),
+    ({"rpm": -5.0}, "rpm must satisfy 1 <= rpm <= 10000"),
+    ({"rpm": [300.0, 400.0]}, "rpm must be one rotor speed"),
+    ({"integrate": 9}, "integrate must be an integer with 0 <= integrate <= 8"),
+    ({"integrate": 1, "mode": 2}, "integrate must include mode"),
+])
+def test_python_errors_name_python_parameters(kwargs, words):
+    kwargs = {"tip_amplitude": [0.01], **kwargs}
+    with pytest.raises(ValidationError) as err:
+        il.frequency_amplitude(MODEL, **kwargs)
+    assert words in str(err.value) and "--" not in str(err.value)
+
+
+def test_numpy_integers_and_a_scalar_amplitude_are_accepted():
+    frame = il.frequency_amplitude(MODEL, 0.01, mode=np.int64(1), order=np.int64(5))
+    assert len(frame) == 1 and frame["omega_perturbation_per_rev"].notna().all()
 
 
 def test_one_mode_time_integration_equals_exact(blade):
@@ -89,7 +154,9 @@ def test_time_integrated_frequency_reports_escape(blade):
 
 
 def test_frequency_amplitude_frame_marks_unconfined_rows(blade):
-    frame = il.frequency_amplitude(MODEL, np.array([0.0, 0.01, 0.03, 0.05]), mode=1, order=7)
+    with pytest.warns(GroundresWarning) as record:
+        frame = il.frequency_amplitude(MODEL, np.array([0.0, 0.01, 0.03, 0.05]), mode=1, order=7)
+    assert [str(w.message) for w in record] == frame.attrs["warnings"]
     assert list(frame.columns) == ["tip_amplitude", "modal_amplitude", "omega_linear_per_rev",
                                    "omega_perturbation_per_rev", "omega_exact_per_rev"]
     assert frame["modal_amplitude"].to_numpy() == pytest.approx(frame["tip_amplitude"] / abs(blade.tip[0]))
@@ -125,8 +192,15 @@ def test_cli_frequency_amplitude_empty_exact_is_blank_not_nan(tmp_path, capsys):
     out = tmp_path / "fa.csv"
     assert main(["frequency-amplitude", "--tip-amplitude", "0.05", "--out", str(out)]) == 0
     line = out.read_text().splitlines()[1]
-    assert line.endswith(",") and "nan" not in line.lower()
+    assert line.endswith(",,") and "nan" not in line.lower()  # neither the perturbation nor the exact value
     assert "omega_exact_per_rev is empty" in capsys.readouterr().err
+
+
+def test_cli_prints_each_warning_once(tmp_path, capsys):
+    assert main(["frequency-amplitude", "--out", str(tmp_path / "fa.csv")]) == 0
+    err = capsys.readouterr().err.splitlines()
+    assert all(line.startswith("groundres frequency-amplitude: warning: ") for line in err)
+    assert len(err) == len(set(err)) == 4  # not asymptotic, frequency <= 0, no confined orbit, beyond 2 mm
 
 
 @pytest.mark.parametrize("argv, needle", [

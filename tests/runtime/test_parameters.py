@@ -1,5 +1,8 @@
 """Model parameters: defaults, validation messages, TOML files."""
 
+import re
+
+import numpy as np
 import pytest
 
 from groundres.runtime.errors import ValidationError
@@ -17,10 +20,14 @@ def test_defaults_are_the_spec_baseline():
     [
         ({"xi1": 0.3, "xi2": 0.2}, "0 < xi1 < xi2 < 1"),
         ({"xi2": 1.2}, "xi2"),
-        ({"amplitude": -1.0}, "amplitude must be > 0"),
-        ({"mass_per_length": 0.0}, "mass_per_length must be > 0"),
-        ({"K1": -5.0}, "K1 must be > 0"),
-        ({"modes": 0}, "modes must be >= 1"),
+        ({"amplitude": -1.0}, "amplitude must satisfy 1e-10 <= amplitude <= 0.01, got -1"),
+        ({"mass_per_length": 0.0}, "mass_per_length must satisfy 0.1 <= mass_per_length <= 1000 kg/m"),
+        ({"K1": -5.0}, "K1 must satisfy 100 <= K1 <= 1e+10 N/m, got -5"),
+        ({"modes": 0}, "modes must satisfy 1 <= modes <= 16"),
+        ({"blades": 2}, "blades must satisfy 3 <= blades <= 100"),
+        ({"length": 1e-300}, "length must satisfy 0.1 <= length <= 200 m"),
+        ({"F": 1e300}, "F must satisfy 0 <= F <= 100000 N"),
+        ({"K3": 1e300}, "K3 must satisfy 0 <= K3 <= 1e+16"),
         ({"zeta_roll": 1.5}, "zeta_roll"),
         ({"describing": "soft"}, "exact, published"),
         ({"I_x": 0.1}, "N xi_h^2"),
@@ -29,7 +36,7 @@ def test_defaults_are_the_spec_baseline():
     ],
 )
 def test_bad_values_name_the_parameter_and_its_range(changes, words):
-    with pytest.raises(ValidationError, match=words.replace("^", r"\^")):
+    with pytest.raises(ValidationError, match=re.escape(words)):
         Model(**changes)
 
 
@@ -69,3 +76,46 @@ def test_time_domain_model_is_the_baseline_with_the_support_damping_of_section_4
 
     assert time_domain_model() == Model(zeta_roll=0.082, zeta_pitch=0.0529)
     assert time_domain_model(xi1=0.05).xi1 == 0.05 and time_domain_model(zeta_roll=0.0).zeta_roll == 0.0
+
+
+def test_numpy_scalars_are_accepted_and_stored_as_python_numbers():
+    model = Model(modes=np.int64(6), xi1=np.float32(0.125), amplitude=np.float64(2e-4), blades=np.int32(4))
+    assert (model.modes, model.xi1, model.amplitude) == (6, 0.125, 2e-4)
+    assert type(model.modes) is int and type(model.xi1) is float and type(model.blades) is int
+    with pytest.raises(ValidationError, match="modes must be of type int"):
+        Model(modes=np.float64(6.0))
+    with pytest.raises(ValidationError, match="xi1 must be of type float"):
+        Model(xi1=True)
+
+
+def test_convergence_in_modes_takes_a_numpy_range_of_modes():
+    from groundres.runtime.studies import convergence_in_modes
+
+    frame = convergence_in_modes(Model(), np.array([450.0, 500.0]), modes=np.arange(4, 9, 2))
+    assert list(frame["modes"]) == [4, 6, 8]
+
+
+def test_every_field_has_a_range_holding_the_spec_value_and_the_docstring_lists_it():
+    ranges = Model.ranges()
+    defaults = Model().to_dict()
+    assert set(ranges) == set(defaults) - {"describing"}
+    for name, allowed in ranges.items():
+        assert allowed.contains(defaults[name]), name
+        assert allowed.describe(name) in Model.__doc__
+    # the nominal blade's elastomer amplitude D = X L at both ends of the amplitude range
+    assert Model.ranges()["amplitude"].high * Model().length <= 0.1
+
+
+def test_help_text_gives_unit_range_and_default():
+    from groundres.runtime.parameters import help_text
+
+    assert help_text("amplitude") == ("elastomer amplitude X = D/L, nondimensional (D in m is X times length); "
+                                      "1e-10 <= amplitude <= 0.01 (default 0.00015)")
+    assert "[Hz]; 0.01 <= roll_frequency_hz <= 100 (default 4.0)" in help_text("roll_frequency_hz")
+
+
+def test_config_that_is_not_utf8_is_refused(tmp_path):
+    path = tmp_path / "latin1.toml"
+    path.write_bytes('xi1 = 0.1 # r\xe9glage\n'.encode("latin-1"))
+    with pytest.raises(ValidationError, match="is not UTF-8 text"):
+        Model.load(path)

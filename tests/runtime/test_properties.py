@@ -1,7 +1,7 @@
 """Random models thrown at the API: finite results or the project's own ValidationError, nothing else."""
 
 import numpy as np
-from hypothesis import HealthCheck, event, given, settings
+from hypothesis import HealthCheck, assume, event, given, settings
 from hypothesis import strategies as st
 
 from groundres.runtime.eigen import eigen_sweep
@@ -62,8 +62,7 @@ def test_any_input_gives_finite_numbers_or_a_validation_error(changes, rpm):
 @settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(models(valid=True), speeds)
 def test_inputs_in_range_give_finite_numbers(changes, rpm):
-    if changes.get("xi1", 0.1) >= changes.get("xi2", 0.25):
-        return
+    assume(changes.get("xi1", 0.1) < changes.get("xi2", 0.25))
     try:
         _finite_sweep(changes, rpm)
         event("computed")
