@@ -2,30 +2,50 @@
 
 Each command lives in a module of this package with a ``register(subparsers)``
 function; commands of other layers (``groundres derive``) are found through
-the entry point group ``groundres.commands``. Bad input ends with one line
-``groundres <command>: error: ...`` and exit code 2.
+the entry point group ``groundres.commands``. Registration is light: a
+command module imports its analysis (NumPy's companions, CasADi, the
+studies) inside its ``run`` functions, so that ``--help`` answers at once.
+
+Bad input ends with one line ``groundres <command>: error: ...`` and exit
+code 2. The library names its Python parameters in its errors
+(``ValidationError.parameter``); :func:`main` replaces each by the flag that
+set it, so the command line does not repeat the library's checks.
+Warnings the library issues are printed as ``groundres <command>: warning:``.
 """
 
 import argparse
 import importlib
+import re
 import sys
 import warnings
 from importlib.metadata import entry_points
 
 from ..errors import GroundresError, ValidationError
+from ..parameters import Model
 
 #: Modules of this package that define commands, in the order of ``--help``.
 COMMAND_MODULES = ("eigen", "report", "timedomain", "lag")
 
 
 class Parser(argparse.ArgumentParser):
-    """An ``ArgumentParser`` whose errors are one line and exit with code 2."""
+    """An ``ArgumentParser`` whose errors are one line and exit with code 2.
+
+    Any argument that starts with ``-`` and then a digit, a point or
+    ``inf``/``nan`` is a value, not an option: ``--roll0-deg -2:2:1``,
+    ``--xi1 -1e-3`` and ``--amplitude-mm -1,2`` need no ``=`` (argparse alone
+    takes only ``-2`` and ``-0.5`` for numbers).
+    """
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = re.compile(r"^-(\d|\.\d|inf|nan)", re.IGNORECASE)
 
     def error(self, message):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
 def build_parser():
+    """The ``groundres`` parser with every command registered."""
     parser = Parser(
         prog="groundres",
         description="Lag dynamics and ground resonance of a bearingless rotor with a nonlinear elastomeric damper.",
@@ -38,8 +58,54 @@ def build_parser():
     return parser
 
 
-def _show_warning(message, category, filename, lineno, file=None, line=None):
-    print(f"groundres: warning: {message}", file=sys.stderr)
+def _command_parser(parser, command):
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            return action.choices[command]
+    raise LookupError(command)
+
+
+def _flags(subparser):
+    """``{dest: flag}`` of a command's options (the first long spelling; deprecated aliases skipped)."""
+    flags = {}
+    for action in subparser._actions:
+        long = [s for s in action.option_strings if s.startswith("--")]
+        if long and action.dest not in flags and not getattr(action, "deprecated_alias", False):
+            flags[action.dest] = long[0]
+    return flags
+
+
+_IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+_MODEL_FIELDS = frozenset(Model.ranges()) | {"describing"}
+
+
+def translate(err, subparser, args):
+    """The message of ``err`` with the Python parameter(s) it names replaced by the flag(s) that set them.
+
+    The parameters are ``err.parameter`` or, when the library gave none, the
+    word that starts the message. A parameter is translated when it is the
+    ``dest`` of one of the command's options (``amplitude_mm`` ->
+    ``--amplitude-mm``; a ``Model`` field set by ``--xi1`` -> ``--xi1``) and
+    that option (or its default) gave the value; its first mention, the
+    subject, becomes the flag. A
+    ``Model`` field from ``--config`` is said to come from that file.
+    """
+    message = str(err)
+    flags = _flags(subparser)
+    names = err.parameters
+    if not names:
+        first = _IDENTIFIER.match(message)
+        names = (first.group(),) if first else ()
+    from_config = False
+    for name in names:
+        flag = flags.get(name)
+        if flag is not None and getattr(args, name, None) is not None:
+            message = re.sub(rf"(?<![\w-]){re.escape(name)}(?![\w-])", flag, message, count=1)
+        elif name in _MODEL_FIELDS and getattr(args, "config", None):
+            from_config = True
+    if from_config and str(args.config) not in message:
+        message += f" (in --config {args.config})"
+    return message
 
 
 def main(argv=None):
@@ -49,15 +115,22 @@ def main(argv=None):
         args = parser.parse_args(argv)
     except SystemExit as done:  # --help, or a usage error already reported in one line
         return done.code
-    warnings.showwarning = _show_warning
-    try:
-        return args.run(args) or 0
-    except ValidationError as err:
-        print(f"groundres {args.command}: error: {err}", file=sys.stderr)
-        return 2
-    except GroundresError as err:
-        print(f"groundres {args.command}: error: {err}", file=sys.stderr)
-        return 1
-    except KeyboardInterrupt:
-        print(f"groundres {args.command}: interrupted", file=sys.stderr)
-        return 130
+    prefix = f"groundres {args.command}"
+
+    def show_warning(message, category, filename, lineno, file=None, line=None):
+        print(f"{prefix}: warning: {message}", file=sys.stderr)
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("default")  # each distinct warning once, deprecations included
+        warnings.showwarning = show_warning
+        try:
+            return args.run(args) or 0
+        except ValidationError as err:
+            print(f"{prefix}: error: {translate(err, _command_parser(parser, args.command), args)}", file=sys.stderr)
+            return 2
+        except GroundresError as err:
+            print(f"{prefix}: error: {err}", file=sys.stderr)
+            return 1
+        except KeyboardInterrupt:
+            print(f"{prefix}: interrupted", file=sys.stderr)
+            return 130

@@ -1,9 +1,6 @@
 """``groundres eigen`` and ``groundres locations``: the linear eigenanalysis from the command line."""
 
-from .. import figures
-from ..eigen import eigen_sweep
 from ..output import write_csv
-from ..studies import location_study
 from .options import add_model_options, add_output_options, check_outputs, model_from_args, range_type
 
 
@@ -34,6 +31,9 @@ def register(subparsers):
 
 
 def run_eigen(args):
+    from .. import figures
+    from ..eigen import eigen_sweep
+
     check_outputs(args)
     model = model_from_args(args)
     frame = eigen_sweep(model, args.rpm)
@@ -46,6 +46,9 @@ def run_eigen(args):
 
 
 def run_locations(args):
+    from .. import figures
+    from ..studies import location_study
+
     check_outputs(args)
     model = model_from_args(args)
     frame = location_study(model, args.xi1_grid, args.xi2_grid, args.rpm)

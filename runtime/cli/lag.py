@@ -1,30 +1,21 @@
 """``groundres frequency-amplitude``, ``groundres elastomer``, ``groundres hysteresis``.
 
 The isolated blade's lag frequency against amplitude, and the elastomer alone.
+The options' ranges are the library's (``parameters.INPUT_RANGES``); the
+library checks them and :func:`groundres.runtime.cli.main` names the flags.
 """
 
-import sys
+import warnings
 
-import numpy as np
-
-from .. import lag_figures
-from ..elastomer import (
-    describing_table,
-    hysteresis_loop,
-    loops_frame,
-    negative_stiffness_onset,
-    range_warnings,
-    working_frequency,
-)
-from ..errors import ValidationError
-from ..isolated_lag import ORDERS, frequency_amplitude, nominal_rpm
+from ..contract import ISOLATED_LAG_MODES_MAX, SPRING_ORDERS
+from ..operating_point import RPM_RANGE
 from ..output import write_csv
+from ..parameters import INPUT_RANGES
 from .options import add_model_options, add_output_options, check_outputs, model_from_args, range_type
 
 
-def _warn(command, notes):
-    for note in notes:
-        print(f"groundres {command}: warning: {note}", file=sys.stderr)
+def _allowed(name, symbol=None):
+    return INPUT_RANGES[name].describe(symbol or name)
 
 
 def register(subparsers):
@@ -34,18 +25,21 @@ def register(subparsers):
         description="Frequency of one lag mode of the isolated rotating blade against its amplitude, with the "
         "elastomer spring projected on the mode. CSV columns: tip_amplitude (first harmonic of the tip deflection / L), "
         "modal_amplitude (A, first harmonic of the modal coordinate, v_tip = |phi_i(1)| A), omega_linear_per_rev, "
-        "omega_perturbation_per_rev (multiple scales), omega_exact_per_rev (energy integral; empty where the "
+        "omega_perturbation_per_rev (multiple scales; empty where its series is not asymptotic, the last retained "
+        "correction larger than the one before it, or not positive), omega_exact_per_rev (energy integral; empty where the "
         "single-mode potential well does not confine the orbit); with --integrate also "
         "omega_time_integration_per_rev and modal_amplitude_time_integration.",
     )
-    fa.add_argument("--mode", type=int, default=1, help="lag mode, 1 .. --modes (default 1)")
+    fa.add_argument("--mode", type=int, default=1, help="lag mode, 1 <= mode <= --modes (default 1)")
     fa.add_argument("--tip-amplitude", dest="tip_amplitude", type=range_type("--tip-amplitude"), default="0:0.06:0.002",
-                    help="tip amplitudes v_tip = tip deflection / L, nondimensional, start:stop:step or a,b,c (default 0:0.06:0.002)")
-    fa.add_argument("--order", type=int, choices=ORDERS, default=7, help="spring truncation: highest power of the force, 3, 5 or 7 (default 7)")
-    fa.add_argument("--rpm", type=float, default=None, help="rotor speed [rpm] (default: the nominal 32.8 rad/s = 313.2 rpm)")
+                    help="tip amplitudes v_tip = tip deflection / L, nondimensional, start:stop:step or a,b,c; "
+                    f"{_allowed('tip_amplitude', 'v_tip')} (default 0:0.06:0.002)")
+    fa.add_argument("--order", type=int, choices=SPRING_ORDERS, default=7, help="spring truncation: highest power of the force, 3, 5 or 7 (default 7)")
+    fa.add_argument("--rpm", type=float, default=None,
+                    help=f"rotor speed [rpm], {RPM_RANGE[0]:g} <= rpm <= {RPM_RANGE[1]:g} (default: the nominal 32.8 rad/s = 313.2 rpm)")
     fa.add_argument("--integrate", type=int, default=0, metavar="N",
                     help="also integrate the N-mode nonlinear equations in time (CVODES) from rest in --mode, "
-                    "1 <= N <= 8 and <= --modes; 0 = off (default 0)")
+                    f"--mode <= N <= {ISOLATED_LAG_MODES_MAX} and <= --modes; 0 = off (default 0)")
     add_model_options(fa, include=("--xi1", "--xi2", "--modes"), elastomer_choices=None)
     add_output_options(fa)
     fa.set_defaults(run=run_frequency_amplitude)
@@ -57,7 +51,7 @@ def register(subparsers):
         "k_in_phase_n_per_m (K'), k_quadrature_n_per_m (K''), loss_factor (K''/K'). The plot shows both variants.",
     )
     el.add_argument("--amplitude-mm", dest="amplitude_mm", type=range_type("--amplitude-mm"), default="0.05:3:0.05",
-                    help="amplitudes X [mm], start:stop:step or a,b,c (default 0.05:3:0.05)")
+                    help=f"amplitudes X, start:stop:step or a,b,c; {_allowed('amplitude_mm', 'X')} (default 0.05:3:0.05)")
     add_model_options(el, include=())
     add_output_options(el)
     el.set_defaults(run=run_elastomer)
@@ -70,27 +64,24 @@ def register(subparsers):
         "deflection_mm, rate_mm_s, force_n.",
     )
     hy.add_argument("--amplitude-mm", dest="amplitude_mm", type=range_type("--amplitude-mm"), default="1.5,2",
-                    help="amplitudes X [mm], a,b,c or start:stop:step (default 1.5,2)")
+                    help=f"amplitudes X, a,b,c or start:stop:step; {_allowed('amplitude_mm', 'X')} (default 1.5,2)")
     hy.add_argument("--frequency-rad-s", dest="frequency_rad_s", type=float, default=None,
-                    help="drive frequency omega [rad/s], also the hysteretic element's omega (default: the blade's first "
-                    "rotating lag frequency at the nominal speed with K1, about 25.47 rad/s); the loop does not depend on it")
-    hy.add_argument("--samples", type=int, default=4096, help="samples per cycle, even, >= 16 (default 4096)")
+                    help=f"drive frequency omega, also the hysteretic element's omega; {_allowed('frequency_rad_s', 'omega')} "
+                    "(default: the blade's first rotating lag frequency at the nominal speed with K1, about 25.47 rad/s); "
+                    "the loop does not depend on it")
+    hy.add_argument("--samples", type=int, default=4096, help=f"samples per cycle, even, {_allowed('samples', 'N')} (default 4096)")
     add_model_options(hy, include=("--xi1", "--xi2", "--modes"))
     add_output_options(hy, out_required=False)
     hy.set_defaults(run=run_hysteresis)
 
 
 def run_frequency_amplitude(args):
+    from .. import lag_figures
+    from ..isolated_lag import frequency_amplitude, nominal_rpm
+
     check_outputs(args)
     model = model_from_args(args)
-    if args.integrate < 0:
-        raise ValidationError(f"--integrate must be >= 0 (0 = off), got {args.integrate}")
-    if args.mode < 1 or args.mode > model.modes:
-        raise ValidationError(f"--mode must satisfy 1 <= mode <= {model.modes} (--modes), got {args.mode}")
-    if args.integrate and args.mode > args.integrate:
-        raise ValidationError(f"--integrate {args.integrate} must include --mode {args.mode}")
     frame = frequency_amplitude(model, args.tip_amplitude, mode=args.mode, order=args.order, rpm=args.rpm, integrate=args.integrate)
-    _warn("frequency-amplitude", frame.attrs["warnings"])
     write_csv(frame, args.out)
     if args.plot:
         rpm = nominal_rpm(model) if args.rpm is None else args.rpm
@@ -103,38 +94,37 @@ def run_frequency_amplitude(args):
 
 
 def run_elastomer(args):
+    from .. import lag_figures
+    from ..elastomer import describing_table, negative_stiffness_onset
+
     check_outputs(args)
     model = model_from_args(args)
     frame = describing_table(model, args.amplitude_mm)
-    _warn("elastomer", frame.attrs["warnings"])
     write_csv(frame, args.out)
     if args.plot:
-        frames = {variant: describing_table(model, args.amplitude_mm, variant) for variant in ("exact", "published")}
+        with warnings.catch_warnings():  # the table above has said it for the chosen variant
+            warnings.simplefilter("ignore")
+            frames = {variant: describing_table(model, args.amplitude_mm, variant) for variant in ("exact", "published")}
         lag_figures.describing_functions(frames, args.plot, onset_mm=negative_stiffness_onset(model) * 1e3,
                                          title="elastomer describing functions (spec section 1)")
     return 0
 
 
 def run_hysteresis(args):
+    from .. import lag_figures
+    from ..elastomer import hysteresis_loops, loops_frame
+
     check_outputs(args)
     model = model_from_args(args)
-    amplitude_m = np.asarray(args.amplitude_mm, dtype=float) * 1e-3
-    if np.any(amplitude_m <= 0):
-        raise ValidationError(f"--amplitude-mm must be > 0, got {args.amplitude_mm.min():g}")
-    if args.frequency_rad_s is not None and not args.frequency_rad_s > 0:
-        raise ValidationError(f"--frequency-rad-s must be > 0, got {args.frequency_rad_s:g}")
-    if args.samples < 16 or args.samples % 2:
-        raise ValidationError(f"--samples must be an even integer >= 16, got {args.samples}")
-    omega = args.frequency_rad_s if args.frequency_rad_s is not None else working_frequency(model)
-    _warn("hysteresis", range_warnings(model, amplitude_m))
-    loops = [hysteresis_loop(model, a, omega, args.samples) for a in amplitude_m]
+    loops = hysteresis_loops(model, args.amplitude_mm, args.frequency_rad_s, args.samples)
+    omega = loops[0].frequency_rad_s
     print(f"omega = {omega:.6g} rad/s, {args.samples} samples per cycle, closed forms: {model.describing} variant")
     print("amplitude_mm  K'_loop_N/m  K'_closed_N/m  rel_err  K''_loop_N/m  K''_closed_N/m  rel_err  energy_J_per_cycle")
     for loop in loops:
         print(
             f"{loop.amplitude_m * 1e3:12.6g}  {loop.k_in_phase:11.7g}  {loop.k_in_phase_closed:13.7g}  "
-            f"{loop.k_in_phase / loop.k_in_phase_closed - 1:7.1e}  {loop.k_quadrature:12.7g}  {loop.k_quadrature_closed:14.7g}  "
-            f"{loop.k_quadrature / loop.k_quadrature_closed - 1:7.1e}  {loop.dissipated_j:.6g}"
+            f"{loop.in_phase_error:7.1e}  {loop.k_quadrature:12.7g}  {loop.k_quadrature_closed:14.7g}  "
+            f"{loop.quadrature_error:7.1e}  {loop.dissipated_j:.6g}"
         )
     if args.out:
         write_csv(loops_frame(loops), args.out)

@@ -1,10 +1,14 @@
-"""Options shared by the commands: ranges, model parameters, output files."""
+"""Options shared by the commands: ranges, model parameters, output files.
+
+Light on purpose (no NumPy at import): every command's parser is built from
+these when ``groundres --help`` runs.
+"""
 
 import argparse
 import math
+import sys
 
-import numpy as np
-
+from ..contract import DESCRIBING_VARIANTS
 from ..errors import ValidationError
 from ..output import check_writable
 from ..parameters import Model, help_text
@@ -23,45 +27,64 @@ MAX_RANGE_POINTS = 100_000
 
 
 def parse_range(text, name):
-    """``start:stop:step`` (stop included when on the grid), or one value, or ``a,b,c``.
+    """``start:stop:step`` (stop included when on the grid), or one value, or ``a,b,c``, as a float array.
 
-    Raises ``ValidationError`` naming ``name`` for malformed or empty ranges.
+    Raises ``ValidationError`` naming ``name`` for malformed or empty ranges,
+    values that are not finite, and grids of more than ``MAX_RANGE_POINTS``.
     """
+    import numpy as np
+
     try:
-        if ":" in text:
-            parts = [float(p) for p in text.split(":")]
-            if len(parts) != 3:
-                raise ValueError
-            start, stop, step = parts
-            if not all(math.isfinite(p) for p in parts):
-                raise ValueError
-            if step <= 0:
-                raise ValidationError(f"{name} {text}: the step must be > 0")
-            if stop < start:
-                raise ValidationError(f"{name} {text}: stop must be >= start (ranges are start:stop:step)")
-            count = int(math.floor((stop - start) / step + 1e-9)) + 1
-            if count > MAX_RANGE_POINTS:
-                raise ValidationError(f"{name} {text}: {count} points, at most {MAX_RANGE_POINTS} allowed")
-            return start + step * np.arange(count)
-        values = np.array([float(p) for p in text.split(",")])
-        if not np.all(np.isfinite(values)):
-            raise ValueError
-        return values
-    except ValidationError:
-        raise
+        parts = [float(p) for p in text.split(":" if ":" in text else ",")]
     except ValueError:
         raise ValidationError(f"{name} {text!r} is not a number, a list a,b,c or a range start:stop:step") from None
+    if not all(math.isfinite(p) for p in parts):
+        raise ValidationError(f"{name} {text}: every value must be finite")
+    if ":" not in text:
+        return np.array(parts)
+    if len(parts) != 3:
+        raise ValidationError(f"{name} {text!r} is not a number, a list a,b,c or a range start:stop:step")
+    start, stop, step = parts
+    if step <= 0:
+        raise ValidationError(f"{name} {text}: the step must be > 0")
+    if stop < start:
+        raise ValidationError(f"{name} {text}: stop must be >= start (ranges are start:stop:step)")
+    intervals = (stop - start) / step  # inf when the span overflows or the step underflows
+    if not intervals < MAX_RANGE_POINTS:
+        raise ValidationError(f"{name} {text}: {intervals + 1:.3g} points, at most {MAX_RANGE_POINTS} allowed")
+    return start + step * np.arange(int(math.floor(intervals + 1e-9)) + 1)
 
 
-def add_model_options(parser, include=tuple(MODEL_OPTIONS), elastomer_choices=("exact", "published")):
-    """Add ``--config`` and the model options; defaults come from the spec's baseline."""
+class DeprecatedAlias(argparse.Action):
+    """An old spelling of an option: stores into the same ``dest`` and prints a warning naming the new one."""
+
+    deprecated_alias = True
+
+    def __init__(self, option_strings, dest, replacement, **kwargs):
+        super().__init__(option_strings, dest, **kwargs)
+        self.replacement = replacement
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        print(f"{parser.prog}: warning: {option_string} is deprecated, use {self.replacement}", file=sys.stderr)
+        setattr(namespace, self.dest, values)
+
+
+def add_model_options(parser, include=tuple(MODEL_OPTIONS), elastomer_choices=DESCRIBING_VARIANTS):
+    """Add ``--config``, the model options and ``--describing``; help gives each one's range and default.
+
+    ``elastomer_choices``: the variants ``--describing`` offers (with
+    ``--elastomer``, its deprecated alias), or ``None`` for no such option.
+    """
     parser.add_argument("--config", metavar="FILE", help="TOML file of model parameters (any Model field); options override it")
     for flag in include:
         field = MODEL_OPTIONS[flag]
         kind = int if field == "modes" else float
         parser.add_argument(flag, dest=field, type=kind, default=None, help=help_text(field))
     if elastomer_choices:
-        parser.add_argument("--elastomer", dest="describing", choices=elastomer_choices, default=None, help="describing-function variant (default exact)")
+        parser.add_argument("--describing", dest="describing", choices=elastomer_choices, default=None,
+                            help="describing-function variant of K' (default exact)")
+        parser.add_argument("--elastomer", dest="describing", choices=elastomer_choices, action=DeprecatedAlias,
+                            replacement="--describing", help="deprecated spelling of --describing")
 
 
 def model_from_args(args):
@@ -73,9 +96,10 @@ def model_from_args(args):
 
 
 def add_output_options(parser, plot=True, out_required=True):
+    """Add ``--out FILE.csv`` (and ``--plot FILE.png``)."""
     parser.add_argument("--out", metavar="FILE.csv", required=out_required, help="CSV file to write")
     if plot:
-        parser.add_argument("--plot", metavar="FILE.png", help="figure to write (.png or .svg)")
+        parser.add_argument("--plot", metavar="FILE.png", help="figure to write (.png, .svg or .pdf)")
 
 
 def check_outputs(args):
@@ -89,7 +113,7 @@ def check_outputs(args):
 
 
 def range_type(name):
-    """An argparse ``type`` that parses a range and reports errors as ``ValidationError`` later."""
+    """An argparse ``type`` that parses a range; errors are one line naming ``name``."""
 
     def parse(text):
         try:
@@ -97,4 +121,5 @@ def range_type(name):
         except ValidationError as err:
             raise argparse.ArgumentTypeError(str(err)) from None
 
+    parse.range_option = name  # marks the options that take ranges
     return parse

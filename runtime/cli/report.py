@@ -5,7 +5,6 @@ from pathlib import Path
 
 from ..errors import ValidationError
 from ..parameters import Model
-from ..report import run_report
 
 
 def register(subparsers):
@@ -22,6 +21,8 @@ def register(subparsers):
 
 
 def run(args):
+    from ..report import run_report
+
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise ValidationError(f"--out {out} exists and is not a folder")

@@ -1,5 +1,7 @@
 """The command line: contracts users script against, and refusal of bad input."""
 
+import argparse
+import json
 import subprocess
 import sys
 
@@ -45,11 +47,12 @@ def test_locations_contract(tmp_path, capsys):
         (["eigen", "--rpm", "50:700:0"], "step must be > 0"),
         (["eigen", "--rpm", "fast"], "is not a number"),
         (["eigen", "--xi1", "0.3", "--xi2", "0.2"], "0 < xi1 < xi2 < 1"),
-        (["eigen", "--modes", "0"], "modes must be >= 1"),
-        (["eigen", "--modes", "40"], "modes must satisfy 1 <= modes <= 16"),
-        (["eigen", "--amplitude", "-1"], "amplitude must be > 0"),
+        (["eigen", "--modes", "0"], "--modes must satisfy 1 <= modes <= 16, got 0"),
+        (["eigen", "--modes", "40"], "--modes must satisfy 1 <= modes <= 16"),
+        (["eigen", "--amplitude", "-1"], "--amplitude must satisfy 1e-10 <= amplitude <= 0.01, got -1"),
         (["eigen", "--elastomer", "soft"], "invalid choice"),
-        (["eigen", "--rpm=-50:100:10"], "rpm must satisfy 1 <= rpm <= 10000"),
+        (["eigen", "--rpm=-50:100:10"], "--rpm must satisfy 1 <= rpm <= 10000"),
+        (["eigen", "--rpm", "-50:100:10"], "--rpm must satisfy 1 <= rpm <= 10000"),
     ],
 )
 def test_bad_input_gives_one_line_and_exit_code_2(args, words, tmp_path, capsys):
@@ -88,3 +91,107 @@ def test_console_script_and_derive_check():
     assert result.returncode == 0, result.stderr
     result = subprocess.run([sys.executable, "-m", "groundres.runtime.cli", "eigen", "--rpm", "x"], capture_output=True, text=True)
     assert result.returncode == 2 and result.stderr.count("\n") == 1
+
+
+# --------------------------------------------------------------------------- light registration
+#
+# ``--help`` must not pay for the analysis: registering a command imports none of the
+# heavy libraries nor the analysis modules; they load when a command runs.
+
+HEAVY = ("pandas", "matplotlib", "scipy", "casadi", "sympy", "dask", "tqdm")
+#: runtime modules a parser may be built from (plain Python and NumPy).
+LIGHT = {"cli", "parameters", "errors", "output", "contract", "operating_point"}
+TIME_DOMAIN_REGISTRATION = pytest.mark.xfail(
+    strict=True, reason="cli/timedomain.py takes its defaults from runtime.timedomain (CasADi, pandas) at registration")
+
+LIST_MODULES = """
+import json, sys
+{body}
+heavy = {heavy!r}
+light = {light!r}
+bad = sorted(m for m in sys.modules if m.split(".")[0] in heavy
+             or m.startswith("groundres.runtime.") and m.split(".")[2] not in light
+             or m.startswith("groundres.derive.") and m != "groundres.derive.cli")
+print(json.dumps(bad), file=sys.stderr)
+"""
+
+
+def _heavy_imports(body):
+    script = LIST_MODULES.format(body=body, heavy=HEAVY, light=LIGHT)
+    result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    return json.loads(result.stderr.strip().splitlines()[-1])
+
+
+@pytest.mark.parametrize("module", [
+    "eigen", "report", "lag", "derive",
+    pytest.param("timedomain", marks=TIME_DOMAIN_REGISTRATION),
+])
+def test_registering_a_command_module_imports_no_analysis(module):
+    register = ("from groundres.derive.cli import register" if module == "derive"
+                else f"from groundres.runtime.cli.{module} import register")
+    body = f"""
+from groundres.runtime.cli import Parser
+{register}
+register(Parser().add_subparsers(parser_class=Parser))
+"""
+    assert _heavy_imports(body) == []
+
+
+def _commands():
+    from groundres.runtime.cli import build_parser
+
+    return [a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction)][0].choices
+
+
+@pytest.mark.parametrize("argv", [["--help"]] + [[name, "--help"] for name in sorted(_commands())])
+@TIME_DOMAIN_REGISTRATION
+def test_help_imports_no_analysis(argv):
+    """``groundres --help`` and ``groundres COMMAND --help`` as a user runs them."""
+    assert _heavy_imports(f"from groundres.runtime.cli import main\nassert main({argv!r}) == 0") == []
+
+
+# --------------------------------------------------------------------------- one vocabulary
+
+
+def test_describing_variant_flag_and_its_deprecated_alias(tmp_path, capsys):
+    new, old = tmp_path / "new.csv", tmp_path / "old.csv"
+    code, _, err = run(["eigen", "--rpm", "400", "--describing", "published", "--amplitude", "0.0003", "--out", str(new)], capsys)
+    assert code == 0 and "deprecated" not in err
+    code, _, err = run(["eigen", "--rpm", "400", "--elastomer", "published", "--amplitude", "0.0003", "--out", str(old)], capsys)
+    assert code == 0 and "groundres eigen: warning: --elastomer is deprecated, use --describing" in err
+    assert new.read_text() == old.read_text()
+    code, _, _ = run(["eigen", "--rpm", "400", "--amplitude", "0.0003", "--out", str(old)], capsys)
+    assert new.read_text() != old.read_text()  # exact and published differ at 2 mm
+
+
+@pytest.mark.parametrize("command", ["eigen", "locations", "elastomer", "hysteresis"])
+def test_every_command_with_the_variant_has_describing_and_the_alias(command):
+    options = {s for a in _commands()[command]._actions for s in a.option_strings}
+    assert {"--describing", "--elastomer"} <= options
+
+
+def test_library_errors_are_translated_to_flags(tmp_path, capsys):
+    config = tmp_path / "m.toml"
+    config.write_text("K1 = -5.0\n")
+    code, _, err = run(["eigen", "--config", str(config), "--out", str(tmp_path / "x.csv")], capsys)
+    assert code == 2 and err.strip() == (f"groundres eigen: error: K1 must satisfy 100 <= K1 <= 1e+10 N/m, got -5 "
+                                         f"(in --config {config})")
+    config.write_text("xi1 = 0.3\n")
+    code, _, err = run(["eigen", "--config", str(config), "--out", str(tmp_path / "x.csv")], capsys)
+    assert "error: xi1 and xi2 must satisfy" in err and "in --config" in err  # from the file, not --xi1
+    code, _, err = run(["eigen", "--config", str(config), "--xi2", "0.2", "--out", str(tmp_path / "x.csv")], capsys)
+    assert "error: xi1 and --xi2 must satisfy" in err
+
+
+def test_translation_uses_the_parameter_or_the_leading_word():
+    from groundres.runtime.cli import build_parser, translate
+    from groundres.runtime.errors import ValidationError
+
+    parser = build_parser()
+    hysteresis = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)][0].choices["hysteresis"]
+    args = parser.parse_args(["hysteresis", "--amplitude-mm", "1"])
+    err = ValidationError("amplitude_mm must satisfy 1e-06 <= amplitude_mm <= 100 mm, got 1e+308", "amplitude_mm")
+    assert translate(err, hysteresis, args) == "--amplitude-mm must satisfy 1e-06 <= amplitude_mm <= 100 mm, got 1e+308"
+    assert translate(ValidationError("samples must be even, got 7"), hysteresis, args) == "--samples must be even, got 7"
+    # a parameter no option set is left as the library spelled it
+    assert translate(ValidationError("variant must be one of exact", "variant"), hysteresis, args) == "variant must be one of exact"
