@@ -121,5 +121,4 @@ def range_type(name):
         except ValidationError as err:
             raise argparse.ArgumentTypeError(str(err)) from None
 
-    parse.range_option = name  # marks the options that take ranges
     return parse

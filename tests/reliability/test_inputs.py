@@ -35,8 +35,9 @@ def _refused(argv, capsys, words=""):
     return err[0]
 
 
+#: (command, action) of every option that takes a range (its type is made by ``options.range_type``).
 RANGE_OPTIONS = [(name, action) for name, sub in _commands().items() for action in sub._actions
-                 if getattr(action.type, "range_option", None)]
+                 if getattr(action.type, "__qualname__", "").startswith("range_type.")]
 
 
 def test_range_options_are_found():
