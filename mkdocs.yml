@@ -5,6 +5,7 @@ theme: readthedocs
 strict: true
 hooks:
   - docs/hooks/cli_reference.py
+  - docs/hooks/input_ranges.py
 nav:
   - Getting started: index.md
   - Command line: cli.md
@@ -19,6 +20,7 @@ nav:
       - Linear eigenanalysis: eigen.md
       - Nonlinear time domain and stability map: timedomain.md
   - Re-deriving after a model change: rederive.md
+  - Guarantees: guarantees.md
   - Validation: validation.md
   - Benchmarks: benchmarks.md
 markdown_extensions:

@@ -55,6 +55,7 @@ def two_modes(frames, path, tips_at_2mm=None, title=""):
         ax.plot(v, frame["omega_exact_per_rev"] / w, "o", ms=3, mfc="none", color="tab:red", label="exact")
         confined = frame["omega_exact_per_rev"].notna().to_numpy()
         shown = np.concatenate([(frame["omega_exact_per_rev"] / w)[confined], (frame["omega_perturbation_per_rev"] / w)[confined]])
+        shown = shown[np.isfinite(shown)]  # the series is empty where it is not asymptotic
         pad = 0.08 * (shown.max() - shown.min()) + 1e-6
         ax.set_ylim(shown.min() - pad, shown.max() + pad)  # the series is not shown far beyond the well
         _calibrated_tip(ax, (tips_at_2mm or {}).get(mode))

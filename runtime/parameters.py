@@ -39,7 +39,8 @@ class Range:
     """Allowed values of a physical input: ``low <= x <= high`` (``<`` at an open end), in ``unit``.
 
     ``zero`` also allows ``x = 0`` below ``low`` (an amplitude whose linear
-    limit is exact while tiny nonzero values are not resolved).
+    limit is exact while tiny nonzero values are not resolved). ``meaning``
+    says what the input is and where it is used (for the documentation).
     """
 
     low: float
@@ -48,6 +49,7 @@ class Range:
     open_low: bool = False
     open_high: bool = False
     zero: bool = False
+    meaning: str = ""
 
     def condition(self, name: str) -> str:
         """The range as a condition on ``name``, e.g. ``1e-09 <= amplitude_m <= 0.1``."""
@@ -251,15 +253,17 @@ Model.__doc__ += _parameters_section(Model)
 #: not ``Model`` fields, by Python parameter name (the command line's flags
 #: carry the same names).
 INPUT_RANGES = {
-    # elastomer amplitude X (first harmonic of its deflection): 1 nm .. 100 mm (the polynomial is fitted to 2 mm)
-    "amplitude_m": Range(1e-9, 0.1, "m"),
-    "amplitude_mm": Range(1e-6, 100.0, "mm"),
-    # drive frequency of a hysteresis loop (and the hysteretic element's omega)
-    "frequency_rad_s": Range(1e-3, 1e6, "rad/s"),
-    # samples per cycle of a hysteresis loop (also even)
-    "samples": Range(16, 1 << 20),
-    # first harmonic of the isolated blade's tip deflection over L
-    "tip_amplitude": Range(1e-8, 1.0, zero=True),
+    "amplitude_m": Range(1e-9, 0.1, "m", meaning="elastomer amplitude X (first harmonic of its deflection); "
+                         "elastomer.describing_functions, hysteresis_loop; also D = X L of Model.amplitude "
+                         "(the polynomial is fitted to 2 mm: beyond, a warning)"),
+    "amplitude_mm": Range(1e-6, 100.0, "mm", meaning="the same in mm; elastomer.describing_table, hysteresis_loops, "
+                          "groundres elastomer/hysteresis --amplitude-mm"),
+    "frequency_rad_s": Range(1e-3, 1e6, "rad/s", meaning="drive frequency of a hysteresis loop, also the hysteretic "
+                             "element's omega; hysteresis_loop(s), groundres hysteresis --frequency-rad-s"),
+    "samples": Range(16, 1 << 20, meaning="samples per cycle of a hysteresis loop, even; groundres hysteresis --samples"),
+    "tip_amplitude": Range(1e-8, 1.0, zero=True, meaning="isolated blade's tip amplitude v_tip (first harmonic of the "
+                           "tip deflection over L, nondimensional); isolated_lag.frequency_amplitude, "
+                           "groundres frequency-amplitude --tip-amplitude"),
 }
 
 

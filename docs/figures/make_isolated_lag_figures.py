@@ -1,12 +1,14 @@
 """Make the figures and print the tables of docs/isolated_lag.md and docs/elastomer.md.
 
-    /work/venv/bin/python docs/figures/make_isolated_lag_figures.py
+    python docs/figures/make_isolated_lag_figures.py
 
+with the Python of the environment groundres is installed in (``pip install -e .``).
 Writes docs/figures/{isolated_lag_comparison, isolated_lag_two_modes, isolated_lag_truncation,
 elastomer_describing, elastomer_hysteresis}.png and prints the numbers quoted in the docs
 (about 30 s). Uses only the runtime (generated/ must be current).
 """
 
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -66,6 +68,26 @@ def comparison():
             e, p, w = frame["omega_exact_per_rev"].iloc[k], frame["omega_perturbation_per_rev"].iloc[k], osc.w
             print(f"| {v:.3f} | {A[k]:.5f} | {A[k] * abs(blade.Psi[0]) * MODEL.length * 1e3:.3f} | {e:.6f} | {(p - e) / e:.2e} | {(e - w) / w:.2e} |")
     print("tip at 2 mm:", frame.attrs["tip_at_calibrated_limit"], "well edge z:", osc.well_edge(), "tip of edge", osc.well_edge() * tip)
+
+
+def asymptotic_criterion():
+    """Where the multiple-scales series is left empty, against the exact frequency (mode 1, 7th order)."""
+    tips = np.arange(0.026, 0.0441, 0.002)
+    frame = il.frequency_amplitude(MODEL, tips, mode=1, order=7)
+    osc = il.single_mode(il.isolated_blade(MODEL), 1, 7)
+    A = frame["modal_amplitude"].to_numpy()
+    terms = il.perturbation_terms(osc, A, 7)
+    series = il.perturbation_frequency(osc, A, 7)
+    print("\n## where the series stops being asymptotic (mode 1, 7th order)")
+    print("| v_tip | omega_1 | omega_2 | omega_3 | series | exact | (series - exact)/exact | kept |")
+    print("|---|---|---|---|---|---|---|---|")
+    for k, v in enumerate(tips):
+        exact = frame["omega_exact_per_rev"].iloc[k]
+        error = f"{(series[k] - exact) / exact:+.2e}" if np.isfinite(exact) else "no confined orbit"
+        exact_text = f"{exact:.4f}" if np.isfinite(exact) else "-"
+        kept = "yes" if np.isfinite(frame["omega_perturbation_per_rev"].iloc[k]) else "**empty**"
+        print(f"| {v:.3f} | {terms[k, 0]:+.4f} | {terms[k, 1]:+.4f} | {terms[k, 2]:+.4f} | {series[k]:.4f} | "
+              f"{exact_text} | {error} | {kept} |")
 
 
 def two_modes_and_truncation():
@@ -138,6 +160,8 @@ def elastomer_figures():
 
 
 if __name__ == "__main__":
+    warnings.simplefilter("ignore")  # the notes on rows beyond the calibrated range, as every table here has them
+    asymptotic_criterion()
     comparison()
     two_modes_and_truncation()
     ritz_convergence()
