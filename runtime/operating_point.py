@@ -17,9 +17,10 @@ All functions take arrays of ``Omega`` as well as numbers.
 import numpy as np
 
 from .errors import ValidationError
+from .parameters import INPUT_RANGES
 
-#: Rotor speeds (rpm) the analyses accept: the blade stiffness alpha grows as 1/rpm^2.
-RPM_RANGE = (1.0, 10000.0)
+#: Rotor speeds (rpm) the analyses accept (``parameters.INPUT_RANGES["rpm"]``): the blade stiffness alpha grows as 1/rpm^2.
+RPM_RANGE = (INPUT_RANGES["rpm"].low, INPUT_RANGES["rpm"].high)
 
 
 def check_rpm(rpm, name="rpm"):

@@ -253,6 +253,8 @@ Model.__doc__ += _parameters_section(Model)
 #: not ``Model`` fields, by Python parameter name (the command line's flags
 #: carry the same names).
 INPUT_RANGES = {
+    "rpm": Range(1.0, 10000.0, "rpm", meaning="rotor speed of every analysis (operating_point.check_rpm): eigen_sweep, "
+                 "the isolated blade, simulate, the maps; --rpm of every command"),
     "amplitude_m": Range(1e-9, 0.1, "m", meaning="elastomer amplitude X (first harmonic of its deflection); "
                          "elastomer.describing_functions, hysteresis_loop; also D = X L of Model.amplitude "
                          "(the polynomial is fitted to 2 mm: beyond, a warning)"),

@@ -1,14 +1,13 @@
 """MkDocs hook: replace ``<!-- input-ranges -->`` by the allowed range of every physical input.
 
 The tables are written from the ranges the code checks (``Model`` field
-metadata, ``parameters.INPUT_RANGES``, ``operating_point.RPM_RANGE``) when the
+metadata, ``parameters.INPUT_RANGES``) when the
 documentation is built, so they cannot drift from the code.
 """
 
 from dataclasses import fields
 
-from groundres.runtime.operating_point import RPM_RANGE
-from groundres.runtime.parameters import INPUT_RANGES, Model, Range
+from groundres.runtime.parameters import INPUT_RANGES, Model
 
 MARKER = "<!-- input-ranges -->"
 
@@ -27,11 +26,9 @@ def tables():
         text = f"`{_cell(allowed.describe(f.name))}`" if allowed else "`exact` or `published`"
         default = f"{f.default:g}" if isinstance(f.default, float) else f.default
         lines.append(f"| `{f.name}` | {_cell(f.metadata['help'])} | {text} | `{default}` |")
-    rpm = Range(*RPM_RANGE, "rpm", meaning="rotor speed of every analysis: eigen_sweep, the isolated blade, "
-                "simulate, the maps; --rpm of every command")
     lines += ["", "**Other inputs** of the analysis functions (Python parameter; the command-line flag has the same "
               "name with `-` for `_`):", "", "| parameter | meaning | allowed |", "|---|---|---|"]
-    for name, allowed in {"rpm": rpm, **INPUT_RANGES}.items():
+    for name, allowed in INPUT_RANGES.items():
         lines.append(f"| `{name}` | {_cell(allowed.meaning)} | `{_cell(allowed.describe(name))}` |")
     return "\n".join(lines) + "\n"
 

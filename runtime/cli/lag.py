@@ -8,7 +8,6 @@ library checks them and :func:`groundres.runtime.cli.main` names the flags.
 import warnings
 
 from ..contract import ISOLATED_LAG_MODES_MAX, SPRING_ORDERS
-from ..operating_point import RPM_RANGE
 from ..output import write_csv
 from ..parameters import INPUT_RANGES
 from .options import add_model_options, add_output_options, check_outputs, model_from_args, range_type
@@ -36,7 +35,7 @@ def register(subparsers):
                     f"{_allowed('tip_amplitude', 'v_tip')} (default 0:0.06:0.002)")
     fa.add_argument("--order", type=int, choices=SPRING_ORDERS, default=7, help="spring truncation: highest power of the force, 3, 5 or 7 (default 7)")
     fa.add_argument("--rpm", type=float, default=None,
-                    help=f"rotor speed [rpm], {RPM_RANGE[0]:g} <= rpm <= {RPM_RANGE[1]:g} (default: the nominal 32.8 rad/s = 313.2 rpm)")
+                    help=f"rotor speed; {_allowed('rpm')} (default: the nominal 32.8 rad/s = 313.2 rpm)")
     fa.add_argument("--integrate", type=int, default=0, metavar="N",
                     help="also integrate the N-mode nonlinear equations in time (CVODES) from rest in --mode, "
                     f"--mode <= N <= {ISOLATED_LAG_MODES_MAX} and <= --modes; 0 = off (default 0)")

@@ -99,8 +99,8 @@ def test_console_script_and_derive_check():
 # heavy libraries nor the analysis modules; they load when a command runs.
 
 HEAVY = ("pandas", "matplotlib", "scipy", "casadi", "sympy", "dask", "tqdm")
-#: runtime modules a parser may be built from (plain Python and NumPy).
-LIGHT = {"cli", "parameters", "errors", "output", "contract", "operating_point"}
+#: runtime modules a parser may be built from (plain Python).
+LIGHT = {"cli", "parameters", "errors", "output", "contract"}
 TIME_DOMAIN_REGISTRATION = pytest.mark.xfail(
     strict=True, reason="cli/timedomain.py takes its defaults from runtime.timedomain (CasADi, pandas) at registration")
 
@@ -116,8 +116,8 @@ print(json.dumps(bad), file=sys.stderr)
 """
 
 
-def _heavy_imports(body):
-    script = LIST_MODULES.format(body=body, heavy=HEAVY, light=LIGHT)
+def _heavy_imports(body, heavy=HEAVY):
+    script = LIST_MODULES.format(body=body, heavy=heavy, light=LIGHT)
     result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
     return json.loads(result.stderr.strip().splitlines()[-1])
 
@@ -134,7 +134,7 @@ from groundres.runtime.cli import Parser
 {register}
 register(Parser().add_subparsers(parser_class=Parser))
 """
-    assert _heavy_imports(body) == []
+    assert _heavy_imports(body, HEAVY + ("numpy",)) == []  # NumPy alone costs about 0.1 s
 
 
 def _commands():
