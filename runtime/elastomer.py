@@ -165,7 +165,21 @@ def negative_stiffness_onset(model: Model, search_m: float = 0.02) -> float:
 
 
 def in_phase_zero(model: Model, variant: str | None = None, search_m: float = 0.02) -> float:
-    """Smallest amplitude ``X`` (m) where ``K'(X)`` changes sign (``inf`` if none below ``search_m``)."""
+    """Smallest amplitude where the in-phase stiffness ``K'(X)`` changes sign.
+
+    Parameters
+    ----------
+    model : Model
+    variant : {"exact", "published"}, optional
+        Default ``model.describing``.
+    search_m : float, optional
+        Largest amplitude searched (m), on 1 um steps, then ``brentq``.
+
+    Returns
+    -------
+    float
+        ``X`` in m, ``inf`` if ``K' > 0`` up to ``search_m``.
+    """
     variant = _check_variant(variant or model.describing)
     X = np.arange(1, int(search_m * 1e6) + 1) * 1e-6
     k_in, _ = _describing(model, X, variant)
@@ -198,7 +212,21 @@ def working_frequency(model: Model, rpm: float | None = None) -> float:
 
 
 def range_warnings(model: Model, amplitude_m, what: str = "amplitudes") -> list[str]:
-    """Notes for amplitudes (m) beyond the calibrated 2 mm, with the negative-stiffness onset."""
+    """Notes for amplitudes beyond the calibrated 2 mm, with the negative-stiffness onset.
+
+    Parameters
+    ----------
+    model : Model
+    amplitude_m : array_like
+        Elastomer amplitudes in m.
+    what : str, optional
+        What the amplitudes are, for the note.
+
+    Returns
+    -------
+    list of str
+        One note, or none when every amplitude is within 2 mm.
+    """
     amplitude_m = np.asarray(amplitude_m, dtype=float)
     notes = []
     beyond = amplitude_m > CALIBRATED_AMPLITUDE_M * (1 + 1e-12)

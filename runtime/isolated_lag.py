@@ -165,7 +165,21 @@ def _check_mode(blade, mode):
 
 
 def single_mode(blade: IsolatedBlade, mode: int = 1, order: int = 7) -> OddPolynomialOscillator:
-    """The conservative single-mode oscillator of mode ``mode`` (1-based), spring to ``order`` (3, 5 or 7)."""
+    """The conservative single-mode oscillator ``z'' + w^2 z - a3 z^3 + a5 z^5 - a7 z^7 = 0`` of one mode.
+
+    Parameters
+    ----------
+    blade : IsolatedBlade
+    mode : int, optional
+        ``1 <= mode <= len(blade.omega)``.
+    order : {3, 5, 7}, optional
+        Spring truncation.
+
+    Returns
+    -------
+    OddPolynomialOscillator
+        ``w = omega_mode``, ``a_n = alpha_n Psi_mode^(n+1)`` (generated ``isolated_lag_single_mode``).
+    """
     mode = _check_mode(blade, mode)
     a3, a5, a7 = (float(c) for c in generated.load(contract.ISOLATED_LAG_SINGLE_MODE)(blade.Psi[mode - 1], *blade.spring(order)))
     return OddPolynomialOscillator(float(blade.omega[mode - 1]), a3, a5, a7)
@@ -239,10 +253,21 @@ def perturbation_terms(oscillator: OddPolynomialOscillator, amplitude, order: in
 
 
 def exact_frequency(oscillator: OddPolynomialOscillator, amplitude) -> tuple[np.ndarray, np.ndarray]:
-    """Exact frequency per rev at first-harmonic amplitudes ``amplitude`` (1-D array).
+    """Exact frequency of the single-mode oscillator by the energy integral.
 
-    ``NaN`` where no confined orbit has that first harmonic (outside the potential well);
-    ``w`` at ``A = 0``. Returns ``(omega, confined)`` with the boolean mask ``confined``.
+    Parameters
+    ----------
+    oscillator : OddPolynomialOscillator
+    amplitude : 1-D array_like
+        First-harmonic amplitudes ``A >= 0`` (nondimensional).
+
+    Returns
+    -------
+    omega : numpy.ndarray
+        Per rev; ``w`` at ``A = 0``, ``NaN`` where no confined orbit has that first
+        harmonic (outside the potential well).
+    confined : numpy.ndarray of bool
+        Where ``omega`` exists.
     """
     amplitude = np.asarray(amplitude, dtype=float)
     omega = np.full(amplitude.shape, np.nan)
@@ -265,7 +290,22 @@ def coupling_shift(blade: IsolatedBlade, amplitude, modes: int, mode: int = 1) -
     Generated ``isolated_lag_coupling_<modes>`` (harmonic balance, ``O(alpha3^2 A^4)``, see
     ``derive.isolated_lag.coupling_correction``) with the modes ordered so that ``mode``
     comes first. ``single-mode frequency + coupling_shift`` approximates the ``modes``-mode
-    free vibration at small amplitudes. ``amplitude``: first-harmonic ``A`` of ``z_mode``.
+    free vibration at small amplitudes.
+
+    Parameters
+    ----------
+    blade : IsolatedBlade
+    amplitude : float or array_like
+        First-harmonic ``A`` of ``z_mode`` (nondimensional).
+    modes : int
+        Modes coupled, ``1 <= modes <= min(8, len(blade.omega))`` (1: no shift).
+    mode : int, optional
+        The mode shifted, ``1 <= mode <= modes``.
+
+    Returns
+    -------
+    numpy.ndarray
+        The shift per rev, of the shape of ``amplitude``.
     """
     if modes == 1:
         return np.zeros_like(np.asarray(amplitude, dtype=float))
@@ -390,7 +430,30 @@ def free_vibration(blade: IsolatedBlade, peak: float, modes: int = N_MODES_MAX, 
     amplitudes releases the elastomer's nonlinear force suddenly onto the high modes (large
     ``Psi_j``) and starts a fast transient. CVODES (Adams, ``reltol``,
     ``abstol = 1e-4 reltol``) over ``periods`` periods of the linear mode, output every
-    ``1/points_per_period`` of one. See :class:`FreeVibration`.
+    ``1/points_per_period`` of one.
+
+    Parameters
+    ----------
+    blade : IsolatedBlade
+    peak : float
+        ``z_mode(0) > 0``, nondimensional.
+    modes : int, optional
+        Modes integrated, ``1 <= modes <= min(8, len(blade.omega))``.
+    mode : int, optional
+        The mode started, ``1 <= mode <= modes``.
+    order : {3, 5, 7}, optional
+        Spring truncation.
+    periods, points_per_period : int, optional
+        Length of the run and output density, in periods of the linear mode.
+    reltol : float, optional
+        CVODES relative tolerance.
+    start : {"condensed", "mode"}, optional
+
+    Returns
+    -------
+    FreeVibration
+        A failed run (no equilibrium to start from, CVODES failure, an orbit that leaves
+        the well) comes back with ``success = False`` and its ``message``.
     """
     modes = _check_integer("modes", modes, 1, min(max_modes(), len(blade.omega)), " (emitted modal equations and the Ritz modes)")
     mode = _check_integer("mode", mode, 1, modes, " (the integrated modes)")
@@ -435,9 +498,23 @@ def time_integrated_frequency(blade: IsolatedBlade, amplitude, modes: int = N_MO
     """Frequency and measured first harmonic of free vibrations started at ``amplitude`` (1-D array).
 
     Each run starts at the peak of the single-mode orbit with first harmonic ``A``
-    (``OddPolynomialOscillator.peak_for_first_harmonic``), the other modes condensed. Returns
-    ``(omega, measured_A, reasons)``: ``NaN`` where there is no confined single-mode orbit or
-    the run failed, and the distinct failure messages; ``A = 0`` gives the linear frequency.
+    (``OddPolynomialOscillator.peak_for_first_harmonic``), the other modes condensed.
+
+    Parameters
+    ----------
+    blade : IsolatedBlade
+    amplitude : 1-D array_like
+        First-harmonic amplitudes ``A >= 0`` of the started mode.
+    modes, mode, order, periods
+        As for :func:`free_vibration`.
+
+    Returns
+    -------
+    omega, measured_A : numpy.ndarray
+        Frequency per rev and measured first harmonic of each run; ``NaN`` where there is
+        no confined single-mode orbit or the run failed; ``A = 0`` gives the linear frequency.
+    reasons : list of str
+        The distinct failure messages.
     """
     oscillator = single_mode(blade, mode, order)
     amplitude = np.asarray(amplitude, dtype=float)
