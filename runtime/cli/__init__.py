@@ -3,7 +3,7 @@
 Each command lives in a module of this package with a ``register(subparsers)``
 function; commands of other layers (``groundres derive``) are found through
 the entry point group ``groundres.commands``. Registration is light: a
-command module imports its analysis (NumPy's companions, CasADi, the
+command module imports its analysis (pandas, Matplotlib, SciPy, CasADi, the
 studies) inside its ``run`` functions, so that ``--help`` answers at once.
 
 Bad input ends with one line ``groundres <command>: error: ...`` and exit
