@@ -17,20 +17,28 @@ stations ``xi1``, ``xi2``):
    dimensional ``sigma Omega`` (1/s) and ``omega Omega/(2 pi)`` (Hz).
 
 The four modes are labelled ``lag_regressive``, ``lag_progressive``,
-``body_pitch``, ``body_roll`` and tracked through frequency coalescence
-(``track_modes``).
+``body_pitch``, ``body_roll`` by their kinetic-energy fractions
+(``energy_fractions``) and tracked through frequency coalescence
+(``track_modes``); ``mode_shapes`` gives their eigenvectors.
+
+Work is done in blocks of at most ``BLOCK_POINTS`` operating points (whole
+runs of consecutive speeds, the tracking carried from block to block), so the
+memory of a study stays bounded whatever its size; one call computes at most
+``MAX_POINTS`` points.
 """
 
 import itertools
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
 
 from . import contract, generated
-from .blade_modes import evaluate_mapped, rotating_modes
+from .blade_modes import rotating_modes
 from .elastomer import equivalent_elastomer, range_warnings
 from .errors import ValidationError
+from .evaluate import evaluate_mapped
 from .operating_point import (
     blade_alpha,
     check_rpm,
@@ -39,12 +47,31 @@ from .operating_point import (
     rpm_to_rad_s,
     stiffness_ratio,
 )
+from .parameters import Model
 
 MODE_LABELS = ("lag_regressive", "lag_progressive", "body_pitch", "body_roll")
 
+#: Coordinates of the multiblade equations: the rows of ``M``, ``C``, ``K`` and of every mode shape.
+COORDINATES = ("z_c", "z_s", "theta_y", "theta_x")
+
+#: The energy fractions of ``eigen_sweep``, in its column order: name -> coordinates summed.
+FRACTIONS = {"lag": ("z_c", "z_s"), "roll": ("theta_x",), "pitch": ("theta_y",)}
+
+#: Operating points computed together (a block); bounds a study's working memory.
+BLOCK_POINTS = 4096
+
+#: Most operating points (rpm x stations x amplitudes) of one call, about a minute of work.
+MAX_POINTS = 1_000_000
+
+
 @dataclass(frozen=True)
 class LinearSystem:
-    """``M, C, K`` of shape ``(..., 4, 4)`` per operating point, with what made them."""
+    """``M, C, K`` of shape ``(..., 4, 4)`` per operating point, with what made them.
+
+    ``Omega`` rotor speed (rad/s); ``omega1`` the blade's first rotating lag
+    frequency (per rev), ``Psi1`` its elastomer deformation and ``Phi1`` its
+    integral ``int phi_1``; ``cstar = C_eq/(m Omega L)``; ``k_eq = K'(X L)`` (N/m).
+    """
 
     Omega: np.ndarray
     M: np.ndarray
@@ -57,11 +84,48 @@ class LinearSystem:
     k_eq: np.ndarray
 
 
-def linear_system(model, rpm, xi1=None, xi2=None, amplitude=None):
-    """The linear multiblade system at each point; arrays broadcast together.
+def _require_finite(points, shape, quantities):
+    """``ValidationError`` naming the first quantity that is not finite and the point where.
 
-    ``rpm`` rotor speed; ``xi1``, ``xi2``, ``amplitude`` (nondimensional
-    ``X = D/L``) default to the model's and may be arrays.
+    ``points``: ``{name: array}`` of the operating points' inputs (broadcast to
+    ``shape``); ``quantities``: ``(description, values, made_by)`` with values
+    of shape ``shape + trailing``.
+    """
+    for description, values, made_by in quantities:
+        values = np.asarray(values)
+        finite = np.isfinite(values).reshape(shape + (-1,)).all(axis=-1) if values.ndim > len(shape) else np.isfinite(np.broadcast_to(values, shape))
+        if not finite.all():
+            where = ", ".join(f"{name} = {np.broadcast_to(v, shape)[~finite].ravel()[0]:g}" for name, v in points.items())
+            raise ValidationError(f"{description}: not finite at {where}; it comes from {made_by}: bring them into their ranges")
+
+
+def linear_system(model: Model, rpm, xi1=None, xi2=None, amplitude=None) -> LinearSystem:
+    """The linear multiblade system ``M X'' + C X' + K X = 0`` at each operating point.
+
+    Parameters
+    ----------
+    model : Model
+        The rotor and fuselage.
+    rpm : float or array_like
+        Rotor speed(s), rpm, within ``operating_point.RPM_RANGE``.
+    xi1, xi2, amplitude : float or array_like, optional
+        Elastomer station and torque-tube attachment over ``L``, and the
+        elastomer amplitude ``X = D/L`` (nondimensional); default the model's.
+        All four arguments broadcast together to the points' shape ``P``.
+
+    Returns
+    -------
+    LinearSystem
+        ``M``, ``C``, ``K`` of shape ``P + (4, 4)`` (rows and columns in
+        ``COORDINATES`` order, nondimensional, time over ``1/Omega``) and the
+        blade mode and elastomer elements behind them, of shape ``P``.
+
+    Raises
+    ------
+    ValidationError
+        For speeds, stations or amplitudes out of range, and where a
+        quantity of the chain is not finite (naming it, where, and the
+        parameters it comes from).
     """
     generated.check_blades(model)
     xi1 = model.xi1 if xi1 is None else xi1
@@ -71,21 +135,47 @@ def linear_system(model, rpm, xi1=None, xi2=None, amplitude=None):
     check_rpm(rpm)
     if not np.all((0 < xi1) & (xi1 < xi2) & (xi2 < 1)):
         raise ValidationError("xi1 and xi2 must satisfy 0 < xi1 < xi2 < 1 at every point")
-    if np.any(amplitude <= 0):
-        raise ValidationError(f"amplitude must be > 0, got {amplitude.min():g}")
+    if not np.all(amplitude > 0):
+        raise ValidationError(f"amplitude must be > 0, got {amplitude.min():g}", "amplitude")
+    points = {"rpm": rpm, "xi1": xi1, "xi2": xi2, "amplitude": amplitude}
+    shape = rpm.shape
     Omega = rpm_to_rad_s(rpm)
-    k_eq, k_quad = equivalent_elastomer(model, amplitude)
-    modes = rotating_modes(blade_alpha(model, Omega), stiffness_ratio(model, k_eq, Omega), xi1, xi2, model.modes)
-    omega1, Psi1, Phi1 = modes.omega[..., 0], modes.Psi[..., 0], modes.Phi[..., 0]
-    cstar = damping_ratio_of_viscous(model, k_quad / (omega1 * Omega), Omega)
-    M, C, K = evaluate_mapped(
-        contract.LINEAR_MULTIBLADE,
-        omega1, Psi1, Phi1, cstar, model.xi_h, model.I_x, model.I_y, *landing_gear(model, Omega),
-    )
+    with np.errstate(all="ignore"):  # what overflows is reported by name below
+        k_eq, k_quad = equivalent_elastomer(model, amplitude)
+        _require_finite(points, shape, [("the elastomer's K'(X L), K''(X L)", np.stack([k_eq, k_quad], -1),
+                                         "K1, K3, K5, K7, F, h1, amplitude and length")])
+        alpha, khat = blade_alpha(model, Omega), stiffness_ratio(model, k_eq, Omega)
+        _require_finite(points, shape, [("the blade stiffness alpha = EI/(m Omega^2 L^4)", alpha, "alpha_nominal and omega_nominal_rad_s"),
+                                        ("the elastomer stiffness khat = K'/(m Omega^2 L)", khat, "K1 ... K7, mass_per_length and length")])
+        modes = rotating_modes(alpha, khat, xi1, xi2, model.modes)
+        omega1, Psi1, Phi1 = modes.omega[..., 0], modes.Psi[..., 0], modes.Phi[..., 0]
+        cstar = damping_ratio_of_viscous(model, k_quad / (omega1 * Omega), Omega)
+        gear = landing_gear(model, Omega)
+        _require_finite(points, shape, [
+            ("the blade's first lag mode (omega_1, Psi_1, int phi_1)", np.stack([omega1, Psi1, Phi1], -1), "alpha_nominal, omega_nominal_rad_s, K1 ... K7, mass_per_length, length and modes"),
+            ("the elastomer damping cstar = K''/(omega_1 Omega m Omega L)", cstar, "F, h1, mass_per_length and length"),
+            ("the landing gear's K_x, K_y, C_x, C_y", np.stack(np.broadcast_arrays(*gear), -1),
+             "I_x, I_y, roll_frequency_hz, pitch_frequency_hz, zeta_roll and zeta_pitch"),
+        ])
+        M, C, K = evaluate_mapped(contract.LINEAR_MULTIBLADE, omega1, Psi1, Phi1, cstar, model.xi_h, model.I_x, model.I_y, *gear)
+        _require_finite(points, shape, [("the multiblade matrices M, C, K", np.stack([M, C, K], -1), "every parameter of the model")])
     return LinearSystem(Omega, M, C, K, omega1, Psi1, Phi1, cstar, k_eq)
 
 
-def state_matrix(M, C, K):
+def kinetic_energy_weights(model: Model, M: np.ndarray) -> np.ndarray:
+    """Weights ``w_i`` of the kinetic energy ``T = 1/2 sum_i w_i |x_i'|^2 + cross terms``, ``(..., 4)``.
+
+    Each blade's equation is written per blade (one blade's mass-normalised
+    lag mode, ``M_zz = 1``); the ``N`` blades carry ``N/2`` of it in each of
+    ``z_c``, ``z_s`` (``sum_k cos^2 psi_k = N/2``). The fuselage rows hold
+    the totals ``I_y``, ``I_x``. So ``w = (N/2, N/2, 1, 1) * diag(M)``, the
+    diagonal of ``diag(N/2, N/2, 1, 1) M``, the symmetric kinetic-energy matrix.
+    """
+    scale = np.array([model.blades / 2, model.blades / 2, 1.0, 1.0])
+    return scale * np.diagonal(M, axis1=-2, axis2=-1)
+
+
+def state_matrix(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
     """``[[0, I], [-M^-1 K, -M^-1 C]]`` for stacks of ``(4, 4)`` matrices."""
     n = M.shape[-1]
     top = np.concatenate([np.zeros_like(M), np.broadcast_to(np.eye(n), M.shape)], axis=-1)
@@ -93,7 +183,7 @@ def state_matrix(M, C, K):
     return np.concatenate([top, bottom], axis=-2)
 
 
-def oscillatory_modes(A):
+def oscillatory_modes(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The four eigenvalues with the largest imaginary parts and their displacement vectors.
 
     A real (overdamped) pair contributes its less stable eigenvalue first.
@@ -108,27 +198,37 @@ def oscillatory_modes(A):
     return lam, vec
 
 
+def energy_fractions(vec: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    """Kinetic-energy fraction of each coordinate in each mode, ``(..., 4 coordinates, 4 modes)``.
+
+    ``e_ij = w_i |x_ij|^2 / sum_k w_k |x_kj|^2`` for mode ``j`` with
+    displacement vector ``x_j`` (velocities ``s x_j`` give the same fractions);
+    ``w`` from ``kinetic_energy_weights``. The cross terms of the kinetic
+    energy (the hub's motion coupling lag and fuselage) belong to no single
+    coordinate and are left out. Each column sums to 1.
+    """
+    content = weights[..., :, None] * np.abs(vec) ** 2
+    return content / content.sum(axis=-2, keepdims=True)
+
+
 _PERMUTATIONS = np.array(list(itertools.permutations(range(4))))
 
 #: Content scores closer than this to the best are ambiguous (coalescence).
 CONTENT_MARGIN = 0.2
 
 
-def _content_scores(lam, vec, mass_diagonal):
+def _content_scores(lam, fractions):
     """Score of each assignment of modes to ``MODE_LABELS``, ``(..., 24)``.
 
-    Content of mode ``j`` in coordinate ``i`` is ``M_ii |x_ij|^2`` normalised
-    over ``i`` (kinetic-energy weights). An assignment scores the lag content
-    of the two modes it calls lag, the pitch content of its pitch mode and the
-    roll content of its roll mode, plus 0.5 if its progressive lag is the
-    faster of its two lag modes.
+    An assignment scores the lag fractions (``z_c`` plus ``z_s``) of the two
+    modes it calls lag, the pitch fraction of its pitch mode and the roll
+    fraction of its roll mode, plus 0.5 if its progressive lag is the faster
+    of its two lag modes.
     """
-    content = mass_diagonal[..., :, None] * np.abs(vec) ** 2
-    content = content / content.sum(axis=-2, keepdims=True)
-    lag = content[..., 0, :] + content[..., 1, :]
+    lag = fractions[..., 0, :] + fractions[..., 1, :]
     l_r, l_p, b_y, b_x = _PERMUTATIONS.T
     faster = np.abs(lam[..., l_p].imag) > np.abs(lam[..., l_r].imag)
-    return lag[..., l_r] + lag[..., l_p] + content[..., 2, :][..., b_y] + content[..., 3, :][..., b_x] + 0.5 * faster
+    return lag[..., l_r] + lag[..., l_p] + fractions[..., 2, :][..., b_y] + fractions[..., 3, :][..., b_x] + 0.5 * faster
 
 
 def _continuity_costs(previous_vec, predicted_lam, lam, vec):
@@ -144,69 +244,304 @@ def _continuity_costs(previous_vec, predicted_lam, lam, vec):
     return pair[..., np.arange(4), _PERMUTATIONS].sum(axis=-1)
 
 
-def track_modes(lam, vec, mass_diagonal):
+def track_modes(lam, vec, weights, history=None):
     """Label the four modes at every speed (``axis=-2`` of ``lam``).
 
-    ``lam``: ``(..., n_speeds, 4)``, ``vec``: ``(..., n_speeds, 4, 4)``,
-    ``mass_diagonal``: ``(..., n_speeds, 4)``. At each speed the label
-    assignment with the most content (``_content_scores``) wins, so labels
-    follow the physics through a veering. Where other assignments score within
+    Parameters
+    ----------
+    lam : numpy.ndarray
+        Eigenvalues per rev, ``(..., n_speeds, 4)`` (``oscillatory_modes``).
+    vec : numpy.ndarray
+        Their displacement vectors, ``(..., n_speeds, 4, 4)``.
+    weights : numpy.ndarray
+        Kinetic-energy weights, ``(..., n_speeds, 4)`` (``kinetic_energy_weights``).
+    history : tuple, optional
+        ``(lam, vec)`` already labelled at the speeds just before these:
+        ``lam`` of the last one or two speeds ``(..., k, 4)``, ``vec`` of the
+        last speed ``(..., 4, 4)``; tracking continues from them.
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray)
+        ``lam`` and ``vec`` with their mode axis in ``MODE_LABELS`` order.
+
+    Notes
+    -----
+    At each speed the label assignment with the most energy content
+    (``_content_scores`` of ``energy_fractions``) wins, so labels follow the
+    physics through a veering. Where other assignments score within
     ``CONTENT_MARGIN`` of it (two modes sharing their content, as at a
     frequency coalescence), the one among them that best continues the
     previous speed wins: least change of mode shape (MAC) and of eigenvalue,
     the latter extrapolated linearly from the two previous speeds.
-    Returns ``lam`` with its last axis in ``MODE_LABELS`` order.
     """
-    n_speeds = lam.shape[-2]
     out_lam = np.empty_like(lam)
     out_vec = np.empty_like(vec)
-    for i in range(n_speeds):
+    past_lam = [] if history is None else list(np.moveaxis(history[0], -2, 0))[-2:]
+    past_vec = None if history is None else history[1]
+    for i in range(lam.shape[-2]):
         new_lam, new_vec = lam[..., i, :], vec[..., i, :, :]
-        scores = _content_scores(new_lam, new_vec, mass_diagonal[..., i, :])
-        if i == 0:
+        scores = _content_scores(new_lam, energy_fractions(new_vec, weights[..., i, :]))
+        if not past_lam:
             choice = np.argmax(scores, axis=-1)
         else:
-            previous = out_lam[..., i - 1, :]
-            predicted = 2 * previous - out_lam[..., i - 2, :] if i > 1 else previous
-            costs = _continuity_costs(out_vec[..., i - 1, :, :], predicted, new_lam, new_vec)
+            predicted = 2 * past_lam[-1] - past_lam[-2] if len(past_lam) > 1 else past_lam[-1]
+            costs = _continuity_costs(past_vec, predicted, new_lam, new_vec)
             near_best = scores >= scores.max(axis=-1, keepdims=True) - CONTENT_MARGIN
             choice = np.argmin(np.where(near_best, costs, np.inf), axis=-1)
         perm = _PERMUTATIONS[choice]
         out_lam[..., i, :] = np.take_along_axis(new_lam, perm, axis=-1)
         out_vec[..., i, :, :] = np.take_along_axis(new_vec, perm[..., None, :], axis=-1)
-    return out_lam
+        past_lam = past_lam[-1:] + [out_lam[..., i, :]]
+        past_vec = out_vec[..., i, :, :]
+    return out_lam, out_vec
 
 
-def modal_eigenvalues(model, rpm, xi1=None, xi2=None, amplitude=None):
-    """Tracked eigenvalues per rev, ``(..., n_speeds, 4)`` in ``MODE_LABELS`` order, and ``Omega``.
+def _normalised(vec, weights):
+    """Columns scaled to ``sum_i w_i |x_i|^2 = 1``, their largest-energy coordinate real and positive."""
+    content = weights[..., :, None] * np.abs(vec) ** 2
+    vec = vec / np.sqrt(content.sum(axis=-2, keepdims=True))
+    lead = np.take_along_axis(vec, np.argmax(content, axis=-2)[..., None, :], axis=-2)
+    return vec * (np.conj(lead) / np.abs(lead))
 
-    ``rpm`` is the last axis of the points; the other arguments broadcast
-    against it (e.g. ``xi1`` of shape ``(n_locations, 1)``).
+
+@dataclass(frozen=True)
+class ModeShapes:
+    """The four tracked modes at a grid of operating points, in ``MODE_LABELS`` order.
+
+    Shapes: ``P = (..., n_speeds)``, the points (speed on the last axis).
+
+    Attributes
+    ----------
+    rpm : numpy.ndarray
+        Rotor speeds, ``(n_speeds,)``, rpm.
+    eigenvalues : numpy.ndarray
+        ``s = sigma + i omega`` per rev, ``P + (4,)``, complex; ``omega >= 0``.
+    vectors : numpy.ndarray
+        Mode shapes, ``P + (4, 4)``, complex: row ``i`` is coordinate
+        ``COORDINATES[i]`` (``z_c, z_s`` modal lag amplitudes of the blade's
+        first mode, ``theta_y, theta_x`` radians), column ``j`` mode
+        ``MODE_LABELS[j]``; the motion is ``Re(x_j e^{s_j tau})``. Each
+        column has unit kinetic-energy norm ``sum_i w_i |x_ij|^2 = 1`` and
+        its largest-energy coordinate real and positive.
+    weights : numpy.ndarray
+        Kinetic-energy weights ``w``, ``P + (4,)`` (``kinetic_energy_weights``).
     """
-    rpm = np.asarray(rpm, dtype=float)
-    if rpm.ndim != 1 or rpm.size < 1 or (rpm.size > 1 and np.any(np.diff(rpm) <= 0)):
-        raise ValidationError("rpm must be a one-dimensional, strictly increasing sequence of speeds")
+
+    rpm: np.ndarray
+    eigenvalues: np.ndarray
+    vectors: np.ndarray
+    weights: np.ndarray
+
+    @property
+    def Omega(self) -> np.ndarray:
+        """Rotor speeds, rad/s, ``(n_speeds,)``."""
+        return rpm_to_rad_s(self.rpm)
+
+    @property
+    def sigma_per_s(self) -> np.ndarray:
+        """Decay rates ``sigma Omega``, 1/s, ``P + (4,)``; ``> 0`` is unstable."""
+        return self.eigenvalues.real * self.Omega[:, None]
+
+    @property
+    def freq_hz(self) -> np.ndarray:
+        """Fixed-frame frequencies ``omega Omega / (2 pi)``, Hz, ``P + (4,)``."""
+        return np.abs(self.eigenvalues.imag) * self.Omega[:, None] / (2 * np.pi)
+
+    @property
+    def damping_ratio(self) -> np.ndarray:
+        """``zeta = -sigma/|s|``, ``P + (4,)``; negative is unstable, 1 an overdamped (real) mode; NaN where ``s = 0``."""
+        with np.errstate(invalid="ignore"):
+            return -self.eigenvalues.real / np.abs(self.eigenvalues)
+
+    @property
+    def fractions(self) -> np.ndarray:
+        """Kinetic-energy fraction of each coordinate in each mode, ``P + (4, 4)`` (``energy_fractions``)."""
+        return energy_fractions(self.vectors, self.weights)
+
+    def fraction(self, name: str) -> np.ndarray:
+        """Energy fraction of ``FRACTIONS[name]`` (``"lag"``, ``"roll"``, ``"pitch"``) in each mode, ``P + (4,)``."""
+        rows = [COORDINATES.index(c) for c in FRACTIONS[name]]
+        return self.fractions[..., rows, :].sum(axis=-2)
+
+
+class _Grid:
+    """Speeds and stations of a call, flattened to ``(locations, speeds)``, checked once."""
+
+    def __init__(self, model, rpm, xi1, xi2, amplitude):
+        rpm = np.atleast_1d(np.asarray(rpm, dtype=float))
+        if rpm.ndim != 1 or rpm.size < 1 or (rpm.size > 1 and not np.all(np.diff(rpm) > 0)):
+            raise ValidationError("rpm must be one speed or a one-dimensional, strictly increasing sequence of speeds", "rpm")
+        check_rpm(rpm)
+        xi1, xi2, amplitude = (np.asarray(v, dtype=float) for v in (model.xi1 if xi1 is None else xi1,
+                                                                     model.xi2 if xi2 is None else xi2,
+                                                                     model.amplitude if amplitude is None else amplitude))
+        try:
+            self.shape = np.broadcast_shapes(xi1.shape, xi2.shape, amplitude.shape, rpm.shape)
+        except ValueError:
+            raise ValidationError(f"xi1, xi2 and amplitude (shapes {xi1.shape}, {xi2.shape}, {amplitude.shape}) must broadcast "
+                                  f"against rpm ({rpm.size} speeds, the last axis)") from None
+        if self.shape[-1] != rpm.size:
+            raise ValidationError(f"the last axis of xi1, xi2 and amplitude must be rpm's ({rpm.size} speeds) or 1")
+        total = int(np.prod(self.shape))
+        if total > MAX_POINTS:
+            raise ValidationError(
+                f"{' x '.join(str(n) for n in self.shape)} = {total:,} operating points (xi1, xi2, amplitude and rpm broadcast "
+                f"together), more than the {MAX_POINTS:,} of one call: use coarser grids (fewer xi1, xi2 or rpm values) or "
+                "split the study"
+            )
+        self.rpm = rpm
+        self.locations = total // rpm.size
+        self.inputs = [np.broadcast_to(v, self.shape).reshape(self.locations, rpm.size) for v in (xi1, xi2, amplitude)]
+
+
+def _block(model, grid, locations, speeds, history):
+    """Tracked modes of the points ``[locations, speeds]`` of ``grid``, continuing ``history``."""
+    rpm = grid.rpm[speeds]
+    xi1, xi2, amplitude = (v[locations, speeds] for v in grid.inputs)
     system = linear_system(model, rpm, xi1, xi2, amplitude)
-    lam, vec = oscillatory_modes(state_matrix(system.M, system.C, system.K))
-    return track_modes(lam, vec, np.diagonal(system.M, axis1=-2, axis2=-1)), system.Omega
+    try:
+        lam, vec = oscillatory_modes(state_matrix(system.M, system.C, system.K))
+    except np.linalg.LinAlgError as err:
+        raise ValidationError(f"the state matrix has no computable eigenvalues between {rpm[0]:g} and {rpm[-1]:g} rpm "
+                              f"(entries of M, C, K up to {max(np.abs(a).max() for a in (system.M, system.C, system.K)):g}): "
+                              "bring the model's parameters into their ranges") from err
+    weights = kinetic_energy_weights(model, system.M)
+    lam, vec = track_modes(lam, vec, weights, history)
+    shapes = ModeShapes(rpm, lam, _normalised(vec, weights), weights)
+    points = dict(zip(("rpm", "xi1", "xi2", "amplitude"), np.broadcast_arrays(rpm, xi1, xi2, amplitude)))
+    _require_finite(points, lam.shape[:-1], [
+        ("the decay rates and frequencies (sigma_per_s, freq_hz)", np.stack([shapes.sigma_per_s, shapes.freq_hz], -1),
+         "every parameter of the model"),
+        ("the damping ratio -sigma/|s| (a mode with s = 0: no stiffness and no damping)", shapes.damping_ratio,
+         "roll_frequency_hz, pitch_frequency_hz and the elastomer (K1 ... h1)"),
+        ("the energy fractions", shapes.fractions, "every parameter of the model"),
+    ])
+    tracked = lam if history is None else np.concatenate([history[0], lam], axis=-2)
+    return shapes, (tracked[..., -2:, :], vec[..., -1, :, :])
 
 
-def eigen_sweep(model, rpm):
-    """Frequencies and decay rates of the four labelled modes versus rotor speed.
+def _blocks(model, grid):
+    """Blocks of at most ``BLOCK_POINTS`` points: consecutive speeds of consecutive locations.
 
-    Returns a DataFrame with one row per speed and mode: ``rpm``, ``mode``,
-    ``freq_hz`` (``omega Omega/(2 pi)``), ``sigma_per_s`` (``sigma Omega``;
-    ``> 0`` is unstable). ``df.attrs["warnings"]`` lists elastomer-range notes.
+    As many locations per block as fit, so that the tracking, a loop along
+    speed, runs over as few blocks of locations as possible.
     """
-    lam, Omega = modal_eigenvalues(model, rpm)
-    rpm = np.asarray(rpm, dtype=float)
-    frame = pd.DataFrame(
-        {
-            "rpm": np.repeat(rpm, 4),
-            "mode": np.tile(MODE_LABELS, rpm.size),
-            "freq_hz": (np.abs(lam.imag) * Omega[:, None] / (2 * np.pi)).ravel(),
-            "sigma_per_s": (lam.real * Omega[:, None]).ravel(),
-        }
-    )
+    n_locations = min(grid.locations, BLOCK_POINTS)
+    n_speeds = max(1, BLOCK_POINTS // n_locations)
+    for start in range(0, grid.locations, n_locations):
+        locations = slice(start, min(grid.locations, start + n_locations))
+        history = None
+        for first in range(0, grid.rpm.size, n_speeds):
+            speeds = slice(first, min(grid.rpm.size, first + n_speeds))
+            shapes, history = _block(model, grid, locations, speeds, history)
+            yield locations, speeds, shapes
+
+
+def mode_shape_blocks(model: Model, rpm, xi1=None, xi2=None, amplitude=None) -> Iterator[tuple[slice, slice, ModeShapes]]:
+    """The tracked modes block by block, for studies that reduce as they go.
+
+    Arguments as for ``mode_shapes``; the results equal its, block by block.
+    The points are flattened to ``(locations, speeds)`` (the leading axes of
+    the broadcast shape in C order, then rpm); each block covers consecutive
+    speeds of consecutive locations, at most ``BLOCK_POINTS`` points, and the
+    tracking along speed carries over from block to block.
+
+    Yields
+    ------
+    (slice, slice, ModeShapes)
+        The block's locations and speeds, and its modes (arrays of shape
+        ``(n_locations, n_speeds, ...)``).
+    """
+    yield from _blocks(model, _Grid(model, rpm, xi1, xi2, amplitude))
+
+
+def mode_shapes(model: Model, rpm, xi1=None, xi2=None, amplitude=None) -> ModeShapes:
+    """Eigenvalues and eigenvectors of the four tracked modes, in ``MODE_LABELS`` order.
+
+    Parameters
+    ----------
+    model : Model
+        The rotor and fuselage.
+    rpm : float or array_like
+        One speed, or a one-dimensional strictly increasing sequence of
+        speeds (rpm): the axis along which modes are tracked.
+    xi1, xi2, amplitude : float or array_like, optional
+        Stations over ``L`` and elastomer amplitude ``X = D/L``; default the
+        model's. Arrays broadcast against rpm on the last axis, e.g. ``xi1``
+        of shape ``(n_locations, 1)``.
+
+    Returns
+    -------
+    ModeShapes
+        Arrays of shape ``P + ...`` with ``P`` the broadcast shape of the
+        arguments (``(n_speeds,)`` for a plain sweep).
+
+    Raises
+    ------
+    ValidationError
+        For inputs out of range, more than ``MAX_POINTS`` points, or a
+        non-finite result (naming what made it).
+    """
+    grid = _Grid(model, rpm, xi1, xi2, amplitude)
+    n, s = grid.locations, grid.rpm.size
+    eigenvalues = np.empty((n, s, 4), complex)
+    vectors = np.empty((n, s, 4, 4), complex)
+    weights = np.empty((n, s, 4))
+    for locations, speeds, block in _blocks(model, grid):
+        eigenvalues[locations, speeds] = block.eigenvalues
+        vectors[locations, speeds] = block.vectors
+        weights[locations, speeds] = block.weights
+    shape = grid.shape
+    return ModeShapes(grid.rpm, eigenvalues.reshape(shape + (4,)), vectors.reshape(shape + (4, 4)), weights.reshape(shape + (4,)))
+
+
+def modal_eigenvalues(model: Model, rpm, xi1=None, xi2=None, amplitude=None) -> tuple[np.ndarray, np.ndarray]:
+    """Tracked eigenvalues per rev in ``MODE_LABELS`` order, and ``Omega``.
+
+    Parameters are those of ``mode_shapes``.
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray)
+        Eigenvalues ``s = sigma + i omega`` per rev of shape ``P + (4,)``,
+        and the rotor speed ``Omega`` (rad/s) broadcast to ``P``.
+    """
+    shapes = mode_shapes(model, rpm, xi1, xi2, amplitude)
+    return shapes.eigenvalues, np.broadcast_to(shapes.Omega, shapes.eigenvalues.shape[:-1])
+
+
+def eigen_sweep(model: Model, rpm) -> pd.DataFrame:
+    """Frequencies, decay rates and energy fractions of the four labelled modes versus rotor speed.
+
+    Parameters
+    ----------
+    model : Model
+        The rotor and fuselage.
+    rpm : float or array_like
+        One speed, or a one-dimensional strictly increasing sequence of
+        speeds, rpm.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per speed and mode (``MODE_LABELS`` order): ``rpm``, ``mode``,
+        ``freq_hz`` (``omega Omega/(2 pi)``), ``sigma_per_s`` (``sigma Omega``;
+        ``> 0`` is unstable), ``damping_ratio`` (``-sigma/|s|``),
+        ``lag_fraction``, ``roll_fraction``, ``pitch_fraction`` (kinetic-energy
+        fractions, ``FRACTIONS``; they sum to 1). ``attrs["warnings"]`` lists
+        elastomer-range notes.
+    """
+    shapes = mode_shapes(model, rpm)
+    n = shapes.rpm.size
+    columns = {
+        "rpm": np.repeat(shapes.rpm, 4),
+        "mode": np.tile(MODE_LABELS, n),
+        "freq_hz": shapes.freq_hz.ravel(),
+        "sigma_per_s": shapes.sigma_per_s.ravel(),
+        "damping_ratio": shapes.damping_ratio.ravel(),
+    }
+    columns.update({f"{name}_fraction": shapes.fraction(name).ravel() for name in FRACTIONS})
+    frame = pd.DataFrame(columns)
     frame.attrs["warnings"] = range_warnings(model, model.amplitude * model.length, what="elastomer amplitudes D = X L")
     return frame

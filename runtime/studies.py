@@ -1,88 +1,231 @@
 """Parameter studies built on the linear eigenanalysis.
 
 - ``location_study``: for a grid of elastomer stations ``xi1 x xi2``, the
-  largest roll-mode and pitch-mode decay rate ``sigma`` (1/s) over a speed
-  range and the speed where each occurs; one vectorized eigenanalysis of all
-  ``n_xi1 n_xi2 n_rpm`` points.
+  largest decay rate ``sigma`` (1/s) over a speed range of the roll mode, of
+  the pitch mode and of any mode, and where each occurs; one vectorized
+  eigenanalysis of all ``n_xi1 n_xi2 n_rpm`` points, reduced block by block.
 - ``configuration_sweeps``: the same speed sweep for several variants of the
   model (amplitudes, stations, support damping), for one comparison plot.
+- ``unstable_ranges``: the speed ranges where a mode (or any mode) has
+  ``sigma`` above a threshold (0: unstable).
+- ``convergence_in_modes``: the peak ``sigma`` against the number of
+  Rayleigh-Ritz functions.
 """
+
+import operator
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 import pandas as pd
 
-from .eigen import MODE_LABELS, eigen_sweep, modal_eigenvalues
+from .eigen import MODE_LABELS, eigen_sweep, mode_shape_blocks
 from .errors import ValidationError
+from .parameters import Model
 
 
-def location_study(model, xi1, xi2, rpm):
-    """Worst roll and pitch ``sigma`` over ``rpm`` at every ``(xi1, xi2)`` pair.
+def location_study(model: Model, xi1, xi2, rpm) -> pd.DataFrame:
+    """Worst ``sigma`` over ``rpm`` at every ``(xi1, xi2)`` pair: roll, pitch and any mode.
 
-    Returns a DataFrame with columns ``xi1, xi2, max_sigma_roll_per_s,
-    rpm_at_max_roll, max_sigma_pitch_per_s, rpm_at_max_pitch`` (one row per
-    pair, ``xi1`` varying slowest).
+    Parameters
+    ----------
+    model : Model
+        The rotor and fuselage (its ``xi1``, ``xi2`` are replaced by the grid).
+    xi1, xi2 : float or array_like
+        Elastomer stations and torque-tube attachments over ``L`` (one value
+        or a 1-D sequence each); every pair must satisfy ``0 < xi1 < xi2 < 1``.
+    rpm : float or array_like
+        Rotor speeds (rpm), one or a strictly increasing 1-D sequence.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per pair, ``xi1`` varying slowest: ``xi1, xi2,
+        max_sigma_roll_per_s, rpm_at_max_roll, max_sigma_pitch_per_s,
+        rpm_at_max_pitch`` (the modes labelled ``body_roll``, ``body_pitch``),
+        then ``max_sigma_per_s, rpm_at_max, mode_at_max``: the least stable
+        mode whatever its label (1/s, rpm, label). ``max_sigma_per_s > 0``:
+        the location is unstable somewhere in the speed range.
+
+    Raises
+    ------
+    ValidationError
+        For stations out of range or more than ``eigen.MAX_POINTS`` points.
     """
-    xi1 = np.asarray(xi1, dtype=float)
-    xi2 = np.asarray(xi2, dtype=float)
+    xi1 = np.atleast_1d(np.asarray(xi1, dtype=float))
+    xi2 = np.atleast_1d(np.asarray(xi2, dtype=float))
+    for name, values in (("xi1", xi1), ("xi2", xi2)):
+        if values.ndim != 1:
+            raise ValidationError(f"{name} must be one value or a one-dimensional sequence", name)
     grid1, grid2 = np.meshgrid(xi1, xi2, indexing="ij")
     if not np.all((0 < grid1) & (grid1 < grid2) & (grid2 < 1)):
         raise ValidationError(
             f"every location must satisfy 0 < xi1 < xi2 < 1; got xi1 in [{xi1.min():g}, {xi1.max():g}] "
             f"and xi2 in [{xi2.min():g}, {xi2.max():g}]"
         )
-    rpm = np.asarray(rpm, dtype=float)
-    lam, Omega = modal_eigenvalues(model, rpm, grid1.reshape(-1, 1), grid2.reshape(-1, 1))
-    sigma = lam.real * Omega[..., None]  # (locations, speeds, modes), 1/s
+    n = grid1.size
+    worst = {key: np.full(n, -np.inf) for key in ("roll", "pitch", "any")}
+    at = {key: np.zeros(n, dtype=int) for key in worst}
+    mode_at = np.zeros(n, dtype=int)
+    for locations, speeds, block in mode_shape_blocks(model, rpm, xi1[:, None, None], xi2[None, :, None]):
+        sigma = block.sigma_per_s  # (locations, speeds, modes), 1/s
+        candidates = {
+            "roll": sigma[..., MODE_LABELS.index("body_roll")],
+            "pitch": sigma[..., MODE_LABELS.index("body_pitch")],
+            "any": sigma.max(axis=-1),
+        }
+        for key, values in candidates.items():
+            index = np.argmax(values, axis=-1)
+            best = np.take_along_axis(values, index[:, None], axis=-1)[:, 0]
+            better = best > worst[key][locations]  # strictly: the first speed of a tie wins, as argmax does
+            rows = np.arange(locations.start, locations.stop)[better]
+            worst[key][rows] = best[better]
+            at[key][rows] = speeds.start + index[better]
+            if key == "any":
+                mode_at[rows] = np.argmax(sigma[better, index[better]], axis=-1)
+    rpm = np.atleast_1d(np.asarray(rpm, dtype=float))
     columns = {"xi1": grid1.ravel(), "xi2": grid2.ravel()}
-    for short, label in (("roll", "body_roll"), ("pitch", "body_pitch")):
-        s = sigma[..., MODE_LABELS.index(label)]
-        worst = np.argmax(s, axis=-1)
-        columns[f"max_sigma_{short}_per_s"] = s[np.arange(s.shape[0]), worst]
-        columns[f"rpm_at_max_{short}"] = rpm[worst]
+    for key in ("roll", "pitch"):
+        columns[f"max_sigma_{key}_per_s"] = worst[key]
+        columns[f"rpm_at_max_{key}"] = rpm[at[key]]
+    columns["max_sigma_per_s"] = worst["any"]
+    columns["rpm_at_max"] = rpm[at["any"]]
+    columns["mode_at_max"] = np.asarray(MODE_LABELS)[mode_at]
     return pd.DataFrame(columns)
 
 
-def configuration_sweeps(model, rpm, variants):
-    """``eigen_sweep`` for each ``label -> dict of Model changes``; one DataFrame with a ``configuration`` column."""
+def configuration_sweeps(model: Model, rpm, variants: Mapping[str, Mapping | Model]) -> pd.DataFrame:
+    """``eigen_sweep`` of each variant of ``model``, in one DataFrame.
+
+    Parameters
+    ----------
+    model : Model
+        The model the variants change.
+    rpm : float or array_like
+        Rotor speeds (rpm), as for ``eigen_sweep``.
+    variants : mapping
+        ``label -> changes``: a mapping of ``Model`` fields to values
+        (``model.replace(**changes)``), or a ``Model`` used as it is (to
+        compare models that are not variants of one).
+
+    Returns
+    -------
+    pandas.DataFrame
+        The ``eigen_sweep`` columns after a first column ``configuration``
+        (the label), the variants in the order given.
+    """
     frames = []
     for label, changes in variants.items():
-        frame = eigen_sweep(model.replace(**changes), rpm)
+        frame = eigen_sweep(changes if isinstance(changes, Model) else model.replace(**changes), rpm)
         frame.insert(0, "configuration", label)
         frames.append(frame)
     return pd.concat(frames, ignore_index=True)
 
 
-def unstable_ranges(frame, mode):
-    """Speed intervals ``[(rpm_start, rpm_end), ...]`` where ``mode`` has ``sigma > 0``."""
-    rows = frame[frame["mode"] == mode].sort_values("rpm")
-    rpm = rows["rpm"].to_numpy()
-    unstable = rows["sigma_per_s"].to_numpy() > 0
-    ranges = []
-    start = None
-    for r, u in zip(rpm, unstable):
-        if u and start is None:
-            start = r
-        if not u and start is not None:
-            ranges.append((start, previous))
-            start = None
-        previous = r
-    if start is not None:
-        ranges.append((start, rpm[-1]))
-    return ranges
+def _envelope(frame, mode):
+    """Largest ``sigma_per_s`` at each speed of ``mode`` (or of any mode), indexed by ascending rpm."""
+    rows = frame if mode is None else frame[frame["mode"] == mode]
+    if mode is not None and rows.empty:
+        raise ValidationError(f"mode must be one of {', '.join(pd.unique(frame['mode']))} or None (any mode), got {mode!r}", "mode")
+    if rows.duplicated(["rpm", "mode"]).any():
+        raise ValidationError("frame has several rows per speed and mode (several configurations?): pass one configuration's rows", "frame")
+    return rows.groupby("rpm")["sigma_per_s"].max()
 
 
-def convergence_in_modes(model, rpm, modes=(4, 6, 8, 10, 12), mode="body_roll"):
+def unstable_ranges(frame: pd.DataFrame, mode: str | None = None, threshold: float = 0.0) -> list[tuple[float, float]]:
+    """Speed intervals where ``mode`` (or any mode) has ``sigma_per_s > threshold``.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        An ``eigen_sweep`` (one configuration: one row per speed and mode).
+    mode : str, optional
+        A label of ``MODE_LABELS``; ``None``: any mode (the largest sigma at
+        each speed).
+    threshold : float
+        Decay rate (1/s) above which a speed counts; ``0``: unstable.
+
+    Returns
+    -------
+    list of (float, float)
+        ``(rpm_start, rpm_end)``: the first and last speed of the grid of each
+        run of consecutive speeds above the threshold, ascending; empty if none.
+    """
+    worst = _envelope(frame, mode)
+    return speed_ranges(worst.index.to_numpy(), worst.to_numpy() > threshold)
+
+
+def speed_ranges(rpm, flags) -> list[tuple[float, float]]:
+    """``(first, last)`` speed of each run of consecutive flagged speeds.
+
+    Parameters
+    ----------
+    rpm : array_like
+        Speeds, ascending.
+    flags : array_like of bool
+        One per speed.
+
+    Returns
+    -------
+    list of (float, float)
+    """
+    rpm = np.asarray(rpm, dtype=float)
+    flagged = np.r_[False, np.asarray(flags, dtype=bool), False]
+    starts = np.flatnonzero(~flagged[:-1] & flagged[1:])
+    ends = np.flatnonzero(flagged[:-1] & ~flagged[1:]) - 1
+    return [(float(rpm[a]), float(rpm[b])) for a, b in zip(starts, ends)]
+
+
+def least_stable(frame: pd.DataFrame) -> pd.Series:
+    """The row of an ``eigen_sweep`` (one configuration) with the largest ``sigma_per_s``, whatever its mode.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        An ``eigen_sweep``.
+
+    Returns
+    -------
+    pandas.Series
+        That row: ``rpm``, ``mode``, ``sigma_per_s``, the energy fractions...
+        (the first such row of the frame if several tie).
+    """
+    _envelope(frame, None)
+    return frame.loc[frame["sigma_per_s"].idxmax()]
+
+
+def convergence_in_modes(model: Model, rpm, modes: Sequence[int] = (4, 6, 8, 10, 12), mode: str | None = "body_roll") -> pd.DataFrame:
     """Peak ``sigma`` of ``mode`` over ``rpm`` for each number of comparison functions.
 
-    Returns a DataFrame ``modes, max_sigma_per_s, rpm_at_max, change_from_previous``
-    (the last is relative, empty for the first row).
+    Parameters
+    ----------
+    model : Model
+        The rotor and fuselage (its ``modes`` is replaced).
+    rpm : float or array_like
+        Rotor speeds (rpm), as for ``eigen_sweep``.
+    modes : sequence of int
+        Numbers of Rayleigh-Ritz functions (Python or NumPy integers).
+    mode : str or None
+        The mode followed (a label of ``MODE_LABELS``), or ``None`` for the
+        least stable mode whatever its label.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``modes, max_sigma_per_s, rpm_at_max, change_from_previous,
+        mode_at_max``: the peak (1/s), its speed, its relative change from
+        the previous row (empty for the first) and the label at the peak.
     """
+    if mode is not None and mode not in MODE_LABELS:
+        raise ValidationError(f"mode must be one of {', '.join(MODE_LABELS)} or None (any mode), got {mode!r}", "mode")
     rows = []
     for n in modes:
+        try:
+            n = operator.index(n)
+        except TypeError:
+            raise ValidationError(f"modes must be integers, got {n!r}", "modes") from None
         sweep = eigen_sweep(model.replace(modes=n), rpm)
-        rows_n = sweep[sweep["mode"] == mode]
-        worst = rows_n.loc[rows_n["sigma_per_s"].idxmax()]
-        rows.append({"modes": n, "max_sigma_per_s": worst["sigma_per_s"], "rpm_at_max": worst["rpm"]})
+        worst = least_stable(sweep if mode is None else sweep[sweep["mode"] == mode])
+        rows.append({"modes": n, "max_sigma_per_s": worst["sigma_per_s"], "rpm_at_max": worst["rpm"], "mode_at_max": worst["mode"]})
     frame = pd.DataFrame(rows)
-    frame["change_from_previous"] = frame["max_sigma_per_s"].pct_change()
+    frame.insert(3, "change_from_previous", frame["max_sigma_per_s"].pct_change())
     return frame
