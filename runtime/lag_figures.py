@@ -1,10 +1,15 @@
-"""Figures of the isolated lag dynamics and of the elastomer alone; the suffix picks the format."""
+"""Figures of the isolated lag dynamics and of the elastomer alone.
 
-import matplotlib.pyplot as plt
+As in ``figures``: each function takes an optional ``path`` (the suffix picks
+the format) and optional axes (``ax=``, or ``axes=`` for several panels),
+and returns the figure.
+"""
+
 import numpy as np
+from matplotlib.figure import Figure
 
 from .elastomer import CALIBRATED_AMPLITUDE_M
-from .figures import save_figure
+from .figures import axes_or_new, finish_figure
 
 ORDER_STYLE = {3: ":", 5: "--", 7: "-"}
 
@@ -15,13 +20,29 @@ def _calibrated_tip(ax, tip_at_2mm, label=True):
         ax.axvline(tip_at_2mm, color="0.4", lw=0.8, ls="-.", label="elastomer at 2 mm (calibrated limit)" if label else None)
 
 
-def frequency_amplitude(frame, path, tip_at_2mm=None, title="", integrated=None):
+def frequency_amplitude(frame, path=None, tip_at_2mm=None, title="", integrated=None, ax=None) -> Figure:
     """Frequency (per rev) against tip amplitude: linear, multiple scales, exact, time integration.
 
-    ``frame``: the ``frequency_amplitude`` DataFrame. ``integrated``: optional mapping
-    ``label -> (tip_amplitude, omega[, matplotlib format])`` of further curves.
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        An ``isolated_lag.frequency_amplitude`` frame.
+    path : str or os.PathLike, optional
+        File to write.
+    tip_at_2mm : float, optional
+        Tip amplitude at which the elastomer reaches its 2 mm calibrated limit (a vertical line).
+    title : str
+        Title.
+    integrated : mapping, optional
+        ``label -> (tip_amplitude, omega[, matplotlib format])`` of further curves.
+    ax : matplotlib Axes, optional
+        Axes to draw into.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, (ax,), made = axes_or_new(ax, figsize=(7, 4.5))
     v = frame["tip_amplitude"]
     ax.plot(v, frame["omega_linear_per_rev"], color="0.6", lw=0.8, label="linear")
     ax.plot(v, frame["omega_perturbation_per_rev"], color="tab:blue", label="multiple scales (single mode)")
@@ -38,18 +59,31 @@ def frequency_amplitude(frame, path, tip_at_2mm=None, title="", integrated=None)
     ax.set_ylabel(r"lag frequency $\omega$ (per rev, rotating frame)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
-    if title:
-        ax.set_title(title, fontsize=9)
-    save_figure(fig, path)
+    return finish_figure(fig, path, made, title, ax)
 
 
-def two_modes(frames, path, tips_at_2mm=None, title=""):
+def two_modes(frames, path=None, tips_at_2mm=None, title="", axes=None) -> Figure:
     """``omega/omega_linear`` of modes 1 and 2 against tip amplitude, one panel each.
 
-    ``frames``: ``{mode: frequency_amplitude DataFrame}``.
+    Parameters
+    ----------
+    frames : mapping
+        ``{mode: isolated_lag.frequency_amplitude frame}``.
+    path : str or os.PathLike, optional
+        File to write.
+    tips_at_2mm : mapping, optional
+        ``{mode: tip amplitude at the 2 mm calibrated limit}``.
+    title : str
+        Title above the panels.
+    axes : sequence of matplotlib Axes, optional
+        One per mode, to draw into.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
-    fig, axes = plt.subplots(1, len(frames), figsize=(5 * len(frames), 4.2), squeeze=False)
-    for ax, (mode, frame) in zip(axes[0], frames.items()):
+    fig, panels, made = axes_or_new(axes, 1, len(frames), figsize=(5 * len(frames), 4.2))
+    for ax, (mode, frame) in zip(panels, frames.items()):
         v, w = frame["tip_amplitude"], frame["omega_linear_per_rev"]
         ax.plot(v, frame["omega_perturbation_per_rev"] / w, color="tab:blue", label="multiple scales")
         ax.plot(v, frame["omega_exact_per_rev"] / w, "o", ms=3, mfc="none", color="tab:red", label="exact")
@@ -62,18 +96,31 @@ def two_modes(frames, path, tips_at_2mm=None, title=""):
         ax.set_xlabel(r"tip amplitude $v_{tip}$")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
-    axes[0][0].set_ylabel(r"$\omega / \omega_{linear}$")
-    if title:
-        fig.suptitle(title, fontsize=9)
-    save_figure(fig, path)
+    panels[0].set_ylabel(r"$\omega / \omega_{linear}$")
+    return finish_figure(fig, path, made, title)
 
 
-def truncations(frames, path, tip_at_2mm=None, title=""):
+def truncations(frames, path=None, tip_at_2mm=None, title="", ax=None) -> Figure:
     """Frequency against tip amplitude for the spring truncated at 3rd, 5th and 7th order.
 
-    ``frames``: ``{order: frequency_amplitude DataFrame}``.
+    Parameters
+    ----------
+    frames : mapping
+        ``{order: isolated_lag.frequency_amplitude frame}``.
+    path : str or os.PathLike, optional
+        File to write.
+    tip_at_2mm : float, optional
+        Tip amplitude at the 2 mm calibrated limit.
+    title : str
+        Title.
+    ax : matplotlib Axes, optional
+        Axes to draw into.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, (ax,), made = axes_or_new(ax, figsize=(7, 4.5))
     for order, frame in frames.items():
         v = frame["tip_amplitude"]
         color = {3: "tab:green", 5: "tab:orange", 7: "tab:red"}.get(order, "k")
@@ -85,17 +132,30 @@ def truncations(frames, path, tip_at_2mm=None, title=""):
     ax.set_ylabel(r"lag frequency $\omega_1$ (per rev)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
-    if title:
-        ax.set_title(title, fontsize=9)
-    save_figure(fig, path)
+    return finish_figure(fig, path, made, title, ax)
 
 
-def describing_functions(frames, path, onset_mm=None, title=""):
+def describing_functions(frames, path=None, onset_mm=None, title="", axes=None) -> Figure:
     """``K'``, ``K''`` and the loss factor against amplitude (mm), one line per variant.
 
-    ``frames``: ``{variant: describing_table DataFrame}``.
+    Parameters
+    ----------
+    frames : mapping
+        ``{variant: elastomer.describing_table frame}``.
+    path : str or os.PathLike, optional
+        File to write.
+    onset_mm : float, optional
+        Amplitude (mm) where the static stiffness f(x)/x turns negative (a dotted line).
+    title : str
+        Title.
+    axes : three matplotlib Axes, optional
+        ``K'``, ``K''`` and loss-factor axes to draw into.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
-    fig, axes = plt.subplots(3, 1, figsize=(7, 9), sharex=True)
+    fig, axes, made = axes_or_new(axes, 3, 1, figsize=(7, 9), sharex=True)
     styles = {"exact": ("tab:blue", "-", "exact (c7 = 35/64)"), "published": ("tab:orange", "--", "published (c7 = 1/2)")}
     for variant, frame in frames.items():
         color, ls, label = styles.get(variant, ("k", "-", variant))
@@ -117,14 +177,28 @@ def describing_functions(frames, path, onset_mm=None, title=""):
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8, title="shaded: beyond 2 mm fit; dotted: f(x)/x < 0", title_fontsize=7)
     axes[2].set_xlabel("amplitude X (mm)")
-    if title:
-        axes[0].set_title(title, fontsize=9)
-    save_figure(fig, path)
+    return finish_figure(fig, path, made, title, axes[0])
 
 
-def hysteresis(loops, path, title=""):
-    """Force against deflection over one cycle for each ``HysteresisLoop``, with the equivalent ellipse."""
-    fig, ax = plt.subplots(figsize=(6.5, 5))
+def hysteresis(loops, path=None, title="", ax=None) -> Figure:
+    """Force against deflection over one cycle for each ``HysteresisLoop``, with the equivalent ellipse.
+
+    Parameters
+    ----------
+    loops : sequence of elastomer.HysteresisLoop
+        The loops.
+    path : str or os.PathLike, optional
+        File to write.
+    title : str
+        Title.
+    ax : matplotlib Axes, optional
+        Axes to draw into.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig, (ax,), made = axes_or_new(ax, figsize=(6.5, 5))
     for loop, color in zip(loops, ("tab:blue", "tab:red", "tab:green", "tab:purple")):
         closed = np.r_[np.arange(loop.force_n.size), 0]  # back to the first sample: the Coulomb jump at x = X
         ax.plot(loop.deflection_m[closed] * 1e3, loop.force_n[closed] / 1e3, color=color,
@@ -139,6 +213,4 @@ def hysteresis(loops, path, title=""):
     ax.set_ylabel("force f (kN)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, title="solid: law driven in time; dotted: first harmonic", title_fontsize=7)
-    if title:
-        ax.set_title(title, fontsize=9)
-    save_figure(fig, path)
+    return finish_figure(fig, path, made, title, ax)
