@@ -3,31 +3,41 @@
 Each study is a function ``study(model, grids, folder) -> Section`` that
 computes its tables, writes its CSVs and figure into ``folder`` and returns
 what the page shows: a title, the figure, a caption naming every parameter
-that made it, a small table of key numbers, and the CSV files behind it.
+that made it, a small table of key numbers, the CSV files behind it, and the
+stability of each configuration it studied for the summary at the top of the
+page. Wherever a study quotes a stability result it names the least stable
+mode whatever its label, and the speed ranges where any mode has
+``sigma > 0``.
+
 ``run_report`` runs them in order with a progress line per study and writes
 ``index.html`` (figures embedded, so the page is self-contained; PNG and CSV
-files sit beside it).
+files sit beside it). Without a model the linear studies use ``Model()`` (the
+spec's baseline) and the time-domain studies ``time_domain_model()`` (with
+the landing-gear damping of spec section 4); a model that is passed is used
+as given by every study.
 """
 
 import base64
 import html
+import re
 import sys
 import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TextIO
 
 import numpy as np
 
 from . import elastomer, figures, isolated_lag, lag_figures, timedomain_figures
-from .eigen import eigen_sweep
-from .stability_map import stability_map
-from .timedomain import negative_stiffness_onset_m, simulate
+from .eigen import FRACTIONS, eigen_sweep
 from .output import atomic_path, write_csv
-from .studies import configuration_sweeps, convergence_in_modes, location_study, unstable_ranges
+from .parameters import Model, time_domain_model
+from .stability_map import stability_map
+from .studies import configuration_sweeps, convergence_in_modes, least_stable, location_study, speed_ranges, unstable_ranges
+from .timedomain import negative_stiffness_onset_m, simulate
 
 ELASTOMER_LAW = ("K1", "K3", "K5", "K7", "F", "h1")
-#: Support damping of the time-domain studies (spec section 4).
-TIME_DOMAIN_DAMPING = {"zeta_roll": 0.082, "zeta_pitch": 0.0529}
 #: Parameters of the fuselage and the linear elastomer's amplitude: not used by the isolated blade.
 NOT_ISOLATED_BLADE = ("blades", "amplitude", "describing", "I_x", "I_y", "xi_h", "roll_frequency_hz",
                       "pitch_frequency_hz", "zeta_roll", "zeta_pitch")
@@ -63,6 +73,16 @@ class Grids:
         )
 
 
+@dataclass(frozen=True)
+class Stability:
+    """One configuration's line in the summary: is it stable, where not, and how bad it gets."""
+
+    configuration: str
+    verdict: str  # "stable", "unstable", or a time-domain verdict
+    unstable: str  # speed ranges, or "none"
+    worst: str  # the least stable mode (or run) and its sigma
+
+
 @dataclass
 class Section:
     """What the page shows of one study."""
@@ -70,8 +90,11 @@ class Section:
     title: str
     figure: str
     caption: str
-    numbers: list = field(default_factory=list)  # rows of (quantity, value)
+    numbers: list = field(default_factory=list)  # rows of (quantity, value), or of ``columns``
     csv: list = field(default_factory=list)
+    stability: list = field(default_factory=list)  # Stability of each configuration studied
+    columns: tuple = ()  # header of ``numbers`` when its rows are not (quantity, value)
+    anchor: str = ""  # set by run_report
 
 
 def _number(value, spec):
@@ -170,6 +193,30 @@ def spring_order_study(model, grids, folder):
     )
 
 
+def _ranges_text(ranges):
+    return ", ".join(f"{a:g}-{b:g} rpm" for a, b in ranges) or "none"
+
+
+def _least_stable_text(row):
+    """``lag_regressive +0.882 1/s at 524 rpm (energy: lag 0.62, roll 0.31, pitch 0.07)`` of a sweep's row."""
+    energy = ", ".join(f"{name} {row[f'{name}_fraction']:.2f}" for name in FRACTIONS)
+    return f"{row['mode']} {row['sigma_per_s']:+.3f} 1/s at {row['rpm']:g} rpm (energy: {energy})"
+
+
+def _unstable_text(frame):
+    """Speed ranges with ``sigma > 0`` of each mode that has them, e.g. ``body_roll 274-700 rpm``."""
+    parts = [f"{mode} {_ranges_text(r)}" for mode in frame["mode"].unique() if (r := unstable_ranges(frame, mode))]
+    return "; ".join(parts) or "none"
+
+
+def sweep_stability(configuration: str, frame) -> Stability:
+    """The summary line of one ``eigen_sweep``: least stable mode whatever its label, unstable ranges of any mode."""
+    ranges = unstable_ranges(frame)
+    detail = _unstable_text(frame)
+    return Stability(configuration, "unstable" if ranges else "stable", f"{_ranges_text(ranges)}" + (f" ({detail})" if ranges else ""),
+                     _least_stable_text(least_stable(frame)))
+
+
 def baseline_study(model, grids, folder):
     frame = eigen_sweep(model, grids.rpm)
     write_csv(frame, folder / "eigen_baseline.csv")
@@ -179,15 +226,18 @@ def baseline_study(model, grids, folder):
         rows = frame[frame["mode"] == mode]
         worst = rows.loc[rows["sigma_per_s"].idxmax()]
         numbers.append((f"largest sigma of {mode} (1/s)", f"{worst['sigma_per_s']:.3f} at {worst['rpm']:g} rpm"))
-        strong = rows[rows["sigma_per_s"] > 0.1]["rpm"]
-        if len(strong):
-            numbers.append((f"{mode} sigma > 0.1 1/s", f"{strong.min():g} to {strong.max():g} rpm"))
+        strong = unstable_ranges(frame, mode, threshold=0.1)
+        if strong:
+            numbers.append((f"{mode} sigma > 0.1 1/s", f"{strong[0][0]:g} to {strong[-1][1]:g} rpm"))
+    numbers.append(("least stable mode, any label", _least_stable_text(least_stable(frame))))
+    numbers.append(("unstable speeds (sigma > 0) by mode", _unstable_text(frame)))
     return Section(
         "Frequency and damping versus rotor speed",
         "eigen_baseline.png",
         _caption(model, f"Linear eigenanalysis, rpm {grids.rpm[0]:g} to {grids.rpm[-1]:g}; shaded: some mode has sigma > 0."),
         numbers,
         ["eigen_baseline.csv"],
+        [sweep_stability("baseline", frame)],
     )
 
 
@@ -195,13 +245,17 @@ def _comparison(model, grids, folder, name, title, variants, what):
     frame = configuration_sweeps(model, grids.rpm, variants)
     write_csv(frame, folder / f"{name}.csv")
     figures.damping_comparison(frame, folder / f"{name}.png")
-    numbers = []
+    numbers, stability = [], []
     for label, group in frame.groupby("configuration", sort=False):
+        line = sweep_stability(label, group)
         roll = group[group["mode"] == "body_roll"]
         worst = roll.loc[roll["sigma_per_s"].idxmax()]
-        numbers.append((f"max roll sigma, {label}", f"{worst['sigma_per_s']:.3f} 1/s at {worst['rpm']:g} rpm"))
+        numbers.append((label, line.worst, line.unstable, f"{worst['sigma_per_s']:.3f} 1/s at {worst['rpm']:g} rpm"))
+        stability.append(line)
     varied = tuple(sorted({key for changes in variants.values() for key in changes}))
-    return Section(title, f"{name}.png", _caption(model, what, varied), numbers, [f"{name}.csv"])
+    return Section(title, f"{name}.png", _caption(model, what + " Drawn: the body modes and every mode that goes unstable.", varied),
+                   numbers, [f"{name}.csv"], stability,
+                   ("configuration", "least stable mode, any label", "unstable speeds (sigma > 0)", "max roll sigma"))
 
 
 def amplitude_study(model, grids, folder):
@@ -238,51 +292,75 @@ def location_surface_study(model, grids, folder):
     frame = location_study(model, grids.location_xi1, grids.location_xi2, grids.location_rpm)
     write_csv(frame, folder / "locations.csv")
     figures.location_map(frame, folder / "locations.png")
-    best = frame.loc[frame["max_sigma_roll_per_s"].idxmin()]
-    worst = frame.loc[frame["max_sigma_roll_per_s"].idxmax()]
+
+    def where(row):
+        return (f"xi1 = {row['xi1']:g}, xi2 = {row['xi2']:g}: {row['max_sigma_per_s']:.3f} 1/s "
+                f"({row['mode_at_max']} at {row['rpm_at_max']:g} rpm)")
+
+    best = frame.loc[frame["max_sigma_per_s"].idxmin()]
+    worst = frame.loc[frame["max_sigma_per_s"].idxmax()]
+    stable = int((frame["max_sigma_per_s"] <= 0).sum())
+    speeds = f"{grids.location_rpm[0]:g} to {grids.location_rpm[-1]:g} rpm"
+    grid = (f"{len(grids.location_xi1)} x {len(grids.location_xi2)} locations, xi1 {grids.location_xi1[0]:g}-{grids.location_xi1[-1]:g}, "
+            f"xi2 {grids.location_xi2[0]:g}-{grids.location_xi2[-1]:g}")
     return Section(
-        "Elastomer location: worst roll and pitch sigma over the speed range",
+        "Elastomer location: worst sigma over the speed range",
         "locations.png",
         _caption(
             model,
-            f"For each (xi1, xi2), the largest sigma over {grids.location_rpm[0]:g} to {grids.location_rpm[-1]:g} rpm; "
-            "black line: sigma = 0.",
+            f"For each (xi1, xi2), the largest sigma over {speeds}: of the least stable mode whatever its label, "
+            "of the body-roll and of the body-pitch mode; black line: sigma = 0.",
             ("xi1", "xi2"),
         ),
         [
-            ("least unstable location", f"xi1 = {best['xi1']:g}, xi2 = {best['xi2']:g}: {best['max_sigma_roll_per_s']:.3f} 1/s"),
-            ("most unstable location", f"xi1 = {worst['xi1']:g}, xi2 = {worst['xi2']:g}: {worst['max_sigma_roll_per_s']:.3f} 1/s"),
+            ("least unstable location", where(best)),
+            ("most unstable location", where(worst)),
+            (f"locations stable over {speeds}", f"{stable} of {len(frame)}"),
         ],
         ["locations.csv"],
+        [Stability(grid, "stable" if stable == len(frame) else "unstable", f"somewhere in {speeds} at {len(frame) - stable} of {len(frame)} locations"
+                   if stable < len(frame) else "none", "most unstable " + where(worst))],
     )
 
 
 def convergence_study(model, grids, folder):
     rpm = grids.peak_rpm
-    frame = convergence_in_modes(model, rpm)
+    frame = convergence_in_modes(model, rpm, mode=None)
     write_csv(frame, folder / "convergence_modes.csv")
     figures.convergence(frame, folder / "convergence_modes.png")
-    numbers = [(f"n = {int(r.modes)}", f"{r.max_sigma_per_s:.4f} 1/s at {r.rpm_at_max:g} rpm") for r in frame.itertuples()]
+    numbers = [(f"n = {int(r.modes)}", f"{r.max_sigma_per_s:.4f} 1/s at {r.rpm_at_max:g} rpm ({r.mode_at_max})") for r in frame.itertuples()]
+    worst = frame.loc[frame["max_sigma_per_s"].idxmax()]
+    n_range = f"n = {', '.join(str(n) for n in frame['modes'])}"
     return Section(
         "Convergence in the number of comparison functions",
         "convergence_modes.png",
-        _caption(model, f"Peak roll sigma over {rpm[0]:g} to {rpm[-1]:g} rpm (step {rpm[1] - rpm[0]:g}) for n Rayleigh-Ritz functions.",
-                 ("modes",)),
+        _caption(model, f"Peak sigma of the least stable mode (any label) over {rpm[0]:g} to {rpm[-1]:g} rpm "
+                 f"(step {rpm[1] - rpm[0]:g}) for n Rayleigh-Ritz functions.", ("modes",)),
         numbers,
         ["convergence_modes.csv"],
+        [Stability(f"{n_range} Ritz functions, {rpm[0]:g}-{rpm[-1]:g} rpm",
+                   "stable" if (frame["max_sigma_per_s"] <= 0).all() else "unstable",
+                   "at every n" if (frame["max_sigma_per_s"] > 0).all() else f"at n = {', '.join(str(n) for n in frame.loc[frame['max_sigma_per_s'] > 0, 'modes'])}",
+                   f"{worst['mode_at_max']} {worst['max_sigma_per_s']:+.4f} 1/s at {worst['rpm_at_max']:g} rpm (n = {int(worst['modes'])})")],
     )
 
 
+def _uses_time_domain_model(study):
+    """Mark ``study`` as one whose default model is ``time_domain_model()`` (spec section 4's support damping)."""
+    study.default_model = time_domain_model
+    return study
+
+
 def _time_response_study(roll0_deg):
+    @_uses_time_domain_model
     def study(model, grids, folder):
-        damped = model.replace(**TIME_DOMAIN_DAMPING)
-        runs = {law: simulate(damped, 450.0, roll0_deg, elastomer=law) for law in ("nonlinear", "linear")}
+        runs = {law: simulate(model, 450.0, roll0_deg, elastomer=law) for law in ("nonlinear", "linear")}
         name = f"time_450rpm_{roll0_deg:g}deg".replace(".", "p")
         for law, run in runs.items():
             write_csv(run.to_frame(), folder / f"{name}_{law}.csv")
         onset_mm = negative_stiffness_onset_m(model) * 1e3
         timedomain_figures.elastomer_comparison(runs["nonlinear"], runs["linear"], folder / f"{name}.png", onset_mm=onset_mm)
-        numbers = []
+        numbers, stability = [], []
         for law, run in runs.items():
             v = run.verdict
             flags = [w for w, on in (("left the 2 mm calibrated range", v.left_calibrated_range),
@@ -290,45 +368,57 @@ def _time_response_study(roll0_deg):
             growth = f"growth rate {v.growth_rate_per_s:.3g} 1/s" if np.isfinite(v.growth_rate_per_s) else v.reason
             numbers.append((f"{law} elastomer", f"{v.verdict}, {growth}, largest deflection "
                             f"{v.max_elastomer_deflection_mm:.3g} mm" + (f" ({', '.join(flags)})" if flags else "")))
+            stability.append(Stability(f"time response, 450 rpm, roll {roll0_deg:g} deg, {law} elastomer", v.verdict,
+                                       "450 rpm" if v.verdict == "unstable" else "none", f"{v.verdict}, {growth}"))
         return Section(
             f"Time response at 450 rpm after a {roll0_deg:g} degree roll disturbance",
             f"{name}.png",
-            _caption(damped, f"Nonlinear equations of the {model.blades} blades and the fuselage (IDAS), 100 revolutions, "
+            _caption(model, f"Nonlinear equations of the {model.blades} blades and the fuselage (IDAS), 100 revolutions, "
                      f"initial roll {roll0_deg:g} deg, everything else at rest; the nonlinear elastomer law against its "
                      f"linear equivalent at X = {model.amplitude:g}. Dashed: the 2 mm calibrated range and the onset of "
-                     "negative stiffness of the polynomial; the support damping is that of spec section 4."),
+                     "negative stiffness of the polynomial."),
             numbers,
             [f"{name}_{law}.csv" for law in runs],
+            stability,
         )
 
     study.__name__ = f"time_response_{roll0_deg:g}deg_study"
     return study
 
 
+@_uses_time_domain_model
 def stability_map_study(model, grids, folder):
-    damped = model.replace(**TIME_DOMAIN_DAMPING)
-    frame = stability_map(damped, grids.map_rpm, grids.map_roll0_deg, progress=False)
+    frame = stability_map(model, grids.map_rpm, grids.map_roll0_deg, progress=False)
     write_csv(frame, folder / "stability_map.csv")
-    sweep = eigen_sweep(damped, grids.map_rpm)
+    sweep = eigen_sweep(model, grids.map_rpm)
     ranges = {mode: r for mode in sweep["mode"].unique() if (r := unstable_ranges(sweep, mode))}
     timedomain_figures.stability_map(frame, folder / "stability_map.png", unstable_ranges=ranges)
     counts = frame["verdict"].value_counts()
     numbers = [(f"runs {verdict}", f"{counts.get(verdict, 0)} of {len(frame)}")
                for verdict in ("stable", "limit_cycle", "unstable", "solver_failed")]
     unstable = frame[frame["verdict"] == "unstable"]
-    if len(unstable):
-        smallest = unstable.loc[unstable["roll0_deg"].idxmin()]
+    smallest = unstable.loc[unstable["roll0_deg"].idxmin()] if len(unstable) else None
+    if smallest is not None:
         numbers.append(("smallest disturbance that diverges", f"{smallest['roll0_deg']:g} deg at {smallest['rpm']:g} rpm"))
     numbers.append(("eigenanalysis unstable speeds (same damping)",
                     "; ".join(f"{m}: " + ", ".join(f"{a:g}-{b:g} rpm" for a, b in r) for m, r in ranges.items()) or "none"))
+    numbers.append(("eigenanalysis, least stable mode", _least_stable_text(least_stable(sweep))))
+    diverging = frame.groupby("rpm")["verdict"].apply(lambda v: bool((v == "unstable").any()))
+    map_line = Stability(
+        f"time domain, {len(grids.map_rpm)} speeds x {len(grids.map_roll0_deg)} roll disturbances",
+        "stable" if len(unstable) == 0 else "unstable",
+        _ranges_text(speed_ranges(diverging.index.to_numpy(), diverging.to_numpy())) + f" ({len(unstable)} of {len(frame)} runs unstable)",
+        f"smallest disturbance that diverges: {smallest['roll0_deg']:g} deg at {smallest['rpm']:g} rpm" if smallest is not None else "no run diverges",
+    )
     return Section(
         "Stability map over rotor speed and initial roll disturbance",
         "stability_map.png",
-        _caption(damped, f"Verdict of the nonlinear time response, {len(grids.map_rpm)} speeds x "
+        _caption(model, f"Verdict of the nonlinear time response, {len(grids.map_rpm)} speeds x "
                  f"{len(grids.map_roll0_deg)} disturbances; dashed lines: the speed range where the linear eigenanalysis "
                  "(elastomer at the reference amplitude) is unstable."),
         numbers,
         ["stability_map.csv"],
+        [map_line, sweep_stability("linear eigenanalysis of the same model", sweep)],
     )
 
 
@@ -356,40 +446,102 @@ def _embedded(path):
     return f'<img src="data:image/png;base64,{data}" alt="{html.escape(Path(path).name)}">'
 
 
-def render(sections, model, quick, folder):
+def _table(rows, columns=()):
+    head = "<tr>" + "".join(f"<th>{html.escape(c)}</th>" for c in columns) + "</tr>" if columns else ""
+    body = "".join("<tr>" + "".join(f"<td>{cell}</td>" for cell in row) + "</tr>" for row in rows)
+    return f"<table>{head}{body}</table>"
+
+
+def _summary(sections):
+    """The table at the top of the page: every configuration with a stability result, linked to its section."""
+    rows = []
+    for section in sections:
+        link = f"<a href='#{section.anchor}'>{html.escape(section.title)}</a>"
+        for line in section.stability:
+            verdict = html.escape(line.verdict)
+            rows.append((html.escape(line.configuration), verdict if line.verdict == "stable" else f"<b>{verdict}</b>",
+                         html.escape(line.unstable), html.escape(line.worst), link))
+    return _table(rows, ("configuration", "verdict", "unstable speeds", "least stable mode or run", "section"))
+
+
+def _models_text(model):
+    if model is not None:
+        return f"Model of every section: {html.escape(model.describe())}."
+    damping = ", ".join(f"{k}={v:g}" for k, v in time_domain_model().to_dict().items() if v != Model().to_dict()[k])
+    return ("Linear studies: the spec's baseline, Model(); time-domain studies: time_domain_model(), the baseline with the "
+            f"landing-gear damping of spec section 4 ({html.escape(damping)}). Each caption lists its model.")
+
+
+def render(sections: Sequence[Section], model: Model | None, quick: bool, folder) -> str:
+    """The HTML page of ``sections``: the summary of every configuration's stability, then each section."""
     parts = [
         "<!DOCTYPE html><html><head><meta charset='utf-8'><title>groundres report</title>",
         "<style>body{font-family:sans-serif;max-width:1000px;margin:auto;padding:1em}img{max-width:100%}"
-        "table{border-collapse:collapse}td{border:1px solid #ccc;padding:2px 8px}.caption{color:#333}</style>",
+        "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:2px 8px;text-align:left}.caption{color:#333}</style>",
         "</head><body><h1>groundres: ground resonance of the bearingless rotor</h1>",
-        f"<p>{'Quick (coarse grids)' if quick else 'Full'} report. Model: {html.escape(model.describe())}.</p>",
+        f"<p>{'Quick (coarse grids)' if quick else 'Full'} report. {_models_text(model)}</p>",
+        "<h2 id='summary'>Summary: stability of every configuration studied</h2>",
+        "<p>Unstable: some mode has sigma > 0 (linear), or the response grows (time domain); "
+        "the speed ranges are the first and last grid speed of each unstable run.</p>",
+        _summary(sections),
     ]
     for section in sections:
-        parts.append(f"<h2>{html.escape(section.title)}</h2>")
+        parts.append(f"<h2 id='{section.anchor}'>{html.escape(section.title)}</h2>")
         parts.append(_embedded(folder / section.figure))
         parts.append(f"<p class='caption'>{html.escape(section.caption)}</p>")
         if section.numbers:
-            rows = "".join(f"<tr><td>{html.escape(k)}</td><td>{html.escape(v)}</td></tr>" for k, v in section.numbers)
-            parts.append(f"<table>{rows}</table>")
+            parts.append(_table([[html.escape(str(cell)) for cell in row] for row in section.numbers], section.columns))
         links = ", ".join(f"<a href='{html.escape(c)}'>{html.escape(c)}</a>" for c in section.csv)
         parts.append(f"<p>Data: {links}</p>")
     parts.append("</body></html>")
     return "\n".join(parts)
 
 
-def run_report(model, out_dir, quick=False, studies=STUDIES, progress=sys.stderr):
-    """Run ``studies`` on ``model`` into ``out_dir``; returns the path of ``index.html``."""
+def _anchor(name):
+    return re.sub(r"[^a-z0-9]+", "-", name.lower()).strip("-")
+
+
+def run_report(model: Model | None = None, out_dir="report", quick: bool = False,
+               studies: Sequence[Callable] = STUDIES, progress: bool | TextIO = True) -> Path:
+    """Run ``studies`` into ``out_dir`` and write its ``index.html``.
+
+    Parameters
+    ----------
+    model : Model, optional
+        The model of every study, used as given. Default: each study's own
+        default, ``Model()`` (the spec's baseline, no support damping) for
+        the linear studies and ``parameters.time_domain_model()`` (with the
+        landing-gear damping of spec section 4) for the time-domain ones.
+    out_dir : str or os.PathLike
+        Folder to write (created if missing): ``index.html``, figures, CSVs.
+    quick : bool
+        Coarser grids, same studies (``Grids.make``).
+    studies : sequence of callables
+        ``study(model, grids, folder) -> Section``, in page order.
+    progress : bool or text stream
+        Where to write a line as each study starts and ends: ``True`` for
+        standard error, a stream (``io.StringIO``, a file), or ``False``.
+
+    Returns
+    -------
+    pathlib.Path
+        The path of ``index.html``.
+    """
+    stream = sys.stderr if progress is True else progress or None
     folder = Path(out_dir)
     folder.mkdir(parents=True, exist_ok=True)
     grids = Grids.make(quick)
     sections = []
     for i, study in enumerate(studies, 1):
         name = study.__name__.removesuffix("_study").replace("_", " ")
-        print(f"[{i}/{len(studies)}] {name} ...", file=progress, flush=True)
+        if stream:
+            print(f"[{i}/{len(studies)}] {name} ...", file=stream, flush=True)
         start = time.perf_counter()
-        section = study(model, grids, folder)
+        section = study(model if model is not None else getattr(study, "default_model", Model)(), grids, folder)
+        section.anchor = _anchor(study.__name__.removesuffix("_study"))
         sections.append(section)
-        print(f"[{i}/{len(studies)}] {name} done in {time.perf_counter() - start:.1f} s", file=progress, flush=True)
+        if stream:
+            print(f"[{i}/{len(studies)}] {name} done in {time.perf_counter() - start:.1f} s", file=stream, flush=True)
     index = folder / "index.html"
     with atomic_path(index) as tmp:
         Path(tmp).write_text(render(sections, model, quick, folder))

@@ -20,7 +20,8 @@ def test_eigen_defaults_are_the_baseline_study(tmp_path, capsys):
     code, _, err = run(["eigen", "--out", str(out), "--plot", str(tmp_path / "eigen.png")], capsys)
     assert code == 0, err
     frame = pd.read_csv(out)
-    assert list(frame.columns) == ["rpm", "mode", "freq_hz", "sigma_per_s"]
+    assert list(frame.columns) == ["rpm", "mode", "freq_hz", "sigma_per_s",
+                                   "damping_ratio", "lag_fraction", "roll_fraction", "pitch_fraction"]
     assert len(frame) == 131 * 4 and frame["rpm"].min() == 50 and frame["rpm"].max() == 700
     assert set(frame["mode"]) == {"lag_regressive", "lag_progressive", "body_pitch", "body_roll"}
     assert (tmp_path / "eigen.png").stat().st_size > 10_000
@@ -33,7 +34,7 @@ def test_locations_contract(tmp_path, capsys):
     assert code == 0, err
     frame = pd.read_csv(out)
     assert list(frame.columns) == ["xi1", "xi2", "max_sigma_roll_per_s", "rpm_at_max_roll",
-                                   "max_sigma_pitch_per_s", "rpm_at_max_pitch"]
+                                   "max_sigma_pitch_per_s", "rpm_at_max_pitch", "max_sigma_per_s", "rpm_at_max", "mode_at_max"]
     assert len(frame) == 4
     assert (tmp_path / "loc.svg").read_text().lstrip().startswith("<?xml")
 

@@ -1,5 +1,7 @@
-"""The report: every section present, captions carry the model, CSVs are reproducible."""
+"""The report: every section present, captions carry the model, CSVs are reproducible, the summary
+and the key numbers name the least stable mode whatever its label, each study's default model."""
 
+import html
 import io
 import re
 
@@ -7,23 +9,29 @@ from groundres.runtime import report
 from groundres.runtime.parameters import Model
 
 
-def _run(model, folder):
-    return report.run_report(model, folder, quick=True, progress=io.StringIO())
+def _run(model, folder, **options):
+    return report.run_report(model, folder, quick=True, progress=io.StringIO(), **options)
+
+
+def _sections(page):
+    """``{title: text of the section}`` (tags dropped, entities decoded)."""
+    parts = re.split(r"<h2[^>]*>", page)[1:]
+    return {p.split("</h2>")[0]: html.unescape(re.sub(r"<[^>]+>", " ", p.split("</h2>", 1)[1])) for p in parts}
 
 
 def test_report_is_deterministic_and_reflects_the_model(tmp_path):
     first = _run(Model(), tmp_path / "a")
     second = _run(Model(), tmp_path / "b")
-    csvs = sorted(p.name for p in (tmp_path / "a").glob("*.csv"))
-    assert csvs and all((tmp_path / "a" / n).read_bytes() == (tmp_path / "b" / n).read_bytes() for n in csvs)
+    written = sorted(p.name for p in (tmp_path / "a").iterdir() if p.suffix in (".csv", ".png", ".html"))
+    assert written and all((tmp_path / "a" / n).read_bytes() == (tmp_path / "b" / n).read_bytes() for n in written)
     page = first.read_text()
-    assert page.count("<h2>") == len(report.STUDIES)
+    assert page.count("<h2 ") == len(report.STUDIES) + 1  # the summary, then one per study
     assert "data:image/png;base64," in page
     # self-contained: nothing is fetched (base64 figure data may spell "http" by chance, so look at links only)
     assert not re.search(r"""(src|href)\s*=\s*["']?(https?:|//)""", page)
     assert second.exists()
     changed = _run(Model(zeta_roll=0.03, K3=1.2e12), tmp_path / "c").read_text()
-    titles = [s.split("</h2>")[0] for s in changed.split("<h2>")[1:]]
+    titles = [s.split("</h2>")[0] for s in re.split(r"<h2[^>]*>", changed)[2:]]
     captions = dict(zip(titles, (c.split("</p>")[0] for c in changed.split("<p class='caption'>")[1:])))
     assert len(captions) == len(report.STUDIES)
     # every caption names the changed parameters it depends on, and no others
@@ -31,3 +39,47 @@ def test_report_is_deterministic_and_reflects_the_model(tmp_path):
     assert "zeta_roll=0.03" in captions["Frequency and damping versus rotor speed"]
     isolated = captions["Lag frequency versus amplitude: modes 1 and 2"]
     assert "zeta_roll" not in isolated and "I_x" not in isolated
+
+
+def test_support_damping_numbers_name_the_unstable_lag_labelled_mode(tmp_path):
+    """Issue reproducer: with zeta 0.082/0.0529 the mode unstable near 525 rpm (+0.88 1/s) is lag-labelled."""
+    page = _run(None, tmp_path, studies=(report.support_damping_study,)).read_text()
+    text = _sections(page)["Support damping and elastomer location"]
+    assert re.search(r"zeta 0\.082/0\.0529, xi 0\.1-0\.25\s+lag_regressive \+0\.8[78]\d 1/s at 5[23]0 rpm", text), text
+    assert "480-660 rpm (lag_regressive 480-660 rpm)" in text
+    summary = _sections(page)["Summary: stability of every configuration studied"]
+    assert re.search(r"zeta 0\.082/0\.0529, xi 0\.1-0\.25\s+unstable\s+480-660 rpm", summary), summary
+
+
+def test_summary_links_every_configuration_to_its_section(tmp_path):
+    studies = (report.baseline_study, report.amplitude_study, report.location_surface_study)
+    page = _run(None, tmp_path, studies=studies).read_text()
+    summary = page.split("<h2 id='summary'>")[1].split("<h2 ")[0]
+    rows = re.findall(r"<tr>(.*?)</tr>", summary)[1:]
+    assert len(rows) == 1 + 4 + 1  # baseline, four amplitudes, the location grid
+    anchors = set(re.findall(r"<h2 id='([^']+)'>", page))
+    for row in rows:
+        link = re.search(r"href='#([^']+)'", row).group(1)
+        assert link in anchors
+        assert ("stable" in row) and ("1/s" in row)
+    baseline = html.unescape(re.sub(r"<[^>]+>", "|", rows[0]))
+    assert "unstable" in baseline and "230-700 rpm" in baseline and "body_roll +1.676 1/s at 520 rpm" in baseline
+
+
+def test_each_study_starts_from_its_default_model_unless_one_is_given(tmp_path):
+    studies = (report.baseline_study, report.STUDIES[-4])  # the linear baseline and the 0.8 degree time response
+    for model, linear, time_domain in ((None, "zeta_roll=0,", "zeta_roll=0.082,"), (Model(), "zeta_roll=0,", "zeta_roll=0,")):
+        page = _run(model, tmp_path / str(model is None), studies=studies).read_text()
+        captions = page.split("<p class='caption'>")[1:]
+        assert linear in captions[0] and time_domain in captions[1]
+    assert "time_domain_model()" in (tmp_path / "True" / "index.html").read_text()
+
+
+def test_progress_is_a_bool_or_a_stream(tmp_path, capsys):
+    report.run_report(None, tmp_path / "quiet", quick=True, studies=(report.elastomer_study,), progress=False)
+    assert capsys.readouterr().err == ""
+    report.run_report(None, tmp_path / "loud", quick=True, studies=(report.elastomer_study,))
+    assert "[1/1] elastomer done" in capsys.readouterr().err
+    stream = io.StringIO()
+    report.run_report(None, tmp_path / "stream", quick=True, studies=(report.elastomer_study,), progress=stream)
+    assert "[1/1] elastomer ..." in stream.getvalue()
