@@ -163,20 +163,43 @@ def linear_system(model: Model, rpm, xi1=None, xi2=None, amplitude=None) -> Line
 
 
 def kinetic_energy_weights(model: Model, M: np.ndarray) -> np.ndarray:
-    """Weights ``w_i`` of the kinetic energy ``T = 1/2 sum_i w_i |x_i'|^2 + cross terms``, ``(..., 4)``.
+    """Weights ``w_i`` of the kinetic energy ``T = 1/2 sum_i w_i |x_i'|^2 + cross terms``.
 
     Each blade's equation is written per blade (one blade's mass-normalised
     lag mode, ``M_zz = 1``); the ``N`` blades carry ``N/2`` of it in each of
     ``z_c``, ``z_s`` (``sum_k cos^2 psi_k = N/2``). The fuselage rows hold
     the totals ``I_y``, ``I_x``. So ``w = (N/2, N/2, 1, 1) * diag(M)``, the
     diagonal of ``diag(N/2, N/2, 1, 1) M``, the symmetric kinetic-energy matrix.
+
+    Parameters
+    ----------
+    model : Model
+        For the number of blades ``N``.
+    M : numpy.ndarray
+        Mass matrices of ``linear_system``, ``(..., 4, 4)``.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``w``, ``(..., 4)``, in ``COORDINATES`` order (nondimensional, over ``m L^3``).
     """
     scale = np.array([model.blades / 2, model.blades / 2, 1.0, 1.0])
     return scale * np.diagonal(M, axis1=-2, axis2=-1)
 
 
 def state_matrix(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
-    """``[[0, I], [-M^-1 K, -M^-1 C]]`` for stacks of ``(4, 4)`` matrices."""
+    """The first-order form of ``M X'' + C X' + K X = 0``: ``[[0, I], [-M^-1 K, -M^-1 C]]``.
+
+    Parameters
+    ----------
+    M, C, K : numpy.ndarray
+        Stacks of ``(n, n)`` matrices, ``(..., n, n)``.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(..., 2n, 2n)``, acting on ``(X, X')``; time over ``1/Omega``.
+    """
     n = M.shape[-1]
     top = np.concatenate([np.zeros_like(M), np.broadcast_to(np.eye(n), M.shape)], axis=-1)
     bottom = np.concatenate([-np.linalg.solve(M, K), -np.linalg.solve(M, C)], axis=-1)
@@ -187,8 +210,17 @@ def oscillatory_modes(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The four eigenvalues with the largest imaginary parts and their displacement vectors.
 
     A real (overdamped) pair contributes its less stable eigenvalue first.
-    Returns ``(lam, vec)`` of shapes ``(..., 4)`` and ``(..., 4, 4)``
-    (column ``j`` is the displacement part of mode ``j``).
+
+    Parameters
+    ----------
+    A : numpy.ndarray
+        State matrices, ``(..., 8, 8)`` (``state_matrix``).
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray)
+        ``lam`` per rev, ``(..., 4)``, and ``vec``, ``(..., 4, 4)``: column
+        ``j`` is the displacement part of mode ``j``'s eigenvector (unnormalised).
     """
     lam, vec = np.linalg.eig(A)
     n = A.shape[-1] // 2
@@ -206,6 +238,18 @@ def energy_fractions(vec: np.ndarray, weights: np.ndarray) -> np.ndarray:
     ``w`` from ``kinetic_energy_weights``. The cross terms of the kinetic
     energy (the hub's motion coupling lag and fuselage) belong to no single
     coordinate and are left out. Each column sums to 1.
+
+    Parameters
+    ----------
+    vec : numpy.ndarray
+        Displacement vectors, ``(..., 4, 4)``, column ``j`` mode ``j``.
+    weights : numpy.ndarray
+        ``(..., 4)``.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``e``, ``(..., 4, 4)``: row ``i`` coordinate ``COORDINATES[i]``, column ``j`` mode ``j``.
     """
     content = weights[..., :, None] * np.abs(vec) ** 2
     return content / content.sum(axis=-2, keepdims=True)
