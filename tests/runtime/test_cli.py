@@ -89,3 +89,26 @@ def test_console_script_and_derive_check():
     assert result.returncode == 0, result.stderr
     result = subprocess.run([sys.executable, "-m", "groundres.runtime.cli", "eigen", "--rpm", "x"], capture_output=True, text=True)
     assert result.returncode == 2 and result.stderr.count("\n") == 1
+
+
+def test_locations_plots_a_grid_of_one_row(tmp_path, capsys):
+    """A grid that cannot be contoured (one xi1) is drawn as lines, after the CSV, without a traceback."""
+    code, _, err = run(["locations", "--xi1", "0.05", "--xi2", "0.2,0.3", "--rpm", "450:600:50",
+                        "--out", str(tmp_path / "l.csv"), "--plot", str(tmp_path / "l.png")], capsys)
+    assert code == 0, err
+    assert len(pd.read_csv(tmp_path / "l.csv")) == 2 and (tmp_path / "l.png").stat().st_size > 10_000
+
+
+def test_locations_refuses_a_grid_too_large_before_computing(tmp_path, capsys):
+    code, _, err = run(["locations", "--rpm", "250:700:0.05", "--out", str(tmp_path / "l.csv")], capsys)
+    assert code == 2 and "10 x 21 x 9001 = 1,890,210 operating points" in err and err.count("\n") == 1
+    assert not (tmp_path / "l.csv").exists()
+
+
+def test_eigen_never_writes_a_row_that_is_not_finite(tmp_path, capsys):
+    config = tmp_path / "m.toml"
+    config.write_text("F = 1e308\n")
+    code, _, err = run(["eigen", "--config", str(config), "--rpm", "450", "--out", str(tmp_path / "e.csv")], capsys)
+    # refused by the eigenanalysis (K'' overflows), or by a documented range of F once Model has one
+    assert code == 2 and err.startswith("groundres eigen: error:") and err.count("\n") == 1
+    assert not (tmp_path / "e.csv").exists()

@@ -44,7 +44,7 @@ speeds = st.lists(st.floats(20, 1200), min_size=1, max_size=4, unique=True).map(
 
 def _finite_sweep(changes, rpm):
     frame = eigen_sweep(Model(**changes), np.array(rpm))
-    assert np.all(np.isfinite(frame[["freq_hz", "sigma_per_s"]].to_numpy()))
+    assert np.all(np.isfinite(frame.drop(columns="mode").to_numpy()))  # every numeric column, fractions included
     assert len(frame) == 4 * len(rpm)
 
 
