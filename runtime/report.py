@@ -198,7 +198,7 @@ def _ranges_text(ranges):
 
 
 def _least_stable_text(row):
-    """``lag_regressive +0.882 1/s at 524 rpm (energy: lag 0.62, roll 0.31, pitch 0.07)`` of a sweep's row."""
+    """``lag_regressive +0.882 1/s at 526 rpm (energy: lag 0.67, roll 0.32, pitch 0.01)`` of a sweep's row."""
     energy = ", ".join(f"{name} {row[f'{name}_fraction']:.2f}" for name in FRACTIONS)
     return f"{row['mode']} {row['sigma_per_s']:+.3f} 1/s at {row['rpm']:g} rpm (energy: {energy})"
 
@@ -212,9 +212,8 @@ def _unstable_text(frame):
 def sweep_stability(configuration: str, frame) -> Stability:
     """The summary line of one ``eigen_sweep``: least stable mode whatever its label, unstable ranges of any mode."""
     ranges = unstable_ranges(frame)
-    detail = _unstable_text(frame)
-    return Stability(configuration, "unstable" if ranges else "stable", f"{_ranges_text(ranges)}" + (f" ({detail})" if ranges else ""),
-                     _least_stable_text(least_stable(frame)))
+    where = f"{_ranges_text(ranges)} ({_unstable_text(frame)})" if ranges else "none"
+    return Stability(configuration, "unstable" if ranges else "stable", where, _least_stable_text(least_stable(frame)))
 
 
 def baseline_study(model, grids, folder):
