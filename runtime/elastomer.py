@@ -39,7 +39,8 @@ import pandas as pd
 from scipy.optimize import brentq
 
 from . import contract
-from .blade_modes import evaluate_mapped, rotating_modes
+from .blade_modes import rotating_modes
+from .evaluate import evaluate_mapped
 from .errors import ValidationError, warn
 from .operating_point import blade_alpha, check_rpm, rpm_to_rad_s, stiffness_ratio
 from .parameters import INPUT_RANGES, Model

@@ -52,7 +52,8 @@ import numpy as np
 import pandas as pd
 
 from . import contract, generated, integrators
-from .blade_modes import evaluate_mapped, rotating_modes
+from .blade_modes import rotating_modes
+from .evaluate import evaluate_mapped
 from .elastomer import CALIBRATED_AMPLITUDE_M, negative_stiffness_onset
 from .errors import ValidationError, warn
 from .operating_point import blade_alpha, check_rpm, rpm_to_rad_s, spring_coefficients, stiffness_ratio

@@ -15,6 +15,7 @@ Warnings the library issues are printed as ``groundres <command>: warning:``.
 
 import argparse
 import importlib
+import os
 import re
 import sys
 import warnings
@@ -116,6 +117,8 @@ def main(argv=None):
     except SystemExit as done:  # --help, or a usage error already reported in one line
         return done.code
     prefix = f"groundres {args.command}"
+    # figures are written to files: no window, whatever display the shell has
+    os.environ.setdefault("MPLBACKEND", "Agg")
 
     def show_warning(message, category, filename, lineno, file=None, line=None):
         print(f"{prefix}: warning: {message}", file=sys.stderr)

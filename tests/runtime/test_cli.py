@@ -22,7 +22,8 @@ def test_eigen_defaults_are_the_baseline_study(tmp_path, capsys):
     code, _, err = run(["eigen", "--out", str(out), "--plot", str(tmp_path / "eigen.png")], capsys)
     assert code == 0, err
     frame = pd.read_csv(out)
-    assert list(frame.columns) == ["rpm", "mode", "freq_hz", "sigma_per_s"]
+    assert list(frame.columns) == ["rpm", "mode", "freq_hz", "sigma_per_s",
+                                   "damping_ratio", "lag_fraction", "roll_fraction", "pitch_fraction"]
     assert len(frame) == 131 * 4 and frame["rpm"].min() == 50 and frame["rpm"].max() == 700
     assert set(frame["mode"]) == {"lag_regressive", "lag_progressive", "body_pitch", "body_roll"}
     assert (tmp_path / "eigen.png").stat().st_size > 10_000
@@ -35,7 +36,7 @@ def test_locations_contract(tmp_path, capsys):
     assert code == 0, err
     frame = pd.read_csv(out)
     assert list(frame.columns) == ["xi1", "xi2", "max_sigma_roll_per_s", "rpm_at_max_roll",
-                                   "max_sigma_pitch_per_s", "rpm_at_max_pitch"]
+                                   "max_sigma_pitch_per_s", "rpm_at_max_pitch", "max_sigma_per_s", "rpm_at_max", "mode_at_max"]
     assert len(frame) == 4
     assert (tmp_path / "loc.svg").read_text().lstrip().startswith("<?xml")
 
@@ -195,3 +196,25 @@ def test_translation_uses_the_parameter_or_the_leading_word():
     assert translate(ValidationError("samples must be even, got 7"), hysteresis, args) == "--samples must be even, got 7"
     # a parameter no option set is left as the library spelled it
     assert translate(ValidationError("variant must be one of exact", "variant"), hysteresis, args) == "variant must be one of exact"
+
+def test_locations_plots_a_grid_of_one_row(tmp_path, capsys):
+    """A grid that cannot be contoured (one xi1) is drawn as lines, after the CSV, without a traceback."""
+    code, _, err = run(["locations", "--xi1", "0.05", "--xi2", "0.2,0.3", "--rpm", "450:600:50",
+                        "--out", str(tmp_path / "l.csv"), "--plot", str(tmp_path / "l.png")], capsys)
+    assert code == 0, err
+    assert len(pd.read_csv(tmp_path / "l.csv")) == 2 and (tmp_path / "l.png").stat().st_size > 10_000
+
+
+def test_locations_refuses_a_grid_too_large_before_computing(tmp_path, capsys):
+    code, _, err = run(["locations", "--rpm", "250:700:0.05", "--out", str(tmp_path / "l.csv")], capsys)
+    assert code == 2 and "10 x 21 x 9001 = 1,890,210 operating points" in err and err.count("\n") == 1
+    assert not (tmp_path / "l.csv").exists()
+
+
+def test_eigen_never_writes_a_row_that_is_not_finite(tmp_path, capsys):
+    config = tmp_path / "m.toml"
+    config.write_text("F = 1e308\n")
+    code, _, err = run(["eigen", "--config", str(config), "--rpm", "450", "--out", str(tmp_path / "e.csv")], capsys)
+    # refused by the eigenanalysis (K'' overflows), or by a documented range of F once Model has one
+    assert code == 2 and err.startswith("groundres eigen: error:") and err.count("\n") == 1
+    assert not (tmp_path / "e.csv").exists()
