@@ -21,8 +21,8 @@ Terms of the kinetic energy linear in ``u`` are integrated by parts
 from functools import lru_cache
 
 import mpmath
-import numpy as np
 import sympy as sp
+from mpmath.calculus.quadrature import GaussLegendre
 
 from ..runtime.contract import RITZ_FUNCTIONS_MAX
 from . import elastomer
@@ -35,8 +35,16 @@ alpha3, alpha5, alpha7 = sp.symbols("alpha3 alpha5 alpha7", positive=True)
 #: Highest number of comparison functions emitted (``contract.RITZ_FUNCTIONS_MAX``).
 N_MAX = RITZ_FUNCTIONS_MAX
 
-#: Gauss-Legendre points for the integrals of products of comparison functions.
-QUADRATURE_POINTS = 240
+#: Gauss-Legendre rule for the integrals of products of comparison functions:
+#: mpmath's degree 7, ``3 * 2**6 = 192`` points (against 384 points the
+#: bending matrix on 16 functions agrees to 4e-29 relative).
+QUADRATURE_DEGREE = 7
+
+#: Decimal digits of the quadrature (mpmath). The integrals are rounded to
+#: doubles only when emitted, so every machine emits the same bytes: nothing
+#: here goes through NumPy's vectorised ``exp``/``sin`` or a BLAS reduction,
+#: whose last bits depend on the CPU.
+QUADRATURE_DIGITS = 30
 
 
 def unit_vectors(psi):
@@ -180,29 +188,46 @@ def cantilever_functions(n=N_MAX):
     return functions
 
 
-def gauss_legendre(points=QUADRATURE_POINTS):
-    """Nodes and weights of Gauss-Legendre quadrature on ``0 <= xi <= 1``."""
-    nodes, weights = np.polynomial.legendre.leggauss(points)
-    return (nodes + 1) / 2, weights / 2
+@lru_cache(maxsize=None)
+def gauss_legendre(degree=QUADRATURE_DEGREE):
+    """Nodes and weights (mpmath numbers) of Gauss-Legendre quadrature on ``0 <= xi <= 1``.
+
+    mpmath's rule of ``3 * 2**(degree - 1)`` points on ``[-1, 1]``, mapped to
+    ``[0, 1]``, at ``QUADRATURE_DIGITS`` digits.
+    """
+    with mpmath.workdps(QUADRATURE_DIGITS):
+        rule = GaussLegendre(mpmath.mp).calc_nodes(degree, mpmath.mp.prec)
+        return tuple((x + 1) / 2 for x, _ in rule), tuple(w / 2 for _, w in rule)
 
 
 def _shape_values(phi, x):
-    """``phi, phi', phi''`` of one SymPy shape function at the points ``x``."""
-    return [np.broadcast_to(sp.lambdify(xi, phi.diff(xi, k), "numpy")(x), x.shape) for k in range(3)]
+    """``phi, phi', phi''`` of one SymPy shape function at the points ``x`` (mpmath)."""
+    with mpmath.workdps(QUADRATURE_DIGITS):
+        return [[f(point) for point in x] for f in (sp.lambdify(xi, phi.diff(xi, k), "mpmath") for k in range(3))]
+
+
+def _quadrature(weights, values):
+    """``sum_p w_p f_p`` in mpmath, as a SymPy ``Float`` of ``QUADRATURE_DIGITS`` digits."""
+    with mpmath.workdps(QUADRATURE_DIGITS):
+        return sp.Float(mpmath.fdot(weights, values), QUADRATURE_DIGITS)
 
 
 def integrate_bilinear(integrand, phi_a, phi_b, basis):
-    """``int_0^1 integrand(phi_i, phi_j) dxi`` for every pair of ``basis``, by Gauss-Legendre.
+    """``int_0^1 integrand(phi_i, phi_j) dxi`` for every pair of ``basis``, by Gauss-Legendre (mpmath).
 
     ``integrand`` is a SymPy expression of the generic shapes ``phi_a``,
     ``phi_b`` and their first two derivatives (from ``bilinear_integrands``).
+    Returns a SymPy matrix of ``Float``.
     """
     x, w = gauss_legendre()
     slots = sp.symbols("a0 a1 a2 b0 b1 b2")
     rule = {phi.diff(xi, k) if k else phi: slots[3 * side + k] for side, phi in enumerate((phi_a, phi_b)) for k in range(3)}
-    f = sp.lambdify([xi, *slots], integrand.xreplace(rule), "numpy")
-    values = [_shape_values(phi, x) for phi in basis]
-    return np.array([[w @ np.broadcast_to(f(x, *va, *vb), x.shape) for vb in values] for va in values])
+    f = sp.lambdify([xi, *slots], integrand.xreplace(rule), "mpmath")
+    values = [list(zip(*_shape_values(phi, x))) for phi in basis]  # per function: (phi, phi', phi'') at each point
+    with mpmath.workdps(QUADRATURE_DIGITS):
+        return sp.Matrix(
+            [[_quadrature(w, [f(p, *a, *b) for p, a, b in zip(x, va, vb)]) for vb in values] for va in values]
+        )
 
 
 @lru_cache(maxsize=None)
@@ -222,13 +247,13 @@ def ritz_matrices(n=N_MAX):
     K_bending = integrate_bilinear(k_bending, phi_a, phi_b, basis)
     K_rest = integrate_bilinear(k_rest, phi_a, phi_b, basis)
     x, w = gauss_legendre()
-    Phi = [w @ _shape_values(phi, x)[0] for phi in basis]
+    Phi = [_quadrature(w, _shape_values(phi, x)[0]) for phi in basis]
     Psi = sp.Matrix([elastomer_deformation(phi) for phi in basis])
     spring = sp.expand(elastomer_spring_energy(sp.Symbol("Delta"), order=1))
     k_spring = spring.diff(sp.Symbol("Delta"), 2)  # khat
     return {
-        "M": sp.Matrix(M),
-        "K": alpha * sp.Matrix(K_bending) + sp.Matrix(K_rest) + k_spring * Psi * Psi.T,
+        "M": M,
+        "K": alpha * K_bending + K_rest + k_spring * Psi * Psi.T,
         "Phi": sp.Matrix(Phi),
         "Psi": Psi,
     }

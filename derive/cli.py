@@ -1,7 +1,11 @@
-"""``groundres derive [--check] [--blades N]``: regenerate ``generated/`` or check it.
+"""``groundres derive [--config FILE | --blades N] [--out DIR] [--check]``: derive generated code, or check it.
 
 Registered with the runtime's command line through the entry point group
-``groundres.commands``, so that the runtime never imports the derivation.
+``groundres.commands``, so that the runtime never imports the derivation; this
+module imports nothing until the command runs. Where the code goes is
+``emit.destination``: ``--out DIR``; else ``generated/`` in a development
+checkout for the shipped settings; else the user cache, where the runtime
+finds it for a model with those settings.
 """
 
 import sys
@@ -11,33 +15,64 @@ def register(subparsers):
     """Add the ``derive`` command to the CLI's subparsers."""
     parser = subparsers.add_parser(
         "derive",
-        help="re-derive the model with SymPy and regenerate generated/",
-        description="Re-derive the equations from the energies and write generated/ "
-        "(CasADi functions, C source, manifest).",
+        help="re-derive the model with SymPy and write its generated code (or check it)",
+        description="Re-derive the equations from the energies and write a set of generated code "
+        "(CasADi functions, C source, manifest) for the derivation settings: into --out DIR if given; "
+        "else into generated/ in a development checkout (pyproject.toml beside derive/ and generated/) "
+        "for the shipped settings; else into the user cache ($GROUNDRES_CACHE, default ~/.cache/groundres, "
+        "folder derived/), where the runtime finds it. About a minute.",
     )
-    parser.add_argument("--check", action="store_true", help="only check that generated/ is up to date; exit 1 if stale")
-    parser.add_argument("--blades", type=int, default=None, help="number of blades N >= 3 (default: as in the manifest, else 4)")
+    settings = parser.add_mutually_exclusive_group()
+    settings.add_argument(
+        "--config", metavar="FILE",
+        help="model file (TOML, any Model field; checked whole) whose derivation settings (blades) to derive for",
+    )
+    settings.add_argument("--blades", type=int, default=None, metavar="N", help="number of blades N >= 3 (default 4, the shipped configuration)")
+    parser.add_argument("--out", metavar="DIR", default=None, help="folder to write (or, with --check, to check)")
+    parser.add_argument(
+        "--check", action="store_true",
+        help="only check that the generated code for these settings (default: the shipped generated/) "
+        "is up to date with derive/; exit 1 if stale or missing",
+    )
     parser.set_defaults(run=run)
 
 
-def run(args):
-    from . import emit
+def _settings(args):
+    """The derivation settings given by ``--config`` or ``--blades`` (``None`` for neither)."""
+    from ..runtime import contract
+    from ..runtime.errors import ValidationError
 
-    if args.check:
-        problems = emit.check()
-        for problem in problems:
-            print(f"stale: {problem}", file=sys.stderr)
-        if not problems:
-            print("generated/ is up to date")
-        return 1 if problems else 0
-    settings = {}
+    if args.config is not None:
+        from ..runtime.parameters import Model
+
+        return contract.derivation_settings(Model.load(args.config))
     if args.blades is not None:
         if args.blades < 3:
-            print(f"error: --blades must be an integer >= 3, got {args.blades}", file=sys.stderr)
-            return 2
-        settings["blades"] = args.blades
-    else:
-        settings["blades"] = emit.current_settings().get("blades", emit.DEFAULT_SETTINGS["blades"])
-    manifest = emit.emit(settings=settings)
-    print(f"wrote {len(manifest['functions'])} functions to {emit.GENERATED_DIR} (source hash {manifest['source_hash'][:12]})")
+            raise ValidationError(f"--blades must be an integer >= 3, got {args.blades}")
+        return contract.derivation_settings(blades=args.blades)
+    return None
+
+
+def run(args):
+    from ..runtime import generated
+    from . import emit
+
+    settings = _settings(args)
+    if args.check:
+        if args.out is not None:
+            folder = args.out
+        elif settings is None or settings == emit.DEFAULT_SETTINGS:  # the shipped set
+            folder = emit.GENERATED_DIR
+        else:
+            folder = generated.derived_dir(settings)
+        problems = emit.check(folder, settings) if folder is not None else ["no cache folder (HOME unset): give --out DIR"]
+        for problem in problems:
+            print(f"stale: {problem}", file=sys.stderr)
+        if problems and args.out is None and settings is not None:
+            print(f"run `{generated.derive_command(settings)}` to derive it", file=sys.stderr)
+        if not problems:
+            print(f"{folder} is up to date")
+        return 1 if problems else 0
+    manifest = emit.emit(args.out, settings)
+    print(f"wrote {len(manifest['functions'])} functions to {manifest['folder']} (source hash {manifest['source_hash'][:12]})")
     return 0

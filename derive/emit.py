@@ -1,34 +1,58 @@
-"""Emit the derived model into ``generated/``: CasADi functions, C source, manifest.
+"""Emit the derived model: CasADi functions, C source, manifest.
 
 Every function is written twice, as a serialized ``casadi.Function``
 (``<name>.casadi``) and into one C file (``groundres_generated.c``) by CasADi's
 code generator. ``manifest.json`` records what made them: a hash of the
-derivation sources, the SymPy/CasADi/Python versions, the derivation settings,
-every function's inputs and outputs, and a hash of every emitted file.
+derivation sources, the SymPy/CasADi/Python versions, the derivation settings
+(``contract.DERIVATION_SETTINGS``), every function's inputs and outputs, a hash
+of every emitted file, and a digest of the manifest itself
+(``contract.manifest_digest``), so that an edit of any of them is seen.
+
+**Where** (:func:`destination`): the folder given (``groundres derive --out
+DIR``); else, in a development checkout (:func:`development_checkout`) and for
+the shipped settings, the package's ``generated/``; else the user cache folder
+of the settings (``runtime.generated.derived_dir``), where the runtime finds
+it. An installed package is never written over.
+
+**How**: the destination is checked first (created, and a staging folder made
+in it, before the derivation's tens of seconds), the files are written into
+that staging folder, beside their destination and so on its file system, and
+moved in one by one with ``os.replace`` (the manifest last), so that a reader
+never sees a half-written file.
+
+**Reproducible**: the same sources and tool versions give the same bytes, on
+any machine and for any ``PYTHONHASHSEED``. The only floating-point work of
+the derivation, the Rayleigh-Ritz quadrature, runs in mpmath
+(``blade.QUADRATURE_DIGITS``); the SymPy expressions, their common
+subexpressions and the CasADi graphs are built in an order that depends on the
+expressions alone; the manifest is written with sorted keys. ``tests/derive/
+test_emit.py`` derives in two processes (other hash seed, other CPU dispatch
+of NumPy and OpenBLAS) and compares every byte.
 """
 
-import hashlib
 import json
 import os
 import platform
-import shutil
-import tempfile
 from importlib import metadata
 from pathlib import Path
 
 import casadi as ca
 import sympy as sp
 
+from ..runtime import cache, contract, generated
+from ..runtime.errors import ValidationError
 from . import blade, elastomer, isolated_lag, nonlinear, rotor_fuselage
-from ..runtime import contract
 from .to_casadi import function
 
 DERIVE_DIR = Path(__file__).resolve().parent
 GENERATED_DIR = DERIVE_DIR.parent / "generated"
 C_SOURCE = "groundres_generated.c"
 
-#: Settings of the derivation; ``groundres derive --blades N`` changes ``blades``.
-DEFAULT_SETTINGS = {"blades": 4, "n_max": blade.N_MAX}
+#: Settings of the derivation, the shipped configuration (``contract.DERIVATION_SETTINGS``).
+DEFAULT_SETTINGS = contract.DERIVATION_SETTINGS
+
+#: Prefix of the staging folder made in the destination while deriving.
+STAGING_PREFIX = ".derive-"
 
 
 def source_hash():
@@ -40,8 +64,9 @@ def _column(symbols):
     return sp.Matrix(list(symbols))
 
 
-def functions(settings):
-    """The ``casadi.Function`` objects of the model, with a docstring each."""
+def elastomer_functions(settings):
+    """The elastomer's describing functions (both variants) and its force law, with a docstring each."""
+    del settings  # the elastomer does not depend on the derivation settings
     params = _column(elastomer.symbols_in_order())
     X = sp.Matrix([elastomer.X])
     out = []
@@ -63,19 +88,22 @@ def functions(settings):
             "Elastomer force f(x, xdot) in N (spec section 1), exact sgn; omega in rad/s is the frequency of the hysteretic element.",
         )
     )
+    return out
+
+
+def blade_functions(settings):
+    """The blade's Rayleigh-Ritz matrices and its comparison functions on ``n_max`` functions, with a docstring each."""
     ritz = blade.ritz_matrices(settings["n_max"])
-    out.append(
+    basis = blade.cantilever_functions(settings["n_max"])
+    return [
         (
             function(
                 contract.BLADE_RITZ,
-                [("alpha", [blade.alpha]), ("khat", [blade.khat]), ("xi1", [blade.xi1]), ("xi2", [blade.xi2])],
-                [(name, ritz[name]) for name in ("M", "K", "Phi", "Psi")],
+                [(name, [getattr(blade, name)]) for name in contract.BLADE_RITZ_INPUTS],
+                [(name, ritz[name]) for name in contract.BLADE_RITZ_OUTPUTS],
             ),
             "Rayleigh-Ritz mass M and stiffness K of the rotating blade with the elastomer, int phi_j (Phi) and elastomer deformation Psi_j, on the cantilever functions.",
-        )
-    )
-    basis = blade.cantilever_functions(settings["n_max"])
-    out.append(
+        ),
         (
             function(
                 contract.CANTILEVER_BASIS,
@@ -83,24 +111,52 @@ def functions(settings):
                 [(f"d{k}phi", [phi.diff(blade.xi, k) for phi in basis]) for k in range(3)],
             ),
             "The cantilever comparison functions phi_j and their first two derivatives at xi.",
-        )
-    )
-    rf = rotor_fuselage
-    M, C, K, _ = rf.multiblade_equations(settings["blades"])
-    inputs = [rf.omega1, rf.Psi1, rf.Phi1, rf.cstar, rf.xi_h, rf.I_x, rf.I_y, rf.K_x, rf.K_y, rf.C_x, rf.C_y]
-    out.append(
+        ),
+    ]
+
+
+def linear_functions(settings):
+    """The linear multiblade equations of the rotor/fuselage for ``blades`` blades, with a docstring."""
+    M, C, K, _ = rotor_fuselage.multiblade_equations(settings["blades"])
+    inputs = [(name, [getattr(rotor_fuselage, name)]) for name in contract.LINEAR_MULTIBLADE_INPUTS]
+    return [
         (
-            function(contract.LINEAR_MULTIBLADE, [(str(s), [s]) for s in inputs], [("M", M), ("C", C), ("K", K)]),
+            function(contract.LINEAR_MULTIBLADE, inputs, [("M", M), ("C", C), ("K", K)]),
             "Linear multiblade equations M X'' + C X' + K X = 0, X = (z_c, z_s, theta_y, theta_x), of the rotor/fuselage.",
         )
-    )
-    out.extend(isolated_lag.functions(settings))
-    out.extend(nonlinear.functions(settings))
-    return out
+    ]
 
 
-def _sha256(path):
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+#: The derivation, part by part: name -> function of the settings giving
+#: ``[(casadi.Function, docstring), ...]``. A set of generated code holds all
+#: of them; tests derive a few.
+FAMILIES = {
+    "elastomer": elastomer_functions,
+    "blade": blade_functions,
+    "rotor_fuselage_linear": linear_functions,
+    "isolated_lag": isolated_lag.functions,
+    "time_domain": nonlinear.functions,
+}
+
+
+def functions(settings, families=tuple(FAMILIES)):
+    """The ``casadi.Function`` objects of the model, with a docstring each.
+
+    Parameters
+    ----------
+    settings : dict
+        Complete derivation settings (``contract.derivation_settings``).
+    families : sequence of str
+        Keys of ``FAMILIES`` (default all of them).
+
+    Returns
+    -------
+    list of (casadi.Function, str)
+    """
+    unknown = sorted(set(families) - set(FAMILIES))
+    if unknown:
+        raise ValueError(f"unknown families {unknown}; the families are {list(FAMILIES)}")
+    return [made for name in families for made in FAMILIES[name](settings)]
 
 
 def _signature(f):
@@ -110,73 +166,167 @@ def _signature(f):
     return {"inputs": io(f.name_in(), f.sparsity_in), "outputs": io(f.name_out(), f.sparsity_out)}
 
 
-def emit(out_dir=GENERATED_DIR, settings=None):
-    """Derive, then write every function, the C source and the manifest into ``out_dir``.
+def development_checkout():
+    """True when ``derive/`` and ``generated/`` sit in a source tree with ``pyproject.toml`` beside them.
 
-    The files are written into a temporary folder first and moved in one by
-    one with ``os.replace``, so a reader never sees a half-written file.
+    That is a checkout of the repository (installed with ``pip install -e .``),
+    whose ``generated/`` is the one the runtime loads: the only place where
+    ``groundres derive`` writes the package's own generated code.
     """
-    settings = {**DEFAULT_SETTINGS, **(settings or {})}
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    made = functions(settings)
-    with tempfile.TemporaryDirectory() as tmp:
-        tmp = Path(tmp)
-        entries = {}
-        generator = ca.CodeGenerator(C_SOURCE, {"with_header": False})
-        for f, doc in made:
-            f.save(str(tmp / f"{f.name()}.casadi"))
-            generator.add(f)
-            entries[f.name()] = {"doc": doc, "file": f"{f.name()}.casadi", **_signature(f)}
-        generator.generate(str(tmp) + os.sep)
-        files = sorted(p.name for p in tmp.iterdir())
-        manifest = {
-            "source_hash": source_hash(),
-            "settings": settings,
-            "versions": {
-                "python": platform.python_version(),
-                "sympy": sp.__version__,
-                "casadi": ca.__version__,
-                "groundres": metadata.version("groundres"),
-            },
-            "c_source": C_SOURCE,
-            "functions": entries,
-            "modal_integrals": [str(j) for j in nonlinear.modal_integral_symbols(settings["blades"])],
-            "files": {name: _sha256(tmp / name) for name in files},
-        }
-        (tmp / "manifest.json").write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
-        for old in out_dir.iterdir():
-            if old.suffix in (".casadi", ".c") and old.name not in files:
-                old.unlink()
-        for name in files + ["manifest.json"]:
-            shutil.copyfile(tmp / name, tmp / (name + ".part"))
-            os.replace(tmp / (name + ".part"), out_dir / name)
+    root = DERIVE_DIR.parent
+    return (root / "pyproject.toml").is_file() and generated.generated_dir().resolve() == GENERATED_DIR.resolve()
+
+
+def destination(settings, out_dir=None):
+    """The folder the set of ``settings`` is written into (see the module docstring).
+
+    Parameters
+    ----------
+    settings : dict
+        Complete derivation settings.
+    out_dir : str or os.PathLike, optional
+        A folder chosen by the caller (``--out``).
+
+    Returns
+    -------
+    pathlib.Path
+
+    Raises
+    ------
+    ValidationError
+        When the folder would be the user cache and no cache folder can be
+        named (``HOME``, ``XDG_CACHE_HOME`` and ``GROUNDRES_CACHE`` unset).
+    """
+    if out_dir is not None:
+        return Path(out_dir).absolute()
+    if development_checkout() and settings == DEFAULT_SETTINGS:
+        return GENERATED_DIR
+    folder = generated.derived_dir(settings)
+    if folder is None:
+        raise ValidationError("no cache folder to derive into (none of GROUNDRES_CACHE, XDG_CACHE_HOME and HOME is set): give --out DIR", "out_dir")
+    return folder
+
+
+def _staging(out_dir):
+    """A locked staging folder (``cache.Build``) in ``out_dir``, made now; a ``ValidationError`` when it cannot be."""
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        cache.remove_orphans(out_dir, STAGING_PREFIX)
+        return cache.Build(out_dir, STAGING_PREFIX)
+    except OSError as err:
+        raise ValidationError(f"cannot write the generated code into {out_dir}: {err.strerror or err}", "out_dir") from None
+
+
+def emit(out_dir=None, settings=None, families=tuple(FAMILIES)):
+    """Derive, then write every function, the C source and the manifest.
+
+    Parameters
+    ----------
+    out_dir : str or os.PathLike, optional
+        Where to write; default :func:`destination`.
+    settings : dict, optional
+        Derivation settings; missing ones take their defaults.
+    families : sequence of str
+        Parts of the derivation (``FAMILIES``); only tests emit fewer than all.
+
+    Returns
+    -------
+    dict
+        The manifest written, with ``"folder"`` added (not written).
+
+    Raises
+    ------
+    ValidationError
+        For settings out of range, or a destination that cannot be written
+        (checked before deriving).
+    """
+    settings = contract.derivation_settings(**(settings or {}))
+    out_dir = destination(settings, out_dir)
+    with _staging(out_dir) as staging:
+        manifest = _write(functions(settings, families), settings, families, staging.path, out_dir)
+    return {**manifest, "folder": out_dir}
+
+
+def _write(made, settings, families, tmp, out_dir):
+    entries = {}
+    generator = ca.CodeGenerator(C_SOURCE, {"with_header": False})
+    for f, doc in made:
+        f.save(str(tmp / f"{f.name()}.casadi"))
+        generator.add(f)
+        entries[f.name()] = {"doc": doc, "file": f"{f.name()}.casadi", **_signature(f)}
+    generator.generate(str(tmp) + os.sep)
+    files = sorted(p.name for p in tmp.iterdir() if p.suffix in (".casadi", ".c"))
+    manifest = {
+        "source_hash": source_hash(),
+        "settings": settings,
+        "versions": {
+            "python": platform.python_version(),
+            "sympy": sp.__version__,
+            "casadi": ca.__version__,
+            "groundres": metadata.version("groundres"),
+        },
+        "c_source": C_SOURCE,
+        "functions": entries,
+        "files": {name: cache.sha256(tmp / name) for name in files},
+    }
+    if "time_domain" in families:
+        manifest["modal_integrals"] = [str(j) for j in nonlinear.modal_integral_symbols(settings["blades"])]
+    manifest[contract.MANIFEST_DIGEST] = contract.manifest_digest(manifest)
+    (tmp / "manifest.json").write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
+    previous = _read_manifest(out_dir / "manifest.json")
+    for name in files + ["manifest.json"]:
+        os.replace(tmp / name, out_dir / name)
+    # files of the previous set that this one no longer has (only those: --out may name a folder of other files)
+    for name in set(previous.get("files", {}) if isinstance(previous, dict) else ()) - set(files):
+        if Path(name).name == name:
+            (out_dir / name).unlink(missing_ok=True)
     return manifest
 
 
-def check(out_dir=GENERATED_DIR):
-    """Reasons why ``out_dir`` is stale (empty when it is up to date).
+def _read_manifest(path):
+    """The JSON of ``path``; ``None`` when it does not exist, the exception when it is not JSON."""
+    try:
+        return json.loads(Path(path).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        return None
+    except (OSError, ValueError) as err:
+        return err
 
-    Stale means: no manifest, derivation sources changed since it was
-    written, or an emitted file missing or edited by hand.
+
+def check(out_dir=GENERATED_DIR, settings=None):
+    """Reasons why the generated code in ``out_dir`` is stale (empty when it is up to date).
+
+    Parameters
+    ----------
+    out_dir : str or os.PathLike
+        A folder written by :func:`emit` (default the package's ``generated/``).
+    settings : dict, optional
+        The derivation settings it must have been derived for.
+
+    Returns
+    -------
+    list of str
+        Stale means: no manifest, a manifest that is not JSON or was edited
+        after it was written, other settings than ``settings``, derivation
+        sources changed since, or an emitted file missing or edited by hand.
     """
     out_dir = Path(out_dir)
     path = out_dir / "manifest.json"
-    if not path.exists():
+    manifest = _read_manifest(path)
+    if manifest is None:
         return [f"{path} does not exist"]
-    manifest = json.loads(path.read_text())
+    if isinstance(manifest, Exception):
+        return [f"{path} is not valid JSON ({manifest})"]
+    if not isinstance(manifest, dict) or manifest.get(contract.MANIFEST_DIGEST) != contract.manifest_digest(manifest):
+        return [f"{path} was changed after derive wrote it (its digest does not match)"]
     problems = []
+    if settings is not None and manifest["settings"] != contract.derivation_settings(**settings):
+        problems.append(f"it was derived for {manifest['settings']}, not {contract.derivation_settings(**settings)}")
     if manifest["source_hash"] != source_hash():
         problems.append("derive/ changed since generated/ was written (source hash differs)")
     for name, digest in manifest["files"].items():
         if not (out_dir / name).exists():
             problems.append(f"{name} is missing")
-        elif _sha256(out_dir / name) != digest:
+        elif cache.sha256(out_dir / name) != digest:
             problems.append(f"{name} differs from what derive wrote")
     return problems
-
-
-def current_settings(out_dir=GENERATED_DIR):
-    """The settings recorded in ``out_dir``'s manifest (empty if there is none)."""
-    path = Path(out_dir) / "manifest.json"
-    return json.loads(path.read_text())["settings"] if path.exists() else {}

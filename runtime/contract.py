@@ -14,7 +14,10 @@ the source hash of the derivation (:func:`source_hash`) covers both.
 """
 
 import hashlib
+import json
 from pathlib import Path
+
+from .errors import ValidationError
 
 #: Elastomer parameters in the order of the generated elastomer functions
 #: (``params`` input): spring ``K1, K3, K5, K7`` (N/m^k), Coulomb ``F`` (N),
@@ -62,6 +65,18 @@ MODAL_INTEGRANDS = "modal_integrands"
 #: The linear multiblade equations and the blade's Rayleigh-Ritz matrices.
 LINEAR_MULTIBLADE = "rotor_fuselage_linear"
 BLADE_RITZ = "blade_ritz"
+
+#: Inputs of ``LINEAR_MULTIBLADE`` in order (scalars, spec section 3): the
+#: blade mode's ``omega1, Psi1, Phi1``, the elastomer's ``cstar``, the hub
+#: height ``xi_h``, the fuselage's ``I_x, I_y`` and landing gear
+#: ``K_x, K_y, C_x, C_y``; its outputs are ``M, C, K``.
+LINEAR_MULTIBLADE_INPUTS = ("omega1", "Psi1", "Phi1", "cstar", "xi_h", "I_x", "I_y", "K_x", "K_y", "C_x", "C_y")
+
+#: Inputs and outputs of ``BLADE_RITZ``, in order: ``alpha = EI/(m Omega^2 L^4)``,
+#: ``khat = K/(m Omega^2 L)``, the stations ``xi1, xi2``; the mass and stiffness
+#: matrices, ``int phi_j`` and the elastomer deformations ``Psi_j``.
+BLADE_RITZ_INPUTS = ("alpha", "khat", "xi1", "xi2")
+BLADE_RITZ_OUTPUTS = ("M", "K", "Phi", "Psi")
 CANTILEVER_BASIS = "cantilever_basis"
 ELASTOMER_FORCE = "elastomer_force"
 ISOLATED_LAG_SINGLE_MODE = "isolated_lag_single_mode"
@@ -90,6 +105,76 @@ def isolated_lag_coupling(n):
 def frequency_amplitude(order):
     """Name of the generated multiple-scales ``omega_N(A)`` with the spring to ``order`` (or ``"published"``)."""
     return f"isolated_lag_frequency_amplitude_{order}"
+
+
+#: The settings of a derivation (``groundres derive``) and their defaults, the
+#: shipped configuration: ``blades``, the number of blades ``N >= 3`` (the
+#: multiblade transformation and the time-domain equations depend on it), and
+#: ``n_max``, the number of cantilever functions emitted
+#: (``1 <= n_max <= RITZ_FUNCTIONS_MAX``). One set of generated code is
+#: derived for one value of these settings.
+DERIVATION_SETTINGS = {"blades": 4, "n_max": RITZ_FUNCTIONS_MAX}
+
+#: The fields of a model (``runtime.parameters.Model``, a model file) that are
+#: derivation settings: a model needs the generated code derived for them.
+MODEL_SETTINGS = ("blades",)
+
+#: Key of the manifest entry that holds the SHA-256 of the rest of the
+#: manifest (:func:`manifest_digest`): a manifest edited by hand fails it.
+MANIFEST_DIGEST = "manifest_sha256"
+
+
+def derivation_settings(model=None, **settings):
+    """The complete, checked derivation settings.
+
+    Parameters
+    ----------
+    model : runtime.parameters.Model, optional
+        Its ``MODEL_SETTINGS`` fields (``blades``) override the defaults.
+    **settings
+        Settings by name (``blades``, ``n_max``); they override the model's.
+
+    Returns
+    -------
+    dict
+        Every key of ``DERIVATION_SETTINGS``, in that order.
+
+    Raises
+    ------
+    ValidationError
+        For an unknown setting, or a value outside its range (the message
+        names the setting and the range).
+    """
+    unknown = sorted(set(settings) - set(DERIVATION_SETTINGS))
+    if unknown:
+        raise ValidationError(
+            f"unknown derivation setting(s) {', '.join(unknown)}; the settings are {', '.join(DERIVATION_SETTINGS)}", unknown[0]
+        )
+    given = {name: getattr(model, name) for name in MODEL_SETTINGS} if model is not None else {}
+    out = {**DERIVATION_SETTINGS, **given, **settings}
+    for name, low, high in (("blades", 3, None), ("n_max", 1, RITZ_FUNCTIONS_MAX)):
+        value = out[name]
+        if isinstance(value, bool) or not isinstance(value, int) or value < low or (high is not None and value > high):
+            allowed = f">= {low}" if high is None else f"in {low} .. {high}"
+            raise ValidationError(f"{name} must be an integer {allowed}, got {value!r}", name)
+    return out
+
+
+def settings_key(settings):
+    """A folder name for one value of the derivation settings: 16 hex digits of the SHA-256 of their JSON."""
+    text = json.dumps(derivation_settings(**settings), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def manifest_digest(manifest):
+    """SHA-256 of a manifest's canonical JSON without its ``MANIFEST_DIGEST`` entry.
+
+    ``derive`` writes it into the manifest; ``derive --check`` and the runtime
+    recompute it, so that a manifest changed after it was written (say
+    ``blades`` edited from 4 to 5) is refused rather than believed.
+    """
+    rest = {key: value for key, value in manifest.items() if key != MANIFEST_DIGEST}
+    return hashlib.sha256(json.dumps(rest, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
 
 
 def derivation_sources(derive_folder):

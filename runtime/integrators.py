@@ -5,7 +5,7 @@ oracle, 0, grid, options)``; the lock serialises calls from threads (an
 integrator holds one SUNDIALS memory).
 
 - In memory: a bounded LRU cache (``CACHE_SIZE`` integrators) keyed by the
-  caller's key, not hung on model objects.
+  set of generated code and the caller's key, not hung on model objects.
 - ``compiled=True``: CasADi generates C for the integrator's own functions
   (the residual or right-hand side and its Jacobian, from the oracle) and
   compiles it (its ``jit`` option). Evaluated through CasADi's virtual machine
@@ -13,32 +13,37 @@ integrator holds one SUNDIALS memory).
   ``benchmarks/bench_timedomain.py``). CasADi writes its temporary C sources
   into the working directory, so the compilation runs in a child process
   (``python -m groundres.runtime.integrators``) whose working directory is a
-  new folder of the cache ``generated.cache_dir() / "integrators"``: the
-  child saves the integrator there with ``jit_serialize="link"`` (the file names
-  the compiled library beside it), and the parent publishes the file under a
-  hash of the serialized oracle, the grid, the options, the compiler flags and
-  the CasADi version with ``os.replace``, as ``generated.compiled_library`` does.
-  Later processes load that file: nothing is compiled twice. If the child
-  fails (no compiler, for instance), a warning names the reason and the
-  interpreted integrator is used.
+  new build folder (``runtime/cache.py``: locked while it is built) in the
+  set's ``cache_dir() / "integrators"``. The child saves the integrator there
+  with ``jit_serialize="link"`` (the file names the compiled library beside
+  it), and the parent publishes it under a hash of the serialized oracle, the
+  grid, the options, the compiler flags and the CasADi version: a record with
+  the size and SHA-256 of both files, written last. Later processes verify the
+  record before they load the integrator (a damaged one is removed and
+  compiled again, with a warning): nothing is compiled twice, nothing
+  truncated is ever loaded. If the child fails (no compiler, for instance) or
+  the cache cannot be used, a warning names the reason and the interpreted
+  integrator is used.
 - ``compiled=False``: the oracle evaluated by CasADi's virtual machine.
 """
+
+from __future__ import annotations
 
 import hashlib
 import json
 import os
-import shutil
 import subprocess
 import sys
-import tempfile
 import threading
 import warnings
 from collections import OrderedDict
+from collections.abc import Callable, Hashable, Sequence
 from pathlib import Path
 
 import casadi as ca
 
-from . import generated
+from . import cache, generated
+from .generated import GeneratedCode
 
 #: Most integrators kept in memory (each holds its SUNDIALS memory).
 CACHE_SIZE = 32
@@ -56,20 +61,51 @@ _CACHE_LOCK = threading.Lock()
 _ORACLE, _CALL, _OUTPUT = "oracle.casadi", "call.json", "integrator.casadi"
 
 
-def get(key, name, solver, oracle, grid, options, compiled):
+def get(
+    key: Hashable,
+    name: str,
+    solver: str,
+    oracle: Callable[[], ca.Function],
+    grid: Sequence[float],
+    options: dict,
+    compiled: bool,
+    code: GeneratedCode | None = None,
+) -> tuple[ca.Function, threading.Lock]:
     """``(integrator, lock)`` for ``key``, from the cache or built (see the module docstring).
 
-    ``oracle`` is a callable returning the ``casadi.Function`` DAE/ODE, called
-    only when ``key`` is not cached; ``grid`` the output times after ``t0 = 0``.
+    Parameters
+    ----------
+    key : hashable
+        What the caller's integrator depends on beyond ``code`` (variant,
+        solver, grid, tolerances...).
+    name, solver : str
+        ``casadi.integrator``'s name and plugin (``"idas"``, ``"cvodes"``).
+    oracle : callable
+        Returns the DAE/ODE ``casadi.Function``; called only when ``key`` is
+        not in memory.
+    grid : sequence of float
+        Output times after ``t0 = 0``.
+    options : dict
+        ``casadi.integrator`` options (JSON-serialisable).
+    compiled : bool
+        Compile the integrator's functions (cached per machine) or interpret them.
+    code : runtime.generated.GeneratedCode, optional
+        The set of generated code the oracle comes from (default the shipped
+        set): the in-memory key and the folder of the compiled integrators.
+
+    Returns
+    -------
+    tuple of (casadi.Function, threading.Lock)
     """
-    key = (key, compiled)
+    code = generated.shipped() if code is None else code
+    key = (code.folder, key, compiled)
     with _CACHE_LOCK:
         if key in _CACHE:
             _CACHE.move_to_end(key)
             return _CACHE[key]
     dae = oracle()
     call = {"name": name, "solver": solver, "grid": [float(t) for t in grid], "options": options}
-    integrator = _compiled(dae, call) if compiled else None
+    integrator = _compiled(dae, call, code) if compiled else None
     if integrator is None:
         integrator = ca.integrator(name, solver, dae, 0.0, call["grid"], options)
     entry = (integrator, threading.Lock())
@@ -80,69 +116,82 @@ def get(key, name, solver, oracle, grid, options, compiled):
     return entry
 
 
-def clear():
+def clear() -> None:
     """Empty the in-memory cache (the compiled files stay)."""
     with _CACHE_LOCK:
         _CACHE.clear()
 
 
-def cached():
-    """Number of integrators in memory."""
+def cached() -> int:
+    """Number of integrators in memory.
+
+    Returns
+    -------
+    int
+    """
     return len(_CACHE)
 
 
-def _digest(dae, call):
+def _digest(dae: ca.Function, call: dict) -> str:
     digest = hashlib.sha256(dae.serialize().encode())
     digest.update(json.dumps([call, COMPILER_FLAGS, ca.__version__], sort_keys=True).encode())
     return digest.hexdigest()[:24]
 
 
-def _compiled(dae, call):
-    """The compiled integrator from the cache, compiling it in a child process on first use; ``None`` on failure."""
-    folder = generated.cache_dir() / "integrators"
-    target = folder / f"{_digest(dae, call)}.casadi"
-    if target.exists():
-        try:
-            return ca.Function.load(str(target))
-        except RuntimeError:
-            target.unlink(missing_ok=True)  # its library is gone: compile again
+def _compiled(dae: ca.Function, call: dict, code: GeneratedCode) -> ca.Function | None:
+    """The compiled integrator from ``code``'s cache, compiled in a child process on first use; ``None`` on failure."""
+    root = cache.usable()
+    if root is None:
+        return None
+    folder = root / code.key / "integrators"
+    record = folder / f"{_digest(dae, call)}{cache.RECORD_SUFFIX}"
+    try:
+        built = cache.verified(record)
+        if built is not None:
+            return ca.Function.load(str(built / _OUTPUT))
+    except (cache.Damaged, RuntimeError) as err:
+        warnings.warn(f"the compiled integrator {call['name']} in {folder} is damaged ({err}): compiling it again", stacklevel=3)
+        cache.remove(record)
     compiler = generated.compiler()
     if compiler is None:
         warnings.warn("no C compiler found: the integrator is interpreted", stacklevel=3)
         return None
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        build = Path(tempfile.mkdtemp(prefix=target.stem + "-", dir=folder))
+        cache.remove_orphans(folder)
+        with cache.Build(folder) as build:
+            dae.save(str(build.path / _ORACLE))
+            (build.path / _CALL).write_text(json.dumps({**call, "compiler": compiler}))
+            # the child finds groundres where this process did
+            path = os.pathsep.join(str(Path(entry).resolve()) for entry in sys.path if entry)
+            try:
+                done = subprocess.run(
+                    [sys.executable, "-m", __name__], cwd=build.path, env={**os.environ, "PYTHONPATH": path},
+                    capture_output=True, text=True, timeout=COMPILE_TIMEOUT_S,
+                )
+                failed = done.stderr if done.returncode != 0 or not (build.path / _OUTPUT).exists() else None
+            except (OSError, subprocess.TimeoutExpired) as err:
+                failed = str(err)
+            if failed is None:
+                for used in (_ORACLE, _CALL):
+                    (build.path / used).unlink()
+                try:
+                    integrator = ca.Function.load(str(build.path / _OUTPUT))
+                except RuntimeError as err:
+                    failed = str(err)
+            if failed is not None:
+                warnings.warn(f"compiling the integrator {call['name']} failed, it is interpreted:\n{failed[-2000:]}", stacklevel=3)
+                return None
+            # the integrator and its library (CasADi removes its temporary C source itself)
+            build.publish(record, [_OUTPUT, *sorted(p.name for p in build.path.glob("*.so"))])
     except OSError as err:
-        warnings.warn(f"cannot write the cache {folder} ({err}): the integrator is interpreted", stacklevel=3)
+        warnings.warn(f"cannot write the cache {folder} ({err.strerror or err}): the integrator is interpreted", stacklevel=3)
         return None
-    try:
-        dae.save(str(build / _ORACLE))
-        (build / _CALL).write_text(json.dumps({**call, "compiler": compiler}))
-        # the child finds groundres where this process did
-        path = os.pathsep.join(str(Path(entry).resolve()) for entry in sys.path if entry)
-        done = subprocess.run(
-            [sys.executable, "-m", __name__], cwd=build, env={**os.environ, "PYTHONPATH": path},
-            capture_output=True, text=True, timeout=COMPILE_TIMEOUT_S,
-        )
-        failed = done.stderr if done.returncode != 0 else None
-    except (OSError, RuntimeError, subprocess.TimeoutExpired) as err:
-        failed = str(err)
-    if failed is None and (build / _OUTPUT).exists():
-        os.replace(build / _OUTPUT, target)
-        for used in (_ORACLE, _CALL):
-            (build / used).unlink()
-        try:
-            return ca.Function.load(str(target))
-        except RuntimeError as err:
-            target.unlink(missing_ok=True)
-            failed = str(err)
-    warnings.warn(f"compiling the integrator {call['name']} failed, it is interpreted:\n{(failed or '')[-2000:]}", stacklevel=3)
-    shutil.rmtree(build, ignore_errors=True)
-    return None
+    cache.enforce_bound(root, keep=record)
+    return integrator
 
 
-def _compile_here():
+def _compile_here() -> None:
     """The child: build the integrator described in the working directory with ``jit`` and save it."""
     call = json.loads(Path(_CALL).read_text())
     here = os.getcwd() + os.sep

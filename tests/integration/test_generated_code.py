@@ -1,4 +1,4 @@
-"""SymPy expression, serialized CasADi function and compiled C agree at random points.
+"""SymPy expression, serialized CasADi function and compiled C agree at random points; sets of code side by side.
 
 The SymPy side is derived afresh in this process (derive/); the CasADi and C
 sides are what generated/ holds, loaded through the runtime.
@@ -10,7 +10,7 @@ import sympy as sp
 
 from groundres.derive import blade, elastomer, emit
 from groundres.derive import rotor_fuselage as rf
-from groundres.runtime import generated
+from groundres.runtime import contract, generated
 
 RNG = np.random.default_rng(20261213)
 ELASTOMER = np.array([2.6739e6, 1.3152e12, 3.5195e17, 3.17625e22, 4.7973e2, 4.5691e5])
@@ -93,3 +93,29 @@ def test_sympy_expression_equals_generated_functions(name, sympy_cases):
         for backend in (serialized, compiled):
             for e, got in zip(expected, backend.call(point)):
                 assert close(np.reshape(e, got.shape), got.full()), name
+
+
+@pytest.fixture(scope="module")
+def three_blades(tmp_path_factory):
+    """A set derived for three blades (the linear rotor/fuselage only, on 6 Ritz functions) in a cache of its own."""
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv("GROUNDRES_CACHE", str(tmp_path_factory.mktemp("cache")))
+        settings = {"blades": 3, "n_max": 6}
+        manifest = emit.emit(settings=settings, families=("rotor_fuselage_linear",))
+        assert manifest["folder"] == generated.derived_dir(settings)
+        yield generated.for_settings(settings)
+
+
+def test_three_and_four_blades_in_one_process(three_blades):
+    """Each set's compiled multiblade equations carry its own N: M[theta_y, z_s] = -(N/2) xi_h Phi1 (spec section 3)."""
+    four = generated.shipped()
+    assert three_blades.library() != four.library() and three_blades.key != four.key
+    omega1, Psi1, Phi1, cstar, xi_h = 1.1, 0.2, 0.78, 0.01, 0.2
+    point = [omega1, Psi1, Phi1, cstar, xi_h, 1.0511, 3.1023, 60.0, 90.0, 0.5, 0.5]
+    for code, N in ((three_blades, 3), (four, 4)):
+        f = code.load(contract.LINEAR_MULTIBLADE, "c")
+        assert f.class_name() == "External"
+        M = f(*point)[0].full()
+        assert M[2, 1] == pytest.approx(-N / 2 * xi_h * Phi1, rel=1e-14)
+        assert M[3, 0] == pytest.approx(-N / 2 * xi_h * Phi1, rel=1e-14)
+        assert M[0, 3] == pytest.approx(-xi_h * Phi1, rel=1e-14)

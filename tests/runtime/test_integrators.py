@@ -1,4 +1,4 @@
-"""Integrators compiled once per machine: equal to the interpreted ones, reused by later processes, optional.
+"""Integrators compiled once per machine: equal to the interpreted ones, reused by later processes, optional, per set of code.
 
 The test problem is the oscillator ``x'' + 4 x = 0`` from rest at ``x = 1``
 (``x = cos 2t``), small enough that every route compiles in a second.
@@ -8,11 +8,15 @@ import os
 import subprocess
 import sys
 
+import hashlib
+import json
+import shutil
+
 import casadi as ca
 import numpy as np
 import pytest
 
-from groundres.runtime import generated, integrators
+from groundres.runtime import contract, generated, integrators
 
 GRID = np.linspace(0.1, 2.0, 20)
 
@@ -56,7 +60,7 @@ def test_compiled_equals_interpreted_and_the_exact_solution(cache):
     interpreted, y = solve(False)
     assert interpreted.get_function("daeF").class_name() == "SXFunction"
     assert np.abs(x - y).max() < 1e-12
-    assert len(list(cache.glob("*.casadi"))) == 1
+    assert len(list(cache.glob("*.record.json"))) == 1
 
 
 def test_a_later_process_loads_the_compiled_integrator_without_compiling(cache):
@@ -76,3 +80,21 @@ def test_without_a_working_compiler_the_integrator_is_interpreted_with_a_warning
     assert integrator.get_function("daeF").class_name() == "SXFunction"
     assert np.abs(x - np.cos(2 * GRID)).max() < 1e-8
     assert not list(cache.iterdir())  # nothing half-built is left
+
+
+def test_each_set_of_generated_code_has_its_own_integrators(cache, tmp_path):
+    """The same caller's key for two sets: two integrators, each compiled into its set's cache folder."""
+    other = tmp_path / "copy"
+    shutil.copytree(generated.generated_dir(), other)
+    copy = generated.GeneratedCode(other)
+    with open(other / "groundres_generated.c", "a") as fh:  # other files, so another set
+        fh.write("\n")
+    manifest = json.loads((other / "manifest.json").read_text())
+    manifest["files"]["groundres_generated.c"] = hashlib.sha256((other / "groundres_generated.c").read_bytes()).hexdigest()
+    manifest[contract.MANIFEST_DIGEST] = contract.manifest_digest(manifest)
+    (other / "manifest.json").write_text(json.dumps(manifest))
+    first, _ = integrators.get("oscillator", "oscillator", "cvodes", oscillator, GRID, {"reltol": 1e-10}, True)
+    second, _ = integrators.get("oscillator", "oscillator", "cvodes", oscillator, GRID, {"reltol": 1e-10}, True, code=copy)
+    assert first is not second and copy.key != generated.shipped().key
+    assert len(list((copy.cache_dir() / "integrators").glob("*.record.json"))) == 1
+    assert len(list(cache.glob("*.record.json"))) == 1
