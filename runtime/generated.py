@@ -8,7 +8,7 @@ Sets live in three places:
 - **shipped**: the package's ``generated/`` (:func:`shipped`), the default settings;
 - **derived**: ``<cache>/derived/<settings key>/`` (:func:`derived_dir`), written by
   ``groundres derive --blades N`` outside a development checkout;
-- **anywhere**: ``GeneratedCode(folder)`` for a folder written by ``groundres derive --out DIR``.
+- **anywhere**: :func:`from_folder` for a folder written by ``groundres derive --out DIR``.
 
 :func:`for_settings` and :func:`for_model` find the set for given settings: the shipped one
 when its manifest's settings are those, else the derived one, else a ``ValidationError``
@@ -157,8 +157,9 @@ class GeneratedCode:
     ``GeneratedCodeError`` for a missing or unreadable manifest, one that is
     not JSON, or one edited after ``derive`` wrote it. Instances pickle as
     their folder (a worker process opens the set again). Use
-    :func:`for_settings`, :func:`for_model` or :func:`shipped` rather than the
-    constructor, so that one process opens each folder once.
+    :func:`for_settings`, :func:`for_model`, :func:`shipped` or
+    :func:`from_folder` rather than the constructor, so that one process opens
+    each folder once.
     """
 
     def __init__(self, folder: str | os.PathLike, stale: str = "warn") -> None:
@@ -177,7 +178,7 @@ class GeneratedCode:
         return f"GeneratedCode({str(self.folder)!r})"
 
     def __reduce__(self):
-        return _open, (self.folder, self.stale)
+        return from_folder, (self.folder, self.stale)
 
     @property
     def manifest(self) -> dict:
@@ -413,8 +414,22 @@ _SETS = {}
 _SETS_LOCK = threading.Lock()
 
 
-def _open(folder: str | os.PathLike, stale: str = "warn") -> GeneratedCode:
-    """The one :class:`GeneratedCode` of ``folder`` in this process."""
+def from_folder(folder: str | os.PathLike, stale: str = "warn") -> GeneratedCode:
+    """The set of generated code in ``folder`` (written by ``groundres derive --out DIR``).
+
+    One :class:`GeneratedCode` per folder and process, so that its functions,
+    compiled library and integrators are loaded once.
+
+    Parameters
+    ----------
+    folder : str or os.PathLike
+    stale : {"warn", "error"}
+        See :class:`GeneratedCode`.
+
+    Returns
+    -------
+    GeneratedCode
+    """
     folder = Path(folder).absolute()
     with _SETS_LOCK:
         if (folder, stale) not in _SETS:
@@ -429,7 +444,7 @@ def shipped() -> GeneratedCode:
     -------
     GeneratedCode
     """
-    return _open(generated_dir())
+    return from_folder(generated_dir())
 
 
 def derived_dir(settings: dict) -> Path | None:
@@ -479,7 +494,7 @@ def for_settings(settings: dict | None = None) -> GeneratedCode:
         return code
     folder = derived_dir(settings)
     if folder is not None and (folder / "manifest.json").is_file():
-        code = _open(folder, stale="error")
+        code = from_folder(folder, stale="error")
         if code.settings != settings:
             raise GeneratedCodeError(f"{folder} holds the generated code of {code.settings}, not of {settings}: run `{derive_command(settings)}`")
         return code

@@ -130,16 +130,18 @@ def test_a_damaged_compiled_file_is_never_loaded_but_rebuilt(tmp_path, code_fold
     "case",
     ["XDG_CACHE_HOME=/dev/null/x", "a folder that cannot be made", "a read-only cache", "written by another user", "HOME unset"],
 )
-def test_an_unusable_cache_gives_one_warning_and_the_same_numbers(tmp_path, code_folder, case):
+def test_an_unusable_cache_gives_one_warning_and_the_same_numbers(tmp_path, code_folder, case, request):
     extra, env, drop = [], {}, ()
     if case == "XDG_CACHE_HOME=/dev/null/x":
         env = {"XDG_CACHE_HOME": "/dev/null/x"}
     elif case == "a folder that cannot be made":
         env = {"GROUNDRES_CACHE": "/proc/groundres-cache"}
     elif case == "a read-only cache":
-        if os.geteuid() == 0:
-            pytest.skip("root writes into read-only folders; the case 'written by another user' covers root")
         (tmp_path / "cache").mkdir(mode=0o555)
+        if os.geteuid() == 0:  # root writes into a folder of mode 555, not into an immutable one
+            if shutil.which("chattr") is None or subprocess.run(["chattr", "+i", str(tmp_path / "cache")]).returncode != 0:
+                pytest.skip("root writes into read-only folders, and this file system has no immutable attribute")
+            request.addfinalizer(lambda: subprocess.run(["chattr", "-i", str(tmp_path / "cache")]))
         env = {"GROUNDRES_CACHE": str(tmp_path / "cache")}
     elif case == "written by another user":
         if os.geteuid() != 0:
