@@ -31,6 +31,7 @@ from . import contract, generated
 from .blade_modes import evaluate_mapped, rotating_modes
 from .elastomer import equivalent_elastomer, range_warnings
 from .errors import ValidationError
+from .model_points import ModelPoints, check_points
 from .operating_point import (
     blade_alpha,
     check_rpm,
@@ -57,31 +58,33 @@ class LinearSystem:
     k_eq: np.ndarray
 
 
-def linear_system(model, rpm, xi1=None, xi2=None, amplitude=None):
+def linear_system(model, rpm, xi1=None, xi2=None, amplitude=None, **fields):
     """The linear multiblade system at each point; arrays broadcast together.
 
     ``rpm`` rotor speed; ``xi1``, ``xi2``, ``amplitude`` (nondimensional
-    ``X = D/L``) default to the model's and may be arrays.
+    ``X = D/L``) and any other field of ``model_points.VARIABLE_FIELDS``
+    given by keyword (``zeta_roll``, ``K1``, ...) default to the model's and
+    may be arrays that broadcast against ``rpm``. Every point must pass the
+    checks of ``Model`` (``ValidationError`` otherwise; find the points that
+    do with ``model_points.point_validity``).
     """
     generated.check_blades(model)
-    xi1 = model.xi1 if xi1 is None else xi1
-    xi2 = model.xi2 if xi2 is None else xi2
-    amplitude = model.amplitude if amplitude is None else amplitude
-    rpm, xi1, xi2, amplitude = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (rpm, xi1, xi2, amplitude)))
-    check_rpm(rpm)
-    if not np.all((0 < xi1) & (xi1 < xi2) & (xi2 < 1)):
-        raise ValidationError("xi1 and xi2 must satisfy 0 < xi1 < xi2 < 1 at every point")
-    if np.any(amplitude <= 0):
-        raise ValidationError(f"amplitude must be > 0, got {amplitude.min():g}")
+    given = {name: value for name, value in dict(xi1=xi1, xi2=xi2, amplitude=amplitude, **fields).items() if value is not None}
+    check_points(model, **given)
+    point = ModelPoints(model, **given)
+    rpm = check_rpm(rpm)
+    shape = np.broadcast_shapes(rpm.shape, point.shape)
     Omega = rpm_to_rad_s(rpm)
-    k_eq, k_quad = equivalent_elastomer(model, amplitude)
-    modes = rotating_modes(blade_alpha(model, Omega), stiffness_ratio(model, k_eq, Omega), xi1, xi2, model.modes)
+    k_eq, k_quad = equivalent_elastomer(point)
+    modes = rotating_modes(blade_alpha(point, Omega), stiffness_ratio(point, k_eq, Omega), point.xi1, point.xi2, model.modes)
     omega1, Psi1, Phi1 = modes.omega[..., 0], modes.Psi[..., 0], modes.Phi[..., 0]
-    cstar = damping_ratio_of_viscous(model, k_quad / (omega1 * Omega), Omega)
+    cstar = damping_ratio_of_viscous(point, k_quad / (omega1 * Omega), Omega)
     M, C, K = evaluate_mapped(
         contract.LINEAR_MULTIBLADE,
-        omega1, Psi1, Phi1, cstar, model.xi_h, model.I_x, model.I_y, *landing_gear(model, Omega),
+        omega1, Psi1, Phi1, cstar, point.xi_h, point.I_x, point.I_y, *landing_gear(point, Omega),
     )
+    full = (np.broadcast_to(a, shape) for a in (Omega, omega1, Psi1, Phi1, cstar, k_eq))
+    Omega, omega1, Psi1, Phi1, cstar, k_eq = full
     return LinearSystem(Omega, M, C, K, omega1, Psi1, Phi1, cstar, k_eq)
 
 

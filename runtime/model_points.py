@@ -1,0 +1,185 @@
+"""The model at many points: scalar fields given as arrays, and which points are valid.
+
+A study over parameters (a plane of ``zeta_roll x K1``, an optimization over
+``xi1, xi2``) evaluates one model with some of its scalar fields replaced by
+arrays, one entry per point. ``ModelPoints`` is that model. It reads like a
+``Model``, so the functions of ``operating_point``, ``elastomer`` and
+``eigen`` take it where they take a model: the given fields are arrays that
+broadcast against each other and against the rotor speeds, every other field
+is the model's. The entries may also be CasADi expressions; the same
+functions then build the symbolic chain that ``sensitivity`` differentiates.
+
+Which points are valid is decided by ``Model`` itself: ``point_validity``
+builds the model of every distinct point (so every range check of ``Model``
+applies: ``0 < xi1 < xi2 < 1``, damping ratios in ``[0, 1)``, positive
+stiffnesses, ...) and then checks the elastomer's equivalent stiffness
+``K'(X L) > 0``. A point that breaks a constraint is reported with the
+reason, not raised, so that a plane can mark it and go on.
+"""
+
+from dataclasses import fields as dataclass_fields
+
+import casadi as ca
+import numpy as np
+
+from .contract import ELASTOMER_PARAMETERS
+from .elastomer import equivalent_elastomer
+from .errors import ValidationError
+from .parameters import Model
+
+#: Scalar (float) fields of ``Model``: the ones a study may give as arrays.
+SCALAR_FIELDS = tuple(f.name for f in dataclass_fields(Model) if f.type in (float, "float"))
+
+#: Per-blade factors of ``Model`` (lists of length ``blades``) that a study varies as one
+#: number applied to every blade. A point holds such a factor as an array of shape
+#: ``P + (blades,)``, constant along its last axis, as a ``Model`` holds a list.
+#: Adding a factor once ``Model`` has it is adding its name here.
+UNIFORM_BLADE_FACTORS = ()
+
+#: Every name a study may vary.
+VARIABLE_FIELDS = SCALAR_FIELDS + UNIFORM_BLADE_FACTORS
+
+
+def check_field_name(name, parameter=None):
+    """Raise ``ValidationError`` unless ``name`` is in ``VARIABLE_FIELDS``."""
+    if name not in VARIABLE_FIELDS:
+        raise ValidationError(
+            f"{name!r} is not a scalar model field; allowed: {', '.join(VARIABLE_FIELDS)}", parameter or name
+        )
+
+
+def _is_symbolic(value):
+    return isinstance(value, (ca.MX, ca.SX))
+
+
+class ModelPoints:
+    """A ``Model`` with some scalar fields given at many points.
+
+    Parameters
+    ----------
+    model : Model
+        The fields not given.
+    **fields : array_like or casadi.MX
+        Values of fields in ``VARIABLE_FIELDS``; NumPy arrays broadcast
+        together (shape ``P``), CasADi expressions are kept as they are.
+
+    Every attribute of ``Model`` is readable: a given field as its array (a
+    uniform per-blade factor as ``P + (blades,)``), any other as the model's.
+    """
+
+    def __init__(self, model, **fields):
+        for name in fields:
+            check_field_name(name)
+        self.model = model
+        self.fields = {}
+        for name, value in fields.items():
+            value = value if _is_symbolic(value) else np.asarray(value, dtype=float)
+            if name in UNIFORM_BLADE_FACTORS and not _is_symbolic(value):
+                value = np.repeat(value[..., None], model.blades, axis=-1)
+            self.fields[name] = value
+
+    def __getattr__(self, name):
+        given = self.__dict__.get("fields", {})
+        if name in given:
+            return given[name]
+        return getattr(self.__dict__["model"], name)
+
+    @property
+    def shape(self):
+        """Broadcast shape ``P`` of the numeric fields given (``()`` if none)."""
+        shapes = [v.shape[:-1] if n in UNIFORM_BLADE_FACTORS else v.shape for n, v in self.fields.items() if not _is_symbolic(v)]
+        return np.broadcast_shapes(*shapes) if shapes else ()
+
+    @property
+    def elastomer_params(self):
+        """``(K1, K3, K5, K7, F, h1)`` per point: ``P + (6,)`` if any is given, else the model's tuple."""
+        values = [getattr(self, name) for name in ELASTOMER_PARAMETERS]
+        if not any(name in self.fields for name in ELASTOMER_PARAMETERS):
+            return self.model.elastomer_params
+        if any(_is_symbolic(v) for v in values):
+            return ca.vertcat(*values)
+        return np.stack(np.broadcast_arrays(*values), axis=-1)
+
+
+def point_model(model, values):
+    """The validated ``Model`` of one point, ``values`` a mapping field -> number.
+
+    A uniform per-blade factor becomes the list of its value for every blade.
+    Raises the ``ValidationError`` of ``Model`` when the point breaks a check.
+    """
+    changes = {
+        name: [float(v)] * model.blades if name in UNIFORM_BLADE_FACTORS else float(v) for name, v in values.items()
+    }
+    return model.replace(**changes)
+
+
+def _flat_points(model, fields):
+    """The given fields broadcast to ``P`` and flattened: ``(names, values (count, k), P)``."""
+    points = ModelPoints(model, **fields)
+    shape = points.shape
+    names = list(fields)
+    values = np.stack([np.broadcast_to(np.asarray(fields[n], dtype=float), shape).ravel() for n in names], axis=-1)
+    return names, values.reshape(-1, len(names)), shape
+
+
+def _model_reasons(model, names, values):
+    """Why each row of ``values`` (fields ``names``) breaks ``Model``'s checks, ``""`` if it does not.
+
+    Each distinct row is checked once.
+    """
+    if values.shape[0] == 0:
+        return np.array([], dtype=object)
+    unique, inverse = np.unique(values, axis=0, return_inverse=True)
+    reasons = []
+    for row in unique:
+        try:
+            point_model(model, dict(zip(names, row)))
+            reasons.append("")
+        except ValidationError as err:
+            reasons.append(str(err))
+    return np.array(reasons, dtype=object)[inverse.ravel()]
+
+
+def check_points(model, **fields):
+    """Raise the ``ValidationError`` of the first point (fields as arrays) that ``Model`` refuses."""
+    if not fields:
+        return
+    names, values, _ = _flat_points(model, fields)
+    reasons = _model_reasons(model, names, values)
+    bad = np.flatnonzero(reasons != "")
+    if bad.size:
+        row = values[bad[0]]
+        where = ", ".join(f"{n}={v:g}" for n, v in zip(names, row))
+        raise ValidationError(f"at the point {where}: {reasons[bad[0]]}", names[0] if len(names) == 1 else None)
+
+
+def point_validity(model, **fields):
+    """Which points are valid, and why the others are not.
+
+    Parameters
+    ----------
+    model : Model
+        The fields not given.
+    **fields : array_like
+        Field values (``VARIABLE_FIELDS``) that broadcast to the points' shape ``P``.
+
+    Returns
+    -------
+    valid : numpy.ndarray of bool, shape ``P``
+        The point passes every check of ``Model`` and has ``K'(X L) > 0``.
+    reason : numpy.ndarray of str, shape ``P``
+        ``""`` at a valid point, else the message of the check it breaks.
+    """
+    names, values, shape = _flat_points(model, fields)
+    reasons = _model_reasons(model, names, values)
+    good = np.flatnonzero(reasons == "")
+    if good.size:
+        try:
+            equivalent_elastomer(ModelPoints(model, **{n: values[good, i] for i, n in enumerate(names)}))
+        except ValidationError:  # find the points, one at a time
+            for i in good:
+                try:
+                    equivalent_elastomer(point_model(model, dict(zip(names, values[i]))))
+                except ValidationError as err:
+                    reasons[i] = str(err)
+    return (reasons == "").reshape(shape), reasons.reshape(shape)
