@@ -1,0 +1,237 @@
+"""Stability planes: the worst decay rate over a speed range at every point of a parameter plane.
+
+At each point ``(x, y)`` of a plane over two variable fields (any scalar
+``Model`` field, ``model_points.VARIABLE_FIELDS``; a ``Tie`` adds a field that
+follows one of them), the linear eigenanalysis of ``eigen`` at every speed of
+``rpm``, and
+
+    max_sigma(x, y) = max over speeds j and modes i of sigma_i(x, y, rpm_j),
+    sigma_i = Re(lambda_i) Omega_j   (1/s; > 0 is unstable)
+
+with the speed and the mode label (``eigen.MODE_LABELS``, tracked along the
+speeds) where it occurs: the worst mode whatever its label. A point that
+breaks a constraint of the model (``xi1 < xi2``, a damping ratio of 1 or more,
+also through a tie, ``K'(X) <= 0``, ...) is invalid: NaN, with the reason.
+
+The valid points are evaluated together, as ``studies.location_study`` does:
+the generated functions mapped over all points x speeds and the
+eigenproblems solved as stacked NumPy calls, in chunks of about
+``CHUNK_EVALUATIONS`` eigen evaluations (one eigen evaluation = one state
+matrix eigen-decomposition at one parameter point and speed).
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from .design_space import Tie, check_ties, with_ties
+from .eigen import MODE_LABELS, linear_system, oscillatory_modes, state_matrix, track_modes
+from .elastomer import range_warnings
+from .errors import ValidationError
+from .model_points import check_field_name, point_validity
+
+#: Eigen evaluations (points x speeds) per chunk of a plane: bounds the memory (about 4 kB each).
+CHUNK_EVALUATIONS = 16384
+
+
+def check_speeds(rpm, name="rpm"):
+    """``rpm`` as a float array, or ``ValidationError`` unless one-dimensional, non-empty and strictly increasing."""
+    rpm = np.asarray(rpm, dtype=float)
+    if rpm.ndim != 1 or rpm.size < 1 or np.any(np.diff(rpm) <= 0):
+        raise ValidationError(f"{name} must be a one-dimensional, strictly increasing sequence of speeds", name)
+    return rpm
+
+
+@dataclass(frozen=True)
+class SpeedSweeps:
+    """Tracked decay rates and frequencies at ``n`` parameter points over the speeds ``rpm``.
+
+    ``sigma_per_s``, ``freq_hz``: ``(n, n_speeds, 4)``, last axis in
+    ``MODE_LABELS`` order; ``evaluations = n n_speeds`` eigen evaluations.
+    """
+
+    rpm: np.ndarray
+    sigma_per_s: np.ndarray
+    freq_hz: np.ndarray
+
+    @property
+    def evaluations(self):
+        return self.sigma_per_s.shape[0] * self.sigma_per_s.shape[1]
+
+    def worst(self):
+        """``(max_sigma_per_s, rpm_at_max, mode_at_max, freq_hz_at_max)`` per point, over every speed and mode."""
+        n, speeds, modes = self.sigma_per_s.shape
+        flat = np.argmax(self.sigma_per_s.reshape(n, speeds * modes), axis=-1)
+        j, i = np.divmod(flat, modes)
+        points = np.arange(n)
+        return (self.sigma_per_s[points, j, i], self.rpm[j], np.array(MODE_LABELS)[i], self.freq_hz[points, j, i])
+
+    def worst_of_mode(self, mode):
+        """``(max_sigma_per_s, rpm_at_max)`` per point of the mode labelled ``mode``."""
+        sigma = self.sigma_per_s[..., MODE_LABELS.index(mode)]
+        j = np.argmax(sigma, axis=-1)
+        return sigma[np.arange(sigma.shape[0]), j], self.rpm[j]
+
+    def worst_per_speed(self):
+        """``(n, n_speeds)``: the largest sigma over the modes at each speed."""
+        return self.sigma_per_s.max(axis=-1)
+
+
+def speed_sweeps(model, rpm, values):
+    """Tracked eigenanalysis at ``n`` valid parameter points, every speed of ``rpm``.
+
+    Parameters
+    ----------
+    model : Model
+        The fields not in ``values``.
+    rpm : array_like
+        Rotor speeds (rpm), one-dimensional and increasing.
+    values : dict
+        Field name -> values at the ``n`` points (one-dimensional arrays of
+        one length); every point must be valid (``point_validity``).
+
+    Returns
+    -------
+    SpeedSweeps
+    """
+    rpm = check_speeds(rpm)
+    system = linear_system(model, rpm, **{name: np.asarray(v, dtype=float)[:, None] for name, v in values.items()})
+    lam, vec = oscillatory_modes(state_matrix(system.M, system.C, system.K))
+    lam = track_modes(lam, vec, np.diagonal(system.M, axis1=-2, axis2=-1))
+    Omega = system.Omega[..., None]
+    return SpeedSweeps(rpm, lam.real * Omega, np.abs(lam.imag) * Omega / (2 * np.pi))
+
+
+def _check_axis(values, name):
+    values = np.asarray(values, dtype=float)
+    if values.ndim != 1 or values.size < 1 or not np.all(np.isfinite(values)) or np.any(np.diff(values) <= 0):
+        raise ValidationError(f"the values of {name} must be a one-dimensional, strictly increasing sequence of numbers", name)
+    return values
+
+
+def _rows(sweeps, values, valid, reason, x_name, y_name):
+    """The plane's table for the points of one chunk (``sweeps`` covers the valid ones)."""
+    count = valid.size
+    nan = np.full(count, np.nan)
+    columns = {
+        "x": values[x_name],
+        "y": values[y_name],
+        "max_sigma_per_s": nan.copy(),
+        "rpm_at_max": nan.copy(),
+        "mode_at_max": np.full(count, "", dtype=object),
+        "freq_hz_at_max": nan.copy(),
+        "x_name": x_name,
+        "y_name": y_name,
+        **{name: np.broadcast_to(v, count) for name, v in values.items()},
+        "valid": valid,
+        "reason": reason,
+    }
+    if sweeps is not None:
+        for key, result in zip(("max_sigma_per_s", "rpm_at_max", "mode_at_max", "freq_hz_at_max"), sweeps.worst()):
+            columns[key][valid] = result
+    for mode in MODE_LABELS:
+        sigma, at = nan.copy(), nan.copy()
+        if sweeps is not None:
+            sigma[valid], at[valid] = sweeps.worst_of_mode(mode)
+        columns[f"max_sigma_{mode}_per_s"] = sigma
+        columns[f"rpm_at_max_{mode}"] = at
+    return pd.DataFrame(columns)
+
+
+def plane_chunks(model, rpm, x_name, x_values, y_name, y_values, ties=()):
+    """The rows of ``stability_plane`` in chunks (``x`` varying slowest), each a DataFrame.
+
+    A caller that stops early (Ctrl-C) keeps the chunks it has; the
+    arguments are those of ``stability_plane``.
+    """
+    rpm = check_speeds(rpm)
+    for name in (x_name, y_name):
+        check_field_name(name)
+    if x_name == y_name:
+        raise ValidationError(f"x and y must be different fields, both are {x_name}", "y_name")
+    ties = tuple(Tie.parse(t) if isinstance(t, str) else t for t in ties)
+    check_ties(ties, (x_name, y_name))
+    grid_x, grid_y = np.meshgrid(_check_axis(x_values, x_name), _check_axis(y_values, y_name), indexing="ij")
+    per_chunk = max(1, CHUNK_EVALUATIONS // rpm.size)
+    flat_x, flat_y = grid_x.ravel(), grid_y.ravel()
+    for start in range(0, flat_x.size, per_chunk):
+        stop = start + per_chunk
+        values = with_ties({x_name: flat_x[start:stop], y_name: flat_y[start:stop]}, ties)
+        valid, reason = point_validity(model, **values)
+        sweeps = speed_sweeps(model, rpm, {n: v[valid] for n, v in values.items()}) if valid.any() else None
+        yield _rows(sweeps, values, valid, reason, x_name, y_name)
+
+
+def stability_plane(model, rpm, x_name, x_values, y_name, y_values, ties=()):
+    """Worst decay rate over ``rpm`` at every point of the ``x_name x y_name`` plane.
+
+    Parameters
+    ----------
+    model : Model
+        Every field that is neither varied nor tied.
+    rpm : array_like
+        Rotor speeds (rpm), one-dimensional and increasing.
+    x_name, y_name : str
+        Fields of ``model_points.VARIABLE_FIELDS`` (e.g. ``"xi1"``, ``"zeta_roll"``, ``"K1"``).
+    x_values, y_values : array_like
+        Increasing values of each (the field's units).
+    ties : sequence of Tie or str
+        E.g. ``"zeta_pitch=0.645*zeta_roll"``: the target follows ``x`` or ``y``.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per point, ``x`` varying slowest: ``x, y, max_sigma_per_s``
+        (1/s, largest ``sigma`` over the speeds and every mode),
+        ``rpm_at_max``, ``mode_at_max``, ``freq_hz_at_max``, ``x_name``,
+        ``y_name``, a column per field (``x``'s, ``y``'s, each tie's target),
+        ``valid``, ``reason`` (why an invalid point is, empty otherwise), then
+        per mode ``max_sigma_<mode>_per_s``, ``rpm_at_max_<mode>``. Invalid
+        points have NaN results. ``attrs["eigen_evaluations"]`` counts the
+        eigen evaluations, ``attrs["warnings"]`` lists elastomer-range notes.
+    """
+    chunks = plane_chunks(model, rpm, x_name, x_values, y_name, y_values, ties)
+    return assemble_plane(model, rpm, list(chunks))
+
+
+def assemble_plane(model, rpm, chunks):
+    """One table of the chunks of ``plane_chunks`` with ``attrs["eigen_evaluations"]`` and ``attrs["warnings"]``."""
+    frame = pd.concat(chunks, ignore_index=True)
+    frame.attrs["eigen_evaluations"] = int(frame["valid"].sum()) * np.atleast_1d(rpm).size
+    amplitude = frame["amplitude"].to_numpy() if "amplitude" in frame else np.array([model.amplitude])
+    length = frame["length"].to_numpy() if "length" in frame else model.length
+    frame.attrs["warnings"] = range_warnings(model, amplitude * length, what="elastomer amplitudes D = X L")
+    return frame
+
+
+def best_point(frame):
+    """The row of the valid point with the least ``max_sigma_per_s`` (``None`` if no point is valid)."""
+    valid = frame[frame["valid"]]
+    return None if valid.empty else valid.loc[valid["max_sigma_per_s"].idxmin()]
+
+
+#: ``location_study``'s columns from the plane's per-mode columns.
+_LOCATION_COLUMNS = {
+    "max_sigma_body_roll_per_s": "max_sigma_roll_per_s",
+    "rpm_at_max_body_roll": "rpm_at_max_roll",
+    "max_sigma_body_pitch_per_s": "max_sigma_pitch_per_s",
+    "rpm_at_max_body_pitch": "rpm_at_max_pitch",
+}
+
+
+def location_plane(model, xi1, xi2, rpm):
+    """``studies.location_study``'s table computed as the plane ``xi1 x xi2``.
+
+    Columns ``xi1, xi2, max_sigma_roll_per_s, rpm_at_max_roll,
+    max_sigma_pitch_per_s, rpm_at_max_pitch`` (those of ``location_study``,
+    same rows and order), then ``max_sigma_per_s, rpm_at_max, mode_at_max``
+    (the worst of every mode). As ``location_study``, a location with
+    ``xi1 >= xi2`` (or outside ``(0, 1)``) is a ``ValidationError``.
+    """
+    frame = stability_plane(model, rpm, "xi1", xi1, "xi2", xi2)
+    invalid = frame[~frame["valid"]]
+    if len(invalid):
+        raise ValidationError(f"every location must be valid; {len(invalid)} are not, e.g. {invalid['reason'].iloc[0]}", "xi1")
+    table = frame[["xi1", "xi2", *_LOCATION_COLUMNS, "max_sigma_per_s", "rpm_at_max", "mode_at_max"]]
+    return table.rename(columns=_LOCATION_COLUMNS)

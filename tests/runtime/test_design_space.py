@@ -1,0 +1,65 @@
+"""The design space's intervals against Model's own checks; ties; the optimizer's linear constraints."""
+
+import math
+
+import numpy as np
+import pytest
+
+from groundres.runtime.design_space import STATION_GAP, Tie, check_box, check_ties, field_interval, linear_constraints
+from groundres.runtime.errors import ValidationError
+from groundres.runtime.model_points import SCALAR_FIELDS
+from groundres.runtime.parameters import Model
+
+#: Companion changes that keep the cross-field checks (xi1 < xi2, I > N xi_h^2) slack while a field is probed.
+_SLACK = {"xi1": {"xi2": 1 - 1e-12}, "xi2": {"xi1": 1e-12}, "I_x": {"xi_h": 0.0}, "I_y": {"xi_h": 0.0}}
+
+
+def _accepted(name, value):
+    try:
+        Model().replace(**{name: value, **_SLACK.get(name, {})})
+        return True
+    except ValidationError:
+        return False
+
+
+@pytest.mark.parametrize("name", SCALAR_FIELDS)
+def test_interval_is_what_model_accepts(name):
+    """Just inside every finite end Model accepts the field, just outside it refuses it."""
+    interval = field_interval(name)
+    for end, included, outward in ((interval.low, interval.low_included, -1), (interval.high, interval.high_included, 1)):
+        if not math.isfinite(end):
+            continue
+        step = 1e-9
+        assert _accepted(name, end - outward * step)
+        assert _accepted(name, end) == included
+        assert not _accepted(name, end + outward * step)
+
+
+def test_box_outside_the_field_range_is_refused():
+    check_box("xi1", 0.01, 0.2)
+    for name, low, high, words in (("zeta_roll", 0.0, 1.0, "0 <= zeta_roll < 1"), ("K1", -1.0, 2.0, "K1 > 0"),
+                                   ("xi1", 0.2, 0.1, "low < high"), ("xi2", 0.1, math.inf, "finite")):
+        with pytest.raises(ValidationError, match=words):
+            check_box(name, low, high)
+
+
+def test_ties_parse_and_check():
+    assert Tie.parse("zeta_pitch=0.645*zeta_roll") == Tie("zeta_pitch", 0.645, "zeta_roll")
+    assert Tie.parse(" zeta_pitch = zeta_roll * 2 ") == Tie("zeta_pitch", 2.0, "zeta_roll")
+    assert Tie.parse("zeta_pitch=zeta_roll") == Tie("zeta_pitch", 1.0, "zeta_roll")
+    for text in ("zeta_pitch", "zeta_pitch=a*zeta_roll", "zeta_pitch=1*2*zeta_roll"):
+        with pytest.raises(ValidationError, match="tie"):
+            Tie.parse(text)
+    with pytest.raises(ValidationError, match="tied more than once"):
+        check_ties([Tie("zeta_pitch", 1.0, "zeta_roll"), Tie("zeta_pitch", 2.0, "zeta_roll")], ("zeta_roll",))
+    with pytest.raises(ValidationError, match="finite"):
+        check_ties([Tie("zeta_pitch", math.nan, "zeta_roll")], ("zeta_roll",))
+
+
+def test_linear_constraints():
+    """xi2 - xi1 >= gap, and a tied damping ratio below 1, as a + B p >= 0."""
+    model = Model()
+    a, B, labels = linear_constraints(model, ("xi1", "zeta_roll"), [Tie("zeta_pitch", 1.25, "zeta_roll")])
+    assert len(labels) == 3
+    p = np.array([0.1, 0.5])
+    np.testing.assert_allclose(a + B @ p, [model.xi2 - 0.1 - STATION_GAP, 1.25 * 0.5, 1 - 1.25 * 0.5 - 1e-9])
