@@ -15,7 +15,7 @@ from importlib.metadata import entry_points
 from ..errors import GroundresError, ValidationError
 
 #: Modules of this package that define commands, in the order of ``--help``.
-COMMAND_MODULES = ("eigen", "report", "timedomain", "lag")
+COMMAND_MODULES = ("eigen", "report", "timedomain", "lag", "design")
 
 
 class Parser(argparse.ArgumentParser):
