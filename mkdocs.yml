@@ -18,6 +18,7 @@ nav:
       - Isolated lag, frequency versus amplitude: isolated_lag.md
       - Linear eigenanalysis: eigen.md
       - Nonlinear time domain and stability map: timedomain.md
+      - "Design: stability planes and optimization": design.md
   - Re-deriving after a model change: rederive.md
   - Validation: validation.md
   - Benchmarks: benchmarks.md
