@@ -4,11 +4,15 @@ Importing this module selects Matplotlib's non-interactive Agg backend (through
 ``figures``, whose ``save_figure`` writes every figure atomically).
 """
 
+from __future__ import annotations
+
 import textwrap
 from dataclasses import fields
+from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
+import pandas as pd
 from matplotlib.colors import TwoSlopeNorm
 from matplotlib.patches import Patch
 
@@ -18,13 +22,14 @@ from .parameters import Model
 _UNITS = {f.name: f.metadata.get("unit", "-") for f in fields(Model)}
 
 
-def axis_label(name):
+def axis_label(name: str) -> str:
     """``name`` with its unit, e.g. ``K1 (N/m)`` or ``zeta_roll``."""
     unit = _UNITS.get(name, "-")
     return name if unit == "-" else f"{name} ({unit})"
 
 
-def stability_plane(frame, path, optimum=None, margin=None, title=""):
+def stability_plane(frame: pd.DataFrame, path: str | Path, optimum: tuple[float, float] | None = None,
+                    margin: float | None = None, title: str = "") -> None:
     """Filled contours of ``max_sigma_per_s`` over the plane of ``plane.stability_plane``.
 
     Parameters

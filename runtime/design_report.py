@@ -16,6 +16,8 @@ returns one ``report.Section`` each: title, figure, caption naming every
 parameter, key numbers, CSV files.
 """
 
+from __future__ import annotations
+
 import json
 from pathlib import Path
 
@@ -24,7 +26,7 @@ import numpy as np
 from . import design_figures
 from .optimize import optimize_design
 from .output import atomic_path, write_csv
-from .parameters import TIME_DOMAIN_DAMPING
+from .parameters import TIME_DOMAIN_DAMPING, Model
 from .plane import best_point, stability_plane
 
 #: The second plane's y axis (``"blade_damping_scale"`` once ``Model`` has it).
@@ -54,7 +56,7 @@ def _range(values):
     return f"{values[0]:g} to {values[-1]:g} (step {values[1] - values[0]:g})"
 
 
-def station_plane_section(model, quick, folder):
+def station_plane_section(model: Model, quick: bool, folder: Path):
     """Plane ``xi1 x xi2`` with support damping, and the optimum of the worst sigma over its box."""
     from .report import Section
 
@@ -90,7 +92,7 @@ def station_plane_section(model, quick, folder):
     )
 
 
-def damping_plane_section(model, quick, folder):
+def damping_plane_section(model: Model, quick: bool, folder: Path):
     """Plane ``zeta_roll x DAMPING_PLANE_Y`` with ``zeta_pitch`` tied, and the least roll damping with a margin."""
     from .report import Section
 
@@ -136,7 +138,7 @@ def damping_plane_section(model, quick, folder):
     )
 
 
-def design_sections(model, quick, folder):
+def design_sections(model: Model, quick: bool, folder: str | Path) -> list:
     """Both design sections (see the module docstring), written into ``folder``.
 
     Parameters

@@ -21,8 +21,11 @@ that break them (``model_points.point_validity``) and the optimizer states the
 linear ones as constraints (``linear_constraints``).
 """
 
+from __future__ import annotations
+
 import math
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass, fields
 
 import numpy as np
@@ -53,13 +56,13 @@ class Interval:
     low_included: bool
     high_included: bool
 
-    def contains(self, value):
+    def contains(self, value: float) -> bool:
         """Whether ``value`` (a number) lies in the interval."""
         above = value >= self.low if self.low_included else value > self.low
         below = value <= self.high if self.high_included else value < self.high
         return bool(above and below)
 
-    def describe(self, name):
+    def describe(self, name: str) -> str:
         """E.g. ``0 <= zeta_roll < 1``, ``K1 > 0`` or ``name finite``."""
         low = f"{self.low:g} {'<=' if self.low_included else '<'} " if self.low > -math.inf else ""
         high = f" {'<=' if self.high_included else '<'} {self.high:g}" if self.high < math.inf else ""
@@ -68,7 +71,7 @@ class Interval:
         return f"{low}{name}{high}" if low or high else f"{name} finite"
 
 
-def field_interval(name):
+def field_interval(name: str) -> Interval:
     """The ``Interval`` a field may take on its own (a uniform per-blade factor: ``>= 0``)."""
     check_field_name(name)
     if name in _CROSS_CHECKED:
@@ -82,7 +85,7 @@ def field_interval(name):
     return Interval(0.0, math.inf, check(name, 0.0) is None, False)
 
 
-def check_box(name, low, high, parameter=None):
+def check_box(name: str, low: float, high: float, parameter: str | None = None) -> None:
     """Raise ``ValidationError`` unless ``low < high`` both lie in ``field_interval(name)``."""
     interval = field_interval(name)
     where = f"{parameter}: " if parameter else ""
@@ -102,7 +105,7 @@ class Tie:
     source: str
 
     @classmethod
-    def parse(cls, text):
+    def parse(cls, text: str) -> Tie:
         """``"zeta_pitch=0.645*zeta_roll"`` (or ``...=zeta_roll*0.645``, or ``...=zeta_roll``)."""
         number = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
         match = re.fullmatch(rf"\s*(\w+)\s*=\s*(?:({number})\s*\*\s*([A-Za-z_]\w*)|([A-Za-z_]\w*)\s*\*\s*({number})|([A-Za-z_]\w*))\s*", text)
@@ -111,11 +114,12 @@ class Tie:
         target, factor_a, source_a, source_b, factor_b, source_c = match.groups()
         return cls(target, float(factor_a or factor_b or 1.0), source_a or source_b or source_c)
 
-    def describe(self):
+    def describe(self) -> str:
+        """E.g. ``zeta_pitch = 0.645 zeta_roll``."""
         return f"{self.target} = {self.factor:g} {self.source}"
 
 
-def check_ties(ties, varied):
+def check_ties(ties: Sequence[Tie], varied: Sequence[str]) -> None:
     """Raise ``ValidationError`` unless ``ties`` are consistent with the ``varied`` field names.
 
     Each target and source is a variable field, the source is varied, the
@@ -137,12 +141,12 @@ def check_ties(ties, varied):
             )
 
 
-def with_ties(values, ties):
+def with_ties(values: dict, ties: Sequence[Tie]) -> dict:
     """``values`` (field -> array or expression) with each tie's target added as ``factor * source``."""
     return {**values, **{tie.target: tie.factor * values[tie.source] for tie in ties}}
 
 
-def linear_constraints(model, names, ties):
+def linear_constraints(model: Model, names: Sequence[str], ties: Sequence[Tie]) -> tuple[np.ndarray, np.ndarray, list]:
     """Linear constraints ``g(p) = a + B p >= 0`` of the optimizer over the fields ``names``.
 
     ``xi2 - xi1 >= STATION_GAP`` when a station is varied or tied, and the

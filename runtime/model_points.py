@@ -17,6 +17,8 @@ stiffnesses, ...) and then checks the elastomer's equivalent stiffness
 reason, not raised, so that a plane can mark it and go on.
 """
 
+from __future__ import annotations
+
 from dataclasses import fields as dataclass_fields
 
 import casadi as ca
@@ -40,7 +42,7 @@ UNIFORM_BLADE_FACTORS = ()
 VARIABLE_FIELDS = SCALAR_FIELDS + UNIFORM_BLADE_FACTORS
 
 
-def check_field_name(name, parameter=None):
+def check_field_name(name: str, parameter: str | None = None) -> None:
     """Raise ``ValidationError`` unless ``name`` is in ``VARIABLE_FIELDS``."""
     if name not in VARIABLE_FIELDS:
         raise ValidationError(
@@ -67,7 +69,7 @@ class ModelPoints:
     uniform per-blade factor as ``P + (blades,)``), any other as the model's.
     """
 
-    def __init__(self, model, **fields):
+    def __init__(self, model: Model, **fields):
         for name in fields:
             check_field_name(name)
         self.model = model
@@ -85,7 +87,7 @@ class ModelPoints:
         return getattr(self.__dict__["model"], name)
 
     @property
-    def shape(self):
+    def shape(self) -> tuple:
         """Broadcast shape ``P`` of the numeric fields given (``()`` if none)."""
         shapes = [v.shape[:-1] if n in UNIFORM_BLADE_FACTORS else v.shape for n, v in self.fields.items() if not _is_symbolic(v)]
         return np.broadcast_shapes(*shapes) if shapes else ()
@@ -101,7 +103,7 @@ class ModelPoints:
         return np.stack(np.broadcast_arrays(*values), axis=-1)
 
 
-def point_model(model, values):
+def point_model(model: Model, values: dict) -> Model:
     """The validated ``Model`` of one point, ``values`` a mapping field -> number.
 
     A uniform per-blade factor becomes the list of its value for every blade.
@@ -140,7 +142,7 @@ def _model_reasons(model, names, values):
     return np.array(reasons, dtype=object)[inverse.ravel()]
 
 
-def check_points(model, **fields):
+def check_points(model: Model, **fields) -> None:
     """Raise the ``ValidationError`` of the first point (fields as arrays) that ``Model`` refuses."""
     if not fields:
         return
@@ -153,7 +155,7 @@ def check_points(model, **fields):
         raise ValidationError(f"at the point {where}: {reasons[bad[0]]}", names[0] if len(names) == 1 else None)
 
 
-def point_validity(model, **fields):
+def point_validity(model: Model, **fields) -> tuple[np.ndarray, np.ndarray]:
     """Which points are valid, and why the others are not.
 
     Parameters

@@ -53,17 +53,22 @@ as one eigen evaluation: the coarse grid, every point IPOPT asks for (values
 and Jacobian come from one decomposition) and every checking sweep.
 """
 
+from __future__ import annotations
+
 import math
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.optimize import linear_sum_assignment
 
 from .design_space import Tie, check_box, check_ties, linear_constraints, with_ties
 from .elastomer import range_warnings
 from .errors import ValidationError
 from .model_points import point_validity
+from .parameters import Model
 from .plane import check_speeds, speed_sweeps
 from .sensitivity import EigenvalueChain
 
@@ -140,7 +145,7 @@ class DesignOptimum:
     warnings: list = field(default_factory=list)
     starts: list = field(default_factory=list)
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
         """A JSON-ready dictionary of every field; a number that is not finite becomes ``None``."""
         return _finite_or_none(asdict(self))
 
@@ -409,7 +414,9 @@ def _check_inputs(model, rpm, vary, minimize, margin, ties, starts, grid_points)
     return rpm, ties
 
 
-def optimize_design(model, rpm, vary, minimize=None, margin=None, ties=(), starts=3, grid_points=None):
+def optimize_design(model: Model, rpm: ArrayLike, vary: dict[str, tuple[float, float]], minimize: str | None = None,
+                    margin: float | None = None, ties: Sequence[Tie | str] = (), starts: int = 3,
+                    grid_points: int | None = None) -> DesignOptimum:
     """The design of least worst sigma in a box, or the least value of one field with a margin.
 
     Parameters

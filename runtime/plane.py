@@ -20,22 +20,27 @@ eigenproblems solved as stacked NumPy calls, in chunks of about
 matrix eigen-decomposition at one parameter point and speed).
 """
 
+from __future__ import annotations
+
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
+from numpy.typing import ArrayLike
 
 from .design_space import Tie, check_ties, with_ties
 from .eigen import MODE_LABELS, linear_system, oscillatory_modes, state_matrix, track_modes
 from .elastomer import range_warnings
 from .errors import ValidationError
 from .model_points import check_field_name, point_validity
+from .parameters import Model
 
 #: Eigen evaluations (points x speeds) per chunk of a plane: bounds the memory (about 4 kB each).
 CHUNK_EVALUATIONS = 16384
 
 
-def check_speeds(rpm, name="rpm"):
+def check_speeds(rpm: ArrayLike, name: str = "rpm") -> np.ndarray:
     """``rpm`` as a float array, or ``ValidationError`` unless one-dimensional, non-empty and strictly increasing."""
     rpm = np.asarray(rpm, dtype=float)
     if rpm.ndim != 1 or rpm.size < 1 or np.any(np.diff(rpm) <= 0):
@@ -56,10 +61,10 @@ class SpeedSweeps:
     freq_hz: np.ndarray
 
     @property
-    def evaluations(self):
+    def evaluations(self) -> int:
         return self.sigma_per_s.shape[0] * self.sigma_per_s.shape[1]
 
-    def worst(self):
+    def worst(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``(max_sigma_per_s, rpm_at_max, mode_at_max, freq_hz_at_max)`` per point, over every speed and mode."""
         n, speeds, modes = self.sigma_per_s.shape
         flat = np.argmax(self.sigma_per_s.reshape(n, speeds * modes), axis=-1)
@@ -67,18 +72,18 @@ class SpeedSweeps:
         points = np.arange(n)
         return (self.sigma_per_s[points, j, i], self.rpm[j], np.array(MODE_LABELS)[i], self.freq_hz[points, j, i])
 
-    def worst_of_mode(self, mode):
+    def worst_of_mode(self, mode: str) -> tuple[np.ndarray, np.ndarray]:
         """``(max_sigma_per_s, rpm_at_max)`` per point of the mode labelled ``mode``."""
         sigma = self.sigma_per_s[..., MODE_LABELS.index(mode)]
         j = np.argmax(sigma, axis=-1)
         return sigma[np.arange(sigma.shape[0]), j], self.rpm[j]
 
-    def worst_per_speed(self):
+    def worst_per_speed(self) -> np.ndarray:
         """``(n, n_speeds)``: the largest sigma over the modes at each speed."""
         return self.sigma_per_s.max(axis=-1)
 
 
-def speed_sweeps(model, rpm, values):
+def speed_sweeps(model: Model, rpm: ArrayLike, values: dict) -> SpeedSweeps:
     """Tracked eigenanalysis at ``n`` valid parameter points, every speed of ``rpm``.
 
     Parameters
@@ -139,7 +144,8 @@ def _rows(sweeps, values, valid, reason, x_name, y_name):
     return pd.DataFrame(columns)
 
 
-def plane_chunks(model, rpm, x_name, x_values, y_name, y_values, ties=()):
+def plane_chunks(model: Model, rpm: ArrayLike, x_name: str, x_values: ArrayLike, y_name: str, y_values: ArrayLike,
+                 ties: Sequence[Tie | str] = ()) -> Iterator[pd.DataFrame]:
     """The rows of ``stability_plane`` in chunks (``x`` varying slowest), each a DataFrame.
 
     A caller that stops early (Ctrl-C) keeps the chunks it has; the
@@ -163,7 +169,8 @@ def plane_chunks(model, rpm, x_name, x_values, y_name, y_values, ties=()):
         yield _rows(sweeps, values, valid, reason, x_name, y_name)
 
 
-def stability_plane(model, rpm, x_name, x_values, y_name, y_values, ties=()):
+def stability_plane(model: Model, rpm: ArrayLike, x_name: str, x_values: ArrayLike, y_name: str, y_values: ArrayLike,
+                    ties: Sequence[Tie | str] = ()) -> pd.DataFrame:
     """Worst decay rate over ``rpm`` at every point of the ``x_name x y_name`` plane.
 
     Parameters
@@ -195,7 +202,7 @@ def stability_plane(model, rpm, x_name, x_values, y_name, y_values, ties=()):
     return assemble_plane(model, rpm, list(chunks))
 
 
-def assemble_plane(model, rpm, chunks):
+def assemble_plane(model: Model, rpm: ArrayLike, chunks: Sequence[pd.DataFrame]) -> pd.DataFrame:
     """One table of the chunks of ``plane_chunks`` with ``attrs["eigen_evaluations"]`` and ``attrs["warnings"]``."""
     frame = pd.concat(chunks, ignore_index=True)
     frame.attrs["eigen_evaluations"] = int(frame["valid"].sum()) * np.atleast_1d(rpm).size
@@ -205,7 +212,7 @@ def assemble_plane(model, rpm, chunks):
     return frame
 
 
-def best_point(frame):
+def best_point(frame: pd.DataFrame) -> pd.Series | None:
     """The row of the valid point with the least ``max_sigma_per_s`` (``None`` if no point is valid)."""
     valid = frame[frame["valid"]]
     return None if valid.empty else valid.loc[valid["max_sigma_per_s"].idxmin()]
@@ -220,7 +227,7 @@ _LOCATION_COLUMNS = {
 }
 
 
-def location_plane(model, xi1, xi2, rpm):
+def location_plane(model: Model, xi1: ArrayLike, xi2: ArrayLike, rpm: ArrayLike) -> pd.DataFrame:
     """``studies.location_study``'s table computed as the plane ``xi1 x xi2``.
 
     Columns ``xi1, xi2, max_sigma_roll_per_s, rpm_at_max_roll,

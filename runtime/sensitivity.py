@@ -36,10 +36,14 @@ coalescence of two eigenvalues ``X`` is ill-conditioned and the derivatives
 are large: that is the eigenvalues' own behaviour, not an error.
 """
 
+from __future__ import annotations
+
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import contract, generated
 from .blade_modes import rotating_modes
@@ -47,6 +51,7 @@ from .design_space import Tie, check_ties, with_ties
 from .eigen import state_matrix
 from .errors import ValidationError
 from .model_points import ModelPoints, check_field_name
+from .parameters import Model
 from .operating_point import blade_alpha, check_rpm, damping_ratio_of_viscous, landing_gear, rpm_to_rad_s, stiffness_ratio
 
 
@@ -68,12 +73,12 @@ class EigenDerivatives:
     K: np.ndarray
 
     @property
-    def sigma_per_s(self):
+    def sigma_per_s(self) -> np.ndarray:
         """``Re(lambda) Omega`` (1/s), ``(n_speeds, 8)``."""
         return self.lam.real * self.Omega[:, None]
 
     @property
-    def dsigma_per_s(self):
+    def dsigma_per_s(self) -> np.ndarray:
         """``d sigma/d p`` (1/s per unit of each parameter), ``(n_speeds, 8, k)``."""
         return self.dlam.real * self.Omega[:, None, None]
 
@@ -110,7 +115,7 @@ class EigenvalueChain:
     gives the eigenvalues and their derivatives at one parameter point.
     """
 
-    def __init__(self, model, names, rpm, ties=()):
+    def __init__(self, model: Model, names: Sequence[str], rpm: ArrayLike, ties: Sequence[Tie | str] = ()):
         self.model = model
         self.names = tuple(names)
         for name in self.names:
@@ -159,7 +164,7 @@ class EigenvalueChain:
         seeds = ca.MX.sym("seeds", inputs.shape[0], k)
         self._state = ca.Function("design_state", [p, omega1, Psi1, Phi1, seeds], [out, ca.jtimes(out, inputs, seeds)])
 
-    def evaluate(self, p):
+    def evaluate(self, p: ArrayLike) -> EigenDerivatives:
         """Eigenvalues and their derivatives at the parameter values ``p`` (in ``names`` order).
 
         Parameters
