@@ -39,6 +39,7 @@ from .blade_modes import rotating_modes
 from .elastomer import equivalent_elastomer, range_warnings
 from .errors import ValidationError
 from .evaluate import evaluate_mapped
+from .model_points import ModelPoints, check_points
 from .operating_point import (
     blade_alpha,
     check_rpm,
@@ -88,18 +89,22 @@ def _require_finite(points, shape, quantities):
     """``ValidationError`` naming the first quantity that is not finite and the point where.
 
     ``points``: ``{name: array}`` of the operating points' inputs (broadcast to
-    ``shape``); ``quantities``: ``(description, values, made_by)`` with values
-    of shape ``shape + trailing``.
+    ``shape``); ``quantities``: ``(description, components, made_by)`` with
+    ``components`` a sequence of arrays that broadcast to ``shape`` (each may
+    carry trailing axes of its own, e.g. the ``(4, 4)`` of a matrix).
     """
-    for description, values, made_by in quantities:
-        values = np.asarray(values)
-        finite = np.isfinite(values).reshape(shape + (-1,)).all(axis=-1) if values.ndim > len(shape) else np.isfinite(np.broadcast_to(values, shape))
+    for description, components, made_by in quantities:
+        finite = np.ones(shape, dtype=bool)
+        for values in components:
+            values = np.isfinite(np.asarray(values))
+            trailing = tuple(range(len(shape), values.ndim)) if values.ndim > len(shape) else ()
+            finite &= np.broadcast_to(values.all(axis=trailing) if trailing else values, shape)
         if not finite.all():
             where = ", ".join(f"{name} = {np.broadcast_to(v, shape)[~finite].ravel()[0]:g}" for name, v in points.items())
             raise ValidationError(f"{description}: not finite at {where}; it comes from {made_by}: bring them into their ranges")
 
 
-def linear_system(model: Model, rpm, xi1=None, xi2=None, amplitude=None) -> LinearSystem:
+def linear_system(model: Model, rpm, xi1=None, xi2=None, amplitude=None, **fields) -> LinearSystem:
     """The linear multiblade system ``M X'' + C X' + K X = 0`` at each operating point.
 
     Parameters
@@ -111,7 +116,10 @@ def linear_system(model: Model, rpm, xi1=None, xi2=None, amplitude=None) -> Line
     xi1, xi2, amplitude : float or array_like, optional
         Elastomer station and torque-tube attachment over ``L``, and the
         elastomer amplitude ``X = D/L`` (nondimensional); default the model's.
-        All four arguments broadcast together to the points' shape ``P``.
+    **fields : float or array_like, optional
+        Any other scalar field of the model (``model_points.VARIABLE_FIELDS``:
+        ``zeta_roll``, ``K1``, ...) at each point. All the arguments broadcast
+        together to the points' shape ``P``.
 
     Returns
     -------
@@ -123,42 +131,42 @@ def linear_system(model: Model, rpm, xi1=None, xi2=None, amplitude=None) -> Line
     Raises
     ------
     ValidationError
-        For speeds, stations or amplitudes out of range, and where a
-        quantity of the chain is not finite (naming it, where, and the
-        parameters it comes from).
+        For a speed or a point that ``Model`` refuses (``0 < xi1 < xi2 < 1``,
+        the fields' ranges: find the valid points with
+        ``model_points.point_validity``), and where a quantity of the chain is
+        not finite (naming it, where, and the parameters it comes from).
     """
-    generated.check_blades(model)
-    xi1 = model.xi1 if xi1 is None else xi1
-    xi2 = model.xi2 if xi2 is None else xi2
-    amplitude = model.amplitude if amplitude is None else amplitude
-    rpm, xi1, xi2, amplitude = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (rpm, xi1, xi2, amplitude)))
-    check_rpm(rpm)
-    if not np.all((0 < xi1) & (xi1 < xi2) & (xi2 < 1)):
-        raise ValidationError("xi1 and xi2 must satisfy 0 < xi1 < xi2 < 1 at every point")
-    if not np.all(amplitude > 0):
-        raise ValidationError(f"amplitude must be > 0, got {amplitude.min():g}", "amplitude")
-    points = {"rpm": rpm, "xi1": xi1, "xi2": xi2, "amplitude": amplitude}
-    shape = rpm.shape
+    code = generated.for_model(model)
+    code.check_blades(model)
+    given = {name: value for name, value in dict(xi1=xi1, xi2=xi2, amplitude=amplitude, **fields).items() if value is not None}
+    check_points(model, **given)
+    point = ModelPoints(model, **given)
+    rpm = check_rpm(rpm)
+    shape = np.broadcast_shapes(rpm.shape, point.shape)
+    points = {"rpm": rpm, **{name: point.fields[name] for name in given}}
     Omega = rpm_to_rad_s(rpm)
     with np.errstate(all="ignore"):  # what overflows is reported by name below
-        k_eq, k_quad = equivalent_elastomer(model, amplitude)
-        _require_finite(points, shape, [("the elastomer's K'(X L), K''(X L)", np.stack([k_eq, k_quad], -1),
+        k_eq, k_quad = equivalent_elastomer(point)
+        _require_finite(points, shape, [("the elastomer's K'(X L), K''(X L)", (k_eq, k_quad),
                                          "K1, K3, K5, K7, F, h1, amplitude and length")])
-        alpha, khat = blade_alpha(model, Omega), stiffness_ratio(model, k_eq, Omega)
-        _require_finite(points, shape, [("the blade stiffness alpha = EI/(m Omega^2 L^4)", alpha, "alpha_nominal and omega_nominal_rad_s"),
-                                        ("the elastomer stiffness khat = K'/(m Omega^2 L)", khat, "K1 ... K7, mass_per_length and length")])
-        modes = rotating_modes(alpha, khat, xi1, xi2, model.modes)
+        alpha, khat = blade_alpha(point, Omega), stiffness_ratio(point, k_eq, Omega)
+        _require_finite(points, shape, [("the blade stiffness alpha = EI/(m Omega^2 L^4)", (alpha,), "alpha_nominal and omega_nominal_rad_s"),
+                                        ("the elastomer stiffness khat = K'/(m Omega^2 L)", (khat,), "K1 ... K7, mass_per_length and length")])
+        modes = rotating_modes(alpha, khat, point.xi1, point.xi2, model.modes, code)
         omega1, Psi1, Phi1 = modes.omega[..., 0], modes.Psi[..., 0], modes.Phi[..., 0]
-        cstar = damping_ratio_of_viscous(model, k_quad / (omega1 * Omega), Omega)
-        gear = landing_gear(model, Omega)
+        cstar = damping_ratio_of_viscous(point, k_quad / (omega1 * Omega), Omega)
+        gear = landing_gear(point, Omega)
         _require_finite(points, shape, [
-            ("the blade's first lag mode (omega_1, Psi_1, int phi_1)", np.stack([omega1, Psi1, Phi1], -1), "alpha_nominal, omega_nominal_rad_s, K1 ... K7, mass_per_length, length and modes"),
-            ("the elastomer damping cstar = K''/(omega_1 Omega m Omega L)", cstar, "F, h1, mass_per_length and length"),
-            ("the landing gear's K_x, K_y, C_x, C_y", np.stack(np.broadcast_arrays(*gear), -1),
+            ("the blade's first lag mode (omega_1, Psi_1, int phi_1)", (omega1, Psi1, Phi1),
+             "alpha_nominal, omega_nominal_rad_s, K1 ... K7, mass_per_length, length and modes"),
+            ("the elastomer damping cstar = K''/(omega_1 Omega m Omega L)", (cstar,), "F, h1, mass_per_length and length"),
+            ("the landing gear's K_x, K_y, C_x, C_y", gear,
              "I_x, I_y, roll_frequency_hz, pitch_frequency_hz, zeta_roll and zeta_pitch"),
         ])
-        M, C, K = evaluate_mapped(contract.LINEAR_MULTIBLADE, omega1, Psi1, Phi1, cstar, model.xi_h, model.I_x, model.I_y, *gear)
-        _require_finite(points, shape, [("the multiblade matrices M, C, K", np.stack([M, C, K], -1), "every parameter of the model")])
+        M, C, K = evaluate_mapped(code.load(contract.LINEAR_MULTIBLADE), omega1, Psi1, Phi1, cstar, point.xi_h, point.I_x, point.I_y, *gear)
+        _require_finite(points, shape, [("the multiblade matrices M, C, K", (M, C, K), "every parameter of the model")])
+    full = (np.broadcast_to(a, shape) for a in (Omega, omega1, Psi1, Phi1, cstar, k_eq))
+    Omega, omega1, Psi1, Phi1, cstar, k_eq = full
     return LinearSystem(Omega, M, C, K, omega1, Psi1, Phi1, cstar, k_eq)
 
 
@@ -410,40 +418,45 @@ class ModeShapes:
 
 
 class _Grid:
-    """Speeds and stations of a call, flattened to ``(locations, speeds)``, checked once."""
+    """Speeds and parameter points of a call, flattened to ``(locations, speeds)``, checked once.
 
-    def __init__(self, model, rpm, xi1, xi2, amplitude):
+    ``fields``: the model fields given at points (``xi1``, ``xi2``,
+    ``amplitude``, or any of ``model_points.VARIABLE_FIELDS``), arrays that
+    broadcast against ``rpm`` on the last axis.
+    """
+
+    def __init__(self, model, rpm, fields):
         rpm = np.atleast_1d(np.asarray(rpm, dtype=float))
         if rpm.ndim != 1 or rpm.size < 1 or (rpm.size > 1 and not np.all(np.diff(rpm) > 0)):
             raise ValidationError("rpm must be one speed or a one-dimensional, strictly increasing sequence of speeds", "rpm")
         check_rpm(rpm)
-        xi1, xi2, amplitude = (np.asarray(v, dtype=float) for v in (model.xi1 if xi1 is None else xi1,
-                                                                     model.xi2 if xi2 is None else xi2,
-                                                                     model.amplitude if amplitude is None else amplitude))
+        fields = {name: np.asarray(getattr(model, name) if value is None else value, dtype=float) for name, value in fields.items()}
+        names = ", ".join(fields)
         try:
-            self.shape = np.broadcast_shapes(xi1.shape, xi2.shape, amplitude.shape, rpm.shape)
+            self.shape = np.broadcast_shapes(*(v.shape for v in fields.values()), rpm.shape)
         except ValueError:
-            raise ValidationError(f"xi1, xi2 and amplitude (shapes {xi1.shape}, {xi2.shape}, {amplitude.shape}) must broadcast "
-                                  f"against rpm ({rpm.size} speeds, the last axis)") from None
+            shapes = ", ".join(str(v.shape) for v in fields.values())
+            raise ValidationError(f"{names} (shapes {shapes}) must broadcast against rpm ({rpm.size} speeds, the last axis)") from None
         if self.shape[-1] != rpm.size:
-            raise ValidationError(f"the last axis of xi1, xi2 and amplitude must be rpm's ({rpm.size} speeds) or 1")
+            raise ValidationError(f"the last axis of {names} must be rpm's ({rpm.size} speeds) or 1")
         total = int(np.prod(self.shape))
         if total > MAX_POINTS:
+            varying = ", ".join([name for name, v in fields.items() if v.size > 1] + ["rpm"])
             raise ValidationError(
-                f"{' x '.join(str(n) for n in self.shape)} = {total:,} operating points (xi1, xi2, amplitude and rpm broadcast "
-                f"together), more than the {MAX_POINTS:,} of one call: use coarser grids (fewer xi1, xi2 or rpm values) or "
-                "split the study"
+                f"{' x '.join(str(n) for n in self.shape)} = {total:,} operating points ({names} and rpm broadcast "
+                f"together), more than the {MAX_POINTS:,} of one call: use coarser grids (fewer {varying.rsplit(', ', 1)[0]}"
+                f"{' or ' + varying.rsplit(', ', 1)[1] if ', ' in varying else ''} values) or split the study"
             )
         self.rpm = rpm
         self.locations = total // rpm.size
-        self.inputs = [np.broadcast_to(v, self.shape).reshape(self.locations, rpm.size) for v in (xi1, xi2, amplitude)]
+        self.inputs = {name: np.broadcast_to(v, self.shape).reshape(self.locations, rpm.size) for name, v in fields.items()}
 
 
 def _block(model, grid, locations, speeds, history):
     """Tracked modes of the points ``[locations, speeds]`` of ``grid``, continuing ``history``."""
     rpm = grid.rpm[speeds]
-    xi1, xi2, amplitude = (v[locations, speeds] for v in grid.inputs)
-    system = linear_system(model, rpm, xi1, xi2, amplitude)
+    inputs = {name: v[locations, speeds] for name, v in grid.inputs.items()}
+    system = linear_system(model, rpm, **inputs)
     try:
         lam, vec = oscillatory_modes(state_matrix(system.M, system.C, system.K))
     except np.linalg.LinAlgError as err:
@@ -453,13 +466,13 @@ def _block(model, grid, locations, speeds, history):
     weights = kinetic_energy_weights(model, system.M)
     lam, vec = track_modes(lam, vec, weights, history)
     shapes = ModeShapes(rpm, lam, _normalised(vec, weights), weights)
-    points = dict(zip(("rpm", "xi1", "xi2", "amplitude"), np.broadcast_arrays(rpm, xi1, xi2, amplitude)))
+    points = dict(zip(("rpm", *inputs), np.broadcast_arrays(rpm, *inputs.values())))
     _require_finite(points, lam.shape[:-1], [
-        ("the decay rates and frequencies (sigma_per_s, freq_hz)", np.stack([shapes.sigma_per_s, shapes.freq_hz], -1),
+        ("the decay rates and frequencies (sigma_per_s, freq_hz)", (shapes.sigma_per_s, shapes.freq_hz),
          "every parameter of the model"),
-        ("the damping ratio -sigma/|s| (a mode with s = 0: no stiffness and no damping)", shapes.damping_ratio,
+        ("the damping ratio -sigma/|s| (a mode with s = 0: no stiffness and no damping)", (shapes.damping_ratio,),
          "roll_frequency_hz, pitch_frequency_hz and the elastomer (K1 ... h1)"),
-        ("the energy fractions", shapes.fractions, "every parameter of the model"),
+        ("the energy fractions", (shapes.fractions,), "every parameter of the model"),
     ])
     tracked = lam if history is None else np.concatenate([history[0], lam], axis=-2)
     return shapes, (tracked[..., -2:, :], vec[..., -1, :, :])
@@ -482,7 +495,7 @@ def _blocks(model, grid):
             yield locations, speeds, shapes
 
 
-def mode_shape_blocks(model: Model, rpm, xi1=None, xi2=None, amplitude=None) -> Iterator[tuple[slice, slice, ModeShapes]]:
+def mode_shape_blocks(model: Model, rpm, xi1=None, xi2=None, amplitude=None, **fields) -> Iterator[tuple[slice, slice, ModeShapes]]:
     """The tracked modes block by block, for studies that reduce as they go.
 
     Arguments as for ``mode_shapes``; the results equal its, block by block.
@@ -497,10 +510,10 @@ def mode_shape_blocks(model: Model, rpm, xi1=None, xi2=None, amplitude=None) -> 
         The block's locations and speeds, and its modes (arrays of shape
         ``(n_locations, n_speeds, ...)``).
     """
-    yield from _blocks(model, _Grid(model, rpm, xi1, xi2, amplitude))
+    yield from _blocks(model, _Grid(model, rpm, dict(xi1=xi1, xi2=xi2, amplitude=amplitude, **fields)))
 
 
-def mode_shapes(model: Model, rpm, xi1=None, xi2=None, amplitude=None) -> ModeShapes:
+def mode_shapes(model: Model, rpm, xi1=None, xi2=None, amplitude=None, **fields) -> ModeShapes:
     """Eigenvalues and eigenvectors of the four tracked modes, in ``MODE_LABELS`` order.
 
     Parameters
@@ -514,6 +527,9 @@ def mode_shapes(model: Model, rpm, xi1=None, xi2=None, amplitude=None) -> ModeSh
         Stations over ``L`` and elastomer amplitude ``X = D/L``; default the
         model's. Arrays broadcast against rpm on the last axis, e.g. ``xi1``
         of shape ``(n_locations, 1)``.
+    **fields : float or array_like, optional
+        Any other scalar model field at points (``model_points.VARIABLE_FIELDS``),
+        broadcast likewise.
 
     Returns
     -------
@@ -527,7 +543,7 @@ def mode_shapes(model: Model, rpm, xi1=None, xi2=None, amplitude=None) -> ModeSh
         For inputs out of range, more than ``MAX_POINTS`` points, or a
         non-finite result (naming what made it).
     """
-    grid = _Grid(model, rpm, xi1, xi2, amplitude)
+    grid = _Grid(model, rpm, dict(xi1=xi1, xi2=xi2, amplitude=amplitude, **fields))
     n, s = grid.locations, grid.rpm.size
     eigenvalues = np.empty((n, s, 4), complex)
     vectors = np.empty((n, s, 4, 4), complex)
@@ -540,7 +556,7 @@ def mode_shapes(model: Model, rpm, xi1=None, xi2=None, amplitude=None) -> ModeSh
     return ModeShapes(grid.rpm, eigenvalues.reshape(shape + (4,)), vectors.reshape(shape + (4, 4)), weights.reshape(shape + (4,)))
 
 
-def modal_eigenvalues(model: Model, rpm, xi1=None, xi2=None, amplitude=None) -> tuple[np.ndarray, np.ndarray]:
+def modal_eigenvalues(model: Model, rpm, xi1=None, xi2=None, amplitude=None, **fields) -> tuple[np.ndarray, np.ndarray]:
     """Tracked eigenvalues per rev in ``MODE_LABELS`` order, and ``Omega``.
 
     Parameters are those of ``mode_shapes``.
@@ -551,7 +567,7 @@ def modal_eigenvalues(model: Model, rpm, xi1=None, xi2=None, amplitude=None) -> 
         Eigenvalues ``s = sigma + i omega`` per rev of shape ``P + (4,)``,
         and the rotor speed ``Omega`` (rad/s) broadcast to ``P``.
     """
-    shapes = mode_shapes(model, rpm, xi1, xi2, amplitude)
+    shapes = mode_shapes(model, rpm, xi1, xi2, amplitude, **fields)
     return shapes.eigenvalues, np.broadcast_to(shapes.Omega, shapes.eigenvalues.shape[:-1])
 
 
