@@ -2,8 +2,9 @@
 
 ``design_sections(model, quick, folder)`` computes
 
-1. the plane ``xi1 x xi2`` with the landing-gear damping of spec section 4
-   (``zeta_roll = 0.082``, ``zeta_pitch = 0.0529``), and the optimizer's
+1. the plane ``xi1 x xi2`` of the model as given (the report's default is
+   ``time_domain_model()``, with the landing-gear damping of spec section 4,
+   ``zeta_roll = 0.082``, ``zeta_pitch = 0.0529``), and the optimizer's
    least worst sigma in the same box;
 2. the plane ``zeta_roll x xi1`` with ``zeta_pitch = 0.645 zeta_roll`` (the
    landing-gear damping against the elastomer station; once ``Model`` has
@@ -26,7 +27,7 @@ import numpy as np
 from . import design_figures
 from .optimize import optimize_design
 from .output import atomic_path, write_csv
-from .parameters import TIME_DOMAIN_DAMPING, Model
+from .parameters import Model
 from .plane import best_point, stability_plane
 
 #: The second plane's y axis (``"blade_damping_scale"`` once ``Model`` has it).
@@ -57,10 +58,10 @@ def _range(values):
 
 
 def station_plane_section(model: Model, quick: bool, folder: Path):
-    """Plane ``xi1 x xi2`` with support damping, and the optimum of the worst sigma over its box."""
+    """Plane ``xi1 x xi2`` of ``model`` (the report's default: with the support damping of spec section 4), and the optimum over its box."""
     from .report import Section
 
-    damped = model.replace(**TIME_DOMAIN_DAMPING)
+    damped = model
     rpm = _speeds(quick)
     xi1, xi2 = _grid(0.01, 0.2, 0.02 if quick else 0.01), _grid(0.1, 0.5, 0.04 if quick else 0.01)
     frame = stability_plane(damped, rpm, "xi1", xi1, "xi2", xi2)

@@ -28,7 +28,6 @@ memory of a study stays bounded whatever its size; one call computes at most
 """
 
 import itertools
-from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -493,24 +492,6 @@ def _blocks(model, grid):
             speeds = slice(first, min(grid.rpm.size, first + n_speeds))
             shapes, history = _block(model, grid, locations, speeds, history)
             yield locations, speeds, shapes
-
-
-def mode_shape_blocks(model: Model, rpm, xi1=None, xi2=None, amplitude=None, **fields) -> Iterator[tuple[slice, slice, ModeShapes]]:
-    """The tracked modes block by block, for studies that reduce as they go.
-
-    Arguments as for ``mode_shapes``; the results equal its, block by block.
-    The points are flattened to ``(locations, speeds)`` (the leading axes of
-    the broadcast shape in C order, then rpm); each block covers consecutive
-    speeds of consecutive locations, at most ``BLOCK_POINTS`` points, and the
-    tracking along speed carries over from block to block.
-
-    Yields
-    ------
-    (slice, slice, ModeShapes)
-        The block's locations and speeds, and its modes (arrays of shape
-        ``(n_locations, n_speeds, ...)``).
-    """
-    yield from _blocks(model, _Grid(model, rpm, dict(xi1=xi1, xi2=xi2, amplitude=amplitude, **fields)))
 
 
 def mode_shapes(model: Model, rpm, xi1=None, xi2=None, amplitude=None, **fields) -> ModeShapes:

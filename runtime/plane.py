@@ -13,11 +13,13 @@ speeds) where it occurs: the worst mode whatever its label. A point that
 breaks a constraint of the model (``xi1 < xi2``, a damping ratio of 1 or more,
 also through a tie, ``K'(X) <= 0``, ...) is invalid: NaN, with the reason.
 
-The valid points are evaluated together, as ``studies.location_study`` does:
-the generated functions mapped over all points x speeds and the
-eigenproblems solved as stacked NumPy calls, in chunks of about
-``CHUNK_EVALUATIONS`` eigen evaluations (one eigen evaluation = one state
-matrix eigen-decomposition at one parameter point and speed).
+The valid points are evaluated together by the tracked eigenanalysis
+(``eigen.modal_eigenvalues`` with the fields given at points): the generated
+functions mapped over all points x speeds and the eigenproblems solved as
+stacked NumPy calls, in chunks of about ``eigen.BLOCK_POINTS`` eigen
+evaluations (one eigen evaluation = one state matrix eigen-decomposition at
+one parameter point and speed), which bounds the memory. ``locations``
+(``studies.location_study``) is the plane ``xi1 x xi2``.
 """
 
 from __future__ import annotations
@@ -30,15 +32,12 @@ import pandas as pd
 from numpy.typing import ArrayLike
 
 from .design_space import Tie, check_ties, with_ties
+from . import eigen
 from .eigen import MODE_LABELS, modal_eigenvalues
 from .elastomer import range_warnings
 from .errors import ValidationError
 from .model_points import check_field_name, point_validity
 from .parameters import Model
-
-#: Eigen evaluations (points x speeds) per chunk of a plane: bounds the memory (about 4 kB each).
-CHUNK_EVALUATIONS = 16384
-
 
 def check_speeds(rpm: ArrayLike, name: str = "rpm") -> np.ndarray:
     """``rpm`` as a float array, or ``ValidationError`` unless one-dimensional, non-empty and strictly increasing."""
@@ -157,7 +156,13 @@ def plane_chunks(model: Model, rpm: ArrayLike, x_name: str, x_values: ArrayLike,
     ties = tuple(Tie.parse(t) if isinstance(t, str) else t for t in ties)
     check_ties(ties, (x_name, y_name))
     grid_x, grid_y = np.meshgrid(_check_axis(x_values, x_name), _check_axis(y_values, y_name), indexing="ij")
-    per_chunk = max(1, CHUNK_EVALUATIONS // rpm.size)
+    total = grid_x.size * rpm.size
+    if total > eigen.MAX_POINTS:
+        raise ValidationError(
+            f"{grid_x.shape[0]} x {grid_x.shape[1]} x {rpm.size} = {total:,} operating points ({x_name} x {y_name} x rpm), "
+            f"more than the {eigen.MAX_POINTS:,} of one study: use coarser grids (fewer {x_name}, {y_name} or rpm values) "
+            "or split the study", x_name)
+    per_chunk = max(1, eigen.BLOCK_POINTS // rpm.size)
     flat_x, flat_y = grid_x.ravel(), grid_y.ravel()
     for start in range(0, flat_x.size, per_chunk):
         stop = start + per_chunk

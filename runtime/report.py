@@ -29,7 +29,7 @@ from typing import TextIO
 
 import numpy as np
 
-from . import elastomer, figures, isolated_lag, lag_figures, timedomain_figures
+from . import design_report, elastomer, figures, isolated_lag, lag_figures, timedomain_figures
 from .eigen import FRACTIONS, eigen_sweep
 from .output import atomic_path, write_csv
 from .parameters import Model, time_domain_model
@@ -56,11 +56,13 @@ class Grids:
     tip_amplitude: np.ndarray
     map_rpm: np.ndarray
     map_roll0_deg: np.ndarray
+    quick: bool = False
 
     @classmethod
     def make(cls, quick):
         step = 10.0 if quick else 2.0
         return cls(
+            quick=quick,
             rpm=np.arange(50.0, 700.0 + step / 2, step),
             location_xi1=np.round(np.arange(0.01, 0.1 + 1e-9, 0.02 if quick else 0.01), 10),
             location_xi2=np.round(np.arange(0.15, 0.35 + 1e-9, 0.02 if quick else 0.01), 10),
@@ -421,6 +423,17 @@ def stability_map_study(model, grids, folder):
     )
 
 
+def station_plane_study(model, grids, folder):
+    return design_report.station_plane_section(model, grids.quick, folder)
+
+
+station_plane_study.default_model = time_domain_model
+
+
+def damping_plane_study(model, grids, folder):
+    return design_report.damping_plane_section(model, grids.quick, folder)
+
+
 #: The studies of the report, in page order.
 STUDIES = (
     elastomer_study,
@@ -437,6 +450,8 @@ STUDIES = (
     _time_response_study(4.0),
     _time_response_study(10.0),
     stability_map_study,
+    station_plane_study,
+    damping_plane_study,
 )
 
 

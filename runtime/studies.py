@@ -18,7 +18,8 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-from .eigen import MODE_LABELS, eigen_sweep, mode_shape_blocks
+from .eigen import MODE_LABELS, eigen_sweep
+from .plane import location_plane
 from .errors import ValidationError
 from .parameters import Model
 
@@ -62,35 +63,7 @@ def location_study(model: Model, xi1, xi2, rpm) -> pd.DataFrame:
             f"every location must satisfy 0 < xi1 < xi2 < 1; got xi1 in [{xi1.min():g}, {xi1.max():g}] "
             f"and xi2 in [{xi2.min():g}, {xi2.max():g}]"
         )
-    n = grid1.size
-    worst = {key: np.full(n, -np.inf) for key in ("roll", "pitch", "any")}
-    at = {key: np.zeros(n, dtype=int) for key in worst}
-    mode_at = np.zeros(n, dtype=int)
-    for locations, speeds, block in mode_shape_blocks(model, rpm, xi1[:, None, None], xi2[None, :, None]):
-        sigma = block.sigma_per_s  # (locations, speeds, modes), 1/s
-        candidates = {
-            "roll": sigma[..., MODE_LABELS.index("body_roll")],
-            "pitch": sigma[..., MODE_LABELS.index("body_pitch")],
-            "any": sigma.max(axis=-1),
-        }
-        for key, values in candidates.items():
-            index = np.argmax(values, axis=-1)
-            best = np.take_along_axis(values, index[:, None], axis=-1)[:, 0]
-            better = best > worst[key][locations]  # strictly: the first speed of a tie wins, as argmax does
-            rows = np.arange(locations.start, locations.stop)[better]
-            worst[key][rows] = best[better]
-            at[key][rows] = speeds.start + index[better]
-            if key == "any":
-                mode_at[rows] = np.argmax(sigma[better, index[better]], axis=-1)
-    rpm = np.atleast_1d(np.asarray(rpm, dtype=float))
-    columns = {"xi1": grid1.ravel(), "xi2": grid2.ravel()}
-    for key in ("roll", "pitch"):
-        columns[f"max_sigma_{key}_per_s"] = worst[key]
-        columns[f"rpm_at_max_{key}"] = rpm[at[key]]
-    columns["max_sigma_per_s"] = worst["any"]
-    columns["rpm_at_max"] = rpm[at["any"]]
-    columns["mode_at_max"] = np.asarray(MODE_LABELS)[mode_at]
-    return pd.DataFrame(columns)
+    return location_plane(model, xi1, xi2, rpm)
 
 
 def configuration_sweeps(model: Model, rpm, variants: Mapping[str, Mapping | Model]) -> pd.DataFrame:

@@ -9,7 +9,6 @@ from groundres.runtime.cli import main
 from groundres.runtime.errors import ValidationError
 from groundres.runtime.model_points import point_validity
 from groundres.runtime.parameters import Model
-from groundres.runtime.studies import location_study
 
 DAMPED = Model(zeta_roll=0.082, zeta_pitch=0.0529)
 RPM = np.arange(450.0, 600.5, 10.0)
@@ -20,18 +19,6 @@ def _worst_of_sweep(model, rpm):
     sweep = eigen.eigen_sweep(model, rpm)
     row = sweep.loc[sweep["sigma_per_s"].idxmax()]
     return row["sigma_per_s"], row["rpm"], row["mode"]
-
-
-def test_station_plane_equals_the_location_study():
-    xi1, xi2 = [0.02, 0.05, 0.1], [0.2, 0.3]
-    study = location_study(DAMPED, xi1, xi2, RPM)
-    table = plane.location_plane(DAMPED, xi1, xi2, RPM)
-    assert list(table.columns[: len(study.columns)]) == list(study.columns)
-    pd.testing.assert_frame_equal(table[study.columns], study, rtol=1e-12)
-    for row in table.itertuples():
-        sigma, rpm, mode = _worst_of_sweep(DAMPED.replace(xi1=row.xi1, xi2=row.xi2), RPM)
-        assert row.max_sigma_per_s == pytest.approx(sigma, rel=1e-10)
-        assert (row.rpm_at_max, row.mode_at_max) == (rpm, mode)
 
 
 def test_any_field_plane_equals_sweeps_of_replaced_models():
@@ -88,7 +75,7 @@ def test_interrupted_plane_keeps_the_finished_points(tmp_path, monkeypatch, caps
         raise KeyboardInterrupt
 
     monkeypatch.setattr(plane, "plane_chunks", chunks)
-    monkeypatch.setattr(plane, "CHUNK_EVALUATIONS", 14)  # two points of seven speeds per chunk
+    monkeypatch.setattr(plane.eigen, "BLOCK_POINTS", 14)  # two points of seven speeds per chunk
     out = tmp_path / "plane.csv"
     code = main(["plane", "--rpm", "450:600:25", "--x", "xi1=0.02:0.06:0.02", "--y", "xi2=0.2:0.3:0.1", "--out", str(out)])
     assert code == 130
