@@ -65,29 +65,52 @@ def _column(symbols):
 
 
 def elastomer_functions(settings):
-    """The elastomer's describing functions (both variants) and its force law, with a docstring each."""
+    """The elastomer's describing functions (both variants, both extrapolations), its force law and its spring, with a docstring each.
+
+    The polynomial law's functions take ``params``; the tangent law's also its
+    calibrated deflection ``x_c`` (m). ``elastomer_spring_<extrapolation>``
+    gives the static force ``f_s(x)`` and its Jacobian ``df_s/dx`` (N/m).
+    """
     del settings  # the elastomer does not depend on the derivation settings
     params = _column(elastomer.symbols_in_order())
     X = sp.Matrix([elastomer.X])
+    calibrated = (contract.CALIBRATED_DEFLECTION_INPUT, [elastomer.x_c])
+    law = {"polynomial": [], "tangent": [calibrated]}
     out = []
-    for variant in elastomer.VARIANTS:
-        k_in, k_quad = elastomer.describing_functions(variant)
+    for extrapolation in elastomer.EXTRAPOLATIONS:
+        for variant in elastomer.VARIANTS:
+            k_in, k_quad = elastomer.describing_functions(variant, extrapolation)
+            out.append(
+                (
+                    function(contract.describing_function(variant, extrapolation), [("X", X), ("params", params), *law[extrapolation]],
+                             [("k_in", [k_in]), ("k_quad", [k_quad])]),
+                    f"Describing functions K'(X), K''(X) in N/m of the elastomer ({variant} harmonic balance, {extrapolation} "
+                    f"extrapolation) at amplitude X in m; params = {elastomer.PARAMETERS}"
+                    + ("; x_c in m the calibrated deflection." if law[extrapolation] else "."),
+                )
+            )
+    for extrapolation in elastomer.EXTRAPOLATIONS:
         out.append(
             (
-                function(contract.describing_function(variant), [("X", X), ("params", params)], [("k_in", [k_in]), ("k_quad", [k_quad])]),
-                f"Describing functions K'(X), K''(X) in N/m of the elastomer ({variant} harmonic balance) at amplitude X in m; params = {elastomer.PARAMETERS}.",
+                function(
+                    contract.elastomer_force(extrapolation),
+                    [("x", [elastomer.x]), ("xdot", [elastomer.xdot]), ("omega", [elastomer.omega]), ("params", params), *law[extrapolation]],
+                    [("f", [elastomer.force(extrapolation=extrapolation)])],
+                ),
+                f"Elastomer force f(x, xdot) in N (spec section 1; {extrapolation} extrapolation beyond x_c, spec section 5), "
+                "exact sgn; omega in rad/s is the frequency of the hysteretic element.",
             )
         )
-    out.append(
-        (
-            function(
-                contract.ELASTOMER_FORCE,
-                [("x", [elastomer.x]), ("xdot", [elastomer.xdot]), ("omega", [elastomer.omega]), ("params", params)],
-                [("f", [elastomer.force()])],
-            ),
-            "Elastomer force f(x, xdot) in N (spec section 1), exact sgn; omega in rad/s is the frequency of the hysteretic element.",
+    for extrapolation in elastomer.EXTRAPOLATIONS:
+        spring = elastomer.spring_force(elastomer.x, extrapolation)
+        out.append(
+            (
+                function(contract.elastomer_spring(extrapolation), [("x", [elastomer.x]), ("params", params), calibrated],
+                         [("f_s", [spring]), ("k_s", [spring.diff(elastomer.x)])]),
+                f"Static spring force f_s(x) in N and its Jacobian df_s/dx in N/m ({extrapolation} extrapolation beyond x_c, "
+                "x_c in m; the polynomial law does not use it).",
+            )
         )
-    )
     return out
 
 

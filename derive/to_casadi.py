@@ -20,7 +20,46 @@ _FUNCTIONS = {
     sp.tanh: ca.tanh,
     sp.sign: ca.sign,
     sp.Abs: ca.fabs,
+    sp.acos: ca.acos,
+    sp.asin: ca.asin,
+    sp.atan: ca.atan,
 }
+
+#: SymPy relations -> CasADi comparisons (``SX`` that are 1 where true, 0 where false).
+_RELATIONS = {
+    sp.StrictLessThan: ca.lt,
+    sp.LessThan: ca.le,
+    sp.StrictGreaterThan: ca.gt,
+    sp.GreaterThan: ca.ge,
+    sp.Eq: ca.eq,
+    sp.Ne: ca.ne,
+}
+
+#: SymPy n-ary nodes -> the binary CasADi function they fold with.
+_FOLDS = {
+    sp.Max: ca.fmax,
+    sp.Min: ca.fmin,
+    sp.And: ca.logic_and,
+    sp.Or: ca.logic_or,
+}
+
+
+def _piecewise(expr, memo):
+    """``Piecewise((e1, c1), (e2, c2), ..., (en, True))`` as nested ``if_else(c1, e1, if_else(c2, e2, ... en))``.
+
+    ``if_else`` evaluates both branches and keeps the chosen one (a branch that
+    is not finite where it is not chosen, like ``sqrt(X - x_c)`` below
+    ``x_c``, does not reach the result, nor its derivatives). The last
+    condition must be ``True``: a ``Piecewise`` undefined somewhere has no
+    CasADi counterpart.
+    """
+    *branches, (otherwise, last) = expr.args
+    if last is not sp.true:
+        raise TypeError(f"Piecewise without a final True branch (undefined somewhere) has no CasADi conversion: {expr}")
+    result = to_casadi(otherwise, memo)
+    for value, condition in reversed(branches):
+        result = ca.if_else(to_casadi(condition, memo), to_casadi(value, memo), result)
+    return result
 
 
 def to_casadi(expr, memo):
@@ -56,6 +95,17 @@ def to_casadi(expr, memo):
     elif type(expr) in _FUNCTIONS:
         (arg,) = expr.args
         result = _FUNCTIONS[type(expr)](to_casadi(arg, memo))
+    elif type(expr) in _RELATIONS:
+        lhs, rhs = expr.args
+        result = _RELATIONS[type(expr)](to_casadi(lhs, memo), to_casadi(rhs, memo))
+    elif type(expr) in _FOLDS:
+        # the arguments in SymPy's canonical order, so that the graph is reproducible
+        first, *rest = expr.args
+        result = to_casadi(first, memo)
+        for arg in rest:
+            result = _FOLDS[type(expr)](result, to_casadi(arg, memo))
+    elif isinstance(expr, sp.Piecewise):
+        result = _piecewise(expr, memo)
     else:
         raise TypeError(f"no CasADi conversion for SymPy node of type {type(expr).__name__}: {expr}")
     memo[expr] = result

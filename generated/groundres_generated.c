@@ -81,7 +81,12 @@ extern "C" {
 #define casadi_f53 CASADI_PREFIX(f53)
 #define casadi_f54 CASADI_PREFIX(f54)
 #define casadi_f55 CASADI_PREFIX(f55)
+#define casadi_f56 CASADI_PREFIX(f56)
+#define casadi_f57 CASADI_PREFIX(f57)
+#define casadi_f58 CASADI_PREFIX(f58)
+#define casadi_f59 CASADI_PREFIX(f59)
 #define casadi_f6 CASADI_PREFIX(f6)
+#define casadi_f60 CASADI_PREFIX(f60)
 #define casadi_f7 CASADI_PREFIX(f7)
 #define casadi_f8 CASADI_PREFIX(f8)
 #define casadi_f9 CASADI_PREFIX(f9)
@@ -551,8 +556,444 @@ CASADI_SYMBOL_EXPORT int elastomer_describing_published_work_bytes(casadi_int *s
   return 0;
 }
 
-/* elastomer_force:(x,xdot,omega,params[6])->(f) */
+/* elastomer_describing_exact_tangent:(X,params[6],x_c)->(k_in,k_quad) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24;
+  a00=arg[0]? arg[0][0] : 0;
+  a01=arg[2]? arg[2][0] : 0;
+  a02=(a00<=a01);
+  a03=arg[1]? arg[1][0] : 0;
+  a04=-5.4687500000000000e-01;
+  a05=arg[1]? arg[1][3] : 0;
+  a06=casadi_sq(a00);
+  a06=(a00*a06);
+  a06=casadi_sq(a06);
+  a06=(a05*a06);
+  a04=(a04*a06);
+  a04=(a03+a04);
+  a07=-7.5000000000000000e-01;
+  a08=casadi_sq(a00);
+  a09=arg[1]? arg[1][1] : 0;
+  a10=(a08*a09);
+  a07=(a07*a10);
+  a04=(a04+a07);
+  a07=6.2500000000000000e-01;
+  a11=casadi_sq(a00);
+  a11=casadi_sq(a11);
+  a12=arg[1]? arg[1][2] : 0;
+  a13=(a11*a12);
+  a07=(a07*a13);
+  a04=(a04+a07);
+  a04=(a02?a04:0);
+  a02=(!a02);
+  a07=1.6578639905405765e-03;
+  a07=(a07/a08);
+  a14=(2.*a08);
+  a15=-120.;
+  a16=(a01/a00);
+  a16=acos(a16);
+  a17=(a15*a16);
+  a17=(a17*a13);
+  a18=-80.;
+  a19=casadi_sq(a01);
+  a20=(a08-a19);
+  a20=sqrt(a20);
+  a21=casadi_sq(a01);
+  a21=(a01*a21);
+  a21=(a20*a21);
+  a18=(a18*a21);
+  a18=(a18*a12);
+  a17=(a17+a18);
+  a18=56.;
+  a22=(a20*a05);
+  a18=(a18*a22);
+  a23=casadi_sq(a01);
+  a23=casadi_sq(a23);
+  a23=(a01*a23);
+  a18=(a18*a23);
+  a17=(a17+a18);
+  a18=105.;
+  a23=(a18*a16);
+  a23=(a23*a06);
+  a17=(a17+a23);
+  a23=144.;
+  a24=(a23*a10);
+  a24=(a24*a16);
+  a17=(a17+a24);
+  a20=(a20*a01);
+  a23=(a23*a20);
+  a23=(a23*a09);
+  a17=(a17+a23);
+  a23=-1344.;
+  a23=(a23*a16);
+  a23=(a23*a05);
+  a24=casadi_sq(a01);
+  a24=(a01*a24);
+  a24=casadi_sq(a24);
+  a23=(a23*a24);
+  a17=(a17+a23);
+  a23=-576.;
+  a23=(a23*a16);
+  a23=(a23*a19);
+  a23=(a23*a09);
+  a17=(a17+a23);
+  a15=(a15*a08);
+  a15=(a15*a20);
+  a15=(a15*a12);
+  a17=(a17+a15);
+  a15=70.;
+  a15=(a15*a08);
+  a15=(a15*a21);
+  a15=(a15*a05);
+  a17=(a17+a15);
+  a18=(a18*a22);
+  a18=(a18*a11);
+  a18=(a18*a01);
+  a17=(a17+a18);
+  a18=960.;
+  a18=(a18*a16);
+  a01=casadi_sq(a01);
+  a01=casadi_sq(a01);
+  a18=(a18*a01);
+  a18=(a18*a12);
+  a17=(a17+a18);
+  a14=(a14*a17);
+  a17=32.;
+  a17=(a17*a21);
+  a21=18.;
+  a21=(a21*a09);
+  a09=-40.;
+  a09=(a09*a19);
+  a09=(a09*a12);
+  a21=(a21+a09);
+  a09=63.;
+  a09=(a09*a01);
+  a09=(a09*a05);
+  a21=(a21+a09);
+  a17=(a17*a21);
+  a14=(a14+a17);
+  a17=9.4247779607693793e+00;
+  a17=(a17*a08);
+  a08=-48.;
+  a08=(a08*a10);
+  a10=-35.;
+  a10=(a10*a06);
+  a08=(a08+a10);
+  a10=40.;
+  a10=(a10*a13);
+  a08=(a08+a10);
+  a10=64.;
+  a10=(a10*a03);
+  a08=(a08+a10);
+  a17=(a17*a08);
+  a14=(a14+a17);
+  a07=(a07*a14);
+  a02=(a02?a07:0);
+  a04=(a04+a02);
+  if (res[0]!=0) res[0][0]=a04;
+  a04=arg[1]? arg[1][5] : 0;
+  a02=3.1830988618379069e-01;
+  a07=4.;
+  a07=(a07/a00);
+  a02=(a02*a07);
+  a07=arg[1]? arg[1][4] : 0;
+  a02=(a02*a07);
+  a04=(a04+a02);
+  if (res[1]!=0) res[1][0]=a04;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_describing_exact_tangent(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f2(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_describing_exact_tangent_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void elastomer_describing_exact_tangent_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void elastomer_describing_exact_tangent_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void elastomer_describing_exact_tangent_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int elastomer_describing_exact_tangent_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int elastomer_describing_exact_tangent_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real elastomer_describing_exact_tangent_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* elastomer_describing_exact_tangent_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "X";
+    case 1: return "params";
+    case 2: return "x_c";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* elastomer_describing_exact_tangent_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "k_in";
+    case 1: return "k_quad";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* elastomer_describing_exact_tangent_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* elastomer_describing_exact_tangent_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_describing_exact_tangent_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_describing_exact_tangent_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* elastomer_describing_published_tangent:(X,params[6],x_c)->(k_in,k_quad) */
+static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18;
+  a00=arg[0]? arg[0][0] : 0;
+  a01=arg[2]? arg[2][0] : 0;
+  a02=(a00<=a01);
+  a03=arg[1]? arg[1][0] : 0;
+  a04=-7.5000000000000000e-01;
+  a05=casadi_sq(a00);
+  a06=arg[1]? arg[1][1] : 0;
+  a07=(a05*a06);
+  a04=(a04*a07);
+  a03=(a03+a04);
+  a04=-5.0000000000000000e-01;
+  a08=arg[1]? arg[1][3] : 0;
+  a09=casadi_sq(a00);
+  a09=(a00*a09);
+  a09=casadi_sq(a09);
+  a09=(a08*a09);
+  a04=(a04*a09);
+  a03=(a03+a04);
+  a04=6.2500000000000000e-01;
+  a10=casadi_sq(a00);
+  a10=casadi_sq(a10);
+  a11=arg[1]? arg[1][2] : 0;
+  a12=(a10*a11);
+  a04=(a04*a12);
+  a03=(a03+a04);
+  a04=(a02?a03:0);
+  a02=(!a02);
+  a13=3.1830988618379069e-01;
+  a14=(a01/a00);
+  a14=acos(a14);
+  a15=(a13*a14);
+  a09=(a09*a15);
+  a03=(a03+a09);
+  a09=-1.2500000000000000e+00;
+  a12=(a09*a12);
+  a12=(a12*a15);
+  a03=(a03+a12);
+  a12=-8.3333333333333337e-01;
+  a16=casadi_sq(a01);
+  a17=(a05-a16);
+  a17=sqrt(a17);
+  a13=(a13*a17);
+  a18=casadi_sq(a01);
+  a18=(a01*a18);
+  a18=(a13*a18);
+  a12=(a12*a18);
+  a12=(a12*a11);
+  a03=(a03+a12);
+  a12=1.5000000000000000e+00;
+  a07=(a12*a07);
+  a07=(a07*a15);
+  a03=(a03+a07);
+  a07=(a13*a01);
+  a12=(a12*a07);
+  a12=(a12*a06);
+  a03=(a03+a12);
+  a12=5.3333333333333333e-01;
+  a15=casadi_sq(a01);
+  a15=casadi_sq(a15);
+  a15=(a01*a15);
+  a13=(a13*a15);
+  a12=(a12*a13);
+  a12=(a12*a08);
+  a03=(a03+a12);
+  a10=(a07*a10);
+  a10=(a10*a08);
+  a03=(a03+a10);
+  a10=-1.9098593171027440e+00;
+  a10=(a10*a14);
+  a10=(a10*a16);
+  a10=(a10*a06);
+  a03=(a03+a10);
+  a10=3.;
+  a10=(a10*a18);
+  a10=(a10/a05);
+  a10=(a10*a06);
+  a03=(a03+a10);
+  a10=3.1830988618379070e+00;
+  a10=(a10*a14);
+  a10=(a10*a11);
+  a06=casadi_sq(a01);
+  a06=casadi_sq(a06);
+  a10=(a10*a06);
+  a03=(a03+a10);
+  a10=-4.0743665431525207e+00;
+  a10=(a10*a14);
+  a10=(a10*a08);
+  a14=casadi_sq(a01);
+  a14=(a01*a14);
+  a14=casadi_sq(a14);
+  a10=(a10*a14);
+  a03=(a03+a10);
+  a10=-6.6666666666666670e+00;
+  a10=(a10*a13);
+  a10=(a10/a05);
+  a10=(a10*a11);
+  a03=(a03+a10);
+  a09=(a09*a05);
+  a09=(a09*a07);
+  a09=(a09*a11);
+  a03=(a03+a09);
+  a09=6.6666666666666663e-01;
+  a09=(a09*a05);
+  a09=(a09*a18);
+  a09=(a09*a08);
+  a03=(a03+a09);
+  a09=3.0557749073643907e+00;
+  a09=(a09*a17);
+  a09=(a09/a05);
+  a09=(a09*a08);
+  a08=casadi_sq(a01);
+  a08=(a01*a08);
+  a08=casadi_sq(a08);
+  a01=(a01*a08);
+  a09=(a09*a01);
+  a03=(a03+a09);
+  a02=(a02?a03:0);
+  a04=(a04+a02);
+  if (res[0]!=0) res[0][0]=a04;
+  a04=arg[1]? arg[1][5] : 0;
+  a02=1.2732395447351628e+00;
+  a02=(a02/a00);
+  a00=arg[1]? arg[1][4] : 0;
+  a02=(a02*a00);
+  a04=(a04+a02);
+  if (res[1]!=0) res[1][0]=a04;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_describing_published_tangent(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f3(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_describing_published_tangent_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void elastomer_describing_published_tangent_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void elastomer_describing_published_tangent_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void elastomer_describing_published_tangent_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int elastomer_describing_published_tangent_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int elastomer_describing_published_tangent_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real elastomer_describing_published_tangent_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* elastomer_describing_published_tangent_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "X";
+    case 1: return "params";
+    case 2: return "x_c";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* elastomer_describing_published_tangent_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "k_in";
+    case 1: return "k_quad";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* elastomer_describing_published_tangent_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* elastomer_describing_published_tangent_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_describing_published_tangent_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_describing_published_tangent_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* elastomer_force:(x,xdot,omega,params[6])->(f) */
+static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4;
   a0=arg[0]? arg[0][0] : 0;
   a1=arg[3]? arg[3][0] : 0;
@@ -590,7 +1031,7 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int elastomer_force(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f2(arg, res, iw, w, mem);
+  return casadi_f4(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int elastomer_force_checkout(void) {
@@ -666,8 +1107,460 @@ CASADI_SYMBOL_EXPORT int elastomer_force_work_bytes(casadi_int *sz_arg, casadi_i
   return 0;
 }
 
+/* elastomer_force_tangent:(x,xdot,omega,params[6],x_c)->(f) */
+static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15;
+  a00=arg[3]? arg[3][4] : 0;
+  a01=arg[1]? arg[1][0] : 0;
+  a02=casadi_sign(a01);
+  a00=(a00*a02);
+  a02=arg[3]? arg[3][5] : 0;
+  a01=(a01*a02);
+  a02=arg[2]? arg[2][0] : 0;
+  a01=(a01/a02);
+  a00=(a00+a01);
+  a01=arg[4]? arg[4][0] : 0;
+  a02=arg[0]? arg[0][0] : 0;
+  a03=(a01<a02);
+  a04=arg[3]? arg[3][0] : 0;
+  a05=(a04*a01);
+  a06=arg[3]? arg[3][2] : 0;
+  a07=casadi_sq(a01);
+  a07=casadi_sq(a07);
+  a07=(a01*a07);
+  a07=(a06*a07);
+  a08=(a05+a07);
+  a09=arg[3]? arg[3][1] : 0;
+  a10=casadi_sq(a01);
+  a10=(a01*a10);
+  a10=(a09*a10);
+  a08=(a08-a10);
+  a11=arg[3]? arg[3][3] : 0;
+  a12=casadi_sq(a01);
+  a12=(a01*a12);
+  a12=casadi_sq(a12);
+  a12=(a01*a12);
+  a12=(a11*a12);
+  a08=(a08-a12);
+  a13=-7.;
+  a13=(a13*a11);
+  a14=casadi_sq(a01);
+  a14=(a01*a14);
+  a14=casadi_sq(a14);
+  a13=(a13*a14);
+  a13=(a04+a13);
+  a14=-3.;
+  a14=(a14*a09);
+  a15=casadi_sq(a01);
+  a14=(a14*a15);
+  a13=(a13+a14);
+  a14=5.;
+  a14=(a14*a06);
+  a15=casadi_sq(a01);
+  a15=casadi_sq(a15);
+  a14=(a14*a15);
+  a13=(a13+a14);
+  a14=(a02-a01);
+  a14=(a13*a14);
+  a08=(a08+a14);
+  a08=(a03?a08:0);
+  a03=(!a03);
+  a14=(-a01);
+  a14=(a02<a14);
+  a10=(a10+a12);
+  a10=(a10-a05);
+  a10=(a10-a07);
+  a01=(a02+a01);
+  a13=(a13*a01);
+  a10=(a10+a13);
+  a10=(a14?a10:0);
+  a14=(!a14);
+  a13=casadi_sq(a02);
+  a13=casadi_sq(a13);
+  a06=(a06*a13);
+  a04=(a04+a06);
+  a06=casadi_sq(a02);
+  a09=(a09*a06);
+  a04=(a04-a09);
+  a09=casadi_sq(a02);
+  a09=(a02*a09);
+  a09=casadi_sq(a09);
+  a11=(a11*a09);
+  a04=(a04-a11);
+  a02=(a02*a04);
+  a14=(a14?a02:0);
+  a10=(a10+a14);
+  a03=(a03?a10:0);
+  a08=(a08+a03);
+  a00=(a00+a08);
+  if (res[0]!=0) res[0][0]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_force_tangent(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f5(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_force_tangent_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void elastomer_force_tangent_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void elastomer_force_tangent_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void elastomer_force_tangent_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int elastomer_force_tangent_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int elastomer_force_tangent_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real elastomer_force_tangent_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* elastomer_force_tangent_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "x";
+    case 1: return "xdot";
+    case 2: return "omega";
+    case 3: return "params";
+    case 4: return "x_c";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* elastomer_force_tangent_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "f";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* elastomer_force_tangent_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s1;
+    case 4: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* elastomer_force_tangent_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_force_tangent_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_force_tangent_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* elastomer_spring_polynomial:(x,params[6],x_c)->(f_s,k_s) */
+static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4, a5, a6;
+  a0=arg[0]? arg[0][0] : 0;
+  a1=arg[1]? arg[1][2] : 0;
+  a2=casadi_sq(a0);
+  a2=casadi_sq(a2);
+  a1=(a1*a2);
+  a2=arg[1]? arg[1][0] : 0;
+  a3=(a1+a2);
+  a4=arg[1]? arg[1][1] : 0;
+  a5=casadi_sq(a0);
+  a4=(a4*a5);
+  a3=(a3-a4);
+  a5=arg[1]? arg[1][3] : 0;
+  a6=casadi_sq(a0);
+  a6=(a0*a6);
+  a6=casadi_sq(a6);
+  a5=(a5*a6);
+  a3=(a3-a5);
+  a0=(a0*a3);
+  if (res[0]!=0) res[0][0]=a0;
+  a0=-7.;
+  a0=(a0*a5);
+  a2=(a2+a0);
+  a0=-3.;
+  a0=(a0*a4);
+  a2=(a2+a0);
+  a0=5.;
+  a0=(a0*a1);
+  a2=(a2+a0);
+  if (res[1]!=0) res[1][0]=a2;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_spring_polynomial(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f6(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_spring_polynomial_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void elastomer_spring_polynomial_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void elastomer_spring_polynomial_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void elastomer_spring_polynomial_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int elastomer_spring_polynomial_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int elastomer_spring_polynomial_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real elastomer_spring_polynomial_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* elastomer_spring_polynomial_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "x";
+    case 1: return "params";
+    case 2: return "x_c";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* elastomer_spring_polynomial_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "f_s";
+    case 1: return "k_s";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* elastomer_spring_polynomial_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* elastomer_spring_polynomial_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_spring_polynomial_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_spring_polynomial_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* elastomer_spring_tangent:(x,params[6],x_c)->(f_s,k_s) */
+static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17;
+  a00=arg[2]? arg[2][0] : 0;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=(a00<a01);
+  a03=arg[1]? arg[1][0] : 0;
+  a04=(a03*a00);
+  a05=arg[1]? arg[1][2] : 0;
+  a06=casadi_sq(a00);
+  a06=casadi_sq(a06);
+  a06=(a00*a06);
+  a06=(a05*a06);
+  a07=(a04+a06);
+  a08=arg[1]? arg[1][1] : 0;
+  a09=casadi_sq(a00);
+  a09=(a00*a09);
+  a09=(a08*a09);
+  a07=(a07-a09);
+  a10=arg[1]? arg[1][3] : 0;
+  a11=casadi_sq(a00);
+  a11=(a00*a11);
+  a11=casadi_sq(a11);
+  a11=(a00*a11);
+  a11=(a10*a11);
+  a07=(a07-a11);
+  a12=-7.;
+  a13=(a12*a10);
+  a14=casadi_sq(a00);
+  a14=(a00*a14);
+  a14=casadi_sq(a14);
+  a13=(a13*a14);
+  a13=(a03+a13);
+  a14=-3.;
+  a15=(a14*a08);
+  a16=casadi_sq(a00);
+  a15=(a15*a16);
+  a13=(a13+a15);
+  a15=5.;
+  a16=(a15*a05);
+  a17=casadi_sq(a00);
+  a17=casadi_sq(a17);
+  a16=(a16*a17);
+  a13=(a13+a16);
+  a16=(a01-a00);
+  a16=(a13*a16);
+  a07=(a07+a16);
+  a07=(a02?a07:0);
+  a16=(!a02);
+  a17=(-a00);
+  a17=(a01<a17);
+  a09=(a09+a11);
+  a09=(a09-a04);
+  a09=(a09-a06);
+  a00=(a01+a00);
+  a00=(a13*a00);
+  a09=(a09+a00);
+  a09=(a17?a09:0);
+  a00=(!a17);
+  a06=casadi_sq(a01);
+  a06=casadi_sq(a06);
+  a05=(a05*a06);
+  a06=(a05+a03);
+  a04=casadi_sq(a01);
+  a04=(a01*a04);
+  a04=casadi_sq(a04);
+  a10=(a10*a04);
+  a06=(a06-a10);
+  a04=casadi_sq(a01);
+  a08=(a08*a04);
+  a06=(a06-a08);
+  a01=(a01*a06);
+  a00=(a00?a01:0);
+  a09=(a09+a00);
+  a16=(a16?a09:0);
+  a07=(a07+a16);
+  if (res[0]!=0) res[0][0]=a07;
+  a02=(a02||a17);
+  a13=(a02?a13:0);
+  a02=(!a02);
+  a12=(a12*a10);
+  a03=(a03+a12);
+  a14=(a14*a08);
+  a03=(a03+a14);
+  a15=(a15*a05);
+  a03=(a03+a15);
+  a02=(a02?a03:0);
+  a13=(a13+a02);
+  if (res[1]!=0) res[1][0]=a13;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_spring_tangent(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f7(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_spring_tangent_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void elastomer_spring_tangent_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void elastomer_spring_tangent_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void elastomer_spring_tangent_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int elastomer_spring_tangent_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int elastomer_spring_tangent_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real elastomer_spring_tangent_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* elastomer_spring_tangent_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "x";
+    case 1: return "params";
+    case 2: return "x_c";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* elastomer_spring_tangent_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "f_s";
+    case 1: return "k_s";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* elastomer_spring_tangent_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* elastomer_spring_tangent_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_spring_tangent_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_spring_tangent_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
 /* blade_ritz:(alpha,khat,xi1,xi2)->(M[16x16],K[16x16],Phi[16],Psi[16]) */
-static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
   casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
@@ -3059,7 +3952,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int blade_ritz(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f3(arg, res, iw, w, mem);
+  return casadi_f8(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int blade_ritz_checkout(void) {
@@ -3142,7 +4035,7 @@ CASADI_SYMBOL_EXPORT int blade_ritz_work_bytes(casadi_int *sz_arg, casadi_int* s
 }
 
 /* cantilever_basis:(xi)->(d0phi[16],d1phi[16],d2phi[16]) */
-static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -3771,7 +4664,7 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int cantilever_basis(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f4(arg, res, iw, w, mem);
+  return casadi_f9(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int cantilever_basis_checkout(void) {
@@ -3846,7 +4739,7 @@ CASADI_SYMBOL_EXPORT int cantilever_basis_work_bytes(casadi_int *sz_arg, casadi_
 }
 
 /* rotor_fuselage_linear:(omega1,Psi1,Phi1,cstar,xi_h,I_x,I_y,K_x,K_y,C_x,C_y)->(M[4x4],C[4x4],K[4x4]) */
-static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4;
   a0=1.;
   if (res[0]!=0) res[0][0]=a0;
@@ -3924,7 +4817,7 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f5(arg, res, iw, w, mem);
+  return casadi_f10(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_checkout(void) {
@@ -4019,7 +4912,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_work_bytes(casadi_int *sz_arg, ca
 }
 
 /* isolated_lag_modal_1:(omega,Psi,alpha3,alpha5,alpha7,z,zdot)->(zddot) */
-static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4;
   a0=arg[5]? arg[5][0] : 0;
   a1=arg[2]? arg[2][0] : 0;
@@ -4057,7 +4950,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f6(arg, res, iw, w, mem);
+  return casadi_f11(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_1_checkout(void) {
@@ -4140,7 +5033,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_modal_1_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* isolated_lag_modal_2:(omega[2],Psi[2],alpha3,alpha5,alpha7,z[2],zdot[2])->(zddot[2]) */
-static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8, a9;
   a0=arg[2]? arg[2][0] : 0;
   a1=arg[1]? arg[1][0] : 0;
@@ -4188,7 +5081,7 @@ static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f7(arg, res, iw, w, mem);
+  return casadi_f12(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_2_checkout(void) {
@@ -4271,7 +5164,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_modal_2_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* isolated_lag_modal_3:(omega[3],Psi[3],alpha3,alpha5,alpha7,z[3],zdot[3])->(zddot[3]) */
-static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   a00=arg[2]? arg[2][0] : 0;
   a01=arg[1]? arg[1][0] : 0;
@@ -4333,7 +5226,7 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f8(arg, res, iw, w, mem);
+  return casadi_f13(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_3_checkout(void) {
@@ -4416,7 +5309,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_modal_3_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* isolated_lag_modal_4:(omega[4],Psi[4],alpha3,alpha5,alpha7,z[4],zdot[4])->(zddot[4]) */
-static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13;
   a00=arg[2]? arg[2][0] : 0;
@@ -4493,7 +5386,7 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f9(arg, res, iw, w, mem);
+  return casadi_f14(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_4_checkout(void) {
@@ -4576,7 +5469,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_modal_4_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* isolated_lag_modal_5:(omega[5],Psi[5],alpha3,alpha5,alpha7,z[5],zdot[5])->(zddot[5]) */
-static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15;
   a00=arg[2]? arg[2][0] : 0;
@@ -4667,7 +5560,7 @@ static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f10(arg, res, iw, w, mem);
+  return casadi_f15(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_5_checkout(void) {
@@ -4750,7 +5643,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_modal_5_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* isolated_lag_modal_6:(omega[6],Psi[6],alpha3,alpha5,alpha7,z[6],zdot[6])->(zddot[6]) */
-static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17;
   a00=arg[2]? arg[2][0] : 0;
@@ -4855,7 +5748,7 @@ static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f11(arg, res, iw, w, mem);
+  return casadi_f16(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_6_checkout(void) {
@@ -4938,7 +5831,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_modal_6_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* isolated_lag_modal_7:(omega[7],Psi[7],alpha3,alpha5,alpha7,z[7],zdot[7])->(zddot[7]) */
-static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19;
   a00=arg[2]? arg[2][0] : 0;
@@ -5057,7 +5950,7 @@ static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f12(arg, res, iw, w, mem);
+  return casadi_f17(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_7_checkout(void) {
@@ -5140,7 +6033,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_modal_7_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* isolated_lag_modal_8:(omega[8],Psi[8],alpha3,alpha5,alpha7,z[8],zdot[8])->(zddot[8]) */
-static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21;
   a00=arg[2]? arg[2][0] : 0;
@@ -5273,7 +6166,7 @@ static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f13(arg, res, iw, w, mem);
+  return casadi_f18(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_8_checkout(void) {
@@ -5356,7 +6249,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_modal_8_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* isolated_lag_coupling_2:(omega[2],Psi[2],alpha3,A)->(d_omega) */
-static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4;
   a0=1.8750000000000000e-01;
   a1=arg[1]? arg[1][0] : 0;
@@ -5400,7 +6293,7 @@ static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f14(arg, res, iw, w, mem);
+  return casadi_f19(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_2_checkout(void) {
@@ -5477,7 +6370,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_coupling_2_work_bytes(casadi_int *sz_arg, 
 }
 
 /* isolated_lag_coupling_3:(omega[3],Psi[3],alpha3,A)->(d_omega) */
-static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=1.8750000000000000e-01;
   a1=arg[1]? arg[1][0] : 0;
@@ -5537,7 +6430,7 @@ static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f15(arg, res, iw, w, mem);
+  return casadi_f20(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_3_checkout(void) {
@@ -5614,7 +6507,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_coupling_3_work_bytes(casadi_int *sz_arg, 
 }
 
 /* isolated_lag_coupling_4:(omega[4],Psi[4],alpha3,A)->(d_omega) */
-static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=1.8750000000000000e-01;
   a1=arg[1]? arg[1][0] : 0;
@@ -5690,7 +6583,7 @@ static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f16(arg, res, iw, w, mem);
+  return casadi_f21(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_4_checkout(void) {
@@ -5767,7 +6660,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_coupling_4_work_bytes(casadi_int *sz_arg, 
 }
 
 /* isolated_lag_coupling_5:(omega[5],Psi[5],alpha3,A)->(d_omega) */
-static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=1.8750000000000000e-01;
   a1=arg[1]? arg[1][0] : 0;
@@ -5859,7 +6752,7 @@ static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f17(arg, res, iw, w, mem);
+  return casadi_f22(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_5_checkout(void) {
@@ -5936,7 +6829,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_coupling_5_work_bytes(casadi_int *sz_arg, 
 }
 
 /* isolated_lag_coupling_6:(omega[6],Psi[6],alpha3,A)->(d_omega) */
-static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=1.8750000000000000e-01;
   a1=arg[1]? arg[1][0] : 0;
@@ -6044,7 +6937,7 @@ static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f18(arg, res, iw, w, mem);
+  return casadi_f23(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_6_checkout(void) {
@@ -6121,7 +7014,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_coupling_6_work_bytes(casadi_int *sz_arg, 
 }
 
 /* isolated_lag_coupling_7:(omega[7],Psi[7],alpha3,A)->(d_omega) */
-static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=1.8750000000000000e-01;
   a1=arg[1]? arg[1][0] : 0;
@@ -6245,7 +7138,7 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f19(arg, res, iw, w, mem);
+  return casadi_f24(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_7_checkout(void) {
@@ -6322,7 +7215,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_coupling_7_work_bytes(casadi_int *sz_arg, 
 }
 
 /* isolated_lag_coupling_8:(omega[8],Psi[8],alpha3,A)->(d_omega) */
-static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=1.8750000000000000e-01;
   a1=arg[1]? arg[1][0] : 0;
@@ -6462,7 +7355,7 @@ static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f20(arg, res, iw, w, mem);
+  return casadi_f25(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_8_checkout(void) {
@@ -6539,7 +7432,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_coupling_8_work_bytes(casadi_int *sz_arg, 
 }
 
 /* isolated_lag_single_mode:(Psi1,alpha3,alpha5,alpha7)->(a3,a5,a7) */
-static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2;
   a0=arg[1]? arg[1][0] : 0;
   a1=arg[0]? arg[0][0] : 0;
@@ -6563,7 +7456,7 @@ static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_single_mode(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f21(arg, res, iw, w, mem);
+  return casadi_f26(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_single_mode_checkout(void) {
@@ -6644,7 +7537,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_single_mode_work_bytes(casadi_int *sz_arg,
 }
 
 /* isolated_lag_frequency_amplitude_3:(w,a3,a5,a7,A)->(omega) */
-static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5;
   a0=arg[0]? arg[0][0] : 0;
   a1=-1.5014648437500000e-02;
@@ -6683,7 +7576,7 @@ static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f22(arg, res, iw, w, mem);
+  return casadi_f27(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_3_checkout(void) {
@@ -6762,7 +7655,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_3_work_bytes(casadi_in
 }
 
 /* isolated_lag_frequency_amplitude_5:(w,a3,a5,a7,A)->(omega) */
-static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f28(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=arg[0]? arg[0][0] : 0;
   a1=-1.5014648437500000e-02;
@@ -6813,7 +7706,7 @@ static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f23(arg, res, iw, w, mem);
+  return casadi_f28(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_5_checkout(void) {
@@ -6892,7 +7785,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_5_work_bytes(casadi_in
 }
 
 /* isolated_lag_frequency_amplitude_7:(w,a3,a5,a7,A)->(omega) */
-static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f29(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=arg[0]? arg[0][0] : 0;
   a1=-1.5014648437500000e-02;
@@ -6949,7 +7842,7 @@ static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f24(arg, res, iw, w, mem);
+  return casadi_f29(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_7_checkout(void) {
@@ -7028,7 +7921,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_7_work_bytes(casadi_in
 }
 
 /* isolated_lag_frequency_amplitude_published:(w,a3,a5,a7,A)->(omega) */
-static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f30(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=arg[0]? arg[0][0] : 0;
   a1=-1.3549804687500000e-02;
@@ -7085,7 +7978,7 @@ static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_published(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f25(arg, res, iw, w, mem);
+  return casadi_f30(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_published_checkout(void) {
@@ -7164,7 +8057,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_published_work_bytes(c
 }
 
 /* modal_integrands:(xi,phi,dphi,ddphi,S)->(J[8]) */
-static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f31(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6;
   a0=arg[1]? arg[1][0] : 0;
   a1=casadi_sq(a0);
@@ -7197,7 +8090,7 @@ static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int modal_integrands(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f26(arg, res, iw, w, mem);
+  return casadi_f31(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int modal_integrands_checkout(void) {
@@ -7276,7 +8169,7 @@ CASADI_SYMBOL_EXPORT int modal_integrands_work_bytes(casadi_int *sz_arg, casadi_
 }
 
 /* rotor_fuselage_time_parameters:(omega1,Psi1,Phi1,xi_h,I_x,I_y,K_x,K_y,C_x,C_y,cstar,alpha3,alpha5,alpha7,fhat,hhat,epshat,J[8])->(p[25]) */
-static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f32(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0;
   a0=arg[0]? arg[0][0] : 0;
   if (res[0]!=0) res[0][0]=a0;
@@ -7332,7 +8225,7 @@ static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_time_parameters(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f27(arg, res, iw, w, mem);
+  return casadi_f32(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_time_parameters_checkout(void) {
@@ -7437,7 +8330,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_time_parameters_work_bytes(casadi_int *s
 }
 
 /* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass:(tau,q[6],p[25])->(M[6x6]) */
-static int casadi_f28(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f33(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16;
   a00=1.;
@@ -7539,7 +8432,7 @@ static int casadi_f28(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f28(arg, res, iw, w, mem);
+  return casadi_f33(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_checkout(void) {
@@ -7614,7 +8507,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics
 }
 
 /* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass:(tau,q[6],p[25],out_M[6x6,0nz])->(jac_M_tau[36x1,16nz],jac_M_q[36x6,20nz],jac_M_p[36x25,54nz]) */
-static int casadi_f29(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f34(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21;
   a00=arg[2]? arg[2][3] : 0;
@@ -7843,7 +8736,7 @@ static int casadi_f29(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f29(arg, res, iw, w, mem);
+  return casadi_f34(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_checkout(void) {
@@ -7924,7 +8817,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinema
 }
 
 /* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing:(tau,q[6],qd[6],p[25])->(F[6]) */
-static int casadi_f30(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34;
@@ -8269,7 +9162,7 @@ static int casadi_f30(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f30(arg, res, iw, w, mem);
+  return casadi_f35(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_checkout(void) {
@@ -8346,7 +9239,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics
 }
 
 /* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing:(tau,q[6],qd[6],p[25],out_F[6x1,0nz])->(jac_F_tau[6x1,2nz],jac_F_q[6x6,14nz],jac_F_qd[6x6,14nz],jac_F_p[6x25,46nz]) */
-static int casadi_f31(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
   casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
@@ -9235,7 +10128,7 @@ static int casadi_f31(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f31(arg, res, iw, w, mem);
+  return casadi_f36(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_checkout(void) {
@@ -9320,7 +10213,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinema
 }
 
 /* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae:(t,x[12],z[6],p[25],u[0])->(ode[12],alg[6],quad[0],zero[0]) */
-static int casadi_f32(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -9775,7 +10668,7 @@ static int casadi_f32(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f32(arg, res, iw, w, mem);
+  return casadi_f37(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_checkout(void) {
@@ -9860,7 +10753,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics
 }
 
 /* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae:(t,x[12],z[6],p[25],u[0],out_ode[12x1,0nz],out_alg[6x1,0nz],out_quad[0],out_zero[0])->(jac_ode_t[12x1,0nz],jac_ode_x[12x12,6nz],jac_ode_z[12x6,6nz],jac_ode_p[12x25,0nz],jac_ode_u[12x0],jac_alg_t[6],jac_alg_x[6x12,28nz],jac_alg_z[6x6,22nz],jac_alg_p[6x25,60nz],jac_alg_u[6x0],jac_quad_t[0],jac_quad_x[0x12],jac_quad_z[0x6],jac_quad_p[0x25],jac_quad_u[],jac_zero_t[0],jac_zero_x[0x12],jac_zero_z[0x6],jac_zero_p[0x25],jac_zero_u[]) */
-static int casadi_f33(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
   casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
@@ -11067,7 +11960,7 @@ static int casadi_f33(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f33(arg, res, iw, w, mem);
+  return casadi_f38(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_checkout(void) {
@@ -11192,7 +12085,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinema
 }
 
 /* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_energy:(tau,q[6],qd[6],p[25])->(h) */
-static int casadi_f34(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31;
@@ -11421,7 +12314,7 @@ static int casadi_f34(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f34(arg, res, iw, w, mem);
+  return casadi_f39(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_energy_checkout(void) {
@@ -11498,7 +12391,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics
 }
 
 /* rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass:(tau,q[6],p[25])->(M[6x6]) */
-static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f40(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5;
   a0=1.;
   if (res[0]!=0) res[0][0]=a0;
@@ -11554,7 +12447,7 @@ static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f35(arg, res, iw, w, mem);
+  return casadi_f40(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_checkout(void) {
@@ -11629,7 +12522,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_ma
 }
 
 /* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass:(tau,q[6],p[25],out_M[6x6,0nz])->(jac_M_tau[36x1,16nz],jac_M_q[36x6,0nz],jac_M_p[36x25,34nz]) */
-static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f41(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6;
   a0=arg[2]? arg[2][2] : 0;
   a1=arg[2]? arg[2][3] : 0;
@@ -11706,7 +12599,7 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f36(arg, res, iw, w, mem);
+  return casadi_f41(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_checkout(void) {
@@ -11787,7 +12680,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematic
 }
 
 /* rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing:(tau,q[6],qd[6],p[25])->(F[6]) */
-static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19;
   a00=arg[3]? arg[3][1] : 0;
@@ -12002,7 +12895,7 @@ static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f37(arg, res, iw, w, mem);
+  return casadi_f42(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_checkout(void) {
@@ -12079,7 +12972,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_fo
 }
 
 /* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing:(tau,q[6],qd[6],p[25],out_F[6x1,0nz])->(jac_F_tau[6x1,2nz],jac_F_q[6x6,14nz],jac_F_qd[6x6,14nz],jac_F_p[6x25,40nz]) */
-static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -12662,7 +13555,7 @@ static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f38(arg, res, iw, w, mem);
+  return casadi_f43(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_checkout(void) {
@@ -12747,7 +13640,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematic
 }
 
 /* rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae:(t,x[12],z[6],p[25],u[0])->(ode[12],alg[6],quad[0],zero[0]) */
-static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32;
@@ -13028,7 +13921,7 @@ static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f39(arg, res, iw, w, mem);
+  return casadi_f44(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_checkout(void) {
@@ -13113,7 +14006,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_da
 }
 
 /* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae:(t,x[12],z[6],p[25],u[0],out_ode[12x1,0nz],out_alg[6x1,0nz],out_quad[0],out_zero[0])->(jac_ode_t[12x1,0nz],jac_ode_x[12x12,6nz],jac_ode_z[12x6,6nz],jac_ode_p[12x25,0nz],jac_ode_u[12x0],jac_alg_t[6],jac_alg_x[6x12,28nz],jac_alg_z[6x6,22nz],jac_alg_p[6x25,50nz],jac_alg_u[6x0],jac_quad_t[0],jac_quad_x[0x12],jac_quad_z[0x6],jac_quad_p[0x25],jac_quad_u[],jac_zero_t[0],jac_zero_x[0x12],jac_zero_z[0x6],jac_zero_p[0x25],jac_zero_u[]) */
-static int casadi_f40(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -13825,7 +14718,7 @@ static int casadi_f40(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f40(arg, res, iw, w, mem);
+  return casadi_f45(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_checkout(void) {
@@ -13950,7 +14843,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematic
 }
 
 /* rotor_fuselage_nonlinear_elastomer_linear_kinematics_energy:(tau,q[6],qd[6],p[25])->(h) */
-static int casadi_f41(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17;
   a00=-6.6666666666666663e-01;
@@ -14124,7 +15017,7 @@ static int casadi_f41(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f41(arg, res, iw, w, mem);
+  return casadi_f46(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_energy_checkout(void) {
@@ -14201,7 +15094,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_en
 }
 
 /* rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass:(tau,q[6],p[25])->(M[6x6]) */
-static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f47(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16;
   a00=1.;
@@ -14303,7 +15196,7 @@ static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f42(arg, res, iw, w, mem);
+  return casadi_f47(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_checkout(void) {
@@ -14378,7 +15271,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_ma
 }
 
 /* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass:(tau,q[6],p[25],out_M[6x6,0nz])->(jac_M_tau[36x1,16nz],jac_M_q[36x6,20nz],jac_M_p[36x25,54nz]) */
-static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f48(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21;
   a00=arg[2]? arg[2][3] : 0;
@@ -14607,7 +15500,7 @@ static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f43(arg, res, iw, w, mem);
+  return casadi_f48(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_checkout(void) {
@@ -14688,7 +15581,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematic
 }
 
 /* rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing:(tau,q[6],qd[6],p[25])->(F[6]) */
-static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34;
@@ -14941,7 +15834,7 @@ static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f44(arg, res, iw, w, mem);
+  return casadi_f49(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_checkout(void) {
@@ -15018,7 +15911,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_fo
 }
 
 /* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing:(tau,q[6],qd[6],p[25],out_F[6x1,0nz])->(jac_F_tau[6x1,2nz],jac_F_q[6x6,14nz],jac_F_qd[6x6,14nz],jac_F_p[6x25,26nz]) */
-static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -15607,7 +16500,7 @@ static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f45(arg, res, iw, w, mem);
+  return casadi_f50(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_checkout(void) {
@@ -15692,7 +16585,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematic
 }
 
 /* rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae:(t,x[12],z[6],p[25],u[0])->(ode[12],alg[6],quad[0],zero[0]) */
-static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -16055,7 +16948,7 @@ static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f46(arg, res, iw, w, mem);
+  return casadi_f51(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_checkout(void) {
@@ -16140,7 +17033,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_da
 }
 
 /* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae:(t,x[12],z[6],p[25],u[0],out_ode[12x1,0nz],out_alg[6x1,0nz],out_quad[0],out_zero[0])->(jac_ode_t[12x1,0nz],jac_ode_x[12x12,6nz],jac_ode_z[12x6,6nz],jac_ode_p[12x25,0nz],jac_ode_u[12x0],jac_alg_t[6],jac_alg_x[6x12,28nz],jac_alg_z[6x6,22nz],jac_alg_p[6x25,40nz],jac_alg_u[6x0],jac_quad_t[0],jac_quad_x[0x12],jac_quad_z[0x6],jac_quad_p[0x25],jac_quad_u[],jac_zero_t[0],jac_zero_x[0x12],jac_zero_z[0x6],jac_zero_p[0x25],jac_zero_u[]) */
-static int casadi_f47(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
   casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
@@ -17041,7 +17934,7 @@ static int casadi_f47(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f47(arg, res, iw, w, mem);
+  return casadi_f52(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_checkout(void) {
@@ -17166,7 +18059,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematic
 }
 
 /* rotor_fuselage_linear_elastomer_nonlinear_kinematics_energy:(tau,q[6],qd[6],p[25])->(h) */
-static int casadi_f48(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f53(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30;
@@ -17327,7 +18220,7 @@ static int casadi_f48(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f48(arg, res, iw, w, mem);
+  return casadi_f53(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_energy_checkout(void) {
@@ -17404,7 +18297,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_en
 }
 
 /* rotor_fuselage_linear_elastomer_linear_kinematics_mass:(tau,q[6],p[25])->(M[6x6]) */
-static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f54(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5;
   a0=1.;
   if (res[0]!=0) res[0][0]=a0;
@@ -17460,7 +18353,7 @@ static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f49(arg, res, iw, w, mem);
+  return casadi_f54(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_mass_checkout(void) {
@@ -17535,7 +18428,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_mass_
 }
 
 /* jac_rotor_fuselage_linear_elastomer_linear_kinematics_mass:(tau,q[6],p[25],out_M[6x6,0nz])->(jac_M_tau[36x1,16nz],jac_M_q[36x6,0nz],jac_M_p[36x25,34nz]) */
-static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f55(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6;
   a0=arg[2]? arg[2][2] : 0;
   a1=arg[2]? arg[2][3] : 0;
@@ -17612,7 +18505,7 @@ static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f50(arg, res, iw, w, mem);
+  return casadi_f55(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_mass_checkout(void) {
@@ -17693,7 +18586,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_m
 }
 
 /* rotor_fuselage_linear_elastomer_linear_kinematics_forcing:(tau,q[6],qd[6],p[25])->(F[6]) */
-static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f56(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19;
   a00=arg[3]? arg[3][0] : 0;
@@ -17812,7 +18705,7 @@ static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f51(arg, res, iw, w, mem);
+  return casadi_f56(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_forcing_checkout(void) {
@@ -17889,7 +18782,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_forci
 }
 
 /* jac_rotor_fuselage_linear_elastomer_linear_kinematics_forcing:(tau,q[6],qd[6],p[25],out_F[6x1,0nz])->(jac_F_tau[6x1,2nz],jac_F_q[6x6,14nz],jac_F_qd[6x6,14nz],jac_F_p[6x25,20nz]) */
-static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f57(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -18148,7 +19041,7 @@ static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f52(arg, res, iw, w, mem);
+  return casadi_f57(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_forcing_checkout(void) {
@@ -18233,7 +19126,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_f
 }
 
 /* rotor_fuselage_linear_elastomer_linear_kinematics_dae:(t,x[12],z[6],p[25],u[0])->(ode[12],alg[6],quad[0],zero[0]) */
-static int casadi_f53(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f58(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29;
@@ -18414,7 +19307,7 @@ static int casadi_f53(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f53(arg, res, iw, w, mem);
+  return casadi_f58(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_dae_checkout(void) {
@@ -18499,7 +19392,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_dae_w
 }
 
 /* jac_rotor_fuselage_linear_elastomer_linear_kinematics_dae:(t,x[12],z[6],p[25],u[0],out_ode[12x1,0nz],out_alg[6x1,0nz],out_quad[0],out_zero[0])->(jac_ode_t[12x1,0nz],jac_ode_x[12x12,6nz],jac_ode_z[12x6,6nz],jac_ode_p[12x25,0nz],jac_ode_u[12x0],jac_alg_t[6],jac_alg_x[6x12,28nz],jac_alg_z[6x6,22nz],jac_alg_p[6x25,30nz],jac_alg_u[6x0],jac_quad_t[0],jac_quad_x[0x12],jac_quad_z[0x6],jac_quad_p[0x25],jac_quad_u[],jac_zero_t[0],jac_zero_x[0x12],jac_zero_z[0x6],jac_zero_p[0x25],jac_zero_u[]) */
-static int casadi_f54(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f59(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -18876,7 +19769,7 @@ static int casadi_f54(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f54(arg, res, iw, w, mem);
+  return casadi_f59(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_dae_checkout(void) {
@@ -19001,7 +19894,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_d
 }
 
 /* rotor_fuselage_linear_elastomer_linear_kinematics_energy:(tau,q[6],qd[6],p[25])->(h) */
-static int casadi_f55(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f60(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12;
   a00=-6.6666666666666663e-01;
@@ -19098,7 +19991,7 @@ static int casadi_f55(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f55(arg, res, iw, w, mem);
+  return casadi_f60(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_energy_checkout(void) {

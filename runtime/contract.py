@@ -28,6 +28,14 @@ ELASTOMER_PARAMETERS = ("K1", "K3", "K5", "K7", "F", "h1")
 #: (``c7 = 35/64``) or the published source's ``c7 = 1/2``.
 DESCRIBING_VARIANTS = ("exact", "published")
 
+#: Extrapolations of the elastomer's spring beyond its calibrated deflection
+#: ``x_c`` (spec section 5): the fitted polynomial everywhere (the published
+#: law), or its tangent at ``x_c``.
+EXTRAPOLATIONS = ("polynomial", "tangent")
+
+#: Name of the extra input ``x_c`` (m) of the generated functions of the tangent law.
+CALIBRATED_DEFLECTION_INPUT = "x_c"
+
 #: Elastomer laws of the time-domain equations: the full law of spec section 1,
 #: or the equivalent linear elements ``K_eq``, ``C_eq``.
 LAWS = ("nonlinear", "linear")
@@ -87,9 +95,23 @@ def time_function(law, kinematics, part):
     return f"rotor_fuselage_{law}_elastomer_{kinematics}_kinematics_{part}"
 
 
-def describing_function(variant):
-    """Name of the generated describing functions ``(K'(X), K''(X))`` of ``variant``."""
-    return f"elastomer_describing_{variant}"
+def describing_function(variant, extrapolation="polynomial"):
+    """Name of the generated describing functions ``(K'(X), K''(X))`` of ``variant``.
+
+    The polynomial law's take ``(X, params)``; the tangent law's
+    (``elastomer_describing_<variant>_tangent``) also ``x_c``.
+    """
+    return f"elastomer_describing_{variant}" + ("" if extrapolation == "polynomial" else f"_{extrapolation}")
+
+
+def elastomer_force(extrapolation="polynomial"):
+    """Name of the generated law ``f(x, xdot, omega, params[, x_c])``: ``ELASTOMER_FORCE`` or ``elastomer_force_tangent``."""
+    return ELASTOMER_FORCE + ("" if extrapolation == "polynomial" else f"_{extrapolation}")
+
+
+def elastomer_spring(extrapolation):
+    """Name of the generated spring ``(x, params, x_c) -> (f_s, df_s/dx)`` of ``extrapolation``."""
+    return f"elastomer_spring_{extrapolation}"
 
 
 def isolated_lag_modal(n):
