@@ -107,8 +107,16 @@ def spring_force(x=x, extrapolation="polynomial"):
 
 
 def force(x=x, xdot=xdot, sgn=sp.sign, extrapolation="polynomial"):
-    """The full law ``f(x, xdot)`` (N); ``sgn`` may be replaced by a regularisation."""
-    return spring_force(x, extrapolation) + F * sgn(xdot) + h1 / omega * xdot
+    """The full law ``f(x, xdot)`` (N); ``sgn`` may be replaced by a regularisation.
+
+    With the tangent law a ``Piecewise`` whose branches are the whole law on each
+    piece: within ``x_c`` it is the polynomial law's expression itself.
+    """
+    rest = F * sgn(xdot) + h1 / omega * xdot
+    spring = spring_force(x, extrapolation)
+    if isinstance(spring, sp.Piecewise):
+        return sp.Piecewise(*((branch + rest, condition) for branch, condition in spring.args))
+    return spring + rest
 
 
 def spring_energy(D, extrapolation="polynomial"):

@@ -70,6 +70,10 @@ def elastomer_functions(settings):
     The polynomial law's functions take ``params``; the tangent law's also its
     calibrated deflection ``x_c`` (m). ``elastomer_spring_<extrapolation>``
     gives the static force ``f_s(x)`` and its Jacobian ``df_s/dx`` (N/m).
+    The tangent law's functions and the springs are converted without common
+    subexpressions (they are small), so that within ``x_c`` their branch is the
+    polynomial law's graph, operation for operation: the two laws give the same
+    bits there.
     """
     del settings  # the elastomer does not depend on the derivation settings
     params = _column(elastomer.symbols_in_order())
@@ -83,7 +87,7 @@ def elastomer_functions(settings):
             out.append(
                 (
                     function(contract.describing_function(variant, extrapolation), [("X", X), ("params", params), *law[extrapolation]],
-                             [("k_in", [k_in]), ("k_quad", [k_quad])]),
+                             [("k_in", [k_in]), ("k_quad", [k_quad])], cse=extrapolation == "polynomial"),
                     f"Describing functions K'(X), K''(X) in N/m of the elastomer ({variant} harmonic balance, {extrapolation} "
                     f"extrapolation) at amplitude X in m; params = {elastomer.PARAMETERS}"
                     + ("; x_c in m the calibrated deflection." if law[extrapolation] else "."),
@@ -96,6 +100,7 @@ def elastomer_functions(settings):
                     contract.elastomer_force(extrapolation),
                     [("x", [elastomer.x]), ("xdot", [elastomer.xdot]), ("omega", [elastomer.omega]), ("params", params), *law[extrapolation]],
                     [("f", [elastomer.force(extrapolation=extrapolation)])],
+                    cse=extrapolation == "polynomial",
                 ),
                 f"Elastomer force f(x, xdot) in N (spec section 1; {extrapolation} extrapolation beyond x_c, spec section 5), "
                 "exact sgn; omega in rad/s is the frequency of the hysteretic element.",
@@ -106,7 +111,7 @@ def elastomer_functions(settings):
         out.append(
             (
                 function(contract.elastomer_spring(extrapolation), [("x", [elastomer.x]), ("params", params), calibrated],
-                         [("f_s", [spring]), ("k_s", [spring.diff(elastomer.x)])]),
+                         [("f_s", [spring]), ("k_s", [spring.diff(elastomer.x)])], cse=False),
                 f"Static spring force f_s(x) in N and its Jacobian df_s/dx in N/m ({extrapolation} extrapolation beyond x_c, "
                 "x_c in m; the polynomial law does not use it).",
             )
