@@ -1,18 +1,26 @@
-"""The elastomer alone: describing functions, loss factor, hysteresis loops (spec section 1).
+"""The elastomer alone: describing functions, loss factor, hysteresis loops (spec sections 1 and 5).
 
-Constitutive law (generated ``elastomer_force``), force ``f`` in N for deformation ``x`` in m
-and rate ``xdot`` in m/s::
+Constitutive law (generated ``elastomer_force``, ``elastomer_force_tangent``), force ``f``
+in N for deformation ``x`` in m and rate ``xdot`` in m/s::
 
-    f = K1 x - K3 x^3 + K5 x^5 - K7 x^7 + F sgn(xdot) + (h1/omega) xdot
+    f = f_s(x) + F sgn(xdot) + (h1/omega) xdot,
+    f_s(x) = K1 x - K3 x^3 + K5 x^5 - K7 x^7                        (|x| <= x_c, or model.extrapolation = "polynomial")
+    f_s(x) = sgn(x) [f_s(x_c) + f_s'(x_c) (|x| - x_c)]               (|x| > x_c, model.extrapolation = "tangent")
+
+with ``x_c = model.calibrated_deflection_m`` (2 mm), the deflection up to which the polynomial
+was fitted. The tangent law is continuous in force and slope; ``f_s'(x_c)`` must be positive
+(0.818 MN/m for the spec's parameters), so that it has no negative stiffness beyond ``x_c``.
 
 Describing functions for ``x = X cos(theta)``, ``theta = omega t`` (generated
-``elastomer_describing_exact`` / ``_published``), in N/m::
+``elastomer_describing_<variant>[_tangent]``), in N/m::
 
-    K'(X)  =  1/(pi X) int_0^{2 pi} f cos(theta) dtheta = K1 - 3/4 K3 X^2 + 5/8 K5 X^4 - c7 K7 X^6
+    K'(X)  =  1/(pi X) int_0^{2 pi} f cos(theta) dtheta = K1 - 3/4 K3 X^2 + 5/8 K5 X^4 - c7 K7 X^6   (X <= x_c)
     K''(X) = -1/(pi X) int_0^{2 pi} f sin(theta) dtheta = 4 F/(pi X) + h1
 
 with ``c7 = 35/64`` (harmonic balance, ``"exact"``) or the source's ``1/2`` (``"published"``);
-the loss factor is ``eta = K''/K'``. The hysteretic element ``(h1/omega) xdot`` gives
+beyond ``x_c`` the tangent law's ``K'`` is the closed form of the integral split at
+``theta_c = arccos(x_c/X)`` (``derive/elastomer.py``, where the published variant of it is
+defined); the loss factor is ``eta = K''/K'``. The hysteretic element ``(h1/omega) xdot`` gives
 ``-h1 X sin(theta)`` whatever ``omega`` is, so a loop in the ``(x, f)`` plane and both
 describing functions are independent of the frequency; ``omega`` only sets the time axis.
 
@@ -24,9 +32,11 @@ instants avoid ``xdot = 0``, where ``sgn`` jumps, and are symmetric about it, so
 Coulomb element adds nothing to the in-phase sum; its quadrature sum is the midpoint rule
 of ``|sin|`` on each half cycle, with relative error ``(2 pi/N)^2/24``.
 
+Every function here follows ``model.extrapolation`` and ``model.calibrated_deflection_m``.
+
 Units: the functions' dimensional parameters carry the unit in their names
 (``amplitude_m``, ``amplitude_mm``, ``frequency_rad_s``); allowed ranges are
-``parameters.INPUT_RANGES``. Amplitudes beyond the calibrated 2 mm give a
+``parameters.INPUT_RANGES``. Amplitudes beyond the calibrated ``x_c`` give a
 ``GroundresWarning`` (``warnings.warn``; the tables also list them in
 ``attrs["warnings"]``).
 """
@@ -34,6 +44,7 @@ Units: the functions' dimensional parameters carry the unit in their names
 from dataclasses import dataclass
 from numbers import Integral
 
+import casadi as ca
 import numpy as np
 import pandas as pd
 from scipy.optimize import brentq
@@ -45,8 +56,70 @@ from .errors import ValidationError, warn
 from .operating_point import blade_alpha, check_rpm, rpm_to_rad_s, stiffness_ratio
 from .parameters import INPUT_RANGES, Model
 
-#: Elastomer amplitude (m) up to which the polynomial was fitted to bench data.
-CALIBRATED_AMPLITUDE_M = 2e-3
+#: Elastomer amplitude (m) up to which the polynomial was fitted to bench data: the default
+#: of ``Model.calibrated_deflection_m`` (a model's own value is the one its analyses use).
+CALIBRATED_AMPLITUDE_M = Model.__dataclass_fields__["calibrated_deflection_m"].default
+
+
+def law_inputs(model: Model) -> tuple:
+    """The inputs that follow ``params`` in the generated functions of ``model.extrapolation``'s law.
+
+    ``()`` for the polynomial law; ``(x_c,)`` for the tangent law, after checking
+    that the polynomial's slope ``f_s'(x_c)`` (generated ``elastomer_spring_tangent``)
+    is positive, so that the tangent does not turn into negative stiffness.
+
+    Parameters
+    ----------
+    model : Model or model_points.ModelPoints
+        ``calibrated_deflection_m`` and the elastomer parameters may be given at
+        points (NumPy arrays); CasADi expressions are passed through unchecked.
+
+    Returns
+    -------
+    tuple
+        The extra inputs, to pass after ``model.elastomer_params``.
+
+    Raises
+    ------
+    ValidationError
+        Naming ``calibrated_deflection_m`` where ``f_s'(x_c) <= 0``.
+    """
+    if model.extrapolation == "polynomial":
+        return ()
+    x_c = model.calibrated_deflection_m
+    if isinstance(x_c, (ca.MX, ca.SX)) or isinstance(model.elastomer_params, (ca.MX, ca.SX)):
+        return (x_c,)
+    _, slope = evaluate_mapped(contract.elastomer_spring("tangent"), x_c, model.elastomer_params, x_c)
+    slope = slope[..., 0]
+    if not np.all(slope > 0):
+        bad = ~(slope > 0)
+        where = float(np.broadcast_to(x_c, slope.shape)[bad].flat[0]) if slope.ndim else float(x_c)
+        raise ValidationError(
+            f"calibrated_deflection_m = {where:g} m: with extrapolation = tangent the polynomial's slope f_s'(x_c) "
+            f"there must be > 0 (the law continues with it), got {float(slope[bad].flat[0] if slope.ndim else slope):.4g} N/m; "
+            "choose a smaller calibrated_deflection_m", "calibrated_deflection_m")
+    return (x_c,)
+
+
+def spring(model: Model, deflection_m) -> tuple[np.ndarray, np.ndarray]:
+    """The static spring force ``f_s(x)`` (N) and its slope ``df_s/dx`` (N/m), generated ``elastomer_spring_<extrapolation>``.
+
+    Parameters
+    ----------
+    model : Model
+        The law (``model.extrapolation``, ``model.calibrated_deflection_m``, ``K1 .. K7``).
+    deflection_m : float or array_like
+        Deflections ``x`` in m, any shape.
+
+    Returns
+    -------
+    force_n, stiffness_n_per_m : numpy.ndarray
+        Of the shape of ``deflection_m``.
+    """
+    law_inputs(model)  # the check
+    f, k = evaluate_mapped(contract.elastomer_spring(model.extrapolation), deflection_m, model.elastomer_params,
+                           model.calibrated_deflection_m)
+    return f[..., 0], k[..., 0]
 
 
 def _check_variant(variant):
@@ -57,7 +130,8 @@ def _check_variant(variant):
 
 def _describing(model, amplitude_m, variant):
     """:func:`describing_functions` without the checks."""
-    k_in, k_quad = evaluate_mapped(contract.describing_function(variant), amplitude_m, model.elastomer_params)
+    k_in, k_quad = evaluate_mapped(contract.describing_function(variant, model.extrapolation), amplitude_m,
+                                   model.elastomer_params, *law_inputs(model))
     return k_in[..., 0], k_quad[..., 0]
 
 
@@ -67,7 +141,8 @@ def describing_functions(model: Model, amplitude_m, variant: str | None = None) 
     Parameters
     ----------
     model : Model
-        Supplies ``K1 .. K7, F, h1`` and the default variant ``model.describing``.
+        Supplies ``K1 .. K7, F, h1``, the law beyond ``calibrated_deflection_m``
+        (``extrapolation``) and the default variant ``model.describing``.
     amplitude_m : float or array_like
         Amplitudes ``X`` of ``x = X cos(omega t)`` in m, any shape;
         ``1e-9 <= X <= 0.1`` (``INPUT_RANGES["amplitude_m"]``).
@@ -102,7 +177,8 @@ def equivalent_elastomer(model: Model, amplitude=None) -> tuple[np.ndarray, np.n
     ------
     ValidationError
         Where ``K' <= 0`` (no positive equivalent stiffness: the polynomial's
-        negative-stiffness region) or ``D`` is outside its range.
+        negative-stiffness region; the tangent law has none) or ``D`` is
+        outside its range.
     """
     amplitude = np.asarray(model.amplitude if amplitude is None else amplitude, dtype=float)
     deflection = amplitude * model.length
@@ -117,13 +193,13 @@ def equivalent_elastomer(model: Model, amplitude=None) -> tuple[np.ndarray, np.n
         worst = np.min(amplitude[k_eq <= 0]) if amplitude.ndim else float(amplitude)
         raise ValidationError(
             f"amplitude X = {worst:g} (D = {worst * model.length * 1e3:.3g} mm) gives K'(X) <= 0: the elastomer "
-            "polynomial has no positive equivalent stiffness there; use a smaller amplitude", "amplitude"
+            "polynomial has no positive equivalent stiffness there; use a smaller amplitude or extrapolation = tangent", "amplitude"
         )
     return k_eq, k_quad
 
 
 def force(model: Model, deflection_m, rate_m_s, frequency_rad_s) -> np.ndarray:
-    """The law ``f(x, xdot)`` in N (generated ``elastomer_force``, exact ``sgn``).
+    """The law ``f(x, xdot)`` in N (generated ``elastomer_force[_tangent]`` of ``model.extrapolation``, exact ``sgn``).
 
     Parameters
     ----------
@@ -138,7 +214,8 @@ def force(model: Model, deflection_m, rate_m_s, frequency_rad_s) -> np.ndarray:
     numpy.ndarray
         ``f`` in N, of the broadcast shape.
     """
-    (f,) = evaluate_mapped(contract.ELASTOMER_FORCE, deflection_m, rate_m_s, frequency_rad_s, model.elastomer_params)
+    (f,) = evaluate_mapped(contract.elastomer_force(model.extrapolation), deflection_m, rate_m_s, frequency_rad_s,
+                           model.elastomer_params, *law_inputs(model))
     return f[..., 0]
 
 
@@ -146,8 +223,10 @@ def negative_stiffness_onset(model: Model, search_m: float = 0.02) -> float:
     """Smallest deflection ``x > 0`` (m) where the static force ``f(x, 0)`` changes sign.
 
     Beyond it the secant stiffness ``f(x)/x`` is negative: the polynomial extrapolates into
-    negative stiffness. Found by scanning the generated law at ``xdot = 0`` (where ``sgn``
-    and the hysteretic term vanish) on 1 um steps up to ``search_m`` and ``brentq``.
+    negative stiffness. Found by scanning the generated law of ``model.extrapolation`` at
+    ``xdot = 0`` (where ``sgn`` and the hysteretic term vanish) on 1 um steps up to
+    ``search_m`` and ``brentq``. The tangent law with its positive slope has none (unless
+    the polynomial itself turns negative below ``x_c``).
 
     Returns
     -------
@@ -213,7 +292,10 @@ def working_frequency(model: Model, rpm: float | None = None) -> float:
 
 
 def range_warnings(model: Model, amplitude_m, what: str = "amplitudes") -> list[str]:
-    """Notes for amplitudes beyond the calibrated 2 mm, with the negative-stiffness onset.
+    """Notes for amplitudes beyond the calibrated ``x_c``, with what the law does there.
+
+    The polynomial law: its negative-stiffness onset (2.611 mm); the tangent law: its
+    slope beyond ``x_c``, and that it has no onset and keeps ``K' > 0``.
 
     Parameters
     ----------
@@ -226,19 +308,23 @@ def range_warnings(model: Model, amplitude_m, what: str = "amplitudes") -> list[
     Returns
     -------
     list of str
-        One note, or none when every amplitude is within 2 mm.
+        One note, or none when every amplitude is within ``x_c``.
     """
     amplitude_m = np.asarray(amplitude_m, dtype=float)
-    notes = []
-    beyond = amplitude_m > CALIBRATED_AMPLITUDE_M * (1 + 1e-12)
-    if np.any(beyond):
-        onset = negative_stiffness_onset(model)
-        notes.append(
-            f"{int(beyond.sum())} {what} exceed {CALIBRATED_AMPLITUDE_M * 1e3:g} mm (largest "
-            f"{amplitude_m.max() * 1e3:.3g} mm), the range the elastomer polynomial was fitted to; "
-            f"its static stiffness f(x)/x turns negative at {onset * 1e3:.4g} mm"
-        )
-    return notes
+    x_c = model.calibrated_deflection_m
+    beyond = amplitude_m > x_c * (1 + 1e-12)
+    if not np.any(beyond):
+        return []
+    onset = negative_stiffness_onset(model)
+    head = (f"{int(beyond.sum())} {what} exceed {x_c * 1e3:g} mm (largest {amplitude_m.max() * 1e3:.3g} mm), "
+            "the range the elastomer polynomial was fitted to; ")
+    if model.extrapolation == "polynomial":
+        return [head + f"its static stiffness f(x)/x turns negative at {onset * 1e3:.4g} mm"]
+    _, slope = spring(model, x_c)
+    law = f"beyond it the law continues along its tangent (extrapolation = tangent, slope {slope / 1e6:.4g} MN/m)"
+    if np.isfinite(onset):
+        return [head + law + f"; the polynomial's own static stiffness f(x)/x turns negative at {onset * 1e3:.4g} mm"]
+    return [head + law + ", so it has no negative-stiffness onset and K' stays positive"]
 
 
 def _amplitudes_mm(amplitude_mm):
@@ -315,6 +401,7 @@ class HysteresisLoop:
     recovered by :func:`fourier_stiffness`; ``k_in_phase_closed``, ``k_quadrature_closed``:
     the generated describing functions of the same variant. ``dissipated_j``: loop area
     ``oint f dx`` (J per cycle) by the same samples; it equals ``pi X^2 K''``.
+    ``extrapolation``: the law's beyond the calibrated deflection (the model's).
     """
 
     amplitude_m: float
@@ -329,6 +416,7 @@ class HysteresisLoop:
     k_in_phase_closed: float
     k_quadrature_closed: float
     dissipated_j: float
+    extrapolation: str = "polynomial"
 
     def _relative(self, loop, closed):
         # over the closed form itself, or over |K' + i K''| where that is 0 (F = h1 = 0 has K'' = 0)
@@ -377,6 +465,7 @@ def _loop(model, amplitude_m, frequency_rad_s, samples, variant):
         k_in_phase_closed=float(closed_in),
         k_quadrature_closed=float(closed_quad),
         dissipated_j=float(dissipated),
+        extrapolation=model.extrapolation,
     )
 
 
@@ -423,7 +512,7 @@ def hysteresis_loops(model: Model, amplitude_mm, frequency_rad_s: float | None =
     model : Model
     amplitude_mm : float or 1-D array_like
         Amplitudes ``X`` in mm, ``1e-6 <= X <= 100``; those beyond the calibrated
-        2 mm give a ``GroundresWarning``.
+        ``x_c`` give a ``GroundresWarning``.
     frequency_rad_s : float, optional
         Drive frequency (rad/s), default :func:`working_frequency` of ``model``.
     samples : int, optional
@@ -467,9 +556,11 @@ def loops_frame(loops) -> pd.DataFrame:
 
 
 def c7_difference_table(model: Model, amplitude_mm=(0.5, 1.0, 1.5, 2.0, 2.5)) -> pd.DataFrame:
-    """``K'`` of both variants and their difference ``(35/64 - 1/2) K7 X^6`` at ``amplitude_mm``.
+    """``K'`` of both variants and their difference at ``amplitude_mm``.
 
-    Columns ``amplitude_mm, k_exact_n_per_m, k_published_n_per_m, difference_n_per_m,
+    The difference is ``(1/2 - 35/64) K7 X^6`` below ``x_c`` (and everywhere with the
+    polynomial law); beyond ``x_c`` the tangent law's variants differ as
+    ``derive/elastomer.py`` defines them. Columns ``amplitude_mm, k_exact_n_per_m, k_published_n_per_m, difference_n_per_m,
     relative_difference`` (difference over the exact ``K'``).
     """
     X = _amplitudes_mm(amplitude_mm) * 1e-3

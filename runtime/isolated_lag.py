@@ -22,12 +22,22 @@ Three frequencies of the single-mode oscillator
 
 - perturbation: multiple scales, generated ``isolated_lag_frequency_amplitude_<order>``;
 - exact: the energy integral (``oscillator.OddPolynomialOscillator``), defined while the
-  potential well confines the orbit (``f(z) > 0`` on ``(0, Zmax]``);
+  potential well confines the orbit (``f(z) > 0`` on ``(0, Zmax]``); with the elastomer's
+  tangent law (``model.extrapolation = "tangent"``) the modal force continues on its tangent
+  beyond ``z_c = x_c/(L |Psi_i|)``, the modal amplitude at which the elastomer deflection
+  reaches ``x_c = model.calibrated_deflection_m``, and the well never ends;
 - time integration (:func:`free_vibration`) of the ``n``-mode equations
   ``isolated_lag_modal_<n>`` (all modes coupled through ``Delta = sum Psi_j z_j``), released
   from rest with mode ``i`` at the peak whose single-mode orbit has first harmonic ``A``;
   the frequency comes from the downward zero crossings of ``z_i`` and the measured first
   harmonic from its Fourier coefficient over the whole periods between them.
+
+The multiple-scales series and the modal equations of the time integration are those of the
+polynomial spring. With the tangent law they describe an orbit only while its elastomer
+deflection stays within ``x_c``: :func:`frequency_amplitude` leaves them empty (NaN) beyond
+(the series where the single-mode peak passes ``z_c``, the time integration where the run's
+deflection ``L sum_j Psi_j z_j`` does), and says so. The exact frequency follows the
+tangent law everywhere.
 
 Where the perturbation series is used beyond its reach, :func:`frequency_amplitude`
 leaves it empty (NaN) and says why: the expansion is
@@ -54,7 +64,7 @@ import pandas as pd
 from . import contract, generated, integrators
 from .blade_modes import rotating_modes
 from .evaluate import evaluate_mapped
-from .elastomer import CALIBRATED_AMPLITUDE_M, negative_stiffness_onset
+from .elastomer import CALIBRATED_AMPLITUDE_M, law_inputs, negative_stiffness_onset
 from .errors import ValidationError, warn
 from .operating_point import blade_alpha, check_rpm, rpm_to_rad_s, spring_coefficients, stiffness_ratio
 from .oscillator import OddPolynomialOscillator
@@ -90,6 +100,9 @@ class IsolatedBlade:
 
     ``omega``, ``Psi``, ``tip``: frequency (per rev), elastomer deformation and tip
     deflection ``phi_i(1)`` of each of the ``model.modes`` Ritz modes, ascending.
+    ``calibrated_deflection_m``: ``x_c`` (m); ``tangent_from_m``: the elastomer deflection
+    beyond which its spring continues on its tangent (``x_c`` for the tangent law, ``inf``
+    for the polynomial).
     """
 
     rpm: float
@@ -103,6 +116,8 @@ class IsolatedBlade:
     omega: np.ndarray
     Psi: np.ndarray
     tip: np.ndarray
+    calibrated_deflection_m: float = CALIBRATED_AMPLITUDE_M
+    tangent_from_m: float = np.inf
 
     def spring(self, order=7):
         """``(alpha3, alpha5, alpha7)`` with the terms above ``order`` set to zero."""
@@ -143,6 +158,7 @@ def isolated_blade(model: Model, rpm: float | None = None) -> IsolatedBlade:
     Omega = float(rpm_to_rad_s(rpm))
     alpha, khat = float(blade_alpha(model, Omega)), float(stiffness_ratio(model, model.K1, Omega))
     alpha3, alpha5, alpha7 = (float(a) for a in spring_coefficients(model, Omega))
+    law_inputs(model)  # the tangent law's slope at x_c is checked
     modes = rotating_modes(alpha, khat, model.xi1, model.xi2, model.modes)
     (phi_at_tip,) = evaluate_mapped(contract.CANTILEVER_BASIS, 1.0)[:1]
     tip = phi_at_tip[: model.modes] @ modes.vectors
@@ -158,6 +174,8 @@ def isolated_blade(model: Model, rpm: float | None = None) -> IsolatedBlade:
         omega=modes.omega,
         Psi=modes.Psi,
         tip=tip,
+        calibrated_deflection_m=model.calibrated_deflection_m,
+        tangent_from_m=model.calibrated_deflection_m if model.extrapolation == "tangent" else np.inf,
     )
 
 
@@ -179,11 +197,13 @@ def single_mode(blade: IsolatedBlade, mode: int = 1, order: int = 7) -> OddPolyn
     Returns
     -------
     OddPolynomialOscillator
-        ``w = omega_mode``, ``a_n = alpha_n Psi_mode^(n+1)`` (generated ``isolated_lag_single_mode``).
+        ``w = omega_mode``, ``a_n = alpha_n Psi_mode^(n+1)`` (generated ``isolated_lag_single_mode``);
+        with the tangent law ``tangent_from = x_c / (L |Psi_mode|)``.
     """
     mode = _check_mode(blade, mode)
     a3, a5, a7 = (float(c) for c in generated.load(contract.ISOLATED_LAG_SINGLE_MODE)(blade.Psi[mode - 1], *blade.spring(order)))
-    return OddPolynomialOscillator(float(blade.omega[mode - 1]), a3, a5, a7)
+    tangent_from = blade.tangent_from_m / (blade.length * abs(float(blade.Psi[mode - 1])))
+    return OddPolynomialOscillator(float(blade.omega[mode - 1]), a3, a5, a7, tangent_from)
 
 
 def perturbation_frequency(oscillator: OddPolynomialOscillator, amplitude, order: int = 7) -> np.ndarray:
@@ -500,6 +520,9 @@ def time_integrated_frequency(blade: IsolatedBlade, amplitude, modes: int = N_MO
 
     Each run starts at the peak of the single-mode orbit with first harmonic ``A``
     (``OddPolynomialOscillator.peak_for_first_harmonic``), the other modes condensed.
+    The modal equations are the polynomial law's: with the tangent law a run counts only
+    while its elastomer deflection ``L sum_j Psi_j z_j`` stays within ``x_c`` (a start
+    beyond it is not run).
 
     Parameters
     ----------
@@ -513,10 +536,13 @@ def time_integrated_frequency(blade: IsolatedBlade, amplitude, modes: int = N_MO
     -------
     omega, measured_A : numpy.ndarray
         Frequency per rev and measured first harmonic of each run; ``NaN`` where there is
-        no confined single-mode orbit or the run failed; ``A = 0`` gives the linear frequency.
+        no confined single-mode orbit, the run failed or (tangent law) left ``x_c``;
+        ``A = 0`` gives the linear frequency.
     reasons : list of str
         The distinct failure messages.
     """
+    beyond_law = (f"the elastomer deflection passes x_c = {blade.tangent_from_m * 1e3:g} mm, beyond which the "
+                  "tangent law is not the polynomial of the emitted modal equations")
     oscillator = single_mode(blade, mode, order)
     amplitude = np.asarray(amplitude, dtype=float)
     omega = np.full(amplitude.shape, np.nan)
@@ -530,11 +556,16 @@ def time_integrated_frequency(blade: IsolatedBlade, amplitude, modes: int = N_MO
             peak = float(oscillator.peak_for_first_harmonic(a))
         except ValidationError:
             continue
-        run = free_vibration(blade, peak, modes, mode, order, periods)
-        if run.success:
-            omega[k], measured[k] = run.frequency, run.modal_amplitude
-        elif run.message not in notes:
-            notes.append(run.message)
+        message = beyond_law
+        if peak <= oscillator.tangent_from:
+            run = free_vibration(blade, peak, modes, mode, order, periods)
+            reach = np.max(np.abs(blade.length * run.z @ blade.Psi[:modes]), initial=0.0)
+            message = run.message if not run.success else beyond_law
+            if run.success and reach <= blade.tangent_from_m:
+                omega[k], measured[k] = run.frequency, run.modal_amplitude
+                continue
+        if message not in notes:
+            notes.append(message)
     return omega, measured, notes
 
 
@@ -592,12 +623,13 @@ def frequency_amplitude(model: Model, tip_amplitude, mode: int = 1, order: int =
         with ``integrate``, ``omega_time_integration_per_rev,
         modal_amplitude_time_integration``. Frequencies are per rev in the rotating
         frame. Empty (NaN) values: the perturbation where its series is not asymptotic
-        or not positive (:func:`_screen_perturbation`), the exact value where no
-        confined orbit has that first harmonic, the time integration where the orbit
-        escapes. ``attrs``: ``warnings`` (why rows are empty, amplitudes beyond the
-        elastomer's calibrated 2 mm; each also issued as a ``GroundresWarning``),
+        or not positive (:func:`_screen_perturbation`) or, with the tangent law, where
+        the orbit passes ``x_c``; the exact value where no confined orbit has that
+        first harmonic; the time integration where the orbit escapes or (tangent law)
+        passes ``x_c``. ``attrs``: ``warnings`` (why rows are empty, amplitudes beyond
+        the elastomer's calibrated ``x_c``; each also issued as a ``GroundresWarning``),
         ``tip_per_modal_amplitude`` (``|phi_i(1)|``), ``tip_at_calibrated_limit`` (the
-        ``v_tip`` whose first-harmonic elastomer deflection ``L |Psi_i| A`` is 2 mm)
+        ``v_tip`` whose first-harmonic elastomer deflection ``L |Psi_i| A`` is ``x_c``)
         and, with ``integrate``, ``integrated_modes``.
     """
     tip_amplitude = np.atleast_1d(INPUT_RANGES["tip_amplitude"].check("tip_amplitude", tip_amplitude))
@@ -614,6 +646,16 @@ def frequency_amplitude(model: Model, tip_amplitude, mode: int = 1, order: int =
     A = tip_amplitude / tip
     perturbation = perturbation_frequency(oscillator, A, order)
     empty, notes = _screen_perturbation(tip_amplitude, perturbation, perturbation_terms(oscillator, A, order))
+    if np.isfinite(oscillator.tangent_from):
+        # A1 grows with the peak: the orbits past z_c are those whose first harmonic exceeds that of the orbit reaching it
+        past = A > float(oscillator.first_harmonic_amplitude(oscillator.tangent_from))
+        if np.any(past):
+            notes.append(
+                f"omega_perturbation_per_rev is empty for {int(past.sum())} rows (tip amplitude >= {tip_amplitude[past].min():g}): "
+                f"their orbits take the elastomer past x_c = {blade.tangent_from_m * 1e3:g} mm, where the tangent law leaves "
+                "the polynomial that the multiple-scales series expands"
+            )
+            empty = empty | past
     frame = pd.DataFrame(
         {
             "tip_amplitude": tip_amplitude,
@@ -645,16 +687,18 @@ def frequency_amplitude(model: Model, tip_amplitude, mode: int = 1, order: int =
                 f"{tip_amplitude[missing].min():g}) of the {integrate}-mode free vibration: " + "; ".join(why + reasons)
             )
     deflection = A * abs(blade.Psi[mode - 1]) * blade.length
-    beyond = deflection > CALIBRATED_AMPLITUDE_M * (1 + 1e-12)
+    x_c = blade.calibrated_deflection_m
+    beyond = deflection > x_c * (1 + 1e-12)
     if np.any(beyond):
+        law = ("beyond it the law continues along its tangent (extrapolation = tangent)" if np.isfinite(blade.tangent_from_m)
+               else f"the static stiffness f(x)/x of the law turns negative at {negative_stiffness_onset(model) * 1e3:.4g} mm")
         notes.append(
             f"tip amplitudes >= {tip_amplitude[beyond].min():g} take the elastomer beyond "
-            f"{CALIBRATED_AMPLITUDE_M * 1e3:g} mm (first-harmonic deflection L |Psi_{mode}| A, up to "
-            f"{deflection.max() * 1e3:.3g} mm), the range its polynomial was fitted to; the static stiffness "
-            f"f(x)/x of the law turns negative at {negative_stiffness_onset(model) * 1e3:.4g} mm"
+            f"{x_c * 1e3:g} mm (first-harmonic deflection L |Psi_{mode}| A, up to "
+            f"{deflection.max() * 1e3:.3g} mm), the range its polynomial was fitted to; {law}"
         )
     frame.attrs["warnings"] = notes
     frame.attrs["tip_per_modal_amplitude"] = tip
-    frame.attrs["tip_at_calibrated_limit"] = CALIBRATED_AMPLITUDE_M / (blade.length * abs(blade.Psi[mode - 1])) * tip
+    frame.attrs["tip_at_calibrated_limit"] = x_c / (blade.length * abs(blade.Psi[mode - 1])) * tip
     warn(notes)
     return frame

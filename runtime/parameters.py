@@ -24,7 +24,7 @@ from dataclasses import dataclass, field, fields
 
 import tomli_w
 
-from .contract import DESCRIBING_VARIANTS, RITZ_FUNCTIONS_MAX
+from .contract import DESCRIBING_VARIANTS, EXTRAPOLATIONS, RITZ_FUNCTIONS_MAX
 from .errors import ValidationError
 
 
@@ -91,8 +91,8 @@ class Range:
         raise ValidationError(f"{name} must satisfy {self.describe(name)}, got {_number(bad) if math.isfinite(bad) else bad}", name)
 
 
-def _field(default, unit, help, allowed=None):
-    return field(default=default, metadata={"unit": unit, "help": help, "range": allowed})
+def _field(default, unit, help, allowed=None, choices=None):
+    return field(default=default, metadata={"unit": unit, "help": help, "range": allowed, "choices": choices})
 
 
 @dataclass(frozen=True)
@@ -117,7 +117,13 @@ class Model:
     xi1: float = _field(0.1, "-", "elastomer station x/L", Range(0.0, 1.0, open_low=True, open_high=True))
     xi2: float = _field(0.25, "-", "torque-tube attachment x/L", Range(0.0, 1.0, open_low=True, open_high=True))
     amplitude: float = _field(0.00015, "-", "elastomer amplitude X = D/L, nondimensional (D in m is X times length)", Range(1e-10, 0.01))
-    describing: str = _field("exact", "-", "describing-function variant of K': exact (harmonic balance) or published")
+    describing: str = _field("exact", "-", "describing-function variant of K': exact (harmonic balance) or published",
+                             choices=DESCRIBING_VARIANTS)
+    extrapolation: str = _field("polynomial", "-", "elastomer spring beyond calibrated_deflection_m: polynomial (the fit "
+                                "everywhere, published) or tangent (the fit's tangent there)", choices=EXTRAPOLATIONS)
+    calibrated_deflection_m: float = _field(
+        0.002, "m", "elastomer deflection x_c up to which its polynomial was fitted (warnings beyond; where the tangent "
+        "law leaves the polynomial)", Range(1e-4, 0.01, "m"))
     K1: float = _field(2.6739e6, "N/m", "elastomer linear stiffness", Range(100.0, 1e10, "N/m"))
     K3: float = _field(1.3152e12, "N/m^3", "elastomer cubic softening", Range(0.0, 1e16, "N/m^3"))
     K5: float = _field(3.5195e17, "N/m^5", "elastomer 5th-order hardening", Range(0.0, 1e22, "N/m^5"))
@@ -142,8 +148,10 @@ class Model:
                 allowed.check(f.name, value)
         if not self.xi1 < self.xi2:
             raise ValidationError(f"xi1 and xi2 must satisfy 0 < xi1 < xi2 < 1, got xi1={self.xi1}, xi2={self.xi2}", ("xi1", "xi2"))
-        if self.describing not in DESCRIBING_VARIANTS:
-            raise ValidationError(f"describing must be one of {', '.join(DESCRIBING_VARIANTS)}, got {self.describing!r}", "describing")
+        for f in fields(self):
+            choices = f.metadata["choices"]
+            if choices is not None and getattr(self, f.name) not in choices:
+                raise ValidationError(f"{f.name} must be one of {', '.join(choices)}, got {getattr(self, f.name)!r}", f.name)
         for name, inertia in (("I_x", self.I_x), ("I_y", self.I_y)):
             own = inertia - self.blades * self.xi_h**2
             if own <= 0:
@@ -240,9 +248,17 @@ def _parameters_section(cls):
     for f in fields(cls):
         kind = f.type.__name__ if isinstance(f.type, type) else f.type
         lines.append(f"    {f.name} : {kind}, default {f.default!r}")
-        allowed = f.metadata["range"].describe(f.name) if f.metadata["range"] else f"one of {', '.join(DESCRIBING_VARIANTS)}"
+        allowed = allowed_values(f.name)
         lines.append(f"        {f.metadata['help']}; {allowed}.")
     return "\n".join(lines) + "\n"
+
+
+def allowed_values(name: str) -> str:
+    """What a ``Model`` field allows, e.g. ``1e-10 <= amplitude <= 0.01`` or ``one of exact, published``."""
+    f = {f.name: f for f in fields(Model)}[name]
+    if f.metadata["range"] is not None:
+        return f.metadata["range"].describe(f.name)
+    return f"one of {', '.join(f.metadata['choices'])}"
 
 
 # The fields' documentation is their metadata: the docstring's Parameters section is written from it.

@@ -48,6 +48,7 @@ from numpy.typing import ArrayLike
 from . import contract, generated
 from .blade_modes import rotating_modes
 from .design_space import Tie, check_ties, with_ties
+from .elastomer import law_inputs
 from .eigen import state_matrix
 from .errors import ValidationError
 from .model_points import ModelPoints, check_field_name
@@ -135,8 +136,8 @@ class EigenvalueChain:
         p = ca.MX.sym("p", k)
         point = ModelPoints(self.model, **with_ties({name: p[i] for i, name in enumerate(self.names)}, self.ties))
         Omega = rpm_to_rad_s(self.rpm)
-        describing = generated.load(contract.describing_function(self.model.describing), "casadi")
-        k_in, k_quad = describing(point.amplitude * point.length, point.elastomer_params)
+        describing = generated.load(contract.describing_function(self.model.describing, self.model.extrapolation), "casadi")
+        k_in, k_quad = describing(point.amplitude * point.length, point.elastomer_params, *law_inputs(point))
         #: ``K'(X L)`` (N/m) as a CasADi function of ``p``, for constraints (``None`` if it does not depend on ``p``).
         self.in_phase_stiffness = ca.Function("design_k_in", [p], [k_in]) if ca.depends_on(ca.MX(k_in), p) else None
         # Steps 1-2: the Ritz matrices and their derivatives.

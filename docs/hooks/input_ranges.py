@@ -7,7 +7,7 @@ documentation is built, so they cannot drift from the code.
 
 from dataclasses import fields
 
-from groundres.runtime.parameters import INPUT_RANGES, Model
+from groundres.runtime.parameters import INPUT_RANGES, Model, allowed_values
 
 MARKER = "<!-- input-ranges -->"
 
@@ -22,8 +22,7 @@ def tables():
              "commands, `--xi1`, `--amplitude`, `--zeta-roll`, `--modes`, ..., set the field of the same name):", "",
              "| field | meaning | allowed | default (spec) |", "|---|---|---|---|"]
     for f in fields(Model):
-        allowed = f.metadata["range"]
-        text = f"`{_cell(allowed.describe(f.name))}`" if allowed else "`exact` or `published`"
+        text = f"`{_cell(allowed_values(f.name))}`"
         default = f"{f.default:g}" if isinstance(f.default, float) else f.default
         lines.append(f"| `{f.name}` | {_cell(f.metadata['help'])} | {text} | `{default}` |")
     lines += ["", "**Other inputs** of the analysis functions (Python parameter; the command-line flag has the same "

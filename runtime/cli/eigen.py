@@ -21,7 +21,7 @@ def register(subparsers):
         "fuselage roll and pitch, summing to 1: a label is the judgement they support, see docs/eigen.md).",
     )
     eigen.add_argument("--rpm", type=range_type("--rpm"), default="50:700:5", help="rotor speeds start:stop:step [rpm] (default 50:700:5)")
-    add_model_options(eigen)
+    add_model_options(eigen, law=True)
     add_output_options(eigen)
     eigen.set_defaults(run=run_eigen)
 
@@ -35,7 +35,7 @@ def register(subparsers):
     locations.add_argument("--xi1", dest="xi1_grid", type=range_type("--xi1"), default="0.01:0.1:0.01", help="elastomer stations (default 0.01:0.1:0.01)")
     locations.add_argument("--xi2", dest="xi2_grid", type=range_type("--xi2"), default="0.15:0.35:0.01", help="torque-tube attachments (default 0.15:0.35:0.01)")
     locations.add_argument("--rpm", type=range_type("--rpm"), default="250:700:5", help="rotor speeds [rpm] (default 250:700:5)")
-    add_model_options(locations, include=("--amplitude", "--zeta-roll", "--zeta-pitch", "--modes"))
+    add_model_options(locations, include=("--amplitude", "--zeta-roll", "--zeta-pitch", "--modes"), law=True)
     add_output_options(locations)
     locations.set_defaults(run=run_locations)
 

@@ -5,6 +5,7 @@ The options' ranges are the library's (``parameters.INPUT_RANGES``); the
 library checks them and :func:`groundres.runtime.cli.main` names the flags.
 """
 
+import math
 import warnings
 
 from ..contract import ISOLATED_LAG_MODES_MAX, SPRING_ORDERS
@@ -39,7 +40,7 @@ def register(subparsers):
     fa.add_argument("--integrate", type=int, default=0, metavar="N",
                     help="also integrate the N-mode nonlinear equations in time (CVODES) from rest in --mode, "
                     f"--mode <= N <= {ISOLATED_LAG_MODES_MAX} and <= --modes; 0 = off (default 0)")
-    add_model_options(fa, include=("--xi1", "--xi2", "--modes"), elastomer_choices=None)
+    add_model_options(fa, include=("--xi1", "--xi2", "--modes"), elastomer_choices=None, law=True)
     add_output_options(fa)
     fa.set_defaults(run=run_frequency_amplitude)
 
@@ -51,7 +52,7 @@ def register(subparsers):
     )
     el.add_argument("--amplitude-mm", dest="amplitude_mm", type=range_type("--amplitude-mm"), default="0.05:3:0.05",
                     help=f"amplitudes X, start:stop:step or a,b,c; {_allowed('amplitude_mm', 'X')} (default 0.05:3:0.05)")
-    add_model_options(el, include=())
+    add_model_options(el, include=(), law=True)
     add_output_options(el)
     el.set_defaults(run=run_elastomer)
 
@@ -69,7 +70,7 @@ def register(subparsers):
                     "(default: the blade's first rotating lag frequency at the nominal speed with K1, about 25.47 rad/s); "
                     "the loop does not depend on it")
     hy.add_argument("--samples", type=int, default=4096, help=f"samples per cycle, even, {_allowed('samples', 'N')} (default 4096)")
-    add_model_options(hy, include=("--xi1", "--xi2", "--modes"))
+    add_model_options(hy, include=("--xi1", "--xi2", "--modes"), law=True)
     add_output_options(hy, out_required=False)
     hy.set_defaults(run=run_hysteresis)
 
@@ -104,8 +105,10 @@ def run_elastomer(args):
         with warnings.catch_warnings():  # the table above has said it for the chosen variant
             warnings.simplefilter("ignore")
             frames = {variant: describing_table(model, args.amplitude_mm, variant) for variant in ("exact", "published")}
-        lag_figures.describing_functions(frames, args.plot, onset_mm=negative_stiffness_onset(model) * 1e3,
-                                         title="elastomer describing functions (spec section 1)")
+        onset = negative_stiffness_onset(model)
+        lag_figures.describing_functions(frames, args.plot, onset_mm=onset * 1e3 if math.isfinite(onset) else None,
+                                         title=f"elastomer describing functions (spec section 1), {model.extrapolation} beyond "
+                                         f"{model.calibrated_deflection_m * 1e3:g} mm")
     return 0
 
 

@@ -8,7 +8,7 @@ import argparse
 import math
 import sys
 
-from ..contract import DESCRIBING_VARIANTS
+from ..contract import DESCRIBING_VARIANTS, EXTRAPOLATIONS
 from ..errors import ValidationError
 from ..output import check_writable
 from ..parameters import Model, help_text
@@ -21,6 +21,12 @@ MODEL_OPTIONS = {
     "--zeta-roll": "zeta_roll",
     "--zeta-pitch": "zeta_pitch",
     "--modes": "modes",
+}
+
+#: Options of the elastomer law beyond its calibrated deflection (``add_model_options(..., law=True)``): flag -> Model field.
+LAW_OPTIONS = {
+    "--extrapolation": "extrapolation",
+    "--calibrated-deflection-m": "calibrated_deflection_m",
 }
 
 MAX_RANGE_POINTS = 100_000
@@ -69,11 +75,14 @@ class DeprecatedAlias(argparse.Action):
         setattr(namespace, self.dest, values)
 
 
-def add_model_options(parser, include=tuple(MODEL_OPTIONS), elastomer_choices=DESCRIBING_VARIANTS):
+def add_model_options(parser, include=tuple(MODEL_OPTIONS), elastomer_choices=DESCRIBING_VARIANTS, law=False):
     """Add ``--config``, the model options and ``--describing``; help gives each one's range and default.
 
     ``elastomer_choices``: the variants ``--describing`` offers (with
     ``--elastomer``, its deprecated alias), or ``None`` for no such option.
+    ``law``: also ``--extrapolation`` and ``--calibrated-deflection-m``
+    (``LAW_OPTIONS``), for the commands whose analysis follows the elastomer
+    law beyond its calibrated deflection.
     """
     parser.add_argument("--config", metavar="FILE", help="TOML file of model parameters (any Model field); options override it")
     for flag in include:
@@ -85,14 +94,26 @@ def add_model_options(parser, include=tuple(MODEL_OPTIONS), elastomer_choices=DE
                             help="describing-function variant of K' (default exact)")
         parser.add_argument("--elastomer", dest="describing", choices=elastomer_choices, action=DeprecatedAlias,
                             replacement="--describing", help="deprecated spelling of --describing")
+    if law:
+        parser.add_argument("--extrapolation", dest="extrapolation", choices=EXTRAPOLATIONS, default=None,
+                            help="elastomer spring beyond --calibrated-deflection-m: polynomial (the fit everywhere, "
+                            "published; default) or tangent (the fit's tangent there: no negative stiffness)")
+        parser.add_argument("--calibrated-deflection-m", dest="calibrated_deflection_m", type=float, default=None,
+                            help=help_text("calibrated_deflection_m"))
 
 
-def model_from_args(args):
-    """The Model of ``--config`` (or the defaults) with the command-line overrides."""
-    overrides = {field: getattr(args, field) for field in set(MODEL_OPTIONS.values()) | {"describing"} if getattr(args, field, None) is not None}
+def model_from_args(args, default=Model):
+    """The Model of ``--config`` (or of ``default(**overrides)``) with the command-line overrides.
+
+    ``default``: the model without ``--config``, a callable of the overrides
+    (``Model``, or ``parameters.time_domain_model`` for the studies compared
+    with the time domain); a ``--config`` file is used as given.
+    """
+    names = set(MODEL_OPTIONS.values()) | set(LAW_OPTIONS.values()) | {"describing"}
+    overrides = {field: getattr(args, field) for field in names if getattr(args, field, None) is not None}
     if getattr(args, "config", None):
         return Model.load(args.config, **overrides)
-    return Model(**overrides)
+    return default(**overrides)
 
 
 def add_output_options(parser, plot=True, out_required=True):

@@ -173,3 +173,160 @@ def test_loop_without_friction_or_hysteresis_has_a_finite_error():
     loop = elastomer.hysteresis_loop(elastic, 1.5e-3, OMEGA, samples=512)
     assert loop.k_quadrature_closed == 0.0 and abs(loop.k_quadrature) < 1e-9
     assert abs(loop.quadrature_error) < 1e-15 and abs(loop.in_phase_error) < 1e-13
+
+
+# --------------------------------------------------------------------------- the tangent law beyond x_c (spec section 5)
+
+TANGENT = MODEL.replace(extrapolation="tangent")
+
+
+def test_both_extrapolations_agree_exactly_below_x_c():
+    X = np.linspace(1e-5, 2e-3, 200)
+    rate = np.linspace(-0.1, 0.1, 200)
+    for variant in ("exact", "published"):
+        np.testing.assert_array_equal(elastomer.describing_functions(TANGENT, X, variant),
+                                      elastomer.describing_functions(MODEL, X, variant))
+    np.testing.assert_array_equal(elastomer.force(TANGENT, X, rate, OMEGA), elastomer.force(MODEL, X, rate, OMEGA))
+    np.testing.assert_array_equal(elastomer.force(TANGENT, -X, rate, OMEGA), elastomer.force(MODEL, -X, rate, OMEGA))
+    np.testing.assert_array_equal(elastomer.spring(TANGENT, X), elastomer.spring(MODEL, X))
+
+
+def test_tangent_law_continues_along_the_polynomial_tangent_at_x_c():
+    """sgn(x) [f_s(x_c) + f_s'(x_c) (|x| - x_c)], against the polynomial typed in here."""
+    m, x_c = MODEL, 2e-3
+    f_c = m.K1 * x_c - m.K3 * x_c**3 + m.K5 * x_c**5 - m.K7 * x_c**7
+    slope = m.K1 - 3 * m.K3 * x_c**2 + 5 * m.K5 * x_c**4 - 7 * m.K7 * x_c**6
+    x = np.array([2.5e-3, 4e-3, 1e-2, -3e-3])
+    f, k = elastomer.spring(TANGENT, x)
+    assert f == pytest.approx(np.sign(x) * (f_c + slope * (np.abs(x) - x_c)), rel=1e-12)
+    assert k == pytest.approx(np.full(4, slope), rel=1e-12)
+    assert slope == pytest.approx(0.8179e6, rel=1e-4)  # spec section 5: about 0.82e6 N/m
+    # continuous in force and slope across x_c
+    eps = 1e-12
+    (f_in, f_out), (k_in, k_out) = elastomer.spring(TANGENT, np.array([x_c - eps, x_c + eps]))
+    assert f_out - f_in == pytest.approx(2 * eps * slope, abs=1e-6)
+    assert k_out == pytest.approx(k_in, rel=1e-7)
+
+
+@pytest.mark.parametrize("amplitude_mm", [2.5, 3.0, 5.0, 10.0])
+def test_tangent_loop_recovers_its_describing_functions_to_1e_8(amplitude_mm):
+    """The law driven in time (hysteresis_loop's route) against the closed form split at theta_c."""
+    X = amplitude_mm * 1e-3
+    loop = elastomer.hysteresis_loop(TANGENT, X, elastomer.working_frequency(MODEL), samples=4096)
+    assert loop.extrapolation == "tangent"
+    assert abs(loop.in_phase_error) < 1e-8
+    h = 2 * np.pi / 4096
+    coulomb_error = 4 * MODEL.F / (np.pi * X) * ((h / 2) / np.sin(h / 2) - 1)  # the midpoint rule of the Coulomb jump
+    assert loop.k_quadrature - loop.k_quadrature_closed == pytest.approx(coulomb_error, rel=1e-4)
+    assert loop.dissipated_j == pytest.approx(np.pi * X**2 * loop.k_quadrature, rel=1e-12)
+
+
+@pytest.mark.parametrize("amplitude_mm", [1.5, 3.0, 5.0])
+def test_published_tangent_variant_is_the_loop_of_the_law_with_K7_scaled_by_32_35(amplitude_mm):
+    X = amplitude_mm * 1e-3
+    scaled = TANGENT.replace(K7=MODEL.K7 * 32 / 35)
+    loop = elastomer.hysteresis_loop(scaled, X, OMEGA, samples=4096)
+    published, _ = elastomer.describing_functions(TANGENT, X, "published")
+    assert loop.k_in_phase == pytest.approx(published, rel=1e-8)
+
+
+def test_tangent_law_has_no_negative_stiffness_and_keeps_k_in_phase_positive():
+    assert elastomer.negative_stiffness_onset(TANGENT) == np.inf
+    assert elastomer.in_phase_zero(TANGENT, "exact") == np.inf
+    assert elastomer.in_phase_zero(TANGENT, "published") == np.inf
+    k_in, _ = elastomer.describing_functions(TANGENT, np.geomspace(1e-6, 0.1, 400))
+    assert np.all(k_in > 0)
+    # towards the tangent's slope at large amplitude
+    assert k_in[-1] == pytest.approx(elastomer.spring(TANGENT, 2e-3)[1], rel=0.01)
+    with pytest.warns(GroundresWarning) as record:
+        table = elastomer.describing_table(TANGENT, np.array([1.0, 2.5, 2.9, 5.0]))
+    (note,) = table.attrs["warnings"]
+    assert [str(w.message) for w in record] == [note]
+    assert "exceed 2 mm" in note and "continues along its tangent" in note and "no negative-stiffness onset" in note
+    assert "K' stays positive" in note and "0.8179 MN/m" in note
+
+
+def test_calibrated_deflection_moves_the_warnings_and_the_tangent():
+    model = TANGENT.replace(calibrated_deflection_m=1e-3)
+    notes = elastomer.range_warnings(model, np.array([0.5e-3, 1.5e-3]))
+    assert len(notes) == 1 and "exceed 1 mm" in notes[0]
+    assert elastomer.range_warnings(MODEL.replace(calibrated_deflection_m=3e-3), np.array([2.5e-3])) == []
+    f_1, _ = elastomer.spring(MODEL, 1e-3)
+    _, k_1 = elastomer.spring(MODEL, 1e-3)
+    assert elastomer.spring(model, 1.5e-3)[0] == pytest.approx(f_1 + k_1 * 0.5e-3, rel=1e-12)
+
+
+@pytest.mark.parametrize("x_c", [1.25e-3, 2.2e-3, 5e-3])
+def test_tangent_law_refuses_a_calibrated_deflection_where_the_polynomial_slopes_down(x_c):
+    """f_s' <= 0 on (1.170, 1.373) mm and from 2.159 mm: the tangent would be negative stiffness."""
+    model = TANGENT.replace(calibrated_deflection_m=x_c)
+    for call in (lambda: elastomer.describing_functions(model, 1e-3), lambda: elastomer.force(model, 1e-3, 0.0, OMEGA),
+                 lambda: elastomer.equivalent_elastomer(model)):
+        with pytest.raises(ValidationError, match=r"calibrated_deflection_m = .* f_s'\(x_c\) there must be > 0") as err:
+            call()
+        assert err.value.parameter == "calibrated_deflection_m"
+    elastomer.describing_functions(MODEL.replace(calibrated_deflection_m=x_c), 1e-3)  # the polynomial law does not mind
+
+
+@pytest.mark.parametrize("value", [0.0, -2e-3, np.nan, np.inf, 1e308, 5e-5, 0.02])
+def test_model_refuses_bad_calibrated_deflection(value):
+    with pytest.raises(ValidationError, match="calibrated_deflection_m"):
+        Model(calibrated_deflection_m=value)
+    with pytest.raises(ValidationError, match="extrapolation must be one of polynomial, tangent, got 'linear'"):
+        Model(extrapolation="linear")
+
+
+def test_equivalent_elastomer_follows_the_extrapolation():
+    amplitude = 3e-3 / MODEL.length
+    with pytest.raises(ValidationError, match="K'.X. <= 0.*extrapolation = tangent"):
+        elastomer.equivalent_elastomer(MODEL, amplitude)
+    k_eq, k_quad = elastomer.equivalent_elastomer(TANGENT, amplitude)
+    closed, quad = elastomer.describing_functions(TANGENT, 3e-3)
+    assert (k_eq, k_quad) == (closed, quad) and k_eq > 0
+
+
+def test_cli_elastomer_and_hysteresis_follow_extrapolation(tmp_path, capsys):
+    out = tmp_path / "e.csv"
+    assert main(["elastomer", "--amplitude-mm", "1:5:1", "--extrapolation", "tangent", "--out", str(out),
+                 "--plot", str(tmp_path / "e.png")]) == 0
+    frame = pd.read_csv(out)
+    k_in, _ = elastomer.describing_functions(TANGENT, frame["amplitude_mm"].to_numpy() * 1e-3)
+    assert frame["k_in_phase_n_per_m"].to_numpy() == pytest.approx(k_in, rel=1e-9)  # the CSV's 10 digits
+    assert "continues along its tangent" in capsys.readouterr().err
+    loops = tmp_path / "h.csv"
+    assert main(["hysteresis", "--amplitude-mm", "3", "--samples", "256", "--extrapolation", "tangent",
+                 "--calibrated-deflection-m", "1.5e-3", "--out", str(loops)]) == 0
+    frame = pd.read_csv(loops)
+    f = elastomer.force(TANGENT.replace(calibrated_deflection_m=1.5e-3), frame["deflection_mm"] * 1e-3,
+                        frame["rate_mm_s"] * 1e-3, elastomer.working_frequency(MODEL))
+    assert frame["force_n"].to_numpy() == pytest.approx(f, rel=1e-9, abs=1e-9 * np.abs(f).max())  # the CSV's 10 digits
+
+
+def test_config_file_sets_the_extrapolation(tmp_path, capsys):
+    config = tmp_path / "m.toml"
+    config.write_text('extrapolation = "tangent"\ncalibrated_deflection_m = 1.8e-3\n')
+    out = tmp_path / "e.csv"
+    assert main(["elastomer", "--amplitude-mm", "3", "--config", str(config), "--out", str(out)]) == 0
+    capsys.readouterr()
+    k_in, _ = elastomer.describing_functions(TANGENT.replace(calibrated_deflection_m=1.8e-3), 3e-3)
+    assert pd.read_csv(out)["k_in_phase_n_per_m"].iloc[0] == pytest.approx(k_in, rel=1e-9)
+    config.write_text('extrapolation = "tangent"\ncalibrated_deflection_m = 2.5e-3\n')
+    assert main(["elastomer", "--amplitude-mm", "3", "--config", str(config), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "calibrated_deflection_m = 0.0025 m" in err and str(config) in err
+
+
+@pytest.mark.parametrize("command", [["elastomer"], ["hysteresis"], ["frequency-amplitude"], ["eigen", "--rpm", "500"],
+                                     ["locations", "--rpm", "500", "--xi1", "0.1", "--xi2", "0.25"]])
+@pytest.mark.parametrize("option, value, words", [
+    ("--extrapolation", "quadratic", "invalid choice"),
+    ("--calibrated-deflection-m", "nan", "--calibrated-deflection-m must be a finite number"),
+    ("--calibrated-deflection-m", "inf", "--calibrated-deflection-m must be a finite number"),
+    ("--calibrated-deflection-m", "0", "--calibrated-deflection-m must satisfy 0.0001 <= calibrated_deflection_m <= 0.01 m, got 0"),
+    ("--calibrated-deflection-m", "-2e-3", "--calibrated-deflection-m must satisfy"),
+    ("--calibrated-deflection-m", "1e308", "--calibrated-deflection-m must satisfy"),
+])
+def test_cli_refuses_bad_law_options_in_one_line(command, option, value, words, tmp_path, capsys):
+    code = main(command + [option, value, "--out", str(tmp_path / "x.csv")])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and words in err, err

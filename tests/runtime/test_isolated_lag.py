@@ -216,3 +216,52 @@ def test_cli_frequency_amplitude_bad_input_exits_2(tmp_path, capsys, argv, needl
         raise SystemExit(main(["frequency-amplitude", *argv, "--out", str(tmp_path / "x.csv")]))
     assert exit_info.value.code == 2
     assert needle in capsys.readouterr().err
+
+
+# --------------------------------------------------------------------------- the elastomer's tangent law
+
+TANGENT = MODEL.replace(extrapolation="tangent")
+
+
+def test_tangent_oscillator_is_the_generated_law_projected_on_the_mode():
+    """f(z) = omega^2 z + Psi (f_s(L Psi z)/(m Omega^2 L^2) - khat Psi z) with f_s the generated tangent law."""
+    from groundres.runtime import elastomer
+
+    blade = il.isolated_blade(TANGENT)
+    osc = il.single_mode(blade, 1, 7)
+    psi, L = float(blade.Psi[0]), blade.length
+    assert osc.tangent_from == pytest.approx(2e-3 / (L * abs(psi)), rel=1e-15)
+    z = np.linspace(-5, 5, 41) * osc.tangent_from
+    f_s, _ = elastomer.spring(TANGENT, L * psi * z)
+    projected = blade.omega[0] ** 2 * z + psi * (f_s / (MODEL.mass_per_length * blade.Omega**2 * L**2) - blade.khat * psi * z)
+    np.testing.assert_allclose(osc.restoring_force(z), projected, rtol=1e-9, atol=1e-12)
+
+
+def test_frequency_amplitude_with_the_tangent_law(recwarn):
+    tip = np.array([0.0, 0.005, 0.01, 0.03, 0.06, 0.2])
+    polynomial = il.frequency_amplitude(MODEL, tip, integrate=2)
+    tangent = il.frequency_amplitude(TANGENT, tip, integrate=2)
+    x_c_tip = tangent.attrs["tip_at_calibrated_limit"]
+    inside = tip < 0.8 * x_c_tip  # orbits whose elastomer deflection stays within x_c
+    assert inside.sum() == 3
+    for column in ("omega_perturbation_per_rev", "omega_exact_per_rev", "omega_time_integration_per_rev"):
+        # the same law on these orbits (the peaks' root finding brackets differently: 1e-13)
+        np.testing.assert_allclose(tangent[column][inside], polynomial[column][inside], rtol=1e-12)
+        assert tangent[column][~inside].isna().all() != (column == "omega_exact_per_rev")
+    # the tangent law confines every orbit; its frequency settles towards the tangent's
+    exact = tangent["omega_exact_per_rev"].to_numpy()
+    assert np.all(np.isfinite(exact)) and np.all(np.diff(exact) < 0)
+    assert polynomial["omega_exact_per_rev"][~inside].isna().any()
+    notes = " ".join(tangent.attrs["warnings"])
+    assert "take the elastomer past x_c = 2 mm, where the tangent law leaves the polynomial" in notes
+    assert "the elastomer deflection passes x_c = 2 mm" in notes
+    assert "beyond it the law continues along its tangent (extrapolation = tangent)" in notes
+    assert "turns negative" not in notes
+
+
+def test_cli_frequency_amplitude_takes_the_extrapolation(tmp_path, capsys):
+    out = tmp_path / "fa.csv"
+    assert main(["frequency-amplitude", "--tip-amplitude", "0.01,0.1", "--extrapolation", "tangent", "--out", str(out),
+                 "--plot", str(tmp_path / "fa.png")]) == 0
+    frame = pd.read_csv(out)
+    assert frame["omega_exact_per_rev"].notna().all() and frame["omega_perturbation_per_rev"].isna().tolist() == [False, True]

@@ -123,3 +123,75 @@ def test_runtime_module_does_not_import_sympy():
     code = ("import sys, groundres.runtime.oscillator; "
             "sys.exit('sympy' in sys.modules)")
     assert subprocess.run([sys.executable, "-c", code]).returncode == 0
+
+
+# --------------------------------------------------------------------------- the tangent law beyond z_c
+
+EDGE = OSCILLATORS["7th order"].well_edge()
+TANGENT = OddPolynomialOscillator(W, A3, A5, A7, tangent_from=0.6 * EDGE)
+
+
+def _energy_integral(osc, peak, digits=30):
+    """``omega = (pi/2) / int_0^{pi/2} Zmax cos / sqrt(2 (V(Zmax) - V(Zmax sin)))`` by mpmath tanh-sinh, split at theta*.
+
+    The potential is the piecewise one written out here in mpmath, not the oscillator's.
+    """
+    import mpmath as mp
+
+    mp.mp.dps = digits
+    c = [mp.mpf(W) ** 2, -mp.mpf(A3), mp.mpf(A5), -mp.mpf(A7)]
+    zc, Z = mp.mpf(osc.tangent_from), mp.mpf(peak)
+
+    def p(z, d=0):
+        return sum(ck * (2 * k - 1 if d else 1) * z ** (2 * k - 1 - d) for k, ck in enumerate(c, 1))
+
+    def V(z):
+        V_p = lambda u: sum(ck * u ** (2 * k) / (2 * k) for k, ck in enumerate(c, 1))  # noqa: E731
+        return V_p(z) if z <= zc else V_p(zc) + p(zc) * (z - zc) + p(zc, 1) * (z - zc) ** 2 / 2
+
+    def g(theta):
+        gap = 2 * (V(Z) - V(Z * mp.sin(theta)))
+        return Z * mp.cos(theta) / mp.sqrt(gap) if gap > 0 else mp.mpf(0)
+
+    split = [0, mp.asin(zc / Z), mp.pi / 2] if Z > zc else [0, mp.pi / 2]
+    return float(mp.pi / 2 / mp.quad(g, split))
+
+
+@pytest.mark.parametrize("fraction", [0.3, 0.6 * (1 + 1e-9), 0.61, 0.9, 1.5, 5.0])
+def test_tangent_quadrature_frequency_matches_the_energy_integral_in_mpmath(fraction):
+    peak = fraction * EDGE
+    assert float(TANGENT.frequency(peak)) == pytest.approx(_energy_integral(TANGENT, peak), rel=1e-12)
+
+
+@pytest.mark.parametrize("fraction", [0.61, 0.9, 5.0])
+def test_tangent_frequency_and_first_harmonic_match_time_integration(fraction):
+    """DOP853 on the piecewise force (a jump in its second derivative at z_c limits it to about 1e-11)."""
+    peak = fraction * EDGE
+    crossings = _integrate(TANGENT, peak, periods=4).t_events[0]
+    assert float(TANGENT.frequency(peak)) == pytest.approx(2 * np.pi * 4 / (crossings[-1] - crossings[0]), rel=1e-9)
+    period = 2 * np.pi / float(TANGENT.frequency(peak))
+    n = 4096
+    phase = 2 * np.pi * np.arange(n) / n
+    z = _integrate(TANGENT, peak, periods=1).sol(phase / (2 * np.pi) * period)[0]
+    assert float(TANGENT.first_harmonic_amplitude(peak)) == pytest.approx(2 / n * np.sum(z * np.cos(phase)), rel=1e-9)
+
+
+def test_tangent_oscillator_is_the_polynomial_inside_z_c_and_has_no_well_edge():
+    poly = OSCILLATORS["7th order"]
+    inside = np.linspace(0.01, 0.6, 7) * EDGE
+    np.testing.assert_array_equal(TANGENT.restoring_force(inside), poly.restoring_force(inside))
+    np.testing.assert_array_equal(TANGENT.frequency(inside), poly.frequency(inside))
+    np.testing.assert_array_equal(TANGENT.first_harmonic_amplitude(inside), poly.first_harmonic_amplitude(inside))
+    assert TANGENT.well_edge() == np.inf
+    z = np.linspace(-3, 3, 2001) * EDGE
+    np.testing.assert_allclose(np.gradient(TANGENT.potential(z), z, edge_order=2), TANGENT.restoring_force(z), atol=1e-4 * EDGE)
+    # a tangent that slopes down ends the well where it reaches zero
+    down = OddPolynomialOscillator(W, A3, A5, A7, tangent_from=0.95 * EDGE)
+    edge = down.well_edge()
+    assert 0.95 * EDGE < edge < np.inf and down.restoring_force(edge) == pytest.approx(0.0, abs=1e-12)
+
+
+@pytest.mark.parametrize("value", [0.0, -1.0, np.nan])
+def test_non_positive_tangent_point_is_rejected(value):
+    with pytest.raises(ValidationError, match="tangent_from must be positive"):
+        OddPolynomialOscillator(W, A3, tangent_from=value)
