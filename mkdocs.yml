@@ -19,6 +19,7 @@ nav:
       - Isolated lag, frequency versus amplitude: isolated_lag.md
       - Linear eigenanalysis: eigen.md
       - Nonlinear time domain and stability map: timedomain.md
+      - "Describing-function stability: thresholds and limit cycles": nonlinear_stability.md
       - "Design: stability planes and optimization": design.md
   - Re-deriving after a model change: rederive.md
   - Guarantees: guarantees.md
