@@ -11,36 +11,21 @@ Run: ``python benchmarks/bench_describing.py [--repeat 5]``.
 
 import argparse
 import os
-import platform
 import statistics
-import time
 import warnings
 
 import numpy as np
+from bench_design import _timed
+from bench_locations import machine
 from scipy.optimize import brentq
 
 from groundres.runtime import describing_stability as ds
 from groundres.runtime.parameters import time_domain_model
 
 
-def machine():
-    """The processor, the usable cores and the load, for the record."""
-    name = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo") as fh:
-            name = next(line.split(":", 1)[1].strip() for line in fh if line.startswith("model name"))
-    except (OSError, StopIteration):
-        pass
-    return f"{name}, {len(os.sched_getaffinity(0))} cores usable, load average {os.getloadavg()[0]:.1f}"
-
-
 def timed(call, repeat):
     """``(median s, last result)`` of ``repeat`` calls."""
-    times, result = [], None
-    for _ in range(repeat):
-        start = time.perf_counter()
-        result = call()
-        times.append(time.perf_counter() - start)
+    result, times = _timed(call, repeat)
     return statistics.median(times), result
 
 
@@ -49,7 +34,7 @@ def main():
     parser.add_argument("--repeat", type=int, default=5, help="runs per timing (median)")
     args = parser.parse_args()
     warnings.simplefilter("ignore")
-    print(machine())
+    print(f"{machine()}, load average {os.getloadavg()[0]:.1f}")
     for extrapolation in ("polynomial", "tangent"):
         model = time_domain_model(extrapolation=extrapolation)
         seconds, study = timed(lambda: ds.describing_stability(model), args.repeat)
