@@ -229,7 +229,7 @@ def test_derivation_is_byte_identical_in_two_processes(tmp_path):
     """The elastomer and the blade (fewer Ritz functions): the emission, the quadrature; the slow test derives everything."""
     (a, _), (b, _) = _in_two_processes([sys.executable, "-c", REDUCED, "{out}"], tmp_path)
     assert _same_files(a, b) == []
-    assert len(json.loads((a / "manifest.json").read_text())["functions"]) == 5
+    assert len(json.loads((a / "manifest.json").read_text())["functions"]) == 10  # 8 of the elastomer (both laws), 2 of the blade
 
 
 @pytest.mark.slow
