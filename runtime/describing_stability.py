@@ -235,7 +235,7 @@ def describing_stability(model: Model | None = None, rpm=DEFAULT_RPM, amplitude_
         and amplitude, with columns ``rpm``, ``deflection_mm`` (``D`` where
         ``sigma = 0``, refined to about 1e-12 of itself), ``roll_deg`` (the roll amplitude
         that goes with it, module docstring), ``kind`` (``KINDS``), ``mode`` (label of
-        the least stable mode at the grid amplitude on the growing side), 
+        the least stable mode at the grid amplitude on the growing side),
         ``sigma_slope_per_s_per_mm`` (``d sigma/dD`` between the two grid amplitudes
         around it), ``peak_deflection_mm`` (largest deflection over the cycle) and
         ``note`` (``unstable_at_rest``; beyond the calibrated deflection).
@@ -281,10 +281,7 @@ def describing_stability(model: Model | None = None, rpm=DEFAULT_RPM, amplitude_
 
 def _crossings(model, rpm, deflection, sigma, labels):
     """The crossings table of :func:`describing_stability` from the grid's curves."""
-    rows = []
-    for j, speed in enumerate(rpm):
-        for i, kind in crossing_kinds(sigma[:, j]):
-            rows.append((j, i, kind))
+    rows = [(j, i, kind) for j in range(rpm.size) for i, kind in crossing_kinds(sigma[:, j])]
     if not rows:
         return pd.DataFrame({name: pd.Series(dtype=object if name in ("kind", "mode", "note") else float) for name in COLUMNS})
     j, i, kind = (np.array(v) for v in zip(*rows))

@@ -89,6 +89,14 @@ def test_default_model_is_the_time_domain_one_and_a_given_model_is_used_as_is():
     assert undamped.model.zeta_roll == 0.0 and np.all(undamped.sigma_per_s > default.sigma_per_s)
 
 
+def test_the_published_baseline_is_unstable_at_rest():
+    """Without support damping the linear baseline (about 1 mm) is unstable near 520 rpm (1.68 1/s, docs/eigen.md)."""
+    study = _study(Model(), [520.0], [1.0, 1.5])
+    (row,) = study.crossings.itertuples()
+    assert (row.kind, row.deflection_mm) == ("unstable_at_rest", 1.0) and np.isnan(row.sigma_slope_per_s_per_mm)
+    assert study.sigma_per_s[0, 0] == pytest.approx(1.676, abs=2e-3)
+
+
 def test_roll_amplitude_is_that_of_the_critical_mode_at_the_crossing(study):
     row = study.crossings.iloc[1]  # the threshold at 500 rpm
     D = row.deflection_mm * 1e-3
