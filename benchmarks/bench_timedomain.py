@@ -18,14 +18,22 @@ reference and time of IDAS and RK45 over a range of tolerances (the same
 tolerance does not give the same accuracy); (``--map``) a full 46 x 100
 stability map on ``--jobs`` cores.
 
+``--against DIR`` measures, side by side, this tree and the one whose
+``groundres`` package is in ``DIR`` (e.g. ``git archive main runtime generated
+derive`` unpacked into ``DIR/groundres``): the per-run time over the map cells
+and a small map in one process (``--map-grid``), in CPU time, in alternating
+child processes, ``--rounds`` times each; it prints the medians and their ratio.
+
 Reproduce (from the repository root)::
 
     python benchmarks/bench_timedomain.py --precision --map --jobs 2
+    python benchmarks/bench_timedomain.py --against /tmp/before --rounds 5
 
 This script may import SymPy and the derivation; the runtime it measures never does.
 """
 
 import argparse
+import json
 import os
 import statistics
 import subprocess
@@ -42,7 +50,7 @@ from groundres.derive import nonlinear
 from groundres.runtime import generated
 from groundres.runtime import timedomain as td
 from groundres.runtime.parameters import Model
-from groundres.runtime.verdict import judge
+from groundres.runtime.timedomain import judge
 
 MODEL = Model(zeta_roll=0.082, zeta_pitch=0.0529)
 #: Cases of the comparison with SciPy: runs that stay bounded (SciPy has no
@@ -50,7 +58,7 @@ MODEL = Model(zeta_roll=0.082, zeta_pitch=0.0529)
 CASES = [(300.0, 5.0), (450.0, 2.0), (650.0, 3.0), (700.0, 5.0)]
 #: Cells of the per-run timing: the kind of mix a stability map contains.
 MAP_CELLS = [(r, a) for r in (300.0, 400.0, 450.0, 500.0, 550.0, 600.0, 650.0, 700.0) for a in (0.3, 1.0, 3.0, 10.0)]
-RTOL, ATOL = td.DEFAULT_RTOL, td.DEFAULT_ATOL
+RTOL, ATOL = td.constants.DEFAULT_RTOL, td.constants.DEFAULT_ATOL
 ANSWER_TOLERANCE = 1e-3
 
 
@@ -154,6 +162,51 @@ def first_run():
     return times
 
 
+#: A child of ``--against``: per-cell medians of 100-revolution runs, and a small map in this process (jobs=1),
+#: in CPU time of the process (``time.process_time``: on a shared machine, less sensitive to the others' load).
+#: It uses only what every version of the API has: ``simulate(model, rpm, roll0)`` and ``stability_map``.
+SIDE_BY_SIDE = """
+import json, statistics, sys, time
+import numpy as np
+from groundres.runtime.parameters import Model
+from groundres.runtime.timedomain import simulate
+try:
+    from groundres.runtime.timedomain import stability_map
+except ImportError:
+    from groundres.runtime.stability_map import stability_map
+model = Model(zeta_roll=0.082, zeta_pitch=0.0529)
+cells, repeat, grid = json.loads(sys.argv[1])
+for cell in cells:
+    simulate(model, *cell)
+medians = []
+for cell in cells:
+    times = []
+    for _ in range(repeat):
+        start = time.process_time()
+        simulate(model, *cell)
+        times.append(time.process_time() - start)
+    medians.append(statistics.median(times))
+rpm, roll0 = (np.arange(*g) for g in grid)
+stability_map(model, rpm[:1], roll0[:1], jobs=1, progress=False)
+start = time.process_time()
+frame = stability_map(model, rpm, roll0, jobs=1, progress=False)
+print(json.dumps({"cells": medians, "map_s": time.process_time() - start, "verdicts": frame["verdict"].tolist()}))
+"""
+
+
+def side_by_side(other, rounds, repeat, grid):
+    """``{tree: [round results]}`` of :data:`SIDE_BY_SIDE` in this tree and in ``other``, alternating."""
+    here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    results = {"before (--against)": [], "this tree": []}
+    for _ in range(rounds):
+        for name, path in (("before (--against)", other), ("this tree", None)):
+            env = {**os.environ, "PYTHONPATH": path} if path else dict(os.environ)
+            done = subprocess.run([sys.executable, "-c", SIDE_BY_SIDE, json.dumps([MAP_CELLS, repeat, grid])], env=env,
+                                  capture_output=True, text=True, cwd=path or here, check=True)
+            results[name].append(json.loads(done.stdout.splitlines()[-1]))
+    return results
+
+
 def full_map(jobs):
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "map.csv")
@@ -174,8 +227,28 @@ def main():
     parser.add_argument("--precision", action="store_true", help="also measure error and time of IDAS and RK45 against tolerance")
     parser.add_argument("--map", action="store_true", help="also time the full 46 x 100 stability map")
     parser.add_argument("--jobs", type=int, default=2, help="cores for the map (default 2)")
+    parser.add_argument("--against", metavar="DIR", help="only the side-by-side per-run and small-map timing against the tree in DIR")
+    parser.add_argument("--rounds", type=int, default=5, help="rounds of --against, alternating the trees (default 5)")
+    parser.add_argument("--map-grid", type=float, nargs=6, default=[400, 700, 50, 0.5, 10.01, 1.5], metavar=("RPM0", "RPM1", "STEP",
+                        "ROLL0", "ROLL1", "STEP"), help="small map of --against, numpy.arange ranges (default 400 700 50 0.5 10.01 1.5)")
     args = parser.parse_args()
     warnings.simplefilter("ignore")
+    if args.against:
+        grid = [args.map_grid[:3], args.map_grid[3:]]
+        results = side_by_side(args.against, args.rounds, args.repeat, grid)
+        print(f"side by side, {args.rounds} alternating rounds, {len(MAP_CELLS)} map cells x {args.repeat} runs of 100 revs, "
+              f"and a {grid} map on one core; cores {os.cpu_count()}")
+        medians = {}
+        for name, rounds in results.items():
+            per_run = [statistics.median(r["cells"]) for r in rounds]
+            maps = [r["map_s"] for r in rounds]
+            medians[name] = (statistics.median(per_run), statistics.median(maps))
+            print(f"  {name:20s} per-run median {medians[name][0] * 1e3:6.2f} ms (rounds {min(per_run) * 1e3:.2f}-{max(per_run) * 1e3:.2f}); "
+                  f"map {medians[name][1]:6.2f} s (rounds {min(maps):.2f}-{max(maps):.2f})")
+        (b_run, b_map), (a_run, a_map) = medians.values()
+        same = all(r["verdicts"] == results["before (--against)"][0]["verdicts"] for rs in results.values() for r in rs)
+        print(f"  ratio this/before: per-run {a_run / b_run:.3f}, map {a_map / b_map:.3f}; same verdicts in every map: {same}")
+        return
     print(f"backend {generated.backend()}, rtol {RTOL:g}, atol {ATOL:g}, 100 revs per run, cores {os.cpu_count()}")
     methods = args.methods.split(",")
     print(f"\n(a) generated + IDAS (and CVODES) vs (b) solve_ivp on a lambdified rhs; medians of {args.repeat} (b: of {max(1, args.repeat // 5)})")

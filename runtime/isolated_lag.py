@@ -36,12 +36,13 @@ import casadi as ca
 import numpy as np
 import pandas as pd
 
-from . import contract, generated, integrators
+from . import contract, generated
 from .blade_modes import evaluate_mapped, rotating_modes
 from .elastomer import CALIBRATED_AMPLITUDE_M, negative_stiffness_onset
 from .errors import ValidationError
 from .operating_point import blade_alpha, check_rpm, rpm_to_rad_s, spring_coefficients, stiffness_ratio
 from .oscillator import OddPolynomialOscillator
+from .timedomain.forms import casadi_ode, integrator
 
 #: Spring truncations (highest power of the force).
 ORDERS = contract.SPRING_ORDERS
@@ -202,7 +203,7 @@ class FreeVibration:
 
 
 def _integrator(n, grid, reltol):
-    """A CVODES integrator of the ``n``-mode equations on ``grid`` (cached by ``integrators.get``).
+    """A CVODES integrator of the ``n``-mode equations on ``grid`` (built and cached by ``timedomain.forms.integrator``).
 
     State ``[z, zdot]``, parameters ``[omega (n), Psi (n), alpha3, alpha5, alpha7]``. The
     right-hand side is the serialized (``casadi`` backend) ``isolated_lag_modal_<n>``,
@@ -214,18 +215,15 @@ def _integrator(n, grid, reltol):
         x = ca.SX.sym("x", 2 * n)
         p = ca.SX.sym("p", 2 * n + 3)
         zddot = rhs(p[:n], p[n : 2 * n], p[2 * n], p[2 * n + 1], p[2 * n + 2], x[:n], x[n:])
-        none = ca.SX(0, 1)
-        return ca.Function(
-            "ode", [ca.SX.sym("t"), x, none, p, none], [ca.vertcat(x[n:], zddot), none, none, none], ca.dyn_in(), ca.dyn_out()
-        )
+        return casadi_ode(ca.SX.sym("t"), x, p, ca.vertcat(x[n:], zddot))
 
     # max_num_steps bounds the steps between two output times (about 12 are needed): an orbit
     # that leaves the well blows up in finite time and fails fast instead of grinding on.
-    options = {"reltol": reltol, "abstol": reltol * 1e-4, "linear_multistep_method": "adams", "max_num_steps": 5000,
-               "disable_internal_warnings": True}
-    key = ("isolated_lag", n, grid.size, float(grid[-1]), reltol)
-    integrator, _ = integrators.get(key, f"isolated_lag_{n}", "cvodes", oracle, grid, options, compiled=False)
-    return integrator
+    integrator_, _ = integrator(
+        f"isolated_lag_{n}", "cvodes", oracle, grid, key=("isolated_lag", n), rtol=reltol, atol=reltol * 1e-4,
+        max_num_steps=5000, linear_multistep_method="adams", disable_internal_warnings=True,
+    )
+    return integrator_
 
 
 def _hermite(t, y, dy, query):

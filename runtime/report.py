@@ -11,6 +11,7 @@ files sit beside it).
 
 import base64
 import html
+import os
 import sys
 import time
 from dataclasses import dataclass, field
@@ -20,8 +21,7 @@ import numpy as np
 
 from . import elastomer, figures, isolated_lag, lag_figures, timedomain_figures
 from .eigen import eigen_sweep
-from .stability_map import stability_map
-from .timedomain import negative_stiffness_onset_m, simulate
+from .timedomain import negative_stiffness_onset_m, simulate, stability_map
 from .output import atomic_path, write_csv
 from .studies import configuration_sweeps, convergence_in_modes, location_study, unstable_ranges
 
@@ -279,7 +279,7 @@ def _time_response_study(roll0_deg):
         runs = {law: simulate(damped, 450.0, roll0_deg, elastomer=law) for law in ("nonlinear", "linear")}
         name = f"time_450rpm_{roll0_deg:g}deg".replace(".", "p")
         for law, run in runs.items():
-            write_csv(run.to_frame(), folder / f"{name}_{law}.csv")
+            write_csv(run.to_frame().reset_index(), folder / f"{name}_{law}.csv")
         onset_mm = negative_stiffness_onset_m(model) * 1e3
         timedomain_figures.elastomer_comparison(runs["nonlinear"], runs["linear"], folder / f"{name}.png", onset_mm=onset_mm)
         numbers = []
@@ -307,7 +307,7 @@ def _time_response_study(roll0_deg):
 
 def stability_map_study(model, grids, folder):
     damped = model.replace(**TIME_DOMAIN_DAMPING)
-    frame = stability_map(damped, grids.map_rpm, grids.map_roll0_deg, progress=False)
+    frame = stability_map(damped, grids.map_rpm, grids.map_roll0_deg, jobs=os.cpu_count() or 1, progress=False)
     write_csv(frame, folder / "stability_map.csv")
     sweep = eigen_sweep(damped, grids.map_rpm)
     ranges = {mode: r for mode in sweep["mode"].unique() if (r := unstable_ranges(sweep, mode))}

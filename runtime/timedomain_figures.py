@@ -3,6 +3,15 @@
 Every figure makes the elastomer's range visible: the calibrated 2 mm and the
 onset of negative stiffness of the polynomial as dashed lines on deflection
 axes, and, on the map, the cells whose runs went past them.
+
+Each function draws into the axes it is given (``ax=`` or ``axes=``; new ones
+otherwise), returns the figure, and writes it only when given a ``path``
+(``figures.save_figure``: the suffix picks the format, the file is written
+atomically and the figure closed). Importing this module leaves Matplotlib's
+backend alone, so the figures show in a notebook. Two runs on one figure::
+
+    fig = time_histories(run_a)
+    time_histories(run_b, axes=fig.axes)
 """
 
 import textwrap
@@ -11,7 +20,30 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from .elastomer import CALIBRATED_AMPLITUDE_M
-from .figures import save_figure
+
+
+def _finish(fig, path):
+    """Write ``fig`` to ``path`` if given; return it."""
+    if path is not None:
+        from .figures import save_figure
+
+        save_figure(fig, path)
+    return fig
+
+
+def _axes(axes, rows, size):
+    """``axes`` (a sequence of ``rows``) or new ones on a new figure; the figure and the axes."""
+    if axes is None:
+        fig, axes = plt.subplots(rows, 1, figsize=size, sharex=True, squeeze=False)
+        return fig, list(axes[:, 0])
+    axes = list(np.atleast_1d(axes))
+    if len(axes) != rows:
+        raise ValueError(f"axes must be {rows} Matplotlib axes, got {len(axes)}")
+    return axes[0].figure, axes
+
+
+def _onset_mm(result, onset_mm):
+    return result.negative_stiffness_onset_m * 1e3 if onset_mm is None else onset_mm
 
 VERDICT_STYLE = {
     "stable": ("tab:green", "o", "stable"),
@@ -44,9 +76,27 @@ def _verdict_line(result):
             + (" - " + ", ".join(flags) if flags else ""))
 
 
-def time_histories(result, path, onset_mm=np.inf, title=""):
-    """Two panels over time (s): every blade's elastomer deflection (mm), and fuselage pitch and roll (deg)."""
-    fig, (ax_b, ax_f) = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
+def time_histories(result, path=None, onset_mm=None, title="", *, axes=None):
+    """Two panels over time (s): every blade's elastomer deflection (mm), and fuselage pitch and roll (deg).
+
+    Parameters
+    ----------
+    result : SimulationResult
+    path : path-like, optional
+        Where to write the figure (``.png``, ``.svg``, ``.pdf``).
+    onset_mm : float, optional
+        Onset of negative stiffness drawn on the deflections (default: the run's).
+    title : str
+        Added below the verdict line.
+    axes : pair of Matplotlib axes, optional
+        Deflections and angles are drawn there.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig, (ax_b, ax_f) = _axes(axes, 2, (8, 6.5))
+    onset_mm = _onset_mm(result, onset_mm)
     t = result.t
     for k in range(result.system.blades):
         ax_b.plot(t, result.deflection_mm[:, k], lw=0.8, color=BLADE_COLORS[k % len(BLADE_COLORS)], label=f"blade {k + 1}")
@@ -62,12 +112,18 @@ def time_histories(result, path, onset_mm=np.inf, title=""):
         ax.grid(alpha=0.3)
     header = f"{result.system.rpm:g} rpm, {result.system.elastomer} elastomer, {result.system.kinematics} kinematics: {_verdict_line(result)}"
     ax_b.set_title(textwrap.fill(header, 110) + (f"\n{textwrap.fill(title, 130)}" if title else ""), fontsize=7)
-    save_figure(fig, path)
+    return _finish(fig, path)
 
 
-def elastomer_comparison(nonlinear, linear, path, onset_mm=np.inf, title=""):
-    """The same case with the nonlinear law and the linear equivalent: roll (deg) and blade 1's deflection (mm)."""
-    fig, (ax_f, ax_b) = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
+def elastomer_comparison(nonlinear, linear, path=None, onset_mm=None, title="", *, axes=None):
+    """The same case with the nonlinear law and the linear equivalent: roll (deg) and blade 1's deflection (mm).
+
+    ``nonlinear`` and ``linear`` are the two :class:`SimulationResult`; ``path``,
+    ``onset_mm`` (default: the nonlinear run's), ``title`` and ``axes`` (roll,
+    then deflection) as for :func:`time_histories`. Returns the figure.
+    """
+    fig, (ax_f, ax_b) = _axes(axes, 2, (8, 6.5))
+    onset_mm = _onset_mm(nonlinear, onset_mm)
     for result, style, name in ((nonlinear, "-", "nonlinear law"), (linear, "--", "linear K_eq, C_eq")):
         ax_f.plot(result.t, result.roll_deg, style, lw=0.9, label=f"{name}: {result.verdict.verdict}")
         ax_b.plot(result.t, result.deflection_mm[:, 0], style, lw=0.9, label=name)
@@ -79,11 +135,11 @@ def elastomer_comparison(nonlinear, linear, path, onset_mm=np.inf, title=""):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, loc="upper right")
     ax_f.set_title(
-        f"{nonlinear.system.rpm:g} rpm, roll0 {nonlinear.settings.get('roll0_deg', float('nan')):g} deg\n"
+        f"{nonlinear.system.rpm:g} rpm, roll0 {nonlinear.initial.roll0_deg:g} deg\n"
         f"nonlinear: {_verdict_line(nonlinear)}\nlinear: {_verdict_line(linear)}" + (f"\n{title}" if title else ""),
         fontsize=7,
     )
-    save_figure(fig, path)
+    return _finish(fig, path)
 
 
 def _regular_grid(frame):
@@ -99,7 +155,7 @@ def _edges(values):
     return np.concatenate([[values[0] - (mid[0] - values[0])], mid, [values[-1] + (values[-1] - mid[-1])]])
 
 
-def stability_map(frame, path, unstable_ranges=None, boundary=None, title=""):
+def stability_map(frame, path=None, unstable_ranges=None, boundary=None, title="", *, ax=None):
     """Verdict of each ``(rpm, roll0_deg)`` cell, with the eigenanalysis's unstable speeds as dashed lines.
 
     ``unstable_ranges``: ``{label: [(rpm_start, rpm_end), ...]}`` (from
@@ -108,11 +164,12 @@ def stability_map(frame, path, unstable_ranges=None, boundary=None, title=""):
     the cells are coloured by verdict and the regions whose runs left the
     calibrated 2 mm, or reached negative stiffness, are outlined; otherwise
     (bisection runs) each run is a marker, with a dot or a cross for the flags.
+    Drawn into ``ax`` if given; written to ``path`` if given; returns the figure.
     """
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
 
-    fig, ax = plt.subplots(figsize=(8.5, 5.5))
+    fig, (ax,) = _axes(None if ax is None else [ax], 1, (8.5, 5.5))
     order = list(VERDICT_STYLE)
     handles = []
     grid = _regular_grid(frame)
@@ -158,4 +215,4 @@ def stability_map(frame, path, unstable_ranges=None, boundary=None, title=""):
     ax.legend(handles=handles, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, framealpha=0.9)
     if title:
         ax.set_title(textwrap.fill(title, 120), fontsize=7)
-    save_figure(fig, path)
+    return _finish(fig, path)

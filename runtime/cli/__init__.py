@@ -8,6 +8,7 @@ the entry point group ``groundres.commands``. Bad input ends with one line
 
 import argparse
 import importlib
+import re
 import sys
 import warnings
 from importlib.metadata import entry_points
@@ -42,6 +43,15 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
     print(f"groundres: warning: {message}", file=sys.stderr)
 
 
+def _in_flags(err, parser, command):
+    """The message of ``err`` with its Python ``parameter`` spelled as the command's flag of that dest."""
+    subparsers = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    flags = {a.dest: max(a.option_strings, key=len) for a in subparsers.choices[command]._actions if a.option_strings}
+    if err.parameter not in flags:
+        return str(err)
+    return re.sub(rf"(?<![\w.-]){re.escape(err.parameter)}(?![\w-])", flags[err.parameter], str(err))
+
+
 def main(argv=None):
     """Run the command line; returns the exit code."""
     parser = build_parser()
@@ -53,7 +63,7 @@ def main(argv=None):
     try:
         return args.run(args) or 0
     except ValidationError as err:
-        print(f"groundres {args.command}: error: {err}", file=sys.stderr)
+        print(f"groundres {args.command}: error: {_in_flags(err, parser, args.command)}", file=sys.stderr)
         return 2
     except GroundresError as err:
         print(f"groundres {args.command}: error: {err}", file=sys.stderr)

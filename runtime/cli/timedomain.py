@@ -1,68 +1,53 @@
 """``groundres simulate`` and ``groundres stability-map``: the nonlinear time-domain response.
 
-Both default to the support damping of spec section 4 (``zeta_roll 0.082``,
-``zeta_pitch 0.0529``) unless ``--zeta-roll``/``--zeta-pitch`` or the
-``--config`` file set it.
+Both start from the default model of the time-domain studies,
+``parameters.time_domain_model()`` (the spec's baseline with the landing-gear
+damping of spec section 4, ``zeta_roll 0.082``, ``zeta_pitch 0.0529``), overlaid
+by the fields of ``--config`` and then by the flags: a config file that does
+not set ``zeta_*`` keeps the time-domain damping, exactly as ``simulate()``
+and ``stability_map()`` do in Python when given no model.
+
+The flags only parse; the library checks every value (the run options by
+``RunOptions``) and its errors name the Python parameter, which the command
+line spells as the flag. This module imports the solver only inside the run
+functions, so that ``--help`` stays fast.
 """
 
 import argparse
-import json
-import math
+import os
 import sys
 import tomllib
 
-import numpy as np
+from ..output import check_writable
+from ..parameters import TIME_DOMAIN_DAMPING
+from ..timedomain.constants import DEFAULT_POINTS_PER_REV, DIVERGENCE_ANGLE_DEG, MAX_MAP_CELLS, MAX_SAMPLES, RPM_RANGE
+from ..timedomain.options import help_text
 
-from ..errors import ValidationError
-from ..timedomain import DEFAULT_ATOL, DEFAULT_EPS_M_S, DEFAULT_RTOL, DIVERGENCE_ANGLE_DEG
-from ..output import write_csv
+SPEEDS = f"{RPM_RANGE[0]:g} to {RPM_RANGE[1]:g}"
+ANGLES = f"below {DIVERGENCE_ANGLE_DEG:g} in magnitude"
 from .options import add_model_options, check_outputs, model_from_args, range_type
-
-#: Support damping of the time-domain studies (spec section 4).
-TIME_DOMAIN_DAMPING = {"zeta_roll": 0.082, "zeta_pitch": 0.0529}
-
-
-def _number(name, kind=float, positive=False):
-    def parse(text):
-        try:
-            value = kind(text)
-        except ValueError:
-            raise ValidationError(f"{name} {text!r} is not {'an integer' if kind is int else 'a number'}") from None
-        if kind is float and not math.isfinite(value):
-            raise ValidationError(f"{name} must be finite, got {text}")
-        if positive and not value > 0:
-            raise ValidationError(f"{name} must be > 0, got {text}")
-        return value
-
-    def argparse_type(text):
-        import argparse
-
-        try:
-            return parse(text)
-        except ValidationError as err:
-            raise argparse.ArgumentTypeError(str(err)) from None
-
-    return argparse_type
 
 
 def _add_common(parser):
-    parser.add_argument("--elastomer", dest="law", choices=("nonlinear", "linear"), default="nonlinear",
+    parser.add_argument("--elastomer", dest="elastomer", choices=("nonlinear", "linear"), default="nonlinear",
                         help="elastomer law: the full nonlinear law, or the linear K_eq, C_eq at --amplitude (default nonlinear)")
     parser.add_argument("--kinematics", choices=("nonlinear", "linear"), default="nonlinear",
                         help="blade/fuselage kinematics: full Lagrange result or linearised (default nonlinear)")
-    parser.add_argument("--revs", type=_number("--revs", positive=True), default=100.0, help="rotor revolutions to simulate (default 100)")
-    parser.add_argument("--eps", dest="eps_m_s", type=_number("--eps", positive=True), default=DEFAULT_EPS_M_S,
-                        help=f"Coulomb regularisation width: sgn(Ddot) ~ tanh(Ddot/eps) [m/s] (default {DEFAULT_EPS_M_S:g})")
+    parser.add_argument("--revs", type=float, default=100.0,
+                        help=f"rotor revolutions to simulate (at most {MAX_SAMPLES // DEFAULT_POINTS_PER_REV} at "
+                        f"{DEFAULT_POINTS_PER_REV} samples per revolution; default 100)")
+    parser.add_argument("--eps", dest="eps_m_s", type=float, default=None,
+                        help=help_text("eps_m_s", "Coulomb regularisation width: sgn(Ddot) ~ tanh(Ddot/eps) [m/s]"))
     parser.add_argument("--solver", choices=("idas", "cvodes"), default="idas", help="IDAS on the implicit DAE (default) or CVODES on the explicit ODE")
-    parser.add_argument("--rtol", type=_number("--rtol", positive=True), default=DEFAULT_RTOL, help=f"relative tolerance (default {DEFAULT_RTOL:g})")
-    parser.add_argument("--atol", type=_number("--atol", positive=True), default=DEFAULT_ATOL,
-                        help=f"absolute tolerance on the nondimensional states (default {DEFAULT_ATOL:g})")
+    parser.add_argument("--rtol", type=float, default=None, help=help_text("rtol"))
+    parser.add_argument("--atol", type=float, default=None, help=help_text("atol"))
     parser.add_argument("--describing", dest="describing", choices=("exact", "published"), default=None,
                         help="describing-function variant for the linear law's K_eq (default exact)")
     add_model_options(parser, elastomer_choices=None)
     for action in parser._actions:
         if action.dest in TIME_DOMAIN_DAMPING:
-            action.help = f"landing-gear damping ratio in {action.dest.split('_')[1]} (default {TIME_DOMAIN_DAMPING[action.dest]} for the time domain)"
+            action.help = (f"landing-gear damping ratio in {action.dest.split('_')[1]} (default {TIME_DOMAIN_DAMPING[action.dest]}, "
+                           "that of the time-domain studies, unless --config sets it)")
 
 
 def register(subparsers):
@@ -70,31 +55,37 @@ def register(subparsers):
         "simulate",
         help="nonlinear time-domain response to an initial fuselage disturbance, with a stability verdict",
         description="Integrate the N blades (rotating frames) and fuselage pitch/roll from an initial roll/pitch "
-        "disturbance with IDAS. CSV columns: t_s,tau,z_k...,deflection_k_mm...,pitch_deg,roll_deg.",
+        "disturbance with IDAS. Model: the baseline with the time-domain support damping (zeta_roll 0.082, "
+        "zeta_pitch 0.0529), then --config, then the flags. CSV columns: t_s,tau,z_k...,deflection_k_mm...,pitch_deg,"
+        "roll_deg, then the rates z_k_rate...,pitch_rate_deg_s,roll_rate_deg_s and the fixed-frame lag coordinates "
+        "z_collective,z_cos_1,z_sin_1,...[,z_differential].",
     )
-    sim.add_argument("--rpm", type=_number("--rpm", positive=True), required=True, help="rotor speed [rpm]")
-    sim.add_argument("--roll0-deg", type=_number("--roll0-deg"), required=True, help="initial roll angle [deg]")
-    sim.add_argument("--pitch0-deg", type=_number("--pitch0-deg"), default=0.0, help="initial pitch angle [deg] (default 0)")
+    sim.add_argument("--rpm", type=float, required=True, help=f"rotor speed [rpm], {SPEEDS}")
+    sim.add_argument("--roll0-deg", type=float, required=True, help=f"initial roll angle [deg], {ANGLES}")
+    sim.add_argument("--pitch0-deg", type=float, default=0.0, help=f"initial pitch angle [deg], {ANGLES} (default 0)")
     _add_common(sim)
     sim.add_argument("--out", metavar="FILE.csv", help="time histories to write")
     sim.add_argument("--plot", metavar="FILE.png", help="figure of the time histories (.png, .svg or .pdf)")
     sim.add_argument("--compare", metavar="FILE.png", help="also run the other elastomer law (linear <-> nonlinear) and plot both")
-    sim.add_argument("--json", action="store_true", help="print one JSON object: verdict, growth rate, elastomer flags")
+    sim.add_argument("--json", action="store_true", help="print one JSON object: verdict, growth rate, elastomer flags, options")
     sim.set_defaults(run=run_simulate)
 
     smap = subparsers.add_parser(
         "stability-map",
         help="verdict over rotor speed x initial roll (parallel, resumable)",
-        description="One nonlinear run per (rpm, roll0) cell. CSV columns: rpm,roll0_deg,verdict,growth_rate_per_s,"
-        "max_elastomer_deflection_mm,left_calibrated_range,negative_stiffness_reached,status. Finished cells are "
-        "appended as they arrive; rerunning with the same --out skips them.",
+        description="One nonlinear run per (rpm, roll0) cell, on the model of simulate. CSV columns: rpm,roll0_deg,verdict,"
+        "growth_rate_per_s,max_elastomer_deflection_mm,left_calibrated_range,negative_stiffness_reached,status,message,"
+        "computed. Finished cells are appended as they finish; rerunning with the same --out and settings skips them "
+        "(other settings are refused, naming the setting); Ctrl-C stops at once, keeping them.",
     )
-    smap.add_argument("--rpm", type=range_type("--rpm"), required=True, help="rotor speeds start:stop:step [rpm], e.g. 250:700:10")
-    smap.add_argument("--roll0-deg", type=range_type("--roll0-deg"), required=True, help="initial roll angles [deg], e.g. 0.1:10:0.1")
+    smap.add_argument("--rpm", type=range_type("--rpm"), required=True, help=f"rotor speeds start:stop:step [rpm], {SPEEDS}, e.g. 250:700:10")
+    smap.add_argument("--roll0-deg", type=range_type("--roll0-deg"), required=True,
+                      help=f"initial roll angles [deg], {ANGLES}, e.g. 0.1:10:0.1 (at most {MAX_MAP_CELLS} cells in all)")
     smap.add_argument("--boundary", action="store_true", help="bisect the initial roll per speed for the stability boundary "
                       "(between the smallest and largest --roll0-deg, down to their spacing); writes FILE_boundary.csv too")
-    smap.add_argument("--jobs", type=_number("--jobs", kind=int, positive=True), default=None, help="worker processes (default: all cores)")
-    smap.add_argument("--scheduler", metavar="ADDRESS", default=None, help="run on a Dask distributed scheduler, e.g. tcp://host:8786")
+    smap.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
+    smap.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                      help="run on a Dask distributed scheduler, e.g. tcp://host:8786 (needs pip install 'groundres[dask]')")
     smap.add_argument("--no-progress", action="store_true", help="no progress bar")
     _add_common(smap)
     smap.add_argument("--out", metavar="FILE.csv", required=True, help="CSV to write (appended to and resumed from)")
@@ -102,61 +93,59 @@ def register(subparsers):
     smap.set_defaults(run=run_stability_map)
 
 
-def time_domain_model(args):
-    """The Model of the options, with the time-domain support damping where neither option nor config sets it."""
-    model = model_from_args(args)
-    configured = set()
+def model_of(args):
+    """``time_domain_model()`` overlaid by the fields of ``--config``, then by the model flags."""
+    from dataclasses import fields
+
+    from ..parameters import Model, time_domain_model
+
+    model = model_from_args(args)  # validates the file and the flags (over Model()'s defaults)
+    given = {f.name for f in fields(Model) if getattr(args, f.name, None) is not None}
     if getattr(args, "config", None):
         with open(args.config, "rb") as fh:
-            configured = set(tomllib.load(fh))
-    defaults = {k: v for k, v in TIME_DOMAIN_DAMPING.items() if getattr(args, k, None) is None and k not in configured}
-    return model.replace(**defaults) if defaults else model
+            keys = set(tomllib.load(fh))
+        given |= {"describing" if k == "elastomer" else k for k in keys}  # elastomer: the variant's old key
+    return time_domain_model(**{name: getattr(model, name) for name in given})
 
 
-def _simulate_options(args):
-    if not (args.rtol < 1 and args.atol < 1):
-        raise ValidationError(f"--rtol and --atol must be < 1, got --rtol {args.rtol:g} --atol {args.atol:g}")
-    return {
-        "revs": args.revs, "elastomer": args.law, "kinematics": args.kinematics, "eps_m_s": args.eps_m_s,
-        "solver": args.solver, "rtol": args.rtol, "atol": args.atol,
-    }
+def _options(args):
+    """The ``RunOptions`` of the flags (the others at their defaults)."""
+    from ..timedomain import RunOptions
 
-
-def _check_angles(**angles):
-    for flag, values in angles.items():
-        values = np.atleast_1d(values)
-        if np.any(np.abs(values) >= DIVERGENCE_ANGLE_DEG):
-            raise ValidationError(f"{flag} must be below {DIVERGENCE_ANGLE_DEG:g} degrees in magnitude, got {np.abs(values).max():g}")
+    names = ("revs", "elastomer", "kinematics", "eps_m_s", "solver", "rtol", "atol")
+    return RunOptions(**{name: getattr(args, name) for name in names if getattr(args, name) is not None})
 
 
 def run_simulate(args):
     from .. import timedomain_figures
-    from ..timedomain import negative_stiffness_onset_m, simulate
+    from ..output import write_csv
+    from ..timedomain import InitialCondition, simulate
 
     check_outputs(args)
     if args.compare:
         check_outputs(argparse.Namespace(plot=args.compare))
-    _check_angles(**{"--roll0-deg": args.roll0_deg, "--pitch0-deg": args.pitch0_deg})
-    model = time_domain_model(args)
-    result = simulate(model, args.rpm, args.roll0_deg, args.pitch0_deg, **_simulate_options(args))
+    model = model_of(args)
+    options = _options(args)
+    initial = InitialCondition(roll0_deg=args.roll0_deg, pitch0_deg=args.pitch0_deg)
+    result = simulate(model, args.rpm, options=options, initial=initial)
     if args.out:
-        write_csv(result.to_frame(), args.out)
+        write_csv(result.to_frame().reset_index(), args.out)
+    title = model.describe(skip=("K1", "K3", "K5", "K7", "F", "h1"))
     if args.plot:
-        timedomain_figures.time_histories(
-            result, args.plot, onset_mm=negative_stiffness_onset_m(model) * 1e3,
-            title=model.describe(skip=("K1", "K3", "K5", "K7", "F", "h1")),
-        )
+        timedomain_figures.time_histories(result, args.plot, title=title)
     if args.compare:
-        other = simulate(model, args.rpm, args.roll0_deg, args.pitch0_deg, **{**_simulate_options(args),
-                                                                              "elastomer": "linear" if args.law == "nonlinear" else "nonlinear"})
-        nonlinear, linear = (result, other) if args.law == "nonlinear" else (other, result)
-        timedomain_figures.elastomer_comparison(nonlinear, linear, args.compare, onset_mm=negative_stiffness_onset_m(model) * 1e3)
-    summary = result.summary()
+        other = simulate(model, args.rpm, elastomer="linear" if args.elastomer == "nonlinear" else "nonlinear", options=options, initial=initial)
+        nonlinear, linear = (result, other) if args.elastomer == "nonlinear" else (other, result)
+        timedomain_figures.elastomer_comparison(nonlinear, linear, args.compare)
     if args.json:
-        print(json.dumps(_jsonable(summary)))
+        import json
+
+        print(json.dumps(result.summary()))
     else:
+        import math
+
         v = result.verdict
-        rate = "n/a" if not np.isfinite(v.growth_rate_per_s) else f"{v.growth_rate_per_s:+.4g} 1/s"
+        rate = "n/a" if not math.isfinite(v.growth_rate_per_s) else f"{v.growth_rate_per_s:+.4g} 1/s"
         print(f"{args.rpm:g} rpm, roll0 {args.roll0_deg:g} deg: {v.verdict} (growth rate {rate}; {v.reason})")
         print(f"largest elastomer deflection {v.max_elastomer_deflection_mm:.4g} mm"
               + ("; LEFT the calibrated range (2 mm)" if v.left_calibrated_range else "")
@@ -166,52 +155,42 @@ def run_simulate(args):
     return 0
 
 
-def _jsonable(d):
-    out = {}
-    for k, v in d.items():
-        if isinstance(v, (np.floating, float)):
-            v = float(v)
-            v = v if math.isfinite(v) else None
-        elif isinstance(v, np.bool_):
-            v = bool(v)
-        elif isinstance(v, np.integer):
-            v = int(v)
-        out[k] = v
-    return out
-
-
 def run_stability_map(args):
+    import numpy as np
+
     from .. import timedomain_figures
     from ..eigen import eigen_sweep
-    from ..stability_map import stability_boundary, stability_map
+    from ..output import write_csv
     from ..studies import unstable_ranges
+    from ..timedomain import stability_boundary, stability_map
 
     check_outputs(args)
-    _check_angles(**{"--roll0-deg": args.roll0_deg})
-    model = time_domain_model(args)
-    options = _simulate_options(args)
-    progress = not args.no_progress
+    stem = args.out[:-4] if args.out.lower().endswith(".csv") else args.out
+    boundary_path = f"{stem}_boundary.csv"
+    if args.boundary:
+        check_writable(boundary_path, "--boundary")
+    model = model_of(args)
+    options = _options(args)
+    run = {"out": args.out, "jobs": args.jobs if args.jobs is not None else (os.cpu_count() or 1), "scheduler": args.scheduler,
+           "progress": not args.no_progress, "options": options.replace(stop_when_decayed=True)}
     boundary = None
     if args.boundary:
-        stem = args.out[:-4] if args.out.lower().endswith(".csv") else args.out
-        runs, boundary = stability_boundary(model, args.rpm, args.roll0_deg, out=args.out, jobs=args.jobs,
-                                            scheduler=args.scheduler, progress=progress, **options)
-        write_csv(boundary, f"{stem}_boundary.csv")
-        frame = runs
+        frame, boundary = stability_boundary(model, args.rpm, args.roll0_deg, **run)
+        write_csv(boundary, boundary_path)
     else:
-        frame = stability_map(model, args.rpm, args.roll0_deg, out=args.out, jobs=args.jobs,
-                              scheduler=args.scheduler, progress=progress, **options)
+        frame = stability_map(model, args.rpm, args.roll0_deg, **run)
     counts = frame["verdict"].value_counts().to_dict()
     print(", ".join(f"{k}: {v}" for k, v in sorted(counts.items())) + f" ({len(frame)} runs, {args.out})")
-    if frame["negative_stiffness_reached"].astype(bool).any():
-        print(f"groundres stability-map: warning: {int(frame['negative_stiffness_reached'].astype(bool).sum())} runs "
+    if frame["negative_stiffness_reached"].any():
+        print(f"groundres stability-map: warning: {int(frame['negative_stiffness_reached'].sum())} runs "
               "took the elastomer into the negative-stiffness region of the polynomial", file=sys.stderr)
     if args.plot:
-        sweep = eigen_sweep(model, np.unique(args.rpm) if np.unique(args.rpm).size > 1 else np.r_[args.rpm[0], args.rpm[0] + 1])
+        speeds = np.unique(args.rpm)
+        sweep = eigen_sweep(model, speeds if speeds.size > 1 else np.r_[speeds[0], speeds[0] + 1])
         ranges = {mode: r for mode in sweep["mode"].unique() if (r := unstable_ranges(sweep, mode))}
         timedomain_figures.stability_map(
             frame, args.plot, unstable_ranges=ranges, boundary=boundary,
-            title=f"{args.law} elastomer, {args.kinematics} kinematics, {args.revs:g} revs; eigenanalysis at X = {model.amplitude:g}; "
-            + model.describe(skip=("K1", "K3", "K5", "K7", "F", "h1", "xi1", "xi2")),
+            title=f"{options.elastomer} elastomer, {options.kinematics} kinematics, {options.revs:g} revs; eigenanalysis at "
+            f"X = {model.amplitude:g}; " + model.describe(skip=("K1", "K3", "K5", "K7", "F", "h1", "xi1", "xi2")),
         )
     return 0

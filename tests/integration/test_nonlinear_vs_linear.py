@@ -23,6 +23,7 @@ import pytest
 import sympy as sp
 
 from groundres.runtime import generated, timedomain as td
+from groundres.runtime.contract import time_function
 from groundres.runtime.eigen import eigen_sweep
 from groundres.runtime.parameters import Model
 
@@ -66,8 +67,8 @@ def test_generated_mass_and_forcing_equal_the_sympy_expressions():
     mass_np = sp.lambdify(args, M, "numpy")
     forcing_np = sp.lambdify(args, F, "numpy")
     system = td.time_domain_system(MODEL, 520.0)
-    mass = generated.load(td.function_name("nonlinear", "nonlinear", "mass"))
-    forcing = generated.load(td.function_name("nonlinear", "nonlinear", "forcing"))
+    mass = generated.load(time_function("nonlinear", "nonlinear", "mass"))
+    forcing = generated.load(time_function("nonlinear", "nonlinear", "forcing"))
     rng = np.random.default_rng(3)
     for _ in range(5):
         t = rng.uniform(0, 2 * np.pi)

@@ -1,26 +1,54 @@
-"""The runtime never pays for the algebra: no SymPy, no derivation module, after a whole study.
+"""What the runtime imports: never SymPy or the derivation, and the solver only when a command runs.
 
 The CLI loads the ``derive`` command's registration (``groundres.derive.cli``,
 through an entry point); that module imports nothing until the command runs.
 """
 
+import os
 import subprocess
 import sys
 
-SCRIPT = """
+#: A whole study: the eigenanalysis, a time-domain run, a stability map and the parser.
+STUDY = """
 import sys
 import groundres.runtime
 from groundres.runtime.parameters import Model
 from groundres.runtime.eigen import eigen_sweep
+from groundres.runtime.timedomain import simulate, stability_map
+from groundres.runtime import timedomain_figures
 from groundres.runtime.cli import build_parser
 eigen_sweep(Model(), [300.0, 520.0])
+simulate(Model(), 450.0, 1.0, revs=2)
+stability_map(Model(), [450.0], [1.0], progress=False, revs=2)
 build_parser()
 allowed = {"groundres.derive", "groundres.derive.cli"}
 bad = sorted(m for m in sys.modules if m == "sympy" or m.startswith(("sympy.", "groundres.derive")) and m not in allowed)
 print(",".join(bad))
 """
 
+#: The time-domain commands' module and the figures, imported alone.
+LIGHT = """
+import sys
+import groundres.runtime.cli.timedomain
+heavy = ("pandas", "matplotlib", "scipy", "casadi", "sympy", "groundres.runtime.timedomain.simulation",
+         "groundres.runtime.timedomain.maps", "groundres.runtime.eigen")
+print(",".join(sorted(m for m in sys.modules if m in heavy)))
+import matplotlib
+from groundres.runtime import timedomain_figures
+print(matplotlib.get_backend())
+"""
+
+
+def _run(script, **env):
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True, env={**os.environ, **env})
+    return done.stdout.splitlines()
+
 
 def test_runtime_imports_neither_sympy_nor_derive():
-    result = subprocess.run([sys.executable, "-c", SCRIPT], capture_output=True, text=True, check=True)
-    assert result.stdout.strip() == ""
+    assert _run(STUDY) == [""]
+
+
+def test_the_time_domain_commands_load_the_solver_only_when_run_and_the_figures_leave_the_backend_alone():
+    heavy, backend = _run(LIGHT, MPLBACKEND="pdf")
+    assert heavy == ""
+    assert backend == "pdf"  # a notebook's backend is not switched to Agg by importing the figures

@@ -1,15 +1,19 @@
-"""The stability map: the same verdicts serially, on a process pool and on Dask; resumable CSV; bisection."""
+"""The stability map: the same verdicts serially, on a process pool and on Dask; the CSV, resuming, bisection."""
 
 import json
+import subprocess
+import sys
+import warnings
 
 import numpy as np
 import pandas as pd
 import pytest
 
-from groundres.runtime import stability_map as sm
+from groundres.runtime import timedomain as td
 from groundres.runtime.cli import main
 from groundres.runtime.errors import ValidationError
-from groundres.runtime.parameters import Model
+from groundres.runtime.parameters import Model, time_domain_model
+from groundres.runtime.timedomain import executors, maps, table
 
 MODEL = Model(zeta_roll=0.082, zeta_pitch=0.0529)
 RPM = [450.0, 550.0]
@@ -19,55 +23,156 @@ OPTIONS = {"revs": 12}
 
 @pytest.fixture(scope="module")
 def serial():
-    return sm.stability_map(MODEL, RPM, ROLL, jobs=1, progress=False, **OPTIONS)
+    return td.stability_map(MODEL, RPM, ROLL, progress=False, **OPTIONS)
 
 
 def test_map_rows_and_columns(serial):
-    assert tuple(serial.columns) == sm.COLUMNS
+    assert tuple(serial.columns) == td.COLUMNS == (
+        "rpm", "roll0_deg", "verdict", "growth_rate_per_s", "max_elastomer_deflection_mm", "left_calibrated_range",
+        "negative_stiffness_reached", "status", "message", "computed",
+    )
     assert len(serial) == 6
     assert serial[["rpm", "roll0_deg"]].values.tolist() == [[r, a] for r in RPM for a in ROLL]
-    assert set(serial["verdict"]) <= set(("stable", "unstable", "limit_cycle", "solver_failed"))
+    assert set(serial["verdict"]) <= set(td.VERDICTS)
+    assert serial["computed"].all()
     big = serial[serial["roll0_deg"] == 10.0]
     assert (big["verdict"] == "unstable").all() and big["negative_stiffness_reached"].all()
+    assert big["message"].str.contains("divergence bound").all()  # each cell keeps its run's message
+
+
+def test_each_cell_is_the_run_of_simulate(serial):
+    for row in serial.itertuples():
+        run = td.simulate(MODEL, row.rpm, row.roll0_deg, revs=12, stop_when_decayed=True)
+        assert (row.verdict, row.status, row.message) == (run.verdict.verdict, run.status, run.message)
 
 
 def test_csv_is_appended_and_a_rerun_skips_finished_cells(tmp_path, serial, monkeypatch):
     out = tmp_path / "map.csv"
-    first = sm.stability_map(MODEL, RPM, ROLL[:2], out=out, jobs=1, progress=False, **OPTIONS)
+    first = td.stability_map(MODEL, RPM, ROLL[:2], out=out, progress=False, **OPTIONS)
     assert len(pd.read_csv(out)) == 4
-    assert json.loads((tmp_path / "map.csv.settings.json").read_text())["mode"] == "grid"
+    settings = json.loads((tmp_path / "map.csv.settings.json").read_text())
+    assert settings["mode"] == "grid" and settings["options"]["revs"] == 12 and settings["options"]["stop_when_decayed"]
     calls = []
-    real = sm.run_cell
-    monkeypatch.setattr(sm, "run_cell", lambda *a: calls.append(a[1:3]) or real(*a))
-    again = sm.stability_map(MODEL, RPM, ROLL, out=out, jobs=1, progress=False, **OPTIONS)
+    real = maps.run_cell
+    monkeypatch.setattr(maps, "run_cell", lambda *a: calls.append(a[1]) or real(*a))
+    again = td.stability_map(MODEL, RPM, ROLL, out=out, progress=False, **OPTIONS)
     assert sorted(calls) == [(450.0, 10.0), (550.0, 10.0)]  # only the cells not in the file
     pd.testing.assert_frame_equal(again, serial)
     pd.testing.assert_frame_equal(first, serial[serial["roll0_deg"] < 5].reset_index(drop=True))
     assert len(pd.read_csv(out)) == 6
 
 
-def test_resuming_with_other_settings_is_refused(tmp_path):
+def test_the_csv_has_lf_line_ends_and_one_line_per_cell(tmp_path):
     out = tmp_path / "map.csv"
-    sm.stability_map(MODEL, [450.0], [1.0], out=out, jobs=1, progress=False, **OPTIONS)
-    with pytest.raises(ValidationError, match="other settings"):
-        sm.stability_map(MODEL.replace(zeta_roll=0.05), [450.0], [1.0], out=out, jobs=1, progress=False, **OPTIONS)
+    td.stability_map(MODEL, [450.0], [1.0, 10.0], out=out, progress=False, revs=4)
+    data = out.read_bytes()
+    assert b"\r" not in data and data.endswith(b"\n") and data.count(b"\n") == 3
+
+
+def test_resuming_with_other_settings_is_refused_naming_the_setting(tmp_path):
+    out = tmp_path / "map.csv"
+    td.stability_map(MODEL, [450.0], [1.0], out=out, progress=False, **OPTIONS)
+    with pytest.raises(ValidationError, match=r"model\.zeta_roll is 0\.082 there, 0\.05 now") as refused:
+        td.stability_map(MODEL.replace(zeta_roll=0.05), [450.0], [1.0], out=out, progress=False, **OPTIONS)
+    assert refused.value.parameter == "out"
+    with pytest.raises(ValidationError, match=r"options\.rtol is 1e-06 there, 0\.0001 now"):
+        td.stability_map(MODEL, [450.0], [1.0], out=out, progress=False, rtol=1e-4, **OPTIONS)
+    # the backend changes no result: a map may be resumed on another
+    td.stability_map(MODEL, [450.0], [1.0], out=out, progress=False, backend="casadi", **OPTIONS)
+
+
+def test_rows_without_their_settings_are_not_resumed(tmp_path):
+    out = tmp_path / "map.csv"
+    td.stability_map(MODEL, [450.0], [1.0, 2.0], out=out, progress=False, **OPTIONS)
+    (tmp_path / "map.csv.settings.json").unlink()
+    with pytest.raises(ValidationError, match="settings they were computed with are unknown"):
+        td.stability_map(MODEL, [450.0], [1.0, 2.0], out=out, progress=False, rtol=1e-4, elastomer="linear", **OPTIONS)
+    assert len(pd.read_csv(out)) == 2  # nothing mixed in
+
+
+def test_a_legacy_eight_column_csv_is_resumed_once_rewritten(tmp_path, serial):
+    out = tmp_path / "map.csv"
+    legacy = serial[serial["rpm"] == 450.0][list(table.LEGACY_COLUMNS)]
+    legacy.to_csv(out, index=False, float_format="%.10g")
+    (tmp_path / "map.csv.settings.json").write_text(json.dumps(  # as the map wrote it before RunOptions
+        {"model": {("elastomer" if k == "describing" else k): v for k, v in MODEL.to_dict().items()},
+         "options": {"revs": 12, "elastomer": "nonlinear", "kinematics": "nonlinear", "stop_when_decayed": True}, "mode": "grid"}))
+    again = td.stability_map(MODEL, RPM, ROLL, out=out, progress=False, **OPTIONS)
+    written = pd.read_csv(out, keep_default_na=False)
+    assert tuple(written.columns) == td.COLUMNS and len(written) == 6
+    old = written[written["rpm"] == 450.0]
+    assert (old["message"] == "").all() and old["computed"].all()
+    pd.testing.assert_frame_equal(again.drop(columns="message"), serial.drop(columns="message"))
+
+
+def test_cut_and_junk_lines_are_dropped_on_resume_and_a_second_writer_is_refused(tmp_path, serial):
+    import fcntl
+
+    out = tmp_path / "map.csv"
+    td.stability_map(MODEL, RPM[:1], ROLL[:1], out=out, progress=False, **OPTIONS)
+    with open(out, "a") as fh:
+        fh.write("550,1,sta\n450,1,st")  # a junk line left by an old version, and a line cut by a kill
+    with pytest.warns(UserWarning, match="dropped 2"):
+        again = td.stability_map(MODEL, RPM, ROLL, out=out, progress=False, **OPTIONS)
+    pd.testing.assert_frame_equal(again, serial)
+    written = pd.read_csv(out)
+    assert len(written) == 6 and set(written["verdict"]) <= set(td.VERDICTS) and not written.duplicated(["rpm", "roll0_deg"]).any()
+    with open(tmp_path / "map.csv.lock", "a") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        with pytest.raises(ValidationError, match="another stability map"):
+            td.stability_map(MODEL, RPM, ROLL, out=out, progress=False, **OPTIONS)
+
+
+def test_a_non_regular_out_is_refused(tmp_path):
+    with pytest.raises(ValidationError, match="not a regular file"):
+        td.stability_map(MODEL, [450.0], [1.0], out="/dev/null", progress=False, revs=1)
+    with pytest.raises(ValidationError, match="not a regular file"):
+        td.stability_map(MODEL, [450.0], [1.0], out=tmp_path, progress=False, revs=1)
 
 
 def test_process_pool_gives_the_serial_verdicts(serial):
-    pooled = sm.stability_map(MODEL, RPM, ROLL, jobs=2, progress=False, **OPTIONS)
+    pooled = td.stability_map(MODEL, RPM, ROLL, jobs=2, progress=False, **OPTIONS)
     pd.testing.assert_frame_equal(pooled, serial)
 
 
 def test_dask_local_cluster_gives_the_serial_verdicts(serial):
-    distributed = pytest.importorskip("distributed")
+    distributed = pytest.importorskip("distributed", reason="Dask is optional: pip install 'groundres[dask]'")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
-        on_dask = sm.stability_map(MODEL, RPM, ROLL, scheduler=cluster.scheduler_address, progress=False, **OPTIONS)
+        on_dask = td.stability_map(MODEL, RPM, ROLL, scheduler=cluster.scheduler_address, progress=False, **OPTIONS)
     pd.testing.assert_frame_equal(on_dask, serial)
+
+
+def test_without_dask_a_scheduler_is_one_line_naming_the_extra(tmp_path, monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, "distributed", None)  # import distributed raises ImportError
+    with pytest.raises(ValidationError, match=r"pip install 'groundres\[dask\]'") as refused:
+        td.stability_map(MODEL, [450.0], [1.0], scheduler="tcp://127.0.0.1:8786", progress=False)
+    assert refused.value.parameter == "scheduler"
+    out = tmp_path / "m.csv"
+    code = main(["stability-map", "--rpm", "450", "--roll0-deg", "1", "--scheduler", "tcp://127.0.0.1:8786", "--out", str(out)])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "--scheduler needs Dask" in err[0] and "groundres[dask]" in err[0]
+    assert not out.exists()
+    # without --scheduler the map needs no Dask
+    assert len(td.stability_map(MODEL, [450.0], [1.0], progress=False, revs=2)) == 1
+
+
+def test_a_failed_scheduler_leaves_no_file_that_blocks_the_next_run(tmp_path, monkeypatch, capsys):
+    pytest.importorskip("distributed", reason="Dask is optional: pip install 'groundres[dask]'")
+    monkeypatch.setattr(executors, "DASK_CONNECT_TIMEOUT_S", 1)
+    out = tmp_path / "m.csv"
+    code = main(["stability-map", "--rpm", "450", "--roll0-deg", "1", "--revs", "2", "--scheduler", "tcp://127.0.0.1:1",
+                 "--out", str(out), "--no-progress"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "--scheduler tcp://127.0.0.1:1: cannot connect" in err[0]
+    assert sorted(p.name for p in tmp_path.iterdir()) == []
+    code = main(["stability-map", "--rpm", "450", "--roll0-deg", "1", "--revs", "2", "--rtol", "1e-7", "--jobs", "1",
+                 "--out", str(out), "--no-progress"])
+    assert code == 0, capsys.readouterr().err
 
 
 def test_boundary_bisection_brackets_the_threshold(tmp_path):
     out = tmp_path / "boundary.csv"
-    runs, boundary = sm.stability_boundary(MODEL, [550.0], np.arange(0.1, 2.01, 0.1), out=out, jobs=1, progress=False, revs=20)
+    runs, boundary = td.stability_boundary(MODEL, [550.0], np.arange(0.1, 2.01, 0.1), out=out, progress=False, revs=20)
     row = boundary.iloc[0]
     assert row["roll0_not_stable_deg"] - row["roll0_stable_deg"] <= 0.1 + 1e-12
     stable = runs[np.isclose(runs["roll0_deg"], row["roll0_stable_deg"])]["verdict"].iloc[0]
@@ -75,8 +180,20 @@ def test_boundary_bisection_brackets_the_threshold(tmp_path):
     assert stable == "stable" and above != "stable"
     assert len(runs) <= 2 + 6  # the endpoints and about log2(19) midpoints, not the 20 grid cells
     # resuming the bisection runs nothing new and finds the same boundary
-    again_runs, again = sm.stability_boundary(MODEL, [550.0], np.arange(0.1, 2.01, 0.1), out=out, jobs=1, progress=False, revs=20)
+    again_runs, again = td.stability_boundary(MODEL, [550.0], np.arange(0.1, 2.01, 0.1), out=out, progress=False, revs=20)
     pd.testing.assert_frame_equal(again, boundary)
+    pd.testing.assert_frame_equal(again_runs, runs)
+
+
+def test_every_speed_gets_its_boundary_or_a_note_whatever_its_float():
+    # 400.1:400.3:0.1 holds 400.20000000000005, whose float did not survive the CSV key's rounding:
+    # its row used to be left blank, with no note
+    rpm = 400.1 + 0.1 * np.arange(3)
+    assert rpm[1] != float(f"{rpm[1]:.10g}")
+    _, boundary = td.stability_boundary(MODEL, rpm, np.arange(0.5, 9.01, 0.5), progress=False, revs=20)
+    assert boundary["rpm"].tolist() == [400.1, 400.2, 400.3]
+    for row in boundary.itertuples():
+        assert np.isfinite(row.boundary_roll0_deg) or row.note, row
 
 
 def test_cli_map_with_plot_and_bad_input(tmp_path, capsys):
@@ -86,28 +203,72 @@ def test_cli_map_with_plot_and_bad_input(tmp_path, capsys):
     captured = capsys.readouterr()
     assert code == 0, captured.err
     frame = pd.read_csv(out)
-    assert list(frame.columns[:5]) == ["rpm", "roll0_deg", "verdict", "growth_rate_per_s", "max_elastomer_deflection_mm"]
+    assert tuple(frame.columns) == td.COLUMNS
     assert len(frame) == 4 and plot.stat().st_size > 10_000
     assert "negative-stiffness" in captured.err
-    try:
-        code = main(["stability-map", "--rpm", "700:250:10", "--roll0-deg", "1", "--out", str(out)])
-    except SystemExit as exit:
-        code = exit.code
-    assert code == 2
+    for args, flag in ((["--rpm", "700:250:10", "--roll0-deg", "1"], "--rpm"), (["--rpm", "5", "--roll0-deg", "1"], "--rpm"),
+                       (["--rpm", "450", "--roll0-deg", "1,31"], "--roll0-deg"), (["--rpm", "450", "--roll0-deg", "1", "--jobs", "0"], "--jobs"),
+                       (["--rpm", "250:700:0.01", "--roll0-deg", "0.001:29:0.001"], "--rpm")):
+        try:
+            code = main(["stability-map", *args, "--out", str(tmp_path / "bad.csv")])
+        except SystemExit as exit:
+            code = exit.code
+        err = capsys.readouterr().err.strip().splitlines()
+        assert code == 2 and len(err) == 1 and flag in err[0], (args, err)
+    assert not (tmp_path / "bad.csv").exists()
+
+
+def test_cli_boundary_into_a_folder_is_refused_before_computing(tmp_path, capsys, monkeypatch):
+    (tmp_path / "b_boundary.csv").mkdir()
+    monkeypatch.setattr(maps, "run_cell", lambda *a: pytest.fail("computed before refusing"))
+    code = main(["stability-map", "--rpm", "450", "--roll0-deg", "1,2", "--boundary", "--jobs", "1", "--no-progress",
+                 "--out", str(tmp_path / "b.csv")])
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "--rpm" in err[0]
+    assert code == 2 and len(err) == 1 and "--boundary" in err[0] and "is a directory" in err[0]
+    assert not (tmp_path / "b.csv").exists()
 
 
-def test_a_row_cut_short_is_run_again_and_a_second_writer_is_refused(tmp_path, serial):
-    import fcntl
+def test_cli_and_python_maps_agree_and_share_settings(tmp_path, capsys):
+    out = tmp_path / "cli.csv"
+    assert main(["stability-map", "--rpm", "450,550", "--roll0-deg", "1,10", "--revs", "8", "--jobs", "1", "--no-progress",
+                 "--out", str(out)]) == 0
+    capsys.readouterr()
+    python = td.stability_map(rpm=[450, 550], roll0_deg=[1, 10], revs=8, progress=False)
+    cli = pd.read_csv(out, keep_default_na=False).sort_values(["rpm", "roll0_deg"], ignore_index=True)
+    assert cli["verdict"].tolist() == python["verdict"].tolist()
+    recorded = json.loads((tmp_path / "cli.csv.settings.json").read_text())
+    assert recorded["model"] == time_domain_model().to_dict()
+    # the Python map resumes the CLI's file: same settings
+    again = td.stability_map(rpm=[450, 550], roll0_deg=[1, 10], revs=8, progress=False, out=out)
+    assert again["verdict"].tolist() == python["verdict"].tolist()
 
-    out = tmp_path / "map.csv"
-    sm.stability_map(MODEL, RPM[:1], ROLL[:1], out=out, jobs=1, progress=False, **OPTIONS)
-    with open(out, "a") as fh:
-        fh.write("450,1,sta")  # killed mid-line
-    again = sm.stability_map(MODEL, RPM, ROLL, out=out, jobs=1, progress=False, **OPTIONS)
-    pd.testing.assert_frame_equal(again, serial)
-    with open(tmp_path / "map.csv.lock", "a") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        with pytest.raises(ValidationError, match="another stability map"):
-            sm.stability_map(MODEL, RPM, ROLL, out=out, jobs=1, progress=False, **OPTIONS)
+
+def test_the_map_takes_numpy_inputs_and_refuses_bad_ones():
+    frame = td.stability_map(MODEL, np.float64(450), np.arange(1, 3), progress=False, revs=np.int64(2))
+    assert frame["roll0_deg"].tolist() == [1.0, 2.0]
+    for kwargs, parameter in (({"rpm": "fast"}, "rpm"), ({"roll0_deg": [[1, 2]]}, "roll0_deg"), ({"jobs": 1.5}, "jobs"),
+                              ({"progress": "no"}, "progress"), ({"rvs": 3}, "rvs")):
+        with pytest.raises(ValidationError) as refused:
+            td.stability_map(**{"model": MODEL, "rpm": 450, "roll0_deg": 1, "progress": False, **kwargs})
+        assert refused.value.parameter == parameter
+
+
+def test_a_plain_script_without_a_main_guard_runs_the_map(tmp_path):
+    script = tmp_path / "plain.py"
+    script.write_text("from groundres.runtime.timedomain import stability_map\n"
+                      "print(len(stability_map(rpm=[450, 550], roll0_deg=[1.0], revs=2, progress=False)))\n")
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0 and done.stdout.strip() == "2", done.stderr[-2000:]
+    # asking for workers there is a clear error, not BrokenProcessPool
+    script.write_text("from groundres.runtime.timedomain import stability_map\n"
+                      "stability_map(rpm=[450, 550], roll0_deg=[1.0], revs=2, progress=False, jobs=2)\n")
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120)
+    assert done.returncode != 0 and "if __name__ == '__main__':" in done.stderr.splitlines()[-1]
+
+
+def test_progress_says_how_many_cells_remain(capsys):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        td.stability_map(MODEL, [450.0], [1.0, 2.0, 3.0], progress=True, revs=2)
+    err = capsys.readouterr().err
+    assert "0 cells remain" in err and "3/3" in err

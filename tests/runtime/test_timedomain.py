@@ -1,11 +1,12 @@
-"""Time-domain runs: independent routes to the same trajectories, conservation, regularisation.
+"""Time-domain runs: independent routes to the same trajectories, conservation, regularisation, the API's contract.
 
-Each test compares two routes that could disagree: IDAS on the implicit DAE
+Each physics test compares two routes that could disagree: IDAS on the implicit DAE
 against SciPy's Radau on the explicit ``M^-1 F`` of the same generated
 functions; compiled and interpreted integrators and IDAS on the emitted C library;
 the generated Jacobi integral against the trajectory; two widths of the
 Coulomb regularisation; the quadrature's modal integrals against the
-Rayleigh-Ritz mode's normalisation.
+Rayleigh-Ritz mode's normalisation; the multiblade coordinates against the
+eigenanalysis's fixed-frame frequency.
 """
 
 import json
@@ -19,8 +20,10 @@ from scipy.integrate import solve_ivp
 from groundres.runtime import eigen, generated, integrators, timedomain as td
 from groundres.runtime.blade_modes import rotating_modes
 from groundres.runtime.cli import main
+from groundres.runtime.contract import time_function
 from groundres.runtime.errors import ValidationError
-from groundres.runtime.parameters import Model
+from groundres.runtime.parameters import Model, time_domain_model
+from groundres.runtime.timedomain import forms
 
 MODEL = Model(zeta_roll=0.082, zeta_pitch=0.0529)
 TIGHT = {"rtol": 1e-10, "atol": 1e-12}
@@ -38,7 +41,7 @@ def test_idas_matches_radau_on_the_same_generated_equations():
     reference = solve_ivp(td.explicit_rhs(result.system), (0, result.tau[-1]), result.state[0], method="Radau",
                           t_eval=result.tau, **TIGHT)
     assert reference.success
-    assert _relative(result.state, reference.y.T) < 1e-6
+    assert _relative(result.y, reference.y) < 1e-6  # SciPy's layout: y is (n_states, n_t)
 
 
 def test_tight_tolerances_start_without_failing():
@@ -61,7 +64,7 @@ def test_compiled_interpreted_and_emitted_c_routes_give_the_same_trajectories():
     # IDAS on the residual and Jacobian of the C library written by `groundres derive`, in one call
     system = compiled.system
     emitted = ca.integrator(
-        "emitted", "idas", generated.load(td.function_name("nonlinear", "nonlinear", "dae"), "c"), 0.0, compiled.tau[1:],
+        "emitted", "idas", generated.load(time_function("nonlinear", "nonlinear", "dae"), "c"), 0.0, compiled.tau[1:],
         {"reltol": TIGHT["rtol"], "abstol": TIGHT["atol"], "calc_ic": True, "first_time": compiled.tau[1], "suppress_algebraic": True},
     )
     x0 = compiled.state[0]
@@ -102,7 +105,7 @@ def test_halving_the_coulomb_width_changes_no_verdict_and_peaks_by_less_than_one
     verdicts = set()
     for rpm, roll0 in REFERENCE_RUNS:
         a = td.simulate(MODEL, rpm, roll0, revs=40)
-        b = td.simulate(MODEL, rpm, roll0, revs=40, eps_m_s=td.DEFAULT_EPS_M_S / 2)
+        b = td.simulate(MODEL, rpm, roll0, revs=40, eps_m_s=td.constants.DEFAULT_EPS_M_S / 2)
         assert a.verdict.verdict == b.verdict.verdict, (rpm, roll0)
         verdicts.add(a.verdict.verdict)
         for peak_a, peak_b in zip(_peaks(a), _peaks(b)):
@@ -112,7 +115,7 @@ def test_halving_the_coulomb_width_changes_no_verdict_and_peaks_by_less_than_one
 
 def test_modal_integrals_reproduce_the_ritz_mode_normalisation():
     system = td.time_domain_system(MODEL, 450.0)
-    names = [n.strip() for n in _modal_names()]
+    names = [n.strip() for n in generated.manifest()["modal_integrals"]]
     J = dict(zip(names, system.J))
     assert J["J[phi**2]"] == pytest.approx(1.0, abs=1e-10)
     assert J["J[phi]"] == pytest.approx(system.Phi1, rel=1e-10)
@@ -122,12 +125,6 @@ def test_modal_integrals_reproduce_the_ritz_mode_normalisation():
     khat = MODEL.K1 / (MODEL.mass_per_length * Omega**2 * MODEL.length)
     quotient = alpha * J["J[ddphi**2]"] + J["J[-(xi-1)*(xi+1)*dphi**2/2]"] - 1 + khat * system.Psi1**2
     assert quotient == pytest.approx(system.omega1**2, rel=1e-8)
-
-
-def _modal_names():
-    from groundres.runtime import generated
-
-    return generated.manifest()["modal_integrals"]
 
 
 def test_linear_elastomer_uses_the_eigenanalysis_operating_point():
@@ -155,24 +152,91 @@ def test_a_divergence_is_a_status_and_a_verdict_not_an_exception():
 
 
 def test_a_solver_failure_is_recorded_with_its_message():
-    result = td.simulate(MODEL, 450, 2.0, revs=2, max_num_steps=1)
+    result = td.simulate(MODEL, 450, 2.0, options=td.RunOptions(revs=2, max_num_steps=1))
     assert result.status == -1 and not result.success
     assert result.verdict.verdict == "solver_failed"
-    assert "IDA_TOO_MUCH_WORK" in result.message
+    assert "IDA_TOO_MUCH_WORK" in result.message and "max_num_steps" in result.message
     assert result.state.shape[0] >= 1
 
 
-def test_outputs_on_the_grid_and_the_frame():
-    result = td.simulate(MODEL, 450, 1.0, pitch0_deg=0.5, revs=3, points_per_rev=16)
+def test_the_step_budget_ends_a_run_with_a_recorded_status():
+    budget = td.RunOptions(revs=5, max_steps_per_rev=10)  # 50 steps; a revolution takes about 100 here
+    result = td.simulate(MODEL, 450, 2.0, options=budget)
+    assert result.status == -2 and not result.success
+    assert result.verdict.verdict == "solver_failed" and "step budget" in result.message
+    assert 50 <= result.nsteps < 50 + 500 * 32  # stopped after the piece that spent it
+    assert result.tau[-1] < 2 * np.pi * 5
+    assert td.simulate(MODEL, 450, 2.0, revs=5).status == 0  # the default budget does not cut the same run
+
+
+def test_outputs_on_the_grid_the_frame_and_the_summary():
+    result = td.simulate(MODEL, 450, 1.0, options=td.RunOptions(revs=3, points_per_rev=16), pitch0_deg=0.5)
     assert result.tau.shape == (3 * 16 + 1,) and result.t[-1] == pytest.approx(3 * 60 / 450)
+    assert result.y.shape == (12, 49) and np.shares_memory(result.y, result.state)
     assert result.roll_deg[0] == pytest.approx(1.0) and result.pitch_deg[0] == pytest.approx(0.5)
-    assert result.deflection_mm.shape == (49, 4)
     np.testing.assert_allclose(result.deflection_mm, result.lag * MODEL.length * result.system.Psi1 * 1e3)
     frame = result.to_frame()
-    assert list(frame.columns[:2]) == ["t_s", "tau"] and "deflection_3_mm" in frame and "roll_deg" in frame
-    summary = json.loads(json.dumps(result.summary(), default=float))
-    for key in ("verdict", "growth_rate_per_s", "max_elastomer_deflection_mm", "left_calibrated_range", "negative_stiffness_reached"):
+    assert frame.index.name == "t_s" and frame.index[-1] == pytest.approx(3 * 60 / 450)
+    expected = (["tau"] + [f"z_{k}" for k in range(4)] + [f"deflection_{k}_mm" for k in range(4)] + ["pitch_deg", "roll_deg"]
+                + [f"z_{k}_rate" for k in range(4)] + ["pitch_rate_deg_s", "roll_rate_deg_s"]
+                + ["z_collective", "z_cos_1", "z_sin_1", "z_differential"])
+    assert list(frame.columns) == expected
+    np.testing.assert_allclose(frame["z_2_rate"], result.state[:, 6 + 2])
+    # roll rate in deg/s against a finite difference of the roll angle over time
+    middle = np.gradient(frame["roll_deg"].to_numpy(), frame.index.to_numpy(), edge_order=2)
+    assert np.abs(middle - frame["roll_rate_deg_s"]).max() < 0.02 * np.abs(frame["roll_rate_deg_s"]).max()
+    settings = result.settings
+    assert settings["points_per_rev"] == 16 and settings["pitch0_deg"] == 0.5 and settings["backend"] in ("c", "casadi")
+
+
+def test_summary_is_valid_json_with_null_for_an_undefined_rate():
+    result = td.simulate(MODEL, 450, 10.0, revs=5)  # stopped at a bound: no growth rate
+    text = json.dumps(result.summary(), allow_nan=False)
+    summary = json.loads(text)
+    assert summary["growth_rate_per_s"] is None and summary["verdict"] == "unstable"
+    assert summary["negative_stiffness_reached"] is True and summary["options"]["revs"] == 5.0
+    for key in ("max_elastomer_deflection_mm", "left_calibrated_range", "status", "message", "initial"):
         assert key in summary
+
+
+def test_multiblade_coordinates_invert_to_the_blades():
+    rng = np.random.default_rng(1)
+    for N in (3, 4, 5, 6):
+        lag, tau = rng.normal(size=(7, N)), rng.uniform(0, 20, size=7)
+        names, fixed = td.multiblade(lag, tau)
+        assert len(names) == N and ("z_differential" in names) == (N % 2 == 0)
+        psi = tau[:, None] + 2 * np.pi * np.arange(N) / N
+        values = dict(zip(names, fixed.T))
+        rebuilt = values["z_collective"][:, None] + values.get("z_differential", 0 * tau)[:, None] * (-1.0) ** np.arange(N)
+        for m in range(1, (N - 1) // 2 + 1):
+            rebuilt = rebuilt + values[f"z_cos_{m}"][:, None] * np.cos(m * psi) + values[f"z_sin_{m}"][:, None] * np.sin(m * psi)
+        np.testing.assert_allclose(rebuilt, lag, atol=1e-12)
+
+
+def _frequency_hz(t, signal):
+    """Mean frequency of the zero crossings of ``signal`` over ``t``."""
+    up = np.flatnonzero((signal[:-1] < 0) & (signal[1:] >= 0))
+    crossings = t[up] - signal[up] * (t[up + 1] - t[up]) / (signal[up + 1] - signal[up])
+    return (crossings.size - 1) / (crossings[-1] - crossings[0])
+
+
+def test_the_cyclic_lag_coordinates_move_at_the_eigenanalysis_fixed_frame_frequency():
+    # linear law and kinematics at 525 rpm: the unstable mode dominates late in the run; in the fixed
+    # frame its cyclic lag coordinates oscillate at the eigenanalysis's frequency (the blades' own
+    # coordinates z_k at that frequency -+ Omega), and the collective and differential are not excited
+    result = td.simulate(MODEL, 525.0, 1e-3, revs=100, elastomer="linear", kinematics="linear", rtol=1e-8, atol=1e-13)
+    sweep = eigen.eigen_sweep(MODEL, [525.0])
+    unstable = sweep.loc[sweep["sigma_per_s"].idxmax()]
+    frame = result.to_frame()
+    late = frame.index > 0.6 * frame.index[-1]
+    t = frame.index[late].to_numpy()
+    for name in ("z_cos_1", "z_sin_1"):
+        assert _frequency_hz(t, frame[name][late].to_numpy()) == pytest.approx(unstable["freq_hz"], rel=5e-3)
+    blade = _frequency_hz(t, frame["z_0"][late].to_numpy())
+    rev_hz = 525.0 / 60
+    assert min(abs(blade - (unstable["freq_hz"] + rev_hz)), abs(blade - abs(unstable["freq_hz"] - rev_hz))) < 0.02 * rev_hz
+    cyclic = np.abs(frame[["z_cos_1", "z_sin_1"]][late]).to_numpy().max()
+    assert np.abs(frame[["z_collective", "z_differential"]]).to_numpy().max() < 1e-6 * cyclic
 
 
 def test_negative_stiffness_onset_comes_from_the_generated_law():
@@ -184,29 +248,82 @@ def test_negative_stiffness_onset_comes_from_the_generated_law():
 
 
 @pytest.mark.parametrize(
-    "kwargs, match",
+    "kwargs, parameter, words",
     [
-        ({"rpm": -1.0}, "rpm"),
-        ({"elastomer": "rubber"}, "elastomer"),
-        ({"kinematics": "fast"}, "kinematics"),
-        ({"lag0": [0.1, 0.2]}, "lag0"),
-        ({"revs": 0}, "revs"),
-        ({"eps_m_s": 0.0}, "eps_m_s"),
-        ({"roll0_deg": 45.0}, "roll0_deg"),
-        ({"solver": "rk4"}, "solver"),
-        ({"fuselage": "loose"}, "fuselage"),
+        ({"rpm": -1.0}, "rpm", "10 <= rpm <= 10000"),
+        ({"rpm": 1.0}, "rpm", "10 <= rpm <= 10000"),  # used to end as solver_failed at tau = 0
+        ({"rpm": [450.0, 500.0]}, "rpm", "one value"),  # used to raise TypeError: unhashable
+        ({"elastomer": "rubber"}, "elastomer", "one of nonlinear, linear"),
+        ({"kinematics": "fast"}, "kinematics", "one of"),
+        ({"lag0": [0.1, 0.2]}, "lag0", "4 numbers"),
+        ({"revs": 0}, "revs", "0.03125 <= revs <= 31250"),
+        ({"revs": 1e308}, "revs", "0.03125 <= revs <= 31250"),
+        ({"eps_m_s": 0.0}, "eps_m_s", "1e-09 <= eps_m_s <= 0.001"),
+        ({"eps_m_s": 1e-12}, "eps_m_s", "1e-09 <= eps_m_s <= 0.001"),  # used to end as solver_failed at tau = 0
+        ({"atol": 1e-300}, "atol", "1e-20 <= atol <= 1e-05"),  # used to hang inside IDAS
+        ({"rtol": 1e-16}, "rtol", "1e-13 <= rtol <= 0.01"),
+        ({"rtol": float("nan")}, "rtol", "finite"),
+        ({"roll0_deg": 45.0}, "roll0_deg", "-30 < roll0_deg < 30"),
+        ({"pitch0_deg": float("inf")}, "pitch0_deg", "finite"),
+        ({"solver": "rk4"}, "solver", "idas, cvodes"),
+        ({"fuselage": "loose"}, "fuselage", "free, locked"),
+        ({"backend": "fortran"}, "backend", "c, casadi"),
+        ({"stop_when_decayed": "yes"}, "stop_when_decayed", "True or False"),
     ],
 )
-def test_bad_input_is_refused_at_the_door(kwargs, match):
+def test_bad_input_is_refused_at_the_door_naming_the_parameter_and_its_range(kwargs, parameter, words):
     args = {"model": MODEL, "rpm": 450.0, "roll0_deg": 1.0, "revs": 1, **kwargs}
-    with pytest.raises(ValidationError, match=match):
+    with pytest.raises(ValidationError, match=words) as refused:
         td.simulate(**args)
+    assert refused.value.parameter == parameter
+    assert "--" not in str(refused.value)  # Python errors name Python parameters, not flags
+
+
+@pytest.mark.parametrize(
+    "fields, parameter",
+    [({"points_per_rev": 2}, "points_per_rev"), ({"chunk_revs": 0}, "chunk_revs"), ({"max_num_steps": 1.5}, "max_num_steps"),
+     ({"spring_order": 4}, "spring_order"), ({"fit_revs": -1.0}, "fit_revs"), ({"max_steps_per_rev": 0}, "max_steps_per_rev")],
+)
+def test_run_options_validate_every_field(fields, parameter):
+    with pytest.raises(ValidationError) as refused:
+        td.RunOptions(**fields)
+    assert refused.value.parameter == parameter and parameter in str(refused.value)
+    with pytest.raises(ValidationError, match="unknown run option"):
+        td.RunOptions().replace(rvs=3)
+
+
+def test_numpy_scalars_are_accepted_and_recorded_as_python_numbers():
+    result = td.simulate(MODEL, np.float64(450), np.int64(2), revs=np.float32(2), rtol=np.float64(1e-6))
+    plain = td.simulate(MODEL, 450.0, 2.0, revs=2.0)
+    np.testing.assert_array_equal(result.state, plain.state)
+    assert type(result.options.revs) is float and type(result.initial.roll0_deg) is float
+    assert result.options == td.RunOptions(revs=2.0, backend=plain.options.backend)
+
+
+def test_options_object_and_keywords_give_the_same_run():
+    options = td.RunOptions(revs=3, elastomer="linear", rtol=1e-7)
+    a = td.simulate(MODEL, 500, 1.0, options=options)
+    b = td.simulate(MODEL, 500, 1.0, revs=3, elastomer="linear", rtol=1e-7)
+    np.testing.assert_array_equal(a.state, b.state)
+    c = td.simulate(MODEL, 500, options=options, initial=td.InitialCondition(roll0_deg=1.0), revs=2)  # a keyword overrides
+    assert c.options.revs == 2 and c.options.elastomer == "linear"
+
+
+def test_no_model_means_the_time_domain_model_and_a_model_passed_is_used_as_given():
+    default = td.simulate(rpm=450, roll0_deg=1.0, revs=2)
+    named = td.simulate(time_domain_model(), 450, 1.0, revs=2)
+    np.testing.assert_array_equal(default.state, named.state)
+    assert default.system.values["C_x"] > 0
+    bare = td.simulate(Model(), 450, 1.0, revs=2)  # no support damping, as given
+    assert bare.system.values["C_x"] == 0 and bare.system.values["C_y"] == 0
 
 
 def test_integrator_cache_is_bounded():
     integrators.clear()
     for ppr in range(4, 4 + integrators.CACHE_SIZE + 5):
-        td._integrator("linear", "linear", False, "idas", "free", 2, ppr, 1e-6, 1e-8, 100)
+        grid = 2 * np.pi * np.arange(1, 3) / ppr
+        forms.integrator("t", "idas", lambda: forms.oracle("linear", "linear", "idas", "free", False), grid,
+                         key=("test",), rtol=1e-6, atol=1e-8, max_num_steps=100)
     assert integrators.cached() == integrators.CACHE_SIZE
     integrators.clear()
 
@@ -227,48 +344,52 @@ def test_cli_simulate_json_and_files(tmp_path, capsys):
     assert code == 0, stderr
     summary = json.loads(stdout)
     assert summary["verdict"] == "unstable" and summary["negative_stiffness_reached"] is True
-    for key in ("growth_rate_per_s", "max_elastomer_deflection_mm", "left_calibrated_range"):
-        assert key in summary
-    assert out.stat().st_size > 0 and plot.stat().st_size > 0
+    assert summary["growth_rate_per_s"] is None  # null, not NaN
+    assert out.read_text().splitlines()[0].startswith("t_s,tau,z_0,z_1,z_2,z_3,deflection_0_mm")
+    assert plot.stat().st_size > 0
+
+
+def test_cli_and_python_answer_the_same_question_the_same_way(tmp_path, capsys):
+    # simulate --rpm 450 --roll0-deg 4 used to be stable in the CLI (time-domain damping) and to
+    # diverge in Python (Model() without it): both now start from time_domain_model()
+    code, stdout, stderr = _cli(capsys, "simulate", "--rpm", "450", "--roll0-deg", "4", "--revs", "10", "--json")
+    assert code == 0, stderr
+    python = td.simulate(rpm=450, roll0_deg=4, revs=10).summary()
+    assert json.loads(stdout) == json.loads(json.dumps(python))
+    # a config that does not set the support damping keeps that of the time domain; one that does is used
+    config = tmp_path / "m.toml"
+    config.write_text("xi1 = 0.1\n")
+    code, stdout, _ = _cli(capsys, "simulate", "--rpm", "450", "--roll0-deg", "4", "--revs", "10", "--json", "--config", str(config))
+    assert json.loads(stdout) == json.loads(json.dumps(python))
+    config.write_text("zeta_roll = 0.0\n")
+    code, stdout, _ = _cli(capsys, "simulate", "--rpm", "450", "--roll0-deg", "4", "--revs", "10", "--json", "--config", str(config))
+    assert json.loads(stdout) == json.loads(json.dumps(td.simulate(time_domain_model(zeta_roll=0.0), 450, 4, revs=10).summary()))
 
 
 @pytest.mark.parametrize(
-    "args, option",
+    "args, flag",
     [
         (["--rpm", "0", "--roll0-deg", "1"], "--rpm"),
+        (["--rpm", "1", "--roll0-deg", "1"], "--rpm"),
         (["--rpm", "450", "--roll0-deg", "x"], "--roll0-deg"),
+        (["--rpm", "450", "--roll0-deg", "45"], "--roll0-deg"),
         (["--rpm", "450", "--roll0-deg", "1", "--revs", "-3"], "--revs"),
+        (["--rpm", "450", "--roll0-deg", "1", "--revs", "1e308"], "--revs"),
+        (["--rpm", "450", "--roll0-deg", "1", "--eps", "1e-12"], "--eps"),
+        (["--rpm", "450", "--roll0-deg", "1", "--atol", "1e-300"], "--atol"),
+        (["--rpm", "450", "--roll0-deg", "1", "--rtol", "2"], "--rtol"),
         (["--rpm", "450", "--roll0-deg", "1", "--elastomer", "rubber"], "--elastomer"),
         (["--rpm", "450", "--roll0-deg", "1", "--zeta-roll", "2"], "zeta_roll"),
     ],
 )
-def test_cli_bad_input_is_one_line_naming_the_option(args, option, capsys):
+def test_cli_bad_input_is_one_line_naming_the_option(args, flag, capsys):
     code, _, stderr = _cli(capsys, "simulate", *args)
     assert code == 2
     lines = stderr.strip().splitlines()
-    assert len(lines) == 1 and option in lines[0]
+    assert len(lines) == 1 and flag in lines[0] and lines[0].startswith("groundres simulate: error:")
 
 
 def test_no_warnings_from_a_plain_run():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         td.simulate(MODEL, 450, 1.0, revs=2)
-
-
-def test_time_domain_and_map_import_neither_sympy_nor_the_derivation():
-    import subprocess
-    import sys
-
-    script = """
-import sys
-from groundres.runtime.parameters import Model
-from groundres.runtime.timedomain import simulate
-from groundres.runtime.stability_map import stability_map
-from groundres.runtime import timedomain_figures
-from groundres.runtime.cli import timedomain
-simulate(Model(), 450.0, 1.0, revs=2)
-stability_map(Model(), [450.0], [1.0], jobs=1, progress=False, revs=2)
-print(",".join(sorted(m for m in sys.modules if m == "sympy" or m.startswith(("sympy.", "groundres.derive")))))
-"""
-    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
-    assert done.stdout.strip() == ""

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from groundres.runtime import verdict as vd
+from groundres.runtime.timedomain import verdict as vd
 
 REV = 0.13  # s, about 460 rpm
 T = np.arange(0, 100 * REV, REV / 32)
@@ -47,6 +47,7 @@ def test_status_decides_before_the_envelope():
     roll = 0.01 * np.exp(-1.0 * T) * np.cos(2 * np.pi * 3.7 * T)
     assert judge(roll, status=1).verdict == "unstable"
     assert judge(roll, status=-1).verdict == "solver_failed"
+    assert judge(roll, status=-2).verdict == "solver_failed"  # the step budget ran out: not judged stable
     big = np.full((T.size, 4), 1e-4)
     big[-1, 2] = 3e-3  # past the onset of negative stiffness before the failure: a blow-up
     v = judge(roll, deflection=big, status=-1)

@@ -14,9 +14,10 @@ sampled uniformly:
    floor before the end, the window ends at the last peak above it.
 3. **Verdict**, in this order:
 
-   - ``solver_failed``: the solver failed (status -1) before the elastomer
-     reached the negative-stiffness region; if it had reached it, the failure
-     is the blow-up of the polynomial spring and the verdict is ``unstable``;
+   - ``solver_failed``: the solver failed (status -1), or the run's step
+     budget ran out (status -2), before the elastomer reached the
+     negative-stiffness region; if it had reached it, the failure is the
+     blow-up of the polynomial spring and the verdict is ``unstable``;
    - ``unstable``: the run passed a divergence bound (status 1), or the
      envelope grows by more than ``ENVELOPE_TOLERANCE`` (10 %) across the fit
      window, ``sigma T_fit > log(1.1)``;
@@ -36,7 +37,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from .elastomer import CALIBRATED_AMPLITUDE_M
+from ..elastomer import CALIBRATED_AMPLITUDE_M
 
 VERDICTS = ("stable", "unstable", "limit_cycle", "solver_failed")
 
@@ -55,7 +56,24 @@ MIN_PEAKS = 3
 
 @dataclass(frozen=True)
 class Verdict:
-    """``verdict`` (one of ``VERDICTS``), ``growth_rate_per_s`` (NaN if too few peaks), the elastomer flags, ``reason``."""
+    """The verdict of one run.
+
+    Attributes
+    ----------
+    verdict : str
+        One of ``VERDICTS``.
+    growth_rate_per_s : float
+        ``sigma`` (1/s) of the roll envelope; NaN when too few peaks, or when
+        the run stopped at a divergence bound.
+    max_elastomer_deflection_mm : float
+        Largest ``|D_k|`` over the run and the blades (mm).
+    left_calibrated_range, negative_stiffness_reached : bool
+        The elastomer flags (module docstring).
+    reason : str
+        Why this verdict.
+    peaks : int
+        Roll peaks in the fit.
+    """
 
     verdict: str
     growth_rate_per_s: float
@@ -66,6 +84,7 @@ class Verdict:
     peaks: int = 0
 
     def to_dict(self):
+        """The fields as a dict of Python values (NaN stays NaN; ``SimulationResult.summary`` makes it JSON)."""
         return {k: (bool(v) if isinstance(v, np.bool_) else v) for k, v in asdict(self).items()}
 
 
@@ -105,31 +124,50 @@ def decayed(signal, window, atol):
 
 
 def growth_rate(t, signal, window_s, atol):
-    """``(sigma, n_peaks, decayed, window_s)``: growth rate (1/s) of the envelope of ``signal``; see the module docstring."""
+    """``(sigma, n_peaks, decayed)``: growth rate (1/s) of the envelope of ``signal`` over the last ``window_s``; see the module docstring."""
     times, values = peaks(t, signal)
     level = floor(signal, atol)
     above = values > level
     has_decayed = bool(values.size == 0 or not above[-1] or np.max(np.abs(signal[-3:])) < level)
     times, values = times[above], values[above]
     if times.size == 0:
-        return np.nan, 0, True, window_s
+        return np.nan, 0, True
     end = times[-1] if has_decayed else t[-1]
     chosen = times >= end - window_s
     times, values = times[chosen], values[chosen]
     if times.size < MIN_PEAKS:
-        return np.nan, int(times.size), has_decayed, window_s
+        return np.nan, int(times.size), has_decayed
     sigma = np.polyfit(times, np.log(values), 1)[0]
-    return float(sigma), int(times.size), has_decayed, window_s
+    return float(sigma), int(times.size), has_decayed
 
 
 def judge(t_s, roll_rad, deflection_m, status, message, negative_stiffness_onset_m, revolution_s, fit_revs=None, atol=1e-8):
     """The :class:`Verdict` of a run's samples; see the module docstring.
 
-    ``t_s`` sample times (s), ``roll_rad`` roll angle, ``deflection_m``
-    elastomer deflections ``(n_t, N)`` (m), ``status``/``message`` of the
-    integration (0 end, 1 divergence bound, 2 decayed early, -1 failure),
-    ``revolution_s`` one revolution (s), ``fit_revs`` the fit window in
-    revolutions, ``atol`` the integrator's absolute tolerance on the angle.
+    Parameters
+    ----------
+    t_s : array_like, shape (n_t,)
+        Sample times (s), uniform.
+    roll_rad : array_like, shape (n_t,)
+        Roll angle ``theta_x`` (rad).
+    deflection_m : array_like, shape (n_t, N)
+        Elastomer deflections ``D_k`` (m).
+    status, message
+        Of the integration: 0 end, 1 divergence bound, 2 decayed early,
+        -1 solver failure, -2 step budget spent.
+    negative_stiffness_onset_m : float
+        Where the law's static force changes sign (m; ``inf`` if nowhere).
+    revolution_s : float
+        One revolution (s).
+    fit_revs : float, optional
+        Fit window in revolutions (default ``FIT_FRACTION`` of the record, at
+        least ``MIN_FIT_REVS``).
+    atol : float
+        The integrator's absolute tolerance on the angle (rad).
+
+    Returns
+    -------
+    Verdict
     """
     t_s = np.asarray(t_s, dtype=float)
     deflection = np.abs(np.asarray(deflection_m, dtype=float))
@@ -141,11 +179,11 @@ def judge(t_s, roll_rad, deflection_m, status, message, negative_stiffness_onset
     revs = fit_revs if fit_revs is not None else max(MIN_FIT_REVS, FIT_FRACTION * record_revs)
     window_s = revs * revolution_s
     finite_rows = np.isfinite(roll_rad)
-    sigma, count, has_decayed, _ = (
-        growth_rate(t_s[finite_rows], np.asarray(roll_rad)[finite_rows], window_s, atol) if t_s.size > 3 else (np.nan, 0, False, 0)
+    sigma, count, has_decayed = (
+        growth_rate(t_s[finite_rows], np.asarray(roll_rad)[finite_rows], window_s, atol) if t_s.size > 3 else (np.nan, 0, False)
     )
     flags = (largest * 1e3, left, negative)
-    if status == -1:
+    if status < 0:
         if negative:
             return Verdict("unstable", sigma, *flags, f"blow-up after the elastomer entered negative stiffness ({message})", count)
         return Verdict("solver_failed", sigma, *flags, message, count)

@@ -1,0 +1,134 @@
+"""Where a run stops: the divergence bounds and the decay floor (terminal events), and the law's physical range.
+
+Terminal events, checked by the solver on the samples it produces:
+
+- :class:`DivergenceBounds` (status 1), at every sample: an elastomer
+  deflection ``|D_k| = |L Psi_1 z_k|`` past ``DIVERGENCE_FACTOR`` times the
+  escape deflection (:func:`escape_deflection_m`; ``LINEAR_DEFLECTION_BOUND_M``
+  when there is none, as with the linear law), a fuselage angle past
+  ``DIVERGENCE_ANGLE_DEG``, or a sample that is not finite. The run keeps the
+  samples up to and including the first one past a bound.
+- :class:`Decay` (status 2), after each chunk, when asked for
+  (``stop_when_decayed``): the roll has stayed below the verdict's floor
+  (``verdict.floor``) over the whole chunk; such a run is stable whatever follows.
+
+The law's physical range: :func:`negative_stiffness_onset_m`, where the
+static force of the elastomer law changes sign (the verdict's
+``negative_stiffness_reached`` flag).
+"""
+
+from functools import lru_cache
+
+import numpy as np
+
+from .. import generated
+from ..blade_modes import evaluate_mapped
+from ..contract import time_function
+from ..elastomer import negative_stiffness_onset
+from ..parameters import Model
+from .constants import DECAYED, DIVERGED, DIVERGENCE_ANGLE_DEG, DIVERGENCE_FACTOR, LINEAR_DEFLECTION_BOUND_M, STATUS_MESSAGES
+from .verdict import decayed
+
+
+@lru_cache(maxsize=16)
+def _negative_stiffness_onset(params):
+    """Onset (m) of negative static stiffness of the law with ``params`` (generated ``elastomer_force``)."""
+    K1, K3, K5, K7, F, h1 = params
+    return float(negative_stiffness_onset(Model(K1=K1, K3=K3, K5=K5, K7=K7, F=F, h1=h1)))
+
+
+def negative_stiffness_onset_m(model):
+    """Smallest deflection (m) where the law's static force ``f(x, 0)`` changes sign.
+
+    ``runtime.elastomer.negative_stiffness_onset`` on the generated law at
+    ``xdot = 0``, cached per set of elastomer parameters.
+
+    Parameters
+    ----------
+    model : groundres.runtime.parameters.Model
+
+    Returns
+    -------
+    float
+        The onset in m (2.61e-3 for the spec's law), ``inf`` if none.
+    """
+    return _negative_stiffness_onset(model.elastomer_params)
+
+
+def escape_deflection_m(system, backend=None, search_m=0.05):
+    """Smallest elastomer deflection (m) where a blade's static restoring force vanishes.
+
+    The restoring force of blade 0 held at ``z`` (all rates and the other
+    coordinates zero, ``tau = 0``) is ``-F_0`` of the generated forcing: the
+    blade's structure plus the elastomer spring (and, with the nonlinear
+    kinematics, the foreshortening). Past the first sign change the blade
+    escapes (the top of its potential barrier): the run has diverged.
+    Scanned on 10 um steps of ``D = L Psi_1 z`` up to ``search_m``.
+
+    Parameters
+    ----------
+    system : TimeDomainSystem
+    backend : {None, "c", "casadi"}
+    search_m : float
+        Largest deflection scanned (m).
+
+    Returns
+    -------
+    float
+        The escape deflection in m (about 3.7-4.3 mm over 250-700 rpm for the
+        default rotor), ``inf`` if none below ``search_m``.
+    """
+    n = system.blades + 2
+    D = np.arange(1, int(search_m * 1e5) + 1) * 1e-5
+    q = np.zeros((D.size, n))
+    q[:, 0] = D / (system.length * abs(system.Psi1))
+    forcing = generated.load(time_function(system.elastomer, system.kinematics, "forcing"), backend)
+    (F,) = evaluate_mapped(forcing, 0.0, q, np.zeros(n), system.p)
+    change = np.flatnonzero(-F[:, 0] <= 0)
+    return float(D[change[0]]) if change.size else np.inf
+
+
+@lru_cache(maxsize=256)
+def _escape(system, backend):
+    return escape_deflection_m(system, backend)
+
+
+class DivergenceBounds:
+    """The divergence bounds of one operating point, as a terminal event (status 1)."""
+
+    status = DIVERGED
+
+    def __init__(self, system, backend=None):
+        self.escape_m = _escape(system, backend)
+        self.deflection_m = DIVERGENCE_FACTOR * self.escape_m if np.isfinite(self.escape_m) else LINEAR_DEFLECTION_BOUND_M
+        self.blades = system.blades
+        self._z = self.deflection_m / abs(system.deflection_m(1.0))  # the deflection bound on |z_k|
+        self._angle = np.radians(DIVERGENCE_ANGLE_DEG)
+
+    def first(self, samples):
+        """Index of the first of ``samples`` (``(n, 2 (N + 2))``) past a bound or not finite; ``None`` if none."""
+        N = self.blades
+        lag, angles = np.abs(samples[:, :N]), np.abs(samples[:, N : N + 2])
+        if lag.max() <= self._z and angles.max() <= self._angle and np.isfinite(samples).all():
+            return None  # one pass over the samples when nothing is past a bound (the usual case)
+        bad = ~np.isfinite(samples).all(axis=1) | (lag.max(axis=1) > self._z) | (angles.max(axis=1) > self._angle)
+        return int(np.flatnonzero(bad)[0])
+
+    @staticmethod
+    def message(tau):
+        return f"{STATUS_MESSAGES[DIVERGED]} (tau = {tau:.6g}, {tau / (2 * np.pi):.4g} revs)"
+
+
+class Decay:
+    """The roll below the verdict's floor over a whole chunk, as a terminal event (status 2)."""
+
+    status = DECAYED
+    message = STATUS_MESSAGES[DECAYED]
+
+    def __init__(self, blades, atol):
+        self.roll = blades + 1
+        self.atol = atol
+
+    def reached(self, samples, window):
+        """Whether the roll of ``samples`` (the whole record so far) has stayed below the floor over its last ``window``."""
+        return decayed(samples[:, self.roll], window=window, atol=self.atol)

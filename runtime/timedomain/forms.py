@@ -1,0 +1,139 @@
+"""The forms of the time-domain equations the integrators solve, from the generated functions.
+
+The generated equations (``derive/nonlinear.py``) of the ``N`` blades, each in
+its rotating frame, and of fuselage pitch and roll::
+
+    Y = (z_0 .. z_{N-1}, theta_y, theta_x),   M(Y, tau) Y'' = F(Y, Y', tau),
+
+nondimensional: ``tau = Omega t``, ``z_k`` the first rotating lag mode's
+coordinate of blade ``k`` (``v_k = phi_1(xi) z_k``), angles in rad. Three forms:
+
+- implicit DAE (IDAS), in CasADi's ``(t, x, z, p, u)`` form: ``x = (Y, Y')``,
+  ``z = Y''``, ``x' = (Y', z)``, ``0 = M z - F`` (the generated ``dae``);
+- explicit ODE (CVODES): ``x' = (Y', M^-1 F)``, ``M^-1 F`` a numeric solve
+  (CasADi's ``qr``);
+- explicit ODE for NumPy/SciPy (:func:`explicit_rhs`): the same with
+  ``numpy.linalg.solve``, an independent route to the same equations.
+
+With the fuselage locked, ``theta'' = 0`` replaces the fuselage equations.
+
+:func:`casadi_ode` and :func:`integrator` are the builders every CasADi
+integrator of the runtime goes through (the isolated lag's too).
+"""
+
+import casadi as ca
+import numpy as np
+
+from .. import generated, integrators
+from ..contract import time_function
+
+
+def casadi_ode(t, x, p, rhs):
+    """``x' = rhs`` as a CasADi integrator's oracle: a ``Function`` in CasADi's DAE form ``(t, x, z, p, u)``, no ``z``, no ``u``."""
+    none = type(x)(0, 1)
+    return ca.Function("ode", [t, x, none, p, none], [rhs, none, none, none], ca.dyn_in(), ca.dyn_out())
+
+
+def casadi_dae(t, x, z, p, ode, alg):
+    """``x' = ode``, ``0 = alg`` as a CasADi integrator's oracle (CasADi's DAE form, no ``u``)."""
+    none = type(x)(0, 1)
+    return ca.Function("dae", [t, x, z, p, none], [ode, alg, none, none], ca.dyn_in(), ca.dyn_out())
+
+
+def integrator(name, solver, oracle, grid, *, key, rtol, atol, max_num_steps, compiled=False, **options):
+    """``(integrator, lock)`` of CasADi's ``solver`` on ``oracle()`` with outputs at ``grid`` (from ``t = 0``).
+
+    Kept by :func:`groundres.runtime.integrators.get` under ``key`` (which
+    names the oracle) with the grid and every option, so that two calls that
+    differ in either never share an integrator.
+
+    Parameters
+    ----------
+    name, solver : str
+        Integrator name and CasADi plugin (``"idas"``, ``"cvodes"``).
+    oracle : callable
+        Returns the oracle ``Function`` (:func:`casadi_ode`, :func:`casadi_dae`);
+        called only when the integrator is not cached.
+    grid : numpy.ndarray
+        Output times after ``t = 0``.
+    key : tuple
+        What identifies the oracle.
+    rtol, atol, max_num_steps
+        SUNDIALS' ``reltol``, ``abstol`` and most steps per output interval.
+    compiled : bool
+        CasADi compiles the oracle's functions (``integrators`` module docstring).
+    **options
+        Further CasADi integrator options.
+    """
+    options = {"abstol": atol, "reltol": rtol, "max_num_steps": max_num_steps, **options}
+    full_key = (key, solver, grid.size, float(grid[0]), float(grid[-1]), tuple(sorted(options.items())))
+    return integrators.get(full_key, name, solver, oracle, grid, options, compiled)
+
+
+def oracle(elastomer, kinematics, solver, fuselage, offset):
+    """The DAE (IDAS) or ODE (CVODES) of a variant, from the serialized generated functions.
+
+    ``offset``: ``p`` gains a last entry ``tau0`` and the equations are
+    evaluated at ``t + tau0``, for pieces that do not start on a whole revolution.
+    """
+    N = generated.settings()["blades"]
+    n = N + 2
+    dae, mass, forcing = (generated.load(time_function(elastomer, kinematics, part), "casadi") for part in ("dae", "mass", "forcing"))
+    size_p = dae.size1_in(3)
+    X = ca.SX if solver == "idas" else ca.MX
+    t, x, P = X.sym("t"), X.sym("x", 2 * n), X.sym("p", size_p + (1 if offset else 0))
+    p, tau = (P[:size_p], t + P[size_p]) if offset else (P, t)
+    q, qd = x[:n], x[n:]
+    if solver == "idas":
+        z = X.sym("z", n)
+        ode, alg, _, _ = dae(tau, x, z, p, X(0, 1))
+        if fuselage == "locked":
+            alg = ca.vertcat(alg[:N], z[N:])
+        return casadi_dae(t, x, z, P, ode, alg)
+    M, F = mass(tau, q, p), forcing(tau, q, qd, p)
+    if fuselage == "locked":
+        acc = ca.vertcat(ca.solve(M[:N, :N], F[:N], "qr"), X.zeros(n - N))
+    else:
+        acc = ca.solve(M, F, "qr")
+    return casadi_ode(t, x, P, ca.vertcat(qd, acc))
+
+
+def explicit_rhs(system, backend=None, fuselage="free"):
+    """``f(tau, x) = (Y', M^-1 F)`` of the generated mass matrix and forcing, for NumPy/SciPy integrators.
+
+    Parameters
+    ----------
+    system : TimeDomainSystem
+    backend : {None, "c", "casadi"}
+    fuselage : {"free", "locked"}
+        ``"locked"`` holds the angles (their accelerations are zero).
+
+    Returns
+    -------
+    callable
+        ``f(tau, x)`` with ``x = (Y, Y')`` of shape ``(2 (N + 2),)``; one
+        ``numpy.linalg.solve`` of ``M`` per call.
+    """
+    N = system.blades
+    n = N + 2
+    mass = generated.load(time_function(system.elastomer, system.kinematics, "mass"), backend)
+    forcing = generated.load(time_function(system.elastomer, system.kinematics, "forcing"), backend)
+    p = system.p
+
+    def f(tau, x):
+        q, qd = x[:n], x[n:]
+        M = np.asarray(mass(tau, q, p))
+        F = np.asarray(forcing(tau, q, qd, p)).ravel()
+        acc = np.zeros(n)
+        if fuselage == "locked":
+            acc[:N] = np.linalg.solve(M[:N, :N], F[:N])
+        else:
+            acc = np.linalg.solve(M, F)
+        return np.concatenate([qd, acc])
+
+    return f
+
+
+def initial_accelerations(system, q, qd, backend=None, tau=0.0, fuselage="free"):
+    """Consistent ``Y'' = M^-1 F`` at ``tau`` (a numeric solve); with the fuselage locked its accelerations are zero."""
+    return explicit_rhs(system, backend, fuselage)(tau, np.concatenate([q, qd]))[q.size :]

@@ -1,0 +1,345 @@
+"""Stability map of the nonlinear rotor/fuselage over rotor speed x initial roll disturbance, and its boundary.
+
+Each cell ``(rpm, roll0_deg)`` is one time-domain run (every other initial
+condition zero) and its verdict. A map:
+
+- checks every input once, at the door (the run options by
+  :class:`~.options.RunOptions`, the speeds and angles by their ranges, the
+  grid's size by ``MAX_MAP_CELLS``);
+- runs the cells on an executor (:mod:`.executors`): this process
+  (``jobs=1``, the default of the Python function, safe in a plain script),
+  a pool of ``jobs`` worker processes, or a Dask scheduler;
+- writes every finished cell to the CSV at once (:mod:`.table`: schema,
+  settings file, lock, resuming), in every execution mode, so that a rerun
+  after an interruption skips the cells already there; Ctrl-C stops it
+  promptly, keeping every finished cell;
+- shows a progress bar (tqdm, on stderr) that says how many cells remain.
+
+In *boundary* mode (:func:`stability_boundary`), instead of the full grid,
+the initial roll is bisected at each speed for the threshold where the
+response stops being stable.
+
+A cell never crashes the map: a solver failure is the verdict
+``solver_failed`` with the solver's message; an unexpected error in a cell
+becomes the same verdict with the error in ``message``.
+"""
+
+import math
+import sys
+from collections import deque
+from concurrent.futures.process import BrokenProcessPool
+
+import numpy as np
+
+from ..errors import GroundresError, ValidationError
+from ..parameters import Model, time_domain_model
+from .constants import MAX_MAP_CELLS
+from .executors import executor as make_executor
+from .options import InitialCondition, RunOptions, check_angles, check_rpm, scalar
+from .simulation import run
+from .table import COLUMNS, SETTINGS_FORMAT, MapTable, key, one_line
+
+#: The run options of a map unless given: a cell whose roll has decayed below
+#: the floor is stable whatever follows, so the map stops it there.
+MAP_OPTIONS = RunOptions(stop_when_decayed=True)
+
+BOUNDARY_COLUMNS = ("rpm", "roll0_stable_deg", "roll0_not_stable_deg", "boundary_roll0_deg", "verdict_above", "note")
+
+
+def run_cell(model, cell, options):
+    """One cell ``(rpm, roll0_deg)``: its row (a dict of ``COLUMNS``); never raises but on Ctrl-C."""
+    rpm, roll0_deg = cell
+    try:
+        result = run(model, rpm, InitialCondition(roll0_deg=roll0_deg), options)
+        v = result.verdict
+        return {
+            "rpm": rpm, "roll0_deg": roll0_deg, "verdict": v.verdict, "growth_rate_per_s": v.growth_rate_per_s,
+            "max_elastomer_deflection_mm": v.max_elastomer_deflection_mm, "left_calibrated_range": bool(v.left_calibrated_range),
+            "negative_stiffness_reached": bool(v.negative_stiffness_reached), "status": result.status,
+            "message": one_line(result.message), "computed": True,
+        }
+    except Exception as err:  # a cell must not end the map
+        return {
+            "rpm": rpm, "roll0_deg": roll0_deg, "verdict": "solver_failed", "growth_rate_per_s": math.nan,
+            "max_elastomer_deflection_mm": math.nan, "left_calibrated_range": False, "negative_stiffness_reached": False,
+            "status": -1, "message": one_line(f"{type(err).__name__}: {err}"), "computed": True,
+        }
+
+
+def _values(name, values):
+    """``values`` as a 1-d float array of one or more numbers, or ``ValidationError``."""
+    try:
+        array = np.atleast_1d(np.asarray(values, dtype=float))
+    except (TypeError, ValueError):
+        raise ValidationError(f"{name} must be one or more numbers, got {values!r}", parameter=name) from None
+    if array.ndim != 1 or array.size == 0:
+        raise ValidationError(f"{name} must be one number or a 1-d sequence of numbers, got shape {array.shape}", parameter=name)
+    return array
+
+
+def _inputs(model, rpm, roll0_deg, options, fields):
+    """The map's inputs checked once, at the door: ``(model, speeds, angles, options)`` (speeds and angles as keys)."""
+    if model is None:
+        model = time_domain_model()
+    elif not isinstance(model, Model):
+        raise ValidationError(f"model must be a Model, got {type(model).__name__}", parameter="model")
+    if rpm is None or roll0_deg is None:
+        raise ValidationError("rpm and roll0_deg (the speeds and initial roll angles of the map) are required",
+                              parameter="rpm" if rpm is None else "roll0_deg")
+    if options is not None and not isinstance(options, RunOptions):
+        raise ValidationError(f"options must be a RunOptions, got {type(options).__name__}", parameter="options")
+    options = (options or MAP_OPTIONS).replace(**fields)
+    speeds = check_rpm(_values("rpm", rpm))
+    angles = check_angles("roll0_deg", _values("roll0_deg", roll0_deg))
+    from .. import generated
+
+    generated.check_blades(model)
+    speeds = list(dict.fromkeys(key(r, 0.0)[0] for r in speeds))
+    angles = list(dict.fromkeys(key(0.0, a)[1] for a in angles))
+    return model, speeds, angles, options
+
+
+def _settings(model, options, mode, **extra):
+    return {"format": SETTINGS_FORMAT, "mode": mode, "model": model.to_dict(), "options": options.to_dict(), **extra}
+
+
+def _check_progress(progress):
+    if not isinstance(progress, (bool, np.bool_)):
+        raise ValidationError(f"progress must be True or False, got {progress!r}", parameter="progress")
+
+
+def stability_map(model=None, rpm=None, roll0_deg=None, out=None, jobs=1, scheduler=None, progress=True, *, options=None, **option_fields):
+    """Verdict of every ``(rpm, roll0_deg)`` cell; see the module docstring.
+
+    Parameters
+    ----------
+    model : Model, optional
+        Used as given. Default: :func:`~groundres.runtime.parameters.time_domain_model`
+        (support damping ``zeta_roll = 0.082``, ``zeta_pitch = 0.0529``).
+    rpm, roll0_deg : float or 1-d sequence of float
+        Rotor speeds (10 to 10000 rpm) and initial roll angles (degrees,
+        below 30 in magnitude); the map is their grid, at most ``MAX_MAP_CELLS`` cells.
+    out : path-like, optional
+        The CSV (:mod:`.table`): appended to as cells finish, resumed from;
+        ``None`` keeps the results in memory.
+    jobs : int
+        Worker processes; 1 (default) runs the cells in this process, which
+        is safe in any script. With ``jobs > 1`` a script must call the map
+        under ``if __name__ == "__main__":`` (the workers are spawned and
+        import the main module).
+    scheduler : str, optional
+        Address of a Dask ``distributed`` scheduler (overrides ``jobs``; needs
+        ``pip install 'groundres[dask]'``).
+    progress : bool
+        A progress bar on stderr.
+    options : RunOptions, optional
+        The options of every run (default ``MAP_OPTIONS``: 100 revolutions,
+        stopped when decayed).
+    **option_fields
+        Fields of :class:`~.options.RunOptions` replacing those of ``options``
+        (e.g. ``revs=50``, ``rtol=1e-7``).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per cell, ``COLUMNS``, sorted by rpm, then roll0.
+    """
+    _check_progress(progress)
+    model, speeds, angles, options = _inputs(model, rpm, roll0_deg, options, option_fields)
+    if len(speeds) * len(angles) > MAX_MAP_CELLS:
+        raise ValidationError(f"rpm and roll0_deg make {len(speeds)} x {len(angles)} = {len(speeds) * len(angles)} cells, at "
+                              f"most {MAX_MAP_CELLS} allowed", parameter="rpm")
+    cells = [(r, a) for r in speeds for a in angles]
+    runner = make_executor(jobs, scheduler, options.backend)  # before any file is written: a failure leaves none
+    try:
+        table = MapTable(out, _settings(model, options, "grid"), MAP_OPTIONS.to_dict())
+    except BaseException:
+        runner.close(cancel=True)
+        raise
+    try:
+        todo = [c for c in cells if c not in table.rows]
+        _run(model, todo, options, table, runner, _bar(len(cells), len(cells) - len(todo), progress), lambda: None)
+        return table.frame(cells)
+    finally:
+        table.close()
+
+
+def _bar(total, done, enabled):
+    from tqdm import tqdm
+
+    interactive = hasattr(sys.stderr, "isatty") and sys.stderr.isatty()
+    return tqdm(total=total, initial=done, disable=not enabled, file=sys.stderr, unit="cell", dynamic_ncols=True,
+                mininterval=0.2 if interactive else 15.0)
+
+
+def _run(model, cells, options, table, runner, bar, remaining, follow_up=None):
+    """Run ``cells`` (and what ``follow_up(row)`` asks for next) on ``runner``, writing each row as it finishes.
+
+    ``remaining()`` is how many cells are still to run beyond those queued
+    (``None``: none), for the progress bar.
+    """
+    queue, pending = deque(cells), {}
+
+    def finished(row):
+        bar.update(1)
+        if follow_up is not None:
+            queue.extend(follow_up(row))
+        left = len(queue) + len(pending) + (remaining() or 0)
+        bar.total = bar.n + left
+        bar.set_postfix_str(f"{left} cells remain", refresh=False)
+
+    try:
+        while queue or pending:
+            while queue and len(pending) < runner.capacity:
+                cell = queue.popleft()
+                if cell in table.rows:  # resumed, or asked twice in a bisection
+                    finished(table.rows[cell])
+                elif cell not in pending.values():
+                    pending[runner.submit(run_cell, model, cell, options)] = cell
+            for future in runner.wait(pending) if pending else ():
+                del pending[future]
+                row = future.result()
+                table.append(row)
+                finished(row)
+    except BrokenProcessPool as err:
+        runner.close(cancel=True)
+        raise GroundresError(
+            "the map's worker processes stopped: if this is a script that calls stability_map or stability_boundary "
+            "with jobs > 1, call it under if __name__ == '__main__': (the workers import the main module), or use "
+            "jobs=1; the cells finished so far are kept"
+        ) from err
+    except BaseException:
+        runner.close(cancel=True)
+        raise
+    finally:
+        bar.close()
+    runner.close()
+
+
+class _Bisection:
+    """The bisection of the initial roll at one speed, between ``lo`` and ``hi`` down to ``tolerance``."""
+
+    def __init__(self, rpm, lo, hi, tolerance):
+        self.rpm, self.lo, self.hi, self.tolerance = rpm, lo, hi, tolerance
+        self.ends = {}
+        self.bracket = None
+        self.above = None
+        self.waiting = None
+        self.note = ""
+
+    @property
+    def done(self):
+        return bool(self.note) or (self.bracket is not None and self.waiting is None)
+
+    def start(self):
+        return [(self.rpm, self.lo), (self.rpm, self.hi)]
+
+    def remaining(self):
+        """Most runs still to come after those asked for."""
+        if self.done:
+            return 0
+        low, high = self.bracket or (self.lo, self.hi)
+        return max(0, math.ceil(math.log2((high - low) / self.tolerance))) if high - low > self.tolerance else 0
+
+    def update(self, row):
+        """Take a finished row of this speed; the next cell to run, if any."""
+        stable = row["verdict"] == "stable"
+        if self.bracket is None:
+            self.ends[row["roll0_deg"]] = row
+            if len(self.ends) < 2:
+                return []
+            lo, hi = self.ends[self.lo], self.ends[self.hi]
+            if lo["verdict"] != "stable":
+                self.note = f"not stable already at {self.lo:g} deg"
+                return []
+            if hi["verdict"] == "stable":
+                self.note = f"stable up to {self.hi:g} deg"
+                return []
+            self.bracket, self.above = [self.lo, self.hi], hi
+        elif row["roll0_deg"] == self.waiting:
+            if stable:
+                self.bracket[0] = self.waiting
+            else:
+                self.bracket[1], self.above = self.waiting, row
+        else:
+            return []
+        self.waiting = None
+        low, high = self.bracket
+        mid = key(self.rpm, 0.5 * (low + high))[1]
+        if high - low <= self.tolerance or not low < mid < high:
+            return []
+        self.waiting = mid
+        return [(self.rpm, mid)]
+
+    def row(self):
+        b = self.bracket
+        note = self.note or ("" if self.done else "the bisection did not finish")
+        return {
+            "rpm": self.rpm,
+            "roll0_stable_deg": b[0] if b else math.nan,
+            "roll0_not_stable_deg": b[1] if b else math.nan,
+            "boundary_roll0_deg": 0.5 * (b[0] + b[1]) if b else math.nan,
+            "verdict_above": self.above["verdict"] if b and self.above is not None else "",
+            "note": note,
+        }
+
+
+def stability_boundary(model=None, rpm=None, roll0_deg=None, out=None, jobs=1, scheduler=None, progress=True, tolerance_deg=None,
+                       *, options=None, **option_fields):
+    """Threshold of initial roll at each speed, by bisection; see the module docstring.
+
+    Between ``lo = min(roll0_deg)`` and ``hi = max(roll0_deg)``: if ``lo`` is
+    stable and ``hi`` is not, the interval is halved, keeping a stable lower
+    end and a not-stable upper end, until it is no longer than
+    ``tolerance_deg``. Speeds are bisected in parallel; every run is a row of
+    ``out`` (resumable as for the map). Every speed gets its boundary, or a
+    note saying why it has none.
+
+    Parameters
+    ----------
+    model, rpm, roll0_deg, out, jobs, scheduler, progress, options, **option_fields
+        As for :func:`stability_map`; ``roll0_deg`` needs two or more values.
+    tolerance_deg : float, optional
+        Default: the smallest spacing of ``roll0_deg``, or ``(hi - lo)/64``.
+
+    Returns
+    -------
+    runs : pandas.DataFrame
+        Every run, ``COLUMNS``.
+    boundary : pandas.DataFrame
+        ``BOUNDARY_COLUMNS``, one row per speed: ``boundary_roll0_deg`` the
+        midpoint of the last interval; NaN with a ``note`` when the range
+        does not bracket a threshold.
+    """
+    import pandas as pd
+
+    _check_progress(progress)
+    model, speeds, angles, options = _inputs(model, rpm, roll0_deg, options, option_fields)
+    lo, hi = min(angles), max(angles)
+    if not hi > lo:
+        raise ValidationError("roll0_deg needs two or more values for the boundary (it is bisected between the smallest "
+                              "and the largest)", parameter="roll0_deg")
+    if len(speeds) > MAX_MAP_CELLS:
+        raise ValidationError(f"rpm has {len(speeds)} speeds, at most {MAX_MAP_CELLS} allowed", parameter="rpm")
+    if tolerance_deg is None:
+        spacing = np.diff(np.unique(angles))
+        tolerance_deg = float(spacing.min()) if spacing.size > 1 else (hi - lo) / 64
+    tolerance_deg = scalar("tolerance_deg", tolerance_deg)
+    if not tolerance_deg > 0:
+        raise ValidationError(f"tolerance_deg must be > 0, got {tolerance_deg:g}", parameter="tolerance_deg")
+    runner = make_executor(jobs, scheduler, options.backend)
+    try:
+        table = MapTable(out, _settings(model, options, "boundary", tolerance_deg=tolerance_deg), MAP_OPTIONS.to_dict())
+    except BaseException:
+        runner.close(cancel=True)
+        raise
+    bisections = {r: _Bisection(r, lo, hi, tolerance_deg) for r in speeds}
+    try:
+        cells = [c for b in bisections.values() for c in b.start()]
+        _run(model, cells, options, table, runner, _bar(len(cells), 0, progress),
+             lambda: sum(b.remaining() for b in bisections.values()),
+             follow_up=lambda row: bisections[row["rpm"]].update(row))
+    finally:
+        table.close()
+    runs = table.frame([k for k in table.rows if k[0] in bisections])
+    return runs, pd.DataFrame([b.row() for b in bisections.values()], columns=list(BOUNDARY_COLUMNS))

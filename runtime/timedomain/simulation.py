@@ -1,0 +1,154 @@
+"""One nonlinear time-domain run from an initial disturbance: :func:`simulate`.
+
+The stages, each in its module: the operating point (:mod:`.system`), the
+forms of the equations (:mod:`.forms`), the solver with its terminal events
+and step budget (:mod:`.solver`, :mod:`.bounds`), the verdict
+(:mod:`.verdict`) and the result (:mod:`.result`). This module is the door:
+it checks the inputs once, builds the options, and runs the stages.
+"""
+
+from functools import lru_cache
+
+import numpy as np
+
+from .. import generated
+from ..errors import ValidationError
+from ..parameters import Model, time_domain_model
+from .bounds import Decay, DivergenceBounds, negative_stiffness_onset_m
+from .options import InitialCondition, RunOptions
+from .result import SimulationResult
+from .solver import Solver
+from .system import system_at
+from .verdict import judge
+
+
+_DEFAULT_OPTIONS = RunOptions()
+_AT_REST = InitialCondition()
+
+
+@lru_cache(maxsize=64)
+def _resolved(options):
+    """``options`` with the default backend named (what the result records)."""
+    return options if options.backend is not None else options.replace(backend=generated.backend())
+
+
+def _given(**values):
+    return {k: v for k, v in values.items() if v is not None}
+
+
+def simulate(
+    model=None,
+    rpm=None,
+    roll0_deg=None,
+    pitch0_deg=None,
+    revs=None,
+    elastomer=None,
+    kinematics=None,
+    *,
+    rtol=None,
+    atol=None,
+    eps_m_s=None,
+    solver=None,
+    backend=None,
+    fuselage=None,
+    stop_when_decayed=None,
+    lag0=None,
+    lag_rate0=None,
+    options=None,
+    initial=None,
+):
+    """Integrate the nonlinear rotor/fuselage from an initial disturbance (spec section 4).
+
+    Each blade is in its own rotating frame, with the elastomer law of
+    ``elastomer`` on its deflection ``D_k = L Psi_1 z_k``; the fuselage pitches
+    and rolls on its landing gear. Elastomer laws: ``"nonlinear"``, the full law
+    of spec section 1 with ``sgn(Ddot)`` regularised as ``tanh(Ddot/eps)``
+    (``eps = eps_m_s``) and the hysteretic element's ``omega`` the blade's first
+    rotating lag frequency at the simulated speed (of the ``K1`` mode);
+    ``"linear"``, the equivalent elements ``K_eq = K'(X)``, ``C_eq = K''(X)/omega_e``
+    at the model's reference amplitude ``X``, with the blade mode at ``K_eq``
+    exactly as the eigenanalysis computes it.
+
+    Parameters
+    ----------
+    model : Model, optional
+        Used as given (its support damping included). Default:
+        :func:`~groundres.runtime.parameters.time_domain_model`, the spec's
+        baseline with the landing-gear damping of spec section 4
+        (``zeta_roll = 0.082``, ``zeta_pitch = 0.0529``), the model the
+        command line starts from too.
+    rpm : float
+        Rotor speed, one number within ``constants.RPM_RANGE`` (10 to 10000).
+    roll0_deg, pitch0_deg : float, optional
+        Initial fuselage roll and pitch (degrees, below 30 in magnitude; rates
+        zero). Default: those of ``initial`` (zero).
+    revs, elastomer, kinematics, rtol, atol, eps_m_s, solver, backend, fuselage, stop_when_decayed : optional
+        Fields of :class:`~.options.RunOptions`; each given one replaces that
+        of ``options``. Defaults: 100 revolutions, ``"nonlinear"`` law and
+        kinematics, ``rtol = 1e-6``, ``atol = 1e-8``, ``eps_m_s = 5e-5``,
+        ``"idas"``, the default backend, ``"free"`` fuselage, not stopped when decayed.
+    lag0, lag_rate0 : sequence of float, optional
+        Initial ``z_k`` and ``dz_k/dtau`` of the ``N`` blades (fields of
+        :class:`~.options.InitialCondition`).
+    options : RunOptions, optional
+        All the options of the run (also ``spring_order``, ``points_per_rev``,
+        ``chunk_revs``, ``max_num_steps``, ``max_steps_per_rev``, ``fit_revs``).
+    initial : InitialCondition, optional
+        The initial condition.
+
+    Returns
+    -------
+    SimulationResult
+        Status, samples, verdict and the options used. A divergence, a
+        solver failure or a spent step budget is a status, not an exception.
+
+    Raises
+    ------
+    ValidationError
+        On bad input only, naming the parameter and its allowed range.
+    KeyboardInterrupt
+        On Ctrl-C, promptly.
+    """
+    if model is None:
+        model = time_domain_model()
+    elif not isinstance(model, Model):
+        raise ValidationError(f"model must be a Model, got {type(model).__name__}", parameter="model")
+    if rpm is None:
+        raise ValidationError("rpm (the rotor speed) is required", parameter="rpm")
+    for name, value, kind in (("options", options, RunOptions), ("initial", initial, InitialCondition)):
+        if value is not None and not isinstance(value, kind):
+            raise ValidationError(f"{name} must be a {kind.__name__}, got {type(value).__name__}", parameter=name)
+    options = (options or _DEFAULT_OPTIONS).replace(**_given(
+        revs=revs, elastomer=elastomer, kinematics=kinematics, rtol=rtol, atol=atol, eps_m_s=eps_m_s, solver=solver,
+        backend=backend, fuselage=fuselage, stop_when_decayed=stop_when_decayed,
+    ))
+    initial = (initial or _AT_REST).replace(**_given(roll0_deg=roll0_deg, pitch0_deg=pitch0_deg, lag0=lag0, lag_rate0=lag_rate0))
+    return run(model, rpm, initial, options)
+
+
+def run(model, rpm, initial, options):
+    """:func:`simulate` on a ``Model``, a speed and validated ``initial`` and ``options`` (the map's cells call this)."""
+    system = system_at(model, rpm, options)
+    q, qd = initial.state(system.blades)
+    options = _resolved(options)
+    bounds = DivergenceBounds(system, options.backend)
+    decay = Decay(system.blades, options.atol) if options.stop_when_decayed else None
+    solution = Solver(system, options, bounds, decay).solve(q, qd)
+    onset = negative_stiffness_onset_m(model)
+    N = system.blades
+    tau = 2 * np.pi * np.arange(solution.state.shape[0]) / options.points_per_rev
+    verdict = judge(
+        t_s=tau / system.Omega,
+        roll_rad=solution.state[:, N + 1],
+        deflection_m=system.deflection_m(solution.state[:, :N]),
+        status=solution.status,
+        message=solution.message,
+        negative_stiffness_onset_m=onset,
+        revolution_s=2 * np.pi / system.Omega,
+        fit_revs=options.fit_revs,
+        atol=options.atol,
+    )
+    return SimulationResult(
+        solution.status, solution.message, tau, solution.state, system, verdict, solution.nsteps, options, initial,
+        bounds.escape_m, onset,
+    )

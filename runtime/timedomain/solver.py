@@ -1,0 +1,224 @@
+"""The solver of one time-domain run: integrator choice, tolerances, sampling, chunking, terminal events, step budget.
+
+In the manner of SciPy's ``OdeSolver`` and PyBaMM's ``CasadiSolver``, a
+:class:`Solver` is made for one operating point and one :class:`~.options.RunOptions`
+and :meth:`Solver.solve` integrates from a state. Its contract:
+
+1. Output on a uniform grid, ``points_per_rev`` samples per revolution from
+   ``tau = 0``, ``round(revs x points_per_rev)`` samples after the initial one.
+2. Integration in chunks of whole revolutions (:func:`chunks`): the
+   equations are ``2 pi``-periodic in ``tau``, so a chunk that starts on a
+   whole revolution restarts at ``tau = 0``; other pieces evaluate the
+   equations at ``t + tau0`` (``forms.oracle(offset=True)``).
+3. IDAS (default) on the implicit DAE with consistent accelerations carried
+   from chunk to chunk (``calc_ic`` gives IDAS the consistent ``x'``; the
+   accelerations are out of the error test), or CVODES on the explicit ODE.
+4. Terminal events after every piece (:class:`~.bounds.DivergenceBounds`,
+   status 1) and every chunk (:class:`~.bounds.Decay`, status 2): the run
+   keeps the samples up to the event.
+5. A solver failure in a piece splits it at the time the solver reports (the
+   samples before it are the same trajectory, integrated again) and retries
+   the rest down to one sample interval; the last that fails ends the run,
+   status -1, with the solver's message (:mod:`.capture`).
+6. A step budget (``RunOptions.step_budget``) ends the run with status -2
+   once spent: the work of any run is bounded by a count of steps, never by
+   a clock. A failed call counts ``max_num_steps`` (SUNDIALS reports no steps
+   for it), a bound on what it took in the interval where it failed.
+7. Ctrl-C raises ``KeyboardInterrupt`` promptly, even when the solver
+   swallowed it (:func:`.capture.interrupts`); nothing else raises.
+
+Integrators come from :func:`.forms.integrator` (:mod:`groundres.runtime.integrators`):
+kept in memory, and with the ``"c"`` backend compiled once per machine. The
+regular chunks (power-of-two revolutions from a whole revolution) use compiled
+integrators; the rare other pieces (a last part of a revolution, the retries
+after a failure) interpreted ones, so that the compiled set stays small.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import generated
+from .capture import SolverFailure, interrupts, solver_output
+from .constants import BUDGET, END, FAILED, STATUS_MESSAGES
+from .forms import initial_accelerations, integrator, oracle
+
+
+def chunks(total, points_per_rev, chunk_revs):
+    """Sample counts of the integrator calls: 1, 2, 4, ... revolutions up to ``chunk_revs``, then the rest.
+
+    Every whole-revolution count is a power of two no larger than
+    ``chunk_revs`` (the longest such is repeated, then the remainder is taken
+    in its binary digits, largest first), so that a few compiled integrators
+    serve every run; a last part of a revolution, if any, ends the list
+    (100 revolutions: 1, 2, 4, 8, 16, 32, 32, 4, 1). Short first chunks find an
+    early blow-up (large disturbances) cheaply; long later ones keep the
+    restarts few.
+    """
+    longest = 1 << (int(chunk_revs).bit_length() - 1)
+    whole, part = divmod(total, points_per_rev)
+    revs, first = [], 1
+    while whole and first < longest and first <= whole:
+        revs.append(first)
+        whole -= first
+        first *= 2
+    revs += [longest] * (whole // longest)
+    whole %= longest
+    revs += [1 << bit for bit in reversed(range(longest.bit_length())) if whole >> bit & 1]
+    return [r * points_per_rev for r in revs] + ([part] if part else [])
+
+
+def _regular(start, count, points_per_rev):
+    """Whether a piece is one of :func:`chunks`' shapes (whole start, power-of-two revolutions): these are compiled."""
+    revs, part = divmod(count, points_per_rev)
+    return start % points_per_rev == 0 and part == 0 and revs & (revs - 1) == 0
+
+
+@dataclass(frozen=True)
+class Solution:
+    """What :meth:`Solver.solve` returns: ``state`` ``(n_t, 2 (N + 2))`` from the initial one, ``status``, ``message``, ``nsteps``."""
+
+    state: np.ndarray
+    status: int
+    message: str
+    nsteps: int
+
+
+class Solver:
+    """Integrates one operating point with one set of run options (see the module docstring).
+
+    Parameters
+    ----------
+    system : TimeDomainSystem
+        The operating point (its ``p``).
+    options : RunOptions
+        Solver, tolerances, sampling, chunking, fuselage, step budget.
+    bounds : DivergenceBounds
+        Terminal event checked at every sample.
+    decay : Decay or None
+        Terminal event checked after every chunk (``stop_when_decayed``).
+    """
+
+    def __init__(self, system, options, bounds, decay=None):
+        self.system = system
+        self.options = options
+        self.bounds = bounds
+        self.decay = decay
+        self.backend = options.backend or generated.backend()
+
+    def _integrator(self, start, count):
+        """``(integrator, lock)`` for ``count`` samples from sample ``start``, and whether ``p`` needs ``tau0``."""
+        o = self.options
+        offset = start % o.points_per_rev != 0  # the equations are 2 pi-periodic: a whole start restarts at tau = 0
+        grid = 2 * np.pi * np.arange(1, count + 1) / o.points_per_rev
+        extra = {}
+        if o.solver == "idas":
+            # CasADi starts IDAS with x' = 0, which is not (Y', Y''): IDACalcIC
+            # computes x' (and refines z from the consistent accelerations passed
+            # in) up to the first output time; without it the first steps fail the
+            # error test below about rtol = 1e-10. Keeping the accelerations out of
+            # the error test saves most of the steps at the Coulomb element's tanh.
+            extra = {"calc_ic": True, "first_time": float(grid[0]), "suppress_algebraic": True}
+        variant = (self.system.elastomer, self.system.kinematics, o.fuselage, offset)
+        built = integrator(
+            f"{o.solver}_{count}", o.solver, lambda: oracle(*variant[:2], o.solver, o.fuselage, offset), grid,
+            key=("rotor_fuselage", *variant), rtol=o.rtol, atol=o.atol, max_num_steps=o.max_num_steps,
+            compiled=self.backend == "c" and _regular(start, count, o.points_per_rev), **extra,
+        )
+        return built, offset
+
+    def _piece(self, start, count, x, z, interrupted):
+        """Integrate ``count`` samples from sample ``start`` at ``(x, z)``: ``(samples, last accelerations, steps)``.
+
+        Raises :class:`~.capture.SolverFailure` (with the steps it took) on a failed solve.
+        """
+        (integrator_, lock), offset = self._integrator(start, count)
+        n = x.size
+        xs = np.empty((count, n))
+        zs = np.empty((count, z.size))
+        p = np.append(self.system.p, 2 * np.pi * (start % self.options.points_per_rev) / self.options.points_per_rev) if offset else self.system.p
+        args = [np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(z, dtype=float), p]
+        with lock, solver_output() as said:
+            buffer, evaluate = integrator_.buffer()
+            for i, a in enumerate(args):
+                buffer.set_arg(i, memoryview(a))
+            buffer.set_res(0, memoryview(xs))
+            if z.size:
+                buffer.set_res(1, memoryview(zs))
+            try:
+                evaluate()
+                failure = None
+            except RuntimeError as err:
+                failure = err
+            steps = _steps(buffer)
+            printed = said() if failure is not None else ""
+        interrupted.check()  # a Ctrl-C the solver swallowed, not a failure
+        if failure is not None:
+            raise SolverFailure(failure, printed, steps) from failure
+        return xs, (zs[-1] if z.size else z), steps
+
+    def solve(self, q, qd):
+        """Integrate from ``Y = q``, ``Y' = qd`` at ``tau = 0``; returns a :class:`Solution`."""
+        o = self.options
+        x = np.concatenate([q, qd])
+        z = initial_accelerations(self.system, q, qd, o.backend, fuselage=o.fuselage) if o.solver == "idas" else np.zeros(0)
+        total, budget = o.samples, o.step_budget
+        samples = [x[None, :]]
+        done = nsteps = 0
+        status, message = END, STATUS_MESSAGES[END]
+        with interrupts() as interrupted:
+            for count in chunks(total, o.points_per_rev, o.chunk_revs):
+                # Spans still to integrate, last first. A failed span is split at the
+                # time the solver reports; the rest is retried down to one sample.
+                spans = [(done, count)]
+                while spans and status == END:
+                    if nsteps >= budget:
+                        status, message = BUDGET, f"{STATUS_MESSAGES[BUDGET]}: {nsteps} steps by tau = {_at(done, o)}"
+                        break
+                    start, length = spans.pop()
+                    try:
+                        xs, z_next, steps = self._piece(start, length, x, z, interrupted)
+                    except SolverFailure as err:
+                        nsteps += max(err.steps, o.max_num_steps)  # SUNDIALS reports no steps of a failed call
+                        if length == 1:
+                            status, message = FAILED, f"{STATUS_MESSAGES[FAILED]} after tau = {_at(start, o)}: {err}{_hint(err, o)}"
+                            break
+                        good = err.samples_before(o.points_per_rev)
+                        good = good if 0 < good < length else (1 if good == 0 else length // 2)
+                        spans += [(start + good, length - good), (start, good)]
+                        continue
+                    nsteps += steps
+                    hit = self.bounds.first(xs)
+                    if hit is not None:
+                        samples.append(xs[: hit + 1])
+                        done += hit + 1
+                        status, message = self.bounds.status, self.bounds.message(2 * np.pi * done / o.points_per_rev)
+                        break
+                    samples.append(xs)
+                    done += length
+                    x, z = xs[-1], z_next
+                if status != END:
+                    break
+                if self.decay is not None and done < total and self.decay.reached(np.concatenate(samples), window=count):
+                    status, message = self.decay.status, self.decay.message
+                    break
+        return Solution(np.concatenate(samples), status, message, nsteps)
+
+
+def _hint(failure, options):
+    if "TOO_MUCH_WORK" not in str(failure):
+        return ""
+    return (f" (more than max_num_steps = {options.max_num_steps} steps in one sample interval: a blow-up, or a run "
+            "too stiff for it; raise max_num_steps or points_per_rev, or loosen rtol and atol)")
+
+
+def _at(sample, options):
+    tau = 2 * np.pi * sample / options.points_per_rev
+    return f"{tau:.6g} ({tau / (2 * np.pi):.4g} revs)"
+
+
+def _steps(buffer):
+    try:
+        return int(buffer.stats().get("nsteps", 0))
+    except RuntimeError:
+        return 0

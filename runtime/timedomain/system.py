@@ -1,0 +1,189 @@
+"""The operating point of the time-domain equations: the blade mode, its modal integrals and the packed ``p``.
+
+At rotor speed ``Omega`` (rad/s) the generated equations take one parameter
+vector ``p``, packed by the generated ``rotor_fuselage_time_parameters`` from
+named scalars and the modal integrals ``J`` (the packer's input list is the
+layout of ``p``, so nothing here assumes an order). Nondimensional (``m`` mass
+per length, ``L`` length):
+
+- the blade's first rotating lag mode by Rayleigh-Ritz
+  (``blade_modes.rotating_modes``) with ``alpha(Omega)`` and the elastomer
+  stiffness ``K1`` (nonlinear law: the small-amplitude mode, spec section 4)
+  or ``K_eq(X)`` (linear law, exactly as the eigenanalysis computes it):
+  ``omega1`` per rev, ``Psi1`` its elastomer deformation, ``Phi1 = int phi_1``;
+- ``alpha3 = K3 L/(m Omega^2)``, ``alpha5 = K5 L^3/(m Omega^2)``,
+  ``alpha7 = K7 L^5/(m Omega^2)`` (zero above ``spring_order``),
+  ``fhat = F/(m Omega^2 L^2)``, ``hhat = (h1/omega_e)/(m Omega L)`` with
+  ``omega_e = omega1 Omega`` the hysteretic element's frequency (rad/s),
+  ``epshat = eps/(L Omega)``; linear law ``cstar = C_eq/(m Omega L)``,
+  ``C_eq = K''(X)/omega_e``;
+- landing gear ``K_x = I_x omega_x^2``, ``C_x = 2 zeta_x omega_x I_x`` (per
+  rev, likewise pitch).
+"""
+
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+
+from .. import contract, generated
+from ..blade_modes import evaluate_mapped, rotating_modes
+from ..elastomer import equivalent_elastomer
+from ..operating_point import (
+    blade_alpha,
+    coulomb_ratio,
+    damping_ratio_of_viscous,
+    landing_gear,
+    rpm_to_rad_s,
+    spring_coefficients,
+    stiffness_ratio,
+)
+from .constants import DEFAULT_EPS_M_S, QUADRATURE_POINTS
+from .options import RunOptions, check_rpm, scalar
+
+
+@lru_cache(maxsize=None)
+def _quadrature():
+    """Nodes, weights and the cantilever basis ``phi_j, phi_j', phi_j''`` at them (outer), and ``phi_j'`` at the nested nodes."""
+    x, w = np.polynomial.legendre.leggauss(QUADRATURE_POINTS)
+    x, w = (x + 1) / 2, w / 2
+    d0, d1, d2 = evaluate_mapped(contract.CANTILEVER_BASIS, x)
+    # S(xi) = int_0^xi phi'^2 = xi int_0^1 phi'(xi u)^2 du: nodes xi_i * x_k.
+    _, inner, _ = evaluate_mapped(contract.CANTILEVER_BASIS, x[:, None] * x[None, :])
+    return x, w, d0, d1, d2, inner
+
+
+def modal_integrals(vector):
+    """Modal integrals ``J`` of the mode with Ritz coefficients ``vector`` (on the first ``n`` cantilever functions).
+
+    Gauss-Legendre (``QUADRATURE_POINTS``) over the span of the generated
+    ``modal_integrands`` at the mode's ``phi, phi', phi''`` and
+    ``S(xi) = int_0^xi phi'^2`` (nested quadrature on ``[0, xi]``).
+
+    Parameters
+    ----------
+    vector : array_like, shape (n,)
+        Ritz coefficients of the mode.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``J`` in the order of the generated functions' input (the registry
+        order recorded in the manifest, ``manifest["modal_integrals"]``).
+    """
+    x, w, d0, d1, d2, inner = _quadrature()
+    a = np.asarray(vector, dtype=float)
+    n = a.size
+    phi, dphi, ddphi = d0[:, :n] @ a, d1[:, :n] @ a, d2[:, :n] @ a
+    S = x * ((inner[..., :n] @ a) ** 2 @ w)
+    (integrands,) = evaluate_mapped(contract.MODAL_INTEGRANDS, x, phi, dphi, ddphi, S)
+    return w @ integrands
+
+
+@dataclass(frozen=True, eq=False)
+class TimeDomainSystem:
+    """One operating point of the time-domain model: the numbers behind ``p``.
+
+    Attributes
+    ----------
+    rpm, Omega : float
+        Rotor speed in rpm and rad/s.
+    elastomer, kinematics : str
+        The variant of the generated equations.
+    omega1, Psi1, Phi1 : float
+        The blade mode used: frequency per rev (rotating frame), elastomer
+        deformation ``Delta`` of the mode, ``int phi_1``.
+    J : numpy.ndarray
+        Its modal integrals (:func:`modal_integrals`).
+    values : dict
+        The named scalar parameters (``contract.TIME_PARAMETERS``).
+    p : numpy.ndarray
+        The packed parameter vector of the generated functions.
+    length : float
+        Blade length ``L`` (m).
+    blades : int
+        Number of blades ``N``.
+
+    Compared and hashed by identity (:func:`time_domain_system` caches one per
+    operating point).
+    """
+
+    rpm: float
+    Omega: float
+    elastomer: str
+    kinematics: str
+    omega1: float
+    Psi1: float
+    Phi1: float
+    J: np.ndarray = field(repr=False)
+    values: dict = field(repr=False)
+    p: np.ndarray = field(repr=False)
+    length: float
+    blades: int
+
+    def deflection_m(self, z):
+        """Elastomer deflection ``D = L Psi_1 z`` (m) of modal coordinates ``z``."""
+        return self.length * self.Psi1 * np.asarray(z)
+
+
+def time_domain_system(model, rpm, elastomer="nonlinear", kinematics="nonlinear", eps_m_s=DEFAULT_EPS_M_S, spring_order=7):
+    """The operating point of ``model`` at ``rpm`` (see the module docstring).
+
+    Parameters
+    ----------
+    model : groundres.runtime.parameters.Model
+        Used as given (support damping included).
+    rpm : float
+        Rotor speed, within ``constants.RPM_RANGE``.
+    elastomer, kinematics, eps_m_s, spring_order
+        As the fields of :class:`~.options.RunOptions` (validated by it).
+
+    Returns
+    -------
+    TimeDomainSystem
+        Cached per ``(model, rpm, law, kinematics, eps, order)``.
+    """
+    options = RunOptions(elastomer=elastomer, kinematics=kinematics, eps_m_s=eps_m_s, spring_order=spring_order)
+    return system_at(model, rpm, options)
+
+
+def system_at(model, rpm, options):
+    """:func:`time_domain_system` with the law, kinematics, width and order of validated ``options``."""
+    rpm = float(check_rpm(scalar("rpm", rpm, hint=_ONE_SPEED)))
+    generated.check_blades(model)
+    return _system(model, rpm, options.elastomer, options.kinematics, options.eps_m_s, options.spring_order)
+
+
+_ONE_SPEED = "; a run is at one rotor speed (a sweep over speeds is stability_map's)"
+
+
+@lru_cache(maxsize=256)
+def _system(model, rpm, elastomer, kinematics, eps_m_s, spring_order):
+    L = model.length
+    Omega = float(rpm_to_rad_s(rpm))
+    nonlinear = elastomer == "nonlinear"
+    if nonlinear:
+        k_mode, k_quad = model.K1, 0.0
+    else:
+        k_mode, k_quad = (float(v) for v in equivalent_elastomer(model))
+    modes = rotating_modes(blade_alpha(model, Omega), stiffness_ratio(model, k_mode, Omega), model.xi1, model.xi2, model.modes)
+    omega1, Psi1, Phi1 = float(modes.omega[0]), float(modes.Psi[0]), float(modes.Phi[0])
+    J = modal_integrals(modes.vectors[:, 0])
+    omega_e = omega1 * Omega
+    K_x, K_y, C_x, C_y = (float(v) for v in landing_gear(model, Omega))
+    spring = [float(a) for a in spring_coefficients(model, Omega, spring_order)]
+    values = {
+        "omega1": omega1, "Psi1": Psi1, "Phi1": Phi1, "xi_h": model.xi_h, "I_x": model.I_x, "I_y": model.I_y,
+        "K_x": K_x, "K_y": K_y, "C_x": C_x, "C_y": C_y,
+        "cstar": 0.0 if nonlinear else float(damping_ratio_of_viscous(model, k_quad / omega_e, Omega)),
+        "alpha3": spring[0] if nonlinear else 0.0,
+        "alpha5": spring[1] if nonlinear else 0.0,
+        "alpha7": spring[2] if nonlinear else 0.0,
+        "fhat": float(coulomb_ratio(model, Omega)) if nonlinear else 0.0,
+        "hhat": float(damping_ratio_of_viscous(model, model.h1 / omega_e, Omega)) if nonlinear else 0.0,
+        # epshat only divides inside tanh, which is multiplied by fhat = 0 for the linear law
+        "epshat": eps_m_s / (L * Omega) if nonlinear else 1.0,
+    }
+    pack = generated.load(contract.TIME_PARAMETER_PACKER)
+    p = np.asarray(pack(**values, J=J)["p"], dtype=float).ravel()
+    return TimeDomainSystem(rpm, Omega, elastomer, kinematics, omega1, Psi1, Phi1, J, values, p, L, model.blades)
