@@ -18,6 +18,7 @@ import textwrap
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.figure import Figure
 
 from .elastomer import CALIBRATED_AMPLITUDE_M
 
@@ -76,7 +77,7 @@ def _verdict_line(result):
             + (" - " + ", ".join(flags) if flags else ""))
 
 
-def time_histories(result, path=None, onset_mm=None, title="", *, axes=None):
+def time_histories(result, path=None, onset_mm: float | None = None, title: str = "", *, axes=None) -> Figure:
     """Two panels over time (s): every blade's elastomer deflection (mm), and fuselage pitch and roll (deg).
 
     Parameters
@@ -115,7 +116,7 @@ def time_histories(result, path=None, onset_mm=None, title="", *, axes=None):
     return _finish(fig, path)
 
 
-def elastomer_comparison(nonlinear, linear, path=None, onset_mm=None, title="", *, axes=None):
+def elastomer_comparison(nonlinear, linear, path=None, onset_mm: float | None = None, title: str = "", *, axes=None) -> Figure:
     """The same case with the nonlinear law and the linear equivalent: roll (deg) and blade 1's deflection (mm).
 
     ``nonlinear`` and ``linear`` are the two :class:`SimulationResult`; ``path``,
@@ -155,7 +156,7 @@ def _edges(values):
     return np.concatenate([[values[0] - (mid[0] - values[0])], mid, [values[-1] + (values[-1] - mid[-1])]])
 
 
-def stability_map(frame, path=None, unstable_ranges=None, boundary=None, title="", *, ax=None):
+def stability_map(frame, path=None, unstable_ranges: dict | None = None, boundary=None, title: str = "", *, ax=None) -> Figure:
     """Verdict of each ``(rpm, roll0_deg)`` cell, with the eigenanalysis's unstable speeds as dashed lines.
 
     ``unstable_ranges``: ``{label: [(rpm_start, rpm_end), ...]}`` (from

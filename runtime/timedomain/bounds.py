@@ -27,6 +27,7 @@ from ..contract import time_function
 from ..elastomer import negative_stiffness_onset
 from ..parameters import Model
 from .constants import DECAYED, DIVERGED, DIVERGENCE_ANGLE_DEG, DIVERGENCE_FACTOR, LINEAR_DEFLECTION_BOUND_M, STATUS_MESSAGES
+from .system import TimeDomainSystem
 from .verdict import decayed
 
 
@@ -37,7 +38,7 @@ def _negative_stiffness_onset(params):
     return float(negative_stiffness_onset(Model(K1=K1, K3=K3, K5=K5, K7=K7, F=F, h1=h1)))
 
 
-def negative_stiffness_onset_m(model):
+def negative_stiffness_onset_m(model: Model) -> float:
     """Smallest deflection (m) where the law's static force ``f(x, 0)`` changes sign.
 
     ``runtime.elastomer.negative_stiffness_onset`` on the generated law at
@@ -55,7 +56,7 @@ def negative_stiffness_onset_m(model):
     return _negative_stiffness_onset(model.elastomer_params)
 
 
-def escape_deflection_m(system, backend=None, search_m=0.05):
+def escape_deflection_m(system: TimeDomainSystem, backend: str | None = None, search_m: float = 0.05) -> float:
     """Smallest elastomer deflection (m) where a blade's static restoring force vanishes.
 
     The restoring force of blade 0 held at ``z`` (all rates and the other

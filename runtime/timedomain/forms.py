@@ -21,11 +21,14 @@ With the fuselage locked, ``theta'' = 0`` replaces the fuselage equations.
 integrator of the runtime goes through (the isolated lag's too).
 """
 
+from collections.abc import Callable
+
 import casadi as ca
 import numpy as np
 
 from .. import generated, integrators
 from ..contract import time_function
+from .system import TimeDomainSystem
 
 
 def casadi_ode(t, x, p, rhs):
@@ -98,7 +101,7 @@ def oracle(elastomer, kinematics, solver, fuselage, offset):
     return casadi_ode(t, x, P, ca.vertcat(qd, acc))
 
 
-def explicit_rhs(system, backend=None, fuselage="free"):
+def explicit_rhs(system: TimeDomainSystem, backend: str | None = None, fuselage: str = "free") -> Callable[[float, np.ndarray], np.ndarray]:
     """``f(tau, x) = (Y', M^-1 F)`` of the generated mass matrix and forcing, for NumPy/SciPy integrators.
 
     Parameters
@@ -134,6 +137,7 @@ def explicit_rhs(system, backend=None, fuselage="free"):
     return f
 
 
-def initial_accelerations(system, q, qd, backend=None, tau=0.0, fuselage="free"):
+def initial_accelerations(system: TimeDomainSystem, q: np.ndarray, qd: np.ndarray, backend: str | None = None, tau: float = 0.0,
+                          fuselage: str = "free") -> np.ndarray:
     """Consistent ``Y'' = M^-1 F`` at ``tau`` (a numeric solve); with the fuselage locked its accelerations are zero."""
     return explicit_rhs(system, backend, fuselage)(tau, np.concatenate([q, qd]))[q.size :]

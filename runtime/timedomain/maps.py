@@ -24,29 +24,37 @@ A cell never crashes the map: a solver failure is the verdict
 becomes the same verdict with the error in ``message``.
 """
 
+from __future__ import annotations
+
 import math
+import os
 import sys
 from collections import deque
+from typing import TYPE_CHECKING
 from concurrent.futures.process import BrokenProcessPool
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import GroundresError, ValidationError
 from ..parameters import Model, time_domain_model
 from .constants import MAX_MAP_CELLS
 from .executors import executor as make_executor
 from .options import InitialCondition, RunOptions, check_angles, check_rpm, scalar
-from .simulation import run
+from .simulation import checked, run
 from .table import COLUMNS, SETTINGS_FORMAT, MapTable, key, one_line
 
 #: The run options of a map unless given: a cell whose roll has decayed below
 #: the floor is stable whatever follows, so the map stops it there.
 MAP_OPTIONS = RunOptions(stop_when_decayed=True)
 
+if TYPE_CHECKING:
+    import pandas as pd
+
 BOUNDARY_COLUMNS = ("rpm", "roll0_stable_deg", "roll0_not_stable_deg", "boundary_roll0_deg", "verdict_above", "note")
 
 
-def run_cell(model, cell, options):
+def run_cell(model: Model, cell: tuple[float, float], options: RunOptions) -> dict:
     """One cell ``(rpm, roll0_deg)``: its row (a dict of ``COLUMNS``); never raises but on Ctrl-C."""
     rpm, roll0_deg = cell
     try:
@@ -79,16 +87,11 @@ def _values(name, values):
 
 def _inputs(model, rpm, roll0_deg, options, fields):
     """The map's inputs checked once, at the door: ``(model, speeds, angles, options)`` (speeds and angles as keys)."""
-    if model is None:
-        model = time_domain_model()
-    elif not isinstance(model, Model):
-        raise ValidationError(f"model must be a Model, got {type(model).__name__}", parameter="model")
+    model = checked("model", model, Model) or time_domain_model()
     if rpm is None or roll0_deg is None:
         raise ValidationError("rpm and roll0_deg (the speeds and initial roll angles of the map) are required",
                               parameter="rpm" if rpm is None else "roll0_deg")
-    if options is not None and not isinstance(options, RunOptions):
-        raise ValidationError(f"options must be a RunOptions, got {type(options).__name__}", parameter="options")
-    options = (options or MAP_OPTIONS).replace(**fields)
+    options = checked("options", options, RunOptions, MAP_OPTIONS).replace(**fields)
     speeds = check_rpm(_values("rpm", rpm))
     angles = check_angles("roll0_deg", _values("roll0_deg", roll0_deg))
     from .. import generated
@@ -108,7 +111,9 @@ def _check_progress(progress):
         raise ValidationError(f"progress must be True or False, got {progress!r}", parameter="progress")
 
 
-def stability_map(model=None, rpm=None, roll0_deg=None, out=None, jobs=1, scheduler=None, progress=True, *, options=None, **option_fields):
+def stability_map(model: Model | None = None, rpm: ArrayLike | None = None, roll0_deg: ArrayLike | None = None,
+                  out: str | os.PathLike | None = None, jobs: int = 1, scheduler: str | None = None, progress: bool = True, *,
+                  options: RunOptions | None = None, **option_fields) -> pd.DataFrame:
     """Verdict of every ``(rpm, roll0_deg)`` cell; see the module docstring.
 
     Parameters
@@ -284,8 +289,10 @@ class _Bisection:
         }
 
 
-def stability_boundary(model=None, rpm=None, roll0_deg=None, out=None, jobs=1, scheduler=None, progress=True, tolerance_deg=None,
-                       *, options=None, **option_fields):
+def stability_boundary(model: Model | None = None, rpm: ArrayLike | None = None, roll0_deg: ArrayLike | None = None,
+                       out: str | os.PathLike | None = None, jobs: int = 1, scheduler: str | None = None, progress: bool = True,
+                       tolerance_deg: float | None = None, *, options: RunOptions | None = None,
+                       **option_fields) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Threshold of initial roll at each speed, by bisection; see the module docstring.
 
     Between ``lo = min(roll0_deg)`` and ``hi = max(roll0_deg)``: if ``lo`` is

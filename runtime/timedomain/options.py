@@ -47,7 +47,7 @@ from .constants import (
 )
 
 
-def scalar(name, value, kind=float, hint=""):
+def scalar(name: str, value, kind: type = float, hint: str = "") -> float | int:
     """``value`` as one Python ``float`` (or ``int``): NumPy scalars and 0-d arrays accepted, anything else refused.
 
     Raises ``ValidationError`` (``parameter=name``) for sequences, arrays,
@@ -73,7 +73,7 @@ def _within(name, value, low, high, unit=""):
     return value
 
 
-def check_rpm(rpm, name="rpm"):
+def check_rpm(rpm, name: str = "rpm") -> np.ndarray:
     """``rpm`` as a float array, or ``ValidationError`` unless every speed is in ``RPM_RANGE`` (the time domain's)."""
     values = np.asarray(rpm, dtype=float)
     inside = (RPM_RANGE[0] <= values) & (values <= RPM_RANGE[1])  # False for NaN
@@ -85,7 +85,7 @@ def check_rpm(rpm, name="rpm"):
     return values
 
 
-def check_angles(name, degrees):
+def check_angles(name: str, degrees) -> np.ndarray:
     """``degrees`` as a float array, or ``ValidationError`` unless every angle is finite and below the divergence bound."""
     values = np.asarray(degrees, dtype=float)
     if not np.all(np.abs(values) < DIVERGENCE_ANGLE_DEG):  # False for NaN
@@ -227,7 +227,7 @@ class RunOptions:
         return int(math.ceil(self.max_steps_per_rev * max(self.revs, 1.0)))
 
 
-def help_text(name, what=None):
+def help_text(name: str, what: str | None = None) -> str:
     """``what (allowed values; default d)`` of a :class:`RunOptions` field, for the command line (``what``: its short help)."""
     f = {f.name: f for f in fields(RunOptions)}[name]
     meta = f.metadata

@@ -16,6 +16,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .. import generated
 from ..blade_modes import evaluate_mapped
@@ -25,7 +26,7 @@ from .system import TimeDomainSystem
 from .verdict import Verdict
 
 
-def multiblade(lag, tau):
+def multiblade(lag: ArrayLike, tau: ArrayLike) -> tuple[list[str], np.ndarray]:
     """Fixed-frame multiblade coordinates of the blade histories (see the module docstring).
 
     Parameters
@@ -197,7 +198,7 @@ class SimulationResult:
         })
 
 
-def jacobi_integral(result, backend=None):
+def jacobi_integral(result: SimulationResult, backend: str | None = None) -> np.ndarray:
     """The generated Jacobi integral along ``result``, less its value at rest (nondimensional energy).
 
     ``h = sum q' dL/dq' - L`` (``L = T - V``, energies over ``m Omega^2 L^3``);

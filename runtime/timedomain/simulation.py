@@ -7,6 +7,7 @@ and step budget (:mod:`.solver`, :mod:`.bounds`), the verdict
 it checks the inputs once, builds the options, and runs the stages.
 """
 
+from collections.abc import Sequence
 from functools import lru_cache
 
 import numpy as np
@@ -27,36 +28,49 @@ _AT_REST = InitialCondition()
 
 
 @lru_cache(maxsize=64)
+def _named(options, default_backend):
+    return options.replace(backend=default_backend)
+
+
 def _resolved(options):
     """``options`` with the default backend named (what the result records)."""
-    return options if options.backend is not None else options.replace(backend=generated.backend())
+    return options if options.backend is not None else _named(options, generated.backend())
 
 
 def _given(**values):
     return {k: v for k, v in values.items() if v is not None}
 
 
+def checked(name, value, kind, default=None):
+    """``value`` if it is a ``kind``, ``default`` if it is ``None``; else a ``ValidationError`` naming ``name``."""
+    if value is None:
+        return default
+    if not isinstance(value, kind):
+        raise ValidationError(f"{name} must be a {kind.__name__}, got {type(value).__name__}", parameter=name)
+    return value
+
+
 def simulate(
-    model=None,
-    rpm=None,
-    roll0_deg=None,
-    pitch0_deg=None,
-    revs=None,
-    elastomer=None,
-    kinematics=None,
+    model: Model | None = None,
+    rpm: float | None = None,
+    roll0_deg: float | None = None,
+    pitch0_deg: float | None = None,
+    revs: float | None = None,
+    elastomer: str | None = None,
+    kinematics: str | None = None,
     *,
-    rtol=None,
-    atol=None,
-    eps_m_s=None,
-    solver=None,
-    backend=None,
-    fuselage=None,
-    stop_when_decayed=None,
-    lag0=None,
-    lag_rate0=None,
-    options=None,
-    initial=None,
-):
+    rtol: float | None = None,
+    atol: float | None = None,
+    eps_m_s: float | None = None,
+    solver: str | None = None,
+    backend: str | None = None,
+    fuselage: str | None = None,
+    stop_when_decayed: bool | None = None,
+    lag0: Sequence[float] | None = None,
+    lag_rate0: Sequence[float] | None = None,
+    options: RunOptions | None = None,
+    initial: InitialCondition | None = None,
+) -> SimulationResult:
     """Integrate the nonlinear rotor/fuselage from an initial disturbance (spec section 4).
 
     Each blade is in its own rotating frame, with the elastomer law of
@@ -109,24 +123,18 @@ def simulate(
     KeyboardInterrupt
         On Ctrl-C, promptly.
     """
-    if model is None:
-        model = time_domain_model()
-    elif not isinstance(model, Model):
-        raise ValidationError(f"model must be a Model, got {type(model).__name__}", parameter="model")
+    model = checked("model", model, Model) or time_domain_model()
     if rpm is None:
         raise ValidationError("rpm (the rotor speed) is required", parameter="rpm")
-    for name, value, kind in (("options", options, RunOptions), ("initial", initial, InitialCondition)):
-        if value is not None and not isinstance(value, kind):
-            raise ValidationError(f"{name} must be a {kind.__name__}, got {type(value).__name__}", parameter=name)
-    options = (options or _DEFAULT_OPTIONS).replace(**_given(
+    options = checked("options", options, RunOptions, _DEFAULT_OPTIONS).replace(**_given(
         revs=revs, elastomer=elastomer, kinematics=kinematics, rtol=rtol, atol=atol, eps_m_s=eps_m_s, solver=solver,
         backend=backend, fuselage=fuselage, stop_when_decayed=stop_when_decayed,
     ))
-    initial = (initial or _AT_REST).replace(**_given(roll0_deg=roll0_deg, pitch0_deg=pitch0_deg, lag0=lag0, lag_rate0=lag_rate0))
+    initial = checked("initial", initial, InitialCondition, _AT_REST).replace(**_given(roll0_deg=roll0_deg, pitch0_deg=pitch0_deg, lag0=lag0, lag_rate0=lag_rate0))
     return run(model, rpm, initial, options)
 
 
-def run(model, rpm, initial, options):
+def run(model: Model, rpm: float, initial: InitialCondition, options: RunOptions) -> SimulationResult:
     """:func:`simulate` on a ``Model``, a speed and validated ``initial`` and ``options`` (the map's cells call this)."""
     system = system_at(model, rpm, options)
     q, qd = initial.state(system.blades)

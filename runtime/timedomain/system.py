@@ -25,10 +25,12 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .. import contract, generated
 from ..blade_modes import evaluate_mapped, rotating_modes
 from ..elastomer import equivalent_elastomer
+from ..parameters import Model
 from ..operating_point import (
     blade_alpha,
     coulomb_ratio,
@@ -53,7 +55,7 @@ def _quadrature():
     return x, w, d0, d1, d2, inner
 
 
-def modal_integrals(vector):
+def modal_integrals(vector: ArrayLike) -> np.ndarray:
     """Modal integrals ``J`` of the mode with Ritz coefficients ``vector`` (on the first ``n`` cantilever functions).
 
     Gauss-Legendre (``QUADRATURE_POINTS``) over the span of the generated
@@ -126,7 +128,10 @@ class TimeDomainSystem:
         return self.length * self.Psi1 * np.asarray(z)
 
 
-def time_domain_system(model, rpm, elastomer="nonlinear", kinematics="nonlinear", eps_m_s=DEFAULT_EPS_M_S, spring_order=7):
+def time_domain_system(
+    model: Model, rpm: float, elastomer: str = "nonlinear", kinematics: str = "nonlinear", eps_m_s: float = DEFAULT_EPS_M_S,
+    spring_order: int = 7,
+) -> TimeDomainSystem:
     """The operating point of ``model`` at ``rpm`` (see the module docstring).
 
     Parameters
@@ -147,7 +152,7 @@ def time_domain_system(model, rpm, elastomer="nonlinear", kinematics="nonlinear"
     return system_at(model, rpm, options)
 
 
-def system_at(model, rpm, options):
+def system_at(model: Model, rpm: float, options: RunOptions) -> TimeDomainSystem:
     """:func:`time_domain_system` with the law, kinematics, width and order of validated ``options``."""
     rpm = float(check_rpm(scalar("rpm", rpm, hint=_ONE_SPEED)))
     generated.check_blades(model)

@@ -36,6 +36,7 @@ static force ``f(x, 0)`` changes sign, computed from the generated law).
 from dataclasses import asdict, dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..elastomer import CALIBRATED_AMPLITUDE_M
 
@@ -141,7 +142,10 @@ def growth_rate(t, signal, window_s, atol):
     return float(sigma), int(times.size), has_decayed
 
 
-def judge(t_s, roll_rad, deflection_m, status, message, negative_stiffness_onset_m, revolution_s, fit_revs=None, atol=1e-8):
+def judge(
+    t_s: ArrayLike, roll_rad: ArrayLike, deflection_m: ArrayLike, status: int, message: str, negative_stiffness_onset_m: float,
+    revolution_s: float, fit_revs: float | None = None, atol: float = 1e-8,
+) -> Verdict:
     """The :class:`Verdict` of a run's samples; see the module docstring.
 
     Parameters

@@ -393,3 +393,22 @@ def test_no_warnings_from_a_plain_run():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         td.simulate(MODEL, 450, 1.0, revs=2)
+
+
+def test_figures_draw_into_given_axes_return_the_figure_and_save_only_with_a_path(tmp_path):
+    import matplotlib.pyplot as plt
+
+    from groundres.runtime import timedomain_figures
+
+    nonlinear = td.simulate(MODEL, 450, 4.0, revs=3)
+    linear = td.simulate(MODEL, 450, 4.0, revs=3, elastomer="linear")
+    fig = timedomain_figures.time_histories(nonlinear)
+    lines = len(fig.axes[1].lines)
+    assert timedomain_figures.time_histories(linear, axes=fig.axes) is fig  # two runs on one figure
+    assert len(fig.axes[1].lines) == 2 * lines and not list(tmp_path.iterdir())
+    _, ax = plt.subplots()
+    frame = td.stability_map(MODEL, [450.0, 550.0], [1.0, 10.0], progress=False, revs=3)
+    assert timedomain_figures.stability_map(frame, ax=ax) is ax.figure
+    path = tmp_path / "c.svg"
+    assert timedomain_figures.elastomer_comparison(nonlinear, linear, path) is not None and path.stat().st_size > 0
+    plt.close("all")
