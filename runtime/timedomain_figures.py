@@ -5,9 +5,9 @@ onset of negative stiffness of the polynomial as dashed lines on deflection
 axes, and, on the map, the cells whose runs went past them.
 
 Each function draws into the axes it is given (``ax=`` or ``axes=``; new ones
-otherwise), returns the figure, and writes it only when given a ``path``
-(``figures.save_figure``: the suffix picks the format, the file is written
-atomically and the figure closed). Importing this module leaves Matplotlib's
+otherwise, ``figures.axes_or_new``), returns the figure, and writes it only
+when given a ``path`` (``figures.finish_figure``: the suffix picks the format,
+the file is written atomically). Importing this module leaves Matplotlib's
 backend alone, so the figures show in a notebook. Two runs on one figure::
 
     fig = time_histories(run_a)
@@ -21,26 +21,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from .elastomer import CALIBRATED_AMPLITUDE_M
-
-
-def _finish(fig, path):
-    """Write ``fig`` to ``path`` if given; return it."""
-    if path is not None:
-        from .figures import save_figure
-
-        save_figure(fig, path)
-    return fig
-
-
-def _axes(axes, rows, size):
-    """``axes`` (a sequence of ``rows``) or new ones on a new figure; the figure and the axes."""
-    if axes is None:
-        fig, axes = plt.subplots(rows, 1, figsize=size, sharex=True, squeeze=False)
-        return fig, list(axes[:, 0])
-    axes = list(np.atleast_1d(axes))
-    if len(axes) != rows:
-        raise ValueError(f"axes must be {rows} Matplotlib axes, got {len(axes)}")
-    return axes[0].figure, axes
+from .figures import axes_or_new, finish_figure
 
 
 def _onset_mm(result, onset_mm):
@@ -96,7 +77,7 @@ def time_histories(result, path=None, onset_mm: float | None = None, title: str 
     -------
     matplotlib.figure.Figure
     """
-    fig, (ax_b, ax_f) = _axes(axes, 2, (8, 6.5))
+    fig, (ax_b, ax_f), made = axes_or_new(axes, 2, 1, figsize=(8, 6.5), sharex=True)
     onset_mm = _onset_mm(result, onset_mm)
     t = result.t
     for k in range(result.system.blades):
@@ -113,7 +94,7 @@ def time_histories(result, path=None, onset_mm: float | None = None, title: str 
         ax.grid(alpha=0.3)
     header = f"{result.system.rpm:g} rpm, {result.system.elastomer} elastomer, {result.system.kinematics} kinematics: {_verdict_line(result)}"
     ax_b.set_title(textwrap.fill(header, 110) + (f"\n{textwrap.fill(title, 130)}" if title else ""), fontsize=7)
-    return _finish(fig, path)
+    return finish_figure(fig, path, made)
 
 
 def elastomer_comparison(nonlinear, linear, path=None, onset_mm: float | None = None, title: str = "", *, axes=None) -> Figure:
@@ -123,7 +104,7 @@ def elastomer_comparison(nonlinear, linear, path=None, onset_mm: float | None = 
     ``onset_mm`` (default: the nonlinear run's), ``title`` and ``axes`` (roll,
     then deflection) as for :func:`time_histories`. Returns the figure.
     """
-    fig, (ax_f, ax_b) = _axes(axes, 2, (8, 6.5))
+    fig, (ax_f, ax_b), made = axes_or_new(axes, 2, 1, figsize=(8, 6.5), sharex=True)
     onset_mm = _onset_mm(nonlinear, onset_mm)
     for result, style, name in ((nonlinear, "-", "nonlinear law"), (linear, "--", "linear K_eq, C_eq")):
         ax_f.plot(result.t, result.roll_deg, style, lw=0.9, label=f"{name}: {result.verdict.verdict}")
@@ -140,7 +121,7 @@ def elastomer_comparison(nonlinear, linear, path=None, onset_mm: float | None = 
         f"nonlinear: {_verdict_line(nonlinear)}\nlinear: {_verdict_line(linear)}" + (f"\n{title}" if title else ""),
         fontsize=7,
     )
-    return _finish(fig, path)
+    return finish_figure(fig, path, made)
 
 
 def _regular_grid(frame):
@@ -170,7 +151,7 @@ def stability_map(frame, path=None, unstable_ranges: dict | None = None, boundar
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
 
-    fig, (ax,) = _axes(None if ax is None else [ax], 1, (8.5, 5.5))
+    fig, (ax,), made = axes_or_new(ax, figsize=(8.5, 5.5))
     order = list(VERDICT_STYLE)
     handles = []
     grid = _regular_grid(frame)
@@ -216,4 +197,4 @@ def stability_map(frame, path=None, unstable_ranges: dict | None = None, boundar
     ax.legend(handles=handles, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, framealpha=0.9)
     if title:
         ax.set_title(textwrap.fill(title, 120), fontsize=7)
-    return _finish(fig, path)
+    return finish_figure(fig, path, made)

@@ -20,11 +20,15 @@ import tomllib
 
 from ..output import check_writable
 from ..parameters import TIME_DOMAIN_DAMPING
-from ..timedomain.constants import DEFAULT_POINTS_PER_REV, DIVERGENCE_ANGLE_DEG, MAX_MAP_CELLS, MAX_SAMPLES, RPM_RANGE
-from ..timedomain.options import help_text
+from ..timedomain import constants as td
 
-SPEEDS = f"{RPM_RANGE[0]:g} to {RPM_RANGE[1]:g}"
-ANGLES = f"below {DIVERGENCE_ANGLE_DEG:g} in magnitude"
+SPEEDS = td.RPM_RANGE.condition("rpm")
+ANGLES = td.ANGLE_RANGE_DEG.condition("angle")
+
+
+def _help(what, name, allowed, default):
+    """``what; allowed range (default d)``, as the model options' help reads."""
+    return f"{what}; {allowed.condition(name)} (default {default:g})"
 from .options import add_model_options, check_outputs, model_from_args, range_type
 
 
@@ -34,13 +38,15 @@ def _add_common(parser):
     parser.add_argument("--kinematics", choices=("nonlinear", "linear"), default="nonlinear",
                         help="blade/fuselage kinematics: full Lagrange result or linearised (default nonlinear)")
     parser.add_argument("--revs", type=float, default=100.0,
-                        help=f"rotor revolutions to simulate (at most {MAX_SAMPLES // DEFAULT_POINTS_PER_REV} at "
-                        f"{DEFAULT_POINTS_PER_REV} samples per revolution; default 100)")
+                        help=f"rotor revolutions to simulate; at most {td.MAX_SAMPLES // td.DEFAULT_POINTS_PER_REV} at "
+                        f"{td.DEFAULT_POINTS_PER_REV} samples per revolution (default {td.DEFAULT_REVS:g})")
     parser.add_argument("--eps", dest="eps_m_s", type=float, default=None,
-                        help=help_text("eps_m_s", "Coulomb regularisation width: sgn(Ddot) ~ tanh(Ddot/eps) [m/s]"))
+                        help=_help("Coulomb regularisation width: sgn(Ddot) ~ tanh(Ddot/eps) [m/s]", "eps", td.EPS_RANGE_M_S,
+                                   td.DEFAULT_EPS_M_S))
     parser.add_argument("--solver", choices=("idas", "cvodes"), default="idas", help="IDAS on the implicit DAE (default) or CVODES on the explicit ODE")
-    parser.add_argument("--rtol", type=float, default=None, help=help_text("rtol"))
-    parser.add_argument("--atol", type=float, default=None, help=help_text("atol"))
+    parser.add_argument("--rtol", type=float, default=None, help=_help("relative tolerance", "rtol", td.RTOL_RANGE, td.DEFAULT_RTOL))
+    parser.add_argument("--atol", type=float, default=None,
+                        help=_help("absolute tolerance on the nondimensional states", "atol", td.ATOL_RANGE, td.DEFAULT_ATOL))
     parser.add_argument("--describing", dest="describing", choices=("exact", "published"), default=None,
                         help="describing-function variant for the linear law's K_eq (default exact)")
     add_model_options(parser, elastomer_choices=None)
@@ -60,9 +66,9 @@ def register(subparsers):
         "roll_deg, then the rates z_k_rate...,pitch_rate_deg_s,roll_rate_deg_s and the fixed-frame lag coordinates "
         "z_collective,z_cos_1,z_sin_1,...[,z_differential].",
     )
-    sim.add_argument("--rpm", type=float, required=True, help=f"rotor speed [rpm], {SPEEDS}")
-    sim.add_argument("--roll0-deg", type=float, required=True, help=f"initial roll angle [deg], {ANGLES}")
-    sim.add_argument("--pitch0-deg", type=float, default=0.0, help=f"initial pitch angle [deg], {ANGLES} (default 0)")
+    sim.add_argument("--rpm", type=float, required=True, help=f"rotor speed [rpm]; {SPEEDS}")
+    sim.add_argument("--roll0-deg", type=float, required=True, help=f"initial roll angle [deg]; {ANGLES}")
+    sim.add_argument("--pitch0-deg", type=float, default=0.0, help=f"initial pitch angle [deg]; {ANGLES} (default 0)")
     _add_common(sim)
     sim.add_argument("--out", metavar="FILE.csv", help="time histories to write")
     sim.add_argument("--plot", metavar="FILE.png", help="figure of the time histories (.png, .svg or .pdf)")
@@ -78,9 +84,9 @@ def register(subparsers):
         "computed. Finished cells are appended as they finish; rerunning with the same --out and settings skips them "
         "(other settings are refused, naming the setting); Ctrl-C stops at once, keeping them.",
     )
-    smap.add_argument("--rpm", type=range_type("--rpm"), required=True, help=f"rotor speeds start:stop:step [rpm], {SPEEDS}, e.g. 250:700:10")
+    smap.add_argument("--rpm", type=range_type("--rpm"), required=True, help=f"rotor speeds start:stop:step [rpm], e.g. 250:700:10; {SPEEDS}")
     smap.add_argument("--roll0-deg", type=range_type("--roll0-deg"), required=True,
-                      help=f"initial roll angles [deg], {ANGLES}, e.g. 0.1:10:0.1 (at most {MAX_MAP_CELLS} cells in all)")
+                      help=f"initial roll angles [deg], e.g. 0.1:10:0.1; {ANGLES}; at most {td.MAX_MAP_CELLS} cells in all")
     smap.add_argument("--boundary", action="store_true", help="bisect the initial roll per speed for the stability boundary "
                       "(between the smallest and largest --roll0-deg, down to their spacing); writes FILE_boundary.csv too")
     smap.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")

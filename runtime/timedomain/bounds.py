@@ -22,7 +22,7 @@ from functools import lru_cache
 import numpy as np
 
 from .. import generated
-from ..blade_modes import evaluate_mapped
+from ..evaluate import evaluate_mapped
 from ..contract import time_function
 from ..elastomer import negative_stiffness_onset
 from ..parameters import Model

@@ -1,7 +1,9 @@
 """Defaults, allowed ranges and status codes of the time-domain runs.
 
-This module imports nothing heavy: the command line reads it to state the
-defaults and ranges in ``--help`` without loading the solver.
+This module imports nothing heavy (plain Python, no NumPy): the command line
+reads it to state the defaults and ranges in ``--help`` without loading the
+solver. The ranges are ``parameters.Range`` objects, as those of the model's
+fields, so that their messages and their documentation read alike.
 
 Allowed ranges, and why (measured on the default rotor; the tests in
 ``tests/reliability/test_interruption.py`` and ``tests/runtime/test_timedomain.py``
@@ -30,7 +32,7 @@ exercise their ends):
 """
 
 from ..contract import KINEMATICS, LAWS, SPRING_ORDERS  # noqa: F401 (choices of RunOptions)
-from ..operating_point import RPM_RANGE as _EIGEN_RPM_RANGE
+from ..parameters import INPUT_RANGES, Range
 
 #: Elastomer laws (``RunOptions.elastomer``), solvers, fuselage.
 ELASTOMERS = LAWS
@@ -41,44 +43,48 @@ FUSELAGE = ("free", "locked")
 #: elastomer's peak rate at 1 mm and the blade's lag frequency (~0.028 m/s).
 #: Halving it changes no verdict and the peak responses by < 1 % (tests).
 DEFAULT_EPS_M_S = 5e-5
-EPS_RANGE_M_S = (1e-9, 1e-3)
+EPS_RANGE_M_S = Range(1e-9, 1e-3, "m/s", meaning="width of the Coulomb regularisation tanh(Ddot/eps)")
 
 #: Integration tolerances (IDAS/CVODES ``reltol``, ``abstol`` on the
 #: nondimensional states: ``z_k``, angles in rad, their ``tau`` rates).
 DEFAULT_RTOL = 1e-6
 DEFAULT_ATOL = 1e-8
-RTOL_RANGE = (1e-13, 1e-2)
-ATOL_RANGE = (1e-20, 1e-5)
+RTOL_RANGE = Range(1e-13, 1e-2, meaning="relative tolerance of IDAS/CVODES")
+ATOL_RANGE = Range(1e-20, 1e-5, meaning="absolute tolerance on the nondimensional states")
 
-#: Rotor speeds (rpm) of the time domain.
-RPM_RANGE = (10.0, _EIGEN_RPM_RANGE[1])
+#: Rotor speeds of the time domain (the upper end is every analysis's, ``INPUT_RANGES["rpm"]``).
+RPM_RANGE = Range(10.0, INPUT_RANGES["rpm"].high, "rpm", meaning="rotor speed of simulate and the stability maps")
 
 #: Revolutions of a run, samples per revolution, longest chunk (revolutions).
 DEFAULT_REVS = 100.0
 DEFAULT_POINTS_PER_REV = 32
-POINTS_PER_REV_RANGE = (4, 1024)
+POINTS_PER_REV_RANGE = Range(4, 1024, meaning="output samples per revolution")
 DEFAULT_CHUNK_REVS = 32
-CHUNK_REVS_RANGE = (1, 1024)
+CHUNK_REVS_RANGE = Range(1, 1024, meaning="longest integrator call between event checks (revolutions)")
 #: Most samples of one run (``revs x points_per_rev``).
 MAX_SAMPLES = 1_000_000
 
 #: ``max_num_steps`` per sample interval: ordinary sample intervals take a
 #: few steps, a blow-up exhausts these quickly and fails fast.
 MAX_STEPS_PER_SAMPLE = 500
-MAX_NUM_STEPS_RANGE = (1, 100_000)
+MAX_NUM_STEPS_RANGE = Range(1, 100_000, meaning="most solver steps per sample interval")
 
 #: Step budget: a run stops (status ``BUDGET``) once its solver steps, failed
 #: attempts included, pass ``max_steps_per_rev x revs``. Ordinary runs take
 #: 30-100 steps per revolution, 1700 at 10 rpm; the budget bounds the work of
 #: any run without a wall clock (a verdict must not depend on the machine).
 DEFAULT_MAX_STEPS_PER_REV = 5000
-MAX_STEPS_PER_REV_RANGE = (10, 1_000_000)
+MAX_STEPS_PER_REV_RANGE = Range(10, 1_000_000, meaning="step budget per revolution")
+#: Window of the growth-rate fit (revolutions).
+FIT_REVS_RANGE = Range(1e-3, MAX_SAMPLES, meaning="window of the growth-rate fit (revolutions)")
 
 #: Most cells of one stability map (a 1000 x 1000 grid; about 6 hours on 2 cores).
 MAX_MAP_CELLS = 1_000_000
 
 #: Initial fuselage angles must be below the divergence bound (degrees).
 DIVERGENCE_ANGLE_DEG = 30.0
+ANGLE_RANGE_DEG = Range(-DIVERGENCE_ANGLE_DEG, DIVERGENCE_ANGLE_DEG, "deg", open_low=True, open_high=True,
+                        meaning="initial fuselage roll and pitch (the divergence bound)")
 
 #: Divergence bounds: the run stops at the first sample past either. An
 #: elastomer deflection past this multiple of the escape deflection (where a

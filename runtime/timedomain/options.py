@@ -9,7 +9,7 @@ stability map and the command line build one of each; results record them
 Every field is checked when the object is made: a wrong value raises
 ``ValidationError`` whose message names the field and its allowed range, and
 whose ``parameter`` is the field's name. NumPy scalars are accepted and stored
-as Python numbers. Like :mod:`.constants`, this module imports nothing heavy.
+as Python numbers. The ranges are those of :mod:`.constants`.
 """
 
 import dataclasses
@@ -20,7 +20,9 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 
 from ..errors import ValidationError
+from ..parameters import Range
 from .constants import (
+    ANGLE_RANGE_DEG,
     ATOL_RANGE,
     CHUNK_REVS_RANGE,
     DEFAULT_ATOL,
@@ -30,9 +32,9 @@ from .constants import (
     DEFAULT_POINTS_PER_REV,
     DEFAULT_REVS,
     DEFAULT_RTOL,
-    DIVERGENCE_ANGLE_DEG,
     ELASTOMERS,
     EPS_RANGE_M_S,
+    FIT_REVS_RANGE,
     FUSELAGE,
     KINEMATICS,
     MAX_NUM_STEPS_RANGE,
@@ -67,35 +69,14 @@ def scalar(name: str, value, kind: type = float, hint: str = "") -> float | int:
     return value
 
 
-def _within(name, value, low, high, unit=""):
-    if not low <= value <= high:
-        raise ValidationError(f"{name} must satisfy {low:g} <= {name} <= {high:g}{unit}, got {value:g}", parameter=name)
-    return value
-
-
 def check_rpm(rpm, name: str = "rpm") -> np.ndarray:
     """``rpm`` as a float array, or ``ValidationError`` unless every speed is in ``RPM_RANGE`` (the time domain's)."""
-    values = np.asarray(rpm, dtype=float)
-    inside = (RPM_RANGE[0] <= values) & (values <= RPM_RANGE[1])  # False for NaN
-    if not np.all(inside):
-        bad = values[~inside].ravel()[0] if values.ndim else float(values)
-        raise ValidationError(
-            f"{name} must satisfy {RPM_RANGE[0]:g} <= {name} <= {RPM_RANGE[1]:g} in the time domain, got {bad:g}", parameter=name
-        )
-    return values
+    return np.asarray(RPM_RANGE.check(name, rpm), dtype=float)
 
 
 def check_angles(name: str, degrees) -> np.ndarray:
-    """``degrees`` as a float array, or ``ValidationError`` unless every angle is finite and below the divergence bound."""
-    values = np.asarray(degrees, dtype=float)
-    if not np.all(np.abs(values) < DIVERGENCE_ANGLE_DEG):  # False for NaN
-        bad = values[~(np.abs(values) < DIVERGENCE_ANGLE_DEG)].ravel()[0] if values.ndim else float(values)
-        raise ValidationError(
-            f"{name} must satisfy -{DIVERGENCE_ANGLE_DEG:g} < {name} < {DIVERGENCE_ANGLE_DEG:g} (degrees, "
-            f"the divergence bound), got {bad:g}",
-            parameter=name,
-        )
-    return values
+    """``degrees`` as a float array, or ``ValidationError`` unless every angle is within ``ANGLE_RANGE_DEG``."""
+    return np.asarray(ANGLE_RANGE_DEG.check(name, degrees), dtype=float)
 
 
 def _choice(name, value, choices):
@@ -104,8 +85,8 @@ def _choice(name, value, choices):
     return value
 
 
-def _option(default, help, kind=None, low=None, high=None, choices=None, unit=""):
-    return field(default=default, metadata={"help": help, "kind": kind, "range": (low, high), "choices": choices, "unit": unit})
+def _option(default, kind=None, allowed=None, choices=None):
+    return field(default=default, metadata={"kind": kind, "range": allowed, "choices": choices})
 
 
 @dataclass(frozen=True)
@@ -152,22 +133,22 @@ class RunOptions:
         chunk (status 2): such a run is stable whatever follows.
     """
 
-    elastomer: str = _option("nonlinear", "elastomer law", choices=ELASTOMERS)
-    kinematics: str = _option("nonlinear", "blade/fuselage kinematics", choices=KINEMATICS)
-    solver: str = _option("idas", "integrator", choices=SOLVERS)
-    rtol: float = _option(DEFAULT_RTOL, "relative tolerance", float, *RTOL_RANGE)
-    atol: float = _option(DEFAULT_ATOL, "absolute tolerance on the nondimensional states", float, *ATOL_RANGE)
-    eps_m_s: float = _option(DEFAULT_EPS_M_S, "Coulomb regularisation width", float, *EPS_RANGE_M_S, unit=" m/s")
-    spring_order: int = _option(7, "highest power of the spring force", choices=SPRING_ORDERS)
-    revs: float = _option(DEFAULT_REVS, "rotor revolutions", float)
-    points_per_rev: int = _option(DEFAULT_POINTS_PER_REV, "samples per revolution", int, *POINTS_PER_REV_RANGE)
-    chunk_revs: int = _option(DEFAULT_CHUNK_REVS, "longest integrator call (revolutions)", int, *CHUNK_REVS_RANGE)
-    backend: str | None = _option(None, "generated-code backend")
-    fuselage: str = _option("free", "fuselage", choices=FUSELAGE)
-    max_num_steps: int = _option(MAX_STEPS_PER_SAMPLE, "most solver steps per sample interval", int, *MAX_NUM_STEPS_RANGE)
-    max_steps_per_rev: int = _option(DEFAULT_MAX_STEPS_PER_REV, "step budget per revolution", int, *MAX_STEPS_PER_REV_RANGE)
-    fit_revs: float | None = _option(None, "growth-rate fit window (revolutions)", float, 1e-3, MAX_SAMPLES)
-    stop_when_decayed: bool = _option(False, "stop a decayed run early")
+    elastomer: str = _option("nonlinear", choices=ELASTOMERS)
+    kinematics: str = _option("nonlinear", choices=KINEMATICS)
+    solver: str = _option("idas", choices=SOLVERS)
+    rtol: float = _option(DEFAULT_RTOL, float, RTOL_RANGE)
+    atol: float = _option(DEFAULT_ATOL, float, ATOL_RANGE)
+    eps_m_s: float = _option(DEFAULT_EPS_M_S, float, EPS_RANGE_M_S)
+    spring_order: int = _option(7, choices=SPRING_ORDERS)
+    revs: float = _option(DEFAULT_REVS, float)
+    points_per_rev: int = _option(DEFAULT_POINTS_PER_REV, int, POINTS_PER_REV_RANGE)
+    chunk_revs: int = _option(DEFAULT_CHUNK_REVS, int, CHUNK_REVS_RANGE)
+    backend: str | None = _option(None)
+    fuselage: str = _option("free", choices=FUSELAGE)
+    max_num_steps: int = _option(MAX_STEPS_PER_SAMPLE, int, MAX_NUM_STEPS_RANGE)
+    max_steps_per_rev: int = _option(DEFAULT_MAX_STEPS_PER_REV, int, MAX_STEPS_PER_REV_RANGE)
+    fit_revs: float | None = _option(None, float, FIT_REVS_RANGE)
+    stop_when_decayed: bool = _option(False)
 
     def __post_init__(self):
         for f in fields(self):
@@ -190,17 +171,13 @@ class RunOptions:
                 _choice(f.name, value, meta["choices"])
             else:
                 value = scalar(f.name, value, meta["kind"])
-                low, high = meta["range"]
-                if low is not None:
-                    _within(f.name, value, low, high, meta["unit"])
+                if meta["range"] is not None:
+                    meta["range"].check(f.name, value)
             object.__setattr__(self, f.name, value)
-        longest = MAX_SAMPLES / self.points_per_rev
-        if not 1 / self.points_per_rev <= self.revs <= longest:
-            raise ValidationError(
-                f"revs must satisfy {1 / self.points_per_rev:g} <= revs <= {longest:g} (one to {MAX_SAMPLES} samples "
-                f"at points_per_rev = {self.points_per_rev}), got {self.revs:g}",
-                parameter="revs",
-            )
+        revs = Range(1 / self.points_per_rev, MAX_SAMPLES / self.points_per_rev)
+        if not revs.contains(self.revs):
+            raise ValidationError(f"revs must satisfy {revs.condition('revs')} (one to {MAX_SAMPLES} samples at points_per_rev = "
+                                  f"{self.points_per_rev}), got {self.revs:g}", parameter="revs")
 
     def replace(self, **changes):
         """A copy with ``changes``, validated; an unknown name is a ``ValidationError``."""
@@ -225,19 +202,6 @@ class RunOptions:
     def step_budget(self):
         """Most solver steps of the run: ``max_steps_per_rev x revs`` (at least ``max_steps_per_rev``)."""
         return int(math.ceil(self.max_steps_per_rev * max(self.revs, 1.0)))
-
-
-def help_text(name: str, what: str | None = None) -> str:
-    """``what (allowed values; default d)`` of a :class:`RunOptions` field, for the command line (``what``: its short help)."""
-    f = {f.name: f for f in fields(RunOptions)}[name]
-    meta = f.metadata
-    if meta["choices"]:
-        allowed = "one of " + ", ".join(map(str, meta["choices"]))
-    elif meta["range"][0] is not None:
-        allowed = f"{meta['range'][0]:g} to {meta['range'][1]:g}{meta['unit']}"
-    else:
-        allowed = ""
-    return f"{what or meta['help']} ({allowed + '; ' if allowed else ''}default {f.default})"
 
 
 def _blade_values(name, values):
@@ -271,7 +235,7 @@ class InitialCondition:
     def __post_init__(self):
         for name in ("roll0_deg", "pitch0_deg"):
             value = scalar(name, getattr(self, name))
-            check_angles(name, value)
+            ANGLE_RANGE_DEG.check(name, value)
             object.__setattr__(self, name, value)
         for name in ("lag0", "lag_rate0"):
             object.__setattr__(self, name, _blade_values(name, getattr(self, name)))

@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .. import generated
-from ..blade_modes import evaluate_mapped
+from ..evaluate import evaluate_mapped
 from ..contract import time_function
 from .options import InitialCondition, RunOptions
 from .system import TimeDomainSystem

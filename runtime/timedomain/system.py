@@ -28,7 +28,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .. import contract, generated
-from ..blade_modes import evaluate_mapped, rotating_modes
+from ..blade_modes import rotating_modes
+from ..evaluate import evaluate_mapped
 from ..elastomer import equivalent_elastomer
 from ..parameters import Model
 from ..operating_point import (

@@ -49,7 +49,7 @@ import os
 import warnings
 from pathlib import Path
 
-from ..errors import ValidationError
+from ..errors import GroundresWarning, OutputError, ValidationError
 from ..output import atomic_path
 from ..parameters import Model
 from .verdict import VERDICTS
@@ -249,7 +249,7 @@ class MapTable:
             rows[key(row["rpm"], row["roll0_deg"])] = row
         if dropped:
             warnings.warn(f"out {self.path}: dropped {dropped} incomplete or repeated line(s) (a map stopped mid-write); "
-                          "their cells run again", stacklevel=4)
+                          "their cells run again", GroundresWarning, stacklevel=4)
         return rows, bool(dropped) or header != COLUMNS
 
     def _rewrite(self):
@@ -278,9 +278,12 @@ class MapTable:
         if self.path is None:
             return
         line = self._lines([[row[c] for c in COLUMNS]])
-        with open(self.path, "a", newline="", encoding="utf-8") as fh:
-            fh.write(line)
-            fh.flush()
+        try:
+            with open(self.path, "a", newline="", encoding="utf-8") as fh:
+                fh.write(line)
+                fh.flush()
+        except OSError as err:
+            raise OutputError(f"cannot append to {self.path}: {err.strerror or err} (the cells before are kept)") from err
 
     def frame(self, keys=None):
         """The rows of ``keys`` (default: all) as a DataFrame of ``COLUMNS``, sorted by rpm, then roll0."""

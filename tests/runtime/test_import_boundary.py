@@ -1,4 +1,6 @@
-"""What the runtime imports: never SymPy or the derivation, and the solver only when a command runs.
+"""What the runtime imports: never SymPy or the derivation; the figures leave Matplotlib's backend alone.
+
+(That registering a command imports no analysis is ``tests/runtime/test_cli.py``'s.)
 
 The CLI loads the ``derive`` command's registration (``groundres.derive.cli``,
 through an entry point); that module imports nothing until the command runs.
@@ -26,13 +28,8 @@ bad = sorted(m for m in sys.modules if m == "sympy" or m.startswith(("sympy.", "
 print(",".join(bad))
 """
 
-#: The time-domain commands' module and the figures, imported alone.
-LIGHT = """
-import sys
-import groundres.runtime.cli.timedomain
-heavy = ("pandas", "matplotlib", "scipy", "casadi", "sympy", "groundres.runtime.timedomain.simulation",
-         "groundres.runtime.timedomain.maps", "groundres.runtime.eigen")
-print(",".join(sorted(m for m in sys.modules if m in heavy)))
+#: The time-domain figures imported with a backend chosen by the user (as a notebook does).
+FIGURES = """
 import matplotlib
 from groundres.runtime import timedomain_figures
 print(matplotlib.get_backend())
@@ -48,7 +45,5 @@ def test_runtime_imports_neither_sympy_nor_derive():
     assert _run(STUDY) == [""]
 
 
-def test_the_time_domain_commands_load_the_solver_only_when_run_and_the_figures_leave_the_backend_alone():
-    heavy, backend = _run(LIGHT, MPLBACKEND="pdf")
-    assert heavy == ""
-    assert backend == "pdf"  # a notebook's backend is not switched to Agg by importing the figures
+def test_importing_the_time_domain_figures_leaves_the_backend_alone():
+    assert _run(FIGURES, MPLBACKEND="pdf") == ["pdf"]  # not switched to Agg

@@ -11,7 +11,7 @@ import pytest
 
 from groundres.runtime import timedomain as td
 from groundres.runtime.cli import main
-from groundres.runtime.errors import ValidationError
+from groundres.runtime.errors import GroundresWarning, ValidationError
 from groundres.runtime.parameters import Model, time_domain_model
 from groundres.runtime.timedomain import executors, maps, table
 
@@ -112,7 +112,7 @@ def test_cut_and_junk_lines_are_dropped_on_resume_and_a_second_writer_is_refused
     td.stability_map(MODEL, RPM[:1], ROLL[:1], out=out, progress=False, **OPTIONS)
     with open(out, "a") as fh:
         fh.write("550,1,sta\n450,1,st")  # a junk line left by an old version, and a line cut by a kill
-    with pytest.warns(UserWarning, match="dropped 2"):
+    with pytest.warns(GroundresWarning, match="dropped 2"):
         again = td.stability_map(MODEL, RPM, ROLL, out=out, progress=False, **OPTIONS)
     pd.testing.assert_frame_equal(again, serial)
     written = pd.read_csv(out)
