@@ -43,9 +43,9 @@ class RotatingModes:
 
 
 @lru_cache(maxsize=None)
-def _ritz_on_first(n):
-    """``blade_ritz`` restricted to the first ``n`` comparison functions (leading blocks)."""
-    ritz = generated.load(contract.BLADE_RITZ)
+def _ritz_on_first(n, code):
+    """``blade_ritz`` of the generated set ``code`` restricted to the first ``n`` comparison functions (leading blocks)."""
+    ritz = code.load(contract.BLADE_RITZ)
     args = [ca.MX.sym(name) for name in ritz.name_in()]
     M, K, Phi, Psi = ritz(*args)
     return ca.Function(f"blade_ritz_{n}", args, [M[:n, :n], K[:n, :n], Phi[:n], Psi[:n]], ritz.name_in(), ritz.name_out())
@@ -61,7 +61,7 @@ def _ritz_failure(alpha, khat, bad):
     )
 
 
-def rotating_modes(alpha, khat, xi1, xi2, n: int) -> RotatingModes:
+def rotating_modes(alpha, khat, xi1, xi2, n: int, code=None) -> RotatingModes:
     """Rayleigh-Ritz modes at each point; see the module docstring.
 
     Parameters
@@ -74,7 +74,9 @@ def rotating_modes(alpha, khat, xi1, xi2, n: int) -> RotatingModes:
         All four broadcast to the points' shape ``P``.
     n : int
         Number of cantilever comparison functions, ``1 <= n <= n_max`` of
-        ``generated/``.
+        the generated code.
+    code : generated.GeneratedCode, optional
+        The set of generated code (default: the shipped one).
 
     Returns
     -------
@@ -87,10 +89,11 @@ def rotating_modes(alpha, khat, xi1, xi2, n: int) -> RotatingModes:
         If ``n`` is out of range, or the Ritz matrices are not finite at some
         point (non-finite or overflowing ``alpha``, ``khat``).
     """
-    n_max = generated.settings()["n_max"]
+    code = code or generated.shipped()
+    n_max = code.settings["n_max"]
     if not 1 <= n <= n_max:
         raise ValidationError(f"modes must satisfy 1 <= modes <= {n_max} (the functions in generated/), got {n}", "modes")
-    M, K, Phi, Psi = evaluate_mapped(_ritz_on_first(int(n)), alpha, khat, xi1, xi2)
+    M, K, Phi, Psi = evaluate_mapped(_ritz_on_first(int(n), code), alpha, khat, xi1, xi2)
     if n == 1:  # 1 x 1 outputs come back as vectors of one entry
         M, K = M[..., None], K[..., None]
     finite = np.isfinite(M).all(axis=(-2, -1)) & np.isfinite(K).all(axis=(-2, -1))

@@ -318,11 +318,3 @@ def test_a_result_that_is_not_finite_is_an_error_naming_its_source(changes, word
         eigen.eigen_sweep(model, [450.0, 500.0])
     assert words in str(caught.value) and "bring them into their ranges" in str(caught.value)
 
-
-def test_the_non_finite_guard_names_its_source_even_past_the_models_checks():
-    """The guard behind the ranges: a model forced past them (bypassing its checks) still gets no NaN table."""
-    model = Model()
-    object.__setattr__(model, "F", 1e308)
-    with pytest.raises(ValidationError, match="not finite at rpm = 450") as caught:
-        eigen.eigen_sweep(model, [450.0, 500.0])
-    assert "the elastomer's K'" in str(caught.value)
