@@ -19,6 +19,7 @@ as given by every study.
 
 import base64
 import html
+import os
 import re
 import sys
 import time
@@ -33,9 +34,8 @@ from . import design_report, elastomer, figures, isolated_lag, lag_figures, time
 from .eigen import FRACTIONS, eigen_sweep
 from .output import atomic_path, write_csv
 from .parameters import Model, time_domain_model
-from .stability_map import stability_map
 from .studies import configuration_sweeps, convergence_in_modes, least_stable, location_study, speed_ranges, unstable_ranges
-from .timedomain import negative_stiffness_onset_m, simulate
+from .timedomain import negative_stiffness_onset_m, simulate, stability_map
 
 ELASTOMER_LAW = ("K1", "K3", "K5", "K7", "F", "h1")
 #: Parameters of the fuselage and the linear elastomer's amplitude: not used by the isolated blade.
@@ -358,7 +358,7 @@ def _time_response_study(roll0_deg):
         runs = {law: simulate(model, 450.0, roll0_deg, elastomer=law) for law in ("nonlinear", "linear")}
         name = f"time_450rpm_{roll0_deg:g}deg".replace(".", "p")
         for law, run in runs.items():
-            write_csv(run.to_frame(), folder / f"{name}_{law}.csv")
+            write_csv(run.to_frame().reset_index(), folder / f"{name}_{law}.csv")
         onset_mm = negative_stiffness_onset_m(model) * 1e3
         timedomain_figures.elastomer_comparison(runs["nonlinear"], runs["linear"], folder / f"{name}.png", onset_mm=onset_mm)
         numbers, stability = [], []
@@ -389,7 +389,7 @@ def _time_response_study(roll0_deg):
 
 @_uses_time_domain_model
 def stability_map_study(model, grids, folder):
-    frame = stability_map(model, grids.map_rpm, grids.map_roll0_deg, progress=False)
+    frame = stability_map(model, grids.map_rpm, grids.map_roll0_deg, jobs=os.cpu_count() or 1, progress=False)
     write_csv(frame, folder / "stability_map.csv")
     sweep = eigen_sweep(model, grids.map_rpm)
     ranges = {mode: r for mode in sweep["mode"].unique() if (r := unstable_ranges(sweep, mode))}

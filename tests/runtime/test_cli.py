@@ -100,10 +100,9 @@ def test_console_script_and_derive_check():
 # heavy libraries nor the analysis modules; they load when a command runs.
 
 HEAVY = ("pandas", "matplotlib", "scipy", "casadi", "sympy", "dask", "tqdm")
-#: runtime modules a parser may be built from (plain Python).
-LIGHT = {"cli", "parameters", "errors", "output", "contract"}
-TIME_DOMAIN_REGISTRATION = pytest.mark.xfail(
-    strict=True, reason="cli/timedomain.py takes its defaults from runtime.timedomain (CasADi, pandas) at registration")
+#: runtime modules a parser may be built from (plain Python; of the package ``timedomain``, whose
+#: ``__init__`` imports on first use, only ``timedomain.constants``).
+LIGHT = {"cli", "parameters", "errors", "output", "contract", "timedomain"}
 
 LIST_MODULES = """
 import json, sys
@@ -112,6 +111,7 @@ heavy = {heavy!r}
 light = {light!r}
 bad = sorted(m for m in sys.modules if m.split(".")[0] in heavy
              or m.startswith("groundres.runtime.") and m.split(".")[2] not in light
+             or m.startswith("groundres.runtime.timedomain.") and m != "groundres.runtime.timedomain.constants"
              or m.startswith("groundres.derive.") and m != "groundres.derive.cli")
 print(json.dumps(bad), file=sys.stderr)
 """
@@ -123,10 +123,7 @@ def _heavy_imports(body, heavy=HEAVY):
     return json.loads(result.stderr.strip().splitlines()[-1])
 
 
-@pytest.mark.parametrize("module", [
-    "eigen", "report", "lag", "derive",
-    pytest.param("timedomain", marks=TIME_DOMAIN_REGISTRATION),
-])
+@pytest.mark.parametrize("module", ["eigen", "report", "lag", "derive", "timedomain"])
 def test_registering_a_command_module_imports_no_analysis(module):
     register = ("from groundres.derive.cli import register" if module == "derive"
                 else f"from groundres.runtime.cli.{module} import register")
@@ -145,7 +142,6 @@ def _commands():
 
 
 @pytest.mark.parametrize("argv", [["--help"]] + [[name, "--help"] for name in sorted(_commands())])
-@TIME_DOMAIN_REGISTRATION
 def test_help_imports_no_analysis(argv):
     """``groundres --help`` and ``groundres COMMAND --help`` as a user runs them."""
     assert _heavy_imports(f"from groundres.runtime.cli import main\nassert main({argv!r}) == 0") == []
