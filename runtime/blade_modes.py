@@ -21,10 +21,6 @@ from . import contract, generated
 from .errors import ValidationError
 from .evaluate import evaluate_mapped
 
-# ``evaluate_mapped`` lives in ``evaluate``; modules that still import it from
-# here (elastomer, isolated_lag, timedomain) get it through this name.
-__all__ = ["RotatingModes", "evaluate_mapped", "rotating_modes"]
-
 
 @dataclass(frozen=True)
 class RotatingModes:

@@ -8,6 +8,8 @@ documentation is built, so they cannot drift from the code.
 from dataclasses import fields
 
 from groundres.runtime.parameters import INPUT_RANGES, Model
+from groundres.runtime.timedomain.constants import ANGLE_RANGE_DEG, MAX_MAP_CELLS, MAX_SAMPLES, RPM_RANGE
+from groundres.runtime.timedomain.options import RunOptions
 
 MARKER = "<!-- input-ranges -->"
 
@@ -30,6 +32,16 @@ def tables():
               "name with `-` for `_`):", "", "| parameter | meaning | allowed |", "|---|---|---|"]
     for name, allowed in INPUT_RANGES.items():
         lines.append(f"| `{name}` | {_cell(allowed.meaning)} | `{_cell(allowed.describe(name))}` |")
+    lines += ["", "**Time domain** (`simulate`, the stability maps; Python `RunOptions` fields and the initial "
+              f"condition; a run has at most {MAX_SAMPLES:,} samples, a map at most {MAX_MAP_CELLS:,} cells):", "",
+              "| parameter | meaning | allowed |", "|---|---|---|",
+              f"| `rpm` | {_cell(RPM_RANGE.meaning)} | `{_cell(RPM_RANGE.describe('rpm'))}` |"]
+    for name in ("roll0_deg", "pitch0_deg"):
+        lines.append(f"| `{name}` | initial fuselage angle | `{_cell(ANGLE_RANGE_DEG.describe(name))}` |")
+    for f in fields(RunOptions):
+        allowed = f.metadata.get("range")
+        if allowed is not None:
+            lines.append(f"| `{f.name}` | {_cell(allowed.meaning)} | `{_cell(allowed.describe(f.name))}` |")
     return "\n".join(lines) + "\n"
 
 

@@ -25,7 +25,7 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor
 from concurrent.futures import wait as wait_local
 from multiprocessing import get_context
 
-from .. import contract, generated
+from .. import contract, evaluate, generated
 from ..errors import ValidationError
 from .constants import ELASTOMERS, KINEMATICS
 from .options import scalar
@@ -53,9 +53,14 @@ def _watch_parent(parent):
 
 
 def _pool_worker(backend, parent):
-    """Initializer of a pool worker: ignore SIGINT, watch the parent, then :func:`warm`."""
+    """Initializer of a pool worker: ignore SIGINT, watch the parent, one thread per mapped evaluation, then :func:`warm`.
+
+    The pool already runs one worker per core it was given: threads inside
+    each worker's mapped evaluations would oversubscribe the cores.
+    """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
+    evaluate.set_threads(1)
     warm(backend)
 
 

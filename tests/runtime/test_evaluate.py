@@ -69,9 +69,3 @@ def test_bad_thread_environment_variable(monkeypatch):
     with pytest.raises(ValidationError, match="GROUNDRES_THREADS must be an integer >= 1, got 'many'"):
         evaluate.threads()
 
-
-def test_blade_modes_still_gives_evaluate_mapped():
-    """elastomer, isolated_lag and timedomain import it from blade_modes until they switch to evaluate."""
-    from groundres.runtime.blade_modes import evaluate_mapped
-
-    assert evaluate_mapped is evaluate.evaluate_mapped

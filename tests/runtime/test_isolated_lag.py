@@ -5,7 +5,8 @@ import pandas as pd
 import pytest
 
 from groundres.runtime import isolated_lag as il
-from groundres.runtime.blade_modes import evaluate_mapped, rotating_modes
+from groundres.runtime.blade_modes import rotating_modes
+from groundres.runtime.evaluate import evaluate_mapped
 from groundres.runtime.cli import main
 from groundres.runtime.errors import GroundresWarning, ValidationError
 from groundres.runtime.parameters import Model
