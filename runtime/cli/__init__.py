@@ -127,7 +127,9 @@ def main(argv=None):
         warnings.simplefilter("default")  # each distinct warning once, deprecations included
         warnings.showwarning = show_warning
         try:
-            return args.run(args) or 0
+            code = args.run(args) or 0
+            sys.stdout.flush()  # a closed pipe shows here, not as a traceback at exit
+            return code
         except ValidationError as err:
             print(f"{prefix}: error: {translate(err, _command_parser(parser, args.command), args)}", file=sys.stderr)
             return 2
@@ -137,3 +139,8 @@ def main(argv=None):
         except KeyboardInterrupt:
             print(f"{prefix}: interrupted", file=sys.stderr)
             return 130
+        except BrokenPipeError:
+            # the reader of standard output went away (``groundres ... | head``): stop quietly, as
+            # command-line tools do; what was written is what the reader took
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            return 141

@@ -214,3 +214,13 @@ def test_eigen_never_writes_a_row_that_is_not_finite(tmp_path, capsys):
     # refused by the eigenanalysis (K'' overflows), or by a documented range of F once Model has one
     assert code == 2 and err.startswith("groundres eigen: error:") and err.count("\n") == 1
     assert not (tmp_path / "e.csv").exists()
+
+
+def test_a_closed_pipe_on_standard_output_ends_quietly():
+    """``groundres ... | head -c 10``: no traceback when the reader of standard output goes away."""
+    child = subprocess.Popen([sys.executable, "-m", "groundres.runtime.cli", "hysteresis", "--amplitude-mm", "1.5,2"],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    child.stdout.close()  # the reader is gone before the table is printed
+    err = child.stderr.read().decode()
+    assert child.wait() == 141
+    assert "Traceback" not in err and "Exception ignored" not in err
