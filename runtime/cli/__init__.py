@@ -77,7 +77,7 @@ def _flags(subparser):
 
 
 _IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
-_MODEL_FIELDS = frozenset(Model.ranges()) | {"describing"}
+_MODEL_FIELDS = frozenset(Model.ranges()) | {"describing", "extrapolation"}
 
 
 def translate(err, subparser, args):

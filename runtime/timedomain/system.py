@@ -31,6 +31,7 @@ from .. import contract, generated
 from ..blade_modes import rotating_modes
 from ..evaluate import evaluate_mapped
 from ..elastomer import equivalent_elastomer
+from ..errors import ValidationError
 from ..parameters import Model
 from ..operating_point import (
     blade_alpha,
@@ -157,6 +158,11 @@ def system_at(model: Model, rpm: float, options: RunOptions) -> TimeDomainSystem
     """:func:`time_domain_system` with the law, kinematics, width and order of validated ``options``."""
     rpm = float(check_rpm(scalar("rpm", rpm, hint=_ONE_SPEED)))
     generated.check_blades(model)
+    if options.elastomer == "nonlinear" and model.extrapolation != "polynomial":
+        raise ValidationError(
+            f"extrapolation = {model.extrapolation!r} is not yet in the nonlinear time-domain equations (their spring is "
+            "the polynomial of spec section 1): use extrapolation = 'polynomial', or the linear law (elastomer='linear')",
+            "extrapolation")
     return _system(model, rpm, options.elastomer, options.kinematics, options.eps_m_s, options.spring_order)
 
 

@@ -412,3 +412,11 @@ def test_figures_draw_into_given_axes_return_the_figure_and_save_only_with_a_pat
     path = tmp_path / "c.svg"
     assert timedomain_figures.elastomer_comparison(nonlinear, linear, path) is not None and path.stat().st_size > 0
     plt.close("all")
+
+
+def test_the_nonlinear_law_refuses_an_extrapolation_it_does_not_carry_yet():
+    """A tangent model must not be simulated with the polynomial spring silently."""
+    with pytest.raises(ValidationError, match="extrapolation") as refused:
+        td.simulate(Model(extrapolation="tangent"), 450.0, 1.0, revs=1)
+    assert refused.value.parameter == "extrapolation"
+    td.simulate(Model(extrapolation="tangent"), 450.0, 1.0, revs=1, elastomer="linear")  # K_eq, C_eq follow the law
