@@ -271,6 +271,7 @@ def _write(made, settings, families, tmp, out_dir):
     }
     if "time_domain" in families:
         manifest["modal_integrals"] = [str(j) for j in nonlinear.modal_integral_symbols(settings["blades"])]
+        manifest[contract.TIME_PARAMETER_LAYOUT] = nonlinear.parameter_layout(settings["blades"])
     manifest[contract.MANIFEST_DIGEST] = contract.manifest_digest(manifest)
     (tmp / "manifest.json").write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
     previous = _read_manifest(out_dir / "manifest.json")

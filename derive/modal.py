@@ -6,6 +6,11 @@ then polynomials in ``xi``, ``phi``, ``S`` and ``phi''``, and their integrals ov
 the span are *modal integrals*: numbers of the mode shape that the runtime
 evaluates by quadrature of the integrands recorded here.
 
+Every blade has a mode of its own (dissimilar blades): the registry holds one
+symbol ``J[...]`` per integrand, and blade ``k``'s integral of it is the
+symbol ``J_k[...]`` (:func:`blade_symbol`), the same integrand evaluated on
+blade ``k``'s mode.
+
 Integrals of ``xi^c S`` are integrated by parts into local integrands,
 ``int_0^1 xi^c S dxi = int_0^1 (1 - xi^(c+1))/(c+1) phi'^2 dxi``; the
 centrifugal stiffening ``1/2 int (1 - xi^2) phi'^2`` is the case ``c = 1``.
@@ -17,6 +22,11 @@ from .blade import xi
 
 phi = sp.Function("phi")(xi)
 S = sp.Function("S")(xi)
+
+
+def blade_symbol(symbol, k):
+    """Blade ``k``'s own modal integral ``J_k[...]`` of the registry's symbol ``J[...]``."""
+    return sp.Symbol(symbol.name.replace("J[", f"J_{k}[", 1), real=True)
 
 
 def mode_deflection(z):
@@ -62,6 +72,10 @@ class ModalIntegrals:
         symbol = sp.Symbol(f"J[{describe(integrand)}]", real=True)
         self.integrands[symbol] = integrand
         return symbol
+
+    def for_blade(self, k):
+        """``{J[...]: J_k[...]}`` of every integral registered so far: the rule that makes an integral blade ``k``'s."""
+        return {symbol: blade_symbol(symbol, k) for symbol in self.integrands}
 
     def integrate(self, density):
         """``int_0^1 density dxi`` in modal integrals."""

@@ -21,10 +21,15 @@ The integrators solve with them:
 
 - CVODES/SciPy, explicit ``x' = (Y', M^-1 F)`` with ``M^-1 F`` a numeric solve.
 
-Every emitted function takes one parameter vector ``p`` whose layout is the
-input list of ``rotor_fuselage_time_parameters`` (named scalars, then the
-vector ``J`` of modal integrals in the order of ``modal_integrands``): the
-manifest records both, so the runtime never assumes an order.
+Every emitted function takes one parameter vector ``p`` packed by
+``rotor_fuselage_time_parameters`` from the shared scalars
+(``contract.TIME_SHARED_PARAMETERS``), each blade's own scalars
+(``contract.TIME_BLADE_PARAMETERS``, one column of ``N`` entries each) and
+each blade's modal integrals (the matrix ``J``, one column per blade, rows in
+the order of ``modal_integrands``): blade ``k`` has its own mode, its own
+``omega_e`` and its own elastomer coefficients (dissimilar blades, spec
+section 5). The manifest records the layout (``contract.TIME_PARAMETER_LAYOUT``),
+so the runtime never assumes an order.
 
 Variants (``VARIANTS``): elastomer ``linear`` (``K_eq``, ``C_eq`` through
 ``cstar``) or ``nonlinear`` (the full law with the ``tanh`` Coulomb element,
@@ -52,22 +57,28 @@ from . import blade
 from . import rotor_fuselage as rf
 from .blade import tau, xi
 from .modal import S, phi
+from .modal import blade_symbol as modal_blade_symbol
 from .to_casadi import function
 
 #: (elastomer, kinematics) pairs that are emitted.
 VARIANTS = tuple((e, k) for e in rf.ELASTOMERS for k in rf.KINEMATICS)
 
-_SYMBOLS = {
-    str(s): s
-    for s in (rf.omega1, rf.Psi1, rf.Phi1, rf.xi_h, rf.I_x, rf.I_y, rf.K_x, rf.K_y, rf.C_x, rf.C_y,
-              rf.cstar, blade.alpha3, blade.alpha5, blade.alpha7, rf.fhat, rf.hhat, rf.epshat)
-}
+_SHARED = {str(s): s for s in (rf.xi_h, rf.I_x, rf.I_y, rf.K_x, rf.K_y, rf.C_x, rf.C_y, rf.epshat)}
 
-#: Named scalar parameters of the time-domain functions, in the order of ``p``
-#: (``contract.TIME_PARAMETERS``). Linear elastomer: ``cstar``; nonlinear:
-#: ``alpha3, alpha5, alpha7, fhat, hhat, epshat``; the others are shared
-#: (section 3 symbols).
-PARAMETERS = tuple(_SYMBOLS[name] for name in contract.TIME_PARAMETERS)
+#: The shared scalar parameters of the time-domain functions, in the order of
+#: ``p`` (``contract.TIME_SHARED_PARAMETERS``).
+SHARED_PARAMETERS = tuple(_SHARED[name] for name in contract.TIME_SHARED_PARAMETERS)
+
+
+def blade_parameters(N):
+    """``{name: (blade 0's symbol, .., blade N-1's)}`` of ``contract.TIME_BLADE_PARAMETERS``."""
+    return {name: tuple(rf.blade_parameters(k)[name] for k in range(N)) for name in contract.TIME_BLADE_PARAMETERS}
+
+
+def blade_integrals(N):
+    """The modal integrals of every blade: ``(J_0[..] in registry order, .., J_{N-1}[..])``."""
+    return tuple(tuple(modal_blade_symbol(j, k) for j in modal_integral_symbols(N)) for k in range(N))
+
 
 #: Name of an emitted function, e.g. ``rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae``.
 function_name = contract.time_function
@@ -122,7 +133,7 @@ def jacobi_integral(N, elastomer="nonlinear", kinematics="nonlinear"):
         T = _second_order(T, rotating.coordinates)
     L = T - V
     h = sum(c.diff(tau) * L.diff(c.diff(tau)) for c in rotating.coordinates) - L
-    h = sp.expand(h.subs(rf.mode_substitutions(rotating.modal)))
+    h = sp.expand(h.xreplace(rf.mode_substitutions(rotating.modal, N)))
     q, qd, qdd = state_symbols(N)
     return sp.expand(_to_plain(h, rotating.coordinates, q, qd, qdd))
 
@@ -148,8 +159,24 @@ def modal_integrand_function(N):
     )
 
 
+def parameter_symbols(N):
+    """The entries of ``p`` in order: shared scalars, each per-blade scalar for blades ``0 .. N-1``, each blade's ``J``."""
+    per_blade = [s for symbols in blade_parameters(N).values() for s in symbols]
+    return [*SHARED_PARAMETERS, *per_blade, *(j for own in blade_integrals(N) for j in own)]
+
+
 def _parameter_vector(N):
-    return sp.Matrix(list(PARAMETERS) + list(modal_integral_symbols(N)))
+    return sp.Matrix(parameter_symbols(N))
+
+
+def parameter_layout(N):
+    """The manifest's record of ``p`` (``contract.TIME_PARAMETER_LAYOUT``)."""
+    return {
+        "shared": list(contract.TIME_SHARED_PARAMETERS),
+        "per_blade": list(contract.TIME_BLADE_PARAMETERS),
+        "modal_integrals": [str(j) for j in modal_integral_symbols(N)],
+        "p": [str(s) for s in parameter_symbols(N)],
+    }
 
 
 def variant_functions(N, elastomer, kinematics):
@@ -189,11 +216,14 @@ def functions(settings):
         (
             function(
                 contract.TIME_PARAMETER_PACKER,
-                [(str(s), [s]) for s in PARAMETERS] + [("J", sp.Matrix(list(J)))],
+                [(str(s), [s]) for s in SHARED_PARAMETERS]
+                + [(name, sp.Matrix(symbols)) for name, symbols in blade_parameters(N).items()]
+                + [(contract.TIME_MODAL_INTEGRALS, sp.Matrix(blade_integrals(N)).T)],
                 [("p", _parameter_vector(N))],
             ),
-            "Packs the named parameters and the modal integrals J into the parameter vector p of the "
-            "rotor_fuselage_*_kinematics_* functions (its input list is the layout of p).",
+            f"Packs the shared parameters, the per-blade parameters (a column of {N}, blade k = 0..{N - 1} at "
+            f"psi_k = tau + 2 pi k/{N}) and the blades' modal integrals J (one column per blade) into the "
+            "parameter vector p of the rotor_fuselage_*_kinematics_* functions (layout: manifest time_parameters).",
         ),
     ]
     docs = {

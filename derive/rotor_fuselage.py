@@ -1,38 +1,48 @@
 """The rotor on a fuselage that pitches and rolls on its landing gear.
 
-Energies (nondimensional, spec sections 3-4):
+Energies (nondimensional, spec sections 3-5):
 
-- ``N`` blades at azimuths ``psi_k = tau + 2 pi k/N``, each deflected in one lag
-  mode ``v_k = phi(xi) z_k`` with foreshortening; kinetic energy written in
-  full (``blade.kinetic_energy_density``) with the hub moved in the rotor
-  plane by the fuselage: ``h = xi_h (theta_y, -theta_x)`` (pitch moves the hub
-  forward, roll sideways; the rotor plane does not tilt). Bending
-  ``alpha/2 int phi''^2 z_k^2``.
+- ``N`` blades at azimuths ``psi_k = tau + 2 pi k/N``, ``k = 0 .. N-1``, each
+  deflected in its own first rotating lag mode ``v_k = phi_k(xi) z_k`` with
+  foreshortening; kinetic energy written in full
+  (``blade.kinetic_energy_density``) with the hub moved in the rotor plane by
+  the fuselage: ``h = xi_h (theta_y, -theta_x)`` (pitch moves the hub forward,
+  roll sideways; the rotor plane does not tilt). Bending
+  ``alpha/2 int phi_k''^2 z_k^2``.
 - Fuselage about its c.g.: ``1/2 (I_x - N xi_h^2) theta_x'^2 + 1/2 (I_y - N xi_h^2) theta_y'^2``
   (``I_x``, ``I_y`` are the totals with the blades carried bodily by the hub),
   landing gear ``1/2 K_x theta_x^2 + 1/2 K_y theta_y^2``, dissipation
   ``1/2 C_x theta_x'^2 + 1/2 C_y theta_y'^2``.
-- Elastomer on ``Delta_k = Psi1 z_k``, selectable (``ELASTOMERS``):
-  ``"linear"``, the equivalent elements, energy ``1/2 khat Delta_k^2`` and
-  dissipation ``1/2 cstar Delta_k'^2`` with ``cstar = C_eq/(m Omega L)``;
+- Elastomer of blade ``k`` on ``Delta_k = Psi1_k z_k``, selectable (``ELASTOMERS``):
+  ``"linear"``, the equivalent elements, energy ``1/2 khat_k Delta_k^2`` and
+  dissipation ``1/2 cstar_k Delta_k'^2`` with ``cstar_k = C_eq,k/(m Omega L)``;
   ``"nonlinear"``, the full law of spec section 1 on ``D_k = L Delta_k``:
-  spring energy ``blade.elastomer_spring_energy(Delta_k, order)``, the
-  hysteretic element as dissipation ``1/2 hhat Delta_k'^2`` with
-  ``hhat = (h1/omega)/(m Omega L)``, and the Coulomb element as the generalized
-  force ``Q_k = -fhat tanh(Delta_k'/epshat) dDelta_k/dq``,
-  ``fhat = F/(m Omega^2 L^2)``: ``sgn(Ddot)`` regularised as ``tanh(Ddot/eps)``,
-  ``epshat = eps/(L Omega)`` (``Ddot/eps = Delta'/epshat``).
+  spring energy ``blade.elastomer_spring_energy(Delta_k, order)`` with blade
+  ``k``'s ``khat_k, alpha3_k, alpha5_k, alpha7_k``, the hysteretic element as
+  dissipation ``1/2 hhat_k Delta_k'^2`` with ``hhat_k = (h1_k/omega_e,k)/(m Omega L)``,
+  and the Coulomb element as the generalized force
+  ``Q_k = -fhat_k tanh(Delta_k'/epshat) dDelta_k/dq``, ``fhat_k = F_k/(m Omega^2 L^2)``:
+  ``sgn(Ddot)`` regularised as ``tanh(Ddot/eps)``, ``epshat = eps/(L Omega)``
+  (``Ddot/eps = Delta'/epshat``).
 - ``kinematics="linear"`` linearises everything but the elastomer (the
   elastomer nonlinearity alone); ``"nonlinear"`` keeps the full Lagrange result.
+
+Dissimilar blades (spec section 5): every blade has its own symbols
+(:func:`blade_parameters`: ``omega1_k, Psi1_k, Phi1_k, khat_k, cstar_k,
+alpha3_k .. hhat_k``) and its own modal integrals ``J_k[...]``
+(``modal.blade_symbol``), so that a blade with another elastomer stiffness or
+damping has its own mode and its own law. :func:`identical_blades` maps them
+all back to the common symbols (``omega1``, ``J[...]``, ...): the linear
+multiblade model is derived for identical blades through it.
 
 Lagrange's equations, one per coordinate ``q``::
 
     EOM = d/dtau dT/dq' - dT/dq + dV/dq + dR/dq' - Q_q = 0
 
-The mode is mass-normalised (``int phi^2 = 1``) and is the first rotating
-mode, so its Rayleigh quotient gives ``omega1^2 = alpha int phi''^2 +
-1/2 int (1 - xi^2) phi'^2 - int phi^2 + khat Psi1^2``; both facts are
-substituted so that the equations read in ``omega1``.
+Each blade's mode is mass-normalised (``int phi_k^2 = 1``) and is its first
+rotating mode, so its Rayleigh quotient gives ``omega1_k^2 = alpha int phi_k''^2 +
+1/2 int (1 - xi^2) phi_k'^2 - int phi_k^2 + khat_k Psi1_k^2``; both facts are
+substituted so that the equations read in ``omega1_k``.
 """
 
 from dataclasses import dataclass
@@ -42,8 +52,8 @@ import sympy as sp
 
 from ..runtime.contract import KINEMATICS, LAWS
 from . import blade
-from .blade import alpha, khat, tau, xi
-from .modal import ModalIntegrals, mode_deflection, phi
+from .blade import alpha, alpha3, alpha5, alpha7, khat, tau, xi
+from .modal import ModalIntegrals, blade_symbol, mode_deflection, phi
 
 xi_h, I_x, I_y, K_x, K_y, C_x, C_y = sp.symbols("xi_h I_x I_y K_x K_y C_x C_y", positive=True)
 Psi1, Phi1 = sp.symbols("Psi1 Phi1", real=True)
@@ -54,6 +64,44 @@ fhat, hhat, epshat = sp.symbols("fhat hhat epshat", positive=True)
 ELASTOMERS = LAWS
 
 theta_x, theta_y = sp.Function("theta_x")(tau), sp.Function("theta_y")(tau)
+
+#: The parameters every blade has of its own, as the common symbols of
+#: identical blades: its mode (``omega1, Psi1, Phi1``) and its elastomer
+#: (``khat``, which the Rayleigh quotient absorbs into ``omega1``; ``cstar``
+#: of the linear law; ``alpha3 .. hhat`` of the nonlinear law).
+BLADE_PARAMETERS = {
+    "omega1": omega1, "Psi1": Psi1, "Phi1": Phi1, "khat": khat, "cstar": cstar,
+    "alpha3": alpha3, "alpha5": alpha5, "alpha7": alpha7, "fhat": fhat, "hhat": hhat,
+}
+
+
+@lru_cache(maxsize=None)
+def blade_parameters(k):
+    """Blade ``k``'s own symbols ``<name>_k`` of ``BLADE_PARAMETERS``, name -> symbol.
+
+    A frequency is positive, the mode's ``Psi1_k``, ``Phi1_k`` real; an
+    elastomer coefficient is nonnegative (``0``: the damper, or the
+    elastomer, is gone).
+    """
+    out = {}
+    for name, common in BLADE_PARAMETERS.items():
+        kind = {"positive": True} if name == "omega1" else {"real": True} if name in ("Psi1", "Phi1") else {"nonnegative": True}
+        out[name] = sp.Symbol(f"{common.name}_{k}", **kind)
+    return out
+
+
+def blade_rule(k, modal):
+    """Common symbols -> blade ``k``'s own: its parameters and its modal integrals ``J_k``."""
+    own = blade_parameters(k)
+    return {**{common: own[name] for name, common in BLADE_PARAMETERS.items()}, **modal.for_blade(k)}
+
+
+def identical_blades(N, modal):
+    """Every blade's own symbols -> the common ones (``omega1_k -> omega1``, ``J_k[..] -> J[..]``): identical blades."""
+    rule = {}
+    for k in range(N):
+        rule.update({own: common for common, own in blade_rule(k, modal).items()})
+    return rule
 
 
 def azimuth(k, N):
@@ -86,8 +134,9 @@ class RotatingFrameEquations:
     """Equations ``EOM_i = 0`` of the blades (rotating frame) and the fuselage.
 
     ``coordinates`` are ``(z_0 .. z_{N-1}, theta_y, theta_x)``; ``modal`` is the
-    registry of the modal integrals that appear; ``integrals`` names the ones
-    substituted by the mode's normalisation and Rayleigh quotient.
+    registry of the modal integrals (blade ``k``'s are its symbols
+    ``J_k[...]``); the equations are in every blade's own symbols
+    (:func:`blade_parameters`).
     """
 
     N: int
@@ -102,11 +151,12 @@ class RotatingFrameEquations:
 
 
 def elastomer_terms(delta, elastomer="linear", order=7):
-    """Energy ``V``, dissipation ``R`` and force ``Q`` along ``Delta`` of one elastomer.
+    """Energy ``V``, dissipation ``R`` and force ``Q`` along ``Delta`` of one elastomer (common symbols).
 
     ``delta`` is the deformation ``Delta(tau)``; see the module docstring for
     the two laws. ``Q`` is the non-conservative force that is not derived from
-    ``R`` (the Coulomb element), to be applied through ``dDelta/dq``.
+    ``R`` (the Coulomb element), to be applied through ``dDelta/dq``. Blade
+    ``k``'s terms are these with :func:`blade_rule`.
     """
     rate = delta.diff(tau)
     if elastomer == "linear":
@@ -142,10 +192,14 @@ def rotating_frame_equations(N, elastomer="linear", kinematics="nonlinear", orde
     V_e, R_e, forces = sp.Integer(0), sp.Integer(0), []
     for k, z_k in enumerate(z):
         v, u = mode_deflection(z_k)
-        T += modal.integrate(blade.kinetic_energy_density(v, u, azimuth(k, N), hub))
-        V += modal.integrate(blade.bending_energy_density(v))
+        kinetic = modal.integrate(blade.kinetic_energy_density(v, u, azimuth(k, N), hub))
+        bending = modal.integrate(blade.bending_energy_density(v))
+        own = blade_rule(k, modal)  # blade k deflects in its own mode: its integrals J_k, its parameters
+        T += kinetic.xreplace(own)
+        V += bending.xreplace(own)
         delta = Psi1 * z_k
-        energy, dissipation, force = elastomer_terms(delta, elastomer, order)
+        energy, dissipation, force = (term.xreplace(own) for term in elastomer_terms(delta, elastomer, order))
+        delta = delta.xreplace(own)
         V_e += energy
         R_e += dissipation
         forces.append((force, delta))
@@ -155,20 +209,29 @@ def rotating_frame_equations(N, elastomer="linear", kinematics="nonlinear", orde
         equations = [linearize(e, coordinates) for e in equations]
     for i, (e, q) in enumerate(zip(lagrange_equations(sp.Integer(0), V_e, R_e, coordinates), coordinates)):
         equations[i] = equations[i] + e - sum(f * delta.diff(q) for f, delta in forces)
-    equations = [sp.expand(e.subs(mode_substitutions(modal))) for e in equations]
+    equations = [sp.expand(e.xreplace(mode_substitutions(modal, N))) for e in equations]
     return RotatingFrameEquations(N, coordinates, tuple(equations), modal, elastomer, kinematics, (T, V + V_e))
 
 
-def mode_substitutions(modal):
-    """Mass normalisation and the Rayleigh quotient of the first rotating mode."""
-    mass = modal.symbol(phi**2)
+def mode_substitutions(modal, N):
+    """Mass normalisation and the Rayleigh quotient of every blade's first rotating mode.
+
+    Blade ``k``: ``J_k[phi^2] = 1``, ``J_k[phi] = Phi1_k`` and
+    ``alpha J_k[phi''^2] = omega1_k^2 - khat_k Psi1_k^2 - J_k[(1 - xi^2) phi'^2/2] + 1``
+    (a rule to apply at once, ``xreplace``).
+    """
     bending = modal.symbol(phi.diff(xi, 2) ** 2)
     centrifugal = modal.symbol(sp.expand((1 - xi**2) / 2 * phi.diff(xi) ** 2))
-    return {
-        bending: (omega1**2 - khat * Psi1**2 - centrifugal + mass) / alpha,
+    common = {
+        bending: (omega1**2 - khat * Psi1**2 - centrifugal + 1) / alpha,
         modal.symbol(phi): Phi1,
-        mass: 1,
+        modal.symbol(phi**2): sp.Integer(1),
     }
+    rules = {}
+    for k in range(N):
+        own = blade_rule(k, modal)
+        rules.update({blade_symbol(j, k): value.xreplace(own) for j, value in common.items()})
+    return rules
 
 
 def linearize(expr, coordinates):
@@ -231,9 +294,10 @@ def multiblade_equations(N):
 
 
 def multiblade_projection(rotating):
-    """``multiblade_equations`` of any ``RotatingFrameEquations`` (linearised first)."""
+    """``multiblade_equations`` of any ``RotatingFrameEquations``: identical blades (:func:`identical_blades`), linearised first."""
     N = rotating.N
-    linear = [linearize(e, rotating.coordinates) for e in rotating.equations]
+    same = identical_blades(N, rotating.modal)
+    linear = [linearize(e.xreplace(same), rotating.coordinates) for e in rotating.equations]
     fixed, motions = multiblade_coordinates(N)
     blade_motion = dict(zip(rotating.coordinates[:N], motions))
     linear = [sp.expand(e.subs(blade_motion).doit()) for e in linear]

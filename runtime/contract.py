@@ -46,19 +46,37 @@ RITZ_FUNCTIONS_MAX = 16
 #: Largest number of modes of the emitted isolated-lag modal equations.
 ISOLATED_LAG_MODES_MAX = 8
 
-#: Named scalar parameters of the time-domain functions, in the order of the
-#: packed vector ``p`` (the modal integrals ``J`` follow them). Linear law:
-#: ``cstar``; nonlinear law: ``alpha3, alpha5, alpha7, fhat, hhat, epshat``.
-TIME_PARAMETERS = (
-    "omega1", "Psi1", "Phi1", "xi_h", "I_x", "I_y", "K_x", "K_y", "C_x", "C_y",
-    "cstar", "alpha3", "alpha5", "alpha7", "fhat", "hhat", "epshat",
-)
+#: Parameters of the time-domain functions that all blades share: the hub
+#: height ``xi_h``, the fuselage's ``I_x, I_y``, the landing gear
+#: ``K_x, K_y, C_x, C_y`` and the Coulomb width ``epshat = eps/(L Omega)``.
+TIME_SHARED_PARAMETERS = ("xi_h", "I_x", "I_y", "K_x", "K_y", "C_x", "C_y", "epshat")
+
+#: Parameters every blade has of its own (dissimilar blades, spec section 5):
+#: its first rotating lag mode ``omega1`` (per rev), ``Psi1`` (elastomer
+#: deformation), ``Phi1`` (``int phi_1``); linear law ``cstar = C_eq/(m Omega L)``;
+#: nonlinear law ``alpha3, alpha5, alpha7, fhat, hhat``. Besides these, each
+#: blade has its own modal integrals ``J`` (the registry of the manifest's
+#: ``modal_integrals``).
+TIME_BLADE_PARAMETERS = ("omega1", "Psi1", "Phi1", "cstar", "alpha3", "alpha5", "alpha7", "fhat", "hhat")
+
+#: Input of ``TIME_PARAMETER_PACKER`` holding the blades' modal integrals:
+#: one column per blade, rows in the manifest's ``modal_integrals`` order.
+TIME_MODAL_INTEGRALS = "J"
+
+#: Manifest entry of the packed vector's layout: ``{"shared": [...],
+#: "per_blade": [...], "modal_integrals": [...], "p": [...]}``, ``p`` naming
+#: every entry of ``p`` in order (``omega1_2`` is blade 2's ``omega1``,
+#: ``J_2[phi]`` its ``J[phi]``). The runtime packs ``p`` with the packer and
+#: never assumes this order; the entry documents it.
+TIME_PARAMETER_LAYOUT = "time_parameters"
 
 #: Parts emitted for each time-domain variant, and those emitted with a Jacobian.
 TIME_PARTS = ("mass", "forcing", "dae", "energy")
 TIME_PARTS_WITH_JACOBIAN = ("mass", "forcing", "dae")
 
-#: The functions that pack ``p`` and give the modal integrands.
+#: The functions that pack ``p`` (inputs: ``TIME_SHARED_PARAMETERS`` as
+#: scalars, ``TIME_BLADE_PARAMETERS`` as columns of one entry per blade,
+#: ``TIME_MODAL_INTEGRALS``) and give the modal integrands.
 TIME_PARAMETER_PACKER = "rotor_fuselage_time_parameters"
 MODAL_INTEGRANDS = "modal_integrands"
 

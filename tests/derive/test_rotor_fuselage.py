@@ -31,7 +31,7 @@ def test_multiblade_equations_equal_the_spec(N):
 def test_rotating_frame_equations_keep_the_kinematic_nonlinearities():
     """The full equations of one blade contain foreshortening terms (int S^2) that vanish on linearisation."""
     eqs = rf.rotating_frame_equations(4)
-    S2 = eqs.modal.symbol(modal.S**2)
+    S2 = modal.blade_symbol(eqs.modal.symbol(modal.S**2), 0)  # blade 0's own integral J_0[S**2]
     blade0 = eqs.equations[0]
     assert S2 in blade0.free_symbols
     assert S2 not in rf.linearize(blade0, eqs.coordinates).free_symbols
