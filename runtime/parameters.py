@@ -4,6 +4,9 @@ Dimensional inputs carry their units in the name (``_hz``, ``_rad_s``, ``_m``,
 ``_mm``); ``amplitude`` is the elastomer's nondimensional deformation
 amplitude ``X = D/L`` (the baseline ``X = 0.00015`` is ``D = X L = 0.99 mm``);
 ``I_x``, ``I_y`` are the fuselage's totals about the c.g. over ``m L^3``.
+The per-blade factors (:data:`BLADE_FACTORS`, spec section 5) are sequences
+of ``blades`` numbers, blade ``k`` at azimuth ``psi_k = Omega t + 2 pi k/N``,
+``k = 0 .. N-1``; they default to 1 for every blade.
 
 Every physical input has an allowed :class:`Range`: the ``Model`` fields in
 their metadata, the other inputs of the analysis functions in
@@ -95,6 +98,15 @@ def _field(default, unit, help, allowed=None):
     return field(default=default, metadata={"unit": unit, "help": help, "range": allowed})
 
 
+#: Per-blade factors of the elastomer (dissimilar blades, spec section 5):
+#: ``Model`` fields holding one number per blade, default 1 for each.
+BLADE_FACTORS = ("blade_damping_scale", "blade_stiffness_scale")
+
+#: Allowed values of every entry of a per-blade factor: any finite number
+#: ``>= 0`` (``0``: the damper, or the elastomer, is gone).
+BLADE_FACTOR_RANGE = Range(0.0, math.inf, open_high=True)
+
+
 @dataclass(frozen=True)
 class Model:
     """A bearingless rotor on a fuselage. Defaults: spec sections 1-3, baseline.
@@ -132,14 +144,25 @@ class Model:
     pitch_frequency_hz: float = _field(2.0, "Hz", "landing-gear pitch frequency", Range(0.01, 100.0, "Hz"))
     zeta_roll: float = _field(0.0, "-", "landing-gear damping ratio in roll", Range(0.0, 1.0, open_high=True))
     zeta_pitch: float = _field(0.0, "-", "landing-gear damping ratio in pitch", Range(0.0, 1.0, open_high=True))
+    # Dissimilar blades (spec section 5): one factor per blade, blade k at psi_k = Omega t + 2 pi k/N
+    blade_damping_scale: tuple = _field(
+        None, "-", "factor on each blade's elastomer damping (linear law C_eq = K''/omega_e; nonlinear law F and h1), "
+        "one per blade (0: damper inoperative)", BLADE_FACTOR_RANGE)
+    blade_stiffness_scale: tuple = _field(
+        None, "-", "factor on each blade's elastomer in-phase stiffness (linear law K'; nonlinear law K1..K7; the "
+        "blade's mode follows), one per blade (0: no elastomer)", BLADE_FACTOR_RANGE)
 
     def __post_init__(self):
         for f in fields(self):
+            if f.name in BLADE_FACTORS:
+                continue  # their length is the number of blades, checked first
             value = _coerce(f, getattr(self, f.name))
             object.__setattr__(self, f.name, value)
             allowed = f.metadata["range"]
             if allowed is not None:
                 allowed.check(f.name, value)
+        for name in BLADE_FACTORS:
+            object.__setattr__(self, name, _blade_factor(name, getattr(self, name), self.blades))
         if not self.xi1 < self.xi2:
             raise ValidationError(f"xi1 and xi2 must satisfy 0 < xi1 < xi2 < 1, got xi1={self.xi1}, xi2={self.xi2}", ("xi1", "xi2"))
         if self.describing not in DESCRIBING_VARIANTS:
@@ -158,8 +181,21 @@ class Model:
         return {f.name: f.metadata["range"] for f in fields(cls) if f.metadata["range"] is not None}
 
     def replace(self, **changes) -> "Model":
-        """A copy with ``changes`` (field names and values), validated."""
+        """A copy with ``changes`` (field names and values), validated.
+
+        A change of ``blades`` resets a per-blade factor that is 1 on every
+        blade (the default) to 1 on every blade of the new count.
+        """
+        if "blades" in changes:
+            for name in BLADE_FACTORS:
+                if name not in changes and all(v == 1.0 for v in getattr(self, name)):
+                    changes[name] = None
         return dataclasses.replace(self, **changes)
+
+    @property
+    def uniform_blades(self) -> bool:
+        """Whether every blade has the same factors (``BLADE_FACTORS``): the multiblade eigenanalysis applies."""
+        return all(len(set(getattr(self, name))) == 1 for name in BLADE_FACTORS)
 
     @property
     def elastomer_params(self) -> tuple:
@@ -167,13 +203,16 @@ class Model:
         return (self.K1, self.K3, self.K5, self.K7, self.F, self.h1)
 
     def to_dict(self) -> dict:
-        """``{field: value}`` of every field."""
-        return dataclasses.asdict(self)
+        """``{field: value}`` of every field (a per-blade factor as a list), ready for TOML and JSON."""
+        return {k: list(v) if k in BLADE_FACTORS else v for k, v in dataclasses.asdict(self).items()}
 
     def describe(self, skip=(), only=None) -> str:
-        """``name=value`` of every parameter (or of ``only``) but those in ``skip``, for captions."""
+        """``name=value`` of every parameter (or of ``only``) but those in ``skip``, for captions (a factor as ``0,1,1,1``)."""
+        def text(v):
+            return f"{v:g}" if isinstance(v, float) else ",".join(f"{x:g}" for x in v) if isinstance(v, list) else f"{v}"
+
         items = [(k, v) for k, v in self.to_dict().items() if k not in skip and (only is None or k in only)]
-        return ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in items)
+        return ", ".join(f"{k}={text(v)}" for k, v in items)
 
     def save(self, path) -> None:
         """Write the parameters to the TOML file ``path``."""
@@ -234,10 +273,38 @@ def _coerce(f, value):
     raise ValidationError(f"{f.name} must be of type {kind.__name__}, got {value!r}", f.name)
 
 
+def _blade_factor(name, value, blades):
+    """A per-blade factor as a tuple of ``blades`` floats, each in ``BLADE_FACTOR_RANGE``; ``None`` is 1 for every blade."""
+    if value is None:
+        return (1.0,) * blades
+    wanted = f"{name} must be {blades} numbers >= 0, one per blade (blade k at psi_k = Omega t + 2 pi k/{blades})"
+    try:
+        import numpy as np  # accepts NumPy arrays and sequences alike; ``Model`` is built after NumPy is loaded anyway
+
+        if isinstance(value, (str, bytes, dict)) or np.ndim(value) != 1:
+            raise TypeError
+        entries = list(value)
+        if any(isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real) for v in entries):
+            raise TypeError
+    except (TypeError, ValueError):
+        raise ValidationError(f"{wanted}, got {value!r}", name) from None
+    entries = [float(v) for v in entries]
+    if len(entries) != blades:
+        raise ValidationError(f"{wanted}, got {len(entries)} number{'s' if len(entries) != 1 else ''}", name)
+    bad = [k for k, v in enumerate(entries) if not (math.isfinite(v) and BLADE_FACTOR_RANGE.contains(v))]
+    if bad:
+        raise ValidationError(f"{wanted}, got {entries[bad[0]]:g} for blade {bad[0]}", name)
+    return tuple(entries)
+
+
 def _parameters_section(cls):
     """A numpydoc ``Parameters`` section listing every field with its unit, range and default."""
     lines = ["", "    Parameters", "    ----------"]
     for f in fields(cls):
+        if f.name in BLADE_FACTORS:
+            lines.append(f"    {f.name} : sequence of float, default 1 for every blade")
+            lines.append(f"        {f.metadata['help']}; every entry {f.metadata['range'].describe(f.name)}.")
+            continue
         kind = f.type.__name__ if isinstance(f.type, type) else f.type
         lines.append(f"    {f.name} : {kind}, default {f.default!r}")
         allowed = f.metadata["range"].describe(f.name) if f.metadata["range"] else f"one of {', '.join(DESCRIBING_VARIANTS)}"
@@ -300,5 +367,7 @@ def help_text(name: str) -> str:
     """``help [unit]; allowed range (default value)`` of a ``Model`` field, for ``--help``."""
     f = {f.name: f for f in fields(Model)}[name]
     unit = "" if f.metadata["unit"] == "-" else f" [{f.metadata['unit']}]"
+    if name in BLADE_FACTORS:
+        return f"{f.metadata['help']}; every entry {f.metadata['range'].condition(name)} (default 1 on every blade)"
     allowed = f"; {f.metadata['range'].condition(name)}" if f.metadata["range"] else ""
     return f"{f.metadata['help']}{unit}{allowed} (default {f.default})"

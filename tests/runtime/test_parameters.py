@@ -100,7 +100,7 @@ def test_every_field_has_a_range_holding_the_spec_value_and_the_docstring_lists_
     defaults = Model().to_dict()
     assert set(ranges) == set(defaults) - {"describing"}
     for name, allowed in ranges.items():
-        assert allowed.contains(defaults[name]), name
+        assert np.all(allowed.contains(np.asarray(defaults[name]))), name
         assert allowed.describe(name) in Model.__doc__
     # the nominal blade's elastomer amplitude D = X L at both ends of the amplitude range
     assert Model.ranges()["amplitude"].high * Model().length <= 0.1
@@ -118,4 +118,50 @@ def test_config_that_is_not_utf8_is_refused(tmp_path):
     path = tmp_path / "latin1.toml"
     path.write_bytes('xi1 = 0.1 # r\xe9glage\n'.encode("latin-1"))
     with pytest.raises(ValidationError, match="is not UTF-8 text"):
+        Model.load(path)
+
+
+def test_per_blade_factors_default_to_one_on_every_blade_and_take_sequences_and_arrays():
+    model = Model()
+    assert model.blade_damping_scale == model.blade_stiffness_scale == (1.0, 1.0, 1.0, 1.0) and model.uniform_blades
+    failed = Model(blade_damping_scale=np.array([0, 1, 1, 1]), blade_stiffness_scale=[1, 1.2, 1, 1])
+    assert failed.blade_damping_scale == (0.0, 1.0, 1.0, 1.0) and type(failed.blade_damping_scale[0]) is float
+    assert failed.blade_stiffness_scale == (1.0, 1.2, 1.0, 1.0) and not failed.uniform_blades
+    assert Model(blades=5).blade_damping_scale == (1.0,) * 5
+    # a change of blade count keeps factors of 1 at 1 on every blade, and refuses a list of the old length otherwise
+    assert Model().replace(blades=3).blade_damping_scale == (1.0,) * 3
+    with pytest.raises(ValidationError, match="blade_damping_scale must be 3 numbers"):
+        failed.replace(blades=3)
+    assert "blade_damping_scale=0,1,1,1" in failed.describe() and hash(failed) != hash(Model())
+
+
+@pytest.mark.parametrize(
+    "value, words",
+    [
+        ([1.0, 1.0, 1.0], "blade_damping_scale must be 4 numbers >= 0, one per blade (blade k at psi_k = Omega t + 2 pi k/4), got 3 numbers"),
+        ([1.0, -0.5, 1.0, 1.0], "got -0.5 for blade 1"),
+        ([1.0, 1.0, float("nan"), 1.0], "got nan for blade 2"),
+        ([float("inf"), 1.0, 1.0, 1.0], "got inf for blade 0"),
+        ("0,1,1,1", "got '0,1,1,1'"),
+        (1.0, "got 1.0"),
+        ([True, 1, 1, 1], "got [True, 1, 1, 1]"),
+        ([[1, 1], [1, 1]], "one per blade"),
+    ],
+)
+def test_bad_per_blade_factors_are_one_line_naming_the_field(value, words):
+    with pytest.raises(ValidationError, match=re.escape(words)) as err:
+        Model(blade_damping_scale=value)
+    assert err.value.parameter == "blade_damping_scale" and "\n" not in str(err.value)
+
+
+def test_per_blade_factors_in_toml_files(tmp_path):
+    path = tmp_path / "failed.toml"
+    path.write_text("blade_damping_scale = [0, 1, 1, 1]\nblade_stiffness_scale = [1.0, 1.0, 0.9, 1.0]\n")
+    model = Model.load(path)
+    assert model.blade_damping_scale == (0.0, 1.0, 1.0, 1.0) and model.blade_stiffness_scale == (1.0, 1.0, 0.9, 1.0)
+    model.save(tmp_path / "again.toml")
+    assert Model.load(tmp_path / "again.toml") == model
+    assert model.to_dict()["blade_damping_scale"] == [0.0, 1.0, 1.0, 1.0]  # JSON- and TOML-ready
+    path.write_text("blade_damping_scale = [0, 1, 1]\n")
+    with pytest.raises(ValidationError, match="blade_damping_scale must be 4 numbers"):
         Model.load(path)
