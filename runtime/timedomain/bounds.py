@@ -59,12 +59,13 @@ def negative_stiffness_onset_m(model: Model) -> float:
 def escape_deflection_m(system: TimeDomainSystem, backend: str | None = None, search_m: float = 0.05) -> float:
     """Smallest elastomer deflection (m) where a blade's static restoring force vanishes.
 
-    The restoring force of blade 0 held at ``z`` (all rates and the other
-    coordinates zero, ``tau = 0``) is ``-F_0`` of the generated forcing: the
-    blade's structure plus the elastomer spring (and, with the nonlinear
+    The restoring force of blade ``k`` held at ``z`` (all rates and the other
+    coordinates zero, ``tau = 0``) is ``-F_k`` of the generated forcing: the
+    blade's structure plus its elastomer spring (and, with the nonlinear
     kinematics, the foreshortening). Past the first sign change the blade
     escapes (the top of its potential barrier): the run has diverged.
-    Scanned on 10 um steps of ``D = L Psi_1 z`` up to ``search_m``.
+    Scanned on 10 um steps of ``D = L Psi1_k z`` up to ``search_m``, for every
+    blade; the least of the blades' (identical blades: blade 0's).
 
     Parameters
     ----------
@@ -81,12 +82,16 @@ def escape_deflection_m(system: TimeDomainSystem, backend: str | None = None, se
     """
     n = system.blades + 2
     D = np.arange(1, int(search_m * 1e5) + 1) * 1e-5
-    q = np.zeros((D.size, n))
-    q[:, 0] = D / (system.length * abs(system.Psi1))
     forcing = generated.load(time_function(system.elastomer, system.kinematics, "forcing"), backend)
-    (F,) = evaluate_mapped(forcing, 0.0, q, np.zeros(n), system.p)
-    change = np.flatnonzero(-F[:, 0] <= 0)
-    return float(D[change[0]]) if change.size else np.inf
+    escape = np.inf
+    identical = len(set(system.stiffness_scale)) == 1
+    for k in range(1 if identical else system.blades):
+        q = np.zeros((D.size, n))
+        q[:, k] = D / (system.length * abs(system.Psi1[k]))
+        (F,) = evaluate_mapped(forcing, 0.0, q, np.zeros(n), system.p)
+        change = np.flatnonzero(-F[:, k] <= 0)
+        escape = min(escape, float(D[change[0]]) if change.size else np.inf)
+    return escape
 
 
 @lru_cache(maxsize=256)
@@ -103,16 +108,16 @@ class DivergenceBounds:
         self.escape_m = _escape(system, backend)
         self.deflection_m = DIVERGENCE_FACTOR * self.escape_m if np.isfinite(self.escape_m) else LINEAR_DEFLECTION_BOUND_M
         self.blades = system.blades
-        self._z = self.deflection_m / abs(system.deflection_m(1.0))  # the deflection bound on |z_k|
+        self._z = self.deflection_m / abs(system.deflection_m(np.ones(system.blades)))  # the deflection bound on each |z_k|
         self._angle = np.radians(DIVERGENCE_ANGLE_DEG)
 
     def first(self, samples):
         """Index of the first of ``samples`` (``(n, 2 (N + 2))``) past a bound or not finite; ``None`` if none."""
         N = self.blades
         lag, angles = np.abs(samples[:, :N]), np.abs(samples[:, N : N + 2])
-        if lag.max() <= self._z and angles.max() <= self._angle and np.isfinite(samples).all():
+        if (lag <= self._z).all() and angles.max() <= self._angle and np.isfinite(samples).all():
             return None  # one pass over the samples when nothing is past a bound (the usual case)
-        bad = ~np.isfinite(samples).all(axis=1) | (lag.max(axis=1) > self._z) | (angles.max(axis=1) > self._angle)
+        bad = ~np.isfinite(samples).all(axis=1) | (lag > self._z).any(axis=1) | (angles.max(axis=1) > self._angle)
         return int(np.flatnonzero(bad)[0])
 
     @staticmethod

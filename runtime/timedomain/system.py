@@ -1,24 +1,32 @@
-"""The operating point of the time-domain equations: the blade mode, its modal integrals and the packed ``p``.
+"""The operating point of the time-domain equations: each blade's mode, its modal integrals and the packed ``p``.
 
 At rotor speed ``Omega`` (rad/s) the generated equations take one parameter
 vector ``p``, packed by the generated ``rotor_fuselage_time_parameters`` from
-named scalars and the modal integrals ``J`` (the packer's input list is the
-layout of ``p``, so nothing here assumes an order). Nondimensional (``m`` mass
-per length, ``L`` length):
+the shared scalars, each blade's own scalars and each blade's modal integrals
+``J`` (the packer's inputs are named in ``contract``; its layout is the
+manifest's ``time_parameters``, so nothing here assumes an order).
+Nondimensional (``m`` mass per length, ``L`` length); blade ``k`` at azimuth
+``psi_k = tau + 2 pi k/N`` has the factors ``s_k`` (``blade_stiffness_scale``)
+and ``d_k`` (``blade_damping_scale``) of the model (spec section 5):
 
-- the blade's first rotating lag mode by Rayleigh-Ritz
-  (``blade_modes.rotating_modes``) with ``alpha(Omega)`` and the elastomer
-  stiffness ``K1`` (nonlinear law: the small-amplitude mode, spec section 4)
-  or ``K_eq(X)`` (linear law, exactly as the eigenanalysis computes it):
-  ``omega1`` per rev, ``Psi1`` its elastomer deformation, ``Phi1 = int phi_1``;
-- ``alpha3 = K3 L/(m Omega^2)``, ``alpha5 = K5 L^3/(m Omega^2)``,
-  ``alpha7 = K7 L^5/(m Omega^2)`` (zero above ``spring_order``),
-  ``fhat = F/(m Omega^2 L^2)``, ``hhat = (h1/omega_e)/(m Omega L)`` with
-  ``omega_e = omega1 Omega`` the hysteretic element's frequency (rad/s),
-  ``epshat = eps/(L Omega)``; linear law ``cstar = C_eq/(m Omega L)``,
-  ``C_eq = K''(X)/omega_e``;
+- blade ``k``'s first rotating lag mode by Rayleigh-Ritz
+  (``blade_modes.rotating_modes``) with ``alpha(Omega)`` and its elastomer
+  stiffness ``s_k K1`` (nonlinear law: the small-amplitude mode, spec
+  section 4) or ``s_k K_eq(X)`` (linear law, exactly as the eigenanalysis
+  computes it): ``omega1_k`` per rev, ``Psi1_k`` its elastomer deformation,
+  ``Phi1_k = int phi_1``, and its modal integrals ``J_k``; blades with the
+  same ``s_k`` share one mode;
+- ``alpha3_k = s_k K3 L/(m Omega^2)``, ``alpha5_k = s_k K5 L^3/(m Omega^2)``,
+  ``alpha7_k = s_k K7 L^5/(m Omega^2)`` (zero above ``spring_order``),
+  ``fhat_k = d_k F/(m Omega^2 L^2)``, ``hhat_k = d_k (h1/omega_e,k)/(m Omega L)``
+  with ``omega_e,k = omega1_k Omega`` the hysteretic element's frequency
+  (rad/s), ``epshat = eps/(L Omega)`` (shared); linear law
+  ``cstar_k = d_k C_eq,k/(m Omega L)``, ``C_eq,k = K''(X)/omega_e,k``;
 - landing gear ``K_x = I_x omega_x^2``, ``C_x = 2 zeta_x omega_x I_x`` (per
   rev, likewise pitch).
+
+With identical blades (every factor 1) every number is today's multiblade
+operating point, bit for bit.
 """
 
 from dataclasses import dataclass, field
@@ -93,19 +101,23 @@ class TimeDomainSystem:
         Rotor speed in rpm and rad/s.
     elastomer, kinematics : str
         The variant of the generated equations.
-    omega1, Psi1, Phi1 : float
-        The blade mode used: frequency per rev (rotating frame), elastomer
+    omega1, Psi1, Phi1 : numpy.ndarray, shape (N,)
+        Each blade's mode: frequency per rev (rotating frame), elastomer
         deformation ``Delta`` of the mode, ``int phi_1``.
-    J : numpy.ndarray
-        Its modal integrals (:func:`modal_integrals`).
+    J : numpy.ndarray, shape (N, n_J)
+        Each blade's modal integrals (:func:`modal_integrals`), a row per blade.
     values : dict
-        The named scalar parameters (``contract.TIME_PARAMETERS``).
+        The named parameters: the shared ones (``contract.TIME_SHARED_PARAMETERS``)
+        as floats, the per-blade ones (``contract.TIME_BLADE_PARAMETERS``) as
+        arrays of shape ``(N,)``.
     p : numpy.ndarray
         The packed parameter vector of the generated functions.
     length : float
         Blade length ``L`` (m).
     blades : int
         Number of blades ``N``.
+    stiffness_scale, damping_scale : tuple of float
+        The model's per-blade factors (``blade_stiffness_scale``, ``blade_damping_scale``).
 
     Compared and hashed by identity (:func:`time_domain_system` caches one per
     operating point).
@@ -123,9 +135,11 @@ class TimeDomainSystem:
     p: np.ndarray = field(repr=False)
     length: float
     blades: int
+    stiffness_scale: tuple
+    damping_scale: tuple
 
     def deflection_m(self, z):
-        """Elastomer deflection ``D = L Psi_1 z`` (m) of modal coordinates ``z``."""
+        """Elastomer deflections ``D_k = L Psi1_k z_k`` (m) of modal coordinates ``z`` (last axis: the blades)."""
         return self.length * self.Psi1 * np.asarray(z)
 
 
@@ -169,27 +183,33 @@ def _system(model, rpm, elastomer, kinematics, eps_m_s, spring_order):
     Omega = float(rpm_to_rad_s(rpm))
     nonlinear = elastomer == "nonlinear"
     if nonlinear:
-        k_mode, k_quad = model.K1, 0.0
+        k_in, k_quad = model.K1, 0.0
     else:
-        k_mode, k_quad = (float(v) for v in equivalent_elastomer(model))
-    modes = rotating_modes(blade_alpha(model, Omega), stiffness_ratio(model, k_mode, Omega), model.xi1, model.xi2, model.modes)
-    omega1, Psi1, Phi1 = float(modes.omega[0]), float(modes.Psi[0]), float(modes.Phi[0])
-    J = modal_integrals(modes.vectors[:, 0])
+        k_in, k_quad = (float(v) for v in equivalent_elastomer(model))
+    stiffness, damping = np.asarray(model.blade_stiffness_scale), np.asarray(model.blade_damping_scale)
+    scales, blade_mode = np.unique(stiffness, return_inverse=True)  # one mode per distinct elastomer stiffness
+    modes = rotating_modes(blade_alpha(model, Omega), stiffness_ratio(model, scales * k_in, Omega), model.xi1, model.xi2, model.modes)
+    omega1, Psi1, Phi1 = (np.asarray(a[blade_mode, 0], dtype=float) for a in (modes.omega, modes.Psi, modes.Phi))
+    J = np.stack([modal_integrals(modes.vectors[m, :, 0]) for m in range(scales.size)])[blade_mode]
     omega_e = omega1 * Omega
     K_x, K_y, C_x, C_y = (float(v) for v in landing_gear(model, Omega))
-    spring = [float(a) for a in spring_coefficients(model, Omega, spring_order)]
-    values = {
-        "omega1": omega1, "Psi1": Psi1, "Phi1": Phi1, "xi_h": model.xi_h, "I_x": model.I_x, "I_y": model.I_y,
-        "K_x": K_x, "K_y": K_y, "C_x": C_x, "C_y": C_y,
-        "cstar": 0.0 if nonlinear else float(damping_ratio_of_viscous(model, k_quad / omega_e, Omega)),
-        "alpha3": spring[0] if nonlinear else 0.0,
-        "alpha5": spring[1] if nonlinear else 0.0,
-        "alpha7": spring[2] if nonlinear else 0.0,
-        "fhat": float(coulomb_ratio(model, Omega)) if nonlinear else 0.0,
-        "hhat": float(damping_ratio_of_viscous(model, model.h1 / omega_e, Omega)) if nonlinear else 0.0,
+    spring = [stiffness * float(a) for a in spring_coefficients(model, Omega, spring_order)]
+    zero = np.zeros(model.blades)
+    shared = {
+        "xi_h": model.xi_h, "I_x": model.I_x, "I_y": model.I_y, "K_x": K_x, "K_y": K_y, "C_x": C_x, "C_y": C_y,
         # epshat only divides inside tanh, which is multiplied by fhat = 0 for the linear law
         "epshat": eps_m_s / (L * Omega) if nonlinear else 1.0,
     }
+    per_blade = {
+        "omega1": omega1, "Psi1": Psi1, "Phi1": Phi1,
+        "cstar": zero if nonlinear else damping * damping_ratio_of_viscous(model, k_quad / omega_e, Omega),
+        "alpha3": spring[0] if nonlinear else zero,
+        "alpha5": spring[1] if nonlinear else zero,
+        "alpha7": spring[2] if nonlinear else zero,
+        "fhat": damping * float(coulomb_ratio(model, Omega)) if nonlinear else zero,
+        "hhat": damping * damping_ratio_of_viscous(model, model.h1 / omega_e, Omega) if nonlinear else zero,
+    }
     pack = generated.load(contract.TIME_PARAMETER_PACKER)
-    p = np.asarray(pack(**values, J=J)["p"], dtype=float).ravel()
-    return TimeDomainSystem(rpm, Omega, elastomer, kinematics, omega1, Psi1, Phi1, J, values, p, L, model.blades)
+    p = np.asarray(pack(**shared, **per_blade, **{contract.TIME_MODAL_INTEGRALS: J.T})["p"], dtype=float).ravel()
+    return TimeDomainSystem(rpm, Omega, elastomer, kinematics, omega1, Psi1, Phi1, J, {**shared, **per_blade}, p, L,
+                            model.blades, model.blade_stiffness_scale, model.blade_damping_scale)

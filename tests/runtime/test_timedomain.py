@@ -116,15 +116,15 @@ def test_halving_the_coulomb_width_changes_no_verdict_and_peaks_by_less_than_one
 def test_modal_integrals_reproduce_the_ritz_mode_normalisation():
     system = td.time_domain_system(MODEL, 450.0)
     names = [n.strip() for n in generated.manifest()["modal_integrals"]]
-    J = dict(zip(names, system.J))
+    J = dict(zip(names, system.J[0]))  # blade 0's (one row per blade)
     assert J["J[phi**2]"] == pytest.approx(1.0, abs=1e-10)
-    assert J["J[phi]"] == pytest.approx(system.Phi1, rel=1e-10)
+    assert J["J[phi]"] == pytest.approx(system.Phi1[0], rel=1e-10)
     # the Rayleigh quotient: alpha int phi''^2 + 1/2 int (1 - xi^2) phi'^2 - int phi^2 + khat Psi1^2 = omega1^2
     Omega = system.Omega
     alpha = MODEL.alpha_nominal * (MODEL.omega_nominal_rad_s / Omega) ** 2
     khat = MODEL.K1 / (MODEL.mass_per_length * Omega**2 * MODEL.length)
-    quotient = alpha * J["J[ddphi**2]"] + J["J[-(xi-1)*(xi+1)*dphi**2/2]"] - 1 + khat * system.Psi1**2
-    assert quotient == pytest.approx(system.omega1**2, rel=1e-8)
+    quotient = alpha * J["J[ddphi**2]"] + J["J[-(xi-1)*(xi+1)*dphi**2/2]"] - 1 + khat * system.Psi1[0]**2
+    assert quotient == pytest.approx(system.omega1[0]**2, rel=1e-8)
 
 
 def test_linear_elastomer_uses_the_eigenanalysis_operating_point():
