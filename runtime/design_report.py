@@ -6,11 +6,11 @@
    ``time_domain_model()``, with the landing-gear damping of spec section 4,
    ``zeta_roll = 0.082``, ``zeta_pitch = 0.0529``), and the optimizer's
    least worst sigma in the same box;
-2. the plane ``zeta_roll x xi1`` with ``zeta_pitch = 0.645 zeta_roll`` (the
-   landing-gear damping against the elastomer station; once ``Model`` has
-   per-blade factors this becomes ``zeta_roll x blade_damping_scale``: set
-   ``DAMPING_PLANE_Y``), and the least roll damping that keeps every mode
-   damped by ``DAMPING_MARGIN`` at ``xi1 = 0.04`` and at the model's ``xi1``,
+2. the plane ``zeta_roll x blade_damping_scale`` with ``zeta_pitch = 0.645
+   zeta_roll`` (the landing-gear damping against the lag dampers' damping,
+   the same factor on every blade: ``DAMPING_PLANE_Y``), and the least roll
+   damping that keeps every mode damped by ``DAMPING_MARGIN`` at
+   ``xi1 = 0.04`` and at the model's ``xi1``,
 
 writes their CSVs, figures and optimizer results (JSON) into ``folder`` and
 returns one ``report.Section`` each: title, figure, caption naming every
@@ -27,11 +27,14 @@ import numpy as np
 from . import design_figures
 from .optimize import optimize_design
 from .output import atomic_path, write_csv
+from .model_points import uniform_factor
 from .parameters import Model
 from .plane import best_point, stability_plane
 
-#: The second plane's y axis (``"blade_damping_scale"`` once ``Model`` has it).
-DAMPING_PLANE_Y = "xi1"
+#: The second plane's y axis: the lag dampers' damping factor, the same on every blade.
+DAMPING_PLANE_Y = "blade_damping_scale"
+#: Its values (start, stop, step): no lag damping to four times the nominal (where the support-damped rotor turns stable).
+DAMPING_PLANE_VALUES = {"quick": (0.0, 4.0, 0.5), "full": (0.0, 4.0, 0.2)}
 #: The landing-gear damper design: pitch damping ratio over roll damping ratio.
 PITCH_TO_ROLL = 0.645
 #: Damping margin (1/s) of the "how much landing-gear damping" answer.
@@ -100,7 +103,7 @@ def damping_plane_section(model: Model, quick: bool, folder: Path):
     rpm = _speeds(quick)
     tie = f"zeta_pitch={PITCH_TO_ROLL:g}*zeta_roll"
     zeta = _grid(0.0, 0.95, 0.1 if quick else 0.05)
-    y = _grid(0.01, 0.12, 0.02 if quick else 0.01)
+    y = _grid(*DAMPING_PLANE_VALUES["quick" if quick else "full"])
     frame = stability_plane(model, rpm, "zeta_roll", zeta, DAMPING_PLANE_Y, y, ties=[tie])
     write_csv(frame, folder / "design_damping_plane.csv")
     answers = {}
@@ -108,9 +111,9 @@ def damping_plane_section(model: Model, quick: bool, folder: Path):
         answers[station] = optimize_design(model.replace(xi1=station), rpm, {"zeta_roll": (0.0, 0.95)},
                                            minimize="zeta_roll", margin=DAMPING_MARGIN, ties=[tie])
     _write_json({f"xi1={s:g}": r.to_dict() for s, r in answers.items()}, folder / "design_damping_optimum.json")
-    at = answers[0.04]
+    at = answers[model.xi1]  # the plane's station, its dampers as the model has them
     design_figures.stability_plane(frame, folder / "design_damping_plane.png", margin=DAMPING_MARGIN,
-                                   optimum=(at.optimum["zeta_roll"], 0.04) if at.feasible and DAMPING_PLANE_Y == "xi1" else None)
+                                   optimum=(at.optimum["zeta_roll"], uniform_factor(model, DAMPING_PLANE_Y)) if at.feasible else None)
     numbers = []
     for station, result in answers.items():
         if result.feasible:
@@ -129,8 +132,9 @@ def damping_plane_section(model: Model, quick: bool, folder: Path):
         "Design: how much landing-gear damping?",
         "design_damping_plane.png",
         f"Worst sigma over {_range(rpm)} rpm and every mode, at each zeta_roll of {_range(zeta)} and "
-        f"{DAMPING_PLANE_Y} of {_range(y)}, with zeta_pitch = {PITCH_TO_ROLL:g} zeta_roll; black line: sigma = 0, dashed: "
-        f"sigma = -{DAMPING_MARGIN:g} 1/s; cross: the least zeta_roll with that margin at xi1 = 0.04. "
+        f"{DAMPING_PLANE_Y} of {_range(y)} (the same on every blade), with zeta_pitch = {PITCH_TO_ROLL:g} zeta_roll; black line: sigma = 0, dashed: "
+        f"sigma = -{DAMPING_MARGIN:g} 1/s; cross (where there is one): the least zeta_roll with that margin at the "
+        f"model's xi1 = {model.xi1:g} and dampers. "
         f"Key numbers: the least zeta_roll (IPOPT, several starts, checked by a full sweep) that keeps every mode at "
         f"every speed damped by {DAMPING_MARGIN:g} 1/s; the worst sigma is not monotonic in zeta_roll. "
         f"Model: {model.describe(skip=('zeta_roll', 'zeta_pitch', DAMPING_PLANE_Y))}.",

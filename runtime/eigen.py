@@ -3,8 +3,12 @@
 At each operating point (rotor speed ``Omega``, elastomer amplitude ``X``,
 stations ``xi1``, ``xi2``):
 
-1. elastomer equivalent elements ``K_eq = K'(X L)``, ``K'' = K''(X L)``
-   (generated describing functions);
+1. elastomer equivalent elements ``K_eq = s K'(X L)``, ``K'' = d K''(X L)``
+   (generated describing functions), with the per-blade factors ``s``
+   (``blade_stiffness_scale``) and ``d`` (``blade_damping_scale``), which
+   must be the same on every blade (``model_points.uniform_factor``: the
+   multiblade transformation gives constant coefficients for identical
+   blades only; dissimilar blades are ``floquet``'s);
 2. the blade's first rotating lag mode with ``khat = K_eq/(m Omega^2 L)`` and
    ``alpha = alpha_nominal (Omega_nominal/Omega)^2`` (``blade_modes``);
 3. ``C_eq = K''/omega_e``, ``omega_e = omega_1 Omega`` and
@@ -38,7 +42,7 @@ from .blade_modes import rotating_modes
 from .elastomer import equivalent_elastomer, range_warnings
 from .errors import ValidationError
 from .evaluate import evaluate_mapped
-from .model_points import ModelPoints, check_points
+from .model_points import ModelPoints, check_points, uniform_factor
 from .operating_point import (
     blade_alpha,
     check_rpm,
@@ -70,7 +74,8 @@ class LinearSystem:
 
     ``Omega`` rotor speed (rad/s); ``omega1`` the blade's first rotating lag
     frequency (per rev), ``Psi1`` its elastomer deformation and ``Phi1`` its
-    integral ``int phi_1``; ``cstar = C_eq/(m Omega L)``; ``k_eq = K'(X L)`` (N/m).
+    integral ``int phi_1``; ``cstar = C_eq/(m Omega L)``; ``k_eq = s K'(X L)``
+    (N/m), the blades' stiffness factor ``s`` applied.
     """
 
     Omega: np.ndarray
@@ -117,8 +122,9 @@ def linear_system(model: Model, rpm, xi1=None, xi2=None, amplitude=None, **field
         elastomer amplitude ``X = D/L`` (nondimensional); default the model's.
     **fields : float or array_like, optional
         Any other scalar field of the model (``model_points.VARIABLE_FIELDS``:
-        ``zeta_roll``, ``K1``, ...) at each point. All the arguments broadcast
-        together to the points' shape ``P``.
+        ``zeta_roll``, ``K1``, ..., or a per-blade factor applied to every
+        blade, ``blade_damping_scale``) at each point. All the arguments
+        broadcast together to the points' shape ``P``.
 
     Returns
     -------
@@ -132,22 +138,26 @@ def linear_system(model: Model, rpm, xi1=None, xi2=None, amplitude=None, **field
     ValidationError
         For a speed or a point that ``Model`` refuses (``0 < xi1 < xi2 < 1``,
         the fields' ranges: find the valid points with
-        ``model_points.point_validity``), and where a quantity of the chain is
-        not finite (naming it, where, and the parameters it comes from).
+        ``model_points.point_validity``), for per-blade factors that differ
+        between blades (the message points to ``floquet``), and where a
+        quantity of the chain is not finite (naming it, where, and the
+        parameters it comes from).
     """
     code = generated.for_model(model)
     code.check_blades(model)
     given = {name: value for name, value in dict(xi1=xi1, xi2=xi2, amplitude=amplitude, **fields).items() if value is not None}
     check_points(model, **given)
     point = ModelPoints(model, **given)
+    stiffness, damping = (uniform_factor(point, name) for name in ("blade_stiffness_scale", "blade_damping_scale"))
     rpm = check_rpm(rpm)
     shape = np.broadcast_shapes(rpm.shape, point.shape)
-    points = {"rpm": rpm, **{name: point.fields[name] for name in given}}
+    points = {"rpm": rpm, **{name: np.asarray(value, dtype=float) for name, value in given.items()}}
     Omega = rpm_to_rad_s(rpm)
     with np.errstate(all="ignore"):  # what overflows is reported by name below
-        k_eq, k_quad = equivalent_elastomer(point)
-        _require_finite(points, shape, [("the elastomer's K'(X L), K''(X L)", (k_eq, k_quad),
+        k_in, k_quad = equivalent_elastomer(point)
+        _require_finite(points, shape, [("the elastomer's K'(X L), K''(X L)", (k_in, k_quad),
                                          "K1, K3, K5, K7, F, h1, amplitude and length")])
+        k_eq, k_quad = stiffness * k_in, damping * k_quad
         alpha, khat = blade_alpha(point, Omega), stiffness_ratio(point, k_eq, Omega)
         _require_finite(points, shape, [("the blade stiffness alpha = EI/(m Omega^2 L^4)", (alpha,), "alpha_nominal and omega_nominal_rad_s"),
                                         ("the elastomer stiffness khat = K'/(m Omega^2 L)", (khat,), "K1 ... K7, mass_per_length and length")])
@@ -326,8 +336,21 @@ def track_modes(lam, vec, weights, history=None):
     previous speed wins: least change of mode shape (MAC) and of eigenvalue,
     the latter extrapolated linearly from the two previous speeds.
     """
-    out_lam = np.empty_like(lam)
-    out_vec = np.empty_like(vec)
+    order = tracking_order(lam, vec, weights, history)
+    return np.take_along_axis(lam, order, axis=-1), np.take_along_axis(vec, order[..., None, :], axis=-1)
+
+
+def tracking_order(lam, vec, weights, history=None) -> np.ndarray:
+    """The order that ``track_modes`` puts the modes in: ``order[..., i, j]`` is the mode labelled ``MODE_LABELS[j]`` at speed ``i``.
+
+    Parameters are those of ``track_modes``.
+
+    Returns
+    -------
+    numpy.ndarray
+        Integer indices into the mode axis, ``(..., n_speeds, 4)``.
+    """
+    order = np.empty(lam.shape, dtype=int)
     past_lam = [] if history is None else list(np.moveaxis(history[0], -2, 0))[-2:]
     past_vec = None if history is None else history[1]
     for i in range(lam.shape[-2]):
@@ -341,11 +364,10 @@ def track_modes(lam, vec, weights, history=None):
             near_best = scores >= scores.max(axis=-1, keepdims=True) - CONTENT_MARGIN
             choice = np.argmin(np.where(near_best, costs, np.inf), axis=-1)
         perm = _PERMUTATIONS[choice]
-        out_lam[..., i, :] = np.take_along_axis(new_lam, perm, axis=-1)
-        out_vec[..., i, :, :] = np.take_along_axis(new_vec, perm[..., None, :], axis=-1)
-        past_lam = past_lam[-1:] + [out_lam[..., i, :]]
-        past_vec = out_vec[..., i, :, :]
-    return out_lam, out_vec
+        order[..., i, :] = perm
+        past_lam = past_lam[-1:] + [np.take_along_axis(new_lam, perm, axis=-1)]
+        past_vec = np.take_along_axis(new_vec, perm[..., None, :], axis=-1)
+    return order
 
 
 def _normalised(vec, weights):

@@ -27,7 +27,7 @@ import numpy as np
 from .contract import ELASTOMER_PARAMETERS
 from .elastomer import equivalent_elastomer
 from .errors import ValidationError
-from .parameters import Model
+from .parameters import BLADE_FACTORS, Model
 
 #: Scalar (float) fields of ``Model``: the ones a study may give as arrays.
 SCALAR_FIELDS = tuple(f.name for f in dataclass_fields(Model) if f.type in (float, "float"))
@@ -36,7 +36,7 @@ SCALAR_FIELDS = tuple(f.name for f in dataclass_fields(Model) if f.type in (floa
 #: number applied to every blade. A point holds such a factor as an array of shape
 #: ``P + (blades,)``, constant along its last axis, as a ``Model`` holds a list.
 #: Adding a factor once ``Model`` has it is adding its name here.
-UNIFORM_BLADE_FACTORS = ()
+UNIFORM_BLADE_FACTORS = BLADE_FACTORS
 
 #: Every name a study may vary.
 VARIABLE_FIELDS = SCALAR_FIELDS + UNIFORM_BLADE_FACTORS
@@ -101,6 +101,46 @@ class ModelPoints:
         if any(_is_symbolic(v) for v in values):
             return ca.vertcat(*values)
         return np.stack(np.broadcast_arrays(*values), axis=-1)
+
+
+def uniform_factor(model, name: str):
+    """The one value every blade has of the per-blade factor ``name``, at each point.
+
+    The multiblade eigenanalysis holds for identical blades: it applies a
+    factor that is the same on every blade (``K' -> s K'``,
+    ``C_eq -> d C_eq``) and refuses one that is not.
+
+    Parameters
+    ----------
+    model : Model or ModelPoints
+        The factor is the model's tuple, a given array ``P + (blades,)``
+        (constant along its last axis) or a CasADi expression.
+    name : str
+        One of ``UNIFORM_BLADE_FACTORS``.
+
+    Returns
+    -------
+    float, numpy.ndarray of shape ``P``, or casadi.MX
+
+    Raises
+    ------
+    ValidationError
+        When the blades' values differ: the message points to ``floquet``,
+        the analysis of dissimilar blades.
+    """
+    value = getattr(model, name)
+    if _is_symbolic(value):
+        return value
+    values = np.asarray(value, dtype=float)
+    first = values[..., 0]
+    if not np.all(values == first[..., None]):
+        shown = ",".join(f"{v:g}" for v in values.reshape(-1, values.shape[-1])[np.flatnonzero(np.any(values != first[..., None], axis=-1))[0]])
+        raise ValidationError(
+            f"{name} = {shown} differs between blades: the multiblade eigenanalysis (eigen, locations, planes, "
+            "optimization) holds for identical blades only; analyse dissimilar blades with floquet "
+            "(groundres floquet, groundres.runtime.floquet.floquet_sweep)", name
+        )
+    return float(first) if first.ndim == 0 else first
 
 
 def point_model(model: Model, values: dict) -> Model:

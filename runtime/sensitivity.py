@@ -4,8 +4,9 @@ The design parameters ``p`` are scalar model fields (``model_points``; a
 ``Tie`` makes a field follow one of them). At each rotor speed ``Omega`` of a
 fixed set the eigenanalysis of ``eigen`` is the chain
 
-1. elastomer: ``K'(X L)``, ``K''(X L)`` (generated describing functions of
-   ``X`` and ``K1 .. h1``);
+1. elastomer: ``s K'(X L)``, ``d K''(X L)`` (generated describing functions
+   of ``X`` and ``K1 .. h1``; ``s``, ``d`` the blades' uniform stiffness and
+   damping factors, ``model_points.uniform_factor``);
 2. blade: ``M_r``, ``K_r``, ``Phi``, ``Psi`` of the Ritz basis (generated
    ``blade_ritz`` of ``alpha = alpha_0 (Omega_0/Omega)^2``,
    ``khat = K'/(m Omega^2 L)``, ``xi1``, ``xi2``), the first mode
@@ -50,7 +51,7 @@ from .blade_modes import rotating_modes
 from .design_space import Tie, check_ties, with_ties
 from .eigen import state_matrix
 from .errors import ValidationError
-from .model_points import ModelPoints, check_field_name
+from .model_points import ModelPoints, check_field_name, uniform_factor
 from .parameters import Model
 from .operating_point import blade_alpha, check_rpm, damping_ratio_of_viscous, landing_gear, rpm_to_rad_s, stiffness_ratio
 
@@ -139,6 +140,8 @@ class EigenvalueChain:
         k_in, k_quad = describing(point.amplitude * point.length, point.elastomer_params)
         #: ``K'(X L)`` (N/m) as a CasADi function of ``p``, for constraints (``None`` if it does not depend on ``p``).
         self.in_phase_stiffness = ca.Function("design_k_in", [p], [k_in]) if ca.depends_on(ca.MX(k_in), p) else None
+        k_in = k_in * uniform_factor(point, "blade_stiffness_scale")
+        k_quad = k_quad * uniform_factor(point, "blade_damping_scale")
         # Steps 1-2: the Ritz matrices and their derivatives.
         alpha = _per_speed(blade_alpha(point, Omega), count)
         khat = _per_speed(stiffness_ratio(point, k_in, Omega), count)

@@ -15,7 +15,7 @@ def test_design_sections(tmp_path):
     station, damping = sections
     # the captions name every parameter of the model but those a plane varies
     assert model.describe(skip=("xi1", "xi2")) in station.caption
-    assert model.describe(skip=("zeta_roll", "zeta_pitch", "xi1")) in damping.caption
+    assert model.describe(skip=("zeta_roll", "zeta_pitch", "blade_damping_scale")) in damping.caption
     numbers = dict(damping.numbers)
     assert numbers["least zeta_roll with every sigma <= -0.05 1/s, xi1 = 0.1"].startswith("none")
     assert numbers["least zeta_roll with every sigma <= -0.05 1/s, xi1 = 0.04"].startswith("zeta_roll = 0.2")

@@ -78,6 +78,23 @@ def test_derivatives_near_a_coalescence():
         assert np.abs(fd - ad).max() <= 2e-5 * np.abs(ad).max(), name
 
 
+def test_uniform_blade_factors_are_parameters_of_the_chain():
+    """d/d blade_damping_scale and d/d blade_stiffness_scale (every blade alike) against central differences."""
+    model = Model(zeta_roll=0.082, zeta_pitch=0.0529, blade_damping_scale=(0.8,) * 4)
+    rpm = np.array([450.0, 525.0, 650.0])
+    names = ("blade_damping_scale", "blade_stiffness_scale")
+    p = np.array([0.8, 1.0])
+    derivatives = EigenvalueChain(model, names, rpm).evaluate(p)
+    system = eigen.linear_system(model, rpm)
+    np.testing.assert_allclose(derivatives.C, system.C, rtol=1e-12, atol=1e-12 * np.abs(system.C).max())
+    for i, name in enumerate(names):
+        fd = _central_difference(model, rpm, names, p, derivatives.lam, i)
+        ad = derivatives.dlam[..., i]
+        assert np.abs(ad).max() > 0 and np.abs(fd - ad).max() <= 2e-6 * np.abs(ad).max(), name
+    with pytest.raises(ValidationError, match="differs between blades"):
+        EigenvalueChain(model.replace(blade_damping_scale=(0.0, 1.0, 1.0, 1.0)), ["zeta_roll"], rpm)
+
+
 def test_tied_field_follows_its_source():
     """d/d zeta_roll with zeta_pitch = 0.645 zeta_roll is the sum of both partial derivatives."""
     model = Model(zeta_roll=0.3, zeta_pitch=0.645 * 0.3)
