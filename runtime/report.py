@@ -30,10 +30,11 @@ from typing import TextIO
 
 import numpy as np
 
-from . import design_report, elastomer, figures, isolated_lag, lag_figures, timedomain_figures
+from . import design_report, elastomer, figures, floquet_figures, isolated_lag, lag_figures, timedomain_figures
 from .eigen import FRACTIONS, eigen_sweep
+from .floquet import floquet_sweep
 from .output import atomic_path, write_csv
-from .parameters import Model, time_domain_model
+from .parameters import BLADE_FACTORS, Model, time_domain_model
 from .studies import configuration_sweeps, convergence_in_modes, least_stable, location_study, speed_ranges, unstable_ranges
 from .timedomain import negative_stiffness_onset_m, simulate, stability_map
 
@@ -352,6 +353,53 @@ def _uses_time_domain_model(study):
     return study
 
 
+#: The second rotor of the damper-failure section: published as stable, weakly unstable with four dampers here.
+SECOND_ROTOR = {"xi1": 0.04, "zeta_roll": 0.20, "zeta_pitch": 0.0529}
+#: Roll damping ratios at which that section quotes the worst sigma with one damper inoperative.
+FAILED_DAMPER_ZETA = (0.3, 0.5, 0.9)
+
+
+@_uses_time_domain_model
+def damper_inoperative_study(model, grids, folder):
+    rpm = grids.location_rpm
+    identical = {name: None for name in BLADE_FACTORS}
+    rotors = {"support-damped rotor": model.replace(**identical), "xi1 = 0.04, zeta 0.20/0.0529": model.replace(**SECOND_ROTOR, **identical)}
+    failed = tuple(0.0 if k == 0 else 1.0 for k in range(model.blades))
+    fig, axes, _ = figures.axes_or_new(None, 2, 2, figsize=(12, 7), sharex=True)
+    numbers, stability, files = [], [], []
+    for column, (name, rotor) in enumerate(rotors.items()):
+        tag = "baseline" if column == 0 else "xi1_0p04"
+        four = eigen_sweep(rotor, rpm)
+        one_out = floquet_sweep(rotor.replace(blade_damping_scale=failed), rpm)
+        for what, frame in (("eigen", four), ("floquet", one_out)):
+            write_csv(frame, folder / f"damper_inoperative_{tag}_{what}.csv")
+            files.append(f"damper_inoperative_{tag}_{what}.csv")
+        floquet_figures.exponents(one_out, comparison=four, title=name, axes=axes[[column, column + 2]])
+        for configuration, frame in ((f"{name}, four dampers (eigen)", four), (f"{name}, one damper inoperative (Floquet)", one_out)):
+            line = sweep_stability(configuration, frame)
+            numbers.append((configuration, line.unstable, line.worst))
+            stability.append(line)
+    rotor = rotors["xi1 = 0.04, zeta 0.20/0.0529"]
+    for zeta in FAILED_DAMPER_ZETA:
+        frame = floquet_sweep(rotor.replace(zeta_roll=zeta, blade_damping_scale=failed), rpm)
+        line = sweep_stability(f"xi1 = 0.04, zeta_roll = {zeta:g}, one damper inoperative", frame)
+        numbers.append((f"xi1 = 0.04, one damper inoperative, zeta_roll = {zeta:g} (zeta_pitch {rotor.zeta_pitch:g})", line.unstable, line.worst))
+    figures.save_figure(fig, folder / "damper_inoperative.png")
+    return Section(
+        "One damper inoperative",
+        "damper_inoperative.png",
+        _caption(model, f"Blade 0's lag damper inoperative (blade_damping_scale = {','.join(f'{v:g}' for v in failed)}; which blade "
+                 "does not matter): Floquet analysis of the linear periodic system (points) against the multiblade "
+                 f"eigenanalysis with four dampers (dashed), rpm {rpm[0]:g} to {rpm[-1]:g}; left the rotor below, right it with "
+                 "xi1 = 0.04 and zeta_roll/zeta_pitch = 0.20/0.0529 (published as stable). Last rows: the second rotor with one "
+                 "damper inoperative at more roll damping.", BLADE_FACTORS),
+        numbers,
+        files,
+        stability,
+        ("configuration", "unstable speeds (sigma > 0)", "least stable mode, any label"),
+    )
+
+
 def _time_response_study(roll0_deg):
     @_uses_time_domain_model
     def study(model, grids, folder):
@@ -446,6 +494,7 @@ STUDIES = (
     location_surface_study,
     support_damping_study,
     convergence_study,
+    damper_inoperative_study,
     _time_response_study(0.8),
     _time_response_study(4.0),
     _time_response_study(10.0),

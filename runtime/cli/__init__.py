@@ -25,7 +25,7 @@ from ..errors import GroundresError, ValidationError
 from ..parameters import Model
 
 #: Modules of this package that define commands, in the order of ``--help``.
-COMMAND_MODULES = ("eigen", "report", "timedomain", "lag", "design", "cache")
+COMMAND_MODULES = ("eigen", "report", "timedomain", "lag", "design", "cache", "floquet")
 
 
 class Parser(argparse.ArgumentParser):
