@@ -20,6 +20,7 @@ nav:
       - Linear eigenanalysis: eigen.md
       - Nonlinear time domain and stability map: timedomain.md
       - "Design: stability planes and optimization": design.md
+      - "Floquet stability: one damper inoperative": floquet.md
   - Re-deriving after a model change: rederive.md
   - Guarantees: guarantees.md
   - Validation: validation.md

@@ -1,4 +1,4 @@
-"""The tables of linear results that the docs quote, generated from the runtime.
+"""The tables of linear results (and the Floquet page's) that the docs quote, generated from the runtime.
 
     python docs/linear_tables.py                  # print the tables
     python docs/linear_tables.py --write          # rewrite them in their pages
@@ -25,8 +25,10 @@ import numpy as np
 import pandas as pd
 
 from groundres.runtime.eigen import MODE_LABELS, eigen_sweep
-from groundres.runtime.parameters import Model, TIME_DOMAIN_DAMPING
-from groundres.runtime.studies import convergence_in_modes, unstable_ranges
+from groundres.runtime.floquet import floquet_sweep
+from groundres.runtime.parameters import Model, TIME_DOMAIN_DAMPING, time_domain_model
+from groundres.runtime.studies import convergence_in_modes, least_stable, unstable_ranges
+from groundres.runtime.timedomain import simulate
 
 DOCS = Path(__file__).resolve().parent
 ROOT = DOCS.parent
@@ -121,10 +123,55 @@ def blade_count_table(three=None):
     return _markdown(("", "four blades", "three blades"), rows)
 
 
+#: The speed grid of the damper-failure tables (rpm), and the rotor published as stable.
+FAILURE_RPM = np.arange(250.0, 700.5, 5.0)
+SECOND_ROTOR = Model(xi1=0.04, zeta_roll=0.20, zeta_pitch=0.0529)
+
+
+def _worst(frame):
+    row = least_stable(frame)
+    return f"{row['mode']} {row['sigma_per_s']:+.3f} at {row['rpm']:g}"
+
+
+def damper_failure_table():
+    """Four dampers (eigen) and one inoperative (Floquet; blade 0, then blade 2) for the two rotors of the report."""
+    rows = []
+    for name, rotor in (("support-damped baseline", time_domain_model()), ("xi1 = 0.04, zeta 0.20/0.0529", SECOND_ROTOR)):
+        for dampers, factors in (("four", None), ("blade 0's inoperative", (0.0, 1.0, 1.0, 1.0)),
+                                 ("blade 2's inoperative", (1.0, 1.0, 0.0, 1.0))):
+            frame = eigen_sweep(rotor, FAILURE_RPM) if factors is None else floquet_sweep(rotor.replace(blade_damping_scale=factors), FAILURE_RPM)
+            rows.append([name, dampers, "eigen" if factors is None else "Floquet", _ranges(unstable_ranges(frame)), _worst(frame)])
+    return _markdown(("rotor", "dampers", "analysis", "sigma > 0 (rpm)", "least stable mode, sigma (1/s) at rpm"), rows)
+
+
+def failed_damper_gear_table():
+    """One damper inoperative: the worst sigma as the landing-gear roll damping grows (pitch damping as given)."""
+    rows = []
+    for name, rotor, zetas in (("xi1 = 0.04", SECOND_ROTOR, (0.2, 0.3, 0.5, 0.7, 0.9)), ("baseline xi1 = 0.1", time_domain_model(), (0.082, 0.9))):
+        for zeta in zetas:
+            frame = floquet_sweep(rotor.replace(zeta_roll=zeta, blade_damping_scale=(0.0, 1.0, 1.0, 1.0)), FAILURE_RPM)
+            rows.append([name, f"{zeta:g}", f"{rotor.zeta_pitch:g}", _ranges(unstable_ranges(frame)), _worst(frame)])
+    return _markdown(("rotor", "zeta_roll", "zeta_pitch", "sigma > 0 (rpm)", "least stable mode, sigma (1/s) at rpm"), rows)
+
+
+def failed_damper_nonlinear_table():
+    """The nonlinear time domain (full elastomer law, IDAS, 100 revolutions) of the second rotor at 560 rpm."""
+    rows = []
+    for dampers, factors in (("four", None), ("blade 0's inoperative", (0.0, 1.0, 1.0, 1.0))):
+        for roll0 in (0.5, 2.0):
+            verdict = simulate(SECOND_ROTOR.replace(blade_damping_scale=factors), 560.0, roll0).verdict
+            rate = f"{verdict.growth_rate_per_s:+.3f}" if np.isfinite(verdict.growth_rate_per_s) else "(diverged: no fit)"
+            rows.append([dampers, f"{roll0:g}", verdict.verdict, rate, f"{verdict.max_elastomer_deflection_mm:.2f}"])
+    return _markdown(("dampers", "roll0 (deg)", "verdict", "growth rate (1/s)", "largest deflection (mm)"), rows)
+
+
 #: name -> (page under docs/, function giving the table); the slow ones last.
 TABLES = {
     "baseline-stability": ("eigen.md", stability_table),
     "convergence": ("eigen.md", convergence_table),
+    "damper-failure": ("floquet.md", damper_failure_table),
+    "failed-damper-gear": ("floquet.md", failed_damper_gear_table),
+    "failed-damper-nonlinear": ("floquet.md", failed_damper_nonlinear_table),
     "blade-count": ("rederive.md", blade_count_table),
 }
 SLOW = ("blade-count",)
