@@ -21,6 +21,7 @@ nav:
       - Nonlinear time domain and stability map: timedomain.md
       - "Describing-function stability: thresholds and limit cycles": nonlinear_stability.md
       - "Design: stability planes and optimization": design.md
+      - "Floquet stability: one damper inoperative": floquet.md
   - Re-deriving after a model change: rederive.md
   - Guarantees: guarantees.md
   - Validation: validation.md

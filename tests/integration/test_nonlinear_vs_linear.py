@@ -61,7 +61,7 @@ def test_generated_mass_and_forcing_equal_the_sympy_expressions():
     N = generated.settings()["blades"]
     M, F, _ = nonlinear.mass_and_forcing(N, "nonlinear", "nonlinear")
     q, qd, _ = nonlinear.state_symbols(N)
-    parameters = list(nonlinear.PARAMETERS) + list(nonlinear.modal_integral_symbols(N))
+    parameters = nonlinear.parameter_symbols(N)
     tau = sp.Symbol("tau", real=True)
     args = [tau, *q, *qd, *parameters]
     mass_np = sp.lambdify(args, M, "numpy")
