@@ -26,9 +26,12 @@ PROMPT_S = 5.0
 
 
 #: ``groundres ARGS`` in a child that says ``ready`` once the solver is imported, so that a signal
-#: sent after it lands in the computation, not in the imports.
+#: sent after it lands in the computation, not in the imports. The child takes Python's own SIGINT
+#: handler, as a command run from a terminal has it: started from a shell's background job, the
+#: test process (and so the child) would inherit SIGINT ignored.
 CHILD = """
-import sys
+import signal, sys
+signal.signal(signal.SIGINT, signal.default_int_handler)
 import groundres.runtime.timedomain.maps, groundres.runtime.timedomain_figures
 from groundres.runtime.cli import main
 print("ready", flush=True)
