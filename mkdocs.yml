@@ -4,12 +4,45 @@ docs_dir: docs
 theme: readthedocs
 strict: true
 hooks:
+  - docs/hooks/api_source.py
   - docs/hooks/cli_reference.py
   - docs/hooks/input_ranges.py
+plugins:
+  - search
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          options:
+            extensions:
+              - docs/hooks/rst_docstrings.py:RstDocstrings
+            docstring_style: numpy
+            docstring_section_style: list
+            heading_level: 2
+            show_root_heading: true
+            show_root_full_path: true
+            show_source: false
+            show_signature_annotations: true
+            separate_signature: true
+            line_length: 80
+            signature_crossrefs: true
+            members_order: source
+            merge_init_into_class: true
+            filters: ["!^_"]
+            show_if_no_docstring: false
 nav:
   - Getting started: index.md
   - Command line: cli.md
   - Python API: api.md
+  - API reference:
+      - Model and parameters: reference/model.md
+      - Linear eigenanalysis and studies: reference/linear.md
+      - Stability planes and optimization: reference/design.md
+      - Elastomer and isolated lag: reference/elastomer_lag.md
+      - Time domain: reference/timedomain.md
+      - Figures and report: reference/figures.md
+      - Generated code and caches: reference/generated.md
+      - Errors and output: reference/errors.md
   - Theory:
       - Derivation chain: theory/derivation.md
       - Multiple scales: theory/multiple_scales.md

@@ -32,6 +32,11 @@ def stability_plane(frame: pd.DataFrame, path: str | Path, optimum: tuple[float,
                     margin: float | None = None, title: str = "") -> None:
     """Filled contours of ``max_sigma_per_s`` over the plane of ``plane.stability_plane``.
 
+    Black line: ``sigma = 0`` (stability boundary); colours diverge about 0
+    when the plane crosses it (red unstable, blue stable), else one hue;
+    hatched grey: the region of points that break a constraint of the model
+    (the CSV's ``reason`` says which).
+
     Parameters
     ----------
     frame : pandas.DataFrame
@@ -45,11 +50,6 @@ def stability_plane(frame: pd.DataFrame, path: str | Path, optimum: tuple[float,
         ``M`` (1/s): also draw the dashed line ``sigma = -M``.
     title : str
         Figure title (e.g. the fixed parameters).
-
-    Black line: ``sigma = 0`` (stability boundary); colours diverge about 0
-    when the plane crosses it (red unstable, blue stable), else one hue;
-    hatched grey: the region of points that break a constraint of the model
-    (the CSV's ``reason`` says which).
     """
     x = np.unique(frame["x"])
     y = np.unique(frame["y"])

@@ -57,6 +57,9 @@ def _is_symbolic(value):
 class ModelPoints:
     """A ``Model`` with some scalar fields given at many points.
 
+    Every attribute of ``Model`` is readable: a given field as its array (a
+    uniform per-blade factor as ``P + (blades,)``), any other as the model's.
+
     Parameters
     ----------
     model : Model
@@ -64,9 +67,6 @@ class ModelPoints:
     **fields : array_like or casadi.MX
         Values of fields in ``VARIABLE_FIELDS``; NumPy arrays broadcast
         together (shape ``P``), CasADi expressions are kept as they are.
-
-    Every attribute of ``Model`` is readable: a given field as its array (a
-    uniform per-blade factor as ``P + (blades,)``), any other as the model's.
     """
 
     def __init__(self, model: Model, **fields):

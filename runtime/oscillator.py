@@ -49,15 +49,15 @@ _EDGE_MARGIN = 1e-6
 class OddPolynomialOscillator:
     """``z'' + w^2 z - a3 z^3 + a5 z^5 - a7 z^7 = 0`` (nondimensional, per rev).
 
+    Amplitudes (``peak``, ``amplitude``) are values of ``z``, nondimensional; the
+    methods take a number or an array of any shape and return that shape.
+
     Parameters
     ----------
     w : float
         Linear frequency per rev (``omega_1``), > 0.
     a3, a5, a7 : float, optional
         Projected spring coefficients (``alpha_n Psi1^(n+1)``), default 0.
-
-    Amplitudes (``peak``, ``amplitude``) are values of ``z``, nondimensional; the
-    methods take a number or an array of any shape and return that shape.
     """
 
     w: float

@@ -100,6 +100,9 @@ def _stacked(matrices, count, rows, cols, k):
 class EigenvalueChain:
     """The eigenanalysis at fixed speeds as a function of design parameters, with derivatives.
 
+    The CasADi functions of the chain are built once here; ``evaluate(p)``
+    gives the eigenvalues and their derivatives at one parameter point.
+
     Parameters
     ----------
     model : Model
@@ -110,9 +113,6 @@ class EigenvalueChain:
         The rotor speeds (rpm), one-dimensional.
     ties : sequence of Tie or str
         Fields that follow a parameter, ``target = factor * source``.
-
-    The CasADi functions of the chain are built once here; ``evaluate(p)``
-    gives the eigenvalues and their derivatives at one parameter point.
     """
 
     def __init__(self, model: Model, names: Sequence[str], rpm: ArrayLike, ties: Sequence[Tie | str] = ()):
