@@ -1,6 +1,9 @@
 site_name: groundres
 site_description: Ground resonance of a bearingless rotor with a nonlinear elastomeric lag damper
 docs_dir: docs
+exclude_docs: |
+  *.py
+  javascripts/README.md
 theme: readthedocs
 strict: true
 hooks:
@@ -57,7 +60,15 @@ nav:
   - Guarantees: guarantees.md
   - Validation: validation.md
   - Benchmarks: benchmarks.md
+extra_css:
+  - javascripts/katex/katex.min.css
+  - css/extra.css
+extra_javascript:
+  - javascripts/katex/katex.min.js
+  - javascripts/katex-render.js
 markdown_extensions:
   - tables
   - toc:
       permalink: true
+  - pymdownx.arithmatex:
+      generic: true

@@ -63,7 +63,7 @@ def stability_table():
     damping = ", ".join(f"{k} = {v:g}" for k, v in TIME_DOMAIN_DAMPING.items())
     rows = stability_rows(eigen_sweep(Model(), SWEEP_RPM), "baseline")
     rows += stability_rows(eigen_sweep(Model(**TIME_DOMAIN_DAMPING), SWEEP_RPM), damping)
-    return _markdown(("model", "mode", "largest sigma (1/s) at rpm", "sigma > 0 (rpm)", "sigma > 0.1 1/s (rpm)"), rows)
+    return _markdown(("model", "mode", r"largest $\sigma$ (1/s) at rpm", r"$\sigma > 0$ (rpm)", r"$\sigma > 0.1$ 1/s (rpm)"), rows)
 
 
 def _change(value):
@@ -77,7 +77,7 @@ def convergence_table():
     """Peak roll sigma over ``PEAK_RPM`` for each number of comparison functions."""
     frame = convergence_in_modes(Model(), PEAK_RPM, modes=CONVERGENCE_MODES)
     rows = [[f"{r.modes}", f"{r.max_sigma_per_s:.4f}", f"{r.rpm_at_max:.1f}", _change(r.change_from_previous)] for r in frame.itertuples()]
-    return _markdown(("n", "peak sigma (1/s)", "at rpm", "change"), rows)
+    return _markdown(("$n$", r"peak $\sigma$ (1/s)", "at rpm", "change"), rows)
 
 
 def three_blade_sweep(rpm=SWEEP_RPM):
@@ -114,10 +114,10 @@ def blade_count_table(three=None):
         worst = roll.loc[roll["sigma_per_s"].idxmax()]
         return f"{worst['sigma_per_s']:.3f} 1/s at {worst['rpm']:g} rpm"
 
-    rows = [["peak roll sigma", peak(four), peak(three)]]
+    rows = [[r"peak roll $\sigma$", peak(four), peak(three)]]
     for mode, name in (("body_roll", "roll"), ("body_pitch", "pitch")):
-        rows.append([f"{name} sigma > 0.1 1/s"] + [_ranges(unstable_ranges(f, mode, threshold=0.1)) + " rpm" for f in (four, three)])
-        rows.append([f"{name} sigma > 0"] + [_ranges(unstable_ranges(f, mode)) + " rpm" for f in (four, three)])
+        rows.append([rf"{name} $\sigma > 0.1$ 1/s"] + [_ranges(unstable_ranges(f, mode, threshold=0.1)) + " rpm" for f in (four, three)])
+        rows.append([rf"{name} $\sigma > 0$"] + [_ranges(unstable_ranges(f, mode)) + " rpm" for f in (four, three)])
     return _markdown(("", "four blades", "three blades"), rows)
 
 
