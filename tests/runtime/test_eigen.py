@@ -172,9 +172,9 @@ def test_quoted_ranges_state_their_criterion_and_match_the_tables():
     frame = eigen.eigen_sweep(Model(), np.arange(50, 700.5, 1.0))
     roll_strong = unstable_ranges(frame, "body_roll", threshold=0.1)
     roll, pitch = unstable_ranges(frame, "body_roll"), unstable_ranges(frame, "body_pitch")
-    quoted = [f"`sigma > 0.1 1/s` from {roll_strong[0][0]:g} to {roll_strong[0][1]:g} rpm",
-              f"`sigma > 0` from {roll[0][0]:g} to {roll[0][1]:g} rpm",
-              f"body pitch has `sigma > 0` from {pitch[0][0]:g} to {pitch[0][1]:g} rpm"]
+    quoted = [rf"$\sigma > 0.1$ 1/s from {roll_strong[0][0]:g} to {roll_strong[0][1]:g} rpm",
+              rf"$\sigma > 0$ from {roll[0][0]:g} to {roll[0][1]:g} rpm",
+              rf"body pitch has $\sigma > 0$ from {pitch[0][0]:g} to {pitch[0][1]:g} rpm"]
     for page in (DOCS / "index.md", DOCS / "eigen.md"):
         text = " ".join(page.read_text().split())
         for phrase in quoted:
