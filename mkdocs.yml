@@ -37,6 +37,7 @@ nav:
   - Getting started: index.md
   - Command line: cli.md
   - Python API: api.md
+  - "Worked example: a notebook session": notebook.md
   - API reference:
       - Model and parameters: reference/model.md
       - Linear eigenanalysis and studies: reference/linear.md

@@ -49,6 +49,7 @@ from .operating_point import (
 )
 from .parameters import Model
 
+#: Labels of the four tracked modes, in the order of every mode axis (columns of ``ModeShapes.vectors``).
 MODE_LABELS = ("lag_regressive", "lag_progressive", "body_pitch", "body_roll")
 
 #: Coordinates of the multiblade equations: the rows of ``M``, ``C``, ``K`` and of every mode shape.

@@ -1,6 +1,8 @@
-"""Griffe extension: the reStructuredText of some docstrings as Markdown.
+"""Griffe extension: the Sphinx conventions of the sources as Markdown.
 
-Some docstrings cross-reference with Sphinx roles (``:func:`simulate```,
+Module constants are documented the Sphinx way, by ``#:`` comments on the
+lines above them; this extension makes those comments their docstrings. Some
+docstrings cross-reference with Sphinx roles (``:func:`simulate```,
 ``:class:`~groundres.runtime.errors.ValidationError```) and lay out lists as
 RST simple tables (columns under ``====  ====`` rules), which Markdown would
 print as they are. For the API reference only (the source is not changed),
@@ -49,7 +51,22 @@ def simple_tables(text):
     return "\n".join(out)
 
 
+def comment_docstring(obj) -> str:
+    """The ``#:`` comment lines just above ``obj``'s first line, without their marks ("" if none)."""
+    lines = obj.lines_collection[obj.filepath]
+    comment = []
+    for line in reversed(lines[: obj.lineno - 1]):
+        if not line.strip().startswith("#:"):
+            break
+        comment.insert(0, line.strip()[2:].strip())
+    return "\n".join(comment)
+
+
 class RstDocstrings(griffe.Extension):
     def on_object(self, *, obj, **kwargs):
+        if obj.docstring is None and obj.kind is griffe.Kind.ATTRIBUTE and obj.lineno:
+            text = comment_docstring(obj)
+            if text:
+                obj.docstring = griffe.Docstring(text, lineno=obj.lineno, parent=obj)
         if obj.docstring is not None:
             obj.docstring.value = simple_tables(ROLE.sub(_code_span, obj.docstring.value))
