@@ -48,6 +48,14 @@ def test_lag_tables_are_what_the_code_gives(name):
     assert LAG.TABLES[name][1]() == LAG.in_page(name), f"run python docs/lag_tables.py --write --slow ({name})"
 
 
+def test_multiple_scales_slopes_are_what_the_tests_cases_give():
+    theory = _script("theory_tables")
+    assert theory.slope_table() == theory.in_page("multiple-scales-slopes"), "run python docs/theory_tables.py --write"
+    cubic, seventh = (f"{theory.full_result_error(order):.1e}".replace("e-0", "e-") for order in (3, 7))
+    quoted = f"the error at $A = 1$ is {cubic} (cubic) and {seventh} (7th order)"
+    assert quoted in _text("theory/multiple_scales.md")
+
+
 def test_validation_time_domain_values_are_what_the_tests_runs_give():
     numbers = _script("validation_numbers")
     stale = numbers.differences(numbers.in_page("time-domain"), numbers.time_domain_table())
