@@ -5,7 +5,12 @@ the format) and optional axes (``ax=``, or ``axes=`` for several panels),
 and returns the figure.
 """
 
+import os
+from collections.abc import Mapping, Sequence
+
 import numpy as np
+import pandas as pd
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from .elastomer import CALIBRATED_AMPLITUDE_M
@@ -20,7 +25,8 @@ def _calibrated_tip(ax, tip_at_2mm, label=True):
         ax.axvline(tip_at_2mm, color="0.4", lw=0.8, ls="-.", label="elastomer at 2 mm (calibrated limit)" if label else None)
 
 
-def frequency_amplitude(frame, path=None, tip_at_2mm=None, title="", integrated=None, ax=None) -> Figure:
+def frequency_amplitude(frame: pd.DataFrame, path: str | os.PathLike | None = None, tip_at_2mm: float | None = None, title: str = "",
+                        integrated: Mapping | None = None, ax: Axes | None = None) -> Figure:
     """Frequency (per rev) against tip amplitude: linear, multiple scales, exact, time integration.
 
     Parameters
@@ -62,7 +68,8 @@ def frequency_amplitude(frame, path=None, tip_at_2mm=None, title="", integrated=
     return finish_figure(fig, path, made, title, ax)
 
 
-def two_modes(frames, path=None, tips_at_2mm=None, title="", axes=None) -> Figure:
+def two_modes(frames: Mapping[int, pd.DataFrame], path: str | os.PathLike | None = None, tips_at_2mm: Mapping[int, float] | None = None,
+              title: str = "", axes: Sequence[Axes] | None = None) -> Figure:
     """``omega/omega_linear`` of modes 1 and 2 against tip amplitude, one panel each.
 
     Parameters
@@ -101,7 +108,8 @@ def two_modes(frames, path=None, tips_at_2mm=None, title="", axes=None) -> Figur
     return finish_figure(fig, path, made, title)
 
 
-def truncations(frames, path=None, tip_at_2mm=None, title="", ax=None) -> Figure:
+def truncations(frames: Mapping[int, pd.DataFrame], path: str | os.PathLike | None = None, tip_at_2mm: float | None = None,
+                title: str = "", ax: Axes | None = None) -> Figure:
     """Frequency against tip amplitude for the spring truncated at 3rd, 5th and 7th order.
 
     Parameters
@@ -136,7 +144,8 @@ def truncations(frames, path=None, tip_at_2mm=None, title="", ax=None) -> Figure
     return finish_figure(fig, path, made, title, ax)
 
 
-def describing_functions(frames, path=None, onset_mm=None, title="", axes=None) -> Figure:
+def describing_functions(frames: Mapping[str, pd.DataFrame], path: str | os.PathLike | None = None, onset_mm: float | None = None,
+                         title: str = "", axes: Sequence[Axes] | None = None) -> Figure:
     """``K'``, ``K''`` and the loss factor against amplitude (mm), one line per variant.
 
     Parameters
@@ -181,7 +190,7 @@ def describing_functions(frames, path=None, onset_mm=None, title="", axes=None) 
     return finish_figure(fig, path, made, title, axes[0])
 
 
-def hysteresis(loops, path=None, title="", ax=None) -> Figure:
+def hysteresis(loops: Sequence, path: str | os.PathLike | None = None, title: str = "", ax: Axes | None = None) -> Figure:
     """Force against deflection over one cycle for each ``HysteresisLoop``, with the equivalent ellipse.
 
     Parameters

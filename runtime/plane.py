@@ -216,7 +216,19 @@ def assemble_plane(model: Model, rpm: ArrayLike, chunks: Sequence[pd.DataFrame])
 
 
 def best_point(frame: pd.DataFrame) -> pd.Series | None:
-    """The row of the valid point with the least ``max_sigma_per_s`` (``None`` if no point is valid)."""
+    """The row of the valid point with the least ``max_sigma_per_s``: the plane's most stable design.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        A plane of ``stability_plane`` (or ``location_plane``).
+
+    Returns
+    -------
+    pandas.Series or None
+        That row (``x``, ``y``, ``max_sigma_per_s`` in 1/s, ``rpm_at_max``,
+        ``mode_at_max``, the fields' values, ...); ``None`` if no point is valid.
+    """
     valid = frame[frame["valid"]]
     return None if valid.empty else valid.loc[valid["max_sigma_per_s"].idxmin()]
 
