@@ -10,6 +10,7 @@
 """
 
 import html
+import importlib.util
 import json
 import re
 import shutil
@@ -21,8 +22,9 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 DOCS = ROOT / "docs"
-sys.path.insert(0, str(DOCS))
-import run_examples  # noqa: E402
+_spec = importlib.util.spec_from_file_location("run_examples", DOCS / "run_examples.py")
+run_examples = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(run_examples)
 
 MKDOCS = shutil.which("mkdocs") or str(Path(sys.executable).with_name("mkdocs"))
 MATH = re.compile(r'<(span|div) class="arithmatex">(.*?)</\1>', flags=re.S)

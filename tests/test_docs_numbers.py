@@ -141,7 +141,25 @@ def _isolated_lag_phrases():
     ]
 
 
-PHRASES = [*_linear_phrases(), *_convergence_phrases(), *_elastomer_phrases(), *_isolated_lag_phrases()]
+def _validation_phrases():
+    """The elastomer's and the isolated lag's measured values that docs/validation.md repeats from their pages' tables."""
+    model = Model()
+    omega = elastomer.working_frequency(model)
+    loops = [elastomer.hysteresis_loop(model, X, omega).quadrature_error for X in (1.5e-3, 2e-3)]
+    blade = il.isolated_blade(model)
+    osc = il.single_mode(blade, 1, 7)
+    tips = np.array([0.002, 0.01, 0.02])
+    A = tips / abs(blade.tip[0])
+    exact, _ = il.exact_frequency(osc, A)
+    errors = (il.perturbation_frequency(osc, A) - exact) / exact
+    return [
+        ("validation.md", f"measured {LAG.sci(loops[0], 2)} (1.5 mm), {LAG.sci(loops[1], 2)} (2 mm)"),
+        ("validation.md", f"measured {LAG.sci(errors[0], 2)} ($v_\\text{{tip}} = 0.002$), {LAG.sci(errors[1], 2)} (0.01), "
+                          f"{LAG.sci(errors[2], 2)} (0.02)"),
+    ]
+
+
+PHRASES = [*_linear_phrases(), *_convergence_phrases(), *_elastomer_phrases(), *_isolated_lag_phrases(), *_validation_phrases()]
 
 
 @pytest.mark.parametrize("page, phrase", PHRASES, ids=[f"{p}:{t[:40]}" for p, t in PHRASES])
