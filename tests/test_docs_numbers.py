@@ -159,9 +159,12 @@ def _validation_phrases():
     ]
 
 
-PHRASES = [*_linear_phrases(), *_convergence_phrases(), *_elastomer_phrases(), *_isolated_lag_phrases(), *_validation_phrases()]
+#: Groups of quoted numbers, each computed when its test runs (not at collection).
+PHRASES = {"linear": _linear_phrases, "convergence": _convergence_phrases, "elastomer": _elastomer_phrases,
+           "isolated_lag": _isolated_lag_phrases, "validation": _validation_phrases}
 
 
-@pytest.mark.parametrize("page, phrase", PHRASES, ids=[f"{p}:{t[:40]}" for p, t in PHRASES])
-def test_quoted_numbers_are_the_codes_to_their_digits(page, phrase):
-    assert phrase in _text(page)
+@pytest.mark.parametrize("group", PHRASES)
+def test_quoted_numbers_are_the_codes_to_their_digits(group):
+    missing = [f"{page}: {phrase}" for page, phrase in PHRASES[group]() if phrase not in _text(page)]
+    assert not missing, "quoted differently from what the code gives:\n" + "\n".join(missing)

@@ -1,7 +1,11 @@
 """Griffe extension: the Sphinx conventions of the sources as Markdown.
 
 Module constants are documented the Sphinx way, by ``#:`` comments on the
-lines above them; this extension makes those comments their docstrings. Some
+lines above them; this extension makes those comments their docstrings. A
+class whose docstring is completed at import (``Model`` writes its
+``Parameters`` section from its fields' metadata) gets the completed one, and
+a dataclass whose fields are declared through a helper (``_field(9.7, "kg/m",
+...)``) shows each field's default value in its signature. Some
 docstrings cross-reference with Sphinx roles (``:func:`simulate```,
 ``:class:`~groundres.runtime.errors.ValidationError```) and lay out lists as
 RST simple tables (columns under ``====  ====`` rules), which Markdown would
@@ -12,6 +16,9 @@ simple table to a list, one item per row (a line whose first column is blank
 continues the row above).
 """
 
+import dataclasses
+import importlib
+import inspect
 import re
 
 import griffe
@@ -62,7 +69,35 @@ def comment_docstring(obj) -> str:
     return "\n".join(comment)
 
 
+def _imported(cls):
+    """The class ``cls`` describes, imported (``None`` if it cannot be)."""
+    try:
+        return getattr(importlib.import_module(cls.module.path), cls.name)
+    except Exception:  # noqa: BLE001 - a class the build cannot import keeps its static description
+        return None
+
+
+def _helper_fields(cls):
+    """Names of the attributes of ``cls`` declared through the ``_field`` helper."""
+    return [name for name, member in cls.members.items() if str(getattr(member, "value", "")).startswith("_field(")]
+
+
 class RstDocstrings(griffe.Extension):
+    def on_class(self, *, cls, **kwargs):
+        names = _helper_fields(cls)
+        runtime = _imported(cls) if names else None
+        if runtime is None:
+            return
+        doc = inspect.getdoc(runtime)
+        if cls.docstring is not None and doc and doc != cls.docstring.value and doc.startswith(cls.docstring.value):
+            cls.docstring.value = doc
+        defaults = {f.name: repr(f.default) for f in dataclasses.fields(runtime) if f.name in names and f.default is not dataclasses.MISSING}
+        for name, default in defaults.items():
+            cls.members[name].value = default
+        init = cls.members.get("__init__")  # the dataclass __init__ griffe wrote from the declarations
+        for parameter in init.parameters if init is not None and init.is_function else ():
+            parameter.default = defaults.get(parameter.name, parameter.default)
+
     def on_object(self, *, obj, **kwargs):
         if obj.docstring is None and obj.kind is griffe.Kind.ATTRIBUTE and obj.lineno:
             text = comment_docstring(obj)
