@@ -49,6 +49,24 @@ def describing_table() -> str:
     return markdown(("$X$ (mm)", "$K'$ exact (N/m)", "$K''$ (N/m)", "loss factor, exact", "loss factor, published"), rows)
 
 
+TANGENT_AMPLITUDES_MM = (2.0, 2.5, 3.0, 4.0, 5.0, 10.0)
+
+
+def tangent_table() -> str:
+    """``K'`` of both extrapolations beyond ``x_c``, and the tangent law's ``K''``, loss factor and published ``K'``."""
+    tangent = MODEL.replace(extrapolation="tangent")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # beyond the calibrated range and past K' = 0, as the page says
+        polynomial = elastomer.describing_table(MODEL, TANGENT_AMPLITUDES_MM)
+        exact = elastomer.describing_table(tangent, TANGENT_AMPLITUDES_MM)
+        published = elastomer.describing_table(tangent, TANGENT_AMPLITUDES_MM, "published")
+    rows = [[f"{x:.1f}", sci(kp, 6), sci(k, 6), sci(q, 6), f"{loss:.4f}", sci(kpub, 6)] for x, kp, k, q, loss, kpub in zip(
+        exact["amplitude_mm"], polynomial["k_in_phase_n_per_m"], exact["k_in_phase_n_per_m"], exact["k_quadrature_n_per_m"],
+        exact["loss_factor"], published["k_in_phase_n_per_m"])]
+    return markdown(("$X$ (mm)", "$K'$ polynomial (N/m)", "$K'$ tangent (N/m)", "$K''$ (N/m)", "loss factor, tangent",
+                     "$K'$ published, tangent (N/m)"), rows)
+
+
 def _four(value: float) -> str:
     """Four significant digits, plain up to 9999 (``23.26``, ``1489``, ``1.696e4``)."""
     return f"{value:.4g}" if abs(value) < 1e4 else sci(value, 4)
@@ -177,6 +195,7 @@ TABLES = {
     "elastomer-describing": ("elastomer.md", describing_table),
     "elastomer-c7": ("elastomer.md", c7_table),
     "elastomer-loops": ("elastomer.md", loops_table),
+    "elastomer-tangent": ("elastomer.md", tangent_table),
     "lag-perturbation": ("isolated_lag.md", perturbation_table),
     "lag-asymptotic": ("isolated_lag.md", asymptotic_table),
     "lag-time-integration": ("isolated_lag.md", time_integration_table),

@@ -4,8 +4,8 @@ Three kinds (an expected value produced by the code under test is what these
 are: they keep the printed digits true, while the tests of each module compare
 independent routes):
 
-- the generated tables of ``docs/lag_tables.py`` (``docs/linear_tables.py``'s are
-  checked in ``tests/runtime/test_eigen.py``);
+- the generated tables of ``docs/lag_tables.py`` and ``docs/describing_tables.py``
+  (``docs/linear_tables.py``'s are checked in ``tests/runtime/test_eigen.py``);
 - the time-domain values of ``docs/validation.md``, written by
   ``docs/validation_numbers.py`` from the tests' own runs (machine-dependent
   error levels within a factor of 2, see that script);
@@ -46,6 +46,11 @@ LAG = _script("lag_tables")
 @pytest.mark.parametrize("name", [n for n in LAG.TABLES if n not in LAG.SLOW])
 def test_lag_tables_are_what_the_code_gives(name):
     assert LAG.TABLES[name][1]() == LAG.in_page(name), f"run python docs/lag_tables.py --write --slow ({name})"
+
+
+def test_describing_stability_results_are_what_the_code_gives():
+    tables = _script("describing_tables")
+    assert tables.results_table() == tables.in_page("describing-results"), "run python docs/describing_tables.py --write"
 
 
 def test_multiple_scales_slopes_are_what_the_tests_cases_give():
@@ -124,8 +129,30 @@ def _elastomer_phrases():
         ("elastomer.md", f"$(h/2)/\\sin(h/2) = 1 + {((h / 2) / np.sin(h / 2) - 1) / 1e-8:.1f} \\times 10^{{-8}}$"),
         ("elastomer.md", f"the Coulomb share of $K''$ ({shares[0]:.2f} at 1.5 mm, {shares[1]:.2f} at 2 mm)"),
         ("elastomer.md", f"does not matter ({100 * c7['relative_difference'].iloc[0]:.2f} %)"),
+        *_tangent_phrases(model),
         ("elastomer.md", f"it changes $K'$ by {100 * c7['relative_difference'].iloc[1]:.0f} % and the loss factor from "
                          f"{table['loss_factor'].iloc[2]:.3f} to {published['loss_factor'].iloc[0]:.3f}"),
+    ]
+
+
+def _tangent_phrases(model):
+    """The tangent law's numbers on docs/elastomer.md: its force and slope at x_c, the published variant's slope, its loops."""
+    tangent = model.replace(extrapolation="tangent")
+    x_c = model.calibrated_deflection_m
+    force, slope = (float(v) for v in elastomer.spring(tangent, x_c))
+    published_slope = float(elastomer.spring(model.replace(K7=model.K7 * 32 / 35), x_c)[1])
+    omega = elastomer.working_frequency(model)
+    loops = {mm: elastomer.hysteresis_loop(tangent, mm * 1e-3, omega) for mm in (2.5, 3.0, 5.0, 10.0)}
+    in_phase = ", ".join(f"{LAG.sci(abs(loop.in_phase_error), 2)} ({mm:g} mm)" for mm, loop in loops.items())
+    quadrature = [LAG.sci(abs(loops[mm].quadrature_error), 2) for mm in (2.5, 10.0)]
+    return [
+        ("elastomer.md", f"with $f_s(x_c) = {force:.1f}$ N and $f_s'(x_c) = {slope / 1e6:.4f}$ MN/m for the spec's parameters "
+                         f"(`elastomer.spring`; {100 * slope / model.K1:.0f} % of $K_1$)"),
+        ("elastomer.md", f"(slope {published_slope / 1e6:.2f} MN/m at 2 mm against {slope / 1e6:.2f}"),
+        ("elastomer.md", f"$K'$ 1e-8 · measured {in_phase}"),
+        ("elastomer.md", f"to 1e-4 of itself · measured {quadrature[0]} to {quadrature[1]}"),
+        ("validation.md", f"measured {LAG.sci(abs(loops[2.5].in_phase_error), 2)} (2.5 mm) to "
+                          f"{LAG.sci(abs(loops[10.0].in_phase_error), 2)} (10 mm)"),
     ]
 
 
