@@ -44,6 +44,7 @@ nav:
       - Stability planes and optimization: reference/design.md
       - Elastomer and isolated lag: reference/elastomer_lag.md
       - Time domain: reference/timedomain.md
+      - Describing-function stability: reference/describing.md
       - Figures and report: reference/figures.md
       - Generated code and caches: reference/generated.md
       - Errors and output: reference/errors.md

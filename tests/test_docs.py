@@ -61,6 +61,7 @@ def test_docs_build_strict_with_the_references_generated(site):
                         "design": ("stability_plane", "optimize_design", "EigenvalueChain"),
                         "elastomer_lag": ("describing_functions", "hysteresis_loop", "frequency_amplitude"),
                         "timedomain": ("simulate", "RunOptions", "SimulationResult", "stability_map", "stability_boundary"),
+                        "describing": ("describing_stability", "crossing_kinds", "DescribingStability"),
                         "generated": ("GeneratedCode", "evaluate_mapped"),
                         "errors": ("ValidationError", "GroundresWarning")}.items():
         text = (site / "reference" / page / "index.html").read_text()
