@@ -4,7 +4,7 @@
 
 with the Python of the environment groundres is installed in (``pip install -e .``).
 Writes docs/figures/{isolated_lag_comparison, isolated_lag_two_modes, isolated_lag_truncation,
-elastomer_describing, elastomer_hysteresis}.png (about 20 s). The pages' tables come from
+elastomer_describing, elastomer_describing_tangent, elastomer_hysteresis}.png (about 20 s). The pages' tables come from
 ``docs/lag_tables.py``. Uses only the runtime (generated/ must be current).
 """
 
@@ -62,8 +62,19 @@ def elastomer_figures():
     lag_figures.hysteresis(loops, HERE / "elastomer_hysteresis.png", title=f"elastomer law driven at omega = {omega:.4g} rad/s (first lag mode, 313.2 rpm)")
 
 
+def tangent_figure():
+    """Both variants with the tangent law beyond x_c, on the grid of the page's command (0.05 to 5 mm)."""
+    tangent = MODEL.replace(extrapolation="tangent")
+    amplitude_mm = np.arange(0.05, 5.0001, 0.05)
+    frames = {variant: elastomer.describing_table(tangent, amplitude_mm, variant) for variant in ("exact", "published")}
+    lag_figures.describing_functions(frames, HERE / "elastomer_describing_tangent.png",
+                                     title=f"elastomer describing functions (spec section 1), tangent beyond "
+                                     f"{tangent.calibrated_deflection_m * 1e3:g} mm")
+
+
 if __name__ == "__main__":
     warnings.simplefilter("ignore")  # the notes on rows beyond the calibrated range, as every figure here has them
     comparison()
     two_modes_and_truncation()
     elastomer_figures()
+    tangent_figure()
