@@ -144,8 +144,9 @@ def stability_map(frame, path=None, unstable_ranges: dict | None = None, boundar
     ``studies.unstable_ranges`` of an ``eigen_sweep``); ``boundary``: a
     DataFrame with ``rpm, boundary_roll0_deg`` drawn as a line. On a full grid
     the cells are coloured by verdict and the regions whose runs left the
-    calibrated 2 mm, or reached negative stiffness, are outlined; otherwise
-    (bisection runs) each run is a marker, with a dot or a cross for the flags.
+    calibrated 2 mm, or reached negative stiffness, are outlined, and the cells
+    an adaptive map ran (``computed``) are dotted when some were inferred;
+    otherwise (bisection runs) each run is a marker, with a dot or a cross for the flags.
     Drawn into ``ax`` if given; written to ``path`` if given; returns the figure.
     """
     from matplotlib.colors import ListedColormap
@@ -171,6 +172,10 @@ def stability_map(frame, path=None, unstable_ranges: dict | None = None, boundar
                 ax.contour(rpm, roll0, field, levels=[0.5], colors="k", linestyles=style[1:], linewidths=1.0)
             if field.sum():
                 handles.append(plt.Line2D([], [], color="k", ls=style[1:], label=f"{label} ({int(field.sum())}) beyond this line"))
+        run = frame[frame["computed"].astype(bool)] if "computed" in frame else frame
+        if len(run) < len(frame):  # an adaptive map: where the runs were
+            handles.append(ax.scatter(run["rpm"], run["roll0_deg"], s=3, color="k", marker=".", lw=0,
+                                      label=f"cells run ({len(run)} of {len(frame)}; the others inferred from them)"))
     else:
         for verdict, (color, marker, label) in VERDICT_STYLE.items():
             rows = frame[frame["verdict"] == verdict]

@@ -81,7 +81,8 @@ def register(subparsers):
         help="verdict over rotor speed x initial roll (parallel, resumable)",
         description="One nonlinear run per (rpm, roll0) cell, on the model of simulate. CSV columns: rpm,roll0_deg,verdict,"
         "growth_rate_per_s,max_elastomer_deflection_mm,left_calibrated_range,negative_stiffness_reached,status,message,"
-        "computed. Finished cells are appended as they finish; rerunning with the same --out and settings skips them "
+        "computed. With --adaptive only the cells near a change of verdict are run (see --coarse). Finished cells are "
+        "appended as they finish; rerunning with the same --out and settings skips them "
         "(other settings are refused, naming the setting); Ctrl-C stops at once, keeping them.",
     )
     smap.add_argument("--rpm", type=range_type("--rpm"), required=True, help=f"rotor speeds start:stop:step [rpm], e.g. 250:700:10; {SPEEDS}")
@@ -89,6 +90,12 @@ def register(subparsers):
                       help=f"initial roll angles [deg], e.g. 0.1:10:0.1; {ANGLES}; at most {td.MAX_MAP_CELLS} cells in all")
     smap.add_argument("--boundary", action="store_true", help="bisect the initial roll per speed for the stability boundary "
                       "(between the smallest and largest --roll0-deg, down to their spacing); writes FILE_boundary.csv too")
+    smap.add_argument("--adaptive", action="store_true",
+                      help="run a coarse subgrid, then, level by level down to the grid asked for, only the cells whose "
+                      "neighbours differ in verdict, flags or status; the others are inferred (computed False)")
+    smap.add_argument("--coarse", type=int, default=None,
+                      help=f"first spacing of --adaptive in grid cells, a power of two from 1 to {td.MAX_COARSE}; islands of one "
+                      f"verdict smaller than it can be missed (default {td.DEFAULT_COARSE})")
     smap.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
     smap.add_argument("--scheduler", metavar="ADDRESS", default=None,
                       help="run on a Dask distributed scheduler, e.g. tcp://host:8786 (needs pip install 'groundres[dask]')")
@@ -171,6 +178,10 @@ def run_stability_map(args):
     from ..timedomain import stability_boundary, stability_map
 
     check_outputs(args)
+    if args.boundary and args.adaptive:
+        from ..errors import ValidationError
+
+        raise ValidationError("adaptive and --boundary are two ways to find the boundary: choose one", parameter="adaptive")
     stem = args.out[:-4] if args.out.lower().endswith(".csv") else args.out
     boundary_path = f"{stem}_boundary.csv"
     if args.boundary:
@@ -184,12 +195,15 @@ def run_stability_map(args):
         frame, boundary = stability_boundary(model, args.rpm, args.roll0_deg, **run)
         write_csv(boundary, boundary_path)
     else:
-        frame = stability_map(model, args.rpm, args.roll0_deg, **run)
+        frame = stability_map(model, args.rpm, args.roll0_deg, adaptive=args.adaptive, coarse=args.coarse, **run)
     counts = frame["verdict"].value_counts().to_dict()
-    print(", ".join(f"{k}: {v}" for k, v in sorted(counts.items())) + f" ({len(frame)} runs, {args.out})")
+    runs = int(frame["computed"].sum())
+    done = f"{len(frame)} runs" if runs == len(frame) else f"{len(frame)} cells, {runs} run, {len(frame) - runs} inferred"
+    print(", ".join(f"{k}: {v}" for k, v in sorted(counts.items())) + f" ({done}, {args.out})")
     if frame["negative_stiffness_reached"].any():
-        print(f"groundres stability-map: warning: {int(frame['negative_stiffness_reached'].sum())} runs "
-              "took the elastomer into the negative-stiffness region of the polynomial", file=sys.stderr)
+        print(f"groundres stability-map: warning: {int(frame['negative_stiffness_reached'].sum())} "
+              f"{'runs' if runs == len(frame) else 'cells (run or inferred)'} took the elastomer into the negative-stiffness "
+              "region of the polynomial", file=sys.stderr)
     if args.plot:
         speeds = np.unique(args.rpm)
         sweep = eigen_sweep(model, speeds if speeds.size > 1 else np.r_[speeds[0], speeds[0] + 1])

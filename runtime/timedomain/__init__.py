@@ -19,6 +19,7 @@ One run (:func:`simulate`) goes through these stages, one module each:
                     and the multiblade transform (:func:`multiblade`)
 ``simulation``      :func:`simulate`, the door
 ``maps``            :func:`stability_map` and :func:`stability_boundary`
+``refine``          the adaptive map's levels: which cells to run, which to infer
 ``table``           the map's CSV: schema, settings file, resuming
 ``executors``       where a map's cells run: this process, a process pool, Dask
 ``constants``       defaults, allowed ranges, status codes (imports nothing heavy)

@@ -80,6 +80,9 @@ FIT_REVS_RANGE = Range(1e-3, MAX_SAMPLES, meaning="window of the growth-rate fit
 
 #: Most cells of one stability map (a 1000 x 1000 grid; about 6 hours on 2 cores).
 MAX_MAP_CELLS = 1_000_000
+#: Adaptive maps: default and largest spacing of the first level (grid cells, powers of two).
+DEFAULT_COARSE = 8
+MAX_COARSE = 1024
 
 #: Initial fuselage angles must be below the divergence bound (degrees).
 DIVERGENCE_ANGLE_DEG = 30.0

@@ -15,6 +15,11 @@ condition zero) and its verdict. A map:
   promptly, keeping every finished cell;
 - shows a progress bar (tqdm, on stderr) that says how many cells remain.
 
+An *adaptive* map (``adaptive=True``, :mod:`.refine`) runs a coarse subgrid
+first and then, level by level down to the requested grid, only the cells
+whose neighbours on the level before disagree; the others are inferred from
+them (``computed`` false). Every requested cell gets a row either way.
+
 In *boundary* mode (:func:`stability_boundary`), instead of the full grid,
 the initial roll is bisected at each speed for the threshold where the
 response stops being stable.
@@ -26,6 +31,7 @@ becomes the same verdict with the error in ``message``.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import sys
@@ -41,6 +47,7 @@ from ..parameters import Model, time_domain_model
 from .constants import MAX_MAP_CELLS
 from .executors import executor as make_executor
 from .options import InitialCondition, RunOptions, check_angles, check_rpm, scalar
+from .refine import DEFAULT_COARSE, MAX_COARSE, Refinement, inferred_row
 from .simulation import checked, run
 from .table import COLUMNS, SETTINGS_FORMAT, MapTable, key, one_line
 
@@ -113,7 +120,8 @@ def _check_progress(progress):
 
 def stability_map(model: Model | None = None, rpm: ArrayLike | None = None, roll0_deg: ArrayLike | None = None,
                   out: str | os.PathLike | None = None, jobs: int = 1, scheduler: str | None = None, progress: bool = True, *,
-                  options: RunOptions | None = None, **option_fields) -> pd.DataFrame:
+                  adaptive: bool = False, coarse: int | None = None, options: RunOptions | None = None,
+                  **option_fields) -> pd.DataFrame:
     """Verdict of every ``(rpm, roll0_deg)`` cell; see the module docstring.
 
     Parameters
@@ -137,6 +145,15 @@ def stability_map(model: Model | None = None, rpm: ArrayLike | None = None, roll
         ``pip install 'groundres[dask]'``).
     progress : bool
         A progress bar on stderr.
+    adaptive : bool
+        Run a coarse subgrid, then only the cells near a change of verdict,
+        flags or status, level by level (:mod:`.refine`); the other cells are
+        inferred (``computed`` false, no numbers). Default: every cell is run.
+    coarse : int, optional
+        Spacing of the adaptive map's first level, in grid cells: a power of
+        two from 1 (every cell run) to ``MAX_COARSE`` (default
+        ``DEFAULT_COARSE``, 8). Islands of one verdict smaller than it can be
+        missed; a smaller one on the same ``out`` runs only the cells it adds.
     options : RunOptions, optional
         The options of every run (default ``MAP_OPTIONS``: 100 revolutions,
         stopped when decayed).
@@ -150,6 +167,7 @@ def stability_map(model: Model | None = None, rpm: ArrayLike | None = None, roll
         One row per cell, ``COLUMNS``, sorted by rpm, then roll0.
     """
     _check_progress(progress)
+    coarse = _coarse(adaptive, coarse)
     model, speeds, angles, options = _inputs(model, rpm, roll0_deg, options, option_fields)
     if len(speeds) * len(angles) > MAX_MAP_CELLS:
         raise ValidationError(f"rpm and roll0_deg make {len(speeds)} x {len(angles)} = {len(speeds) * len(angles)} cells, at "
@@ -157,16 +175,60 @@ def stability_map(model: Model | None = None, rpm: ArrayLike | None = None, roll
     cells = [(r, a) for r in speeds for a in angles]
     runner = make_executor(jobs, scheduler, options.backend)  # before any file is written: a failure leaves none
     try:
-        table = MapTable(out, _settings(model, options, "grid"), MAP_OPTIONS.to_dict())
+        table = MapTable(out, _settings(model, options, "grid", adaptive={"coarse": coarse} if coarse else None),
+                         MAP_OPTIONS.to_dict())
     except BaseException:
         runner.close(cancel=True)
         raise
     try:
-        todo = [c for c in cells if c not in table.rows]
-        _run(model, todo, options, table, runner, _bar(len(cells), len(cells) - len(todo), progress), lambda: None)
+        if coarse is None:
+            todo = [c for c in cells if c not in table.rows]
+            bar = _bar(len(cells), len(cells) - len(todo), progress)
+            with _running(runner, bar):
+                _run(model, todo, options, table, runner, bar, lambda: None)
+        else:
+            bar = _bar(len(cells), 0, progress)
+            with _running(runner, bar):
+                _refine(model, Refinement(sorted(speeds), sorted(angles), coarse), options, table, runner, bar)
         return table.frame(cells)
     finally:
         table.close()
+
+
+def _coarse(adaptive, coarse):
+    """The first level's spacing of an adaptive map (``None``: every cell run), or ``ValidationError``."""
+    if not isinstance(adaptive, (bool, np.bool_)):
+        raise ValidationError(f"adaptive must be True or False, got {adaptive!r}", parameter="adaptive")
+    if not adaptive:
+        if coarse is not None:
+            raise ValidationError("coarse is the first spacing of an adaptive map: it needs adaptive=True", parameter="coarse")
+        return None
+    coarse = DEFAULT_COARSE if coarse is None else scalar("coarse", coarse, int)
+    if not 1 <= coarse <= MAX_COARSE or coarse & (coarse - 1):
+        raise ValidationError(f"coarse must be a power of two from 1 to {MAX_COARSE} (grid cells), got {coarse}", parameter="coarse")
+    return coarse
+
+
+def _refine(model, refinement, options, table, runner, bar):
+    """Run an adaptive map level by level (:mod:`.refine`), appending the inferred rows of each level before its runs.
+
+    A cell the table already holds as run (resumed, or run by a map on
+    another grid or spacing) keeps its run rather than an inference.
+    """
+    total = len(refinement.speeds) * len(refinement.angles)
+    decided, cells = 0, refinement.first()
+    for spacing in refinement.spacings:
+        beyond = total - decided - len(cells)  # cells of the levels still to come
+        _run(model, cells, options, table, runner, bar, lambda: beyond)
+        decided += len(cells)
+        if spacing == 1:
+            return
+        cells, inferred = refinement.next_level(spacing, table.rows)
+        for cell, neighbour, span in inferred:
+            if cell not in table.rows:
+                table.append(inferred_row(cell, neighbour, span))
+        decided += len(inferred)
+        bar.update(len(inferred))
 
 
 def _bar(total, done, enabled):
@@ -177,35 +239,11 @@ def _bar(total, done, enabled):
                 mininterval=0.2 if interactive else 15.0)
 
 
-def _run(model, cells, options, table, runner, bar, remaining, follow_up=None):
-    """Run ``cells`` (and what ``follow_up(row)`` asks for next) on ``runner``, writing each row as it finishes.
-
-    ``remaining()`` is how many cells are still to run beyond those queued
-    (``None``: none), for the progress bar.
-    """
-    queue, pending = deque(cells), {}
-
-    def finished(row):
-        bar.update(1)
-        if follow_up is not None:
-            queue.extend(follow_up(row))
-        left = len(queue) + len(pending) + (remaining() or 0)
-        bar.total = bar.n + left
-        bar.set_postfix_str(f"{left} cells remain", refresh=False)
-
+@contextlib.contextmanager
+def _running(runner, bar):
+    """Close ``runner`` and ``bar`` after the block; on an error or Ctrl-C at once, dropping the cells not finished."""
     try:
-        while queue or pending:
-            while queue and len(pending) < runner.capacity:
-                cell = queue.popleft()
-                if cell in table.rows:  # resumed, or asked twice in a bisection
-                    finished(table.rows[cell])
-                elif cell not in pending.values():
-                    pending[runner.submit(run_cell, model, cell, options)] = cell
-            for future in runner.wait(pending) if pending else ():
-                del pending[future]
-                row = future.result()
-                table.append(row)
-                finished(row)
+        yield
     except BrokenProcessPool as err:
         runner.close(cancel=True)
         raise GroundresError(
@@ -219,6 +257,36 @@ def _run(model, cells, options, table, runner, bar, remaining, follow_up=None):
     finally:
         bar.close()
     runner.close()
+
+
+def _run(model, cells, options, table, runner, bar, remaining, follow_up=None):
+    """Run ``cells`` (and what ``follow_up(row)`` asks for next) on ``runner``, writing each row as it finishes.
+
+    ``remaining()`` is how many cells are still to run beyond those queued
+    (``None``: none), for the progress bar. Call it within :func:`_running`.
+    """
+    queue, pending = deque(cells), {}
+
+    def finished(row):
+        bar.update(1)
+        if follow_up is not None:
+            queue.extend(follow_up(row))
+        left = len(queue) + len(pending) + (remaining() or 0)
+        bar.total = bar.n + left
+        bar.set_postfix_str(f"{left} cells remain", refresh=False)
+
+    while queue or pending:
+        while queue and len(pending) < runner.capacity:
+            cell = queue.popleft()
+            if cell in table.rows:  # resumed, or asked twice in a bisection
+                finished(table.rows[cell])
+            elif cell not in pending.values():
+                pending[runner.submit(run_cell, model, cell, options)] = cell
+        for future in runner.wait(pending) if pending else ():
+            del pending[future]
+            row = future.result()
+            table.append(row)
+            finished(row)
 
 
 class _Bisection:
@@ -343,9 +411,10 @@ def stability_boundary(model: Model | None = None, rpm: ArrayLike | None = None,
     bisections = {r: _Bisection(r, lo, hi, tolerance_deg) for r in speeds}
     try:
         cells = [c for b in bisections.values() for c in b.start()]
-        _run(model, cells, options, table, runner, _bar(len(cells), 0, progress),
-             lambda: sum(b.remaining() for b in bisections.values()),
-             follow_up=lambda row: bisections[row["rpm"]].update(row))
+        bar = _bar(len(cells), 0, progress)
+        with _running(runner, bar):
+            _run(model, cells, options, table, runner, bar, lambda: sum(b.remaining() for b in bisections.values()),
+                 follow_up=lambda row: bisections[row["rpm"]].update(row))
     finally:
         table.close()
     runs = table.frame([k for k in table.rows if k[0] in bisections])

@@ -9,7 +9,8 @@ Schema (``COLUMNS``), one row per cell, LF line ends::
 undefined; the flags and ``computed`` ``True``/``False``; ``status`` the run's
 (``constants``: 0, 1, 2, -1, -2); ``message`` the run's own message (the
 solver's on a failure), on one line; ``computed`` true for a cell that was run
-(a map that infers a cell from its neighbours writes false). Numbers with 10
+(an adaptive map writes false for the cells it infers from their neighbours,
+``refine.inferred_row``, with the numbers empty). Numbers with 10
 significant digits; a cell's key is its ``(rpm, roll0_deg)`` as written
 (:func:`key`), so that what a rerun reads back matches what it asks for.
 
@@ -31,11 +32,16 @@ Resuming (an ``out`` that exists), in this order:
 3. A last line without its newline (a map killed mid-write), and any line that
    is not a complete row, or repeats a cell, is dropped (the file is rewritten
    atomically without it, with a warning); those cells run again.
+   Inferred rows (``computed`` false) are not runs: they are dropped too
+   (without a warning) and the adaptive map decides them again from the cells
+   run, which gives the same rows when the grid and ``coarse`` are the same.
 4. Finished cells without a settings file are refused: the settings they were
    computed with are unknown. With a settings file, every setting must equal
    the new map's; otherwise the map is refused, naming each setting that
    differs. The backend is not compared (it changes no result beyond the
-   integration error). A settings file written before the run options were one
+   integration error), nor is whether the map is adaptive and from which
+   spacing (``adaptive``): the cells run are runs of the same settings either
+   way, so a full map may complete an adaptive one and a finer start refine it. A settings file written before the run options were one
    type is read with that version's defaults; model fields it does not name
    take their defaults (new fields default to the old behaviour).
 """
@@ -70,8 +76,10 @@ COLUMNS = (
 LEGACY_COLUMNS = COLUMNS[:8]
 #: Version of the settings file (absent in files written before it).
 SETTINGS_FORMAT = 2
-#: Settings that do not change a result and are not compared on resume.
+#: Run options that do not change a result and are not compared on resume.
 NOT_COMPARED = ("backend",)
+#: Settings of the map that do not change the result of a cell run, not compared on resume.
+NOT_COMPARED_SETTINGS = ("adaptive",)
 
 
 def key(rpm, roll0_deg):
@@ -107,7 +115,7 @@ def _parse(fields, columns):
         row = {
             "rpm": float(raw["rpm"]), "roll0_deg": float(raw["roll0_deg"]), "verdict": raw["verdict"],
             "growth_rate_per_s": float(raw["growth_rate_per_s"]) if raw["growth_rate_per_s"] else math.nan,
-            "max_elastomer_deflection_mm": float(raw["max_elastomer_deflection_mm"]),
+            "max_elastomer_deflection_mm": float(raw["max_elastomer_deflection_mm"]) if raw["max_elastomer_deflection_mm"] else math.nan,
             "left_calibrated_range": _flag(raw["left_calibrated_range"]),
             "negative_stiffness_reached": _flag(raw["negative_stiffness_reached"]),
             "status": int(raw["status"]), "message": raw.get("message", ""),
@@ -141,7 +149,7 @@ def _comparable(settings, legacy_options):
         settings["options"] = {**legacy_options, **settings.get("options", {})}
         settings["format"] = SETTINGS_FORMAT
     settings["options"] = {k: v for k, v in settings.get("options", {}).items() if k not in NOT_COMPARED}
-    return _flat(settings)
+    return _flat({k: v for k, v in settings.items() if k not in NOT_COMPARED_SETTINGS})
 
 
 def _differences(recorded, wanted):
@@ -240,17 +248,20 @@ class MapTable:
                 "remove it or choose another file",
                 parameter="out",
             )
-        rows, dropped = {}, int(cut)
+        rows, dropped, inferred = {}, int(cut), 0
         for fields in csv.reader(lines[1:]):
             row = _parse(fields, header)
             if row is None or key(row["rpm"], row["roll0_deg"]) in rows:
                 dropped += 1
                 continue
+            if not row["computed"]:  # an inference, decided again from the runs
+                inferred += 1
+                continue
             rows[key(row["rpm"], row["roll0_deg"])] = row
         if dropped:
             warnings.warn(f"out {self.path}: dropped {dropped} incomplete or repeated line(s) (a map stopped mid-write); "
                           "their cells run again", GroundresWarning, stacklevel=4)
-        return rows, bool(dropped) or header != COLUMNS
+        return rows, bool(dropped or inferred) or header != COLUMNS
 
     def _rewrite(self):
         """Write the header and the rows held, atomically."""

@@ -1,0 +1,147 @@
+"""Adaptive refinement of a stability map: which cells to run, level by level, and which to infer.
+
+The map's grid is speeds ``s_0 < ... < s_{m-1}`` x angles ``a_0 < ... < a_{n-1}``,
+cell ``(i, j)``. A *level* of spacing ``h`` (a power of two) is the lattice
+
+    L_h = I_h x J_h,   I_h = {i : i mod h = 0} u {m - 1}   (J_h likewise),
+
+so that the lattices nest, ``L_h`` in ``L_{h/2}``, and ``L_1`` is the whole grid.
+A new cell of a level lies between cells of the level before: inside a box of
+its lattice (four corners) or on an edge (two ends). Those cells are its
+*neighbours*; they *agree* when their :func:`signature` (verdict,
+``left_calibrated_range``, ``negative_stiffness_reached``, ``status``) is the same.
+
+1. The first level, spacing ``coarse``: every cell of ``L_coarse`` is run.
+2. From ``h`` to ``h/2``: every cell of ``L_{h/2}`` not in ``L_h`` is **run** if
+   its neighbours in ``L_h`` disagree; otherwise it is **inferred**: it takes
+   their signature and no numbers (:func:`inferred_row`). A boundary between
+   two signatures therefore gets its cells run on each level, down to the
+   grid's own spacing, and nothing far from a boundary is run.
+3. Each level is decided from the finished cells of the previous levels only,
+   so the set of cells run depends on the grid, ``coarse`` and the verdicts,
+   never on the order the cells finish in; a map resumed after an interruption
+   runs exactly the cells the uninterrupted one would.
+
+What it can miss: an island of one signature (a pocket of limit cycles, a
+stable tongue) that fits between the cells of ``L_coarse`` without touching
+one is inferred away, as is, at any level, a tongue narrower than that
+level's spacing that crosses the line between two agreeing neighbours. A smaller ``coarse`` rules
+out smaller islands (``coarse = 1`` runs every cell): a map refined again from
+a finer start on the same CSV reuses every cell already run and runs only the
+cells the finer start adds.
+"""
+
+import bisect
+import math
+
+from .constants import DEFAULT_COARSE, MAX_COARSE  # noqa: F401 (the first level's spacing, re-exported for maps)
+from .table import key
+
+#: The columns that must agree for a box to be inferred.
+SIGNATURE = ("verdict", "left_calibrated_range", "negative_stiffness_reached", "status")
+
+
+def signature(row: dict) -> tuple:
+    """What two cells must share for the cells between them to be inferred: ``SIGNATURE`` of ``row``."""
+    return tuple(row[name] for name in SIGNATURE)
+
+
+def lattice(size: int, spacing: int) -> list[int]:
+    """``{i : i mod spacing = 0} u {size - 1}``, sorted: the indices of one axis at a level."""
+    return sorted(set(range(0, size, spacing)) | {size - 1})
+
+
+def levels(coarse: int) -> list[int]:
+    """Spacings from ``coarse`` down to 1, halving."""
+    return [coarse >> k for k in range(coarse.bit_length())]
+
+
+def _between(index: int, on: list[int]) -> tuple[int, ...]:
+    """The lattice indices of one axis (``on``, sorted) next to ``index``: itself if it is one, else the two either side."""
+    at = bisect.bisect_left(on, index)
+    return (index,) if at < len(on) and on[at] == index else (on[at - 1], on[at])
+
+
+class Refinement:
+    """The levels of an adaptive map over ``speeds`` x ``angles`` (see the module docstring).
+
+    Parameters
+    ----------
+    speeds, angles : sequence of float
+        The grid's keys (as :func:`.table.key` writes them), each sorted.
+    coarse : int
+        Spacing of the first level, a power of two.
+    """
+
+    def __init__(self, speeds, angles, coarse):
+        self.speeds, self.angles, self.coarse = list(speeds), list(angles), coarse
+        self.spacings = levels(coarse)
+
+    def cell(self, i, j):
+        """The key ``(rpm, roll0_deg)`` of cell ``(i, j)``."""
+        return key(self.speeds[i], self.angles[j])
+
+    def first(self):
+        """The cells of the first level (all run)."""
+        h = self.coarse
+        return [self.cell(i, j) for i in lattice(len(self.speeds), h) for j in lattice(len(self.angles), h)]
+
+    def next_level(self, spacing, rows):
+        """The cells new at level ``spacing // 2``: ``(run, inferred)``.
+
+        ``rows`` maps every cell of level ``spacing`` to its row; ``run`` is a
+        list of cells, ``inferred`` a list of ``(cell, neighbour row, span)``
+        with ``span = (rpm_low, rpm_high, roll0_low, roll0_high)`` of the
+        agreeing neighbours it takes its signature from.
+        """
+        m, n = len(self.speeds), len(self.angles)
+        I, J = lattice(m, spacing), lattice(n, spacing)
+        old_i, old_j = set(I), set(J)
+        run, inferred = [], []
+        for i in lattice(m, spacing // 2):
+            for j in lattice(n, spacing // 2):
+                if i in old_i and j in old_j:
+                    continue
+                around_i, around_j = _between(i, I), _between(j, J)
+                neighbours = [rows[self.cell(p, q)] for p in around_i for q in around_j]
+                if len({signature(row) for row in neighbours}) == 1:
+                    span = (self.speeds[around_i[0]], self.speeds[around_i[-1]], self.angles[around_j[0]], self.angles[around_j[-1]])
+                    inferred.append((self.cell(i, j), neighbours[0], span))
+                else:
+                    run.append(self.cell(i, j))
+        return run, inferred
+
+
+def inferred_row(cell: tuple[float, float], neighbour: dict, span: tuple) -> dict:
+    """The row of an inferred ``cell``: the signature of its agreeing neighbours, no numbers, ``computed`` false.
+
+    Parameters
+    ----------
+    cell : tuple of float
+        ``(rpm, roll0_deg)``.
+    neighbour : dict
+        The row of one of its neighbours (they share their signature).
+    span : tuple of float
+        ``(rpm_low, rpm_high, roll0_low, roll0_high)`` of the neighbours, for the message.
+
+    Returns
+    -------
+    dict
+        A row of ``table.COLUMNS``: ``verdict``, the flags and ``status`` of the
+        neighbours; ``growth_rate_per_s`` and ``max_elastomer_deflection_mm``
+        NaN (not computed); ``message`` names the neighbours; ``computed`` false.
+    """
+    rpm_low, rpm_high, roll_low, roll_high = span
+    where = f"rpm {_span(rpm_low, rpm_high)} x roll0 {_span(roll_low, roll_high)} deg"
+    return {
+        "rpm": cell[0], "roll0_deg": cell[1], "verdict": neighbour["verdict"], "growth_rate_per_s": math.nan,
+        "max_elastomer_deflection_mm": math.nan, "left_calibrated_range": bool(neighbour["left_calibrated_range"]),
+        "negative_stiffness_reached": bool(neighbour["negative_stiffness_reached"]), "status": int(neighbour["status"]),
+        "message": f"not run: inferred from the cells at {where} either side, which agree "
+                   f"({neighbour['verdict']}, status {int(neighbour['status'])})",
+        "computed": False,
+    }
+
+
+def _span(low, high):
+    return f"{low:g}" if low == high else f"{low:g}-{high:g}"
