@@ -2,7 +2,8 @@
 
 :func:`get` returns ``(integrator, lock)`` for ``casadi.integrator(name, solver,
 oracle, 0, grid, options)``; the lock serialises calls from threads (an
-integrator holds one SUNDIALS memory).
+integrator holds one SUNDIALS memory), and ``entry.buffer()`` gives the one
+``FunctionBuffer`` kept for it, the cheapest way to call it repeatedly.
 
 - In memory: a bounded LRU cache (``CACHE_SIZE`` integrators) keyed by the
   set of generated code and the caller's key, not hung on model objects.
@@ -61,6 +62,21 @@ _CACHE_LOCK = threading.Lock()
 _ORACLE, _CALL, _OUTPUT = "oracle.casadi", "call.json", "integrator.casadi"
 
 
+class Entry(tuple):
+    """``(integrator, lock)``, as :func:`get` returns it, with the integrator's one reusable buffer (:meth:`buffer`)."""
+
+    def buffer(self) -> tuple[ca.FunctionBuffer, Callable[[], None]]:
+        """``(FunctionBuffer, evaluate)`` of the integrator, made on first use and kept (use it under the lock).
+
+        One buffer per integrator saves making one (and checking out a
+        memory) per call; its arguments and results are set before each call.
+        """
+        made = self.__dict__.get("_buffer")
+        if made is None:
+            made = self.__dict__["_buffer"] = self[0].buffer()
+        return made
+
+
 def get(
     key: Hashable,
     name: str,
@@ -95,20 +111,21 @@ def get(
 
     Returns
     -------
-    tuple of (casadi.Function, threading.Lock)
+    Entry
+        ``(casadi.Function, threading.Lock)``, and :meth:`Entry.buffer`.
     """
-    code = generated.shipped() if code is None else code
-    key = (code.folder, key, compiled)
+    key = (code.folder if code is not None else None, key, compiled)  # None: the shipped set (one per process)
     with _CACHE_LOCK:
         if key in _CACHE:
             _CACHE.move_to_end(key)
             return _CACHE[key]
+    code = generated.shipped() if code is None else code
     dae = oracle()
     call = {"name": name, "solver": solver, "grid": [float(t) for t in grid], "options": options}
     integrator = _compiled(dae, call, code) if compiled else None
     if integrator is None:
         integrator = ca.integrator(name, solver, dae, 0.0, call["grid"], options)
-    entry = (integrator, threading.Lock())
+    entry = Entry((integrator, threading.Lock()))
     with _CACHE_LOCK:
         _CACHE[key] = entry
         while len(_CACHE) > CACHE_SIZE:

@@ -28,7 +28,7 @@ from ..elastomer import negative_stiffness_onset
 from ..parameters import Model
 from .constants import DECAYED, DIVERGED, DIVERGENCE_ANGLE_DEG, DIVERGENCE_FACTOR, LINEAR_DEFLECTION_BOUND_M, STATUS_MESSAGES
 from .system import TimeDomainSystem
-from .verdict import decayed
+from .verdict import floor_of
 
 
 @lru_cache(maxsize=16)
@@ -105,13 +105,16 @@ class DivergenceBounds:
         self.blades = system.blades
         self._z = self.deflection_m / abs(system.deflection_m(1.0))  # the deflection bound on |z_k|
         self._angle = np.radians(DIVERGENCE_ANGLE_DEG)
+        # |state| times these is at most 1 within the bounds; the rates weigh 0 (0 x inf and NaN stay NaN)
+        n = system.blades + 2
+        self._scale = np.r_[np.full(system.blades, 1 / self._z), np.full(2, 1 / self._angle), np.zeros(n)]
 
     def first(self, samples):
         """Index of the first of ``samples`` (``(n, 2 (N + 2))``) past a bound or not finite; ``None`` if none."""
+        if np.max(np.abs(samples) * self._scale) <= 1.0:
+            return None  # one pass over the samples when nothing is past a bound and all is finite (the usual case)
         N = self.blades
         lag, angles = np.abs(samples[:, :N]), np.abs(samples[:, N : N + 2])
-        if lag.max() <= self._z and angles.max() <= self._angle and np.isfinite(samples).all():
-            return None  # one pass over the samples when nothing is past a bound (the usual case)
         bad = ~np.isfinite(samples).all(axis=1) | (lag.max(axis=1) > self._z) | (angles.max(axis=1) > self._angle)
         return int(np.flatnonzero(bad)[0])
 
@@ -129,7 +132,18 @@ class Decay:
     def __init__(self, blades, atol):
         self.roll = blades + 1
         self.atol = atol
+        self._seen, self._largest = 0, 0.0  # rows of the record looked at, and their largest |roll|
 
     def reached(self, samples, window):
-        """Whether the roll of ``samples`` (the whole record so far) has stayed below the floor over its last ``window``."""
-        return decayed(samples[:, self.roll], window=window, atol=self.atol)
+        """Whether the roll of ``samples`` (the whole record so far) has stayed below the floor over its last ``window``.
+
+        ``verdict.decayed`` of the record, with its largest roll kept from one
+        call to the next (the record only grows), so that each call reads the
+        new samples only.
+        """
+        roll = samples[:, self.roll]
+        new = roll[self._seen :]
+        self._seen = roll.size
+        recent = np.max(np.abs(roll[-window:])) if window else 0.0
+        self._largest = max(self._largest, np.max(np.abs(new)) if new.size else 0.0)
+        return roll.size > window and recent < floor_of(self._largest, self.atol)

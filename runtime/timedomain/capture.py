@@ -1,10 +1,13 @@
 """What the solver does not return itself: the text SUNDIALS prints, and an interrupt it swallows.
 
 - :func:`solver_output`: SUNDIALS' error handler prints through CasADi, which
-  writes to Python's ``sys.stderr`` (and C code may write to file
-  descriptor 2); both are redirected for the duration of a solve, so that a
-  failed run's message carries the solver's own words (:class:`SolverFailure`)
-  and a map's terminal stays clean.
+  writes to Python's ``sys.stderr``; that stream is swapped for a buffer
+  during every integrator call (about a microsecond), so that a failed run's
+  message carries the solver's own words (:class:`SolverFailure`) and a map's
+  terminal stays clean. C code may also write to file descriptor 2: with
+  ``descriptor=True`` that is redirected too (three system calls and a
+  temporary file, so only for the second attempt of a failed call whose
+  message did not come through ``sys.stderr``).
 - :func:`interrupts`: CasADi checks for Ctrl-C while it integrates and
   swallows the ``KeyboardInterrupt`` (IDAS then reports ``IDA_RES_FAIL``, or
   simply carries on). While a run is in progress, SIGINT is also recorded
@@ -29,23 +32,29 @@ _SINK = None  # (pid, file) receiving file descriptor 2 during a solve, emptied 
 
 
 @contextlib.contextmanager
-def solver_output():
-    """Redirect ``sys.stderr`` and file descriptor 2 during a solve; yields a reader of what was printed."""
+def solver_output(descriptor: bool = False):
+    """Redirect ``sys.stderr`` (and, with ``descriptor``, file descriptor 2) during a solve; yields a reader of what was printed."""
     global _SINK
     with _STDERR_LOCK:
+        python_stream, sys.stderr = sys.stderr, io.StringIO()
+        captured = sys.stderr
+        if not descriptor:
+            try:
+                yield captured.getvalue
+            finally:
+                sys.stderr = python_stream
+            return
         if _SINK is None or _SINK[0] != os.getpid():  # one per process (a forked child makes its own)
             _SINK = (os.getpid(), tempfile.TemporaryFile(mode="w+b"))
         sink = _SINK[1]
         sink.seek(0)
         sink.truncate()
-        python_stream, sys.stderr = sys.stderr, io.StringIO()
         try:
             python_stream.flush()
         except (AttributeError, ValueError, OSError):
             pass
         saved = os.dup(2)
         os.dup2(sink.fileno(), 2)
-        captured = sys.stderr
         try:
             yield lambda: captured.getvalue() + _read(sink)
         finally:

@@ -115,18 +115,25 @@ def explicit_rhs(system: TimeDomainSystem, backend: str | None = None, fuselage:
     -------
     callable
         ``f(tau, x)`` with ``x = (Y, Y')`` of shape ``(2 (N + 2),)``; one
-        ``numpy.linalg.solve`` of ``M`` per call.
+        ``numpy.linalg.solve`` of ``M`` per call. ``M`` and ``F`` are
+        evaluated through one ``FunctionBuffer`` each, so ``f`` is not to be
+        shared between threads.
     """
     N = system.blades
     n = N + 2
     mass = generated.load(time_function(system.elastomer, system.kinematics, "mass"), backend)
     forcing = generated.load(time_function(system.elastomer, system.kinematics, "forcing"), backend)
     p = system.p
+    t, M, F = np.zeros(1), np.empty((n, n), order="F"), np.empty(n)  # CasADi writes M column by column
+    mass_at = _buffered(mass, (t, None, p), (M.T,))
+    forcing_at = _buffered(forcing, (t, None, None, p), (F,))
 
     def f(tau, x):
+        x = np.ascontiguousarray(x, dtype=float)
         q, qd = x[:n], x[n:]
-        M = np.asarray(mass(tau, q, p))
-        F = np.asarray(forcing(tau, q, qd, p)).ravel()
+        t[0] = tau
+        mass_at(q)
+        forcing_at(q, qd)
         acc = np.zeros(n)
         if fuselage == "locked":
             acc[:N] = np.linalg.solve(M[:N, :N], F[:N])
@@ -135,6 +142,24 @@ def explicit_rhs(system: TimeDomainSystem, backend: str | None = None, fuselage:
         return np.concatenate([qd, acc])
 
     return f
+
+
+def _buffered(function, inputs, outputs):
+    """``call(*arrays)``: ``function`` evaluated into ``outputs`` with the ``None`` slots of ``inputs`` set to ``arrays``."""
+    buffer, evaluate = function.buffer()
+    for i, value in enumerate(inputs):
+        if value is not None:
+            buffer.set_arg(i, memoryview(value))
+    for i, value in enumerate(outputs):
+        buffer.set_res(i, memoryview(value))
+    free = [i for i, value in enumerate(inputs) if value is None]
+
+    def call(*arrays, _kept=(inputs, outputs)):  # the buffer holds their addresses: they live as long as it
+        for i, value in zip(free, arrays):
+            buffer.set_arg(i, memoryview(value))
+        evaluate()
+
+    return call
 
 
 def initial_accelerations(system: TimeDomainSystem, q: np.ndarray, qd: np.ndarray, backend: str | None = None, tau: float = 0.0,

@@ -34,14 +34,21 @@ integrators; the rare other pieces (a last part of a revolution, the retries
 after a failure) interpreted ones, so that the compiled set stays small.
 """
 
+import threading
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
 from .. import generated
 from .capture import SolverFailure, interrupts, solver_output
 from .constants import BUDGET, END, FAILED, STATUS_MESSAGES
-from .forms import initial_accelerations, integrator, oracle
+from .forms import explicit_rhs, integrator, oracle
+
+
+#: Further CasADi options of every IDAS integrator of a run (measured in
+#: ``benchmarks/bench_timedomain.py --options``, which changes this dict).
+IDAS_OPTIONS = {}
 
 
 def chunks(total, points_per_rev, chunk_revs):
@@ -107,7 +114,7 @@ class Solver:
         self.backend = options.backend or generated.backend()
 
     def _integrator(self, start, count):
-        """``(integrator, lock)`` for ``count`` samples from sample ``start``, and whether ``p`` needs ``tau0``."""
+        """The integrator's :class:`~groundres.runtime.integrators.Entry` for ``count`` samples from sample ``start``, and whether ``p`` needs ``tau0``."""
         o = self.options
         offset = start % o.points_per_rev != 0  # the equations are 2 pi-periodic: a whole start restarts at tau = 0
         grid = 2 * np.pi * np.arange(1, count + 1) / o.points_per_rev
@@ -118,7 +125,7 @@ class Solver:
             # in) up to the first output time; without it the first steps fail the
             # error test below about rtol = 1e-10. Keeping the accelerations out of
             # the error test saves most of the steps at the Coulomb element's tanh.
-            extra = {"calc_ic": True, "first_time": float(grid[0]), "suppress_algebraic": True}
+            extra = {"calc_ic": True, "first_time": float(grid[0]), "suppress_algebraic": True, **IDAS_OPTIONS}
         variant = (self.system.elastomer, self.system.kinematics, o.fuselage, offset)
         built = integrator(
             f"{o.solver}_{count}", o.solver, lambda: oracle(*variant[:2], o.solver, o.fuselage, offset), grid,
@@ -127,43 +134,45 @@ class Solver:
         )
         return built, offset
 
-    def _piece(self, start, count, x, z, interrupted):
-        """Integrate ``count`` samples from sample ``start`` at ``(x, z)``: ``(samples, last accelerations, steps)``.
+    def _piece(self, start, count, x, z, out, interrupted):
+        """Integrate ``count`` samples from sample ``start`` at ``(x, z)`` into ``out`` (``count`` rows): ``(last accelerations, steps)``.
 
-        Raises :class:`~.capture.SolverFailure` (with the steps it took) on a failed solve.
+        Raises :class:`~.capture.SolverFailure` (with the steps it took) on a
+        failed solve, with what the solver printed (:func:`.capture.solver_output`).
         """
-        (integrator_, lock), offset = self._integrator(start, count)
-        n = x.size
-        xs = np.empty((count, n))
+        entry, offset = self._integrator(start, count)
         zs = np.empty((count, z.size))
         p = np.append(self.system.p, 2 * np.pi * (start % self.options.points_per_rev) / self.options.points_per_rev) if offset else self.system.p
-        args = [np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(z, dtype=float), p]
-        with lock, solver_output() as said:
-            buffer, evaluate = integrator_.buffer()
-            for i, a in enumerate(args):
+        with entry[1]:
+            buffer, evaluate = entry.buffer()
+            for i, a in enumerate((x, z, p)):
                 buffer.set_arg(i, memoryview(a))
-            buffer.set_res(0, memoryview(xs))
+            buffer.set_res(0, memoryview(out))
             if z.size:
                 buffer.set_res(1, memoryview(zs))
-            try:
-                evaluate()
-                failure = None
-            except RuntimeError as err:
-                failure = err
+            failure, printed = _evaluate(evaluate, descriptor=False)
             steps = _steps(buffer)
-            printed = said() if failure is not None else ""
+            if failure is not None and not printed.strip():
+                interrupted.check()  # a Ctrl-C the solver swallowed: not integrated again
+                failure, printed = _evaluate(evaluate, descriptor=True)  # the message may have gone to file descriptor 2
         interrupted.check()  # a Ctrl-C the solver swallowed, not a failure
         if failure is not None:
             raise SolverFailure(failure, printed, steps) from failure
-        return xs, (zs[-1] if z.size else z), steps
+        return (zs[-1].copy() if z.size else z), steps
 
     def solve(self, q, qd):
-        """Integrate from ``Y = q``, ``Y' = qd`` at ``tau = 0``; returns a :class:`Solution`."""
+        """Integrate from ``Y = q``, ``Y' = qd`` at ``tau = 0``; returns a :class:`Solution`.
+
+        The samples are written straight into one array of the run's
+        ``samples + 1`` rows, which the solution holds (up to the last
+        sample kept).
+        """
         o = self.options
         x = np.concatenate([q, qd])
-        z = initial_accelerations(self.system, q, qd, o.backend, fuselage=o.fuselage) if o.solver == "idas" else np.zeros(0)
+        z = self._accelerations(q, qd) if o.solver == "idas" else np.zeros(0)
         total, budget = o.samples, o.step_budget
-        samples = [x[None, :]]
+        state = np.empty((total + 1, x.size))
+        state[0] = x
         done = nsteps = 0
         status, message = END, STATUS_MESSAGES[END]
         with interrupts() as interrupted:
@@ -176,8 +185,9 @@ class Solver:
                         status, message = BUDGET, f"{STATUS_MESSAGES[BUDGET]}: {nsteps} steps by tau = {_at(done, o)}"
                         break
                     start, length = spans.pop()
+                    xs = state[start + 1 : start + 1 + length]
                     try:
-                        xs, z_next, steps = self._piece(start, length, x, z, interrupted)
+                        z_next, steps = self._piece(start, length, x, z, xs, interrupted)
                     except SolverFailure as err:
                         nsteps += max(err.steps, o.max_num_steps)  # SUNDIALS reports no steps of a failed call
                         if length == 1:
@@ -190,19 +200,28 @@ class Solver:
                     nsteps += steps
                     hit = self.bounds.first(xs)
                     if hit is not None:
-                        samples.append(xs[: hit + 1])
                         done += hit + 1
                         status, message = self.bounds.status, self.bounds.message(2 * np.pi * done / o.points_per_rev)
                         break
-                    samples.append(xs)
                     done += length
                     x, z = xs[-1], z_next
                 if status != END:
                     break
-                if self.decay is not None and done < total and self.decay.reached(np.concatenate(samples), window=count):
+                if self.decay is not None and done < total and self.decay.reached(state[: done + 1], window=count):
                     status, message = self.decay.status, self.decay.message
                     break
-        return Solution(np.concatenate(samples), status, message, nsteps)
+        return Solution(state[: done + 1], status, message, nsteps)
+
+    def _accelerations(self, q, qd):
+        """Consistent ``Y'' = M^-1 F`` at ``tau = 0`` (:func:`.forms.initial_accelerations`, its right-hand side kept per operating point)."""
+        rhs = _explicit_rhs(self.system, self.options.backend, self.options.fuselage, threading.get_ident())
+        return rhs(0.0, np.concatenate([q, qd]))[q.size :]
+
+
+@lru_cache(maxsize=256)
+def _explicit_rhs(system, backend, fuselage, thread):
+    """:func:`.forms.explicit_rhs`, kept per operating point and thread (it holds buffers)."""
+    return explicit_rhs(system, backend, fuselage)
 
 
 def _hint(failure, options):
@@ -215,6 +234,16 @@ def _hint(failure, options):
 def _at(sample, options):
     tau = 2 * np.pi * sample / options.points_per_rev
     return f"{tau:.6g} ({tau / (2 * np.pi):.4g} revs)"
+
+
+def _evaluate(evaluate, descriptor):
+    """Call ``evaluate()`` with the solver's output captured: ``(error or None, what it printed if it failed)``."""
+    with solver_output(descriptor) as said:
+        try:
+            evaluate()
+        except RuntimeError as err:
+            return err, said()
+    return None, ""
 
 
 def _steps(buffer):

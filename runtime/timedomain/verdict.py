@@ -8,7 +8,7 @@ sampled uniformly:
    half of both its neighbours is dropped. Only peaks above the *floor*
    count: ``max(DECAY_FLOOR * max|theta_x|, FLOOR_ATOL_FACTOR * atol)``.
 2. **Growth rate.** ``sigma`` (1/s) is the least-squares slope of
-   ``log(peak)`` against time over the peaks in the fit window: the last
+   ``log(peak)`` against time (:func:`slope`) over the peaks in the fit window: the last
    ``fit_revs`` revolutions of the record (default ``FIT_FRACTION`` of the
    record, at least ``MIN_FIT_REVS``). If the response has fallen below the
    floor before the end, the window ends at the last peak above it.
@@ -95,33 +95,35 @@ def peaks(t, signal):
     t = np.asarray(t, dtype=float)
     if a.size < 3:
         return np.zeros(0), np.zeros(0)
-    i = np.flatnonzero((a[1:-1] > a[:-2]) & (a[1:-1] >= a[2:])) + 1
+    middle = a[1:-1]
+    i = np.flatnonzero((middle > a[:-2]) & (middle >= a[2:])) + 1
     y0, y1, y2 = a[i - 1], a[i], a[i + 1]
     curvature = y0 - 2 * y1 + y2
-    with np.errstate(divide="ignore", invalid="ignore"):
-        shift = np.where(curvature < 0, 0.5 * (y0 - y2) / curvature, 0.0)
-    shift = np.clip(shift, -0.5, 0.5)
+    shift = np.zeros(i.size)
+    bent = curvature < 0
+    shift[bent] = 0.5 * (y0 - y2)[bent] / curvature[bent]
+    np.clip(shift, -0.5, 0.5, out=shift)
     values = y1 - 0.25 * (y0 - y2) * shift
     dt = t[1] - t[0]
     times = t[i] + shift * dt
     if values.size >= 3:
-        left = np.r_[np.inf, values[:-1]]
-        right = np.r_[values[1:], np.inf]
-        keep = ~((values < 0.5 * left) & (values < 0.5 * right))
-        times, values = times[keep], values[keep]
+        half = 0.5 * values
+        wiggle = np.zeros(values.size, dtype=bool)  # lower than half of both neighbours (the ends have one)
+        wiggle[1:-1] = (values[1:-1] < half[:-2]) & (values[1:-1] < half[2:])
+        wiggle[0] = values[0] < half[1]
+        wiggle[-1] = values[-1] < half[-2]
+        times, values = times[~wiggle], values[~wiggle]
     return times, values
 
 
 def floor(signal, atol):
     """The level below which a response counts as decayed."""
-    reference = np.max(np.abs(signal)) if np.size(signal) else 0.0
-    return max(DECAY_FLOOR * reference, FLOOR_ATOL_FACTOR * atol)
+    return floor_of(np.max(np.abs(signal)) if np.size(signal) else 0.0, atol)
 
 
-def decayed(signal, window, atol):
-    """``True`` when the last ``window`` samples of ``signal`` are all below :func:`floor`."""
-    signal = np.asarray(signal)
-    return signal.size > window and np.max(np.abs(signal[-window:])) < floor(signal, atol)
+def floor_of(largest, atol):
+    """:func:`floor` of a response whose largest magnitude is ``largest``: ``max(DECAY_FLOOR largest, FLOOR_ATOL_FACTOR atol)``."""
+    return max(DECAY_FLOOR * largest, FLOOR_ATOL_FACTOR * atol)
 
 
 def growth_rate(t, signal, window_s, atol):
@@ -138,8 +140,13 @@ def growth_rate(t, signal, window_s, atol):
     times, values = times[chosen], values[chosen]
     if times.size < MIN_PEAKS:
         return np.nan, int(times.size), has_decayed
-    sigma = np.polyfit(times, np.log(values), 1)[0]
-    return float(sigma), int(times.size), has_decayed
+    return slope(times, np.log(values)), int(times.size), has_decayed
+
+
+def slope(x, y):
+    """Least-squares slope of ``y`` against ``x``: ``sum((x - mean x)(y - mean y)) / sum((x - mean x)^2)``."""
+    dx = x - x.mean()
+    return float(dx @ (y - y.mean()) / (dx @ dx))
 
 
 def judge(
@@ -175,17 +182,20 @@ def judge(
     """
     t_s = np.asarray(t_s, dtype=float)
     deflection = np.abs(np.asarray(deflection_m, dtype=float))
-    finite = deflection[np.isfinite(deflection)]
-    largest = float(finite.max()) if finite.size else 0.0
+    largest = float(deflection.max()) if deflection.size else 0.0
+    if not np.isfinite(largest):  # the largest of the finite ones
+        finite = deflection[np.isfinite(deflection)]
+        largest = float(finite.max()) if finite.size else 0.0
     left = largest > CALIBRATED_AMPLITUDE_M
     negative = bool(np.isfinite(negative_stiffness_onset_m) and largest >= negative_stiffness_onset_m)
     record_revs = (t_s[-1] - t_s[0]) / revolution_s if t_s.size > 1 else 0.0
     revs = fit_revs if fit_revs is not None else max(MIN_FIT_REVS, FIT_FRACTION * record_revs)
     window_s = revs * revolution_s
+    roll_rad = np.asarray(roll_rad, dtype=float)
     finite_rows = np.isfinite(roll_rad)
-    sigma, count, has_decayed = (
-        growth_rate(t_s[finite_rows], np.asarray(roll_rad)[finite_rows], window_s, atol) if t_s.size > 3 else (np.nan, 0, False)
-    )
+    if not finite_rows.all():
+        t_s, roll_rad = t_s[finite_rows], roll_rad[finite_rows]
+    sigma, count, has_decayed = growth_rate(t_s, roll_rad, window_s, atol) if finite_rows.size > 3 else (np.nan, 0, False)
     flags = (largest * 1e3, left, negative)
     if status < 0:
         if negative:

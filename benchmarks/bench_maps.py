@@ -1,0 +1,244 @@
+"""Benchmark of the stability map and of one run, side by side: a tree before a change (``--against DIR``) and this one.
+
+Measured, on the report's default map (``250:700:10`` rpm x ``0.1:10:0.1`` deg,
+100 revolutions, default tolerances, ``time_domain_model()``):
+
+1. **Maps**, ``groundres stability-map ... --jobs JOBS`` in a new process, wall
+   time: the full map of the tree in ``DIR``, the full map of this tree, and
+   this tree's adaptive map (``--adaptive``), in alternating rounds. Their
+   verdicts are compared cell by cell (this full map against ``DIR``'s, the
+   adaptive one against this full map) and the cells the adaptive map ran are
+   counted.
+2. **One 100-revolution run**, median over the map cells ``MAP_CELLS`` of the
+   per-cell median of ``--repeat`` runs, in CPU time, in a child process per
+   tree and round; with the Python outside the integrator calls (the run's CPU
+   time less that of the integrator's ``FunctionBuffer`` calls) and the error
+   against a run at ``rtol 1e-11, atol 1e-13`` (largest state difference over
+   the run, relative to the largest state; median over the cells).
+3. ``--options``: IDAS options against the defaults on the same cells,
+   interleaved run by run (ratio of per-cell medians), with their errors
+   against the same reference and their verdicts.
+
+Ratios are given as the range over rounds as well as of the medians: the
+machine (2 cores shared with other work) is noisy.
+
+Reproduce (from the repository root; ``DIR`` holds ``DIR/groundres``, e.g.
+``git archive main runtime generated derive --prefix=groundres/ | tar -x -C DIR``)::
+
+    python benchmarks/bench_maps.py --against DIR --rounds 2
+    python benchmarks/bench_maps.py --options
+"""
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+import pandas as pd
+
+HERE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+MAP = ["--rpm", "250:700:10", "--roll0-deg", "0.1:10:0.1"]
+#: Cells of the per-run timing: the mix of a stability map (stable, diverging, self-sustained).
+MAP_CELLS = [(r, a) for r in (300.0, 400.0, 450.0, 500.0, 550.0, 600.0, 650.0, 700.0) for a in (0.3, 1.0, 3.0, 10.0)]
+REFERENCE = {"rtol": 1e-11, "atol": 1e-13}
+
+#: A child: per-cell CPU medians, the Python outside the integrator, the error against the reference.
+#: Only what every version of the API has: simulate(model, rpm, roll0, ...) and its result's state and verdict.
+PER_RUN = """
+import json, statistics, sys, time
+import casadi as ca
+import numpy as np
+from groundres.runtime.parameters import time_domain_model
+from groundres.runtime.timedomain import simulate
+cells, repeat, reference = json.loads(sys.argv[1])
+model = time_domain_model()
+inside = [0.0]
+buffer = ca.Function.buffer
+def timed_buffer(self):
+    made, evaluate = buffer(self)
+    def timed():
+        start = time.process_time()
+        try:
+            evaluate()
+        finally:
+            inside[0] += time.process_time() - start
+    return made, timed
+ca.Function.buffer = timed_buffer
+run = lambda cell: simulate(model, *cell, stop_when_decayed=True)
+for cell in cells:
+    run(cell)
+total, outside, errors, verdicts = [], [], [], []
+for cell in cells:
+    times, python = [], []
+    for _ in range(repeat):
+        inside[0] = 0.0
+        start = time.process_time()
+        result = run(cell)
+        times.append(time.process_time() - start)
+        python.append(times[-1] - inside[0])
+    total.append(statistics.median(times))
+    outside.append(statistics.median(python))
+    tight = simulate(model, *cell, **reference)
+    k = min(len(result.state), len(tight.state))
+    errors.append(float(np.abs(result.state[:k] - tight.state[:k]).max() / np.abs(tight.state[:k]).max()))
+    verdicts.append(result.verdict.verdict)
+print(json.dumps({"total": total, "outside": outside, "errors": errors, "verdicts": verdicts}))
+"""
+
+#: A child of --options: each option set against the defaults, interleaved run by run.
+OPTIONS = """
+import json, statistics, sys, time
+import numpy as np
+from groundres.runtime import integrators
+from groundres.runtime.parameters import time_domain_model
+from groundres.runtime.timedomain import simulate, solver
+cells, repeat, reference, candidates = json.loads(sys.argv[1])
+model = time_domain_model()
+def run(cell, extra):
+    solver.IDAS_OPTIONS.clear()
+    solver.IDAS_OPTIONS.update(extra)
+    start = time.process_time()
+    result = simulate(model, *cell, stop_when_decayed=True)
+    return time.process_time() - start, result
+out = {}
+for name, extra in candidates.items():
+    for cell in cells:
+        run(cell, {}), run(cell, extra)
+    ratios, errors, same = [], [], 0
+    for cell in cells:
+        base, other = [], []
+        for _ in range(repeat):
+            base.append(run(cell, {})[0])
+            t, result = run(cell, extra)
+            other.append(t)
+        ratios.append(statistics.median(base) / statistics.median(other))
+        solver.IDAS_OPTIONS.clear()
+        tight = simulate(model, *cell, **reference)
+        k = min(len(result.state), len(tight.state))
+        errors.append(float(np.abs(result.state[:k] - tight.state[:k]).max() / np.abs(tight.state[:k]).max()))
+        same += result.verdict.verdict == tight.verdict.verdict
+    out[name] = {"ratios": ratios, "errors": errors, "same": same}
+print(json.dumps(out))
+"""
+
+
+def child(code, argument, tree=None):
+    """Run ``code`` in a new process (``tree`` first on the path); its last line of output as JSON."""
+    env = {**os.environ, "PYTHONPATH": tree} if tree else dict(os.environ)
+    done = subprocess.run([sys.executable, "-c", code, json.dumps(argument)], env=env, cwd=tree or HERE, capture_output=True,
+                          text=True, check=True)
+    return json.loads(done.stdout.splitlines()[-1])
+
+
+def timed_map(tree, jobs, adaptive, folder):
+    """Wall time (s) and frame of one map in a new process."""
+    out = os.path.join(folder, f"map_{time.monotonic_ns()}.csv")
+    env = {**os.environ, "PYTHONPATH": tree} if tree else dict(os.environ)
+    command = [sys.executable, "-m", "groundres.runtime.cli", "stability-map", *MAP, "--jobs", str(jobs), "--no-progress",
+               "--out", out, *(["--adaptive"] if adaptive else [])]
+    start = time.perf_counter()
+    done = subprocess.run(command, env=env, cwd=tree or HERE, capture_output=True, text=True)
+    elapsed = time.perf_counter() - start
+    if done.returncode != 0:
+        raise RuntimeError(done.stderr[-2000:])
+    frame = pd.read_csv(out, keep_default_na=False).sort_values(["rpm", "roll0_deg"], ignore_index=True)
+    return elapsed, frame
+
+
+def spread(values, scale=1.0, digits=1):
+    values = [v * scale for v in values]
+    return f"{statistics.median(values):.{digits}f} ({min(values):.{digits}f}-{max(values):.{digits}f})"
+
+
+def maps(other, rounds, jobs):
+    names = ("full, before", "full, this tree", "adaptive, this tree")
+    times = {name: [] for name in names}
+    frames = {}
+    with tempfile.TemporaryDirectory() as folder:
+        for _ in range(rounds):
+            for name, tree, adaptive in zip(names, (other, None, None), (False, False, True)):
+                elapsed, frames[name] = timed_map(tree, jobs, adaptive, folder)
+                times[name].append(elapsed)
+    before, full, adaptive = (frames[name] for name in names)
+    cells = len(full)
+    print(f"\nmaps {' '.join(MAP)}, 100 revs, --jobs {jobs}, {rounds} rounds, wall s: median (range)")
+    for name in names:
+        print(f"  {name:22s} {spread(times[name])} s")
+    ratio = [b / a for b, a in zip(times[names[0]], times[names[2]])]
+    print(f"  adaptive (this) against full (before): {statistics.median(times[names[0]]) / statistics.median(times[names[2]]):.2f}x "
+          f"(rounds {min(ratio):.2f}x-{max(ratio):.2f}x)")
+    ratio = [b / a for b, a in zip(times[names[0]], times[names[1]])]
+    print(f"  full (this) against full (before): {statistics.median(times[names[0]]) / statistics.median(times[names[1]]):.2f}x "
+          f"(rounds {min(ratio):.2f}x-{max(ratio):.2f}x)")
+    same = int((full["verdict"] == before["verdict"]).sum())
+    print(f"  full map, this tree against before: {same} of {cells} verdicts equal")
+    agree = full["verdict"] == adaptive["verdict"]
+    run = adaptive["computed"].astype(str) == "True"
+    print(f"  adaptive map: {int(run.sum())} of {cells} cells run ({run.mean():.1%}); verdict equal to the full map's in "
+          f"{int(agree.sum())} ({agree.mean():.2%}); differing cells: "
+          f"{adaptive.loc[~agree, ['rpm', 'roll0_deg', 'verdict']].values.tolist()} (full: {full.loc[~agree, 'verdict'].tolist()})")
+    for name, frame in frames.items():
+        counts = frame["verdict"].value_counts().to_dict()
+        print(f"  {name:22s} " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())))
+
+
+def per_run(other, rounds, repeat):
+    names = ("before", "this tree")
+    results = {name: [] for name in names}
+    for _ in range(rounds):
+        for name, tree in zip(names, (other, None)):
+            results[name].append(child(PER_RUN, [MAP_CELLS, repeat, REFERENCE], tree))
+    print(f"\none 100-revolution run (stopped when decayed, as in a map), {len(MAP_CELLS)} cells x {repeat} runs, CPU ms, "
+          f"{rounds} rounds: median over the cells (range over rounds)")
+    medians = {}
+    for name in names:
+        total = [statistics.median(r["total"]) for r in results[name]]
+        outside = [statistics.median(r["outside"]) for r in results[name]]
+        errors = [statistics.median(r["errors"]) for r in results[name]]
+        medians[name] = total
+        print(f"  {name:10s} run {spread(total, 1e3, 2)} ms; Python outside the integrator {spread(outside, 1e3, 3)} ms; "
+              f"error against rtol 1e-11: median {statistics.median(errors):.2e}, largest over the cells "
+              f"{max(max(r['errors']) for r in results[name]):.2e}")
+    ratio = [b / a for b, a in zip(*medians.values())]
+    print(f"  ratio before/this: {statistics.median(medians['before']) / statistics.median(medians['this tree']):.3f}x "
+          f"(rounds {min(ratio):.3f}x-{max(ratio):.3f}x); same verdicts in every round: "
+          f"{all(r['verdicts'] == results['before'][0]['verdicts'] for rs in results.values() for r in rs)}")
+
+
+def options(repeat):
+    candidates = {"linear_solver csparse": {"linear_solver": "csparse"}, "max_multistep_order 4": {"max_multistep_order": 4},
+                  "max_multistep_order 3": {"max_multistep_order": 3}}
+    out = child(OPTIONS, [MAP_CELLS, repeat, REFERENCE, candidates])
+    print(f"\nIDAS options against the defaults on {len(MAP_CELLS)} cells, interleaved, {repeat} runs each: "
+          "speed-up (default/option) median over the cells (range), error against rtol 1e-11 (median, largest), verdicts as the reference")
+    for name, r in out.items():
+        print(f"  {name:24s} {statistics.median(r['ratios']):.3f}x ({min(r['ratios']):.2f}-{max(r['ratios']):.2f}); "
+              f"error {statistics.median(r['errors']):.1e}, {max(r['errors']):.1e}; verdicts {r['same']}/{len(MAP_CELLS)}")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--against", metavar="DIR", help="the tree before the change (DIR/groundres)")
+    parser.add_argument("--rounds", type=int, default=2, help="alternating rounds (default 2)")
+    parser.add_argument("--repeat", type=int, default=5, help="runs per cell and round (default 5)")
+    parser.add_argument("--jobs", type=int, default=2, help="worker processes of the maps (default 2)")
+    parser.add_argument("--no-maps", action="store_true", help="skip the maps (only the per-run timing)")
+    parser.add_argument("--options", action="store_true", help="IDAS options against the defaults")
+    args = parser.parse_args()
+    load = os.getloadavg()[0]
+    print(f"cores {os.cpu_count()}, load average {load:.1f} at the start")
+    if args.options:
+        options(args.repeat)
+    if args.against:
+        per_run(os.path.abspath(args.against), args.rounds, args.repeat)
+        if not args.no_maps:
+            maps(os.path.abspath(args.against), args.rounds, args.jobs)
+    print(f"load average {os.getloadavg()[0]:.1f} at the end")
+
+
+if __name__ == "__main__":
+    main()
