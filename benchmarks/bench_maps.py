@@ -32,6 +32,7 @@ Reproduce (from the repository root; ``DIR`` holds ``DIR/groundres``, e.g.
 import argparse
 import json
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -134,19 +135,24 @@ def child(code, argument, tree=None):
     return json.loads(done.stdout.splitlines()[-1])
 
 
+def _children_cpu():
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
 def timed_map(tree, jobs, adaptive, folder):
-    """Wall time (s) and frame of one map in a new process."""
+    """Wall time (s), CPU time of the map and its workers (s), and frame of one map in a new process."""
     out = os.path.join(folder, f"map_{time.monotonic_ns()}.csv")
     env = {**os.environ, "PYTHONPATH": tree} if tree else dict(os.environ)
     command = [sys.executable, "-m", "groundres.runtime.cli", "stability-map", *MAP, "--jobs", str(jobs), "--no-progress",
                "--out", out, *(["--adaptive"] if adaptive else [])]
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), _children_cpu()
     done = subprocess.run(command, env=env, cwd=tree or HERE, capture_output=True, text=True)
-    elapsed = time.perf_counter() - start
+    elapsed, cpu = time.perf_counter() - start, _children_cpu() - cpu
     if done.returncode != 0:
         raise RuntimeError(done.stderr[-2000:])
     frame = pd.read_csv(out, keep_default_na=False).sort_values(["rpm", "roll0_deg"], ignore_index=True)
-    return elapsed, frame
+    return elapsed, cpu, frame
 
 
 def spread(values, scale=1.0, digits=1):
@@ -157,23 +163,25 @@ def spread(values, scale=1.0, digits=1):
 def maps(other, rounds, jobs):
     names = ("full, before", "full, this tree", "adaptive, this tree")
     times = {name: [] for name in names}
+    cpu = {name: [] for name in names}
     frames = {}
     with tempfile.TemporaryDirectory() as folder:
         for _ in range(rounds):
             for name, tree, adaptive in zip(names, (other, None, None), (False, False, True)):
-                elapsed, frames[name] = timed_map(tree, jobs, adaptive, folder)
+                elapsed, used, frames[name] = timed_map(tree, jobs, adaptive, folder)
                 times[name].append(elapsed)
+                cpu[name].append(used)
     before, full, adaptive = (frames[name] for name in names)
     cells = len(full)
-    print(f"\nmaps {' '.join(MAP)}, 100 revs, --jobs {jobs}, {rounds} rounds, wall s: median (range)")
+    print(f"\nmaps {' '.join(MAP)}, 100 revs, --jobs {jobs}, {rounds} rounds: wall s and CPU s (the map and its workers), "
+          "median (range)")
     for name in names:
-        print(f"  {name:22s} {spread(times[name])} s")
-    ratio = [b / a for b, a in zip(times[names[0]], times[names[2]])]
-    print(f"  adaptive (this) against full (before): {statistics.median(times[names[0]]) / statistics.median(times[names[2]]):.2f}x "
-          f"(rounds {min(ratio):.2f}x-{max(ratio):.2f}x)")
-    ratio = [b / a for b, a in zip(times[names[0]], times[names[1]])]
-    print(f"  full (this) against full (before): {statistics.median(times[names[0]]) / statistics.median(times[names[1]]):.2f}x "
-          f"(rounds {min(ratio):.2f}x-{max(ratio):.2f}x)")
+        print(f"  {name:22s} wall {spread(times[name])} s, CPU {spread(cpu[name])} s")
+    for what, measure in (("wall", times), ("CPU", cpu)):
+        for a, label in ((names[2], "adaptive (this)"), (names[1], "full (this)")):
+            ratio = [b / x for b, x in zip(measure[names[0]], measure[a])]
+            print(f"  {what}: {label} against full (before): {statistics.median(measure[names[0]]) / statistics.median(measure[a]):.2f}x "
+                  f"(rounds {min(ratio):.2f}x-{max(ratio):.2f}x)")
     same = int((full["verdict"] == before["verdict"]).sum())
     print(f"  full map, this tree against before: {same} of {cells} verdicts equal")
     agree = full["verdict"] == adaptive["verdict"]

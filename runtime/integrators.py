@@ -57,6 +57,7 @@ COMPILE_TIMEOUT_S = 600
 
 _CACHE = OrderedDict()
 _CACHE_LOCK = threading.Lock()
+_GENERATION = 0
 
 #: Files of the child: the oracle, the rest of the ``casadi.integrator`` call, its output.
 _ORACLE, _CALL, _OUTPUT = "oracle.casadi", "call.json", "integrator.casadi"
@@ -134,9 +135,21 @@ def get(
 
 
 def clear() -> None:
-    """Empty the in-memory cache (the compiled files stay)."""
+    """Empty the in-memory cache (the compiled files stay); :func:`generation` changes."""
+    global _GENERATION
     with _CACHE_LOCK:
         _CACHE.clear()
+        _GENERATION += 1
+
+
+def generation() -> int:
+    """How many times :func:`clear` has run: callers that keep integrators of their own key them by it.
+
+    Returns
+    -------
+    int
+    """
+    return _GENERATION
 
 
 def cached() -> int:

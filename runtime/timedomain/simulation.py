@@ -134,9 +134,15 @@ def simulate(
     return run(model, rpm, initial, options)
 
 
+@lru_cache(maxsize=256)
+def _system(model, rpm, options):
+    """:func:`.system.system_at`, kept per model, speed and options: the cells of a map at one speed share it."""
+    return system_at(model, rpm, options)
+
+
 def run(model: Model, rpm: float, initial: InitialCondition, options: RunOptions) -> SimulationResult:
     """:func:`simulate` on a ``Model``, a speed and validated ``initial`` and ``options`` (the map's cells call this)."""
-    system = system_at(model, rpm, options)
+    system = _system(model, rpm, options) if type(rpm) is float else system_at(model, rpm, options)
     q, qd = initial.state(system.blades)
     options = _resolved(options)
     bounds = DivergenceBounds(system, options.backend)

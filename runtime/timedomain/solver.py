@@ -31,7 +31,11 @@ Integrators come from :func:`.forms.integrator` (:mod:`groundres.runtime.integra
 kept in memory, and with the ``"c"`` backend compiled once per machine. The
 regular chunks (power-of-two revolutions from a whole revolution) use compiled
 integrators; the rare other pieces (a last part of a revolution, the retries
-after a failure) interpreted ones, so that the compiled set stays small.
+after a failure) interpreted ones, so that the compiled set stays small. The
+entries of the last ``integrators.CACHE_SIZE`` piece shapes are also kept
+here, keyed by the run's options, so that a run finds its integrators without
+building their keys again; each is called through its one kept
+``FunctionBuffer``, writing the samples straight into the run's array.
 """
 
 import threading
@@ -40,7 +44,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from .. import generated
+from .. import generated, integrators
 from .capture import SolverFailure, interrupts, solver_output
 from .constants import BUDGET, END, FAILED, STATUS_MESSAGES
 from .forms import explicit_rhs, integrator, oracle
@@ -117,22 +121,10 @@ class Solver:
         """The integrator's :class:`~groundres.runtime.integrators.Entry` for ``count`` samples from sample ``start``, and whether ``p`` needs ``tau0``."""
         o = self.options
         offset = start % o.points_per_rev != 0  # the equations are 2 pi-periodic: a whole start restarts at tau = 0
-        grid = 2 * np.pi * np.arange(1, count + 1) / o.points_per_rev
-        extra = {}
-        if o.solver == "idas":
-            # CasADi starts IDAS with x' = 0, which is not (Y', Y''): IDACalcIC
-            # computes x' (and refines z from the consistent accelerations passed
-            # in) up to the first output time; without it the first steps fail the
-            # error test below about rtol = 1e-10. Keeping the accelerations out of
-            # the error test saves most of the steps at the Coulomb element's tanh.
-            extra = {"calc_ic": True, "first_time": float(grid[0]), "suppress_algebraic": True, **IDAS_OPTIONS}
-        variant = (self.system.elastomer, self.system.kinematics, o.fuselage, offset)
-        built = integrator(
-            f"{o.solver}_{count}", o.solver, lambda: oracle(*variant[:2], o.solver, o.fuselage, offset), grid,
-            key=("rotor_fuselage", *variant), rtol=o.rtol, atol=o.atol, max_num_steps=o.max_num_steps,
-            compiled=self.backend == "c" and _regular(start, count, o.points_per_rev), **extra,
-        )
-        return built, offset
+        compiled = self.backend == "c" and _regular(start, count, o.points_per_rev)
+        entry = _entry(self.system.elastomer, self.system.kinematics, o, offset, count, compiled, tuple(sorted(IDAS_OPTIONS.items())),
+                       integrators.generation())
+        return entry, offset
 
     def _piece(self, start, count, x, z, out, interrupted):
         """Integrate ``count`` samples from sample ``start`` at ``(x, z)`` into ``out`` (``count`` rows): ``(last accelerations, steps)``.
@@ -222,6 +214,29 @@ class Solver:
 def _explicit_rhs(system, backend, fuselage, thread):
     """:func:`.forms.explicit_rhs`, kept per operating point and thread (it holds buffers)."""
     return explicit_rhs(system, backend, fuselage)
+
+
+@lru_cache(maxsize=integrators.CACHE_SIZE)
+def _entry(elastomer, kinematics, o, offset, count, compiled, idas_options, generation):
+    """The integrator of one piece (:func:`.forms.integrator`), kept for the next run of the same options.
+
+    ``generation`` (of :func:`groundres.runtime.integrators.generation`) makes
+    an emptied integrator cache empty this one too.
+    """
+    grid = 2 * np.pi * np.arange(1, count + 1) / o.points_per_rev
+    extra = {}
+    if o.solver == "idas":
+        # CasADi starts IDAS with x' = 0, which is not (Y', Y''): IDACalcIC
+        # computes x' (and refines z from the consistent accelerations passed
+        # in) up to the first output time; without it the first steps fail the
+        # error test below about rtol = 1e-10. Keeping the accelerations out of
+        # the error test saves most of the steps at the Coulomb element's tanh.
+        extra = {"calc_ic": True, "first_time": float(grid[0]), "suppress_algebraic": True, **dict(idas_options)}
+    return integrator(
+        f"{o.solver}_{count}", o.solver, lambda: oracle(elastomer, kinematics, o.solver, o.fuselage, offset), grid,
+        key=("rotor_fuselage", elastomer, kinematics, o.fuselage, offset), rtol=o.rtol, atol=o.atol, max_num_steps=o.max_num_steps,
+        compiled=compiled, **extra,
+    )
 
 
 def _hint(failure, options):

@@ -167,3 +167,26 @@ def test_a_tolerance_that_used_to_hang_inside_idas_is_one_line_and_exit_2():
     done = subprocess.run([sys.executable, "-m", "groundres.runtime.cli", "simulate", "--rpm", "450", "--roll0-deg", "2",
                            "--revs", "2", "--atol", "1e-300"], capture_output=True, text=True, timeout=120)
     assert done.returncode == 2 and done.stderr.count("\n") == 1 and "--atol must satisfy" in done.stderr, done.stderr
+
+
+def test_ctrl_c_stops_an_adaptive_map_and_the_rerun_runs_the_cells_of_an_uninterrupted_one(tmp_path, reap, capsys):
+    out, reference = tmp_path / "m.csv", tmp_path / "uninterrupted.csv"
+    adaptive = [*GRID, "--adaptive", "--coarse", "2", "--jobs", "1"]
+    process = _start("stability-map", *adaptive, "--out", str(out))
+    reap(process)
+    _wait_for_rows(process, out, 4)
+    code, seconds = _interrupt(process)
+    assert code == 130 and seconds < PROMPT_S, (code, seconds, process.stderr.read()[-2000:])
+    kept = _valid(out)
+    assert len(kept) < 40
+    assert main(["stability-map", *adaptive, "--out", str(out)]) == 0
+    assert main(["stability-map", *adaptive, "--out", str(reference)]) == 0
+    capsys.readouterr()
+    done, whole = _valid(out), _valid(reference)
+    assert len(done) == 40
+    key = ["rpm", "roll0_deg"]
+    done, whole = done.sort_values(key, ignore_index=True), whole.sort_values(key, ignore_index=True)
+    assert done["computed"].tolist() == whole["computed"].tolist() and done["verdict"].tolist() == whole["verdict"].tolist()
+    ran_before = kept[kept["computed"]]
+    merged = ran_before.merge(done, on=key, suffixes=("", "_after"))
+    assert (merged["message"] == merged["message_after"]).all()  # the runs kept were not run again

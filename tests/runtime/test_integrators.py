@@ -98,3 +98,17 @@ def test_each_set_of_generated_code_has_its_own_integrators(cache, tmp_path):
     assert first is not second and copy.key != generated.shipped().key
     assert len(list((copy.cache_dir() / "integrators").glob("*.record.json"))) == 1
     assert len(list(cache.glob("*.record.json"))) == 1
+
+
+def test_an_entry_unpacks_as_integrator_and_lock_and_keeps_one_buffer(cache):
+    entry = integrators.get("oscillator", "oscillator", "cvodes", oscillator, GRID, {"reltol": 1e-10, "abstol": 1e-12}, False)
+    integrator, lock = entry
+    assert entry.buffer() is entry.buffer()
+    buffer, evaluate = entry.buffer()
+    x0, p, out = np.array([1.0, 0.0]), np.array([4.0]), np.empty((GRID.size, 2))
+    for i, value in ((0, x0), (2, p)):
+        buffer.set_arg(i, memoryview(value))
+    buffer.set_res(0, memoryview(out))
+    with lock:
+        evaluate()
+    np.testing.assert_array_equal(out[:, 0], np.asarray(integrator(x0=x0, p=p)["xf"])[0])

@@ -13,7 +13,7 @@ from groundres.runtime import timedomain as td
 from groundres.runtime.cli import main
 from groundres.runtime.errors import GroundresWarning, ValidationError
 from groundres.runtime.parameters import Model, time_domain_model
-from groundres.runtime.timedomain import executors, maps, table
+from groundres.runtime.timedomain import executors, maps, refine, table
 
 MODEL = Model(zeta_roll=0.082, zeta_pitch=0.0529)
 RPM = [450.0, 550.0]
@@ -272,3 +272,165 @@ def test_progress_says_how_many_cells_remain(capsys):
         td.stability_map(MODEL, [450.0], [1.0, 2.0, 3.0], progress=True, revs=2)
     err = capsys.readouterr().err
     assert "0 cells remain" in err and "3/3" in err
+
+
+# Adaptive maps (runtime/timedomain/refine.py): the rule on fields known in closed form, then on real runs.
+
+
+def _refined(field, shape, coarse):
+    """Replay the adaptive rule on ``field(i, j) -> verdict``: ``(rows of every cell, cells run)``."""
+    speeds, angles = [float(i) for i in range(shape[0])], [float(j) for j in range(shape[1])]
+    rows = {}
+
+    def row(i, j):
+        return {"verdict": field(i, j), "left_calibrated_range": False, "negative_stiffness_reached": False, "status": 0}
+
+    refinement = refine.Refinement(speeds, angles, coarse)
+    for cell in refinement.first():
+        rows[cell] = row(*map(int, cell))
+    run = set(rows)
+    for spacing in refinement.spacings[:-1]:
+        cells, inferred = refinement.next_level(spacing, rows)
+        for cell in cells:
+            rows[cell] = row(*map(int, cell))
+        run |= set(cells)
+        for cell, neighbour, span in inferred:
+            rows[cell] = refine.inferred_row(cell, neighbour, span)
+    return rows, run
+
+
+def test_the_adaptive_rule_reproduces_a_boundary_and_runs_only_near_it():
+    # a stability boundary roll0 = f(rpm) (a parabola) on a 46 x 100 grid: every cell exactly, about a fifth of them run
+    def field(i, j):
+        return "unstable" if j > 20 + 0.08 * (i - 23) ** 2 else "stable"
+
+    rows, run = _refined(field, (46, 100), 8)
+    assert all(rows[(float(i), float(j))]["verdict"] == field(i, j) for i in range(46) for j in range(100))
+    assert len(rows) == 4600 and len(run) < 0.25 * 4600
+    inferred = [row for cell, row in rows.items() if cell not in run]
+    assert all(not row["computed"] and np.isnan(row["growth_rate_per_s"]) and "inferred" in row["message"] for row in inferred)
+
+
+def test_an_island_smaller_than_the_coarse_spacing_is_missed_and_a_finer_start_finds_it():
+    # what the docs say the rule can miss: a 2 x 2 pocket between the cells of the first level
+    def field(i, j):
+        return "limit_cycle" if (i, j) in {(10, 11), (10, 12), (11, 11), (11, 12)} else "stable"
+
+    rows, _ = _refined(field, (20, 20), 8)
+    assert all(row["verdict"] == "stable" for row in rows.values())
+    rows, _ = _refined(field, (20, 20), 2)
+    assert all(rows[(float(i), float(j))]["verdict"] == field(i, j) for i in range(20) for j in range(20))
+
+
+def test_flags_and_status_refine_like_verdicts():
+    speeds, angles = [float(i) for i in range(9)], [float(j) for j in range(9)]
+    base = {"verdict": "stable", "left_calibrated_range": False, "negative_stiffness_reached": False, "status": 2}
+    refinement = refine.Refinement(speeds, angles, 8)
+    for flag, value in (("left_calibrated_range", True), ("negative_stiffness_reached", True), ("status", 0), ("verdict", "unstable")):
+        rows = {cell: dict(base) for cell in refinement.first()}
+        rows[(8.0, 8.0)][flag] = value
+        run, inferred = refinement.next_level(8, rows)
+        assert (4.0, 4.0) in run and (4.0, 8.0) in run and (8.0, 4.0) in run, flag
+        assert {cell for cell, _, _ in inferred} == {(0.0, 4.0), (4.0, 0.0)}, flag
+
+
+#: A small map that exercises every level: 7 speeds x 12 angles, 12 revolutions.
+A_RPM = [400.0, 450.0, 500.0, 550.0, 600.0, 650.0, 700.0]
+A_ROLL = [0.25, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 10.0]
+
+
+@pytest.fixture(scope="module")
+def full_and_adaptive():
+    full = td.stability_map(MODEL, A_RPM, A_ROLL, progress=False, **OPTIONS)
+    adaptive = td.stability_map(MODEL, A_RPM, A_ROLL, progress=False, adaptive=True, coarse=4, **OPTIONS)
+    return full, adaptive
+
+
+def test_the_adaptive_map_gives_the_full_maps_verdicts_running_fewer_cells(full_and_adaptive):
+    full, adaptive = full_and_adaptive
+    assert tuple(adaptive.columns) == td.COLUMNS and len(adaptive) == len(full) == 84
+    assert adaptive["verdict"].tolist() == full["verdict"].tolist()
+    run = adaptive["computed"]
+    assert 0 < run.sum() < len(adaptive)
+    pd.testing.assert_frame_equal(adaptive[run].reset_index(drop=True), full[run].reset_index(drop=True))  # the runs are the full map's
+    inferred = adaptive[~run]
+    assert inferred["growth_rate_per_s"].isna().all() and inferred["max_elastomer_deflection_mm"].isna().all()
+    assert inferred["message"].str.startswith("not run: inferred from the cells at rpm").all()
+    signature = list(refine.SIGNATURE)
+    pd.testing.assert_frame_equal(inferred[signature].reset_index(drop=True), full[~run][signature].reset_index(drop=True))
+
+
+def test_the_cells_an_adaptive_map_runs_do_not_depend_on_the_workers(full_and_adaptive, tmp_path):
+    _, serial = full_and_adaptive
+    pooled = td.stability_map(MODEL, A_RPM, A_ROLL, jobs=2, progress=False, adaptive=True, coarse=4, **OPTIONS)
+    pd.testing.assert_frame_equal(pooled, serial)
+
+
+def test_an_interrupted_adaptive_map_resumes_to_the_cells_of_the_uninterrupted_one(full_and_adaptive, tmp_path, monkeypatch):
+    _, uninterrupted = full_and_adaptive
+    out = tmp_path / "adaptive.csv"
+    real, calls = maps.run_cell, []
+
+    def interrupted_after(limit):
+        def run_cell(*args):
+            if len(calls) == limit:
+                raise KeyboardInterrupt
+            calls.append(args[1])
+            return real(*args)
+        return run_cell
+
+    monkeypatch.setattr(maps, "run_cell", interrupted_after(len(uninterrupted) // 4))  # inside the second level
+    with pytest.raises(KeyboardInterrupt):
+        td.stability_map(MODEL, A_RPM, A_ROLL, out=out, progress=False, adaptive=True, coarse=4, **OPTIONS)
+    written = pd.read_csv(out, keep_default_na=False)
+    assert (written["computed"] == "False").any()  # the first level's inferences were written before its runs
+    first = list(calls)
+    monkeypatch.setattr(maps, "run_cell", interrupted_after(10**9))
+    resumed = td.stability_map(MODEL, A_RPM, A_ROLL, out=out, progress=False, adaptive=True, coarse=4, **OPTIONS)
+    pd.testing.assert_frame_equal(resumed, uninterrupted)
+    assert len(calls) == len(set(calls)) == int(uninterrupted["computed"].sum())  # every run once, no other
+    assert set(calls) == set(map(tuple, uninterrupted.loc[uninterrupted["computed"], ["rpm", "roll0_deg"]].values.tolist()))
+    again = pd.read_csv(out, keep_default_na=False)
+    assert len(again) == len(uninterrupted) and not again.duplicated(["rpm", "roll0_deg"]).any()
+    assert len(first) < len(calls)
+    # a full map on the same file runs only the inferred cells
+    calls.clear()
+    full = td.stability_map(MODEL, A_RPM, A_ROLL, out=out, progress=False, **OPTIONS)
+    assert len(calls) == int((~uninterrupted["computed"]).sum()) and full["computed"].all()
+    pd.testing.assert_frame_equal(full, full_and_adaptive[0])
+
+
+def test_the_adaptive_maps_figure_is_the_same_twice(full_and_adaptive, tmp_path):
+    from groundres.runtime import timedomain_figures
+
+    _, adaptive = full_and_adaptive
+    again = td.stability_map(MODEL, A_RPM, A_ROLL, progress=False, adaptive=True, coarse=4, **OPTIONS)
+    paths = [tmp_path / "a.png", tmp_path / "b.png"]
+    for frame, path in zip((adaptive, again), paths):
+        timedomain_figures.stability_map(frame, path)
+    assert paths[0].read_bytes() == paths[1].read_bytes()
+
+
+def test_adaptive_inputs_are_checked_at_the_door(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(maps, "run_cell", lambda *a: pytest.fail("computed before refusing"))
+    for kwargs, parameter in (({"coarse": 4}, "coarse"), ({"adaptive": True, "coarse": 3}, "coarse"),
+                              ({"adaptive": True, "coarse": 2048}, "coarse"), ({"adaptive": "yes"}, "adaptive")):
+        with pytest.raises(ValidationError) as refused:
+            td.stability_map(MODEL, [450.0], [1.0], progress=False, **kwargs)
+        assert refused.value.parameter == parameter
+    for args, flag in ((["--adaptive", "--coarse", "6"], "--coarse"), (["--coarse", "4"], "--coarse"),
+                       (["--adaptive", "--boundary"], "--adaptive")):
+        code = main(["stability-map", "--rpm", "450,500", "--roll0-deg", "1,2", *args, "--out", str(tmp_path / "m.csv")])
+        err = capsys.readouterr().err.strip().splitlines()
+        assert code == 2 and len(err) == 1 and flag in err[0], (args, err)
+    assert not (tmp_path / "m.csv").exists()
+
+
+def test_the_cli_adaptive_map_says_how_many_cells_it_ran(tmp_path, capsys):
+    out = tmp_path / "m.csv"
+    assert main(["stability-map", "--rpm", "450:650:50", "--roll0-deg", "1,2,4,8,10", "--revs", "8", "--jobs", "1", "--adaptive",
+                 "--coarse", "2", "--no-progress", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    frame = pd.read_csv(out, keep_default_na=False)
+    run = int((frame["computed"] == "True").sum())
+    assert len(frame) == 25 and f"25 cells, {run} run, {25 - run} inferred" in printed

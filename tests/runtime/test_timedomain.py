@@ -412,3 +412,70 @@ def test_figures_draw_into_given_axes_return_the_figure_and_save_only_with_a_pat
     path = tmp_path / "c.svg"
     assert timedomain_figures.elastomer_comparison(nonlinear, linear, path) is not None and path.stat().st_size > 0
     plt.close("all")
+
+
+def test_a_failing_run_prints_nothing_and_keeps_the_solvers_words(capfd):
+    # SUNDIALS' text goes through sys.stderr during every integrator call: none of it reaches the terminal
+    result = td.simulate(MODEL, 450, 2.0, options=td.RunOptions(revs=2, max_num_steps=1))
+    captured = capfd.readouterr()
+    assert captured.err == "" and captured.out == ""
+    assert "IDA_TOO_MUCH_WORK" in result.message and "mxstep steps taken" in result.message
+
+
+def test_the_buffered_explicit_rhs_equals_the_generated_functions_called_directly():
+    system = td.time_domain_system(MODEL, 550.0)
+    rng = np.random.default_rng(3)
+    x = np.r_[rng.normal(scale=1e-3, size=4), 0.01, -0.02, rng.normal(scale=1e-3, size=6)]
+    mass = generated.load(time_function("nonlinear", "nonlinear", "mass"))
+    forcing = generated.load(time_function("nonlinear", "nonlinear", "forcing"))
+    for tau in (0.0, 1.3):
+        M = np.asarray(mass(tau, x[:6], system.p))
+        F = np.asarray(forcing(tau, x[:6], x[6:], system.p)).ravel()
+        np.testing.assert_array_equal(td.explicit_rhs(system)(tau, x), np.r_[x[6:], np.linalg.solve(M, F)])
+        locked = td.explicit_rhs(system, fuselage="locked")(tau, list(x))  # any sequence
+        np.testing.assert_array_equal(locked[6:], np.r_[np.linalg.solve(M[:4, :4], F[:4]), 0.0, 0.0])
+
+
+def test_a_run_repeated_on_the_kept_buffers_is_the_same_run():
+    first = td.simulate(MODEL, 650, 3.0, revs=20)
+    td.simulate(MODEL, 450, 10.0, revs=20)  # another run on the same integrators in between
+    again = td.simulate(MODEL, 650, 3.0, revs=20)
+    np.testing.assert_array_equal(first.state, again.state)
+    assert first.nsteps == again.nsteps and first.verdict == again.verdict
+
+
+def test_the_divergence_check_finds_what_its_full_form_finds():
+    from groundres.runtime.timedomain.bounds import DivergenceBounds
+
+    system = td.time_domain_system(MODEL, 450.0)
+    bounds = DivergenceBounds(system)
+    samples = np.zeros((40, 12))
+    assert bounds.first(samples) is None
+    for row, column, value in ((7, 11, np.nan), (5, 2, 1.0), (9, 5, np.radians(31.0)), (3, 8, np.inf), (12, 0, -np.inf)):
+        bad = samples.copy()
+        bad[row, column] = value
+        assert bounds.first(bad) == row, (row, column, value)
+
+
+def test_the_decay_event_equals_the_floor_of_the_whole_record():
+    from groundres.runtime.timedomain import verdict
+    from groundres.runtime.timedomain.bounds import Decay
+
+    rng = np.random.default_rng(5)
+    roll = np.r_[rng.normal(size=50), 1e-4 * rng.normal(size=200), 1e-7 * rng.normal(size=300)]
+    record = np.zeros((roll.size, 12))
+    record[:, 5] = roll
+    decay, done = Decay(4, 1e-10), 1
+    for count in (16, 32, 64, 128, 128, 128, 50):
+        done = min(done + count, roll.size)
+        tail = roll[:done]
+        expected = tail.size > count and np.max(np.abs(tail[-count:])) < verdict.floor(tail, 1e-10)
+        assert decay.reached(record[:done], count) == expected
+
+
+def test_the_growth_rate_slope_is_the_least_squares_one():
+    from groundres.runtime.timedomain import verdict
+
+    rng = np.random.default_rng(7)
+    x, y = np.sort(rng.uniform(0, 30, 40)), rng.normal(size=40)
+    assert verdict.slope(x, y) == pytest.approx(np.polyfit(x, y, 1)[0], rel=1e-12)
