@@ -79,7 +79,7 @@ def sksundae_route(system, grid, x0, z0, rtol, atol):
     sx = generated.load(time_function("nonlinear", "nonlinear", "dae"), "casadi")
     T, Y, P = ca.SX.sym("t"), ca.SX.sym("y", n + z0.size), ca.SX.sym("p", p.size)
     o, a, _, _ = sx(T, Y[:n], Y[n:], P, ca.SX(0, 1))
-    jac = ca.Function("jac", [T, Y, P], [ca.densify(ca.jacobian(ca.vertcat(-o, a), Y))])
+    jac = ca.Function("residual_jacobian", [T, Y, P], [ca.densify(ca.jacobian(ca.vertcat(-o, a), Y))])
     jbuffer, jevaluate = jac.buffer()
     J = np.empty((n + z0.size, n + z0.size), order="F")
     jbuffer.set_arg(0, memoryview(t_in))

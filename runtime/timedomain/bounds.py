@@ -105,18 +105,19 @@ class DivergenceBounds:
         self.blades = system.blades
         self._z = self.deflection_m / abs(system.deflection_m(1.0))  # the deflection bound on |z_k|
         self._angle = np.radians(DIVERGENCE_ANGLE_DEG)
-        # |state| times these is at most 1 within the bounds; the rates weigh 0 (0 x inf and NaN stay NaN)
+        # |state| times these is at most 1 within the bounds and finite; the rates weigh next to nothing
+        # (tiny x inf is inf, NaN stays NaN), so that one product and one maximum check everything at once
         n = system.blades + 2
-        self._scale = np.r_[np.full(system.blades, 1 / self._z), np.full(2, 1 / self._angle), np.zeros(n)]
+        self._scale = np.r_[np.full(system.blades, 1 / self._z), np.full(2, 1 / self._angle), np.full(n, 1e-300)]
 
     def first(self, samples):
         """Index of the first of ``samples`` (``(n, 2 (N + 2))``) past a bound or not finite; ``None`` if none."""
         if np.max(np.abs(samples) * self._scale) <= 1.0:
-            return None  # one pass over the samples when nothing is past a bound and all is finite (the usual case)
+            return None  # the usual case, in one pass
         N = self.blades
         lag, angles = np.abs(samples[:, :N]), np.abs(samples[:, N : N + 2])
-        bad = ~np.isfinite(samples).all(axis=1) | (lag.max(axis=1) > self._z) | (angles.max(axis=1) > self._angle)
-        return int(np.flatnonzero(bad)[0])
+        bad = np.flatnonzero(~np.isfinite(samples).all(axis=1) | (lag.max(axis=1) > self._z) | (angles.max(axis=1) > self._angle))
+        return int(bad[0]) if bad.size else None  # (a rate above 1e300 alone is within the bounds)
 
     @staticmethod
     def message(tau):

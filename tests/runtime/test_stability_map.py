@@ -334,7 +334,8 @@ def test_flags_and_status_refine_like_verdicts():
         assert {cell for cell, _, _ in inferred} == {(0.0, 4.0), (4.0, 0.0)}, flag
 
 
-#: A small map that exercises every level: 7 speeds x 12 angles, 12 revolutions.
+#: A small map with every verdict and islands of limit cycles: 7 speeds x 12 angles, 12 revolutions; from
+#: ``coarse`` 2 the adaptive map finds every cell, from 4 it misses the islands.
 A_RPM = [400.0, 450.0, 500.0, 550.0, 600.0, 650.0, 700.0]
 A_ROLL = [0.25, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 10.0]
 
@@ -342,7 +343,7 @@ A_ROLL = [0.25, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 10.0]
 @pytest.fixture(scope="module")
 def full_and_adaptive():
     full = td.stability_map(MODEL, A_RPM, A_ROLL, progress=False, **OPTIONS)
-    adaptive = td.stability_map(MODEL, A_RPM, A_ROLL, progress=False, adaptive=True, coarse=4, **OPTIONS)
+    adaptive = td.stability_map(MODEL, A_RPM, A_ROLL, progress=False, adaptive=True, coarse=2, **OPTIONS)
     return full, adaptive
 
 
@@ -360,9 +361,24 @@ def test_the_adaptive_map_gives_the_full_maps_verdicts_running_fewer_cells(full_
     pd.testing.assert_frame_equal(inferred[signature].reset_index(drop=True), full[~run][signature].reset_index(drop=True))
 
 
+def test_islands_missed_from_a_coarse_start_are_inferred_and_a_finer_start_on_the_same_file_finds_them(full_and_adaptive, tmp_path,
+                                                                                                          monkeypatch):
+    full, finer = full_and_adaptive
+    out = tmp_path / "m.csv"
+    coarse = td.stability_map(MODEL, A_RPM, A_ROLL, out=out, progress=False, adaptive=True, coarse=4, **OPTIONS)
+    missed = coarse["verdict"] != full["verdict"]
+    assert missed.any() and not coarse.loc[missed, "computed"].any()  # every cell it gets wrong is one it inferred
+    assert "limit_cycle" in set(full.loc[missed, "verdict"])  # the islands of limit cycles at 500-550 and 600 rpm
+    real, calls = maps.run_cell, []
+    monkeypatch.setattr(maps, "run_cell", lambda *a: calls.append(a[1]) or real(*a))
+    again = td.stability_map(MODEL, A_RPM, A_ROLL, out=out, progress=False, adaptive=True, coarse=2, **OPTIONS)
+    assert again["verdict"].tolist() == full["verdict"].tolist()
+    assert len(calls) == int(finer["computed"].sum() - (coarse["computed"] & finer["computed"]).sum())  # only the cells it adds
+
+
 def test_the_cells_an_adaptive_map_runs_do_not_depend_on_the_workers(full_and_adaptive, tmp_path):
     _, serial = full_and_adaptive
-    pooled = td.stability_map(MODEL, A_RPM, A_ROLL, jobs=2, progress=False, adaptive=True, coarse=4, **OPTIONS)
+    pooled = td.stability_map(MODEL, A_RPM, A_ROLL, jobs=2, progress=False, adaptive=True, coarse=2, **OPTIONS)
     pd.testing.assert_frame_equal(pooled, serial)
 
 
@@ -379,14 +395,14 @@ def test_an_interrupted_adaptive_map_resumes_to_the_cells_of_the_uninterrupted_o
             return real(*args)
         return run_cell
 
-    monkeypatch.setattr(maps, "run_cell", interrupted_after(len(uninterrupted) // 4))  # inside the second level
+    monkeypatch.setattr(maps, "run_cell", interrupted_after(40))  # inside the second level (the first runs 28 cells)
     with pytest.raises(KeyboardInterrupt):
-        td.stability_map(MODEL, A_RPM, A_ROLL, out=out, progress=False, adaptive=True, coarse=4, **OPTIONS)
+        td.stability_map(MODEL, A_RPM, A_ROLL, out=out, progress=False, adaptive=True, coarse=2, **OPTIONS)
     written = pd.read_csv(out, keep_default_na=False)
-    assert (written["computed"] == "False").any()  # the first level's inferences were written before its runs
+    assert (~written["computed"]).any()  # the second level's inferences were written before its runs
     first = list(calls)
     monkeypatch.setattr(maps, "run_cell", interrupted_after(10**9))
-    resumed = td.stability_map(MODEL, A_RPM, A_ROLL, out=out, progress=False, adaptive=True, coarse=4, **OPTIONS)
+    resumed = td.stability_map(MODEL, A_RPM, A_ROLL, out=out, progress=False, adaptive=True, coarse=2, **OPTIONS)
     pd.testing.assert_frame_equal(resumed, uninterrupted)
     assert len(calls) == len(set(calls)) == int(uninterrupted["computed"].sum())  # every run once, no other
     assert set(calls) == set(map(tuple, uninterrupted.loc[uninterrupted["computed"], ["rpm", "roll0_deg"]].values.tolist()))
@@ -404,7 +420,7 @@ def test_the_adaptive_maps_figure_is_the_same_twice(full_and_adaptive, tmp_path)
     from groundres.runtime import timedomain_figures
 
     _, adaptive = full_and_adaptive
-    again = td.stability_map(MODEL, A_RPM, A_ROLL, progress=False, adaptive=True, coarse=4, **OPTIONS)
+    again = td.stability_map(MODEL, A_RPM, A_ROLL, jobs=2, progress=False, adaptive=True, coarse=2, **OPTIONS)
     paths = [tmp_path / "a.png", tmp_path / "b.png"]
     for frame, path in zip((adaptive, again), paths):
         timedomain_figures.stability_map(frame, path)
@@ -432,5 +448,5 @@ def test_the_cli_adaptive_map_says_how_many_cells_it_ran(tmp_path, capsys):
                  "--coarse", "2", "--no-progress", "--out", str(out)]) == 0
     printed = capsys.readouterr().out
     frame = pd.read_csv(out, keep_default_na=False)
-    run = int((frame["computed"] == "True").sum())
+    run = int((frame["computed"].astype(str) == "True").sum())
     assert len(frame) == 25 and f"25 cells, {run} run, {25 - run} inferred" in printed

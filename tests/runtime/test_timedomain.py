@@ -455,6 +455,8 @@ def test_the_divergence_check_finds_what_its_full_form_finds():
         bad = samples.copy()
         bad[row, column] = value
         assert bounds.first(bad) == row, (row, column, value)
+    samples[4, 9] = 1e305  # a huge rate, finite: within the bounds
+    assert bounds.first(samples) is None
 
 
 def test_the_decay_event_equals_the_floor_of_the_whole_record():
