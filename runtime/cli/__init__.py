@@ -25,7 +25,7 @@ from ..errors import GroundresError, ValidationError
 from ..parameters import Model
 
 #: Modules of this package that define commands, in the order of ``--help``.
-COMMAND_MODULES = ("eigen", "report", "timedomain", "lag", "design", "cache")
+COMMAND_MODULES = ("eigen", "report", "timedomain", "describing", "lag", "design", "cache")
 
 
 class Parser(argparse.ArgumentParser):
@@ -77,7 +77,7 @@ def _flags(subparser):
 
 
 _IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
-_MODEL_FIELDS = frozenset(Model.ranges()) | {"describing"}
+_MODEL_FIELDS = frozenset(Model.ranges()) | {"describing", "extrapolation"}
 
 
 def translate(err, subparser, args):
@@ -127,7 +127,9 @@ def main(argv=None):
         warnings.simplefilter("default")  # each distinct warning once, deprecations included
         warnings.showwarning = show_warning
         try:
-            return args.run(args) or 0
+            code = args.run(args) or 0
+            sys.stdout.flush()  # a closed pipe shows here, not as a traceback at exit
+            return code
         except ValidationError as err:
             print(f"{prefix}: error: {translate(err, _command_parser(parser, args.command), args)}", file=sys.stderr)
             return 2
@@ -137,3 +139,8 @@ def main(argv=None):
         except KeyboardInterrupt:
             print(f"{prefix}: interrupted", file=sys.stderr)
             return 130
+        except BrokenPipeError:
+            # the reader of standard output went away (``groundres ... | head``): stop quietly, as
+            # command-line tools do; what was written is what the reader took
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            return 141

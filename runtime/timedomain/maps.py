@@ -49,6 +49,7 @@ from .executors import executor as make_executor
 from .options import InitialCondition, RunOptions, check_angles, check_rpm, scalar
 from .refine import DEFAULT_COARSE, MAX_COARSE, Refinement, inferred_row
 from .simulation import checked, run
+from .system import check_extrapolation
 from .table import COLUMNS, SETTINGS_FORMAT, MapTable, key, one_line
 
 #: The run options of a map unless given: a cell whose roll has decayed below
@@ -104,6 +105,7 @@ def _inputs(model, rpm, roll0_deg, options, fields):
     from .. import generated
 
     generated.check_blades(model)
+    check_extrapolation(model, options)  # before any cell: a refused law is bad input, not a map of failed cells
     speeds = list(dict.fromkeys(key(r, 0.0)[0] for r in speeds))
     angles = list(dict.fromkeys(key(0.0, a)[1] for a in angles))
     return model, speeds, angles, options

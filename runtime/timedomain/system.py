@@ -31,6 +31,7 @@ from .. import contract, generated
 from ..blade_modes import rotating_modes
 from ..evaluate import evaluate_mapped
 from ..elastomer import equivalent_elastomer
+from ..errors import ValidationError
 from ..parameters import Model
 from ..operating_point import (
     blade_alpha,
@@ -157,7 +158,28 @@ def system_at(model: Model, rpm: float, options: RunOptions) -> TimeDomainSystem
     """:func:`time_domain_system` with the law, kinematics, width and order of validated ``options``."""
     rpm = float(check_rpm(scalar("rpm", rpm, hint=_ONE_SPEED)))
     generated.check_blades(model)
+    check_extrapolation(model, options)
     return _system(model, rpm, options.elastomer, options.kinematics, options.eps_m_s, options.spring_order)
+
+
+def check_extrapolation(model: Model, options: RunOptions) -> None:
+    """``ValidationError`` if the run's law does not carry the model's elastomer extrapolation.
+
+    The nonlinear time-domain equations hold the polynomial spring of spec
+    section 1 only; the linear law's ``K_eq``, ``C_eq`` follow any extrapolation.
+
+    Parameters
+    ----------
+    model : Model
+        Its ``extrapolation`` is checked.
+    options : RunOptions
+        Its ``elastomer`` law.
+    """
+    if options.elastomer == "nonlinear" and model.extrapolation != "polynomial":
+        raise ValidationError(
+            f"extrapolation = {model.extrapolation!r} is not yet in the nonlinear time-domain equations (their spring is "
+            "the polynomial of spec section 1): use extrapolation = 'polynomial', or the linear law (elastomer='linear')",
+            "extrapolation")
 
 
 _ONE_SPEED = "; a run is at one rotor speed (a sweep over speeds is stability_map's)"

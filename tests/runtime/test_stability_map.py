@@ -253,6 +253,16 @@ def test_the_map_takes_numpy_inputs_and_refuses_bad_ones():
         assert refused.value.parameter == parameter
 
 
+def test_the_maps_refuse_a_tangent_model_with_the_nonlinear_law_before_any_cell(tmp_path, monkeypatch):
+    monkeypatch.setattr(maps, "run_cell", lambda *a: pytest.fail("computed before refusing"))
+    tangent = Model(zeta_roll=0.082, zeta_pitch=0.0529, extrapolation="tangent")
+    for call, extra in ((td.stability_map, {}), (td.stability_map, {"adaptive": True}), (td.stability_boundary, {})):
+        with pytest.raises(ValidationError, match="extrapolation") as refused:
+            call(tangent, [450.0], [1.0, 2.0], out=tmp_path / "m.csv", progress=False, **extra)
+        assert refused.value.parameter == "extrapolation"
+    assert not (tmp_path / "m.csv").exists()
+
+
 def test_a_plain_script_without_a_main_guard_runs_the_map(tmp_path):
     script = tmp_path / "plain.py"
     script.write_text("from groundres.runtime.timedomain import stability_map\n"

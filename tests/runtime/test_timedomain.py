@@ -481,3 +481,11 @@ def test_the_growth_rate_slope_is_the_least_squares_one():
     rng = np.random.default_rng(7)
     x, y = np.sort(rng.uniform(0, 30, 40)), rng.normal(size=40)
     assert verdict.slope(x, y) == pytest.approx(np.polyfit(x, y, 1)[0], rel=1e-12)
+
+
+def test_the_nonlinear_law_refuses_an_extrapolation_it_does_not_carry_yet():
+    """A tangent model must not be simulated with the polynomial spring silently."""
+    with pytest.raises(ValidationError, match="extrapolation") as refused:
+        td.simulate(Model(extrapolation="tangent"), 450.0, 1.0, revs=1)
+    assert refused.value.parameter == "extrapolation"
+    td.simulate(Model(extrapolation="tangent"), 450.0, 1.0, revs=1, elastomer="linear")  # K_eq, C_eq follow the law
