@@ -22,10 +22,13 @@ Measured, on the report's default map (``250:700:10`` rpm x ``0.1:10:0.1`` deg,
 Ratios are given as the range over rounds as well as of the medians: the
 machine (2 cores shared with other work) is noisy.
 
-Reproduce (from the repository root; ``DIR`` holds ``DIR/groundres``, e.g.
-``git archive main runtime generated derive --prefix=groundres/ | tar -x -C DIR``)::
+With ``--against`` it ends with one Markdown table of the goals (before, this
+tree, ratio, goal), the one in docs/timedomain.md.
 
-    python benchmarks/bench_maps.py --against DIR --rounds 2
+Reproduce (from the repository root; ``DIR`` holds ``DIR/groundres``, e.g.
+``git archive a212634 runtime generated derive --prefix=groundres/ | tar -x -C DIR``)::
+
+    python benchmarks/bench_maps.py --against DIR --rounds 2 --repeat 5
     python benchmarks/bench_maps.py --options
 """
 
@@ -46,6 +49,8 @@ MAP = ["--rpm", "250:700:10", "--roll0-deg", "0.1:10:0.1"]
 #: Cells of the per-run timing: the mix of a stability map (stable, diverging, self-sustained).
 MAP_CELLS = [(r, a) for r in (300.0, 400.0, 450.0, 500.0, 550.0, 600.0, 650.0, 700.0) for a in (0.3, 1.0, 3.0, 10.0)]
 REFERENCE = {"rtol": 1e-11, "atol": 1e-13}
+#: What an adaptive map infers besides the verdict.
+FLAGS = ["left_calibrated_range", "negative_stiffness_reached", "status"]
 
 #: A child: per-cell CPU medians, the Python outside the integrator, the error against the reference.
 #: Only what every version of the API has: simulate(model, rpm, roll0, ...) and its result's state and verdict.
@@ -192,6 +197,11 @@ def maps(other, rounds, jobs):
     for name, frame in frames.items():
         counts = frame["verdict"].value_counts().to_dict()
         print(f"  {name:22s} " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())))
+    inferred = ~run
+    same_row = agree & (full[FLAGS] == adaptive[FLAGS]).all(axis=1)
+    return {"wall": {name: statistics.median(times[name]) for name in names}, "cells": cells, "run": int(run.sum()),
+            "agree": int(agree.sum()), "agree_rows": int(same_row.sum()), "inferred": int(inferred.sum()),
+            "same_full": same}
 
 
 def per_run(other, rounds, repeat):
@@ -215,6 +225,38 @@ def per_run(other, rounds, repeat):
     print(f"  ratio before/this: {statistics.median(medians['before']) / statistics.median(medians['this tree']):.3f}x "
           f"(rounds {min(ratio):.3f}x-{max(ratio):.3f}x); same verdicts in every round: "
           f"{all(r['verdicts'] == results['before'][0]['verdicts'] for rs in results.values() for r in rs)}")
+    return {name: {"run_ms": 1e3 * statistics.median(medians[name]),
+                   "outside_ms": 1e3 * statistics.median(statistics.median(r["outside"]) for r in results[name]),
+                   "error": statistics.median(statistics.median(r["errors"]) for r in results[name]),
+                   "largest_error": max(max(r["errors"]) for r in results[name])} for name in names}
+
+
+def table(run, grid, jobs, rounds):
+    """The goals of the change in one Markdown table: before, this tree, ratio, goal."""
+    before, this = run["before"], run["this tree"]
+    rows = [("one 100-rev run, CPU ms (median over the cells)", f"{before['run_ms']:.2f}", f"{this['run_ms']:.2f}",
+             f"{before['run_ms'] / this['run_ms']:.2f}x", ">= 1.15x faster"),
+            ("Python outside the integrator per run, ms", f"{before['outside_ms']:.3f}", f"{this['outside_ms']:.3f}",
+             f"{before['outside_ms'] / this['outside_ms']:.2f}x", "< 0.5 ms"),
+            ("error against rtol 1e-11 (median; largest)", f"{before['error']:.1e}; {before['largest_error']:.1e}",
+             f"{this['error']:.1e}; {this['largest_error']:.1e}", "", "unchanged")]
+    if grid is not None:
+        wall, cells = grid["wall"], grid["cells"]
+        rows += [(f"full map, wall s (--jobs {jobs})", f"{wall['full, before']:.1f}", f"{wall['full, this tree']:.1f}",
+                  f"{wall['full, before'] / wall['full, this tree']:.2f}x", ""),
+                 (f"adaptive map, wall s (--jobs {jobs})", f"{wall['full, before']:.1f} (full)",
+                  f"{wall['adaptive, this tree']:.1f}", f"{wall['full, before'] / wall['adaptive, this tree']:.2f}x",
+                  ">= 4x faster than the full map before"),
+                 ("adaptive map: cells run", "", f"{grid['run']} of {cells} ({grid['run'] / cells:.1%})", "", "<= 25 %"),
+                 ("adaptive map: verdict equal to the full map's", "", f"{grid['agree']} of {cells} ({grid['agree'] / cells:.2%})",
+                  "", ">= 99.5 %"),
+                 ("adaptive map: verdict, flags and status equal", "",
+                  f"{grid['agree_rows']} of {cells} ({grid['agree_rows'] / cells:.2%})", "", ""),
+                 ("full map: verdicts equal, this tree against before", "", f"{grid['same_full']} of {cells}", "", "all")]
+    print(f"\n{len(MAP_CELLS)} cells x --repeat runs for one run; map {' '.join(MAP)}; medians of {rounds} rounds\n")
+    print("| measure | before | this tree | ratio | goal |\n|---|---|---|---|---|")
+    for row in rows:
+        print("| " + " | ".join(row) + " |")
 
 
 def options(repeat):
@@ -242,9 +284,9 @@ def main():
     if args.options:
         options(args.repeat)
     if args.against:
-        per_run(os.path.abspath(args.against), args.rounds, args.repeat)
-        if not args.no_maps:
-            maps(os.path.abspath(args.against), args.rounds, args.jobs)
+        run = per_run(os.path.abspath(args.against), args.rounds, args.repeat)
+        grid = None if args.no_maps else maps(os.path.abspath(args.against), args.rounds, args.jobs)
+        table(run, grid, args.jobs, args.rounds)
     print(f"load average {os.getloadavg()[0]:.1f} at the end")
 
 
