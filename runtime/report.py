@@ -36,7 +36,11 @@ from .output import atomic_path, write_csv
 from .parameters import Model, time_domain_model
 from .studies import configuration_sweeps, convergence_in_modes, least_stable, location_study, speed_ranges, unstable_ranges
 from .timedomain import negative_stiffness_onset_m, simulate, stability_map
+from .timedomain.constants import DEFAULT_COARSE
 
+#: Agreement of the adaptive with the full stability map on the report's default map and model, as
+#: measured by benchmarks/bench_maps.py (docs/timedomain.md, Benchmarks); quoted in the caption.
+ADAPTIVE_AGREEMENT = "99.98 % (4599 of 4600)"
 ELASTOMER_LAW = ("K1", "K3", "K5", "K7", "F", "h1")
 #: Parameters of the fuselage and the linear elastomer's amplitude: not used by the isolated blade.
 NOT_ISOLATED_BLADE = ("blades", "amplitude", "describing", "I_x", "I_y", "xi_h", "roll_frequency_hz",
@@ -57,12 +61,21 @@ class Grids:
     map_rpm: np.ndarray
     map_roll0_deg: np.ndarray
     quick: bool = False
+    #: First spacing of the adaptive stability map, in cells; ``None``: every cell run.
+    map_coarse: int | None = None
 
     @classmethod
-    def make(cls, quick):
+    def make(cls, quick, full_map=False):
+        """The grids; the full report's stability map adaptive (``DEFAULT_COARSE``) unless ``full_map``.
+
+        The quick map (19 x 20 cells, 25 rpm x 0.5 deg) runs every cell: its
+        coarse spacing would be wider than the one the adaptive map's
+        agreement was measured at, and it is cheap.
+        """
         step = 10.0 if quick else 2.0
         return cls(
             quick=quick,
+            map_coarse=None if quick or full_map else DEFAULT_COARSE,
             rpm=np.arange(50.0, 700.0 + step / 2, step),
             location_xi1=np.round(np.arange(0.01, 0.1 + 1e-9, 0.02 if quick else 0.01), 10),
             location_xi2=np.round(np.arange(0.15, 0.35 + 1e-9, 0.02 if quick else 0.01), 10),
@@ -389,7 +402,8 @@ def _time_response_study(roll0_deg):
 
 @_uses_time_domain_model
 def stability_map_study(model, grids, folder):
-    frame = stability_map(model, grids.map_rpm, grids.map_roll0_deg, jobs=os.cpu_count() or 1, progress=False)
+    frame = stability_map(model, grids.map_rpm, grids.map_roll0_deg, jobs=os.cpu_count() or 1, progress=False,
+                          adaptive=grids.map_coarse is not None, coarse=grids.map_coarse)
     write_csv(frame, folder / "stability_map.csv")
     sweep = eigen_sweep(model, grids.map_rpm)
     ranges = {mode: r for mode in sweep["mode"].unique() if (r := unstable_ranges(sweep, mode))}
@@ -404,6 +418,9 @@ def stability_map_study(model, grids, folder):
     numbers.append(("eigenanalysis unstable speeds (same damping)",
                     "; ".join(f"{m}: " + ", ".join(f"{a:g}-{b:g} rpm" for a, b in r) for m, r in ranges.items()) or "none"))
     numbers.append(("eigenanalysis, least stable mode", _least_stable_text(least_stable(sweep))))
+    run = int(frame["computed"].sum())
+    if grids.map_coarse is not None:
+        numbers.append(("cells run (adaptive map)", f"{run} of {len(frame)}, the others inferred"))
     diverging = frame.groupby("rpm")["verdict"].apply(lambda v: bool((v == "unstable").any()))
     map_line = Stability(
         f"time domain, {len(grids.map_rpm)} speeds x {len(grids.map_roll0_deg)} roll disturbances",
@@ -416,11 +433,22 @@ def stability_map_study(model, grids, folder):
         "stability_map.png",
         _caption(model, f"Verdict of the nonlinear time response, {len(grids.map_rpm)} speeds x "
                  f"{len(grids.map_roll0_deg)} disturbances; dashed lines: the speed range where the linear eigenanalysis "
-                 "(elastomer at the reference amplitude) is unstable."),
+                 "(elastomer at the reference amplitude) is unstable." + _adaptive_note(grids, run, len(frame))),
         numbers,
         ["stability_map.csv"],
         [map_line, sweep_stability("linear eigenanalysis of the same model", sweep)],
     )
+
+
+def _adaptive_note(grids, run, cells):
+    """The caption's account of an adaptive map: what was run, its measured agreement, how to get the full map."""
+    if grids.map_coarse is None:
+        return ""
+    return (f" Adaptive map (docs/timedomain.md): {run} of {cells} cells run (dotted), from every {grids.map_coarse}th "
+            "cell refined where neighbours differ; the others take their agreeing neighbours' verdict. On the default "
+            f"model's map its verdicts agree with the full map's in {ADAPTIVE_AGREEMENT} of the cells (measured by "
+            "benchmarks/bench_maps.py); an island of one verdict smaller than its first spacing can be missed: "
+            "groundres report --full-map runs every cell.")
 
 
 def station_plane_study(model, grids, folder):
@@ -516,7 +544,7 @@ def _anchor(name):
 
 
 def run_report(model: Model | None = None, out_dir="report", quick: bool = False,
-               studies: Sequence[Callable] = STUDIES, progress: bool | TextIO = True) -> Path:
+               studies: Sequence[Callable] = STUDIES, progress: bool | TextIO = True, full_map: bool = False) -> Path:
     """Run ``studies`` into ``out_dir`` and write its ``index.html``.
 
     Parameters
@@ -535,6 +563,9 @@ def run_report(model: Model | None = None, out_dir="report", quick: bool = False
     progress : bool or text stream
         Where to write a line as each study starts and ends: ``True`` for
         standard error, a stream (``io.StringIO``, a file), or ``False``.
+    full_map : bool
+        Run every cell of the full report's stability map instead of the
+        adaptive map (``Grids.make``); the quick report's map is always full.
 
     Returns
     -------
@@ -544,7 +575,7 @@ def run_report(model: Model | None = None, out_dir="report", quick: bool = False
     stream = sys.stderr if progress is True else progress or None
     folder = Path(out_dir)
     folder.mkdir(parents=True, exist_ok=True)
-    grids = Grids.make(quick)
+    grids = Grids.make(quick, full_map)
     sections = []
     for i, study in enumerate(studies, 1):
         name = study.__name__.removesuffix("_study").replace("_", " ")

@@ -22,6 +22,9 @@ def register(subparsers):
     )
     parser.add_argument("--out", metavar="DIR", default="report", help="folder to write (default ./report)")
     parser.add_argument("--quick", action="store_true", help="coarser grids, same studies (a few minutes on 2 cores)")
+    parser.add_argument("--full-map", action="store_true", help="run every cell of the full report's stability map "
+                        "(default: the adaptive map, which runs about a fifth of them and infers the rest; see "
+                        "docs/timedomain.md)")
     parser.add_argument("--config", metavar="FILE", help="TOML file of model parameters, used by every study as given "
                         "(default: the spec's baseline, and its section-4 damping in the time domain)")
     parser.set_defaults(run=run)
@@ -37,6 +40,6 @@ def run(args):
     if not parent.exists() or not os.access(parent, os.W_OK):
         raise ValidationError(f"--out {out}: cannot create or write into {parent}")
     model = Model.load(args.config) if args.config else None
-    index = run_report(model, out, quick=args.quick)
+    index = run_report(model, out, quick=args.quick, full_map=args.full_map)
     print(f"wrote {index}")
     return 0

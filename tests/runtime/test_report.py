@@ -5,6 +5,9 @@ import html
 import io
 import re
 
+import numpy as np
+import pandas as pd
+
 from groundres.runtime import report
 from groundres.runtime.parameters import Model
 
@@ -83,3 +86,36 @@ def test_progress_is_a_bool_or_a_stream(tmp_path, capsys):
     stream = io.StringIO()
     report.run_report(None, tmp_path / "stream", quick=True, studies=(report.elastomer_study,), progress=stream)
     assert "[1/1] elastomer ..." in stream.getvalue()
+
+
+def test_the_full_reports_map_is_adaptive_unless_full_map_and_says_so(tmp_path):
+    from dataclasses import replace
+
+    from groundres.runtime.timedomain.constants import DEFAULT_COARSE
+
+    assert report.Grids.make(False).map_coarse == DEFAULT_COARSE
+    assert report.Grids.make(False, full_map=True).map_coarse is None and report.Grids.make(True).map_coarse is None
+    small = replace(report.Grids.make(True), map_rpm=np.arange(450.0, 651.0, 50.0), map_roll0_deg=np.array([0.5, 2.0, 4.0, 6.0, 8.0]))
+    pages = {}
+    for coarse in (None, 2):
+        folder = tmp_path / str(coarse)
+        folder.mkdir()
+        section = report.stability_map_study(report.time_domain_model(), replace(small, map_coarse=coarse), folder)
+        frame = pd.read_csv(folder / "stability_map.csv", keep_default_na=False)
+        pages[coarse] = section, frame
+    (full, full_frame), (adaptive, adaptive_frame) = pages[None], pages[2]
+    assert "Adaptive" not in full.caption and full_frame["computed"].astype(str).eq("True").all()
+    run = int(adaptive_frame["computed"].astype(str).eq("True").sum())
+    assert 0 < run < len(adaptive_frame) == 25
+    assert f"{run} of 25 cells run" in adaptive.caption and "--full-map" in adaptive.caption
+    assert ("cells run (adaptive map)", f"{run} of 25, the others inferred") in adaptive.numbers
+
+
+def test_the_report_command_passes_full_map(tmp_path, monkeypatch, capsys):
+    from groundres.runtime.cli import main
+
+    asked = []
+    monkeypatch.setattr(report, "run_report", lambda model, out, **options: asked.append(options) or out / "index.html")
+    assert main(["report", "--out", str(tmp_path / "a")]) == 0 and main(["report", "--full-map", "--out", str(tmp_path / "b")]) == 0
+    assert [a["full_map"] for a in asked] == [False, True]
+    capsys.readouterr()
