@@ -31,6 +31,8 @@ xi, s, tau = sp.symbols("xi s tau", real=True)
 alpha, khat = sp.symbols("alpha khat", positive=True)
 xi1, xi2 = sp.symbols("xi1 xi2", positive=True)
 alpha3, alpha5, alpha7 = sp.symbols("alpha3 alpha5 alpha7", positive=True)
+#: The calibrated deflection over the blade length, ``xhat_c = x_c/L``: where the tangent law leaves the polynomial.
+xhat_c = sp.Symbol("xhat_c", positive=True)
 
 #: Highest number of comparison functions emitted (``contract.RITZ_FUNCTIONS_MAX``).
 N_MAX = RITZ_FUNCTIONS_MAX
@@ -76,14 +78,34 @@ def elastomer_deformation(v):
     return v.subs(xi, xi2) - (xi2 - xi1) * slope.subs(xi, xi2) - v.subs(xi, xi1)
 
 
-def elastomer_spring_energy(delta, order=7):
+def elastomer_spring_energy(delta, order=7, extrapolation="polynomial"):
     """Nondimensional spring energy ``1/2 khat D^2 - 1/4 alpha3 D^4 + 1/6 alpha5 D^6 - 1/8 alpha7 D^8``.
 
     Obtained from the dimensional ``int f_spring dx`` at ``D = L Delta`` over
     ``m Omega^2 L^3`` with ``khat = K1/(m Omega^2 L)``, ``alpha3 = K3 L/(m Omega^2)``,
     ``alpha5 = K5 L^3/(m Omega^2)``, ``alpha7 = K7 L^5/(m Omega^2)``; ``order``
     truncates the spring at that power of the force (1 keeps the linear spring).
+
+    ``extrapolation="tangent"``: ``elastomer.spring_energy(D, "tangent")``, the
+    polynomial's energy for ``|Delta| <= xhat_c = x_c/L`` and that of its
+    tangent at ``+-xhat_c`` beyond (a ``Piecewise`` in ``Delta``). The
+    nondimensional law is the dimensional one with ``K1 .. K7, x_c, D``
+    replaced by ``khat .. alpha7, xhat_c, Delta``: every term of the energy is
+    ``m Omega^2 L^3`` times a function of these (the polynomial's route below
+    shows it term by term; ``tests/derive/test_blade.py`` compares the two).
     """
+    if extrapolation == "tangent":
+        scale = {elastomer.K1: khat, elastomer.K3: alpha3, elastomer.K5: alpha5, elastomer.K7: alpha7, elastomer.x_c: xhat_c}
+        for power, k in ((3, elastomer.K3), (5, elastomer.K5), (7, elastomer.K7)):
+            if power > order:
+                scale[k] = 0
+        D = sp.Dummy("D")
+        energy = elastomer.spring_energy(D, "tangent").xreplace(scale)
+        linear = khat / 2 * delta**2  # K1 x is its own tangent: the same term on every piece, outside the Piecewise
+        pieces = [(sp.expand(branch.xreplace({D: delta}) - linear), condition.xreplace({D: delta})) for branch, condition in energy.args]
+        if any(branch.has(khat) for branch, _ in pieces):
+            raise ArithmeticError(f"the tangent law's pieces differ in their linear term: {energy}")
+        return linear + sp.Piecewise(*pieces)
     m, Omega, L, D = sp.symbols("m Omega L D", positive=True)
     scale = {
         elastomer.K1: khat * m * Omega**2 * L,
@@ -94,7 +116,7 @@ def elastomer_spring_energy(delta, order=7):
     for power, k in ((3, elastomer.K3), (5, elastomer.K5), (7, elastomer.K7)):
         if power > order:
             scale[k] = 0
-    energy = elastomer.spring_energy(D).subs(scale).subs(D, L * delta) / (m * Omega**2 * L**3)
+    energy = elastomer.spring_energy(D, extrapolation).subs(scale).subs(D, L * delta) / (m * Omega**2 * L**3)
     return sp.expand(energy)
 
 

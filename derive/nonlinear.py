@@ -34,8 +34,12 @@ so the runtime never assumes an order.
 Variants (``VARIANTS``): elastomer ``linear`` (``K_eq``, ``C_eq`` through
 ``cstar``) or ``nonlinear`` (the full law with the ``tanh`` Coulomb element,
 width ``epshat = eps/(L Omega)``); kinematics ``nonlinear`` (full Lagrange
-result) or ``linear`` (linearised, elastomer kept nonlinear). For each the
-mass matrix, the forcing, the DAE residual in CasADi's ``(t, x, z, p, u) ->
+result) or ``linear`` (linearised, elastomer kept nonlinear); the nonlinear
+elastomer's spring also with the ``tangent`` extrapolation beyond
+``|Delta_k| > xhat_c = x_c/L`` (``EXTRAPOLATED_VARIANTS``, named
+``..._nonlinear_tangent_elastomer_...``; a ``Piecewise`` of the tangent
+energy, emitted as CasADi ``if_else``; ``xhat_c`` is an entry of ``p``, which
+the polynomial variants do not read). For each the mass matrix, the forcing, the DAE residual in CasADi's ``(t, x, z, p, u) ->
 (ode, alg, quad, zero)`` form and the Jacobi integral (energy) are emitted,
 and the Jacobians ``jac_<name>`` of the first three: a compiled external
 function without its Jacobian in the same library is refused by IDAS.
@@ -60,10 +64,17 @@ from .modal import S, phi
 from .modal import blade_symbol as modal_blade_symbol
 from .to_casadi import function
 
-#: (elastomer, kinematics) pairs that are emitted.
+#: (elastomer, kinematics) pairs that are emitted with the polynomial spring.
 VARIANTS = tuple((e, k) for e in rf.ELASTOMERS for k in rf.KINEMATICS)
 
-_SHARED = {str(s): s for s in (rf.xi_h, rf.I_x, rf.I_y, rf.K_x, rf.K_y, rf.C_x, rf.C_y, rf.epshat)}
+#: (elastomer, kinematics, extrapolation) of every emitted variant: ``VARIANTS``
+#: with the polynomial, and the laws of ``contract.TIME_EXTRAPOLATED_LAWS``
+#: with each other extrapolation.
+EXTRAPOLATED_VARIANTS = tuple((e, k, "polynomial") for e, k in VARIANTS) + tuple(
+    (e, k, x) for x in contract.EXTRAPOLATIONS if x != "polynomial" for e, k in VARIANTS if e in contract.TIME_EXTRAPOLATED_LAWS
+)
+
+_SHARED = {str(s): s for s in (rf.xi_h, rf.I_x, rf.I_y, rf.K_x, rf.K_y, rf.C_x, rf.C_y, rf.epshat, blade.xhat_c)}
 
 #: The shared scalar parameters of the time-domain functions, in the order of
 #: ``p`` (``contract.TIME_SHARED_PARAMETERS``).
@@ -101,13 +112,13 @@ def _to_plain(expr, coordinates, q, qd, qdd):
 
 
 @lru_cache(maxsize=None)
-def mass_and_forcing(N, elastomer="nonlinear", kinematics="nonlinear"):
+def mass_and_forcing(N, elastomer="nonlinear", kinematics="nonlinear", extrapolation="polynomial"):
     """``(M, F, rotating)``: ``EOM = M Y'' - F`` in the plain state symbols.
 
     ``rotating`` is the ``RotatingFrameEquations`` they come from. Raises
     ``ValueError`` if an equation is not linear in the accelerations.
     """
-    rotating = rf.rotating_frame_equations(N, elastomer, kinematics)
+    rotating = rf.rotating_frame_equations(N, elastomer, kinematics, extrapolation=extrapolation)
     q, qd, qdd = state_symbols(N)
     eom = sp.Matrix([_to_plain(e, rotating.coordinates, q, qd, qdd) for e in rotating.equations])
     M = eom.jacobian(qdd)
@@ -125,9 +136,9 @@ def _second_order(expr, coordinates):
 
 
 @lru_cache(maxsize=None)
-def jacobi_integral(N, elastomer="nonlinear", kinematics="nonlinear"):
+def jacobi_integral(N, elastomer="nonlinear", kinematics="nonlinear", extrapolation="polynomial"):
     """``h = sum_q q' dL/dq' - L`` in the plain state symbols (mode substitutions applied)."""
-    rotating = rf.rotating_frame_equations(N, elastomer, kinematics)
+    rotating = rf.rotating_frame_equations(N, elastomer, kinematics, extrapolation=extrapolation)
     T, V = rotating.energies
     if kinematics == "linear":
         T = _second_order(T, rotating.coordinates)
@@ -140,7 +151,7 @@ def jacobi_integral(N, elastomer="nonlinear", kinematics="nonlinear"):
 
 def modal_integral_symbols(N):
     """The modal integral symbols ``J[...]`` in registry order (shared by all variants)."""
-    orders = {tuple(rf.rotating_frame_equations(N, e, k).modal.integrands) for e, k in VARIANTS}
+    orders = {tuple(rf.rotating_frame_equations(N, e, k, extrapolation=x).modal.integrands) for e, k, x in EXTRAPOLATED_VARIANTS}
     if len(orders) != 1:
         raise ValueError(f"the variants use different modal integrals: {orders}")
     return orders.pop()
@@ -179,16 +190,16 @@ def parameter_layout(N):
     }
 
 
-def variant_functions(N, elastomer, kinematics):
+def variant_functions(N, elastomer, kinematics, extrapolation="polynomial"):
     """``(mass, forcing, dae, energy)`` CasADi functions of one variant (SX, CSE'd)."""
-    M, F, _ = mass_and_forcing(N, elastomer, kinematics)
+    M, F, _ = mass_and_forcing(N, elastomer, kinematics, extrapolation)
     q, qd, _ = state_symbols(N)
     p = _parameter_vector(N)
     t = sp.Matrix([tau])
-    name = lambda part: function_name(elastomer, kinematics, part)  # noqa: E731
+    name = lambda part: function_name(elastomer, kinematics, part, extrapolation)  # noqa: E731
     mass = function(name("mass"), [("tau", t), ("q", q), ("p", p)], [("M", M)])
     forcing = function(name("forcing"), [("tau", t), ("q", q), ("qd", qd), ("p", p)], [("F", F)])
-    energy = function(name("energy"), [("tau", t), ("q", q), ("qd", qd), ("p", p)], [("h", [jacobi_integral(N, elastomer, kinematics)])])
+    energy = function(name("energy"), [("tau", t), ("q", q), ("qd", qd), ("p", p)], [("h", [jacobi_integral(N, elastomer, kinematics, extrapolation)])])
     n = N + 2
     T = ca.SX.sym("t")
     x = ca.SX.sym("x", 2 * n)
@@ -232,9 +243,10 @@ def functions(settings):
         "dae": "IDAS residual: x = (Y, Y'), z = Y'', ode = (Y', z), alg = M z - F",
         "energy": "Jacobi integral h = sum q' dL/dq' - L (constant with the fuselage locked and no damping)",
     }
-    for elastomer, kinematics in VARIANTS:
-        parts = dict(zip(contract.TIME_PARTS, variant_functions(N, elastomer, kinematics)))
-        what = f"{elastomer} elastomer, {kinematics} kinematics; Y = (z_0..z_{N - 1}, theta_y, theta_x), tau = Omega t"
+    for elastomer, kinematics, extrapolation in EXTRAPOLATED_VARIANTS:
+        parts = dict(zip(contract.TIME_PARTS, variant_functions(N, elastomer, kinematics, extrapolation)))
+        law = elastomer if extrapolation == "polynomial" else f"{elastomer} ({extrapolation} beyond xhat_c = x_c/L)"
+        what = f"{law} elastomer, {kinematics} kinematics; Y = (z_0..z_{N - 1}, theta_y, theta_x), tau = Omega t"
         for part, f in parts.items():
             out.append((f, f"Time domain, {what}: {docs[part]}."))
             if part in contract.TIME_PARTS_WITH_JACOBIAN:

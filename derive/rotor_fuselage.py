@@ -17,8 +17,11 @@ Energies (nondimensional, spec sections 3-5):
   ``"linear"``, the equivalent elements, energy ``1/2 khat_k Delta_k^2`` and
   dissipation ``1/2 cstar_k Delta_k'^2`` with ``cstar_k = C_eq,k/(m Omega L)``;
   ``"nonlinear"``, the full law of spec section 1 on ``D_k = L Delta_k``:
-  spring energy ``blade.elastomer_spring_energy(Delta_k, order)`` with blade
-  ``k``'s ``khat_k, alpha3_k, alpha5_k, alpha7_k``, the hysteretic element as
+  spring energy ``blade.elastomer_spring_energy(Delta_k, order, extrapolation)``
+  with blade ``k``'s ``khat_k, alpha3_k, alpha5_k, alpha7_k`` (``extrapolation``
+  ``"polynomial"``, or ``"tangent"``: beyond ``|Delta_k| > xhat_c = x_c/L``
+  the polynomial's tangent at ``+-xhat_c``, spec section 5; ``xhat_c`` is
+  shared by the blades), the hysteretic element as
   dissipation ``1/2 hhat_k Delta_k'^2`` with ``hhat_k = (h1_k/omega_e,k)/(m Omega L)``,
   and the Coulomb element as the generalized force
   ``Q_k = -fhat_k tanh(Delta_k'/epshat) dDelta_k/dq``, ``fhat_k = F_k/(m Omega^2 L^2)``:
@@ -50,7 +53,7 @@ from functools import lru_cache
 
 import sympy as sp
 
-from ..runtime.contract import KINEMATICS, LAWS
+from ..runtime.contract import EXTRAPOLATIONS, KINEMATICS, LAWS
 from . import blade
 from .blade import alpha, alpha3, alpha5, alpha7, khat, tau, xi
 from .modal import ModalIntegrals, blade_symbol, mode_deflection, phi
@@ -148,13 +151,15 @@ class RotatingFrameEquations:
     #: ``(T, V)`` before the mode substitutions: kinetic and potential energy
     #: (the elastomer spring included), for energy integrals.
     energies: tuple = ()
+    #: The nonlinear spring beyond the calibrated deflection (``contract.EXTRAPOLATIONS``).
+    extrapolation: str = "polynomial"
 
 
-def elastomer_terms(delta, elastomer="linear", order=7):
+def elastomer_terms(delta, elastomer="linear", order=7, extrapolation="polynomial"):
     """Energy ``V``, dissipation ``R`` and force ``Q`` along ``Delta`` of one elastomer (common symbols).
 
     ``delta`` is the deformation ``Delta(tau)``; see the module docstring for
-    the two laws. ``Q`` is the non-conservative force that is not derived from
+    the two laws (``extrapolation``: the nonlinear spring's beyond ``xhat_c``). ``Q`` is the non-conservative force that is not derived from
     ``R`` (the Coulomb element), to be applied through ``dDelta/dq``. Blade
     ``k``'s terms are these with :func:`blade_rule`.
     """
@@ -162,17 +167,19 @@ def elastomer_terms(delta, elastomer="linear", order=7):
     if elastomer == "linear":
         return blade.elastomer_spring_energy(delta, order=1), cstar / 2 * rate**2, sp.Integer(0)
     if elastomer == "nonlinear":
-        return blade.elastomer_spring_energy(delta, order), hhat / 2 * rate**2, -fhat * sp.tanh(rate / epshat)
+        spring = blade.elastomer_spring_energy(delta, order, extrapolation)
+        return spring, hhat / 2 * rate**2, -fhat * sp.tanh(rate / epshat)
     raise ValueError(f"elastomer must be one of {ELASTOMERS}, got {elastomer!r}")
 
 
 @lru_cache(maxsize=None)
-def rotating_frame_equations(N, elastomer="linear", kinematics="nonlinear", order=7):
+def rotating_frame_equations(N, elastomer="linear", kinematics="nonlinear", order=7, extrapolation="polynomial"):
     """Lagrange's equations of the ``N``-blade rotor on the fuselage.
 
     ``elastomer`` (``"linear"`` or ``"nonlinear"``), ``kinematics``
     (``"nonlinear"`` or ``"linear"``) and the spring ``order`` (3, 5 or 7, the
-    nonlinear law only) as in the module docstring. The elastomer's terms are
+    nonlinear law only) and its ``extrapolation`` beyond ``xhat_c``
+    (``contract.EXTRAPOLATIONS``; the nonlinear law only) as in the module docstring. The elastomer's terms are
     added after the kinematic ones are (optionally) linearised.
     """
     if N < 3:
@@ -183,6 +190,8 @@ def rotating_frame_equations(N, elastomer="linear", kinematics="nonlinear", orde
         raise ValueError(f"kinematics must be one of {KINEMATICS}, got {kinematics!r}")
     if order not in (3, 5, 7):
         raise ValueError(f"order must be 3, 5 or 7, got {order!r}")
+    if extrapolation not in EXTRAPOLATIONS or (extrapolation != "polynomial" and elastomer != "nonlinear"):
+        raise ValueError(f"extrapolation must be one of {EXTRAPOLATIONS} (not polynomial: the nonlinear elastomer only), got {extrapolation!r}")
     modal = ModalIntegrals()
     hub = hub_position()
     z = lag_coordinates(N)
@@ -198,7 +207,7 @@ def rotating_frame_equations(N, elastomer="linear", kinematics="nonlinear", orde
         T += kinetic.xreplace(own)
         V += bending.xreplace(own)
         delta = Psi1 * z_k
-        energy, dissipation, force = (term.xreplace(own) for term in elastomer_terms(delta, elastomer, order))
+        energy, dissipation, force = (term.xreplace(own) for term in elastomer_terms(delta, elastomer, order, extrapolation))
         delta = delta.xreplace(own)
         V_e += energy
         R_e += dissipation
@@ -210,7 +219,7 @@ def rotating_frame_equations(N, elastomer="linear", kinematics="nonlinear", orde
     for i, (e, q) in enumerate(zip(lagrange_equations(sp.Integer(0), V_e, R_e, coordinates), coordinates)):
         equations[i] = equations[i] + e - sum(f * delta.diff(q) for f, delta in forces)
     equations = [sp.expand(e.xreplace(mode_substitutions(modal, N))) for e in equations]
-    return RotatingFrameEquations(N, coordinates, tuple(equations), modal, elastomer, kinematics, (T, V + V_e))
+    return RotatingFrameEquations(N, coordinates, tuple(equations), modal, elastomer, kinematics, (T, V + V_e), extrapolation)
 
 
 def mode_substitutions(modal, N):

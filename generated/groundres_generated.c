@@ -87,7 +87,21 @@ extern "C" {
 #define casadi_f59 CASADI_PREFIX(f59)
 #define casadi_f6 CASADI_PREFIX(f6)
 #define casadi_f60 CASADI_PREFIX(f60)
+#define casadi_f61 CASADI_PREFIX(f61)
+#define casadi_f62 CASADI_PREFIX(f62)
+#define casadi_f63 CASADI_PREFIX(f63)
+#define casadi_f64 CASADI_PREFIX(f64)
+#define casadi_f65 CASADI_PREFIX(f65)
+#define casadi_f66 CASADI_PREFIX(f66)
+#define casadi_f67 CASADI_PREFIX(f67)
+#define casadi_f68 CASADI_PREFIX(f68)
+#define casadi_f69 CASADI_PREFIX(f69)
 #define casadi_f7 CASADI_PREFIX(f7)
+#define casadi_f70 CASADI_PREFIX(f70)
+#define casadi_f71 CASADI_PREFIX(f71)
+#define casadi_f72 CASADI_PREFIX(f72)
+#define casadi_f73 CASADI_PREFIX(f73)
+#define casadi_f74 CASADI_PREFIX(f74)
 #define casadi_f8 CASADI_PREFIX(f8)
 #define casadi_f9 CASADI_PREFIX(f9)
 #define casadi_s0 CASADI_PREFIX(s0)
@@ -130,6 +144,10 @@ extern "C" {
 #define casadi_s42 CASADI_PREFIX(s42)
 #define casadi_s43 CASADI_PREFIX(s43)
 #define casadi_s44 CASADI_PREFIX(s44)
+#define casadi_s45 CASADI_PREFIX(s45)
+#define casadi_s46 CASADI_PREFIX(s46)
+#define casadi_s47 CASADI_PREFIX(s47)
+#define casadi_s48 CASADI_PREFIX(s48)
 #define casadi_s5 CASADI_PREFIX(s5)
 #define casadi_s6 CASADI_PREFIX(s6)
 #define casadi_s7 CASADI_PREFIX(s7)
@@ -178,7 +196,7 @@ static const casadi_int casadi_s8[3] = {5, 1, 1};
 static const casadi_int casadi_s9[3] = {7, 1, 1};
 static const casadi_int casadi_s10[3] = {8, 1, 1};
 static const casadi_int casadi_s11[3] = {8, 4, 1};
-static const casadi_int casadi_s12[3] = {76, 1, 1};
+static const casadi_int casadi_s12[3] = {77, 1, 1};
 static const casadi_int casadi_s13[3] = {6, 6, 1};
 static const casadi_int casadi_s14[9] = 
   {6, 6, 0, 0, 0, 0, 0, 0,
@@ -192,49 +210,49 @@ static const casadi_int casadi_s16[29] =
   20, 0, 4, 5, 24, 30, 7, 10,
   11, 25, 31, 14, 16, 17, 26, 32,
   21, 22, 23, 27, 33};
-static const casadi_int casadi_s17[133] = 
-  {36, 76, 0, 16, 17, 18, 18, 18,
+static const casadi_int casadi_s17[134] = 
+  {36, 77, 0, 16, 17, 18, 18, 18,
   18, 18, 18, 18, 18, 18, 18, 18,
-  18, 18, 18, 22, 26, 30, 34, 34,
+  18, 18, 18, 18, 22, 26, 30, 34,
   34, 34, 34, 34, 34, 34, 34, 34,
   34, 34, 34, 34, 34, 34, 34, 34,
   34, 34, 34, 34, 34, 34, 34, 34,
-  35, 35, 35, 35, 35, 39, 39, 39,
-  40, 40, 40, 40, 40, 44, 44, 44,
-  45, 45, 45, 45, 45, 49, 49, 49,
-  50, 50, 50, 50, 50, 54, 54, 4,
-  5, 10, 11, 16, 17, 22, 23, 24,
-  25, 26, 27, 30, 31, 32, 33, 35,
-  28, 4, 5, 24, 30, 10, 11, 25,
-  31, 16, 17, 26, 32, 22, 23, 27,
-  33, 0, 4, 5, 24, 30, 7, 10,
-  11, 25, 31, 14, 16, 17, 26, 32,
-  21, 22, 23, 27, 33};
+  34, 35, 35, 35, 35, 35, 39, 39,
+  39, 40, 40, 40, 40, 40, 44, 44,
+  44, 45, 45, 45, 45, 45, 49, 49,
+  49, 50, 50, 50, 50, 50, 54, 54,
+  4, 5, 10, 11, 16, 17, 22, 23,
+  24, 25, 26, 27, 30, 31, 32, 33,
+  35, 28, 4, 5, 24, 30, 10, 11,
+  25, 31, 16, 17, 26, 32, 22, 23,
+  27, 33, 0, 4, 5, 24, 30, 7,
+  10, 11, 25, 31, 14, 16, 17, 26,
+  32, 21, 22, 23, 27, 33};
 static const casadi_int casadi_s18[4] = {6, 1, 0, 0};
 static const casadi_int casadi_s19[6] = {6, 1, 0, 2, 4, 5};
 static const casadi_int casadi_s20[23] = 
   {6, 6, 0, 3, 6, 9, 12, 13,
   14, 0, 4, 5, 1, 4, 5, 2,
   4, 5, 3, 4, 5, 4, 5};
-static const casadi_int casadi_s21[137] = 
-  {6, 76, 0, 2, 2, 2, 3, 4,
-  5, 6, 10, 11, 12, 13, 14, 15,
-  16, 17, 18, 20, 22, 24, 26, 26,
-  26, 26, 26, 27, 28, 29, 30, 31,
-  32, 33, 34, 35, 36, 37, 38, 39,
-  40, 41, 42, 43, 44, 45, 46, 46,
-  47, 47, 47, 47, 47, 49, 49, 49,
-  50, 50, 50, 50, 50, 52, 52, 52,
-  53, 53, 53, 53, 53, 55, 55, 55,
-  56, 56, 56, 56, 56, 58, 58, 4,
-  5, 5, 4, 5, 4, 0, 1, 2,
-  3, 0, 1, 2, 3, 0, 1, 2,
-  3, 4, 5, 4, 5, 4, 5, 4,
-  5, 0, 1, 2, 3, 0, 1, 2,
-  3, 0, 1, 2, 3, 0, 1, 2,
-  3, 0, 1, 2, 3, 0, 4, 5,
-  1, 4, 5, 2, 4, 5, 3, 4,
-  5};
+static const casadi_int casadi_s21[138] = 
+  {6, 77, 0, 2, 2, 2, 3, 4,
+  5, 6, 10, 10, 11, 12, 13, 14,
+  15, 16, 17, 18, 20, 22, 24, 26,
+  26, 26, 26, 26, 27, 28, 29, 30,
+  31, 32, 33, 34, 35, 36, 37, 38,
+  39, 40, 41, 42, 43, 44, 45, 46,
+  46, 47, 47, 47, 47, 47, 49, 49,
+  49, 50, 50, 50, 50, 50, 52, 52,
+  52, 53, 53, 53, 53, 53, 55, 55,
+  55, 56, 56, 56, 56, 56, 58, 58,
+  4, 5, 5, 4, 5, 4, 0, 1,
+  2, 3, 0, 1, 2, 3, 0, 1,
+  2, 3, 4, 5, 4, 5, 4, 5,
+  4, 5, 0, 1, 2, 3, 0, 1,
+  2, 3, 0, 1, 2, 3, 0, 1,
+  2, 3, 0, 1, 2, 3, 0, 4,
+  5, 1, 4, 5, 2, 4, 5, 3,
+  4, 5};
 static const casadi_int casadi_s22[3] = {12, 1, 1};
 static const casadi_int casadi_s23[3] = {0, 1, 1};
 static const casadi_int casadi_s24[4] = {12, 1, 0, 0};
@@ -245,8 +263,8 @@ static const casadi_int casadi_s25[21] =
 static const casadi_int casadi_s26[15] = 
   {12, 6, 0, 1, 2, 3, 4, 5,
   6, 6, 7, 8, 9, 10, 11};
-static const casadi_int casadi_s27[79] = 
-  {12, 76, 0, 0, 0, 0, 0, 0,
+static const casadi_int casadi_s27[80] = 
+  {12, 77, 0, 0, 0, 0, 0, 0,
   0, 0, 0, 0, 0, 0, 0, 0,
   0, 0, 0, 0, 0, 0, 0, 0,
   0, 0, 0, 0, 0, 0, 0, 0,
@@ -255,7 +273,7 @@ static const casadi_int casadi_s27[79] =
   0, 0, 0, 0, 0, 0, 0, 0,
   0, 0, 0, 0, 0, 0, 0, 0,
   0, 0, 0, 0, 0, 0, 0, 0,
-  0, 0, 0, 0, 0, 0, 0};
+  0, 0, 0, 0, 0, 0, 0, 0};
 static const casadi_int casadi_s28[3] = {12, 0, 1};
 static const casadi_int casadi_s29[43] = 
   {6, 12, 0, 3, 6, 9, 12, 13,
@@ -269,150 +287,227 @@ static const casadi_int casadi_s30[31] =
   22, 0, 4, 5, 1, 4, 5, 2,
   4, 5, 3, 4, 5, 0, 1, 2,
   3, 4, 0, 1, 2, 3, 5};
-static const casadi_int casadi_s31[151] = 
-  {6, 76, 0, 6, 7, 8, 9, 10,
-  11, 12, 16, 17, 18, 19, 20, 21,
-  22, 23, 24, 27, 30, 33, 36, 36,
-  36, 36, 36, 37, 38, 39, 40, 41,
-  42, 43, 44, 45, 46, 47, 48, 49,
-  50, 51, 52, 53, 54, 55, 56, 56,
-  57, 57, 57, 57, 57, 60, 60, 60,
-  61, 61, 61, 61, 61, 64, 64, 64,
-  65, 65, 65, 65, 65, 68, 68, 68,
-  69, 69, 69, 69, 69, 72, 72, 0,
-  1, 2, 3, 4, 5, 5, 4, 5,
-  4, 5, 4, 0, 1, 2, 3, 0,
-  1, 2, 3, 0, 1, 2, 3, 0,
-  4, 5, 1, 4, 5, 2, 4, 5,
-  3, 4, 5, 0, 1, 2, 3, 0,
-  1, 2, 3, 0, 1, 2, 3, 0,
-  1, 2, 3, 0, 1, 2, 3, 0,
-  0, 4, 5, 1, 1, 4, 5, 2,
-  2, 4, 5, 3, 3, 4, 5};
+static const casadi_int casadi_s31[152] = 
+  {6, 77, 0, 6, 7, 8, 9, 10,
+  11, 12, 16, 16, 17, 18, 19, 20,
+  21, 22, 23, 24, 27, 30, 33, 36,
+  36, 36, 36, 36, 37, 38, 39, 40,
+  41, 42, 43, 44, 45, 46, 47, 48,
+  49, 50, 51, 52, 53, 54, 55, 56,
+  56, 57, 57, 57, 57, 57, 60, 60,
+  60, 61, 61, 61, 61, 61, 64, 64,
+  64, 65, 65, 65, 65, 65, 68, 68,
+  68, 69, 69, 69, 69, 69, 72, 72,
+  0, 1, 2, 3, 4, 5, 5, 4,
+  5, 4, 5, 4, 0, 1, 2, 3,
+  0, 1, 2, 3, 0, 1, 2, 3,
+  0, 4, 5, 1, 4, 5, 2, 4,
+  5, 3, 4, 5, 0, 1, 2, 3,
+  0, 1, 2, 3, 0, 1, 2, 3,
+  0, 1, 2, 3, 0, 1, 2, 3,
+  0, 0, 4, 5, 1, 1, 4, 5,
+  2, 2, 4, 5, 3, 3, 4, 5};
 static const casadi_int casadi_s32[3] = {6, 0, 1};
 static const casadi_int casadi_s33[3] = {0, 12, 1};
 static const casadi_int casadi_s34[3] = {0, 6, 1};
-static const casadi_int casadi_s35[3] = {0, 76, 1};
+static const casadi_int casadi_s35[3] = {0, 77, 1};
 static const casadi_int casadi_s36[3] = {0, 0, 1};
 static const casadi_int casadi_s37[9] = 
   {36, 6, 0, 0, 0, 0, 0, 0,
   0};
-static const casadi_int casadi_s38[113] = 
-  {36, 76, 0, 16, 17, 18, 18, 18,
+static const casadi_int casadi_s38[114] = 
+  {36, 77, 0, 16, 17, 18, 18, 18,
   18, 18, 18, 18, 18, 18, 18, 18,
-  18, 18, 18, 22, 26, 30, 34, 34,
+  18, 18, 18, 18, 22, 26, 30, 34,
   34, 34, 34, 34, 34, 34, 34, 34,
   34, 34, 34, 34, 34, 34, 34, 34,
   34, 34, 34, 34, 34, 34, 34, 34,
   34, 34, 34, 34, 34, 34, 34, 34,
   34, 34, 34, 34, 34, 34, 34, 34,
   34, 34, 34, 34, 34, 34, 34, 34,
-  34, 34, 34, 34, 34, 34, 34, 4,
-  5, 10, 11, 16, 17, 22, 23, 24,
-  25, 26, 27, 30, 31, 32, 33, 35,
-  28, 4, 5, 24, 30, 10, 11, 25,
-  31, 16, 17, 26, 32, 22, 23, 27,
-  33};
-static const casadi_int casadi_s39[125] = 
-  {6, 76, 0, 2, 2, 2, 3, 4,
-  5, 6, 10, 11, 12, 13, 14, 15,
-  16, 17, 18, 20, 22, 24, 26, 26,
-  26, 26, 26, 27, 28, 29, 30, 31,
-  32, 33, 34, 35, 36, 37, 38, 39,
-  40, 41, 42, 43, 44, 45, 46, 46,
+  34, 34, 34, 34, 34, 34, 34, 34,
+  4, 5, 10, 11, 16, 17, 22, 23,
+  24, 25, 26, 27, 30, 31, 32, 33,
+  35, 28, 4, 5, 24, 30, 10, 11,
+  25, 31, 16, 17, 26, 32, 22, 23,
+  27, 33};
+static const casadi_int casadi_s39[126] = 
+  {6, 77, 0, 2, 2, 2, 3, 4,
+  5, 6, 10, 10, 11, 12, 13, 14,
+  15, 16, 17, 18, 20, 22, 24, 26,
+  26, 26, 26, 26, 27, 28, 29, 30,
+  31, 32, 33, 34, 35, 36, 37, 38,
+  39, 40, 41, 42, 43, 44, 45, 46,
   46, 46, 46, 46, 46, 46, 46, 46,
   46, 46, 46, 46, 46, 46, 46, 46,
   46, 46, 46, 46, 46, 46, 46, 46,
-  46, 46, 46, 46, 46, 46, 46, 4,
-  5, 5, 4, 5, 4, 0, 1, 2,
-  3, 0, 1, 2, 3, 0, 1, 2,
-  3, 4, 5, 4, 5, 4, 5, 4,
-  5, 0, 1, 2, 3, 0, 1, 2,
-  3, 0, 1, 2, 3, 0, 1, 2,
-  3, 0, 1, 2, 3};
-static const casadi_int casadi_s40[135] = 
-  {6, 76, 0, 6, 7, 8, 9, 10,
-  11, 12, 16, 17, 18, 19, 20, 21,
-  22, 23, 24, 27, 30, 33, 36, 36,
-  36, 36, 36, 37, 38, 39, 40, 41,
-  42, 43, 44, 45, 46, 47, 48, 49,
-  50, 51, 52, 53, 54, 55, 56, 56,
+  46, 46, 46, 46, 46, 46, 46, 46,
+  4, 5, 5, 4, 5, 4, 0, 1,
+  2, 3, 0, 1, 2, 3, 0, 1,
+  2, 3, 4, 5, 4, 5, 4, 5,
+  4, 5, 0, 1, 2, 3, 0, 1,
+  2, 3, 0, 1, 2, 3, 0, 1,
+  2, 3, 0, 1, 2, 3};
+static const casadi_int casadi_s40[136] = 
+  {6, 77, 0, 6, 7, 8, 9, 10,
+  11, 12, 16, 16, 17, 18, 19, 20,
+  21, 22, 23, 24, 27, 30, 33, 36,
+  36, 36, 36, 36, 37, 38, 39, 40,
+  41, 42, 43, 44, 45, 46, 47, 48,
+  49, 50, 51, 52, 53, 54, 55, 56,
   56, 56, 56, 56, 56, 56, 56, 56,
   56, 56, 56, 56, 56, 56, 56, 56,
   56, 56, 56, 56, 56, 56, 56, 56,
-  56, 56, 56, 56, 56, 56, 56, 0,
-  1, 2, 3, 4, 5, 5, 4, 5,
-  4, 5, 4, 0, 1, 2, 3, 0,
-  1, 2, 3, 0, 1, 2, 3, 0,
-  4, 5, 1, 4, 5, 2, 4, 5,
-  3, 4, 5, 0, 1, 2, 3, 0,
-  1, 2, 3, 0, 1, 2, 3, 0,
-  1, 2, 3, 0, 1, 2, 3};
-static const casadi_int casadi_s41[117] = 
-  {6, 76, 0, 2, 2, 2, 3, 4,
-  5, 6, 6, 7, 8, 9, 10, 11,
-  12, 13, 14, 16, 18, 20, 22, 23,
-  24, 25, 26, 26, 26, 26, 26, 26,
+  56, 56, 56, 56, 56, 56, 56, 56,
+  0, 1, 2, 3, 4, 5, 5, 4,
+  5, 4, 5, 4, 0, 1, 2, 3,
+  0, 1, 2, 3, 0, 1, 2, 3,
+  0, 4, 5, 1, 4, 5, 2, 4,
+  5, 3, 4, 5, 0, 1, 2, 3,
+  0, 1, 2, 3, 0, 1, 2, 3,
+  0, 1, 2, 3, 0, 1, 2, 3};
+static const casadi_int casadi_s41[118] = 
+  {6, 77, 0, 2, 2, 2, 3, 4,
+  5, 6, 6, 6, 7, 8, 9, 10,
+  11, 12, 13, 14, 16, 18, 20, 22,
+  23, 24, 25, 26, 26, 26, 26, 26,
   26, 26, 26, 26, 26, 26, 26, 26,
   26, 26, 26, 26, 26, 26, 26, 26,
-  27, 27, 27, 27, 27, 29, 29, 29,
-  30, 30, 30, 30, 30, 32, 32, 32,
-  33, 33, 33, 33, 33, 35, 35, 35,
-  36, 36, 36, 36, 36, 38, 38, 4,
-  5, 5, 4, 5, 4, 0, 1, 2,
-  3, 0, 1, 2, 3, 4, 5, 4,
-  5, 4, 5, 4, 5, 0, 1, 2,
-  3, 0, 4, 5, 1, 4, 5, 2,
-  4, 5, 3, 4, 5};
-static const casadi_int casadi_s42[131] = 
-  {6, 76, 0, 6, 7, 8, 9, 10,
-  11, 12, 12, 13, 14, 15, 16, 17,
-  18, 19, 20, 23, 26, 29, 32, 33,
-  34, 35, 36, 36, 36, 36, 36, 36,
+  26, 27, 27, 27, 27, 27, 29, 29,
+  29, 30, 30, 30, 30, 30, 32, 32,
+  32, 33, 33, 33, 33, 33, 35, 35,
+  35, 36, 36, 36, 36, 36, 38, 38,
+  4, 5, 5, 4, 5, 4, 0, 1,
+  2, 3, 0, 1, 2, 3, 4, 5,
+  4, 5, 4, 5, 4, 5, 0, 1,
+  2, 3, 0, 4, 5, 1, 4, 5,
+  2, 4, 5, 3, 4, 5};
+static const casadi_int casadi_s42[132] = 
+  {6, 77, 0, 6, 7, 8, 9, 10,
+  11, 12, 12, 12, 13, 14, 15, 16,
+  17, 18, 19, 20, 23, 26, 29, 32,
+  33, 34, 35, 36, 36, 36, 36, 36,
   36, 36, 36, 36, 36, 36, 36, 36,
   36, 36, 36, 36, 36, 36, 36, 36,
-  37, 37, 37, 37, 37, 40, 40, 40,
-  41, 41, 41, 41, 41, 44, 44, 44,
-  45, 45, 45, 45, 45, 48, 48, 48,
-  49, 49, 49, 49, 49, 52, 52, 0,
-  1, 2, 3, 4, 5, 5, 4, 5,
-  4, 5, 4, 0, 1, 2, 3, 0,
-  1, 2, 3, 0, 4, 5, 1, 4,
-  5, 2, 4, 5, 3, 4, 5, 0,
-  1, 2, 3, 0, 0, 4, 5, 1,
-  1, 4, 5, 2, 2, 4, 5, 3,
-  3, 4, 5};
-static const casadi_int casadi_s43[105] = 
-  {6, 76, 0, 2, 2, 2, 3, 4,
-  5, 6, 6, 7, 8, 9, 10, 11,
-  12, 13, 14, 16, 18, 20, 22, 23,
-  24, 25, 26, 26, 26, 26, 26, 26,
+  36, 37, 37, 37, 37, 37, 40, 40,
+  40, 41, 41, 41, 41, 41, 44, 44,
+  44, 45, 45, 45, 45, 45, 48, 48,
+  48, 49, 49, 49, 49, 49, 52, 52,
+  0, 1, 2, 3, 4, 5, 5, 4,
+  5, 4, 5, 4, 0, 1, 2, 3,
+  0, 1, 2, 3, 0, 4, 5, 1,
+  4, 5, 2, 4, 5, 3, 4, 5,
+  0, 1, 2, 3, 0, 0, 4, 5,
+  1, 1, 4, 5, 2, 2, 4, 5,
+  3, 3, 4, 5};
+static const casadi_int casadi_s43[106] = 
+  {6, 77, 0, 2, 2, 2, 3, 4,
+  5, 6, 6, 6, 7, 8, 9, 10,
+  11, 12, 13, 14, 16, 18, 20, 22,
+  23, 24, 25, 26, 26, 26, 26, 26,
   26, 26, 26, 26, 26, 26, 26, 26,
   26, 26, 26, 26, 26, 26, 26, 26,
   26, 26, 26, 26, 26, 26, 26, 26,
   26, 26, 26, 26, 26, 26, 26, 26,
   26, 26, 26, 26, 26, 26, 26, 26,
-  26, 26, 26, 26, 26, 26, 26, 4,
-  5, 5, 4, 5, 4, 0, 1, 2,
-  3, 0, 1, 2, 3, 4, 5, 4,
-  5, 4, 5, 4, 5, 0, 1, 2,
-  3};
-static const casadi_int casadi_s44[115] = 
-  {6, 76, 0, 6, 7, 8, 9, 10,
-  11, 12, 12, 13, 14, 15, 16, 17,
-  18, 19, 20, 23, 26, 29, 32, 33,
-  34, 35, 36, 36, 36, 36, 36, 36,
+  26, 26, 26, 26, 26, 26, 26, 26,
+  4, 5, 5, 4, 5, 4, 0, 1,
+  2, 3, 0, 1, 2, 3, 4, 5,
+  4, 5, 4, 5, 4, 5, 0, 1,
+  2, 3};
+static const casadi_int casadi_s44[116] = 
+  {6, 77, 0, 6, 7, 8, 9, 10,
+  11, 12, 12, 12, 13, 14, 15, 16,
+  17, 18, 19, 20, 23, 26, 29, 32,
+  33, 34, 35, 36, 36, 36, 36, 36,
   36, 36, 36, 36, 36, 36, 36, 36,
   36, 36, 36, 36, 36, 36, 36, 36,
   36, 36, 36, 36, 36, 36, 36, 36,
   36, 36, 36, 36, 36, 36, 36, 36,
   36, 36, 36, 36, 36, 36, 36, 36,
-  36, 36, 36, 36, 36, 36, 36, 0,
-  1, 2, 3, 4, 5, 5, 4, 5,
-  4, 5, 4, 0, 1, 2, 3, 0,
-  1, 2, 3, 0, 4, 5, 1, 4,
-  5, 2, 4, 5, 3, 4, 5, 0,
-  1, 2, 3};
+  36, 36, 36, 36, 36, 36, 36, 36,
+  0, 1, 2, 3, 4, 5, 5, 4,
+  5, 4, 5, 4, 0, 1, 2, 3,
+  0, 1, 2, 3, 0, 4, 5, 1,
+  4, 5, 2, 4, 5, 3, 4, 5,
+  0, 1, 2, 3};
+static const casadi_int casadi_s45[142] = 
+  {6, 77, 0, 2, 2, 2, 3, 4,
+  5, 6, 10, 14, 15, 16, 17, 18,
+  19, 20, 21, 22, 24, 26, 28, 30,
+  30, 30, 30, 30, 31, 32, 33, 34,
+  35, 36, 37, 38, 39, 40, 41, 42,
+  43, 44, 45, 46, 47, 48, 49, 50,
+  50, 51, 51, 51, 51, 51, 53, 53,
+  53, 54, 54, 54, 54, 54, 56, 56,
+  56, 57, 57, 57, 57, 57, 59, 59,
+  59, 60, 60, 60, 60, 60, 62, 62,
+  4, 5, 5, 4, 5, 4, 0, 1,
+  2, 3, 0, 1, 2, 3, 0, 1,
+  2, 3, 0, 1, 2, 3, 4, 5,
+  4, 5, 4, 5, 4, 5, 0, 1,
+  2, 3, 0, 1, 2, 3, 0, 1,
+  2, 3, 0, 1, 2, 3, 0, 1,
+  2, 3, 0, 4, 5, 1, 4, 5,
+  2, 4, 5, 3, 4, 5};
+static const casadi_int casadi_s46[156] = 
+  {6, 77, 0, 6, 7, 8, 9, 10,
+  11, 12, 16, 20, 21, 22, 23, 24,
+  25, 26, 27, 28, 31, 34, 37, 40,
+  40, 40, 40, 40, 41, 42, 43, 44,
+  45, 46, 47, 48, 49, 50, 51, 52,
+  53, 54, 55, 56, 57, 58, 59, 60,
+  60, 61, 61, 61, 61, 61, 64, 64,
+  64, 65, 65, 65, 65, 65, 68, 68,
+  68, 69, 69, 69, 69, 69, 72, 72,
+  72, 73, 73, 73, 73, 73, 76, 76,
+  0, 1, 2, 3, 4, 5, 5, 4,
+  5, 4, 5, 4, 0, 1, 2, 3,
+  0, 1, 2, 3, 0, 1, 2, 3,
+  0, 1, 2, 3, 0, 4, 5, 1,
+  4, 5, 2, 4, 5, 3, 4, 5,
+  0, 1, 2, 3, 0, 1, 2, 3,
+  0, 1, 2, 3, 0, 1, 2, 3,
+  0, 1, 2, 3, 0, 0, 4, 5,
+  1, 1, 4, 5, 2, 2, 4, 5,
+  3, 3, 4, 5};
+static const casadi_int casadi_s47[130] = 
+  {6, 77, 0, 2, 2, 2, 3, 4,
+  5, 6, 10, 14, 15, 16, 17, 18,
+  19, 20, 21, 22, 24, 26, 28, 30,
+  30, 30, 30, 30, 31, 32, 33, 34,
+  35, 36, 37, 38, 39, 40, 41, 42,
+  43, 44, 45, 46, 47, 48, 49, 50,
+  50, 50, 50, 50, 50, 50, 50, 50,
+  50, 50, 50, 50, 50, 50, 50, 50,
+  50, 50, 50, 50, 50, 50, 50, 50,
+  50, 50, 50, 50, 50, 50, 50, 50,
+  4, 5, 5, 4, 5, 4, 0, 1,
+  2, 3, 0, 1, 2, 3, 0, 1,
+  2, 3, 0, 1, 2, 3, 4, 5,
+  4, 5, 4, 5, 4, 5, 0, 1,
+  2, 3, 0, 1, 2, 3, 0, 1,
+  2, 3, 0, 1, 2, 3, 0, 1,
+  2, 3};
+static const casadi_int casadi_s48[140] = 
+  {6, 77, 0, 6, 7, 8, 9, 10,
+  11, 12, 16, 20, 21, 22, 23, 24,
+  25, 26, 27, 28, 31, 34, 37, 40,
+  40, 40, 40, 40, 41, 42, 43, 44,
+  45, 46, 47, 48, 49, 50, 51, 52,
+  53, 54, 55, 56, 57, 58, 59, 60,
+  60, 60, 60, 60, 60, 60, 60, 60,
+  60, 60, 60, 60, 60, 60, 60, 60,
+  60, 60, 60, 60, 60, 60, 60, 60,
+  60, 60, 60, 60, 60, 60, 60, 60,
+  0, 1, 2, 3, 4, 5, 5, 4,
+  5, 4, 5, 4, 0, 1, 2, 3,
+  0, 1, 2, 3, 0, 1, 2, 3,
+  0, 1, 2, 3, 0, 4, 5, 1,
+  4, 5, 2, 4, 5, 3, 4, 5,
+  0, 1, 2, 3, 0, 1, 2, 3,
+  0, 1, 2, 3, 0, 1, 2, 3,
+  0, 1, 2, 3};
 
 /* elastomer_describing_exact:(X,params[6])->(k_in,k_quad) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
@@ -8313,7 +8408,7 @@ CASADI_SYMBOL_EXPORT int modal_integrands_work_bytes(casadi_int *sz_arg, casadi_
   return 0;
 }
 
-/* rotor_fuselage_time_parameters:(xi_h,I_x,I_y,K_x,K_y,C_x,C_y,epshat,omega1[4],Psi1[4],Phi1[4],cstar[4],alpha3[4],alpha5[4],alpha7[4],fhat[4],hhat[4],J[8x4])->(p[76]) */
+/* rotor_fuselage_time_parameters:(xi_h,I_x,I_y,K_x,K_y,C_x,C_y,epshat,xhat_c,omega1[4],Psi1[4],Phi1[4],cstar[4],alpha3[4],alpha5[4],alpha7[4],fhat[4],hhat[4],J[8x4])->(p[77]) */
 static int casadi_f32(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0;
   a0=arg[0]? arg[0][0] : 0;
@@ -8334,140 +8429,142 @@ static int casadi_f32(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][7]=a0;
   a0=arg[8]? arg[8][0] : 0;
   if (res[0]!=0) res[0][8]=a0;
-  a0=arg[8]? arg[8][1] : 0;
-  if (res[0]!=0) res[0][9]=a0;
-  a0=arg[8]? arg[8][2] : 0;
-  if (res[0]!=0) res[0][10]=a0;
-  a0=arg[8]? arg[8][3] : 0;
-  if (res[0]!=0) res[0][11]=a0;
   a0=arg[9]? arg[9][0] : 0;
-  if (res[0]!=0) res[0][12]=a0;
+  if (res[0]!=0) res[0][9]=a0;
   a0=arg[9]? arg[9][1] : 0;
-  if (res[0]!=0) res[0][13]=a0;
+  if (res[0]!=0) res[0][10]=a0;
   a0=arg[9]? arg[9][2] : 0;
-  if (res[0]!=0) res[0][14]=a0;
+  if (res[0]!=0) res[0][11]=a0;
   a0=arg[9]? arg[9][3] : 0;
-  if (res[0]!=0) res[0][15]=a0;
+  if (res[0]!=0) res[0][12]=a0;
   a0=arg[10]? arg[10][0] : 0;
-  if (res[0]!=0) res[0][16]=a0;
+  if (res[0]!=0) res[0][13]=a0;
   a0=arg[10]? arg[10][1] : 0;
-  if (res[0]!=0) res[0][17]=a0;
+  if (res[0]!=0) res[0][14]=a0;
   a0=arg[10]? arg[10][2] : 0;
-  if (res[0]!=0) res[0][18]=a0;
+  if (res[0]!=0) res[0][15]=a0;
   a0=arg[10]? arg[10][3] : 0;
-  if (res[0]!=0) res[0][19]=a0;
+  if (res[0]!=0) res[0][16]=a0;
   a0=arg[11]? arg[11][0] : 0;
-  if (res[0]!=0) res[0][20]=a0;
+  if (res[0]!=0) res[0][17]=a0;
   a0=arg[11]? arg[11][1] : 0;
-  if (res[0]!=0) res[0][21]=a0;
+  if (res[0]!=0) res[0][18]=a0;
   a0=arg[11]? arg[11][2] : 0;
-  if (res[0]!=0) res[0][22]=a0;
+  if (res[0]!=0) res[0][19]=a0;
   a0=arg[11]? arg[11][3] : 0;
-  if (res[0]!=0) res[0][23]=a0;
+  if (res[0]!=0) res[0][20]=a0;
   a0=arg[12]? arg[12][0] : 0;
-  if (res[0]!=0) res[0][24]=a0;
+  if (res[0]!=0) res[0][21]=a0;
   a0=arg[12]? arg[12][1] : 0;
-  if (res[0]!=0) res[0][25]=a0;
+  if (res[0]!=0) res[0][22]=a0;
   a0=arg[12]? arg[12][2] : 0;
-  if (res[0]!=0) res[0][26]=a0;
+  if (res[0]!=0) res[0][23]=a0;
   a0=arg[12]? arg[12][3] : 0;
-  if (res[0]!=0) res[0][27]=a0;
+  if (res[0]!=0) res[0][24]=a0;
   a0=arg[13]? arg[13][0] : 0;
-  if (res[0]!=0) res[0][28]=a0;
+  if (res[0]!=0) res[0][25]=a0;
   a0=arg[13]? arg[13][1] : 0;
-  if (res[0]!=0) res[0][29]=a0;
+  if (res[0]!=0) res[0][26]=a0;
   a0=arg[13]? arg[13][2] : 0;
-  if (res[0]!=0) res[0][30]=a0;
+  if (res[0]!=0) res[0][27]=a0;
   a0=arg[13]? arg[13][3] : 0;
-  if (res[0]!=0) res[0][31]=a0;
+  if (res[0]!=0) res[0][28]=a0;
   a0=arg[14]? arg[14][0] : 0;
-  if (res[0]!=0) res[0][32]=a0;
+  if (res[0]!=0) res[0][29]=a0;
   a0=arg[14]? arg[14][1] : 0;
-  if (res[0]!=0) res[0][33]=a0;
+  if (res[0]!=0) res[0][30]=a0;
   a0=arg[14]? arg[14][2] : 0;
-  if (res[0]!=0) res[0][34]=a0;
+  if (res[0]!=0) res[0][31]=a0;
   a0=arg[14]? arg[14][3] : 0;
-  if (res[0]!=0) res[0][35]=a0;
+  if (res[0]!=0) res[0][32]=a0;
   a0=arg[15]? arg[15][0] : 0;
-  if (res[0]!=0) res[0][36]=a0;
+  if (res[0]!=0) res[0][33]=a0;
   a0=arg[15]? arg[15][1] : 0;
-  if (res[0]!=0) res[0][37]=a0;
+  if (res[0]!=0) res[0][34]=a0;
   a0=arg[15]? arg[15][2] : 0;
-  if (res[0]!=0) res[0][38]=a0;
+  if (res[0]!=0) res[0][35]=a0;
   a0=arg[15]? arg[15][3] : 0;
-  if (res[0]!=0) res[0][39]=a0;
+  if (res[0]!=0) res[0][36]=a0;
   a0=arg[16]? arg[16][0] : 0;
-  if (res[0]!=0) res[0][40]=a0;
+  if (res[0]!=0) res[0][37]=a0;
   a0=arg[16]? arg[16][1] : 0;
-  if (res[0]!=0) res[0][41]=a0;
+  if (res[0]!=0) res[0][38]=a0;
   a0=arg[16]? arg[16][2] : 0;
-  if (res[0]!=0) res[0][42]=a0;
+  if (res[0]!=0) res[0][39]=a0;
   a0=arg[16]? arg[16][3] : 0;
-  if (res[0]!=0) res[0][43]=a0;
+  if (res[0]!=0) res[0][40]=a0;
   a0=arg[17]? arg[17][0] : 0;
-  if (res[0]!=0) res[0][44]=a0;
+  if (res[0]!=0) res[0][41]=a0;
   a0=arg[17]? arg[17][1] : 0;
-  if (res[0]!=0) res[0][45]=a0;
+  if (res[0]!=0) res[0][42]=a0;
   a0=arg[17]? arg[17][2] : 0;
-  if (res[0]!=0) res[0][46]=a0;
+  if (res[0]!=0) res[0][43]=a0;
   a0=arg[17]? arg[17][3] : 0;
+  if (res[0]!=0) res[0][44]=a0;
+  a0=arg[18]? arg[18][0] : 0;
+  if (res[0]!=0) res[0][45]=a0;
+  a0=arg[18]? arg[18][1] : 0;
+  if (res[0]!=0) res[0][46]=a0;
+  a0=arg[18]? arg[18][2] : 0;
   if (res[0]!=0) res[0][47]=a0;
-  a0=arg[17]? arg[17][4] : 0;
+  a0=arg[18]? arg[18][3] : 0;
   if (res[0]!=0) res[0][48]=a0;
-  a0=arg[17]? arg[17][5] : 0;
+  a0=arg[18]? arg[18][4] : 0;
   if (res[0]!=0) res[0][49]=a0;
-  a0=arg[17]? arg[17][6] : 0;
+  a0=arg[18]? arg[18][5] : 0;
   if (res[0]!=0) res[0][50]=a0;
-  a0=arg[17]? arg[17][7] : 0;
+  a0=arg[18]? arg[18][6] : 0;
   if (res[0]!=0) res[0][51]=a0;
-  a0=arg[17]? arg[17][8] : 0;
+  a0=arg[18]? arg[18][7] : 0;
   if (res[0]!=0) res[0][52]=a0;
-  a0=arg[17]? arg[17][9] : 0;
+  a0=arg[18]? arg[18][8] : 0;
   if (res[0]!=0) res[0][53]=a0;
-  a0=arg[17]? arg[17][10] : 0;
+  a0=arg[18]? arg[18][9] : 0;
   if (res[0]!=0) res[0][54]=a0;
-  a0=arg[17]? arg[17][11] : 0;
+  a0=arg[18]? arg[18][10] : 0;
   if (res[0]!=0) res[0][55]=a0;
-  a0=arg[17]? arg[17][12] : 0;
+  a0=arg[18]? arg[18][11] : 0;
   if (res[0]!=0) res[0][56]=a0;
-  a0=arg[17]? arg[17][13] : 0;
+  a0=arg[18]? arg[18][12] : 0;
   if (res[0]!=0) res[0][57]=a0;
-  a0=arg[17]? arg[17][14] : 0;
+  a0=arg[18]? arg[18][13] : 0;
   if (res[0]!=0) res[0][58]=a0;
-  a0=arg[17]? arg[17][15] : 0;
+  a0=arg[18]? arg[18][14] : 0;
   if (res[0]!=0) res[0][59]=a0;
-  a0=arg[17]? arg[17][16] : 0;
+  a0=arg[18]? arg[18][15] : 0;
   if (res[0]!=0) res[0][60]=a0;
-  a0=arg[17]? arg[17][17] : 0;
+  a0=arg[18]? arg[18][16] : 0;
   if (res[0]!=0) res[0][61]=a0;
-  a0=arg[17]? arg[17][18] : 0;
+  a0=arg[18]? arg[18][17] : 0;
   if (res[0]!=0) res[0][62]=a0;
-  a0=arg[17]? arg[17][19] : 0;
+  a0=arg[18]? arg[18][18] : 0;
   if (res[0]!=0) res[0][63]=a0;
-  a0=arg[17]? arg[17][20] : 0;
+  a0=arg[18]? arg[18][19] : 0;
   if (res[0]!=0) res[0][64]=a0;
-  a0=arg[17]? arg[17][21] : 0;
+  a0=arg[18]? arg[18][20] : 0;
   if (res[0]!=0) res[0][65]=a0;
-  a0=arg[17]? arg[17][22] : 0;
+  a0=arg[18]? arg[18][21] : 0;
   if (res[0]!=0) res[0][66]=a0;
-  a0=arg[17]? arg[17][23] : 0;
+  a0=arg[18]? arg[18][22] : 0;
   if (res[0]!=0) res[0][67]=a0;
-  a0=arg[17]? arg[17][24] : 0;
+  a0=arg[18]? arg[18][23] : 0;
   if (res[0]!=0) res[0][68]=a0;
-  a0=arg[17]? arg[17][25] : 0;
+  a0=arg[18]? arg[18][24] : 0;
   if (res[0]!=0) res[0][69]=a0;
-  a0=arg[17]? arg[17][26] : 0;
+  a0=arg[18]? arg[18][25] : 0;
   if (res[0]!=0) res[0][70]=a0;
-  a0=arg[17]? arg[17][27] : 0;
+  a0=arg[18]? arg[18][26] : 0;
   if (res[0]!=0) res[0][71]=a0;
-  a0=arg[17]? arg[17][28] : 0;
+  a0=arg[18]? arg[18][27] : 0;
   if (res[0]!=0) res[0][72]=a0;
-  a0=arg[17]? arg[17][29] : 0;
+  a0=arg[18]? arg[18][28] : 0;
   if (res[0]!=0) res[0][73]=a0;
-  a0=arg[17]? arg[17][30] : 0;
+  a0=arg[18]? arg[18][29] : 0;
   if (res[0]!=0) res[0][74]=a0;
-  a0=arg[17]? arg[17][31] : 0;
+  a0=arg[18]? arg[18][30] : 0;
   if (res[0]!=0) res[0][75]=a0;
+  a0=arg[18]? arg[18][31] : 0;
+  if (res[0]!=0) res[0][76]=a0;
   return 0;
 }
 
@@ -8488,7 +8585,7 @@ CASADI_SYMBOL_EXPORT void rotor_fuselage_time_parameters_incref(void) {
 CASADI_SYMBOL_EXPORT void rotor_fuselage_time_parameters_decref(void) {
 }
 
-CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_time_parameters_n_in(void) { return 18;}
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_time_parameters_n_in(void) { return 19;}
 
 CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_time_parameters_n_out(void) { return 1;}
 
@@ -8508,16 +8605,17 @@ CASADI_SYMBOL_EXPORT const char* rotor_fuselage_time_parameters_name_in(casadi_i
     case 5: return "C_x";
     case 6: return "C_y";
     case 7: return "epshat";
-    case 8: return "omega1";
-    case 9: return "Psi1";
-    case 10: return "Phi1";
-    case 11: return "cstar";
-    case 12: return "alpha3";
-    case 13: return "alpha5";
-    case 14: return "alpha7";
-    case 15: return "fhat";
-    case 16: return "hhat";
-    case 17: return "J";
+    case 8: return "xhat_c";
+    case 9: return "omega1";
+    case 10: return "Psi1";
+    case 11: return "Phi1";
+    case 12: return "cstar";
+    case 13: return "alpha3";
+    case 14: return "alpha5";
+    case 15: return "alpha7";
+    case 16: return "fhat";
+    case 17: return "hhat";
+    case 18: return "J";
     default: return 0;
   }
 }
@@ -8539,7 +8637,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_time_parameters_sparsity_i
     case 5: return casadi_s0;
     case 6: return casadi_s0;
     case 7: return casadi_s0;
-    case 8: return casadi_s7;
+    case 8: return casadi_s0;
     case 9: return casadi_s7;
     case 10: return casadi_s7;
     case 11: return casadi_s7;
@@ -8548,7 +8646,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_time_parameters_sparsity_i
     case 14: return casadi_s7;
     case 15: return casadi_s7;
     case 16: return casadi_s7;
-    case 17: return casadi_s11;
+    case 17: return casadi_s7;
+    case 18: return casadi_s11;
     default: return 0;
   }
 }
@@ -8561,7 +8660,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_time_parameters_sparsity_o
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_time_parameters_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 18;
+  if (sz_arg) *sz_arg = 19;
   if (sz_res) *sz_res = 1;
   if (sz_iw) *sz_iw = 0;
   if (sz_w) *sz_w = 0;
@@ -8569,19 +8668,19 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_time_parameters_work(casadi_int *sz_arg,
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_time_parameters_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 18*sizeof(const casadi_real*);
+  if (sz_arg) *sz_arg = 19*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 1*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
   if (sz_w) *sz_w = 0*sizeof(casadi_real);
   return 0;
 }
 
-/* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass:(tau,q[6],p[76])->(M[6x6]) */
+/* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass:(tau,q[6],p[77])->(M[6x6]) */
 static int casadi_f33(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13;
   a00=1.;
-  a01=arg[2]? arg[2][45] : 0;
+  a01=arg[2]? arg[2][46] : 0;
   a02=arg[1]? arg[1][0] : 0;
   a03=casadi_sq(a02);
   a01=(a01*a03);
@@ -8594,10 +8693,10 @@ static int casadi_f33(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a03=arg[2]? arg[2][0] : 0;
   a04=arg[0]? arg[0][0] : 0;
   a05=sin(a04);
-  a06=arg[2]? arg[2][16] : 0;
+  a06=arg[2]? arg[2][17] : 0;
   a07=(a05*a06);
   a04=cos(a04);
-  a08=arg[2]? arg[2][50] : 0;
+  a08=arg[2]? arg[2][51] : 0;
   a08=(a08*a02);
   a02=(a04*a08);
   a07=(a07+a02);
@@ -8610,7 +8709,7 @@ static int casadi_f33(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a08=(a03*a08);
   if (res[0]!=0) res[0][5]=a08;
   if (res[0]!=0) res[0][6]=a01;
-  a06=arg[2]? arg[2][53] : 0;
+  a06=arg[2]? arg[2][54] : 0;
   a02=arg[1]? arg[1][1] : 0;
   a09=casadi_sq(a02);
   a06=(a06*a09);
@@ -8618,10 +8717,10 @@ static int casadi_f33(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][7]=a06;
   if (res[0]!=0) res[0][8]=a01;
   if (res[0]!=0) res[0][9]=a01;
-  a06=arg[2]? arg[2][58] : 0;
+  a06=arg[2]? arg[2][59] : 0;
   a06=(a06*a02);
   a02=(a05*a06);
-  a09=arg[2]? arg[2][17] : 0;
+  a09=arg[2]? arg[2][18] : 0;
   a10=(a04*a09);
   a02=(a02-a10);
   a02=(a03*a02);
@@ -8633,16 +8732,16 @@ static int casadi_f33(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][11]=a09;
   if (res[0]!=0) res[0][12]=a01;
   if (res[0]!=0) res[0][13]=a01;
-  a06=arg[2]? arg[2][61] : 0;
+  a06=arg[2]? arg[2][62] : 0;
   a10=arg[1]? arg[1][2] : 0;
   a11=casadi_sq(a10);
   a06=(a06*a11);
   a06=(a00+a06);
   if (res[0]!=0) res[0][14]=a06;
   if (res[0]!=0) res[0][15]=a01;
-  a06=arg[2]? arg[2][18] : 0;
+  a06=arg[2]? arg[2][19] : 0;
   a11=(a05*a06);
-  a12=arg[2]? arg[2][66] : 0;
+  a12=arg[2]? arg[2][67] : 0;
   a12=(a12*a10);
   a10=(a04*a12);
   a11=(a11+a10);
@@ -8656,15 +8755,15 @@ static int casadi_f33(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][18]=a01;
   if (res[0]!=0) res[0][19]=a01;
   if (res[0]!=0) res[0][20]=a01;
-  a12=arg[2]? arg[2][69] : 0;
+  a12=arg[2]? arg[2][70] : 0;
   a10=arg[1]? arg[1][3] : 0;
   a13=casadi_sq(a10);
   a12=(a12*a13);
   a00=(a00+a12);
   if (res[0]!=0) res[0][21]=a00;
-  a00=arg[2]? arg[2][19] : 0;
+  a00=arg[2]? arg[2][20] : 0;
   a12=(a04*a00);
-  a13=arg[2]? arg[2][74] : 0;
+  a13=arg[2]? arg[2][75] : 0;
   a13=(a13*a10);
   a10=(a05*a13);
   a12=(a12-a10);
@@ -8768,17 +8867,17 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics
   return 0;
 }
 
-/* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass:(tau,q[6],p[76],out_M[6x6,0nz])->(jac_M_tau[36x1,16nz],jac_M_q[36x6,20nz],jac_M_p[36x76,54nz]) */
+/* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass:(tau,q[6],p[77],out_M[6x6,0nz])->(jac_M_tau[36x1,16nz],jac_M_q[36x6,20nz],jac_M_p[36x77,54nz]) */
 static int casadi_f34(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27;
   a00=arg[2]? arg[2][0] : 0;
-  a01=arg[2]? arg[2][16] : 0;
+  a01=arg[2]? arg[2][17] : 0;
   a02=arg[0]? arg[0][0] : 0;
   a03=cos(a02);
   a04=(a01*a03);
-  a05=arg[2]? arg[2][50] : 0;
+  a05=arg[2]? arg[2][51] : 0;
   a06=arg[1]? arg[1][0] : 0;
   a07=(a05*a06);
   a08=sin(a02);
@@ -8792,11 +8891,11 @@ static int casadi_f34(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a09=(a09+a10);
   a09=(a00*a09);
   if (res[0]!=0) res[0][1]=a09;
-  a10=arg[2]? arg[2][58] : 0;
+  a10=arg[2]? arg[2][59] : 0;
   a11=arg[1]? arg[1][1] : 0;
   a12=(a10*a11);
   a13=(a12*a03);
-  a14=arg[2]? arg[2][17] : 0;
+  a14=arg[2]? arg[2][18] : 0;
   a15=(a14*a08);
   a13=(a13+a15);
   a13=(a00*a13);
@@ -8806,9 +8905,9 @@ static int casadi_f34(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a15=(a15-a16);
   a15=(a00*a15);
   if (res[0]!=0) res[0][3]=a15;
-  a16=arg[2]? arg[2][18] : 0;
+  a16=arg[2]? arg[2][19] : 0;
   a17=(a16*a03);
-  a18=arg[2]? arg[2][66] : 0;
+  a18=arg[2]? arg[2][67] : 0;
   a19=arg[1]? arg[1][2] : 0;
   a20=(a18*a19);
   a21=(a20*a08);
@@ -8821,9 +8920,9 @@ static int casadi_f34(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a21=(a00*a21);
   a21=(-a21);
   if (res[0]!=0) res[0][5]=a21;
-  a22=arg[2]? arg[2][19] : 0;
+  a22=arg[2]? arg[2][20] : 0;
   a23=(a22*a08);
-  a24=arg[2]? arg[2][74] : 0;
+  a24=arg[2]? arg[2][75] : 0;
   a25=arg[1]? arg[1][3] : 0;
   a26=(a24*a25);
   a27=(a26*a03);
@@ -8845,7 +8944,7 @@ static int casadi_f34(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][13]=a15;
   if (res[0]!=0) res[0][14]=a21;
   if (res[0]!=0) res[0][15]=a03;
-  a03=arg[2]? arg[2][45] : 0;
+  a03=arg[2]? arg[2][46] : 0;
   a21=(2.*a06);
   a03=(a03*a21);
   if (res[1]!=0) res[1][0]=a03;
@@ -8860,7 +8959,7 @@ static int casadi_f34(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[1]!=0) res[1][2]=a05;
   if (res[1]!=0) res[1][3]=a21;
   if (res[1]!=0) res[1][4]=a05;
-  a05=arg[2]? arg[2][53] : 0;
+  a05=arg[2]? arg[2][54] : 0;
   a21=(2.*a11);
   a05=(a05*a21);
   if (res[1]!=0) res[1][5]=a05;
@@ -8872,7 +8971,7 @@ static int casadi_f34(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[1]!=0) res[1][7]=a10;
   if (res[1]!=0) res[1][8]=a05;
   if (res[1]!=0) res[1][9]=a10;
-  a10=arg[2]? arg[2][61] : 0;
+  a10=arg[2]? arg[2][62] : 0;
   a05=(2.*a19);
   a10=(a10*a05);
   if (res[1]!=0) res[1][10]=a10;
@@ -8885,7 +8984,7 @@ static int casadi_f34(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[1]!=0) res[1][12]=a18;
   if (res[1]!=0) res[1][13]=a10;
   if (res[1]!=0) res[1][14]=a18;
-  a18=arg[2]? arg[2][69] : 0;
+  a18=arg[2]? arg[2][70] : 0;
   a10=(2.*a25);
   a18=(a18*a10);
   if (res[1]!=0) res[1][15]=a18;
@@ -9100,7 +9199,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinema
   return 0;
 }
 
-/* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing:(tau,q[6],qd[6],p[76])->(F[6]) */
+/* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing:(tau,q[6],qd[6],p[77])->(F[6]) */
 static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -9111,20 +9210,20 @@ static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a02=casadi_sq(a01);
   a02=(a01*a02);
   a03=(a00*a02);
-  a04=arg[3]? arg[3][45] : 0;
+  a04=arg[3]? arg[3][46] : 0;
   a03=(a03*a04);
-  a05=arg[3]? arg[3][8] : 0;
+  a05=arg[3]? arg[3][9] : 0;
   a05=casadi_sq(a05);
   a05=(a01*a05);
   a03=(a03-a05);
-  a05=arg[3]? arg[3][24] : 0;
+  a05=arg[3]? arg[3][25] : 0;
   a02=(a02*a05);
-  a05=arg[3]? arg[3][12] : 0;
+  a05=arg[3]? arg[3][13] : 0;
   a06=casadi_sq(a05);
   a06=casadi_sq(a06);
   a02=(a02*a06);
   a03=(a03+a02);
-  a02=arg[3]? arg[3][32] : 0;
+  a02=arg[3]? arg[3][33] : 0;
   a06=casadi_sq(a05);
   a06=casadi_sq(a06);
   a06=casadi_sq(a06);
@@ -9140,7 +9239,7 @@ static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a04=(a06*a04);
   a04=(a04*a01);
   a03=(a03-a04);
-  a04=arg[3]? arg[3][36] : 0;
+  a04=arg[3]? arg[3][37] : 0;
   a04=(a05*a04);
   a07=arg[3]? arg[3][7] : 0;
   a08=(a05/a07);
@@ -9148,12 +9247,12 @@ static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a08=tanh(a08);
   a04=(a04*a08);
   a03=(a03-a04);
-  a04=arg[3]? arg[3][40] : 0;
+  a04=arg[3]? arg[3][41] : 0;
   a04=(a02*a04);
   a08=casadi_sq(a05);
   a04=(a04*a08);
   a03=(a03-a04);
-  a04=arg[3]? arg[3][28] : 0;
+  a04=arg[3]? arg[3][29] : 0;
   a08=casadi_sq(a05);
   a05=(a05*a08);
   a05=casadi_sq(a05);
@@ -9168,20 +9267,20 @@ static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a04=casadi_sq(a03);
   a04=(a03*a04);
   a05=(a00*a04);
-  a08=arg[3]? arg[3][53] : 0;
+  a08=arg[3]? arg[3][54] : 0;
   a05=(a05*a08);
-  a09=arg[3]? arg[3][9] : 0;
+  a09=arg[3]? arg[3][10] : 0;
   a09=casadi_sq(a09);
   a09=(a03*a09);
   a05=(a05-a09);
-  a09=arg[3]? arg[3][25] : 0;
+  a09=arg[3]? arg[3][26] : 0;
   a04=(a04*a09);
-  a09=arg[3]? arg[3][13] : 0;
+  a09=arg[3]? arg[3][14] : 0;
   a10=casadi_sq(a09);
   a10=casadi_sq(a10);
   a04=(a04*a10);
   a05=(a05+a04);
-  a04=arg[3]? arg[3][33] : 0;
+  a04=arg[3]? arg[3][34] : 0;
   a10=casadi_sq(a09);
   a10=casadi_sq(a10);
   a10=casadi_sq(a10);
@@ -9197,19 +9296,19 @@ static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a08=(a10*a08);
   a08=(a08*a03);
   a05=(a05-a08);
-  a08=arg[3]? arg[3][37] : 0;
+  a08=arg[3]? arg[3][38] : 0;
   a08=(a09*a08);
   a11=(a09/a07);
   a11=(a11*a04);
   a11=tanh(a11);
   a08=(a08*a11);
   a05=(a05-a08);
-  a08=arg[3]? arg[3][41] : 0;
+  a08=arg[3]? arg[3][42] : 0;
   a08=(a04*a08);
   a11=casadi_sq(a09);
   a08=(a08*a11);
   a05=(a05-a08);
-  a08=arg[3]? arg[3][29] : 0;
+  a08=arg[3]? arg[3][30] : 0;
   a11=casadi_sq(a09);
   a09=(a09*a11);
   a09=casadi_sq(a09);
@@ -9224,20 +9323,20 @@ static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a08=casadi_sq(a05);
   a08=(a05*a08);
   a09=(a00*a08);
-  a11=arg[3]? arg[3][61] : 0;
+  a11=arg[3]? arg[3][62] : 0;
   a09=(a09*a11);
-  a12=arg[3]? arg[3][10] : 0;
+  a12=arg[3]? arg[3][11] : 0;
   a12=casadi_sq(a12);
   a12=(a05*a12);
   a09=(a09-a12);
-  a12=arg[3]? arg[3][26] : 0;
+  a12=arg[3]? arg[3][27] : 0;
   a08=(a08*a12);
-  a12=arg[3]? arg[3][14] : 0;
+  a12=arg[3]? arg[3][15] : 0;
   a13=casadi_sq(a12);
   a13=casadi_sq(a13);
   a08=(a08*a13);
   a09=(a09+a08);
-  a08=arg[3]? arg[3][34] : 0;
+  a08=arg[3]? arg[3][35] : 0;
   a13=casadi_sq(a12);
   a13=casadi_sq(a13);
   a13=casadi_sq(a13);
@@ -9253,19 +9352,19 @@ static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a11=(a13*a11);
   a11=(a11*a05);
   a09=(a09-a11);
-  a11=arg[3]? arg[3][38] : 0;
+  a11=arg[3]? arg[3][39] : 0;
   a11=(a12*a11);
   a14=(a12/a07);
   a14=(a14*a08);
   a14=tanh(a14);
   a11=(a11*a14);
   a09=(a09-a11);
-  a11=arg[3]? arg[3][42] : 0;
+  a11=arg[3]? arg[3][43] : 0;
   a11=(a08*a11);
   a14=casadi_sq(a12);
   a11=(a11*a14);
   a09=(a09-a11);
-  a11=arg[3]? arg[3][30] : 0;
+  a11=arg[3]? arg[3][31] : 0;
   a14=casadi_sq(a12);
   a12=(a12*a14);
   a12=casadi_sq(a12);
@@ -9280,20 +9379,20 @@ static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a11=casadi_sq(a09);
   a11=(a09*a11);
   a12=(a00*a11);
-  a14=arg[3]? arg[3][69] : 0;
+  a14=arg[3]? arg[3][70] : 0;
   a12=(a12*a14);
-  a15=arg[3]? arg[3][11] : 0;
+  a15=arg[3]? arg[3][12] : 0;
   a15=casadi_sq(a15);
   a15=(a09*a15);
   a12=(a12-a15);
-  a15=arg[3]? arg[3][27] : 0;
+  a15=arg[3]? arg[3][28] : 0;
   a11=(a11*a15);
-  a15=arg[3]? arg[3][15] : 0;
+  a15=arg[3]? arg[3][16] : 0;
   a16=casadi_sq(a15);
   a16=casadi_sq(a16);
   a11=(a11*a16);
   a12=(a12+a11);
-  a11=arg[3]? arg[3][35] : 0;
+  a11=arg[3]? arg[3][36] : 0;
   a16=casadi_sq(a15);
   a16=casadi_sq(a16);
   a16=casadi_sq(a16);
@@ -9309,19 +9408,19 @@ static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a14=(a16*a14);
   a14=(a14*a09);
   a12=(a12-a14);
-  a14=arg[3]? arg[3][39] : 0;
+  a14=arg[3]? arg[3][40] : 0;
   a14=(a15*a14);
   a07=(a15/a07);
   a07=(a07*a11);
   a07=tanh(a07);
   a14=(a14*a07);
   a12=(a12-a14);
-  a14=arg[3]? arg[3][43] : 0;
+  a14=arg[3]? arg[3][44] : 0;
   a14=(a11*a14);
   a07=casadi_sq(a15);
   a14=(a14*a07);
   a12=(a12-a14);
-  a14=arg[3]? arg[3][31] : 0;
+  a14=arg[3]? arg[3][32] : 0;
   a07=casadi_sq(a15);
   a15=(a15*a07);
   a15=casadi_sq(a15);
@@ -9335,21 +9434,21 @@ static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a12=arg[0]? arg[0][0] : 0;
   a14=cos(a12);
   a15=(a06*a14);
-  a07=arg[3]? arg[3][50] : 0;
+  a07=arg[3]? arg[3][51] : 0;
   a15=(a15*a07);
   a17=arg[3]? arg[3][0] : 0;
   a15=(a15*a17);
   a12=sin(a12);
   a18=(a12*a17);
-  a19=arg[3]? arg[3][16] : 0;
+  a19=arg[3]? arg[3][17] : 0;
   a20=(a19*a01);
   a21=(a18*a20);
-  a22=arg[3]? arg[3][58] : 0;
+  a22=arg[3]? arg[3][59] : 0;
   a10=(a10*a22);
   a23=(a18*a10);
   a21=(a21+a23);
   a23=(2.*a18);
-  a24=arg[3]? arg[3][17] : 0;
+  a24=arg[3]? arg[3][18] : 0;
   a25=(a24*a04);
   a26=(a23*a25);
   a21=(a21+a26);
@@ -9358,7 +9457,7 @@ static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a27=(a23*a26);
   a21=(a21+a27);
   a27=(a00*a18);
-  a28=arg[3]? arg[3][74] : 0;
+  a28=arg[3]? arg[3][75] : 0;
   a29=casadi_sq(a09);
   a29=(a28*a29);
   a30=(a27*a29);
@@ -9373,14 +9472,14 @@ static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a21=(a21+a30);
   a30=(a14*a17);
   a31=(a30*a13);
-  a32=arg[3]? arg[3][66] : 0;
+  a32=arg[3]? arg[3][67] : 0;
   a31=(a31*a32);
   a21=(a21+a31);
   a31=(a30*a24);
   a31=(a31*a03);
   a21=(a21+a31);
   a31=(2.*a30);
-  a33=arg[3]? arg[3][18] : 0;
+  a33=arg[3]? arg[3][19] : 0;
   a34=(a31*a33);
   a34=(a34*a08);
   a21=(a21+a34);
@@ -9390,7 +9489,7 @@ static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a35=(a35*a07);
   a21=(a21+a35);
   a15=(a15-a21);
-  a21=arg[3]? arg[3][19] : 0;
+  a21=arg[3]? arg[3][20] : 0;
   a35=(a14*a21);
   a35=(a35*a09);
   a35=(a35*a17);
@@ -9604,7 +9703,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics
   return 0;
 }
 
-/* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing:(tau,q[6],qd[6],p[76],out_F[6x1,0nz])->(jac_F_tau[6x1,2nz],jac_F_q[6x6,14nz],jac_F_qd[6x6,14nz],jac_F_p[6x76,58nz]) */
+/* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing:(tau,q[6],qd[6],p[77],out_F[6x1,0nz])->(jac_F_tau[6x1,2nz],jac_F_q[6x6,14nz],jac_F_qd[6x6,14nz],jac_F_p[6x77,58nz]) */
 static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -9622,7 +9721,7 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
   casadi_real a156, a157, a158, a159, a160, a161, a162, a163, a164, a165, a166, a167;
   a000=arg[0]? arg[0][0] : 0;
   a001=cos(a000);
-  a002=arg[3]? arg[3][66] : 0;
+  a002=arg[3]? arg[3][67] : 0;
   a003=arg[1]? arg[1][2] : 0;
   a004=arg[2]? arg[2][2] : 0;
   a005=arg[3]? arg[3][0] : 0;
@@ -9630,7 +9729,7 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a007=(a003*a006);
   a008=(a002*a007);
   a008=(2.*a008);
-  a009=arg[3]? arg[3][19] : 0;
+  a009=arg[3]? arg[3][20] : 0;
   a010=arg[2]? arg[2][3] : 0;
   a011=(a010*a005);
   a012=(a009*a011);
@@ -9640,25 +9739,25 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a013=arg[1]? arg[1][1] : 0;
   a014=casadi_sq(a013);
   a015=(a012*a014);
-  a016=arg[3]? arg[3][58] : 0;
+  a016=arg[3]? arg[3][59] : 0;
   a017=(a016*a005);
   a018=(a015*a017);
   a008=(a008+a018);
-  a018=arg[3]? arg[3][18] : 0;
+  a018=arg[3]? arg[3][19] : 0;
   a019=(a003*a005);
   a020=(a018*a019);
   a008=(a008+a020);
   a020=casadi_sq(a010);
-  a021=arg[3]? arg[3][74] : 0;
+  a021=arg[3]? arg[3][75] : 0;
   a022=(a021*a005);
   a023=(a020*a022);
   a008=(a008+a023);
-  a023=arg[3]? arg[3][50] : 0;
+  a023=arg[3]? arg[3][51] : 0;
   a024=arg[1]? arg[1][0] : 0;
   a025=(a023*a024);
   a026=arg[2]? arg[2][0] : 0;
   a027=(a025*a026);
-  a028=arg[3]? arg[3][17] : 0;
+  a028=arg[3]? arg[3][18] : 0;
   a029=arg[2]? arg[2][1] : 0;
   a030=(a028*a029);
   a031=(a027+a030);
@@ -9672,7 +9771,7 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a035=casadi_sq(a029);
   a036=(a035*a016);
   a031=(a031-a036);
-  a037=arg[3]? arg[3][16] : 0;
+  a037=arg[3]? arg[3][17] : 0;
   a038=(a037*a024);
   a031=(a031-a038);
   a039=(a005*a031);
@@ -9786,8 +9885,8 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a001=casadi_sq(a024);
   a039=(a024*a001);
   a062=casadi_sq(a039);
-  a036=arg[3]? arg[3][32] : 0;
-  a034=arg[3]? arg[3][12] : 0;
+  a036=arg[3]? arg[3][33] : 0;
+  a034=arg[3]? arg[3][13] : 0;
   a038=casadi_sq(a034);
   a030=casadi_sq(a038);
   a067=casadi_sq(a030);
@@ -9795,7 +9894,7 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a069=(a062*a068);
   a070=casadi_sq(a024);
   a071=casadi_sq(a070);
-  a072=arg[3]? arg[3][28] : 0;
+  a072=arg[3]? arg[3][29] : 0;
   a073=casadi_sq(a034);
   a074=(a034*a073);
   a075=casadi_sq(a074);
@@ -9807,7 +9906,7 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a070=(a070*a076);
   a078=(a078*a070);
   a077=(a077+a078);
-  a078=arg[3]? arg[3][45] : 0;
+  a078=arg[3]? arg[3][46] : 0;
   a070=(a051*a078);
   a077=(a077+a070);
   a069=(a069-a077);
@@ -9820,11 +9919,11 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a039=(a024*a039);
   a001=(a001*a039);
   a069=(a069+a001);
-  a001=arg[3]? arg[3][8] : 0;
+  a001=arg[3]? arg[3][9] : 0;
   a039=casadi_sq(a001);
   a069=(a069-a039);
   a039=casadi_sq(a024);
-  a068=arg[3]? arg[3][24] : 0;
+  a068=arg[3]? arg[3][25] : 0;
   a077=casadi_sq(a034);
   a070=casadi_sq(a077);
   a076=(a068*a070);
@@ -9866,8 +9965,8 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a069=casadi_sq(a013);
   a085=(a013*a069);
   a086=casadi_sq(a085);
-  a087=arg[3]? arg[3][33] : 0;
-  a088=arg[3]? arg[3][13] : 0;
+  a087=arg[3]? arg[3][34] : 0;
+  a088=arg[3]? arg[3][14] : 0;
   a089=casadi_sq(a088);
   a090=casadi_sq(a089);
   a091=casadi_sq(a090);
@@ -9875,7 +9974,7 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a093=(a086*a092);
   a094=casadi_sq(a013);
   a095=casadi_sq(a094);
-  a096=arg[3]? arg[3][29] : 0;
+  a096=arg[3]? arg[3][30] : 0;
   a097=casadi_sq(a088);
   a098=(a088*a097);
   a099=casadi_sq(a098);
@@ -9887,7 +9986,7 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a094=(a094*a100);
   a102=(a102*a094);
   a101=(a101+a102);
-  a102=arg[3]? arg[3][53] : 0;
+  a102=arg[3]? arg[3][54] : 0;
   a094=(a035*a102);
   a101=(a101+a094);
   a093=(a093-a101);
@@ -9900,11 +9999,11 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a085=(a013*a085);
   a069=(a069*a085);
   a093=(a093+a069);
-  a069=arg[3]? arg[3][9] : 0;
+  a069=arg[3]? arg[3][10] : 0;
   a085=casadi_sq(a069);
   a093=(a093-a085);
   a085=casadi_sq(a013);
-  a092=arg[3]? arg[3][25] : 0;
+  a092=arg[3]? arg[3][26] : 0;
   a101=casadi_sq(a088);
   a094=casadi_sq(a101);
   a100=(a092*a094);
@@ -9941,8 +10040,8 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a008=casadi_sq(a003);
   a093=(a003*a008);
   a064=casadi_sq(a093);
-  a106=arg[3]? arg[3][34] : 0;
-  a107=arg[3]? arg[3][14] : 0;
+  a106=arg[3]? arg[3][35] : 0;
+  a107=arg[3]? arg[3][15] : 0;
   a108=casadi_sq(a107);
   a109=casadi_sq(a108);
   a110=casadi_sq(a109);
@@ -9950,7 +10049,7 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a112=(a064*a111);
   a113=casadi_sq(a003);
   a114=casadi_sq(a113);
-  a115=arg[3]? arg[3][30] : 0;
+  a115=arg[3]? arg[3][31] : 0;
   a116=casadi_sq(a107);
   a117=(a107*a116);
   a118=casadi_sq(a117);
@@ -9962,7 +10061,7 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a113=(a113*a119);
   a121=(a121*a113);
   a120=(a120+a121);
-  a121=arg[3]? arg[3][61] : 0;
+  a121=arg[3]? arg[3][62] : 0;
   a113=(a050*a121);
   a120=(a120+a113);
   a112=(a112-a120);
@@ -9975,11 +10074,11 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a093=(a003*a093);
   a008=(a008*a093);
   a112=(a112+a008);
-  a008=arg[3]? arg[3][10] : 0;
+  a008=arg[3]? arg[3][11] : 0;
   a093=casadi_sq(a008);
   a112=(a112-a093);
   a093=casadi_sq(a003);
-  a111=arg[3]? arg[3][26] : 0;
+  a111=arg[3]? arg[3][27] : 0;
   a120=casadi_sq(a107);
   a113=casadi_sq(a120);
   a119=(a111*a113);
@@ -10018,8 +10117,8 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a053=casadi_sq(a032);
   a119=(a032*a053);
   a127=casadi_sq(a119);
-  a128=arg[3]? arg[3][35] : 0;
-  a129=arg[3]? arg[3][15] : 0;
+  a128=arg[3]? arg[3][36] : 0;
+  a129=arg[3]? arg[3][16] : 0;
   a130=casadi_sq(a129);
   a131=casadi_sq(a130);
   a132=casadi_sq(a131);
@@ -10027,7 +10126,7 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a134=(a127*a133);
   a135=casadi_sq(a032);
   a136=casadi_sq(a135);
-  a137=arg[3]? arg[3][31] : 0;
+  a137=arg[3]? arg[3][32] : 0;
   a138=casadi_sq(a129);
   a139=(a129*a138);
   a140=casadi_sq(a139);
@@ -10039,7 +10138,7 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a135=(a135*a141);
   a143=(a143*a135);
   a142=(a142+a143);
-  a143=arg[3]? arg[3][69] : 0;
+  a143=arg[3]? arg[3][70] : 0;
   a135=(a020*a143);
   a142=(a142+a135);
   a134=(a134-a142);
@@ -10052,11 +10151,11 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a119=(a032*a119);
   a053=(a053*a119);
   a134=(a134+a053);
-  a053=arg[3]? arg[3][11] : 0;
+  a053=arg[3]? arg[3][12] : 0;
   a119=casadi_sq(a053);
   a134=(a134-a119);
   a119=casadi_sq(a032);
-  a133=arg[3]? arg[3][27] : 0;
+  a133=arg[3]? arg[3][28] : 0;
   a142=casadi_sq(a129);
   a135=casadi_sq(a142);
   a141=(a133*a135);
@@ -10095,7 +10194,7 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a146=arg[3]? arg[3][3] : 0;
   a146=(-a146);
   if (res[1]!=0) res[1][13]=a146;
-  a146=arg[3]? arg[3][40] : 0;
+  a146=arg[3]? arg[3][41] : 0;
   a145=casadi_sq(a034);
   a147=(a146*a145);
   a148=arg[3]? arg[3][7] : 0;
@@ -10105,7 +10204,7 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a151=tanh(a151);
   a152=casadi_sq(a151);
   a152=(a150-a152);
-  a153=arg[3]? arg[3][36] : 0;
+  a153=arg[3]? arg[3][37] : 0;
   a154=(a034*a153);
   a152=(a152*a154);
   a154=(a149*a152);
@@ -10133,7 +10232,7 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a037=(a037+a154);
   a037=(-a037);
   if (res[2]!=0) res[2][2]=a037;
-  a037=arg[3]? arg[3][41] : 0;
+  a037=arg[3]? arg[3][42] : 0;
   a154=casadi_sq(a088);
   a025=(a037*a154);
   a155=(a088/a148);
@@ -10141,7 +10240,7 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a052=tanh(a052);
   a156=casadi_sq(a052);
   a156=(a150-a156);
-  a157=arg[3]? arg[3][37] : 0;
+  a157=arg[3]? arg[3][38] : 0;
   a158=(a088*a157);
   a156=(a156*a158);
   a158=(a155*a156);
@@ -10168,7 +10267,7 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a158=(a158*a028);
   a103=(a103-a158);
   if (res[2]!=0) res[2][5]=a103;
-  a103=arg[3]? arg[3][42] : 0;
+  a103=arg[3]? arg[3][43] : 0;
   a158=casadi_sq(a107);
   a028=(a103*a158);
   a025=(a107/a148);
@@ -10176,7 +10275,7 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a102=tanh(a102);
   a159=casadi_sq(a102);
   a159=(a150-a159);
-  a160=arg[3]? arg[3][38] : 0;
+  a160=arg[3]? arg[3][39] : 0;
   a161=(a107*a160);
   a159=(a159*a161);
   a161=(a025*a159);
@@ -10205,7 +10304,7 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a161=(a161*a058);
   a028=(a028+a161);
   if (res[2]!=0) res[2][8]=a028;
-  a028=arg[3]? arg[3][43] : 0;
+  a028=arg[3]? arg[3][44] : 0;
   a161=casadi_sq(a129);
   a058=(a028*a161);
   a162=(a129/a148);
@@ -10213,7 +10312,7 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a163=tanh(a163);
   a164=casadi_sq(a163);
   a150=(a150-a164);
-  a164=arg[3]? arg[3][39] : 0;
+  a164=arg[3]? arg[3][40] : 0;
   a165=(a129*a164);
   a150=(a150*a165);
   a165=(a162*a150);
@@ -10723,7 +10822,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinema
   return 0;
 }
 
-/* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae:(t,x[12],z[6],p[76],u[0])->(ode[12],alg[6],quad[0],zero[0]) */
+/* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae:(t,x[12],z[6],p[77],u[0])->(ode[12],alg[6],quad[0],zero[0]) */
 static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -10755,7 +10854,7 @@ static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a11=arg[2]? arg[2][5] : 0;
   if (res[0]!=0) res[0][11]=a11;
   a12=1.;
-  a13=arg[3]? arg[3][45] : 0;
+  a13=arg[3]? arg[3][46] : 0;
   a14=arg[1]? arg[1][0] : 0;
   a15=casadi_sq(a14);
   a15=(a13*a15);
@@ -10764,10 +10863,10 @@ static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a16=arg[3]? arg[3][0] : 0;
   a17=arg[0]? arg[0][0] : 0;
   a18=sin(a17);
-  a19=arg[3]? arg[3][16] : 0;
+  a19=arg[3]? arg[3][17] : 0;
   a20=(a18*a19);
   a21=cos(a17);
-  a22=arg[3]? arg[3][50] : 0;
+  a22=arg[3]? arg[3][51] : 0;
   a23=(a22*a14);
   a24=(a21*a23);
   a20=(a20+a24);
@@ -10785,18 +10884,18 @@ static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a25=(a14*a25);
   a26=(a24*a25);
   a26=(a26*a13);
-  a27=arg[3]? arg[3][8] : 0;
+  a27=arg[3]? arg[3][9] : 0;
   a27=casadi_sq(a27);
   a27=(a14*a27);
   a26=(a26-a27);
-  a27=arg[3]? arg[3][24] : 0;
+  a27=arg[3]? arg[3][25] : 0;
   a25=(a25*a27);
-  a27=arg[3]? arg[3][12] : 0;
+  a27=arg[3]? arg[3][13] : 0;
   a28=casadi_sq(a27);
   a28=casadi_sq(a28);
   a25=(a25*a28);
   a26=(a26+a25);
-  a25=arg[3]? arg[3][32] : 0;
+  a25=arg[3]? arg[3][33] : 0;
   a28=casadi_sq(a27);
   a28=casadi_sq(a28);
   a28=casadi_sq(a28);
@@ -10811,7 +10910,7 @@ static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a13=(a25*a13);
   a13=(a13*a14);
   a26=(a26-a13);
-  a13=arg[3]? arg[3][36] : 0;
+  a13=arg[3]? arg[3][37] : 0;
   a13=(a27*a13);
   a28=arg[3]? arg[3][7] : 0;
   a29=(a27/a28);
@@ -10819,12 +10918,12 @@ static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a29=tanh(a29);
   a13=(a13*a29);
   a26=(a26-a13);
-  a13=arg[3]? arg[3][40] : 0;
+  a13=arg[3]? arg[3][41] : 0;
   a13=(a00*a13);
   a29=casadi_sq(a27);
   a13=(a13*a29);
   a26=(a26-a13);
-  a13=arg[3]? arg[3][28] : 0;
+  a13=arg[3]? arg[3][29] : 0;
   a29=casadi_sq(a27);
   a27=(a27*a29);
   a27=casadi_sq(a27);
@@ -10836,16 +10935,16 @@ static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a26=(a26-a13);
   a15=(a15-a26);
   if (res[1]!=0) res[1][0]=a15;
-  a15=arg[3]? arg[3][53] : 0;
+  a15=arg[3]? arg[3][54] : 0;
   a26=arg[1]? arg[1][1] : 0;
   a13=casadi_sq(a26);
   a13=(a15*a13);
   a13=(a12+a13);
   a13=(a13*a07);
-  a27=arg[3]? arg[3][58] : 0;
+  a27=arg[3]? arg[3][59] : 0;
   a29=(a27*a26);
   a30=(a18*a29);
-  a31=arg[3]? arg[3][17] : 0;
+  a31=arg[3]? arg[3][18] : 0;
   a32=(a21*a31);
   a30=(a30-a32);
   a30=(a16*a30);
@@ -10861,18 +10960,18 @@ static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a29=(a26*a29);
   a33=(a24*a29);
   a33=(a33*a15);
-  a34=arg[3]? arg[3][9] : 0;
+  a34=arg[3]? arg[3][10] : 0;
   a34=casadi_sq(a34);
   a34=(a26*a34);
   a33=(a33-a34);
-  a34=arg[3]? arg[3][25] : 0;
+  a34=arg[3]? arg[3][26] : 0;
   a29=(a29*a34);
-  a34=arg[3]? arg[3][13] : 0;
+  a34=arg[3]? arg[3][14] : 0;
   a35=casadi_sq(a34);
   a35=casadi_sq(a35);
   a29=(a29*a35);
   a33=(a33+a29);
-  a29=arg[3]? arg[3][33] : 0;
+  a29=arg[3]? arg[3][34] : 0;
   a35=casadi_sq(a34);
   a35=casadi_sq(a35);
   a35=casadi_sq(a35);
@@ -10887,19 +10986,19 @@ static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a15=(a29*a15);
   a15=(a15*a26);
   a33=(a33-a15);
-  a15=arg[3]? arg[3][37] : 0;
+  a15=arg[3]? arg[3][38] : 0;
   a15=(a34*a15);
   a35=(a34/a28);
   a35=(a35*a01);
   a35=tanh(a35);
   a15=(a15*a35);
   a33=(a33-a15);
-  a15=arg[3]? arg[3][41] : 0;
+  a15=arg[3]? arg[3][42] : 0;
   a15=(a01*a15);
   a35=casadi_sq(a34);
   a15=(a15*a35);
   a33=(a33-a15);
-  a15=arg[3]? arg[3][29] : 0;
+  a15=arg[3]? arg[3][30] : 0;
   a35=casadi_sq(a34);
   a34=(a34*a35);
   a34=casadi_sq(a34);
@@ -10911,15 +11010,15 @@ static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a33=(a33-a15);
   a13=(a13-a33);
   if (res[1]!=0) res[1][1]=a13;
-  a13=arg[3]? arg[3][61] : 0;
+  a13=arg[3]? arg[3][62] : 0;
   a33=arg[1]? arg[1][2] : 0;
   a15=casadi_sq(a33);
   a15=(a13*a15);
   a15=(a12+a15);
   a15=(a15*a08);
-  a34=arg[3]? arg[3][18] : 0;
+  a34=arg[3]? arg[3][19] : 0;
   a35=(a18*a34);
-  a36=arg[3]? arg[3][66] : 0;
+  a36=arg[3]? arg[3][67] : 0;
   a37=(a36*a33);
   a38=(a21*a37);
   a35=(a35+a38);
@@ -10936,18 +11035,18 @@ static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a37=(a33*a37);
   a39=(a24*a37);
   a39=(a39*a13);
-  a40=arg[3]? arg[3][10] : 0;
+  a40=arg[3]? arg[3][11] : 0;
   a40=casadi_sq(a40);
   a40=(a33*a40);
   a39=(a39-a40);
-  a40=arg[3]? arg[3][26] : 0;
+  a40=arg[3]? arg[3][27] : 0;
   a37=(a37*a40);
-  a40=arg[3]? arg[3][14] : 0;
+  a40=arg[3]? arg[3][15] : 0;
   a41=casadi_sq(a40);
   a41=casadi_sq(a41);
   a37=(a37*a41);
   a39=(a39+a37);
-  a37=arg[3]? arg[3][34] : 0;
+  a37=arg[3]? arg[3][35] : 0;
   a41=casadi_sq(a40);
   a41=casadi_sq(a41);
   a41=casadi_sq(a41);
@@ -10962,19 +11061,19 @@ static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a13=(a37*a13);
   a13=(a13*a33);
   a39=(a39-a13);
-  a13=arg[3]? arg[3][38] : 0;
+  a13=arg[3]? arg[3][39] : 0;
   a13=(a40*a13);
   a41=(a40/a28);
   a41=(a41*a02);
   a41=tanh(a41);
   a13=(a13*a41);
   a39=(a39-a13);
-  a13=arg[3]? arg[3][42] : 0;
+  a13=arg[3]? arg[3][43] : 0;
   a13=(a02*a13);
   a41=casadi_sq(a40);
   a13=(a13*a41);
   a39=(a39-a13);
-  a13=arg[3]? arg[3][30] : 0;
+  a13=arg[3]? arg[3][31] : 0;
   a41=casadi_sq(a40);
   a40=(a40*a41);
   a40=casadi_sq(a40);
@@ -10986,15 +11085,15 @@ static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a39=(a39-a13);
   a15=(a15-a39);
   if (res[1]!=0) res[1][2]=a15;
-  a15=arg[3]? arg[3][69] : 0;
+  a15=arg[3]? arg[3][70] : 0;
   a39=arg[1]? arg[1][3] : 0;
   a13=casadi_sq(a39);
   a13=(a15*a13);
   a12=(a12+a13);
   a12=(a12*a09);
-  a13=arg[3]? arg[3][19] : 0;
+  a13=arg[3]? arg[3][20] : 0;
   a40=(a21*a13);
-  a41=arg[3]? arg[3][74] : 0;
+  a41=arg[3]? arg[3][75] : 0;
   a42=(a41*a39);
   a43=(a18*a42);
   a40=(a40-a43);
@@ -11011,18 +11110,18 @@ static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a21=(a39*a21);
   a42=(a24*a21);
   a42=(a42*a15);
-  a43=arg[3]? arg[3][11] : 0;
+  a43=arg[3]? arg[3][12] : 0;
   a43=casadi_sq(a43);
   a43=(a39*a43);
   a42=(a42-a43);
-  a43=arg[3]? arg[3][27] : 0;
+  a43=arg[3]? arg[3][28] : 0;
   a21=(a21*a43);
-  a43=arg[3]? arg[3][15] : 0;
+  a43=arg[3]? arg[3][16] : 0;
   a44=casadi_sq(a43);
   a44=casadi_sq(a44);
   a21=(a21*a44);
   a42=(a42+a21);
-  a21=arg[3]? arg[3][35] : 0;
+  a21=arg[3]? arg[3][36] : 0;
   a44=casadi_sq(a43);
   a44=casadi_sq(a44);
   a44=casadi_sq(a44);
@@ -11037,19 +11136,19 @@ static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a15=(a21*a15);
   a15=(a15*a39);
   a42=(a42-a15);
-  a15=arg[3]? arg[3][39] : 0;
+  a15=arg[3]? arg[3][40] : 0;
   a15=(a43*a15);
   a28=(a43/a28);
   a28=(a28*a03);
   a28=tanh(a28);
   a15=(a15*a28);
   a42=(a42-a15);
-  a15=arg[3]? arg[3][43] : 0;
+  a15=arg[3]? arg[3][44] : 0;
   a15=(a03*a15);
   a28=casadi_sq(a43);
   a15=(a15*a28);
   a42=(a42-a15);
-  a15=arg[3]? arg[3][31] : 0;
+  a15=arg[3]? arg[3][32] : 0;
   a28=casadi_sq(a43);
   a43=(a43*a28);
   a43=casadi_sq(a43);
@@ -11351,7 +11450,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics
   return 0;
 }
 
-/* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae:(t,x[12],z[6],p[76],u[0],out_ode[12x1,0nz],out_alg[6x1,0nz],out_quad[0],out_zero[0])->(jac_ode_t[12x1,0nz],jac_ode_x[12x12,6nz],jac_ode_z[12x6,6nz],jac_ode_p[12x76,0nz],jac_ode_u[12x0],jac_alg_t[6],jac_alg_x[6x12,28nz],jac_alg_z[6x6,22nz],jac_alg_p[6x76,72nz],jac_alg_u[6x0],jac_quad_t[0],jac_quad_x[0x12],jac_quad_z[0x6],jac_quad_p[0x76],jac_quad_u[],jac_zero_t[0],jac_zero_x[0x12],jac_zero_z[0x6],jac_zero_p[0x76],jac_zero_u[]) */
+/* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae:(t,x[12],z[6],p[77],u[0],out_ode[12x1,0nz],out_alg[6x1,0nz],out_quad[0],out_zero[0])->(jac_ode_t[12x1,0nz],jac_ode_x[12x12,6nz],jac_ode_z[12x6,6nz],jac_ode_p[12x77,0nz],jac_ode_u[12x0],jac_alg_t[6],jac_alg_x[6x12,28nz],jac_alg_z[6x6,22nz],jac_alg_p[6x77,72nz],jac_alg_u[6x0],jac_quad_t[0],jac_quad_x[0x12],jac_quad_z[0x6],jac_quad_p[0x77],jac_quad_u[],jac_zero_t[0],jac_zero_x[0x12],jac_zero_z[0x6],jac_zero_p[0x77],jac_zero_u[]) */
 static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -11387,12 +11486,12 @@ static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[2]!=0) res[2][5]=a000;
   a001=arg[0]? arg[0][0] : 0;
   a002=sin(a001);
-  a003=arg[3]? arg[3][16] : 0;
+  a003=arg[3]? arg[3][17] : 0;
   a004=arg[3]? arg[3][0] : 0;
   a005=arg[2]? arg[2][5] : 0;
   a006=(a004*a005);
   a007=(a003*a006);
-  a008=arg[3]? arg[3][50] : 0;
+  a008=arg[3]? arg[3][51] : 0;
   a009=arg[1]? arg[1][0] : 0;
   a010=(a008*a009);
   a011=arg[2]? arg[2][4] : 0;
@@ -11407,10 +11506,10 @@ static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a014=(a013*a014);
   a007=(a007+a014);
   if (res[5]!=0) res[5][0]=a007;
-  a007=arg[3]? arg[3][17] : 0;
+  a007=arg[3]? arg[3][18] : 0;
   a014=(a004*a005);
   a015=(a007*a014);
-  a016=arg[3]? arg[3][58] : 0;
+  a016=arg[3]? arg[3][59] : 0;
   a017=arg[1]? arg[1][1] : 0;
   a018=(a016*a017);
   a019=(a004*a011);
@@ -11423,10 +11522,10 @@ static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a020=(a002*a020);
   a015=(a015-a020);
   if (res[5]!=0) res[5][1]=a015;
-  a015=arg[3]? arg[3][18] : 0;
+  a015=arg[3]? arg[3][19] : 0;
   a020=(a004*a011);
   a021=(a015*a020);
-  a022=arg[3]? arg[3][66] : 0;
+  a022=arg[3]? arg[3][67] : 0;
   a023=arg[1]? arg[1][2] : 0;
   a024=(a022*a023);
   a025=(a004*a005);
@@ -11439,10 +11538,10 @@ static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a026=(a002*a026);
   a021=(a021-a026);
   if (res[5]!=0) res[5][2]=a021;
-  a021=arg[3]? arg[3][19] : 0;
+  a021=arg[3]? arg[3][20] : 0;
   a026=(a004*a011);
   a027=(a021*a026);
-  a028=arg[3]? arg[3][74] : 0;
+  a028=arg[3]? arg[3][75] : 0;
   a029=arg[1]? arg[1][3] : 0;
   a030=(a028*a029);
   a031=(a004*a005);
@@ -11659,8 +11758,8 @@ static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[5]!=0) res[5][5]=a027;
   a027=casadi_sq(a009);
   a013=casadi_sq(a027);
-  a002=arg[3]? arg[3][28] : 0;
-  a087=arg[3]? arg[3][12] : 0;
+  a002=arg[3]? arg[3][29] : 0;
+  a087=arg[3]? arg[3][13] : 0;
   a055=casadi_sq(a087);
   a092=(a087*a055);
   a093=casadi_sq(a092);
@@ -11672,13 +11771,13 @@ static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a027=(a027*a094);
   a096=(a096*a027);
   a095=(a095+a096);
-  a096=arg[3]? arg[3][45] : 0;
+  a096=arg[3]? arg[3][46] : 0;
   a027=(a068*a096);
   a095=(a095+a027);
   a027=casadi_sq(a009);
   a094=(a009*a027);
   a097=casadi_sq(a094);
-  a098=arg[3]? arg[3][32] : 0;
+  a098=arg[3]? arg[3][33] : 0;
   a099=casadi_sq(a087);
   a100=casadi_sq(a099);
   a101=casadi_sq(a100);
@@ -11694,11 +11793,11 @@ static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a094=(a009*a094);
   a027=(a027*a094);
   a095=(a095-a027);
-  a027=arg[3]? arg[3][8] : 0;
+  a027=arg[3]? arg[3][9] : 0;
   a094=casadi_sq(a027);
   a095=(a095+a094);
   a094=casadi_sq(a009);
-  a102=arg[3]? arg[3][24] : 0;
+  a102=arg[3]? arg[3][25] : 0;
   a103=casadi_sq(a087);
   a104=casadi_sq(a103);
   a105=(a102*a104);
@@ -11755,8 +11854,8 @@ static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[6]!=0) res[6][2]=a117;
   a117=casadi_sq(a017);
   a081=casadi_sq(a117);
-  a118=arg[3]? arg[3][29] : 0;
-  a119=arg[3]? arg[3][13] : 0;
+  a118=arg[3]? arg[3][30] : 0;
+  a119=arg[3]? arg[3][14] : 0;
   a120=casadi_sq(a119);
   a121=(a119*a120);
   a122=casadi_sq(a121);
@@ -11768,13 +11867,13 @@ static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a117=(a117*a123);
   a125=(a125*a117);
   a124=(a124+a125);
-  a125=arg[3]? arg[3][53] : 0;
+  a125=arg[3]? arg[3][54] : 0;
   a117=(a053*a125);
   a124=(a124+a117);
   a117=casadi_sq(a017);
   a123=(a017*a117);
   a126=casadi_sq(a123);
-  a127=arg[3]? arg[3][33] : 0;
+  a127=arg[3]? arg[3][34] : 0;
   a128=casadi_sq(a119);
   a129=casadi_sq(a128);
   a130=casadi_sq(a129);
@@ -11790,11 +11889,11 @@ static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a123=(a017*a123);
   a117=(a117*a123);
   a124=(a124-a117);
-  a117=arg[3]? arg[3][9] : 0;
+  a117=arg[3]? arg[3][10] : 0;
   a123=casadi_sq(a117);
   a124=(a124+a123);
   a123=casadi_sq(a017);
-  a131=arg[3]? arg[3][25] : 0;
+  a131=arg[3]? arg[3][26] : 0;
   a132=casadi_sq(a119);
   a133=casadi_sq(a132);
   a134=(a131*a133);
@@ -11845,8 +11944,8 @@ static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[6]!=0) res[6][5]=a137;
   a137=casadi_sq(a023);
   a035=casadi_sq(a137);
-  a136=arg[3]? arg[3][30] : 0;
-  a089=arg[3]? arg[3][14] : 0;
+  a136=arg[3]? arg[3][31] : 0;
+  a089=arg[3]? arg[3][15] : 0;
   a142=casadi_sq(a089);
   a143=(a089*a142);
   a144=casadi_sq(a143);
@@ -11858,13 +11957,13 @@ static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a137=(a137*a145);
   a147=(a147*a137);
   a146=(a146+a147);
-  a147=arg[3]? arg[3][61] : 0;
+  a147=arg[3]? arg[3][62] : 0;
   a137=(a067*a147);
   a146=(a146+a137);
   a137=casadi_sq(a023);
   a145=(a023*a137);
   a148=casadi_sq(a145);
-  a149=arg[3]? arg[3][34] : 0;
+  a149=arg[3]? arg[3][35] : 0;
   a150=casadi_sq(a089);
   a151=casadi_sq(a150);
   a152=casadi_sq(a151);
@@ -11880,11 +11979,11 @@ static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a145=(a023*a145);
   a137=(a137*a145);
   a146=(a146-a137);
-  a137=arg[3]? arg[3][10] : 0;
+  a137=arg[3]? arg[3][11] : 0;
   a145=casadi_sq(a137);
   a146=(a146+a145);
   a145=casadi_sq(a023);
-  a153=arg[3]? arg[3][26] : 0;
+  a153=arg[3]? arg[3][27] : 0;
   a154=casadi_sq(a089);
   a155=casadi_sq(a154);
   a156=(a153*a155);
@@ -11937,8 +12036,8 @@ static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[6]!=0) res[6][8]=a160;
   a160=casadi_sq(a029);
   a164=casadi_sq(a160);
-  a165=arg[3]? arg[3][31] : 0;
-  a166=arg[3]? arg[3][15] : 0;
+  a165=arg[3]? arg[3][32] : 0;
+  a166=arg[3]? arg[3][16] : 0;
   a167=casadi_sq(a166);
   a168=(a166*a167);
   a169=casadi_sq(a168);
@@ -11950,13 +12049,13 @@ static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a160=(a160*a170);
   a172=(a172*a160);
   a171=(a171+a172);
-  a172=arg[3]? arg[3][69] : 0;
+  a172=arg[3]? arg[3][70] : 0;
   a160=(a043*a172);
   a171=(a171+a160);
   a160=casadi_sq(a029);
   a170=(a029*a160);
   a173=casadi_sq(a170);
-  a174=arg[3]? arg[3][35] : 0;
+  a174=arg[3]? arg[3][36] : 0;
   a175=casadi_sq(a166);
   a176=casadi_sq(a175);
   a177=casadi_sq(a176);
@@ -11972,11 +12071,11 @@ static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a170=(a029*a170);
   a160=(a160*a170);
   a171=(a171-a160);
-  a160=arg[3]? arg[3][11] : 0;
+  a160=arg[3]? arg[3][12] : 0;
   a170=casadi_sq(a160);
   a171=(a171+a170);
   a170=casadi_sq(a029);
-  a178=arg[3]? arg[3][27] : 0;
+  a178=arg[3]? arg[3][28] : 0;
   a179=casadi_sq(a166);
   a180=casadi_sq(a179);
   a181=(a178*a180);
@@ -12027,7 +12126,7 @@ static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[6]!=0) res[6][12]=a186;
   a186=arg[3]? arg[3][3] : 0;
   if (res[6]!=0) res[6][13]=a186;
-  a186=arg[3]? arg[3][40] : 0;
+  a186=arg[3]? arg[3][41] : 0;
   a187=casadi_sq(a087);
   a188=(a186*a187);
   a189=arg[3]? arg[3][7] : 0;
@@ -12036,7 +12135,7 @@ static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a191=tanh(a191);
   a192=casadi_sq(a191);
   a192=(a000-a192);
-  a193=arg[3]? arg[3][36] : 0;
+  a193=arg[3]? arg[3][37] : 0;
   a194=(a087*a193);
   a192=(a192*a194);
   a194=(a190*a192);
@@ -12062,7 +12161,7 @@ static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a194=(a194*a048);
   a188=(a188+a194);
   if (res[6]!=0) res[6][16]=a188;
-  a188=arg[3]? arg[3][41] : 0;
+  a188=arg[3]? arg[3][42] : 0;
   a194=casadi_sq(a119);
   a048=(a188*a194);
   a069=(a119/a189);
@@ -12070,7 +12169,7 @@ static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a197=tanh(a197);
   a198=casadi_sq(a197);
   a198=(a000-a198);
-  a199=arg[3]? arg[3][37] : 0;
+  a199=arg[3]? arg[3][38] : 0;
   a200=(a119*a199);
   a198=(a198*a200);
   a200=(a069*a198);
@@ -12095,7 +12194,7 @@ static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a200=(a200*a048);
   a124=(a124+a200);
   if (res[6]!=0) res[6][19]=a124;
-  a124=arg[3]? arg[3][42] : 0;
+  a124=arg[3]? arg[3][43] : 0;
   a200=casadi_sq(a089);
   a048=(a124*a200);
   a201=(a089/a189);
@@ -12103,7 +12202,7 @@ static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a202=tanh(a202);
   a203=casadi_sq(a202);
   a203=(a000-a203);
-  a204=arg[3]? arg[3][38] : 0;
+  a204=arg[3]? arg[3][39] : 0;
   a205=(a089*a204);
   a203=(a203*a205);
   a205=(a201*a203);
@@ -12132,7 +12231,7 @@ static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a048=(a048+a205);
   a048=(-a048);
   if (res[6]!=0) res[6][22]=a048;
-  a048=arg[3]? arg[3][43] : 0;
+  a048=arg[3]? arg[3][44] : 0;
   a205=casadi_sq(a166);
   a083=(a048*a205);
   a208=(a166/a189);
@@ -12140,7 +12239,7 @@ static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a209=tanh(a209);
   a210=casadi_sq(a209);
   a210=(a000-a210);
-  a211=arg[3]? arg[3][39] : 0;
+  a211=arg[3]? arg[3][40] : 0;
   a212=(a166*a211);
   a210=(a210*a212);
   a212=(a208*a210);
@@ -12850,7 +12949,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinema
   return 0;
 }
 
-/* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_energy:(tau,q[6],qd[6],p[76])->(h) */
+/* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_energy:(tau,q[6],qd[6],p[77])->(h) */
 static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -12879,17 +12978,17 @@ static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a12=(a10*a12);
   a13=arg[2]? arg[2][5] : 0;
   a14=(a12*a13);
-  a15=arg[3]? arg[3][50] : 0;
+  a15=arg[3]? arg[3][51] : 0;
   a16=arg[1]? arg[1][0] : 0;
   a15=(a15*a16);
   a15=(a15*a02);
   a17=(a14*a15);
   a00=(a00+a17);
-  a17=arg[3]? arg[3][17] : 0;
+  a17=arg[3]? arg[3][18] : 0;
   a17=(a17*a04);
   a18=(a14*a17);
   a00=(a00+a18);
-  a18=arg[3]? arg[3][18] : 0;
+  a18=arg[3]? arg[3][19] : 0;
   a18=(a18*a06);
   a19=arg[2]? arg[2][4] : 0;
   a12=(a12*a19);
@@ -12900,7 +12999,7 @@ static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a11=(a10*a13);
   a18=(a18*a11);
   a00=(a00+a18);
-  a18=arg[3]? arg[3][58] : 0;
+  a18=arg[3]? arg[3][59] : 0;
   a20=arg[1]? arg[1][1] : 0;
   a18=(a18*a20);
   a18=(a18*a04);
@@ -12909,11 +13008,11 @@ static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a18=(a11*a18);
   a00=(a00+a18);
   a10=(a10*a19);
-  a18=arg[3]? arg[3][19] : 0;
+  a18=arg[3]? arg[3][20] : 0;
   a18=(a18*a08);
   a04=(a10*a18);
   a00=(a00+a04);
-  a04=arg[3]? arg[3][66] : 0;
+  a04=arg[3]? arg[3][67] : 0;
   a21=arg[1]? arg[1][2] : 0;
   a04=(a04*a21);
   a04=(a04*a06);
@@ -12921,26 +13020,26 @@ static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a00=(a00+a06);
   a06=casadi_sq(a16);
   a22=(a01*a06);
-  a23=arg[3]? arg[3][8] : 0;
+  a23=arg[3]? arg[3][9] : 0;
   a23=casadi_sq(a23);
   a22=(a22*a23);
   a00=(a00+a22);
   a22=casadi_sq(a20);
   a23=(a01*a22);
-  a24=arg[3]? arg[3][9] : 0;
+  a24=arg[3]? arg[3][10] : 0;
   a24=casadi_sq(a24);
   a23=(a23*a24);
   a00=(a00+a23);
   a23=casadi_sq(a21);
   a24=(a01*a23);
-  a25=arg[3]? arg[3][10] : 0;
+  a25=arg[3]? arg[3][11] : 0;
   a25=casadi_sq(a25);
   a24=(a24*a25);
   a00=(a00+a24);
   a24=arg[1]? arg[1][3] : 0;
   a25=casadi_sq(a24);
   a26=(a01*a25);
-  a27=arg[3]? arg[3][11] : 0;
+  a27=arg[3]? arg[3][12] : 0;
   a27=casadi_sq(a27);
   a26=(a26*a27);
   a00=(a00+a26);
@@ -12970,11 +13069,11 @@ static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a00=(a00-a18);
   a14=(a14*a04);
   a00=(a00-a14);
-  a14=arg[3]? arg[3][16] : 0;
+  a14=arg[3]? arg[3][17] : 0;
   a14=(a14*a02);
   a02=(a12*a14);
   a00=(a00-a02);
-  a02=arg[3]? arg[3][74] : 0;
+  a02=arg[3]? arg[3][75] : 0;
   a02=(a02*a24);
   a02=(a02*a08);
   a12=(a12*a02);
@@ -12991,25 +13090,25 @@ static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a17=casadi_sq(a16);
   a17=casadi_sq(a17);
   a15=(a10*a17);
-  a11=arg[3]? arg[3][45] : 0;
+  a11=arg[3]? arg[3][46] : 0;
   a15=(a15*a11);
   a00=(a00+a15);
   a15=casadi_sq(a20);
   a15=casadi_sq(a15);
   a02=(a10*a15);
-  a14=arg[3]? arg[3][53] : 0;
+  a14=arg[3]? arg[3][54] : 0;
   a02=(a02*a14);
   a00=(a00+a02);
   a02=casadi_sq(a21);
   a02=casadi_sq(a02);
   a12=(a10*a02);
-  a08=arg[3]? arg[3][61] : 0;
+  a08=arg[3]? arg[3][62] : 0;
   a12=(a12*a08);
   a00=(a00+a12);
   a12=casadi_sq(a24);
   a12=casadi_sq(a12);
   a04=(a10*a12);
-  a18=arg[3]? arg[3][69] : 0;
+  a18=arg[3]? arg[3][70] : 0;
   a04=(a04*a18);
   a00=(a00+a04);
   a03=(a03*a06);
@@ -13026,38 +13125,38 @@ static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a00=(a00+a25);
   a25=-2.5000000000000000e-01;
   a17=(a25*a17);
-  a18=arg[3]? arg[3][24] : 0;
+  a18=arg[3]? arg[3][25] : 0;
   a17=(a17*a18);
-  a18=arg[3]? arg[3][12] : 0;
+  a18=arg[3]? arg[3][13] : 0;
   a09=casadi_sq(a18);
   a09=casadi_sq(a09);
   a17=(a17*a09);
   a00=(a00+a17);
   a15=(a25*a15);
-  a17=arg[3]? arg[3][25] : 0;
+  a17=arg[3]? arg[3][26] : 0;
   a15=(a15*a17);
-  a17=arg[3]? arg[3][13] : 0;
+  a17=arg[3]? arg[3][14] : 0;
   a09=casadi_sq(a17);
   a09=casadi_sq(a09);
   a15=(a15*a09);
   a00=(a00+a15);
   a02=(a25*a02);
-  a15=arg[3]? arg[3][26] : 0;
+  a15=arg[3]? arg[3][27] : 0;
   a02=(a02*a15);
-  a15=arg[3]? arg[3][14] : 0;
+  a15=arg[3]? arg[3][15] : 0;
   a09=casadi_sq(a15);
   a09=casadi_sq(a09);
   a02=(a02*a09);
   a00=(a00+a02);
   a25=(a25*a12);
-  a12=arg[3]? arg[3][27] : 0;
+  a12=arg[3]? arg[3][28] : 0;
   a25=(a25*a12);
-  a12=arg[3]? arg[3][15] : 0;
+  a12=arg[3]? arg[3][16] : 0;
   a02=casadi_sq(a12);
   a02=casadi_sq(a02);
   a25=(a25*a02);
   a00=(a00+a25);
-  a25=arg[3]? arg[3][32] : 0;
+  a25=arg[3]? arg[3][33] : 0;
   a25=(a10*a25);
   a02=casadi_sq(a18);
   a02=casadi_sq(a02);
@@ -13068,7 +13167,7 @@ static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a02=casadi_sq(a02);
   a25=(a25*a02);
   a00=(a00+a25);
-  a25=arg[3]? arg[3][33] : 0;
+  a25=arg[3]? arg[3][34] : 0;
   a25=(a10*a25);
   a02=casadi_sq(a17);
   a02=casadi_sq(a02);
@@ -13079,7 +13178,7 @@ static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a02=casadi_sq(a02);
   a25=(a25*a02);
   a00=(a00+a25);
-  a25=arg[3]? arg[3][34] : 0;
+  a25=arg[3]? arg[3][35] : 0;
   a25=(a10*a25);
   a02=casadi_sq(a15);
   a02=casadi_sq(a02);
@@ -13090,7 +13189,7 @@ static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a02=casadi_sq(a02);
   a25=(a25*a02);
   a00=(a00+a25);
-  a25=arg[3]? arg[3][35] : 0;
+  a25=arg[3]? arg[3][36] : 0;
   a10=(a10*a25);
   a25=casadi_sq(a12);
   a25=casadi_sq(a25);
@@ -13102,7 +13201,7 @@ static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a10=(a10*a25);
   a00=(a00+a10);
   a10=1.6666666666666666e-01;
-  a25=arg[3]? arg[3][28] : 0;
+  a25=arg[3]? arg[3][29] : 0;
   a25=(a10*a25);
   a02=casadi_sq(a18);
   a18=(a18*a02);
@@ -13113,7 +13212,7 @@ static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a16=casadi_sq(a16);
   a25=(a25*a16);
   a00=(a00+a25);
-  a25=arg[3]? arg[3][29] : 0;
+  a25=arg[3]? arg[3][30] : 0;
   a25=(a10*a25);
   a16=casadi_sq(a17);
   a17=(a17*a16);
@@ -13124,7 +13223,7 @@ static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a20=casadi_sq(a20);
   a25=(a25*a20);
   a00=(a00+a25);
-  a25=arg[3]? arg[3][30] : 0;
+  a25=arg[3]? arg[3][31] : 0;
   a25=(a10*a25);
   a20=casadi_sq(a15);
   a15=(a15*a20);
@@ -13135,7 +13234,7 @@ static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a21=casadi_sq(a21);
   a25=(a25*a21);
   a00=(a00+a25);
-  a25=arg[3]? arg[3][31] : 0;
+  a25=arg[3]? arg[3][32] : 0;
   a10=(a10*a25);
   a25=casadi_sq(a12);
   a12=(a12*a25);
@@ -13227,7 +13326,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics
   return 0;
 }
 
-/* rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass:(tau,q[6],p[76])->(M[6x6]) */
+/* rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass:(tau,q[6],p[77])->(M[6x6]) */
 static int casadi_f40(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10;
   a00=1.;
@@ -13238,7 +13337,7 @@ static int casadi_f40(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][3]=a01;
   a02=arg[0]? arg[0][0] : 0;
   a03=sin(a02);
-  a04=arg[2]? arg[2][16] : 0;
+  a04=arg[2]? arg[2][17] : 0;
   a05=arg[2]? arg[2][0] : 0;
   a04=(a04*a05);
   a06=(a03*a04);
@@ -13252,7 +13351,7 @@ static int casadi_f40(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][7]=a00;
   if (res[0]!=0) res[0][8]=a01;
   if (res[0]!=0) res[0][9]=a01;
-  a07=arg[2]? arg[2][17] : 0;
+  a07=arg[2]? arg[2][18] : 0;
   a07=(a07*a05);
   a08=(a02*a07);
   a08=(-a08);
@@ -13263,7 +13362,7 @@ static int casadi_f40(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][13]=a01;
   if (res[0]!=0) res[0][14]=a00;
   if (res[0]!=0) res[0][15]=a01;
-  a09=arg[2]? arg[2][18] : 0;
+  a09=arg[2]? arg[2][19] : 0;
   a09=(a09*a05);
   a10=(a03*a09);
   if (res[0]!=0) res[0][16]=a10;
@@ -13273,7 +13372,7 @@ static int casadi_f40(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][19]=a01;
   if (res[0]!=0) res[0][20]=a01;
   if (res[0]!=0) res[0][21]=a00;
-  a00=arg[2]? arg[2][19] : 0;
+  a00=arg[2]? arg[2][20] : 0;
   a00=(a00*a05);
   a02=(a00*a02);
   if (res[0]!=0) res[0][22]=a02;
@@ -13372,11 +13471,11 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_ma
   return 0;
 }
 
-/* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass:(tau,q[6],p[76],out_M[6x6,0nz])->(jac_M_tau[36x1,16nz],jac_M_q[36x6,0nz],jac_M_p[36x76,34nz]) */
+/* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass:(tau,q[6],p[77],out_M[6x6,0nz])->(jac_M_tau[36x1,16nz],jac_M_q[36x6,0nz],jac_M_p[36x77,34nz]) */
 static int casadi_f41(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14;
-  a00=arg[2]? arg[2][16] : 0;
+  a00=arg[2]? arg[2][17] : 0;
   a01=arg[2]? arg[2][0] : 0;
   a02=(a00*a01);
   a03=arg[0]? arg[0][0] : 0;
@@ -13387,20 +13486,20 @@ static int casadi_f41(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a06=sin(a03);
   a02=(a02*a06);
   if (res[0]!=0) res[0][1]=a02;
-  a07=arg[2]? arg[2][17] : 0;
+  a07=arg[2]? arg[2][18] : 0;
   a08=(a07*a01);
   a09=(a08*a06);
   if (res[0]!=0) res[0][2]=a09;
   a08=(a08*a04);
   if (res[0]!=0) res[0][3]=a08;
-  a10=arg[2]? arg[2][18] : 0;
+  a10=arg[2]? arg[2][19] : 0;
   a11=(a10*a01);
   a12=(a11*a04);
   if (res[0]!=0) res[0][4]=a12;
   a11=(a11*a06);
   a11=(-a11);
   if (res[0]!=0) res[0][5]=a11;
-  a13=arg[2]? arg[2][19] : 0;
+  a13=arg[2]? arg[2][20] : 0;
   a14=(a13*a01);
   a06=(a14*a06);
   a06=(-a06);
@@ -13561,12 +13660,12 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematic
   return 0;
 }
 
-/* rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing:(tau,q[6],qd[6],p[76])->(F[6]) */
+/* rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing:(tau,q[6],qd[6],p[77])->(F[6]) */
 static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20;
-  a00=arg[3]? arg[3][24] : 0;
-  a01=arg[3]? arg[3][12] : 0;
+  a00=arg[3]? arg[3][25] : 0;
+  a01=arg[3]? arg[3][13] : 0;
   a02=casadi_sq(a01);
   a02=casadi_sq(a02);
   a00=(a00*a02);
@@ -13574,11 +13673,11 @@ static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a03=casadi_sq(a02);
   a03=(a02*a03);
   a00=(a00*a03);
-  a03=arg[3]? arg[3][8] : 0;
+  a03=arg[3]? arg[3][9] : 0;
   a03=casadi_sq(a03);
   a03=(a02*a03);
   a00=(a00-a03);
-  a03=arg[3]? arg[3][32] : 0;
+  a03=arg[3]? arg[3][33] : 0;
   a04=casadi_sq(a01);
   a04=casadi_sq(a04);
   a04=casadi_sq(a04);
@@ -13589,7 +13688,7 @@ static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a04=(a02*a04);
   a03=(a03*a04);
   a00=(a00+a03);
-  a03=arg[3]? arg[3][36] : 0;
+  a03=arg[3]? arg[3][37] : 0;
   a03=(a01*a03);
   a04=arg[3]? arg[3][7] : 0;
   a05=(a01/a04);
@@ -13598,12 +13697,12 @@ static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a05=tanh(a05);
   a03=(a03*a05);
   a00=(a00-a03);
-  a03=arg[3]? arg[3][40] : 0;
+  a03=arg[3]? arg[3][41] : 0;
   a03=(a06*a03);
   a05=casadi_sq(a01);
   a03=(a03*a05);
   a00=(a00-a03);
-  a03=arg[3]? arg[3][28] : 0;
+  a03=arg[3]? arg[3][29] : 0;
   a05=casadi_sq(a01);
   a01=(a01*a05);
   a01=casadi_sq(a01);
@@ -13614,8 +13713,8 @@ static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a03=(a03*a01);
   a00=(a00-a03);
   if (res[0]!=0) res[0][0]=a00;
-  a00=arg[3]? arg[3][25] : 0;
-  a03=arg[3]? arg[3][13] : 0;
+  a00=arg[3]? arg[3][26] : 0;
+  a03=arg[3]? arg[3][14] : 0;
   a01=casadi_sq(a03);
   a01=casadi_sq(a01);
   a00=(a00*a01);
@@ -13623,11 +13722,11 @@ static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a05=casadi_sq(a01);
   a05=(a01*a05);
   a00=(a00*a05);
-  a05=arg[3]? arg[3][9] : 0;
+  a05=arg[3]? arg[3][10] : 0;
   a05=casadi_sq(a05);
   a05=(a01*a05);
   a00=(a00-a05);
-  a05=arg[3]? arg[3][33] : 0;
+  a05=arg[3]? arg[3][34] : 0;
   a07=casadi_sq(a03);
   a07=casadi_sq(a07);
   a07=casadi_sq(a07);
@@ -13638,7 +13737,7 @@ static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a07=(a01*a07);
   a05=(a05*a07);
   a00=(a00+a05);
-  a05=arg[3]? arg[3][37] : 0;
+  a05=arg[3]? arg[3][38] : 0;
   a05=(a03*a05);
   a07=(a03/a04);
   a08=arg[2]? arg[2][1] : 0;
@@ -13646,12 +13745,12 @@ static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a07=tanh(a07);
   a05=(a05*a07);
   a00=(a00-a05);
-  a05=arg[3]? arg[3][41] : 0;
+  a05=arg[3]? arg[3][42] : 0;
   a05=(a08*a05);
   a07=casadi_sq(a03);
   a05=(a05*a07);
   a00=(a00-a05);
-  a05=arg[3]? arg[3][29] : 0;
+  a05=arg[3]? arg[3][30] : 0;
   a07=casadi_sq(a03);
   a03=(a03*a07);
   a03=casadi_sq(a03);
@@ -13662,8 +13761,8 @@ static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a05=(a05*a03);
   a00=(a00-a05);
   if (res[0]!=0) res[0][1]=a00;
-  a00=arg[3]? arg[3][26] : 0;
-  a05=arg[3]? arg[3][14] : 0;
+  a00=arg[3]? arg[3][27] : 0;
+  a05=arg[3]? arg[3][15] : 0;
   a03=casadi_sq(a05);
   a03=casadi_sq(a03);
   a00=(a00*a03);
@@ -13671,11 +13770,11 @@ static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a07=casadi_sq(a03);
   a07=(a03*a07);
   a00=(a00*a07);
-  a07=arg[3]? arg[3][10] : 0;
+  a07=arg[3]? arg[3][11] : 0;
   a07=casadi_sq(a07);
   a07=(a03*a07);
   a00=(a00-a07);
-  a07=arg[3]? arg[3][34] : 0;
+  a07=arg[3]? arg[3][35] : 0;
   a09=casadi_sq(a05);
   a09=casadi_sq(a09);
   a09=casadi_sq(a09);
@@ -13686,7 +13785,7 @@ static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a09=(a03*a09);
   a07=(a07*a09);
   a00=(a00+a07);
-  a07=arg[3]? arg[3][38] : 0;
+  a07=arg[3]? arg[3][39] : 0;
   a07=(a05*a07);
   a09=(a05/a04);
   a10=arg[2]? arg[2][2] : 0;
@@ -13694,12 +13793,12 @@ static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a09=tanh(a09);
   a07=(a07*a09);
   a00=(a00-a07);
-  a07=arg[3]? arg[3][42] : 0;
+  a07=arg[3]? arg[3][43] : 0;
   a07=(a10*a07);
   a09=casadi_sq(a05);
   a07=(a07*a09);
   a00=(a00-a07);
-  a07=arg[3]? arg[3][30] : 0;
+  a07=arg[3]? arg[3][31] : 0;
   a09=casadi_sq(a05);
   a05=(a05*a09);
   a05=casadi_sq(a05);
@@ -13710,8 +13809,8 @@ static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a07=(a07*a05);
   a00=(a00-a07);
   if (res[0]!=0) res[0][2]=a00;
-  a00=arg[3]? arg[3][27] : 0;
-  a07=arg[3]? arg[3][15] : 0;
+  a00=arg[3]? arg[3][28] : 0;
+  a07=arg[3]? arg[3][16] : 0;
   a05=casadi_sq(a07);
   a05=casadi_sq(a05);
   a00=(a00*a05);
@@ -13719,11 +13818,11 @@ static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a09=casadi_sq(a05);
   a09=(a05*a09);
   a00=(a00*a09);
-  a09=arg[3]? arg[3][11] : 0;
+  a09=arg[3]? arg[3][12] : 0;
   a09=casadi_sq(a09);
   a09=(a05*a09);
   a00=(a00-a09);
-  a09=arg[3]? arg[3][35] : 0;
+  a09=arg[3]? arg[3][36] : 0;
   a11=casadi_sq(a07);
   a11=casadi_sq(a11);
   a11=casadi_sq(a11);
@@ -13734,7 +13833,7 @@ static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a11=(a05*a11);
   a09=(a09*a11);
   a00=(a00+a09);
-  a09=arg[3]? arg[3][39] : 0;
+  a09=arg[3]? arg[3][40] : 0;
   a09=(a07*a09);
   a04=(a07/a04);
   a11=arg[2]? arg[2][3] : 0;
@@ -13742,12 +13841,12 @@ static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a04=tanh(a04);
   a09=(a09*a04);
   a00=(a00-a09);
-  a09=arg[3]? arg[3][43] : 0;
+  a09=arg[3]? arg[3][44] : 0;
   a09=(a11*a09);
   a04=casadi_sq(a07);
   a09=(a09*a04);
   a00=(a00-a09);
-  a09=arg[3]? arg[3][31] : 0;
+  a09=arg[3]? arg[3][32] : 0;
   a04=casadi_sq(a07);
   a07=(a07*a04);
   a07=casadi_sq(a07);
@@ -13760,17 +13859,17 @@ static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][3]=a00;
   a00=arg[0]? arg[0][0] : 0;
   a09=sin(a00);
-  a07=arg[3]? arg[3][18] : 0;
+  a07=arg[3]? arg[3][19] : 0;
   a04=(a09*a07);
   a04=(a04*a03);
   a12=arg[3]? arg[3][0] : 0;
   a04=(a04*a12);
   a13=(a09*a12);
-  a14=arg[3]? arg[3][16] : 0;
+  a14=arg[3]? arg[3][17] : 0;
   a02=(a14*a02);
   a15=(a13*a02);
   a16=(2.*a13);
-  a17=arg[3]? arg[3][17] : 0;
+  a17=arg[3]? arg[3][18] : 0;
   a08=(a17*a08);
   a18=(a16*a08);
   a15=(a15+a18);
@@ -13792,7 +13891,7 @@ static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a20=(a20*a10);
   a15=(a15+a20);
   a04=(a04-a15);
-  a15=arg[3]? arg[3][19] : 0;
+  a15=arg[3]? arg[3][20] : 0;
   a20=(a00*a15);
   a20=(a20*a05);
   a20=(a20*a12);
@@ -13924,7 +14023,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_fo
   return 0;
 }
 
-/* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing:(tau,q[6],qd[6],p[76],out_F[6x1,0nz])->(jac_F_tau[6x1,2nz],jac_F_q[6x6,14nz],jac_F_qd[6x6,14nz],jac_F_p[6x76,46nz]) */
+/* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing:(tau,q[6],qd[6],p[77],out_F[6x1,0nz])->(jac_F_tau[6x1,2nz],jac_F_q[6x6,14nz],jac_F_qd[6x6,14nz],jac_F_p[6x77,46nz]) */
 static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -13939,24 +14038,24 @@ static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw
   casadi_real a120, a121, a122, a123, a124, a125, a126, a127;
   a000=arg[0]? arg[0][0] : 0;
   a001=cos(a000);
-  a002=arg[3]? arg[3][19] : 0;
+  a002=arg[3]? arg[3][20] : 0;
   a003=arg[2]? arg[2][3] : 0;
   a004=arg[3]? arg[3][0] : 0;
   a005=(a003*a004);
   a006=(a002*a005);
   a006=(2.*a006);
-  a007=arg[3]? arg[3][17] : 0;
+  a007=arg[3]? arg[3][18] : 0;
   a008=arg[2]? arg[2][1] : 0;
   a009=(a007*a008);
   a010=(-a009);
   a010=(2.*a010);
-  a011=arg[3]? arg[3][16] : 0;
+  a011=arg[3]? arg[3][17] : 0;
   a012=arg[1]? arg[1][0] : 0;
   a013=(a011*a012);
   a010=(a010-a013);
   a014=(a004*a010);
   a006=(a006+a014);
-  a014=arg[3]? arg[3][18] : 0;
+  a014=arg[3]? arg[3][19] : 0;
   a015=arg[1]? arg[1][2] : 0;
   a016=(a015*a004);
   a017=(a014*a016);
@@ -14014,8 +14113,8 @@ static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a001=casadi_sq(a012);
   a017=(a012*a001);
   a028=casadi_sq(a017);
-  a013=arg[3]? arg[3][32] : 0;
-  a030=arg[3]? arg[3][12] : 0;
+  a013=arg[3]? arg[3][33] : 0;
+  a030=arg[3]? arg[3][13] : 0;
   a031=casadi_sq(a030);
   a032=casadi_sq(a031);
   a033=casadi_sq(a032);
@@ -14023,7 +14122,7 @@ static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a035=(a028*a034);
   a036=casadi_sq(a012);
   a037=casadi_sq(a036);
-  a038=arg[3]? arg[3][28] : 0;
+  a038=arg[3]? arg[3][29] : 0;
   a039=casadi_sq(a030);
   a040=(a030*a039);
   a041=casadi_sq(a040);
@@ -14045,11 +14144,11 @@ static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a017=(a012*a017);
   a001=(a001*a017);
   a035=(a035+a001);
-  a001=arg[3]? arg[3][8] : 0;
+  a001=arg[3]? arg[3][9] : 0;
   a017=casadi_sq(a001);
   a035=(a035-a017);
   a017=casadi_sq(a012);
-  a034=arg[3]? arg[3][24] : 0;
+  a034=arg[3]? arg[3][25] : 0;
   a043=casadi_sq(a030);
   a044=casadi_sq(a043);
   a036=(a034*a044);
@@ -14073,8 +14172,8 @@ static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a045=casadi_sq(a025);
   a046=(a025*a045);
   a047=casadi_sq(a046);
-  a048=arg[3]? arg[3][33] : 0;
-  a049=arg[3]? arg[3][13] : 0;
+  a048=arg[3]? arg[3][34] : 0;
+  a049=arg[3]? arg[3][14] : 0;
   a050=casadi_sq(a049);
   a051=casadi_sq(a050);
   a052=casadi_sq(a051);
@@ -14082,7 +14181,7 @@ static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a054=(a047*a053);
   a055=casadi_sq(a025);
   a056=casadi_sq(a055);
-  a057=arg[3]? arg[3][29] : 0;
+  a057=arg[3]? arg[3][30] : 0;
   a058=casadi_sq(a049);
   a059=(a049*a058);
   a060=casadi_sq(a059);
@@ -14104,11 +14203,11 @@ static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a046=(a025*a046);
   a045=(a045*a046);
   a054=(a054+a045);
-  a045=arg[3]? arg[3][9] : 0;
+  a045=arg[3]? arg[3][10] : 0;
   a046=casadi_sq(a045);
   a054=(a054-a046);
   a046=casadi_sq(a025);
-  a053=arg[3]? arg[3][25] : 0;
+  a053=arg[3]? arg[3][26] : 0;
   a062=casadi_sq(a049);
   a063=casadi_sq(a062);
   a055=(a053*a063);
@@ -14128,8 +14227,8 @@ static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a061=casadi_sq(a015);
   a055=(a015*a061);
   a064=casadi_sq(a055);
-  a065=arg[3]? arg[3][34] : 0;
-  a066=arg[3]? arg[3][14] : 0;
+  a065=arg[3]? arg[3][35] : 0;
+  a066=arg[3]? arg[3][15] : 0;
   a067=casadi_sq(a066);
   a068=casadi_sq(a067);
   a069=casadi_sq(a068);
@@ -14137,7 +14236,7 @@ static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a071=(a064*a070);
   a072=casadi_sq(a015);
   a073=casadi_sq(a072);
-  a074=arg[3]? arg[3][30] : 0;
+  a074=arg[3]? arg[3][31] : 0;
   a075=casadi_sq(a066);
   a076=(a066*a075);
   a077=casadi_sq(a076);
@@ -14159,11 +14258,11 @@ static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a055=(a015*a055);
   a061=(a061*a055);
   a071=(a071+a061);
-  a061=arg[3]? arg[3][10] : 0;
+  a061=arg[3]? arg[3][11] : 0;
   a055=casadi_sq(a061);
   a071=(a071-a055);
   a055=casadi_sq(a015);
-  a070=arg[3]? arg[3][26] : 0;
+  a070=arg[3]? arg[3][27] : 0;
   a079=casadi_sq(a066);
   a080=casadi_sq(a079);
   a072=(a070*a080);
@@ -14183,8 +14282,8 @@ static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a072=casadi_sq(a021);
   a081=(a021*a072);
   a082=casadi_sq(a081);
-  a083=arg[3]? arg[3][35] : 0;
-  a084=arg[3]? arg[3][15] : 0;
+  a083=arg[3]? arg[3][36] : 0;
+  a084=arg[3]? arg[3][16] : 0;
   a085=casadi_sq(a084);
   a086=casadi_sq(a085);
   a087=casadi_sq(a086);
@@ -14192,7 +14291,7 @@ static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a089=(a082*a088);
   a090=casadi_sq(a021);
   a091=casadi_sq(a090);
-  a092=arg[3]? arg[3][31] : 0;
+  a092=arg[3]? arg[3][32] : 0;
   a093=casadi_sq(a084);
   a094=(a084*a093);
   a095=casadi_sq(a094);
@@ -14214,11 +14313,11 @@ static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a081=(a021*a081);
   a072=(a072*a081);
   a089=(a089+a072);
-  a072=arg[3]? arg[3][11] : 0;
+  a072=arg[3]? arg[3][12] : 0;
   a081=casadi_sq(a072);
   a089=(a089-a081);
   a081=casadi_sq(a021);
-  a088=arg[3]? arg[3][27] : 0;
+  a088=arg[3]? arg[3][28] : 0;
   a097=casadi_sq(a084);
   a098=casadi_sq(a097);
   a090=(a088*a098);
@@ -14241,7 +14340,7 @@ static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a096=arg[3]? arg[3][3] : 0;
   a096=(-a096);
   if (res[1]!=0) res[1][13]=a096;
-  a096=arg[3]? arg[3][40] : 0;
+  a096=arg[3]? arg[3][41] : 0;
   a090=casadi_sq(a030);
   a099=(a096*a090);
   a100=arg[3]? arg[3][7] : 0;
@@ -14251,7 +14350,7 @@ static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a103=tanh(a103);
   a104=casadi_sq(a103);
   a104=(a102-a104);
-  a105=arg[3]? arg[3][36] : 0;
+  a105=arg[3]? arg[3][37] : 0;
   a106=(a030*a105);
   a104=(a104*a106);
   a106=(a101*a104);
@@ -14266,7 +14365,7 @@ static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a011=(a107*a011);
   a011=(-a011);
   if (res[2]!=0) res[2][2]=a011;
-  a011=arg[3]? arg[3][41] : 0;
+  a011=arg[3]? arg[3][42] : 0;
   a108=casadi_sq(a049);
   a109=(a011*a108);
   a110=(a049/a100);
@@ -14274,7 +14373,7 @@ static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a111=tanh(a111);
   a112=casadi_sq(a111);
   a112=(a102-a112);
-  a113=arg[3]? arg[3][37] : 0;
+  a113=arg[3]? arg[3][38] : 0;
   a114=(a049*a113);
   a112=(a112*a114);
   a114=(a110*a112);
@@ -14288,7 +14387,7 @@ static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a007=(a007*a109);
   a007=(-a007);
   if (res[2]!=0) res[2][5]=a007;
-  a007=arg[3]? arg[3][42] : 0;
+  a007=arg[3]? arg[3][43] : 0;
   a114=casadi_sq(a066);
   a115=(a007*a114);
   a116=(a066/a100);
@@ -14296,7 +14395,7 @@ static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a117=tanh(a117);
   a118=casadi_sq(a117);
   a118=(a102-a118);
-  a119=arg[3]? arg[3][38] : 0;
+  a119=arg[3]? arg[3][39] : 0;
   a120=(a066*a119);
   a118=(a118*a120);
   a120=(a116*a118);
@@ -14310,7 +14409,7 @@ static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a014=(a115*a014);
   a120=(a014*a004);
   if (res[2]!=0) res[2][8]=a120;
-  a120=arg[3]? arg[3][43] : 0;
+  a120=arg[3]? arg[3][44] : 0;
   a121=casadi_sq(a084);
   a122=(a120*a121);
   a123=(a084/a100);
@@ -14318,7 +14417,7 @@ static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a124=tanh(a124);
   a125=casadi_sq(a124);
   a102=(a102-a125);
-  a125=arg[3]? arg[3][39] : 0;
+  a125=arg[3]? arg[3][40] : 0;
   a126=(a084*a125);
   a102=(a102*a126);
   a126=(a123*a102);
@@ -14717,7 +14816,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematic
   return 0;
 }
 
-/* rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae:(t,x[12],z[6],p[76],u[0])->(ode[12],alg[6],quad[0],zero[0]) */
+/* rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae:(t,x[12],z[6],p[77],u[0])->(ode[12],alg[6],quad[0],zero[0]) */
 static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -14748,7 +14847,7 @@ static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][11]=a11;
   a12=arg[0]? arg[0][0] : 0;
   a13=sin(a12);
-  a14=arg[3]? arg[3][16] : 0;
+  a14=arg[3]? arg[3][17] : 0;
   a15=arg[3]? arg[3][0] : 0;
   a16=(a14*a15);
   a17=(a13*a16);
@@ -14758,8 +14857,8 @@ static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a16=(a16*a19);
   a20=(a16*a11);
   a18=(a18-a20);
-  a20=arg[3]? arg[3][24] : 0;
-  a21=arg[3]? arg[3][12] : 0;
+  a20=arg[3]? arg[3][25] : 0;
+  a21=arg[3]? arg[3][13] : 0;
   a22=casadi_sq(a21);
   a22=casadi_sq(a22);
   a20=(a20*a22);
@@ -14767,11 +14866,11 @@ static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a23=casadi_sq(a22);
   a23=(a22*a23);
   a20=(a20*a23);
-  a23=arg[3]? arg[3][8] : 0;
+  a23=arg[3]? arg[3][9] : 0;
   a23=casadi_sq(a23);
   a23=(a22*a23);
   a20=(a20-a23);
-  a23=arg[3]? arg[3][32] : 0;
+  a23=arg[3]? arg[3][33] : 0;
   a24=casadi_sq(a21);
   a24=casadi_sq(a24);
   a24=casadi_sq(a24);
@@ -14782,7 +14881,7 @@ static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a24=(a22*a24);
   a23=(a23*a24);
   a20=(a20+a23);
-  a23=arg[3]? arg[3][36] : 0;
+  a23=arg[3]? arg[3][37] : 0;
   a23=(a21*a23);
   a24=arg[3]? arg[3][7] : 0;
   a25=(a21/a24);
@@ -14790,12 +14889,12 @@ static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a25=tanh(a25);
   a23=(a23*a25);
   a20=(a20-a23);
-  a23=arg[3]? arg[3][40] : 0;
+  a23=arg[3]? arg[3][41] : 0;
   a23=(a00*a23);
   a25=casadi_sq(a21);
   a23=(a23*a25);
   a20=(a20-a23);
-  a23=arg[3]? arg[3][28] : 0;
+  a23=arg[3]? arg[3][29] : 0;
   a25=casadi_sq(a21);
   a21=(a21*a25);
   a21=casadi_sq(a21);
@@ -14807,7 +14906,7 @@ static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a20=(a20-a23);
   a18=(a18-a20);
   if (res[1]!=0) res[1][0]=a18;
-  a18=arg[3]? arg[3][17] : 0;
+  a18=arg[3]? arg[3][18] : 0;
   a20=(a18*a15);
   a23=(a19*a20);
   a21=(a23*a10);
@@ -14815,8 +14914,8 @@ static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a20=(a13*a20);
   a25=(a20*a11);
   a21=(a21+a25);
-  a25=arg[3]? arg[3][25] : 0;
-  a26=arg[3]? arg[3][13] : 0;
+  a25=arg[3]? arg[3][26] : 0;
+  a26=arg[3]? arg[3][14] : 0;
   a27=casadi_sq(a26);
   a27=casadi_sq(a27);
   a25=(a25*a27);
@@ -14824,11 +14923,11 @@ static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a28=casadi_sq(a27);
   a28=(a27*a28);
   a25=(a25*a28);
-  a28=arg[3]? arg[3][9] : 0;
+  a28=arg[3]? arg[3][10] : 0;
   a28=casadi_sq(a28);
   a28=(a27*a28);
   a25=(a25-a28);
-  a28=arg[3]? arg[3][33] : 0;
+  a28=arg[3]? arg[3][34] : 0;
   a29=casadi_sq(a26);
   a29=casadi_sq(a29);
   a29=casadi_sq(a29);
@@ -14839,19 +14938,19 @@ static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a29=(a27*a29);
   a28=(a28*a29);
   a25=(a25+a28);
-  a28=arg[3]? arg[3][37] : 0;
+  a28=arg[3]? arg[3][38] : 0;
   a28=(a26*a28);
   a29=(a26/a24);
   a29=(a29*a01);
   a29=tanh(a29);
   a28=(a28*a29);
   a25=(a25-a28);
-  a28=arg[3]? arg[3][41] : 0;
+  a28=arg[3]? arg[3][42] : 0;
   a28=(a01*a28);
   a29=casadi_sq(a26);
   a28=(a28*a29);
   a25=(a25-a28);
-  a28=arg[3]? arg[3][29] : 0;
+  a28=arg[3]? arg[3][30] : 0;
   a29=casadi_sq(a26);
   a26=(a26*a29);
   a26=casadi_sq(a26);
@@ -14863,7 +14962,7 @@ static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a25=(a25-a28);
   a21=(a21-a25);
   if (res[1]!=0) res[1][1]=a21;
-  a21=arg[3]? arg[3][18] : 0;
+  a21=arg[3]? arg[3][19] : 0;
   a25=(a21*a15);
   a28=(a13*a25);
   a26=(a28*a10);
@@ -14871,8 +14970,8 @@ static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a25=(a19*a25);
   a29=(a25*a11);
   a26=(a26+a29);
-  a29=arg[3]? arg[3][26] : 0;
-  a30=arg[3]? arg[3][14] : 0;
+  a29=arg[3]? arg[3][27] : 0;
+  a30=arg[3]? arg[3][15] : 0;
   a31=casadi_sq(a30);
   a31=casadi_sq(a31);
   a29=(a29*a31);
@@ -14880,11 +14979,11 @@ static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a32=casadi_sq(a31);
   a32=(a31*a32);
   a29=(a29*a32);
-  a32=arg[3]? arg[3][10] : 0;
+  a32=arg[3]? arg[3][11] : 0;
   a32=casadi_sq(a32);
   a32=(a31*a32);
   a29=(a29-a32);
-  a32=arg[3]? arg[3][34] : 0;
+  a32=arg[3]? arg[3][35] : 0;
   a33=casadi_sq(a30);
   a33=casadi_sq(a33);
   a33=casadi_sq(a33);
@@ -14895,19 +14994,19 @@ static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a33=(a31*a33);
   a32=(a32*a33);
   a29=(a29+a32);
-  a32=arg[3]? arg[3][38] : 0;
+  a32=arg[3]? arg[3][39] : 0;
   a32=(a30*a32);
   a33=(a30/a24);
   a33=(a33*a02);
   a33=tanh(a33);
   a32=(a32*a33);
   a29=(a29-a32);
-  a32=arg[3]? arg[3][42] : 0;
+  a32=arg[3]? arg[3][43] : 0;
   a32=(a02*a32);
   a33=casadi_sq(a30);
   a32=(a32*a33);
   a29=(a29-a32);
-  a32=arg[3]? arg[3][30] : 0;
+  a32=arg[3]? arg[3][31] : 0;
   a33=casadi_sq(a30);
   a30=(a30*a33);
   a30=casadi_sq(a30);
@@ -14919,7 +15018,7 @@ static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a29=(a29-a32);
   a26=(a26-a29);
   if (res[1]!=0) res[1][2]=a26;
-  a26=arg[3]? arg[3][19] : 0;
+  a26=arg[3]? arg[3][20] : 0;
   a29=(a26*a15);
   a19=(a29*a19);
   a32=(a19*a10);
@@ -14927,8 +15026,8 @@ static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a13=(a13*a29);
   a29=(a13*a11);
   a32=(a32-a29);
-  a29=arg[3]? arg[3][27] : 0;
-  a30=arg[3]? arg[3][15] : 0;
+  a29=arg[3]? arg[3][28] : 0;
+  a30=arg[3]? arg[3][16] : 0;
   a33=casadi_sq(a30);
   a33=casadi_sq(a33);
   a29=(a29*a33);
@@ -14936,11 +15035,11 @@ static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a34=casadi_sq(a33);
   a34=(a33*a34);
   a29=(a29*a34);
-  a34=arg[3]? arg[3][11] : 0;
+  a34=arg[3]? arg[3][12] : 0;
   a34=casadi_sq(a34);
   a34=(a33*a34);
   a29=(a29-a34);
-  a34=arg[3]? arg[3][35] : 0;
+  a34=arg[3]? arg[3][36] : 0;
   a35=casadi_sq(a30);
   a35=casadi_sq(a35);
   a35=casadi_sq(a35);
@@ -14951,19 +15050,19 @@ static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a35=(a33*a35);
   a34=(a34*a35);
   a29=(a29+a34);
-  a34=arg[3]? arg[3][39] : 0;
+  a34=arg[3]? arg[3][40] : 0;
   a34=(a30*a34);
   a24=(a30/a24);
   a24=(a24*a03);
   a24=tanh(a24);
   a34=(a34*a24);
   a29=(a29-a34);
-  a34=arg[3]? arg[3][43] : 0;
+  a34=arg[3]? arg[3][44] : 0;
   a34=(a03*a34);
   a24=casadi_sq(a30);
   a34=(a34*a24);
   a29=(a29-a34);
-  a34=arg[3]? arg[3][31] : 0;
+  a34=arg[3]? arg[3][32] : 0;
   a24=casadi_sq(a30);
   a30=(a30*a24);
   a30=casadi_sq(a30);
@@ -15163,7 +15262,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_da
   return 0;
 }
 
-/* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae:(t,x[12],z[6],p[76],u[0],out_ode[12x1,0nz],out_alg[6x1,0nz],out_quad[0],out_zero[0])->(jac_ode_t[12x1,0nz],jac_ode_x[12x12,6nz],jac_ode_z[12x6,6nz],jac_ode_p[12x76,0nz],jac_ode_u[12x0],jac_alg_t[6],jac_alg_x[6x12,28nz],jac_alg_z[6x6,22nz],jac_alg_p[6x76,56nz],jac_alg_u[6x0],jac_quad_t[0],jac_quad_x[0x12],jac_quad_z[0x6],jac_quad_p[0x76],jac_quad_u[],jac_zero_t[0],jac_zero_x[0x12],jac_zero_z[0x6],jac_zero_p[0x76],jac_zero_u[]) */
+/* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae:(t,x[12],z[6],p[77],u[0],out_ode[12x1,0nz],out_alg[6x1,0nz],out_quad[0],out_zero[0])->(jac_ode_t[12x1,0nz],jac_ode_x[12x12,6nz],jac_ode_z[12x6,6nz],jac_ode_p[12x77,0nz],jac_ode_u[12x0],jac_alg_t[6],jac_alg_x[6x12,28nz],jac_alg_z[6x6,22nz],jac_alg_p[6x77,56nz],jac_alg_u[6x0],jac_quad_t[0],jac_quad_x[0x12],jac_quad_z[0x6],jac_quad_p[0x77],jac_quad_u[],jac_zero_t[0],jac_zero_x[0x12],jac_zero_z[0x6],jac_zero_p[0x77],jac_zero_u[]) */
 static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -15193,7 +15292,7 @@ static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[2]!=0) res[2][5]=a000;
   a001=arg[0]? arg[0][0] : 0;
   a002=sin(a001);
-  a003=arg[3]? arg[3][16] : 0;
+  a003=arg[3]? arg[3][17] : 0;
   a004=arg[3]? arg[3][0] : 0;
   a005=(a003*a004);
   a006=arg[2]? arg[2][5] : 0;
@@ -15205,7 +15304,7 @@ static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a010=(a008*a010);
   a007=(a007-a010);
   if (res[5]!=0) res[5][0]=a007;
-  a007=arg[3]? arg[3][17] : 0;
+  a007=arg[3]? arg[3][18] : 0;
   a010=(a007*a004);
   a011=(a010*a009);
   a011=(a002*a011);
@@ -15213,7 +15312,7 @@ static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a012=(a008*a012);
   a011=(a011+a012);
   if (res[5]!=0) res[5][1]=a011;
-  a011=arg[3]? arg[3][18] : 0;
+  a011=arg[3]? arg[3][19] : 0;
   a012=(a011*a004);
   a013=(a012*a009);
   a013=(a008*a013);
@@ -15221,7 +15320,7 @@ static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a014=(a002*a014);
   a013=(a013-a014);
   if (res[5]!=0) res[5][2]=a013;
-  a013=arg[3]? arg[3][19] : 0;
+  a013=arg[3]? arg[3][20] : 0;
   a014=(a013*a004);
   a015=(a014*a009);
   a015=(a002*a015);
@@ -15324,8 +15423,8 @@ static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[5]!=0) res[5][5]=a015;
   a015=casadi_sq(a022);
   a008=casadi_sq(a015);
-  a002=arg[3]? arg[3][28] : 0;
-  a026=arg[3]? arg[3][12] : 0;
+  a002=arg[3]? arg[3][29] : 0;
+  a026=arg[3]? arg[3][13] : 0;
   a041=casadi_sq(a026);
   a020=(a026*a041);
   a043=casadi_sq(a020);
@@ -15340,7 +15439,7 @@ static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a046=casadi_sq(a022);
   a015=(a022*a046);
   a044=casadi_sq(a015);
-  a047=arg[3]? arg[3][32] : 0;
+  a047=arg[3]? arg[3][33] : 0;
   a048=casadi_sq(a026);
   a049=casadi_sq(a048);
   a050=casadi_sq(a049);
@@ -15356,11 +15455,11 @@ static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a015=(a022*a015);
   a046=(a046*a015);
   a045=(a045-a046);
-  a046=arg[3]? arg[3][8] : 0;
+  a046=arg[3]? arg[3][9] : 0;
   a015=casadi_sq(a046);
   a045=(a045+a015);
   a015=casadi_sq(a022);
-  a051=arg[3]? arg[3][24] : 0;
+  a051=arg[3]? arg[3][25] : 0;
   a052=casadi_sq(a026);
   a053=casadi_sq(a052);
   a054=(a051*a053);
@@ -15381,8 +15480,8 @@ static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[6]!=0) res[6][2]=a057;
   a057=casadi_sq(a034);
   a058=casadi_sq(a057);
-  a059=arg[3]? arg[3][29] : 0;
-  a060=arg[3]? arg[3][13] : 0;
+  a059=arg[3]? arg[3][30] : 0;
+  a060=arg[3]? arg[3][14] : 0;
   a061=casadi_sq(a060);
   a062=(a060*a061);
   a063=casadi_sq(a062);
@@ -15397,7 +15496,7 @@ static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a066=casadi_sq(a034);
   a057=(a034*a066);
   a064=casadi_sq(a057);
-  a067=arg[3]? arg[3][33] : 0;
+  a067=arg[3]? arg[3][34] : 0;
   a068=casadi_sq(a060);
   a069=casadi_sq(a068);
   a070=casadi_sq(a069);
@@ -15413,11 +15512,11 @@ static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a057=(a034*a057);
   a066=(a066*a057);
   a065=(a065-a066);
-  a066=arg[3]? arg[3][9] : 0;
+  a066=arg[3]? arg[3][10] : 0;
   a057=casadi_sq(a066);
   a065=(a065+a057);
   a057=casadi_sq(a034);
-  a071=arg[3]? arg[3][25] : 0;
+  a071=arg[3]? arg[3][26] : 0;
   a072=casadi_sq(a060);
   a073=casadi_sq(a072);
   a074=(a071*a073);
@@ -15436,8 +15535,8 @@ static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[6]!=0) res[6][5]=a075;
   a075=casadi_sq(a024);
   a074=casadi_sq(a075);
-  a076=arg[3]? arg[3][30] : 0;
-  a077=arg[3]? arg[3][14] : 0;
+  a076=arg[3]? arg[3][31] : 0;
+  a077=arg[3]? arg[3][15] : 0;
   a078=casadi_sq(a077);
   a079=(a077*a078);
   a080=casadi_sq(a079);
@@ -15452,7 +15551,7 @@ static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a083=casadi_sq(a024);
   a075=(a024*a083);
   a081=casadi_sq(a075);
-  a084=arg[3]? arg[3][34] : 0;
+  a084=arg[3]? arg[3][35] : 0;
   a085=casadi_sq(a077);
   a086=casadi_sq(a085);
   a087=casadi_sq(a086);
@@ -15468,11 +15567,11 @@ static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a075=(a024*a075);
   a083=(a083*a075);
   a082=(a082-a083);
-  a083=arg[3]? arg[3][10] : 0;
+  a083=arg[3]? arg[3][11] : 0;
   a075=casadi_sq(a083);
   a082=(a082+a075);
   a075=casadi_sq(a024);
-  a088=arg[3]? arg[3][26] : 0;
+  a088=arg[3]? arg[3][27] : 0;
   a089=casadi_sq(a077);
   a090=casadi_sq(a089);
   a091=(a088*a090);
@@ -15493,8 +15592,8 @@ static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[6]!=0) res[6][8]=a091;
   a091=casadi_sq(a030);
   a093=casadi_sq(a091);
-  a094=arg[3]? arg[3][31] : 0;
-  a095=arg[3]? arg[3][15] : 0;
+  a094=arg[3]? arg[3][32] : 0;
+  a095=arg[3]? arg[3][16] : 0;
   a096=casadi_sq(a095);
   a097=(a095*a096);
   a098=casadi_sq(a097);
@@ -15509,7 +15608,7 @@ static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a101=casadi_sq(a030);
   a091=(a030*a101);
   a099=casadi_sq(a091);
-  a102=arg[3]? arg[3][35] : 0;
+  a102=arg[3]? arg[3][36] : 0;
   a103=casadi_sq(a095);
   a104=casadi_sq(a103);
   a105=casadi_sq(a104);
@@ -15525,11 +15624,11 @@ static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a091=(a030*a091);
   a101=(a101*a091);
   a100=(a100-a101);
-  a101=arg[3]? arg[3][11] : 0;
+  a101=arg[3]? arg[3][12] : 0;
   a091=casadi_sq(a101);
   a100=(a100+a091);
   a091=casadi_sq(a030);
-  a106=arg[3]? arg[3][27] : 0;
+  a106=arg[3]? arg[3][28] : 0;
   a107=casadi_sq(a095);
   a108=casadi_sq(a107);
   a109=(a106*a108);
@@ -15550,7 +15649,7 @@ static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[6]!=0) res[6][12]=a110;
   a110=arg[3]? arg[3][3] : 0;
   if (res[6]!=0) res[6][13]=a110;
-  a110=arg[3]? arg[3][40] : 0;
+  a110=arg[3]? arg[3][41] : 0;
   a109=casadi_sq(a026);
   a111=(a110*a109);
   a112=arg[3]? arg[3][7] : 0;
@@ -15559,7 +15658,7 @@ static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a114=tanh(a114);
   a115=casadi_sq(a114);
   a115=(a000-a115);
-  a116=arg[3]? arg[3][36] : 0;
+  a116=arg[3]? arg[3][37] : 0;
   a117=(a026*a116);
   a115=(a115*a117);
   a117=(a113*a115);
@@ -15573,7 +15672,7 @@ static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a118=(2.*a055);
   a119=(a118*a003);
   if (res[6]!=0) res[6][16]=a119;
-  a119=arg[3]? arg[3][41] : 0;
+  a119=arg[3]? arg[3][42] : 0;
   a120=casadi_sq(a060);
   a121=(a119*a120);
   a122=(a060/a112);
@@ -15581,7 +15680,7 @@ static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a123=tanh(a123);
   a124=casadi_sq(a123);
   a124=(a000-a124);
-  a125=arg[3]? arg[3][37] : 0;
+  a125=arg[3]? arg[3][38] : 0;
   a126=(a060*a125);
   a124=(a124*a126);
   a126=(a122*a124);
@@ -15592,7 +15691,7 @@ static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a121=(2.*a056);
   a126=(a007*a121);
   if (res[6]!=0) res[6][19]=a126;
-  a126=arg[3]? arg[3][42] : 0;
+  a126=arg[3]? arg[3][43] : 0;
   a127=casadi_sq(a077);
   a128=(a126*a127);
   a129=(a077/a112);
@@ -15600,7 +15699,7 @@ static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a130=tanh(a130);
   a131=casadi_sq(a130);
   a131=(a000-a131);
-  a132=arg[3]? arg[3][38] : 0;
+  a132=arg[3]? arg[3][39] : 0;
   a133=(a077*a132);
   a131=(a131*a133);
   a133=(a129*a131);
@@ -15613,7 +15712,7 @@ static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a134=(a133*a004);
   a134=(-a134);
   if (res[6]!=0) res[6][22]=a134;
-  a134=arg[3]? arg[3][43] : 0;
+  a134=arg[3]? arg[3][44] : 0;
   a135=casadi_sq(a095);
   a136=(a134*a135);
   a137=(a095/a112);
@@ -15621,7 +15720,7 @@ static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a138=tanh(a138);
   a139=casadi_sq(a138);
   a139=(a000-a139);
-  a140=arg[3]? arg[3][39] : 0;
+  a140=arg[3]? arg[3][40] : 0;
   a141=(a095*a140);
   a139=(a139*a141);
   a141=(a137*a139);
@@ -16163,7 +16262,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematic
   return 0;
 }
 
-/* rotor_fuselage_nonlinear_elastomer_linear_kinematics_energy:(tau,q[6],qd[6],p[76])->(h) */
+/* rotor_fuselage_nonlinear_elastomer_linear_kinematics_energy:(tau,q[6],qd[6],p[77])->(h) */
 static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13;
@@ -16185,7 +16284,7 @@ static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a06=casadi_sq(a05);
   a06=(a01*a06);
   a00=(a00+a06);
-  a06=arg[3]? arg[3][17] : 0;
+  a06=arg[3]? arg[3][18] : 0;
   a06=(a06*a03);
   a03=arg[3]? arg[3][0] : 0;
   a07=arg[0]? arg[0][0] : 0;
@@ -16195,7 +16294,7 @@ static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a10=(a08*a09);
   a11=(a06*a10);
   a00=(a00+a11);
-  a11=arg[3]? arg[3][18] : 0;
+  a11=arg[3]? arg[3][19] : 0;
   a11=(a11*a04);
   a04=arg[2]? arg[2][4] : 0;
   a08=(a08*a04);
@@ -16207,7 +16306,7 @@ static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a11=(a11*a07);
   a00=(a00+a11);
   a03=(a03*a04);
-  a11=arg[3]? arg[3][19] : 0;
+  a11=arg[3]? arg[3][20] : 0;
   a11=(a11*a05);
   a05=(a03*a11);
   a00=(a00+a05);
@@ -16236,28 +16335,28 @@ static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a05=arg[1]? arg[1][0] : 0;
   a04=casadi_sq(a05);
   a04=(a01*a04);
-  a09=arg[3]? arg[3][8] : 0;
+  a09=arg[3]? arg[3][9] : 0;
   a09=casadi_sq(a09);
   a04=(a04*a09);
   a00=(a00+a04);
   a04=arg[1]? arg[1][1] : 0;
   a09=casadi_sq(a04);
   a09=(a01*a09);
-  a12=arg[3]? arg[3][9] : 0;
+  a12=arg[3]? arg[3][10] : 0;
   a12=casadi_sq(a12);
   a09=(a09*a12);
   a00=(a00+a09);
   a09=arg[1]? arg[1][2] : 0;
   a12=casadi_sq(a09);
   a12=(a01*a12);
-  a13=arg[3]? arg[3][10] : 0;
+  a13=arg[3]? arg[3][11] : 0;
   a13=casadi_sq(a13);
   a12=(a12*a13);
   a00=(a00+a12);
   a12=arg[1]? arg[1][3] : 0;
   a13=casadi_sq(a12);
   a01=(a01*a13);
-  a13=arg[3]? arg[3][11] : 0;
+  a13=arg[3]? arg[3][12] : 0;
   a13=casadi_sq(a13);
   a01=(a01*a13);
   a00=(a00+a01);
@@ -16265,16 +16364,16 @@ static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a00=(a00-a06);
   a10=(a10*a11);
   a00=(a00-a10);
-  a10=arg[3]? arg[3][16] : 0;
+  a10=arg[3]? arg[3][17] : 0;
   a10=(a10*a02);
   a08=(a08*a10);
   a00=(a00-a08);
   a07=(a07*a10);
   a00=(a00-a07);
   a07=-2.5000000000000000e-01;
-  a10=arg[3]? arg[3][24] : 0;
+  a10=arg[3]? arg[3][25] : 0;
   a10=(a07*a10);
-  a08=arg[3]? arg[3][12] : 0;
+  a08=arg[3]? arg[3][13] : 0;
   a02=casadi_sq(a08);
   a02=casadi_sq(a02);
   a10=(a10*a02);
@@ -16282,9 +16381,9 @@ static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a02=casadi_sq(a02);
   a10=(a10*a02);
   a00=(a00+a10);
-  a10=arg[3]? arg[3][25] : 0;
+  a10=arg[3]? arg[3][26] : 0;
   a10=(a07*a10);
-  a02=arg[3]? arg[3][13] : 0;
+  a02=arg[3]? arg[3][14] : 0;
   a11=casadi_sq(a02);
   a11=casadi_sq(a11);
   a10=(a10*a11);
@@ -16292,9 +16391,9 @@ static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a11=casadi_sq(a11);
   a10=(a10*a11);
   a00=(a00+a10);
-  a10=arg[3]? arg[3][26] : 0;
+  a10=arg[3]? arg[3][27] : 0;
   a10=(a07*a10);
-  a11=arg[3]? arg[3][14] : 0;
+  a11=arg[3]? arg[3][15] : 0;
   a06=casadi_sq(a11);
   a06=casadi_sq(a06);
   a10=(a10*a06);
@@ -16302,9 +16401,9 @@ static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a06=casadi_sq(a06);
   a10=(a10*a06);
   a00=(a00+a10);
-  a10=arg[3]? arg[3][27] : 0;
+  a10=arg[3]? arg[3][28] : 0;
   a07=(a07*a10);
-  a10=arg[3]? arg[3][15] : 0;
+  a10=arg[3]? arg[3][16] : 0;
   a06=casadi_sq(a10);
   a06=casadi_sq(a06);
   a07=(a07*a06);
@@ -16313,7 +16412,7 @@ static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a07=(a07*a06);
   a00=(a00+a07);
   a07=-1.2500000000000000e-01;
-  a06=arg[3]? arg[3][32] : 0;
+  a06=arg[3]? arg[3][33] : 0;
   a06=(a07*a06);
   a03=casadi_sq(a08);
   a03=casadi_sq(a03);
@@ -16324,7 +16423,7 @@ static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a03=casadi_sq(a03);
   a06=(a06*a03);
   a00=(a00+a06);
-  a06=arg[3]? arg[3][33] : 0;
+  a06=arg[3]? arg[3][34] : 0;
   a06=(a07*a06);
   a03=casadi_sq(a02);
   a03=casadi_sq(a03);
@@ -16335,7 +16434,7 @@ static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a03=casadi_sq(a03);
   a06=(a06*a03);
   a00=(a00+a06);
-  a06=arg[3]? arg[3][34] : 0;
+  a06=arg[3]? arg[3][35] : 0;
   a06=(a07*a06);
   a03=casadi_sq(a11);
   a03=casadi_sq(a03);
@@ -16346,7 +16445,7 @@ static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a03=casadi_sq(a03);
   a06=(a06*a03);
   a00=(a00+a06);
-  a06=arg[3]? arg[3][35] : 0;
+  a06=arg[3]? arg[3][36] : 0;
   a07=(a07*a06);
   a06=casadi_sq(a10);
   a06=casadi_sq(a06);
@@ -16358,7 +16457,7 @@ static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a07=(a07*a06);
   a00=(a00+a07);
   a07=1.6666666666666666e-01;
-  a06=arg[3]? arg[3][28] : 0;
+  a06=arg[3]? arg[3][29] : 0;
   a06=(a07*a06);
   a03=casadi_sq(a08);
   a08=(a08*a03);
@@ -16369,7 +16468,7 @@ static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a05=casadi_sq(a05);
   a06=(a06*a05);
   a00=(a00+a06);
-  a06=arg[3]? arg[3][29] : 0;
+  a06=arg[3]? arg[3][30] : 0;
   a06=(a07*a06);
   a05=casadi_sq(a02);
   a02=(a02*a05);
@@ -16380,7 +16479,7 @@ static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a04=casadi_sq(a04);
   a06=(a06*a04);
   a00=(a00+a06);
-  a06=arg[3]? arg[3][30] : 0;
+  a06=arg[3]? arg[3][31] : 0;
   a06=(a07*a06);
   a04=casadi_sq(a11);
   a11=(a11*a04);
@@ -16391,7 +16490,7 @@ static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a09=casadi_sq(a09);
   a06=(a06*a09);
   a00=(a00+a06);
-  a06=arg[3]? arg[3][31] : 0;
+  a06=arg[3]? arg[3][32] : 0;
   a07=(a07*a06);
   a06=casadi_sq(a10);
   a10=(a10*a06);
@@ -16483,12 +16582,12 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_en
   return 0;
 }
 
-/* rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass:(tau,q[6],p[76])->(M[6x6]) */
+/* rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass:(tau,q[6],p[77])->(M[6x6]) */
 static int casadi_f47(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13;
   a00=1.;
-  a01=arg[2]? arg[2][45] : 0;
+  a01=arg[2]? arg[2][46] : 0;
   a02=arg[1]? arg[1][0] : 0;
   a03=casadi_sq(a02);
   a01=(a01*a03);
@@ -16501,10 +16600,10 @@ static int casadi_f47(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a03=arg[2]? arg[2][0] : 0;
   a04=arg[0]? arg[0][0] : 0;
   a05=sin(a04);
-  a06=arg[2]? arg[2][16] : 0;
+  a06=arg[2]? arg[2][17] : 0;
   a07=(a05*a06);
   a04=cos(a04);
-  a08=arg[2]? arg[2][50] : 0;
+  a08=arg[2]? arg[2][51] : 0;
   a08=(a08*a02);
   a02=(a04*a08);
   a07=(a07+a02);
@@ -16517,7 +16616,7 @@ static int casadi_f47(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a08=(a03*a08);
   if (res[0]!=0) res[0][5]=a08;
   if (res[0]!=0) res[0][6]=a01;
-  a06=arg[2]? arg[2][53] : 0;
+  a06=arg[2]? arg[2][54] : 0;
   a02=arg[1]? arg[1][1] : 0;
   a09=casadi_sq(a02);
   a06=(a06*a09);
@@ -16525,10 +16624,10 @@ static int casadi_f47(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][7]=a06;
   if (res[0]!=0) res[0][8]=a01;
   if (res[0]!=0) res[0][9]=a01;
-  a06=arg[2]? arg[2][58] : 0;
+  a06=arg[2]? arg[2][59] : 0;
   a06=(a06*a02);
   a02=(a05*a06);
-  a09=arg[2]? arg[2][17] : 0;
+  a09=arg[2]? arg[2][18] : 0;
   a10=(a04*a09);
   a02=(a02-a10);
   a02=(a03*a02);
@@ -16540,16 +16639,16 @@ static int casadi_f47(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][11]=a09;
   if (res[0]!=0) res[0][12]=a01;
   if (res[0]!=0) res[0][13]=a01;
-  a06=arg[2]? arg[2][61] : 0;
+  a06=arg[2]? arg[2][62] : 0;
   a10=arg[1]? arg[1][2] : 0;
   a11=casadi_sq(a10);
   a06=(a06*a11);
   a06=(a00+a06);
   if (res[0]!=0) res[0][14]=a06;
   if (res[0]!=0) res[0][15]=a01;
-  a06=arg[2]? arg[2][18] : 0;
+  a06=arg[2]? arg[2][19] : 0;
   a11=(a05*a06);
-  a12=arg[2]? arg[2][66] : 0;
+  a12=arg[2]? arg[2][67] : 0;
   a12=(a12*a10);
   a10=(a04*a12);
   a11=(a11+a10);
@@ -16563,15 +16662,15 @@ static int casadi_f47(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][18]=a01;
   if (res[0]!=0) res[0][19]=a01;
   if (res[0]!=0) res[0][20]=a01;
-  a12=arg[2]? arg[2][69] : 0;
+  a12=arg[2]? arg[2][70] : 0;
   a10=arg[1]? arg[1][3] : 0;
   a13=casadi_sq(a10);
   a12=(a12*a13);
   a00=(a00+a12);
   if (res[0]!=0) res[0][21]=a00;
-  a00=arg[2]? arg[2][19] : 0;
+  a00=arg[2]? arg[2][20] : 0;
   a12=(a04*a00);
-  a13=arg[2]? arg[2][74] : 0;
+  a13=arg[2]? arg[2][75] : 0;
   a13=(a13*a10);
   a10=(a05*a13);
   a12=(a12-a10);
@@ -16675,17 +16774,17 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_ma
   return 0;
 }
 
-/* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass:(tau,q[6],p[76],out_M[6x6,0nz])->(jac_M_tau[36x1,16nz],jac_M_q[36x6,20nz],jac_M_p[36x76,54nz]) */
+/* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass:(tau,q[6],p[77],out_M[6x6,0nz])->(jac_M_tau[36x1,16nz],jac_M_q[36x6,20nz],jac_M_p[36x77,54nz]) */
 static int casadi_f48(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27;
   a00=arg[2]? arg[2][0] : 0;
-  a01=arg[2]? arg[2][16] : 0;
+  a01=arg[2]? arg[2][17] : 0;
   a02=arg[0]? arg[0][0] : 0;
   a03=cos(a02);
   a04=(a01*a03);
-  a05=arg[2]? arg[2][50] : 0;
+  a05=arg[2]? arg[2][51] : 0;
   a06=arg[1]? arg[1][0] : 0;
   a07=(a05*a06);
   a08=sin(a02);
@@ -16699,11 +16798,11 @@ static int casadi_f48(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a09=(a09+a10);
   a09=(a00*a09);
   if (res[0]!=0) res[0][1]=a09;
-  a10=arg[2]? arg[2][58] : 0;
+  a10=arg[2]? arg[2][59] : 0;
   a11=arg[1]? arg[1][1] : 0;
   a12=(a10*a11);
   a13=(a12*a03);
-  a14=arg[2]? arg[2][17] : 0;
+  a14=arg[2]? arg[2][18] : 0;
   a15=(a14*a08);
   a13=(a13+a15);
   a13=(a00*a13);
@@ -16713,9 +16812,9 @@ static int casadi_f48(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a15=(a15-a16);
   a15=(a00*a15);
   if (res[0]!=0) res[0][3]=a15;
-  a16=arg[2]? arg[2][18] : 0;
+  a16=arg[2]? arg[2][19] : 0;
   a17=(a16*a03);
-  a18=arg[2]? arg[2][66] : 0;
+  a18=arg[2]? arg[2][67] : 0;
   a19=arg[1]? arg[1][2] : 0;
   a20=(a18*a19);
   a21=(a20*a08);
@@ -16728,9 +16827,9 @@ static int casadi_f48(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a21=(a00*a21);
   a21=(-a21);
   if (res[0]!=0) res[0][5]=a21;
-  a22=arg[2]? arg[2][19] : 0;
+  a22=arg[2]? arg[2][20] : 0;
   a23=(a22*a08);
-  a24=arg[2]? arg[2][74] : 0;
+  a24=arg[2]? arg[2][75] : 0;
   a25=arg[1]? arg[1][3] : 0;
   a26=(a24*a25);
   a27=(a26*a03);
@@ -16752,7 +16851,7 @@ static int casadi_f48(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][13]=a15;
   if (res[0]!=0) res[0][14]=a21;
   if (res[0]!=0) res[0][15]=a03;
-  a03=arg[2]? arg[2][45] : 0;
+  a03=arg[2]? arg[2][46] : 0;
   a21=(2.*a06);
   a03=(a03*a21);
   if (res[1]!=0) res[1][0]=a03;
@@ -16767,7 +16866,7 @@ static int casadi_f48(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[1]!=0) res[1][2]=a05;
   if (res[1]!=0) res[1][3]=a21;
   if (res[1]!=0) res[1][4]=a05;
-  a05=arg[2]? arg[2][53] : 0;
+  a05=arg[2]? arg[2][54] : 0;
   a21=(2.*a11);
   a05=(a05*a21);
   if (res[1]!=0) res[1][5]=a05;
@@ -16779,7 +16878,7 @@ static int casadi_f48(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[1]!=0) res[1][7]=a10;
   if (res[1]!=0) res[1][8]=a05;
   if (res[1]!=0) res[1][9]=a10;
-  a10=arg[2]? arg[2][61] : 0;
+  a10=arg[2]? arg[2][62] : 0;
   a05=(2.*a19);
   a10=(a10*a05);
   if (res[1]!=0) res[1][10]=a10;
@@ -16792,7 +16891,7 @@ static int casadi_f48(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[1]!=0) res[1][12]=a18;
   if (res[1]!=0) res[1][13]=a10;
   if (res[1]!=0) res[1][14]=a18;
-  a18=arg[2]? arg[2][69] : 0;
+  a18=arg[2]? arg[2][70] : 0;
   a10=(2.*a25);
   a18=(a18*a10);
   if (res[1]!=0) res[1][15]=a18;
@@ -17007,20 +17106,20 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematic
   return 0;
 }
 
-/* rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing:(tau,q[6],qd[6],p[76])->(F[6]) */
+/* rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing:(tau,q[6],qd[6],p[77])->(F[6]) */
 static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
   casadi_real a36, a37;
   a00=5.0000000000000000e-01;
-  a01=arg[3]? arg[3][45] : 0;
+  a01=arg[3]? arg[3][46] : 0;
   a02=(a00*a01);
   a03=arg[1]? arg[1][0] : 0;
   a04=casadi_sq(a03);
   a04=(a03*a04);
   a02=(a02*a04);
-  a04=arg[3]? arg[3][8] : 0;
+  a04=arg[3]? arg[3][9] : 0;
   a04=casadi_sq(a04);
   a04=(a03*a04);
   a02=(a02-a04);
@@ -17029,20 +17128,20 @@ static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a01=(a05*a01);
   a01=(a01*a03);
   a02=(a02-a01);
-  a01=arg[3]? arg[3][20] : 0;
+  a01=arg[3]? arg[3][21] : 0;
   a01=(a04*a01);
-  a06=arg[3]? arg[3][12] : 0;
+  a06=arg[3]? arg[3][13] : 0;
   a06=casadi_sq(a06);
   a01=(a01*a06);
   a02=(a02-a01);
   if (res[0]!=0) res[0][0]=a02;
-  a02=arg[3]? arg[3][53] : 0;
+  a02=arg[3]? arg[3][54] : 0;
   a01=(a00*a02);
   a06=arg[1]? arg[1][1] : 0;
   a07=casadi_sq(a06);
   a07=(a06*a07);
   a01=(a01*a07);
-  a07=arg[3]? arg[3][9] : 0;
+  a07=arg[3]? arg[3][10] : 0;
   a07=casadi_sq(a07);
   a07=(a06*a07);
   a01=(a01-a07);
@@ -17051,20 +17150,20 @@ static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a02=(a08*a02);
   a02=(a02*a06);
   a01=(a01-a02);
-  a02=arg[3]? arg[3][21] : 0;
+  a02=arg[3]? arg[3][22] : 0;
   a02=(a07*a02);
-  a09=arg[3]? arg[3][13] : 0;
+  a09=arg[3]? arg[3][14] : 0;
   a09=casadi_sq(a09);
   a02=(a02*a09);
   a01=(a01-a02);
   if (res[0]!=0) res[0][1]=a01;
-  a01=arg[3]? arg[3][61] : 0;
+  a01=arg[3]? arg[3][62] : 0;
   a02=(a00*a01);
   a09=arg[1]? arg[1][2] : 0;
   a10=casadi_sq(a09);
   a10=(a09*a10);
   a02=(a02*a10);
-  a10=arg[3]? arg[3][10] : 0;
+  a10=arg[3]? arg[3][11] : 0;
   a10=casadi_sq(a10);
   a10=(a09*a10);
   a02=(a02-a10);
@@ -17073,20 +17172,20 @@ static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a01=(a11*a01);
   a01=(a01*a09);
   a02=(a02-a01);
-  a01=arg[3]? arg[3][22] : 0;
+  a01=arg[3]? arg[3][23] : 0;
   a01=(a10*a01);
-  a12=arg[3]? arg[3][14] : 0;
+  a12=arg[3]? arg[3][15] : 0;
   a12=casadi_sq(a12);
   a01=(a01*a12);
   a02=(a02-a01);
   if (res[0]!=0) res[0][2]=a02;
-  a02=arg[3]? arg[3][69] : 0;
+  a02=arg[3]? arg[3][70] : 0;
   a01=(a00*a02);
   a12=arg[1]? arg[1][3] : 0;
   a13=casadi_sq(a12);
   a13=(a12*a13);
   a01=(a01*a13);
-  a13=arg[3]? arg[3][11] : 0;
+  a13=arg[3]? arg[3][12] : 0;
   a13=casadi_sq(a13);
   a13=(a12*a13);
   a01=(a01-a13);
@@ -17095,9 +17194,9 @@ static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a02=(a14*a02);
   a02=(a02*a12);
   a01=(a01-a02);
-  a02=arg[3]? arg[3][23] : 0;
+  a02=arg[3]? arg[3][24] : 0;
   a02=(a13*a02);
-  a15=arg[3]? arg[3][15] : 0;
+  a15=arg[3]? arg[3][16] : 0;
   a15=casadi_sq(a15);
   a02=(a02*a15);
   a01=(a01-a02);
@@ -17105,17 +17204,17 @@ static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a01=arg[0]? arg[0][0] : 0;
   a02=cos(a01);
   a15=(a05*a02);
-  a16=arg[3]? arg[3][50] : 0;
+  a16=arg[3]? arg[3][51] : 0;
   a15=(a15*a16);
   a17=arg[3]? arg[3][0] : 0;
   a15=(a15*a17);
-  a18=arg[3]? arg[3][17] : 0;
+  a18=arg[3]? arg[3][18] : 0;
   a19=(a18*a07);
   a01=sin(a01);
   a20=(a01*a17);
   a21=(2.*a20);
   a22=(a19*a21);
-  a23=arg[3]? arg[3][58] : 0;
+  a23=arg[3]? arg[3][59] : 0;
   a08=(a08*a23);
   a24=(a08*a20);
   a22=(a22+a24);
@@ -17124,12 +17223,12 @@ static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a25=(a24*a21);
   a22=(a22+a25);
   a25=(a00*a20);
-  a26=arg[3]? arg[3][74] : 0;
+  a26=arg[3]? arg[3][75] : 0;
   a27=casadi_sq(a12);
   a27=(a26*a27);
   a28=(a25*a27);
   a22=(a22+a28);
-  a28=arg[3]? arg[3][16] : 0;
+  a28=arg[3]? arg[3][17] : 0;
   a29=(a28*a03);
   a30=(a20*a29);
   a22=(a22+a30);
@@ -17143,7 +17242,7 @@ static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a22=(a22+a30);
   a30=(a02*a17);
   a31=(2.*a30);
-  a32=arg[3]? arg[3][18] : 0;
+  a32=arg[3]? arg[3][19] : 0;
   a33=(a31*a32);
   a33=(a33*a10);
   a22=(a22+a33);
@@ -17153,7 +17252,7 @@ static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a34=(a34*a16);
   a22=(a22+a34);
   a34=(a11*a30);
-  a35=arg[3]? arg[3][66] : 0;
+  a35=arg[3]? arg[3][67] : 0;
   a34=(a34*a35);
   a22=(a22+a34);
   a34=(a30*a18);
@@ -17168,7 +17267,7 @@ static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a22=(a22*a09);
   a22=(a22*a17);
   a15=(a15+a22);
-  a22=arg[3]? arg[3][19] : 0;
+  a22=arg[3]? arg[3][20] : 0;
   a34=(a02*a22);
   a34=(a34*a12);
   a34=(a34*a17);
@@ -17374,7 +17473,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_fo
   return 0;
 }
 
-/* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing:(tau,q[6],qd[6],p[76],out_F[6x1,0nz])->(jac_F_tau[6x1,2nz],jac_F_q[6x6,14nz],jac_F_qd[6x6,14nz],jac_F_p[6x76,38nz]) */
+/* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing:(tau,q[6],qd[6],p[77],out_F[6x1,0nz])->(jac_F_tau[6x1,2nz],jac_F_q[6x6,14nz],jac_F_qd[6x6,14nz],jac_F_p[6x77,38nz]) */
 static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -17387,7 +17486,7 @@ static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw
   casadi_real a96, a97;
   a00=arg[0]? arg[0][0] : 0;
   a01=cos(a00);
-  a02=arg[3]? arg[3][66] : 0;
+  a02=arg[3]? arg[3][67] : 0;
   a03=arg[1]? arg[1][2] : 0;
   a04=arg[2]? arg[2][2] : 0;
   a05=arg[3]? arg[3][0] : 0;
@@ -17395,7 +17494,7 @@ static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a07=(a03*a06);
   a08=(a02*a07);
   a08=(2.*a08);
-  a09=arg[3]? arg[3][19] : 0;
+  a09=arg[3]? arg[3][20] : 0;
   a10=arg[2]? arg[2][3] : 0;
   a11=(a10*a05);
   a12=(a09*a11);
@@ -17405,31 +17504,31 @@ static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a13=arg[1]? arg[1][1] : 0;
   a14=casadi_sq(a13);
   a15=(a12*a14);
-  a16=arg[3]? arg[3][58] : 0;
+  a16=arg[3]? arg[3][59] : 0;
   a17=(a16*a05);
   a18=(a15*a17);
   a08=(a08+a18);
-  a18=arg[3]? arg[3][18] : 0;
+  a18=arg[3]? arg[3][19] : 0;
   a19=(a03*a05);
   a20=(a18*a19);
   a08=(a08+a20);
   a20=casadi_sq(a10);
-  a21=arg[3]? arg[3][74] : 0;
+  a21=arg[3]? arg[3][75] : 0;
   a22=(a21*a05);
   a23=(a20*a22);
   a08=(a08+a23);
-  a23=arg[3]? arg[3][50] : 0;
+  a23=arg[3]? arg[3][51] : 0;
   a24=arg[1]? arg[1][0] : 0;
   a25=(a23*a24);
   a26=arg[2]? arg[2][0] : 0;
   a27=(a25*a26);
-  a28=arg[3]? arg[3][17] : 0;
+  a28=arg[3]? arg[3][18] : 0;
   a29=arg[2]? arg[2][1] : 0;
   a30=(a28*a29);
   a31=(a27+a30);
   a31=(-a31);
   a31=(2.*a31);
-  a32=arg[3]? arg[3][16] : 0;
+  a32=arg[3]? arg[3][17] : 0;
   a33=(a32*a24);
   a34=arg[1]? arg[1][3] : 0;
   a35=casadi_sq(a34);
@@ -17549,11 +17648,11 @@ static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a01=(a01-a37);
   if (res[0]!=0) res[0][1]=a01;
   a01=casadi_sq(a24);
-  a37=arg[3]? arg[3][45] : 0;
+  a37=arg[3]? arg[3][46] : 0;
   a63=(a12*a37);
   a33=(a01*a63);
   a36=(a50*a37);
-  a39=arg[3]? arg[3][8] : 0;
+  a39=arg[3]? arg[3][9] : 0;
   a30=casadi_sq(a39);
   a36=(a36+a30);
   a33=(a33-a36);
@@ -17589,11 +17688,11 @@ static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a33=(a33-a72);
   if (res[1]!=0) res[1][2]=a33;
   a33=casadi_sq(a13);
-  a72=arg[3]? arg[3][53] : 0;
+  a72=arg[3]? arg[3][54] : 0;
   a73=(a12*a72);
   a74=(a33*a73);
   a75=(a38*a72);
-  a76=arg[3]? arg[3][9] : 0;
+  a76=arg[3]? arg[3][10] : 0;
   a77=casadi_sq(a76);
   a75=(a75+a77);
   a74=(a74-a75);
@@ -17624,11 +17723,11 @@ static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a08=(a08+a74);
   if (res[1]!=0) res[1][5]=a08;
   a08=casadi_sq(a03);
-  a74=arg[3]? arg[3][61] : 0;
+  a74=arg[3]? arg[3][62] : 0;
   a65=(a12*a74);
   a78=(a08*a65);
   a79=(a51*a74);
-  a80=arg[3]? arg[3][10] : 0;
+  a80=arg[3]? arg[3][11] : 0;
   a81=casadi_sq(a80);
   a79=(a79+a81);
   a78=(a78-a79);
@@ -17661,11 +17760,11 @@ static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a54=(a54-a65);
   if (res[1]!=0) res[1][8]=a54;
   a54=casadi_sq(a34);
-  a65=arg[3]? arg[3][69] : 0;
+  a65=arg[3]? arg[3][70] : 0;
   a84=(a12*a65);
   a85=(a54*a84);
   a86=(a20*a65);
-  a87=arg[3]? arg[3][11] : 0;
+  a87=arg[3]? arg[3][12] : 0;
   a88=casadi_sq(a87);
   a86=(a86+a88);
   a85=(a85-a86);
@@ -17700,8 +17799,8 @@ static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a89=arg[3]? arg[3][3] : 0;
   a89=(-a89);
   if (res[1]!=0) res[1][13]=a89;
-  a89=arg[3]? arg[3][20] : 0;
-  a88=arg[3]? arg[3][12] : 0;
+  a89=arg[3]? arg[3][21] : 0;
+  a88=arg[3]? arg[3][13] : 0;
   a90=casadi_sq(a88);
   a91=(a89*a90);
   a92=(2.*a26);
@@ -17727,8 +17826,8 @@ static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a32=(a32+a92);
   a32=(-a32);
   if (res[2]!=0) res[2][2]=a32;
-  a32=arg[3]? arg[3][21] : 0;
-  a92=arg[3]? arg[3][13] : 0;
+  a32=arg[3]? arg[3][22] : 0;
+  a92=arg[3]? arg[3][14] : 0;
   a25=casadi_sq(a92);
   a93=(a32*a25);
   a53=(2.*a29);
@@ -17753,8 +17852,8 @@ static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a53=(a53*a28);
   a75=(a75-a53);
   if (res[2]!=0) res[2][5]=a75;
-  a75=arg[3]? arg[3][22] : 0;
-  a53=arg[3]? arg[3][14] : 0;
+  a75=arg[3]? arg[3][23] : 0;
+  a53=arg[3]? arg[3][15] : 0;
   a28=casadi_sq(a53);
   a93=(a75*a28);
   a72=(2.*a04);
@@ -17781,8 +17880,8 @@ static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a72=(a72*a59);
   a93=(a93+a72);
   if (res[2]!=0) res[2][8]=a93;
-  a93=arg[3]? arg[3][23] : 0;
-  a72=arg[3]? arg[3][15] : 0;
+  a93=arg[3]? arg[3][24] : 0;
+  a72=arg[3]? arg[3][16] : 0;
   a59=casadi_sq(a72);
   a94=(a93*a59);
   a95=(2.*a10);
@@ -18122,7 +18221,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematic
   return 0;
 }
 
-/* rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae:(t,x[12],z[6],p[76],u[0])->(ode[12],alg[6],quad[0],zero[0]) */
+/* rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae:(t,x[12],z[6],p[77],u[0])->(ode[12],alg[6],quad[0],zero[0]) */
 static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -18154,7 +18253,7 @@ static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a11=arg[2]? arg[2][5] : 0;
   if (res[0]!=0) res[0][11]=a11;
   a12=1.;
-  a13=arg[3]? arg[3][45] : 0;
+  a13=arg[3]? arg[3][46] : 0;
   a14=arg[1]? arg[1][0] : 0;
   a15=casadi_sq(a14);
   a15=(a13*a15);
@@ -18163,10 +18262,10 @@ static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a16=arg[3]? arg[3][0] : 0;
   a17=arg[0]? arg[0][0] : 0;
   a18=sin(a17);
-  a19=arg[3]? arg[3][16] : 0;
+  a19=arg[3]? arg[3][17] : 0;
   a20=(a18*a19);
   a21=cos(a17);
-  a22=arg[3]? arg[3][50] : 0;
+  a22=arg[3]? arg[3][51] : 0;
   a23=(a22*a14);
   a24=(a21*a23);
   a20=(a20+a24);
@@ -18184,7 +18283,7 @@ static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a26=casadi_sq(a14);
   a26=(a14*a26);
   a25=(a25*a26);
-  a26=arg[3]? arg[3][8] : 0;
+  a26=arg[3]? arg[3][9] : 0;
   a26=casadi_sq(a26);
   a26=(a14*a26);
   a25=(a25-a26);
@@ -18192,24 +18291,24 @@ static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a13=(a26*a13);
   a13=(a13*a14);
   a25=(a25-a13);
-  a13=arg[3]? arg[3][20] : 0;
+  a13=arg[3]? arg[3][21] : 0;
   a13=(a00*a13);
-  a27=arg[3]? arg[3][12] : 0;
+  a27=arg[3]? arg[3][13] : 0;
   a27=casadi_sq(a27);
   a13=(a13*a27);
   a25=(a25-a13);
   a15=(a15-a25);
   if (res[1]!=0) res[1][0]=a15;
-  a15=arg[3]? arg[3][53] : 0;
+  a15=arg[3]? arg[3][54] : 0;
   a25=arg[1]? arg[1][1] : 0;
   a13=casadi_sq(a25);
   a13=(a15*a13);
   a13=(a12+a13);
   a13=(a13*a07);
-  a27=arg[3]? arg[3][58] : 0;
+  a27=arg[3]? arg[3][59] : 0;
   a28=(a27*a25);
   a29=(a18*a28);
-  a30=arg[3]? arg[3][17] : 0;
+  a30=arg[3]? arg[3][18] : 0;
   a31=(a21*a30);
   a29=(a29-a31);
   a29=(a16*a29);
@@ -18225,7 +18324,7 @@ static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a32=casadi_sq(a25);
   a32=(a25*a32);
   a28=(a28*a32);
-  a32=arg[3]? arg[3][9] : 0;
+  a32=arg[3]? arg[3][10] : 0;
   a32=casadi_sq(a32);
   a32=(a25*a32);
   a28=(a28-a32);
@@ -18233,23 +18332,23 @@ static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a15=(a32*a15);
   a15=(a15*a25);
   a28=(a28-a15);
-  a15=arg[3]? arg[3][21] : 0;
+  a15=arg[3]? arg[3][22] : 0;
   a15=(a01*a15);
-  a33=arg[3]? arg[3][13] : 0;
+  a33=arg[3]? arg[3][14] : 0;
   a33=casadi_sq(a33);
   a15=(a15*a33);
   a28=(a28-a15);
   a13=(a13-a28);
   if (res[1]!=0) res[1][1]=a13;
-  a13=arg[3]? arg[3][61] : 0;
+  a13=arg[3]? arg[3][62] : 0;
   a28=arg[1]? arg[1][2] : 0;
   a15=casadi_sq(a28);
   a15=(a13*a15);
   a15=(a12+a15);
   a15=(a15*a08);
-  a33=arg[3]? arg[3][18] : 0;
+  a33=arg[3]? arg[3][19] : 0;
   a34=(a18*a33);
-  a35=arg[3]? arg[3][66] : 0;
+  a35=arg[3]? arg[3][67] : 0;
   a36=(a35*a28);
   a37=(a21*a36);
   a34=(a34+a37);
@@ -18266,7 +18365,7 @@ static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a38=casadi_sq(a28);
   a38=(a28*a38);
   a36=(a36*a38);
-  a38=arg[3]? arg[3][10] : 0;
+  a38=arg[3]? arg[3][11] : 0;
   a38=casadi_sq(a38);
   a38=(a28*a38);
   a36=(a36-a38);
@@ -18274,23 +18373,23 @@ static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a13=(a38*a13);
   a13=(a13*a28);
   a36=(a36-a13);
-  a13=arg[3]? arg[3][22] : 0;
+  a13=arg[3]? arg[3][23] : 0;
   a13=(a02*a13);
-  a39=arg[3]? arg[3][14] : 0;
+  a39=arg[3]? arg[3][15] : 0;
   a39=casadi_sq(a39);
   a13=(a13*a39);
   a36=(a36-a13);
   a15=(a15-a36);
   if (res[1]!=0) res[1][2]=a15;
-  a15=arg[3]? arg[3][69] : 0;
+  a15=arg[3]? arg[3][70] : 0;
   a36=arg[1]? arg[1][3] : 0;
   a13=casadi_sq(a36);
   a13=(a15*a13);
   a12=(a12+a13);
   a12=(a12*a09);
-  a13=arg[3]? arg[3][19] : 0;
+  a13=arg[3]? arg[3][20] : 0;
   a39=(a21*a13);
-  a40=arg[3]? arg[3][74] : 0;
+  a40=arg[3]? arg[3][75] : 0;
   a41=(a40*a36);
   a42=(a18*a41);
   a39=(a39-a42);
@@ -18307,7 +18406,7 @@ static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a41=casadi_sq(a36);
   a41=(a36*a41);
   a21=(a21*a41);
-  a41=arg[3]? arg[3][11] : 0;
+  a41=arg[3]? arg[3][12] : 0;
   a41=casadi_sq(a41);
   a41=(a36*a41);
   a21=(a21-a41);
@@ -18315,9 +18414,9 @@ static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a15=(a41*a15);
   a15=(a15*a36);
   a21=(a21-a15);
-  a15=arg[3]? arg[3][23] : 0;
+  a15=arg[3]? arg[3][24] : 0;
   a15=(a03*a15);
-  a42=arg[3]? arg[3][15] : 0;
+  a42=arg[3]? arg[3][16] : 0;
   a42=casadi_sq(a42);
   a15=(a15*a42);
   a21=(a21-a15);
@@ -18613,7 +18712,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_da
   return 0;
 }
 
-/* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae:(t,x[12],z[6],p[76],u[0],out_ode[12x1,0nz],out_alg[6x1,0nz],out_quad[0],out_zero[0])->(jac_ode_t[12x1,0nz],jac_ode_x[12x12,6nz],jac_ode_z[12x6,6nz],jac_ode_p[12x76,0nz],jac_ode_u[12x0],jac_alg_t[6],jac_alg_x[6x12,28nz],jac_alg_z[6x6,22nz],jac_alg_p[6x76,52nz],jac_alg_u[6x0],jac_quad_t[0],jac_quad_x[0x12],jac_quad_z[0x6],jac_quad_p[0x76],jac_quad_u[],jac_zero_t[0],jac_zero_x[0x12],jac_zero_z[0x6],jac_zero_p[0x76],jac_zero_u[]) */
+/* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae:(t,x[12],z[6],p[77],u[0],out_ode[12x1,0nz],out_alg[6x1,0nz],out_quad[0],out_zero[0])->(jac_ode_t[12x1,0nz],jac_ode_x[12x12,6nz],jac_ode_z[12x6,6nz],jac_ode_p[12x77,0nz],jac_ode_u[12x0],jac_alg_t[6],jac_alg_x[6x12,28nz],jac_alg_z[6x6,22nz],jac_alg_p[6x77,52nz],jac_alg_u[6x0],jac_quad_t[0],jac_quad_x[0x12],jac_quad_z[0x6],jac_quad_p[0x77],jac_quad_u[],jac_zero_t[0],jac_zero_x[0x12],jac_zero_z[0x6],jac_zero_p[0x77],jac_zero_u[]) */
 static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -18643,12 +18742,12 @@ static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[2]!=0) res[2][5]=a000;
   a001=arg[0]? arg[0][0] : 0;
   a002=sin(a001);
-  a003=arg[3]? arg[3][16] : 0;
+  a003=arg[3]? arg[3][17] : 0;
   a004=arg[3]? arg[3][0] : 0;
   a005=arg[2]? arg[2][5] : 0;
   a006=(a004*a005);
   a007=(a003*a006);
-  a008=arg[3]? arg[3][50] : 0;
+  a008=arg[3]? arg[3][51] : 0;
   a009=arg[1]? arg[1][0] : 0;
   a010=(a008*a009);
   a011=arg[2]? arg[2][4] : 0;
@@ -18663,10 +18762,10 @@ static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a014=(a013*a014);
   a007=(a007+a014);
   if (res[5]!=0) res[5][0]=a007;
-  a007=arg[3]? arg[3][17] : 0;
+  a007=arg[3]? arg[3][18] : 0;
   a014=(a004*a005);
   a015=(a007*a014);
-  a016=arg[3]? arg[3][58] : 0;
+  a016=arg[3]? arg[3][59] : 0;
   a017=arg[1]? arg[1][1] : 0;
   a018=(a016*a017);
   a019=(a004*a011);
@@ -18679,10 +18778,10 @@ static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a020=(a002*a020);
   a015=(a015-a020);
   if (res[5]!=0) res[5][1]=a015;
-  a015=arg[3]? arg[3][18] : 0;
+  a015=arg[3]? arg[3][19] : 0;
   a020=(a004*a011);
   a021=(a015*a020);
-  a022=arg[3]? arg[3][66] : 0;
+  a022=arg[3]? arg[3][67] : 0;
   a023=arg[1]? arg[1][2] : 0;
   a024=(a022*a023);
   a025=(a004*a005);
@@ -18695,10 +18794,10 @@ static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a026=(a002*a026);
   a021=(a021-a026);
   if (res[5]!=0) res[5][2]=a021;
-  a021=arg[3]? arg[3][19] : 0;
+  a021=arg[3]? arg[3][20] : 0;
   a026=(a004*a011);
   a027=(a021*a026);
-  a028=arg[3]? arg[3][74] : 0;
+  a028=arg[3]? arg[3][75] : 0;
   a029=arg[1]? arg[1][3] : 0;
   a030=(a028*a029);
   a031=(a004*a005);
@@ -18913,9 +19012,9 @@ static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a013=(a013*a002);
   a027=(a027+a013);
   if (res[5]!=0) res[5][5]=a027;
-  a027=arg[3]? arg[3][45] : 0;
+  a027=arg[3]? arg[3][46] : 0;
   a013=(a069*a027);
-  a002=arg[3]? arg[3][8] : 0;
+  a002=arg[3]? arg[3][9] : 0;
   a088=casadi_sq(a002);
   a013=(a013+a088);
   a088=casadi_sq(a009);
@@ -18969,9 +19068,9 @@ static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a104=(a008*a103);
   a098=(a098+a104);
   if (res[6]!=0) res[6][2]=a098;
-  a098=arg[3]? arg[3][53] : 0;
+  a098=arg[3]? arg[3][54] : 0;
   a104=(a050*a098);
-  a105=arg[3]? arg[3][9] : 0;
+  a105=arg[3]? arg[3][10] : 0;
   a106=casadi_sq(a105);
   a104=(a104+a106);
   a106=casadi_sq(a017);
@@ -19019,9 +19118,9 @@ static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a035=(a035+a109);
   a110=(a110-a035);
   if (res[6]!=0) res[6][5]=a110;
-  a110=arg[3]? arg[3][61] : 0;
+  a110=arg[3]? arg[3][62] : 0;
   a035=(a066*a110);
-  a109=arg[3]? arg[3][10] : 0;
+  a109=arg[3]? arg[3][11] : 0;
   a090=casadi_sq(a109);
   a035=(a035+a090);
   a090=casadi_sq(a023);
@@ -19071,9 +19170,9 @@ static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a121=(a022*a079);
   a118=(a118-a121);
   if (res[6]!=0) res[6][8]=a118;
-  a118=arg[3]? arg[3][69] : 0;
+  a118=arg[3]? arg[3][70] : 0;
   a121=(a043*a118);
-  a122=arg[3]? arg[3][11] : 0;
+  a122=arg[3]? arg[3][12] : 0;
   a123=casadi_sq(a122);
   a121=(a121+a123);
   a123=casadi_sq(a029);
@@ -19123,8 +19222,8 @@ static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[6]!=0) res[6][12]=a129;
   a129=arg[3]? arg[3][3] : 0;
   if (res[6]!=0) res[6][13]=a129;
-  a129=arg[3]? arg[3][20] : 0;
-  a130=arg[3]? arg[3][12] : 0;
+  a129=arg[3]? arg[3][21] : 0;
+  a130=arg[3]? arg[3][13] : 0;
   a131=casadi_sq(a130);
   a132=(a129*a131);
   a133=(2.*a053);
@@ -19148,8 +19247,8 @@ static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a133=(a133*a052);
   a132=(a132+a133);
   if (res[6]!=0) res[6][16]=a132;
-  a132=arg[3]? arg[3][21] : 0;
-  a133=arg[3]? arg[3][13] : 0;
+  a132=arg[3]? arg[3][22] : 0;
+  a133=arg[3]? arg[3][14] : 0;
   a052=casadi_sq(a133);
   a070=(a132*a052);
   a136=(2.*a049);
@@ -19172,8 +19271,8 @@ static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a136=(a136*a070);
   a104=(a104+a136);
   if (res[6]!=0) res[6][19]=a104;
-  a104=arg[3]? arg[3][22] : 0;
-  a136=arg[3]? arg[3][14] : 0;
+  a104=arg[3]? arg[3][23] : 0;
+  a136=arg[3]? arg[3][15] : 0;
   a070=casadi_sq(a136);
   a137=(a104*a070);
   a138=(2.*a032);
@@ -19200,8 +19299,8 @@ static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a137=(a137+a138);
   a137=(-a137);
   if (res[6]!=0) res[6][22]=a137;
-  a137=arg[3]? arg[3][23] : 0;
-  a138=arg[3]? arg[3][15] : 0;
+  a137=arg[3]? arg[3][24] : 0;
+  a138=arg[3]? arg[3][16] : 0;
   a084=casadi_sq(a138);
   a141=(a137*a084);
   a142=(2.*a036);
@@ -19733,7 +19832,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematic
   return 0;
 }
 
-/* rotor_fuselage_linear_elastomer_nonlinear_kinematics_energy:(tau,q[6],qd[6],p[76])->(h) */
+/* rotor_fuselage_linear_elastomer_nonlinear_kinematics_energy:(tau,q[6],qd[6],p[77])->(h) */
 static int casadi_f53(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -19762,29 +19861,29 @@ static int casadi_f53(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a12=(a10*a12);
   a13=arg[2]? arg[2][5] : 0;
   a14=(a12*a13);
-  a15=arg[3]? arg[3][58] : 0;
+  a15=arg[3]? arg[3][59] : 0;
   a16=arg[1]? arg[1][1] : 0;
   a15=(a15*a16);
   a15=(a15*a04);
   a17=(a14*a15);
   a00=(a00+a17);
-  a17=arg[3]? arg[3][18] : 0;
+  a17=arg[3]? arg[3][19] : 0;
   a17=(a17*a06);
   a18=(a14*a17);
   a00=(a00+a18);
   a18=arg[2]? arg[2][4] : 0;
   a12=(a12*a18);
-  a19=arg[3]? arg[3][19] : 0;
+  a19=arg[3]? arg[3][20] : 0;
   a19=(a19*a08);
   a20=(a12*a19);
   a00=(a00+a20);
-  a20=arg[3]? arg[3][66] : 0;
+  a20=arg[3]? arg[3][67] : 0;
   a21=arg[1]? arg[1][2] : 0;
   a20=(a20*a21);
   a20=(a20*a06);
   a06=(a12*a20);
   a00=(a00+a06);
-  a06=arg[3]? arg[3][50] : 0;
+  a06=arg[3]? arg[3][51] : 0;
   a22=arg[1]? arg[1][0] : 0;
   a06=(a06*a22);
   a06=(a06*a02);
@@ -19796,7 +19895,7 @@ static int casadi_f53(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a10=(a10*a18);
   a15=(a15*a10);
   a00=(a00+a15);
-  a15=arg[3]? arg[3][17] : 0;
+  a15=arg[3]? arg[3][18] : 0;
   a15=(a15*a04);
   a04=(a15*a11);
   a00=(a00+a04);
@@ -19804,26 +19903,26 @@ static int casadi_f53(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a00=(a00+a17);
   a17=casadi_sq(a22);
   a04=(a01*a17);
-  a23=arg[3]? arg[3][8] : 0;
+  a23=arg[3]? arg[3][9] : 0;
   a23=casadi_sq(a23);
   a04=(a04*a23);
   a00=(a00+a04);
   a04=casadi_sq(a16);
   a23=(a01*a04);
-  a24=arg[3]? arg[3][9] : 0;
+  a24=arg[3]? arg[3][10] : 0;
   a24=casadi_sq(a24);
   a23=(a23*a24);
   a00=(a00+a23);
   a23=casadi_sq(a21);
   a24=(a01*a23);
-  a25=arg[3]? arg[3][10] : 0;
+  a25=arg[3]? arg[3][11] : 0;
   a25=casadi_sq(a25);
   a24=(a24*a25);
   a00=(a00+a24);
   a24=arg[1]? arg[1][3] : 0;
   a25=casadi_sq(a24);
   a26=(a01*a25);
-  a27=arg[3]? arg[3][11] : 0;
+  a27=arg[3]? arg[3][12] : 0;
   a27=casadi_sq(a27);
   a26=(a26*a27);
   a00=(a00+a26);
@@ -19849,11 +19948,11 @@ static int casadi_f53(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a26=casadi_sq(a26);
   a01=(a01*a26);
   a00=(a00+a01);
-  a01=arg[3]? arg[3][16] : 0;
+  a01=arg[3]? arg[3][17] : 0;
   a01=(a01*a02);
   a02=(a14*a01);
   a00=(a00-a02);
-  a02=arg[3]? arg[3][74] : 0;
+  a02=arg[3]? arg[3][75] : 0;
   a02=(a02*a24);
   a02=(a02*a08);
   a14=(a14*a02);
@@ -19871,25 +19970,25 @@ static int casadi_f53(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a02=(a02*a10);
   a00=(a00-a02);
   a02=-1.2500000000000000e-01;
-  a10=arg[3]? arg[3][45] : 0;
+  a10=arg[3]? arg[3][46] : 0;
   a20=(a02*a10);
   a22=casadi_sq(a22);
   a22=casadi_sq(a22);
   a20=(a20*a22);
   a00=(a00+a20);
-  a20=arg[3]? arg[3][53] : 0;
+  a20=arg[3]? arg[3][54] : 0;
   a22=(a02*a20);
   a16=casadi_sq(a16);
   a16=casadi_sq(a16);
   a22=(a22*a16);
   a00=(a00+a22);
-  a22=arg[3]? arg[3][61] : 0;
+  a22=arg[3]? arg[3][62] : 0;
   a16=(a02*a22);
   a21=casadi_sq(a21);
   a21=casadi_sq(a21);
   a16=(a16*a21);
   a00=(a00+a16);
-  a16=arg[3]? arg[3][69] : 0;
+  a16=arg[3]? arg[3][70] : 0;
   a02=(a02*a16);
   a24=casadi_sq(a24);
   a24=casadi_sq(a24);
@@ -19988,7 +20087,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_en
   return 0;
 }
 
-/* rotor_fuselage_linear_elastomer_linear_kinematics_mass:(tau,q[6],p[76])->(M[6x6]) */
+/* rotor_fuselage_linear_elastomer_linear_kinematics_mass:(tau,q[6],p[77])->(M[6x6]) */
 static int casadi_f54(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10;
   a00=1.;
@@ -19999,7 +20098,7 @@ static int casadi_f54(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][3]=a01;
   a02=arg[0]? arg[0][0] : 0;
   a03=sin(a02);
-  a04=arg[2]? arg[2][16] : 0;
+  a04=arg[2]? arg[2][17] : 0;
   a05=arg[2]? arg[2][0] : 0;
   a04=(a04*a05);
   a06=(a03*a04);
@@ -20013,7 +20112,7 @@ static int casadi_f54(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][7]=a00;
   if (res[0]!=0) res[0][8]=a01;
   if (res[0]!=0) res[0][9]=a01;
-  a07=arg[2]? arg[2][17] : 0;
+  a07=arg[2]? arg[2][18] : 0;
   a07=(a07*a05);
   a08=(a02*a07);
   a08=(-a08);
@@ -20024,7 +20123,7 @@ static int casadi_f54(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][13]=a01;
   if (res[0]!=0) res[0][14]=a00;
   if (res[0]!=0) res[0][15]=a01;
-  a09=arg[2]? arg[2][18] : 0;
+  a09=arg[2]? arg[2][19] : 0;
   a09=(a09*a05);
   a10=(a03*a09);
   if (res[0]!=0) res[0][16]=a10;
@@ -20034,7 +20133,7 @@ static int casadi_f54(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][19]=a01;
   if (res[0]!=0) res[0][20]=a01;
   if (res[0]!=0) res[0][21]=a00;
-  a00=arg[2]? arg[2][19] : 0;
+  a00=arg[2]? arg[2][20] : 0;
   a00=(a00*a05);
   a02=(a00*a02);
   if (res[0]!=0) res[0][22]=a02;
@@ -20133,11 +20232,11 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_mass_
   return 0;
 }
 
-/* jac_rotor_fuselage_linear_elastomer_linear_kinematics_mass:(tau,q[6],p[76],out_M[6x6,0nz])->(jac_M_tau[36x1,16nz],jac_M_q[36x6,0nz],jac_M_p[36x76,34nz]) */
+/* jac_rotor_fuselage_linear_elastomer_linear_kinematics_mass:(tau,q[6],p[77],out_M[6x6,0nz])->(jac_M_tau[36x1,16nz],jac_M_q[36x6,0nz],jac_M_p[36x77,34nz]) */
 static int casadi_f55(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14;
-  a00=arg[2]? arg[2][16] : 0;
+  a00=arg[2]? arg[2][17] : 0;
   a01=arg[2]? arg[2][0] : 0;
   a02=(a00*a01);
   a03=arg[0]? arg[0][0] : 0;
@@ -20148,20 +20247,20 @@ static int casadi_f55(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a06=sin(a03);
   a02=(a02*a06);
   if (res[0]!=0) res[0][1]=a02;
-  a07=arg[2]? arg[2][17] : 0;
+  a07=arg[2]? arg[2][18] : 0;
   a08=(a07*a01);
   a09=(a08*a06);
   if (res[0]!=0) res[0][2]=a09;
   a08=(a08*a04);
   if (res[0]!=0) res[0][3]=a08;
-  a10=arg[2]? arg[2][18] : 0;
+  a10=arg[2]? arg[2][19] : 0;
   a11=(a10*a01);
   a12=(a11*a04);
   if (res[0]!=0) res[0][4]=a12;
   a11=(a11*a06);
   a11=(-a11);
   if (res[0]!=0) res[0][5]=a11;
-  a13=arg[2]? arg[2][19] : 0;
+  a13=arg[2]? arg[2][20] : 0;
   a14=(a13*a01);
   a06=(a14*a06);
   a06=(-a06);
@@ -20322,57 +20421,57 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_m
   return 0;
 }
 
-/* rotor_fuselage_linear_elastomer_linear_kinematics_forcing:(tau,q[6],qd[6],p[76])->(F[6]) */
+/* rotor_fuselage_linear_elastomer_linear_kinematics_forcing:(tau,q[6],qd[6],p[77])->(F[6]) */
 static int casadi_f56(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20;
   a00=arg[1]? arg[1][0] : 0;
-  a01=arg[3]? arg[3][8] : 0;
+  a01=arg[3]? arg[3][9] : 0;
   a01=casadi_sq(a01);
   a01=(a00*a01);
   a02=arg[2]? arg[2][0] : 0;
-  a03=arg[3]? arg[3][20] : 0;
+  a03=arg[3]? arg[3][21] : 0;
   a03=(a02*a03);
-  a04=arg[3]? arg[3][12] : 0;
+  a04=arg[3]? arg[3][13] : 0;
   a04=casadi_sq(a04);
   a03=(a03*a04);
   a01=(a01+a03);
   a01=(-a01);
   if (res[0]!=0) res[0][0]=a01;
   a01=arg[1]? arg[1][1] : 0;
-  a03=arg[3]? arg[3][9] : 0;
+  a03=arg[3]? arg[3][10] : 0;
   a03=casadi_sq(a03);
   a03=(a01*a03);
   a04=arg[2]? arg[2][1] : 0;
-  a05=arg[3]? arg[3][21] : 0;
+  a05=arg[3]? arg[3][22] : 0;
   a05=(a04*a05);
-  a06=arg[3]? arg[3][13] : 0;
+  a06=arg[3]? arg[3][14] : 0;
   a06=casadi_sq(a06);
   a05=(a05*a06);
   a03=(a03+a05);
   a03=(-a03);
   if (res[0]!=0) res[0][1]=a03;
   a03=arg[1]? arg[1][2] : 0;
-  a05=arg[3]? arg[3][10] : 0;
+  a05=arg[3]? arg[3][11] : 0;
   a05=casadi_sq(a05);
   a05=(a03*a05);
   a06=arg[2]? arg[2][2] : 0;
-  a07=arg[3]? arg[3][22] : 0;
+  a07=arg[3]? arg[3][23] : 0;
   a07=(a06*a07);
-  a08=arg[3]? arg[3][14] : 0;
+  a08=arg[3]? arg[3][15] : 0;
   a08=casadi_sq(a08);
   a07=(a07*a08);
   a05=(a05+a07);
   a05=(-a05);
   if (res[0]!=0) res[0][2]=a05;
   a05=arg[1]? arg[1][3] : 0;
-  a07=arg[3]? arg[3][11] : 0;
+  a07=arg[3]? arg[3][12] : 0;
   a07=casadi_sq(a07);
   a07=(a05*a07);
   a08=arg[2]? arg[2][3] : 0;
-  a09=arg[3]? arg[3][23] : 0;
+  a09=arg[3]? arg[3][24] : 0;
   a09=(a08*a09);
-  a10=arg[3]? arg[3][15] : 0;
+  a10=arg[3]? arg[3][16] : 0;
   a10=casadi_sq(a10);
   a09=(a09*a10);
   a07=(a07+a09);
@@ -20380,17 +20479,17 @@ static int casadi_f56(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][3]=a07;
   a07=arg[0]? arg[0][0] : 0;
   a09=sin(a07);
-  a10=arg[3]? arg[3][18] : 0;
+  a10=arg[3]? arg[3][19] : 0;
   a11=(a09*a10);
   a11=(a11*a03);
   a12=arg[3]? arg[3][0] : 0;
   a11=(a11*a12);
   a13=(a09*a12);
-  a14=arg[3]? arg[3][16] : 0;
+  a14=arg[3]? arg[3][17] : 0;
   a00=(a14*a00);
   a15=(a13*a00);
   a16=(2.*a13);
-  a17=arg[3]? arg[3][17] : 0;
+  a17=arg[3]? arg[3][18] : 0;
   a04=(a17*a04);
   a18=(a16*a04);
   a15=(a15+a18);
@@ -20412,7 +20511,7 @@ static int casadi_f56(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a20=(a20*a06);
   a15=(a15+a20);
   a11=(a11-a15);
-  a15=arg[3]? arg[3][19] : 0;
+  a15=arg[3]? arg[3][20] : 0;
   a20=(a07*a15);
   a20=(a20*a05);
   a20=(a20*a12);
@@ -20544,7 +20643,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_forci
   return 0;
 }
 
-/* jac_rotor_fuselage_linear_elastomer_linear_kinematics_forcing:(tau,q[6],qd[6],p[76],out_F[6x1,0nz])->(jac_F_tau[6x1,2nz],jac_F_q[6x6,14nz],jac_F_qd[6x6,14nz],jac_F_p[6x76,26nz]) */
+/* jac_rotor_fuselage_linear_elastomer_linear_kinematics_forcing:(tau,q[6],qd[6],p[77],out_F[6x1,0nz])->(jac_F_tau[6x1,2nz],jac_F_q[6x6,14nz],jac_F_qd[6x6,14nz],jac_F_p[6x77,26nz]) */
 static int casadi_f57(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -20553,24 +20652,24 @@ static int casadi_f57(const casadi_real** arg, casadi_real** res, casadi_int* iw
   casadi_real a48, a49, a50, a51, a52, a53, a54;
   a00=arg[0]? arg[0][0] : 0;
   a01=cos(a00);
-  a02=arg[3]? arg[3][19] : 0;
+  a02=arg[3]? arg[3][20] : 0;
   a03=arg[2]? arg[2][3] : 0;
   a04=arg[3]? arg[3][0] : 0;
   a05=(a03*a04);
   a06=(a02*a05);
   a06=(2.*a06);
-  a07=arg[3]? arg[3][17] : 0;
+  a07=arg[3]? arg[3][18] : 0;
   a08=arg[2]? arg[2][1] : 0;
   a09=(a07*a08);
   a10=(-a09);
   a10=(2.*a10);
-  a11=arg[3]? arg[3][16] : 0;
+  a11=arg[3]? arg[3][17] : 0;
   a12=arg[1]? arg[1][0] : 0;
   a13=(a11*a12);
   a10=(a10-a13);
   a14=(a04*a10);
   a06=(a06+a14);
-  a14=arg[3]? arg[3][18] : 0;
+  a14=arg[3]? arg[3][19] : 0;
   a15=arg[1]? arg[1][2] : 0;
   a16=(a15*a04);
   a17=(a14*a16);
@@ -20625,7 +20724,7 @@ static int casadi_f57(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a17=(a17*a28);
   a01=(a01-a17);
   if (res[0]!=0) res[0][1]=a01;
-  a01=arg[3]? arg[3][8] : 0;
+  a01=arg[3]? arg[3][9] : 0;
   a17=casadi_sq(a01);
   a17=(-a17);
   if (res[1]!=0) res[1][0]=a17;
@@ -20639,7 +20738,7 @@ static int casadi_f57(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a30=(a11*a13);
   a30=(-a30);
   if (res[1]!=0) res[1][2]=a30;
-  a30=arg[3]? arg[3][9] : 0;
+  a30=arg[3]? arg[3][10] : 0;
   a31=casadi_sq(a30);
   a31=(-a31);
   if (res[1]!=0) res[1][3]=a31;
@@ -20649,7 +20748,7 @@ static int casadi_f57(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a31=(a17*a07);
   a32=(a31*a04);
   if (res[1]!=0) res[1][5]=a32;
-  a32=arg[3]? arg[3][10] : 0;
+  a32=arg[3]? arg[3][11] : 0;
   a33=casadi_sq(a32);
   a33=(-a33);
   if (res[1]!=0) res[1][6]=a33;
@@ -20659,7 +20758,7 @@ static int casadi_f57(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a34=(a00*a14);
   a35=(a34*a04);
   if (res[1]!=0) res[1][8]=a35;
-  a35=arg[3]? arg[3][11] : 0;
+  a35=arg[3]? arg[3][12] : 0;
   a36=casadi_sq(a35);
   a36=(-a36);
   if (res[1]!=0) res[1][9]=a36;
@@ -20675,8 +20774,8 @@ static int casadi_f57(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a37=arg[3]? arg[3][3] : 0;
   a37=(-a37);
   if (res[1]!=0) res[1][13]=a37;
-  a37=arg[3]? arg[3][20] : 0;
-  a38=arg[3]? arg[3][12] : 0;
+  a37=arg[3]? arg[3][21] : 0;
+  a38=arg[3]? arg[3][13] : 0;
   a39=casadi_sq(a38);
   a40=(a37*a39);
   a40=(-a40);
@@ -20689,8 +20788,8 @@ static int casadi_f57(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a11=(a42*a11);
   a11=(-a11);
   if (res[2]!=0) res[2][2]=a11;
-  a11=arg[3]? arg[3][21] : 0;
-  a43=arg[3]? arg[3][13] : 0;
+  a11=arg[3]? arg[3][22] : 0;
+  a43=arg[3]? arg[3][14] : 0;
   a44=casadi_sq(a43);
   a45=(a11*a44);
   a45=(-a45);
@@ -20702,8 +20801,8 @@ static int casadi_f57(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a07=(a07*a45);
   a07=(-a07);
   if (res[2]!=0) res[2][5]=a07;
-  a07=arg[3]? arg[3][22] : 0;
-  a46=arg[3]? arg[3][14] : 0;
+  a07=arg[3]? arg[3][23] : 0;
+  a46=arg[3]? arg[3][15] : 0;
   a47=casadi_sq(a46);
   a48=(a07*a47);
   a48=(-a48);
@@ -20715,8 +20814,8 @@ static int casadi_f57(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a14=(a48*a14);
   a49=(a14*a04);
   if (res[2]!=0) res[2][8]=a49;
-  a49=arg[3]? arg[3][23] : 0;
-  a50=arg[3]? arg[3][15] : 0;
+  a49=arg[3]? arg[3][24] : 0;
+  a50=arg[3]? arg[3][16] : 0;
   a51=casadi_sq(a50);
   a52=(a49*a51);
   a52=(-a52);
@@ -20941,7 +21040,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_f
   return 0;
 }
 
-/* rotor_fuselage_linear_elastomer_linear_kinematics_dae:(t,x[12],z[6],p[76],u[0])->(ode[12],alg[6],quad[0],zero[0]) */
+/* rotor_fuselage_linear_elastomer_linear_kinematics_dae:(t,x[12],z[6],p[77],u[0])->(ode[12],alg[6],quad[0],zero[0]) */
 static int casadi_f58(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -20972,7 +21071,7 @@ static int casadi_f58(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[0]!=0) res[0][11]=a11;
   a12=arg[0]? arg[0][0] : 0;
   a13=sin(a12);
-  a14=arg[3]? arg[3][16] : 0;
+  a14=arg[3]? arg[3][17] : 0;
   a15=arg[3]? arg[3][0] : 0;
   a16=(a14*a15);
   a17=(a13*a16);
@@ -20983,18 +21082,18 @@ static int casadi_f58(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a20=(a16*a11);
   a18=(a18-a20);
   a20=arg[1]? arg[1][0] : 0;
-  a21=arg[3]? arg[3][8] : 0;
+  a21=arg[3]? arg[3][9] : 0;
   a21=casadi_sq(a21);
   a21=(a20*a21);
-  a22=arg[3]? arg[3][20] : 0;
+  a22=arg[3]? arg[3][21] : 0;
   a22=(a00*a22);
-  a23=arg[3]? arg[3][12] : 0;
+  a23=arg[3]? arg[3][13] : 0;
   a23=casadi_sq(a23);
   a22=(a22*a23);
   a21=(a21+a22);
   a18=(a18+a21);
   if (res[1]!=0) res[1][0]=a18;
-  a18=arg[3]? arg[3][17] : 0;
+  a18=arg[3]? arg[3][18] : 0;
   a21=(a18*a15);
   a22=(a19*a21);
   a23=(a22*a10);
@@ -21003,18 +21102,18 @@ static int casadi_f58(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a24=(a21*a11);
   a23=(a23+a24);
   a24=arg[1]? arg[1][1] : 0;
-  a25=arg[3]? arg[3][9] : 0;
+  a25=arg[3]? arg[3][10] : 0;
   a25=casadi_sq(a25);
   a25=(a24*a25);
-  a26=arg[3]? arg[3][21] : 0;
+  a26=arg[3]? arg[3][22] : 0;
   a26=(a01*a26);
-  a27=arg[3]? arg[3][13] : 0;
+  a27=arg[3]? arg[3][14] : 0;
   a27=casadi_sq(a27);
   a26=(a26*a27);
   a25=(a25+a26);
   a23=(a23+a25);
   if (res[1]!=0) res[1][1]=a23;
-  a23=arg[3]? arg[3][18] : 0;
+  a23=arg[3]? arg[3][19] : 0;
   a25=(a23*a15);
   a26=(a13*a25);
   a27=(a26*a10);
@@ -21023,18 +21122,18 @@ static int casadi_f58(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a28=(a25*a11);
   a27=(a27+a28);
   a28=arg[1]? arg[1][2] : 0;
-  a29=arg[3]? arg[3][10] : 0;
+  a29=arg[3]? arg[3][11] : 0;
   a29=casadi_sq(a29);
   a29=(a28*a29);
-  a30=arg[3]? arg[3][22] : 0;
+  a30=arg[3]? arg[3][23] : 0;
   a30=(a02*a30);
-  a31=arg[3]? arg[3][14] : 0;
+  a31=arg[3]? arg[3][15] : 0;
   a31=casadi_sq(a31);
   a30=(a30*a31);
   a29=(a29+a30);
   a27=(a27+a29);
   if (res[1]!=0) res[1][2]=a27;
-  a27=arg[3]? arg[3][19] : 0;
+  a27=arg[3]? arg[3][20] : 0;
   a29=(a27*a15);
   a19=(a29*a19);
   a30=(a19*a10);
@@ -21043,12 +21142,12 @@ static int casadi_f58(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a29=(a13*a11);
   a30=(a30-a29);
   a29=arg[1]? arg[1][3] : 0;
-  a31=arg[3]? arg[3][11] : 0;
+  a31=arg[3]? arg[3][12] : 0;
   a31=casadi_sq(a31);
   a31=(a29*a31);
-  a32=arg[3]? arg[3][23] : 0;
+  a32=arg[3]? arg[3][24] : 0;
   a32=(a03*a32);
-  a33=arg[3]? arg[3][15] : 0;
+  a33=arg[3]? arg[3][16] : 0;
   a33=casadi_sq(a33);
   a32=(a32*a33);
   a31=(a31+a32);
@@ -21242,7 +21341,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_dae_w
   return 0;
 }
 
-/* jac_rotor_fuselage_linear_elastomer_linear_kinematics_dae:(t,x[12],z[6],p[76],u[0],out_ode[12x1,0nz],out_alg[6x1,0nz],out_quad[0],out_zero[0])->(jac_ode_t[12x1,0nz],jac_ode_x[12x12,6nz],jac_ode_z[12x6,6nz],jac_ode_p[12x76,0nz],jac_ode_u[12x0],jac_alg_t[6],jac_alg_x[6x12,28nz],jac_alg_z[6x6,22nz],jac_alg_p[6x76,36nz],jac_alg_u[6x0],jac_quad_t[0],jac_quad_x[0x12],jac_quad_z[0x6],jac_quad_p[0x76],jac_quad_u[],jac_zero_t[0],jac_zero_x[0x12],jac_zero_z[0x6],jac_zero_p[0x76],jac_zero_u[]) */
+/* jac_rotor_fuselage_linear_elastomer_linear_kinematics_dae:(t,x[12],z[6],p[77],u[0],out_ode[12x1,0nz],out_alg[6x1,0nz],out_quad[0],out_zero[0])->(jac_ode_t[12x1,0nz],jac_ode_x[12x12,6nz],jac_ode_z[12x6,6nz],jac_ode_p[12x77,0nz],jac_ode_u[12x0],jac_alg_t[6],jac_alg_x[6x12,28nz],jac_alg_z[6x6,22nz],jac_alg_p[6x77,36nz],jac_alg_u[6x0],jac_quad_t[0],jac_quad_x[0x12],jac_quad_z[0x6],jac_quad_p[0x77],jac_quad_u[],jac_zero_t[0],jac_zero_x[0x12],jac_zero_z[0x6],jac_zero_p[0x77],jac_zero_u[]) */
 static int casadi_f59(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -21266,7 +21365,7 @@ static int casadi_f59(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[2]!=0) res[2][5]=a00;
   a01=arg[0]? arg[0][0] : 0;
   a02=sin(a01);
-  a03=arg[3]? arg[3][16] : 0;
+  a03=arg[3]? arg[3][17] : 0;
   a04=arg[3]? arg[3][0] : 0;
   a05=(a03*a04);
   a06=arg[2]? arg[2][5] : 0;
@@ -21278,7 +21377,7 @@ static int casadi_f59(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a10=(a08*a10);
   a07=(a07-a10);
   if (res[5]!=0) res[5][0]=a07;
-  a07=arg[3]? arg[3][17] : 0;
+  a07=arg[3]? arg[3][18] : 0;
   a10=(a07*a04);
   a11=(a10*a09);
   a11=(a02*a11);
@@ -21286,7 +21385,7 @@ static int casadi_f59(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a12=(a08*a12);
   a11=(a11+a12);
   if (res[5]!=0) res[5][1]=a11;
-  a11=arg[3]? arg[3][18] : 0;
+  a11=arg[3]? arg[3][19] : 0;
   a12=(a11*a04);
   a13=(a12*a09);
   a13=(a08*a13);
@@ -21294,7 +21393,7 @@ static int casadi_f59(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a14=(a02*a14);
   a13=(a13-a14);
   if (res[5]!=0) res[5][2]=a13;
-  a13=arg[3]? arg[3][19] : 0;
+  a13=arg[3]? arg[3][20] : 0;
   a14=(a13*a04);
   a15=(a14*a09);
   a15=(a02*a15);
@@ -21395,7 +21494,7 @@ static int casadi_f59(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a08=(a08*a02);
   a15=(a15+a08);
   if (res[5]!=0) res[5][5]=a15;
-  a15=arg[3]? arg[3][8] : 0;
+  a15=arg[3]? arg[3][9] : 0;
   a08=casadi_sq(a15);
   if (res[6]!=0) res[6][0]=a08;
   a08=sin(a01);
@@ -21406,7 +21505,7 @@ static int casadi_f59(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a41=(a26*a04);
   a20=(a03*a41);
   if (res[6]!=0) res[6][2]=a20;
-  a20=arg[3]? arg[3][9] : 0;
+  a20=arg[3]? arg[3][10] : 0;
   a43=casadi_sq(a20);
   if (res[6]!=0) res[6][3]=a43;
   a43=(a41*a07);
@@ -21415,7 +21514,7 @@ static int casadi_f59(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a44=(a43*a04);
   a44=(-a44);
   if (res[6]!=0) res[6][5]=a44;
-  a44=arg[3]? arg[3][10] : 0;
+  a44=arg[3]? arg[3][11] : 0;
   a45=casadi_sq(a44);
   if (res[6]!=0) res[6][6]=a45;
   a45=(a08*a11);
@@ -21426,7 +21525,7 @@ static int casadi_f59(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a47=(a46*a04);
   a47=(-a47);
   if (res[6]!=0) res[6][8]=a47;
-  a47=arg[3]? arg[3][11] : 0;
+  a47=arg[3]? arg[3][12] : 0;
   a48=casadi_sq(a47);
   if (res[6]!=0) res[6][9]=a48;
   a48=(a26*a13);
@@ -21439,8 +21538,8 @@ static int casadi_f59(const casadi_real** arg, casadi_real** res, casadi_int* iw
   if (res[6]!=0) res[6][12]=a49;
   a49=arg[3]? arg[3][3] : 0;
   if (res[6]!=0) res[6][13]=a49;
-  a49=arg[3]? arg[3][20] : 0;
-  a50=arg[3]? arg[3][12] : 0;
+  a49=arg[3]? arg[3][21] : 0;
+  a50=arg[3]? arg[3][13] : 0;
   a51=casadi_sq(a50);
   a52=(a49*a51);
   if (res[6]!=0) res[6][14]=a52;
@@ -21452,8 +21551,8 @@ static int casadi_f59(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a54=(2.*a02);
   a55=(a54*a03);
   if (res[6]!=0) res[6][16]=a55;
-  a55=arg[3]? arg[3][21] : 0;
-  a56=arg[3]? arg[3][13] : 0;
+  a55=arg[3]? arg[3][22] : 0;
+  a56=arg[3]? arg[3][14] : 0;
   a57=casadi_sq(a56);
   a58=(a55*a57);
   if (res[6]!=0) res[6][17]=a58;
@@ -21462,8 +21561,8 @@ static int casadi_f59(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a58=(2.*a41);
   a59=(a07*a58);
   if (res[6]!=0) res[6][19]=a59;
-  a59=arg[3]? arg[3][22] : 0;
-  a60=arg[3]? arg[3][14] : 0;
+  a59=arg[3]? arg[3][23] : 0;
+  a60=arg[3]? arg[3][15] : 0;
   a61=casadi_sq(a60);
   a62=(a59*a61);
   if (res[6]!=0) res[6][20]=a62;
@@ -21474,8 +21573,8 @@ static int casadi_f59(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a64=(a63*a04);
   a64=(-a64);
   if (res[6]!=0) res[6][22]=a64;
-  a64=arg[3]? arg[3][23] : 0;
-  a65=arg[3]? arg[3][15] : 0;
+  a64=arg[3]? arg[3][24] : 0;
+  a65=arg[3]? arg[3][16] : 0;
   a66=casadi_sq(a65);
   a67=(a64*a66);
   if (res[6]!=0) res[6][23]=a67;
@@ -21835,7 +21934,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_d
   return 0;
 }
 
-/* rotor_fuselage_linear_elastomer_linear_kinematics_energy:(tau,q[6],qd[6],p[76])->(h) */
+/* rotor_fuselage_linear_elastomer_linear_kinematics_energy:(tau,q[6],qd[6],p[77])->(h) */
 static int casadi_f60(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12;
@@ -21857,7 +21956,7 @@ static int casadi_f60(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a06=casadi_sq(a05);
   a06=(a01*a06);
   a00=(a00+a06);
-  a06=arg[3]? arg[3][17] : 0;
+  a06=arg[3]? arg[3][18] : 0;
   a06=(a06*a03);
   a03=arg[3]? arg[3][0] : 0;
   a07=arg[0]? arg[0][0] : 0;
@@ -21867,7 +21966,7 @@ static int casadi_f60(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a10=(a08*a09);
   a11=(a06*a10);
   a00=(a00+a11);
-  a11=arg[3]? arg[3][18] : 0;
+  a11=arg[3]? arg[3][19] : 0;
   a11=(a11*a04);
   a04=arg[2]? arg[2][4] : 0;
   a08=(a08*a04);
@@ -21879,7 +21978,7 @@ static int casadi_f60(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a11=(a11*a07);
   a00=(a00+a11);
   a03=(a03*a04);
-  a11=arg[3]? arg[3][19] : 0;
+  a11=arg[3]? arg[3][20] : 0;
   a11=(a11*a05);
   a05=(a03*a11);
   a00=(a00+a05);
@@ -21908,28 +22007,28 @@ static int casadi_f60(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a05=arg[1]? arg[1][0] : 0;
   a05=casadi_sq(a05);
   a05=(a01*a05);
-  a04=arg[3]? arg[3][8] : 0;
+  a04=arg[3]? arg[3][9] : 0;
   a04=casadi_sq(a04);
   a05=(a05*a04);
   a00=(a00+a05);
   a05=arg[1]? arg[1][1] : 0;
   a05=casadi_sq(a05);
   a05=(a01*a05);
-  a04=arg[3]? arg[3][9] : 0;
+  a04=arg[3]? arg[3][10] : 0;
   a04=casadi_sq(a04);
   a05=(a05*a04);
   a00=(a00+a05);
   a05=arg[1]? arg[1][2] : 0;
   a05=casadi_sq(a05);
   a05=(a01*a05);
-  a04=arg[3]? arg[3][10] : 0;
+  a04=arg[3]? arg[3][11] : 0;
   a04=casadi_sq(a04);
   a05=(a05*a04);
   a00=(a00+a05);
   a05=arg[1]? arg[1][3] : 0;
   a05=casadi_sq(a05);
   a01=(a01*a05);
-  a05=arg[3]? arg[3][11] : 0;
+  a05=arg[3]? arg[3][12] : 0;
   a05=casadi_sq(a05);
   a01=(a01*a05);
   a00=(a00+a01);
@@ -21937,7 +22036,7 @@ static int casadi_f60(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a00=(a00-a06);
   a10=(a10*a11);
   a00=(a00-a10);
-  a10=arg[3]? arg[3][16] : 0;
+  a10=arg[3]? arg[3][17] : 0;
   a10=(a10*a02);
   a08=(a08*a10);
   a00=(a00-a08);
@@ -22017,6 +22116,10387 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_energ
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_energy_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass:(tau,q[6],p[77])->(M[6x6]) */
+static int casadi_f61(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13;
+  a00=1.;
+  a01=arg[2]? arg[2][46] : 0;
+  a02=arg[1]? arg[1][0] : 0;
+  a03=casadi_sq(a02);
+  a01=(a01*a03);
+  a01=(a00+a01);
+  if (res[0]!=0) res[0][0]=a01;
+  a01=0.;
+  if (res[0]!=0) res[0][1]=a01;
+  if (res[0]!=0) res[0][2]=a01;
+  if (res[0]!=0) res[0][3]=a01;
+  a03=arg[2]? arg[2][0] : 0;
+  a04=arg[0]? arg[0][0] : 0;
+  a05=sin(a04);
+  a06=arg[2]? arg[2][17] : 0;
+  a07=(a05*a06);
+  a04=cos(a04);
+  a08=arg[2]? arg[2][51] : 0;
+  a08=(a08*a02);
+  a02=(a04*a08);
+  a07=(a07+a02);
+  a07=(a03*a07);
+  a07=(-a07);
+  if (res[0]!=0) res[0][4]=a07;
+  a08=(a05*a08);
+  a06=(a04*a06);
+  a08=(a08-a06);
+  a08=(a03*a08);
+  if (res[0]!=0) res[0][5]=a08;
+  if (res[0]!=0) res[0][6]=a01;
+  a06=arg[2]? arg[2][54] : 0;
+  a02=arg[1]? arg[1][1] : 0;
+  a09=casadi_sq(a02);
+  a06=(a06*a09);
+  a06=(a00+a06);
+  if (res[0]!=0) res[0][7]=a06;
+  if (res[0]!=0) res[0][8]=a01;
+  if (res[0]!=0) res[0][9]=a01;
+  a06=arg[2]? arg[2][59] : 0;
+  a06=(a06*a02);
+  a02=(a05*a06);
+  a09=arg[2]? arg[2][18] : 0;
+  a10=(a04*a09);
+  a02=(a02-a10);
+  a02=(a03*a02);
+  if (res[0]!=0) res[0][10]=a02;
+  a09=(a05*a09);
+  a06=(a04*a06);
+  a09=(a09+a06);
+  a09=(a03*a09);
+  if (res[0]!=0) res[0][11]=a09;
+  if (res[0]!=0) res[0][12]=a01;
+  if (res[0]!=0) res[0][13]=a01;
+  a06=arg[2]? arg[2][62] : 0;
+  a10=arg[1]? arg[1][2] : 0;
+  a11=casadi_sq(a10);
+  a06=(a06*a11);
+  a06=(a00+a06);
+  if (res[0]!=0) res[0][14]=a06;
+  if (res[0]!=0) res[0][15]=a01;
+  a06=arg[2]? arg[2][19] : 0;
+  a11=(a05*a06);
+  a12=arg[2]? arg[2][67] : 0;
+  a12=(a12*a10);
+  a10=(a04*a12);
+  a11=(a11+a10);
+  a11=(a03*a11);
+  if (res[0]!=0) res[0][16]=a11;
+  a06=(a04*a06);
+  a12=(a05*a12);
+  a06=(a06-a12);
+  a06=(a03*a06);
+  if (res[0]!=0) res[0][17]=a06;
+  if (res[0]!=0) res[0][18]=a01;
+  if (res[0]!=0) res[0][19]=a01;
+  if (res[0]!=0) res[0][20]=a01;
+  a12=arg[2]? arg[2][70] : 0;
+  a10=arg[1]? arg[1][3] : 0;
+  a13=casadi_sq(a10);
+  a12=(a12*a13);
+  a00=(a00+a12);
+  if (res[0]!=0) res[0][21]=a00;
+  a00=arg[2]? arg[2][20] : 0;
+  a12=(a04*a00);
+  a13=arg[2]? arg[2][75] : 0;
+  a13=(a13*a10);
+  a10=(a05*a13);
+  a12=(a12-a10);
+  a12=(a03*a12);
+  if (res[0]!=0) res[0][22]=a12;
+  a05=(a05*a00);
+  a04=(a04*a13);
+  a05=(a05+a04);
+  a03=(a03*a05);
+  a03=(-a03);
+  if (res[0]!=0) res[0][23]=a03;
+  if (res[0]!=0) res[0][24]=a07;
+  if (res[0]!=0) res[0][25]=a02;
+  if (res[0]!=0) res[0][26]=a11;
+  if (res[0]!=0) res[0][27]=a12;
+  a12=arg[2]? arg[2][2] : 0;
+  if (res[0]!=0) res[0][28]=a12;
+  if (res[0]!=0) res[0][29]=a01;
+  if (res[0]!=0) res[0][30]=a08;
+  if (res[0]!=0) res[0][31]=a09;
+  if (res[0]!=0) res[0][32]=a06;
+  if (res[0]!=0) res[0][33]=a03;
+  if (res[0]!=0) res[0][34]=a01;
+  a01=arg[2]? arg[2][1] : 0;
+  if (res[0]!=0) res[0][35]=a01;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f61(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s12;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s13;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass:(tau,q[6],p[77],out_M[6x6,0nz])->(jac_M_tau[36x1,16nz],jac_M_q[36x6,20nz],jac_M_p[36x77,54nz]) */
+static int casadi_f62(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27;
+  a00=arg[2]? arg[2][0] : 0;
+  a01=arg[2]? arg[2][17] : 0;
+  a02=arg[0]? arg[0][0] : 0;
+  a03=cos(a02);
+  a04=(a01*a03);
+  a05=arg[2]? arg[2][51] : 0;
+  a06=arg[1]? arg[1][0] : 0;
+  a07=(a05*a06);
+  a08=sin(a02);
+  a09=(a07*a08);
+  a04=(a04-a09);
+  a04=(a00*a04);
+  a04=(-a04);
+  if (res[0]!=0) res[0][0]=a04;
+  a09=(a07*a03);
+  a10=(a01*a08);
+  a09=(a09+a10);
+  a09=(a00*a09);
+  if (res[0]!=0) res[0][1]=a09;
+  a10=arg[2]? arg[2][59] : 0;
+  a11=arg[1]? arg[1][1] : 0;
+  a12=(a10*a11);
+  a13=(a12*a03);
+  a14=arg[2]? arg[2][18] : 0;
+  a15=(a14*a08);
+  a13=(a13+a15);
+  a13=(a00*a13);
+  if (res[0]!=0) res[0][2]=a13;
+  a15=(a14*a03);
+  a16=(a12*a08);
+  a15=(a15-a16);
+  a15=(a00*a15);
+  if (res[0]!=0) res[0][3]=a15;
+  a16=arg[2]? arg[2][19] : 0;
+  a17=(a16*a03);
+  a18=arg[2]? arg[2][67] : 0;
+  a19=arg[1]? arg[1][2] : 0;
+  a20=(a18*a19);
+  a21=(a20*a08);
+  a17=(a17-a21);
+  a17=(a00*a17);
+  if (res[0]!=0) res[0][4]=a17;
+  a21=(a16*a08);
+  a22=(a20*a03);
+  a21=(a21+a22);
+  a21=(a00*a21);
+  a21=(-a21);
+  if (res[0]!=0) res[0][5]=a21;
+  a22=arg[2]? arg[2][20] : 0;
+  a23=(a22*a08);
+  a24=arg[2]? arg[2][75] : 0;
+  a25=arg[1]? arg[1][3] : 0;
+  a26=(a24*a25);
+  a27=(a26*a03);
+  a23=(a23+a27);
+  a23=(a00*a23);
+  a23=(-a23);
+  if (res[0]!=0) res[0][6]=a23;
+  a03=(a22*a03);
+  a08=(a26*a08);
+  a03=(a03-a08);
+  a03=(a00*a03);
+  a03=(-a03);
+  if (res[0]!=0) res[0][7]=a03;
+  if (res[0]!=0) res[0][8]=a04;
+  if (res[0]!=0) res[0][9]=a13;
+  if (res[0]!=0) res[0][10]=a17;
+  if (res[0]!=0) res[0][11]=a23;
+  if (res[0]!=0) res[0][12]=a09;
+  if (res[0]!=0) res[0][13]=a15;
+  if (res[0]!=0) res[0][14]=a21;
+  if (res[0]!=0) res[0][15]=a03;
+  a03=arg[2]? arg[2][46] : 0;
+  a21=(2.*a06);
+  a03=(a03*a21);
+  if (res[1]!=0) res[1][0]=a03;
+  a03=cos(a02);
+  a21=(a03*a05);
+  a21=(a00*a21);
+  a21=(-a21);
+  if (res[1]!=0) res[1][1]=a21;
+  a02=sin(a02);
+  a05=(a02*a05);
+  a05=(a00*a05);
+  if (res[1]!=0) res[1][2]=a05;
+  if (res[1]!=0) res[1][3]=a21;
+  if (res[1]!=0) res[1][4]=a05;
+  a05=arg[2]? arg[2][54] : 0;
+  a21=(2.*a11);
+  a05=(a05*a21);
+  if (res[1]!=0) res[1][5]=a05;
+  a05=(a02*a10);
+  a05=(a00*a05);
+  if (res[1]!=0) res[1][6]=a05;
+  a10=(a03*a10);
+  a10=(a00*a10);
+  if (res[1]!=0) res[1][7]=a10;
+  if (res[1]!=0) res[1][8]=a05;
+  if (res[1]!=0) res[1][9]=a10;
+  a10=arg[2]? arg[2][62] : 0;
+  a05=(2.*a19);
+  a10=(a10*a05);
+  if (res[1]!=0) res[1][10]=a10;
+  a10=(a03*a18);
+  a10=(a00*a10);
+  if (res[1]!=0) res[1][11]=a10;
+  a18=(a02*a18);
+  a18=(a00*a18);
+  a18=(-a18);
+  if (res[1]!=0) res[1][12]=a18;
+  if (res[1]!=0) res[1][13]=a10;
+  if (res[1]!=0) res[1][14]=a18;
+  a18=arg[2]? arg[2][70] : 0;
+  a10=(2.*a25);
+  a18=(a18*a10);
+  if (res[1]!=0) res[1][15]=a18;
+  a18=(a02*a24);
+  a18=(a00*a18);
+  a18=(-a18);
+  if (res[1]!=0) res[1][16]=a18;
+  a24=(a03*a24);
+  a24=(a00*a24);
+  a24=(-a24);
+  if (res[1]!=0) res[1][17]=a24;
+  if (res[1]!=0) res[1][18]=a18;
+  if (res[1]!=0) res[1][19]=a24;
+  a24=(a02*a01);
+  a18=(a03*a07);
+  a24=(a24+a18);
+  a24=(-a24);
+  if (res[2]!=0) res[2][0]=a24;
+  a07=(a02*a07);
+  a01=(a03*a01);
+  a07=(a07-a01);
+  if (res[2]!=0) res[2][1]=a07;
+  a01=(a02*a12);
+  a18=(a03*a14);
+  a01=(a01-a18);
+  if (res[2]!=0) res[2][2]=a01;
+  a14=(a02*a14);
+  a12=(a03*a12);
+  a14=(a14+a12);
+  if (res[2]!=0) res[2][3]=a14;
+  a12=(a02*a16);
+  a18=(a03*a20);
+  a12=(a12+a18);
+  if (res[2]!=0) res[2][4]=a12;
+  a16=(a03*a16);
+  a20=(a02*a20);
+  a16=(a16-a20);
+  if (res[2]!=0) res[2][5]=a16;
+  a20=(a03*a22);
+  a18=(a02*a26);
+  a20=(a20-a18);
+  if (res[2]!=0) res[2][6]=a20;
+  a22=(a02*a22);
+  a26=(a03*a26);
+  a22=(a22+a26);
+  a22=(-a22);
+  if (res[2]!=0) res[2][7]=a22;
+  if (res[2]!=0) res[2][8]=a24;
+  if (res[2]!=0) res[2][9]=a01;
+  if (res[2]!=0) res[2][10]=a12;
+  if (res[2]!=0) res[2][11]=a20;
+  if (res[2]!=0) res[2][12]=a07;
+  if (res[2]!=0) res[2][13]=a14;
+  if (res[2]!=0) res[2][14]=a16;
+  if (res[2]!=0) res[2][15]=a22;
+  a22=1.;
+  if (res[2]!=0) res[2][16]=a22;
+  if (res[2]!=0) res[2][17]=a22;
+  a22=(a00*a02);
+  a22=(-a22);
+  if (res[2]!=0) res[2][18]=a22;
+  a16=(a00*a03);
+  a16=(-a16);
+  if (res[2]!=0) res[2][19]=a16;
+  if (res[2]!=0) res[2][20]=a22;
+  if (res[2]!=0) res[2][21]=a16;
+  a16=(a00*a03);
+  a16=(-a16);
+  if (res[2]!=0) res[2][22]=a16;
+  a22=(a00*a02);
+  if (res[2]!=0) res[2][23]=a22;
+  if (res[2]!=0) res[2][24]=a16;
+  if (res[2]!=0) res[2][25]=a22;
+  a22=(a00*a02);
+  if (res[2]!=0) res[2][26]=a22;
+  a16=(a00*a03);
+  if (res[2]!=0) res[2][27]=a16;
+  if (res[2]!=0) res[2][28]=a22;
+  if (res[2]!=0) res[2][29]=a16;
+  a16=(a00*a03);
+  if (res[2]!=0) res[2][30]=a16;
+  a22=(a00*a02);
+  a22=(-a22);
+  if (res[2]!=0) res[2][31]=a22;
+  if (res[2]!=0) res[2][32]=a16;
+  if (res[2]!=0) res[2][33]=a22;
+  a22=casadi_sq(a06);
+  if (res[2]!=0) res[2][34]=a22;
+  a22=(a03*a06);
+  a22=(a00*a22);
+  a22=(-a22);
+  if (res[2]!=0) res[2][35]=a22;
+  a06=(a02*a06);
+  a06=(a00*a06);
+  if (res[2]!=0) res[2][36]=a06;
+  if (res[2]!=0) res[2][37]=a22;
+  if (res[2]!=0) res[2][38]=a06;
+  a06=casadi_sq(a11);
+  if (res[2]!=0) res[2][39]=a06;
+  a06=(a02*a11);
+  a06=(a00*a06);
+  if (res[2]!=0) res[2][40]=a06;
+  a11=(a03*a11);
+  a11=(a00*a11);
+  if (res[2]!=0) res[2][41]=a11;
+  if (res[2]!=0) res[2][42]=a06;
+  if (res[2]!=0) res[2][43]=a11;
+  a11=casadi_sq(a19);
+  if (res[2]!=0) res[2][44]=a11;
+  a11=(a03*a19);
+  a11=(a00*a11);
+  if (res[2]!=0) res[2][45]=a11;
+  a19=(a02*a19);
+  a19=(a00*a19);
+  a19=(-a19);
+  if (res[2]!=0) res[2][46]=a19;
+  if (res[2]!=0) res[2][47]=a11;
+  if (res[2]!=0) res[2][48]=a19;
+  a19=casadi_sq(a25);
+  if (res[2]!=0) res[2][49]=a19;
+  a02=(a02*a25);
+  a02=(a00*a02);
+  a02=(-a02);
+  if (res[2]!=0) res[2][50]=a02;
+  a03=(a03*a25);
+  a00=(a00*a03);
+  a00=(-a00);
+  if (res[2]!=0) res[2][51]=a00;
+  if (res[2]!=0) res[2][52]=a02;
+  if (res[2]!=0) res[2][53]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f62(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass_n_out(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_real jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "p";
+    case 3: return "out_M";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "jac_M_tau";
+    case 1: return "jac_M_q";
+    case 2: return "jac_M_p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s12;
+    case 3: return casadi_s14;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s15;
+    case 1: return casadi_s16;
+    case 2: return casadi_s17;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 3;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 3*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing:(tau,q[6],qd[6],p[77])->(F[6]) */
+static int casadi_f63(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37;
+  a00=5.0000000000000000e-01;
+  a01=arg[1]? arg[1][0] : 0;
+  a02=casadi_sq(a01);
+  a02=(a01*a02);
+  a03=(a00*a02);
+  a04=arg[3]? arg[3][46] : 0;
+  a03=(a03*a04);
+  a05=arg[3]? arg[3][8] : 0;
+  a06=arg[3]? arg[3][13] : 0;
+  a07=(a06*a01);
+  a08=(a05<a07);
+  a09=casadi_sq(a05);
+  a10=(a09*a06);
+  a11=6.;
+  a12=casadi_sq(a05);
+  a12=casadi_sq(a12);
+  a12=(a05*a12);
+  a11=(a11*a12);
+  a12=arg[3]? arg[3][33] : 0;
+  a13=(a11*a12);
+  a14=(2.*a05);
+  a15=arg[3]? arg[3][25] : 0;
+  a16=(a14*a15);
+  a17=(a13+a16);
+  a18=3.;
+  a19=(a18*a07);
+  a19=(a19*a15);
+  a20=7.;
+  a21=casadi_sq(a05);
+  a21=casadi_sq(a21);
+  a20=(a20*a21);
+  a21=(a07*a20);
+  a21=(a21*a12);
+  a19=(a19+a21);
+  a21=-5.;
+  a22=(a21*a09);
+  a22=(a22*a06);
+  a22=(a22*a01);
+  a23=arg[3]? arg[3][29] : 0;
+  a22=(a22*a23);
+  a19=(a19+a22);
+  a17=(a17-a19);
+  a22=4.;
+  a24=casadi_sq(a05);
+  a24=(a05*a24);
+  a22=(a22*a24);
+  a24=(a22*a23);
+  a17=(a17-a24);
+  a17=(a10*a17);
+  a17=(a08?a17:0);
+  a08=(!a08);
+  a25=(-a05);
+  a07=(a07<a25);
+  a24=(a24-a19);
+  a24=(a24-a13);
+  a24=(a24-a16);
+  a10=(a10*a24);
+  a10=(a07?a10:0);
+  a07=(!a07);
+  a24=casadi_sq(a06);
+  a24=casadi_sq(a24);
+  a02=(a02*a24);
+  a16=casadi_sq(a01);
+  a13=casadi_sq(a06);
+  a19=(a16*a13);
+  a19=(a19*a23);
+  a19=(a19-a15);
+  a24=(a24*a12);
+  a12=casadi_sq(a01);
+  a12=casadi_sq(a12);
+  a24=(a24*a12);
+  a19=(a19-a24);
+  a02=(a02*a19);
+  a07=(a07?a02:0);
+  a10=(a10+a07);
+  a08=(a08?a10:0);
+  a17=(a17+a08);
+  a03=(a03-a17);
+  a17=arg[3]? arg[3][9] : 0;
+  a17=casadi_sq(a17);
+  a17=(a01*a17);
+  a03=(a03-a17);
+  a17=arg[2]? arg[2][0] : 0;
+  a08=casadi_sq(a17);
+  a04=(a08*a04);
+  a04=(a04*a01);
+  a03=(a03-a04);
+  a13=(a13*a17);
+  a04=arg[3]? arg[3][41] : 0;
+  a13=(a13*a04);
+  a03=(a03-a13);
+  a13=arg[3]? arg[3][37] : 0;
+  a13=(a06*a13);
+  a04=arg[3]? arg[3][7] : 0;
+  a06=(a06/a04);
+  a06=(a06*a17);
+  a06=tanh(a06);
+  a13=(a13*a06);
+  a03=(a03-a13);
+  if (res[0]!=0) res[0][0]=a03;
+  a03=arg[1]? arg[1][1] : 0;
+  a13=casadi_sq(a03);
+  a13=(a03*a13);
+  a06=(a00*a13);
+  a10=arg[3]? arg[3][54] : 0;
+  a06=(a06*a10);
+  a07=arg[3]? arg[3][14] : 0;
+  a02=(a07*a03);
+  a19=(a05<a02);
+  a24=(a09*a07);
+  a12=arg[3]? arg[3][34] : 0;
+  a15=(a11*a12);
+  a23=arg[3]? arg[3][26] : 0;
+  a26=(a14*a23);
+  a27=(a15+a26);
+  a28=arg[3]? arg[3][30] : 0;
+  a29=(a22*a28);
+  a27=(a27-a29);
+  a30=(a18*a02);
+  a30=(a30*a23);
+  a31=(a20*a02);
+  a31=(a31*a12);
+  a30=(a30+a31);
+  a31=(a21*a09);
+  a31=(a31*a07);
+  a31=(a31*a03);
+  a31=(a31*a28);
+  a30=(a30+a31);
+  a27=(a27-a30);
+  a27=(a24*a27);
+  a27=(a19?a27:0);
+  a19=(!a19);
+  a02=(a02<a25);
+  a29=(a29-a15);
+  a29=(a29-a26);
+  a29=(a29-a30);
+  a24=(a24*a29);
+  a24=(a02?a24:0);
+  a02=(!a02);
+  a29=casadi_sq(a07);
+  a29=casadi_sq(a29);
+  a13=(a13*a29);
+  a30=casadi_sq(a07);
+  a26=casadi_sq(a03);
+  a15=(a30*a26);
+  a15=(a15*a28);
+  a15=(a15-a23);
+  a29=(a29*a12);
+  a12=casadi_sq(a03);
+  a12=casadi_sq(a12);
+  a29=(a29*a12);
+  a15=(a15-a29);
+  a13=(a13*a15);
+  a02=(a02?a13:0);
+  a24=(a24+a02);
+  a19=(a19?a24:0);
+  a27=(a27+a19);
+  a06=(a06-a27);
+  a27=arg[3]? arg[3][10] : 0;
+  a27=casadi_sq(a27);
+  a27=(a03*a27);
+  a06=(a06-a27);
+  a27=arg[2]? arg[2][1] : 0;
+  a19=casadi_sq(a27);
+  a10=(a19*a10);
+  a10=(a10*a03);
+  a06=(a06-a10);
+  a30=(a30*a27);
+  a10=arg[3]? arg[3][42] : 0;
+  a30=(a30*a10);
+  a06=(a06-a30);
+  a30=arg[3]? arg[3][38] : 0;
+  a30=(a07*a30);
+  a07=(a07/a04);
+  a07=(a07*a27);
+  a07=tanh(a07);
+  a30=(a30*a07);
+  a06=(a06-a30);
+  if (res[0]!=0) res[0][1]=a06;
+  a06=arg[1]? arg[1][2] : 0;
+  a30=casadi_sq(a06);
+  a30=(a06*a30);
+  a07=(a00*a30);
+  a10=arg[3]? arg[3][62] : 0;
+  a07=(a07*a10);
+  a24=arg[3]? arg[3][15] : 0;
+  a02=(a24*a06);
+  a13=(a05<a02);
+  a15=(a09*a24);
+  a29=arg[3]? arg[3][35] : 0;
+  a12=(a11*a29);
+  a23=arg[3]? arg[3][27] : 0;
+  a28=(a14*a23);
+  a31=(a12+a28);
+  a32=arg[3]? arg[3][31] : 0;
+  a33=(a22*a32);
+  a31=(a31-a33);
+  a34=(a18*a02);
+  a34=(a34*a23);
+  a35=(a20*a02);
+  a35=(a35*a29);
+  a34=(a34+a35);
+  a35=(a21*a09);
+  a35=(a35*a24);
+  a35=(a35*a06);
+  a35=(a35*a32);
+  a34=(a34+a35);
+  a31=(a31-a34);
+  a31=(a15*a31);
+  a31=(a13?a31:0);
+  a13=(!a13);
+  a02=(a02<a25);
+  a33=(a33-a12);
+  a33=(a33-a28);
+  a33=(a33-a34);
+  a15=(a15*a33);
+  a15=(a02?a15:0);
+  a02=(!a02);
+  a33=casadi_sq(a24);
+  a33=casadi_sq(a33);
+  a30=(a30*a33);
+  a34=casadi_sq(a24);
+  a28=casadi_sq(a06);
+  a12=(a34*a28);
+  a12=(a12*a32);
+  a12=(a12-a23);
+  a33=(a33*a29);
+  a29=casadi_sq(a06);
+  a29=casadi_sq(a29);
+  a33=(a33*a29);
+  a12=(a12-a33);
+  a30=(a30*a12);
+  a02=(a02?a30:0);
+  a15=(a15+a02);
+  a13=(a13?a15:0);
+  a31=(a31+a13);
+  a07=(a07-a31);
+  a31=arg[3]? arg[3][11] : 0;
+  a31=casadi_sq(a31);
+  a31=(a06*a31);
+  a07=(a07-a31);
+  a31=arg[2]? arg[2][2] : 0;
+  a13=casadi_sq(a31);
+  a10=(a13*a10);
+  a10=(a10*a06);
+  a07=(a07-a10);
+  a34=(a34*a31);
+  a10=arg[3]? arg[3][43] : 0;
+  a34=(a34*a10);
+  a07=(a07-a34);
+  a34=arg[3]? arg[3][39] : 0;
+  a34=(a24*a34);
+  a24=(a24/a04);
+  a24=(a24*a31);
+  a24=tanh(a24);
+  a34=(a34*a24);
+  a07=(a07-a34);
+  if (res[0]!=0) res[0][2]=a07;
+  a07=arg[1]? arg[1][3] : 0;
+  a34=casadi_sq(a07);
+  a34=(a07*a34);
+  a24=(a00*a34);
+  a10=arg[3]? arg[3][70] : 0;
+  a24=(a24*a10);
+  a15=arg[3]? arg[3][16] : 0;
+  a02=(a15*a07);
+  a05=(a05<a02);
+  a30=(a09*a15);
+  a12=arg[3]? arg[3][36] : 0;
+  a11=(a11*a12);
+  a33=arg[3]? arg[3][28] : 0;
+  a14=(a14*a33);
+  a29=(a11+a14);
+  a23=arg[3]? arg[3][32] : 0;
+  a22=(a22*a23);
+  a29=(a29-a22);
+  a18=(a18*a02);
+  a18=(a18*a33);
+  a20=(a20*a02);
+  a20=(a20*a12);
+  a18=(a18+a20);
+  a21=(a21*a09);
+  a21=(a21*a15);
+  a21=(a21*a07);
+  a21=(a21*a23);
+  a18=(a18+a21);
+  a29=(a29-a18);
+  a29=(a30*a29);
+  a29=(a05?a29:0);
+  a05=(!a05);
+  a02=(a02<a25);
+  a22=(a22-a11);
+  a22=(a22-a14);
+  a22=(a22-a18);
+  a30=(a30*a22);
+  a30=(a02?a30:0);
+  a02=(!a02);
+  a22=casadi_sq(a15);
+  a22=casadi_sq(a22);
+  a34=(a34*a22);
+  a18=casadi_sq(a15);
+  a14=casadi_sq(a07);
+  a11=(a18*a14);
+  a11=(a11*a23);
+  a11=(a11-a33);
+  a22=(a22*a12);
+  a12=casadi_sq(a07);
+  a12=casadi_sq(a12);
+  a22=(a22*a12);
+  a11=(a11-a22);
+  a34=(a34*a11);
+  a02=(a02?a34:0);
+  a30=(a30+a02);
+  a05=(a05?a30:0);
+  a29=(a29+a05);
+  a24=(a24-a29);
+  a29=arg[3]? arg[3][12] : 0;
+  a29=casadi_sq(a29);
+  a29=(a07*a29);
+  a24=(a24-a29);
+  a29=arg[2]? arg[2][3] : 0;
+  a05=casadi_sq(a29);
+  a10=(a05*a10);
+  a10=(a10*a07);
+  a24=(a24-a10);
+  a18=(a18*a29);
+  a10=arg[3]? arg[3][44] : 0;
+  a18=(a18*a10);
+  a24=(a24-a18);
+  a18=arg[3]? arg[3][40] : 0;
+  a18=(a15*a18);
+  a15=(a15/a04);
+  a15=(a15*a29);
+  a15=tanh(a15);
+  a18=(a18*a15);
+  a24=(a24-a18);
+  if (res[0]!=0) res[0][3]=a24;
+  a24=arg[0]? arg[0][0] : 0;
+  a18=cos(a24);
+  a15=(a08*a18);
+  a04=arg[3]? arg[3][51] : 0;
+  a15=(a15*a04);
+  a10=arg[3]? arg[3][0] : 0;
+  a15=(a15*a10);
+  a24=sin(a24);
+  a30=(a24*a10);
+  a02=arg[3]? arg[3][17] : 0;
+  a34=(a02*a01);
+  a11=(a30*a34);
+  a22=arg[3]? arg[3][59] : 0;
+  a19=(a19*a22);
+  a12=(a30*a19);
+  a11=(a11+a12);
+  a12=(2.*a30);
+  a33=arg[3]? arg[3][18] : 0;
+  a23=(a33*a27);
+  a25=(a12*a23);
+  a11=(a11+a25);
+  a01=(a04*a01);
+  a01=(a01*a17);
+  a25=(a12*a01);
+  a11=(a11+a25);
+  a25=(a00*a30);
+  a21=arg[3]? arg[3][75] : 0;
+  a14=(a14*a21);
+  a09=(a25*a14);
+  a11=(a11+a09);
+  a09=arg[1]? arg[1][4] : 0;
+  a20=arg[3]? arg[3][4] : 0;
+  a09=(a09*a20);
+  a11=(a11+a09);
+  a09=arg[2]? arg[2][4] : 0;
+  a20=arg[3]? arg[3][6] : 0;
+  a09=(a09*a20);
+  a11=(a11+a09);
+  a09=(a18*a10);
+  a20=(a00*a09);
+  a32=(a16*a20);
+  a32=(a32*a04);
+  a11=(a11+a32);
+  a32=(a13*a09);
+  a35=arg[3]? arg[3][67] : 0;
+  a32=(a32*a35);
+  a11=(a11+a32);
+  a32=(a09*a33);
+  a32=(a32*a03);
+  a11=(a11+a32);
+  a32=(2.*a09);
+  a36=arg[3]? arg[3][19] : 0;
+  a37=(a32*a36);
+  a37=(a37*a31);
+  a11=(a11+a37);
+  a15=(a15-a11);
+  a11=(a05*a24);
+  a11=(a11*a21);
+  a11=(a11*a10);
+  a15=(a15+a11);
+  a11=(a24*a36);
+  a11=(a11*a06);
+  a11=(a11*a10);
+  a15=(a15+a11);
+  a11=arg[3]? arg[3][20] : 0;
+  a37=(a18*a11);
+  a37=(a37*a07);
+  a37=(a37*a10);
+  a15=(a15+a37);
+  a37=(a00*a26);
+  a37=(a37*a24);
+  a37=(a37*a22);
+  a37=(a37*a10);
+  a15=(a15+a37);
+  a37=(a00*a28);
+  a37=(a37*a18);
+  a37=(a37*a35);
+  a37=(a37*a10);
+  a15=(a15+a37);
+  a37=(a32*a22);
+  a37=(a37*a03);
+  a37=(a37*a27);
+  a15=(a15-a37);
+  a37=(2.*a24);
+  a37=(a37*a11);
+  a37=(a37*a29);
+  a37=(a37*a10);
+  a15=(a15+a37);
+  a37=(2.*a18);
+  a37=(a37*a02);
+  a37=(a37*a17);
+  a37=(a37*a10);
+  a15=(a15+a37);
+  a37=(2.*a24);
+  a37=(a37*a35);
+  a37=(a37*a06);
+  a37=(a37*a31);
+  a37=(a37*a10);
+  a15=(a15+a37);
+  a37=(2.*a18);
+  a37=(a37*a21);
+  a37=(a37*a07);
+  a37=(a37*a29);
+  a37=(a37*a10);
+  a15=(a15+a37);
+  if (res[0]!=0) res[0][4]=a15;
+  a13=(a13*a24);
+  a13=(a13*a35);
+  a13=(a13*a10);
+  a34=(a34*a09);
+  a09=(a09*a19);
+  a34=(a34+a09);
+  a23=(a23*a32);
+  a34=(a34+a23);
+  a32=(a32*a01);
+  a34=(a34+a32);
+  a20=(a20*a14);
+  a34=(a34+a20);
+  a20=arg[1]? arg[1][5] : 0;
+  a14=arg[3]? arg[3][3] : 0;
+  a20=(a20*a14);
+  a34=(a34+a20);
+  a20=arg[2]? arg[2][5] : 0;
+  a14=arg[3]? arg[3][5] : 0;
+  a20=(a20*a14);
+  a34=(a34+a20);
+  a08=(a08*a30);
+  a08=(a08*a04);
+  a34=(a34+a08);
+  a28=(a28*a25);
+  a28=(a28*a35);
+  a34=(a34+a28);
+  a30=(a30*a11);
+  a30=(a30*a07);
+  a34=(a34+a30);
+  a02=(a12*a02);
+  a02=(a02*a17);
+  a34=(a34+a02);
+  a13=(a13-a34);
+  a05=(a05*a18);
+  a05=(a05*a21);
+  a05=(a05*a10);
+  a13=(a13+a05);
+  a33=(a24*a33);
+  a33=(a33*a03);
+  a33=(a33*a10);
+  a13=(a13+a33);
+  a33=(a18*a36);
+  a33=(a33*a06);
+  a33=(a33*a10);
+  a13=(a13+a33);
+  a16=(a00*a16);
+  a16=(a16*a24);
+  a16=(a16*a04);
+  a16=(a16*a10);
+  a13=(a13+a16);
+  a00=(a00*a26);
+  a00=(a00*a18);
+  a00=(a00*a22);
+  a00=(a00*a10);
+  a13=(a13+a00);
+  a12=(a12*a21);
+  a12=(a12*a07);
+  a12=(a12*a29);
+  a13=(a13-a12);
+  a12=(2.*a24);
+  a12=(a12*a36);
+  a12=(a12*a31);
+  a12=(a12*a10);
+  a13=(a13+a12);
+  a12=(2.*a18);
+  a12=(a12*a11);
+  a12=(a12*a29);
+  a12=(a12*a10);
+  a13=(a13+a12);
+  a24=(2.*a24);
+  a24=(a24*a22);
+  a24=(a24*a03);
+  a24=(a24*a27);
+  a24=(a24*a10);
+  a13=(a13+a24);
+  a18=(2.*a18);
+  a18=(a18*a35);
+  a18=(a18*a06);
+  a18=(a18*a31);
+  a18=(a18*a10);
+  a13=(a13+a18);
+  if (res[0]!=0) res[0][5]=a13;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f63(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "qd";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "F";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s12;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s1;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing:(tau,q[6],qd[6],p[77],out_F[6x1,0nz])->(jac_F_tau[6x1,2nz],jac_F_q[6x6,14nz],jac_F_qd[6x6,14nz],jac_F_p[6x77,62nz]) */
+static int casadi_f64(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
+  casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
+  casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
+  casadi_real a036, a037, a038, a039, a040, a041, a042, a043, a044, a045, a046, a047;
+  casadi_real a048, a049, a050, a051, a052, a053, a054, a055, a056, a057, a058, a059;
+  casadi_real a060, a061, a062, a063, a064, a065, a066, a067, a068, a069, a070, a071;
+  casadi_real a072, a073, a074, a075, a076, a077, a078, a079, a080, a081, a082, a083;
+  casadi_real a084, a085, a086, a087, a088, a089, a090, a091, a092, a093, a094, a095;
+  casadi_real a096, a097, a098, a099, a100, a101, a102, a103, a104, a105, a106, a107;
+  casadi_real a108, a109, a110, a111, a112, a113, a114, a115, a116, a117, a118, a119;
+  casadi_real a120, a121, a122, a123, a124, a125, a126, a127, a128, a129, a130, a131;
+  casadi_real a132, a133, a134, a135, a136, a137, a138, a139, a140, a141, a142, a143;
+  casadi_real a144, a145, a146, a147, a148, a149, a150, a151, a152, a153, a154, a155;
+  casadi_real a156, a157, a158, a159, a160, a161, a162, a163, a164, a165, a166, a167;
+  casadi_real a168, a169, a170, a171, a172, a173, a174, a175, a176, a177, a178, a179;
+  casadi_real a180, a181, a182, a183, a184, a185, a186, a187, a188, a189, a190, a191;
+  casadi_real a192, a193, a194, a195, a196, a197, a198, a199, a200, a201, a202, a203;
+  casadi_real a204, a205, a206, a207, a208, a209, a210;
+  a000=arg[0]? arg[0][0] : 0;
+  a001=cos(a000);
+  a002=arg[3]? arg[3][67] : 0;
+  a003=arg[1]? arg[1][2] : 0;
+  a004=arg[2]? arg[2][2] : 0;
+  a005=arg[3]? arg[3][0] : 0;
+  a006=(a004*a005);
+  a007=(a003*a006);
+  a008=(a002*a007);
+  a008=(2.*a008);
+  a009=arg[3]? arg[3][20] : 0;
+  a010=arg[2]? arg[2][3] : 0;
+  a011=(a010*a005);
+  a012=(a009*a011);
+  a012=(2.*a012);
+  a008=(a008+a012);
+  a012=5.0000000000000000e-01;
+  a013=arg[1]? arg[1][1] : 0;
+  a014=casadi_sq(a013);
+  a015=(a012*a014);
+  a016=arg[3]? arg[3][59] : 0;
+  a017=(a016*a005);
+  a018=(a015*a017);
+  a008=(a008+a018);
+  a018=arg[3]? arg[3][19] : 0;
+  a019=(a003*a005);
+  a020=(a018*a019);
+  a008=(a008+a020);
+  a020=casadi_sq(a010);
+  a021=arg[3]? arg[3][75] : 0;
+  a022=(a021*a005);
+  a023=(a020*a022);
+  a008=(a008+a023);
+  a023=arg[3]? arg[3][51] : 0;
+  a024=arg[1]? arg[1][0] : 0;
+  a025=(a023*a024);
+  a026=arg[2]? arg[2][0] : 0;
+  a027=(a025*a026);
+  a028=arg[3]? arg[3][18] : 0;
+  a029=arg[2]? arg[2][1] : 0;
+  a030=(a028*a029);
+  a031=(a027+a030);
+  a031=(-a031);
+  a031=(2.*a031);
+  a032=arg[1]? arg[1][3] : 0;
+  a033=casadi_sq(a032);
+  a034=(a033*a021);
+  a035=(a012*a034);
+  a031=(a031-a035);
+  a035=casadi_sq(a029);
+  a036=(a035*a016);
+  a031=(a031-a036);
+  a037=arg[3]? arg[3][17] : 0;
+  a038=(a037*a024);
+  a031=(a031-a038);
+  a039=(a005*a031);
+  a008=(a008+a039);
+  a008=(a001*a008);
+  a039=sin(a000);
+  a040=(a010*a005);
+  a041=(a032*a040);
+  a042=(a021*a041);
+  a042=(2.*a042);
+  a043=(a026*a005);
+  a044=(a037*a043);
+  a044=(2.*a044);
+  a042=(a042+a044);
+  a044=casadi_sq(a003);
+  a045=(a012*a044);
+  a046=(a002*a005);
+  a047=(a045*a046);
+  a042=(a042+a047);
+  a047=(a032*a005);
+  a048=(a009*a047);
+  a042=(a042+a048);
+  a048=(a013*a029);
+  a049=(a016*a048);
+  a050=(a018*a004);
+  a049=(a049+a050);
+  a049=(-a049);
+  a049=(2.*a049);
+  a050=(a028*a013);
+  a049=(a049-a050);
+  a050=casadi_sq(a004);
+  a051=(a050*a002);
+  a049=(a049-a051);
+  a051=casadi_sq(a024);
+  a052=(a051*a023);
+  a052=(a012*a052);
+  a049=(a049-a052);
+  a052=(a005*a049);
+  a042=(a042+a052);
+  a052=casadi_sq(a026);
+  a053=(a023*a005);
+  a054=(a052*a053);
+  a042=(a042+a054);
+  a042=(a039*a042);
+  a008=(a008-a042);
+  if (res[0]!=0) res[0][0]=a008;
+  a008=(a029*a005);
+  a042=(a013*a008);
+  a054=(a016*a042);
+  a054=(2.*a054);
+  a055=(a004*a005);
+  a056=(a018*a055);
+  a056=(2.*a056);
+  a054=(a054+a056);
+  a056=(a012*a051);
+  a057=(a023*a005);
+  a058=(a056*a057);
+  a054=(a054+a058);
+  a058=(a013*a005);
+  a059=(a028*a058);
+  a054=(a054+a059);
+  a059=(a002*a005);
+  a060=(a050*a059);
+  a054=(a054+a060);
+  a060=(a032*a010);
+  a061=(a021*a060);
+  a062=(a037*a026);
+  a061=(a061+a062);
+  a061=(-a061);
+  a061=(2.*a061);
+  a062=(a009*a032);
+  a063=(a052*a023);
+  a062=(a062+a063);
+  a063=(a044*a002);
+  a063=(a012*a063);
+  a062=(a062+a063);
+  a061=(a061-a062);
+  a062=(a005*a061);
+  a054=(a054+a062);
+  a001=(a001*a054);
+  a054=(a004*a005);
+  a062=(a003*a054);
+  a063=(a002*a062);
+  a063=(2.*a063);
+  a064=(a010*a005);
+  a065=(a009*a064);
+  a065=(2.*a065);
+  a063=(a063+a065);
+  a065=(a012*a014);
+  a066=(a016*a005);
+  a067=(a065*a066);
+  a063=(a063+a067);
+  a067=(a003*a005);
+  a068=(a018*a067);
+  a063=(a063+a068);
+  a068=(a021*a005);
+  a069=(a020*a068);
+  a063=(a063+a069);
+  a027=(a027+a030);
+  a027=(-a027);
+  a027=(2.*a027);
+  a036=(a036+a038);
+  a027=(a027-a036);
+  a034=(a012*a034);
+  a027=(a027-a034);
+  a034=(a005*a027);
+  a063=(a063+a034);
+  a039=(a039*a063);
+  a001=(a001-a039);
+  if (res[0]!=0) res[0][1]=a001;
+  a001=arg[3]? arg[3][13] : 0;
+  a039=(a001*a024);
+  a063=arg[3]? arg[3][8] : 0;
+  a034=(-a063);
+  a036=(a039<a034);
+  a038=(!a036);
+  a030=(a063<a039);
+  a069=(!a030);
+  a070=(2.*a024);
+  a071=casadi_sq(a024);
+  a072=(2.*a071);
+  a073=casadi_sq(a001);
+  a074=casadi_sq(a073);
+  a075=arg[3]? arg[3][33] : 0;
+  a076=(a074*a075);
+  a077=casadi_sq(a024);
+  a078=(a024*a077);
+  a079=(a078*a074);
+  a080=(a076*a079);
+  a072=(a072*a080);
+  a070=(a070*a072);
+  a070=(a069?a070:0);
+  a070=(a038?a070:0);
+  a072=arg[3]? arg[3][46] : 0;
+  a080=(a052*a072);
+  a081=arg[3]? arg[3][9] : 0;
+  a082=casadi_sq(a081);
+  a080=(a080+a082);
+  a070=(a070-a080);
+  a080=(2.*a024);
+  a082=casadi_sq(a001);
+  a083=arg[3]? arg[3][29] : 0;
+  a084=(a083*a079);
+  a085=(a082*a084);
+  a085=(a080*a085);
+  a085=(-a085);
+  a085=(a069?a085:0);
+  a085=(a038?a085:0);
+  a070=(a070+a085);
+  a085=-5.;
+  a086=casadi_sq(a063);
+  a087=(a085*a086);
+  a088=(a087*a001);
+  a089=(a086*a001);
+  a090=(a069?a089:0);
+  a090=(a036?a090:0);
+  a091=(a030?a089:0);
+  a090=(a090+a091);
+  a091=(a083*a090);
+  a092=(a088*a091);
+  a070=(a070+a092);
+  a092=7.;
+  a093=casadi_sq(a063);
+  a094=casadi_sq(a093);
+  a094=(a092*a094);
+  a095=(a075*a090);
+  a096=(a094*a095);
+  a097=3.;
+  a098=arg[3]? arg[3][25] : 0;
+  a099=(a098*a090);
+  a099=(a097*a099);
+  a096=(a096+a099);
+  a099=(a001*a096);
+  a070=(a070+a099);
+  a099=(a051*a082);
+  a100=(a099*a083);
+  a100=(a100-a098);
+  a071=casadi_sq(a071);
+  a076=(a076*a071);
+  a100=(a100-a076);
+  a076=(a074*a100);
+  a076=(-a076);
+  a076=(a069?a076:0);
+  a076=(a038?a076:0);
+  a101=(a012*a072);
+  a076=(a076+a101);
+  a077=(a077*a076);
+  a070=(a070+a077);
+  a077=(2.*a024);
+  a076=(a024*a076);
+  a077=(a077*a076);
+  a070=(a070+a077);
+  if (res[1]!=0) res[1][0]=a070;
+  a070=sin(a000);
+  a077=(a070*a005);
+  a076=(2.*a077);
+  a101=(a026*a076);
+  a102=(a023*a101);
+  a103=(a037*a077);
+  a102=(a102+a103);
+  a000=cos(a000);
+  a103=(a000*a005);
+  a104=(a012*a103);
+  a105=(a104*a023);
+  a105=(a080*a105);
+  a102=(a102+a105);
+  a102=(-a102);
+  if (res[1]!=0) res[1][1]=a102;
+  a057=(a070*a057);
+  a057=(a012*a057);
+  a080=(a080*a057);
+  a057=(2.*a103);
+  a102=(a026*a057);
+  a105=(a023*a102);
+  a106=(a037*a103);
+  a105=(a105+a106);
+  a080=(a080-a105);
+  if (res[1]!=0) res[1][2]=a080;
+  a080=arg[3]? arg[3][14] : 0;
+  a105=(a080*a013);
+  a106=(a105<a034);
+  a107=(!a106);
+  a108=(a063<a105);
+  a109=(!a108);
+  a110=(2.*a013);
+  a111=casadi_sq(a013);
+  a112=(2.*a111);
+  a113=casadi_sq(a080);
+  a114=casadi_sq(a113);
+  a115=arg[3]? arg[3][34] : 0;
+  a116=(a114*a115);
+  a117=casadi_sq(a013);
+  a118=(a013*a117);
+  a119=(a118*a114);
+  a120=(a116*a119);
+  a112=(a112*a120);
+  a110=(a110*a112);
+  a110=(a109?a110:0);
+  a110=(a107?a110:0);
+  a112=arg[3]? arg[3][54] : 0;
+  a120=(a035*a112);
+  a121=arg[3]? arg[3][10] : 0;
+  a122=casadi_sq(a121);
+  a120=(a120+a122);
+  a110=(a110-a120);
+  a120=(2.*a013);
+  a122=casadi_sq(a080);
+  a123=arg[3]? arg[3][30] : 0;
+  a124=(a123*a119);
+  a125=(a122*a124);
+  a125=(a120*a125);
+  a125=(-a125);
+  a125=(a109?a125:0);
+  a125=(a107?a125:0);
+  a110=(a110+a125);
+  a125=(a085*a086);
+  a126=(a125*a080);
+  a127=(a086*a080);
+  a128=(a109?a127:0);
+  a128=(a106?a128:0);
+  a129=(a108?a127:0);
+  a128=(a128+a129);
+  a129=(a123*a128);
+  a130=(a126*a129);
+  a110=(a110+a130);
+  a130=(a115*a128);
+  a131=(a094*a130);
+  a132=arg[3]? arg[3][26] : 0;
+  a133=(a132*a128);
+  a133=(a097*a133);
+  a131=(a131+a133);
+  a133=(a080*a131);
+  a110=(a110+a133);
+  a133=(a122*a014);
+  a134=(a133*a123);
+  a134=(a134-a132);
+  a111=casadi_sq(a111);
+  a116=(a116*a111);
+  a134=(a134-a116);
+  a116=(a114*a134);
+  a116=(-a116);
+  a116=(a109?a116:0);
+  a116=(a107?a116:0);
+  a135=(a012*a112);
+  a116=(a116+a135);
+  a117=(a117*a116);
+  a110=(a110+a117);
+  a117=(2.*a013);
+  a116=(a013*a116);
+  a117=(a117*a116);
+  a110=(a110+a117);
+  if (res[1]!=0) res[1][3]=a110;
+  a017=(a070*a017);
+  a017=(a012*a017);
+  a017=(a120*a017);
+  a110=(a057*a016);
+  a117=(a110*a029);
+  a116=(a103*a028);
+  a117=(a117+a116);
+  a017=(a017-a117);
+  if (res[1]!=0) res[1][4]=a017;
+  a017=(2.*a070);
+  a117=(a017*a016);
+  a008=(a117*a008);
+  a116=(a070*a028);
+  a135=(a116*a005);
+  a008=(a008+a135);
+  a066=(a000*a066);
+  a066=(a012*a066);
+  a120=(a120*a066);
+  a008=(a008+a120);
+  if (res[1]!=0) res[1][5]=a008;
+  a008=arg[3]? arg[3][15] : 0;
+  a120=(a008*a003);
+  a066=(a120<a034);
+  a135=(!a066);
+  a136=(a063<a120);
+  a137=(!a136);
+  a138=(2.*a003);
+  a139=casadi_sq(a003);
+  a140=(2.*a139);
+  a141=casadi_sq(a008);
+  a142=casadi_sq(a141);
+  a143=arg[3]? arg[3][35] : 0;
+  a144=(a142*a143);
+  a145=casadi_sq(a003);
+  a146=(a003*a145);
+  a147=(a146*a142);
+  a148=(a144*a147);
+  a140=(a140*a148);
+  a138=(a138*a140);
+  a138=(a137?a138:0);
+  a138=(a135?a138:0);
+  a140=arg[3]? arg[3][62] : 0;
+  a148=(a050*a140);
+  a149=arg[3]? arg[3][11] : 0;
+  a150=casadi_sq(a149);
+  a148=(a148+a150);
+  a138=(a138-a148);
+  a148=(2.*a003);
+  a150=casadi_sq(a008);
+  a151=arg[3]? arg[3][31] : 0;
+  a152=(a151*a147);
+  a153=(a150*a152);
+  a153=(a148*a153);
+  a153=(-a153);
+  a153=(a137?a153:0);
+  a153=(a135?a153:0);
+  a138=(a138+a153);
+  a153=(a085*a086);
+  a154=(a153*a008);
+  a155=(a086*a008);
+  a156=(a137?a155:0);
+  a156=(a066?a156:0);
+  a157=(a136?a155:0);
+  a156=(a156+a157);
+  a157=(a151*a156);
+  a158=(a154*a157);
+  a138=(a138+a158);
+  a158=(a143*a156);
+  a159=(a094*a158);
+  a160=arg[3]? arg[3][27] : 0;
+  a161=(a160*a156);
+  a161=(a097*a161);
+  a159=(a159+a161);
+  a161=(a008*a159);
+  a138=(a138+a161);
+  a161=(a150*a044);
+  a162=(a161*a151);
+  a162=(a162-a160);
+  a139=casadi_sq(a139);
+  a144=(a144*a139);
+  a162=(a162-a144);
+  a144=(a142*a162);
+  a144=(-a144);
+  a144=(a137?a144:0);
+  a144=(a135?a144:0);
+  a163=(a012*a140);
+  a144=(a144+a163);
+  a145=(a145*a144);
+  a138=(a138+a145);
+  a145=(2.*a003);
+  a144=(a003*a144);
+  a145=(a145*a144);
+  a138=(a138+a145);
+  if (res[1]!=0) res[1][6]=a138;
+  a138=(2.*a070);
+  a145=(a138*a002);
+  a006=(a145*a006);
+  a144=(a070*a018);
+  a163=(a144*a005);
+  a006=(a006+a163);
+  a046=(a000*a046);
+  a046=(a012*a046);
+  a046=(a148*a046);
+  a006=(a006+a046);
+  if (res[1]!=0) res[1][7]=a006;
+  a006=(2.*a000);
+  a046=(a006*a002);
+  a054=(a046*a054);
+  a163=(a000*a018);
+  a164=(a163*a005);
+  a054=(a054+a164);
+  a164=(a012*a077);
+  a165=(a164*a002);
+  a148=(a148*a165);
+  a054=(a054-a148);
+  if (res[1]!=0) res[1][8]=a054;
+  a054=arg[3]? arg[3][16] : 0;
+  a148=(a054*a032);
+  a034=(a148<a034);
+  a165=(!a034);
+  a166=(a063<a148);
+  a167=(!a166);
+  a168=(2.*a032);
+  a169=casadi_sq(a032);
+  a170=(2.*a169);
+  a171=casadi_sq(a054);
+  a172=casadi_sq(a171);
+  a173=arg[3]? arg[3][36] : 0;
+  a174=(a172*a173);
+  a175=casadi_sq(a032);
+  a176=(a032*a175);
+  a177=(a176*a172);
+  a178=(a174*a177);
+  a170=(a170*a178);
+  a168=(a168*a170);
+  a168=(a167?a168:0);
+  a168=(a165?a168:0);
+  a170=arg[3]? arg[3][70] : 0;
+  a178=(a020*a170);
+  a179=arg[3]? arg[3][12] : 0;
+  a180=casadi_sq(a179);
+  a178=(a178+a180);
+  a168=(a168-a178);
+  a178=(2.*a032);
+  a180=casadi_sq(a054);
+  a181=arg[3]? arg[3][32] : 0;
+  a182=(a181*a177);
+  a183=(a180*a182);
+  a183=(a178*a183);
+  a183=(-a183);
+  a183=(a167?a183:0);
+  a183=(a165?a183:0);
+  a168=(a168+a183);
+  a183=(a085*a086);
+  a184=(a183*a054);
+  a185=(a086*a054);
+  a186=(a167?a185:0);
+  a186=(a034?a186:0);
+  a187=(a166?a185:0);
+  a186=(a186+a187);
+  a187=(a181*a186);
+  a188=(a184*a187);
+  a168=(a168+a188);
+  a188=(a173*a186);
+  a189=(a094*a188);
+  a190=arg[3]? arg[3][28] : 0;
+  a191=(a190*a186);
+  a191=(a097*a191);
+  a189=(a189+a191);
+  a191=(a054*a189);
+  a168=(a168+a191);
+  a191=(a180*a033);
+  a192=(a191*a181);
+  a192=(a192-a190);
+  a169=casadi_sq(a169);
+  a174=(a174*a169);
+  a192=(a192-a174);
+  a174=(a172*a192);
+  a174=(-a174);
+  a174=(a167?a174:0);
+  a174=(a165?a174:0);
+  a193=(a012*a170);
+  a174=(a174+a193);
+  a175=(a175*a174);
+  a168=(a168+a175);
+  a175=(2.*a032);
+  a174=(a032*a174);
+  a175=(a175*a174);
+  a168=(a168+a175);
+  if (res[1]!=0) res[1][9]=a168;
+  a168=(2.*a000);
+  a175=(a168*a021);
+  a040=(a175*a040);
+  a174=(a000*a009);
+  a193=(a174*a005);
+  a040=(a040+a193);
+  a193=(a021*a164);
+  a193=(a178*a193);
+  a040=(a040-a193);
+  if (res[1]!=0) res[1][10]=a040;
+  a040=(a076*a021);
+  a193=(a040*a010);
+  a194=(a077*a009);
+  a193=(a193+a194);
+  a194=(a021*a104);
+  a178=(a178*a194);
+  a193=(a193+a178);
+  a193=(-a193);
+  if (res[1]!=0) res[1][11]=a193;
+  a193=arg[3]? arg[3][4] : 0;
+  a193=(-a193);
+  if (res[1]!=0) res[1][12]=a193;
+  a193=arg[3]? arg[3][3] : 0;
+  a193=(-a193);
+  if (res[1]!=0) res[1][13]=a193;
+  a193=arg[3]? arg[3][7] : 0;
+  a178=(a001/a193);
+  a194=1.;
+  a195=(a178*a026);
+  a195=tanh(a195);
+  a196=casadi_sq(a195);
+  a196=(a194-a196);
+  a197=arg[3]? arg[3][37] : 0;
+  a198=(a001*a197);
+  a196=(a196*a198);
+  a198=(a178*a196);
+  a199=arg[3]? arg[3][41] : 0;
+  a200=(a082*a199);
+  a198=(a198+a200);
+  a200=(2.*a026);
+  a072=(a072*a024);
+  a072=(a200*a072);
+  a198=(a198+a072);
+  a198=(-a198);
+  if (res[2]!=0) res[2][0]=a198;
+  a198=(2.*a000);
+  a072=(a198*a037);
+  a201=(a072*a005);
+  a202=(a025*a076);
+  a201=(a201-a202);
+  a053=(a000*a053);
+  a053=(a200*a053);
+  a201=(a201+a053);
+  if (res[2]!=0) res[2][1]=a201;
+  a037=(a076*a037);
+  a025=(a025*a057);
+  a037=(a037+a025);
+  a025=(a077*a023);
+  a200=(a200*a025);
+  a037=(a037+a200);
+  a037=(-a037);
+  if (res[2]!=0) res[2][2]=a037;
+  a037=(a080/a193);
+  a200=(a037*a029);
+  a200=tanh(a200);
+  a025=casadi_sq(a200);
+  a025=(a194-a025);
+  a201=arg[3]? arg[3][38] : 0;
+  a053=(a080*a201);
+  a025=(a025*a053);
+  a053=(a037*a025);
+  a202=arg[3]? arg[3][42] : 0;
+  a203=(a122*a202);
+  a053=(a053+a203);
+  a203=(2.*a029);
+  a112=(a112*a013);
+  a112=(a203*a112);
+  a053=(a053+a112);
+  a053=(-a053);
+  if (res[2]!=0) res[2][3]=a053;
+  a110=(a110*a013);
+  a053=(a028*a076);
+  a110=(a110+a053);
+  a053=(a016*a077);
+  a053=(a203*a053);
+  a110=(a110+a053);
+  a110=(-a110);
+  if (res[2]!=0) res[2][4]=a110;
+  a117=(a117*a013);
+  a110=(a117*a005);
+  a028=(a028*a057);
+  a110=(a110-a028);
+  a028=(a016*a103);
+  a203=(a203*a028);
+  a110=(a110-a203);
+  if (res[2]!=0) res[2][5]=a110;
+  a110=(a008/a193);
+  a203=(a110*a004);
+  a203=tanh(a203);
+  a028=casadi_sq(a203);
+  a028=(a194-a028);
+  a053=arg[3]? arg[3][39] : 0;
+  a112=(a008*a053);
+  a028=(a028*a112);
+  a112=(a110*a028);
+  a204=arg[3]? arg[3][43] : 0;
+  a205=(a150*a204);
+  a112=(a112+a205);
+  a205=(2.*a004);
+  a140=(a140*a003);
+  a140=(a205*a140);
+  a112=(a112+a140);
+  a112=(-a112);
+  if (res[2]!=0) res[2][6]=a112;
+  a145=(a145*a003);
+  a112=(a145*a005);
+  a140=(a057*a018);
+  a112=(a112-a140);
+  a140=(a103*a002);
+  a140=(a205*a140);
+  a112=(a112-a140);
+  if (res[2]!=0) res[2][7]=a112;
+  a046=(a046*a003);
+  a112=(a046*a005);
+  a140=(2.*a070);
+  a018=(a140*a018);
+  a206=(a018*a005);
+  a112=(a112+a206);
+  a059=(a070*a059);
+  a205=(a205*a059);
+  a112=(a112+a205);
+  if (res[2]!=0) res[2][8]=a112;
+  a112=(a054/a193);
+  a205=(a112*a010);
+  a205=tanh(a205);
+  a059=casadi_sq(a205);
+  a194=(a194-a059);
+  a059=arg[3]? arg[3][40] : 0;
+  a206=(a054*a059);
+  a194=(a194*a206);
+  a206=(a112*a194);
+  a207=arg[3]? arg[3][44] : 0;
+  a208=(a180*a207);
+  a206=(a206+a208);
+  a208=(2.*a010);
+  a170=(a170*a032);
+  a170=(a208*a170);
+  a206=(a206+a170);
+  a206=(-a206);
+  if (res[2]!=0) res[2][9]=a206;
+  a175=(a175*a032);
+  a206=(a175*a005);
+  a170=(2.*a070);
+  a209=(a170*a009);
+  a210=(a209*a005);
+  a206=(a206+a210);
+  a022=(a070*a022);
+  a022=(a208*a022);
+  a206=(a206+a022);
+  if (res[2]!=0) res[2][10]=a206;
+  a206=(2.*a000);
+  a009=(a206*a009);
+  a022=(a009*a005);
+  a040=(a040*a032);
+  a022=(a022-a040);
+  a068=(a000*a068);
+  a208=(a208*a068);
+  a022=(a022+a208);
+  if (res[2]!=0) res[2][11]=a022;
+  a022=arg[3]? arg[3][6] : 0;
+  a022=(-a022);
+  if (res[2]!=0) res[2][12]=a022;
+  a022=arg[3]? arg[3][5] : 0;
+  a022=(-a022);
+  if (res[2]!=0) res[2][13]=a022;
+  a175=(a175*a010);
+  a145=(a145*a004);
+  a175=(a175+a145);
+  a072=(a072*a026);
+  a175=(a175+a072);
+  a209=(a209*a010);
+  a175=(a175+a209);
+  a045=(a045*a000);
+  a209=(a045*a002);
+  a175=(a175+a209);
+  a015=(a015*a070);
+  a209=(a015*a016);
+  a175=(a175+a209);
+  a174=(a174*a032);
+  a175=(a175+a174);
+  a144=(a144*a003);
+  a175=(a175+a144);
+  a144=(a020*a070);
+  a174=(a144*a021);
+  a175=(a175+a174);
+  a049=(a000*a049);
+  a175=(a175+a049);
+  a031=(a070*a031);
+  a175=(a175+a031);
+  a031=(a052*a000);
+  a049=(a031*a023);
+  a175=(a175+a049);
+  if (res[3]!=0) res[3][0]=a175;
+  a046=(a046*a004);
+  a117=(a117*a029);
+  a046=(a046+a117);
+  a009=(a009*a010);
+  a046=(a046+a009);
+  a018=(a018*a004);
+  a046=(a046+a018);
+  a065=(a065*a000);
+  a016=(a065*a016);
+  a046=(a046+a016);
+  a056=(a056*a070);
+  a023=(a056*a023);
+  a046=(a046+a023);
+  a163=(a163*a003);
+  a046=(a046+a163);
+  a116=(a116*a013);
+  a046=(a046+a116);
+  a116=(a020*a000);
+  a021=(a116*a021);
+  a046=(a046+a021);
+  a021=(a050*a070);
+  a002=(a021*a002);
+  a046=(a046+a002);
+  a027=(a000*a027);
+  a046=(a046+a027);
+  a061=(a070*a061);
+  a046=(a046+a061);
+  if (res[3]!=0) res[3][1]=a046;
+  a046=arg[1]? arg[1][5] : 0;
+  a046=(-a046);
+  if (res[3]!=0) res[3][2]=a046;
+  a046=arg[1]? arg[1][4] : 0;
+  a046=(-a046);
+  if (res[3]!=0) res[3][3]=a046;
+  a046=arg[2]? arg[2][5] : 0;
+  a046=(-a046);
+  if (res[3]!=0) res[3][4]=a046;
+  a046=arg[2]? arg[2][4] : 0;
+  a046=(-a046);
+  if (res[3]!=0) res[3][5]=a046;
+  a178=(a178/a193);
+  a196=(a026*a196);
+  a178=(a178*a196);
+  if (res[3]!=0) res[3][6]=a178;
+  a037=(a037/a193);
+  a025=(a029*a025);
+  a037=(a037*a025);
+  if (res[3]!=0) res[3][7]=a037;
+  a110=(a110/a193);
+  a028=(a004*a028);
+  a110=(a110*a028);
+  if (res[3]!=0) res[3][8]=a110;
+  a112=(a112/a193);
+  a194=(a010*a194);
+  a112=(a112*a194);
+  if (res[3]!=0) res[3][9]=a112;
+  a112=casadi_sq(a063);
+  a110=4.;
+  a037=(-a089);
+  a037=(a069?a037:0);
+  a037=(a036?a037:0);
+  a178=(a030?a089:0);
+  a037=(a037+a178);
+  a178=(a083*a037);
+  a178=(a110*a178);
+  a046=(a112*a178);
+  a061=(2.*a063);
+  a178=(a063*a178);
+  a178=(a061*a178);
+  a046=(a046+a178);
+  a178=(2.*a063);
+  a093=(2.*a093);
+  a095=(a039*a095);
+  a095=(a092*a095);
+  a095=(a093*a095);
+  a095=(a178*a095);
+  a046=(a046+a095);
+  a095=(a069?a089:0);
+  a095=(a036?a095:0);
+  a027=(-a089);
+  a002=(a030?a027:0);
+  a095=(a095+a002);
+  a002=(a098*a095);
+  a002=(2.*a002);
+  a046=(a046+a002);
+  a002=casadi_sq(a063);
+  a163=casadi_sq(a002);
+  a023=6.;
+  a089=(a069?a089:0);
+  a089=(a036?a089:0);
+  a027=(a030?a027:0);
+  a089=(a089+a027);
+  a027=(a075*a089);
+  a027=(a023*a027);
+  a016=(a163*a027);
+  a046=(a046+a016);
+  a016=(2.*a063);
+  a002=(2.*a002);
+  a027=(a063*a027);
+  a027=(a002*a027);
+  a027=(a016*a027);
+  a046=(a046+a027);
+  a027=(2.*a063);
+  a091=(a024*a091);
+  a018=(a001*a091);
+  a018=(a085*a018);
+  a009=(a063*a112);
+  a009=(a110*a009);
+  a117=(a009*a083);
+  a175=(a097*a039);
+  a049=(a175*a098);
+  a039=(a039*a094);
+  a174=(a039*a075);
+  a049=(a049+a174);
+  a088=(a088*a024);
+  a083=(a088*a083);
+  a049=(a049+a083);
+  a083=(a117-a049);
+  a174=(a063*a163);
+  a174=(a023*a174);
+  a209=(a174*a075);
+  a083=(a083-a209);
+  a072=(2.*a063);
+  a098=(a072*a098);
+  a083=(a083-a098);
+  a083=(-a083);
+  a083=(a069?a083:0);
+  a036=(a036?a083:0);
+  a209=(a209+a098);
+  a209=(a209-a049);
+  a209=(a209-a117);
+  a209=(-a209);
+  a030=(a030?a209:0);
+  a036=(a036+a030);
+  a030=(a001*a036);
+  a018=(a018+a030);
+  a018=(a027*a018);
+  a046=(a046+a018);
+  if (res[3]!=0) res[3][10]=a046;
+  a046=(-a127);
+  a046=(a109?a046:0);
+  a046=(a106?a046:0);
+  a018=(a108?a127:0);
+  a046=(a046+a018);
+  a018=(a123*a046);
+  a018=(a110*a018);
+  a030=(a112*a018);
+  a018=(a063*a018);
+  a018=(a061*a018);
+  a030=(a030+a018);
+  a130=(a105*a130);
+  a130=(a092*a130);
+  a130=(a093*a130);
+  a130=(a178*a130);
+  a030=(a030+a130);
+  a130=(a109?a127:0);
+  a130=(a106?a130:0);
+  a018=(-a127);
+  a209=(a108?a018:0);
+  a130=(a130+a209);
+  a209=(a132*a130);
+  a209=(2.*a209);
+  a030=(a030+a209);
+  a127=(a109?a127:0);
+  a127=(a106?a127:0);
+  a018=(a108?a018:0);
+  a127=(a127+a018);
+  a018=(a115*a127);
+  a018=(a023*a018);
+  a209=(a163*a018);
+  a030=(a030+a209);
+  a018=(a063*a018);
+  a018=(a002*a018);
+  a018=(a016*a018);
+  a030=(a030+a018);
+  a129=(a013*a129);
+  a018=(a080*a129);
+  a018=(a085*a018);
+  a209=(a009*a123);
+  a117=(a174*a115);
+  a049=(a209-a117);
+  a098=(a072*a132);
+  a049=(a049-a098);
+  a083=(a097*a105);
+  a132=(a083*a132);
+  a105=(a094*a105);
+  a145=(a105*a115);
+  a132=(a132+a145);
+  a126=(a126*a013);
+  a123=(a126*a123);
+  a132=(a132+a123);
+  a049=(a049-a132);
+  a049=(-a049);
+  a049=(a109?a049:0);
+  a106=(a106?a049:0);
+  a117=(a117+a098);
+  a117=(a117-a209);
+  a117=(a117-a132);
+  a117=(-a117);
+  a108=(a108?a117:0);
+  a106=(a106+a108);
+  a108=(a080*a106);
+  a018=(a018+a108);
+  a018=(a027*a018);
+  a030=(a030+a018);
+  if (res[3]!=0) res[3][11]=a030;
+  a030=(-a155);
+  a030=(a137?a030:0);
+  a030=(a066?a030:0);
+  a018=(a136?a155:0);
+  a030=(a030+a018);
+  a018=(a151*a030);
+  a018=(a110*a018);
+  a108=(a112*a018);
+  a018=(a063*a018);
+  a018=(a061*a018);
+  a108=(a108+a018);
+  a158=(a120*a158);
+  a158=(a092*a158);
+  a158=(a093*a158);
+  a158=(a178*a158);
+  a108=(a108+a158);
+  a158=(a137?a155:0);
+  a158=(a066?a158:0);
+  a018=(-a155);
+  a117=(a136?a018:0);
+  a158=(a158+a117);
+  a117=(a160*a158);
+  a117=(2.*a117);
+  a108=(a108+a117);
+  a155=(a137?a155:0);
+  a155=(a066?a155:0);
+  a018=(a136?a018:0);
+  a155=(a155+a018);
+  a018=(a143*a155);
+  a018=(a023*a018);
+  a117=(a163*a018);
+  a108=(a108+a117);
+  a018=(a063*a018);
+  a018=(a002*a018);
+  a018=(a016*a018);
+  a108=(a108+a018);
+  a157=(a003*a157);
+  a018=(a008*a157);
+  a018=(a085*a018);
+  a117=(a009*a151);
+  a132=(a174*a143);
+  a209=(a117-a132);
+  a098=(a072*a160);
+  a209=(a209-a098);
+  a049=(a097*a120);
+  a160=(a049*a160);
+  a120=(a094*a120);
+  a123=(a120*a143);
+  a160=(a160+a123);
+  a154=(a154*a003);
+  a151=(a154*a151);
+  a160=(a160+a151);
+  a209=(a209-a160);
+  a209=(-a209);
+  a209=(a137?a209:0);
+  a066=(a066?a209:0);
+  a132=(a132+a098);
+  a132=(a132-a117);
+  a132=(a132-a160);
+  a132=(-a132);
+  a136=(a136?a132:0);
+  a066=(a066+a136);
+  a136=(a008*a066);
+  a018=(a018+a136);
+  a018=(a027*a018);
+  a108=(a108+a018);
+  if (res[3]!=0) res[3][12]=a108;
+  a108=(-a185);
+  a108=(a167?a108:0);
+  a108=(a034?a108:0);
+  a018=(a166?a185:0);
+  a108=(a108+a018);
+  a018=(a181*a108);
+  a110=(a110*a018);
+  a112=(a112*a110);
+  a110=(a063*a110);
+  a061=(a061*a110);
+  a112=(a112+a061);
+  a188=(a148*a188);
+  a092=(a092*a188);
+  a093=(a093*a092);
+  a178=(a178*a093);
+  a112=(a112+a178);
+  a178=(a167?a185:0);
+  a178=(a034?a178:0);
+  a093=(-a185);
+  a092=(a166?a093:0);
+  a178=(a178+a092);
+  a092=(a190*a178);
+  a092=(2.*a092);
+  a112=(a112+a092);
+  a185=(a167?a185:0);
+  a185=(a034?a185:0);
+  a093=(a166?a093:0);
+  a185=(a185+a093);
+  a093=(a173*a185);
+  a023=(a023*a093);
+  a163=(a163*a023);
+  a112=(a112+a163);
+  a063=(a063*a023);
+  a002=(a002*a063);
+  a016=(a016*a002);
+  a112=(a112+a016);
+  a187=(a032*a187);
+  a016=(a054*a187);
+  a085=(a085*a016);
+  a016=(a009*a181);
+  a002=(a174*a173);
+  a063=(a016-a002);
+  a023=(a072*a190);
+  a063=(a063-a023);
+  a097=(a097*a148);
+  a190=(a097*a190);
+  a094=(a094*a148);
+  a148=(a094*a173);
+  a190=(a190+a148);
+  a184=(a184*a032);
+  a181=(a184*a181);
+  a190=(a190+a181);
+  a063=(a063-a190);
+  a063=(-a063);
+  a063=(a167?a063:0);
+  a034=(a034?a063:0);
+  a002=(a002+a023);
+  a002=(a002-a016);
+  a002=(a002-a190);
+  a002=(-a002);
+  a166=(a166?a002:0);
+  a034=(a034+a166);
+  a166=(a054*a034);
+  a085=(a085+a166);
+  a027=(a027*a085);
+  a112=(a112+a027);
+  if (res[3]!=0) res[3][13]=a112;
+  a081=(2.*a081);
+  a081=(a081*a024);
+  a081=(-a081);
+  if (res[3]!=0) res[3][14]=a081;
+  a121=(2.*a121);
+  a121=(a121*a013);
+  a121=(-a121);
+  if (res[3]!=0) res[3][15]=a121;
+  a149=(2.*a149);
+  a149=(a149*a003);
+  a149=(-a149);
+  if (res[3]!=0) res[3][16]=a149;
+  a179=(2.*a179);
+  a179=(a179*a032);
+  a179=(-a179);
+  if (res[3]!=0) res[3][17]=a179;
+  a179=(2.*a001);
+  a084=(a051*a084);
+  a084=(-a084);
+  a084=(a069?a084:0);
+  a084=(a038?a084:0);
+  a199=(a026*a199);
+  a084=(a084-a199);
+  a179=(a179*a084);
+  a196=(a196/a193);
+  a197=(a197*a195);
+  a196=(a196+a197);
+  a179=(a179-a196);
+  a196=(2.*a001);
+  a073=(2.*a073);
+  a071=(a071*a079);
+  a075=(a075*a071);
+  a100=(a078*a100);
+  a075=(a075-a100);
+  a073=(a073*a075);
+  a196=(a196*a073);
+  a196=(a069?a196:0);
+  a196=(a038?a196:0);
+  a179=(a179+a196);
+  a087=(a087*a091);
+  a179=(a179+a087);
+  a036=(a086*a036);
+  a179=(a179+a036);
+  a096=(a024*a096);
+  a179=(a179+a096);
+  if (res[3]!=0) res[3][18]=a179;
+  a179=(2.*a080);
+  a014=(a014*a124);
+  a014=(-a014);
+  a014=(a109?a014:0);
+  a014=(a107?a014:0);
+  a202=(a029*a202);
+  a014=(a014-a202);
+  a179=(a179*a014);
+  a025=(a025/a193);
+  a201=(a201*a200);
+  a025=(a025+a201);
+  a179=(a179-a025);
+  a025=(2.*a080);
+  a113=(2.*a113);
+  a111=(a111*a119);
+  a115=(a115*a111);
+  a134=(a118*a134);
+  a115=(a115-a134);
+  a113=(a113*a115);
+  a025=(a025*a113);
+  a025=(a109?a025:0);
+  a025=(a107?a025:0);
+  a179=(a179+a025);
+  a125=(a125*a129);
+  a179=(a179+a125);
+  a106=(a086*a106);
+  a179=(a179+a106);
+  a131=(a013*a131);
+  a179=(a179+a131);
+  if (res[3]!=0) res[3][19]=a179;
+  a179=(2.*a008);
+  a152=(a044*a152);
+  a152=(-a152);
+  a152=(a137?a152:0);
+  a152=(a135?a152:0);
+  a204=(a004*a204);
+  a152=(a152-a204);
+  a179=(a179*a152);
+  a028=(a028/a193);
+  a053=(a053*a203);
+  a028=(a028+a053);
+  a179=(a179-a028);
+  a028=(2.*a008);
+  a141=(2.*a141);
+  a139=(a139*a147);
+  a143=(a143*a139);
+  a162=(a146*a162);
+  a143=(a143-a162);
+  a141=(a141*a143);
+  a028=(a028*a141);
+  a028=(a137?a028:0);
+  a028=(a135?a028:0);
+  a179=(a179+a028);
+  a153=(a153*a157);
+  a179=(a179+a153);
+  a066=(a086*a066);
+  a179=(a179+a066);
+  a159=(a003*a159);
+  a179=(a179+a159);
+  if (res[3]!=0) res[3][20]=a179;
+  a179=(2.*a054);
+  a182=(a033*a182);
+  a182=(-a182);
+  a182=(a167?a182:0);
+  a182=(a165?a182:0);
+  a207=(a010*a207);
+  a182=(a182-a207);
+  a179=(a179*a182);
+  a194=(a194/a193);
+  a059=(a059*a205);
+  a194=(a194+a059);
+  a179=(a179-a194);
+  a194=(2.*a054);
+  a171=(2.*a171);
+  a169=(a169*a177);
+  a173=(a173*a169);
+  a192=(a176*a192);
+  a173=(a173-a192);
+  a171=(a171*a173);
+  a194=(a194*a171);
+  a194=(a167?a194:0);
+  a194=(a165?a194:0);
+  a179=(a179+a194);
+  a183=(a183*a187);
+  a179=(a179+a183);
+  a086=(a086*a034);
+  a179=(a179+a086);
+  a189=(a032*a189);
+  a179=(a179+a189);
+  if (res[3]!=0) res[3][21]=a179;
+  a198=(a198*a043);
+  a043=(a024*a077);
+  a198=(a198-a043);
+  if (res[3]!=0) res[3][22]=a198;
+  a198=(a076*a026);
+  a043=(a024*a103);
+  a198=(a198+a043);
+  a198=(-a198);
+  if (res[3]!=0) res[3][23]=a198;
+  a198=(a103*a013);
+  a043=(a029*a076);
+  a198=(a198+a043);
+  a198=(-a198);
+  if (res[3]!=0) res[3][24]=a198;
+  a058=(a070*a058);
+  a198=(a029*a057);
+  a058=(a058-a198);
+  if (res[3]!=0) res[3][25]=a058;
+  a070=(a070*a019);
+  a019=(a057*a004);
+  a070=(a070-a019);
+  if (res[3]!=0) res[3][26]=a070;
+  a140=(a140*a055);
+  a067=(a000*a067);
+  a140=(a140+a067);
+  if (res[3]!=0) res[3][27]=a140;
+  a170=(a170*a011);
+  a000=(a000*a047);
+  a170=(a170+a000);
+  if (res[3]!=0) res[3][28]=a170;
+  a206=(a206*a064);
+  a064=(a077*a032);
+  a206=(a206-a064);
+  if (res[3]!=0) res[3][29]=a206;
+  a206=(a069?a079:0);
+  a206=(a038?a206:0);
+  a175=(a175*a090);
+  a206=(a206+a175);
+  a095=(a072*a095);
+  a206=(a206+a095);
+  if (res[3]!=0) res[3][30]=a206;
+  a206=(a109?a119:0);
+  a206=(a107?a206:0);
+  a083=(a083*a128);
+  a206=(a206+a083);
+  a130=(a072*a130);
+  a206=(a206+a130);
+  if (res[3]!=0) res[3][31]=a206;
+  a206=(a137?a147:0);
+  a206=(a135?a206:0);
+  a049=(a049*a156);
+  a206=(a206+a049);
+  a158=(a072*a158);
+  a206=(a206+a158);
+  if (res[3]!=0) res[3][32]=a206;
+  a206=(a167?a177:0);
+  a206=(a165?a206:0);
+  a097=(a097*a186);
+  a206=(a206+a097);
+  a072=(a072*a178);
+  a206=(a206+a072);
+  if (res[3]!=0) res[3][33]=a206;
+  a099=(a099*a079);
+  a099=(-a099);
+  a099=(a069?a099:0);
+  a099=(a038?a099:0);
+  a037=(a009*a037);
+  a099=(a099+a037);
+  a088=(a088*a090);
+  a099=(a099+a088);
+  if (res[3]!=0) res[3][34]=a099;
+  a133=(a133*a119);
+  a133=(-a133);
+  a133=(a109?a133:0);
+  a133=(a107?a133:0);
+  a126=(a126*a128);
+  a133=(a133+a126);
+  a046=(a009*a046);
+  a133=(a133+a046);
+  if (res[3]!=0) res[3][35]=a133;
+  a161=(a161*a147);
+  a161=(-a161);
+  a161=(a137?a161:0);
+  a161=(a135?a161:0);
+  a154=(a154*a156);
+  a161=(a161+a154);
+  a030=(a009*a030);
+  a161=(a161+a030);
+  if (res[3]!=0) res[3][36]=a161;
+  a191=(a191*a177);
+  a191=(-a191);
+  a191=(a167?a191:0);
+  a191=(a165?a191:0);
+  a184=(a184*a186);
+  a191=(a191+a184);
+  a009=(a009*a108);
+  a191=(a191+a009);
+  if (res[3]!=0) res[3][37]=a191;
+  a074=(a074*a071);
+  a069=(a069?a074:0);
+  a038=(a038?a069:0);
+  a039=(a039*a090);
+  a038=(a038+a039);
+  a089=(a174*a089);
+  a038=(a038+a089);
+  if (res[3]!=0) res[3][38]=a038;
+  a114=(a114*a111);
+  a109=(a109?a114:0);
+  a107=(a107?a109:0);
+  a105=(a105*a128);
+  a107=(a107+a105);
+  a127=(a174*a127);
+  a107=(a107+a127);
+  if (res[3]!=0) res[3][39]=a107;
+  a142=(a142*a139);
+  a137=(a137?a142:0);
+  a135=(a135?a137:0);
+  a120=(a120*a156);
+  a135=(a135+a120);
+  a155=(a174*a155);
+  a135=(a135+a155);
+  if (res[3]!=0) res[3][40]=a135;
+  a172=(a172*a169);
+  a167=(a167?a172:0);
+  a165=(a165?a167:0);
+  a094=(a094*a186);
+  a165=(a165+a094);
+  a174=(a174*a185);
+  a165=(a165+a174);
+  if (res[3]!=0) res[3][41]=a165;
+  a001=(a001*a195);
+  a001=(-a001);
+  if (res[3]!=0) res[3][42]=a001;
+  a080=(a080*a200);
+  a080=(-a080);
+  if (res[3]!=0) res[3][43]=a080;
+  a008=(a008*a203);
+  a008=(-a008);
+  if (res[3]!=0) res[3][44]=a008;
+  a054=(a054*a205);
+  a054=(-a054);
+  if (res[3]!=0) res[3][45]=a054;
+  a082=(a082*a026);
+  a082=(-a082);
+  if (res[3]!=0) res[3][46]=a082;
+  a122=(a122*a029);
+  a122=(-a122);
+  if (res[3]!=0) res[3][47]=a122;
+  a150=(a150*a004);
+  a150=(-a150);
+  if (res[3]!=0) res[3][48]=a150;
+  a180=(a180*a010);
+  a180=(-a180);
+  if (res[3]!=0) res[3][49]=a180;
+  a078=(a012*a078);
+  a180=(a052*a024);
+  a078=(a078-a180);
+  if (res[3]!=0) res[3][50]=a078;
+  a031=(a031*a005);
+  a051=(a051*a104);
+  a101=(a024*a101);
+  a051=(a051+a101);
+  a031=(a031-a051);
+  if (res[3]!=0) res[3][51]=a031;
+  a056=(a056*a005);
+  a052=(a052*a077);
+  a056=(a056-a052);
+  a024=(a024*a102);
+  a056=(a056-a024);
+  if (res[3]!=0) res[3][52]=a056;
+  a118=(a012*a118);
+  a013=(a035*a013);
+  a118=(a118-a013);
+  if (res[3]!=0) res[3][53]=a118;
+  a015=(a015*a005);
+  a057=(a057*a048);
+  a015=(a015-a057);
+  a077=(a035*a077);
+  a015=(a015-a077);
+  if (res[3]!=0) res[3][54]=a015;
+  a017=(a017*a042);
+  a065=(a065*a005);
+  a017=(a017+a065);
+  a035=(a035*a103);
+  a017=(a017-a035);
+  if (res[3]!=0) res[3][55]=a017;
+  a146=(a012*a146);
+  a003=(a050*a003);
+  a146=(a146-a003);
+  if (res[3]!=0) res[3][56]=a146;
+  a138=(a138*a007);
+  a045=(a045*a005);
+  a138=(a138+a045);
+  a050=(a050*a103);
+  a138=(a138-a050);
+  if (res[3]!=0) res[3][57]=a138;
+  a006=(a006*a062);
+  a044=(a044*a164);
+  a006=(a006-a044);
+  a021=(a021*a005);
+  a006=(a006+a021);
+  if (res[3]!=0) res[3][58]=a006;
+  a012=(a012*a176);
+  a020=(a020*a032);
+  a012=(a012-a020);
+  if (res[3]!=0) res[3][59]=a012;
+  a168=(a168*a041);
+  a144=(a144*a005);
+  a168=(a168+a144);
+  a164=(a033*a164);
+  a168=(a168-a164);
+  if (res[3]!=0) res[3][60]=a168;
+  a116=(a116*a005);
+  a076=(a076*a060);
+  a116=(a116-a076);
+  a033=(a033*a104);
+  a116=(a116-a033);
+  if (res[3]!=0) res[3][61]=a116;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f64(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing_n_out(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_real jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "qd";
+    case 3: return "p";
+    case 4: return "out_F";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "jac_F_tau";
+    case 1: return "jac_F_q";
+    case 2: return "jac_F_qd";
+    case 3: return "jac_F_p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s12;
+    case 4: return casadi_s18;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s19;
+    case 1: return casadi_s20;
+    case 2: return casadi_s20;
+    case 3: return casadi_s45;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 4;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 4*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae:(t,x[12],z[6],p[77],u[0])->(ode[12],alg[6],quad[0],zero[0]) */
+static int casadi_f65(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61, a62, a63;
+  a00=arg[1]? arg[1][6] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][7] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][8] : 0;
+  if (res[0]!=0) res[0][2]=a02;
+  a03=arg[1]? arg[1][9] : 0;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[1]? arg[1][10] : 0;
+  if (res[0]!=0) res[0][4]=a04;
+  a05=arg[1]? arg[1][11] : 0;
+  if (res[0]!=0) res[0][5]=a05;
+  a06=arg[2]? arg[2][0] : 0;
+  if (res[0]!=0) res[0][6]=a06;
+  a07=arg[2]? arg[2][1] : 0;
+  if (res[0]!=0) res[0][7]=a07;
+  a08=arg[2]? arg[2][2] : 0;
+  if (res[0]!=0) res[0][8]=a08;
+  a09=arg[2]? arg[2][3] : 0;
+  if (res[0]!=0) res[0][9]=a09;
+  a10=arg[2]? arg[2][4] : 0;
+  if (res[0]!=0) res[0][10]=a10;
+  a11=arg[2]? arg[2][5] : 0;
+  if (res[0]!=0) res[0][11]=a11;
+  a12=1.;
+  a13=arg[3]? arg[3][46] : 0;
+  a14=arg[1]? arg[1][0] : 0;
+  a15=casadi_sq(a14);
+  a15=(a13*a15);
+  a15=(a12+a15);
+  a15=(a15*a06);
+  a16=arg[3]? arg[3][0] : 0;
+  a17=arg[0]? arg[0][0] : 0;
+  a18=sin(a17);
+  a19=arg[3]? arg[3][17] : 0;
+  a20=(a18*a19);
+  a21=cos(a17);
+  a22=arg[3]? arg[3][51] : 0;
+  a23=(a22*a14);
+  a24=(a21*a23);
+  a20=(a20+a24);
+  a20=(a16*a20);
+  a24=(a20*a10);
+  a15=(a15-a24);
+  a23=(a18*a23);
+  a24=(a21*a19);
+  a23=(a23-a24);
+  a23=(a16*a23);
+  a24=(a23*a11);
+  a15=(a15+a24);
+  a24=5.0000000000000000e-01;
+  a25=casadi_sq(a14);
+  a25=(a14*a25);
+  a26=(a24*a25);
+  a26=(a26*a13);
+  a27=arg[3]? arg[3][8] : 0;
+  a28=arg[3]? arg[3][13] : 0;
+  a29=(a28*a14);
+  a30=(a27<a29);
+  a31=casadi_sq(a27);
+  a32=(a31*a28);
+  a33=6.;
+  a34=casadi_sq(a27);
+  a34=casadi_sq(a34);
+  a34=(a27*a34);
+  a33=(a33*a34);
+  a34=arg[3]? arg[3][33] : 0;
+  a35=(a33*a34);
+  a36=(2.*a27);
+  a37=arg[3]? arg[3][25] : 0;
+  a38=(a36*a37);
+  a39=(a35+a38);
+  a40=3.;
+  a41=(a40*a29);
+  a41=(a41*a37);
+  a42=7.;
+  a43=casadi_sq(a27);
+  a43=casadi_sq(a43);
+  a42=(a42*a43);
+  a43=(a29*a42);
+  a43=(a43*a34);
+  a41=(a41+a43);
+  a43=-5.;
+  a44=(a43*a31);
+  a44=(a44*a28);
+  a44=(a44*a14);
+  a45=arg[3]? arg[3][29] : 0;
+  a44=(a44*a45);
+  a41=(a41+a44);
+  a39=(a39-a41);
+  a44=4.;
+  a46=casadi_sq(a27);
+  a46=(a27*a46);
+  a44=(a44*a46);
+  a46=(a44*a45);
+  a39=(a39-a46);
+  a39=(a32*a39);
+  a39=(a30?a39:0);
+  a30=(!a30);
+  a47=(-a27);
+  a29=(a29<a47);
+  a46=(a46-a41);
+  a46=(a46-a35);
+  a46=(a46-a38);
+  a32=(a32*a46);
+  a32=(a29?a32:0);
+  a29=(!a29);
+  a46=casadi_sq(a28);
+  a46=casadi_sq(a46);
+  a25=(a25*a46);
+  a38=casadi_sq(a14);
+  a35=casadi_sq(a28);
+  a41=(a38*a35);
+  a41=(a41*a45);
+  a41=(a41-a37);
+  a46=(a46*a34);
+  a34=casadi_sq(a14);
+  a34=casadi_sq(a34);
+  a46=(a46*a34);
+  a41=(a41-a46);
+  a25=(a25*a41);
+  a29=(a29?a25:0);
+  a32=(a32+a29);
+  a30=(a30?a32:0);
+  a39=(a39+a30);
+  a26=(a26-a39);
+  a39=arg[3]? arg[3][9] : 0;
+  a39=casadi_sq(a39);
+  a39=(a14*a39);
+  a26=(a26-a39);
+  a39=casadi_sq(a00);
+  a13=(a39*a13);
+  a13=(a13*a14);
+  a26=(a26-a13);
+  a35=(a35*a00);
+  a13=arg[3]? arg[3][41] : 0;
+  a35=(a35*a13);
+  a26=(a26-a35);
+  a35=arg[3]? arg[3][37] : 0;
+  a35=(a28*a35);
+  a13=arg[3]? arg[3][7] : 0;
+  a28=(a28/a13);
+  a28=(a28*a00);
+  a28=tanh(a28);
+  a35=(a35*a28);
+  a26=(a26-a35);
+  a15=(a15-a26);
+  if (res[1]!=0) res[1][0]=a15;
+  a15=arg[3]? arg[3][54] : 0;
+  a26=arg[1]? arg[1][1] : 0;
+  a35=casadi_sq(a26);
+  a35=(a15*a35);
+  a35=(a12+a35);
+  a35=(a35*a07);
+  a28=arg[3]? arg[3][59] : 0;
+  a30=(a28*a26);
+  a32=(a18*a30);
+  a29=arg[3]? arg[3][18] : 0;
+  a25=(a21*a29);
+  a32=(a32-a25);
+  a32=(a16*a32);
+  a25=(a32*a10);
+  a35=(a35+a25);
+  a25=(a18*a29);
+  a30=(a21*a30);
+  a25=(a25+a30);
+  a25=(a16*a25);
+  a30=(a25*a11);
+  a35=(a35+a30);
+  a30=casadi_sq(a26);
+  a30=(a26*a30);
+  a41=(a24*a30);
+  a41=(a41*a15);
+  a46=arg[3]? arg[3][14] : 0;
+  a34=(a46*a26);
+  a37=(a27<a34);
+  a45=(a31*a46);
+  a48=arg[3]? arg[3][34] : 0;
+  a49=(a33*a48);
+  a50=arg[3]? arg[3][26] : 0;
+  a51=(a36*a50);
+  a52=(a49+a51);
+  a53=arg[3]? arg[3][30] : 0;
+  a54=(a44*a53);
+  a52=(a52-a54);
+  a55=(a40*a34);
+  a55=(a55*a50);
+  a56=(a42*a34);
+  a56=(a56*a48);
+  a55=(a55+a56);
+  a56=(a43*a31);
+  a56=(a56*a46);
+  a56=(a56*a26);
+  a56=(a56*a53);
+  a55=(a55+a56);
+  a52=(a52-a55);
+  a52=(a45*a52);
+  a52=(a37?a52:0);
+  a37=(!a37);
+  a34=(a34<a47);
+  a54=(a54-a49);
+  a54=(a54-a51);
+  a54=(a54-a55);
+  a45=(a45*a54);
+  a45=(a34?a45:0);
+  a34=(!a34);
+  a54=casadi_sq(a46);
+  a54=casadi_sq(a54);
+  a30=(a30*a54);
+  a55=casadi_sq(a46);
+  a51=casadi_sq(a26);
+  a49=(a55*a51);
+  a49=(a49*a53);
+  a49=(a49-a50);
+  a54=(a54*a48);
+  a48=casadi_sq(a26);
+  a48=casadi_sq(a48);
+  a54=(a54*a48);
+  a49=(a49-a54);
+  a30=(a30*a49);
+  a34=(a34?a30:0);
+  a45=(a45+a34);
+  a37=(a37?a45:0);
+  a52=(a52+a37);
+  a41=(a41-a52);
+  a52=arg[3]? arg[3][10] : 0;
+  a52=casadi_sq(a52);
+  a52=(a26*a52);
+  a41=(a41-a52);
+  a52=casadi_sq(a01);
+  a15=(a52*a15);
+  a15=(a15*a26);
+  a41=(a41-a15);
+  a55=(a55*a01);
+  a15=arg[3]? arg[3][42] : 0;
+  a55=(a55*a15);
+  a41=(a41-a55);
+  a55=arg[3]? arg[3][38] : 0;
+  a55=(a46*a55);
+  a46=(a46/a13);
+  a46=(a46*a01);
+  a46=tanh(a46);
+  a55=(a55*a46);
+  a41=(a41-a55);
+  a35=(a35-a41);
+  if (res[1]!=0) res[1][1]=a35;
+  a35=arg[3]? arg[3][62] : 0;
+  a41=arg[1]? arg[1][2] : 0;
+  a55=casadi_sq(a41);
+  a55=(a35*a55);
+  a55=(a12+a55);
+  a55=(a55*a08);
+  a46=arg[3]? arg[3][19] : 0;
+  a15=(a18*a46);
+  a37=arg[3]? arg[3][67] : 0;
+  a45=(a37*a41);
+  a34=(a21*a45);
+  a15=(a15+a34);
+  a15=(a16*a15);
+  a34=(a15*a10);
+  a55=(a55+a34);
+  a34=(a21*a46);
+  a45=(a18*a45);
+  a34=(a34-a45);
+  a34=(a16*a34);
+  a45=(a34*a11);
+  a55=(a55+a45);
+  a45=casadi_sq(a41);
+  a45=(a41*a45);
+  a30=(a24*a45);
+  a30=(a30*a35);
+  a49=arg[3]? arg[3][15] : 0;
+  a54=(a49*a41);
+  a48=(a27<a54);
+  a50=(a31*a49);
+  a53=arg[3]? arg[3][35] : 0;
+  a56=(a33*a53);
+  a57=arg[3]? arg[3][27] : 0;
+  a58=(a36*a57);
+  a59=(a56+a58);
+  a60=arg[3]? arg[3][31] : 0;
+  a61=(a44*a60);
+  a59=(a59-a61);
+  a62=(a40*a54);
+  a62=(a62*a57);
+  a63=(a42*a54);
+  a63=(a63*a53);
+  a62=(a62+a63);
+  a63=(a43*a31);
+  a63=(a63*a49);
+  a63=(a63*a41);
+  a63=(a63*a60);
+  a62=(a62+a63);
+  a59=(a59-a62);
+  a59=(a50*a59);
+  a59=(a48?a59:0);
+  a48=(!a48);
+  a54=(a54<a47);
+  a61=(a61-a56);
+  a61=(a61-a58);
+  a61=(a61-a62);
+  a50=(a50*a61);
+  a50=(a54?a50:0);
+  a54=(!a54);
+  a61=casadi_sq(a49);
+  a61=casadi_sq(a61);
+  a45=(a45*a61);
+  a62=casadi_sq(a49);
+  a58=casadi_sq(a41);
+  a56=(a62*a58);
+  a56=(a56*a60);
+  a56=(a56-a57);
+  a61=(a61*a53);
+  a53=casadi_sq(a41);
+  a53=casadi_sq(a53);
+  a61=(a61*a53);
+  a56=(a56-a61);
+  a45=(a45*a56);
+  a54=(a54?a45:0);
+  a50=(a50+a54);
+  a48=(a48?a50:0);
+  a59=(a59+a48);
+  a30=(a30-a59);
+  a59=arg[3]? arg[3][11] : 0;
+  a59=casadi_sq(a59);
+  a59=(a41*a59);
+  a30=(a30-a59);
+  a59=casadi_sq(a02);
+  a35=(a59*a35);
+  a35=(a35*a41);
+  a30=(a30-a35);
+  a62=(a62*a02);
+  a35=arg[3]? arg[3][43] : 0;
+  a62=(a62*a35);
+  a30=(a30-a62);
+  a62=arg[3]? arg[3][39] : 0;
+  a62=(a49*a62);
+  a49=(a49/a13);
+  a49=(a49*a02);
+  a49=tanh(a49);
+  a62=(a62*a49);
+  a30=(a30-a62);
+  a55=(a55-a30);
+  if (res[1]!=0) res[1][2]=a55;
+  a55=arg[3]? arg[3][70] : 0;
+  a30=arg[1]? arg[1][3] : 0;
+  a62=casadi_sq(a30);
+  a62=(a55*a62);
+  a12=(a12+a62);
+  a12=(a12*a09);
+  a62=arg[3]? arg[3][20] : 0;
+  a49=(a21*a62);
+  a35=arg[3]? arg[3][75] : 0;
+  a48=(a35*a30);
+  a50=(a18*a48);
+  a49=(a49-a50);
+  a49=(a16*a49);
+  a50=(a49*a10);
+  a12=(a12+a50);
+  a18=(a18*a62);
+  a21=(a21*a48);
+  a18=(a18+a21);
+  a18=(a16*a18);
+  a21=(a18*a11);
+  a12=(a12-a21);
+  a21=casadi_sq(a30);
+  a21=(a30*a21);
+  a48=(a24*a21);
+  a48=(a48*a55);
+  a50=arg[3]? arg[3][16] : 0;
+  a54=(a50*a30);
+  a27=(a27<a54);
+  a45=(a31*a50);
+  a56=arg[3]? arg[3][36] : 0;
+  a33=(a33*a56);
+  a61=arg[3]? arg[3][28] : 0;
+  a36=(a36*a61);
+  a53=(a33+a36);
+  a57=arg[3]? arg[3][32] : 0;
+  a44=(a44*a57);
+  a53=(a53-a44);
+  a40=(a40*a54);
+  a40=(a40*a61);
+  a42=(a42*a54);
+  a42=(a42*a56);
+  a40=(a40+a42);
+  a43=(a43*a31);
+  a43=(a43*a50);
+  a43=(a43*a30);
+  a43=(a43*a57);
+  a40=(a40+a43);
+  a53=(a53-a40);
+  a53=(a45*a53);
+  a53=(a27?a53:0);
+  a27=(!a27);
+  a54=(a54<a47);
+  a44=(a44-a33);
+  a44=(a44-a36);
+  a44=(a44-a40);
+  a45=(a45*a44);
+  a45=(a54?a45:0);
+  a54=(!a54);
+  a44=casadi_sq(a50);
+  a44=casadi_sq(a44);
+  a21=(a21*a44);
+  a40=casadi_sq(a50);
+  a36=casadi_sq(a30);
+  a33=(a40*a36);
+  a33=(a33*a57);
+  a33=(a33-a61);
+  a44=(a44*a56);
+  a56=casadi_sq(a30);
+  a56=casadi_sq(a56);
+  a44=(a44*a56);
+  a33=(a33-a44);
+  a21=(a21*a33);
+  a54=(a54?a21:0);
+  a45=(a45+a54);
+  a27=(a27?a45:0);
+  a53=(a53+a27);
+  a48=(a48-a53);
+  a53=arg[3]? arg[3][12] : 0;
+  a53=casadi_sq(a53);
+  a53=(a30*a53);
+  a48=(a48-a53);
+  a53=casadi_sq(a03);
+  a55=(a53*a55);
+  a55=(a55*a30);
+  a48=(a48-a55);
+  a40=(a40*a03);
+  a55=arg[3]? arg[3][44] : 0;
+  a40=(a40*a55);
+  a48=(a48-a40);
+  a40=arg[3]? arg[3][40] : 0;
+  a40=(a50*a40);
+  a50=(a50/a13);
+  a50=(a50*a03);
+  a50=tanh(a50);
+  a40=(a40*a50);
+  a48=(a48-a40);
+  a12=(a12-a48);
+  if (res[1]!=0) res[1][3]=a12;
+  a32=(a32*a07);
+  a20=(a20*a06);
+  a32=(a32-a20);
+  a15=(a15*a08);
+  a32=(a32+a15);
+  a49=(a49*a09);
+  a32=(a32+a49);
+  a49=arg[3]? arg[3][2] : 0;
+  a49=(a49*a10);
+  a32=(a32+a49);
+  a49=cos(a17);
+  a10=(a39*a49);
+  a10=(a10*a22);
+  a10=(a10*a16);
+  a17=sin(a17);
+  a15=(a17*a16);
+  a20=(a19*a14);
+  a12=(a15*a20);
+  a52=(a52*a28);
+  a48=(a15*a52);
+  a12=(a12+a48);
+  a48=(2.*a15);
+  a40=(a29*a01);
+  a50=(a48*a40);
+  a12=(a12+a50);
+  a14=(a22*a14);
+  a14=(a14*a00);
+  a50=(a48*a14);
+  a12=(a12+a50);
+  a50=(a24*a15);
+  a36=(a36*a35);
+  a13=(a50*a36);
+  a12=(a12+a13);
+  a13=arg[1]? arg[1][4] : 0;
+  a55=arg[3]? arg[3][4] : 0;
+  a13=(a13*a55);
+  a12=(a12+a13);
+  a13=arg[3]? arg[3][6] : 0;
+  a04=(a04*a13);
+  a12=(a12+a04);
+  a04=(a49*a16);
+  a13=(a24*a04);
+  a55=(a38*a13);
+  a55=(a55*a22);
+  a12=(a12+a55);
+  a55=(a59*a04);
+  a55=(a55*a37);
+  a12=(a12+a55);
+  a55=(a04*a29);
+  a55=(a55*a26);
+  a12=(a12+a55);
+  a55=(2.*a04);
+  a27=(a55*a46);
+  a27=(a27*a02);
+  a12=(a12+a27);
+  a10=(a10-a12);
+  a12=(a53*a17);
+  a12=(a12*a35);
+  a12=(a12*a16);
+  a10=(a10+a12);
+  a12=(a17*a46);
+  a12=(a12*a41);
+  a12=(a12*a16);
+  a10=(a10+a12);
+  a12=(a49*a62);
+  a12=(a12*a30);
+  a12=(a12*a16);
+  a10=(a10+a12);
+  a12=(a24*a51);
+  a12=(a12*a17);
+  a12=(a12*a28);
+  a12=(a12*a16);
+  a10=(a10+a12);
+  a12=(a24*a58);
+  a12=(a12*a49);
+  a12=(a12*a37);
+  a12=(a12*a16);
+  a10=(a10+a12);
+  a12=(a55*a28);
+  a12=(a12*a26);
+  a12=(a12*a01);
+  a10=(a10-a12);
+  a12=(2.*a17);
+  a12=(a12*a62);
+  a12=(a12*a03);
+  a12=(a12*a16);
+  a10=(a10+a12);
+  a12=(2.*a49);
+  a12=(a12*a19);
+  a12=(a12*a00);
+  a12=(a12*a16);
+  a10=(a10+a12);
+  a12=(2.*a17);
+  a12=(a12*a37);
+  a12=(a12*a41);
+  a12=(a12*a02);
+  a12=(a12*a16);
+  a10=(a10+a12);
+  a12=(2.*a49);
+  a12=(a12*a35);
+  a12=(a12*a30);
+  a12=(a12*a03);
+  a12=(a12*a16);
+  a10=(a10+a12);
+  a32=(a32-a10);
+  if (res[1]!=0) res[1][4]=a32;
+  a23=(a23*a06);
+  a25=(a25*a07);
+  a23=(a23+a25);
+  a34=(a34*a08);
+  a23=(a23+a34);
+  a18=(a18*a09);
+  a23=(a23-a18);
+  a18=arg[3]? arg[3][1] : 0;
+  a18=(a18*a11);
+  a23=(a23+a18);
+  a59=(a59*a17);
+  a59=(a59*a37);
+  a59=(a59*a16);
+  a20=(a20*a04);
+  a04=(a04*a52);
+  a20=(a20+a04);
+  a40=(a40*a55);
+  a20=(a20+a40);
+  a55=(a55*a14);
+  a20=(a20+a55);
+  a13=(a13*a36);
+  a20=(a20+a13);
+  a13=arg[1]? arg[1][5] : 0;
+  a36=arg[3]? arg[3][3] : 0;
+  a13=(a13*a36);
+  a20=(a20+a13);
+  a13=arg[3]? arg[3][5] : 0;
+  a05=(a05*a13);
+  a20=(a20+a05);
+  a39=(a39*a15);
+  a39=(a39*a22);
+  a20=(a20+a39);
+  a58=(a58*a50);
+  a58=(a58*a37);
+  a20=(a20+a58);
+  a15=(a15*a62);
+  a15=(a15*a30);
+  a20=(a20+a15);
+  a19=(a48*a19);
+  a19=(a19*a00);
+  a20=(a20+a19);
+  a59=(a59-a20);
+  a53=(a53*a49);
+  a53=(a53*a35);
+  a53=(a53*a16);
+  a59=(a59+a53);
+  a29=(a17*a29);
+  a29=(a29*a26);
+  a29=(a29*a16);
+  a59=(a59+a29);
+  a29=(a49*a46);
+  a29=(a29*a41);
+  a29=(a29*a16);
+  a59=(a59+a29);
+  a38=(a24*a38);
+  a38=(a38*a17);
+  a38=(a38*a22);
+  a38=(a38*a16);
+  a59=(a59+a38);
+  a24=(a24*a51);
+  a24=(a24*a49);
+  a24=(a24*a28);
+  a24=(a24*a16);
+  a59=(a59+a24);
+  a48=(a48*a35);
+  a48=(a48*a30);
+  a48=(a48*a03);
+  a59=(a59-a48);
+  a48=(2.*a17);
+  a48=(a48*a46);
+  a48=(a48*a02);
+  a48=(a48*a16);
+  a59=(a59+a48);
+  a48=(2.*a49);
+  a48=(a48*a62);
+  a48=(a48*a03);
+  a48=(a48*a16);
+  a59=(a59+a48);
+  a17=(2.*a17);
+  a17=(a17*a28);
+  a17=(a17*a26);
+  a17=(a17*a01);
+  a17=(a17*a16);
+  a59=(a59+a17);
+  a49=(2.*a49);
+  a49=(a49*a37);
+  a49=(a49*a41);
+  a49=(a49*a02);
+  a49=(a49*a16);
+  a59=(a59+a49);
+  a23=(a23-a59);
+  if (res[1]!=0) res[1][5]=a23;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f65(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae_n_out(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_real rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "z";
+    case 3: return "p";
+    case 4: return "u";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "ode";
+    case 1: return "alg";
+    case 2: return "quad";
+    case 3: return "zero";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s22;
+    case 2: return casadi_s1;
+    case 3: return casadi_s12;
+    case 4: return casadi_s23;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s22;
+    case 1: return casadi_s1;
+    case 2: return casadi_s23;
+    case 3: return casadi_s23;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 4;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 4*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae:(t,x[12],z[6],p[77],u[0],out_ode[12x1,0nz],out_alg[6x1,0nz],out_quad[0],out_zero[0])->(jac_ode_t[12x1,0nz],jac_ode_x[12x12,6nz],jac_ode_z[12x6,6nz],jac_ode_p[12x77,0nz],jac_ode_u[12x0],jac_alg_t[6],jac_alg_x[6x12,28nz],jac_alg_z[6x6,22nz],jac_alg_p[6x77,76nz],jac_alg_u[6x0],jac_quad_t[0],jac_quad_x[0x12],jac_quad_z[0x6],jac_quad_p[0x77],jac_quad_u[],jac_zero_t[0],jac_zero_x[0x12],jac_zero_z[0x6],jac_zero_p[0x77],jac_zero_u[]) */
+static int casadi_f66(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
+  casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
+  casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
+  casadi_real a036, a037, a038, a039, a040, a041, a042, a043, a044, a045, a046, a047;
+  casadi_real a048, a049, a050, a051, a052, a053, a054, a055, a056, a057, a058, a059;
+  casadi_real a060, a061, a062, a063, a064, a065, a066, a067, a068, a069, a070, a071;
+  casadi_real a072, a073, a074, a075, a076, a077, a078, a079, a080, a081, a082, a083;
+  casadi_real a084, a085, a086, a087, a088, a089, a090, a091, a092, a093, a094, a095;
+  casadi_real a096, a097, a098, a099, a100, a101, a102, a103, a104, a105, a106, a107;
+  casadi_real a108, a109, a110, a111, a112, a113, a114, a115, a116, a117, a118, a119;
+  casadi_real a120, a121, a122, a123, a124, a125, a126, a127, a128, a129, a130, a131;
+  casadi_real a132, a133, a134, a135, a136, a137, a138, a139, a140, a141, a142, a143;
+  casadi_real a144, a145, a146, a147, a148, a149, a150, a151, a152, a153, a154, a155;
+  casadi_real a156, a157, a158, a159, a160, a161, a162, a163, a164, a165, a166, a167;
+  casadi_real a168, a169, a170, a171, a172, a173, a174, a175, a176, a177, a178, a179;
+  casadi_real a180, a181, a182, a183, a184, a185, a186, a187, a188, a189, a190, a191;
+  casadi_real a192, a193, a194, a195, a196, a197, a198, a199, a200, a201, a202, a203;
+  casadi_real a204, a205, a206, a207, a208, a209, a210, a211, a212, a213, a214, a215;
+  casadi_real a216, a217, a218, a219, a220, a221, a222, a223, a224, a225, a226, a227;
+  casadi_real a228, a229, a230, a231, a232, a233, a234, a235, a236, a237, a238, a239;
+  casadi_real a240, a241, a242, a243, a244, a245, a246, a247, a248, a249, a250, a251;
+  casadi_real a252, a253, a254, a255, a256, a257, a258, a259, a260, a261, a262;
+  a000=1.;
+  if (res[1]!=0) res[1][0]=a000;
+  if (res[1]!=0) res[1][1]=a000;
+  if (res[1]!=0) res[1][2]=a000;
+  if (res[1]!=0) res[1][3]=a000;
+  if (res[1]!=0) res[1][4]=a000;
+  if (res[1]!=0) res[1][5]=a000;
+  if (res[2]!=0) res[2][0]=a000;
+  if (res[2]!=0) res[2][1]=a000;
+  if (res[2]!=0) res[2][2]=a000;
+  if (res[2]!=0) res[2][3]=a000;
+  if (res[2]!=0) res[2][4]=a000;
+  if (res[2]!=0) res[2][5]=a000;
+  a001=arg[0]? arg[0][0] : 0;
+  a002=sin(a001);
+  a003=arg[3]? arg[3][17] : 0;
+  a004=arg[3]? arg[3][0] : 0;
+  a005=arg[2]? arg[2][5] : 0;
+  a006=(a004*a005);
+  a007=(a003*a006);
+  a008=arg[3]? arg[3][51] : 0;
+  a009=arg[1]? arg[1][0] : 0;
+  a010=(a008*a009);
+  a011=arg[2]? arg[2][4] : 0;
+  a012=(a004*a011);
+  a013=(a010*a012);
+  a007=(a007+a013);
+  a007=(a002*a007);
+  a013=cos(a001);
+  a014=(a010*a006);
+  a015=(a003*a012);
+  a014=(a014-a015);
+  a014=(a013*a014);
+  a007=(a007+a014);
+  if (res[5]!=0) res[5][0]=a007;
+  a007=arg[3]? arg[3][18] : 0;
+  a014=(a004*a005);
+  a015=(a007*a014);
+  a016=arg[3]? arg[3][59] : 0;
+  a017=arg[1]? arg[1][1] : 0;
+  a018=(a016*a017);
+  a019=(a004*a011);
+  a020=(a018*a019);
+  a015=(a015+a020);
+  a015=(a013*a015);
+  a020=(a018*a014);
+  a021=(a007*a019);
+  a020=(a020-a021);
+  a020=(a002*a020);
+  a015=(a015-a020);
+  if (res[5]!=0) res[5][1]=a015;
+  a015=arg[3]? arg[3][19] : 0;
+  a020=(a004*a011);
+  a021=(a015*a020);
+  a022=arg[3]? arg[3][67] : 0;
+  a023=arg[1]? arg[1][2] : 0;
+  a024=(a022*a023);
+  a025=(a004*a005);
+  a026=(a024*a025);
+  a021=(a021-a026);
+  a021=(a013*a021);
+  a026=(a015*a025);
+  a027=(a024*a020);
+  a026=(a026+a027);
+  a026=(a002*a026);
+  a021=(a021-a026);
+  if (res[5]!=0) res[5][2]=a021;
+  a021=arg[3]? arg[3][20] : 0;
+  a026=(a004*a011);
+  a027=(a021*a026);
+  a028=arg[3]? arg[3][75] : 0;
+  a029=arg[1]? arg[1][3] : 0;
+  a030=(a028*a029);
+  a031=(a004*a005);
+  a032=(a030*a031);
+  a027=(a027-a032);
+  a027=(a002*a027);
+  a032=(a021*a031);
+  a033=(a030*a026);
+  a032=(a032+a033);
+  a032=(a013*a032);
+  a027=(a027+a032);
+  a027=(-a027);
+  if (res[5]!=0) res[5][3]=a027;
+  a027=cos(a001);
+  a032=arg[1]? arg[1][8] : 0;
+  a033=(a032*a004);
+  a034=(a023*a033);
+  a035=(a022*a034);
+  a035=(-a035);
+  a035=(2.*a035);
+  a036=arg[1]? arg[1][9] : 0;
+  a037=(a036*a004);
+  a038=(a021*a037);
+  a038=(-a038);
+  a038=(2.*a038);
+  a035=(a035+a038);
+  a038=5.0000000000000000e-01;
+  a039=casadi_sq(a017);
+  a040=(a038*a039);
+  a041=(a016*a004);
+  a042=(a040*a041);
+  a035=(a035-a042);
+  a042=(a023*a004);
+  a043=(a015*a042);
+  a035=(a035-a043);
+  a043=casadi_sq(a036);
+  a044=(a028*a004);
+  a045=(a043*a044);
+  a035=(a035-a045);
+  a045=casadi_sq(a029);
+  a046=(a045*a028);
+  a047=(a038*a046);
+  a048=(a008*a009);
+  a049=arg[1]? arg[1][6] : 0;
+  a050=(a048*a049);
+  a051=arg[1]? arg[1][7] : 0;
+  a052=(a007*a051);
+  a053=(a050+a052);
+  a053=(2.*a053);
+  a047=(a047+a053);
+  a053=casadi_sq(a051);
+  a054=(a053*a016);
+  a047=(a047+a054);
+  a055=(a003*a009);
+  a047=(a047+a055);
+  a056=(a004*a047);
+  a035=(a035+a056);
+  a035=(a027*a035);
+  a056=sin(a001);
+  a057=(a036*a004);
+  a058=(a029*a057);
+  a059=(a028*a058);
+  a059=(-a059);
+  a059=(2.*a059);
+  a060=(a049*a004);
+  a061=(a003*a060);
+  a061=(-a061);
+  a061=(2.*a061);
+  a059=(a059+a061);
+  a061=casadi_sq(a023);
+  a062=(a038*a061);
+  a063=(a022*a004);
+  a064=(a062*a063);
+  a059=(a059-a064);
+  a064=(a029*a004);
+  a065=(a021*a064);
+  a059=(a059-a065);
+  a065=(a017*a051);
+  a066=(a016*a065);
+  a067=(a015*a032);
+  a066=(a066+a067);
+  a066=(2.*a066);
+  a067=(a007*a017);
+  a066=(a066+a067);
+  a067=casadi_sq(a032);
+  a068=(a067*a022);
+  a066=(a066+a068);
+  a068=casadi_sq(a009);
+  a069=(a068*a008);
+  a069=(a038*a069);
+  a066=(a066+a069);
+  a069=(a004*a066);
+  a059=(a059+a069);
+  a069=casadi_sq(a049);
+  a070=(a008*a004);
+  a071=(a069*a070);
+  a059=(a059-a071);
+  a059=(a056*a059);
+  a035=(a035-a059);
+  a059=arg[2]? arg[2][3] : 0;
+  a071=(a004*a059);
+  a072=(a021*a071);
+  a073=arg[2]? arg[2][2] : 0;
+  a074=(a004*a073);
+  a075=(a024*a074);
+  a072=(a072+a075);
+  a075=arg[2]? arg[2][1] : 0;
+  a076=(a004*a075);
+  a077=(a007*a076);
+  a072=(a072-a077);
+  a077=arg[2]? arg[2][0] : 0;
+  a078=(a004*a077);
+  a079=(a010*a078);
+  a072=(a072-a079);
+  a072=(a002*a072);
+  a035=(a035-a072);
+  a072=(a015*a074);
+  a079=(a030*a071);
+  a072=(a072-a079);
+  a079=(a018*a076);
+  a072=(a072+a079);
+  a079=(a003*a078);
+  a072=(a072-a079);
+  a072=(a013*a072);
+  a035=(a035+a072);
+  if (res[5]!=0) res[5][4]=a035;
+  a035=(a051*a004);
+  a072=(a017*a035);
+  a079=(a016*a072);
+  a079=(-a079);
+  a079=(2.*a079);
+  a080=(a032*a004);
+  a081=(a015*a080);
+  a081=(-a081);
+  a081=(2.*a081);
+  a079=(a079+a081);
+  a081=(a038*a068);
+  a082=(a008*a004);
+  a083=(a081*a082);
+  a079=(a079-a083);
+  a083=(a017*a004);
+  a084=(a007*a083);
+  a079=(a079-a084);
+  a084=(a022*a004);
+  a085=(a067*a084);
+  a079=(a079-a085);
+  a085=(a021*a029);
+  a086=(a069*a008);
+  a085=(a085+a086);
+  a086=(a061*a022);
+  a086=(a038*a086);
+  a085=(a085+a086);
+  a086=(a029*a036);
+  a087=(a028*a086);
+  a088=(a003*a049);
+  a087=(a087+a088);
+  a087=(2.*a087);
+  a085=(a085+a087);
+  a087=(a004*a085);
+  a079=(a079+a087);
+  a027=(a027*a079);
+  a079=(a032*a004);
+  a087=(a023*a079);
+  a088=(a022*a087);
+  a088=(-a088);
+  a088=(2.*a088);
+  a089=(a036*a004);
+  a090=(a021*a089);
+  a090=(-a090);
+  a090=(2.*a090);
+  a088=(a088+a090);
+  a090=(a038*a039);
+  a091=(a016*a004);
+  a092=(a090*a091);
+  a088=(a088-a092);
+  a092=(a023*a004);
+  a093=(a015*a092);
+  a088=(a088-a093);
+  a093=(a028*a004);
+  a094=(a043*a093);
+  a088=(a088-a094);
+  a054=(a054+a055);
+  a050=(a050+a052);
+  a050=(2.*a050);
+  a054=(a054+a050);
+  a046=(a038*a046);
+  a054=(a054+a046);
+  a046=(a004*a054);
+  a088=(a088+a046);
+  a056=(a056*a088);
+  a027=(a027-a056);
+  a056=(a004*a073);
+  a088=(a015*a056);
+  a046=(a004*a059);
+  a050=(a030*a046);
+  a088=(a088-a050);
+  a050=(a004*a075);
+  a052=(a018*a050);
+  a088=(a088+a052);
+  a052=(a004*a077);
+  a055=(a003*a052);
+  a088=(a088-a055);
+  a002=(a002*a088);
+  a027=(a027-a002);
+  a002=(a007*a050);
+  a088=(a021*a046);
+  a055=(a024*a056);
+  a088=(a088+a055);
+  a002=(a002-a088);
+  a088=(a010*a052);
+  a002=(a002+a088);
+  a013=(a013*a002);
+  a027=(a027+a013);
+  if (res[5]!=0) res[5][5]=a027;
+  a027=arg[3]? arg[3][46] : 0;
+  a013=(a069*a027);
+  a002=arg[3]? arg[3][9] : 0;
+  a088=casadi_sq(a002);
+  a013=(a013+a088);
+  a088=arg[3]? arg[3][13] : 0;
+  a055=(a088*a009);
+  a094=arg[3]? arg[3][8] : 0;
+  a095=(-a094);
+  a096=(a055<a095);
+  a097=(!a096);
+  a098=(a094<a055);
+  a099=(!a098);
+  a100=(2.*a009);
+  a101=casadi_sq(a009);
+  a102=(2.*a101);
+  a103=casadi_sq(a088);
+  a104=casadi_sq(a103);
+  a105=arg[3]? arg[3][33] : 0;
+  a106=(a104*a105);
+  a107=casadi_sq(a009);
+  a108=(a009*a107);
+  a109=(a108*a104);
+  a110=(a106*a109);
+  a102=(a102*a110);
+  a100=(a100*a102);
+  a100=(-a100);
+  a100=(a099?a100:0);
+  a100=(a097?a100:0);
+  a013=(a013+a100);
+  a100=(2.*a009);
+  a102=casadi_sq(a088);
+  a110=arg[3]? arg[3][29] : 0;
+  a111=(a110*a109);
+  a112=(a102*a111);
+  a112=(a100*a112);
+  a112=(a099?a112:0);
+  a112=(a097?a112:0);
+  a013=(a013+a112);
+  a112=-5.;
+  a113=casadi_sq(a094);
+  a114=(a112*a113);
+  a115=(a114*a088);
+  a116=(a113*a088);
+  a117=(-a116);
+  a117=(a099?a117:0);
+  a117=(a096?a117:0);
+  a118=(-a116);
+  a118=(a098?a118:0);
+  a117=(a117+a118);
+  a118=(a110*a117);
+  a119=(a115*a118);
+  a013=(a013+a119);
+  a119=7.;
+  a120=casadi_sq(a094);
+  a121=casadi_sq(a120);
+  a121=(a119*a121);
+  a122=(a105*a117);
+  a123=(a121*a122);
+  a124=3.;
+  a125=arg[3]? arg[3][25] : 0;
+  a126=(a125*a117);
+  a126=(a124*a126);
+  a123=(a123+a126);
+  a126=(a088*a123);
+  a013=(a013+a126);
+  a126=(a068*a102);
+  a127=(a126*a110);
+  a127=(a127-a125);
+  a101=casadi_sq(a101);
+  a106=(a106*a101);
+  a127=(a127-a106);
+  a106=(a104*a127);
+  a106=(a099?a106:0);
+  a106=(a097?a106:0);
+  a128=(a038*a027);
+  a106=(a106-a128);
+  a107=(a107*a106);
+  a013=(a013+a107);
+  a107=(2.*a009);
+  a106=(a009*a106);
+  a107=(a107*a106);
+  a013=(a013+a107);
+  a107=sin(a001);
+  a106=(a107*a006);
+  a128=cos(a001);
+  a129=(a128*a012);
+  a106=(a106-a129);
+  a129=(a008*a106);
+  a013=(a013+a129);
+  a129=(2.*a009);
+  a130=(a027*a077);
+  a129=(a129*a130);
+  a013=(a013+a129);
+  if (res[6]!=0) res[6][0]=a013;
+  a013=sin(a001);
+  a129=(a013*a004);
+  a130=(2.*a129);
+  a131=(a049*a130);
+  a132=(a008*a131);
+  a133=(a003*a129);
+  a132=(a132+a133);
+  a001=cos(a001);
+  a133=(a001*a004);
+  a134=(a038*a133);
+  a135=(a134*a008);
+  a135=(a100*a135);
+  a132=(a132+a135);
+  a135=(a128*a078);
+  a136=(a008*a135);
+  a132=(a132-a136);
+  if (res[6]!=0) res[6][1]=a132;
+  a132=(2.*a133);
+  a136=(a049*a132);
+  a137=(a008*a136);
+  a138=(a003*a133);
+  a137=(a137+a138);
+  a082=(a013*a082);
+  a082=(a038*a082);
+  a100=(a100*a082);
+  a137=(a137-a100);
+  a100=(a107*a052);
+  a082=(a008*a100);
+  a137=(a137+a082);
+  if (res[6]!=0) res[6][2]=a137;
+  a137=arg[3]? arg[3][54] : 0;
+  a082=(a053*a137);
+  a138=arg[3]? arg[3][10] : 0;
+  a139=casadi_sq(a138);
+  a082=(a082+a139);
+  a139=arg[3]? arg[3][14] : 0;
+  a140=(a139*a017);
+  a141=(a140<a095);
+  a142=(!a141);
+  a143=(a094<a140);
+  a144=(!a143);
+  a145=(2.*a017);
+  a146=casadi_sq(a017);
+  a147=(2.*a146);
+  a148=casadi_sq(a139);
+  a149=casadi_sq(a148);
+  a150=arg[3]? arg[3][34] : 0;
+  a151=(a149*a150);
+  a152=casadi_sq(a017);
+  a153=(a017*a152);
+  a154=(a153*a149);
+  a155=(a151*a154);
+  a147=(a147*a155);
+  a145=(a145*a147);
+  a145=(-a145);
+  a145=(a144?a145:0);
+  a145=(a142?a145:0);
+  a082=(a082+a145);
+  a145=(2.*a017);
+  a147=casadi_sq(a139);
+  a155=arg[3]? arg[3][30] : 0;
+  a156=(a155*a154);
+  a157=(a147*a156);
+  a157=(a145*a157);
+  a157=(a144?a157:0);
+  a157=(a142?a157:0);
+  a082=(a082+a157);
+  a157=(a112*a113);
+  a158=(a157*a139);
+  a159=(a113*a139);
+  a160=(-a159);
+  a160=(a144?a160:0);
+  a160=(a141?a160:0);
+  a161=(-a159);
+  a161=(a143?a161:0);
+  a160=(a160+a161);
+  a161=(a155*a160);
+  a162=(a158*a161);
+  a082=(a082+a162);
+  a162=(a150*a160);
+  a163=(a121*a162);
+  a164=arg[3]? arg[3][26] : 0;
+  a165=(a164*a160);
+  a165=(a124*a165);
+  a163=(a163+a165);
+  a165=(a139*a163);
+  a082=(a082+a165);
+  a165=(a147*a039);
+  a166=(a165*a155);
+  a166=(a166-a164);
+  a146=casadi_sq(a146);
+  a151=(a151*a146);
+  a166=(a166-a151);
+  a151=(a149*a166);
+  a151=(a144?a151:0);
+  a151=(a142?a151:0);
+  a167=(a038*a137);
+  a151=(a151-a167);
+  a152=(a152*a151);
+  a082=(a082+a152);
+  a152=(2.*a017);
+  a151=(a017*a151);
+  a152=(a152*a151);
+  a082=(a082+a152);
+  a152=(a128*a014);
+  a151=(a107*a019);
+  a152=(a152+a151);
+  a151=(a016*a152);
+  a082=(a082+a151);
+  a151=(2.*a017);
+  a167=(a137*a075);
+  a151=(a151*a167);
+  a082=(a082+a151);
+  if (res[6]!=0) res[6][3]=a082;
+  a082=(a132*a016);
+  a151=(a082*a051);
+  a167=(a133*a007);
+  a151=(a151+a167);
+  a041=(a013*a041);
+  a041=(a038*a041);
+  a041=(a145*a041);
+  a151=(a151-a041);
+  a041=(a107*a076);
+  a167=(a016*a041);
+  a151=(a151+a167);
+  if (res[6]!=0) res[6][4]=a151;
+  a151=(a128*a050);
+  a167=(a016*a151);
+  a168=(2.*a013);
+  a169=(a168*a016);
+  a035=(a169*a035);
+  a170=(a013*a007);
+  a171=(a170*a004);
+  a035=(a035+a171);
+  a091=(a001*a091);
+  a091=(a038*a091);
+  a145=(a145*a091);
+  a035=(a035+a145);
+  a167=(a167-a035);
+  if (res[6]!=0) res[6][5]=a167;
+  a167=arg[3]? arg[3][62] : 0;
+  a035=(a067*a167);
+  a145=arg[3]? arg[3][11] : 0;
+  a091=casadi_sq(a145);
+  a035=(a035+a091);
+  a091=arg[3]? arg[3][15] : 0;
+  a171=(a091*a023);
+  a172=(a171<a095);
+  a173=(!a172);
+  a174=(a094<a171);
+  a175=(!a174);
+  a176=(2.*a023);
+  a177=casadi_sq(a023);
+  a178=(2.*a177);
+  a179=casadi_sq(a091);
+  a180=casadi_sq(a179);
+  a181=arg[3]? arg[3][35] : 0;
+  a182=(a180*a181);
+  a183=casadi_sq(a023);
+  a184=(a023*a183);
+  a185=(a184*a180);
+  a186=(a182*a185);
+  a178=(a178*a186);
+  a176=(a176*a178);
+  a176=(-a176);
+  a176=(a175?a176:0);
+  a176=(a173?a176:0);
+  a035=(a035+a176);
+  a176=(2.*a023);
+  a178=casadi_sq(a091);
+  a186=arg[3]? arg[3][31] : 0;
+  a187=(a186*a185);
+  a188=(a178*a187);
+  a188=(a176*a188);
+  a188=(a175?a188:0);
+  a188=(a173?a188:0);
+  a035=(a035+a188);
+  a188=(a112*a113);
+  a189=(a188*a091);
+  a190=(a113*a091);
+  a191=(-a190);
+  a191=(a175?a191:0);
+  a191=(a172?a191:0);
+  a192=(-a190);
+  a192=(a174?a192:0);
+  a191=(a191+a192);
+  a192=(a186*a191);
+  a193=(a189*a192);
+  a035=(a035+a193);
+  a193=(a181*a191);
+  a194=(a121*a193);
+  a195=arg[3]? arg[3][27] : 0;
+  a196=(a195*a191);
+  a196=(a124*a196);
+  a194=(a194+a196);
+  a196=(a091*a194);
+  a035=(a035+a196);
+  a196=(a178*a061);
+  a197=(a196*a186);
+  a197=(a197-a195);
+  a177=casadi_sq(a177);
+  a182=(a182*a177);
+  a197=(a197-a182);
+  a182=(a180*a197);
+  a182=(a175?a182:0);
+  a182=(a173?a182:0);
+  a198=(a038*a167);
+  a182=(a182-a198);
+  a183=(a183*a182);
+  a035=(a035+a183);
+  a183=(2.*a023);
+  a182=(a023*a182);
+  a183=(a183*a182);
+  a035=(a035+a183);
+  a183=(a128*a020);
+  a182=(a107*a025);
+  a183=(a183-a182);
+  a182=(a022*a183);
+  a035=(a035+a182);
+  a182=(2.*a023);
+  a198=(a167*a073);
+  a182=(a182*a198);
+  a035=(a035+a182);
+  if (res[6]!=0) res[6][6]=a035;
+  a035=(a128*a074);
+  a182=(a022*a035);
+  a198=(2.*a013);
+  a199=(a198*a022);
+  a033=(a199*a033);
+  a200=(a013*a015);
+  a201=(a200*a004);
+  a033=(a033+a201);
+  a063=(a001*a063);
+  a063=(a038*a063);
+  a063=(a176*a063);
+  a033=(a033+a063);
+  a182=(a182-a033);
+  if (res[6]!=0) res[6][7]=a182;
+  a182=(a038*a129);
+  a033=(a182*a022);
+  a176=(a176*a033);
+  a033=(2.*a001);
+  a063=(a033*a022);
+  a079=(a063*a079);
+  a201=(a001*a015);
+  a202=(a201*a004);
+  a079=(a079+a202);
+  a176=(a176-a079);
+  a079=(a107*a056);
+  a202=(a022*a079);
+  a176=(a176-a202);
+  if (res[6]!=0) res[6][8]=a176;
+  a176=arg[3]? arg[3][70] : 0;
+  a202=(a043*a176);
+  a203=arg[3]? arg[3][12] : 0;
+  a204=casadi_sq(a203);
+  a202=(a202+a204);
+  a204=arg[3]? arg[3][16] : 0;
+  a205=(a204*a029);
+  a095=(a205<a095);
+  a206=(!a095);
+  a207=(a094<a205);
+  a208=(!a207);
+  a209=(2.*a029);
+  a210=casadi_sq(a029);
+  a211=(2.*a210);
+  a212=casadi_sq(a204);
+  a213=casadi_sq(a212);
+  a214=arg[3]? arg[3][36] : 0;
+  a215=(a213*a214);
+  a216=casadi_sq(a029);
+  a217=(a029*a216);
+  a218=(a217*a213);
+  a219=(a215*a218);
+  a211=(a211*a219);
+  a209=(a209*a211);
+  a209=(-a209);
+  a209=(a208?a209:0);
+  a209=(a206?a209:0);
+  a202=(a202+a209);
+  a209=(2.*a029);
+  a211=casadi_sq(a204);
+  a219=arg[3]? arg[3][32] : 0;
+  a220=(a219*a218);
+  a221=(a211*a220);
+  a221=(a209*a221);
+  a221=(a208?a221:0);
+  a221=(a206?a221:0);
+  a202=(a202+a221);
+  a221=(a112*a113);
+  a222=(a221*a204);
+  a223=(a113*a204);
+  a224=(-a223);
+  a224=(a208?a224:0);
+  a224=(a095?a224:0);
+  a225=(-a223);
+  a225=(a207?a225:0);
+  a224=(a224+a225);
+  a225=(a219*a224);
+  a226=(a222*a225);
+  a202=(a202+a226);
+  a226=(a214*a224);
+  a227=(a121*a226);
+  a228=arg[3]? arg[3][28] : 0;
+  a229=(a228*a224);
+  a229=(a124*a229);
+  a227=(a227+a229);
+  a229=(a204*a227);
+  a202=(a202+a229);
+  a229=(a211*a045);
+  a230=(a229*a219);
+  a230=(a230-a228);
+  a210=casadi_sq(a210);
+  a215=(a215*a210);
+  a230=(a230-a215);
+  a215=(a213*a230);
+  a215=(a208?a215:0);
+  a215=(a206?a215:0);
+  a231=(a038*a176);
+  a215=(a215-a231);
+  a216=(a216*a215);
+  a202=(a202+a216);
+  a216=(2.*a029);
+  a215=(a029*a215);
+  a216=(a216*a215);
+  a202=(a202+a216);
+  a216=(a128*a031);
+  a215=(a107*a026);
+  a216=(a216+a215);
+  a215=(a028*a216);
+  a202=(a202-a215);
+  a215=(2.*a029);
+  a231=(a176*a059);
+  a215=(a215*a231);
+  a202=(a202+a215);
+  if (res[6]!=0) res[6][9]=a202;
+  a202=(a028*a182);
+  a202=(a209*a202);
+  a215=(2.*a001);
+  a231=(a215*a028);
+  a057=(a231*a057);
+  a232=(a001*a021);
+  a233=(a232*a004);
+  a057=(a057+a233);
+  a202=(a202-a057);
+  a057=(a107*a071);
+  a233=(a028*a057);
+  a202=(a202-a233);
+  if (res[6]!=0) res[6][10]=a202;
+  a202=(a130*a028);
+  a233=(a202*a036);
+  a234=(a129*a021);
+  a233=(a233+a234);
+  a234=(a028*a134);
+  a209=(a209*a234);
+  a233=(a233+a209);
+  a209=(a128*a046);
+  a234=(a028*a209);
+  a233=(a233-a234);
+  if (res[6]!=0) res[6][11]=a233;
+  a233=arg[3]? arg[3][4] : 0;
+  if (res[6]!=0) res[6][12]=a233;
+  a233=arg[3]? arg[3][3] : 0;
+  if (res[6]!=0) res[6][13]=a233;
+  a233=arg[3]? arg[3][7] : 0;
+  a234=(a088/a233);
+  a235=(a234*a049);
+  a235=tanh(a235);
+  a236=casadi_sq(a235);
+  a236=(a000-a236);
+  a237=arg[3]? arg[3][37] : 0;
+  a238=(a088*a237);
+  a236=(a236*a238);
+  a238=(a234*a236);
+  a239=arg[3]? arg[3][41] : 0;
+  a240=(a102*a239);
+  a238=(a238+a240);
+  a240=(2.*a049);
+  a241=(a027*a009);
+  a241=(a240*a241);
+  a238=(a238+a241);
+  if (res[6]!=0) res[6][14]=a238;
+  a238=(a048*a130);
+  a241=(2.*a001);
+  a242=(a241*a003);
+  a243=(a242*a004);
+  a238=(a238-a243);
+  a070=(a001*a070);
+  a070=(a240*a070);
+  a238=(a238-a070);
+  if (res[6]!=0) res[6][15]=a238;
+  a238=(a130*a003);
+  a048=(a048*a132);
+  a238=(a238+a048);
+  a048=(a129*a008);
+  a240=(a240*a048);
+  a238=(a238+a240);
+  if (res[6]!=0) res[6][16]=a238;
+  a238=(a139/a233);
+  a240=(a238*a051);
+  a240=tanh(a240);
+  a048=casadi_sq(a240);
+  a048=(a000-a048);
+  a070=arg[3]? arg[3][38] : 0;
+  a243=(a139*a070);
+  a048=(a048*a243);
+  a243=(a238*a048);
+  a244=arg[3]? arg[3][42] : 0;
+  a245=(a147*a244);
+  a243=(a243+a245);
+  a245=(2.*a051);
+  a246=(a137*a017);
+  a246=(a245*a246);
+  a243=(a243+a246);
+  if (res[6]!=0) res[6][17]=a243;
+  a082=(a082*a017);
+  a243=(a007*a130);
+  a082=(a082+a243);
+  a243=(a016*a129);
+  a243=(a245*a243);
+  a082=(a082+a243);
+  if (res[6]!=0) res[6][18]=a082;
+  a082=(a007*a132);
+  a169=(a169*a017);
+  a243=(a169*a004);
+  a082=(a082-a243);
+  a243=(a016*a133);
+  a245=(a245*a243);
+  a082=(a082+a245);
+  if (res[6]!=0) res[6][19]=a082;
+  a082=(a091/a233);
+  a245=(a082*a032);
+  a245=tanh(a245);
+  a243=casadi_sq(a245);
+  a243=(a000-a243);
+  a246=arg[3]? arg[3][39] : 0;
+  a247=(a091*a246);
+  a243=(a243*a247);
+  a247=(a082*a243);
+  a248=arg[3]? arg[3][43] : 0;
+  a249=(a178*a248);
+  a247=(a247+a249);
+  a249=(2.*a032);
+  a250=(a167*a023);
+  a250=(a249*a250);
+  a247=(a247+a250);
+  if (res[6]!=0) res[6][20]=a247;
+  a247=(a132*a015);
+  a199=(a199*a023);
+  a250=(a199*a004);
+  a247=(a247-a250);
+  a250=(a133*a022);
+  a250=(a249*a250);
+  a247=(a247+a250);
+  if (res[6]!=0) res[6][21]=a247;
+  a063=(a063*a023);
+  a247=(a063*a004);
+  a250=(2.*a013);
+  a251=(a250*a015);
+  a252=(a251*a004);
+  a247=(a247+a252);
+  a084=(a013*a084);
+  a249=(a249*a084);
+  a247=(a247+a249);
+  a247=(-a247);
+  if (res[6]!=0) res[6][22]=a247;
+  a247=(a204/a233);
+  a249=(a247*a036);
+  a249=tanh(a249);
+  a084=casadi_sq(a249);
+  a084=(a000-a084);
+  a252=arg[3]? arg[3][40] : 0;
+  a253=(a204*a252);
+  a084=(a084*a253);
+  a253=(a247*a084);
+  a254=arg[3]? arg[3][44] : 0;
+  a255=(a211*a254);
+  a253=(a253+a255);
+  a255=(2.*a036);
+  a256=(a176*a029);
+  a256=(a255*a256);
+  a253=(a253+a256);
+  if (res[6]!=0) res[6][23]=a253;
+  a231=(a231*a029);
+  a253=(a231*a004);
+  a256=(2.*a013);
+  a257=(a256*a021);
+  a258=(a257*a004);
+  a253=(a253+a258);
+  a044=(a013*a044);
+  a044=(a255*a044);
+  a253=(a253+a044);
+  a253=(-a253);
+  if (res[6]!=0) res[6][24]=a253;
+  a202=(a202*a029);
+  a253=(2.*a001);
+  a044=(a253*a021);
+  a258=(a044*a004);
+  a202=(a202-a258);
+  a093=(a001*a093);
+  a255=(a255*a093);
+  a202=(a202-a255);
+  if (res[6]!=0) res[6][25]=a202;
+  a202=arg[3]? arg[3][6] : 0;
+  if (res[6]!=0) res[6][26]=a202;
+  a202=arg[3]? arg[3][5] : 0;
+  if (res[6]!=0) res[6][27]=a202;
+  a202=casadi_sq(a009);
+  a027=(a027*a202);
+  a027=(a000+a027);
+  if (res[7]!=0) res[7][0]=a027;
+  a027=(a107*a003);
+  a255=(a128*a010);
+  a027=(a027+a255);
+  a255=(a004*a027);
+  a093=(-a255);
+  if (res[7]!=0) res[7][1]=a093;
+  a010=(a107*a010);
+  a003=(a128*a003);
+  a010=(a010-a003);
+  a003=(a004*a010);
+  if (res[7]!=0) res[7][2]=a003;
+  a093=casadi_sq(a017);
+  a137=(a137*a093);
+  a137=(a000+a137);
+  if (res[7]!=0) res[7][3]=a137;
+  a137=(a107*a018);
+  a258=(a128*a007);
+  a137=(a137-a258);
+  a258=(a004*a137);
+  if (res[7]!=0) res[7][4]=a258;
+  a007=(a107*a007);
+  a018=(a128*a018);
+  a007=(a007+a018);
+  a018=(a004*a007);
+  if (res[7]!=0) res[7][5]=a018;
+  a259=casadi_sq(a023);
+  a167=(a167*a259);
+  a167=(a000+a167);
+  if (res[7]!=0) res[7][6]=a167;
+  a167=(a107*a015);
+  a260=(a128*a024);
+  a167=(a167+a260);
+  a260=(a004*a167);
+  if (res[7]!=0) res[7][7]=a260;
+  a015=(a128*a015);
+  a024=(a107*a024);
+  a015=(a015-a024);
+  a024=(a004*a015);
+  if (res[7]!=0) res[7][8]=a024;
+  a261=casadi_sq(a029);
+  a176=(a176*a261);
+  a000=(a000+a176);
+  if (res[7]!=0) res[7][9]=a000;
+  a000=(a128*a021);
+  a176=(a107*a030);
+  a000=(a000-a176);
+  a176=(a004*a000);
+  if (res[7]!=0) res[7][10]=a176;
+  a021=(a107*a021);
+  a030=(a128*a030);
+  a021=(a021+a030);
+  a030=(a004*a021);
+  a262=(-a030);
+  if (res[7]!=0) res[7][11]=a262;
+  a255=(-a255);
+  if (res[7]!=0) res[7][12]=a255;
+  if (res[7]!=0) res[7][13]=a258;
+  if (res[7]!=0) res[7][14]=a260;
+  if (res[7]!=0) res[7][15]=a176;
+  a176=arg[3]? arg[3][2] : 0;
+  if (res[7]!=0) res[7][16]=a176;
+  if (res[7]!=0) res[7][17]=a003;
+  if (res[7]!=0) res[7][18]=a018;
+  if (res[7]!=0) res[7][19]=a024;
+  a030=(-a030);
+  if (res[7]!=0) res[7][20]=a030;
+  a030=arg[3]? arg[3][1] : 0;
+  if (res[7]!=0) res[7][21]=a030;
+  a030=(a010*a005);
+  a024=(a027*a011);
+  a030=(a030-a024);
+  if (res[8]!=0) res[8][0]=a030;
+  a030=(a007*a005);
+  a024=(a137*a011);
+  a030=(a030+a024);
+  if (res[8]!=0) res[8][1]=a030;
+  a030=(a015*a005);
+  a024=(a167*a011);
+  a030=(a030+a024);
+  if (res[8]!=0) res[8][2]=a030;
+  a030=(a000*a011);
+  a024=(a021*a005);
+  a030=(a030-a024);
+  if (res[8]!=0) res[8][3]=a030;
+  a066=(a001*a066);
+  a231=(a231*a036);
+  a199=(a199*a032);
+  a231=(a231+a199);
+  a242=(a242*a049);
+  a231=(a231+a242);
+  a257=(a257*a036);
+  a231=(a231+a257);
+  a062=(a062*a001);
+  a257=(a062*a022);
+  a231=(a231+a257);
+  a040=(a040*a013);
+  a257=(a040*a016);
+  a231=(a231+a257);
+  a232=(a232*a029);
+  a231=(a231+a232);
+  a200=(a200*a023);
+  a231=(a231+a200);
+  a200=(a043*a013);
+  a232=(a200*a028);
+  a231=(a231+a232);
+  a066=(a066-a231);
+  a047=(a013*a047);
+  a066=(a066+a047);
+  a047=(a069*a001);
+  a231=(a047*a008);
+  a066=(a066-a231);
+  a000=(a000*a059);
+  a066=(a066+a000);
+  a167=(a167*a073);
+  a066=(a066+a167);
+  a137=(a137*a075);
+  a066=(a066+a137);
+  a027=(a027*a077);
+  a066=(a066-a027);
+  if (res[8]!=0) res[8][4]=a066;
+  a054=(a001*a054);
+  a063=(a063*a032);
+  a169=(a169*a051);
+  a063=(a063+a169);
+  a044=(a044*a036);
+  a063=(a063+a044);
+  a251=(a251*a032);
+  a063=(a063+a251);
+  a090=(a090*a001);
+  a016=(a090*a016);
+  a063=(a063+a016);
+  a081=(a081*a013);
+  a008=(a081*a008);
+  a063=(a063+a008);
+  a201=(a201*a023);
+  a063=(a063+a201);
+  a170=(a170*a017);
+  a063=(a063+a170);
+  a170=(a043*a001);
+  a028=(a170*a028);
+  a063=(a063+a028);
+  a028=(a067*a013);
+  a022=(a028*a022);
+  a063=(a063+a022);
+  a054=(a054-a063);
+  a085=(a013*a085);
+  a054=(a054+a085);
+  a021=(a021*a059);
+  a054=(a054-a021);
+  a015=(a015*a073);
+  a054=(a054+a015);
+  a007=(a007*a075);
+  a054=(a054+a007);
+  a010=(a010*a077);
+  a054=(a054+a010);
+  if (res[8]!=0) res[8][5]=a054;
+  if (res[8]!=0) res[8][6]=a005;
+  if (res[8]!=0) res[8][7]=a011;
+  a011=arg[1]? arg[1][5] : 0;
+  if (res[8]!=0) res[8][8]=a011;
+  a011=arg[1]? arg[1][4] : 0;
+  if (res[8]!=0) res[8][9]=a011;
+  a011=arg[1]? arg[1][11] : 0;
+  if (res[8]!=0) res[8][10]=a011;
+  a011=arg[1]? arg[1][10] : 0;
+  if (res[8]!=0) res[8][11]=a011;
+  a234=(a234/a233);
+  a236=(a049*a236);
+  a234=(a234*a236);
+  a234=(-a234);
+  if (res[8]!=0) res[8][12]=a234;
+  a238=(a238/a233);
+  a048=(a051*a048);
+  a238=(a238*a048);
+  a238=(-a238);
+  if (res[8]!=0) res[8][13]=a238;
+  a082=(a082/a233);
+  a243=(a032*a243);
+  a082=(a082*a243);
+  a082=(-a082);
+  if (res[8]!=0) res[8][14]=a082;
+  a247=(a247/a233);
+  a084=(a036*a084);
+  a247=(a247*a084);
+  a247=(-a247);
+  if (res[8]!=0) res[8][15]=a247;
+  a247=casadi_sq(a094);
+  a082=4.;
+  a238=(a099?a116:0);
+  a238=(a096?a238:0);
+  a234=(-a116);
+  a234=(a098?a234:0);
+  a238=(a238+a234);
+  a234=(a110*a238);
+  a234=(a082*a234);
+  a011=(a247*a234);
+  a005=(2.*a094);
+  a234=(a094*a234);
+  a234=(a005*a234);
+  a011=(a011+a234);
+  a234=(2.*a094);
+  a120=(2.*a120);
+  a122=(a055*a122);
+  a122=(a119*a122);
+  a122=(a120*a122);
+  a122=(a234*a122);
+  a011=(a011+a122);
+  a122=(-a116);
+  a122=(a099?a122:0);
+  a122=(a096?a122:0);
+  a054=(a098?a116:0);
+  a122=(a122+a054);
+  a054=(a125*a122);
+  a054=(2.*a054);
+  a011=(a011+a054);
+  a054=casadi_sq(a094);
+  a010=casadi_sq(a054);
+  a007=6.;
+  a015=(-a116);
+  a015=(a099?a015:0);
+  a015=(a096?a015:0);
+  a116=(a098?a116:0);
+  a015=(a015+a116);
+  a116=(a105*a015);
+  a116=(a007*a116);
+  a021=(a010*a116);
+  a011=(a011+a021);
+  a021=(2.*a094);
+  a054=(2.*a054);
+  a116=(a094*a116);
+  a116=(a054*a116);
+  a116=(a021*a116);
+  a011=(a011+a116);
+  a116=(2.*a094);
+  a118=(a009*a118);
+  a085=(a088*a118);
+  a085=(a112*a085);
+  a063=(a094*a247);
+  a063=(a082*a063);
+  a022=(a063*a110);
+  a201=(a124*a055);
+  a008=(a201*a125);
+  a055=(a055*a121);
+  a016=(a055*a105);
+  a008=(a008+a016);
+  a115=(a115*a009);
+  a110=(a115*a110);
+  a008=(a008+a110);
+  a110=(a022-a008);
+  a016=(a094*a010);
+  a016=(a007*a016);
+  a251=(a016*a105);
+  a110=(a110-a251);
+  a044=(2.*a094);
+  a125=(a044*a125);
+  a110=(a110-a125);
+  a110=(a099?a110:0);
+  a096=(a096?a110:0);
+  a251=(a251+a125);
+  a251=(a251-a008);
+  a251=(a251-a022);
+  a098=(a098?a251:0);
+  a096=(a096+a098);
+  a098=(a088*a096);
+  a085=(a085+a098);
+  a085=(a116*a085);
+  a011=(a011+a085);
+  if (res[8]!=0) res[8][16]=a011;
+  a011=(a144?a159:0);
+  a011=(a141?a011:0);
+  a085=(-a159);
+  a085=(a143?a085:0);
+  a011=(a011+a085);
+  a085=(a155*a011);
+  a085=(a082*a085);
+  a098=(a247*a085);
+  a085=(a094*a085);
+  a085=(a005*a085);
+  a098=(a098+a085);
+  a162=(a140*a162);
+  a162=(a119*a162);
+  a162=(a120*a162);
+  a162=(a234*a162);
+  a098=(a098+a162);
+  a162=(-a159);
+  a162=(a144?a162:0);
+  a162=(a141?a162:0);
+  a085=(a143?a159:0);
+  a162=(a162+a085);
+  a085=(a164*a162);
+  a085=(2.*a085);
+  a098=(a098+a085);
+  a085=(-a159);
+  a085=(a144?a085:0);
+  a085=(a141?a085:0);
+  a159=(a143?a159:0);
+  a085=(a085+a159);
+  a159=(a150*a085);
+  a159=(a007*a159);
+  a251=(a010*a159);
+  a098=(a098+a251);
+  a159=(a094*a159);
+  a159=(a054*a159);
+  a159=(a021*a159);
+  a098=(a098+a159);
+  a161=(a017*a161);
+  a159=(a139*a161);
+  a159=(a112*a159);
+  a251=(a063*a155);
+  a022=(a016*a150);
+  a008=(a251-a022);
+  a125=(a044*a164);
+  a008=(a008-a125);
+  a110=(a124*a140);
+  a164=(a110*a164);
+  a140=(a121*a140);
+  a169=(a140*a150);
+  a164=(a164+a169);
+  a158=(a158*a017);
+  a155=(a158*a155);
+  a164=(a164+a155);
+  a008=(a008-a164);
+  a008=(a144?a008:0);
+  a141=(a141?a008:0);
+  a022=(a022+a125);
+  a022=(a022-a251);
+  a022=(a022-a164);
+  a143=(a143?a022:0);
+  a141=(a141+a143);
+  a143=(a139*a141);
+  a159=(a159+a143);
+  a159=(a116*a159);
+  a098=(a098+a159);
+  if (res[8]!=0) res[8][17]=a098;
+  a098=(a175?a190:0);
+  a098=(a172?a098:0);
+  a159=(-a190);
+  a159=(a174?a159:0);
+  a098=(a098+a159);
+  a159=(a186*a098);
+  a159=(a082*a159);
+  a143=(a247*a159);
+  a159=(a094*a159);
+  a159=(a005*a159);
+  a143=(a143+a159);
+  a193=(a171*a193);
+  a193=(a119*a193);
+  a193=(a120*a193);
+  a193=(a234*a193);
+  a143=(a143+a193);
+  a193=(-a190);
+  a193=(a175?a193:0);
+  a193=(a172?a193:0);
+  a159=(a174?a190:0);
+  a193=(a193+a159);
+  a159=(a195*a193);
+  a159=(2.*a159);
+  a143=(a143+a159);
+  a159=(-a190);
+  a159=(a175?a159:0);
+  a159=(a172?a159:0);
+  a190=(a174?a190:0);
+  a159=(a159+a190);
+  a190=(a181*a159);
+  a190=(a007*a190);
+  a022=(a010*a190);
+  a143=(a143+a022);
+  a190=(a094*a190);
+  a190=(a054*a190);
+  a190=(a021*a190);
+  a143=(a143+a190);
+  a192=(a023*a192);
+  a190=(a091*a192);
+  a190=(a112*a190);
+  a022=(a063*a186);
+  a164=(a016*a181);
+  a251=(a022-a164);
+  a125=(a044*a195);
+  a251=(a251-a125);
+  a008=(a124*a171);
+  a195=(a008*a195);
+  a171=(a121*a171);
+  a155=(a171*a181);
+  a195=(a195+a155);
+  a189=(a189*a023);
+  a186=(a189*a186);
+  a195=(a195+a186);
+  a251=(a251-a195);
+  a251=(a175?a251:0);
+  a172=(a172?a251:0);
+  a164=(a164+a125);
+  a164=(a164-a022);
+  a164=(a164-a195);
+  a174=(a174?a164:0);
+  a172=(a172+a174);
+  a174=(a091*a172);
+  a190=(a190+a174);
+  a190=(a116*a190);
+  a143=(a143+a190);
+  if (res[8]!=0) res[8][18]=a143;
+  a143=(a208?a223:0);
+  a143=(a095?a143:0);
+  a190=(-a223);
+  a190=(a207?a190:0);
+  a143=(a143+a190);
+  a190=(a219*a143);
+  a082=(a082*a190);
+  a247=(a247*a082);
+  a082=(a094*a082);
+  a005=(a005*a082);
+  a247=(a247+a005);
+  a226=(a205*a226);
+  a119=(a119*a226);
+  a120=(a120*a119);
+  a234=(a234*a120);
+  a247=(a247+a234);
+  a234=(-a223);
+  a234=(a208?a234:0);
+  a234=(a095?a234:0);
+  a120=(a207?a223:0);
+  a234=(a234+a120);
+  a120=(a228*a234);
+  a120=(2.*a120);
+  a247=(a247+a120);
+  a120=(-a223);
+  a120=(a208?a120:0);
+  a120=(a095?a120:0);
+  a223=(a207?a223:0);
+  a120=(a120+a223);
+  a223=(a214*a120);
+  a007=(a007*a223);
+  a010=(a010*a007);
+  a247=(a247+a010);
+  a094=(a094*a007);
+  a054=(a054*a094);
+  a021=(a021*a054);
+  a247=(a247+a021);
+  a225=(a029*a225);
+  a021=(a204*a225);
+  a112=(a112*a021);
+  a021=(a063*a219);
+  a054=(a016*a214);
+  a094=(a021-a054);
+  a007=(a044*a228);
+  a094=(a094-a007);
+  a124=(a124*a205);
+  a228=(a124*a228);
+  a121=(a121*a205);
+  a205=(a121*a214);
+  a228=(a228+a205);
+  a222=(a222*a029);
+  a219=(a222*a219);
+  a228=(a228+a219);
+  a094=(a094-a228);
+  a094=(a208?a094:0);
+  a095=(a095?a094:0);
+  a054=(a054+a007);
+  a054=(a054-a021);
+  a054=(a054-a228);
+  a207=(a207?a054:0);
+  a095=(a095+a207);
+  a207=(a204*a095);
+  a112=(a112+a207);
+  a116=(a116*a112);
+  a247=(a247+a116);
+  if (res[8]!=0) res[8][19]=a247;
+  a002=(2.*a002);
+  a002=(a002*a009);
+  if (res[8]!=0) res[8][20]=a002;
+  a138=(2.*a138);
+  a138=(a138*a017);
+  if (res[8]!=0) res[8][21]=a138;
+  a145=(2.*a145);
+  a145=(a145*a023);
+  if (res[8]!=0) res[8][22]=a145;
+  a203=(2.*a203);
+  a203=(a203*a029);
+  if (res[8]!=0) res[8][23]=a203;
+  a236=(a236/a233);
+  a237=(a237*a235);
+  a236=(a236+a237);
+  a237=(2.*a088);
+  a239=(a049*a239);
+  a111=(a068*a111);
+  a111=(a099?a111:0);
+  a111=(a097?a111:0);
+  a239=(a239+a111);
+  a237=(a237*a239);
+  a236=(a236+a237);
+  a237=(2.*a088);
+  a103=(2.*a103);
+  a127=(a108*a127);
+  a101=(a101*a109);
+  a105=(a105*a101);
+  a127=(a127-a105);
+  a103=(a103*a127);
+  a237=(a237*a103);
+  a237=(a099?a237:0);
+  a237=(a097?a237:0);
+  a236=(a236+a237);
+  a114=(a114*a118);
+  a236=(a236+a114);
+  a096=(a113*a096);
+  a236=(a236+a096);
+  a123=(a009*a123);
+  a236=(a236+a123);
+  if (res[8]!=0) res[8][24]=a236;
+  a048=(a048/a233);
+  a070=(a070*a240);
+  a048=(a048+a070);
+  a070=(2.*a139);
+  a244=(a051*a244);
+  a039=(a039*a156);
+  a039=(a144?a039:0);
+  a039=(a142?a039:0);
+  a244=(a244+a039);
+  a070=(a070*a244);
+  a048=(a048+a070);
+  a070=(2.*a139);
+  a148=(2.*a148);
+  a166=(a153*a166);
+  a146=(a146*a154);
+  a150=(a150*a146);
+  a166=(a166-a150);
+  a148=(a148*a166);
+  a070=(a070*a148);
+  a070=(a144?a070:0);
+  a070=(a142?a070:0);
+  a048=(a048+a070);
+  a157=(a157*a161);
+  a048=(a048+a157);
+  a141=(a113*a141);
+  a048=(a048+a141);
+  a163=(a017*a163);
+  a048=(a048+a163);
+  if (res[8]!=0) res[8][25]=a048;
+  a243=(a243/a233);
+  a246=(a246*a245);
+  a243=(a243+a246);
+  a246=(2.*a091);
+  a248=(a032*a248);
+  a187=(a061*a187);
+  a187=(a175?a187:0);
+  a187=(a173?a187:0);
+  a248=(a248+a187);
+  a246=(a246*a248);
+  a243=(a243+a246);
+  a246=(2.*a091);
+  a179=(2.*a179);
+  a197=(a184*a197);
+  a177=(a177*a185);
+  a181=(a181*a177);
+  a197=(a197-a181);
+  a179=(a179*a197);
+  a246=(a246*a179);
+  a246=(a175?a246:0);
+  a246=(a173?a246:0);
+  a243=(a243+a246);
+  a188=(a188*a192);
+  a243=(a243+a188);
+  a172=(a113*a172);
+  a243=(a243+a172);
+  a194=(a023*a194);
+  a243=(a243+a194);
+  if (res[8]!=0) res[8][26]=a243;
+  a084=(a084/a233);
+  a252=(a252*a249);
+  a084=(a084+a252);
+  a252=(2.*a204);
+  a254=(a036*a254);
+  a220=(a045*a220);
+  a220=(a208?a220:0);
+  a220=(a206?a220:0);
+  a254=(a254+a220);
+  a252=(a252*a254);
+  a084=(a084+a252);
+  a252=(2.*a204);
+  a212=(2.*a212);
+  a230=(a217*a230);
+  a210=(a210*a218);
+  a214=(a214*a210);
+  a230=(a230-a214);
+  a212=(a212*a230);
+  a252=(a252*a212);
+  a252=(a208?a252:0);
+  a252=(a206?a252:0);
+  a084=(a084+a252);
+  a221=(a221*a225);
+  a084=(a084+a221);
+  a113=(a113*a095);
+  a084=(a084+a113);
+  a227=(a029*a227);
+  a084=(a084+a227);
+  if (res[8]!=0) res[8][27]=a084;
+  a006=(a128*a006);
+  a012=(a107*a012);
+  a006=(a006+a012);
+  a006=(-a006);
+  if (res[8]!=0) res[8][28]=a006;
+  a006=(a009*a129);
+  a241=(a241*a060);
+  a006=(a006-a241);
+  a078=(a107*a078);
+  a006=(a006-a078);
+  if (res[8]!=0) res[8][29]=a006;
+  a006=(a130*a049);
+  a078=(a009*a133);
+  a006=(a006+a078);
+  a052=(a128*a052);
+  a006=(a006-a052);
+  if (res[8]!=0) res[8][30]=a006;
+  a014=(a107*a014);
+  a019=(a128*a019);
+  a014=(a014-a019);
+  if (res[8]!=0) res[8][31]=a014;
+  a014=(a133*a017);
+  a019=(a051*a130);
+  a014=(a014+a019);
+  a076=(a128*a076);
+  a014=(a014-a076);
+  if (res[8]!=0) res[8][32]=a014;
+  a014=(a051*a132);
+  a083=(a013*a083);
+  a014=(a014-a083);
+  a050=(a107*a050);
+  a014=(a014+a050);
+  if (res[8]!=0) res[8][33]=a014;
+  a025=(a128*a025);
+  a020=(a107*a020);
+  a025=(a025+a020);
+  if (res[8]!=0) res[8][34]=a025;
+  a025=(a132*a032);
+  a013=(a013*a042);
+  a025=(a025-a013);
+  a074=(a107*a074);
+  a025=(a025+a074);
+  if (res[8]!=0) res[8][35]=a025;
+  a056=(a128*a056);
+  a250=(a250*a080);
+  a092=(a001*a092);
+  a250=(a250+a092);
+  a056=(a056-a250);
+  if (res[8]!=0) res[8][36]=a056;
+  a026=(a128*a026);
+  a031=(a107*a031);
+  a026=(a026-a031);
+  if (res[8]!=0) res[8][37]=a026;
+  a128=(a128*a071);
+  a256=(a256*a037);
+  a001=(a001*a064);
+  a256=(a256+a001);
+  a128=(a128-a256);
+  if (res[8]!=0) res[8][38]=a128;
+  a128=(a129*a029);
+  a253=(a253*a089);
+  a128=(a128-a253);
+  a107=(a107*a046);
+  a128=(a128-a107);
+  if (res[8]!=0) res[8][39]=a128;
+  a128=(-a109);
+  a128=(a099?a128:0);
+  a128=(a097?a128:0);
+  a201=(a201*a117);
+  a128=(a128+a201);
+  a122=(a044*a122);
+  a128=(a128+a122);
+  if (res[8]!=0) res[8][40]=a128;
+  a128=(-a154);
+  a128=(a144?a128:0);
+  a128=(a142?a128:0);
+  a110=(a110*a160);
+  a128=(a128+a110);
+  a162=(a044*a162);
+  a128=(a128+a162);
+  if (res[8]!=0) res[8][41]=a128;
+  a128=(-a185);
+  a128=(a175?a128:0);
+  a128=(a173?a128:0);
+  a008=(a008*a191);
+  a128=(a128+a008);
+  a193=(a044*a193);
+  a128=(a128+a193);
+  if (res[8]!=0) res[8][42]=a128;
+  a128=(-a218);
+  a128=(a208?a128:0);
+  a128=(a206?a128:0);
+  a124=(a124*a224);
+  a128=(a128+a124);
+  a044=(a044*a234);
+  a128=(a128+a044);
+  if (res[8]!=0) res[8][43]=a128;
+  a126=(a126*a109);
+  a126=(a099?a126:0);
+  a126=(a097?a126:0);
+  a238=(a063*a238);
+  a126=(a126+a238);
+  a115=(a115*a117);
+  a126=(a126+a115);
+  if (res[8]!=0) res[8][44]=a126;
+  a165=(a165*a154);
+  a165=(a144?a165:0);
+  a165=(a142?a165:0);
+  a158=(a158*a160);
+  a165=(a165+a158);
+  a011=(a063*a011);
+  a165=(a165+a011);
+  if (res[8]!=0) res[8][45]=a165;
+  a196=(a196*a185);
+  a196=(a175?a196:0);
+  a196=(a173?a196:0);
+  a189=(a189*a191);
+  a196=(a196+a189);
+  a098=(a063*a098);
+  a196=(a196+a098);
+  if (res[8]!=0) res[8][46]=a196;
+  a229=(a229*a218);
+  a229=(a208?a229:0);
+  a229=(a206?a229:0);
+  a222=(a222*a224);
+  a229=(a229+a222);
+  a063=(a063*a143);
+  a229=(a229+a063);
+  if (res[8]!=0) res[8][47]=a229;
+  a104=(a104*a101);
+  a104=(-a104);
+  a099=(a099?a104:0);
+  a097=(a097?a099:0);
+  a055=(a055*a117);
+  a097=(a097+a055);
+  a015=(a016*a015);
+  a097=(a097+a015);
+  if (res[8]!=0) res[8][48]=a097;
+  a149=(a149*a146);
+  a149=(-a149);
+  a144=(a144?a149:0);
+  a142=(a142?a144:0);
+  a140=(a140*a160);
+  a142=(a142+a140);
+  a085=(a016*a085);
+  a142=(a142+a085);
+  if (res[8]!=0) res[8][49]=a142;
+  a180=(a180*a177);
+  a180=(-a180);
+  a175=(a175?a180:0);
+  a173=(a173?a175:0);
+  a171=(a171*a191);
+  a173=(a173+a171);
+  a159=(a016*a159);
+  a173=(a173+a159);
+  if (res[8]!=0) res[8][50]=a173;
+  a213=(a213*a210);
+  a213=(-a213);
+  a208=(a208?a213:0);
+  a206=(a206?a208:0);
+  a121=(a121*a224);
+  a206=(a206+a121);
+  a016=(a016*a120);
+  a206=(a206+a016);
+  if (res[8]!=0) res[8][51]=a206;
+  a088=(a088*a235);
+  if (res[8]!=0) res[8][52]=a088;
+  a139=(a139*a240);
+  if (res[8]!=0) res[8][53]=a139;
+  a091=(a091*a245);
+  if (res[8]!=0) res[8][54]=a091;
+  a204=(a204*a249);
+  if (res[8]!=0) res[8][55]=a204;
+  a102=(a102*a049);
+  if (res[8]!=0) res[8][56]=a102;
+  a147=(a147*a051);
+  if (res[8]!=0) res[8][57]=a147;
+  a178=(a178*a032);
+  if (res[8]!=0) res[8][58]=a178;
+  a211=(a211*a036);
+  if (res[8]!=0) res[8][59]=a211;
+  a211=(a069*a009);
+  a108=(a038*a108);
+  a211=(a211-a108);
+  a202=(a202*a077);
+  a211=(a211+a202);
+  if (res[8]!=0) res[8][60]=a211;
+  a106=(a009*a106);
+  if (res[8]!=0) res[8][61]=a106;
+  a068=(a068*a134);
+  a131=(a009*a131);
+  a068=(a068+a131);
+  a047=(a047*a004);
+  a068=(a068-a047);
+  a135=(a009*a135);
+  a068=(a068-a135);
+  if (res[8]!=0) res[8][62]=a068;
+  a069=(a069*a129);
+  a081=(a081*a004);
+  a069=(a069-a081);
+  a136=(a009*a136);
+  a069=(a069+a136);
+  a009=(a009*a100);
+  a069=(a069+a009);
+  if (res[8]!=0) res[8][63]=a069;
+  a069=(a053*a017);
+  a153=(a038*a153);
+  a069=(a069-a153);
+  a093=(a093*a075);
+  a069=(a069+a093);
+  if (res[8]!=0) res[8][64]=a069;
+  a152=(a017*a152);
+  if (res[8]!=0) res[8][65]=a152;
+  a132=(a132*a065);
+  a040=(a040*a004);
+  a132=(a132-a040);
+  a129=(a053*a129);
+  a132=(a132+a129);
+  a041=(a017*a041);
+  a132=(a132+a041);
+  if (res[8]!=0) res[8][66]=a132;
+  a053=(a053*a133);
+  a168=(a168*a072);
+  a090=(a090*a004);
+  a168=(a168+a090);
+  a053=(a053-a168);
+  a017=(a017*a151);
+  a053=(a053+a017);
+  if (res[8]!=0) res[8][67]=a053;
+  a053=(a067*a023);
+  a184=(a038*a184);
+  a053=(a053-a184);
+  a259=(a259*a073);
+  a053=(a053+a259);
+  if (res[8]!=0) res[8][68]=a053;
+  a183=(a023*a183);
+  if (res[8]!=0) res[8][69]=a183;
+  a067=(a067*a133);
+  a198=(a198*a034);
+  a062=(a062*a004);
+  a198=(a198+a062);
+  a067=(a067-a198);
+  a035=(a023*a035);
+  a067=(a067+a035);
+  if (res[8]!=0) res[8][70]=a067;
+  a061=(a061*a182);
+  a033=(a033*a087);
+  a061=(a061-a033);
+  a028=(a028*a004);
+  a061=(a061-a028);
+  a023=(a023*a079);
+  a061=(a061-a023);
+  if (res[8]!=0) res[8][71]=a061;
+  a043=(a043*a029);
+  a038=(a038*a217);
+  a043=(a043-a038);
+  a261=(a261*a059);
+  a043=(a043+a261);
+  if (res[8]!=0) res[8][72]=a043;
+  a216=(a029*a216);
+  a216=(-a216);
+  if (res[8]!=0) res[8][73]=a216;
+  a182=(a045*a182);
+  a215=(a215*a058);
+  a200=(a200*a004);
+  a215=(a215+a200);
+  a182=(a182-a215);
+  a057=(a029*a057);
+  a182=(a182-a057);
+  if (res[8]!=0) res[8][74]=a182;
+  a130=(a130*a086);
+  a170=(a170*a004);
+  a130=(a130-a170);
+  a045=(a045*a134);
+  a130=(a130+a045);
+  a029=(a029*a209);
+  a130=(a130-a029);
+  if (res[8]!=0) res[8][75]=a130;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f66(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae_n_in(void) { return 9;}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae_n_out(void) { return 20;}
+
+CASADI_SYMBOL_EXPORT casadi_real jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "z";
+    case 3: return "p";
+    case 4: return "u";
+    case 5: return "out_ode";
+    case 6: return "out_alg";
+    case 7: return "out_quad";
+    case 8: return "out_zero";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "jac_ode_t";
+    case 1: return "jac_ode_x";
+    case 2: return "jac_ode_z";
+    case 3: return "jac_ode_p";
+    case 4: return "jac_ode_u";
+    case 5: return "jac_alg_t";
+    case 6: return "jac_alg_x";
+    case 7: return "jac_alg_z";
+    case 8: return "jac_alg_p";
+    case 9: return "jac_alg_u";
+    case 10: return "jac_quad_t";
+    case 11: return "jac_quad_x";
+    case 12: return "jac_quad_z";
+    case 13: return "jac_quad_p";
+    case 14: return "jac_quad_u";
+    case 15: return "jac_zero_t";
+    case 16: return "jac_zero_x";
+    case 17: return "jac_zero_z";
+    case 18: return "jac_zero_p";
+    case 19: return "jac_zero_u";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s22;
+    case 2: return casadi_s1;
+    case 3: return casadi_s12;
+    case 4: return casadi_s23;
+    case 5: return casadi_s24;
+    case 6: return casadi_s18;
+    case 7: return casadi_s23;
+    case 8: return casadi_s23;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s24;
+    case 1: return casadi_s25;
+    case 2: return casadi_s26;
+    case 3: return casadi_s27;
+    case 4: return casadi_s28;
+    case 5: return casadi_s1;
+    case 6: return casadi_s29;
+    case 7: return casadi_s30;
+    case 8: return casadi_s46;
+    case 9: return casadi_s32;
+    case 10: return casadi_s23;
+    case 11: return casadi_s33;
+    case 12: return casadi_s34;
+    case 13: return casadi_s35;
+    case 14: return casadi_s36;
+    case 15: return casadi_s23;
+    case 16: return casadi_s33;
+    case 17: return casadi_s34;
+    case 18: return casadi_s35;
+    case 19: return casadi_s36;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 9;
+  if (sz_res) *sz_res = 20;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 9*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 20*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_energy:(tau,q[6],qd[6],p[77])->(h) */
+static int casadi_f67(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39;
+  a00=-6.6666666666666663e-01;
+  a01=5.0000000000000000e-01;
+  a02=arg[2]? arg[2][0] : 0;
+  a03=casadi_sq(a02);
+  a03=(a01*a03);
+  a00=(a00+a03);
+  a04=arg[2]? arg[2][1] : 0;
+  a05=casadi_sq(a04);
+  a05=(a01*a05);
+  a00=(a00+a05);
+  a06=arg[2]? arg[2][2] : 0;
+  a07=casadi_sq(a06);
+  a07=(a01*a07);
+  a00=(a00+a07);
+  a08=arg[2]? arg[2][3] : 0;
+  a09=casadi_sq(a08);
+  a09=(a01*a09);
+  a00=(a00+a09);
+  a10=arg[3]? arg[3][0] : 0;
+  a11=arg[0]? arg[0][0] : 0;
+  a12=sin(a11);
+  a12=(a10*a12);
+  a13=arg[2]? arg[2][5] : 0;
+  a14=(a12*a13);
+  a15=arg[3]? arg[3][51] : 0;
+  a16=arg[1]? arg[1][0] : 0;
+  a15=(a15*a16);
+  a15=(a15*a02);
+  a17=(a14*a15);
+  a00=(a00+a17);
+  a17=arg[3]? arg[3][18] : 0;
+  a17=(a17*a04);
+  a18=(a14*a17);
+  a00=(a00+a18);
+  a18=arg[3]? arg[3][19] : 0;
+  a18=(a18*a06);
+  a19=arg[2]? arg[2][4] : 0;
+  a12=(a12*a19);
+  a20=(a18*a12);
+  a00=(a00+a20);
+  a11=cos(a11);
+  a10=(a10*a11);
+  a11=(a10*a13);
+  a18=(a18*a11);
+  a00=(a00+a18);
+  a18=arg[3]? arg[3][59] : 0;
+  a20=arg[1]? arg[1][1] : 0;
+  a18=(a18*a20);
+  a18=(a18*a04);
+  a04=(a12*a18);
+  a00=(a00+a04);
+  a18=(a11*a18);
+  a00=(a00+a18);
+  a10=(a10*a19);
+  a18=arg[3]? arg[3][20] : 0;
+  a18=(a18*a08);
+  a04=(a10*a18);
+  a00=(a00+a04);
+  a04=arg[3]? arg[3][67] : 0;
+  a21=arg[1]? arg[1][2] : 0;
+  a04=(a04*a21);
+  a04=(a04*a06);
+  a06=(a10*a04);
+  a00=(a00+a06);
+  a06=casadi_sq(a16);
+  a22=(a01*a06);
+  a23=arg[3]? arg[3][9] : 0;
+  a23=casadi_sq(a23);
+  a22=(a22*a23);
+  a00=(a00+a22);
+  a22=casadi_sq(a20);
+  a23=(a01*a22);
+  a24=arg[3]? arg[3][10] : 0;
+  a24=casadi_sq(a24);
+  a23=(a23*a24);
+  a00=(a00+a23);
+  a23=casadi_sq(a21);
+  a24=(a01*a23);
+  a25=arg[3]? arg[3][11] : 0;
+  a25=casadi_sq(a25);
+  a24=(a24*a25);
+  a00=(a00+a24);
+  a24=arg[1]? arg[1][3] : 0;
+  a25=casadi_sq(a24);
+  a26=(a01*a25);
+  a27=arg[3]? arg[3][12] : 0;
+  a27=casadi_sq(a27);
+  a26=(a26*a27);
+  a00=(a00+a26);
+  a26=arg[3]? arg[3][1] : 0;
+  a26=(a01*a26);
+  a13=casadi_sq(a13);
+  a26=(a26*a13);
+  a00=(a00+a26);
+  a26=arg[3]? arg[3][2] : 0;
+  a26=(a01*a26);
+  a19=casadi_sq(a19);
+  a26=(a26*a19);
+  a00=(a00+a26);
+  a26=arg[3]? arg[3][3] : 0;
+  a26=(a01*a26);
+  a19=arg[1]? arg[1][5] : 0;
+  a19=casadi_sq(a19);
+  a26=(a26*a19);
+  a00=(a00+a26);
+  a26=arg[3]? arg[3][4] : 0;
+  a01=(a01*a26);
+  a26=arg[1]? arg[1][4] : 0;
+  a26=casadi_sq(a26);
+  a01=(a01*a26);
+  a00=(a00+a01);
+  a18=(a14*a18);
+  a00=(a00-a18);
+  a14=(a14*a04);
+  a00=(a00-a14);
+  a14=arg[3]? arg[3][17] : 0;
+  a14=(a14*a02);
+  a02=(a12*a14);
+  a00=(a00-a02);
+  a02=arg[3]? arg[3][75] : 0;
+  a02=(a02*a24);
+  a02=(a02*a08);
+  a12=(a12*a02);
+  a00=(a00-a12);
+  a14=(a11*a14);
+  a00=(a00-a14);
+  a11=(a11*a02);
+  a00=(a00-a11);
+  a15=(a10*a15);
+  a00=(a00-a15);
+  a10=(a10*a17);
+  a00=(a00-a10);
+  a10=-1.2500000000000000e-01;
+  a17=casadi_sq(a16);
+  a17=casadi_sq(a17);
+  a15=(a10*a17);
+  a11=arg[3]? arg[3][46] : 0;
+  a15=(a15*a11);
+  a00=(a00+a15);
+  a15=casadi_sq(a20);
+  a15=casadi_sq(a15);
+  a02=(a10*a15);
+  a14=arg[3]? arg[3][54] : 0;
+  a02=(a02*a14);
+  a00=(a00+a02);
+  a02=casadi_sq(a21);
+  a02=casadi_sq(a02);
+  a12=(a10*a02);
+  a08=arg[3]? arg[3][62] : 0;
+  a12=(a12*a08);
+  a00=(a00+a12);
+  a12=casadi_sq(a24);
+  a12=casadi_sq(a12);
+  a10=(a10*a12);
+  a04=arg[3]? arg[3][70] : 0;
+  a10=(a10*a04);
+  a00=(a00+a10);
+  a03=(a03*a06);
+  a03=(a03*a11);
+  a00=(a00+a03);
+  a05=(a05*a22);
+  a05=(a05*a14);
+  a00=(a00+a05);
+  a07=(a23*a07);
+  a07=(a07*a08);
+  a00=(a00+a07);
+  a09=(a25*a09);
+  a09=(a09*a04);
+  a00=(a00+a09);
+  a09=arg[3]? arg[3][8] : 0;
+  a04=arg[3]? arg[3][13] : 0;
+  a16=(a04*a16);
+  a07=(a09<a16);
+  a08=casadi_sq(a09);
+  a05=6.;
+  a14=casadi_sq(a09);
+  a14=casadi_sq(a14);
+  a14=(a09*a14);
+  a05=(a05*a14);
+  a14=(a16*a05);
+  a03=arg[3]? arg[3][33] : 0;
+  a14=(a14*a03);
+  a11=(2.*a09);
+  a10=(a16*a11);
+  a18=arg[3]? arg[3][25] : 0;
+  a10=(a10*a18);
+  a01=(a14+a10);
+  a26=4.;
+  a19=(a26*a16);
+  a13=casadi_sq(a09);
+  a13=(a09*a13);
+  a19=(a19*a13);
+  a27=arg[3]? arg[3][29] : 0;
+  a19=(a19*a27);
+  a01=(a01-a19);
+  a28=7.5000000000000000e-01;
+  a28=(a28*a08);
+  a29=(a28*a18);
+  a30=2.6250000000000000e+00;
+  a31=casadi_sq(a09);
+  a31=(a09*a31);
+  a31=casadi_sq(a31);
+  a30=(a30*a31);
+  a31=(a30*a03);
+  a29=(a29+a31);
+  a31=-1.6666666666666667e+00;
+  a32=casadi_sq(a09);
+  a32=casadi_sq(a32);
+  a33=(a31*a32);
+  a33=(a33*a27);
+  a29=(a29+a33);
+  a33=1.5000000000000000e+00;
+  a34=casadi_sq(a04);
+  a35=(a06*a34);
+  a36=(a33*a35);
+  a36=(a36*a18);
+  a29=(a29+a36);
+  a36=3.5000000000000000e+00;
+  a36=(a36*a32);
+  a35=(a35*a36);
+  a35=(a35*a03);
+  a29=(a29+a35);
+  a35=-2.5000000000000000e+00;
+  a37=(a35*a06);
+  a37=(a37*a08);
+  a37=(a37*a34);
+  a37=(a37*a27);
+  a29=(a29+a37);
+  a01=(a01-a29);
+  a01=(a08*a01);
+  a01=(a07?a01:0);
+  a07=(!a07);
+  a37=(-a09);
+  a16=(a16<a37);
+  a19=(a19-a14);
+  a19=(a19-a10);
+  a19=(a19-a29);
+  a19=(a08*a19);
+  a19=(a16?a19:0);
+  a16=(!a16);
+  a29=4.1666666666666664e-02;
+  a04=casadi_sq(a04);
+  a04=casadi_sq(a04);
+  a17=(a17*a04);
+  a04=(a29*a17);
+  a10=-6.;
+  a18=(a10*a18);
+  a14=-3.;
+  a17=(a14*a17);
+  a17=(a17*a03);
+  a18=(a18+a17);
+  a06=(a26*a06);
+  a06=(a06*a34);
+  a06=(a06*a27);
+  a18=(a18+a06);
+  a04=(a04*a18);
+  a16=(a16?a04:0);
+  a19=(a19+a16);
+  a07=(a07?a19:0);
+  a01=(a01+a07);
+  a00=(a00+a01);
+  a01=arg[3]? arg[3][14] : 0;
+  a20=(a01*a20);
+  a07=(a09<a20);
+  a19=(a05*a20);
+  a16=arg[3]? arg[3][34] : 0;
+  a19=(a19*a16);
+  a04=(a11*a20);
+  a18=arg[3]? arg[3][26] : 0;
+  a04=(a04*a18);
+  a06=(a19+a04);
+  a27=(a26*a13);
+  a27=(a27*a20);
+  a34=arg[3]? arg[3][30] : 0;
+  a27=(a27*a34);
+  a06=(a06-a27);
+  a17=(a28*a18);
+  a03=(a30*a16);
+  a17=(a17+a03);
+  a03=(a31*a32);
+  a03=(a03*a34);
+  a17=(a17+a03);
+  a03=casadi_sq(a01);
+  a38=(a22*a03);
+  a39=(a33*a38);
+  a39=(a39*a18);
+  a17=(a17+a39);
+  a38=(a36*a38);
+  a38=(a38*a16);
+  a17=(a17+a38);
+  a38=(a35*a22);
+  a38=(a38*a08);
+  a38=(a38*a03);
+  a38=(a38*a34);
+  a17=(a17+a38);
+  a06=(a06-a17);
+  a06=(a08*a06);
+  a06=(a07?a06:0);
+  a07=(!a07);
+  a20=(a20<a37);
+  a27=(a27-a19);
+  a27=(a27-a04);
+  a27=(a27-a17);
+  a27=(a08*a27);
+  a27=(a20?a27:0);
+  a20=(!a20);
+  a01=casadi_sq(a01);
+  a01=casadi_sq(a01);
+  a15=(a15*a01);
+  a01=(a29*a15);
+  a18=(a10*a18);
+  a15=(a14*a15);
+  a15=(a15*a16);
+  a18=(a18+a15);
+  a22=(a26*a22);
+  a22=(a22*a03);
+  a22=(a22*a34);
+  a18=(a18+a22);
+  a01=(a01*a18);
+  a20=(a20?a01:0);
+  a27=(a27+a20);
+  a07=(a07?a27:0);
+  a06=(a06+a07);
+  a00=(a00+a06);
+  a06=arg[3]? arg[3][15] : 0;
+  a21=(a06*a21);
+  a07=(a09<a21);
+  a27=(a05*a21);
+  a20=arg[3]? arg[3][35] : 0;
+  a27=(a27*a20);
+  a01=(a11*a21);
+  a18=arg[3]? arg[3][27] : 0;
+  a01=(a01*a18);
+  a22=(a27+a01);
+  a34=(a26*a13);
+  a34=(a34*a21);
+  a03=arg[3]? arg[3][31] : 0;
+  a34=(a34*a03);
+  a22=(a22-a34);
+  a15=(a28*a18);
+  a16=(a30*a20);
+  a15=(a15+a16);
+  a16=(a31*a32);
+  a16=(a16*a03);
+  a15=(a15+a16);
+  a16=casadi_sq(a06);
+  a17=(a23*a16);
+  a04=(a33*a17);
+  a04=(a04*a18);
+  a15=(a15+a04);
+  a17=(a36*a17);
+  a17=(a17*a20);
+  a15=(a15+a17);
+  a17=(a35*a23);
+  a17=(a17*a08);
+  a17=(a17*a16);
+  a17=(a17*a03);
+  a15=(a15+a17);
+  a22=(a22-a15);
+  a22=(a08*a22);
+  a22=(a07?a22:0);
+  a07=(!a07);
+  a21=(a21<a37);
+  a34=(a34-a27);
+  a34=(a34-a01);
+  a34=(a34-a15);
+  a34=(a08*a34);
+  a34=(a21?a34:0);
+  a21=(!a21);
+  a06=casadi_sq(a06);
+  a06=casadi_sq(a06);
+  a02=(a02*a06);
+  a06=(a29*a02);
+  a18=(a10*a18);
+  a02=(a14*a02);
+  a02=(a02*a20);
+  a18=(a18+a02);
+  a23=(a26*a23);
+  a23=(a23*a16);
+  a23=(a23*a03);
+  a18=(a18+a23);
+  a06=(a06*a18);
+  a21=(a21?a06:0);
+  a34=(a34+a21);
+  a07=(a07?a34:0);
+  a22=(a22+a07);
+  a00=(a00+a22);
+  a22=arg[3]? arg[3][16] : 0;
+  a24=(a22*a24);
+  a09=(a09<a24);
+  a05=(a05*a24);
+  a07=arg[3]? arg[3][36] : 0;
+  a05=(a05*a07);
+  a11=(a11*a24);
+  a34=arg[3]? arg[3][28] : 0;
+  a11=(a11*a34);
+  a21=(a05+a11);
+  a13=(a26*a13);
+  a13=(a13*a24);
+  a06=arg[3]? arg[3][32] : 0;
+  a13=(a13*a06);
+  a21=(a21-a13);
+  a28=(a28*a34);
+  a30=(a30*a07);
+  a28=(a28+a30);
+  a31=(a31*a32);
+  a31=(a31*a06);
+  a28=(a28+a31);
+  a31=casadi_sq(a22);
+  a32=(a25*a31);
+  a33=(a33*a32);
+  a33=(a33*a34);
+  a28=(a28+a33);
+  a36=(a36*a32);
+  a36=(a36*a07);
+  a28=(a28+a36);
+  a35=(a35*a25);
+  a35=(a35*a08);
+  a35=(a35*a31);
+  a35=(a35*a06);
+  a28=(a28+a35);
+  a21=(a21-a28);
+  a21=(a08*a21);
+  a21=(a09?a21:0);
+  a09=(!a09);
+  a24=(a24<a37);
+  a13=(a13-a05);
+  a13=(a13-a11);
+  a13=(a13-a28);
+  a08=(a08*a13);
+  a08=(a24?a08:0);
+  a24=(!a24);
+  a22=casadi_sq(a22);
+  a22=casadi_sq(a22);
+  a12=(a12*a22);
+  a29=(a29*a12);
+  a10=(a10*a34);
+  a14=(a14*a12);
+  a14=(a14*a07);
+  a10=(a10+a14);
+  a26=(a26*a25);
+  a26=(a26*a31);
+  a26=(a26*a06);
+  a10=(a10+a26);
+  a29=(a29*a10);
+  a24=(a24?a29:0);
+  a08=(a08+a24);
+  a09=(a09?a08:0);
+  a21=(a21+a09);
+  a00=(a00+a21);
+  if (res[0]!=0) res[0][0]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f67(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_energy_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_energy_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_energy_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_energy_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_energy_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_energy_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_energy_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_energy_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "qd";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_energy_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "h";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_energy_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s12;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_energy_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_energy_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_energy_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass:(tau,q[6],p[77])->(M[6x6]) */
+static int casadi_f68(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10;
+  a00=1.;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=0.;
+  if (res[0]!=0) res[0][1]=a01;
+  if (res[0]!=0) res[0][2]=a01;
+  if (res[0]!=0) res[0][3]=a01;
+  a02=arg[0]? arg[0][0] : 0;
+  a03=sin(a02);
+  a04=arg[2]? arg[2][17] : 0;
+  a05=arg[2]? arg[2][0] : 0;
+  a04=(a04*a05);
+  a06=(a03*a04);
+  a06=(-a06);
+  if (res[0]!=0) res[0][4]=a06;
+  a02=cos(a02);
+  a04=(a04*a02);
+  a04=(-a04);
+  if (res[0]!=0) res[0][5]=a04;
+  if (res[0]!=0) res[0][6]=a01;
+  if (res[0]!=0) res[0][7]=a00;
+  if (res[0]!=0) res[0][8]=a01;
+  if (res[0]!=0) res[0][9]=a01;
+  a07=arg[2]? arg[2][18] : 0;
+  a07=(a07*a05);
+  a08=(a02*a07);
+  a08=(-a08);
+  if (res[0]!=0) res[0][10]=a08;
+  a07=(a03*a07);
+  if (res[0]!=0) res[0][11]=a07;
+  if (res[0]!=0) res[0][12]=a01;
+  if (res[0]!=0) res[0][13]=a01;
+  if (res[0]!=0) res[0][14]=a00;
+  if (res[0]!=0) res[0][15]=a01;
+  a09=arg[2]? arg[2][19] : 0;
+  a09=(a09*a05);
+  a10=(a03*a09);
+  if (res[0]!=0) res[0][16]=a10;
+  a09=(a02*a09);
+  if (res[0]!=0) res[0][17]=a09;
+  if (res[0]!=0) res[0][18]=a01;
+  if (res[0]!=0) res[0][19]=a01;
+  if (res[0]!=0) res[0][20]=a01;
+  if (res[0]!=0) res[0][21]=a00;
+  a00=arg[2]? arg[2][20] : 0;
+  a00=(a00*a05);
+  a02=(a00*a02);
+  if (res[0]!=0) res[0][22]=a02;
+  a03=(a03*a00);
+  a03=(-a03);
+  if (res[0]!=0) res[0][23]=a03;
+  if (res[0]!=0) res[0][24]=a06;
+  if (res[0]!=0) res[0][25]=a08;
+  if (res[0]!=0) res[0][26]=a10;
+  if (res[0]!=0) res[0][27]=a02;
+  a02=arg[2]? arg[2][2] : 0;
+  if (res[0]!=0) res[0][28]=a02;
+  if (res[0]!=0) res[0][29]=a01;
+  if (res[0]!=0) res[0][30]=a04;
+  if (res[0]!=0) res[0][31]=a07;
+  if (res[0]!=0) res[0][32]=a09;
+  if (res[0]!=0) res[0][33]=a03;
+  if (res[0]!=0) res[0][34]=a01;
+  a01=arg[2]? arg[2][1] : 0;
+  if (res[0]!=0) res[0][35]=a01;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f68(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s12;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s13;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass:(tau,q[6],p[77],out_M[6x6,0nz])->(jac_M_tau[36x1,16nz],jac_M_q[36x6,0nz],jac_M_p[36x77,34nz]) */
+static int casadi_f69(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14;
+  a00=arg[2]? arg[2][17] : 0;
+  a01=arg[2]? arg[2][0] : 0;
+  a02=(a00*a01);
+  a03=arg[0]? arg[0][0] : 0;
+  a04=cos(a03);
+  a05=(a02*a04);
+  a05=(-a05);
+  if (res[0]!=0) res[0][0]=a05;
+  a06=sin(a03);
+  a02=(a02*a06);
+  if (res[0]!=0) res[0][1]=a02;
+  a07=arg[2]? arg[2][18] : 0;
+  a08=(a07*a01);
+  a09=(a08*a06);
+  if (res[0]!=0) res[0][2]=a09;
+  a08=(a08*a04);
+  if (res[0]!=0) res[0][3]=a08;
+  a10=arg[2]? arg[2][19] : 0;
+  a11=(a10*a01);
+  a12=(a11*a04);
+  if (res[0]!=0) res[0][4]=a12;
+  a11=(a11*a06);
+  a11=(-a11);
+  if (res[0]!=0) res[0][5]=a11;
+  a13=arg[2]? arg[2][20] : 0;
+  a14=(a13*a01);
+  a06=(a14*a06);
+  a06=(-a06);
+  if (res[0]!=0) res[0][6]=a06;
+  a14=(a14*a04);
+  a14=(-a14);
+  if (res[0]!=0) res[0][7]=a14;
+  if (res[0]!=0) res[0][8]=a05;
+  if (res[0]!=0) res[0][9]=a09;
+  if (res[0]!=0) res[0][10]=a12;
+  if (res[0]!=0) res[0][11]=a06;
+  if (res[0]!=0) res[0][12]=a02;
+  if (res[0]!=0) res[0][13]=a08;
+  if (res[0]!=0) res[0][14]=a11;
+  if (res[0]!=0) res[0][15]=a14;
+  a14=sin(a03);
+  a11=(a14*a00);
+  a11=(-a11);
+  if (res[2]!=0) res[2][0]=a11;
+  a03=cos(a03);
+  a00=(a03*a00);
+  a00=(-a00);
+  if (res[2]!=0) res[2][1]=a00;
+  a08=(a03*a07);
+  a08=(-a08);
+  if (res[2]!=0) res[2][2]=a08;
+  a07=(a14*a07);
+  if (res[2]!=0) res[2][3]=a07;
+  a02=(a14*a10);
+  if (res[2]!=0) res[2][4]=a02;
+  a10=(a03*a10);
+  if (res[2]!=0) res[2][5]=a10;
+  a06=(a03*a13);
+  if (res[2]!=0) res[2][6]=a06;
+  a13=(a14*a13);
+  a13=(-a13);
+  if (res[2]!=0) res[2][7]=a13;
+  if (res[2]!=0) res[2][8]=a11;
+  if (res[2]!=0) res[2][9]=a08;
+  if (res[2]!=0) res[2][10]=a02;
+  if (res[2]!=0) res[2][11]=a06;
+  if (res[2]!=0) res[2][12]=a00;
+  if (res[2]!=0) res[2][13]=a07;
+  if (res[2]!=0) res[2][14]=a10;
+  if (res[2]!=0) res[2][15]=a13;
+  a13=1.;
+  if (res[2]!=0) res[2][16]=a13;
+  if (res[2]!=0) res[2][17]=a13;
+  a13=(a14*a01);
+  a13=(-a13);
+  if (res[2]!=0) res[2][18]=a13;
+  a10=(a03*a01);
+  a10=(-a10);
+  if (res[2]!=0) res[2][19]=a10;
+  if (res[2]!=0) res[2][20]=a13;
+  if (res[2]!=0) res[2][21]=a10;
+  a10=(a03*a01);
+  a10=(-a10);
+  if (res[2]!=0) res[2][22]=a10;
+  a13=(a14*a01);
+  if (res[2]!=0) res[2][23]=a13;
+  if (res[2]!=0) res[2][24]=a10;
+  if (res[2]!=0) res[2][25]=a13;
+  a13=(a14*a01);
+  if (res[2]!=0) res[2][26]=a13;
+  a10=(a03*a01);
+  if (res[2]!=0) res[2][27]=a10;
+  if (res[2]!=0) res[2][28]=a13;
+  if (res[2]!=0) res[2][29]=a10;
+  a03=(a03*a01);
+  if (res[2]!=0) res[2][30]=a03;
+  a14=(a14*a01);
+  a14=(-a14);
+  if (res[2]!=0) res[2][31]=a14;
+  if (res[2]!=0) res[2][32]=a03;
+  if (res[2]!=0) res[2][33]=a14;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f69(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass_n_out(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_real jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "p";
+    case 3: return "out_M";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "jac_M_tau";
+    case 1: return "jac_M_q";
+    case 2: return "jac_M_p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s12;
+    case 3: return casadi_s14;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s15;
+    case 1: return casadi_s37;
+    case 2: return casadi_s38;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 3;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 3*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing:(tau,q[6],qd[6],p[77])->(F[6]) */
+static int casadi_f70(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27;
+  a00=arg[3]? arg[3][8] : 0;
+  a01=arg[3]? arg[3][13] : 0;
+  a02=arg[1]? arg[1][0] : 0;
+  a03=(a01*a02);
+  a04=(a00<a03);
+  a05=casadi_sq(a00);
+  a06=(a05*a01);
+  a07=6.;
+  a08=casadi_sq(a00);
+  a08=casadi_sq(a08);
+  a08=(a00*a08);
+  a07=(a07*a08);
+  a08=arg[3]? arg[3][33] : 0;
+  a09=(a07*a08);
+  a10=(2.*a00);
+  a11=arg[3]? arg[3][25] : 0;
+  a12=(a10*a11);
+  a13=(a09+a12);
+  a14=3.;
+  a15=(a14*a03);
+  a15=(a15*a11);
+  a16=7.;
+  a17=casadi_sq(a00);
+  a17=casadi_sq(a17);
+  a16=(a16*a17);
+  a17=(a16*a03);
+  a17=(a17*a08);
+  a15=(a15+a17);
+  a17=-5.;
+  a18=(a17*a05);
+  a18=(a18*a01);
+  a18=(a18*a02);
+  a19=arg[3]? arg[3][29] : 0;
+  a18=(a18*a19);
+  a15=(a15+a18);
+  a13=(a13-a15);
+  a18=4.;
+  a20=casadi_sq(a00);
+  a20=(a00*a20);
+  a18=(a18*a20);
+  a20=(a18*a19);
+  a13=(a13-a20);
+  a13=(a06*a13);
+  a13=(a04?a13:0);
+  a04=(!a04);
+  a21=(-a00);
+  a03=(a03<a21);
+  a20=(a20-a15);
+  a20=(a20-a09);
+  a20=(a20-a12);
+  a06=(a06*a20);
+  a06=(a03?a06:0);
+  a03=(!a03);
+  a20=casadi_sq(a01);
+  a20=casadi_sq(a20);
+  a12=casadi_sq(a02);
+  a12=(a02*a12);
+  a12=(a20*a12);
+  a09=casadi_sq(a01);
+  a19=(a09*a19);
+  a15=casadi_sq(a02);
+  a19=(a19*a15);
+  a19=(a19-a11);
+  a20=(a20*a08);
+  a08=casadi_sq(a02);
+  a08=casadi_sq(a08);
+  a20=(a20*a08);
+  a19=(a19-a20);
+  a12=(a12*a19);
+  a03=(a03?a12:0);
+  a06=(a06+a03);
+  a04=(a04?a06:0);
+  a13=(a13+a04);
+  a04=arg[3]? arg[3][9] : 0;
+  a04=casadi_sq(a04);
+  a04=(a02*a04);
+  a13=(a13+a04);
+  a04=arg[2]? arg[2][0] : 0;
+  a09=(a09*a04);
+  a06=arg[3]? arg[3][41] : 0;
+  a09=(a09*a06);
+  a13=(a13+a09);
+  a09=arg[3]? arg[3][37] : 0;
+  a09=(a01*a09);
+  a06=arg[3]? arg[3][7] : 0;
+  a01=(a01/a06);
+  a01=(a01*a04);
+  a01=tanh(a01);
+  a09=(a09*a01);
+  a13=(a13+a09);
+  a13=(-a13);
+  if (res[0]!=0) res[0][0]=a13;
+  a13=arg[3]? arg[3][14] : 0;
+  a09=arg[1]? arg[1][1] : 0;
+  a01=(a13*a09);
+  a03=(a00<a01);
+  a12=(a05*a13);
+  a19=arg[3]? arg[3][34] : 0;
+  a20=(a07*a19);
+  a08=arg[3]? arg[3][26] : 0;
+  a11=(a10*a08);
+  a15=(a20+a11);
+  a22=arg[3]? arg[3][30] : 0;
+  a23=(a18*a22);
+  a15=(a15-a23);
+  a24=(a14*a01);
+  a24=(a24*a08);
+  a25=(a16*a01);
+  a25=(a25*a19);
+  a24=(a24+a25);
+  a25=(a17*a05);
+  a25=(a25*a13);
+  a25=(a25*a09);
+  a25=(a25*a22);
+  a24=(a24+a25);
+  a15=(a15-a24);
+  a15=(a12*a15);
+  a15=(a03?a15:0);
+  a03=(!a03);
+  a01=(a01<a21);
+  a23=(a23-a20);
+  a23=(a23-a11);
+  a23=(a23-a24);
+  a12=(a12*a23);
+  a12=(a01?a12:0);
+  a01=(!a01);
+  a23=casadi_sq(a13);
+  a23=casadi_sq(a23);
+  a24=casadi_sq(a09);
+  a24=(a09*a24);
+  a24=(a23*a24);
+  a11=casadi_sq(a13);
+  a22=(a11*a22);
+  a20=casadi_sq(a09);
+  a22=(a22*a20);
+  a22=(a22-a08);
+  a23=(a23*a19);
+  a19=casadi_sq(a09);
+  a19=casadi_sq(a19);
+  a23=(a23*a19);
+  a22=(a22-a23);
+  a24=(a24*a22);
+  a01=(a01?a24:0);
+  a12=(a12+a01);
+  a03=(a03?a12:0);
+  a15=(a15+a03);
+  a03=arg[3]? arg[3][10] : 0;
+  a03=casadi_sq(a03);
+  a03=(a09*a03);
+  a15=(a15+a03);
+  a03=arg[2]? arg[2][1] : 0;
+  a11=(a11*a03);
+  a12=arg[3]? arg[3][42] : 0;
+  a11=(a11*a12);
+  a15=(a15+a11);
+  a11=arg[3]? arg[3][38] : 0;
+  a11=(a13*a11);
+  a13=(a13/a06);
+  a13=(a13*a03);
+  a13=tanh(a13);
+  a11=(a11*a13);
+  a15=(a15+a11);
+  a15=(-a15);
+  if (res[0]!=0) res[0][1]=a15;
+  a15=arg[3]? arg[3][15] : 0;
+  a11=arg[1]? arg[1][2] : 0;
+  a13=(a15*a11);
+  a12=(a00<a13);
+  a01=(a05*a15);
+  a24=arg[3]? arg[3][35] : 0;
+  a22=(a07*a24);
+  a23=arg[3]? arg[3][27] : 0;
+  a19=(a10*a23);
+  a08=(a22+a19);
+  a20=arg[3]? arg[3][31] : 0;
+  a25=(a18*a20);
+  a08=(a08-a25);
+  a26=(a14*a13);
+  a26=(a26*a23);
+  a27=(a16*a13);
+  a27=(a27*a24);
+  a26=(a26+a27);
+  a27=(a17*a05);
+  a27=(a27*a15);
+  a27=(a27*a11);
+  a27=(a27*a20);
+  a26=(a26+a27);
+  a08=(a08-a26);
+  a08=(a01*a08);
+  a08=(a12?a08:0);
+  a12=(!a12);
+  a13=(a13<a21);
+  a25=(a25-a22);
+  a25=(a25-a19);
+  a25=(a25-a26);
+  a01=(a01*a25);
+  a01=(a13?a01:0);
+  a13=(!a13);
+  a25=casadi_sq(a15);
+  a25=casadi_sq(a25);
+  a26=casadi_sq(a11);
+  a26=(a11*a26);
+  a26=(a25*a26);
+  a19=casadi_sq(a15);
+  a20=(a19*a20);
+  a22=casadi_sq(a11);
+  a20=(a20*a22);
+  a20=(a20-a23);
+  a25=(a25*a24);
+  a24=casadi_sq(a11);
+  a24=casadi_sq(a24);
+  a25=(a25*a24);
+  a20=(a20-a25);
+  a26=(a26*a20);
+  a13=(a13?a26:0);
+  a01=(a01+a13);
+  a12=(a12?a01:0);
+  a08=(a08+a12);
+  a12=arg[3]? arg[3][11] : 0;
+  a12=casadi_sq(a12);
+  a12=(a11*a12);
+  a08=(a08+a12);
+  a12=arg[2]? arg[2][2] : 0;
+  a19=(a19*a12);
+  a01=arg[3]? arg[3][43] : 0;
+  a19=(a19*a01);
+  a08=(a08+a19);
+  a19=arg[3]? arg[3][39] : 0;
+  a19=(a15*a19);
+  a15=(a15/a06);
+  a15=(a15*a12);
+  a15=tanh(a15);
+  a19=(a19*a15);
+  a08=(a08+a19);
+  a08=(-a08);
+  if (res[0]!=0) res[0][2]=a08;
+  a08=arg[3]? arg[3][16] : 0;
+  a19=arg[1]? arg[1][3] : 0;
+  a15=(a08*a19);
+  a00=(a00<a15);
+  a01=(a05*a08);
+  a13=arg[3]? arg[3][36] : 0;
+  a07=(a07*a13);
+  a26=arg[3]? arg[3][28] : 0;
+  a10=(a10*a26);
+  a20=(a07+a10);
+  a25=arg[3]? arg[3][32] : 0;
+  a18=(a18*a25);
+  a20=(a20-a18);
+  a14=(a14*a15);
+  a14=(a14*a26);
+  a16=(a16*a15);
+  a16=(a16*a13);
+  a14=(a14+a16);
+  a17=(a17*a05);
+  a17=(a17*a08);
+  a17=(a17*a19);
+  a17=(a17*a25);
+  a14=(a14+a17);
+  a20=(a20-a14);
+  a20=(a01*a20);
+  a20=(a00?a20:0);
+  a00=(!a00);
+  a15=(a15<a21);
+  a18=(a18-a07);
+  a18=(a18-a10);
+  a18=(a18-a14);
+  a01=(a01*a18);
+  a01=(a15?a01:0);
+  a15=(!a15);
+  a18=casadi_sq(a08);
+  a18=casadi_sq(a18);
+  a14=casadi_sq(a19);
+  a14=(a19*a14);
+  a14=(a18*a14);
+  a10=casadi_sq(a08);
+  a25=(a10*a25);
+  a07=casadi_sq(a19);
+  a25=(a25*a07);
+  a25=(a25-a26);
+  a18=(a18*a13);
+  a13=casadi_sq(a19);
+  a13=casadi_sq(a13);
+  a18=(a18*a13);
+  a25=(a25-a18);
+  a14=(a14*a25);
+  a15=(a15?a14:0);
+  a01=(a01+a15);
+  a00=(a00?a01:0);
+  a20=(a20+a00);
+  a00=arg[3]? arg[3][12] : 0;
+  a00=casadi_sq(a00);
+  a00=(a19*a00);
+  a20=(a20+a00);
+  a00=arg[2]? arg[2][3] : 0;
+  a10=(a10*a00);
+  a01=arg[3]? arg[3][44] : 0;
+  a10=(a10*a01);
+  a20=(a20+a10);
+  a10=arg[3]? arg[3][40] : 0;
+  a10=(a08*a10);
+  a08=(a08/a06);
+  a08=(a08*a00);
+  a08=tanh(a08);
+  a10=(a10*a08);
+  a20=(a20+a10);
+  a20=(-a20);
+  if (res[0]!=0) res[0][3]=a20;
+  a20=arg[0]? arg[0][0] : 0;
+  a10=sin(a20);
+  a08=arg[3]? arg[3][19] : 0;
+  a06=(a10*a08);
+  a06=(a06*a11);
+  a01=arg[3]? arg[3][0] : 0;
+  a06=(a06*a01);
+  a15=(a10*a01);
+  a14=arg[3]? arg[3][17] : 0;
+  a02=(a14*a02);
+  a25=(a15*a02);
+  a18=(2.*a15);
+  a13=arg[3]? arg[3][18] : 0;
+  a03=(a13*a03);
+  a26=(a18*a03);
+  a25=(a25+a26);
+  a26=arg[1]? arg[1][4] : 0;
+  a07=arg[3]? arg[3][4] : 0;
+  a26=(a26*a07);
+  a25=(a25+a26);
+  a26=arg[2]? arg[2][4] : 0;
+  a07=arg[3]? arg[3][6] : 0;
+  a26=(a26*a07);
+  a25=(a25+a26);
+  a20=cos(a20);
+  a26=(a20*a01);
+  a07=(a26*a13);
+  a07=(a07*a09);
+  a25=(a25+a07);
+  a07=(2.*a26);
+  a21=(a07*a08);
+  a21=(a21*a12);
+  a25=(a25+a21);
+  a06=(a06-a25);
+  a25=arg[3]? arg[3][20] : 0;
+  a21=(a20*a25);
+  a21=(a21*a19);
+  a21=(a21*a01);
+  a06=(a06+a21);
+  a21=(2.*a10);
+  a21=(a21*a25);
+  a21=(a21*a00);
+  a21=(a21*a01);
+  a06=(a06+a21);
+  a21=(2.*a20);
+  a21=(a21*a14);
+  a21=(a21*a04);
+  a21=(a21*a01);
+  a06=(a06+a21);
+  if (res[0]!=0) res[0][4]=a06;
+  a13=(a10*a13);
+  a13=(a13*a09);
+  a13=(a13*a01);
+  a02=(a02*a26);
+  a03=(a03*a07);
+  a02=(a02+a03);
+  a03=arg[1]? arg[1][5] : 0;
+  a07=arg[3]? arg[3][3] : 0;
+  a03=(a03*a07);
+  a02=(a02+a03);
+  a03=arg[2]? arg[2][5] : 0;
+  a07=arg[3]? arg[3][5] : 0;
+  a03=(a03*a07);
+  a02=(a02+a03);
+  a15=(a15*a25);
+  a15=(a15*a19);
+  a02=(a02+a15);
+  a18=(a18*a14);
+  a18=(a18*a04);
+  a02=(a02+a18);
+  a13=(a13-a02);
+  a02=(a20*a08);
+  a02=(a02*a11);
+  a02=(a02*a01);
+  a13=(a13+a02);
+  a10=(2.*a10);
+  a10=(a10*a08);
+  a10=(a10*a12);
+  a10=(a10*a01);
+  a13=(a13+a10);
+  a20=(2.*a20);
+  a20=(a20*a25);
+  a20=(a20*a00);
+  a20=(a20*a01);
+  a13=(a13+a20);
+  if (res[0]!=0) res[0][5]=a13;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f70(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "qd";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "F";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s12;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s1;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing:(tau,q[6],qd[6],p[77],out_F[6x1,0nz])->(jac_F_tau[6x1,2nz],jac_F_q[6x6,14nz],jac_F_qd[6x6,14nz],jac_F_p[6x77,50nz]) */
+static int casadi_f71(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
+  casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
+  casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
+  casadi_real a036, a037, a038, a039, a040, a041, a042, a043, a044, a045, a046, a047;
+  casadi_real a048, a049, a050, a051, a052, a053, a054, a055, a056, a057, a058, a059;
+  casadi_real a060, a061, a062, a063, a064, a065, a066, a067, a068, a069, a070, a071;
+  casadi_real a072, a073, a074, a075, a076, a077, a078, a079, a080, a081, a082, a083;
+  casadi_real a084, a085, a086, a087, a088, a089, a090, a091, a092, a093, a094, a095;
+  casadi_real a096, a097, a098, a099, a100, a101, a102, a103, a104, a105, a106, a107;
+  casadi_real a108, a109, a110, a111, a112, a113, a114, a115, a116, a117, a118, a119;
+  casadi_real a120, a121, a122, a123, a124, a125, a126, a127, a128, a129, a130, a131;
+  casadi_real a132, a133, a134, a135, a136, a137, a138, a139, a140, a141, a142, a143;
+  casadi_real a144, a145, a146, a147, a148, a149, a150, a151, a152, a153, a154, a155;
+  casadi_real a156, a157, a158, a159, a160, a161, a162, a163, a164, a165, a166, a167;
+  casadi_real a168, a169, a170;
+  a000=arg[0]? arg[0][0] : 0;
+  a001=cos(a000);
+  a002=arg[3]? arg[3][20] : 0;
+  a003=arg[2]? arg[2][3] : 0;
+  a004=arg[3]? arg[3][0] : 0;
+  a005=(a003*a004);
+  a006=(a002*a005);
+  a006=(2.*a006);
+  a007=arg[3]? arg[3][18] : 0;
+  a008=arg[2]? arg[2][1] : 0;
+  a009=(a007*a008);
+  a010=(-a009);
+  a010=(2.*a010);
+  a011=arg[3]? arg[3][17] : 0;
+  a012=arg[1]? arg[1][0] : 0;
+  a013=(a011*a012);
+  a010=(a010-a013);
+  a014=(a004*a010);
+  a006=(a006+a014);
+  a014=arg[3]? arg[3][19] : 0;
+  a015=arg[1]? arg[1][2] : 0;
+  a016=(a015*a004);
+  a017=(a014*a016);
+  a006=(a006+a017);
+  a006=(a001*a006);
+  a017=sin(a000);
+  a018=arg[2]? arg[2][0] : 0;
+  a019=(a018*a004);
+  a020=(a011*a019);
+  a020=(2.*a020);
+  a021=arg[1]? arg[1][3] : 0;
+  a022=(a021*a004);
+  a023=(a002*a022);
+  a020=(a020+a023);
+  a023=arg[2]? arg[2][2] : 0;
+  a024=(a014*a023);
+  a024=(-a024);
+  a024=(2.*a024);
+  a025=arg[1]? arg[1][1] : 0;
+  a026=(a007*a025);
+  a024=(a024-a026);
+  a026=(a004*a024);
+  a020=(a020+a026);
+  a020=(a017*a020);
+  a006=(a006-a020);
+  if (res[0]!=0) res[0][0]=a006;
+  a006=(a023*a004);
+  a020=(a014*a006);
+  a020=(2.*a020);
+  a026=(a025*a004);
+  a027=(a007*a026);
+  a020=(a020+a027);
+  a027=(a011*a018);
+  a027=(-a027);
+  a027=(2.*a027);
+  a028=(a002*a021);
+  a027=(a027-a028);
+  a028=(a004*a027);
+  a020=(a020+a028);
+  a001=(a001*a020);
+  a020=(a003*a004);
+  a028=(a002*a020);
+  a028=(2.*a028);
+  a029=(a015*a004);
+  a030=(a014*a029);
+  a028=(a028+a030);
+  a009=(-a009);
+  a009=(2.*a009);
+  a009=(a009-a013);
+  a013=(a004*a009);
+  a028=(a028+a013);
+  a017=(a017*a028);
+  a001=(a001-a017);
+  if (res[0]!=0) res[0][1]=a001;
+  a001=arg[3]? arg[3][13] : 0;
+  a017=(a001*a012);
+  a028=arg[3]? arg[3][8] : 0;
+  a013=(-a028);
+  a030=(a017<a013);
+  a031=(!a030);
+  a032=(a028<a017);
+  a033=(!a032);
+  a034=(2.*a012);
+  a035=casadi_sq(a012);
+  a036=(2.*a035);
+  a037=casadi_sq(a001);
+  a038=casadi_sq(a037);
+  a039=arg[3]? arg[3][33] : 0;
+  a040=(a038*a039);
+  a041=casadi_sq(a012);
+  a042=(a012*a041);
+  a043=(a038*a042);
+  a044=(a040*a043);
+  a036=(a036*a044);
+  a034=(a034*a036);
+  a034=(a033?a034:0);
+  a034=(a031?a034:0);
+  a036=arg[3]? arg[3][9] : 0;
+  a044=casadi_sq(a036);
+  a034=(a034-a044);
+  a044=(2.*a012);
+  a045=casadi_sq(a001);
+  a046=arg[3]? arg[3][29] : 0;
+  a047=(a045*a046);
+  a048=(a047*a043);
+  a044=(a044*a048);
+  a044=(-a044);
+  a044=(a033?a044:0);
+  a044=(a031?a044:0);
+  a034=(a034+a044);
+  a044=casadi_sq(a012);
+  a047=(a047*a044);
+  a048=arg[3]? arg[3][25] : 0;
+  a047=(a047-a048);
+  a035=casadi_sq(a035);
+  a040=(a040*a035);
+  a047=(a047-a040);
+  a040=(a038*a047);
+  a041=(a041*a040);
+  a041=(-a041);
+  a041=(a033?a041:0);
+  a041=(a031?a041:0);
+  a034=(a034+a041);
+  a041=(2.*a012);
+  a040=(a012*a040);
+  a041=(a041*a040);
+  a041=(-a041);
+  a041=(a033?a041:0);
+  a041=(a031?a041:0);
+  a034=(a034+a041);
+  a041=-5.;
+  a040=casadi_sq(a028);
+  a049=(a041*a040);
+  a050=(a049*a001);
+  a051=(a040*a001);
+  a052=(a033?a051:0);
+  a052=(a030?a052:0);
+  a053=(a032?a051:0);
+  a052=(a052+a053);
+  a053=(a046*a052);
+  a054=(a050*a053);
+  a034=(a034+a054);
+  a054=7.;
+  a055=casadi_sq(a028);
+  a056=casadi_sq(a055);
+  a056=(a054*a056);
+  a057=(a039*a052);
+  a058=(a056*a057);
+  a059=3.;
+  a060=(a048*a052);
+  a060=(a059*a060);
+  a058=(a058+a060);
+  a060=(a001*a058);
+  a034=(a034+a060);
+  if (res[1]!=0) res[1][0]=a034;
+  a034=sin(a000);
+  a060=(a034*a004);
+  a061=(a011*a060);
+  a061=(-a061);
+  if (res[1]!=0) res[1][1]=a061;
+  a000=cos(a000);
+  a061=(a000*a004);
+  a062=(a011*a061);
+  a062=(-a062);
+  if (res[1]!=0) res[1][2]=a062;
+  a062=arg[3]? arg[3][14] : 0;
+  a063=(a062*a025);
+  a064=(a063<a013);
+  a065=(!a064);
+  a066=(a028<a063);
+  a067=(!a066);
+  a068=(2.*a025);
+  a069=casadi_sq(a025);
+  a070=(2.*a069);
+  a071=casadi_sq(a062);
+  a072=casadi_sq(a071);
+  a073=arg[3]? arg[3][34] : 0;
+  a074=(a072*a073);
+  a075=casadi_sq(a025);
+  a076=(a025*a075);
+  a077=(a072*a076);
+  a078=(a074*a077);
+  a070=(a070*a078);
+  a068=(a068*a070);
+  a068=(a067?a068:0);
+  a068=(a065?a068:0);
+  a070=arg[3]? arg[3][10] : 0;
+  a078=casadi_sq(a070);
+  a068=(a068-a078);
+  a078=(2.*a025);
+  a079=casadi_sq(a062);
+  a080=arg[3]? arg[3][30] : 0;
+  a081=(a079*a080);
+  a082=(a081*a077);
+  a078=(a078*a082);
+  a078=(-a078);
+  a078=(a067?a078:0);
+  a078=(a065?a078:0);
+  a068=(a068+a078);
+  a078=casadi_sq(a025);
+  a081=(a081*a078);
+  a082=arg[3]? arg[3][26] : 0;
+  a081=(a081-a082);
+  a069=casadi_sq(a069);
+  a074=(a074*a069);
+  a081=(a081-a074);
+  a074=(a072*a081);
+  a075=(a075*a074);
+  a075=(-a075);
+  a075=(a067?a075:0);
+  a075=(a065?a075:0);
+  a068=(a068+a075);
+  a075=(2.*a025);
+  a074=(a025*a074);
+  a075=(a075*a074);
+  a075=(-a075);
+  a075=(a067?a075:0);
+  a075=(a065?a075:0);
+  a068=(a068+a075);
+  a075=(a041*a040);
+  a074=(a075*a062);
+  a083=(a040*a062);
+  a084=(a067?a083:0);
+  a084=(a064?a084:0);
+  a085=(a066?a083:0);
+  a084=(a084+a085);
+  a085=(a080*a084);
+  a086=(a074*a085);
+  a068=(a068+a086);
+  a086=(a073*a084);
+  a087=(a056*a086);
+  a088=(a082*a084);
+  a088=(a059*a088);
+  a087=(a087+a088);
+  a088=(a062*a087);
+  a068=(a068+a088);
+  if (res[1]!=0) res[1][3]=a068;
+  a068=(a061*a007);
+  a068=(-a068);
+  if (res[1]!=0) res[1][4]=a068;
+  a068=(a034*a007);
+  a088=(a068*a004);
+  if (res[1]!=0) res[1][5]=a088;
+  a088=arg[3]? arg[3][15] : 0;
+  a089=(a088*a015);
+  a090=(a089<a013);
+  a091=(!a090);
+  a092=(a028<a089);
+  a093=(!a092);
+  a094=(2.*a015);
+  a095=casadi_sq(a015);
+  a096=(2.*a095);
+  a097=casadi_sq(a088);
+  a098=casadi_sq(a097);
+  a099=arg[3]? arg[3][35] : 0;
+  a100=(a098*a099);
+  a101=casadi_sq(a015);
+  a102=(a015*a101);
+  a103=(a098*a102);
+  a104=(a100*a103);
+  a096=(a096*a104);
+  a094=(a094*a096);
+  a094=(a093?a094:0);
+  a094=(a091?a094:0);
+  a096=arg[3]? arg[3][11] : 0;
+  a104=casadi_sq(a096);
+  a094=(a094-a104);
+  a104=(2.*a015);
+  a105=casadi_sq(a088);
+  a106=arg[3]? arg[3][31] : 0;
+  a107=(a105*a106);
+  a108=(a107*a103);
+  a104=(a104*a108);
+  a104=(-a104);
+  a104=(a093?a104:0);
+  a104=(a091?a104:0);
+  a094=(a094+a104);
+  a104=casadi_sq(a015);
+  a107=(a107*a104);
+  a108=arg[3]? arg[3][27] : 0;
+  a107=(a107-a108);
+  a095=casadi_sq(a095);
+  a100=(a100*a095);
+  a107=(a107-a100);
+  a100=(a098*a107);
+  a101=(a101*a100);
+  a101=(-a101);
+  a101=(a093?a101:0);
+  a101=(a091?a101:0);
+  a094=(a094+a101);
+  a101=(2.*a015);
+  a100=(a015*a100);
+  a101=(a101*a100);
+  a101=(-a101);
+  a101=(a093?a101:0);
+  a101=(a091?a101:0);
+  a094=(a094+a101);
+  a101=(a041*a040);
+  a100=(a101*a088);
+  a109=(a040*a088);
+  a110=(a093?a109:0);
+  a110=(a090?a110:0);
+  a111=(a092?a109:0);
+  a110=(a110+a111);
+  a111=(a106*a110);
+  a112=(a100*a111);
+  a094=(a094+a112);
+  a112=(a099*a110);
+  a113=(a056*a112);
+  a114=(a108*a110);
+  a114=(a059*a114);
+  a113=(a113+a114);
+  a114=(a088*a113);
+  a094=(a094+a114);
+  if (res[1]!=0) res[1][6]=a094;
+  a094=(a034*a014);
+  a114=(a094*a004);
+  if (res[1]!=0) res[1][7]=a114;
+  a114=(a000*a014);
+  a115=(a114*a004);
+  if (res[1]!=0) res[1][8]=a115;
+  a115=arg[3]? arg[3][16] : 0;
+  a116=(a115*a021);
+  a013=(a116<a013);
+  a117=(!a013);
+  a118=(a028<a116);
+  a119=(!a118);
+  a120=(2.*a021);
+  a121=casadi_sq(a021);
+  a122=(2.*a121);
+  a123=casadi_sq(a115);
+  a124=casadi_sq(a123);
+  a125=arg[3]? arg[3][36] : 0;
+  a126=(a124*a125);
+  a127=casadi_sq(a021);
+  a128=(a021*a127);
+  a129=(a124*a128);
+  a130=(a126*a129);
+  a122=(a122*a130);
+  a120=(a120*a122);
+  a120=(a119?a120:0);
+  a120=(a117?a120:0);
+  a122=arg[3]? arg[3][12] : 0;
+  a130=casadi_sq(a122);
+  a120=(a120-a130);
+  a130=(2.*a021);
+  a131=casadi_sq(a115);
+  a132=arg[3]? arg[3][32] : 0;
+  a133=(a131*a132);
+  a134=(a133*a129);
+  a130=(a130*a134);
+  a130=(-a130);
+  a130=(a119?a130:0);
+  a130=(a117?a130:0);
+  a120=(a120+a130);
+  a130=casadi_sq(a021);
+  a133=(a133*a130);
+  a134=arg[3]? arg[3][28] : 0;
+  a133=(a133-a134);
+  a121=casadi_sq(a121);
+  a126=(a126*a121);
+  a133=(a133-a126);
+  a126=(a124*a133);
+  a127=(a127*a126);
+  a127=(-a127);
+  a127=(a119?a127:0);
+  a127=(a117?a127:0);
+  a120=(a120+a127);
+  a127=(2.*a021);
+  a126=(a021*a126);
+  a127=(a127*a126);
+  a127=(-a127);
+  a127=(a119?a127:0);
+  a127=(a117?a127:0);
+  a120=(a120+a127);
+  a127=(a041*a040);
+  a126=(a127*a115);
+  a135=(a040*a115);
+  a136=(a119?a135:0);
+  a136=(a013?a136:0);
+  a137=(a118?a135:0);
+  a136=(a136+a137);
+  a137=(a132*a136);
+  a138=(a126*a137);
+  a120=(a120+a138);
+  a138=(a125*a136);
+  a139=(a056*a138);
+  a140=(a134*a136);
+  a140=(a059*a140);
+  a139=(a139+a140);
+  a140=(a115*a139);
+  a120=(a120+a140);
+  if (res[1]!=0) res[1][9]=a120;
+  a120=(a000*a002);
+  a140=(a120*a004);
+  if (res[1]!=0) res[1][10]=a140;
+  a140=(a060*a002);
+  a140=(-a140);
+  if (res[1]!=0) res[1][11]=a140;
+  a140=arg[3]? arg[3][4] : 0;
+  a140=(-a140);
+  if (res[1]!=0) res[1][12]=a140;
+  a140=arg[3]? arg[3][3] : 0;
+  a140=(-a140);
+  if (res[1]!=0) res[1][13]=a140;
+  a140=arg[3]? arg[3][7] : 0;
+  a141=(a001/a140);
+  a142=1.;
+  a143=(a141*a018);
+  a143=tanh(a143);
+  a144=casadi_sq(a143);
+  a144=(a142-a144);
+  a145=arg[3]? arg[3][37] : 0;
+  a146=(a001*a145);
+  a144=(a144*a146);
+  a146=(a141*a144);
+  a147=arg[3]? arg[3][41] : 0;
+  a148=(a045*a147);
+  a146=(a146+a148);
+  a146=(-a146);
+  if (res[2]!=0) res[2][0]=a146;
+  a146=(2.*a000);
+  a148=(a146*a011);
+  a149=(a148*a004);
+  if (res[2]!=0) res[2][1]=a149;
+  a149=(2.*a060);
+  a011=(a149*a011);
+  a011=(-a011);
+  if (res[2]!=0) res[2][2]=a011;
+  a011=(a062/a140);
+  a150=(a011*a008);
+  a150=tanh(a150);
+  a151=casadi_sq(a150);
+  a151=(a142-a151);
+  a152=arg[3]? arg[3][38] : 0;
+  a153=(a062*a152);
+  a151=(a151*a153);
+  a153=(a011*a151);
+  a154=arg[3]? arg[3][42] : 0;
+  a155=(a079*a154);
+  a153=(a153+a155);
+  a153=(-a153);
+  if (res[2]!=0) res[2][3]=a153;
+  a153=(a007*a149);
+  a153=(-a153);
+  if (res[2]!=0) res[2][4]=a153;
+  a153=(2.*a061);
+  a007=(a007*a153);
+  a007=(-a007);
+  if (res[2]!=0) res[2][5]=a007;
+  a007=(a088/a140);
+  a155=(a007*a023);
+  a155=tanh(a155);
+  a156=casadi_sq(a155);
+  a156=(a142-a156);
+  a157=arg[3]? arg[3][39] : 0;
+  a158=(a088*a157);
+  a156=(a156*a158);
+  a158=(a007*a156);
+  a159=arg[3]? arg[3][43] : 0;
+  a160=(a105*a159);
+  a158=(a158+a160);
+  a158=(-a158);
+  if (res[2]!=0) res[2][6]=a158;
+  a158=(a153*a014);
+  a158=(-a158);
+  if (res[2]!=0) res[2][7]=a158;
+  a158=(2.*a034);
+  a014=(a158*a014);
+  a160=(a014*a004);
+  if (res[2]!=0) res[2][8]=a160;
+  a160=(a115/a140);
+  a161=(a160*a003);
+  a161=tanh(a161);
+  a162=casadi_sq(a161);
+  a142=(a142-a162);
+  a162=arg[3]? arg[3][40] : 0;
+  a163=(a115*a162);
+  a142=(a142*a163);
+  a163=(a160*a142);
+  a164=arg[3]? arg[3][44] : 0;
+  a165=(a131*a164);
+  a163=(a163+a165);
+  a163=(-a163);
+  if (res[2]!=0) res[2][9]=a163;
+  a163=(2.*a034);
+  a165=(a163*a002);
+  a166=(a165*a004);
+  if (res[2]!=0) res[2][10]=a166;
+  a166=(2.*a000);
+  a002=(a166*a002);
+  a004=(a002*a004);
+  if (res[2]!=0) res[2][11]=a004;
+  a004=arg[3]? arg[3][6] : 0;
+  a004=(-a004);
+  if (res[2]!=0) res[2][12]=a004;
+  a004=arg[3]? arg[3][5] : 0;
+  a004=(-a004);
+  if (res[2]!=0) res[2][13]=a004;
+  a148=(a148*a018);
+  a165=(a165*a003);
+  a148=(a148+a165);
+  a120=(a120*a021);
+  a148=(a148+a120);
+  a024=(a000*a024);
+  a148=(a148+a024);
+  a010=(a034*a010);
+  a148=(a148+a010);
+  a094=(a094*a015);
+  a148=(a148+a094);
+  if (res[3]!=0) res[3][0]=a148;
+  a002=(a002*a003);
+  a014=(a014*a023);
+  a002=(a002+a014);
+  a114=(a114*a015);
+  a002=(a002+a114);
+  a068=(a068*a025);
+  a002=(a002+a068);
+  a009=(a000*a009);
+  a002=(a002+a009);
+  a027=(a034*a027);
+  a002=(a002+a027);
+  if (res[3]!=0) res[3][1]=a002;
+  a002=arg[1]? arg[1][5] : 0;
+  a002=(-a002);
+  if (res[3]!=0) res[3][2]=a002;
+  a002=arg[1]? arg[1][4] : 0;
+  a002=(-a002);
+  if (res[3]!=0) res[3][3]=a002;
+  a002=arg[2]? arg[2][5] : 0;
+  a002=(-a002);
+  if (res[3]!=0) res[3][4]=a002;
+  a002=arg[2]? arg[2][4] : 0;
+  a002=(-a002);
+  if (res[3]!=0) res[3][5]=a002;
+  a141=(a141/a140);
+  a144=(a018*a144);
+  a141=(a141*a144);
+  if (res[3]!=0) res[3][6]=a141;
+  a011=(a011/a140);
+  a151=(a008*a151);
+  a011=(a011*a151);
+  if (res[3]!=0) res[3][7]=a011;
+  a007=(a007/a140);
+  a156=(a023*a156);
+  a007=(a007*a156);
+  if (res[3]!=0) res[3][8]=a007;
+  a160=(a160/a140);
+  a142=(a003*a142);
+  a160=(a160*a142);
+  if (res[3]!=0) res[3][9]=a160;
+  a160=casadi_sq(a028);
+  a007=4.;
+  a011=(-a051);
+  a011=(a033?a011:0);
+  a011=(a030?a011:0);
+  a141=(a032?a051:0);
+  a011=(a011+a141);
+  a141=(a046*a011);
+  a141=(a007*a141);
+  a002=(a160*a141);
+  a027=(2.*a028);
+  a141=(a028*a141);
+  a141=(a027*a141);
+  a002=(a002+a141);
+  a141=(2.*a028);
+  a055=(2.*a055);
+  a057=(a017*a057);
+  a057=(a054*a057);
+  a057=(a055*a057);
+  a057=(a141*a057);
+  a002=(a002+a057);
+  a057=(a033?a051:0);
+  a057=(a030?a057:0);
+  a009=(-a051);
+  a068=(a032?a009:0);
+  a057=(a057+a068);
+  a068=(a048*a057);
+  a068=(2.*a068);
+  a002=(a002+a068);
+  a068=casadi_sq(a028);
+  a114=casadi_sq(a068);
+  a014=6.;
+  a051=(a033?a051:0);
+  a051=(a030?a051:0);
+  a009=(a032?a009:0);
+  a051=(a051+a009);
+  a009=(a039*a051);
+  a009=(a014*a009);
+  a148=(a114*a009);
+  a002=(a002+a148);
+  a148=(2.*a028);
+  a068=(2.*a068);
+  a009=(a028*a009);
+  a009=(a068*a009);
+  a009=(a148*a009);
+  a002=(a002+a009);
+  a009=(2.*a028);
+  a053=(a012*a053);
+  a094=(a001*a053);
+  a094=(a041*a094);
+  a010=(a028*a160);
+  a010=(a007*a010);
+  a024=(a010*a046);
+  a120=(a059*a017);
+  a165=(a120*a048);
+  a017=(a056*a017);
+  a004=(a017*a039);
+  a165=(a165+a004);
+  a050=(a050*a012);
+  a004=(a050*a046);
+  a165=(a165+a004);
+  a004=(a024-a165);
+  a167=(a028*a114);
+  a167=(a014*a167);
+  a168=(a167*a039);
+  a004=(a004-a168);
+  a169=(2.*a028);
+  a048=(a169*a048);
+  a004=(a004-a048);
+  a004=(-a004);
+  a004=(a033?a004:0);
+  a030=(a030?a004:0);
+  a168=(a168+a048);
+  a168=(a168-a165);
+  a168=(a168-a024);
+  a168=(-a168);
+  a032=(a032?a168:0);
+  a030=(a030+a032);
+  a032=(a001*a030);
+  a094=(a094+a032);
+  a094=(a009*a094);
+  a002=(a002+a094);
+  if (res[3]!=0) res[3][10]=a002;
+  a002=(-a083);
+  a002=(a067?a002:0);
+  a002=(a064?a002:0);
+  a094=(a066?a083:0);
+  a002=(a002+a094);
+  a094=(a080*a002);
+  a094=(a007*a094);
+  a032=(a160*a094);
+  a094=(a028*a094);
+  a094=(a027*a094);
+  a032=(a032+a094);
+  a086=(a063*a086);
+  a086=(a054*a086);
+  a086=(a055*a086);
+  a086=(a141*a086);
+  a032=(a032+a086);
+  a086=(a067?a083:0);
+  a086=(a064?a086:0);
+  a094=(-a083);
+  a168=(a066?a094:0);
+  a086=(a086+a168);
+  a168=(a082*a086);
+  a168=(2.*a168);
+  a032=(a032+a168);
+  a083=(a067?a083:0);
+  a083=(a064?a083:0);
+  a094=(a066?a094:0);
+  a083=(a083+a094);
+  a094=(a073*a083);
+  a094=(a014*a094);
+  a168=(a114*a094);
+  a032=(a032+a168);
+  a094=(a028*a094);
+  a094=(a068*a094);
+  a094=(a148*a094);
+  a032=(a032+a094);
+  a085=(a025*a085);
+  a094=(a062*a085);
+  a094=(a041*a094);
+  a168=(a010*a080);
+  a024=(a167*a073);
+  a165=(a168-a024);
+  a048=(a169*a082);
+  a165=(a165-a048);
+  a004=(a059*a063);
+  a082=(a004*a082);
+  a063=(a056*a063);
+  a170=(a063*a073);
+  a082=(a082+a170);
+  a074=(a074*a025);
+  a170=(a074*a080);
+  a082=(a082+a170);
+  a165=(a165-a082);
+  a165=(-a165);
+  a165=(a067?a165:0);
+  a064=(a064?a165:0);
+  a024=(a024+a048);
+  a024=(a024-a168);
+  a024=(a024-a082);
+  a024=(-a024);
+  a066=(a066?a024:0);
+  a064=(a064+a066);
+  a066=(a062*a064);
+  a094=(a094+a066);
+  a094=(a009*a094);
+  a032=(a032+a094);
+  if (res[3]!=0) res[3][11]=a032;
+  a032=(-a109);
+  a032=(a093?a032:0);
+  a032=(a090?a032:0);
+  a094=(a092?a109:0);
+  a032=(a032+a094);
+  a094=(a106*a032);
+  a094=(a007*a094);
+  a066=(a160*a094);
+  a094=(a028*a094);
+  a094=(a027*a094);
+  a066=(a066+a094);
+  a112=(a089*a112);
+  a112=(a054*a112);
+  a112=(a055*a112);
+  a112=(a141*a112);
+  a066=(a066+a112);
+  a112=(a093?a109:0);
+  a112=(a090?a112:0);
+  a094=(-a109);
+  a024=(a092?a094:0);
+  a112=(a112+a024);
+  a024=(a108*a112);
+  a024=(2.*a024);
+  a066=(a066+a024);
+  a109=(a093?a109:0);
+  a109=(a090?a109:0);
+  a094=(a092?a094:0);
+  a109=(a109+a094);
+  a094=(a099*a109);
+  a094=(a014*a094);
+  a024=(a114*a094);
+  a066=(a066+a024);
+  a094=(a028*a094);
+  a094=(a068*a094);
+  a094=(a148*a094);
+  a066=(a066+a094);
+  a111=(a015*a111);
+  a094=(a088*a111);
+  a094=(a041*a094);
+  a024=(a010*a106);
+  a082=(a167*a099);
+  a168=(a024-a082);
+  a048=(a169*a108);
+  a168=(a168-a048);
+  a165=(a059*a089);
+  a108=(a165*a108);
+  a089=(a056*a089);
+  a170=(a089*a099);
+  a108=(a108+a170);
+  a100=(a100*a015);
+  a170=(a100*a106);
+  a108=(a108+a170);
+  a168=(a168-a108);
+  a168=(-a168);
+  a168=(a093?a168:0);
+  a090=(a090?a168:0);
+  a082=(a082+a048);
+  a082=(a082-a024);
+  a082=(a082-a108);
+  a082=(-a082);
+  a092=(a092?a082:0);
+  a090=(a090+a092);
+  a092=(a088*a090);
+  a094=(a094+a092);
+  a094=(a009*a094);
+  a066=(a066+a094);
+  if (res[3]!=0) res[3][12]=a066;
+  a066=(-a135);
+  a066=(a119?a066:0);
+  a066=(a013?a066:0);
+  a094=(a118?a135:0);
+  a066=(a066+a094);
+  a094=(a132*a066);
+  a007=(a007*a094);
+  a160=(a160*a007);
+  a007=(a028*a007);
+  a027=(a027*a007);
+  a160=(a160+a027);
+  a138=(a116*a138);
+  a054=(a054*a138);
+  a055=(a055*a054);
+  a141=(a141*a055);
+  a160=(a160+a141);
+  a141=(a119?a135:0);
+  a141=(a013?a141:0);
+  a055=(-a135);
+  a054=(a118?a055:0);
+  a141=(a141+a054);
+  a054=(a134*a141);
+  a054=(2.*a054);
+  a160=(a160+a054);
+  a135=(a119?a135:0);
+  a135=(a013?a135:0);
+  a055=(a118?a055:0);
+  a135=(a135+a055);
+  a055=(a125*a135);
+  a014=(a014*a055);
+  a114=(a114*a014);
+  a160=(a160+a114);
+  a028=(a028*a014);
+  a068=(a068*a028);
+  a148=(a148*a068);
+  a160=(a160+a148);
+  a137=(a021*a137);
+  a148=(a115*a137);
+  a041=(a041*a148);
+  a148=(a010*a132);
+  a068=(a167*a125);
+  a028=(a148-a068);
+  a014=(a169*a134);
+  a028=(a028-a014);
+  a059=(a059*a116);
+  a134=(a059*a134);
+  a056=(a056*a116);
+  a116=(a056*a125);
+  a134=(a134+a116);
+  a126=(a126*a021);
+  a116=(a126*a132);
+  a134=(a134+a116);
+  a028=(a028-a134);
+  a028=(-a028);
+  a028=(a119?a028:0);
+  a013=(a013?a028:0);
+  a068=(a068+a014);
+  a068=(a068-a148);
+  a068=(a068-a134);
+  a068=(-a068);
+  a118=(a118?a068:0);
+  a013=(a013+a118);
+  a118=(a115*a013);
+  a041=(a041+a118);
+  a009=(a009*a041);
+  a160=(a160+a009);
+  if (res[3]!=0) res[3][13]=a160;
+  a036=(2.*a036);
+  a036=(a036*a012);
+  a036=(-a036);
+  if (res[3]!=0) res[3][14]=a036;
+  a070=(2.*a070);
+  a070=(a070*a025);
+  a070=(-a070);
+  if (res[3]!=0) res[3][15]=a070;
+  a096=(2.*a096);
+  a096=(a096*a015);
+  a096=(-a096);
+  if (res[3]!=0) res[3][16]=a096;
+  a122=(2.*a122);
+  a122=(a122*a021);
+  a122=(-a122);
+  if (res[3]!=0) res[3][17]=a122;
+  a122=(2.*a001);
+  a044=(a044*a043);
+  a046=(a046*a044);
+  a046=(-a046);
+  a046=(a033?a046:0);
+  a046=(a031?a046:0);
+  a147=(a018*a147);
+  a046=(a046-a147);
+  a122=(a122*a046);
+  a144=(a144/a140);
+  a145=(a145*a143);
+  a144=(a144+a145);
+  a122=(a122-a144);
+  a144=(2.*a001);
+  a037=(2.*a037);
+  a035=(a035*a043);
+  a039=(a039*a035);
+  a042=(a042*a047);
+  a039=(a039-a042);
+  a037=(a037*a039);
+  a144=(a144*a037);
+  a144=(a033?a144:0);
+  a144=(a031?a144:0);
+  a122=(a122+a144);
+  a049=(a049*a053);
+  a122=(a122+a049);
+  a030=(a040*a030);
+  a122=(a122+a030);
+  a058=(a012*a058);
+  a122=(a122+a058);
+  if (res[3]!=0) res[3][18]=a122;
+  a122=(2.*a062);
+  a078=(a078*a077);
+  a080=(a080*a078);
+  a080=(-a080);
+  a080=(a067?a080:0);
+  a080=(a065?a080:0);
+  a154=(a008*a154);
+  a080=(a080-a154);
+  a122=(a122*a080);
+  a151=(a151/a140);
+  a152=(a152*a150);
+  a151=(a151+a152);
+  a122=(a122-a151);
+  a151=(2.*a062);
+  a071=(2.*a071);
+  a069=(a069*a077);
+  a073=(a073*a069);
+  a076=(a076*a081);
+  a073=(a073-a076);
+  a071=(a071*a073);
+  a151=(a151*a071);
+  a151=(a067?a151:0);
+  a151=(a065?a151:0);
+  a122=(a122+a151);
+  a075=(a075*a085);
+  a122=(a122+a075);
+  a064=(a040*a064);
+  a122=(a122+a064);
+  a087=(a025*a087);
+  a122=(a122+a087);
+  if (res[3]!=0) res[3][19]=a122;
+  a122=(2.*a088);
+  a104=(a104*a103);
+  a106=(a106*a104);
+  a106=(-a106);
+  a106=(a093?a106:0);
+  a106=(a091?a106:0);
+  a159=(a023*a159);
+  a106=(a106-a159);
+  a122=(a122*a106);
+  a156=(a156/a140);
+  a157=(a157*a155);
+  a156=(a156+a157);
+  a122=(a122-a156);
+  a156=(2.*a088);
+  a097=(2.*a097);
+  a095=(a095*a103);
+  a099=(a099*a095);
+  a102=(a102*a107);
+  a099=(a099-a102);
+  a097=(a097*a099);
+  a156=(a156*a097);
+  a156=(a093?a156:0);
+  a156=(a091?a156:0);
+  a122=(a122+a156);
+  a101=(a101*a111);
+  a122=(a122+a101);
+  a090=(a040*a090);
+  a122=(a122+a090);
+  a015=(a015*a113);
+  a122=(a122+a015);
+  if (res[3]!=0) res[3][20]=a122;
+  a122=(2.*a115);
+  a130=(a130*a129);
+  a132=(a132*a130);
+  a132=(-a132);
+  a132=(a119?a132:0);
+  a132=(a117?a132:0);
+  a164=(a003*a164);
+  a132=(a132-a164);
+  a122=(a122*a132);
+  a142=(a142/a140);
+  a162=(a162*a161);
+  a142=(a142+a162);
+  a122=(a122-a142);
+  a142=(2.*a115);
+  a123=(2.*a123);
+  a121=(a121*a129);
+  a125=(a125*a121);
+  a128=(a128*a133);
+  a125=(a125-a128);
+  a123=(a123*a125);
+  a142=(a142*a123);
+  a142=(a119?a142:0);
+  a142=(a117?a142:0);
+  a122=(a122+a142);
+  a127=(a127*a137);
+  a122=(a122+a127);
+  a040=(a040*a013);
+  a122=(a122+a040);
+  a139=(a021*a139);
+  a122=(a122+a139);
+  if (res[3]!=0) res[3][21]=a122;
+  a146=(a146*a019);
+  a019=(a012*a060);
+  a146=(a146-a019);
+  if (res[3]!=0) res[3][22]=a146;
+  a146=(a149*a018);
+  a012=(a012*a061);
+  a146=(a146+a012);
+  a146=(-a146);
+  if (res[3]!=0) res[3][23]=a146;
+  a061=(a061*a025);
+  a149=(a008*a149);
+  a061=(a061+a149);
+  a061=(-a061);
+  if (res[3]!=0) res[3][24]=a061;
+  a026=(a034*a026);
+  a061=(a008*a153);
+  a026=(a026-a061);
+  if (res[3]!=0) res[3][25]=a026;
+  a034=(a034*a016);
+  a153=(a153*a023);
+  a034=(a034-a153);
+  if (res[3]!=0) res[3][26]=a034;
+  a158=(a158*a006);
+  a029=(a000*a029);
+  a158=(a158+a029);
+  if (res[3]!=0) res[3][27]=a158;
+  a163=(a163*a005);
+  a000=(a000*a022);
+  a163=(a163+a000);
+  if (res[3]!=0) res[3][28]=a163;
+  a166=(a166*a020);
+  a060=(a060*a021);
+  a166=(a166-a060);
+  if (res[3]!=0) res[3][29]=a166;
+  a043=(a033?a043:0);
+  a043=(a031?a043:0);
+  a120=(a120*a052);
+  a043=(a043+a120);
+  a057=(a169*a057);
+  a043=(a043+a057);
+  if (res[3]!=0) res[3][30]=a043;
+  a077=(a067?a077:0);
+  a077=(a065?a077:0);
+  a004=(a004*a084);
+  a077=(a077+a004);
+  a086=(a169*a086);
+  a077=(a077+a086);
+  if (res[3]!=0) res[3][31]=a077;
+  a103=(a093?a103:0);
+  a103=(a091?a103:0);
+  a165=(a165*a110);
+  a103=(a103+a165);
+  a112=(a169*a112);
+  a103=(a103+a112);
+  if (res[3]!=0) res[3][32]=a103;
+  a129=(a119?a129:0);
+  a129=(a117?a129:0);
+  a059=(a059*a136);
+  a129=(a129+a059);
+  a169=(a169*a141);
+  a129=(a129+a169);
+  if (res[3]!=0) res[3][33]=a129;
+  a044=(a045*a044);
+  a044=(-a044);
+  a044=(a033?a044:0);
+  a044=(a031?a044:0);
+  a011=(a010*a011);
+  a044=(a044+a011);
+  a050=(a050*a052);
+  a044=(a044+a050);
+  if (res[3]!=0) res[3][34]=a044;
+  a078=(a079*a078);
+  a078=(-a078);
+  a078=(a067?a078:0);
+  a078=(a065?a078:0);
+  a074=(a074*a084);
+  a078=(a078+a074);
+  a002=(a010*a002);
+  a078=(a078+a002);
+  if (res[3]!=0) res[3][35]=a078;
+  a104=(a105*a104);
+  a104=(-a104);
+  a104=(a093?a104:0);
+  a104=(a091?a104:0);
+  a100=(a100*a110);
+  a104=(a104+a100);
+  a032=(a010*a032);
+  a104=(a104+a032);
+  if (res[3]!=0) res[3][36]=a104;
+  a130=(a131*a130);
+  a130=(-a130);
+  a130=(a119?a130:0);
+  a130=(a117?a130:0);
+  a126=(a126*a136);
+  a130=(a130+a126);
+  a010=(a010*a066);
+  a130=(a130+a010);
+  if (res[3]!=0) res[3][37]=a130;
+  a038=(a038*a035);
+  a033=(a033?a038:0);
+  a031=(a031?a033:0);
+  a017=(a017*a052);
+  a031=(a031+a017);
+  a051=(a167*a051);
+  a031=(a031+a051);
+  if (res[3]!=0) res[3][38]=a031;
+  a072=(a072*a069);
+  a067=(a067?a072:0);
+  a065=(a065?a067:0);
+  a063=(a063*a084);
+  a065=(a065+a063);
+  a083=(a167*a083);
+  a065=(a065+a083);
+  if (res[3]!=0) res[3][39]=a065;
+  a098=(a098*a095);
+  a093=(a093?a098:0);
+  a091=(a091?a093:0);
+  a089=(a089*a110);
+  a091=(a091+a089);
+  a109=(a167*a109);
+  a091=(a091+a109);
+  if (res[3]!=0) res[3][40]=a091;
+  a124=(a124*a121);
+  a119=(a119?a124:0);
+  a117=(a117?a119:0);
+  a056=(a056*a136);
+  a117=(a117+a056);
+  a167=(a167*a135);
+  a117=(a117+a167);
+  if (res[3]!=0) res[3][41]=a117;
+  a001=(a001*a143);
+  a001=(-a001);
+  if (res[3]!=0) res[3][42]=a001;
+  a062=(a062*a150);
+  a062=(-a062);
+  if (res[3]!=0) res[3][43]=a062;
+  a088=(a088*a155);
+  a088=(-a088);
+  if (res[3]!=0) res[3][44]=a088;
+  a115=(a115*a161);
+  a115=(-a115);
+  if (res[3]!=0) res[3][45]=a115;
+  a045=(a045*a018);
+  a045=(-a045);
+  if (res[3]!=0) res[3][46]=a045;
+  a079=(a079*a008);
+  a079=(-a079);
+  if (res[3]!=0) res[3][47]=a079;
+  a105=(a105*a023);
+  a105=(-a105);
+  if (res[3]!=0) res[3][48]=a105;
+  a131=(a131*a003);
+  a131=(-a131);
+  if (res[3]!=0) res[3][49]=a131;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f71(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing_n_out(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_real jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "qd";
+    case 3: return "p";
+    case 4: return "out_F";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "jac_F_tau";
+    case 1: return "jac_F_q";
+    case 2: return "jac_F_qd";
+    case 3: return "jac_F_p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s12;
+    case 4: return casadi_s18;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s19;
+    case 1: return casadi_s20;
+    case 2: return casadi_s20;
+    case 3: return casadi_s47;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 4;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 4*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae:(t,x[12],z[6],p[77],u[0])->(ode[12],alg[6],quad[0],zero[0]) */
+static int casadi_f72(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51;
+  a00=arg[1]? arg[1][6] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][7] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][8] : 0;
+  if (res[0]!=0) res[0][2]=a02;
+  a03=arg[1]? arg[1][9] : 0;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[1]? arg[1][10] : 0;
+  if (res[0]!=0) res[0][4]=a04;
+  a05=arg[1]? arg[1][11] : 0;
+  if (res[0]!=0) res[0][5]=a05;
+  a06=arg[2]? arg[2][0] : 0;
+  if (res[0]!=0) res[0][6]=a06;
+  a07=arg[2]? arg[2][1] : 0;
+  if (res[0]!=0) res[0][7]=a07;
+  a08=arg[2]? arg[2][2] : 0;
+  if (res[0]!=0) res[0][8]=a08;
+  a09=arg[2]? arg[2][3] : 0;
+  if (res[0]!=0) res[0][9]=a09;
+  a10=arg[2]? arg[2][4] : 0;
+  if (res[0]!=0) res[0][10]=a10;
+  a11=arg[2]? arg[2][5] : 0;
+  if (res[0]!=0) res[0][11]=a11;
+  a12=arg[0]? arg[0][0] : 0;
+  a13=sin(a12);
+  a14=arg[3]? arg[3][17] : 0;
+  a15=arg[3]? arg[3][0] : 0;
+  a16=(a14*a15);
+  a17=(a13*a16);
+  a18=(a17*a10);
+  a18=(a06-a18);
+  a19=cos(a12);
+  a16=(a16*a19);
+  a20=(a16*a11);
+  a18=(a18-a20);
+  a20=arg[3]? arg[3][8] : 0;
+  a21=arg[3]? arg[3][13] : 0;
+  a22=arg[1]? arg[1][0] : 0;
+  a23=(a21*a22);
+  a24=(a20<a23);
+  a25=casadi_sq(a20);
+  a26=(a25*a21);
+  a27=6.;
+  a28=casadi_sq(a20);
+  a28=casadi_sq(a28);
+  a28=(a20*a28);
+  a27=(a27*a28);
+  a28=arg[3]? arg[3][33] : 0;
+  a29=(a27*a28);
+  a30=(2.*a20);
+  a31=arg[3]? arg[3][25] : 0;
+  a32=(a30*a31);
+  a33=(a29+a32);
+  a34=3.;
+  a35=(a34*a23);
+  a35=(a35*a31);
+  a36=7.;
+  a37=casadi_sq(a20);
+  a37=casadi_sq(a37);
+  a36=(a36*a37);
+  a37=(a36*a23);
+  a37=(a37*a28);
+  a35=(a35+a37);
+  a37=-5.;
+  a38=(a37*a25);
+  a38=(a38*a21);
+  a38=(a38*a22);
+  a39=arg[3]? arg[3][29] : 0;
+  a38=(a38*a39);
+  a35=(a35+a38);
+  a33=(a33-a35);
+  a38=4.;
+  a40=casadi_sq(a20);
+  a40=(a20*a40);
+  a38=(a38*a40);
+  a40=(a38*a39);
+  a33=(a33-a40);
+  a33=(a26*a33);
+  a33=(a24?a33:0);
+  a24=(!a24);
+  a41=(-a20);
+  a23=(a23<a41);
+  a40=(a40-a35);
+  a40=(a40-a29);
+  a40=(a40-a32);
+  a26=(a26*a40);
+  a26=(a23?a26:0);
+  a23=(!a23);
+  a40=casadi_sq(a21);
+  a40=casadi_sq(a40);
+  a32=casadi_sq(a22);
+  a32=(a22*a32);
+  a32=(a40*a32);
+  a29=casadi_sq(a21);
+  a39=(a29*a39);
+  a35=casadi_sq(a22);
+  a39=(a39*a35);
+  a39=(a39-a31);
+  a40=(a40*a28);
+  a28=casadi_sq(a22);
+  a28=casadi_sq(a28);
+  a40=(a40*a28);
+  a39=(a39-a40);
+  a32=(a32*a39);
+  a23=(a23?a32:0);
+  a26=(a26+a23);
+  a24=(a24?a26:0);
+  a33=(a33+a24);
+  a24=arg[3]? arg[3][9] : 0;
+  a24=casadi_sq(a24);
+  a24=(a22*a24);
+  a33=(a33+a24);
+  a29=(a29*a00);
+  a24=arg[3]? arg[3][41] : 0;
+  a29=(a29*a24);
+  a33=(a33+a29);
+  a29=arg[3]? arg[3][37] : 0;
+  a29=(a21*a29);
+  a24=arg[3]? arg[3][7] : 0;
+  a21=(a21/a24);
+  a21=(a21*a00);
+  a21=tanh(a21);
+  a29=(a29*a21);
+  a33=(a33+a29);
+  a18=(a18+a33);
+  if (res[1]!=0) res[1][0]=a18;
+  a18=arg[3]? arg[3][18] : 0;
+  a33=(a18*a15);
+  a29=(a19*a33);
+  a21=(a29*a10);
+  a21=(a07-a21);
+  a33=(a13*a33);
+  a26=(a33*a11);
+  a21=(a21+a26);
+  a26=arg[3]? arg[3][14] : 0;
+  a23=arg[1]? arg[1][1] : 0;
+  a32=(a26*a23);
+  a39=(a20<a32);
+  a40=(a25*a26);
+  a28=arg[3]? arg[3][34] : 0;
+  a31=(a27*a28);
+  a35=arg[3]? arg[3][26] : 0;
+  a42=(a30*a35);
+  a43=(a31+a42);
+  a44=arg[3]? arg[3][30] : 0;
+  a45=(a38*a44);
+  a43=(a43-a45);
+  a46=(a34*a32);
+  a46=(a46*a35);
+  a47=(a36*a32);
+  a47=(a47*a28);
+  a46=(a46+a47);
+  a47=(a37*a25);
+  a47=(a47*a26);
+  a47=(a47*a23);
+  a47=(a47*a44);
+  a46=(a46+a47);
+  a43=(a43-a46);
+  a43=(a40*a43);
+  a43=(a39?a43:0);
+  a39=(!a39);
+  a32=(a32<a41);
+  a45=(a45-a31);
+  a45=(a45-a42);
+  a45=(a45-a46);
+  a40=(a40*a45);
+  a40=(a32?a40:0);
+  a32=(!a32);
+  a45=casadi_sq(a26);
+  a45=casadi_sq(a45);
+  a46=casadi_sq(a23);
+  a46=(a23*a46);
+  a46=(a45*a46);
+  a42=casadi_sq(a26);
+  a44=(a42*a44);
+  a31=casadi_sq(a23);
+  a44=(a44*a31);
+  a44=(a44-a35);
+  a45=(a45*a28);
+  a28=casadi_sq(a23);
+  a28=casadi_sq(a28);
+  a45=(a45*a28);
+  a44=(a44-a45);
+  a46=(a46*a44);
+  a32=(a32?a46:0);
+  a40=(a40+a32);
+  a39=(a39?a40:0);
+  a43=(a43+a39);
+  a39=arg[3]? arg[3][10] : 0;
+  a39=casadi_sq(a39);
+  a39=(a23*a39);
+  a43=(a43+a39);
+  a42=(a42*a01);
+  a39=arg[3]? arg[3][42] : 0;
+  a42=(a42*a39);
+  a43=(a43+a42);
+  a42=arg[3]? arg[3][38] : 0;
+  a42=(a26*a42);
+  a26=(a26/a24);
+  a26=(a26*a01);
+  a26=tanh(a26);
+  a42=(a42*a26);
+  a43=(a43+a42);
+  a21=(a21+a43);
+  if (res[1]!=0) res[1][1]=a21;
+  a21=arg[3]? arg[3][19] : 0;
+  a43=(a21*a15);
+  a42=(a13*a43);
+  a26=(a42*a10);
+  a26=(a08+a26);
+  a43=(a19*a43);
+  a39=(a43*a11);
+  a26=(a26+a39);
+  a39=arg[3]? arg[3][15] : 0;
+  a40=arg[1]? arg[1][2] : 0;
+  a32=(a39*a40);
+  a46=(a20<a32);
+  a44=(a25*a39);
+  a45=arg[3]? arg[3][35] : 0;
+  a28=(a27*a45);
+  a35=arg[3]? arg[3][27] : 0;
+  a31=(a30*a35);
+  a47=(a28+a31);
+  a48=arg[3]? arg[3][31] : 0;
+  a49=(a38*a48);
+  a47=(a47-a49);
+  a50=(a34*a32);
+  a50=(a50*a35);
+  a51=(a36*a32);
+  a51=(a51*a45);
+  a50=(a50+a51);
+  a51=(a37*a25);
+  a51=(a51*a39);
+  a51=(a51*a40);
+  a51=(a51*a48);
+  a50=(a50+a51);
+  a47=(a47-a50);
+  a47=(a44*a47);
+  a47=(a46?a47:0);
+  a46=(!a46);
+  a32=(a32<a41);
+  a49=(a49-a28);
+  a49=(a49-a31);
+  a49=(a49-a50);
+  a44=(a44*a49);
+  a44=(a32?a44:0);
+  a32=(!a32);
+  a49=casadi_sq(a39);
+  a49=casadi_sq(a49);
+  a50=casadi_sq(a40);
+  a50=(a40*a50);
+  a50=(a49*a50);
+  a31=casadi_sq(a39);
+  a48=(a31*a48);
+  a28=casadi_sq(a40);
+  a48=(a48*a28);
+  a48=(a48-a35);
+  a49=(a49*a45);
+  a45=casadi_sq(a40);
+  a45=casadi_sq(a45);
+  a49=(a49*a45);
+  a48=(a48-a49);
+  a50=(a50*a48);
+  a32=(a32?a50:0);
+  a44=(a44+a32);
+  a46=(a46?a44:0);
+  a47=(a47+a46);
+  a46=arg[3]? arg[3][11] : 0;
+  a46=casadi_sq(a46);
+  a46=(a40*a46);
+  a47=(a47+a46);
+  a31=(a31*a02);
+  a46=arg[3]? arg[3][43] : 0;
+  a31=(a31*a46);
+  a47=(a47+a31);
+  a31=arg[3]? arg[3][39] : 0;
+  a31=(a39*a31);
+  a39=(a39/a24);
+  a39=(a39*a02);
+  a39=tanh(a39);
+  a31=(a31*a39);
+  a47=(a47+a31);
+  a26=(a26+a47);
+  if (res[1]!=0) res[1][2]=a26;
+  a26=arg[3]? arg[3][20] : 0;
+  a47=(a26*a15);
+  a19=(a47*a19);
+  a31=(a19*a10);
+  a31=(a09+a31);
+  a13=(a13*a47);
+  a47=(a13*a11);
+  a31=(a31-a47);
+  a47=arg[3]? arg[3][16] : 0;
+  a39=arg[1]? arg[1][3] : 0;
+  a46=(a47*a39);
+  a20=(a20<a46);
+  a44=(a25*a47);
+  a32=arg[3]? arg[3][36] : 0;
+  a27=(a27*a32);
+  a50=arg[3]? arg[3][28] : 0;
+  a30=(a30*a50);
+  a48=(a27+a30);
+  a49=arg[3]? arg[3][32] : 0;
+  a38=(a38*a49);
+  a48=(a48-a38);
+  a34=(a34*a46);
+  a34=(a34*a50);
+  a36=(a36*a46);
+  a36=(a36*a32);
+  a34=(a34+a36);
+  a37=(a37*a25);
+  a37=(a37*a47);
+  a37=(a37*a39);
+  a37=(a37*a49);
+  a34=(a34+a37);
+  a48=(a48-a34);
+  a48=(a44*a48);
+  a48=(a20?a48:0);
+  a20=(!a20);
+  a46=(a46<a41);
+  a38=(a38-a27);
+  a38=(a38-a30);
+  a38=(a38-a34);
+  a44=(a44*a38);
+  a44=(a46?a44:0);
+  a46=(!a46);
+  a38=casadi_sq(a47);
+  a38=casadi_sq(a38);
+  a34=casadi_sq(a39);
+  a34=(a39*a34);
+  a34=(a38*a34);
+  a30=casadi_sq(a47);
+  a49=(a30*a49);
+  a27=casadi_sq(a39);
+  a49=(a49*a27);
+  a49=(a49-a50);
+  a38=(a38*a32);
+  a32=casadi_sq(a39);
+  a32=casadi_sq(a32);
+  a38=(a38*a32);
+  a49=(a49-a38);
+  a34=(a34*a49);
+  a46=(a46?a34:0);
+  a44=(a44+a46);
+  a20=(a20?a44:0);
+  a48=(a48+a20);
+  a20=arg[3]? arg[3][12] : 0;
+  a20=casadi_sq(a20);
+  a20=(a39*a20);
+  a48=(a48+a20);
+  a30=(a30*a03);
+  a20=arg[3]? arg[3][44] : 0;
+  a30=(a30*a20);
+  a48=(a48+a30);
+  a30=arg[3]? arg[3][40] : 0;
+  a30=(a47*a30);
+  a47=(a47/a24);
+  a47=(a47*a03);
+  a47=tanh(a47);
+  a30=(a30*a47);
+  a48=(a48+a30);
+  a31=(a31+a48);
+  if (res[1]!=0) res[1][3]=a31;
+  a42=(a42*a08);
+  a17=(a17*a06);
+  a29=(a29*a07);
+  a17=(a17+a29);
+  a42=(a42-a17);
+  a19=(a19*a09);
+  a42=(a42+a19);
+  a19=arg[3]? arg[3][2] : 0;
+  a19=(a19*a10);
+  a42=(a42+a19);
+  a19=sin(a12);
+  a10=(a19*a21);
+  a10=(a10*a40);
+  a10=(a10*a15);
+  a17=(a19*a15);
+  a22=(a14*a22);
+  a29=(a17*a22);
+  a31=(2.*a17);
+  a01=(a18*a01);
+  a48=(a31*a01);
+  a29=(a29+a48);
+  a48=arg[1]? arg[1][4] : 0;
+  a30=arg[3]? arg[3][4] : 0;
+  a48=(a48*a30);
+  a29=(a29+a48);
+  a48=arg[3]? arg[3][6] : 0;
+  a04=(a04*a48);
+  a29=(a29+a04);
+  a12=cos(a12);
+  a04=(a12*a15);
+  a48=(a04*a18);
+  a48=(a48*a23);
+  a29=(a29+a48);
+  a48=(2.*a04);
+  a30=(a48*a21);
+  a30=(a30*a02);
+  a29=(a29+a30);
+  a10=(a10-a29);
+  a29=(a12*a26);
+  a29=(a29*a39);
+  a29=(a29*a15);
+  a10=(a10+a29);
+  a29=(2.*a19);
+  a29=(a29*a26);
+  a29=(a29*a03);
+  a29=(a29*a15);
+  a10=(a10+a29);
+  a29=(2.*a12);
+  a29=(a29*a14);
+  a29=(a29*a00);
+  a29=(a29*a15);
+  a10=(a10+a29);
+  a42=(a42-a10);
+  if (res[1]!=0) res[1][4]=a42;
+  a33=(a33*a07);
+  a16=(a16*a06);
+  a33=(a33-a16);
+  a43=(a43*a08);
+  a33=(a33+a43);
+  a13=(a13*a09);
+  a33=(a33-a13);
+  a13=arg[3]? arg[3][1] : 0;
+  a13=(a13*a11);
+  a33=(a33+a13);
+  a18=(a19*a18);
+  a18=(a18*a23);
+  a18=(a18*a15);
+  a22=(a22*a04);
+  a01=(a01*a48);
+  a22=(a22+a01);
+  a01=arg[1]? arg[1][5] : 0;
+  a48=arg[3]? arg[3][3] : 0;
+  a01=(a01*a48);
+  a22=(a22+a01);
+  a01=arg[3]? arg[3][5] : 0;
+  a05=(a05*a01);
+  a22=(a22+a05);
+  a17=(a17*a26);
+  a17=(a17*a39);
+  a22=(a22+a17);
+  a31=(a31*a14);
+  a31=(a31*a00);
+  a22=(a22+a31);
+  a18=(a18-a22);
+  a22=(a12*a21);
+  a22=(a22*a40);
+  a22=(a22*a15);
+  a18=(a18+a22);
+  a19=(2.*a19);
+  a19=(a19*a21);
+  a19=(a19*a02);
+  a19=(a19*a15);
+  a18=(a18+a19);
+  a12=(2.*a12);
+  a12=(a12*a26);
+  a12=(a12*a03);
+  a12=(a12*a15);
+  a18=(a18+a12);
+  a33=(a33-a18);
+  if (res[1]!=0) res[1][5]=a33;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f72(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae_n_out(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_real rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "z";
+    case 3: return "p";
+    case 4: return "u";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "ode";
+    case 1: return "alg";
+    case 2: return "quad";
+    case 3: return "zero";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s22;
+    case 2: return casadi_s1;
+    case 3: return casadi_s12;
+    case 4: return casadi_s23;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s22;
+    case 1: return casadi_s1;
+    case 2: return casadi_s23;
+    case 3: return casadi_s23;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 4;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 4*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae:(t,x[12],z[6],p[77],u[0],out_ode[12x1,0nz],out_alg[6x1,0nz],out_quad[0],out_zero[0])->(jac_ode_t[12x1,0nz],jac_ode_x[12x12,6nz],jac_ode_z[12x6,6nz],jac_ode_p[12x77,0nz],jac_ode_u[12x0],jac_alg_t[6],jac_alg_x[6x12,28nz],jac_alg_z[6x6,22nz],jac_alg_p[6x77,60nz],jac_alg_u[6x0],jac_quad_t[0],jac_quad_x[0x12],jac_quad_z[0x6],jac_quad_p[0x77],jac_quad_u[],jac_zero_t[0],jac_zero_x[0x12],jac_zero_z[0x6],jac_zero_p[0x77],jac_zero_u[]) */
+static int casadi_f73(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
+  casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
+  casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
+  casadi_real a036, a037, a038, a039, a040, a041, a042, a043, a044, a045, a046, a047;
+  casadi_real a048, a049, a050, a051, a052, a053, a054, a055, a056, a057, a058, a059;
+  casadi_real a060, a061, a062, a063, a064, a065, a066, a067, a068, a069, a070, a071;
+  casadi_real a072, a073, a074, a075, a076, a077, a078, a079, a080, a081, a082, a083;
+  casadi_real a084, a085, a086, a087, a088, a089, a090, a091, a092, a093, a094, a095;
+  casadi_real a096, a097, a098, a099, a100, a101, a102, a103, a104, a105, a106, a107;
+  casadi_real a108, a109, a110, a111, a112, a113, a114, a115, a116, a117, a118, a119;
+  casadi_real a120, a121, a122, a123, a124, a125, a126, a127, a128, a129, a130, a131;
+  casadi_real a132, a133, a134, a135, a136, a137, a138, a139, a140, a141, a142, a143;
+  casadi_real a144, a145, a146, a147, a148, a149, a150, a151, a152, a153, a154, a155;
+  casadi_real a156, a157, a158, a159, a160, a161, a162, a163, a164, a165, a166, a167;
+  casadi_real a168, a169, a170, a171, a172, a173, a174, a175, a176, a177, a178, a179;
+  casadi_real a180, a181, a182, a183, a184, a185, a186, a187;
+  a000=1.;
+  if (res[1]!=0) res[1][0]=a000;
+  if (res[1]!=0) res[1][1]=a000;
+  if (res[1]!=0) res[1][2]=a000;
+  if (res[1]!=0) res[1][3]=a000;
+  if (res[1]!=0) res[1][4]=a000;
+  if (res[1]!=0) res[1][5]=a000;
+  if (res[2]!=0) res[2][0]=a000;
+  if (res[2]!=0) res[2][1]=a000;
+  if (res[2]!=0) res[2][2]=a000;
+  if (res[2]!=0) res[2][3]=a000;
+  if (res[2]!=0) res[2][4]=a000;
+  if (res[2]!=0) res[2][5]=a000;
+  a001=arg[0]? arg[0][0] : 0;
+  a002=sin(a001);
+  a003=arg[3]? arg[3][17] : 0;
+  a004=arg[3]? arg[3][0] : 0;
+  a005=(a003*a004);
+  a006=arg[2]? arg[2][5] : 0;
+  a007=(a005*a006);
+  a007=(a002*a007);
+  a008=cos(a001);
+  a009=arg[2]? arg[2][4] : 0;
+  a010=(a005*a009);
+  a010=(a008*a010);
+  a007=(a007-a010);
+  if (res[5]!=0) res[5][0]=a007;
+  a007=arg[3]? arg[3][18] : 0;
+  a010=(a007*a004);
+  a011=(a010*a009);
+  a011=(a002*a011);
+  a012=(a010*a006);
+  a012=(a008*a012);
+  a011=(a011+a012);
+  if (res[5]!=0) res[5][1]=a011;
+  a011=arg[3]? arg[3][19] : 0;
+  a012=(a011*a004);
+  a013=(a012*a009);
+  a013=(a008*a013);
+  a014=(a012*a006);
+  a014=(a002*a014);
+  a013=(a013-a014);
+  if (res[5]!=0) res[5][2]=a013;
+  a013=arg[3]? arg[3][20] : 0;
+  a014=(a013*a004);
+  a015=(a014*a009);
+  a015=(a002*a015);
+  a016=(a014*a006);
+  a016=(a008*a016);
+  a015=(a015+a016);
+  a015=(-a015);
+  if (res[5]!=0) res[5][3]=a015;
+  a015=cos(a001);
+  a016=arg[1]? arg[1][9] : 0;
+  a017=(a016*a004);
+  a018=(a013*a017);
+  a018=(-a018);
+  a018=(2.*a018);
+  a019=arg[1]? arg[1][7] : 0;
+  a020=(a007*a019);
+  a021=(2.*a020);
+  a022=arg[1]? arg[1][0] : 0;
+  a023=(a003*a022);
+  a021=(a021+a023);
+  a024=(a004*a021);
+  a018=(a018+a024);
+  a024=arg[1]? arg[1][2] : 0;
+  a025=(a024*a004);
+  a026=(a011*a025);
+  a018=(a018-a026);
+  a018=(a015*a018);
+  a026=sin(a001);
+  a027=arg[1]? arg[1][6] : 0;
+  a028=(a027*a004);
+  a029=(a003*a028);
+  a029=(-a029);
+  a029=(2.*a029);
+  a030=arg[1]? arg[1][3] : 0;
+  a031=(a030*a004);
+  a032=(a013*a031);
+  a029=(a029-a032);
+  a032=arg[1]? arg[1][8] : 0;
+  a033=(a011*a032);
+  a033=(2.*a033);
+  a034=arg[1]? arg[1][1] : 0;
+  a035=(a007*a034);
+  a033=(a033+a035);
+  a035=(a004*a033);
+  a029=(a029+a035);
+  a029=(a026*a029);
+  a018=(a018-a029);
+  a029=arg[2]? arg[2][3] : 0;
+  a035=(a014*a029);
+  a036=arg[2]? arg[2][1] : 0;
+  a037=(a010*a036);
+  a035=(a035-a037);
+  a035=(a002*a035);
+  a018=(a018-a035);
+  a035=arg[2]? arg[2][2] : 0;
+  a037=(a012*a035);
+  a038=arg[2]? arg[2][0] : 0;
+  a039=(a005*a038);
+  a037=(a037-a039);
+  a037=(a008*a037);
+  a018=(a018+a037);
+  if (res[5]!=0) res[5][4]=a018;
+  a018=(a032*a004);
+  a037=(a011*a018);
+  a037=(-a037);
+  a037=(2.*a037);
+  a039=(a034*a004);
+  a040=(a007*a039);
+  a037=(a037-a040);
+  a040=(a013*a030);
+  a041=(a003*a027);
+  a041=(2.*a041);
+  a040=(a040+a041);
+  a041=(a004*a040);
+  a037=(a037+a041);
+  a015=(a015*a037);
+  a037=(a016*a004);
+  a041=(a013*a037);
+  a041=(-a041);
+  a041=(2.*a041);
+  a042=(a024*a004);
+  a043=(a011*a042);
+  a041=(a041-a043);
+  a020=(2.*a020);
+  a023=(a023+a020);
+  a020=(a004*a023);
+  a041=(a041+a020);
+  a026=(a026*a041);
+  a015=(a015-a026);
+  a026=(a012*a035);
+  a041=(a005*a038);
+  a026=(a026-a041);
+  a002=(a002*a026);
+  a015=(a015-a002);
+  a002=(a010*a036);
+  a026=(a014*a029);
+  a002=(a002-a026);
+  a008=(a008*a002);
+  a015=(a015+a008);
+  if (res[5]!=0) res[5][5]=a015;
+  a015=arg[3]? arg[3][9] : 0;
+  a008=casadi_sq(a015);
+  a002=arg[3]? arg[3][13] : 0;
+  a026=(a002*a022);
+  a041=arg[3]? arg[3][8] : 0;
+  a020=(-a041);
+  a043=(a026<a020);
+  a044=(!a043);
+  a045=(a041<a026);
+  a046=(!a045);
+  a047=(2.*a022);
+  a048=casadi_sq(a022);
+  a049=(2.*a048);
+  a050=casadi_sq(a002);
+  a051=casadi_sq(a050);
+  a052=arg[3]? arg[3][33] : 0;
+  a053=(a051*a052);
+  a054=casadi_sq(a022);
+  a055=(a022*a054);
+  a056=(a051*a055);
+  a057=(a053*a056);
+  a049=(a049*a057);
+  a047=(a047*a049);
+  a047=(-a047);
+  a047=(a046?a047:0);
+  a047=(a044?a047:0);
+  a008=(a008+a047);
+  a047=(2.*a022);
+  a049=casadi_sq(a002);
+  a057=arg[3]? arg[3][29] : 0;
+  a058=(a049*a057);
+  a059=(a058*a056);
+  a047=(a047*a059);
+  a047=(a046?a047:0);
+  a047=(a044?a047:0);
+  a008=(a008+a047);
+  a047=casadi_sq(a022);
+  a058=(a058*a047);
+  a059=arg[3]? arg[3][25] : 0;
+  a058=(a058-a059);
+  a048=casadi_sq(a048);
+  a053=(a053*a048);
+  a058=(a058-a053);
+  a053=(a051*a058);
+  a054=(a054*a053);
+  a054=(a046?a054:0);
+  a054=(a044?a054:0);
+  a008=(a008+a054);
+  a054=(2.*a022);
+  a053=(a022*a053);
+  a054=(a054*a053);
+  a054=(a046?a054:0);
+  a054=(a044?a054:0);
+  a008=(a008+a054);
+  a054=-5.;
+  a053=casadi_sq(a041);
+  a060=(a054*a053);
+  a061=(a060*a002);
+  a062=(a053*a002);
+  a063=(-a062);
+  a063=(a046?a063:0);
+  a063=(a043?a063:0);
+  a064=(-a062);
+  a064=(a045?a064:0);
+  a063=(a063+a064);
+  a064=(a057*a063);
+  a065=(a061*a064);
+  a008=(a008+a065);
+  a065=7.;
+  a066=casadi_sq(a041);
+  a067=casadi_sq(a066);
+  a067=(a065*a067);
+  a068=(a052*a063);
+  a069=(a067*a068);
+  a070=3.;
+  a071=(a059*a063);
+  a071=(a070*a071);
+  a069=(a069+a071);
+  a071=(a002*a069);
+  a008=(a008+a071);
+  if (res[6]!=0) res[6][0]=a008;
+  a008=sin(a001);
+  a071=(a008*a004);
+  a072=(a003*a071);
+  if (res[6]!=0) res[6][1]=a072;
+  a072=cos(a001);
+  a073=(a072*a004);
+  a074=(a003*a073);
+  if (res[6]!=0) res[6][2]=a074;
+  a074=arg[3]? arg[3][10] : 0;
+  a075=casadi_sq(a074);
+  a076=arg[3]? arg[3][14] : 0;
+  a077=(a076*a034);
+  a078=(a077<a020);
+  a079=(!a078);
+  a080=(a041<a077);
+  a081=(!a080);
+  a082=(2.*a034);
+  a083=casadi_sq(a034);
+  a084=(2.*a083);
+  a085=casadi_sq(a076);
+  a086=casadi_sq(a085);
+  a087=arg[3]? arg[3][34] : 0;
+  a088=(a086*a087);
+  a089=casadi_sq(a034);
+  a090=(a034*a089);
+  a091=(a086*a090);
+  a092=(a088*a091);
+  a084=(a084*a092);
+  a082=(a082*a084);
+  a082=(-a082);
+  a082=(a081?a082:0);
+  a082=(a079?a082:0);
+  a075=(a075+a082);
+  a082=(2.*a034);
+  a084=casadi_sq(a076);
+  a092=arg[3]? arg[3][30] : 0;
+  a093=(a084*a092);
+  a094=(a093*a091);
+  a082=(a082*a094);
+  a082=(a081?a082:0);
+  a082=(a079?a082:0);
+  a075=(a075+a082);
+  a082=casadi_sq(a034);
+  a093=(a093*a082);
+  a094=arg[3]? arg[3][26] : 0;
+  a093=(a093-a094);
+  a083=casadi_sq(a083);
+  a088=(a088*a083);
+  a093=(a093-a088);
+  a088=(a086*a093);
+  a089=(a089*a088);
+  a089=(a081?a089:0);
+  a089=(a079?a089:0);
+  a075=(a075+a089);
+  a089=(2.*a034);
+  a088=(a034*a088);
+  a089=(a089*a088);
+  a089=(a081?a089:0);
+  a089=(a079?a089:0);
+  a075=(a075+a089);
+  a089=(a054*a053);
+  a088=(a089*a076);
+  a095=(a053*a076);
+  a096=(-a095);
+  a096=(a081?a096:0);
+  a096=(a078?a096:0);
+  a097=(-a095);
+  a097=(a080?a097:0);
+  a096=(a096+a097);
+  a097=(a092*a096);
+  a098=(a088*a097);
+  a075=(a075+a098);
+  a098=(a087*a096);
+  a099=(a067*a098);
+  a100=(a094*a096);
+  a100=(a070*a100);
+  a099=(a099+a100);
+  a100=(a076*a099);
+  a075=(a075+a100);
+  if (res[6]!=0) res[6][3]=a075;
+  a075=(a073*a007);
+  if (res[6]!=0) res[6][4]=a075;
+  a075=(a008*a007);
+  a100=(a075*a004);
+  a100=(-a100);
+  if (res[6]!=0) res[6][5]=a100;
+  a100=arg[3]? arg[3][11] : 0;
+  a101=casadi_sq(a100);
+  a102=arg[3]? arg[3][15] : 0;
+  a103=(a102*a024);
+  a104=(a103<a020);
+  a105=(!a104);
+  a106=(a041<a103);
+  a107=(!a106);
+  a108=(2.*a024);
+  a109=casadi_sq(a024);
+  a110=(2.*a109);
+  a111=casadi_sq(a102);
+  a112=casadi_sq(a111);
+  a113=arg[3]? arg[3][35] : 0;
+  a114=(a112*a113);
+  a115=casadi_sq(a024);
+  a116=(a024*a115);
+  a117=(a112*a116);
+  a118=(a114*a117);
+  a110=(a110*a118);
+  a108=(a108*a110);
+  a108=(-a108);
+  a108=(a107?a108:0);
+  a108=(a105?a108:0);
+  a101=(a101+a108);
+  a108=(2.*a024);
+  a110=casadi_sq(a102);
+  a118=arg[3]? arg[3][31] : 0;
+  a119=(a110*a118);
+  a120=(a119*a117);
+  a108=(a108*a120);
+  a108=(a107?a108:0);
+  a108=(a105?a108:0);
+  a101=(a101+a108);
+  a108=casadi_sq(a024);
+  a119=(a119*a108);
+  a120=arg[3]? arg[3][27] : 0;
+  a119=(a119-a120);
+  a109=casadi_sq(a109);
+  a114=(a114*a109);
+  a119=(a119-a114);
+  a114=(a112*a119);
+  a115=(a115*a114);
+  a115=(a107?a115:0);
+  a115=(a105?a115:0);
+  a101=(a101+a115);
+  a115=(2.*a024);
+  a114=(a024*a114);
+  a115=(a115*a114);
+  a115=(a107?a115:0);
+  a115=(a105?a115:0);
+  a101=(a101+a115);
+  a115=(a054*a053);
+  a114=(a115*a102);
+  a121=(a053*a102);
+  a122=(-a121);
+  a122=(a107?a122:0);
+  a122=(a104?a122:0);
+  a123=(-a121);
+  a123=(a106?a123:0);
+  a122=(a122+a123);
+  a123=(a118*a122);
+  a124=(a114*a123);
+  a101=(a101+a124);
+  a124=(a113*a122);
+  a125=(a067*a124);
+  a126=(a120*a122);
+  a126=(a070*a126);
+  a125=(a125+a126);
+  a126=(a102*a125);
+  a101=(a101+a126);
+  if (res[6]!=0) res[6][6]=a101;
+  a101=(a008*a011);
+  a126=(a101*a004);
+  a126=(-a126);
+  if (res[6]!=0) res[6][7]=a126;
+  a126=(a072*a011);
+  a127=(a126*a004);
+  a127=(-a127);
+  if (res[6]!=0) res[6][8]=a127;
+  a127=arg[3]? arg[3][12] : 0;
+  a128=casadi_sq(a127);
+  a129=arg[3]? arg[3][16] : 0;
+  a130=(a129*a030);
+  a020=(a130<a020);
+  a131=(!a020);
+  a132=(a041<a130);
+  a133=(!a132);
+  a134=(2.*a030);
+  a135=casadi_sq(a030);
+  a136=(2.*a135);
+  a137=casadi_sq(a129);
+  a138=casadi_sq(a137);
+  a139=arg[3]? arg[3][36] : 0;
+  a140=(a138*a139);
+  a141=casadi_sq(a030);
+  a142=(a030*a141);
+  a143=(a138*a142);
+  a144=(a140*a143);
+  a136=(a136*a144);
+  a134=(a134*a136);
+  a134=(-a134);
+  a134=(a133?a134:0);
+  a134=(a131?a134:0);
+  a128=(a128+a134);
+  a134=(2.*a030);
+  a136=casadi_sq(a129);
+  a144=arg[3]? arg[3][32] : 0;
+  a145=(a136*a144);
+  a146=(a145*a143);
+  a134=(a134*a146);
+  a134=(a133?a134:0);
+  a134=(a131?a134:0);
+  a128=(a128+a134);
+  a134=casadi_sq(a030);
+  a145=(a145*a134);
+  a146=arg[3]? arg[3][28] : 0;
+  a145=(a145-a146);
+  a135=casadi_sq(a135);
+  a140=(a140*a135);
+  a145=(a145-a140);
+  a140=(a138*a145);
+  a141=(a141*a140);
+  a141=(a133?a141:0);
+  a141=(a131?a141:0);
+  a128=(a128+a141);
+  a141=(2.*a030);
+  a140=(a030*a140);
+  a141=(a141*a140);
+  a141=(a133?a141:0);
+  a141=(a131?a141:0);
+  a128=(a128+a141);
+  a141=(a054*a053);
+  a140=(a141*a129);
+  a147=(a053*a129);
+  a148=(-a147);
+  a148=(a133?a148:0);
+  a148=(a020?a148:0);
+  a149=(-a147);
+  a149=(a132?a149:0);
+  a148=(a148+a149);
+  a149=(a144*a148);
+  a150=(a140*a149);
+  a128=(a128+a150);
+  a150=(a139*a148);
+  a151=(a067*a150);
+  a152=(a146*a148);
+  a152=(a070*a152);
+  a151=(a151+a152);
+  a152=(a129*a151);
+  a128=(a128+a152);
+  if (res[6]!=0) res[6][9]=a128;
+  a128=(a072*a013);
+  a152=(a128*a004);
+  a152=(-a152);
+  if (res[6]!=0) res[6][10]=a152;
+  a152=(a071*a013);
+  if (res[6]!=0) res[6][11]=a152;
+  a152=arg[3]? arg[3][4] : 0;
+  if (res[6]!=0) res[6][12]=a152;
+  a152=arg[3]? arg[3][3] : 0;
+  if (res[6]!=0) res[6][13]=a152;
+  a152=arg[3]? arg[3][7] : 0;
+  a153=(a002/a152);
+  a154=(a153*a027);
+  a154=tanh(a154);
+  a155=casadi_sq(a154);
+  a155=(a000-a155);
+  a156=arg[3]? arg[3][37] : 0;
+  a157=(a002*a156);
+  a155=(a155*a157);
+  a157=(a153*a155);
+  a158=arg[3]? arg[3][41] : 0;
+  a159=(a049*a158);
+  a157=(a157+a159);
+  if (res[6]!=0) res[6][14]=a157;
+  a157=(2.*a072);
+  a159=(a157*a003);
+  a160=(a159*a004);
+  a160=(-a160);
+  if (res[6]!=0) res[6][15]=a160;
+  a160=(2.*a071);
+  a161=(a160*a003);
+  if (res[6]!=0) res[6][16]=a161;
+  a161=(a076/a152);
+  a162=(a161*a019);
+  a162=tanh(a162);
+  a163=casadi_sq(a162);
+  a163=(a000-a163);
+  a164=arg[3]? arg[3][38] : 0;
+  a165=(a076*a164);
+  a163=(a163*a165);
+  a165=(a161*a163);
+  a166=arg[3]? arg[3][42] : 0;
+  a167=(a084*a166);
+  a165=(a165+a167);
+  if (res[6]!=0) res[6][17]=a165;
+  a165=(a007*a160);
+  if (res[6]!=0) res[6][18]=a165;
+  a165=(2.*a073);
+  a167=(a007*a165);
+  if (res[6]!=0) res[6][19]=a167;
+  a167=(a102/a152);
+  a168=(a167*a032);
+  a168=tanh(a168);
+  a169=casadi_sq(a168);
+  a169=(a000-a169);
+  a170=arg[3]? arg[3][39] : 0;
+  a171=(a102*a170);
+  a169=(a169*a171);
+  a171=(a167*a169);
+  a172=arg[3]? arg[3][43] : 0;
+  a173=(a110*a172);
+  a171=(a171+a173);
+  if (res[6]!=0) res[6][20]=a171;
+  a171=(a165*a011);
+  if (res[6]!=0) res[6][21]=a171;
+  a171=(2.*a008);
+  a173=(a171*a011);
+  a174=(a173*a004);
+  a174=(-a174);
+  if (res[6]!=0) res[6][22]=a174;
+  a174=(a129/a152);
+  a175=(a174*a016);
+  a175=tanh(a175);
+  a176=casadi_sq(a175);
+  a176=(a000-a176);
+  a177=arg[3]? arg[3][40] : 0;
+  a178=(a129*a177);
+  a176=(a176*a178);
+  a178=(a174*a176);
+  a179=arg[3]? arg[3][44] : 0;
+  a180=(a136*a179);
+  a178=(a178+a180);
+  if (res[6]!=0) res[6][23]=a178;
+  a178=(2.*a008);
+  a180=(a178*a013);
+  a181=(a180*a004);
+  a181=(-a181);
+  if (res[6]!=0) res[6][24]=a181;
+  a181=(2.*a072);
+  a182=(a181*a013);
+  a183=(a182*a004);
+  a183=(-a183);
+  if (res[6]!=0) res[6][25]=a183;
+  a183=arg[3]? arg[3][6] : 0;
+  if (res[6]!=0) res[6][26]=a183;
+  a183=arg[3]? arg[3][5] : 0;
+  if (res[6]!=0) res[6][27]=a183;
+  if (res[7]!=0) res[7][0]=a000;
+  a183=sin(a001);
+  a184=(a183*a005);
+  a185=(-a184);
+  if (res[7]!=0) res[7][1]=a185;
+  a001=cos(a001);
+  a005=(a005*a001);
+  a185=(-a005);
+  if (res[7]!=0) res[7][2]=a185;
+  if (res[7]!=0) res[7][3]=a000;
+  a185=(a001*a010);
+  a186=(-a185);
+  if (res[7]!=0) res[7][4]=a186;
+  a010=(a183*a010);
+  if (res[7]!=0) res[7][5]=a010;
+  if (res[7]!=0) res[7][6]=a000;
+  a186=(a183*a012);
+  if (res[7]!=0) res[7][7]=a186;
+  a012=(a001*a012);
+  if (res[7]!=0) res[7][8]=a012;
+  if (res[7]!=0) res[7][9]=a000;
+  a000=(a014*a001);
+  if (res[7]!=0) res[7][10]=a000;
+  a014=(a183*a014);
+  a187=(-a014);
+  if (res[7]!=0) res[7][11]=a187;
+  a184=(-a184);
+  if (res[7]!=0) res[7][12]=a184;
+  a185=(-a185);
+  if (res[7]!=0) res[7][13]=a185;
+  if (res[7]!=0) res[7][14]=a186;
+  if (res[7]!=0) res[7][15]=a000;
+  a000=arg[3]? arg[3][2] : 0;
+  if (res[7]!=0) res[7][16]=a000;
+  a005=(-a005);
+  if (res[7]!=0) res[7][17]=a005;
+  if (res[7]!=0) res[7][18]=a010;
+  if (res[7]!=0) res[7][19]=a012;
+  a014=(-a014);
+  if (res[7]!=0) res[7][20]=a014;
+  a014=arg[3]? arg[3][1] : 0;
+  if (res[7]!=0) res[7][21]=a014;
+  a014=(a001*a006);
+  a012=(a183*a009);
+  a014=(a014+a012);
+  a012=(a003*a014);
+  a012=(-a012);
+  if (res[8]!=0) res[8][0]=a012;
+  a012=(a183*a006);
+  a010=(a001*a009);
+  a012=(a012-a010);
+  a010=(a007*a012);
+  if (res[8]!=0) res[8][1]=a010;
+  a010=(a001*a006);
+  a005=(a183*a009);
+  a010=(a010+a005);
+  a005=(a011*a010);
+  if (res[8]!=0) res[8][2]=a005;
+  a005=(a001*a009);
+  a000=(a183*a006);
+  a005=(a005-a000);
+  a000=(a013*a005);
+  if (res[8]!=0) res[8][3]=a000;
+  a033=(a072*a033);
+  a159=(a159*a027);
+  a180=(a180*a016);
+  a159=(a159+a180);
+  a128=(a128*a030);
+  a159=(a159+a128);
+  a033=(a033-a159);
+  a021=(a008*a021);
+  a033=(a033+a021);
+  a101=(a101*a024);
+  a033=(a033-a101);
+  a101=(a001*a029);
+  a021=(a013*a101);
+  a033=(a033+a021);
+  a021=(a183*a035);
+  a159=(a011*a021);
+  a033=(a033+a159);
+  a159=(a001*a036);
+  a128=(a007*a159);
+  a033=(a033-a128);
+  a128=(a183*a038);
+  a180=(a003*a128);
+  a033=(a033-a180);
+  if (res[8]!=0) res[8][4]=a033;
+  a023=(a072*a023);
+  a182=(a182*a016);
+  a173=(a173*a032);
+  a182=(a182+a173);
+  a126=(a126*a024);
+  a182=(a182+a126);
+  a075=(a075*a034);
+  a182=(a182+a075);
+  a023=(a023-a182);
+  a040=(a008*a040);
+  a023=(a023+a040);
+  a029=(a183*a029);
+  a013=(a013*a029);
+  a023=(a023-a013);
+  a035=(a001*a035);
+  a011=(a011*a035);
+  a023=(a023+a011);
+  a183=(a183*a036);
+  a007=(a007*a183);
+  a023=(a023+a007);
+  a001=(a001*a038);
+  a003=(a003*a001);
+  a023=(a023-a003);
+  if (res[8]!=0) res[8][5]=a023;
+  if (res[8]!=0) res[8][6]=a006;
+  if (res[8]!=0) res[8][7]=a009;
+  a009=arg[1]? arg[1][5] : 0;
+  if (res[8]!=0) res[8][8]=a009;
+  a009=arg[1]? arg[1][4] : 0;
+  if (res[8]!=0) res[8][9]=a009;
+  a009=arg[1]? arg[1][11] : 0;
+  if (res[8]!=0) res[8][10]=a009;
+  a009=arg[1]? arg[1][10] : 0;
+  if (res[8]!=0) res[8][11]=a009;
+  a153=(a153/a152);
+  a155=(a027*a155);
+  a153=(a153*a155);
+  a153=(-a153);
+  if (res[8]!=0) res[8][12]=a153;
+  a161=(a161/a152);
+  a163=(a019*a163);
+  a161=(a161*a163);
+  a161=(-a161);
+  if (res[8]!=0) res[8][13]=a161;
+  a167=(a167/a152);
+  a169=(a032*a169);
+  a167=(a167*a169);
+  a167=(-a167);
+  if (res[8]!=0) res[8][14]=a167;
+  a174=(a174/a152);
+  a176=(a016*a176);
+  a174=(a174*a176);
+  a174=(-a174);
+  if (res[8]!=0) res[8][15]=a174;
+  a174=casadi_sq(a041);
+  a167=4.;
+  a161=(a046?a062:0);
+  a161=(a043?a161:0);
+  a153=(-a062);
+  a153=(a045?a153:0);
+  a161=(a161+a153);
+  a153=(a057*a161);
+  a153=(a167*a153);
+  a009=(a174*a153);
+  a006=(2.*a041);
+  a153=(a041*a153);
+  a153=(a006*a153);
+  a009=(a009+a153);
+  a153=(2.*a041);
+  a066=(2.*a066);
+  a068=(a026*a068);
+  a068=(a065*a068);
+  a068=(a066*a068);
+  a068=(a153*a068);
+  a009=(a009+a068);
+  a068=(-a062);
+  a068=(a046?a068:0);
+  a068=(a043?a068:0);
+  a023=(a045?a062:0);
+  a068=(a068+a023);
+  a023=(a059*a068);
+  a023=(2.*a023);
+  a009=(a009+a023);
+  a023=casadi_sq(a041);
+  a003=casadi_sq(a023);
+  a038=6.;
+  a007=(-a062);
+  a007=(a046?a007:0);
+  a007=(a043?a007:0);
+  a062=(a045?a062:0);
+  a007=(a007+a062);
+  a062=(a052*a007);
+  a062=(a038*a062);
+  a036=(a003*a062);
+  a009=(a009+a036);
+  a036=(2.*a041);
+  a023=(2.*a023);
+  a062=(a041*a062);
+  a062=(a023*a062);
+  a062=(a036*a062);
+  a009=(a009+a062);
+  a062=(2.*a041);
+  a064=(a022*a064);
+  a011=(a002*a064);
+  a011=(a054*a011);
+  a013=(a041*a174);
+  a013=(a167*a013);
+  a040=(a013*a057);
+  a182=(a070*a026);
+  a075=(a182*a059);
+  a026=(a067*a026);
+  a126=(a026*a052);
+  a075=(a075+a126);
+  a061=(a061*a022);
+  a126=(a061*a057);
+  a075=(a075+a126);
+  a126=(a040-a075);
+  a173=(a041*a003);
+  a173=(a038*a173);
+  a033=(a173*a052);
+  a126=(a126-a033);
+  a180=(2.*a041);
+  a059=(a180*a059);
+  a126=(a126-a059);
+  a126=(a046?a126:0);
+  a043=(a043?a126:0);
+  a033=(a033+a059);
+  a033=(a033-a075);
+  a033=(a033-a040);
+  a045=(a045?a033:0);
+  a043=(a043+a045);
+  a045=(a002*a043);
+  a011=(a011+a045);
+  a011=(a062*a011);
+  a009=(a009+a011);
+  if (res[8]!=0) res[8][16]=a009;
+  a009=(a081?a095:0);
+  a009=(a078?a009:0);
+  a011=(-a095);
+  a011=(a080?a011:0);
+  a009=(a009+a011);
+  a011=(a092*a009);
+  a011=(a167*a011);
+  a045=(a174*a011);
+  a011=(a041*a011);
+  a011=(a006*a011);
+  a045=(a045+a011);
+  a098=(a077*a098);
+  a098=(a065*a098);
+  a098=(a066*a098);
+  a098=(a153*a098);
+  a045=(a045+a098);
+  a098=(-a095);
+  a098=(a081?a098:0);
+  a098=(a078?a098:0);
+  a011=(a080?a095:0);
+  a098=(a098+a011);
+  a011=(a094*a098);
+  a011=(2.*a011);
+  a045=(a045+a011);
+  a011=(-a095);
+  a011=(a081?a011:0);
+  a011=(a078?a011:0);
+  a095=(a080?a095:0);
+  a011=(a011+a095);
+  a095=(a087*a011);
+  a095=(a038*a095);
+  a033=(a003*a095);
+  a045=(a045+a033);
+  a095=(a041*a095);
+  a095=(a023*a095);
+  a095=(a036*a095);
+  a045=(a045+a095);
+  a097=(a034*a097);
+  a095=(a076*a097);
+  a095=(a054*a095);
+  a033=(a013*a092);
+  a040=(a173*a087);
+  a075=(a033-a040);
+  a059=(a180*a094);
+  a075=(a075-a059);
+  a126=(a070*a077);
+  a094=(a126*a094);
+  a077=(a067*a077);
+  a000=(a077*a087);
+  a094=(a094+a000);
+  a088=(a088*a034);
+  a000=(a088*a092);
+  a094=(a094+a000);
+  a075=(a075-a094);
+  a075=(a081?a075:0);
+  a078=(a078?a075:0);
+  a040=(a040+a059);
+  a040=(a040-a033);
+  a040=(a040-a094);
+  a080=(a080?a040:0);
+  a078=(a078+a080);
+  a080=(a076*a078);
+  a095=(a095+a080);
+  a095=(a062*a095);
+  a045=(a045+a095);
+  if (res[8]!=0) res[8][17]=a045;
+  a045=(a107?a121:0);
+  a045=(a104?a045:0);
+  a095=(-a121);
+  a095=(a106?a095:0);
+  a045=(a045+a095);
+  a095=(a118*a045);
+  a095=(a167*a095);
+  a080=(a174*a095);
+  a095=(a041*a095);
+  a095=(a006*a095);
+  a080=(a080+a095);
+  a124=(a103*a124);
+  a124=(a065*a124);
+  a124=(a066*a124);
+  a124=(a153*a124);
+  a080=(a080+a124);
+  a124=(-a121);
+  a124=(a107?a124:0);
+  a124=(a104?a124:0);
+  a095=(a106?a121:0);
+  a124=(a124+a095);
+  a095=(a120*a124);
+  a095=(2.*a095);
+  a080=(a080+a095);
+  a095=(-a121);
+  a095=(a107?a095:0);
+  a095=(a104?a095:0);
+  a121=(a106?a121:0);
+  a095=(a095+a121);
+  a121=(a113*a095);
+  a121=(a038*a121);
+  a040=(a003*a121);
+  a080=(a080+a040);
+  a121=(a041*a121);
+  a121=(a023*a121);
+  a121=(a036*a121);
+  a080=(a080+a121);
+  a123=(a024*a123);
+  a121=(a102*a123);
+  a121=(a054*a121);
+  a040=(a013*a118);
+  a094=(a173*a113);
+  a033=(a040-a094);
+  a059=(a180*a120);
+  a033=(a033-a059);
+  a075=(a070*a103);
+  a120=(a075*a120);
+  a103=(a067*a103);
+  a000=(a103*a113);
+  a120=(a120+a000);
+  a114=(a114*a024);
+  a000=(a114*a118);
+  a120=(a120+a000);
+  a033=(a033-a120);
+  a033=(a107?a033:0);
+  a104=(a104?a033:0);
+  a094=(a094+a059);
+  a094=(a094-a040);
+  a094=(a094-a120);
+  a106=(a106?a094:0);
+  a104=(a104+a106);
+  a106=(a102*a104);
+  a121=(a121+a106);
+  a121=(a062*a121);
+  a080=(a080+a121);
+  if (res[8]!=0) res[8][18]=a080;
+  a080=(a133?a147:0);
+  a080=(a020?a080:0);
+  a121=(-a147);
+  a121=(a132?a121:0);
+  a080=(a080+a121);
+  a121=(a144*a080);
+  a167=(a167*a121);
+  a174=(a174*a167);
+  a167=(a041*a167);
+  a006=(a006*a167);
+  a174=(a174+a006);
+  a150=(a130*a150);
+  a065=(a065*a150);
+  a066=(a066*a065);
+  a153=(a153*a066);
+  a174=(a174+a153);
+  a153=(-a147);
+  a153=(a133?a153:0);
+  a153=(a020?a153:0);
+  a066=(a132?a147:0);
+  a153=(a153+a066);
+  a066=(a146*a153);
+  a066=(2.*a066);
+  a174=(a174+a066);
+  a066=(-a147);
+  a066=(a133?a066:0);
+  a066=(a020?a066:0);
+  a147=(a132?a147:0);
+  a066=(a066+a147);
+  a147=(a139*a066);
+  a038=(a038*a147);
+  a003=(a003*a038);
+  a174=(a174+a003);
+  a041=(a041*a038);
+  a023=(a023*a041);
+  a036=(a036*a023);
+  a174=(a174+a036);
+  a149=(a030*a149);
+  a036=(a129*a149);
+  a054=(a054*a036);
+  a036=(a013*a144);
+  a023=(a173*a139);
+  a041=(a036-a023);
+  a038=(a180*a146);
+  a041=(a041-a038);
+  a070=(a070*a130);
+  a146=(a070*a146);
+  a067=(a067*a130);
+  a130=(a067*a139);
+  a146=(a146+a130);
+  a140=(a140*a030);
+  a130=(a140*a144);
+  a146=(a146+a130);
+  a041=(a041-a146);
+  a041=(a133?a041:0);
+  a020=(a020?a041:0);
+  a023=(a023+a038);
+  a023=(a023-a036);
+  a023=(a023-a146);
+  a132=(a132?a023:0);
+  a020=(a020+a132);
+  a132=(a129*a020);
+  a054=(a054+a132);
+  a062=(a062*a054);
+  a174=(a174+a062);
+  if (res[8]!=0) res[8][19]=a174;
+  a015=(2.*a015);
+  a015=(a015*a022);
+  if (res[8]!=0) res[8][20]=a015;
+  a074=(2.*a074);
+  a074=(a074*a034);
+  if (res[8]!=0) res[8][21]=a074;
+  a100=(2.*a100);
+  a100=(a100*a024);
+  if (res[8]!=0) res[8][22]=a100;
+  a127=(2.*a127);
+  a127=(a127*a030);
+  if (res[8]!=0) res[8][23]=a127;
+  a155=(a155/a152);
+  a156=(a156*a154);
+  a155=(a155+a156);
+  a156=(2.*a002);
+  a158=(a027*a158);
+  a047=(a047*a056);
+  a057=(a057*a047);
+  a057=(a046?a057:0);
+  a057=(a044?a057:0);
+  a158=(a158+a057);
+  a156=(a156*a158);
+  a155=(a155+a156);
+  a156=(2.*a002);
+  a050=(2.*a050);
+  a055=(a055*a058);
+  a048=(a048*a056);
+  a052=(a052*a048);
+  a055=(a055-a052);
+  a050=(a050*a055);
+  a156=(a156*a050);
+  a156=(a046?a156:0);
+  a156=(a044?a156:0);
+  a155=(a155+a156);
+  a060=(a060*a064);
+  a155=(a155+a060);
+  a043=(a053*a043);
+  a155=(a155+a043);
+  a069=(a022*a069);
+  a155=(a155+a069);
+  if (res[8]!=0) res[8][24]=a155;
+  a163=(a163/a152);
+  a164=(a164*a162);
+  a163=(a163+a164);
+  a164=(2.*a076);
+  a166=(a019*a166);
+  a082=(a082*a091);
+  a092=(a092*a082);
+  a092=(a081?a092:0);
+  a092=(a079?a092:0);
+  a166=(a166+a092);
+  a164=(a164*a166);
+  a163=(a163+a164);
+  a164=(2.*a076);
+  a085=(2.*a085);
+  a090=(a090*a093);
+  a083=(a083*a091);
+  a087=(a087*a083);
+  a090=(a090-a087);
+  a085=(a085*a090);
+  a164=(a164*a085);
+  a164=(a081?a164:0);
+  a164=(a079?a164:0);
+  a163=(a163+a164);
+  a089=(a089*a097);
+  a163=(a163+a089);
+  a078=(a053*a078);
+  a163=(a163+a078);
+  a099=(a034*a099);
+  a163=(a163+a099);
+  if (res[8]!=0) res[8][25]=a163;
+  a169=(a169/a152);
+  a170=(a170*a168);
+  a169=(a169+a170);
+  a170=(2.*a102);
+  a172=(a032*a172);
+  a108=(a108*a117);
+  a118=(a118*a108);
+  a118=(a107?a118:0);
+  a118=(a105?a118:0);
+  a172=(a172+a118);
+  a170=(a170*a172);
+  a169=(a169+a170);
+  a170=(2.*a102);
+  a111=(2.*a111);
+  a116=(a116*a119);
+  a109=(a109*a117);
+  a113=(a113*a109);
+  a116=(a116-a113);
+  a111=(a111*a116);
+  a170=(a170*a111);
+  a170=(a107?a170:0);
+  a170=(a105?a170:0);
+  a169=(a169+a170);
+  a115=(a115*a123);
+  a169=(a169+a115);
+  a104=(a053*a104);
+  a169=(a169+a104);
+  a024=(a024*a125);
+  a169=(a169+a024);
+  if (res[8]!=0) res[8][26]=a169;
+  a176=(a176/a152);
+  a177=(a177*a175);
+  a176=(a176+a177);
+  a177=(2.*a129);
+  a179=(a016*a179);
+  a134=(a134*a143);
+  a144=(a144*a134);
+  a144=(a133?a144:0);
+  a144=(a131?a144:0);
+  a179=(a179+a144);
+  a177=(a177*a179);
+  a176=(a176+a177);
+  a177=(2.*a129);
+  a137=(2.*a137);
+  a142=(a142*a145);
+  a135=(a135*a143);
+  a139=(a139*a135);
+  a142=(a142-a139);
+  a137=(a137*a142);
+  a177=(a177*a137);
+  a177=(a133?a177:0);
+  a177=(a131?a177:0);
+  a176=(a176+a177);
+  a141=(a141*a149);
+  a176=(a176+a141);
+  a053=(a053*a020);
+  a176=(a176+a053);
+  a151=(a030*a151);
+  a176=(a176+a151);
+  if (res[8]!=0) res[8][27]=a176;
+  a014=(a004*a014);
+  a014=(-a014);
+  if (res[8]!=0) res[8][28]=a014;
+  a014=(a022*a071);
+  a157=(a157*a028);
+  a014=(a014-a157);
+  a128=(a004*a128);
+  a014=(a014-a128);
+  if (res[8]!=0) res[8][29]=a014;
+  a014=(a160*a027);
+  a022=(a022*a073);
+  a014=(a014+a022);
+  a001=(a004*a001);
+  a014=(a014-a001);
+  if (res[8]!=0) res[8][30]=a014;
+  a012=(a004*a012);
+  if (res[8]!=0) res[8][31]=a012;
+  a073=(a073*a034);
+  a160=(a019*a160);
+  a073=(a073+a160);
+  a159=(a004*a159);
+  a073=(a073-a159);
+  if (res[8]!=0) res[8][32]=a073;
+  a073=(a019*a165);
+  a039=(a008*a039);
+  a073=(a073-a039);
+  a183=(a004*a183);
+  a073=(a073+a183);
+  if (res[8]!=0) res[8][33]=a073;
+  a010=(a004*a010);
+  if (res[8]!=0) res[8][34]=a010;
+  a165=(a165*a032);
+  a008=(a008*a025);
+  a165=(a165-a008);
+  a021=(a004*a021);
+  a165=(a165+a021);
+  if (res[8]!=0) res[8][35]=a165;
+  a035=(a004*a035);
+  a171=(a171*a018);
+  a042=(a072*a042);
+  a171=(a171+a042);
+  a035=(a035-a171);
+  if (res[8]!=0) res[8][36]=a035;
+  a005=(a004*a005);
+  if (res[8]!=0) res[8][37]=a005;
+  a101=(a004*a101);
+  a178=(a178*a017);
+  a072=(a072*a031);
+  a178=(a178+a072);
+  a101=(a101-a178);
+  if (res[8]!=0) res[8][38]=a101;
+  a071=(a071*a030);
+  a181=(a181*a037);
+  a071=(a071-a181);
+  a004=(a004*a029);
+  a071=(a071-a004);
+  if (res[8]!=0) res[8][39]=a071;
+  a056=(-a056);
+  a056=(a046?a056:0);
+  a056=(a044?a056:0);
+  a182=(a182*a063);
+  a056=(a056+a182);
+  a068=(a180*a068);
+  a056=(a056+a068);
+  if (res[8]!=0) res[8][40]=a056;
+  a091=(-a091);
+  a091=(a081?a091:0);
+  a091=(a079?a091:0);
+  a126=(a126*a096);
+  a091=(a091+a126);
+  a098=(a180*a098);
+  a091=(a091+a098);
+  if (res[8]!=0) res[8][41]=a091;
+  a117=(-a117);
+  a117=(a107?a117:0);
+  a117=(a105?a117:0);
+  a075=(a075*a122);
+  a117=(a117+a075);
+  a124=(a180*a124);
+  a117=(a117+a124);
+  if (res[8]!=0) res[8][42]=a117;
+  a143=(-a143);
+  a143=(a133?a143:0);
+  a143=(a131?a143:0);
+  a070=(a070*a148);
+  a143=(a143+a070);
+  a180=(a180*a153);
+  a143=(a143+a180);
+  if (res[8]!=0) res[8][43]=a143;
+  a047=(a049*a047);
+  a047=(a046?a047:0);
+  a047=(a044?a047:0);
+  a161=(a013*a161);
+  a047=(a047+a161);
+  a061=(a061*a063);
+  a047=(a047+a061);
+  if (res[8]!=0) res[8][44]=a047;
+  a082=(a084*a082);
+  a082=(a081?a082:0);
+  a082=(a079?a082:0);
+  a088=(a088*a096);
+  a082=(a082+a088);
+  a009=(a013*a009);
+  a082=(a082+a009);
+  if (res[8]!=0) res[8][45]=a082;
+  a108=(a110*a108);
+  a108=(a107?a108:0);
+  a108=(a105?a108:0);
+  a114=(a114*a122);
+  a108=(a108+a114);
+  a045=(a013*a045);
+  a108=(a108+a045);
+  if (res[8]!=0) res[8][46]=a108;
+  a134=(a136*a134);
+  a134=(a133?a134:0);
+  a134=(a131?a134:0);
+  a140=(a140*a148);
+  a134=(a134+a140);
+  a013=(a013*a080);
+  a134=(a134+a013);
+  if (res[8]!=0) res[8][47]=a134;
+  a051=(a051*a048);
+  a051=(-a051);
+  a046=(a046?a051:0);
+  a044=(a044?a046:0);
+  a026=(a026*a063);
+  a044=(a044+a026);
+  a007=(a173*a007);
+  a044=(a044+a007);
+  if (res[8]!=0) res[8][48]=a044;
+  a086=(a086*a083);
+  a086=(-a086);
+  a081=(a081?a086:0);
+  a079=(a079?a081:0);
+  a077=(a077*a096);
+  a079=(a079+a077);
+  a011=(a173*a011);
+  a079=(a079+a011);
+  if (res[8]!=0) res[8][49]=a079;
+  a112=(a112*a109);
+  a112=(-a112);
+  a107=(a107?a112:0);
+  a105=(a105?a107:0);
+  a103=(a103*a122);
+  a105=(a105+a103);
+  a095=(a173*a095);
+  a105=(a105+a095);
+  if (res[8]!=0) res[8][50]=a105;
+  a138=(a138*a135);
+  a138=(-a138);
+  a133=(a133?a138:0);
+  a131=(a131?a133:0);
+  a067=(a067*a148);
+  a131=(a131+a067);
+  a173=(a173*a066);
+  a131=(a131+a173);
+  if (res[8]!=0) res[8][51]=a131;
+  a002=(a002*a154);
+  if (res[8]!=0) res[8][52]=a002;
+  a076=(a076*a162);
+  if (res[8]!=0) res[8][53]=a076;
+  a102=(a102*a168);
+  if (res[8]!=0) res[8][54]=a102;
+  a129=(a129*a175);
+  if (res[8]!=0) res[8][55]=a129;
+  a049=(a049*a027);
+  if (res[8]!=0) res[8][56]=a049;
+  a084=(a084*a019);
+  if (res[8]!=0) res[8][57]=a084;
+  a110=(a110*a032);
+  if (res[8]!=0) res[8][58]=a110;
+  a136=(a136*a016);
+  if (res[8]!=0) res[8][59]=a136;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f73(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae_n_in(void) { return 9;}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae_n_out(void) { return 20;}
+
+CASADI_SYMBOL_EXPORT casadi_real jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "z";
+    case 3: return "p";
+    case 4: return "u";
+    case 5: return "out_ode";
+    case 6: return "out_alg";
+    case 7: return "out_quad";
+    case 8: return "out_zero";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "jac_ode_t";
+    case 1: return "jac_ode_x";
+    case 2: return "jac_ode_z";
+    case 3: return "jac_ode_p";
+    case 4: return "jac_ode_u";
+    case 5: return "jac_alg_t";
+    case 6: return "jac_alg_x";
+    case 7: return "jac_alg_z";
+    case 8: return "jac_alg_p";
+    case 9: return "jac_alg_u";
+    case 10: return "jac_quad_t";
+    case 11: return "jac_quad_x";
+    case 12: return "jac_quad_z";
+    case 13: return "jac_quad_p";
+    case 14: return "jac_quad_u";
+    case 15: return "jac_zero_t";
+    case 16: return "jac_zero_x";
+    case 17: return "jac_zero_z";
+    case 18: return "jac_zero_p";
+    case 19: return "jac_zero_u";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s22;
+    case 2: return casadi_s1;
+    case 3: return casadi_s12;
+    case 4: return casadi_s23;
+    case 5: return casadi_s24;
+    case 6: return casadi_s18;
+    case 7: return casadi_s23;
+    case 8: return casadi_s23;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s24;
+    case 1: return casadi_s25;
+    case 2: return casadi_s26;
+    case 3: return casadi_s27;
+    case 4: return casadi_s28;
+    case 5: return casadi_s1;
+    case 6: return casadi_s29;
+    case 7: return casadi_s30;
+    case 8: return casadi_s48;
+    case 9: return casadi_s32;
+    case 10: return casadi_s23;
+    case 11: return casadi_s33;
+    case 12: return casadi_s34;
+    case 13: return casadi_s35;
+    case 14: return casadi_s36;
+    case 15: return casadi_s23;
+    case 16: return casadi_s33;
+    case 17: return casadi_s34;
+    case 18: return casadi_s35;
+    case 19: return casadi_s36;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 9;
+  if (sz_res) *sz_res = 20;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 9*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 20*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_energy:(tau,q[6],qd[6],p[77])->(h) */
+static int casadi_f74(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37;
+  a00=-6.6666666666666663e-01;
+  a01=5.0000000000000000e-01;
+  a02=arg[2]? arg[2][0] : 0;
+  a03=casadi_sq(a02);
+  a03=(a01*a03);
+  a00=(a00+a03);
+  a03=arg[2]? arg[2][1] : 0;
+  a04=casadi_sq(a03);
+  a04=(a01*a04);
+  a00=(a00+a04);
+  a04=arg[2]? arg[2][2] : 0;
+  a05=casadi_sq(a04);
+  a05=(a01*a05);
+  a00=(a00+a05);
+  a05=arg[2]? arg[2][3] : 0;
+  a06=casadi_sq(a05);
+  a06=(a01*a06);
+  a00=(a00+a06);
+  a06=arg[3]? arg[3][18] : 0;
+  a06=(a06*a03);
+  a03=arg[3]? arg[3][0] : 0;
+  a07=arg[0]? arg[0][0] : 0;
+  a08=sin(a07);
+  a08=(a03*a08);
+  a09=arg[2]? arg[2][5] : 0;
+  a10=(a08*a09);
+  a11=(a06*a10);
+  a00=(a00+a11);
+  a11=arg[3]? arg[3][19] : 0;
+  a11=(a11*a04);
+  a04=arg[2]? arg[2][4] : 0;
+  a08=(a08*a04);
+  a12=(a11*a08);
+  a00=(a00+a12);
+  a07=cos(a07);
+  a03=(a03*a07);
+  a07=(a03*a09);
+  a11=(a11*a07);
+  a00=(a00+a11);
+  a03=(a03*a04);
+  a11=arg[3]? arg[3][20] : 0;
+  a11=(a11*a05);
+  a05=(a03*a11);
+  a00=(a00+a05);
+  a05=arg[1]? arg[1][1] : 0;
+  a12=casadi_sq(a05);
+  a13=(a01*a12);
+  a14=arg[3]? arg[3][10] : 0;
+  a14=casadi_sq(a14);
+  a13=(a13*a14);
+  a00=(a00+a13);
+  a13=arg[1]? arg[1][2] : 0;
+  a14=casadi_sq(a13);
+  a15=(a01*a14);
+  a16=arg[3]? arg[3][11] : 0;
+  a16=casadi_sq(a16);
+  a15=(a15*a16);
+  a00=(a00+a15);
+  a15=arg[1]? arg[1][3] : 0;
+  a16=casadi_sq(a15);
+  a17=(a01*a16);
+  a18=arg[3]? arg[3][12] : 0;
+  a18=casadi_sq(a18);
+  a17=(a17*a18);
+  a00=(a00+a17);
+  a17=arg[1]? arg[1][0] : 0;
+  a18=casadi_sq(a17);
+  a19=(a01*a18);
+  a20=arg[3]? arg[3][9] : 0;
+  a20=casadi_sq(a20);
+  a19=(a19*a20);
+  a00=(a00+a19);
+  a19=arg[3]? arg[3][1] : 0;
+  a19=(a01*a19);
+  a09=casadi_sq(a09);
+  a19=(a19*a09);
+  a00=(a00+a19);
+  a19=arg[3]? arg[3][2] : 0;
+  a19=(a01*a19);
+  a04=casadi_sq(a04);
+  a19=(a19*a04);
+  a00=(a00+a19);
+  a19=arg[3]? arg[3][3] : 0;
+  a19=(a01*a19);
+  a04=arg[1]? arg[1][5] : 0;
+  a04=casadi_sq(a04);
+  a19=(a19*a04);
+  a00=(a00+a19);
+  a19=arg[3]? arg[3][4] : 0;
+  a01=(a01*a19);
+  a19=arg[1]? arg[1][4] : 0;
+  a19=casadi_sq(a19);
+  a01=(a01*a19);
+  a00=(a00+a01);
+  a06=(a06*a03);
+  a00=(a00-a06);
+  a06=arg[3]? arg[3][17] : 0;
+  a06=(a06*a02);
+  a08=(a06*a08);
+  a00=(a00-a08);
+  a06=(a06*a07);
+  a00=(a00-a06);
+  a10=(a10*a11);
+  a00=(a00-a10);
+  a10=arg[3]? arg[3][8] : 0;
+  a11=arg[3]? arg[3][13] : 0;
+  a06=(a11*a17);
+  a07=(a10<a06);
+  a08=casadi_sq(a10);
+  a02=6.;
+  a03=casadi_sq(a10);
+  a03=casadi_sq(a03);
+  a03=(a10*a03);
+  a02=(a02*a03);
+  a03=(a06*a02);
+  a01=arg[3]? arg[3][33] : 0;
+  a03=(a03*a01);
+  a19=(2.*a10);
+  a04=(a06*a19);
+  a09=arg[3]? arg[3][25] : 0;
+  a04=(a04*a09);
+  a20=(a03+a04);
+  a21=4.;
+  a22=(a21*a06);
+  a23=casadi_sq(a10);
+  a23=(a10*a23);
+  a22=(a22*a23);
+  a24=arg[3]? arg[3][29] : 0;
+  a22=(a22*a24);
+  a20=(a20-a22);
+  a25=7.5000000000000000e-01;
+  a25=(a25*a08);
+  a26=(a25*a09);
+  a27=2.6250000000000000e+00;
+  a28=casadi_sq(a10);
+  a28=(a10*a28);
+  a28=casadi_sq(a28);
+  a27=(a27*a28);
+  a28=(a27*a01);
+  a26=(a26+a28);
+  a28=-1.6666666666666667e+00;
+  a29=casadi_sq(a10);
+  a29=casadi_sq(a29);
+  a30=(a28*a29);
+  a30=(a30*a24);
+  a26=(a26+a30);
+  a30=1.5000000000000000e+00;
+  a31=casadi_sq(a11);
+  a32=(a31*a18);
+  a33=(a30*a32);
+  a33=(a33*a09);
+  a26=(a26+a33);
+  a33=3.5000000000000000e+00;
+  a33=(a33*a29);
+  a32=(a32*a33);
+  a32=(a32*a01);
+  a26=(a26+a32);
+  a32=-2.5000000000000000e+00;
+  a34=(a32*a08);
+  a34=(a34*a31);
+  a34=(a34*a18);
+  a34=(a34*a24);
+  a26=(a26+a34);
+  a20=(a20-a26);
+  a20=(a08*a20);
+  a20=(a07?a20:0);
+  a07=(!a07);
+  a34=(-a10);
+  a06=(a06<a34);
+  a22=(a22-a03);
+  a22=(a22-a04);
+  a22=(a22-a26);
+  a22=(a08*a22);
+  a22=(a06?a22:0);
+  a06=(!a06);
+  a26=4.1666666666666664e-02;
+  a11=casadi_sq(a11);
+  a11=casadi_sq(a11);
+  a17=casadi_sq(a17);
+  a17=casadi_sq(a17);
+  a11=(a11*a17);
+  a17=(a26*a11);
+  a04=-6.;
+  a09=(a04*a09);
+  a03=-3.;
+  a11=(a03*a11);
+  a11=(a11*a01);
+  a09=(a09+a11);
+  a31=(a21*a31);
+  a31=(a31*a18);
+  a31=(a31*a24);
+  a09=(a09+a31);
+  a17=(a17*a09);
+  a06=(a06?a17:0);
+  a22=(a22+a06);
+  a07=(a07?a22:0);
+  a20=(a20+a07);
+  a00=(a00+a20);
+  a20=arg[3]? arg[3][14] : 0;
+  a07=(a20*a05);
+  a22=(a10<a07);
+  a06=(a02*a07);
+  a17=arg[3]? arg[3][34] : 0;
+  a06=(a06*a17);
+  a09=(a19*a07);
+  a31=arg[3]? arg[3][26] : 0;
+  a09=(a09*a31);
+  a24=(a06+a09);
+  a18=(a21*a23);
+  a18=(a18*a07);
+  a11=arg[3]? arg[3][30] : 0;
+  a18=(a18*a11);
+  a24=(a24-a18);
+  a01=(a25*a31);
+  a35=(a27*a17);
+  a01=(a01+a35);
+  a35=(a28*a29);
+  a35=(a35*a11);
+  a01=(a01+a35);
+  a35=casadi_sq(a20);
+  a36=(a12*a35);
+  a37=(a30*a36);
+  a37=(a37*a31);
+  a01=(a01+a37);
+  a36=(a33*a36);
+  a36=(a36*a17);
+  a01=(a01+a36);
+  a36=(a32*a12);
+  a36=(a36*a08);
+  a36=(a36*a35);
+  a36=(a36*a11);
+  a01=(a01+a36);
+  a24=(a24-a01);
+  a24=(a08*a24);
+  a24=(a22?a24:0);
+  a22=(!a22);
+  a07=(a07<a34);
+  a18=(a18-a06);
+  a18=(a18-a09);
+  a18=(a18-a01);
+  a18=(a08*a18);
+  a18=(a07?a18:0);
+  a07=(!a07);
+  a20=casadi_sq(a20);
+  a20=casadi_sq(a20);
+  a05=casadi_sq(a05);
+  a05=casadi_sq(a05);
+  a20=(a20*a05);
+  a05=(a26*a20);
+  a31=(a04*a31);
+  a20=(a03*a20);
+  a20=(a20*a17);
+  a31=(a31+a20);
+  a12=(a21*a12);
+  a12=(a12*a35);
+  a12=(a12*a11);
+  a31=(a31+a12);
+  a05=(a05*a31);
+  a07=(a07?a05:0);
+  a18=(a18+a07);
+  a22=(a22?a18:0);
+  a24=(a24+a22);
+  a00=(a00+a24);
+  a24=arg[3]? arg[3][15] : 0;
+  a22=(a24*a13);
+  a18=(a10<a22);
+  a07=(a02*a22);
+  a05=arg[3]? arg[3][35] : 0;
+  a07=(a07*a05);
+  a31=(a19*a22);
+  a12=arg[3]? arg[3][27] : 0;
+  a31=(a31*a12);
+  a11=(a07+a31);
+  a35=(a21*a23);
+  a35=(a35*a22);
+  a20=arg[3]? arg[3][31] : 0;
+  a35=(a35*a20);
+  a11=(a11-a35);
+  a17=(a25*a12);
+  a01=(a27*a05);
+  a17=(a17+a01);
+  a01=(a28*a29);
+  a01=(a01*a20);
+  a17=(a17+a01);
+  a01=casadi_sq(a24);
+  a09=(a14*a01);
+  a06=(a30*a09);
+  a06=(a06*a12);
+  a17=(a17+a06);
+  a09=(a33*a09);
+  a09=(a09*a05);
+  a17=(a17+a09);
+  a09=(a32*a14);
+  a09=(a09*a08);
+  a09=(a09*a01);
+  a09=(a09*a20);
+  a17=(a17+a09);
+  a11=(a11-a17);
+  a11=(a08*a11);
+  a11=(a18?a11:0);
+  a18=(!a18);
+  a22=(a22<a34);
+  a35=(a35-a07);
+  a35=(a35-a31);
+  a35=(a35-a17);
+  a35=(a08*a35);
+  a35=(a22?a35:0);
+  a22=(!a22);
+  a24=casadi_sq(a24);
+  a24=casadi_sq(a24);
+  a13=casadi_sq(a13);
+  a13=casadi_sq(a13);
+  a24=(a24*a13);
+  a13=(a26*a24);
+  a12=(a04*a12);
+  a24=(a03*a24);
+  a24=(a24*a05);
+  a12=(a12+a24);
+  a14=(a21*a14);
+  a14=(a14*a01);
+  a14=(a14*a20);
+  a12=(a12+a14);
+  a13=(a13*a12);
+  a22=(a22?a13:0);
+  a35=(a35+a22);
+  a18=(a18?a35:0);
+  a11=(a11+a18);
+  a00=(a00+a11);
+  a11=arg[3]? arg[3][16] : 0;
+  a18=(a11*a15);
+  a10=(a10<a18);
+  a02=(a02*a18);
+  a35=arg[3]? arg[3][36] : 0;
+  a02=(a02*a35);
+  a19=(a19*a18);
+  a22=arg[3]? arg[3][28] : 0;
+  a19=(a19*a22);
+  a13=(a02+a19);
+  a23=(a21*a23);
+  a23=(a23*a18);
+  a12=arg[3]? arg[3][32] : 0;
+  a23=(a23*a12);
+  a13=(a13-a23);
+  a25=(a25*a22);
+  a27=(a27*a35);
+  a25=(a25+a27);
+  a28=(a28*a29);
+  a28=(a28*a12);
+  a25=(a25+a28);
+  a28=casadi_sq(a11);
+  a29=(a16*a28);
+  a30=(a30*a29);
+  a30=(a30*a22);
+  a25=(a25+a30);
+  a33=(a33*a29);
+  a33=(a33*a35);
+  a25=(a25+a33);
+  a32=(a32*a16);
+  a32=(a32*a08);
+  a32=(a32*a28);
+  a32=(a32*a12);
+  a25=(a25+a32);
+  a13=(a13-a25);
+  a13=(a08*a13);
+  a13=(a10?a13:0);
+  a10=(!a10);
+  a18=(a18<a34);
+  a23=(a23-a02);
+  a23=(a23-a19);
+  a23=(a23-a25);
+  a08=(a08*a23);
+  a08=(a18?a08:0);
+  a18=(!a18);
+  a11=casadi_sq(a11);
+  a11=casadi_sq(a11);
+  a15=casadi_sq(a15);
+  a15=casadi_sq(a15);
+  a11=(a11*a15);
+  a26=(a26*a11);
+  a04=(a04*a22);
+  a03=(a03*a11);
+  a03=(a03*a35);
+  a04=(a04+a03);
+  a21=(a21*a16);
+  a21=(a21*a28);
+  a21=(a21*a12);
+  a04=(a04+a21);
+  a26=(a26*a04);
+  a18=(a18?a26:0);
+  a08=(a08+a18);
+  a10=(a10?a08:0);
+  a13=(a13+a10);
+  a00=(a00+a13);
+  if (res[0]!=0) res[0][0]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f74(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_energy_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_energy_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_energy_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_energy_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_energy_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_energy_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_energy_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_energy_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "qd";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_energy_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "h";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_energy_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s12;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_energy_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_energy_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_energy_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 1*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);

@@ -56,8 +56,14 @@ ISOLATED_LAG_MODES_MAX = 8
 
 #: Parameters of the time-domain functions that all blades share: the hub
 #: height ``xi_h``, the fuselage's ``I_x, I_y``, the landing gear
-#: ``K_x, K_y, C_x, C_y`` and the Coulomb width ``epshat = eps/(L Omega)``.
-TIME_SHARED_PARAMETERS = ("xi_h", "I_x", "I_y", "K_x", "K_y", "C_x", "C_y", "epshat")
+#: ``K_x, K_y, C_x, C_y``, the Coulomb width ``epshat = eps/(L Omega)`` and
+#: the calibrated deflection ``xhat_c = x_c/L`` (used by the tangent law only).
+TIME_SHARED_PARAMETERS = ("xi_h", "I_x", "I_y", "K_x", "K_y", "C_x", "C_y", "epshat", "xhat_c")
+
+#: Laws of the time-domain equations emitted with every extrapolation
+#: (``EXTRAPOLATIONS``); the others with the polynomial only (the linear law's
+#: ``K_eq`` already follows the model's extrapolation through ``K'(X)``).
+TIME_EXTRAPOLATED_LAWS = ("nonlinear",)
 
 #: Parameters every blade has of its own (dissimilar blades, spec section 5):
 #: its first rotating lag mode ``omega1`` (per rev), ``Psi1`` (elastomer
@@ -108,8 +114,13 @@ ELASTOMER_FORCE = "elastomer_force"
 ISOLATED_LAG_SINGLE_MODE = "isolated_lag_single_mode"
 
 
-def time_function(law, kinematics, part):
-    """Name of a generated time-domain function, e.g. ``rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae``."""
+def time_function(law, kinematics, part, extrapolation="polynomial"):
+    """Name of a generated time-domain function, e.g. ``rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae``.
+
+    The tangent law's carry its extrapolation after the law:
+    ``rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae``.
+    """
+    law = law if extrapolation == "polynomial" else f"{law}_{extrapolation}"
     return f"rotor_fuselage_{law}_elastomer_{kinematics}_kinematics_{part}"
 
 

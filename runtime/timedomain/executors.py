@@ -37,9 +37,10 @@ DASK_CONNECT_TIMEOUT_S = 10
 def warm(backend=None):
     """Load the generated functions a worker will call, once (worker initializer)."""
     for elastomer in ELASTOMERS:
-        for kinematics in KINEMATICS:
-            for part in ("dae", "mass", "forcing"):
-                generated.load(contract.time_function(elastomer, kinematics, part), backend)
+        for extrapolation in contract.EXTRAPOLATIONS if elastomer in contract.TIME_EXTRAPOLATED_LAWS else ("polynomial",):
+            for kinematics in KINEMATICS:
+                for part in ("dae", "mass", "forcing"):
+                    generated.load(contract.time_function(elastomer, kinematics, part, extrapolation), backend)
     for name in (contract.TIME_PARAMETER_PACKER, contract.MODAL_INTEGRANDS, contract.CANTILEVER_BASIS, contract.BLADE_RITZ):
         generated.load(name, backend)
 

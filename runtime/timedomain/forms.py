@@ -73,15 +73,15 @@ def integrator(name, solver, oracle, grid, *, key, rtol, atol, max_num_steps, co
     return integrators.get(full_key, name, solver, oracle, grid, options, compiled)
 
 
-def oracle(elastomer, kinematics, solver, fuselage, offset):
-    """The DAE (IDAS) or ODE (CVODES) of a variant, from the serialized generated functions.
+def oracle(elastomer, kinematics, extrapolation, solver, fuselage, offset):
+    """The DAE (IDAS) or ODE (CVODES) of a variant (``contract.time_function``), from the serialized generated functions.
 
     ``offset``: ``p`` gains a last entry ``tau0`` and the equations are
     evaluated at ``t + tau0``, for pieces that do not start on a whole revolution.
     """
     N = generated.settings()["blades"]
     n = N + 2
-    dae, mass, forcing = (generated.load(time_function(elastomer, kinematics, part), "casadi") for part in ("dae", "mass", "forcing"))
+    dae, mass, forcing = (generated.load(time_function(elastomer, kinematics, part, extrapolation), "casadi") for part in ("dae", "mass", "forcing"))
     size_p = dae.size1_in(3)
     X = ca.SX if solver == "idas" else ca.MX
     t, x, P = X.sym("t"), X.sym("x", 2 * n), X.sym("p", size_p + (1 if offset else 0))
@@ -119,8 +119,8 @@ def explicit_rhs(system: TimeDomainSystem, backend: str | None = None, fuselage:
     """
     N = system.blades
     n = N + 2
-    mass = generated.load(time_function(system.elastomer, system.kinematics, "mass"), backend)
-    forcing = generated.load(time_function(system.elastomer, system.kinematics, "forcing"), backend)
+    mass = generated.load(system.function("mass"), backend)
+    forcing = generated.load(system.function("forcing"), backend)
     p = system.p
 
     def f(tau, x):

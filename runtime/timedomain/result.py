@@ -20,7 +20,6 @@ from numpy.typing import ArrayLike
 
 from .. import generated
 from ..evaluate import evaluate_mapped
-from ..contract import time_function
 from .options import InitialCondition, RunOptions
 from .system import TimeDomainSystem
 from .verdict import Verdict
@@ -218,7 +217,7 @@ def jacobi_integral(result: SimulationResult, backend: str | None = None) -> np.
     """
     system = result.system
     n = system.blades + 2
-    h = generated.load(time_function(system.elastomer, system.kinematics, "energy"), backend)
+    h = generated.load(system.function("energy"), backend)
     tau = np.mod(result.tau, 2 * np.pi)
     (values,) = evaluate_mapped(h, tau, result.state[:, :n], result.state[:, n:], system.p)
     (rest,) = evaluate_mapped(h, 0.0, np.zeros(n), np.zeros(n), system.p)

@@ -119,9 +119,9 @@ class Solver:
             # error test below about rtol = 1e-10. Keeping the accelerations out of
             # the error test saves most of the steps at the Coulomb element's tanh.
             extra = {"calc_ic": True, "first_time": float(grid[0]), "suppress_algebraic": True}
-        variant = (self.system.elastomer, self.system.kinematics, o.fuselage, offset)
+        variant = (self.system.elastomer, self.system.kinematics, self.system.extrapolation, o.fuselage, offset)
         built = integrator(
-            f"{o.solver}_{count}", o.solver, lambda: oracle(*variant[:2], o.solver, o.fuselage, offset), grid,
+            f"{o.solver}_{count}", o.solver, lambda: oracle(*variant[:3], o.solver, o.fuselage, offset), grid,
             key=("rotor_fuselage", *variant), rtol=o.rtol, atol=o.atol, max_num_steps=o.max_num_steps,
             compiled=self.backend == "c" and _regular(start, count, o.points_per_rev), **extra,
         )

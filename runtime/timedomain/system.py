@@ -20,8 +20,13 @@ and ``d_k`` (``blade_damping_scale``) of the model (spec section 5):
   ``alpha7_k = s_k K7 L^5/(m Omega^2)`` (zero above ``spring_order``),
   ``fhat_k = d_k F/(m Omega^2 L^2)``, ``hhat_k = d_k (h1/omega_e,k)/(m Omega L)``
   with ``omega_e,k = omega1_k Omega`` the hysteretic element's frequency
-  (rad/s), ``epshat = eps/(L Omega)`` (shared); linear law
-  ``cstar_k = d_k C_eq,k/(m Omega L)``, ``C_eq,k = K''(X)/omega_e,k``;
+  (rad/s), ``epshat = eps/(L Omega)`` and ``xhat_c = x_c/L`` with
+  ``x_c = calibrated_deflection_m`` (shared; the nonlinear law with
+  ``extrapolation = "tangent"`` continues its spring along the tangent beyond
+  ``|Delta_k| > xhat_c``, the generated ``..._nonlinear_tangent_elastomer_...``
+  equations); linear law
+  ``cstar_k = d_k C_eq,k/(m Omega L)``, ``C_eq,k = K''(X)/omega_e,k``
+  (``K_eq = K'(X)`` follows the model's extrapolation);
 - landing gear ``K_x = I_x omega_x^2``, ``C_x = 2 zeta_x omega_x I_x`` (per
   rev, likewise pitch).
 
@@ -38,8 +43,7 @@ from numpy.typing import ArrayLike
 from .. import contract, generated
 from ..blade_modes import rotating_modes
 from ..evaluate import evaluate_mapped
-from ..elastomer import equivalent_elastomer
-from ..errors import ValidationError
+from ..elastomer import equivalent_elastomer, law_inputs
 from ..parameters import Model
 from ..operating_point import (
     blade_alpha,
@@ -102,6 +106,13 @@ class TimeDomainSystem:
         Rotor speed in rpm and rad/s.
     elastomer, kinematics : str
         The variant of the generated equations.
+    extrapolation : str
+        The generated equations' spring beyond ``calibrated_deflection_m``:
+        the model's ``extrapolation`` with the nonlinear law; ``"polynomial"``
+        with the linear law (its equations are linear; its ``K_eq`` follows
+        the model's extrapolation).
+    calibrated_deflection_m : float
+        The model's ``x_c`` (m).
     omega1, Psi1, Phi1 : numpy.ndarray, shape (N,)
         Each blade's mode: frequency per rev (rotating frame), elastomer
         deformation ``Delta`` of the mode, ``int phi_1``.
@@ -128,6 +139,8 @@ class TimeDomainSystem:
     Omega: float
     elastomer: str
     kinematics: str
+    extrapolation: str
+    calibrated_deflection_m: float
     omega1: float
     Psi1: float
     Phi1: float
@@ -138,6 +151,10 @@ class TimeDomainSystem:
     blades: int
     stiffness_scale: tuple
     damping_scale: tuple
+
+    def function(self, part: str) -> str:
+        """Name of the generated time-domain function ``part`` (``contract.TIME_PARTS``) of this variant."""
+        return contract.time_function(self.elastomer, self.kinematics, part, self.extrapolation)
 
     def deflection_m(self, z):
         """Elastomer deflections ``D_k = L Psi1_k z_k`` (m) of modal coordinates ``z`` (last axis: the blades)."""
@@ -172,11 +189,8 @@ def system_at(model: Model, rpm: float, options: RunOptions) -> TimeDomainSystem
     """:func:`time_domain_system` with the law, kinematics, width and order of validated ``options``."""
     rpm = float(check_rpm(scalar("rpm", rpm, hint=_ONE_SPEED)))
     generated.check_blades(model)
-    if options.elastomer == "nonlinear" and model.extrapolation != "polynomial":
-        raise ValidationError(
-            f"extrapolation = {model.extrapolation!r} is not yet in the nonlinear time-domain equations (their spring is "
-            "the polynomial of spec section 1): use extrapolation = 'polynomial', or the linear law (elastomer='linear')",
-            "extrapolation")
+    if options.elastomer == "nonlinear":
+        law_inputs(model)  # the tangent law: its slope at x_c must be positive (a ValidationError naming calibrated_deflection_m)
     return _system(model, rpm, options.elastomer, options.kinematics, options.eps_m_s, options.spring_order)
 
 
@@ -205,6 +219,7 @@ def _system(model, rpm, elastomer, kinematics, eps_m_s, spring_order):
         "xi_h": model.xi_h, "I_x": model.I_x, "I_y": model.I_y, "K_x": K_x, "K_y": K_y, "C_x": C_x, "C_y": C_y,
         # epshat only divides inside tanh, which is multiplied by fhat = 0 for the linear law
         "epshat": eps_m_s / (L * Omega) if nonlinear else 1.0,
+        "xhat_c": model.calibrated_deflection_m / L,
     }
     per_blade = {
         "omega1": omega1, "Psi1": Psi1, "Phi1": Phi1,
@@ -217,5 +232,6 @@ def _system(model, rpm, elastomer, kinematics, eps_m_s, spring_order):
     }
     pack = generated.load(contract.TIME_PARAMETER_PACKER)
     p = np.asarray(pack(**shared, **per_blade, **{contract.TIME_MODAL_INTEGRALS: J.T})["p"], dtype=float).ravel()
-    return TimeDomainSystem(rpm, Omega, elastomer, kinematics, omega1, Psi1, Phi1, J, {**shared, **per_blade}, p, L,
+    extrapolation = model.extrapolation if elastomer in contract.TIME_EXTRAPOLATED_LAWS else "polynomial"
+    return TimeDomainSystem(rpm, Omega, elastomer, kinematics, extrapolation, model.calibrated_deflection_m, omega1, Psi1, Phi1, J, {**shared, **per_blade}, p, L,
                             model.blades, model.blade_stiffness_scale, model.blade_damping_scale)

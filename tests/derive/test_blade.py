@@ -72,3 +72,27 @@ def test_elastomer_deformation_of_a_rigid_lag_rotation_vanishes():
     """A rigid rotation v = c xi carries the torque tube with it: no deformation."""
     assert sp.simplify(blade.elastomer_deformation(3 * blade.xi)) == 0
     assert sp.simplify(blade.elastomer_deformation(blade.xi**2) - (blade.xi2 - blade.xi1) ** 2 * -1) == 0
+
+
+@pytest.mark.parametrize("order", [7, 5])
+def test_the_nondimensional_tangent_energy_is_the_dimensional_law_over_m_omega2_l3(order):
+    """Two routes: the dimensional ``elastomer.spring_energy(D, "tangent")`` with ``K1 = khat m Omega^2 L``, ...,
+    ``x_c = L xhat_c``, ``D = L Delta``, over ``m Omega^2 L^3``, against the blade's nondimensional energy; within
+    ``xhat_c`` it is the polynomial's energy exactly."""
+    from groundres.derive import elastomer
+
+    delta = sp.Symbol("Delta", real=True)
+    tangent = blade.elastomer_spring_energy(delta, order, "tangent")
+    m, Omega, L = 9.7, 30.0, 6.6
+    numbers = {blade.khat: 0.8, blade.alpha3: 1.1e4, blade.alpha5: 3.0e7, blade.alpha7: 2.0e10 if order == 7 else 0.0, blade.xhat_c: 3e-4}
+    dimensional = elastomer.spring_energy(elastomer.x, "tangent").subs({
+        elastomer.K1: numbers[blade.khat] * m * Omega**2 * L, elastomer.K3: numbers[blade.alpha3] * m * Omega**2 / L,
+        elastomer.K5: numbers[blade.alpha5] * m * Omega**2 / L**3, elastomer.K7: numbers[blade.alpha7] * m * Omega**2 / L**5,
+        elastomer.x_c: numbers[blade.xhat_c] * L,
+    })
+    for value in (-9e-4, -3.5e-4, -1e-4, 2e-4, 3.2e-4, 8e-4):
+        expected = float(dimensional.subs(elastomer.x, L * value)) / (m * Omega**2 * L**3)
+        assert float(tangent.subs(numbers).subs(delta, value)) == pytest.approx(expected, rel=1e-12)
+    (pieces,) = tangent.atoms(sp.Piecewise)
+    inner = tangent.xreplace({pieces: pieces.args[-1][0]})  # the |Delta| <= xhat_c piece
+    assert sp.expand(inner - blade.elastomer_spring_energy(delta, order)) == 0

@@ -30,7 +30,10 @@ CASES = {"nonlinear_nonlinear_450": ("nonlinear", "nonlinear", 450.0), "linear_l
 def test_identical_blades_have_the_operating_point_and_equations_of_one_blade_mode(name):
     law, kinematics, rpm = CASES[name]
     system = td.time_domain_system(MODEL, rpm, elastomer=law, kinematics=kinematics)
-    for key in contract.TIME_SHARED_PARAMETERS + contract.TIME_BLADE_PARAMETERS:
+    names = contract.TIME_SHARED_PARAMETERS + contract.TIME_BLADE_PARAMETERS
+    recorded = [key for key in names if f"{name}_value_{key}" in REFERENCE.files]
+    assert set(names) - set(recorded) == {"xhat_c"}  # added since (x_c/L, read by the tangent law's equations only)
+    for key in recorded:
         assert np.all(system.values[key] == REFERENCE[f"{name}_value_{key}"]), key  # every blade, bit for bit
     assert np.array_equal(system.J, np.broadcast_to(REFERENCE[f"{name}_J"], system.J.shape))
     mass = generated.load(contract.time_function(law, kinematics, "mass"), "casadi")
