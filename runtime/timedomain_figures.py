@@ -20,7 +20,6 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 
-from .elastomer import CALIBRATED_AMPLITUDE_M
 from .figures import axes_or_new, finish_figure
 
 
@@ -36,14 +35,19 @@ VERDICT_STYLE = {
 BLADE_COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan")
 
 
-def _range_lines(ax, onset_mm):
-    """Dashed lines at +-2 mm (calibrated) and +-onset of negative stiffness."""
-    cal = CALIBRATED_AMPLITUDE_M * 1e3
+def _range_lines(ax, onset_mm, calibrated_mm):
+    """Dashed lines at +-x_c (the calibrated range, the run's model's) and +-onset of negative stiffness."""
     for sign in (1, -1):
-        ax.axhline(sign * cal, color="0.4", ls="--", lw=0.8, label="calibrated range (2 mm)" if sign > 0 else None)
+        ax.axhline(sign * calibrated_mm, color="0.4", ls="--", lw=0.8, label=f"calibrated range ({calibrated_mm:.3g} mm)" if sign > 0 else None)
         if np.isfinite(onset_mm):
             ax.axhline(sign * onset_mm, color="tab:red", ls="--", lw=0.8,
                        label=f"negative stiffness from {onset_mm:.3g} mm" if sign > 0 else None)
+
+
+def _law(system):
+    """``nonlinear elastomer (tangent beyond 2 mm)``: the law of a run's equations."""
+    beyond = "" if system.elastomer == "linear" else f" ({system.extrapolation} beyond {system.calibrated_deflection_m * 1e3:.3g} mm)"
+    return f"{system.elastomer} elastomer{beyond}"
 
 
 def _verdict_line(result):
@@ -82,7 +86,7 @@ def time_histories(result, path=None, onset_mm: float | None = None, title: str 
     t = result.t
     for k in range(result.system.blades):
         ax_b.plot(t, result.deflection_mm[:, k], lw=0.8, color=BLADE_COLORS[k % len(BLADE_COLORS)], label=f"blade {k + 1}")
-    _range_lines(ax_b, onset_mm)
+    _range_lines(ax_b, onset_mm, result.system.calibrated_deflection_m * 1e3)
     ax_b.set_ylabel("elastomer deflection $D_k$ (mm)")
     ax_b.legend(fontsize=7, ncol=3, loc="upper right")
     ax_f.plot(t, result.roll_deg, color="tab:red", lw=0.9, label=r"roll $\theta_x$")
@@ -92,7 +96,7 @@ def time_histories(result, path=None, onset_mm: float | None = None, title: str 
     ax_f.legend(fontsize=8, loc="upper right")
     for ax in (ax_b, ax_f):
         ax.grid(alpha=0.3)
-    header = f"{result.system.rpm:g} rpm, {result.system.elastomer} elastomer, {result.system.kinematics} kinematics: {_verdict_line(result)}"
+    header = f"{result.system.rpm:g} rpm, {_law(result.system)}, {result.system.kinematics} kinematics: {_verdict_line(result)}"
     ax_b.set_title(textwrap.fill(header, 110) + (f"\n{textwrap.fill(title, 130)}" if title else ""), fontsize=7)
     return finish_figure(fig, path, made)
 
@@ -109,7 +113,7 @@ def elastomer_comparison(nonlinear, linear, path=None, onset_mm: float | None = 
     for result, style, name in ((nonlinear, "-", "nonlinear law"), (linear, "--", "linear K_eq, C_eq")):
         ax_f.plot(result.t, result.roll_deg, style, lw=0.9, label=f"{name}: {result.verdict.verdict}")
         ax_b.plot(result.t, result.deflection_mm[:, 0], style, lw=0.9, label=name)
-    _range_lines(ax_b, onset_mm)
+    _range_lines(ax_b, onset_mm, nonlinear.system.calibrated_deflection_m * 1e3)
     ax_f.set_ylabel(r"roll $\theta_x$ (deg)")
     ax_b.set_ylabel("blade 1 deflection (mm)")
     ax_b.set_xlabel("time (s)")
@@ -144,7 +148,7 @@ def stability_map(frame, path=None, unstable_ranges: dict | None = None, boundar
     ``studies.unstable_ranges`` of an ``eigen_sweep``); ``boundary``: a
     DataFrame with ``rpm, boundary_roll0_deg`` drawn as a line. On a full grid
     the cells are coloured by verdict and the regions whose runs left the
-    calibrated 2 mm, or reached negative stiffness, are outlined; otherwise
+    calibrated deflection (2 mm by default), or reached negative stiffness, are outlined; otherwise
     (bisection runs) each run is a marker, with a dot or a cross for the flags.
     Drawn into ``ax`` if given; written to ``path`` if given; returns the figure.
     """

@@ -13,8 +13,12 @@ Terminal events, checked by the solver on the samples it produces:
   (``verdict.floor``) over the whole chunk; such a run is stable whatever follows.
 
 The law's physical range: :func:`negative_stiffness_onset_m`, where the
-static force of the elastomer law changes sign (the verdict's
-``negative_stiffness_reached`` flag).
+static force of the elastomer law (the model's extrapolation beyond its
+calibrated deflection) changes sign (the verdict's
+``negative_stiffness_reached`` flag); none with the tangent law. The escape
+deflection follows the generated equations of the model's law as well: with
+the tangent law the blade's restoring force does not vanish (``inf``), and the
+deflection bound is ``LINEAR_DEFLECTION_BOUND_M``.
 """
 
 from functools import lru_cache
@@ -23,7 +27,6 @@ import numpy as np
 
 from .. import generated
 from ..evaluate import evaluate_mapped
-from ..contract import time_function
 from ..elastomer import negative_stiffness_onset
 from ..parameters import Model
 from .constants import DECAYED, DIVERGED, DIVERGENCE_ANGLE_DEG, DIVERGENCE_FACTOR, LINEAR_DEFLECTION_BOUND_M, STATUS_MESSAGES
@@ -32,17 +35,19 @@ from .verdict import decayed
 
 
 @lru_cache(maxsize=16)
-def _negative_stiffness_onset(params):
-    """Onset (m) of negative static stiffness of the law with ``params`` (generated ``elastomer_force``)."""
+def _negative_stiffness_onset(params, extrapolation, calibrated_deflection_m):
+    """Onset (m) of negative static stiffness of the law with ``params`` and its extrapolation (generated ``elastomer_force[_tangent]``)."""
     K1, K3, K5, K7, F, h1 = params
-    return float(negative_stiffness_onset(Model(K1=K1, K3=K3, K5=K5, K7=K7, F=F, h1=h1)))
+    law = Model(K1=K1, K3=K3, K5=K5, K7=K7, F=F, h1=h1, extrapolation=extrapolation, calibrated_deflection_m=calibrated_deflection_m)
+    return float(negative_stiffness_onset(law))
 
 
 def negative_stiffness_onset_m(model: Model) -> float:
     """Smallest deflection (m) where the law's static force ``f(x, 0)`` changes sign.
 
-    ``runtime.elastomer.negative_stiffness_onset`` on the generated law at
-    ``xdot = 0``, cached per set of elastomer parameters.
+    ``runtime.elastomer.negative_stiffness_onset`` on the generated law of
+    ``model.extrapolation`` beyond ``model.calibrated_deflection_m`` at
+    ``xdot = 0``, cached per law.
 
     Parameters
     ----------
@@ -51,9 +56,10 @@ def negative_stiffness_onset_m(model: Model) -> float:
     Returns
     -------
     float
-        The onset in m (2.61e-3 for the spec's law), ``inf`` if none.
+        The onset in m (2.61e-3 for the spec's polynomial law), ``inf`` if none
+        (the tangent law, whose slope beyond ``x_c`` is positive).
     """
-    return _negative_stiffness_onset(model.elastomer_params)
+    return _negative_stiffness_onset(model.elastomer_params, model.extrapolation, model.calibrated_deflection_m)
 
 
 def escape_deflection_m(system: TimeDomainSystem, backend: str | None = None, search_m: float = 0.05) -> float:
@@ -82,7 +88,7 @@ def escape_deflection_m(system: TimeDomainSystem, backend: str | None = None, se
     """
     n = system.blades + 2
     D = np.arange(1, int(search_m * 1e5) + 1) * 1e-5
-    forcing = generated.load(time_function(system.elastomer, system.kinematics, "forcing"), backend)
+    forcing = generated.load(system.function("forcing"), backend)
     escape = np.inf
     identical = len(set(system.stiffness_scale)) == 1
     for k in range(1 if identical else system.blades):

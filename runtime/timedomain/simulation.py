@@ -155,6 +155,7 @@ def run(model: Model, rpm: float, initial: InitialCondition, options: RunOptions
         revolution_s=2 * np.pi / system.Omega,
         fit_revs=options.fit_revs,
         atol=options.atol,
+        calibrated_deflection_m=model.calibrated_deflection_m,
     )
     return SimulationResult(
         solution.status, solution.message, tau, solution.state, system, verdict, solution.nsteps, options, initial,

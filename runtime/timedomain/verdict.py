@@ -27,10 +27,11 @@ sampled uniformly:
      window, above the floor).
 
 Every verdict also carries the largest elastomer deflection over the run and
-two flags: ``left_calibrated_range`` (beyond ``CALIBRATED_AMPLITUDE_M``,
-about 2 mm, the range the polynomial was fitted to) and
-``negative_stiffness_reached`` (at or beyond the deflection where the law's
-static force ``f(x, 0)`` changes sign, computed from the generated law).
+two flags: ``left_calibrated_range`` (beyond the model's
+``calibrated_deflection_m``, 2 mm by default, the range the polynomial was
+fitted to) and ``negative_stiffness_reached`` (at or beyond the deflection
+where the law's static force ``f(x, 0)`` changes sign, computed from the
+generated law of the model's extrapolation: never with the tangent law).
 """
 
 from dataclasses import asdict, dataclass
@@ -144,7 +145,7 @@ def growth_rate(t, signal, window_s, atol):
 
 def judge(
     t_s: ArrayLike, roll_rad: ArrayLike, deflection_m: ArrayLike, status: int, message: str, negative_stiffness_onset_m: float,
-    revolution_s: float, fit_revs: float | None = None, atol: float = 1e-8,
+    revolution_s: float, fit_revs: float | None = None, atol: float = 1e-8, calibrated_deflection_m: float = CALIBRATED_AMPLITUDE_M,
 ) -> Verdict:
     """The :class:`Verdict` of a run's samples; see the module docstring.
 
@@ -168,6 +169,9 @@ def judge(
         least ``MIN_FIT_REVS``).
     atol : float
         The integrator's absolute tolerance on the angle (rad).
+    calibrated_deflection_m : float
+        The law's calibrated deflection ``x_c`` (m; the model's), the bound of
+        ``left_calibrated_range``.
 
     Returns
     -------
@@ -177,7 +181,7 @@ def judge(
     deflection = np.abs(np.asarray(deflection_m, dtype=float))
     finite = deflection[np.isfinite(deflection)]
     largest = float(finite.max()) if finite.size else 0.0
-    left = largest > CALIBRATED_AMPLITUDE_M
+    left = largest > calibrated_deflection_m
     negative = bool(np.isfinite(negative_stiffness_onset_m) and largest >= negative_stiffness_onset_m)
     record_revs = (t_s[-1] - t_s[0]) / revolution_s if t_s.size > 1 else 0.0
     revs = fit_revs if fit_revs is not None else max(MIN_FIT_REVS, FIT_FRACTION * record_revs)
