@@ -44,7 +44,7 @@ def register(subparsers):
     for flag, field in BLADE_OPTIONS.items():
         floquet.add_argument(flag, dest=field, type=blade_list(flag), default=None, metavar="A,B,..",
                              help=f"{help_text(field)}; one number per blade, blade 0 first")
-    add_model_options(floquet)
+    add_model_options(floquet, law=True)
     add_output_options(floquet)
     floquet.set_defaults(run=run_floquet)
 

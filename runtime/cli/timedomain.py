@@ -49,7 +49,7 @@ def _add_common(parser):
                         help=_help("absolute tolerance on the nondimensional states", "atol", td.ATOL_RANGE, td.DEFAULT_ATOL))
     parser.add_argument("--describing", dest="describing", choices=("exact", "published"), default=None,
                         help="describing-function variant for the linear law's K_eq (default exact)")
-    add_model_options(parser, elastomer_choices=None)
+    add_model_options(parser, elastomer_choices=None, law=True)
     for action in parser._actions:
         if action.dest in TIME_DOMAIN_DAMPING:
             action.help = (f"landing-gear damping ratio in {action.dest.split('_')[1]} (default {TIME_DOMAIN_DAMPING[action.dest]}, "

@@ -239,3 +239,18 @@ def test_figure_draws_into_given_axes_and_writes_only_to_a_path(tmp_path):
     floquet_figures.exponents(table, tmp_path / "f.png")
     assert (tmp_path / "f.png").stat().st_size > 0
     plt.close("all")
+
+
+def test_the_extrapolation_reaches_floquet_through_k_eq(tmp_path):
+    """Beyond x_c the linear law's K_eq = K'(X) is the tangent law's: floquet --extrapolation tangent at X = 2.5 mm is
+    the multiblade eigenanalysis of the tangent law there (identical blades), and not the polynomial's."""
+    out = tmp_path / "f.csv"
+    assert main(["floquet", "--rpm", "500", "--amplitude", "0.00038", "--extrapolation", "tangent", "--out", str(out)]) == 0
+    table = pd.read_csv(out)
+    tangent, polynomial = (Model(amplitude=0.00038, extrapolation=e) for e in ("tangent", "polynomial"))
+    coupled = table.merge(eigen.eigen_sweep(tangent, [500.0]), on=["rpm", "mode"], suffixes=("", "_eigen"))
+    assert len(coupled) == 4
+    lam = np.hypot(coupled["sigma_per_s_eigen"], 2 * np.pi * coupled["freq_hz_eigen"])
+    assert (np.abs(coupled["sigma_per_s"] - coupled["sigma_per_s_eigen"]) <= 1e-6 * lam).all()
+    other = eigen.eigen_sweep(polynomial, [500.0]).set_index("mode").loc[coupled["mode"], "sigma_per_s"].to_numpy()
+    assert np.abs(coupled["sigma_per_s"].to_numpy() - other).max() > 1e-3

@@ -322,7 +322,7 @@ def test_integrator_cache_is_bounded():
     integrators.clear()
     for ppr in range(4, 4 + integrators.CACHE_SIZE + 5):
         grid = 2 * np.pi * np.arange(1, 3) / ppr
-        forms.integrator("t", "idas", lambda: forms.oracle("linear", "linear", "idas", "free", False), grid,
+        forms.integrator("t", "idas", lambda: forms.oracle("linear", "linear", "polynomial", "idas", "free", False), grid,
                          key=("test",), rtol=1e-6, atol=1e-8, max_num_steps=100)
     assert integrators.cached() == integrators.CACHE_SIZE
     integrators.clear()
@@ -347,6 +347,15 @@ def test_cli_simulate_json_and_files(tmp_path, capsys):
     assert summary["growth_rate_per_s"] is None  # null, not NaN
     assert out.read_text().splitlines()[0].startswith("t_s,tau,z_0,z_1,z_2,z_3,deflection_0_mm")
     assert plot.stat().st_size > 0
+
+
+def test_cli_simulate_takes_the_extrapolation(capsys):
+    code, stdout, stderr = _cli(capsys, "simulate", "--rpm", "450", "--roll0-deg", "10", "--revs", "5", "--json",
+                                "--extrapolation", "tangent", "--calibrated-deflection-m", "0.002")
+    assert code == 0, stderr
+    python = td.simulate(time_domain_model(extrapolation="tangent"), 450, 10, revs=5).summary()
+    assert json.loads(stdout) == json.loads(json.dumps(python))
+    assert python["negative_stiffness_onset_mm"] is None and python["negative_stiffness_reached"] is False  # no onset: null
 
 
 def test_cli_and_python_answer_the_same_question_the_same_way(tmp_path, capsys):
@@ -380,6 +389,8 @@ def test_cli_and_python_answer_the_same_question_the_same_way(tmp_path, capsys):
         (["--rpm", "450", "--roll0-deg", "1", "--rtol", "2"], "--rtol"),
         (["--rpm", "450", "--roll0-deg", "1", "--elastomer", "rubber"], "--elastomer"),
         (["--rpm", "450", "--roll0-deg", "1", "--zeta-roll", "2"], "zeta_roll"),
+        (["--rpm", "450", "--roll0-deg", "1", "--extrapolation", "cubic"], "--extrapolation"),
+        (["--rpm", "450", "--roll0-deg", "1", "--extrapolation", "tangent", "--calibrated-deflection-m", "0.003"], "calibrated"),
     ],
 )
 def test_cli_bad_input_is_one_line_naming_the_option(args, flag, capsys):
@@ -414,9 +425,11 @@ def test_figures_draw_into_given_axes_return_the_figure_and_save_only_with_a_pat
     plt.close("all")
 
 
-def test_the_nonlinear_law_refuses_an_extrapolation_it_does_not_carry_yet():
-    """A tangent model must not be simulated with the polynomial spring silently."""
-    with pytest.raises(ValidationError, match="extrapolation") as refused:
-        td.simulate(Model(extrapolation="tangent"), 450.0, 1.0, revs=1)
-    assert refused.value.parameter == "extrapolation"
-    td.simulate(Model(extrapolation="tangent"), 450.0, 1.0, revs=1, elastomer="linear")  # K_eq, C_eq follow the law
+def test_the_nonlinear_law_takes_the_tangent_extrapolation_and_refuses_one_without_a_positive_slope():
+    """The tangent model runs its own equations; a calibrated deflection where the fit's slope is negative is refused."""
+    system = td.time_domain_system(Model(extrapolation="tangent"), 450.0)
+    assert system.extrapolation == "tangent" and "nonlinear_tangent_elastomer" in system.function("dae")
+    assert td.time_domain_system(Model(extrapolation="tangent"), 450.0, elastomer="linear").extrapolation == "polynomial"
+    with pytest.raises(ValidationError, match="calibrated_deflection_m") as refused:
+        td.simulate(Model(extrapolation="tangent", calibrated_deflection_m=0.003), 450.0, 1.0, revs=1)
+    assert refused.value.parameter == "calibrated_deflection_m"
