@@ -444,7 +444,7 @@ def stability_map_study(model, grids, folder):
     timedomain_figures.stability_map(frame, folder / "stability_map.png", unstable_ranges=ranges)
     counts = frame["verdict"].value_counts()
     numbers = [(f"runs {verdict}", f"{counts.get(verdict, 0)} of {len(frame)}")
-               for verdict in ("stable", "limit_cycle", "unstable", "solver_failed")]
+               for verdict in ("stable", "limit_cycle", "neutral", "unstable", "solver_failed")]
     unstable = frame[frame["verdict"] == "unstable"]
     smallest = unstable.loc[unstable["roll0_deg"].idxmin()] if len(unstable) else None
     if smallest is not None:

@@ -29,6 +29,7 @@ def _onset_mm(result, onset_mm):
 VERDICT_STYLE = {
     "stable": ("tab:green", "o", "stable"),
     "limit_cycle": ("tab:orange", "s", "limit cycle"),
+    "neutral": ("tab:olive", "D", "neutral (holds, not settled)"),
     "unstable": ("tab:red", "^", "unstable"),
     "solver_failed": ("tab:gray", "X", "solver failed"),
 }

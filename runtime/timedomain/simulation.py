@@ -134,6 +134,18 @@ def simulate(
     return run(model, rpm, initial, options)
 
 
+def _linear_below_m(system, options):
+    """Elastomer amplitude (m) up to which the run's law is linear (``verdict.judge``).
+
+    The linear law: ``inf``. The nonlinear law: ``eps/omega_e``, the amplitude
+    whose peak rate at the blade's lag frequency ``omega_e = omega1 Omega``
+    is the Coulomb element's width (the largest over the blades).
+    """
+    if system.elastomer == "linear":
+        return np.inf
+    return float(np.max(options.eps_m_s / (system.omega1 * system.Omega)))
+
+
 def run(model: Model, rpm: float, initial: InitialCondition, options: RunOptions) -> SimulationResult:
     """:func:`simulate` on a ``Model``, a speed and validated ``initial`` and ``options`` (the map's cells call this)."""
     system = system_at(model, rpm, options)
@@ -156,6 +168,7 @@ def run(model: Model, rpm: float, initial: InitialCondition, options: RunOptions
         fit_revs=options.fit_revs,
         atol=options.atol,
         calibrated_deflection_m=model.calibrated_deflection_m,
+        linear_below_m=_linear_below_m(system, options),
     )
     return SimulationResult(
         solution.status, solution.message, tau, solution.state, system, verdict, solution.nsteps, options, initial,

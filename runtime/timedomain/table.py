@@ -5,7 +5,8 @@ Schema (``COLUMNS``), one row per cell, LF line ends::
     rpm,roll0_deg,verdict,growth_rate_per_s,max_elastomer_deflection_mm,
     left_calibrated_range,negative_stiffness_reached,status,message,computed
 
-``verdict`` one of ``verdict.VERDICTS``; ``growth_rate_per_s`` empty when
+``verdict`` one of ``verdict.VERDICTS`` (``neutral`` since it was split from
+``limit_cycle``: older maps hold ``limit_cycle`` for both); ``growth_rate_per_s`` empty when
 undefined; the flags and ``computed`` ``True``/``False``; ``status`` the run's
 (``constants``: 0, 1, 2, -1, -2); ``message`` the run's own message (the
 solver's on a failure), on one line; ``computed`` true for a cell that was run

@@ -1,4 +1,4 @@
-"""The verdict of one time-domain run: stable, unstable, limit cycle or solver failure.
+"""The verdict of one time-domain run: stable, unstable, limit cycle, neutral or solver failure.
 
 Criterion (also in ``docs/timedomain.md``), on the fuselage roll ``theta_x(t)``
 sampled uniformly:
@@ -23,8 +23,25 @@ sampled uniformly:
      window, ``sigma T_fit > log(1.1)``;
    - ``stable``: the response fell below the floor, or the envelope decays by
      more than 10 % across the window, ``sigma T_fit < -log(1.1)``;
-   - ``limit_cycle``: otherwise (the envelope holds within 10 % over the
-     window, above the floor).
+   - otherwise the envelope holds within 10 % over the window, above the
+     floor; then ``limit_cycle`` when the response is a settled
+     self-sustained oscillation of the nonlinear law: (a) *stationary*, its
+     envelope changes by less than ``STATIONARY_TOLERANCE`` (2 %) across a
+     window of at least ``STATIONARY_MIN_REVS`` (20) revolutions,
+     ``|sigma| T_fit < log(1.02)`` (a shorter window cannot tell a settled
+     cycle from the slow drift near an unstable one), and (b) *beyond the law's linear
+     regime*, its settled elastomer amplitude (the largest ``|D_k|`` over the
+     window) above ``linear_below_m`` (the linear law: ``inf``, it has no
+     limit cycle; the nonlinear law: ``eps/omega_e``, below which the
+     regularised Coulomb element is a linear viscous one and the blades are
+     stuck); ``neutral`` otherwise: a linear response near neutral stability,
+     or a nonlinear one still drifting (within 10 % but not settled, as near
+     the unstable cycle of a threshold). With too few peaks to fit a rate the
+     verdict is ``neutral``.
+
+A ``limit_cycle`` verdict carries the settled amplitudes over the window:
+``settled_deflection_mm`` (largest ``|D_k|``) and ``settled_roll_deg``
+(largest ``|theta_x|``); ``neutral`` carries them too (NaN otherwise).
 
 Every verdict also carries the largest elastomer deflection over the run and
 two flags: ``left_calibrated_range`` (beyond the model's
@@ -41,10 +58,14 @@ from numpy.typing import ArrayLike
 
 from ..elastomer import CALIBRATED_AMPLITUDE_M
 
-VERDICTS = ("stable", "unstable", "limit_cycle", "solver_failed")
+VERDICTS = ("stable", "unstable", "limit_cycle", "neutral", "solver_failed")
 
-#: Relative change of the envelope across the fit window below which it is a limit cycle.
+#: Relative change of the envelope across the fit window below which it is neither stable nor unstable.
 ENVELOPE_TOLERANCE = 0.1
+#: ... and below which it is stationary (a settled limit cycle, beyond the law's linear regime),
+#: over a fit window of at least ``STATIONARY_MIN_REVS`` revolutions.
+STATIONARY_TOLERANCE = 0.02
+STATIONARY_MIN_REVS = 20.0
 #: Peaks below this fraction of the largest roll do not count (decayed).
 DECAY_FLOOR = 1e-3
 #: ... nor peaks below this multiple of the integrator's absolute tolerance.
@@ -75,6 +96,9 @@ class Verdict:
         Why this verdict.
     peaks : int
         Roll peaks in the fit.
+    settled_deflection_mm, settled_roll_deg : float
+        Largest ``|D_k|`` (mm) and ``|theta_x|`` (deg) over the fit window
+        of a ``limit_cycle`` or ``neutral`` run (NaN for the other verdicts).
     """
 
     verdict: str
@@ -84,6 +108,8 @@ class Verdict:
     negative_stiffness_reached: bool
     reason: str
     peaks: int = 0
+    settled_deflection_mm: float = float("nan")
+    settled_roll_deg: float = float("nan")
 
     def to_dict(self):
         """The fields as a dict of Python values (NaN stays NaN; ``SimulationResult.summary`` makes it JSON)."""
@@ -146,6 +172,7 @@ def growth_rate(t, signal, window_s, atol):
 def judge(
     t_s: ArrayLike, roll_rad: ArrayLike, deflection_m: ArrayLike, status: int, message: str, negative_stiffness_onset_m: float,
     revolution_s: float, fit_revs: float | None = None, atol: float = 1e-8, calibrated_deflection_m: float = CALIBRATED_AMPLITUDE_M,
+    linear_below_m: float = 0.0,
 ) -> Verdict:
     """The :class:`Verdict` of a run's samples; see the module docstring.
 
@@ -172,6 +199,10 @@ def judge(
     calibrated_deflection_m : float
         The law's calibrated deflection ``x_c`` (m; the model's), the bound of
         ``left_calibrated_range``.
+    linear_below_m : float
+        Elastomer amplitude (m) up to which the run's law is linear: a
+        stationary response no larger is ``neutral``, not a ``limit_cycle``
+        (``inf`` for the linear law; module docstring).
 
     Returns
     -------
@@ -199,12 +230,25 @@ def judge(
         return Verdict("unstable", np.nan, *flags, f"{message}; no growth rate is fitted to a run stopped at a bound", count)
     if has_decayed:
         return Verdict("stable", sigma, *flags, "the roll response decayed below the floor", count)
-    if not np.isfinite(sigma):
-        return Verdict("limit_cycle" if count else "stable", sigma, *flags, "too few roll peaks in the fit window to fit a rate", count)
     change = sigma * window_s
     limit = np.log1p(ENVELOPE_TOLERANCE)
-    if change > limit:
+    if np.isfinite(sigma) and change > limit:
         return Verdict("unstable", sigma, *flags, f"roll envelope grows by {np.expm1(change):.1%} over the last {revs:g} revs", count)
-    if change < -limit:
+    if np.isfinite(sigma) and change < -limit:
         return Verdict("stable", sigma, *flags, f"roll envelope decays by {-np.expm1(change):.1%} over the last {revs:g} revs", count)
-    return Verdict("limit_cycle", sigma, *flags, f"roll envelope holds within {ENVELOPE_TOLERANCE:.0%} over the last {revs:g} revs", count)
+    if not np.isfinite(sigma) and not count:
+        return Verdict("stable", sigma, *flags, "no roll peaks above the floor in the fit window", count)
+    window = t_s >= t_s[-1] - window_s
+    settled = (float(np.nanmax(deflection[window])) * 1e3, float(np.degrees(np.nanmax(np.abs(np.asarray(roll_rad)[window])))))
+    if not np.isfinite(sigma):
+        return Verdict("neutral", sigma, *flags, "too few roll peaks in the fit window to fit a rate", count, *settled)
+    holds = f"roll envelope holds within {ENVELOPE_TOLERANCE:.0%} over the last {revs:g} revs"
+    if revs < STATIONARY_MIN_REVS:
+        return Verdict("neutral", sigma, *flags, f"{holds}, too short a window to show that it has settled "
+                       f"(at least {STATIONARY_MIN_REVS:g} revs)", count, *settled)
+    if abs(change) >= np.log1p(STATIONARY_TOLERANCE):
+        return Verdict("neutral", sigma, *flags, f"{holds} but changes by {np.expm1(change):+.1%}: not settled", count, *settled)
+    if settled[0] * 1e-3 <= linear_below_m:
+        return Verdict("neutral", sigma, *flags, f"{holds}, within the law's linear regime (amplitude {settled[0]:.3g} mm)", count, *settled)
+    return Verdict("limit_cycle", sigma, *flags, f"{holds} and is stationary (within {STATIONARY_TOLERANCE:.0%}): a limit cycle of "
+                   f"{settled[0]:.3g} mm, {settled[1]:.3g} deg roll", count, *settled)

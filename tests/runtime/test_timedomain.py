@@ -92,7 +92,7 @@ def test_blade_energy_is_constant_with_the_fuselage_locked_and_no_damping(kinema
 
 
 #: Reference runs of the regularisation test: stable, unstable (growing and
-#: diverged), limit cycles, at 40 revolutions.
+#: diverged), holding (neutral: 40 revolutions are too short to show a settled cycle).
 REFERENCE_RUNS = [(300, 5.0), (450, 2.0), (500, 0.2), (600, 0.3), (650, 3.0), (700, 5.0), (450, 10.0), (550, 1.0), (600, 1.0)]
 
 
@@ -110,7 +110,27 @@ def test_halving_the_coulomb_width_changes_no_verdict_and_peaks_by_less_than_one
         verdicts.add(a.verdict.verdict)
         for peak_a, peak_b in zip(_peaks(a), _peaks(b)):
             assert peak_b == pytest.approx(peak_a, rel=1e-2), (rpm, roll0)
-    assert verdicts == {"stable", "unstable", "limit_cycle"}
+    assert verdicts == {"stable", "unstable", "neutral"}
+
+
+def test_a_settled_limit_cycle_is_stationary_over_its_last_revolutions():
+    """The spring to the fifth power hardens beyond 1.4 mm: at 550 rpm from 3 deg the rotor settles on a limit cycle.
+    Its envelope over the last revolutions, block by block, and that of a run twice as long agree to 1 %; a response
+    drifting near the threshold's unstable cycle (700 rpm, 5 deg, the full law) holds within 10 % but is neutral."""
+    options = td.RunOptions(spring_order=5, revs=150)
+    cycle = td.simulate(MODEL, 550.0, 3.0, options=options)
+    v = cycle.verdict
+    assert v.verdict == "limit_cycle" and v.settled_deflection_mm > 2.0  # mm: beyond x_c, where the hardening holds it
+    per_rev = cycle.options.points_per_rev
+    blocks = np.abs(cycle.deflection_mm[-50 * per_rev:]).max(axis=1).reshape(5, 10 * per_rev).max(axis=1)  # 5 blocks of 10 revs
+    assert np.ptp(blocks) <= 0.01 * blocks.mean()
+    assert v.settled_deflection_mm == pytest.approx(blocks.mean(), rel=0.01)
+    longer = td.simulate(MODEL, 550.0, 3.0, options=options.replace(revs=300)).verdict
+    assert longer.verdict == "limit_cycle"
+    assert longer.settled_deflection_mm == pytest.approx(v.settled_deflection_mm, rel=0.01)
+    assert longer.settled_roll_deg == pytest.approx(v.settled_roll_deg, rel=0.01)
+    drifting = td.simulate(MODEL, 700.0, 5.0, revs=100).verdict
+    assert drifting.verdict == "neutral" and "not settled" in drifting.reason
 
 
 def test_modal_integrals_reproduce_the_ritz_mode_normalisation():

@@ -27,8 +27,30 @@ def test_the_three_verdicts_and_their_thresholds():
     carrier = np.cos(2 * np.pi * 3.7 * T)
     assert judge(0.01 * np.exp(1.5 * limit * T) * carrier).verdict == "unstable"
     assert judge(0.01 * np.exp(-1.5 * limit * T) * carrier).verdict == "stable"
-    assert judge(0.01 * np.exp(0.5 * limit * T) * carrier).verdict == "limit_cycle"
-    assert judge(0.01 * np.exp(-0.5 * limit * T) * carrier).verdict == "limit_cycle"
+    # within 10 % but drifting by 5 %: neither stable nor unstable, and not settled
+    assert judge(0.01 * np.exp(0.5 * limit * T) * carrier).verdict == "neutral"
+    assert judge(0.01 * np.exp(-0.5 * limit * T) * carrier).verdict == "neutral"
+
+
+def test_a_limit_cycle_is_stationary_and_beyond_the_linear_regime_else_neutral():
+    window = vd.FIT_FRACTION * 100 * REV
+    stationary = np.log1p(vd.STATIONARY_TOLERANCE) / window
+    carrier = np.cos(2 * np.pi * 3.7 * T)
+    deflection = 1e-3 * np.abs(carrier)[:, None] * np.ones(4)  # 1 mm on every blade
+    for rate in (0.5 * stationary, -0.5 * stationary, 0.0):
+        roll = 0.01 * np.exp(rate * T) * carrier
+        v = judge(roll, deflection=deflection)
+        assert v.verdict == "limit_cycle", rate
+        assert v.settled_deflection_mm == pytest.approx(1.0)
+        assert v.settled_roll_deg == pytest.approx(np.degrees(np.abs(roll[T >= T[-1] - window]).max()))
+    assert judge(0.01 * np.exp(1.5 * stationary * T) * carrier, deflection=deflection).verdict == "neutral"  # drifts by 3 %
+    # a linear law, or an amplitude within the nonlinear law's linear regime: neutral, however stationary
+    assert judge(0.01 * carrier, deflection=deflection, linear_below_m=np.inf).verdict == "neutral"
+    assert judge(0.01 * carrier, deflection=deflection, linear_below_m=2e-3).verdict == "neutral"
+    v = judge(0.01 * np.exp(-1.5 * vd.ENVELOPE_TOLERANCE * T) * carrier, deflection=deflection)
+    assert v.verdict == "stable" and np.isnan(v.settled_deflection_mm)
+    # a window too short to show that it has settled
+    assert judge(0.01 * carrier, deflection=deflection, fit_revs=0.5 * vd.STATIONARY_MIN_REVS).verdict == "neutral"
 
 
 def test_a_response_below_the_floor_is_stable_and_its_rate_comes_before_the_floor():
