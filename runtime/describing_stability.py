@@ -46,11 +46,23 @@ by a bracketing root finder (``scipy.optimize.elementwise.find_root``, all cross
 together) on the least stable ``sigma`` of the untracked eigenanalysis at the point
 (``eigen.linear_system``, ``state_matrix``, ``oscillatory_modes``).
 
+**Initial roll.** A time-domain run starts from a fuselage roll ``theta_0`` with the blades
+at rest; only the part of that state that lies along the critical mode grows or decays with
+``sigma(D)``. :func:`deflection_per_initial_roll` writes the initial state ``x_0 = (0, 0, 0,
+theta_0, 0, 0, 0, 0)`` (``X, X'``) in the eigenvectors of the state matrix at ``K_eq(D)``,
+``x_0 = sum_j c_j v_j``; the critical pair contributes ``2 Re(c_j v_j e^{lambda_j tau})``,
+whose blade lag amplitude (as above) is an elastomer amplitude
+``D_0 = 2 |c_j| L |Psi_1| max(|a_+|, |a_-|)``, proportional to ``theta_0``. The threshold
+``D_t`` as an initial roll is then ``theta_t = D_t / (D_0/theta_0)`` at ``K_eq(D_t)``
+(:func:`threshold_initial_roll_deg`): the initial roll whose critical-mode content starts
+at the threshold amplitude.
+
 What this cannot capture: the describing function keeps the first harmonic of one
 elastomer's deflection, all blades at the same amplitude. The Coulomb element's amplitude
 dependence is in ``K''(D)``; the roll/pitch coupling of the critical mode is in its
 eigenvector, but the mapping from an initial fuselage roll (blades at rest) to an elastomer
-amplitude is not: an initial roll puts only part of its energy into the critical mode.
+amplitude is only the linear projection above (the other modes' transient, which passes
+through the elastomer too, and the friction's work during it are not in it).
 """
 
 from dataclasses import dataclass
@@ -195,6 +207,40 @@ def roll_per_deflection(vectors, Psi1, length: float) -> tuple[np.ndarray, np.nd
     harmonics = np.abs(np.stack([z_c - 1j * z_s, z_c + 1j * z_s])) / 2
     major, minor = harmonics.max(axis=0), harmonics.min(axis=0)
     return np.degrees(np.abs(theta_x)) / (length * np.abs(Psi1) * major), minor / major
+
+
+def deflection_per_initial_roll(model: Model, rpm, deflection_m) -> np.ndarray:
+    """Elastomer amplitude of the critical mode (m) per rad of initial roll, blades at rest (module docstring).
+
+    Parameters
+    ----------
+    model : Model
+    rpm, deflection_m : array_like
+        Speeds (rpm) and elastomer amplitudes ``D`` (m) at which ``K_eq(D)``,
+        ``C_eq(D)`` are taken; they broadcast.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``D_0/theta_0`` (m/rad) of the least stable mode at each point.
+    """
+    system = eigen.linear_system(model, rpm, amplitude=np.asarray(deflection_m) / model.length)
+    A = eigen.state_matrix(system.M, system.C, system.K)
+    lam, vec = np.linalg.eig(A)
+    x0 = np.zeros(A.shape[-1])
+    x0[eigen.COORDINATES.index("theta_x")] = 1.0
+    c = np.linalg.solve(vec, np.broadcast_to(x0, A.shape[:-1]).astype(complex)[..., None])[..., 0]
+    j = np.argmax(np.where(lam.imag >= 0, lam.real, -np.inf), axis=-1)  # the critical pair, its member with Im >= 0
+    shape = np.take_along_axis(vec[..., : A.shape[-1] // 2, :], j[..., None, None], axis=-1)[..., 0]
+    weight = np.abs(np.take_along_axis(c, j[..., None], axis=-1)[..., 0])
+    z_c, z_s = shape[..., 0], shape[..., 1]
+    major = np.abs(np.stack([z_c - 1j * z_s, z_c + 1j * z_s])).max(axis=0) / 2
+    return 2 * weight * model.length * np.abs(system.Psi1) * major
+
+
+def threshold_initial_roll_deg(model: Model, rpm, deflection_m) -> np.ndarray:
+    """The initial roll (deg) whose critical-mode content starts at the elastomer amplitude ``deflection_m`` (m)."""
+    return np.degrees(np.asarray(deflection_m) / deflection_per_initial_roll(model, rpm, deflection_m))
 
 
 def _refine(model, rpm, low_m, high_m):

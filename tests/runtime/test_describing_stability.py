@@ -168,9 +168,10 @@ def test_sigma_equals_the_growth_rate_of_a_time_response_of_the_linear_law(model
     assert _growth_rates(result)[0] == pytest.approx(sigma, rel=1e-8)
 
 
-def test_roll_relation_holds_on_the_neutral_cycle_in_the_time_domain(study):
+def test_roll_relation_and_initial_roll_mapping_hold_on_the_neutral_cycle_in_the_time_domain(study):
     """At a threshold the critical mode is neutral: after the others have decayed, a run of the linear law there
-    keeps a constant cycle whose roll over elastomer amplitude is the predicted ``roll_deg / deflection_mm``.
+    keeps a constant cycle whose roll over elastomer amplitude is the predicted ``roll_deg / deflection_mm``, and
+    whose elastomer amplitude is the critical-mode content of the initial roll (``deflection_per_initial_roll``).
 
     Amplitudes from Hann-windowed RMS values (the two rotating-frame harmonics of a blade add in
     quadrature: ``sqrt(1 + ratio^2)``, ``ratio = peak/D - 1``).
@@ -190,6 +191,10 @@ def test_roll_relation_holds_on_the_neutral_cycle_in_the_time_domain(study):
     ratio = row.peak_deflection_mm / row.deflection_mm - 1
     measured = rms(result.roll_deg) / np.array([rms(d) for d in result.deflection_mm.T]) * np.sqrt(1 + ratio**2)
     np.testing.assert_allclose(measured, row.roll_deg / row.deflection_mm, rtol=1e-5)
+    amplitude = np.array([rms(d) for d in result.deflection_mm.T]) * np.sqrt(2 / (1 + ratio**2))  # mm, the larger harmonic
+    expected = ds.deflection_per_initial_roll(MODEL, row.rpm, D) * np.radians(0.05) * 1e3
+    np.testing.assert_allclose(amplitude, expected, rtol=1e-4)
+    assert ds.threshold_initial_roll_deg(MODEL, row.rpm, D) == pytest.approx(0.05 * row.deflection_mm / amplitude.mean(), rel=1e-4)
 
 
 # --------------------------------------------------------------------------- the linear side of the tangent law
@@ -289,3 +294,18 @@ print(json.dumps(sorted(m for m in sys.modules if m.split(".")[0] in heavy or m.
 """
     result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
     assert json.loads(result.stdout) == []
+
+
+def test_the_prediction_table_of_the_docs_is_what_the_code_gives():
+    """docs/nonlinear_stability.md's describing function against the time domain (bisections and long runs, ~10 s)."""
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2] / "docs" / "linear_tables.py"
+    spec = importlib.util.spec_from_file_location("linear_tables", path)
+    tables = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tables)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", GroundresWarning)
+        made = tables.prediction_table()
+    assert made == tables.in_page("prediction"), "run python docs/linear_tables.py --write --prediction"
