@@ -23,20 +23,24 @@ import os
 import re
 import sys
 import time
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TextIO
 
 import numpy as np
+import pandas as pd
 
 from . import design_report, elastomer, figures, floquet_figures, isolated_lag, lag_figures, timedomain_figures
+from .describing_stability import describing_stability, threshold_initial_roll_deg
 from .eigen import FRACTIONS, eigen_sweep
+from .errors import GroundresWarning
 from .floquet import floquet_sweep
 from .output import atomic_path, write_csv
 from .parameters import BLADE_FACTORS, Model, time_domain_model
 from .studies import configuration_sweeps, convergence_in_modes, least_stable, location_study, speed_ranges, unstable_ranges
-from .timedomain import negative_stiffness_onset_m, simulate, stability_map
+from .timedomain import simulate, stability_map
 
 ELASTOMER_LAW = ("K1", "K3", "K5", "K7", "F", "h1")
 #: Parameters of the fuselage and the linear elastomer's amplitude: not used by the isolated blade.
@@ -400,34 +404,82 @@ def damper_inoperative_study(model, grids, folder):
     )
 
 
+def _other_extrapolation(model):
+    """The extrapolation of the law beyond ``calibrated_deflection_m`` that ``model`` does not use."""
+    return "tangent" if model.extrapolation == "polynomial" else "polynomial"
+
+
+#: Elastomer amplitudes (mm) of the describing-function thresholds the time-domain sections quote.
+DESCRIBING_AMPLITUDES_MM = np.round(np.arange(0.02, 8.0 + 1e-9, 0.02), 10)
+
+
+def _describing_thresholds(model, rpm):
+    """``{rpm: (D_t in mm, as an initial roll in deg)}`` of the describing function's thresholds (NaN where none)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", GroundresWarning)  # the ranges the curves pass are the sections' subject
+        crossings = describing_stability(model, rpm, DESCRIBING_AMPLITUDES_MM).crossings
+    threshold = crossings[crossings["kind"] == "threshold"]
+    out = {float(r): (np.nan, np.nan) for r in np.atleast_1d(rpm)}
+    if len(threshold):
+        roll0 = threshold_initial_roll_deg(model, threshold["rpm"].to_numpy(), threshold["deflection_mm"].to_numpy() * 1e-3)
+        out.update({float(r): (float(d), float(a)) for r, d, a in zip(threshold["rpm"], threshold["deflection_mm"], roll0)})
+    return out
+
+
+def _divergence_origin(runs, model):
+    """Where a divergence of the nonlinear law comes from: the polynomial's negative stiffness, or not."""
+    polynomial, tangent = (runs[f"nonlinear, {e}"] for e in ("polynomial", "tangent"))
+    p, t = polynomial.verdict, tangent.verdict
+    if p.verdict == "unstable" and p.negative_stiffness_reached and t.verdict != "unstable":
+        return (f"the polynomial's negative stiffness beyond {polynomial.negative_stiffness_onset_m * 1e3:.3f} mm: the same run "
+                f"with the tangent beyond {model.calibrated_deflection_m * 1e3:g} mm is {t.verdict} (largest deflection "
+                f"{t.max_elastomer_deflection_mm:.3g} mm)")
+    if p.verdict == "unstable" and t.verdict == "unstable":
+        return "ground resonance: the run diverges with either extrapolation"
+    if p.verdict != "unstable" and t.verdict != "unstable":
+        return "no divergence with either extrapolation"
+    return f"the tangent law's growth beyond {model.calibrated_deflection_m * 1e3:g} mm: the polynomial's run is {p.verdict}"
+
+
 def _time_response_study(roll0_deg):
     @_uses_time_domain_model
     def study(model, grids, folder):
-        runs = {law: simulate(model, 450.0, roll0_deg, elastomer=law) for law in ("nonlinear", "linear")}
+        rpm = 450.0
+        other = _other_extrapolation(model)
+        runs = {f"nonlinear, {e}": simulate(model.replace(extrapolation=e), rpm, roll0_deg) for e in (model.extrapolation, other)}
+        runs["linear"] = simulate(model, rpm, roll0_deg, elastomer="linear")
         name = f"time_450rpm_{roll0_deg:g}deg".replace(".", "p")
-        for law, run in runs.items():
-            write_csv(run.to_frame().reset_index(), folder / f"{name}_{law}.csv")
-        onset_mm = negative_stiffness_onset_m(model) * 1e3
-        timedomain_figures.elastomer_comparison(runs["nonlinear"], runs["linear"], folder / f"{name}.png", onset_mm=onset_mm)
+        files = {"nonlinear": f"{name}_nonlinear.csv", f"nonlinear_{other}": f"{name}_nonlinear_{other}.csv", "linear": f"{name}_linear.csv"}
+        for run, file in zip(runs.values(), files.values()):
+            write_csv(run.to_frame().reset_index(), folder / file)
+        labels = {law: f"nonlinear law, {law.split(', ')[1]} beyond {model.calibrated_deflection_m * 1e3:g} mm" if ", " in law
+                  else "linear K_eq, C_eq" for law in runs}
+        timedomain_figures.law_comparison({labels[law]: run for law, run in runs.items()}, folder / f"{name}.png")
         numbers, stability = [], []
         for law, run in runs.items():
             v = run.verdict
-            flags = [w for w, on in (("left the 2 mm calibrated range", v.left_calibrated_range),
+            flags = [w for w, on in ((f"left the {model.calibrated_deflection_m * 1e3:g} mm calibrated range", v.left_calibrated_range),
                                      ("reached negative stiffness", v.negative_stiffness_reached)) if on]
             growth = f"growth rate {v.growth_rate_per_s:.3g} 1/s" if np.isfinite(v.growth_rate_per_s) else v.reason
-            numbers.append((f"{law} elastomer", f"{v.verdict}, {growth}, largest deflection "
+            numbers.append((labels[law], f"{v.verdict}, {growth}, largest deflection "
                             f"{v.max_elastomer_deflection_mm:.3g} mm" + (f" ({', '.join(flags)})" if flags else "")))
-            stability.append(Stability(f"time response, 450 rpm, roll {roll0_deg:g} deg, {law} elastomer", v.verdict,
-                                       "450 rpm" if v.verdict == "unstable" else "none", f"{v.verdict}, {growth}"))
+            stability.append(Stability(f"time response, {rpm:g} rpm, roll {roll0_deg:g} deg, {labels[law]}", v.verdict,
+                                       f"{rpm:g} rpm" if v.verdict == "unstable" else "none", f"{v.verdict}, {growth}"))
+        numbers.append(("where a divergence of the nonlinear law comes from", _divergence_origin(runs, model)))
+        D_t, roll_t = _describing_thresholds(model.replace(extrapolation="tangent"), [rpm])[rpm]
+        numbers.append((f"describing function at {rpm:g} rpm (tangent law)",
+                        f"threshold {D_t:.3g} mm, as an initial roll {roll_t:.3g} deg" if np.isfinite(D_t) else
+                        f"no threshold up to {DESCRIBING_AMPLITUDES_MM[-1]:g} mm: stable at every amplitude"))
         return Section(
             f"Time response at 450 rpm after a {roll0_deg:g} degree roll disturbance",
             f"{name}.png",
             _caption(model, f"Nonlinear equations of the {model.blades} blades and the fuselage (IDAS), 100 revolutions, "
-                     f"initial roll {roll0_deg:g} deg, everything else at rest; the nonlinear elastomer law against its "
-                     f"linear equivalent at X = {model.amplitude:g}. Dashed: the 2 mm calibrated range and the onset of "
-                     "negative stiffness of the polynomial."),
+                     f"initial roll {roll0_deg:g} deg, everything else at rest; the nonlinear elastomer law with the "
+                     f"polynomial fit everywhere (published) and with its tangent beyond the calibrated "
+                     f"{model.calibrated_deflection_m * 1e3:g} mm, against the linear equivalent at X = {model.amplitude:g}. "
+                     "Dashed: the calibrated range and the onset of negative stiffness of the first law drawn."),
             numbers,
-            [f"{name}_{law}.csv" for law in runs],
+            list(files.values()),
             stability,
         )
 
@@ -435,39 +487,69 @@ def _time_response_study(roll0_deg):
     return study
 
 
+def _map_boundary(frame):
+    """``{rpm: lowest initial roll whose run is not stable}`` of a map (NaN where every run is stable)."""
+    not_stable = frame[frame["verdict"] != "stable"]
+    lowest = not_stable.groupby("rpm")["roll0_deg"].min()
+    return {float(r): float(lowest.get(r, np.nan)) for r in np.unique(frame["rpm"])}
+
+
 @_uses_time_domain_model
 def stability_map_study(model, grids, folder):
-    frame = stability_map(model, grids.map_rpm, grids.map_roll0_deg, jobs=os.cpu_count() or 1, progress=False)
-    write_csv(frame, folder / "stability_map.csv")
+    other = _other_extrapolation(model)
+    laws = {model.extrapolation: model, other: model.replace(extrapolation=other)}
+    # the other law's map on every other speed and roll: a second full map would add minutes to the report
+    grid = {model.extrapolation: (grids.map_rpm, grids.map_roll0_deg), other: (grids.map_rpm[::2], grids.map_roll0_deg[1::2])}
     sweep = eigen_sweep(model, grids.map_rpm)
     ranges = {mode: r for mode in sweep["mode"].unique() if (r := unstable_ranges(sweep, mode))}
-    timedomain_figures.stability_map(frame, folder / "stability_map.png", unstable_ranges=ranges)
-    counts = frame["verdict"].value_counts()
-    numbers = [(f"runs {verdict}", f"{counts.get(verdict, 0)} of {len(frame)}")
-               for verdict in ("stable", "limit_cycle", "neutral", "unstable", "solver_failed")]
-    unstable = frame[frame["verdict"] == "unstable"]
-    smallest = unstable.loc[unstable["roll0_deg"].idxmin()] if len(unstable) else None
-    if smallest is not None:
-        numbers.append(("smallest disturbance that diverges", f"{smallest['roll0_deg']:g} deg at {smallest['rpm']:g} rpm"))
+    fig, axes, _ = figures.axes_or_new(None, 1, 2, figsize=(15, 6.5), sharey=True)
+    numbers, lines = [], []
+    for (law, law_model), ax in zip(laws.items(), axes):
+        rpm, roll0 = grid[law]
+        frame = stability_map(law_model, rpm, roll0, jobs=os.cpu_count() or 1, progress=False)
+        write_csv(frame, folder / ("stability_map.csv" if law == model.extrapolation else f"stability_map_{law}.csv"))
+        thresholds = _describing_thresholds(law_model, rpm)
+        predicted = pd.DataFrame({"rpm": list(thresholds), "roll0_deg": [a for _, a in thresholds.values()]})
+        timedomain_figures.stability_map(frame, unstable_ranges=ranges, ax=ax, predicted=predicted,
+                                         title=f"{law} beyond {model.calibrated_deflection_m * 1e3:g} mm: {len(rpm)} speeds x "
+                                         f"{len(roll0)} disturbances")
+        counts = frame["verdict"].value_counts()
+        numbers.append((f"{law}: runs stable / limit_cycle / neutral / unstable / solver_failed",
+                        " / ".join(str(counts.get(v, 0)) for v in ("stable", "limit_cycle", "neutral", "unstable", "solver_failed"))
+                        + f" of {len(frame)}"))
+        unstable = frame[frame["verdict"] == "unstable"]
+        smallest = unstable.loc[unstable["roll0_deg"].idxmin()] if len(unstable) else None
+        numbers.append((f"{law}: smallest disturbance that diverges",
+                        f"{smallest['roll0_deg']:g} deg at {smallest['rpm']:g} rpm" if smallest is not None else "none"))
+        boundary = _map_boundary(frame)
+        ratio = np.array([thresholds[r][1] / b for r, b in boundary.items() if np.isfinite(b) and np.isfinite(thresholds[r][1])])
+        numbers.append((f"{law}: describing-function threshold as initial roll over the map's lowest not-stable roll",
+                        f"median {np.median(ratio):.2f}, {ratio.min():.2f} to {ratio.max():.2f} over {ratio.size} speeds"
+                        if ratio.size else "no speed with both"))
+        diverging = frame.groupby("rpm")["verdict"].apply(lambda v: bool((v == "unstable").any()))
+        lines.append(Stability(
+            f"time domain, {law} beyond {model.calibrated_deflection_m * 1e3:g} mm, {len(rpm)} speeds x {len(roll0)} roll disturbances",
+            "stable" if len(unstable) == 0 else "unstable",
+            _ranges_text(speed_ranges(diverging.index.to_numpy(), diverging.to_numpy())) + f" ({len(unstable)} of {len(frame)} runs unstable)",
+            f"smallest disturbance that diverges: {smallest['roll0_deg']:g} deg at {smallest['rpm']:g} rpm" if smallest is not None else "no run diverges",
+        ))
+    figures.save_figure(fig, folder / "stability_map.png")
     numbers.append(("eigenanalysis unstable speeds (same damping)",
                     "; ".join(f"{m}: " + ", ".join(f"{a:g}-{b:g} rpm" for a, b in r) for m, r in ranges.items()) or "none"))
     numbers.append(("eigenanalysis, least stable mode", _least_stable_text(least_stable(sweep))))
-    diverging = frame.groupby("rpm")["verdict"].apply(lambda v: bool((v == "unstable").any()))
-    map_line = Stability(
-        f"time domain, {len(grids.map_rpm)} speeds x {len(grids.map_roll0_deg)} roll disturbances",
-        "stable" if len(unstable) == 0 else "unstable",
-        _ranges_text(speed_ranges(diverging.index.to_numpy(), diverging.to_numpy())) + f" ({len(unstable)} of {len(frame)} runs unstable)",
-        f"smallest disturbance that diverges: {smallest['roll0_deg']:g} deg at {smallest['rpm']:g} rpm" if smallest is not None else "no run diverges",
-    )
     return Section(
         "Stability map over rotor speed and initial roll disturbance",
         "stability_map.png",
-        _caption(model, f"Verdict of the nonlinear time response, {len(grids.map_rpm)} speeds x "
-                 f"{len(grids.map_roll0_deg)} disturbances; dashed lines: the speed range where the linear eigenanalysis "
-                 "(elastomer at the reference amplitude) is unstable."),
+        _caption(model, f"Verdict of the nonlinear time response; left the {model.extrapolation} law beyond the calibrated "
+                 f"{model.calibrated_deflection_m * 1e3:g} mm, {len(grids.map_rpm)} speeds x {len(grids.map_roll0_deg)} "
+                 f"disturbances; right the {other} law on every other speed and disturbance (a coarser grid: a second full "
+                 "map would add minutes to the report). Dashed vertical lines: the speed range where the linear eigenanalysis "
+                 "(elastomer at the reference amplitude) is unstable; purple dashed: the describing function's threshold as "
+                 "an initial roll (the initial roll whose critical-mode content starts at the threshold amplitude, "
+                 "docs/nonlinear_stability.md)."),
         numbers,
-        ["stability_map.csv"],
-        [map_line, sweep_stability("linear eigenanalysis of the same model", sweep)],
+        ["stability_map.csv", f"stability_map_{other}.csv"],
+        [*lines, sweep_stability("linear eigenanalysis of the same model", sweep)],
     )
 
 

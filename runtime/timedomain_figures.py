@@ -109,23 +109,40 @@ def elastomer_comparison(nonlinear, linear, path=None, onset_mm: float | None = 
     ``onset_mm`` (default: the nonlinear run's), ``title`` and ``axes`` (roll,
     then deflection) as for :func:`time_histories`. Returns the figure.
     """
+    return law_comparison({"nonlinear": nonlinear, "linear": linear}, path, onset_mm, title, axes=axes)
+
+
+#: Legend names of :func:`law_comparison`'s usual runs; any other name is shown as given.
+_RUN_NAMES = {"nonlinear": "nonlinear law", "linear": "linear K_eq, C_eq"}
+
+
+def law_comparison(runs: dict, path=None, onset_mm: float | None = None, title: str = "", *, axes=None) -> Figure:
+    """The same case with several laws (``{name: SimulationResult}``): roll (deg) and blade 1's deflection (mm).
+
+    The first run is drawn solid, the others dashed and dotted; the deflection
+    axis carries the first run's calibrated range and ``onset_mm`` (default:
+    the first run's onset of negative stiffness; the lines of a run with
+    another extrapolation are in its legend entry). ``path``, ``title`` and
+    ``axes`` (roll, then deflection) as for :func:`time_histories`. Returns the figure.
+    """
     fig, (ax_f, ax_b), made = axes_or_new(axes, 2, 1, figsize=(8, 6.5), sharex=True)
-    onset_mm = _onset_mm(nonlinear, onset_mm)
-    for result, style, name in ((nonlinear, "-", "nonlinear law"), (linear, "--", "linear K_eq, C_eq")):
-        ax_f.plot(result.t, result.roll_deg, style, lw=0.9, label=f"{name}: {result.verdict.verdict}")
-        ax_b.plot(result.t, result.deflection_mm[:, 0], style, lw=0.9, label=name)
-    _range_lines(ax_b, onset_mm, nonlinear.system.calibrated_deflection_m * 1e3)
+    first = next(iter(runs.values()))
+    onset_mm = _onset_mm(first, onset_mm)
+    lines = []
+    for (name, result), style in zip(runs.items(), ("-", "--", ":", "-.")):
+        label = _RUN_NAMES.get(name, name)
+        ax_f.plot(result.t, result.roll_deg, style, lw=0.9, label=f"{label}: {result.verdict.verdict}")
+        ax_b.plot(result.t, result.deflection_mm[:, 0], style, lw=0.9, label=label)
+        lines.append(f"{label}: {_verdict_line(result)}")
+    _range_lines(ax_b, onset_mm, first.system.calibrated_deflection_m * 1e3)
     ax_f.set_ylabel(r"roll $\theta_x$ (deg)")
     ax_b.set_ylabel("blade 1 deflection (mm)")
     ax_b.set_xlabel("time (s)")
     for ax in (ax_f, ax_b):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, loc="upper right")
-    ax_f.set_title(
-        f"{nonlinear.system.rpm:g} rpm, roll0 {nonlinear.initial.roll0_deg:g} deg\n"
-        f"nonlinear: {_verdict_line(nonlinear)}\nlinear: {_verdict_line(linear)}" + (f"\n{title}" if title else ""),
-        fontsize=7,
-    )
+    ax_f.set_title(f"{first.system.rpm:g} rpm, roll0 {first.initial.roll0_deg:g} deg\n" + "\n".join(lines) + (f"\n{title}" if title else ""),
+                   fontsize=7)
     return finish_figure(fig, path, made)
 
 
@@ -142,12 +159,16 @@ def _edges(values):
     return np.concatenate([[values[0] - (mid[0] - values[0])], mid, [values[-1] + (values[-1] - mid[-1])]])
 
 
-def stability_map(frame, path=None, unstable_ranges: dict | None = None, boundary=None, title: str = "", *, ax=None) -> Figure:
+def stability_map(frame, path=None, unstable_ranges: dict | None = None, boundary=None, title: str = "", *, ax=None,
+                  predicted=None) -> Figure:
     """Verdict of each ``(rpm, roll0_deg)`` cell, with the eigenanalysis's unstable speeds as dashed lines.
 
     ``unstable_ranges``: ``{label: [(rpm_start, rpm_end), ...]}`` (from
     ``studies.unstable_ranges`` of an ``eigen_sweep``); ``boundary``: a
-    DataFrame with ``rpm, boundary_roll0_deg`` drawn as a line. On a full grid
+    DataFrame with ``rpm, boundary_roll0_deg`` drawn as a line; ``predicted``:
+    a DataFrame with ``rpm, roll0_deg`` (the describing-function threshold
+    mapped to an initial roll, ``docs/nonlinear_tables.py``) drawn as a
+    dashed line. On a full grid
     the cells are coloured by verdict and the regions whose runs left the
     calibrated deflection (2 mm by default), or reached negative stiffness, are outlined; otherwise
     (bisection runs) each run is a marker, with a dot or a cross for the flags.
@@ -169,7 +190,7 @@ def stability_map(frame, path=None, unstable_ranges: dict | None = None, boundar
             count = int((cells["verdict"] == v).sum())
             if count:
                 handles.append(Patch(color=VERDICT_STYLE[v][0], alpha=0.75, label=f"{VERDICT_STYLE[v][2]} ({count})"))
-        for column, style, label in (("left_calibrated_range", "k:", "runs beyond the calibrated 2 mm"),
+        for column, style, label in (("left_calibrated_range", "k:", "runs beyond the calibrated deflection"),
                                      ("negative_stiffness_reached", "k-", "runs into negative stiffness")):
             field = cells[column].astype(float).to_numpy().reshape(roll0.size, rpm.size)
             if 0 < field.sum() < field.size:
@@ -184,7 +205,7 @@ def stability_map(frame, path=None, unstable_ranges: dict | None = None, boundar
         left = frame[frame["left_calibrated_range"].astype(bool) & ~frame["negative_stiffness_reached"].astype(bool)]
         neg = frame[frame["negative_stiffness_reached"].astype(bool)]
         if len(left):
-            handles.append(ax.scatter(left["rpm"], left["roll0_deg"], s=4, color="k", marker=".", label="left the calibrated 2 mm"))
+            handles.append(ax.scatter(left["rpm"], left["roll0_deg"], s=4, color="k", marker=".", label="left the calibrated deflection"))
         if len(neg):
             handles.append(ax.scatter(neg["rpm"], neg["roll0_deg"], s=12, color="k", marker="x", lw=0.6, label="reached negative stiffness"))
     styles = ["--", "-.", ":"]
@@ -196,6 +217,9 @@ def stability_map(frame, path=None, unstable_ranges: dict | None = None, boundar
                                       label=f"eigenanalysis: {mode} unstable {start:g}-{end:g} rpm"))
     if boundary is not None and len(boundary):
         handles += ax.plot(boundary["rpm"], boundary["boundary_roll0_deg"], "k-o", ms=3, lw=1.2, label="boundary (bisection)")
+    if predicted is not None and len(predicted):
+        handles += ax.plot(predicted["rpm"], predicted["roll0_deg"], "--", color="tab:purple", lw=1.6,
+                           label="describing function: threshold as initial roll")
     ax.set_xlabel("rotor speed (rpm)")
     ax.set_ylabel(r"initial roll $\theta_x(0)$ (deg)")
     ax.grid(alpha=0.3)

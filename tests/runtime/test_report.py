@@ -83,3 +83,16 @@ def test_progress_is_a_bool_or_a_stream(tmp_path, capsys):
     stream = io.StringIO()
     report.run_report(None, tmp_path / "stream", quick=True, studies=(report.elastomer_study,), progress=stream)
     assert "[1/1] elastomer ..." in stream.getvalue()
+
+
+def test_the_ten_degree_response_names_where_its_divergence_comes_from(tmp_path):
+    """Both extrapolations at 450 rpm from 10 deg: the polynomial diverges past its negative-stiffness onset, the tangent
+    law's run decays, and the describing function has no threshold there."""
+    study = report._time_response_study(10.0)
+    text = _sections(_run(None, tmp_path, studies=(study,)).read_text())["Time response at 450 rpm after a 10 degree roll disturbance"]
+    assert re.search(r"nonlinear law, polynomial beyond 2 mm\s+unstable", text), text
+    assert re.search(r"nonlinear law, tangent beyond 2 mm\s+stable", text), text
+    assert "the polynomial's negative stiffness beyond 2.611 mm: the same run with the tangent beyond 2 mm is stable" in text
+    assert "no threshold up to 8 mm" in text
+    assert {p.name for p in tmp_path.glob("time_450rpm_10deg_*.csv")} == {
+        "time_450rpm_10deg_nonlinear.csv", "time_450rpm_10deg_nonlinear_tangent.csv", "time_450rpm_10deg_linear.csv"}
