@@ -272,3 +272,18 @@ def test_progress_says_how_many_cells_remain(capsys):
         td.stability_map(MODEL, [450.0], [1.0, 2.0, 3.0], progress=True, revs=2)
     err = capsys.readouterr().err
     assert "0 cells remain" in err and "3/3" in err
+
+
+def test_cli_map_takes_the_extrapolation_and_a_resume_must_keep_it(tmp_path, capsys):
+    """450 rpm, 10 deg: the polynomial's run diverges past its negative stiffness, the tangent law's decays."""
+    out = tmp_path / "m.csv"
+    args = ["stability-map", "--rpm", "450", "--roll0-deg", "10", "--revs", "40", "--jobs", "1", "--out", str(out)]
+    assert main([*args, "--extrapolation", "tangent"]) == 0
+    row = pd.read_csv(out).iloc[0]
+    assert row["verdict"] == "stable" and row["left_calibrated_range"] and not row["negative_stiffness_reached"]
+    assert json.loads((tmp_path / "m.csv.settings.json").read_text())["model"]["extrapolation"] == "tangent"
+    capsys.readouterr()
+    assert main(args) == 2  # the polynomial law on a tangent map: other settings
+    assert "extrapolation" in capsys.readouterr().err
+    polynomial = td.stability_map(time_domain_model(), [450.0], [10.0], progress=False, revs=40)
+    assert polynomial["verdict"].iloc[0] == "unstable" and polynomial["negative_stiffness_reached"].iloc[0]
