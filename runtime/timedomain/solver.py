@@ -122,8 +122,9 @@ class Solver:
         o = self.options
         offset = start % o.points_per_rev != 0  # the equations are 2 pi-periodic: a whole start restarts at tau = 0
         compiled = self.backend == "c" and _regular(start, count, o.points_per_rev)
-        entry = _entry(self.system.elastomer, self.system.kinematics, o, offset, count, compiled, tuple(sorted(IDAS_OPTIONS.items())),
-                       integrators.generation())
+        system = self.system
+        entry = _entry(system.elastomer, system.kinematics, system.extrapolation, o, offset, count, compiled,
+                       tuple(sorted(IDAS_OPTIONS.items())), integrators.generation())
         return entry, offset
 
     def _piece(self, start, count, x, z, out, interrupted):
@@ -217,7 +218,7 @@ def _explicit_rhs(system, backend, fuselage, thread):
 
 
 @lru_cache(maxsize=integrators.CACHE_SIZE)
-def _entry(elastomer, kinematics, o, offset, count, compiled, idas_options, generation):
+def _entry(elastomer, kinematics, extrapolation, o, offset, count, compiled, idas_options, generation):
     """The integrator of one piece (:func:`.forms.integrator`), kept for the next run of the same options.
 
     ``generation`` (of :func:`groundres.runtime.integrators.generation`) makes
@@ -233,8 +234,8 @@ def _entry(elastomer, kinematics, o, offset, count, compiled, idas_options, gene
         # the error test saves most of the steps at the Coulomb element's tanh.
         extra = {"calc_ic": True, "first_time": float(grid[0]), "suppress_algebraic": True, **dict(idas_options)}
     return integrator(
-        f"{o.solver}_{count}", o.solver, lambda: oracle(elastomer, kinematics, o.solver, o.fuselage, offset), grid,
-        key=("rotor_fuselage", elastomer, kinematics, o.fuselage, offset), rtol=o.rtol, atol=o.atol, max_num_steps=o.max_num_steps,
+        f"{o.solver}_{count}", o.solver, lambda: oracle(elastomer, kinematics, extrapolation, o.solver, o.fuselage, offset), grid,
+        key=("rotor_fuselage", elastomer, kinematics, extrapolation, o.fuselage, offset), rtol=o.rtol, atol=o.atol, max_num_steps=o.max_num_steps,
         compiled=compiled, **extra,
     )
 

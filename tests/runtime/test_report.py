@@ -108,7 +108,7 @@ def test_the_full_reports_map_is_adaptive_unless_full_map_and_says_so(tmp_path):
     run = int(adaptive_frame["computed"].astype(str).eq("True").sum())
     assert 0 < run < len(adaptive_frame) == 25
     assert f"{run} of 25 cells run" in adaptive.caption and "--full-map" in adaptive.caption
-    assert ("cells run (adaptive map)", f"{run} of 25, the others inferred") in adaptive.numbers
+    assert ("polynomial: cells run (adaptive map)", f"{run} of 25, the others inferred") in adaptive.numbers
 
 
 def test_the_report_command_passes_full_map(tmp_path, monkeypatch, capsys):
@@ -119,3 +119,16 @@ def test_the_report_command_passes_full_map(tmp_path, monkeypatch, capsys):
     assert main(["report", "--out", str(tmp_path / "a")]) == 0 and main(["report", "--full-map", "--out", str(tmp_path / "b")]) == 0
     assert [a["full_map"] for a in asked] == [False, True]
     capsys.readouterr()
+
+
+def test_the_ten_degree_response_names_where_its_divergence_comes_from(tmp_path):
+    """Both extrapolations at 450 rpm from 10 deg: the polynomial diverges past its negative-stiffness onset, the tangent
+    law's run decays, and the describing function has no threshold there."""
+    study = report._time_response_study(10.0)
+    text = _sections(_run(None, tmp_path, studies=(study,)).read_text())["Time response at 450 rpm after a 10 degree roll disturbance"]
+    assert re.search(r"nonlinear law, polynomial beyond 2 mm\s+unstable", text), text
+    assert re.search(r"nonlinear law, tangent beyond 2 mm\s+stable", text), text
+    assert "the polynomial's negative stiffness beyond 2.611 mm: the same run with the tangent beyond 2 mm is stable" in text
+    assert "no threshold up to 8 mm" in text
+    assert {p.name for p in tmp_path.glob("time_450rpm_10deg_*.csv")} == {
+        "time_450rpm_10deg_nonlinear.csv", "time_450rpm_10deg_nonlinear_tangent.csv", "time_450rpm_10deg_linear.csv"}

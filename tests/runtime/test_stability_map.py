@@ -253,13 +253,14 @@ def test_the_map_takes_numpy_inputs_and_refuses_bad_ones():
         assert refused.value.parameter == parameter
 
 
-def test_the_maps_refuse_a_tangent_model_with_the_nonlinear_law_before_any_cell(tmp_path, monkeypatch):
+def test_the_maps_refuse_a_tangent_law_they_cannot_run_before_any_cell(tmp_path, monkeypatch):
+    # the tangent law needs the polynomial rising at x_c: at 3 mm it falls, a bad input, not a map of failed cells
     monkeypatch.setattr(maps, "run_cell", lambda *a: pytest.fail("computed before refusing"))
-    tangent = Model(zeta_roll=0.082, zeta_pitch=0.0529, extrapolation="tangent")
+    tangent = Model(zeta_roll=0.082, zeta_pitch=0.0529, extrapolation="tangent", calibrated_deflection_m=0.003)
     for call, extra in ((td.stability_map, {}), (td.stability_map, {"adaptive": True}), (td.stability_boundary, {})):
-        with pytest.raises(ValidationError, match="extrapolation") as refused:
+        with pytest.raises(ValidationError, match="calibrated_deflection_m") as refused:
             call(tangent, [450.0], [1.0, 2.0], out=tmp_path / "m.csv", progress=False, **extra)
-        assert refused.value.parameter == "extrapolation"
+        assert refused.value.parameter == "calibrated_deflection_m"
     assert not (tmp_path / "m.csv").exists()
 
 
@@ -344,7 +345,7 @@ def test_flags_and_status_refine_like_verdicts():
         assert {cell for cell, _, _ in inferred} == {(0.0, 4.0), (4.0, 0.0)}, flag
 
 
-#: A small map with every verdict and islands of limit cycles: 7 speeds x 12 angles, 12 revolutions; from
+#: A small map with every verdict and islands of near-neutral responses: 7 speeds x 12 angles, 12 revolutions; from
 #: ``coarse`` 2 the adaptive map finds every cell, from 4 it misses the islands.
 A_RPM = [400.0, 450.0, 500.0, 550.0, 600.0, 650.0, 700.0]
 A_ROLL = [0.25, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 10.0]
@@ -378,7 +379,7 @@ def test_islands_missed_from_a_coarse_start_are_inferred_and_a_finer_start_on_th
     coarse = td.stability_map(MODEL, A_RPM, A_ROLL, out=out, progress=False, adaptive=True, coarse=4, **OPTIONS)
     missed = coarse["verdict"] != full["verdict"]
     assert missed.any() and not coarse.loc[missed, "computed"].any()  # every cell it gets wrong is one it inferred
-    assert "limit_cycle" in set(full.loc[missed, "verdict"])  # the islands of limit cycles at 500-550 and 600 rpm
+    assert "neutral" in set(full.loc[missed, "verdict"])  # the islands of near-neutral responses at 500-550 and 600 rpm
     real, calls = maps.run_cell, []
     monkeypatch.setattr(maps, "run_cell", lambda *a: calls.append(a[1]) or real(*a))
     again = td.stability_map(MODEL, A_RPM, A_ROLL, out=out, progress=False, adaptive=True, coarse=2, **OPTIONS)
@@ -460,3 +461,18 @@ def test_the_cli_adaptive_map_says_how_many_cells_it_ran(tmp_path, capsys):
     frame = pd.read_csv(out, keep_default_na=False)
     run = int((frame["computed"].astype(str) == "True").sum())
     assert len(frame) == 25 and f"25 cells, {run} run, {25 - run} inferred" in printed
+
+
+def test_cli_map_takes_the_extrapolation_and_a_resume_must_keep_it(tmp_path, capsys):
+    """450 rpm, 10 deg: the polynomial's run diverges past its negative stiffness, the tangent law's decays."""
+    out = tmp_path / "m.csv"
+    args = ["stability-map", "--rpm", "450", "--roll0-deg", "10", "--revs", "40", "--jobs", "1", "--out", str(out)]
+    assert main([*args, "--extrapolation", "tangent"]) == 0
+    row = pd.read_csv(out).iloc[0]
+    assert row["verdict"] == "stable" and row["left_calibrated_range"] and not row["negative_stiffness_reached"]
+    assert json.loads((tmp_path / "m.csv.settings.json").read_text())["model"]["extrapolation"] == "tangent"
+    capsys.readouterr()
+    assert main(args) == 2  # the polynomial law on a tangent map: other settings
+    assert "extrapolation" in capsys.readouterr().err
+    polynomial = td.stability_map(time_domain_model(), [450.0], [10.0], progress=False, revs=40)
+    assert polynomial["verdict"].iloc[0] == "unstable" and polynomial["negative_stiffness_reached"].iloc[0]

@@ -92,7 +92,7 @@ def test_blade_energy_is_constant_with_the_fuselage_locked_and_no_damping(kinema
 
 
 #: Reference runs of the regularisation test: stable, unstable (growing and
-#: diverged), limit cycles, at 40 revolutions.
+#: diverged), holding (neutral: 40 revolutions are too short to show a settled cycle).
 REFERENCE_RUNS = [(300, 5.0), (450, 2.0), (500, 0.2), (600, 0.3), (650, 3.0), (700, 5.0), (450, 10.0), (550, 1.0), (600, 1.0)]
 
 
@@ -110,7 +110,27 @@ def test_halving_the_coulomb_width_changes_no_verdict_and_peaks_by_less_than_one
         verdicts.add(a.verdict.verdict)
         for peak_a, peak_b in zip(_peaks(a), _peaks(b)):
             assert peak_b == pytest.approx(peak_a, rel=1e-2), (rpm, roll0)
-    assert verdicts == {"stable", "unstable", "limit_cycle"}
+    assert verdicts == {"stable", "unstable", "neutral"}
+
+
+def test_a_settled_limit_cycle_is_stationary_over_its_last_revolutions():
+    """The spring to the fifth power hardens beyond 1.4 mm: at 550 rpm from 3 deg the rotor settles on a limit cycle.
+    Its envelope over the last revolutions, block by block, and that of a run twice as long agree to 1 %; a response
+    drifting near the threshold's unstable cycle (700 rpm, 5 deg, the full law) holds within 10 % but is neutral."""
+    options = td.RunOptions(spring_order=5, revs=150)
+    cycle = td.simulate(MODEL, 550.0, 3.0, options=options)
+    v = cycle.verdict
+    assert v.verdict == "limit_cycle" and v.settled_deflection_mm > 2.0  # mm: beyond x_c, where the hardening holds it
+    per_rev = cycle.options.points_per_rev
+    blocks = np.abs(cycle.deflection_mm[-50 * per_rev:]).max(axis=1).reshape(5, 10 * per_rev).max(axis=1)  # 5 blocks of 10 revs
+    assert np.ptp(blocks) <= 0.01 * blocks.mean()
+    assert v.settled_deflection_mm == pytest.approx(blocks.mean(), rel=0.01)
+    longer = td.simulate(MODEL, 550.0, 3.0, options=options.replace(revs=300)).verdict
+    assert longer.verdict == "limit_cycle"
+    assert longer.settled_deflection_mm == pytest.approx(v.settled_deflection_mm, rel=0.01)
+    assert longer.settled_roll_deg == pytest.approx(v.settled_roll_deg, rel=0.01)
+    drifting = td.simulate(MODEL, 700.0, 5.0, revs=100).verdict
+    assert drifting.verdict == "neutral" and "not settled" in drifting.reason
 
 
 def test_modal_integrals_reproduce_the_ritz_mode_normalisation():
@@ -322,7 +342,7 @@ def test_integrator_cache_is_bounded():
     integrators.clear()
     for ppr in range(4, 4 + integrators.CACHE_SIZE + 5):
         grid = 2 * np.pi * np.arange(1, 3) / ppr
-        forms.integrator("t", "idas", lambda: forms.oracle("linear", "linear", "idas", "free", False), grid,
+        forms.integrator("t", "idas", lambda: forms.oracle("linear", "linear", "polynomial", "idas", "free", False), grid,
                          key=("test",), rtol=1e-6, atol=1e-8, max_num_steps=100)
     assert integrators.cached() == integrators.CACHE_SIZE
     integrators.clear()
@@ -347,6 +367,15 @@ def test_cli_simulate_json_and_files(tmp_path, capsys):
     assert summary["growth_rate_per_s"] is None  # null, not NaN
     assert out.read_text().splitlines()[0].startswith("t_s,tau,z_0,z_1,z_2,z_3,deflection_0_mm")
     assert plot.stat().st_size > 0
+
+
+def test_cli_simulate_takes_the_extrapolation(capsys):
+    code, stdout, stderr = _cli(capsys, "simulate", "--rpm", "450", "--roll0-deg", "10", "--revs", "5", "--json",
+                                "--extrapolation", "tangent", "--calibrated-deflection-m", "0.002")
+    assert code == 0, stderr
+    python = td.simulate(time_domain_model(extrapolation="tangent"), 450, 10, revs=5).summary()
+    assert json.loads(stdout) == json.loads(json.dumps(python))
+    assert python["negative_stiffness_onset_mm"] is None and python["negative_stiffness_reached"] is False  # no onset: null
 
 
 def test_cli_and_python_answer_the_same_question_the_same_way(tmp_path, capsys):
@@ -380,6 +409,8 @@ def test_cli_and_python_answer_the_same_question_the_same_way(tmp_path, capsys):
         (["--rpm", "450", "--roll0-deg", "1", "--rtol", "2"], "--rtol"),
         (["--rpm", "450", "--roll0-deg", "1", "--elastomer", "rubber"], "--elastomer"),
         (["--rpm", "450", "--roll0-deg", "1", "--zeta-roll", "2"], "zeta_roll"),
+        (["--rpm", "450", "--roll0-deg", "1", "--extrapolation", "cubic"], "--extrapolation"),
+        (["--rpm", "450", "--roll0-deg", "1", "--extrapolation", "tangent", "--calibrated-deflection-m", "0.003"], "calibrated"),
     ],
 )
 def test_cli_bad_input_is_one_line_naming_the_option(args, flag, capsys):
@@ -483,9 +514,11 @@ def test_the_growth_rate_slope_is_the_least_squares_one():
     assert verdict.slope(x, y) == pytest.approx(np.polyfit(x, y, 1)[0], rel=1e-12)
 
 
-def test_the_nonlinear_law_refuses_an_extrapolation_it_does_not_carry_yet():
-    """A tangent model must not be simulated with the polynomial spring silently."""
-    with pytest.raises(ValidationError, match="extrapolation") as refused:
-        td.simulate(Model(extrapolation="tangent"), 450.0, 1.0, revs=1)
-    assert refused.value.parameter == "extrapolation"
-    td.simulate(Model(extrapolation="tangent"), 450.0, 1.0, revs=1, elastomer="linear")  # K_eq, C_eq follow the law
+def test_the_nonlinear_law_takes_the_tangent_extrapolation_and_refuses_one_without_a_positive_slope():
+    """The tangent model runs its own equations; a calibrated deflection where the fit's slope is negative is refused."""
+    system = td.time_domain_system(Model(extrapolation="tangent"), 450.0)
+    assert system.extrapolation == "tangent" and "nonlinear_tangent_elastomer" in system.function("dae")
+    assert td.time_domain_system(Model(extrapolation="tangent"), 450.0, elastomer="linear").extrapolation == "polynomial"
+    with pytest.raises(ValidationError, match="calibrated_deflection_m") as refused:
+        td.simulate(Model(extrapolation="tangent", calibrated_deflection_m=0.003), 450.0, 1.0, revs=1)
+    assert refused.value.parameter == "calibrated_deflection_m"
