@@ -243,7 +243,7 @@ def prediction_table():
               "time domain boundary, initial roll (deg)", "error", "deflection reached, last stable / first not (mm)",
               "error of D_t", "DF limit cycles (mm)",
               f"time domain, {PREDICTION_LONG_REVS:g} revs from {PREDICTION_LONG_FACTOR:g} x the first not-stable roll")
-    return _markdown(header, rows)
+    return markdown(header, rows)
 
 
 #: name -> (page under docs/, function giving the table); the slow ones last.
