@@ -41,7 +41,7 @@ import sympy as sp
 
 from ..runtime import cache, contract, generated
 from ..runtime.errors import ValidationError
-from . import blade, elastomer, isolated_lag, nonlinear, rotor_fuselage
+from . import blade, blade_fe, elastomer, isolated_lag, nonlinear, rotor_fuselage
 from .to_casadi import function
 
 DERIVE_DIR = Path(__file__).resolve().parent
@@ -133,6 +133,7 @@ def linear_functions(settings):
 FAMILIES = {
     "elastomer": elastomer_functions,
     "blade": blade_functions,
+    "blade_fe": blade_fe.functions,
     "rotor_fuselage_linear": linear_functions,
     "isolated_lag": isolated_lag.functions,
     "time_domain": nonlinear.functions,

@@ -81,6 +81,9 @@ extern "C" {
 #define casadi_f53 CASADI_PREFIX(f53)
 #define casadi_f54 CASADI_PREFIX(f54)
 #define casadi_f55 CASADI_PREFIX(f55)
+#define casadi_f56 CASADI_PREFIX(f56)
+#define casadi_f57 CASADI_PREFIX(f57)
+#define casadi_f58 CASADI_PREFIX(f58)
 #define casadi_f6 CASADI_PREFIX(f6)
 #define casadi_f7 CASADI_PREFIX(f7)
 #define casadi_f8 CASADI_PREFIX(f8)
@@ -124,6 +127,7 @@ extern "C" {
 #define casadi_s41 CASADI_PREFIX(s41)
 #define casadi_s42 CASADI_PREFIX(s42)
 #define casadi_s43 CASADI_PREFIX(s43)
+#define casadi_s44 CASADI_PREFIX(s44)
 #define casadi_s5 CASADI_PREFIX(s5)
 #define casadi_s6 CASADI_PREFIX(s6)
 #define casadi_s7 CASADI_PREFIX(s7)
@@ -165,27 +169,28 @@ static const casadi_int casadi_s1[3] = {6, 1, 1};
 static const casadi_int casadi_s2[3] = {16, 16, 1};
 static const casadi_int casadi_s3[3] = {16, 1, 1};
 static const casadi_int casadi_s4[3] = {4, 4, 1};
-static const casadi_int casadi_s5[3] = {2, 1, 1};
+static const casadi_int casadi_s5[3] = {4, 1, 1};
 static const casadi_int casadi_s6[3] = {3, 1, 1};
-static const casadi_int casadi_s7[3] = {4, 1, 1};
-static const casadi_int casadi_s8[3] = {5, 1, 1};
-static const casadi_int casadi_s9[3] = {7, 1, 1};
-static const casadi_int casadi_s10[3] = {8, 1, 1};
-static const casadi_int casadi_s11[3] = {25, 1, 1};
-static const casadi_int casadi_s12[3] = {6, 6, 1};
-static const casadi_int casadi_s13[9] = 
+static const casadi_int casadi_s7[3] = {3, 3, 1};
+static const casadi_int casadi_s8[3] = {2, 1, 1};
+static const casadi_int casadi_s9[3] = {5, 1, 1};
+static const casadi_int casadi_s10[3] = {7, 1, 1};
+static const casadi_int casadi_s11[3] = {8, 1, 1};
+static const casadi_int casadi_s12[3] = {25, 1, 1};
+static const casadi_int casadi_s13[3] = {6, 6, 1};
+static const casadi_int casadi_s14[9] = 
   {6, 6, 0, 0, 0, 0, 0, 0,
   0};
-static const casadi_int casadi_s14[20] = 
+static const casadi_int casadi_s15[20] = 
   {36, 1, 0, 16, 4, 5, 10, 11,
   16, 17, 22, 23, 24, 25, 26, 27,
   30, 31, 32, 33};
-static const casadi_int casadi_s15[29] = 
+static const casadi_int casadi_s16[29] = 
   {36, 6, 0, 5, 10, 15, 20, 20,
   20, 0, 4, 5, 24, 30, 7, 10,
   11, 25, 31, 14, 16, 17, 26, 32,
   21, 22, 23, 27, 33};
-static const casadi_int casadi_s16[82] = 
+static const casadi_int casadi_s17[82] = 
   {36, 25, 0, 0, 0, 16, 32, 33,
   34, 34, 34, 34, 34, 34, 34, 34,
   34, 34, 34, 34, 34, 38, 38, 38,
@@ -197,13 +202,13 @@ static const casadi_int casadi_s16[82] =
   14, 21, 4, 5, 10, 11, 16, 17,
   22, 23, 24, 25, 26, 27, 30, 31,
   32, 33};
-static const casadi_int casadi_s17[4] = {6, 1, 0, 0};
-static const casadi_int casadi_s18[6] = {6, 1, 0, 2, 4, 5};
-static const casadi_int casadi_s19[23] = 
+static const casadi_int casadi_s18[4] = {6, 1, 0, 0};
+static const casadi_int casadi_s19[6] = {6, 1, 0, 2, 4, 5};
+static const casadi_int casadi_s20[23] = 
   {6, 6, 0, 3, 6, 9, 12, 13,
   14, 0, 4, 5, 1, 4, 5, 2,
   4, 5, 3, 4, 5, 4, 5};
-static const casadi_int casadi_s20[74] = 
+static const casadi_int casadi_s21[74] = 
   {6, 25, 0, 4, 8, 10, 12, 12,
   12, 13, 14, 15, 16, 16, 20, 24,
   28, 32, 36, 40, 40, 44, 44, 44,
@@ -214,35 +219,35 @@ static const casadi_int casadi_s20[74] =
   0, 1, 2, 3, 0, 1, 2, 3,
   0, 1, 2, 3, 0, 1, 2, 3,
   4, 5};
-static const casadi_int casadi_s21[3] = {12, 1, 1};
-static const casadi_int casadi_s22[3] = {0, 1, 1};
-static const casadi_int casadi_s23[4] = {12, 1, 0, 0};
-static const casadi_int casadi_s24[21] = 
+static const casadi_int casadi_s22[3] = {12, 1, 1};
+static const casadi_int casadi_s23[3] = {0, 1, 1};
+static const casadi_int casadi_s24[4] = {12, 1, 0, 0};
+static const casadi_int casadi_s25[21] = 
   {12, 12, 0, 0, 0, 0, 0, 0,
   0, 1, 2, 3, 4, 5, 6, 0,
   1, 2, 3, 4, 5};
-static const casadi_int casadi_s25[15] = 
+static const casadi_int casadi_s26[15] = 
   {12, 6, 0, 1, 2, 3, 4, 5,
   6, 6, 7, 8, 9, 10, 11};
-static const casadi_int casadi_s26[28] = 
+static const casadi_int casadi_s27[28] = 
   {12, 25, 0, 0, 0, 0, 0, 0,
   0, 0, 0, 0, 0, 0, 0, 0,
   0, 0, 0, 0, 0, 0, 0, 0,
   0, 0, 0, 0};
-static const casadi_int casadi_s27[3] = {12, 0, 1};
-static const casadi_int casadi_s28[43] = 
+static const casadi_int casadi_s28[3] = {12, 0, 1};
+static const casadi_int casadi_s29[43] = 
   {6, 12, 0, 3, 6, 9, 12, 13,
   14, 17, 20, 23, 26, 27, 28, 0,
   4, 5, 1, 4, 5, 2, 4, 5,
   3, 4, 5, 4, 5, 0, 4, 5,
   1, 4, 5, 2, 4, 5, 3, 4,
   5, 4, 5};
-static const casadi_int casadi_s29[31] = 
+static const casadi_int casadi_s30[31] = 
   {6, 6, 0, 3, 6, 9, 12, 17,
   22, 0, 4, 5, 1, 4, 5, 2,
   4, 5, 3, 4, 5, 0, 1, 2,
   3, 4, 0, 1, 2, 3, 5};
-static const casadi_int casadi_s30[88] = 
+static const casadi_int casadi_s31[88] = 
   {6, 25, 0, 4, 8, 14, 20, 21,
   22, 23, 24, 25, 26, 26, 30, 34,
   38, 42, 46, 50, 50, 54, 54, 54,
@@ -254,15 +259,15 @@ static const casadi_int casadi_s30[88] =
   2, 3, 0, 1, 2, 3, 0, 1,
   2, 3, 0, 1, 2, 3, 0, 1,
   2, 3, 0, 1, 2, 3, 4, 5};
-static const casadi_int casadi_s31[3] = {6, 0, 1};
-static const casadi_int casadi_s32[3] = {0, 12, 1};
-static const casadi_int casadi_s33[3] = {0, 6, 1};
-static const casadi_int casadi_s34[3] = {0, 25, 1};
-static const casadi_int casadi_s35[3] = {0, 0, 1};
-static const casadi_int casadi_s36[9] = 
+static const casadi_int casadi_s32[3] = {6, 0, 1};
+static const casadi_int casadi_s33[3] = {0, 12, 1};
+static const casadi_int casadi_s34[3] = {0, 6, 1};
+static const casadi_int casadi_s35[3] = {0, 25, 1};
+static const casadi_int casadi_s36[3] = {0, 0, 1};
+static const casadi_int casadi_s37[9] = 
   {36, 6, 0, 0, 0, 0, 0, 0,
   0};
-static const casadi_int casadi_s37[62] = 
+static const casadi_int casadi_s38[62] = 
   {36, 25, 0, 0, 0, 16, 32, 33,
   34, 34, 34, 34, 34, 34, 34, 34,
   34, 34, 34, 34, 34, 34, 34, 34,
@@ -271,7 +276,7 @@ static const casadi_int casadi_s37[62] =
   30, 31, 32, 33, 4, 5, 10, 11,
   16, 17, 22, 23, 24, 25, 26, 27,
   30, 31, 32, 33, 35, 28};
-static const casadi_int casadi_s38[68] = 
+static const casadi_int casadi_s39[68] = 
   {6, 25, 0, 4, 8, 10, 12, 12,
   12, 13, 14, 15, 16, 16, 20, 24,
   28, 32, 36, 40, 40, 40, 40, 40,
@@ -281,7 +286,7 @@ static const casadi_int casadi_s38[68] =
   0, 1, 2, 3, 0, 1, 2, 3,
   0, 1, 2, 3, 0, 1, 2, 3,
   0, 1, 2, 3};
-static const casadi_int casadi_s39[78] = 
+static const casadi_int casadi_s40[78] = 
   {6, 25, 0, 4, 8, 14, 20, 21,
   22, 23, 24, 25, 26, 26, 30, 34,
   38, 42, 46, 50, 50, 50, 50, 50,
@@ -292,7 +297,7 @@ static const casadi_int casadi_s39[78] =
   2, 3, 0, 1, 2, 3, 0, 1,
   2, 3, 0, 1, 2, 3, 0, 1,
   2, 3, 0, 1, 2, 3};
-static const casadi_int casadi_s40[54] = 
+static const casadi_int casadi_s41[54] = 
   {6, 25, 0, 4, 8, 10, 12, 12,
   12, 13, 14, 15, 16, 20, 20, 20,
   20, 20, 20, 20, 20, 24, 24, 24,
@@ -300,7 +305,7 @@ static const casadi_int casadi_s40[54] =
   0, 1, 2, 3, 4, 5, 4, 5,
   5, 4, 5, 4, 0, 1, 2, 3,
   0, 1, 2, 3, 4, 5};
-static const casadi_int casadi_s41[68] = 
+static const casadi_int casadi_s42[68] = 
   {6, 25, 0, 4, 8, 14, 20, 21,
   22, 23, 24, 25, 26, 30, 30, 30,
   30, 30, 30, 30, 30, 34, 34, 34,
@@ -310,14 +315,14 @@ static const casadi_int casadi_s41[68] =
   5, 4, 5, 4, 5, 4, 0, 1,
   2, 3, 0, 1, 2, 3, 0, 1,
   2, 3, 4, 5};
-static const casadi_int casadi_s42[48] = 
+static const casadi_int casadi_s43[48] = 
   {6, 25, 0, 4, 8, 10, 12, 12,
   12, 13, 14, 15, 16, 20, 20, 20,
   20, 20, 20, 20, 20, 20, 20, 20,
   20, 20, 20, 20, 0, 1, 2, 3,
   0, 1, 2, 3, 4, 5, 4, 5,
   5, 4, 5, 4, 0, 1, 2, 3};
-static const casadi_int casadi_s43[58] = 
+static const casadi_int casadi_s44[58] = 
   {6, 25, 0, 4, 8, 14, 20, 21,
   22, 23, 24, 25, 26, 30, 30, 30,
   30, 30, 30, 30, 30, 30, 30, 30,
@@ -3845,8 +3850,603 @@ CASADI_SYMBOL_EXPORT int cantilever_basis_work_bytes(casadi_int *sz_arg, casadi_
   return 0;
 }
 
-/* rotor_fuselage_linear:(omega1,Psi1,Phi1,cstar,xi_h,I_x,I_y,K_x,K_y,C_x,C_y)->(M[4x4],C[4x4],K[4x4]) */
+/* blade_fe_element:(xi_a,xi_b)->(M[4x4],K_bending[4x4],K_centrifugal[4x4],K_softening[4x4],Phi[4]) */
 static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27;
+  a00=3.7142857142857144e-01;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=arg[1]? arg[1][0] : 0;
+  a03=(a01-a02);
+  a04=(a00*a03);
+  a04=(-a04);
+  if (res[0]!=0) res[0][0]=a04;
+  a05=5.2380952380952382e-02;
+  a06=casadi_sq(a03);
+  a05=(a05*a06);
+  if (res[0]!=0) res[0][1]=a05;
+  a07=1.2857142857142856e-01;
+  a08=(a07*a03);
+  a08=(-a08);
+  if (res[0]!=0) res[0][2]=a08;
+  a09=3.0952380952380953e-02;
+  a09=(a09*a06);
+  a10=(-a09);
+  if (res[0]!=0) res[0][3]=a10;
+  if (res[0]!=0) res[0][4]=a05;
+  a11=9.5238095238095247e-03;
+  a12=casadi_sq(a03);
+  a12=(a03*a12);
+  a11=(a11*a12);
+  a13=(-a11);
+  if (res[0]!=0) res[0][5]=a13;
+  if (res[0]!=0) res[0][6]=a09;
+  a14=7.1428571428571426e-03;
+  a15=(a14*a12);
+  if (res[0]!=0) res[0][7]=a15;
+  if (res[0]!=0) res[0][8]=a08;
+  if (res[0]!=0) res[0][9]=a09;
+  if (res[0]!=0) res[0][10]=a04;
+  a04=(-a05);
+  if (res[0]!=0) res[0][11]=a04;
+  if (res[0]!=0) res[0][12]=a10;
+  if (res[0]!=0) res[0][13]=a15;
+  if (res[0]!=0) res[0][14]=a04;
+  if (res[0]!=0) res[0][15]=a13;
+  a13=12.;
+  a13=(a13/a12);
+  a08=(-a13);
+  if (res[1]!=0) res[1][0]=a08;
+  a16=6.;
+  a16=(a16/a06);
+  if (res[1]!=0) res[1][1]=a16;
+  if (res[1]!=0) res[1][2]=a13;
+  if (res[1]!=0) res[1][3]=a16;
+  if (res[1]!=0) res[1][4]=a16;
+  a17=-4.;
+  a17=(a17/a03);
+  if (res[1]!=0) res[1][5]=a17;
+  a18=(-a16);
+  if (res[1]!=0) res[1][6]=a18;
+  a19=-2.;
+  a19=(a19/a03);
+  if (res[1]!=0) res[1][7]=a19;
+  if (res[1]!=0) res[1][8]=a13;
+  if (res[1]!=0) res[1][9]=a18;
+  if (res[1]!=0) res[1][10]=a08;
+  if (res[1]!=0) res[1][11]=a18;
+  if (res[1]!=0) res[1][12]=a16;
+  if (res[1]!=0) res[1][13]=a19;
+  if (res[1]!=0) res[1][14]=a18;
+  if (res[1]!=0) res[1][15]=a17;
+  a17=-8.5714285714285715e-02;
+  a18=(2.*a02);
+  a19=5.;
+  a16=(a19*a01);
+  a18=(a18+a16);
+  a16=7.;
+  a08=(a16/a03);
+  a18=(a18+a08);
+  a08=-7.;
+  a13=(a08/a03);
+  a20=casadi_sq(a01);
+  a13=(a13*a20);
+  a18=(a18+a13);
+  a17=(a17*a18);
+  if (res[2]!=0) res[2][0]=a17;
+  a13=-7.1428571428571426e-03;
+  a21=(a16*a20);
+  a22=(a08+a21);
+  a19=(a19*a06);
+  a22=(a22+a19);
+  a19=-14.;
+  a23=(a19*a03);
+  a23=(a23*a01);
+  a22=(a22+a23);
+  a23=(a13*a22);
+  if (res[2]!=0) res[2][1]=a23;
+  a24=8.5714285714285715e-02;
+  a24=(a24*a18);
+  if (res[2]!=0) res[2][2]=a24;
+  a16=(a16-a21);
+  a18=(2.*a06);
+  a16=(a16+a18);
+  a18=(a14*a16);
+  if (res[2]!=0) res[2][3]=a18;
+  if (res[2]!=0) res[2][4]=a23;
+  a23=4.7619047619047623e-03;
+  a08=(a08*a06);
+  a08=(a08*a01);
+  a25=(a23*a08);
+  a25=(a11+a25);
+  a19=(a19*a01);
+  a26=14.;
+  a27=(a26*a02);
+  a19=(a19+a27);
+  a26=(a26*a03);
+  a26=(a26*a20);
+  a19=(a19+a26);
+  a23=(a23*a19);
+  a25=(a25+a23);
+  if (res[2]!=0) res[2][5]=a25;
+  a14=(a14*a22);
+  if (res[2]!=0) res[2][6]=a14;
+  a22=-1.6666666666666666e-02;
+  a22=(a22*a02);
+  a02=(a13*a12);
+  a22=(a22+a02);
+  a02=-2.3809523809523812e-03;
+  a08=(a02*a08);
+  a22=(a22+a08);
+  a08=1.6666666666666666e-02;
+  a08=(a08*a01);
+  a22=(a22+a08);
+  a02=(a02*a03);
+  a02=(a02*a21);
+  a22=(a22+a02);
+  if (res[2]!=0) res[2][7]=a22;
+  if (res[2]!=0) res[2][8]=a24;
+  if (res[2]!=0) res[2][9]=a14;
+  if (res[2]!=0) res[2][10]=a17;
+  a13=(a13*a16);
+  if (res[2]!=0) res[2][11]=a13;
+  if (res[2]!=0) res[2][12]=a18;
+  if (res[2]!=0) res[2][13]=a22;
+  if (res[2]!=0) res[2][14]=a13;
+  a13=4.2857142857142858e-02;
+  a13=(a13*a12);
+  a23=(a23+a13);
+  a13=-1.0000000000000001e-01;
+  a13=(a13*a06);
+  a13=(a13*a01);
+  a23=(a23+a13);
+  if (res[2]!=0) res[2][15]=a23;
+  a00=(a00*a03);
+  if (res[3]!=0) res[3][0]=a00;
+  if (res[3]!=0) res[3][1]=a04;
+  a07=(a07*a03);
+  if (res[3]!=0) res[3][2]=a07;
+  if (res[3]!=0) res[3][3]=a09;
+  if (res[3]!=0) res[3][4]=a04;
+  if (res[3]!=0) res[3][5]=a11;
+  if (res[3]!=0) res[3][6]=a10;
+  a15=(-a15);
+  if (res[3]!=0) res[3][7]=a15;
+  if (res[3]!=0) res[3][8]=a07;
+  if (res[3]!=0) res[3][9]=a10;
+  if (res[3]!=0) res[3][10]=a00;
+  if (res[3]!=0) res[3][11]=a05;
+  if (res[3]!=0) res[3][12]=a09;
+  if (res[3]!=0) res[3][13]=a15;
+  if (res[3]!=0) res[3][14]=a05;
+  if (res[3]!=0) res[3][15]=a11;
+  a11=5.0000000000000000e-01;
+  a11=(a11*a03);
+  a11=(-a11);
+  if (res[4]!=0) res[4][0]=a11;
+  a03=8.3333333333333329e-02;
+  a03=(a03*a06);
+  if (res[4]!=0) res[4][1]=a03;
+  if (res[4]!=0) res[4][2]=a11;
+  a03=(-a03);
+  if (res[4]!=0) res[4][3]=a03;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int blade_fe_element(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f5(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int blade_fe_element_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void blade_fe_element_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void blade_fe_element_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void blade_fe_element_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int blade_fe_element_n_in(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_int blade_fe_element_n_out(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_real blade_fe_element_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* blade_fe_element_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "xi_a";
+    case 1: return "xi_b";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* blade_fe_element_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    case 1: return "K_bending";
+    case 2: return "K_centrifugal";
+    case 3: return "K_softening";
+    case 4: return "Phi";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* blade_fe_element_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* blade_fe_element_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s4;
+    case 1: return casadi_s4;
+    case 2: return casadi_s4;
+    case 3: return casadi_s4;
+    case 4: return casadi_s5;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int blade_fe_element_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 5;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int blade_fe_element_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 5*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* blade_fe_elastomer:(khat,xi1,xi2)->(Psi[3],K[3x3]) */
+static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4;
+  a0=-1.;
+  if (res[0]!=0) res[0][0]=a0;
+  a0=1.;
+  if (res[0]!=0) res[0][1]=a0;
+  a0=arg[1]? arg[1][0] : 0;
+  a1=arg[2]? arg[2][0] : 0;
+  a0=(a0-a1);
+  if (res[0]!=0) res[0][2]=a0;
+  a1=arg[0]? arg[0][0] : 0;
+  if (res[1]!=0) res[1][0]=a1;
+  a2=(-a1);
+  if (res[1]!=0) res[1][1]=a2;
+  a3=(a0*a1);
+  a4=(-a3);
+  if (res[1]!=0) res[1][2]=a4;
+  if (res[1]!=0) res[1][3]=a2;
+  if (res[1]!=0) res[1][4]=a1;
+  if (res[1]!=0) res[1][5]=a3;
+  if (res[1]!=0) res[1][6]=a4;
+  if (res[1]!=0) res[1][7]=a3;
+  a0=casadi_sq(a0);
+  a1=(a1*a0);
+  if (res[1]!=0) res[1][8]=a1;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int blade_fe_elastomer(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f6(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int blade_fe_elastomer_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void blade_fe_elastomer_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void blade_fe_elastomer_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void blade_fe_elastomer_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int blade_fe_elastomer_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int blade_fe_elastomer_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real blade_fe_elastomer_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* blade_fe_elastomer_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "khat";
+    case 1: return "xi1";
+    case 2: return "xi2";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* blade_fe_elastomer_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "Psi";
+    case 1: return "K";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* blade_fe_elastomer_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* blade_fe_elastomer_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    case 1: return casadi_s7;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int blade_fe_elastomer_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int blade_fe_elastomer_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* blade_fe_shape:(xi_a,xi_b,xi)->(N[4],dN[4],ddN[4],G[4x4]) */
+static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18;
+  a00=1.;
+  a01=3.;
+  a02=arg[2]? arg[2][0] : 0;
+  a03=arg[0]? arg[0][0] : 0;
+  a02=(a02-a03);
+  a04=casadi_sq(a02);
+  a05=arg[1]? arg[1][0] : 0;
+  a03=(a03-a05);
+  a05=casadi_sq(a03);
+  a06=(a04/a05);
+  a07=(a01*a06);
+  a08=(a00-a07);
+  a09=-2.;
+  a10=casadi_sq(a02);
+  a10=(a02*a10);
+  a11=casadi_sq(a03);
+  a11=(a03*a11);
+  a12=(a10/a11);
+  a09=(a09*a12);
+  a08=(a08+a09);
+  if (res[0]!=0) res[0][0]=a08;
+  a08=(a02/a03);
+  a09=(2.*a08);
+  a13=(a00+a09);
+  a14=(a13+a06);
+  a14=(a02*a14);
+  if (res[0]!=0) res[0][1]=a14;
+  a09=(a01+a09);
+  a09=(a06*a09);
+  if (res[0]!=0) res[0][2]=a09;
+  a09=(a00+a08);
+  a04=(a04/a03);
+  a14=(a09*a04);
+  if (res[0]!=0) res[0][3]=a14;
+  a09=(a02*a09);
+  a14=6.;
+  a15=(a14/a05);
+  a09=(a09*a15);
+  a16=(-a09);
+  if (res[1]!=0) res[1][0]=a16;
+  a07=(a00+a07);
+  a16=4.;
+  a17=(a16*a08);
+  a07=(a07+a17);
+  if (res[1]!=0) res[1][1]=a07;
+  if (res[1]!=0) res[1][2]=a09;
+  a09=2.;
+  a07=(a01*a08);
+  a17=(a09+a07);
+  a18=(a08*a17);
+  if (res[1]!=0) res[1][3]=a18;
+  a13=(a13*a15);
+  a15=(-a13);
+  if (res[2]!=0) res[2][0]=a15;
+  a09=(a09/a03);
+  a15=(a17*a09);
+  if (res[2]!=0) res[2][1]=a15;
+  if (res[2]!=0) res[2][2]=a13;
+  a13=(a00+a07);
+  a09=(a09*a13);
+  if (res[2]!=0) res[2][3]=a09;
+  a03=casadi_sq(a03);
+  a03=casadi_sq(a03);
+  a09=(a14/a03);
+  a09=(a09*a10);
+  a13=1.2000000000000000e+00;
+  a13=(a13*a06);
+  a17=(a17+a13);
+  a09=(a09*a17);
+  if (res[3]!=0) res[3][0]=a09;
+  a17=10.;
+  a17=(a17*a08);
+  a01=(a01+a17);
+  a17=3.6000000000000001e+00;
+  a13=(a17*a12);
+  a01=(a01+a13);
+  a13=1.0500000000000000e+01;
+  a13=(a13*a06);
+  a01=(a01+a13);
+  a01=(a06*a01);
+  a13=(-a01);
+  if (res[3]!=0) res[3][1]=a13;
+  a15=(-a09);
+  if (res[3]!=0) res[3][2]=a15;
+  a18=7.5000000000000000e+00;
+  a18=(a18*a08);
+  a18=(a16+a18);
+  a17=(a17*a06);
+  a18=(a18+a17);
+  a18=(a12*a18);
+  a17=(-a18);
+  if (res[3]!=0) res[3][3]=a17;
+  if (res[3]!=0) res[3][4]=a13;
+  a16=(a16*a04);
+  a16=(a02+a16);
+  a13=7.3333333333333330e+00;
+  a10=(a10/a05);
+  a13=(a13*a10);
+  a16=(a16+a13);
+  a14=(a14/a11);
+  a11=casadi_sq(a02);
+  a11=casadi_sq(a11);
+  a14=(a14*a11);
+  a16=(a16+a14);
+  a14=1.8000000000000000e+00;
+  a03=(a14/a03);
+  a11=casadi_sq(a02);
+  a11=casadi_sq(a11);
+  a02=(a02*a11);
+  a03=(a03*a02);
+  a16=(a16+a03);
+  if (res[3]!=0) res[3][5]=a16;
+  if (res[3]!=0) res[3][6]=a01;
+  a16=4.5000000000000000e+00;
+  a16=(a16*a06);
+  a00=(a00+a16);
+  a12=(a14*a12);
+  a00=(a00+a12);
+  a12=3.6666666666666665e+00;
+  a12=(a12*a08);
+  a00=(a00+a12);
+  a04=(a04*a00);
+  if (res[3]!=0) res[3][7]=a04;
+  if (res[3]!=0) res[3][8]=a15;
+  if (res[3]!=0) res[3][9]=a01;
+  if (res[3]!=0) res[3][10]=a09;
+  if (res[3]!=0) res[3][11]=a18;
+  if (res[3]!=0) res[3][12]=a17;
+  if (res[3]!=0) res[3][13]=a04;
+  if (res[3]!=0) res[3][14]=a18;
+  a18=1.3333333333333333e+00;
+  a18=(a18+a07);
+  a14=(a14*a06);
+  a18=(a18+a14);
+  a10=(a10*a18);
+  if (res[3]!=0) res[3][15]=a10;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int blade_fe_shape(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f7(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int blade_fe_shape_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void blade_fe_shape_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void blade_fe_shape_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void blade_fe_shape_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int blade_fe_shape_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int blade_fe_shape_n_out(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_real blade_fe_shape_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* blade_fe_shape_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "xi_a";
+    case 1: return "xi_b";
+    case 2: return "xi";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* blade_fe_shape_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "N";
+    case 1: return "dN";
+    case 2: return "ddN";
+    case 3: return "G";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* blade_fe_shape_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* blade_fe_shape_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s5;
+    case 1: return casadi_s5;
+    case 2: return casadi_s5;
+    case 3: return casadi_s4;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int blade_fe_shape_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 4;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int blade_fe_shape_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 4*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rotor_fuselage_linear:(omega1,Psi1,Phi1,cstar,xi_h,I_x,I_y,K_x,K_y,C_x,C_y)->(M[4x4],C[4x4],K[4x4]) */
+static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4;
   a0=1.;
   if (res[0]!=0) res[0][0]=a0;
@@ -3924,7 +4524,7 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f5(arg, res, iw, w, mem);
+  return casadi_f8(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_checkout(void) {
@@ -4019,7 +4619,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_work_bytes(casadi_int *sz_arg, ca
 }
 
 /* isolated_lag_modal_1:(omega,Psi,alpha3,alpha5,alpha7,z,zdot)->(zddot) */
-static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4;
   a0=arg[5]? arg[5][0] : 0;
   a1=arg[2]? arg[2][0] : 0;
@@ -4057,7 +4657,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f6(arg, res, iw, w, mem);
+  return casadi_f9(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_1_checkout(void) {
@@ -4140,7 +4740,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_modal_1_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* isolated_lag_modal_2:(omega[2],Psi[2],alpha3,alpha5,alpha7,z[2],zdot[2])->(zddot[2]) */
-static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8, a9;
   a0=arg[2]? arg[2][0] : 0;
   a1=arg[1]? arg[1][0] : 0;
@@ -4188,7 +4788,7 @@ static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f7(arg, res, iw, w, mem);
+  return casadi_f10(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_2_checkout(void) {
@@ -4236,20 +4836,20 @@ CASADI_SYMBOL_EXPORT const char* isolated_lag_modal_2_name_out(casadi_int i) {
 
 CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_2_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s5;
-    case 1: return casadi_s5;
+    case 0: return casadi_s8;
+    case 1: return casadi_s8;
     case 2: return casadi_s0;
     case 3: return casadi_s0;
     case 4: return casadi_s0;
-    case 5: return casadi_s5;
-    case 6: return casadi_s5;
+    case 5: return casadi_s8;
+    case 6: return casadi_s8;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_2_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s5;
+    case 0: return casadi_s8;
     default: return 0;
   }
 }
@@ -4271,7 +4871,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_modal_2_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* isolated_lag_modal_3:(omega[3],Psi[3],alpha3,alpha5,alpha7,z[3],zdot[3])->(zddot[3]) */
-static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   a00=arg[2]? arg[2][0] : 0;
   a01=arg[1]? arg[1][0] : 0;
@@ -4333,7 +4933,7 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f8(arg, res, iw, w, mem);
+  return casadi_f11(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_3_checkout(void) {
@@ -4416,7 +5016,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_modal_3_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* isolated_lag_modal_4:(omega[4],Psi[4],alpha3,alpha5,alpha7,z[4],zdot[4])->(zddot[4]) */
-static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13;
   a00=arg[2]? arg[2][0] : 0;
@@ -4493,7 +5093,7 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f9(arg, res, iw, w, mem);
+  return casadi_f12(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_4_checkout(void) {
@@ -4541,20 +5141,20 @@ CASADI_SYMBOL_EXPORT const char* isolated_lag_modal_4_name_out(casadi_int i) {
 
 CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_4_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s7;
-    case 1: return casadi_s7;
+    case 0: return casadi_s5;
+    case 1: return casadi_s5;
     case 2: return casadi_s0;
     case 3: return casadi_s0;
     case 4: return casadi_s0;
-    case 5: return casadi_s7;
-    case 6: return casadi_s7;
+    case 5: return casadi_s5;
+    case 6: return casadi_s5;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_4_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s7;
+    case 0: return casadi_s5;
     default: return 0;
   }
 }
@@ -4576,7 +5176,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_modal_4_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* isolated_lag_modal_5:(omega[5],Psi[5],alpha3,alpha5,alpha7,z[5],zdot[5])->(zddot[5]) */
-static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15;
   a00=arg[2]? arg[2][0] : 0;
@@ -4667,7 +5267,7 @@ static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f10(arg, res, iw, w, mem);
+  return casadi_f13(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_5_checkout(void) {
@@ -4715,20 +5315,20 @@ CASADI_SYMBOL_EXPORT const char* isolated_lag_modal_5_name_out(casadi_int i) {
 
 CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_5_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s8;
-    case 1: return casadi_s8;
+    case 0: return casadi_s9;
+    case 1: return casadi_s9;
     case 2: return casadi_s0;
     case 3: return casadi_s0;
     case 4: return casadi_s0;
-    case 5: return casadi_s8;
-    case 6: return casadi_s8;
+    case 5: return casadi_s9;
+    case 6: return casadi_s9;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_5_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s8;
+    case 0: return casadi_s9;
     default: return 0;
   }
 }
@@ -4750,7 +5350,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_modal_5_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* isolated_lag_modal_6:(omega[6],Psi[6],alpha3,alpha5,alpha7,z[6],zdot[6])->(zddot[6]) */
-static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17;
   a00=arg[2]? arg[2][0] : 0;
@@ -4855,7 +5455,7 @@ static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f11(arg, res, iw, w, mem);
+  return casadi_f14(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_6_checkout(void) {
@@ -4938,7 +5538,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_modal_6_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* isolated_lag_modal_7:(omega[7],Psi[7],alpha3,alpha5,alpha7,z[7],zdot[7])->(zddot[7]) */
-static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19;
   a00=arg[2]? arg[2][0] : 0;
@@ -5057,7 +5657,7 @@ static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f12(arg, res, iw, w, mem);
+  return casadi_f15(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_7_checkout(void) {
@@ -5105,20 +5705,20 @@ CASADI_SYMBOL_EXPORT const char* isolated_lag_modal_7_name_out(casadi_int i) {
 
 CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_7_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s9;
-    case 1: return casadi_s9;
+    case 0: return casadi_s10;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
     case 3: return casadi_s0;
     case 4: return casadi_s0;
-    case 5: return casadi_s9;
-    case 6: return casadi_s9;
+    case 5: return casadi_s10;
+    case 6: return casadi_s10;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_7_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s9;
+    case 0: return casadi_s10;
     default: return 0;
   }
 }
@@ -5140,7 +5740,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_modal_7_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* isolated_lag_modal_8:(omega[8],Psi[8],alpha3,alpha5,alpha7,z[8],zdot[8])->(zddot[8]) */
-static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21;
   a00=arg[2]? arg[2][0] : 0;
@@ -5273,7 +5873,7 @@ static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f13(arg, res, iw, w, mem);
+  return casadi_f16(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_8_checkout(void) {
@@ -5321,20 +5921,20 @@ CASADI_SYMBOL_EXPORT const char* isolated_lag_modal_8_name_out(casadi_int i) {
 
 CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_8_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s10;
-    case 1: return casadi_s10;
+    case 0: return casadi_s11;
+    case 1: return casadi_s11;
     case 2: return casadi_s0;
     case 3: return casadi_s0;
     case 4: return casadi_s0;
-    case 5: return casadi_s10;
-    case 6: return casadi_s10;
+    case 5: return casadi_s11;
+    case 6: return casadi_s11;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_8_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s10;
+    case 0: return casadi_s11;
     default: return 0;
   }
 }
@@ -5356,7 +5956,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_modal_8_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* isolated_lag_coupling_2:(omega[2],Psi[2],alpha3,A)->(d_omega) */
-static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4;
   a0=1.8750000000000000e-01;
   a1=arg[1]? arg[1][0] : 0;
@@ -5400,7 +6000,7 @@ static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f14(arg, res, iw, w, mem);
+  return casadi_f17(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_2_checkout(void) {
@@ -5445,8 +6045,8 @@ CASADI_SYMBOL_EXPORT const char* isolated_lag_coupling_2_name_out(casadi_int i) 
 
 CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_coupling_2_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s5;
-    case 1: return casadi_s5;
+    case 0: return casadi_s8;
+    case 1: return casadi_s8;
     case 2: return casadi_s0;
     case 3: return casadi_s0;
     default: return 0;
@@ -5477,7 +6077,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_coupling_2_work_bytes(casadi_int *sz_arg, 
 }
 
 /* isolated_lag_coupling_3:(omega[3],Psi[3],alpha3,A)->(d_omega) */
-static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=1.8750000000000000e-01;
   a1=arg[1]? arg[1][0] : 0;
@@ -5537,7 +6137,7 @@ static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f15(arg, res, iw, w, mem);
+  return casadi_f18(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_3_checkout(void) {
@@ -5614,7 +6214,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_coupling_3_work_bytes(casadi_int *sz_arg, 
 }
 
 /* isolated_lag_coupling_4:(omega[4],Psi[4],alpha3,A)->(d_omega) */
-static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=1.8750000000000000e-01;
   a1=arg[1]? arg[1][0] : 0;
@@ -5690,7 +6290,7 @@ static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f16(arg, res, iw, w, mem);
+  return casadi_f19(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_4_checkout(void) {
@@ -5735,8 +6335,8 @@ CASADI_SYMBOL_EXPORT const char* isolated_lag_coupling_4_name_out(casadi_int i) 
 
 CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_coupling_4_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s7;
-    case 1: return casadi_s7;
+    case 0: return casadi_s5;
+    case 1: return casadi_s5;
     case 2: return casadi_s0;
     case 3: return casadi_s0;
     default: return 0;
@@ -5767,7 +6367,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_coupling_4_work_bytes(casadi_int *sz_arg, 
 }
 
 /* isolated_lag_coupling_5:(omega[5],Psi[5],alpha3,A)->(d_omega) */
-static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=1.8750000000000000e-01;
   a1=arg[1]? arg[1][0] : 0;
@@ -5859,7 +6459,7 @@ static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f17(arg, res, iw, w, mem);
+  return casadi_f20(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_5_checkout(void) {
@@ -5904,8 +6504,8 @@ CASADI_SYMBOL_EXPORT const char* isolated_lag_coupling_5_name_out(casadi_int i) 
 
 CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_coupling_5_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s8;
-    case 1: return casadi_s8;
+    case 0: return casadi_s9;
+    case 1: return casadi_s9;
     case 2: return casadi_s0;
     case 3: return casadi_s0;
     default: return 0;
@@ -5936,7 +6536,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_coupling_5_work_bytes(casadi_int *sz_arg, 
 }
 
 /* isolated_lag_coupling_6:(omega[6],Psi[6],alpha3,A)->(d_omega) */
-static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=1.8750000000000000e-01;
   a1=arg[1]? arg[1][0] : 0;
@@ -6044,7 +6644,7 @@ static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f18(arg, res, iw, w, mem);
+  return casadi_f21(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_6_checkout(void) {
@@ -6121,7 +6721,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_coupling_6_work_bytes(casadi_int *sz_arg, 
 }
 
 /* isolated_lag_coupling_7:(omega[7],Psi[7],alpha3,A)->(d_omega) */
-static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=1.8750000000000000e-01;
   a1=arg[1]? arg[1][0] : 0;
@@ -6245,7 +6845,7 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f19(arg, res, iw, w, mem);
+  return casadi_f22(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_7_checkout(void) {
@@ -6290,8 +6890,8 @@ CASADI_SYMBOL_EXPORT const char* isolated_lag_coupling_7_name_out(casadi_int i) 
 
 CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_coupling_7_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s9;
-    case 1: return casadi_s9;
+    case 0: return casadi_s10;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
     case 3: return casadi_s0;
     default: return 0;
@@ -6322,7 +6922,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_coupling_7_work_bytes(casadi_int *sz_arg, 
 }
 
 /* isolated_lag_coupling_8:(omega[8],Psi[8],alpha3,A)->(d_omega) */
-static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=1.8750000000000000e-01;
   a1=arg[1]? arg[1][0] : 0;
@@ -6462,7 +7062,7 @@ static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f20(arg, res, iw, w, mem);
+  return casadi_f23(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_8_checkout(void) {
@@ -6507,8 +7107,8 @@ CASADI_SYMBOL_EXPORT const char* isolated_lag_coupling_8_name_out(casadi_int i) 
 
 CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_coupling_8_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s10;
-    case 1: return casadi_s10;
+    case 0: return casadi_s11;
+    case 1: return casadi_s11;
     case 2: return casadi_s0;
     case 3: return casadi_s0;
     default: return 0;
@@ -6539,7 +7139,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_coupling_8_work_bytes(casadi_int *sz_arg, 
 }
 
 /* isolated_lag_single_mode:(Psi1,alpha3,alpha5,alpha7)->(a3,a5,a7) */
-static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2;
   a0=arg[1]? arg[1][0] : 0;
   a1=arg[0]? arg[0][0] : 0;
@@ -6563,7 +7163,7 @@ static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_single_mode(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f21(arg, res, iw, w, mem);
+  return casadi_f24(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_single_mode_checkout(void) {
@@ -6644,7 +7244,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_single_mode_work_bytes(casadi_int *sz_arg,
 }
 
 /* isolated_lag_frequency_amplitude_3:(w,a3,a5,a7,A)->(omega) */
-static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5;
   a0=arg[0]? arg[0][0] : 0;
   a1=-1.5014648437500000e-02;
@@ -6683,7 +7283,7 @@ static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f22(arg, res, iw, w, mem);
+  return casadi_f25(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_3_checkout(void) {
@@ -6762,7 +7362,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_3_work_bytes(casadi_in
 }
 
 /* isolated_lag_frequency_amplitude_5:(w,a3,a5,a7,A)->(omega) */
-static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=arg[0]? arg[0][0] : 0;
   a1=-1.5014648437500000e-02;
@@ -6813,7 +7413,7 @@ static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f23(arg, res, iw, w, mem);
+  return casadi_f26(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_5_checkout(void) {
@@ -6892,7 +7492,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_5_work_bytes(casadi_in
 }
 
 /* isolated_lag_frequency_amplitude_7:(w,a3,a5,a7,A)->(omega) */
-static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=arg[0]? arg[0][0] : 0;
   a1=-1.5014648437500000e-02;
@@ -6949,7 +7549,7 @@ static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f24(arg, res, iw, w, mem);
+  return casadi_f27(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_7_checkout(void) {
@@ -7028,7 +7628,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_7_work_bytes(casadi_in
 }
 
 /* isolated_lag_frequency_amplitude_published:(w,a3,a5,a7,A)->(omega) */
-static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f28(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=arg[0]? arg[0][0] : 0;
   a1=-1.3549804687500000e-02;
@@ -7085,7 +7685,7 @@ static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_published(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f25(arg, res, iw, w, mem);
+  return casadi_f28(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_published_checkout(void) {
@@ -7164,7 +7764,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_published_work_bytes(c
 }
 
 /* modal_integrands:(xi,phi,dphi,ddphi,S)->(J[8]) */
-static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f29(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6;
   a0=arg[1]? arg[1][0] : 0;
   a1=casadi_sq(a0);
@@ -7197,7 +7797,7 @@ static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int modal_integrands(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f26(arg, res, iw, w, mem);
+  return casadi_f29(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int modal_integrands_checkout(void) {
@@ -7254,7 +7854,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* modal_integrands_sparsity_in(casadi_int i
 
 CASADI_SYMBOL_EXPORT const casadi_int* modal_integrands_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s10;
+    case 0: return casadi_s11;
     default: return 0;
   }
 }
@@ -7276,7 +7876,7 @@ CASADI_SYMBOL_EXPORT int modal_integrands_work_bytes(casadi_int *sz_arg, casadi_
 }
 
 /* rotor_fuselage_time_parameters:(omega1,Psi1,Phi1,xi_h,I_x,I_y,K_x,K_y,C_x,C_y,cstar,alpha3,alpha5,alpha7,fhat,hhat,epshat,J[8])->(p[25]) */
-static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f30(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0;
   a0=arg[0]? arg[0][0] : 0;
   if (res[0]!=0) res[0][0]=a0;
@@ -7332,7 +7932,7 @@ static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_time_parameters(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f27(arg, res, iw, w, mem);
+  return casadi_f30(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_time_parameters_checkout(void) {
@@ -7408,14 +8008,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_time_parameters_sparsity_i
     case 14: return casadi_s0;
     case 15: return casadi_s0;
     case 16: return casadi_s0;
-    case 17: return casadi_s10;
+    case 17: return casadi_s11;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_time_parameters_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s11;
+    case 0: return casadi_s12;
     default: return 0;
   }
 }
@@ -7437,7 +8037,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_time_parameters_work_bytes(casadi_int *s
 }
 
 /* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass:(tau,q[6],p[25])->(M[6x6]) */
-static int casadi_f28(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f31(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16;
   a00=1.;
@@ -7539,7 +8139,7 @@ static int casadi_f28(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f28(arg, res, iw, w, mem);
+  return casadi_f31(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_checkout(void) {
@@ -7585,14 +8185,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_nonlin
   switch (i) {
     case 0: return casadi_s0;
     case 1: return casadi_s1;
-    case 2: return casadi_s11;
+    case 2: return casadi_s12;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s12;
+    case 0: return casadi_s13;
     default: return 0;
   }
 }
@@ -7614,7 +8214,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics
 }
 
 /* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass:(tau,q[6],p[25],out_M[6x6,0nz])->(jac_M_tau[36x1,16nz],jac_M_q[36x6,20nz],jac_M_p[36x25,54nz]) */
-static int casadi_f29(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f32(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21;
   a00=arg[2]? arg[2][3] : 0;
@@ -7843,7 +8443,7 @@ static int casadi_f29(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f29(arg, res, iw, w, mem);
+  return casadi_f32(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_checkout(void) {
@@ -7892,17 +8492,17 @@ CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_no
   switch (i) {
     case 0: return casadi_s0;
     case 1: return casadi_s1;
-    case 2: return casadi_s11;
-    case 3: return casadi_s13;
+    case 2: return casadi_s12;
+    case 3: return casadi_s14;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s14;
-    case 1: return casadi_s15;
-    case 2: return casadi_s16;
+    case 0: return casadi_s15;
+    case 1: return casadi_s16;
+    case 2: return casadi_s17;
     default: return 0;
   }
 }
@@ -7924,7 +8524,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinema
 }
 
 /* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing:(tau,q[6],qd[6],p[25])->(F[6]) */
-static int casadi_f30(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f33(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34;
@@ -8269,7 +8869,7 @@ static int casadi_f30(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f30(arg, res, iw, w, mem);
+  return casadi_f33(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_checkout(void) {
@@ -8317,7 +8917,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_nonlin
     case 0: return casadi_s0;
     case 1: return casadi_s1;
     case 2: return casadi_s1;
-    case 3: return casadi_s11;
+    case 3: return casadi_s12;
     default: return 0;
   }
 }
@@ -8346,7 +8946,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics
 }
 
 /* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing:(tau,q[6],qd[6],p[25],out_F[6x1,0nz])->(jac_F_tau[6x1,2nz],jac_F_q[6x6,14nz],jac_F_qd[6x6,14nz],jac_F_p[6x25,46nz]) */
-static int casadi_f31(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f34(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
   casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
@@ -9235,7 +9835,7 @@ static int casadi_f31(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f31(arg, res, iw, w, mem);
+  return casadi_f34(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_checkout(void) {
@@ -9287,18 +9887,18 @@ CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_no
     case 0: return casadi_s0;
     case 1: return casadi_s1;
     case 2: return casadi_s1;
-    case 3: return casadi_s11;
-    case 4: return casadi_s17;
+    case 3: return casadi_s12;
+    case 4: return casadi_s18;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s18;
-    case 1: return casadi_s19;
-    case 2: return casadi_s19;
-    case 3: return casadi_s20;
+    case 0: return casadi_s19;
+    case 1: return casadi_s20;
+    case 2: return casadi_s20;
+    case 3: return casadi_s21;
     default: return 0;
   }
 }
@@ -9320,7 +9920,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinema
 }
 
 /* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae:(t,x[12],z[6],p[25],u[0])->(ode[12],alg[6],quad[0],zero[0]) */
-static int casadi_f32(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -9775,7 +10375,7 @@ static int casadi_f32(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f32(arg, res, iw, w, mem);
+  return casadi_f35(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_checkout(void) {
@@ -9825,20 +10425,20 @@ CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_elastomer_nonlinear_ki
 CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s21;
+    case 1: return casadi_s22;
     case 2: return casadi_s1;
-    case 3: return casadi_s11;
-    case 4: return casadi_s22;
+    case 3: return casadi_s12;
+    case 4: return casadi_s23;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s21;
+    case 0: return casadi_s22;
     case 1: return casadi_s1;
-    case 2: return casadi_s22;
-    case 3: return casadi_s22;
+    case 2: return casadi_s23;
+    case 3: return casadi_s23;
     default: return 0;
   }
 }
@@ -9860,7 +10460,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics
 }
 
 /* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae:(t,x[12],z[6],p[25],u[0],out_ode[12x1,0nz],out_alg[6x1,0nz],out_quad[0],out_zero[0])->(jac_ode_t[12x1,0nz],jac_ode_x[12x12,6nz],jac_ode_z[12x6,6nz],jac_ode_p[12x25,0nz],jac_ode_u[12x0],jac_alg_t[6],jac_alg_x[6x12,28nz],jac_alg_z[6x6,22nz],jac_alg_p[6x25,60nz],jac_alg_u[6x0],jac_quad_t[0],jac_quad_x[0x12],jac_quad_z[0x6],jac_quad_p[0x25],jac_quad_u[],jac_zero_t[0],jac_zero_x[0x12],jac_zero_z[0x6],jac_zero_p[0x25],jac_zero_u[]) */
-static int casadi_f33(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
   casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
@@ -11067,7 +11667,7 @@ static int casadi_f33(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f33(arg, res, iw, w, mem);
+  return casadi_f36(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_checkout(void) {
@@ -11137,40 +11737,40 @@ CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_nonlinear_elastomer_nonlinea
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s21;
+    case 1: return casadi_s22;
     case 2: return casadi_s1;
-    case 3: return casadi_s11;
-    case 4: return casadi_s22;
-    case 5: return casadi_s23;
-    case 6: return casadi_s17;
-    case 7: return casadi_s22;
-    case 8: return casadi_s22;
+    case 3: return casadi_s12;
+    case 4: return casadi_s23;
+    case 5: return casadi_s24;
+    case 6: return casadi_s18;
+    case 7: return casadi_s23;
+    case 8: return casadi_s23;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s23;
-    case 1: return casadi_s24;
-    case 2: return casadi_s25;
-    case 3: return casadi_s26;
-    case 4: return casadi_s27;
+    case 0: return casadi_s24;
+    case 1: return casadi_s25;
+    case 2: return casadi_s26;
+    case 3: return casadi_s27;
+    case 4: return casadi_s28;
     case 5: return casadi_s1;
-    case 6: return casadi_s28;
-    case 7: return casadi_s29;
-    case 8: return casadi_s30;
-    case 9: return casadi_s31;
-    case 10: return casadi_s22;
-    case 11: return casadi_s32;
-    case 12: return casadi_s33;
-    case 13: return casadi_s34;
-    case 14: return casadi_s35;
-    case 15: return casadi_s22;
-    case 16: return casadi_s32;
-    case 17: return casadi_s33;
-    case 18: return casadi_s34;
-    case 19: return casadi_s35;
+    case 6: return casadi_s29;
+    case 7: return casadi_s30;
+    case 8: return casadi_s31;
+    case 9: return casadi_s32;
+    case 10: return casadi_s23;
+    case 11: return casadi_s33;
+    case 12: return casadi_s34;
+    case 13: return casadi_s35;
+    case 14: return casadi_s36;
+    case 15: return casadi_s23;
+    case 16: return casadi_s33;
+    case 17: return casadi_s34;
+    case 18: return casadi_s35;
+    case 19: return casadi_s36;
     default: return 0;
   }
 }
@@ -11192,7 +11792,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinema
 }
 
 /* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_energy:(tau,q[6],qd[6],p[25])->(h) */
-static int casadi_f34(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31;
@@ -11421,7 +12021,7 @@ static int casadi_f34(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f34(arg, res, iw, w, mem);
+  return casadi_f37(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_energy_checkout(void) {
@@ -11469,7 +12069,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_nonlin
     case 0: return casadi_s0;
     case 1: return casadi_s1;
     case 2: return casadi_s1;
-    case 3: return casadi_s11;
+    case 3: return casadi_s12;
     default: return 0;
   }
 }
@@ -11498,7 +12098,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics
 }
 
 /* rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass:(tau,q[6],p[25])->(M[6x6]) */
-static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5;
   a0=1.;
   if (res[0]!=0) res[0][0]=a0;
@@ -11554,7 +12154,7 @@ static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f35(arg, res, iw, w, mem);
+  return casadi_f38(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_checkout(void) {
@@ -11600,14 +12200,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_linear
   switch (i) {
     case 0: return casadi_s0;
     case 1: return casadi_s1;
-    case 2: return casadi_s11;
+    case 2: return casadi_s12;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s12;
+    case 0: return casadi_s13;
     default: return 0;
   }
 }
@@ -11629,7 +12229,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_ma
 }
 
 /* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass:(tau,q[6],p[25],out_M[6x6,0nz])->(jac_M_tau[36x1,16nz],jac_M_q[36x6,0nz],jac_M_p[36x25,34nz]) */
-static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6;
   a0=arg[2]? arg[2][2] : 0;
   a1=arg[2]? arg[2][3] : 0;
@@ -11706,7 +12306,7 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f36(arg, res, iw, w, mem);
+  return casadi_f39(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_checkout(void) {
@@ -11755,17 +12355,17 @@ CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_li
   switch (i) {
     case 0: return casadi_s0;
     case 1: return casadi_s1;
-    case 2: return casadi_s11;
-    case 3: return casadi_s13;
+    case 2: return casadi_s12;
+    case 3: return casadi_s14;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s14;
-    case 1: return casadi_s36;
-    case 2: return casadi_s37;
+    case 0: return casadi_s15;
+    case 1: return casadi_s37;
+    case 2: return casadi_s38;
     default: return 0;
   }
 }
@@ -11787,7 +12387,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematic
 }
 
 /* rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing:(tau,q[6],qd[6],p[25])->(F[6]) */
-static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f40(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19;
   a00=arg[3]? arg[3][1] : 0;
@@ -12002,7 +12602,7 @@ static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f37(arg, res, iw, w, mem);
+  return casadi_f40(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_checkout(void) {
@@ -12050,7 +12650,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_linear
     case 0: return casadi_s0;
     case 1: return casadi_s1;
     case 2: return casadi_s1;
-    case 3: return casadi_s11;
+    case 3: return casadi_s12;
     default: return 0;
   }
 }
@@ -12079,7 +12679,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_fo
 }
 
 /* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing:(tau,q[6],qd[6],p[25],out_F[6x1,0nz])->(jac_F_tau[6x1,2nz],jac_F_q[6x6,14nz],jac_F_qd[6x6,14nz],jac_F_p[6x25,40nz]) */
-static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f41(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -12662,7 +13262,7 @@ static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f38(arg, res, iw, w, mem);
+  return casadi_f41(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_checkout(void) {
@@ -12714,18 +13314,18 @@ CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_li
     case 0: return casadi_s0;
     case 1: return casadi_s1;
     case 2: return casadi_s1;
-    case 3: return casadi_s11;
-    case 4: return casadi_s17;
+    case 3: return casadi_s12;
+    case 4: return casadi_s18;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s18;
-    case 1: return casadi_s19;
-    case 2: return casadi_s19;
-    case 3: return casadi_s38;
+    case 0: return casadi_s19;
+    case 1: return casadi_s20;
+    case 2: return casadi_s20;
+    case 3: return casadi_s39;
     default: return 0;
   }
 }
@@ -12747,7 +13347,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematic
 }
 
 /* rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae:(t,x[12],z[6],p[25],u[0])->(ode[12],alg[6],quad[0],zero[0]) */
-static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32;
@@ -13028,7 +13628,7 @@ static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f39(arg, res, iw, w, mem);
+  return casadi_f42(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_checkout(void) {
@@ -13078,20 +13678,20 @@ CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_elastomer_linear_kinem
 CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s21;
+    case 1: return casadi_s22;
     case 2: return casadi_s1;
-    case 3: return casadi_s11;
-    case 4: return casadi_s22;
+    case 3: return casadi_s12;
+    case 4: return casadi_s23;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s21;
+    case 0: return casadi_s22;
     case 1: return casadi_s1;
-    case 2: return casadi_s22;
-    case 3: return casadi_s22;
+    case 2: return casadi_s23;
+    case 3: return casadi_s23;
     default: return 0;
   }
 }
@@ -13113,7 +13713,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_da
 }
 
 /* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae:(t,x[12],z[6],p[25],u[0],out_ode[12x1,0nz],out_alg[6x1,0nz],out_quad[0],out_zero[0])->(jac_ode_t[12x1,0nz],jac_ode_x[12x12,6nz],jac_ode_z[12x6,6nz],jac_ode_p[12x25,0nz],jac_ode_u[12x0],jac_alg_t[6],jac_alg_x[6x12,28nz],jac_alg_z[6x6,22nz],jac_alg_p[6x25,50nz],jac_alg_u[6x0],jac_quad_t[0],jac_quad_x[0x12],jac_quad_z[0x6],jac_quad_p[0x25],jac_quad_u[],jac_zero_t[0],jac_zero_x[0x12],jac_zero_z[0x6],jac_zero_p[0x25],jac_zero_u[]) */
-static int casadi_f40(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -13825,7 +14425,7 @@ static int casadi_f40(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f40(arg, res, iw, w, mem);
+  return casadi_f43(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_checkout(void) {
@@ -13895,40 +14495,40 @@ CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_nonlinear_elastomer_linear_k
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s21;
+    case 1: return casadi_s22;
     case 2: return casadi_s1;
-    case 3: return casadi_s11;
-    case 4: return casadi_s22;
-    case 5: return casadi_s23;
-    case 6: return casadi_s17;
-    case 7: return casadi_s22;
-    case 8: return casadi_s22;
+    case 3: return casadi_s12;
+    case 4: return casadi_s23;
+    case 5: return casadi_s24;
+    case 6: return casadi_s18;
+    case 7: return casadi_s23;
+    case 8: return casadi_s23;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s23;
-    case 1: return casadi_s24;
-    case 2: return casadi_s25;
-    case 3: return casadi_s26;
-    case 4: return casadi_s27;
+    case 0: return casadi_s24;
+    case 1: return casadi_s25;
+    case 2: return casadi_s26;
+    case 3: return casadi_s27;
+    case 4: return casadi_s28;
     case 5: return casadi_s1;
-    case 6: return casadi_s28;
-    case 7: return casadi_s29;
-    case 8: return casadi_s39;
-    case 9: return casadi_s31;
-    case 10: return casadi_s22;
-    case 11: return casadi_s32;
-    case 12: return casadi_s33;
-    case 13: return casadi_s34;
-    case 14: return casadi_s35;
-    case 15: return casadi_s22;
-    case 16: return casadi_s32;
-    case 17: return casadi_s33;
-    case 18: return casadi_s34;
-    case 19: return casadi_s35;
+    case 6: return casadi_s29;
+    case 7: return casadi_s30;
+    case 8: return casadi_s40;
+    case 9: return casadi_s32;
+    case 10: return casadi_s23;
+    case 11: return casadi_s33;
+    case 12: return casadi_s34;
+    case 13: return casadi_s35;
+    case 14: return casadi_s36;
+    case 15: return casadi_s23;
+    case 16: return casadi_s33;
+    case 17: return casadi_s34;
+    case 18: return casadi_s35;
+    case 19: return casadi_s36;
     default: return 0;
   }
 }
@@ -13950,7 +14550,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematic
 }
 
 /* rotor_fuselage_nonlinear_elastomer_linear_kinematics_energy:(tau,q[6],qd[6],p[25])->(h) */
-static int casadi_f41(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17;
   a00=-6.6666666666666663e-01;
@@ -14124,7 +14724,7 @@ static int casadi_f41(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f41(arg, res, iw, w, mem);
+  return casadi_f44(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_energy_checkout(void) {
@@ -14172,7 +14772,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_linear
     case 0: return casadi_s0;
     case 1: return casadi_s1;
     case 2: return casadi_s1;
-    case 3: return casadi_s11;
+    case 3: return casadi_s12;
     default: return 0;
   }
 }
@@ -14201,7 +14801,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_en
 }
 
 /* rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass:(tau,q[6],p[25])->(M[6x6]) */
-static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16;
   a00=1.;
@@ -14303,7 +14903,7 @@ static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f42(arg, res, iw, w, mem);
+  return casadi_f45(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_checkout(void) {
@@ -14349,14 +14949,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_nonlinear
   switch (i) {
     case 0: return casadi_s0;
     case 1: return casadi_s1;
-    case 2: return casadi_s11;
+    case 2: return casadi_s12;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s12;
+    case 0: return casadi_s13;
     default: return 0;
   }
 }
@@ -14378,7 +14978,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_ma
 }
 
 /* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass:(tau,q[6],p[25],out_M[6x6,0nz])->(jac_M_tau[36x1,16nz],jac_M_q[36x6,20nz],jac_M_p[36x25,54nz]) */
-static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21;
   a00=arg[2]? arg[2][3] : 0;
@@ -14607,7 +15207,7 @@ static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f43(arg, res, iw, w, mem);
+  return casadi_f46(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_checkout(void) {
@@ -14656,17 +15256,17 @@ CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_nonli
   switch (i) {
     case 0: return casadi_s0;
     case 1: return casadi_s1;
-    case 2: return casadi_s11;
-    case 3: return casadi_s13;
+    case 2: return casadi_s12;
+    case 3: return casadi_s14;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s14;
-    case 1: return casadi_s15;
-    case 2: return casadi_s16;
+    case 0: return casadi_s15;
+    case 1: return casadi_s16;
+    case 2: return casadi_s17;
     default: return 0;
   }
 }
@@ -14688,7 +15288,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematic
 }
 
 /* rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing:(tau,q[6],qd[6],p[25])->(F[6]) */
-static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f47(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34;
@@ -14941,7 +15541,7 @@ static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f44(arg, res, iw, w, mem);
+  return casadi_f47(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_checkout(void) {
@@ -14989,7 +15589,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_nonlinear
     case 0: return casadi_s0;
     case 1: return casadi_s1;
     case 2: return casadi_s1;
-    case 3: return casadi_s11;
+    case 3: return casadi_s12;
     default: return 0;
   }
 }
@@ -15018,7 +15618,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_fo
 }
 
 /* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing:(tau,q[6],qd[6],p[25],out_F[6x1,0nz])->(jac_F_tau[6x1,2nz],jac_F_q[6x6,14nz],jac_F_qd[6x6,14nz],jac_F_p[6x25,26nz]) */
-static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f48(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -15607,7 +16207,7 @@ static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f45(arg, res, iw, w, mem);
+  return casadi_f48(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_checkout(void) {
@@ -15659,18 +16259,18 @@ CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_nonli
     case 0: return casadi_s0;
     case 1: return casadi_s1;
     case 2: return casadi_s1;
-    case 3: return casadi_s11;
-    case 4: return casadi_s17;
+    case 3: return casadi_s12;
+    case 4: return casadi_s18;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s18;
-    case 1: return casadi_s19;
-    case 2: return casadi_s19;
-    case 3: return casadi_s40;
+    case 0: return casadi_s19;
+    case 1: return casadi_s20;
+    case 2: return casadi_s20;
+    case 3: return casadi_s41;
     default: return 0;
   }
 }
@@ -15692,7 +16292,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematic
 }
 
 /* rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae:(t,x[12],z[6],p[25],u[0])->(ode[12],alg[6],quad[0],zero[0]) */
-static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -16055,7 +16655,7 @@ static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f46(arg, res, iw, w, mem);
+  return casadi_f49(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_checkout(void) {
@@ -16105,20 +16705,20 @@ CASADI_SYMBOL_EXPORT const char* rotor_fuselage_linear_elastomer_nonlinear_kinem
 CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s21;
+    case 1: return casadi_s22;
     case 2: return casadi_s1;
-    case 3: return casadi_s11;
-    case 4: return casadi_s22;
+    case 3: return casadi_s12;
+    case 4: return casadi_s23;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s21;
+    case 0: return casadi_s22;
     case 1: return casadi_s1;
-    case 2: return casadi_s22;
-    case 3: return casadi_s22;
+    case 2: return casadi_s23;
+    case 3: return casadi_s23;
     default: return 0;
   }
 }
@@ -16140,7 +16740,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_da
 }
 
 /* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae:(t,x[12],z[6],p[25],u[0],out_ode[12x1,0nz],out_alg[6x1,0nz],out_quad[0],out_zero[0])->(jac_ode_t[12x1,0nz],jac_ode_x[12x12,6nz],jac_ode_z[12x6,6nz],jac_ode_p[12x25,0nz],jac_ode_u[12x0],jac_alg_t[6],jac_alg_x[6x12,28nz],jac_alg_z[6x6,22nz],jac_alg_p[6x25,40nz],jac_alg_u[6x0],jac_quad_t[0],jac_quad_x[0x12],jac_quad_z[0x6],jac_quad_p[0x25],jac_quad_u[],jac_zero_t[0],jac_zero_x[0x12],jac_zero_z[0x6],jac_zero_p[0x25],jac_zero_u[]) */
-static int casadi_f47(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
   casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
@@ -17041,7 +17641,7 @@ static int casadi_f47(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f47(arg, res, iw, w, mem);
+  return casadi_f50(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_checkout(void) {
@@ -17111,40 +17711,40 @@ CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_linear_elastomer_nonlinear_k
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s21;
+    case 1: return casadi_s22;
     case 2: return casadi_s1;
-    case 3: return casadi_s11;
-    case 4: return casadi_s22;
-    case 5: return casadi_s23;
-    case 6: return casadi_s17;
-    case 7: return casadi_s22;
-    case 8: return casadi_s22;
+    case 3: return casadi_s12;
+    case 4: return casadi_s23;
+    case 5: return casadi_s24;
+    case 6: return casadi_s18;
+    case 7: return casadi_s23;
+    case 8: return casadi_s23;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s23;
-    case 1: return casadi_s24;
-    case 2: return casadi_s25;
-    case 3: return casadi_s26;
-    case 4: return casadi_s27;
+    case 0: return casadi_s24;
+    case 1: return casadi_s25;
+    case 2: return casadi_s26;
+    case 3: return casadi_s27;
+    case 4: return casadi_s28;
     case 5: return casadi_s1;
-    case 6: return casadi_s28;
-    case 7: return casadi_s29;
-    case 8: return casadi_s41;
-    case 9: return casadi_s31;
-    case 10: return casadi_s22;
-    case 11: return casadi_s32;
-    case 12: return casadi_s33;
-    case 13: return casadi_s34;
-    case 14: return casadi_s35;
-    case 15: return casadi_s22;
-    case 16: return casadi_s32;
-    case 17: return casadi_s33;
-    case 18: return casadi_s34;
-    case 19: return casadi_s35;
+    case 6: return casadi_s29;
+    case 7: return casadi_s30;
+    case 8: return casadi_s42;
+    case 9: return casadi_s32;
+    case 10: return casadi_s23;
+    case 11: return casadi_s33;
+    case 12: return casadi_s34;
+    case 13: return casadi_s35;
+    case 14: return casadi_s36;
+    case 15: return casadi_s23;
+    case 16: return casadi_s33;
+    case 17: return casadi_s34;
+    case 18: return casadi_s35;
+    case 19: return casadi_s36;
     default: return 0;
   }
 }
@@ -17166,7 +17766,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematic
 }
 
 /* rotor_fuselage_linear_elastomer_nonlinear_kinematics_energy:(tau,q[6],qd[6],p[25])->(h) */
-static int casadi_f48(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30;
@@ -17327,7 +17927,7 @@ static int casadi_f48(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f48(arg, res, iw, w, mem);
+  return casadi_f51(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_energy_checkout(void) {
@@ -17375,7 +17975,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_nonlinear
     case 0: return casadi_s0;
     case 1: return casadi_s1;
     case 2: return casadi_s1;
-    case 3: return casadi_s11;
+    case 3: return casadi_s12;
     default: return 0;
   }
 }
@@ -17404,7 +18004,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_en
 }
 
 /* rotor_fuselage_linear_elastomer_linear_kinematics_mass:(tau,q[6],p[25])->(M[6x6]) */
-static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5;
   a0=1.;
   if (res[0]!=0) res[0][0]=a0;
@@ -17460,7 +18060,7 @@ static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f49(arg, res, iw, w, mem);
+  return casadi_f52(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_mass_checkout(void) {
@@ -17506,14 +18106,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_linear_ki
   switch (i) {
     case 0: return casadi_s0;
     case 1: return casadi_s1;
-    case 2: return casadi_s11;
+    case 2: return casadi_s12;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_linear_kinematics_mass_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s12;
+    case 0: return casadi_s13;
     default: return 0;
   }
 }
@@ -17535,7 +18135,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_mass_
 }
 
 /* jac_rotor_fuselage_linear_elastomer_linear_kinematics_mass:(tau,q[6],p[25],out_M[6x6,0nz])->(jac_M_tau[36x1,16nz],jac_M_q[36x6,0nz],jac_M_p[36x25,34nz]) */
-static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f53(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6;
   a0=arg[2]? arg[2][2] : 0;
   a1=arg[2]? arg[2][3] : 0;
@@ -17612,7 +18212,7 @@ static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f50(arg, res, iw, w, mem);
+  return casadi_f53(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_mass_checkout(void) {
@@ -17661,17 +18261,17 @@ CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_linea
   switch (i) {
     case 0: return casadi_s0;
     case 1: return casadi_s1;
-    case 2: return casadi_s11;
-    case 3: return casadi_s13;
+    case 2: return casadi_s12;
+    case 3: return casadi_s14;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_linear_kinematics_mass_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s14;
-    case 1: return casadi_s36;
-    case 2: return casadi_s37;
+    case 0: return casadi_s15;
+    case 1: return casadi_s37;
+    case 2: return casadi_s38;
     default: return 0;
   }
 }
@@ -17693,7 +18293,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_m
 }
 
 /* rotor_fuselage_linear_elastomer_linear_kinematics_forcing:(tau,q[6],qd[6],p[25])->(F[6]) */
-static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f54(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19;
   a00=arg[3]? arg[3][0] : 0;
@@ -17812,7 +18412,7 @@ static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f51(arg, res, iw, w, mem);
+  return casadi_f54(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_forcing_checkout(void) {
@@ -17860,7 +18460,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_linear_ki
     case 0: return casadi_s0;
     case 1: return casadi_s1;
     case 2: return casadi_s1;
-    case 3: return casadi_s11;
+    case 3: return casadi_s12;
     default: return 0;
   }
 }
@@ -17889,7 +18489,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_forci
 }
 
 /* jac_rotor_fuselage_linear_elastomer_linear_kinematics_forcing:(tau,q[6],qd[6],p[25],out_F[6x1,0nz])->(jac_F_tau[6x1,2nz],jac_F_q[6x6,14nz],jac_F_qd[6x6,14nz],jac_F_p[6x25,20nz]) */
-static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f55(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -18148,7 +18748,7 @@ static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f52(arg, res, iw, w, mem);
+  return casadi_f55(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_forcing_checkout(void) {
@@ -18200,18 +18800,18 @@ CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_linea
     case 0: return casadi_s0;
     case 1: return casadi_s1;
     case 2: return casadi_s1;
-    case 3: return casadi_s11;
-    case 4: return casadi_s17;
+    case 3: return casadi_s12;
+    case 4: return casadi_s18;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_linear_kinematics_forcing_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s18;
-    case 1: return casadi_s19;
-    case 2: return casadi_s19;
-    case 3: return casadi_s42;
+    case 0: return casadi_s19;
+    case 1: return casadi_s20;
+    case 2: return casadi_s20;
+    case 3: return casadi_s43;
     default: return 0;
   }
 }
@@ -18233,7 +18833,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_f
 }
 
 /* rotor_fuselage_linear_elastomer_linear_kinematics_dae:(t,x[12],z[6],p[25],u[0])->(ode[12],alg[6],quad[0],zero[0]) */
-static int casadi_f53(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f56(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29;
@@ -18414,7 +19014,7 @@ static int casadi_f53(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f53(arg, res, iw, w, mem);
+  return casadi_f56(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_dae_checkout(void) {
@@ -18464,20 +19064,20 @@ CASADI_SYMBOL_EXPORT const char* rotor_fuselage_linear_elastomer_linear_kinemati
 CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_linear_kinematics_dae_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s21;
+    case 1: return casadi_s22;
     case 2: return casadi_s1;
-    case 3: return casadi_s11;
-    case 4: return casadi_s22;
+    case 3: return casadi_s12;
+    case 4: return casadi_s23;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_linear_kinematics_dae_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s21;
+    case 0: return casadi_s22;
     case 1: return casadi_s1;
-    case 2: return casadi_s22;
-    case 3: return casadi_s22;
+    case 2: return casadi_s23;
+    case 3: return casadi_s23;
     default: return 0;
   }
 }
@@ -18499,7 +19099,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_dae_w
 }
 
 /* jac_rotor_fuselage_linear_elastomer_linear_kinematics_dae:(t,x[12],z[6],p[25],u[0],out_ode[12x1,0nz],out_alg[6x1,0nz],out_quad[0],out_zero[0])->(jac_ode_t[12x1,0nz],jac_ode_x[12x12,6nz],jac_ode_z[12x6,6nz],jac_ode_p[12x25,0nz],jac_ode_u[12x0],jac_alg_t[6],jac_alg_x[6x12,28nz],jac_alg_z[6x6,22nz],jac_alg_p[6x25,30nz],jac_alg_u[6x0],jac_quad_t[0],jac_quad_x[0x12],jac_quad_z[0x6],jac_quad_p[0x25],jac_quad_u[],jac_zero_t[0],jac_zero_x[0x12],jac_zero_z[0x6],jac_zero_p[0x25],jac_zero_u[]) */
-static int casadi_f54(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f57(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -18876,7 +19476,7 @@ static int casadi_f54(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f54(arg, res, iw, w, mem);
+  return casadi_f57(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_dae_checkout(void) {
@@ -18946,40 +19546,40 @@ CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_linear_elastomer_linear_kine
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_linear_kinematics_dae_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s21;
+    case 1: return casadi_s22;
     case 2: return casadi_s1;
-    case 3: return casadi_s11;
-    case 4: return casadi_s22;
-    case 5: return casadi_s23;
-    case 6: return casadi_s17;
-    case 7: return casadi_s22;
-    case 8: return casadi_s22;
+    case 3: return casadi_s12;
+    case 4: return casadi_s23;
+    case 5: return casadi_s24;
+    case 6: return casadi_s18;
+    case 7: return casadi_s23;
+    case 8: return casadi_s23;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_linear_kinematics_dae_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s23;
-    case 1: return casadi_s24;
-    case 2: return casadi_s25;
-    case 3: return casadi_s26;
-    case 4: return casadi_s27;
+    case 0: return casadi_s24;
+    case 1: return casadi_s25;
+    case 2: return casadi_s26;
+    case 3: return casadi_s27;
+    case 4: return casadi_s28;
     case 5: return casadi_s1;
-    case 6: return casadi_s28;
-    case 7: return casadi_s29;
-    case 8: return casadi_s43;
-    case 9: return casadi_s31;
-    case 10: return casadi_s22;
-    case 11: return casadi_s32;
-    case 12: return casadi_s33;
-    case 13: return casadi_s34;
-    case 14: return casadi_s35;
-    case 15: return casadi_s22;
-    case 16: return casadi_s32;
-    case 17: return casadi_s33;
-    case 18: return casadi_s34;
-    case 19: return casadi_s35;
+    case 6: return casadi_s29;
+    case 7: return casadi_s30;
+    case 8: return casadi_s44;
+    case 9: return casadi_s32;
+    case 10: return casadi_s23;
+    case 11: return casadi_s33;
+    case 12: return casadi_s34;
+    case 13: return casadi_s35;
+    case 14: return casadi_s36;
+    case 15: return casadi_s23;
+    case 16: return casadi_s33;
+    case 17: return casadi_s34;
+    case 18: return casadi_s35;
+    case 19: return casadi_s36;
     default: return 0;
   }
 }
@@ -19001,7 +19601,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_d
 }
 
 /* rotor_fuselage_linear_elastomer_linear_kinematics_energy:(tau,q[6],qd[6],p[25])->(h) */
-static int casadi_f55(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f58(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12;
   a00=-6.6666666666666663e-01;
@@ -19098,7 +19698,7 @@ static int casadi_f55(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f55(arg, res, iw, w, mem);
+  return casadi_f58(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_energy_checkout(void) {
@@ -19146,7 +19746,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_linear_ki
     case 0: return casadi_s0;
     case 1: return casadi_s1;
     case 2: return casadi_s1;
-    case 3: return casadi_s11;
+    case 3: return casadi_s12;
     default: return 0;
   }
 }

@@ -78,6 +78,35 @@ LINEAR_MULTIBLADE_INPUTS = ("omega1", "Psi1", "Phi1", "cstar", "xi_h", "I_x", "I
 BLADE_RITZ_INPUTS = ("alpha", "khat", "xi1", "xi2")
 BLADE_RITZ_OUTPUTS = ("M", "K", "Phi", "Psi")
 CANTILEVER_BASIS = "cantilever_basis"
+
+#: Bases of the blade's lag modes (``Model.blade_basis``): Rayleigh-Ritz on the
+#: cantilever functions (the published method), or Hermite cubic finite elements.
+BLADE_BASES = ("cantilever", "fe")
+
+#: Fewest and most elements of the finite-element blade (``Model.elements``):
+#: at least one in each of ``[0, xi1]``, ``[xi1, xi2]``, ``[xi2, 1]``; at most
+#: 200 (400 unknowns; the eigenproblem's cost grows as their cube per point).
+FE_ELEMENTS_RANGE = (3, 200)
+
+#: The finite-element blade (``derive/blade_fe.py``). Degrees of freedom of a
+#: node, in order: the deflection ``v`` and the slope ``dv/dxi``; an element's
+#: are those of its inboard node, then its outboard node.
+BLADE_FE_NODE_DOFS = ("v", "dv")
+#: One element ``[xi_a, xi_b]``: mass, bending (the coefficient of ``alpha``),
+#: centrifugal stiffening and rotational softening (4 x 4), ``int N_i`` (4 x 1).
+BLADE_FE_ELEMENT = "blade_fe_element"
+BLADE_FE_ELEMENT_INPUTS = ("xi_a", "xi_b")
+BLADE_FE_ELEMENT_OUTPUTS = ("M", "K_bending", "K_centrifugal", "K_softening", "Phi")
+#: The elastomer on the nodal unknowns ``(v(xi1), v(xi2), v'(xi2))``: its
+#: deformation row ``Psi`` (3 x 1) and stiffness ``K = khat Psi Psi^T`` (3 x 3).
+BLADE_FE_ELASTOMER = "blade_fe_elastomer"
+BLADE_FE_ELASTOMER_INPUTS = ("khat", "xi1", "xi2")
+BLADE_FE_ELASTOMER_OUTPUTS = ("Psi", "K")
+#: The element's shape functions at ``xi``: ``N``, ``N'``, ``N''`` (4 x 1) and
+#: ``G_ij = int_{xi_a}^{xi} N_i' N_j'`` (4 x 4).
+BLADE_FE_SHAPE = "blade_fe_shape"
+BLADE_FE_SHAPE_INPUTS = ("xi_a", "xi_b", "xi")
+BLADE_FE_SHAPE_OUTPUTS = ("N", "dN", "ddN", "G")
 ELASTOMER_FORCE = "elastomer_force"
 ISOLATED_LAG_SINGLE_MODE = "isolated_lag_single_mode"
 

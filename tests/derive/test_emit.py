@@ -221,15 +221,15 @@ def test_rayleigh_ritz_matrices_do_not_depend_on_the_cpu_or_the_hash_seed(tmp_pa
 REDUCED = """
 import sys
 from groundres.derive import emit
-emit.emit(sys.argv[1], {"blades": 3, "n_max": 6}, families=("elastomer", "blade"))
+emit.emit(sys.argv[1], {"blades": 3, "n_max": 6}, families=("elastomer", "blade", "blade_fe"))
 """
 
 
 def test_derivation_is_byte_identical_in_two_processes(tmp_path):
-    """The elastomer and the blade (fewer Ritz functions): the emission, the quadrature; the slow test derives everything."""
+    """The elastomer and the blade in both bases (fewer Ritz functions): the emission, the quadrature; the slow test derives everything."""
     (a, _), (b, _) = _in_two_processes([sys.executable, "-c", REDUCED, "{out}"], tmp_path)
     assert _same_files(a, b) == []
-    assert len(json.loads((a / "manifest.json").read_text())["functions"]) == 5
+    assert len(json.loads((a / "manifest.json").read_text())["functions"]) == 8
 
 
 @pytest.mark.slow
