@@ -24,7 +24,7 @@ from dataclasses import dataclass, field, fields
 
 import tomli_w
 
-from .contract import DESCRIBING_VARIANTS, RITZ_FUNCTIONS_MAX
+from .contract import BLADE_BASES, DESCRIBING_VARIANTS, FE_ELEMENTS_RANGE, RITZ_FUNCTIONS_MAX
 from .errors import ValidationError
 
 
@@ -91,8 +91,8 @@ class Range:
         raise ValidationError(f"{name} must satisfy {self.describe(name)}, got {_number(bad) if math.isfinite(bad) else bad}", name)
 
 
-def _field(default, unit, help, allowed=None):
-    return field(default=default, metadata={"unit": unit, "help": help, "range": allowed})
+def _field(default, unit, help, allowed=None, choices=None):
+    return field(default=default, metadata={"unit": unit, "help": help, "range": allowed, "choices": choices})
 
 
 @dataclass(frozen=True)
@@ -113,11 +113,16 @@ class Model:
     omega_nominal_rad_s: float = _field(32.8, "rad/s", "nominal rotor speed Omega0", Range(0.1, 1000.0, "rad/s"))
     blades: int = _field(4, "-", "number of blades N (must match generated/)", Range(3, 100))
     modes: int = _field(8, "-", "comparison functions in Rayleigh-Ritz", Range(1, RITZ_FUNCTIONS_MAX))
+    blade_basis: str = _field("cantilever", "-", "basis of the blade's lag modes: cantilever (Rayleigh-Ritz on modes "
+                              "cantilever functions, the published method) or fe (finite elements)", choices=BLADE_BASES)
+    elements: int = _field(20, "-", "Hermite cubic elements of the blade, nodes at xi1 and xi2 (blade_basis fe)",
+                           Range(*FE_ELEMENTS_RANGE))
     # Torque tube and elastomer (spec sections 1-2)
     xi1: float = _field(0.1, "-", "elastomer station x/L", Range(0.0, 1.0, open_low=True, open_high=True))
     xi2: float = _field(0.25, "-", "torque-tube attachment x/L", Range(0.0, 1.0, open_low=True, open_high=True))
     amplitude: float = _field(0.00015, "-", "elastomer amplitude X = D/L, nondimensional (D in m is X times length)", Range(1e-10, 0.01))
-    describing: str = _field("exact", "-", "describing-function variant of K': exact (harmonic balance) or published")
+    describing: str = _field("exact", "-", "describing-function variant of K': exact (harmonic balance) or published",
+                             choices=DESCRIBING_VARIANTS)
     K1: float = _field(2.6739e6, "N/m", "elastomer linear stiffness", Range(100.0, 1e10, "N/m"))
     K3: float = _field(1.3152e12, "N/m^3", "elastomer cubic softening", Range(0.0, 1e16, "N/m^3"))
     K5: float = _field(3.5195e17, "N/m^5", "elastomer 5th-order hardening", Range(0.0, 1e22, "N/m^5"))
@@ -137,13 +142,13 @@ class Model:
         for f in fields(self):
             value = _coerce(f, getattr(self, f.name))
             object.__setattr__(self, f.name, value)
-            allowed = f.metadata["range"]
+            allowed, choices = f.metadata["range"], f.metadata["choices"]
             if allowed is not None:
                 allowed.check(f.name, value)
+            if choices is not None and value not in choices:
+                raise ValidationError(f"{f.name} must be one of {', '.join(choices)}, got {value!r}", f.name)
         if not self.xi1 < self.xi2:
             raise ValidationError(f"xi1 and xi2 must satisfy 0 < xi1 < xi2 < 1, got xi1={self.xi1}, xi2={self.xi2}", ("xi1", "xi2"))
-        if self.describing not in DESCRIBING_VARIANTS:
-            raise ValidationError(f"describing must be one of {', '.join(DESCRIBING_VARIANTS)}, got {self.describing!r}", "describing")
         for name, inertia in (("I_x", self.I_x), ("I_y", self.I_y)):
             own = inertia - self.blades * self.xi_h**2
             if own <= 0:
@@ -240,7 +245,7 @@ def _parameters_section(cls):
     for f in fields(cls):
         kind = f.type.__name__ if isinstance(f.type, type) else f.type
         lines.append(f"    {f.name} : {kind}, default {f.default!r}")
-        allowed = f.metadata["range"].describe(f.name) if f.metadata["range"] else f"one of {', '.join(DESCRIBING_VARIANTS)}"
+        allowed = f.metadata["range"].describe(f.name) if f.metadata["range"] else f"one of {', '.join(f.metadata['choices'])}"
         lines.append(f"        {f.metadata['help']}; {allowed}.")
     return "\n".join(lines) + "\n"
 

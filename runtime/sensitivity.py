@@ -116,6 +116,9 @@ class EigenvalueChain:
     """
 
     def __init__(self, model: Model, names: Sequence[str], rpm: ArrayLike, ties: Sequence[Tie | str] = ()):
+        if model.blade_basis != "cantilever":
+            raise ValidationError(f"the derivatives go through the Rayleigh-Ritz matrices of the cantilever basis; "
+                                  f"blade_basis must be cantilever here, got {model.blade_basis!r}", "blade_basis")
         self.model = model
         self.names = tuple(names)
         for name in self.names:

@@ -25,7 +25,7 @@ def tables():
              "| field | meaning | allowed | default (spec) |", "|---|---|---|---|"]
     for f in fields(Model):
         allowed = f.metadata["range"]
-        text = f"`{_cell(allowed.describe(f.name))}`" if allowed else "`exact` or `published`"
+        text = f"`{_cell(allowed.describe(f.name))}`" if allowed else " or ".join(f"`{c}`" for c in f.metadata["choices"])
         default = f"{f.default:g}" if isinstance(f.default, float) else f.default
         lines.append(f"| `{f.name}` | {_cell(f.metadata['help'])} | {text} | `{default}` |")
     lines += ["", "**Other inputs** of the analysis functions (Python parameter; the command-line flag has the same "

@@ -98,7 +98,7 @@ def test_convergence_in_modes_takes_a_numpy_range_of_modes():
 def test_every_field_has_a_range_holding_the_spec_value_and_the_docstring_lists_it():
     ranges = Model.ranges()
     defaults = Model().to_dict()
-    assert set(ranges) == set(defaults) - {"describing"}
+    assert set(ranges) == set(defaults) - {"describing", "blade_basis"}
     for name, allowed in ranges.items():
         assert allowed.contains(defaults[name]), name
         assert allowed.describe(name) in Model.__doc__
