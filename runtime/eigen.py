@@ -34,7 +34,7 @@ import numpy as np
 import pandas as pd
 
 from . import contract, generated
-from .blade_modes import rotating_modes
+from .blade_modes import model_modes
 from .elastomer import equivalent_elastomer, range_warnings
 from .errors import ValidationError
 from .evaluate import evaluate_mapped
@@ -151,7 +151,7 @@ def linear_system(model: Model, rpm, xi1=None, xi2=None, amplitude=None, **field
         alpha, khat = blade_alpha(point, Omega), stiffness_ratio(point, k_eq, Omega)
         _require_finite(points, shape, [("the blade stiffness alpha = EI/(m Omega^2 L^4)", (alpha,), "alpha_nominal and omega_nominal_rad_s"),
                                         ("the elastomer stiffness khat = K'/(m Omega^2 L)", (khat,), "K1 ... K7, mass_per_length and length")])
-        modes = rotating_modes(alpha, khat, point.xi1, point.xi2, model.modes, code)
+        modes = model_modes(model, alpha, khat, point.xi1, point.xi2, code)
         omega1, Psi1, Phi1 = modes.omega[..., 0], modes.Psi[..., 0], modes.Phi[..., 0]
         cstar = damping_ratio_of_viscous(point, k_quad / (omega1 * Omega), Omega)
         gear = landing_gear(point, Omega)

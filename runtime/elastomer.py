@@ -39,7 +39,7 @@ import pandas as pd
 from scipy.optimize import brentq
 
 from . import contract
-from .blade_modes import rotating_modes
+from .blade_modes import model_modes
 from .evaluate import evaluate_mapped
 from .errors import ValidationError, warn
 from .operating_point import blade_alpha, check_rpm, rpm_to_rad_s, stiffness_ratio
@@ -208,7 +208,7 @@ def working_frequency(model: Model, rpm: float | None = None) -> float:
         ``omega_e`` in rad/s.
     """
     Omega = model.omega_nominal_rad_s if rpm is None else float(rpm_to_rad_s(check_rpm(rpm)))
-    modes = rotating_modes(blade_alpha(model, Omega), stiffness_ratio(model, model.K1, Omega), model.xi1, model.xi2, model.modes)
+    modes = model_modes(model, blade_alpha(model, Omega), stiffness_ratio(model, model.K1, Omega))
     return float(modes.omega[0] * Omega)
 
 

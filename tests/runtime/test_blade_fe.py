@@ -8,6 +8,7 @@ from scipy.optimize import brentq
 
 from groundres.runtime import blade_fe, blade_modes
 from groundres.runtime.blade_modes import rotating_modes
+from groundres.runtime.eigen import linear_system
 from groundres.runtime.elastomer import equivalent_elastomer
 from groundres.runtime.errors import ValidationError
 from groundres.runtime.operating_point import blade_alpha, stiffness_ratio
@@ -208,6 +209,16 @@ def test_modes_are_vectorized_over_operating_points_and_chunks(monkeypatch, nomi
             assert one.omega == pytest.approx(stacked.omega[i, j], rel=1e-12)
             assert one.Psi == pytest.approx(stacked.Psi[i, j], rel=1e-10)
             assert np.array_equal(one.nodes, stacked.nodes[i, j])
+
+
+def test_the_eigenanalysis_uses_the_basis_of_the_model(nominal):
+    alpha, khat = nominal
+    rpm = MODEL.omega_nominal_rad_s * 60 / (2 * np.pi)
+    fe = linear_system(MODEL.replace(blade_basis="fe", elements=24), rpm)
+    published = linear_system(MODEL, rpm)
+    direct = rotating_modes(alpha, khat, XI1, XI2, 24, basis="fe")
+    assert (fe.omega1, fe.Psi1, fe.Phi1) == pytest.approx((direct.omega[0], direct.Psi[0], direct.Phi[0]), rel=1e-12)
+    assert published.Psi1 == pytest.approx(rotating_modes(alpha, khat, XI1, XI2, MODEL.modes).Psi[0], rel=1e-14)
 
 
 @pytest.mark.parametrize("call, message", [
