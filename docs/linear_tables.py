@@ -24,9 +24,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from groundres.runtime.eigen import MODE_LABELS, eigen_sweep
+from groundres.runtime.eigen import MODE_LABELS, eigen_sweep, linear_system
 from groundres.runtime.parameters import Model, TIME_DOMAIN_DAMPING
-from groundres.runtime.studies import convergence_in_modes, unstable_ranges
+from groundres.runtime.studies import convergence_in_modes, least_stable, unstable_ranges
 
 DOCS = Path(__file__).resolve().parent
 ROOT = DOCS.parent
@@ -36,6 +36,9 @@ SWEEP_RPM = np.arange(50.0, 700.5, 1.0)
 #: The grid of the convergence table: the peak, finely.
 PEAK_RPM = np.arange(440.0, 620.25, 0.5)
 CONVERGENCE_MODES = (1, 2, 4, 6, 8, 10, 12, 14, 16)
+#: The sizes of the blade bases compared: cantilever functions (``modes``) and finite elements (``elements``);
+#: the last finite-element row is the reference of the error column.
+BASIS_SIZES = {"cantilever": (4, 6, 8, 10, 12, 14, 16), "fe": (3, 5, 10, 20, 40)}
 
 
 def _ranges(ranges):
@@ -78,6 +81,31 @@ def convergence_table():
     frame = convergence_in_modes(Model(), PEAK_RPM, modes=CONVERGENCE_MODES)
     rows = [[f"{r.modes}", f"{r.max_sigma_per_s:.4f}", f"{r.rpm_at_max:.1f}", _change(r.change_from_previous)] for r in frame.itertuples()]
     return _markdown(("n", "peak sigma (1/s)", "at rpm", "change"), rows)
+
+
+def basis_table():
+    """The blade's first mode and the peak roll sigma in both bases.
+
+    ``omega_1`` and ``Psi_1`` at the nominal 32.8 rad/s with the elastomer at
+    ``K'(X L)`` of the default amplitude (the eigenanalysis' mode,
+    ``linear_system``); the peak body-roll ``sigma`` over ``PEAK_RPM``.
+    """
+    rpm = Model().omega_nominal_rad_s * 60 / (2 * np.pi)
+    rows = []
+    for basis, sizes in BASIS_SIZES.items():
+        for size in sizes:
+            model = Model(blade_basis=basis, **{"modes" if basis == "cantilever" else "elements": size})
+            system = linear_system(model, rpm)
+            sweep = eigen_sweep(model, PEAK_RPM)
+            worst = least_stable(sweep[sweep["mode"] == "body_roll"])
+            rows.append((basis, size, float(system.omega1), float(system.Psi1), worst["sigma_per_s"], worst["rpm"]))
+    reference = rows[-1]
+    table = []
+    for basis, size, omega1, Psi1, sigma, at in rows:
+        error = "reference" if (basis, size) == reference[:2] else f"{Psi1 / reference[3] - 1:+.1e}"
+        table.append([basis, f"{size}", f"{omega1:.7f}", f"{Psi1:.7f}", error, f"{sigma:.4f} at {at:.1f}"])
+    return _markdown(("basis", "n", "omega_1 (per rev)", "Psi_1", f"Psi_1 / Psi_1(fe, {reference[1]}) - 1",
+                      "peak roll sigma (1/s) at rpm"), table)
 
 
 def three_blade_sweep(rpm=SWEEP_RPM):
@@ -125,6 +153,7 @@ def blade_count_table(three=None):
 TABLES = {
     "baseline-stability": ("eigen.md", stability_table),
     "convergence": ("eigen.md", convergence_table),
+    "blade-bases": ("eigen.md", basis_table),
     "blade-count": ("rederive.md", blade_count_table),
 }
 SLOW = ("blade-count",)
