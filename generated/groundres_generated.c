@@ -84,7 +84,12 @@ extern "C" {
 #define casadi_f56 CASADI_PREFIX(f56)
 #define casadi_f57 CASADI_PREFIX(f57)
 #define casadi_f58 CASADI_PREFIX(f58)
+#define casadi_f59 CASADI_PREFIX(f59)
 #define casadi_f6 CASADI_PREFIX(f6)
+#define casadi_f60 CASADI_PREFIX(f60)
+#define casadi_f61 CASADI_PREFIX(f61)
+#define casadi_f62 CASADI_PREFIX(f62)
+#define casadi_f63 CASADI_PREFIX(f63)
 #define casadi_f7 CASADI_PREFIX(f7)
 #define casadi_f8 CASADI_PREFIX(f8)
 #define casadi_f9 CASADI_PREFIX(f9)
@@ -556,8 +561,468 @@ CASADI_SYMBOL_EXPORT int elastomer_describing_published_work_bytes(casadi_int *s
   return 0;
 }
 
-/* elastomer_force:(x,xdot,omega,params[6])->(f) */
+/* elastomer_describing_exact_tangent:(X,params[6],x_c)->(k_in,k_quad) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22;
+  a00=arg[0]? arg[0][0] : 0;
+  a01=arg[2]? arg[2][0] : 0;
+  a02=(a00<=a01);
+  a03=arg[1]? arg[1][0] : 0;
+  a04=-5.4687500000000000e-01;
+  a05=arg[1]? arg[1][3] : 0;
+  a04=(a04*a05);
+  a06=casadi_sq(a00);
+  a06=(a00*a06);
+  a06=casadi_sq(a06);
+  a04=(a04*a06);
+  a04=(a03+a04);
+  a07=-7.5000000000000000e-01;
+  a08=arg[1]? arg[1][1] : 0;
+  a07=(a07*a08);
+  a09=casadi_sq(a00);
+  a07=(a07*a09);
+  a04=(a04+a07);
+  a07=6.2500000000000000e-01;
+  a10=arg[1]? arg[1][2] : 0;
+  a07=(a07*a10);
+  a11=casadi_sq(a00);
+  a11=casadi_sq(a11);
+  a07=(a07*a11);
+  a04=(a04+a07);
+  a04=(a02?a04:0);
+  a02=(!a02);
+  a07=3.1830988618379069e-01;
+  a12=casadi_sq(a00);
+  a07=(a07/a12);
+  a12=5.2083333333333330e-03;
+  a13=(a12*a09);
+  a14=-2688.;
+  a14=(a14*a05);
+  a15=casadi_sq(a01);
+  a15=(a01*a15);
+  a15=casadi_sq(a15);
+  a14=(a14*a15);
+  a15=(a01/a00);
+  a15=acos(a15);
+  a14=(a14*a15);
+  a16=-1152.;
+  a16=(a16*a08);
+  a17=casadi_sq(a01);
+  a16=(a16*a17);
+  a16=(a16*a15);
+  a14=(a14+a16);
+  a16=-240.;
+  a18=(a16*a10);
+  a18=(a18*a11);
+  a18=(a18*a15);
+  a14=(a14+a18);
+  a18=-160.;
+  a18=(a18*a10);
+  a19=casadi_sq(a01);
+  a19=(a01*a19);
+  a18=(a18*a19);
+  a20=(a09-a17);
+  a20=sqrt(a20);
+  a18=(a18*a20);
+  a14=(a14+a18);
+  a18=112.;
+  a18=(a18*a05);
+  a21=casadi_sq(a01);
+  a21=casadi_sq(a21);
+  a21=(a01*a21);
+  a18=(a18*a21);
+  a18=(a18*a20);
+  a14=(a14+a18);
+  a18=210.;
+  a21=(a18*a05);
+  a21=(a21*a06);
+  a21=(a21*a15);
+  a14=(a14+a21);
+  a21=288.;
+  a22=(a21*a08);
+  a22=(a22*a01);
+  a22=(a22*a20);
+  a14=(a14+a22);
+  a21=(a21*a08);
+  a21=(a21*a09);
+  a21=(a21*a15);
+  a14=(a14+a21);
+  a21=1920.;
+  a21=(a21*a10);
+  a22=casadi_sq(a01);
+  a22=casadi_sq(a22);
+  a21=(a21*a22);
+  a21=(a21*a15);
+  a14=(a14+a21);
+  a16=(a16*a10);
+  a16=(a16*a01);
+  a16=(a16*a09);
+  a16=(a16*a20);
+  a14=(a14+a16);
+  a16=140.;
+  a16=(a16*a05);
+  a16=(a16*a09);
+  a16=(a16*a19);
+  a16=(a16*a20);
+  a14=(a14+a16);
+  a18=(a18*a05);
+  a18=(a18*a01);
+  a18=(a18*a11);
+  a18=(a18*a20);
+  a14=(a14+a18);
+  a13=(a13*a14);
+  a14=4.9087385212340517e-02;
+  a14=(a14*a09);
+  a18=64.;
+  a18=(a18*a03);
+  a03=-48.;
+  a03=(a03*a08);
+  a03=(a03*a09);
+  a18=(a18+a03);
+  a03=-35.;
+  a03=(a03*a05);
+  a03=(a03*a06);
+  a18=(a18+a03);
+  a03=40.;
+  a03=(a03*a10);
+  a03=(a03*a11);
+  a18=(a18+a03);
+  a14=(a14*a18);
+  a13=(a13+a14);
+  a12=(a12*a19);
+  a12=(a12*a20);
+  a20=576.;
+  a20=(a20*a08);
+  a08=-1280.;
+  a08=(a08*a10);
+  a08=(a08*a17);
+  a20=(a20+a08);
+  a08=2016.;
+  a08=(a08*a05);
+  a08=(a08*a22);
+  a20=(a20+a08);
+  a12=(a12*a20);
+  a13=(a13+a12);
+  a07=(a07*a13);
+  a02=(a02?a07:0);
+  a04=(a04+a02);
+  if (res[0]!=0) res[0][0]=a04;
+  a04=arg[1]? arg[1][5] : 0;
+  a02=1.2732395447351628e+00;
+  a07=arg[1]? arg[1][4] : 0;
+  a02=(a02*a07);
+  a02=(a02/a00);
+  a04=(a04+a02);
+  if (res[1]!=0) res[1][0]=a04;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_describing_exact_tangent(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f2(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_describing_exact_tangent_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void elastomer_describing_exact_tangent_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void elastomer_describing_exact_tangent_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void elastomer_describing_exact_tangent_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int elastomer_describing_exact_tangent_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int elastomer_describing_exact_tangent_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real elastomer_describing_exact_tangent_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* elastomer_describing_exact_tangent_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "X";
+    case 1: return "params";
+    case 2: return "x_c";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* elastomer_describing_exact_tangent_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "k_in";
+    case 1: return "k_quad";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* elastomer_describing_exact_tangent_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* elastomer_describing_exact_tangent_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_describing_exact_tangent_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_describing_exact_tangent_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* elastomer_describing_published_tangent:(X,params[6],x_c)->(k_in,k_quad) */
+static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14;
+  a00=arg[0]? arg[0][0] : 0;
+  a01=arg[2]? arg[2][0] : 0;
+  a02=(a00<=a01);
+  a03=arg[1]? arg[1][0] : 0;
+  a04=-7.5000000000000000e-01;
+  a05=arg[1]? arg[1][1] : 0;
+  a04=(a04*a05);
+  a06=casadi_sq(a00);
+  a04=(a04*a06);
+  a07=(a03+a04);
+  a08=-5.0000000000000000e-01;
+  a09=arg[1]? arg[1][3] : 0;
+  a08=(a08*a09);
+  a10=casadi_sq(a00);
+  a10=(a00*a10);
+  a10=casadi_sq(a10);
+  a08=(a08*a10);
+  a07=(a07+a08);
+  a11=6.2500000000000000e-01;
+  a12=arg[1]? arg[1][2] : 0;
+  a11=(a11*a12);
+  a13=casadi_sq(a00);
+  a13=casadi_sq(a13);
+  a11=(a11*a13);
+  a07=(a07+a11);
+  a07=(a02?a07:0);
+  a02=(!a02);
+  a03=(a03+a04);
+  a03=(a03+a08);
+  a03=(a03+a11);
+  a11=3.1830988618379069e-01;
+  a08=(a11*a09);
+  a08=(a08*a10);
+  a10=(a01/a00);
+  a10=acos(a10);
+  a08=(a08*a10);
+  a03=(a03+a08);
+  a08=-1.9098593171027440e+00;
+  a08=(a08*a05);
+  a04=casadi_sq(a01);
+  a08=(a08*a04);
+  a08=(a08*a10);
+  a03=(a03+a08);
+  a08=3.1830988618379070e+00;
+  a08=(a08*a12);
+  a14=casadi_sq(a01);
+  a14=casadi_sq(a14);
+  a08=(a08*a14);
+  a08=(a08*a10);
+  a03=(a03+a08);
+  a08=-4.0743665431525207e+00;
+  a08=(a08*a09);
+  a14=casadi_sq(a01);
+  a14=(a01*a14);
+  a14=casadi_sq(a14);
+  a08=(a08*a14);
+  a08=(a08*a10);
+  a03=(a03+a08);
+  a08=-3.9788735772973838e-01;
+  a08=(a08*a12);
+  a08=(a08*a13);
+  a08=(a08*a10);
+  a03=(a03+a08);
+  a08=-2.6525823848649227e-01;
+  a08=(a08*a12);
+  a14=casadi_sq(a01);
+  a14=(a01*a14);
+  a08=(a08*a14);
+  a04=(a06-a04);
+  a04=sqrt(a04);
+  a08=(a08*a04);
+  a03=(a03+a08);
+  a08=1.5000000000000000e+00;
+  a08=(a08*a05);
+  a08=(a08*a01);
+  a08=(a11*a08);
+  a08=(a08*a04);
+  a03=(a03+a08);
+  a08=4.7746482927568601e-01;
+  a08=(a08*a05);
+  a08=(a08*a06);
+  a08=(a08*a10);
+  a03=(a03+a08);
+  a08=1.6976527263135505e-01;
+  a08=(a08*a09);
+  a10=casadi_sq(a01);
+  a10=casadi_sq(a10);
+  a10=(a01*a10);
+  a08=(a08*a10);
+  a08=(a08*a04);
+  a03=(a03+a08);
+  a08=(a09*a01);
+  a08=(a11*a08);
+  a08=(a08*a13);
+  a08=(a08*a04);
+  a03=(a03+a08);
+  a08=9.5492965855137202e-01;
+  a08=(a08*a05);
+  a05=casadi_sq(a00);
+  a08=(a08/a05);
+  a08=(a08*a14);
+  a08=(a08*a04);
+  a03=(a03+a08);
+  a08=-2.1220659078919382e+00;
+  a08=(a08*a12);
+  a08=(a08/a05);
+  a08=(a08*a10);
+  a08=(a08*a04);
+  a03=(a03+a08);
+  a08=-1.2500000000000000e+00;
+  a08=(a08*a12);
+  a08=(a08*a01);
+  a11=(a11*a08);
+  a11=(a11*a06);
+  a11=(a11*a04);
+  a03=(a03+a11);
+  a11=2.1220659078919379e-01;
+  a11=(a11*a09);
+  a11=(a11*a06);
+  a11=(a11*a14);
+  a11=(a11*a04);
+  a03=(a03+a11);
+  a11=3.0557749073643907e+00;
+  a11=(a11*a09);
+  a11=(a11/a05);
+  a05=casadi_sq(a01);
+  a05=(a01*a05);
+  a05=casadi_sq(a05);
+  a01=(a01*a05);
+  a11=(a11*a01);
+  a11=(a11*a04);
+  a03=(a03+a11);
+  a02=(a02?a03:0);
+  a07=(a07+a02);
+  if (res[0]!=0) res[0][0]=a07;
+  a07=arg[1]? arg[1][5] : 0;
+  a02=1.2732395447351628e+00;
+  a03=arg[1]? arg[1][4] : 0;
+  a02=(a02*a03);
+  a02=(a02/a00);
+  a07=(a07+a02);
+  if (res[1]!=0) res[1][0]=a07;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_describing_published_tangent(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f3(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_describing_published_tangent_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void elastomer_describing_published_tangent_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void elastomer_describing_published_tangent_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void elastomer_describing_published_tangent_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int elastomer_describing_published_tangent_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int elastomer_describing_published_tangent_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real elastomer_describing_published_tangent_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* elastomer_describing_published_tangent_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "X";
+    case 1: return "params";
+    case 2: return "x_c";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* elastomer_describing_published_tangent_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "k_in";
+    case 1: return "k_quad";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* elastomer_describing_published_tangent_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* elastomer_describing_published_tangent_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_describing_published_tangent_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_describing_published_tangent_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* elastomer_force:(x,xdot,omega,params[6])->(f) */
+static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4;
   a0=arg[0]? arg[0][0] : 0;
   a1=arg[3]? arg[3][0] : 0;
@@ -595,7 +1060,7 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int elastomer_force(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f2(arg, res, iw, w, mem);
+  return casadi_f4(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int elastomer_force_checkout(void) {
@@ -671,8 +1136,499 @@ CASADI_SYMBOL_EXPORT int elastomer_force_work_bytes(casadi_int *sz_arg, casadi_i
   return 0;
 }
 
+/* elastomer_force_tangent:(x,xdot,omega,params[6],x_c)->(f) */
+static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14;
+  a00=arg[4]? arg[4][0] : 0;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=(a00<a01);
+  a03=arg[3]? arg[3][4] : 0;
+  a04=arg[1]? arg[1][0] : 0;
+  a05=casadi_sign(a04);
+  a03=(a03*a05);
+  a05=arg[3]? arg[3][0] : 0;
+  a06=(a05*a00);
+  a06=(a03+a06);
+  a07=arg[3]? arg[3][2] : 0;
+  a08=casadi_sq(a00);
+  a08=casadi_sq(a08);
+  a08=(a00*a08);
+  a09=(a07*a08);
+  a06=(a06+a09);
+  a09=(a01-a00);
+  a10=-7.;
+  a11=arg[3]? arg[3][3] : 0;
+  a10=(a10*a11);
+  a12=casadi_sq(a00);
+  a12=(a00*a12);
+  a12=casadi_sq(a12);
+  a10=(a10*a12);
+  a10=(a05+a10);
+  a12=-3.;
+  a13=arg[3]? arg[3][1] : 0;
+  a12=(a12*a13);
+  a14=casadi_sq(a00);
+  a12=(a12*a14);
+  a10=(a10+a12);
+  a12=5.;
+  a12=(a12*a07);
+  a14=casadi_sq(a00);
+  a14=casadi_sq(a14);
+  a12=(a12*a14);
+  a10=(a10+a12);
+  a09=(a09*a10);
+  a06=(a06+a09);
+  a09=casadi_sq(a00);
+  a09=(a00*a09);
+  a12=(a13*a09);
+  a06=(a06-a12);
+  a12=casadi_sq(a00);
+  a12=(a00*a12);
+  a12=casadi_sq(a12);
+  a12=(a00*a12);
+  a14=(a11*a12);
+  a06=(a06-a14);
+  a14=arg[3]? arg[3][5] : 0;
+  a04=(a04*a14);
+  a14=arg[2]? arg[2][0] : 0;
+  a04=(a04/a14);
+  a06=(a06+a04);
+  a06=(a02?a06:0);
+  a02=(!a02);
+  a14=(-a00);
+  a14=(a01<a14);
+  a09=(a13*a09);
+  a09=(a03+a09);
+  a12=(a11*a12);
+  a09=(a09+a12);
+  a12=(a01+a00);
+  a12=(a12*a10);
+  a09=(a09+a12);
+  a00=(a05*a00);
+  a09=(a09-a00);
+  a08=(a07*a08);
+  a09=(a09-a08);
+  a09=(a09+a04);
+  a09=(a14?a09:0);
+  a14=(!a14);
+  a05=(a01*a05);
+  a05=(a05+a03);
+  a03=casadi_sq(a01);
+  a03=casadi_sq(a03);
+  a03=(a01*a03);
+  a07=(a07*a03);
+  a05=(a05+a07);
+  a07=casadi_sq(a01);
+  a07=(a01*a07);
+  a13=(a13*a07);
+  a05=(a05-a13);
+  a13=casadi_sq(a01);
+  a13=(a01*a13);
+  a13=casadi_sq(a13);
+  a01=(a01*a13);
+  a11=(a11*a01);
+  a05=(a05-a11);
+  a05=(a05+a04);
+  a14=(a14?a05:0);
+  a09=(a09+a14);
+  a02=(a02?a09:0);
+  a06=(a06+a02);
+  if (res[0]!=0) res[0][0]=a06;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_force_tangent(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f5(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_force_tangent_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void elastomer_force_tangent_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void elastomer_force_tangent_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void elastomer_force_tangent_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int elastomer_force_tangent_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int elastomer_force_tangent_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real elastomer_force_tangent_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* elastomer_force_tangent_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "x";
+    case 1: return "xdot";
+    case 2: return "omega";
+    case 3: return "params";
+    case 4: return "x_c";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* elastomer_force_tangent_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "f";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* elastomer_force_tangent_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s1;
+    case 4: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* elastomer_force_tangent_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_force_tangent_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_force_tangent_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* elastomer_spring_polynomial:(x,params[6],x_c)->(f_s,k_s) */
+static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4, a5, a6;
+  a0=arg[0]? arg[0][0] : 0;
+  a1=arg[1]? arg[1][0] : 0;
+  a2=(a0*a1);
+  a3=arg[1]? arg[1][2] : 0;
+  a4=casadi_sq(a0);
+  a4=casadi_sq(a4);
+  a4=(a0*a4);
+  a4=(a3*a4);
+  a2=(a2+a4);
+  a4=arg[1]? arg[1][1] : 0;
+  a5=casadi_sq(a0);
+  a5=(a0*a5);
+  a5=(a4*a5);
+  a2=(a2-a5);
+  a5=arg[1]? arg[1][3] : 0;
+  a6=casadi_sq(a0);
+  a6=(a0*a6);
+  a6=casadi_sq(a6);
+  a6=(a0*a6);
+  a6=(a5*a6);
+  a2=(a2-a6);
+  if (res[0]!=0) res[0][0]=a2;
+  a2=-7.;
+  a2=(a2*a5);
+  a5=casadi_sq(a0);
+  a5=(a0*a5);
+  a5=casadi_sq(a5);
+  a2=(a2*a5);
+  a1=(a1+a2);
+  a2=-3.;
+  a2=(a2*a4);
+  a4=casadi_sq(a0);
+  a2=(a2*a4);
+  a1=(a1+a2);
+  a2=5.;
+  a2=(a2*a3);
+  a0=casadi_sq(a0);
+  a0=casadi_sq(a0);
+  a2=(a2*a0);
+  a1=(a1+a2);
+  if (res[1]!=0) res[1][0]=a1;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_spring_polynomial(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f6(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_spring_polynomial_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void elastomer_spring_polynomial_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void elastomer_spring_polynomial_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void elastomer_spring_polynomial_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int elastomer_spring_polynomial_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int elastomer_spring_polynomial_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real elastomer_spring_polynomial_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* elastomer_spring_polynomial_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "x";
+    case 1: return "params";
+    case 2: return "x_c";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* elastomer_spring_polynomial_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "f_s";
+    case 1: return "k_s";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* elastomer_spring_polynomial_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* elastomer_spring_polynomial_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_spring_polynomial_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_spring_polynomial_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* elastomer_spring_tangent:(x,params[6],x_c)->(f_s,k_s) */
+static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16;
+  a00=arg[2]? arg[2][0] : 0;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=(a00<a01);
+  a03=arg[1]? arg[1][0] : 0;
+  a04=(a03*a00);
+  a05=arg[1]? arg[1][2] : 0;
+  a06=casadi_sq(a00);
+  a06=casadi_sq(a06);
+  a06=(a00*a06);
+  a07=(a05*a06);
+  a04=(a04+a07);
+  a07=(a01-a00);
+  a08=-7.;
+  a09=arg[1]? arg[1][3] : 0;
+  a10=(a08*a09);
+  a11=casadi_sq(a00);
+  a11=(a00*a11);
+  a11=casadi_sq(a11);
+  a10=(a10*a11);
+  a10=(a03+a10);
+  a11=-3.;
+  a12=arg[1]? arg[1][1] : 0;
+  a13=(a11*a12);
+  a14=casadi_sq(a00);
+  a13=(a13*a14);
+  a10=(a10+a13);
+  a13=5.;
+  a14=(a13*a05);
+  a15=casadi_sq(a00);
+  a15=casadi_sq(a15);
+  a14=(a14*a15);
+  a10=(a10+a14);
+  a07=(a07*a10);
+  a04=(a04+a07);
+  a07=casadi_sq(a00);
+  a07=(a00*a07);
+  a14=(a12*a07);
+  a04=(a04-a14);
+  a14=casadi_sq(a00);
+  a14=(a00*a14);
+  a14=casadi_sq(a14);
+  a14=(a00*a14);
+  a15=(a09*a14);
+  a04=(a04-a15);
+  a04=(a02?a04:0);
+  a15=(!a02);
+  a16=(-a00);
+  a16=(a01<a16);
+  a07=(a12*a07);
+  a14=(a09*a14);
+  a07=(a07+a14);
+  a14=(a01+a00);
+  a14=(a14*a10);
+  a07=(a07+a14);
+  a00=(a03*a00);
+  a07=(a07-a00);
+  a06=(a05*a06);
+  a07=(a07-a06);
+  a07=(a16?a07:0);
+  a06=(!a16);
+  a00=(a01*a03);
+  a14=casadi_sq(a01);
+  a14=casadi_sq(a14);
+  a14=(a01*a14);
+  a14=(a05*a14);
+  a00=(a00+a14);
+  a14=casadi_sq(a01);
+  a14=(a01*a14);
+  a14=(a12*a14);
+  a00=(a00-a14);
+  a14=casadi_sq(a01);
+  a14=(a01*a14);
+  a14=casadi_sq(a14);
+  a14=(a01*a14);
+  a14=(a09*a14);
+  a00=(a00-a14);
+  a06=(a06?a00:0);
+  a07=(a07+a06);
+  a15=(a15?a07:0);
+  a04=(a04+a15);
+  if (res[0]!=0) res[0][0]=a04;
+  a02=(a02||a16);
+  a10=(a02?a10:0);
+  a02=(!a02);
+  a08=(a08*a09);
+  a09=casadi_sq(a01);
+  a09=(a01*a09);
+  a09=casadi_sq(a09);
+  a08=(a08*a09);
+  a03=(a03+a08);
+  a11=(a11*a12);
+  a12=casadi_sq(a01);
+  a11=(a11*a12);
+  a03=(a03+a11);
+  a13=(a13*a05);
+  a01=casadi_sq(a01);
+  a01=casadi_sq(a01);
+  a13=(a13*a01);
+  a03=(a03+a13);
+  a02=(a02?a03:0);
+  a10=(a10+a02);
+  if (res[1]!=0) res[1][0]=a10;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_spring_tangent(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f7(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_spring_tangent_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void elastomer_spring_tangent_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void elastomer_spring_tangent_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void elastomer_spring_tangent_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int elastomer_spring_tangent_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int elastomer_spring_tangent_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real elastomer_spring_tangent_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* elastomer_spring_tangent_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "x";
+    case 1: return "params";
+    case 2: return "x_c";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* elastomer_spring_tangent_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "f_s";
+    case 1: return "k_s";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* elastomer_spring_tangent_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    case 2: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* elastomer_spring_tangent_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_spring_tangent_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int elastomer_spring_tangent_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
 /* blade_ritz:(alpha,khat,xi1,xi2)->(M[16x16],K[16x16],Phi[16],Psi[16]) */
-static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
   casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
@@ -3064,7 +4020,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int blade_ritz(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f3(arg, res, iw, w, mem);
+  return casadi_f8(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int blade_ritz_checkout(void) {
@@ -3147,7 +4103,7 @@ CASADI_SYMBOL_EXPORT int blade_ritz_work_bytes(casadi_int *sz_arg, casadi_int* s
 }
 
 /* cantilever_basis:(xi)->(d0phi[16],d1phi[16],d2phi[16]) */
-static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -3776,7 +4732,7 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int cantilever_basis(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f4(arg, res, iw, w, mem);
+  return casadi_f9(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int cantilever_basis_checkout(void) {
@@ -3851,7 +4807,7 @@ CASADI_SYMBOL_EXPORT int cantilever_basis_work_bytes(casadi_int *sz_arg, casadi_
 }
 
 /* blade_fe_element:(xi_a,xi_b)->(M[4x4],K_bending[4x4],K_centrifugal[4x4],K_softening[4x4],Phi[4]) */
-static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27;
@@ -4035,7 +4991,7 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int blade_fe_element(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f5(arg, res, iw, w, mem);
+  return casadi_f10(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int blade_fe_element_checkout(void) {
@@ -4116,7 +5072,7 @@ CASADI_SYMBOL_EXPORT int blade_fe_element_work_bytes(casadi_int *sz_arg, casadi_
 }
 
 /* blade_fe_elastomer:(khat,xi1,xi2)->(Psi[3],K[3x3]) */
-static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4;
   a0=-1.;
   if (res[0]!=0) res[0][0]=a0;
@@ -4145,7 +5101,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int blade_fe_elastomer(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f6(arg, res, iw, w, mem);
+  return casadi_f11(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int blade_fe_elastomer_checkout(void) {
@@ -4222,7 +5178,7 @@ CASADI_SYMBOL_EXPORT int blade_fe_elastomer_work_bytes(casadi_int *sz_arg, casad
 }
 
 /* blade_fe_shape:(xi_a,xi_b,xi)->(N[4],dN[4],ddN[4],G[4x4]) */
-static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18;
   a00=1.;
@@ -4365,7 +5321,7 @@ static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int blade_fe_shape(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f7(arg, res, iw, w, mem);
+  return casadi_f12(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int blade_fe_shape_checkout(void) {
@@ -4446,7 +5402,7 @@ CASADI_SYMBOL_EXPORT int blade_fe_shape_work_bytes(casadi_int *sz_arg, casadi_in
 }
 
 /* rotor_fuselage_linear:(omega1,Psi1,Phi1,cstar,xi_h,I_x,I_y,K_x,K_y,C_x,C_y)->(M[4x4],C[4x4],K[4x4]) */
-static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4;
   a0=1.;
   if (res[0]!=0) res[0][0]=a0;
@@ -4524,7 +5480,7 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f8(arg, res, iw, w, mem);
+  return casadi_f13(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_checkout(void) {
@@ -4619,7 +5575,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_work_bytes(casadi_int *sz_arg, ca
 }
 
 /* isolated_lag_modal_1:(omega,Psi,alpha3,alpha5,alpha7,z,zdot)->(zddot) */
-static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4;
   a0=arg[5]? arg[5][0] : 0;
   a1=arg[2]? arg[2][0] : 0;
@@ -4657,7 +5613,7 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f9(arg, res, iw, w, mem);
+  return casadi_f14(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_1_checkout(void) {
@@ -4740,7 +5696,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_modal_1_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* isolated_lag_modal_2:(omega[2],Psi[2],alpha3,alpha5,alpha7,z[2],zdot[2])->(zddot[2]) */
-static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8, a9;
   a0=arg[2]? arg[2][0] : 0;
   a1=arg[1]? arg[1][0] : 0;
@@ -4788,7 +5744,7 @@ static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f10(arg, res, iw, w, mem);
+  return casadi_f15(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_2_checkout(void) {
@@ -4871,7 +5827,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_modal_2_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* isolated_lag_modal_3:(omega[3],Psi[3],alpha3,alpha5,alpha7,z[3],zdot[3])->(zddot[3]) */
-static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   a00=arg[2]? arg[2][0] : 0;
   a01=arg[1]? arg[1][0] : 0;
@@ -4933,7 +5889,7 @@ static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f11(arg, res, iw, w, mem);
+  return casadi_f16(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_3_checkout(void) {
@@ -5016,7 +5972,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_modal_3_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* isolated_lag_modal_4:(omega[4],Psi[4],alpha3,alpha5,alpha7,z[4],zdot[4])->(zddot[4]) */
-static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13;
   a00=arg[2]? arg[2][0] : 0;
@@ -5093,7 +6049,7 @@ static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f12(arg, res, iw, w, mem);
+  return casadi_f17(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_4_checkout(void) {
@@ -5176,7 +6132,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_modal_4_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* isolated_lag_modal_5:(omega[5],Psi[5],alpha3,alpha5,alpha7,z[5],zdot[5])->(zddot[5]) */
-static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15;
   a00=arg[2]? arg[2][0] : 0;
@@ -5267,7 +6223,7 @@ static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f13(arg, res, iw, w, mem);
+  return casadi_f18(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_5_checkout(void) {
@@ -5350,7 +6306,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_modal_5_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* isolated_lag_modal_6:(omega[6],Psi[6],alpha3,alpha5,alpha7,z[6],zdot[6])->(zddot[6]) */
-static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17;
   a00=arg[2]? arg[2][0] : 0;
@@ -5455,7 +6411,7 @@ static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f14(arg, res, iw, w, mem);
+  return casadi_f19(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_6_checkout(void) {
@@ -5538,7 +6494,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_modal_6_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* isolated_lag_modal_7:(omega[7],Psi[7],alpha3,alpha5,alpha7,z[7],zdot[7])->(zddot[7]) */
-static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19;
   a00=arg[2]? arg[2][0] : 0;
@@ -5657,7 +6613,7 @@ static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f15(arg, res, iw, w, mem);
+  return casadi_f20(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_7_checkout(void) {
@@ -5740,7 +6696,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_modal_7_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* isolated_lag_modal_8:(omega[8],Psi[8],alpha3,alpha5,alpha7,z[8],zdot[8])->(zddot[8]) */
-static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21;
   a00=arg[2]? arg[2][0] : 0;
@@ -5873,7 +6829,7 @@ static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f16(arg, res, iw, w, mem);
+  return casadi_f21(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_8_checkout(void) {
@@ -5956,7 +6912,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_modal_8_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* isolated_lag_coupling_2:(omega[2],Psi[2],alpha3,A)->(d_omega) */
-static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4;
   a0=1.8750000000000000e-01;
   a1=arg[1]? arg[1][0] : 0;
@@ -6000,7 +6956,7 @@ static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f17(arg, res, iw, w, mem);
+  return casadi_f22(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_2_checkout(void) {
@@ -6077,7 +7033,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_coupling_2_work_bytes(casadi_int *sz_arg, 
 }
 
 /* isolated_lag_coupling_3:(omega[3],Psi[3],alpha3,A)->(d_omega) */
-static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=1.8750000000000000e-01;
   a1=arg[1]? arg[1][0] : 0;
@@ -6137,7 +7093,7 @@ static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f18(arg, res, iw, w, mem);
+  return casadi_f23(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_3_checkout(void) {
@@ -6214,7 +7170,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_coupling_3_work_bytes(casadi_int *sz_arg, 
 }
 
 /* isolated_lag_coupling_4:(omega[4],Psi[4],alpha3,A)->(d_omega) */
-static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=1.8750000000000000e-01;
   a1=arg[1]? arg[1][0] : 0;
@@ -6290,7 +7246,7 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f19(arg, res, iw, w, mem);
+  return casadi_f24(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_4_checkout(void) {
@@ -6367,7 +7323,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_coupling_4_work_bytes(casadi_int *sz_arg, 
 }
 
 /* isolated_lag_coupling_5:(omega[5],Psi[5],alpha3,A)->(d_omega) */
-static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=1.8750000000000000e-01;
   a1=arg[1]? arg[1][0] : 0;
@@ -6459,7 +7415,7 @@ static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f20(arg, res, iw, w, mem);
+  return casadi_f25(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_5_checkout(void) {
@@ -6536,7 +7492,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_coupling_5_work_bytes(casadi_int *sz_arg, 
 }
 
 /* isolated_lag_coupling_6:(omega[6],Psi[6],alpha3,A)->(d_omega) */
-static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=1.8750000000000000e-01;
   a1=arg[1]? arg[1][0] : 0;
@@ -6644,7 +7600,7 @@ static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f21(arg, res, iw, w, mem);
+  return casadi_f26(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_6_checkout(void) {
@@ -6721,7 +7677,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_coupling_6_work_bytes(casadi_int *sz_arg, 
 }
 
 /* isolated_lag_coupling_7:(omega[7],Psi[7],alpha3,A)->(d_omega) */
-static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=1.8750000000000000e-01;
   a1=arg[1]? arg[1][0] : 0;
@@ -6845,7 +7801,7 @@ static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f22(arg, res, iw, w, mem);
+  return casadi_f27(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_7_checkout(void) {
@@ -6922,7 +7878,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_coupling_7_work_bytes(casadi_int *sz_arg, 
 }
 
 /* isolated_lag_coupling_8:(omega[8],Psi[8],alpha3,A)->(d_omega) */
-static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f28(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=1.8750000000000000e-01;
   a1=arg[1]? arg[1][0] : 0;
@@ -7062,7 +8018,7 @@ static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f23(arg, res, iw, w, mem);
+  return casadi_f28(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_8_checkout(void) {
@@ -7139,7 +8095,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_coupling_8_work_bytes(casadi_int *sz_arg, 
 }
 
 /* isolated_lag_single_mode:(Psi1,alpha3,alpha5,alpha7)->(a3,a5,a7) */
-static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f29(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2;
   a0=arg[1]? arg[1][0] : 0;
   a1=arg[0]? arg[0][0] : 0;
@@ -7163,7 +8119,7 @@ static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_single_mode(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f24(arg, res, iw, w, mem);
+  return casadi_f29(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_single_mode_checkout(void) {
@@ -7244,7 +8200,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_single_mode_work_bytes(casadi_int *sz_arg,
 }
 
 /* isolated_lag_frequency_amplitude_3:(w,a3,a5,a7,A)->(omega) */
-static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f30(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5;
   a0=arg[0]? arg[0][0] : 0;
   a1=-1.5014648437500000e-02;
@@ -7283,7 +8239,7 @@ static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f25(arg, res, iw, w, mem);
+  return casadi_f30(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_3_checkout(void) {
@@ -7362,7 +8318,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_3_work_bytes(casadi_in
 }
 
 /* isolated_lag_frequency_amplitude_5:(w,a3,a5,a7,A)->(omega) */
-static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f31(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=arg[0]? arg[0][0] : 0;
   a1=-1.5014648437500000e-02;
@@ -7413,7 +8369,7 @@ static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f26(arg, res, iw, w, mem);
+  return casadi_f31(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_5_checkout(void) {
@@ -7492,7 +8448,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_5_work_bytes(casadi_in
 }
 
 /* isolated_lag_frequency_amplitude_7:(w,a3,a5,a7,A)->(omega) */
-static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f32(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=arg[0]? arg[0][0] : 0;
   a1=-1.5014648437500000e-02;
@@ -7549,7 +8505,7 @@ static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f27(arg, res, iw, w, mem);
+  return casadi_f32(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_7_checkout(void) {
@@ -7628,7 +8584,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_7_work_bytes(casadi_in
 }
 
 /* isolated_lag_frequency_amplitude_published:(w,a3,a5,a7,A)->(omega) */
-static int casadi_f28(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f33(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=arg[0]? arg[0][0] : 0;
   a1=-1.3549804687500000e-02;
@@ -7685,7 +8641,7 @@ static int casadi_f28(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_published(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f28(arg, res, iw, w, mem);
+  return casadi_f33(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_published_checkout(void) {
@@ -7764,7 +8720,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_published_work_bytes(c
 }
 
 /* modal_integrands:(xi,phi,dphi,ddphi,S)->(J[8]) */
-static int casadi_f29(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f34(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6;
   a0=arg[1]? arg[1][0] : 0;
   a1=casadi_sq(a0);
@@ -7797,7 +8753,7 @@ static int casadi_f29(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int modal_integrands(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f29(arg, res, iw, w, mem);
+  return casadi_f34(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int modal_integrands_checkout(void) {
@@ -7876,7 +8832,7 @@ CASADI_SYMBOL_EXPORT int modal_integrands_work_bytes(casadi_int *sz_arg, casadi_
 }
 
 /* rotor_fuselage_time_parameters:(omega1,Psi1,Phi1,xi_h,I_x,I_y,K_x,K_y,C_x,C_y,cstar,alpha3,alpha5,alpha7,fhat,hhat,epshat,J[8])->(p[25]) */
-static int casadi_f30(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0;
   a0=arg[0]? arg[0][0] : 0;
   if (res[0]!=0) res[0][0]=a0;
@@ -7932,7 +8888,7 @@ static int casadi_f30(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_time_parameters(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f30(arg, res, iw, w, mem);
+  return casadi_f35(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_time_parameters_checkout(void) {
@@ -8037,7 +8993,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_time_parameters_work_bytes(casadi_int *s
 }
 
 /* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass:(tau,q[6],p[25])->(M[6x6]) */
-static int casadi_f31(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16;
   a00=1.;
@@ -8139,7 +9095,7 @@ static int casadi_f31(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f31(arg, res, iw, w, mem);
+  return casadi_f36(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_checkout(void) {
@@ -8214,7 +9170,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics
 }
 
 /* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass:(tau,q[6],p[25],out_M[6x6,0nz])->(jac_M_tau[36x1,16nz],jac_M_q[36x6,20nz],jac_M_p[36x25,54nz]) */
-static int casadi_f32(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21;
   a00=arg[2]? arg[2][3] : 0;
@@ -8443,7 +9399,7 @@ static int casadi_f32(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f32(arg, res, iw, w, mem);
+  return casadi_f37(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_checkout(void) {
@@ -8524,7 +9480,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinema
 }
 
 /* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing:(tau,q[6],qd[6],p[25])->(F[6]) */
-static int casadi_f33(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34;
@@ -8869,7 +9825,7 @@ static int casadi_f33(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f33(arg, res, iw, w, mem);
+  return casadi_f38(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_checkout(void) {
@@ -8946,7 +9902,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics
 }
 
 /* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing:(tau,q[6],qd[6],p[25],out_F[6x1,0nz])->(jac_F_tau[6x1,2nz],jac_F_q[6x6,14nz],jac_F_qd[6x6,14nz],jac_F_p[6x25,46nz]) */
-static int casadi_f34(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
   casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
@@ -9835,7 +10791,7 @@ static int casadi_f34(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f34(arg, res, iw, w, mem);
+  return casadi_f39(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_checkout(void) {
@@ -9920,7 +10876,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinema
 }
 
 /* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae:(t,x[12],z[6],p[25],u[0])->(ode[12],alg[6],quad[0],zero[0]) */
-static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f40(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -10375,7 +11331,7 @@ static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f35(arg, res, iw, w, mem);
+  return casadi_f40(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_checkout(void) {
@@ -10460,7 +11416,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics
 }
 
 /* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae:(t,x[12],z[6],p[25],u[0],out_ode[12x1,0nz],out_alg[6x1,0nz],out_quad[0],out_zero[0])->(jac_ode_t[12x1,0nz],jac_ode_x[12x12,6nz],jac_ode_z[12x6,6nz],jac_ode_p[12x25,0nz],jac_ode_u[12x0],jac_alg_t[6],jac_alg_x[6x12,28nz],jac_alg_z[6x6,22nz],jac_alg_p[6x25,60nz],jac_alg_u[6x0],jac_quad_t[0],jac_quad_x[0x12],jac_quad_z[0x6],jac_quad_p[0x25],jac_quad_u[],jac_zero_t[0],jac_zero_x[0x12],jac_zero_z[0x6],jac_zero_p[0x25],jac_zero_u[]) */
-static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f41(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
   casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
@@ -11667,7 +12623,7 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f36(arg, res, iw, w, mem);
+  return casadi_f41(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_checkout(void) {
@@ -11792,7 +12748,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinema
 }
 
 /* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_energy:(tau,q[6],qd[6],p[25])->(h) */
-static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31;
@@ -12021,7 +12977,7 @@ static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f37(arg, res, iw, w, mem);
+  return casadi_f42(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_energy_checkout(void) {
@@ -12098,7 +13054,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics
 }
 
 /* rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass:(tau,q[6],p[25])->(M[6x6]) */
-static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5;
   a0=1.;
   if (res[0]!=0) res[0][0]=a0;
@@ -12154,7 +13110,7 @@ static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f38(arg, res, iw, w, mem);
+  return casadi_f43(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_checkout(void) {
@@ -12229,7 +13185,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_ma
 }
 
 /* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass:(tau,q[6],p[25],out_M[6x6,0nz])->(jac_M_tau[36x1,16nz],jac_M_q[36x6,0nz],jac_M_p[36x25,34nz]) */
-static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6;
   a0=arg[2]? arg[2][2] : 0;
   a1=arg[2]? arg[2][3] : 0;
@@ -12306,7 +13262,7 @@ static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f39(arg, res, iw, w, mem);
+  return casadi_f44(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_checkout(void) {
@@ -12387,7 +13343,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematic
 }
 
 /* rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing:(tau,q[6],qd[6],p[25])->(F[6]) */
-static int casadi_f40(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19;
   a00=arg[3]? arg[3][1] : 0;
@@ -12602,7 +13558,7 @@ static int casadi_f40(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f40(arg, res, iw, w, mem);
+  return casadi_f45(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_checkout(void) {
@@ -12679,7 +13635,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_fo
 }
 
 /* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing:(tau,q[6],qd[6],p[25],out_F[6x1,0nz])->(jac_F_tau[6x1,2nz],jac_F_q[6x6,14nz],jac_F_qd[6x6,14nz],jac_F_p[6x25,40nz]) */
-static int casadi_f41(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -13262,7 +14218,7 @@ static int casadi_f41(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f41(arg, res, iw, w, mem);
+  return casadi_f46(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_checkout(void) {
@@ -13347,7 +14303,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematic
 }
 
 /* rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae:(t,x[12],z[6],p[25],u[0])->(ode[12],alg[6],quad[0],zero[0]) */
-static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f47(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32;
@@ -13628,7 +14584,7 @@ static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f42(arg, res, iw, w, mem);
+  return casadi_f47(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_checkout(void) {
@@ -13713,7 +14669,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_da
 }
 
 /* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae:(t,x[12],z[6],p[25],u[0],out_ode[12x1,0nz],out_alg[6x1,0nz],out_quad[0],out_zero[0])->(jac_ode_t[12x1,0nz],jac_ode_x[12x12,6nz],jac_ode_z[12x6,6nz],jac_ode_p[12x25,0nz],jac_ode_u[12x0],jac_alg_t[6],jac_alg_x[6x12,28nz],jac_alg_z[6x6,22nz],jac_alg_p[6x25,50nz],jac_alg_u[6x0],jac_quad_t[0],jac_quad_x[0x12],jac_quad_z[0x6],jac_quad_p[0x25],jac_quad_u[],jac_zero_t[0],jac_zero_x[0x12],jac_zero_z[0x6],jac_zero_p[0x25],jac_zero_u[]) */
-static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f48(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -14425,7 +15381,7 @@ static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f43(arg, res, iw, w, mem);
+  return casadi_f48(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_checkout(void) {
@@ -14550,7 +15506,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematic
 }
 
 /* rotor_fuselage_nonlinear_elastomer_linear_kinematics_energy:(tau,q[6],qd[6],p[25])->(h) */
-static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17;
   a00=-6.6666666666666663e-01;
@@ -14724,7 +15680,7 @@ static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f44(arg, res, iw, w, mem);
+  return casadi_f49(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_energy_checkout(void) {
@@ -14801,7 +15757,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_en
 }
 
 /* rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass:(tau,q[6],p[25])->(M[6x6]) */
-static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16;
   a00=1.;
@@ -14903,7 +15859,7 @@ static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f45(arg, res, iw, w, mem);
+  return casadi_f50(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_checkout(void) {
@@ -14978,7 +15934,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_ma
 }
 
 /* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass:(tau,q[6],p[25],out_M[6x6,0nz])->(jac_M_tau[36x1,16nz],jac_M_q[36x6,20nz],jac_M_p[36x25,54nz]) */
-static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21;
   a00=arg[2]? arg[2][3] : 0;
@@ -15207,7 +16163,7 @@ static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f46(arg, res, iw, w, mem);
+  return casadi_f51(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_checkout(void) {
@@ -15288,7 +16244,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematic
 }
 
 /* rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing:(tau,q[6],qd[6],p[25])->(F[6]) */
-static int casadi_f47(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34;
@@ -15541,7 +16497,7 @@ static int casadi_f47(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f47(arg, res, iw, w, mem);
+  return casadi_f52(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_checkout(void) {
@@ -15618,7 +16574,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_fo
 }
 
 /* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing:(tau,q[6],qd[6],p[25],out_F[6x1,0nz])->(jac_F_tau[6x1,2nz],jac_F_q[6x6,14nz],jac_F_qd[6x6,14nz],jac_F_p[6x25,26nz]) */
-static int casadi_f48(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f53(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -16207,7 +17163,7 @@ static int casadi_f48(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f48(arg, res, iw, w, mem);
+  return casadi_f53(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_checkout(void) {
@@ -16292,7 +17248,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematic
 }
 
 /* rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae:(t,x[12],z[6],p[25],u[0])->(ode[12],alg[6],quad[0],zero[0]) */
-static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f54(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -16655,7 +17611,7 @@ static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f49(arg, res, iw, w, mem);
+  return casadi_f54(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_checkout(void) {
@@ -16740,7 +17696,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_da
 }
 
 /* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae:(t,x[12],z[6],p[25],u[0],out_ode[12x1,0nz],out_alg[6x1,0nz],out_quad[0],out_zero[0])->(jac_ode_t[12x1,0nz],jac_ode_x[12x12,6nz],jac_ode_z[12x6,6nz],jac_ode_p[12x25,0nz],jac_ode_u[12x0],jac_alg_t[6],jac_alg_x[6x12,28nz],jac_alg_z[6x6,22nz],jac_alg_p[6x25,40nz],jac_alg_u[6x0],jac_quad_t[0],jac_quad_x[0x12],jac_quad_z[0x6],jac_quad_p[0x25],jac_quad_u[],jac_zero_t[0],jac_zero_x[0x12],jac_zero_z[0x6],jac_zero_p[0x25],jac_zero_u[]) */
-static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f55(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
   casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
@@ -17641,7 +18597,7 @@ static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f50(arg, res, iw, w, mem);
+  return casadi_f55(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_checkout(void) {
@@ -17766,7 +18722,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematic
 }
 
 /* rotor_fuselage_linear_elastomer_nonlinear_kinematics_energy:(tau,q[6],qd[6],p[25])->(h) */
-static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f56(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30;
@@ -17927,7 +18883,7 @@ static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f51(arg, res, iw, w, mem);
+  return casadi_f56(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_energy_checkout(void) {
@@ -18004,7 +18960,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_en
 }
 
 /* rotor_fuselage_linear_elastomer_linear_kinematics_mass:(tau,q[6],p[25])->(M[6x6]) */
-static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f57(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5;
   a0=1.;
   if (res[0]!=0) res[0][0]=a0;
@@ -18060,7 +19016,7 @@ static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f52(arg, res, iw, w, mem);
+  return casadi_f57(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_mass_checkout(void) {
@@ -18135,7 +19091,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_mass_
 }
 
 /* jac_rotor_fuselage_linear_elastomer_linear_kinematics_mass:(tau,q[6],p[25],out_M[6x6,0nz])->(jac_M_tau[36x1,16nz],jac_M_q[36x6,0nz],jac_M_p[36x25,34nz]) */
-static int casadi_f53(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f58(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6;
   a0=arg[2]? arg[2][2] : 0;
   a1=arg[2]? arg[2][3] : 0;
@@ -18212,7 +19168,7 @@ static int casadi_f53(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f53(arg, res, iw, w, mem);
+  return casadi_f58(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_mass_checkout(void) {
@@ -18293,7 +19249,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_m
 }
 
 /* rotor_fuselage_linear_elastomer_linear_kinematics_forcing:(tau,q[6],qd[6],p[25])->(F[6]) */
-static int casadi_f54(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f59(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19;
   a00=arg[3]? arg[3][0] : 0;
@@ -18412,7 +19368,7 @@ static int casadi_f54(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f54(arg, res, iw, w, mem);
+  return casadi_f59(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_forcing_checkout(void) {
@@ -18489,7 +19445,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_forci
 }
 
 /* jac_rotor_fuselage_linear_elastomer_linear_kinematics_forcing:(tau,q[6],qd[6],p[25],out_F[6x1,0nz])->(jac_F_tau[6x1,2nz],jac_F_q[6x6,14nz],jac_F_qd[6x6,14nz],jac_F_p[6x25,20nz]) */
-static int casadi_f55(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f60(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -18748,7 +19704,7 @@ static int casadi_f55(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f55(arg, res, iw, w, mem);
+  return casadi_f60(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_forcing_checkout(void) {
@@ -18833,7 +19789,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_f
 }
 
 /* rotor_fuselage_linear_elastomer_linear_kinematics_dae:(t,x[12],z[6],p[25],u[0])->(ode[12],alg[6],quad[0],zero[0]) */
-static int casadi_f56(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f61(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29;
@@ -19014,7 +19970,7 @@ static int casadi_f56(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f56(arg, res, iw, w, mem);
+  return casadi_f61(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_dae_checkout(void) {
@@ -19099,7 +20055,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_dae_w
 }
 
 /* jac_rotor_fuselage_linear_elastomer_linear_kinematics_dae:(t,x[12],z[6],p[25],u[0],out_ode[12x1,0nz],out_alg[6x1,0nz],out_quad[0],out_zero[0])->(jac_ode_t[12x1,0nz],jac_ode_x[12x12,6nz],jac_ode_z[12x6,6nz],jac_ode_p[12x25,0nz],jac_ode_u[12x0],jac_alg_t[6],jac_alg_x[6x12,28nz],jac_alg_z[6x6,22nz],jac_alg_p[6x25,30nz],jac_alg_u[6x0],jac_quad_t[0],jac_quad_x[0x12],jac_quad_z[0x6],jac_quad_p[0x25],jac_quad_u[],jac_zero_t[0],jac_zero_x[0x12],jac_zero_z[0x6],jac_zero_p[0x25],jac_zero_u[]) */
-static int casadi_f57(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f62(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -19476,7 +20432,7 @@ static int casadi_f57(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f57(arg, res, iw, w, mem);
+  return casadi_f62(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_dae_checkout(void) {
@@ -19601,7 +20557,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_d
 }
 
 /* rotor_fuselage_linear_elastomer_linear_kinematics_energy:(tau,q[6],qd[6],p[25])->(h) */
-static int casadi_f58(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f63(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12;
   a00=-6.6666666666666663e-01;
@@ -19698,7 +20654,7 @@ static int casadi_f58(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f58(arg, res, iw, w, mem);
+  return casadi_f63(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_energy_checkout(void) {

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field, fields
 
 import tomli_w
 
-from .contract import BLADE_BASES, DESCRIBING_VARIANTS, FE_ELEMENTS_RANGE, RITZ_FUNCTIONS_MAX
+from .contract import BLADE_BASES, DESCRIBING_VARIANTS, EXTRAPOLATIONS, FE_ELEMENTS_RANGE, RITZ_FUNCTIONS_MAX
 from .errors import ValidationError
 
 
@@ -123,6 +123,11 @@ class Model:
     amplitude: float = _field(0.00015, "-", "elastomer amplitude X = D/L, nondimensional (D in m is X times length)", Range(1e-10, 0.01))
     describing: str = _field("exact", "-", "describing-function variant of K': exact (harmonic balance) or published",
                              choices=DESCRIBING_VARIANTS)
+    extrapolation: str = _field("polynomial", "-", "elastomer spring beyond calibrated_deflection_m: polynomial (the fit "
+                                "everywhere, published) or tangent (the fit's tangent there)", choices=EXTRAPOLATIONS)
+    calibrated_deflection_m: float = _field(
+        0.002, "m", "elastomer deflection x_c up to which its polynomial was fitted (warnings beyond; where the tangent "
+        "law leaves the polynomial)", Range(1e-4, 0.01, "m"))
     K1: float = _field(2.6739e6, "N/m", "elastomer linear stiffness", Range(100.0, 1e10, "N/m"))
     K3: float = _field(1.3152e12, "N/m^3", "elastomer cubic softening", Range(0.0, 1e16, "N/m^3"))
     K5: float = _field(3.5195e17, "N/m^5", "elastomer 5th-order hardening", Range(0.0, 1e22, "N/m^5"))
@@ -142,13 +147,15 @@ class Model:
         for f in fields(self):
             value = _coerce(f, getattr(self, f.name))
             object.__setattr__(self, f.name, value)
-            allowed, choices = f.metadata["range"], f.metadata["choices"]
+            allowed = f.metadata["range"]
             if allowed is not None:
                 allowed.check(f.name, value)
-            if choices is not None and value not in choices:
-                raise ValidationError(f"{f.name} must be one of {', '.join(choices)}, got {value!r}", f.name)
         if not self.xi1 < self.xi2:
             raise ValidationError(f"xi1 and xi2 must satisfy 0 < xi1 < xi2 < 1, got xi1={self.xi1}, xi2={self.xi2}", ("xi1", "xi2"))
+        for f in fields(self):
+            choices = f.metadata["choices"]
+            if choices is not None and getattr(self, f.name) not in choices:
+                raise ValidationError(f"{f.name} must be one of {', '.join(choices)}, got {getattr(self, f.name)!r}", f.name)
         for name, inertia in (("I_x", self.I_x), ("I_y", self.I_y)):
             own = inertia - self.blades * self.xi_h**2
             if own <= 0:
@@ -245,9 +252,17 @@ def _parameters_section(cls):
     for f in fields(cls):
         kind = f.type.__name__ if isinstance(f.type, type) else f.type
         lines.append(f"    {f.name} : {kind}, default {f.default!r}")
-        allowed = f.metadata["range"].describe(f.name) if f.metadata["range"] else f"one of {', '.join(f.metadata['choices'])}"
+        allowed = allowed_values(f.name)
         lines.append(f"        {f.metadata['help']}; {allowed}.")
     return "\n".join(lines) + "\n"
+
+
+def allowed_values(name: str) -> str:
+    """What a ``Model`` field allows, e.g. ``1e-10 <= amplitude <= 0.01`` or ``one of exact, published``."""
+    f = {f.name: f for f in fields(Model)}[name]
+    if f.metadata["range"] is not None:
+        return f.metadata["range"].describe(f.name)
+    return f"one of {', '.join(f.metadata['choices'])}"
 
 
 # The fields' documentation is their metadata: the docstring's Parameters section is written from it.
