@@ -24,9 +24,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from groundres.runtime.eigen import MODE_LABELS, eigen_sweep, linear_system
+from groundres.runtime.eigen import MODE_LABELS, eigen_sweep
 from groundres.runtime.parameters import Model, TIME_DOMAIN_DAMPING
-from groundres.runtime.studies import convergence_in_modes, least_stable, unstable_ranges
+from groundres.runtime.studies import basis_convergence, convergence_in_modes, unstable_ranges
 
 DOCS = Path(__file__).resolve().parent
 ROOT = DOCS.parent
@@ -36,9 +36,6 @@ SWEEP_RPM = np.arange(50.0, 700.5, 1.0)
 #: The grid of the convergence table: the peak, finely.
 PEAK_RPM = np.arange(440.0, 620.25, 0.5)
 CONVERGENCE_MODES = (1, 2, 4, 6, 8, 10, 12, 14, 16)
-#: The sizes of the blade bases compared: cantilever functions (``modes``) and finite elements (``elements``);
-#: the last finite-element row is the reference of the error column.
-BASIS_SIZES = {"cantilever": (4, 6, 8, 10, 12, 14, 16), "fe": (3, 5, 10, 20, 40)}
 
 
 def _ranges(ranges):
@@ -84,28 +81,19 @@ def convergence_table():
 
 
 def basis_table():
-    """The blade's first mode and the peak roll sigma in both bases.
+    """The blade's first mode and the peak roll sigma in both bases (``studies.basis_convergence``).
 
     ``omega_1`` and ``Psi_1`` at the nominal 32.8 rad/s with the elastomer at
-    ``K'(X L)`` of the default amplitude (the eigenanalysis' mode,
-    ``linear_system``); the peak body-roll ``sigma`` over ``PEAK_RPM``.
+    ``K'(X L)`` of the default amplitude (the eigenanalysis' mode); the peak
+    body-roll ``sigma`` over ``PEAK_RPM``.
     """
-    rpm = Model().omega_nominal_rad_s * 60 / (2 * np.pi)
-    rows = []
-    for basis, sizes in BASIS_SIZES.items():
-        for size in sizes:
-            model = Model(blade_basis=basis, **{"modes" if basis == "cantilever" else "elements": size})
-            system = linear_system(model, rpm)
-            sweep = eigen_sweep(model, PEAK_RPM)
-            worst = least_stable(sweep[sweep["mode"] == "body_roll"])
-            rows.append((basis, size, float(system.omega1), float(system.Psi1), worst["sigma_per_s"], worst["rpm"]))
-    reference = rows[-1]
-    table = []
-    for basis, size, omega1, Psi1, sigma, at in rows:
-        error = "reference" if (basis, size) == reference[:2] else f"{Psi1 / reference[3] - 1:+.1e}"
-        table.append([basis, f"{size}", f"{omega1:.7f}", f"{Psi1:.7f}", error, f"{sigma:.4f} at {at:.1f}"])
-    return _markdown(("basis", "n", "omega_1 (per rev)", "Psi_1", f"Psi_1 / Psi_1(fe, {reference[1]}) - 1",
-                      "peak roll sigma (1/s) at rpm"), table)
+    frame = basis_convergence(Model(), PEAK_RPM)
+    reference = frame[frame["reference"]].iloc[0]
+    rows = [[r.blade_basis, f"{r.size}", f"{r.omega1_per_rev:.7f}", f"{r.Psi1:.7f}",
+             "reference" if r.reference else f"{r.Psi1_relative_error:+.1e}",
+             f"{r.max_roll_sigma_per_s:.4f} at {r.rpm_at_max:.1f}"] for r in frame.itertuples()]
+    return _markdown(("basis", "n", "omega_1 (per rev)", "Psi_1", f"Psi_1 / Psi_1(fe, {reference['size']}) - 1",
+                      "peak roll sigma (1/s) at rpm"), rows)
 
 
 def three_blade_sweep(rpm=SWEEP_RPM):

@@ -220,6 +220,16 @@ def rotating_modes(alpha, khat, xi1, xi2, n: int, code=None, basis: str = "canti
     return _cantilever_modes(alpha, khat, xi1, xi2, n, code)
 
 
+def basis_size(model) -> int:
+    """The size of ``model``'s blade basis: ``elements`` for ``blade_basis = "fe"``, else ``modes``."""
+    return model.elements if model.blade_basis == "fe" else model.modes
+
+
+def describe_basis(model) -> str:
+    """``model``'s blade basis in words, e.g. ``8 cantilever functions`` or ``20 finite elements``."""
+    return f"{model.elements} finite elements" if model.blade_basis == "fe" else f"{model.modes} cantilever functions"
+
+
 def model_modes(model, alpha, khat, xi1=None, xi2=None, code=None) -> RotatingModes:
     """:func:`rotating_modes` in the basis of ``model``: ``blade_basis`` with ``modes`` or ``elements``.
 
@@ -238,7 +248,6 @@ def model_modes(model, alpha, khat, xi1=None, xi2=None, code=None) -> RotatingMo
     -------
     RotatingModes
     """
-    size = model.elements if model.blade_basis == "fe" else model.modes
     xi1 = model.xi1 if xi1 is None else xi1
     xi2 = model.xi2 if xi2 is None else xi2
-    return rotating_modes(alpha, khat, xi1, xi2, size, code, model.blade_basis)
+    return rotating_modes(alpha, khat, xi1, xi2, basis_size(model), code, model.blade_basis)

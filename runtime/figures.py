@@ -274,3 +274,40 @@ def convergence(frame: pd.DataFrame, path=None, title: str = "", ax: Axes | None
     ax.set_ylabel(rf"peak $\sigma$ (1/s), {which}")
     ax.grid(alpha=0.3)
     return finish_figure(fig, path, made, title, ax)
+
+
+def basis_convergence(frame: pd.DataFrame, path=None, title: str = "") -> Figure:
+    """``|Psi_1 / Psi_1(reference) - 1|`` and the peak roll sigma against the basis' size (a ``basis_convergence`` frame).
+
+    Left: the relative error of the elastomer deformation of the first mode,
+    log-log, one line per basis (the reference row left out). Right: the peak
+    body-roll ``sigma`` (1/s).
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        A ``studies.basis_convergence`` frame.
+    path : str or os.PathLike, optional
+        File to write.
+    title : str
+        Title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig, (error, peak), made = axes_or_new(None, ncols=2, figsize=(9.0, 3.5))
+    names = {"cantilever": "cantilever functions", "fe": "finite elements"}
+    for (basis, rows), color in zip(frame.groupby("blade_basis", sort=False), ("tab:red", "tab:blue")):
+        shown = rows[~rows["reference"]]
+        error.loglog(shown["size"], np.abs(shown["Psi1_relative_error"]), "o-", color=color, label=names.get(basis, basis))
+        peak.plot(rows["size"], rows["max_roll_sigma_per_s"], "o-", color=color, label=names.get(basis, basis))
+    error.set_xlabel("functions or elements n")
+    error.set_ylabel(r"$|\Psi_1 / \Psi_1^{ref} - 1|$")
+    peak.set_xlabel("functions or elements n")
+    peak.set_ylabel(r"peak body-roll $\sigma$ (1/s)")
+    for ax in (error, peak):
+        ax.grid(alpha=0.3, which="both")
+        ax.legend()
+    fig.tight_layout()
+    return finish_figure(fig, path, made, title)

@@ -6,10 +6,10 @@ rotor speed ``Omega`` (rad/s):
     alpha  = alpha_nominal (Omega_nominal/Omega)^2,   khat   = K1/(m Omega^2 L),
     alpha3 = K3 L/(m Omega^2),  alpha5 = K5 L^3/(m Omega^2),  alpha7 = K7 L^5/(m Omega^2).
 
-The linear modes are the Rayleigh-Ritz modes with the elastomer's small-amplitude stiffness
-``K1`` (``blade_modes.rotating_modes``), mass-normalised; ``omega_i`` per rev, ``Psi_i`` the
-elastomer deformation and ``phi_i(1)`` the tip deflection of mode ``i`` (cantilever
-functions at ``xi = 1`` times the Ritz vector).
+The linear modes are the blade's rotating modes with the elastomer's small-amplitude stiffness
+``K1`` in the model's basis (``blade_modes.model_modes``: Rayleigh-Ritz on ``modes``
+cantilever functions, or ``elements`` finite elements), mass-normalised; ``omega_i`` per rev,
+``Psi_i`` the elastomer deformation and ``phi_i(1)`` the tip deflection of mode ``i``.
 
 Amplitudes. ``A`` is the *first-harmonic amplitude of the modal coordinate*:
 ``z_i(tau) = A cos(omega tau) + (harmonics 3, 5, 7)``. The tip amplitude used by the CLI is
@@ -62,7 +62,7 @@ import numpy as np
 import pandas as pd
 
 from . import contract, generated
-from .blade_modes import rotating_modes
+from .blade_modes import model_modes
 from .evaluate import evaluate_mapped
 from .elastomer import CALIBRATED_AMPLITUDE_M, law_inputs, negative_stiffness_onset
 from .errors import ValidationError, warn
@@ -100,7 +100,8 @@ class IsolatedBlade:
     """The nondimensional isolated blade at one rotor speed.
 
     ``omega``, ``Psi``, ``tip``: frequency (per rev), elastomer deformation and tip
-    deflection ``phi_i(1)`` of each of the ``model.modes`` Ritz modes, ascending.
+    deflection ``phi_i(1)`` of each mode of the model's blade basis, ascending (the
+    ``modes`` Ritz modes, or the lowest ``blade_modes.FE_MODES_KEPT`` of the finite elements).
     ``calibrated_deflection_m``: ``x_c`` (m); ``tangent_from_m``: the elastomer deflection
     beyond which its spring continues on its tangent (``x_c`` for the tangent law, ``inf``
     for the polynomial).
@@ -160,9 +161,8 @@ def isolated_blade(model: Model, rpm: float | None = None) -> IsolatedBlade:
     alpha, khat = float(blade_alpha(model, Omega)), float(stiffness_ratio(model, model.K1, Omega))
     alpha3, alpha5, alpha7 = (float(a) for a in spring_coefficients(model, Omega))
     law_inputs(model)  # the tangent law's slope at x_c is checked
-    modes = rotating_modes(alpha, khat, model.xi1, model.xi2, model.modes)
-    (phi_at_tip,) = evaluate_mapped(contract.CANTILEVER_BASIS, 1.0)[:1]
-    tip = phi_at_tip[: model.modes] @ modes.vectors
+    modes = model_modes(model, alpha, khat)
+    tip, _, _ = modes.values(1.0)
     return IsolatedBlade(
         rpm=rpm,
         Omega=Omega,
@@ -181,7 +181,7 @@ def isolated_blade(model: Model, rpm: float | None = None) -> IsolatedBlade:
 
 
 def _check_mode(blade, mode):
-    return _check_integer("mode", mode, 1, len(blade.omega), " (the Ritz modes, modes)")
+    return _check_integer("mode", mode, 1, len(blade.omega), " (the modes of the blade basis)")
 
 
 def single_mode(blade: IsolatedBlade, mode: int = 1, order: int = 7) -> OddPolynomialOscillator:
@@ -474,7 +474,7 @@ def free_vibration(blade: IsolatedBlade, peak: float, modes: int = N_MODES_MAX, 
         A failed run (no equilibrium to start from, CVODES failure, an orbit that leaves
         the well) comes back with ``success = False`` and its ``message``.
     """
-    modes = _check_integer("modes", modes, 1, min(max_modes(), len(blade.omega)), " (emitted modal equations and the Ritz modes)")
+    modes = _check_integer("modes", modes, 1, min(max_modes(), len(blade.omega)), " (emitted modal equations and the modes of the blade basis)")
     mode = _check_integer("mode", mode, 1, modes, " (the integrated modes)")
     order = _check_order(order)
     if np.ndim(peak) != 0 or not peak > 0:
@@ -604,14 +604,14 @@ def frequency_amplitude(model: Model, tip_amplitude, mode: int = 1, order: int =
         over ``L``): 0 (the linear frequency) or ``1e-8 <= v_tip <= 1``
         (``INPUT_RANGES["tip_amplitude"]``).
     mode : int, optional
-        Lag mode, ``1 <= mode <= model.modes``.
+        Lag mode, ``1 <= mode <=`` the modes of the blade basis (``model.modes``, or 8 of the finite elements).
     order : {3, 5, 7}, optional
         Spring truncation: the highest power of the elastomer force.
     rpm : float, optional
         Rotor speed (rpm), default the nominal speed.
     integrate : int, optional
         ``n > 0`` also integrates the ``n``-mode equations in time
-        (:func:`time_integrated_frequency`), ``mode <= n <= min(8, model.modes)``; 0 = off.
+        (:func:`time_integrated_frequency`), ``mode <= n <= 8`` and at most the modes of the basis; 0 = off.
 
     Returns
     -------

@@ -70,7 +70,7 @@ from .errors import ValidationError
 from .model_points import point_validity
 from .parameters import Model
 from .plane import check_speeds, speed_sweeps
-from .sensitivity import EigenvalueChain
+from .sensitivity import EigenvalueChain, require_cantilever_basis
 
 #: A peak of the worst sigma over the speeds joins the active set when within this of the bound (1/s).
 PEAK_BAND = 0.3
@@ -393,6 +393,7 @@ def _local_minima(worst, shape):
 
 
 def _check_inputs(model, rpm, vary, minimize, margin, ties, starts, grid_points):
+    require_cantilever_basis(model)
     rpm = check_speeds(rpm)
     if not vary:
         raise ValidationError("vary must name at least one field with its range, e.g. {'xi1': (0.01, 0.2)}", "vary")

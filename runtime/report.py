@@ -34,7 +34,8 @@ from . import design_report, elastomer, figures, isolated_lag, lag_figures, time
 from .eigen import FRACTIONS, eigen_sweep
 from .output import atomic_path, write_csv
 from .parameters import Model, time_domain_model
-from .studies import configuration_sweeps, convergence_in_modes, least_stable, location_study, speed_ranges, unstable_ranges
+from .studies import (basis_convergence, configuration_sweeps, convergence_in_modes, least_stable, location_study,
+                      speed_ranges, unstable_ranges)
 from .timedomain import negative_stiffness_onset_m, simulate, stability_map
 
 ELASTOMER_LAW = ("K1", "K3", "K5", "K7", "F", "h1")
@@ -336,13 +337,38 @@ def convergence_study(model, grids, folder):
         "Convergence in the number of comparison functions",
         "convergence_modes.png",
         _caption(model, f"Peak sigma of the least stable mode (any label) over {rpm[0]:g} to {rpm[-1]:g} rpm "
-                 f"(step {rpm[1] - rpm[0]:g}) for n Rayleigh-Ritz functions.", ("modes",)),
+                 f"(step {rpm[1] - rpm[0]:g}) for n Rayleigh-Ritz functions (the cantilever basis, whatever "
+                 "blade_basis).", ("modes", "blade_basis", "elements")),
         numbers,
         ["convergence_modes.csv"],
         [Stability(f"{n_range} Ritz functions, {rpm[0]:g}-{rpm[-1]:g} rpm",
                    "stable" if (frame["max_sigma_per_s"] <= 0).all() else "unstable",
                    "at every n" if (frame["max_sigma_per_s"] > 0).all() else f"at n = {', '.join(str(n) for n in frame.loc[frame['max_sigma_per_s'] > 0, 'modes'])}",
                    f"{worst['mode_at_max']} {worst['max_sigma_per_s']:+.4f} 1/s at {worst['rpm_at_max']:g} rpm (n = {int(worst['modes'])})")],
+    )
+
+
+def blade_bases_study(model, grids, folder):
+    rpm = grids.peak_rpm
+    frame = basis_convergence(model, rpm)
+    write_csv(frame, folder / "blade_bases.csv")
+    figures.basis_convergence(frame, folder / "blade_bases.png")
+    names = {"cantilever": "cantilever functions", "fe": "finite elements"}
+    numbers = [(f"{names[r.blade_basis]}, n = {r.size}", f"{r.omega1_per_rev:.7f}", f"{r.Psi1:.7f}",
+                "reference" if r.reference else f"{r.Psi1_relative_error:+.1e}",
+                f"{r.max_roll_sigma_per_s:.4f} 1/s at {r.rpm_at_max:g} rpm") for r in frame.itertuples()]
+    return Section(
+        "First lag mode of the blade in both bases: cantilever functions and finite elements",
+        "blade_bases.png",
+        _caption(model, f"omega_1 and the elastomer deformation Psi_1 of the first rotating lag mode at the nominal "
+                 f"{model.omega_nominal_rad_s:g} rad/s, elastomer at K'(X) of the amplitude below (the eigenanalysis' mode), "
+                 f"and the peak body-roll sigma over {rpm[0]:g} to {rpm[-1]:g} rpm (step {rpm[1] - rpm[0]:g}), for n "
+                 "cantilever functions (Rayleigh-Ritz, the published method) and n Hermite cubic finite elements with "
+                 "nodes at xi1 and xi2; the reference is the most elements. The lag damping scales with Psi_1^2.",
+                 ("modes", "blade_basis", "elements")),
+        numbers,
+        ["blade_bases.csv"],
+        columns=("basis", "omega_1 (per rev)", "Psi_1", "Psi_1 / reference - 1", "peak roll sigma"),
     )
 
 
@@ -446,6 +472,7 @@ STUDIES = (
     location_surface_study,
     support_damping_study,
     convergence_study,
+    blade_bases_study,
     _time_response_study(0.8),
     _time_response_study(4.0),
     _time_response_study(10.0),

@@ -56,6 +56,17 @@ from .parameters import Model
 from .operating_point import blade_alpha, check_rpm, damping_ratio_of_viscous, landing_gear, rpm_to_rad_s, stiffness_ratio
 
 
+def require_cantilever_basis(model: Model) -> None:
+    """Raise ``ValidationError`` naming ``blade_basis`` unless ``model`` is in the cantilever basis.
+
+    The derivatives go through the generated Rayleigh-Ritz matrices
+    (``blade_ritz``); the finite-element basis has no such chain yet.
+    """
+    if model.blade_basis != "cantilever":
+        raise ValidationError(f"the derivatives go through the Rayleigh-Ritz matrices of the cantilever basis; "
+                              f"blade_basis must be cantilever here, got {model.blade_basis!r}", "blade_basis")
+
+
 @dataclass(frozen=True)
 class EigenDerivatives:
     """The eigenvalues at each speed and their derivatives with respect to ``p``.
@@ -117,9 +128,7 @@ class EigenvalueChain:
     """
 
     def __init__(self, model: Model, names: Sequence[str], rpm: ArrayLike, ties: Sequence[Tie | str] = ()):
-        if model.blade_basis != "cantilever":
-            raise ValidationError(f"the derivatives go through the Rayleigh-Ritz matrices of the cantilever basis; "
-                                  f"blade_basis must be cantilever here, got {model.blade_basis!r}", "blade_basis")
+        require_cantilever_basis(model)
         self.model = model
         self.names = tuple(names)
         for name in self.names:

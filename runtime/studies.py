@@ -10,6 +10,9 @@
   ``sigma`` above a threshold (0: unstable).
 - ``convergence_in_modes``: the peak ``sigma`` against the number of
   Rayleigh-Ritz functions.
+- ``basis_convergence``: the blade's first mode (``omega_1``, ``Psi_1``) and
+  the peak roll ``sigma`` in both blade bases, cantilever functions and
+  finite elements, against the size of each.
 """
 
 import operator
@@ -18,7 +21,8 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-from .eigen import MODE_LABELS, eigen_sweep
+from .contract import BLADE_BASES
+from .eigen import MODE_LABELS, eigen_sweep, linear_system
 from .plane import location_plane
 from .errors import ValidationError
 from .parameters import Model
@@ -172,7 +176,9 @@ def convergence_in_modes(model: Model, rpm, modes: Sequence[int] = (4, 6, 8, 10,
     Parameters
     ----------
     model : Model
-        The rotor and fuselage (its ``modes`` is replaced).
+        The rotor and fuselage (its ``modes`` is replaced, and its
+        ``blade_basis`` by ``"cantilever"``: the study is of the cantilever
+        functions; :func:`basis_convergence` compares them with the finite elements).
     rpm : float or array_like
         Rotor speeds (rpm), as for ``eigen_sweep``.
     modes : sequence of int
@@ -196,9 +202,67 @@ def convergence_in_modes(model: Model, rpm, modes: Sequence[int] = (4, 6, 8, 10,
             n = operator.index(n)
         except TypeError:
             raise ValidationError(f"modes must be integers, got {n!r}", "modes") from None
-        sweep = eigen_sweep(model.replace(modes=n), rpm)
+        sweep = eigen_sweep(model.replace(blade_basis="cantilever", modes=n), rpm)
         worst = least_stable(sweep if mode is None else sweep[sweep["mode"] == mode])
         rows.append({"modes": n, "max_sigma_per_s": worst["sigma_per_s"], "rpm_at_max": worst["rpm"], "mode_at_max": worst["mode"]})
     frame = pd.DataFrame(rows)
     frame.insert(3, "change_from_previous", frame["max_sigma_per_s"].pct_change())
+    return frame
+
+
+#: The sizes :func:`basis_convergence` compares by default: cantilever functions (``modes``) and finite
+#: elements (``elements``); the most elements are the reference.
+BASIS_SIZES = {"cantilever": (4, 6, 8, 10, 12, 14, 16), "fe": (3, 5, 10, 20, 40)}
+
+
+def basis_convergence(model: Model, rpm, sizes: Mapping[str, Sequence[int]] = BASIS_SIZES) -> pd.DataFrame:
+    """The blade's first mode and the peak roll ``sigma`` in each blade basis and size.
+
+    For each basis (``Model.blade_basis``) and size (``modes`` of the
+    cantilever basis, ``elements`` of the finite elements): ``omega_1`` (per
+    rev) and ``Psi_1`` (the elastomer deformation of the mass-normalised mode)
+    at the nominal speed ``omega_nominal_rad_s``, with the elastomer at
+    ``K'(X)`` of the model's amplitude (the eigenanalysis' mode,
+    ``eigen.linear_system``), and the largest body-roll ``sigma`` (1/s) over
+    ``rpm``. The reference of the error column is the finite-element row with
+    the most elements.
+
+    Parameters
+    ----------
+    model : Model
+        The rotor and fuselage (its ``blade_basis``, ``modes`` and
+        ``elements`` are replaced).
+    rpm : float or array_like
+        Rotor speeds (rpm) of the roll peak, as for ``eigen_sweep``.
+    sizes : mapping
+        ``{basis: sizes}``, bases of ``contract.BLADE_BASES``, ``"fe"``
+        among them; the sizes within the ranges of ``modes`` and ``elements``.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``blade_basis, size, omega1_per_rev, Psi1, Psi1_relative_error``
+        (``Psi_1 / Psi_1(reference) - 1``, 0 for the reference),
+        ``max_roll_sigma_per_s, rpm_at_max, reference`` (true for the
+        reference row), in the order of ``sizes``.
+    """
+    unknown = [basis for basis in sizes if basis not in BLADE_BASES]
+    if unknown or not sizes.get("fe"):
+        raise ValidationError(f"sizes must map blade bases ({', '.join(BLADE_BASES)}) to sizes, with some fe elements "
+                              f"as the reference, got {dict(sizes)!r}", "sizes")
+    nominal = model.omega_nominal_rad_s * 60 / (2 * np.pi)
+    rows = []
+    for basis, counts in sizes.items():
+        for size in counts:
+            variant = model.replace(blade_basis=basis, **{"modes" if basis == "cantilever" else "elements": size})
+            system = linear_system(variant, nominal)
+            sweep = eigen_sweep(variant, rpm)
+            worst = least_stable(sweep[sweep["mode"] == "body_roll"])
+            rows.append({"blade_basis": basis, "size": int(size), "omega1_per_rev": float(system.omega1),
+                         "Psi1": float(system.Psi1), "max_roll_sigma_per_s": worst["sigma_per_s"], "rpm_at_max": worst["rpm"]})
+    frame = pd.DataFrame(rows)
+    fe = frame[frame["blade_basis"] == "fe"]
+    reference = fe["size"].idxmax()
+    frame.insert(4, "Psi1_relative_error", frame["Psi1"] / frame.loc[reference, "Psi1"] - 1)
+    frame["reference"] = frame.index == reference
     return frame

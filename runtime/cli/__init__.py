@@ -19,6 +19,7 @@ import os
 import re
 import sys
 import warnings
+from dataclasses import fields
 from importlib.metadata import entry_points
 
 from ..errors import GroundresError, ValidationError
@@ -77,7 +78,7 @@ def _flags(subparser):
 
 
 _IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
-_MODEL_FIELDS = frozenset(Model.ranges()) | {"describing", "extrapolation"}
+_MODEL_FIELDS = frozenset(f.name for f in fields(Model))
 
 
 def translate(err, subparser, args):

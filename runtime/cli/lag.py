@@ -30,7 +30,7 @@ def register(subparsers):
         "single-mode potential well does not confine the orbit); with --integrate also "
         "omega_time_integration_per_rev and modal_amplitude_time_integration.",
     )
-    fa.add_argument("--mode", type=int, default=1, help="lag mode, 1 <= mode <= --modes (default 1)")
+    fa.add_argument("--mode", type=int, default=1, help="lag mode, 1 <= mode <= --modes (--blade-basis fe: <= 8) (default 1)")
     fa.add_argument("--tip-amplitude", dest="tip_amplitude", type=range_type("--tip-amplitude"), default="0:0.06:0.002",
                     help="tip amplitudes v_tip = tip deflection / L, nondimensional, start:stop:step or a,b,c; "
                     f"{_allowed('tip_amplitude', 'v_tip')} (default 0:0.06:0.002)")
@@ -77,6 +77,7 @@ def register(subparsers):
 
 def run_frequency_amplitude(args):
     from .. import lag_figures
+    from ..blade_modes import describe_basis
     from ..isolated_lag import frequency_amplitude, nominal_rpm
 
     check_outputs(args)
@@ -87,7 +88,7 @@ def run_frequency_amplitude(args):
         rpm = nominal_rpm(model) if args.rpm is None else args.rpm
         lag_figures.frequency_amplitude(
             frame, args.plot, tip_at_2mm=frame.attrs["tip_at_calibrated_limit"],
-            title=f"lag mode {args.mode}, spring to x^{args.order}, {rpm:.1f} rpm, {model.modes} Ritz functions"
+            title=f"lag mode {args.mode}, spring to x^{args.order}, {rpm:.1f} rpm, {describe_basis(model)}"
             + (f", time integration of {args.integrate} modes" if args.integrate else ""),
         )
     return 0

@@ -8,7 +8,7 @@ import argparse
 import math
 import sys
 
-from ..contract import DESCRIBING_VARIANTS, EXTRAPOLATIONS
+from ..contract import BLADE_BASES, DESCRIBING_VARIANTS, EXTRAPOLATIONS
 from ..errors import ValidationError
 from ..output import check_writable
 from ..parameters import Model, help_text
@@ -21,6 +21,12 @@ MODEL_OPTIONS = {
     "--zeta-roll": "zeta_roll",
     "--zeta-pitch": "zeta_pitch",
     "--modes": "modes",
+}
+
+#: Options of the blade's basis, offered with ``--modes`` (the size of the cantilever basis): flag -> Model field.
+BLADE_OPTIONS = {
+    "--blade-basis": "blade_basis",
+    "--elements": "elements",
 }
 
 #: Options of the elastomer law beyond its calibrated deflection (``add_model_options(..., law=True)``): flag -> Model field.
@@ -78,6 +84,9 @@ class DeprecatedAlias(argparse.Action):
 def add_model_options(parser, include=tuple(MODEL_OPTIONS), elastomer_choices=DESCRIBING_VARIANTS, law=False):
     """Add ``--config``, the model options and ``--describing``; help gives each one's range and default.
 
+    With ``--modes`` come ``--blade-basis`` and ``--elements``
+    (``BLADE_OPTIONS``): the blade mode's basis and the size of the
+    finite-element one.
     ``elastomer_choices``: the variants ``--describing`` offers (with
     ``--elastomer``, its deprecated alias), or ``None`` for no such option.
     ``law``: also ``--extrapolation`` and ``--calibrated-deflection-m``
@@ -89,6 +98,11 @@ def add_model_options(parser, include=tuple(MODEL_OPTIONS), elastomer_choices=DE
         field = MODEL_OPTIONS[flag]
         kind = int if field == "modes" else float
         parser.add_argument(flag, dest=field, type=kind, default=None, help=help_text(field))
+    if "--modes" in include:
+        parser.add_argument("--blade-basis", dest="blade_basis", choices=BLADE_BASES, default=None,
+                            help="basis of the blade's lag modes: cantilever (Rayleigh-Ritz on --modes functions, the "
+                            "published method; default) or fe (--elements Hermite cubic finite elements, converged)")
+        parser.add_argument("--elements", dest="elements", type=int, default=None, help=help_text("elements"))
     if elastomer_choices:
         parser.add_argument("--describing", dest="describing", choices=elastomer_choices, default=None,
                             help="describing-function variant of K' (default exact)")
@@ -109,7 +123,7 @@ def model_from_args(args, default=Model):
     (``Model``, or ``parameters.time_domain_model`` for the studies compared
     with the time domain); a ``--config`` file is used as given.
     """
-    names = set(MODEL_OPTIONS.values()) | set(LAW_OPTIONS.values()) | {"describing"}
+    names = set(MODEL_OPTIONS.values()) | set(BLADE_OPTIONS.values()) | set(LAW_OPTIONS.values()) | {"describing"}
     overrides = {field: getattr(args, field) for field in names if getattr(args, field, None) is not None}
     if getattr(args, "config", None):
         return Model.load(args.config, **overrides)

@@ -37,6 +37,7 @@ _EXPORTS = {
     "TimeDomainSystem": "system",
     "time_domain_system": "system",
     "modal_integrals": "system",
+    "mode_integrals": "system",
     "explicit_rhs": "forms",
     "initial_accelerations": "forms",
     "escape_deflection_m": "bounds",

@@ -6,11 +6,13 @@ named scalars and the modal integrals ``J`` (the packer's input list is the
 layout of ``p``, so nothing here assumes an order). Nondimensional (``m`` mass
 per length, ``L`` length):
 
-- the blade's first rotating lag mode by Rayleigh-Ritz
-  (``blade_modes.rotating_modes``) with ``alpha(Omega)`` and the elastomer
+- the blade's first rotating lag mode in the model's basis
+  (``blade_modes.model_modes``: Rayleigh-Ritz on the cantilever functions, or
+  finite elements) with ``alpha(Omega)`` and the elastomer
   stiffness ``K1`` (nonlinear law: the small-amplitude mode, spec section 4)
   or ``K_eq(X)`` (linear law, exactly as the eigenanalysis computes it):
-  ``omega1`` per rev, ``Psi1`` its elastomer deformation, ``Phi1 = int phi_1``;
+  ``omega1`` per rev, ``Psi1`` its elastomer deformation, ``Phi1 = int phi_1``,
+  and its modal integrals ``J`` (:func:`mode_integrals`);
 - ``alpha3 = K3 L/(m Omega^2)``, ``alpha5 = K5 L^3/(m Omega^2)``,
   ``alpha7 = K7 L^5/(m Omega^2)`` (zero above ``spring_order``),
   ``fhat = F/(m Omega^2 L^2)``, ``hhat = (h1/omega_e)/(m Omega L)`` with
@@ -28,7 +30,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .. import contract, generated
-from ..blade_modes import rotating_modes
+from .. import blade_fe
+from ..blade_modes import RotatingModes, model_modes
 from ..evaluate import evaluate_mapped
 from ..elastomer import equivalent_elastomer
 from ..errors import ValidationError
@@ -84,6 +87,32 @@ def modal_integrals(vector: ArrayLike) -> np.ndarray:
     return w @ integrands
 
 
+def mode_integrals(modes: RotatingModes) -> np.ndarray:
+    """Modal integrals ``J`` of the first mode of ``modes`` (at one operating point), in either basis.
+
+    Cantilever basis: :func:`modal_integrals` of its Ritz coefficients.
+    Finite elements: the generated ``modal_integrands`` at the Gauss-Legendre
+    points of each element (``blade_fe.span_samples``: the mode's ``phi``,
+    ``phi'``, ``phi''`` from its Hermite cubics and ``S(xi)`` exactly), which
+    integrates their piecewise-polynomial integrands exactly.
+
+    Parameters
+    ----------
+    modes : blade_modes.RotatingModes
+        Modes at one operating point.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``J``, in the order of :func:`modal_integrals`.
+    """
+    if modes.basis != "fe":
+        return modal_integrals(modes.vectors[:, 0])
+    x, w, *samples = blade_fe.span_samples(modes.nodes, modes.vectors[:, 0])
+    (integrands,) = evaluate_mapped(contract.MODAL_INTEGRANDS, x, *samples)
+    return w @ integrands
+
+
 @dataclass(frozen=True, eq=False)
 class TimeDomainSystem:
     """One operating point of the time-domain model: the numbers behind ``p``.
@@ -98,7 +127,7 @@ class TimeDomainSystem:
         The blade mode used: frequency per rev (rotating frame), elastomer
         deformation ``Delta`` of the mode, ``int phi_1``.
     J : numpy.ndarray
-        Its modal integrals (:func:`modal_integrals`).
+        Its modal integrals (:func:`mode_integrals`).
     values : dict
         The named scalar parameters (``contract.TIME_PARAMETERS``).
     p : numpy.ndarray
@@ -178,9 +207,9 @@ def _system(model, rpm, elastomer, kinematics, eps_m_s, spring_order):
         k_mode, k_quad = model.K1, 0.0
     else:
         k_mode, k_quad = (float(v) for v in equivalent_elastomer(model))
-    modes = rotating_modes(blade_alpha(model, Omega), stiffness_ratio(model, k_mode, Omega), model.xi1, model.xi2, model.modes)
+    modes = model_modes(model, blade_alpha(model, Omega), stiffness_ratio(model, k_mode, Omega))
     omega1, Psi1, Phi1 = float(modes.omega[0]), float(modes.Psi[0]), float(modes.Phi[0])
-    J = modal_integrals(modes.vectors[:, 0])
+    J = mode_integrals(modes)
     omega_e = omega1 * Omega
     K_x, K_y, C_x, C_y = (float(v) for v in landing_gear(model, Omega))
     spring = [float(a) for a in spring_coefficients(model, Omega, spring_order)]

@@ -1,5 +1,7 @@
 """The finite-element blade against exact beam results, a boundary-value solution and the cantilever basis."""
 
+import re
+
 import numpy as np
 import pytest
 from scipy.integrate import solve_bvp
@@ -13,7 +15,11 @@ from groundres.runtime.elastomer import equivalent_elastomer
 from groundres.runtime.errors import ValidationError
 from groundres.runtime.operating_point import blade_alpha, stiffness_ratio
 from groundres.runtime.parameters import Model
-from groundres.runtime.timedomain.system import modal_integrals
+from groundres.runtime.isolated_lag import isolated_blade
+from groundres.runtime.optimize import optimize_design
+from groundres.runtime.sensitivity import EigenvalueChain
+from groundres.runtime.studies import basis_convergence, convergence_in_modes
+from groundres.runtime.timedomain.system import modal_integrals, mode_integrals, time_domain_system
 
 MODEL = Model()
 XI1, XI2 = MODEL.xi1, MODEL.xi2
@@ -37,7 +43,7 @@ def boundary_value_mode(alpha, khat, xi1, xi2, guess):
     ``xi2`` and its point moment ``-khat Delta (xi2 - xi1)`` at ``xi2`` as jumps
     of ``alpha phi'''`` and ``alpha phi''`` (the weak form's point terms);
     ``int phi^2 = 1`` through a fifth state. Started from ``guess`` (modes).
-    Returns ``(omega_1, Psi_1)``.
+    Returns ``(omega_1, Psi_1, phi_1(1))``.
     """
     starts, lengths = np.array([0, xi1, xi2]), np.array([xi1, xi2 - xi1, 1 - xi2])
 
@@ -71,7 +77,7 @@ def boundary_value_mode(alpha, khat, xi1, xi2, guess):
         y[5 * k: 5 * k + 4] = phi, d1, d2, np.gradient(d2, x)
     solution = solve_bvp(rhs, bc, t, y, p=[guess.omega[0] ** 2], tol=1e-8, max_nodes=20000)
     assert solution.success, solution.message
-    return float(np.sqrt(solution.p[0])), float(deformation(solution.sol(1.0)))
+    return float(np.sqrt(solution.p[0])), float(deformation(solution.sol(1.0))), float(solution.sol(1.0)[10])
 
 
 def cantilever_roots(count):
@@ -105,7 +111,7 @@ def test_rotating_blade_without_elastomer_equals_the_converged_cantilever_basis(
     ritz = rotating_modes(0.0301, 0.0, XI1, XI2, 16)
     assert fe.omega[:3] == pytest.approx(ritz.omega[:3], rel=1e-6)
     assert fe.Phi[0] == pytest.approx(ritz.Phi[0], rel=1e-6)
-    omega_ref, _ = boundary_value_mode(0.0301, 0.0, XI1, XI2, fe)
+    omega_ref, _, _ = boundary_value_mode(0.0301, 0.0, XI1, XI2, fe)
     assert omega_ref < fe.omega[0] < ritz.omega[0] < omega_ref * (1 + 1e-6)
     assert fe.omega[0] == pytest.approx(omega_ref, rel=1e-8)
 
@@ -114,7 +120,7 @@ def test_first_mode_converges_to_the_boundary_value_solution(nominal):
     """At 313.2 rpm with K'(X): Psi_1 to 1e-4 with 40 elements (far better, in fact), at the h^4 rate; Richardson agrees."""
     alpha, khat = nominal
     runs = {E: rotating_modes(alpha, khat, XI1, XI2, E, basis="fe") for E in (20, 40, 80)}
-    omega_ref, Psi_ref = boundary_value_mode(alpha, khat, XI1, XI2, runs[20])
+    omega_ref, Psi_ref, _ = boundary_value_mode(alpha, khat, XI1, XI2, runs[20])
     Psi = np.array([runs[E].Psi[0] for E in runs])
     omega = np.array([runs[E].omega[0] for E in runs])
     assert abs(Psi[1] / Psi_ref - 1) < 1e-4 and abs(omega[1] / omega_ref - 1) < 1e-4  # 40 elements
@@ -181,19 +187,32 @@ def test_modal_integrals_of_the_finite_element_mode_equal_the_cantilever_ones_wh
     The cantilever basis' J approach the finite-element ones as n grows
     (8, 12, 16), and those agree between 40 and 80 elements.
     """
-    from groundres.runtime import contract
-    from groundres.runtime.evaluate import evaluate_mapped
-
     def fe_integrals(elements):
-        fe = rotating_modes(0.0301, 0.0, XI1, XI2, elements, basis="fe")
-        x, w, *samples = blade_fe.span_samples(fe.nodes, fe.vectors[:, 0])
-        (integrands,) = evaluate_mapped(contract.MODAL_INTEGRANDS, x, *samples)
-        return w @ integrands
+        return mode_integrals(rotating_modes(0.0301, 0.0, XI1, XI2, elements, basis="fe"))
 
     J = fe_integrals(80)
     assert fe_integrals(40) == pytest.approx(J, rel=1e-6)
     errors = [np.abs(modal_integrals(rotating_modes(0.0301, 0.0, XI1, XI2, n).vectors[:, 0]) / J - 1).max() for n in (8, 12, 16)]
     assert np.all(np.diff(errors) < 0) and errors[-1] < 1e-5
+
+
+@pytest.mark.parametrize("rpm", [None, 450.0])
+def test_the_isolated_lag_and_the_time_domain_take_the_finite_element_mode(rpm):
+    """With K1 (the small-amplitude elastomer): omega_1, Psi_1 and the tip deflection against the boundary-value solution.
+
+    The cantilever basis (8 functions) is 29 % off in Psi_1 at the nominal
+    speed; the finite-element model is within 1e-6 with 40 elements (4e-7 at
+    450 rpm, its discretisation error: 2.5e-8 with 80).
+    """
+    model = Model(blade_basis="fe", elements=40)
+    blade = isolated_blade(model, rpm)
+    guess = rotating_modes(blade.alpha, blade.khat, XI1, XI2, 20, basis="fe")
+    omega_ref, Psi_ref, tip_ref = boundary_value_mode(blade.alpha, blade.khat, XI1, XI2, guess)
+    assert (blade.omega[0], blade.Psi[0], blade.tip[0]) == pytest.approx((omega_ref, Psi_ref, tip_ref), rel=1e-6)
+    assert abs(isolated_blade(MODEL, rpm).Psi[0] / Psi_ref - 1) > 0.1
+    if rpm is not None:
+        system = time_domain_system(model, rpm)
+        assert (system.omega1, system.Psi1) == pytest.approx((omega_ref, Psi_ref), rel=1e-6)
 
 
 def test_modes_are_vectorized_over_operating_points_and_chunks(monkeypatch, nominal):
@@ -227,12 +246,27 @@ def test_the_eigenanalysis_uses_the_basis_of_the_model(nominal):
     (lambda: rotating_modes(0.03, 27.0, XI1, XI2, 8, basis="ritz"), "blade_basis must be one of cantilever, fe, got 'ritz'"),
     (lambda: Model(blade_basis="FE"), "blade_basis must be one of cantilever, fe, got 'FE'"),
     (lambda: Model(elements=1), "elements must satisfy 3 <= elements <= 200, got 1"),
+    (lambda: Model(blade_basis="fe", elements=0), "elements must satisfy 3 <= elements <= 200, got 0"),
+    (lambda: Model(blade_basis="fe", elements=-20), "elements must satisfy 3 <= elements <= 200, got -20"),
+    (lambda: Model(blade_basis="fe", elements=10**9), "elements must satisfy 3 <= elements <= 200, got 1e+09"),
+    (lambda: Model(blade_basis="fe", elements=20.0), "elements must be of type int, got 20.0"),
+    (lambda: Model(blade_basis=None), "blade_basis must be of type str, got None"),
+    (lambda: rotating_modes(0.03, 27.0, XI1, XI2, 20.0, basis="fe"), "elements must be an integer with 3 <= elements <= 200, got 20.0"),
+    (lambda: EigenvalueChain(Model(blade_basis="fe"), ["zeta_roll"], [500.0]), "blade_basis must be cantilever here, got 'fe'"),
+    (lambda: optimize_design(Model(blade_basis="fe"), [500.0], {"zeta_roll": (0.0, 0.1)}), "blade_basis must be cantilever here"),
+    (lambda: basis_convergence(MODEL, [500.0], {"cantilever": (8,)}), "with some fe elements as the reference"),
+    (lambda: basis_convergence(MODEL, [500.0], {"fe": (10,), "ritz": (8,)}), "sizes must map blade bases (cantilever, fe)"),
     (lambda: rotating_modes(np.inf, 27.0, XI1, XI2, 10, basis="fe"), "finite-element matrices are not finite"),
 ])
 def test_bad_input_names_the_parameter_and_its_range(call, message):
-    with pytest.raises(ValidationError, match=message.replace("(", r"\(").replace(")", r"\)")):
+    with pytest.raises(ValidationError, match=re.escape(message)):
         call()
 
 
 def test_the_default_model_keeps_the_published_basis():
     assert (MODEL.blade_basis, MODEL.modes) == ("cantilever", 8)
+
+
+def test_the_convergence_in_cantilever_functions_is_of_the_cantilever_basis_whatever_the_model_has():
+    rpm = [500.0, 520.0]
+    assert convergence_in_modes(Model(blade_basis="fe"), rpm, modes=(4, 8)).equals(convergence_in_modes(MODEL, rpm, modes=(4, 8)))

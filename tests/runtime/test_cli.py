@@ -54,6 +54,12 @@ def test_locations_contract(tmp_path, capsys):
         (["eigen", "--elastomer", "soft"], "invalid choice"),
         (["eigen", "--rpm=-50:100:10"], "--rpm must satisfy 1 <= rpm <= 10000"),
         (["eigen", "--rpm", "-50:100:10"], "--rpm must satisfy 1 <= rpm <= 10000"),
+        (["eigen", "--blade-basis", "fe", "--elements", "0"], "--elements must satisfy 3 <= elements <= 200, got 0"),
+        (["eigen", "--blade-basis", "fe", "--elements", "-4"], "--elements must satisfy 3 <= elements <= 200, got -4"),
+        (["eigen", "--blade-basis", "fe", "--elements", "100000"], "--elements must satisfy 3 <= elements <= 200, got 100000"),
+        (["eigen", "--elements", "2.5"], "argument --elements: invalid int value: '2.5'"),
+        (["eigen", "--blade-basis", "beam"], "argument --blade-basis: invalid choice: 'beam'"),
+        (["optimize", "--vary", "zeta_roll=0:0.1", "--blade-basis", "fe"], "--blade-basis must be cantilever here, got 'fe'"),
     ],
 )
 def test_bad_input_gives_one_line_and_exit_code_2(args, words, tmp_path, capsys):
@@ -79,6 +85,37 @@ def test_config_file_values_are_used(tmp_path, capsys):
     assert run(["eigen", "--rpm", "520", "--out", str(plain)], capsys)[0] == 0
     roll = lambda p: pd.read_csv(p).set_index("mode").loc["body_roll", "sigma_per_s"]  # noqa: E731
     assert roll(damped) < roll(plain)
+
+
+def test_the_blade_basis_from_the_options_or_the_config_file_is_the_python_one(tmp_path, capsys):
+    """--blade-basis fe --elements N and the same lines in a model file give eigen_sweep(Model(blade_basis="fe", ...))."""
+    from groundres.runtime.eigen import eigen_sweep
+    from groundres.runtime.parameters import Model
+
+    config = tmp_path / "fe.toml"
+    config.write_text('blade_basis = "fe"\nelements = 12\n')
+    by_flags, by_file, published = tmp_path / "flags.csv", tmp_path / "file.csv", tmp_path / "published.csv"
+    assert run(["eigen", "--rpm", "520", "--blade-basis", "fe", "--elements", "12", "--out", str(by_flags)], capsys)[0] == 0
+    assert run(["eigen", "--rpm", "520", "--config", str(config), "--out", str(by_file)], capsys)[0] == 0
+    assert run(["eigen", "--rpm", "520", "--out", str(published)], capsys)[0] == 0
+    expected = eigen_sweep(Model(blade_basis="fe", elements=12), [520.0])
+    for path in (by_flags, by_file):
+        pd.testing.assert_frame_equal(pd.read_csv(path), expected, rtol=1e-12, check_dtype=False)
+    sigma = lambda p: pd.read_csv(p).set_index("mode")["sigma_per_s"]  # noqa: E731
+    assert (sigma(by_flags) - sigma(published)).abs().max() > 1e-3  # the basis matters
+
+
+@pytest.mark.parametrize("text, words", [
+    ('blade_basis = "beam"\n', "blade_basis must be one of cantilever, fe, got 'beam'"),
+    ('blade_basis = "fe"\nelements = 0\n', "elements must satisfy 3 <= elements <= 200, got 0"),
+    ('blade_basis = "fe"\nelements = 20.5\n', "elements must be of type int, got 20.5"),
+])
+def test_a_bad_blade_basis_in_a_config_file_names_the_field_and_the_file(text, words, tmp_path, capsys):
+    config = tmp_path / "m.toml"
+    config.write_text(text)
+    code, _, err = run(["eigen", "--config", str(config), "--out", str(tmp_path / "x.csv")], capsys)
+    lines = err.strip().splitlines()
+    assert code == 2 and len(lines) == 1 and words in lines[0] and str(config) in lines[0]
 
 
 def test_unwritable_output_fails_before_computing(tmp_path, capsys):

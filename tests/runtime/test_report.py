@@ -5,6 +5,8 @@ import html
 import io
 import re
 
+import pytest
+
 from groundres.runtime import report
 from groundres.runtime.parameters import Model
 
@@ -83,3 +85,25 @@ def test_progress_is_a_bool_or_a_stream(tmp_path, capsys):
     stream = io.StringIO()
     report.run_report(None, tmp_path / "stream", quick=True, studies=(report.elastomer_study,), progress=stream)
     assert "[1/1] elastomer ..." in stream.getvalue()
+
+
+def test_blade_bases_section_shows_both_bases_against_the_finite_element_reference(tmp_path):
+    """The section's rows are the published basis' mode (linear_system of Model()) and the finite elements' converged one."""
+    import numpy as np
+    import pandas as pd
+
+    from groundres.runtime.eigen import linear_system
+
+    page = _run(None, tmp_path, studies=(report.blade_bases_study,)).read_text()
+    text = _sections(page)["First lag mode of the blade in both bases: cantilever functions and finite elements"]
+    frame = pd.read_csv(tmp_path / "blade_bases.csv")
+    assert list(frame["blade_basis"].unique()) == ["cantilever", "fe"] and frame["reference"].sum() == 1
+    assert frame.loc[frame["reference"], ["blade_basis", "size"]].values.tolist() == [["fe", 40]]
+    nominal = Model().omega_nominal_rad_s * 60 / (2 * np.pi)
+    published = linear_system(Model(), nominal)
+    row = frame[(frame["blade_basis"] == "cantilever") & (frame["size"] == 8)].iloc[0]
+    assert row["Psi1"] == pytest.approx(float(published.Psi1), rel=1e-9) and f"{row['Psi1']:.7f}" in text
+    assert re.search(r"finite elements, n = 40\s+0\.761056\d\s+-0\.0301015\s+reference", text), text
+    # the finite elements converge to 1e-4 of the reference well before 40 elements; 16 functions do not
+    errors = frame.set_index(["blade_basis", "size"])["Psi1_relative_error"].abs()
+    assert errors["fe", 10] < 1e-4 < errors["cantilever", 16]

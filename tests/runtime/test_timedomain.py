@@ -113,8 +113,10 @@ def test_halving_the_coulomb_width_changes_no_verdict_and_peaks_by_less_than_one
     assert verdicts == {"stable", "unstable", "limit_cycle"}
 
 
-def test_modal_integrals_reproduce_the_ritz_mode_normalisation():
-    system = td.time_domain_system(MODEL, 450.0)
+@pytest.mark.parametrize("model", [MODEL, MODEL.replace(blade_basis="fe", elements=30)], ids=["cantilever", "fe"])
+def test_modal_integrals_reproduce_the_ritz_mode_normalisation(model):
+    """The J of the time domain's mode against its own omega1, Psi1, Phi1, in either blade basis."""
+    system = td.time_domain_system(model, 450.0)
     names = [n.strip() for n in generated.manifest()["modal_integrals"]]
     J = dict(zip(names, system.J))
     assert J["J[phi**2]"] == pytest.approx(1.0, abs=1e-10)
@@ -127,18 +129,21 @@ def test_modal_integrals_reproduce_the_ritz_mode_normalisation():
     assert quotient == pytest.approx(system.omega1**2, rel=1e-8)
 
 
-def test_linear_elastomer_uses_the_eigenanalysis_operating_point():
-    system = td.time_domain_system(MODEL, 525.0, elastomer="linear")
-    linear = eigen.linear_system(MODEL, np.array([525.0]))
+@pytest.mark.parametrize("model", [MODEL, MODEL.replace(blade_basis="fe", elements=30)], ids=["cantilever", "fe"])
+def test_linear_elastomer_uses_the_eigenanalysis_operating_point(model):
+    system = td.time_domain_system(model, 525.0, elastomer="linear")
+    linear = eigen.linear_system(model, np.array([525.0]))
     assert system.omega1 == pytest.approx(linear.omega1[0], rel=1e-12)
     assert system.Psi1 == pytest.approx(linear.Psi1[0], rel=1e-12)
     assert system.values["cstar"] == pytest.approx(linear.cstar[0], rel=1e-12)
     # the nonlinear law's mode is the small-amplitude one (K1), hysteretic omega = omega_1 Omega of it
-    nl = td.time_domain_system(MODEL, 525.0)
+    nl = td.time_domain_system(model, 525.0)
     Omega = nl.Omega
     alpha = MODEL.alpha_nominal * (MODEL.omega_nominal_rad_s / Omega) ** 2
-    k1 = rotating_modes(alpha, MODEL.K1 / (MODEL.mass_per_length * Omega**2 * MODEL.length), MODEL.xi1, MODEL.xi2, MODEL.modes)
-    assert nl.omega1 == pytest.approx(k1.omega[0], rel=1e-12)
+    size = model.elements if model.blade_basis == "fe" else model.modes
+    k1 = rotating_modes(alpha, MODEL.K1 / (MODEL.mass_per_length * Omega**2 * MODEL.length), MODEL.xi1, MODEL.xi2, size,
+                        basis=model.blade_basis)
+    assert (nl.omega1, nl.Psi1) == pytest.approx((k1.omega[0], k1.Psi[0]), rel=1e-12)
     assert nl.values["hhat"] == pytest.approx(MODEL.h1 / (nl.omega1 * Omega) / (MODEL.mass_per_length * Omega * MODEL.length))
 
 
