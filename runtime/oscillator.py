@@ -64,6 +64,9 @@ _EDGE_MARGIN = 1e-6
 class OddPolynomialOscillator:
     """``z'' + w^2 z - a3 z^3 + a5 z^5 - a7 z^7 = 0`` (nondimensional, per rev), optionally with a tangent tail.
 
+    Amplitudes (``peak``, ``amplitude``) are values of ``z``, nondimensional; the
+    methods take a number or an array of any shape and return that shape.
+
     Parameters
     ----------
     w : float
@@ -74,9 +77,6 @@ class OddPolynomialOscillator:
         ``z_c > 0``: beyond ``|z| > z_c`` the restoring force continues along the tangent of
         the polynomial at ``z_c`` (the elastomer's tangent law); default ``inf``, the
         polynomial everywhere.
-
-    Amplitudes (``peak``, ``amplitude``) are values of ``z``, nondimensional; the
-    methods take a number or an array of any shape and return that shape.
     """
 
     w: float

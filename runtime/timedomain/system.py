@@ -1,26 +1,27 @@
-"""The operating point of the time-domain equations: the blade mode, its modal integrals and the packed ``p``.
+"""The operating point of the time-domain equations: each blade's mode, its modal integrals and the packed ``p``.
 
 At rotor speed ``Omega`` (rad/s) the generated equations take one parameter
 vector ``p``, packed by the generated ``rotor_fuselage_time_parameters`` from
-named scalars and the modal integrals ``J`` (the packer's input list is the
-layout of ``p``, so nothing here assumes an order). Nondimensional (``m`` mass
-per length, ``L`` length):
+the shared scalars, each blade's own scalars and each blade's modal integrals
+``J`` (the packer's inputs are named in ``contract``; its layout is the
+manifest's ``time_parameters``, so nothing here assumes an order).
+Nondimensional (``m`` mass per length, ``L`` length); blade ``k`` at azimuth
+``psi_k = tau + 2 pi k/N`` has the factors ``s_k`` (``blade_stiffness_scale``)
+and ``d_k`` (``blade_damping_scale``) of the model (spec section 5):
 
-- the blade's first rotating lag mode in the model's basis
+- blade ``k``'s first rotating lag mode in the model's basis
   (``blade_modes.model_modes``: Rayleigh-Ritz on the cantilever functions, or
-  finite elements) with ``alpha(Omega)`` and the elastomer
-  stiffness ``K1`` (nonlinear law: the small-amplitude mode, spec section 4)
-  or ``K_eq(X)`` (linear law, exactly as the eigenanalysis computes it):
-  ``omega1`` per rev, ``Psi1`` its elastomer deformation, ``Phi1 = int phi_1``,
-  and its modal integrals ``J`` (:func:`mode_integrals`);
-- ``alpha3 = K3 L/(m Omega^2)``, ``alpha5 = K5 L^3/(m Omega^2)``,
-  ``alpha7 = K7 L^5/(m Omega^2)`` (zero above ``spring_order``),
-  ``fhat = F/(m Omega^2 L^2)``, ``hhat = (h1/omega_e)/(m Omega L)`` with
-  ``omega_e = omega1 Omega`` the hysteretic element's frequency (rad/s),
-  ``epshat = eps/(L Omega)``; linear law ``cstar = C_eq/(m Omega L)``,
-  ``C_eq = K''(X)/omega_e``;
+  finite elements) with ``alpha(Omega)`` and its elastomer stiffness
+  ``s_k K1`` (nonlinear law: the small-amplitude mode, spec section 4) or
+  ``s_k K_eq(X)`` (linear law, exactly as the eigenanalysis computes it):
+  ``omega1_k`` per rev, ``Psi1_k`` its elastomer deformation,
+  ``Phi1_k = int phi_1``, and its modal integrals ``J_k``
+  (:func:`mode_integrals`); blades with the same ``s_k`` share one mode;
 - landing gear ``K_x = I_x omega_x^2``, ``C_x = 2 zeta_x omega_x I_x`` (per
   rev, likewise pitch).
+
+With identical blades (every factor 1) every number is today's multiblade
+operating point, bit for bit.
 """
 
 from dataclasses import dataclass, field
@@ -88,7 +89,7 @@ def modal_integrals(vector: ArrayLike) -> np.ndarray:
 
 
 def mode_integrals(modes: RotatingModes) -> np.ndarray:
-    """Modal integrals ``J`` of the first mode of ``modes`` (at one operating point), in either basis.
+    """Modal integrals ``J`` of the first mode of ``modes`` at each operating point, in either basis.
 
     Cantilever basis: :func:`modal_integrals` of its Ritz coefficients.
     Finite elements: the generated ``modal_integrands`` at the Gauss-Legendre
@@ -99,16 +100,23 @@ def mode_integrals(modes: RotatingModes) -> np.ndarray:
     Parameters
     ----------
     modes : blade_modes.RotatingModes
-        Modes at one operating point.
+        Modes at a stack of operating points of shape ``P`` (``()`` for one).
 
     Returns
     -------
     numpy.ndarray
-        ``J``, in the order of :func:`modal_integrals`.
+        ``J`` at each point, shape ``P + (n_J,)``, in the order of :func:`modal_integrals`.
     """
+    points = modes.omega.shape[:-1]
+    J = [_first_mode_integrals(modes, point) for point in np.ndindex(points)]
+    return np.stack(J).reshape(points + J[0].shape)
+
+
+def _first_mode_integrals(modes, point):
+    """:func:`mode_integrals` of the first mode at the operating point of index ``point``."""
     if modes.basis != "fe":
-        return modal_integrals(modes.vectors[:, 0])
-    x, w, *samples = blade_fe.span_samples(modes.nodes, modes.vectors[:, 0])
+        return modal_integrals(modes.vectors[point][:, 0])
+    x, w, *samples = blade_fe.span_samples(modes.nodes[point], modes.vectors[point][:, 0])
     (integrands,) = evaluate_mapped(contract.MODAL_INTEGRANDS, x, *samples)
     return w @ integrands
 
@@ -123,19 +131,23 @@ class TimeDomainSystem:
         Rotor speed in rpm and rad/s.
     elastomer, kinematics : str
         The variant of the generated equations.
-    omega1, Psi1, Phi1 : float
-        The blade mode used: frequency per rev (rotating frame), elastomer
+    omega1, Psi1, Phi1 : numpy.ndarray, shape (N,)
+        Each blade's mode: frequency per rev (rotating frame), elastomer
         deformation ``Delta`` of the mode, ``int phi_1``.
-    J : numpy.ndarray
-        Its modal integrals (:func:`mode_integrals`).
+    J : numpy.ndarray, shape (N, n_J)
+        Each blade's modal integrals (:func:`mode_integrals`), a row per blade.
     values : dict
-        The named scalar parameters (``contract.TIME_PARAMETERS``).
+        The named parameters: the shared ones (``contract.TIME_SHARED_PARAMETERS``)
+        as floats, the per-blade ones (``contract.TIME_BLADE_PARAMETERS``) as
+        arrays of shape ``(N,)``.
     p : numpy.ndarray
         The packed parameter vector of the generated functions.
     length : float
         Blade length ``L`` (m).
     blades : int
         Number of blades ``N``.
+    stiffness_scale, damping_scale : tuple of float
+        The model's per-blade factors (``blade_stiffness_scale``, ``blade_damping_scale``).
 
     Compared and hashed by identity (:func:`time_domain_system` caches one per
     operating point).
@@ -153,9 +165,11 @@ class TimeDomainSystem:
     p: np.ndarray = field(repr=False)
     length: float
     blades: int
+    stiffness_scale: tuple
+    damping_scale: tuple
 
     def deflection_m(self, z):
-        """Elastomer deflection ``D = L Psi_1 z`` (m) of modal coordinates ``z``."""
+        """Elastomer deflections ``D_k = L Psi1_k z_k`` (m) of modal coordinates ``z`` (last axis: the blades)."""
         return self.length * self.Psi1 * np.asarray(z)
 
 
@@ -187,12 +201,28 @@ def system_at(model: Model, rpm: float, options: RunOptions) -> TimeDomainSystem
     """:func:`time_domain_system` with the law, kinematics, width and order of validated ``options``."""
     rpm = float(check_rpm(scalar("rpm", rpm, hint=_ONE_SPEED)))
     generated.check_blades(model)
+    check_extrapolation(model, options)
+    return _system(model, rpm, options.elastomer, options.kinematics, options.eps_m_s, options.spring_order)
+
+
+def check_extrapolation(model: Model, options: RunOptions) -> None:
+    """``ValidationError`` if the run's law does not carry the model's elastomer extrapolation.
+
+    The nonlinear time-domain equations hold the polynomial spring of spec
+    section 1 only; the linear law's ``K_eq``, ``C_eq`` follow any extrapolation.
+
+    Parameters
+    ----------
+    model : Model
+        Its ``extrapolation`` is checked.
+    options : RunOptions
+        Its ``elastomer`` law.
+    """
     if options.elastomer == "nonlinear" and model.extrapolation != "polynomial":
         raise ValidationError(
             f"extrapolation = {model.extrapolation!r} is not yet in the nonlinear time-domain equations (their spring is "
             "the polynomial of spec section 1): use extrapolation = 'polynomial', or the linear law (elastomer='linear')",
             "extrapolation")
-    return _system(model, rpm, options.elastomer, options.kinematics, options.eps_m_s, options.spring_order)
 
 
 _ONE_SPEED = "; a run is at one rotor speed (a sweep over speeds is stability_map's)"
@@ -204,27 +234,33 @@ def _system(model, rpm, elastomer, kinematics, eps_m_s, spring_order):
     Omega = float(rpm_to_rad_s(rpm))
     nonlinear = elastomer == "nonlinear"
     if nonlinear:
-        k_mode, k_quad = model.K1, 0.0
+        k_in, k_quad = model.K1, 0.0
     else:
-        k_mode, k_quad = (float(v) for v in equivalent_elastomer(model))
-    modes = model_modes(model, blade_alpha(model, Omega), stiffness_ratio(model, k_mode, Omega))
-    omega1, Psi1, Phi1 = float(modes.omega[0]), float(modes.Psi[0]), float(modes.Phi[0])
-    J = mode_integrals(modes)
+        k_in, k_quad = (float(v) for v in equivalent_elastomer(model))
+    stiffness, damping = np.asarray(model.blade_stiffness_scale), np.asarray(model.blade_damping_scale)
+    scales, blade_mode = np.unique(stiffness, return_inverse=True)  # one mode per distinct elastomer stiffness
+    modes = model_modes(model, blade_alpha(model, Omega), stiffness_ratio(model, scales * k_in, Omega))
+    omega1, Psi1, Phi1 = (np.asarray(a[blade_mode, 0], dtype=float) for a in (modes.omega, modes.Psi, modes.Phi))
+    J = mode_integrals(modes)[blade_mode]
     omega_e = omega1 * Omega
     K_x, K_y, C_x, C_y = (float(v) for v in landing_gear(model, Omega))
-    spring = [float(a) for a in spring_coefficients(model, Omega, spring_order)]
-    values = {
-        "omega1": omega1, "Psi1": Psi1, "Phi1": Phi1, "xi_h": model.xi_h, "I_x": model.I_x, "I_y": model.I_y,
-        "K_x": K_x, "K_y": K_y, "C_x": C_x, "C_y": C_y,
-        "cstar": 0.0 if nonlinear else float(damping_ratio_of_viscous(model, k_quad / omega_e, Omega)),
-        "alpha3": spring[0] if nonlinear else 0.0,
-        "alpha5": spring[1] if nonlinear else 0.0,
-        "alpha7": spring[2] if nonlinear else 0.0,
-        "fhat": float(coulomb_ratio(model, Omega)) if nonlinear else 0.0,
-        "hhat": float(damping_ratio_of_viscous(model, model.h1 / omega_e, Omega)) if nonlinear else 0.0,
+    spring = [stiffness * float(a) for a in spring_coefficients(model, Omega, spring_order)]
+    zero = np.zeros(model.blades)
+    shared = {
+        "xi_h": model.xi_h, "I_x": model.I_x, "I_y": model.I_y, "K_x": K_x, "K_y": K_y, "C_x": C_x, "C_y": C_y,
         # epshat only divides inside tanh, which is multiplied by fhat = 0 for the linear law
         "epshat": eps_m_s / (L * Omega) if nonlinear else 1.0,
     }
+    per_blade = {
+        "omega1": omega1, "Psi1": Psi1, "Phi1": Phi1,
+        "cstar": zero if nonlinear else damping * damping_ratio_of_viscous(model, k_quad / omega_e, Omega),
+        "alpha3": spring[0] if nonlinear else zero,
+        "alpha5": spring[1] if nonlinear else zero,
+        "alpha7": spring[2] if nonlinear else zero,
+        "fhat": damping * float(coulomb_ratio(model, Omega)) if nonlinear else zero,
+        "hhat": damping * damping_ratio_of_viscous(model, model.h1 / omega_e, Omega) if nonlinear else zero,
+    }
     pack = generated.load(contract.TIME_PARAMETER_PACKER)
-    p = np.asarray(pack(**values, J=J)["p"], dtype=float).ravel()
-    return TimeDomainSystem(rpm, Omega, elastomer, kinematics, omega1, Psi1, Phi1, J, values, p, L, model.blades)
+    p = np.asarray(pack(**shared, **per_blade, **{contract.TIME_MODAL_INTEGRALS: J.T})["p"], dtype=float).ravel()
+    return TimeDomainSystem(rpm, Omega, elastomer, kinematics, omega1, Psi1, Phi1, J, {**shared, **per_blade}, p, L,
+                            model.blades, model.blade_stiffness_scale, model.blade_damping_scale)

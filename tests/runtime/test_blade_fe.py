@@ -13,6 +13,7 @@ from groundres.runtime.blade_modes import rotating_modes
 from groundres.runtime.eigen import linear_system
 from groundres.runtime.elastomer import equivalent_elastomer
 from groundres.runtime.errors import ValidationError
+from groundres.runtime.generated import manifest
 from groundres.runtime.operating_point import blade_alpha, stiffness_ratio
 from groundres.runtime.parameters import Model
 from groundres.runtime.isolated_lag import isolated_blade
@@ -212,7 +213,7 @@ def test_the_isolated_lag_and_the_time_domain_take_the_finite_element_mode(rpm):
     assert abs(isolated_blade(MODEL, rpm).Psi[0] / Psi_ref - 1) > 0.1
     if rpm is not None:
         system = time_domain_system(model, rpm)
-        assert (system.omega1, system.Psi1) == pytest.approx((omega_ref, Psi_ref), rel=1e-6)
+        assert system.omega1 == pytest.approx(omega_ref, rel=1e-6) and system.Psi1 == pytest.approx(Psi_ref, rel=1e-6)
 
 
 def test_modes_are_vectorized_over_operating_points_and_chunks(monkeypatch, nominal):
@@ -270,3 +271,33 @@ def test_the_default_model_keeps_the_published_basis():
 def test_the_convergence_in_cantilever_functions_is_of_the_cantilever_basis_whatever_the_model_has():
     rpm = [500.0, 520.0]
     assert convergence_in_modes(Model(blade_basis="fe"), rpm, modes=(4, 8)).equals(convergence_in_modes(MODEL, rpm, modes=(4, 8)))
+
+
+@pytest.mark.parametrize("elastomer", ["nonlinear", "linear"])
+def test_the_time_domain_takes_each_blades_finite_element_mode_with_its_own_stiffness(elastomer):
+    """Dissimilar elastomers (``blade_stiffness_scale``): blade k's mode is the finite-element one at ``s_k khat``.
+
+    Against the modes solved directly for each blade, and each blade's row of
+    ``J`` against its own mode by another route: ``int phi^2 = 1``,
+    ``int phi = Phi1_k`` and the Rayleigh quotient
+    ``alpha J[phi''^2] + J[(1 - xi^2) phi'^2/2] - 1 + s_k khat Psi1_k^2 = omega1_k^2``.
+    """
+    scales = (1.0, 1.3, 1.0, 0.8)
+    model = MODEL.replace(blade_basis="fe", elements=24, blade_stiffness_scale=scales)
+    system = time_domain_system(model, 480.0, elastomer=elastomer)
+    Omega = system.Omega
+    k_in = MODEL.K1 if elastomer == "nonlinear" else float(equivalent_elastomer(model)[0])
+    alpha, khat = float(blade_alpha(model, Omega)), float(stiffness_ratio(model, k_in, Omega))
+    names = [n.strip() for n in manifest()["modal_integrals"]]
+    for k, s in enumerate(scales):
+        direct = rotating_modes(alpha, s * khat, XI1, XI2, 24, basis="fe")
+        assert (system.omega1[k], system.Psi1[k], system.Phi1[k]) == pytest.approx(
+            (direct.omega[0], direct.Psi[0], direct.Phi[0]), rel=1e-12)
+        assert system.J[k] == pytest.approx(mode_integrals(direct), rel=1e-12)
+        J = dict(zip(names, system.J[k]))
+        assert J["J[phi**2]"] == pytest.approx(1.0, abs=1e-12) and J["J[phi]"] == pytest.approx(system.Phi1[k], rel=1e-12)
+        quotient = alpha * J["J[ddphi**2]"] + J["J[-(xi-1)*(xi+1)*dphi**2/2]"] - 1 + s * khat * system.Psi1[k] ** 2
+        assert quotient == pytest.approx(system.omega1[k] ** 2, rel=1e-10)
+    assert np.array_equal(system.J[0], system.J[2]) and len({float(w) for w in system.omega1}) == 3
+    # the cantilever basis' modes differ by far more than these agreements
+    assert abs(time_domain_system(model.replace(blade_basis="cantilever"), 480.0, elastomer=elastomer).Psi1[1] / system.Psi1[1] - 1) > 0.05

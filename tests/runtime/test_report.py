@@ -5,6 +5,8 @@ import html
 import io
 import re
 
+import numpy as np
+import pandas as pd
 import pytest
 
 from groundres.runtime import report
@@ -89,9 +91,6 @@ def test_progress_is_a_bool_or_a_stream(tmp_path, capsys):
 
 def test_blade_bases_section_shows_both_bases_against_the_finite_element_reference(tmp_path):
     """The section's rows are the published basis' mode (linear_system of Model()) and the finite elements' converged one."""
-    import numpy as np
-    import pandas as pd
-
     from groundres.runtime.eigen import linear_system
 
     page = _run(None, tmp_path, studies=(report.blade_bases_study,)).read_text()
@@ -107,3 +106,36 @@ def test_blade_bases_section_shows_both_bases_against_the_finite_element_referen
     # the finite elements converge to 1e-4 of the reference well before 40 elements; 16 functions do not
     errors = frame.set_index(["blade_basis", "size"])["Psi1_relative_error"].abs()
     assert errors["fe", 10] < 1e-4 < errors["cantilever", 16]
+
+
+def test_the_full_reports_map_is_adaptive_unless_full_map_and_says_so(tmp_path):
+    from dataclasses import replace
+
+    from groundres.runtime.timedomain.constants import DEFAULT_COARSE
+
+    assert report.Grids.make(False).map_coarse == DEFAULT_COARSE
+    assert report.Grids.make(False, full_map=True).map_coarse is None and report.Grids.make(True).map_coarse is None
+    small = replace(report.Grids.make(True), map_rpm=np.arange(450.0, 651.0, 50.0), map_roll0_deg=np.array([0.5, 2.0, 4.0, 6.0, 8.0]))
+    pages = {}
+    for coarse in (None, 2):
+        folder = tmp_path / str(coarse)
+        folder.mkdir()
+        section = report.stability_map_study(report.time_domain_model(), replace(small, map_coarse=coarse), folder)
+        frame = pd.read_csv(folder / "stability_map.csv", keep_default_na=False)
+        pages[coarse] = section, frame
+    (full, full_frame), (adaptive, adaptive_frame) = pages[None], pages[2]
+    assert "Adaptive" not in full.caption and full_frame["computed"].astype(str).eq("True").all()
+    run = int(adaptive_frame["computed"].astype(str).eq("True").sum())
+    assert 0 < run < len(adaptive_frame) == 25
+    assert f"{run} of 25 cells run" in adaptive.caption and "--full-map" in adaptive.caption
+    assert ("cells run (adaptive map)", f"{run} of 25, the others inferred") in adaptive.numbers
+
+
+def test_the_report_command_passes_full_map(tmp_path, monkeypatch, capsys):
+    from groundres.runtime.cli import main
+
+    asked = []
+    monkeypatch.setattr(report, "run_report", lambda model, out, **options: asked.append(options) or out / "index.html")
+    assert main(["report", "--out", str(tmp_path / "a")]) == 0 and main(["report", "--full-map", "--out", str(tmp_path / "b")]) == 0
+    assert [a["full_map"] for a in asked] == [False, True]
+    capsys.readouterr()

@@ -118,15 +118,15 @@ def test_modal_integrals_reproduce_the_ritz_mode_normalisation(model):
     """The J of the time domain's mode against its own omega1, Psi1, Phi1, in either blade basis."""
     system = td.time_domain_system(model, 450.0)
     names = [n.strip() for n in generated.manifest()["modal_integrals"]]
-    J = dict(zip(names, system.J))
+    J = dict(zip(names, system.J[0]))  # blade 0's (one row per blade)
     assert J["J[phi**2]"] == pytest.approx(1.0, abs=1e-10)
-    assert J["J[phi]"] == pytest.approx(system.Phi1, rel=1e-10)
+    assert J["J[phi]"] == pytest.approx(system.Phi1[0], rel=1e-10)
     # the Rayleigh quotient: alpha int phi''^2 + 1/2 int (1 - xi^2) phi'^2 - int phi^2 + khat Psi1^2 = omega1^2
     Omega = system.Omega
     alpha = MODEL.alpha_nominal * (MODEL.omega_nominal_rad_s / Omega) ** 2
     khat = MODEL.K1 / (MODEL.mass_per_length * Omega**2 * MODEL.length)
-    quotient = alpha * J["J[ddphi**2]"] + J["J[-(xi-1)*(xi+1)*dphi**2/2]"] - 1 + khat * system.Psi1**2
-    assert quotient == pytest.approx(system.omega1**2, rel=1e-8)
+    quotient = alpha * J["J[ddphi**2]"] + J["J[-(xi-1)*(xi+1)*dphi**2/2]"] - 1 + khat * system.Psi1[0]**2
+    assert quotient == pytest.approx(system.omega1[0]**2, rel=1e-8)
 
 
 @pytest.mark.parametrize("model", [MODEL, MODEL.replace(blade_basis="fe", elements=30)], ids=["cantilever", "fe"])
@@ -143,7 +143,7 @@ def test_linear_elastomer_uses_the_eigenanalysis_operating_point(model):
     size = model.elements if model.blade_basis == "fe" else model.modes
     k1 = rotating_modes(alpha, MODEL.K1 / (MODEL.mass_per_length * Omega**2 * MODEL.length), MODEL.xi1, MODEL.xi2, size,
                         basis=model.blade_basis)
-    assert (nl.omega1, nl.Psi1) == pytest.approx((k1.omega[0], k1.Psi[0]), rel=1e-12)
+    assert nl.omega1 == pytest.approx(k1.omega[0], rel=1e-12) and nl.Psi1 == pytest.approx(k1.Psi[0], rel=1e-12)
     assert nl.values["hhat"] == pytest.approx(MODEL.h1 / (nl.omega1 * Omega) / (MODEL.mass_per_length * Omega * MODEL.length))
 
 
@@ -417,6 +417,75 @@ def test_figures_draw_into_given_axes_return_the_figure_and_save_only_with_a_pat
     path = tmp_path / "c.svg"
     assert timedomain_figures.elastomer_comparison(nonlinear, linear, path) is not None and path.stat().st_size > 0
     plt.close("all")
+
+
+def test_a_failing_run_prints_nothing_and_keeps_the_solvers_words(capfd):
+    # SUNDIALS' text goes through sys.stderr during every integrator call: none of it reaches the terminal
+    result = td.simulate(MODEL, 450, 2.0, options=td.RunOptions(revs=2, max_num_steps=1))
+    captured = capfd.readouterr()
+    assert captured.err == "" and captured.out == ""
+    assert "IDA_TOO_MUCH_WORK" in result.message and "mxstep steps taken" in result.message
+
+
+def test_the_buffered_explicit_rhs_equals_the_generated_functions_called_directly():
+    system = td.time_domain_system(MODEL, 550.0)
+    rng = np.random.default_rng(3)
+    x = np.r_[rng.normal(scale=1e-3, size=4), 0.01, -0.02, rng.normal(scale=1e-3, size=6)]
+    mass = generated.load(time_function("nonlinear", "nonlinear", "mass"))
+    forcing = generated.load(time_function("nonlinear", "nonlinear", "forcing"))
+    for tau in (0.0, 1.3):
+        M = np.asarray(mass(tau, x[:6], system.p))
+        F = np.asarray(forcing(tau, x[:6], x[6:], system.p)).ravel()
+        np.testing.assert_array_equal(td.explicit_rhs(system)(tau, x), np.r_[x[6:], np.linalg.solve(M, F)])
+        locked = td.explicit_rhs(system, fuselage="locked")(tau, list(x))  # any sequence
+        np.testing.assert_array_equal(locked[6:], np.r_[np.linalg.solve(M[:4, :4], F[:4]), 0.0, 0.0])
+
+
+def test_a_run_repeated_on_the_kept_buffers_is_the_same_run():
+    first = td.simulate(MODEL, 650, 3.0, revs=20)
+    td.simulate(MODEL, 450, 10.0, revs=20)  # another run on the same integrators in between
+    again = td.simulate(MODEL, 650, 3.0, revs=20)
+    np.testing.assert_array_equal(first.state, again.state)
+    assert first.nsteps == again.nsteps and first.verdict == again.verdict
+
+
+def test_the_divergence_check_finds_what_its_full_form_finds():
+    from groundres.runtime.timedomain.bounds import DivergenceBounds
+
+    system = td.time_domain_system(MODEL, 450.0)
+    bounds = DivergenceBounds(system)
+    samples = np.zeros((40, 12))
+    assert bounds.first(samples) is None
+    for row, column, value in ((7, 11, np.nan), (5, 2, 1.0), (9, 5, np.radians(31.0)), (3, 8, np.inf), (12, 0, -np.inf)):
+        bad = samples.copy()
+        bad[row, column] = value
+        assert bounds.first(bad) == row, (row, column, value)
+    samples[4, 9] = 1e305  # a huge rate, finite: within the bounds
+    assert bounds.first(samples) is None
+
+
+def test_the_decay_event_equals_the_floor_of_the_whole_record():
+    from groundres.runtime.timedomain import verdict
+    from groundres.runtime.timedomain.bounds import Decay
+
+    rng = np.random.default_rng(5)
+    roll = np.r_[rng.normal(size=50), 1e-4 * rng.normal(size=200), 1e-7 * rng.normal(size=300)]
+    record = np.zeros((roll.size, 12))
+    record[:, 5] = roll
+    decay, done = Decay(4, 1e-10), 1
+    for count in (16, 32, 64, 128, 128, 128, 50):
+        done = min(done + count, roll.size)
+        tail = roll[:done]
+        expected = tail.size > count and np.max(np.abs(tail[-count:])) < verdict.floor(tail, 1e-10)
+        assert decay.reached(record[:done], count) == expected
+
+
+def test_the_growth_rate_slope_is_the_least_squares_one():
+    from groundres.runtime.timedomain import verdict
+
+    rng = np.random.default_rng(7)
+    x, y = np.sort(rng.uniform(0, 30, 40)), rng.normal(size=40)
+    assert verdict.slope(x, y) == pytest.approx(np.polyfit(x, y, 1)[0], rel=1e-12)
 
 
 def test_the_nonlinear_law_refuses_an_extrapolation_it_does_not_carry_yet():
