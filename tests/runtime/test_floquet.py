@@ -234,14 +234,16 @@ def test_bad_speeds_are_refused(rpm, words):
         floquet.floquet_sweep(Model(), rpm)
 
 
-def test_command_line_writes_the_table_and_the_figure(tmp_path, capsys):
+@pytest.mark.parametrize("flags, basis", [([], {}), (["--blade-basis", "fe", "--elements", "12"], {"blade_basis": "fe", "elements": 12})],
+                         ids=["cantilever", "fe"])
+def test_command_line_writes_the_table_and_the_figure(flags, basis, tmp_path, capsys):
     out, plot = tmp_path / "floquet.csv", tmp_path / "floquet.png"
     code = main(["floquet", "--rpm", "480:520:20", "--blade-damping", "0,1,1,1", "--xi1", "0.04", "--zeta-roll", "0.2",
-                 "--zeta-pitch", "0.0529", "--out", str(out), "--plot", str(plot)])
+                 "--zeta-pitch", "0.0529", *flags, "--out", str(out), "--plot", str(plot)])
     assert code == 0, capsys.readouterr().err
     frame = pd.read_csv(out)
     assert list(frame.columns[:4]) == ["rpm", "mode", "freq_hz", "sigma_per_s"] and len(frame) == 3 * 6
-    expected = floquet.floquet_sweep(ROTOR.replace(blade_damping_scale=FAILED), [480.0, 500.0, 520.0])
+    expected = floquet.floquet_sweep(ROTOR.replace(blade_damping_scale=FAILED, **basis), [480.0, 500.0, 520.0])
     np.testing.assert_allclose(frame["sigma_per_s"], expected["sigma_per_s"], rtol=1e-9)
     assert plot.stat().st_size > 10_000
 
