@@ -178,16 +178,18 @@ def truncation_table() -> str:
 
 
 def ritz_table() -> str:
+    """The first mode and its single-mode oscillator in 4 to 16 cantilever functions and in 20 and 40 finite elements."""
     rows = []
-    for n in (4, 8, 12, 16):
-        model = MODEL.replace(modes=n)
+    bases = [(f"{n} cantilever functions{' (default)' if n == 8 else ''}", MODEL.replace(modes=n)) for n in (4, 8, 12, 16)]
+    bases += [(f"{e} finite elements", MODEL.replace(blade_basis="fe", elements=e)) for e in (20, 40)]
+    for name, model in bases:
         frame = _frame((0.01,), model=model)
         blade = il.isolated_blade(model)
         osc = il.single_mode(blade, 1, 7)
         shift = frame["omega_exact_per_rev"].iloc[0] - osc.w
-        rows.append([f"{n}{' (default)' if n == 8 else ''}", f"{osc.w:.5f}", f"{blade.Psi[0]:.5f}", f"{blade.tip[0]:.5f}", f"{osc.a3:.1f}",
+        rows.append([name, f"{osc.w:.5f}", f"{blade.Psi[0]:.5f}", f"{blade.tip[0]:.5f}", f"{osc.a3:.1f}",
                      sci(shift, 4), f"{frame.attrs['tip_at_calibrated_limit']:.4f}"])
-    return markdown(("Ritz functions", r"$\omega_1$", r"$\Psi_1$", r"$\phi_1(1)$", "$a_3$", r"exact shift at $v_\text{tip} = 0.01$",
+    return markdown(("blade basis", r"$\omega_1$", r"$\Psi_1$", r"$\phi_1(1)$", "$a_3$", r"exact shift at $v_\text{tip} = 0.01$",
                      r"$v_\text{tip}$ at 2 mm"), rows)
 
 

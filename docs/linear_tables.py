@@ -29,7 +29,7 @@ from groundres.runtime import describing_stability as ds
 from groundres.runtime.eigen import MODE_LABELS, eigen_sweep
 from groundres.runtime.floquet import floquet_sweep
 from groundres.runtime.parameters import Model, TIME_DOMAIN_DAMPING, time_domain_model
-from groundres.runtime.studies import convergence_in_modes, least_stable, unstable_ranges
+from groundres.runtime.studies import basis_convergence, convergence_in_modes, least_stable, unstable_ranges
 from groundres.runtime.timedomain import simulate, stability_boundary
 
 DOCS = Path(__file__).resolve().parent
@@ -80,6 +80,22 @@ def convergence_table():
     frame = convergence_in_modes(Model(), PEAK_RPM, modes=CONVERGENCE_MODES)
     rows = [[f"{r.modes}", f"{r.max_sigma_per_s:.4f}", f"{r.rpm_at_max:.1f}", _change(r.change_from_previous)] for r in frame.itertuples()]
     return markdown(("$n$", r"peak $\sigma$ (1/s)", "at rpm", "change"), rows)
+
+
+def basis_table():
+    """The blade's first mode and the peak roll sigma in both bases (``studies.basis_convergence``).
+
+    ``omega_1`` and ``Psi_1`` at the nominal 32.8 rad/s with the elastomer at
+    ``K'(X L)`` of the default amplitude (the eigenanalysis' mode); the peak
+    body-roll ``sigma`` over ``PEAK_RPM``.
+    """
+    frame = basis_convergence(Model(), PEAK_RPM)
+    reference = frame[frame["reference"]].iloc[0]
+    rows = [[r.blade_basis, f"{r.size}", f"{r.omega1_per_rev:.7f}", f"{r.Psi1:.7f}",
+             "reference" if r.reference else f"{r.Psi1_relative_error:+.1e}",
+             f"{r.max_roll_sigma_per_s:.4f} at {r.rpm_at_max:.1f}"] for r in frame.itertuples()]
+    return markdown(("basis", "$n$", r"$\omega_1$ (per rev)", r"$\Psi_1$",
+                     rf"$\Psi_1 / \Psi_1(\mathrm{{fe}}, {reference['size']}) - 1$", r"peak roll $\sigma$ (1/s) at rpm"), rows)
 
 
 def three_blade_sweep(rpm=SWEEP_RPM):
@@ -250,6 +266,7 @@ def prediction_table():
 TABLES = {
     "baseline-stability": ("eigen.md", stability_table),
     "convergence": ("eigen.md", convergence_table),
+    "blade-bases": ("eigen.md", basis_table),
     "damper-failure": ("floquet.md", damper_failure_table),
     "failed-damper-gear": ("floquet.md", failed_damper_gear_table),
     "failed-damper-nonlinear": ("floquet.md", failed_damper_nonlinear_table),

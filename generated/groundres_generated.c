@@ -102,6 +102,9 @@ extern "C" {
 #define casadi_f72 CASADI_PREFIX(f72)
 #define casadi_f73 CASADI_PREFIX(f73)
 #define casadi_f74 CASADI_PREFIX(f74)
+#define casadi_f75 CASADI_PREFIX(f75)
+#define casadi_f76 CASADI_PREFIX(f76)
+#define casadi_f77 CASADI_PREFIX(f77)
 #define casadi_f8 CASADI_PREFIX(f8)
 #define casadi_f9 CASADI_PREFIX(f9)
 #define casadi_s0 CASADI_PREFIX(s0)
@@ -148,6 +151,7 @@ extern "C" {
 #define casadi_s46 CASADI_PREFIX(s46)
 #define casadi_s47 CASADI_PREFIX(s47)
 #define casadi_s48 CASADI_PREFIX(s48)
+#define casadi_s49 CASADI_PREFIX(s49)
 #define casadi_s5 CASADI_PREFIX(s5)
 #define casadi_s6 CASADI_PREFIX(s6)
 #define casadi_s7 CASADI_PREFIX(s7)
@@ -189,28 +193,29 @@ static const casadi_int casadi_s1[3] = {6, 1, 1};
 static const casadi_int casadi_s2[3] = {16, 16, 1};
 static const casadi_int casadi_s3[3] = {16, 1, 1};
 static const casadi_int casadi_s4[3] = {4, 4, 1};
-static const casadi_int casadi_s5[3] = {2, 1, 1};
+static const casadi_int casadi_s5[3] = {4, 1, 1};
 static const casadi_int casadi_s6[3] = {3, 1, 1};
-static const casadi_int casadi_s7[3] = {4, 1, 1};
-static const casadi_int casadi_s8[3] = {5, 1, 1};
-static const casadi_int casadi_s9[3] = {7, 1, 1};
-static const casadi_int casadi_s10[3] = {8, 1, 1};
-static const casadi_int casadi_s11[3] = {8, 4, 1};
-static const casadi_int casadi_s12[3] = {77, 1, 1};
-static const casadi_int casadi_s13[3] = {6, 6, 1};
-static const casadi_int casadi_s14[9] = 
+static const casadi_int casadi_s7[3] = {3, 3, 1};
+static const casadi_int casadi_s8[3] = {2, 1, 1};
+static const casadi_int casadi_s9[3] = {5, 1, 1};
+static const casadi_int casadi_s10[3] = {7, 1, 1};
+static const casadi_int casadi_s11[3] = {8, 1, 1};
+static const casadi_int casadi_s12[3] = {8, 4, 1};
+static const casadi_int casadi_s13[3] = {77, 1, 1};
+static const casadi_int casadi_s14[3] = {6, 6, 1};
+static const casadi_int casadi_s15[9] = 
   {6, 6, 0, 0, 0, 0, 0, 0,
   0};
-static const casadi_int casadi_s15[20] = 
+static const casadi_int casadi_s16[20] = 
   {36, 1, 0, 16, 4, 5, 10, 11,
   16, 17, 22, 23, 24, 25, 26, 27,
   30, 31, 32, 33};
-static const casadi_int casadi_s16[29] = 
+static const casadi_int casadi_s17[29] = 
   {36, 6, 0, 5, 10, 15, 20, 20,
   20, 0, 4, 5, 24, 30, 7, 10,
   11, 25, 31, 14, 16, 17, 26, 32,
   21, 22, 23, 27, 33};
-static const casadi_int casadi_s17[134] = 
+static const casadi_int casadi_s18[134] = 
   {36, 77, 0, 16, 17, 18, 18, 18,
   18, 18, 18, 18, 18, 18, 18, 18,
   18, 18, 18, 18, 22, 26, 30, 34,
@@ -228,13 +233,13 @@ static const casadi_int casadi_s17[134] =
   27, 33, 0, 4, 5, 24, 30, 7,
   10, 11, 25, 31, 14, 16, 17, 26,
   32, 21, 22, 23, 27, 33};
-static const casadi_int casadi_s18[4] = {6, 1, 0, 0};
-static const casadi_int casadi_s19[6] = {6, 1, 0, 2, 4, 5};
-static const casadi_int casadi_s20[23] = 
+static const casadi_int casadi_s19[4] = {6, 1, 0, 0};
+static const casadi_int casadi_s20[6] = {6, 1, 0, 2, 4, 5};
+static const casadi_int casadi_s21[23] = 
   {6, 6, 0, 3, 6, 9, 12, 13,
   14, 0, 4, 5, 1, 4, 5, 2,
   4, 5, 3, 4, 5, 4, 5};
-static const casadi_int casadi_s21[138] = 
+static const casadi_int casadi_s22[138] = 
   {6, 77, 0, 2, 2, 2, 3, 4,
   5, 6, 10, 10, 11, 12, 13, 14,
   15, 16, 17, 18, 20, 22, 24, 26,
@@ -253,17 +258,17 @@ static const casadi_int casadi_s21[138] =
   2, 3, 0, 1, 2, 3, 0, 4,
   5, 1, 4, 5, 2, 4, 5, 3,
   4, 5};
-static const casadi_int casadi_s22[3] = {12, 1, 1};
-static const casadi_int casadi_s23[3] = {0, 1, 1};
-static const casadi_int casadi_s24[4] = {12, 1, 0, 0};
-static const casadi_int casadi_s25[21] = 
+static const casadi_int casadi_s23[3] = {12, 1, 1};
+static const casadi_int casadi_s24[3] = {0, 1, 1};
+static const casadi_int casadi_s25[4] = {12, 1, 0, 0};
+static const casadi_int casadi_s26[21] = 
   {12, 12, 0, 0, 0, 0, 0, 0,
   0, 1, 2, 3, 4, 5, 6, 0,
   1, 2, 3, 4, 5};
-static const casadi_int casadi_s26[15] = 
+static const casadi_int casadi_s27[15] = 
   {12, 6, 0, 1, 2, 3, 4, 5,
   6, 6, 7, 8, 9, 10, 11};
-static const casadi_int casadi_s27[80] = 
+static const casadi_int casadi_s28[80] = 
   {12, 77, 0, 0, 0, 0, 0, 0,
   0, 0, 0, 0, 0, 0, 0, 0,
   0, 0, 0, 0, 0, 0, 0, 0,
@@ -274,20 +279,20 @@ static const casadi_int casadi_s27[80] =
   0, 0, 0, 0, 0, 0, 0, 0,
   0, 0, 0, 0, 0, 0, 0, 0,
   0, 0, 0, 0, 0, 0, 0, 0};
-static const casadi_int casadi_s28[3] = {12, 0, 1};
-static const casadi_int casadi_s29[43] = 
+static const casadi_int casadi_s29[3] = {12, 0, 1};
+static const casadi_int casadi_s30[43] = 
   {6, 12, 0, 3, 6, 9, 12, 13,
   14, 17, 20, 23, 26, 27, 28, 0,
   4, 5, 1, 4, 5, 2, 4, 5,
   3, 4, 5, 4, 5, 0, 4, 5,
   1, 4, 5, 2, 4, 5, 3, 4,
   5, 4, 5};
-static const casadi_int casadi_s30[31] = 
+static const casadi_int casadi_s31[31] = 
   {6, 6, 0, 3, 6, 9, 12, 17,
   22, 0, 4, 5, 1, 4, 5, 2,
   4, 5, 3, 4, 5, 0, 1, 2,
   3, 4, 0, 1, 2, 3, 5};
-static const casadi_int casadi_s31[152] = 
+static const casadi_int casadi_s32[152] = 
   {6, 77, 0, 6, 7, 8, 9, 10,
   11, 12, 16, 16, 17, 18, 19, 20,
   21, 22, 23, 24, 27, 30, 33, 36,
@@ -307,15 +312,15 @@ static const casadi_int casadi_s31[152] =
   0, 1, 2, 3, 0, 1, 2, 3,
   0, 0, 4, 5, 1, 1, 4, 5,
   2, 2, 4, 5, 3, 3, 4, 5};
-static const casadi_int casadi_s32[3] = {6, 0, 1};
-static const casadi_int casadi_s33[3] = {0, 12, 1};
-static const casadi_int casadi_s34[3] = {0, 6, 1};
-static const casadi_int casadi_s35[3] = {0, 77, 1};
-static const casadi_int casadi_s36[3] = {0, 0, 1};
-static const casadi_int casadi_s37[9] = 
+static const casadi_int casadi_s33[3] = {6, 0, 1};
+static const casadi_int casadi_s34[3] = {0, 12, 1};
+static const casadi_int casadi_s35[3] = {0, 6, 1};
+static const casadi_int casadi_s36[3] = {0, 77, 1};
+static const casadi_int casadi_s37[3] = {0, 0, 1};
+static const casadi_int casadi_s38[9] = 
   {36, 6, 0, 0, 0, 0, 0, 0,
   0};
-static const casadi_int casadi_s38[114] = 
+static const casadi_int casadi_s39[114] = 
   {36, 77, 0, 16, 17, 18, 18, 18,
   18, 18, 18, 18, 18, 18, 18, 18,
   18, 18, 18, 18, 22, 26, 30, 34,
@@ -331,7 +336,7 @@ static const casadi_int casadi_s38[114] =
   35, 28, 4, 5, 24, 30, 10, 11,
   25, 31, 16, 17, 26, 32, 22, 23,
   27, 33};
-static const casadi_int casadi_s39[126] = 
+static const casadi_int casadi_s40[126] = 
   {6, 77, 0, 2, 2, 2, 3, 4,
   5, 6, 10, 10, 11, 12, 13, 14,
   15, 16, 17, 18, 20, 22, 24, 26,
@@ -348,7 +353,7 @@ static const casadi_int casadi_s39[126] =
   4, 5, 0, 1, 2, 3, 0, 1,
   2, 3, 0, 1, 2, 3, 0, 1,
   2, 3, 0, 1, 2, 3};
-static const casadi_int casadi_s40[136] = 
+static const casadi_int casadi_s41[136] = 
   {6, 77, 0, 6, 7, 8, 9, 10,
   11, 12, 16, 16, 17, 18, 19, 20,
   21, 22, 23, 24, 27, 30, 33, 36,
@@ -366,7 +371,7 @@ static const casadi_int casadi_s40[136] =
   5, 3, 4, 5, 0, 1, 2, 3,
   0, 1, 2, 3, 0, 1, 2, 3,
   0, 1, 2, 3, 0, 1, 2, 3};
-static const casadi_int casadi_s41[118] = 
+static const casadi_int casadi_s42[118] = 
   {6, 77, 0, 2, 2, 2, 3, 4,
   5, 6, 6, 6, 7, 8, 9, 10,
   11, 12, 13, 14, 16, 18, 20, 22,
@@ -382,7 +387,7 @@ static const casadi_int casadi_s41[118] =
   4, 5, 4, 5, 4, 5, 0, 1,
   2, 3, 0, 4, 5, 1, 4, 5,
   2, 4, 5, 3, 4, 5};
-static const casadi_int casadi_s42[132] = 
+static const casadi_int casadi_s43[132] = 
   {6, 77, 0, 6, 7, 8, 9, 10,
   11, 12, 12, 12, 13, 14, 15, 16,
   17, 18, 19, 20, 23, 26, 29, 32,
@@ -400,7 +405,7 @@ static const casadi_int casadi_s42[132] =
   0, 1, 2, 3, 0, 0, 4, 5,
   1, 1, 4, 5, 2, 2, 4, 5,
   3, 3, 4, 5};
-static const casadi_int casadi_s43[106] = 
+static const casadi_int casadi_s44[106] = 
   {6, 77, 0, 2, 2, 2, 3, 4,
   5, 6, 6, 6, 7, 8, 9, 10,
   11, 12, 13, 14, 16, 18, 20, 22,
@@ -415,7 +420,7 @@ static const casadi_int casadi_s43[106] =
   2, 3, 0, 1, 2, 3, 4, 5,
   4, 5, 4, 5, 4, 5, 0, 1,
   2, 3};
-static const casadi_int casadi_s44[116] = 
+static const casadi_int casadi_s45[116] = 
   {6, 77, 0, 6, 7, 8, 9, 10,
   11, 12, 12, 12, 13, 14, 15, 16,
   17, 18, 19, 20, 23, 26, 29, 32,
@@ -431,7 +436,7 @@ static const casadi_int casadi_s44[116] =
   0, 1, 2, 3, 0, 4, 5, 1,
   4, 5, 2, 4, 5, 3, 4, 5,
   0, 1, 2, 3};
-static const casadi_int casadi_s45[142] = 
+static const casadi_int casadi_s46[142] = 
   {6, 77, 0, 2, 2, 2, 3, 4,
   5, 6, 10, 14, 15, 16, 17, 18,
   19, 20, 21, 22, 24, 26, 28, 30,
@@ -450,7 +455,7 @@ static const casadi_int casadi_s45[142] =
   2, 3, 0, 1, 2, 3, 0, 1,
   2, 3, 0, 4, 5, 1, 4, 5,
   2, 4, 5, 3, 4, 5};
-static const casadi_int casadi_s46[156] = 
+static const casadi_int casadi_s47[156] = 
   {6, 77, 0, 6, 7, 8, 9, 10,
   11, 12, 16, 20, 21, 22, 23, 24,
   25, 26, 27, 28, 31, 34, 37, 40,
@@ -471,7 +476,7 @@ static const casadi_int casadi_s46[156] =
   0, 1, 2, 3, 0, 0, 4, 5,
   1, 1, 4, 5, 2, 2, 4, 5,
   3, 3, 4, 5};
-static const casadi_int casadi_s47[130] = 
+static const casadi_int casadi_s48[130] = 
   {6, 77, 0, 2, 2, 2, 3, 4,
   5, 6, 10, 14, 15, 16, 17, 18,
   19, 20, 21, 22, 24, 26, 28, 30,
@@ -489,7 +494,7 @@ static const casadi_int casadi_s47[130] =
   2, 3, 0, 1, 2, 3, 0, 1,
   2, 3, 0, 1, 2, 3, 0, 1,
   2, 3};
-static const casadi_int casadi_s48[140] = 
+static const casadi_int casadi_s49[140] = 
   {6, 77, 0, 6, 7, 8, 9, 10,
   11, 12, 16, 20, 21, 22, 23, 24,
   25, 26, 27, 28, 31, 34, 37, 40,
@@ -4978,8 +4983,603 @@ CASADI_SYMBOL_EXPORT int cantilever_basis_work_bytes(casadi_int *sz_arg, casadi_
   return 0;
 }
 
-/* rotor_fuselage_linear:(omega1,Psi1,Phi1,cstar,xi_h,I_x,I_y,K_x,K_y,C_x,C_y)->(M[4x4],C[4x4],K[4x4]) */
+/* blade_fe_element:(xi_a,xi_b)->(M[4x4],K_bending[4x4],K_centrifugal[4x4],K_softening[4x4],Phi[4]) */
 static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27;
+  a00=3.7142857142857144e-01;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=arg[1]? arg[1][0] : 0;
+  a03=(a01-a02);
+  a04=(a00*a03);
+  a04=(-a04);
+  if (res[0]!=0) res[0][0]=a04;
+  a05=5.2380952380952382e-02;
+  a06=casadi_sq(a03);
+  a05=(a05*a06);
+  if (res[0]!=0) res[0][1]=a05;
+  a07=1.2857142857142856e-01;
+  a08=(a07*a03);
+  a08=(-a08);
+  if (res[0]!=0) res[0][2]=a08;
+  a09=3.0952380952380953e-02;
+  a09=(a09*a06);
+  a10=(-a09);
+  if (res[0]!=0) res[0][3]=a10;
+  if (res[0]!=0) res[0][4]=a05;
+  a11=9.5238095238095247e-03;
+  a12=casadi_sq(a03);
+  a12=(a03*a12);
+  a11=(a11*a12);
+  a13=(-a11);
+  if (res[0]!=0) res[0][5]=a13;
+  if (res[0]!=0) res[0][6]=a09;
+  a14=7.1428571428571426e-03;
+  a15=(a14*a12);
+  if (res[0]!=0) res[0][7]=a15;
+  if (res[0]!=0) res[0][8]=a08;
+  if (res[0]!=0) res[0][9]=a09;
+  if (res[0]!=0) res[0][10]=a04;
+  a04=(-a05);
+  if (res[0]!=0) res[0][11]=a04;
+  if (res[0]!=0) res[0][12]=a10;
+  if (res[0]!=0) res[0][13]=a15;
+  if (res[0]!=0) res[0][14]=a04;
+  if (res[0]!=0) res[0][15]=a13;
+  a13=12.;
+  a13=(a13/a12);
+  a08=(-a13);
+  if (res[1]!=0) res[1][0]=a08;
+  a16=6.;
+  a16=(a16/a06);
+  if (res[1]!=0) res[1][1]=a16;
+  if (res[1]!=0) res[1][2]=a13;
+  if (res[1]!=0) res[1][3]=a16;
+  if (res[1]!=0) res[1][4]=a16;
+  a17=-4.;
+  a17=(a17/a03);
+  if (res[1]!=0) res[1][5]=a17;
+  a18=(-a16);
+  if (res[1]!=0) res[1][6]=a18;
+  a19=-2.;
+  a19=(a19/a03);
+  if (res[1]!=0) res[1][7]=a19;
+  if (res[1]!=0) res[1][8]=a13;
+  if (res[1]!=0) res[1][9]=a18;
+  if (res[1]!=0) res[1][10]=a08;
+  if (res[1]!=0) res[1][11]=a18;
+  if (res[1]!=0) res[1][12]=a16;
+  if (res[1]!=0) res[1][13]=a19;
+  if (res[1]!=0) res[1][14]=a18;
+  if (res[1]!=0) res[1][15]=a17;
+  a17=-8.5714285714285715e-02;
+  a18=(2.*a02);
+  a19=5.;
+  a16=(a19*a01);
+  a18=(a18+a16);
+  a16=7.;
+  a08=(a16/a03);
+  a18=(a18+a08);
+  a08=-7.;
+  a13=(a08/a03);
+  a20=casadi_sq(a01);
+  a13=(a13*a20);
+  a18=(a18+a13);
+  a17=(a17*a18);
+  if (res[2]!=0) res[2][0]=a17;
+  a13=-7.1428571428571426e-03;
+  a21=(a16*a20);
+  a22=(a08+a21);
+  a19=(a19*a06);
+  a22=(a22+a19);
+  a19=-14.;
+  a23=(a19*a03);
+  a23=(a23*a01);
+  a22=(a22+a23);
+  a23=(a13*a22);
+  if (res[2]!=0) res[2][1]=a23;
+  a24=8.5714285714285715e-02;
+  a24=(a24*a18);
+  if (res[2]!=0) res[2][2]=a24;
+  a16=(a16-a21);
+  a18=(2.*a06);
+  a16=(a16+a18);
+  a18=(a14*a16);
+  if (res[2]!=0) res[2][3]=a18;
+  if (res[2]!=0) res[2][4]=a23;
+  a23=4.7619047619047623e-03;
+  a08=(a08*a06);
+  a08=(a08*a01);
+  a25=(a23*a08);
+  a25=(a11+a25);
+  a19=(a19*a01);
+  a26=14.;
+  a27=(a26*a02);
+  a19=(a19+a27);
+  a26=(a26*a03);
+  a26=(a26*a20);
+  a19=(a19+a26);
+  a23=(a23*a19);
+  a25=(a25+a23);
+  if (res[2]!=0) res[2][5]=a25;
+  a14=(a14*a22);
+  if (res[2]!=0) res[2][6]=a14;
+  a22=-1.6666666666666666e-02;
+  a22=(a22*a02);
+  a02=(a13*a12);
+  a22=(a22+a02);
+  a02=-2.3809523809523812e-03;
+  a08=(a02*a08);
+  a22=(a22+a08);
+  a08=1.6666666666666666e-02;
+  a08=(a08*a01);
+  a22=(a22+a08);
+  a02=(a02*a03);
+  a02=(a02*a21);
+  a22=(a22+a02);
+  if (res[2]!=0) res[2][7]=a22;
+  if (res[2]!=0) res[2][8]=a24;
+  if (res[2]!=0) res[2][9]=a14;
+  if (res[2]!=0) res[2][10]=a17;
+  a13=(a13*a16);
+  if (res[2]!=0) res[2][11]=a13;
+  if (res[2]!=0) res[2][12]=a18;
+  if (res[2]!=0) res[2][13]=a22;
+  if (res[2]!=0) res[2][14]=a13;
+  a13=4.2857142857142858e-02;
+  a13=(a13*a12);
+  a23=(a23+a13);
+  a13=-1.0000000000000001e-01;
+  a13=(a13*a06);
+  a13=(a13*a01);
+  a23=(a23+a13);
+  if (res[2]!=0) res[2][15]=a23;
+  a00=(a00*a03);
+  if (res[3]!=0) res[3][0]=a00;
+  if (res[3]!=0) res[3][1]=a04;
+  a07=(a07*a03);
+  if (res[3]!=0) res[3][2]=a07;
+  if (res[3]!=0) res[3][3]=a09;
+  if (res[3]!=0) res[3][4]=a04;
+  if (res[3]!=0) res[3][5]=a11;
+  if (res[3]!=0) res[3][6]=a10;
+  a15=(-a15);
+  if (res[3]!=0) res[3][7]=a15;
+  if (res[3]!=0) res[3][8]=a07;
+  if (res[3]!=0) res[3][9]=a10;
+  if (res[3]!=0) res[3][10]=a00;
+  if (res[3]!=0) res[3][11]=a05;
+  if (res[3]!=0) res[3][12]=a09;
+  if (res[3]!=0) res[3][13]=a15;
+  if (res[3]!=0) res[3][14]=a05;
+  if (res[3]!=0) res[3][15]=a11;
+  a11=5.0000000000000000e-01;
+  a11=(a11*a03);
+  a11=(-a11);
+  if (res[4]!=0) res[4][0]=a11;
+  a03=8.3333333333333329e-02;
+  a03=(a03*a06);
+  if (res[4]!=0) res[4][1]=a03;
+  if (res[4]!=0) res[4][2]=a11;
+  a03=(-a03);
+  if (res[4]!=0) res[4][3]=a03;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int blade_fe_element(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f10(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int blade_fe_element_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void blade_fe_element_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void blade_fe_element_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void blade_fe_element_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int blade_fe_element_n_in(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_int blade_fe_element_n_out(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_real blade_fe_element_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* blade_fe_element_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "xi_a";
+    case 1: return "xi_b";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* blade_fe_element_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    case 1: return "K_bending";
+    case 2: return "K_centrifugal";
+    case 3: return "K_softening";
+    case 4: return "Phi";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* blade_fe_element_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* blade_fe_element_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s4;
+    case 1: return casadi_s4;
+    case 2: return casadi_s4;
+    case 3: return casadi_s4;
+    case 4: return casadi_s5;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int blade_fe_element_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 5;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int blade_fe_element_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 5*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* blade_fe_elastomer:(khat,xi1,xi2)->(Psi[3],K[3x3]) */
+static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4;
+  a0=-1.;
+  if (res[0]!=0) res[0][0]=a0;
+  a0=1.;
+  if (res[0]!=0) res[0][1]=a0;
+  a0=arg[1]? arg[1][0] : 0;
+  a1=arg[2]? arg[2][0] : 0;
+  a0=(a0-a1);
+  if (res[0]!=0) res[0][2]=a0;
+  a1=arg[0]? arg[0][0] : 0;
+  if (res[1]!=0) res[1][0]=a1;
+  a2=(-a1);
+  if (res[1]!=0) res[1][1]=a2;
+  a3=(a0*a1);
+  a4=(-a3);
+  if (res[1]!=0) res[1][2]=a4;
+  if (res[1]!=0) res[1][3]=a2;
+  if (res[1]!=0) res[1][4]=a1;
+  if (res[1]!=0) res[1][5]=a3;
+  if (res[1]!=0) res[1][6]=a4;
+  if (res[1]!=0) res[1][7]=a3;
+  a0=casadi_sq(a0);
+  a1=(a1*a0);
+  if (res[1]!=0) res[1][8]=a1;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int blade_fe_elastomer(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f11(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int blade_fe_elastomer_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void blade_fe_elastomer_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void blade_fe_elastomer_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void blade_fe_elastomer_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int blade_fe_elastomer_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int blade_fe_elastomer_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real blade_fe_elastomer_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* blade_fe_elastomer_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "khat";
+    case 1: return "xi1";
+    case 2: return "xi2";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* blade_fe_elastomer_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "Psi";
+    case 1: return "K";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* blade_fe_elastomer_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* blade_fe_elastomer_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    case 1: return casadi_s7;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int blade_fe_elastomer_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int blade_fe_elastomer_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* blade_fe_shape:(xi_a,xi_b,xi)->(N[4],dN[4],ddN[4],G[4x4]) */
+static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18;
+  a00=1.;
+  a01=3.;
+  a02=arg[2]? arg[2][0] : 0;
+  a03=arg[0]? arg[0][0] : 0;
+  a02=(a02-a03);
+  a04=casadi_sq(a02);
+  a05=arg[1]? arg[1][0] : 0;
+  a03=(a03-a05);
+  a05=casadi_sq(a03);
+  a06=(a04/a05);
+  a07=(a01*a06);
+  a08=(a00-a07);
+  a09=-2.;
+  a10=casadi_sq(a02);
+  a10=(a02*a10);
+  a11=casadi_sq(a03);
+  a11=(a03*a11);
+  a12=(a10/a11);
+  a09=(a09*a12);
+  a08=(a08+a09);
+  if (res[0]!=0) res[0][0]=a08;
+  a08=(a02/a03);
+  a09=(2.*a08);
+  a13=(a00+a09);
+  a14=(a13+a06);
+  a14=(a02*a14);
+  if (res[0]!=0) res[0][1]=a14;
+  a09=(a01+a09);
+  a09=(a06*a09);
+  if (res[0]!=0) res[0][2]=a09;
+  a09=(a00+a08);
+  a04=(a04/a03);
+  a14=(a09*a04);
+  if (res[0]!=0) res[0][3]=a14;
+  a09=(a02*a09);
+  a14=6.;
+  a15=(a14/a05);
+  a09=(a09*a15);
+  a16=(-a09);
+  if (res[1]!=0) res[1][0]=a16;
+  a07=(a00+a07);
+  a16=4.;
+  a17=(a16*a08);
+  a07=(a07+a17);
+  if (res[1]!=0) res[1][1]=a07;
+  if (res[1]!=0) res[1][2]=a09;
+  a09=2.;
+  a07=(a01*a08);
+  a17=(a09+a07);
+  a18=(a08*a17);
+  if (res[1]!=0) res[1][3]=a18;
+  a13=(a13*a15);
+  a15=(-a13);
+  if (res[2]!=0) res[2][0]=a15;
+  a09=(a09/a03);
+  a15=(a17*a09);
+  if (res[2]!=0) res[2][1]=a15;
+  if (res[2]!=0) res[2][2]=a13;
+  a13=(a00+a07);
+  a09=(a09*a13);
+  if (res[2]!=0) res[2][3]=a09;
+  a03=casadi_sq(a03);
+  a03=casadi_sq(a03);
+  a09=(a14/a03);
+  a09=(a09*a10);
+  a13=1.2000000000000000e+00;
+  a13=(a13*a06);
+  a17=(a17+a13);
+  a09=(a09*a17);
+  if (res[3]!=0) res[3][0]=a09;
+  a17=10.;
+  a17=(a17*a08);
+  a01=(a01+a17);
+  a17=3.6000000000000001e+00;
+  a13=(a17*a12);
+  a01=(a01+a13);
+  a13=1.0500000000000000e+01;
+  a13=(a13*a06);
+  a01=(a01+a13);
+  a01=(a06*a01);
+  a13=(-a01);
+  if (res[3]!=0) res[3][1]=a13;
+  a15=(-a09);
+  if (res[3]!=0) res[3][2]=a15;
+  a18=7.5000000000000000e+00;
+  a18=(a18*a08);
+  a18=(a16+a18);
+  a17=(a17*a06);
+  a18=(a18+a17);
+  a18=(a12*a18);
+  a17=(-a18);
+  if (res[3]!=0) res[3][3]=a17;
+  if (res[3]!=0) res[3][4]=a13;
+  a16=(a16*a04);
+  a16=(a02+a16);
+  a13=7.3333333333333330e+00;
+  a10=(a10/a05);
+  a13=(a13*a10);
+  a16=(a16+a13);
+  a14=(a14/a11);
+  a11=casadi_sq(a02);
+  a11=casadi_sq(a11);
+  a14=(a14*a11);
+  a16=(a16+a14);
+  a14=1.8000000000000000e+00;
+  a03=(a14/a03);
+  a11=casadi_sq(a02);
+  a11=casadi_sq(a11);
+  a02=(a02*a11);
+  a03=(a03*a02);
+  a16=(a16+a03);
+  if (res[3]!=0) res[3][5]=a16;
+  if (res[3]!=0) res[3][6]=a01;
+  a16=4.5000000000000000e+00;
+  a16=(a16*a06);
+  a00=(a00+a16);
+  a12=(a14*a12);
+  a00=(a00+a12);
+  a12=3.6666666666666665e+00;
+  a12=(a12*a08);
+  a00=(a00+a12);
+  a04=(a04*a00);
+  if (res[3]!=0) res[3][7]=a04;
+  if (res[3]!=0) res[3][8]=a15;
+  if (res[3]!=0) res[3][9]=a01;
+  if (res[3]!=0) res[3][10]=a09;
+  if (res[3]!=0) res[3][11]=a18;
+  if (res[3]!=0) res[3][12]=a17;
+  if (res[3]!=0) res[3][13]=a04;
+  if (res[3]!=0) res[3][14]=a18;
+  a18=1.3333333333333333e+00;
+  a18=(a18+a07);
+  a14=(a14*a06);
+  a18=(a18+a14);
+  a10=(a10*a18);
+  if (res[3]!=0) res[3][15]=a10;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int blade_fe_shape(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f12(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int blade_fe_shape_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void blade_fe_shape_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void blade_fe_shape_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void blade_fe_shape_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int blade_fe_shape_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int blade_fe_shape_n_out(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_real blade_fe_shape_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* blade_fe_shape_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "xi_a";
+    case 1: return "xi_b";
+    case 2: return "xi";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* blade_fe_shape_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "N";
+    case 1: return "dN";
+    case 2: return "ddN";
+    case 3: return "G";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* blade_fe_shape_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* blade_fe_shape_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s5;
+    case 1: return casadi_s5;
+    case 2: return casadi_s5;
+    case 3: return casadi_s4;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int blade_fe_shape_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 4;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int blade_fe_shape_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 4*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rotor_fuselage_linear:(omega1,Psi1,Phi1,cstar,xi_h,I_x,I_y,K_x,K_y,C_x,C_y)->(M[4x4],C[4x4],K[4x4]) */
+static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4;
   a0=1.;
   if (res[0]!=0) res[0][0]=a0;
@@ -5057,7 +5657,7 @@ static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f10(arg, res, iw, w, mem);
+  return casadi_f13(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_checkout(void) {
@@ -5152,7 +5752,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_work_bytes(casadi_int *sz_arg, ca
 }
 
 /* isolated_lag_modal_1:(omega,Psi,alpha3,alpha5,alpha7,z,zdot)->(zddot) */
-static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4;
   a0=arg[5]? arg[5][0] : 0;
   a1=arg[2]? arg[2][0] : 0;
@@ -5190,7 +5790,7 @@ static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f11(arg, res, iw, w, mem);
+  return casadi_f14(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_1_checkout(void) {
@@ -5273,7 +5873,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_modal_1_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* isolated_lag_modal_2:(omega[2],Psi[2],alpha3,alpha5,alpha7,z[2],zdot[2])->(zddot[2]) */
-static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8, a9;
   a0=arg[2]? arg[2][0] : 0;
   a1=arg[1]? arg[1][0] : 0;
@@ -5321,7 +5921,7 @@ static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f12(arg, res, iw, w, mem);
+  return casadi_f15(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_2_checkout(void) {
@@ -5369,20 +5969,20 @@ CASADI_SYMBOL_EXPORT const char* isolated_lag_modal_2_name_out(casadi_int i) {
 
 CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_2_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s5;
-    case 1: return casadi_s5;
+    case 0: return casadi_s8;
+    case 1: return casadi_s8;
     case 2: return casadi_s0;
     case 3: return casadi_s0;
     case 4: return casadi_s0;
-    case 5: return casadi_s5;
-    case 6: return casadi_s5;
+    case 5: return casadi_s8;
+    case 6: return casadi_s8;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_2_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s5;
+    case 0: return casadi_s8;
     default: return 0;
   }
 }
@@ -5404,7 +6004,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_modal_2_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* isolated_lag_modal_3:(omega[3],Psi[3],alpha3,alpha5,alpha7,z[3],zdot[3])->(zddot[3]) */
-static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   a00=arg[2]? arg[2][0] : 0;
   a01=arg[1]? arg[1][0] : 0;
@@ -5466,7 +6066,7 @@ static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f13(arg, res, iw, w, mem);
+  return casadi_f16(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_3_checkout(void) {
@@ -5549,7 +6149,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_modal_3_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* isolated_lag_modal_4:(omega[4],Psi[4],alpha3,alpha5,alpha7,z[4],zdot[4])->(zddot[4]) */
-static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13;
   a00=arg[2]? arg[2][0] : 0;
@@ -5626,7 +6226,7 @@ static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f14(arg, res, iw, w, mem);
+  return casadi_f17(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_4_checkout(void) {
@@ -5674,20 +6274,20 @@ CASADI_SYMBOL_EXPORT const char* isolated_lag_modal_4_name_out(casadi_int i) {
 
 CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_4_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s7;
-    case 1: return casadi_s7;
+    case 0: return casadi_s5;
+    case 1: return casadi_s5;
     case 2: return casadi_s0;
     case 3: return casadi_s0;
     case 4: return casadi_s0;
-    case 5: return casadi_s7;
-    case 6: return casadi_s7;
+    case 5: return casadi_s5;
+    case 6: return casadi_s5;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_4_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s7;
+    case 0: return casadi_s5;
     default: return 0;
   }
 }
@@ -5709,7 +6309,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_modal_4_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* isolated_lag_modal_5:(omega[5],Psi[5],alpha3,alpha5,alpha7,z[5],zdot[5])->(zddot[5]) */
-static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15;
   a00=arg[2]? arg[2][0] : 0;
@@ -5800,7 +6400,7 @@ static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f15(arg, res, iw, w, mem);
+  return casadi_f18(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_5_checkout(void) {
@@ -5848,20 +6448,20 @@ CASADI_SYMBOL_EXPORT const char* isolated_lag_modal_5_name_out(casadi_int i) {
 
 CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_5_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s8;
-    case 1: return casadi_s8;
+    case 0: return casadi_s9;
+    case 1: return casadi_s9;
     case 2: return casadi_s0;
     case 3: return casadi_s0;
     case 4: return casadi_s0;
-    case 5: return casadi_s8;
-    case 6: return casadi_s8;
+    case 5: return casadi_s9;
+    case 6: return casadi_s9;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_5_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s8;
+    case 0: return casadi_s9;
     default: return 0;
   }
 }
@@ -5883,7 +6483,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_modal_5_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* isolated_lag_modal_6:(omega[6],Psi[6],alpha3,alpha5,alpha7,z[6],zdot[6])->(zddot[6]) */
-static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17;
   a00=arg[2]? arg[2][0] : 0;
@@ -5988,7 +6588,7 @@ static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f16(arg, res, iw, w, mem);
+  return casadi_f19(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_6_checkout(void) {
@@ -6071,7 +6671,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_modal_6_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* isolated_lag_modal_7:(omega[7],Psi[7],alpha3,alpha5,alpha7,z[7],zdot[7])->(zddot[7]) */
-static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19;
   a00=arg[2]? arg[2][0] : 0;
@@ -6190,7 +6790,7 @@ static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f17(arg, res, iw, w, mem);
+  return casadi_f20(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_7_checkout(void) {
@@ -6238,20 +6838,20 @@ CASADI_SYMBOL_EXPORT const char* isolated_lag_modal_7_name_out(casadi_int i) {
 
 CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_7_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s9;
-    case 1: return casadi_s9;
+    case 0: return casadi_s10;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
     case 3: return casadi_s0;
     case 4: return casadi_s0;
-    case 5: return casadi_s9;
-    case 6: return casadi_s9;
+    case 5: return casadi_s10;
+    case 6: return casadi_s10;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_7_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s9;
+    case 0: return casadi_s10;
     default: return 0;
   }
 }
@@ -6273,7 +6873,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_modal_7_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* isolated_lag_modal_8:(omega[8],Psi[8],alpha3,alpha5,alpha7,z[8],zdot[8])->(zddot[8]) */
-static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21;
   a00=arg[2]? arg[2][0] : 0;
@@ -6406,7 +7006,7 @@ static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f18(arg, res, iw, w, mem);
+  return casadi_f21(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_modal_8_checkout(void) {
@@ -6454,20 +7054,20 @@ CASADI_SYMBOL_EXPORT const char* isolated_lag_modal_8_name_out(casadi_int i) {
 
 CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_8_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s10;
-    case 1: return casadi_s10;
+    case 0: return casadi_s11;
+    case 1: return casadi_s11;
     case 2: return casadi_s0;
     case 3: return casadi_s0;
     case 4: return casadi_s0;
-    case 5: return casadi_s10;
-    case 6: return casadi_s10;
+    case 5: return casadi_s11;
+    case 6: return casadi_s11;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_modal_8_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s10;
+    case 0: return casadi_s11;
     default: return 0;
   }
 }
@@ -6489,7 +7089,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_modal_8_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* isolated_lag_coupling_2:(omega[2],Psi[2],alpha3,A)->(d_omega) */
-static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4;
   a0=1.8750000000000000e-01;
   a1=arg[1]? arg[1][0] : 0;
@@ -6533,7 +7133,7 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f19(arg, res, iw, w, mem);
+  return casadi_f22(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_2_checkout(void) {
@@ -6578,8 +7178,8 @@ CASADI_SYMBOL_EXPORT const char* isolated_lag_coupling_2_name_out(casadi_int i) 
 
 CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_coupling_2_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s5;
-    case 1: return casadi_s5;
+    case 0: return casadi_s8;
+    case 1: return casadi_s8;
     case 2: return casadi_s0;
     case 3: return casadi_s0;
     default: return 0;
@@ -6610,7 +7210,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_coupling_2_work_bytes(casadi_int *sz_arg, 
 }
 
 /* isolated_lag_coupling_3:(omega[3],Psi[3],alpha3,A)->(d_omega) */
-static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=1.8750000000000000e-01;
   a1=arg[1]? arg[1][0] : 0;
@@ -6670,7 +7270,7 @@ static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f20(arg, res, iw, w, mem);
+  return casadi_f23(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_3_checkout(void) {
@@ -6747,7 +7347,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_coupling_3_work_bytes(casadi_int *sz_arg, 
 }
 
 /* isolated_lag_coupling_4:(omega[4],Psi[4],alpha3,A)->(d_omega) */
-static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=1.8750000000000000e-01;
   a1=arg[1]? arg[1][0] : 0;
@@ -6823,7 +7423,7 @@ static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f21(arg, res, iw, w, mem);
+  return casadi_f24(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_4_checkout(void) {
@@ -6868,8 +7468,8 @@ CASADI_SYMBOL_EXPORT const char* isolated_lag_coupling_4_name_out(casadi_int i) 
 
 CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_coupling_4_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s7;
-    case 1: return casadi_s7;
+    case 0: return casadi_s5;
+    case 1: return casadi_s5;
     case 2: return casadi_s0;
     case 3: return casadi_s0;
     default: return 0;
@@ -6900,7 +7500,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_coupling_4_work_bytes(casadi_int *sz_arg, 
 }
 
 /* isolated_lag_coupling_5:(omega[5],Psi[5],alpha3,A)->(d_omega) */
-static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=1.8750000000000000e-01;
   a1=arg[1]? arg[1][0] : 0;
@@ -6992,7 +7592,7 @@ static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f22(arg, res, iw, w, mem);
+  return casadi_f25(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_5_checkout(void) {
@@ -7037,8 +7637,8 @@ CASADI_SYMBOL_EXPORT const char* isolated_lag_coupling_5_name_out(casadi_int i) 
 
 CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_coupling_5_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s8;
-    case 1: return casadi_s8;
+    case 0: return casadi_s9;
+    case 1: return casadi_s9;
     case 2: return casadi_s0;
     case 3: return casadi_s0;
     default: return 0;
@@ -7069,7 +7669,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_coupling_5_work_bytes(casadi_int *sz_arg, 
 }
 
 /* isolated_lag_coupling_6:(omega[6],Psi[6],alpha3,A)->(d_omega) */
-static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=1.8750000000000000e-01;
   a1=arg[1]? arg[1][0] : 0;
@@ -7177,7 +7777,7 @@ static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f23(arg, res, iw, w, mem);
+  return casadi_f26(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_6_checkout(void) {
@@ -7254,7 +7854,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_coupling_6_work_bytes(casadi_int *sz_arg, 
 }
 
 /* isolated_lag_coupling_7:(omega[7],Psi[7],alpha3,A)->(d_omega) */
-static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=1.8750000000000000e-01;
   a1=arg[1]? arg[1][0] : 0;
@@ -7378,7 +7978,7 @@ static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f24(arg, res, iw, w, mem);
+  return casadi_f27(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_7_checkout(void) {
@@ -7423,8 +8023,8 @@ CASADI_SYMBOL_EXPORT const char* isolated_lag_coupling_7_name_out(casadi_int i) 
 
 CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_coupling_7_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s9;
-    case 1: return casadi_s9;
+    case 0: return casadi_s10;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
     case 3: return casadi_s0;
     default: return 0;
@@ -7455,7 +8055,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_coupling_7_work_bytes(casadi_int *sz_arg, 
 }
 
 /* isolated_lag_coupling_8:(omega[8],Psi[8],alpha3,A)->(d_omega) */
-static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f28(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=1.8750000000000000e-01;
   a1=arg[1]? arg[1][0] : 0;
@@ -7595,7 +8195,7 @@ static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f25(arg, res, iw, w, mem);
+  return casadi_f28(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_coupling_8_checkout(void) {
@@ -7640,8 +8240,8 @@ CASADI_SYMBOL_EXPORT const char* isolated_lag_coupling_8_name_out(casadi_int i) 
 
 CASADI_SYMBOL_EXPORT const casadi_int* isolated_lag_coupling_8_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s10;
-    case 1: return casadi_s10;
+    case 0: return casadi_s11;
+    case 1: return casadi_s11;
     case 2: return casadi_s0;
     case 3: return casadi_s0;
     default: return 0;
@@ -7672,7 +8272,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_coupling_8_work_bytes(casadi_int *sz_arg, 
 }
 
 /* isolated_lag_single_mode:(Psi1,alpha3,alpha5,alpha7)->(a3,a5,a7) */
-static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f29(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2;
   a0=arg[1]? arg[1][0] : 0;
   a1=arg[0]? arg[0][0] : 0;
@@ -7696,7 +8296,7 @@ static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_single_mode(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f26(arg, res, iw, w, mem);
+  return casadi_f29(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_single_mode_checkout(void) {
@@ -7777,7 +8377,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_single_mode_work_bytes(casadi_int *sz_arg,
 }
 
 /* isolated_lag_frequency_amplitude_3:(w,a3,a5,a7,A)->(omega) */
-static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f30(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5;
   a0=arg[0]? arg[0][0] : 0;
   a1=-1.5014648437500000e-02;
@@ -7816,7 +8416,7 @@ static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f27(arg, res, iw, w, mem);
+  return casadi_f30(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_3_checkout(void) {
@@ -7895,7 +8495,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_3_work_bytes(casadi_in
 }
 
 /* isolated_lag_frequency_amplitude_5:(w,a3,a5,a7,A)->(omega) */
-static int casadi_f28(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f31(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=arg[0]? arg[0][0] : 0;
   a1=-1.5014648437500000e-02;
@@ -7946,7 +8546,7 @@ static int casadi_f28(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f28(arg, res, iw, w, mem);
+  return casadi_f31(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_5_checkout(void) {
@@ -8025,7 +8625,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_5_work_bytes(casadi_in
 }
 
 /* isolated_lag_frequency_amplitude_7:(w,a3,a5,a7,A)->(omega) */
-static int casadi_f29(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f32(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=arg[0]? arg[0][0] : 0;
   a1=-1.5014648437500000e-02;
@@ -8082,7 +8682,7 @@ static int casadi_f29(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f29(arg, res, iw, w, mem);
+  return casadi_f32(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_7_checkout(void) {
@@ -8161,7 +8761,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_7_work_bytes(casadi_in
 }
 
 /* isolated_lag_frequency_amplitude_published:(w,a3,a5,a7,A)->(omega) */
-static int casadi_f30(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f33(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=arg[0]? arg[0][0] : 0;
   a1=-1.3549804687500000e-02;
@@ -8218,7 +8818,7 @@ static int casadi_f30(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_published(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f30(arg, res, iw, w, mem);
+  return casadi_f33(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_published_checkout(void) {
@@ -8297,7 +8897,7 @@ CASADI_SYMBOL_EXPORT int isolated_lag_frequency_amplitude_published_work_bytes(c
 }
 
 /* modal_integrands:(xi,phi,dphi,ddphi,S)->(J[8]) */
-static int casadi_f31(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f34(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6;
   a0=arg[1]? arg[1][0] : 0;
   a1=casadi_sq(a0);
@@ -8330,7 +8930,7 @@ static int casadi_f31(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int modal_integrands(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f31(arg, res, iw, w, mem);
+  return casadi_f34(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int modal_integrands_checkout(void) {
@@ -8387,7 +8987,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* modal_integrands_sparsity_in(casadi_int i
 
 CASADI_SYMBOL_EXPORT const casadi_int* modal_integrands_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s10;
+    case 0: return casadi_s11;
     default: return 0;
   }
 }
@@ -8409,7 +9009,7 @@ CASADI_SYMBOL_EXPORT int modal_integrands_work_bytes(casadi_int *sz_arg, casadi_
 }
 
 /* rotor_fuselage_time_parameters:(xi_h,I_x,I_y,K_x,K_y,C_x,C_y,epshat,xhat_c,omega1[4],Psi1[4],Phi1[4],cstar[4],alpha3[4],alpha5[4],alpha7[4],fhat[4],hhat[4],J[8x4])->(p[77]) */
-static int casadi_f32(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0;
   a0=arg[0]? arg[0][0] : 0;
   if (res[0]!=0) res[0][0]=a0;
@@ -8569,7 +9169,7 @@ static int casadi_f32(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_time_parameters(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f32(arg, res, iw, w, mem);
+  return casadi_f35(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_time_parameters_checkout(void) {
@@ -8638,23 +9238,23 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_time_parameters_sparsity_i
     case 6: return casadi_s0;
     case 7: return casadi_s0;
     case 8: return casadi_s0;
-    case 9: return casadi_s7;
-    case 10: return casadi_s7;
-    case 11: return casadi_s7;
-    case 12: return casadi_s7;
-    case 13: return casadi_s7;
-    case 14: return casadi_s7;
-    case 15: return casadi_s7;
-    case 16: return casadi_s7;
-    case 17: return casadi_s7;
-    case 18: return casadi_s11;
+    case 9: return casadi_s5;
+    case 10: return casadi_s5;
+    case 11: return casadi_s5;
+    case 12: return casadi_s5;
+    case 13: return casadi_s5;
+    case 14: return casadi_s5;
+    case 15: return casadi_s5;
+    case 16: return casadi_s5;
+    case 17: return casadi_s5;
+    case 18: return casadi_s12;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_time_parameters_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s12;
+    case 0: return casadi_s13;
     default: return 0;
   }
 }
@@ -8676,7 +9276,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_time_parameters_work_bytes(casadi_int *s
 }
 
 /* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass:(tau,q[6],p[77])->(M[6x6]) */
-static int casadi_f33(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13;
   a00=1.;
@@ -8793,7 +9393,7 @@ static int casadi_f33(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f33(arg, res, iw, w, mem);
+  return casadi_f36(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_checkout(void) {
@@ -8839,14 +9439,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_nonlin
   switch (i) {
     case 0: return casadi_s0;
     case 1: return casadi_s1;
-    case 2: return casadi_s12;
+    case 2: return casadi_s13;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s13;
+    case 0: return casadi_s14;
     default: return 0;
   }
 }
@@ -8868,7 +9468,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics
 }
 
 /* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass:(tau,q[6],p[77],out_M[6x6,0nz])->(jac_M_tau[36x1,16nz],jac_M_q[36x6,20nz],jac_M_p[36x77,54nz]) */
-static int casadi_f34(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27;
@@ -9119,7 +9719,7 @@ static int casadi_f34(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f34(arg, res, iw, w, mem);
+  return casadi_f37(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_checkout(void) {
@@ -9168,17 +9768,17 @@ CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_no
   switch (i) {
     case 0: return casadi_s0;
     case 1: return casadi_s1;
-    case 2: return casadi_s12;
-    case 3: return casadi_s14;
+    case 2: return casadi_s13;
+    case 3: return casadi_s15;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_mass_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s15;
-    case 1: return casadi_s16;
-    case 2: return casadi_s17;
+    case 0: return casadi_s16;
+    case 1: return casadi_s17;
+    case 2: return casadi_s18;
     default: return 0;
   }
 }
@@ -9200,7 +9800,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinema
 }
 
 /* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing:(tau,q[6],qd[6],p[77])->(F[6]) */
-static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -9627,7 +10227,7 @@ static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f35(arg, res, iw, w, mem);
+  return casadi_f38(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_checkout(void) {
@@ -9675,7 +10275,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_nonlin
     case 0: return casadi_s0;
     case 1: return casadi_s1;
     case 2: return casadi_s1;
-    case 3: return casadi_s12;
+    case 3: return casadi_s13;
     default: return 0;
   }
 }
@@ -9704,7 +10304,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics
 }
 
 /* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing:(tau,q[6],qd[6],p[77],out_F[6x1,0nz])->(jac_F_tau[6x1,2nz],jac_F_q[6x6,14nz],jac_F_qd[6x6,14nz],jac_F_p[6x77,58nz]) */
-static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
   casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
@@ -10738,7 +11338,7 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f36(arg, res, iw, w, mem);
+  return casadi_f39(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_checkout(void) {
@@ -10790,18 +11390,18 @@ CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_no
     case 0: return casadi_s0;
     case 1: return casadi_s1;
     case 2: return casadi_s1;
-    case 3: return casadi_s12;
-    case 4: return casadi_s18;
+    case 3: return casadi_s13;
+    case 4: return casadi_s19;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_forcing_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s19;
-    case 1: return casadi_s20;
-    case 2: return casadi_s20;
-    case 3: return casadi_s21;
+    case 0: return casadi_s20;
+    case 1: return casadi_s21;
+    case 2: return casadi_s21;
+    case 3: return casadi_s22;
     default: return 0;
   }
 }
@@ -10823,7 +11423,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinema
 }
 
 /* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae:(t,x[12],z[6],p[77],u[0])->(ode[12],alg[6],quad[0],zero[0]) */
-static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f40(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -11366,7 +11966,7 @@ static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f37(arg, res, iw, w, mem);
+  return casadi_f40(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_checkout(void) {
@@ -11416,20 +12016,20 @@ CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_elastomer_nonlinear_ki
 CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s22;
+    case 1: return casadi_s23;
     case 2: return casadi_s1;
-    case 3: return casadi_s12;
-    case 4: return casadi_s23;
+    case 3: return casadi_s13;
+    case 4: return casadi_s24;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s22;
+    case 0: return casadi_s23;
     case 1: return casadi_s1;
-    case 2: return casadi_s23;
-    case 3: return casadi_s23;
+    case 2: return casadi_s24;
+    case 3: return casadi_s24;
     default: return 0;
   }
 }
@@ -11451,7 +12051,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics
 }
 
 /* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae:(t,x[12],z[6],p[77],u[0],out_ode[12x1,0nz],out_alg[6x1,0nz],out_quad[0],out_zero[0])->(jac_ode_t[12x1,0nz],jac_ode_x[12x12,6nz],jac_ode_z[12x6,6nz],jac_ode_p[12x77,0nz],jac_ode_u[12x0],jac_alg_t[6],jac_alg_x[6x12,28nz],jac_alg_z[6x6,22nz],jac_alg_p[6x77,72nz],jac_alg_u[6x0],jac_quad_t[0],jac_quad_x[0x12],jac_quad_z[0x6],jac_quad_p[0x77],jac_quad_u[],jac_zero_t[0],jac_zero_x[0x12],jac_zero_z[0x6],jac_zero_p[0x77],jac_zero_u[]) */
-static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f41(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
   casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
@@ -12825,7 +13425,7 @@ static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f38(arg, res, iw, w, mem);
+  return casadi_f41(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_checkout(void) {
@@ -12895,40 +13495,40 @@ CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_nonlinear_elastomer_nonlinea
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s22;
+    case 1: return casadi_s23;
     case 2: return casadi_s1;
-    case 3: return casadi_s12;
-    case 4: return casadi_s23;
-    case 5: return casadi_s24;
-    case 6: return casadi_s18;
-    case 7: return casadi_s23;
-    case 8: return casadi_s23;
+    case 3: return casadi_s13;
+    case 4: return casadi_s24;
+    case 5: return casadi_s25;
+    case 6: return casadi_s19;
+    case 7: return casadi_s24;
+    case 8: return casadi_s24;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s24;
-    case 1: return casadi_s25;
-    case 2: return casadi_s26;
-    case 3: return casadi_s27;
-    case 4: return casadi_s28;
+    case 0: return casadi_s25;
+    case 1: return casadi_s26;
+    case 2: return casadi_s27;
+    case 3: return casadi_s28;
+    case 4: return casadi_s29;
     case 5: return casadi_s1;
-    case 6: return casadi_s29;
-    case 7: return casadi_s30;
-    case 8: return casadi_s31;
-    case 9: return casadi_s32;
-    case 10: return casadi_s23;
-    case 11: return casadi_s33;
-    case 12: return casadi_s34;
-    case 13: return casadi_s35;
-    case 14: return casadi_s36;
-    case 15: return casadi_s23;
-    case 16: return casadi_s33;
-    case 17: return casadi_s34;
-    case 18: return casadi_s35;
-    case 19: return casadi_s36;
+    case 6: return casadi_s30;
+    case 7: return casadi_s31;
+    case 8: return casadi_s32;
+    case 9: return casadi_s33;
+    case 10: return casadi_s24;
+    case 11: return casadi_s34;
+    case 12: return casadi_s35;
+    case 13: return casadi_s36;
+    case 14: return casadi_s37;
+    case 15: return casadi_s24;
+    case 16: return casadi_s34;
+    case 17: return casadi_s35;
+    case 18: return casadi_s36;
+    case 19: return casadi_s37;
     default: return 0;
   }
 }
@@ -12950,7 +13550,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_nonlinear_kinema
 }
 
 /* rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_energy:(tau,q[6],qd[6],p[77])->(h) */
-static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27;
@@ -13250,7 +13850,7 @@ static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f39(arg, res, iw, w, mem);
+  return casadi_f42(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_energy_checkout(void) {
@@ -13298,7 +13898,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_nonlin
     case 0: return casadi_s0;
     case 1: return casadi_s1;
     case 2: return casadi_s1;
-    case 3: return casadi_s12;
+    case 3: return casadi_s13;
     default: return 0;
   }
 }
@@ -13327,7 +13927,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics
 }
 
 /* rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass:(tau,q[6],p[77])->(M[6x6]) */
-static int casadi_f40(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10;
   a00=1.;
   if (res[0]!=0) res[0][0]=a00;
@@ -13397,7 +13997,7 @@ static int casadi_f40(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f40(arg, res, iw, w, mem);
+  return casadi_f43(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_checkout(void) {
@@ -13443,14 +14043,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_linear
   switch (i) {
     case 0: return casadi_s0;
     case 1: return casadi_s1;
-    case 2: return casadi_s12;
+    case 2: return casadi_s13;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s13;
+    case 0: return casadi_s14;
     default: return 0;
   }
 }
@@ -13472,7 +14072,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_ma
 }
 
 /* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass:(tau,q[6],p[77],out_M[6x6,0nz])->(jac_M_tau[36x1,16nz],jac_M_q[36x6,0nz],jac_M_p[36x77,34nz]) */
-static int casadi_f41(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14;
   a00=arg[2]? arg[2][17] : 0;
@@ -13580,7 +14180,7 @@ static int casadi_f41(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f41(arg, res, iw, w, mem);
+  return casadi_f44(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_checkout(void) {
@@ -13629,17 +14229,17 @@ CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_li
   switch (i) {
     case 0: return casadi_s0;
     case 1: return casadi_s1;
-    case 2: return casadi_s12;
-    case 3: return casadi_s14;
+    case 2: return casadi_s13;
+    case 3: return casadi_s15;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_mass_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s15;
-    case 1: return casadi_s37;
-    case 2: return casadi_s38;
+    case 0: return casadi_s16;
+    case 1: return casadi_s38;
+    case 2: return casadi_s39;
     default: return 0;
   }
 }
@@ -13661,7 +14261,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematic
 }
 
 /* rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing:(tau,q[6],qd[6],p[77])->(F[6]) */
-static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20;
   a00=arg[3]? arg[3][25] : 0;
@@ -13947,7 +14547,7 @@ static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f42(arg, res, iw, w, mem);
+  return casadi_f45(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_checkout(void) {
@@ -13995,7 +14595,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_linear
     case 0: return casadi_s0;
     case 1: return casadi_s1;
     case 2: return casadi_s1;
-    case 3: return casadi_s12;
+    case 3: return casadi_s13;
     default: return 0;
   }
 }
@@ -14024,7 +14624,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_fo
 }
 
 /* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing:(tau,q[6],qd[6],p[77],out_F[6x1,0nz])->(jac_F_tau[6x1,2nz],jac_F_q[6x6,14nz],jac_F_qd[6x6,14nz],jac_F_p[6x77,46nz]) */
-static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
   casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
@@ -14732,7 +15332,7 @@ static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f43(arg, res, iw, w, mem);
+  return casadi_f46(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_checkout(void) {
@@ -14784,18 +15384,18 @@ CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_li
     case 0: return casadi_s0;
     case 1: return casadi_s1;
     case 2: return casadi_s1;
-    case 3: return casadi_s12;
-    case 4: return casadi_s18;
+    case 3: return casadi_s13;
+    case 4: return casadi_s19;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_forcing_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s19;
-    case 1: return casadi_s20;
-    case 2: return casadi_s20;
-    case 3: return casadi_s39;
+    case 0: return casadi_s20;
+    case 1: return casadi_s21;
+    case 2: return casadi_s21;
+    case 3: return casadi_s40;
     default: return 0;
   }
 }
@@ -14817,7 +15417,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematic
 }
 
 /* rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae:(t,x[12],z[6],p[77],u[0])->(ode[12],alg[6],quad[0],zero[0]) */
-static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f47(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -15178,7 +15778,7 @@ static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f44(arg, res, iw, w, mem);
+  return casadi_f47(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_checkout(void) {
@@ -15228,20 +15828,20 @@ CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_elastomer_linear_kinem
 CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s22;
+    case 1: return casadi_s23;
     case 2: return casadi_s1;
-    case 3: return casadi_s12;
-    case 4: return casadi_s23;
+    case 3: return casadi_s13;
+    case 4: return casadi_s24;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s22;
+    case 0: return casadi_s23;
     case 1: return casadi_s1;
-    case 2: return casadi_s23;
-    case 3: return casadi_s23;
+    case 2: return casadi_s24;
+    case 3: return casadi_s24;
     default: return 0;
   }
 }
@@ -15263,7 +15863,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_da
 }
 
 /* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae:(t,x[12],z[6],p[77],u[0],out_ode[12x1,0nz],out_alg[6x1,0nz],out_quad[0],out_zero[0])->(jac_ode_t[12x1,0nz],jac_ode_x[12x12,6nz],jac_ode_z[12x6,6nz],jac_ode_p[12x77,0nz],jac_ode_u[12x0],jac_alg_t[6],jac_alg_x[6x12,28nz],jac_alg_z[6x6,22nz],jac_alg_p[6x77,56nz],jac_alg_u[6x0],jac_quad_t[0],jac_quad_x[0x12],jac_quad_z[0x6],jac_quad_p[0x77],jac_quad_u[],jac_zero_t[0],jac_zero_x[0x12],jac_zero_z[0x6],jac_zero_p[0x77],jac_zero_u[]) */
-static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f48(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
   casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
@@ -16138,7 +16738,7 @@ static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f45(arg, res, iw, w, mem);
+  return casadi_f48(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_checkout(void) {
@@ -16208,40 +16808,40 @@ CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_nonlinear_elastomer_linear_k
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s22;
+    case 1: return casadi_s23;
     case 2: return casadi_s1;
-    case 3: return casadi_s12;
-    case 4: return casadi_s23;
-    case 5: return casadi_s24;
-    case 6: return casadi_s18;
-    case 7: return casadi_s23;
-    case 8: return casadi_s23;
+    case 3: return casadi_s13;
+    case 4: return casadi_s24;
+    case 5: return casadi_s25;
+    case 6: return casadi_s19;
+    case 7: return casadi_s24;
+    case 8: return casadi_s24;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_elastomer_linear_kinematics_dae_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s24;
-    case 1: return casadi_s25;
-    case 2: return casadi_s26;
-    case 3: return casadi_s27;
-    case 4: return casadi_s28;
+    case 0: return casadi_s25;
+    case 1: return casadi_s26;
+    case 2: return casadi_s27;
+    case 3: return casadi_s28;
+    case 4: return casadi_s29;
     case 5: return casadi_s1;
-    case 6: return casadi_s29;
-    case 7: return casadi_s30;
-    case 8: return casadi_s40;
-    case 9: return casadi_s32;
-    case 10: return casadi_s23;
-    case 11: return casadi_s33;
-    case 12: return casadi_s34;
-    case 13: return casadi_s35;
-    case 14: return casadi_s36;
-    case 15: return casadi_s23;
-    case 16: return casadi_s33;
-    case 17: return casadi_s34;
-    case 18: return casadi_s35;
-    case 19: return casadi_s36;
+    case 6: return casadi_s30;
+    case 7: return casadi_s31;
+    case 8: return casadi_s41;
+    case 9: return casadi_s33;
+    case 10: return casadi_s24;
+    case 11: return casadi_s34;
+    case 12: return casadi_s35;
+    case 13: return casadi_s36;
+    case 14: return casadi_s37;
+    case 15: return casadi_s24;
+    case 16: return casadi_s34;
+    case 17: return casadi_s35;
+    case 18: return casadi_s36;
+    case 19: return casadi_s37;
     default: return 0;
   }
 }
@@ -16263,7 +16863,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_elastomer_linear_kinematic
 }
 
 /* rotor_fuselage_nonlinear_elastomer_linear_kinematics_energy:(tau,q[6],qd[6],p[77])->(h) */
-static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13;
   a00=-6.6666666666666663e-01;
@@ -16506,7 +17106,7 @@ static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f46(arg, res, iw, w, mem);
+  return casadi_f49(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_energy_checkout(void) {
@@ -16554,7 +17154,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_elastomer_linear
     case 0: return casadi_s0;
     case 1: return casadi_s1;
     case 2: return casadi_s1;
-    case 3: return casadi_s12;
+    case 3: return casadi_s13;
     default: return 0;
   }
 }
@@ -16583,7 +17183,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_elastomer_linear_kinematics_en
 }
 
 /* rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass:(tau,q[6],p[77])->(M[6x6]) */
-static int casadi_f47(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13;
   a00=1.;
@@ -16700,7 +17300,7 @@ static int casadi_f47(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f47(arg, res, iw, w, mem);
+  return casadi_f50(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_checkout(void) {
@@ -16746,14 +17346,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_nonlinear
   switch (i) {
     case 0: return casadi_s0;
     case 1: return casadi_s1;
-    case 2: return casadi_s12;
+    case 2: return casadi_s13;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s13;
+    case 0: return casadi_s14;
     default: return 0;
   }
 }
@@ -16775,7 +17375,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_ma
 }
 
 /* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass:(tau,q[6],p[77],out_M[6x6,0nz])->(jac_M_tau[36x1,16nz],jac_M_q[36x6,20nz],jac_M_p[36x77,54nz]) */
-static int casadi_f48(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27;
@@ -17026,7 +17626,7 @@ static int casadi_f48(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f48(arg, res, iw, w, mem);
+  return casadi_f51(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_checkout(void) {
@@ -17075,17 +17675,17 @@ CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_nonli
   switch (i) {
     case 0: return casadi_s0;
     case 1: return casadi_s1;
-    case 2: return casadi_s12;
-    case 3: return casadi_s14;
+    case 2: return casadi_s13;
+    case 3: return casadi_s15;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_mass_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s15;
-    case 1: return casadi_s16;
-    case 2: return casadi_s17;
+    case 0: return casadi_s16;
+    case 1: return casadi_s17;
+    case 2: return casadi_s18;
     default: return 0;
   }
 }
@@ -17107,7 +17707,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematic
 }
 
 /* rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing:(tau,q[6],qd[6],p[77])->(F[6]) */
-static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -17397,7 +17997,7 @@ static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f49(arg, res, iw, w, mem);
+  return casadi_f52(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_checkout(void) {
@@ -17445,7 +18045,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_nonlinear
     case 0: return casadi_s0;
     case 1: return casadi_s1;
     case 2: return casadi_s1;
-    case 3: return casadi_s12;
+    case 3: return casadi_s13;
     default: return 0;
   }
 }
@@ -17474,7 +18074,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_fo
 }
 
 /* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing:(tau,q[6],qd[6],p[77],out_F[6x1,0nz])->(jac_F_tau[6x1,2nz],jac_F_q[6x6,14nz],jac_F_qd[6x6,14nz],jac_F_p[6x77,38nz]) */
-static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f53(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -18137,7 +18737,7 @@ static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f50(arg, res, iw, w, mem);
+  return casadi_f53(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_checkout(void) {
@@ -18189,18 +18789,18 @@ CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_nonli
     case 0: return casadi_s0;
     case 1: return casadi_s1;
     case 2: return casadi_s1;
-    case 3: return casadi_s12;
-    case 4: return casadi_s18;
+    case 3: return casadi_s13;
+    case 4: return casadi_s19;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_forcing_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s19;
-    case 1: return casadi_s20;
-    case 2: return casadi_s20;
-    case 3: return casadi_s41;
+    case 0: return casadi_s20;
+    case 1: return casadi_s21;
+    case 2: return casadi_s21;
+    case 3: return casadi_s42;
     default: return 0;
   }
 }
@@ -18222,7 +18822,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematic
 }
 
 /* rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae:(t,x[12],z[6],p[77],u[0])->(ode[12],alg[6],quad[0],zero[0]) */
-static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f54(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -18628,7 +19228,7 @@ static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f51(arg, res, iw, w, mem);
+  return casadi_f54(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_checkout(void) {
@@ -18678,20 +19278,20 @@ CASADI_SYMBOL_EXPORT const char* rotor_fuselage_linear_elastomer_nonlinear_kinem
 CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s22;
+    case 1: return casadi_s23;
     case 2: return casadi_s1;
-    case 3: return casadi_s12;
-    case 4: return casadi_s23;
+    case 3: return casadi_s13;
+    case 4: return casadi_s24;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s22;
+    case 0: return casadi_s23;
     case 1: return casadi_s1;
-    case 2: return casadi_s23;
-    case 3: return casadi_s23;
+    case 2: return casadi_s24;
+    case 3: return casadi_s24;
     default: return 0;
   }
 }
@@ -18713,7 +19313,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_da
 }
 
 /* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae:(t,x[12],z[6],p[77],u[0],out_ode[12x1,0nz],out_alg[6x1,0nz],out_quad[0],out_zero[0])->(jac_ode_t[12x1,0nz],jac_ode_x[12x12,6nz],jac_ode_z[12x6,6nz],jac_ode_p[12x77,0nz],jac_ode_u[12x0],jac_alg_t[6],jac_alg_x[6x12,28nz],jac_alg_z[6x6,22nz],jac_alg_p[6x77,52nz],jac_alg_u[6x0],jac_quad_t[0],jac_quad_x[0x12],jac_quad_z[0x6],jac_quad_p[0x77],jac_quad_u[],jac_zero_t[0],jac_zero_x[0x12],jac_zero_z[0x6],jac_zero_p[0x77],jac_zero_u[]) */
-static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f55(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
   casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
@@ -19708,7 +20308,7 @@ static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f52(arg, res, iw, w, mem);
+  return casadi_f55(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_checkout(void) {
@@ -19778,40 +20378,40 @@ CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_linear_elastomer_nonlinear_k
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s22;
+    case 1: return casadi_s23;
     case 2: return casadi_s1;
-    case 3: return casadi_s12;
-    case 4: return casadi_s23;
-    case 5: return casadi_s24;
-    case 6: return casadi_s18;
-    case 7: return casadi_s23;
-    case 8: return casadi_s23;
+    case 3: return casadi_s13;
+    case 4: return casadi_s24;
+    case 5: return casadi_s25;
+    case 6: return casadi_s19;
+    case 7: return casadi_s24;
+    case 8: return casadi_s24;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_nonlinear_kinematics_dae_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s24;
-    case 1: return casadi_s25;
-    case 2: return casadi_s26;
-    case 3: return casadi_s27;
-    case 4: return casadi_s28;
+    case 0: return casadi_s25;
+    case 1: return casadi_s26;
+    case 2: return casadi_s27;
+    case 3: return casadi_s28;
+    case 4: return casadi_s29;
     case 5: return casadi_s1;
-    case 6: return casadi_s29;
-    case 7: return casadi_s30;
-    case 8: return casadi_s42;
-    case 9: return casadi_s32;
-    case 10: return casadi_s23;
-    case 11: return casadi_s33;
-    case 12: return casadi_s34;
-    case 13: return casadi_s35;
-    case 14: return casadi_s36;
-    case 15: return casadi_s23;
-    case 16: return casadi_s33;
-    case 17: return casadi_s34;
-    case 18: return casadi_s35;
-    case 19: return casadi_s36;
+    case 6: return casadi_s30;
+    case 7: return casadi_s31;
+    case 8: return casadi_s43;
+    case 9: return casadi_s33;
+    case 10: return casadi_s24;
+    case 11: return casadi_s34;
+    case 12: return casadi_s35;
+    case 13: return casadi_s36;
+    case 14: return casadi_s37;
+    case 15: return casadi_s24;
+    case 16: return casadi_s34;
+    case 17: return casadi_s35;
+    case 18: return casadi_s36;
+    case 19: return casadi_s37;
     default: return 0;
   }
 }
@@ -19833,7 +20433,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_nonlinear_kinematic
 }
 
 /* rotor_fuselage_linear_elastomer_nonlinear_kinematics_energy:(tau,q[6],qd[6],p[77])->(h) */
-static int casadi_f53(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f56(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27;
@@ -20011,7 +20611,7 @@ static int casadi_f53(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f53(arg, res, iw, w, mem);
+  return casadi_f56(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_energy_checkout(void) {
@@ -20059,7 +20659,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_nonlinear
     case 0: return casadi_s0;
     case 1: return casadi_s1;
     case 2: return casadi_s1;
-    case 3: return casadi_s12;
+    case 3: return casadi_s13;
     default: return 0;
   }
 }
@@ -20088,7 +20688,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_nonlinear_kinematics_en
 }
 
 /* rotor_fuselage_linear_elastomer_linear_kinematics_mass:(tau,q[6],p[77])->(M[6x6]) */
-static int casadi_f54(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f57(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10;
   a00=1.;
   if (res[0]!=0) res[0][0]=a00;
@@ -20158,7 +20758,7 @@ static int casadi_f54(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f54(arg, res, iw, w, mem);
+  return casadi_f57(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_mass_checkout(void) {
@@ -20204,14 +20804,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_linear_ki
   switch (i) {
     case 0: return casadi_s0;
     case 1: return casadi_s1;
-    case 2: return casadi_s12;
+    case 2: return casadi_s13;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_linear_kinematics_mass_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s13;
+    case 0: return casadi_s14;
     default: return 0;
   }
 }
@@ -20233,7 +20833,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_mass_
 }
 
 /* jac_rotor_fuselage_linear_elastomer_linear_kinematics_mass:(tau,q[6],p[77],out_M[6x6,0nz])->(jac_M_tau[36x1,16nz],jac_M_q[36x6,0nz],jac_M_p[36x77,34nz]) */
-static int casadi_f55(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f58(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14;
   a00=arg[2]? arg[2][17] : 0;
@@ -20341,7 +20941,7 @@ static int casadi_f55(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f55(arg, res, iw, w, mem);
+  return casadi_f58(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_mass_checkout(void) {
@@ -20390,17 +20990,17 @@ CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_linea
   switch (i) {
     case 0: return casadi_s0;
     case 1: return casadi_s1;
-    case 2: return casadi_s12;
-    case 3: return casadi_s14;
+    case 2: return casadi_s13;
+    case 3: return casadi_s15;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_linear_kinematics_mass_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s15;
-    case 1: return casadi_s37;
-    case 2: return casadi_s38;
+    case 0: return casadi_s16;
+    case 1: return casadi_s38;
+    case 2: return casadi_s39;
     default: return 0;
   }
 }
@@ -20422,7 +21022,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_m
 }
 
 /* rotor_fuselage_linear_elastomer_linear_kinematics_forcing:(tau,q[6],qd[6],p[77])->(F[6]) */
-static int casadi_f56(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f59(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20;
   a00=arg[1]? arg[1][0] : 0;
@@ -20567,7 +21167,7 @@ static int casadi_f56(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f56(arg, res, iw, w, mem);
+  return casadi_f59(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_forcing_checkout(void) {
@@ -20615,7 +21215,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_linear_ki
     case 0: return casadi_s0;
     case 1: return casadi_s1;
     case 2: return casadi_s1;
-    case 3: return casadi_s12;
+    case 3: return casadi_s13;
     default: return 0;
   }
 }
@@ -20644,7 +21244,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_forci
 }
 
 /* jac_rotor_fuselage_linear_elastomer_linear_kinematics_forcing:(tau,q[6],qd[6],p[77],out_F[6x1,0nz])->(jac_F_tau[6x1,2nz],jac_F_q[6x6,14nz],jac_F_qd[6x6,14nz],jac_F_p[6x77,26nz]) */
-static int casadi_f57(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f60(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -20956,7 +21556,7 @@ static int casadi_f57(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f57(arg, res, iw, w, mem);
+  return casadi_f60(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_forcing_checkout(void) {
@@ -21008,18 +21608,18 @@ CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_linea
     case 0: return casadi_s0;
     case 1: return casadi_s1;
     case 2: return casadi_s1;
-    case 3: return casadi_s12;
-    case 4: return casadi_s18;
+    case 3: return casadi_s13;
+    case 4: return casadi_s19;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_linear_kinematics_forcing_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s19;
-    case 1: return casadi_s20;
-    case 2: return casadi_s20;
-    case 3: return casadi_s43;
+    case 0: return casadi_s20;
+    case 1: return casadi_s21;
+    case 2: return casadi_s21;
+    case 3: return casadi_s44;
     default: return 0;
   }
 }
@@ -21041,7 +21641,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_f
 }
 
 /* rotor_fuselage_linear_elastomer_linear_kinematics_dae:(t,x[12],z[6],p[77],u[0])->(ode[12],alg[6],quad[0],zero[0]) */
-static int casadi_f58(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f61(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33;
@@ -21257,7 +21857,7 @@ static int casadi_f58(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f58(arg, res, iw, w, mem);
+  return casadi_f61(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_dae_checkout(void) {
@@ -21307,20 +21907,20 @@ CASADI_SYMBOL_EXPORT const char* rotor_fuselage_linear_elastomer_linear_kinemati
 CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_linear_kinematics_dae_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s22;
+    case 1: return casadi_s23;
     case 2: return casadi_s1;
-    case 3: return casadi_s12;
-    case 4: return casadi_s23;
+    case 3: return casadi_s13;
+    case 4: return casadi_s24;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_linear_kinematics_dae_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s22;
+    case 0: return casadi_s23;
     case 1: return casadi_s1;
-    case 2: return casadi_s23;
-    case 3: return casadi_s23;
+    case 2: return casadi_s24;
+    case 3: return casadi_s24;
     default: return 0;
   }
 }
@@ -21342,7 +21942,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_dae_w
 }
 
 /* jac_rotor_fuselage_linear_elastomer_linear_kinematics_dae:(t,x[12],z[6],p[77],u[0],out_ode[12x1,0nz],out_alg[6x1,0nz],out_quad[0],out_zero[0])->(jac_ode_t[12x1,0nz],jac_ode_x[12x12,6nz],jac_ode_z[12x6,6nz],jac_ode_p[12x77,0nz],jac_ode_u[12x0],jac_alg_t[6],jac_alg_x[6x12,28nz],jac_alg_z[6x6,22nz],jac_alg_p[6x77,36nz],jac_alg_u[6x0],jac_quad_t[0],jac_quad_x[0x12],jac_quad_z[0x6],jac_quad_p[0x77],jac_quad_u[],jac_zero_t[0],jac_zero_x[0x12],jac_zero_z[0x6],jac_zero_p[0x77],jac_zero_u[]) */
-static int casadi_f59(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f62(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -21810,7 +22410,7 @@ static int casadi_f59(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f59(arg, res, iw, w, mem);
+  return casadi_f62(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_dae_checkout(void) {
@@ -21880,40 +22480,40 @@ CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_linear_elastomer_linear_kine
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_linear_kinematics_dae_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s22;
+    case 1: return casadi_s23;
     case 2: return casadi_s1;
-    case 3: return casadi_s12;
-    case 4: return casadi_s23;
-    case 5: return casadi_s24;
-    case 6: return casadi_s18;
-    case 7: return casadi_s23;
-    case 8: return casadi_s23;
+    case 3: return casadi_s13;
+    case 4: return casadi_s24;
+    case 5: return casadi_s25;
+    case 6: return casadi_s19;
+    case 7: return casadi_s24;
+    case 8: return casadi_s24;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_linear_elastomer_linear_kinematics_dae_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s24;
-    case 1: return casadi_s25;
-    case 2: return casadi_s26;
-    case 3: return casadi_s27;
-    case 4: return casadi_s28;
+    case 0: return casadi_s25;
+    case 1: return casadi_s26;
+    case 2: return casadi_s27;
+    case 3: return casadi_s28;
+    case 4: return casadi_s29;
     case 5: return casadi_s1;
-    case 6: return casadi_s29;
-    case 7: return casadi_s30;
-    case 8: return casadi_s44;
-    case 9: return casadi_s32;
-    case 10: return casadi_s23;
-    case 11: return casadi_s33;
-    case 12: return casadi_s34;
-    case 13: return casadi_s35;
-    case 14: return casadi_s36;
-    case 15: return casadi_s23;
-    case 16: return casadi_s33;
-    case 17: return casadi_s34;
-    case 18: return casadi_s35;
-    case 19: return casadi_s36;
+    case 6: return casadi_s30;
+    case 7: return casadi_s31;
+    case 8: return casadi_s45;
+    case 9: return casadi_s33;
+    case 10: return casadi_s24;
+    case 11: return casadi_s34;
+    case 12: return casadi_s35;
+    case 13: return casadi_s36;
+    case 14: return casadi_s37;
+    case 15: return casadi_s24;
+    case 16: return casadi_s34;
+    case 17: return casadi_s35;
+    case 18: return casadi_s36;
+    case 19: return casadi_s37;
     default: return 0;
   }
 }
@@ -21935,7 +22535,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_linear_elastomer_linear_kinematics_d
 }
 
 /* rotor_fuselage_linear_elastomer_linear_kinematics_energy:(tau,q[6],qd[6],p[77])->(h) */
-static int casadi_f60(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f63(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12;
   a00=-6.6666666666666663e-01;
@@ -22047,7 +22647,7 @@ static int casadi_f60(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f60(arg, res, iw, w, mem);
+  return casadi_f63(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_energy_checkout(void) {
@@ -22095,7 +22695,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_linear_elastomer_linear_ki
     case 0: return casadi_s0;
     case 1: return casadi_s1;
     case 2: return casadi_s1;
-    case 3: return casadi_s12;
+    case 3: return casadi_s13;
     default: return 0;
   }
 }
@@ -22124,7 +22724,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_linear_elastomer_linear_kinematics_energ
 }
 
 /* rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass:(tau,q[6],p[77])->(M[6x6]) */
-static int casadi_f61(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f64(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13;
   a00=1.;
@@ -22241,7 +22841,7 @@ static int casadi_f61(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f61(arg, res, iw, w, mem);
+  return casadi_f64(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass_checkout(void) {
@@ -22287,14 +22887,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_tangent_elastome
   switch (i) {
     case 0: return casadi_s0;
     case 1: return casadi_s1;
-    case 2: return casadi_s12;
+    case 2: return casadi_s13;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s13;
+    case 0: return casadi_s14;
     default: return 0;
   }
 }
@@ -22316,7 +22916,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_ki
 }
 
 /* jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass:(tau,q[6],p[77],out_M[6x6,0nz])->(jac_M_tau[36x1,16nz],jac_M_q[36x6,20nz],jac_M_p[36x77,54nz]) */
-static int casadi_f62(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f65(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27;
@@ -22567,7 +23167,7 @@ static int casadi_f62(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f62(arg, res, iw, w, mem);
+  return casadi_f65(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass_checkout(void) {
@@ -22616,17 +23216,17 @@ CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_tangent_elas
   switch (i) {
     case 0: return casadi_s0;
     case 1: return casadi_s1;
-    case 2: return casadi_s12;
-    case 3: return casadi_s14;
+    case 2: return casadi_s13;
+    case 3: return casadi_s15;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_mass_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s15;
-    case 1: return casadi_s16;
-    case 2: return casadi_s17;
+    case 0: return casadi_s16;
+    case 1: return casadi_s17;
+    case 2: return casadi_s18;
     default: return 0;
   }
 }
@@ -22648,7 +23248,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinea
 }
 
 /* rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing:(tau,q[6],qd[6],p[77])->(F[6]) */
-static int casadi_f63(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f66(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -23182,7 +23782,7 @@ static int casadi_f63(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f63(arg, res, iw, w, mem);
+  return casadi_f66(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing_checkout(void) {
@@ -23230,7 +23830,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_tangent_elastome
     case 0: return casadi_s0;
     case 1: return casadi_s1;
     case 2: return casadi_s1;
-    case 3: return casadi_s12;
+    case 3: return casadi_s13;
     default: return 0;
   }
 }
@@ -23259,7 +23859,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_ki
 }
 
 /* jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing:(tau,q[6],qd[6],p[77],out_F[6x1,0nz])->(jac_F_tau[6x1,2nz],jac_F_q[6x6,14nz],jac_F_qd[6x6,14nz],jac_F_p[6x77,62nz]) */
-static int casadi_f64(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f67(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
   casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
@@ -24714,7 +25314,7 @@ static int casadi_f64(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f64(arg, res, iw, w, mem);
+  return casadi_f67(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing_checkout(void) {
@@ -24766,18 +25366,18 @@ CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_tangent_elas
     case 0: return casadi_s0;
     case 1: return casadi_s1;
     case 2: return casadi_s1;
-    case 3: return casadi_s12;
-    case 4: return casadi_s18;
+    case 3: return casadi_s13;
+    case 4: return casadi_s19;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_forcing_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s19;
-    case 1: return casadi_s20;
-    case 2: return casadi_s20;
-    case 3: return casadi_s45;
+    case 0: return casadi_s20;
+    case 1: return casadi_s21;
+    case 2: return casadi_s21;
+    case 3: return casadi_s46;
     default: return 0;
   }
 }
@@ -24799,7 +25399,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinea
 }
 
 /* rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae:(t,x[12],z[6],p[77],u[0])->(ode[12],alg[6],quad[0],zero[0]) */
-static int casadi_f65(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f68(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -25450,7 +26050,7 @@ static int casadi_f65(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f65(arg, res, iw, w, mem);
+  return casadi_f68(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae_checkout(void) {
@@ -25500,20 +26100,20 @@ CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_tangent_elastomer_nonl
 CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s22;
+    case 1: return casadi_s23;
     case 2: return casadi_s1;
-    case 3: return casadi_s12;
-    case 4: return casadi_s23;
+    case 3: return casadi_s13;
+    case 4: return casadi_s24;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s22;
+    case 0: return casadi_s23;
     case 1: return casadi_s1;
-    case 2: return casadi_s23;
-    case 3: return casadi_s23;
+    case 2: return casadi_s24;
+    case 3: return casadi_s24;
     default: return 0;
   }
 }
@@ -25535,7 +26135,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_ki
 }
 
 /* jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae:(t,x[12],z[6],p[77],u[0],out_ode[12x1,0nz],out_alg[6x1,0nz],out_quad[0],out_zero[0])->(jac_ode_t[12x1,0nz],jac_ode_x[12x12,6nz],jac_ode_z[12x6,6nz],jac_ode_p[12x77,0nz],jac_ode_u[12x0],jac_alg_t[6],jac_alg_x[6x12,28nz],jac_alg_z[6x6,22nz],jac_alg_p[6x77,76nz],jac_alg_u[6x0],jac_quad_t[0],jac_quad_x[0x12],jac_quad_z[0x6],jac_quad_p[0x77],jac_quad_u[],jac_zero_t[0],jac_zero_x[0x12],jac_zero_z[0x6],jac_zero_p[0x77],jac_zero_u[]) */
-static int casadi_f66(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f69(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
   casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
@@ -27325,7 +27925,7 @@ static int casadi_f66(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f66(arg, res, iw, w, mem);
+  return casadi_f69(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae_checkout(void) {
@@ -27395,40 +27995,40 @@ CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_nonlinear_tangent_elastomer_
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s22;
+    case 1: return casadi_s23;
     case 2: return casadi_s1;
-    case 3: return casadi_s12;
-    case 4: return casadi_s23;
-    case 5: return casadi_s24;
-    case 6: return casadi_s18;
-    case 7: return casadi_s23;
-    case 8: return casadi_s23;
+    case 3: return casadi_s13;
+    case 4: return casadi_s24;
+    case 5: return casadi_s25;
+    case 6: return casadi_s19;
+    case 7: return casadi_s24;
+    case 8: return casadi_s24;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_dae_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s24;
-    case 1: return casadi_s25;
-    case 2: return casadi_s26;
-    case 3: return casadi_s27;
-    case 4: return casadi_s28;
+    case 0: return casadi_s25;
+    case 1: return casadi_s26;
+    case 2: return casadi_s27;
+    case 3: return casadi_s28;
+    case 4: return casadi_s29;
     case 5: return casadi_s1;
-    case 6: return casadi_s29;
-    case 7: return casadi_s30;
-    case 8: return casadi_s46;
-    case 9: return casadi_s32;
-    case 10: return casadi_s23;
-    case 11: return casadi_s33;
-    case 12: return casadi_s34;
-    case 13: return casadi_s35;
-    case 14: return casadi_s36;
-    case 15: return casadi_s23;
-    case 16: return casadi_s33;
-    case 17: return casadi_s34;
-    case 18: return casadi_s35;
-    case 19: return casadi_s36;
+    case 6: return casadi_s30;
+    case 7: return casadi_s31;
+    case 8: return casadi_s47;
+    case 9: return casadi_s33;
+    case 10: return casadi_s24;
+    case 11: return casadi_s34;
+    case 12: return casadi_s35;
+    case 13: return casadi_s36;
+    case 14: return casadi_s37;
+    case 15: return casadi_s24;
+    case 16: return casadi_s34;
+    case 17: return casadi_s35;
+    case 18: return casadi_s36;
+    case 19: return casadi_s37;
     default: return 0;
   }
 }
@@ -27450,7 +28050,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_nonlinea
 }
 
 /* rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_energy:(tau,q[6],qd[6],p[77])->(h) */
-static int casadi_f67(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f70(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -27910,7 +28510,7 @@ static int casadi_f67(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f67(arg, res, iw, w, mem);
+  return casadi_f70(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_kinematics_energy_checkout(void) {
@@ -27958,7 +28558,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_tangent_elastome
     case 0: return casadi_s0;
     case 1: return casadi_s1;
     case 2: return casadi_s1;
-    case 3: return casadi_s12;
+    case 3: return casadi_s13;
     default: return 0;
   }
 }
@@ -27987,7 +28587,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_nonlinear_ki
 }
 
 /* rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass:(tau,q[6],p[77])->(M[6x6]) */
-static int casadi_f68(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f71(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10;
   a00=1.;
   if (res[0]!=0) res[0][0]=a00;
@@ -28057,7 +28657,7 @@ static int casadi_f68(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f68(arg, res, iw, w, mem);
+  return casadi_f71(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass_checkout(void) {
@@ -28103,14 +28703,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_tangent_elastome
   switch (i) {
     case 0: return casadi_s0;
     case 1: return casadi_s1;
-    case 2: return casadi_s12;
+    case 2: return casadi_s13;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s13;
+    case 0: return casadi_s14;
     default: return 0;
   }
 }
@@ -28132,7 +28732,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinem
 }
 
 /* jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass:(tau,q[6],p[77],out_M[6x6,0nz])->(jac_M_tau[36x1,16nz],jac_M_q[36x6,0nz],jac_M_p[36x77,34nz]) */
-static int casadi_f69(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f72(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14;
   a00=arg[2]? arg[2][17] : 0;
@@ -28240,7 +28840,7 @@ static int casadi_f69(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f69(arg, res, iw, w, mem);
+  return casadi_f72(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass_checkout(void) {
@@ -28289,17 +28889,17 @@ CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_tangent_elas
   switch (i) {
     case 0: return casadi_s0;
     case 1: return casadi_s1;
-    case 2: return casadi_s12;
-    case 3: return casadi_s14;
+    case 2: return casadi_s13;
+    case 3: return casadi_s15;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_mass_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s15;
-    case 1: return casadi_s37;
-    case 2: return casadi_s38;
+    case 0: return casadi_s16;
+    case 1: return casadi_s38;
+    case 2: return casadi_s39;
     default: return 0;
   }
 }
@@ -28321,7 +28921,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_k
 }
 
 /* rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing:(tau,q[6],qd[6],p[77])->(F[6]) */
-static int casadi_f70(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f73(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27;
@@ -28723,7 +29323,7 @@ static int casadi_f70(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f70(arg, res, iw, w, mem);
+  return casadi_f73(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing_checkout(void) {
@@ -28771,7 +29371,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_tangent_elastome
     case 0: return casadi_s0;
     case 1: return casadi_s1;
     case 2: return casadi_s1;
-    case 3: return casadi_s12;
+    case 3: return casadi_s13;
     default: return 0;
   }
 }
@@ -28800,7 +29400,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinem
 }
 
 /* jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing:(tau,q[6],qd[6],p[77],out_F[6x1,0nz])->(jac_F_tau[6x1,2nz],jac_F_q[6x6,14nz],jac_F_qd[6x6,14nz],jac_F_p[6x77,50nz]) */
-static int casadi_f71(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f74(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
   casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
@@ -29949,7 +30549,7 @@ static int casadi_f71(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f71(arg, res, iw, w, mem);
+  return casadi_f74(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing_checkout(void) {
@@ -30001,18 +30601,18 @@ CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_tangent_elas
     case 0: return casadi_s0;
     case 1: return casadi_s1;
     case 2: return casadi_s1;
-    case 3: return casadi_s12;
-    case 4: return casadi_s18;
+    case 3: return casadi_s13;
+    case 4: return casadi_s19;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_forcing_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s19;
-    case 1: return casadi_s20;
-    case 2: return casadi_s20;
-    case 3: return casadi_s47;
+    case 0: return casadi_s20;
+    case 1: return casadi_s21;
+    case 2: return casadi_s21;
+    case 3: return casadi_s48;
     default: return 0;
   }
 }
@@ -30034,7 +30634,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_k
 }
 
 /* rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae:(t,x[12],z[6],p[77],u[0])->(ode[12],alg[6],quad[0],zero[0]) */
-static int casadi_f72(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f75(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -30508,7 +31108,7 @@ static int casadi_f72(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f72(arg, res, iw, w, mem);
+  return casadi_f75(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae_checkout(void) {
@@ -30558,20 +31158,20 @@ CASADI_SYMBOL_EXPORT const char* rotor_fuselage_nonlinear_tangent_elastomer_line
 CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s22;
+    case 1: return casadi_s23;
     case 2: return casadi_s1;
-    case 3: return casadi_s12;
-    case 4: return casadi_s23;
+    case 3: return casadi_s13;
+    case 4: return casadi_s24;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s22;
+    case 0: return casadi_s23;
     case 1: return casadi_s1;
-    case 2: return casadi_s23;
-    case 3: return casadi_s23;
+    case 2: return casadi_s24;
+    case 3: return casadi_s24;
     default: return 0;
   }
 }
@@ -30593,7 +31193,7 @@ CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinem
 }
 
 /* jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae:(t,x[12],z[6],p[77],u[0],out_ode[12x1,0nz],out_alg[6x1,0nz],out_quad[0],out_zero[0])->(jac_ode_t[12x1,0nz],jac_ode_x[12x12,6nz],jac_ode_z[12x6,6nz],jac_ode_p[12x77,0nz],jac_ode_u[12x0],jac_alg_t[6],jac_alg_x[6x12,28nz],jac_alg_z[6x6,22nz],jac_alg_p[6x77,60nz],jac_alg_u[6x0],jac_quad_t[0],jac_quad_x[0x12],jac_quad_z[0x6],jac_quad_p[0x77],jac_quad_u[],jac_zero_t[0],jac_zero_x[0x12],jac_zero_z[0x6],jac_zero_p[0x77],jac_zero_u[]) */
-static int casadi_f73(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f76(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
   casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
@@ -31900,7 +32500,7 @@ static int casadi_f73(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f73(arg, res, iw, w, mem);
+  return casadi_f76(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae_checkout(void) {
@@ -31970,40 +32570,40 @@ CASADI_SYMBOL_EXPORT const char* jac_rotor_fuselage_nonlinear_tangent_elastomer_
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s22;
+    case 1: return casadi_s23;
     case 2: return casadi_s1;
-    case 3: return casadi_s12;
-    case 4: return casadi_s23;
-    case 5: return casadi_s24;
-    case 6: return casadi_s18;
-    case 7: return casadi_s23;
-    case 8: return casadi_s23;
+    case 3: return casadi_s13;
+    case 4: return casadi_s24;
+    case 5: return casadi_s25;
+    case 6: return casadi_s19;
+    case 7: return casadi_s24;
+    case 8: return casadi_s24;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_dae_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s24;
-    case 1: return casadi_s25;
-    case 2: return casadi_s26;
-    case 3: return casadi_s27;
-    case 4: return casadi_s28;
+    case 0: return casadi_s25;
+    case 1: return casadi_s26;
+    case 2: return casadi_s27;
+    case 3: return casadi_s28;
+    case 4: return casadi_s29;
     case 5: return casadi_s1;
-    case 6: return casadi_s29;
-    case 7: return casadi_s30;
-    case 8: return casadi_s48;
-    case 9: return casadi_s32;
-    case 10: return casadi_s23;
-    case 11: return casadi_s33;
-    case 12: return casadi_s34;
-    case 13: return casadi_s35;
-    case 14: return casadi_s36;
-    case 15: return casadi_s23;
-    case 16: return casadi_s33;
-    case 17: return casadi_s34;
-    case 18: return casadi_s35;
-    case 19: return casadi_s36;
+    case 6: return casadi_s30;
+    case 7: return casadi_s31;
+    case 8: return casadi_s49;
+    case 9: return casadi_s33;
+    case 10: return casadi_s24;
+    case 11: return casadi_s34;
+    case 12: return casadi_s35;
+    case 13: return casadi_s36;
+    case 14: return casadi_s37;
+    case 15: return casadi_s24;
+    case 16: return casadi_s34;
+    case 17: return casadi_s35;
+    case 18: return casadi_s36;
+    case 19: return casadi_s37;
     default: return 0;
   }
 }
@@ -32025,7 +32625,7 @@ CASADI_SYMBOL_EXPORT int jac_rotor_fuselage_nonlinear_tangent_elastomer_linear_k
 }
 
 /* rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_energy:(tau,q[6],qd[6],p[77])->(h) */
-static int casadi_f74(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f77(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -32428,7 +33028,7 @@ static int casadi_f74(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f74(arg, res, iw, w, mem);
+  return casadi_f77(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rotor_fuselage_nonlinear_tangent_elastomer_linear_kinematics_energy_checkout(void) {
@@ -32476,7 +33076,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* rotor_fuselage_nonlinear_tangent_elastome
     case 0: return casadi_s0;
     case 1: return casadi_s1;
     case 2: return casadi_s1;
-    case 3: return casadi_s12;
+    case 3: return casadi_s13;
     default: return 0;
   }
 }

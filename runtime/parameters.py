@@ -27,7 +27,7 @@ from dataclasses import dataclass, field, fields
 
 import tomli_w
 
-from .contract import DESCRIBING_VARIANTS, EXTRAPOLATIONS, RITZ_FUNCTIONS_MAX
+from .contract import BLADE_BASES, DESCRIBING_VARIANTS, EXTRAPOLATIONS, FE_ELEMENTS_RANGE, RITZ_FUNCTIONS_MAX
 from .errors import ValidationError
 
 
@@ -125,6 +125,10 @@ class Model:
     omega_nominal_rad_s: float = _field(32.8, "rad/s", "nominal rotor speed Omega0", Range(0.1, 1000.0, "rad/s"))
     blades: int = _field(4, "-", "number of blades N (must match generated/)", Range(3, 100))
     modes: int = _field(8, "-", "comparison functions in Rayleigh-Ritz", Range(1, RITZ_FUNCTIONS_MAX))
+    blade_basis: str = _field("cantilever", "-", "basis of the blade's lag modes: cantilever (Rayleigh-Ritz on modes "
+                              "cantilever functions, the published method) or fe (finite elements)", choices=BLADE_BASES)
+    elements: int = _field(20, "-", "Hermite cubic elements of the blade, nodes at xi1 and xi2 (blade_basis fe)",
+                           Range(*FE_ELEMENTS_RANGE))
     # Torque tube and elastomer (spec sections 1-2)
     xi1: float = _field(0.1, "-", "elastomer station x/L", Range(0.0, 1.0, open_low=True, open_high=True))
     xi2: float = _field(0.25, "-", "torque-tube attachment x/L", Range(0.0, 1.0, open_low=True, open_high=True))

@@ -9,13 +9,14 @@ Nondimensional (``m`` mass per length, ``L`` length); blade ``k`` at azimuth
 ``psi_k = tau + 2 pi k/N`` has the factors ``s_k`` (``blade_stiffness_scale``)
 and ``d_k`` (``blade_damping_scale``) of the model (spec section 5):
 
-- blade ``k``'s first rotating lag mode by Rayleigh-Ritz
-  (``blade_modes.rotating_modes``) with ``alpha(Omega)`` and its elastomer
-  stiffness ``s_k K1`` (nonlinear law: the small-amplitude mode, spec
-  section 4) or ``s_k K_eq(X)`` (linear law, exactly as the eigenanalysis
-  computes it): ``omega1_k`` per rev, ``Psi1_k`` its elastomer deformation,
-  ``Phi1_k = int phi_1``, and its modal integrals ``J_k``; blades with the
-  same ``s_k`` share one mode;
+- blade ``k``'s first rotating lag mode in the model's basis
+  (``blade_modes.model_modes``: Rayleigh-Ritz on the cantilever functions, or
+  finite elements) with ``alpha(Omega)`` and its elastomer stiffness
+  ``s_k K1`` (nonlinear law: the small-amplitude mode, spec section 4) or
+  ``s_k K_eq(X)`` (linear law, exactly as the eigenanalysis computes it):
+  ``omega1_k`` per rev, ``Psi1_k`` its elastomer deformation,
+  ``Phi1_k = int phi_1``, and its modal integrals ``J_k``
+  (:func:`mode_integrals`); blades with the same ``s_k`` share one mode;
 - ``alpha3_k = s_k K3 L/(m Omega^2)``, ``alpha5_k = s_k K5 L^3/(m Omega^2)``,
   ``alpha7_k = s_k K7 L^5/(m Omega^2)`` (zero above ``spring_order``),
   ``fhat_k = d_k F/(m Omega^2 L^2)``, ``hhat_k = d_k (h1/omega_e,k)/(m Omega L)``
@@ -41,7 +42,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .. import contract, generated
-from ..blade_modes import rotating_modes
+from .. import blade_fe
+from ..blade_modes import RotatingModes, model_modes
 from ..evaluate import evaluate_mapped
 from ..elastomer import equivalent_elastomer, law_inputs
 from ..parameters import Model
@@ -96,6 +98,39 @@ def modal_integrals(vector: ArrayLike) -> np.ndarray:
     return w @ integrands
 
 
+def mode_integrals(modes: RotatingModes) -> np.ndarray:
+    """Modal integrals ``J`` of the first mode of ``modes`` at each operating point, in either basis.
+
+    Cantilever basis: :func:`modal_integrals` of its Ritz coefficients.
+    Finite elements: the generated ``modal_integrands`` at the Gauss-Legendre
+    points of each element (``blade_fe.span_samples``: the mode's ``phi``,
+    ``phi'``, ``phi''`` from its Hermite cubics and ``S(xi)`` exactly), which
+    integrates their piecewise-polynomial integrands exactly.
+
+    Parameters
+    ----------
+    modes : blade_modes.RotatingModes
+        Modes at a stack of operating points of shape ``P`` (``()`` for one).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``J`` at each point, shape ``P + (n_J,)``, in the order of :func:`modal_integrals`.
+    """
+    points = modes.omega.shape[:-1]
+    J = [_first_mode_integrals(modes, point) for point in np.ndindex(points)]
+    return np.stack(J).reshape(points + J[0].shape)
+
+
+def _first_mode_integrals(modes, point):
+    """:func:`mode_integrals` of the first mode at the operating point of index ``point``."""
+    if modes.basis != "fe":
+        return modal_integrals(modes.vectors[point][:, 0])
+    x, w, *samples = blade_fe.span_samples(modes.nodes[point], modes.vectors[point][:, 0])
+    (integrands,) = evaluate_mapped(contract.MODAL_INTEGRANDS, x, *samples)
+    return w @ integrands
+
+
 @dataclass(frozen=True, eq=False)
 class TimeDomainSystem:
     """One operating point of the time-domain model: the numbers behind ``p``.
@@ -117,7 +152,7 @@ class TimeDomainSystem:
         Each blade's mode: frequency per rev (rotating frame), elastomer
         deformation ``Delta`` of the mode, ``int phi_1``.
     J : numpy.ndarray, shape (N, n_J)
-        Each blade's modal integrals (:func:`modal_integrals`), a row per blade.
+        Each blade's modal integrals (:func:`mode_integrals`), a row per blade.
     values : dict
         The named parameters: the shared ones (``contract.TIME_SHARED_PARAMETERS``)
         as floats, the per-blade ones (``contract.TIME_BLADE_PARAMETERS``) as
@@ -226,9 +261,9 @@ def _system(model, rpm, elastomer, kinematics, eps_m_s, spring_order):
         k_in, k_quad = (float(v) for v in equivalent_elastomer(model))
     stiffness, damping = np.asarray(model.blade_stiffness_scale), np.asarray(model.blade_damping_scale)
     scales, blade_mode = np.unique(stiffness, return_inverse=True)  # one mode per distinct elastomer stiffness
-    modes = rotating_modes(blade_alpha(model, Omega), stiffness_ratio(model, scales * k_in, Omega), model.xi1, model.xi2, model.modes)
+    modes = model_modes(model, blade_alpha(model, Omega), stiffness_ratio(model, scales * k_in, Omega))
     omega1, Psi1, Phi1 = (np.asarray(a[blade_mode, 0], dtype=float) for a in (modes.omega, modes.Psi, modes.Phi))
-    J = np.stack([modal_integrals(modes.vectors[m, :, 0]) for m in range(scales.size)])[blade_mode]
+    J = mode_integrals(modes)[blade_mode]
     omega_e = omega1 * Omega
     K_x, K_y, C_x, C_y = (float(v) for v in landing_gear(model, Omega))
     spring = [stiffness * float(a) for a in spring_coefficients(model, Omega, spring_order)]

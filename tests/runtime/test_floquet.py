@@ -5,7 +5,8 @@
   modes, and the roots of each blade's ``s^2 + Cbar s + omega_1^2 = 0`` for the
   collective and differential lag modes;
 - decoupled blades (``xi_h = 0``): every blade's own roots, with its own mode
-  and damping;
+  and damping (in either blade basis);
+- identical blades in the finite-element basis: ``eigen`` of that basis;
 - dissimilar blades: the growth rate of a time response of the generated
   time-domain equations (CVODES on ``M^-1 F``); the monodromy of SciPy's DOP853
   on ``A(tau)`` from the compiled C Jacobians of the forcing; a failed damper
@@ -46,23 +47,21 @@ def _roots(cbar, omega1):
     return -cbar / 2 + 1j * np.sqrt(omega1**2 - cbar**2 / 4 + 0j)
 
 
-@pytest.mark.parametrize("factors", [{}, {"blade_damping_scale": (0.5,) * 4, "blade_stiffness_scale": (1.3,) * 4}],
-                         ids=["nominal", "uniform factors"])
-def test_identical_blades_exponents_are_the_multiblade_eigenvalues(factors):
-    model = time_domain_model(**factors)
-    table = floquet.floquet_sweep(model, SWEEP)
-    sweep = eigen.eigen_sweep(model, SWEEP)
+def _assert_exponents_are_the_multiblade_eigenvalues(model, rpm):
+    """Identical blades: Floquet's rows at ``rpm`` against ``eigen``'s modes and each blade's lag roots (module docstring)."""
+    table = floquet.floquet_sweep(model, rpm)
+    sweep = eigen.eigen_sweep(model, rpm)
     # one row per conjugate pair: the four coupled modes, the collective and the differential, each labelled once
     assert all(sorted(modes) == sorted(floquet.labels(4)) for _, modes in table.groupby("rpm")["mode"])
     coupled = table.merge(sweep, on=["rpm", "mode"], suffixes=("", "_eigen"))
-    assert len(coupled) == 4 * SWEEP.size
+    assert len(coupled) == 4 * rpm.size
     lam = np.hypot(coupled["sigma_per_s_eigen"], 2 * np.pi * coupled["freq_hz_eigen"])
     assert (np.abs(coupled["sigma_per_s"] - coupled["sigma_per_s_eigen"]) <= 1e-6 * lam).all()
     assert np.abs(coupled["freq_hz"] / coupled["freq_hz_eigen"] - 1).max() < 1e-8
     assert np.abs(coupled["lag_fraction"] - coupled["lag_fraction_eigen"]).max() < 1e-6
     assert (coupled["harmonic_fraction"] > 1 - 1e-9).all()
     # collective and differential: a double multiplier, the roots of one blade's equation (eigen's blade mode)
-    system = eigen.linear_system(model, SWEEP)
+    system = eigen.linear_system(model, rpm)
     s = _roots(system.cstar * system.Psi1**2, system.omega1) * system.Omega
     for label in ("lag_collective", "lag_differential"):
         rows = table[table["mode"] == label]
@@ -70,11 +69,45 @@ def test_identical_blades_exponents_are_the_multiblade_eigenvalues(factors):
         assert np.abs(rows["sigma_per_s"].to_numpy() - s.real).max() <= 1e-6 * np.abs(s).min()
         assert np.abs(2 * np.pi * rows["freq_hz"].to_numpy() / s.imag - 1).max() < 1e-8
         assert (rows[f"{label.split('_')[1]}_fraction"] > 1 - 1e-9).all()
+    return sweep
 
 
-def test_decoupled_blades_each_have_their_own_mode_and_damping():
-    """With the hub at the c.g. (xi_h = 0) nothing couples: each blade's roots, a neutral pair for the undamped one."""
-    model = Model(xi_h=0.0, blade_damping_scale=(0.0, 1.0, 0.5, 1.0), blade_stiffness_scale=(1.0, 1.0, 1.0, 1.4))
+@pytest.mark.parametrize("factors", [{}, {"blade_damping_scale": (0.5,) * 4, "blade_stiffness_scale": (1.3,) * 4}],
+                         ids=["nominal", "uniform factors"])
+def test_identical_blades_exponents_are_the_multiblade_eigenvalues(factors):
+    _assert_exponents_are_the_multiblade_eigenvalues(time_domain_model(**factors), SWEEP)
+
+
+@pytest.mark.parametrize("factors", [{}, {"blade_damping_scale": (0.5,) * 4, "blade_stiffness_scale": (1.3,) * 4}],
+                         ids=["nominal", "uniform factors"])
+def test_identical_blades_in_the_finite_element_basis_give_the_eigenvalues_of_that_basis(factors):
+    """The periodic system takes each blade's finite-element mode: Floquet equals ``eigen`` of the same basis.
+
+    The two bases differ by far more than the agreement asked (the roll
+    ``sigma`` by about 0.1 1/s, frequencies by percents), so a Floquet analysis
+    on the cantilever mode would fail here.
+    """
+    rpm = np.arange(300.0, 701.0, 50.0)
+    model = time_domain_model(blade_basis="fe", elements=20, **factors)
+    fe = _assert_exponents_are_the_multiblade_eigenvalues(model, rpm)
+    cantilever = eigen.eigen_sweep(model.replace(blade_basis="cantilever"), rpm)
+    both = fe.merge(cantilever, on=["rpm", "mode"], suffixes=("", "_cantilever"))
+    assert np.abs(both["sigma_per_s"] - both["sigma_per_s_cantilever"]).max() > 0.05
+
+
+@pytest.mark.parametrize("basis, integration", [({}, 1e-9), ({"blade_basis": "fe", "elements": 20}, 5e-9)], ids=["cantilever", "fe"])
+def test_decoupled_blades_each_have_their_own_mode_and_damping(basis, integration):
+    """With the hub at the c.g. (xi_h = 0) nothing couples: each blade's roots, a neutral pair for the undamped one.
+
+    Each blade's mode is that of the model's basis with its own stiffness
+    (``eigen.linear_system`` of a model with the scaled law, in that basis).
+    Decoupled, ``A`` is constant: its eigenvalues are the roots to rounding,
+    and the multipliers differ from them by CVODES' global error over the
+    revolution (``integration``; measured 9.6e-11 and 1.2e-9 with these two
+    bases' frequencies, for RTOL = 1e-11).
+    """
+    nominal = Model(**basis)
+    model = nominal.replace(xi_h=0.0, blade_damping_scale=(0.0, 1.0, 0.5, 1.0), blade_stiffness_scale=(1.0, 1.0, 1.0, 1.4))
     rpm = 450.0
     result = floquet.floquet_analysis(model, rpm)
     system = periodic.periodic_system(model, rpm)
@@ -83,16 +116,18 @@ def test_decoupled_blades_each_have_their_own_mode_and_damping():
     fuselage = [_roots(gear["C_y"] / gear["I_y"], np.sqrt(gear["K_y"] / gear["I_y"])),
                 _roots(gear["C_x"] / gear["I_x"], np.sqrt(gear["K_x"] / gear["I_x"]))]
     roots = np.concatenate([blade, fuselage])
-    expected = np.exp(2 * np.pi * np.concatenate([roots, np.conj(roots)]))
+    roots = np.concatenate([roots, np.conj(roots)])
+    assert _distance(np.linalg.eigvals(periodic.state_matrix(system, 0.0)), roots) < 1e-12
     # blades 1 and 3 share the damping but not the stiffness; blade 0 is undamped: |mu| = 1, sigma = 0
-    assert _distance(result.multipliers[0], expected) < 1e-9
+    assert _distance(result.multipliers[0], np.exp(2 * np.pi * roots)) < integration
     assert np.sort(np.abs(result.multipliers[0] - 0) - 1)[-2:] == pytest.approx([0, 0], abs=1e-10)
     assert result.max_sigma_per_s[0] == pytest.approx(0, abs=1e-8)
-    # the stiffer blade's own mode: its Ritz frequency with 1.4 K_eq
-    k_eq = eigen.linear_system(Model(), [rpm]).k_eq[0]
-    stiff = eigen.linear_system(Model(K1=1.4 * Model().K1, K3=1.4 * Model().K3, K5=1.4 * Model().K5, K7=1.4 * Model().K7), [rpm])
-    assert stiff.k_eq[0] == pytest.approx(1.4 * k_eq, rel=1e-12)
+    # the stiffer blade's own mode: its frequency in the model's basis with 1.4 K_eq; the others' with K_eq
+    plain = eigen.linear_system(nominal, [rpm])
+    stiff = eigen.linear_system(nominal.replace(**{k: 1.4 * getattr(nominal, k) for k in ("K1", "K3", "K5", "K7")}), [rpm])
+    assert stiff.k_eq[0] == pytest.approx(1.4 * plain.k_eq[0], rel=1e-12)
     assert system.omega1[3] == pytest.approx(stiff.omega1[0], rel=1e-12) and system.omega1[0] == system.omega1[1]
+    assert system.omega1[:3] == pytest.approx(plain.omega1[0], rel=1e-12) and system.Psi1[3] == pytest.approx(stiff.Psi1[0], rel=1e-12)
 
 
 def _monodromy_dop853(system):
@@ -132,9 +167,12 @@ def test_forcing_is_linear_and_its_jacobians_give_it_whole():
         np.testing.assert_allclose(A @ x, np.concatenate([x[6:], acceleration]), rtol=1e-11, atol=1e-13)
 
 
-@pytest.mark.parametrize("rpm, factors", [(560.0, {"blade_damping_scale": FAILED}),
-                                          (560.0, {"blade_damping_scale": (1.0, 0.5, 1.0, 0.7), "blade_stiffness_scale": (1.0, 1.0, 1.0, 1.3)})],
-                         ids=["failed damper", "mistuned blades"])
+MISTUNED = {"blade_damping_scale": (1.0, 0.5, 1.0, 0.7), "blade_stiffness_scale": (1.0, 1.0, 1.0, 1.3)}
+
+
+@pytest.mark.parametrize("rpm, factors", [(560.0, {"blade_damping_scale": FAILED}), (560.0, MISTUNED),
+                                          (560.0, {**MISTUNED, "blade_basis": "fe", "elements": 20})],
+                         ids=["failed damper", "mistuned blades", "mistuned blades, finite elements"])
 def test_growth_of_a_time_response_is_the_largest_exponent(rpm, factors):
     """The generated time-domain equations (linear law and kinematics, CVODES), disturbed in roll: their growth rate."""
     model = ROTOR.replace(**factors)
@@ -196,14 +234,16 @@ def test_bad_speeds_are_refused(rpm, words):
         floquet.floquet_sweep(Model(), rpm)
 
 
-def test_command_line_writes_the_table_and_the_figure(tmp_path, capsys):
+@pytest.mark.parametrize("flags, basis", [([], {}), (["--blade-basis", "fe", "--elements", "12"], {"blade_basis": "fe", "elements": 12})],
+                         ids=["cantilever", "fe"])
+def test_command_line_writes_the_table_and_the_figure(flags, basis, tmp_path, capsys):
     out, plot = tmp_path / "floquet.csv", tmp_path / "floquet.png"
     code = main(["floquet", "--rpm", "480:520:20", "--blade-damping", "0,1,1,1", "--xi1", "0.04", "--zeta-roll", "0.2",
-                 "--zeta-pitch", "0.0529", "--out", str(out), "--plot", str(plot)])
+                 "--zeta-pitch", "0.0529", *flags, "--out", str(out), "--plot", str(plot)])
     assert code == 0, capsys.readouterr().err
     frame = pd.read_csv(out)
     assert list(frame.columns[:4]) == ["rpm", "mode", "freq_hz", "sigma_per_s"] and len(frame) == 3 * 6
-    expected = floquet.floquet_sweep(ROTOR.replace(blade_damping_scale=FAILED), [480.0, 500.0, 520.0])
+    expected = floquet.floquet_sweep(ROTOR.replace(blade_damping_scale=FAILED, **basis), [480.0, 500.0, 520.0])
     np.testing.assert_allclose(frame["sigma_per_s"], expected["sigma_per_s"], rtol=1e-9)
     assert plot.stat().st_size > 10_000
 
