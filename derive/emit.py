@@ -41,7 +41,7 @@ import sympy as sp
 
 from ..runtime import cache, contract, generated
 from ..runtime.errors import ValidationError
-from . import blade, elastomer, isolated_lag, nonlinear, rotor_fuselage
+from . import articulated, blade, elastomer, hub_xy, isolated_lag, nonlinear, rotor_fuselage
 from .to_casadi import function
 
 DERIVE_DIR = Path(__file__).resolve().parent
@@ -155,32 +155,61 @@ def linear_functions(settings):
     ]
 
 
+def articulated_hub_xy_functions(settings):
+    """The linear multiblade equations of the articulated rotor on the translating hub for ``blades`` blades, with a docstring."""
+    M, C, K, _, collective = articulated.multiblade_equations(settings["blades"])
+    symbols = {"Omega": hub_xy.Omega, **{name: getattr(hub_xy, name) for name in ("M_x", "M_y", "K_x", "K_y", "C_x", "C_y")},
+               **{name: getattr(articulated, name) for name in ("m_b", "S_b", "I_b", "e", "k_lag", "c_lag")}}
+    inputs = [(name, [symbols[name]]) for name in contract.ARTICULATED_HUB_XY_INPUTS]
+    outputs = dict(zip(contract.ARTICULATED_HUB_XY_OUTPUTS, (M, C, K, *(sp.Matrix([[c]]) for c in collective))))
+    return [
+        (
+            function(contract.ARTICULATED_HUB_XY_LINEAR, inputs, list(outputs.items())),
+            "Linear multiblade equations M X'' + C X' + K X = 0, X = (z_c, z_s, x, y), of the articulated rotor on the "
+            "translating hub (SI, over Omega^2, time over 1/Omega), and M0, C0, K0 of the collective lag z_0.",
+        )
+    ]
+
+
 #: The derivation, part by part: name -> function of the settings giving
-#: ``[(casadi.Function, docstring), ...]``. A set of generated code holds all
-#: of them; tests derive a few.
+#: ``[(casadi.Function, docstring), ...]``. A set of generated code holds
+#: those of its configuration (``CONFIGURATION_FAMILIES``); tests derive a few.
 FAMILIES = {
     "elastomer": elastomer_functions,
     "blade": blade_functions,
     "rotor_fuselage_linear": linear_functions,
     "isolated_lag": isolated_lag.functions,
     "time_domain": nonlinear.functions,
+    "articulated_hub_xy_linear": articulated_hub_xy_functions,
+}
+
+#: The families of each configuration ``(rotor, support)`` (``contract.CONFIGURATIONS``).
+CONFIGURATION_FAMILIES = {
+    ("bearingless", "pitch_roll"): ("elastomer", "blade", "rotor_fuselage_linear", "isolated_lag", "time_domain"),
+    ("articulated", "hub_xy"): ("articulated_hub_xy_linear",),
 }
 
 
-def functions(settings, families=tuple(FAMILIES)):
+def families_of(settings):
+    """The families of a set of ``settings`` (complete derivation settings): those of its configuration."""
+    return CONFIGURATION_FAMILIES[contract.configuration(settings)]
+
+
+def functions(settings, families=None):
     """The ``casadi.Function`` objects of the model, with a docstring each.
 
     Parameters
     ----------
     settings : dict
         Complete derivation settings (``contract.derivation_settings``).
-    families : sequence of str
-        Keys of ``FAMILIES`` (default all of them).
+    families : sequence of str, optional
+        Keys of ``FAMILIES`` (default those of the configuration, :func:`families_of`).
 
     Returns
     -------
     list of (casadi.Function, str)
     """
+    families = families_of(settings) if families is None else families
     unknown = sorted(set(families) - set(FAMILIES))
     if unknown:
         raise ValueError(f"unknown families {unknown}; the families are {list(FAMILIES)}")
@@ -227,8 +256,8 @@ def destination(settings, out_dir=None):
     """
     if out_dir is not None:
         return Path(out_dir).absolute()
-    if development_checkout() and settings == DEFAULT_SETTINGS:
-        return GENERATED_DIR
+    if development_checkout() and settings in contract.SHIPPED_SETTINGS:
+        return GENERATED_DIR / contract.shipped_folder(settings)
     folder = generated.derived_dir(settings)
     if folder is None:
         raise ValidationError("no cache folder to derive into (none of GROUNDRES_CACHE, XDG_CACHE_HOME and HOME is set): give --out DIR", "out_dir")
@@ -245,7 +274,7 @@ def _staging(out_dir):
         raise ValidationError(f"cannot write the generated code into {out_dir}: {err.strerror or err}", "out_dir") from None
 
 
-def emit(out_dir=None, settings=None, families=tuple(FAMILIES)):
+def emit(out_dir=None, settings=None, families=None):
     """Derive, then write every function, the C source and the manifest.
 
     Parameters
@@ -254,8 +283,9 @@ def emit(out_dir=None, settings=None, families=tuple(FAMILIES)):
         Where to write; default :func:`destination`.
     settings : dict, optional
         Derivation settings; missing ones take their defaults.
-    families : sequence of str
-        Parts of the derivation (``FAMILIES``); only tests emit fewer than all.
+    families : sequence of str, optional
+        Parts of the derivation (``FAMILIES``); default those of the
+        configuration (:func:`families_of`); only tests emit fewer.
 
     Returns
     -------
@@ -269,6 +299,7 @@ def emit(out_dir=None, settings=None, families=tuple(FAMILIES)):
         (checked before deriving).
     """
     settings = contract.derivation_settings(**(settings or {}))
+    families = families_of(settings) if families is None else families
     out_dir = destination(settings, out_dir)
     with _staging(out_dir) as staging:
         manifest = _write(functions(settings, families), settings, families, staging.path, out_dir)

@@ -293,29 +293,50 @@ def multiblade_equations(N):
     return multiblade_projection(rotating_frame_equations(N))
 
 
-def multiblade_projection(rotating):
-    """``multiblade_equations`` of any ``RotatingFrameEquations``: identical blades (:func:`identical_blades`), linearised first."""
+def fixed_frame_equations(rotating):
+    """The linearised equations of identical blades (:func:`identical_blades`) with ``z_k`` replaced by its multiblade expansion.
+
+    Returns ``(fixed, equations)``: the fixed-frame coordinates of
+    :func:`multiblade_coordinates` and one expanded equation per rotating
+    coordinate (the ``N`` blades', then the support's), still periodic in ``tau``.
+    """
     N = rotating.N
     same = identical_blades(N, rotating.modal)
     linear = [linearize(e.xreplace(same), rotating.coordinates) for e in rotating.equations]
     fixed, motions = multiblade_coordinates(N)
     blade_motion = dict(zip(rotating.coordinates[:N], motions))
-    linear = [sp.expand(e.subs(blade_motion).doit()) for e in linear]
-    psi = [azimuth(k, N) for k in range(N)]
-    projected = [
-        sp.Rational(2, N) * sum(sp.cos(p) * e for p, e in zip(psi, linear[:N])),
-        sp.Rational(2, N) * sum(sp.sin(p) * e for p, e in zip(psi, linear[:N])),
-        linear[N],
-        linear[N + 1],
-    ]
-    X = [fixed["z_c1"], fixed["z_s1"], theta_y, theta_x]
-    M, C, K = (sp.zeros(4, 4) for _ in range(3))
-    for i, e in enumerate(projected):
+    return fixed, [sp.expand(e.subs(blade_motion).doit()) for e in linear]
+
+
+def coefficient_matrices(equations, X):
+    """``M, C, K`` of linear equations in ``X(tau)``: the coefficients of ``X''``, ``X'``, ``X``, each constant in azimuth (checked)."""
+    M, C, K = (sp.zeros(len(equations), len(X)) for _ in range(3))
+    for i, e in enumerate(equations):
         e = sp.expand(e)
         for j, x in enumerate(X):
             M[i, j] = _constant_in_azimuth(e.coeff(x.diff(tau, 2)))
             C[i, j] = _constant_in_azimuth(e.coeff(x.diff(tau)))
             K[i, j] = _constant_in_azimuth(e.subs({x.diff(tau, 2): 0, x.diff(tau): 0}).coeff(x))
+    return M, C, K
+
+
+def multiblade_projection(rotating):
+    """``multiblade_equations`` of any ``RotatingFrameEquations``: identical blades (:func:`identical_blades`), linearised first.
+
+    The support's coordinates are those that follow the blades' in
+    ``rotating.coordinates`` (``theta_y, theta_x`` here; the hub's ``x, y``
+    of ``derive/hub_xy.py``): ``X = (z_c, z_s, support...)``.
+    """
+    N = rotating.N
+    fixed, linear = fixed_frame_equations(rotating)
+    psi = [azimuth(k, N) for k in range(N)]
+    projected = [
+        sp.Rational(2, N) * sum(sp.cos(p) * e for p, e in zip(psi, linear[:N])),
+        sp.Rational(2, N) * sum(sp.sin(p) * e for p, e in zip(psi, linear[:N])),
+        *linear[N:],
+    ]
+    X = [fixed["z_c1"], fixed["z_s1"], *rotating.coordinates[N:]]
+    M, C, K = coefficient_matrices(projected, X)
     others = []
     for name, x in fixed.items():
         if x in X:

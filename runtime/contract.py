@@ -147,17 +147,70 @@ def frequency_amplitude(order):
     return f"isolated_lag_frequency_amplitude_{order}"
 
 
+#: Rotors and supports of a configuration (``rotor``, ``support`` of a model
+#: file): the bearingless blade (flexbeam, torque tube, elastomer) or the
+#: articulated blade (rigid, on a lag hinge); the fuselage pitching and
+#: rolling on its landing gear, or the hub translating in x and y.
+ROTORS = ("bearingless", "articulated")
+SUPPORTS = ("pitch_roll", "hub_xy")
+
+#: The configurations ``(rotor, support)`` derived so far.
+CONFIGURATIONS = (("bearingless", "pitch_roll"), ("articulated", "hub_xy"))
+
 #: The settings of a derivation (``groundres derive``) and their defaults, the
 #: shipped configuration: ``blades``, the number of blades ``N >= 3`` (the
-#: multiblade transformation and the time-domain equations depend on it), and
+#: multiblade transformation and the time-domain equations depend on it),
 #: ``n_max``, the number of cantilever functions emitted
-#: (``1 <= n_max <= RITZ_FUNCTIONS_MAX``). One set of generated code is
-#: derived for one value of these settings.
-DERIVATION_SETTINGS = {"blades": 4, "n_max": RITZ_FUNCTIONS_MAX}
+#: (``1 <= n_max <= RITZ_FUNCTIONS_MAX``; the bearingless blade's), and the
+#: configuration ``rotor``, ``support`` (one of ``CONFIGURATIONS``). One set
+#: of generated code is derived for one value of these settings.
+DERIVATION_SETTINGS = {"blades": 4, "n_max": RITZ_FUNCTIONS_MAX, "rotor": "bearingless", "support": "pitch_roll"}
 
 #: The fields of a model (``runtime.parameters.Model``, a model file) that are
 #: derivation settings: a model needs the generated code derived for them.
 MODEL_SETTINGS = ("blades",)
+
+#: The derivation settings a model holds as its configuration (class
+#: attributes of ``Model``, fields of ``ArticulatedModel``).
+CONFIGURATION_SETTINGS = ("rotor", "support")
+
+#: The settings of the sets of generated code the package ships: the seed's
+#: (in ``generated/``) and the articulated rotor on the translating hub's
+#: (in ``generated/<shipped_folder>``).
+SHIPPED_SETTINGS = (DERIVATION_SETTINGS, {**DERIVATION_SETTINGS, "rotor": "articulated", "support": "hub_xy"})
+
+#: The articulated rotor's linear multiblade equations on the translating hub.
+ARTICULATED_HUB_XY_LINEAR = "articulated_hub_xy_linear"
+
+#: Inputs of ``ARTICULATED_HUB_XY_LINEAR`` in order (scalars, SI): the rotor
+#: speed ``Omega`` (rad/s); the blade's mass ``m_b`` (kg), first moment ``S_b``
+#: (kg m) and inertia ``I_b`` (kg m^2) about its hinge, the hinge offset
+#: ``e`` (m), the lag spring ``k_lag`` (N m/rad) and damper ``c_lag``
+#: (N m s/rad); the fuselage's own masses ``M_x, M_y`` (kg), springs
+#: ``K_x, K_y`` (N/m) and dampers ``C_x, C_y`` (N s/m) of the hub.
+ARTICULATED_HUB_XY_INPUTS = ("Omega", "m_b", "S_b", "I_b", "e", "k_lag", "c_lag", "M_x", "M_y", "K_x", "K_y", "C_x", "C_y")
+
+#: Its outputs: ``M, C, K`` of ``X = (z_c, z_s, x, y)`` (the dimensional
+#: equations over ``Omega^2``, time over ``1/Omega``) and ``M0, C0, K0``
+#: (1 x 1) of the collective lag ``z_0``, which the differential lag shares.
+ARTICULATED_HUB_XY_OUTPUTS = ("M", "C", "K", "M0", "C0", "K0")
+
+
+def shipped_folder(settings):
+    """The folder of the shipped set of ``settings`` inside ``generated/``: ``"."`` for the seed's, else ``<rotor>_<support>``."""
+    settings = derivation_settings(**settings)
+    return "." if settings == DERIVATION_SETTINGS else f"{settings['rotor']}_{settings['support']}"
+
+
+def configuration(settings):
+    """``(rotor, support)`` of complete derivation settings."""
+    return settings["rotor"], settings["support"]
+
+
+def describe_configurations(configurations=CONFIGURATIONS):
+    """``rotor = bearingless with support = pitch_roll, ...`` for messages."""
+    return ", ".join(f"rotor = {rotor} with support = {support}" for rotor, support in configurations)
+
 
 #: Key of the manifest entry that holds the SHA-256 of the rest of the
 #: manifest (:func:`manifest_digest`): a manifest edited by hand fails it.
@@ -169,10 +222,11 @@ def derivation_settings(model=None, **settings):
 
     Parameters
     ----------
-    model : runtime.parameters.Model, optional
-        Its ``MODEL_SETTINGS`` fields (``blades``) override the defaults.
+    model : runtime.parameters.Model or runtime.parameters.ArticulatedModel, optional
+        Its ``MODEL_SETTINGS`` fields (``blades``) and its configuration
+        (``CONFIGURATION_SETTINGS``) override the defaults.
     **settings
-        Settings by name (``blades``, ``n_max``); they override the model's.
+        Settings by name (``blades``, ``n_max``, ``rotor``, ``support``); they override the model's.
 
     Returns
     -------
@@ -182,16 +236,25 @@ def derivation_settings(model=None, **settings):
     Raises
     ------
     ValidationError
-        For an unknown setting, or a value outside its range (the message
-        names the setting and the range).
+        For an unknown setting, a value outside its range (the message
+        names the setting and the range), or a configuration not in
+        ``CONFIGURATIONS``.
     """
     unknown = sorted(set(settings) - set(DERIVATION_SETTINGS))
     if unknown:
         raise ValidationError(
             f"unknown derivation setting(s) {', '.join(unknown)}; the settings are {', '.join(DERIVATION_SETTINGS)}", unknown[0]
         )
-    given = {name: getattr(model, name) for name in MODEL_SETTINGS} if model is not None else {}
+    given = {name: getattr(model, name) for name in MODEL_SETTINGS + CONFIGURATION_SETTINGS} if model is not None else {}
     out = {**DERIVATION_SETTINGS, **given, **settings}
+    for name, allowed in (("rotor", ROTORS), ("support", SUPPORTS)):
+        if out[name] not in allowed:
+            raise ValidationError(f"{name} must be one of {', '.join(allowed)}, got {out[name]!r}", name)
+    if configuration(out) not in CONFIGURATIONS:
+        raise ValidationError(
+            f"rotor = {out['rotor']} with support = {out['support']} is not supported yet; the supported configurations "
+            f"are {describe_configurations()}", ("rotor", "support"),
+        )
     for name, low, high in (("blades", 3, None), ("n_max", 1, RITZ_FUNCTIONS_MAX)):
         value = out[name]
         if isinstance(value, bool) or not isinstance(value, int) or value < low or (high is not None and value > high):

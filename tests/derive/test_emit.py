@@ -242,3 +242,19 @@ def test_full_derivation_is_byte_identical_in_two_processes_and_to_generated(tmp
     if shipped["versions"] != ours["versions"]:
         pytest.skip(f"generated/ was written with {shipped['versions']}, this is {ours['versions']}")
     assert [p.name for p in sorted(a.iterdir()) if p.read_bytes() != (emit.GENERATED_DIR / p.name).read_bytes()] == []
+
+
+ARTICULATED = """
+import sys
+from groundres.derive import emit
+emit.emit(sys.argv[1], {"rotor": "articulated", "support": "hub_xy"})
+"""
+
+
+def test_articulated_set_is_byte_identical_in_two_processes_and_to_the_shipped_one(tmp_path):
+    """The articulated rotor on the translating hub's set (a few seconds), twice, and against generated/articulated_hub_xy."""
+    (a, _), (b, _) = _in_two_processes([sys.executable, "-c", ARTICULATED, "{out}"], tmp_path)
+    assert _same_files(a, b) == []
+    shipped = emit.GENERATED_DIR / contract.shipped_folder({"rotor": "articulated", "support": "hub_xy"})
+    assert shipped != emit.GENERATED_DIR
+    assert _same_files(a, shipped) == []

@@ -1,0 +1,72 @@
+"""The articulated rotor on the translating hub, derived from its energies, equals Coleman and Feingold's equations.
+
+The classical equations (Coleman and Feingold, NACA Report 1351, 1958; in the
+form of Johnson, Helicopter Theory, 1980, section 12.4, and Rotorcraft
+Aeromechanics, 2013, chapter 17), typed here in physical time ``t`` for the
+cyclic lag angles ``zeta_c, zeta_s`` of ``zeta_k = zeta_c cos psi_k + zeta_s
+sin psi_k`` and the hub's ``x, y`` in the fixed frame, ``zeta`` positive in the
+direction of rotation (the literature's lag-positive ``zeta`` is ``-zeta``
+here, which flips the sign of every ``S_b`` coupling term)::
+
+    I_b (zc'' + 2 Omega zs' - Omega^2 zc) + c_lag (zc' + Omega zs) + (k_lag + e S_b Omega^2) zc + S_b y'' = 0
+    I_b (zs'' - 2 Omega zc' - Omega^2 zs) + c_lag (zs' - Omega zc) + (k_lag + e S_b Omega^2) zs - S_b x'' = 0
+    (M_x + N m_b) x'' + C_x x' + K_x x - N/2 S_b zs'' = 0
+    (M_y + N m_b) y'' + C_y y' + K_y y + N/2 S_b zc'' = 0
+
+The derived equations are in ``tau = Omega t`` over ``Omega^2``: ``M`` is
+the same, ``C`` is the physical damping matrix over ``Omega``, ``K`` the
+stiffness matrix over ``Omega^2``.
+"""
+
+import pytest
+import sympy as sp
+
+from groundres.derive import articulated as a
+from groundres.derive import hub_xy as h
+
+
+def coleman_feingold(N):
+    """``M, C, K`` of the classical equations in physical time, rows and columns ``(zeta_c, zeta_s, x, y)``."""
+    I_b, S_b, m_b, e, k, c, W = a.I_b, a.S_b, a.m_b, a.e, a.k_lag, a.c_lag, h.Omega
+    half = sp.Rational(N, 2)
+    M = sp.Matrix([[I_b, 0, 0, S_b], [0, I_b, -S_b, 0], [0, -half * S_b, h.M_x + N * m_b, 0], [half * S_b, 0, 0, h.M_y + N * m_b]])
+    C = sp.Matrix([[c, 2 * W * I_b, 0, 0], [-2 * W * I_b, c, 0, 0], [0, 0, h.C_x, 0], [0, 0, 0, h.C_y]])
+    stiff = k + e * S_b * W**2 - I_b * W**2
+    K = sp.Matrix([[stiff, W * c, 0, 0], [-W * c, stiff, 0, 0], [0, 0, h.K_x, 0], [0, 0, 0, h.K_y]])
+    return M, C, K
+
+
+@pytest.mark.parametrize("N", [3, 4, 5])
+def test_multiblade_equations_are_coleman_and_feingolds(N):
+    M, C, K, others, collective = a.multiblade_equations(N)
+    M_t, C_t, K_t = coleman_feingold(N)
+    assert sp.simplify(M - M_t) == sp.zeros(4, 4)
+    assert sp.simplify(C - C_t / h.Omega) == sp.zeros(4, 4)
+    assert sp.simplify(K - K_t / h.Omega**2) == sp.zeros(4, 4)
+    # collective, differential and higher cyclic lag decouple from the hub
+    assert all(sp.simplify(o) == 0 for o in others)
+    # the collective lag is one blade on a fixed hub: I_b zeta'' + c zeta' + (k + e S_b Omega^2) zeta = 0, over Omega^2
+    target = (a.I_b, a.c_lag / h.Omega, (a.k_lag + a.e * a.S_b * h.Omega**2) / h.Omega**2)
+    assert all(sp.simplify(d - t) == 0 for d, t in zip(collective, target))
+
+
+def test_differential_lag_has_the_collective_equation():
+    """For even N the differential lag ``z_d (-1)^k`` obeys the collective's equation (the runtime uses it for both)."""
+    from groundres.derive.rotor_fuselage import coefficient_matrices, fixed_frame_equations
+
+    N = 4
+    fixed, linear = fixed_frame_equations(a.rotating_frame_equations(N))
+    differential = coefficient_matrices([sum((-1) ** k * e for k, e in enumerate(linear[:N])) / N], [fixed["z_d"]])
+    *_, collective = a.multiblade_equations(N)
+    assert all(sp.simplify(d[0, 0] - c) == 0 for d, c in zip(differential, collective))
+
+
+def test_blade_kinetic_energy_from_its_moments():
+    """On a fixed hub and a blade at rest in the rotating frame, T = 1/2 (I_b + 2 e S_b + e^2 m_b) Omega^2 (over Omega^2)."""
+    T = a.kinetic_energy(sp.Integer(0), a.tau, (0, 0))
+    assert sp.simplify(T - (a.I_b + 2 * a.e * a.S_b + a.e**2 * a.m_b) / 2) == 0
+
+
+def test_fewer_than_three_blades_is_rejected():
+    with pytest.raises(ValueError, match="at least 3"):
+        a.rotating_frame_equations(2)
