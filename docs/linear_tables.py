@@ -138,7 +138,7 @@ def damper_failure_table():
                                  ("blade 2's inoperative", (1.0, 1.0, 0.0, 1.0))):
             frame = eigen_sweep(rotor, FAILURE_RPM) if factors is None else floquet_sweep(rotor.replace(blade_damping_scale=factors), FAILURE_RPM)
             rows.append([name, dampers, "eigen" if factors is None else "Floquet", _ranges(unstable_ranges(frame)), _worst(frame)])
-    return _markdown(("rotor", "dampers", "analysis", "sigma > 0 (rpm)", "least stable mode, sigma (1/s) at rpm"), rows)
+    return markdown(("rotor", "dampers", "analysis", "sigma > 0 (rpm)", "least stable mode, sigma (1/s) at rpm"), rows)
 
 
 def failed_damper_gear_table():
@@ -148,7 +148,7 @@ def failed_damper_gear_table():
         for zeta in zetas:
             frame = floquet_sweep(rotor.replace(zeta_roll=zeta, blade_damping_scale=(0.0, 1.0, 1.0, 1.0)), FAILURE_RPM)
             rows.append([name, f"{zeta:g}", f"{rotor.zeta_pitch:g}", _ranges(unstable_ranges(frame)), _worst(frame)])
-    return _markdown(("rotor", "zeta_roll", "zeta_pitch", "sigma > 0 (rpm)", "least stable mode, sigma (1/s) at rpm"), rows)
+    return markdown(("rotor", "zeta_roll", "zeta_pitch", "sigma > 0 (rpm)", "least stable mode, sigma (1/s) at rpm"), rows)
 
 
 def failed_damper_nonlinear_table():
@@ -159,7 +159,7 @@ def failed_damper_nonlinear_table():
             verdict = simulate(SECOND_ROTOR.replace(blade_damping_scale=factors), 560.0, roll0).verdict
             rate = f"{verdict.growth_rate_per_s:+.3f}" if np.isfinite(verdict.growth_rate_per_s) else "(diverged: no fit)"
             rows.append([dampers, f"{roll0:g}", verdict.verdict, rate, f"{verdict.max_elastomer_deflection_mm:.2f}"])
-    return _markdown(("dampers", "roll0 (deg)", "verdict", "growth rate (1/s)", "largest deflection (mm)"), rows)
+    return markdown(("dampers", "roll0 (deg)", "verdict", "growth rate (1/s)", "largest deflection (mm)"), rows)
 
 
 #: name -> (page under docs/, function giving the table); the slow ones last.
