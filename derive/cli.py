@@ -1,5 +1,9 @@
 """``groundres derive [--config FILE | --blades N] [--out DIR] [--check]``: derive generated code, or check it.
 
+Without ``--config`` or ``--blades``, in a development checkout, it writes
+(or, with ``--check``, checks) every shipped set (``contract.SHIPPED_SETTINGS``:
+the seed's ``generated/`` and the articulated rotor's ``generated/articulated_hub_xy``).
+
 Registered with the runtime's command line through the entry point group
 ``groundres.commands``, so that the runtime never imports the derivation; this
 module imports nothing until the command runs. Where the code goes is
@@ -25,13 +29,14 @@ def register(subparsers):
     settings = parser.add_mutually_exclusive_group()
     settings.add_argument(
         "--config", metavar="FILE",
-        help="model file (TOML, any Model field; checked whole) whose derivation settings (blades) to derive for",
+        help="model file (TOML, any field of its configuration; checked whole) or shipped model name (seed, hammond1974) "
+        "whose derivation settings (blades, rotor, support) to derive for",
     )
     settings.add_argument("--blades", type=int, default=None, metavar="N", help="number of blades N >= 3 (default 4, the shipped configuration)")
     parser.add_argument("--out", metavar="DIR", default=None, help="folder to write (or, with --check, to check)")
     parser.add_argument(
         "--check", action="store_true",
-        help="only check that the generated code for these settings (default: the shipped generated/) "
+        help="only check that the generated code for these settings (default: every shipped set) "
         "is up to date with derive/; exit 1 if stale or missing",
     )
     parser.set_defaults(run=run)
@@ -43,9 +48,9 @@ def _settings(args):
     from ..runtime.errors import ValidationError
 
     if args.config is not None:
-        from ..runtime.parameters import Model
+        from ..runtime.parameters import load_model
 
-        return contract.derivation_settings(Model.load(args.config))
+        return contract.derivation_settings(load_model(args.config))
     if args.blades is not None:
         if args.blades < 3:
             raise ValidationError(f"--blades must be an integer >= 3, got {args.blades}")
@@ -54,25 +59,33 @@ def _settings(args):
 
 
 def run(args):
-    from ..runtime import generated
+    from ..runtime import contract, generated
     from . import emit
 
     settings = _settings(args)
     if args.check:
         if args.out is not None:
-            folder = args.out
-        elif settings is None or settings == emit.DEFAULT_SETTINGS:  # the shipped set
-            folder = emit.GENERATED_DIR
+            folders = [(args.out, settings)]
+        elif settings is None:  # every shipped set
+            folders = [(emit.GENERATED_DIR / contract.shipped_folder(s), s) for s in contract.SHIPPED_SETTINGS]
+        elif settings in contract.SHIPPED_SETTINGS:
+            folders = [(emit.GENERATED_DIR / contract.shipped_folder(settings), settings)]
         else:
-            folder = generated.derived_dir(settings)
-        problems = emit.check(folder, settings) if folder is not None else ["no cache folder (HOME unset): give --out DIR"]
-        for problem in problems:
-            print(f"stale: {problem}", file=sys.stderr)
-        if problems and args.out is None and settings is not None:
-            print(f"run `{generated.derive_command(settings)}` to derive it", file=sys.stderr)
-        if not problems:
-            print(f"{folder} is up to date")
-        return 1 if problems else 0
-    manifest = emit.emit(args.out, settings)
-    print(f"wrote {len(manifest['functions'])} functions to {manifest['folder']} (source hash {manifest['source_hash'][:12]})")
+            folders = [(generated.derived_dir(settings), settings)]
+        stale = False
+        for folder, wanted in folders:
+            problems = emit.check(folder, wanted) if folder is not None else ["no cache folder (HOME unset): give --out DIR"]
+            for problem in problems:
+                print(f"stale: {problem}" + ("" if len(folders) == 1 else f" ({folder})"), file=sys.stderr)
+            if problems and args.out is None and wanted is not None:
+                print(f"run `{generated.derive_command(wanted)}` to derive it", file=sys.stderr)
+            if not problems:
+                print(f"{folder} is up to date")
+            stale = stale or bool(problems)
+        return 1 if stale else 0
+    # in a development checkout, plain `groundres derive` writes every shipped set
+    every = settings is None and args.out is None and emit.development_checkout()
+    for wanted in contract.SHIPPED_SETTINGS if every else (settings,):
+        manifest = emit.emit(args.out, wanted)
+        print(f"wrote {len(manifest['functions'])} functions to {manifest['folder']} (source hash {manifest['source_hash'][:12]})")
     return 0

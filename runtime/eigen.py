@@ -575,13 +575,16 @@ def modal_eigenvalues(model: Model, rpm, xi1=None, xi2=None, amplitude=None, **f
     return shapes.eigenvalues, np.broadcast_to(shapes.Omega, shapes.eigenvalues.shape[:-1])
 
 
-def eigen_sweep(model: Model, rpm) -> pd.DataFrame:
+def eigen_sweep(model, rpm) -> pd.DataFrame:
     """Frequencies, decay rates and energy fractions of the four labelled modes versus rotor speed.
 
     Parameters
     ----------
-    model : Model
-        The rotor and fuselage.
+    model : Model or ArticulatedModel
+        The rotor and fuselage; an ``ArticulatedModel`` (the articulated
+        rotor on the translating hub) is analysed by ``articulated.eigen_sweep``,
+        whose modes and fractions are its own (``hub_x``, ``hub_y``,
+        ``hub_x_fraction``, ...).
     rpm : float or array_like
         One speed, or a one-dimensional strictly increasing sequence of
         speeds, rpm.
@@ -596,6 +599,10 @@ def eigen_sweep(model: Model, rpm) -> pd.DataFrame:
         fractions, ``FRACTIONS``; they sum to 1). ``attrs["warnings"]`` lists
         elastomer-range notes.
     """
+    if model.rotor == "articulated":
+        from . import articulated  # it builds on this module
+
+        return articulated.eigen_sweep(model, rpm)
     shapes = mode_shapes(model, rpm)
     n = shapes.rpm.size
     columns = {

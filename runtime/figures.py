@@ -31,6 +31,10 @@ MODE_STYLE = {
     "lag_progressive": ("tab:green", r"progressive lag $Z_p$"),
     "body_pitch": ("tab:orange", r"body pitch $\theta_y$"),
     "body_roll": ("tab:red", r"body roll $\theta_x$"),
+    "hub_x": ("tab:orange", r"hub $x$"),
+    "hub_y": ("tab:red", r"hub $y$"),
+    "lag_collective": ("tab:gray", r"collective lag $\zeta_0$"),
+    "lag_differential": ("tab:purple", r"differential lag $\zeta_d$"),
 }
 
 #: What makes a file differ between two writes of the same figure: the date in the
@@ -127,7 +131,7 @@ def frequency_and_damping(frame: pd.DataFrame, path=None, title: str = "", axes:
     matplotlib.figure.Figure
     """
     fig, (ax_f, ax_s), made = axes_or_new(axes, 2, 1, figsize=(7, 7), sharex=True)
-    for mode in MODE_LABELS:
+    for mode in (mode for mode in MODE_STYLE if (frame["mode"] == mode).any()):
         rows = frame[frame["mode"] == mode]
         color, name = MODE_STYLE[mode]
         ax_f.plot(rows["rpm"], rows["freq_hz"], style, color=color, label=name + _suffix(label))

@@ -5,7 +5,9 @@ settings (``contract.DERIVATION_SETTINGS``: the blade count, the number of Ritz
 functions): serialized ``casadi.Function`` objects, one C source and ``manifest.json``.
 Sets live in three places:
 
-- **shipped**: the package's ``generated/`` (:func:`shipped`), the default settings;
+- **shipped**: the package's ``generated/`` (:func:`shipped`), the default settings (the seed's
+  bearingless rotor on the pitch/roll support), and one folder in it per other shipped
+  configuration (``contract.SHIPPED_SETTINGS``: ``generated/articulated_hub_xy/``);
 - **derived**: ``<cache>/derived/<settings key>/`` (:func:`derived_dir`), written by
   ``groundres derive --blades N`` outside a development checkout;
 - **anywhere**: :func:`from_folder` for a folder written by ``groundres derive --out DIR``.
@@ -134,6 +136,8 @@ def derive_command(settings: dict) -> str:
     str
     """
     settings = contract.derivation_settings(**settings)
+    if contract.configuration(settings) != contract.configuration(contract.DERIVATION_SETTINGS):
+        return "groundres derive --config <the model file>"
     if all(settings[k] == v for k, v in contract.DERIVATION_SETTINGS.items() if k not in contract.MODEL_SETTINGS):
         return "groundres derive " + " ".join(f"--{k} {settings[k]}" for k in contract.MODEL_SETTINGS)
     # settings that no model field holds: only the Python interface takes them
@@ -437,14 +441,20 @@ def from_folder(folder: str | os.PathLike, stale: str = "warn") -> GeneratedCode
         return _SETS[folder, stale]
 
 
-def shipped() -> GeneratedCode:
-    """The shipped set, the package's ``generated/``.
+def shipped(settings: dict | None = None) -> GeneratedCode:
+    """A shipped set: the package's ``generated/`` (the seed's), or its folder of ``settings``.
+
+    Parameters
+    ----------
+    settings : dict, optional
+        One of ``contract.SHIPPED_SETTINGS`` (default the seed's); its set is
+        ``generated/<contract.shipped_folder(settings)>``.
 
     Returns
     -------
     GeneratedCode
     """
-    return from_folder(generated_dir())
+    return from_folder(generated_dir() / contract.shipped_folder(settings or {}))
 
 
 def derived_dir(settings: dict) -> Path | None:
@@ -489,9 +499,10 @@ def for_settings(settings: dict | None = None) -> GeneratedCode:
         When the set found is damaged or was derived from other sources.
     """
     settings = contract.derivation_settings(**(settings or {}))
-    code = shipped()
-    if code.settings == settings:
-        return code
+    if settings in contract.SHIPPED_SETTINGS:
+        code = shipped(settings)
+        if code.settings == settings:
+            return code
     folder = derived_dir(settings)
     if folder is not None and (folder / "manifest.json").is_file():
         code = from_folder(folder, stale="error")

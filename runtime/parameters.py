@@ -24,10 +24,13 @@ import numbers
 import tomllib
 import warnings
 from dataclasses import dataclass, field, fields
+from importlib import resources
+from pathlib import Path
+from typing import ClassVar
 
 import tomli_w
 
-from .contract import DESCRIBING_VARIANTS, EXTRAPOLATIONS, RITZ_FUNCTIONS_MAX
+from .contract import CONFIGURATIONS, DESCRIBING_VARIANTS, EXTRAPOLATIONS, RITZ_FUNCTIONS_MAX, describe_configurations
 from .errors import ValidationError
 
 
@@ -107,8 +110,34 @@ BLADE_FACTORS = ("blade_damping_scale", "blade_stiffness_scale")
 BLADE_FACTOR_RANGE = Range(0.0, math.inf, open_high=True)
 
 
+class _Fields:
+    """What the models of every configuration share: their ranges, their fields as a ``dict``, captions, TOML files."""
+
+    @classmethod
+    def ranges(cls) -> dict:
+        """``{field: Range}`` of every numeric field."""
+        return {f.name: f.metadata["range"] for f in fields(cls) if f.metadata["range"] is not None}
+
+    def to_dict(self) -> dict:
+        """``{field: value}`` of every field (a per-blade factor as a list), ready for TOML and JSON."""
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(self).items()}
+
+    def describe(self, skip=(), only=None) -> str:
+        """``name=value`` of every parameter (or of ``only``) but those in ``skip``, for captions (a factor as ``0,1,1,1``)."""
+        def text(v):
+            return f"{v:g}" if isinstance(v, float) else ",".join(f"{x:g}" for x in v) if isinstance(v, list) else f"{v}"
+
+        items = [(k, v) for k, v in self.to_dict().items() if k not in skip and (only is None or k in only)]
+        return ", ".join(f"{k}={text(v)}" for k, v in items)
+
+    def save(self, path) -> None:
+        """Write the parameters to the TOML file ``path``."""
+        with open(path, "wb") as fh:
+            tomli_w.dump(self.to_dict(), fh)
+
+
 @dataclass(frozen=True)
-class Model:
+class Model(_Fields):
     """A bearingless rotor on a fuselage. Defaults: spec sections 1-3, baseline.
 
     Frozen and validated on construction: every field is checked against its
@@ -116,7 +145,12 @@ class Model:
     ``I > N xi_h^2`` are checked too. Fields take Python or NumPy scalars
     (``numpy.int64(6)``, ``numpy.float32(0.1)``), stored as ``int``/``float``;
     an integer is accepted for a float field, not the other way round.
+    Its configuration is ``rotor = "bearingless"``, ``support = "pitch_roll"``
+    (class attributes, not fields); :class:`ArticulatedModel` is the other.
     """
+
+    rotor: ClassVar[str] = "bearingless"
+    support: ClassVar[str] = "pitch_roll"
 
     # Blade (spec section 2)
     mass_per_length: float = _field(9.7, "kg/m", "blade mass per length m", Range(0.1, 1000.0, "kg/m"))
@@ -183,11 +217,6 @@ class Model:
                     f"(it is the total about the c.g.), got {inertia}", name
                 )
 
-    @classmethod
-    def ranges(cls) -> dict:
-        """``{field: Range}`` of every numeric field."""
-        return {f.name: f.metadata["range"] for f in fields(cls) if f.metadata["range"] is not None}
-
     def replace(self, **changes) -> "Model":
         """A copy with ``changes`` (field names and values), validated.
 
@@ -210,60 +239,229 @@ class Model:
         """``(K1, K3, K5, K7, F, h1)``, the order of the generated elastomer functions."""
         return (self.K1, self.K3, self.K5, self.K7, self.F, self.h1)
 
-    def to_dict(self) -> dict:
-        """``{field: value}`` of every field (a per-blade factor as a list), ready for TOML and JSON."""
-        return {k: list(v) if k in BLADE_FACTORS else v for k, v in dataclasses.asdict(self).items()}
-
-    def describe(self, skip=(), only=None) -> str:
-        """``name=value`` of every parameter (or of ``only``) but those in ``skip``, for captions (a factor as ``0,1,1,1``)."""
-        def text(v):
-            return f"{v:g}" if isinstance(v, float) else ",".join(f"{x:g}" for x in v) if isinstance(v, list) else f"{v}"
-
-        items = [(k, v) for k, v in self.to_dict().items() if k not in skip and (only is None or k in only)]
-        return ", ".join(f"{k}={text(v)}" for k, v in items)
-
-    def save(self, path) -> None:
-        """Write the parameters to the TOML file ``path``."""
-        with open(path, "wb") as fh:
-            tomli_w.dump(self.to_dict(), fh)
-
     @classmethod
     def load(cls, path, **overrides) -> "Model":
-        """Read a TOML file of parameters.
+        """Read a TOML file of parameters of this configuration (bearingless rotor, pitch/roll support).
 
         Parameters
         ----------
         path : str or os.PathLike
-            UTF-8 TOML file with any subset of the fields; unknown keys are errors.
-            The key ``elastomer`` is the deprecated name of ``describing``.
+            UTF-8 TOML file with any subset of the fields, or the name of a
+            shipped model (``SHIPPED_MODELS``); unknown keys are errors. The
+            key ``elastomer`` is the deprecated name of ``describing``; ``rotor``
+            and ``support``, if given, must be this configuration's.
         **overrides
             Field values that replace the file's.
 
         Returns
         -------
         Model
-            Validated; a file that cannot be read, is not UTF-8 TOML or holds bad
-            values raises ``ValidationError`` naming the file or the field.
+            Validated; a file that cannot be read, is not UTF-8 TOML, holds bad
+            values or is of another configuration (:func:`load_model` reads
+            every configuration) raises ``ValidationError`` naming the file or
+            the field.
         """
-        try:
-            with open(path, "rb") as fh:
-                data = tomllib.load(fh)
-        except OSError as err:
-            raise ValidationError(f"cannot read config file {path}: {err.strerror}") from err
-        except UnicodeDecodeError as err:
-            raise ValidationError(f"config file {path} is not UTF-8 text (TOML files are UTF-8): byte {err.start} is {err.object[err.start:err.start + 1]!r}") from err
-        except tomllib.TOMLDecodeError as err:
-            raise ValidationError(f"config file {path} is not valid TOML: {err}") from err
+        path, data = read_config(path)
+        if configuration_of(data) != (cls.rotor, cls.support):
+            rotor, support = configuration_of(data)
+            raise ValidationError(
+                f"config file {path} is a model of rotor = {rotor} with support = {support}: this analysis supports "
+                f"rotor = {cls.rotor} with support = {cls.support} only (groundres eigen supports "
+                f"{describe_configurations()})", ("rotor", "support"),
+            )
+        data.pop("rotor", None)
+        data.pop("support", None)
         if "elastomer" in data:  # the describing-function variant's name before it was "describing"
             if "describing" in data:
                 raise ValidationError(f"config file {path}: give the describing-function variant once, as describing (elastomer is its old name)")
             warnings.warn(f"config file {path}: the key elastomer is deprecated, write describing = {data['elastomer']!r}", DeprecationWarning, stacklevel=2)
             data["describing"] = data.pop("elastomer")
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(data) - known)
-        if unknown:
-            raise ValidationError(f"config file {path}: unknown key(s) {', '.join(unknown)}; allowed: {', '.join(sorted(known))}")
+        _check_keys(path, data, cls)
         return cls(**{**data, **overrides})
+
+
+#: Fields that belong to one rotor or one support (the others, ``blades``, to every configuration).
+ROTOR_FIELDS = {
+    "bearingless": ("mass_per_length", "length", "alpha_nominal", "omega_nominal_rad_s", "modes", "xi1", "xi2", "amplitude",
+                    "describing", "extrapolation", "calibrated_deflection_m", "K1", "K3", "K5", "K7", "F", "h1",
+                    *BLADE_FACTORS),
+    "articulated": ("blade_mass_kg", "blade_first_moment_kg_m", "blade_inertia_kg_m2", "hinge_offset_m",
+                    "lag_spring_n_m_per_rad", "lag_damper_n_m_s_per_rad"),
+}
+SUPPORT_FIELDS = {
+    "pitch_roll": ("I_x", "I_y", "xi_h", "roll_frequency_hz", "pitch_frequency_hz", "zeta_roll", "zeta_pitch"),
+    "hub_xy": ("hub_mass_x_kg", "hub_mass_y_kg", "hub_stiffness_x_n_per_m", "hub_stiffness_y_n_per_m",
+               "hub_damping_x_n_s_per_m", "hub_damping_y_n_s_per_m"),
+}
+
+#: The shipped models, addressed by name (``--config hammond1974``): files ``runtime/models/<name>.toml``.
+#: ``seed`` is today's defaults (``Model()``); ``hammond1974`` Hammond's articulated rotor on its
+#: translating hub (J. American Helicopter Society 19(4), 1974), in SI.
+SHIPPED_MODELS = ("seed", "hammond1974")
+
+
+def model_path(config):
+    """The file of ``config``: a path to a file, or the name of a shipped model (``SHIPPED_MODELS``).
+
+    A file of that name in the working folder comes first; a name that is
+    neither gives the path itself (its reader then says it cannot be read).
+    """
+    path = Path(config)
+    if not path.exists() and str(config) in SHIPPED_MODELS:
+        return Path(str(resources.files("groundres.runtime") / "models" / f"{config}.toml"))
+    return path
+
+
+def read_config(config):
+    """``(path, data)`` of a model file (or shipped model name): the TOML as a ``dict``; ``ValidationError`` naming the file otherwise."""
+    path = model_path(config)
+    try:
+        with open(path, "rb") as fh:
+            data = tomllib.load(fh)
+    except OSError as err:
+        shipped = f" (the shipped models are {', '.join(SHIPPED_MODELS)})" if isinstance(err, FileNotFoundError) else ""
+        raise ValidationError(f"cannot read config file {config}: {err.strerror}{shipped}") from err
+    except UnicodeDecodeError as err:
+        raise ValidationError(f"config file {path} is not UTF-8 text (TOML files are UTF-8): byte {err.start} is {err.object[err.start:err.start + 1]!r}") from err
+    except tomllib.TOMLDecodeError as err:
+        raise ValidationError(f"config file {path} is not valid TOML: {err}") from err
+    return path, data
+
+
+def configuration_of(data):
+    """``(rotor, support)`` of a model file's data: its keys ``rotor``, ``support``, default the bearingless rotor on the pitch/roll support."""
+    return data.get("rotor", Model.rotor), data.get("support", Model.support)
+
+
+def _check_keys(path, data, cls):
+    """``ValidationError`` for keys of ``data`` that are fields of another configuration (naming them), or no field at all."""
+    known = {f.name for f in fields(cls)} | {"rotor", "support"}
+    elsewhere = {name: f"rotor = {rotor}" for rotor, names in ROTOR_FIELDS.items() for name in names}
+    elsewhere.update({name: f"support = {support}" for support, names in SUPPORT_FIELDS.items() for name in names})
+    misplaced = sorted(k for k in set(data) - known if k in elsewhere)
+    if misplaced:
+        which = ", ".join(f"{k} ({elsewhere[k]})" for k in misplaced)
+        raise ValidationError(
+            f"config file {path}: {which} belong{'s' if len(misplaced) == 1 else ''} to another configuration than this "
+            f"file's rotor = {cls.rotor} with support = {cls.support}", tuple(misplaced),
+        )
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise ValidationError(f"config file {path}: unknown key(s) {', '.join(unknown)}; allowed: {', '.join(sorted(known - {'rotor', 'support'}))}")
+
+
+@dataclass(frozen=True)
+class ArticulatedModel(_Fields):
+    """An articulated rotor on a hub translating in x and y (spec: articulated rotor, translating hub), SI.
+
+    Rigid blades on lag hinges at radius ``hinge_offset_m``; the hub moves in
+    the rotor plane on springs and dampers, with the fuselage's own masses
+    (the blades' masses enter through their kinetic energy). No aerodynamics,
+    no gravity. Every physical field must be given (a missing one is an error
+    naming it and its range); the blade's moments must satisfy
+    ``S_b^2 <= m_b I_b`` (Cauchy-Schwarz: ``(int rho dm)^2 <= int dm int rho^2 dm``).
+    The shipped ``hammond1974`` (``load_model("hammond1974")``) is Hammond's rotor.
+    """
+
+    rotor: str = _field("articulated", "-", "rotor: articulated (rigid blades on lag hinges)", choices=("articulated",))
+    support: str = _field("hub_xy", "-", "support: hub_xy (hub translating in x and y)", choices=("hub_xy",))
+    blades: int = _field(4, "-", "number of blades N (must match the generated code)", Range(3, 100))
+    blade_mass_kg: float = _field(None, "kg", "blade mass m_b", Range(0.0, 1e5, "kg", open_low=True))
+    blade_first_moment_kg_m: float = _field(None, "kg m", "blade first moment S_b about the lag hinge",
+                                               Range(0.0, 1e6, "kg m", open_low=True))
+    blade_inertia_kg_m2: float = _field(None, "kg m^2", "blade inertia I_b about the lag hinge",
+                                           Range(0.0, 1e8, "kg m^2", open_low=True))
+    hinge_offset_m: float = _field(None, "m", "lag hinge offset e from the shaft", Range(0.0, 100.0, "m"))
+    lag_spring_n_m_per_rad: float = _field(None, "N m/rad", "lag spring k_lag (0: none)", Range(0.0, 1e10, "N m/rad"))
+    lag_damper_n_m_s_per_rad: float = _field(None, "N m s/rad", "lag damper c_lag (0: none)", Range(0.0, 1e9, "N m s/rad"))
+    hub_mass_x_kg: float = _field(None, "kg", "fuselage's own mass moving the hub in x (blades excluded)",
+                                     Range(0.0, 1e8, "kg", open_low=True))
+    hub_mass_y_kg: float = _field(None, "kg", "fuselage's own mass moving the hub in y (blades excluded)",
+                                     Range(0.0, 1e8, "kg", open_low=True))
+    hub_stiffness_x_n_per_m: float = _field(None, "N/m", "hub spring K_x", Range(0.0, 1e12, "N/m", open_low=True))
+    hub_stiffness_y_n_per_m: float = _field(None, "N/m", "hub spring K_y", Range(0.0, 1e12, "N/m", open_low=True))
+    hub_damping_x_n_s_per_m: float = _field(None, "N s/m", "hub damper C_x (0: none)", Range(0.0, 1e10, "N s/m"))
+    hub_damping_y_n_s_per_m: float = _field(None, "N s/m", "hub damper C_y (0: none)", Range(0.0, 1e10, "N s/m"))
+
+    def __post_init__(self):
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if value is None:
+                raise ValidationError(f"{f.name} is missing: rotor = {self.rotor} with support = {self.support} needs it "
+                                      f"({allowed_values(f.name, type(self))})", f.name)
+            value = _coerce(f, value)
+            object.__setattr__(self, f.name, value)
+            if f.metadata["range"] is not None:
+                f.metadata["range"].check(f.name, value)
+            if f.metadata["choices"] is not None and value not in f.metadata["choices"]:
+                raise ValidationError(f"{f.name} must be one of {', '.join(f.metadata['choices'])}, got {value!r}", f.name)
+        m_b, S_b, I_b = self.blade_mass_kg, self.blade_first_moment_kg_m, self.blade_inertia_kg_m2
+        if S_b**2 > m_b * I_b * (1 + 1e-12):
+            raise ValidationError(
+                f"blade_first_moment_kg_m, blade_mass_kg and blade_inertia_kg_m2 must satisfy S_b^2 <= m_b I_b (no mass "
+                f"distribution has more), got S_b^2 = {S_b**2:g} > m_b I_b = {m_b * I_b:g}",
+                ("blade_first_moment_kg_m", "blade_mass_kg", "blade_inertia_kg_m2"),
+            )
+
+    def replace(self, **changes) -> "ArticulatedModel":
+        """A copy with ``changes`` (field names and values), validated."""
+        return dataclasses.replace(self, **changes)
+
+    @classmethod
+    def load(cls, path, **overrides) -> "ArticulatedModel":
+        """Read a TOML model file of this configuration (keys ``rotor = "articulated"``, ``support = "hub_xy"``, the fields).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            File or shipped model name (``SHIPPED_MODELS``).
+        **overrides
+            Field values that replace the file's.
+
+        Returns
+        -------
+        ArticulatedModel
+        """
+        path, data = read_config(path)
+        _check_keys(path, data, cls)
+        return cls(**{**data, **overrides})
+
+
+#: The model class of each configuration ``(rotor, support)`` (``contract.CONFIGURATIONS``).
+MODEL_CLASSES = {("bearingless", "pitch_roll"): Model, ("articulated", "hub_xy"): ArticulatedModel}
+
+
+def load_model(config, **overrides):
+    """The model of a TOML file (or shipped model name, ``SHIPPED_MODELS``), of whatever configuration it gives.
+
+    Parameters
+    ----------
+    config : str or os.PathLike
+        A model file; its keys ``rotor``, ``support`` (default ``"bearingless"``,
+        ``"pitch_roll"``) choose the class (``MODEL_CLASSES``).
+    **overrides
+        Field values that replace the file's.
+
+    Returns
+    -------
+    Model or ArticulatedModel
+
+    Raises
+    ------
+    ValidationError
+        For a file that cannot be read, a configuration not supported (naming
+        ``rotor`` and ``support`` and the supported ones), fields of another
+        configuration (naming them), missing or bad values (naming the field
+        and its range).
+    """
+    path, data = read_config(config)
+    wanted = configuration_of(data)
+    if wanted not in CONFIGURATIONS:
+        raise ValidationError(
+            f"config file {path}: rotor = {wanted[0]} with support = {wanted[1]} is not supported yet; the supported "
+            f"configurations are {describe_configurations()}", ("rotor", "support"),
+        )
+    return MODEL_CLASSES[wanted].load(config, **overrides)
 
 
 def _coerce(f, value):
@@ -315,14 +513,14 @@ def _parameters_section(cls):
             continue
         kind = f.type.__name__ if isinstance(f.type, type) else f.type
         lines.append(f"    {f.name} : {kind}, default {f.default!r}")
-        allowed = allowed_values(f.name)
+        allowed = allowed_values(f.name, cls)
         lines.append(f"        {f.metadata['help']}; {allowed}.")
     return "\n".join(lines) + "\n"
 
 
-def allowed_values(name: str) -> str:
-    """What a ``Model`` field allows, e.g. ``1e-10 <= amplitude <= 0.01`` or ``one of exact, published``."""
-    f = {f.name: f for f in fields(Model)}[name]
+def allowed_values(name: str, cls=Model) -> str:
+    """What a field of ``cls`` (default ``Model``) allows, e.g. ``1e-10 <= amplitude <= 0.01`` or ``one of exact, published``."""
+    f = {f.name: f for f in fields(cls)}[name]
     if f.metadata["range"] is not None:
         return f.metadata["range"].describe(f.name)
     return f"one of {', '.join(f.metadata['choices'])}"
@@ -330,6 +528,7 @@ def allowed_values(name: str) -> str:
 
 # The fields' documentation is their metadata: the docstring's Parameters section is written from it.
 Model.__doc__ += _parameters_section(Model)
+ArticulatedModel.__doc__ += _parameters_section(ArticulatedModel)
 
 
 #: Allowed ranges of the physical inputs of the analysis functions that are

@@ -4,6 +4,7 @@ The analysis modules are imported inside the run functions, so that
 ``groundres --help`` does not load them.
 """
 
+from ..contract import CONFIGURATIONS
 from ..output import write_csv
 from .options import add_model_options, add_output_options, check_outputs, model_from_args, range_type
 
@@ -18,7 +19,10 @@ def register(subparsers):
         description="Linear eigenanalysis versus rotor speed. CSV columns: rpm,mode,freq_hz,sigma_per_s,"
         "damping_ratio,lag_fraction,roll_fraction,pitch_fraction (one row per mode and speed; sigma > 0 is "
         "unstable; damping_ratio = -sigma/|s|; the fractions are the mode's kinetic energy in the blades' lag, "
-        "fuselage roll and pitch, summing to 1: a label is the judgement they support, see docs/eigen.md).",
+        "fuselage roll and pitch, summing to 1: a label is the judgement they support, see docs/eigen.md). "
+        "With --config hammond1974 (or any model of rotor = articulated with support = hub_xy): the modes lag_regressive, "
+        "lag_progressive, hub_x, hub_y, lag_collective, lag_differential and the columns lag_fraction, hub_x_fraction, "
+        "hub_y_fraction in place of roll_fraction, pitch_fraction (docs/articulated.md).",
     )
     eigen.add_argument("--rpm", type=range_type("--rpm"), default="50:700:5", help="rotor speeds start:stop:step [rpm] (default 50:700:5)")
     add_model_options(eigen, law=True)
@@ -45,13 +49,15 @@ def run_eigen(args):
     from ..eigen import eigen_sweep
 
     check_outputs(args)
-    model = model_from_args(args)
+    model = model_from_args(args, configurations=CONFIGURATIONS)
     frame = eigen_sweep(model, args.rpm)
     for note in frame.attrs.get("warnings", []):
         print(f"groundres eigen: warning: {note}")
     write_csv(frame, args.out)
     if args.plot:
-        figures.frequency_and_damping(frame, args.plot, title=model.describe(skip=ELASTOMER_LAW))
+        title = model.describe(skip=ELASTOMER_LAW) if model.rotor == "bearingless" else (
+            f"{args.config}: rotor = {model.rotor}, support = {model.support}, {model.blades} blades")
+        figures.frequency_and_damping(frame, args.plot, title=title)
     return 0
 
 

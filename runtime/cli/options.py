@@ -8,10 +8,10 @@ import argparse
 import math
 import sys
 
-from ..contract import DESCRIBING_VARIANTS, EXTRAPOLATIONS
+from ..contract import CONFIGURATIONS, DESCRIBING_VARIANTS, EXTRAPOLATIONS, describe_configurations
 from ..errors import ValidationError
 from ..output import check_writable
-from ..parameters import Model, help_text
+from ..parameters import Model, configuration_of, help_text, load_model, read_config
 
 #: Model options of the analysis commands: flag -> Model field.
 MODEL_OPTIONS = {
@@ -84,7 +84,8 @@ def add_model_options(parser, include=tuple(MODEL_OPTIONS), elastomer_choices=DE
     (``LAW_OPTIONS``), for the commands whose analysis follows the elastomer
     law beyond its calibrated deflection.
     """
-    parser.add_argument("--config", metavar="FILE", help="TOML file of model parameters (any Model field); options override it")
+    parser.add_argument("--config", metavar="FILE|NAME", help="TOML file of model parameters (any field of its configuration), "
+                        "or a shipped model: seed, hammond1974; options override it")
     for flag in include:
         field = MODEL_OPTIONS[flag]
         kind = int if field == "modes" else float
@@ -102,17 +103,40 @@ def add_model_options(parser, include=tuple(MODEL_OPTIONS), elastomer_choices=DE
                             help=help_text("calibrated_deflection_m"))
 
 
-def model_from_args(args, default=Model):
-    """The Model of ``--config`` (or of ``default(**overrides)``) with the command-line overrides.
+#: The configurations ``(rotor, support)`` of the commands that analyse the seed's alone.
+SEED_ONLY = CONFIGURATIONS[:1]
+
+
+def model_from_args(args, default=Model, configurations=SEED_ONLY):
+    """The Model of ``--config`` (a file or a shipped model's name, or ``default(**overrides)``) with the command-line overrides.
 
     ``default``: the model without ``--config``, a callable of the overrides
     (``Model``, or ``parameters.time_domain_model`` for the studies compared
     with the time domain); a ``--config`` file is used as given.
+    ``configurations``: the ``(rotor, support)`` the command analyses; a
+    model of another is refused with a message naming ``rotor``, ``support``
+    and the supported ones. The model options are the bearingless rotor's
+    (and the pitch/roll support's): with a model of another configuration
+    they are refused.
     """
     names = set(MODEL_OPTIONS.values()) | set(LAW_OPTIONS.values()) | {"describing"}
     overrides = {field: getattr(args, field) for field in names if getattr(args, field, None) is not None}
     if getattr(args, "config", None):
-        return Model.load(args.config, **overrides)
+        _, data = read_config(args.config)
+        rotor, support = configuration_of(data)
+        if (rotor, support) in CONFIGURATIONS and (rotor, support) not in configurations:
+            raise ValidationError(
+                f"--config {args.config} is a model of rotor = {rotor} with support = {support}: groundres {args.command} "
+                f"supports {describe_configurations(configurations)} only (groundres eigen supports "
+                f"{describe_configurations()})", ("rotor", "support"),
+            )
+        if (rotor, support) != (Model.rotor, Model.support) and overrides:
+            raise ValidationError(
+                f"{', '.join(sorted(overrides))}: field(s) of rotor = bearingless with support = pitch_roll, and "
+                f"--config {args.config} is a model of rotor = {rotor} with support = {support} (set its fields in the file)",
+                tuple(sorted(overrides)),
+            )
+        return load_model(args.config, **overrides)
     return default(**overrides)
 
 

@@ -16,7 +16,6 @@ functions, so that ``--help`` stays fast.
 import argparse
 import os
 import sys
-import tomllib
 
 from ..output import check_writable
 from ..parameters import TIME_DOMAIN_DAMPING
@@ -103,14 +102,13 @@ def model_of(args):
     """``time_domain_model()`` overlaid by the fields of ``--config``, then by the model flags."""
     from dataclasses import fields
 
-    from ..parameters import Model, time_domain_model
+    from ..parameters import Model, read_config, time_domain_model
 
     model = model_from_args(args)  # validates the file and the flags (over Model()'s defaults)
     given = {f.name for f in fields(Model) if getattr(args, f.name, None) is not None}
     if getattr(args, "config", None):
-        with open(args.config, "rb") as fh:
-            keys = set(tomllib.load(fh))
-        given |= {"describing" if k == "elastomer" else k for k in keys}  # elastomer: the variant's old key
+        keys = set(read_config(args.config)[1])  # a file, or a shipped model's name
+        given |= {"describing" if k == "elastomer" else k for k in keys} - {"rotor", "support"}  # elastomer: the variant's old key
     return time_domain_model(**{name: getattr(model, name) for name in given})
 
 

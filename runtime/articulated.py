@@ -1,0 +1,131 @@
+"""Linear eigenanalysis of the articulated rotor on the translating hub (``parameters.ArticulatedModel``).
+
+At each rotor speed ``Omega`` (rad/s):
+
+1. the generated multiblade equations (``contract.ARTICULATED_HUB_XY_LINEAR``,
+   derived in ``derive/articulated.py``) ``M X'' + C X' + K X = 0`` in
+   ``X = (z_c, z_s, x, y)``: the cyclic lag angles (rad) and the hub's
+   displacement (m), time ``tau = Omega t``; they are Coleman and Feingold's
+   equations (``tests/derive/test_articulated.py``);
+2. the eigenvalues of the state matrix ``[[0, I], [-M^-1 K, -M^-1 C]]``
+   (``eigen.state_matrix``): ``s = sigma +- i omega`` per rev, dimensional
+   ``sigma Omega`` (1/s) and ``omega Omega/(2 pi)`` (Hz, fixed frame);
+3. the four coupled modes labelled ``lag_regressive``, ``lag_progressive``,
+   ``hub_x``, ``hub_y`` by their kinetic-energy fractions and tracked along
+   speed by ``eigen.track_modes`` (the rows ``x``, ``y`` take the places of
+   the seed's ``theta_y``, ``theta_x``);
+4. the collective lag ``z_0`` (and, for an even number of blades, the
+   differential lag, which obeys the same equation): one blade on a fixed
+   hub, ``M0 z'' + C0 z' + K0 z = 0``, ``lag_collective`` and ``lag_differential``.
+"""
+
+import numpy as np
+import pandas as pd
+
+from . import contract, eigen, generated
+from .errors import ValidationError
+from .evaluate import evaluate_mapped
+from .operating_point import check_rpm, rpm_to_rad_s
+from .parameters import ArticulatedModel
+
+#: Labels of the four coupled modes, in the order of every mode axis.
+MODE_LABELS = ("lag_regressive", "lag_progressive", "hub_x", "hub_y")
+
+#: Coordinates of the multiblade equations: rows of ``M``, ``C``, ``K`` and of the mode shapes.
+COORDINATES = ("z_c", "z_s", "x", "y")
+
+#: The energy fractions of ``eigen_sweep``, in its column order: name -> coordinates summed.
+FRACTIONS = {"lag": ("z_c", "z_s"), "hub_x": ("x",), "hub_y": ("y",)}
+
+#: The model's fields in the order of the generated function's inputs after ``Omega``
+#: (``contract.ARTICULATED_HUB_XY_INPUTS``).
+INPUT_FIELDS = {
+    "m_b": "blade_mass_kg", "S_b": "blade_first_moment_kg_m", "I_b": "blade_inertia_kg_m2", "e": "hinge_offset_m",
+    "k_lag": "lag_spring_n_m_per_rad", "c_lag": "lag_damper_n_m_s_per_rad",
+    "M_x": "hub_mass_x_kg", "M_y": "hub_mass_y_kg", "K_x": "hub_stiffness_x_n_per_m", "K_y": "hub_stiffness_y_n_per_m",
+    "C_x": "hub_damping_x_n_s_per_m", "C_y": "hub_damping_y_n_s_per_m",
+}
+
+
+def linear_system(model: ArticulatedModel, rpm) -> tuple[np.ndarray, ...]:
+    """The multiblade matrices of the coupled and of the collective lag at each speed.
+
+    Parameters
+    ----------
+    model : ArticulatedModel
+    rpm : float or array_like
+        Rotor speed(s), rpm, within ``operating_point.RPM_RANGE``.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        ``(Omega, M, C, K, M0, C0, K0)``: ``Omega`` (rad/s) of shape ``P``;
+        ``M, C, K`` of shape ``P + (4, 4)`` in ``COORDINATES`` order (SI over
+        ``Omega^2``, time over ``1/Omega``); ``M0, C0, K0`` of shape ``P + (1, 1)``.
+    """
+    code = generated.for_model(model)
+    code.check_blades(model)
+    rpm = check_rpm(rpm)
+    Omega = rpm_to_rad_s(rpm)
+    names = contract.ARTICULATED_HUB_XY_INPUTS
+    values = [getattr(model, INPUT_FIELDS[name]) for name in names[1:]]
+    M, C, K, *collective = evaluate_mapped(code.load(contract.ARTICULATED_HUB_XY_LINEAR), Omega, *values)
+    return (Omega, M, C, K, *(np.reshape(c, Omega.shape + (1, 1)) for c in collective))
+
+
+def _collective_mode(M0, C0, K0):
+    """The less stable eigenvalue (per rev) of ``M0 z'' + C0 z' + K0 z = 0`` with ``omega >= 0``, shape ``P``."""
+    lam, _ = eigen.oscillatory_modes(eigen.state_matrix(M0, C0, K0))
+    return lam[..., 0]
+
+
+def eigen_sweep(model: ArticulatedModel, rpm) -> pd.DataFrame:
+    """Frequencies, decay rates and energy fractions of the articulated rotor's modes versus rotor speed.
+
+    Parameters
+    ----------
+    model : ArticulatedModel
+    rpm : float or array_like
+        One speed, or a one-dimensional, strictly increasing sequence of speeds, rpm.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per speed and mode (``MODE_LABELS``, then ``lag_collective``
+        and, for an even number of blades, ``lag_differential``): ``rpm``,
+        ``mode``, ``freq_hz``, ``sigma_per_s`` (``> 0`` is unstable),
+        ``damping_ratio`` (``-sigma/|s|``), ``lag_fraction``,
+        ``hub_x_fraction``, ``hub_y_fraction`` (kinetic-energy fractions,
+        ``FRACTIONS``; they sum to 1). ``attrs["warnings"]`` is empty.
+    """
+    rpm = np.atleast_1d(np.asarray(rpm, dtype=float))
+    if rpm.ndim != 1 or rpm.size < 1 or (rpm.size > 1 and not np.all(np.diff(rpm) > 0)):
+        raise ValidationError("rpm must be one speed or a one-dimensional, strictly increasing sequence of speeds", "rpm")
+    Omega, M, C, K, M0, C0, K0 = linear_system(model, rpm)
+    lam, vec = eigen.oscillatory_modes(eigen.state_matrix(M, C, K))
+    weights = eigen.kinetic_energy_weights(model, M)
+    lam, vec = eigen.track_modes(lam, vec, weights)
+    fractions = eigen.energy_fractions(vec, weights)
+    decoupled = ("lag_collective", "lag_differential")[: 2 if model.blades % 2 == 0 else 1]
+    collective = _collective_mode(M0, C0, K0)
+    lam = np.concatenate([lam, np.repeat(collective[:, None], len(decoupled), axis=1)], axis=1)
+    labels = MODE_LABELS + decoupled
+    pure_lag = np.zeros((rpm.size, len(FRACTIONS), len(decoupled)))
+    pure_lag[:, 0, :] = 1.0
+    by_name = np.stack([fractions[:, [COORDINATES.index(c) for c in coordinates], :].sum(axis=1)
+                        for coordinates in FRACTIONS.values()], axis=1)
+    by_name = np.concatenate([by_name, pure_lag], axis=2)
+    with np.errstate(invalid="ignore"):
+        damping_ratio = -lam.real / np.abs(lam)
+    n = len(labels)
+    columns = {
+        "rpm": np.repeat(rpm, n),
+        "mode": np.tile(labels, rpm.size),
+        "freq_hz": (np.abs(lam.imag) * Omega[:, None] / (2 * np.pi)).ravel(),
+        "sigma_per_s": (lam.real * Omega[:, None]).ravel(),
+        "damping_ratio": damping_ratio.ravel(),
+    }
+    columns.update({f"{name}_fraction": by_name[:, i, :].ravel() for i, name in enumerate(FRACTIONS)})
+    frame = pd.DataFrame(columns)
+    frame.attrs["warnings"] = []
+    return frame

@@ -1,0 +1,175 @@
+"""The articulated rotor on the translating hub: Coleman's instability range, Hammond's rotor, its model files and commands."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from groundres.runtime import articulated
+from groundres.runtime.cli import main
+from groundres.runtime.eigen import eigen_sweep
+from groundres.runtime.errors import ValidationError
+from groundres.runtime.parameters import ArticulatedModel, Model, load_model
+
+HAMMOND = load_model("hammond1974")
+
+
+def isotropic_undamped():
+    """Hammond's blades on an isotropic hub (his x values in both directions), every damper removed."""
+    return HAMMOND.replace(hub_mass_y_kg=HAMMOND.hub_mass_x_kg, lag_damper_n_m_s_per_rad=0.0,
+                           hub_damping_x_n_s_per_m=0.0, hub_damping_y_n_s_per_m=0.0)
+
+
+def coleman_discriminant(model, rpm):
+    """Discriminant of Coleman's frequency equation at ``rpm``: > 0 stable (four real roots), < 0 unstable.
+
+    For the isotropic hub without dampers the cyclic lag ``Z = zeta_c + i zeta_s``
+    and the hub ``W = x + i y`` of the classical equations
+    (``tests/derive/test_articulated.py``) in ``e^{i omega t}`` give
+    Coleman and Feingold's frequency equation (NACA Report 1351, 1958;
+    Johnson, Helicopter Theory, section 12.4)::
+
+        (nu^2 - (omega - Omega)^2) (omega_h^2 - omega^2) = mu omega^4
+
+    with the rotating lag frequency ``nu^2 = (k_lag + e S_b Omega^2)/I_b``, the
+    hub's ``omega_h^2 = K/(M + N m_b)`` and the mass-coupling parameter
+    ``mu = N S_b^2/(2 I_b (M + N m_b))``. The system is neutrally stable
+    while the quartic in ``omega`` has four real roots, unstable where two
+    of them are complex: the regressive lag (``omega ~ Omega - nu``) and the
+    hub mode coalesce. The boundaries of the unstable range are the zeros of
+    the discriminant ``prod_{i<j} (omega_i - omega_j)^2``.
+    """
+    N, m_b, S_b, I_b = model.blades, model.blade_mass_kg, model.blade_first_moment_kg_m, model.blade_inertia_kg_m2
+    mass = model.hub_mass_x_kg + N * m_b
+    Omega = rpm * 2 * math.pi / 60
+    nu2 = (model.lag_spring_n_m_per_rad + model.hinge_offset_m * S_b * Omega**2) / I_b
+    wh2 = model.hub_stiffness_x_n_per_m / mass
+    mu = N * S_b**2 / (2 * I_b * mass)
+    # (nu^2 - Omega^2 + 2 Omega w - w^2)(wh2 - w^2) - mu w^4, highest power first
+    a = np.poly1d([-1.0, 2 * Omega, nu2 - Omega**2])
+    quartic = a * np.poly1d([-1.0, 0.0, wh2]) - np.poly1d([mu, 0, 0, 0, 0])
+    roots = quartic.roots
+    return float(np.real(np.prod([(roots[i] - roots[j]) ** 2 for i in range(4) for j in range(i + 1, 4)])))
+
+
+def test_isotropic_undamped_hub_is_unstable_between_colemans_boundaries():
+    model = isotropic_undamped()
+    grid = np.arange(50.0, 400.0, 1.0)
+    signs = np.sign([coleman_discriminant(model, r) for r in grid])
+    changes = np.flatnonzero(np.diff(signs) != 0)
+    assert len(changes) == 2  # one unstable range
+    low, high = (brentq(lambda r: coleman_discriminant(model, r), grid[i], grid[i + 1], xtol=1e-9) for i in changes)
+    step = 0.1
+    frame = eigen_sweep(model, np.arange(100.0, 250.0, step))
+    unstable = frame[frame["sigma_per_s"] > 1e-6]
+    assert set(unstable["mode"]) <= {"lag_regressive", "hub_x", "hub_y"}
+    # the sweep's first and last unstable speeds lie within one step inside the closed form's boundaries
+    assert low <= unstable["rpm"].min() < low + step + 1e-9
+    assert high - step - 1e-9 < unstable["rpm"].max() <= high
+    assert 120 < low < 140 and 180 < high < 200  # about Omega (1 - sqrt(e S_b/I_b)) = omega_h, 162 rpm, +- 30 rpm
+
+
+def test_isotropic_undamped_hub_is_neutral_outside_the_unstable_range():
+    frame = eigen_sweep(isotropic_undamped(), np.array([100.0, 250.0, 350.0]))
+    assert np.abs(frame["sigma_per_s"]).max() < 1e-6
+
+
+def test_hammond_with_every_damper_is_stable_from_100_to_400_rpm():
+    """Hammond's rotor with its lag dampers and hub dampers: stable; the least damped mode is the regressive lag."""
+    frame = eigen_sweep(HAMMOND, np.arange(100.0, 401.0, 5.0))
+    assert frame["sigma_per_s"].max() < 0
+    worst = frame.loc[frame["sigma_per_s"].idxmax()]
+    assert worst["mode"] == "lag_regressive"
+    assert 230 <= worst["rpm"] <= 270  # where the regressive lag meets the lighter hub_y mode
+
+
+def test_sweep_has_the_articulated_labels_and_fractions():
+    frame = articulated.eigen_sweep(HAMMOND, [200.0, 300.0])
+    assert list(frame["mode"][:6]) == ["lag_regressive", "lag_progressive", "hub_x", "hub_y", "lag_collective", "lag_differential"]
+    assert list(frame.columns[-3:]) == ["lag_fraction", "hub_x_fraction", "hub_y_fraction"]
+    np.testing.assert_allclose(frame[["lag_fraction", "hub_x_fraction", "hub_y_fraction"]].sum(axis=1), 1.0)
+    # the collective lag: I_b z'' + c z' + e S_b Omega^2 z = 0, sigma = -c/(2 I_b)
+    collective = frame[frame["mode"] == "lag_collective"]
+    np.testing.assert_allclose(collective["sigma_per_s"], -HAMMOND.lag_damper_n_m_s_per_rad / (2 * HAMMOND.blade_inertia_kg_m2))
+    Omega = collective["rpm"].to_numpy() * 2 * np.pi / 60
+    wn2 = HAMMOND.hinge_offset_m * HAMMOND.blade_first_moment_kg_m * Omega**2 / HAMMOND.blade_inertia_kg_m2
+    damped = np.sqrt(wn2 - (HAMMOND.lag_damper_n_m_s_per_rad / (2 * HAMMOND.blade_inertia_kg_m2)) ** 2)
+    np.testing.assert_allclose(collective["freq_hz"], damped / (2 * np.pi))
+
+
+def test_hammond1974_is_the_issues_values():
+    assert HAMMOND.blades == 4 and HAMMOND.blade_mass_kg == 94.9 and HAMMOND.hub_stiffness_y_n_per_m == 1240481.8
+    assert load_model("seed") == Model()
+
+
+@pytest.mark.parametrize("change, name", [
+    ({"blade_mass_kg": -1.0}, "blade_mass_kg"),
+    ({"hub_damping_x_n_s_per_m": float("nan")}, "hub_damping_x_n_s_per_m"),
+    ({"blade_first_moment_kg_m": 400.0}, "blade_first_moment_kg_m"),  # S_b^2 > m_b I_b
+])
+def test_bad_fields_are_named(change, name):
+    with pytest.raises(ValidationError, match=name):
+        HAMMOND.replace(**change)
+
+
+def test_missing_field_is_named_with_its_range(tmp_path):
+    path = tmp_path / "rotor.toml"
+    text = (load_model.__globals__["model_path"]("hammond1974")).read_text()
+    path.write_text("\n".join(line for line in text.splitlines() if not line.startswith("hinge_offset_m")))
+    with pytest.raises(ValidationError, match=r"hinge_offset_m is missing.*0 <= hinge_offset_m <= 100 m"):
+        load_model(path)
+
+
+def test_fields_of_another_configuration_are_named(tmp_path):
+    path = tmp_path / "rotor.toml"
+    path.write_text('rotor = "articulated"\nsupport = "hub_xy"\nI_x = 2.0\nxi1 = 0.1\n')
+    with pytest.raises(ValidationError, match=r"I_x \(support = pitch_roll\), xi1 \(rotor = bearingless\)"):
+        load_model(path)
+    path.write_text("hub_mass_x_kg = 100.0\n")
+    with pytest.raises(ValidationError, match=r"hub_mass_x_kg \(support = hub_xy\)"):
+        load_model(path)
+
+
+@pytest.mark.parametrize("rotor, support", [("articulated", "pitch_roll"), ("bearingless", "hub_xy")])
+def test_unsupported_configurations_are_refused(tmp_path, rotor, support):
+    path = tmp_path / "rotor.toml"
+    path.write_text(f'rotor = "{rotor}"\nsupport = "{support}"\n')
+    with pytest.raises(ValidationError, match=f"rotor = {rotor} with support = {support} is not supported yet"):
+        load_model(path)
+
+
+def test_model_file_round_trip(tmp_path):
+    HAMMOND.save(tmp_path / "h.toml")
+    assert load_model(tmp_path / "h.toml") == HAMMOND
+    assert isinstance(ArticulatedModel.load(tmp_path / "h.toml"), ArticulatedModel)
+
+
+def test_eigen_command_runs_hammond(tmp_path, capsys):
+    out = tmp_path / "h.csv"
+    assert main(["eigen", "--config", "hammond1974", "--rpm", "100:400:5", "--out", str(out)]) == 0
+    header = out.read_text().splitlines()[0]
+    assert header == "rpm,mode,freq_hz,sigma_per_s,damping_ratio,lag_fraction,hub_x_fraction,hub_y_fraction"
+    assert len(out.read_text().splitlines()) == 1 + 61 * 6
+
+
+@pytest.mark.parametrize("argv", [
+    ["floquet", "--out", "x.csv"],
+    ["locations", "--out", "x.csv"],
+    ["simulate", "--rpm", "300", "--roll0-deg", "1", "--out", "x.csv"],
+    ["stability-map", "--rpm", "300", "--roll0-deg", "1", "--out", "x.csv"],
+    ["describing-stability", "--out", "x.csv"],
+    ["report", "--out", "rep"],
+    ["frequency-amplitude", "--out", "x.csv"],
+    ["hysteresis", "--out", "x.csv"],
+])
+def test_other_commands_refuse_the_articulated_rotor_in_one_line(tmp_path, monkeypatch, capsys, argv):
+    monkeypatch.chdir(tmp_path)
+    assert main([*argv, "--config", "hammond1974"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "rotor = articulated with support = hub_xy" in err and "bearingless" in err
+
+
+def test_bearingless_options_are_refused_with_the_articulated_rotor(tmp_path, capsys):
+    assert main(["eigen", "--config", "hammond1974", "--xi1", "0.1", "--out", str(tmp_path / "x.csv")]) == 2
+    assert "--xi1" in capsys.readouterr().err
