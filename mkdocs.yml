@@ -61,6 +61,7 @@ nav:
       - "Describing-function stability: thresholds and limit cycles": nonlinear_stability.md
       - "Design: stability planes and optimization": design.md
       - "Floquet stability: one damper inoperative": floquet.md
+      - "Articulated rotor on a translating hub (Hammond 1974)": articulated.md
   - Re-deriving after a model change: rederive.md
   - Guarantees: guarantees.md
   - Validation: validation.md

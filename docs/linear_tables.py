@@ -46,14 +46,18 @@ def _ranges(ranges):
     return ", ".join(f"{a:g}-{b:g}" for a, b in ranges) or "none"
 
 
-def stability_rows(frame, model_name):
-    """One row per mode of an ``eigen_sweep``: largest sigma and where, speeds with sigma > 0 and > 0.1 1/s."""
+def stability_rows(frame, model_name, modes=MODE_LABELS, neutral=0.0):
+    """One row per mode (of ``modes``) of an ``eigen_sweep``: largest sigma and where, speeds with sigma > ``neutral`` and > 0.1 1/s.
+
+    ``neutral``: the decay rate (1/s) above which a mode counts as unstable
+    (``0``; an undamped system's neutral modes have ``|sigma|`` of rounding, 1e-13).
+    """
     rows = []
-    for mode in MODE_LABELS:
+    for mode in modes:
         modal = frame[frame["mode"] == mode]
         worst = modal.loc[modal["sigma_per_s"].idxmax()]
         rows.append([model_name, mode, f"{worst['sigma_per_s']:.3f} at {worst['rpm']:g}",
-                     _ranges(unstable_ranges(frame, mode)), _ranges(unstable_ranges(frame, mode, threshold=0.1))])
+                     _ranges(unstable_ranges(frame, mode, threshold=neutral)), _ranges(unstable_ranges(frame, mode, threshold=0.1))])
     return rows
 
 

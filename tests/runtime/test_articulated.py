@@ -173,3 +173,20 @@ def test_other_commands_refuse_the_articulated_rotor_in_one_line(tmp_path, monke
 def test_bearingless_options_are_refused_with_the_articulated_rotor(tmp_path, capsys):
     assert main(["eigen", "--config", "hammond1974", "--xi1", "0.1", "--out", str(tmp_path / "x.csv")]) == 2
     assert "--xi1" in capsys.readouterr().err
+
+
+def _tables():
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2] / "docs" / "articulated_tables.py"
+    spec = importlib.util.spec_from_file_location("articulated_tables", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.parametrize("name", ["hammond-stability", "coleman"])
+def test_docs_tables_are_what_the_code_gives(name):
+    tables = _tables()
+    assert tables.TABLES[name][1]() == tables.in_page(name), f"run python docs/articulated_tables.py --write ({name})"

@@ -1,0 +1,89 @@
+"""The tables of docs/articulated.md, generated from the runtime.
+
+    python docs/articulated_tables.py            # print the tables
+    python docs/articulated_tables.py --write    # rewrite them in the page
+    python docs/articulated_tables.py --check    # exit 1 if the page differs from what the code gives
+
+``tests/runtime/test_articulated.py`` regenerates them and compares them with
+the page. Coleman's closed form (the zeros of the discriminant of his
+frequency equation) is the test's, ``coleman_discriminant``, loaded from it.
+"""
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import brentq
+
+from groundres.runtime import articulated
+from groundres.runtime.eigen import eigen_sweep
+from groundres.runtime.parameters import load_model
+from groundres.runtime.studies import unstable_ranges
+
+DOCS = Path(__file__).resolve().parent
+ROOT = DOCS.parent
+if str(DOCS) not in sys.path:  # also when a test loads this file by its path
+    sys.path.insert(0, str(DOCS))
+from linear_tables import _ranges, stability_rows  # noqa: E402
+from page_tables import PageTables, markdown  # noqa: E402
+
+#: Hammond's speeds (rpm) on a 1-rpm grid.
+SWEEP_RPM = np.arange(100.0, 400.5, 1.0)
+#: The grid of the Coleman check (rpm).
+COLEMAN_RPM = np.arange(100.0, 250.0, 0.1)
+
+HAMMOND = load_model("hammond1974")
+#: Every mode of the articulated sweep, in its order.
+MODES = articulated.MODE_LABELS + ("lag_collective", "lag_differential")
+#: Decay rate (1/s) above which a mode of an undamped system counts as unstable (its neutral modes' sigma is rounding, 1e-13).
+NEUTRAL = 1e-6
+UNDAMPED = {"lag_damper_n_m_s_per_rad": 0.0, "hub_damping_x_n_s_per_m": 0.0, "hub_damping_y_n_s_per_m": 0.0}
+
+
+def _test_module():
+    spec = importlib.util.spec_from_file_location("test_articulated", ROOT / "tests" / "runtime" / "test_articulated.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def hammond_table():
+    """Hammond's rotor with every damper, and with none, every mode, 100-400 rpm."""
+    rows = stability_rows(eigen_sweep(HAMMOND, SWEEP_RPM), "every damper", MODES)
+    rows += stability_rows(eigen_sweep(HAMMOND.replace(**UNDAMPED), SWEEP_RPM), "no damper", MODES, neutral=NEUTRAL)
+    return markdown(("dampers", "mode", r"largest $\sigma$ (1/s) at rpm", r"$\sigma > 0$ (rpm; no damper: $> 10^{-6}$)",
+                     r"$\sigma > 0.1$ 1/s (rpm)"), rows)
+
+
+def coleman_table():
+    """The unstable range of the isotropic, undamped hub: Coleman's closed form and the eigenanalysis on a 0.1-rpm grid."""
+    test = _test_module()
+    model = test.isotropic_undamped()
+    grid = np.arange(50.0, 400.0, 1.0)
+    signs = np.sign([test.coleman_discriminant(model, r) for r in grid])
+    low, high = (brentq(lambda r: test.coleman_discriminant(model, r), grid[i], grid[i + 1], xtol=1e-9)
+                 for i in np.flatnonzero(np.diff(signs) != 0))
+    frame = eigen_sweep(model, COLEMAN_RPM)
+    (start, end), = unstable_ranges(frame, threshold=NEUTRAL)
+    peak = frame.loc[frame["sigma_per_s"].idxmax()]
+    rows = [
+        ["Coleman's frequency equation: zeros of its discriminant", f"{low:.2f}-{high:.2f}", ""],
+        ["eigenanalysis of the derived equations, 0.1-rpm grid", _ranges([(round(start, 1), round(end, 1))]),
+         f"{peak['sigma_per_s']:.3f} at {peak['rpm']:.1f}"],
+    ]
+    return markdown(("route", r"$\sigma > 0$ (rpm)", r"largest $\sigma$ (1/s) at rpm"), rows)
+
+
+#: name -> (page under docs/, function giving the table).
+TABLES = {
+    "hammond-stability": ("articulated.md", hammond_table),
+    "coleman": ("articulated.md", coleman_table),
+}
+
+PAGES = PageTables("docs/articulated_tables.py", TABLES)
+in_page = PAGES.in_page
+
+
+if __name__ == "__main__":
+    sys.exit(PAGES.main(__doc__.splitlines()[0]))
