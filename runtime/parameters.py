@@ -294,6 +294,12 @@ SUPPORT_FIELDS = {
                "hub_damping_x_n_s_per_m", "hub_damping_y_n_s_per_m"),
 }
 
+def _owner(name):
+    """``["rotor = <rotor>"]`` or ``["support = <support>"]`` of a field that belongs to one configuration's part; ``[]`` otherwise."""
+    owner = [f"rotor = {rotor}" for rotor, names in ROTOR_FIELDS.items() if name in names]
+    return owner + [f"support = {support}" for support, names in SUPPORT_FIELDS.items() if name in names]
+
+
 #: The shipped models, addressed by name (``--config hammond1974``): files ``runtime/models/<name>.toml``.
 #: ``seed`` is today's defaults (``Model()``); ``hammond1974`` Hammond's articulated rotor on its
 #: translating hub (J. American Helicopter Society 19(4), 1974), in SI.
@@ -404,8 +410,23 @@ class ArticulatedModel(_Fields):
             )
 
     def replace(self, **changes) -> "ArticulatedModel":
-        """A copy with ``changes`` (field names and values), validated."""
+        """A copy with ``changes`` (field names and values), validated; a field of another configuration is a ``ValidationError``."""
+        own = {f.name for f in fields(self)}
+        for name in changes:
+            if name not in own and _owner(name):
+                getattr(self, name)  # the ValidationError of a field of another configuration
         return dataclasses.replace(self, **changes)
+
+    def __getattr__(self, name):
+        """A field of another configuration (``xi1``, ``I_x``, ...), asked for by an analysis of the bearingless rotor: ``ValidationError``."""
+        owner = _owner(name)
+        if not owner:
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+        raise ValidationError(
+            f"this analysis asks for {name}, a field of {owner[0]}; the model is rotor = articulated with support = "
+            f"hub_xy: the analysis supports rotor = bearingless with support = pitch_roll only (eigen_sweep supports "
+            f"{describe_configurations()})", ("rotor", "support"),
+        )
 
     @classmethod
     def load(cls, path, **overrides) -> "ArticulatedModel":

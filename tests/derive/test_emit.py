@@ -88,6 +88,17 @@ def test_manifest_that_is_not_json_is_one_error_naming_it(copy_of_generated):
         generated.GeneratedCode(copy_of_generated).manifest
 
 
+def test_derive_check_checks_every_shipped_set(capsys):
+    """Without settings both shipped sets are checked; --config hammond1974 checks the articulated one alone."""
+    articulated = emit.GENERATED_DIR / "articulated_hub_xy"
+    assert main(["derive", "--check"]) == 0
+    out = capsys.readouterr().out
+    assert f"{emit.GENERATED_DIR} is up to date" in out and f"{articulated} is up to date" in out
+    assert main(["derive", "--check", "--config", "hammond1974"]) == 0
+    assert capsys.readouterr().out.strip() == f"{articulated} is up to date"
+    assert emit.destination(contract.derivation_settings(rotor="articulated", support="hub_xy")) == articulated
+
+
 def test_derive_check_exit_codes(monkeypatch, capsys):
     assert main(["derive", "--check"]) == 0
     monkeypatch.setattr(emit, "check", lambda folder, settings=None: ["derive/ changed since generated/ was written"])

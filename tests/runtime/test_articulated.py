@@ -190,3 +190,15 @@ def _tables():
 def test_docs_tables_are_what_the_code_gives(name):
     tables = _tables()
     assert tables.TABLES[name][1]() == tables.in_page(name), f"run python docs/articulated_tables.py --write ({name})"
+
+
+def test_analyses_of_the_bearingless_rotor_refuse_the_articulated_one_in_python():
+    """An analysis that asks for a field of the bearingless rotor gets a ValidationError naming rotor and support."""
+    from groundres.runtime.studies import location_study
+
+    with pytest.raises(ValidationError, match=r"rotor = bearingless.*rotor = articulated with support = hub_xy") as info:
+        location_study(HAMMOND, [0.1], [0.2], [300.0])
+    assert info.value.parameters == ("rotor", "support")
+    with pytest.raises(ValidationError, match="a field of support = pitch_roll"):
+        HAMMOND.I_x
+    assert not hasattr(HAMMOND, "no_such_field")
