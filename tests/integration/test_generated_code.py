@@ -119,3 +119,35 @@ def test_three_and_four_blades_in_one_process(three_blades):
         assert M[2, 1] == pytest.approx(-N / 2 * xi_h * Phi1, rel=1e-14)
         assert M[3, 0] == pytest.approx(-N / 2 * xi_h * Phi1, rel=1e-14)
         assert M[0, 3] == pytest.approx(-xi_h * Phi1, rel=1e-14)
+
+
+def test_articulated_set_equals_sympy_in_both_backends():
+    """generated/articulated_hub_xy: serialized CasADi and compiled C against the SymPy matrices at random SI points."""
+    from groundres.derive import articulated as a
+    from groundres.derive import hub_xy as h
+
+    code = generated.shipped(contract.SHIPPED_SETTINGS[1])
+    assert code.folder != generated.shipped().folder and code.settings["rotor"] == "articulated"
+    M, C, K, _, collective = a.multiblade_equations(code.settings["blades"])
+    symbols = [h.Omega, a.m_b, a.S_b, a.I_b, a.e, a.k_lag, a.c_lag, h.M_x, h.M_y, h.K_x, h.K_y, h.C_x, h.C_y]
+    assert [s.name for s in symbols] == list(contract.ARTICULATED_HUB_XY_INPUTS)
+    evaluate = sp.lambdify(symbols, [M, C, K, *collective], modules="mpmath")
+    scale = np.array([30, 90, 290, 1100, 0.3, 1e3, 4e3, 8e3, 3e3, 1.2e6, 1.2e6, 5e4, 2.5e4])
+    for backend in ("casadi", "c"):
+        f = code.load(contract.ARTICULATED_HUB_XY_LINEAR, backend)
+        for point in scale * RNG.uniform(0.5, 1.5, (8, scale.size)):
+            expected = [np.array(sp.Matrix(o).evalf(30) if isinstance(o, sp.MatrixBase) else o, dtype=float) for o in evaluate(*point)]
+            for e, got in zip(expected, f.call([float(p) for p in point])):
+                assert close(np.reshape(e, got.shape), got.full())
+
+
+def test_seed_and_articulated_sets_in_one_process():
+    """The seed's and Hammond's eigenanalyses side by side: each model finds its own set, with its own cache key."""
+    from groundres.runtime.eigen import eigen_sweep
+    from groundres.runtime.parameters import Model, load_model
+
+    hammond = load_model("hammond1974")
+    seed, other = generated.for_model(Model()), generated.for_model(hammond)
+    assert seed.folder != other.folder and seed.key != other.key
+    assert set(eigen_sweep(hammond, [300.0])["mode"]) >= {"hub_x", "hub_y"}
+    assert set(eigen_sweep(Model(), [300.0])["mode"]) >= {"body_roll", "body_pitch"}
