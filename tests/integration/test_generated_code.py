@@ -151,3 +151,19 @@ def test_seed_and_articulated_sets_in_one_process():
     assert seed.folder != other.folder and seed.key != other.key
     assert set(eigen_sweep(hammond, [300.0])["mode"]) >= {"hub_x", "hub_y"}
     assert set(eigen_sweep(Model(), [300.0])["mode"]) >= {"body_roll", "body_pitch"}
+
+
+def test_a_three_bladed_articulated_rotor_is_derived_into_the_cache_and_found(tmp_path, monkeypatch):
+    """Before `derive` the runtime names the command; after it, the set in the cache serves the 3-bladed model."""
+    from groundres.runtime.errors import ValidationError
+    from groundres.runtime.eigen import eigen_sweep
+    from groundres.runtime.parameters import load_model
+
+    monkeypatch.setenv("GROUNDRES_CACHE", str(tmp_path / "cache"))
+    three = load_model("hammond1974", blades=3)
+    with pytest.raises(ValidationError, match="run `groundres derive --config"):
+        eigen_sweep(three, [200.0])
+    manifest = emit.emit(settings=contract.derivation_settings(three))
+    assert manifest["folder"] == generated.derived_dir(contract.derivation_settings(three))
+    frame = eigen_sweep(three, [200.0])
+    assert list(frame["mode"]) == ["lag_regressive", "lag_progressive", "hub_x", "hub_y", "lag_collective"]
