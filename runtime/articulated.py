@@ -23,13 +23,15 @@ import numpy as np
 import pandas as pd
 
 from . import contract, eigen, generated
-from .errors import ValidationError
 from .evaluate import evaluate_mapped
 from .operating_point import check_rpm, rpm_to_rad_s
 from .parameters import ArticulatedModel
 
 #: Labels of the four coupled modes, in the order of every mode axis.
 MODE_LABELS = ("lag_regressive", "lag_progressive", "hub_x", "hub_y")
+
+#: Labels of the lag modes that decouple from the hub: the collective, and for an even number of blades the differential.
+DECOUPLED_LABELS = ("lag_collective", "lag_differential")
 
 #: Coordinates of the multiblade equations: rows of ``M``, ``C``, ``K`` and of the mode shapes.
 COORDINATES = ("z_c", "z_s", "x", "y")
@@ -98,23 +100,21 @@ def eigen_sweep(model: ArticulatedModel, rpm) -> pd.DataFrame:
         ``hub_x_fraction``, ``hub_y_fraction`` (kinetic-energy fractions,
         ``FRACTIONS``; they sum to 1). ``attrs["warnings"]`` is empty.
     """
-    rpm = np.atleast_1d(np.asarray(rpm, dtype=float))
-    if rpm.ndim != 1 or rpm.size < 1 or (rpm.size > 1 and not np.all(np.diff(rpm) > 0)):
-        raise ValidationError("rpm must be one speed or a one-dimensional, strictly increasing sequence of speeds", "rpm")
+    rpm = eigen.speed_axis(rpm)
     Omega, M, C, K, M0, C0, K0 = linear_system(model, rpm)
     lam, vec = eigen.oscillatory_modes(eigen.state_matrix(M, C, K))
     weights = eigen.kinetic_energy_weights(model, M)
     lam, vec = eigen.track_modes(lam, vec, weights)
     fractions = eigen.energy_fractions(vec, weights)
-    decoupled = ("lag_collective", "lag_differential")[: 2 if model.blades % 2 == 0 else 1]
-    collective = _collective_mode(M0, C0, K0)
-    lam = np.concatenate([lam, np.repeat(collective[:, None], len(decoupled), axis=1)], axis=1)
-    labels = MODE_LABELS + decoupled
-    pure_lag = np.zeros((rpm.size, len(FRACTIONS), len(decoupled)))
-    pure_lag[:, 0, :] = 1.0
-    by_name = np.stack([fractions[:, [COORDINATES.index(c) for c in coordinates], :].sum(axis=1)
+    # energy fractions by name, (speeds, FRACTIONS, modes): the coupled modes' from their shapes, the decoupled pure lag
+    coupled = np.stack([fractions[:, [COORDINATES.index(c) for c in coordinates], :].sum(axis=1)
                         for coordinates in FRACTIONS.values()], axis=1)
-    by_name = np.concatenate([by_name, pure_lag], axis=2)
+    n_decoupled = 2 if model.blades % 2 == 0 else 1
+    decoupled = np.zeros((rpm.size, len(FRACTIONS), n_decoupled))
+    decoupled[:, list(FRACTIONS).index("lag"), :] = 1.0
+    by_name = np.concatenate([coupled, decoupled], axis=2)
+    labels = MODE_LABELS + DECOUPLED_LABELS[:n_decoupled]
+    lam = np.concatenate([lam, np.repeat(_collective_mode(M0, C0, K0)[:, None], n_decoupled, axis=1)], axis=1)
     with np.errstate(invalid="ignore"):
         damping_ratio = -lam.real / np.abs(lam)
     n = len(labels)

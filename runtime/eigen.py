@@ -439,6 +439,29 @@ class ModeShapes:
         return self.fractions[..., rows, :].sum(axis=-2)
 
 
+def speed_axis(rpm) -> np.ndarray:
+    """``rpm`` as the speed axis of a sweep: one speed or a one-dimensional, strictly increasing sequence in range.
+
+    Parameters
+    ----------
+    rpm : float or array_like
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(n_speeds,)``, rpm.
+
+    Raises
+    ------
+    ValidationError
+        Naming ``rpm`` otherwise.
+    """
+    rpm = np.atleast_1d(np.asarray(rpm, dtype=float))
+    if rpm.ndim != 1 or rpm.size < 1 or (rpm.size > 1 and not np.all(np.diff(rpm) > 0)):
+        raise ValidationError("rpm must be one speed or a one-dimensional, strictly increasing sequence of speeds", "rpm")
+    return check_rpm(rpm)
+
+
 class _Grid:
     """Speeds and parameter points of a call, flattened to ``(locations, speeds)``, checked once.
 
@@ -448,10 +471,7 @@ class _Grid:
     """
 
     def __init__(self, model, rpm, fields):
-        rpm = np.atleast_1d(np.asarray(rpm, dtype=float))
-        if rpm.ndim != 1 or rpm.size < 1 or (rpm.size > 1 and not np.all(np.diff(rpm) > 0)):
-            raise ValidationError("rpm must be one speed or a one-dimensional, strictly increasing sequence of speeds", "rpm")
-        check_rpm(rpm)
+        rpm = speed_axis(rpm)
         fields = {name: np.asarray(getattr(model, name) if value is None else value, dtype=float) for name, value in fields.items()}
         names = ", ".join(fields)
         try:
