@@ -30,7 +30,15 @@ from typing import ClassVar
 
 import tomli_w
 
-from .contract import CONFIGURATIONS, DESCRIBING_VARIANTS, EXTRAPOLATIONS, RITZ_FUNCTIONS_MAX, describe_configurations
+from .contract import (
+    CONFIGURATIONS,
+    DESCRIBING_VARIANTS,
+    EXTRAPOLATIONS,
+    RITZ_FUNCTIONS_MAX,
+    ROTORS,
+    SUPPORTS,
+    describe_configurations,
+)
 from .errors import ValidationError
 
 
@@ -335,8 +343,15 @@ def read_config(config):
 
 
 def configuration_of(data):
-    """``(rotor, support)`` of a model file's data: its keys ``rotor``, ``support``, default the bearingless rotor on the pitch/roll support."""
-    return data.get("rotor", Model.rotor), data.get("support", Model.support)
+    """``(rotor, support)`` of a model file's data: its keys ``rotor``, ``support``, default the bearingless rotor on the pitch/roll support.
+
+    Raises ``ValidationError`` naming the key for a value that is no rotor (``contract.ROTORS``) or no support (``contract.SUPPORTS``).
+    """
+    out = data.get("rotor", Model.rotor), data.get("support", Model.support)
+    for name, value, allowed in (("rotor", out[0], ROTORS), ("support", out[1], SUPPORTS)):
+        if not isinstance(value, str) or value not in allowed:
+            raise ValidationError(f"{name} must be one of {', '.join(allowed)}, got {value!r}", name)
+    return out
 
 
 def _check_keys(path, data, cls):

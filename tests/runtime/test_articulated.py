@@ -139,6 +139,16 @@ def test_unsupported_configurations_are_refused(tmp_path, rotor, support):
         load_model(path)
 
 
+@pytest.mark.parametrize("text, message", [('rotor = "teetering"\n', "rotor must be one of bearingless, articulated, got 'teetering'"),
+                                           ("support = 3\n", "support must be one of pitch_roll, hub_xy, got 3")])
+def test_unknown_rotor_or_support_is_named(tmp_path, text, message):
+    path = tmp_path / "rotor.toml"
+    path.write_text(text)
+    for load in (load_model, Model.load):
+        with pytest.raises(ValidationError, match=message):
+            load(path)
+
+
 def test_model_file_round_trip(tmp_path):
     HAMMOND.save(tmp_path / "h.toml")
     assert load_model(tmp_path / "h.toml") == HAMMOND
