@@ -8,11 +8,17 @@ derivation sources, the SymPy/CasADi/Python versions, the derivation settings
 of every emitted file, and a digest of the manifest itself
 (``contract.manifest_digest``), so that an edit of any of them is seen.
 
+**What**: the families of the settings' configuration (``CONFIGURATION_FAMILIES``:
+the bearingless rotor on the pitch/roll support, or the articulated rotor on
+the translating hub).
+
 **Where** (:func:`destination`): the folder given (``groundres derive --out
 DIR``); else, in a development checkout (:func:`development_checkout`) and for
-the shipped settings, the package's ``generated/``; else the user cache folder
-of the settings (``runtime.generated.derived_dir``), where the runtime finds
-it. An installed package is never written over.
+the settings of a shipped set (``contract.SHIPPED_SETTINGS``), the package's
+``generated/`` or its folder of that configuration
+(``generated/articulated_hub_xy``); else the user cache folder of the settings
+(``runtime.generated.derived_dir``), where the runtime finds it. An installed
+package is never written over.
 
 **How**: the destination is checked first (created, and a staging folder made
 in it, before the derivation's tens of seconds), the files are written into
