@@ -439,6 +439,29 @@ class ModeShapes:
         return self.fractions[..., rows, :].sum(axis=-2)
 
 
+def speed_axis(rpm) -> np.ndarray:
+    """``rpm`` as the speed axis of a sweep: one speed or a one-dimensional, strictly increasing sequence in range.
+
+    Parameters
+    ----------
+    rpm : float or array_like
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(n_speeds,)``, rpm.
+
+    Raises
+    ------
+    ValidationError
+        Naming ``rpm`` otherwise.
+    """
+    rpm = np.atleast_1d(np.asarray(rpm, dtype=float))
+    if rpm.ndim != 1 or rpm.size < 1 or (rpm.size > 1 and not np.all(np.diff(rpm) > 0)):
+        raise ValidationError("rpm must be one speed or a one-dimensional, strictly increasing sequence of speeds", "rpm")
+    return check_rpm(rpm)
+
+
 class _Grid:
     """Speeds and parameter points of a call, flattened to ``(locations, speeds)``, checked once.
 
@@ -448,10 +471,7 @@ class _Grid:
     """
 
     def __init__(self, model, rpm, fields):
-        rpm = np.atleast_1d(np.asarray(rpm, dtype=float))
-        if rpm.ndim != 1 or rpm.size < 1 or (rpm.size > 1 and not np.all(np.diff(rpm) > 0)):
-            raise ValidationError("rpm must be one speed or a one-dimensional, strictly increasing sequence of speeds", "rpm")
-        check_rpm(rpm)
+        rpm = speed_axis(rpm)
         fields = {name: np.asarray(getattr(model, name) if value is None else value, dtype=float) for name, value in fields.items()}
         names = ", ".join(fields)
         try:
@@ -575,13 +595,16 @@ def modal_eigenvalues(model: Model, rpm, xi1=None, xi2=None, amplitude=None, **f
     return shapes.eigenvalues, np.broadcast_to(shapes.Omega, shapes.eigenvalues.shape[:-1])
 
 
-def eigen_sweep(model: Model, rpm) -> pd.DataFrame:
+def eigen_sweep(model, rpm) -> pd.DataFrame:
     """Frequencies, decay rates and energy fractions of the four labelled modes versus rotor speed.
 
     Parameters
     ----------
-    model : Model
-        The rotor and fuselage.
+    model : Model or ArticulatedModel
+        The rotor and fuselage; an ``ArticulatedModel`` (the articulated
+        rotor on the translating hub) is analysed by ``articulated.eigen_sweep``,
+        whose modes and fractions are its own (``hub_x``, ``hub_y``,
+        ``hub_x_fraction``, ...).
     rpm : float or array_like
         One speed, or a one-dimensional strictly increasing sequence of
         speeds, rpm.
@@ -596,6 +619,10 @@ def eigen_sweep(model: Model, rpm) -> pd.DataFrame:
         fractions, ``FRACTIONS``; they sum to 1). ``attrs["warnings"]`` lists
         elastomer-range notes.
     """
+    if model.rotor == "articulated":
+        from . import articulated  # it builds on this module
+
+        return articulated.eigen_sweep(model, rpm)
     shapes = mode_shapes(model, rpm)
     n = shapes.rpm.size
     columns = {

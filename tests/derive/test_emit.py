@@ -88,6 +88,17 @@ def test_manifest_that_is_not_json_is_one_error_naming_it(copy_of_generated):
         generated.GeneratedCode(copy_of_generated).manifest
 
 
+def test_derive_check_checks_every_shipped_set(capsys):
+    """Without settings both shipped sets are checked; --config hammond1974 checks the articulated one alone."""
+    articulated = emit.GENERATED_DIR / "articulated_hub_xy"
+    assert main(["derive", "--check"]) == 0
+    out = capsys.readouterr().out
+    assert f"{emit.GENERATED_DIR} is up to date" in out and f"{articulated} is up to date" in out
+    assert main(["derive", "--check", "--config", "hammond1974"]) == 0
+    assert capsys.readouterr().out.strip() == f"{articulated} is up to date"
+    assert emit.destination(contract.derivation_settings(rotor="articulated", support="hub_xy")) == articulated
+
+
 def test_derive_check_exit_codes(monkeypatch, capsys):
     assert main(["derive", "--check"]) == 0
     monkeypatch.setattr(emit, "check", lambda folder, settings=None: ["derive/ changed since generated/ was written"])
@@ -242,3 +253,19 @@ def test_full_derivation_is_byte_identical_in_two_processes_and_to_generated(tmp
     if shipped["versions"] != ours["versions"]:
         pytest.skip(f"generated/ was written with {shipped['versions']}, this is {ours['versions']}")
     assert [p.name for p in sorted(a.iterdir()) if p.read_bytes() != (emit.GENERATED_DIR / p.name).read_bytes()] == []
+
+
+ARTICULATED = """
+import sys
+from groundres.derive import emit
+emit.emit(sys.argv[1], {"rotor": "articulated", "support": "hub_xy"})
+"""
+
+
+def test_articulated_set_is_byte_identical_in_two_processes_and_to_the_shipped_one(tmp_path):
+    """The articulated rotor on the translating hub's set (a few seconds), twice, and against generated/articulated_hub_xy."""
+    (a, _), (b, _) = _in_two_processes([sys.executable, "-c", ARTICULATED, "{out}"], tmp_path)
+    assert _same_files(a, b) == []
+    shipped = emit.GENERATED_DIR / contract.shipped_folder({"rotor": "articulated", "support": "hub_xy"})
+    assert shipped != emit.GENERATED_DIR
+    assert _same_files(a, shipped) == []
