@@ -96,7 +96,10 @@ def test_derive_check_checks_every_shipped_set(capsys):
     assert f"{emit.GENERATED_DIR} is up to date" in out and f"{articulated} is up to date" in out
     assert main(["derive", "--check", "--config", "hammond1974"]) == 0
     assert capsys.readouterr().out.strip() == f"{articulated} is up to date"
-    assert emit.destination(contract.derivation_settings(rotor="articulated", support="hub_xy")) == articulated
+    # the shipped set's folder is written only in a development checkout; an installed package is never written over
+    settings = contract.derivation_settings(rotor="articulated", support="hub_xy")
+    expected = articulated if emit.development_checkout() else generated.derived_dir(settings)
+    assert emit.destination(settings) == expected
 
 
 def test_derive_check_exit_codes(monkeypatch, capsys):
