@@ -30,7 +30,7 @@ class PageTables:
         """``slow``: the names of the tables only ``slow_flag`` makes, or ``{name: (flag, help)}`` for a flag each."""
         self.script, self.tables = script, tables
         flags = slow if isinstance(slow, dict) else {name: (slow_flag, slow_help) for name in slow}
-        self.slow = {name: flag for name, (flag, _) in flags.items()}
+        self.slow = {name: flag for name, (flag, _) in flags.items()}  # table -> the flag that adds it
         self.flag_help = {flag: text for flag, text in flags.values()}
 
     def markers(self, name: str) -> tuple[str, str]:
@@ -54,11 +54,11 @@ class PageTables:
         parser.add_argument("--write", action="store_true", help="rewrite the tables in their pages")
         parser.add_argument("--check", action="store_true", help="exit 1 if a page differs")
         for flag, text in self.flag_help.items():
-            parser.add_argument(flag, action="store_true", help=text)
+            parser.add_argument(flag, dest=flag, action="store_true", help=text)
         args = vars(parser.parse_args(argv))
         stale = []
         for name, (page, make) in self.tables.items():
-            if name in self.slow and not args[self.slow[name].lstrip("-").replace("-", "_")]:
+            if name in self.slow and not args[self.slow[name]]:
                 continue
             table = make()
             if args["write"]:

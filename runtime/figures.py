@@ -233,7 +233,7 @@ def location_map(frame: pd.DataFrame, path=None, title: str = "", axes: Sequence
             filled = ax.contourf(xi1, xi2, z, levels=20, cmap="RdYlBu_r")
             if z.min() < 0 < z.max():
                 ax.contour(xi1, xi2, z, levels=[0], colors="k", linewidths=1.2)
-            fig.colorbar(filled, ax=ax, label=rf"max $\sigma$ (1/s)")
+            fig.colorbar(filled, ax=ax, label=r"max $\sigma$ (1/s)")
             ax.set_xlabel(r"elastomer station $\xi_1$")
         else:
             along_xi1 = xi1.size > 1

@@ -41,7 +41,7 @@ from .output import atomic_path, write_csv
 from .parameters import BLADE_FACTORS, Model, time_domain_model
 from .studies import (basis_convergence, configuration_sweeps, convergence_in_modes, least_stable, location_study,
                       speed_ranges, unstable_ranges)
-from .timedomain import negative_stiffness_onset_m, simulate, stability_map
+from .timedomain import simulate, stability_map
 from .timedomain.constants import DEFAULT_COARSE
 
 #: Agreement of the adaptive with the full stability map on the report's default map and model, as

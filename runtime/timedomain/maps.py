@@ -44,13 +44,13 @@ from numpy.typing import ArrayLike
 
 from ..errors import GroundresError, ValidationError
 from ..parameters import Model, time_domain_model
-from .constants import MAX_MAP_CELLS
+from .constants import DEFAULT_COARSE, MAX_COARSE, MAX_MAP_CELLS
 from .executors import executor as make_executor
 from .options import InitialCondition, RunOptions, check_angles, check_rpm, scalar
-from .refine import DEFAULT_COARSE, MAX_COARSE, Refinement, inferred_row
+from .refine import Refinement, inferred_row
 from .simulation import checked, run
 from .system import check_extrapolation
-from .table import COLUMNS, SETTINGS_FORMAT, MapTable, key, one_line
+from .table import SETTINGS_FORMAT, MapTable, key, one_line
 
 #: The run options of a map unless given: a cell whose roll has decayed below
 #: the floor is stable whatever follows, so the map stops it there.

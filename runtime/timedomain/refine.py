@@ -34,7 +34,6 @@ cells the finer start adds.
 import bisect
 import math
 
-from .constants import DEFAULT_COARSE, MAX_COARSE  # noqa: F401 (the first level's spacing, re-exported for maps)
 from .table import key
 
 #: The columns that must agree for a box to be inferred.

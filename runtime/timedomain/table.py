@@ -52,7 +52,6 @@ import fcntl
 import io
 import json
 import math
-import os
 import warnings
 from pathlib import Path
 
