@@ -15,17 +15,35 @@ polynomial of degree 2 in ``rho``; its integrals over the blade are its mass
 ``k_lag zeta_k^2/(2 Omega^2)`` and ``c_lag zeta_k'^2/(2 Omega)`` (SI, the
 scalings of ``derive/hub_xy.py``: energies over ``Omega^2``, time ``tau``).
 
+Each blade has its own lag spring ``k_lag_k`` and damper ``c_lag_k``
+(:func:`blade_parameters`): dissimilar blades, one damper inoperative
+(``c_lag_k = 0``), for the time domain and Floquet analysis
+(:func:`time_functions`); the multiblade equations are those of identical
+blades (:func:`identical_blades`).
+
 Lagrange's equations, their linearisation and the multiblade transformation
 are the bearingless rotor's (``rotor_fuselage``); the blade coordinates are
 called ``z_k`` there, so that the fixed-frame coordinates are ``z_0, z_c1,
 z_s1, ..., z_d`` of ``rotor_fuselage.multiblade_coordinates`` (here angles).
+
+Time domain (:func:`time_functions`): the rotating-frame equations, nonlinear
+in the lag angles, in the form of ``derive/nonlinear.py``::
+
+    M(Y, tau) Y'' = F(Y, Y', tau),   Y = (z_0 .. z_{N-1}, x, y),
+
+dimensional over ``Omega^2`` (blade rows N m, hub rows N), time ``tau``; one
+parameter vector ``p`` packed by ``contract.ARTICULATED_HUB_XY_TIME_PACKER``
+from the shared scalars (``contract.ARTICULATED_HUB_XY_TIME_SHARED``) and a
+column of ``N`` per blade parameter (``contract.ARTICULATED_HUB_XY_TIME_BLADE``).
 """
 
+from dataclasses import replace
 from functools import lru_cache
 
 import sympy as sp
 
-from . import blade, hub_xy
+from ..runtime import contract
+from . import blade, hub_xy, nonlinear
 from .blade import tau
 from .modal import ModalIntegrals
 from .rotor_fuselage import (
@@ -37,6 +55,7 @@ from .rotor_fuselage import (
     lagrange_equations,
     multiblade_projection,
 )
+from .to_casadi import function
 
 m_b, S_b, I_b = sp.symbols("m_b S_b I_b", positive=True)
 e = sp.Symbol("e", nonnegative=True)
@@ -54,9 +73,20 @@ def kinetic_energy(zeta, psi, hub):
     return sp.expand(sum(coefficient * moments[power] for (power,), coefficient in density.terms()))
 
 
-def hinge_energies(zeta):
+def blade_parameters(k):
+    """Blade ``k``'s own lag spring and damper ``k_lag_k``, ``c_lag_k``: name -> symbol (``contract.ARTICULATED_HUB_XY_TIME_BLADE``)."""
+    return {name: sp.Symbol(f"{name}_{k}", nonnegative=True) for name in contract.ARTICULATED_HUB_XY_TIME_BLADE}
+
+
+def identical_blades(N):
+    """Every blade's own ``k_lag_k``, ``c_lag_k`` -> the common ``k_lag``, ``c_lag``."""
+    common = {"k_lag": k_lag, "c_lag": c_lag}
+    return {own: common[name] for k in range(N) for name, own in blade_parameters(k).items()}
+
+
+def hinge_energies(zeta, spring=k_lag, damper=c_lag):
     """``(V, R)`` of one blade's lag spring and damper (over ``Omega^2``, ``R`` over ``Omega^3``)."""
-    return k_lag * zeta**2 / (2 * hub_xy.Omega**2), c_lag * zeta.diff(tau) ** 2 / (2 * hub_xy.Omega)
+    return spring * zeta**2 / (2 * hub_xy.Omega**2), damper * zeta.diff(tau) ** 2 / (2 * hub_xy.Omega)
 
 
 @lru_cache(maxsize=None)
@@ -65,7 +95,7 @@ def rotating_frame_equations(N):
 
     Each equation is the dimensional one (N m for a blade, N for the hub)
     over ``Omega^2``, in ``tau``; nonlinear (the linearisation is the
-    multiblade step's).
+    multiblade step's); blade ``k`` has its own ``k_lag_k``, ``c_lag_k``.
     """
     if N < 3:
         raise ValueError(f"the number of blades N must be at least 3, got {N}")
@@ -73,12 +103,20 @@ def rotating_frame_equations(N):
     zeta = lag_coordinates(N)
     for k, zeta_k in enumerate(zeta):
         T += kinetic_energy(zeta_k, azimuth(k, N), hub_xy.hub_position())
-        spring, damper = hinge_energies(zeta_k)
+        spring, damper = hinge_energies(zeta_k, *blade_parameters(k).values())
         V += spring
         R += damper
     coordinates = (*zeta, *hub_xy.COORDINATES)
     equations = lagrange_equations(T, V, R, coordinates)
     return RotatingFrameEquations(N, coordinates, tuple(equations), ModalIntegrals(), energies=(T, V))
+
+
+@lru_cache(maxsize=None)
+def identical_blade_equations(N):
+    """:func:`rotating_frame_equations` of ``N`` identical blades: every ``k_lag_k``, ``c_lag_k`` the common ``k_lag``, ``c_lag``."""
+    dissimilar = rotating_frame_equations(N)
+    same = identical_blades(N)
+    return replace(dissimilar, equations=tuple(e.xreplace(same) for e in dissimilar.equations))
 
 
 @lru_cache(maxsize=None)
@@ -92,8 +130,42 @@ def multiblade_equations(N):
     z_0`` in ``(1/N) sum_k EOM_k``: one blade on a fixed hub,
     ``I_b z'' + c_lag/Omega z' + (k_lag/Omega^2 + e S_b) z = 0``.
     """
-    rotating = rotating_frame_equations(N)
+    rotating = identical_blade_equations(N)
     M, C, K, others = multiblade_projection(rotating)
     fixed, linear = fixed_frame_equations(rotating)
     collective = coefficient_matrices([sum(linear[:N]) / N], [fixed["z_0"]])
     return M, C, K, others, tuple(m[0, 0] for m in collective)
+
+
+def time_parameter_symbols(N):
+    """The entries of ``p`` in order: the shared scalars, then each blade parameter for blades ``0 .. N-1``."""
+    shared = {"Omega": hub_xy.Omega, **{name: getattr(hub_xy, name) for name in ("M_x", "M_y", "K_x", "K_y", "C_x", "C_y")},
+              "m_b": m_b, "S_b": S_b, "I_b": I_b, "e": e}
+    per_blade = [blade_parameters(k)[name] for name in contract.ARTICULATED_HUB_XY_TIME_BLADE for k in range(N)]
+    return [shared[name] for name in contract.ARTICULATED_HUB_XY_TIME_SHARED] + per_blade
+
+
+def time_functions(settings):
+    """The time-domain functions of the articulated rotor on the translating hub, their Jacobians and the packer of ``p``."""
+    N = settings["blades"]
+    rotating = rotating_frame_equations(N)
+    M, F = nonlinear.accelerations_form(rotating)
+    symbols = time_parameter_symbols(N)
+    shared = symbols[: len(contract.ARTICULATED_HUB_XY_TIME_SHARED)]
+    columns = [symbols[len(shared) + i * N: len(shared) + (i + 1) * N] for i in range(len(contract.ARTICULATED_HUB_XY_TIME_BLADE))]
+    packer = function(
+        contract.ARTICULATED_HUB_XY_TIME_PACKER,
+        [(str(s), [s]) for s in shared] + [(name, sp.Matrix(c)) for name, c in zip(contract.ARTICULATED_HUB_XY_TIME_BLADE, columns)],
+        [("p", sp.Matrix(symbols))],
+    )
+    out = [(packer, f"Packs the shared parameters (SI: {', '.join(contract.ARTICULATED_HUB_XY_TIME_SHARED)}) and each blade's lag "
+                    f"spring k_lag (N m/rad) and damper c_lag (N m s/rad), a column of {N} (blade k = 0..{N - 1} at psi_k = tau + "
+                    f"2 pi k/{N}), into the parameter vector p of the {contract.articulated_time_function('*')} functions.")]
+    docs = {"mass": "mass matrix M(tau, q) of M Y'' = F", "forcing": "forcing F(tau, q, qd) of M Y'' = F",
+            "dae": "IDAS residual: x = (Y, Y'), z = Y'', ode = (Y', z), alg = M z - F"}
+    what = (f"Time domain of the articulated rotor on the translating hub, Y = (z_0..z_{N - 1} lag angles in rad, x, y in m), "
+            "SI equations over Omega^2, tau = Omega t")
+    for f in nonlinear.state_functions(contract.articulated_time_function, M, F, sp.Matrix(symbols)):
+        part = f.name().rsplit("_", 1)[1]
+        out += [(f, f"{what}: {docs[part]}."), (f.jacobian(), f"Jacobian of {f.name()} (for IDAS with the compiled library).")]
+    return out

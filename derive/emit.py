@@ -188,12 +188,13 @@ FAMILIES = {
     "isolated_lag": isolated_lag.functions,
     "time_domain": nonlinear.functions,
     "articulated_hub_xy_linear": articulated_hub_xy_functions,
+    "articulated_hub_xy_time_domain": articulated.time_functions,
 }
 
 #: The families of each configuration ``(rotor, support)`` (``contract.CONFIGURATIONS``).
 CONFIGURATION_FAMILIES = {
     ("bearingless", "pitch_roll"): ("elastomer", "blade", "blade_fe", "rotor_fuselage_linear", "isolated_lag", "time_domain"),
-    ("articulated", "hub_xy"): ("articulated_hub_xy_linear",),
+    ("articulated", "hub_xy"): ("articulated_hub_xy_linear", "articulated_hub_xy_time_domain"),
 }
 
 

@@ -111,21 +111,28 @@ def _to_plain(expr, coordinates, q, qd, qdd):
     return expr.subs({c: q[i] for i, c in enumerate(coordinates)})
 
 
-@lru_cache(maxsize=None)
-def mass_and_forcing(N, elastomer="nonlinear", kinematics="nonlinear", extrapolation="polynomial"):
-    """``(M, F, rotating)``: ``EOM = M Y'' - F`` in the plain state symbols.
+def accelerations_form(rotating):
+    """``(M, F)`` of ``EOM = M Y'' - F`` of any ``RotatingFrameEquations`` in the plain state symbols.
 
-    ``rotating`` is the ``RotatingFrameEquations`` they come from. Raises
-    ``ValueError`` if an equation is not linear in the accelerations.
+    Raises ``ValueError`` if an equation is not linear in the accelerations.
     """
-    rotating = rf.rotating_frame_equations(N, elastomer, kinematics, extrapolation=extrapolation)
-    q, qd, qdd = state_symbols(N)
+    q, qd, qdd = state_symbols(rotating.N)
     eom = sp.Matrix([_to_plain(e, rotating.coordinates, q, qd, qdd) for e in rotating.equations])
     M = eom.jacobian(qdd)
     if any(sp.expand(entry) != 0 for a in qdd for entry in M.diff(a)):
         raise ValueError("the equations of motion are not linear in the accelerations")
     F = -eom.subs({a: 0 for a in qdd})
-    return M.applyfunc(sp.expand), F.applyfunc(sp.expand), rotating
+    return M.applyfunc(sp.expand), F.applyfunc(sp.expand)
+
+
+@lru_cache(maxsize=None)
+def mass_and_forcing(N, elastomer="nonlinear", kinematics="nonlinear", extrapolation="polynomial"):
+    """``(M, F, rotating)``: ``EOM = M Y'' - F`` in the plain state symbols (:func:`accelerations_form`).
+
+    ``rotating`` is the ``RotatingFrameEquations`` they come from.
+    """
+    rotating = rf.rotating_frame_equations(N, elastomer, kinematics, extrapolation=extrapolation)
+    return (*accelerations_form(rotating), rotating)
 
 
 def _second_order(expr, coordinates):
@@ -190,17 +197,18 @@ def parameter_layout(N):
     }
 
 
-def variant_functions(N, elastomer, kinematics, extrapolation="polynomial"):
-    """``(mass, forcing, dae, energy)`` CasADi functions of one variant (SX, CSE'd)."""
-    M, F, _ = mass_and_forcing(N, elastomer, kinematics, extrapolation)
-    q, qd, _ = state_symbols(N)
-    p = _parameter_vector(N)
+def state_functions(name, M, F, p, energy=None):
+    """``(mass, forcing, dae[, energy])`` CasADi functions (SX, CSE'd) of ``M Y'' = F`` with parameters ``p``.
+
+    ``name(part)`` names each; ``energy`` is an expression of ``(tau, q, qd, p)``.
+    The DAE is CasADi's ``(t, x, z, p, u) -> (ode, alg, quad, zero)`` with
+    ``x = (Y, Y')``, ``z = Y''``: ``ode = (Y', z)``, ``alg = M z - F``.
+    """
+    n = M.rows
+    q, qd, _ = state_symbols(n - 2)
     t = sp.Matrix([tau])
-    name = lambda part: function_name(elastomer, kinematics, part, extrapolation)  # noqa: E731
     mass = function(name("mass"), [("tau", t), ("q", q), ("p", p)], [("M", M)])
     forcing = function(name("forcing"), [("tau", t), ("q", q), ("qd", qd), ("p", p)], [("F", F)])
-    energy = function(name("energy"), [("tau", t), ("q", q), ("qd", qd), ("p", p)], [("h", [jacobi_integral(N, elastomer, kinematics, extrapolation)])])
-    n = N + 2
     T = ca.SX.sym("t")
     x = ca.SX.sym("x", 2 * n)
     z = ca.SX.sym("z", n)
@@ -210,7 +218,16 @@ def variant_functions(N, elastomer, kinematics, extrapolation="polynomial"):
         name("dae"), [T, x, z, P, ca.SX(0, 1)], [ca.vertcat(x[n:], z), alg, ca.SX(0, 1), ca.SX(0, 1)],
         ca.dyn_in(), ca.dyn_out(),
     )
-    return mass, forcing, dae, energy
+    if energy is None:
+        return mass, forcing, dae
+    return mass, forcing, dae, function(name("energy"), [("tau", t), ("q", q), ("qd", qd), ("p", p)], [("h", [energy])])
+
+
+def variant_functions(N, elastomer, kinematics, extrapolation="polynomial"):
+    """``(mass, forcing, dae, energy)`` CasADi functions of one variant (SX, CSE'd)."""
+    M, F, _ = mass_and_forcing(N, elastomer, kinematics, extrapolation)
+    name = lambda part: function_name(elastomer, kinematics, part, extrapolation)  # noqa: E731
+    return state_functions(name, M, F, _parameter_vector(N), jacobi_integral(N, elastomer, kinematics, extrapolation))
 
 
 def functions(settings):

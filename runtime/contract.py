@@ -235,6 +235,20 @@ ARTICULATED_HUB_XY_INPUTS = ("Omega", "m_b", "S_b", "I_b", "e", "k_lag", "c_lag"
 #: (1 x 1) of the collective lag ``z_0``, which the differential lag shares.
 ARTICULATED_HUB_XY_OUTPUTS = ("M", "C", "K", "M0", "C0", "K0")
 
+#: The articulated rotor's time-domain functions on the translating hub
+#: (:func:`articulated_time_function`): the shared scalars of their parameter
+#: vector ``p`` in order (SI, as ``ARTICULATED_HUB_XY_INPUTS``), then a column
+#: of ``N`` per blade parameter (each blade's lag spring and damper), packed by
+#: ``ARTICULATED_HUB_XY_TIME_PACKER``.
+ARTICULATED_HUB_XY_TIME_SHARED = ("Omega", "m_b", "S_b", "I_b", "e", "M_x", "M_y", "K_x", "K_y", "C_x", "C_y")
+ARTICULATED_HUB_XY_TIME_BLADE = ("k_lag", "c_lag")
+ARTICULATED_HUB_XY_TIME_PACKER = "articulated_hub_xy_time_parameters"
+
+
+def articulated_time_function(part):
+    """Name of a generated time-domain function of the articulated rotor on the translating hub (``part`` of ``mass``, ``forcing``, ``dae``)."""
+    return f"articulated_hub_xy_time_{part}"
+
 
 def shipped_folder(settings):
     """The folder of the shipped set of ``settings`` inside ``generated/``: ``"."`` for the seed's, else ``<rotor>_<support>``."""

@@ -30,8 +30,41 @@ extern "C" {
 
 /* Add prefix to internal symbols */
 #define casadi_f0 CASADI_PREFIX(f0)
+#define casadi_f1 CASADI_PREFIX(f1)
+#define casadi_f2 CASADI_PREFIX(f2)
+#define casadi_f3 CASADI_PREFIX(f3)
+#define casadi_f4 CASADI_PREFIX(f4)
+#define casadi_f5 CASADI_PREFIX(f5)
+#define casadi_f6 CASADI_PREFIX(f6)
+#define casadi_f7 CASADI_PREFIX(f7)
 #define casadi_s0 CASADI_PREFIX(s0)
 #define casadi_s1 CASADI_PREFIX(s1)
+#define casadi_s10 CASADI_PREFIX(s10)
+#define casadi_s11 CASADI_PREFIX(s11)
+#define casadi_s12 CASADI_PREFIX(s12)
+#define casadi_s13 CASADI_PREFIX(s13)
+#define casadi_s14 CASADI_PREFIX(s14)
+#define casadi_s15 CASADI_PREFIX(s15)
+#define casadi_s16 CASADI_PREFIX(s16)
+#define casadi_s17 CASADI_PREFIX(s17)
+#define casadi_s18 CASADI_PREFIX(s18)
+#define casadi_s19 CASADI_PREFIX(s19)
+#define casadi_s2 CASADI_PREFIX(s2)
+#define casadi_s20 CASADI_PREFIX(s20)
+#define casadi_s21 CASADI_PREFIX(s21)
+#define casadi_s22 CASADI_PREFIX(s22)
+#define casadi_s23 CASADI_PREFIX(s23)
+#define casadi_s24 CASADI_PREFIX(s24)
+#define casadi_s25 CASADI_PREFIX(s25)
+#define casadi_s26 CASADI_PREFIX(s26)
+#define casadi_s27 CASADI_PREFIX(s27)
+#define casadi_s3 CASADI_PREFIX(s3)
+#define casadi_s4 CASADI_PREFIX(s4)
+#define casadi_s5 CASADI_PREFIX(s5)
+#define casadi_s6 CASADI_PREFIX(s6)
+#define casadi_s7 CASADI_PREFIX(s7)
+#define casadi_s8 CASADI_PREFIX(s8)
+#define casadi_s9 CASADI_PREFIX(s9)
 #define casadi_sq CASADI_PREFIX(sq)
 
 /* Symbol visibility in DLLs */
@@ -62,6 +95,83 @@ CASADI_SYMBOL_EXPORT int groundres_generated_casadi_real_size(void) { return (in
 
 static const casadi_int casadi_s0[3] = {1, 1, 1};
 static const casadi_int casadi_s1[3] = {4, 4, 1};
+static const casadi_int casadi_s2[3] = {4, 1, 1};
+static const casadi_int casadi_s3[3] = {19, 1, 1};
+static const casadi_int casadi_s4[3] = {6, 1, 1};
+static const casadi_int casadi_s5[3] = {6, 6, 1};
+static const casadi_int casadi_s6[9] = 
+  {6, 6, 0, 0, 0, 0, 0, 0,
+  0};
+static const casadi_int casadi_s7[20] = 
+  {36, 1, 0, 16, 4, 5, 10, 11,
+  16, 17, 22, 23, 24, 25, 26, 27,
+  30, 31, 32, 33};
+static const casadi_int casadi_s8[25] = 
+  {36, 6, 0, 4, 8, 12, 16, 16,
+  16, 4, 5, 24, 30, 10, 11, 25,
+  31, 16, 17, 26, 32, 22, 23, 27,
+  33};
+static const casadi_int casadi_s9[46] = 
+  {36, 19, 0, 0, 2, 18, 22, 22,
+  23, 24, 24, 24, 24, 24, 24, 24,
+  24, 24, 24, 24, 24, 24, 28, 35,
+  4, 5, 10, 11, 16, 17, 22, 23,
+  24, 25, 26, 27, 30, 31, 32, 33,
+  0, 7, 14, 21, 28, 35};
+static const casadi_int casadi_s10[4] = {6, 1, 0, 0};
+static const casadi_int casadi_s11[23] = 
+  {6, 6, 0, 3, 6, 9, 12, 13,
+  14, 0, 4, 5, 1, 4, 5, 2,
+  4, 5, 3, 4, 5, 4, 5};
+static const casadi_int casadi_s12[50] = 
+  {6, 19, 0, 6, 6, 12, 12, 16,
+  16, 16, 17, 18, 19, 20, 21, 22,
+  23, 24, 25, 26, 27, 28, 0, 1,
+  2, 3, 4, 5, 0, 1, 2, 3,
+  4, 5, 0, 1, 2, 3, 4, 5,
+  4, 5, 0, 1, 2, 3, 0, 1,
+  2, 3};
+static const casadi_int casadi_s13[3] = {12, 1, 1};
+static const casadi_int casadi_s14[3] = {0, 1, 1};
+static const casadi_int casadi_s15[4] = {12, 1, 0, 0};
+static const casadi_int casadi_s16[21] = 
+  {12, 12, 0, 0, 0, 0, 0, 0,
+  0, 1, 2, 3, 4, 5, 6, 0,
+  1, 2, 3, 4, 5};
+static const casadi_int casadi_s17[15] = 
+  {12, 6, 0, 1, 2, 3, 4, 5,
+  6, 6, 7, 8, 9, 10, 11};
+static const casadi_int casadi_s18[22] = 
+  {12, 19, 0, 0, 0, 0, 0, 0,
+  0, 0, 0, 0, 0, 0, 0, 0,
+  0, 0, 0, 0, 0, 0};
+static const casadi_int casadi_s19[3] = {12, 0, 1};
+static const casadi_int casadi_s20[43] = 
+  {6, 12, 0, 3, 6, 9, 12, 13,
+  14, 17, 20, 23, 26, 27, 28, 0,
+  4, 5, 1, 4, 5, 2, 4, 5,
+  3, 4, 5, 4, 5, 0, 4, 5,
+  1, 4, 5, 2, 4, 5, 3, 4,
+  5, 4, 5};
+static const casadi_int casadi_s21[31] = 
+  {6, 6, 0, 3, 6, 9, 12, 17,
+  22, 0, 4, 5, 1, 4, 5, 2,
+  4, 5, 3, 4, 5, 0, 1, 2,
+  3, 4, 0, 1, 2, 3, 5};
+static const casadi_int casadi_s22[58] = 
+  {6, 19, 0, 6, 8, 14, 18, 22,
+  23, 24, 25, 26, 27, 28, 29, 30,
+  31, 32, 33, 34, 35, 36, 0, 1,
+  2, 3, 4, 5, 4, 5, 0, 1,
+  2, 3, 4, 5, 0, 1, 2, 3,
+  0, 1, 2, 3, 4, 5, 4, 5,
+  4, 5, 0, 1, 2, 3, 0, 1,
+  2, 3};
+static const casadi_int casadi_s23[3] = {6, 0, 1};
+static const casadi_int casadi_s24[3] = {0, 12, 1};
+static const casadi_int casadi_s25[3] = {0, 6, 1};
+static const casadi_int casadi_s26[3] = {0, 19, 1};
+static const casadi_int casadi_s27[3] = {0, 0, 1};
 
 /* articulated_hub_xy_linear:(Omega,m_b,S_b,I_b,e,k_lag,c_lag,M_x,M_y,K_x,K_y,C_x,C_y)->(M[4x4],C[4x4],K[4x4],M0,C0,K0) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
@@ -254,6 +364,2340 @@ CASADI_SYMBOL_EXPORT int articulated_hub_xy_linear_work(casadi_int *sz_arg, casa
 CASADI_SYMBOL_EXPORT int articulated_hub_xy_linear_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 13*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 6*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* articulated_hub_xy_time_parameters:(Omega,m_b,S_b,I_b,e,M_x,M_y,K_x,K_y,C_x,C_y,k_lag[4],c_lag[4])->(p[19]) */
+static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0;
+  a0=arg[0]? arg[0][0] : 0;
+  if (res[0]!=0) res[0][0]=a0;
+  a0=arg[1]? arg[1][0] : 0;
+  if (res[0]!=0) res[0][1]=a0;
+  a0=arg[2]? arg[2][0] : 0;
+  if (res[0]!=0) res[0][2]=a0;
+  a0=arg[3]? arg[3][0] : 0;
+  if (res[0]!=0) res[0][3]=a0;
+  a0=arg[4]? arg[4][0] : 0;
+  if (res[0]!=0) res[0][4]=a0;
+  a0=arg[5]? arg[5][0] : 0;
+  if (res[0]!=0) res[0][5]=a0;
+  a0=arg[6]? arg[6][0] : 0;
+  if (res[0]!=0) res[0][6]=a0;
+  a0=arg[7]? arg[7][0] : 0;
+  if (res[0]!=0) res[0][7]=a0;
+  a0=arg[8]? arg[8][0] : 0;
+  if (res[0]!=0) res[0][8]=a0;
+  a0=arg[9]? arg[9][0] : 0;
+  if (res[0]!=0) res[0][9]=a0;
+  a0=arg[10]? arg[10][0] : 0;
+  if (res[0]!=0) res[0][10]=a0;
+  a0=arg[11]? arg[11][0] : 0;
+  if (res[0]!=0) res[0][11]=a0;
+  a0=arg[11]? arg[11][1] : 0;
+  if (res[0]!=0) res[0][12]=a0;
+  a0=arg[11]? arg[11][2] : 0;
+  if (res[0]!=0) res[0][13]=a0;
+  a0=arg[11]? arg[11][3] : 0;
+  if (res[0]!=0) res[0][14]=a0;
+  a0=arg[12]? arg[12][0] : 0;
+  if (res[0]!=0) res[0][15]=a0;
+  a0=arg[12]? arg[12][1] : 0;
+  if (res[0]!=0) res[0][16]=a0;
+  a0=arg[12]? arg[12][2] : 0;
+  if (res[0]!=0) res[0][17]=a0;
+  a0=arg[12]? arg[12][3] : 0;
+  if (res[0]!=0) res[0][18]=a0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int articulated_hub_xy_time_parameters(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f1(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int articulated_hub_xy_time_parameters_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void articulated_hub_xy_time_parameters_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void articulated_hub_xy_time_parameters_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void articulated_hub_xy_time_parameters_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int articulated_hub_xy_time_parameters_n_in(void) { return 13;}
+
+CASADI_SYMBOL_EXPORT casadi_int articulated_hub_xy_time_parameters_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real articulated_hub_xy_time_parameters_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* articulated_hub_xy_time_parameters_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "Omega";
+    case 1: return "m_b";
+    case 2: return "S_b";
+    case 3: return "I_b";
+    case 4: return "e";
+    case 5: return "M_x";
+    case 6: return "M_y";
+    case 7: return "K_x";
+    case 8: return "K_y";
+    case 9: return "C_x";
+    case 10: return "C_y";
+    case 11: return "k_lag";
+    case 12: return "c_lag";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* articulated_hub_xy_time_parameters_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* articulated_hub_xy_time_parameters_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    case 8: return casadi_s0;
+    case 9: return casadi_s0;
+    case 10: return casadi_s0;
+    case 11: return casadi_s2;
+    case 12: return casadi_s2;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* articulated_hub_xy_time_parameters_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int articulated_hub_xy_time_parameters_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 13;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int articulated_hub_xy_time_parameters_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 13*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* articulated_hub_xy_time_mass:(tau,q[6],p[19])->(M[6x6]) */
+static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8, a9;
+  a0=arg[2]? arg[2][3] : 0;
+  if (res[0]!=0) res[0][0]=a0;
+  a1=0.;
+  if (res[0]!=0) res[0][1]=a1;
+  if (res[0]!=0) res[0][2]=a1;
+  if (res[0]!=0) res[0][3]=a1;
+  a2=arg[1]? arg[1][0] : 0;
+  a3=arg[0]? arg[0][0] : 0;
+  a2=(a2+a3);
+  a4=sin(a2);
+  a5=arg[2]? arg[2][2] : 0;
+  a4=(a4*a5);
+  a4=(-a4);
+  if (res[0]!=0) res[0][4]=a4;
+  a2=cos(a2);
+  a2=(a2*a5);
+  if (res[0]!=0) res[0][5]=a2;
+  if (res[0]!=0) res[0][6]=a1;
+  if (res[0]!=0) res[0][7]=a0;
+  if (res[0]!=0) res[0][8]=a1;
+  if (res[0]!=0) res[0][9]=a1;
+  a6=arg[1]? arg[1][1] : 0;
+  a6=(a6+a3);
+  a7=cos(a6);
+  a7=(a7*a5);
+  a7=(-a7);
+  if (res[0]!=0) res[0][10]=a7;
+  a6=sin(a6);
+  a6=(a6*a5);
+  a6=(-a6);
+  if (res[0]!=0) res[0][11]=a6;
+  if (res[0]!=0) res[0][12]=a1;
+  if (res[0]!=0) res[0][13]=a1;
+  if (res[0]!=0) res[0][14]=a0;
+  if (res[0]!=0) res[0][15]=a1;
+  a8=arg[1]? arg[1][2] : 0;
+  a8=(a8+a3);
+  a9=sin(a8);
+  a9=(a9*a5);
+  if (res[0]!=0) res[0][16]=a9;
+  a8=cos(a8);
+  a8=(a8*a5);
+  a8=(-a8);
+  if (res[0]!=0) res[0][17]=a8;
+  if (res[0]!=0) res[0][18]=a1;
+  if (res[0]!=0) res[0][19]=a1;
+  if (res[0]!=0) res[0][20]=a1;
+  if (res[0]!=0) res[0][21]=a0;
+  a0=arg[1]? arg[1][3] : 0;
+  a0=(a0+a3);
+  a3=cos(a0);
+  a3=(a3*a5);
+  if (res[0]!=0) res[0][22]=a3;
+  a0=sin(a0);
+  a0=(a0*a5);
+  if (res[0]!=0) res[0][23]=a0;
+  if (res[0]!=0) res[0][24]=a4;
+  if (res[0]!=0) res[0][25]=a7;
+  if (res[0]!=0) res[0][26]=a9;
+  if (res[0]!=0) res[0][27]=a3;
+  a3=4.;
+  a9=arg[2]? arg[2][1] : 0;
+  a3=(a3*a9);
+  a9=arg[2]? arg[2][5] : 0;
+  a9=(a3+a9);
+  if (res[0]!=0) res[0][28]=a9;
+  if (res[0]!=0) res[0][29]=a1;
+  if (res[0]!=0) res[0][30]=a2;
+  if (res[0]!=0) res[0][31]=a6;
+  if (res[0]!=0) res[0][32]=a8;
+  if (res[0]!=0) res[0][33]=a0;
+  if (res[0]!=0) res[0][34]=a1;
+  a1=arg[2]? arg[2][6] : 0;
+  a3=(a3+a1);
+  if (res[0]!=0) res[0][35]=a3;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int articulated_hub_xy_time_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f2(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int articulated_hub_xy_time_mass_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void articulated_hub_xy_time_mass_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void articulated_hub_xy_time_mass_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void articulated_hub_xy_time_mass_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int articulated_hub_xy_time_mass_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int articulated_hub_xy_time_mass_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real articulated_hub_xy_time_mass_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* articulated_hub_xy_time_mass_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* articulated_hub_xy_time_mass_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* articulated_hub_xy_time_mass_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s4;
+    case 2: return casadi_s3;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* articulated_hub_xy_time_mass_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s5;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int articulated_hub_xy_time_mass_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int articulated_hub_xy_time_mass_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* jac_articulated_hub_xy_time_mass:(tau,q[6],p[19],out_M[6x6,0nz])->(jac_M_tau[36x1,16nz],jac_M_q[36x6,16nz],jac_M_p[36x19,24nz]) */
+static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20;
+  a00=arg[2]? arg[2][2] : 0;
+  a01=arg[1]? arg[1][0] : 0;
+  a02=arg[0]? arg[0][0] : 0;
+  a01=(a01+a02);
+  a03=cos(a01);
+  a04=(a00*a03);
+  a04=(-a04);
+  if (res[0]!=0) res[0][0]=a04;
+  a05=sin(a01);
+  a06=(a00*a05);
+  a06=(-a06);
+  if (res[0]!=0) res[0][1]=a06;
+  a07=arg[1]? arg[1][1] : 0;
+  a07=(a07+a02);
+  a08=sin(a07);
+  a09=(a00*a08);
+  if (res[0]!=0) res[0][2]=a09;
+  a10=cos(a07);
+  a11=(a00*a10);
+  a11=(-a11);
+  if (res[0]!=0) res[0][3]=a11;
+  a12=arg[1]? arg[1][2] : 0;
+  a12=(a12+a02);
+  a13=cos(a12);
+  a14=(a00*a13);
+  if (res[0]!=0) res[0][4]=a14;
+  a15=sin(a12);
+  a16=(a00*a15);
+  if (res[0]!=0) res[0][5]=a16;
+  a17=arg[1]? arg[1][3] : 0;
+  a17=(a17+a02);
+  a02=sin(a17);
+  a18=(a00*a02);
+  a18=(-a18);
+  if (res[0]!=0) res[0][6]=a18;
+  a19=cos(a17);
+  a20=(a00*a19);
+  if (res[0]!=0) res[0][7]=a20;
+  if (res[0]!=0) res[0][8]=a04;
+  if (res[0]!=0) res[0][9]=a09;
+  if (res[0]!=0) res[0][10]=a14;
+  if (res[0]!=0) res[0][11]=a18;
+  if (res[0]!=0) res[0][12]=a06;
+  if (res[0]!=0) res[0][13]=a11;
+  if (res[0]!=0) res[0][14]=a16;
+  if (res[0]!=0) res[0][15]=a20;
+  a03=(a00*a03);
+  a03=(-a03);
+  if (res[1]!=0) res[1][0]=a03;
+  a05=(a00*a05);
+  a05=(-a05);
+  if (res[1]!=0) res[1][1]=a05;
+  if (res[1]!=0) res[1][2]=a03;
+  if (res[1]!=0) res[1][3]=a05;
+  a08=(a00*a08);
+  if (res[1]!=0) res[1][4]=a08;
+  a10=(a00*a10);
+  a10=(-a10);
+  if (res[1]!=0) res[1][5]=a10;
+  if (res[1]!=0) res[1][6]=a08;
+  if (res[1]!=0) res[1][7]=a10;
+  a13=(a00*a13);
+  if (res[1]!=0) res[1][8]=a13;
+  a15=(a00*a15);
+  if (res[1]!=0) res[1][9]=a15;
+  if (res[1]!=0) res[1][10]=a13;
+  if (res[1]!=0) res[1][11]=a15;
+  a02=(a00*a02);
+  a02=(-a02);
+  if (res[1]!=0) res[1][12]=a02;
+  a00=(a00*a19);
+  if (res[1]!=0) res[1][13]=a00;
+  if (res[1]!=0) res[1][14]=a02;
+  if (res[1]!=0) res[1][15]=a00;
+  a00=4.;
+  if (res[2]!=0) res[2][0]=a00;
+  if (res[2]!=0) res[2][1]=a00;
+  a00=sin(a01);
+  a00=(-a00);
+  if (res[2]!=0) res[2][2]=a00;
+  a01=cos(a01);
+  if (res[2]!=0) res[2][3]=a01;
+  a02=cos(a07);
+  a02=(-a02);
+  if (res[2]!=0) res[2][4]=a02;
+  a07=sin(a07);
+  a07=(-a07);
+  if (res[2]!=0) res[2][5]=a07;
+  a19=sin(a12);
+  if (res[2]!=0) res[2][6]=a19;
+  a12=cos(a12);
+  a12=(-a12);
+  if (res[2]!=0) res[2][7]=a12;
+  a15=cos(a17);
+  if (res[2]!=0) res[2][8]=a15;
+  a17=sin(a17);
+  if (res[2]!=0) res[2][9]=a17;
+  if (res[2]!=0) res[2][10]=a00;
+  if (res[2]!=0) res[2][11]=a02;
+  if (res[2]!=0) res[2][12]=a19;
+  if (res[2]!=0) res[2][13]=a15;
+  if (res[2]!=0) res[2][14]=a01;
+  if (res[2]!=0) res[2][15]=a07;
+  if (res[2]!=0) res[2][16]=a12;
+  if (res[2]!=0) res[2][17]=a17;
+  a17=1.;
+  if (res[2]!=0) res[2][18]=a17;
+  if (res[2]!=0) res[2][19]=a17;
+  if (res[2]!=0) res[2][20]=a17;
+  if (res[2]!=0) res[2][21]=a17;
+  if (res[2]!=0) res[2][22]=a17;
+  if (res[2]!=0) res[2][23]=a17;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_articulated_hub_xy_time_mass(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f3(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int jac_articulated_hub_xy_time_mass_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void jac_articulated_hub_xy_time_mass_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_articulated_hub_xy_time_mass_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_articulated_hub_xy_time_mass_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_articulated_hub_xy_time_mass_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_articulated_hub_xy_time_mass_n_out(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_real jac_articulated_hub_xy_time_mass_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_articulated_hub_xy_time_mass_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "p";
+    case 3: return "out_M";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_articulated_hub_xy_time_mass_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "jac_M_tau";
+    case 1: return "jac_M_q";
+    case 2: return "jac_M_p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_articulated_hub_xy_time_mass_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s4;
+    case 2: return casadi_s3;
+    case 3: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_articulated_hub_xy_time_mass_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s7;
+    case 1: return casadi_s8;
+    case 2: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int jac_articulated_hub_xy_time_mass_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 3;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_articulated_hub_xy_time_mass_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 3*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* articulated_hub_xy_time_forcing:(tau,q[6],qd[6],p[19])->(F[6]) */
+static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20;
+  a00=arg[0]? arg[0][0] : 0;
+  a01=sin(a00);
+  a02=arg[1]? arg[1][0] : 0;
+  a03=(a02+a00);
+  a04=cos(a03);
+  a05=(a01*a04);
+  a06=arg[3]? arg[3][4] : 0;
+  a05=(a05*a06);
+  a07=arg[3]? arg[3][2] : 0;
+  a05=(a05*a07);
+  a08=arg[3]? arg[3][0] : 0;
+  a09=casadi_sq(a08);
+  a02=(a02/a09);
+  a10=arg[3]? arg[3][11] : 0;
+  a02=(a02*a10);
+  a10=arg[2]? arg[2][0] : 0;
+  a11=(a10/a08);
+  a12=arg[3]? arg[3][15] : 0;
+  a11=(a11*a12);
+  a02=(a02+a11);
+  a03=sin(a03);
+  a11=cos(a00);
+  a11=(a06*a11);
+  a12=(a03*a11);
+  a12=(a12*a07);
+  a02=(a02+a12);
+  a05=(a05-a02);
+  if (res[0]!=0) res[0][0]=a05;
+  a05=arg[1]? arg[1][1] : 0;
+  a02=(a05+a00);
+  a12=cos(a02);
+  a13=(a01*a12);
+  a13=(a13*a06);
+  a13=(a13*a07);
+  a02=sin(a02);
+  a02=(a07*a02);
+  a14=(a11*a02);
+  a05=(a05/a09);
+  a15=arg[3]? arg[3][12] : 0;
+  a05=(a05*a15);
+  a14=(a14+a05);
+  a05=arg[2]? arg[2][1] : 0;
+  a15=(a05/a08);
+  a16=arg[3]? arg[3][16] : 0;
+  a15=(a15*a16);
+  a14=(a14+a15);
+  a13=(a13-a14);
+  if (res[0]!=0) res[0][1]=a13;
+  a13=arg[1]? arg[1][2] : 0;
+  a14=(a13+a00);
+  a15=cos(a14);
+  a16=(a15*a01);
+  a16=(a16*a06);
+  a16=(a16*a07);
+  a14=sin(a14);
+  a14=(a07*a14);
+  a17=(a14*a11);
+  a13=(a13/a09);
+  a18=arg[3]? arg[3][13] : 0;
+  a13=(a13*a18);
+  a17=(a17+a13);
+  a13=arg[2]? arg[2][2] : 0;
+  a18=(a13/a08);
+  a19=arg[3]? arg[3][17] : 0;
+  a18=(a18*a19);
+  a17=(a17+a18);
+  a16=(a16-a17);
+  if (res[0]!=0) res[0][2]=a16;
+  a16=arg[1]? arg[1][3] : 0;
+  a00=(a16+a00);
+  a17=cos(a00);
+  a01=(a17*a01);
+  a01=(a01*a06);
+  a01=(a01*a07);
+  a16=(a16/a09);
+  a06=arg[3]? arg[3][14] : 0;
+  a16=(a16*a06);
+  a06=arg[2]? arg[2][3] : 0;
+  a18=(a06/a08);
+  a19=arg[3]? arg[3][18] : 0;
+  a18=(a18*a19);
+  a16=(a16+a18);
+  a00=sin(a00);
+  a11=(a00*a11);
+  a11=(a11*a07);
+  a16=(a16+a11);
+  a01=(a01-a16);
+  if (res[0]!=0) res[0][3]=a01;
+  a01=(a00*a07);
+  a15=(a15*a07);
+  a16=(a15+a02);
+  a01=(a01-a16);
+  a16=(a04*a07);
+  a01=(a01+a16);
+  a16=(2.*a13);
+  a11=(a15*a16);
+  a01=(a01-a11);
+  a13=casadi_sq(a13);
+  a15=(a15*a13);
+  a01=(a01-a15);
+  a15=casadi_sq(a05);
+  a11=(a15*a02);
+  a01=(a01-a11);
+  a11=-2.;
+  a02=(a11*a02);
+  a02=(a02*a05);
+  a01=(a01+a02);
+  a02=casadi_sq(a06);
+  a18=(a00*a02);
+  a18=(a18*a07);
+  a01=(a01+a18);
+  a18=casadi_sq(a10);
+  a19=(a18*a04);
+  a19=(a19*a07);
+  a01=(a01+a19);
+  a19=arg[1]? arg[1][4] : 0;
+  a19=(a19/a09);
+  a20=arg[3]? arg[3][7] : 0;
+  a19=(a19*a20);
+  a01=(a01-a19);
+  a19=arg[2]? arg[2][4] : 0;
+  a19=(a19/a08);
+  a20=arg[3]? arg[3][9] : 0;
+  a19=(a19*a20);
+  a01=(a01-a19);
+  a00=(2.*a00);
+  a00=(a00*a06);
+  a00=(a00*a07);
+  a01=(a01+a00);
+  a04=(2.*a04);
+  a04=(a04*a10);
+  a04=(a04*a07);
+  a01=(a01+a04);
+  if (res[0]!=0) res[0][4]=a01;
+  a01=(a03*a07);
+  a17=(a17*a07);
+  a04=(a14+a17);
+  a01=(a01-a04);
+  a04=(a12*a07);
+  a01=(a01+a04);
+  a16=(a14*a16);
+  a01=(a01-a16);
+  a14=(a14*a13);
+  a01=(a01-a14);
+  a02=(a02*a17);
+  a01=(a01-a02);
+  a11=(a11*a17);
+  a11=(a11*a06);
+  a01=(a01+a11);
+  a15=(a15*a12);
+  a15=(a15*a07);
+  a01=(a01+a15);
+  a18=(a18*a03);
+  a18=(a18*a07);
+  a01=(a01+a18);
+  a18=arg[1]? arg[1][5] : 0;
+  a18=(a18/a09);
+  a09=arg[3]? arg[3][8] : 0;
+  a18=(a18*a09);
+  a01=(a01-a18);
+  a18=arg[2]? arg[2][5] : 0;
+  a18=(a18/a08);
+  a08=arg[3]? arg[3][10] : 0;
+  a18=(a18*a08);
+  a01=(a01-a18);
+  a03=(2.*a03);
+  a03=(a03*a10);
+  a03=(a03*a07);
+  a01=(a01+a03);
+  a12=(2.*a12);
+  a12=(a12*a05);
+  a12=(a12*a07);
+  a01=(a01+a12);
+  if (res[0]!=0) res[0][5]=a01;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int articulated_hub_xy_time_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f4(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int articulated_hub_xy_time_forcing_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void articulated_hub_xy_time_forcing_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void articulated_hub_xy_time_forcing_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void articulated_hub_xy_time_forcing_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int articulated_hub_xy_time_forcing_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int articulated_hub_xy_time_forcing_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real articulated_hub_xy_time_forcing_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* articulated_hub_xy_time_forcing_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "qd";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* articulated_hub_xy_time_forcing_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "F";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* articulated_hub_xy_time_forcing_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s4;
+    case 2: return casadi_s4;
+    case 3: return casadi_s3;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* articulated_hub_xy_time_forcing_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s4;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int articulated_hub_xy_time_forcing_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int articulated_hub_xy_time_forcing_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* jac_articulated_hub_xy_time_forcing:(tau,q[6],qd[6],p[19],out_F[6x1,0nz])->(jac_F_tau[6],jac_F_q[6x6,14nz],jac_F_qd[6x6,14nz],jac_F_p[6x19,28nz]) */
+static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52;
+  a00=arg[0]? arg[0][0] : 0;
+  a01=sin(a00);
+  a02=arg[3]? arg[3][4] : 0;
+  a03=arg[1]? arg[1][0] : 0;
+  a04=(a03+a00);
+  a05=sin(a04);
+  a06=arg[3]? arg[3][2] : 0;
+  a07=(a05*a06);
+  a08=(a02*a07);
+  a08=(a01*a08);
+  a09=cos(a04);
+  a10=cos(a00);
+  a11=(a02*a10);
+  a12=(a11*a06);
+  a12=(a09*a12);
+  a13=sin(a04);
+  a14=sin(a00);
+  a15=(a02*a06);
+  a16=(a14*a15);
+  a16=(a13*a16);
+  a12=(a12+a16);
+  a08=(a08-a12);
+  a16=cos(a00);
+  a04=cos(a04);
+  a15=(a04*a15);
+  a15=(a16*a15);
+  a08=(a08+a15);
+  if (res[0]!=0) res[0][0]=a08;
+  a08=arg[1]? arg[1][1] : 0;
+  a15=(a08+a00);
+  a17=sin(a15);
+  a18=(a06*a17);
+  a19=(a02*a18);
+  a19=(a01*a19);
+  a20=cos(a15);
+  a21=(a06*a11);
+  a21=(a20*a21);
+  a22=sin(a15);
+  a23=(a02*a06);
+  a24=(a14*a23);
+  a24=(a22*a24);
+  a21=(a21+a24);
+  a19=(a19-a21);
+  a15=cos(a15);
+  a23=(a15*a23);
+  a23=(a16*a23);
+  a19=(a19+a23);
+  if (res[0]!=0) res[0][1]=a19;
+  a19=arg[1]? arg[1][2] : 0;
+  a23=(a19+a00);
+  a24=sin(a23);
+  a25=(a06*a24);
+  a26=(a02*a25);
+  a26=(a01*a26);
+  a27=cos(a23);
+  a28=(a06*a11);
+  a28=(a27*a28);
+  a29=sin(a23);
+  a30=(a02*a06);
+  a31=(a14*a30);
+  a31=(a29*a31);
+  a28=(a28+a31);
+  a26=(a26-a28);
+  a23=cos(a23);
+  a30=(a23*a30);
+  a30=(a16*a30);
+  a26=(a26+a30);
+  if (res[0]!=0) res[0][2]=a26;
+  a26=arg[1]? arg[1][3] : 0;
+  a00=(a26+a00);
+  a30=sin(a00);
+  a31=(a30*a06);
+  a32=(a02*a31);
+  a01=(a01*a32);
+  a32=cos(a00);
+  a33=(a11*a06);
+  a33=(a32*a33);
+  a34=sin(a00);
+  a35=(a02*a06);
+  a36=(a14*a35);
+  a36=(a34*a36);
+  a33=(a33+a36);
+  a01=(a01-a33);
+  a00=cos(a00);
+  a35=(a00*a35);
+  a16=(a16*a35);
+  a01=(a01+a16);
+  if (res[0]!=0) res[0][3]=a01;
+  a01=arg[2]? arg[2][3] : 0;
+  a16=(a01*a06);
+  a16=(2.*a16);
+  a35=casadi_sq(a01);
+  a36=(a35*a06);
+  a16=(a16+a36);
+  a16=(a16+a06);
+  a32=(a32*a16);
+  a16=-1.;
+  a36=arg[2]? arg[2][2] : 0;
+  a37=casadi_sq(a36);
+  a38=(2.*a36);
+  a39=(a37+a38);
+  a39=(a16-a39);
+  a40=(a06*a39);
+  a29=(a29*a40);
+  a40=(a32-a29);
+  a41=-2.;
+  a42=arg[2]? arg[2][1] : 0;
+  a43=(a41*a42);
+  a44=casadi_sq(a42);
+  a43=(a43-a44);
+  a43=(a43+a16);
+  a45=(a06*a43);
+  a20=(a20*a45);
+  a40=(a40+a20);
+  a45=arg[2]? arg[2][0] : 0;
+  a46=(a45*a06);
+  a46=(2.*a46);
+  a47=casadi_sq(a45);
+  a48=(a47*a06);
+  a46=(a46+a48);
+  a46=(a46+a06);
+  a13=(a13*a46);
+  a40=(a40-a13);
+  if (res[0]!=0) res[0][4]=a40;
+  a37=(a37+a38);
+  a37=(a16-a37);
+  a38=(a06*a37);
+  a27=(a27*a38);
+  a38=(a41*a01);
+  a38=(a38-a35);
+  a38=(a38+a16);
+  a16=(a06*a38);
+  a34=(a34*a16);
+  a16=(a27-a34);
+  a40=(a42*a06);
+  a40=(2.*a40);
+  a46=(a44*a06);
+  a40=(a40+a46);
+  a40=(a40+a06);
+  a22=(a22*a40);
+  a16=(a16-a22);
+  a40=(a45*a06);
+  a40=(2.*a40);
+  a46=(a47*a06);
+  a40=(a40+a46);
+  a40=(a40+a06);
+  a09=(a09*a40);
+  a16=(a16+a09);
+  if (res[0]!=0) res[0][5]=a16;
+  a16=arg[3]? arg[3][11] : 0;
+  a40=arg[3]? arg[3][0] : 0;
+  a46=casadi_sq(a40);
+  a48=(a16/a46);
+  a48=(a48+a12);
+  a48=(-a48);
+  if (res[1]!=0) res[1][0]=a48;
+  a13=(-a13);
+  if (res[1]!=0) res[1][1]=a13;
+  if (res[1]!=0) res[1][2]=a09;
+  a09=arg[3]? arg[3][12] : 0;
+  a13=(a09/a46);
+  a13=(a13+a21);
+  a13=(-a13);
+  if (res[1]!=0) res[1][3]=a13;
+  if (res[1]!=0) res[1][4]=a20;
+  a22=(-a22);
+  if (res[1]!=0) res[1][5]=a22;
+  a22=arg[3]? arg[3][13] : 0;
+  a20=(a22/a46);
+  a20=(a20+a28);
+  a20=(-a20);
+  if (res[1]!=0) res[1][6]=a20;
+  a29=(-a29);
+  if (res[1]!=0) res[1][7]=a29;
+  if (res[1]!=0) res[1][8]=a27;
+  a27=arg[3]? arg[3][14] : 0;
+  a29=(a27/a46);
+  a29=(a29+a33);
+  a29=(-a29);
+  if (res[1]!=0) res[1][9]=a29;
+  if (res[1]!=0) res[1][10]=a32;
+  a34=(-a34);
+  if (res[1]!=0) res[1][11]=a34;
+  a34=arg[3]? arg[3][7] : 0;
+  a32=(a34/a46);
+  a32=(-a32);
+  if (res[1]!=0) res[1][12]=a32;
+  a32=arg[3]? arg[3][8] : 0;
+  a29=(a32/a46);
+  a29=(-a29);
+  if (res[1]!=0) res[1][13]=a29;
+  a29=arg[3]? arg[3][15] : 0;
+  a33=(a29/a40);
+  a33=(-a33);
+  if (res[2]!=0) res[2][0]=a33;
+  a33=(2.*a04);
+  a20=(a33*a06);
+  a28=(2.*a45);
+  a13=(a04*a06);
+  a13=(a28*a13);
+  a20=(a20+a13);
+  if (res[2]!=0) res[2][1]=a20;
+  a20=(2.*a05);
+  a13=(a20*a06);
+  a21=(a05*a06);
+  a28=(a28*a21);
+  a13=(a13+a28);
+  if (res[2]!=0) res[2][2]=a13;
+  a13=arg[3]? arg[3][16] : 0;
+  a28=(a13/a40);
+  a28=(-a28);
+  if (res[2]!=0) res[2][3]=a28;
+  a28=(a41*a18);
+  a21=(2.*a42);
+  a48=(a21*a18);
+  a28=(a28-a48);
+  if (res[2]!=0) res[2][4]=a28;
+  a28=(2.*a15);
+  a48=(a28*a06);
+  a12=(a15*a06);
+  a21=(a21*a12);
+  a48=(a48+a21);
+  if (res[2]!=0) res[2][5]=a48;
+  a48=arg[3]? arg[3][17] : 0;
+  a21=(a48/a40);
+  a21=(-a21);
+  if (res[2]!=0) res[2][6]=a21;
+  a21=(a23*a06);
+  a12=(-a21);
+  a12=(2.*a12);
+  a49=(2.*a36);
+  a21=(a49*a21);
+  a12=(a12-a21);
+  if (res[2]!=0) res[2][7]=a12;
+  a12=(-a25);
+  a12=(2.*a12);
+  a49=(a49*a25);
+  a12=(a12-a49);
+  if (res[2]!=0) res[2][8]=a12;
+  a12=arg[3]? arg[3][18] : 0;
+  a49=(a12/a40);
+  a49=(-a49);
+  if (res[2]!=0) res[2][9]=a49;
+  a49=(2.*a30);
+  a21=(a49*a06);
+  a50=(2.*a01);
+  a51=(a30*a06);
+  a51=(a50*a51);
+  a21=(a21+a51);
+  if (res[2]!=0) res[2][10]=a21;
+  a21=(a00*a06);
+  a41=(a41*a21);
+  a50=(a50*a21);
+  a41=(a41-a50);
+  if (res[2]!=0) res[2][11]=a41;
+  a41=arg[3]? arg[3][9] : 0;
+  a50=(a41/a40);
+  a50=(-a50);
+  if (res[2]!=0) res[2][12]=a50;
+  a50=arg[3]? arg[3][10] : 0;
+  a21=(a50/a40);
+  a21=(-a21);
+  if (res[2]!=0) res[2][13]=a21;
+  a21=(a45/a40);
+  a51=(a21/a40);
+  a51=(a51*a29);
+  a29=(2.*a40);
+  a03=(a03/a46);
+  a52=(a03/a46);
+  a52=(a52*a16);
+  a52=(a29*a52);
+  a51=(a51+a52);
+  if (res[3]!=0) res[3][0]=a51;
+  a51=(a42/a40);
+  a52=(a51/a40);
+  a52=(a52*a13);
+  a08=(a08/a46);
+  a13=(a08/a46);
+  a13=(a13*a09);
+  a13=(a29*a13);
+  a52=(a52+a13);
+  if (res[3]!=0) res[3][1]=a52;
+  a36=(a36/a40);
+  a52=(a36/a40);
+  a52=(a52*a48);
+  a19=(a19/a46);
+  a48=(a19/a46);
+  a48=(a48*a22);
+  a48=(a29*a48);
+  a52=(a52+a48);
+  if (res[3]!=0) res[3][2]=a52;
+  a52=(a01/a40);
+  a48=(a52/a40);
+  a48=(a48*a12);
+  a26=(a26/a46);
+  a12=(a26/a46);
+  a12=(a12*a27);
+  a12=(a29*a12);
+  a48=(a48+a12);
+  if (res[3]!=0) res[3][3]=a48;
+  a48=arg[2]? arg[2][4] : 0;
+  a48=(a48/a40);
+  a12=(a48/a40);
+  a12=(a12*a41);
+  a41=arg[1]? arg[1][4] : 0;
+  a41=(a41/a46);
+  a27=(a41/a46);
+  a27=(a27*a34);
+  a27=(a29*a27);
+  a12=(a12+a27);
+  if (res[3]!=0) res[3][4]=a12;
+  a12=arg[2]? arg[2][5] : 0;
+  a12=(a12/a40);
+  a40=(a12/a40);
+  a40=(a40*a50);
+  a50=arg[1]? arg[1][5] : 0;
+  a50=(a50/a46);
+  a46=(a50/a46);
+  a46=(a46*a32);
+  a29=(a29*a46);
+  a40=(a40+a29);
+  if (res[3]!=0) res[3][5]=a40;
+  a40=(a14*a04);
+  a29=(a40*a02);
+  a46=(a05*a11);
+  a29=(a29-a46);
+  if (res[3]!=0) res[3][6]=a29;
+  a29=(a14*a15);
+  a46=(a29*a02);
+  a32=(a17*a11);
+  a46=(a46-a32);
+  if (res[3]!=0) res[3][7]=a46;
+  a46=(a23*a14);
+  a32=(a46*a02);
+  a27=(a24*a11);
+  a32=(a32-a27);
+  if (res[3]!=0) res[3][8]=a32;
+  a14=(a00*a14);
+  a02=(a14*a02);
+  a11=(a30*a11);
+  a02=(a02-a11);
+  if (res[3]!=0) res[3][9]=a02;
+  a33=(a33*a45);
+  a49=(a49*a01);
+  a33=(a33+a49);
+  a49=(a47*a04);
+  a33=(a33+a49);
+  a35=(a30*a35);
+  a33=(a33+a35);
+  a33=(a33+a04);
+  a23=(a23*a39);
+  a33=(a33+a23);
+  a33=(a33+a30);
+  a17=(a17*a43);
+  a33=(a33+a17);
+  if (res[3]!=0) res[3][10]=a33;
+  a28=(a28*a42);
+  a20=(a20*a45);
+  a28=(a28+a20);
+  a47=(a47*a05);
+  a28=(a28+a47);
+  a44=(a44*a15);
+  a28=(a28+a44);
+  a28=(a28+a15);
+  a00=(a00*a38);
+  a28=(a28+a00);
+  a28=(a28+a05);
+  a24=(a24*a37);
+  a28=(a28+a24);
+  if (res[3]!=0) res[3][11]=a28;
+  a40=(a40*a06);
+  a07=(a10*a07);
+  a40=(a40-a07);
+  if (res[3]!=0) res[3][12]=a40;
+  a29=(a29*a06);
+  a18=(a10*a18);
+  a29=(a29-a18);
+  if (res[3]!=0) res[3][13]=a29;
+  a46=(a46*a06);
+  a25=(a10*a25);
+  a46=(a46-a25);
+  if (res[3]!=0) res[3][14]=a46;
+  a14=(a14*a06);
+  a10=(a10*a31);
+  a14=(a14-a10);
+  if (res[3]!=0) res[3][15]=a14;
+  a41=(-a41);
+  if (res[3]!=0) res[3][16]=a41;
+  a50=(-a50);
+  if (res[3]!=0) res[3][17]=a50;
+  a48=(-a48);
+  if (res[3]!=0) res[3][18]=a48;
+  a12=(-a12);
+  if (res[3]!=0) res[3][19]=a12;
+  a03=(-a03);
+  if (res[3]!=0) res[3][20]=a03;
+  a08=(-a08);
+  if (res[3]!=0) res[3][21]=a08;
+  a19=(-a19);
+  if (res[3]!=0) res[3][22]=a19;
+  a26=(-a26);
+  if (res[3]!=0) res[3][23]=a26;
+  a21=(-a21);
+  if (res[3]!=0) res[3][24]=a21;
+  a51=(-a51);
+  if (res[3]!=0) res[3][25]=a51;
+  a36=(-a36);
+  if (res[3]!=0) res[3][26]=a36;
+  a52=(-a52);
+  if (res[3]!=0) res[3][27]=a52;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_articulated_hub_xy_time_forcing(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f5(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int jac_articulated_hub_xy_time_forcing_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void jac_articulated_hub_xy_time_forcing_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_articulated_hub_xy_time_forcing_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_articulated_hub_xy_time_forcing_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_articulated_hub_xy_time_forcing_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_articulated_hub_xy_time_forcing_n_out(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_real jac_articulated_hub_xy_time_forcing_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_articulated_hub_xy_time_forcing_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "tau";
+    case 1: return "q";
+    case 2: return "qd";
+    case 3: return "p";
+    case 4: return "out_F";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_articulated_hub_xy_time_forcing_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "jac_F_tau";
+    case 1: return "jac_F_q";
+    case 2: return "jac_F_qd";
+    case 3: return "jac_F_p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_articulated_hub_xy_time_forcing_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s4;
+    case 2: return casadi_s4;
+    case 3: return casadi_s3;
+    case 4: return casadi_s10;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_articulated_hub_xy_time_forcing_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s4;
+    case 1: return casadi_s11;
+    case 2: return casadi_s11;
+    case 3: return casadi_s12;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int jac_articulated_hub_xy_time_forcing_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 4;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_articulated_hub_xy_time_forcing_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 4*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* articulated_hub_xy_time_dae:(t,x[12],z[6],p[19],u[0])->(ode[12],alg[6],quad[0],zero[0]) */
+static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36;
+  a00=arg[1]? arg[1][6] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][7] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][8] : 0;
+  if (res[0]!=0) res[0][2]=a02;
+  a03=arg[1]? arg[1][9] : 0;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[1]? arg[1][10] : 0;
+  if (res[0]!=0) res[0][4]=a04;
+  a05=arg[1]? arg[1][11] : 0;
+  if (res[0]!=0) res[0][5]=a05;
+  a06=arg[2]? arg[2][0] : 0;
+  if (res[0]!=0) res[0][6]=a06;
+  a07=arg[2]? arg[2][1] : 0;
+  if (res[0]!=0) res[0][7]=a07;
+  a08=arg[2]? arg[2][2] : 0;
+  if (res[0]!=0) res[0][8]=a08;
+  a09=arg[2]? arg[2][3] : 0;
+  if (res[0]!=0) res[0][9]=a09;
+  a10=arg[2]? arg[2][4] : 0;
+  if (res[0]!=0) res[0][10]=a10;
+  a11=arg[2]? arg[2][5] : 0;
+  if (res[0]!=0) res[0][11]=a11;
+  a12=arg[3]? arg[3][3] : 0;
+  a13=(a12*a06);
+  a14=arg[1]? arg[1][0] : 0;
+  a15=arg[0]? arg[0][0] : 0;
+  a16=(a14+a15);
+  a17=sin(a16);
+  a18=arg[3]? arg[3][2] : 0;
+  a17=(a17*a18);
+  a19=(a17*a10);
+  a13=(a13-a19);
+  a16=cos(a16);
+  a16=(a16*a18);
+  a19=(a16*a11);
+  a13=(a13+a19);
+  a19=sin(a15);
+  a20=(a14+a15);
+  a21=cos(a20);
+  a22=(a19*a21);
+  a23=arg[3]? arg[3][4] : 0;
+  a22=(a22*a23);
+  a22=(a22*a18);
+  a24=arg[3]? arg[3][0] : 0;
+  a25=casadi_sq(a24);
+  a14=(a14/a25);
+  a26=arg[3]? arg[3][11] : 0;
+  a14=(a14*a26);
+  a26=(a00/a24);
+  a27=arg[3]? arg[3][15] : 0;
+  a26=(a26*a27);
+  a14=(a14+a26);
+  a20=sin(a20);
+  a26=cos(a15);
+  a26=(a23*a26);
+  a27=(a20*a26);
+  a27=(a27*a18);
+  a14=(a14+a27);
+  a22=(a22-a14);
+  a13=(a13-a22);
+  if (res[1]!=0) res[1][0]=a13;
+  a13=(a12*a07);
+  a22=arg[1]? arg[1][1] : 0;
+  a14=(a22+a15);
+  a27=cos(a14);
+  a27=(a27*a18);
+  a28=(a27*a10);
+  a13=(a13-a28);
+  a14=sin(a14);
+  a14=(a14*a18);
+  a28=(a14*a11);
+  a13=(a13-a28);
+  a28=(a22+a15);
+  a29=cos(a28);
+  a30=(a19*a29);
+  a30=(a30*a23);
+  a30=(a30*a18);
+  a28=sin(a28);
+  a28=(a18*a28);
+  a31=(a26*a28);
+  a22=(a22/a25);
+  a32=arg[3]? arg[3][12] : 0;
+  a22=(a22*a32);
+  a31=(a31+a22);
+  a22=(a01/a24);
+  a32=arg[3]? arg[3][16] : 0;
+  a22=(a22*a32);
+  a31=(a31+a22);
+  a30=(a30-a31);
+  a13=(a13-a30);
+  if (res[1]!=0) res[1][1]=a13;
+  a13=(a12*a08);
+  a30=arg[1]? arg[1][2] : 0;
+  a31=(a30+a15);
+  a22=sin(a31);
+  a22=(a22*a18);
+  a32=(a22*a10);
+  a13=(a13+a32);
+  a31=cos(a31);
+  a31=(a31*a18);
+  a32=(a31*a11);
+  a13=(a13-a32);
+  a32=(a30+a15);
+  a33=cos(a32);
+  a34=(a33*a19);
+  a34=(a34*a23);
+  a34=(a34*a18);
+  a32=sin(a32);
+  a32=(a18*a32);
+  a35=(a32*a26);
+  a30=(a30/a25);
+  a36=arg[3]? arg[3][13] : 0;
+  a30=(a30*a36);
+  a35=(a35+a30);
+  a30=(a02/a24);
+  a36=arg[3]? arg[3][17] : 0;
+  a30=(a30*a36);
+  a35=(a35+a30);
+  a34=(a34-a35);
+  a13=(a13-a34);
+  if (res[1]!=0) res[1][2]=a13;
+  a12=(a12*a09);
+  a13=arg[1]? arg[1][3] : 0;
+  a34=(a13+a15);
+  a35=cos(a34);
+  a35=(a35*a18);
+  a30=(a35*a10);
+  a12=(a12+a30);
+  a34=sin(a34);
+  a34=(a34*a18);
+  a30=(a34*a11);
+  a12=(a12+a30);
+  a15=(a13+a15);
+  a30=cos(a15);
+  a19=(a30*a19);
+  a19=(a19*a23);
+  a19=(a19*a18);
+  a13=(a13/a25);
+  a23=arg[3]? arg[3][14] : 0;
+  a13=(a13*a23);
+  a23=(a03/a24);
+  a36=arg[3]? arg[3][18] : 0;
+  a23=(a23*a36);
+  a13=(a13+a23);
+  a15=sin(a15);
+  a26=(a15*a26);
+  a26=(a26*a18);
+  a13=(a13+a26);
+  a19=(a19-a13);
+  a12=(a12-a19);
+  if (res[1]!=0) res[1][3]=a12;
+  a22=(a22*a08);
+  a17=(a17*a06);
+  a27=(a27*a07);
+  a17=(a17+a27);
+  a22=(a22-a17);
+  a35=(a35*a09);
+  a22=(a22+a35);
+  a35=4.;
+  a17=arg[3]? arg[3][1] : 0;
+  a35=(a35*a17);
+  a17=arg[3]? arg[3][5] : 0;
+  a17=(a35+a17);
+  a17=(a17*a10);
+  a22=(a22+a17);
+  a17=(a15*a18);
+  a33=(a33*a18);
+  a10=(a33+a28);
+  a17=(a17-a10);
+  a10=(a21*a18);
+  a17=(a17+a10);
+  a10=(2.*a02);
+  a27=(a33*a10);
+  a17=(a17-a27);
+  a02=casadi_sq(a02);
+  a33=(a33*a02);
+  a17=(a17-a33);
+  a33=casadi_sq(a01);
+  a27=(a33*a28);
+  a17=(a17-a27);
+  a27=-2.;
+  a28=(a27*a28);
+  a28=(a28*a01);
+  a17=(a17+a28);
+  a28=casadi_sq(a03);
+  a12=(a15*a28);
+  a12=(a12*a18);
+  a17=(a17+a12);
+  a12=casadi_sq(a00);
+  a19=(a12*a21);
+  a19=(a19*a18);
+  a17=(a17+a19);
+  a19=arg[1]? arg[1][4] : 0;
+  a19=(a19/a25);
+  a13=arg[3]? arg[3][7] : 0;
+  a19=(a19*a13);
+  a17=(a17-a19);
+  a04=(a04/a24);
+  a19=arg[3]? arg[3][9] : 0;
+  a04=(a04*a19);
+  a17=(a17-a04);
+  a15=(2.*a15);
+  a15=(a15*a03);
+  a15=(a15*a18);
+  a17=(a17+a15);
+  a21=(2.*a21);
+  a21=(a21*a00);
+  a21=(a21*a18);
+  a17=(a17+a21);
+  a22=(a22-a17);
+  if (res[1]!=0) res[1][4]=a22;
+  a16=(a16*a06);
+  a14=(a14*a07);
+  a16=(a16-a14);
+  a31=(a31*a08);
+  a16=(a16-a31);
+  a34=(a34*a09);
+  a16=(a16+a34);
+  a34=arg[3]? arg[3][6] : 0;
+  a35=(a35+a34);
+  a35=(a35*a11);
+  a16=(a16+a35);
+  a35=(a20*a18);
+  a30=(a30*a18);
+  a11=(a32+a30);
+  a35=(a35-a11);
+  a11=(a29*a18);
+  a35=(a35+a11);
+  a10=(a32*a10);
+  a35=(a35-a10);
+  a32=(a32*a02);
+  a35=(a35-a32);
+  a28=(a28*a30);
+  a35=(a35-a28);
+  a27=(a27*a30);
+  a27=(a27*a03);
+  a35=(a35+a27);
+  a33=(a33*a29);
+  a33=(a33*a18);
+  a35=(a35+a33);
+  a12=(a12*a20);
+  a12=(a12*a18);
+  a35=(a35+a12);
+  a12=arg[1]? arg[1][5] : 0;
+  a12=(a12/a25);
+  a25=arg[3]? arg[3][8] : 0;
+  a12=(a12*a25);
+  a35=(a35-a12);
+  a05=(a05/a24);
+  a24=arg[3]? arg[3][10] : 0;
+  a05=(a05*a24);
+  a35=(a35-a05);
+  a20=(2.*a20);
+  a20=(a20*a00);
+  a20=(a20*a18);
+  a35=(a35+a20);
+  a29=(2.*a29);
+  a29=(a29*a01);
+  a29=(a29*a18);
+  a35=(a35+a29);
+  a16=(a16-a35);
+  if (res[1]!=0) res[1][5]=a16;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int articulated_hub_xy_time_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f6(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int articulated_hub_xy_time_dae_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void articulated_hub_xy_time_dae_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void articulated_hub_xy_time_dae_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void articulated_hub_xy_time_dae_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int articulated_hub_xy_time_dae_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int articulated_hub_xy_time_dae_n_out(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_real articulated_hub_xy_time_dae_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* articulated_hub_xy_time_dae_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "z";
+    case 3: return "p";
+    case 4: return "u";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* articulated_hub_xy_time_dae_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "ode";
+    case 1: return "alg";
+    case 2: return "quad";
+    case 3: return "zero";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* articulated_hub_xy_time_dae_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s13;
+    case 2: return casadi_s4;
+    case 3: return casadi_s3;
+    case 4: return casadi_s14;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* articulated_hub_xy_time_dae_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s13;
+    case 1: return casadi_s4;
+    case 2: return casadi_s14;
+    case 3: return casadi_s14;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int articulated_hub_xy_time_dae_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 4;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int articulated_hub_xy_time_dae_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 4*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* jac_articulated_hub_xy_time_dae:(t,x[12],z[6],p[19],u[0],out_ode[12x1,0nz],out_alg[6x1,0nz],out_quad[0],out_zero[0])->(jac_ode_t[12x1,0nz],jac_ode_x[12x12,6nz],jac_ode_z[12x6,6nz],jac_ode_p[12x19,0nz],jac_ode_u[12x0],jac_alg_t[6],jac_alg_x[6x12,28nz],jac_alg_z[6x6,22nz],jac_alg_p[6x19,36nz],jac_alg_u[6x0],jac_quad_t[0],jac_quad_x[0x12],jac_quad_z[0x6],jac_quad_p[0x19],jac_quad_u[],jac_zero_t[0],jac_zero_x[0x12],jac_zero_z[0x6],jac_zero_p[0x19],jac_zero_u[]) */
+static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61, a62, a63, a64, a65, a66, a67, a68, a69, a70, a71;
+  a00=1.;
+  if (res[1]!=0) res[1][0]=a00;
+  if (res[1]!=0) res[1][1]=a00;
+  if (res[1]!=0) res[1][2]=a00;
+  if (res[1]!=0) res[1][3]=a00;
+  if (res[1]!=0) res[1][4]=a00;
+  if (res[1]!=0) res[1][5]=a00;
+  if (res[2]!=0) res[2][0]=a00;
+  if (res[2]!=0) res[2][1]=a00;
+  if (res[2]!=0) res[2][2]=a00;
+  if (res[2]!=0) res[2][3]=a00;
+  if (res[2]!=0) res[2][4]=a00;
+  if (res[2]!=0) res[2][5]=a00;
+  a01=arg[1]? arg[1][0] : 0;
+  a02=arg[0]? arg[0][0] : 0;
+  a03=(a01+a02);
+  a04=cos(a03);
+  a05=arg[3]? arg[3][4] : 0;
+  a06=cos(a02);
+  a07=(a05*a06);
+  a08=arg[3]? arg[3][2] : 0;
+  a09=(a07*a08);
+  a09=(a04*a09);
+  a10=sin(a03);
+  a11=sin(a02);
+  a12=(a05*a08);
+  a13=(a11*a12);
+  a13=(a10*a13);
+  a09=(a09+a13);
+  a13=sin(a02);
+  a14=sin(a03);
+  a15=(a14*a08);
+  a16=(a05*a15);
+  a16=(a13*a16);
+  a16=(a09-a16);
+  a17=cos(a02);
+  a03=cos(a03);
+  a12=(a03*a12);
+  a12=(a17*a12);
+  a16=(a16-a12);
+  a12=(a01+a02);
+  a18=sin(a12);
+  a19=arg[2]? arg[2][5] : 0;
+  a20=(a08*a19);
+  a20=(a18*a20);
+  a21=cos(a12);
+  a22=arg[2]? arg[2][4] : 0;
+  a23=(a08*a22);
+  a23=(a21*a23);
+  a20=(a20+a23);
+  a16=(a16-a20);
+  if (res[5]!=0) res[5][0]=a16;
+  a16=arg[1]? arg[1][1] : 0;
+  a23=(a16+a02);
+  a24=cos(a23);
+  a25=(a08*a07);
+  a25=(a24*a25);
+  a26=sin(a23);
+  a27=(a05*a08);
+  a28=(a11*a27);
+  a28=(a26*a28);
+  a25=(a25+a28);
+  a28=(a16+a02);
+  a29=sin(a28);
+  a30=(a08*a22);
+  a30=(a29*a30);
+  a31=cos(a28);
+  a32=(a08*a19);
+  a32=(a31*a32);
+  a30=(a30-a32);
+  a32=(a25+a30);
+  a33=sin(a23);
+  a34=(a08*a33);
+  a35=(a05*a34);
+  a35=(a13*a35);
+  a32=(a32-a35);
+  a23=cos(a23);
+  a27=(a23*a27);
+  a27=(a17*a27);
+  a32=(a32-a27);
+  if (res[5]!=0) res[5][1]=a32;
+  a32=arg[1]? arg[1][2] : 0;
+  a27=(a32+a02);
+  a35=cos(a27);
+  a36=(a08*a07);
+  a36=(a35*a36);
+  a37=sin(a27);
+  a38=(a05*a08);
+  a39=(a11*a38);
+  a39=(a37*a39);
+  a36=(a36+a39);
+  a39=(a32+a02);
+  a40=sin(a39);
+  a41=(a08*a19);
+  a41=(a40*a41);
+  a42=cos(a39);
+  a43=(a08*a22);
+  a43=(a42*a43);
+  a41=(a41+a43);
+  a43=(a36+a41);
+  a44=sin(a27);
+  a45=(a08*a44);
+  a46=(a05*a45);
+  a46=(a13*a46);
+  a43=(a43-a46);
+  a27=cos(a27);
+  a38=(a27*a38);
+  a38=(a17*a38);
+  a43=(a43-a38);
+  if (res[5]!=0) res[5][2]=a43;
+  a43=arg[1]? arg[1][3] : 0;
+  a38=(a43+a02);
+  a46=cos(a38);
+  a47=(a07*a08);
+  a47=(a46*a47);
+  a48=sin(a38);
+  a49=(a05*a08);
+  a50=(a11*a49);
+  a50=(a48*a50);
+  a47=(a47+a50);
+  a02=(a43+a02);
+  a50=cos(a02);
+  a51=(a08*a19);
+  a51=(a50*a51);
+  a52=sin(a02);
+  a53=(a08*a22);
+  a53=(a52*a53);
+  a51=(a51-a53);
+  a53=(a47+a51);
+  a54=sin(a38);
+  a55=(a54*a08);
+  a56=(a05*a55);
+  a13=(a13*a56);
+  a53=(a53-a13);
+  a38=cos(a38);
+  a49=(a38*a49);
+  a17=(a17*a49);
+  a53=(a53-a17);
+  if (res[5]!=0) res[5][3]=a53;
+  a53=arg[1]? arg[1][9] : 0;
+  a17=(a53*a08);
+  a17=(-a17);
+  a17=(2.*a17);
+  a49=casadi_sq(a53);
+  a13=(a49*a08);
+  a17=(a17-a13);
+  a17=(a17-a08);
+  a46=(a46*a17);
+  a17=arg[2]? arg[2][3] : 0;
+  a13=(a08*a17);
+  a52=(a52*a13);
+  a13=(a46-a52);
+  a56=arg[1]? arg[1][8] : 0;
+  a57=casadi_sq(a56);
+  a58=(2.*a56);
+  a59=(a57+a58);
+  a59=(a59+a00);
+  a60=(a08*a59);
+  a37=(a37*a60);
+  a13=(a13-a37);
+  a60=arg[2]? arg[2][2] : 0;
+  a61=(a08*a60);
+  a42=(a42*a61);
+  a13=(a13+a42);
+  a61=arg[1]? arg[1][7] : 0;
+  a62=casadi_sq(a61);
+  a63=-2.;
+  a64=(a63*a61);
+  a64=(a62-a64);
+  a64=(a64+a00);
+  a65=(a08*a64);
+  a24=(a24*a65);
+  a13=(a13+a24);
+  a65=arg[2]? arg[2][1] : 0;
+  a66=(a08*a65);
+  a29=(a29*a66);
+  a13=(a13+a29);
+  a66=arg[1]? arg[1][6] : 0;
+  a67=(a66*a08);
+  a67=(-a67);
+  a67=(2.*a67);
+  a68=casadi_sq(a66);
+  a69=(a68*a08);
+  a67=(a67-a69);
+  a67=(a67-a08);
+  a10=(a10*a67);
+  a13=(a13-a10);
+  a67=arg[2]? arg[2][0] : 0;
+  a69=(a08*a67);
+  a21=(a21*a69);
+  a13=(a13-a21);
+  if (res[5]!=0) res[5][4]=a13;
+  a13=(a08*a17);
+  a50=(a50*a13);
+  a13=(a63*a53);
+  a13=(a49-a13);
+  a13=(a13+a00);
+  a69=(a08*a13);
+  a48=(a48*a69);
+  a69=(a50-a48);
+  a57=(a57+a58);
+  a57=(a57+a00);
+  a00=(a08*a57);
+  a35=(a35*a00);
+  a69=(a69+a35);
+  a00=(a08*a60);
+  a40=(a40*a00);
+  a69=(a69+a40);
+  a00=(a61*a08);
+  a00=(-a00);
+  a00=(2.*a00);
+  a58=(a62*a08);
+  a00=(a00-a58);
+  a00=(a00-a08);
+  a26=(a26*a00);
+  a69=(a69-a26);
+  a00=(a08*a65);
+  a31=(a31*a00);
+  a69=(a69-a31);
+  a00=(a66*a08);
+  a00=(-a00);
+  a00=(2.*a00);
+  a58=(a68*a08);
+  a00=(a00-a58);
+  a00=(a00-a08);
+  a04=(a04*a00);
+  a69=(a69+a04);
+  a00=(a08*a67);
+  a18=(a18*a00);
+  a69=(a69-a18);
+  if (res[5]!=0) res[5][5]=a69;
+  a69=arg[3]? arg[3][11] : 0;
+  a00=arg[3]? arg[3][0] : 0;
+  a58=casadi_sq(a00);
+  a70=(a69/a58);
+  a70=(a70+a09);
+  a70=(a70-a20);
+  if (res[6]!=0) res[6][0]=a70;
+  a10=(a10+a21);
+  a10=(-a10);
+  if (res[6]!=0) res[6][1]=a10;
+  a04=(a04-a18);
+  if (res[6]!=0) res[6][2]=a04;
+  a04=arg[3]? arg[3][12] : 0;
+  a18=(a04/a58);
+  a18=(a18+a25);
+  a18=(a18+a30);
+  if (res[6]!=0) res[6][3]=a18;
+  a24=(a24+a29);
+  if (res[6]!=0) res[6][4]=a24;
+  a26=(a26+a31);
+  a26=(-a26);
+  if (res[6]!=0) res[6][5]=a26;
+  a26=arg[3]? arg[3][13] : 0;
+  a31=(a26/a58);
+  a31=(a31+a36);
+  a31=(a31+a41);
+  if (res[6]!=0) res[6][6]=a31;
+  a42=(a42-a37);
+  if (res[6]!=0) res[6][7]=a42;
+  a35=(a35+a40);
+  if (res[6]!=0) res[6][8]=a35;
+  a35=arg[3]? arg[3][14] : 0;
+  a40=(a35/a58);
+  a40=(a40+a47);
+  a40=(a40+a51);
+  if (res[6]!=0) res[6][9]=a40;
+  a46=(a46-a52);
+  if (res[6]!=0) res[6][10]=a46;
+  a50=(a50-a48);
+  if (res[6]!=0) res[6][11]=a50;
+  a50=arg[3]? arg[3][7] : 0;
+  a48=(a50/a58);
+  if (res[6]!=0) res[6][12]=a48;
+  a48=arg[3]? arg[3][8] : 0;
+  a46=(a48/a58);
+  if (res[6]!=0) res[6][13]=a46;
+  a46=arg[3]? arg[3][15] : 0;
+  a52=(a46/a00);
+  if (res[6]!=0) res[6][14]=a52;
+  a52=(2.*a03);
+  a40=(a52*a08);
+  a51=(2.*a66);
+  a47=(a03*a08);
+  a47=(a51*a47);
+  a40=(a40+a47);
+  a40=(-a40);
+  if (res[6]!=0) res[6][15]=a40;
+  a40=(2.*a14);
+  a47=(a40*a08);
+  a42=(a14*a08);
+  a51=(a51*a42);
+  a47=(a47+a51);
+  a47=(-a47);
+  if (res[6]!=0) res[6][16]=a47;
+  a47=arg[3]? arg[3][16] : 0;
+  a51=(a47/a00);
+  if (res[6]!=0) res[6][17]=a51;
+  a51=(2.*a61);
+  a42=(a51*a34);
+  a37=(a63*a34);
+  a42=(a42-a37);
+  if (res[6]!=0) res[6][18]=a42;
+  a42=(2.*a23);
+  a37=(a42*a08);
+  a31=(a23*a08);
+  a51=(a51*a31);
+  a37=(a37+a51);
+  a37=(-a37);
+  if (res[6]!=0) res[6][19]=a37;
+  a37=arg[3]? arg[3][17] : 0;
+  a51=(a37/a00);
+  if (res[6]!=0) res[6][20]=a51;
+  a51=(2.*a56);
+  a31=(a27*a08);
+  a41=(a51*a31);
+  a31=(2.*a31);
+  a41=(a41+a31);
+  if (res[6]!=0) res[6][21]=a41;
+  a51=(a51*a45);
+  a41=(2.*a45);
+  a51=(a51+a41);
+  if (res[6]!=0) res[6][22]=a51;
+  a51=arg[3]? arg[3][18] : 0;
+  a41=(a51/a00);
+  if (res[6]!=0) res[6][23]=a41;
+  a41=(2.*a54);
+  a31=(a41*a08);
+  a36=(2.*a53);
+  a24=(a54*a08);
+  a24=(a36*a24);
+  a31=(a31+a24);
+  a31=(-a31);
+  if (res[6]!=0) res[6][24]=a31;
+  a31=(a38*a08);
+  a36=(a36*a31);
+  a63=(a63*a31);
+  a36=(a36-a63);
+  if (res[6]!=0) res[6][25]=a36;
+  a36=arg[3]? arg[3][9] : 0;
+  a63=(a36/a00);
+  if (res[6]!=0) res[6][26]=a63;
+  a63=arg[3]? arg[3][10] : 0;
+  a31=(a63/a00);
+  if (res[6]!=0) res[6][27]=a31;
+  a31=arg[3]? arg[3][3] : 0;
+  if (res[7]!=0) res[7][0]=a31;
+  a24=sin(a12);
+  a29=(a24*a08);
+  a18=(-a29);
+  if (res[7]!=0) res[7][1]=a18;
+  a12=cos(a12);
+  a18=(a12*a08);
+  if (res[7]!=0) res[7][2]=a18;
+  if (res[7]!=0) res[7][3]=a31;
+  a30=cos(a28);
+  a25=(a30*a08);
+  a10=(-a25);
+  if (res[7]!=0) res[7][4]=a10;
+  a28=sin(a28);
+  a10=(a28*a08);
+  a21=(-a10);
+  if (res[7]!=0) res[7][5]=a21;
+  if (res[7]!=0) res[7][6]=a31;
+  a21=sin(a39);
+  a70=(a21*a08);
+  if (res[7]!=0) res[7][7]=a70;
+  a39=cos(a39);
+  a20=(a39*a08);
+  a09=(-a20);
+  if (res[7]!=0) res[7][8]=a09;
+  if (res[7]!=0) res[7][9]=a31;
+  a31=cos(a02);
+  a09=(a31*a08);
+  if (res[7]!=0) res[7][10]=a09;
+  a02=sin(a02);
+  a71=(a02*a08);
+  if (res[7]!=0) res[7][11]=a71;
+  a29=(-a29);
+  if (res[7]!=0) res[7][12]=a29;
+  a25=(-a25);
+  if (res[7]!=0) res[7][13]=a25;
+  if (res[7]!=0) res[7][14]=a70;
+  if (res[7]!=0) res[7][15]=a09;
+  a09=4.;
+  a70=arg[3]? arg[3][1] : 0;
+  a70=(a09*a70);
+  a25=arg[3]? arg[3][5] : 0;
+  a25=(a70+a25);
+  if (res[7]!=0) res[7][16]=a25;
+  if (res[7]!=0) res[7][17]=a18;
+  a10=(-a10);
+  if (res[7]!=0) res[7][18]=a10;
+  a20=(-a20);
+  if (res[7]!=0) res[7][19]=a20;
+  if (res[7]!=0) res[7][20]=a71;
+  a71=arg[3]? arg[3][6] : 0;
+  a70=(a70+a71);
+  if (res[7]!=0) res[7][21]=a70;
+  a70=(a66/a00);
+  a71=(a70/a00);
+  a71=(a71*a46);
+  a46=(2.*a00);
+  a01=(a01/a58);
+  a20=(a01/a58);
+  a20=(a20*a69);
+  a20=(a46*a20);
+  a71=(a71+a20);
+  a71=(-a71);
+  if (res[8]!=0) res[8][0]=a71;
+  a71=(a61/a00);
+  a20=(a71/a00);
+  a20=(a20*a47);
+  a16=(a16/a58);
+  a47=(a16/a58);
+  a47=(a47*a04);
+  a47=(a46*a47);
+  a20=(a20+a47);
+  a20=(-a20);
+  if (res[8]!=0) res[8][1]=a20;
+  a56=(a56/a00);
+  a20=(a56/a00);
+  a20=(a20*a37);
+  a32=(a32/a58);
+  a37=(a32/a58);
+  a37=(a37*a26);
+  a37=(a46*a37);
+  a20=(a20+a37);
+  a20=(-a20);
+  if (res[8]!=0) res[8][2]=a20;
+  a20=(a53/a00);
+  a37=(a20/a00);
+  a37=(a37*a51);
+  a43=(a43/a58);
+  a51=(a43/a58);
+  a51=(a51*a35);
+  a51=(a46*a51);
+  a37=(a37+a51);
+  a37=(-a37);
+  if (res[8]!=0) res[8][3]=a37;
+  a37=arg[1]? arg[1][10] : 0;
+  a37=(a37/a00);
+  a51=(a37/a00);
+  a51=(a51*a36);
+  a36=arg[1]? arg[1][4] : 0;
+  a36=(a36/a58);
+  a35=(a36/a58);
+  a35=(a35*a50);
+  a35=(a46*a35);
+  a51=(a51+a35);
+  a51=(-a51);
+  if (res[8]!=0) res[8][4]=a51;
+  a51=arg[1]? arg[1][11] : 0;
+  a51=(a51/a00);
+  a00=(a51/a00);
+  a00=(a00*a63);
+  a63=arg[1]? arg[1][5] : 0;
+  a63=(a63/a58);
+  a58=(a63/a58);
+  a58=(a58*a48);
+  a46=(a46*a58);
+  a00=(a00+a46);
+  a00=(-a00);
+  if (res[8]!=0) res[8][5]=a00;
+  a00=(a09*a22);
+  if (res[8]!=0) res[8][6]=a00;
+  a09=(a09*a19);
+  if (res[8]!=0) res[8][7]=a09;
+  a09=(a14*a07);
+  a00=(a11*a03);
+  a46=(a00*a05);
+  a09=(a09-a46);
+  a46=(a12*a19);
+  a09=(a09+a46);
+  a46=(a24*a22);
+  a09=(a09-a46);
+  if (res[8]!=0) res[8][8]=a09;
+  a09=(a33*a07);
+  a46=(a11*a23);
+  a58=(a46*a05);
+  a09=(a09-a58);
+  a58=(a28*a19);
+  a09=(a09-a58);
+  a58=(a30*a22);
+  a09=(a09-a58);
+  if (res[8]!=0) res[8][9]=a09;
+  a09=(a44*a07);
+  a58=(a27*a11);
+  a48=(a58*a05);
+  a09=(a09-a48);
+  a48=(a39*a19);
+  a09=(a09-a48);
+  a48=(a21*a22);
+  a09=(a09+a48);
+  if (res[8]!=0) res[8][10]=a09;
+  a07=(a54*a07);
+  a11=(a38*a11);
+  a05=(a11*a05);
+  a07=(a07-a05);
+  a05=(a02*a19);
+  a07=(a07+a05);
+  a05=(a31*a22);
+  a07=(a07+a05);
+  if (res[8]!=0) res[8][11]=a07;
+  a27=(a27*a59);
+  a52=(a52*a66);
+  a41=(a41*a53);
+  a52=(a52+a41);
+  a41=(a68*a03);
+  a52=(a52+a41);
+  a49=(a54*a49);
+  a52=(a52+a49);
+  a52=(a52+a03);
+  a27=(a27-a52);
+  a27=(a27-a54);
+  a31=(a31*a17);
+  a27=(a27+a31);
+  a21=(a21*a60);
+  a27=(a27+a21);
+  a33=(a33*a64);
+  a27=(a27+a33);
+  a30=(a30*a65);
+  a27=(a27-a30);
+  a24=(a24*a67);
+  a27=(a27-a24);
+  if (res[8]!=0) res[8][12]=a27;
+  a38=(a38*a13);
+  a42=(a42*a61);
+  a40=(a40*a66);
+  a42=(a42+a40);
+  a68=(a68*a14);
+  a42=(a42+a68);
+  a62=(a62*a23);
+  a42=(a42+a62);
+  a42=(a42+a23);
+  a38=(a38-a42);
+  a38=(a38-a14);
+  a02=(a02*a17);
+  a38=(a38+a02);
+  a44=(a44*a57);
+  a38=(a38+a44);
+  a39=(a39*a60);
+  a38=(a38-a39);
+  a28=(a28*a65);
+  a38=(a38-a28);
+  a12=(a12*a67);
+  a38=(a38+a12);
+  if (res[8]!=0) res[8][13]=a38;
+  if (res[8]!=0) res[8][14]=a67;
+  if (res[8]!=0) res[8][15]=a65;
+  if (res[8]!=0) res[8][16]=a60;
+  if (res[8]!=0) res[8][17]=a17;
+  a15=(a06*a15);
+  a00=(a00*a08);
+  a15=(a15-a00);
+  if (res[8]!=0) res[8][18]=a15;
+  a34=(a06*a34);
+  a46=(a46*a08);
+  a34=(a34-a46);
+  if (res[8]!=0) res[8][19]=a34;
+  a45=(a06*a45);
+  a58=(a58*a08);
+  a45=(a45-a58);
+  if (res[8]!=0) res[8][20]=a45;
+  a06=(a06*a55);
+  a11=(a11*a08);
+  a06=(a06-a11);
+  if (res[8]!=0) res[8][21]=a06;
+  if (res[8]!=0) res[8][22]=a22;
+  if (res[8]!=0) res[8][23]=a19;
+  if (res[8]!=0) res[8][24]=a36;
+  if (res[8]!=0) res[8][25]=a63;
+  if (res[8]!=0) res[8][26]=a37;
+  if (res[8]!=0) res[8][27]=a51;
+  if (res[8]!=0) res[8][28]=a01;
+  if (res[8]!=0) res[8][29]=a16;
+  if (res[8]!=0) res[8][30]=a32;
+  if (res[8]!=0) res[8][31]=a43;
+  if (res[8]!=0) res[8][32]=a70;
+  if (res[8]!=0) res[8][33]=a71;
+  if (res[8]!=0) res[8][34]=a56;
+  if (res[8]!=0) res[8][35]=a20;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_articulated_hub_xy_time_dae(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f7(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int jac_articulated_hub_xy_time_dae_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void jac_articulated_hub_xy_time_dae_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_articulated_hub_xy_time_dae_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void jac_articulated_hub_xy_time_dae_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_articulated_hub_xy_time_dae_n_in(void) { return 9;}
+
+CASADI_SYMBOL_EXPORT casadi_int jac_articulated_hub_xy_time_dae_n_out(void) { return 20;}
+
+CASADI_SYMBOL_EXPORT casadi_real jac_articulated_hub_xy_time_dae_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_articulated_hub_xy_time_dae_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "z";
+    case 3: return "p";
+    case 4: return "u";
+    case 5: return "out_ode";
+    case 6: return "out_alg";
+    case 7: return "out_quad";
+    case 8: return "out_zero";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* jac_articulated_hub_xy_time_dae_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "jac_ode_t";
+    case 1: return "jac_ode_x";
+    case 2: return "jac_ode_z";
+    case 3: return "jac_ode_p";
+    case 4: return "jac_ode_u";
+    case 5: return "jac_alg_t";
+    case 6: return "jac_alg_x";
+    case 7: return "jac_alg_z";
+    case 8: return "jac_alg_p";
+    case 9: return "jac_alg_u";
+    case 10: return "jac_quad_t";
+    case 11: return "jac_quad_x";
+    case 12: return "jac_quad_z";
+    case 13: return "jac_quad_p";
+    case 14: return "jac_quad_u";
+    case 15: return "jac_zero_t";
+    case 16: return "jac_zero_x";
+    case 17: return "jac_zero_z";
+    case 18: return "jac_zero_p";
+    case 19: return "jac_zero_u";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_articulated_hub_xy_time_dae_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s13;
+    case 2: return casadi_s4;
+    case 3: return casadi_s3;
+    case 4: return casadi_s14;
+    case 5: return casadi_s15;
+    case 6: return casadi_s10;
+    case 7: return casadi_s14;
+    case 8: return casadi_s14;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* jac_articulated_hub_xy_time_dae_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s15;
+    case 1: return casadi_s16;
+    case 2: return casadi_s17;
+    case 3: return casadi_s18;
+    case 4: return casadi_s19;
+    case 5: return casadi_s4;
+    case 6: return casadi_s20;
+    case 7: return casadi_s21;
+    case 8: return casadi_s22;
+    case 9: return casadi_s23;
+    case 10: return casadi_s14;
+    case 11: return casadi_s24;
+    case 12: return casadi_s25;
+    case 13: return casadi_s26;
+    case 14: return casadi_s27;
+    case 15: return casadi_s14;
+    case 16: return casadi_s24;
+    case 17: return casadi_s25;
+    case 18: return casadi_s26;
+    case 19: return casadi_s27;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int jac_articulated_hub_xy_time_dae_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 9;
+  if (sz_res) *sz_res = 20;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int jac_articulated_hub_xy_time_dae_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 9*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 20*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
   if (sz_w) *sz_w = 0*sizeof(casadi_real);
   return 0;

@@ -55,7 +55,7 @@ def test_differential_lag_has_the_collective_equation():
     from groundres.derive.rotor_fuselage import coefficient_matrices, fixed_frame_equations
 
     N = 4
-    fixed, linear = fixed_frame_equations(a.rotating_frame_equations(N))
+    fixed, linear = fixed_frame_equations(a.identical_blade_equations(N))
     differential = coefficient_matrices([sum((-1) ** k * e for k, e in enumerate(linear[:N])) / N], [fixed["z_d"]])
     *_, collective = a.multiblade_equations(N)
     assert all(sp.simplify(d[0, 0] - c) == 0 for d, c in zip(differential, collective))
@@ -70,3 +70,46 @@ def test_blade_kinetic_energy_from_its_moments():
 def test_fewer_than_three_blades_is_rejected():
     with pytest.raises(ValueError, match="at least 3"):
         a.rotating_frame_equations(2)
+
+
+def test_time_domain_equations_are_newton_eulers():
+    """The emitted rotating-frame equations (CasADi and compiled C) equal the Newton-Euler equations of the blades and the hub.
+
+    With ``theta_k = psi_k + zeta_k`` (blade ``k``'s direction), in ``tau``
+    and over ``Omega^2``: each blade's moment about its accelerating hinge,
+    ``I_b zeta_k'' + S_b (-sin theta_k x'' + cos theta_k y'') + e S_b sin zeta_k
+    + c_k zeta_k'/Omega + k_k zeta_k/Omega^2 = 0``, and the hub's momentum,
+    ``(M_x + N m_b) x'' + S_b sum_k (cos theta_k)'' + C_x x'/Omega + K_x x/Omega^2 = 0``
+    (``sin`` for ``y``), ``(cos theta)'' = -sin theta zeta'' - cos theta (1 + zeta')^2``.
+    """
+    import numpy as np
+
+    from groundres.runtime import contract, generated
+
+    N = 4
+    code = generated.shipped(contract.SHIPPED_SETTINGS[1])
+    rng = np.random.default_rng(7)
+    shared = dict(zip(contract.ARTICULATED_HUB_XY_TIME_SHARED, rng.uniform(0.5, 2.0, len(contract.ARTICULATED_HUB_XY_TIME_SHARED))))
+    k_lag, c_lag = rng.uniform(0.0, 2.0, (2, N))
+    p = code.load(contract.ARTICULATED_HUB_XY_TIME_PACKER)(*shared.values(), k_lag, c_lag)
+    W, m_b, S_b, I_b, e = (shared[n] for n in ("Omega", "m_b", "S_b", "I_b", "e"))
+    for backend in ("casadi", "c"):
+        mass, forcing = (code.load(contract.articulated_time_function(part), backend) for part in ("mass", "forcing"))
+        for _ in range(3):
+            tau = rng.uniform(0, 2 * np.pi)
+            q, qd = rng.normal(scale=0.5, size=(2, N + 2))
+            zeta, zeta_d, (x_d, y_d), (x, y) = q[:N], qd[:N], qd[N:], q[N:]
+            theta = tau + 2 * np.pi * np.arange(N) / N + zeta
+            M = np.zeros((N + 2, N + 2))
+            M[np.arange(N), np.arange(N)] = I_b
+            M[:N, N], M[:N, N + 1] = -S_b * np.sin(theta), S_b * np.cos(theta)
+            M[N, :N], M[N + 1, :N] = M[:N, N], M[:N, N + 1]
+            M[N, N], M[N + 1, N + 1] = shared["M_x"] + N * m_b, shared["M_y"] + N * m_b
+            spin = (1 + zeta_d) ** 2
+            F = np.concatenate([
+                -(e * S_b * np.sin(zeta) + c_lag * zeta_d / W + k_lag * zeta / W**2),
+                [S_b * np.sum(np.cos(theta) * spin) - shared["C_x"] * x_d / W - shared["K_x"] * x / W**2,
+                 S_b * np.sum(np.sin(theta) * spin) - shared["C_y"] * y_d / W - shared["K_y"] * y / W**2],
+            ])
+            np.testing.assert_allclose(mass(tau, q, p).full(), M, rtol=1e-12, atol=1e-12)
+            np.testing.assert_allclose(forcing(tau, q, qd, p).full().ravel(), F, rtol=1e-12, atol=1e-12)
