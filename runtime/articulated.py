@@ -24,6 +24,7 @@ import pandas as pd
 
 from . import contract, eigen, generated
 from .evaluate import evaluate_mapped
+from .model_points import uniform_factor
 from .operating_point import check_rpm, rpm_to_rad_s
 from .parameters import ArticulatedModel
 
@@ -55,6 +56,9 @@ def linear_system(model: ArticulatedModel, rpm) -> tuple[np.ndarray, ...]:
     Parameters
     ----------
     model : ArticulatedModel
+        Identical blades: a per-blade factor (``blade_damping_scale`` on
+        ``c_lag``, ``blade_stiffness_scale`` on ``k_lag``) the same on every
+        blade; dissimilar blades are ``floquet``'s.
     rpm : float or array_like
         Rotor speed(s), rpm, within ``operating_point.RPM_RANGE``.
 
@@ -69,8 +73,8 @@ def linear_system(model: ArticulatedModel, rpm) -> tuple[np.ndarray, ...]:
     code.check_blades(model)
     rpm = check_rpm(rpm)
     Omega = rpm_to_rad_s(rpm)
-    names = contract.ARTICULATED_HUB_XY_INPUTS
-    values = [getattr(model, INPUT_FIELDS[name]) for name in names[1:]]
+    factors = {"k_lag": uniform_factor(model, "blade_stiffness_scale"), "c_lag": uniform_factor(model, "blade_damping_scale")}
+    values = [getattr(model, INPUT_FIELDS[name]) * factors.get(name, 1.0) for name in contract.ARTICULATED_HUB_XY_INPUTS[1:]]
     M, C, K, *collective = evaluate_mapped(code.load(contract.ARTICULATED_HUB_XY_LINEAR), Omega, *values)
     return (Omega, M, C, K, *(np.reshape(c, Omega.shape + (1, 1)) for c in collective))
 

@@ -145,6 +145,19 @@ class _Fields:
         with open(path, "wb") as fh:
             tomli_w.dump(self.to_dict(), fh)
 
+    @property
+    def uniform_blades(self) -> bool:
+        """Whether every blade has the same factors (``BLADE_FACTORS``): the multiblade eigenanalysis applies."""
+        return all(len(set(getattr(self, name))) == 1 for name in BLADE_FACTORS)
+
+    def _with_blades(self, changes) -> dict:
+        """``changes`` where a change of ``blades`` resets a per-blade factor that is 1 on every blade (the default) to 1 on every blade of the new count."""
+        if "blades" in changes:
+            for name in BLADE_FACTORS:
+                if name not in changes and all(v == 1.0 for v in getattr(self, name)):
+                    changes = {**changes, name: None}
+        return changes
+
 
 @dataclass(frozen=True)
 class Model(_Fields):
@@ -237,16 +250,7 @@ class Model(_Fields):
         A change of ``blades`` resets a per-blade factor that is 1 on every
         blade (the default) to 1 on every blade of the new count.
         """
-        if "blades" in changes:
-            for name in BLADE_FACTORS:
-                if name not in changes and all(v == 1.0 for v in getattr(self, name)):
-                    changes[name] = None
-        return dataclasses.replace(self, **changes)
-
-    @property
-    def uniform_blades(self) -> bool:
-        """Whether every blade has the same factors (``BLADE_FACTORS``): the multiblade eigenanalysis applies."""
-        return all(len(set(getattr(self, name))) == 1 for name in BLADE_FACTORS)
+        return dataclasses.replace(self, **self._with_blades(changes))
 
     @property
     def elastomer_params(self) -> tuple:
@@ -409,9 +413,17 @@ class ArticulatedModel(_Fields):
     hub_stiffness_y_n_per_m: float = _field(None, "N/m", "hub spring K_y", Range(0.0, 1e12, "N/m", open_low=True))
     hub_damping_x_n_s_per_m: float = _field(None, "N s/m", "hub damper C_x (0: none)", Range(0.0, 1e10, "N s/m"))
     hub_damping_y_n_s_per_m: float = _field(None, "N s/m", "hub damper C_y (0: none)", Range(0.0, 1e10, "N s/m"))
+    # Dissimilar blades: one factor per blade, blade k at psi_k = Omega t + 2 pi k/N
+    blade_damping_scale: tuple = _field(
+        None, "-", "factor on each blade's lag damper c_lag, one per blade (0: damper inoperative)", BLADE_FACTOR_RANGE)
+    blade_stiffness_scale: tuple = _field(
+        None, "-", "factor on each blade's lag spring k_lag, one per blade", BLADE_FACTOR_RANGE)
 
     def __post_init__(self):
         for f in fields(self):
+            if f.name in BLADE_FACTORS:
+                object.__setattr__(self, f.name, _blade_factor(f.name, getattr(self, f.name), self.blades))
+                continue
             value = getattr(self, f.name)
             if value is None:
                 raise ValidationError(f"{f.name} is missing: rotor = {self.rotor} with support = {self.support} needs it "
@@ -436,7 +448,7 @@ class ArticulatedModel(_Fields):
         for name in changes:
             if name not in own and _owner(name):
                 getattr(self, name)  # the ValidationError of a field of another configuration
-        return dataclasses.replace(self, **changes)
+        return dataclasses.replace(self, **self._with_blades(changes))
 
     def __getattr__(self, name):
         """A field of another configuration (``xi1``, ``I_x``, ...), asked for by an analysis of the bearingless rotor: ``ValidationError``."""

@@ -212,3 +212,16 @@ def test_analyses_of_the_bearingless_rotor_refuse_the_articulated_one_in_python(
     with pytest.raises(ValidationError, match="a field of support = pitch_roll"):
         HAMMOND.I_x
     assert not hasattr(HAMMOND, "no_such_field")
+
+
+def test_uniform_blade_factors_scale_the_lag_damper_and_spring():
+    """A factor the same on every blade is the damper (spring) scaled: eigen equals that of the scaled field; a differing one is refused."""
+    model = load_model("hammond1974").replace(lag_spring_n_m_per_rad=2.0e4)
+    scaled = model.replace(blade_damping_scale=[0.5] * 4, blade_stiffness_scale=[3.0] * 4)
+    direct = model.replace(lag_damper_n_m_s_per_rad=0.5 * model.lag_damper_n_m_s_per_rad, lag_spring_n_m_per_rad=6.0e4)
+    rpm = [150.0, 250.0]
+    a, b = articulated.eigen_sweep(scaled, rpm), articulated.eigen_sweep(direct, rpm)
+    np.testing.assert_allclose(a.sigma_per_s, b.sigma_per_s, rtol=1e-12)
+    assert not np.allclose(a.sigma_per_s, articulated.eigen_sweep(model, rpm).sigma_per_s)
+    with pytest.raises(ValidationError, match="blade_damping_scale = 0,1,1,1 differs between blades.*floquet"):
+        articulated.eigen_sweep(model.replace(blade_damping_scale=[0, 1, 1, 1]), rpm)
