@@ -219,7 +219,11 @@ def force(model: Model, deflection_m, rate_m_s, frequency_rad_s) -> np.ndarray:
     return f[..., 0]
 
 
-def negative_stiffness_onset(model: Model, search_m: float = 0.02) -> float:
+#: How far :func:`negative_stiffness_onset` looks for the onset, m.
+ONSET_SEARCH_M = 0.02
+
+
+def negative_stiffness_onset(model: Model, search_m: float = ONSET_SEARCH_M) -> float:
     """Smallest deflection ``x > 0`` (m) where the static force ``f(x, 0)`` changes sign.
 
     Beyond it the secant stiffness ``f(x)/x`` is negative: the polynomial extrapolates into
@@ -319,6 +323,8 @@ def range_warnings(model: Model, amplitude_m, what: str = "amplitudes") -> list[
     head = (f"{int(beyond.sum())} {what} exceed {x_c * 1e3:g} mm (largest {amplitude_m.max() * 1e3:.3g} mm), "
             "the range the elastomer polynomial was fitted to; ")
     if model.extrapolation == "polynomial":
+        if not np.isfinite(onset):
+            return [head + f"its static stiffness f(x)/x stays positive (no negative-stiffness onset up to {ONSET_SEARCH_M * 1e3:g} mm)"]
         return [head + f"its static stiffness f(x)/x turns negative at {onset * 1e3:.4g} mm"]
     _, slope = spring(model, x_c)
     law = f"beyond it the law continues along its tangent (extrapolation = tangent, slope {slope / 1e6:.4g} MN/m)"

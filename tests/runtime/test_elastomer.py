@@ -330,3 +330,11 @@ def test_cli_refuses_bad_law_options_in_one_line(command, option, value, words, 
     code = main(command + [option, value, "--out", str(tmp_path / "x.csv")])
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1 and words in err, err
+
+
+def test_a_polynomial_law_without_an_onset_says_so_not_inf():
+    """A stiffening polynomial (K3 = K7 = 0) has no negative-stiffness onset: the note says so, never 'at inf mm'."""
+    stiffening = MODEL.replace(K3=0.0, K7=0.0)
+    assert elastomer.negative_stiffness_onset(stiffening) == np.inf
+    (note,) = elastomer.range_warnings(stiffening, np.array([3e-3]))
+    assert "inf" not in note and "stays positive (no negative-stiffness onset up to 20 mm)" in note
