@@ -1,4 +1,6 @@
-"""The articulated rotor: rigid blades on lag hinges, here on the translating hub (``derive/hub_xy.py``).
+"""The articulated rotor: rigid blades on lag hinges, on the translating hub or the pitch/roll support.
+
+The supports: ``derive/hub_xy.py`` and ``derive/pitch_roll.py`` (SI).
 
 Blade ``k`` at azimuth ``psi_k = tau + 2 pi k/N`` (``rotor_fuselage.azimuth``)
 turns about its lag hinge at radius ``e`` by the lag angle ``zeta_k`` (rad,
@@ -7,7 +9,9 @@ element at distance ``rho`` outboard of the hinge sits at::
 
     r = h + e e_r(psi_k) + rho e_r(psi_k + zeta_k)
 
-with ``h`` the hub's displacement and ``e_r`` the radial unit vector
+with ``h`` the hub's displacement (the support's ``hub_position``: ``(x, y)``
+on the translating hub, ``h (theta_y, -theta_x)`` on the pitch/roll support)
+and ``e_r`` the radial unit vector
 (``blade.unit_vectors``). The kinetic energy ``1/2 int |dr/dtau|^2 dm`` is a
 polynomial of degree 2 in ``rho``; its integrals over the blade are its mass
 ``m_b = int dm`` (kg), first moment ``S_b = int rho dm`` (kg m) and inertia
@@ -43,7 +47,7 @@ from functools import lru_cache
 import sympy as sp
 
 from ..runtime import contract
-from . import blade, hub_xy, nonlinear
+from . import blade, hub_xy, nonlinear, pitch_roll
 from .blade import tau
 from .modal import ModalIntegrals
 from .rotor_fuselage import (
@@ -61,6 +65,9 @@ m_b, S_b, I_b = sp.symbols("m_b S_b I_b", positive=True)
 e = sp.Symbol("e", nonnegative=True)
 k_lag, c_lag = sp.symbols("k_lag c_lag", nonnegative=True)
 rho = sp.Symbol("rho", positive=True)
+
+#: The supports (``contract.SUPPORTS``) of the articulated rotor: their modules give ``COORDINATES``, ``hub_position``, ``energies``.
+SUPPORTS = {"hub_xy": hub_xy, "pitch_roll": pitch_roll}
 
 
 def kinetic_energy(zeta, psi, hub):
@@ -90,38 +97,42 @@ def hinge_energies(zeta, spring=k_lag, damper=c_lag):
 
 
 @lru_cache(maxsize=None)
-def rotating_frame_equations(N):
-    """Lagrange's equations of ``N`` articulated blades on the translating hub, coordinates ``(z_0 .. z_{N-1}, x, y)``.
+def rotating_frame_equations(N, support="hub_xy"):
+    """Lagrange's equations of ``N`` articulated blades on ``support``, coordinates ``(z_0 .. z_{N-1}, *SUPPORTS[support].COORDINATES)``.
 
-    Each equation is the dimensional one (N m for a blade, N for the hub)
-    over ``Omega^2``, in ``tau``; nonlinear (the linearisation is the
-    multiblade step's); blade ``k`` has its own ``k_lag_k``, ``c_lag_k``.
+    Each equation is the dimensional one (N m for a blade and a fuselage
+    angle, N for the hub's displacement) over ``Omega^2``, in ``tau``;
+    nonlinear (the linearisation is the multiblade step's); blade ``k`` has
+    its own ``k_lag_k``, ``c_lag_k``.
     """
     if N < 3:
         raise ValueError(f"the number of blades N must be at least 3, got {N}")
-    T, V, R = hub_xy.energies()
+    if support not in SUPPORTS:
+        raise ValueError(f"support must be one of {tuple(SUPPORTS)}, got {support!r}")
+    parts = SUPPORTS[support]
+    T, V, R = parts.energies()
     zeta = lag_coordinates(N)
     for k, zeta_k in enumerate(zeta):
-        T += kinetic_energy(zeta_k, azimuth(k, N), hub_xy.hub_position())
+        T += kinetic_energy(zeta_k, azimuth(k, N), parts.hub_position())
         spring, damper = hinge_energies(zeta_k, *blade_parameters(k).values())
         V += spring
         R += damper
-    coordinates = (*zeta, *hub_xy.COORDINATES)
+    coordinates = (*zeta, *parts.COORDINATES)
     equations = lagrange_equations(T, V, R, coordinates)
     return RotatingFrameEquations(N, coordinates, tuple(equations), ModalIntegrals(), energies=(T, V))
 
 
 @lru_cache(maxsize=None)
-def identical_blade_equations(N):
+def identical_blade_equations(N, support="hub_xy"):
     """:func:`rotating_frame_equations` of ``N`` identical blades: every ``k_lag_k``, ``c_lag_k`` the common ``k_lag``, ``c_lag``."""
-    dissimilar = rotating_frame_equations(N)
+    dissimilar = rotating_frame_equations(N, support)
     same = identical_blades(N)
     return replace(dissimilar, equations=tuple(e.xreplace(same) for e in dissimilar.equations))
 
 
 @lru_cache(maxsize=None)
-def multiblade_equations(N):
-    """``M X'' + C X' + K X = 0`` in ``X = (z_c, z_s, x, y)`` and the equation of the collective lag.
+def multiblade_equations(N, support="hub_xy"):
+    """``M X'' + C X' + K X = 0`` in ``X = (z_c, z_s, *support coordinates)`` and the equation of the collective lag.
 
     Returns ``(M, C, K, others, collective)``: ``M, C, K, others`` as
     ``rotor_fuselage.multiblade_projection`` (``others`` all zero: the
@@ -130,7 +141,7 @@ def multiblade_equations(N):
     z_0`` in ``(1/N) sum_k EOM_k``: one blade on a fixed hub,
     ``I_b z'' + c_lag/Omega z' + (k_lag/Omega^2 + e S_b) z = 0``.
     """
-    rotating = identical_blade_equations(N)
+    rotating = identical_blade_equations(N, support)
     M, C, K, others = multiblade_projection(rotating)
     fixed, linear = fixed_frame_equations(rotating)
     collective = coefficient_matrices([sum(linear[:N]) / N], [fixed["z_0"]])

@@ -9,8 +9,8 @@ of every emitted file, and a digest of the manifest itself
 (``contract.manifest_digest``), so that an edit of any of them is seen.
 
 **What**: the families of the settings' configuration (``CONFIGURATION_FAMILIES``:
-the bearingless rotor on the pitch/roll support, or the articulated rotor on
-the translating hub).
+the bearingless rotor on the pitch/roll support, the articulated rotor on the
+translating hub or on the pitch/roll support).
 
 **Where** (:func:`destination`): the folder given (``groundres derive --out
 DIR``); else, in a development checkout (:func:`development_checkout`) and for
@@ -161,18 +161,20 @@ def linear_functions(settings):
     ]
 
 
-def articulated_hub_xy_functions(settings):
-    """The linear multiblade equations of the articulated rotor on the translating hub for ``blades`` blades, with a docstring."""
-    M, C, K, _, collective = articulated.multiblade_equations(settings["blades"])
-    symbols = {"Omega": hub_xy.Omega, **{name: getattr(hub_xy, name) for name in ("M_x", "M_y", "K_x", "K_y", "C_x", "C_y")},
-               **{name: getattr(articulated, name) for name in ("m_b", "S_b", "I_b", "e", "k_lag", "c_lag")}}
-    inputs = [(name, [symbols[name]]) for name in contract.ARTICULATED_HUB_XY_INPUTS]
-    outputs = dict(zip(contract.ARTICULATED_HUB_XY_OUTPUTS, (M, C, K, *(sp.Matrix([[c]]) for c in collective))))
+def articulated_linear_functions(settings):
+    """The linear multiblade equations of the articulated rotor for ``blades`` blades on the settings' ``support``, with a docstring."""
+    support = settings["support"]
+    M, C, K, _, collective = articulated.multiblade_equations(settings["blades"], support)
+    parts = articulated.SUPPORTS[support]
+    symbols = {"Omega": hub_xy.Omega, **{name: getattr(articulated, name) for name in ("m_b", "S_b", "I_b", "e", "k_lag", "c_lag")}}
+    inputs = [(name, [symbols[name] if name in symbols else getattr(parts, name)]) for name in contract.ARTICULATED_LINEAR_INPUTS[support]]
+    outputs = dict(zip(contract.ARTICULATED_LINEAR_OUTPUTS, (M, C, K, *(sp.Matrix([[c]]) for c in collective))))
+    coordinates = ", ".join(str(c.func) for c in parts.COORDINATES)
     return [
         (
-            function(contract.ARTICULATED_HUB_XY_LINEAR, inputs, list(outputs.items())),
-            "Linear multiblade equations M X'' + C X' + K X = 0, X = (z_c, z_s, x, y), of the articulated rotor on the "
-            "translating hub (SI, over Omega^2, time over 1/Omega), and M0, C0, K0 of the collective lag z_0.",
+            function(contract.articulated_linear(support), inputs, list(outputs.items())),
+            f"Linear multiblade equations M X'' + C X' + K X = 0, X = (z_c, z_s, {coordinates}), of the articulated rotor on "
+            f"the support {support} (SI, over Omega^2, time over 1/Omega), and M0, C0, K0 of the collective lag z_0.",
         )
     ]
 
@@ -187,14 +189,15 @@ FAMILIES = {
     "rotor_fuselage_linear": linear_functions,
     "isolated_lag": isolated_lag.functions,
     "time_domain": nonlinear.functions,
-    "articulated_hub_xy_linear": articulated_hub_xy_functions,
+    "articulated_linear": articulated_linear_functions,
     "articulated_hub_xy_time_domain": articulated.time_functions,
 }
 
 #: The families of each configuration ``(rotor, support)`` (``contract.CONFIGURATIONS``).
 CONFIGURATION_FAMILIES = {
     ("bearingless", "pitch_roll"): ("elastomer", "blade", "blade_fe", "rotor_fuselage_linear", "isolated_lag", "time_domain"),
-    ("articulated", "hub_xy"): ("articulated_hub_xy_linear", "articulated_hub_xy_time_domain"),
+    ("articulated", "hub_xy"): ("articulated_linear", "articulated_hub_xy_time_domain"),
+    ("articulated", "pitch_roll"): ("articulated_linear",),
 }
 
 

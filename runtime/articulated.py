@@ -2,7 +2,7 @@
 
 At each rotor speed ``Omega`` (rad/s):
 
-1. the generated multiblade equations (``contract.ARTICULATED_HUB_XY_LINEAR``,
+1. the generated multiblade equations (``contract.articulated_linear("hub_xy")``,
    derived in ``derive/articulated.py``) ``M X'' + C X' + K X = 0`` in
    ``X = (z_c, z_s, x, y)``: the cyclic lag angles (rad) and the hub's
    displacement (m), time ``tau = Omega t``; they are Coleman and Feingold's
@@ -11,9 +11,10 @@ At each rotor speed ``Omega`` (rad/s):
    (``eigen.state_matrix``): ``s = sigma +- i omega`` per rev, dimensional
    ``sigma Omega`` (1/s) and ``omega Omega/(2 pi)`` (Hz, fixed frame);
 3. the four coupled modes labelled ``lag_regressive``, ``lag_progressive``,
-   ``hub_x``, ``hub_y`` by their kinetic-energy fractions and tracked along
-   speed by ``eigen.track_modes`` (the rows ``x``, ``y`` take the places of
-   the seed's ``theta_y``, ``theta_x``);
+   ``hub_x``, ``hub_y`` (``body_pitch``, ``body_roll`` on the pitch/roll
+   support) by their kinetic-energy fractions and tracked along speed by
+   ``eigen.track_modes`` (the rows ``x``, ``y`` take the places of the seed's
+   ``theta_y``, ``theta_x``);
 4. the collective lag ``z_0`` (and, for an even number of blades, the
    differential lag, which obeys the same equation): one blade on a fixed
    hub, ``M0 z'' + C0 z' + K0 z = 0``, ``lag_collective`` and ``lag_differential``.
@@ -28,25 +29,29 @@ from .model_points import uniform_factor
 from .operating_point import check_rpm, rpm_to_rad_s
 from .parameters import ArticulatedModel
 
-#: Labels of the four coupled modes, in the order of every mode axis.
-MODE_LABELS = ("lag_regressive", "lag_progressive", "hub_x", "hub_y")
+#: Labels of the four coupled modes of each support, in the order of every mode axis.
+SUPPORT_MODE_LABELS = {"hub_xy": ("lag_regressive", "lag_progressive", "hub_x", "hub_y"), "pitch_roll": eigen.MODE_LABELS}
+MODE_LABELS = SUPPORT_MODE_LABELS["hub_xy"]
 
 #: Labels of the lag modes that decouple from the hub: the collective, and for an even number of blades the differential.
 DECOUPLED_LABELS = ("lag_collective", "lag_differential")
 
-#: Coordinates of the multiblade equations: rows of ``M``, ``C``, ``K`` and of the mode shapes.
-COORDINATES = ("z_c", "z_s", "x", "y")
+#: Coordinates of the multiblade equations of each support: rows of ``M``, ``C``, ``K`` and of the mode shapes.
+SUPPORT_COORDINATES = {"hub_xy": ("z_c", "z_s", "x", "y"), "pitch_roll": eigen.COORDINATES}
 
-#: The energy fractions of ``eigen_sweep``, in its column order: name -> coordinates summed.
-FRACTIONS = {"lag": ("z_c", "z_s"), "hub_x": ("x",), "hub_y": ("y",)}
+#: The energy fractions of ``eigen_sweep`` of each support, in its column order: name -> coordinates summed.
+SUPPORT_FRACTIONS = {"hub_xy": {"lag": ("z_c", "z_s"), "hub_x": ("x",), "hub_y": ("y",)}, "pitch_roll": eigen.FRACTIONS}
 
-#: The model's fields in the order of the generated function's inputs after ``Omega``
-#: (``contract.ARTICULATED_HUB_XY_INPUTS``).
+#: The model's field of each input of the generated functions (``contract.ARTICULATED_LINEAR_INPUTS``,
+#: ``contract.ARTICULATED_HUB_XY_TIME_SHARED``) but ``Omega``.
 INPUT_FIELDS = {
     "m_b": "blade_mass_kg", "S_b": "blade_first_moment_kg_m", "I_b": "blade_inertia_kg_m2", "e": "hinge_offset_m",
     "k_lag": "lag_spring_n_m_per_rad", "c_lag": "lag_damper_n_m_s_per_rad",
     "M_x": "hub_mass_x_kg", "M_y": "hub_mass_y_kg", "K_x": "hub_stiffness_x_n_per_m", "K_y": "hub_stiffness_y_n_per_m",
     "C_x": "hub_damping_x_n_s_per_m", "C_y": "hub_damping_y_n_s_per_m",
+    "h": "hub_height_m", "I_pitch": "fuselage_pitch_inertia_kg_m2", "I_roll": "fuselage_roll_inertia_kg_m2",
+    "K_pitch": "pitch_stiffness_n_m_per_rad", "K_roll": "roll_stiffness_n_m_per_rad",
+    "C_pitch": "pitch_damping_n_m_s_per_rad", "C_roll": "roll_damping_n_m_s_per_rad",
 }
 
 
@@ -66,7 +71,7 @@ def linear_system(model: ArticulatedModel, rpm) -> tuple[np.ndarray, ...]:
     -------
     tuple of numpy.ndarray
         ``(Omega, M, C, K, M0, C0, K0)``: ``Omega`` (rad/s) of shape ``P``;
-        ``M, C, K`` of shape ``P + (4, 4)`` in ``COORDINATES`` order (SI over
+        ``M, C, K`` of shape ``P + (4, 4)`` in ``SUPPORT_COORDINATES`` order (SI over
         ``Omega^2``, time over ``1/Omega``); ``M0, C0, K0`` of shape ``P + (1, 1)``.
     """
     code = generated.for_model(model)
@@ -74,8 +79,8 @@ def linear_system(model: ArticulatedModel, rpm) -> tuple[np.ndarray, ...]:
     rpm = check_rpm(rpm)
     Omega = rpm_to_rad_s(rpm)
     factors = {"k_lag": uniform_factor(model, "blade_stiffness_scale"), "c_lag": uniform_factor(model, "blade_damping_scale")}
-    values = [getattr(model, INPUT_FIELDS[name]) * factors.get(name, 1.0) for name in contract.ARTICULATED_HUB_XY_INPUTS[1:]]
-    M, C, K, *collective = evaluate_mapped(code.load(contract.ARTICULATED_HUB_XY_LINEAR), Omega, *values)
+    values = [getattr(model, INPUT_FIELDS[name]) * factors.get(name, 1.0) for name in contract.ARTICULATED_LINEAR_INPUTS[model.support][1:]]
+    M, C, K, *collective = evaluate_mapped(code.load(contract.articulated_linear(model.support)), Omega, *values)
     return (Omega, M, C, K, *(np.reshape(c, Omega.shape + (1, 1)) for c in collective))
 
 
@@ -97,12 +102,15 @@ def eigen_sweep(model: ArticulatedModel, rpm) -> pd.DataFrame:
     Returns
     -------
     pandas.DataFrame
-        One row per speed and mode (``MODE_LABELS``, then ``lag_collective``
-        and, for an even number of blades, ``lag_differential``): ``rpm``,
-        ``mode``, ``freq_hz``, ``sigma_per_s`` (``> 0`` is unstable),
-        ``damping_ratio`` (``-sigma/|s|``), ``lag_fraction``,
-        ``hub_x_fraction``, ``hub_y_fraction`` (kinetic-energy fractions,
-        ``FRACTIONS``; they sum to 1). ``attrs["warnings"]`` is empty.
+        One row per speed and mode (``SUPPORT_MODE_LABELS`` of the model's
+        support, then ``lag_collective`` and, for an even number of blades,
+        ``lag_differential``): ``rpm``, ``mode``, ``freq_hz``, ``sigma_per_s``
+        (``> 0`` is unstable), ``damping_ratio`` (``-sigma/|s|``) and the
+        kinetic-energy fractions (``SUPPORT_FRACTIONS``; they sum to 1):
+        ``lag_fraction``, ``hub_x_fraction``, ``hub_y_fraction`` on the
+        translating hub, ``lag_fraction``, ``roll_fraction``,
+        ``pitch_fraction`` on the pitch/roll support. ``attrs["warnings"]``
+        is empty.
     """
     rpm = eigen.speed_axis(rpm)
     Omega, M, C, K, M0, C0, K0 = linear_system(model, rpm)
@@ -110,14 +118,14 @@ def eigen_sweep(model: ArticulatedModel, rpm) -> pd.DataFrame:
     weights = eigen.kinetic_energy_weights(model, M)
     lam, vec = eigen.track_modes(lam, vec, weights)
     fractions = eigen.energy_fractions(vec, weights)
-    # energy fractions by name, (speeds, FRACTIONS, modes): the coupled modes' from their shapes, the decoupled pure lag
-    coupled = np.stack([fractions[:, [COORDINATES.index(c) for c in coordinates], :].sum(axis=1)
-                        for coordinates in FRACTIONS.values()], axis=1)
+    names, coordinates = SUPPORT_FRACTIONS[model.support], SUPPORT_COORDINATES[model.support]
+    # energy fractions by name, (speeds, names, modes): the coupled modes' from their shapes, the decoupled pure lag
+    coupled = np.stack([fractions[:, [coordinates.index(c) for c in summed], :].sum(axis=1) for summed in names.values()], axis=1)
     n_decoupled = 2 if model.blades % 2 == 0 else 1
-    decoupled = np.zeros((rpm.size, len(FRACTIONS), n_decoupled))
-    decoupled[:, list(FRACTIONS).index("lag"), :] = 1.0
+    decoupled = np.zeros((rpm.size, len(names), n_decoupled))
+    decoupled[:, list(names).index("lag"), :] = 1.0
     by_name = np.concatenate([coupled, decoupled], axis=2)
-    labels = MODE_LABELS + DECOUPLED_LABELS[:n_decoupled]
+    labels = SUPPORT_MODE_LABELS[model.support] + DECOUPLED_LABELS[:n_decoupled]
     lam = np.concatenate([lam, np.repeat(_collective_mode(M0, C0, K0)[:, None], n_decoupled, axis=1)], axis=1)
     with np.errstate(invalid="ignore"):
         damping_ratio = -lam.real / np.abs(lam)
@@ -129,7 +137,7 @@ def eigen_sweep(model: ArticulatedModel, rpm) -> pd.DataFrame:
         "sigma_per_s": (lam.real * Omega[:, None]).ravel(),
         "damping_ratio": damping_ratio.ravel(),
     }
-    columns.update({f"{name}_fraction": by_name[:, i, :].ravel() for i, name in enumerate(FRACTIONS)})
+    columns.update({f"{name}_fraction": by_name[:, i, :].ravel() for i, name in enumerate(names)})
     frame = pd.DataFrame(columns)
     frame.attrs["warnings"] = []
     return frame

@@ -195,7 +195,7 @@ ROTORS = ("bearingless", "articulated")
 SUPPORTS = ("pitch_roll", "hub_xy")
 
 #: The configurations ``(rotor, support)`` derived so far.
-CONFIGURATIONS = (("bearingless", "pitch_roll"), ("articulated", "hub_xy"))
+CONFIGURATIONS = (("bearingless", "pitch_roll"), ("articulated", "hub_xy"), ("articulated", "pitch_roll"))
 
 #: The settings of a derivation (``groundres derive``) and their defaults, the
 #: shipped configuration: ``blades``, the number of blades ``N >= 3`` (the
@@ -219,25 +219,36 @@ CONFIGURATION_SETTINGS = ("rotor", "support")
 #: (in ``generated/<shipped_folder>``).
 SHIPPED_SETTINGS = (DERIVATION_SETTINGS, {**DERIVATION_SETTINGS, "rotor": "articulated", "support": "hub_xy"})
 
-#: The articulated rotor's linear multiblade equations on the translating hub.
-ARTICULATED_HUB_XY_LINEAR = "articulated_hub_xy_linear"
+def articulated_linear(support):
+    """Name of the generated linear multiblade equations of the articulated rotor on ``support``: ``articulated_<support>_linear``."""
+    return f"articulated_{support}_linear"
 
-#: Inputs of ``ARTICULATED_HUB_XY_LINEAR`` in order (scalars, SI): the rotor
+
+#: Inputs of ``articulated_linear(support)`` in order (scalars, SI): the rotor
 #: speed ``Omega`` (rad/s); the blade's mass ``m_b`` (kg), first moment ``S_b``
 #: (kg m) and inertia ``I_b`` (kg m^2) about its hinge, the hinge offset
 #: ``e`` (m), the lag spring ``k_lag`` (N m/rad) and damper ``c_lag``
-#: (N m s/rad); the fuselage's own masses ``M_x, M_y`` (kg), springs
-#: ``K_x, K_y`` (N/m) and dampers ``C_x, C_y`` (N s/m) of the hub.
-ARTICULATED_HUB_XY_INPUTS = ("Omega", "m_b", "S_b", "I_b", "e", "k_lag", "c_lag", "M_x", "M_y", "K_x", "K_y", "C_x", "C_y")
+#: (N m s/rad); then the support's: on ``hub_xy`` the fuselage's own masses
+#: ``M_x, M_y`` (kg), springs ``K_x, K_y`` (N/m) and dampers ``C_x, C_y``
+#: (N s/m) of the hub; on ``pitch_roll`` the hub height ``h`` (m) above the
+#: c.g., the fuselage's own inertias ``I_pitch, I_roll`` (kg m^2) about it,
+#: the landing gear's springs ``K_pitch, K_roll`` (N m/rad) and dampers
+#: ``C_pitch, C_roll`` (N m s/rad).
+ARTICULATED_LINEAR_INPUTS = {
+    "hub_xy": ("Omega", "m_b", "S_b", "I_b", "e", "k_lag", "c_lag", "M_x", "M_y", "K_x", "K_y", "C_x", "C_y"),
+    "pitch_roll": ("Omega", "m_b", "S_b", "I_b", "e", "k_lag", "c_lag", "h", "I_pitch", "I_roll", "K_pitch", "K_roll",
+                   "C_pitch", "C_roll"),
+}
 
-#: Its outputs: ``M, C, K`` of ``X = (z_c, z_s, x, y)`` (the dimensional
-#: equations over ``Omega^2``, time over ``1/Omega``) and ``M0, C0, K0``
+#: Its outputs: ``M, C, K`` of ``X = (z_c, z_s, x, y)`` (``hub_xy``) or
+#: ``(z_c, z_s, theta_y, theta_x)`` (``pitch_roll``), the dimensional
+#: equations over ``Omega^2``, time over ``1/Omega``; and ``M0, C0, K0``
 #: (1 x 1) of the collective lag ``z_0``, which the differential lag shares.
-ARTICULATED_HUB_XY_OUTPUTS = ("M", "C", "K", "M0", "C0", "K0")
+ARTICULATED_LINEAR_OUTPUTS = ("M", "C", "K", "M0", "C0", "K0")
 
 #: The articulated rotor's time-domain functions on the translating hub
 #: (:func:`articulated_time_function`): the shared scalars of their parameter
-#: vector ``p`` in order (SI, as ``ARTICULATED_HUB_XY_INPUTS``), then a column
+#: vector ``p`` in order (SI, as ``ARTICULATED_LINEAR_INPUTS``), then a column
 #: of ``N`` per blade parameter (each blade's lag spring and damper), packed by
 #: ``ARTICULATED_HUB_XY_TIME_PACKER``.
 ARTICULATED_HUB_XY_TIME_SHARED = ("Omega", "m_b", "S_b", "I_b", "e", "M_x", "M_y", "K_x", "K_y", "C_x", "C_y")

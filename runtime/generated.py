@@ -509,10 +509,13 @@ def for_settings(settings: dict | None = None) -> GeneratedCode:
         if code.settings != settings:
             raise GeneratedCodeError(f"{folder} holds the generated code of {code.settings}, not of {settings}: run `{derive_command(settings)}`")
         return code
-    wanted = ", ".join(f"{k} = {v}" for k, v in settings.items() if contract.DERIVATION_SETTINGS[k] != v or k in contract.MODEL_SETTINGS)
+    other_configuration = contract.configuration(settings) != contract.configuration(contract.DERIVATION_SETTINGS)
+    named = contract.MODEL_SETTINGS + (contract.CONFIGURATION_SETTINGS if other_configuration else ())
+    wanted = ", ".join(f"{k} = {v}" for k, v in settings.items() if contract.DERIVATION_SETTINGS[k] != v or k in named)
+    ships = " and ".join(f"{s['blades']} blades of {contract.describe_configurations([contract.configuration(s)])}"
+                         for s in contract.SHIPPED_SETTINGS)
     raise ValidationError(
-        f"no generated code for {wanted} (the package ships {shipped().settings['blades']} blades): "
-        f"run `{derive_command(settings)}` (about a minute) to derive it",
+        f"no generated code for {wanted} (the package ships {ships}): run `{derive_command(settings)}` (about a minute) to derive it",
         next(iter(contract.MODEL_SETTINGS)),
     )
 

@@ -129,8 +129,8 @@ class _Fields:
         return {f.name: f.metadata["range"] for f in fields(cls) if f.metadata["range"] is not None}
 
     def to_dict(self) -> dict:
-        """``{field: value}`` of every field (a per-blade factor as a list), ready for TOML and JSON."""
-        return {k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(self).items()}
+        """``{field: value}`` of every field given (a per-blade factor as a list; not the other support's), ready for TOML and JSON."""
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(self).items() if v is not None}
 
     def describe(self, skip=(), only=None) -> str:
         """``name=value`` of every parameter (or of ``only``) but those in ``skip``, for captions (a factor as ``0,1,1,1``)."""
@@ -301,21 +301,28 @@ class Model(_Fields):
 #: Fields that belong to one rotor or one support (the others, ``blades``, to every configuration).
 ROTOR_FIELDS = {
     "bearingless": ("mass_per_length", "length", "alpha_nominal", "omega_nominal_rad_s", "modes", "xi1", "xi2", "amplitude",
-                    "describing", "extrapolation", "calibrated_deflection_m", "K1", "K3", "K5", "K7", "F", "h1",
-                    *BLADE_FACTORS),
+                    "describing", "extrapolation", "calibrated_deflection_m", "K1", "K3", "K5", "K7", "F", "h1"),
     "articulated": ("blade_mass_kg", "blade_first_moment_kg_m", "blade_inertia_kg_m2", "hinge_offset_m",
                     "lag_spring_n_m_per_rad", "lag_damper_n_m_s_per_rad"),
 }
+#: The support's fields of each configuration ``(rotor, support)``: the bearingless rotor's pitch/roll
+#: support is nondimensional (spec section 3), the articulated rotor's supports are in SI.
 SUPPORT_FIELDS = {
-    "pitch_roll": ("I_x", "I_y", "xi_h", "roll_frequency_hz", "pitch_frequency_hz", "zeta_roll", "zeta_pitch"),
-    "hub_xy": ("hub_mass_x_kg", "hub_mass_y_kg", "hub_stiffness_x_n_per_m", "hub_stiffness_y_n_per_m",
-               "hub_damping_x_n_s_per_m", "hub_damping_y_n_s_per_m"),
+    ("bearingless", "pitch_roll"): ("I_x", "I_y", "xi_h", "roll_frequency_hz", "pitch_frequency_hz", "zeta_roll", "zeta_pitch"),
+    ("articulated", "hub_xy"): ("hub_mass_x_kg", "hub_mass_y_kg", "hub_stiffness_x_n_per_m", "hub_stiffness_y_n_per_m",
+                                "hub_damping_x_n_s_per_m", "hub_damping_y_n_s_per_m"),
+    ("articulated", "pitch_roll"): ("hub_height_m", "fuselage_pitch_inertia_kg_m2", "fuselage_roll_inertia_kg_m2",
+                                    "pitch_stiffness_n_m_per_rad", "roll_stiffness_n_m_per_rad", "pitch_damping_n_m_s_per_rad",
+                                    "roll_damping_n_m_s_per_rad"),
 }
 
+#: The supports of the articulated rotor and their fields.
+ARTICULATED_SUPPORT_FIELDS = {support: names for (rotor, support), names in SUPPORT_FIELDS.items() if rotor == "articulated"}
+
 def _owner(name):
-    """``["rotor = <rotor>"]`` or ``["support = <support>"]`` of a field that belongs to one configuration's part; ``[]`` otherwise."""
+    """``["rotor = <rotor>"]`` or ``["support = <support> of rotor = <rotor>"]`` of a field that belongs to one configuration's part; ``[]`` otherwise."""
     owner = [f"rotor = {rotor}" for rotor, names in ROTOR_FIELDS.items() if name in names]
-    return owner + [f"support = {support}" for support, names in SUPPORT_FIELDS.items() if name in names]
+    return owner + [f"support = {support} of rotor = {rotor}" for (rotor, support), names in SUPPORT_FIELDS.items() if name in names]
 
 
 #: The shipped models, addressed by name (``--config hammond1974``): files ``runtime/models/<name>.toml``.
@@ -364,17 +371,19 @@ def configuration_of(data):
     return out
 
 
-def _check_keys(path, data, cls):
-    """``ValidationError`` for keys of ``data`` that are fields of another configuration (naming them), or no field at all."""
-    known = {f.name for f in fields(cls)} | {"rotor", "support"}
-    elsewhere = {name: f"rotor = {rotor}" for rotor, names in ROTOR_FIELDS.items() for name in names}
-    elsewhere.update({name: f"support = {support}" for support, names in SUPPORT_FIELDS.items() for name in names})
-    misplaced = sorted(k for k in set(data) - known if k in elsewhere)
+def _check_keys(path, data, cls, known=None):
+    """``ValidationError`` for keys of ``data`` that are fields of another configuration (naming them), or no field at all.
+
+    ``known``: the fields of the file's configuration (default every field of ``cls``).
+    """
+    known = set(known or {f.name for f in fields(cls)}) | {"rotor", "support"}
+    rotor, support = configuration_of(data)
+    misplaced = sorted(k for k in set(data) - known if _owner(k))
     if misplaced:
-        which = ", ".join(f"{k} ({elsewhere[k]})" for k in misplaced)
+        which = ", ".join(f"{k} ({_owner(k)[0]})" for k in misplaced)
         raise ValidationError(
             f"config file {path}: {which} belong{'s' if len(misplaced) == 1 else ''} to another configuration than this "
-            f"file's rotor = {cls.rotor} with support = {cls.support}", tuple(misplaced),
+            f"file's rotor = {rotor} with support = {support}", tuple(misplaced),
         )
     unknown = sorted(set(data) - known)
     if unknown:
@@ -383,19 +392,25 @@ def _check_keys(path, data, cls):
 
 @dataclass(frozen=True)
 class ArticulatedModel(_Fields):
-    """An articulated rotor on a hub translating in x and y (spec: articulated rotor, translating hub), SI.
+    """An articulated rotor on a hub translating in x and y, or on a fuselage pitching and rolling (spec: articulated rotor), SI.
 
-    Rigid blades on lag hinges at radius ``hinge_offset_m``; the hub moves in
-    the rotor plane on springs and dampers, with the fuselage's own masses
-    (the blades' masses enter through their kinetic energy). No aerodynamics,
-    no gravity. Every physical field must be given (a missing one is an error
-    naming it and its range); the blade's moments must satisfy
+    Rigid blades on lag hinges at radius ``hinge_offset_m``. On ``support =
+    "hub_xy"`` the hub moves in the rotor plane on springs and dampers, with
+    the fuselage's own masses; on ``support = "pitch_roll"`` the fuselage
+    pitches and rolls about its c.g. on the landing gear, with its own
+    inertias, and moves the hub, ``hub_height_m`` above the c.g., by the
+    angles times that height (the blades' masses enter through their kinetic
+    energy on either). No aerodynamics, no gravity. Every physical field of
+    the rotor and of its support (``ARTICULATED_SUPPORT_FIELDS``) must be
+    given (a missing one is an error naming it and its range), a field of the
+    other support is an error naming it; the blade's moments must satisfy
     ``S_b^2 <= m_b I_b`` (Cauchy-Schwarz: ``(int rho dm)^2 <= int dm int rho^2 dm``).
     The shipped ``hammond1974`` (``load_model("hammond1974")``) is Hammond's rotor.
     """
 
     rotor: str = _field("articulated", "-", "rotor: articulated (rigid blades on lag hinges)", choices=("articulated",))
-    support: str = _field("hub_xy", "-", "support: hub_xy (hub translating in x and y)", choices=("hub_xy",))
+    support: str = _field("hub_xy", "-", "support: hub_xy (hub translating in x and y) or pitch_roll (fuselage pitching and "
+                          "rolling about its c.g.)", choices=tuple(ARTICULATED_SUPPORT_FIELDS))
     blades: int = _field(4, "-", "number of blades N (must match the generated code)", Range(3, 100))
     blade_mass_kg: float = _field(None, "kg", "blade mass m_b", Range(0.0, 1e5, "kg", open_low=True))
     blade_first_moment_kg_m: float = _field(None, "kg m", "blade first moment S_b about the lag hinge",
@@ -413,6 +428,15 @@ class ArticulatedModel(_Fields):
     hub_stiffness_y_n_per_m: float = _field(None, "N/m", "hub spring K_y", Range(0.0, 1e12, "N/m", open_low=True))
     hub_damping_x_n_s_per_m: float = _field(None, "N s/m", "hub damper C_x (0: none)", Range(0.0, 1e10, "N s/m"))
     hub_damping_y_n_s_per_m: float = _field(None, "N s/m", "hub damper C_y (0: none)", Range(0.0, 1e10, "N s/m"))
+    hub_height_m: float = _field(None, "m", "hub height h above the fuselage's c.g.", Range(0.0, 100.0, "m", open_low=True))
+    fuselage_pitch_inertia_kg_m2: float = _field(None, "kg m^2", "fuselage's own pitch inertia about its c.g. (blades excluded)",
+                                                 Range(0.0, 1e9, "kg m^2", open_low=True))
+    fuselage_roll_inertia_kg_m2: float = _field(None, "kg m^2", "fuselage's own roll inertia about its c.g. (blades excluded)",
+                                                Range(0.0, 1e9, "kg m^2", open_low=True))
+    pitch_stiffness_n_m_per_rad: float = _field(None, "N m/rad", "landing-gear pitch spring", Range(0.0, 1e12, "N m/rad", open_low=True))
+    roll_stiffness_n_m_per_rad: float = _field(None, "N m/rad", "landing-gear roll spring", Range(0.0, 1e12, "N m/rad", open_low=True))
+    pitch_damping_n_m_s_per_rad: float = _field(None, "N m s/rad", "landing-gear pitch damper (0: none)", Range(0.0, 1e11, "N m s/rad"))
+    roll_damping_n_m_s_per_rad: float = _field(None, "N m s/rad", "landing-gear roll damper (0: none)", Range(0.0, 1e11, "N m s/rad"))
     # Dissimilar blades: one factor per blade, blade k at psi_k = Omega t + 2 pi k/N
     blade_damping_scale: tuple = _field(
         None, "-", "factor on each blade's lag damper c_lag, one per blade (0: damper inoperative)", BLADE_FACTOR_RANGE)
@@ -420,9 +444,20 @@ class ArticulatedModel(_Fields):
         None, "-", "factor on each blade's lag spring k_lag, one per blade", BLADE_FACTOR_RANGE)
 
     def __post_init__(self):
+        if self.support not in ARTICULATED_SUPPORT_FIELDS:
+            raise ValidationError(f"support must be one of {', '.join(ARTICULATED_SUPPORT_FIELDS)}, got {self.support!r}", "support")
+        others = [name for support, names in ARTICULATED_SUPPORT_FIELDS.items() if support != self.support for name in names]
+        given = [name for name in others if getattr(self, name) is not None]
+        if given:
+            raise ValidationError(
+                f"{', '.join(given)} belong{'s' if len(given) == 1 else ''} to another support than this model's: rotor = "
+                f"articulated with support = {self.support} has {', '.join(ARTICULATED_SUPPORT_FIELDS[self.support])}", tuple(given),
+            )
         for f in fields(self):
             if f.name in BLADE_FACTORS:
                 object.__setattr__(self, f.name, _blade_factor(f.name, getattr(self, f.name), self.blades))
+                continue
+            if f.name in others:
                 continue
             value = getattr(self, f.name)
             if value is None:
@@ -457,13 +492,13 @@ class ArticulatedModel(_Fields):
             raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
         raise ValidationError(
             f"this analysis asks for {name}, a field of {owner[0]}; the model is rotor = articulated with support = "
-            f"hub_xy: the analysis supports rotor = bearingless with support = pitch_roll only (eigen_sweep supports "
+            f"{self.support}: the analysis supports rotor = bearingless with support = pitch_roll only (eigen_sweep supports "
             f"{describe_configurations()})", ("rotor", "support"),
         )
 
     @classmethod
     def load(cls, path, **overrides) -> "ArticulatedModel":
-        """Read a TOML model file of this configuration (keys ``rotor = "articulated"``, ``support = "hub_xy"``, the fields).
+        """Read a TOML model file of this rotor (keys ``rotor = "articulated"``, ``support``, the fields of both).
 
         Parameters
         ----------
@@ -477,12 +512,14 @@ class ArticulatedModel(_Fields):
         ArticulatedModel
         """
         path, data = read_config(path)
-        _check_keys(path, data, cls)
+        _, support = configuration_of(data)
+        others = {name for s, names in ARTICULATED_SUPPORT_FIELDS.items() if s != support for name in names}
+        _check_keys(path, data, cls, known={f.name for f in fields(cls)} - others)
         return cls(**{**data, **overrides})
 
 
 #: The model class of each configuration ``(rotor, support)`` (``contract.CONFIGURATIONS``).
-MODEL_CLASSES = {("bearingless", "pitch_roll"): Model, ("articulated", "hub_xy"): ArticulatedModel}
+MODEL_CLASSES = {("bearingless", "pitch_roll"): Model, **{("articulated", s): ArticulatedModel for s in ARTICULATED_SUPPORT_FIELDS}}
 
 
 def load_model(config, **overrides):

@@ -22,7 +22,8 @@ def register(subparsers):
         "fuselage roll and pitch, summing to 1: a label is the judgement they support, see docs/eigen.md). "
         "With --config hammond1974 (or any model of rotor = articulated with support = hub_xy): the modes lag_regressive, "
         "lag_progressive, hub_x, hub_y, lag_collective, lag_differential and the columns lag_fraction, hub_x_fraction, "
-        "hub_y_fraction in place of roll_fraction, pitch_fraction (docs/articulated.md).",
+        "hub_y_fraction in place of roll_fraction, pitch_fraction; of rotor = articulated with support = pitch_roll: the "
+        "seed's modes and columns with lag_collective, lag_differential (docs/articulated.md).",
     )
     eigen.add_argument("--rpm", type=range_type("--rpm"), default="50:700:5", help="rotor speeds start:stop:step [rpm] (default 50:700:5)")
     add_model_options(eigen, law=True)

@@ -50,6 +50,22 @@ def test_multiblade_equations_are_coleman_and_feingolds(N):
     assert all(sp.simplify(d - t) == 0 for d, t in zip(collective, target))
 
 
+@pytest.mark.parametrize("N", [3, 4, 5])
+def test_on_the_pitch_roll_support_they_are_coleman_and_feingolds_with_the_hub_moved_by_the_angles(N):
+    """On the pitch/roll support the hub moves by ``(x, y) = h (theta_y, -theta_x)``: Coleman and Feingold's equations in
+    those coordinates, ``T^T M T`` with ``T = diag(1, 1, h, -h)`` (the hub rows are the angles' moments, ``h`` times the
+    forces), with the fuselage's own inertia, springs and dampers over ``h^2`` in place of the hub's."""
+    from groundres.derive import pitch_roll as pr
+
+    M, C, K, others, _ = a.multiblade_equations(N, "pitch_roll")
+    hub = {h.M_x: pr.I_pitch / pr.h**2, h.M_y: pr.I_roll / pr.h**2, h.K_x: pr.K_pitch / pr.h**2, h.K_y: pr.K_roll / pr.h**2,
+           h.C_x: pr.C_pitch / pr.h**2, h.C_y: pr.C_roll / pr.h**2}
+    T = sp.diag(1, 1, pr.h, -pr.h)
+    for derived, classical, scale in zip((M, C, K), coleman_feingold(N), (1, h.Omega, h.Omega**2)):
+        assert sp.simplify(derived - T.T * classical.xreplace(hub) * T / scale) == sp.zeros(4, 4)
+    assert all(sp.simplify(o) == 0 for o in others)
+
+
 def test_differential_lag_has_the_collective_equation():
     """For even N the differential lag ``z_d (-1)^k`` obeys the collective's equation (the runtime uses it for both)."""
     from groundres.derive.rotor_fuselage import coefficient_matrices, fixed_frame_equations

@@ -130,11 +130,11 @@ def test_articulated_set_equals_sympy_in_both_backends():
     assert code.folder != generated.shipped().folder and code.settings["rotor"] == "articulated"
     M, C, K, _, collective = a.multiblade_equations(code.settings["blades"])
     symbols = [h.Omega, a.m_b, a.S_b, a.I_b, a.e, a.k_lag, a.c_lag, h.M_x, h.M_y, h.K_x, h.K_y, h.C_x, h.C_y]
-    assert [s.name for s in symbols] == list(contract.ARTICULATED_HUB_XY_INPUTS)
+    assert [s.name for s in symbols] == list(contract.ARTICULATED_LINEAR_INPUTS["hub_xy"])
     evaluate = sp.lambdify(symbols, [M, C, K, *collective], modules="mpmath")
     scale = np.array([30, 90, 290, 1100, 0.3, 1e3, 4e3, 8e3, 3e3, 1.2e6, 1.2e6, 5e4, 2.5e4])
     for backend in ("casadi", "c"):
-        f = code.load(contract.ARTICULATED_HUB_XY_LINEAR, backend)
+        f = code.load(contract.articulated_linear("hub_xy"), backend)
         for point in scale * RNG.uniform(0.5, 1.5, (8, scale.size)):
             expected = [np.array(sp.Matrix(o).evalf(30) if isinstance(o, sp.MatrixBase) else o, dtype=float) for o in evaluate(*point)]
             for e, got in zip(expected, f.call([float(p) for p in point])):

@@ -124,14 +124,14 @@ def test_missing_field_is_named_with_its_range(tmp_path):
 def test_fields_of_another_configuration_are_named(tmp_path):
     path = tmp_path / "rotor.toml"
     path.write_text('rotor = "articulated"\nsupport = "hub_xy"\nI_x = 2.0\nxi1 = 0.1\n')
-    with pytest.raises(ValidationError, match=r"I_x \(support = pitch_roll\), xi1 \(rotor = bearingless\)"):
+    with pytest.raises(ValidationError, match=r"I_x \(support = pitch_roll of rotor = bearingless\), xi1 \(rotor = bearingless\)"):
         load_model(path)
     path.write_text("hub_mass_x_kg = 100.0\n")
-    with pytest.raises(ValidationError, match=r"hub_mass_x_kg \(support = hub_xy\)"):
+    with pytest.raises(ValidationError, match=r"hub_mass_x_kg \(support = hub_xy of rotor = articulated\)"):
         load_model(path)
 
 
-@pytest.mark.parametrize("rotor, support", [("articulated", "pitch_roll"), ("bearingless", "hub_xy")])
+@pytest.mark.parametrize("rotor, support", [("bearingless", "hub_xy")])
 def test_unsupported_configurations_are_refused(tmp_path, rotor, support):
     path = tmp_path / "rotor.toml"
     path.write_text(f'rotor = "{rotor}"\nsupport = "{support}"\n')
@@ -225,3 +225,40 @@ def test_uniform_blade_factors_scale_the_lag_damper_and_spring():
     assert not np.allclose(a.sigma_per_s, articulated.eigen_sweep(model, rpm).sigma_per_s)
     with pytest.raises(ValidationError, match="blade_damping_scale = 0,1,1,1 differs between blades.*floquet"):
         articulated.eigen_sweep(model.replace(blade_damping_scale=[0, 1, 1, 1]), rpm)
+
+
+def pitch_roll_equivalent(model, h):
+    """The articulated rotor on the pitch/roll support whose hub, ``h`` above the c.g., moves as ``model``'s hub does.
+
+    ``(x, y) = h (theta_y, -theta_x)``: the fuselage's own inertias, springs and dampers are the hub's times ``h^2``.
+    """
+    rotor = {name: getattr(model, name) for name in ("blades", "blade_mass_kg", "blade_first_moment_kg_m", "blade_inertia_kg_m2",
+                                                     "hinge_offset_m", "lag_spring_n_m_per_rad", "lag_damper_n_m_s_per_rad")}
+    return ArticulatedModel(
+        support="pitch_roll", **rotor, hub_height_m=h,
+        fuselage_pitch_inertia_kg_m2=model.hub_mass_x_kg * h**2, fuselage_roll_inertia_kg_m2=model.hub_mass_y_kg * h**2,
+        pitch_stiffness_n_m_per_rad=model.hub_stiffness_x_n_per_m * h**2, roll_stiffness_n_m_per_rad=model.hub_stiffness_y_n_per_m * h**2,
+        pitch_damping_n_m_s_per_rad=model.hub_damping_x_n_s_per_m * h**2, roll_damping_n_m_s_per_rad=model.hub_damping_y_n_s_per_m * h**2,
+    )
+
+
+def test_on_the_pitch_roll_support_the_fuselage_moving_the_hub_as_hammonds_has_hammonds_modes(tmp_path, monkeypatch):
+    """Derived on demand into the cache (``derive --config``), the pitch/roll support's eigenanalysis equals Hammond's on
+    the translating hub when the fuselage moves the hub as that hub moves: pitch as x, roll as -y."""
+    from groundres.derive import emit
+
+    monkeypatch.setenv("GROUNDRES_CACHE", str(tmp_path))
+    hammond = load_model("hammond1974").replace(lag_damper_n_m_s_per_rad=1000.0)
+    model = pitch_roll_equivalent(hammond, h=1.7)
+    with pytest.raises(ValidationError, match="groundres derive --config"):
+        articulated.eigen_sweep(model, 200.0)
+    emit.emit(settings={"rotor": "articulated", "support": "pitch_roll"})
+    rpm = np.linspace(100.0, 300.0, 9)
+    on_hub, on_angles = articulated.eigen_sweep(hammond, rpm), eigen_sweep(model, rpm)
+    renamed = {"hub_x": "body_pitch", "hub_y": "body_roll"}
+    assert list(on_angles["mode"]) == [renamed.get(m, m) for m in on_hub["mode"]]
+    for column in ("freq_hz", "sigma_per_s"):
+        np.testing.assert_allclose(on_angles[column], on_hub[column], rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(on_angles.pitch_fraction, on_hub.hub_x_fraction, atol=1e-9)
+    np.testing.assert_allclose(on_angles.roll_fraction, on_hub.hub_y_fraction, atol=1e-9)
+    assert on_hub.sigma_per_s.max() > 0  # the comparison covers an unstable range (c_lag 1000 N m s/rad)
