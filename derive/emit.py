@@ -150,15 +150,16 @@ def blade_functions(settings):
 
 
 def linear_functions(settings):
-    """The linear multiblade equations of the rotor/fuselage for ``blades`` blades, with a docstring."""
-    M, C, K, _ = rotor_fuselage.multiblade_equations(settings["blades"])
-    inputs = [(name, [getattr(rotor_fuselage, name)]) for name in contract.LINEAR_MULTIBLADE_INPUTS]
-    return [
-        (
-            function(contract.LINEAR_MULTIBLADE, inputs, [("M", M), ("C", C), ("K", K)]),
-            "Linear multiblade equations M X'' + C X' + K X = 0, X = (z_c, z_s, theta_y, theta_x), of the rotor/fuselage.",
-        )
-    ]
+    """The linear multiblade equations of the bearingless rotor for ``blades`` blades on the settings' ``support``, with a docstring."""
+    support = settings["support"]
+    M, C, K, _ = rotor_fuselage.multiblade_equations(settings["blades"], support)
+    if support == "pitch_roll":
+        name, names, what = contract.LINEAR_MULTIBLADE, contract.LINEAR_MULTIBLADE_INPUTS, "(z_c, z_s, theta_y, theta_x), of the rotor/fuselage"
+    else:
+        name, names, what = contract.BEARINGLESS_HUB_XY_LINEAR, contract.BEARINGLESS_HUB_XY_INPUTS, "(z_c, z_s, x/L, y/L), of the rotor on the translating hub"
+    module = rotor_fuselage if support == "pitch_roll" else hub_xy  # the blade's inputs are rotor_fuselage's, the support's its own
+    inputs = [(n, [getattr(rotor_fuselage, n) if n in contract.LINEAR_MULTIBLADE_INPUTS[:4] else getattr(module, n)]) for n in names]
+    return [(function(name, inputs, [("M", M), ("C", C), ("K", K)]), f"Linear multiblade equations M X'' + C X' + K X = 0, X = {what}.")]
 
 
 def articulated_linear_functions(settings):
@@ -198,6 +199,7 @@ CONFIGURATION_FAMILIES = {
     ("bearingless", "pitch_roll"): ("elastomer", "blade", "blade_fe", "rotor_fuselage_linear", "isolated_lag", "time_domain"),
     ("articulated", "hub_xy"): ("articulated_linear", "articulated_hub_xy_time_domain"),
     ("articulated", "pitch_roll"): ("articulated_linear",),
+    ("bearingless", "hub_xy"): ("elastomer", "blade", "blade_fe", "rotor_fuselage_linear"),
 }
 
 

@@ -22,6 +22,9 @@ Omega = sp.Symbol("Omega", positive=True)
 M_x, M_y, K_x, K_y = sp.symbols("M_x M_y K_x K_y", positive=True)
 C_x, C_y = sp.symbols("C_x C_y", nonnegative=True)
 
+mu_x, mu_y, kappa_x, kappa_y = sp.symbols("mu_x mu_y kappa_x kappa_y", positive=True)
+gamma_x, gamma_y = sp.symbols("gamma_x gamma_y", nonnegative=True)
+
 x, y = sp.Function("x")(tau), sp.Function("y")(tau)
 
 #: The support's coordinates, in the order of the equations (after the blades').
@@ -38,4 +41,12 @@ def energies():
     T = (M_x * x.diff(tau) ** 2 + M_y * y.diff(tau) ** 2) / 2
     V = (K_x * x**2 + K_y * y**2) / (2 * Omega**2)
     R = (C_x * x.diff(tau) ** 2 + C_y * y.diff(tau) ** 2) / (2 * Omega)
+    return T, V, R
+
+
+def nondimensional_energies():
+    """``(T, V, R)`` of the support over ``m Omega^2 L^3`` in ``x/L``, ``y/L`` (the bearingless rotor's; module docstring)."""
+    T = (mu_x * x.diff(tau) ** 2 + mu_y * y.diff(tau) ** 2) / 2
+    V = (kappa_x * x**2 + kappa_y * y**2) / 2
+    R = (gamma_x * x.diff(tau) ** 2 + gamma_y * y.diff(tau) ** 2) / 2
     return T, V, R

@@ -12,7 +12,10 @@ Energies (nondimensional, spec sections 3-5):
 - Fuselage about its c.g.: ``1/2 (I_x - N xi_h^2) theta_x'^2 + 1/2 (I_y - N xi_h^2) theta_y'^2``
   (``I_x``, ``I_y`` are the totals with the blades carried bodily by the hub),
   landing gear ``1/2 K_x theta_x^2 + 1/2 K_y theta_y^2``, dissipation
-  ``1/2 C_x theta_x'^2 + 1/2 C_y theta_y'^2``.
+  ``1/2 C_x theta_x'^2 + 1/2 C_y theta_y'^2``. Or (``support = "hub_xy"``)
+  the hub translating by ``(x, y)`` (over ``L``) on springs and dampers,
+  ``hub_xy.nondimensional_energies``; the coordinates are then
+  ``(z_0 .. z_{N-1}, x, y)``.
 - Elastomer of blade ``k`` on ``Delta_k = Psi1_k z_k``, selectable (``ELASTOMERS``):
   ``"linear"``, the equivalent elements, energy ``1/2 khat_k Delta_k^2`` and
   dissipation ``1/2 cstar_k Delta_k'^2`` with ``cstar_k = C_eq,k/(m Omega L)``;
@@ -54,7 +57,7 @@ from functools import lru_cache
 import sympy as sp
 
 from ..runtime.contract import EXTRAPOLATIONS, KINEMATICS, LAWS
-from . import blade
+from . import blade, hub_xy
 from .blade import alpha, alpha3, alpha5, alpha7, khat, tau, xi
 from .modal import ModalIntegrals, blade_symbol, mode_deflection, phi
 
@@ -172,9 +175,21 @@ def elastomer_terms(delta, elastomer="linear", order=7, extrapolation="polynomia
     raise ValueError(f"elastomer must be one of {ELASTOMERS}, got {elastomer!r}")
 
 
+def support_parts(N, support):
+    """``(hub position, (T, V, R), coordinates)`` of the support of ``N`` blades: ``"pitch_roll"`` (the fuselage) or ``"hub_xy"`` (over ``L``)."""
+    if support == "pitch_roll":
+        T = (I_x - N * xi_h**2) / 2 * theta_x.diff(tau) ** 2 + (I_y - N * xi_h**2) / 2 * theta_y.diff(tau) ** 2
+        V = K_x / 2 * theta_x**2 + K_y / 2 * theta_y**2
+        R = C_x / 2 * theta_x.diff(tau) ** 2 + C_y / 2 * theta_y.diff(tau) ** 2
+        return hub_position(), (T, V, R), (theta_y, theta_x)
+    if support == "hub_xy":
+        return hub_xy.hub_position(), hub_xy.nondimensional_energies(), hub_xy.COORDINATES
+    raise ValueError(f"support must be pitch_roll or hub_xy, got {support!r}")
+
+
 @lru_cache(maxsize=None)
-def rotating_frame_equations(N, elastomer="linear", kinematics="nonlinear", order=7, extrapolation="polynomial"):
-    """Lagrange's equations of the ``N``-blade rotor on the fuselage.
+def rotating_frame_equations(N, elastomer="linear", kinematics="nonlinear", order=7, extrapolation="polynomial", support="pitch_roll"):
+    """Lagrange's equations of the ``N``-blade rotor on the fuselage (``support = "pitch_roll"``) or the translating hub (``"hub_xy"``).
 
     ``elastomer`` (``"linear"`` or ``"nonlinear"``), ``kinematics``
     (``"nonlinear"`` or ``"linear"``) and the spring ``order`` (3, 5 or 7, the
@@ -193,11 +208,8 @@ def rotating_frame_equations(N, elastomer="linear", kinematics="nonlinear", orde
     if extrapolation not in EXTRAPOLATIONS or (extrapolation != "polynomial" and elastomer != "nonlinear"):
         raise ValueError(f"extrapolation must be one of {EXTRAPOLATIONS} (not polynomial: the nonlinear elastomer only), got {extrapolation!r}")
     modal = ModalIntegrals()
-    hub = hub_position()
+    hub, (T, V, R), support_coordinates = support_parts(N, support)
     z = lag_coordinates(N)
-    T = (I_x - N * xi_h**2) / 2 * theta_x.diff(tau) ** 2 + (I_y - N * xi_h**2) / 2 * theta_y.diff(tau) ** 2
-    V = K_x / 2 * theta_x**2 + K_y / 2 * theta_y**2
-    R = C_x / 2 * theta_x.diff(tau) ** 2 + C_y / 2 * theta_y.diff(tau) ** 2
     V_e, R_e, forces = sp.Integer(0), sp.Integer(0), []
     for k, z_k in enumerate(z):
         v, u = mode_deflection(z_k)
@@ -212,7 +224,7 @@ def rotating_frame_equations(N, elastomer="linear", kinematics="nonlinear", orde
         V_e += energy
         R_e += dissipation
         forces.append((force, delta))
-    coordinates = (*z, theta_y, theta_x)
+    coordinates = (*z, *support_coordinates)
     equations = lagrange_equations(T, V, R, coordinates)
     if kinematics == "linear":
         equations = [linearize(e, coordinates) for e in equations]
@@ -289,8 +301,8 @@ def _constant_in_azimuth(expr):
 
 
 @lru_cache(maxsize=None)
-def multiblade_equations(N):
-    """Linear equations in ``X = (z_c, z_s, theta_y, theta_x)``: ``M X'' + C X' + K X = 0``.
+def multiblade_equations(N, support="pitch_roll"):
+    """Linear equations in ``X = (z_c, z_s, theta_y, theta_x)`` (``(z_c, z_s, x, y)`` on ``hub_xy``): ``M X'' + C X' + K X = 0``.
 
     The rotating-frame equations are linearised, ``z_k`` replaced by its
     multiblade expansion, and the blade equations projected with
@@ -299,7 +311,7 @@ def multiblade_equations(N):
     collective, differential and higher cyclic coordinates in these four
     equations (all zero: they decouple).
     """
-    return multiblade_projection(rotating_frame_equations(N))
+    return multiblade_projection(rotating_frame_equations(N, support=support))
 
 
 def fixed_frame_equations(rotating):

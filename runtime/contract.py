@@ -104,6 +104,13 @@ BLADE_RITZ = "blade_ritz"
 #: ``K_x, K_y, C_x, C_y``; its outputs are ``M, C, K``.
 LINEAR_MULTIBLADE_INPUTS = ("omega1", "Psi1", "Phi1", "cstar", "xi_h", "I_x", "I_y", "K_x", "K_y", "C_x", "C_y")
 
+#: The bearingless rotor's linear multiblade equations on the translating hub, ``X = (z_c, z_s, x/L, y/L)``,
+#: and their inputs: the blade mode's and elastomer's as ``LINEAR_MULTIBLADE_INPUTS``, then the hub's
+#: nondimensional masses ``mu = M/(m L)``, springs ``kappa = K/(m L Omega^2)`` and dampers
+#: ``gamma = C/(m L Omega)`` in x and y; its outputs are ``M, C, K``.
+BEARINGLESS_HUB_XY_LINEAR = "bearingless_hub_xy_linear"
+BEARINGLESS_HUB_XY_INPUTS = ("omega1", "Psi1", "Phi1", "cstar", "mu_x", "mu_y", "kappa_x", "kappa_y", "gamma_x", "gamma_y")
+
 #: Inputs and outputs of ``BLADE_RITZ``, in order: ``alpha = EI/(m Omega^2 L^4)``,
 #: ``khat = K/(m Omega^2 L)``, the stations ``xi1, xi2``; the mass and stiffness
 #: matrices, ``int phi_j`` and the elastomer deformations ``Psi_j``.
@@ -195,7 +202,7 @@ ROTORS = ("bearingless", "articulated")
 SUPPORTS = ("pitch_roll", "hub_xy")
 
 #: The configurations ``(rotor, support)`` derived so far.
-CONFIGURATIONS = (("bearingless", "pitch_roll"), ("articulated", "hub_xy"), ("articulated", "pitch_roll"))
+CONFIGURATIONS = (("bearingless", "pitch_roll"), ("articulated", "hub_xy"), ("articulated", "pitch_roll"), ("bearingless", "hub_xy"))
 
 #: The settings of a derivation (``groundres derive``) and their defaults, the
 #: shipped configuration: ``blades``, the number of blades ``N >= 3`` (the

@@ -47,6 +47,7 @@ from .operating_point import (
     blade_alpha,
     check_rpm,
     damping_ratio_of_viscous,
+    hub_support,
     landing_gear,
     rpm_to_rad_s,
     stiffness_ratio,
@@ -61,6 +62,10 @@ COORDINATES = ("z_c", "z_s", "theta_y", "theta_x")
 
 #: The energy fractions of ``eigen_sweep``, in its column order: name -> coordinates summed.
 FRACTIONS = {"lag": ("z_c", "z_s"), "roll": ("theta_x",), "pitch": ("theta_y",)}
+
+#: The labels of the support's modes on the translating hub (``support = "hub_xy"``), whose ``x``, ``y``
+#: take the places of ``theta_y``, ``theta_x`` in every array: ``eigen_sweep``'s, as the articulated rotor's.
+HUB_XY_LABELS = {"body_pitch": "hub_x", "body_roll": "hub_y"}
 
 #: Operating points computed together (a block); bounds a study's working memory.
 BLOCK_POINTS = 4096
@@ -107,6 +112,21 @@ def _require_finite(points, shape, quantities):
         if not finite.all():
             where = ", ".join(f"{name} = {np.broadcast_to(v, shape)[~finite].ravel()[0]:g}" for name, v in points.items())
             raise ValidationError(f"{description}: not finite at {where}; it comes from {made_by}: bring them into their ranges")
+
+
+def _support(point, Omega):
+    """The generated function of the model's support and its support inputs, with what they are and come from (for messages).
+
+    The pitch/roll support: ``contract.LINEAR_MULTIBLADE`` with ``xi_h, I_x, I_y`` and the landing
+    gear's ``K_x, K_y, C_x, C_y``; the translating hub: ``contract.BEARINGLESS_HUB_XY_LINEAR`` with
+    ``operating_point.hub_support``.
+    """
+    if point.model.support == "hub_xy":
+        return contract.BEARINGLESS_HUB_XY_LINEAR, hub_support(point, Omega), (
+            "the hub's mu, kappa, gamma", "the hub's masses, springs and dampers, mass_per_length and length")
+    gear = landing_gear(point, Omega)
+    return contract.LINEAR_MULTIBLADE, (point.xi_h, point.I_x, point.I_y, *gear), (
+        "the landing gear's K_x, K_y, C_x, C_y", "I_x, I_y, roll_frequency_hz, pitch_frequency_hz, zeta_roll and zeta_pitch")
 
 
 def linear_system(model: Model, rpm, xi1=None, xi2=None, amplitude=None, **fields) -> LinearSystem:
@@ -165,15 +185,14 @@ def linear_system(model: Model, rpm, xi1=None, xi2=None, amplitude=None, **field
         modes = model_modes(model, alpha, khat, point.xi1, point.xi2, code)
         omega1, Psi1, Phi1 = modes.omega[..., 0], modes.Psi[..., 0], modes.Phi[..., 0]
         cstar = damping_ratio_of_viscous(point, k_quad / (omega1 * Omega), Omega)
-        gear = landing_gear(point, Omega)
+        function, support, (what, made_by) = _support(point, Omega)
         _require_finite(points, shape, [
             ("the blade's first lag mode (omega_1, Psi_1, int phi_1)", (omega1, Psi1, Phi1),
              "alpha_nominal, omega_nominal_rad_s, K1 ... K7, mass_per_length, length and modes"),
             ("the elastomer damping cstar = K''/(omega_1 Omega m Omega L)", (cstar,), "F, h1, mass_per_length and length"),
-            ("the landing gear's K_x, K_y, C_x, C_y", gear,
-             "I_x, I_y, roll_frequency_hz, pitch_frequency_hz, zeta_roll and zeta_pitch"),
+            (what, support, made_by),
         ])
-        M, C, K = evaluate_mapped(code.load(contract.LINEAR_MULTIBLADE), omega1, Psi1, Phi1, cstar, point.xi_h, point.I_x, point.I_y, *gear)
+        M, C, K = evaluate_mapped(code.load(function), omega1, Psi1, Phi1, cstar, *support)
         _require_finite(points, shape, [("the multiblade matrices M, C, K", (M, C, K), "every parameter of the model")])
     full = (np.broadcast_to(a, shape) for a in (Omega, omega1, Psi1, Phi1, cstar, k_eq))
     Omega, omega1, Psi1, Phi1, cstar, k_eq = full
@@ -600,11 +619,13 @@ def eigen_sweep(model, rpm) -> pd.DataFrame:
 
     Parameters
     ----------
-    model : Model or ArticulatedModel
-        The rotor and fuselage; an ``ArticulatedModel`` (the articulated
-        rotor on the translating hub) is analysed by ``articulated.eigen_sweep``,
-        whose modes and fractions are its own (``hub_x``, ``hub_y``,
-        ``hub_x_fraction``, ...).
+    model : Model, BearinglessHubModel or ArticulatedModel
+        The rotor and its support; an ``ArticulatedModel`` is analysed by
+        ``articulated.eigen_sweep``. On the translating hub (a
+        ``BearinglessHubModel``, an ``ArticulatedModel`` with ``support =
+        "hub_xy"``) the support's modes are ``hub_x``, ``hub_y`` and their
+        fractions ``hub_x_fraction``, ``hub_y_fraction`` in place of
+        ``roll_fraction``, ``pitch_fraction``.
     rpm : float or array_like
         One speed, or a one-dimensional strictly increasing sequence of
         speeds, rpm.
@@ -634,5 +655,9 @@ def eigen_sweep(model, rpm) -> pd.DataFrame:
     }
     columns.update({f"{name}_fraction": shapes.fraction(name).ravel() for name in FRACTIONS})
     frame = pd.DataFrame(columns)
+    if model.support == "hub_xy":  # x and y in the places of theta_y and theta_x (linear_system)
+        frame["mode"] = frame["mode"].replace(HUB_XY_LABELS)
+        frame = frame.rename(columns={"pitch_fraction": "hub_x_fraction", "roll_fraction": "hub_y_fraction"})
+        frame = frame[[*frame.columns[:6], "hub_x_fraction", "hub_y_fraction"]]
     frame.attrs["warnings"] = range_warnings(model, model.amplitude * model.length, what="elastomer amplitudes D = X L")
     return frame

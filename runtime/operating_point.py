@@ -68,6 +68,24 @@ def coulomb_ratio(model, Omega):
     return model.F / (model.mass_per_length * np.asarray(Omega, dtype=float) ** 2 * model.length**2)
 
 
+def hub_support(model, Omega):
+    """``(mu_x, mu_y, kappa_x, kappa_y, gamma_x, gamma_y)`` of the translating hub, nondimensional (``derive/hub_xy.py``).
+
+    From the hub's SI fields and the blade's ``m`` (``mass_per_length``) and ``L`` (``length``):
+    ``mu = M/(m L)``, ``kappa = K/(m L Omega^2)``, ``gamma = C/(m L Omega)``.
+    """
+    Omega = np.asarray(Omega, dtype=float)
+    mL = model.mass_per_length * model.length
+    return (
+        model.hub_mass_x_kg / mL + 0 * Omega,
+        model.hub_mass_y_kg / mL + 0 * Omega,
+        model.hub_stiffness_x_n_per_m / (mL * Omega**2),
+        model.hub_stiffness_y_n_per_m / (mL * Omega**2),
+        model.hub_damping_x_n_s_per_m / (mL * Omega),
+        model.hub_damping_y_n_s_per_m / (mL * Omega),
+    )
+
+
 def landing_gear(model, Omega):
     """``(K_x, K_y, C_x, C_y)`` of the landing gear, nondimensional."""
     Omega = np.asarray(Omega, dtype=float)

@@ -141,14 +141,28 @@ class _Fields:
         return ", ".join(f"{k}={text(v)}" for k, v in items)
 
     def save(self, path) -> None:
-        """Write the parameters to the TOML file ``path``."""
+        """Write the parameters to the TOML file ``path`` (with ``rotor`` and ``support`` unless the seed's, the default)."""
+        data = self.to_dict()
+        if (self.rotor, self.support) != (Model.rotor, Model.support):
+            data = {"rotor": self.rotor, "support": self.support, **data}
         with open(path, "wb") as fh:
-            tomli_w.dump(self.to_dict(), fh)
+            tomli_w.dump(data, fh)
 
     @property
     def uniform_blades(self) -> bool:
         """Whether every blade has the same factors (``BLADE_FACTORS``): the multiblade eigenanalysis applies."""
         return all(len(set(getattr(self, name))) == 1 for name in BLADE_FACTORS)
+
+    def __getattr__(self, name):
+        """A field of another configuration (``xi1``, ``I_x``, ...), asked for by an analysis of another configuration: ``ValidationError``."""
+        owner = _owner(name)
+        if not owner:
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+        raise ValidationError(
+            f"this analysis asks for {name}, a field of {owner[0]}; the model is rotor = {self.rotor} with support = "
+            f"{self.support}, which it does not analyse (it supports rotor = bearingless with support = pitch_roll; "
+            f"eigen_sweep supports {describe_configurations()})", ("rotor", "support"),
+        )
 
     def _with_blades(self, changes) -> dict:
         """``changes`` where a change of ``blades`` resets a per-blade factor that is 1 on every blade (the default) to 1 on every blade of the new count."""
@@ -220,22 +234,7 @@ class Model(_Fields):
         "blade's mode follows), one per blade (0: no elastomer)", BLADE_FACTOR_RANGE)
 
     def __post_init__(self):
-        for f in fields(self):
-            if f.name in BLADE_FACTORS:
-                continue  # their length is the number of blades, checked first
-            value = _coerce(f, getattr(self, f.name))
-            object.__setattr__(self, f.name, value)
-            allowed = f.metadata["range"]
-            if allowed is not None:
-                allowed.check(f.name, value)
-        for name in BLADE_FACTORS:
-            object.__setattr__(self, name, _blade_factor(name, getattr(self, name), self.blades))
-        if not self.xi1 < self.xi2:
-            raise ValidationError(f"xi1 and xi2 must satisfy 0 < xi1 < xi2 < 1, got xi1={self.xi1}, xi2={self.xi2}", ("xi1", "xi2"))
-        for f in fields(self):
-            choices = f.metadata["choices"]
-            if choices is not None and getattr(self, f.name) not in choices:
-                raise ValidationError(f"{f.name} must be one of {', '.join(choices)}, got {getattr(self, f.name)!r}", f.name)
+        _check_bearingless(self)
         for name, inertia in (("I_x", self.I_x), ("I_y", self.I_y)):
             own = inertia - self.blades * self.xi_h**2
             if own <= 0:
@@ -315,6 +314,7 @@ SUPPORT_FIELDS = {
                                     "pitch_stiffness_n_m_per_rad", "roll_stiffness_n_m_per_rad", "pitch_damping_n_m_s_per_rad",
                                     "roll_damping_n_m_s_per_rad"),
 }
+SUPPORT_FIELDS[("bearingless", "hub_xy")] = SUPPORT_FIELDS[("articulated", "hub_xy")]
 
 #: The supports of the articulated rotor and their fields.
 ARTICULATED_SUPPORT_FIELDS = {support: names for (rotor, support), names in SUPPORT_FIELDS.items() if rotor == "articulated"}
@@ -461,8 +461,7 @@ class ArticulatedModel(_Fields):
                 continue
             value = getattr(self, f.name)
             if value is None:
-                raise ValidationError(f"{f.name} is missing: rotor = {self.rotor} with support = {self.support} needs it "
-                                      f"({allowed_values(f.name, type(self))})", f.name)
+                raise _missing(self, f.name)
             value = _coerce(f, value)
             object.__setattr__(self, f.name, value)
             if f.metadata["range"] is not None:
@@ -484,17 +483,6 @@ class ArticulatedModel(_Fields):
             if name not in own and _owner(name):
                 getattr(self, name)  # the ValidationError of a field of another configuration
         return dataclasses.replace(self, **self._with_blades(changes))
-
-    def __getattr__(self, name):
-        """A field of another configuration (``xi1``, ``I_x``, ...), asked for by an analysis of the bearingless rotor: ``ValidationError``."""
-        owner = _owner(name)
-        if not owner:
-            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
-        raise ValidationError(
-            f"this analysis asks for {name}, a field of {owner[0]}; the model is rotor = articulated with support = "
-            f"{self.support}: the analysis supports rotor = bearingless with support = pitch_roll only (eigen_sweep supports "
-            f"{describe_configurations()})", ("rotor", "support"),
-        )
 
     @classmethod
     def load(cls, path, **overrides) -> "ArticulatedModel":
@@ -518,8 +506,40 @@ class ArticulatedModel(_Fields):
         return cls(**{**data, **overrides})
 
 
+def _bearingless_hub_fields():
+    """``make_dataclass`` fields of ``BearinglessHubModel``: ``Model``'s but its support's, then the translating hub's."""
+    pitch_roll = SUPPORT_FIELDS[("bearingless", "pitch_roll")]
+    hub = {f.name: f for f in fields(ArticulatedModel)}
+    chosen = [f for f in fields(Model) if f.name not in pitch_roll] + [hub[name] for name in SUPPORT_FIELDS[("bearingless", "hub_xy")]]
+    return [(f.name, f.type, field(default=f.default, metadata=f.metadata)) for f in chosen]
+
+
+def _bearingless_hub_post_init(self):
+    _check_bearingless(self)
+
+
+#: The bearingless rotor (``Model``'s blade, torque tube and elastomer fields, defaults and
+#: checks) on the hub translating in x and y (``ArticulatedModel``'s hub fields, SI, required).
+BearinglessHubModel = dataclasses.make_dataclass(
+    "BearinglessHubModel", _bearingless_hub_fields(), bases=(_Fields,), frozen=True,
+    namespace={
+        "__doc__": """The bearingless rotor on a hub translating in x and y (``rotor = "bearingless"``, ``support = "hub_xy"``).
+
+    The rotor's fields are ``Model``'s (nondimensional where ``Model``'s are), the hub's are in SI and
+    have no defaults, as ``ArticulatedModel``'s: the fuselage's own masses, springs and dampers of the
+    hub in x and y (the blades' masses enter through their kinetic energy). Build it from a model
+    file (``load_model``) or from a ``Model``'s rotor and the hub's fields.
+    """,
+        "__post_init__": _bearingless_hub_post_init,
+        "rotor": "bearingless", "support": "hub_xy",
+        "replace": Model.replace, "elastomer_params": Model.elastomer_params, "load": Model.__dict__["load"],
+        "__module__": __name__,
+    },
+)
+
 #: The model class of each configuration ``(rotor, support)`` (``contract.CONFIGURATIONS``).
-MODEL_CLASSES = {("bearingless", "pitch_roll"): Model, **{("articulated", s): ArticulatedModel for s in ARTICULATED_SUPPORT_FIELDS}}
+MODEL_CLASSES = {("bearingless", "pitch_roll"): Model, ("bearingless", "hub_xy"): BearinglessHubModel,
+                 **{("articulated", s): ArticulatedModel for s in ARTICULATED_SUPPORT_FIELDS}}
 
 
 def load_model(config, **overrides):
@@ -568,6 +588,39 @@ def _coerce(f, value):
     if kind is str and isinstance(value, str):
         return value
     raise ValidationError(f"{f.name} must be of type {kind.__name__}, got {value!r}", f.name)
+
+
+def _missing(model, name):
+    """The ``ValidationError`` of a field without a default that was not given."""
+    return ValidationError(f"{name} is missing: rotor = {model.rotor} with support = {model.support} needs it "
+                           f"({allowed_values(name, type(model))})", name)
+
+
+def _check_bearingless(model):
+    """Coerce and check the fields of a bearingless rotor's model (``Model``, ``BearinglessHubModel``), in place.
+
+    Every field in its range and of its choices (a field ``None`` is missing:
+    its support's fields have no defaults), the per-blade factors one per
+    blade, and ``0 < xi1 < xi2 < 1``.
+    """
+    for f in fields(model):
+        if f.name in BLADE_FACTORS:
+            continue  # their length is the number of blades, checked first
+        if getattr(model, f.name) is None:
+            raise _missing(model, f.name)
+        value = _coerce(f, getattr(model, f.name))
+        object.__setattr__(model, f.name, value)
+        allowed = f.metadata["range"]
+        if allowed is not None:
+            allowed.check(f.name, value)
+    for name in BLADE_FACTORS:
+        object.__setattr__(model, name, _blade_factor(name, getattr(model, name), model.blades))
+    if not model.xi1 < model.xi2:
+        raise ValidationError(f"xi1 and xi2 must satisfy 0 < xi1 < xi2 < 1, got xi1={model.xi1}, xi2={model.xi2}", ("xi1", "xi2"))
+    for f in fields(model):
+        choices = f.metadata["choices"]
+        if choices is not None and getattr(model, f.name) not in choices:
+            raise ValidationError(f"{f.name} must be one of {', '.join(choices)}, got {getattr(model, f.name)!r}", f.name)
 
 
 def _blade_factor(name, value, blades):
@@ -620,6 +673,7 @@ def allowed_values(name: str, cls=Model) -> str:
 # The fields' documentation is their metadata: the docstring's Parameters section is written from it.
 Model.__doc__ += _parameters_section(Model)
 ArticulatedModel.__doc__ += _parameters_section(ArticulatedModel)
+BearinglessHubModel.__doc__ += _parameters_section(BearinglessHubModel)
 
 
 #: Allowed ranges of the physical inputs of the analysis functions that are

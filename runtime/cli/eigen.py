@@ -20,10 +20,10 @@ def register(subparsers):
         "damping_ratio,lag_fraction,roll_fraction,pitch_fraction (one row per mode and speed; sigma > 0 is "
         "unstable; damping_ratio = -sigma/|s|; the fractions are the mode's kinetic energy in the blades' lag, "
         "fuselage roll and pitch, summing to 1: a label is the judgement they support, see docs/eigen.md). "
-        "With --config hammond1974 (or any model of rotor = articulated with support = hub_xy): the modes lag_regressive, "
-        "lag_progressive, hub_x, hub_y, lag_collective, lag_differential and the columns lag_fraction, hub_x_fraction, "
-        "hub_y_fraction in place of roll_fraction, pitch_fraction; of rotor = articulated with support = pitch_roll: the "
-        "seed's modes and columns with lag_collective, lag_differential (docs/articulated.md).",
+        "With a model of support = hub_xy (--config hammond1974, or the bearingless rotor on that hub): the modes "
+        "lag_regressive, lag_progressive, hub_x, hub_y and the columns lag_fraction, hub_x_fraction, hub_y_fraction in "
+        "place of roll_fraction, pitch_fraction; the articulated rotor's also lag_collective, lag_differential, which "
+        "on support = pitch_roll come with the seed's modes and columns (docs/articulated.md).",
     )
     eigen.add_argument("--rpm", type=range_type("--rpm"), default="50:700:5", help="rotor speeds start:stop:step [rpm] (default 50:700:5)")
     add_model_options(eigen, law=True)
