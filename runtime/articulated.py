@@ -17,6 +17,9 @@ At each rotor speed ``Omega`` (rad/s):
 4. the collective lag ``z_0`` (and, for an even number of blades, the
    differential lag, which obeys the same equation): one blade on a fixed
    hub, ``M0 z'' + C0 z' + K0 z = 0``, ``lag_collective`` and ``lag_differential``.
+
+Dissimilar blades (each blade's own ``k_lag``, ``c_lag``) are the rotating-frame
+equations' (:func:`time_parameters` packs their ``p``; ``floquet`` analyses them).
 """
 
 import numpy as np
@@ -48,6 +51,37 @@ INPUT_FIELDS = {
     "M_x": "hub_mass_x_kg", "M_y": "hub_mass_y_kg", "K_x": "hub_stiffness_x_n_per_m", "K_y": "hub_stiffness_y_n_per_m",
     "C_x": "hub_damping_x_n_s_per_m", "C_y": "hub_damping_y_n_s_per_m",
 }
+
+
+def time_parameters(model: ArticulatedModel, rpm: float) -> np.ndarray:
+    """The parameter vector ``p`` of the generated rotating-frame equations (``contract.articulated_time_function``) at ``rpm``.
+
+    Packed by the generated ``contract.ARTICULATED_HUB_XY_TIME_PACKER`` from
+    the shared scalars (``contract.ARTICULATED_HUB_XY_TIME_SHARED``, SI:
+    ``Omega`` in rad/s, then the model's fields) and each blade's own lag
+    spring ``s_k k_lag`` (N m/rad) and damper ``d_k c_lag`` (N m s/rad),
+    ``s_k``, ``d_k`` the model's ``blade_stiffness_scale``,
+    ``blade_damping_scale`` (blade ``k`` at ``psi_k = tau + 2 pi k/N``).
+
+    Parameters
+    ----------
+    model : ArticulatedModel
+        Any per-blade factors.
+    rpm : float
+        One rotor speed, rpm, within ``operating_point.RPM_RANGE``.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``p``, one-dimensional.
+    """
+    code = generated.for_model(model)
+    code.check_blades(model)
+    Omega = float(rpm_to_rad_s(check_rpm(float(rpm))))
+    shared = [Omega] + [getattr(model, INPUT_FIELDS[name]) for name in contract.ARTICULATED_HUB_XY_TIME_SHARED[1:]]
+    scale = {"k_lag": model.blade_stiffness_scale, "c_lag": model.blade_damping_scale}
+    blades = [getattr(model, INPUT_FIELDS[name]) * np.asarray(scale[name]) for name in contract.ARTICULATED_HUB_XY_TIME_BLADE]
+    return code.load(contract.ARTICULATED_HUB_XY_TIME_PACKER)(*shared, *blades).full().ravel()
 
 
 def linear_system(model: ArticulatedModel, rpm) -> tuple[np.ndarray, ...]:

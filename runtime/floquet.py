@@ -1,4 +1,13 @@
-"""Floquet stability of the rotor/fuselage with dissimilar blades (one damper inoperative, mistuned blades).
+"""Floquet stability of a rotor with dissimilar blades (one damper inoperative, mistuned blades).
+
+Two configurations (``contract.CONFIGURATIONS``), one code path: the seed's
+bearingless rotor on the pitching and rolling fuselage (``Model``: support
+coordinates ``theta_y, theta_x``) and the articulated rotor on the
+translating hub (``ArticulatedModel``: ``x, y``; the per-blade factors scale
+each blade's ``c_lag``, ``k_lag``). What differs between them is a
+:class:`Layout` (:func:`layout`): the support's coordinates, the labels of
+the four coupled modes, the support's fraction columns and the
+kinetic-energy weights (:func:`fixed_frame_weights`).
 
 With dissimilar blades (``Model.blade_damping_scale``, ``blade_stiffness_scale``,
 spec section 5) no multiblade transformation makes the linear equations
@@ -19,13 +28,15 @@ revolution, ``T = 2 pi/Omega`` s). Floquet theory:
    imaginary part is known up to multiples of ``Omega``;
 3. the frequency convention: each Floquet solution ``x(t) = Phi(t) v`` is
    ``exp(lambda t) p(t)`` with ``p`` periodic. ``p`` is written in the
-   fixed-frame coordinates, the fuselage angles and the blades' multiblade
+   fixed-frame coordinates, the support's (fuselage angles, or the hub's
+   displacement) and the blades' multiblade
    coordinates (collective ``z_0``, cyclic ``z_cm, z_sm``, differential
    ``z_d`` for even ``N``; ``timedomain.multiblade``), and Fourier-analysed over
    the revolution: ``p(tau) = sum_h c_h exp(i h tau)``. The harmonic ``h*``
    with the most kinetic energy ``sum_i w_i |c_hi|^2`` (weights of the
    fixed-frame coordinates: ``N`` for ``z_0, z_d``, ``N/2`` for a cyclic
-   coordinate, ``I_y``, ``I_x`` for the angles) fixes the frequency
+   coordinate, ``I_y``, ``I_x`` for the angles; the articulated rotor's in
+   SI, :func:`fixed_frame_weights`) fixes the frequency
    ``omega = Im(lambda) + h* Omega`` (rad/s; reported as ``|omega|/(2 pi)`` Hz).
    With identical blades the multiblade coordinates of a Floquet solution
    are ``exp(s t)`` times a constant (``s`` an eigenvalue of ``eigen``): one
@@ -41,7 +52,8 @@ revolution, ``T = 2 pi/Omega`` s). Floquet theory:
    cyclic order ``m`` (``lag_cyclic{m}_regressive``/``_progressive`` by
    frequency); the four coupled ones are labelled and tracked along the
    speeds by ``eigen.tracking_order`` on their dominant harmonic's shape
-   (``lag_regressive``, ``lag_progressive``, ``body_pitch``, ``body_roll``).
+   (``lag_regressive``, ``lag_progressive``, ``body_pitch``, ``body_roll``;
+   the articulated rotor's ``hub_x``, ``hub_y`` in place of the body modes).
    Rows beyond the slots (a real pair) are ``unlabelled``.
 
 Multipliers that coincide (within ``CLUSTER_TOLERANCE``) span an invariant
@@ -72,13 +84,13 @@ from numpy.typing import ArrayLike
 from scipy.linalg import eigh
 from scipy.optimize import linear_sum_assignment
 
-from . import generated
+from . import articulated, generated
 from .eigen import FRACTIONS, MODE_LABELS, tracking_order
 from .elastomer import range_warnings
 from .errors import ValidationError
 from .evaluate import threads
-from .parameters import Model
-from .periodic import periodic_system, state_matrix_function
+from .parameters import ArticulatedModel, Model
+from .periodic import periodic_system, state_matrix_function, system_code
 from .timedomain.capture import interrupts, solver_output
 from .timedomain.forms import casadi_ode, integrator
 from .timedomain.options import check_rpm
@@ -98,42 +110,128 @@ BLOCK_SPEEDS = 256
 #: Multipliers closer than this, relative to their modulus, form one cluster.
 CLUSTER_TOLERANCE = 1e-6
 
-#: The columns of :func:`floquet_sweep`, in order.
-COLUMNS = ("rpm", "mode", "freq_hz", "sigma_per_s", "damping_ratio", "multiplier_abs", "multiplicity",
-           "harmonic_fraction", "lag_fraction", "roll_fraction", "pitch_fraction",
-           "collective_fraction", "cyclic_fraction", "differential_fraction")
-
 UNLABELLED = "unlabelled"
 
 
-def fixed_frame_coordinates(N: int) -> tuple[str, ...]:
-    """Names of the fixed-frame coordinates: the blades' multiblade coordinates (``timedomain.multiblade``), ``theta_y``, ``theta_x``."""
+@dataclass(frozen=True)
+class Layout:
+    """What the Floquet table of one configuration ``(rotor, support)`` is made of.
+
+    Attributes
+    ----------
+    support : tuple of str
+        The support's two coordinates, in the order of ``Y`` after the blades
+        (the first goes with ``mode_labels[2]``, the second with ``mode_labels[3]``).
+    mode_labels : tuple of str
+        The four coupled modes (``eigen.MODE_LABELS``, ``articulated.MODE_LABELS``).
+    fractions : dict
+        The support's fraction columns: name -> its coordinate (``roll`` ->
+        ``theta_x``; ``hub_x`` -> ``x``).
+    """
+
+    support: tuple
+    mode_labels: tuple
+    fractions: dict
+
+    @property
+    def columns(self) -> tuple[str, ...]:
+        """The columns of :func:`floquet_sweep`, in order."""
+        return ("rpm", "mode", "freq_hz", "sigma_per_s", "damping_ratio", "multiplier_abs", "multiplicity", "harmonic_fraction",
+                "lag_fraction", *(f"{name}_fraction" for name in self.fractions),
+                "collective_fraction", "cyclic_fraction", "differential_fraction")
+
+
+#: The layouts of the configurations: the seed's pitch/roll support, the articulated rotor's translating hub.
+LAYOUTS = {
+    ("bearingless", "pitch_roll"): Layout(("theta_y", "theta_x"), MODE_LABELS,
+                                          {name: coordinates[0] for name, coordinates in FRACTIONS.items() if name != "lag"}),
+    ("articulated", "hub_xy"): Layout(("x", "y"), articulated.MODE_LABELS,
+                                      {name: coordinates[0] for name, coordinates in articulated.FRACTIONS.items() if name != "lag"}),
+}
+
+#: The columns of :func:`floquet_sweep` of the seed's rotor, in order (the articulated rotor's: ``layout(model).columns``).
+COLUMNS = LAYOUTS["bearingless", "pitch_roll"].columns
+
+
+def layout(model: Model | ArticulatedModel) -> Layout:
+    """The :class:`Layout` of the configuration of ``model`` (``LAYOUTS``).
+
+    Parameters
+    ----------
+    model : Model or ArticulatedModel
+
+    Returns
+    -------
+    Layout
+    """
+    return LAYOUTS[model.rotor, model.support]
+
+
+def fixed_frame_coordinates(N: int, support: tuple[str, str] = LAYOUTS["bearingless", "pitch_roll"].support) -> tuple[str, ...]:
+    """Names of the fixed-frame coordinates: the blades' multiblade coordinates (``timedomain.multiblade``), then ``support``.
+
+    Parameters
+    ----------
+    N : int
+        Number of blades.
+    support : pair of str
+        The support's coordinates (``Layout.support``); default the seed's ``theta_y``, ``theta_x``.
+
+    Returns
+    -------
+    tuple of str
+    """
     names = ["z_collective"]
     for m in range(1, (N - 1) // 2 + 1):
         names += [f"z_cos_{m}", f"z_sin_{m}"]
     if N % 2 == 0:
         names.append("z_differential")
-    return (*names, "theta_y", "theta_x")
+    return (*names, *support)
 
 
-def fixed_frame_weights(model: Model) -> np.ndarray:
-    """Kinetic-energy weights of the fixed-frame coordinates: ``N`` (collective, differential), ``N/2`` (cyclic), ``I_y``, ``I_x``.
+def fixed_frame_weights(model: Model | ArticulatedModel) -> np.ndarray:
+    """Kinetic-energy weights of the fixed-frame coordinates (:func:`fixed_frame_coordinates`).
 
-    Each blade's mode is mass-normalised, so ``sum_k z_k^2`` of ``z_k = z_0``
-    is ``N z_0^2`` and of ``z_k = z_c cos(psi_k)`` is ``N/2 z_c^2``; the
-    angles carry the fuselage's totals (``eigen.kinetic_energy_weights``).
+    The seed's rotor (nondimensional): ``N`` (collective, differential),
+    ``N/2`` (cyclic), ``I_y``, ``I_x``. Each blade's mode is mass-normalised,
+    so ``sum_k z_k^2`` of ``z_k = z_0`` is ``N z_0^2`` and of
+    ``z_k = z_c cos(psi_k)`` is ``N/2 z_c^2``; the angles carry the
+    fuselage's totals (``eigen.kinetic_energy_weights``).
+
+    The articulated rotor (SI: kg m^2 for the lag angles in rad, kg for the
+    hub's displacement in m): ``N I_b`` (collective, differential), ``N/2 I_b``
+    (cyclic), ``M_x + N m_b``, ``M_y + N m_b``. Each blade's kinetic energy
+    about its hinge is ``1/2 I_b zeta_k'^2`` (``I_b`` about the hinge), so the
+    same sums of ``zeta_k^2`` give ``N I_b`` and ``N/2 I_b``; the hub moves
+    the fuselage's own mass and the ``N`` blades' (the diagonal of the
+    multiblade mass matrix, as ``articulated.eigen_sweep`` weighs them
+    through ``eigen.kinetic_energy_weights``).
+
+    Parameters
+    ----------
+    model : Model or ArticulatedModel
+
+    Returns
+    -------
+    numpy.ndarray
+        One weight per coordinate, in :func:`fixed_frame_coordinates` order.
     """
     N = model.blades
-    names = fixed_frame_coordinates(N)
-    return np.array([model.I_y if n == "theta_y" else model.I_x if n == "theta_x"
-                     else N / 2 if n.startswith(("z_cos", "z_sin")) else float(N) for n in names])
+    if isinstance(model, ArticulatedModel):
+        blade = model.blade_inertia_kg_m2
+        support = {"x": model.hub_mass_x_kg + N * model.blade_mass_kg, "y": model.hub_mass_y_kg + N * model.blade_mass_kg}
+    else:
+        blade = 1.0
+        support = {"theta_y": model.I_y, "theta_x": model.I_x}
+    names = fixed_frame_coordinates(N, layout(model).support)
+    return np.array([support[n] if n in support else blade * (N / 2 if n.startswith(("z_cos", "z_sin")) else N) for n in names])
 
 
-def _groups(N):
+def _groups(N, support):
     """Label groups of the fixed-frame coordinates: name -> coordinate indices."""
-    names = fixed_frame_coordinates(N)
+    names = fixed_frame_coordinates(N, support)
     where = {name: i for i, name in enumerate(names)}
-    groups = {"coupled": [where["z_cos_1"], where["z_sin_1"], where["theta_y"], where["theta_x"]],
+    groups = {"coupled": [where["z_cos_1"], where["z_sin_1"], where[support[0]], where[support[1]]],
               "lag_collective": [where["z_collective"]]}
     for m in range(2, (N - 1) // 2 + 1):
         groups[f"lag_cyclic{m}"] = [where[f"z_cos_{m}"], where[f"z_sin_{m}"]]
@@ -142,9 +240,21 @@ def _groups(N):
     return groups
 
 
-def labels(N: int) -> tuple[str, ...]:
-    """Every label a row of an ``N``-bladed rotor may get (besides ``UNLABELLED``), in the table's order."""
-    out = list(MODE_LABELS) + ["lag_collective"]
+def labels(N: int, mode_labels: tuple[str, ...] = MODE_LABELS) -> tuple[str, ...]:
+    """Every label a row of an ``N``-bladed rotor may get (besides ``UNLABELLED``), in the table's order.
+
+    Parameters
+    ----------
+    N : int
+        Number of blades.
+    mode_labels : tuple of str
+        The four coupled modes (``Layout.mode_labels``); default the seed's.
+
+    Returns
+    -------
+    tuple of str
+    """
+    out = list(mode_labels) + ["lag_collective"]
     for m in range(2, (N - 1) // 2 + 1):
         out += [f"lag_cyclic{m}_regressive", f"lag_cyclic{m}_progressive"]
     if N % 2 == 0:
@@ -162,11 +272,15 @@ def _transition_oracle(code):
 
 
 def _transitions(systems):
-    """``Phi(tau_j)``, ``j = 0 .. SAMPLES``, of each system: ``(speeds, SAMPLES + 1, 2n, 2n)``."""
-    code = generated.shipped()
+    """``Phi(tau_j)``, ``j = 0 .. SAMPLES``, of each system: ``(speeds, SAMPLES + 1, 2n, 2n)``.
+
+    One integrator per set of generated code (its ``key`` in the integrator's):
+    the seed's and the articulated rotor's in one process.
+    """
+    code = system_code(systems[0])
     size = 2 * (systems[0].blades + 2)
     grid = 2 * np.pi * np.arange(1, SAMPLES + 1) / SAMPLES
-    solver, lock = integrator("floquet_transition", "cvodes", lambda: _transition_oracle(code), grid, key=("floquet_transition",),
+    solver, lock = integrator("floquet_transition", "cvodes", lambda: _transition_oracle(code), grid, key=("floquet_transition", code.key),
                               rtol=RTOL, atol=ATOL, max_num_steps=MAX_STEPS, **CVODES_METHOD)
     count = len(systems)
     mapped = _mapped(solver, count, min(threads(), count))
@@ -201,7 +315,7 @@ class FloquetModes:
         Rotor speeds (rpm, rad/s), ``(n_speeds,)``.
     monodromy : numpy.ndarray
         ``Phi(T)``, ``(n_speeds, 2n, 2n)``, on ``x = (Y, Y')`` (``Y = (z_0 .. z_{N-1},
-        theta_y, theta_x)``, rates per rev).
+        theta_y, theta_x)``, the articulated rotor's ``(z_0 .. z_{N-1}, x, y)``; rates per rev).
     multipliers : numpy.ndarray
         Its eigenvalues ``mu``, ``(n_speeds, 2n)``, complex.
     table : pandas.DataFrame
@@ -297,9 +411,9 @@ def _rows_at(Phi, weights, N):
     }
 
 
-def _assign(rows, N):
+def _assign(rows, N, support):
     """Hungarian assignment of the rows of one speed to the group slots by content: ``(coupled rows, labels)``."""
-    groups = _groups(N)
+    groups = _groups(N, support)
     slots = ["coupled"] * 4 + [g for g in groups if g != "coupled" for _ in range(1 if g in ("lag_collective", "lag_differential") else 2)]
     content = np.stack([rows["fractions"][:, groups[g]].sum(axis=1) for g in slots], axis=1)
     picked, slot = linear_sum_assignment(content, maximize=True)
@@ -321,18 +435,19 @@ def _assign(rows, N):
 def _analyse(model, rpm, history):
     """The rows of the speeds ``rpm`` (one block), the coupled modes tracked from ``history``."""
     N = model.blades
+    shape = layout(model)
     systems = [periodic_system(model, float(r)) for r in rpm]
     Phi = _transitions(systems)
     weights = fixed_frame_weights(model)
-    groups = _groups(N)
+    groups = _groups(N, shape.support)
     per_speed = [_rows_at(P, weights, N) for P in Phi]
-    assigned = [_assign(rows, N) for rows in per_speed]
+    assigned = [_assign(rows, N, shape.support) for rows in per_speed]
     coupled_lam = np.stack([rows["exponent"][c] for rows, (c, _) in zip(per_speed, assigned)])
     coupled_vec = np.stack([rows["shape"][c][:, groups["coupled"]].T for rows, (c, _) in zip(per_speed, assigned)])
     coupled_w = np.broadcast_to(weights[groups["coupled"]], coupled_lam.shape)
     order = tracking_order(coupled_lam, coupled_vec, coupled_w, history)
     for (coupled, names), perm in zip(assigned, order):
-        names[coupled[perm]] = MODE_LABELS
+        names[coupled[perm]] = shape.mode_labels
     tracked_lam = np.take_along_axis(coupled_lam, order, axis=-1)
     tracked_vec = np.take_along_axis(coupled_vec, order[:, None, :], axis=-1)
     past = tracked_lam if history is None else np.concatenate([history[0], tracked_lam])
@@ -344,10 +459,9 @@ def _analyse(model, rpm, history):
 def _frame(rpm, rows, names, model):
     """The table's rows of one speed, in label order."""
     N = model.blades
+    shape = layout(model)
     Omega = rpm * 2 * np.pi / 60
-    coordinates = fixed_frame_coordinates(N)
-    fraction = {name: rows["fractions"][:, [coordinates.index(c) for c in members]].sum(axis=1)
-                for name, members in (("roll", FRACTIONS["roll"]), ("pitch", FRACTIONS["pitch"]))}
+    coordinates = fixed_frame_coordinates(N, shape.support)
     blade = [i for i, c in enumerate(coordinates) if c.startswith("z_")]
     cyclic = [i for i, c in enumerate(coordinates) if c.startswith(("z_cos", "z_sin"))]
     lam = rows["exponent"]
@@ -363,25 +477,26 @@ def _frame(rpm, rows, names, model):
         "multiplicity": rows["multiplicity"],
         "harmonic_fraction": rows["harmonic_fraction"],
         "lag_fraction": rows["fractions"][:, blade].sum(axis=1),
-        "roll_fraction": fraction["roll"],
-        "pitch_fraction": fraction["pitch"],
+        **{f"{name}_fraction": rows["fractions"][:, coordinates.index(c)] for name, c in shape.fractions.items()},
         "collective_fraction": rows["fractions"][:, coordinates.index("z_collective")],
         "cyclic_fraction": rows["fractions"][:, cyclic].sum(axis=1),
         "differential_fraction": rows["fractions"][:, coordinates.index("z_differential")] if N % 2 == 0 else 0.0,
     })
-    rank = {name: i for i, name in enumerate(labels(N))}
+    rank = {name: i for i, name in enumerate(labels(N, shape.mode_labels))}
     frame["_rank"] = [rank.get(m, len(rank)) for m in frame["mode"]]
     return frame.sort_values(["_rank", "freq_hz"], kind="stable").drop(columns="_rank")
 
 
-def floquet_analysis(model: Model, rpm: ArrayLike) -> FloquetModes:
+def floquet_analysis(model: Model | ArticulatedModel, rpm: ArrayLike) -> FloquetModes:
     """Floquet multipliers, exponents and labelled modes of the linear periodic system at each speed.
 
     Parameters
     ----------
-    model : Model
-        The rotor and fuselage; its per-blade factors make the blades
-        dissimilar (the linear law at its amplitude ``X``, each blade scaled).
+    model : Model or ArticulatedModel
+        The rotor and its support; its per-blade factors make the blades
+        dissimilar (the seed's rotor: the linear law at its amplitude ``X``,
+        each blade scaled; the articulated rotor: each blade's ``c_lag``,
+        ``k_lag`` scaled, the equations linearised at rest).
     rpm : float or array_like
         One speed, or a one-dimensional strictly increasing sequence (rpm,
         within the time domain's 10 to 10000): the axis along which the
@@ -394,47 +509,50 @@ def floquet_analysis(model: Model, rpm: ArrayLike) -> FloquetModes:
     Raises
     ------
     ValidationError
-        For speeds out of range or not increasing, and whatever ``Model`` and
+        For speeds out of range or not increasing, and whatever the model and
         the operating point refuse (``blades`` other than the generated code's,
         an amplitude with ``K'(X) <= 0``).
     """
-    if not isinstance(model, Model):
-        raise ValidationError(f"model must be a Model, got {type(model).__name__}", "model")
+    if not isinstance(model, (Model, ArticulatedModel)):
+        raise ValidationError(f"model must be a Model or an ArticulatedModel, got {type(model).__name__}", "model")
     rpm = _check_speeds(rpm)
-    generated.check_blades(model)
+    (generated.for_model(model) if isinstance(model, ArticulatedModel) else generated.shipped()).check_blades(model)
     frames, monodromy, multipliers, history = [], [], [], None
     for start in range(0, rpm.size, BLOCK_SPEEDS):
         block, M, mu, history = _analyse(model, rpm[start : start + BLOCK_SPEEDS], history)
         frames += block
         monodromy.append(M)
         multipliers.append(mu)
-    table = pd.concat(frames, ignore_index=True)[list(COLUMNS)]
+    table = pd.concat(frames, ignore_index=True)[list(layout(model).columns)]
     return FloquetModes(rpm, rpm * 2 * np.pi / 60, np.concatenate(monodromy), np.concatenate(multipliers), table)
 
 
-def floquet_sweep(model: Model, rpm: ArrayLike) -> pd.DataFrame:
+def floquet_sweep(model: Model | ArticulatedModel, rpm: ArrayLike) -> pd.DataFrame:
     """The Floquet table versus rotor speed (``groundres floquet --out``): one row per exponent pair and speed.
 
     Parameters
     ----------
-    model : Model
-        The rotor and fuselage, its per-blade factors included.
+    model : Model or ArticulatedModel
+        The rotor and its support, its per-blade factors included.
     rpm : float or array_like
         One speed or a strictly increasing sequence (rpm).
 
     Returns
     -------
     pandas.DataFrame
-        :data:`COLUMNS`: ``rpm``; ``mode`` (label, module docstring);
+        ``layout(model).columns`` (the seed's :data:`COLUMNS`): ``rpm``; ``mode`` (label, module docstring);
         ``freq_hz`` (the documented convention, ``|omega|/(2 pi)``);
         ``sigma_per_s`` (``ln|mu|/T``, ``> 0`` unstable); ``damping_ratio``
         (``-sigma/|lambda|``); ``multiplier_abs`` (``|mu|``); ``multiplicity``
         (multipliers in its cluster); ``harmonic_fraction``; kinetic-energy
         fractions: ``lag`` (every blade coordinate), ``roll``, ``pitch``
-        (summing to 1 with ``lag``), and the blades' ``collective``,
-        ``cyclic``, ``differential`` shares (summing to ``lag``).
-        ``attrs["warnings"]`` lists elastomer-range notes.
+        (the articulated rotor's ``hub_x``, ``hub_y``; summing to 1 with
+        ``lag``), and the blades' ``collective``, ``cyclic``,
+        ``differential`` shares (summing to ``lag``).
+        ``attrs["warnings"]`` lists elastomer-range notes (none for the
+        articulated rotor, whose lag damper is linear).
     """
     frame = floquet_analysis(model, rpm).table
-    frame.attrs["warnings"] = range_warnings(model, model.amplitude * model.length, what="elastomer amplitudes D = X L")
+    frame.attrs["warnings"] = [] if isinstance(model, ArticulatedModel) else range_warnings(
+        model, model.amplitude * model.length, what="elastomer amplitudes D = X L")
     return frame

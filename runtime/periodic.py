@@ -19,44 +19,105 @@ automatic differentiation of the generated forcing, exact) give it whole::
 transformation makes it constant (``floquet`` analyses it); with identical
 blades it is the multiblade eigenanalysis' system (``eigen``), written in the
 rotating frame.
+
+The articulated rotor on the translating hub (``parameters.ArticulatedModel``)
+has its own generated rotating-frame equations (``derive/articulated.py``,
+``contract.articulated_time_function``)::
+
+    M(tau, Y) Y'' = F(tau, Y, Y'),   Y = (z_0 .. z_{N-1}, x, y),
+
+the lag angles (rad) and the hub's displacement (m), SI equations over
+``Omega^2`` in ``tau``, nonlinear in the lag angles; blade ``k`` has its own
+lag spring ``s_k k_lag`` and damper ``d_k c_lag`` (``articulated.time_parameters``).
+Rest (``Y = Y' = 0``) is an equilibrium (``F(tau, 0, 0) = 0``: the blades'
+centrifugal forces on the hub cancel), so the linearisation there is the same
+``A(tau)``, the Jacobians and ``M`` evaluated at rest (the term
+``(dM/dY dY) Y''`` vanishes with ``Y'' = 0``). :func:`state_matrix_function`
+takes the functions of whichever configuration its set of generated code holds.
 """
 
+from dataclasses import dataclass, field
 from functools import lru_cache
 
 import casadi as ca
 import numpy as np
 
-from . import generated
-from .contract import time_function
-from .parameters import Model
-from .timedomain.options import RunOptions
+from . import articulated, generated
+from .contract import articulated_time_function, configuration, time_function
+from .parameters import ArticulatedModel, Model
+from .timedomain.options import RunOptions, check_rpm, scalar
 from .timedomain.system import TimeDomainSystem, system_at
 
 #: The variant of the generated equations: the linear law and linear kinematics.
 LINEAR = RunOptions(elastomer="linear", kinematics="linear")
 
 
-def periodic_system(model: Model, rpm: float) -> TimeDomainSystem:
-    """The operating point of the linear periodic system at ``rpm`` (each blade's mode and law, the packed ``p``).
+@dataclass(frozen=True)
+class ArticulatedSystem:
+    """The articulated rotor's linear periodic system at one speed: its set of generated code and the packed ``p``.
+
+    Attributes
+    ----------
+    rpm : float
+        Rotor speed (rpm).
+    blades : int
+        Number of blades ``N``.
+    code : generated.GeneratedCode
+        The set of the model's configuration.
+    p : numpy.ndarray
+        ``articulated.time_parameters`` (each blade's own lag spring and damper).
+    """
+
+    rpm: float
+    blades: int
+    code: generated.GeneratedCode
+    p: np.ndarray = field(repr=False)
+
+
+def periodic_system(model: Model | ArticulatedModel, rpm: float) -> TimeDomainSystem | ArticulatedSystem:
+    """The operating point of the linear periodic system at ``rpm`` (each blade's own parameters, the packed ``p``).
 
     Parameters
     ----------
-    model : Model
-        Its per-blade factors give each blade's elastomer.
+    model : Model or ArticulatedModel
+        Its per-blade factors give each blade's elastomer (the bearingless
+        rotor) or lag spring and damper (the articulated one).
     rpm : float
         One rotor speed, within the time domain's ``constants.RPM_RANGE``.
 
     Returns
     -------
-    TimeDomainSystem
-        ``timedomain.system_at`` with the linear law and linear kinematics.
+    TimeDomainSystem or ArticulatedSystem
+        ``timedomain.system_at`` with the linear law and linear kinematics;
+        for an ``ArticulatedModel`` its code and ``articulated.time_parameters``.
     """
+    if isinstance(model, ArticulatedModel):
+        rpm = float(check_rpm(scalar("rpm", rpm)))
+        return ArticulatedSystem(rpm, model.blades, generated.for_model(model), articulated.time_parameters(model, rpm))
     return system_at(model, rpm, LINEAR)
+
+
+def system_code(system: TimeDomainSystem | ArticulatedSystem) -> generated.GeneratedCode:
+    """The set of generated code whose equations ``system`` parametrises (the shipped seed's for a ``TimeDomainSystem``)."""
+    return system.code if isinstance(system, ArticulatedSystem) else generated.shipped()
+
+
+def _time_functions(code):
+    """The generated mass matrix and forcing of the set ``code``: the articulated rotor's, or the seed's linear variant."""
+    if configuration(code.settings) == ("articulated", "hub_xy"):
+        names = [articulated_time_function(part) for part in ("mass", "forcing")]
+    else:
+        names = [time_function(LINEAR.elastomer, LINEAR.kinematics, part) for part in ("mass", "forcing")]
+    return [code.load(name, "casadi") for name in names]
 
 
 @lru_cache(maxsize=None)
 def state_matrix_function(code: generated.GeneratedCode) -> ca.Function:
     """``A(tau, p)``, the ``2 (N + 2)``-square state matrix of the set ``code`` (module docstring), as an SX function.
+
+    The equations are those of the configuration of ``code`` (its settings'
+    ``rotor``, ``support``): the seed's linear law and linear kinematics, or
+    the articulated rotor's, linearised at rest.
 
     Parameters
     ----------
@@ -69,13 +130,13 @@ def state_matrix_function(code: generated.GeneratedCode) -> ca.Function:
         matrix and forcing (SX, so that ``dF/dY`` and ``dF/dY'`` are
         expressions and ``A`` can enter an integrator's right-hand side).
     """
-    mass, forcing = (code.load(time_function(LINEAR.elastomer, LINEAR.kinematics, part), "casadi") for part in ("mass", "forcing"))
+    mass, forcing = _time_functions(code)
     n = mass.size1_out(0)
     tau, p = ca.SX.sym("tau"), ca.SX.sym("p", mass.size1_in(2))
     q, qd = ca.SX.sym("q", n), ca.SX.sym("qd", n)
     F = forcing(tau, q, qd, p)
     state = ca.vertcat(q, qd)
-    # the Jacobians do not depend on the state (F is linear in it); evaluated at rest all the same
+    # at rest: the seed's F is linear in the state (the Jacobians do not depend on it), the articulated one's is not
     stiffness, damping = (ca.substitute(ca.jacobian(F, y), state, ca.DM.zeros(2 * n)) for y in (q, qd))
     M = ca.substitute(mass(tau, q, p), q, ca.DM.zeros(n))
     bottom = ca.solve(M, ca.horzcat(stiffness, damping))
@@ -88,8 +149,9 @@ def state_matrix(system: TimeDomainSystem, tau) -> np.ndarray:
 
     Parameters
     ----------
-    system : TimeDomainSystem
-        The linear law and linear kinematics (``periodic_system``).
+    system : TimeDomainSystem or ArticulatedSystem
+        The linear law and linear kinematics (``periodic_system``), or the
+        articulated rotor's system.
     tau : float or array_like
         Nondimensional times ``Omega t``.
 
@@ -99,9 +161,9 @@ def state_matrix(system: TimeDomainSystem, tau) -> np.ndarray:
         ``(..., 2 (N + 2), 2 (N + 2))`` over the shape of ``tau``, acting on
         ``x = (Y, Y')``; per rev.
     """
-    if (system.elastomer, system.kinematics) != (LINEAR.elastomer, LINEAR.kinematics):
+    if isinstance(system, TimeDomainSystem) and (system.elastomer, system.kinematics) != (LINEAR.elastomer, LINEAR.kinematics):
         raise ValueError("the state matrix is that of the linear law and linear kinematics (periodic_system)")
-    f = state_matrix_function(generated.shipped())
+    f = state_matrix_function(system_code(system))
     tau = np.asarray(tau, dtype=float)
     out = np.array([f(t, system.p).full() for t in tau.ravel()])
     return out.reshape(tau.shape + out.shape[1:])
