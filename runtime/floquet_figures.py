@@ -11,7 +11,7 @@ import pandas as pd
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from .eigen import MODE_LABELS
+from . import articulated, eigen
 from .figures import MODE_STYLE, _shade_unstable, axes_or_new, finish_figure
 
 #: Colours and names of the labels that ``eigen`` does not have.
@@ -54,7 +54,7 @@ def exponents(frame: pd.DataFrame, path=None, comparison: pd.DataFrame | None = 
         for ax, column in ((ax_f, "freq_hz"), (ax_s, "sigma_per_s")):
             ax.plot(rows["rpm"], rows[column], ".", ms=3, color=color, label=f"{name}, Floquet")
     if comparison is not None:
-        for mode in MODE_LABELS:
+        for mode in (m for m in eigen.MODE_LABELS + articulated.MODE_LABELS if (comparison["mode"] == m).any()):
             rows = comparison[comparison["mode"] == mode]
             color, name = _style(mode)
             for ax, column in ((ax_f, "freq_hz"), (ax_s, "sigma_per_s")):
