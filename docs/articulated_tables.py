@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import brentq
 
-from groundres.runtime import articulated
+from groundres.runtime import articulated, floquet
 from groundres.runtime.eigen import eigen_sweep
 from groundres.runtime.parameters import load_model
 from groundres.runtime.studies import unstable_ranges
@@ -32,6 +32,10 @@ from page_tables import PageTables, markdown  # noqa: E402
 SWEEP_RPM = np.arange(100.0, 400.5, 1.0)
 #: The grid of the Coleman check (rpm).
 COLEMAN_RPM = np.arange(100.0, 250.0, 0.1)
+#: The grid of the Floquet analyses (rpm); the edges of the unstable ranges are located between its speeds.
+FLOQUET_RPM = np.arange(100.0, 400.5, 5.0)
+#: Blade 0's lag damper inoperative.
+FAILED = (0.0, 1.0, 1.0, 1.0)
 
 HAMMOND = load_model("hammond1974")
 #: Every mode of the articulated sweep, in its order.
@@ -56,14 +60,19 @@ def hammond_table():
                      r"$\sigma > 0.1$ 1/s (rpm)"), rows)
 
 
-def coleman_table():
-    """The unstable range of the isotropic, undamped hub: Coleman's closed form and the eigenanalysis on a 0.1-rpm grid."""
-    test = _test_module()
+def coleman_edges(test):
+    """The isotropic, undamped hub (``test.isotropic_undamped``) and the zeros of the discriminant of Coleman's frequency equation."""
     model = test.isotropic_undamped()
     grid = np.arange(50.0, 400.0, 1.0)
     signs = np.sign([test.coleman_discriminant(model, r) for r in grid])
     low, high = (brentq(lambda r: test.coleman_discriminant(model, r), grid[i], grid[i + 1], xtol=1e-9)
                  for i in np.flatnonzero(np.diff(signs) != 0))
+    return model, low, high
+
+
+def coleman_table():
+    """The unstable range of the isotropic, undamped hub: Coleman's closed form and the eigenanalysis on a 0.1-rpm grid."""
+    model, low, high = coleman_edges(_test_module())
     frame = eigen_sweep(model, COLEMAN_RPM)
     (start, end), = unstable_ranges(frame, threshold=NEUTRAL)
     peak = frame.loc[frame["sigma_per_s"].idxmax()]
@@ -75,10 +84,42 @@ def coleman_table():
     return markdown(("route", r"$\sigma > 0$ (rpm)", r"largest $\sigma$ (1/s) at rpm"), rows)
 
 
+def _peak(sweep):
+    """``+0.326 at 255`` of the largest sigma of a sweep (any mode)."""
+    worst = sweep.loc[sweep["sigma_per_s"].idxmax()]
+    return f"{worst['sigma_per_s']:+.3f} at {worst['rpm']:g} ({worst['mode']})"
+
+
+def floquet_table():
+    """Hammond's rotor with every damper, one inoperative, none: where the largest sigma is > 0, edges by Brent's method."""
+    isotropic, low, high = coleman_edges(_test_module())
+    cases = [
+        ("every damper", "eigen (multiblade)", HAMMOND, None),
+        ("every damper", "Floquet", HAMMOND, 0.0),
+        ("blade 0's inoperative", "Floquet", HAMMOND.replace(blade_damping_scale=FAILED), 0.0),
+        ("blade 2's inoperative", "Floquet", HAMMOND.replace(blade_damping_scale=FAILED[2:] + FAILED[:2]), 0.0),
+        ("none", "Floquet", HAMMOND.replace(**UNDAMPED), NEUTRAL),
+        ("none, isotropic hub ($M_y = M_x$)", "Floquet", isotropic, NEUTRAL),
+    ]
+    rows = []
+    for dampers, analysis, model, threshold in cases:
+        if threshold is None:
+            sweep = eigen_sweep(model, FLOQUET_RPM)
+            unstable = _ranges(unstable_ranges(sweep))
+        else:
+            sweep = floquet.floquet_sweep(model, FLOQUET_RPM)
+            edges = floquet.unstable_speeds(model, FLOQUET_RPM, threshold=threshold, xtol=1e-4)
+            unstable = ", ".join(f"{a:.2f}-{b:.2f}" for a, b in edges) or "none"
+        rows.append([dampers, analysis, unstable, _peak(sweep)])
+    rows.append(["none, isotropic hub ($M_y = M_x$)", "Coleman's frequency equation", f"{low:.2f}-{high:.2f}", ""])
+    return markdown(("dampers", "analysis", r"$\sigma > 0$ (rpm)", r"largest $\sigma$ (1/s) at rpm (mode), 5-rpm grid"), rows)
+
+
 #: name -> (page under docs/, function giving the table).
 TABLES = {
     "hammond-stability": ("articulated.md", hammond_table),
     "coleman": ("articulated.md", coleman_table),
+    "hammond-floquet": ("articulated.md", floquet_table),
 }
 
 PAGES = PageTables("docs/articulated_tables.py", TABLES)

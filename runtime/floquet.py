@@ -82,7 +82,7 @@ import numpy as np
 import pandas as pd
 from numpy.typing import ArrayLike
 from scipy.linalg import eigh
-from scipy.optimize import linear_sum_assignment
+from scipy.optimize import brentq, linear_sum_assignment
 
 from . import articulated, generated
 from .eigen import FRACTIONS, MODE_LABELS, tracking_order
@@ -90,6 +90,7 @@ from .elastomer import range_warnings
 from .errors import ValidationError
 from .evaluate import threads
 from .parameters import ArticulatedModel, Model
+from .studies import speed_ranges
 from .periodic import periodic_system, state_matrix_function, system_code
 from .timedomain.capture import interrupts, solver_output
 from .timedomain.forms import casadi_ode, integrator
@@ -556,3 +557,47 @@ def floquet_sweep(model: Model | ArticulatedModel, rpm: ArrayLike) -> pd.DataFra
     frame.attrs["warnings"] = [] if isinstance(model, ArticulatedModel) else range_warnings(
         model, model.amplitude * model.length, what="elastomer amplitudes D = X L")
     return frame
+
+
+def unstable_speeds(model: Model | ArticulatedModel, rpm: ArrayLike, threshold: float = 0.0,
+                    xtol: float = 1e-4) -> list[tuple[float, float]]:
+    """Speed ranges where the largest exponent's real part exceeds ``threshold``, their edges located between grid speeds.
+
+    The largest ``sigma`` (:attr:`FloquetModes.max_sigma_per_s`) on the grid
+    ``rpm`` flags runs of speeds; each edge inside the grid is the root of
+    ``max sigma(rpm) - threshold`` between the last speed below and the first
+    above it (Brent's method, ``scipy.optimize.brentq``, each evaluation a
+    Floquet analysis at one speed). An edge is missed where the exponent
+    crosses and recrosses the threshold between two grid speeds.
+
+    Parameters
+    ----------
+    model : Model or ArticulatedModel
+    rpm : array_like
+        Strictly increasing speeds (rpm), the grid of the search.
+    threshold : float
+        Decay rate (1/s): ``0`` for a damped system; an undamped one's neutral
+        modes have ``|sigma|`` of the integration error (about ``1e-9`` 1/s),
+        so ``1e-6`` there.
+    xtol : float
+        Tolerance of the edges (rpm).
+
+    Returns
+    -------
+    list of (float, float)
+        ``(low, high)`` of each range, ascending; a range that reaches an end
+        of the grid has that end as its edge. Empty if none.
+    """
+    result = floquet_analysis(model, rpm)
+    speeds = result.rpm
+
+    def excess(r):
+        return float(floquet_analysis(model, [r]).max_sigma_per_s[0]) - threshold
+
+    edges = []
+    for low, high in speed_ranges(speeds, result.max_sigma_per_s > threshold):
+        i, j = np.searchsorted(speeds, low), np.searchsorted(speeds, high)
+        low = low if i == 0 else brentq(excess, speeds[i - 1], speeds[i], xtol=xtol)
+        high = high if j == speeds.size - 1 else brentq(excess, speeds[j], speeds[j + 1], xtol=xtol)
+        edges.append((float(low), float(high)))
+    return edges

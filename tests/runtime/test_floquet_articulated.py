@@ -11,14 +11,20 @@
   hinge, the hub's forces), in physical time and SI;
 - the state matrix from the generated functions at random instants against
   the same closed form; rest is an equilibrium;
+- the undamped isotropic hub: the edges of the unstable range
+  (``floquet.unstable_speeds``) at the zeros of the discriminant of Coleman's
+  frequency equation (``test_articulated.coleman_discriminant``);
 - the command line, its factors and its refusals.
 """
+
+import importlib.util
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 from scipy.integrate import solve_ivp
-from scipy.optimize import linear_sum_assignment
+from scipy.optimize import brentq, linear_sum_assignment
 
 from groundres.runtime import articulated, floquet, periodic
 from groundres.runtime.cli import main
@@ -126,6 +132,33 @@ def test_undamped_rotor_is_unstable_where_the_eigenanalysis_says():
     eigen = articulated.eigen_sweep(model, rpm).groupby("rpm")["sigma_per_s"].max().to_numpy()
     np.testing.assert_allclose(result.max_sigma_per_s, eigen, atol=1e-8)
     assert list(result.max_sigma_per_s > 1e-6) == [False, True, False, True, False]
+
+
+def _articulated_tests():
+    spec = importlib.util.spec_from_file_location("test_articulated", Path(__file__).with_name("test_articulated.py"))
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_undamped_isotropic_hub_is_unstable_between_colemans_boundaries():
+    """The edges of the unstable range by Brent's method on the largest Floquet sigma: Coleman's closed form."""
+    closed_form = _articulated_tests()
+    model = closed_form.isotropic_undamped()
+    grid = np.arange(100.0, 250.0, 10.0)
+    signs = np.sign([closed_form.coleman_discriminant(model, r) for r in grid])
+    coleman = [brentq(lambda r: closed_form.coleman_discriminant(model, r), grid[i], grid[i + 1], xtol=1e-9)
+               for i in np.flatnonzero(np.diff(signs) != 0)]
+    (low, high), = floquet.unstable_speeds(model, grid, threshold=1e-6, xtol=1e-6)
+    assert low == pytest.approx(coleman[0], abs=1e-4) and high == pytest.approx(coleman[1], abs=1e-4)
+
+
+def test_unstable_speeds_keep_the_grid_ends_of_a_range_that_reaches_them():
+    model = HAMMOND.replace(blade_damping_scale=FAILED)
+    (low, high), = floquet.unstable_speeds(model, [250.0, 300.0, 320.0])
+    assert low == 250.0 and 300.0 < high < 320.0
+    assert floquet.floquet_analysis(model, [high]).max_sigma_per_s[0] == pytest.approx(0, abs=1e-6)
+    assert floquet.unstable_speeds(HAMMOND, [250.0, 300.0]) == []
 
 
 def test_rest_is_an_equilibrium_and_the_state_matrix_is_newton_eulers():
