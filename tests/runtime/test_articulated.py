@@ -1,6 +1,7 @@
 """The articulated rotor on the translating hub: Coleman's instability range, Hammond's rotor, its model files and commands."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -195,7 +196,7 @@ def _tables():
     return module
 
 
-@pytest.mark.parametrize("name", ["hammond-stability", "coleman"])
+@pytest.mark.parametrize("name", ["hammond-stability", "coleman", "hammond-floquet"])
 def test_docs_tables_are_what_the_code_gives(name):
     tables = _tables()
     assert tables.TABLES[name][1]() == tables.in_page(name), f"run python docs/articulated_tables.py --write ({name})"
@@ -224,3 +225,19 @@ def test_uniform_blade_factors_scale_the_lag_damper_and_spring():
     assert not np.allclose(a.sigma_per_s, articulated.eigen_sweep(model, rpm).sigma_per_s)
     with pytest.raises(ValidationError, match="blade_damping_scale = 0,1,1,1 differs between blades.*floquet"):
         articulated.eigen_sweep(model.replace(blade_damping_scale=[0, 1, 1, 1]), rpm)
+
+
+def test_the_floquet_prose_quotes_its_table():
+    """The numbers the page's prose repeats from the Floquet table (which the test above checks against the code)."""
+    tables = _tables()
+    rows = [[cell.strip() for cell in line.strip("|").split("|")] for line in tables.in_page("hammond-floquet").splitlines()[2:]]
+    by_case = {(dampers, analysis): (unstable, peak) for dampers, analysis, unstable, peak in rows}
+    failed, failed_peak = by_case["blade 0's inoperative", "Floquet"]
+    low, high = failed.split("-")
+    every = by_case["every damper", "Floquet"][1].split()[0]
+    x_range, y_range = by_case["none", "Floquet"][0].split(", ")
+    text = " ".join((Path(__file__).resolve().parents[2] / "docs" / "articulated.md").read_text().split())
+    for phrase in (f"unstable from {low} to {high} rpm", f"near {failed_peak.split()[2]} rpm, where it grows at "
+                   f"{failed_peak.split()[0].lstrip('+')} 1/s (it decays at {every.lstrip('-')} 1/s with four dampers)",
+                   f"{x_range} rpm ($x$) and {y_range} rpm ($y$)", "[(" + failed.replace("-", ", ") + ")]"):
+        assert phrase in text, phrase
