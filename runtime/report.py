@@ -32,13 +32,13 @@ from typing import TextIO
 import numpy as np
 import pandas as pd
 
-from . import design_report, elastomer, figures, floquet_figures, isolated_lag, lag_figures, timedomain_figures
+from . import articulated, design_report, elastomer, figures, floquet_figures, isolated_lag, lag_figures, timedomain_figures
 from .describing_stability import describing_stability, threshold_initial_roll_deg
 from .eigen import FRACTIONS, eigen_sweep
 from .errors import GroundresWarning
-from .floquet import floquet_sweep
+from .floquet import floquet_sweep, unstable_speeds
 from .output import atomic_path, write_csv
-from .parameters import BLADE_FACTORS, Model, time_domain_model
+from .parameters import BLADE_FACTORS, Model, load_model, time_domain_model
 from .studies import (basis_convergence, configuration_sweeps, convergence_in_modes, least_stable, location_study,
                       speed_ranges, unstable_ranges)
 from .timedomain import simulate, stability_map
@@ -219,8 +219,9 @@ def _ranges_text(ranges):
 
 
 def _least_stable_text(row):
-    """``lag_regressive +0.882 1/s at 526 rpm (energy: lag 0.67, roll 0.32, pitch 0.01)`` of a sweep's row."""
-    energy = ", ".join(f"{name} {row[f'{name}_fraction']:.2f}" for name in FRACTIONS)
+    """``lag_regressive +0.882 1/s at 526 rpm (energy: lag 0.67, roll 0.32, pitch 0.01)`` of a sweep's row (the articulated rotor's: hub_x, hub_y)."""
+    names = articulated.FRACTIONS if "hub_x_fraction" in row.index else FRACTIONS
+    energy = ", ".join(f"{name} {row[f'{name}_fraction']:.2f}" for name in names)
     return f"{row['mode']} {row['sigma_per_s']:+.3f} 1/s at {row['rpm']:g} rpm (energy: {energy})"
 
 
@@ -400,6 +401,9 @@ def _uses_time_domain_model(study):
 SECOND_ROTOR = {"xi1": 0.04, "zeta_roll": 0.20, "zeta_pitch": 0.0529}
 #: Roll damping ratios at which that section quotes the worst sigma with one damper inoperative.
 FAILED_DAMPER_ZETA = (0.3, 0.5, 0.9)
+#: The articulated rotor of that section (a shipped model) and its speeds (rpm): start, stop, step of the full and the quick report.
+HAMMOND = "hammond1974"
+HAMMOND_RPM = (100.0, 400.0, 5.0, 10.0)
 
 
 @_uses_time_domain_model
@@ -408,7 +412,7 @@ def damper_inoperative_study(model, grids, folder):
     identical = {name: None for name in BLADE_FACTORS}
     rotors = {"support-damped rotor": model.replace(**identical), "xi1 = 0.04, zeta 0.20/0.0529": model.replace(**SECOND_ROTOR, **identical)}
     failed = tuple(0.0 if k == 0 else 1.0 for k in range(model.blades))
-    fig, axes, _ = figures.axes_or_new(None, 2, 2, figsize=(12, 7), sharex=True)
+    fig, axes, _ = figures.axes_or_new(None, 2, 3, figsize=(17, 7), sharex="col")
     numbers, stability, files = [], [], []
     for column, (name, rotor) in enumerate(rotors.items()):
         tag = "baseline" if column == 0 else "xi1_0p04"
@@ -417,7 +421,7 @@ def damper_inoperative_study(model, grids, folder):
         for what, frame in (("eigen", four), ("floquet", one_out)):
             write_csv(frame, folder / f"damper_inoperative_{tag}_{what}.csv")
             files.append(f"damper_inoperative_{tag}_{what}.csv")
-        floquet_figures.exponents(one_out, comparison=four, title=name, axes=axes[[column, column + 2]])
+        floquet_figures.exponents(one_out, comparison=four, title=name, axes=axes[[column, column + 3]])
         for configuration, frame in ((f"{name}, four dampers (eigen)", four), (f"{name}, one damper inoperative (Floquet)", one_out)):
             line = sweep_stability(configuration, frame)
             numbers.append((configuration, line.unstable, line.worst))
@@ -427,15 +431,33 @@ def damper_inoperative_study(model, grids, folder):
         frame = floquet_sweep(rotor.replace(zeta_roll=zeta, blade_damping_scale=failed), rpm)
         line = sweep_stability(f"xi1 = 0.04, zeta_roll = {zeta:g}, one damper inoperative", frame)
         numbers.append((f"xi1 = 0.04, one damper inoperative, zeta_roll = {zeta:g} (zeta_pitch {rotor.zeta_pitch:g})", line.unstable, line.worst))
+    hammond = load_model(HAMMOND)
+    start, stop, full, quick = HAMMOND_RPM
+    hammond_rpm = np.arange(start, stop + 1e-9, quick if grids.quick else full)
+    hammond_failed = hammond.replace(blade_damping_scale=tuple(0.0 if k == 0 else 1.0 for k in range(hammond.blades)))
+    four, one_out = eigen_sweep(hammond, hammond_rpm), floquet_sweep(hammond_failed, hammond_rpm)
+    for what, frame in (("eigen", four), ("floquet", one_out)):
+        write_csv(frame, folder / f"damper_inoperative_hammond_{what}.csv")
+        files.append(f"damper_inoperative_hammond_{what}.csv")
+    floquet_figures.exponents(one_out, comparison=four, title=f"{HAMMOND} (articulated rotor, translating hub)", axes=axes[[2, 5]])
+    for configuration, frame in ((f"{HAMMOND}, every damper (eigen)", four), (f"{HAMMOND}, one damper inoperative (Floquet)", one_out)):
+        line = sweep_stability(configuration, frame)
+        numbers.append((configuration, line.unstable, line.worst))
+        stability.append(line)
+    edges = ", ".join(f"{a:.2f}-{b:.2f} rpm" for a, b in unstable_speeds(hammond_failed, hammond_rpm)) or "none"
+    numbers.append((f"{HAMMOND}, one damper inoperative: edges of the unstable range (Brent's method on the largest sigma)", edges, ""))
     figures.save_figure(fig, folder / "damper_inoperative.png")
     return Section(
         "One damper inoperative",
         "damper_inoperative.png",
         _caption(model, f"Blade 0's lag damper inoperative (blade_damping_scale = {','.join(f'{v:g}' for v in failed)}; which blade "
                  "does not matter): Floquet analysis of the linear periodic system (points) against the multiblade "
-                 f"eigenanalysis with four dampers (dashed), rpm {rpm[0]:g} to {rpm[-1]:g}; left the rotor below, right it with "
-                 "xi1 = 0.04 and zeta_roll/zeta_pitch = 0.20/0.0529 (published as stable). Last rows: the second rotor with one "
-                 "damper inoperative at more roll damping.", BLADE_FACTORS),
+                 f"eigenanalysis with four dampers (dashed), rpm {rpm[0]:g} to {rpm[-1]:g}; left the rotor below, middle it with "
+                 "xi1 = 0.04 and zeta_roll/zeta_pitch = 0.20/0.0529 (published as stable), right Hammond's articulated rotor on "
+                 f"the translating hub (the shipped model {HAMMOND}, blade 0's lag damper inoperative, rpm {hammond_rpm[0]:g} to "
+                 f"{hammond_rpm[-1]:g} every {hammond_rpm[1] - hammond_rpm[0]:g}; its edges of instability located between "
+                 "them). Rows: the two bearingless rotors, the second with one damper inoperative at more roll damping, "
+                 f"then {HAMMOND}.", BLADE_FACTORS),
         numbers,
         files,
         stability,

@@ -152,3 +152,24 @@ def test_the_ten_degree_response_names_where_its_divergence_comes_from(tmp_path)
     assert "no threshold up to 8 mm" in text
     assert {p.name for p in tmp_path.glob("time_450rpm_10deg_*.csv")} == {
         "time_450rpm_10deg_nonlinear.csv", "time_450rpm_10deg_nonlinear_tangent.csv", "time_450rpm_10deg_linear.csv"}
+
+
+def test_the_damper_inoperative_section_has_hammonds_floquet_result(tmp_path):
+    """Hammond's rotor with blade 0's damper out: unstable on the grid where floquet says, the edges of floquet.unstable_speeds."""
+    from groundres.runtime import floquet
+    from groundres.runtime.parameters import load_model
+
+    page = _run(None, tmp_path, studies=(report.damper_inoperative_study,)).read_text()
+    text = " ".join(_sections(page)["One damper inoperative"].split())
+    failed = load_model("hammond1974").replace(blade_damping_scale=(0, 1, 1, 1))
+    rpm = np.arange(100.0, 400.5, 10.0)
+    (low, high), = floquet.unstable_speeds(failed, rpm)
+    assert f"edges of the unstable range (Brent's method on the largest sigma) {low:.2f}-{high:.2f} rpm" in text
+    on_grid = rpm[floquet.floquet_analysis(failed, rpm).max_sigma_per_s > 0]
+    assert f"hammond1974, one damper inoperative (Floquet) {on_grid[0]:g}-{on_grid[-1]:g} rpm" in text
+    assert re.search(r"hammond1974, every damper \(eigen\) none lag_regressive -0\.33\d 1/s at 250 rpm \(energy: lag 0\.8\d, "
+                     r"hub_x 0\.0\d, hub_y 0\.1\d\)", text), text
+    frame = pd.read_csv(tmp_path / "damper_inoperative_hammond_floquet.csv")
+    assert "hub_y_fraction" in frame and frame["rpm"].nunique() == rpm.size
+    summary = _sections(page)["Summary: stability of every configuration studied"]
+    assert "hammond1974, one damper inoperative (Floquet)" in summary
