@@ -241,3 +241,5 @@ def test_the_floquet_prose_quotes_its_table():
                    f"{failed_peak.split()[0].lstrip('+')} 1/s (it decays at {every.lstrip('-')} 1/s with four dampers)",
                    f"{x_range} rpm ($x$) and {y_range} rpm ($y$)", "[(" + failed.replace("-", ", ") + ")]"):
         assert phrase in text, phrase
+    floquet_page = " ".join((Path(__file__).resolve().parents[2] / "docs" / "floquet.md").read_text().split())
+    assert f"unstable from {low} to {high} rpm" in floquet_page
