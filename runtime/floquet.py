@@ -90,8 +90,8 @@ from .elastomer import range_warnings
 from .errors import ValidationError
 from .evaluate import threads
 from .parameters import ArticulatedModel, Model
-from .studies import speed_ranges
 from .periodic import periodic_system, state_matrix_function, system_code
+from .studies import speed_ranges
 from .timedomain.capture import interrupts, solver_output
 from .timedomain.forms import casadi_ode, integrator
 from .timedomain.options import check_rpm
