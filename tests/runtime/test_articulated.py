@@ -1,6 +1,7 @@
 """The articulated rotor on the translating hub: Coleman's instability range, Hammond's rotor, its model files and commands."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -164,7 +165,6 @@ def test_eigen_command_runs_hammond(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("argv", [
-    ["floquet", "--out", "x.csv"],
     ["locations", "--out", "x.csv"],
     ["simulate", "--rpm", "300", "--roll0-deg", "1", "--out", "x.csv"],
     ["stability-map", "--rpm", "300", "--roll0-deg", "1", "--out", "x.csv"],
@@ -196,7 +196,7 @@ def _tables():
     return module
 
 
-@pytest.mark.parametrize("name", ["hammond-stability", "coleman"])
+@pytest.mark.parametrize("name", ["hammond-stability", "coleman", "hammond-floquet"])
 def test_docs_tables_are_what_the_code_gives(name):
     tables = _tables()
     assert tables.TABLES[name][1]() == tables.in_page(name), f"run python docs/articulated_tables.py --write ({name})"
@@ -262,3 +262,21 @@ def test_on_the_pitch_roll_support_the_fuselage_moving_the_hub_as_hammonds_has_h
     np.testing.assert_allclose(on_angles.pitch_fraction, on_hub.hub_x_fraction, atol=1e-9)
     np.testing.assert_allclose(on_angles.roll_fraction, on_hub.hub_y_fraction, atol=1e-9)
     assert on_hub.sigma_per_s.max() > 0  # the comparison covers an unstable range (c_lag 1000 N m s/rad)
+
+
+def test_the_floquet_prose_quotes_its_table():
+    """The numbers the page's prose repeats from the Floquet table (which the test above checks against the code)."""
+    tables = _tables()
+    rows = [[cell.strip() for cell in line.strip("|").split("|")] for line in tables.in_page("hammond-floquet").splitlines()[2:]]
+    by_case = {(dampers, analysis): (unstable, peak) for dampers, analysis, unstable, peak in rows}
+    failed, failed_peak = by_case["blade 0's inoperative", "Floquet"]
+    low, high = failed.split("-")
+    every = by_case["every damper", "Floquet"][1].split()[0]
+    x_range, y_range = by_case["none", "Floquet"][0].split(", ")
+    text = " ".join((Path(__file__).resolve().parents[2] / "docs" / "articulated.md").read_text().split())
+    for phrase in (f"unstable from {low} to {high} rpm", f"near {failed_peak.split()[2]} rpm, where it grows at "
+                   f"{failed_peak.split()[0].lstrip('+')} 1/s (it decays at {every.lstrip('-')} 1/s with four dampers)",
+                   f"{x_range} rpm ($x$) and {y_range} rpm ($y$)", "[(" + failed.replace("-", ", ") + ")]"):
+        assert phrase in text, phrase
+    floquet_page = " ".join((Path(__file__).resolve().parents[2] / "docs" / "floquet.md").read_text().split())
+    assert f"unstable from {low} to {high} rpm" in floquet_page
