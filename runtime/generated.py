@@ -176,6 +176,7 @@ class GeneratedCode:
         self._verified = set()
         self._library = None
         self._library_done = False
+        self._key = None
         self._lock = threading.RLock()
 
     def __repr__(self) -> str:
@@ -242,8 +243,15 @@ class GeneratedCode:
 
     @property
     def key(self) -> str:
-        """16 hex digits of the SHA-256 of the manifest's file hashes: the name of this set's folder in the cache."""
-        return hashlib.sha256(json.dumps(self.manifest["files"], sort_keys=True).encode()).hexdigest()[:16]
+        """16 hex digits of the SHA-256 of the manifest's file hashes: the name of this set's folder in the cache.
+
+        Computed once (the manifest is read once); every cache of compiled
+        code and integrators is keyed by it, so two sets never share an entry.
+        """
+        with self._lock:
+            if self._key is None:
+                self._key = hashlib.sha256(json.dumps(self.manifest["files"], sort_keys=True).encode()).hexdigest()[:16]
+            return self._key
 
     def names(self) -> list[str]:
         """The names of the functions of this set, sorted.

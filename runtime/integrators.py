@@ -6,7 +6,9 @@ integrator holds one SUNDIALS memory), and ``entry.buffer()`` gives the one
 ``FunctionBuffer`` kept for it, the cheapest way to call it repeatedly.
 
 - In memory: a bounded LRU cache (``CACHE_SIZE`` integrators) keyed by the
-  set of generated code and the caller's key, not hung on model objects.
+  set of generated code (its :attr:`~groundres.runtime.generated.GeneratedCode.key`)
+  and the caller's key, not hung on model objects: a seed run and an
+  articulated-rotor run in one process never share an integrator.
 - ``compiled=True``: CasADi generates C for the integrator's own functions
   (the residual or right-hand side and its Jacobian, from the oracle) and
   compiles it (its ``jit`` option). Evaluated through CasADi's virtual machine
@@ -108,19 +110,20 @@ def get(
         Compile the integrator's functions (cached per machine) or interpret them.
     code : runtime.generated.GeneratedCode, optional
         The set of generated code the oracle comes from (default the shipped
-        set): the in-memory key and the folder of the compiled integrators.
+        set): its ``key`` is part of the in-memory key and names the folder
+        of the compiled integrators.
 
     Returns
     -------
     Entry
         ``(casadi.Function, threading.Lock)``, and :meth:`Entry.buffer`.
     """
-    key = (code.folder if code is not None else None, key, compiled)  # None: the shipped set (one per process)
+    code = generated.shipped() if code is None else code
+    key = (code.key, key, compiled)  # per set of generated code: two configurations never share an integrator
     with _CACHE_LOCK:
         if key in _CACHE:
             _CACHE.move_to_end(key)
             return _CACHE[key]
-    code = generated.shipped() if code is None else code
     dae = oracle()
     call = {"name": name, "solver": solver, "grid": [float(t) for t in grid], "options": options}
     integrator = _compiled(dae, call, code) if compiled else None

@@ -105,21 +105,29 @@ def _escape(system, backend):
     return escape_deflection_m(system, backend)
 
 
-class DivergenceBounds:
-    """The divergence bounds of one operating point, as a terminal event (status 1)."""
+class Bounds:
+    """Bounds on each blade coordinate ``|Y_k|`` and on each support coordinate, as a terminal event (status 1).
+
+    Parameters
+    ----------
+    blades : int
+        ``N``: ``Y`` is the blades' ``N`` coordinates, then the support's two.
+    blade_bound : float or array_like of shape (N,)
+        The bound on each ``|Y_k|``, ``k < N``.
+    support_bound : float
+        The bound on each support coordinate.
+    """
 
     status = DIVERGED
 
-    def __init__(self, system, backend=None):
-        self.escape_m = _escape(system, backend)
-        self.deflection_m = DIVERGENCE_FACTOR * self.escape_m if np.isfinite(self.escape_m) else LINEAR_DEFLECTION_BOUND_M
-        self.blades = system.blades
-        self._z = self.deflection_m / abs(system.deflection_m(np.ones(system.blades)))  # the deflection bound on each |z_k|
-        self._angle = np.radians(DIVERGENCE_ANGLE_DEG)
+    def __init__(self, blades, blade_bound, support_bound):
+        self.blades = blades
+        self._z = blade_bound
+        self._angle = support_bound
         # |state| times these is at most 1 within the bounds and finite; the rates weigh next to nothing
         # (tiny x inf is inf, NaN stays NaN), so that one product and one maximum check everything at once
-        n = system.blades + 2
-        self._scale = np.r_[np.broadcast_to(1 / self._z, system.blades), np.full(2, 1 / self._angle), np.full(n, 1e-300)]
+        n = blades + 2
+        self._scale = np.r_[np.broadcast_to(1 / np.asarray(blade_bound), blades), np.full(2, 1 / support_bound), np.full(n, 1e-300)]
 
     def first(self, samples):
         """Index of the first of ``samples`` (``(n, 2 (N + 2))``) past a bound or not finite; ``None`` if none."""
@@ -135,6 +143,16 @@ class DivergenceBounds:
         return f"{STATUS_MESSAGES[DIVERGED]} (tau = {tau:.6g}, {tau / (2 * np.pi):.4g} revs)"
 
 
+class DivergenceBounds(Bounds):
+    """The divergence bounds of one operating point of the seed (module docstring), as a terminal event (status 1)."""
+
+    def __init__(self, system, backend=None):
+        self.escape_m = _escape(system, backend)
+        self.deflection_m = DIVERGENCE_FACTOR * self.escape_m if np.isfinite(self.escape_m) else LINEAR_DEFLECTION_BOUND_M
+        z = self.deflection_m / abs(system.deflection_m(np.ones(system.blades)))  # the deflection bound on each |z_k|
+        super().__init__(system.blades, z, np.radians(DIVERGENCE_ANGLE_DEG))
+
+
 class Decay:
     """The roll below the verdict's floor over a whole chunk, as a terminal event (status 2)."""
 
@@ -146,6 +164,10 @@ class Decay:
         self.atol = atol
         self._seen, self._largest = 0, 0.0  # rows of the record looked at, and their largest |roll|
 
+    def signal(self, samples):
+        """The response the verdict judges, at ``samples``: the roll (a configuration's subclass names its own)."""
+        return samples[:, self.roll]
+
     def reached(self, samples, window):
         """Whether the roll of ``samples`` (the whole record so far) has stayed below the floor over its last ``window``.
 
@@ -153,7 +175,7 @@ class Decay:
         call to the next (the record only grows), so that each call reads the
         new samples only.
         """
-        roll = samples[:, self.roll]
+        roll = self.signal(samples)
         new = roll[self._seen :]
         self._seen = roll.size
         recent = np.max(np.abs(roll[-window:])) if window else 0.0

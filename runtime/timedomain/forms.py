@@ -17,17 +17,24 @@ coordinate of blade ``k`` (``v_k = phi_1(xi) z_k``), angles in rad. Three forms:
 
 With the fuselage locked, ``theta'' = 0`` replaces the fuselage equations.
 
+The same forms serve every configuration whose ``Y`` is the ``N`` blades'
+coordinates then two of the support (the articulated rotor on the
+translating hub, :mod:`.articulated_system`: lag angles, then the hub's
+``x, y``): a system names its generated functions by its :class:`Equations`.
+
 :func:`casadi_ode` and :func:`integrator` are the builders every CasADi
 integrator of the runtime goes through (the isolated lag's too).
 """
 
 from collections.abc import Callable
+from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
 
 from .. import generated, integrators
 from ..contract import time_function
+from ..generated import GeneratedCode
 from .system import TimeDomainSystem
 
 
@@ -43,7 +50,7 @@ def casadi_dae(t, x, z, p, ode, alg):
     return ca.Function("dae", [t, x, z, p, none], [ode, alg, none, none], ca.dyn_in(), ca.dyn_out())
 
 
-def integrator(name, solver, oracle, grid, *, key, rtol, atol, max_num_steps, compiled=False, **options):
+def integrator(name, solver, oracle, grid, *, key, rtol, atol, max_num_steps, compiled=False, code=None, **options):
     """``(integrator, lock)`` of CasADi's ``solver`` on ``oracle()`` with outputs at ``grid`` (from ``t = 0``).
 
     Kept by :func:`groundres.runtime.integrators.get` under ``key`` (which
@@ -65,23 +72,65 @@ def integrator(name, solver, oracle, grid, *, key, rtol, atol, max_num_steps, co
         SUNDIALS' ``reltol``, ``abstol`` and most steps per output interval.
     compiled : bool
         CasADi compiles the oracle's functions (``integrators`` module docstring).
+    code : runtime.generated.GeneratedCode, optional
+        The set of generated code the oracle comes from (default the shipped
+        set): its key is part of the integrator's.
     **options
         Further CasADi integrator options.
     """
     options = {"abstol": atol, "reltol": rtol, "max_num_steps": max_num_steps, **options}
     full_key = (key, solver, grid.size, float(grid[0]), float(grid[-1]), tuple(sorted(options.items())))
-    return integrators.get(full_key, name, solver, oracle, grid, options, compiled)
+    return integrators.get(full_key, name, solver, oracle, grid, options, compiled, code)
+
+
+@dataclass(frozen=True)
+class Equations:
+    """Which generated time-domain functions a system integrates: the set of code and the names of its parts.
+
+    Attributes
+    ----------
+    code : runtime.generated.GeneratedCode
+        The set (compared by its ``key``).
+    key : str
+        ``code.key``.
+    names : tuple of (str, str)
+        ``(part, function name)`` of the parts ``dae``, ``mass``, ``forcing``.
+
+    Compared and hashed by ``key`` and ``names``: the integrators of two
+    configurations, or of two variants of one, are never shared.
+    """
+
+    code: GeneratedCode = field(compare=False, repr=False)
+    key: str
+    names: tuple
+
+    @classmethod
+    def of(cls, code: GeneratedCode, name: Callable[[str], str]) -> "Equations":
+        """The equations of ``code`` whose part ``part`` is the function ``name(part)``."""
+        return cls(code, code.key, tuple((part, name(part)) for part in ("dae", "mass", "forcing")))
+
+    def load(self, part: str, backend: str | None = None):
+        """The generated function of ``part`` (``"dae"``, ``"mass"``, ``"forcing"``)."""
+        return self.code.load(dict(self.names)[part], backend)
 
 
 def oracle(elastomer, kinematics, extrapolation, solver, fuselage, offset):
-    """The DAE (IDAS) or ODE (CVODES) of a variant (``contract.time_function``), from the serialized generated functions.
+    """The DAE (IDAS) or ODE (CVODES) of a variant of the seed (``contract.time_function``): :func:`equations_oracle`."""
+    seed = Equations.of(generated.shipped(), lambda part: time_function(elastomer, kinematics, part, extrapolation))
+    return equations_oracle(seed, solver, fuselage, offset)
 
-    ``offset``: ``p`` gains a last entry ``tau0`` and the equations are
-    evaluated at ``t + tau0``, for pieces that do not start on a whole revolution.
+
+def equations_oracle(equations, solver, fuselage, offset):
+    """The DAE (IDAS) or ODE (CVODES) of ``equations``, from their serialized generated functions.
+
+    ``Y`` holds the ``N`` blades' coordinates then the two of the support
+    (``N`` from the size of the DAE's ``z``); ``fuselage = "locked"`` holds the
+    support's. ``offset``: ``p`` gains a last entry ``tau0`` and the equations
+    are evaluated at ``t + tau0``, for pieces that do not start on a whole revolution.
     """
-    N = generated.settings()["blades"]
-    n = N + 2
-    dae, mass, forcing = (generated.load(time_function(elastomer, kinematics, part, extrapolation), "casadi") for part in ("dae", "mass", "forcing"))
+    dae, mass, forcing = (equations.load(part, "casadi") for part in ("dae", "mass", "forcing"))
+    n = dae.size1_in(2)
+    N = n - 2
     size_p = dae.size1_in(3)
     X = ca.SX if solver == "idas" else ca.MX
     t, x, P = X.sym("t"), X.sym("x", 2 * n), X.sym("p", size_p + (1 if offset else 0))
@@ -121,8 +170,8 @@ def explicit_rhs(system: TimeDomainSystem, backend: str | None = None, fuselage:
     """
     N = system.blades
     n = N + 2
-    mass = generated.load(system.function("mass"), backend)
-    forcing = generated.load(system.function("forcing"), backend)
+    mass = system.equations.load("mass", backend)
+    forcing = system.equations.load("forcing", backend)
     p = system.p
     t, M, F = np.zeros(1), np.empty((n, n), order="F"), np.empty(n)  # CasADi writes M column by column
     mass_at = _buffered(mass, (t, None, p), (M.T,))

@@ -1,7 +1,10 @@
 """Stability map of the nonlinear rotor/fuselage over rotor speed x initial roll disturbance, and its boundary.
 
 Each cell ``(rpm, roll0_deg)`` is one time-domain run (every other initial
-condition zero) and its verdict. A map:
+condition zero) and its verdict; for the articulated rotor on the translating
+hub (an ``ArticulatedModel``) a cell is ``(rpm, hub_x0_mm)``, the hub displaced
+in x (:mod:`.articulated_system`), and the CSV's columns are
+``table.ARTICULATED_COLUMNS``. A map:
 
 - checks every input once, at the door (the run options by
   :class:`~.options.RunOptions`, the speeds and angles by their ranges, the
@@ -43,14 +46,15 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import GroundresError, ValidationError
-from ..parameters import Model, time_domain_model
-from .constants import DEFAULT_COARSE, MAX_COARSE, MAX_MAP_CELLS
+from ..parameters import ArticulatedModel, Model, time_domain_model
+from . import articulated_system
+from .constants import DEFAULT_COARSE, HUB_RANGE_MM, MAX_COARSE, MAX_MAP_CELLS
 from .executors import executor as make_executor
 from .options import InitialCondition, RunOptions, check_angles, check_rpm, scalar
 from .refine import Refinement, inferred_row
 from .simulation import checked, run
 from .system import check_extrapolation
-from .table import SETTINGS_FORMAT, MapTable, key, one_line
+from .table import ARTICULATED_COLUMNS, COLUMNS, SETTINGS_FORMAT, MapTable, key, one_line
 
 #: The run options of a map unless given: a cell whose roll has decayed below
 #: the floor is stable whatever follows, so the map stops it there.
@@ -62,16 +66,28 @@ if TYPE_CHECKING:
 BOUNDARY_COLUMNS = ("rpm", "roll0_stable_deg", "roll0_not_stable_deg", "boundary_roll0_deg", "verdict_above", "note")
 
 
-def run_cell(model: Model, cell: tuple[float, float], options: RunOptions) -> dict:
-    """One cell ``(rpm, roll0_deg)``: its row (a dict of ``COLUMNS``); never raises but on Ctrl-C."""
+def run_cell(model: Model | ArticulatedModel, cell: tuple[float, float], options: RunOptions) -> dict:
+    """One cell ``(rpm, roll0_deg)``: its row (a dict of ``COLUMNS``); never raises but on Ctrl-C.
+
+    An ``ArticulatedModel``'s cell is ``(rpm, hub_x0_mm)``, its row the same
+    dict (``table.ARTICULATED_COLUMNS`` spells it): ``roll0_deg`` holds
+    ``hub_x0_mm``, ``max_elastomer_deflection_mm`` the largest lag angle
+    (deg), the elastomer's flags are false.
+    """
     rpm, roll0_deg = cell
     try:
-        result = run(model, rpm, InitialCondition(roll0_deg=roll0_deg), options)
-        v = result.verdict
+        if isinstance(model, ArticulatedModel):
+            result = articulated_system.run(model, rpm, articulated_system.HubInitialCondition(hub_x0_mm=roll0_deg), options)
+            v = result.verdict
+            largest, left, negative = v.max_lag_deg, False, False
+        else:
+            result = run(model, rpm, InitialCondition(roll0_deg=roll0_deg), options)
+            v = result.verdict
+            largest, left, negative = v.max_elastomer_deflection_mm, v.left_calibrated_range, v.negative_stiffness_reached
         return {
             "rpm": rpm, "roll0_deg": roll0_deg, "verdict": v.verdict, "growth_rate_per_s": v.growth_rate_per_s,
-            "max_elastomer_deflection_mm": v.max_elastomer_deflection_mm, "left_calibrated_range": bool(v.left_calibrated_range),
-            "negative_stiffness_reached": bool(v.negative_stiffness_reached), "status": result.status,
+            "max_elastomer_deflection_mm": largest, "left_calibrated_range": bool(left),
+            "negative_stiffness_reached": bool(negative), "status": result.status,
             "message": one_line(result.message), "computed": True,
         }
     except Exception as err:  # a cell must not end the map
@@ -93,22 +109,41 @@ def _values(name, values):
     return array
 
 
-def _inputs(model, rpm, roll0_deg, options, fields):
-    """The map's inputs checked once, at the door: ``(model, speeds, angles, options)`` (speeds and angles as keys)."""
-    model = checked("model", model, Model) or time_domain_model()
-    if rpm is None or roll0_deg is None:
-        raise ValidationError("rpm and roll0_deg (the speeds and initial roll angles of the map) are required",
-                              parameter="rpm" if rpm is None else "roll0_deg")
+def _inputs(model, rpm, roll0_deg, options, fields, hub_x0_mm=None):
+    """The map's inputs checked once, at the door: ``(model, speeds, angles, options)`` (speeds and angles as keys).
+
+    An ``ArticulatedModel``'s "angles" are its initial hub displacements ``hub_x0_mm``.
+    """
+    model = checked("model", model, (Model, ArticulatedModel)) or time_domain_model()
+    articulated = isinstance(model, ArticulatedModel)
+    name, given = ("hub_x0_mm", hub_x0_mm) if articulated else ("roll0_deg", roll0_deg)
+    if (roll0_deg if articulated else hub_x0_mm) is not None:
+        wrong = "roll0_deg" if articulated else "hub_x0_mm"
+        raise ValidationError(f"{wrong} is not a disturbance of this model ({describe(model)}): the map's disturbance is {name}",
+                              parameter=wrong)
+    if rpm is None or given is None:
+        raise ValidationError(f"rpm and {name} (the speeds and initial disturbances of the map) are required",
+                              parameter="rpm" if rpm is None else name)
     options = checked("options", options, RunOptions, MAP_OPTIONS).replace(**fields)
     speeds = check_rpm(_values("rpm", rpm))
-    angles = check_angles("roll0_deg", _values("roll0_deg", roll0_deg))
     from .. import generated
 
-    generated.check_blades(model)
-    check_extrapolation(model, options)  # before any cell: a refused law is bad input, not a map of failed cells
+    if articulated:
+        angles = np.asarray(HUB_RANGE_MM.check(name, _values(name, given)), dtype=float)
+        generated.for_model(model).check_blades(model)
+        articulated_system.check_options(options)
+    else:
+        angles = check_angles("roll0_deg", _values("roll0_deg", roll0_deg))
+        generated.check_blades(model)
+        check_extrapolation(model, options)  # before any cell: a refused law is bad input, not a map of failed cells
     speeds = list(dict.fromkeys(key(r, 0.0)[0] for r in speeds))
     angles = list(dict.fromkeys(key(0.0, a)[1] for a in angles))
     return model, speeds, angles, options
+
+
+def describe(model):
+    """``rotor = ... with support = ...`` of ``model``, for messages."""
+    return f"rotor = {model.rotor} with support = {model.support}"
 
 
 def _settings(model, options, mode, **extra):
@@ -123,7 +158,7 @@ def _check_progress(progress):
 def stability_map(model: Model | None = None, rpm: ArrayLike | None = None, roll0_deg: ArrayLike | None = None,
                   out: str | os.PathLike | None = None, jobs: int = 1, scheduler: str | None = None, progress: bool = True, *,
                   adaptive: bool = False, coarse: int | None = None, options: RunOptions | None = None,
-                  **option_fields) -> pd.DataFrame:
+                  hub_x0_mm: ArrayLike | None = None, **option_fields) -> pd.DataFrame:
     """Verdict of every ``(rpm, roll0_deg)`` cell; see the module docstring.
 
     Parameters
@@ -159,6 +194,10 @@ def stability_map(model: Model | None = None, rpm: ArrayLike | None = None, roll
     options : RunOptions, optional
         The options of every run (default ``MAP_OPTIONS``: 100 revolutions,
         stopped when decayed).
+    hub_x0_mm : float or 1-d sequence of float
+        For an ``ArticulatedModel``, in place of ``roll0_deg``: the initial hub
+        displacements in x (mm, within ``constants.HUB_RANGE_MM``); the map's
+        columns are then ``table.ARTICULATED_COLUMNS``.
     **option_fields
         Fields of :class:`~.options.RunOptions` replacing those of ``options``
         (e.g. ``revs=50``, ``rtol=1e-7``).
@@ -170,15 +209,15 @@ def stability_map(model: Model | None = None, rpm: ArrayLike | None = None, roll
     """
     _check_progress(progress)
     coarse = _coarse(adaptive, coarse)
-    model, speeds, angles, options = _inputs(model, rpm, roll0_deg, options, option_fields)
+    model, speeds, angles, options = _inputs(model, rpm, roll0_deg, options, option_fields, hub_x0_mm)
     if len(speeds) * len(angles) > MAX_MAP_CELLS:
-        raise ValidationError(f"rpm and roll0_deg make {len(speeds)} x {len(angles)} = {len(speeds) * len(angles)} cells, at "
+        raise ValidationError(f"rpm and {'hub_x0_mm' if hub_x0_mm is not None else 'roll0_deg'} make {len(speeds)} x {len(angles)} = {len(speeds) * len(angles)} cells, at "
                               f"most {MAX_MAP_CELLS} allowed", parameter="rpm")
     cells = [(r, a) for r in speeds for a in angles]
     runner = make_executor(jobs, scheduler, options.backend)  # before any file is written: a failure leaves none
     try:
         table = MapTable(out, _settings(model, options, "grid", adaptive={"coarse": coarse} if coarse else None),
-                         MAP_OPTIONS.to_dict())
+                         MAP_OPTIONS.to_dict(), ARTICULATED_COLUMNS if isinstance(model, ArticulatedModel) else COLUMNS)
     except BaseException:
         runner.close(cancel=True)
         raise
@@ -226,9 +265,10 @@ def _refine(model, refinement, options, table, runner, bar):
         if spacing == 1:
             return
         cells, inferred = refinement.next_level(spacing, table.rows)
+        disturbance = "hub_x0 {} mm" if isinstance(model, ArticulatedModel) else "roll0 {} deg"
         for cell, neighbour, span in inferred:
             if cell not in table.rows:
-                table.append(inferred_row(cell, neighbour, span))
+                table.append(inferred_row(cell, neighbour, span, disturbance))
         decided += len(inferred)
         bar.update(len(inferred))
 
@@ -391,6 +431,9 @@ def stability_boundary(model: Model | None = None, rpm: ArrayLike | None = None,
     import pandas as pd
 
     _check_progress(progress)
+    if isinstance(model, ArticulatedModel):
+        raise ValidationError(f"the boundary bisects the seed's initial roll; the model is {describe(model)}: use "
+                              "stability_map over hub_x0_mm (adaptive=True refines near its boundary)", parameter="model")
     model, speeds, angles, options = _inputs(model, rpm, roll0_deg, options, option_fields)
     lo, hi = min(angles), max(angles)
     if not hi > lo:

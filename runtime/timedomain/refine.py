@@ -111,7 +111,7 @@ class Refinement:
         return run, inferred
 
 
-def inferred_row(cell: tuple[float, float], neighbour: dict, span: tuple) -> dict:
+def inferred_row(cell: tuple[float, float], neighbour: dict, span: tuple, disturbance: str = "roll0 {} deg") -> dict:
     """The row of an inferred ``cell``: the signature of its agreeing neighbours, no numbers, ``computed`` false.
 
     Parameters
@@ -122,6 +122,8 @@ def inferred_row(cell: tuple[float, float], neighbour: dict, span: tuple) -> dic
         The row of one of its neighbours (they share their signature).
     span : tuple of float
         ``(rpm_low, rpm_high, roll0_low, roll0_high)`` of the neighbours, for the message.
+    disturbance : str
+        How the message names the second axis, ``{}`` its span (the articulated rotor's ``"hub_x0 {} mm"``).
 
     Returns
     -------
@@ -131,7 +133,7 @@ def inferred_row(cell: tuple[float, float], neighbour: dict, span: tuple) -> dic
         NaN (not computed); ``message`` names the neighbours; ``computed`` false.
     """
     rpm_low, rpm_high, roll_low, roll_high = span
-    where = f"rpm {_span(rpm_low, rpm_high)} x roll0 {_span(roll_low, roll_high)} deg"
+    where = f"rpm {_span(rpm_low, rpm_high)} x " + disturbance.format(_span(roll_low, roll_high))
     return {
         "rpm": cell[0], "roll0_deg": cell[1], "verdict": neighbour["verdict"], "growth_rate_per_s": math.nan,
         "max_elastomer_deflection_mm": math.nan, "left_calibrated_range": bool(neighbour["left_calibrated_range"]),

@@ -14,7 +14,7 @@ import numpy as np
 
 from .. import generated
 from ..errors import ValidationError
-from ..parameters import Model, time_domain_model
+from ..parameters import ArticulatedModel, Model, time_domain_model
 from .bounds import Decay, DivergenceBounds, negative_stiffness_onset_m
 from .options import InitialCondition, RunOptions
 from .result import SimulationResult
@@ -46,7 +46,8 @@ def checked(name, value, kind, default=None):
     if value is None:
         return default
     if not isinstance(value, kind):
-        raise ValidationError(f"{name} must be a {kind.__name__}, got {type(value).__name__}", parameter=name)
+        names = " or ".join(k.__name__ for k in kind) if isinstance(kind, tuple) else kind.__name__
+        raise ValidationError(f"{name} must be a {names}, got {type(value).__name__}", parameter=name)
     return value
 
 
@@ -68,6 +69,8 @@ def simulate(
     stop_when_decayed: bool | None = None,
     lag0: Sequence[float] | None = None,
     lag_rate0: Sequence[float] | None = None,
+    hub_x0_mm: float | None = None,
+    hub_y0_mm: float | None = None,
     options: RunOptions | None = None,
     initial: InitialCondition | None = None,
 ) -> SimulationResult:
@@ -83,9 +86,17 @@ def simulate(
     at the model's reference amplitude ``X``, with the blade mode at ``K_eq``
     exactly as the eigenanalysis computes it.
 
+    An ``ArticulatedModel`` (the articulated rotor on the translating hub)
+    is run by :mod:`.articulated_system`: its rotating-frame equations, exact
+    in the lag angles, from the hub displaced by ``hub_x0_mm`` (and
+    ``hub_y0_mm``), the verdict on the hub's motion; the arguments of the
+    seed's initial condition and elastomer (``roll0_deg``, ``pitch0_deg``,
+    ``lag0``, ``lag_rate0``, ``elastomer``, ``kinematics``, ``eps_m_s``) are
+    refused for it, as ``hub_x0_mm`` and ``hub_y0_mm`` are for a ``Model``.
+
     Parameters
     ----------
-    model : Model, optional
+    model : Model or ArticulatedModel, optional
         Used as given (its support damping included). Default:
         :func:`~groundres.runtime.parameters.time_domain_model`, the spec's
         baseline with the landing-gear damping of spec section 4
@@ -104,15 +115,19 @@ def simulate(
     lag0, lag_rate0 : sequence of float, optional
         Initial ``z_k`` and ``dz_k/dtau`` of the ``N`` blades (fields of
         :class:`~.options.InitialCondition`).
+    hub_x0_mm, hub_y0_mm : float, optional
+        Initial hub displacement of an ``ArticulatedModel`` (mm, within
+        ``constants.HUB_RANGE_MM``; at rest, blades at rest). Default: those
+        of ``initial`` (zero).
     options : RunOptions, optional
         All the options of the run (also ``spring_order``, ``points_per_rev``,
         ``chunk_revs``, ``max_num_steps``, ``max_steps_per_rev``, ``fit_revs``).
-    initial : InitialCondition, optional
-        The initial condition.
+    initial : InitialCondition or articulated_system.HubInitialCondition, optional
+        The initial condition (the second for an ``ArticulatedModel``).
 
     Returns
     -------
-    SimulationResult
+    SimulationResult or articulated_system.ArticulatedResult
         Status, samples, verdict and the options used. A divergence, a
         solver failure or a spent step budget is a status, not an exception.
 
@@ -123,9 +138,21 @@ def simulate(
     KeyboardInterrupt
         On Ctrl-C, promptly.
     """
-    model = checked("model", model, Model) or time_domain_model()
+    model = checked("model", model, (Model, ArticulatedModel)) or time_domain_model()
     if rpm is None:
         raise ValidationError("rpm (the rotor speed) is required", parameter="rpm")
+    hub = _given(hub_x0_mm=hub_x0_mm, hub_y0_mm=hub_y0_mm)
+    if isinstance(model, ArticulatedModel):
+        from .articulated_system import simulate_hub
+
+        seed_only = _given(roll0_deg=roll0_deg, pitch0_deg=pitch0_deg, lag0=lag0, lag_rate0=lag_rate0, elastomer=elastomer,
+                           kinematics=kinematics, eps_m_s=eps_m_s)
+        return simulate_hub(model, rpm, seed_only, hub, options, initial, _given(
+            revs=revs, rtol=rtol, atol=atol, solver=solver, backend=backend, fuselage=fuselage, stop_when_decayed=stop_when_decayed))
+    if hub:
+        raise ValidationError(f"{next(iter(hub))} is the initial hub displacement of the translating hub (support = hub_xy); "
+                              "the model is rotor = bearingless with support = pitch_roll: give roll0_deg (and pitch0_deg)",
+                              parameter=next(iter(hub)))
     options = checked("options", options, RunOptions, _DEFAULT_OPTIONS).replace(**_given(
         revs=revs, elastomer=elastomer, kinematics=kinematics, rtol=rtol, atol=atol, eps_m_s=eps_m_s, solver=solver,
         backend=backend, fuselage=fuselage, stop_when_decayed=stop_when_decayed,

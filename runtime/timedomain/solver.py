@@ -9,7 +9,7 @@ and :meth:`Solver.solve` integrates from a state. Its contract:
 2. Integration in chunks of whole revolutions (:func:`chunks`): the
    equations are ``2 pi``-periodic in ``tau``, so a chunk that starts on a
    whole revolution restarts at ``tau = 0``; other pieces evaluate the
-   equations at ``t + tau0`` (``forms.oracle(offset=True)``).
+   equations at ``t + tau0`` (``forms.equations_oracle(offset=True)``).
 3. IDAS (default) on the implicit DAE with consistent accelerations carried
    from chunk to chunk (``calc_ic`` gives IDAS the consistent ``x'``; the
    accelerations are out of the error test), or CVODES on the explicit ODE.
@@ -47,7 +47,7 @@ import numpy as np
 from .. import generated, integrators
 from .capture import SolverFailure, interrupts, solver_output
 from .constants import BUDGET, END, FAILED, STATUS_MESSAGES
-from .forms import explicit_rhs, integrator, oracle
+from .forms import equations_oracle, explicit_rhs, integrator
 
 
 #: Further CasADi options of every IDAS integrator of a run (measured in
@@ -100,8 +100,9 @@ class Solver:
 
     Parameters
     ----------
-    system : TimeDomainSystem
-        The operating point (its ``p``).
+    system : TimeDomainSystem or ArticulatedSystem
+        The operating point: its ``p``, ``blades`` and ``equations``
+        (:class:`~.forms.Equations`, the generated functions it integrates).
     options : RunOptions
         Solver, tolerances, sampling, chunking, fuselage, step budget.
     bounds : DivergenceBounds
@@ -123,8 +124,7 @@ class Solver:
         offset = start % o.points_per_rev != 0  # the equations are 2 pi-periodic: a whole start restarts at tau = 0
         compiled = self.backend == "c" and _regular(start, count, o.points_per_rev)
         system = self.system
-        entry = _entry(system.elastomer, system.kinematics, system.extrapolation, o, offset, count, compiled,
-                       tuple(sorted(IDAS_OPTIONS.items())), integrators.generation())
+        entry = _entry(system.equations, o, offset, count, compiled, tuple(sorted(IDAS_OPTIONS.items())), integrators.generation())
         return entry, offset
 
     def _piece(self, start, count, x, z, out, interrupted):
@@ -218,7 +218,7 @@ def _explicit_rhs(system, backend, fuselage, thread):
 
 
 @lru_cache(maxsize=integrators.CACHE_SIZE)
-def _entry(elastomer, kinematics, extrapolation, o, offset, count, compiled, idas_options, generation):
+def _entry(equations, o, offset, count, compiled, idas_options, generation):
     """The integrator of one piece (:func:`.forms.integrator`), kept for the next run of the same options.
 
     ``generation`` (of :func:`groundres.runtime.integrators.generation`) makes
@@ -234,9 +234,9 @@ def _entry(elastomer, kinematics, extrapolation, o, offset, count, compiled, ida
         # the error test saves most of the steps at the Coulomb element's tanh.
         extra = {"calc_ic": True, "first_time": float(grid[0]), "suppress_algebraic": True, **dict(idas_options)}
     return integrator(
-        f"{o.solver}_{count}", o.solver, lambda: oracle(elastomer, kinematics, extrapolation, o.solver, o.fuselage, offset), grid,
-        key=("rotor_fuselage", elastomer, kinematics, extrapolation, o.fuselage, offset), rtol=o.rtol, atol=o.atol, max_num_steps=o.max_num_steps,
-        compiled=compiled, **extra,
+        f"{o.solver}_{count}", o.solver, lambda: equations_oracle(equations, o.solver, o.fuselage, offset), grid,
+        key=(equations.names, o.fuselage, offset), rtol=o.rtol, atol=o.atol, max_num_steps=o.max_num_steps,
+        compiled=compiled, code=equations.code, **extra,
     )
 
 

@@ -36,7 +36,7 @@ operating point, bit for bit.
 """
 
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -190,6 +190,13 @@ class TimeDomainSystem:
     def function(self, part: str) -> str:
         """Name of the generated time-domain function ``part`` (``contract.TIME_PARTS``) of this variant."""
         return contract.time_function(self.elastomer, self.kinematics, part, self.extrapolation)
+
+    @cached_property
+    def equations(self):
+        """The generated functions this system integrates (``forms.Equations``: the shipped set, this variant's names)."""
+        from .forms import Equations
+
+        return Equations.of(generated.shipped(), self.function)
 
     def deflection_m(self, z):
         """Elastomer deflections ``D_k = L Psi1_k z_k`` (m) of modal coordinates ``z`` (last axis: the blades)."""

@@ -72,6 +72,12 @@ COLUMNS = (
     "message",
     "computed",
 )
+#: The columns of a map of the articulated rotor on the translating hub (``articulated_system``):
+#: ``COLUMNS`` with the initial hub displacement ``hub_x0_mm`` in place of ``roll0_deg`` and the
+#: largest lag angle over the run and the blades, ``max_lag_deg``, in place of the elastomer's
+#: deflection; its flags ``left_calibrated_range`` and ``negative_stiffness_reached`` are ``False``
+#: (it has no elastomer). A map's rows are keyed by ``COLUMNS`` in memory whatever their spelling.
+ARTICULATED_COLUMNS = tuple({"roll0_deg": "hub_x0_mm", "max_elastomer_deflection_mm": "max_lag_deg"}.get(c, c) for c in COLUMNS)
 #: The columns of a map written before ``message`` and ``computed`` existed.
 LEGACY_COLUMNS = COLUMNS[:8]
 #: Version of the settings file (absent in files written before it).
@@ -173,10 +179,15 @@ class MapTable:
         The map's settings (JSON-ready), written to ``<path>.settings.json``.
     legacy_options : dict
         The run options a settings file of the old format implies.
+    columns : tuple of str
+        The columns as the CSV and :meth:`frame` spell them: ``COLUMNS`` or
+        ``ARTICULATED_COLUMNS`` (the rows are ``COLUMNS`` dicts either way).
     """
 
-    def __init__(self, path, settings, legacy_options):
+    def __init__(self, path, settings, legacy_options, columns=COLUMNS):
         self.path = Path(path) if path is not None else None
+        self.columns = tuple(columns)
+        self._internal = dict(zip(self.columns, COLUMNS))
         self.rows = {}
         self._lock = None
         if self.path is None:
@@ -242,12 +253,14 @@ class MapTable:
         if not lines:
             return {}, True
         header = tuple(next(csv.reader([lines[0]])))
-        if header not in (COLUMNS, LEGACY_COLUMNS):
+        if header not in (self.columns, LEGACY_COLUMNS if self.columns == COLUMNS else self.columns):
             raise ValidationError(
-                f"out {self.path} exists with columns {','.join(header)}, not a stability map ({','.join(COLUMNS)}); "
-                "remove it or choose another file",
+                f"out {self.path} exists with columns {','.join(header)}, not a stability map of this configuration "
+                f"({','.join(self.columns)}); remove it or choose another file",
                 parameter="out",
             )
+        written = header
+        header = tuple(self._internal.get(c, c) for c in header)
         rows, dropped, inferred = {}, int(cut), 0
         for fields in csv.reader(lines[1:]):
             row = _parse(fields, header)
@@ -261,13 +274,13 @@ class MapTable:
         if dropped:
             warnings.warn(f"out {self.path}: dropped {dropped} incomplete or repeated line(s) (a map stopped mid-write); "
                           "their cells run again", GroundresWarning, stacklevel=4)
-        return rows, bool(dropped or inferred) or header != COLUMNS
+        return rows, bool(dropped or inferred) or written != self.columns
 
     def _rewrite(self):
         """Write the header and the rows held, atomically."""
         with atomic_path(self.path) as tmp:
             with open(tmp, "w", newline="", encoding="utf-8") as fh:
-                fh.write(self._lines([COLUMNS] + [[row[c] for c in COLUMNS] for row in self.rows.values()]))
+                fh.write(self._lines([self.columns] + [[row[c] for c in COLUMNS] for row in self.rows.values()]))
 
     @staticmethod
     def _lines(rows):
@@ -297,11 +310,11 @@ class MapTable:
             raise OutputError(f"cannot append to {self.path}: {err.strerror or err} (the cells before are kept)") from err
 
     def frame(self, keys=None):
-        """The rows of ``keys`` (default: all) as a DataFrame of ``COLUMNS``, sorted by rpm, then roll0."""
+        """The rows of ``keys`` (default: all) as a DataFrame of the map's columns, sorted by rpm, then the disturbance."""
         import pandas as pd
 
         rows = [self.rows[k] for k in keys] if keys is not None else list(self.rows.values())
         frame = pd.DataFrame(rows, columns=list(COLUMNS))
         frame = frame.astype({"rpm": float, "roll0_deg": float, "growth_rate_per_s": float, "max_elastomer_deflection_mm": float,
                               "left_calibrated_range": bool, "negative_stiffness_reached": bool, "status": int, "computed": bool})
-        return frame.sort_values(["rpm", "roll0_deg"], ignore_index=True)
+        return frame.sort_values(["rpm", "roll0_deg"], ignore_index=True).rename(columns=dict(zip(COLUMNS, self.columns)))

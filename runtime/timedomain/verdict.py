@@ -176,6 +176,95 @@ def slope(x, y):
     return float(dx @ (y - y.mean()) / (dx @ dx))
 
 
+@dataclass(frozen=True)
+class Envelope:
+    """What the envelope of one run's response says, before any configuration's own test (see :func:`envelope`).
+
+    Attributes
+    ----------
+    verdict : str
+        One of ``VERDICTS`` but ``limit_cycle``, or ``"stationary"``: the
+        envelope holds within ``STATIONARY_TOLERANCE`` over a window of at
+        least ``STATIONARY_MIN_REVS`` (a limit cycle if the configuration's
+        nonlinearity says so, else ``neutral``).
+    growth_rate_per_s : float
+        ``sigma`` of the envelope (1/s), NaN when not fitted.
+    reason : str
+        Why (for ``"stationary"``: the first half of the sentence).
+    peaks : int
+        Peaks in the fit.
+    window : numpy.ndarray of bool or None
+        The samples of the fit window, for the settled amplitudes of a
+        ``neutral`` or stationary run (``None`` for the other verdicts).
+    revs : float
+        The fit window in revolutions.
+    """
+
+    verdict: str
+    growth_rate_per_s: float
+    reason: str
+    peaks: int
+    window: np.ndarray | None
+    revs: float
+
+
+def envelope(t_s: ArrayLike, signal: ArrayLike, status: int, message: str, revolution_s: float, fit_revs: float | None = None,
+             atol: float = 1e-8, name: str = "roll") -> Envelope:
+    """The verdict of the envelope of ``signal`` (steps 1-3 of the module docstring, without the limit-cycle test).
+
+    Parameters
+    ----------
+    t_s : array_like, shape (n_t,)
+        Sample times (s), uniform.
+    signal : array_like, shape (n_t,)
+        The response judged (the seed's roll in rad; the articulated rotor's
+        hub displacement in m); rows that are not finite are left out.
+    status, message, revolution_s, fit_revs, atol
+        As :func:`judge`'s.
+    name : str
+        The response's name in the reasons (``"roll"``, ``"hub"``).
+
+    Returns
+    -------
+    Envelope
+    """
+    t_s = np.asarray(t_s, dtype=float)
+    record_revs = (t_s[-1] - t_s[0]) / revolution_s if t_s.size > 1 else 0.0
+    revs = fit_revs if fit_revs is not None else max(MIN_FIT_REVS, FIT_FRACTION * record_revs)
+    window_s = revs * revolution_s
+    signal = np.asarray(signal, dtype=float)
+    finite_rows = np.isfinite(signal)
+    if not finite_rows.all():
+        t_s, signal = t_s[finite_rows], signal[finite_rows]
+    sigma, count, has_decayed = growth_rate(t_s, signal, window_s, atol) if finite_rows.size > 3 else (np.nan, 0, False)
+    if status < 0:
+        return Envelope("solver_failed", sigma, message, count, None, revs)
+    if status == 1:  # ended at a bound: no window of peaks describes the runaway
+        return Envelope("unstable", np.nan, f"{message}; no growth rate is fitted to a run stopped at a bound", count, None, revs)
+    if has_decayed:
+        return Envelope("stable", sigma, f"the {name} response decayed below the floor", count, None, revs)
+    change = sigma * window_s
+    limit = np.log1p(ENVELOPE_TOLERANCE)
+    if np.isfinite(sigma) and change > limit:
+        return Envelope("unstable", sigma, f"{name} envelope grows by {np.expm1(change):.1%} over the last {revs:g} revs", count, None, revs)
+    if np.isfinite(sigma) and change < -limit:
+        return Envelope("stable", sigma, f"{name} envelope decays by {-np.expm1(change):.1%} over the last {revs:g} revs", count, None, revs)
+    if not np.isfinite(sigma) and not count:
+        return Envelope("stable", sigma, f"no {name} peaks above the floor in the fit window", count, None, revs)
+    window = t_s >= t_s[-1] - window_s
+    if not finite_rows.all():
+        window = np.isin(np.arange(finite_rows.size), np.flatnonzero(finite_rows)[window])
+    if not np.isfinite(sigma):
+        return Envelope("neutral", sigma, f"too few {name} peaks in the fit window to fit a rate", count, window, revs)
+    holds = f"{name} envelope holds within {ENVELOPE_TOLERANCE:.0%} over the last {revs:g} revs"
+    if revs < STATIONARY_MIN_REVS:
+        return Envelope("neutral", sigma, f"{holds}, too short a window to show that it has settled "
+                        f"(at least {STATIONARY_MIN_REVS:g} revs)", count, window, revs)
+    if abs(change) >= np.log1p(STATIONARY_TOLERANCE):
+        return Envelope("neutral", sigma, f"{holds} but changes by {np.expm1(change):+.1%}: not settled", count, window, revs)
+    return Envelope("stationary", sigma, holds, count, window, revs)
+
+
 def judge(
     t_s: ArrayLike, roll_rad: ArrayLike, deflection_m: ArrayLike, status: int, message: str, negative_stiffness_onset_m: float,
     revolution_s: float, fit_revs: float | None = None, atol: float = 1e-8, calibrated_deflection_m: float = CALIBRATED_AMPLITUDE_M,
@@ -215,48 +304,23 @@ def judge(
     -------
     Verdict
     """
-    t_s = np.asarray(t_s, dtype=float)
     deflection = np.abs(np.asarray(deflection_m, dtype=float))
     finite = deflection[np.isfinite(deflection)]
     largest = float(finite.max()) if finite.size else 0.0
     left = largest > calibrated_deflection_m
     negative = bool(np.isfinite(negative_stiffness_onset_m) and largest >= negative_stiffness_onset_m)
-    record_revs = (t_s[-1] - t_s[0]) / revolution_s if t_s.size > 1 else 0.0
-    revs = fit_revs if fit_revs is not None else max(MIN_FIT_REVS, FIT_FRACTION * record_revs)
-    window_s = revs * revolution_s
-    roll_rad = np.asarray(roll_rad, dtype=float)
-    finite_rows = np.isfinite(roll_rad)
-    if not finite_rows.all():
-        t_s, roll_rad = t_s[finite_rows], roll_rad[finite_rows]
-    sigma, count, has_decayed = growth_rate(t_s, roll_rad, window_s, atol) if finite_rows.size > 3 else (np.nan, 0, False)
     flags = (largest * 1e3, left, negative)
-    if status < 0:
-        if negative:
-            return Verdict("unstable", sigma, *flags, f"blow-up after the elastomer entered negative stiffness ({message})", count)
-        return Verdict("solver_failed", sigma, *flags, message, count)
-    if status == 1:  # ended at a bound: no window of roll peaks describes the runaway
-        return Verdict("unstable", np.nan, *flags, f"{message}; no growth rate is fitted to a run stopped at a bound", count)
-    if has_decayed:
-        return Verdict("stable", sigma, *flags, "the roll response decayed below the floor", count)
-    change = sigma * window_s
-    limit = np.log1p(ENVELOPE_TOLERANCE)
-    if np.isfinite(sigma) and change > limit:
-        return Verdict("unstable", sigma, *flags, f"roll envelope grows by {np.expm1(change):.1%} over the last {revs:g} revs", count)
-    if np.isfinite(sigma) and change < -limit:
-        return Verdict("stable", sigma, *flags, f"roll envelope decays by {-np.expm1(change):.1%} over the last {revs:g} revs", count)
-    if not np.isfinite(sigma) and not count:
-        return Verdict("stable", sigma, *flags, "no roll peaks above the floor in the fit window", count)
-    window = t_s >= t_s[-1] - window_s
-    settled = (float(np.nanmax(deflection[window])) * 1e3, float(np.degrees(np.nanmax(np.abs(np.asarray(roll_rad)[window])))))
-    if not np.isfinite(sigma):
-        return Verdict("neutral", sigma, *flags, "too few roll peaks in the fit window to fit a rate", count, *settled)
-    holds = f"roll envelope holds within {ENVELOPE_TOLERANCE:.0%} over the last {revs:g} revs"
-    if revs < STATIONARY_MIN_REVS:
-        return Verdict("neutral", sigma, *flags, f"{holds}, too short a window to show that it has settled "
-                       f"(at least {STATIONARY_MIN_REVS:g} revs)", count, *settled)
-    if abs(change) >= np.log1p(STATIONARY_TOLERANCE):
-        return Verdict("neutral", sigma, *flags, f"{holds} but changes by {np.expm1(change):+.1%}: not settled", count, *settled)
+    roll_rad = np.asarray(roll_rad, dtype=float)
+    e = envelope(t_s, roll_rad, status, message, revolution_s, fit_revs, atol)
+    if e.verdict == "solver_failed" and negative:
+        return Verdict("unstable", e.growth_rate_per_s, *flags, f"blow-up after the elastomer entered negative stiffness ({message})", e.peaks)
+    if e.window is None:
+        return Verdict(e.verdict, e.growth_rate_per_s, *flags, e.reason, e.peaks)
+    settled = (float(np.nanmax(deflection[e.window])) * 1e3, float(np.degrees(np.nanmax(np.abs(roll_rad[e.window])))))
+    if e.verdict != "stationary":
+        return Verdict(e.verdict, e.growth_rate_per_s, *flags, e.reason, e.peaks, *settled)
     if settled[0] * 1e-3 <= linear_below_m:
-        return Verdict("neutral", sigma, *flags, f"{holds}, within the law's linear regime (amplitude {settled[0]:.3g} mm)", count, *settled)
-    return Verdict("limit_cycle", sigma, *flags, f"{holds} and is stationary (within {STATIONARY_TOLERANCE:.0%}): a limit cycle of "
-                   f"{settled[0]:.3g} mm, {settled[1]:.3g} deg roll", count, *settled)
+        return Verdict("neutral", e.growth_rate_per_s, *flags, f"{e.reason}, within the law's linear regime (amplitude {settled[0]:.3g} mm)",
+                       e.peaks, *settled)
+    return Verdict("limit_cycle", e.growth_rate_per_s, *flags, f"{e.reason} and is stationary (within {STATIONARY_TOLERANCE:.0%}): a limit "
+                   f"cycle of {settled[0]:.3g} mm, {settled[1]:.3g} deg roll", e.peaks, *settled)
