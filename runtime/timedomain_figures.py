@@ -102,6 +102,42 @@ def time_histories(result, path=None, onset_mm: float | None = None, title: str 
     return finish_figure(fig, path, made)
 
 
+def hub_histories(result, path=None, title: str = "", *, axes=None) -> Figure:
+    """Two panels over time (s) of an articulated run: every blade's lag angle (deg), and the hub's x and y (mm).
+
+    Parameters
+    ----------
+    result : timedomain.articulated_system.ArticulatedResult
+    path : path-like, optional
+        Where to write the figure (``.png``, ``.svg``, ``.pdf``).
+    title : str
+        Added below the verdict line.
+    axes : pair of Matplotlib axes, optional
+        Lag angles and hub displacement are drawn there.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig, (ax_b, ax_h), made = axes_or_new(axes, 2, 1, figsize=(8, 6.5), sharex=True)
+    t, v = result.t, result.verdict
+    for k in range(result.system.blades):
+        ax_b.plot(t, result.lag_deg[:, k], lw=0.8, color=BLADE_COLORS[k % len(BLADE_COLORS)], label=f"blade {k + 1}")
+    ax_b.set_ylabel(r"lag angle $\zeta_k$ (deg)")
+    ax_b.legend(fontsize=7, ncol=3, loc="upper right")
+    ax_h.plot(t, result.hub_mm[:, 0], color="tab:red", lw=0.9, label="hub x")
+    ax_h.plot(t, result.hub_mm[:, 1], color="tab:orange", lw=0.9, label="hub y")
+    ax_h.set_ylabel("hub displacement (mm)")
+    ax_h.set_xlabel("time (s)")
+    ax_h.legend(fontsize=8, loc="upper right")
+    for ax in (ax_b, ax_h):
+        ax.grid(alpha=0.3)
+    rate = "n/a" if not np.isfinite(v.growth_rate_per_s) else f"{v.growth_rate_per_s:+.3g} 1/s"
+    header = f"{result.system.rpm:g} rpm: {v.verdict}, growth rate {rate}, max lag {v.max_lag_deg:.3g} deg"
+    ax_b.set_title(textwrap.fill(header, 110) + (f"\n{textwrap.fill(title, 130)}" if title else ""), fontsize=7)
+    return finish_figure(fig, path, made)
+
+
 def elastomer_comparison(nonlinear, linear, path=None, onset_mm: float | None = None, title: str = "", *, axes=None) -> Figure:
     """The same case with the nonlinear law and the linear equivalent: roll (deg) and blade 1's deflection (mm).
 
@@ -161,7 +197,7 @@ def _edges(values):
 
 def stability_map(frame, path=None, unstable_ranges: dict | None = None, boundary=None, title: str = "", *, ax=None,
                   predicted=None) -> Figure:
-    """Verdict of each ``(rpm, roll0_deg)`` cell, with the eigenanalysis's unstable speeds as dashed lines.
+    """Verdict of each ``(rpm, roll0_deg)`` cell (``(rpm, hub_x0_mm)`` of an articulated map), with the eigenanalysis's unstable speeds as dashed lines.
 
     ``unstable_ranges``: ``{label: [(rpm_start, rpm_end), ...]}`` (from
     ``studies.unstable_ranges`` of an ``eigen_sweep``); ``boundary``: a
@@ -179,6 +215,9 @@ def stability_map(frame, path=None, unstable_ranges: dict | None = None, boundar
     from matplotlib.patches import Patch
 
     fig, (ax,), made = axes_or_new(ax, figsize=(8.5, 5.5))
+    hub = "hub_x0_mm" in frame  # a map of the articulated rotor (``table.ARTICULATED_COLUMNS``)
+    if hub:
+        frame = frame.rename(columns={"hub_x0_mm": "roll0_deg"})
     order = list(VERDICT_STYLE)
     handles = []
     grid = _regular_grid(frame)
@@ -226,7 +265,7 @@ def stability_map(frame, path=None, unstable_ranges: dict | None = None, boundar
         handles += ax.plot(predicted["rpm"], predicted["roll0_deg"], "--", color="tab:purple", lw=1.6,
                            label="describing function: threshold as initial roll")
     ax.set_xlabel("rotor speed (rpm)")
-    ax.set_ylabel(r"initial roll $\theta_x(0)$ (deg)")
+    ax.set_ylabel("initial hub displacement $x(0)$ (mm)" if hub else r"initial roll $\theta_x(0)$ (deg)")
     ax.grid(alpha=0.3)
     ax.legend(handles=handles, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, framealpha=0.9)
     if title:

@@ -17,12 +17,18 @@ import argparse
 import os
 import sys
 
+from ..errors import ValidationError
 from ..output import check_writable
 from ..parameters import TIME_DOMAIN_DAMPING
 from ..timedomain import constants as td
 
 SPEEDS = td.RPM_RANGE.condition("rpm")
 ANGLES = td.ANGLE_RANGE_DEG.condition("angle")
+HUB = td.HUB_RANGE_MM.condition("displacement")
+
+#: The flags of the seed's elastomer and kinematics (not model fields): flag -> dest. With a model of the
+#: articulated rotor on the translating hub they are refused (its dampers are linear, its kinematics exact).
+SEED_RUN_FLAGS = {"--elastomer": "elastomer", "--kinematics": "kinematics", "--eps": "eps_m_s"}
 
 
 def _help(what, name, allowed, default):
@@ -32,10 +38,12 @@ from .options import add_model_options, check_outputs, model_from_args, range_ty
 
 
 def _add_common(parser):
-    parser.add_argument("--elastomer", dest="elastomer", choices=("nonlinear", "linear"), default="nonlinear",
-                        help="elastomer law: the full nonlinear law, or the linear K_eq, C_eq at --amplitude (default nonlinear)")
-    parser.add_argument("--kinematics", choices=("nonlinear", "linear"), default="nonlinear",
-                        help="blade/fuselage kinematics: full Lagrange result or linearised (default nonlinear)")
+    parser.add_argument("--elastomer", dest="elastomer", choices=("nonlinear", "linear"), default=None,
+                        help="elastomer law: the full nonlinear law, or the linear K_eq, C_eq at --amplitude (default nonlinear; "
+                        "the bearingless rotor's only)")
+    parser.add_argument("--kinematics", choices=("nonlinear", "linear"), default=None,
+                        help="blade/fuselage kinematics: full Lagrange result or linearised (default nonlinear; the bearingless "
+                        "rotor's only: the articulated rotor's are exact)")
     parser.add_argument("--revs", type=float, default=100.0,
                         help=f"rotor revolutions to simulate; at most {td.MAX_SAMPLES // td.DEFAULT_POINTS_PER_REV} at "
                         f"{td.DEFAULT_POINTS_PER_REV} samples per revolution (default {td.DEFAULT_REVS:g})")
@@ -63,11 +71,19 @@ def register(subparsers):
         "disturbance with IDAS. Model: the baseline with the time-domain support damping (zeta_roll 0.082, "
         "zeta_pitch 0.0529), then --config, then the flags. CSV columns: t_s,tau,z_k...,deflection_k_mm...,pitch_deg,"
         "roll_deg, then the rates z_k_rate...,pitch_rate_deg_s,roll_rate_deg_s and the fixed-frame lag coordinates "
-        "z_collective,z_cos_1,z_sin_1,...[,z_differential].",
+        "z_collective,z_cos_1,z_sin_1,...[,z_differential]. With --config hammond1974 (rotor = articulated with support = "
+        "hub_xy): from the hub displaced by --hub-x0-mm (and --hub-y0-mm), the verdict on the hub's motion; CSV columns "
+        "t_s,tau,zeta_k_deg...,x_mm,y_mm,zeta_k_rate_deg_s...,x_rate_mm_s,y_rate_mm_s,z_collective_deg,z_cos_1_deg,... "
+        "(docs/articulated.md).",
     )
     sim.add_argument("--rpm", type=float, required=True, help=f"rotor speed [rpm]; {SPEEDS}")
-    sim.add_argument("--roll0-deg", type=float, required=True, help=f"initial roll angle [deg]; {ANGLES}")
-    sim.add_argument("--pitch0-deg", type=float, default=0.0, help=f"initial pitch angle [deg]; {ANGLES} (default 0)")
+    sim.add_argument("--roll0-deg", type=float, default=None, help=f"initial roll angle [deg]; {ANGLES} (required but for "
+                     "the translating hub)")
+    sim.add_argument("--pitch0-deg", type=float, default=None, help=f"initial pitch angle [deg]; {ANGLES} (default 0)")
+    sim.add_argument("--hub-x0-mm", type=float, default=None, help=f"initial hub displacement in x [mm] of a model with "
+                     f"support = hub_xy (required there, in place of --roll0-deg); {HUB}")
+    sim.add_argument("--hub-y0-mm", type=float, default=None, help=f"initial hub displacement in y [mm] of a model with "
+                     f"support = hub_xy; {HUB} (default 0)")
     _add_common(sim)
     sim.add_argument("--out", metavar="FILE.csv", help="time histories to write")
     sim.add_argument("--plot", metavar="FILE.png", help="figure of the time histories (.png, .svg or .pdf)")
@@ -80,13 +96,19 @@ def register(subparsers):
         help="verdict over rotor speed x initial roll (parallel, resumable)",
         description="One nonlinear run per (rpm, roll0) cell, on the model of simulate. CSV columns: rpm,roll0_deg,verdict,"
         "growth_rate_per_s,max_elastomer_deflection_mm,left_calibrated_range,negative_stiffness_reached,status,message,"
-        "computed. With --adaptive only the cells near a change of verdict are run (see --coarse). Finished cells are "
+        "computed. With --config hammond1974 (rotor = articulated with support = hub_xy): one run per (rpm, hub_x0) cell "
+        "(--hub-x0-mm in place of --roll0-deg), columns hub_x0_mm in place of roll0_deg and max_lag_deg in place of "
+        "max_elastomer_deflection_mm (the elastomer's flags False). With --adaptive only the cells near a change of verdict are run (see --coarse). Finished cells are "
         "appended as they finish; rerunning with the same --out and settings skips them "
         "(other settings are refused, naming the setting); Ctrl-C stops at once, keeping them.",
     )
     smap.add_argument("--rpm", type=range_type("--rpm"), required=True, help=f"rotor speeds start:stop:step [rpm], e.g. 250:700:10; {SPEEDS}")
-    smap.add_argument("--roll0-deg", type=range_type("--roll0-deg"), required=True,
-                      help=f"initial roll angles [deg], e.g. 0.1:10:0.1; {ANGLES}; at most {td.MAX_MAP_CELLS} cells in all")
+    smap.add_argument("--roll0-deg", type=range_type("--roll0-deg"), default=None,
+                      help=f"initial roll angles [deg], e.g. 0.1:10:0.1; {ANGLES}; at most {td.MAX_MAP_CELLS} cells in all "
+                      "(required but for the translating hub)")
+    smap.add_argument("--hub-x0-mm", type=range_type("--hub-x0-mm"), default=None,
+                      help=f"initial hub displacements in x [mm] of a model with support = hub_xy, e.g. 1:50:5; {HUB} "
+                      "(required there, in place of --roll0-deg)")
     smap.add_argument("--boundary", action="store_true", help="bisect the initial roll per speed for the stability boundary "
                       "(between the smallest and largest --roll0-deg, down to their spacing); writes FILE_boundary.csv too")
     smap.add_argument("--adaptive", action="store_true",
@@ -106,17 +128,60 @@ def register(subparsers):
 
 
 def model_of(args):
-    """``time_domain_model()`` overlaid by the fields of ``--config``, then by the model flags."""
+    """``time_domain_model()`` overlaid by the fields of ``--config``, then by the model flags.
+
+    A ``--config`` of the articulated rotor on the translating hub is its
+    model as the file gives it; the flags of the seed's elastomer, kinematics
+    and initial roll are then refused, naming the flag and the configuration.
+    """
     from dataclasses import fields
 
+    from ..contract import CONFIGURATIONS
     from ..parameters import Model, read_config, time_domain_model
 
-    model = model_from_args(args)  # validates the file and the flags (over Model()'s defaults)
+    model = model_from_args(args, configurations=CONFIGURATIONS)  # validates the file and the flags (over Model()'s defaults)
+    if model.rotor != Model.rotor:
+        _refuse_seed_flags(args, model)
+        return model
     given = {f.name for f in fields(Model) if getattr(args, f.name, None) is not None}
     if getattr(args, "config", None):
         keys = set(read_config(args.config)[1])  # a file, or a shipped model's name
         given |= {"describing" if k == "elastomer" else k for k in keys} - {"rotor", "support"}  # elastomer: the variant's old key
     return time_domain_model(**{name: getattr(model, name) for name in given})
+
+
+def _refuse_seed_flags(args, model):
+    """``ValidationError`` naming the first flag of the seed's elastomer, kinematics or roll given for an articulated ``model``.
+
+    The messages spell the flags themselves (no ``parameter`` for ``cli.translate`` to replace).
+    """
+    from ..errors import ValidationError
+
+    where = f"--config {args.config} is a model of rotor = {model.rotor} with support = {model.support}"
+    for flag, dest in SEED_RUN_FLAGS.items():
+        if getattr(args, dest, None) is not None:
+            raise ValidationError(f"{flag} is an option of the bearingless rotor's elastomer and kinematics; {where}, whose lag "
+                                  "dampers are linear and whose hinge kinematics are exact: leave it out")
+    for flag in ("--roll0-deg", "--pitch0-deg", "--compare", "--boundary"):
+        dest = flag[2:].replace("-", "_")
+        if getattr(args, dest, None) not in (None, False):
+            raise ValidationError(f"{flag} is the pitch/roll support's; {where}: "
+                                  + ("give --hub-x0-mm, the initial hub displacement" if "0-deg" in flag else
+                                     "the articulated rotor has one damper law" if flag == "--compare" else "use --adaptive"))
+
+
+def _initial(args, model):
+    """The initial condition of the flags: ``hub_x0_mm`` for the translating hub, ``roll0_deg`` for the seed, each required there."""
+    from ..errors import ValidationError
+
+    wanted, other = ("hub_x0_mm", "roll0_deg") if model.support == "hub_xy" else ("roll0_deg", "hub_x0_mm")
+    flag = "--" + wanted.replace("_", "-")
+    if getattr(args, other) is not None:
+        raise ValidationError(f"--{other.replace('_', '-')} is not a disturbance of a model with support = {model.support}: "
+                              f"give {flag}")
+    if getattr(args, wanted) is None:
+        raise ValidationError(f"{flag} is required (the initial disturbance of a model with support = {model.support})")
+    return wanted
 
 
 def _options(args):
@@ -137,7 +202,12 @@ def run_simulate(args):
         check_outputs(argparse.Namespace(plot=args.compare))
     model = model_of(args)
     options = _options(args)
-    initial = InitialCondition(roll0_deg=args.roll0_deg, pitch0_deg=args.pitch0_deg)
+    if _initial(args, model) == "hub_x0_mm":
+        return _simulate_hub(args, model, options)
+    if args.hub_y0_mm is not None:
+        raise ValidationError("--hub-y0-mm is not a disturbance of a model with support = pitch_roll: give --roll0-deg")
+    pitch0_deg = args.pitch0_deg if args.pitch0_deg is not None else 0.0
+    initial = InitialCondition(roll0_deg=args.roll0_deg, pitch0_deg=pitch0_deg)
     result = simulate(model, args.rpm, options=options, initial=initial)
     if args.out:
         write_csv(result.to_frame().reset_index(), args.out)
@@ -145,24 +215,55 @@ def run_simulate(args):
     if args.plot:
         timedomain_figures.time_histories(result, args.plot, title=title)
     if args.compare:
-        other = simulate(model, args.rpm, elastomer="linear" if args.elastomer == "nonlinear" else "nonlinear", options=options, initial=initial)
-        nonlinear, linear = (result, other) if args.elastomer == "nonlinear" else (other, result)
+        law = options.elastomer
+        other = simulate(model, args.rpm, elastomer="linear" if law == "nonlinear" else "nonlinear", options=options, initial=initial)
+        nonlinear, linear = (result, other) if law == "nonlinear" else (other, result)
         timedomain_figures.elastomer_comparison(nonlinear, linear, args.compare)
+    v = result.verdict
+    return _finish(args, result, [
+        f"{args.rpm:g} rpm, roll0 {args.roll0_deg:g} deg: {v.verdict} (growth rate {_rate(v)}; {v.reason})",
+        f"largest elastomer deflection {v.max_elastomer_deflection_mm:.4g} mm"
+        + ("; LEFT the calibrated range (2 mm)" if v.left_calibrated_range else "")
+        + ("; REACHED the negative-stiffness region" if v.negative_stiffness_reached else ""),
+    ])
+
+
+def _simulate_hub(args, model, options):
+    """``groundres simulate`` of the articulated rotor on the translating hub."""
+    from .. import timedomain_figures
+    from ..output import write_csv
+    from ..timedomain import simulate
+
+    hub = {"hub_x0_mm": args.hub_x0_mm} | ({"hub_y0_mm": args.hub_y0_mm} if args.hub_y0_mm is not None else {})
+    result = simulate(model, args.rpm, options=options, **hub)
+    if args.out:
+        write_csv(result.to_frame().reset_index(), args.out)
+    if args.plot:
+        timedomain_figures.hub_histories(result, args.plot, title=f"--config {args.config}: rotor = {model.rotor}, support = "
+                                         f"{model.support}, {model.blades} blades")
+    v = result.verdict
+    return _finish(args, result, [
+        f"{args.rpm:g} rpm, hub x0 {args.hub_x0_mm:g} mm: {v.verdict} (growth rate {_rate(v)}; {v.reason})",
+        f"largest hub displacement {v.max_hub_mm:.4g} mm, largest lag angle {v.max_lag_deg:.4g} deg",
+    ])
+
+
+def _rate(verdict):
+    import math
+
+    return "n/a" if not math.isfinite(verdict.growth_rate_per_s) else f"{verdict.growth_rate_per_s:+.4g} 1/s"
+
+
+def _finish(args, result, lines):
+    """Print the run's JSON summary (``--json``), or ``lines`` and, when it did not succeed, a warning on stderr; exit code 0."""
     if args.json:
         import json
 
         print(json.dumps(result.summary()))
-    else:
-        import math
-
-        v = result.verdict
-        rate = "n/a" if not math.isfinite(v.growth_rate_per_s) else f"{v.growth_rate_per_s:+.4g} 1/s"
-        print(f"{args.rpm:g} rpm, roll0 {args.roll0_deg:g} deg: {v.verdict} (growth rate {rate}; {v.reason})")
-        print(f"largest elastomer deflection {v.max_elastomer_deflection_mm:.4g} mm"
-              + ("; LEFT the calibrated range (2 mm)" if v.left_calibrated_range else "")
-              + ("; REACHED the negative-stiffness region" if v.negative_stiffness_reached else ""))
-        if not result.success:
-            print(f"groundres simulate: warning: {result.message}", file=sys.stderr)
+        return 0
+    print("\n".join(lines))
+    if not result.success:
+        print(f"groundres simulate: warning: {result.message}", file=sys.stderr)
     return 0
 
 
@@ -177,14 +278,13 @@ def run_stability_map(args):
 
     check_outputs(args)
     if args.boundary and args.adaptive:
-        from ..errors import ValidationError
-
         raise ValidationError("adaptive and --boundary are two ways to find the boundary: choose one", parameter="adaptive")
     stem = args.out[:-4] if args.out.lower().endswith(".csv") else args.out
     boundary_path = f"{stem}_boundary.csv"
     if args.boundary:
         check_writable(boundary_path, "--boundary")
     model = model_of(args)
+    disturbance = {_initial(args, model): args.hub_x0_mm if model.support == "hub_xy" else args.roll0_deg}
     options = _options(args)
     run = {"out": args.out, "jobs": args.jobs if args.jobs is not None else (os.cpu_count() or 1), "scheduler": args.scheduler,
            "progress": not args.no_progress, "options": options.replace(stop_when_decayed=True)}
@@ -193,7 +293,7 @@ def run_stability_map(args):
         frame, boundary = stability_boundary(model, args.rpm, args.roll0_deg, **run)
         write_csv(boundary, boundary_path)
     else:
-        frame = stability_map(model, args.rpm, args.roll0_deg, adaptive=args.adaptive, coarse=args.coarse, **run)
+        frame = stability_map(model, args.rpm, adaptive=args.adaptive, coarse=args.coarse, **disturbance, **run)
     counts = frame["verdict"].value_counts().to_dict()
     runs = int(frame["computed"].sum())
     done = f"{len(frame)} runs" if runs == len(frame) else f"{len(frame)} cells, {runs} run, {len(frame) - runs} inferred"
@@ -206,9 +306,10 @@ def run_stability_map(args):
         speeds = np.unique(args.rpm)
         sweep = eigen_sweep(model, speeds if speeds.size > 1 else np.r_[speeds[0], speeds[0] + 1])
         ranges = {mode: r for mode in sweep["mode"].unique() if (r := unstable_ranges(sweep, mode))}
-        timedomain_figures.stability_map(
-            frame, args.plot, unstable_ranges=ranges, boundary=boundary,
-            title=f"{options.elastomer} elastomer, {options.kinematics} kinematics, {options.revs:g} revs; eigenanalysis at "
-            f"X = {model.amplitude:g}; " + model.describe(skip=("K1", "K3", "K5", "K7", "F", "h1", "xi1", "xi2")),
-        )
+        if model.rotor == "articulated":
+            title = f"--config {args.config}: rotor = {model.rotor}, support = {model.support}, {options.revs:g} revs"
+        else:
+            title = (f"{options.elastomer} elastomer, {options.kinematics} kinematics, {options.revs:g} revs; eigenanalysis at "
+                     f"X = {model.amplitude:g}; " + model.describe(skip=("K1", "K3", "K5", "K7", "F", "h1", "xi1", "xi2")))
+        timedomain_figures.stability_map(frame, args.plot, unstable_ranges=ranges, boundary=boundary, title=title)
     return 0
