@@ -6,7 +6,11 @@
 
 ``tests/runtime/test_articulated.py`` regenerates them and compares them with
 the page. Coleman's closed form (the zeros of the discriminant of his
-frequency equation) is the test's, ``coleman_discriminant``, loaded from it.
+frequency equation) is the test's, ``coleman_discriminant``, loaded from it;
+the Floquet exponent of one damper inoperative is that of the SciPy monodromy
+matrix of ``tests/runtime/test_articulated_timedomain.py`` (``_floquet_sigma``),
+loaded likewise; ``tests/runtime/test_articulated_timedomain.py`` checks the
+time-domain tables against the page.
 """
 
 import importlib.util
@@ -17,6 +21,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from groundres.runtime import articulated
+from groundres.runtime import timedomain as td
 from groundres.runtime.eigen import eigen_sweep
 from groundres.runtime.parameters import load_model
 from groundres.runtime.studies import unstable_ranges
@@ -41,8 +46,26 @@ NEUTRAL = 1e-6
 UNDAMPED = {"lag_damper_n_m_s_per_rad": 0.0, "hub_damping_x_n_s_per_m": 0.0, "hub_damping_y_n_s_per_m": 0.0}
 
 
-def _test_module():
-    spec = importlib.util.spec_from_file_location("test_articulated", ROOT / "tests" / "runtime" / "test_articulated.py")
+#: The time-domain examples: (case, model changes, rpm).
+TIME_CASES = (
+    ("every damper", {}, 250.0),
+    ("blade 0's damper inoperative", {"blade_damping_scale": [0.0, 1.0, 1.0, 1.0]}, 250.0),
+    ("no damper", UNDAMPED, 160.0),
+)
+#: Initial hub displacement (mm) and run of the examples: from 10 mm (10 um without dampers, whose response grows
+#: fastest), 60 revolutions (20 without dampers, fitted over the last 8), tolerances of the tests.
+TIME_RUNS = {
+    "every damper": {"hub_x0_mm": 10.0},
+    "blade 0's damper inoperative": {"hub_x0_mm": 10.0, "revs": 60, "rtol": 1e-8, "atol": 1e-12},
+    "no damper": {"hub_x0_mm": 0.01, "revs": 20, "rtol": 1e-9, "atol": 1e-14, "options": td.RunOptions(fit_revs=8)},
+}
+#: The speeds of the one-damper-inoperative sweep (rpm) and its initial hub displacement (mm).
+SWEEP_TD_RPM = np.arange(150.0, 351.0, 10.0)
+SWEEP_TD_HUB_MM = 10.0
+
+
+def _test_module(name="test_articulated"):
+    spec = importlib.util.spec_from_file_location(name, ROOT / "tests" / "runtime" / f"{name}.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
@@ -75,10 +98,50 @@ def coleman_table():
     return markdown(("route", r"$\sigma > 0$ (rpm)", r"largest $\sigma$ (1/s) at rpm"), rows)
 
 
+def time_domain_table():
+    """Hammond's rotor in the time domain: the hub's growth rate against the eigenanalysis or the Floquet exponent."""
+    floquet_sigma = _test_module("test_articulated_timedomain")._floquet_sigma
+    rows = []
+    for case, changes, rpm in TIME_CASES:
+        model = HAMMOND.replace(**changes)
+        v = td.simulate(model, rpm, **TIME_RUNS[case]).verdict
+        if model.uniform_blades:
+            route, sigma = "eigenanalysis, least stable", float(eigen_sweep(model, [rpm])["sigma_per_s"].max())
+        else:
+            route, sigma = "Floquet, largest (SciPy monodromy)", floquet_sigma(model, rpm)
+        rows.append([case, f"{rpm:g}", v.verdict, f"{v.growth_rate_per_s:.4f}", f"{v.max_lag_deg:.3g}", route, f"{sigma:.4f}"])
+    return markdown(("dampers", "rpm", "verdict", r"hub's $\sigma$ (1/s)", "largest lag (deg)", "linear route",
+                     r"its $\sigma$ (1/s)"), rows)
+
+
+def one_damper_sweep_table():
+    """Blade 0's damper inoperative: the verdict from 10 mm at each speed (one row of ``stability_map``), and the Floquet exponent."""
+    floquet_sigma = _test_module("test_articulated_timedomain")._floquet_sigma
+    model = HAMMOND.replace(blade_damping_scale=[0.0, 1.0, 1.0, 1.0])
+    frame = td.stability_map(model, SWEEP_TD_RPM, hub_x0_mm=[SWEEP_TD_HUB_MM], progress=False)
+    rows = []
+    for verdict in td.VERDICTS:
+        speeds = frame.loc[frame["verdict"] == verdict, "rpm"].to_numpy()
+        if speeds.size:
+            rows.append([verdict, _ranges(_runs(speeds))])
+    sigma = np.array([floquet_sigma(model, r) for r in SWEEP_TD_RPM])
+    rows.append([r"Floquet $\sigma > 0$", _ranges(_runs(SWEEP_TD_RPM[sigma > 0]))])
+    return markdown(("time domain, 10-rpm grid, from 10 mm", "rpm"), rows)
+
+
+def _runs(speeds, step=10.0):
+    """Consecutive runs of ``speeds`` (on a grid of ``step``) as ``[(first, last), ...]``."""
+    breaks = np.flatnonzero(np.diff(speeds) > step * 1.5)
+    starts, ends = np.r_[0, breaks + 1], np.r_[breaks, speeds.size - 1]
+    return [(float(speeds[a]), float(speeds[b])) for a, b in zip(starts, ends)]
+
+
 #: name -> (page under docs/, function giving the table).
 TABLES = {
     "hammond-stability": ("articulated.md", hammond_table),
     "coleman": ("articulated.md", coleman_table),
+    "hammond-time-domain": ("articulated.md", time_domain_table),
+    "hammond-one-damper-time-domain": ("articulated.md", one_damper_sweep_table),
 }
 
 PAGES = PageTables("docs/articulated_tables.py", TABLES)

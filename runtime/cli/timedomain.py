@@ -34,6 +34,8 @@ SEED_RUN_FLAGS = {"--elastomer": "elastomer", "--kinematics": "kinematics", "--e
 def _help(what, name, allowed, default):
     """``what; allowed range (default d)``, as the model options' help reads."""
     return f"{what}; {allowed.condition(name)} (default {default:g})"
+from ..parameters import help_text
+from .floquet import BLADE_OPTIONS, blade_list
 from .options import add_model_options, check_outputs, model_from_args, range_type
 
 
@@ -57,6 +59,9 @@ def _add_common(parser):
     parser.add_argument("--describing", dest="describing", choices=("exact", "published"), default=None,
                         help="describing-function variant for the linear law's K_eq (default exact)")
     add_model_options(parser, elastomer_choices=None, law=True)
+    for flag, field in BLADE_OPTIONS.items():
+        parser.add_argument(flag, dest=field, type=blade_list(flag), default=None, metavar="A,B,..",
+                            help=f"{help_text(field)}; one number per blade, blade 0 first (default every blade 1)")
     for action in parser._actions:
         if action.dest in TIME_DOMAIN_DAMPING:
             action.help = (f"landing-gear damping ratio in {action.dest.split('_')[1]} (default {TIME_DOMAIN_DAMPING[action.dest]}, "
@@ -137,17 +142,18 @@ def model_of(args):
     from dataclasses import fields
 
     from ..contract import CONFIGURATIONS
-    from ..parameters import Model, read_config, time_domain_model
+    from ..parameters import BLADE_FACTORS, Model, read_config, time_domain_model
 
     model = model_from_args(args, configurations=CONFIGURATIONS)  # validates the file and the flags (over Model()'s defaults)
+    factors = {name: getattr(args, name) for name in BLADE_FACTORS if getattr(args, name, None) is not None}
     if model.rotor != Model.rotor:
         _refuse_seed_flags(args, model)
-        return model
-    given = {f.name for f in fields(Model) if getattr(args, f.name, None) is not None}
+        return model.replace(**factors)
+    given = {f.name for f in fields(Model) if getattr(args, f.name, None) is not None} - set(factors)
     if getattr(args, "config", None):
         keys = set(read_config(args.config)[1])  # a file, or a shipped model's name
         given |= {"describing" if k == "elastomer" else k for k in keys} - {"rotor", "support"}  # elastomer: the variant's old key
-    return time_domain_model(**{name: getattr(model, name) for name in given})
+    return time_domain_model(**{name: getattr(model, name) for name in given}).replace(**factors)
 
 
 def _refuse_seed_flags(args, model):

@@ -166,8 +166,6 @@ def test_eigen_command_runs_hammond(tmp_path, capsys):
 @pytest.mark.parametrize("argv", [
     ["floquet", "--out", "x.csv"],
     ["locations", "--out", "x.csv"],
-    ["simulate", "--rpm", "300", "--roll0-deg", "1", "--out", "x.csv"],
-    ["stability-map", "--rpm", "300", "--roll0-deg", "1", "--out", "x.csv"],
     ["describing-stability", "--out", "x.csv"],
     ["report", "--out", "rep"],
     ["frequency-amplitude", "--out", "x.csv"],
