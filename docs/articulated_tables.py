@@ -9,8 +9,7 @@ the page. Coleman's closed form (the zeros of the discriminant of his
 frequency equation) is the test's, ``coleman_discriminant``, loaded from it;
 the Floquet exponent of one damper inoperative is that of the SciPy monodromy
 matrix of ``tests/runtime/test_articulated_timedomain.py`` (``_floquet_sigma``),
-loaded likewise; ``tests/runtime/test_articulated_timedomain.py`` checks the
-time-domain tables against the page.
+loaded likewise.
 """
 
 import importlib.util

@@ -25,6 +25,11 @@ One run (:func:`simulate`) goes through these stages, one module each:
 ``constants``       defaults, allowed ranges, status codes (imports nothing heavy)
 ==================  ===================================================================
 
+The articulated rotor on the translating hub (an ``ArticulatedModel``) has
+its own operating point, initial hub displacement, bounds, verdict on the hub
+and result in ``articulated_system``; :func:`simulate` and :func:`stability_map`
+dispatch to it, and it runs through the same ``solver`` and ``forms``.
+
 The names below are imported from their modules on first use, so that
 ``import groundres.runtime.timedomain.options`` (the command line's ``--help``)
 does not load the solver.
@@ -50,6 +55,8 @@ _EXPORTS = {
     "jacobi_integral": "result",
     "multiblade": "result",
     "simulate": "simulation",
+    "HubInitialCondition": "articulated_system",
+    "ArticulatedResult": "articulated_system",
     "stability_map": "maps",
     "stability_boundary": "maps",
     "COLUMNS": "table",

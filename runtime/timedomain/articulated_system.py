@@ -48,7 +48,7 @@ from .bounds import Bounds, Decay
 from .constants import HUB_DIVERGENCE_MM, HUB_RANGE_MM, LAG_DIVERGENCE_DEG
 from .forms import Equations
 from .options import RunOptions, check_rpm, scalar
-from .result import json_ready, multiblade
+from .result import Samples, json_ready, multiblade
 from .solver import Solver
 from .verdict import envelope
 
@@ -252,7 +252,7 @@ def judge_hub(t_s, hub_m, lag_rad, status, message, revolution_s, fit_revs=None,
 
 
 @dataclass(frozen=True)
-class ArticulatedResult:
+class ArticulatedResult(Samples):
     """The response of one articulated run (as :class:`~.result.SimulationResult`, in this rotor's coordinates).
 
     Attributes
@@ -279,18 +279,6 @@ class ArticulatedResult:
     nsteps: int
     options: RunOptions
     initial: HubInitialCondition
-
-    @property
-    def success(self):
-        return self.status >= 0
-
-    @property
-    def t(self):
-        return self.tau / self.system.Omega
-
-    @property
-    def y(self):
-        return self.state.T
 
     @property
     def lag_deg(self):

@@ -70,8 +70,24 @@ def json_ready(value):
     return value
 
 
+class Samples:
+    """What every run's result derives from its ``status``, ``tau``, ``state`` and ``system``: ``success``, ``t`` (s), ``y``."""
+
+    @property
+    def success(self):
+        return self.status >= 0
+
+    @property
+    def t(self):
+        return self.tau / self.system.Omega
+
+    @property
+    def y(self):
+        return self.state.T
+
+
 @dataclass(frozen=True)
-class SimulationResult:
+class SimulationResult(Samples):
     """The response of one run.
 
     Attributes
@@ -120,18 +136,6 @@ class SimulationResult:
     initial: InitialCondition
     escape_deflection_m: float
     negative_stiffness_onset_m: float
-
-    @property
-    def success(self):
-        return self.status >= 0
-
-    @property
-    def t(self):
-        return self.tau / self.system.Omega
-
-    @property
-    def y(self):
-        return self.state.T
 
     @property
     def lag(self):

@@ -223,3 +223,14 @@ def test_uniform_blade_factors_scale_the_lag_damper_and_spring():
     assert not np.allclose(a.sigma_per_s, articulated.eigen_sweep(model, rpm).sigma_per_s)
     with pytest.raises(ValidationError, match="blade_damping_scale = 0,1,1,1 differs between blades.*floquet"):
         articulated.eigen_sweep(model.replace(blade_damping_scale=[0, 1, 1, 1]), rpm)
+
+
+def test_the_pages_time_domain_table_is_what_the_code_gives():
+    tables = _tables()
+    assert tables.time_domain_table() == tables.in_page("hammond-time-domain"), "run python docs/articulated_tables.py --write"
+
+
+@pytest.mark.slow
+def test_the_pages_one_damper_sweep_is_what_the_code_gives():
+    tables = _tables()
+    assert tables.one_damper_sweep_table() == tables.in_page("hammond-one-damper-time-domain"), "run python docs/articulated_tables.py --write"

@@ -10,6 +10,8 @@
 - the compiled and the interpreted integrators, and SciPy's on the same equations;
 - a seed run and an articulated run in one process, each as it is alone;
 - the map (schema, settings, resuming, Ctrl-C, adaptive) and the command line.
+
+The page's time-domain tables are checked against the code in ``test_articulated.py``.
 """
 
 import json
@@ -218,24 +220,3 @@ def test_cli_refuses_the_hub_on_the_seed_and_requires_each_disturbance(capsys, t
         code, stdout, stderr = _cli(capsys, *args)
         assert code == 2 and stderr.startswith(f"groundres {args[0]}: error: --") and len(stderr.strip().splitlines()) == 1
 
-
-def _tables():
-    import importlib.util
-    from pathlib import Path
-
-    path = Path(__file__).resolve().parents[2] / "docs" / "articulated_tables.py"
-    spec = importlib.util.spec_from_file_location("articulated_tables", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-def test_the_pages_time_domain_table_is_what_the_code_gives():
-    tables = _tables()
-    assert tables.time_domain_table() == tables.in_page("hammond-time-domain"), "run python docs/articulated_tables.py --write"
-
-
-@pytest.mark.slow
-def test_the_pages_one_damper_sweep_is_what_the_code_gives():
-    tables = _tables()
-    assert tables.one_damper_sweep_table() == tables.in_page("hammond-one-damper-time-domain"), "run python docs/articulated_tables.py --write"

@@ -87,3 +87,17 @@ def test_elastomer_flags():
     assert v.left_calibrated_range and not v.negative_stiffness_reached
     assert set(v.to_dict()) >= {"verdict", "growth_rate_per_s", "max_elastomer_deflection_mm", "left_calibrated_range",
                                 "negative_stiffness_reached"}
+
+
+def test_a_sample_that_is_not_finite_leaves_the_settled_amplitudes_of_the_others():
+    # the fit window of the finite samples was used to index all of them (an IndexError before)
+    carrier = np.cos(2 * np.pi * 3.7 * T)
+    roll, deflection = 0.01 * carrier, 1e-3 * np.abs(carrier)[:, None] * np.ones(4)
+    roll[T.size // 2] = np.nan
+    v = judge(roll, deflection=deflection)
+    assert v.verdict == "limit_cycle" and v.settled_deflection_mm == pytest.approx(1.0)
+
+
+def test_the_envelope_names_the_response_it_judges():
+    e = vd.envelope(T, 0.01 * np.exp(-1.0 * T) * np.cos(2 * np.pi * 3.7 * T), 0, "msg", REV, name="hub")
+    assert e.verdict == "stable" and "hub" in e.reason and "roll" not in e.reason
