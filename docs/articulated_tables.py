@@ -122,17 +122,18 @@ def one_damper_sweep_table():
     for verdict in td.VERDICTS:
         speeds = frame.loc[frame["verdict"] == verdict, "rpm"].to_numpy()
         if speeds.size:
-            rows.append([verdict, _ranges(_runs(speeds))])
+            rows.append([verdict, _speeds(speeds)])
     sigma = np.array([floquet_sigma(model, r) for r in SWEEP_TD_RPM])
-    rows.append([r"Floquet $\sigma > 0$", _ranges(_runs(SWEEP_TD_RPM[sigma > 0]))])
+    rows.append([r"Floquet $\sigma > 0$", _speeds(SWEEP_TD_RPM[sigma > 0])])
     return markdown(("time domain, 10-rpm grid, from 10 mm", "rpm"), rows)
 
 
-def _runs(speeds, step=10.0):
-    """Consecutive runs of ``speeds`` (on a grid of ``step``) as ``[(first, last), ...]``."""
+def _speeds(speeds, step=10.0):
+    """The consecutive runs of ``speeds`` (on a grid of ``step``) as ``150-200, 210, 220-300``; ``none`` for none."""
     breaks = np.flatnonzero(np.diff(speeds) > step * 1.5)
     starts, ends = np.r_[0, breaks + 1], np.r_[breaks, speeds.size - 1]
-    return [(float(speeds[a]), float(speeds[b])) for a, b in zip(starts, ends)]
+    runs = [(speeds[a], speeds[b]) for a, b in zip(starts, ends)] if speeds.size else []
+    return ", ".join(f"{a:g}" if a == b else f"{a:g}-{b:g}" for a, b in runs) or "none"
 
 
 #: name -> (page under docs/, function giving the table).

@@ -147,6 +147,9 @@ def model_of(args):
     model = model_from_args(args, configurations=CONFIGURATIONS)  # validates the file and the flags (over Model()'s defaults)
     factors = {name: getattr(args, name) for name in BLADE_FACTORS if getattr(args, name, None) is not None}
     if model.rotor != Model.rotor:
+        from ..timedomain.articulated_system import check_model
+
+        check_model(model)
         _refuse_seed_flags(args, model)
         return model.replace(**factors)
     given = {f.name for f in fields(Model) if getattr(args, f.name, None) is not None} - set(factors)

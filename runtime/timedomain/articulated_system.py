@@ -115,8 +115,19 @@ def articulated_system(model: ArticulatedModel, rpm: float) -> ArticulatedSystem
         Cached per ``(model, rpm)``.
     """
     rpm = float(check_rpm(scalar("rpm", rpm, hint="; a run is at one rotor speed (a sweep over speeds is stability_map's)")))
-    generated.for_model(model).check_blades(model)
+    check_model(model)
     return _system(model, rpm)
+
+
+def check_model(model: ArticulatedModel) -> None:
+    """``ValidationError`` unless ``model`` is on the translating hub (the support whose time-domain equations are emitted) with the generated code's blade count."""
+    if model.support != "hub_xy":
+        raise ValidationError(
+            f"support must be hub_xy for the time domain of rotor = articulated (its equations are emitted for the translating "
+            f"hub only), got {model.support}: on that support the articulated rotor has its eigenanalysis (eigen_sweep)",
+            parameter="support",
+        )
+    generated.for_model(model).check_blades(model)
 
 
 @lru_cache(maxsize=256)
@@ -388,6 +399,7 @@ def simulate_hub(model: ArticulatedModel, rpm, seed_only: dict, hub: dict, optio
     """
     from .simulation import checked
 
+    check_model(model)
     for name in seed_only:
         if name in SEED_OPTIONS:
             refuse(name)

@@ -130,7 +130,7 @@ def _inputs(model, rpm, roll0_deg, options, fields, hub_x0_mm=None):
 
     if articulated:
         angles = np.asarray(HUB_RANGE_MM.check(name, _values(name, given)), dtype=float)
-        generated.for_model(model).check_blades(model)
+        articulated_system.check_model(model)
         articulated_system.check_options(options)
     else:
         angles = check_angles("roll0_deg", _values("roll0_deg", roll0_deg))

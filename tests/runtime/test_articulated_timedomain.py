@@ -220,3 +220,14 @@ def test_cli_refuses_the_hub_on_the_seed_and_requires_each_disturbance(capsys, t
         code, stdout, stderr = _cli(capsys, *args)
         assert code == 2 and stderr.startswith(f"groundres {args[0]}: error: --") and len(stderr.strip().splitlines()) == 1
 
+
+
+def test_the_pitch_roll_support_is_refused_naming_support():
+    model = HAMMOND.replace(support="pitch_roll", hub_height_m=1.7, fuselage_pitch_inertia_kg_m2=3e4, fuselage_roll_inertia_kg_m2=1e4,
+                            pitch_stiffness_n_m_per_rad=4e6, roll_stiffness_n_m_per_rad=3e6, pitch_damping_n_m_s_per_rad=1e5,
+                            roll_damping_n_m_s_per_rad=5e4, hub_mass_x_kg=None, hub_mass_y_kg=None, hub_stiffness_x_n_per_m=None,
+                            hub_stiffness_y_n_per_m=None, hub_damping_x_n_s_per_m=None, hub_damping_y_n_s_per_m=None)
+    for call in (lambda: td.simulate(model, 250, hub_x0_mm=10.0), lambda: td.stability_map(model, [250], hub_x0_mm=[10.0])):
+        with pytest.raises(ValidationError, match="support must be hub_xy") as err:
+            call()
+        assert err.value.parameter == "support"
