@@ -32,6 +32,10 @@ A run (:func:`run`) goes through the seed's stages (:mod:`.solver`,
   has an amplitude-dependent law that would make a limit cycle; its
   undamped neutral modes hold their amplitude);
 - the result :class:`ArticulatedResult`.
+
+The run options are the seed's (:class:`~.options.RunOptions`) but for its
+elastomer and kinematics (``SEED_OPTIONS``, refused when not at their
+defaults); ``fuselage = "locked"`` holds the hub (``x'' = y'' = 0``).
 """
 
 import math
