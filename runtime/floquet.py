@@ -286,8 +286,8 @@ def _transitions(systems):
     code = system_code(systems[0])
     size = 2 * (systems[0].blades + 2)
     grid = 2 * np.pi * np.arange(1, SAMPLES + 1) / SAMPLES
-    solver, lock = integrator("floquet_transition", "cvodes", lambda: _transition_oracle(code), grid, key=("floquet_transition", code.key),
-                              rtol=RTOL, atol=ATOL, max_num_steps=MAX_STEPS, **CVODES_METHOD)
+    solver, lock = integrator("floquet_transition", "cvodes", lambda: _transition_oracle(code), grid, key=("floquet_transition",),
+                              rtol=RTOL, atol=ATOL, max_num_steps=MAX_STEPS, code=code, **CVODES_METHOD)
     count = len(systems)
     mapped = _mapped(solver, count, min(threads(), count))
     x0 = np.tile(np.eye(size).ravel(order="F")[:, None], (1, count))

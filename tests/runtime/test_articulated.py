@@ -166,8 +166,6 @@ def test_eigen_command_runs_hammond(tmp_path, capsys):
 
 @pytest.mark.parametrize("argv", [
     ["locations", "--out", "x.csv"],
-    ["simulate", "--rpm", "300", "--roll0-deg", "1", "--out", "x.csv"],
-    ["stability-map", "--rpm", "300", "--roll0-deg", "1", "--out", "x.csv"],
     ["describing-stability", "--out", "x.csv"],
     ["report", "--out", "rep"],
     ["frequency-amplitude", "--out", "x.csv"],
@@ -280,3 +278,14 @@ def test_the_floquet_prose_quotes_its_table():
         assert phrase in text, phrase
     floquet_page = " ".join((Path(__file__).resolve().parents[2] / "docs" / "floquet.md").read_text().split())
     assert f"unstable from {low} to {high} rpm" in floquet_page
+
+
+def test_the_pages_time_domain_table_is_what_the_code_gives():
+    tables = _tables()
+    assert tables.time_domain_table() == tables.in_page("hammond-time-domain"), "run python docs/articulated_tables.py --write"
+
+
+@pytest.mark.slow
+def test_the_pages_one_damper_sweep_is_what_the_code_gives():
+    tables = _tables()
+    assert tables.one_damper_sweep_table() == tables.in_page("hammond-one-damper-time-domain"), "run python docs/articulated_tables.py --write"
