@@ -308,9 +308,9 @@ def derivation_settings(model=None, **settings):
     Raises
     ------
     ValidationError
-        For an unknown setting, a value outside its range (the message
-        names the setting and the range), or a configuration not in
-        ``CONFIGURATIONS``.
+        For an unknown setting, or a value outside its range (the message
+        names the setting and the range; ``rotor`` and ``support`` one of
+        ``ROTORS``, ``SUPPORTS``: every pair is in ``CONFIGURATIONS``).
     """
     unknown = sorted(set(settings) - set(DERIVATION_SETTINGS))
     if unknown:
@@ -322,11 +322,6 @@ def derivation_settings(model=None, **settings):
     for name, allowed in (("rotor", ROTORS), ("support", SUPPORTS)):
         if out[name] not in allowed:
             raise ValidationError(f"{name} must be one of {', '.join(allowed)}, got {out[name]!r}", name)
-    if configuration(out) not in CONFIGURATIONS:
-        raise ValidationError(
-            f"rotor = {out['rotor']} with support = {out['support']} is not supported yet; the supported configurations "
-            f"are {describe_configurations()}", ("rotor", "support"),
-        )
     for name, low, high in (("blades", 3, None), ("n_max", 1, RITZ_FUNCTIONS_MAX)):
         value = out[name]
         if isinstance(value, bool) or not isinstance(value, int) or value < low or (high is not None and value > high):

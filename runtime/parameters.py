@@ -32,7 +32,6 @@ import tomli_w
 
 from .contract import (
     BLADE_BASES,
-    CONFIGURATIONS,
     DESCRIBING_VARIANTS,
     EXTRAPOLATIONS,
     FE_ELEMENTS_RANGE,
@@ -560,19 +559,13 @@ def load_model(config, **overrides):
     Raises
     ------
     ValidationError
-        For a file that cannot be read, a configuration not supported (naming
-        ``rotor`` and ``support`` and the supported ones), fields of another
+        For a file that cannot be read, a ``rotor`` or ``support`` that is
+        none (naming the key and the allowed ones), fields of another
         configuration (naming them), missing or bad values (naming the field
         and its range).
     """
-    path, data = read_config(config)
-    wanted = configuration_of(data)
-    if wanted not in CONFIGURATIONS:
-        raise ValidationError(
-            f"config file {path}: rotor = {wanted[0]} with support = {wanted[1]} is not supported yet; the supported "
-            f"configurations are {describe_configurations()}", ("rotor", "support"),
-        )
-    return MODEL_CLASSES[wanted].load(config, **overrides)
+    _, data = read_config(config)
+    return MODEL_CLASSES[configuration_of(data)].load(config, **overrides)
 
 
 def _coerce(f, value):

@@ -132,14 +132,6 @@ def test_fields_of_another_configuration_are_named(tmp_path):
         load_model(path)
 
 
-@pytest.mark.parametrize("rotor, support", [("bearingless", "hub_xy")])
-def test_unsupported_configurations_are_refused(tmp_path, rotor, support):
-    path = tmp_path / "rotor.toml"
-    path.write_text(f'rotor = "{rotor}"\nsupport = "{support}"\n')
-    with pytest.raises(ValidationError, match=f"rotor = {rotor} with support = {support} is not supported yet"):
-        load_model(path)
-
-
 @pytest.mark.parametrize("text, message", [('rotor = "teetering"\n', "rotor must be one of bearingless, articulated, got 'teetering'"),
                                            ("support = 3\n", "support must be one of pitch_roll, hub_xy, got 3")])
 def test_unknown_rotor_or_support_is_named(tmp_path, text, message):
