@@ -599,7 +599,7 @@ def _check_bearingless(model):
     for f in fields(model):
         if f.name in BLADE_FACTORS:
             continue  # their length is the number of blades, checked first
-        if getattr(model, f.name) is None:
+        if getattr(model, f.name) is None and f.default is None:  # a field without a default (the hub's)
             raise _missing(model, f.name)
         value = _coerce(f, getattr(model, f.name))
         object.__setattr__(model, f.name, value)

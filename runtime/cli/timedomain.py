@@ -141,10 +141,10 @@ def model_of(args):
     """
     from dataclasses import fields
 
-    from ..contract import CONFIGURATIONS
     from ..parameters import BLADE_FACTORS, Model, read_config, time_domain_model
 
-    model = model_from_args(args, configurations=CONFIGURATIONS)  # validates the file and the flags (over Model()'s defaults)
+    # validates the file and the flags (over Model()'s defaults); the articulated rotor's support is checked below
+    model = model_from_args(args, configurations=(("bearingless", "pitch_roll"), ("articulated", "hub_xy"), ("articulated", "pitch_roll")))
     factors = {name: getattr(args, name) for name in BLADE_FACTORS if getattr(args, name, None) is not None}
     if model.rotor != Model.rotor:
         from ..timedomain.articulated_system import check_model
