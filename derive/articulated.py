@@ -33,12 +33,13 @@ z_s1, ..., z_d`` of ``rotor_fuselage.multiblade_coordinates`` (here angles).
 Time domain (:func:`time_functions`): the rotating-frame equations, nonlinear
 in the lag angles, in the form of ``derive/nonlinear.py``::
 
-    M(Y, tau) Y'' = F(Y, Y', tau),   Y = (z_0 .. z_{N-1}, x, y),
+    M(Y, tau) Y'' = F(Y, Y', tau),   Y = (z_0 .. z_{N-1}, x, y) or (z_0 .. z_{N-1}, theta_y, theta_x),
 
-dimensional over ``Omega^2`` (blade rows N m, hub rows N), time ``tau``; one
-parameter vector ``p`` packed by ``contract.ARTICULATED_HUB_XY_TIME_PACKER``
-from the shared scalars (``contract.ARTICULATED_HUB_XY_TIME_SHARED``) and a
-column of ``N`` per blade parameter (``contract.ARTICULATED_HUB_XY_TIME_BLADE``).
+dimensional over ``Omega^2`` (blade and angle rows N m, hub rows N), time
+``tau``; one parameter vector ``p`` packed by
+``contract.articulated_time_packer(support)`` from the shared scalars
+(``contract.ARTICULATED_TIME_SHARED[support]``) and a column of ``N`` per
+blade parameter (``contract.ARTICULATED_TIME_BLADE``).
 """
 
 from dataclasses import replace
@@ -81,8 +82,8 @@ def kinetic_energy(zeta, psi, hub):
 
 
 def blade_parameters(k):
-    """Blade ``k``'s own lag spring and damper ``k_lag_k``, ``c_lag_k``: name -> symbol (``contract.ARTICULATED_HUB_XY_TIME_BLADE``)."""
-    return {name: sp.Symbol(f"{name}_{k}", nonnegative=True) for name in contract.ARTICULATED_HUB_XY_TIME_BLADE}
+    """Blade ``k``'s own lag spring and damper ``k_lag_k``, ``c_lag_k``: name -> symbol (``contract.ARTICULATED_TIME_BLADE``)."""
+    return {name: sp.Symbol(f"{name}_{k}", nonnegative=True) for name in contract.ARTICULATED_TIME_BLADE}
 
 
 def identical_blades(N):
@@ -148,35 +149,36 @@ def multiblade_equations(N, support="hub_xy"):
     return M, C, K, others, tuple(m[0, 0] for m in collective)
 
 
-def time_parameter_symbols(N):
-    """The entries of ``p`` in order: the shared scalars, then each blade parameter for blades ``0 .. N-1``."""
-    shared = {"Omega": hub_xy.Omega, **{name: getattr(hub_xy, name) for name in ("M_x", "M_y", "K_x", "K_y", "C_x", "C_y")},
-              "m_b": m_b, "S_b": S_b, "I_b": I_b, "e": e}
-    per_blade = [blade_parameters(k)[name] for name in contract.ARTICULATED_HUB_XY_TIME_BLADE for k in range(N)]
-    return [shared[name] for name in contract.ARTICULATED_HUB_XY_TIME_SHARED] + per_blade
+def time_parameter_symbols(N, support):
+    """The entries of ``p`` in order: the shared scalars of ``support``, then each blade parameter for blades ``0 .. N-1``."""
+    shared = {"Omega": hub_xy.Omega, "m_b": m_b, "S_b": S_b, "I_b": I_b, "e": e}
+    names = contract.ARTICULATED_TIME_SHARED[support]
+    per_blade = [blade_parameters(k)[name] for name in contract.ARTICULATED_TIME_BLADE for k in range(N)]
+    return [shared[name] if name in shared else getattr(SUPPORTS[support], name) for name in names] + per_blade
 
 
 def time_functions(settings):
-    """The time-domain functions of the articulated rotor on the translating hub, their Jacobians and the packer of ``p``."""
-    N = settings["blades"]
-    rotating = rotating_frame_equations(N)
-    M, F = nonlinear.accelerations_form(rotating)
-    symbols = time_parameter_symbols(N)
-    shared = symbols[: len(contract.ARTICULATED_HUB_XY_TIME_SHARED)]
-    columns = [symbols[len(shared) + i * N: len(shared) + (i + 1) * N] for i in range(len(contract.ARTICULATED_HUB_XY_TIME_BLADE))]
+    """The time-domain functions of the articulated rotor on the settings' support, their Jacobians and the packer of ``p``."""
+    N, support = settings["blades"], settings["support"]
+    M, F = nonlinear.accelerations_form(rotating_frame_equations(N, support))
+    symbols = time_parameter_symbols(N, support)
+    shared = symbols[: len(contract.ARTICULATED_TIME_SHARED[support])]
+    columns = [symbols[len(shared) + i * N: len(shared) + (i + 1) * N] for i in range(len(contract.ARTICULATED_TIME_BLADE))]
     packer = function(
-        contract.ARTICULATED_HUB_XY_TIME_PACKER,
-        [(str(s), [s]) for s in shared] + [(name, sp.Matrix(c)) for name, c in zip(contract.ARTICULATED_HUB_XY_TIME_BLADE, columns)],
+        contract.articulated_time_packer(support),
+        [(str(s), [s]) for s in shared] + [(name, sp.Matrix(c)) for name, c in zip(contract.ARTICULATED_TIME_BLADE, columns)],
         [("p", sp.Matrix(symbols))],
     )
-    out = [(packer, f"Packs the shared parameters (SI: {', '.join(contract.ARTICULATED_HUB_XY_TIME_SHARED)}) and each blade's lag "
+    name = lambda part: contract.articulated_time_function(part, support)  # noqa: E731
+    out = [(packer, f"Packs the shared parameters (SI: {', '.join(contract.ARTICULATED_TIME_SHARED[support])}) and each blade's lag "
                     f"spring k_lag (N m/rad) and damper c_lag (N m s/rad), a column of {N} (blade k = 0..{N - 1} at psi_k = tau + "
-                    f"2 pi k/{N}), into the parameter vector p of the {contract.articulated_time_function('*')} functions.")]
+                    f"2 pi k/{N}), into the parameter vector p of the {name('*')} functions.")]
     docs = {"mass": "mass matrix M(tau, q) of M Y'' = F", "forcing": "forcing F(tau, q, qd) of M Y'' = F",
             "dae": "IDAS residual: x = (Y, Y'), z = Y'', ode = (Y', z), alg = M z - F"}
-    what = (f"Time domain of the articulated rotor on the translating hub, Y = (z_0..z_{N - 1} lag angles in rad, x, y in m), "
-            "SI equations over Omega^2, tau = Omega t")
-    for f in nonlinear.state_functions(contract.articulated_time_function, M, F, sp.Matrix(symbols)):
+    support_state = {"hub_xy": "x, y in m", "pitch_roll": "theta_y, theta_x in rad"}[support]
+    what = (f"Time domain of the articulated rotor on the support {support}, Y = (z_0..z_{N - 1} lag angles in rad, "
+            f"{support_state}), SI equations over Omega^2, tau = Omega t")
+    for f in nonlinear.state_functions(name, M, F, sp.Matrix(symbols)):
         part = f.name().rsplit("_", 1)[1]
         out += [(f, f"{what}: {docs[part]}."), (f.jacobian(), f"Jacobian of {f.name()} (for IDAS with the compiled library).")]
     return out

@@ -191,14 +191,14 @@ FAMILIES = {
     "isolated_lag": isolated_lag.functions,
     "time_domain": nonlinear.functions,
     "articulated_linear": articulated_linear_functions,
-    "articulated_hub_xy_time_domain": articulated.time_functions,
+    "articulated_time_domain": articulated.time_functions,
 }
 
 #: The families of each configuration ``(rotor, support)`` (``contract.CONFIGURATIONS``).
 CONFIGURATION_FAMILIES = {
     ("bearingless", "pitch_roll"): ("elastomer", "blade", "blade_fe", "rotor_fuselage_linear", "isolated_lag", "time_domain"),
-    ("articulated", "hub_xy"): ("articulated_linear", "articulated_hub_xy_time_domain"),
-    ("articulated", "pitch_roll"): ("articulated_linear",),
+    ("articulated", "hub_xy"): ("articulated_linear", "articulated_time_domain"),
+    ("articulated", "pitch_roll"): ("articulated_linear", "articulated_time_domain"),
     ("bearingless", "hub_xy"): ("elastomer", "blade", "blade_fe", "rotor_fuselage_linear"),
 }
 

@@ -253,19 +253,25 @@ ARTICULATED_LINEAR_INPUTS = {
 #: (1 x 1) of the collective lag ``z_0``, which the differential lag shares.
 ARTICULATED_LINEAR_OUTPUTS = ("M", "C", "K", "M0", "C0", "K0")
 
-#: The articulated rotor's time-domain functions on the translating hub
+#: The articulated rotor's time-domain functions on each support
 #: (:func:`articulated_time_function`): the shared scalars of their parameter
-#: vector ``p`` in order (SI, as ``ARTICULATED_LINEAR_INPUTS``), then a column
-#: of ``N`` per blade parameter (each blade's lag spring and damper), packed by
-#: ``ARTICULATED_HUB_XY_TIME_PACKER``.
-ARTICULATED_HUB_XY_TIME_SHARED = ("Omega", "m_b", "S_b", "I_b", "e", "M_x", "M_y", "K_x", "K_y", "C_x", "C_y")
-ARTICULATED_HUB_XY_TIME_BLADE = ("k_lag", "c_lag")
-ARTICULATED_HUB_XY_TIME_PACKER = "articulated_hub_xy_time_parameters"
+#: vector ``p`` in order (SI, as ``ARTICULATED_LINEAR_INPUTS`` without the
+#: lag spring and damper), then a column of ``N`` per blade parameter (each
+#: blade's lag spring and damper), packed by :func:`articulated_time_packer`.
+ARTICULATED_TIME_SHARED = {
+    support: tuple(name for name in names if name not in ("k_lag", "c_lag")) for support, names in ARTICULATED_LINEAR_INPUTS.items()
+}
+ARTICULATED_TIME_BLADE = ("k_lag", "c_lag")
 
 
-def articulated_time_function(part):
-    """Name of a generated time-domain function of the articulated rotor on the translating hub (``part`` of ``mass``, ``forcing``, ``dae``)."""
-    return f"articulated_hub_xy_time_{part}"
+def articulated_time_function(part, support):
+    """Name of a generated time-domain function of the articulated rotor on ``support`` (``part`` of ``mass``, ``forcing``, ``dae``)."""
+    return f"articulated_{support}_time_{part}"
+
+
+def articulated_time_packer(support):
+    """Name of the generated packer of the parameter vector ``p`` of the articulated rotor's time-domain functions on ``support``."""
+    return f"articulated_{support}_time_parameters"
 
 
 def shipped_folder(settings):

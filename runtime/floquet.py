@@ -143,13 +143,14 @@ class Layout:
                 "collective_fraction", "cyclic_fraction", "differential_fraction")
 
 
-#: The layouts of the configurations: the seed's pitch/roll support, the articulated rotor's translating hub.
+#: The layouts of the configurations: the seed's pitch/roll support, the articulated rotor's translating hub and pitch/roll support.
+_PITCH_ROLL = Layout(("theta_y", "theta_x"), MODE_LABELS, {name: coordinates[0] for name, coordinates in FRACTIONS.items() if name != "lag"})
 LAYOUTS = {
-    ("bearingless", "pitch_roll"): Layout(("theta_y", "theta_x"), MODE_LABELS,
-                                          {name: coordinates[0] for name, coordinates in FRACTIONS.items() if name != "lag"}),
+    ("bearingless", "pitch_roll"): _PITCH_ROLL,
     ("articulated", "hub_xy"): Layout(("x", "y"), articulated.MODE_LABELS,
                                       {name: coordinates[0] for name, coordinates in articulated.SUPPORT_FRACTIONS["hub_xy"].items()
                                        if name != "lag"}),
+    ("articulated", "pitch_roll"): _PITCH_ROLL,
 }
 
 #: The columns of :func:`floquet_sweep` of the seed's rotor, in order (the articulated rotor's: ``layout(model).columns``).
@@ -211,7 +212,9 @@ def fixed_frame_weights(model: Model | ArticulatedModel) -> np.ndarray:
     same sums of ``zeta_k^2`` give ``N I_b`` and ``N/2 I_b``; the hub moves
     the fuselage's own mass and the ``N`` blades' (the diagonal of the
     multiblade mass matrix, as ``articulated.eigen_sweep`` weighs them
-    through ``eigen.kinetic_energy_weights``).
+    through ``eigen.kinetic_energy_weights``); on the pitch/roll support the
+    angles carry the fuselage's own inertias and the blades' ``N m_b h^2``
+    (kg m^2).
 
     Parameters
     ----------
@@ -223,9 +226,12 @@ def fixed_frame_weights(model: Model | ArticulatedModel) -> np.ndarray:
         One weight per coordinate, in :func:`fixed_frame_coordinates` order.
     """
     N = model.blades
-    if isinstance(model, ArticulatedModel):
+    if isinstance(model, ArticulatedModel) and model.support == "hub_xy":
         blade = model.blade_inertia_kg_m2
         support = {"x": model.hub_mass_x_kg + N * model.blade_mass_kg, "y": model.hub_mass_y_kg + N * model.blade_mass_kg}
+    elif isinstance(model, ArticulatedModel):
+        blade, carried = model.blade_inertia_kg_m2, N * model.blade_mass_kg * model.hub_height_m**2
+        support = {"theta_y": model.fuselage_pitch_inertia_kg_m2 + carried, "theta_x": model.fuselage_roll_inertia_kg_m2 + carried}
     else:
         blade = 1.0
         support = {"theta_y": model.I_y, "theta_x": model.I_x}

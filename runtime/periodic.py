@@ -20,13 +20,13 @@ transformation makes it constant (``floquet`` analyses it); with identical
 blades it is the multiblade eigenanalysis' system (``eigen``), written in the
 rotating frame.
 
-The articulated rotor on the translating hub (``parameters.ArticulatedModel``)
-has its own generated rotating-frame equations (``derive/articulated.py``,
+The articulated rotor (``parameters.ArticulatedModel``) has its own generated
+rotating-frame equations on each support (``derive/articulated.py``,
 ``contract.articulated_time_function``)::
 
-    M(tau, Y) Y'' = F(tau, Y, Y'),   Y = (z_0 .. z_{N-1}, x, y),
+    M(tau, Y) Y'' = F(tau, Y, Y'),   Y = (z_0 .. z_{N-1}, x, y) or (z_0 .. z_{N-1}, theta_y, theta_x),
 
-the lag angles (rad) and the hub's displacement (m), SI equations over
+the lag angles (rad) and the hub's displacement (m) or the fuselage's angles (rad), SI equations over
 ``Omega^2`` in ``tau``, nonlinear in the lag angles; blade ``k`` has its own
 lag spring ``s_k k_lag`` and damper ``d_k c_lag`` (``articulated.time_parameters``).
 Rest (``Y = Y' = 0``) is an equilibrium (``F(tau, 0, 0) = 0``: the blades'
@@ -53,7 +53,7 @@ LINEAR = RunOptions(elastomer="linear", kinematics="linear")
 
 
 @dataclass(frozen=True)
-class ArticulatedSystem:
+class ArticulatedOperatingPoint:
     """The articulated rotor's linear periodic system at one speed: its set of generated code and the packed ``p``.
 
     Attributes
@@ -74,7 +74,7 @@ class ArticulatedSystem:
     p: np.ndarray = field(repr=False)
 
 
-def periodic_system(model: Model | ArticulatedModel, rpm: float) -> TimeDomainSystem | ArticulatedSystem:
+def periodic_system(model: Model | ArticulatedModel, rpm: float) -> TimeDomainSystem | ArticulatedOperatingPoint:
     """The operating point of the linear periodic system at ``rpm`` (each blade's own parameters, the packed ``p``).
 
     Parameters
@@ -87,25 +87,26 @@ def periodic_system(model: Model | ArticulatedModel, rpm: float) -> TimeDomainSy
 
     Returns
     -------
-    TimeDomainSystem or ArticulatedSystem
+    TimeDomainSystem or ArticulatedOperatingPoint
         ``timedomain.system_at`` with the linear law and linear kinematics;
         for an ``ArticulatedModel`` its code and ``articulated.time_parameters``.
     """
     if isinstance(model, ArticulatedModel):
         rpm = float(check_rpm(scalar("rpm", rpm)))
-        return ArticulatedSystem(rpm, model.blades, generated.for_model(model), articulated.time_parameters(model, rpm))
+        return ArticulatedOperatingPoint(rpm, model.blades, generated.for_model(model), articulated.time_parameters(model, rpm))
     return system_at(model, rpm, LINEAR)
 
 
-def system_code(system: TimeDomainSystem | ArticulatedSystem) -> generated.GeneratedCode:
+def system_code(system: TimeDomainSystem | ArticulatedOperatingPoint) -> generated.GeneratedCode:
     """The set of generated code whose equations ``system`` parametrises (the shipped seed's for a ``TimeDomainSystem``)."""
-    return system.code if isinstance(system, ArticulatedSystem) else generated.shipped()
+    return system.code if isinstance(system, ArticulatedOperatingPoint) else generated.shipped()
 
 
 def _time_functions(code):
     """The generated mass matrix and forcing of the set ``code``: the articulated rotor's, or the seed's linear variant."""
-    if configuration(code.settings) == ("articulated", "hub_xy"):
-        names = [articulated_time_function(part) for part in ("mass", "forcing")]
+    rotor, support = configuration(code.settings)
+    if rotor == "articulated":
+        names = [articulated_time_function(part, support) for part in ("mass", "forcing")]
     else:
         names = [time_function(LINEAR.elastomer, LINEAR.kinematics, part) for part in ("mass", "forcing")]
     return [code.load(name, "casadi") for name in names]
@@ -149,7 +150,7 @@ def state_matrix(system: TimeDomainSystem, tau) -> np.ndarray:
 
     Parameters
     ----------
-    system : TimeDomainSystem or ArticulatedSystem
+    system : TimeDomainSystem or ArticulatedOperatingPoint
         The linear law and linear kinematics (``periodic_system``), or the
         articulated rotor's system.
     tau : float or array_like

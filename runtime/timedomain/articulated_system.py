@@ -18,7 +18,7 @@ A run (:func:`run`) goes through the seed's stages (:mod:`.solver`,
 :mod:`.forms`) with this configuration's pieces:
 
 - the operating point :class:`ArticulatedSystem` (the packed ``p`` of
-  ``contract.ARTICULATED_HUB_XY_TIME_PACKER``);
+  ``articulated.time_parameters``);
 - the initial condition :class:`HubInitialCondition`: the hub displaced by
   ``hub_x0_mm`` (and ``hub_y0_mm``), at rest, the blades at rest;
 - the terminal events: a hub displacement past ``HUB_DIVERGENCE_MM`` in
@@ -44,9 +44,8 @@ from functools import lru_cache
 
 import numpy as np
 
-from .. import contract, generated
+from .. import articulated, contract, generated
 from ..errors import ValidationError
-from ..operating_point import rpm_to_rad_s
 from ..parameters import ArticulatedModel
 from .bounds import Bounds, Decay
 from .constants import HUB_DIVERGENCE_MM, HUB_RANGE_MM, LAG_DIVERGENCE_DEG
@@ -62,14 +61,6 @@ CONFIGURATION = "rotor = articulated with support = hub_xy"
 #: Run options of the seed's elastomer and kinematics: an articulated run leaves them at their defaults.
 SEED_OPTIONS = ("elastomer", "kinematics", "eps_m_s", "spring_order")
 
-#: The model's field of each shared parameter of ``p`` (``contract.ARTICULATED_HUB_XY_TIME_SHARED`` but ``Omega``).
-SHARED_FIELDS = {
-    "m_b": "blade_mass_kg", "S_b": "blade_first_moment_kg_m", "I_b": "blade_inertia_kg_m2", "e": "hinge_offset_m",
-    "M_x": "hub_mass_x_kg", "M_y": "hub_mass_y_kg", "K_x": "hub_stiffness_x_n_per_m", "K_y": "hub_stiffness_y_n_per_m",
-    "C_x": "hub_damping_x_n_s_per_m", "C_y": "hub_damping_y_n_s_per_m",
-}
-
-
 @dataclass(frozen=True, eq=False)
 class ArticulatedSystem:
     """One operating point of the articulated rotor's time domain: the numbers behind ``p``.
@@ -81,9 +72,9 @@ class ArticulatedSystem:
     blades : int
         ``N``.
     values : dict
-        The packer's inputs: the shared scalars (``contract.ARTICULATED_HUB_XY_TIME_SHARED``,
-        SI) as floats, ``k_lag`` (N m/rad) and ``c_lag`` (N m s/rad) as arrays
-        of shape ``(N,)``, each blade's factor applied.
+        The packer's inputs (``articulated.time_inputs``): the shared scalars
+        (SI) as floats, ``k_lag`` (N m/rad) and ``c_lag`` (N m s/rad) as
+        arrays of shape ``(N,)``, each blade's factor applied.
     p : numpy.ndarray
         The packed parameter vector of the generated functions.
     stiffness_scale, damping_scale : tuple of float
@@ -137,14 +128,10 @@ def check_model(model: ArticulatedModel) -> None:
 @lru_cache(maxsize=256)
 def _system(model, rpm):
     code = generated.for_model(model)
-    Omega = float(rpm_to_rad_s(rpm))
-    shared = {"Omega": Omega, **{name: float(getattr(model, f)) for name, f in SHARED_FIELDS.items()}}
-    per_blade = {"k_lag": model.lag_spring_n_m_per_rad * np.asarray(model.blade_stiffness_scale),
-                 "c_lag": model.lag_damper_n_m_s_per_rad * np.asarray(model.blade_damping_scale)}
-    pack = code.load(contract.ARTICULATED_HUB_XY_TIME_PACKER)
-    p = np.asarray(pack(**shared, **per_blade)["p"], dtype=float).ravel()
-    return ArticulatedSystem(rpm, Omega, model.blades, {**shared, **per_blade}, p, model.blade_stiffness_scale,
-                             model.blade_damping_scale, Equations.of(code, contract.articulated_time_function))
+    values = articulated.time_inputs(model, rpm)
+    equations = Equations.of(code, lambda part: contract.articulated_time_function(part, model.support))
+    return ArticulatedSystem(rpm, values["Omega"], model.blades, values, articulated.time_parameters(model, rpm),
+                             model.blade_stiffness_scale, model.blade_damping_scale, equations)
 
 
 @dataclass(frozen=True)

@@ -105,12 +105,12 @@ def test_time_domain_equations_are_newton_eulers():
     N = 4
     code = generated.shipped(contract.SHIPPED_SETTINGS[1])
     rng = np.random.default_rng(7)
-    shared = dict(zip(contract.ARTICULATED_HUB_XY_TIME_SHARED, rng.uniform(0.5, 2.0, len(contract.ARTICULATED_HUB_XY_TIME_SHARED))))
+    shared = dict(zip(contract.ARTICULATED_TIME_SHARED["hub_xy"], rng.uniform(0.5, 2.0, len(contract.ARTICULATED_TIME_SHARED["hub_xy"]))))
     k_lag, c_lag = rng.uniform(0.0, 2.0, (2, N))
-    p = code.load(contract.ARTICULATED_HUB_XY_TIME_PACKER)(*shared.values(), k_lag, c_lag)
+    p = code.load(contract.articulated_time_packer("hub_xy"))(*shared.values(), k_lag, c_lag)
     W, m_b, S_b, I_b, e = (shared[n] for n in ("Omega", "m_b", "S_b", "I_b", "e"))
     for backend in ("casadi", "c"):
-        mass, forcing = (code.load(contract.articulated_time_function(part), backend) for part in ("mass", "forcing"))
+        mass, forcing = (code.load(contract.articulated_time_function(part, "hub_xy"), backend) for part in ("mass", "forcing"))
         for _ in range(3):
             tau = rng.uniform(0, 2 * np.pi)
             q, qd = rng.normal(scale=0.5, size=(2, N + 2))
@@ -129,3 +129,32 @@ def test_time_domain_equations_are_newton_eulers():
             ])
             np.testing.assert_allclose(mass(tau, q, p).full(), M, rtol=1e-12, atol=1e-12)
             np.testing.assert_allclose(forcing(tau, q, qd, p).full().ravel(), F, rtol=1e-12, atol=1e-12)
+
+
+def test_time_domain_equations_on_the_pitch_roll_support_are_the_hubs_moved_by_the_angles():
+    """Nonlinear in the lag angles, the pitch/roll support's rotating-frame equations are the translating hub's with
+    ``(x, y) = h (theta_y, -theta_x)``: ``M_pr = T^T M_hub T``, ``F_pr = T^T F_hub`` (``T = diag(1, .., 1, h, -h)``), the hub's
+    masses, springs and dampers the fuselage's over ``h^2``; at random states and parameters."""
+    import numpy as np
+
+    from groundres.derive import nonlinear
+    from groundres.derive import pitch_roll as pr
+
+    N = 3
+    q, qd, _ = nonlinear.state_symbols(N)
+    tau = sp.Symbol("tau", real=True)
+    forms = {support: nonlinear.accelerations_form(a.rotating_frame_equations(N, support)) for support in ("hub_xy", "pitch_roll")}
+    symbols = {support: a.time_parameter_symbols(N, support) for support in forms}
+    evaluate = {support: sp.lambdify([tau, *q, *qd, *symbols[support]], [M, F], "numpy") for support, (M, F) in forms.items()}
+    rng = np.random.default_rng(11)
+    for _ in range(5):
+        angles = dict(zip([str(s) for s in symbols["pitch_roll"]], rng.uniform(0.5, 2.0, len(symbols["pitch_roll"]))))
+        h2 = angles["h"] ** 2
+        hub = {**angles, "M_x": angles["I_pitch"] / h2, "M_y": angles["I_roll"] / h2, "K_x": angles["K_pitch"] / h2,
+               "K_y": angles["K_roll"] / h2, "C_x": angles["C_pitch"] / h2, "C_y": angles["C_roll"] / h2}
+        T = np.diag([1.0] * N + [angles["h"], -angles["h"]])
+        t, y, yd = rng.uniform(0, 2 * np.pi), rng.normal(scale=0.3, size=N + 2), rng.normal(scale=0.3, size=N + 2)
+        M_pr, F_pr = evaluate["pitch_roll"](t, *y, *yd, *(angles[str(s)] for s in symbols["pitch_roll"]))
+        M_hub, F_hub = evaluate["hub_xy"](t, *(T @ y), *(T @ yd), *(hub[str(s)] for s in symbols["hub_xy"]))
+        np.testing.assert_allclose(np.asarray(M_pr, float), T.T @ np.asarray(M_hub, float) @ T, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(np.ravel(F_pr).astype(float), T.T @ np.ravel(F_hub).astype(float), rtol=1e-12, atol=1e-12)

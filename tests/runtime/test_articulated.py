@@ -223,7 +223,8 @@ def pitch_roll_equivalent(model, h):
     ``(x, y) = h (theta_y, -theta_x)``: the fuselage's own inertias, springs and dampers are the hub's times ``h^2``.
     """
     rotor = {name: getattr(model, name) for name in ("blades", "blade_mass_kg", "blade_first_moment_kg_m", "blade_inertia_kg_m2",
-                                                     "hinge_offset_m", "lag_spring_n_m_per_rad", "lag_damper_n_m_s_per_rad")}
+                                                     "hinge_offset_m", "lag_spring_n_m_per_rad", "lag_damper_n_m_s_per_rad",
+                                                     "blade_damping_scale", "blade_stiffness_scale")}
     return ArticulatedModel(
         support="pitch_roll", **rotor, hub_height_m=h,
         fuselage_pitch_inertia_kg_m2=model.hub_mass_x_kg * h**2, fuselage_roll_inertia_kg_m2=model.hub_mass_y_kg * h**2,
@@ -281,3 +282,28 @@ def test_the_pages_time_domain_table_is_what_the_code_gives():
 def test_the_pages_one_damper_sweep_is_what_the_code_gives():
     tables = _tables()
     assert tables.one_damper_sweep_table() == tables.in_page("hammond-one-damper-time-domain"), "run python docs/articulated_tables.py --write"
+
+
+def test_floquet_on_the_pitch_roll_support_is_hammonds_on_the_equivalent_hub(tmp_path, monkeypatch):
+    """Blade 0's damper inoperative: the Floquet exponents of the fuselage that moves the hub as Hammond's hub moves are
+    Hammond's (their time-domain equations derived on each support); with every damper they are the eigenvalues."""
+    from groundres.derive import emit
+    from groundres.runtime import floquet
+
+    monkeypatch.setenv("GROUNDRES_CACHE", str(tmp_path))
+    emit.emit(settings={"rotor": "articulated", "support": "pitch_roll"})
+    rpm = [200.0, 250.0, 300.0]
+    failed = HAMMOND.replace(blade_damping_scale=[0.0, 1.0, 1.0, 1.0])
+    on_hub, on_angles = floquet.floquet_sweep(failed, rpm), floquet.floquet_sweep(pitch_roll_equivalent(failed, h=1.7), rpm)
+    assert list(on_angles.columns) == list(floquet.COLUMNS)
+    for speed in rpm:
+        a, b = (f[f["rpm"] == speed].sort_values("sigma_per_s") for f in (on_hub, on_angles))
+        np.testing.assert_allclose(b["sigma_per_s"], a["sigma_per_s"], rtol=1e-7, atol=1e-8)
+        np.testing.assert_allclose(b["freq_hz"], a["freq_hz"], rtol=1e-7, atol=1e-8)
+    assert on_angles["sigma_per_s"].max() > 0  # the one-damper-inoperative instability is in the comparison
+    every = pitch_roll_equivalent(HAMMOND, h=1.7)
+    coupled = floquet.floquet_sweep(every, rpm)
+    coupled = coupled[coupled["mode"].isin(floquet.MODE_LABELS)].sort_values(["rpm", "mode"])
+    linear = eigen_sweep(every, rpm)
+    linear = linear[linear["mode"].isin(floquet.MODE_LABELS)].sort_values(["rpm", "mode"])
+    np.testing.assert_allclose(coupled["sigma_per_s"], linear["sigma_per_s"], rtol=1e-6, atol=1e-8)

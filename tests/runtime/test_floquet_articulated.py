@@ -166,7 +166,7 @@ def test_rest_is_an_equilibrium_and_the_state_matrix_is_newton_eulers():
     model = HAMMOND.replace(blade_damping_scale=FAILED, lag_spring_n_m_per_rad=3e4, blade_stiffness_scale=(1.0, 1.2, 1.0, 0.7))
     rpm = 270.0
     system = periodic.periodic_system(model, rpm)
-    forcing = system.code.load(articulated_time_function("forcing"))
+    forcing = system.code.load(articulated_time_function("forcing", "hub_xy"))
     Omega, matrices = newton_euler(model, rpm)
     rng = np.random.default_rng(3)
     for tau in rng.uniform(0, 2 * np.pi, 4):
@@ -254,7 +254,7 @@ def test_command_line_refuses_bad_input_for_hammond_in_one_line(args, words, tmp
 
 
 def test_configurations_without_time_domain_equations_are_refused():
-    """The articulated rotor on the pitch/roll support and the bearingless rotor on the hub have no Floquet analysis yet: named."""
+    """The bearingless rotor on the translating hub has no Floquet analysis yet: named."""
     from groundres.runtime.parameters import BearinglessHubModel
 
     hub = dict(hub_mass_x_kg=1e3, hub_mass_y_kg=1e3, hub_stiffness_x_n_per_m=1e6, hub_stiffness_y_n_per_m=1e6,
