@@ -27,7 +27,7 @@ ANGLES = td.ANGLE_RANGE_DEG.condition("angle")
 HUB = td.HUB_RANGE_MM.condition("displacement")
 
 #: The flags of the seed's elastomer and kinematics (not model fields): flag -> dest. With a model of the
-#: articulated rotor on the translating hub they are refused (its dampers are linear, its kinematics exact).
+#: articulated rotor they are refused (its dampers are linear, its kinematics exact).
 SEED_RUN_FLAGS = {"--elastomer": "elastomer", "--kinematics": "kinematics", "--eps": "eps_m_s"}
 
 
@@ -76,19 +76,19 @@ def register(subparsers):
         "disturbance with IDAS. Model: the baseline with the time-domain support damping (zeta_roll 0.082, "
         "zeta_pitch 0.0529), then --config, then the flags. CSV columns: t_s,tau,z_k...,deflection_k_mm...,pitch_deg,"
         "roll_deg, then the rates z_k_rate...,pitch_rate_deg_s,roll_rate_deg_s and the fixed-frame lag coordinates "
-        "z_collective,z_cos_1,z_sin_1,...[,z_differential]. With --config hammond1974 (rotor = articulated with support = "
-        "hub_xy): from the hub displaced by --hub-x0-mm (and --hub-y0-mm), the verdict on the hub's motion; CSV columns "
+        "z_collective,z_cos_1,z_sin_1,...[,z_differential]. With --config hammond1974 (or any model of rotor = articulated): "
+        "from the hub displaced by --hub-x0-mm (and --hub-y0-mm), the verdict on the hub's motion; CSV columns "
         "t_s,tau,zeta_k_deg...,x_mm,y_mm,zeta_k_rate_deg_s...,x_rate_mm_s,y_rate_mm_s,z_collective_deg,z_cos_1_deg,... "
-        "(docs/articulated.md).",
+        "(on support = pitch_roll also theta_y_deg,theta_x_deg; docs/articulated.md).",
     )
     sim.add_argument("--rpm", type=float, required=True, help=f"rotor speed [rpm]; {SPEEDS}")
     sim.add_argument("--roll0-deg", type=float, default=None, help=f"initial roll angle [deg]; {ANGLES} (required but for "
-                     "the translating hub)")
+                     "the articulated rotor)")
     sim.add_argument("--pitch0-deg", type=float, default=None, help=f"initial pitch angle [deg]; {ANGLES} (default 0)")
-    sim.add_argument("--hub-x0-mm", type=float, default=None, help=f"initial hub displacement in x [mm] of a model with "
-                     f"support = hub_xy (required there, in place of --roll0-deg); {HUB}")
-    sim.add_argument("--hub-y0-mm", type=float, default=None, help=f"initial hub displacement in y [mm] of a model with "
-                     f"support = hub_xy; {HUB} (default 0)")
+    sim.add_argument("--hub-x0-mm", type=float, default=None, help=f"initial hub displacement in x [mm] of a model of "
+                     f"rotor = articulated (required there, in place of --roll0-deg); {HUB}")
+    sim.add_argument("--hub-y0-mm", type=float, default=None, help=f"initial hub displacement in y [mm] of a model of "
+                     f"rotor = articulated; {HUB} (default 0)")
     _add_common(sim)
     sim.add_argument("--out", metavar="FILE.csv", help="time histories to write")
     sim.add_argument("--plot", metavar="FILE.png", help="figure of the time histories (.png, .svg or .pdf)")
@@ -101,7 +101,7 @@ def register(subparsers):
         help="verdict over rotor speed x initial roll (parallel, resumable)",
         description="One nonlinear run per (rpm, roll0) cell, on the model of simulate. CSV columns: rpm,roll0_deg,verdict,"
         "growth_rate_per_s,max_elastomer_deflection_mm,left_calibrated_range,negative_stiffness_reached,status,message,"
-        "computed. With --config hammond1974 (rotor = articulated with support = hub_xy): one run per (rpm, hub_x0) cell "
+        "computed. With --config hammond1974 (or any model of rotor = articulated): one run per (rpm, hub_x0) cell "
         "(--hub-x0-mm in place of --roll0-deg), columns hub_x0_mm in place of roll0_deg and max_lag_deg in place of "
         "max_elastomer_deflection_mm (the elastomer's flags False). With --adaptive only the cells near a change of verdict are run (see --coarse). Finished cells are "
         "appended as they finish; rerunning with the same --out and settings skips them "
@@ -110,9 +110,9 @@ def register(subparsers):
     smap.add_argument("--rpm", type=range_type("--rpm"), required=True, help=f"rotor speeds start:stop:step [rpm], e.g. 250:700:10; {SPEEDS}")
     smap.add_argument("--roll0-deg", type=range_type("--roll0-deg"), default=None,
                       help=f"initial roll angles [deg], e.g. 0.1:10:0.1; {ANGLES}; at most {td.MAX_MAP_CELLS} cells in all "
-                      "(required but for the translating hub)")
+                      "(required but for the articulated rotor)")
     smap.add_argument("--hub-x0-mm", type=range_type("--hub-x0-mm"), default=None,
-                      help=f"initial hub displacements in x [mm] of a model with support = hub_xy, e.g. 1:50:5; {HUB} "
+                      help=f"initial hub displacements in x [mm] of a model of rotor = articulated, e.g. 1:50:5; {HUB} "
                       "(required there, in place of --roll0-deg)")
     smap.add_argument("--boundary", action="store_true", help="bisect the initial roll per speed for the stability boundary "
                       "(between the smallest and largest --roll0-deg, down to their spacing); writes FILE_boundary.csv too")
@@ -135,7 +135,7 @@ def register(subparsers):
 def model_of(args):
     """``time_domain_model()`` overlaid by the fields of ``--config``, then by the model flags.
 
-    A ``--config`` of the articulated rotor on the translating hub is its
+    A ``--config`` of the articulated rotor is its
     model as the file gives it; the flags of the seed's elastomer, kinematics
     and initial roll are then refused, naming the flag and the configuration.
     """
@@ -180,16 +180,15 @@ def _refuse_seed_flags(args, model):
 
 
 def _initial(args, model):
-    """The initial condition of the flags: ``hub_x0_mm`` for the translating hub, ``roll0_deg`` for the seed, each required there."""
+    """The initial condition of the flags: ``hub_x0_mm`` for the articulated rotor (on either support), ``roll0_deg`` for the seed, each required there."""
     from ..errors import ValidationError
 
-    wanted, other = ("hub_x0_mm", "roll0_deg") if model.support == "hub_xy" else ("roll0_deg", "hub_x0_mm")
+    wanted, other = ("hub_x0_mm", "roll0_deg") if model.rotor == "articulated" else ("roll0_deg", "hub_x0_mm")
     flag = "--" + wanted.replace("_", "-")
     if getattr(args, other) is not None:
-        raise ValidationError(f"--{other.replace('_', '-')} is not a disturbance of a model with support = {model.support}: "
-                              f"give {flag}")
+        raise ValidationError(f"--{other.replace('_', '-')} is not a disturbance of a model of rotor = {model.rotor}: give {flag}")
     if getattr(args, wanted) is None:
-        raise ValidationError(f"{flag} is required (the initial disturbance of a model with support = {model.support})")
+        raise ValidationError(f"{flag} is required (the initial disturbance of a model of rotor = {model.rotor})")
     return wanted
 
 
@@ -214,7 +213,7 @@ def run_simulate(args):
     if _initial(args, model) == "hub_x0_mm":
         return _simulate_hub(args, model, options)
     if args.hub_y0_mm is not None:
-        raise ValidationError("--hub-y0-mm is not a disturbance of a model with support = pitch_roll: give --roll0-deg")
+        raise ValidationError("--hub-y0-mm is not a disturbance of a model of rotor = bearingless: give --roll0-deg")
     pitch0_deg = args.pitch0_deg if args.pitch0_deg is not None else 0.0
     initial = InitialCondition(roll0_deg=args.roll0_deg, pitch0_deg=pitch0_deg)
     result = simulate(model, args.rpm, options=options, initial=initial)
@@ -238,7 +237,7 @@ def run_simulate(args):
 
 
 def _simulate_hub(args, model, options):
-    """``groundres simulate`` of the articulated rotor on the translating hub."""
+    """``groundres simulate`` of the articulated rotor."""
     from .. import timedomain_figures
     from ..output import write_csv
     from ..timedomain import simulate
@@ -293,7 +292,7 @@ def run_stability_map(args):
     if args.boundary:
         check_writable(boundary_path, "--boundary")
     model = model_of(args)
-    disturbance = {_initial(args, model): args.hub_x0_mm if model.support == "hub_xy" else args.roll0_deg}
+    disturbance = {_initial(args, model): args.hub_x0_mm if model.rotor == "articulated" else args.roll0_deg}
     options = _options(args)
     run = {"out": args.out, "jobs": args.jobs if args.jobs is not None else (os.cpu_count() or 1), "scheduler": args.scheduler,
            "progress": not args.no_progress, "options": options.replace(stop_when_decayed=True)}

@@ -1,15 +1,18 @@
-"""The articulated rotor on the translating hub in the time domain (``parameters.ArticulatedModel``).
+"""The articulated rotor in the time domain (``parameters.ArticulatedModel``), on the translating hub or the pitch/roll support.
 
 The generated equations (``derive/articulated.py``) of the ``N`` rigid blades,
-each on its lag hinge in its rotating frame, and of the hub translating in
-``x`` and ``y``::
+each on its lag hinge in its rotating frame, and of the support::
 
-    Y = (zeta_0 .. zeta_{N-1}, x, y),   M(tau, Y) Y'' = F(tau, Y, Y'),
+    Y = (zeta_0 .. zeta_{N-1}, s_1, s_2),   M(tau, Y) Y'' = F(tau, Y, Y'),
 
 ``zeta_k`` blade ``k``'s lag angle (rad) at azimuth ``psi_k = tau + 2 pi k/N``,
-``x, y`` the hub's displacement (m), ``tau = Omega t``, the equations SI over
-``Omega^2`` (blade rows N m, hub rows N), exact in the lag angles (the hinge
-kinematics are not linearised). Blade ``k`` has its own lag spring
+``(s_1, s_2)`` the hub's displacement ``(x, y)`` (m) on the translating hub,
+or the fuselage's pitch and roll ``(theta_y, theta_x)`` (rad) on the pitch/roll
+support, which move the hub by ``(x, y) = h (theta_y, -theta_x)``
+(``ArticulatedSystem.hub_scale``: the hub's metres per unit of each support
+coordinate), ``tau = Omega t``, the equations SI over ``Omega^2``, exact in
+the lag angles (the hinge kinematics are not linearised). On either support
+the run starts from, is bounded by and is judged on the hub's displacement. Blade ``k`` has its own lag spring
 ``s_k k_lag`` and damper ``d_k c_lag`` (``blade_stiffness_scale``,
 ``blade_damping_scale``): one damper inoperative gives a periodic system.
 The lag dampers and the hub's springs and dampers are linear.
@@ -55,9 +58,6 @@ from .result import Samples, json_ready, multiblade
 from .solver import Solver
 from .verdict import envelope
 
-#: What the articulated rotor is, for messages.
-CONFIGURATION = "rotor = articulated with support = hub_xy"
-
 #: Run options of the seed's elastomer and kinematics: an articulated run leaves them at their defaults.
 SEED_OPTIONS = ("elastomer", "kinematics", "eps_m_s", "spring_order")
 
@@ -79,6 +79,11 @@ class ArticulatedSystem:
         The packed parameter vector of the generated functions.
     stiffness_scale, damping_scale : tuple of float
         The model's per-blade factors.
+    support : str
+        The model's support.
+    hub_scale : tuple of float
+        The hub's displacement (m) per unit of each support coordinate:
+        ``(1, 1)`` on the translating hub, ``(h, -h)`` on the pitch/roll support.
     equations : forms.Equations
         The generated functions (the model's set, ``contract.articulated_time_function``).
 
@@ -92,6 +97,8 @@ class ArticulatedSystem:
     p: np.ndarray = field(repr=False)
     stiffness_scale: tuple
     damping_scale: tuple
+    support: str
+    hub_scale: tuple
     equations: Equations = field(repr=False)
 
 
@@ -115,13 +122,7 @@ def articulated_system(model: ArticulatedModel, rpm: float) -> ArticulatedSystem
 
 
 def check_model(model: ArticulatedModel) -> None:
-    """``ValidationError`` unless ``model`` is on the translating hub (the support whose time-domain equations are emitted) with the generated code's blade count."""
-    if model.support != "hub_xy":
-        raise ValidationError(
-            f"support must be hub_xy for the time domain of rotor = articulated (its equations are emitted for the translating "
-            f"hub only), got {model.support}: on that support the articulated rotor has its eigenanalysis (eigen_sweep)",
-            parameter="support",
-        )
+    """``ValidationError`` unless ``model`` has the generated code's blade count."""
     generated.for_model(model).check_blades(model)
 
 
@@ -130,8 +131,9 @@ def _system(model, rpm):
     code = generated.for_model(model)
     values = articulated.time_inputs(model, rpm)
     equations = Equations.of(code, lambda part: contract.articulated_time_function(part, model.support))
+    hub_scale = (1.0, 1.0) if model.support == "hub_xy" else (model.hub_height_m, -model.hub_height_m)
     return ArticulatedSystem(rpm, values["Omega"], model.blades, values, articulated.time_parameters(model, rpm),
-                             model.blade_stiffness_scale, model.blade_damping_scale, equations)
+                             model.blade_stiffness_scale, model.blade_damping_scale, model.support, hub_scale, equations)
 
 
 @dataclass(frozen=True)
@@ -157,16 +159,16 @@ class HubInitialCondition:
         """The fields as a JSON-ready dict."""
         return asdict(self)
 
-    def state(self, blades):
-        """``(Y, Y')`` at ``tau = 0``: ``Y = (zeta_0..zeta_{N-1}, x, y)`` in rad and m, ``Y' = 0``."""
+    def state(self, blades, hub_scale=(1.0, 1.0)):
+        """``(Y, Y')`` at ``tau = 0``: the support's coordinates that displace the hub so (``ArticulatedSystem.hub_scale``), ``Y' = 0``."""
         q = np.zeros(blades + 2)
-        q[blades:] = self.hub_x0_mm * 1e-3, self.hub_y0_mm * 1e-3
+        q[blades:] = np.array([self.hub_x0_mm, self.hub_y0_mm]) * 1e-3 / np.asarray(hub_scale)
         return q, np.zeros(blades + 2)
 
 
 def hub_bounds(system: ArticulatedSystem) -> Bounds:
-    """The divergence bounds: each ``|zeta_k|`` within ``LAG_DIVERGENCE_DEG``, ``|x|`` and ``|y|`` within ``HUB_DIVERGENCE_MM``."""
-    return Bounds(system.blades, np.radians(LAG_DIVERGENCE_DEG), HUB_DIVERGENCE_MM * 1e-3)
+    """The divergence bounds: each ``|zeta_k|`` within ``LAG_DIVERGENCE_DEG``, the hub's ``|x|`` and ``|y|`` within ``HUB_DIVERGENCE_MM``."""
+    return Bounds(system.blades, np.radians(LAG_DIVERGENCE_DEG), HUB_DIVERGENCE_MM * 1e-3 / abs(system.hub_scale[0]))
 
 
 def hub_signal(hub_m):
@@ -177,8 +179,12 @@ def hub_signal(hub_m):
 class HubDecay(Decay):
     """The hub's ``h`` (:func:`hub_signal`) below the verdict's floor over a whole chunk, as a terminal event (status 2)."""
 
+    def __init__(self, blades, atol, hub_scale=(1.0, 1.0)):
+        super().__init__(blades, atol)
+        self.hub_scale = np.asarray(hub_scale)
+
     def signal(self, samples):
-        return hub_signal(samples[:, self.roll - 1 : self.roll + 1])
+        return hub_signal(samples[:, self.roll - 1 : self.roll + 1] * self.hub_scale)
 
 
 @dataclass(frozen=True)
@@ -289,7 +295,7 @@ class ArticulatedResult(Samples):
     @property
     def hub_mm(self):
         N = self.system.blades
-        return self.state[:, N : N + 2] * 1e3
+        return self.state[:, N : N + 2] * np.asarray(self.system.hub_scale) * 1e3
 
     @property
     def lag_fixed_frame(self):
@@ -318,7 +324,9 @@ class ArticulatedResult(Samples):
         columns.update({f"zeta_{k}_deg": self.lag_deg[:, k] for k in range(N)})
         columns["x_mm"], columns["y_mm"] = self.hub_mm.T
         columns.update({f"zeta_{k}_rate_deg_s": np.degrees(rates[:, k] * Omega) for k in range(N)})
-        columns["x_rate_mm_s"], columns["y_rate_mm_s"] = (rates[:, N : N + 2] * Omega * 1e3).T
+        columns["x_rate_mm_s"], columns["y_rate_mm_s"] = (rates[:, N : N + 2] * np.asarray(self.system.hub_scale) * Omega * 1e3).T
+        if self.system.support == "pitch_roll":
+            columns["theta_y_deg"], columns["theta_x_deg"] = np.degrees(self.state[:, N : N + 2]).T
         names, fixed = self.lag_fixed_frame
         columns.update({f"{name}_deg": values for name, values in zip(names, fixed.T)})
         return pd.DataFrame(columns, index=pd.Index(self.t, name="t_s"))
@@ -327,7 +335,7 @@ class ArticulatedResult(Samples):
         """A dict that is valid JSON (``None`` for an undefined number): configuration, operating point, options, status, verdict."""
         o, i = self.options, self.initial
         return json_ready({
-            "rotor": "articulated", "support": "hub_xy", "rpm": self.system.rpm, **i.to_dict(), "revs": o.revs, "solver": o.solver,
+            "rotor": "articulated", "support": self.system.support, "rpm": self.system.rpm, **i.to_dict(), "revs": o.revs, "solver": o.solver,
             "status": self.status, "message": self.message, "success": self.success, "nsteps": self.nsteps,
             **self.verdict.to_dict(), "options": o.to_dict(), "initial": i.to_dict(),
         })
@@ -348,7 +356,7 @@ def check_options(options: RunOptions) -> None:
 def refuse(name: str) -> None:
     """Raise the ``ValidationError`` of an option of the seed's elastomer or kinematics given for the articulated rotor."""
     raise ValidationError(
-        f"{name} is an option of the bearingless rotor's elastomer and kinematics; the model is {CONFIGURATION}, whose lag "
+        f"{name} is an option of the bearingless rotor's elastomer and kinematics; the model is rotor = articulated, whose lag "
         "dampers are linear and whose hinge kinematics are exact: leave it out", parameter=name,
     )
 
@@ -359,14 +367,15 @@ def run(model: ArticulatedModel, rpm: float, initial: HubInitialCondition, optio
 
     check_options(options)
     system = articulated_system(model, rpm)
-    q, qd = initial.state(system.blades)
+    q, qd = initial.state(system.blades, system.hub_scale)
     options = _resolved(options)
     bounds = hub_bounds(system)
-    decay = HubDecay(system.blades, options.atol) if options.stop_when_decayed else None
+    decay = HubDecay(system.blades, options.atol, system.hub_scale) if options.stop_when_decayed else None
     solution = Solver(system, options, bounds, decay).solve(q, qd)
     N = system.blades
     tau = 2 * np.pi * np.arange(solution.state.shape[0]) / options.points_per_rev
-    verdict = judge_hub(tau / system.Omega, solution.state[:, N : N + 2], solution.state[:, :N], solution.status, solution.message,
+    hub_m = solution.state[:, N : N + 2] * np.asarray(system.hub_scale)
+    verdict = judge_hub(tau / system.Omega, hub_m, solution.state[:, :N], solution.status, solution.message,
                         2 * np.pi / system.Omega, options.fit_revs, options.atol)
     return ArticulatedResult(solution.status, solution.message, tau, solution.state, system, verdict, solution.nsteps, options, initial)
 
@@ -394,7 +403,7 @@ def simulate_hub(model: ArticulatedModel, rpm, seed_only: dict, hub: dict, optio
     for name in seed_only:
         if name in SEED_OPTIONS:
             refuse(name)
-        raise ValidationError(f"{name} is an initial condition of the pitch/roll support; the model is {CONFIGURATION}: give "
+        raise ValidationError(f"{name} is an initial condition of the bearingless rotor; the model is rotor = articulated: give "
                               "hub_x0_mm (and hub_y0_mm), the initial hub displacement in mm", parameter=name)
     options = checked("options", options, RunOptions, RunOptions()).replace(**option_fields)
     initial = checked("initial", initial, HubInitialCondition, HubInitialCondition())

@@ -1,8 +1,8 @@
 """Stability map of the nonlinear rotor/fuselage over rotor speed x initial roll disturbance, and its boundary.
 
 Each cell ``(rpm, roll0_deg)`` is one time-domain run (every other initial
-condition zero) and its verdict; for the articulated rotor on the translating
-hub (an ``ArticulatedModel``) a cell is ``(rpm, hub_x0_mm)``, the hub displaced
+condition zero) and its verdict; for the articulated rotor (an
+``ArticulatedModel``, on either support) a cell is ``(rpm, hub_x0_mm)``, the hub displaced
 in x (:mod:`.articulated_system`), and the CSV's columns are
 ``table.ARTICULATED_COLUMNS``. A map:
 

@@ -86,7 +86,7 @@ def simulate(
     at the model's reference amplitude ``X``, with the blade mode at ``K_eq``
     exactly as the eigenanalysis computes it.
 
-    An ``ArticulatedModel`` (the articulated rotor on the translating hub)
+    An ``ArticulatedModel`` (the articulated rotor, on either support)
     is run by :mod:`.articulated_system`: its rotating-frame equations, exact
     in the lag angles, from the hub displaced by ``hub_x0_mm`` (and
     ``hub_y0_mm``), the verdict on the hub's motion; the arguments of the
@@ -150,7 +150,7 @@ def simulate(
         return simulate_hub(model, rpm, seed_only, hub, options, initial, _given(
             revs=revs, rtol=rtol, atol=atol, solver=solver, backend=backend, fuselage=fuselage, stop_when_decayed=stop_when_decayed))
     if hub:
-        raise ValidationError(f"{next(iter(hub))} is the initial hub displacement of the translating hub (support = hub_xy); "
+        raise ValidationError(f"{next(iter(hub))} is the initial hub displacement of the articulated rotor; "
                               "the model is rotor = bearingless with support = pitch_roll: give roll0_deg (and pitch0_deg)",
                               parameter=next(iter(hub)))
     options = checked("options", options, RunOptions, _DEFAULT_OPTIONS).replace(**_given(

@@ -222,12 +222,28 @@ def test_cli_refuses_the_hub_on_the_seed_and_requires_each_disturbance(capsys, t
 
 
 
-def test_the_pitch_roll_support_is_refused_naming_support():
-    model = HAMMOND.replace(support="pitch_roll", hub_height_m=1.7, fuselage_pitch_inertia_kg_m2=3e4, fuselage_roll_inertia_kg_m2=1e4,
-                            pitch_stiffness_n_m_per_rad=4e6, roll_stiffness_n_m_per_rad=3e6, pitch_damping_n_m_s_per_rad=1e5,
-                            roll_damping_n_m_s_per_rad=5e4, hub_mass_x_kg=None, hub_mass_y_kg=None, hub_stiffness_x_n_per_m=None,
-                            hub_stiffness_y_n_per_m=None, hub_damping_x_n_s_per_m=None, hub_damping_y_n_s_per_m=None)
-    for call in (lambda: td.simulate(model, 250, hub_x0_mm=10.0), lambda: td.stability_map(model, [250], hub_x0_mm=[10.0])):
-        with pytest.raises(ValidationError, match="support must be hub_xy") as err:
-            call()
-        assert err.value.parameter == "support"
+def test_on_the_pitch_roll_support_the_fuselage_moving_the_hub_as_hammonds_responds_as_hammonds(tmp_path, monkeypatch):
+    """Derived on demand, the pitch/roll support's run from the same hub displacement is Hammond's: the fuselage's own
+    inertias, springs and dampers the hub's times ``h^2``, so ``(x, y) = h (theta_y, -theta_x)`` moves as Hammond's hub."""
+    from groundres.derive import emit
+
+    monkeypatch.setenv("GROUNDRES_CACHE", str(tmp_path))
+    emit.emit(settings={"rotor": "articulated", "support": "pitch_roll"})
+    h = 1.7
+    for changes, rpm in (({"blade_damping_scale": [0.0, 1.0, 1.0, 1.0]}, 250.0), ({}, 250.0)):
+        hub = HAMMOND.replace(**changes)
+        angles = hub.replace(support="pitch_roll", hub_height_m=h, fuselage_pitch_inertia_kg_m2=hub.hub_mass_x_kg * h**2,
+                             fuselage_roll_inertia_kg_m2=hub.hub_mass_y_kg * h**2,
+                             pitch_stiffness_n_m_per_rad=hub.hub_stiffness_x_n_per_m * h**2,
+                             roll_stiffness_n_m_per_rad=hub.hub_stiffness_y_n_per_m * h**2,
+                             pitch_damping_n_m_s_per_rad=hub.hub_damping_x_n_s_per_m * h**2,
+                             roll_damping_n_m_s_per_rad=hub.hub_damping_y_n_s_per_m * h**2, hub_mass_x_kg=None, hub_mass_y_kg=None,
+                             hub_stiffness_x_n_per_m=None, hub_stiffness_y_n_per_m=None, hub_damping_x_n_s_per_m=None,
+                             hub_damping_y_n_s_per_m=None)
+        a, b = (td.simulate(m, rpm, hub_x0_mm=10.0, revs=30) for m in (hub, angles))
+        assert b.verdict.verdict == a.verdict.verdict
+        assert b.verdict.growth_rate_per_s == pytest.approx(a.verdict.growth_rate_per_s, rel=2e-3)  # envelope fits of two integrations
+        n = min(len(a.t), len(b.t))
+        # within the integration error (rtol 1e-6, atol 1e-8 on states of other units: m against rad)
+        np.testing.assert_allclose(b.hub_mm[:n], a.hub_mm[:n], atol=5e-4 * np.abs(a.hub_mm).max())
+        assert b.summary()["support"] == "pitch_roll" and "theta_x_deg" in b.to_frame()
