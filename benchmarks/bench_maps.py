@@ -15,7 +15,8 @@ Measured, on the report's default map (``250:700:10`` rpm x ``0.1:10:0.1`` deg,
    time less that of the integrator's ``FunctionBuffer`` calls) and the error
    against a run at ``rtol 1e-11, atol 1e-13`` (largest state difference over
    the run, relative to the largest state; median over the cells).
-3. ``--options``: IDAS options against the defaults on the same cells,
+3. ``--options``: IDAS options against CasADi's defaults (``solver.IDAS_OPTIONS``
+   empty; the runs' own default is ``linear_solver csparse``) on the same cells,
    interleaved run by run (ratio of per-cell medians), with their errors
    against the same reference and their verdicts.
 
@@ -95,7 +96,7 @@ for cell in cells:
 print(json.dumps({"total": total, "outside": outside, "errors": errors, "verdicts": verdicts}))
 """
 
-#: A child of --options: each option set against the defaults, interleaved run by run.
+#: A child of --options: each option set against CasADi's defaults, interleaved run by run.
 OPTIONS = """
 import json, statistics, sys, time
 import numpy as np
@@ -114,20 +115,22 @@ out = {}
 for name, extra in candidates.items():
     for cell in cells:
         run(cell, {}), run(cell, extra)
-    ratios, errors, same = [], [], 0
+    ratios, errors, base_errors, same = [], [], [], 0
     for cell in cells:
         base, other = [], []
         for _ in range(repeat):
-            base.append(run(cell, {})[0])
+            t, default = run(cell, {})
+            base.append(t)
             t, result = run(cell, extra)
             other.append(t)
         ratios.append(statistics.median(base) / statistics.median(other))
         solver.IDAS_OPTIONS.clear()
         tight = simulate(model, *cell, **reference)
-        k = min(len(result.state), len(tight.state))
-        errors.append(float(np.abs(result.state[:k] - tight.state[:k]).max() / np.abs(tight.state[:k]).max()))
+        for found, into in ((result, errors), (default, base_errors)):
+            k = min(len(found.state), len(tight.state))
+            into.append(float(np.abs(found.state[:k] - tight.state[:k]).max() / np.abs(tight.state[:k]).max()))
         same += result.verdict.verdict == tight.verdict.verdict
-    out[name] = {"ratios": ratios, "errors": errors, "same": same}
+    out[name] = {"ratios": ratios, "errors": errors, "base_errors": base_errors, "same": same}
 print(json.dumps(out))
 """
 
@@ -261,13 +264,15 @@ def table(run, grid, jobs, rounds):
 
 def options(repeat):
     candidates = {"linear_solver csparse": {"linear_solver": "csparse"}, "max_multistep_order 4": {"max_multistep_order": 4},
-                  "max_multistep_order 3": {"max_multistep_order": 3}}
+                  "max_multistep_order 3": {"max_multistep_order": 3},
+                  "csparse, max_multistep_order 4": {"linear_solver": "csparse", "max_multistep_order": 4}}
     out = child(OPTIONS, [MAP_CELLS, repeat, REFERENCE, candidates])
-    print(f"\nIDAS options against the defaults on {len(MAP_CELLS)} cells, interleaved, {repeat} runs each: "
+    print(f"\nIDAS options against CasADi's defaults on {len(MAP_CELLS)} cells, interleaved, {repeat} runs each: "
           "speed-up (default/option) median over the cells (range), error against rtol 1e-11 (median, largest), verdicts as the reference")
     for name, r in out.items():
         print(f"  {name:24s} {statistics.median(r['ratios']):.3f}x ({min(r['ratios']):.2f}-{max(r['ratios']):.2f}); "
-              f"error {statistics.median(r['errors']):.1e}, {max(r['errors']):.1e}; verdicts {r['same']}/{len(MAP_CELLS)}")
+              f"error {statistics.median(r['errors']):.1e}, {max(r['errors']):.1e} (defaults {statistics.median(r['base_errors']):.1e}, "
+              f"{max(r['base_errors']):.1e}); verdicts {r['same']}/{len(MAP_CELLS)}")
 
 
 def main():
@@ -277,7 +282,7 @@ def main():
     parser.add_argument("--repeat", type=int, default=5, help="runs per cell and round (default 5)")
     parser.add_argument("--jobs", type=int, default=2, help="worker processes of the maps (default 2)")
     parser.add_argument("--no-maps", action="store_true", help="skip the maps (only the per-run timing)")
-    parser.add_argument("--options", action="store_true", help="IDAS options against the defaults")
+    parser.add_argument("--options", action="store_true", help="IDAS options against CasADi's defaults")
     args = parser.parse_args()
     load = os.getloadavg()[0]
     print(f"cores {os.cpu_count()}, load average {load:.1f} at the start")

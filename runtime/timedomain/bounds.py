@@ -120,11 +120,14 @@ class DivergenceBounds:
         # (tiny x inf is inf, NaN stays NaN), so that one product and one maximum check everything at once
         n = system.blades + 2
         self._scale = np.r_[np.broadcast_to(1 / self._z, system.blades), np.full(2, 1 / self._angle), np.full(n, 1e-300)]
+        self._inside = float(min(np.min(self._z), self._angle))  # every |state| below this is within every bound
 
     def first(self, samples):
         """Index of the first of ``samples`` (``(n, 2 (N + 2))``) past a bound or not finite; ``None`` if none."""
+        if max(samples.max(), -samples.min()) <= self._inside:  # NaN (both, if any sample is NaN) is not
+            return None  # the usual case, in two passes without temporaries
         if np.max(np.abs(samples) * self._scale) <= 1.0:
-            return None  # the usual case, in one pass
+            return None
         N = self.blades
         lag, angles = np.abs(samples[:, :N]), np.abs(samples[:, N : N + 2])
         bad = np.flatnonzero(~np.isfinite(samples).all(axis=1) | (lag > self._z).any(axis=1) | (angles.max(axis=1) > self._angle))

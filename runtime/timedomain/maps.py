@@ -47,7 +47,7 @@ from ..parameters import Model, time_domain_model
 from .constants import DEFAULT_COARSE, MAX_COARSE, MAX_MAP_CELLS
 from .executors import executor as make_executor
 from .options import InitialCondition, RunOptions, check_angles, check_rpm, scalar
-from .refine import Refinement, inferred_row
+from .refine import Frontier, Refinement, inferred_row
 from .simulation import checked, run
 from .system import check_extrapolation
 from .table import SETTINGS_FORMAT, MapTable, key, one_line
@@ -212,25 +212,29 @@ def _coarse(adaptive, coarse):
 
 
 def _refine(model, refinement, options, table, runner, bar):
-    """Run an adaptive map level by level (:mod:`.refine`), appending the inferred rows of each level before its runs.
+    """Run an adaptive map (:mod:`.refine`): each cell decided as soon as its neighbours have rows (:class:`.refine.Frontier`).
 
-    A cell the table already holds as run (resumed, or run by a map on
-    another grid or spacing) keeps its run rather than an inference.
+    The first level is queued at once; every finished row settles its cell,
+    which may decide cells of the next level: those to run join the queue,
+    the inferred get their rows at once (and settle in turn). A cell the table
+    already holds as run (resumed, or run by a map on another grid or
+    spacing) keeps its run rather than an inference.
     """
-    total = len(refinement.speeds) * len(refinement.angles)
-    decided, cells = 0, refinement.first()
-    for spacing in refinement.spacings:
-        beyond = total - decided - len(cells)  # cells of the levels still to come
-        _run(model, cells, options, table, runner, bar, lambda: beyond)
-        decided += len(cells)
-        if spacing == 1:
-            return
-        cells, inferred = refinement.next_level(spacing, table.rows)
-        for cell, neighbour, span in inferred:
-            if cell not in table.rows:
-                table.append(inferred_row(cell, neighbour, span))
-        decided += len(inferred)
-        bar.update(len(inferred))
+    frontier = Frontier(refinement)
+
+    def follow_up(row):
+        run, settled = [], [key(row["rpm"], row["roll0_deg"])]
+        while settled:
+            more, inferred = frontier.settle(settled.pop(), table.rows)
+            run += more
+            for cell, neighbour, span in inferred:
+                if cell not in table.rows:
+                    table.append(inferred_row(cell, neighbour, span))
+                settled.append(cell)
+            bar.update(len(inferred))
+        return run
+
+    _run(model, refinement.first(), options, table, runner, bar, lambda: frontier.undecided, follow_up)
 
 
 def _bar(total, done, enabled):

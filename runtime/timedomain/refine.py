@@ -17,10 +17,13 @@ its lattice (four corners) or on an edge (two ends). Those cells are its
    their signature and no numbers (:func:`inferred_row`). A boundary between
    two signatures therefore gets its cells run on each level, down to the
    grid's own spacing, and nothing far from a boundary is run.
-3. Each level is decided from the finished cells of the previous levels only,
-   so the set of cells run depends on the grid, ``coarse`` and the verdicts,
-   never on the order the cells finish in; a map resumed after an interruption
-   runs exactly the cells the uninterrupted one would.
+3. Each cell of a level is decided from the finished cells of the level
+   before only (its neighbours), so the set of cells run depends on the grid,
+   ``coarse`` and the verdicts, never on the order the cells finish in; a map
+   resumed after an interruption runs exactly the cells the uninterrupted one
+   would. The map (:class:`Frontier`) decides each cell as soon as its own
+   neighbours have finished, not when the whole level has: the same
+   decisions, without the workers waiting at the end of each level.
 
 What it can miss: an island of one signature (a pocket of limit cycles, a
 stable tongue) that fits between the cells of ``L_coarse`` without touching
@@ -85,29 +88,89 @@ class Refinement:
         h = self.coarse
         return [self.cell(i, j) for i in lattice(len(self.speeds), h) for j in lattice(len(self.angles), h)]
 
-    def next_level(self, spacing, rows):
-        """The cells new at level ``spacing // 2``: ``(run, inferred)``.
+    def new_cells(self, spacing):
+        """The cells new at level ``spacing // 2``, each with its neighbours on level ``spacing``: ``[(cell, neighbours, span)]``.
 
-        ``rows`` maps every cell of level ``spacing`` to its row; ``run`` is a
-        list of cells, ``inferred`` a list of ``(cell, neighbour row, span)``
-        with ``span = (rpm_low, rpm_high, roll0_low, roll0_high)`` of the
-        agreeing neighbours it takes its signature from.
+        ``span = (rpm_low, rpm_high, roll0_low, roll0_high)`` of the neighbours.
         """
         m, n = len(self.speeds), len(self.angles)
         I, J = lattice(m, spacing), lattice(n, spacing)
         old_i, old_j = set(I), set(J)
-        run, inferred = [], []
+        new = []
         for i in lattice(m, spacing // 2):
             for j in lattice(n, spacing // 2):
                 if i in old_i and j in old_j:
                     continue
                 around_i, around_j = _between(i, I), _between(j, J)
-                neighbours = [rows[self.cell(p, q)] for p in around_i for q in around_j]
-                if len({signature(row) for row in neighbours}) == 1:
-                    span = (self.speeds[around_i[0]], self.speeds[around_i[-1]], self.angles[around_j[0]], self.angles[around_j[-1]])
-                    inferred.append((self.cell(i, j), neighbours[0], span))
-                else:
-                    run.append(self.cell(i, j))
+                neighbours = tuple(self.cell(p, q) for p in around_i for q in around_j)
+                span = (self.speeds[around_i[0]], self.speeds[around_i[-1]], self.angles[around_j[0]], self.angles[around_j[-1]])
+                new.append((self.cell(i, j), neighbours, span))
+        return new
+
+    def next_level(self, spacing, rows):
+        """The cells new at level ``spacing // 2``, decided from the finished level ``spacing``: ``(run, inferred)``.
+
+        ``rows`` maps every cell of level ``spacing`` to its row; ``run`` is a
+        list of cells, ``inferred`` a list of ``(cell, neighbour row, span)``
+        with ``span = (rpm_low, rpm_high, roll0_low, roll0_high)`` of the
+        agreeing neighbours it takes its signature from. (The map decides each
+        cell as soon as its own neighbours are finished, :class:`Frontier`,
+        which gives the same.)
+        """
+        run, inferred = [], []
+        for cell, neighbours, span in self.new_cells(spacing):
+            _decide(cell, neighbours, span, rows, run, inferred)
+        return run, inferred
+
+
+def _decide(cell, neighbours, span, rows, run, inferred):
+    """Append ``cell`` to ``run`` if the rows of its ``neighbours`` disagree, else ``(cell, neighbour row, span)`` to ``inferred``."""
+    found = [rows[c] for c in neighbours]
+    if len({signature(row) for row in found}) == 1:
+        inferred.append((cell, found[0], span))
+    else:
+        run.append(cell)
+
+
+class Frontier:
+    """An adaptive map's cells decided one by one, each as soon as its neighbours have rows (no wait for a whole level).
+
+    A cell new at a level depends only on its neighbours on the level before
+    (:meth:`Refinement.new_cells`): once their rows are in, its decision is
+    the one :meth:`Refinement.next_level` makes when that whole level has
+    finished (the same rows, the same rule), so it is taken then, while other
+    cells of the level still run. The cells run and inferred are therefore
+    those of the level-by-level rule, whatever the order the cells finish in,
+    and the workers never wait for the slowest cell of a level.
+
+    Parameters
+    ----------
+    refinement : Refinement
+    """
+
+    def __init__(self, refinement):
+        self._waiting = {}  # cell -> [neighbours without a row yet, neighbours, span]
+        self._dependents = {}  # cell -> the cells waiting for its row
+        for spacing in refinement.spacings[:-1]:
+            for cell, neighbours, span in refinement.new_cells(spacing):
+                self._waiting[cell] = [len(neighbours), neighbours, span]
+                for neighbour in neighbours:
+                    self._dependents.setdefault(neighbour, []).append(cell)
+
+    @property
+    def undecided(self):
+        """How many cells are still to be decided."""
+        return len(self._waiting)
+
+    def settle(self, cell, rows):
+        """``cell`` has its row in ``rows``: the cells this decides, ``(run, inferred)`` as in :meth:`Refinement.next_level`."""
+        run, inferred = [], []
+        for dependent in self._dependents.pop(cell, ()):
+            waiting = self._waiting[dependent]
+            waiting[0] -= 1
+            if waiting[0] == 0:
+                del self._waiting[dependent]
+                _decide(dependent, waiting[1], waiting[2], rows, run, inferred)
         return run, inferred
 
 

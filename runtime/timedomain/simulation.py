@@ -41,6 +41,19 @@ def _given(**values):
     return {k: v for k, v in values.items() if v is not None}
 
 
+def _replaced(options, changes):
+    """``options.replace(**changes)``, validated once per set of values (the runs of a sweep repeat them)."""
+    try:
+        return _replaced_once(options, tuple((name, type(value), value) for name, value in changes.items()))
+    except TypeError:  # an unhashable value: validated (and refused) without the cache
+        return options.replace(**changes)
+
+
+@lru_cache(maxsize=64)
+def _replaced_once(options, changes):
+    return options.replace(**{name: value for name, _, value in changes})
+
+
 def checked(name, value, kind, default=None):
     """``value`` if it is a ``kind``, ``default`` if it is ``None``; else a ``ValidationError`` naming ``name``."""
     if value is None:
@@ -126,7 +139,7 @@ def simulate(
     model = checked("model", model, Model) or time_domain_model()
     if rpm is None:
         raise ValidationError("rpm (the rotor speed) is required", parameter="rpm")
-    options = checked("options", options, RunOptions, _DEFAULT_OPTIONS).replace(**_given(
+    options = _replaced(checked("options", options, RunOptions, _DEFAULT_OPTIONS), _given(
         revs=revs, elastomer=elastomer, kinematics=kinematics, rtol=rtol, atol=atol, eps_m_s=eps_m_s, solver=solver,
         backend=backend, fuselage=fuselage, stop_when_decayed=stop_when_decayed,
     ))
@@ -138,6 +151,12 @@ def simulate(
 def _system(model, rpm, options):
     """:func:`.system.system_at`, kept per model, speed and options: the cells of a map at one speed share it."""
     return system_at(model, rpm, options)
+
+
+@lru_cache(maxsize=256)
+def _bounds(system, backend):
+    """The :class:`~.bounds.DivergenceBounds` of an operating point (they hold no state of a run), kept like it."""
+    return DivergenceBounds(system, backend)
 
 
 def _linear_below_m(system, options):
@@ -157,7 +176,7 @@ def run(model: Model, rpm: float, initial: InitialCondition, options: RunOptions
     system = _system(model, rpm, options) if type(rpm) is float else system_at(model, rpm, options)
     q, qd = initial.state(system.blades)
     options = _resolved(options)
-    bounds = DivergenceBounds(system, options.backend)
+    bounds = _bounds(system, options.backend)
     decay = Decay(system.blades, options.atol) if options.stop_when_decayed else None
     solution = Solver(system, options, bounds, decay).solve(q, qd)
     onset = negative_stiffness_onset_m(model)

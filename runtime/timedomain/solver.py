@@ -50,9 +50,10 @@ from .constants import BUDGET, END, FAILED, STATUS_MESSAGES
 from .forms import explicit_rhs, integrator, oracle
 
 
-#: Further CasADi options of every IDAS integrator of a run (measured in
-#: ``benchmarks/bench_timedomain.py --options``, which changes this dict).
-IDAS_OPTIONS = {}
+#: Further CasADi options of every IDAS integrator of a run: CSparse's sparse LU
+#: for the Newton systems rather than a dense one, about 4 % faster at the same
+#: accuracy (``benchmarks/bench_maps.py --options``, which changes this dict).
+IDAS_OPTIONS = {"linear_solver": "csparse"}
 
 
 def chunks(total, points_per_rev, chunk_revs):

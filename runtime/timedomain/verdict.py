@@ -217,8 +217,10 @@ def judge(
     """
     t_s = np.asarray(t_s, dtype=float)
     deflection = np.abs(np.asarray(deflection_m, dtype=float))
-    finite = deflection[np.isfinite(deflection)]
-    largest = float(finite.max()) if finite.size else 0.0
+    largest = float(deflection.max()) if deflection.size else 0.0
+    if not np.isfinite(largest):  # a sample that is not finite (the run ended at it): the largest of the finite ones
+        finite = deflection[np.isfinite(deflection)]
+        largest = float(finite.max()) if finite.size else 0.0
     left = largest > calibrated_deflection_m
     negative = bool(np.isfinite(negative_stiffness_onset_m) and largest >= negative_stiffness_onset_m)
     record_revs = (t_s[-1] - t_s[0]) / revolution_s if t_s.size > 1 else 0.0

@@ -345,6 +345,54 @@ def test_flags_and_status_refine_like_verdicts():
         assert {cell for cell, _, _ in inferred} == {(0.0, 4.0), (4.0, 0.0)}, flag
 
 
+class _Finishing:
+    """An executor whose cells finish one at a time, in an order chosen by ``pick(pending)``; it records what it was given."""
+
+    capacity = 10**6
+
+    def __init__(self, pick):
+        self.pick, self.events = pick, []
+
+    def submit(self, fn, *args):
+        self.events.append(("submit", args[1]))
+        return executors._Deferred(fn, args)
+
+    def wait(self, pending):
+        future = self.pick(list(pending))
+        self.events.append(("finish", future._call[1][1]))
+        future.result()
+        return [future]
+
+    def close(self, cancel=False):
+        pass
+
+
+def _field_row(model, cell, options):
+    """A map row of the closed-form boundary ``roll0 > 6 + 0.05 (rpm - 110)^2``."""
+    verdict = "unstable" if cell[1] > 6 + 0.05 * (cell[0] - 110) ** 2 else "stable"
+    return {"rpm": cell[0], "roll0_deg": cell[1], "verdict": verdict, "growth_rate_per_s": 0.0, "max_elastomer_deflection_mm": 0.0,
+            "left_calibrated_range": False, "negative_stiffness_reached": False, "status": 0, "message": "", "computed": True}
+
+
+def test_the_adaptive_map_decides_a_cell_once_its_neighbours_finish_and_runs_the_cells_of_the_level_rule(monkeypatch):
+    speeds, angles = [100.0 + i for i in range(21)], [float(j) for j in range(20)]
+    by_index, run_index = _refined(lambda i, j: _field_row(None, (100.0 + i, j), None)["verdict"], (21, 20), 4)
+    expected = {(100.0 + i, j): row for (i, j), row in by_index.items()}
+    run = {(100.0 + i, j) for i, j in run_index}
+    first = set(refine.Refinement(speeds, angles, 4).first())
+    monkeypatch.setattr(maps, "run_cell", _field_row)
+    rng = np.random.default_rng(1)
+    for pick in (lambda pending: pending[0], lambda pending: pending[rng.integers(len(pending))], lambda pending: pending[-1]):
+        runner = _Finishing(pick)
+        monkeypatch.setattr(maps, "make_executor", lambda jobs, scheduler, backend: runner)
+        frame = td.stability_map(MODEL, speeds, angles, progress=False, adaptive=True, coarse=4)
+        assert set(map(tuple, frame.loc[frame["computed"], ["rpm", "roll0_deg"]].values.tolist())) == run  # whatever the order
+        assert frame["verdict"].tolist() == [expected[(i, j)]["verdict"] for i in speeds for j in angles]
+        # the first cell beyond the first level is run while cells of the first level are still running
+        at = next(k for k, (what, cell) in enumerate(runner.events) if what == "submit" and cell not in first)
+        assert sum(what == "finish" for what, _ in runner.events[:at]) < len(first)
+
+
 #: A small map with every verdict and islands of near-neutral responses: 7 speeds x 12 angles, 12 revolutions; from
 #: ``coarse`` 2 the adaptive map finds every cell, from 4 it misses the islands.
 A_RPM = [400.0, 450.0, 500.0, 550.0, 600.0, 650.0, 700.0]

@@ -325,6 +325,17 @@ def test_numpy_scalars_are_accepted_and_recorded_as_python_numbers():
     assert result.options == td.RunOptions(revs=2.0, backend=plain.options.backend)
 
 
+def test_keywords_equal_to_valid_ones_but_of_another_type_are_still_checked():
+    # simulate keeps the options it validated per set of keyword values: 1 == True and 2 == 2.0 must not share them
+    td.simulate(MODEL, 450.0, 1.0, revs=2.0, stop_when_decayed=True)
+    with pytest.raises(ValidationError) as err:
+        td.simulate(MODEL, 450.0, 1.0, revs=2.0, stop_when_decayed=1)
+    assert err.value.parameter == "stop_when_decayed"
+    assert td.simulate(MODEL, 450.0, 1.0, revs=2, stop_when_decayed=True).options.revs == 2.0
+    with pytest.raises(ValidationError):
+        td.simulate(MODEL, 450.0, 1.0, revs=[2.0])  # unhashable: checked without the cache
+
+
 def test_options_object_and_keywords_give_the_same_run():
     options = td.RunOptions(revs=3, elastomer="linear", rtol=1e-7)
     a = td.simulate(MODEL, 500, 1.0, options=options)
@@ -493,6 +504,15 @@ def test_the_divergence_check_finds_what_its_full_form_finds():
         assert bounds.first(bad) == row, (row, column, value)
     samples[4, 9] = 1e305  # a huge rate, finite: within the bounds
     assert bounds.first(samples) is None
+    # states about as large as the bounds, against the bounds written out: |D_k| at most the deflection bound, both
+    # angles at most 30 deg, every sample finite
+    z_bound = bounds.deflection_m / np.abs(system.deflection_m(np.ones(4)))
+    limits = np.r_[z_bound, np.full(2, np.radians(30.0)), np.full(6, np.inf)]
+    rng = np.random.default_rng(3)
+    for scale in (0.3, 0.9, 1.05):
+        samples = rng.uniform(-1, 1, (200, 12)) * scale * np.r_[z_bound, np.full(2, np.radians(30.0)), np.full(6, 2.0)]
+        outside = np.flatnonzero((np.abs(samples) > limits).any(axis=1))
+        assert bounds.first(samples) == (int(outside[0]) if outside.size else None), scale
 
 
 def test_the_decay_event_equals_the_floor_of_the_whole_record():

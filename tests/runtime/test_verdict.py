@@ -87,3 +87,15 @@ def test_elastomer_flags():
     assert v.left_calibrated_range and not v.negative_stiffness_reached
     assert set(v.to_dict()) >= {"verdict", "growth_rate_per_s", "max_elastomer_deflection_mm", "left_calibrated_range",
                                 "negative_stiffness_reached"}
+
+
+def test_the_largest_deflection_is_that_of_the_finite_samples():
+    roll = 0.01 * np.exp(-0.3 * T) * np.cos(2 * np.pi * 3.7 * T)
+    deflection = np.full((T.size, 4), 1e-4)
+    deflection[100, 2] = 3e-3
+    assert judge(roll, deflection=deflection).max_elastomer_deflection_mm == pytest.approx(3.0, rel=1e-12)
+    for bad in (np.nan, np.inf, -np.inf):  # the last sample of a run stopped at a bound may not be finite
+        broken = deflection.copy()
+        broken[-1, 1] = bad
+        assert judge(roll, deflection=broken, status=1).max_elastomer_deflection_mm == pytest.approx(3.0, rel=1e-12)
+    assert judge(roll, deflection=np.full((T.size, 4), np.nan), status=1).max_elastomer_deflection_mm == 0.0
