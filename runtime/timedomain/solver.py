@@ -128,14 +128,15 @@ class Solver:
                        tuple(sorted(IDAS_OPTIONS.items())), integrators.generation())
         return entry, offset
 
-    def _piece(self, start, count, x, z, out, interrupted):
-        """Integrate ``count`` samples from sample ``start`` at ``(x, z)`` into ``out`` (``count`` rows): ``(last accelerations, steps)``.
+    def _piece(self, start, count, x, z, out, zs, interrupted):
+        """Integrate ``count`` samples from sample ``start`` at ``(x, z)`` into ``out`` and ``zs`` (``count`` rows each): its steps.
 
         Raises :class:`~.capture.SolverFailure` (with the steps it took) on a
-        failed solve, with what the solver printed (:func:`.capture.solver_output`).
+        failed solve, with what the solver printed
+        (:func:`.capture.solver_output`); the rows of ``out`` and ``zs`` before
+        the time it failed at hold the samples it reached.
         """
         entry, offset = self._integrator(start, count)
-        zs = np.empty((count, z.size))
         p = np.append(self.system.p, 2 * np.pi * (start % self.options.points_per_rev) / self.options.points_per_rev) if offset else self.system.p
         with entry[1]:
             buffer, evaluate = entry.buffer()
@@ -152,14 +153,14 @@ class Solver:
         interrupted.check()  # a Ctrl-C the solver swallowed, not a failure
         if failure is not None:
             raise SolverFailure(failure, printed, steps) from failure
-        return (zs[-1].copy() if z.size else z), steps
+        return steps
 
     def solve(self, q, qd):
         """Integrate from ``Y = q``, ``Y' = qd`` at ``tau = 0``; returns a :class:`Solution`.
 
         The samples are written straight into one array of the run's
         ``samples + 1`` rows, which the solution holds (up to the last
-        sample kept).
+        sample kept), the accelerations into another.
         """
         o = self.options
         x = np.concatenate([q, qd])
@@ -167,38 +168,43 @@ class Solver:
         total, budget = o.samples, o.step_budget
         state = np.empty((total + 1, x.size))
         state[0] = x
+        accelerations = np.empty((total, z.size))
         done = nsteps = 0
         status, message = END, STATUS_MESSAGES[END]
         with interrupts() as interrupted:
             for count in chunks(total, o.points_per_rev, o.chunk_revs):
-                # Spans still to integrate, last first. A failed span is split at the
-                # time the solver reports; the rest is retried down to one sample.
+                # Spans still to integrate, last first. A failed span keeps the samples
+                # before the time the solver reports; the rest is retried down to one sample.
                 spans = [(done, count)]
                 while spans and status == END:
                     if nsteps >= budget:
                         status, message = BUDGET, f"{STATUS_MESSAGES[BUDGET]}: {nsteps} steps by tau = {_at(done, o)}"
                         break
                     start, length = spans.pop()
-                    xs = state[start + 1 : start + 1 + length]
+                    xs, zs = state[start + 1 : start + 1 + length], accelerations[start : start + length]
                     try:
-                        z_next, steps = self._piece(start, length, x, z, xs, interrupted)
+                        nsteps += self._piece(start, length, x, z, xs, zs, interrupted)
                     except SolverFailure as err:
                         nsteps += max(err.steps, o.max_num_steps)  # SUNDIALS reports no steps of a failed call
                         if length == 1:
                             status, message = FAILED, f"{STATUS_MESSAGES[FAILED]} after tau = {_at(start, o)}: {err}{_hint(err, o)}"
                             break
                         good = err.samples_before(o.points_per_rev)
-                        good = good if 0 < good < length else (1 if good == 0 else length // 2)
-                        spans += [(start + good, length - good), (start, good)]
-                        continue
-                    nsteps += steps
+                        if not (0 < good < length and nsteps < budget):
+                            good = good if 0 < good < length else (1 if good == 0 else length // 2)
+                            spans += [(start + good, length - good), (start, good)]
+                            continue
+                        # The samples reached before the failure are those a call over them alone
+                        # gives (the same steps): kept as they are, the rest is retried.
+                        spans.append((start + good, length - good))
+                        xs, zs = xs[:good], zs[:good]
                     hit = self.bounds.first(xs)
                     if hit is not None:
-                        done += hit + 1
+                        done = start + hit + 1
                         status, message = self.bounds.status, self.bounds.message(2 * np.pi * done / o.points_per_rev)
                         break
-                    done += length
-                    x, z = xs[-1], z_next
+                    done = start + len(xs)
+                    x, z = xs[-1], zs[-1] if z.size else z
                 if status != END:
                     break
                 if self.decay is not None and done < total and self.decay.reached(state[: done + 1], window=count):

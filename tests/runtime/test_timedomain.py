@@ -184,6 +184,35 @@ def test_a_solver_failure_is_recorded_with_its_message():
     assert result.state.shape[0] >= 1
 
 
+def test_a_failed_call_keeps_the_samples_it_reached_as_a_call_over_them_alone_gives_them(monkeypatch):
+    from groundres.runtime.timedomain import solver
+    from groundres.runtime.timedomain.bounds import DivergenceBounds
+    from groundres.runtime.timedomain.capture import Interrupts
+
+    calls, real = [], solver.Solver._piece
+
+    def piece(self, start, count, x, z, out, zs, interrupted):
+        calls.append([start, count, x.copy(), z.copy(), "ok"])
+        try:
+            return real(self, start, count, x, z, out, zs, interrupted)
+        except solver.SolverFailure as err:
+            calls[-1][-1] = err.samples_before(self.options.points_per_rev)  # the samples it reached
+            raise
+
+    monkeypatch.setattr(solver.Solver, "_piece", piece)
+    result = td.simulate(MODEL, 450.0, 10.0, revs=20)  # the blow-up past the bound ends its second call in a failure
+    monkeypatch.undo()
+    assert result.status == 1 and len(calls) == 2 and calls[0][-1] == "ok"
+    assert len({c[0] for c in calls}) == len(calls)  # no sample integrated twice
+    start, count, x, z, reached = calls[-1]
+    kept = len(result.state) - 1 - start  # up to the first sample past the bound
+    assert 0 < kept <= reached < count
+    out, zs = np.empty((reached, 12)), np.empty((reached, 6))  # what the run integrated again before: the samples reached
+    runner = solver.Solver(result.system, result.options, DivergenceBounds(result.system, result.options.backend))
+    runner._piece(start, reached, x, z, out, zs, Interrupts())
+    np.testing.assert_array_equal(result.state[start + 1 :], out[:kept])
+
+
 def test_the_step_budget_ends_a_run_with_a_recorded_status():
     budget = td.RunOptions(revs=5, max_steps_per_rev=10)  # 50 steps; a revolution takes about 100 here
     result = td.simulate(MODEL, 450, 2.0, options=budget)
