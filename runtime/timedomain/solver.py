@@ -16,10 +16,13 @@ and :meth:`Solver.solve` integrates from a state. Its contract:
 4. Terminal events after every piece (:class:`~.bounds.DivergenceBounds`,
    status 1) and every chunk (:class:`~.bounds.Decay`, status 2): the run
    keeps the samples up to the event.
-5. A solver failure in a piece splits it at the time the solver reports (the
-   samples before it are the same trajectory, integrated again) and retries
-   the rest down to one sample interval; the last that fails ends the run,
-   status -1, with the solver's message (:mod:`.capture`).
+5. A solver failure in a piece splits it at the time the solver reports: the
+   samples the call reached before it are kept (a call over them alone gives
+   the same, bit for bit; with the time unknown, the piece is halved and
+   integrated again) and the rest is retried down to one sample interval;
+   the last that fails ends the run, status -1, with the solver's message
+   (:mod:`.capture`). A blow-up past a divergence bound mostly ends its call
+   in such a failure: the bound is found among the samples kept.
 6. A step budget (``RunOptions.step_budget``) ends the run with status -2
    once spent: the work of any run is bounded by a count of steps, never by
    a clock. A failed call counts ``max_num_steps`` (SUNDIALS reports no steps
