@@ -54,8 +54,8 @@ from .forms import explicit_rhs, integrator, oracle
 
 
 #: Further CasADi options of every IDAS integrator of a run: CSparse's sparse LU
-#: for the Newton systems rather than a dense one, about 4 % faster at the same
-#: accuracy (``benchmarks/bench_maps.py --options``, which changes this dict).
+#: for the Newton systems rather than CasADi's default sparse QR, about 6 % faster
+#: at the same accuracy (``benchmarks/bench_maps.py --options``, which changes this dict).
 IDAS_OPTIONS = {"linear_solver": "csparse"}
 
 
