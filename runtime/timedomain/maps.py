@@ -51,7 +51,7 @@ from . import articulated_system
 from .constants import DEFAULT_COARSE, HUB_RANGE_MM, MAX_COARSE, MAX_MAP_CELLS
 from .executors import executor as make_executor
 from .options import InitialCondition, RunOptions, check_angles, check_rpm, scalar
-from .refine import Refinement, inferred_row
+from .refine import Frontier, Refinement, inferred_row
 from .simulation import checked, run
 from .system import check_extrapolation
 from .table import ARTICULATED_COLUMNS, COLUMNS, SETTINGS_FORMAT, MapTable, key, one_line
@@ -251,26 +251,30 @@ def _coarse(adaptive, coarse):
 
 
 def _refine(model, refinement, options, table, runner, bar):
-    """Run an adaptive map level by level (:mod:`.refine`), appending the inferred rows of each level before its runs.
+    """Run an adaptive map (:mod:`.refine`): each cell decided as soon as its neighbours have rows (:class:`.refine.Frontier`).
 
-    A cell the table already holds as run (resumed, or run by a map on
-    another grid or spacing) keeps its run rather than an inference.
+    The first level is queued at once; every finished row settles its cell,
+    which may decide cells of the next level: those to run join the queue,
+    the inferred get their rows at once (and settle in turn). A cell the table
+    already holds as run (resumed, or run by a map on another grid or
+    spacing) keeps its run rather than an inference.
     """
-    total = len(refinement.speeds) * len(refinement.angles)
-    decided, cells = 0, refinement.first()
-    for spacing in refinement.spacings:
-        beyond = total - decided - len(cells)  # cells of the levels still to come
-        _run(model, cells, options, table, runner, bar, lambda: beyond)
-        decided += len(cells)
-        if spacing == 1:
-            return
-        cells, inferred = refinement.next_level(spacing, table.rows)
-        disturbance = "hub_x0 {} mm" if isinstance(model, ArticulatedModel) else "roll0 {} deg"
-        for cell, neighbour, span in inferred:
-            if cell not in table.rows:
-                table.append(inferred_row(cell, neighbour, span, disturbance))
-        decided += len(inferred)
-        bar.update(len(inferred))
+    frontier = Frontier(refinement)
+    disturbance = "hub_x0 {} mm" if isinstance(model, ArticulatedModel) else "roll0 {} deg"
+
+    def follow_up(row):  # a row's cell is (rpm, roll0_deg) whatever its CSV calls the disturbance (run_cell)
+        run, settled = [], [key(row["rpm"], row["roll0_deg"])]
+        while settled:
+            more, inferred = frontier.settle(settled.pop(), table.rows)
+            run += more
+            for cell, neighbour, span in inferred:
+                if cell not in table.rows:
+                    table.append(inferred_row(cell, neighbour, span, disturbance))
+                settled.append(cell)
+            bar.update(len(inferred))
+        return run
+
+    _run(model, refinement.first(), options, table, runner, bar, lambda: frontier.undecided, follow_up)
 
 
 def _bar(total, done, enabled):

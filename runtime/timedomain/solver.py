@@ -16,10 +16,13 @@ and :meth:`Solver.solve` integrates from a state. Its contract:
 4. Terminal events after every piece (:class:`~.bounds.DivergenceBounds`,
    status 1) and every chunk (:class:`~.bounds.Decay`, status 2): the run
    keeps the samples up to the event.
-5. A solver failure in a piece splits it at the time the solver reports (the
-   samples before it are the same trajectory, integrated again) and retries
-   the rest down to one sample interval; the last that fails ends the run,
-   status -1, with the solver's message (:mod:`.capture`).
+5. A solver failure in a piece splits it at the time the solver reports: the
+   samples the call reached before it are kept (a call over them alone gives
+   the same, bit for bit; with the time unknown, the piece is halved and
+   integrated again) and the rest is retried down to one sample interval;
+   the last that fails ends the run, status -1, with the solver's message
+   (:mod:`.capture`). A blow-up past a divergence bound mostly ends its call
+   in such a failure: the bound is found among the samples kept.
 6. A step budget (``RunOptions.step_budget``) ends the run with status -2
    once spent: the work of any run is bounded by a count of steps, never by
    a clock. A failed call counts ``max_num_steps`` (SUNDIALS reports no steps
@@ -50,9 +53,10 @@ from .constants import BUDGET, END, FAILED, STATUS_MESSAGES
 from .forms import equations_oracle, explicit_rhs, integrator
 
 
-#: Further CasADi options of every IDAS integrator of a run (measured in
-#: ``benchmarks/bench_timedomain.py --options``, which changes this dict).
-IDAS_OPTIONS = {}
+#: Further CasADi options of every IDAS integrator of a run: CSparse's sparse LU
+#: for the Newton systems rather than CasADi's default sparse QR, about 6 % faster
+#: at the same accuracy (``benchmarks/bench_maps.py --options``, which changes this dict).
+IDAS_OPTIONS = {"linear_solver": "csparse"}
 
 
 def chunks(total, points_per_rev, chunk_revs):
@@ -127,14 +131,15 @@ class Solver:
         entry = _entry(system.equations, o, offset, count, compiled, tuple(sorted(IDAS_OPTIONS.items())), integrators.generation())
         return entry, offset
 
-    def _piece(self, start, count, x, z, out, interrupted):
-        """Integrate ``count`` samples from sample ``start`` at ``(x, z)`` into ``out`` (``count`` rows): ``(last accelerations, steps)``.
+    def _piece(self, start, count, x, z, out, zs, interrupted):
+        """Integrate ``count`` samples from sample ``start`` at ``(x, z)`` into ``out`` and ``zs`` (``count`` rows each): its steps.
 
         Raises :class:`~.capture.SolverFailure` (with the steps it took) on a
-        failed solve, with what the solver printed (:func:`.capture.solver_output`).
+        failed solve, with what the solver printed
+        (:func:`.capture.solver_output`); the rows of ``out`` and ``zs`` before
+        the time it failed at hold the samples it reached.
         """
         entry, offset = self._integrator(start, count)
-        zs = np.empty((count, z.size))
         p = np.append(self.system.p, 2 * np.pi * (start % self.options.points_per_rev) / self.options.points_per_rev) if offset else self.system.p
         with entry[1]:
             buffer, evaluate = entry.buffer()
@@ -151,14 +156,14 @@ class Solver:
         interrupted.check()  # a Ctrl-C the solver swallowed, not a failure
         if failure is not None:
             raise SolverFailure(failure, printed, steps) from failure
-        return (zs[-1].copy() if z.size else z), steps
+        return steps
 
     def solve(self, q, qd):
         """Integrate from ``Y = q``, ``Y' = qd`` at ``tau = 0``; returns a :class:`Solution`.
 
         The samples are written straight into one array of the run's
         ``samples + 1`` rows, which the solution holds (up to the last
-        sample kept).
+        sample kept), the accelerations into another.
         """
         o = self.options
         x = np.concatenate([q, qd])
@@ -166,38 +171,43 @@ class Solver:
         total, budget = o.samples, o.step_budget
         state = np.empty((total + 1, x.size))
         state[0] = x
+        accelerations = np.empty((total, z.size))
         done = nsteps = 0
         status, message = END, STATUS_MESSAGES[END]
         with interrupts() as interrupted:
             for count in chunks(total, o.points_per_rev, o.chunk_revs):
-                # Spans still to integrate, last first. A failed span is split at the
-                # time the solver reports; the rest is retried down to one sample.
+                # Spans still to integrate, last first. A failed span keeps the samples
+                # before the time the solver reports; the rest is retried down to one sample.
                 spans = [(done, count)]
                 while spans and status == END:
                     if nsteps >= budget:
                         status, message = BUDGET, f"{STATUS_MESSAGES[BUDGET]}: {nsteps} steps by tau = {_at(done, o)}"
                         break
                     start, length = spans.pop()
-                    xs = state[start + 1 : start + 1 + length]
+                    xs, zs = state[start + 1 : start + 1 + length], accelerations[start : start + length]
                     try:
-                        z_next, steps = self._piece(start, length, x, z, xs, interrupted)
+                        nsteps += self._piece(start, length, x, z, xs, zs, interrupted)
                     except SolverFailure as err:
                         nsteps += max(err.steps, o.max_num_steps)  # SUNDIALS reports no steps of a failed call
                         if length == 1:
                             status, message = FAILED, f"{STATUS_MESSAGES[FAILED]} after tau = {_at(start, o)}: {err}{_hint(err, o)}"
                             break
                         good = err.samples_before(o.points_per_rev)
-                        good = good if 0 < good < length else (1 if good == 0 else length // 2)
-                        spans += [(start + good, length - good), (start, good)]
-                        continue
-                    nsteps += steps
+                        if not (0 < good < length and nsteps < budget):
+                            good = good if 0 < good < length else (1 if good == 0 else length // 2)
+                            spans += [(start + good, length - good), (start, good)]
+                            continue
+                        # The samples reached before the failure are those a call over them alone
+                        # gives (the same steps): kept as they are, the rest is retried.
+                        spans.append((start + good, length - good))
+                        xs, zs = xs[:good], zs[:good]
                     hit = self.bounds.first(xs)
                     if hit is not None:
-                        done += hit + 1
+                        done = start + hit + 1
                         status, message = self.bounds.status, self.bounds.message(2 * np.pi * done / o.points_per_rev)
                         break
-                    done += length
-                    x, z = xs[-1], z_next
+                    done = start + len(xs)
+                    x, z = xs[-1], zs[-1] if z.size else z
                 if status != END:
                     break
                 if self.decay is not None and done < total and self.decay.reached(state[: done + 1], window=count):

@@ -305,8 +305,10 @@ def judge(
     Verdict
     """
     deflection = np.abs(np.asarray(deflection_m, dtype=float))
-    finite = deflection[np.isfinite(deflection)]
-    largest = float(finite.max()) if finite.size else 0.0
+    largest = float(deflection.max()) if deflection.size else 0.0
+    if not np.isfinite(largest):  # a sample that is not finite (the run ended at it): the largest of the finite ones
+        finite = deflection[np.isfinite(deflection)]
+        largest = float(finite.max()) if finite.size else 0.0
     left = largest > calibrated_deflection_m
     negative = bool(np.isfinite(negative_stiffness_onset_m) and largest >= negative_stiffness_onset_m)
     flags = (largest * 1e3, left, negative)

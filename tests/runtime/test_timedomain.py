@@ -184,6 +184,35 @@ def test_a_solver_failure_is_recorded_with_its_message():
     assert result.state.shape[0] >= 1
 
 
+def test_a_failed_call_keeps_the_samples_it_reached_as_a_call_over_them_alone_gives_them(monkeypatch):
+    from groundres.runtime.timedomain import solver
+    from groundres.runtime.timedomain.bounds import DivergenceBounds
+    from groundres.runtime.timedomain.capture import Interrupts
+
+    calls, real = [], solver.Solver._piece
+
+    def piece(self, start, count, x, z, out, zs, interrupted):
+        calls.append([start, count, x.copy(), z.copy(), "ok"])
+        try:
+            return real(self, start, count, x, z, out, zs, interrupted)
+        except solver.SolverFailure as err:
+            calls[-1][-1] = err.samples_before(self.options.points_per_rev)  # the samples it reached
+            raise
+
+    monkeypatch.setattr(solver.Solver, "_piece", piece)
+    result = td.simulate(MODEL, 450.0, 10.0, revs=20)  # the blow-up past the bound ends its second call in a failure
+    monkeypatch.undo()
+    assert result.status == 1 and len(calls) == 2 and calls[0][-1] == "ok"
+    assert len({c[0] for c in calls}) == len(calls)  # no sample integrated twice
+    start, count, x, z, reached = calls[-1]
+    kept = len(result.state) - 1 - start  # up to the first sample past the bound
+    assert 0 < kept <= reached < count
+    out, zs = np.empty((reached, 12)), np.empty((reached, 6))  # what the run integrated again before: the samples reached
+    runner = solver.Solver(result.system, result.options, DivergenceBounds(result.system, result.options.backend))
+    runner._piece(start, reached, x, z, out, zs, Interrupts())
+    np.testing.assert_array_equal(result.state[start + 1 :], out[:kept])
+
+
 def test_the_step_budget_ends_a_run_with_a_recorded_status():
     budget = td.RunOptions(revs=5, max_steps_per_rev=10)  # 50 steps; a revolution takes about 100 here
     result = td.simulate(MODEL, 450, 2.0, options=budget)
@@ -323,6 +352,17 @@ def test_numpy_scalars_are_accepted_and_recorded_as_python_numbers():
     np.testing.assert_array_equal(result.state, plain.state)
     assert type(result.options.revs) is float and type(result.initial.roll0_deg) is float
     assert result.options == td.RunOptions(revs=2.0, backend=plain.options.backend)
+
+
+def test_keywords_equal_to_valid_ones_but_of_another_type_are_still_checked():
+    # simulate keeps the options it validated per set of keyword values: 1 == True and 2 == 2.0 must not share them
+    td.simulate(MODEL, 450.0, 1.0, revs=2.0, stop_when_decayed=True)
+    with pytest.raises(ValidationError) as err:
+        td.simulate(MODEL, 450.0, 1.0, revs=2.0, stop_when_decayed=1)
+    assert err.value.parameter == "stop_when_decayed"
+    assert td.simulate(MODEL, 450.0, 1.0, revs=2, stop_when_decayed=True).options.revs == 2.0
+    with pytest.raises(ValidationError):
+        td.simulate(MODEL, 450.0, 1.0, revs=[2.0])  # unhashable: checked without the cache
 
 
 def test_options_object_and_keywords_give_the_same_run():
@@ -493,6 +533,15 @@ def test_the_divergence_check_finds_what_its_full_form_finds():
         assert bounds.first(bad) == row, (row, column, value)
     samples[4, 9] = 1e305  # a huge rate, finite: within the bounds
     assert bounds.first(samples) is None
+    # states about as large as the bounds, against the bounds written out: |D_k| at most the deflection bound, both
+    # angles at most 30 deg, every sample finite
+    z_bound = bounds.deflection_m / np.abs(system.deflection_m(np.ones(4)))
+    limits = np.r_[z_bound, np.full(2, np.radians(30.0)), np.full(6, np.inf)]
+    rng = np.random.default_rng(3)
+    for scale in (0.3, 0.9, 1.05):
+        samples = rng.uniform(-1, 1, (200, 12)) * scale * np.r_[z_bound, np.full(2, np.radians(30.0)), np.full(6, 2.0)]
+        outside = np.flatnonzero((np.abs(samples) > limits).any(axis=1))
+        assert bounds.first(samples) == (int(outside[0]) if outside.size else None), scale
 
 
 def test_the_decay_event_equals_the_floor_of_the_whole_record():
