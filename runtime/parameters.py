@@ -159,8 +159,8 @@ class _Fields:
             raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
         raise ValidationError(
             f"this analysis asks for {name}, a field of {owner[0]}; the model is rotor = {self.rotor} with support = "
-            f"{self.support}, which it does not analyse (it supports rotor = bearingless with support = pitch_roll; "
-            f"eigen_sweep supports {describe_configurations()})", ("rotor", "support"),
+            f"{self.support}, which has no such field: the analysis is not one of this configuration's (docs/articulated.md "
+            f"lists what each configuration has; eigen_sweep takes every one: {describe_configurations()})", ("rotor", "support"),
         )
 
     def _with_blades(self, changes) -> dict:
