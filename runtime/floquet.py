@@ -1,10 +1,12 @@
 """Floquet stability of a rotor with dissimilar blades (one damper inoperative, mistuned blades).
 
-Two configurations (``contract.CONFIGURATIONS``), one code path: the seed's
-bearingless rotor on the pitching and rolling fuselage (``Model``: support
-coordinates ``theta_y, theta_x``) and the articulated rotor on the
-translating hub (``ArticulatedModel``: ``x, y``; the per-blade factors scale
-each blade's ``c_lag``, ``k_lag``). What differs between them is a
+Three configurations (``LAYOUTS``), one code path: the seed's bearingless
+rotor on the pitching and rolling fuselage (``Model``: support coordinates
+``theta_y, theta_x``) and the articulated rotor on the translating hub
+(``ArticulatedModel``: ``x, y``) or on the pitch/roll support (``theta_y,
+theta_x``); the articulated rotor's per-blade factors scale each blade's
+``c_lag``, ``k_lag``. The bearingless rotor on the translating hub has no
+time-domain equations yet: :func:`layout` refuses it. What differs between them is a
 :class:`Layout` (:func:`layout`): the support's coordinates, the labels of
 the four coupled modes, the support's fraction columns and the
 kinetic-energy weights (:func:`fixed_frame_weights`).
@@ -143,8 +145,8 @@ class Layout:
                 "collective_fraction", "cyclic_fraction", "differential_fraction")
 
 
-#: The layouts of the configurations: the seed's pitch/roll support, the articulated rotor's translating hub and pitch/roll support.
 _PITCH_ROLL = Layout(("theta_y", "theta_x"), MODE_LABELS, {name: coordinates[0] for name, coordinates in FRACTIONS.items() if name != "lag"})
+#: The layouts of the configurations: the seed's pitch/roll support, the articulated rotor's translating hub and pitch/roll support.
 LAYOUTS = {
     ("bearingless", "pitch_roll"): _PITCH_ROLL,
     ("articulated", "hub_xy"): Layout(("x", "y"), articulated.MODE_LABELS,
