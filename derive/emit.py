@@ -199,7 +199,7 @@ CONFIGURATION_FAMILIES = {
     ("bearingless", "pitch_roll"): ("elastomer", "blade", "blade_fe", "rotor_fuselage_linear", "isolated_lag", "time_domain"),
     ("articulated", "hub_xy"): ("articulated_linear", "articulated_time_domain"),
     ("articulated", "pitch_roll"): ("articulated_linear", "articulated_time_domain"),
-    ("bearingless", "hub_xy"): ("elastomer", "blade", "blade_fe", "rotor_fuselage_linear"),
+    ("bearingless", "hub_xy"): ("elastomer", "blade", "blade_fe", "rotor_fuselage_linear", "time_domain"),
 }
 
 
@@ -342,8 +342,8 @@ def _write(made, settings, families, tmp, out_dir):
         "files": {name: cache.sha256(tmp / name) for name in files},
     }
     if "time_domain" in families:
-        manifest["modal_integrals"] = [str(j) for j in nonlinear.modal_integral_symbols(settings["blades"])]
-        manifest[contract.TIME_PARAMETER_LAYOUT] = nonlinear.parameter_layout(settings["blades"])
+        manifest["modal_integrals"] = [str(j) for j in nonlinear.modal_integral_symbols(settings["blades"], settings["support"])]
+        manifest[contract.TIME_PARAMETER_LAYOUT] = nonlinear.parameter_layout(settings["blades"], settings["support"])
     manifest[contract.MANIFEST_DIGEST] = contract.manifest_digest(manifest)
     (tmp / "manifest.json").write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
     previous = _read_manifest(out_dir / "manifest.json")

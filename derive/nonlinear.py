@@ -57,7 +57,7 @@ import casadi as ca
 import sympy as sp
 
 from ..runtime import contract
-from . import blade
+from . import blade, hub_xy
 from . import rotor_fuselage as rf
 from .blade import tau, xi
 from .modal import S, phi
@@ -74,11 +74,17 @@ EXTRAPOLATED_VARIANTS = tuple((e, k, "polynomial") for e, k in VARIANTS) + tuple
     (e, k, x) for x in contract.EXTRAPOLATIONS if x != "polynomial" for e, k in VARIANTS if e in contract.TIME_EXTRAPOLATED_LAWS
 )
 
-_SHARED = {str(s): s for s in (rf.xi_h, rf.I_x, rf.I_y, rf.K_x, rf.K_y, rf.C_x, rf.C_y, rf.epshat, blade.xhat_c)}
+#: The variants emitted on each support: every one on the pitch/roll support; on the translating hub
+#: the linear law with linear kinematics alone (its Floquet analysis; the nonlinear runs are the seed's).
+SUPPORT_VARIANTS = {"pitch_roll": EXTRAPOLATED_VARIANTS, "hub_xy": (("linear", "linear", "polynomial"),)}
 
-#: The shared scalar parameters of the time-domain functions, in the order of
-#: ``p`` (``contract.TIME_SHARED_PARAMETERS``).
-SHARED_PARAMETERS = tuple(_SHARED[name] for name in contract.TIME_SHARED_PARAMETERS)
+_SHARED = {str(s): s for s in (rf.xi_h, rf.I_x, rf.I_y, rf.K_x, rf.K_y, rf.C_x, rf.C_y, rf.epshat, blade.xhat_c, hub_xy.mu_x,
+                               hub_xy.mu_y, hub_xy.kappa_x, hub_xy.kappa_y, hub_xy.gamma_x, hub_xy.gamma_y)}
+
+
+def shared_parameters(support="pitch_roll"):
+    """The shared scalar parameters of the time-domain functions, in the order of ``p`` (``contract.TIME_SUPPORT_SHARED``)."""
+    return tuple(_SHARED[name] for name in contract.TIME_SUPPORT_SHARED[support])
 
 
 def blade_parameters(N):
@@ -86,9 +92,9 @@ def blade_parameters(N):
     return {name: tuple(rf.blade_parameters(k)[name] for k in range(N)) for name in contract.TIME_BLADE_PARAMETERS}
 
 
-def blade_integrals(N):
+def blade_integrals(N, support="pitch_roll"):
     """The modal integrals of every blade: ``(J_0[..] in registry order, .., J_{N-1}[..])``."""
-    return tuple(tuple(modal_blade_symbol(j, k) for j in modal_integral_symbols(N)) for k in range(N))
+    return tuple(tuple(modal_blade_symbol(j, k) for j in modal_integral_symbols(N, support)) for k in range(N))
 
 
 #: Name of an emitted function, e.g. ``rotor_fuselage_nonlinear_elastomer_nonlinear_kinematics_dae``.
@@ -126,12 +132,12 @@ def accelerations_form(rotating):
 
 
 @lru_cache(maxsize=None)
-def mass_and_forcing(N, elastomer="nonlinear", kinematics="nonlinear", extrapolation="polynomial"):
+def mass_and_forcing(N, elastomer="nonlinear", kinematics="nonlinear", extrapolation="polynomial", support="pitch_roll"):
     """``(M, F, rotating)``: ``EOM = M Y'' - F`` in the plain state symbols (:func:`accelerations_form`).
 
     ``rotating`` is the ``RotatingFrameEquations`` they come from.
     """
-    rotating = rf.rotating_frame_equations(N, elastomer, kinematics, extrapolation=extrapolation)
+    rotating = rf.rotating_frame_equations(N, elastomer, kinematics, extrapolation=extrapolation, support=support)
     return (*accelerations_form(rotating), rotating)
 
 
@@ -143,9 +149,9 @@ def _second_order(expr, coordinates):
 
 
 @lru_cache(maxsize=None)
-def jacobi_integral(N, elastomer="nonlinear", kinematics="nonlinear", extrapolation="polynomial"):
+def jacobi_integral(N, elastomer="nonlinear", kinematics="nonlinear", extrapolation="polynomial", support="pitch_roll"):
     """``h = sum_q q' dL/dq' - L`` in the plain state symbols (mode substitutions applied)."""
-    rotating = rf.rotating_frame_equations(N, elastomer, kinematics, extrapolation=extrapolation)
+    rotating = rf.rotating_frame_equations(N, elastomer, kinematics, extrapolation=extrapolation, support=support)
     T, V = rotating.energies
     if kinematics == "linear":
         T = _second_order(T, rotating.coordinates)
@@ -156,20 +162,22 @@ def jacobi_integral(N, elastomer="nonlinear", kinematics="nonlinear", extrapolat
     return sp.expand(_to_plain(h, rotating.coordinates, q, qd, qdd))
 
 
-def modal_integral_symbols(N):
-    """The modal integral symbols ``J[...]`` in registry order (shared by all variants)."""
-    orders = {tuple(rf.rotating_frame_equations(N, e, k, extrapolation=x).modal.integrands) for e, k, x in EXTRAPOLATED_VARIANTS}
+def modal_integral_symbols(N, support="pitch_roll"):
+    """The modal integral symbols ``J[...]`` in registry order (shared by all variants of the support, ``SUPPORT_VARIANTS``)."""
+    orders = {tuple(rf.rotating_frame_equations(N, e, k, extrapolation=x, support=support).modal.integrands)
+              for e, k, x in SUPPORT_VARIANTS[support]}
     if len(orders) != 1:
         raise ValueError(f"the variants use different modal integrals: {orders}")
     return orders.pop()
 
 
-def modal_integrand_function(N):
+def modal_integrand_function(N, support="pitch_roll"):
     """``modal_integrands(xi, phi, dphi, ddphi, S) -> J``, the integrands in registry order."""
-    registry = rf.rotating_frame_equations(N, *VARIANTS[0]).modal.integrands
+    elastomer, kinematics, extrapolation = SUPPORT_VARIANTS[support][0]
+    registry = rf.rotating_frame_equations(N, elastomer, kinematics, extrapolation=extrapolation, support=support).modal.integrands
     slots = sp.symbols("phi_ dphi ddphi S_", real=True)
     rule = {phi.diff(xi, 2): slots[2], phi.diff(xi): slots[1], phi: slots[0], S: slots[3]}
-    integrands = [registry[j].subs(rule) for j in modal_integral_symbols(N)]
+    integrands = [registry[j].subs(rule) for j in modal_integral_symbols(N, support)]
     return function(
         contract.MODAL_INTEGRANDS,
         [("xi", [xi]), ("phi", [slots[0]]), ("dphi", [slots[1]]), ("ddphi", [slots[2]]), ("S", [slots[3]])],
@@ -177,23 +185,23 @@ def modal_integrand_function(N):
     )
 
 
-def parameter_symbols(N):
+def parameter_symbols(N, support="pitch_roll"):
     """The entries of ``p`` in order: shared scalars, each per-blade scalar for blades ``0 .. N-1``, each blade's ``J``."""
     per_blade = [s for symbols in blade_parameters(N).values() for s in symbols]
-    return [*SHARED_PARAMETERS, *per_blade, *(j for own in blade_integrals(N) for j in own)]
+    return [*shared_parameters(support), *per_blade, *(j for own in blade_integrals(N, support) for j in own)]
 
 
-def _parameter_vector(N):
-    return sp.Matrix(parameter_symbols(N))
+def _parameter_vector(N, support="pitch_roll"):
+    return sp.Matrix(parameter_symbols(N, support))
 
 
-def parameter_layout(N):
+def parameter_layout(N, support="pitch_roll"):
     """The manifest's record of ``p`` (``contract.TIME_PARAMETER_LAYOUT``)."""
     return {
-        "shared": list(contract.TIME_SHARED_PARAMETERS),
+        "shared": list(contract.TIME_SUPPORT_SHARED[support]),
         "per_blade": list(contract.TIME_BLADE_PARAMETERS),
-        "modal_integrals": [str(j) for j in modal_integral_symbols(N)],
-        "p": [str(s) for s in parameter_symbols(N)],
+        "modal_integrals": [str(j) for j in modal_integral_symbols(N, support)],
+        "p": [str(s) for s in parameter_symbols(N, support)],
     }
 
 
@@ -223,31 +231,32 @@ def state_functions(name, M, F, p, energy=None):
     return mass, forcing, dae, function(name("energy"), [("tau", t), ("q", q), ("qd", qd), ("p", p)], [("h", [energy])])
 
 
-def variant_functions(N, elastomer, kinematics, extrapolation="polynomial"):
+def variant_functions(N, elastomer, kinematics, extrapolation="polynomial", support="pitch_roll"):
     """``(mass, forcing, dae, energy)`` CasADi functions of one variant (SX, CSE'd)."""
-    M, F, _ = mass_and_forcing(N, elastomer, kinematics, extrapolation)
+    M, F, _ = mass_and_forcing(N, elastomer, kinematics, extrapolation, support)
     name = lambda part: function_name(elastomer, kinematics, part, extrapolation)  # noqa: E731
-    return state_functions(name, M, F, _parameter_vector(N), jacobi_integral(N, elastomer, kinematics, extrapolation))
+    energy = jacobi_integral(N, elastomer, kinematics, extrapolation, support)
+    return state_functions(name, M, F, _parameter_vector(N, support), energy)
 
 
 def functions(settings):
     """The time-domain functions, their Jacobians and the parameter layout, with a docstring each."""
-    N = settings["blades"]
-    J = modal_integral_symbols(N)
+    N, support = settings["blades"], settings["support"]
+    J = modal_integral_symbols(N, support)
     names = ", ".join(str(j) for j in J)
     out = [
         (
-            modal_integrand_function(N),
+            modal_integrand_function(N, support),
             "Integrands of the modal integrals J of the time-domain equations at xi for a mode with values "
             f"phi, phi', phi'' and S = int_0^xi phi'^2; J = ({names}).",
         ),
         (
             function(
                 contract.TIME_PARAMETER_PACKER,
-                [(str(s), [s]) for s in SHARED_PARAMETERS]
+                [(str(s), [s]) for s in shared_parameters(support)]
                 + [(name, sp.Matrix(symbols)) for name, symbols in blade_parameters(N).items()]
-                + [(contract.TIME_MODAL_INTEGRALS, sp.Matrix(blade_integrals(N)).T)],
-                [("p", _parameter_vector(N))],
+                + [(contract.TIME_MODAL_INTEGRALS, sp.Matrix(blade_integrals(N, support)).T)],
+                [("p", _parameter_vector(N, support))],
             ),
             f"Packs the shared parameters, the per-blade parameters (a column of {N}, blade k = 0..{N - 1} at "
             f"psi_k = tau + 2 pi k/{N}) and the blades' modal integrals J (one column per blade) into the "
@@ -260,10 +269,11 @@ def functions(settings):
         "dae": "IDAS residual: x = (Y, Y'), z = Y'', ode = (Y', z), alg = M z - F",
         "energy": "Jacobi integral h = sum q' dL/dq' - L (constant with the fuselage locked and no damping)",
     }
-    for elastomer, kinematics, extrapolation in EXTRAPOLATED_VARIANTS:
-        parts = dict(zip(contract.TIME_PARTS, variant_functions(N, elastomer, kinematics, extrapolation)))
+    support_state = {"pitch_roll": "theta_y, theta_x", "hub_xy": "x/L, y/L"}[support]
+    for elastomer, kinematics, extrapolation in SUPPORT_VARIANTS[support]:
+        parts = dict(zip(contract.TIME_PARTS, variant_functions(N, elastomer, kinematics, extrapolation, support)))
         law = elastomer if extrapolation == "polynomial" else f"{elastomer} ({extrapolation} beyond xhat_c = x_c/L)"
-        what = f"{law} elastomer, {kinematics} kinematics; Y = (z_0..z_{N - 1}, theta_y, theta_x), tau = Omega t"
+        what = f"{law} elastomer, {kinematics} kinematics; Y = (z_0..z_{N - 1}, {support_state}), tau = Omega t"
         for part, f in parts.items():
             out.append((f, f"Time domain, {what}: {docs[part]}."))
             if part in contract.TIME_PARTS_WITH_JACOBIAN:

@@ -60,6 +60,14 @@ ISOLATED_LAG_MODES_MAX = 8
 #: the calibrated deflection ``xhat_c = x_c/L`` (used by the tangent law only).
 TIME_SHARED_PARAMETERS = ("xi_h", "I_x", "I_y", "K_x", "K_y", "C_x", "C_y", "epshat", "xhat_c")
 
+#: The shared scalars of ``p`` of each support of the bearingless rotor: the pitch/roll support's
+#: (``TIME_SHARED_PARAMETERS``), the translating hub's (its ``mu, kappa, gamma`` as
+#: ``BEARINGLESS_HUB_XY_INPUTS``, then ``epshat``, ``xhat_c``).
+TIME_SUPPORT_SHARED = {
+    "pitch_roll": TIME_SHARED_PARAMETERS,
+    "hub_xy": ("mu_x", "mu_y", "kappa_x", "kappa_y", "gamma_x", "gamma_y", "epshat", "xhat_c"),
+}
+
 #: Laws of the time-domain equations emitted with every extrapolation
 #: (``EXTRAPOLATIONS``); the others with the polynomial only (the linear law's
 #: ``K_eq`` already follows the model's extrapolation through ``K'(X)``).

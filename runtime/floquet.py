@@ -1,12 +1,12 @@
 """Floquet stability of a rotor with dissimilar blades (one damper inoperative, mistuned blades).
 
-Three configurations (``LAYOUTS``), one code path: the seed's bearingless
+Every configuration (``LAYOUTS``), one code path: the seed's bearingless
 rotor on the pitching and rolling fuselage (``Model``: support coordinates
-``theta_y, theta_x``) and the articulated rotor on the translating hub
+``theta_y, theta_x``) or on the translating hub (``BearinglessHubModel``:
+``x/L, y/L``), and the articulated rotor on the translating hub
 (``ArticulatedModel``: ``x, y``) or on the pitch/roll support (``theta_y,
 theta_x``); the articulated rotor's per-blade factors scale each blade's
-``c_lag``, ``k_lag``. The bearingless rotor on the translating hub has no
-time-domain equations yet: :func:`layout` refuses it. What differs between them is a
+``c_lag``, ``k_lag``. What differs between them is a
 :class:`Layout` (:func:`layout`): the support's coordinates, the labels of
 the four coupled modes, the support's fraction columns and the
 kinetic-energy weights (:func:`fixed_frame_weights`).
@@ -87,7 +87,6 @@ from scipy.linalg import eigh
 from scipy.optimize import brentq, linear_sum_assignment
 
 from . import articulated, generated
-from .contract import describe_configurations
 from .eigen import FRACTIONS, MODE_LABELS, tracking_order
 from .elastomer import range_warnings
 from .errors import ValidationError
@@ -153,26 +152,26 @@ LAYOUTS = {
                                       {name: coordinates[0] for name, coordinates in articulated.SUPPORT_FRACTIONS["hub_xy"].items()
                                        if name != "lag"}),
     ("articulated", "pitch_roll"): _PITCH_ROLL,
+    ("bearingless", "hub_xy"): Layout(("x", "y"), articulated.MODE_LABELS,
+                                      {name: coordinates[0] for name, coordinates in articulated.SUPPORT_FRACTIONS["hub_xy"].items()
+                                       if name != "lag"}),
 }
 
 #: The columns of :func:`floquet_sweep` of the seed's rotor, in order (the articulated rotor's: ``layout(model).columns``).
 COLUMNS = LAYOUTS["bearingless", "pitch_roll"].columns
 
 
-def layout(model: Model | ArticulatedModel) -> Layout:
+def layout(model: Model | BearinglessHubModel | ArticulatedModel) -> Layout:
     """The :class:`Layout` of the configuration of ``model`` (``LAYOUTS``).
 
     Parameters
     ----------
-    model : Model or ArticulatedModel
+    model : Model, BearinglessHubModel or ArticulatedModel
 
     Returns
     -------
     Layout
     """
-    if (model.rotor, model.support) not in LAYOUTS:
-        raise ValidationError(f"the Floquet analysis supports {describe_configurations(LAYOUTS)}, not rotor = {model.rotor} with "
-                              f"support = {model.support} (its eigenanalysis is eigen_sweep's)", ("rotor", "support"))
     return LAYOUTS[model.rotor, model.support]
 
 
@@ -198,7 +197,7 @@ def fixed_frame_coordinates(N: int, support: tuple[str, str] = LAYOUTS["bearingl
     return (*names, *support)
 
 
-def fixed_frame_weights(model: Model | ArticulatedModel) -> np.ndarray:
+def fixed_frame_weights(model: Model | BearinglessHubModel | ArticulatedModel) -> np.ndarray:
     """Kinetic-energy weights of the fixed-frame coordinates (:func:`fixed_frame_coordinates`).
 
     The seed's rotor (nondimensional): ``N`` (collective, differential),
@@ -220,7 +219,7 @@ def fixed_frame_weights(model: Model | ArticulatedModel) -> np.ndarray:
 
     Parameters
     ----------
-    model : Model or ArticulatedModel
+    model : Model, BearinglessHubModel or ArticulatedModel
 
     Returns
     -------
@@ -234,6 +233,10 @@ def fixed_frame_weights(model: Model | ArticulatedModel) -> np.ndarray:
     elif isinstance(model, ArticulatedModel):
         blade, carried = model.blade_inertia_kg_m2, N * model.blade_mass_kg * model.hub_height_m**2
         support = {"theta_y": model.fuselage_pitch_inertia_kg_m2 + carried, "theta_x": model.fuselage_roll_inertia_kg_m2 + carried}
+    elif model.support == "hub_xy":  # the bearingless rotor on the hub, over m L: the hub's mass and the blades' N
+        blade = 1.0
+        support = {"x": model.hub_mass_x_kg / (model.mass_per_length * model.length) + N,
+                   "y": model.hub_mass_y_kg / (model.mass_per_length * model.length) + N}
     else:
         blade = 1.0
         support = {"theta_y": model.I_y, "theta_x": model.I_x}
@@ -501,12 +504,12 @@ def _frame(rpm, rows, names, model):
     return frame.sort_values(["_rank", "freq_hz"], kind="stable").drop(columns="_rank")
 
 
-def floquet_analysis(model: Model | ArticulatedModel, rpm: ArrayLike) -> FloquetModes:
+def floquet_analysis(model: Model | BearinglessHubModel | ArticulatedModel, rpm: ArrayLike) -> FloquetModes:
     """Floquet multipliers, exponents and labelled modes of the linear periodic system at each speed.
 
     Parameters
     ----------
-    model : Model or ArticulatedModel
+    model : Model, BearinglessHubModel or ArticulatedModel
         The rotor and its support; its per-blade factors make the blades
         dissimilar (the seed's rotor: the linear law at its amplitude ``X``,
         each blade scaled; the articulated rotor: each blade's ``c_lag``,
@@ -528,10 +531,9 @@ def floquet_analysis(model: Model | ArticulatedModel, rpm: ArrayLike) -> Floquet
         an amplitude with ``K'(X) <= 0``).
     """
     if not isinstance(model, (Model, ArticulatedModel, BearinglessHubModel)):
-        raise ValidationError(f"model must be a Model or an ArticulatedModel, got {type(model).__name__}", "model")
-    layout(model)  # a configuration it analyses
+        raise ValidationError(f"model must be a Model, a BearinglessHubModel or an ArticulatedModel, got {type(model).__name__}", "model")
     rpm = _check_speeds(rpm)
-    (generated.for_model(model) if isinstance(model, ArticulatedModel) else generated.shipped()).check_blades(model)
+    generated.for_model(model).check_blades(model)
     frames, monodromy, multipliers, history = [], [], [], None
     for start in range(0, rpm.size, BLOCK_SPEEDS):
         block, M, mu, history = _analyse(model, rpm[start : start + BLOCK_SPEEDS], history)
@@ -542,12 +544,12 @@ def floquet_analysis(model: Model | ArticulatedModel, rpm: ArrayLike) -> Floquet
     return FloquetModes(rpm, rpm * 2 * np.pi / 60, np.concatenate(monodromy), np.concatenate(multipliers), table)
 
 
-def floquet_sweep(model: Model | ArticulatedModel, rpm: ArrayLike) -> pd.DataFrame:
+def floquet_sweep(model: Model | BearinglessHubModel | ArticulatedModel, rpm: ArrayLike) -> pd.DataFrame:
     """The Floquet table versus rotor speed (``groundres floquet --out``): one row per exponent pair and speed.
 
     Parameters
     ----------
-    model : Model or ArticulatedModel
+    model : Model, BearinglessHubModel or ArticulatedModel
         The rotor and its support, its per-blade factors included.
     rpm : float or array_like
         One speed or a strictly increasing sequence (rpm).
@@ -573,7 +575,7 @@ def floquet_sweep(model: Model | ArticulatedModel, rpm: ArrayLike) -> pd.DataFra
     return frame
 
 
-def unstable_speeds(model: Model | ArticulatedModel, rpm: ArrayLike, threshold: float = 0.0,
+def unstable_speeds(model: Model | BearinglessHubModel | ArticulatedModel, rpm: ArrayLike, threshold: float = 0.0,
                     xtol: float = 1e-4) -> list[tuple[float, float]]:
     """Speed ranges where the largest exponent's real part exceeds ``threshold``, their edges located between grid speeds.
 
@@ -586,7 +588,7 @@ def unstable_speeds(model: Model | ArticulatedModel, rpm: ArrayLike, threshold: 
 
     Parameters
     ----------
-    model : Model or ArticulatedModel
+    model : Model, BearinglessHubModel or ArticulatedModel
     rpm : array_like
         Strictly increasing speeds (rpm), the grid of the search.
     threshold : float

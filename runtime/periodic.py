@@ -98,8 +98,8 @@ def periodic_system(model: Model | ArticulatedModel, rpm: float) -> TimeDomainSy
 
 
 def system_code(system: TimeDomainSystem | ArticulatedOperatingPoint) -> generated.GeneratedCode:
-    """The set of generated code whose equations ``system`` parametrises (the shipped seed's for a ``TimeDomainSystem``)."""
-    return system.code if isinstance(system, ArticulatedOperatingPoint) else generated.shipped()
+    """The set of generated code whose equations ``system`` parametrises (the model's)."""
+    return system.code
 
 
 def _time_functions(code):

@@ -88,7 +88,7 @@ def escape_deflection_m(system: TimeDomainSystem, backend: str | None = None, se
     """
     n = system.blades + 2
     D = np.arange(1, int(search_m * 1e5) + 1) * 1e-5
-    forcing = generated.load(system.function("forcing"), backend)
+    forcing = system.code.load(system.function("forcing"), backend)
     escape = np.inf
     identical = len(set(system.stiffness_scale)) == 1
     for k in range(1 if identical else system.blades):

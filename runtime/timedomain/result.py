@@ -221,7 +221,7 @@ def jacobi_integral(result: SimulationResult, backend: str | None = None) -> np.
     """
     system = result.system
     n = system.blades + 2
-    h = generated.load(system.function("energy"), backend)
+    h = system.code.load(system.function("energy"), backend)
     tau = np.mod(result.tau, 2 * np.pi)
     (values,) = evaluate_mapped(h, tau, result.state[:, :n], result.state[:, n:], system.p)
     (rest,) = evaluate_mapped(h, 0.0, np.zeros(n), np.zeros(n), system.p)

@@ -51,6 +51,7 @@ from ..operating_point import (
     blade_alpha,
     coulomb_ratio,
     damping_ratio_of_viscous,
+    hub_support,
     landing_gear,
     rpm_to_rad_s,
     spring_coefficients,
@@ -71,7 +72,7 @@ def _quadrature():
     return x, w, d0, d1, d2, inner
 
 
-def modal_integrals(vector: ArrayLike) -> np.ndarray:
+def modal_integrals(vector: ArrayLike, code: generated.GeneratedCode | None = None) -> np.ndarray:
     """Modal integrals ``J`` of the mode with Ritz coefficients ``vector`` (on the first ``n`` cantilever functions).
 
     Gauss-Legendre (``QUADRATURE_POINTS``) over the span of the generated
@@ -82,6 +83,8 @@ def modal_integrals(vector: ArrayLike) -> np.ndarray:
     ----------
     vector : array_like, shape (n,)
         Ritz coefficients of the mode.
+    code : generated.GeneratedCode, optional
+        The set whose ``modal_integrands`` give ``J`` (default the shipped set).
 
     Returns
     -------
@@ -94,11 +97,11 @@ def modal_integrals(vector: ArrayLike) -> np.ndarray:
     n = a.size
     phi, dphi, ddphi = d0[:, :n] @ a, d1[:, :n] @ a, d2[:, :n] @ a
     S = x * ((inner[..., :n] @ a) ** 2 @ w)
-    (integrands,) = evaluate_mapped(contract.MODAL_INTEGRANDS, x, phi, dphi, ddphi, S)
+    (integrands,) = evaluate_mapped((code or generated.shipped()).load(contract.MODAL_INTEGRANDS), x, phi, dphi, ddphi, S)
     return w @ integrands
 
 
-def mode_integrals(modes: RotatingModes) -> np.ndarray:
+def mode_integrals(modes: RotatingModes, code: generated.GeneratedCode | None = None) -> np.ndarray:
     """Modal integrals ``J`` of the first mode of ``modes`` at each operating point, in either basis.
 
     Cantilever basis: :func:`modal_integrals` of its Ritz coefficients.
@@ -111,6 +114,8 @@ def mode_integrals(modes: RotatingModes) -> np.ndarray:
     ----------
     modes : blade_modes.RotatingModes
         Modes at a stack of operating points of shape ``P`` (``()`` for one).
+    code : generated.GeneratedCode, optional
+        As :func:`modal_integrals`'.
 
     Returns
     -------
@@ -118,16 +123,16 @@ def mode_integrals(modes: RotatingModes) -> np.ndarray:
         ``J`` at each point, shape ``P + (n_J,)``, in the order of :func:`modal_integrals`.
     """
     points = modes.omega.shape[:-1]
-    J = [_first_mode_integrals(modes, point) for point in np.ndindex(points)]
+    J = [_first_mode_integrals(modes, point, code) for point in np.ndindex(points)]
     return np.stack(J).reshape(points + J[0].shape)
 
 
-def _first_mode_integrals(modes, point):
+def _first_mode_integrals(modes, point, code):
     """:func:`mode_integrals` of the first mode at the operating point of index ``point``."""
     if modes.basis != "fe":
-        return modal_integrals(modes.vectors[point][:, 0])
+        return modal_integrals(modes.vectors[point][:, 0], code)
     x, w, *samples = blade_fe.span_samples(modes.nodes[point], modes.vectors[point][:, 0])
-    (integrands,) = evaluate_mapped(contract.MODAL_INTEGRANDS, x, *samples)
+    (integrands,) = evaluate_mapped((code or generated.shipped()).load(contract.MODAL_INTEGRANDS), x, *samples)
     return w @ integrands
 
 
@@ -165,6 +170,9 @@ class TimeDomainSystem:
         Number of blades ``N``.
     stiffness_scale, damping_scale : tuple of float
         The model's per-blade factors (``blade_stiffness_scale``, ``blade_damping_scale``).
+    code : generated.GeneratedCode
+        The model's set of generated code (the shipped one for a ``Model``;
+        a ``BearinglessHubModel``'s holds the linear variant alone).
 
     Compared and hashed by identity (:func:`time_domain_system` caches one per
     operating point).
@@ -186,6 +194,7 @@ class TimeDomainSystem:
     blades: int
     stiffness_scale: tuple
     damping_scale: tuple
+    code: generated.GeneratedCode = field(repr=False)
 
     def function(self, part: str) -> str:
         """Name of the generated time-domain function ``part`` (``contract.TIME_PARTS``) of this variant."""
@@ -193,10 +202,10 @@ class TimeDomainSystem:
 
     @cached_property
     def equations(self):
-        """The generated functions this system integrates (``forms.Equations``: the shipped set, this variant's names)."""
+        """The generated functions this system integrates (``forms.Equations``: the model's set, this variant's names)."""
         from .forms import Equations
 
-        return Equations.of(generated.shipped(), self.function)
+        return Equations.of(self.code, self.function)
 
     def deflection_m(self, z):
         """Elastomer deflections ``D_k = L Psi1_k z_k`` (m) of modal coordinates ``z`` (last axis: the blades)."""
@@ -230,7 +239,7 @@ def time_domain_system(
 def system_at(model: Model, rpm: float, options: RunOptions) -> TimeDomainSystem:
     """:func:`time_domain_system` with the law, kinematics, width and order of validated ``options``."""
     rpm = float(check_rpm(scalar("rpm", rpm, hint=_ONE_SPEED)))
-    generated.check_blades(model)
+    generated.for_model(model).check_blades(model)
     check_extrapolation(model, options)
     return _system(model, rpm, options.elastomer, options.kinematics, options.eps_m_s, options.spring_order)
 
@@ -270,13 +279,13 @@ def _system(model, rpm, elastomer, kinematics, eps_m_s, spring_order):
     scales, blade_mode = np.unique(stiffness, return_inverse=True)  # one mode per distinct elastomer stiffness
     modes = model_modes(model, blade_alpha(model, Omega), stiffness_ratio(model, scales * k_in, Omega))
     omega1, Psi1, Phi1 = (np.asarray(a[blade_mode, 0], dtype=float) for a in (modes.omega, modes.Psi, modes.Phi))
-    J = mode_integrals(modes)[blade_mode]
+    code = generated.for_model(model)
+    J = mode_integrals(modes, code)[blade_mode]
     omega_e = omega1 * Omega
-    K_x, K_y, C_x, C_y = (float(v) for v in landing_gear(model, Omega))
     spring = [stiffness * float(a) for a in spring_coefficients(model, Omega, spring_order)]
     zero = np.zeros(model.blades)
     shared = {
-        "xi_h": model.xi_h, "I_x": model.I_x, "I_y": model.I_y, "K_x": K_x, "K_y": K_y, "C_x": C_x, "C_y": C_y,
+        **_support_parameters(model, Omega),
         # epshat only divides inside tanh, which is multiplied by fhat = 0 for the linear law
         "epshat": eps_m_s / (L * Omega) if nonlinear else 1.0,
         "xhat_c": model.calibrated_deflection_m / L,
@@ -290,8 +299,18 @@ def _system(model, rpm, elastomer, kinematics, eps_m_s, spring_order):
         "fhat": damping * float(coulomb_ratio(model, Omega)) if nonlinear else zero,
         "hhat": damping * damping_ratio_of_viscous(model, model.h1 / omega_e, Omega) if nonlinear else zero,
     }
-    pack = generated.load(contract.TIME_PARAMETER_PACKER)
+    pack = code.load(contract.TIME_PARAMETER_PACKER)
     p = np.asarray(pack(**shared, **per_blade, **{contract.TIME_MODAL_INTEGRALS: J.T})["p"], dtype=float).ravel()
     extrapolation = model.extrapolation if elastomer in contract.TIME_EXTRAPOLATED_LAWS else "polynomial"
     return TimeDomainSystem(rpm, Omega, elastomer, kinematics, extrapolation, model.calibrated_deflection_m, omega1, Psi1, Phi1, J, {**shared, **per_blade}, p, L,
-                            model.blades, model.blade_stiffness_scale, model.blade_damping_scale)
+                            model.blades, model.blade_stiffness_scale, model.blade_damping_scale, code)
+
+
+def _support_parameters(model, Omega):
+    """The support's shared parameters of ``p`` (``contract.TIME_SUPPORT_SHARED``, nondimensional): the pitch/roll
+    support's ``xi_h``, ``I_x``, ``I_y`` and landing gear, or the translating hub's ``operating_point.hub_support``."""
+    if model.support == "hub_xy":
+        names = contract.TIME_SUPPORT_SHARED["hub_xy"][:6]
+        return dict(zip(names, (float(v) for v in hub_support(model, Omega))))
+    K_x, K_y, C_x, C_y = (float(v) for v in landing_gear(model, Omega))
+    return {"xi_h": model.xi_h, "I_x": model.I_x, "I_y": model.I_y, "K_x": K_x, "K_y": K_y, "C_x": C_x, "C_y": C_y}

@@ -36,13 +36,14 @@ def hub_equivalent(model):
 
 @pytest.fixture(scope="module")
 def derived(tmp_path_factory):
-    """The hub's set of generated code, derived into a cache of this module's (the families eigen needs)."""
+    """The hub's set of generated code, derived into a cache of this module's (the families eigen and floquet need)."""
     from groundres.derive import emit
 
     cache = tmp_path_factory.mktemp("cache")
     with pytest.MonkeyPatch.context() as patch:
         patch.setenv("GROUNDRES_CACHE", str(cache))
-        emit.emit(settings={"rotor": "bearingless", "support": "hub_xy"}, families=("elastomer", "blade", "rotor_fuselage_linear"))
+        emit.emit(settings={"rotor": "bearingless", "support": "hub_xy"},
+                  families=("elastomer", "blade", "rotor_fuselage_linear", "time_domain"))
         yield cache
 
 
@@ -73,6 +74,9 @@ def test_model_file_and_cli(derived, monkeypatch, tmp_path, capsys):
         load_model(tmp_path / "bad.toml")
     assert main(["simulate", "--config", str(tmp_path / "hub.toml"), "--rpm", "400", "--roll0-deg", "1", "--out", str(tmp_path / "s")]) == 2
     assert "rotor = bearingless with support = hub_xy" in capsys.readouterr().err
+    assert main(["floquet", "--config", str(tmp_path / "hub.toml"), "--rpm", "400:600:100", "--blade-damping", "0,1,1,1",
+                 "--out", str(tmp_path / "f.csv")]) == 0
+    assert "hub_x_fraction" in (tmp_path / "f.csv").read_text().splitlines()[0]
 
 
 def test_the_hub_fields_are_required_and_checked():
@@ -83,3 +87,27 @@ def test_the_hub_fields_are_required_and_checked():
         good.replace(hub_stiffness_x_n_per_m=-1.0)
     with pytest.raises(ValidationError, match="a field of support = pitch_roll of rotor = bearingless"):
         good.I_x
+
+
+def test_floquet_of_the_hub_moved_as_the_fuselage_moves_it_is_the_seeds(derived, monkeypatch):
+    """Blade 0's damper inoperative: the Floquet exponents of the hub equivalent to the seed's fuselage are the seed's (the
+    hub's rotating-frame equations derived with its own energies); with identical blades they are its eigenvalues."""
+    from groundres.runtime import floquet
+
+    monkeypatch.setenv("GROUNDRES_CACHE", str(derived))
+    rpm = [450.0, 520.0, 600.0]
+    failed = SEED.replace(blade_damping_scale=[0.0, 1.0, 1.0, 1.0])
+    seed, hub = floquet.floquet_sweep(failed, rpm), floquet.floquet_sweep(hub_equivalent(failed), rpm)
+    assert "hub_x_fraction" in hub.columns and "roll_fraction" not in hub.columns
+    for speed in rpm:
+        a, b = (f[f["rpm"] == speed].sort_values("sigma_per_s") for f in (seed, hub))
+        np.testing.assert_allclose(b["sigma_per_s"], a["sigma_per_s"], rtol=1e-7, atol=1e-8)
+        np.testing.assert_allclose(b["freq_hz"], a["freq_hz"], rtol=1e-7, atol=1e-8)
+    assert hub["sigma_per_s"].max() > 0
+    every = hub_equivalent(SEED)
+    coupled = floquet.floquet_sweep(every, rpm)
+    labels = ["lag_regressive", "lag_progressive", "hub_x", "hub_y"]
+    coupled = coupled[coupled["mode"].isin(labels)].sort_values(["rpm", "mode"])
+    linear = eigen_sweep(every, rpm)
+    linear = linear[linear["mode"].isin(labels)].sort_values(["rpm", "mode"])
+    np.testing.assert_allclose(coupled["sigma_per_s"], linear["sigma_per_s"], rtol=1e-6, atol=1e-8)

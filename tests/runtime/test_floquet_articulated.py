@@ -29,7 +29,6 @@ from scipy.optimize import brentq, linear_sum_assignment
 from groundres.runtime import articulated, floquet, periodic
 from groundres.runtime.cli import main
 from groundres.runtime.contract import articulated_time_function
-from groundres.runtime.errors import ValidationError
 from groundres.runtime.parameters import Model, load_model
 
 HAMMOND = load_model("hammond1974")
@@ -251,13 +250,3 @@ def test_command_line_refuses_bad_input_for_hammond_in_one_line(args, words, tmp
     code = main(["floquet", "--config", "hammond1974", "--rpm", "250", *args, "--out", str(tmp_path / "x.csv")])
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1 and words in err and "Traceback" not in err
-
-
-def test_configurations_without_time_domain_equations_are_refused():
-    """The bearingless rotor on the translating hub has no Floquet analysis yet: named."""
-    from groundres.runtime.parameters import BearinglessHubModel
-
-    hub = dict(hub_mass_x_kg=1e3, hub_mass_y_kg=1e3, hub_stiffness_x_n_per_m=1e6, hub_stiffness_y_n_per_m=1e6,
-               hub_damping_x_n_s_per_m=0.0, hub_damping_y_n_s_per_m=0.0)
-    with pytest.raises(ValidationError, match="Floquet analysis supports .* not rotor = bearingless with support = hub_xy"):
-        floquet.floquet_sweep(BearinglessHubModel(**hub), [300.0])
