@@ -47,7 +47,7 @@ def tiny_derivation(monkeypatch):
     """Replace the derivation by one small function, so that emitting takes milliseconds."""
     x = ca.SX.sym("x")
     monkeypatch.setattr(emit, "functions", lambda settings, families=None: [(ca.Function("twice", [x], [2 * x], ["x"], ["y"]), "2 x")])
-    monkeypatch.setattr(nonlinear, "modal_integral_symbols", lambda N: [])
+    monkeypatch.setattr(nonlinear, "modal_integral_symbols", lambda N, support="pitch_roll": [])
 
 
 def test_committed_generated_folder_is_up_to_date(copy_of_generated):
