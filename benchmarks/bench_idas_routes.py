@@ -43,7 +43,7 @@ def casadi_route(system, grid, x0, z0, rtol, atol, compiled=True):
     options = {"abstol": atol, "reltol": rtol, "max_num_steps": 500, "calc_ic": True, "first_time": float(grid[0]),
                "suppress_algebraic": True}
     entry = integrators.get(("bench_idas_routes", rtol, atol), "idas_bench", "idas",
-                            lambda: forms.oracle("nonlinear", "nonlinear", "idas", "free", False), grid, options, compiled)
+                            lambda: forms.oracle("nonlinear", "nonlinear", "polynomial", "idas", "free", False), grid, options, compiled)
     integrator = entry[0]
 
     def run():
