@@ -58,15 +58,15 @@ INPUT_FIELDS = {
 }
 
 
-def time_inputs(model: ArticulatedModel, rpm: float) -> dict:
-    """The inputs of the packer of ``p`` of the generated rotating-frame equations (``contract.articulated_time_function``) at ``rpm``.
+def time_parameters(model: ArticulatedModel, rpm: float) -> np.ndarray:
+    """The parameter vector ``p`` of the generated rotating-frame equations (``contract.articulated_time_function``) at ``rpm``.
 
-    The shared scalars of the model's support (``contract.ARTICULATED_TIME_SHARED``,
-    SI: ``Omega`` in rad/s, then the model's fields) as floats, and each
-    blade's own lag spring ``s_k k_lag`` (N m/rad) and damper ``d_k c_lag``
-    (N m s/rad) as arrays of shape ``(N,)``, ``s_k``, ``d_k`` the model's
-    ``blade_stiffness_scale``, ``blade_damping_scale`` (blade ``k`` at
-    ``psi_k = tau + 2 pi k/N``).
+    Packed by the generated ``contract.articulated_time_packer`` of the
+    model's support from the shared scalars (``contract.ARTICULATED_TIME_SHARED``,
+    SI: ``Omega`` in rad/s, then the model's fields) and each blade's own lag
+    spring ``s_k k_lag`` (N m/rad) and damper ``d_k c_lag`` (N m s/rad),
+    ``s_k``, ``d_k`` the model's ``blade_stiffness_scale``,
+    ``blade_damping_scale`` (blade ``k`` at ``psi_k = tau + 2 pi k/N``).
 
     Parameters
     ----------
@@ -77,32 +77,17 @@ def time_inputs(model: ArticulatedModel, rpm: float) -> dict:
 
     Returns
     -------
-    dict
-        name -> value, in the packer's order.
-    """
-    Omega = float(rpm_to_rad_s(check_rpm(float(rpm))))
-    shared = {"Omega": Omega, **{name: float(getattr(model, INPUT_FIELDS[name]))
-                                 for name in contract.ARTICULATED_TIME_SHARED[model.support][1:]}}
-    scale = {"k_lag": model.blade_stiffness_scale, "c_lag": model.blade_damping_scale}
-    return {**shared, **{name: getattr(model, INPUT_FIELDS[name]) * np.asarray(scale[name]) for name in contract.ARTICULATED_TIME_BLADE}}
-
-
-def time_parameters(model: ArticulatedModel, rpm: float) -> np.ndarray:
-    """``p`` of :func:`time_inputs`, packed by the generated ``contract.articulated_time_packer`` of the model's support.
-
-    Parameters
-    ----------
-    model : ArticulatedModel
-    rpm : float
-
-    Returns
-    -------
     numpy.ndarray
         ``p``, one-dimensional.
     """
     code = generated.for_model(model)
     code.check_blades(model)
-    return code.load(contract.articulated_time_packer(model.support))(**time_inputs(model, rpm))["p"].full().ravel()
+    Omega = float(rpm_to_rad_s(check_rpm(float(rpm))))
+    shared = {"Omega": Omega, **{name: float(getattr(model, INPUT_FIELDS[name]))
+                                 for name in contract.ARTICULATED_TIME_SHARED[model.support][1:]}}
+    scale = {"k_lag": model.blade_stiffness_scale, "c_lag": model.blade_damping_scale}
+    blades = {name: getattr(model, INPUT_FIELDS[name]) * np.asarray(scale[name]) for name in contract.ARTICULATED_TIME_BLADE}
+    return code.load(contract.articulated_time_packer(model.support))(**shared, **blades)["p"].full().ravel()
 
 
 def linear_system(model: ArticulatedModel, rpm) -> tuple[np.ndarray, ...]:

@@ -92,7 +92,7 @@ from .elastomer import range_warnings
 from .errors import ValidationError
 from .evaluate import threads
 from .parameters import ArticulatedModel, BearinglessHubModel, Model
-from .periodic import periodic_system, state_matrix_function, system_code
+from .periodic import periodic_system, state_matrix_function
 from .studies import speed_ranges
 from .timedomain.capture import interrupts, solver_output
 from .timedomain.forms import casadi_ode, integrator
@@ -145,16 +145,14 @@ class Layout:
 
 
 _PITCH_ROLL = Layout(("theta_y", "theta_x"), MODE_LABELS, {name: coordinates[0] for name, coordinates in FRACTIONS.items() if name != "lag"})
-#: The layouts of the configurations: the seed's pitch/roll support, the articulated rotor's translating hub and pitch/roll support.
+_HUB_XY = Layout(("x", "y"), articulated.MODE_LABELS,
+                 {name: coordinates[0] for name, coordinates in articulated.SUPPORT_FRACTIONS["hub_xy"].items() if name != "lag"})
+#: The layouts of the configurations: the two supports' (their coordinates, coupled labels and fraction columns).
 LAYOUTS = {
     ("bearingless", "pitch_roll"): _PITCH_ROLL,
-    ("articulated", "hub_xy"): Layout(("x", "y"), articulated.MODE_LABELS,
-                                      {name: coordinates[0] for name, coordinates in articulated.SUPPORT_FRACTIONS["hub_xy"].items()
-                                       if name != "lag"}),
+    ("articulated", "hub_xy"): _HUB_XY,
     ("articulated", "pitch_roll"): _PITCH_ROLL,
-    ("bearingless", "hub_xy"): Layout(("x", "y"), articulated.MODE_LABELS,
-                                      {name: coordinates[0] for name, coordinates in articulated.SUPPORT_FRACTIONS["hub_xy"].items()
-                                       if name != "lag"}),
+    ("bearingless", "hub_xy"): _HUB_XY,
 }
 
 #: The columns of :func:`floquet_sweep` of the seed's rotor, in order (the articulated rotor's: ``layout(model).columns``).
@@ -294,7 +292,7 @@ def _transitions(systems):
     One integrator per set of generated code (its ``key`` in the integrator's):
     the seed's and the articulated rotor's in one process.
     """
-    code = system_code(systems[0])
+    code = systems[0].equations.code
     size = 2 * (systems[0].blades + 2)
     grid = 2 * np.pi * np.arange(1, SAMPLES + 1) / SAMPLES
     solver, lock = integrator("floquet_transition", "cvodes", lambda: _transition_oracle(code), grid, key=("floquet_transition",),

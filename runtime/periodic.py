@@ -28,7 +28,8 @@ rotating-frame equations on each support (``derive/articulated.py``,
 
 the lag angles (rad) and the hub's displacement (m) or the fuselage's angles (rad), SI equations over
 ``Omega^2`` in ``tau``, nonlinear in the lag angles; blade ``k`` has its own
-lag spring ``s_k k_lag`` and damper ``d_k c_lag`` (``articulated.time_parameters``).
+lag spring ``s_k k_lag`` and damper ``d_k c_lag`` (``articulated.time_parameters``; the operating point is
+the time domain's, ``timedomain.articulated_system``).
 Rest (``Y = Y' = 0``) is an equilibrium (``F(tau, 0, 0) = 0``: the blades'
 centrifugal forces on the hub cancel), so the linearisation there is the same
 ``A(tau)``, the Jacobians and ``M`` evaluated at rest (the term
@@ -36,50 +37,28 @@ centrifugal forces on the hub cancel), so the linearisation there is the same
 takes the functions of whichever configuration its set of generated code holds.
 """
 
-from dataclasses import dataclass, field
 from functools import lru_cache
 
 import casadi as ca
 import numpy as np
 
-from . import articulated, generated
+from . import generated
 from .contract import articulated_time_function, configuration, time_function
-from .parameters import ArticulatedModel, Model
-from .timedomain.options import RunOptions, check_rpm, scalar
+from .parameters import ArticulatedModel, BearinglessHubModel, Model
+from .timedomain.articulated_system import ArticulatedSystem, articulated_system
+from .timedomain.options import RunOptions
 from .timedomain.system import TimeDomainSystem, system_at
 
 #: The variant of the generated equations: the linear law and linear kinematics.
 LINEAR = RunOptions(elastomer="linear", kinematics="linear")
 
 
-@dataclass(frozen=True)
-class ArticulatedOperatingPoint:
-    """The articulated rotor's linear periodic system at one speed: its set of generated code and the packed ``p``.
-
-    Attributes
-    ----------
-    rpm : float
-        Rotor speed (rpm).
-    blades : int
-        Number of blades ``N``.
-    code : generated.GeneratedCode
-        The set of the model's configuration.
-    p : numpy.ndarray
-        ``articulated.time_parameters`` (each blade's own lag spring and damper).
-    """
-
-    rpm: float
-    blades: int
-    code: generated.GeneratedCode
-    p: np.ndarray = field(repr=False)
-
-
-def periodic_system(model: Model | ArticulatedModel, rpm: float) -> TimeDomainSystem | ArticulatedOperatingPoint:
+def periodic_system(model: Model | BearinglessHubModel | ArticulatedModel, rpm: float) -> TimeDomainSystem | ArticulatedSystem:
     """The operating point of the linear periodic system at ``rpm`` (each blade's own parameters, the packed ``p``).
 
     Parameters
     ----------
-    model : Model or ArticulatedModel
+    model : Model, BearinglessHubModel or ArticulatedModel
         Its per-blade factors give each blade's elastomer (the bearingless
         rotor) or lag spring and damper (the articulated one).
     rpm : float
@@ -87,19 +66,15 @@ def periodic_system(model: Model | ArticulatedModel, rpm: float) -> TimeDomainSy
 
     Returns
     -------
-    TimeDomainSystem or ArticulatedOperatingPoint
+    TimeDomainSystem or ArticulatedSystem
         ``timedomain.system_at`` with the linear law and linear kinematics;
-        for an ``ArticulatedModel`` its code and ``articulated.time_parameters``.
+        for an ``ArticulatedModel`` the time domain's operating point
+        (``timedomain.articulated_system``). Either's ``equations.code`` is
+        its set of generated code.
     """
     if isinstance(model, ArticulatedModel):
-        rpm = float(check_rpm(scalar("rpm", rpm)))
-        return ArticulatedOperatingPoint(rpm, model.blades, generated.for_model(model), articulated.time_parameters(model, rpm))
+        return articulated_system(model, rpm)
     return system_at(model, rpm, LINEAR)
-
-
-def system_code(system: TimeDomainSystem | ArticulatedOperatingPoint) -> generated.GeneratedCode:
-    """The set of generated code whose equations ``system`` parametrises (the model's)."""
-    return system.code
 
 
 def _time_functions(code):
@@ -150,7 +125,7 @@ def state_matrix(system: TimeDomainSystem, tau) -> np.ndarray:
 
     Parameters
     ----------
-    system : TimeDomainSystem or ArticulatedOperatingPoint
+    system : TimeDomainSystem or ArticulatedSystem
         The linear law and linear kinematics (``periodic_system``), or the
         articulated rotor's system.
     tau : float or array_like
@@ -164,7 +139,7 @@ def state_matrix(system: TimeDomainSystem, tau) -> np.ndarray:
     """
     if isinstance(system, TimeDomainSystem) and (system.elastomer, system.kinematics) != (LINEAR.elastomer, LINEAR.kinematics):
         raise ValueError("the state matrix is that of the linear law and linear kinematics (periodic_system)")
-    f = state_matrix_function(system_code(system))
+    f = state_matrix_function(system.equations.code)
     tau = np.asarray(tau, dtype=float)
     out = np.array([f(t, system.p).full() for t in tau.ravel()])
     return out.reshape(tau.shape + out.shape[1:])

@@ -49,6 +49,7 @@ import numpy as np
 
 from .. import articulated, contract, generated
 from ..errors import ValidationError
+from ..operating_point import rpm_to_rad_s
 from ..parameters import ArticulatedModel
 from .bounds import Bounds, Decay
 from .constants import HUB_DIVERGENCE_MM, HUB_RANGE_MM, LAG_DIVERGENCE_DEG
@@ -71,12 +72,8 @@ class ArticulatedSystem:
         Rotor speed in rpm and rad/s.
     blades : int
         ``N``.
-    values : dict
-        The packer's inputs (``articulated.time_inputs``): the shared scalars
-        (SI) as floats, ``k_lag`` (N m/rad) and ``c_lag`` (N m s/rad) as
-        arrays of shape ``(N,)``, each blade's factor applied.
     p : numpy.ndarray
-        The packed parameter vector of the generated functions.
+        The packed parameter vector of the generated functions (``articulated.time_parameters``).
     stiffness_scale, damping_scale : tuple of float
         The model's per-blade factors.
     support : str
@@ -93,7 +90,6 @@ class ArticulatedSystem:
     rpm: float
     Omega: float
     blades: int
-    values: dict = field(repr=False)
     p: np.ndarray = field(repr=False)
     stiffness_scale: tuple
     damping_scale: tuple
@@ -128,11 +124,9 @@ def check_model(model: ArticulatedModel) -> None:
 
 @lru_cache(maxsize=256)
 def _system(model, rpm):
-    code = generated.for_model(model)
-    values = articulated.time_inputs(model, rpm)
-    equations = Equations.of(code, lambda part: contract.articulated_time_function(part, model.support))
+    equations = Equations.of(generated.for_model(model), lambda part: contract.articulated_time_function(part, model.support))
     hub_scale = (1.0, 1.0) if model.support == "hub_xy" else (model.hub_height_m, -model.hub_height_m)
-    return ArticulatedSystem(rpm, values["Omega"], model.blades, values, articulated.time_parameters(model, rpm),
+    return ArticulatedSystem(rpm, float(rpm_to_rad_s(rpm)), model.blades, articulated.time_parameters(model, rpm),
                              model.blade_stiffness_scale, model.blade_damping_scale, model.support, hub_scale, equations)
 
 

@@ -165,7 +165,7 @@ def test_rest_is_an_equilibrium_and_the_state_matrix_is_newton_eulers():
     model = HAMMOND.replace(blade_damping_scale=FAILED, lag_spring_n_m_per_rad=3e4, blade_stiffness_scale=(1.0, 1.2, 1.0, 0.7))
     rpm = 270.0
     system = periodic.periodic_system(model, rpm)
-    forcing = system.code.load(articulated_time_function("forcing", "hub_xy"))
+    forcing = system.equations.code.load(articulated_time_function("forcing", "hub_xy"))
     Omega, matrices = newton_euler(model, rpm)
     rng = np.random.default_rng(3)
     for tau in rng.uniform(0, 2 * np.pi, 4):
