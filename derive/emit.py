@@ -158,7 +158,7 @@ def linear_functions(settings):
     else:
         name, names, what = contract.BEARINGLESS_HUB_XY_LINEAR, contract.BEARINGLESS_HUB_XY_INPUTS, "(z_c, z_s, x/L, y/L), of the rotor on the translating hub"
     module = rotor_fuselage if support == "pitch_roll" else hub_xy  # the blade's inputs are rotor_fuselage's, the support's its own
-    inputs = [(n, [getattr(rotor_fuselage, n) if n in contract.LINEAR_MULTIBLADE_INPUTS[:4] else getattr(module, n)]) for n in names]
+    inputs = [(n, [getattr(rotor_fuselage if n in contract.LINEAR_BLADE_INPUTS else module, n)]) for n in names]
     return [(function(name, inputs, [("M", M), ("C", C), ("K", K)]), f"Linear multiblade equations M X'' + C X' + K X = 0, X = {what}.")]
 
 

@@ -60,14 +60,6 @@ ISOLATED_LAG_MODES_MAX = 8
 #: the calibrated deflection ``xhat_c = x_c/L`` (used by the tangent law only).
 TIME_SHARED_PARAMETERS = ("xi_h", "I_x", "I_y", "K_x", "K_y", "C_x", "C_y", "epshat", "xhat_c")
 
-#: The shared scalars of ``p`` of each support of the bearingless rotor: the pitch/roll support's
-#: (``TIME_SHARED_PARAMETERS``), the translating hub's (its ``mu, kappa, gamma`` as
-#: ``BEARINGLESS_HUB_XY_INPUTS``, then ``epshat``, ``xhat_c``).
-TIME_SUPPORT_SHARED = {
-    "pitch_roll": TIME_SHARED_PARAMETERS,
-    "hub_xy": ("mu_x", "mu_y", "kappa_x", "kappa_y", "gamma_x", "gamma_y", "epshat", "xhat_c"),
-}
-
 #: Laws of the time-domain equations emitted with every extrapolation
 #: (``EXTRAPOLATIONS``); the others with the polynomial only (the linear law's
 #: ``K_eq`` already follows the model's extrapolation through ``K'(X)``).
@@ -106,18 +98,30 @@ MODAL_INTEGRANDS = "modal_integrands"
 LINEAR_MULTIBLADE = "rotor_fuselage_linear"
 BLADE_RITZ = "blade_ritz"
 
+#: The inputs of the bearingless rotor's linear multiblade equations that are the blade's, on either
+#: support: the blade mode's ``omega1, Psi1, Phi1`` and the elastomer's ``cstar``.
+LINEAR_BLADE_INPUTS = ("omega1", "Psi1", "Phi1", "cstar")
+
 #: Inputs of ``LINEAR_MULTIBLADE`` in order (scalars, spec section 3): the
-#: blade mode's ``omega1, Psi1, Phi1``, the elastomer's ``cstar``, the hub
-#: height ``xi_h``, the fuselage's ``I_x, I_y`` and landing gear
-#: ``K_x, K_y, C_x, C_y``; its outputs are ``M, C, K``.
-LINEAR_MULTIBLADE_INPUTS = ("omega1", "Psi1", "Phi1", "cstar", "xi_h", "I_x", "I_y", "K_x", "K_y", "C_x", "C_y")
+#: blade's (``LINEAR_BLADE_INPUTS``), the hub height ``xi_h``, the fuselage's
+#: ``I_x, I_y`` and landing gear ``K_x, K_y, C_x, C_y``; its outputs are ``M, C, K``.
+LINEAR_MULTIBLADE_INPUTS = (*LINEAR_BLADE_INPUTS, "xi_h", "I_x", "I_y", "K_x", "K_y", "C_x", "C_y")
 
 #: The bearingless rotor's linear multiblade equations on the translating hub, ``X = (z_c, z_s, x/L, y/L)``,
-#: and their inputs: the blade mode's and elastomer's as ``LINEAR_MULTIBLADE_INPUTS``, then the hub's
+#: and their inputs: the blade's (``LINEAR_BLADE_INPUTS``), then the hub's (``HUB_XY_INPUTS``)
 #: nondimensional masses ``mu = M/(m L)``, springs ``kappa = K/(m L Omega^2)`` and dampers
 #: ``gamma = C/(m L Omega)`` in x and y; its outputs are ``M, C, K``.
 BEARINGLESS_HUB_XY_LINEAR = "bearingless_hub_xy_linear"
-BEARINGLESS_HUB_XY_INPUTS = ("omega1", "Psi1", "Phi1", "cstar", "mu_x", "mu_y", "kappa_x", "kappa_y", "gamma_x", "gamma_y")
+HUB_XY_INPUTS = ("mu_x", "mu_y", "kappa_x", "kappa_y", "gamma_x", "gamma_y")
+BEARINGLESS_HUB_XY_INPUTS = (*LINEAR_BLADE_INPUTS, *HUB_XY_INPUTS)
+
+#: The shared scalars of ``p`` of each support of the bearingless rotor: the pitch/roll support's
+#: (``TIME_SHARED_PARAMETERS``), the translating hub's (``HUB_XY_INPUTS``, then the elastomer's
+#: ``epshat``, ``xhat_c`` as on the pitch/roll support).
+TIME_SUPPORT_SHARED = {
+    "pitch_roll": TIME_SHARED_PARAMETERS,
+    "hub_xy": (*HUB_XY_INPUTS, "epshat", "xhat_c"),
+}
 
 #: Inputs and outputs of ``BLADE_RITZ``, in order: ``alpha = EI/(m Omega^2 L^4)``,
 #: ``khat = K/(m Omega^2 L)``, the stations ``xi1, xi2``; the mass and stiffness

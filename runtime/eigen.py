@@ -47,10 +47,9 @@ from .operating_point import (
     blade_alpha,
     check_rpm,
     damping_ratio_of_viscous,
-    hub_support,
-    landing_gear,
     rpm_to_rad_s,
     stiffness_ratio,
+    support_parameters,
 )
 from .parameters import Model
 
@@ -115,17 +114,12 @@ def _require_finite(points, shape, quantities):
 
 
 def _support(point, Omega):
-    """The generated function of the model's support and its support inputs, with what they are and come from (for messages).
-
-    The pitch/roll support: ``contract.LINEAR_MULTIBLADE`` with ``xi_h, I_x, I_y`` and the landing
-    gear's ``K_x, K_y, C_x, C_y``; the translating hub: ``contract.BEARINGLESS_HUB_XY_LINEAR`` with
-    ``operating_point.hub_support``.
-    """
+    """The generated function of the model's support and its support inputs (``operating_point.support_parameters``), with what they are and come from (for messages)."""
+    values = tuple(support_parameters(point, Omega, point.model.support).values())
     if point.model.support == "hub_xy":
-        return contract.BEARINGLESS_HUB_XY_LINEAR, hub_support(point, Omega), (
+        return contract.BEARINGLESS_HUB_XY_LINEAR, values, (
             "the hub's mu, kappa, gamma", "the hub's masses, springs and dampers, mass_per_length and length")
-    gear = landing_gear(point, Omega)
-    return contract.LINEAR_MULTIBLADE, (point.xi_h, point.I_x, point.I_y, *gear), (
+    return contract.LINEAR_MULTIBLADE, values, (
         "the landing gear's K_x, K_y, C_x, C_y", "I_x, I_y, roll_frequency_hz, pitch_frequency_hz, zeta_roll and zeta_pitch")
 
 

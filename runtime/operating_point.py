@@ -16,6 +16,7 @@ All functions take arrays of ``Omega`` as well as numbers.
 
 import numpy as np
 
+from .contract import HUB_XY_INPUTS
 from .errors import ValidationError
 from .parameters import INPUT_RANGES
 
@@ -84,6 +85,21 @@ def hub_support(model, Omega):
         model.hub_damping_x_n_s_per_m / (mL * Omega),
         model.hub_damping_y_n_s_per_m / (mL * Omega),
     )
+
+
+def support_parameters(model, Omega, support):
+    """The support's inputs of the generated equations by name, nondimensional, in their order.
+
+    ``support = "pitch_roll"``: ``xi_h``, ``I_x``, ``I_y`` and the landing
+    gear's ``K_x, K_y, C_x, C_y`` (:func:`landing_gear`), the inputs of
+    ``contract.LINEAR_MULTIBLADE`` after the blade's; ``"hub_xy"``: the
+    translating hub's ``mu, kappa, gamma`` (:func:`hub_support`,
+    ``contract.HUB_XY_INPUTS``). ``model`` holds the fields (a model or its
+    points), ``support`` is the model's.
+    """
+    if support == "hub_xy":
+        return dict(zip(HUB_XY_INPUTS, hub_support(model, Omega)))
+    return {"xi_h": model.xi_h, "I_x": model.I_x, "I_y": model.I_y, **dict(zip(("K_x", "K_y", "C_x", "C_y"), landing_gear(model, Omega)))}
 
 
 def landing_gear(model, Omega):

@@ -51,11 +51,10 @@ from ..operating_point import (
     blade_alpha,
     coulomb_ratio,
     damping_ratio_of_viscous,
-    hub_support,
-    landing_gear,
     rpm_to_rad_s,
     spring_coefficients,
     stiffness_ratio,
+    support_parameters,
 )
 from .constants import DEFAULT_EPS_M_S, QUADRATURE_POINTS
 from .options import RunOptions, check_rpm, scalar
@@ -285,7 +284,7 @@ def _system(model, rpm, elastomer, kinematics, eps_m_s, spring_order):
     spring = [stiffness * float(a) for a in spring_coefficients(model, Omega, spring_order)]
     zero = np.zeros(model.blades)
     shared = {
-        **_support_parameters(model, Omega),
+        **{name: float(value) for name, value in support_parameters(model, Omega, model.support).items()},
         # epshat only divides inside tanh, which is multiplied by fhat = 0 for the linear law
         "epshat": eps_m_s / (L * Omega) if nonlinear else 1.0,
         "xhat_c": model.calibrated_deflection_m / L,
@@ -305,12 +304,3 @@ def _system(model, rpm, elastomer, kinematics, eps_m_s, spring_order):
     return TimeDomainSystem(rpm, Omega, elastomer, kinematics, extrapolation, model.calibrated_deflection_m, omega1, Psi1, Phi1, J, {**shared, **per_blade}, p, L,
                             model.blades, model.blade_stiffness_scale, model.blade_damping_scale, code)
 
-
-def _support_parameters(model, Omega):
-    """The support's shared parameters of ``p`` (``contract.TIME_SUPPORT_SHARED``, nondimensional): the pitch/roll
-    support's ``xi_h``, ``I_x``, ``I_y`` and landing gear, or the translating hub's ``operating_point.hub_support``."""
-    if model.support == "hub_xy":
-        names = contract.TIME_SUPPORT_SHARED["hub_xy"][:6]
-        return dict(zip(names, (float(v) for v in hub_support(model, Omega))))
-    K_x, K_y, C_x, C_y = (float(v) for v in landing_gear(model, Omega))
-    return {"xi_h": model.xi_h, "I_x": model.I_x, "I_y": model.I_y, "K_x": K_x, "K_y": K_y, "C_x": C_x, "C_y": C_y}
