@@ -74,9 +74,6 @@ EXTRAPOLATED_VARIANTS = tuple((e, k, "polynomial") for e, k in VARIANTS) + tuple
     (e, k, x) for x in contract.EXTRAPOLATIONS if x != "polynomial" for e, k in VARIANTS if e in contract.TIME_EXTRAPOLATED_LAWS
 )
 
-#: The variants emitted on each support: every one on the pitch/roll support; on the translating hub
-#: the linear law with linear kinematics alone (its Floquet analysis; the nonlinear runs are the seed's).
-SUPPORT_VARIANTS = {"pitch_roll": EXTRAPOLATED_VARIANTS, "hub_xy": (("linear", "linear", "polynomial"),)}
 
 _SHARED = {str(s): s for s in (rf.xi_h, rf.I_x, rf.I_y, rf.K_x, rf.K_y, rf.C_x, rf.C_y, rf.epshat, blade.xhat_c, hub_xy.mu_x,
                                hub_xy.mu_y, hub_xy.kappa_x, hub_xy.kappa_y, hub_xy.gamma_x, hub_xy.gamma_y)}
@@ -163,9 +160,9 @@ def jacobi_integral(N, elastomer="nonlinear", kinematics="nonlinear", extrapolat
 
 
 def modal_integral_symbols(N, support="pitch_roll"):
-    """The modal integral symbols ``J[...]`` in registry order (shared by all variants of the support, ``SUPPORT_VARIANTS``)."""
+    """The modal integral symbols ``J[...]`` in registry order (shared by all variants, ``EXTRAPOLATED_VARIANTS``)."""
     orders = {tuple(rf.rotating_frame_equations(N, e, k, extrapolation=x, support=support).modal.integrands)
-              for e, k, x in SUPPORT_VARIANTS[support]}
+              for e, k, x in EXTRAPOLATED_VARIANTS}
     if len(orders) != 1:
         raise ValueError(f"the variants use different modal integrals: {orders}")
     return orders.pop()
@@ -173,7 +170,7 @@ def modal_integral_symbols(N, support="pitch_roll"):
 
 def modal_integrand_function(N, support="pitch_roll"):
     """``modal_integrands(xi, phi, dphi, ddphi, S) -> J``, the integrands in registry order."""
-    elastomer, kinematics, extrapolation = SUPPORT_VARIANTS[support][0]
+    elastomer, kinematics, extrapolation = EXTRAPOLATED_VARIANTS[0]
     registry = rf.rotating_frame_equations(N, elastomer, kinematics, extrapolation=extrapolation, support=support).modal.integrands
     slots = sp.symbols("phi_ dphi ddphi S_", real=True)
     rule = {phi.diff(xi, 2): slots[2], phi.diff(xi): slots[1], phi: slots[0], S: slots[3]}
@@ -270,7 +267,7 @@ def functions(settings):
         "energy": "Jacobi integral h = sum q' dL/dq' - L (constant with the fuselage locked and no damping)",
     }
     support_state = {"pitch_roll": "theta_y, theta_x", "hub_xy": "x/L, y/L"}[support]
-    for elastomer, kinematics, extrapolation in SUPPORT_VARIANTS[support]:
+    for elastomer, kinematics, extrapolation in EXTRAPOLATED_VARIANTS:
         parts = dict(zip(contract.TIME_PARTS, variant_functions(N, elastomer, kinematics, extrapolation, support)))
         law = elastomer if extrapolation == "polynomial" else f"{elastomer} ({extrapolation} beyond xhat_c = x_c/L)"
         what = f"{law} elastomer, {kinematics} kinematics; Y = (z_0..z_{N - 1}, {support_state}), tau = Omega t"

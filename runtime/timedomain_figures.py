@@ -63,8 +63,29 @@ def _verdict_line(result):
             + (" - " + ", ".join(flags) if flags else ""))
 
 
+def _support_histories(result):
+    """``(((label, values), (label, values)), axis label)`` of the support's motion: roll and pitch (deg), or the hub's x and y (mm)."""
+    if result.system.support == "hub_xy":
+        return (("hub x", result.hub_mm[:, 0]), ("hub y", result.hub_mm[:, 1])), "hub displacement (mm)"
+    return ((r"roll $\theta_x$", result.roll_deg), (r"pitch $\theta_y$", result.pitch_deg)), "fuselage angle (deg)"
+
+
+def _response(result):
+    """``(values, axis label)`` of the response the verdict judges: the roll (deg), or the hub's ``h = max(|x|, |y|)`` (mm)."""
+    if result.system.support == "hub_xy":
+        return np.max(np.abs(result.hub_mm), axis=1), r"hub $h = \max(|x|, |y|)$ (mm)"
+    return result.roll_deg, r"roll $\theta_x$ (deg)"
+
+
+def _disturbance(initial):
+    """The initial disturbance of a run, for titles: ``roll0 .. deg`` or ``hub x0 .. mm``."""
+    if hasattr(initial, "hub_x0_mm"):
+        return f"hub x0 {initial.hub_x0_mm:g} mm" + (f", y0 {initial.hub_y0_mm:g} mm" if initial.hub_y0_mm else "")
+    return f"roll0 {initial.roll0_deg:g} deg"
+
+
 def time_histories(result, path=None, onset_mm: float | None = None, title: str = "", *, axes=None) -> Figure:
-    """Two panels over time (s): every blade's elastomer deflection (mm), and fuselage pitch and roll (deg).
+    """Two panels over time (s): every blade's elastomer deflection (mm), and fuselage pitch and roll (deg) or the hub's x and y (mm).
 
     Parameters
     ----------
@@ -90,9 +111,10 @@ def time_histories(result, path=None, onset_mm: float | None = None, title: str 
     _range_lines(ax_b, onset_mm, result.system.calibrated_deflection_m * 1e3)
     ax_b.set_ylabel("elastomer deflection $D_k$ (mm)")
     ax_b.legend(fontsize=7, ncol=3, loc="upper right")
-    ax_f.plot(t, result.roll_deg, color="tab:red", lw=0.9, label=r"roll $\theta_x$")
-    ax_f.plot(t, result.pitch_deg, color="tab:orange", lw=0.9, label=r"pitch $\theta_y$")
-    ax_f.set_ylabel("fuselage angle (deg)")
+    (first, second), ylabel = _support_histories(result)
+    ax_f.plot(t, first[1], color="tab:red", lw=0.9, label=first[0])
+    ax_f.plot(t, second[1], color="tab:orange", lw=0.9, label=second[0])
+    ax_f.set_ylabel(ylabel)
     ax_f.set_xlabel("time (s)")
     ax_f.legend(fontsize=8, loc="upper right")
     for ax in (ax_b, ax_f):
@@ -139,10 +161,10 @@ def hub_histories(result, path=None, title: str = "", *, axes=None) -> Figure:
 
 
 def elastomer_comparison(nonlinear, linear, path=None, onset_mm: float | None = None, title: str = "", *, axes=None) -> Figure:
-    """The same case with the nonlinear law and the linear equivalent: roll (deg) and blade 1's deflection (mm).
+    """The same case with the nonlinear law and the linear equivalent: the response judged (roll, or hub ``h``) and blade 1's deflection (mm).
 
     ``nonlinear`` and ``linear`` are the two :class:`SimulationResult`; ``path``,
-    ``onset_mm`` (default: the nonlinear run's), ``title`` and ``axes`` (roll,
+    ``onset_mm`` (default: the nonlinear run's), ``title`` and ``axes`` (response,
     then deflection) as for :func:`time_histories`. Returns the figure.
     """
     return law_comparison({"nonlinear": nonlinear, "linear": linear}, path, onset_mm, title, axes=axes)
@@ -153,13 +175,13 @@ _RUN_NAMES = {"nonlinear": "nonlinear law", "linear": "linear K_eq, C_eq"}
 
 
 def law_comparison(runs: dict, path=None, onset_mm: float | None = None, title: str = "", *, axes=None) -> Figure:
-    """The same case with several laws (``{name: SimulationResult}``): roll (deg) and blade 1's deflection (mm).
+    """The same case with several laws (``{name: SimulationResult}``): the response judged (roll in deg, or hub ``h`` in mm) and blade 1's deflection (mm).
 
     The first run is drawn solid, the others dashed and dotted; the deflection
     axis carries the first run's calibrated range and ``onset_mm`` (default:
     the first run's onset of negative stiffness; the lines of a run with
     another extrapolation are in its legend entry). ``path``, ``title`` and
-    ``axes`` (roll, then deflection) as for :func:`time_histories`. Returns the figure.
+    ``axes`` (response, then deflection) as for :func:`time_histories`. Returns the figure.
     """
     fig, (ax_f, ax_b), made = axes_or_new(axes, 2, 1, figsize=(8, 6.5), sharex=True)
     first = next(iter(runs.values()))
@@ -167,17 +189,17 @@ def law_comparison(runs: dict, path=None, onset_mm: float | None = None, title: 
     lines = []
     for (name, result), style in zip(runs.items(), ("-", "--", ":", "-.")):
         label = _RUN_NAMES.get(name, name)
-        ax_f.plot(result.t, result.roll_deg, style, lw=0.9, label=f"{label}: {result.verdict.verdict}")
+        ax_f.plot(result.t, _response(result)[0], style, lw=0.9, label=f"{label}: {result.verdict.verdict}")
         ax_b.plot(result.t, result.deflection_mm[:, 0], style, lw=0.9, label=label)
         lines.append(f"{label}: {_verdict_line(result)}")
     _range_lines(ax_b, onset_mm, first.system.calibrated_deflection_m * 1e3)
-    ax_f.set_ylabel(r"roll $\theta_x$ (deg)")
+    ax_f.set_ylabel(_response(first)[1])
     ax_b.set_ylabel("blade 1 deflection (mm)")
     ax_b.set_xlabel("time (s)")
     for ax in (ax_f, ax_b):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, loc="upper right")
-    ax_f.set_title(f"{first.system.rpm:g} rpm, roll0 {first.initial.roll0_deg:g} deg\n" + "\n".join(lines) + (f"\n{title}" if title else ""),
+    ax_f.set_title(f"{first.system.rpm:g} rpm, {_disturbance(first.initial)}\n" + "\n".join(lines) + (f"\n{title}" if title else ""),
                    fontsize=7)
     return finish_figure(fig, path, made)
 
@@ -197,7 +219,7 @@ def _edges(values):
 
 def stability_map(frame, path=None, unstable_ranges: dict | None = None, boundary=None, title: str = "", *, ax=None,
                   predicted=None) -> Figure:
-    """Verdict of each ``(rpm, roll0_deg)`` cell (``(rpm, hub_x0_mm)`` of an articulated map), with the eigenanalysis's unstable speeds as dashed lines.
+    """Verdict of each ``(rpm, roll0_deg)`` cell (``(rpm, hub_x0_mm)`` of a map judged on the hub), with the eigenanalysis's unstable speeds as dashed lines.
 
     ``unstable_ranges``: ``{label: [(rpm_start, rpm_end), ...]}`` (from
     ``studies.unstable_ranges`` of an ``eigen_sweep``); ``boundary``: a
@@ -215,7 +237,7 @@ def stability_map(frame, path=None, unstable_ranges: dict | None = None, boundar
     from matplotlib.patches import Patch
 
     fig, (ax,), made = axes_or_new(ax, figsize=(8.5, 5.5))
-    hub = "hub_x0_mm" in frame  # a map of the articulated rotor (``table.ARTICULATED_COLUMNS``)
+    hub = "hub_x0_mm" in frame  # a map judged on the hub (``table.HUB_COLUMNS``, ``table.ARTICULATED_COLUMNS``)
     if hub:
         frame = frame.rename(columns={"hub_x0_mm": "roll0_deg"})
     order = list(VERDICT_STYLE)

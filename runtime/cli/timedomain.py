@@ -76,19 +76,21 @@ def register(subparsers):
         "disturbance with IDAS. Model: the baseline with the time-domain support damping (zeta_roll 0.082, "
         "zeta_pitch 0.0529), then --config, then the flags. CSV columns: t_s,tau,z_k...,deflection_k_mm...,pitch_deg,"
         "roll_deg, then the rates z_k_rate...,pitch_rate_deg_s,roll_rate_deg_s and the fixed-frame lag coordinates "
-        "z_collective,z_cos_1,z_sin_1,...[,z_differential]. With --config hammond1974 (or any model of rotor = articulated): "
+        "z_collective,z_cos_1,z_sin_1,...[,z_differential]. With a --config of rotor = bearingless and support = hub_xy: from "
+        "the hub displaced by --hub-x0-mm (and --hub-y0-mm), the verdict on the hub's motion, x_mm,y_mm and x_rate_mm_s,"
+        "y_rate_mm_s in place of the angles and their rates. With --config hammond1974 (or any model of rotor = articulated): "
         "from the hub displaced by --hub-x0-mm (and --hub-y0-mm), the verdict on the hub's motion; CSV columns "
         "t_s,tau,zeta_k_deg...,x_mm,y_mm,zeta_k_rate_deg_s...,x_rate_mm_s,y_rate_mm_s,z_collective_deg,z_cos_1_deg,... "
         "(on support = pitch_roll also theta_y_deg,theta_x_deg; docs/articulated.md).",
     )
     sim.add_argument("--rpm", type=float, required=True, help=f"rotor speed [rpm]; {SPEEDS}")
     sim.add_argument("--roll0-deg", type=float, default=None, help=f"initial roll angle [deg]; {ANGLES} (required but for "
-                     "the articulated rotor)")
+                     "a model judged on the hub: the articulated rotor, the translating hub)")
     sim.add_argument("--pitch0-deg", type=float, default=None, help=f"initial pitch angle [deg]; {ANGLES} (default 0)")
     sim.add_argument("--hub-x0-mm", type=float, default=None, help=f"initial hub displacement in x [mm] of a model of "
-                     f"rotor = articulated (required there, in place of --roll0-deg); {HUB}")
+                     f"rotor = articulated or support = hub_xy (required there, in place of --roll0-deg); {HUB}")
     sim.add_argument("--hub-y0-mm", type=float, default=None, help=f"initial hub displacement in y [mm] of a model of "
-                     f"rotor = articulated; {HUB} (default 0)")
+                     f"rotor = articulated or support = hub_xy; {HUB} (default 0)")
     _add_common(sim)
     sim.add_argument("--out", metavar="FILE.csv", help="time histories to write")
     sim.add_argument("--plot", metavar="FILE.png", help="figure of the time histories (.png, .svg or .pdf)")
@@ -101,7 +103,8 @@ def register(subparsers):
         help="verdict over rotor speed x initial roll (parallel, resumable)",
         description="One nonlinear run per (rpm, roll0) cell, on the model of simulate. CSV columns: rpm,roll0_deg,verdict,"
         "growth_rate_per_s,max_elastomer_deflection_mm,left_calibrated_range,negative_stiffness_reached,status,message,"
-        "computed. With --config hammond1974 (or any model of rotor = articulated): one run per (rpm, hub_x0) cell "
+        "computed. With a --config of rotor = bearingless and support = hub_xy: one run per (rpm, hub_x0) cell, column "
+        "hub_x0_mm in place of roll0_deg. With --config hammond1974 (or any model of rotor = articulated): one run per (rpm, hub_x0) cell "
         "(--hub-x0-mm in place of --roll0-deg), columns hub_x0_mm in place of roll0_deg and max_lag_deg in place of "
         "max_elastomer_deflection_mm (the elastomer's flags False). With --adaptive only the cells near a change of verdict are run (see --coarse). Finished cells are "
         "appended as they finish; rerunning with the same --out and settings skips them "
@@ -110,9 +113,9 @@ def register(subparsers):
     smap.add_argument("--rpm", type=range_type("--rpm"), required=True, help=f"rotor speeds start:stop:step [rpm], e.g. 250:700:10; {SPEEDS}")
     smap.add_argument("--roll0-deg", type=range_type("--roll0-deg"), default=None,
                       help=f"initial roll angles [deg], e.g. 0.1:10:0.1; {ANGLES}; at most {td.MAX_MAP_CELLS} cells in all "
-                      "(required but for the articulated rotor)")
+                      "(required but for a model judged on the hub: the articulated rotor, the translating hub)")
     smap.add_argument("--hub-x0-mm", type=range_type("--hub-x0-mm"), default=None,
-                      help=f"initial hub displacements in x [mm] of a model of rotor = articulated, e.g. 1:50:5; {HUB} "
+                      help=f"initial hub displacements in x [mm] of a model of rotor = articulated or support = hub_xy, e.g. 1:50:5; {HUB} "
                       "(required there, in place of --roll0-deg)")
     smap.add_argument("--boundary", action="store_true", help="bisect the initial roll per speed for the stability boundary "
                       "(between the smallest and largest --roll0-deg, down to their spacing); writes FILE_boundary.csv too")
@@ -135,22 +138,23 @@ def register(subparsers):
 def model_of(args):
     """``time_domain_model()`` overlaid by the fields of ``--config``, then by the model flags.
 
-    A ``--config`` of the articulated rotor is its
-    model as the file gives it; the flags of the seed's elastomer, kinematics
-    and initial roll are then refused, naming the flag and the configuration.
+    A ``--config`` of another configuration than the seed's (the bearingless
+    rotor on the translating hub, the articulated rotor) is its model as the
+    file gives it; the flags that do not apply to it are then refused, naming
+    the flag and the configuration.
     """
     from dataclasses import fields
 
+    from .. import generated
+    from ..contract import CONFIGURATIONS
     from ..parameters import BLADE_FACTORS, Model, read_config, time_domain_model
 
-    # validates the file and the flags (over Model()'s defaults); the articulated rotor's support is checked below
-    model = model_from_args(args, configurations=(("bearingless", "pitch_roll"), ("articulated", "hub_xy"), ("articulated", "pitch_roll")))
+    # validates the file and the flags (over Model()'s defaults)
+    model = model_from_args(args, configurations=CONFIGURATIONS)
     factors = {name: getattr(args, name) for name in BLADE_FACTORS if getattr(args, name, None) is not None}
-    if model.rotor != Model.rotor:
-        from ..timedomain.articulated_system import check_model
-
-        check_model(model)
-        _refuse_seed_flags(args, model)
+    if (model.rotor, model.support) != (Model.rotor, Model.support):
+        generated.for_model(model).check_blades(model)
+        _refuse_flags(args, model)
         return model.replace(**factors)
     given = {f.name for f in fields(Model) if getattr(args, f.name, None) is not None} - set(factors)
     if getattr(args, "config", None):
@@ -159,36 +163,43 @@ def model_of(args):
     return time_domain_model(**{name: getattr(model, name) for name in given}).replace(**factors)
 
 
-def _refuse_seed_flags(args, model):
-    """``ValidationError`` naming the first flag of the seed's elastomer, kinematics or roll given for an articulated ``model``.
+def _refuse_flags(args, model):
+    """``ValidationError`` naming the first flag given that does not apply to ``model`` (not of the seed's configuration).
 
-    The messages spell the flags themselves (no ``parameter`` for ``cli.translate`` to replace).
+    The pitch/roll support's disturbance and bisection do not apply to a model
+    judged on the hub; the seed's elastomer and kinematics flags, and
+    ``--compare``, not to the articulated rotor. The messages spell the flags
+    themselves (no ``parameter`` for ``cli.translate`` to replace).
     """
     from ..errors import ValidationError
 
     where = f"--config {args.config} is a model of rotor = {model.rotor} with support = {model.support}"
+    articulated = model.rotor == "articulated"
     for flag, dest in SEED_RUN_FLAGS.items():
-        if getattr(args, dest, None) is not None:
+        if articulated and getattr(args, dest, None) is not None:
             raise ValidationError(f"{flag} is an option of the bearingless rotor's elastomer and kinematics; {where}, whose lag "
                                   "dampers are linear and whose hinge kinematics are exact: leave it out")
     for flag in ("--roll0-deg", "--pitch0-deg", "--compare", "--boundary"):
         dest = flag[2:].replace("-", "_")
-        if getattr(args, dest, None) not in (None, False):
+        if (articulated or flag != "--compare") and getattr(args, dest, None) not in (None, False):
             raise ValidationError(f"{flag} is the pitch/roll support's; {where}: "
                                   + ("give --hub-x0-mm, the initial hub displacement" if "0-deg" in flag else
                                      "the articulated rotor has one damper law" if flag == "--compare" else "use --adaptive"))
 
 
 def _initial(args, model):
-    """The initial condition of the flags: ``hub_x0_mm`` for the articulated rotor (on either support), ``roll0_deg`` for the seed, each required there."""
+    """The initial disturbance of the flags (``hub.disturbance_of``): ``hub_x0_mm`` for a model judged on the hub, ``roll0_deg`` for the seed, each required there."""
     from ..errors import ValidationError
+    from ..timedomain.hub import disturbance_of
 
-    wanted, other = ("hub_x0_mm", "roll0_deg") if model.rotor == "articulated" else ("roll0_deg", "hub_x0_mm")
+    wanted = disturbance_of(model)
+    other = "roll0_deg" if wanted == "hub_x0_mm" else "hub_x0_mm"
     flag = "--" + wanted.replace("_", "-")
+    where = f"a model of rotor = {model.rotor} with support = {model.support}"
     if getattr(args, other) is not None:
-        raise ValidationError(f"--{other.replace('_', '-')} is not a disturbance of a model of rotor = {model.rotor}: give {flag}")
+        raise ValidationError(f"--{other.replace('_', '-')} is not a disturbance of {where}: give {flag}")
     if getattr(args, wanted) is None:
-        raise ValidationError(f"{flag} is required (the initial disturbance of a model of rotor = {model.rotor})")
+        raise ValidationError(f"{flag} is required (the initial disturbance of {where})")
     return wanted
 
 
@@ -203,19 +214,25 @@ def _options(args):
 def run_simulate(args):
     from .. import timedomain_figures
     from ..output import write_csv
-    from ..timedomain import InitialCondition, simulate
+    from ..timedomain import HubInitialCondition, InitialCondition, simulate
 
     check_outputs(args)
     if args.compare:
         check_outputs(argparse.Namespace(plot=args.compare))
     model = model_of(args)
     options = _options(args)
-    if _initial(args, model) == "hub_x0_mm":
-        return _simulate_hub(args, model, options)
-    if args.hub_y0_mm is not None:
-        raise ValidationError("--hub-y0-mm is not a disturbance of a model of rotor = bearingless: give --roll0-deg")
-    pitch0_deg = args.pitch0_deg if args.pitch0_deg is not None else 0.0
-    initial = InitialCondition(roll0_deg=args.roll0_deg, pitch0_deg=pitch0_deg)
+    on_hub = _initial(args, model) == "hub_x0_mm"
+    if model.rotor == "articulated":
+        return _simulate_articulated(args, model, options)
+    if on_hub:
+        initial = HubInitialCondition(hub_x0_mm=args.hub_x0_mm, hub_y0_mm=args.hub_y0_mm if args.hub_y0_mm is not None else 0.0)
+        disturbance = f"hub x0 {args.hub_x0_mm:g} mm"
+    else:
+        if args.hub_y0_mm is not None:
+            raise ValidationError("--hub-y0-mm is not a disturbance of a model of rotor = bearingless with support = pitch_roll: "
+                                  "give --roll0-deg")
+        initial = InitialCondition(roll0_deg=args.roll0_deg, pitch0_deg=args.pitch0_deg if args.pitch0_deg is not None else 0.0)
+        disturbance = f"roll0 {args.roll0_deg:g} deg"
     result = simulate(model, args.rpm, options=options, initial=initial)
     if args.out:
         write_csv(result.to_frame().reset_index(), args.out)
@@ -229,14 +246,14 @@ def run_simulate(args):
         timedomain_figures.elastomer_comparison(nonlinear, linear, args.compare)
     v = result.verdict
     return _finish(args, result, [
-        f"{args.rpm:g} rpm, roll0 {args.roll0_deg:g} deg: {v.verdict} (growth rate {_rate(v)}; {v.reason})",
+        f"{args.rpm:g} rpm, {disturbance}: {v.verdict} (growth rate {_rate(v)}; {v.reason})",
         f"largest elastomer deflection {v.max_elastomer_deflection_mm:.4g} mm"
         + ("; LEFT the calibrated range (2 mm)" if v.left_calibrated_range else "")
         + ("; REACHED the negative-stiffness region" if v.negative_stiffness_reached else ""),
     ])
 
 
-def _simulate_hub(args, model, options):
+def _simulate_articulated(args, model, options):
     """``groundres simulate`` of the articulated rotor."""
     from .. import timedomain_figures
     from ..output import write_csv
@@ -292,7 +309,8 @@ def run_stability_map(args):
     if args.boundary:
         check_writable(boundary_path, "--boundary")
     model = model_of(args)
-    disturbance = {_initial(args, model): args.hub_x0_mm if model.rotor == "articulated" else args.roll0_deg}
+    wanted = _initial(args, model)
+    disturbance = {wanted: getattr(args, wanted)}
     options = _options(args)
     run = {"out": args.out, "jobs": args.jobs if args.jobs is not None else (os.cpu_count() or 1), "scheduler": args.scheduler,
            "progress": not args.no_progress, "options": options.replace(stop_when_decayed=True)}

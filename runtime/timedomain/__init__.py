@@ -23,11 +23,14 @@ One run (:func:`simulate`) goes through these stages, one module each:
 ``table``           the map's CSV: schema, settings file, resuming
 ``executors``       where a map's cells run: this process, a process pool, Dask
 ``constants``       defaults, allowed ranges, status codes (imports nothing heavy)
+``hub``             runs judged on the hub: initial hub displacement, response, decay
 ==================  ===================================================================
 
-The articulated rotor on the translating hub (an ``ArticulatedModel``) has
-its own operating point, initial hub displacement, bounds, verdict on the hub
-and result in ``articulated_system``; :func:`simulate` and :func:`stability_map`
+The bearingless rotor on the translating hub (a ``BearinglessHubModel``)
+runs through the same stages, from the hub displaced and judged on the hub's
+motion (``hub``). The articulated rotor (an ``ArticulatedModel``, on either
+support) has its own operating point, bounds, verdict on the hub and result
+in ``articulated_system``; :func:`simulate` and :func:`stability_map`
 dispatch to it, and it runs through the same ``solver`` and ``forms``.
 
 The names below are imported from their modules on first use, so that
@@ -55,7 +58,7 @@ _EXPORTS = {
     "jacobi_integral": "result",
     "multiblade": "result",
     "simulate": "simulation",
-    "HubInitialCondition": "articulated_system",
+    "HubInitialCondition": "hub",
     "ArticulatedResult": "articulated_system",
     "stability_map": "maps",
     "stability_boundary": "maps",

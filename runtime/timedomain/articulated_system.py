@@ -51,9 +51,10 @@ from .. import articulated, contract, generated
 from ..errors import ValidationError
 from ..operating_point import rpm_to_rad_s
 from ..parameters import ArticulatedModel
-from .bounds import Bounds, Decay
-from .constants import HUB_DIVERGENCE_MM, HUB_RANGE_MM, LAG_DIVERGENCE_DEG
+from .bounds import Bounds
+from .constants import HUB_DIVERGENCE_MM, LAG_DIVERGENCE_DEG
 from .forms import Equations
+from .hub import HubDecay, HubInitialCondition, hub_displacement_m, hub_signal
 from .options import RunOptions, check_rpm, scalar
 from .result import Samples, json_ready, multiblade
 from .solver import Solver
@@ -130,55 +131,9 @@ def _system(model, rpm):
                              model.blade_stiffness_scale, model.blade_damping_scale, model.support, hub_scale, equations)
 
 
-@dataclass(frozen=True)
-class HubInitialCondition:
-    """Where an articulated run starts: the hub displaced (mm), at rest; the blades at rest.
-
-    Attributes
-    ----------
-    hub_x0_mm, hub_y0_mm : float
-        Initial hub displacement in x and y (mm), within ``HUB_RANGE_MM``.
-    """
-
-    hub_x0_mm: float = 0.0
-    hub_y0_mm: float = 0.0
-
-    def __post_init__(self):
-        for name in ("hub_x0_mm", "hub_y0_mm"):
-            value = scalar(name, getattr(self, name))
-            HUB_RANGE_MM.check(name, value)
-            object.__setattr__(self, name, value)
-
-    def to_dict(self):
-        """The fields as a JSON-ready dict."""
-        return asdict(self)
-
-    def state(self, blades, hub_scale=(1.0, 1.0)):
-        """``(Y, Y')`` at ``tau = 0``: the support's coordinates that displace the hub so (``ArticulatedSystem.hub_scale``), ``Y' = 0``."""
-        q = np.zeros(blades + 2)
-        q[blades:] = np.array([self.hub_x0_mm, self.hub_y0_mm]) * 1e-3 / np.asarray(hub_scale)
-        return q, np.zeros(blades + 2)
-
-
 def hub_bounds(system: ArticulatedSystem) -> Bounds:
     """The divergence bounds: each ``|zeta_k|`` within ``LAG_DIVERGENCE_DEG``, the hub's ``|x|`` and ``|y|`` within ``HUB_DIVERGENCE_MM``."""
     return Bounds(system.blades, np.radians(LAG_DIVERGENCE_DEG), HUB_DIVERGENCE_MM * 1e-3 / abs(system.hub_scale[0]))
-
-
-def hub_signal(hub_m):
-    """The response the verdict judges: ``h = max(|x|, |y|)`` (m) of the hub displacements ``hub_m`` (last axis ``x, y``)."""
-    return np.max(np.abs(hub_m), axis=-1)
-
-
-class HubDecay(Decay):
-    """The hub's ``h`` (:func:`hub_signal`) below the verdict's floor over a whole chunk, as a terminal event (status 2)."""
-
-    def __init__(self, blades, atol, hub_scale=(1.0, 1.0)):
-        super().__init__(blades, atol)
-        self.hub_scale = np.asarray(hub_scale)
-
-    def signal(self, samples):
-        return hub_signal(samples[:, self.roll - 1 : self.roll + 1] * self.hub_scale)
 
 
 @dataclass(frozen=True)
@@ -288,8 +243,7 @@ class ArticulatedResult(Samples):
 
     @property
     def hub_mm(self):
-        N = self.system.blades
-        return self.state[:, N : N + 2] * np.asarray(self.system.hub_scale) * 1e3
+        return hub_displacement_m(self.state, self.system.blades, self.system.hub_scale) * 1e3
 
     @property
     def lag_fixed_frame(self):
@@ -318,7 +272,7 @@ class ArticulatedResult(Samples):
         columns.update({f"zeta_{k}_deg": self.lag_deg[:, k] for k in range(N)})
         columns["x_mm"], columns["y_mm"] = self.hub_mm.T
         columns.update({f"zeta_{k}_rate_deg_s": np.degrees(rates[:, k] * Omega) for k in range(N)})
-        columns["x_rate_mm_s"], columns["y_rate_mm_s"] = (rates[:, N : N + 2] * np.asarray(self.system.hub_scale) * Omega * 1e3).T
+        columns["x_rate_mm_s"], columns["y_rate_mm_s"] = (hub_displacement_m(rates, N, self.system.hub_scale) * Omega * 1e3).T
         if self.system.support == "pitch_roll":
             columns["theta_y_deg"], columns["theta_x_deg"] = np.degrees(self.state[:, N : N + 2]).T
         names, fixed = self.lag_fixed_frame
@@ -368,7 +322,7 @@ def run(model: ArticulatedModel, rpm: float, initial: HubInitialCondition, optio
     solution = Solver(system, options, bounds, decay).solve(q, qd)
     N = system.blades
     tau = 2 * np.pi * np.arange(solution.state.shape[0]) / options.points_per_rev
-    hub_m = solution.state[:, N : N + 2] * np.asarray(system.hub_scale)
+    hub_m = hub_displacement_m(solution.state, N, system.hub_scale)
     verdict = judge_hub(tau / system.Omega, hub_m, solution.state[:, :N], solution.status, solution.message,
                         2 * np.pi / system.Omega, options.fit_revs, options.atol)
     return ArticulatedResult(solution.status, solution.message, tau, solution.state, system, verdict, solution.nsteps, options, initial)

@@ -6,11 +6,13 @@ Terminal events, checked by the solver on the samples it produces:
   deflection ``|D_k| = |L Psi_1 z_k|`` past ``DIVERGENCE_FACTOR`` times the
   escape deflection (:func:`escape_deflection_m`; ``LINEAR_DEFLECTION_BOUND_M``
   when there is none, as with the linear law), a fuselage angle past
-  ``DIVERGENCE_ANGLE_DEG``, or a sample that is not finite. The run keeps the
+  ``DIVERGENCE_ANGLE_DEG`` (on the translating hub: a hub displacement in x
+  or y past ``HUB_DIVERGENCE_MM``), or a sample that is not finite. The run keeps the
   samples up to and including the first one past a bound.
 - :class:`Decay` (status 2), after each chunk, when asked for
   (``stop_when_decayed``): the roll has stayed below the verdict's floor
-  (``verdict.floor``) over the whole chunk; such a run is stable whatever follows.
+  (``verdict.floor``) over the whole chunk; such a run is stable whatever
+  follows (on the translating hub, the hub's ``h``: ``hub.HubDecay``).
 
 The law's physical range: :func:`negative_stiffness_onset_m`, where the
 static force of the elastomer law (the model's extrapolation beyond its
@@ -29,7 +31,8 @@ from .. import generated
 from ..evaluate import evaluate_mapped
 from ..elastomer import negative_stiffness_onset
 from ..parameters import Model
-from .constants import DECAYED, DIVERGED, DIVERGENCE_ANGLE_DEG, DIVERGENCE_FACTOR, LINEAR_DEFLECTION_BOUND_M, STATUS_MESSAGES
+from .constants import (DECAYED, DIVERGED, DIVERGENCE_ANGLE_DEG, DIVERGENCE_FACTOR, HUB_DIVERGENCE_MM, LINEAR_DEFLECTION_BOUND_M,
+                        STATUS_MESSAGES)
 from .system import TimeDomainSystem
 from .verdict import floor_of
 
@@ -153,7 +156,8 @@ class DivergenceBounds(Bounds):
         self.escape_m = _escape(system, backend)
         self.deflection_m = DIVERGENCE_FACTOR * self.escape_m if np.isfinite(self.escape_m) else LINEAR_DEFLECTION_BOUND_M
         z = self.deflection_m / abs(system.deflection_m(np.ones(system.blades)))  # the deflection bound on each |z_k|
-        super().__init__(system.blades, z, np.radians(DIVERGENCE_ANGLE_DEG))
+        support = HUB_DIVERGENCE_MM * 1e-3 / system.length if system.support == "hub_xy" else np.radians(DIVERGENCE_ANGLE_DEG)
+        super().__init__(system.blades, z, support)
 
 
 class Decay:

@@ -89,11 +89,12 @@ DIVERGENCE_ANGLE_DEG = 30.0
 ANGLE_RANGE_DEG = Range(-DIVERGENCE_ANGLE_DEG, DIVERGENCE_ANGLE_DEG, "deg", open_low=True, open_high=True,
                         meaning="initial fuselage roll and pitch (the divergence bound)")
 
-#: The articulated rotor on the translating hub (``articulated_system``): the
-#: run stops at a hub displacement past ``HUB_DIVERGENCE_MM`` in x or y, or a
-#: lag angle past ``LAG_DIVERGENCE_DEG`` (a lag stop's order; the equations
-#: are exact in the angle, the rotor is not built for more). The initial hub
-#: displacement is within the bound.
+#: Runs judged on the hub (``hub``: the bearingless rotor on the translating
+#: hub, the articulated rotor): the run stops at a hub displacement past
+#: ``HUB_DIVERGENCE_MM`` in x or y; the articulated rotor's also at a lag angle
+#: past ``LAG_DIVERGENCE_DEG`` (a lag stop's order; the equations are exact in
+#: the angle, the rotor is not built for more). The initial hub displacement
+#: is within the bound.
 HUB_DIVERGENCE_MM = 500.0
 LAG_DIVERGENCE_DEG = 30.0
 HUB_RANGE_MM = Range(-HUB_DIVERGENCE_MM, HUB_DIVERGENCE_MM, "mm", open_low=True, open_high=True,

@@ -1,10 +1,11 @@
 """Stability map of the nonlinear rotor/fuselage over rotor speed x initial roll disturbance, and its boundary.
 
 Each cell ``(rpm, roll0_deg)`` is one time-domain run (every other initial
-condition zero) and its verdict; for the articulated rotor (an
-``ArticulatedModel``, on either support) a cell is ``(rpm, hub_x0_mm)``, the hub displaced
-in x (:mod:`.articulated_system`), and the CSV's columns are
-``table.ARTICULATED_COLUMNS``. A map:
+condition zero) and its verdict; for a model judged on the hub
+(:func:`.hub.disturbance_of`) a cell is ``(rpm, hub_x0_mm)``, the hub displaced in x,
+and the CSV's columns are ``table.HUB_COLUMNS`` (the bearingless rotor on the
+translating hub) or ``table.ARTICULATED_COLUMNS`` (the articulated rotor, an
+``ArticulatedModel`` on either support, :mod:`.articulated_system`). A map:
 
 - checks every input once, at the door (the run options by
   :class:`~.options.RunOptions`, the speeds and angles by their ranges, the
@@ -46,15 +47,16 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import GroundresError, ValidationError
-from ..parameters import ArticulatedModel, Model, time_domain_model
+from ..parameters import ArticulatedModel, BearinglessHubModel, Model, time_domain_model
 from . import articulated_system
+from .hub import HubInitialCondition, disturbance_of
 from .constants import DEFAULT_COARSE, HUB_RANGE_MM, MAX_COARSE, MAX_MAP_CELLS
 from .executors import executor as make_executor
 from .options import InitialCondition, RunOptions, check_angles, check_rpm, scalar
 from .refine import Frontier, Refinement, inferred_row
 from .simulation import checked, run
 from .system import check_extrapolation
-from .table import ARTICULATED_COLUMNS, COLUMNS, SETTINGS_FORMAT, MapTable, key, one_line
+from .table import ARTICULATED_COLUMNS, COLUMNS, HUB_COLUMNS, SETTINGS_FORMAT, MapTable, key, one_line
 
 #: The run options of a map unless given: a cell whose roll has decayed below
 #: the floor is stable whatever follows, so the map stops it there.
@@ -66,22 +68,31 @@ if TYPE_CHECKING:
 BOUNDARY_COLUMNS = ("rpm", "roll0_stable_deg", "roll0_not_stable_deg", "boundary_roll0_deg", "verdict_above", "note")
 
 
-def run_cell(model: Model | ArticulatedModel, cell: tuple[float, float], options: RunOptions) -> dict:
+def map_columns(model: Model | BearinglessHubModel | ArticulatedModel) -> tuple:
+    """The CSV's columns of a map of ``model``: ``COLUMNS``, ``table.HUB_COLUMNS`` or ``table.ARTICULATED_COLUMNS``."""
+    if isinstance(model, ArticulatedModel):
+        return ARTICULATED_COLUMNS
+    return COLUMNS if disturbance_of(model) == "roll0_deg" else HUB_COLUMNS
+
+
+def run_cell(model: Model | BearinglessHubModel | ArticulatedModel, cell: tuple[float, float], options: RunOptions) -> dict:
     """One cell ``(rpm, roll0_deg)``: its row (a dict of ``COLUMNS``); never raises but on Ctrl-C.
 
-    An ``ArticulatedModel``'s cell is ``(rpm, hub_x0_mm)``, its row the same
-    dict (``table.ARTICULATED_COLUMNS`` spells it): ``roll0_deg`` holds
-    ``hub_x0_mm``, ``max_elastomer_deflection_mm`` the largest lag angle
-    (deg), the elastomer's flags are false.
+    A cell of a model judged on the hub is ``(rpm, hub_x0_mm)``, its row the
+    same dict (:func:`map_columns` spells it): ``roll0_deg`` holds
+    ``hub_x0_mm``; an ``ArticulatedModel``'s ``max_elastomer_deflection_mm``
+    holds the largest lag angle (deg), its elastomer's flags are false.
     """
     rpm, roll0_deg = cell
     try:
         if isinstance(model, ArticulatedModel):
-            result = articulated_system.run(model, rpm, articulated_system.HubInitialCondition(hub_x0_mm=roll0_deg), options)
+            result = articulated_system.run(model, rpm, HubInitialCondition(hub_x0_mm=roll0_deg), options)
             v = result.verdict
             largest, left, negative = v.max_lag_deg, False, False
         else:
-            result = run(model, rpm, InitialCondition(roll0_deg=roll0_deg), options)
+            on_hub = disturbance_of(model) == "hub_x0_mm"
+            result = run(model, rpm, HubInitialCondition(hub_x0_mm=roll0_deg) if on_hub else InitialCondition(roll0_deg=roll0_deg),
+                         options)
             v = result.verdict
             largest, left, negative = v.max_elastomer_deflection_mm, v.left_calibrated_range, v.negative_stiffness_reached
         return {
@@ -112,13 +123,13 @@ def _values(name, values):
 def _inputs(model, rpm, roll0_deg, options, fields, hub_x0_mm=None):
     """The map's inputs checked once, at the door: ``(model, speeds, angles, options)`` (speeds and angles as keys).
 
-    An ``ArticulatedModel``'s "angles" are its initial hub displacements ``hub_x0_mm``.
+    The "angles" of a model judged on the hub are its initial hub displacements ``hub_x0_mm``.
     """
-    model = checked("model", model, (Model, ArticulatedModel)) or time_domain_model()
-    articulated = isinstance(model, ArticulatedModel)
-    name, given = ("hub_x0_mm", hub_x0_mm) if articulated else ("roll0_deg", roll0_deg)
-    if (roll0_deg if articulated else hub_x0_mm) is not None:
-        wrong = "roll0_deg" if articulated else "hub_x0_mm"
+    model = checked("model", model, (Model, BearinglessHubModel, ArticulatedModel)) or time_domain_model()
+    on_hub = disturbance_of(model) == "hub_x0_mm"
+    name, given = ("hub_x0_mm", hub_x0_mm) if on_hub else ("roll0_deg", roll0_deg)
+    if (roll0_deg if on_hub else hub_x0_mm) is not None:
+        wrong = "roll0_deg" if on_hub else "hub_x0_mm"
         raise ValidationError(f"{wrong} is not a disturbance of this model ({describe(model)}): the map's disturbance is {name}",
                               parameter=wrong)
     if rpm is None or given is None:
@@ -128,13 +139,12 @@ def _inputs(model, rpm, roll0_deg, options, fields, hub_x0_mm=None):
     speeds = check_rpm(_values("rpm", rpm))
     from .. import generated
 
-    if articulated:
-        angles = np.asarray(HUB_RANGE_MM.check(name, _values(name, given)), dtype=float)
+    angles = np.asarray(HUB_RANGE_MM.check(name, _values(name, given)), dtype=float) if on_hub else check_angles(name, _values(name, given))
+    if isinstance(model, ArticulatedModel):
         articulated_system.check_model(model)
         articulated_system.check_options(options)
     else:
-        angles = check_angles("roll0_deg", _values("roll0_deg", roll0_deg))
-        generated.check_blades(model)
+        generated.for_model(model).check_blades(model)
         check_extrapolation(model, options)  # before any cell: a refused law is bad input, not a map of failed cells
     speeds = list(dict.fromkeys(key(r, 0.0)[0] for r in speeds))
     angles = list(dict.fromkeys(key(0.0, a)[1] for a in angles))
@@ -163,7 +173,7 @@ def stability_map(model: Model | None = None, rpm: ArrayLike | None = None, roll
 
     Parameters
     ----------
-    model : Model, optional
+    model : Model, BearinglessHubModel or ArticulatedModel, optional
         Used as given. Default: :func:`~groundres.runtime.parameters.time_domain_model`
         (support damping ``zeta_roll = 0.082``, ``zeta_pitch = 0.0529``).
     rpm, roll0_deg : float or 1-d sequence of float
@@ -195,9 +205,11 @@ def stability_map(model: Model | None = None, rpm: ArrayLike | None = None, roll
         The options of every run (default ``MAP_OPTIONS``: 100 revolutions,
         stopped when decayed).
     hub_x0_mm : float or 1-d sequence of float
-        For an ``ArticulatedModel``, in place of ``roll0_deg``: the initial hub
-        displacements in x (mm, within ``constants.HUB_RANGE_MM``); the map's
-        columns are then ``table.ARTICULATED_COLUMNS``.
+        For a model judged on the hub (:func:`.hub.disturbance_of`: a
+        ``BearinglessHubModel`` or an ``ArticulatedModel``), in place of
+        ``roll0_deg``: the initial hub displacements in x (mm, within
+        ``constants.HUB_RANGE_MM``); the map's columns are then
+        :func:`map_columns`'.
     **option_fields
         Fields of :class:`~.options.RunOptions` replacing those of ``options``
         (e.g. ``revs=50``, ``rtol=1e-7``).
@@ -211,13 +223,13 @@ def stability_map(model: Model | None = None, rpm: ArrayLike | None = None, roll
     coarse = _coarse(adaptive, coarse)
     model, speeds, angles, options = _inputs(model, rpm, roll0_deg, options, option_fields, hub_x0_mm)
     if len(speeds) * len(angles) > MAX_MAP_CELLS:
-        raise ValidationError(f"rpm and {'hub_x0_mm' if hub_x0_mm is not None else 'roll0_deg'} make {len(speeds)} x {len(angles)} = {len(speeds) * len(angles)} cells, at "
+        raise ValidationError(f"rpm and {disturbance_of(model)} make {len(speeds)} x {len(angles)} = {len(speeds) * len(angles)} cells, at "
                               f"most {MAX_MAP_CELLS} allowed", parameter="rpm")
     cells = [(r, a) for r in speeds for a in angles]
     runner = make_executor(jobs, scheduler, options.backend)  # before any file is written: a failure leaves none
     try:
         table = MapTable(out, _settings(model, options, "grid", adaptive={"coarse": coarse} if coarse else None),
-                         MAP_OPTIONS.to_dict(), ARTICULATED_COLUMNS if isinstance(model, ArticulatedModel) else COLUMNS)
+                         MAP_OPTIONS.to_dict(), map_columns(model))
     except BaseException:
         runner.close(cancel=True)
         raise
@@ -260,7 +272,7 @@ def _refine(model, refinement, options, table, runner, bar):
     spacing) keeps its run rather than an inference.
     """
     frontier = Frontier(refinement)
-    disturbance = "hub_x0 {} mm" if isinstance(model, ArticulatedModel) else "roll0 {} deg"
+    disturbance = "hub_x0 {} mm" if disturbance_of(model) == "hub_x0_mm" else "roll0 {} deg"
 
     def follow_up(row):  # a row's cell is (rpm, roll0_deg) whatever its CSV calls the disturbance (run_cell)
         run, settled = [], [key(row["rpm"], row["roll0_deg"])]
@@ -435,7 +447,7 @@ def stability_boundary(model: Model | None = None, rpm: ArrayLike | None = None,
     import pandas as pd
 
     _check_progress(progress)
-    if isinstance(model, ArticulatedModel):
+    if model is not None and disturbance_of(checked("model", model, (Model, BearinglessHubModel, ArticulatedModel))) == "hub_x0_mm":
         raise ValidationError(f"the boundary bisects the seed's initial roll; the model is {describe(model)}: use "
                               "stability_map over hub_x0_mm (adaptive=True refines near its boundary)", parameter="model")
     model, speeds, angles, options = _inputs(model, rpm, roll0_deg, options, option_fields)

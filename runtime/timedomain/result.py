@@ -20,6 +20,7 @@ from numpy.typing import ArrayLike
 
 from .. import generated
 from ..evaluate import evaluate_mapped
+from .hub import HubInitialCondition, hub_displacement_m
 from .options import InitialCondition, RunOptions
 from .system import TimeDomainSystem
 from .verdict import Verdict
@@ -101,7 +102,8 @@ class SimulationResult(Samples):
     tau : numpy.ndarray, shape (n_t,)
         Nondimensional sample times ``Omega t``, from 0.
     state : numpy.ndarray, shape (n_t, 2 (N + 2))
-        ``Y = (z_0..z_{N-1}, theta_y, theta_x)`` (nondimensional, rad) then
+        ``Y = (z_0..z_{N-1}, theta_y, theta_x)`` (nondimensional, rad; on
+        the translating hub ``(z_0..z_{N-1}, x/L, y/L)``) then
         ``Y' = dY/dtau``, one row per sample.
     system : TimeDomainSystem
         The operating point (``p``).
@@ -112,8 +114,8 @@ class SimulationResult(Samples):
         Solver steps taken (failed attempts included).
     options : RunOptions
         The options of the run (``backend`` resolved).
-    initial : InitialCondition
-        Where it started.
+    initial : InitialCondition or hub.HubInitialCondition
+        Where it started (the second on the translating hub).
     escape_deflection_m, negative_stiffness_onset_m : float
         The divergence bound's escape deflection and the law's onset of
         negative stiffness (m; ``inf`` if none).
@@ -121,8 +123,10 @@ class SimulationResult(Samples):
     Derived: ``success`` (``status >= 0``); ``t`` the sample times in s and
     ``y = state.T`` (SciPy's ``OdeResult`` layout, ``(n_states, n_t)``);
     ``lag`` ``(n_t, N)``, ``deflection_mm`` (``D_k = L Psi_1 z_k`` in mm),
-    ``pitch_deg``, ``roll_deg``, ``lag_fixed_frame`` (:func:`multiblade`),
-    ``settings`` (the options and the initial condition as one dict).
+    ``pitch_deg``, ``roll_deg`` (the pitch/roll support's), ``hub_mm`` (the
+    hub's ``x, y`` in mm on either support), ``lag_fixed_frame``
+    (:func:`multiblade`), ``settings`` (the options and the initial condition
+    as one dict).
     """
 
     status: int
@@ -133,7 +137,7 @@ class SimulationResult(Samples):
     verdict: Verdict
     nsteps: int
     options: RunOptions
-    initial: InitialCondition
+    initial: InitialCondition | HubInitialCondition
     escape_deflection_m: float
     negative_stiffness_onset_m: float
 
@@ -147,11 +151,21 @@ class SimulationResult(Samples):
 
     @property
     def pitch_deg(self):
-        return np.degrees(self.state[:, self.system.blades])
+        return np.degrees(self._fuselage_angles()[:, 0])
 
     @property
     def roll_deg(self):
-        return np.degrees(self.state[:, self.system.blades + 1])
+        return np.degrees(self._fuselage_angles()[:, 1])
+
+    def _fuselage_angles(self):
+        """``(theta_y, theta_x)`` (rad) at each sample; ``AttributeError`` on the translating hub, which has none."""
+        if self.system.support == "hub_xy":
+            raise AttributeError("a run on the translating hub has no fuselage pitch or roll: its support's motion is hub_mm")
+        return self.state[:, self.system.blades : self.system.blades + 2]
+
+    @property
+    def hub_mm(self):
+        return hub_displacement_m(self.state, self.system.blades, self.system.hub_scale) * 1e3
 
     @property
     def lag_fixed_frame(self):
@@ -169,8 +183,10 @@ class SimulationResult(Samples):
         Columns: ``tau``; ``z_k`` and ``deflection_k_mm`` of each blade;
         ``pitch_deg``, ``roll_deg``; the rates ``z_k_rate`` (``dz_k/dtau``),
         ``pitch_rate_deg_s``, ``roll_rate_deg_s``; the fixed-frame lag
-        coordinates of :func:`multiblade`. ``to_frame().reset_index()`` is the
-        CSV that ``groundres simulate --out`` writes.
+        coordinates of :func:`multiblade`. On the translating hub ``x_mm``,
+        ``y_mm`` and ``x_rate_mm_s``, ``y_rate_mm_s`` in place of the angles
+        and their rates. ``to_frame().reset_index()`` is the CSV that
+        ``groundres simulate --out`` writes.
         """
         import pandas as pd
 
@@ -179,10 +195,18 @@ class SimulationResult(Samples):
         columns = {"tau": self.tau}
         columns.update({f"z_{k}": self.lag[:, k] for k in range(N)})
         columns.update({f"deflection_{k}_mm": self.deflection_mm[:, k] for k in range(N)})
-        columns["pitch_deg"], columns["roll_deg"] = self.pitch_deg, self.roll_deg
+        on_hub = self.system.support == "hub_xy"
+        if on_hub:
+            columns["x_mm"], columns["y_mm"] = self.hub_mm.T
+        else:
+            columns["pitch_deg"], columns["roll_deg"] = self.pitch_deg, self.roll_deg
         columns.update({f"z_{k}_rate": rates[:, k] for k in range(N)})
-        columns["pitch_rate_deg_s"] = np.degrees(rates[:, N] * self.system.Omega)
-        columns["roll_rate_deg_s"] = np.degrees(rates[:, N + 1] * self.system.Omega)
+        if on_hub:
+            columns["x_rate_mm_s"], columns["y_rate_mm_s"] = (hub_displacement_m(rates, N, self.system.hub_scale)
+                                                              * self.system.Omega * 1e3).T
+        else:
+            columns["pitch_rate_deg_s"] = np.degrees(rates[:, N] * self.system.Omega)
+            columns["roll_rate_deg_s"] = np.degrees(rates[:, N + 1] * self.system.Omega)
         names, fixed = self.lag_fixed_frame
         columns.update(dict(zip(names, fixed.T)))
         return pd.DataFrame(columns, index=pd.Index(self.t, name="t_s"))
@@ -192,7 +216,8 @@ class SimulationResult(Samples):
         o, i = self.options, self.initial
         return json_ready({
             "rpm": self.system.rpm, "elastomer": o.elastomer, "kinematics": o.kinematics,
-            "roll0_deg": i.roll0_deg, "pitch0_deg": i.pitch0_deg, "revs": o.revs, "solver": o.solver, "eps_m_s": o.eps_m_s,
+            **(i.to_dict() if self.system.support == "hub_xy" else {"roll0_deg": i.roll0_deg, "pitch0_deg": i.pitch0_deg}),
+            "revs": o.revs, "solver": o.solver, "eps_m_s": o.eps_m_s,
             "status": self.status, "message": self.message, "success": self.success, "nsteps": self.nsteps,
             **self.verdict.to_dict(),
             "escape_deflection_mm": self.escape_deflection_m * 1e3,

@@ -14,8 +14,9 @@ import numpy as np
 
 from .. import generated
 from ..errors import ValidationError
-from ..parameters import ArticulatedModel, Model, time_domain_model
+from ..parameters import ArticulatedModel, BearinglessHubModel, Model, time_domain_model
 from .bounds import Decay, DivergenceBounds, negative_stiffness_onset_m
+from .hub import HubDecay, HubInitialCondition
 from .options import InitialCondition, RunOptions
 from .result import SimulationResult
 from .solver import Solver
@@ -99,17 +100,21 @@ def simulate(
     at the model's reference amplitude ``X``, with the blade mode at ``K_eq``
     exactly as the eigenanalysis computes it.
 
-    An ``ArticulatedModel`` (the articulated rotor, on either support)
-    is run by :mod:`.articulated_system`: its rotating-frame equations, exact
-    in the lag angles, from the hub displaced by ``hub_x0_mm`` (and
-    ``hub_y0_mm``), the verdict on the hub's motion; the arguments of the
-    seed's initial condition and elastomer (``roll0_deg``, ``pitch0_deg``,
-    ``lag0``, ``lag_rate0``, ``elastomer``, ``kinematics``, ``eps_m_s``) are
-    refused for it, as ``hub_x0_mm`` and ``hub_y0_mm`` are for a ``Model``.
+    A ``BearinglessHubModel`` (the bearingless rotor on the translating hub)
+    is run from the hub displaced by ``hub_x0_mm`` (and ``hub_y0_mm``), at
+    rest, bounded by and judged on the hub's motion (:mod:`.hub`); the laws
+    and options are the seed's, ``roll0_deg``, ``pitch0_deg``, ``lag0`` and
+    ``lag_rate0`` are refused for it. An ``ArticulatedModel`` (the articulated
+    rotor, on either support) is run by :mod:`.articulated_system`: its
+    rotating-frame equations, exact in the lag angles, from the hub displaced
+    likewise, the verdict on the hub's motion; the arguments of the seed's
+    initial condition and elastomer (``roll0_deg``, ``pitch0_deg``, ``lag0``,
+    ``lag_rate0``, ``elastomer``, ``kinematics``, ``eps_m_s``) are refused for
+    it, as ``hub_x0_mm`` and ``hub_y0_mm`` are for a ``Model``.
 
     Parameters
     ----------
-    model : Model or ArticulatedModel, optional
+    model : Model, BearinglessHubModel or ArticulatedModel, optional
         Used as given (its support damping included). Default:
         :func:`~groundres.runtime.parameters.time_domain_model`, the spec's
         baseline with the landing-gear damping of spec section 4
@@ -129,18 +134,19 @@ def simulate(
         Initial ``z_k`` and ``dz_k/dtau`` of the ``N`` blades (fields of
         :class:`~.options.InitialCondition`).
     hub_x0_mm, hub_y0_mm : float, optional
-        Initial hub displacement of an ``ArticulatedModel`` (mm, within
+        Initial hub displacement of a ``BearinglessHubModel`` or an ``ArticulatedModel`` (mm, within
         ``constants.HUB_RANGE_MM``; at rest, blades at rest). Default: those
         of ``initial`` (zero).
     options : RunOptions, optional
         All the options of the run (also ``spring_order``, ``points_per_rev``,
         ``chunk_revs``, ``max_num_steps``, ``max_steps_per_rev``, ``fit_revs``).
-    initial : InitialCondition or articulated_system.HubInitialCondition, optional
-        The initial condition (the second for an ``ArticulatedModel``).
+    initial : InitialCondition or hub.HubInitialCondition, optional
+        The initial condition (the second for a model judged on the hub).
 
     Returns
     -------
     SimulationResult or articulated_system.ArticulatedResult
+        (The first for a ``Model`` or a ``BearinglessHubModel``.)
         Status, samples, verdict and the options used. A divergence, a
         solver failure or a spent step budget is a status, not an exception.
 
@@ -151,7 +157,7 @@ def simulate(
     KeyboardInterrupt
         On Ctrl-C, promptly.
     """
-    model = checked("model", model, (Model, ArticulatedModel)) or time_domain_model()
+    model = checked("model", model, (Model, BearinglessHubModel, ArticulatedModel)) or time_domain_model()
     if rpm is None:
         raise ValidationError("rpm (the rotor speed) is required", parameter="rpm")
     hub = _given(hub_x0_mm=hub_x0_mm, hub_y0_mm=hub_y0_mm)
@@ -162,15 +168,24 @@ def simulate(
                            kinematics=kinematics, eps_m_s=eps_m_s)
         return simulate_hub(model, rpm, seed_only, hub, options, initial, _given(
             revs=revs, rtol=rtol, atol=atol, solver=solver, backend=backend, fuselage=fuselage, stop_when_decayed=stop_when_decayed))
-    if hub:
-        raise ValidationError(f"{next(iter(hub))} is the initial hub displacement of the articulated rotor; "
-                              "the model is rotor = bearingless with support = pitch_roll: give roll0_deg (and pitch0_deg)",
-                              parameter=next(iter(hub)))
     options = _replaced(checked("options", options, RunOptions, _DEFAULT_OPTIONS), _given(
         revs=revs, elastomer=elastomer, kinematics=kinematics, rtol=rtol, atol=atol, eps_m_s=eps_m_s, solver=solver,
         backend=backend, fuselage=fuselage, stop_when_decayed=stop_when_decayed,
     ))
-    initial = checked("initial", initial, InitialCondition, _AT_REST).replace(**_given(roll0_deg=roll0_deg, pitch0_deg=pitch0_deg, lag0=lag0, lag_rate0=lag_rate0))
+    fuselage_given = _given(roll0_deg=roll0_deg, pitch0_deg=pitch0_deg, lag0=lag0, lag_rate0=lag_rate0)
+    if model.support == "hub_xy":
+        if fuselage_given:
+            name = next(iter(fuselage_given))
+            raise ValidationError(f"{name} is an initial condition of the pitch/roll support; the model is rotor = bearingless "
+                                  "with support = hub_xy: give hub_x0_mm (and hub_y0_mm), the initial hub displacement in mm",
+                                  parameter=name)
+        initial = checked("initial", initial, HubInitialCondition, HubInitialCondition())
+        return run(model, rpm, HubInitialCondition(**{**initial.to_dict(), **hub}) if hub else initial, options)
+    if hub:
+        raise ValidationError(f"{next(iter(hub))} is an initial hub displacement of the translating hub or the articulated rotor; "
+                              "the model is rotor = bearingless with support = pitch_roll: give roll0_deg (and pitch0_deg)",
+                              parameter=next(iter(hub)))
+    initial = checked("initial", initial, InitialCondition, _AT_REST).replace(**fuselage_given)
     return run(model, rpm, initial, options)
 
 
@@ -198,29 +213,42 @@ def _linear_below_m(system, options):
     return float(np.max(options.eps_m_s / (system.omega1 * system.Omega)))
 
 
-def run(model: Model, rpm: float, initial: InitialCondition, options: RunOptions) -> SimulationResult:
-    """:func:`simulate` on a ``Model``, a speed and validated ``initial`` and ``options`` (the map's cells call this)."""
+def run(model: Model | BearinglessHubModel, rpm: float, initial: InitialCondition | HubInitialCondition,
+        options: RunOptions) -> SimulationResult:
+    """:func:`simulate` on a bearingless rotor's model, a speed and validated ``initial`` and ``options`` (the map's cells call this).
+
+    The response judged, its decay floor and the tolerance on it: the roll
+    (rad, ``atol``) on the pitch/roll support; on the translating hub the
+    hub's ``h`` (m, ``atol L``: the hub's coordinates are ``x/L, y/L``).
+    """
     system = _system(model, rpm, options) if type(rpm) is float else system_at(model, rpm, options)
-    q, qd = initial.state(system.blades)
     options = _resolved(options)
-    bounds = _bounds(system, options.backend)
-    decay = Decay(system.blades, options.atol) if options.stop_when_decayed else None
-    solution = Solver(system, options, bounds, decay).solve(q, qd)
-    onset = negative_stiffness_onset_m(model)
     N = system.blades
+    on_hub = system.support == "hub_xy"
+    atol = options.atol * system.length if on_hub else options.atol
+    if on_hub:
+        q, qd = initial.state(N, system.hub_scale)
+        decay = HubDecay(N, atol, system.hub_scale)
+    else:
+        q, qd = initial.state(N)
+        decay = Decay(N, atol)
+    bounds = _bounds(system, options.backend)
+    solution = Solver(system, options, bounds, decay if options.stop_when_decayed else None).solve(q, qd)
+    onset = negative_stiffness_onset_m(model)
     tau = 2 * np.pi * np.arange(solution.state.shape[0]) / options.points_per_rev
     verdict = judge(
         t_s=tau / system.Omega,
-        roll_rad=solution.state[:, N + 1],
+        response=decay.signal(solution.state),
         deflection_m=system.deflection_m(solution.state[:, :N]),
         status=solution.status,
         message=solution.message,
         negative_stiffness_onset_m=onset,
         revolution_s=2 * np.pi / system.Omega,
         fit_revs=options.fit_revs,
-        atol=options.atol,
+        atol=atol,
         calibrated_deflection_m=model.calibrated_deflection_m,
         linear_below_m=_linear_below_m(system, options),
+        response_name="hub" if on_hub else "roll",
     )
     return SimulationResult(
         solution.status, solution.message, tau, solution.state, system, verdict, solution.nsteps, options, initial,

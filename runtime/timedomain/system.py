@@ -170,8 +170,15 @@ class TimeDomainSystem:
     stiffness_scale, damping_scale : tuple of float
         The model's per-blade factors (``blade_stiffness_scale``, ``blade_damping_scale``).
     code : generated.GeneratedCode
-        The model's set of generated code (the shipped one for a ``Model``;
-        a ``BearinglessHubModel``'s holds the linear variant alone).
+        The model's set of generated code (the shipped one for a ``Model``).
+    support : str
+        The model's support: ``Y``'s last two coordinates are the fuselage's
+        ``theta_y, theta_x`` (rad, ``"pitch_roll"``) or the hub's ``x/L, y/L``
+        (``"hub_xy"``).
+    hub_scale : tuple of float
+        The hub's displacement (m) per unit of each support coordinate
+        (:mod:`.hub`): ``(L, L)`` on the translating hub, ``(xi_h L, -xi_h L)``
+        on the pitch/roll support.
 
     Compared and hashed by identity (:func:`time_domain_system` caches one per
     operating point).
@@ -194,6 +201,8 @@ class TimeDomainSystem:
     stiffness_scale: tuple
     damping_scale: tuple
     code: generated.GeneratedCode = field(repr=False)
+    support: str
+    hub_scale: tuple
 
     def function(self, part: str) -> str:
         """Name of the generated time-domain function ``part`` (``contract.TIME_PARTS``) of this variant."""
@@ -301,6 +310,8 @@ def _system(model, rpm, elastomer, kinematics, eps_m_s, spring_order):
     pack = code.load(contract.TIME_PARAMETER_PACKER)
     p = np.asarray(pack(**shared, **per_blade, **{contract.TIME_MODAL_INTEGRALS: J.T})["p"], dtype=float).ravel()
     extrapolation = model.extrapolation if elastomer in contract.TIME_EXTRAPOLATED_LAWS else "polynomial"
-    return TimeDomainSystem(rpm, Omega, elastomer, kinematics, extrapolation, model.calibrated_deflection_m, omega1, Psi1, Phi1, J, {**shared, **per_blade}, p, L,
-                            model.blades, model.blade_stiffness_scale, model.blade_damping_scale, code)
+    hub_scale = (L, L) if model.support == "hub_xy" else (model.xi_h * L, -model.xi_h * L)
+    return TimeDomainSystem(rpm, Omega, elastomer, kinematics, extrapolation, model.calibrated_deflection_m, omega1, Psi1, Phi1, J,
+                            {**shared, **per_blade}, p, L, model.blades, model.blade_stiffness_scale, model.blade_damping_scale, code,
+                            model.support, hub_scale)
 

@@ -78,6 +78,9 @@ COLUMNS = (
 #: deflection; its flags ``left_calibrated_range`` and ``negative_stiffness_reached`` are ``False``
 #: (it has no elastomer). A map's rows are keyed by ``COLUMNS`` in memory whatever their spelling.
 ARTICULATED_COLUMNS = tuple({"roll0_deg": "hub_x0_mm", "max_elastomer_deflection_mm": "max_lag_deg"}.get(c, c) for c in COLUMNS)
+#: The columns of a map of the bearingless rotor on the translating hub: ``COLUMNS`` with the initial
+#: hub displacement ``hub_x0_mm`` in place of ``roll0_deg``.
+HUB_COLUMNS = tuple({"roll0_deg": "hub_x0_mm"}.get(c, c) for c in COLUMNS)
 #: The columns of a map written before ``message`` and ``computed`` existed.
 LEGACY_COLUMNS = COLUMNS[:8]
 #: Version of the settings file (absent in files written before it).

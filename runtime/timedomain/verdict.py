@@ -1,12 +1,13 @@
 """The verdict of one time-domain run: stable, unstable, limit cycle, neutral or solver failure.
 
-Criterion (also in ``docs/timedomain.md``), on the fuselage roll ``theta_x(t)``
-sampled uniformly:
+Criterion (also in ``docs/timedomain.md``), on the *response* sampled
+uniformly: the fuselage roll ``theta_x(t)`` on the pitch/roll support, the
+hub's ``h(t) = max(|x|, |y|)`` on the translating hub (:mod:`.hub`):
 
-1. **Peaks.** The local maxima of ``|theta_x|`` (refined by a parabola through
+1. **Peaks.** The local maxima of ``|response|`` (refined by a parabola through
    the three samples around each), minus small wiggles: a peak lower than
    half of both its neighbours is dropped. Only peaks above the *floor*
-   count: ``max(DECAY_FLOOR * max|theta_x|, FLOOR_ATOL_FACTOR * atol)``.
+   count: ``max(DECAY_FLOOR * max|response|, FLOOR_ATOL_FACTOR * atol)``.
 2. **Growth rate.** ``sigma`` (1/s) is the least-squares slope of
    ``log(peak)`` against time (:func:`slope`) over the peaks in the fit window: the last
    ``fit_revs`` revolutions of the record (default ``FIT_FRACTION`` of the
@@ -41,7 +42,8 @@ sampled uniformly:
 
 A ``limit_cycle`` verdict carries the settled amplitudes over the window:
 ``settled_deflection_mm`` (largest ``|D_k|``) and ``settled_roll_deg``
-(largest ``|theta_x|``); ``neutral`` carries them too (NaN otherwise).
+(largest ``|theta_x|``) or, on the translating hub, ``settled_hub_mm``
+(largest ``h``); ``neutral`` carries them too (NaN otherwise).
 
 Every verdict also carries the largest elastomer deflection over the run and
 two flags: ``left_calibrated_range`` (beyond the model's
@@ -51,6 +53,7 @@ where the law's static force ``f(x, 0)`` changes sign, computed from the
 generated law of the model's extrapolation: never with the tangent law).
 """
 
+import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -86,8 +89,8 @@ class Verdict:
     verdict : str
         One of ``VERDICTS``.
     growth_rate_per_s : float
-        ``sigma`` (1/s) of the roll envelope; NaN when too few peaks, or when
-        the run stopped at a divergence bound.
+        ``sigma`` (1/s) of the response's envelope (the roll, or the hub's
+        ``h``); NaN when too few peaks, or when the run stopped at a divergence bound.
     max_elastomer_deflection_mm : float
         Largest ``|D_k|`` over the run and the blades (mm).
     left_calibrated_range, negative_stiffness_reached : bool
@@ -95,10 +98,14 @@ class Verdict:
     reason : str
         Why this verdict.
     peaks : int
-        Roll peaks in the fit.
+        Peaks of the response in the fit.
     settled_deflection_mm, settled_roll_deg : float
         Largest ``|D_k|`` (mm) and ``|theta_x|`` (deg) over the fit window
-        of a ``limit_cycle`` or ``neutral`` run (NaN for the other verdicts).
+        of a ``limit_cycle`` or ``neutral`` run (NaN for the other verdicts;
+        ``settled_roll_deg`` NaN on the translating hub).
+    settled_hub_mm : float
+        Largest ``h`` (mm) over the fit window, likewise, on the translating
+        hub (NaN on the pitch/roll support).
     """
 
     verdict: str
@@ -110,6 +117,7 @@ class Verdict:
     peaks: int = 0
     settled_deflection_mm: float = float("nan")
     settled_roll_deg: float = float("nan")
+    settled_hub_mm: float = float("nan")
 
     def to_dict(self):
         """The fields as a dict of Python values (NaN stays NaN; ``SimulationResult.summary`` makes it JSON)."""
@@ -266,9 +274,9 @@ def envelope(t_s: ArrayLike, signal: ArrayLike, status: int, message: str, revol
 
 
 def judge(
-    t_s: ArrayLike, roll_rad: ArrayLike, deflection_m: ArrayLike, status: int, message: str, negative_stiffness_onset_m: float,
+    t_s: ArrayLike, response: ArrayLike, deflection_m: ArrayLike, status: int, message: str, negative_stiffness_onset_m: float,
     revolution_s: float, fit_revs: float | None = None, atol: float = 1e-8, calibrated_deflection_m: float = CALIBRATED_AMPLITUDE_M,
-    linear_below_m: float = 0.0,
+    linear_below_m: float = 0.0, response_name: str = "roll",
 ) -> Verdict:
     """The :class:`Verdict` of a run's samples; see the module docstring.
 
@@ -276,8 +284,9 @@ def judge(
     ----------
     t_s : array_like, shape (n_t,)
         Sample times (s), uniform.
-    roll_rad : array_like, shape (n_t,)
-        Roll angle ``theta_x`` (rad).
+    response : array_like, shape (n_t,)
+        The response judged: the roll angle ``theta_x`` (rad), or the hub's
+        ``h = max(|x|, |y|)`` (m) with ``response_name = "hub"``.
     deflection_m : array_like, shape (n_t, N)
         Elastomer deflections ``D_k`` (m).
     status, message
@@ -291,7 +300,7 @@ def judge(
         Fit window in revolutions (default ``FIT_FRACTION`` of the record, at
         least ``MIN_FIT_REVS``).
     atol : float
-        The integrator's absolute tolerance on the angle (rad).
+        The integrator's absolute tolerance on the response (rad, or m for the hub).
     calibrated_deflection_m : float
         The law's calibrated deflection ``x_c`` (m; the model's), the bound of
         ``left_calibrated_range``.
@@ -299,6 +308,8 @@ def judge(
         Elastomer amplitude (m) up to which the run's law is linear: a
         stationary response no larger is ``neutral``, not a ``limit_cycle``
         (``inf`` for the linear law; module docstring).
+    response_name : {"roll", "hub"}
+        Which response ``response`` is.
 
     Returns
     -------
@@ -312,17 +323,20 @@ def judge(
     left = largest > calibrated_deflection_m
     negative = bool(np.isfinite(negative_stiffness_onset_m) and largest >= negative_stiffness_onset_m)
     flags = (largest * 1e3, left, negative)
-    roll_rad = np.asarray(roll_rad, dtype=float)
-    e = envelope(t_s, roll_rad, status, message, revolution_s, fit_revs, atol)
+    response = np.asarray(response, dtype=float)
+    e = envelope(t_s, response, status, message, revolution_s, fit_revs, atol, name=response_name)
     if e.verdict == "solver_failed" and negative:
         return Verdict("unstable", e.growth_rate_per_s, *flags, f"blow-up after the elastomer entered negative stiffness ({message})", e.peaks)
     if e.window is None:
         return Verdict(e.verdict, e.growth_rate_per_s, *flags, e.reason, e.peaks)
-    settled = (float(np.nanmax(deflection[e.window])) * 1e3, float(np.degrees(np.nanmax(np.abs(roll_rad[e.window])))))
+    settled_response = float(np.nanmax(np.abs(response[e.window])))
+    hub = response_name == "hub"
+    settled = (float(np.nanmax(deflection[e.window])) * 1e3, math.nan if hub else math.degrees(settled_response),
+               settled_response * 1e3 if hub else math.nan)
     if e.verdict != "stationary":
         return Verdict(e.verdict, e.growth_rate_per_s, *flags, e.reason, e.peaks, *settled)
     if settled[0] * 1e-3 <= linear_below_m:
         return Verdict("neutral", e.growth_rate_per_s, *flags, f"{e.reason}, within the law's linear regime (amplitude {settled[0]:.3g} mm)",
                        e.peaks, *settled)
     return Verdict("limit_cycle", e.growth_rate_per_s, *flags, f"{e.reason} and is stationary (within {STATIONARY_TOLERANCE:.0%}): a limit "
-                   f"cycle of {settled[0]:.3g} mm, {settled[1]:.3g} deg roll", e.peaks, *settled)
+                   f"cycle of {settled[0]:.3g} mm, " + (f"{settled[2]:.3g} mm hub" if hub else f"{settled[1]:.3g} deg roll"), e.peaks, *settled)

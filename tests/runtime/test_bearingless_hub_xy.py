@@ -1,10 +1,11 @@
-"""The bearingless rotor on the translating hub (``BearinglessHubModel``): its eigenanalysis against the seed's.
+"""The bearingless rotor on the translating hub (``BearinglessHubModel``): its eigen, Floquet and time-domain analyses against the seed's.
 
 The seed's fuselage moves the hub in the rotor plane only, by ``xi_h L (theta_y, -theta_x)``: a
 translating hub with the fuselage's own pitch (roll) inertia, landing-gear spring and damper
 over ``(xi_h L)^2`` in x (y) is the same system (``tests/derive/test_bearingless_hub_xy.py``
 checks the equations symbolically); its modes must be the seed's, pitch as ``hub_x`` and roll as
-``hub_y``. The hub's generated code is not shipped: it is derived into a temporary cache.
+``hub_y``, and its nonlinear time response the seed's with ``(x, y) = xi_h L (theta_y, -theta_x)``.
+The hub's generated code is not shipped: it is derived into a temporary cache.
 """
 
 import math
@@ -73,7 +74,8 @@ def test_model_file_and_cli(derived, monkeypatch, tmp_path, capsys):
     with pytest.raises(ValidationError, match=r"I_x \(support = pitch_roll of rotor = bearingless\)"):
         load_model(tmp_path / "bad.toml")
     assert main(["simulate", "--config", str(tmp_path / "hub.toml"), "--rpm", "400", "--roll0-deg", "1", "--out", str(tmp_path / "s")]) == 2
-    assert "rotor = bearingless with support = hub_xy" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "--roll0-deg is the pitch/roll support's" in err and "rotor = bearingless with support = hub_xy" in err and "--hub-x0-mm" in err
     assert main(["floquet", "--config", str(tmp_path / "hub.toml"), "--rpm", "400:600:100", "--blade-damping", "0,1,1,1",
                  "--out", str(tmp_path / "f.csv")]) == 0
     assert "hub_x_fraction" in (tmp_path / "f.csv").read_text().splitlines()[0]
@@ -111,3 +113,70 @@ def test_floquet_of_the_hub_moved_as_the_fuselage_moves_it_is_the_seeds(derived,
     linear = eigen_sweep(every, rpm)
     linear = linear[linear["mode"].isin(labels)].sort_values(["rpm", "mode"])
     np.testing.assert_allclose(coupled["sigma_per_s"], linear["sigma_per_s"], rtol=1e-6, atol=1e-8)
+
+
+TIME_DOMAIN = Model(zeta_roll=0.082, zeta_pitch=0.0529)  # the time-domain studies' landing-gear damping
+
+
+@pytest.mark.parametrize("rpm, elastomer", [(450.0, "nonlinear"), (600.0, "nonlinear"), (600.0, "linear")])
+def test_time_response_of_the_hub_moved_as_the_fuselage_moves_it_is_the_seeds(derived, monkeypatch, rpm, elastomer):
+    """The nonlinear equations (nonlinear elastomer and kinematics) of the two supports, each from its own energies: the seed
+    from 1 deg of roll, the equivalent hub from ``y0 = -xi_h L theta_x(0)``; the same motion to the integration's tolerance
+    (tight: the supports' coordinates differ in scale), the same verdict (stable at 450 rpm, ground resonance at 600), the
+    same growth rate where the response is the roll's."""
+    from groundres.runtime.timedomain import simulate
+
+    monkeypatch.setenv("GROUNDRES_CACHE", str(derived))
+    scale = TIME_DOMAIN.xi_h * TIME_DOMAIN.length * 1e3  # mm of hub per rad of fuselage angle
+    tight = {"revs": 40, "elastomer": elastomer, "rtol": 1e-8, "atol": 1e-11}
+    seed = simulate(TIME_DOMAIN, rpm, roll0_deg=1.0, **tight)
+    hub = simulate(hub_equivalent(TIME_DOMAIN), rpm, hub_y0_mm=-scale * math.radians(1.0), **tight)
+    assert seed.success and hub.success and hub.tau.shape == seed.tau.shape
+    expected = scale * np.radians(np.column_stack([seed.pitch_deg, -seed.roll_deg]))
+    np.testing.assert_allclose(hub.hub_mm, expected, atol=1e-5 * np.abs(expected).max())
+    np.testing.assert_allclose(hub.deflection_mm, seed.deflection_mm, atol=1e-5 * np.abs(seed.deflection_mm).max())
+    assert hub.verdict.verdict == seed.verdict.verdict == ("stable" if rpm == 450.0 else "unstable")
+    if rpm == 600.0:  # the roll dominates h: the same envelope
+        assert hub.verdict.growth_rate_per_s == pytest.approx(seed.verdict.growth_rate_per_s, rel=2e-3)
+    assert list(hub.to_frame().columns[9:11]) == ["x_mm", "y_mm"] and "roll_deg" not in hub.to_frame()
+    assert hub.summary()["hub_y0_mm"] == pytest.approx(-scale * math.radians(1.0)) and "roll0_deg" not in hub.summary()
+    with pytest.raises(AttributeError, match="hub_mm"):
+        hub.roll_deg
+
+
+def test_hub_runs_refuse_the_fuselages_disturbance_and_maps_run_on_the_hub(derived, monkeypatch, tmp_path):
+    from groundres.runtime.timedomain import simulate, stability_boundary, stability_map
+    from groundres.runtime.timedomain.table import HUB_COLUMNS
+
+    monkeypatch.setenv("GROUNDRES_CACHE", str(derived))
+    model = hub_equivalent(TIME_DOMAIN)
+    for given in ({"roll0_deg": 1.0}, {"pitch0_deg": 1.0}, {"lag0": [0.01] * 4}):
+        with pytest.raises(ValidationError, match=f"{next(iter(given))} is an initial condition of the pitch/roll support.*hub_x0_mm"):
+            simulate(model, 500.0, **given)
+    with pytest.raises(ValidationError, match="hub_x0_mm must satisfy"):
+        simulate(model, 500.0, hub_x0_mm=600.0)
+    with pytest.raises(ValidationError, match="roll0_deg is not a disturbance of this model"):
+        stability_map(model, [500.0], roll0_deg=[1.0], hub_x0_mm=[5.0])
+    with pytest.raises(ValidationError, match="the boundary bisects the seed's initial roll"):
+        stability_boundary(model, [500.0], [1.0, 2.0])
+    frame = stability_map(model, [450.0, 600.0], hub_x0_mm=[10.0], out=tmp_path / "m.csv", progress=False, revs=20)
+    assert (tmp_path / "m.csv").read_text().splitlines()[0] == ",".join(HUB_COLUMNS)
+    for _, row in frame.iterrows():  # each cell is the run from that hub displacement
+        run = simulate(model, row["rpm"], hub_x0_mm=row["hub_x0_mm"], revs=20, stop_when_decayed=True)
+        assert row["verdict"] == run.verdict.verdict and row["status"] == run.status
+        assert row["max_elastomer_deflection_mm"] == pytest.approx(run.verdict.max_elastomer_deflection_mm, rel=1e-9)
+
+
+def test_simulate_and_stability_map_commands_on_the_hub(derived, monkeypatch, tmp_path, capsys):
+    monkeypatch.setenv("GROUNDRES_CACHE", str(derived))
+    config = tmp_path / "hub.toml"
+    hub_equivalent(TIME_DOMAIN).save(config)
+    assert main(["simulate", "--config", str(config), "--rpm", "600", "--hub-x0-mm", "10", "--revs", "10", "--elastomer", "linear",
+                 "--out", str(tmp_path / "s.csv")]) == 0
+    assert "600 rpm, hub x0 10 mm:" in capsys.readouterr().out
+    assert ",x_mm,y_mm," in (tmp_path / "s.csv").read_text().splitlines()[0]
+    assert main(["simulate", "--config", str(config), "--rpm", "600", "--hub-x0-mm", "10", "--pitch0-deg", "1"]) == 2
+    assert "--pitch0-deg is the pitch/roll support's" in capsys.readouterr().err
+    assert main(["stability-map", "--config", str(config), "--rpm", "600", "--hub-x0-mm", "10", "--revs", "10", "--jobs", "1",
+                 "--no-progress", "--out", str(tmp_path / "m.csv")]) == 0
+    assert (tmp_path / "m.csv").read_text().startswith("rpm,hub_x0_mm,verdict,")

@@ -53,6 +53,15 @@ def test_a_limit_cycle_is_stationary_and_beyond_the_linear_regime_else_neutral()
     assert judge(0.01 * carrier, deflection=deflection, fit_revs=0.5 * vd.STATIONARY_MIN_REVS).verdict == "neutral"
 
 
+def test_a_limit_cycle_of_the_hub_carries_the_hubs_settled_amplitude():
+    carrier = np.abs(np.cos(2 * np.pi * 3.7 * T))
+    deflection = 1e-3 * carrier[:, None] * np.ones(4)
+    v = judge(0.02 * carrier, deflection=deflection, response_name="hub")  # h = max(|x|, |y|) of a 20-mm whirl
+    assert v.verdict == "limit_cycle" and "20 mm hub" in v.reason and "hub envelope" in v.reason
+    assert v.settled_hub_mm == pytest.approx(20.0) and np.isnan(v.settled_roll_deg)
+    assert np.isnan(judge(0.01 * carrier, deflection=deflection).settled_hub_mm)
+
+
 def test_a_response_below_the_floor_is_stable_and_its_rate_comes_before_the_floor():
     roll = 0.01 * np.exp(-3.0 * T) * np.cos(2 * np.pi * 3.7 * T)  # 1e-17 at the end: numerical noise level
     roll = roll + 1e-14 * np.sin(2 * np.pi * 11 * T)
