@@ -28,7 +28,7 @@ import pandas as pd
 
 from . import contract, eigen, generated
 from .evaluate import evaluate_mapped
-from .model_points import uniform_factor
+from .model_points import ModelPoints, check_points, uniform_factor
 from .operating_point import check_rpm, rpm_to_rad_s
 from .parameters import ArticulatedModel
 
@@ -90,8 +90,31 @@ def time_parameters(model: ArticulatedModel, rpm: float) -> np.ndarray:
     return code.load(contract.articulated_time_packer(model.support))(**shared, **blades)["p"].full().ravel()
 
 
-def linear_system(model: ArticulatedModel, rpm) -> tuple[np.ndarray, ...]:
-    """The multiblade matrices of the coupled and of the collective lag at each speed.
+def linear_inputs(model) -> list:
+    """The inputs of the generated ``contract.articulated_linear(support)`` but ``Omega``, in order, from the model's fields.
+
+    ``ARTICULATED_LINEAR_INPUTS[support][1:]`` (SI), the lag spring and
+    damper times the blades' uniform factors (``blade_stiffness_scale`` on
+    ``k_lag``, ``blade_damping_scale`` on ``c_lag``,
+    ``model_points.uniform_factor``).
+
+    Parameters
+    ----------
+    model : ArticulatedModel or model_points.ModelPoints
+        Fields given at points are arrays (shape ``P``) or CasADi
+        expressions; they are passed on as they are.
+
+    Returns
+    -------
+    list
+        Numbers, arrays or expressions, one per input.
+    """
+    factors = {"k_lag": uniform_factor(model, "blade_stiffness_scale"), "c_lag": uniform_factor(model, "blade_damping_scale")}
+    return [getattr(model, INPUT_FIELDS[name]) * factors.get(name, 1.0) for name in contract.ARTICULATED_LINEAR_INPUTS[model.support][1:]]
+
+
+def linear_system(model: ArticulatedModel, rpm, **fields) -> tuple[np.ndarray, ...]:
+    """The multiblade matrices of the coupled and of the collective lag at each operating point.
 
     Parameters
     ----------
@@ -101,28 +124,91 @@ def linear_system(model: ArticulatedModel, rpm) -> tuple[np.ndarray, ...]:
         blade; dissimilar blades are ``floquet``'s.
     rpm : float or array_like
         Rotor speed(s), rpm, within ``operating_point.RPM_RANGE``.
+    **fields : float or array_like, optional
+        Scalar fields of the model's configuration
+        (``model_points.variable_fields``) at points, broadcasting against
+        ``rpm`` (e.g. ``lag_damper_n_m_s_per_rad=c[:, None]``); every point
+        must pass the model's checks (``model_points.point_validity`` finds
+        those that do).
 
     Returns
     -------
     tuple of numpy.ndarray
-        ``(Omega, M, C, K, M0, C0, K0)``: ``Omega`` (rad/s) of shape ``P``;
-        ``M, C, K`` of shape ``P + (4, 4)`` in ``SUPPORT_COORDINATES`` order (SI over
-        ``Omega^2``, time over ``1/Omega``); ``M0, C0, K0`` of shape ``P + (1, 1)``.
+        ``(Omega, M, C, K, M0, C0, K0)``: ``Omega`` (rad/s) of shape ``P``,
+        the broadcast shape of ``rpm`` and the fields; ``M, C, K`` of shape
+        ``P + (4, 4)`` in ``SUPPORT_COORDINATES`` order (SI over ``Omega^2``,
+        time over ``1/Omega``); ``M0, C0, K0`` of shape ``P + (1, 1)``.
     """
     code = generated.for_model(model)
     code.check_blades(model)
-    rpm = check_rpm(rpm)
-    Omega = rpm_to_rad_s(rpm)
-    factors = {"k_lag": uniform_factor(model, "blade_stiffness_scale"), "c_lag": uniform_factor(model, "blade_damping_scale")}
-    values = [getattr(model, INPUT_FIELDS[name]) * factors.get(name, 1.0) for name in contract.ARTICULATED_LINEAR_INPUTS[model.support][1:]]
+    check_points(model, **fields)
+    values = linear_inputs(ModelPoints(model, **fields))
+    Omega = rpm_to_rad_s(check_rpm(rpm))
+    shape = np.broadcast_shapes(Omega.shape, *(np.shape(v) for v in values))
     M, C, K, *collective = evaluate_mapped(code.load(contract.articulated_linear(model.support)), Omega, *values)
-    return (Omega, M, C, K, *(np.reshape(c, Omega.shape + (1, 1)) for c in collective))
+    return (np.broadcast_to(Omega, shape), M, C, K, *(np.reshape(c, shape + (1, 1)) for c in collective))
+
+
+def mode_labels(model: ArticulatedModel) -> tuple:
+    """The labels of every mode of the eigenanalysis, in the order of its mode axis.
+
+    The four coupled modes of the support (``SUPPORT_MODE_LABELS``), then
+    ``lag_collective`` and, for an even number of blades, ``lag_differential``
+    (the same eigenvalue: it obeys the collective's equation).
+    """
+    return SUPPORT_MODE_LABELS[model.support] + DECOUPLED_LABELS[:2 if model.blades % 2 == 0 else 1]
 
 
 def _collective_mode(M0, C0, K0):
     """The less stable eigenvalue (per rev) of ``M0 z'' + C0 z' + K0 z = 0`` with ``omega >= 0``, shape ``P``."""
     lam, _ = eigen.oscillatory_modes(eigen.state_matrix(M0, C0, K0))
     return lam[..., 0]
+
+
+def _tracked_modes(model, rpm, fields):
+    """``(Omega, lam, vec, weights)`` at the points ``P = fields' shape + (n_speeds,)``.
+
+    ``lam``: every mode's eigenvalue per rev, ``P + (n_modes,)`` in
+    ``mode_labels`` order, the coupled ones tracked along the last axis of
+    ``P`` (``eigen.track_modes``); ``vec``, ``weights``: the coupled modes'
+    displacement vectors ``P + (4, 4)`` and kinetic-energy weights ``P + (4,)``.
+    """
+    Omega, M, C, K, M0, C0, K0 = linear_system(model, rpm, **fields)
+    lam, vec = eigen.oscillatory_modes(eigen.state_matrix(M, C, K))
+    weights = eigen.kinetic_energy_weights(model, M)
+    lam, vec = eigen.track_modes(lam, vec, weights)
+    decoupled = len(mode_labels(model)) - lam.shape[-1]
+    lam = np.concatenate([lam, np.repeat(_collective_mode(M0, C0, K0)[..., None], decoupled, axis=-1)], axis=-1)
+    return Omega, lam, vec, weights
+
+
+def modal_eigenvalues(model: ArticulatedModel, rpm, **fields) -> tuple[np.ndarray, np.ndarray]:
+    """Every mode's eigenvalue per rev, in ``mode_labels(model)`` order, at many points, and ``Omega``.
+
+    The articulated rotor's counterpart of ``eigen.modal_eigenvalues``, for
+    the design studies (``plane``, ``optimize``).
+
+    Parameters
+    ----------
+    model : ArticulatedModel
+        The fields not given.
+    rpm : array_like
+        One-dimensional, strictly increasing speeds (rpm): the axis along
+        which the coupled modes are tracked.
+    **fields : array_like
+        Fields of ``model_points.variable_fields(model)`` at points, shape
+        ``P' + (1,)`` or broadcasting against ``rpm`` on the last axis; every
+        point valid (``model_points.point_validity``).
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray)
+        Eigenvalues ``s = sigma + i omega`` per rev, ``P + (n_modes,)`` with
+        ``P`` the broadcast shape of the fields and ``rpm``, and ``Omega``
+        (rad/s) broadcast to ``P``.
+    """
+    Omega, lam, _, _ = _tracked_modes(model, eigen.speed_axis(rpm), fields)
+    return lam, Omega
 
 
 def eigen_sweep(model: ArticulatedModel, rpm) -> pd.DataFrame:
@@ -137,31 +223,26 @@ def eigen_sweep(model: ArticulatedModel, rpm) -> pd.DataFrame:
     Returns
     -------
     pandas.DataFrame
-        One row per speed and mode (``SUPPORT_MODE_LABELS`` of the model's
-        support, then ``lag_collective`` and, for an even number of blades,
-        ``lag_differential``): ``rpm``, ``mode``, ``freq_hz``, ``sigma_per_s``
-        (``> 0`` is unstable), ``damping_ratio`` (``-sigma/|s|``) and the
-        kinetic-energy fractions (``SUPPORT_FRACTIONS``; they sum to 1):
-        ``lag_fraction``, ``hub_x_fraction``, ``hub_y_fraction`` on the
-        translating hub, ``lag_fraction``, ``roll_fraction``,
-        ``pitch_fraction`` on the pitch/roll support. ``attrs["warnings"]``
-        is empty.
+        One row per speed and mode (``mode_labels``: those of the model's
+        support, ``SUPPORT_MODE_LABELS``, then ``lag_collective`` and, for an
+        even number of blades, ``lag_differential``): ``rpm``, ``mode``,
+        ``freq_hz``, ``sigma_per_s`` (``> 0`` is unstable), ``damping_ratio``
+        (``-sigma/|s|``) and the kinetic-energy fractions
+        (``SUPPORT_FRACTIONS``; they sum to 1): ``lag_fraction``,
+        ``hub_x_fraction``, ``hub_y_fraction`` on the translating hub,
+        ``lag_fraction``, ``roll_fraction``, ``pitch_fraction`` on the
+        pitch/roll support. ``attrs["warnings"]`` is empty.
     """
     rpm = eigen.speed_axis(rpm)
-    Omega, M, C, K, M0, C0, K0 = linear_system(model, rpm)
-    lam, vec = eigen.oscillatory_modes(eigen.state_matrix(M, C, K))
-    weights = eigen.kinetic_energy_weights(model, M)
-    lam, vec = eigen.track_modes(lam, vec, weights)
+    Omega, lam, vec, weights = _tracked_modes(model, rpm, {})
     fractions = eigen.energy_fractions(vec, weights)
     names, coordinates = SUPPORT_FRACTIONS[model.support], SUPPORT_COORDINATES[model.support]
     # energy fractions by name, (speeds, names, modes): the coupled modes' from their shapes, the decoupled pure lag
     coupled = np.stack([fractions[:, [coordinates.index(c) for c in summed], :].sum(axis=1) for summed in names.values()], axis=1)
-    n_decoupled = 2 if model.blades % 2 == 0 else 1
-    decoupled = np.zeros((rpm.size, len(names), n_decoupled))
+    labels = mode_labels(model)
+    decoupled = np.zeros((rpm.size, len(names), len(labels) - coupled.shape[-1]))
     decoupled[:, list(names).index("lag"), :] = 1.0
     by_name = np.concatenate([coupled, decoupled], axis=2)
-    labels = SUPPORT_MODE_LABELS[model.support] + DECOUPLED_LABELS[:n_decoupled]
-    lam = np.concatenate([lam, np.repeat(_collective_mode(M0, C0, K0)[:, None], n_decoupled, axis=1)], axis=1)
     with np.errstate(invalid="ignore"):
         damping_ratio = -lam.real / np.abs(lam)
     n = len(labels)

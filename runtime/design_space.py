@@ -1,17 +1,19 @@
 """The parameters a design study varies: their allowed intervals and the ties between them.
 
-A stability plane or an optimization varies scalar model fields (and, once
-the model has them, uniform per-blade factors: ``model_points``). Two pieces
+A stability plane or an optimization varies scalar model fields and uniform
+per-blade factors (``model_points.variable_fields``: the seed's ``Model``'s,
+or an ``ArticulatedModel``'s SI fields of its rotor and support). Two pieces
 of bookkeeping are common to both:
 
 - ``field_interval``: the interval a field may take on its own, so that a box
   given by the user can be refused at the door: the ``parameters.Range`` that
-  ``Model`` checks it against. ``test_design_space`` checks every interval
-  against ``Model``.
+  the model's class checks it against. ``test_design_space`` checks every
+  interval against ``Model`` and ``ArticulatedModel``.
 - ``Tie``: ``target = factor * source``, e.g. ``zeta_pitch = 0.645 zeta_roll``
-  (one landing-gear damper design scaled in both axes). The target then
-  follows its source at every point, and its own interval becomes a
-  constraint on the source.
+  (one landing-gear damper design scaled in both axes) or
+  ``hub_damping_y_n_s_per_m = 0.5 hub_damping_x_n_s_per_m`` (Hammond's
+  ``C_y = C_x/2``). The target then follows its source at every point, and
+  its own interval becomes a constraint on the source.
 
 Constraints between fields (``xi1 < xi2``, a tied damping ratio below 1,
 ``I_x > N xi_h^2``, ``K'(X) > 0``) are not intervals: a plane marks the points
@@ -36,17 +38,22 @@ from .parameters import Model, Range
 STATION_GAP = 1e-3
 
 
-def field_interval(name: str) -> Range:
-    """The ``parameters.Range`` a field may take on its own: the one ``Model`` checks (a uniform per-blade factor: ``>= 0``)."""
-    check_field_name(name)
+def field_interval(name: str, model=None) -> Range:
+    """The ``parameters.Range`` a field may take on its own: the one the model's class checks (a uniform per-blade factor: ``>= 0``).
+
+    ``model``: a ``Model`` or ``ArticulatedModel`` (default the seed's
+    configuration); a field of another configuration is a ``ValidationError``
+    naming it and its configuration.
+    """
+    check_field_name(name, model=model)
     if name in UNIFORM_BLADE_FACTORS:
         return Range(0.0, math.inf, open_high=True)
-    return Model.ranges()[name]
+    return (Model if model is None else type(model)).ranges()[name]
 
 
-def check_box(name: str, low: float, high: float, parameter: str | None = None) -> None:
-    """Raise ``ValidationError`` unless ``low < high`` both lie in ``field_interval(name)``."""
-    interval = field_interval(name)
+def check_box(name: str, low: float, high: float, parameter: str | None = None, model=None) -> None:
+    """Raise ``ValidationError`` unless ``low < high`` both lie in ``field_interval(name, model)``."""
+    interval = field_interval(name, model)
     where = f"{parameter}: " if parameter else ""
     if not (math.isfinite(low) and math.isfinite(high)) or not low < high:
         raise ValidationError(f"{where}{name} must range over low < high, both finite, got {low:g} to {high:g}", name)
@@ -78,16 +85,17 @@ class Tie:
         return f"{self.target} = {self.factor:g} {self.source}"
 
 
-def check_ties(ties: Sequence[Tie], varied: Sequence[str]) -> None:
+def check_ties(ties: Sequence[Tie], varied: Sequence[str], model=None) -> None:
     """Raise ``ValidationError`` unless ``ties`` are consistent with the ``varied`` field names.
 
-    Each target and source is a variable field, the source is varied, the
-    target is neither varied nor tied twice, and the factor is finite.
+    Each target and source is a variable field of ``model``'s configuration
+    (default the seed's), the source is varied, the target is neither varied
+    nor tied twice, and the factor is finite.
     """
     targets = [tie.target for tie in ties]
     for tie in ties:
         for name in (tie.target, tie.source):
-            check_field_name(name, "ties")
+            check_field_name(name, "ties", model)
         if not math.isfinite(tie.factor):
             raise ValidationError(f"tie {tie.describe()}: the factor must be finite", "ties")
         if tie.target in varied:
@@ -134,7 +142,7 @@ def linear_constraints(model: Model, names: Sequence[str], ties: Sequence[Tie]) 
         (c2, b2), (c1, b1) = affine("xi2"), affine("xi1")
         rows.append((c2 - c1 - STATION_GAP, b2 - b1, f"xi2 - xi1 >= {STATION_GAP:g}"))
     for tie in ties:
-        interval = field_interval(tie.target)
+        interval = field_interval(tie.target, model)
         constant, coefficients = affine(tie.target)
         if interval.low > -math.inf:
             margin = 1e-9 * max(1.0, abs(interval.low)) if interval.open_low else 0.0

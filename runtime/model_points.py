@@ -1,18 +1,25 @@
 """The model at many points: scalar fields given as arrays, and which points are valid.
 
 A study over parameters (a plane of ``zeta_roll x K1``, an optimization over
-``xi1, xi2``) evaluates one model with some of its scalar fields replaced by
-arrays, one entry per point. ``ModelPoints`` is that model. It reads like a
-``Model``, so the functions of ``operating_point``, ``elastomer`` and
-``eigen`` take it where they take a model: the given fields are arrays that
-broadcast against each other and against the rotor speeds, every other field
-is the model's. The entries may also be CasADi expressions; the same
+``xi1, xi2``, or over the articulated rotor's ``lag_damper_n_m_s_per_rad x
+hub_damping_x_n_s_per_m``) evaluates one model with some of its scalar fields
+replaced by arrays, one entry per point. ``ModelPoints`` is that model. It
+reads like the model (a ``Model`` or an ``ArticulatedModel``), so the
+functions of ``operating_point``, ``elastomer``, ``eigen`` and
+``articulated`` take it where they take a model: the given fields are arrays
+that broadcast against each other and against the rotor speeds, every other
+field is the model's. The entries may also be CasADi expressions; the same
 functions then build the symbolic chain that ``sensitivity`` differentiates.
 
-Which points are valid is decided by ``Model`` itself: ``point_validity``
-builds the model of every distinct point (so every range check of ``Model``
+The fields a study may vary are the model's configuration's
+(``variable_fields``): a field of another configuration is refused naming the
+configuration it belongs to.
+
+Which points are valid is decided by the model's class itself:
+``point_validity`` builds the model of every distinct point (so every check
 applies: ``0 < xi1 < xi2 < 1``, damping ratios in ``[0, 1)``, positive
-stiffnesses, ...) and then checks the elastomer's equivalent stiffness
+stiffnesses, the articulated blade's ``S_b^2 <= m_b I_b``, ...) and then, for
+the bearingless rotor, checks the elastomer's equivalent stiffness
 ``K'(X L) > 0``. A point that breaks a constraint is reported with the
 reason, not raised, so that a plane can mark it and go on.
 """
@@ -25,9 +32,9 @@ import casadi as ca
 import numpy as np
 
 from .contract import ELASTOMER_PARAMETERS
-from .elastomer import equivalent_elastomer
+from .elastomer import equivalent_elastomer, range_warnings
 from .errors import ValidationError
-from .parameters import BLADE_FACTORS, Model
+from .parameters import BLADE_FACTORS, Model, field_owner
 
 #: Scalar (float) fields of ``Model``: the ones a study may give as arrays.
 SCALAR_FIELDS = tuple(f.name for f in dataclass_fields(Model) if f.type in (float, "float"))
@@ -38,16 +45,51 @@ SCALAR_FIELDS = tuple(f.name for f in dataclass_fields(Model) if f.type in (floa
 #: Adding a factor once ``Model`` has it is adding its name here.
 UNIFORM_BLADE_FACTORS = BLADE_FACTORS
 
-#: Every name a study may vary.
+#: Every name a study of the seed's configuration (``Model``) may vary.
 VARIABLE_FIELDS = SCALAR_FIELDS + UNIFORM_BLADE_FACTORS
 
 
-def check_field_name(name: str, parameter: str | None = None) -> None:
-    """Raise ``ValidationError`` unless ``name`` is in ``VARIABLE_FIELDS``."""
-    if name not in VARIABLE_FIELDS:
+def variable_fields(model=None) -> tuple:
+    """The names a study of ``model``'s configuration may vary: its scalar fields and the uniform per-blade factors.
+
+    Parameters
+    ----------
+    model : Model, ArticulatedModel or BearinglessHubModel, optional
+        Default the seed's configuration (``VARIABLE_FIELDS``). An
+        ``ArticulatedModel`` has its rotor's and its support's SI fields
+        (``blade_mass_kg`` ... ``lag_damper_n_m_s_per_rad``, then
+        ``hub_mass_x_kg`` ... on ``hub_xy`` or ``hub_height_m`` ... on
+        ``pitch_roll``), not the other support's.
+
+    Returns
+    -------
+    tuple of str
+    """
+    if model is None or type(model) is Model:
+        return VARIABLE_FIELDS
+    scalars = tuple(f.name for f in dataclass_fields(model) if f.type in (float, "float") and getattr(model, f.name) is not None)
+    return scalars + UNIFORM_BLADE_FACTORS
+
+
+def check_field_name(name: str, parameter: str | None = None, model=None) -> None:
+    """Raise ``ValidationError`` unless ``name`` is in ``variable_fields(model)``.
+
+    A field of another configuration (``xi1`` for the articulated rotor,
+    ``lag_damper_n_m_s_per_rad`` for the seed) is named with the
+    configuration it belongs to.
+    """
+    allowed = variable_fields(model)
+    if name in allowed:
+        return
+    owner = field_owner(name)
+    configuration = Model if model is None else model
+    own = name in {f.name for f in dataclass_fields(configuration)} and getattr(configuration, name, None) is not None
+    if owner and not own:
         raise ValidationError(
-            f"{name!r} is not a scalar model field; allowed: {', '.join(VARIABLE_FIELDS)}", parameter or name
+            f"{name!r} is a field of {' and of '.join(owner)}, not of this model's rotor = {configuration.rotor} with "
+            f"support = {configuration.support}; allowed: {', '.join(allowed)}", parameter or name
         )
+    raise ValidationError(f"{name!r} is not a scalar model field; allowed: {', '.join(allowed)}", parameter or name)
 
 
 def _is_symbolic(value):
@@ -57,21 +99,23 @@ def _is_symbolic(value):
 class ModelPoints:
     """A ``Model`` with some scalar fields given at many points.
 
-    Every attribute of ``Model`` is readable: a given field as its array (a
+    Every attribute of the model is readable: a given field as its array (a
     uniform per-blade factor as ``P + (blades,)``), any other as the model's.
 
     Parameters
     ----------
-    model : Model
+    model : Model or ArticulatedModel
         The fields not given.
     **fields : array_like or casadi.MX
-        Values of fields in ``VARIABLE_FIELDS``; NumPy arrays broadcast
+        Values of fields in ``variable_fields(model)``; NumPy arrays broadcast
         together (shape ``P``), CasADi expressions are kept as they are.
     """
 
     def __init__(self, model: Model, **fields):
         for name in fields:
-            check_field_name(name)
+            if name not in variable_fields(model) and field_owner(name):
+                getattr(model, name)  # a field of another configuration: the model's error, naming the analysis' configuration
+            check_field_name(name, model=model)
         self.model = model
         self.fields = {}
         for name, value in fields.items():
@@ -200,22 +244,23 @@ def point_validity(model: Model, **fields) -> tuple[np.ndarray, np.ndarray]:
 
     Parameters
     ----------
-    model : Model
+    model : Model or ArticulatedModel
         The fields not given.
     **fields : array_like
-        Field values (``VARIABLE_FIELDS``) that broadcast to the points' shape ``P``.
+        Field values (``variable_fields(model)``) that broadcast to the points' shape ``P``.
 
     Returns
     -------
     valid : numpy.ndarray of bool, shape ``P``
-        The point passes every check of ``Model`` and has ``K'(X L) > 0``.
+        The point passes every check of the model's class and, for the
+        bearingless rotor, has ``K'(X L) > 0``.
     reason : numpy.ndarray of str, shape ``P``
         ``""`` at a valid point, else the message of the check it breaks.
     """
     names, values, shape = _flat_points(model, fields)
     reasons = _model_reasons(model, names, values)
     good = np.flatnonzero(reasons == "")
-    if good.size:
+    if good.size and model.rotor == "bearingless":  # the articulated rotor has no elastomer
         try:
             equivalent_elastomer(ModelPoints(model, **{n: values[good, i] for i, n in enumerate(names)}))
         except ValidationError:  # find the points, one at a time
@@ -225,3 +270,25 @@ def point_validity(model: Model, **fields) -> tuple[np.ndarray, np.ndarray]:
                 except ValidationError as err:
                     reasons[i] = str(err)
     return (reasons == "").reshape(shape), reasons.reshape(shape)
+
+
+def amplitude_warnings(model, values: dict) -> list:
+    """The elastomer-range notes (``elastomer.range_warnings``) of the points' amplitudes ``D = X L``.
+
+    Parameters
+    ----------
+    model : Model or ArticulatedModel
+        The fields not in ``values``.
+    values : dict
+        Field -> values at the points (``amplitude`` and ``length`` among
+        them or not).
+
+    Returns
+    -------
+    list of str
+        Empty for the articulated rotor, which has no elastomer.
+    """
+    if model.rotor != "bearingless":
+        return []
+    amplitude = np.asarray(values.get("amplitude", model.amplitude), dtype=float)
+    return range_warnings(model, amplitude * np.asarray(values.get("length", model.length)), what="elastomer amplitudes D = X L")

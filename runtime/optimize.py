@@ -25,12 +25,14 @@ Method (CasADi ``nlpsol`` with IPOPT, quasi-Newton Hessian):
    the starting points (the landscape is not convex: landing-gear damping
    can make a rotor stable, then unstable, then stable again).
 2. From each start, the constraints are the linear ones between fields and
-   the four oscillatory eigenvalues at the speeds around each peak of
+   one eigenvalue per mode (the four coupled modes' oscillatory ones, and
+   the articulated rotor's collective lag) at the speeds around each peak of
    ``max_i sigma_i(p, rpm_j)`` over ``j`` that come within ``PEAK_BAND`` of
    the worst (or of ``-M``), two speeds either side; their values and
-   Jacobian come from
-   ``sensitivity.EigenvalueChain`` (eigenvector formula, automatic
-   differentiation through the whole chain, no finite differences). Each
+   Jacobian come from the model's chain (``sensitivity.eigenvalue_chain``:
+   ``EigenvalueChain`` for the seed, ``ArticulatedEigenvalueChain`` for the
+   articulated rotor; eigenvector formula, automatic differentiation through
+   the whole chain, no finite differences). Each
    eigenvalue keeps its row from one evaluation to the next by least
    displacement in the complex plane, so the rows are smooth functions of
    ``p``. Where the elastomer's amplitude or coefficients vary, ``K'(X L) > 0``
@@ -65,12 +67,11 @@ from numpy.typing import ArrayLike
 from scipy.optimize import linear_sum_assignment
 
 from .design_space import Tie, check_box, check_ties, linear_constraints, with_ties
-from .elastomer import range_warnings
 from .errors import ValidationError
-from .model_points import point_validity
+from .model_points import amplitude_warnings, point_validity
 from .parameters import Model
 from .plane import check_speeds, speed_sweeps
-from .sensitivity import EigenvalueChain, require_cantilever_basis
+from .sensitivity import eigenvalue_chain, require_differentiable
 
 #: A peak of the worst sigma over the speeds joins the active set when within this of the bound (1/s).
 PEAK_BAND = 0.3
@@ -212,25 +213,20 @@ class _Problem:
         return worst, per_speed
 
     def chain(self, speeds):
-        """The ``EigenvalueChain`` at the speed indices ``speeds`` (built once per set)."""
+        """The model's chain of derivatives (``sensitivity.eigenvalue_chain``) at the speed indices ``speeds`` (built once per set)."""
         key = tuple(speeds)
         if key not in self._chains:
-            self._chains[key] = EigenvalueChain(self.model, self.names, self.rpm[list(speeds)], self.ties)
+            self._chains[key] = eigenvalue_chain(self.model, self.names, self.rpm[list(speeds)], self.ties)
         return self._chains[key]
 
 
-def _oscillatory(lam):
-    """Indices of the four eigenvalues of largest imaginary part (a real pair: its larger one first), per speed."""
-    return np.lexsort((-lam.real, -np.round(lam.imag, 12)), axis=-1)[..., :4]
-
-
 class _EigenConstraints:
-    """``sigma`` of the four oscillatory modes at the active speeds, and its Jacobian in ``u``, cached per point."""
+    """``sigma`` of every mode (``EigenDerivatives.oscillatory``) at the active speeds, and its Jacobian in ``u``, cached per point."""
 
     def __init__(self, problem, speeds):
         self.problem = problem
         self.chain = problem.chain(speeds)
-        self.rows = 4 * len(speeds)
+        self.rows = sum(size // 2 for size in self.chain.blocks) * len(speeds)
         self._u = None
         self._reference = None
 
@@ -247,7 +243,7 @@ class _EigenConstraints:
             return
         derivatives = self.chain.evaluate([values[n][0] for n in self.problem.names])
         self.problem.evaluations += self.chain.rpm.size
-        index = _oscillatory(derivatives.lam)
+        index = derivatives.oscillatory()
         lam = np.take_along_axis(derivatives.lam, index, axis=-1)
         if self._reference is not None:  # keep each eigenvalue in its row
             for j in range(lam.shape[0]):
@@ -393,16 +389,16 @@ def _local_minima(worst, shape):
 
 
 def _check_inputs(model, rpm, vary, minimize, margin, ties, starts, grid_points):
-    require_cantilever_basis(model)
+    require_differentiable(model)
     rpm = check_speeds(rpm)
     if not vary:
         raise ValidationError("vary must name at least one field with its range, e.g. {'xi1': (0.01, 0.2)}", "vary")
     for name, box in vary.items():
         if len(box) != 2:
             raise ValidationError(f"vary[{name!r}] must be (low, high), got {box!r}", "vary")
-        check_box(name, float(box[0]), float(box[1]))
+        check_box(name, float(box[0]), float(box[1]), model=model)
     ties = tuple(Tie.parse(t) if isinstance(t, str) else t for t in ties)
-    check_ties(ties, tuple(vary))
+    check_ties(ties, tuple(vary), model)
     if minimize is not None:
         if minimize not in vary:
             raise ValidationError(f"minimize must be one of the varied fields ({', '.join(vary)}), got {minimize!r}", "minimize")
@@ -422,20 +418,22 @@ def optimize_design(model: Model, rpm: ArrayLike, vary: dict[str, tuple[float, f
 
     Parameters
     ----------
-    model : Model
-        Every field neither varied nor tied.
+    model : Model or ArticulatedModel
+        Every field neither varied nor tied (the seed's configuration, or the
+        articulated rotor on either support).
     rpm : array_like
         Rotor speeds (rpm), one-dimensional and increasing: the speed range
         every design is judged over.
     vary : dict
-        Field (``model_points.VARIABLE_FIELDS``) -> ``(low, high)``, the box.
+        Field (``model_points.variable_fields(model)``) -> ``(low, high)``,
+        the box, e.g. ``{"lag_damper_n_m_s_per_rad": (0.0, 8000.0)}``.
     minimize : str, optional
         ``None``: minimize the worst sigma. A varied field: its least value
         with every sigma at every speed ``<= -margin``.
     margin : float, optional
         ``M`` (1/s, >= 0) for ``minimize``.
     ties : sequence of Tie or str
-        E.g. ``"zeta_pitch=0.645*zeta_roll"``.
+        E.g. ``"zeta_pitch=0.645*zeta_roll"``, ``"hub_damping_y_n_s_per_m=0.5*hub_damping_x_n_s_per_m"``.
     starts : int
         Most starting points taken from the coarse grid.
     grid_points : int, optional
@@ -526,7 +524,6 @@ def _summary(problem, objective, margin, results, scale, feasible=True, message=
         starts_agree=at_best > 1,
         starts_at_best=at_best,
         message=message,
-        warnings=range_warnings(problem.model, best.optimum.get("amplitude", problem.model.amplitude)
-                                * best.optimum.get("length", problem.model.length), what="elastomer amplitudes D = X L"),
+        warnings=amplitude_warnings(problem.model, best.optimum),
         starts=[asdict(r) for _, r in results],
     )

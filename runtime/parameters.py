@@ -154,7 +154,7 @@ class _Fields:
 
     def __getattr__(self, name):
         """A field of another configuration (``xi1``, ``I_x``, ...), asked for by an analysis of another configuration: ``ValidationError``."""
-        owner = _owner(name)
+        owner = field_owner(name)
         if not owner:
             raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
         raise ValidationError(
@@ -318,7 +318,7 @@ SUPPORT_FIELDS[("bearingless", "hub_xy")] = SUPPORT_FIELDS[("articulated", "hub_
 #: The supports of the articulated rotor and their fields.
 ARTICULATED_SUPPORT_FIELDS = {support: names for (rotor, support), names in SUPPORT_FIELDS.items() if rotor == "articulated"}
 
-def _owner(name):
+def field_owner(name):
     """``["rotor = <rotor>"]`` or ``["support = <support> of rotor = <rotor>"]`` of a field that belongs to one configuration's part; ``[]`` otherwise."""
     owner = [f"rotor = {rotor}" for rotor, names in ROTOR_FIELDS.items() if name in names]
     return owner + [f"support = {support} of rotor = {rotor}" for (rotor, support), names in SUPPORT_FIELDS.items() if name in names]
@@ -377,9 +377,9 @@ def _check_keys(path, data, cls, known=None):
     """
     known = set(known or {f.name for f in fields(cls)}) | {"rotor", "support"}
     rotor, support = configuration_of(data)
-    misplaced = sorted(k for k in set(data) - known if _owner(k))
+    misplaced = sorted(k for k in set(data) - known if field_owner(k))
     if misplaced:
-        which = ", ".join(f"{k} ({_owner(k)[0]})" for k in misplaced)
+        which = ", ".join(f"{k} ({field_owner(k)[0]})" for k in misplaced)
         raise ValidationError(
             f"config file {path}: {which} belong{'s' if len(misplaced) == 1 else ''} to another configuration than this "
             f"file's rotor = {rotor} with support = {support}", tuple(misplaced),
@@ -479,7 +479,7 @@ class ArticulatedModel(_Fields):
         """A copy with ``changes`` (field names and values), validated; a field of another configuration is a ``ValidationError``."""
         own = {f.name for f in fields(self)}
         for name in changes:
-            if name not in own and _owner(name):
+            if name not in own and field_owner(name):
                 getattr(self, name)  # the ValidationError of a field of another configuration
         return dataclasses.replace(self, **self._with_blades(changes))
 

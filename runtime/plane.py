@@ -1,22 +1,24 @@
 """Stability planes: the worst decay rate over a speed range at every point of a parameter plane.
 
 At each point ``(x, y)`` of a plane over two variable fields (any scalar
-``Model`` field, ``model_points.VARIABLE_FIELDS``; a ``Tie`` adds a field that
-follows one of them), the linear eigenanalysis of ``eigen`` at every speed of
-``rpm``, and
+field of the model's configuration, ``model_points.variable_fields``: the
+seed's ``Model`` or an ``ArticulatedModel``; a ``Tie`` adds a field that
+follows one of them), the linear eigenanalysis at every speed of ``rpm``, and
 
     max_sigma(x, y) = max over speeds j and modes i of sigma_i(x, y, rpm_j),
     sigma_i = Re(lambda_i) Omega_j   (1/s; > 0 is unstable)
 
-with the speed and the mode label (``eigen.MODE_LABELS``, tracked along the
+with the speed and the mode label (``mode_labels``, tracked along the
 speeds) where it occurs: the worst mode whatever its label. A point that
 breaks a constraint of the model (``xi1 < xi2``, a damping ratio of 1 or more,
-also through a tie, ``K'(X) <= 0``, ...) is invalid: NaN, with the reason.
+also through a tie, ``K'(X) <= 0``, ``S_b^2 <= m_b I_b``, ...) is invalid:
+NaN, with the reason.
 
-The valid points are evaluated together by the tracked eigenanalysis
-(``eigen.modal_eigenvalues`` with the fields given at points): the generated
-functions mapped over all points x speeds and the eigenproblems solved as
-stacked NumPy calls, in chunks of about ``eigen.BLOCK_POINTS`` eigen
+The valid points are evaluated together by the tracked eigenanalysis of the
+model's rotor (``eigen.modal_eigenvalues`` for the bearingless rotor,
+``articulated.modal_eigenvalues`` for the articulated one, with the fields
+given at points): the generated functions mapped over all points x speeds
+and the eigenproblems solved as stacked NumPy calls, in chunks of about ``eigen.BLOCK_POINTS`` eigen
 evaluations (one eigen evaluation = one state matrix eigen-decomposition at
 one parameter point and speed), which bounds the memory. ``locations``
 (``studies.location_study``) is the plane ``xi1 x xi2``.
@@ -32,12 +34,11 @@ import pandas as pd
 from numpy.typing import ArrayLike
 
 from .design_space import Tie, check_ties, with_ties
-from . import eigen
-from .eigen import MODE_LABELS, modal_eigenvalues
-from .elastomer import range_warnings
+from . import articulated, eigen
 from .errors import ValidationError
-from .model_points import check_field_name, point_validity
+from .model_points import amplitude_warnings, check_field_name, point_validity
 from .parameters import Model
+
 
 def check_speeds(rpm: ArrayLike, name: str = "rpm") -> np.ndarray:
     """``rpm`` as a float array, or ``ValidationError`` unless one-dimensional, non-empty and strictly increasing."""
@@ -51,13 +52,15 @@ def check_speeds(rpm: ArrayLike, name: str = "rpm") -> np.ndarray:
 class SpeedSweeps:
     """Tracked decay rates and frequencies at ``n`` parameter points over the speeds ``rpm``.
 
-    ``sigma_per_s``, ``freq_hz``: ``(n, n_speeds, 4)``, last axis in
-    ``MODE_LABELS`` order; ``evaluations = n n_speeds`` eigen evaluations.
+    ``sigma_per_s``, ``freq_hz``: ``(n, n_speeds, n_modes)``, last axis in
+    the order of ``labels`` (``mode_labels`` of the model);
+    ``evaluations = n n_speeds`` eigen evaluations.
     """
 
     rpm: np.ndarray
     sigma_per_s: np.ndarray
     freq_hz: np.ndarray
+    labels: tuple = eigen.MODE_LABELS
 
     @property
     def evaluations(self) -> int:
@@ -69,11 +72,11 @@ class SpeedSweeps:
         flat = np.argmax(self.sigma_per_s.reshape(n, speeds * modes), axis=-1)
         j, i = np.divmod(flat, modes)
         points = np.arange(n)
-        return (self.sigma_per_s[points, j, i], self.rpm[j], np.array(MODE_LABELS)[i], self.freq_hz[points, j, i])
+        return (self.sigma_per_s[points, j, i], self.rpm[j], np.array(self.labels)[i], self.freq_hz[points, j, i])
 
     def worst_of_mode(self, mode: str) -> tuple[np.ndarray, np.ndarray]:
         """``(max_sigma_per_s, rpm_at_max)`` per point of the mode labelled ``mode``."""
-        sigma = self.sigma_per_s[..., MODE_LABELS.index(mode)]
+        sigma = self.sigma_per_s[..., self.labels.index(mode)]
         j = np.argmax(sigma, axis=-1)
         return sigma[np.arange(sigma.shape[0]), j], self.rpm[j]
 
@@ -82,12 +85,28 @@ class SpeedSweeps:
         return self.sigma_per_s.max(axis=-1)
 
 
-def speed_sweeps(model: Model, rpm: ArrayLike, values: dict) -> SpeedSweeps:
+def mode_labels(model) -> tuple:
+    """The labels of the modes a design study tracks, in the order of its mode axis.
+
+    The seed's ``eigen.MODE_LABELS``; the articulated rotor's
+    ``articulated.mode_labels`` (``lag_regressive``, ``lag_progressive``,
+    ``hub_x``, ``hub_y`` on the translating hub or ``body_pitch``,
+    ``body_roll`` on the pitch/roll support, then ``lag_collective`` and, for
+    an even number of blades, ``lag_differential``): those of ``eigen_sweep``
+    (on the translating hub the bearingless rotor's are ``hub_x``, ``hub_y``
+    in place of ``body_pitch``, ``body_roll``).
+    """
+    if model.rotor == "articulated":
+        return articulated.mode_labels(model)
+    return tuple(eigen.HUB_XY_LABELS.get(m, m) for m in eigen.MODE_LABELS) if model.support == "hub_xy" else eigen.MODE_LABELS
+
+
+def speed_sweeps(model, rpm: ArrayLike, values: dict) -> SpeedSweeps:
     """Tracked eigenanalysis at ``n`` valid parameter points, every speed of ``rpm``.
 
     Parameters
     ----------
-    model : Model
+    model : Model or ArticulatedModel
         The fields not in ``values``.
     rpm : array_like
         Rotor speeds (rpm), one-dimensional and increasing.
@@ -100,9 +119,10 @@ def speed_sweeps(model: Model, rpm: ArrayLike, values: dict) -> SpeedSweeps:
     SpeedSweeps
     """
     rpm = check_speeds(rpm)
+    modal_eigenvalues = articulated.modal_eigenvalues if model.rotor == "articulated" else eigen.modal_eigenvalues
     lam, Omega = modal_eigenvalues(model, rpm, **{name: np.asarray(v, dtype=float)[:, None] for name, v in values.items()})
     Omega = Omega[..., None]
-    return SpeedSweeps(rpm, lam.real * Omega, np.abs(lam.imag) * Omega / (2 * np.pi))
+    return SpeedSweeps(rpm, lam.real * Omega, np.abs(lam.imag) * Omega / (2 * np.pi), mode_labels(model))
 
 
 def _check_axis(values, name):
@@ -112,7 +132,7 @@ def _check_axis(values, name):
     return values
 
 
-def _rows(sweeps, values, valid, reason, x_name, y_name):
+def _rows(sweeps, values, valid, reason, x_name, y_name, labels):
     """The plane's table for the points of one chunk (``sweeps`` covers the valid ones)."""
     count = valid.size
     nan = np.full(count, np.nan)
@@ -132,7 +152,7 @@ def _rows(sweeps, values, valid, reason, x_name, y_name):
     if sweeps is not None:
         for key, result in zip(("max_sigma_per_s", "rpm_at_max", "mode_at_max", "freq_hz_at_max"), sweeps.worst()):
             columns[key][valid] = result
-    for mode in MODE_LABELS:
+    for mode in labels:
         sigma, at = nan.copy(), nan.copy()
         if sweeps is not None:
             sigma[valid], at[valid] = sweeps.worst_of_mode(mode)
@@ -150,11 +170,11 @@ def plane_chunks(model: Model, rpm: ArrayLike, x_name: str, x_values: ArrayLike,
     """
     rpm = check_speeds(rpm)
     for name in (x_name, y_name):
-        check_field_name(name)
+        check_field_name(name, model=model)
     if x_name == y_name:
         raise ValidationError(f"x and y must be different fields, both are {x_name}", "y_name")
     ties = tuple(Tie.parse(t) if isinstance(t, str) else t for t in ties)
-    check_ties(ties, (x_name, y_name))
+    check_ties(ties, (x_name, y_name), model)
     grid_x, grid_y = np.meshgrid(_check_axis(x_values, x_name), _check_axis(y_values, y_name), indexing="ij")
     total = grid_x.size * rpm.size
     if total > eigen.MAX_POINTS:
@@ -169,7 +189,7 @@ def plane_chunks(model: Model, rpm: ArrayLike, x_name: str, x_values: ArrayLike,
         values = with_ties({x_name: flat_x[start:stop], y_name: flat_y[start:stop]}, ties)
         valid, reason = point_validity(model, **values)
         sweeps = speed_sweeps(model, rpm, {n: v[valid] for n, v in values.items()}) if valid.any() else None
-        yield _rows(sweeps, values, valid, reason, x_name, y_name)
+        yield _rows(sweeps, values, valid, reason, x_name, y_name, mode_labels(model))
 
 
 def stability_plane(model: Model, rpm: ArrayLike, x_name: str, x_values: ArrayLike, y_name: str, y_values: ArrayLike,
@@ -178,16 +198,20 @@ def stability_plane(model: Model, rpm: ArrayLike, x_name: str, x_values: ArrayLi
 
     Parameters
     ----------
-    model : Model
+    model : Model or ArticulatedModel
         Every field that is neither varied nor tied.
     rpm : array_like
         Rotor speeds (rpm), one-dimensional and increasing.
     x_name, y_name : str
-        Fields of ``model_points.VARIABLE_FIELDS`` (e.g. ``"xi1"``, ``"zeta_roll"``, ``"K1"``).
+        Fields of ``model_points.variable_fields(model)`` (e.g. ``"xi1"``,
+        ``"zeta_roll"``, ``"K1"`` of the seed; ``"lag_damper_n_m_s_per_rad"``,
+        ``"hub_damping_x_n_s_per_m"`` of the articulated rotor).
     x_values, y_values : array_like
         Increasing values of each (the field's units).
     ties : sequence of Tie or str
-        E.g. ``"zeta_pitch=0.645*zeta_roll"``: the target follows ``x`` or ``y``.
+        E.g. ``"zeta_pitch=0.645*zeta_roll"`` or
+        ``"hub_damping_y_n_s_per_m=0.5*hub_damping_x_n_s_per_m"``: the target
+        follows ``x`` or ``y``.
 
     Returns
     -------
@@ -197,9 +221,11 @@ def stability_plane(model: Model, rpm: ArrayLike, x_name: str, x_values: ArrayLi
         ``rpm_at_max``, ``mode_at_max``, ``freq_hz_at_max``, ``x_name``,
         ``y_name``, a column per field (``x``'s, ``y``'s, each tie's target),
         ``valid``, ``reason`` (why an invalid point is, empty otherwise), then
-        per mode ``max_sigma_<mode>_per_s``, ``rpm_at_max_<mode>``. Invalid
+        per mode (``mode_labels(model)``) ``max_sigma_<mode>_per_s``,
+        ``rpm_at_max_<mode>``. Invalid
         points have NaN results. ``attrs["eigen_evaluations"]`` counts the
-        eigen evaluations, ``attrs["warnings"]`` lists elastomer-range notes.
+        eigen evaluations, ``attrs["warnings"]`` lists elastomer-range notes
+        (none for the articulated rotor).
     """
     chunks = plane_chunks(model, rpm, x_name, x_values, y_name, y_values, ties)
     return assemble_plane(model, rpm, list(chunks))
@@ -209,9 +235,7 @@ def assemble_plane(model: Model, rpm: ArrayLike, chunks: Sequence[pd.DataFrame])
     """One table of the chunks of ``plane_chunks`` with ``attrs["eigen_evaluations"]`` and ``attrs["warnings"]``."""
     frame = pd.concat(chunks, ignore_index=True)
     frame.attrs["eigen_evaluations"] = int(frame["valid"].sum()) * np.atleast_1d(rpm).size
-    amplitude = frame["amplitude"].to_numpy() if "amplitude" in frame else np.array([model.amplitude])
-    length = frame["length"].to_numpy() if "length" in frame else model.length
-    frame.attrs["warnings"] = range_warnings(model, amplitude * length, what="elastomer amplitudes D = X L")
+    frame.attrs["warnings"] = amplitude_warnings(model, {name: frame[name].to_numpy() for name in ("amplitude", "length") if name in frame})
     return frame
 
 

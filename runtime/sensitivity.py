@@ -35,6 +35,13 @@ Derivatives (no finite differences anywhere):
 Eigenvalues are per rev; ``sigma = Re(lambda) Omega`` in 1/s. Near a
 coalescence of two eigenvalues ``X`` is ill-conditioned and the derivatives
 are large: that is the eigenvalues' own behaviour, not an error.
+
+The articulated rotor's chain (``ArticulatedEigenvalueChain``) is steps 3-4
+alone: its generated equations (``contract.articulated_linear``) take its SI
+fields directly (``articulated.linear_inputs``), and its collective lag
+``M0 z'' + C0 z' + K0 z = 0`` is a second state matrix whose eigenvalues and
+derivatives come by the same formula. ``eigenvalue_chain`` gives the chain of
+a model's configuration.
 """
 
 from __future__ import annotations
@@ -46,7 +53,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike
 
-from . import contract, generated
+from . import articulated, contract, generated
 from .blade_modes import rotating_modes
 from .design_space import Tie, check_ties, with_ties
 from .elastomer import law_inputs
@@ -55,6 +62,24 @@ from .errors import ValidationError
 from .model_points import ModelPoints, check_field_name, uniform_factor
 from .parameters import Model
 from .operating_point import blade_alpha, check_rpm, damping_ratio_of_viscous, landing_gear, rpm_to_rad_s, stiffness_ratio
+
+
+#: The configurations ``(rotor, support)`` whose eigenvalues have a chain of derivatives (``eigenvalue_chain``).
+DIFFERENTIABLE = (("bearingless", "pitch_roll"), ("articulated", "hub_xy"), ("articulated", "pitch_roll"))
+
+
+def require_differentiable(model) -> None:
+    """Raise ``ValidationError`` naming ``rotor``, ``support`` (or ``blade_basis``) unless ``model`` has a chain of derivatives.
+
+    The seed's configuration in the cantilever basis
+    (``require_cantilever_basis``) and the articulated rotor on either support.
+    """
+    if (model.rotor, model.support) not in DIFFERENTIABLE:
+        raise ValidationError(
+            f"the eigenvalue derivatives are built for {contract.describe_configurations(DIFFERENTIABLE)}; the model is "
+            f"rotor = {model.rotor} with support = {model.support} (its stability planes are available)", ("rotor", "support"))
+    if model.rotor == "bearingless":
+        require_cantilever_basis(model)
 
 
 def require_cantilever_basis(model: Model) -> None:
@@ -72,9 +97,12 @@ def require_cantilever_basis(model: Model) -> None:
 class EigenDerivatives:
     """The eigenvalues at each speed and their derivatives with respect to ``p``.
 
-    ``lam``: ``(n_speeds, 8)`` per rev (the eigenvalues of ``A``, NumPy's
-    order); ``dlam``: ``(n_speeds, 8, k)``, ``d lambda/d p_k``; ``Omega``:
-    ``(n_speeds,)`` rad/s; ``M``, ``C``, ``K``: ``(n_speeds, 4, 4)``.
+    ``lam``: ``(n_speeds, n)`` per rev, the eigenvalues of each state matrix
+    in turn (NumPy's order within each): ``blocks`` gives their sizes, ``(8,)``
+    for the seed's coupled system, ``(8, 2)`` for the articulated rotor's
+    coupled system and its collective lag; ``dlam``: ``(n_speeds, n, k)``,
+    ``d lambda/d p_k``; ``Omega``: ``(n_speeds,)`` rad/s; ``M``, ``C``, ``K``:
+    ``(n_speeds, 4, 4)``, the coupled system's.
     """
 
     rpm: np.ndarray
@@ -84,6 +112,7 @@ class EigenDerivatives:
     M: np.ndarray
     C: np.ndarray
     K: np.ndarray
+    blocks: tuple = (8,)
 
     @property
     def sigma_per_s(self) -> np.ndarray:
@@ -92,8 +121,82 @@ class EigenDerivatives:
 
     @property
     def dsigma_per_s(self) -> np.ndarray:
-        """``d sigma/d p`` (1/s per unit of each parameter), ``(n_speeds, 8, k)``."""
+        """``d sigma/d p`` (1/s per unit of each parameter), ``(n_speeds, n, k)``."""
         return self.dlam.real * self.Omega[:, None, None]
+
+    def oscillatory(self) -> np.ndarray:
+        """Indices into ``lam`` of each block's half of largest imaginary part (a real pair: its larger one first), ``(n_speeds, n/2)``.
+
+        One eigenvalue per mode: the four coupled modes (and the articulated
+        rotor's collective lag), as ``eigen.oscillatory_modes`` picks them.
+        """
+        picked, start = [], 0
+        for size in self.blocks:
+            block = self.lam[:, start:start + size]
+            picked.append(start + np.lexsort((-block.real, -np.round(block.imag, 12)), axis=-1)[:, :size // 2])
+            start += size
+        return np.concatenate(picked, axis=-1)
+
+
+def eigenvalue_derivatives(M: np.ndarray, C: np.ndarray, K: np.ndarray, dM: np.ndarray, dC: np.ndarray,
+                           dK: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues of ``A = [[0, I], [-M^-1 K, -M^-1 C]]`` and their derivatives by the eigenvector formula.
+
+    ``d(M^-1 K) = M^-1 (dK - dM M^-1 K)`` (likewise ``C``) gives the bottom
+    block rows of ``dA``, and ``d lambda_i = y_i^H dA x_i`` with the left
+    eigenvectors ``y_i^H`` the rows of ``X^-1``.
+
+    Parameters
+    ----------
+    M, C, K : numpy.ndarray
+        ``(count, n, n)``.
+    dM, dC, dK : numpy.ndarray
+        Their derivatives with respect to ``k`` parameters, ``(count, k, n, n)``.
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray)
+        ``lam`` ``(count, 2n)`` (NumPy's order) and ``dlam`` ``(count, 2n, k)``.
+    """
+    n = M.shape[-1]
+    lam, X = np.linalg.eig(state_matrix(M, C, K))
+    M_k = M[:, None]
+    d_bottom = np.concatenate(
+        [-np.linalg.solve(M_k, dK - dM @ np.linalg.solve(M, K)[:, None]),
+         -np.linalg.solve(M_k, dC - dM @ np.linalg.solve(M, C)[:, None])],
+        axis=-1,
+    )  # (count, k, n, 2n): the bottom block rows of dA
+    left = np.linalg.inv(X)[:, :, n:]  # y_i^H restricted to the rows where dA is not zero
+    return lam, np.einsum("sir,skrc,sci->sik", left, d_bottom, X)
+
+
+def check_parameters(model, names: Sequence[str], rpm: ArrayLike, ties: Sequence[Tie | str]) -> tuple:
+    """``(names, ties, rpm)`` of a chain, checked: distinct fields of the model's configuration, consistent ties, speeds in range.
+
+    Raises ``ValidationError`` naming ``names``, ``ties`` or ``rpm``.
+    """
+    names = tuple(names)
+    for name in names:
+        check_field_name(name, model=model)
+    if len(set(names)) != len(names):
+        raise ValidationError(f"parameters must be distinct, got {', '.join(names)}", "names")
+    ties = tuple(Tie.parse(t) if isinstance(t, str) else t for t in ties)
+    check_ties(ties, names, model)
+    rpm = check_rpm(np.atleast_1d(rpm))
+    if rpm.ndim != 1:
+        raise ValidationError("rpm must be one-dimensional", "rpm")
+    return names, ties, rpm
+
+
+def eigenvalue_chain(model, names: Sequence[str], rpm: ArrayLike, ties: Sequence[Tie | str] = ()):
+    """The chain of derivatives of ``model``'s configuration: ``EigenvalueChain`` or ``ArticulatedEigenvalueChain``.
+
+    Parameters are those of ``EigenvalueChain``; ``ValidationError`` for a
+    configuration without a chain (``require_differentiable``).
+    """
+    require_differentiable(model)
+    chain = ArticulatedEigenvalueChain if model.rotor == "articulated" else EigenvalueChain
+    return chain(model, names, rpm, ties)
 
 
 def _per_speed(value, count):
@@ -128,19 +231,13 @@ class EigenvalueChain:
         Fields that follow a parameter, ``target = factor * source``.
     """
 
+    #: Sizes of the state matrices whose eigenvalues ``evaluate`` gives (``EigenDerivatives.blocks``).
+    blocks = (8,)
+
     def __init__(self, model: Model, names: Sequence[str], rpm: ArrayLike, ties: Sequence[Tie | str] = ()):
         require_cantilever_basis(model)
         self.model = model
-        self.names = tuple(names)
-        for name in self.names:
-            check_field_name(name)
-        if len(set(self.names)) != len(self.names):
-            raise ValidationError(f"parameters must be distinct, got {', '.join(self.names)}", "names")
-        self.ties = tuple(Tie.parse(t) if isinstance(t, str) else t for t in ties)
-        check_ties(self.ties, self.names)
-        self.rpm = check_rpm(np.atleast_1d(rpm))
-        if self.rpm.ndim != 1:
-            raise ValidationError("rpm must be one-dimensional", "rpm")
+        self.names, self.ties, self.rpm = check_parameters(model, names, rpm, ties)
         generated.check_blades(model)
         self._build()
 
@@ -212,14 +309,72 @@ class EigenvalueChain:
         out, d_out = self._state(p, modes.omega[:, 0], modes.Psi[:, 0], modes.Phi[:, 0], seeds)
         M, C, K = np.moveaxis(_stacked(out.full(), count * 3, 4, 4, 0).reshape(count, 3, 4, 4), 1, 0)
         dM, dC, dK = np.moveaxis(_stacked(d_out.full(), count * 3, 4, 4, k).reshape(count, 3, k, 4, 4), 1, 0)
-        A = state_matrix(M, C, K)
-        lam, X = np.linalg.eig(A)
-        M_k = M[:, None]
-        d_bottom = np.concatenate(
-            [-np.linalg.solve(M_k, dK - dM @ np.linalg.solve(M, K)[:, None]),
-             -np.linalg.solve(M_k, dC - dM @ np.linalg.solve(M, C)[:, None])],
-            axis=-1,
-        )  # (count, k, 4, 8): the bottom block rows of dA
-        left = np.linalg.inv(X)[:, :, 4:]  # y_i^H restricted to the rows where dA is not zero
-        dlam = np.einsum("sir,skrc,sci->sik", left, d_bottom, X)
+        lam, dlam = eigenvalue_derivatives(M, C, K, dM, dC, dK)
         return EigenDerivatives(self.rpm, rpm_to_rad_s(self.rpm), lam, dlam, M, C, K)
+
+
+class ArticulatedEigenvalueChain:
+    """The articulated rotor's eigenanalysis at fixed speeds as a function of its fields, with derivatives.
+
+    At each speed the generated ``contract.articulated_linear(support)`` maps
+    the fields (``articulated.linear_inputs``: SI, the lag spring and damper
+    times the blades' uniform factors) to ``M, C, K`` of the coupled system
+    and ``M0, C0, K0`` of the collective lag; CasADi differentiates that map
+    (serialized functions applied to symbols), and ``eigenvalue_derivatives``
+    gives both state matrices' eigenvalues and their derivatives.
+
+    Parameters
+    ----------
+    model : ArticulatedModel
+        Every field that is not a parameter.
+    names : sequence of str
+        The parameters ``p`` (``model_points.variable_fields(model)``), in order.
+    rpm : array_like
+        The rotor speeds (rpm), one-dimensional.
+    ties : sequence of Tie or str
+        Fields that follow a parameter, e.g. ``"hub_damping_y_n_s_per_m=0.5*hub_damping_x_n_s_per_m"``.
+    """
+
+    #: Sizes of the state matrices whose eigenvalues ``evaluate`` gives: the coupled system's, the collective lag's.
+    blocks = (8, 2)
+    #: No elastomer: no constraint ``K'(X L) > 0``.
+    in_phase_stiffness = None
+
+    def __init__(self, model, names: Sequence[str], rpm: ArrayLike, ties: Sequence[Tie | str] = ()):
+        self.model = model
+        self.names, self.ties, self.rpm = check_parameters(model, names, rpm, ties)
+        code = generated.for_model(model)
+        code.check_blades(model)
+        p = ca.MX.sym("p", len(self.names))
+        point = ModelPoints(model, **with_ties({name: p[i] for i, name in enumerate(self.names)}, self.ties))
+        linear = code.load(contract.articulated_linear(model.support), "casadi")
+        values = articulated.linear_inputs(point)
+        per_speed = [linear(Omega, *values) for Omega in rpm_to_rad_s(self.rpm)]
+        # each output (M, C, K, M0, C0, K0) stacked over the speeds, column-major
+        outputs = [ca.vertcat(*[ca.vec(matrices[i]) for matrices in per_speed]) for i in range(6)]
+        self._matrices = ca.Function("design_articulated", [p], outputs + [ca.jacobian(out, p) for out in outputs])
+
+    def evaluate(self, p: ArrayLike) -> EigenDerivatives:
+        """Eigenvalues and their derivatives at the parameter values ``p`` (in ``names`` order).
+
+        Parameters
+        ----------
+        p : array_like
+            One value per parameter (the fields' units).
+
+        Returns
+        -------
+        EigenDerivatives
+            ``lam`` ``(n_speeds, 10)``: the coupled system's eight, then the
+            collective lag's two (``blocks``).
+        """
+        p = np.asarray(p, dtype=float).reshape(-1)
+        count, k = self.rpm.size, len(self.names)
+        results = [v.full() for v in self._matrices(p)]
+        sizes = (4, 4, 4, 1, 1, 1)
+        values = [_stacked(v, count, n, n, 0) for v, n in zip(results[:6], sizes)]
+        derivatives = [_stacked(d, count, n, n, k) for d, n in zip(results[6:], sizes)]
+        lam, dlam = eigenvalue_derivatives(*values[:3], *derivatives[:3])
+        lam0, dlam0 = eigenvalue_derivatives(*values[3:], *derivatives[3:])
+        return EigenDerivatives(self.rpm, rpm_to_rad_s(self.rpm), np.concatenate([lam, lam0], axis=-1),
+                                np.concatenate([dlam, dlam0], axis=1), *values[:3], blocks=self.blocks)

@@ -1,7 +1,9 @@
 """``groundres plane`` and ``groundres optimize``: stability planes and the best design in a box.
 
-The heavy modules (CasADi, the eigenanalysis) are imported inside the run
-functions, so that ``groundres --help`` stays fast.
+Both take the seed's bearingless rotor and the articulated rotor
+(``--config hammond1974`` or a model file, on either support:
+``DESIGN_CONFIGURATIONS``). The heavy modules (CasADi, the eigenanalysis) are
+imported inside the run functions, so that ``groundres --help`` stays fast.
 """
 
 import argparse
@@ -11,9 +13,20 @@ import sys
 
 import numpy as np
 
+from ..contract import CONFIGURATIONS
 from ..errors import ValidationError
 from ..output import atomic_path, write_csv
 from .options import add_model_options, add_output_options, check_outputs, model_from_args, parse_range, range_type
+
+#: The configurations ``(rotor, support)`` the design commands analyse: those with a chain of eigenvalue
+#: derivatives (``sensitivity.DIFFERENTIABLE``; kept literal here so that ``--help`` needs no CasADi).
+DESIGN_CONFIGURATIONS = tuple(c for c in CONFIGURATIONS if c != ("bearingless", "hub_xy"))
+
+_ARTICULATED_HELP = ("With --config hammond1974 (or a model file of the articulated rotor) NAME is one of its SI fields "
+                     "(lag_damper_n_m_s_per_rad, lag_spring_n_m_per_rad, hub_damping_x_n_s_per_m, hub_stiffness_x_n_per_m, "
+                     "hub_mass_x_kg, blade_mass_kg, ..., or the support's fields on pitch_roll) or blade_damping_scale, "
+                     "blade_stiffness_scale; its modes are lag_regressive, lag_progressive, hub_x, hub_y (body_pitch, "
+                     "body_roll on the pitch/roll support), lag_collective, lag_differential.")
 
 
 def _named(flag, bounds_only=False):
@@ -58,20 +71,23 @@ def _finite(flag):
 def _add_common(parser):
     parser.add_argument("--rpm", type=range_type("--rpm"), default="250:700:5", help="rotor speeds start:stop:step [rpm] (default 250:700:5)")
     parser.add_argument("--tie", action="append", default=[], metavar="TARGET=FACTOR*SOURCE",
-                        help="keep a field proportional to a varied one, e.g. zeta_pitch=0.645*zeta_roll (repeatable)")
+                        help="keep a field proportional to a varied one, e.g. zeta_pitch=0.645*zeta_roll, or for the articulated "
+                        "rotor hub_damping_y_n_s_per_m=0.5*hub_damping_x_n_s_per_m (repeatable)")
     add_model_options(parser)
 
 
 def register(subparsers):
     plane = subparsers.add_parser(
         "plane",
-        help="worst decay rate over a speed range at every point of a plane of two model parameters",
+        help="worst decay rate over a speed range at every point of a plane of two model parameters (bearingless or articulated rotor)",
         description="Stability plane. For each (x, y): the largest sigma over the speeds and every mode, the speed and "
         "the mode where it occurs. NAME is any scalar model field (zeta_roll, zeta_pitch, xi1, xi2, amplitude, K1, "
         "roll_frequency_hz, ...). CSV columns: x,y,max_sigma_per_s,rpm_at_max,mode_at_max,freq_hz_at_max,x_name,"
         "y_name, one column per field, valid,reason, then max_sigma_<mode>_per_s,rpm_at_max_<mode> per mode. A point "
         "that breaks a constraint of the model (xi1 < xi2, damping ratios below 1, also through --tie) is invalid: "
-        "empty results, with the reason.",
+        "empty results, with the reason. " + _ARTICULATED_HELP + " E.g. groundres plane --config hammond1974 --rpm "
+        "100:400:5 --x lag_damper_n_m_s_per_rad=0:6000:250 --y hub_damping_x_n_s_per_m=0:80000:4000 --tie "
+        "hub_damping_y_n_s_per_m=0.5*hub_damping_x_n_s_per_m --out hammond_plane.csv",
     )
     plane.add_argument("--x", dest="x_axis", required=True, type=_named("--x"), metavar="NAME=start:stop:step", help="first parameter and its values")
     plane.add_argument("--y", dest="y_axis", required=True, type=_named("--y"), metavar="NAME=start:stop:step", help="second parameter and its values")
@@ -82,12 +98,15 @@ def register(subparsers):
 
     optimize = subparsers.add_parser(
         "optimize",
-        help="the design of least worst decay rate in a box of parameters, or the least value of one with a margin",
+        help="the design of least worst decay rate in a box of parameters, or the least value of one with a margin "
+        "(bearingless or articulated rotor)",
         description="Optimization with IPOPT on the eigenvalues (exact derivatives through the whole chain), from several "
         "starting points of a coarse grid; every result checked by a full eigen sweep. --objective worst_sigma (default): "
         "minimize the largest sigma over the speeds and modes. --minimize FIELD --margin M: the least FIELD with every "
         "sigma <= -M. Prints a summary, or with --json the result: optimum, worst_sigma_per_s, rpm_at_worst, feasible, "
-        "iterations, eigen_evaluations, starts_agree, and more.",
+        "iterations, eigen_evaluations, starts_agree, and more. " + _ARTICULATED_HELP + " E.g. the least lag damper "
+        "of Hammond's rotor with 0.1 1/s of margin: groundres optimize --config hammond1974 --rpm 100:400:5 --vary "
+        "lag_damper_n_m_s_per_rad=0:10000 --minimize lag_damper_n_m_s_per_rad --margin 0.1",
     )
     optimize.add_argument("--vary", action="append", required=True, type=_named("--vary", bounds_only=True), metavar="NAME=low:high",
                           help="a varied field and its range (repeatable)")
@@ -115,7 +134,7 @@ def run_plane(args):
     from ..plane import assemble_plane, plane_chunks
 
     check_outputs(args)
-    model = model_from_args(args)
+    model = model_from_args(args, configurations=DESIGN_CONFIGURATIONS)
     (x_name, x_values), (y_name, y_values) = args.x_axis, args.y_axis
     chunks = []
     try:
@@ -148,7 +167,7 @@ def run_optimize(args):
     check_outputs(args)
     if args.margin is not None and args.minimize is None:
         raise ValidationError("--margin needs --minimize FIELD")
-    model = model_from_args(args)
+    model = model_from_args(args, configurations=DESIGN_CONFIGURATIONS)
     vary = dict(args.vary)
     if len(vary) != len(args.vary):
         raise ValidationError("--vary: each field may be varied once")
