@@ -36,7 +36,7 @@ from numpy.typing import ArrayLike
 from .design_space import Tie, check_ties, with_ties
 from . import articulated, eigen
 from .errors import ValidationError
-from .model_points import amplitude_warnings, check_field_name, point_validity
+from .model_points import amplitude_warnings, check_field_name, point_validity, require_design_configuration
 from .parameters import Model
 
 
@@ -92,13 +92,9 @@ def mode_labels(model) -> tuple:
     ``articulated.mode_labels`` (``lag_regressive``, ``lag_progressive``,
     ``hub_x``, ``hub_y`` on the translating hub or ``body_pitch``,
     ``body_roll`` on the pitch/roll support, then ``lag_collective`` and, for
-    an even number of blades, ``lag_differential``): those of ``eigen_sweep``
-    (on the translating hub the bearingless rotor's are ``hub_x``, ``hub_y``
-    in place of ``body_pitch``, ``body_roll``).
+    an even number of blades, ``lag_differential``): those of ``eigen_sweep``.
     """
-    if model.rotor == "articulated":
-        return articulated.mode_labels(model)
-    return tuple(eigen.HUB_XY_LABELS.get(m, m) for m in eigen.MODE_LABELS) if model.support == "hub_xy" else eigen.MODE_LABELS
+    return articulated.mode_labels(model) if model.rotor == "articulated" else eigen.MODE_LABELS
 
 
 def speed_sweeps(model, rpm: ArrayLike, values: dict) -> SpeedSweeps:
@@ -168,6 +164,7 @@ def plane_chunks(model: Model, rpm: ArrayLike, x_name: str, x_values: ArrayLike,
     A caller that stops early (Ctrl-C) keeps the chunks it has; the
     arguments are those of ``stability_plane``.
     """
+    require_design_configuration(model)
     rpm = check_speeds(rpm)
     for name in (x_name, y_name):
         check_field_name(name, model=model)
@@ -275,6 +272,8 @@ def location_plane(model: Model, xi1: ArrayLike, xi2: ArrayLike, rpm: ArrayLike)
     (the worst of every mode). As ``location_study``, a location with
     ``xi1 >= xi2`` (or outside ``(0, 1)``) is a ``ValidationError``.
     """
+    for name in ("xi1", "xi2"):  # the bearingless rotor's stations: another configuration's model is refused naming rotor and support
+        getattr(model, name)
     frame = stability_plane(model, rpm, "xi1", xi1, "xi2", xi2)
     invalid = frame[~frame["valid"]]
     if len(invalid):

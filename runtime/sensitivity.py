@@ -59,25 +59,18 @@ from .design_space import Tie, check_ties, with_ties
 from .elastomer import law_inputs
 from .eigen import state_matrix
 from .errors import ValidationError
-from .model_points import ModelPoints, check_field_name, uniform_factor
+from .model_points import ModelPoints, check_field_name, require_design_configuration, uniform_factor
 from .parameters import Model
 from .operating_point import blade_alpha, check_rpm, damping_ratio_of_viscous, landing_gear, rpm_to_rad_s, stiffness_ratio
-
-
-#: The configurations ``(rotor, support)`` whose eigenvalues have a chain of derivatives (``eigenvalue_chain``).
-DIFFERENTIABLE = (("bearingless", "pitch_roll"), ("articulated", "hub_xy"), ("articulated", "pitch_roll"))
 
 
 def require_differentiable(model) -> None:
     """Raise ``ValidationError`` naming ``rotor``, ``support`` (or ``blade_basis``) unless ``model`` has a chain of derivatives.
 
-    The seed's configuration in the cantilever basis
-    (``require_cantilever_basis``) and the articulated rotor on either support.
+    The design studies' configurations (``model_points.require_design_configuration``),
+    the seed's in the cantilever basis (``require_cantilever_basis``).
     """
-    if (model.rotor, model.support) not in DIFFERENTIABLE:
-        raise ValidationError(
-            f"the eigenvalue derivatives are built for {contract.describe_configurations(DIFFERENTIABLE)}; the model is "
-            f"rotor = {model.rotor} with support = {model.support} (its stability planes are available)", ("rotor", "support"))
+    require_design_configuration(model)
     if model.rotor == "bearingless":
         require_cantilever_basis(model)
 

@@ -2,7 +2,7 @@
 
 Both take the seed's bearingless rotor and the articulated rotor
 (``--config hammond1974`` or a model file, on either support:
-``DESIGN_CONFIGURATIONS``). The heavy modules (CasADi, the eigenanalysis) are
+``parameters.DESIGN_CONFIGURATIONS``). The heavy modules (CasADi, the eigenanalysis) are
 imported inside the run functions, so that ``groundres --help`` stays fast.
 """
 
@@ -13,14 +13,10 @@ import sys
 
 import numpy as np
 
-from ..contract import CONFIGURATIONS
 from ..errors import ValidationError
 from ..output import atomic_path, write_csv
+from ..parameters import DESIGN_CONFIGURATIONS
 from .options import add_model_options, add_output_options, check_outputs, model_from_args, parse_range, range_type
-
-#: The configurations ``(rotor, support)`` the design commands analyse: those with a chain of eigenvalue
-#: derivatives (``sensitivity.DIFFERENTIABLE``; kept literal here so that ``--help`` needs no CasADi).
-DESIGN_CONFIGURATIONS = tuple(c for c in CONFIGURATIONS if c != ("bearingless", "hub_xy"))
 
 _ARTICULATED_HELP = ("With --config hammond1974 (or a model file of the articulated rotor) NAME is one of its SI fields "
                      "(lag_damper_n_m_s_per_rad, lag_spring_n_m_per_rad, hub_damping_x_n_s_per_m, hub_stiffness_x_n_per_m, "
@@ -155,7 +151,7 @@ def run_plane(args):
         from ..design_space import Tie
 
         ties = [Tie.parse(t) for t in args.tie]
-        skip = (x_name, y_name, *(t.target for t in ties), "K1", "K3", "K5", "K7", "F", "h1")
+        skip = (x_name, y_name, *(t.target for t in ties), "rotor", "support", "K1", "K3", "K5", "K7", "F", "h1")
         title = "; ".join([*(t.describe() for t in ties), model.describe(skip=skip)])
         design_figures.stability_plane(frame, args.plot, margin=args.margin, title=title)
     return 0

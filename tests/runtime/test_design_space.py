@@ -7,33 +7,42 @@ import pytest
 
 from groundres.runtime.design_space import STATION_GAP, Tie, check_box, check_ties, field_interval, linear_constraints
 from groundres.runtime.errors import ValidationError
-from groundres.runtime.model_points import SCALAR_FIELDS
-from groundres.runtime.parameters import Model
+from groundres.runtime.model_points import SCALAR_FIELDS, UNIFORM_BLADE_FACTORS, variable_fields
+from groundres.runtime.parameters import Model, load_model
+
+HAMMOND = load_model("hammond1974")
 
 #: Companion changes that keep the cross-field checks (xi1 < xi2, I > N xi_h^2) slack while a field is probed.
 _SLACK = {"xi1": {"xi2": 1 - 1e-12}, "xi2": {"xi1": 1e-12}, "I_x": {"xi_h": 0.0}, "I_y": {"xi_h": 0.0},
           "xi_h": {"I_x": 1000.0, "I_y": 1000.0}}
 
 
-def _accepted(name, value):
+#: The same for the articulated blade's S_b^2 <= m_b I_b.
+_ARTICULATED_SLACK = {"blade_first_moment_kg_m": {"blade_mass_kg": 1e5, "blade_inertia_kg_m2": 1e8},
+                      "blade_mass_kg": {"blade_first_moment_kg_m": 1e-12}, "blade_inertia_kg_m2": {"blade_first_moment_kg_m": 1e-12}}
+
+
+def _accepted(name, value, model=Model(), slack=_SLACK):
     try:
-        Model().replace(**{name: value, **_SLACK.get(name, {})})
+        model.replace(**{name: value, **slack.get(name, {})})
         return True
     except ValidationError:
         return False
 
 
-@pytest.mark.parametrize("name", SCALAR_FIELDS)
-def test_interval_is_what_model_accepts(name):
-    """Just inside every finite end Model accepts the field, just outside it refuses it."""
-    interval = field_interval(name)
+@pytest.mark.parametrize("model, name", [(Model(), name) for name in SCALAR_FIELDS]
+                         + [(HAMMOND, name) for name in variable_fields(HAMMOND) if name not in UNIFORM_BLADE_FACTORS])
+def test_interval_is_what_model_accepts(model, name):
+    """Just inside every finite end the model's class accepts the field, just outside it refuses it."""
+    interval = field_interval(name, model)
+    slack = _SLACK if isinstance(model, Model) else _ARTICULATED_SLACK
     for end, included, outward in ((interval.low, not interval.open_low, -1), (interval.high, not interval.open_high, 1)):
         if not math.isfinite(end):
             continue
         step = 1e-9 * max(1.0, abs(end))
-        assert _accepted(name, end - outward * step)
-        assert _accepted(name, end) == included
-        assert not _accepted(name, end + outward * step)
+        assert _accepted(name, end - outward * step, model, slack)
+        assert _accepted(name, end, model, slack) == included
+        assert not _accepted(name, end + outward * step, model, slack)
 
 
 def test_box_outside_the_field_range_is_refused():
