@@ -206,7 +206,41 @@ def _stacked(matrices, count, rows, cols, k):
     return np.moveaxis(array, (1, 2), (-1, -2)) if not k else np.moveaxis(array, (1, 2, 3), (3, 2, 1))
 
 
-class EigenvalueChain:
+class _Chain:
+    """What every chain shares: its parameters, checked once, then ``_build``; ``evaluate``.
+
+    A subclass sets ``blocks`` (the sizes of its state matrices), builds its
+    CasADi functions in ``_build`` and computes ``EigenDerivatives`` at one
+    point in ``_evaluate``.
+    """
+
+    #: Sizes of the state matrices whose eigenvalues ``evaluate`` gives (``EigenDerivatives.blocks``).
+    blocks = (8,)
+    #: ``K'(X L)`` (N/m) as a CasADi function of ``p`` where the elastomer's amplitude or coefficients vary, else ``None``.
+    in_phase_stiffness = None
+
+    def __init__(self, model, names: Sequence[str], rpm: ArrayLike, ties: Sequence[Tie | str] = ()):
+        self.model = model
+        self.names, self.ties, self.rpm = check_parameters(model, names, rpm, ties)
+        self._build()
+
+    def evaluate(self, p: ArrayLike) -> EigenDerivatives:
+        """Eigenvalues and their derivatives at the parameter values ``p`` (in ``names`` order).
+
+        Parameters
+        ----------
+        p : array_like
+            One value per parameter (the fields' units).
+
+        Returns
+        -------
+        EigenDerivatives
+            ``lam`` of every state matrix of ``blocks`` in turn.
+        """
+        return self._evaluate(np.asarray(p, dtype=float).reshape(-1))
+
+
+class EigenvalueChain(_Chain):
     """The eigenanalysis at fixed speeds as a function of design parameters, with derivatives.
 
     The CasADi functions of the chain are built once here; ``evaluate(p)``
@@ -224,15 +258,10 @@ class EigenvalueChain:
         Fields that follow a parameter, ``target = factor * source``.
     """
 
-    #: Sizes of the state matrices whose eigenvalues ``evaluate`` gives (``EigenDerivatives.blocks``).
-    blocks = (8,)
-
     def __init__(self, model: Model, names: Sequence[str], rpm: ArrayLike, ties: Sequence[Tie | str] = ()):
         require_cantilever_basis(model)
-        self.model = model
-        self.names, self.ties, self.rpm = check_parameters(model, names, rpm, ties)
         generated.check_blades(model)
-        self._build()
+        super().__init__(model, names, rpm, ties)
 
     def _build(self):
         count, k, n = self.rpm.size, len(self.names), self.model.modes
@@ -270,19 +299,7 @@ class EigenvalueChain:
         seeds = ca.MX.sym("seeds", inputs.shape[0], k)
         self._state = ca.Function("design_state", [p, omega1, Psi1, Phi1, seeds], [out, ca.jtimes(out, inputs, seeds)])
 
-    def evaluate(self, p: ArrayLike) -> EigenDerivatives:
-        """Eigenvalues and their derivatives at the parameter values ``p`` (in ``names`` order).
-
-        Parameters
-        ----------
-        p : array_like
-            One value per parameter (the fields' units).
-
-        Returns
-        -------
-        EigenDerivatives
-        """
-        p = np.asarray(p, dtype=float).reshape(-1)
+    def _evaluate(self, p):
         count, k, n = self.rpm.size, len(self.names), self.model.modes
         alpha, khat, xi1, xi2, dM_r, dK_r, dPhi, dPsi = (v.full() for v in self._blade(p))
         modes = rotating_modes(alpha.ravel(), khat.ravel(), float(xi1[0, 0]), float(xi2[0, 0]), n)
@@ -306,7 +323,7 @@ class EigenvalueChain:
         return EigenDerivatives(self.rpm, rpm_to_rad_s(self.rpm), lam, dlam, M, C, K)
 
 
-class ArticulatedEigenvalueChain:
+class ArticulatedEigenvalueChain(_Chain):
     """The articulated rotor's eigenanalysis at fixed speeds as a function of its fields, with derivatives.
 
     At each speed the generated ``contract.articulated_linear(support)`` maps
@@ -328,40 +345,22 @@ class ArticulatedEigenvalueChain:
         Fields that follow a parameter, e.g. ``"hub_damping_y_n_s_per_m=0.5*hub_damping_x_n_s_per_m"``.
     """
 
-    #: Sizes of the state matrices whose eigenvalues ``evaluate`` gives: the coupled system's, the collective lag's.
+    #: Sizes of the state matrices: the coupled system's (``lam[:, :8]``), the collective lag's (``lam[:, 8:]``).
     blocks = (8, 2)
-    #: No elastomer: no constraint ``K'(X L) > 0``.
-    in_phase_stiffness = None
 
-    def __init__(self, model, names: Sequence[str], rpm: ArrayLike, ties: Sequence[Tie | str] = ()):
-        self.model = model
-        self.names, self.ties, self.rpm = check_parameters(model, names, rpm, ties)
-        code = generated.for_model(model)
-        code.check_blades(model)
+    def _build(self):
+        code = generated.for_model(self.model)
+        code.check_blades(self.model)
         p = ca.MX.sym("p", len(self.names))
-        point = ModelPoints(model, **with_ties({name: p[i] for i, name in enumerate(self.names)}, self.ties))
-        linear = code.load(contract.articulated_linear(model.support), "casadi")
+        point = ModelPoints(self.model, **with_ties({name: p[i] for i, name in enumerate(self.names)}, self.ties))
+        linear = code.load(contract.articulated_linear(self.model.support), "casadi")
         values = articulated.linear_inputs(point)
         per_speed = [linear(Omega, *values) for Omega in rpm_to_rad_s(self.rpm)]
         # each output (M, C, K, M0, C0, K0) stacked over the speeds, column-major
         outputs = [ca.vertcat(*[ca.vec(matrices[i]) for matrices in per_speed]) for i in range(6)]
         self._matrices = ca.Function("design_articulated", [p], outputs + [ca.jacobian(out, p) for out in outputs])
 
-    def evaluate(self, p: ArrayLike) -> EigenDerivatives:
-        """Eigenvalues and their derivatives at the parameter values ``p`` (in ``names`` order).
-
-        Parameters
-        ----------
-        p : array_like
-            One value per parameter (the fields' units).
-
-        Returns
-        -------
-        EigenDerivatives
-            ``lam`` ``(n_speeds, 10)``: the coupled system's eight, then the
-            collective lag's two (``blocks``).
-        """
-        p = np.asarray(p, dtype=float).reshape(-1)
+    def _evaluate(self, p):
         count, k = self.rpm.size, len(self.names)
         results = [v.full() for v in self._matrices(p)]
         sizes = (4, 4, 4, 1, 1, 1)
