@@ -16,8 +16,14 @@
    sigma at zeta_roll 0.2, 0.3, 0.5, 0.8, the stable windows of a 0.01 scan,
    and the least zeta_roll for margins 0, 0.05 and 0.1 1/s (optimizer, checked
    against the scan).
+4. ``hammond``: Hammond's articulated rotor (``hammond1974``, 100-400 rpm,
+   5 rpm, ``C_y = C_x/2``): the 25 x 21 plane ``lag_damper_n_m_s_per_rad x
+   hub_damping_x_n_s_per_m`` beside an ``eigen_sweep`` of each point's model
+   (the per-model route; every seventh point, scaled to the plane), and the
+   least lag damper for margins 0, 0.1, 0.2, 0.3 1/s against a bisection
+   (Brent) on ``c_lag`` of ``eigen_sweep``.
 
-Run: ``python benchmarks/bench_design.py [--repeat 3] [--only plane|optimize|damping]``.
+Run: ``python benchmarks/bench_design.py [--repeat 3] [--only plane|optimize|damping|hammond]``.
 """
 
 import argparse
@@ -25,9 +31,11 @@ import statistics
 import time
 
 import numpy as np
+from scipy.optimize import brentq
 
+from groundres.runtime.eigen import eigen_sweep
 from groundres.runtime.optimize import optimize_design
-from groundres.runtime.parameters import Model
+from groundres.runtime.parameters import Model, load_model
 from groundres.runtime.plane import best_point, stability_plane
 from groundres.runtime.studies import location_study
 
@@ -112,12 +120,44 @@ def bench_damping(repeat):
         print(f"  scan's least worst sigma {least['max_sigma_per_s']:+.4f} 1/s at zeta_roll {least['zeta_roll']:g}")
 
 
+def bench_hammond(repeat):
+    print("## Hammond's rotor: lag damper x hub damping (C_y = C_x/2), 100-400 rpm, 61 speeds")
+    hammond, rpm = load_model("hammond1974"), np.arange(100.0, 400.1, 5.0)
+    tie = "hub_damping_y_n_s_per_m=0.5*hub_damping_x_n_s_per_m"
+    c_lag, c_x = np.arange(0.0, 6001.0, 250.0), np.arange(0.0, 80001.0, 4000.0)
+
+    def damped(c, x):
+        return hammond.replace(lag_damper_n_m_s_per_rad=c, hub_damping_x_n_s_per_m=x, hub_damping_y_n_s_per_m=0.5 * x)
+
+    frame, plane_times = _timed(lambda: stability_plane(hammond, rpm, "lag_damper_n_m_s_per_rad", c_lag, "hub_damping_x_n_s_per_m",
+                                                        c_x, ties=[tie]), repeat)
+    sample = frame.iloc[::7]
+    sweeps, sweep_times = _timed(lambda: [eigen_sweep(damped(r.x, r.y), rpm)["sigma_per_s"].max() for r in sample.itertuples()], repeat)
+    per_point = statistics.median(sweep_times) / len(sample)
+    print(f"plane {len(frame)} points: {frame.attrs['eigen_evaluations']} eigen evaluations, {_summary(plane_times)}")
+    print(f"  eigen_sweep per point: median {per_point * 1e3:.1f} ms ({len(sample)} points), so {per_point * len(frame):.2f} s "
+          f"for the plane, ratio {per_point * len(frame) / statistics.median(plane_times):.1f}; largest difference of the worst "
+          f"sigma {np.abs(np.array(sweeps) - sample['max_sigma_per_s'].to_numpy()).max():.1e} 1/s")
+
+    def worst(c):
+        return eigen_sweep(hammond.replace(lag_damper_n_m_s_per_rad=c), rpm)["sigma_per_s"].max()
+
+    for margin in (0.0, 0.1, 0.2, 0.3):
+        result, times = _timed(lambda: optimize_design(hammond, rpm, {"lag_damper_n_m_s_per_rad": (0.0, 10000.0)},
+                                                        minimize="lag_damper_n_m_s_per_rad", margin=margin), repeat)
+        least = result.optimum["lag_damper_n_m_s_per_rad"]
+        bisected = brentq(lambda c: worst(c) + margin, 0.0, 6000.0, xtol=1e-6)
+        print(f"  margin {margin:g}: least c_lag {least:.2f} N m s/rad (bisection {bisected:.2f}, {abs(least / bisected - 1):.1e} "
+              f"relative), worst {result.worst_sigma_per_s:+.4f} 1/s at {result.rpm_at_worst:g} rpm ({result.mode_at_worst}); "
+              f"{result.eigen_evaluations} eigen evaluations, {_summary(times)}")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3)
-    parser.add_argument("--only", choices=("plane", "optimize", "damping"))
+    parser.add_argument("--only", choices=("plane", "optimize", "damping", "hammond"))
     args = parser.parse_args()
-    for name, bench in (("plane", bench_plane), ("optimize", bench_optimize), ("damping", bench_damping)):
+    for name, bench in (("plane", bench_plane), ("optimize", bench_optimize), ("damping", bench_damping), ("hammond", bench_hammond)):
         if args.only in (None, name):
             bench(args.repeat)
 
