@@ -123,7 +123,8 @@ def _number(value, spec):
     return f"{value:{spec}}" if np.isfinite(value) else "none: the orbit is not confined by the potential well"
 
 
-def _caption(model, what, skip=()):
+def caption(model, what, skip=()):
+    """A section's caption: ``what`` it shows, then every field of the model that made it (but ``skip``)."""
     return f"{what} Model: {model.describe(skip=skip)}."
 
 
@@ -162,7 +163,7 @@ def hysteresis_study(model, grids, folder):
     return Section(
         "Hysteresis loops at 1.5 and 2 mm",
         "hysteresis.png",
-        _caption(model, f"Force against deflection over one cycle, the law driven in time at omega = {omega:.4g} rad/s "
+        caption(model, f"Force against deflection over one cycle, the law driven in time at omega = {omega:.4g} rad/s "
                  "(first rotating lag frequency at the nominal speed, elastomer stiffness K1); K', K'' recovered by Fourier analysis.",
                  NOT_ISOLATED_BLADE),
         numbers,
@@ -186,7 +187,7 @@ def frequency_amplitude_study(model, grids, folder):
     return Section(
         "Lag frequency versus amplitude: modes 1 and 2",
         "frequency_amplitude.png",
-        _caption(model, f"Isolated blade at {isolated_lag.nominal_rpm(model):.1f} rpm, elastomer spring to 7th order "
+        caption(model, f"Isolated blade at {isolated_lag.nominal_rpm(model):.1f} rpm, elastomer spring to 7th order "
                  "projected on each mode; multiple scales against the exact frequency (energy integral). "
                  "Beyond the marked tip amplitude the elastomer leaves its 2 mm calibrated range.", NOT_ISOLATED_BLADE),
         numbers,
@@ -208,17 +209,18 @@ def spring_order_study(model, grids, folder):
     return Section(
         "Effect of the spring order on the lag frequency",
         "spring_order.png",
-        _caption(model, "Lag mode 1 with the elastomer spring truncated at 3rd, 5th and 7th order.", NOT_ISOLATED_BLADE),
+        caption(model, "Lag mode 1 with the elastomer spring truncated at 3rd, 5th and 7th order.", NOT_ISOLATED_BLADE),
         numbers,
         [f"frequency_amplitude_order{o}.csv" for o in by_order],
     )
 
 
-def _ranges_text(ranges):
+def ranges_text(ranges):
+    """``250-300 rpm, 520-700 rpm`` of ``(start, end)`` speed ranges; ``none`` if there are none."""
     return ", ".join(f"{a:g}-{b:g} rpm" for a, b in ranges) or "none"
 
 
-def _least_stable_text(row):
+def least_stable_text(row):
     """``lag_regressive +0.882 1/s at 526 rpm (energy: lag 0.67, roll 0.32, pitch 0.01)`` of a sweep's row (the articulated rotor's: hub_x, hub_y)."""
     names = articulated.SUPPORT_FRACTIONS["hub_xy"] if "hub_x_fraction" in row.index else FRACTIONS
     energy = ", ".join(f"{name} {row[f'{name}_fraction']:.2f}" for name in names)
@@ -227,15 +229,15 @@ def _least_stable_text(row):
 
 def _unstable_text(frame):
     """Speed ranges with ``sigma > 0`` of each mode that has them, e.g. ``body_roll 274-700 rpm``."""
-    parts = [f"{mode} {_ranges_text(r)}" for mode in frame["mode"].unique() if (r := unstable_ranges(frame, mode))]
+    parts = [f"{mode} {ranges_text(r)}" for mode in frame["mode"].unique() if (r := unstable_ranges(frame, mode))]
     return "; ".join(parts) or "none"
 
 
 def sweep_stability(configuration: str, frame) -> Stability:
     """The summary line of one ``eigen_sweep``: least stable mode whatever its label, unstable ranges of any mode."""
     ranges = unstable_ranges(frame)
-    where = f"{_ranges_text(ranges)} ({_unstable_text(frame)})" if ranges else "none"
-    return Stability(configuration, "unstable" if ranges else "stable", where, _least_stable_text(least_stable(frame)))
+    where = f"{ranges_text(ranges)} ({_unstable_text(frame)})" if ranges else "none"
+    return Stability(configuration, "unstable" if ranges else "stable", where, least_stable_text(least_stable(frame)))
 
 
 def baseline_study(model, grids, folder):
@@ -250,12 +252,12 @@ def baseline_study(model, grids, folder):
         strong = unstable_ranges(frame, mode, threshold=0.1)
         if strong:
             numbers.append((f"{mode} sigma > 0.1 1/s", f"{strong[0][0]:g} to {strong[-1][1]:g} rpm"))
-    numbers.append(("least stable mode, any label", _least_stable_text(least_stable(frame))))
+    numbers.append(("least stable mode, any label", least_stable_text(least_stable(frame))))
     numbers.append(("unstable speeds (sigma > 0) by mode", _unstable_text(frame)))
     return Section(
         "Frequency and damping versus rotor speed",
         "eigen_baseline.png",
-        _caption(model, f"Linear eigenanalysis, rpm {grids.rpm[0]:g} to {grids.rpm[-1]:g}; shaded: some mode has sigma > 0."),
+        caption(model, f"Linear eigenanalysis, rpm {grids.rpm[0]:g} to {grids.rpm[-1]:g}; shaded: some mode has sigma > 0."),
         numbers,
         ["eigen_baseline.csv"],
         [sweep_stability("baseline", frame)],
@@ -274,7 +276,7 @@ def _comparison(model, grids, folder, name, title, variants, what):
         numbers.append((label, line.worst, line.unstable, f"{worst['sigma_per_s']:.3f} 1/s at {worst['rpm']:g} rpm"))
         stability.append(line)
     varied = tuple(sorted({key for changes in variants.values() for key in changes}))
-    return Section(title, f"{name}.png", _caption(model, what + " Drawn: the body modes and every mode that goes unstable.", varied),
+    return Section(title, f"{name}.png", caption(model, what + " Drawn: the body modes and every mode that goes unstable.", varied),
                    numbers, [f"{name}.csv"], stability,
                    ("configuration", "least stable mode, any label", "unstable speeds (sigma > 0)", "max roll sigma"))
 
@@ -327,7 +329,7 @@ def location_surface_study(model, grids, folder):
     return Section(
         "Elastomer location: worst sigma over the speed range",
         "locations.png",
-        _caption(
+        caption(
             model,
             f"For each (xi1, xi2), the largest sigma over {speeds}: of the least stable mode whatever its label, "
             "of the body-roll and of the body-pitch mode; black line: sigma = 0.",
@@ -355,7 +357,7 @@ def convergence_study(model, grids, folder):
     return Section(
         "Convergence in the number of comparison functions",
         "convergence_modes.png",
-        _caption(model, f"Peak sigma of the least stable mode (any label) over {rpm[0]:g} to {rpm[-1]:g} rpm "
+        caption(model, f"Peak sigma of the least stable mode (any label) over {rpm[0]:g} to {rpm[-1]:g} rpm "
                  f"(step {rpm[1] - rpm[0]:g}) for n Rayleigh-Ritz functions (the cantilever basis, whatever "
                  "blade_basis).", ("modes", "blade_basis", "elements")),
         numbers,
@@ -379,7 +381,7 @@ def blade_bases_study(model, grids, folder):
     return Section(
         "First lag mode of the blade in both bases: cantilever functions and finite elements",
         "blade_bases.png",
-        _caption(model, f"omega_1 and the elastomer deformation Psi_1 of the first rotating lag mode at the nominal "
+        caption(model, f"omega_1 and the elastomer deformation Psi_1 of the first rotating lag mode at the nominal "
                  f"{model.omega_nominal_rad_s:g} rad/s, elastomer at K'(X) of the amplitude below (the eigenanalysis' mode), "
                  f"and the peak body-roll sigma over {rpm[0]:g} to {rpm[-1]:g} rpm (step {rpm[1] - rpm[0]:g}), for n "
                  "cantilever functions (Rayleigh-Ritz, the published method) and n Hermite cubic finite elements with "
@@ -450,7 +452,7 @@ def damper_inoperative_study(model, grids, folder):
     return Section(
         "One damper inoperative",
         "damper_inoperative.png",
-        _caption(model, f"Blade 0's lag damper inoperative (blade_damping_scale = {','.join(f'{v:g}' for v in failed)}; which blade "
+        caption(model, f"Blade 0's lag damper inoperative (blade_damping_scale = {','.join(f'{v:g}' for v in failed)}; which blade "
                  "does not matter): Floquet analysis of the linear periodic system (points) against the multiblade "
                  f"eigenanalysis with four dampers (dashed), rpm {rpm[0]:g} to {rpm[-1]:g}; left the rotor below, middle it with "
                  "xi1 = 0.04 and zeta_roll/zeta_pitch = 0.20/0.0529 (published as stable), right Hammond's articulated rotor on "
@@ -534,7 +536,7 @@ def _time_response_study(roll0_deg):
         return Section(
             f"Time response at 450 rpm after a {roll0_deg:g} degree roll disturbance",
             f"{name}.png",
-            _caption(model, f"Nonlinear equations of the {model.blades} blades and the fuselage (IDAS), 100 revolutions, "
+            caption(model, f"Nonlinear equations of the {model.blades} blades and the fuselage (IDAS), 100 revolutions, "
                      f"initial roll {roll0_deg:g} deg, everything else at rest; the nonlinear elastomer law with the "
                      f"polynomial fit everywhere (published) and with its tangent beyond the calibrated "
                      f"{model.calibrated_deflection_m * 1e3:g} mm, against the linear equivalent at X = {model.amplitude:g}. "
@@ -599,17 +601,17 @@ def stability_map_study(model, grids, folder):
         lines.append(Stability(
             f"time domain, {law} beyond {model.calibrated_deflection_m * 1e3:g} mm, {len(rpm)} speeds x {len(roll0)} roll disturbances",
             "stable" if len(unstable) == 0 else "unstable",
-            _ranges_text(speed_ranges(diverging.index.to_numpy(), diverging.to_numpy())) + f" ({len(unstable)} of {len(frame)} runs unstable)",
+            ranges_text(speed_ranges(diverging.index.to_numpy(), diverging.to_numpy())) + f" ({len(unstable)} of {len(frame)} runs unstable)",
             f"smallest disturbance that diverges: {smallest['roll0_deg']:g} deg at {smallest['rpm']:g} rpm" if smallest is not None else "no run diverges",
         ))
     figures.save_figure(fig, folder / "stability_map.png")
     numbers.append(("eigenanalysis unstable speeds (same damping)",
                     "; ".join(f"{m}: " + ", ".join(f"{a:g}-{b:g} rpm" for a, b in r) for m, r in ranges.items()) or "none"))
-    numbers.append(("eigenanalysis, least stable mode", _least_stable_text(least_stable(sweep))))
+    numbers.append(("eigenanalysis, least stable mode", least_stable_text(least_stable(sweep))))
     return Section(
         "Stability map over rotor speed and initial roll disturbance",
         "stability_map.png",
-        _caption(model, f"Verdict of the nonlinear time response; left the {model.extrapolation} law beyond the calibrated "
+        caption(model, f"Verdict of the nonlinear time response; left the {model.extrapolation} law beyond the calibrated "
                  f"{model.calibrated_deflection_m * 1e3:g} mm, {len(grids.map_rpm)} speeds x {len(grids.map_roll0_deg)} "
                  f"disturbances; right the {other} law on every other speed and disturbance (a coarser grid: a second full "
                  "map would add minutes to the report). Dashed vertical lines: the speed range where the linear eigenanalysis "
@@ -698,13 +700,20 @@ def _models_text(model):
             f"landing-gear damping of spec section 4 ({html.escape(damping)}). Each caption lists its model.")
 
 
+def _subject(model):
+    """What the page studies: the bearingless rotor (the seed's configuration), or the model's rotor on its support."""
+    if model is None or (model.rotor, model.support) == (Model.rotor, Model.support):
+        return "the bearingless rotor"
+    return f"the {model.rotor} rotor on the {'translating hub' if model.support == 'hub_xy' else 'pitching and rolling fuselage'}"
+
+
 def render(sections: Sequence[Section], model: Model | None, quick: bool, folder) -> str:
     """The HTML page of ``sections``: the summary of every configuration's stability, then each section."""
     parts = [
         "<!DOCTYPE html><html><head><meta charset='utf-8'><title>groundres report</title>",
         "<style>body{font-family:sans-serif;max-width:1000px;margin:auto;padding:1em}img{max-width:100%}"
         "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:2px 8px;text-align:left}.caption{color:#333}</style>",
-        "</head><body><h1>groundres: ground resonance of the bearingless rotor</h1>",
+        f"</head><body><h1>groundres: ground resonance of {html.escape(_subject(model))}</h1>",
         f"<p>{'Quick (coarse grids)' if quick else 'Full'} report. {_models_text(model)}</p>",
         "<h2 id='summary'>Summary: stability of every configuration studied</h2>",
         "<p>Unstable: some mode has sigma > 0 (linear), or the response grows (time domain); "
@@ -728,7 +737,8 @@ def _anchor(name):
 
 
 def run_report(model: Model | None = None, out_dir="report", quick: bool = False,
-               studies: Sequence[Callable] = STUDIES, progress: bool | TextIO = True, full_map: bool = False) -> Path:
+               studies: Sequence[Callable] = STUDIES, progress: bool | TextIO = True, full_map: bool = False,
+               grids=None) -> Path:
     """Run ``studies`` into ``out_dir`` and write its ``index.html``.
 
     Parameters
@@ -750,6 +760,9 @@ def run_report(model: Model | None = None, out_dir="report", quick: bool = False
     full_map : bool
         Run every cell of the full report's stability map instead of the
         adaptive map (``Grids.make``); the quick report's map is always full.
+    grids : optional
+        The grids the studies read (default ``Grids.make(quick, full_map)``;
+        a configuration's studies read ``configuration_report.ConfigurationGrids``).
 
     Returns
     -------
@@ -759,7 +772,7 @@ def run_report(model: Model | None = None, out_dir="report", quick: bool = False
     stream = sys.stderr if progress is True else progress or None
     folder = Path(out_dir)
     folder.mkdir(parents=True, exist_ok=True)
-    grids = Grids.make(quick, full_map)
+    grids = grids if grids is not None else Grids.make(quick, full_map)
     sections = []
     for i, study in enumerate(studies, 1):
         name = study.__name__.removesuffix("_study").replace("_", " ")

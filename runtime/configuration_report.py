@@ -1,0 +1,268 @@
+"""``groundres report --config FILE`` of a configuration other than the seed's: the studies that apply to any rotor and support.
+
+The seed's report (:mod:`.report`) studies the bearingless rotor on the
+pitch/roll support in depth. A model of another configuration
+(``contract.CONFIGURATIONS``: the articulated rotor on either support,
+Hammond's shipped as ``hammond1974``; the bearingless rotor on the translating
+hub) gets, from the same analysis functions and on the same page layout:
+
+1. the linear eigenanalysis over the speed range, the blades identical
+   (:func:`eigen_study`);
+2. one damper inoperative: the Floquet exponents with blade 0's lag damper at
+   zero against the eigenanalysis with every damper, the edges of the unstable
+   ranges located by Brent's method (:func:`damper_inoperative_study`);
+3. the nonlinear time response of the model as given (its per-blade factors
+   too) at the least stable speed of its linear analysis (:func:`linear_sweep`),
+   from the hub displaced in x, its fitted growth rate beside the linear
+   analysis's largest ``sigma`` there (:func:`time_response_study`);
+4. the stability map of the model as given over rotor speed x initial hub
+   displacement, with its linear analysis's unstable speeds
+   (:func:`stability_map_study`);
+5. for the articulated rotor, the stability plane of its lag damper and the
+   hub's damping (``hub_damping_y`` tied to ``hub_damping_x`` in the model's
+   ratio) and the least lag damper that keeps every mode damped at the model's
+   hub damping (:func:`damper_plane_study`).
+
+The speeds and disturbances are :class:`ConfigurationGrids`: by rotor
+(``DEFAULT_SPEEDS``, ``DEFAULT_HUB_X0_MM``), or given (``--rpm``,
+``--hub-x0-mm``).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import design_figures, figures, floquet_figures, timedomain_figures
+from .eigen import eigen_sweep
+from .floquet import floquet_sweep, unstable_speeds
+from .optimize import optimize_design
+from .output import write_csv
+from .plane import best_point, stability_plane
+from .report import Section, Stability, caption, least_stable_text, ranges_text, sweep_stability
+from .studies import least_stable, speed_ranges, unstable_ranges
+from .timedomain import simulate, stability_map
+from .timedomain.constants import DEFAULT_COARSE
+
+#: Speed range (rpm) of each rotor's report: the seed's time-domain range for the bearingless rotor, Hammond's for the articulated.
+DEFAULT_SPEEDS = {"bearingless": (250.0, 700.0), "articulated": (100.0, 400.0)}
+#: Initial hub displacements (mm) of each rotor's map: about 0.4 to 9 deg of the seed's roll for the bearingless
+#: rotor on the hub equivalent to its fuselage; up to a tenth of a metre for Hammond's.
+DEFAULT_HUB_X0_MM = {"bearingless": (10.0, 200.0), "articulated": (5.0, 100.0)}
+#: Points of each grid, (quick, full): the eigen and Floquet speeds, the map's speeds, its disturbances; the plane's side.
+POINTS = {"rpm": (31, 121), "map_rpm": (16, 46), "map_hub_x0_mm": (10, 40), "plane": (11, 31)}
+
+
+@dataclass(frozen=True)
+class ConfigurationGrids:
+    """The grids of a configuration's report.
+
+    Attributes
+    ----------
+    rpm : numpy.ndarray
+        Speeds of the eigenanalysis, the Floquet analysis and the plane (rpm).
+    map_rpm, map_hub_x0_mm : numpy.ndarray
+        The stability map's speeds (rpm) and initial hub displacements in x (mm).
+    quick : bool
+        Coarser grids.
+    map_coarse : int or None
+        First spacing of the adaptive map (``None``: every cell run).
+    """
+
+    rpm: np.ndarray
+    map_rpm: np.ndarray
+    map_hub_x0_mm: np.ndarray
+    quick: bool = False
+    map_coarse: int | None = None
+
+    @classmethod
+    def make(cls, model, quick: bool = False, full_map: bool = False, rpm=None, hub_x0_mm=None) -> ConfigurationGrids:
+        """The default grids of ``model``'s rotor (``DEFAULT_SPEEDS``, ``DEFAULT_HUB_X0_MM``, ``POINTS``), or those given.
+
+        ``rpm`` (given) is every speed grid; ``hub_x0_mm`` the map's
+        disturbances. The full report's map is adaptive (``DEFAULT_COARSE``)
+        unless ``full_map``; the quick report's runs every cell.
+        """
+        which = int(not quick)
+        if rpm is None:
+            start, stop = DEFAULT_SPEEDS[model.rotor]
+            speeds, map_speeds = (np.linspace(start, stop, POINTS[k][which]) for k in ("rpm", "map_rpm"))
+        else:
+            speeds = map_speeds = np.unique(np.asarray(rpm, dtype=float))
+        if hub_x0_mm is None:
+            hub_x0_mm = np.linspace(*DEFAULT_HUB_X0_MM[model.rotor], POINTS["map_hub_x0_mm"][which])
+        return cls(np.round(speeds, 10), np.round(map_speeds, 10), np.round(np.unique(np.asarray(hub_x0_mm, dtype=float)), 10),
+                   quick, None if quick or full_map else DEFAULT_COARSE)
+
+
+def _configuration(model):
+    return f"rotor = {model.rotor}, support = {model.support}"
+
+
+def _has_identical_blades(model):
+    return len(set(model.blade_damping_scale)) == len(set(model.blade_stiffness_scale)) == 1
+
+
+def _identical(model):
+    """``model`` if its blades are identical, else with every blade's factors 1 (``blade_damping_scale``, ``blade_stiffness_scale``)."""
+    return model if _has_identical_blades(model) else model.replace(blade_damping_scale=None, blade_stiffness_scale=None)
+
+
+def linear_sweep(model, rpm):
+    """The linear analysis of ``model`` as given: ``eigen_sweep`` with identical blades, ``floquet_sweep`` with dissimilar ones."""
+    return eigen_sweep(model, rpm) if _has_identical_blades(model) else floquet_sweep(model, rpm)
+
+
+def eigen_study(model, grids, folder):
+    model = _identical(model)
+    frame = eigen_sweep(model, grids.rpm)
+    write_csv(frame, folder / "eigen.csv")
+    figures.frequency_and_damping(frame, folder / "eigen.png", title=_configuration(model))
+    line = sweep_stability(f"{_configuration(model)}, every damper (eigen)", frame)
+    return Section(
+        "Frequency and damping versus rotor speed",
+        "eigen.png",
+        caption(model, f"Linear eigenanalysis of {_configuration(model)}, rpm {grids.rpm[0]:g} to {grids.rpm[-1]:g}; shaded: some "
+                 "mode has sigma > 0."),
+        [("least stable mode, any label", line.worst), ("unstable speeds (sigma > 0)", line.unstable)],
+        ["eigen.csv"],
+        [line],
+    )
+
+
+def damper_inoperative_study(model, grids, folder):
+    model = _identical(model)
+    failed = model.replace(blade_damping_scale=(0.0, *model.blade_damping_scale[1:]))
+    every, one_out = eigen_sweep(model, grids.rpm), floquet_sweep(failed, grids.rpm)
+    write_csv(one_out, folder / "damper_inoperative_floquet.csv")
+    floquet_figures.exponents(one_out, folder / "damper_inoperative.png", comparison=every,
+                              title=f"{_configuration(model)}: blade 0's lag damper inoperative")
+    lines = [sweep_stability(f"{_configuration(model)}, every damper (eigen)", every),
+             sweep_stability(f"{_configuration(model)}, one damper inoperative (Floquet)", one_out)]
+    edges = ", ".join(f"{a:.2f}-{b:.2f} rpm" for a, b in unstable_speeds(failed, grids.rpm)) or "none"
+    return Section(
+        "One damper inoperative",
+        "damper_inoperative.png",
+        caption(failed, "Floquet analysis of the periodic system with blade 0's lag damper inoperative (points; which blade does "
+                 "not matter) against the eigenanalysis with every damper (dashed)."),
+        [*((line.configuration, line.unstable, line.worst) for line in lines),
+         ("one damper inoperative: edges of the unstable ranges (Brent's method on the largest sigma)", edges, "")],
+        ["damper_inoperative_floquet.csv"],
+        [lines[1]],
+        ("configuration", "unstable speeds (sigma > 0)", "least stable mode, any label"),
+    )
+
+
+def time_response_study(model, grids, folder):
+    sweep = linear_sweep(model, grids.rpm)
+    worst = least_stable(sweep)
+    rpm, hub_x0 = float(worst["rpm"]), float(np.median(grids.map_hub_x0_mm))
+    if model.rotor == "articulated":
+        runs = {"linear lag dampers": simulate(model, rpm, hub_x0_mm=hub_x0)}
+        timedomain_figures.hub_histories(runs["linear lag dampers"], folder / "time_response.png", title=_configuration(model))
+    else:
+        runs = {law: simulate(model, rpm, hub_x0_mm=hub_x0, elastomer=law) for law in ("nonlinear", "linear")}
+        timedomain_figures.elastomer_comparison(runs["nonlinear"], runs["linear"], folder / "time_response.png",
+                                                title=_configuration(model))
+    files, numbers, lines = [], [], []
+    for law, run in runs.items():
+        file = f"time_response_{law.split()[0]}.csv"
+        write_csv(run.to_frame().reset_index(), folder / file)
+        files.append(file)
+        v = run.verdict
+        growth = f"growth rate {v.growth_rate_per_s:+.4g} 1/s" if np.isfinite(v.growth_rate_per_s) else v.reason
+        numbers.append((law, f"{v.verdict}, {growth}"))
+        lines.append(Stability(f"{_configuration(model)}, time response at {rpm:g} rpm from the hub displaced {hub_x0:g} mm, {law}",
+                               v.verdict, f"{rpm:g} rpm" if v.verdict == "unstable" else "none", f"{v.verdict}, {growth}"))
+    numbers.append(("linear analysis at that speed, least stable mode", least_stable_text(worst)))
+    return Section(
+        f"Time response at {rpm:g} rpm after a {hub_x0:g} mm hub displacement",
+        "time_response.png",
+        caption(model, f"Nonlinear rotating-frame equations (IDAS), 100 revolutions from the hub displaced {hub_x0:g} mm in x "
+                 f"(everything else at rest), at the least stable speed of the linear analysis on its grid ({rpm:g} rpm; "
+                 "Floquet with dissimilar blades); "
+                 "judged on the hub's h = max(|x|, |y|)"
+                 + ("; the nonlinear elastomer law against its linear equivalent." if model.rotor == "bearingless" else ".")),
+        numbers,
+        files,
+        lines,
+    )
+
+
+def stability_map_study(model, grids, folder):
+    frame = stability_map(model, grids.map_rpm, hub_x0_mm=grids.map_hub_x0_mm, jobs=os.cpu_count() or 1, progress=False,
+                          adaptive=grids.map_coarse is not None, coarse=grids.map_coarse)
+    write_csv(frame, folder / "stability_map.csv")
+    sweep = linear_sweep(model, grids.map_rpm)
+    ranges = {mode: r for mode in sweep["mode"].unique() if (r := unstable_ranges(sweep, mode))}
+    timedomain_figures.stability_map(frame, folder / "stability_map.png", unstable_ranges=ranges,
+                                     title=f"{_configuration(model)}: {len(grids.map_rpm)} speeds x {len(grids.map_hub_x0_mm)} "
+                                     "initial hub displacements")
+    counts = frame["verdict"].value_counts()
+    run = int(frame["computed"].sum())
+    unstable = frame[frame["verdict"] == "unstable"]
+    diverging = frame.groupby("rpm")["verdict"].apply(lambda v: bool((v == "unstable").any()))
+    numbers = [("runs stable / neutral / limit_cycle / unstable / solver_failed",
+                " / ".join(str(counts.get(v, 0)) for v in ("stable", "neutral", "limit_cycle", "unstable", "solver_failed"))
+                + f" of {len(frame)} ({run} run, {len(frame) - run} inferred)"),
+               ("speeds where some run is unstable", ranges_text(speed_ranges(diverging.index.to_numpy(), diverging.to_numpy()))),
+               ("linear analysis unstable speeds", ranges_text(unstable_ranges(sweep)))]
+    return Section(
+        "Stability map over rotor speed and initial hub displacement",
+        "stability_map.png",
+        caption(model, "Verdict of the nonlinear time response from the hub displaced in x (100 revolutions, stopped when decayed"
+                 + ("; adaptive: the cells whose neighbours agree are inferred, dotted the ones run" if grids.map_coarse else "")
+                 + "). Dashed vertical lines: the speed ranges where the linear analysis (eigen, or Floquet with dissimilar blades) "
+                 "is unstable."),
+        numbers,
+        ["stability_map.csv"],
+        [Stability(f"{_configuration(model)}, time domain, {len(grids.map_rpm)} speeds x {len(grids.map_hub_x0_mm)} hub "
+                   "displacements", "unstable" if len(unstable) else "stable", numbers[1][1]
+                   + f" ({len(unstable)} of {len(frame)} runs unstable)", numbers[0][1])],
+    )
+
+
+#: The plane of :func:`damper_plane_study`: the lag damper and the hub's damping in x, up to these multiples of the model's.
+PLANE_SPAN = 2.0
+
+
+def damper_plane_study(model, grids, folder):
+    model = _identical(model)
+    lag, hub = model.lag_damper_n_m_s_per_rad, model.hub_damping_x_n_s_per_m
+    side = POINTS["plane"][int(not grids.quick)]
+    x = np.linspace(0.0, PLANE_SPAN * (lag or 8000.0), side)
+    y = np.linspace(0.0, PLANE_SPAN * (hub or 1e5), side)
+    ratio = model.hub_damping_y_n_s_per_m / hub if hub else 1.0
+    tie = f"hub_damping_y_n_s_per_m={ratio:.10g}*hub_damping_x_n_s_per_m"
+    frame = stability_plane(model, grids.rpm, "lag_damper_n_m_s_per_rad", x, "hub_damping_x_n_s_per_m", y, ties=[tie])
+    write_csv(frame, folder / "damper_plane.csv")
+    least = optimize_design(model, grids.rpm, {"lag_damper_n_m_s_per_rad": (0.0, x[-1])}, minimize="lag_damper_n_m_s_per_rad",
+                            margin=0.0)
+    value = least.optimum["lag_damper_n_m_s_per_rad"]
+    design_figures.stability_plane(frame, folder / "damper_plane.png", optimum=(value, hub) if least.feasible else None,
+                                   title=f"{_configuration(model)}: worst sigma over {grids.rpm[0]:g}-{grids.rpm[-1]:g} rpm ({tie})")
+    best = best_point(frame)
+    numbers = [("least lag damper with every mode damped at the model's hub damping (IPOPT)",
+                f"{value:.1f} N m s/rad, worst {least.mode_at_worst} {least.worst_sigma_per_s:+.3g} 1/s at {least.rpm_at_worst:g} rpm"
+                if least.feasible else f"none up to {x[-1]:g} N m s/rad (least worst sigma {least.worst_sigma_per_s:+.3g} 1/s)"),
+               ("the model's lag damper", f"{lag:g} N m s/rad"),
+               ("best point of the plane", "none valid" if best is None else
+                f"lag damper {best['x']:g}, hub damping x {best['y']:g}: {best['max_sigma_per_s']:+.3g} 1/s")]
+    return Section(
+        "Lag damper and landing-gear damping",
+        "damper_plane.png",
+        caption(model, f"Worst decay rate over {grids.rpm[0]:g}-{grids.rpm[-1]:g} rpm (every mode) on the plane of the lag damper "
+                 f"and the hub's damping in x, each from 0 to {PLANE_SPAN:g} times the model's, the damping in y tied ({tie}); "
+                 "black: sigma = 0; marked: the least lag damper at the model's hub damping (IPOPT, gradients by automatic "
+                 "differentiation, docs/design.md)."),
+        numbers,
+        ["damper_plane.csv"],
+    )
+
+
+def configuration_studies(model) -> tuple:
+    """The studies of ``model``'s report, in page order (the plane for the articulated rotor only)."""
+    studies = (eigen_study, damper_inoperative_study, time_response_study, stability_map_study)
+    return studies + ((damper_plane_study,) if model.rotor == "articulated" else ())

@@ -1,0 +1,70 @@
+"""The report of a configuration other than the seed's (``configuration_report``): Hammond's articulated rotor.
+
+Its sections come from the analysis functions; what is checked here is what the page says against an
+independent route: the time-domain map's verdicts against the sign of the Floquet exponents (a
+damper inoperative) at the same speeds, and the summary's lines against the analyses' own results.
+"""
+
+import re
+
+import numpy as np
+import pytest
+
+from groundres.runtime.cli import main
+from groundres.runtime.configuration_report import ConfigurationGrids, configuration_studies
+from groundres.runtime.floquet import floquet_sweep
+from groundres.runtime.parameters import load_model
+from groundres.runtime.report import run_report
+
+HAMMOND = load_model("hammond1974")
+FAILED = HAMMOND.replace(blade_damping_scale=(0.0, 1.0, 1.0, 1.0))
+
+
+@pytest.fixture(scope="module")
+def failed_report(tmp_path_factory):
+    """A quick report of Hammond's rotor with blade 0's damper inoperative, on a coarse grid across its unstable range."""
+    folder = tmp_path_factory.mktemp("report")
+    grids = ConfigurationGrids.make(FAILED, quick=True, rpm=np.arange(150.0, 351.0, 25.0), hub_x0_mm=[10.0, 40.0])
+    index = run_report(FAILED, folder, quick=True, studies=configuration_studies(FAILED), grids=grids, progress=False)
+    return folder, index.read_text(), grids
+
+
+def test_the_maps_verdicts_follow_the_sign_of_the_floquet_exponents(failed_report):
+    import pandas as pd
+
+    folder, _, grids = failed_report
+    frame = pd.read_csv(folder / "stability_map.csv")
+    sigma = floquet_sweep(FAILED, grids.map_rpm).groupby("rpm")["sigma_per_s"].max()
+    assert (sigma > 0.05).any() and (sigma < -0.05).any()  # the grid crosses the unstable range
+    for rpm, rate in sigma.items():
+        verdicts = set(frame.loc[frame["rpm"] == rpm, "verdict"])
+        if rate > 0.05:
+            assert verdicts == {"unstable"}, rpm
+        elif rate < -0.05:
+            assert verdicts == {"stable"}, rpm
+
+
+def test_the_page_has_every_study_and_the_summary_says_what_they_found(failed_report):
+    folder, page, grids = failed_report
+    titles = re.findall(r"<h2 id='[^']+'>([^<]+)</h2>", page)
+    assert titles[0].startswith("Summary") and "groundres: ground resonance of the articulated rotor on the translating hub" in page
+    assert [t for t in titles[1:] if not t.startswith("Time response")] == [
+        "Frequency and damping versus rotor speed", "One damper inoperative",
+        "Stability map over rotor speed and initial hub displacement", "Lag damper and landing-gear damping"]
+    for name in ("eigen.csv", "damper_inoperative_floquet.csv", "stability_map.csv", "damper_plane.csv", "time_response_linear.csv"):
+        assert (folder / name).is_file()
+    # the model has a damper inoperative: the eigen sections are of every damper, the time domain of the model as given
+    assert "every damper (eigen)</td><td>stable" in page and "one damper inoperative (Floquet)</td><td><b>unstable" in page
+    worst = floquet_sweep(FAILED, grids.rpm).sort_values("sigma_per_s").iloc[-1]
+    assert f"Time response at {worst['rpm']:g} rpm" in page
+
+
+def test_report_command_of_another_configuration(tmp_path, capsys):
+    out = tmp_path / "h"
+    assert main(["report", "--config", "hammond1974", "--quick", "--rpm", "200:300:50", "--hub-x0-mm", "10:20:10",
+                 "--out", str(out)]) == 0
+    assert "Lag damper and landing-gear damping" in (out / "index.html").read_text()
+    capsys.readouterr()
+    assert main(["report", "--quick", "--rpm", "200:300:50", "--out", str(tmp_path / "s")]) == 2
+    assert "--rpm sets the grid of a report of another configuration" in capsys.readouterr().err
+    assert not (tmp_path / "s").exists()
