@@ -27,7 +27,6 @@ from functools import lru_cache
 
 import numpy as np
 
-from .. import generated
 from ..evaluate import evaluate_mapped
 from ..elastomer import negative_stiffness_onset
 from ..parameters import Model

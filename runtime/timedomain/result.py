@@ -18,7 +18,6 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .. import generated
 from ..evaluate import evaluate_mapped
 from .hub import HubInitialCondition, hub_displacement_m
 from .options import InitialCondition, RunOptions
