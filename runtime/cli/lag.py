@@ -1,7 +1,9 @@
 """``groundres frequency-amplitude``, ``groundres elastomer``, ``groundres hysteresis``.
 
-The isolated blade's lag frequency against amplitude, and the elastomer alone.
-The options' ranges are the library's (``parameters.INPUT_RANGES``); the
+The isolated blade's lag frequency against amplitude, and the elastomer alone:
+studies of the bearingless rotor whatever its support (a ``--config`` of the
+bearingless rotor on the translating hub gives the seed's numbers for the same
+rotor fields; the articulated rotor is refused). The options' ranges are the library's (``parameters.INPUT_RANGES``); the
 library checks them and :func:`groundres.runtime.cli.main` names the flags.
 """
 
@@ -11,7 +13,7 @@ import warnings
 from ..contract import ISOLATED_LAG_MODES_MAX, SPRING_ORDERS
 from ..output import write_csv
 from ..parameters import INPUT_RANGES
-from .options import add_model_options, add_output_options, check_outputs, model_from_args, range_type
+from .options import BEARINGLESS_ROTOR, add_model_options, add_output_options, check_outputs, model_from_args, range_type
 
 
 def _allowed(name, symbol=None):
@@ -81,7 +83,7 @@ def run_frequency_amplitude(args):
     from ..isolated_lag import frequency_amplitude, nominal_rpm
 
     check_outputs(args)
-    model = model_from_args(args)
+    model = model_from_args(args, configurations=BEARINGLESS_ROTOR)
     frame = frequency_amplitude(model, args.tip_amplitude, mode=args.mode, order=args.order, rpm=args.rpm, integrate=args.integrate)
     write_csv(frame, args.out)
     if args.plot:
@@ -99,7 +101,7 @@ def run_elastomer(args):
     from ..elastomer import describing_table, negative_stiffness_onset
 
     check_outputs(args)
-    model = model_from_args(args)
+    model = model_from_args(args, configurations=BEARINGLESS_ROTOR)
     frame = describing_table(model, args.amplitude_mm)
     write_csv(frame, args.out)
     if args.plot:
@@ -118,7 +120,7 @@ def run_hysteresis(args):
     from ..elastomer import hysteresis_loops, loops_frame
 
     check_outputs(args)
-    model = model_from_args(args)
+    model = model_from_args(args, configurations=BEARINGLESS_ROTOR)
     loops = hysteresis_loops(model, args.amplitude_mm, args.frequency_rad_s, args.samples)
     omega = loops[0].frequency_rad_s
     print(f"omega = {omega:.6g} rad/s, {args.samples} samples per cycle, closed forms: {model.describing} variant")

@@ -119,6 +119,8 @@ def add_model_options(parser, include=tuple(MODEL_OPTIONS), elastomer_choices=DE
 
 #: The configurations ``(rotor, support)`` of the commands that analyse the seed's alone.
 SEED_ONLY = CONFIGURATIONS[:1]
+#: The configurations of the bearingless rotor: the commands of its elastomer and isolated blade (the support does not enter).
+BEARINGLESS_ROTOR = tuple(c for c in CONFIGURATIONS if c[0] == "bearingless")
 
 
 def model_from_args(args, default=Model, configurations=SEED_ONLY):

@@ -180,3 +180,16 @@ def test_simulate_and_stability_map_commands_on_the_hub(derived, monkeypatch, tm
     assert main(["stability-map", "--config", str(config), "--rpm", "600", "--hub-x0-mm", "10", "--revs", "10", "--jobs", "1",
                  "--no-progress", "--out", str(tmp_path / "m.csv")]) == 0
     assert (tmp_path / "m.csv").read_text().startswith("rpm,hub_x0_mm,verdict,")
+
+
+def test_the_rotor_alone_commands_take_the_hub_model_and_give_the_seeds_numbers(tmp_path):
+    """The elastomer and the isolated blade do not see the support: the same CSV as the seed's for the same rotor fields."""
+    hub_equivalent(SEED).save(tmp_path / "hub.toml")
+    SEED.save(tmp_path / "seed.toml")
+    for command in (["elastomer", "--amplitude-mm", "0.5,1.5"], ["frequency-amplitude", "--tip-amplitude", "0:0.01:0.005"],
+                    ["hysteresis", "--amplitude-mm", "1.5", "--samples", "256"]):
+        texts = []
+        for config in ("hub", "seed"):
+            assert main([*command, "--config", str(tmp_path / f"{config}.toml"), "--out", str(tmp_path / f"{config}.csv")]) == 0
+            texts.append((tmp_path / f"{config}.csv").read_text())
+        assert texts[0] == texts[1], command[0]
