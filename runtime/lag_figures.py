@@ -20,9 +20,9 @@ ORDER_STYLE = {3: ":", 5: "--", 7: "-"}
 
 
 def _calibrated_tip(ax, tip_at_2mm, label=True):
-    """Vertical line where the elastomer's first-harmonic deflection reaches 2 mm."""
+    """Vertical line where the elastomer's first-harmonic deflection reaches its calibrated limit (the model's ``calibrated_deflection_m``)."""
     if tip_at_2mm is not None and np.isfinite(tip_at_2mm):
-        ax.axvline(tip_at_2mm, color="0.4", lw=0.8, ls="-.", label="elastomer at 2 mm (calibrated limit)" if label else None)
+        ax.axvline(tip_at_2mm, color="0.4", lw=0.8, ls="-.", label="elastomer at its calibrated limit" if label else None)
 
 
 def frequency_amplitude(frame: pd.DataFrame, path: str | os.PathLike | None = None, tip_at_2mm: float | None = None, title: str = "",
@@ -145,7 +145,8 @@ def truncations(frames: Mapping[int, pd.DataFrame], path: str | os.PathLike | No
 
 
 def describing_functions(frames: Mapping[str, pd.DataFrame], path: str | os.PathLike | None = None, onset_mm: float | None = None,
-                         title: str = "", axes: Sequence[Axes] | None = None) -> Figure:
+                         title: str = "", axes: Sequence[Axes] | None = None,
+                         calibrated_mm: float = CALIBRATED_AMPLITUDE_M * 1e3) -> Figure:
     """``K'``, ``K''`` and the loss factor against amplitude (mm), one line per variant.
 
     Parameters
@@ -160,6 +161,9 @@ def describing_functions(frames: Mapping[str, pd.DataFrame], path: str | os.Path
         Title.
     axes : three matplotlib Axes, optional
         ``K'``, ``K''`` and loss-factor axes to draw into.
+    calibrated_mm : float
+        The law's calibrated deflection (mm; the model's
+        ``calibrated_deflection_m``): amplitudes beyond it are shaded.
 
     Returns
     -------
@@ -179,13 +183,13 @@ def describing_functions(frames: Mapping[str, pd.DataFrame], path: str | os.Path
     axes[2].set_ylim(-2, 4)
     top = max(frame["amplitude_mm"].max() for frame in frames.values())
     for ax in axes:
-        if top > CALIBRATED_AMPLITUDE_M * 1e3:
-            ax.axvspan(CALIBRATED_AMPLITUDE_M * 1e3, top, color="0.85", alpha=0.6, lw=0)
+        if top > calibrated_mm:
+            ax.axvspan(calibrated_mm, top, color="0.85", alpha=0.6, lw=0)
         if onset_mm is not None:
             ax.axvline(onset_mm, color="tab:red", lw=0.8, ls=":")
         ax.axhline(0, color="k", lw=0.6)
         ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=8, title="shaded: beyond 2 mm fit; dotted: f(x)/x < 0", title_fontsize=7)
+    axes[0].legend(fontsize=8, title=f"shaded: beyond the {calibrated_mm:g} mm fit; dotted: f(x)/x < 0", title_fontsize=7)
     axes[2].set_xlabel("amplitude X (mm)")
     return finish_figure(fig, path, made, title, axes[0])
 

@@ -133,7 +133,8 @@ def elastomer_study(model, grids, folder):
     for variant, frame in frames.items():
         write_csv(frame, folder / f"elastomer_{variant}.csv")
     onset = elastomer.negative_stiffness_onset(model)
-    lag_figures.describing_functions(frames, folder / "elastomer.png", onset_mm=onset * 1e3)
+    lag_figures.describing_functions(frames, folder / "elastomer.png", onset_mm=onset * 1e3,
+                                     calibrated_mm=model.calibrated_deflection_m * 1e3)
     exact = frames["exact"].set_index("amplitude_mm")
     numbers = [("static stiffness f(x)/x turns negative at", f"{onset * 1e3:.3f} mm")]
     for mm in (1.0, 2.0):

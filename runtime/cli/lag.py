@@ -110,6 +110,7 @@ def run_elastomer(args):
             frames = {variant: describing_table(model, args.amplitude_mm, variant) for variant in ("exact", "published")}
         onset = negative_stiffness_onset(model)
         lag_figures.describing_functions(frames, args.plot, onset_mm=onset * 1e3 if math.isfinite(onset) else None,
+                                         calibrated_mm=model.calibrated_deflection_m * 1e3,
                                          title=f"elastomer describing functions (spec section 1), {model.extrapolation} beyond "
                                          f"{model.calibrated_deflection_m * 1e3:g} mm")
     return 0

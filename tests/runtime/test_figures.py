@@ -107,3 +107,16 @@ def test_importing_the_figure_and_report_modules_leaves_the_backend_alone():
               "print(matplotlib.get_backend())")
     result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
     assert result.stdout.strip() == "svg"
+
+
+def test_the_describing_functions_shade_beyond_the_models_calibrated_deflection():
+    """The shaded band starts at the law's calibrated deflection, whatever it is (not always 2 mm)."""
+    from matplotlib.patches import Rectangle
+
+    def shaded_from(fig):
+        (band,) = [p for p in fig.axes[0].patches if isinstance(p, Rectangle) and p.get_facecolor()[:3] == (0.85, 0.85, 0.85)]
+        return band.get_x()
+
+    frames = {"exact": elastomer.describing_table(Model(), np.linspace(0.1, 3.0, 5))}
+    assert shaded_from(lag_figures.describing_functions(frames)) == pytest.approx(2.0)
+    assert shaded_from(lag_figures.describing_functions(frames, calibrated_mm=1.5)) == pytest.approx(1.5)
