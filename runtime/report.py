@@ -737,24 +737,26 @@ def _anchor(name):
     return re.sub(r"[^a-z0-9]+", "-", name.lower()).strip("-")
 
 
-def run_report(model: Model | None = None, out_dir="report", quick: bool = False,
-               studies: Sequence[Callable] = STUDIES, progress: bool | TextIO = True, full_map: bool = False,
-               grids=None) -> Path:
+def run_report(model=None, out_dir="report", quick: bool = False, studies: Sequence[Callable] | None = None,
+               progress: bool | TextIO = True, full_map: bool = False, grids=None) -> Path:
     """Run ``studies`` into ``out_dir`` and write its ``index.html``.
 
     Parameters
     ----------
-    model : Model, optional
+    model : Model, BearinglessHubModel or ArticulatedModel, optional
         The model of every study, used as given. Default: each study's own
         default, ``Model()`` (the spec's baseline, no support damping) for
         the linear studies and ``parameters.time_domain_model()`` (with the
-        landing-gear damping of spec section 4) for the time-domain ones.
+        landing-gear damping of spec section 4) for the time-domain ones. A
+        model of another configuration than the seed's gets the studies of
+        :mod:`.configuration_report` (``studies`` and ``grids`` default to its).
     out_dir : str or os.PathLike
         Folder to write (created if missing): ``index.html``, figures, CSVs.
     quick : bool
         Coarser grids, same studies (``Grids.make``).
-    studies : sequence of callables
-        ``study(model, grids, folder) -> Section``, in page order.
+    studies : sequence of callables, optional
+        ``study(model, grids, folder) -> Section``, in page order (default
+        ``STUDIES``, or ``configuration_report.configuration_studies(model)``).
     progress : bool or text stream
         Where to write a line as each study starts and ends: ``True`` for
         standard error, a stream (``io.StringIO``, a file), or ``False``.
@@ -762,8 +764,8 @@ def run_report(model: Model | None = None, out_dir="report", quick: bool = False
         Run every cell of the full report's stability map instead of the
         adaptive map (``Grids.make``); the quick report's map is always full.
     grids : optional
-        The grids the studies read (default ``Grids.make(quick, full_map)``;
-        a configuration's studies read ``configuration_report.ConfigurationGrids``).
+        The grids the studies read (default ``Grids.make(quick, full_map)``,
+        or ``configuration_report.ConfigurationGrids.make(model, quick, full_map)``).
 
     Returns
     -------
@@ -773,7 +775,13 @@ def run_report(model: Model | None = None, out_dir="report", quick: bool = False
     stream = sys.stderr if progress is True else progress or None
     folder = Path(out_dir)
     folder.mkdir(parents=True, exist_ok=True)
-    grids = grids if grids is not None else Grids.make(quick, full_map)
+    if model is not None and (model.rotor, model.support) != (Model.rotor, Model.support):
+        from . import configuration_report  # it builds on this module
+
+        studies = configuration_report.configuration_studies(model) if studies is None else studies
+        grids = configuration_report.ConfigurationGrids.make(model, quick, full_map) if grids is None else grids
+    studies = STUDIES if studies is None else studies
+    grids = Grids.make(quick, full_map) if grids is None else grids
     sections = []
     for i, study in enumerate(studies, 1):
         name = study.__name__.removesuffix("_study").replace("_", " ")

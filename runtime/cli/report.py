@@ -61,9 +61,9 @@ def run(args):
                                       "articulated, or support = hub_xy); the seed's report has its own grids: leave it out")
         index = run_report(model, out, quick=args.quick, full_map=args.full_map)
     else:
-        from ..configuration_report import ConfigurationGrids, configuration_studies
+        from ..configuration_report import ConfigurationGrids
 
         grids = ConfigurationGrids.make(model, args.quick, args.full_map, args.rpm, args.hub_x0_mm)
-        index = run_report(model, out, quick=args.quick, studies=configuration_studies(model), grids=grids)
+        index = run_report(model, out, quick=args.quick, grids=grids)
     print(f"wrote {index}")
     return 0

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from groundres.runtime.cli import main
-from groundres.runtime.configuration_report import ConfigurationGrids, configuration_studies
+from groundres.runtime.configuration_report import ConfigurationGrids
 from groundres.runtime.floquet import floquet_sweep
 from groundres.runtime.parameters import load_model
 from groundres.runtime.report import run_report
@@ -25,7 +25,7 @@ def failed_report(tmp_path_factory):
     """A quick report of Hammond's rotor with blade 0's damper inoperative, on a coarse grid across its unstable range."""
     folder = tmp_path_factory.mktemp("report")
     grids = ConfigurationGrids.make(FAILED, quick=True, rpm=np.arange(150.0, 351.0, 25.0), hub_x0_mm=[10.0, 40.0])
-    index = run_report(FAILED, folder, quick=True, studies=configuration_studies(FAILED), grids=grids, progress=False)
+    index = run_report(FAILED, folder, quick=True, grids=grids, progress=False)  # the configuration's studies
     return folder, index.read_text(), grids
 
 
