@@ -32,7 +32,7 @@ from typing import TextIO
 import numpy as np
 import pandas as pd
 
-from . import articulated, design_report, elastomer, figures, floquet_figures, isolated_lag, lag_figures, timedomain_figures
+from . import articulated, design_report, elastomer, figures, floquet_figures, generated, isolated_lag, lag_figures, timedomain_figures
 from .describing_stability import describing_stability, threshold_initial_roll_deg
 from .eigen import FRACTIONS, eigen_sweep
 from .errors import GroundresWarning
@@ -773,13 +773,14 @@ def run_report(model=None, out_dir="report", quick: bool = False, studies: Seque
         The path of ``index.html``.
     """
     stream = sys.stderr if progress is True else progress or None
-    folder = Path(out_dir)
-    folder.mkdir(parents=True, exist_ok=True)
     if model is not None and (model.rotor, model.support) != (Model.rotor, Model.support):
         from . import configuration_report  # it builds on this module
 
+        generated.for_model(model).check_blades(model)  # its code derived, before anything is written
         studies = configuration_report.configuration_studies(model) if studies is None else studies
         grids = configuration_report.ConfigurationGrids.make(model, quick, full_map) if grids is None else grids
+    folder = Path(out_dir)
+    folder.mkdir(parents=True, exist_ok=True)
     studies = STUDIES if studies is None else studies
     grids = Grids.make(quick, full_map) if grids is None else grids
     sections = []

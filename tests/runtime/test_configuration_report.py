@@ -68,3 +68,15 @@ def test_report_command_of_another_configuration(tmp_path, capsys):
     assert main(["report", "--quick", "--rpm", "200:300:50", "--out", str(tmp_path / "s")]) == 2
     assert "--rpm sets the grid of a report of another configuration" in capsys.readouterr().err
     assert not (tmp_path / "s").exists()
+
+
+def test_a_configuration_without_its_code_is_refused_before_anything_is_written(tmp_path, monkeypatch, capsys):
+    from groundres.runtime.parameters import BearinglessHubModel
+
+    monkeypatch.setenv("GROUNDRES_CACHE", str(tmp_path / "empty"))
+    hub = {"hub_mass_x_kg": 4709.2, "hub_mass_y_kg": 1426.2, "hub_stiffness_x_n_per_m": 784078.0, "hub_stiffness_y_n_per_m": 1062624.0,
+           "hub_damping_x_n_s_per_m": 6601.4, "hub_damping_y_n_s_per_m": 6934.0}
+    BearinglessHubModel(**hub).save(tmp_path / "hub.toml")
+    assert main(["report", "--config", str(tmp_path / "hub.toml"), "--quick", "--out", str(tmp_path / "r")]) == 2
+    assert "groundres derive --config" in capsys.readouterr().err
+    assert not (tmp_path / "r").exists()
