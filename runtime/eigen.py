@@ -113,8 +113,12 @@ def _require_finite(points, shape, quantities):
             raise ValidationError(f"{description}: not finite at {where}; it comes from {made_by}: bring them into their ranges")
 
 
-def _support(point, Omega):
-    """The generated function of the model's support and its support inputs (``operating_point.support_parameters``), with what they are and come from (for messages)."""
+def support_inputs(point, Omega):
+    """The generated linear function of the model's support and its support inputs (``operating_point.support_parameters``).
+
+    Returns ``(function name, inputs, (what they are, what they come from))``,
+    the last two for messages.
+    """
     values = tuple(support_parameters(point, Omega, point.model.support).values())
     if point.model.support == "hub_xy":
         return contract.BEARINGLESS_HUB_XY_LINEAR, values, (
@@ -179,7 +183,7 @@ def linear_system(model: Model, rpm, xi1=None, xi2=None, amplitude=None, **field
         modes = model_modes(model, alpha, khat, point.xi1, point.xi2, code)
         omega1, Psi1, Phi1 = modes.omega[..., 0], modes.Psi[..., 0], modes.Phi[..., 0]
         cstar = damping_ratio_of_viscous(point, k_quad / (omega1 * Omega), Omega)
-        function, support, (what, made_by) = _support(point, Omega)
+        function, support, (what, made_by) = support_inputs(point, Omega)
         _require_finite(points, shape, [
             ("the blade's first lag mode (omega_1, Psi_1, int phi_1)", (omega1, Psi1, Phi1),
              "alpha_nominal, omega_nominal_rad_s, K1 ... K7, mass_per_length, length and modes"),

@@ -31,10 +31,10 @@ from dataclasses import fields as dataclass_fields
 import casadi as ca
 import numpy as np
 
-from .contract import ELASTOMER_PARAMETERS, describe_configurations
+from .contract import ELASTOMER_PARAMETERS
 from .elastomer import equivalent_elastomer, range_warnings
 from .errors import ValidationError
-from .parameters import BLADE_FACTORS, DESIGN_CONFIGURATIONS, Model, field_owner
+from .parameters import BLADE_FACTORS, Model, field_owner
 
 #: Scalar (float) fields of ``Model``: the ones a study may give as arrays.
 SCALAR_FIELDS = tuple(f.name for f in dataclass_fields(Model) if f.type in (float, "float"))
@@ -69,18 +69,6 @@ def variable_fields(model=None) -> tuple:
         return VARIABLE_FIELDS
     scalars = tuple(f.name for f in dataclass_fields(model) if f.type in (float, "float") and getattr(model, f.name) is not None)
     return scalars + UNIFORM_BLADE_FACTORS
-
-
-def require_design_configuration(model) -> None:
-    """Raise ``ValidationError`` naming ``rotor`` and ``support`` unless the design studies analyse ``model``'s configuration.
-
-    ``parameters.DESIGN_CONFIGURATIONS``: the seed's and the articulated
-    rotor on either support.
-    """
-    if (model.rotor, model.support) not in DESIGN_CONFIGURATIONS:
-        raise ValidationError(
-            f"the model is rotor = {model.rotor} with support = {model.support}: stability planes and optimization "
-            f"analyse {describe_configurations(DESIGN_CONFIGURATIONS)}", ("rotor", "support"))
 
 
 def check_field_name(name: str, parameter: str | None = None, model=None) -> None:

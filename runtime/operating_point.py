@@ -78,8 +78,8 @@ def hub_support(model, Omega):
     Omega = np.asarray(Omega, dtype=float)
     mL = model.mass_per_length * model.length
     return (
-        np.full_like(Omega, model.hub_mass_x_kg / mL),
-        np.full_like(Omega, model.hub_mass_y_kg / mL),
+        model.hub_mass_x_kg / mL * np.ones_like(Omega),  # a product, not np.full: the fields may be CasADi symbols
+        model.hub_mass_y_kg / mL * np.ones_like(Omega),
         model.hub_stiffness_x_n_per_m / (mL * Omega**2),
         model.hub_stiffness_y_n_per_m / (mL * Omega**2),
         model.hub_damping_x_n_s_per_m / (mL * Omega),

@@ -540,10 +540,6 @@ BearinglessHubModel = dataclasses.make_dataclass(
 MODEL_CLASSES = {("bearingless", "pitch_roll"): Model, ("bearingless", "hub_xy"): BearinglessHubModel,
                  **{("articulated", s): ArticulatedModel for s in ARTICULATED_SUPPORT_FIELDS}}
 
-#: The configurations the design studies (stability planes, optimization) analyse: the seed's and the
-#: articulated rotor on either support (the bearingless rotor on the translating hub has no chain of
-#: eigenvalue derivatives yet).
-DESIGN_CONFIGURATIONS = (("bearingless", "pitch_roll"), *(("articulated", s) for s in ARTICULATED_SUPPORT_FIELDS))
 
 
 def load_model(config, **overrides):

@@ -36,7 +36,7 @@ from numpy.typing import ArrayLike
 from .design_space import Tie, check_ties, with_ties
 from . import articulated, eigen
 from .errors import ValidationError
-from .model_points import amplitude_warnings, check_field_name, point_validity, require_design_configuration
+from .model_points import amplitude_warnings, check_field_name, point_validity
 from .parameters import Model
 
 
@@ -94,7 +94,9 @@ def mode_labels(model) -> tuple:
     ``body_roll`` on the pitch/roll support, then ``lag_collective`` and, for
     an even number of blades, ``lag_differential``): those of ``eigen_sweep``.
     """
-    return articulated.mode_labels(model) if model.rotor == "articulated" else eigen.MODE_LABELS
+    if model.rotor == "articulated":
+        return articulated.mode_labels(model)
+    return tuple(eigen.HUB_XY_LABELS.get(m, m) for m in eigen.MODE_LABELS) if model.support == "hub_xy" else eigen.MODE_LABELS
 
 
 def speed_sweeps(model, rpm: ArrayLike, values: dict) -> SpeedSweeps:
@@ -164,7 +166,6 @@ def plane_chunks(model: Model, rpm: ArrayLike, x_name: str, x_values: ArrayLike,
     A caller that stops early (Ctrl-C) keeps the chunks it has; the
     arguments are those of ``stability_plane``.
     """
-    require_design_configuration(model)
     rpm = check_speeds(rpm)
     for name in (x_name, y_name):
         check_field_name(name, model=model)

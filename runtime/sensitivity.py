@@ -57,20 +57,19 @@ from . import articulated, contract, generated
 from .blade_modes import rotating_modes
 from .design_space import Tie, check_ties, with_ties
 from .elastomer import law_inputs
-from .eigen import state_matrix
+from .eigen import state_matrix, support_inputs
 from .errors import ValidationError
-from .model_points import ModelPoints, check_field_name, require_design_configuration, uniform_factor
+from .model_points import ModelPoints, check_field_name, uniform_factor
 from .parameters import Model
-from .operating_point import blade_alpha, check_rpm, damping_ratio_of_viscous, landing_gear, rpm_to_rad_s, stiffness_ratio
+from .operating_point import blade_alpha, check_rpm, damping_ratio_of_viscous, rpm_to_rad_s, stiffness_ratio
 
 
 def require_differentiable(model) -> None:
-    """Raise ``ValidationError`` naming ``rotor``, ``support`` (or ``blade_basis``) unless ``model`` has a chain of derivatives.
+    """Raise ``ValidationError`` naming ``blade_basis`` unless ``model`` has a chain of derivatives.
 
-    The design studies' configurations (``model_points.require_design_configuration``),
-    the seed's in the cantilever basis (``require_cantilever_basis``).
+    Every configuration has one; the bearingless rotor's goes through the
+    cantilever basis (``require_cantilever_basis``).
     """
-    require_design_configuration(model)
     if model.rotor == "bearingless":
         require_cantilever_basis(model)
 
@@ -260,7 +259,7 @@ class EigenvalueChain(_Chain):
 
     def __init__(self, model: Model, names: Sequence[str], rpm: ArrayLike, ties: Sequence[Tie | str] = ()):
         require_cantilever_basis(model)
-        generated.check_blades(model)
+        generated.for_model(model).check_blades(model)
         super().__init__(model, names, rpm, ties)
 
     def _build(self):
@@ -268,7 +267,8 @@ class EigenvalueChain(_Chain):
         p = ca.MX.sym("p", k)
         point = ModelPoints(self.model, **with_ties({name: p[i] for i, name in enumerate(self.names)}, self.ties))
         Omega = rpm_to_rad_s(self.rpm)
-        describing = generated.load(contract.describing_function(self.model.describing, self.model.extrapolation), "casadi")
+        code = generated.for_model(self.model)
+        describing = code.load(contract.describing_function(self.model.describing, self.model.extrapolation), "casadi")
         k_in, k_quad = describing(point.amplitude * point.length, point.elastomer_params, *law_inputs(point))
         #: ``K'(X L)`` (N/m) as a CasADi function of ``p``, for constraints (``None`` if it does not depend on ``p``).
         self.in_phase_stiffness = ca.Function("design_k_in", [p], [k_in]) if ca.depends_on(ca.MX(k_in), p) else None
@@ -278,7 +278,7 @@ class EigenvalueChain(_Chain):
         alpha = _per_speed(blade_alpha(point, Omega), count)
         khat = _per_speed(stiffness_ratio(point, k_in, Omega), count)
         xi1, xi2 = _per_speed(point.xi1, 1), _per_speed(point.xi2, 1)
-        ritz = generated.load(contract.BLADE_RITZ, "casadi")
+        ritz = code.load(contract.BLADE_RITZ, "casadi")
         blocks = [ritz(alpha[j], khat[j], xi1, xi2) for j in range(count)]
         ritz_parts = [ca.vertcat(*[ca.vec(b[i][:n, :n] if i < 2 else b[i][:n]) for b in blocks]) for i in range(4)]
         self._blade = ca.Function(
@@ -287,12 +287,12 @@ class EigenvalueChain(_Chain):
         # Step 3: M, C, K from the blade mode and their directional derivatives.
         omega1, Psi1, Phi1 = (ca.MX.sym(name, count) for name in ("omega1", "Psi1", "Phi1"))
         cstar = _per_speed(damping_ratio_of_viscous(point, k_quad / (omega1 * Omega), Omega), count)
-        gear = [_per_speed(g, count) for g in landing_gear(point, Omega)]
-        linear = generated.load(contract.LINEAR_MULTIBLADE, "casadi")
-        fixed = [_per_speed(v, 1) for v in (point.xi_h, point.I_x, point.I_y)]
+        function, support, _ = support_inputs(point, Omega)  # the landing gear, or the translating hub
+        support = [_per_speed(v, count) for v in support]
+        linear = code.load(function, "casadi")
         outputs = []
         for j in range(count):
-            M, C, K = linear(omega1[j], Psi1[j], Phi1[j], cstar[j], *fixed, *(g[j] for g in gear))
+            M, C, K = linear(omega1[j], Psi1[j], Phi1[j], cstar[j], *(v[j] for v in support))
             outputs += [ca.vec(M), ca.vec(C), ca.vec(K)]
         out = ca.vertcat(*outputs)
         inputs = ca.vertcat(p, omega1, Psi1, Phi1)

@@ -1,8 +1,8 @@
 """``groundres plane`` and ``groundres optimize``: stability planes and the best design in a box.
 
-Both take the seed's bearingless rotor and the articulated rotor
-(``--config hammond1974`` or a model file, on either support:
-``parameters.DESIGN_CONFIGURATIONS``). The heavy modules (CasADi, the eigenanalysis) are
+Both take every configuration: the seed's bearingless rotor, the bearingless
+rotor on the translating hub and the articulated rotor (``--config
+hammond1974`` or a model file, on either support). The heavy modules (CasADi, the eigenanalysis) are
 imported inside the run functions, so that ``groundres --help`` stays fast.
 """
 
@@ -15,14 +15,17 @@ import numpy as np
 
 from ..errors import ValidationError
 from ..output import atomic_path, write_csv
-from ..parameters import DESIGN_CONFIGURATIONS
+from ..contract import CONFIGURATIONS
 from .options import add_model_options, add_output_options, check_outputs, model_from_args, parse_range, range_type
 
 _ARTICULATED_HELP = ("With --config hammond1974 (or a model file of the articulated rotor) NAME is one of its SI fields "
                      "(lag_damper_n_m_s_per_rad, lag_spring_n_m_per_rad, hub_damping_x_n_s_per_m, hub_stiffness_x_n_per_m, "
                      "hub_mass_x_kg, blade_mass_kg, ..., or the support's fields on pitch_roll) or blade_damping_scale, "
                      "blade_stiffness_scale; its modes are lag_regressive, lag_progressive, hub_x, hub_y (body_pitch, "
-                     "body_roll on the pitch/roll support), lag_collective, lag_differential.")
+                     "body_roll on the pitch/roll support), lag_collective, lag_differential. With a model file of the "
+                     "bearingless rotor on the translating hub (support = hub_xy) NAME is one of the seed's rotor fields or "
+                     "the hub's (hub_damping_y_n_s_per_m, hub_stiffness_x_n_per_m, ...); its modes lag_regressive, "
+                     "lag_progressive, hub_x, hub_y.")
 
 
 def _named(flag, bounds_only=False):
@@ -130,7 +133,7 @@ def run_plane(args):
     from ..plane import assemble_plane, plane_chunks
 
     check_outputs(args)
-    model = model_from_args(args, configurations=DESIGN_CONFIGURATIONS)
+    model = model_from_args(args, configurations=CONFIGURATIONS)
     (x_name, x_values), (y_name, y_values) = args.x_axis, args.y_axis
     chunks = []
     try:
@@ -163,7 +166,7 @@ def run_optimize(args):
     check_outputs(args)
     if args.margin is not None and args.minimize is None:
         raise ValidationError("--margin needs --minimize FIELD")
-    model = model_from_args(args, configurations=DESIGN_CONFIGURATIONS)
+    model = model_from_args(args, configurations=CONFIGURATIONS)
     vary = dict(args.vary)
     if len(vary) != len(args.vary):
         raise ValidationError("--vary: each field may be varied once")

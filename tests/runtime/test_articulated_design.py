@@ -241,18 +241,3 @@ def test_on_the_pitch_roll_support_the_plane_and_derivatives_are_the_hubs(tmp_pa
     np.testing.assert_allclose(np.take_along_axis(lam_a, nearest, -1), lam_b, rtol=1e-9)
     matched = np.take_along_axis(dsigma_a, nearest[..., None], 1) * np.array([1.0, h**2])
     np.testing.assert_allclose(matched, dsigma_b, rtol=1e-7, atol=1e-9 * np.abs(dsigma_b).max())
-
-
-def test_the_bearingless_rotor_on_the_translating_hub_is_refused_naming_rotor_and_support():
-    """It has no chain of eigenvalue derivatives yet: planes and optimization say which configurations they analyse."""
-    from groundres.runtime.parameters import BearinglessHubModel
-
-    hub = {name: getattr(HAMMOND, name) for name in ("hub_mass_x_kg", "hub_mass_y_kg", "hub_stiffness_x_n_per_m",
-                                                      "hub_stiffness_y_n_per_m", "hub_damping_x_n_s_per_m", "hub_damping_y_n_s_per_m")}
-    model = BearinglessHubModel(**hub)
-    for call in (lambda: stability_plane(model, RPM, "xi1", [0.1], C_X, [0.0]),
-                 lambda: optimize_design(model, RPM, {C_X: (0.0, 1.0)})):
-        with pytest.raises(ValidationError, match="rotor = bearingless with support = hub_xy: stability planes and optimization "
-                                                  "analyse rotor = bearingless with support = pitch_roll, rotor = articulated") as info:
-            call()
-        assert info.value.parameters == ("rotor", "support")

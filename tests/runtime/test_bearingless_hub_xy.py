@@ -193,3 +193,73 @@ def test_the_rotor_alone_commands_take_the_hub_model_and_give_the_seeds_numbers(
             assert main([*command, "--config", str(tmp_path / f"{config}.toml"), "--out", str(tmp_path / f"{config}.csv")]) == 0
             texts.append((tmp_path / f"{config}.csv").read_text())
         assert texts[0] == texts[1], command[0]
+
+
+DESIGN_RPM = np.arange(400.0, 651.0, 25.0)
+
+
+def test_stability_plane_of_the_hub_is_the_eigenanalysis_of_each_point(derived, monkeypatch):
+    from groundres.runtime.plane import stability_plane
+
+    monkeypatch.setenv("GROUNDRES_CACHE", str(derived))
+    model = hub_equivalent(SEED)
+    frame = stability_plane(model, DESIGN_RPM, "xi1", [0.05, 0.1], "hub_damping_y_n_s_per_m", [1e3, 2e4, 2e5])
+    assert {"max_sigma_hub_x_per_s", "max_sigma_hub_y_per_s"} <= set(frame.columns) and frame["valid"].all()
+    for _, row in frame.iterrows():  # the vectorised plane against one eigen_sweep of each point's own model
+        sweep = eigen_sweep(model.replace(xi1=row["x"], hub_damping_y_n_s_per_m=row["y"]), DESIGN_RPM)
+        worst = sweep.loc[sweep["sigma_per_s"].idxmax()]
+        assert row["max_sigma_per_s"] == pytest.approx(worst["sigma_per_s"], rel=1e-12)
+        assert (row["mode_at_max"], row["rpm_at_max"]) == (worst["mode"], worst["rpm"])
+        hub_y = sweep[sweep["mode"] == "hub_y"]["sigma_per_s"].max()
+        assert row["max_sigma_hub_y_per_s"] == pytest.approx(hub_y, rel=1e-12)
+
+
+def test_derivatives_of_the_hubs_eigenvalues_against_central_differences(derived, monkeypatch):
+    from groundres.runtime.sensitivity import eigenvalue_chain
+
+    monkeypatch.setenv("GROUNDRES_CACHE", str(derived))
+    model = hub_equivalent(SEED)
+    names = ("xi1", "hub_damping_y_n_s_per_m", "hub_stiffness_y_n_per_m", "hub_mass_x_kg", "K1")
+    p = np.array([getattr(model, name) for name in names])
+    chain = eigenvalue_chain(model, names, DESIGN_RPM)
+    at = chain.evaluate(p)
+    order = np.argsort(at.lam, axis=-1)
+    assert at.sigma_per_s.max() == pytest.approx(eigen_sweep(model, DESIGN_RPM)["sigma_per_s"].max(), rel=1e-10)
+    for k in range(len(names)):
+        step = np.zeros(len(names))
+        step[k] = 1e-5 * p[k]
+        central = (np.sort_complex(chain.evaluate(p + step).lam) - np.sort_complex(chain.evaluate(p - step).lam)) / (2 * step[k])
+        exact = np.take_along_axis(at.dlam[..., k], order, axis=-1)
+        assert np.abs(central - exact).max() < 1e-6 * np.abs(exact).max(), names[k]
+
+
+def test_least_hub_damping_for_stability_is_the_bisections(derived, monkeypatch):
+    """IPOPT with the chain's gradients against a bracketing root search on plain eigen sweeps (no gradients)."""
+    from scipy.optimize import brentq
+
+    from groundres.runtime.optimize import optimize_design
+
+    monkeypatch.setenv("GROUNDRES_CACHE", str(derived))
+    model = hub_equivalent(SEED)
+    field = "hub_damping_y_n_s_per_m"
+    result = optimize_design(model, DESIGN_RPM, {field: (0.0, 4e5)}, minimize=field, margin=0.0)
+    worst = lambda c: eigen_sweep(model.replace(**{field: c}), DESIGN_RPM)["sigma_per_s"].max()  # noqa: E731
+    expected = brentq(worst, 1e5, 2e5, xtol=1e-3)
+    assert result.feasible and result.optimum[field] == pytest.approx(expected, rel=1e-5)
+    infeasible = optimize_design(model, DESIGN_RPM, {field: (0.0, 1e5)}, minimize=field, margin=0.0)
+    assert not infeasible.feasible and infeasible.worst_sigma_per_s == pytest.approx(worst(1e5), rel=1e-6)
+
+
+def test_plane_and_optimize_commands_take_the_hub(derived, monkeypatch, tmp_path, capsys):
+    monkeypatch.setenv("GROUNDRES_CACHE", str(derived))
+    config = tmp_path / "hub.toml"
+    hub_equivalent(SEED).save(config)
+    assert main(["plane", "--config", str(config), "--rpm", "400:650:50", "--x", "xi1=0.05:0.1:0.05",
+                 "--y", "hub_damping_y_n_s_per_m=10000:200000:95000", "--out", str(tmp_path / "p.csv")]) == 0
+    assert "max_sigma_hub_y_per_s" in (tmp_path / "p.csv").read_text().splitlines()[0]
+    assert main(["optimize", "--config", str(config), "--rpm", "400:650:50", "--vary", "hub_damping_y_n_s_per_m=0:400000",
+                 "--minimize", "hub_damping_y_n_s_per_m", "--json"]) == 0
+    assert '"feasible": true' in capsys.readouterr().out
+    assert main(["plane", "--config", str(config), "--rpm", "400:650:50", "--x", "zeta_roll=0:0.1:0.05", "--y", "xi1=0.05:0.1:0.05",
+                 "--out", str(tmp_path / "q.csv")]) == 2
+    assert "zeta_roll" in capsys.readouterr().err
