@@ -18,10 +18,10 @@ hub) gets, from the same analysis functions and on the same page layout:
 4. the stability map of the model as given over rotor speed x initial hub
    displacement, with its linear analysis's unstable speeds
    (:func:`stability_map_study`);
-5. for the articulated rotor, the stability plane of its lag damper and the
-   hub's damping (``hub_damping_y`` tied to ``hub_damping_x`` in the model's
-   ratio) and the least lag damper that keeps every mode damped at the model's
-   hub damping (:func:`damper_plane_study`).
+5. the stability plane of the rotor's lag damper (the bearingless rotor: its
+   elastomer station ``xi1``) and the support's damping (the other axis's tied
+   in the model's ratio), and the least damper that keeps every mode damped
+   (:func:`design_plane_study`).
 
 The speeds and disturbances are :class:`ConfigurationGrids`: by rotor
 (``DEFAULT_SPEEDS``, ``DEFAULT_HUB_X0_MM``), or given (``--rpm``,
@@ -224,45 +224,65 @@ def stability_map_study(model, grids, folder):
     )
 
 
-#: The plane of :func:`damper_plane_study`: the lag damper and the hub's damping in x, up to these multiples of the model's.
-PLANE_SPAN = 2.0
+#: The support's dampers of :func:`design_plane_study`: the plane's second axis, then the one tied to it in the model's ratio.
+SUPPORT_DAMPERS = {"hub_xy": ("hub_damping_y_n_s_per_m", "hub_damping_x_n_s_per_m"),
+                   "pitch_roll": ("roll_damping_n_m_s_per_rad", "pitch_damping_n_m_s_per_rad")}
+#: The rotor's field of the plane's first axis: the articulated rotor's lag damper, the bearingless rotor's elastomer station.
+ROTOR_FIELD = {"articulated": "lag_damper_n_m_s_per_rad", "bearingless": "xi1"}
+#: A damper of the plane spans 0 to this multiple of the model's value (the lag damper twice, the support's ten times,
+#: wide enough for the bearingless rotor's ground resonance), or to ``UNDAMPED_SPAN`` if the model has none.
+PLANE_SPAN = {"lag_damper_n_m_s_per_rad": 2.0, "hub_damping_y_n_s_per_m": 10.0, "roll_damping_n_m_s_per_rad": 10.0}
+UNDAMPED_SPAN = {"lag_damper_n_m_s_per_rad": 8000.0, "hub_damping_y_n_s_per_m": 1e5, "roll_damping_n_m_s_per_rad": 1e6}
 
 
-def damper_plane_study(model, grids, folder):
+def _span(model, name):
+    """``(low, high)`` of a plane's axis: the bearingless rotor's station between 0.02 and ``xi2 - 0.02``, a damper from 0 (``PLANE_SPAN``)."""
+    if name == "xi1":
+        return 0.02, model.xi2 - 0.02
+    return 0.0, PLANE_SPAN[name] * getattr(model, name) or UNDAMPED_SPAN[name]
+
+
+def design_plane_study(model, grids, folder):
+    """The plane of the rotor's field (``ROTOR_FIELD``) and the support's damping (``SUPPORT_DAMPERS``), and the least damper.
+
+    The least damper with every mode damped (IPOPT, ``margin = 0``): the
+    articulated rotor's lag damper at the model's support damping; for the
+    bearingless rotor, the support's damping at the model's station.
+    """
     model = _identical(model)
-    lag, hub = model.lag_damper_n_m_s_per_rad, model.hub_damping_x_n_s_per_m
+    x_name, (y_name, tied) = ROTOR_FIELD[model.rotor], SUPPORT_DAMPERS[model.support]
+    ratio = getattr(model, tied) / getattr(model, y_name) if getattr(model, y_name) else 1.0
+    tie = f"{tied}={ratio:.10g}*{y_name}"
     side = POINTS["plane"][int(not grids.quick)]
-    x = np.linspace(0.0, PLANE_SPAN * (lag or 8000.0), side)
-    y = np.linspace(0.0, PLANE_SPAN * (hub or 1e5), side)
-    ratio = model.hub_damping_y_n_s_per_m / hub if hub else 1.0
-    tie = f"hub_damping_y_n_s_per_m={ratio:.10g}*hub_damping_x_n_s_per_m"
-    frame = stability_plane(model, grids.rpm, "lag_damper_n_m_s_per_rad", x, "hub_damping_x_n_s_per_m", y, ties=[tie])
-    write_csv(frame, folder / "damper_plane.csv")
-    least = optimize_design(model, grids.rpm, {"lag_damper_n_m_s_per_rad": (0.0, x[-1])}, minimize="lag_damper_n_m_s_per_rad",
-                            margin=0.0)
-    value = least.optimum["lag_damper_n_m_s_per_rad"]
-    design_figures.stability_plane(frame, folder / "damper_plane.png", optimum=(value, hub) if least.feasible else None,
+    x, y = (np.linspace(*_span(model, name), side) for name in (x_name, y_name))
+    frame = stability_plane(model, grids.rpm, x_name, x, y_name, y, ties=[tie])
+    write_csv(frame, folder / "design_plane.csv")
+    least_name = "lag_damper_n_m_s_per_rad" if model.rotor == "articulated" else y_name
+    least = optimize_design(model, grids.rpm, {least_name: _span(model, least_name)}, minimize=least_name, margin=0.0,
+                            ties=[] if least_name == x_name else [tie])
+    value = least.optimum[least_name]
+    at = (value, getattr(model, y_name)) if least_name == x_name else (getattr(model, x_name), value)
+    design_figures.stability_plane(frame, folder / "design_plane.png", optimum=at if least.feasible else None,
                                    title=f"{_configuration(model)}: worst sigma over {grids.rpm[0]:g}-{grids.rpm[-1]:g} rpm ({tie})")
     best = best_point(frame)
-    numbers = [("least lag damper with every mode damped at the model's hub damping (IPOPT)",
-                f"{value:.1f} N m s/rad, worst {least.mode_at_worst} {least.worst_sigma_per_s:+.3g} 1/s at {least.rpm_at_worst:g} rpm"
-                if least.feasible else f"none up to {x[-1]:g} N m s/rad (least worst sigma {least.worst_sigma_per_s:+.3g} 1/s)"),
-               ("the model's lag damper", f"{lag:g} N m s/rad"),
+    where = f"at the model's {y_name if least_name == x_name else x_name}"
+    numbers = [(f"least {least_name} with every mode damped {where} (IPOPT)",
+                f"{value:.4g}, worst {least.mode_at_worst} {least.worst_sigma_per_s:+.3g} 1/s at {least.rpm_at_worst:g} rpm"
+                if least.feasible else f"none up to {_span(model, least_name)[1]:g} (least worst sigma {least.worst_sigma_per_s:+.3g} 1/s)"),
+               (f"the model's {least_name}", f"{getattr(model, least_name):g}"),
                ("best point of the plane", "none valid" if best is None else
-                f"lag damper {best['x']:g}, hub damping x {best['y']:g}: {best['max_sigma_per_s']:+.3g} 1/s")]
+                f"{x_name} {best['x']:g}, {y_name} {best['y']:g}: {best['max_sigma_per_s']:+.3g} 1/s")]
     return Section(
-        "Lag damper and landing-gear damping",
-        "damper_plane.png",
-        caption(model, f"Worst decay rate over {grids.rpm[0]:g}-{grids.rpm[-1]:g} rpm (every mode) on the plane of the lag damper "
-                 f"and the hub's damping in x, each from 0 to {PLANE_SPAN:g} times the model's, the damping in y tied ({tie}); "
-                 "black: sigma = 0; marked: the least lag damper at the model's hub damping (IPOPT, gradients by automatic "
-                 "differentiation, docs/design.md)."),
+        f"Design plane: {x_name} and {y_name}",
+        "design_plane.png",
+        caption(model, f"Worst decay rate over {grids.rpm[0]:g}-{grids.rpm[-1]:g} rpm (every mode) on the plane of {x_name} and "
+                f"{y_name} ({tie}); black: sigma = 0; marked: the least {least_name} {where} (IPOPT, gradients by automatic "
+                "differentiation, docs/design.md)."),
         numbers,
-        ["damper_plane.csv"],
+        ["design_plane.csv"],
     )
 
 
 def configuration_studies(model) -> tuple:
-    """The studies of ``model``'s report, in page order (the plane for the articulated rotor only)."""
-    studies = (eigen_study, damper_inoperative_study, time_response_study, stability_map_study)
-    return studies + ((damper_plane_study,) if model.rotor == "articulated" else ())
+    """The studies of ``model``'s report, in page order."""
+    return eigen_study, damper_inoperative_study, time_response_study, stability_map_study, design_plane_study

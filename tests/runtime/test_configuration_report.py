@@ -50,8 +50,9 @@ def test_the_page_has_every_study_and_the_summary_says_what_they_found(failed_re
     assert titles[0].startswith("Summary") and "groundres: ground resonance of the articulated rotor on the translating hub" in page
     assert [t for t in titles[1:] if not t.startswith("Time response")] == [
         "Frequency and damping versus rotor speed", "One damper inoperative",
-        "Stability map over rotor speed and initial hub displacement", "Lag damper and landing-gear damping"]
-    for name in ("eigen.csv", "damper_inoperative_floquet.csv", "stability_map.csv", "damper_plane.csv", "time_response_linear.csv"):
+        "Stability map over rotor speed and initial hub displacement",
+        "Design plane: lag_damper_n_m_s_per_rad and hub_damping_y_n_s_per_m"]
+    for name in ("eigen.csv", "damper_inoperative_floquet.csv", "stability_map.csv", "design_plane.csv", "time_response_linear.csv"):
         assert (folder / name).is_file()
     # the model has a damper inoperative: the eigen sections are of every damper, the time domain of the model as given
     assert "every damper (eigen)</td><td>stable" in page and "one damper inoperative (Floquet)</td><td><b>unstable" in page
@@ -63,7 +64,7 @@ def test_report_command_of_another_configuration(tmp_path, capsys):
     out = tmp_path / "h"
     assert main(["report", "--config", "hammond1974", "--quick", "--rpm", "200:300:50", "--hub-x0-mm", "10:20:10",
                  "--out", str(out)]) == 0
-    assert "Lag damper and landing-gear damping" in (out / "index.html").read_text()
+    assert "Design plane: lag_damper_n_m_s_per_rad" in (out / "index.html").read_text()
     capsys.readouterr()
     assert main(["report", "--quick", "--rpm", "200:300:50", "--out", str(tmp_path / "s")]) == 2
     assert "--rpm sets the grid of a report of another configuration" in capsys.readouterr().err
