@@ -81,3 +81,33 @@ def test_a_configuration_without_its_code_is_refused_before_anything_is_written(
     assert main(["report", "--config", str(tmp_path / "hub.toml"), "--quick", "--out", str(tmp_path / "r")]) == 2
     assert "groundres derive --config" in capsys.readouterr().err
     assert not (tmp_path / "r").exists()
+
+
+def test_the_design_plane_on_the_pitch_roll_support_is_the_translating_hubs(tmp_path, monkeypatch):
+    """Derived on demand: a fuselage whose inertias, springs and dampers are Hammond's hub's times ``h^2`` moves the hub
+    as Hammond's, so its plane of lag damper by roll damping is Hammond's of lag damper by hub damping in y (times ``h^2``),
+    point for point, and its least lag damper is the same."""
+    import pandas as pd
+
+    from groundres.derive import emit
+    from groundres.runtime.configuration_report import design_plane_study
+
+    monkeypatch.setenv("GROUNDRES_CACHE", str(tmp_path / "cache"))
+    emit.emit(settings={"rotor": "articulated", "support": "pitch_roll"}, families=("articulated_linear",))
+    h = 1.7
+    fields = {"hub_mass": "fuselage_{}_inertia_kg_m2", "hub_stiffness": "{}_stiffness_n_m_per_rad", "hub_damping": "{}_damping_n_m_s_per_rad"}
+    unit = {"hub_mass": "kg", "hub_stiffness": "n_per_m", "hub_damping": "n_s_per_m"}
+    angles = {target.format(angle): getattr(HAMMOND, f"{part}_{axis}_{unit[part]}") * h**2
+              for part, target in fields.items() for axis, angle in (("x", "pitch"), ("y", "roll"))}
+    pitch_roll = HAMMOND.replace(support="pitch_roll", hub_height_m=h, **angles,
+                                 **{f"{p}_{a}_{unit[p]}": None for p in fields for a in ("x", "y")})
+    grids = ConfigurationGrids.make(HAMMOND, quick=True, rpm=np.arange(150.0, 351.0, 25.0), hub_x0_mm=[10.0])
+    sections = {}
+    for name, model in (("hub", HAMMOND), ("angles", pitch_roll)):
+        (tmp_path / name).mkdir()
+        sections[name] = design_plane_study(model, grids, tmp_path / name)
+    hub, angles = (pd.read_csv(tmp_path / name / "design_plane.csv") for name in ("hub", "angles"))
+    np.testing.assert_allclose(angles["y"], hub["y"] * h**2, rtol=1e-12)
+    np.testing.assert_allclose(angles["max_sigma_per_s"], hub["max_sigma_per_s"], rtol=1e-8, atol=1e-10)
+    least = [float(sections[name].numbers[0][1].split(",")[0]) for name in ("hub", "angles")]
+    assert least[1] == pytest.approx(least[0], rel=1e-4) and 2500.0 < least[0] < 3500.0
