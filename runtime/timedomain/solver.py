@@ -41,6 +41,7 @@ building their keys again; each is called through its one kept
 ``FunctionBuffer``, writing the samples straight into the run's array.
 """
 
+import itertools
 import threading
 from dataclasses import dataclass
 from functools import lru_cache
@@ -59,21 +60,22 @@ from .forms import equations_oracle, explicit_rhs, integrator
 IDAS_OPTIONS = {"linear_solver": "csparse"}
 
 
-def chunks(total, points_per_rev, chunk_revs):
-    """Sample counts of the integrator calls: 1, 2, 4, ... revolutions up to ``chunk_revs``, then the rest.
+def chunks(total, points_per_rev, chunk_revs, growing=True):
+    """Sample counts of the windows between the decay checks: 1, 2, 4, ... revolutions up to ``chunk_revs``, then the rest.
 
     Every whole-revolution count is a power of two no larger than
     ``chunk_revs`` (the longest such is repeated, then the remainder is taken
-    in its binary digits, largest first), so that a few compiled integrators
-    serve every run; a last part of a revolution, if any, ends the list
-    (100 revolutions: 1, 2, 4, 8, 16, 32, 32, 4, 1). Short first chunks find an
-    early blow-up (large disturbances) cheaply; long later ones keep the
-    restarts few.
+    in its binary digits, largest first); a last part of a revolution, if
+    any, ends the list (100 revolutions: 1, 2, 4, 8, 16, 32, 32, 4, 1). Short
+    first windows let a disturbance that decays early stop the run early.
+    With ``growing`` false, the same without the growing start (100
+    revolutions: 32, 32, 32, 4): the integrator calls, so that a few compiled
+    integrators serve every run and the restarts are few.
     """
     longest = 1 << (int(chunk_revs).bit_length() - 1)
     whole, part = divmod(total, points_per_rev)
     revs, first = [], 1
-    while whole and first < longest and first <= whole:
+    while growing and whole and first < longest and first <= whole:
         revs.append(first)
         whole -= first
         first *= 2
@@ -174,8 +176,9 @@ class Solver:
         accelerations = np.empty((total, z.size))
         done = nsteps = 0
         status, message = END, STATUS_MESSAGES[END]
+        checks = list(_decay_checks(total, o.points_per_rev, o.chunk_revs)) if self.decay is not None else []
         with interrupts() as interrupted:
-            for count in chunks(total, o.points_per_rev, o.chunk_revs):
+            for count in chunks(total, o.points_per_rev, o.chunk_revs, growing=False):
                 # Spans still to integrate, last first. A failed span keeps the samples
                 # before the time the solver reports; the rest is retried down to one sample.
                 spans = [(done, count)]
@@ -202,6 +205,15 @@ class Solver:
                         spans.append((start + good, length - good))
                         xs, zs = xs[:good], zs[:good]
                     hit = self.bounds.first(xs)
+                    # The decay checks of the windows that end before the first sample past a bound, in order
+                    clean = start + (len(xs) if hit is None else hit)
+                    while checks and checks[-1][0] <= clean:
+                        end, window = checks.pop()
+                        if self.decay.reached(state[: end + 1], window):
+                            done, status, message = end, self.decay.status, self.decay.message
+                            break
+                    if status != END:
+                        break
                     if hit is not None:
                         done = start + hit + 1
                         status, message = self.bounds.status, self.bounds.message(2 * np.pi * done / o.points_per_rev)
@@ -210,15 +222,20 @@ class Solver:
                     x, z = xs[-1], zs[-1] if z.size else z
                 if status != END:
                     break
-                if self.decay is not None and done < total and self.decay.reached(state[: done + 1], window=count):
-                    status, message = self.decay.status, self.decay.message
-                    break
         return Solution(state[: done + 1], status, message, nsteps)
 
     def _accelerations(self, q, qd):
         """Consistent ``Y'' = M^-1 F`` at ``tau = 0`` (:func:`.forms.initial_accelerations`, its right-hand side kept per operating point)."""
         rhs = _explicit_rhs(self.system, self.options.backend, self.options.fuselage, threading.get_ident())
         return rhs(0.0, np.concatenate([q, qd]))[q.size :]
+
+
+@lru_cache(maxsize=64)
+def _decay_checks(total, points_per_rev, chunk_revs):
+    """``[(end, window)]`` of the decay checks, last first: each window of :func:`chunks` that ends before the run does."""
+    ends = itertools.accumulate(chunks(total, points_per_rev, chunk_revs))
+    windows = chunks(total, points_per_rev, chunk_revs)
+    return tuple((end, window) for end, window in zip(ends, windows) if end < total)[::-1]
 
 
 @lru_cache(maxsize=256)

@@ -242,7 +242,8 @@ def test_on_the_pitch_roll_support_the_fuselage_moving_the_hub_as_hammonds_respo
                              hub_damping_y_n_s_per_m=None)
         a, b = (td.simulate(m, rpm, hub_x0_mm=10.0, revs=30) for m in (hub, angles))
         assert b.verdict.verdict == a.verdict.verdict
-        assert b.verdict.growth_rate_per_s == pytest.approx(a.verdict.growth_rate_per_s, rel=2e-3)  # envelope fits of two integrations
+        # envelope fits of two integrations at the default tolerances: each within 1.4e-3 of the rate at rtol 1e-9 (-0.32952 1/s)
+        assert b.verdict.growth_rate_per_s == pytest.approx(a.verdict.growth_rate_per_s, rel=3e-3)
         n = min(len(a.t), len(b.t))
         # within the integration error (rtol 1e-6, atol 1e-8 on states of other units: m against rad)
         np.testing.assert_allclose(b.hub_mm[:n], a.hub_mm[:n], atol=5e-4 * np.abs(a.hub_mm).max())

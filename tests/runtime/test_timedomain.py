@@ -200,10 +200,9 @@ def test_a_failed_call_keeps_the_samples_it_reached_as_a_call_over_them_alone_gi
             raise
 
     monkeypatch.setattr(solver.Solver, "_piece", piece)
-    result = td.simulate(MODEL, 450.0, 10.0, revs=20)  # the blow-up past the bound ends its second call in a failure
+    result = td.simulate(MODEL, 450.0, 10.0, revs=20)  # the blow-up past the bound ends its first call (16 revs) in a failure
     monkeypatch.undo()
-    assert result.status == 1 and len(calls) == 2 and calls[0][-1] == "ok"
-    assert len({c[0] for c in calls}) == len(calls)  # no sample integrated twice
+    assert result.status == 1 and len(calls) == 1  # the bound found among the samples kept: none integrated twice
     start, count, x, z, reached = calls[-1]
     kept = len(result.state) - 1 - start  # up to the first sample past the bound
     assert 0 < kept <= reached < count
