@@ -10,8 +10,9 @@ Measured, on the report's default map (``250:700:10`` rpm x ``0.1:10:0.1`` deg,
    adaptive one against this full map) and the cells the adaptive map ran are
    counted.
 2. **One 100-revolution run**, median over the map cells ``MAP_CELLS`` of the
-   per-cell median of ``--repeat`` runs, in CPU time, in a child process per
-   tree and round; with the Python outside the integrator calls (the run's CPU
+   per-cell median of ``--repeat`` runs, in CPU time, in one child process per
+   tree, interleaved run by run (each run of a cell in the tree before, then
+   the same run in this tree, so that both see the same load); with the Python outside the integrator calls (the run's CPU
    time less that of the integrator's ``FunctionBuffer`` calls) and the error
    against a run at ``rtol 1e-11, atol 1e-13`` (largest state difference over
    the run, relative to the largest state; median over the cells).
@@ -53,15 +54,16 @@ REFERENCE = {"rtol": 1e-11, "atol": 1e-13}
 #: What an adaptive map infers besides the verdict.
 FLAGS = ["left_calibrated_range", "negative_stiffness_reached", "status"]
 
-#: A child: per-cell CPU medians, the Python outside the integrator, the error against the reference.
+#: A child serving runs, one per line asked for: a cell's index -> its CPU time and the Python outside the integrator;
+#: "errors" -> the error of each cell's last run against the reference, and its verdict.
 #: Only what every version of the API has: simulate(model, rpm, roll0, ...) and its result's state and verdict.
 PER_RUN = """
-import json, statistics, sys, time
+import json, sys, time
 import casadi as ca
 import numpy as np
 from groundres.runtime.parameters import time_domain_model
 from groundres.runtime.timedomain import simulate
-cells, repeat, reference = json.loads(sys.argv[1])
+cells, reference = json.loads(sys.argv[1])
 model = time_domain_model()
 inside = [0.0]
 buffer = ca.Function.buffer
@@ -76,24 +78,23 @@ def timed_buffer(self):
     return made, timed
 ca.Function.buffer = timed_buffer
 run = lambda cell: simulate(model, *cell, stop_when_decayed=True)
-for cell in cells:
-    run(cell)
-total, outside, errors, verdicts = [], [], [], []
-for cell in cells:
-    times, python = [], []
-    for _ in range(repeat):
-        inside[0] = 0.0
-        start = time.process_time()
-        result = run(cell)
-        times.append(time.process_time() - start)
-        python.append(times[-1] - inside[0])
-    total.append(statistics.median(times))
-    outside.append(statistics.median(python))
-    tight = simulate(model, *cell, **reference)
-    k = min(len(result.state), len(tight.state))
-    errors.append(float(np.abs(result.state[:k] - tight.state[:k]).max() / np.abs(tight.state[:k]).max()))
-    verdicts.append(result.verdict.verdict)
-print(json.dumps({"total": total, "outside": outside, "errors": errors, "verdicts": verdicts}))
+last = [run(cell) for cell in cells]
+print("ready", flush=True)
+for line in sys.stdin:
+    if line.strip() == "errors":
+        errors = []
+        for cell, result in zip(cells, last):
+            tight = simulate(model, *cell, **reference)
+            k = min(len(result.state), len(tight.state))
+            errors.append(float(np.abs(result.state[:k] - tight.state[:k]).max() / np.abs(tight.state[:k]).max()))
+        print(json.dumps({"errors": errors, "verdicts": [r.verdict.verdict for r in last]}), flush=True)
+        break
+    i = int(line)
+    inside[0] = 0.0
+    start = time.process_time()
+    last[i] = run(cells[i])
+    total = time.process_time() - start
+    print(json.dumps([total, total - inside[0]]), flush=True)
 """
 
 #: A child of --options: each option set against CasADi's defaults, interleaved run by run.
@@ -207,14 +208,48 @@ def maps(other, rounds, jobs):
             "same_full": same}
 
 
+class Server:
+    """A child process serving :data:`PER_RUN`'s runs for the tree ``tree`` (``None``: this one)."""
+
+    def __init__(self, tree):
+        env = {**os.environ, "PYTHONPATH": tree} if tree else dict(os.environ)
+        self.process = subprocess.Popen([sys.executable, "-c", PER_RUN, json.dumps([MAP_CELLS, REFERENCE])], env=env,
+                                        cwd=tree or HERE, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+        assert self.process.stdout.readline().strip() == "ready"
+
+    def ask(self, line):
+        self.process.stdin.write(f"{line}\n")
+        self.process.stdin.flush()
+        return json.loads(self.process.stdout.readline())
+
+    def close(self):
+        answer = self.ask("errors")
+        self.process.wait()
+        return answer
+
+
 def per_run(other, rounds, repeat):
+    """One run per cell, interleaved: each run of a cell in the tree before, then the same in this tree (two child processes)."""
     names = ("before", "this tree")
+    servers = {name: Server(tree) for name, tree in zip(names, (other, None))}
     results = {name: [] for name in names}
-    for _ in range(rounds):
-        for name, tree in zip(names, (other, None)):
-            results[name].append(child(PER_RUN, [MAP_CELLS, repeat, REFERENCE], tree))
+    try:
+        for _ in range(rounds):
+            times = {name: [[] for _ in MAP_CELLS] for name in names}
+            for _ in range(repeat):
+                for i in range(len(MAP_CELLS)):
+                    for name in names:
+                        times[name][i].append(servers[name].ask(i))
+            for name in names:
+                results[name].append({"total": [statistics.median(t for t, _ in cell) for cell in times[name]],
+                                      "outside": [statistics.median(o for _, o in cell) for cell in times[name]]})
+    finally:
+        final = {name: server.close() for name, server in servers.items()}
+    for name in names:
+        for r in results[name]:
+            r.update(final[name])
     print(f"\none 100-revolution run (stopped when decayed, as in a map), {len(MAP_CELLS)} cells x {repeat} runs, CPU ms, "
-          f"{rounds} rounds: median over the cells (range over rounds)")
+          f"{rounds} rounds, each run of a cell in the tree before then in this tree: median over the cells (range over rounds)")
     medians = {}
     for name in names:
         total = [statistics.median(r["total"]) for r in results[name]]
@@ -224,10 +259,15 @@ def per_run(other, rounds, repeat):
         print(f"  {name:10s} run {spread(total, 1e3, 2)} ms; Python outside the integrator {spread(outside, 1e3, 3)} ms; "
               f"error against rtol 1e-11: median {statistics.median(errors):.2e}, largest over the cells "
               f"{max(max(r['errors']) for r in results[name]):.2e}")
-    ratio = [b / a for b, a in zip(*medians.values())]
+    ratio = [b / a for b, a in zip(*medians.values())]  # rounds
     print(f"  ratio before/this: {statistics.median(medians['before']) / statistics.median(medians['this tree']):.3f}x "
           f"(rounds {min(ratio):.3f}x-{max(ratio):.3f}x); same verdicts in every round: "
           f"{all(r['verdicts'] == results['before'][0]['verdicts'] for rs in results.values() for r in rs)}")
+    cells = [statistics.median(b / a for b, a in zip(rb["total"], ra["total"])) for rb, ra in zip(results["before"], results["this tree"])]
+    per_cell = [[b["total"][i] / a["total"][i] for b, a in zip(results["before"], results["this tree"])] for i in range(len(MAP_CELLS))]
+    per_cell = [statistics.median(r) for r in per_cell]
+    print(f"  ratio of the interleaved runs, cell by cell: median {statistics.median(per_cell):.3f}x (cells "
+          f"{min(per_cell):.2f}x-{max(per_cell):.2f}x; rounds {min(cells):.3f}x-{max(cells):.3f}x)")
     return {name: {"run_ms": 1e3 * statistics.median(medians[name]),
                    "outside_ms": 1e3 * statistics.median(statistics.median(r["outside"]) for r in results[name]),
                    "error": statistics.median(statistics.median(r["errors"]) for r in results[name]),

@@ -31,36 +31,50 @@ _STDERR_LOCK = threading.RLock()
 _SINK = None  # (pid, file) receiving file descriptor 2 during a solve, emptied before each
 
 
-@contextlib.contextmanager
+class _PythonStream:
+    """The block with ``sys.stderr`` swapped for a buffer (under ``_STDERR_LOCK``); ``as`` gives the buffer's reader.
+
+    A class rather than a generator: it wraps every integrator call.
+    """
+
+    __slots__ = ("saved",)
+
+    def __enter__(self):
+        _STDERR_LOCK.acquire()
+        self.saved, sys.stderr = sys.stderr, io.StringIO()
+        return sys.stderr.getvalue
+
+    def __exit__(self, *exc):
+        sys.stderr = self.saved
+        _STDERR_LOCK.release()
+
+
 def solver_output(descriptor: bool = False):
     """Redirect ``sys.stderr`` (and, with ``descriptor``, file descriptor 2) during a solve; yields a reader of what was printed."""
+    return _descriptor_output() if descriptor else _PythonStream()
+
+
+@contextlib.contextmanager
+def _descriptor_output():
     global _SINK
-    with _STDERR_LOCK:
-        python_stream, sys.stderr = sys.stderr, io.StringIO()
-        captured = sys.stderr
-        if not descriptor:
-            try:
-                yield captured.getvalue
-            finally:
-                sys.stderr = python_stream
-            return
+    python = _PythonStream()
+    with python as said:
         if _SINK is None or _SINK[0] != os.getpid():  # one per process (a forked child makes its own)
             _SINK = (os.getpid(), tempfile.TemporaryFile(mode="w+b"))
         sink = _SINK[1]
         sink.seek(0)
         sink.truncate()
         try:
-            python_stream.flush()
+            python.saved.flush()
         except (AttributeError, ValueError, OSError):
             pass
         saved = os.dup(2)
         os.dup2(sink.fileno(), 2)
         try:
-            yield lambda: captured.getvalue() + _read(sink)
+            yield lambda: said() + _read(sink)
         finally:
             os.dup2(saved, 2)
             os.close(saved)
-            sys.stderr = python_stream
 
 
 def _read(sink):

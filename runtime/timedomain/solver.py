@@ -178,7 +178,7 @@ class Solver:
         status, message = END, STATUS_MESSAGES[END]
         checks = list(_decay_checks(total, o.points_per_rev, o.chunk_revs)) if self.decay is not None else []
         with interrupts() as interrupted:
-            for count in chunks(total, o.points_per_rev, o.chunk_revs, growing=False):
+            for count in _calls(total, o.points_per_rev, o.chunk_revs):
                 # Spans still to integrate, last first. A failed span keeps the samples
                 # before the time the solver reports; the rest is retried down to one sample.
                 spans = [(done, count)]
@@ -228,6 +228,12 @@ class Solver:
         """Consistent ``Y'' = M^-1 F`` at ``tau = 0`` (:func:`.forms.initial_accelerations`, its right-hand side kept per operating point)."""
         rhs = _explicit_rhs(self.system, self.options.backend, self.options.fuselage, threading.get_ident())
         return rhs(0.0, np.concatenate([q, qd]))[q.size :]
+
+
+@lru_cache(maxsize=64)
+def _calls(total, points_per_rev, chunk_revs):
+    """The integrator calls of a run, :func:`chunks` without the growing start, kept per sampling."""
+    return tuple(chunks(total, points_per_rev, chunk_revs, growing=False))
 
 
 @lru_cache(maxsize=64)

@@ -315,10 +315,10 @@ def judge(
     -------
     Verdict
     """
-    deflection = np.abs(np.asarray(deflection_m, dtype=float))
-    largest = float(deflection.max()) if deflection.size else 0.0
+    deflection = np.asarray(deflection_m, dtype=float)
+    largest = max(float(deflection.max()), -float(deflection.min())) if deflection.size else 0.0  # max |D|, without a copy
     if not np.isfinite(largest):  # a sample that is not finite (the run ended at it): the largest of the finite ones
-        finite = deflection[np.isfinite(deflection)]
+        finite = np.abs(deflection[np.isfinite(deflection)])
         largest = float(finite.max()) if finite.size else 0.0
     left = largest > calibrated_deflection_m
     negative = bool(np.isfinite(negative_stiffness_onset_m) and largest >= negative_stiffness_onset_m)
@@ -331,7 +331,7 @@ def judge(
         return Verdict(e.verdict, e.growth_rate_per_s, *flags, e.reason, e.peaks)
     settled_response = float(np.nanmax(np.abs(response[e.window])))
     hub = response_name == "hub"
-    settled = (float(np.nanmax(deflection[e.window])) * 1e3, math.nan if hub else math.degrees(settled_response),
+    settled = (float(np.nanmax(np.abs(deflection[e.window]))) * 1e3, math.nan if hub else math.degrees(settled_response),
                settled_response * 1e3 if hub else math.nan)
     if e.verdict != "stationary":
         return Verdict(e.verdict, e.growth_rate_per_s, *flags, e.reason, e.peaks, *settled)
