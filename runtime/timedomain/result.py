@@ -116,8 +116,8 @@ class SimulationResult(Samples):
     initial : InitialCondition or hub.HubInitialCondition
         Where it started (the second on the translating hub).
     escape_deflection_m, negative_stiffness_onset_m : float
-        The divergence bound's escape deflection and the law's onset of
-        negative stiffness (m; ``inf`` if none).
+        The divergence bound's escape deflection and the run's law's onset of
+        negative stiffness (m; ``inf`` if none: the tangent extrapolation, the linear law).
 
     Derived: ``success`` (``status >= 0``); ``t`` the sample times in s and
     ``y = state.T`` (SciPy's ``OdeResult`` layout, ``(n_states, n_t)``);

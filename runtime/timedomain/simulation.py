@@ -213,6 +213,16 @@ def _linear_below_m(system, options):
     return float(np.max(options.eps_m_s / (system.omega1 * system.Omega)))
 
 
+def _onset_m(model, system):
+    """Deflection (m) where the run's law enters negative static stiffness (``verdict.judge``'s flag).
+
+    The linear law: ``inf``, its spring ``K_eq D`` is linear and never turns
+    negative. The nonlinear law: :func:`~.bounds.negative_stiffness_onset_m`
+    of the model's law and extrapolation.
+    """
+    return np.inf if system.elastomer == "linear" else negative_stiffness_onset_m(model)
+
+
 def run(model: Model | BearinglessHubModel, rpm: float, initial: InitialCondition | HubInitialCondition,
         options: RunOptions) -> SimulationResult:
     """:func:`simulate` on a bearingless rotor's model, a speed and validated ``initial`` and ``options`` (the map's cells call this).
@@ -234,7 +244,7 @@ def run(model: Model | BearinglessHubModel, rpm: float, initial: InitialConditio
         decay = Decay(N, atol)
     bounds = _bounds(system, options.backend)
     solution = Solver(system, options, bounds, decay if options.stop_when_decayed else None).solve(q, qd)
-    onset = negative_stiffness_onset_m(model)
+    onset = _onset_m(model, system)
     tau = 2 * np.pi * np.arange(solution.state.shape[0]) / options.points_per_rev
     verdict = judge(
         t_s=tau / system.Omega,

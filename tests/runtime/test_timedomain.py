@@ -176,6 +176,16 @@ def test_a_divergence_is_a_status_and_a_verdict_not_an_exception():
     assert np.all(np.isfinite(result.state))
 
 
+def test_the_linear_law_never_reaches_negative_stiffness():
+    # 10 deg at 450 rpm: the linear law's blades pass 8 mm, beyond the nonlinear law's onset (2.61 mm)
+    nonlinear_onset = td.simulate(MODEL, 450, 10.0, revs=2).negative_stiffness_onset_m
+    result = td.simulate(MODEL, 450, 10.0, revs=20, elastomer="linear")
+    assert result.verdict.max_elastomer_deflection_mm > 2 * nonlinear_onset * 1e3
+    assert result.negative_stiffness_onset_m == np.inf and not result.verdict.negative_stiffness_reached
+    assert result.summary()["negative_stiffness_onset_mm"] is None  # infinity as JSON null
+    assert result.verdict.left_calibrated_range  # that flag is the law's calibration, whatever the law
+
+
 def test_a_solver_failure_is_recorded_with_its_message():
     result = td.simulate(MODEL, 450, 2.0, options=td.RunOptions(revs=2, max_num_steps=1))
     assert result.status == -1 and not result.success
