@@ -27,7 +27,7 @@ A run (:func:`run`) goes through the seed's stages (:mod:`.solver`,
 - the terminal events: a hub displacement past ``HUB_DIVERGENCE_MM`` in
   ``x`` or ``y`` or a lag angle past ``LAG_DIVERGENCE_DEG`` (status 1,
   :func:`hub_bounds`), and, when asked for, the hub below the verdict's floor
-  over a whole chunk (status 2, :class:`HubDecay`);
+  over a whole window of the decay check (status 2, :class:`HubDecay`);
 - the verdict (:func:`judge_hub`): :func:`.verdict.envelope` of the hub
   displacement's largest component, ``h(t) = max(|x|, |y|)`` (of a whirl in
   any direction, as of a motion along one axis, its peaks follow the
@@ -57,7 +57,7 @@ from .forms import Equations
 from .hub import HubDecay, HubInitialCondition, hub_displacement_m, hub_signal
 from .options import RunOptions, check_rpm, scalar
 from .result import Samples, json_ready, multiblade
-from .solver import Solver
+from .solver import Solver, sample_times
 from .verdict import envelope
 
 #: Run options of the seed's elastomer and kinematics: an articulated run leaves them at their defaults.
@@ -321,7 +321,7 @@ def run(model: ArticulatedModel, rpm: float, initial: HubInitialCondition, optio
     decay = HubDecay(system.blades, options.atol, system.hub_scale) if options.stop_when_decayed else None
     solution = Solver(system, options, bounds, decay).solve(q, qd)
     N = system.blades
-    tau = 2 * np.pi * np.arange(solution.state.shape[0]) / options.points_per_rev
+    tau = sample_times(options.samples, options.points_per_rev, solution.state.shape[0])
     hub_m = hub_displacement_m(solution.state, N, system.hub_scale)
     verdict = judge_hub(tau / system.Omega, hub_m, solution.state[:, :N], solution.status, solution.message,
                         2 * np.pi / system.Omega, options.fit_revs, options.atol)

@@ -9,9 +9,9 @@ Terminal events, checked by the solver on the samples it produces:
   ``DIVERGENCE_ANGLE_DEG`` (on the translating hub: a hub displacement in x
   or y past ``HUB_DIVERGENCE_MM``), or a sample that is not finite. The run keeps the
   samples up to and including the first one past a bound.
-- :class:`Decay` (status 2), after each chunk, when asked for
-  (``stop_when_decayed``): the roll has stayed below the verdict's floor
-  (``verdict.floor``) over the whole chunk; such a run is stable whatever
+- :class:`Decay` (status 2), at the end of each window of ``solver.chunks``
+  (1, 2, 4, ... revolutions), when asked for (``stop_when_decayed``): the roll
+  has stayed below the verdict's floor (``verdict.floor``) over the whole window; such a run is stable whatever
   follows (on the translating hub, the hub's ``h``: ``hub.HubDecay``).
 
 The law's physical range: :func:`negative_stiffness_onset_m`, where the
@@ -160,7 +160,7 @@ class DivergenceBounds(Bounds):
 
 
 class Decay:
-    """The roll below the verdict's floor over a whole chunk, as a terminal event (status 2)."""
+    """The roll below the verdict's floor over a whole window, as a terminal event (status 2)."""
 
     status = DECAYED
     message = STATUS_MESSAGES[DECAYED]

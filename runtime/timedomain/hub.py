@@ -75,7 +75,7 @@ def hub_displacement_m(state, blades, hub_scale):
 
 
 class HubDecay(Decay):
-    """The hub's ``h`` (:func:`hub_signal`) below the verdict's floor over a whole chunk, as a terminal event (status 2)."""
+    """The hub's ``h`` (:func:`hub_signal`) below the verdict's floor over a whole window, as a terminal event (status 2)."""
 
     def __init__(self, blades, atol, hub_scale=(1.0, 1.0)):
         super().__init__(blades, atol)

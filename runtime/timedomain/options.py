@@ -115,7 +115,8 @@ class RunOptions:
     points_per_rev : int
         Output samples per revolution (uniform in ``tau`` from 0).
     chunk_revs : int
-        Longest integrator call between two checks of the terminal events (revolutions).
+        Longest integrator call and longest window of the decay check (revolutions; the
+        largest power of two no larger is used).
     backend : {None, "c", "casadi"}
         Compiled integrators and C library, or interpreted; ``None``:
         ``generated.backend()``. It changes no result beyond the integration error.

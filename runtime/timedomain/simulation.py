@@ -19,7 +19,7 @@ from .bounds import Decay, DivergenceBounds, negative_stiffness_onset_m
 from .hub import HubDecay, HubInitialCondition
 from .options import InitialCondition, RunOptions
 from .result import SimulationResult
-from .solver import Solver
+from .solver import Solver, sample_times
 from .system import system_at
 from .verdict import judge
 
@@ -245,7 +245,7 @@ def run(model: Model | BearinglessHubModel, rpm: float, initial: InitialConditio
     bounds = _bounds(system, options.backend)
     solution = Solver(system, options, bounds, decay if options.stop_when_decayed else None).solve(q, qd)
     onset = _onset_m(model, system)
-    tau = 2 * np.pi * np.arange(solution.state.shape[0]) / options.points_per_rev
+    tau = sample_times(options.samples, options.points_per_rev, solution.state.shape[0])
     verdict = judge(
         t_s=tau / system.Omega,
         response=decay.signal(solution.state),

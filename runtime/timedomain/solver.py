@@ -6,16 +6,22 @@ and :meth:`Solver.solve` integrates from a state. Its contract:
 
 1. Output on a uniform grid, ``points_per_rev`` samples per revolution from
    ``tau = 0``, ``round(revs x points_per_rev)`` samples after the initial one.
-2. Integration in chunks of whole revolutions (:func:`chunks`): the
-   equations are ``2 pi``-periodic in ``tau``, so a chunk that starts on a
+2. Integration in calls of whole revolutions (:func:`chunks` without its
+   growing start: ``chunk_revs`` revolutions repeated, then the rest): the
+   equations are ``2 pi``-periodic in ``tau``, so a call that starts on a
    whole revolution restarts at ``tau = 0``; other pieces evaluate the
    equations at ``t + tau0`` (``forms.equations_oracle(offset=True)``).
 3. IDAS (default) on the implicit DAE with consistent accelerations carried
-   from chunk to chunk (``calc_ic`` gives IDAS the consistent ``x'``; the
+   from call to call (``calc_ic`` gives IDAS the consistent ``x'``; the
    accelerations are out of the error test), or CVODES on the explicit ODE.
-4. Terminal events after every piece (:class:`~.bounds.DivergenceBounds`,
-   status 1) and every chunk (:class:`~.bounds.Decay`, status 2): the run
-   keeps the samples up to the event.
+4. Terminal events on the samples of every piece: the divergence bounds
+   (:class:`~.bounds.DivergenceBounds`, status 1) at every sample, the decay
+   (:class:`~.bounds.Decay`, status 2) at the end of each window of
+   :func:`chunks` (1, 2, 4, ... revolutions) that ends before the first
+   sample past a bound; the run keeps the samples up to the event. A run
+   therefore stops at the sample where it would stop if each window were
+   integrated by a call of its own (more calls, more restarts): the calls
+   only go on past an event to the end of the call it falls in.
 5. A solver failure in a piece splits it at the time the solver reports: the
    samples the call reached before it are kept (a call over them alone gives
    the same, bit for bit; with the time unknown, the piece is halved and
@@ -24,7 +30,8 @@ and :meth:`Solver.solve` integrates from a state. Its contract:
    (:mod:`.capture`). A blow-up past a divergence bound mostly ends its call
    in such a failure: the bound is found among the samples kept.
 6. A step budget (``RunOptions.step_budget``) ends the run with status -2
-   once spent: the work of any run is bounded by a count of steps, never by
+   once spent (checked before each piece: the piece that spends it runs to
+   its end): the work of any run is bounded by a count of steps, never by
    a clock. A failed call counts ``max_num_steps`` (SUNDIALS reports no steps
    for it), a bound on what it took in the interval where it failed.
 7. Ctrl-C raises ``KeyboardInterrupt`` promptly, even when the solver
@@ -83,6 +90,19 @@ def chunks(total, points_per_rev, chunk_revs, growing=True):
     whole %= longest
     revs += [1 << bit for bit in reversed(range(longest.bit_length())) if whole >> bit & 1]
     return [r * points_per_rev for r in revs] + ([part] if part else [])
+
+
+def sample_times(samples, points_per_rev, count):
+    """The first ``count`` sample times ``tau_i = 2 pi i / points_per_rev`` of a run of ``samples`` (a new array)."""
+    return _sample_times(samples, points_per_rev)[:count].copy()
+
+
+@lru_cache(maxsize=16)
+def _sample_times(samples, points_per_rev):
+    """``tau_i``, ``i = 0 .. samples``, kept per sampling (read-only; each run copies its own)."""
+    tau = 2 * np.pi * np.arange(samples + 1) / points_per_rev
+    tau.flags.writeable = False
+    return tau
 
 
 def _regular(start, count, points_per_rev):

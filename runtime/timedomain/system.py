@@ -216,8 +216,19 @@ class TimeDomainSystem:
         return Equations.of(self.code, self.function)
 
     def deflection_m(self, z):
-        """Elastomer deflections ``D_k = L Psi1_k z_k`` (m) of modal coordinates ``z`` (last axis: the blades)."""
-        return self.length * self.Psi1 * np.asarray(z)
+        """Elastomer deflections ``D_k = L Psi1_k z_k`` (m) of modal coordinates ``z`` (last axis: the blades).
+
+        A history ``(n_t, N)`` is formed blade by blade into a column-major
+        array: its columns in a state array are strided, which a product over
+        the whole block would read row by row, ``N`` values at a time.
+        """
+        scale, z = self.length * self.Psi1, np.asarray(z)
+        if z.ndim != 2:
+            return scale * z
+        out = np.empty(z.shape, order="F")
+        for k in range(z.shape[1]):
+            np.multiply(scale[k], z[:, k], out=out[:, k])
+        return out
 
 
 def time_domain_system(
