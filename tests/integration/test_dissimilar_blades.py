@@ -44,13 +44,19 @@ def test_identical_blades_have_the_operating_point_and_equations_of_one_blade_mo
         assert np.abs(forcing(tau, q, qd, system.p).full().ravel() - expected).max() <= 1e-15 * np.abs(expected).max()
 
 
-def test_identical_blades_give_the_trajectories_and_the_map_of_one_blade_mode():
+def test_identical_blades_give_the_trajectories_and_the_map_of_one_blade_mode(monkeypatch):
     """The equations differ from the reference in the order of their sums only (rounding): CVODES keeps that to 1e-12;
-    IDAS's Newton iterations, which stop at a tolerance, amplify it to about 2e-9 at rtol 1e-10."""
+    IDAS's Newton iterations, which stop at a tolerance, amplify it to about 2e-9 at rtol 1e-10. The runs are
+    integrated in the calls of the recording, one per window of the decay check (1 and 2 revolutions), not in
+    today's fewer calls (2 and 1), whose other restarts differ from it by the integration error (5e-9 here)."""
+    from groundres.runtime.timedomain import solver
+
+    monkeypatch.setattr(solver, "_calls", lambda total, points_per_rev, chunk_revs: solver.chunks(total, points_per_rev, chunk_revs))
     linear = td.simulate(MODEL, 550.0, 1.0, revs=3, elastomer="linear", kinematics="linear", solver="cvodes", **TIGHT)
     reference = REFERENCE["linear_linear_550_cvodes"]
     assert np.abs(linear.state - reference).max() <= 1e-12 * np.abs(reference).max()
     nonlinear = td.simulate(MODEL, 450.0, 2.0, revs=3, **TIGHT)
+    monkeypatch.undo()
     reference = REFERENCE["nonlinear_nonlinear_450_idas"]
     assert np.abs(nonlinear.state - reference).max() <= 1e-8 * np.abs(reference).max()
     frame = td.stability_map(MODEL, [400.0, 500.0, 600.0], [0.5, 2.0, 8.0], progress=False, revs=40)
