@@ -569,6 +569,24 @@ def test_the_decay_event_equals_the_floor_of_the_whole_record():
         assert decay.reached(record[:done], count) == expected
 
 
+def test_fewer_calls_stop_a_run_where_one_call_per_decay_window_stops_it(monkeypatch):
+    """Two routes: the run's calls (32, 32, 32, 4 revolutions, the decay checked at each window's end on their samples)
+    against one call per window (1, 2, 4, ..., the windows' own restarts): the same stops, trajectories within the
+    integration error."""
+    from groundres.runtime.timedomain import solver
+
+    fewer = [td.simulate(MODEL, rpm, roll0, stop_when_decayed=True) for rpm, roll0 in ((300.0, 1.0), (500.0, 1.0))]
+    monkeypatch.setattr(solver, "_calls", lambda total, points_per_rev, chunk_revs: solver.chunks(total, points_per_rev, chunk_revs))
+    windows = [td.simulate(MODEL, rpm, roll0, stop_when_decayed=True) for rpm, roll0 in ((300.0, 1.0), (500.0, 1.0))]
+    (decayed, diverged), (decayed_w, diverged_w) = fewer, windows
+    assert decayed.status == decayed_w.status == 2 and len(decayed.tau) == len(decayed_w.tau) == 63 * 32 + 1  # at 63 revs
+    assert diverged.status == diverged_w.status == 1 and abs(len(diverged.tau) - len(diverged_w.tau)) <= 2  # the sample past the bound
+    for a, b, bound in zip(fewer, windows, (1e-4, 2e-3)):  # measured 2.1e-5, 6.5e-4 (the growth to the blow-up amplifies it)
+        assert a.verdict.verdict == b.verdict.verdict
+        n = min(len(a.tau), len(b.tau)) - 3  # before the last samples of the blow-up
+        assert _relative(a.state[:n], b.state[:n]) < bound
+
+
 def test_the_growth_rate_slope_is_the_least_squares_one():
     from groundres.runtime.timedomain import verdict
 
