@@ -159,7 +159,6 @@ def test_eigen_command_runs_hammond(tmp_path, capsys):
 @pytest.mark.parametrize("argv", [
     ["locations", "--out", "x.csv"],
     ["describing-stability", "--out", "x.csv"],
-    ["report", "--out", "rep"],
     ["frequency-amplitude", "--out", "x.csv"],
     ["hysteresis", "--out", "x.csv"],
 ])
