@@ -6,16 +6,22 @@ and :meth:`Solver.solve` integrates from a state. Its contract:
 
 1. Output on a uniform grid, ``points_per_rev`` samples per revolution from
    ``tau = 0``, ``round(revs x points_per_rev)`` samples after the initial one.
-2. Integration in chunks of whole revolutions (:func:`chunks`): the
-   equations are ``2 pi``-periodic in ``tau``, so a chunk that starts on a
+2. Integration in calls of whole revolutions (:func:`chunks` without its
+   growing start: ``chunk_revs`` revolutions repeated, then the rest): the
+   equations are ``2 pi``-periodic in ``tau``, so a call that starts on a
    whole revolution restarts at ``tau = 0``; other pieces evaluate the
    equations at ``t + tau0`` (``forms.equations_oracle(offset=True)``).
 3. IDAS (default) on the implicit DAE with consistent accelerations carried
-   from chunk to chunk (``calc_ic`` gives IDAS the consistent ``x'``; the
+   from call to call (``calc_ic`` gives IDAS the consistent ``x'``; the
    accelerations are out of the error test), or CVODES on the explicit ODE.
-4. Terminal events after every piece (:class:`~.bounds.DivergenceBounds`,
-   status 1) and every chunk (:class:`~.bounds.Decay`, status 2): the run
-   keeps the samples up to the event.
+4. Terminal events on the samples of every piece: the divergence bounds
+   (:class:`~.bounds.DivergenceBounds`, status 1) at every sample, the decay
+   (:class:`~.bounds.Decay`, status 2) at the end of each window of
+   :func:`chunks` (1, 2, 4, ... revolutions) that ends before the first
+   sample past a bound; the run keeps the samples up to the event. A run
+   therefore stops at the sample where it would stop if each window were
+   integrated by a call of its own (more calls, more restarts): the calls
+   only go on past an event to the end of the call it falls in.
 5. A solver failure in a piece splits it at the time the solver reports: the
    samples the call reached before it are kept (a call over them alone gives
    the same, bit for bit; with the time unknown, the piece is halved and
@@ -24,7 +30,8 @@ and :meth:`Solver.solve` integrates from a state. Its contract:
    (:mod:`.capture`). A blow-up past a divergence bound mostly ends its call
    in such a failure: the bound is found among the samples kept.
 6. A step budget (``RunOptions.step_budget``) ends the run with status -2
-   once spent: the work of any run is bounded by a count of steps, never by
+   once spent (checked before each piece: the piece that spends it runs to
+   its end): the work of any run is bounded by a count of steps, never by
    a clock. A failed call counts ``max_num_steps`` (SUNDIALS reports no steps
    for it), a bound on what it took in the interval where it failed.
 7. Ctrl-C raises ``KeyboardInterrupt`` promptly, even when the solver
@@ -41,6 +48,7 @@ building their keys again; each is called through its one kept
 ``FunctionBuffer``, writing the samples straight into the run's array.
 """
 
+import itertools
 import threading
 from dataclasses import dataclass
 from functools import lru_cache
@@ -59,21 +67,22 @@ from .forms import equations_oracle, explicit_rhs, integrator
 IDAS_OPTIONS = {"linear_solver": "csparse"}
 
 
-def chunks(total, points_per_rev, chunk_revs):
-    """Sample counts of the integrator calls: 1, 2, 4, ... revolutions up to ``chunk_revs``, then the rest.
+def chunks(total, points_per_rev, chunk_revs, growing=True):
+    """Sample counts of the windows between the decay checks: 1, 2, 4, ... revolutions up to ``chunk_revs``, then the rest.
 
     Every whole-revolution count is a power of two no larger than
     ``chunk_revs`` (the longest such is repeated, then the remainder is taken
-    in its binary digits, largest first), so that a few compiled integrators
-    serve every run; a last part of a revolution, if any, ends the list
-    (100 revolutions: 1, 2, 4, 8, 16, 32, 32, 4, 1). Short first chunks find an
-    early blow-up (large disturbances) cheaply; long later ones keep the
-    restarts few.
+    in its binary digits, largest first); a last part of a revolution, if
+    any, ends the list (100 revolutions: 1, 2, 4, 8, 16, 32, 32, 4, 1). Short
+    first windows let a disturbance that decays early stop the run early.
+    With ``growing`` false, the same without the growing start (100
+    revolutions: 32, 32, 32, 4): the integrator calls, so that a few compiled
+    integrators serve every run and the restarts are few.
     """
     longest = 1 << (int(chunk_revs).bit_length() - 1)
     whole, part = divmod(total, points_per_rev)
     revs, first = [], 1
-    while whole and first < longest and first <= whole:
+    while growing and whole and first < longest and first <= whole:
         revs.append(first)
         whole -= first
         first *= 2
@@ -81,6 +90,19 @@ def chunks(total, points_per_rev, chunk_revs):
     whole %= longest
     revs += [1 << bit for bit in reversed(range(longest.bit_length())) if whole >> bit & 1]
     return [r * points_per_rev for r in revs] + ([part] if part else [])
+
+
+def sample_times(samples, points_per_rev, count):
+    """The first ``count`` sample times ``tau_i = 2 pi i / points_per_rev`` of a run of ``samples`` (a new array)."""
+    return _sample_times(samples, points_per_rev)[:count].copy()
+
+
+@lru_cache(maxsize=16)
+def _sample_times(samples, points_per_rev):
+    """``tau_i``, ``i = 0 .. samples``, kept per sampling (read-only; each run copies its own)."""
+    tau = 2 * np.pi * np.arange(samples + 1) / points_per_rev
+    tau.flags.writeable = False
+    return tau
 
 
 def _regular(start, count, points_per_rev):
@@ -174,8 +196,9 @@ class Solver:
         accelerations = np.empty((total, z.size))
         done = nsteps = 0
         status, message = END, STATUS_MESSAGES[END]
+        checks = list(_decay_checks(total, o.points_per_rev, o.chunk_revs)) if self.decay is not None else []
         with interrupts() as interrupted:
-            for count in chunks(total, o.points_per_rev, o.chunk_revs):
+            for count in _calls(total, o.points_per_rev, o.chunk_revs):
                 # Spans still to integrate, last first. A failed span keeps the samples
                 # before the time the solver reports; the rest is retried down to one sample.
                 spans = [(done, count)]
@@ -202,6 +225,15 @@ class Solver:
                         spans.append((start + good, length - good))
                         xs, zs = xs[:good], zs[:good]
                     hit = self.bounds.first(xs)
+                    # The decay checks of the windows that end before the first sample past a bound, in order
+                    clean = start + (len(xs) if hit is None else hit)
+                    while checks and checks[-1][0] <= clean:
+                        end, window = checks.pop()
+                        if self.decay.reached(state[: end + 1], window):
+                            done, status, message = end, self.decay.status, self.decay.message
+                            break
+                    if status != END:
+                        break
                     if hit is not None:
                         done = start + hit + 1
                         status, message = self.bounds.status, self.bounds.message(2 * np.pi * done / o.points_per_rev)
@@ -210,15 +242,26 @@ class Solver:
                     x, z = xs[-1], zs[-1] if z.size else z
                 if status != END:
                     break
-                if self.decay is not None and done < total and self.decay.reached(state[: done + 1], window=count):
-                    status, message = self.decay.status, self.decay.message
-                    break
         return Solution(state[: done + 1], status, message, nsteps)
 
     def _accelerations(self, q, qd):
         """Consistent ``Y'' = M^-1 F`` at ``tau = 0`` (:func:`.forms.initial_accelerations`, its right-hand side kept per operating point)."""
         rhs = _explicit_rhs(self.system, self.options.backend, self.options.fuselage, threading.get_ident())
         return rhs(0.0, np.concatenate([q, qd]))[q.size :]
+
+
+@lru_cache(maxsize=64)
+def _calls(total, points_per_rev, chunk_revs):
+    """The integrator calls of a run, :func:`chunks` without the growing start, kept per sampling."""
+    return tuple(chunks(total, points_per_rev, chunk_revs, growing=False))
+
+
+@lru_cache(maxsize=64)
+def _decay_checks(total, points_per_rev, chunk_revs):
+    """``[(end, window)]`` of the decay checks, last first: each window of :func:`chunks` that ends before the run does."""
+    ends = itertools.accumulate(chunks(total, points_per_rev, chunk_revs))
+    windows = chunks(total, points_per_rev, chunk_revs)
+    return tuple((end, window) for end, window in zip(ends, windows) if end < total)[::-1]
 
 
 @lru_cache(maxsize=256)

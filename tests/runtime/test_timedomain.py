@@ -176,6 +176,16 @@ def test_a_divergence_is_a_status_and_a_verdict_not_an_exception():
     assert np.all(np.isfinite(result.state))
 
 
+def test_the_linear_law_never_reaches_negative_stiffness():
+    # 10 deg at 450 rpm: the linear law's blades pass 8 mm, beyond the nonlinear law's onset (2.61 mm)
+    nonlinear_onset = td.simulate(MODEL, 450, 10.0, revs=2).negative_stiffness_onset_m
+    result = td.simulate(MODEL, 450, 10.0, revs=20, elastomer="linear")
+    assert result.verdict.max_elastomer_deflection_mm > 2 * nonlinear_onset * 1e3
+    assert result.negative_stiffness_onset_m == np.inf and not result.verdict.negative_stiffness_reached
+    assert result.summary()["negative_stiffness_onset_mm"] is None  # infinity as JSON null
+    assert result.verdict.left_calibrated_range  # that flag is the law's calibration, whatever the law
+
+
 def test_a_solver_failure_is_recorded_with_its_message():
     result = td.simulate(MODEL, 450, 2.0, options=td.RunOptions(revs=2, max_num_steps=1))
     assert result.status == -1 and not result.success
@@ -200,10 +210,9 @@ def test_a_failed_call_keeps_the_samples_it_reached_as_a_call_over_them_alone_gi
             raise
 
     monkeypatch.setattr(solver.Solver, "_piece", piece)
-    result = td.simulate(MODEL, 450.0, 10.0, revs=20)  # the blow-up past the bound ends its second call in a failure
+    result = td.simulate(MODEL, 450.0, 10.0, revs=20)  # the blow-up past the bound ends its first call (16 revs) in a failure
     monkeypatch.undo()
-    assert result.status == 1 and len(calls) == 2 and calls[0][-1] == "ok"
-    assert len({c[0] for c in calls}) == len(calls)  # no sample integrated twice
+    assert result.status == 1 and len(calls) == 1  # the bound found among the samples kept: none integrated twice
     start, count, x, z, reached = calls[-1]
     kept = len(result.state) - 1 - start  # up to the first sample past the bound
     assert 0 < kept <= reached < count
@@ -558,6 +567,24 @@ def test_the_decay_event_equals_the_floor_of_the_whole_record():
         tail = roll[:done]
         expected = tail.size > count and np.max(np.abs(tail[-count:])) < verdict.floor(tail, 1e-10)
         assert decay.reached(record[:done], count) == expected
+
+
+def test_fewer_calls_stop_a_run_where_one_call_per_decay_window_stops_it(monkeypatch):
+    """Two routes: the run's calls (32, 32, 32, 4 revolutions, the decay checked at each window's end on their samples)
+    against one call per window (1, 2, 4, ..., the windows' own restarts): the same stops, trajectories within the
+    integration error."""
+    from groundres.runtime.timedomain import solver
+
+    fewer = [td.simulate(MODEL, rpm, roll0, stop_when_decayed=True) for rpm, roll0 in ((300.0, 1.0), (500.0, 1.0))]
+    monkeypatch.setattr(solver, "_calls", lambda total, points_per_rev, chunk_revs: solver.chunks(total, points_per_rev, chunk_revs))
+    windows = [td.simulate(MODEL, rpm, roll0, stop_when_decayed=True) for rpm, roll0 in ((300.0, 1.0), (500.0, 1.0))]
+    (decayed, diverged), (decayed_w, diverged_w) = fewer, windows
+    assert decayed.status == decayed_w.status == 2 and len(decayed.tau) == len(decayed_w.tau) == 63 * 32 + 1  # at 63 revs
+    assert diverged.status == diverged_w.status == 1 and abs(len(diverged.tau) - len(diverged_w.tau)) <= 2  # the sample past the bound
+    for a, b, bound in zip(fewer, windows, (1e-4, 2e-3)):  # measured 2.1e-5, 6.5e-4 (the growth to the blow-up amplifies it)
+        assert a.verdict.verdict == b.verdict.verdict
+        n = min(len(a.tau), len(b.tau)) - 3  # before the last samples of the blow-up
+        assert _relative(a.state[:n], b.state[:n]) < bound
 
 
 def test_the_growth_rate_slope_is_the_least_squares_one():
