@@ -21,7 +21,9 @@ hub) gets, from the same analysis functions and on the same page layout:
 5. the stability plane of the rotor's lag damper (the bearingless rotor: its
    elastomer station ``xi1``) and the support's damping (the other axis's tied
    in the model's ratio), and the least damper that keeps every mode damped
-   (:func:`design_plane_study`).
+   (:func:`design_plane_study`);
+6. the bearingless rotor's: the elastomer location study over ``xi1 x xi2``
+   (:func:`location_study`: the seed report's, with the support's modes).
 
 The speeds and disturbances are :class:`ConfigurationGrids`: by rotor
 (``DEFAULT_SPEEDS``, ``DEFAULT_HUB_X0_MM``), or given (``--rpm``,
@@ -41,7 +43,7 @@ from .floquet import floquet_sweep, unstable_speeds
 from .optimize import optimize_design
 from .output import write_csv
 from .plane import best_point, stability_plane
-from .report import Section, Stability, caption, least_stable_text, ranges_text, sweep_stability
+from .report import Section, Stability, caption, least_stable_text, location_stations, location_surface_study, ranges_text, sweep_stability
 from .studies import least_stable, speed_ranges, unstable_ranges
 from .timedomain import simulate, stability_map
 from .timedomain.constants import DEFAULT_COARSE
@@ -65,6 +67,9 @@ class ConfigurationGrids:
         Speeds of the eigenanalysis, the Floquet analysis and the plane (rpm).
     map_rpm, map_hub_x0_mm : numpy.ndarray
         The stability map's speeds (rpm) and initial hub displacements in x (mm).
+    location_xi1, location_xi2 : numpy.ndarray
+        The bearingless rotor's location study's stations (``report.location_stations``),
+        over the speeds ``rpm``.
     quick : bool
         Coarser grids.
     map_coarse : int or None
@@ -74,8 +79,15 @@ class ConfigurationGrids:
     rpm: np.ndarray
     map_rpm: np.ndarray
     map_hub_x0_mm: np.ndarray
+    location_xi1: np.ndarray
+    location_xi2: np.ndarray
     quick: bool = False
     map_coarse: int | None = None
+
+    @property
+    def location_rpm(self) -> np.ndarray:
+        """The location study's speeds: the eigenanalysis's."""
+        return self.rpm
 
     @classmethod
     def make(cls, model, quick: bool = False, full_map: bool = False, rpm=None, hub_x0_mm=None) -> ConfigurationGrids:
@@ -94,7 +106,7 @@ class ConfigurationGrids:
         if hub_x0_mm is None:
             hub_x0_mm = np.linspace(*DEFAULT_HUB_X0_MM[model.rotor], POINTS["map_hub_x0_mm"][which])
         return cls(np.round(speeds, 10), np.round(map_speeds, 10), np.round(np.unique(np.asarray(hub_x0_mm, dtype=float)), 10),
-                   quick, None if quick or full_map else DEFAULT_COARSE)
+                   *location_stations(quick), quick, None if quick or full_map else DEFAULT_COARSE)
 
 
 def _configuration(model):
@@ -283,6 +295,12 @@ def design_plane_study(model, grids, folder):
     )
 
 
+def location_study(model, grids, folder):
+    """The seed report's location study (``report.location_surface_study``) of ``model`` with identical blades."""
+    return location_surface_study(_identical(model), grids, folder)
+
+
 def configuration_studies(model) -> tuple:
     """The studies of ``model``'s report, in page order."""
-    return eigen_study, damper_inoperative_study, time_response_study, stability_map_study, design_plane_study
+    studies = (eigen_study, damper_inoperative_study, time_response_study, stability_map_study, design_plane_study)
+    return (*studies, location_study) if model.rotor == "bearingless" else studies

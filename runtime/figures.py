@@ -193,16 +193,17 @@ def damping_comparison(frame: pd.DataFrame, path=None, modes: Sequence[str] | No
     return finish_figure(fig, path, made, title, ax)
 
 
-#: Panels of ``location_map``: column of the location study, and what it is.
-LOCATION_PANELS = (
-    ("max_sigma_per_s", "least stable mode (any label)"),
-    ("max_sigma_roll_per_s", "body roll"),
-    ("max_sigma_pitch_per_s", "body pitch"),
-)
+#: Panels of ``location_map`` per support: column of the location study, and what it is.
+LOCATION_PANELS = {
+    "pitch_roll": (("max_sigma_per_s", "least stable mode (any label)"), ("max_sigma_roll_per_s", "body roll"),
+                   ("max_sigma_pitch_per_s", "body pitch")),
+    "hub_xy": (("max_sigma_per_s", "least stable mode (any label)"), ("max_sigma_hub_y_per_s", "hub y"),
+               ("max_sigma_hub_x_per_s", "hub x")),
+}
 
 
 def location_map(frame: pd.DataFrame, path=None, title: str = "", axes: Sequence[Axes] | None = None) -> Figure:
-    """The worst sigma over the speed range on the ``xi1 x xi2`` grid: any mode, roll, pitch.
+    """The worst sigma over the speed range on the ``xi1 x xi2`` grid: any mode, roll, pitch (hub y, hub x).
 
     Filled contours with the ``sigma = 0`` line; a grid with a single value
     of ``xi1`` or ``xi2`` cannot be contoured and is drawn as lines against
@@ -211,13 +212,13 @@ def location_map(frame: pd.DataFrame, path=None, title: str = "", axes: Sequence
     Parameters
     ----------
     frame : pandas.DataFrame
-        A ``location_study``.
+        A ``location_study`` (of either support).
     path : str or os.PathLike, optional
         File to write.
     title : str
         Title above the panels.
     axes : three matplotlib Axes, optional
-        Axes to draw into, in the order of ``LOCATION_PANELS``.
+        Axes to draw into, in the order of the support's ``LOCATION_PANELS``.
 
     Returns
     -------
@@ -226,8 +227,9 @@ def location_map(frame: pd.DataFrame, path=None, title: str = "", axes: Sequence
     xi1 = np.unique(frame["xi1"])
     xi2 = np.unique(frame["xi2"])
     surface = xi1.size > 1 and xi2.size > 1
-    fig, panels, made = axes_or_new(axes, 1, len(LOCATION_PANELS), figsize=(15, 4.2), sharey=surface)
-    for ax, (column, name) in zip(panels, LOCATION_PANELS):
+    support_panels = LOCATION_PANELS["pitch_roll" if "max_sigma_roll_per_s" in frame else "hub_xy"]
+    fig, panels, made = axes_or_new(axes, 1, len(support_panels), figsize=(15, 4.2), sharey=surface)
+    for ax, (column, name) in zip(panels, support_panels):
         z = frame.pivot(index="xi2", columns="xi1", values=column).loc[xi2, xi1].to_numpy()
         if surface:
             filled = ax.contourf(xi1, xi2, z, levels=20, cmap="RdYlBu_r")

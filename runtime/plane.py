@@ -255,23 +255,30 @@ def best_point(frame: pd.DataFrame) -> pd.Series | None:
     return None if valid.empty else valid.loc[valid["max_sigma_per_s"].idxmin()]
 
 
-#: ``location_study``'s columns from the plane's per-mode columns.
-_LOCATION_COLUMNS = {
-    "max_sigma_body_roll_per_s": "max_sigma_roll_per_s",
-    "rpm_at_max_body_roll": "rpm_at_max_roll",
-    "max_sigma_body_pitch_per_s": "max_sigma_pitch_per_s",
-    "rpm_at_max_body_pitch": "rpm_at_max_pitch",
+#: ``location_study``'s support-mode columns per support, from the plane's per-mode columns: the
+#: roll (the translating hub's y) first, then the pitch (x).
+LOCATION_COLUMNS = {
+    "pitch_roll": {
+        "max_sigma_body_roll_per_s": "max_sigma_roll_per_s",
+        "rpm_at_max_body_roll": "rpm_at_max_roll",
+        "max_sigma_body_pitch_per_s": "max_sigma_pitch_per_s",
+        "rpm_at_max_body_pitch": "rpm_at_max_pitch",
+    },
+    "hub_xy": {name: name for name in ("max_sigma_hub_y_per_s", "rpm_at_max_hub_y", "max_sigma_hub_x_per_s", "rpm_at_max_hub_x")},
 }
 
 
 def location_plane(model: Model, xi1: ArrayLike, xi2: ArrayLike, rpm: ArrayLike) -> pd.DataFrame:
     """``studies.location_study``'s table computed as the plane ``xi1 x xi2``.
 
-    Columns ``xi1, xi2, max_sigma_roll_per_s, rpm_at_max_roll,
-    max_sigma_pitch_per_s, rpm_at_max_pitch`` (those of ``location_study``,
-    same rows and order), then ``max_sigma_per_s, rpm_at_max, mode_at_max``
-    (the worst of every mode). As ``location_study``, a location with
-    ``xi1 >= xi2`` (or outside ``(0, 1)``) is a ``ValidationError``.
+    Columns ``xi1, xi2``, the support modes' worst ``sigma`` and its speed
+    (``LOCATION_COLUMNS`` of the model's support: ``max_sigma_roll_per_s,
+    rpm_at_max_roll, max_sigma_pitch_per_s, rpm_at_max_pitch`` on the seed's
+    fuselage, ``max_sigma_hub_y_per_s, rpm_at_max_hub_y, max_sigma_hub_x_per_s,
+    rpm_at_max_hub_x`` on the translating hub), then ``max_sigma_per_s,
+    rpm_at_max, mode_at_max`` (the worst of every mode). As
+    ``location_study``, a location with ``xi1 >= xi2`` (or outside ``(0, 1)``)
+    is a ``ValidationError``.
     """
     for name in ("xi1", "xi2"):  # the bearingless rotor's stations: another configuration's model is refused naming rotor and support
         getattr(model, name)
@@ -279,5 +286,5 @@ def location_plane(model: Model, xi1: ArrayLike, xi2: ArrayLike, rpm: ArrayLike)
     invalid = frame[~frame["valid"]]
     if len(invalid):
         raise ValidationError(f"every location must be valid; {len(invalid)} are not, e.g. {invalid['reason'].iloc[0]}", "xi1")
-    table = frame[["xi1", "xi2", *_LOCATION_COLUMNS, "max_sigma_per_s", "rpm_at_max", "mode_at_max"]]
-    return table.rename(columns=_LOCATION_COLUMNS)
+    columns = LOCATION_COLUMNS[model.support]
+    return frame[["xi1", "xi2", *columns, "max_sigma_per_s", "rpm_at_max", "mode_at_max"]].rename(columns=columns)

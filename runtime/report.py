@@ -53,6 +53,12 @@ NOT_ISOLATED_BLADE = ("blades", "amplitude", "describing", "I_x", "I_y", "xi_h",
                       "pitch_frequency_hz", "zeta_roll", "zeta_pitch")
 
 
+def location_stations(quick: bool) -> tuple[np.ndarray, np.ndarray]:
+    """The location study's stations ``(xi1, xi2)``: 0.01-0.1 and 0.15-0.35, every 0.01 (quick: 0.02)."""
+    step = 0.02 if quick else 0.01
+    return np.round(np.arange(0.01, 0.1 + 1e-9, step), 10), np.round(np.arange(0.15, 0.35 + 1e-9, step), 10)
+
+
 @dataclass(frozen=True)
 class Grids:
     """Resolution of the studies: ``full`` or ``quick`` (coarser grids, same studies)."""
@@ -79,12 +85,13 @@ class Grids:
         agreement was measured at, and it is cheap.
         """
         step = 10.0 if quick else 2.0
+        location_xi1, location_xi2 = location_stations(quick)
         return cls(
             quick=quick,
             map_coarse=None if quick or full_map else DEFAULT_COARSE,
             rpm=np.arange(50.0, 700.0 + step / 2, step),
-            location_xi1=np.round(np.arange(0.01, 0.1 + 1e-9, 0.02 if quick else 0.01), 10),
-            location_xi2=np.round(np.arange(0.15, 0.35 + 1e-9, 0.02 if quick else 0.01), 10),
+            location_xi1=location_xi1,
+            location_xi2=location_xi2,
             location_rpm=np.arange(250.0, 700.0 + 2.5, 10.0 if quick else 5.0),
             peak_rpm=np.arange(440.0, 620.0 + 0.25, 2.0 if quick else 0.5),
             amplitude_mm=np.round(np.arange(0.05, 3.0 + 1e-9, 0.1 if quick else 0.05), 10),
@@ -312,6 +319,10 @@ def support_damping_study(model, grids, folder):
     )
 
 
+#: The location study's support modes, as its caption names them.
+SUPPORT_MODES = {"pitch_roll": "body-roll and of the body-pitch", "hub_xy": "hub-y and of the hub-x"}
+
+
 def location_surface_study(model, grids, folder):
     frame = location_study(model, grids.location_xi1, grids.location_xi2, grids.location_rpm)
     write_csv(frame, folder / "locations.csv")
@@ -333,7 +344,7 @@ def location_surface_study(model, grids, folder):
         caption(
             model,
             f"For each (xi1, xi2), the largest sigma over {speeds}: of the least stable mode whatever its label, "
-            "of the body-roll and of the body-pitch mode; black line: sigma = 0.",
+            f"of the {SUPPORT_MODES[model.support]} mode; black line: sigma = 0.",
             ("xi1", "xi2"),
         ),
         [

@@ -2,8 +2,9 @@
 
 - ``location_study``: for a grid of elastomer stations ``xi1 x xi2``, the
   largest decay rate ``sigma`` (1/s) over a speed range of the roll mode, of
-  the pitch mode and of any mode, and where each occurs; one vectorized
-  eigenanalysis of all ``n_xi1 n_xi2 n_rpm`` points, reduced block by block.
+  the pitch mode (on the translating hub: the ``hub_y`` and ``hub_x`` modes)
+  and of any mode, and where each occurs; one vectorized eigenanalysis of all
+  ``n_xi1 n_xi2 n_rpm`` points, reduced block by block.
 - ``configuration_sweeps``: the same speed sweep for several variants of the
   model (amplitudes, stations, support damping), for one comparison plot.
 - ``unstable_ranges``: the speed ranges where a mode (or any mode) has
@@ -25,16 +26,17 @@ from .contract import BLADE_BASES
 from .eigen import MODE_LABELS, eigen_sweep, linear_system
 from .plane import location_plane
 from .errors import ValidationError
-from .parameters import Model
+from .parameters import BearinglessHubModel, Model
 
 
-def location_study(model: Model, xi1, xi2, rpm) -> pd.DataFrame:
+def location_study(model: Model | BearinglessHubModel, xi1, xi2, rpm) -> pd.DataFrame:
     """Worst ``sigma`` over ``rpm`` at every ``(xi1, xi2)`` pair: roll, pitch and any mode.
 
     Parameters
     ----------
-    model : Model
-        The rotor and fuselage (its ``xi1``, ``xi2`` are replaced by the grid).
+    model : Model or BearinglessHubModel
+        The bearingless rotor on the seed's fuselage or on the translating
+        hub (its ``xi1``, ``xi2`` are replaced by the grid).
     xi1, xi2 : float or array_like
         Elastomer stations and torque-tube attachments over ``L`` (one value
         or a 1-D sequence each); every pair must satisfy ``0 < xi1 < xi2 < 1``.
@@ -49,7 +51,10 @@ def location_study(model: Model, xi1, xi2, rpm) -> pd.DataFrame:
         rpm_at_max_pitch`` (the modes labelled ``body_roll``, ``body_pitch``),
         then ``max_sigma_per_s, rpm_at_max, mode_at_max``: the least stable
         mode whatever its label (1/s, rpm, label). ``max_sigma_per_s > 0``:
-        the location is unstable somewhere in the speed range.
+        the location is unstable somewhere in the speed range. On the
+        translating hub the support's columns are ``max_sigma_hub_y_per_s,
+        rpm_at_max_hub_y, max_sigma_hub_x_per_s, rpm_at_max_hub_x``
+        (``plane.LOCATION_COLUMNS``).
 
     Raises
     ------

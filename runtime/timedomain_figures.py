@@ -223,7 +223,7 @@ def stability_map(frame, path=None, unstable_ranges: dict | None = None, boundar
 
     ``unstable_ranges``: ``{label: [(rpm_start, rpm_end), ...]}`` (from
     ``studies.unstable_ranges`` of an ``eigen_sweep``); ``boundary``: a
-    DataFrame with ``rpm, boundary_roll0_deg`` drawn as a line; ``predicted``:
+    DataFrame with ``rpm, boundary_roll0_deg`` (``boundary_hub_x0_mm``) drawn as a line; ``predicted``:
     a DataFrame with ``rpm, roll0_deg`` (the describing-function threshold
     mapped to an initial roll, ``describing_stability.threshold_initial_roll_deg``) drawn as a
     dashed line. On a full grid
@@ -282,7 +282,7 @@ def stability_map(frame, path=None, unstable_ranges: dict | None = None, boundar
             handles.append(plt.Line2D([], [], color="tab:blue", ls=styles[i % len(styles)],
                                       label=f"eigenanalysis: {mode} unstable {start:g}-{end:g} rpm"))
     if boundary is not None and len(boundary):
-        handles += ax.plot(boundary["rpm"], boundary["boundary_roll0_deg"], "k-o", ms=3, lw=1.2, label="boundary (bisection)")
+        handles += ax.plot(boundary["rpm"], boundary["boundary_hub_x0_mm" if hub else "boundary_roll0_deg"], "k-o", ms=3, lw=1.2, label="boundary (bisection)")
     if predicted is not None and len(predicted):
         handles += ax.plot(predicted["rpm"], predicted["roll0_deg"], "--", color="tab:purple", lw=1.6,
                            label="describing function: threshold as initial roll")

@@ -6,7 +6,7 @@ The analysis modules are imported inside the run functions, so that
 
 from ..contract import CONFIGURATIONS
 from ..output import write_csv
-from .options import add_model_options, add_output_options, check_outputs, model_from_args, range_type
+from .options import BEARINGLESS_ROTOR, add_model_options, add_output_options, check_outputs, model_from_args, range_type
 
 #: The skipped parameters of the figure titles (the elastomer law).
 ELASTOMER_LAW = ("K1", "K3", "K5", "K7", "F", "h1")
@@ -35,7 +35,9 @@ def register(subparsers):
         help="worst decay rate over a speed range for a grid of elastomer stations",
         description="Location study. CSV columns: xi1,xi2,max_sigma_roll_per_s,rpm_at_max_roll,"
         "max_sigma_pitch_per_s,rpm_at_max_pitch,max_sigma_per_s,rpm_at_max,mode_at_max (the last three: the "
-        "least stable mode whatever its label). At most 1,000,000 points xi1 x xi2 x rpm.",
+        "least stable mode whatever its label). With a model of the bearingless rotor on support = hub_xy (--config "
+        "FILE): max_sigma_hub_y_per_s,rpm_at_max_hub_y,max_sigma_hub_x_per_s,rpm_at_max_hub_x in place of the roll's "
+        "and pitch's columns. At most 1,000,000 points xi1 x xi2 x rpm.",
     )
     locations.add_argument("--xi1", dest="xi1_grid", type=range_type("--xi1"), default="0.01:0.1:0.01", help="elastomer stations (default 0.01:0.1:0.01)")
     locations.add_argument("--xi2", dest="xi2_grid", type=range_type("--xi2"), default="0.15:0.35:0.01", help="torque-tube attachments (default 0.15:0.35:0.01)")
@@ -67,7 +69,7 @@ def run_locations(args):
     from ..studies import location_study
 
     check_outputs(args)
-    model = model_from_args(args)
+    model = model_from_args(args, configurations=BEARINGLESS_ROTOR)
     frame = location_study(model, args.xi1_grid, args.xi2_grid, args.rpm)
     write_csv(frame, args.out)
     if args.plot:

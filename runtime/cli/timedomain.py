@@ -118,7 +118,8 @@ def register(subparsers):
                       help=f"initial hub displacements in x [mm] of a model of rotor = articulated or support = hub_xy, e.g. 1:50:5; {HUB} "
                       "(required there, in place of --roll0-deg)")
     smap.add_argument("--boundary", action="store_true", help="bisect the initial roll per speed for the stability boundary "
-                      "(between the smallest and largest --roll0-deg, down to their spacing); writes FILE_boundary.csv too")
+                      "(between the smallest and largest --roll0-deg, down to their spacing; of a model judged on the hub, "
+                      "--hub-x0-mm); writes FILE_boundary.csv too")
     smap.add_argument("--adaptive", action="store_true",
                       help="run a coarse subgrid, then, level by level down to the grid asked for, only the cells whose "
                       "neighbours differ in verdict, flags or status; the others are inferred (computed False)")
@@ -166,8 +167,8 @@ def model_of(args):
 def _refuse_flags(args, model):
     """``ValidationError`` naming the first flag given that does not apply to ``model`` (not of the seed's configuration).
 
-    The pitch/roll support's disturbance and bisection do not apply to a model
-    judged on the hub; the seed's elastomer and kinematics flags, and
+    The pitch/roll support's disturbance does not apply to a model judged on
+    the hub; the seed's elastomer and kinematics flags, and
     ``--compare``, not to the articulated rotor. The messages spell the flags
     themselves (no ``parameter`` for ``cli.translate`` to replace).
     """
@@ -179,12 +180,12 @@ def _refuse_flags(args, model):
         if articulated and getattr(args, dest, None) is not None:
             raise ValidationError(f"{flag} is an option of the bearingless rotor's elastomer and kinematics; {where}, whose lag "
                                   "dampers are linear and whose hinge kinematics are exact: leave it out")
-    for flag in ("--roll0-deg", "--pitch0-deg", "--compare", "--boundary"):
+    for flag in ("--roll0-deg", "--pitch0-deg", "--compare"):
         dest = flag[2:].replace("-", "_")
         if (articulated or flag != "--compare") and getattr(args, dest, None) not in (None, False):
             raise ValidationError(f"{flag} is the pitch/roll support's; {where}: "
                                   + ("give --hub-x0-mm, the initial hub displacement" if "0-deg" in flag else
-                                     "the articulated rotor has one damper law" if flag == "--compare" else "use --adaptive"))
+                                     "the articulated rotor has one damper law"))
 
 
 def _initial(args, model):
@@ -316,7 +317,7 @@ def run_stability_map(args):
            "progress": not args.no_progress, "options": options.replace(stop_when_decayed=True)}
     boundary = None
     if args.boundary:
-        frame, boundary = stability_boundary(model, args.rpm, args.roll0_deg, **run)
+        frame, boundary = stability_boundary(model, args.rpm, **disturbance, **run)
         write_csv(boundary, boundary_path)
     else:
         frame = stability_map(model, args.rpm, adaptive=args.adaptive, coarse=args.coarse, **disturbance, **run)

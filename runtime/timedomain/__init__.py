@@ -64,6 +64,7 @@ _EXPORTS = {
     "stability_boundary": "maps",
     "COLUMNS": "table",
     "BOUNDARY_COLUMNS": "maps",
+    "HUB_BOUNDARY_COLUMNS": "maps",
 }
 
 __all__ = sorted([*_EXPORTS, "constants"])

@@ -25,8 +25,9 @@ whose neighbours on the level before disagree; the others are inferred from
 them (``computed`` false). Every requested cell gets a row either way.
 
 In *boundary* mode (:func:`stability_boundary`), instead of the full grid,
-the initial roll is bisected at each speed for the threshold where the
-response stops being stable.
+the initial roll (the initial hub displacement of a model judged on the
+hub) is bisected at each speed for the threshold where the response stops
+being stable.
 
 A cell never crashes the map: a solver failure is the verdict
 ``solver_failed`` with the solver's message; an unexpected error in a cell
@@ -66,6 +67,8 @@ if TYPE_CHECKING:
     import pandas as pd
 
 BOUNDARY_COLUMNS = ("rpm", "roll0_stable_deg", "roll0_not_stable_deg", "boundary_roll0_deg", "verdict_above", "note")
+#: The boundary's columns of a model judged on the hub: its initial displacement in x (mm) in place of the roll.
+HUB_BOUNDARY_COLUMNS = ("rpm", "hub_x0_stable_mm", "hub_x0_not_stable_mm", "boundary_hub_x0_mm", "verdict_above", "note")
 
 
 def map_columns(model: Model | BearinglessHubModel | ArticulatedModel) -> tuple:
@@ -348,10 +351,10 @@ def _run(model, cells, options, table, runner, bar, remaining, follow_up=None):
 
 
 class _Bisection:
-    """The bisection of the initial roll at one speed, between ``lo`` and ``hi`` down to ``tolerance``."""
+    """The bisection of the initial disturbance at one speed, between ``lo`` and ``hi`` (in ``unit``) down to ``tolerance``."""
 
-    def __init__(self, rpm, lo, hi, tolerance):
-        self.rpm, self.lo, self.hi, self.tolerance = rpm, lo, hi, tolerance
+    def __init__(self, rpm, lo, hi, tolerance, unit):
+        self.rpm, self.lo, self.hi, self.tolerance, self.unit = rpm, lo, hi, tolerance, unit
         self.ends = {}
         self.bracket = None
         self.above = None
@@ -381,10 +384,10 @@ class _Bisection:
                 return []
             lo, hi = self.ends[self.lo], self.ends[self.hi]
             if lo["verdict"] != "stable":
-                self.note = f"not stable already at {self.lo:g} deg"
+                self.note = f"not stable already at {self.lo:g} {self.unit}"
                 return []
             if hi["verdict"] == "stable":
-                self.note = f"stable up to {self.hi:g} deg"
+                self.note = f"stable up to {self.hi:g} {self.unit}"
                 return []
             self.bracket, self.above = [self.lo, self.hi], hi
         elif row["roll0_deg"] == self.waiting:
@@ -403,6 +406,7 @@ class _Bisection:
         return [(self.rpm, mid)]
 
     def row(self):
+        """The speed's row of ``BOUNDARY_COLUMNS``."""
         b = self.bracket
         note = self.note or ("" if self.done else "the bisection did not finish")
         return {
@@ -418,58 +422,69 @@ class _Bisection:
 def stability_boundary(model: Model | None = None, rpm: ArrayLike | None = None, roll0_deg: ArrayLike | None = None,
                        out: str | os.PathLike | None = None, jobs: int = 1, scheduler: str | None = None, progress: bool = True,
                        tolerance_deg: float | None = None, *, options: RunOptions | None = None,
+                       hub_x0_mm: ArrayLike | None = None, tolerance_mm: float | None = None,
                        **option_fields) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """Threshold of initial roll at each speed, by bisection; see the module docstring.
+    """Threshold of initial roll (or hub displacement) at each speed, by bisection; see the module docstring.
 
     Between ``lo = min(roll0_deg)`` and ``hi = max(roll0_deg)``: if ``lo`` is
     stable and ``hi`` is not, the interval is halved, keeping a stable lower
     end and a not-stable upper end, until it is no longer than
     ``tolerance_deg``. Speeds are bisected in parallel; every run is a row of
     ``out`` (resumable as for the map). Every speed gets its boundary, or a
-    note saying why it has none.
+    note saying why it has none. A model judged on the hub
+    (:func:`.hub.disturbance_of`) is bisected in ``hub_x0_mm`` down to
+    ``tolerance_mm`` instead.
 
     Parameters
     ----------
-    model, rpm, roll0_deg, out, jobs, scheduler, progress, options, **option_fields
-        As for :func:`stability_map`; ``roll0_deg`` needs two or more values.
+    model, rpm, roll0_deg, out, jobs, scheduler, progress, options, hub_x0_mm, **option_fields
+        As for :func:`stability_map`; ``roll0_deg`` (``hub_x0_mm``) needs two or more values.
     tolerance_deg : float, optional
         Default: the smallest spacing of ``roll0_deg``, or ``(hi - lo)/64``.
+    tolerance_mm : float, optional
+        The same for ``hub_x0_mm``, of a model judged on the hub.
 
     Returns
     -------
     runs : pandas.DataFrame
-        Every run, ``COLUMNS``.
+        Every run, ``map_columns(model)``.
     boundary : pandas.DataFrame
-        ``BOUNDARY_COLUMNS``, one row per speed: ``boundary_roll0_deg`` the
+        ``BOUNDARY_COLUMNS`` (``HUB_BOUNDARY_COLUMNS`` on the hub), one row
+        per speed: ``boundary_roll0_deg`` (``boundary_hub_x0_mm``) the
         midpoint of the last interval; NaN with a ``note`` when the range
         does not bracket a threshold.
     """
     import pandas as pd
 
     _check_progress(progress)
-    if model is not None and disturbance_of(checked("model", model, (Model, BearinglessHubModel, ArticulatedModel))) == "hub_x0_mm":
-        raise ValidationError(f"the boundary bisects the seed's initial roll; the model is {describe(model)}: use "
-                              "stability_map over hub_x0_mm (adaptive=True refines near its boundary)", parameter="model")
-    model, speeds, angles, options = _inputs(model, rpm, roll0_deg, options, option_fields)
+    model, speeds, angles, options = _inputs(model, rpm, roll0_deg, options, option_fields, hub_x0_mm)
+    on_hub = disturbance_of(model) == "hub_x0_mm"
+    name, unit = ("hub_x0_mm", "mm") if on_hub else ("roll0_deg", "deg")
+    tolerance_name, other = ("tolerance_mm", "tolerance_deg") if on_hub else ("tolerance_deg", "tolerance_mm")
+    if (tolerance_deg if on_hub else tolerance_mm) is not None:
+        raise ValidationError(f"{other} is not a tolerance of this model's disturbance ({name}): give {tolerance_name}",
+                              parameter=other)
+    tolerance = tolerance_mm if on_hub else tolerance_deg
     lo, hi = min(angles), max(angles)
     if not hi > lo:
-        raise ValidationError("roll0_deg needs two or more values for the boundary (it is bisected between the smallest "
-                              "and the largest)", parameter="roll0_deg")
+        raise ValidationError(f"{name} needs two or more values for the boundary (it is bisected between the smallest "
+                              "and the largest)", parameter=name)
     if len(speeds) > MAX_MAP_CELLS:
         raise ValidationError(f"rpm has {len(speeds)} speeds, at most {MAX_MAP_CELLS} allowed", parameter="rpm")
-    if tolerance_deg is None:
+    if tolerance is None:
         spacing = np.diff(np.unique(angles))
-        tolerance_deg = float(spacing.min()) if spacing.size > 1 else (hi - lo) / 64
-    tolerance_deg = scalar("tolerance_deg", tolerance_deg)
-    if not tolerance_deg > 0:
-        raise ValidationError(f"tolerance_deg must be > 0, got {tolerance_deg:g}", parameter="tolerance_deg")
+        tolerance = float(spacing.min()) if spacing.size > 1 else (hi - lo) / 64
+    tolerance = scalar(tolerance_name, tolerance)
+    if not tolerance > 0:
+        raise ValidationError(f"{tolerance_name} must be > 0, got {tolerance:g}", parameter=tolerance_name)
     runner = make_executor(jobs, scheduler, options.backend)
     try:
-        table = MapTable(out, _settings(model, options, "boundary", tolerance_deg=tolerance_deg), MAP_OPTIONS.to_dict())
+        table = MapTable(out, _settings(model, options, "boundary", **{tolerance_name: tolerance}), MAP_OPTIONS.to_dict(),
+                         map_columns(model))
     except BaseException:
         runner.close(cancel=True)
         raise
-    bisections = {r: _Bisection(r, lo, hi, tolerance_deg) for r in speeds}
+    bisections = {r: _Bisection(r, lo, hi, tolerance, unit) for r in speeds}
     try:
         cells = [c for b in bisections.values() for c in b.start()]
         bar = _bar(len(cells), 0, progress)
@@ -479,4 +494,5 @@ def stability_boundary(model: Model | None = None, rpm: ArrayLike | None = None,
     finally:
         table.close()
     runs = table.frame([k for k in table.rows if k[0] in bisections])
-    return runs, pd.DataFrame([b.row() for b in bisections.values()], columns=list(BOUNDARY_COLUMNS))
+    boundary = pd.DataFrame([b.row() for b in bisections.values()], columns=list(BOUNDARY_COLUMNS))
+    return runs, boundary.set_axis(list(HUB_BOUNDARY_COLUMNS if on_hub else BOUNDARY_COLUMNS), axis=1)

@@ -138,7 +138,6 @@ def test_time_domain_equations_on_the_pitch_roll_support_are_the_hubs_moved_by_t
     import numpy as np
 
     from groundres.derive import nonlinear
-    from groundres.derive import pitch_roll as pr
 
     N = 3
     q, qd, _ = nonlinear.state_symbols(N)

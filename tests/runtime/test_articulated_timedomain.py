@@ -221,6 +221,16 @@ def test_cli_refuses_the_hub_on_the_seed_and_requires_each_disturbance(capsys, t
         assert code == 2 and stderr.startswith(f"groundres {args[0]}: error: --") and len(stderr.strip().splitlines()) == 1
 
 
+def test_boundary_of_hammonds_rotor_follows_its_floquet_verdict(tmp_path):
+    """The linear lag dampers give no threshold in hub displacement: stable at every one with every damper, at none with blade 0's out (Floquet: +0.33 1/s at 250 rpm)."""
+    from groundres.runtime.timedomain import stability_boundary
+
+    for scale, note in (([1.0] * 4, "stable up to 40 mm"), ([0.0, 1.0, 1.0, 1.0], "not stable already at 5 mm")):
+        runs, boundary = stability_boundary(HAMMOND.replace(blade_damping_scale=scale), [250.0], hub_x0_mm=[5.0, 40.0],
+                                            progress=False, revs=40)
+        assert list(boundary["note"]) == [note] and len(runs) == 2 and "max_lag_deg" in runs
+
+
 
 def test_on_the_pitch_roll_support_the_fuselage_moving_the_hub_as_hammonds_responds_as_hammonds(tmp_path, monkeypatch):
     """Derived on demand, the pitch/roll support's run from the same hub displacement is Hammond's: the fuselage's own

@@ -157,8 +157,10 @@ def test_hub_runs_refuse_the_fuselages_disturbance_and_maps_run_on_the_hub(deriv
         simulate(model, 500.0, hub_x0_mm=600.0)
     with pytest.raises(ValidationError, match="roll0_deg is not a disturbance of this model"):
         stability_map(model, [500.0], roll0_deg=[1.0], hub_x0_mm=[5.0])
-    with pytest.raises(ValidationError, match="the boundary bisects the seed's initial roll"):
+    with pytest.raises(ValidationError, match="roll0_deg is not a disturbance of this model"):
         stability_boundary(model, [500.0], [1.0, 2.0])
+    with pytest.raises(ValidationError, match="tolerance_deg is not a tolerance of this model's disturbance.*tolerance_mm"):
+        stability_boundary(model, [500.0], hub_x0_mm=[1.0, 2.0], tolerance_deg=0.1)
     frame = stability_map(model, [450.0, 600.0], hub_x0_mm=[10.0], out=tmp_path / "m.csv", progress=False, revs=20)
     assert (tmp_path / "m.csv").read_text().splitlines()[0] == ",".join(HUB_COLUMNS)
     for _, row in frame.iterrows():  # each cell is the run from that hub displacement
@@ -180,6 +182,34 @@ def test_simulate_and_stability_map_commands_on_the_hub(derived, monkeypatch, tm
     assert main(["stability-map", "--config", str(config), "--rpm", "600", "--hub-x0-mm", "10", "--revs", "10", "--jobs", "1",
                  "--no-progress", "--out", str(tmp_path / "m.csv")]) == 0
     assert (tmp_path / "m.csv").read_text().startswith("rpm,hub_x0_mm,verdict,")
+
+
+def test_boundary_in_hub_displacement_brackets_the_maps_change_of_verdict(derived, monkeypatch, tmp_path, capsys):
+    """The bisection in ``hub_x0_mm`` against a grid map of the same speed and each end's own run; its command writes the hub's columns."""
+    from groundres.runtime.timedomain import HUB_BOUNDARY_COLUMNS, simulate, stability_boundary, stability_map
+
+    monkeypatch.setenv("GROUNDRES_CACHE", str(derived))
+    model, grid = hub_equivalent(TIME_DOMAIN), np.arange(5.0, 201.0, 5.0)
+    runs, boundary = stability_boundary(model, [450.0, 500.0], hub_x0_mm=grid, progress=False, revs=50)
+    assert list(boundary.columns) == list(HUB_BOUNDARY_COLUMNS) and "hub_x0_mm" in runs
+    assert boundary.iloc[0]["note"] == "stable up to 200 mm"  # below the ground resonance's speeds
+    row = boundary.iloc[1]
+    low, high = row["hub_x0_stable_mm"], row["hub_x0_not_stable_mm"]
+    assert 0 < high - low <= 5.0 and row["boundary_hub_x0_mm"] == pytest.approx(0.5 * (low + high))
+    for displacement, stable in ((low, True), (high, False)):  # each end is its own run's verdict
+        run = simulate(model, 500.0, hub_x0_mm=displacement, revs=50, stop_when_decayed=True)
+        assert (run.verdict.verdict == "stable") == stable
+    frame = stability_map(model, [500.0], hub_x0_mm=grid, progress=False, revs=50)
+    stable = frame["verdict"] == "stable"
+    assert stable.iloc[0] and not stable.iloc[-1]
+    assert frame["hub_x0_mm"][stable].max() < high and frame["hub_x0_mm"][~stable].min() > low  # one change, inside the bracket
+    config, out = tmp_path / "hub.toml", tmp_path / "m.csv"
+    model.save(config)
+    assert main(["stability-map", "--config", str(config), "--rpm", "500", "--hub-x0-mm", "5:200:5", "--revs", "50", "--boundary",
+                 "--jobs", "1", "--no-progress", "--out", str(out), "--plot", str(tmp_path / "m.png")]) == 0
+    written = (tmp_path / "m_boundary.csv").read_text().splitlines()
+    assert written[0] == ",".join(HUB_BOUNDARY_COLUMNS) and [float(v) for v in written[1].split(",")[:3]] == [500.0, low, high]
+    assert out.read_text().startswith("rpm,hub_x0_mm,verdict,")
 
 
 def test_the_rotor_alone_commands_take_the_hub_model_and_give_the_seeds_numbers(tmp_path):
@@ -263,3 +293,50 @@ def test_plane_and_optimize_commands_take_the_hub(derived, monkeypatch, tmp_path
     assert main(["plane", "--config", str(config), "--rpm", "400:650:50", "--x", "zeta_roll=0:0.1:0.05", "--y", "xi1=0.05:0.1:0.05",
                  "--out", str(tmp_path / "q.csv")]) == 2
     assert "zeta_roll" in capsys.readouterr().err
+
+
+def test_location_study_of_the_hub_moved_as_the_fuselage_moves_it_is_the_seeds(derived, monkeypatch, tmp_path):
+    """The stations' study on the hub: the seed's table, roll as ``hub_y`` and pitch as ``hub_x``; its command and figure."""
+    from groundres.runtime.studies import location_study
+
+    monkeypatch.setenv("GROUNDRES_CACHE", str(derived))
+    xi1, xi2 = [0.03, 0.06, 0.1], [0.2, 0.3]
+    seed, hub = location_study(SEED, xi1, xi2, DESIGN_RPM), location_study(hub_equivalent(SEED), xi1, xi2, DESIGN_RPM)
+    renamed = {"max_sigma_roll_per_s": "max_sigma_hub_y_per_s", "rpm_at_max_roll": "rpm_at_max_hub_y",
+               "max_sigma_pitch_per_s": "max_sigma_hub_x_per_s", "rpm_at_max_pitch": "rpm_at_max_hub_x"}
+    assert list(hub.columns) == [renamed.get(c, c) for c in seed.columns]
+    for column in seed.columns:
+        if seed[column].dtype.kind == "f":
+            np.testing.assert_allclose(hub[renamed.get(column, column)], seed[column], rtol=1e-9, atol=1e-12)
+        else:
+            assert list(hub[column]) == list(seed[column]), column
+    assert seed["max_sigma_per_s"].max() > 0  # the seed's ground resonance is in the comparison
+    config = tmp_path / "hub.toml"
+    hub_equivalent(SEED).save(config)
+    out, plot = tmp_path / "l.csv", tmp_path / "l.png"
+    assert main(["locations", "--config", str(config), "--xi1", "0.03,0.06,0.1", "--xi2", "0.2,0.3", "--rpm", "400:650:25",
+                 "--out", str(out), "--plot", str(plot)]) == 0
+    assert out.read_text().splitlines()[0].split(",") == list(hub.columns) and plot.stat().st_size > 0
+
+
+def test_report_of_the_hub_has_the_location_study_of_its_support_modes(derived, monkeypatch, tmp_path):
+    """``report --config`` of the bearingless rotor on the hub: its configuration's studies, the location study last, whose table is ``location_study``'s."""
+    import re
+
+    import pandas as pd
+
+    from groundres.runtime.report import location_stations
+    from groundres.runtime.studies import location_study
+
+    monkeypatch.setenv("GROUNDRES_CACHE", str(derived))
+    config, out = tmp_path / "hub.toml", tmp_path / "r"
+    model = hub_equivalent(TIME_DOMAIN)
+    model.save(config)
+    assert main(["report", "--config", str(config), "--quick", "--rpm", "450:600:50", "--hub-x0-mm", "10,40", "--out", str(out)]) == 0
+    page = (out / "index.html").read_text()
+    titles = re.findall(r"<h2 id='[^']+'>([^<]+)</h2>", page)
+    assert titles[-1] == "Elastomer location: worst sigma over the speed range" and "hub-y and of the hub-x mode" in page
+    table = pd.read_csv(out / "locations.csv")
+    expected = location_study(model, *location_stations(True), [450.0, 500.0, 550.0, 600.0])
+    assert list(table.columns) == list(expected.columns) and "max_sigma_hub_y_per_s" in table
+    np.testing.assert_allclose(table["max_sigma_per_s"], expected["max_sigma_per_s"], rtol=1e-9)
