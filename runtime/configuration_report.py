@@ -16,8 +16,9 @@ hub) gets, from the same analysis functions and on the same page layout:
    from the hub displaced in x, its fitted growth rate beside the linear
    analysis's largest ``sigma`` there (:func:`time_response_study`);
 4. the stability map of the model as given over rotor speed x initial hub
-   displacement, with its linear analysis's unstable speeds
-   (:func:`stability_map_study`);
+   displacement, with its linear analysis's unstable speeds and, for the
+   bearingless rotor, the describing function's threshold as an initial hub
+   displacement (:func:`stability_map_study`);
 5. the stability plane of the rotor's lag damper (the bearingless rotor: its
    elastomer station ``xi1``) and the support's damping (the other axis's tied
    in the model's ratio), and the least damper that keeps every mode damped
@@ -36,6 +37,7 @@ import os
 from dataclasses import dataclass
 
 import numpy as np
+import pandas as pd
 
 from . import design_figures, figures, floquet_figures, timedomain_figures
 from .eigen import eigen_sweep
@@ -43,7 +45,8 @@ from .floquet import floquet_sweep, unstable_speeds
 from .optimize import optimize_design
 from .output import write_csv
 from .plane import best_point, stability_plane
-from .report import Section, Stability, caption, least_stable_text, location_stations, location_surface_study, ranges_text, sweep_stability
+from .report import (Section, Stability, caption, describing_thresholds, least_stable_text, location_stations, location_surface_study,
+                     map_boundary, ranges_text, sweep_stability)
 from .studies import least_stable, speed_ranges, unstable_ranges
 from .timedomain import simulate, stability_map
 from .timedomain.constants import DEFAULT_COARSE
@@ -209,7 +212,15 @@ def stability_map_study(model, grids, folder):
     write_csv(frame, folder / "stability_map.csv")
     sweep = linear_sweep(model, grids.map_rpm)
     ranges = {mode: r for mode in sweep["mode"].unique() if (r := unstable_ranges(sweep, mode))}
-    timedomain_figures.stability_map(frame, folder / "stability_map.png", unstable_ranges=ranges,
+    predicted, compared = None, []
+    if model.rotor == "bearingless":  # the elastomer's describing function predicts a threshold in amplitude
+        thresholds = describing_thresholds(_identical(model), grids.map_rpm)
+        predicted = pd.DataFrame({"rpm": list(thresholds), "hub_x0_mm": [x for _, x in thresholds.values()]})
+        ratio = np.array([thresholds[r][1] / b for r, b in map_boundary(frame).items() if np.isfinite(b) and np.isfinite(thresholds[r][1])])
+        compared = [("describing-function threshold as initial hub displacement over the map's lowest not-stable one",
+                     f"median {np.median(ratio):.2f}, {ratio.min():.2f} to {ratio.max():.2f} over {ratio.size} speeds"
+                     if ratio.size else "no speed with both")]
+    timedomain_figures.stability_map(frame, folder / "stability_map.png", unstable_ranges=ranges, predicted=predicted,
                                      title=f"{_configuration(model)}: {len(grids.map_rpm)} speeds x {len(grids.map_hub_x0_mm)} "
                                      "initial hub displacements")
     counts = frame["verdict"].value_counts()
@@ -220,14 +231,15 @@ def stability_map_study(model, grids, folder):
                 " / ".join(str(counts.get(v, 0)) for v in ("stable", "neutral", "limit_cycle", "unstable", "solver_failed"))
                 + f" of {len(frame)} ({run} run, {len(frame) - run} inferred)"),
                ("speeds where some run is unstable", ranges_text(speed_ranges(diverging.index.to_numpy(), diverging.to_numpy()))),
-               ("linear analysis unstable speeds", ranges_text(unstable_ranges(sweep)))]
+               ("linear analysis unstable speeds", ranges_text(unstable_ranges(sweep))), *compared]
     return Section(
         "Stability map over rotor speed and initial hub displacement",
         "stability_map.png",
         caption(model, "Verdict of the nonlinear time response from the hub displaced in x (100 revolutions, stopped when decayed"
                  + ("; adaptive: the cells whose neighbours agree are inferred, dotted the ones run" if grids.map_coarse else "")
                  + "). Dashed vertical lines: the speed ranges where the linear analysis (eigen, or Floquet with dissimilar blades) "
-                 "is unstable."),
+                 "is unstable." + (" Dashed purple: the describing function's threshold as an initial hub displacement "
+                                   "(docs/nonlinear_stability.md)." if predicted is not None else "")),
         numbers,
         ["stability_map.csv"],
         [Stability(f"{_configuration(model)}, time domain, {len(grids.map_rpm)} speeds x {len(grids.map_hub_x0_mm)} hub "

@@ -57,6 +57,13 @@ whose blade lag amplitude (as above) is an elastomer amplitude
 (:func:`threshold_initial_roll_deg`): the initial roll whose critical-mode content starts
 at the threshold amplitude.
 
+**The translating hub.** The bearingless rotor on the translating hub
+(``BearinglessHubModel``) has its hub's ``x/L``, ``y/L`` in the places of ``theta_y``,
+``theta_x`` of every vector (``eigen.linear_system``): its crossings give the hub's amplitude
+in ``y`` (``hub_y_mm``, ``|y| L`` in mm, in place of ``roll_deg``), and its initial
+disturbance is the map's, the hub displaced in ``x`` at rest (:func:`threshold_initial_disturbance`
+in ``hub_x0_mm``); ``SUPPORT_AMPLITUDE`` and ``DISTURBANCE`` name them per support.
+
 What this cannot capture: the describing function keeps the first harmonic of one
 elastomer's deflection, all blades at the same amplitude. The Coulomb element's amplitude
 dependence is in ``K''(D)``; the roll/pitch coupling of the critical mode is in its
@@ -74,7 +81,7 @@ from scipy.optimize import elementwise
 from . import eigen
 from .elastomer import describing_functions, in_phase_zero, range_warnings
 from .errors import ValidationError, warn
-from .parameters import INPUT_RANGES, Model, time_domain_model
+from .parameters import INPUT_RANGES, BearinglessHubModel, Model, time_domain_model
 
 #: Default speeds (rpm) and elastomer amplitudes (mm) of the study.
 DEFAULT_RPM = np.arange(400.0, 700.0 + 1e-9, 5.0)
@@ -83,8 +90,27 @@ DEFAULT_AMPLITUDES_MM = 0.05 * np.arange(1, 101)
 #: Kinds of the crossings of ``sigma(D)`` through zero (module docstring).
 KINDS = ("threshold", "unstable_cycle", "limit_cycle", "unstable_at_rest")
 
-#: Columns of the crossings table (the CSV of ``groundres describing-stability``).
+#: Columns of the crossings table (the CSV of ``groundres describing-stability``); on the translating hub
+#: ``hub_y_mm`` in place of ``roll_deg`` (``SUPPORT_AMPLITUDE``).
 COLUMNS = ("rpm", "deflection_mm", "roll_deg", "kind", "mode", "sigma_slope_per_s_per_mm", "peak_deflection_mm", "note")
+
+#: Per support: the crossings' column of the support's amplitude and the coordinate it reads (the hub's ``y/L`` sits
+#: in ``theta_x``'s place).
+SUPPORT_AMPLITUDE = {"pitch_roll": ("roll_deg", "theta_x"), "hub_xy": ("hub_y_mm", "theta_x")}
+#: Per support: the time domain's initial disturbance (``timedomain.hub.disturbance_of``) and the coordinate it sets
+#: (the hub's ``x/L`` sits in ``theta_y``'s place).
+DISTURBANCE = {"pitch_roll": ("roll0_deg", "theta_x"), "hub_xy": ("hub_x0_mm", "theta_y")}
+
+
+def _unit(model, name) -> float:
+    """A unit coordinate of ``SUPPORT_AMPLITUDE`` or ``DISTURBANCE`` ``name`` in its unit: 1 rad in degrees, ``x/L = 1`` in mm."""
+    return float(np.degrees(1.0)) if name.endswith("_deg") else model.length * 1e3
+
+
+def columns(model) -> tuple:
+    """The crossings' columns of ``model``'s support: ``COLUMNS``, ``roll_deg`` replaced on the translating hub."""
+    name = SUPPORT_AMPLITUDE[model.support][0]
+    return tuple(name if column == "roll_deg" else column for column in COLUMNS)
 
 #: Tolerances of the refinement of a crossing (m): absolute and relative in ``D``.
 DEFLECTION_ATOL_M = 1e-16
@@ -100,7 +126,7 @@ class DescribingStability:
 
     Attributes
     ----------
-    model : Model
+    model : Model or BearinglessHubModel
         The model analysed (its ``amplitude`` field is replaced by each ``D/L``).
     rpm : numpy.ndarray
         Rotor speeds, rpm, ``(n_speeds,)``.
@@ -109,11 +135,13 @@ class DescribingStability:
     sigma_per_s : numpy.ndarray
         Decay rate ``sigma Omega`` (1/s) of the least stable mode; ``> 0`` grows.
     mode : numpy.ndarray of str
-        Its label (``eigen.MODE_LABELS``), tracked along rpm.
-    roll_deg : numpy.ndarray
-        Fuselage roll amplitude (degrees) of that mode when its elastomer amplitude is ``D``.
+        Its label (``eigen.MODE_LABELS``; ``hub_x``, ``hub_y`` on the translating hub), tracked along rpm.
+    support_amplitude : numpy.ndarray
+        The support's amplitude of that mode when its elastomer amplitude is ``D``: the
+        fuselage roll (degrees), or the hub's in y (mm); ``roll_deg`` and ``hub_y_mm``
+        (``SUPPORT_AMPLITUDE``) name it.
     crossings : pandas.DataFrame
-        One row per crossing, columns ``COLUMNS`` (see :func:`describing_stability`).
+        One row per crossing, columns :func:`columns` (see :func:`describing_stability`).
     end_mm : float
         Amplitude from which ``K'(D) <= 0`` (the curves end before it); ``inf`` if never.
     warnings : list of str
@@ -125,10 +153,19 @@ class DescribingStability:
     deflection_mm: np.ndarray
     sigma_per_s: np.ndarray
     mode: np.ndarray
-    roll_deg: np.ndarray
+    support_amplitude: np.ndarray
     crossings: pd.DataFrame
     end_mm: float
     warnings: list
+
+    def __getattr__(self, name):
+        """``roll_deg`` (the seed's fuselage) or ``hub_y_mm`` (the translating hub): ``support_amplitude``."""
+        if name in ("roll_deg", "hub_y_mm"):
+            own = SUPPORT_AMPLITUDE[self.model.support][0]
+            if name == own:
+                return self.support_amplitude
+            raise AttributeError(f"{name}: the support's amplitude of this model (support = {self.model.support}) is {own}")
+        raise AttributeError(name)
 
 
 def crossing_kinds(sigma) -> list[tuple[int, str]]:
@@ -203,18 +240,27 @@ def roll_per_deflection(vectors, Psi1, length: float) -> tuple[np.ndarray, np.nd
     ratio : numpy.ndarray
         ``min(|a_+|, |a_-|) / max(|a_+|, |a_-|)``, ``a_+- = (z_c -+ i z_s)/2`` (module docstring).
     """
-    z_c, z_s, _, theta_x = np.moveaxis(np.asarray(vectors), -1, 0)
+    return _per_deflection(vectors, Psi1, length, "theta_x", np.degrees(1.0))
+
+
+def _per_deflection(vectors, Psi1, length, coordinate, unit):
+    """``unit |v[coordinate]| / (L |Psi_1| max(|a_+|, |a_-|))`` and the harmonic ratio (:func:`roll_per_deflection`)."""
+    vectors = np.asarray(vectors)
+    z_c, z_s = vectors[..., 0], vectors[..., 1]
     harmonics = np.abs(np.stack([z_c - 1j * z_s, z_c + 1j * z_s])) / 2
     major, minor = harmonics.max(axis=0), harmonics.min(axis=0)
-    return np.degrees(np.abs(theta_x)) / (length * np.abs(Psi1) * major), minor / major
+    support = np.abs(vectors[..., eigen.COORDINATES.index(coordinate)])
+    return unit * support / (length * np.abs(Psi1) * major), minor / major
 
 
-def deflection_per_initial_roll(model: Model, rpm, deflection_m) -> np.ndarray:
+def deflection_per_initial_roll(model: Model | BearinglessHubModel, rpm, deflection_m) -> np.ndarray:
     """Elastomer amplitude of the critical mode (m) per rad of initial roll, blades at rest (module docstring).
+
+    Of a ``BearinglessHubModel``: per unit initial ``x/L`` of the hub (``DISTURBANCE``).
 
     Parameters
     ----------
-    model : Model
+    model : Model or BearinglessHubModel
     rpm, deflection_m : array_like
         Speeds (rpm) and elastomer amplitudes ``D`` (m) at which ``K_eq(D)``,
         ``C_eq(D)`` are taken; they broadcast.
@@ -228,7 +274,7 @@ def deflection_per_initial_roll(model: Model, rpm, deflection_m) -> np.ndarray:
     A = eigen.state_matrix(system.M, system.C, system.K)
     lam, vec = np.linalg.eig(A)
     x0 = np.zeros(A.shape[-1])
-    x0[eigen.COORDINATES.index("theta_x")] = 1.0
+    x0[eigen.COORDINATES.index(DISTURBANCE[model.support][1])] = 1.0
     c = np.linalg.solve(vec, np.broadcast_to(x0, A.shape[:-1]).astype(complex)[..., None])[..., 0]
     j = np.argmax(np.where(lam.imag >= 0, lam.real, -np.inf), axis=-1)  # the critical pair, its member with Im >= 0
     shape = np.take_along_axis(vec[..., : A.shape[-1] // 2, :], j[..., None, None], axis=-1)[..., 0]
@@ -240,7 +286,20 @@ def deflection_per_initial_roll(model: Model, rpm, deflection_m) -> np.ndarray:
 
 def threshold_initial_roll_deg(model: Model, rpm, deflection_m) -> np.ndarray:
     """The initial roll (deg) whose critical-mode content starts at the elastomer amplitude ``deflection_m`` (m)."""
-    return np.degrees(np.asarray(deflection_m) / deflection_per_initial_roll(model, rpm, deflection_m))
+    if model.support != "pitch_roll":
+        raise ValidationError(f"the model's initial disturbance is {DISTURBANCE[model.support][0]} (support = {model.support}): "
+                              "use threshold_initial_disturbance", "model")
+    return threshold_initial_disturbance(model, rpm, deflection_m)
+
+
+def threshold_initial_disturbance(model: Model | BearinglessHubModel, rpm, deflection_m) -> np.ndarray:
+    """The time domain's initial disturbance whose critical-mode content starts at the elastomer amplitude ``deflection_m`` (m).
+
+    In the unit of ``DISTURBANCE[model.support]``: the initial roll in degrees
+    (:func:`threshold_initial_roll_deg`), the initial hub displacement in x in mm.
+    """
+    name = DISTURBANCE[model.support][0]
+    return _unit(model, name) * np.asarray(deflection_m) / deflection_per_initial_roll(model, rpm, deflection_m)
 
 
 def _refine(model, rpm, low_m, high_m):
@@ -260,10 +319,11 @@ def describing_stability(model: Model | None = None, rpm=DEFAULT_RPM, amplitude_
 
     Parameters
     ----------
-    model : Model, optional
+    model : Model or BearinglessHubModel, optional
         Default ``parameters.time_domain_model()``: the baseline with the support damping
         of the time-domain studies (``zeta_roll = 0.082``, ``zeta_pitch = 0.0529``), which
-        this study is compared with. A model given is used as it is. Its
+        this study is compared with. A model given is used as it is: the bearingless
+        rotor on either support (module docstring). Its
         ``extrapolation`` and ``describing`` pick the law and its ``K'``.
     rpm : float or array_like
         Rotor speeds (rpm), one or a strictly increasing 1-D sequence (default 400 to 700
@@ -280,7 +340,7 @@ def describing_stability(model: Model | None = None, rpm=DEFAULT_RPM, amplitude_
         row; ``unstable_at_rest`` is one row at the smallest amplitude), ordered by speed
         and amplitude, with columns ``rpm``, ``deflection_mm`` (``D`` where
         ``sigma = 0``, refined to about 1e-12 of itself), ``roll_deg`` (the roll amplitude
-        that goes with it, module docstring), ``kind`` (``KINDS``), ``mode`` (label of
+        that goes with it, module docstring; on the translating hub ``hub_y_mm``), ``kind`` (``KINDS``), ``mode`` (label of
         the least stable mode at the grid amplitude on the growing side),
         ``sigma_slope_per_s_per_mm`` (``d sigma/dD`` between the two grid amplitudes
         around it), ``peak_deflection_mm`` (largest deflection over the cycle) and
@@ -294,6 +354,10 @@ def describing_stability(model: Model | None = None, rpm=DEFAULT_RPM, amplitude_
         For bad speeds or amplitudes, or a model whose ``K'(D) <= 0`` at every amplitude.
     """
     model = time_domain_model() if model is None else model
+    if not isinstance(model, (Model, BearinglessHubModel)):
+        raise ValidationError(f"describing_stability analyses the bearingless rotor's elastomer; the model is rotor = "
+                              f"{getattr(model, 'rotor', type(model).__name__)} with support = {getattr(model, 'support', '?')}",
+                              ("rotor", "support"))
     amplitude_mm = _check_amplitudes(amplitude_mm)
     rpm = np.atleast_1d(np.asarray(rpm, dtype=float))
     deflection = amplitude_mm * 1e-3
@@ -309,11 +373,11 @@ def describing_stability(model: Model | None = None, rpm=DEFAULT_RPM, amplitude_
     sigma = np.full((deflection.size, rpm.size), np.nan)
     sigma[:usable] = np.take_along_axis(shapes.sigma_per_s, critical[..., None], axis=-1)[..., 0]
     labels = np.full(sigma.shape, "", dtype=object)
-    labels[:usable] = np.asarray(eigen.MODE_LABELS, dtype=object)[critical]
+    labels[:usable] = np.asarray(_labels(model), dtype=object)[critical]
     vectors = np.take_along_axis(shapes.vectors, critical[..., None, None], axis=-1)[..., 0]
-    per_m, _ = roll_per_deflection(vectors, system.Psi1, model.length)
-    roll = np.full(sigma.shape, np.nan)
-    roll[:usable] = per_m * deflection[:usable, None]
+    per_m, _ = _support_per_deflection(model, vectors, system.Psi1)
+    support = np.full(sigma.shape, np.nan)
+    support[:usable] = per_m * deflection[:usable, None]
     crossings = _crossings(model, shapes.rpm, deflection, sigma, labels)
     notes = range_warnings(model, deflection[:usable], what="elastomer amplitudes D")
     if usable < deflection.size:
@@ -322,14 +386,25 @@ def describing_stability(model: Model | None = None, rpm=DEFAULT_RPM, amplitude_
                      "continues them")
     crossings.attrs["warnings"] = notes
     warn(notes)
-    return DescribingStability(model, shapes.rpm, amplitude_mm, sigma, labels, roll, crossings, end_mm, notes)
+    return DescribingStability(model, shapes.rpm, amplitude_mm, sigma, labels, support, crossings, end_mm, notes)
+
+
+def _labels(model):
+    """The mode labels of ``model``'s support, in ``eigen.MODE_LABELS`` order."""
+    return [eigen.HUB_XY_LABELS.get(m, m) for m in eigen.MODE_LABELS] if model.support == "hub_xy" else eigen.MODE_LABELS
+
+
+def _support_per_deflection(model, vectors, Psi1):
+    """The support's amplitude (``SUPPORT_AMPLITUDE``) per m of ``D``, and the blade's harmonic ratio."""
+    name, coordinate = SUPPORT_AMPLITUDE[model.support]
+    return _per_deflection(vectors, Psi1, model.length, coordinate, _unit(model, name))
 
 
 def _crossings(model, rpm, deflection, sigma, labels):
     """The crossings table of :func:`describing_stability` from the grid's curves."""
     rows = [(j, i, kind) for j in range(rpm.size) for i, kind in crossing_kinds(sigma[:, j])]
     if not rows:
-        return pd.DataFrame({name: pd.Series(dtype=object if name in ("kind", "mode", "note") else float) for name in COLUMNS})
+        return pd.DataFrame({name: pd.Series(dtype=object if name in ("kind", "mode", "note") else float) for name in columns(model)})
     j, i, kind = (np.array(v) for v in zip(*rows))
     at_rest = kind == "unstable_at_rest"
     low, high = deflection[i], deflection[np.minimum(i + 1, deflection.size - 1)]
@@ -338,7 +413,7 @@ def _crossings(model, rpm, deflection, sigma, labels):
     if np.any(bracketed):
         root[bracketed] = _refine(model, rpm[j[bracketed]], low[bracketed], high[bracketed])
     _, vector, Psi1 = _critical(model, rpm[j], root)
-    per_m, ratio = roll_per_deflection(vector, Psi1, model.length)
+    per_m, ratio = _support_per_deflection(model, vector, Psi1)
     growing_side = np.where(kind == "limit_cycle", i, np.minimum(i + 1, deflection.size - 1))
     slope = (sigma[np.minimum(i + 1, deflection.size - 1), j] - sigma[i, j]) / ((high - low) * 1e3)
     x_c = model.calibrated_deflection_m
@@ -348,7 +423,7 @@ def _crossings(model, rpm, deflection, sigma, labels):
     return pd.DataFrame({
         "rpm": rpm[j],
         "deflection_mm": root * 1e3,
-        "roll_deg": per_m * root,
+        SUPPORT_AMPLITUDE[model.support][0]: per_m * root,
         "kind": kind,
         "mode": labels[np.where(at_rest, 0, growing_side), j],
         "sigma_slope_per_s_per_mm": np.where(at_rest, np.nan, slope),

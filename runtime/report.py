@@ -33,7 +33,7 @@ import numpy as np
 import pandas as pd
 
 from . import articulated, design_report, elastomer, figures, floquet_figures, generated, isolated_lag, lag_figures, timedomain_figures
-from .describing_stability import describing_stability, threshold_initial_roll_deg
+from .describing_stability import describing_stability, threshold_initial_disturbance
 from .eigen import FRACTIONS, eigen_sweep
 from .errors import GroundresWarning
 from .floquet import floquet_sweep, unstable_speeds
@@ -488,15 +488,19 @@ def _other_extrapolation(model):
 DESCRIBING_AMPLITUDES_MM = np.round(np.arange(0.02, 8.0 + 1e-9, 0.02), 10)
 
 
-def _describing_thresholds(model, rpm):
-    """``{rpm: (D_t in mm, as an initial roll in deg)}`` of the describing function's thresholds (NaN where none)."""
+def describing_thresholds(model, rpm):
+    """``{rpm: (D_t in mm, as the time domain's initial disturbance)}`` of the describing function's thresholds (NaN where none).
+
+    The disturbance is the initial roll in degrees, or on the translating hub
+    the initial hub displacement in x in mm (``describing_stability.threshold_initial_disturbance``).
+    """
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", GroundresWarning)  # the ranges the curves pass are the sections' subject
         crossings = describing_stability(model, rpm, DESCRIBING_AMPLITUDES_MM).crossings
     threshold = crossings[crossings["kind"] == "threshold"]
     out = {float(r): (np.nan, np.nan) for r in np.atleast_1d(rpm)}
     if len(threshold):
-        roll0 = threshold_initial_roll_deg(model, threshold["rpm"].to_numpy(), threshold["deflection_mm"].to_numpy() * 1e-3)
+        roll0 = threshold_initial_disturbance(model, threshold["rpm"].to_numpy(), threshold["deflection_mm"].to_numpy() * 1e-3)
         out.update({float(r): (float(d), float(a)) for r, d, a in zip(threshold["rpm"], threshold["deflection_mm"], roll0)})
     return out
 
@@ -541,7 +545,7 @@ def _time_response_study(roll0_deg):
             stability.append(Stability(f"time response, {rpm:g} rpm, roll {roll0_deg:g} deg, {labels[law]}", v.verdict,
                                        f"{rpm:g} rpm" if v.verdict == "unstable" else "none", f"{v.verdict}, {growth}"))
         numbers.append(("where a divergence of the nonlinear law comes from", _divergence_origin(runs, model)))
-        D_t, roll_t = _describing_thresholds(model.replace(extrapolation="tangent"), [rpm])[rpm]
+        D_t, roll_t = describing_thresholds(model.replace(extrapolation="tangent"), [rpm])[rpm]
         numbers.append((f"describing function at {rpm:g} rpm (tangent law)",
                         f"threshold {D_t:.3g} mm, as an initial roll {roll_t:.3g} deg" if np.isfinite(D_t) else
                         f"no threshold up to {DESCRIBING_AMPLITUDES_MM[-1]:g} mm: stable at every amplitude"))
@@ -562,10 +566,10 @@ def _time_response_study(roll0_deg):
     return study
 
 
-def _map_boundary(frame):
-    """``{rpm: lowest initial roll whose run is not stable}`` of a map (NaN where every run is stable)."""
+def map_boundary(frame):
+    """``{rpm: lowest initial roll (or hub displacement) whose run is not stable}`` of a map (NaN where every run is stable)."""
     not_stable = frame[frame["verdict"] != "stable"]
-    lowest = not_stable.groupby("rpm")["roll0_deg"].min()
+    lowest = not_stable.groupby("rpm")["hub_x0_mm" if "hub_x0_mm" in frame else "roll0_deg"].min()
     return {float(r): float(lowest.get(r, np.nan)) for r in np.unique(frame["rpm"])}
 
 
@@ -591,7 +595,7 @@ def stability_map_study(model, grids, folder):
             run, cells = int(frame["computed"].sum()), len(frame)
             if adaptive:
                 numbers.append((f"{law}: cells run (adaptive map)", f"{run} of {cells}, the others inferred"))
-        thresholds = _describing_thresholds(law_model, rpm)
+        thresholds = describing_thresholds(law_model, rpm)
         predicted = pd.DataFrame({"rpm": list(thresholds), "roll0_deg": [a for _, a in thresholds.values()]})
         timedomain_figures.stability_map(frame, unstable_ranges=ranges, ax=ax, predicted=predicted,
                                          title=f"{law} beyond {model.calibrated_deflection_m * 1e3:g} mm: {len(rpm)} speeds x "
@@ -604,7 +608,7 @@ def stability_map_study(model, grids, folder):
         smallest = unstable.loc[unstable["roll0_deg"].idxmin()] if len(unstable) else None
         numbers.append((f"{law}: smallest disturbance that diverges",
                         f"{smallest['roll0_deg']:g} deg at {smallest['rpm']:g} rpm" if smallest is not None else "none"))
-        boundary = _map_boundary(frame)
+        boundary = map_boundary(frame)
         ratio = np.array([thresholds[r][1] / b for r, b in boundary.items() if np.isfinite(b) and np.isfinite(thresholds[r][1])])
         numbers.append((f"{law}: describing-function threshold as initial roll over the map's lowest not-stable roll",
                         f"median {np.median(ratio):.2f}, {ratio.min():.2f} to {ratio.max():.2f} over {ratio.size} speeds"

@@ -224,8 +224,8 @@ def stability_map(frame, path=None, unstable_ranges: dict | None = None, boundar
     ``unstable_ranges``: ``{label: [(rpm_start, rpm_end), ...]}`` (from
     ``studies.unstable_ranges`` of an ``eigen_sweep``); ``boundary``: a
     DataFrame with ``rpm, boundary_roll0_deg`` (``boundary_hub_x0_mm``) drawn as a line; ``predicted``:
-    a DataFrame with ``rpm, roll0_deg`` (the describing-function threshold
-    mapped to an initial roll, ``describing_stability.threshold_initial_roll_deg``) drawn as a
+    a DataFrame with ``rpm, roll0_deg`` (``hub_x0_mm``: the describing-function threshold
+    mapped to an initial disturbance, ``describing_stability.threshold_initial_disturbance``) drawn as a
     dashed line. On a full grid
     the cells are coloured by verdict and the regions whose runs left the
     calibrated deflection (2 mm by default), or reached negative stiffness, are outlined, and the
@@ -284,8 +284,8 @@ def stability_map(frame, path=None, unstable_ranges: dict | None = None, boundar
     if boundary is not None and len(boundary):
         handles += ax.plot(boundary["rpm"], boundary["boundary_hub_x0_mm" if hub else "boundary_roll0_deg"], "k-o", ms=3, lw=1.2, label="boundary (bisection)")
     if predicted is not None and len(predicted):
-        handles += ax.plot(predicted["rpm"], predicted["roll0_deg"], "--", color="tab:purple", lw=1.6,
-                           label="describing function: threshold as initial roll")
+        handles += ax.plot(predicted["rpm"], predicted["hub_x0_mm" if hub else "roll0_deg"], "--", color="tab:purple", lw=1.6,
+                           label="describing function: threshold as initial " + ("hub displacement" if hub else "roll"))
     ax.set_xlabel("rotor speed (rpm)")
     ax.set_ylabel("initial hub displacement $x(0)$ (mm)" if hub else r"initial roll $\theta_x(0)$ (deg)")
     ax.grid(alpha=0.3)

@@ -8,7 +8,7 @@ inside :func:`run`.
 
 from ..output import write_csv
 from ..parameters import TIME_DOMAIN_DAMPING, time_domain_model
-from .options import MODEL_OPTIONS, add_model_options, add_output_options, check_outputs, model_from_args, range_type
+from .options import BEARINGLESS_ROTOR, MODEL_OPTIONS, add_model_options, add_output_options, check_outputs, model_from_args, range_type
 
 
 def register(subparsers):
@@ -20,7 +20,8 @@ def register(subparsers):
         "rpm,deflection_mm,roll_deg,kind,mode,sigma_slope_per_s_per_mm,peak_deflection_mm,note (one row per "
         "crossing: kind threshold = the edge of the stable rest state's basin, unstable_cycle, limit_cycle (stable), "
         "unstable_at_rest; roll_deg the fuselage roll amplitude of the critical mode at that elastomer amplitude). "
-        "See docs/nonlinear_stability.md.",
+        "With a model of the bearingless rotor on support = hub_xy (--config FILE): hub_y_mm, the hub's amplitude in y, "
+        "in place of roll_deg, and the modes hub_x, hub_y. See docs/nonlinear_stability.md.",
         allow_abbrev=False,  # --amplitude (the model option of the other commands) is not --amplitudes-mm
     )
     parser.add_argument("--rpm", type=range_type("--rpm"), default="400:700:5", help="rotor speeds start:stop:step [rpm] (default 400:700:5)")
@@ -36,26 +37,34 @@ def register(subparsers):
     parser.set_defaults(run=run)
 
 
+#: The support's damping in the summary line and the figure's title.
+SUPPORT_DAMPING = {"pitch_roll": "zeta_roll {model.zeta_roll:g}, zeta_pitch {model.zeta_pitch:g}",
+                   "hub_xy": "hub damping x {model.hub_damping_x_n_s_per_m:g}, y {model.hub_damping_y_n_s_per_m:g} N s/m"}
+#: How the summary line names the crossings' support amplitude.
+AMPLITUDE_WORDS = {"roll_deg": ("roll", "deg"), "hub_y_mm": ("hub y", "mm")}
+
+
 def run(args):
     from .. import describing_figures
-    from ..describing_stability import describing_stability
+    from ..describing_stability import SUPPORT_AMPLITUDE, describing_stability
 
     check_outputs(args)
-    model = model_from_args(args, default=time_domain_model)
+    model = model_from_args(args, default=time_domain_model, configurations=BEARINGLESS_ROTOR)
     result = describing_stability(model, args.rpm, args.amplitude_mm)
+    support = SUPPORT_DAMPING[model.support].format(model=model)
+    amplitude = SUPPORT_AMPLITUDE[model.support][0]
     frame = result.crossings
     write_csv(frame, args.out)
     kinds = ", ".join(f"{kind} at {frame.loc[frame['kind'] == kind, 'rpm'].nunique()} speeds"
                       for kind in frame["kind"].unique()) or "no crossing: sigma < 0 at every amplitude"
-    print(f"{result.rpm.size} speeds x {result.deflection_mm.size} amplitudes, {model.extrapolation} law, "
-          f"zeta_roll {model.zeta_roll:g}, zeta_pitch {model.zeta_pitch:g}: {kinds}")
+    print(f"{result.rpm.size} speeds x {result.deflection_mm.size} amplitudes, {model.extrapolation} law, {support}: {kinds}")
     thresholds = frame[frame["kind"] == "threshold"]
     if len(thresholds):
         lowest = thresholds.loc[thresholds["deflection_mm"].idxmin()]
-        print(f"lowest threshold D = {lowest['deflection_mm']:.4g} mm (roll {lowest['roll_deg']:.3g} deg) at {lowest['rpm']:g} rpm")
+        what, unit = AMPLITUDE_WORDS[amplitude]
+        print(f"lowest threshold D = {lowest['deflection_mm']:.4g} mm ({what} {lowest[amplitude]:.3g} {unit}) at {lowest['rpm']:g} rpm")
     if args.plot:
         describing_figures.describing_stability(
             result, args.plot, title=f"describing-function stability, {model.extrapolation} law beyond "
-            f"{model.calibrated_deflection_m * 1e3:g} mm, {model.describing} K', zeta_roll {model.zeta_roll:g}, "
-            f"zeta_pitch {model.zeta_pitch:g}")
+            f"{model.calibrated_deflection_m * 1e3:g} mm, {model.describing} K', {support}")
     return 0

@@ -336,7 +336,48 @@ def test_report_of_the_hub_has_the_location_study_of_its_support_modes(derived, 
     page = (out / "index.html").read_text()
     titles = re.findall(r"<h2 id='[^']+'>([^<]+)</h2>", page)
     assert titles[-1] == "Elastomer location: worst sigma over the speed range" and "hub-y and of the hub-x mode" in page
+    assert "describing-function threshold as initial hub displacement over the map" in page  # the map's prediction
     table = pd.read_csv(out / "locations.csv")
     expected = location_study(model, *location_stations(True), [450.0, 500.0, 550.0, 600.0])
     assert list(table.columns) == list(expected.columns) and "max_sigma_hub_y_per_s" in table
     np.testing.assert_allclose(table["max_sigma_per_s"], expected["max_sigma_per_s"], rtol=1e-9)
+
+
+def test_describing_stability_of_the_hub_moved_as_the_fuselage_moves_it_is_the_seeds(derived, monkeypatch, tmp_path, capsys):
+    """The describing function on the hub: the seed's crossings, its roll amplitude as the hub's y (``y = -xi_h L theta_x``);
+    the threshold as an initial hub displacement against the time domain's bisection; the command."""
+    import warnings
+
+    from groundres.runtime import describing_stability as ds
+    from groundres.runtime.eigen import HUB_XY_LABELS
+    from groundres.runtime.timedomain import stability_boundary
+
+    monkeypatch.setenv("GROUNDRES_CACHE", str(derived))
+    hub, rpm = hub_equivalent(TIME_DOMAIN), np.arange(450.0, 651.0, 50.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the polynomial law's range notes, the same for both
+        seed_study, hub_study = ds.describing_stability(TIME_DOMAIN, rpm), ds.describing_stability(hub, rpm)
+    seed, found = seed_study.crossings, hub_study.crossings
+    assert list(found.columns) == list(ds.columns(hub)) and "hub_y_mm" in found and len(found) == len(seed) > 0
+    for column in ("rpm", "deflection_mm", "sigma_slope_per_s_per_mm", "peak_deflection_mm"):
+        np.testing.assert_allclose(found[column], seed[column], rtol=1e-8)
+    assert list(found["kind"]) == list(seed["kind"]) and list(found["mode"]) == list(seed["mode"].replace(HUB_XY_LABELS))
+    scale = TIME_DOMAIN.xi_h * TIME_DOMAIN.length * 1e3  # mm of y per rad of roll
+    np.testing.assert_allclose(found["hub_y_mm"], np.radians(seed["roll_deg"]) * scale, rtol=1e-8)
+    np.testing.assert_allclose(hub_study.hub_y_mm, np.radians(seed_study.roll_deg) * scale, rtol=1e-8)
+    with pytest.raises(AttributeError, match="hub_y_mm"):
+        hub_study.roll_deg
+    with pytest.raises(ValidationError, match="hub_x0_mm"):
+        ds.threshold_initial_roll_deg(hub, 500.0, 1e-4)
+    # the threshold as an initial hub displacement in x against the time domain's bisection of it (100 revolutions):
+    # the describing function's projection is within the seed's spread of -20 % to +68 % (docs/nonlinear_stability.md)
+    threshold = found[(found["rpm"] == 500.0) & (found["kind"] == "threshold")].iloc[0]
+    predicted = float(ds.threshold_initial_disturbance(hub, 500.0, threshold["deflection_mm"] * 1e-3))
+    _, boundary = stability_boundary(hub, [500.0], hub_x0_mm=[5.0, 200.0], tolerance_mm=1.0, progress=False)
+    measured = boundary["boundary_hub_x0_mm"].iloc[0]
+    assert np.isfinite(measured) and 0.8 < predicted / measured < 1.7
+    config, out = tmp_path / "hub.toml", tmp_path / "d.csv"
+    hub.save(config)
+    assert main(["describing-stability", "--config", str(config), "--rpm", "450:650:50", "--out", str(out),
+                 "--plot", str(tmp_path / "d.png")]) == 0
+    assert out.read_text().splitlines()[0] == ",".join(ds.columns(hub)) and "hub y" in capsys.readouterr().out
