@@ -152,11 +152,16 @@ class Dask:
         self.client.close()
 
 
-def executor(jobs, scheduler, backend):
-    """The executor of ``scheduler`` (a Dask address) if given, else of ``jobs`` worker processes (1: this process)."""
+def executor(jobs, scheduler, backend, cells=None):
+    """The executor of ``scheduler`` (a Dask address) if given, else of ``jobs`` worker processes (1: this process).
+
+    ``cells``, the number of runs if known: no more workers than runs (a
+    map of one cell runs in this process, without a pool's start-up).
+    """
     if scheduler is not None:
         return Dask(scheduler, backend)
     jobs = scalar("jobs", jobs, int)
     if jobs < 1:
         raise ValidationError(f"jobs must be an integer >= 1, got {jobs}", parameter="jobs")
+    jobs = min(jobs, max(1, cells)) if cells is not None else jobs
     return Inline() if jobs == 1 else Pool(jobs, backend)

@@ -229,7 +229,8 @@ def stability_map(model: Model | None = None, rpm: ArrayLike | None = None, roll
         raise ValidationError(f"rpm and {disturbance_of(model)} make {len(speeds)} x {len(angles)} = {len(speeds) * len(angles)} cells, at "
                               f"most {MAX_MAP_CELLS} allowed", parameter="rpm")
     cells = [(r, a) for r in speeds for a in angles]
-    runner = make_executor(jobs, scheduler, options.backend)  # before any file is written: a failure leaves none
+    # before any file is written: a failure leaves none; an adaptive map's runs are not known yet
+    runner = make_executor(jobs, scheduler, options.backend, None if coarse else len(cells))
     try:
         table = MapTable(out, _settings(model, options, "grid", adaptive={"coarse": coarse} if coarse else None),
                          MAP_OPTIONS.to_dict(), map_columns(model))
@@ -477,7 +478,7 @@ def stability_boundary(model: Model | None = None, rpm: ArrayLike | None = None,
     tolerance = scalar(tolerance_name, tolerance)
     if not tolerance > 0:
         raise ValidationError(f"{tolerance_name} must be > 0, got {tolerance:g}", parameter=tolerance_name)
-    runner = make_executor(jobs, scheduler, options.backend)
+    runner = make_executor(jobs, scheduler, options.backend, 2 * len(speeds))  # the runs that start the bisections
     try:
         table = MapTable(out, _settings(model, options, "boundary", **{tolerance_name: tolerance}), MAP_OPTIONS.to_dict(),
                          map_columns(model))

@@ -135,6 +135,18 @@ def test_process_pool_gives_the_serial_verdicts(serial):
     pd.testing.assert_frame_equal(pooled, serial)
 
 
+def test_a_map_has_no_more_workers_than_runs(serial, monkeypatch):
+    """A map of fewer cells than ``jobs`` starts one worker a cell; a map of one cell runs in this process, without a pool."""
+    assert isinstance(executors.executor(4, None, None, cells=1), executors.Inline)
+    assert isinstance(executors.executor(1, None, None, cells=0), executors.Inline)
+    made = []
+    monkeypatch.setattr(executors, "Pool", lambda jobs, backend: made.append(jobs) or executors.Inline())
+    one = td.stability_map(MODEL, RPM[:1], ROLL[:1], jobs=2, progress=False, **OPTIONS)
+    td.stability_map(MODEL, RPM, ROLL[:1], jobs=8, progress=False, **OPTIONS)
+    assert made == [2]  # the second map's two cells, two workers; the first map's one cell, none
+    pd.testing.assert_frame_equal(one, serial.iloc[:1])
+
+
 def test_dask_local_cluster_gives_the_serial_verdicts(serial):
     distributed = pytest.importorskip("distributed", reason="Dask is optional: pip install 'groundres[dask]'")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
