@@ -284,8 +284,10 @@ def stability_map(frame, path=None, unstable_ranges: dict | None = None, boundar
     if boundary is not None and len(boundary):
         handles += ax.plot(boundary["rpm"], boundary["boundary_hub_x0_mm" if hub else "boundary_roll0_deg"], "k-o", ms=3, lw=1.2, label="boundary (bisection)")
     if predicted is not None and len(predicted):
+        mapped = ax.get_ylim()  # the threshold leaves the figure where it is above the disturbances mapped
         handles += ax.plot(predicted["rpm"], predicted["hub_x0_mm" if hub else "roll0_deg"], "--", color="tab:purple", lw=1.6,
                            label="describing function: threshold as initial " + ("hub displacement" if hub else "roll"))
+        ax.set_ylim(*mapped)
     ax.set_xlabel("rotor speed (rpm)")
     ax.set_ylabel("initial hub displacement $x(0)$ (mm)" if hub else r"initial roll $\theta_x(0)$ (deg)")
     ax.grid(alpha=0.3)

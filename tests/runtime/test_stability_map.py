@@ -396,7 +396,7 @@ def test_the_adaptive_map_decides_a_cell_once_its_neighbours_finish_and_runs_the
     rng = np.random.default_rng(1)
     for pick in (lambda pending: pending[0], lambda pending: pending[rng.integers(len(pending))], lambda pending: pending[-1]):
         runner = _Finishing(pick)
-        monkeypatch.setattr(maps, "make_executor", lambda jobs, scheduler, backend: runner)
+        monkeypatch.setattr(maps, "make_executor", lambda jobs, scheduler, backend, cells=None: runner)
         frame = td.stability_map(MODEL, speeds, angles, progress=False, adaptive=True, coarse=4)
         assert set(map(tuple, frame.loc[frame["computed"], ["rpm", "roll0_deg"]].values.tolist())) == run  # whatever the order
         assert frame["verdict"].tolist() == [expected[(i, j)]["verdict"] for i in speeds for j in angles]
