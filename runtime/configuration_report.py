@@ -46,7 +46,7 @@ from .optimize import optimize_design
 from .output import write_csv
 from .plane import best_point, stability_plane
 from .report import (Section, Stability, caption, describing_thresholds, least_stable_text, location_stations, location_surface_study,
-                     map_boundary, ranges_text, sweep_stability)
+                     ranges_text, sweep_stability, threshold_over_boundary)
 from .studies import least_stable, speed_ranges, unstable_ranges
 from .timedomain import simulate, stability_map
 from .timedomain.constants import DEFAULT_COARSE
@@ -216,10 +216,8 @@ def stability_map_study(model, grids, folder):
     if model.rotor == "bearingless":  # the elastomer's describing function predicts a threshold in amplitude
         thresholds = describing_thresholds(_identical(model), grids.map_rpm)
         predicted = pd.DataFrame({"rpm": list(thresholds), "hub_x0_mm": [x for _, x in thresholds.values()]})
-        ratio = np.array([thresholds[r][1] / b for r, b in map_boundary(frame).items() if np.isfinite(b) and np.isfinite(thresholds[r][1])])
         compared = [("describing-function threshold as initial hub displacement over the map's lowest not-stable one",
-                     f"median {np.median(ratio):.2f}, {ratio.min():.2f} to {ratio.max():.2f} over {ratio.size} speeds"
-                     if ratio.size else "no speed with both")]
+                     threshold_over_boundary(thresholds, frame))]
     timedomain_figures.stability_map(frame, folder / "stability_map.png", unstable_ranges=ranges, predicted=predicted,
                                      title=f"{_configuration(model)}: {len(grids.map_rpm)} speeds x {len(grids.map_hub_x0_mm)} "
                                      "initial hub displacements")

@@ -94,9 +94,9 @@ KINDS = ("threshold", "unstable_cycle", "limit_cycle", "unstable_at_rest")
 #: ``hub_y_mm`` in place of ``roll_deg`` (``SUPPORT_AMPLITUDE``).
 COLUMNS = ("rpm", "deflection_mm", "roll_deg", "kind", "mode", "sigma_slope_per_s_per_mm", "peak_deflection_mm", "note")
 
-#: Per support: the crossings' column of the support's amplitude and the coordinate it reads (the hub's ``y/L`` sits
-#: in ``theta_x``'s place).
-SUPPORT_AMPLITUDE = {"pitch_roll": ("roll_deg", "theta_x"), "hub_xy": ("hub_y_mm", "theta_x")}
+#: Per support: the crossings' column of the support's amplitude, read from ``theta_x``'s place (the hub's ``y/L``
+#: sits there).
+SUPPORT_AMPLITUDE = {"pitch_roll": "roll_deg", "hub_xy": "hub_y_mm"}
 #: Per support: the time domain's initial disturbance (``timedomain.hub.disturbance_of``) and the coordinate it sets
 #: (the hub's ``x/L`` sits in ``theta_y``'s place).
 DISTURBANCE = {"pitch_roll": ("roll0_deg", "theta_x"), "hub_xy": ("hub_x0_mm", "theta_y")}
@@ -109,7 +109,7 @@ def _unit(model, name) -> float:
 
 def columns(model) -> tuple:
     """The crossings' columns of ``model``'s support: ``COLUMNS``, ``roll_deg`` replaced on the translating hub."""
-    name = SUPPORT_AMPLITUDE[model.support][0]
+    name = SUPPORT_AMPLITUDE[model.support]
     return tuple(name if column == "roll_deg" else column for column in COLUMNS)
 
 #: Tolerances of the refinement of a crossing (m): absolute and relative in ``D``.
@@ -161,7 +161,7 @@ class DescribingStability:
     def __getattr__(self, name):
         """``roll_deg`` (the seed's fuselage) or ``hub_y_mm`` (the translating hub): ``support_amplitude``."""
         if name in ("roll_deg", "hub_y_mm"):
-            own = SUPPORT_AMPLITUDE[self.model.support][0]
+            own = SUPPORT_AMPLITUDE[self.model.support]
             if name == own:
                 return self.support_amplitude
             raise AttributeError(f"{name}: the support's amplitude of this model (support = {self.model.support}) is {own}")
@@ -240,17 +240,18 @@ def roll_per_deflection(vectors, Psi1, length: float) -> tuple[np.ndarray, np.nd
     ratio : numpy.ndarray
         ``min(|a_+|, |a_-|) / max(|a_+|, |a_-|)``, ``a_+- = (z_c -+ i z_s)/2`` (module docstring).
     """
-    return _per_deflection(vectors, Psi1, length, "theta_x", np.degrees(1.0))
+    return _per_deflection(vectors, Psi1, length, np.degrees(1.0))
 
 
-def _per_deflection(vectors, Psi1, length, coordinate, unit):
-    """``unit |v[coordinate]| / (L |Psi_1| max(|a_+|, |a_-|))`` and the harmonic ratio (:func:`roll_per_deflection`)."""
-    vectors = np.asarray(vectors)
-    z_c, z_s = vectors[..., 0], vectors[..., 1]
+def _per_deflection(vectors, Psi1, length, unit):
+    """``unit |theta_x| / (L |Psi_1| max(|a_+|, |a_-|))`` and the harmonic ratio (:func:`roll_per_deflection`).
+
+    ``unit``: the support's amplitude per unit of the coordinate in ``theta_x``'s place (``_unit``).
+    """
+    z_c, z_s, _, theta_x = np.moveaxis(np.asarray(vectors), -1, 0)
     harmonics = np.abs(np.stack([z_c - 1j * z_s, z_c + 1j * z_s])) / 2
     major, minor = harmonics.max(axis=0), harmonics.min(axis=0)
-    support = np.abs(vectors[..., eigen.COORDINATES.index(coordinate)])
-    return unit * support / (length * np.abs(Psi1) * major), minor / major
+    return unit * np.abs(theta_x) / (length * np.abs(Psi1) * major), minor / major
 
 
 def deflection_per_initial_roll(model: Model | BearinglessHubModel, rpm, deflection_m) -> np.ndarray:
@@ -396,8 +397,7 @@ def _labels(model):
 
 def _support_per_deflection(model, vectors, Psi1):
     """The support's amplitude (``SUPPORT_AMPLITUDE``) per m of ``D``, and the blade's harmonic ratio."""
-    name, coordinate = SUPPORT_AMPLITUDE[model.support]
-    return _per_deflection(vectors, Psi1, model.length, coordinate, _unit(model, name))
+    return _per_deflection(vectors, Psi1, model.length, _unit(model, SUPPORT_AMPLITUDE[model.support]))
 
 
 def _crossings(model, rpm, deflection, sigma, labels):
@@ -423,7 +423,7 @@ def _crossings(model, rpm, deflection, sigma, labels):
     return pd.DataFrame({
         "rpm": rpm[j],
         "deflection_mm": root * 1e3,
-        SUPPORT_AMPLITUDE[model.support][0]: per_m * root,
+        SUPPORT_AMPLITUDE[model.support]: per_m * root,
         "kind": kind,
         "mode": labels[np.where(at_rest, 0, growing_side), j],
         "sigma_slope_per_s_per_mm": np.where(at_rest, np.nan, slope),

@@ -566,11 +566,19 @@ def _time_response_study(roll0_deg):
     return study
 
 
-def map_boundary(frame):
+def _map_boundary(frame):
     """``{rpm: lowest initial roll (or hub displacement) whose run is not stable}`` of a map (NaN where every run is stable)."""
     not_stable = frame[frame["verdict"] != "stable"]
     lowest = not_stable.groupby("rpm")["hub_x0_mm" if "hub_x0_mm" in frame else "roll0_deg"].min()
     return {float(r): float(lowest.get(r, np.nan)) for r in np.unique(frame["rpm"])}
+
+
+def threshold_over_boundary(thresholds, frame) -> str:
+    """The describing function's thresholds as initial disturbances (``describing_thresholds``) over a map's lowest
+    not-stable disturbance at each speed: their median and range over the speeds that have both."""
+    ratio = np.array([thresholds[r][1] / b for r, b in _map_boundary(frame).items() if np.isfinite(b) and np.isfinite(thresholds[r][1])])
+    return (f"median {np.median(ratio):.2f}, {ratio.min():.2f} to {ratio.max():.2f} over {ratio.size} speeds"
+            if ratio.size else "no speed with both")
 
 
 @_uses_time_domain_model
@@ -608,11 +616,8 @@ def stability_map_study(model, grids, folder):
         smallest = unstable.loc[unstable["roll0_deg"].idxmin()] if len(unstable) else None
         numbers.append((f"{law}: smallest disturbance that diverges",
                         f"{smallest['roll0_deg']:g} deg at {smallest['rpm']:g} rpm" if smallest is not None else "none"))
-        boundary = map_boundary(frame)
-        ratio = np.array([thresholds[r][1] / b for r, b in boundary.items() if np.isfinite(b) and np.isfinite(thresholds[r][1])])
         numbers.append((f"{law}: describing-function threshold as initial roll over the map's lowest not-stable roll",
-                        f"median {np.median(ratio):.2f}, {ratio.min():.2f} to {ratio.max():.2f} over {ratio.size} speeds"
-                        if ratio.size else "no speed with both"))
+                        threshold_over_boundary(thresholds, frame)))
         diverging = frame.groupby("rpm")["verdict"].apply(lambda v: bool((v == "unstable").any()))
         lines.append(Stability(
             f"time domain, {law} beyond {model.calibrated_deflection_m * 1e3:g} mm, {len(rpm)} speeds x {len(roll0)} roll disturbances",

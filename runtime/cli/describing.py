@@ -52,7 +52,7 @@ def run(args):
     model = model_from_args(args, default=time_domain_model, configurations=BEARINGLESS_ROTOR)
     result = describing_stability(model, args.rpm, args.amplitude_mm)
     support = SUPPORT_DAMPING[model.support].format(model=model)
-    amplitude = SUPPORT_AMPLITUDE[model.support][0]
+    amplitude = SUPPORT_AMPLITUDE[model.support]
     frame = result.crossings
     write_csv(frame, args.out)
     kinds = ", ".join(f"{kind} at {frame.loc[frame['kind'] == kind, 'rpm'].nunique()} speeds"
