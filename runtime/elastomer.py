@@ -41,13 +41,14 @@ Units: the functions' dimensional parameters carry the unit in their names
 ``attrs["warnings"]``).
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
 from numbers import Integral
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
-import pandas as pd
-from scipy.optimize import brentq
 
 from . import contract
 from .blade_modes import model_modes
@@ -55,6 +56,9 @@ from .evaluate import evaluate_mapped
 from .errors import ValidationError, warn
 from .operating_point import blade_alpha, check_rpm, rpm_to_rad_s, stiffness_ratio
 from .parameters import INPUT_RANGES, Model
+
+if TYPE_CHECKING:  # pandas and SciPy are imported where a table is built or a root is found: a run's workers need neither at start
+    import pandas as pd
 
 #: Elastomer amplitude (m) up to which the polynomial was fitted to bench data: the default
 #: of ``Model.calibrated_deflection_m`` (a model's own value is the one its analyses use).
@@ -245,6 +249,8 @@ def negative_stiffness_onset(model: Model, search_m: float = ONSET_SEARCH_M) -> 
     k = change[0]
     if k == 0:
         return x[0]
+    from scipy.optimize import brentq
+
     return brentq(lambda s: float(force(model, s, 0.0, 1.0)), x[k - 1], x[k], xtol=1e-15, rtol=1e-14)
 
 
@@ -271,6 +277,8 @@ def in_phase_zero(model: Model, variant: str | None = None, search_m: float = 0.
     if change.size == 0:
         return np.inf
     k = max(change[0], 1)
+    from scipy.optimize import brentq
+
     return brentq(lambda s: float(_describing(model, s, variant)[0]), X[k - 1], X[k], xtol=1e-15, rtol=1e-14)
 
 
@@ -366,6 +374,8 @@ def describing_table(model: Model, amplitude_mm, variant: str | None = None) -> 
     k_in, k_quad = _describing(model, amplitude_mm * 1e-3, variant)
     with np.errstate(divide="ignore"):
         loss = np.where(k_in != 0, k_quad / np.where(k_in != 0, k_in, 1.0), np.nan)
+    import pandas as pd
+
     frame = pd.DataFrame(
         {"amplitude_mm": amplitude_mm, "k_in_phase_n_per_m": k_in, "k_quadrature_n_per_m": k_quad, "loss_factor": loss}
     )
@@ -545,6 +555,8 @@ def loops_frame(loops) -> pd.DataFrame:
 
     Columns ``amplitude_mm, time_s, phase_rad, deflection_mm, rate_mm_s, force_n``.
     """
+    import pandas as pd
+
     frames = [
         pd.DataFrame(
             {
@@ -572,6 +584,8 @@ def c7_difference_table(model: Model, amplitude_mm=(0.5, 1.0, 1.5, 2.0, 2.5)) ->
     X = _amplitudes_mm(amplitude_mm) * 1e-3
     exact, _ = _describing(model, X, "exact")
     published, _ = _describing(model, X, "published")
+    import pandas as pd
+
     return pd.DataFrame(
         {
             "amplitude_mm": X * 1e3,

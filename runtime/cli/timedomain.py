@@ -294,12 +294,7 @@ def _finish(args, result, lines):
 
 
 def run_stability_map(args):
-    import numpy as np
-
-    from .. import timedomain_figures
-    from ..eigen import eigen_sweep
     from ..output import write_csv
-    from ..studies import unstable_ranges
     from ..timedomain import stability_boundary, stability_map
 
     check_outputs(args)
@@ -329,7 +324,13 @@ def run_stability_map(args):
         print(f"groundres stability-map: warning: {int(frame['negative_stiffness_reached'].sum())} "
               f"{'runs' if runs == len(frame) else 'cells (run or inferred)'} took the elastomer into the negative-stiffness "
               "region of the polynomial", file=sys.stderr)
-    if args.plot:
+    if args.plot:  # the figure's modules (Matplotlib, the eigenanalysis) only for a figure: the workers start sooner without them
+        import numpy as np
+
+        from .. import timedomain_figures
+        from ..eigen import eigen_sweep
+        from ..studies import unstable_ranges
+
         speeds = np.unique(args.rpm)
         sweep = eigen_sweep(model, speeds if speeds.size > 1 else np.r_[speeds[0], speeds[0] + 1])
         ranges = {mode: r for mode in sweep["mode"].unique() if (r := unstable_ranges(sweep, mode))}

@@ -49,7 +49,6 @@ from numpy.typing import ArrayLike
 
 from ..errors import GroundresError, ValidationError
 from ..parameters import ArticulatedModel, BearinglessHubModel, Model, time_domain_model
-from . import articulated_system
 from .hub import HubInitialCondition, disturbance_of
 from .constants import DEFAULT_COARSE, HUB_RANGE_MM, MAX_COARSE, MAX_MAP_CELLS
 from .executors import executor as make_executor
@@ -89,6 +88,8 @@ def run_cell(model: Model | BearinglessHubModel | ArticulatedModel, cell: tuple[
     rpm, roll0_deg = cell
     try:
         if isinstance(model, ArticulatedModel):
+            from . import articulated_system  # on first use: a worker of the bearingless rotor never loads the articulated rotor
+
             result = articulated_system.run(model, rpm, HubInitialCondition(hub_x0_mm=roll0_deg), options)
             v = result.verdict
             largest, left, negative = v.max_lag_deg, False, False
@@ -144,6 +145,8 @@ def _inputs(model, rpm, roll0_deg, options, fields, hub_x0_mm=None):
 
     angles = np.asarray(HUB_RANGE_MM.check(name, _values(name, given)), dtype=float) if on_hub else check_angles(name, _values(name, given))
     if isinstance(model, ArticulatedModel):
+        from . import articulated_system
+
         articulated_system.check_model(model)
         articulated_system.check_options(options)
     else:

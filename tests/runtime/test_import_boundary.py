@@ -47,3 +47,34 @@ def test_runtime_imports_neither_sympy_nor_derive():
 
 def test_importing_the_time_domain_figures_leaves_the_backend_alone():
     assert _run(FIGURES, MPLBACKEND="pdf") == ["pdf"]  # not switched to Agg
+
+
+#: What a map's worker process loads to run a cell of the bearingless rotor (the pool's initializer, then a cell),
+#: and what the command line has loaded after a map without a figure: the modules it does not need stay out.
+WORKER = """
+import sys
+from groundres.runtime.parameters import time_domain_model
+from groundres.runtime.timedomain import executors, maps
+executors.warm()
+row = maps.run_cell(time_domain_model(), (450.0, 1.0), maps.MAP_OPTIONS.replace(revs=2))
+assert row["computed"] and row["status"] >= 0, row
+print(",".join(m for m in ("pandas", "matplotlib", "groundres.runtime.articulated", "groundres.runtime.eigen") if m in sys.modules))
+"""
+
+MAP_COMMAND = """
+import sys
+from groundres.runtime.cli import main
+code = main(["stability-map", "--rpm", "450", "--roll0-deg", "1", "--revs", "2", "--no-progress", "--out", sys.argv[1]])
+print(code, ",".join(m for m in ("matplotlib", "groundres.runtime.eigen") if m in sys.modules))
+"""
+
+
+def test_a_map_worker_loads_neither_pandas_nor_matplotlib_nor_the_articulated_rotor():
+    """Each worker of a map imports what a run needs only (each import is paid again by every worker at its start)."""
+    assert _run(WORKER) == [""]
+
+
+def test_a_map_without_a_figure_loads_neither_matplotlib_nor_the_eigenanalysis(tmp_path):
+    done = subprocess.run([sys.executable, "-c", MAP_COMMAND, str(tmp_path / "map.csv")], capture_output=True, text=True,
+                          check=True)
+    assert done.stdout.splitlines()[-1] == "0 "
