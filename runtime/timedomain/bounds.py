@@ -36,6 +36,10 @@ from .system import TimeDomainSystem
 from .verdict import floor_of
 
 
+#: Deflection steps of the escape scan evaluated at once (5 mm of 10 um steps): most rotors escape within the first block.
+ESCAPE_BLOCK = 500
+
+
 @lru_cache(maxsize=16)
 def _negative_stiffness_onset(params, extrapolation, calibrated_deflection_m):
     """Onset (m) of negative static stiffness of the law with ``params`` and its extrapolation (generated ``elastomer_force[_tangent]``)."""
@@ -73,7 +77,10 @@ def escape_deflection_m(system: TimeDomainSystem, backend: str | None = None, se
     kinematics, the foreshortening). Past the first sign change the blade
     escapes (the top of its potential barrier): the run has diverged.
     Scanned on 10 um steps of ``D = L Psi1_k z`` up to ``search_m``, for every
-    blade; the least of the blades' (identical blades: blade 0's).
+    blade, ``ESCAPE_BLOCK`` steps at a time from the smallest, up to the first
+    block with a change (the same first step as one scan of the whole range,
+    at a tenth of the work of the usual 4 mm); the least of the blades'
+    (identical blades: blade 0's).
 
     Parameters
     ----------
@@ -94,11 +101,15 @@ def escape_deflection_m(system: TimeDomainSystem, backend: str | None = None, se
     escape = np.inf
     identical = len(set(system.stiffness_scale)) == 1
     for k in range(1 if identical else system.blades):
-        q = np.zeros((D.size, n))
-        q[:, k] = D / (system.length * abs(system.Psi1[k]))
-        (F,) = evaluate_mapped(forcing, 0.0, q, np.zeros(n), system.p)
-        change = np.flatnonzero(-F[:, k] <= 0)
-        escape = min(escape, float(D[change[0]]) if change.size else np.inf)
+        for block in range(0, D.size, ESCAPE_BLOCK):
+            d = D[block : block + ESCAPE_BLOCK]
+            q = np.zeros((d.size, n))
+            q[:, k] = d / (system.length * abs(system.Psi1[k]))
+            (F,) = evaluate_mapped(forcing, 0.0, q, np.zeros(n), system.p)
+            change = np.flatnonzero(-F[:, k] <= 0)
+            if change.size:
+                escape = min(escape, float(d[change[0]]))
+                break
     return escape
 
 

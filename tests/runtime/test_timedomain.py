@@ -553,6 +553,20 @@ def test_the_divergence_check_finds_what_its_full_form_finds():
         assert bounds.first(samples) == (int(outside[0]) if outside.size else None), scale
 
 
+def test_the_escape_scan_by_blocks_finds_the_step_one_scan_of_the_whole_range_finds(monkeypatch):
+    from groundres.runtime.timedomain import bounds
+
+    dissimilar = MODEL.replace(blade_stiffness_scale=(1.0, 0.7, 1.0, 1.0))  # dissimilar blades: each blade scanned
+    systems = [td.time_domain_system(m, rpm) for m in (MODEL, dissimilar) for rpm in (250.0, 450.0, 700.0)]
+    systems.append(td.time_domain_system(MODEL.replace(extrapolation="tangent"), 450.0))  # no escape below 50 mm: inf
+    found, default = {}, bounds.ESCAPE_BLOCK
+    for block in (default, 7, 10**6):  # the default, blocks that cut the range anywhere, one block
+        monkeypatch.setattr(bounds, "ESCAPE_BLOCK", block)
+        found[block] = [bounds.escape_deflection_m(system) for system in systems]
+    assert found[7] == found[10**6] == found[default]
+    assert all(3e-3 < e < 5e-3 for e in found[7][:6]) and np.isinf(found[7][6])
+
+
 def test_the_decay_event_equals_the_floor_of_the_whole_record():
     from groundres.runtime.timedomain import verdict
     from groundres.runtime.timedomain.bounds import Decay
