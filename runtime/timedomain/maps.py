@@ -40,7 +40,7 @@ import contextlib
 import math
 import os
 import sys
-from collections import deque
+from collections import ChainMap, deque
 from typing import TYPE_CHECKING
 from concurrent.futures.process import BrokenProcessPool
 
@@ -282,15 +282,17 @@ def _refine(model, refinement, options, table, runner, bar):
     disturbance = "hub_x0 {} mm" if disturbance_of(model) == "hub_x0_mm" else "roll0 {} deg"
 
     def follow_up(row):  # a row's cell is (rpm, roll0_deg) whatever its CSV calls the disturbance (run_cell)
-        run, settled = [], [key(row["rpm"], row["roll0_deg"])]
+        run, settled, new = [], [key(row["rpm"], row["roll0_deg"])], {}
+        rows = ChainMap(new, table.rows)  # the inferred rows are written together, once all are known
         while settled:
-            more, inferred = frontier.settle(settled.pop(), table.rows)
+            more, inferred = frontier.settle(settled.pop(), rows)
             run += more
             for cell, neighbour, span in inferred:
-                if cell not in table.rows:
-                    table.append(inferred_row(cell, neighbour, span, disturbance))
+                if cell not in rows:
+                    new[cell] = inferred_row(cell, neighbour, span, disturbance)
                 settled.append(cell)
             bar.update(len(inferred))
+        table.append(*new.values())
         return run
 
     _run(model, refinement.first(), options, table, runner, bar, lambda: frontier.undecided, follow_up)

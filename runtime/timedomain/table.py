@@ -20,7 +20,8 @@ tolerance) are kept beside the CSV in ``<out>.settings.json``. While a map
 writes, it holds an exclusive lock on ``<out>.lock`` (released when the
 process ends, however it ends), so two maps never write one file.
 
-Each finished cell is appended at once, as one line in one write, and flushed.
+Each finished cell is appended at once, as one line in one write (with the
+cells of an adaptive map it lets be inferred, :mod:`.refine`), and flushed.
 
 Resuming (an ``out`` that exists), in this order:
 
@@ -299,12 +300,13 @@ class MapTable:
             self._lock.close()
             self._lock = None
 
-    def append(self, row):
-        """Keep ``row`` and append it to the CSV as one line, flushed."""
-        self.rows[key(row["rpm"], row["roll0_deg"])] = row
-        if self.path is None:
+    def append(self, *rows):
+        """Keep ``rows`` and append them to the CSV, a line each, in one write, flushed."""
+        for row in rows:
+            self.rows[key(row["rpm"], row["roll0_deg"])] = row
+        if self.path is None or not rows:
             return
-        line = self._lines([[row[c] for c in COLUMNS]])
+        line = self._lines([[row[c] for c in COLUMNS] for row in rows])
         try:
             with open(self.path, "a", newline="", encoding="utf-8") as fh:
                 fh.write(line)
