@@ -1,6 +1,7 @@
 """The stability map: the same verdicts serially, on a process pool and on Dask; the CSV, resuming, bisection."""
 
 import json
+import re
 import subprocess
 import sys
 import warnings
@@ -286,7 +287,11 @@ def test_a_plain_script_without_a_main_guard_runs_the_map(tmp_path):
     script.write_text("from groundres.runtime.timedomain import stability_map\n"
                       "stability_map(rpm=[450, 550], roll0_deg=[1.0], revs=2, progress=False, jobs=2)\n")
     done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120)
-    assert done.returncode != 0 and "if __name__ == '__main__':" in done.stderr.splitlines()[-1]
+    # the error the script ends with (the multiprocessing resource tracker may warn after it, about the
+    # semaphores of the workers that the broken pool terminated)
+    raised = [line for line in done.stderr.splitlines() if re.match(r"[\w.]+(Error|Exception|Pool): ", line)]
+    assert done.returncode != 0 and raised[-1].startswith("groundres.runtime.errors.GroundresError: "), done.stderr[-2000:]
+    assert "if __name__ == '__main__':" in raised[-1]
 
 
 def test_progress_says_how_many_cells_remain(capsys):
