@@ -20,8 +20,9 @@ tolerance) are kept beside the CSV in ``<out>.settings.json``. While a map
 writes, it holds an exclusive lock on ``<out>.lock`` (released when the
 process ends, however it ends), so two maps never write one file.
 
-Each finished cell is appended at once, as one line in one write (with the
-cells of an adaptive map it lets be inferred, :mod:`.refine`), and flushed.
+Each finished cell is appended at once, as one line in one write, and flushed;
+the rows an adaptive map infers once it has finished (:mod:`.refine`) follow
+in one more write.
 
 Resuming (an ``out`` that exists), in this order:
 
