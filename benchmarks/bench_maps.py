@@ -305,7 +305,9 @@ def table(run, grid, jobs, rounds):
 def options(repeat):
     candidates = {"linear_solver csparse": {"linear_solver": "csparse"}, "max_multistep_order 4": {"max_multistep_order": 4},
                   "max_multistep_order 3": {"max_multistep_order": 3},
-                  "csparse, max_multistep_order 4": {"linear_solver": "csparse", "max_multistep_order": 4}}
+                  "csparse, max_multistep_order 4": {"linear_solver": "csparse", "max_multistep_order": 4},
+                  "linear_solver lapacklu": {"linear_solver": "lapacklu"}, "linear_solver lapackqr": {"linear_solver": "lapackqr"},
+                  "csparse, nonlin_conv_coeff 0.66": {"linear_solver": "csparse", "nonlin_conv_coeff": 0.66}}
     out = child(OPTIONS, [MAP_CELLS, repeat, REFERENCE, candidates])
     print(f"\nIDAS options against CasADi's defaults on {len(MAP_CELLS)} cells, interleaved, {repeat} runs each: "
           "speed-up (default/option) median over the cells (range), error against rtol 1e-11 (median, largest), verdicts as the reference")
