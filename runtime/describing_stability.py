@@ -374,7 +374,7 @@ def describing_stability(model: Model | None = None, rpm=DEFAULT_RPM, amplitude_
     sigma = np.full((deflection.size, rpm.size), np.nan)
     sigma[:usable] = np.take_along_axis(shapes.sigma_per_s, critical[..., None], axis=-1)[..., 0]
     labels = np.full(sigma.shape, "", dtype=object)
-    labels[:usable] = np.asarray(_labels(model), dtype=object)[critical]
+    labels[:usable] = np.asarray(eigen.mode_labels(model), dtype=object)[critical]
     vectors = np.take_along_axis(shapes.vectors, critical[..., None, None], axis=-1)[..., 0]
     per_m, _ = _support_per_deflection(model, vectors, system.Psi1)
     support = np.full(sigma.shape, np.nan)
@@ -388,11 +388,6 @@ def describing_stability(model: Model | None = None, rpm=DEFAULT_RPM, amplitude_
     crossings.attrs["warnings"] = notes
     warn(notes)
     return DescribingStability(model, shapes.rpm, amplitude_mm, sigma, labels, support, crossings, end_mm, notes)
-
-
-def _labels(model):
-    """The mode labels of ``model``'s support, in ``eigen.MODE_LABELS`` order."""
-    return [eigen.HUB_XY_LABELS.get(m, m) for m in eigen.MODE_LABELS] if model.support == "hub_xy" else eigen.MODE_LABELS
 
 
 def _support_per_deflection(model, vectors, Psi1):

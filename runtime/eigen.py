@@ -66,6 +66,15 @@ FRACTIONS = {"lag": ("z_c", "z_s"), "roll": ("theta_x",), "pitch": ("theta_y",)}
 #: take the places of ``theta_y``, ``theta_x`` in every array: ``eigen_sweep``'s, as the articulated rotor's.
 HUB_XY_LABELS = {"body_pitch": "hub_x", "body_roll": "hub_y"}
 
+
+def mode_labels(model) -> tuple:
+    """The labels of the bearingless rotor's four tracked modes on ``model``'s support, in ``MODE_LABELS`` order.
+
+    ``MODE_LABELS`` on the seed's fuselage; on the translating hub the
+    support's modes are ``HUB_XY_LABELS``' ``hub_x``, ``hub_y``.
+    """
+    return tuple(HUB_XY_LABELS.get(m, m) for m in MODE_LABELS) if model.support == "hub_xy" else MODE_LABELS
+
 #: Operating points computed together (a block); bounds a study's working memory.
 BLOCK_POINTS = 4096
 
@@ -646,7 +655,7 @@ def eigen_sweep(model, rpm) -> pd.DataFrame:
     n = shapes.rpm.size
     columns = {
         "rpm": np.repeat(shapes.rpm, 4),
-        "mode": np.tile(MODE_LABELS, n),
+        "mode": np.tile(mode_labels(model), n),
         "freq_hz": shapes.freq_hz.ravel(),
         "sigma_per_s": shapes.sigma_per_s.ravel(),
         "damping_ratio": shapes.damping_ratio.ravel(),
@@ -654,7 +663,6 @@ def eigen_sweep(model, rpm) -> pd.DataFrame:
     columns.update({f"{name}_fraction": shapes.fraction(name).ravel() for name in FRACTIONS})
     frame = pd.DataFrame(columns)
     if model.support == "hub_xy":  # x and y in the places of theta_y and theta_x (linear_system)
-        frame["mode"] = frame["mode"].replace(HUB_XY_LABELS)
         frame = frame.rename(columns={"pitch_fraction": "hub_x_fraction", "roll_fraction": "hub_y_fraction"})
         frame = frame[[*frame.columns[:6], "hub_x_fraction", "hub_y_fraction"]]
     frame.attrs["warnings"] = range_warnings(model, model.amplitude * model.length, what="elastomer amplitudes D = X L")

@@ -88,15 +88,14 @@ class SpeedSweeps:
 def mode_labels(model) -> tuple:
     """The labels of the modes a design study tracks, in the order of its mode axis.
 
-    The seed's ``eigen.MODE_LABELS``; the articulated rotor's
+    The bearingless rotor's ``eigen.mode_labels`` (``eigen.MODE_LABELS``,
+    ``hub_x``, ``hub_y`` for the body's modes on the translating hub); the articulated rotor's
     ``articulated.mode_labels`` (``lag_regressive``, ``lag_progressive``,
     ``hub_x``, ``hub_y`` on the translating hub or ``body_pitch``,
     ``body_roll`` on the pitch/roll support, then ``lag_collective`` and, for
     an even number of blades, ``lag_differential``): those of ``eigen_sweep``.
     """
-    if model.rotor == "articulated":
-        return articulated.mode_labels(model)
-    return tuple(eigen.HUB_XY_LABELS.get(m, m) for m in eigen.MODE_LABELS) if model.support == "hub_xy" else eigen.MODE_LABELS
+    return articulated.mode_labels(model) if model.rotor == "articulated" else eigen.mode_labels(model)
 
 
 def speed_sweeps(model, rpm: ArrayLike, values: dict) -> SpeedSweeps:
