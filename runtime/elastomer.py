@@ -57,7 +57,7 @@ from .errors import ValidationError, warn
 from .operating_point import blade_alpha, check_rpm, rpm_to_rad_s, stiffness_ratio
 from .parameters import INPUT_RANGES, Model
 
-if TYPE_CHECKING:  # pandas and SciPy are imported where a table is built or a root is found: a run's workers need neither at start
+if TYPE_CHECKING:  # pandas is imported where a table is built: a run's workers do not need it at start
     import pandas as pd
 
 #: Elastomer amplitude (m) up to which the polynomial was fitted to bench data: the default
@@ -225,15 +225,45 @@ def force(model: Model, deflection_m, rate_m_s, frequency_rad_s) -> np.ndarray:
 
 #: How far :func:`negative_stiffness_onset` looks for the onset, m.
 ONSET_SEARCH_M = 0.02
+#: The steps of a zero's scan (m): the whole range on the first, then the step that holds the first change of
+#: sign on the next, down to the last, the precision of the zero (:func:`first_zero`).
+ZERO_STEPS_M = (1e-6, 1e-9, 1e-12, 1e-15)
+
+
+def first_zero(function, search_m: float) -> float:
+    """Smallest ``x`` in ``(0, search_m]`` where ``function(x) <= 0``, to ``ZERO_STEPS_M[-1]`` (1e-15 m); ``inf`` if none.
+
+    ``function`` maps an array of ``x`` (m) to an array of values (the generated law,
+    vectorized). It is evaluated on a grid of ``ZERO_STEPS_M[0]`` steps up to
+    ``search_m``; then the step ``(x_{k-1}, x_k]`` that holds the first change of
+    sign (``function(x_{k-1}) > 0 >= function(x_k)``) on a grid of the next step,
+    and so on: the result is the first point of the finest grid at or past the
+    zero (the first point of the first grid if ``function`` is not positive
+    there). A scan rather than a bracketing solver: the first change of sign of
+    the coarse grid, one vectorized evaluation per level (four in all), and no
+    SciPy, whose import each of a map's workers would pay at its start.
+    """
+    x = np.arange(1, int(round(search_m / ZERO_STEPS_M[0])) + 1) * ZERO_STEPS_M[0]
+    refinements = zip(ZERO_STEPS_M, ZERO_STEPS_M[1:])
+    while True:
+        change = np.flatnonzero(np.asarray(function(x)) <= 0)
+        if change.size == 0:
+            return np.inf
+        k = change[0]  # at least 1 on a finer grid, whose first point is above the zero
+        refinement = next(refinements, None)
+        if k == 0 or refinement is None:
+            return float(x[k])
+        coarse, fine = refinement
+        x = np.linspace(x[k - 1], x[k], round(coarse / fine) + 1)
 
 
 def negative_stiffness_onset(model: Model, search_m: float = ONSET_SEARCH_M) -> float:
     """Smallest deflection ``x > 0`` (m) where the static force ``f(x, 0)`` changes sign.
 
     Beyond it the secant stiffness ``f(x)/x`` is negative: the polynomial extrapolates into
-    negative stiffness. Found by scanning the generated law of ``model.extrapolation`` at
-    ``xdot = 0`` (where ``sgn`` and the hysteretic term vanish) on 1 um steps up to
-    ``search_m`` and ``brentq``. The tangent law with its positive slope has none (unless
+    negative stiffness. Found by :func:`first_zero` on the generated law of
+    ``model.extrapolation`` at ``xdot = 0`` (where ``sgn`` and the hysteretic term vanish),
+    up to ``search_m``, to 1e-15 m. The tangent law with its positive slope has none (unless
     the polynomial itself turns negative below ``x_c``).
 
     Returns
@@ -241,17 +271,7 @@ def negative_stiffness_onset(model: Model, search_m: float = ONSET_SEARCH_M) -> 
     float
         The onset in m, ``inf`` if there is none below ``search_m``.
     """
-    x = np.arange(1, int(search_m * 1e6) + 1) * 1e-6
-    f = force(model, x, 0.0, 1.0)
-    change = np.flatnonzero(f <= 0)
-    if change.size == 0:
-        return np.inf
-    k = change[0]
-    if k == 0:
-        return x[0]
-    from scipy.optimize import brentq
-
-    return brentq(lambda s: float(force(model, s, 0.0, 1.0)), x[k - 1], x[k], xtol=1e-15, rtol=1e-14)
+    return first_zero(lambda x: force(model, x, 0.0, 1.0), search_m)
 
 
 def in_phase_zero(model: Model, variant: str | None = None, search_m: float = 0.02) -> float:
@@ -263,7 +283,7 @@ def in_phase_zero(model: Model, variant: str | None = None, search_m: float = 0.
     variant : {"exact", "published"}, optional
         Default ``model.describing``.
     search_m : float, optional
-        Largest amplitude searched (m), on 1 um steps, then ``brentq``.
+        Largest amplitude searched (m), by :func:`first_zero` (to 1e-15 m).
 
     Returns
     -------
@@ -271,15 +291,7 @@ def in_phase_zero(model: Model, variant: str | None = None, search_m: float = 0.
         ``X`` in m, ``inf`` if ``K' > 0`` up to ``search_m``.
     """
     variant = _check_variant(variant or model.describing)
-    X = np.arange(1, int(search_m * 1e6) + 1) * 1e-6
-    k_in, _ = _describing(model, X, variant)
-    change = np.flatnonzero(k_in <= 0)
-    if change.size == 0:
-        return np.inf
-    k = max(change[0], 1)
-    from scipy.optimize import brentq
-
-    return brentq(lambda s: float(_describing(model, s, variant)[0]), X[k - 1], X[k], xtol=1e-15, rtol=1e-14)
+    return first_zero(lambda X: _describing(model, X, variant)[0], search_m)
 
 
 def working_frequency(model: Model, rpm: float | None = None) -> float:

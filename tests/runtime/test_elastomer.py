@@ -3,6 +3,7 @@
 import numpy as np
 import pandas as pd
 import pytest
+from scipy.optimize import brentq
 
 from groundres.runtime import elastomer
 from groundres.runtime.cli import main
@@ -83,13 +84,31 @@ def test_working_frequency_is_first_lag_mode_at_nominal_speed():
 
 
 def test_negative_stiffness_onset_near_2_6_mm():
+    """The scan of the generated law (to 1e-15 m, at or past the zero) against the roots of the polynomial."""
     onset = elastomer.negative_stiffness_onset(MODEL)
     roots = np.roots([-MODEL.K7, MODEL.K5, -MODEL.K3, MODEL.K1])  # f(x)/x in x^2
     real = roots.real[(abs(roots.imag) < 1e-9 * abs(roots)) & (roots.real > 0)]
-    assert onset == pytest.approx(np.sqrt(real.min()), rel=1e-10)
+    assert -1e-17 <= onset - np.sqrt(real.min()) <= 1.01e-15
     assert onset == pytest.approx(2.611e-3, abs=1e-6)
     assert elastomer.in_phase_zero(MODEL, "exact") == pytest.approx(2.821e-3, abs=1e-6)
     assert elastomer.in_phase_zero(MODEL, "published") == pytest.approx(3.007e-3, abs=1e-6)
+
+
+@pytest.mark.parametrize("variant", ["exact", "published"])
+def test_in_phase_zero_against_brentq(variant):
+    """The zero of the generated K'(X) by the scan against SciPy's brentq on the same function, near it."""
+    zero = elastomer.in_phase_zero(MODEL, variant)
+    root = brentq(lambda X: float(elastomer.describing_functions(MODEL, X, variant)[0]), zero - 1e-6, zero + 1e-6, xtol=1e-18, rtol=1e-15)
+    assert -1e-17 <= zero - root <= 1.01e-15
+
+
+def test_first_zero_finds_the_first_change_of_sign_to_a_femtometre():
+    a, b = 1.2345678901234e-3, 1.5e-3 + np.pi * 1e-7
+    two = elastomer.first_zero(lambda x: (x - a) * (x - b), 0.01)  # positive, negative from a to b, positive
+    assert 0 <= two - a <= 1.01e-15
+    assert elastomer.first_zero(lambda x: np.cos(x * 1e3), 0.01) == pytest.approx(np.pi / 2 * 1e-3, abs=1.01e-15)
+    assert elastomer.first_zero(lambda x: 1 + x, 0.01) == np.inf
+    assert elastomer.first_zero(lambda x: -x, 0.01) == 1e-6  # not positive anywhere: the first point
 
 
 def test_table_warns_beyond_calibration_and_negative_k_in_phase():

@@ -58,7 +58,7 @@ from groundres.runtime.timedomain import executors, maps
 executors.warm()
 row = maps.run_cell(time_domain_model(), (450.0, 1.0), maps.MAP_OPTIONS.replace(revs=2))
 assert row["computed"] and row["status"] >= 0, row
-print(",".join(m for m in ("pandas", "matplotlib", "groundres.runtime.articulated", "groundres.runtime.eigen") if m in sys.modules))
+print(",".join(m for m in ("pandas", "scipy", "matplotlib", "groundres.runtime.articulated", "groundres.runtime.eigen") if m in sys.modules))
 """
 
 MAP_COMMAND = """
@@ -69,7 +69,7 @@ print(code, ",".join(m for m in ("matplotlib", "groundres.runtime.eigen") if m i
 """
 
 
-def test_a_map_worker_loads_neither_pandas_nor_matplotlib_nor_the_articulated_rotor():
+def test_a_map_worker_loads_neither_pandas_nor_scipy_nor_matplotlib_nor_the_articulated_rotor():
     """Each worker of a map imports what a run needs only (each import is paid again by every worker at its start)."""
     assert _run(WORKER) == [""]
 
