@@ -3,7 +3,7 @@
 A full map (``groundres stability-map ... --out FULL.csv``, every cell run) holds
 the row every cell of an adaptive map would get if it were run (runs are
 deterministic), so the rule of :mod:`groundres.runtime.timedomain.refine` can
-be replayed on it level by level without integrating: for each variant of what
+be replayed on it stage by stage without integrating: for each variant of what
 neighbours must share (``VARIANTS``), the cells run, and of the cells inferred
 how many agree with the full map in verdict, and in verdict, flags and status.
 With ``--cpu CPU.csv`` (``rpm,roll0_deg,cpu_s`` per cell), the share of the
@@ -34,12 +34,12 @@ VARIANTS = {
 
 
 def replay(rows, speeds, angles, coarse, columns):
-    """``(run, inferred)``: the cells run and ``{cell: neighbours' rows}`` of the cells inferred, level by level."""
+    """``(run, inferred)``: the cells run and ``{cell: neighbours' rows}`` of the cells inferred, stage by stage."""
     refinement = refine.Refinement(speeds, angles, coarse)
     known = {cell: rows[cell] for cell in refinement.first()}
     run, inferred = set(known), {}
     for spacing in refinement.spacings[:-1]:
-        for cell, neighbours, _ in refinement.new_cells(spacing):
+        for cell, neighbours, _ in (entry for stage in refinement.stages(spacing) for entry in stage):
             found = [known[c] for c in neighbours]
             if len({tuple(row[c] for c in columns) for row in found}) == 1:
                 inferred[cell] = found

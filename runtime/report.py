@@ -46,7 +46,7 @@ from .timedomain.constants import DEFAULT_COARSE
 
 #: Agreement of the adaptive with the full stability map on the report's default map and model, as
 #: measured by benchmarks/bench_maps.py (docs/timedomain.md, Benchmarks); quoted in the caption.
-ADAPTIVE_AGREEMENT = "99.98 % (4599 of 4600)"
+ADAPTIVE_AGREEMENT = "99.83 % (4592 of 4600)"
 ELASTOMER_LAW = ("K1", "K3", "K5", "K7", "F", "h1")
 #: Parameters of the fuselage and the linear elastomer's amplitude: not used by the isolated blade.
 NOT_ISOLATED_BLADE = ("blades", "amplitude", "describing", "I_x", "I_y", "xi_h", "roll_frequency_hz",

@@ -6,24 +6,30 @@ cell ``(i, j)``. A *level* of spacing ``h`` (a power of two) is the lattice
     L_h = I_h x J_h,   I_h = {i : i mod h = 0} u {m - 1}   (J_h likewise),
 
 so that the lattices nest, ``L_h`` in ``L_{h/2}``, and ``L_1`` is the whole grid.
-A new cell of a level lies between cells of the level before: inside a box of
-its lattice (four corners) or on an edge (two ends). Those cells are its
-*neighbours*; they *agree* when their :func:`signature` (verdict,
+A new cell of a level lies between cells of the level before, on an *edge* of
+a box of its lattice (one index on it) or at a box's *centre* (neither). Its
+*neighbours*: an edge cell's are the two ends of its edge; a centre cell's the
+four edge cells around it, new at the same level and half as far from it as
+the box's corners. Neighbours *agree* when their :func:`signature` (verdict,
 ``left_calibrated_range``, ``negative_stiffness_reached``, ``status``) is the same.
 
 1. The first level, spacing ``coarse``: every cell of ``L_coarse`` is run.
-2. From ``h`` to ``h/2``: every cell of ``L_{h/2}`` not in ``L_h`` is **run** if
-   its neighbours in ``L_h`` disagree; otherwise it is **inferred**: it takes
-   their signature and no numbers (:func:`inferred_row`). A boundary between
-   two signatures therefore gets its cells run on each level, down to the
-   grid's own spacing, and nothing far from a boundary is run.
-3. Each cell of a level is decided from the finished cells of the level
-   before only (its neighbours), so the set of cells run depends on the grid,
-   ``coarse`` and the verdicts, never on the order the cells finish in; a map
-   resumed after an interruption runs exactly the cells the uninterrupted one
-   would. The map (:class:`Frontier`) decides each cell as soon as its own
-   neighbours have finished, not when the whole level has: the same
-   decisions, without the workers waiting at the end of each level.
+2. From ``h`` to ``h/2``, in two stages, the edge cells, then the centre cells:
+   a cell is **run** if its neighbours disagree; otherwise it is **inferred**:
+   it takes their signature and no numbers (:func:`inferred_row`). A boundary
+   between two signatures therefore gets its cells run on each level, down to
+   the grid's own spacing, and nothing far from a boundary is run. (Where the
+   four corners of a box agree, so do its four edge cells, inferred from them,
+   and its centre is inferred as well; where they disagree, the centre is run
+   unless the edge cells, closer to it, agree: the cells run are a subset of
+   those the corners alone would ask for.)
+3. Each cell is decided from the finished cells of the stage before only (its
+   neighbours), so the set of cells run depends on the grid, ``coarse`` and
+   the verdicts, never on the order the cells finish in; a map resumed after
+   an interruption runs exactly the cells the uninterrupted one would. The map
+   (:class:`Frontier`) decides each cell as soon as its own neighbours have
+   finished, not when the whole stage has: the same decisions, without the
+   workers waiting at the end of each stage.
 
 What it can miss: an island of one signature (a pocket of limit cycles, a
 stable tongue) that fits between the cells of ``L_coarse`` without touching
@@ -88,39 +94,44 @@ class Refinement:
         h = self.coarse
         return [self.cell(i, j) for i in lattice(len(self.speeds), h) for j in lattice(len(self.angles), h)]
 
-    def new_cells(self, spacing):
-        """The cells new at level ``spacing // 2``, each with its neighbours on level ``spacing``: ``[(cell, neighbours, span)]``.
+    def stages(self, spacing):
+        """The cells new at level ``spacing // 2``, each with its neighbours: ``[edges, centres]``, each ``[(cell, neighbours, span)]``.
 
-        ``span = (rpm_low, rpm_high, roll0_low, roll0_high)`` of the neighbours.
+        The edge cells' neighbours are on level ``spacing``; the centre cells'
+        are edge cells of the first stage. ``span = (rpm_low, rpm_high,
+        roll0_low, roll0_high)`` of the neighbours (for a centre, its box).
         """
         m, n = len(self.speeds), len(self.angles)
         I, J = lattice(m, spacing), lattice(n, spacing)
         old_i, old_j = set(I), set(J)
-        new = []
+        edges, centres = [], []
         for i in lattice(m, spacing // 2):
             for j in lattice(n, spacing // 2):
                 if i in old_i and j in old_j:
                     continue
                 around_i, around_j = _between(i, I), _between(j, J)
-                neighbours = tuple(self.cell(p, q) for p in around_i for q in around_j)
                 span = (self.speeds[around_i[0]], self.speeds[around_i[-1]], self.angles[around_j[0]], self.angles[around_j[-1]])
-                new.append((self.cell(i, j), neighbours, span))
-        return new
+                if i in old_i or j in old_j:
+                    edges.append((self.cell(i, j), tuple(self.cell(p, q) for p in around_i for q in around_j), span))
+                else:
+                    neighbours = tuple(self.cell(p, j) for p in around_i) + tuple(self.cell(i, q) for q in around_j)
+                    centres.append((self.cell(i, j), neighbours, span))
+        return [edges, centres]
 
-    def next_level(self, spacing, rows):
-        """The cells new at level ``spacing // 2``, decided from the finished level ``spacing``: ``(run, inferred)``.
 
-        ``rows`` maps every cell of level ``spacing`` to its row; ``run`` is a
-        list of cells, ``inferred`` a list of ``(cell, neighbour row, span)``
-        with ``span = (rpm_low, rpm_high, roll0_low, roll0_high)`` of the
-        agreeing neighbours it takes its signature from. (The map decides each
-        cell as soon as its own neighbours are finished, :class:`Frontier`,
-        which gives the same.)
-        """
-        run, inferred = [], []
-        for cell, neighbours, span in self.new_cells(spacing):
-            _decide(cell, neighbours, span, rows, run, inferred)
-        return run, inferred
+def decide(stage, rows):
+    """The cells of ``stage`` (of :meth:`Refinement.stages`) decided from ``rows`` of their neighbours: ``(run, inferred)``.
+
+    ``run`` is a list of cells, ``inferred`` a list of ``(cell, neighbour
+    row, span)`` with ``span = (rpm_low, rpm_high, roll0_low, roll0_high)``
+    of the agreeing neighbours it takes its signature from. (The map decides
+    each cell as soon as its own neighbours are finished, :class:`Frontier`,
+    which gives the same.)
+    """
+    run, inferred = [], []
+    for cell, neighbours, span in stage:
+        _decide(cell, neighbours, span, rows, run, inferred)
+    return run, inferred
 
 
 def _decide(cell, neighbours, span, rows, run, inferred):
@@ -135,13 +146,13 @@ def _decide(cell, neighbours, span, rows, run, inferred):
 class Frontier:
     """An adaptive map's cells decided one by one, each as soon as its neighbours have rows (no wait for a whole level).
 
-    A cell new at a level depends only on its neighbours on the level before
-    (:meth:`Refinement.new_cells`): once their rows are in, its decision is
-    the one :meth:`Refinement.next_level` makes when that whole level has
-    finished (the same rows, the same rule), so it is taken then, while other
-    cells of the level still run. The cells run and inferred are therefore
-    those of the level-by-level rule, whatever the order the cells finish in,
-    and the workers never wait for the slowest cell of a level.
+    A cell depends only on its neighbours of the stage before
+    (:meth:`Refinement.stages`): once their rows are in, its decision is the
+    one :func:`decide` makes when that whole stage has finished (the same
+    rows, the same rule), so it is taken then, while other cells of the stage
+    still run. The cells run and inferred are therefore those of the
+    stage-by-stage rule, whatever the order the cells finish in, and the
+    workers never wait for the slowest cell of a stage.
 
     Parameters
     ----------
@@ -152,7 +163,7 @@ class Frontier:
         self._waiting = {}  # cell -> [neighbours without a row yet, neighbours, span]
         self._dependents = {}  # cell -> the cells waiting for its row
         for spacing in refinement.spacings[:-1]:
-            for cell, neighbours, span in refinement.new_cells(spacing):
+            for cell, neighbours, span in (entry for stage in refinement.stages(spacing) for entry in stage):
                 self._waiting[cell] = [len(neighbours), neighbours, span]
                 for neighbour in neighbours:
                     self._dependents.setdefault(neighbour, []).append(cell)
@@ -163,7 +174,7 @@ class Frontier:
         return len(self._waiting)
 
     def settle(self, cell, rows):
-        """``cell`` has its row in ``rows``: the cells this decides, ``(run, inferred)`` as in :meth:`Refinement.next_level`."""
+        """``cell`` has its row in ``rows``: the cells this decides, ``(run, inferred)`` as in :func:`decide`."""
         run, inferred = [], []
         for dependent in self._dependents.pop(cell, ()):
             waiting = self._waiting[dependent]

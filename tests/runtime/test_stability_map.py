@@ -318,12 +318,13 @@ def _refined(field, shape, coarse):
         rows[cell] = row(*map(int, cell))
     run = set(rows)
     for spacing in refinement.spacings[:-1]:
-        cells, inferred = refinement.next_level(spacing, rows)
-        for cell in cells:
-            rows[cell] = row(*map(int, cell))
-        run |= set(cells)
-        for cell, neighbour, span in inferred:
-            rows[cell] = refine.inferred_row(cell, neighbour, span)
+        for stage in refinement.stages(spacing):
+            cells, inferred = refine.decide(stage, rows)
+            for cell in cells:
+                rows[cell] = row(*map(int, cell))
+            run |= set(cells)
+            for cell, neighbour, span in inferred:
+                rows[cell] = refine.inferred_row(cell, neighbour, span)
     return rows, run
 
 
@@ -354,12 +355,41 @@ def test_flags_and_status_refine_like_verdicts():
     speeds, angles = [float(i) for i in range(9)], [float(j) for j in range(9)]
     base = {"verdict": "stable", "left_calibrated_range": False, "negative_stiffness_reached": False, "status": 2}
     refinement = refine.Refinement(speeds, angles, 8)
+    edges, centres = refinement.stages(8)
     for flag, value in (("left_calibrated_range", True), ("negative_stiffness_reached", True), ("status", 0), ("verdict", "unstable")):
         rows = {cell: dict(base) for cell in refinement.first()}
         rows[(8.0, 8.0)][flag] = value
-        run, inferred = refinement.next_level(8, rows)
-        assert (4.0, 4.0) in run and (4.0, 8.0) in run and (8.0, 4.0) in run, flag
+        run, inferred = refine.decide(edges, rows)
+        assert set(run) == {(4.0, 8.0), (8.0, 4.0)}, flag
         assert {cell for cell, _, _ in inferred} == {(0.0, 4.0), (4.0, 0.0)}, flag
+        for cell, neighbour, _ in inferred:
+            rows[cell] = neighbour
+        for cell, seen in (((4.0, 8.0), value), ((8.0, 4.0), base[flag])):  # the corner's value reaches one edge cell
+            rows[cell] = {**base, flag: seen}
+        run, inferred = refine.decide(centres, rows)
+        assert run == [(4.0, 4.0)] and not inferred, flag  # its edge cells disagree
+        rows[(4.0, 8.0)] = dict(base)
+        run, inferred = refine.decide(centres, rows)
+        assert not run and [cell for cell, _, _ in inferred] == [(4.0, 4.0)], flag  # they agree: inferred, from closer than the corners
+
+
+def test_a_centre_is_decided_from_the_edge_cells_around_it_and_runs_a_subset_of_what_the_corners_ask_for():
+    """On a curved boundary the two-stage rule gives every cell as the field has it and runs no cell the corners alone would not."""
+    def field(i, j):
+        return "unstable" if (i - 3) ** 2 + (j - 40) ** 2 < 30 ** 2 else "stable"
+
+    rows, run = _refined(field, (46, 100), 8)
+    assert all(rows[(float(i), float(j))]["verdict"] == field(i, j) for i in range(46) for j in range(100))
+    speeds, angles = [float(i) for i in range(46)], [float(j) for j in range(100)]
+    refinement = refine.Refinement(speeds, angles, 8)
+    corners = set(refinement.first())
+    for spacing in refinement.spacings[:-1]:
+        edges, centres = refinement.stages(spacing)
+        for cell, neighbours, (low_i, high_i, low_j, high_j) in edges + centres:
+            around = neighbours if len(neighbours) == 2 else [(low_i, low_j), (low_i, high_j), (high_i, low_j), (high_i, high_j)]
+            if len({rows[c]["verdict"] for c in around}) > 1:  # a centre's box corners, rather than its edge cells
+                corners.add(cell)
+    assert run <= corners and len(run) < len(corners)
 
 
 class _Finishing:
