@@ -9,6 +9,8 @@ import warnings
 import numpy as np
 import pandas as pd
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from groundres.runtime import timedomain as td
 from groundres.runtime.cli import main
@@ -390,6 +392,35 @@ def test_a_centre_is_decided_from_the_edge_cells_around_it_and_runs_a_subset_of_
             if len({rows[c]["verdict"] for c in around}) > 1:  # a centre's box corners, rather than its edge cells
                 corners.add(cell)
     assert run <= corners and len(run) < len(corners)
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.integers(1, 33), st.integers(1, 33), st.sampled_from([1, 2, 4, 8, 16]), st.floats(0, 33), st.floats(0, 33),
+       st.floats(0, 20), st.randoms(use_true_random=False))
+def test_any_grid_gets_every_cell_and_the_frontier_runs_the_stage_rules_cells_in_any_order(m, n, coarse, x, y, radius, order):
+    """A disc of one verdict on any grid and first spacing: every cell decided once, and the cells the frontier runs,
+    with cells finishing in a random order, are those of the stage-by-stage rule, with the same verdicts."""
+    def row(cell):
+        inside = (cell[0] - x) ** 2 + (cell[1] - y) ** 2 < radius ** 2
+        return {"verdict": "unstable" if inside else "stable", "left_calibrated_range": False, "negative_stiffness_reached": False,
+                "status": 0}
+
+    refinement = refine.Refinement([float(i) for i in range(m)], [float(j) for j in range(n)], coarse)
+    by_stage, run = _refined(lambda i, j: row((i, j))["verdict"], (m, n), coarse)
+    frontier, rows, pending = refine.Frontier(refinement), {}, list(refinement.first())
+    ran = set(pending)
+    while pending:
+        settled = [pending.pop(order.randrange(len(pending)))]
+        rows[settled[0]] = row(settled[0])
+        while settled:
+            more, inferred = frontier.settle(settled.pop(), rows)
+            pending += more
+            ran |= set(more)
+            for cell, neighbour, span in inferred:
+                rows[cell] = refine.inferred_row(cell, neighbour, span)
+                settled.append(cell)
+    assert len(rows) == len(by_stage) == m * n and frontier.undecided == 0
+    assert ran == run and all(rows[c]["verdict"] == by_stage[c]["verdict"] for c in rows)
 
 
 class _Finishing:
