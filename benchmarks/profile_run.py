@@ -228,7 +228,7 @@ def main():
             _Calls.cell = cell
             recorded[cell] = run(cell)
     real = _timed(run, "time", args.repeat)
-    _Calls.mode, _Calls.position = "replay", 0
+    _Calls.mode = "replay"
     for cell in MAP_CELLS:  # a replay follows the recorded run's path: the same samples, status and verdict
         _Calls.cell, _Calls.position = cell, 0
         again, first = run(cell), recorded[cell]

@@ -75,6 +75,7 @@ def mode_labels(model) -> tuple:
     """
     return tuple(HUB_XY_LABELS.get(m, m) for m in MODE_LABELS) if model.support == "hub_xy" else MODE_LABELS
 
+
 #: Operating points computed together (a block); bounds a study's working memory.
 BLOCK_POINTS = 4096
 
