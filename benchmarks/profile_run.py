@@ -212,6 +212,10 @@ def main():
     parser.add_argument("--evict", type=float, default=0.0, metavar="MB",
                         help="megabytes each replayed call writes, in a further replayed pass (default: no such pass)")
     args = parser.parse_args()
+    if args.repeat < 1:
+        parser.error(f"--repeat must be an integer >= 1, got {args.repeat}")
+    if not 0 <= args.evict <= 1024:  # NaN too
+        parser.error(f"--evict must satisfy 0 <= MB <= 1024, got {args.evict:g}")
     from groundres.runtime.parameters import time_domain_model
     from groundres.runtime.timedomain import simulation
 
